@@ -1,0 +1,1 @@
+"""Figures of the paper and beside it (issue #5)."""

@@ -1,0 +1,38 @@
+"""theory: every analytic result of Aranson & Tsimring (2001), derived with sympy from the model.
+
+Public API (names resolved lazily, so ``import theory`` stays light and never pulls in
+numba, matplotlib or :mod:`numerics`):
+
+- :func:`front_speed`            V(delta) of the exact travelling front of Eq. (4)
+- :func:`neutral_curve`          h_c(delta), Eq. (7); inf where rho = 1 is stable for all h
+- :func:`existence_limit`        h_s(delta) and the minimising rho_0, Eq. (8)
+- :func:`amplitude_coefficients` lambda(h), quadratic and cubic coefficients of Eq. (12)
+- :func:`alpha_coefficient`      alpha of Eq. (13)
+- :func:`hs_near_half_constant`  the additive constant of h_s as delta -> 1/2
+"""
+
+from importlib import import_module
+
+_API = {
+    "front_speed": "front",
+    "neutral_curve": "neutral_curve",
+    "existence_limit": "stationary",
+    "ExistenceLimit": "stationary",
+    "amplitude_coefficients": "amplitude",
+    "alpha_coefficient": "mass",
+    "hs_near_half_constant": "asymptotics",
+}
+
+__all__ = sorted(_API)
+
+
+def __getattr__(name: str):
+    try:
+        module = _API[name]
+    except KeyError:
+        raise AttributeError(f"module 'theory' has no attribute {name!r}") from None
+    return getattr(import_module(f"{__name__}.{module}"), name)
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__)

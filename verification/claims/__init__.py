@@ -1,0 +1,7 @@
+"""Claims of the paper, one module per theme; importing a module registers its claims.
+
+Order follows the paper: model and phases, chute statics and stability, stationary flow
+and h_s, velocity and flux, amplitude equation and mass conservation, avalanches.
+"""
+
+from . import basics, stationary, flow, amplitude, avalanches  # noqa: F401

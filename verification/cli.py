@@ -1,0 +1,120 @@
+"""The ``avalanches`` command: dispatches to verification, theory evaluations, and (later)
+simulations and figures.
+
+    avalanches verify [--only ID ...] [--report DIR]
+    avalanches theory hs --delta D [--digits N]
+    avalanches theory hc --delta D
+    avalanches theory front --delta D
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from .registry import run
+    from .report import write_report
+
+    def progress(cid: str) -> None:
+        print(f"[verify] {cid} ...", file=sys.stderr, flush=True)
+
+    try:
+        entries = run(args.only, progress=progress)
+    except KeyError as exc:
+        print(f"avalanches verify: {exc.args[0]}", file=sys.stderr)
+        return 2
+    js, md = write_report(entries, args.report)
+    for e in entries:
+        print(f"{e.id:28s} {e.verdict:10s} {e.run_time_s:8.2f} s")
+    print(f"wrote {js} and {md}")
+    return 0
+
+
+def _theory_hs(args: argparse.Namespace) -> dict:
+    import theory
+
+    r = theory.existence_limit(args.delta, digits=args.digits)
+    as_out = str if args.digits else float
+    return {
+        "quantity": "h_s",
+        "delta": args.delta,
+        "digits": args.digits,
+        "h_s": as_out(r.h_s),
+        "rho0": as_out(r.rho0),
+        "supercritical": bool(r.supercritical),
+        "h_c": float(theory.neutral_curve(args.delta)),
+    }
+
+
+def _theory_hc(args: argparse.Namespace) -> dict:
+    import theory
+
+    return {"quantity": "h_c", "delta": args.delta, "h_c": float(theory.neutral_curve(args.delta))}
+
+
+def _theory_front(args: argparse.Namespace) -> dict:
+    import theory
+
+    return {"quantity": "V", "delta": args.delta, "V": float(theory.front_speed(args.delta))}
+
+
+def _cmd_theory(args: argparse.Namespace) -> int:
+    try:
+        out = args.theory_fn(args)
+    except ValueError as exc:
+        print(f"avalanches theory {args.quantity}: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(out, indent=2))
+    return 0
+
+
+def _not_yet(name: str, issue: int):
+    def cmd(args: argparse.Namespace) -> int:
+        print(f"avalanches {name}: not available yet (planned in issue #{issue})", file=sys.stderr)
+        return 2
+
+    return cmd
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="avalanches", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+
+    v = sub.add_parser("verify", help="run the claims registry and write report/")
+    v.add_argument("--only", nargs="+", metavar="ID", help="run only these claim ids")
+    v.add_argument("--report", default="report", help="output folder (default: report)")
+    v.set_defaults(fn=_cmd_verify)
+
+    th = sub.add_parser("theory", help="evaluate an analytic result, print JSON")
+    tsub = th.add_subparsers(dest="quantity", required=True)
+    hs = tsub.add_parser("hs", help="existence limit h_s(delta) of the flowing state (Eq. 8)")
+    hs.add_argument("--delta", type=float, required=True)
+    hs.add_argument("--digits", type=int, default=None,
+                    help="evaluate with mpmath to this many significant digits")
+    hs.set_defaults(theory_fn=_theory_hs)
+    hc = tsub.add_parser("hc", help="neutral curve h_c(delta) (Eq. 7)")
+    hc.add_argument("--delta", type=float, required=True)
+    hc.set_defaults(theory_fn=_theory_hc)
+    fr = tsub.add_parser("front", help="front speed V(delta)")
+    fr.add_argument("--delta", type=float, required=True)
+    fr.set_defaults(theory_fn=_theory_front)
+    th.set_defaults(fn=_cmd_theory)
+
+    sim = sub.add_parser("simulate", help="(issue #4) run a simulation")
+    sim.set_defaults(fn=_not_yet("simulate", 4))
+    fig = sub.add_parser("figures", help="(issue #5) regenerate the figures")
+    fig.set_defaults(fn=_not_yet("figures", 5))
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.fn(args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

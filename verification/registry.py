@@ -1,0 +1,170 @@
+"""The claims registry: every claim of the paper paired with the check that judges it.
+
+Each claim is registered once with :func:`claim` (a check function) or :func:`open_claim`
+(not checkable yet). A check returns an :class:`Outcome`; :func:`run` times it and turns
+it into a :class:`Entry`, the row that goes into ``report/claims.json``.
+
+Verdicts:
+  confirmed  the claim holds as written, within the stated tolerance;
+  refined    true with a correction, or only in a narrower range (the note says which);
+  refuted    false as written (the note gives the counterexample);
+  open       not checked yet (the note says what is missing).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any, Literal
+
+Verdict = Literal["confirmed", "refined", "refuted", "open"]
+Kind = Literal["symbolic", "numeric", "simulation"]
+VERDICTS = ("confirmed", "refined", "refuted", "open")
+KINDS = ("symbolic", "numeric", "simulation")
+
+
+@dataclass
+class Outcome:
+    """What a check found. ``expected``/``measured`` are JSON-friendly (str, float, list, dict)."""
+
+    verdict: Verdict
+    expected: Any = None
+    measured: Any = None
+    error: float | None = None
+    tolerance: float | None = None
+    note: str = ""
+    evidence: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
+
+
+@dataclass
+class Claim:
+    id: str
+    where: str
+    statement: str
+    kind: Kind
+    check: Callable[[], Outcome] | None = None
+    open_note: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"kind must be one of {KINDS}, got {self.kind!r}")
+
+
+@dataclass
+class Entry:
+    """One row of the report."""
+
+    id: str
+    where: str
+    statement: str
+    kind: Kind
+    verdict: Verdict
+    expected: Any
+    measured: Any
+    error: float | None
+    tolerance: float | None
+    run_time_s: float
+    note: str
+    evidence: dict[str, Any]
+
+    def to_json(self) -> dict[str, Any]:
+        return _jsonable(asdict(self))
+
+
+REGISTRY: dict[str, Claim] = {}
+
+
+def _register(c: Claim) -> None:
+    if c.id in REGISTRY:
+        raise ValueError(f"claim {c.id!r} registered twice")
+    REGISTRY[c.id] = c
+
+
+def claim(id: str, where: str, statement: str, kind: Kind):
+    """Decorator: register ``fn() -> Outcome`` as the check of claim ``id``."""
+
+    def wrap(fn: Callable[[], Outcome]) -> Callable[[], Outcome]:
+        _register(Claim(id, where, statement, kind, check=fn))
+        return fn
+
+    return wrap
+
+
+def open_claim(id: str, where: str, statement: str, kind: Kind, note: str) -> None:
+    """Register a claim that no check judges yet (the note says what it waits for)."""
+    _register(Claim(id, where, statement, kind, check=None, open_note=note))
+
+
+def load_all() -> dict[str, Claim]:
+    """Import every claims module so that the registry is complete."""
+    from . import claims  # noqa: F401  (importing registers)
+
+    return REGISTRY
+
+
+def run_claim(c: Claim) -> Entry:
+    t0 = time.perf_counter()
+    if c.check is None:
+        out = Outcome("open", note=c.open_note)
+    else:
+        try:
+            out = c.check()
+        except Exception as exc:  # a crashing check is reported, never hidden
+            out = Outcome(
+                "open",
+                note=f"check raised {type(exc).__name__}: {exc}",
+                evidence={"traceback": traceback.format_exc(limit=5)},
+            )
+    dt = time.perf_counter() - t0
+    return Entry(
+        c.id, c.where, c.statement, c.kind, out.verdict, out.expected, out.measured,
+        out.error, out.tolerance, dt, out.note, out.evidence,
+    )
+
+
+def run(only: list[str] | None = None, progress: Callable[[str], None] | None = None) -> list[Entry]:
+    """Run the checks (all, or the ids in ``only``) and return their entries in registry order."""
+    reg = load_all()
+    ids = list(reg) if not only else only
+    unknown = [i for i in ids if i not in reg]
+    if unknown:
+        raise KeyError(f"unknown claim id(s) {unknown}; known ids: {sorted(reg)}")
+    entries = []
+    for i in ids:
+        if progress:
+            progress(i)
+        entries.append(run_claim(reg[i]))
+    return entries
+
+
+def _jsonable(v: Any) -> Any:
+    """Turn numpy/mpmath/sympy scalars and containers into plain JSON values."""
+    if isinstance(v, dict):
+        return {str(k): _jsonable(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_jsonable(x) for x in v]
+    if v is None or isinstance(v, bool | str | int):
+        return v
+    if isinstance(v, float):
+        return v if math.isfinite(v) else str(v)
+    try:  # numpy scalar / array
+        import numpy as np
+
+        if isinstance(v, np.ndarray):
+            return _jsonable(v.tolist())
+        if isinstance(v, np.generic):
+            return _jsonable(v.item())
+    except ImportError:  # pragma: no cover
+        pass
+    try:
+        f = float(v)
+        return f if math.isfinite(f) else str(f)
+    except (TypeError, ValueError):
+        return str(v)

@@ -1,0 +1,68 @@
+"""Write the registry's entries as ``claims.json`` (machine-readable) and ``index.md`` (a table)."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections import Counter
+from pathlib import Path
+
+from .registry import Entry
+from .version import code_version
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write through a temporary file and rename, so a reader never sees half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.3g}"
+    s = v if isinstance(v, str) else json.dumps(v)
+    return s if len(s) <= 60 else s[:57] + "..."
+
+
+def _cell(s: str) -> str:
+    return s.replace("|", "\\|").replace("\n", " ")
+
+
+def markdown(entries: list[Entry]) -> str:
+    counts = Counter(e.verdict for e in entries)
+    lines = [
+        "# Claims of Aranson & Tsimring (2001): verification report",
+        "",
+        f"Code version `{code_version()}`. "
+        + ", ".join(f"{counts.get(v, 0)} {v}" for v in ("confirmed", "refined", "refuted", "open")),
+        "",
+        "| id | where | kind | verdict | expected | measured | error | tol. | time (s) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for e in entries:
+        row = [e.id, e.where, e.kind, f"**{e.verdict}**", _fmt(e.expected), _fmt(e.measured),
+               _fmt(e.error), _fmt(e.tolerance), f"{e.run_time_s:.2f}"]
+        lines.append("| " + " | ".join(_cell(c) for c in row) + " |")
+    lines += ["", "## Notes", ""]
+    for e in entries:
+        lines += [f"### `{e.id}` ({e.verdict})", "", f"*{e.where}.* {e.statement}", "", e.note, ""]
+    return "\n".join(lines)
+
+
+def write_report(entries: list[Entry], outdir: str | Path = "report") -> tuple[Path, Path]:
+    out = Path(outdir)
+    js, md = out / "claims.json", out / "index.md"
+    atomic_write_text(js, json.dumps([e.to_json() for e in entries], indent=2) + "\n")
+    atomic_write_text(md, markdown(entries))
+    return js, md
