@@ -15,7 +15,7 @@ from importlib import import_module
 
 _API = {
     "front_speed": "front",
-    "neutral_curve": "neutral_curve",
+    "neutral_curve": "chute_stability",
     "existence_limit": "stationary",
     "ExistenceLimit": "stationary",
     "amplitude_coefficients": "amplitude",

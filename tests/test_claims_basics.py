@@ -1,0 +1,70 @@
+"""The registry checks of verification/claims/basics.py: verdicts, and that they can fail."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from verification import registry
+from verification.claims import basics
+from verification.registry import run_claim
+
+EXPECTED = {
+    "stress-limits": "confirmed",
+    "phase-stability": "refined",
+    "front-speed": "confirmed",
+    "chute-statics": "refined",
+    "neutral-curve": "refined",
+}
+
+
+@pytest.mark.parametrize("cid, verdict", EXPECTED.items())
+def test_verdicts(cid, verdict):
+    reg = registry.load_all()
+    entry = run_claim(reg[cid])
+    assert entry.verdict == verdict, entry.note
+    if entry.tolerance is not None and entry.error is not None:
+        assert entry.error <= entry.tolerance
+    assert entry.run_time_s < 5.0
+    assert entry.to_json()["id"] == cid
+
+
+def test_order_in_registry():
+    ids = list(registry.load_all())
+    pos = [ids.index(c) for c in EXPECTED]
+    assert pos == sorted(pos)
+
+
+def test_shooting_is_independent_and_accurate():
+    assert basics.shoot_front_speed(0.2) == pytest.approx(0.6 / np.sqrt(2), abs=1e-10)
+
+
+def test_chebyshev_rates():
+    rates = basics.chebyshev_rates(1.5, 2.0)[:3]
+    exact = [0.5 - (2 * n + 1) ** 2 * np.pi**2 / 16 for n in range(3)]
+    assert np.allclose(rates, exact, atol=1e-10)
+
+
+def test_front_check_fails_on_a_wrong_speed(monkeypatch):
+    from theory import front
+
+    fd = front.front_derivation()
+    bad = type(fd)(**{**fd.__dict__, "speed": (1 + 2 * sp.Symbol("delta", real=True))})
+    monkeypatch.setattr(front, "front_derivation", lambda: bad)
+    monkeypatch.setattr(front, "_speed_numeric", lambda: (lambda d: (1 + 2 * d) / np.sqrt(2)))
+    # the shooting stays honest but is replaced by its known result to keep the test fast
+    monkeypatch.setattr(basics, "shoot_front_speed", lambda d, **kw: (1 - 2 * d) / np.sqrt(2))
+    assert basics.check_front_speed().verdict == "refuted"
+
+
+def test_neutral_check_fails_on_a_wrong_eigenvalue(monkeypatch):
+    from theory import chute_stability
+
+    monkeypatch.setattr(chute_stability, "growth_rate", lambda h, d, n=0: d - 1 - n / h**2)
+    assert basics.check_neutral_curve().verdict == "refuted"
+
+
+def test_chute_check_fails_on_a_wrong_mohr_formula(monkeypatch):
+    from theory import chute_statics
+
+    monkeypatch.setattr(chute_statics, "chute_yield_ratio", lambda vp, K: np.tan(vp))
+    assert basics.check_chute_statics().verdict == "refuted"

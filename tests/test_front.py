@@ -1,0 +1,116 @@
+"""The exact travelling front of Eq. (4) and speed selection outside 0 < delta < 1."""
+
+import runpy
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from theory import front
+from theory.model import reaction
+from theory.symbols import delta, t, x
+
+SQ2 = np.sqrt(2.0)
+
+
+def test_derived_speed_and_width():
+    fd = front.front_derivation()
+    assert fd.kappa == sp.sqrt(2) / 2
+    assert sp.simplify(fd.speed - (1 - 2 * delta) / sp.sqrt(2)) == 0
+    assert {k for k, _ in fd.solutions} == {sp.sqrt(2) / 2, -sp.sqrt(2) / 2}
+
+
+def test_residual_exactly_zero():
+    fd = front.front_derivation()
+    assert fd.residual == 0
+    assert sp.cancel(front.pde_residual(fd.profile)) == 0
+
+
+def test_wrong_speed_leaves_a_residual():
+    wrong = front.front_ansatz(sp.sqrt(2) / 2, (1 + 2 * delta) / sp.sqrt(2))
+    assert sp.cancel(front.pde_residual(wrong)) != 0
+
+
+def test_maxwell_point_and_energy_identity():
+    fd = front.front_derivation()
+    assert fd.maxwell_delta == sp.Rational(1, 2)
+    assert sp.simplify(fd.energy_speed - fd.speed) == 0
+    assert sp.simplify(fd.potential_gap - (1 - 2 * delta) / 12) == 0
+
+
+def test_front_speed_values():
+    assert front.front_speed(0.5) == pytest.approx(0.0, abs=1e-15)
+    assert front.front_speed(0.0) == pytest.approx(1 / SQ2, rel=1e-15)
+    d = np.array([0.1, 0.25, 0.9])
+    assert np.allclose(front.front_speed(d), (1 - 2 * d) / SQ2, rtol=1e-15, atol=0)
+    assert isinstance(front.front_speed(0.3), float)
+
+
+@pytest.mark.parametrize("bad", [np.nan, -0.1, 1.1, np.array([0.2, 2.0])])
+def test_front_speed_rejects(bad):
+    with pytest.raises(ValueError):
+        front.front_speed(bad)
+
+
+def test_selection_derivation():
+    sd = front.front_selection_derivation()
+    assert sd.pushed_pulled_delta == sp.Rational(-1, 2)
+    assert sp.simplify(sd.c_lin - 2 * sp.sqrt(-delta)) == 0
+    assert sd.symmetry_residual == 0
+    # V_exact >= c_lin for all delta < 0: the selection criterion is the decay rate
+    for dv in (-0.1, -0.5, -2.0):
+        assert float(sd.speed_excess.subs(delta, dv)) >= -1e-15
+
+
+@pytest.mark.parametrize(
+    "d, expected, regime",
+    [(-2.0, 2 * np.sqrt(2.0), "pulled"), (-0.5, SQ2, "pushed"), (-0.2, 1.4 / SQ2, "pushed"),
+     (0.3, 0.4 / SQ2, "bistable"), (1.4, -1.8 / SQ2, "pushed"), (3.0, -2 * SQ2, "pulled")],
+)
+def test_selected_speed(d, expected, regime):
+    assert front.selected_front_speed(d) == pytest.approx(expected, rel=1e-14)
+    sel = front.front_selection(d)
+    assert sel.regime == regime
+    assert sel.speed == pytest.approx(expected, rel=1e-14)
+
+
+def test_selected_speed_continuous_and_array():
+    d = np.array([-0.5 - 1e-9, -0.5, 1.5, 1.5 + 1e-9])
+    v = front.selected_front_speed(d)
+    assert abs(v[0] - v[1]) < 1e-8 and abs(v[2] - v[3]) < 1e-8
+    inside = np.linspace(0, 1, 11)
+    assert np.allclose(front.selected_front_speed(inside), front.front_speed(inside))
+
+
+def test_selection_rejects():
+    with pytest.raises(ValueError):
+        front.selected_front_speed(np.nan)
+    with pytest.raises(ValueError):
+        front.front_selection(np.array([0.1, 0.2]))
+
+
+def test_profile_solves_eq4_numerically():
+    """Finite differences of the numeric profile against Eq. (4), h^2-accurate."""
+    d, hx, ht = 0.3, 1e-3, 1e-3
+    xs = np.linspace(-8, 8, 33)
+    r = front.front_profile(xs, 1.0, d)
+    r_t = (front.front_profile(xs, 1 + ht, d) - front.front_profile(xs, 1 - ht, d)) / (2 * ht)
+    r_xx = (front.front_profile(xs + hx, 1.0, d) - 2 * r + front.front_profile(xs - hx, 1.0, d))
+    r_xx /= hx**2
+    f = sp.lambdify(sp.Symbol("rho", real=True), reaction(delta_=d))
+    assert np.max(np.abs(r_t - r_xx - f(r))) < 1e-6  # O(h^2) ~ 1e-7, rounding ~ 1e-10
+    assert front.front_profile(-1e4) == pytest.approx(1.0)
+    assert front.front_profile(1e4) == pytest.approx(0.0)
+
+
+def test_ansatz_variables():
+    assert front.front_ansatz().free_symbols == {front.kappa, front.V, x, t}
+
+
+def test_notebook_runs(capsys):
+    nb = Path(__file__).resolve().parents[1] / "notebooks" / "front_and_phases.py"
+    runpy.run_path(str(nb), run_name="__main__")
+    out = capsys.readouterr().out
+    assert "Maxwell point delta = 1/2" in out
+    assert "h_c = pi/(2*sqrt(delta - 1))" in out

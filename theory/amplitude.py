@@ -1,0 +1,261 @@
+"""Amplitude equation of a shallow chute (Eqs. 11-12) and its saddle-node (fold).
+
+Galerkin projection (:func:`galerkin_projection`). Insert the ansatz of Eq. (11),
+rho = 1 - A(x, y, t) cos(k z), k = pi / (2h), into Eq. (4); the mode satisfies both boundary
+conditions (rho = 1 at the bed z = -h, rho_z = 0 at the free surface z = 0). Multiply the
+residual by cos(k z), integrate over -h < z < 0 and divide by the norm int cos^2 = h/2. With
+int cos^3 = 4h/(3 pi) and int cos^4 = 3h/8 this gives Eq. (12),
+
+    A_t = lambda(h) A + lap_perp A + 8 (2 - delta)/(3 pi) A^2 - (3/4) A^3,
+    lambda(h) = delta - 1 - pi^2 / (4 h^2).
+
+The projection keeps one mode: the A^2 term drives higher harmonics that feed back into the
+A^3 coefficient at order (2 - delta)^2 A^3, negligible only when (2 - delta) A^2 ~ A^3,
+i.e. delta near 2 (the paper's assumption). h is taken constant across the projection
+(terms in h_x, h_xx from d_x cos(pi z / 2h(x)) are dropped with the slow variation).
+
+Fold (:func:`fold_derivation`, :func:`amplitude_fold`). Uniform stationary states with A != 0
+solve lambda + b A - c A^2 = 0 (b, c the quadratic and cubic coefficients). For b > 0
+(delta < 2) the two roots merge at lambda_sn = -b^2 / (4 c), A_sn = b / (2 c), i.e. at
+depth h_sn = pi / (2 sqrt(delta - 1 + b^2/(4c))): the AE approximation of h_s (Eq. 8). For
+delta <= delta_* (the root of delta - 1 + b^2/(4c) in (0, 1), about 0.331) no depth has a
+fold: h_sn = inf. For delta >= 2 (b <= 0) the A > 0 root exists iff lambda > 0 and grows
+from A = 0 at h_c (supercritical): h_sn = h_c of Eq. (7), A_sn = 0. Near delta = 2,
+h_c - h_sn = 16/(27 pi) (2 - delta)^2 + O((2 - delta)^3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import sympy as sp
+
+from .model import reaction
+from .symbols import A, delta, h, t, x, y, z
+
+A_xyt = sp.Function("A")(x, y, t)  # slowly varying amplitude of Eq. (11)
+mode = sp.cos(sp.pi * z / (2 * h))  # the most dangerous mode of the linear problem
+lam = sp.Symbol("lambda", real=True)  # the growth rate lambda(h) as a free symbol
+s_two = sp.Symbol("s", positive=True)  # s = 2 - delta, distance from delta = 2
+
+
+# ---------------------------------------------------------------------------- Galerkin
+
+
+@dataclass(frozen=True)
+class GalerkinProjection:
+    """Steps of the projection of Eq. (4) onto the mode of Eq. (11).
+
+    ansatz        rho = 1 - A(x, y, t) cos(pi z / 2h)
+    boundary      (rho(-h) - 1, rho_z(0)): both zero, the BCs of the stationary problem
+    residual      rho_t - lap rho - f(rho) of Eq. (4) for the ansatz
+    mode_integrals  {n: int_{-h}^0 cos^n dz} for n = 2, 3, 4
+    norm          int_{-h}^0 cos^2 dz
+    projected     int residual * cos dz / norm (zero is the amplitude equation)
+    rhs           A_t solved from projected = 0
+    """
+
+    ansatz: sp.Expr
+    boundary: tuple[sp.Expr, sp.Expr]
+    residual: sp.Expr
+    mode_integrals: dict[int, sp.Expr]
+    norm: sp.Expr
+    projected: sp.Expr
+    rhs: sp.Expr
+
+
+@lru_cache(maxsize=1)
+def galerkin_projection() -> GalerkinProjection:
+    """Project Eq. (4) (with :func:`theory.model.reaction`) onto cos(pi z / 2h)."""
+    rho_ = 1 - A_xyt * mode
+    boundary = (sp.simplify(rho_.subs(z, -h) - 1), sp.simplify(rho_.diff(z).subs(z, 0)))
+    lap = rho_.diff(x, 2) + rho_.diff(y, 2) + rho_.diff(z, 2)
+    residual = sp.expand(rho_.diff(t) - lap - reaction(rho_, delta))
+    # the residual is a polynomial in cos(k z): project it power by power
+    c = sp.Symbol("c")
+    poly = sp.Poly(residual.subs(mode, c), c)
+    ints = {n: sp.integrate(mode**n, (z, -h, 0)) for n in range(1, poly.degree() + 2)}
+    norm = ints[2]
+    projected = sum(coef * ints[m[0] + 1] for m, coef in poly.terms()) / norm
+    projected = sp.expand(projected)
+    rhs = sp.solve(sp.Eq(projected, 0), A_xyt.diff(t))[0]
+    return GalerkinProjection(rho_, boundary, residual,
+                              {n: ints[n] for n in (2, 3, 4)}, norm, projected, sp.expand(rhs))
+
+
+@dataclass(frozen=True)
+class AmplitudeCoefficients:
+    """Coefficients of Eq. (12), A_t = lambda_ A + lap A + quadratic A^2 - cubic A^3.
+
+    lambda_    linear growth rate lambda(h) (sympy, in delta and h)
+    quadratic  coefficient of A^2
+    cubic      coefficient of -A^3 (the minus sign of Eq. 12 is not included)
+    diffusion  coefficient of lap_perp A (1)
+    equation   sympy Eq of Eq. (12) for A(x, y, t)
+    """
+
+    lambda_: sp.Expr
+    quadratic: sp.Expr
+    cubic: sp.Expr
+    diffusion: sp.Expr
+    equation: sp.Eq
+
+
+@lru_cache(maxsize=1)
+def amplitude_coefficients() -> AmplitudeCoefficients:
+    """Coefficients of the amplitude equation (Eq. 12), from :func:`galerkin_projection`."""
+    rhs = galerkin_projection().rhs
+    Lx, Ly = sp.symbols("L_x L_y")  # stand-ins for A_xx and A_yy
+    flat = rhs.subs({A_xyt.diff(x, 2): Lx, A_xyt.diff(y, 2): Ly}).subs(A_xyt, A)
+    p = sp.Poly(flat, A, Lx, Ly)
+    coef = {m: sp.simplify(cf) for m, cf in p.terms()}
+    expected = {(1, 0, 0), (2, 0, 0), (3, 0, 0), (0, 1, 0), (0, 0, 1)}
+    if set(coef) != expected:  # would mean the projection produced a term Eq. (12) lacks
+        raise RuntimeError(f"unexpected monomials in the projected equation: {sorted(coef)}")
+    if sp.simplify(coef[0, 1, 0] - coef[0, 0, 1]) != 0:
+        raise RuntimeError("projected diffusion is anisotropic in x and y")
+    lam_, b, c = coef[1, 0, 0], coef[2, 0, 0], -coef[3, 0, 0]
+    lap = A_xyt.diff(x, 2) + A_xyt.diff(y, 2)
+    eq = sp.Eq(A_xyt.diff(t), lam_ * A_xyt + coef[0, 1, 0] * lap + b * A_xyt**2 - c * A_xyt**3)
+    return AmplitudeCoefficients(lam_, sp.factor(b), c, coef[0, 1, 0], eq)
+
+
+# ---------------------------------------------------------------------------- fold
+
+
+@dataclass(frozen=True)
+class FoldDerivation:
+    """Saddle-node of the uniform amplitude equation lambda + b A - c A^2 = 0 (sympy).
+
+    lambda_sn       -b^2 / (4 c)
+    A_sn            b / (2 c), the amplitude at the fold
+    h_sn            depth where lambda(h) = lambda_sn (valid for delta_star < delta < 2)
+    delta_star      below it lambda(h) < lambda_sn at every h: no fold, h_sn = inf
+    h_c             lambda(h_c) = 0: the neutral curve of Eq. (7) (valid for delta > 1)
+    gap_coefficient C in h_c - h_sn = C (2 - delta)^2 + O((2 - delta)^3)
+    """
+
+    lambda_sn: sp.Expr
+    A_sn: sp.Expr
+    h_sn: sp.Expr
+    delta_star: sp.Expr
+    h_c: sp.Expr
+    gap_coefficient: sp.Expr
+
+
+@lru_cache(maxsize=1)
+def fold_derivation() -> FoldDerivation:
+    """Derive the fold of the uniform amplitude equation from :func:`amplitude_coefficients`."""
+    co = amplitude_coefficients()
+    b, c = co.quadratic, co.cubic
+    branch = lam + b * A - c * A**2  # A_t / A for uniform A != 0
+    disc = sp.discriminant(branch, A)
+    lam_sn = sp.solve(sp.Eq(disc, 0), lam)[0]
+    A_sn = sp.solve(sp.Eq(branch.subs(lam, lam_sn), 0), A)[0]  # double root
+    # lambda(h) = lambda_sn, solved for q = pi^2 / (4 h^2) > 0, i.e. h = pi / (2 sqrt(q))
+    q = sp.Symbol("q", positive=True)
+    radicand = sp.solve(sp.Eq(co.lambda_.subs(h, sp.pi / (2 * sp.sqrt(q))), lam_sn), q)[0]
+    h_sn = sp.pi / (2 * sp.sqrt(radicand))
+    if sp.simplify(co.lambda_.subs(h, h_sn) - lam_sn) != 0:
+        raise RuntimeError("h_sn does not solve lambda(h) = lambda_sn")
+    roots = sp.solve(sp.Eq(radicand, 0), delta)
+    delta_star = next(r for r in roots if 0 < float(r) < 1)
+    h_c = sp.pi / (2 * sp.sqrt(sp.solve(sp.Eq(co.lambda_.subs(h, sp.pi / (2 * sp.sqrt(q))), 0),
+                                        q)[0]))  # lambda(h_c) = 0, Eq. (7)
+    gap = sp.series((h_c - h_sn).subs(delta, 2 - s_two), s_two, 0, 3).removeO()
+    return FoldDerivation(sp.factor(lam_sn), sp.factor(A_sn), h_sn, sp.simplify(delta_star),
+                          h_c, sp.simplify(gap.coeff(s_two, 2)))
+
+
+@lru_cache(maxsize=1)
+def _fold_numeric():
+    fd = fold_derivation()
+    return (sp.lambdify(delta, fd.h_sn, "numpy"), sp.lambdify(delta, fd.A_sn, "numpy"),
+            sp.lambdify(delta, fd.h_c, "numpy"), float(fd.delta_star))
+
+
+@dataclass(frozen=True)
+class AmplitudeFold:
+    """Result of :func:`amplitude_fold` (float, or arrays for an array delta).
+
+    delta          the control parameter
+    h              h_sn: minimal depth of a uniform stationary A > 0 state of Eq. (12)
+                   (inf for delta <= delta_star; h_c for delta >= 2)
+    A              amplitude at that depth (A_sn = b/(2c); 0 for delta >= 2; nan if no fold)
+    h_c            neutral curve of Eq. (7) (inf for delta <= 1)
+    supercritical  True for delta >= 2: the A > 0 branch grows from A = 0 at h_c
+    """
+
+    delta: float | np.ndarray
+    h: float | np.ndarray
+    A: float | np.ndarray
+    h_c: float | np.ndarray
+    supercritical: bool | np.ndarray
+
+
+def amplitude_fold(delta_) -> AmplitudeFold:
+    """The saddle-node h_sn(delta) of the uniform amplitude equation (Eq. 12).
+
+    The AE approximation of the existence limit h_s of Eq. (8). Any real delta is accepted
+    (arrays too); where no A > 0 stationary state exists at any depth (delta <= delta_star,
+    about 0.331) ``h`` is inf and ``A`` nan. NaN or inf delta raises ValueError.
+    """
+    d = np.asarray(delta_, dtype=float)
+    if not np.all(np.isfinite(d)):
+        raise ValueError(f"delta must be finite real numbers, got {delta_!r}")
+    h_fn, A_fn, hc_fn, d_star = _fold_numeric()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        h_c = np.where(d > 1, hc_fn(np.where(d > 1, d, 2.0)), np.inf)
+        sub = d < 2
+        has_fold = sub & (d > d_star)
+        h_sn = np.where(has_fold, h_fn(np.where(has_fold, d, 1.0)), np.inf)
+        h_out = np.where(sub, h_sn, h_c)
+        A_out = np.where(has_fold, A_fn(d), np.where(sub, np.nan, 0.0))
+    out = (d, h_out, A_out, h_c, ~sub)
+    if d.ndim == 0:
+        return AmplitudeFold(float(d), float(h_out), float(A_out), float(h_c), bool(~sub))
+    return AmplitudeFold(*out)
+
+
+# ---------------------------------------------------------------------------- vs Eq. (8)
+
+
+@dataclass(frozen=True)
+class FoldComparison:
+    """h_sn of the AE against the exact h_s of Eq. (8), by delta (arrays)."""
+
+    delta: np.ndarray
+    h_sn: np.ndarray
+    h_s: np.ndarray
+    rel_error: np.ndarray  # (h_sn - h_s) / h_s
+
+
+def compare_fold_with_existence_limit(deltas) -> FoldComparison:
+    """FOLD VS EXACT: h_sn(delta) against :func:`theory.existence_limit` (delta > 1/2).
+
+    Calls the exact solver of :mod:`theory.stationary` (imported here, not at module load).
+    """
+    from .stationary import existence_limit
+
+    d = np.atleast_1d(np.asarray(deltas, dtype=float))
+    if not np.all(np.isfinite(d)) or np.any(d <= 0.5):
+        raise ValueError(f"deltas must be finite and > 1/2 (where h_s exists), got {deltas!r}")
+    h_sn = np.asarray(amplitude_fold(d).h, dtype=float)
+    h_s = np.array([float(existence_limit(float(di)).h_s) for di in d])
+    return FoldComparison(d, h_sn, h_s, (h_sn - h_s) / h_s)
+
+
+__all__ = [
+    "AmplitudeCoefficients",
+    "AmplitudeFold",
+    "FoldComparison",
+    "FoldDerivation",
+    "GalerkinProjection",
+    "amplitude_coefficients",
+    "amplitude_fold",
+    "compare_fold_with_existence_limit",
+    "fold_derivation",
+    "galerkin_projection",
+]

@@ -1,0 +1,189 @@
+"""Asymptotics of h(rho_0; delta) and of h_s(delta) (text after Eq. 8), derived with sympy.
+
+Two limits of the paper:
+
+* delta -> infinity: "the critical solution has the form rho = 1 + a cos(kz), a << 1,
+  k = sqrt(delta - 1), and h_s -> h_c". We expand Eq. (8) in the amplitude a = 1 - rho_0:
+  h = h_c + h_1(delta) a + h_2(delta) a^2 + ...  The sign of h_1 decides where the minimum
+  over rho_0 sits: h_1 < 0 for delta < 2 (interior minimum, h_s < h_c, bistability), and
+  h_1 >= 0 for delta >= 2 (the minimum is at a -> 0, so h_s = h_c exactly). Near delta = 2,
+  h_c - h_s = h_1^2/(4 h_2) + ... = (16/(27 pi)) (2 - delta)^2 + O((2 - delta)^3).
+
+* delta -> 1/2: "the critical phase trajectory comes close to two saddle points rho = 0 and
+  rho = 1, and an asymptotic evaluation gives h_s = -sqrt(2) log(delta - 1/2) + const".
+  Matched asymptotics (below) give const = sqrt(2) log 12 and the next term
+  -4 sqrt(eps/6), eps = delta - 1/2.
+
+The matched-asymptotics derivation. Write eps = delta - 1/2, G = F + eps g_1 with
+F = G|_{delta=1/2} = (rho (1 - rho))^2 / 2 (a perfect square: the heteroclinic orbit
+rho' = rho(1 - rho)/sqrt(2) joins the saddles) and g_1 = dG/d delta. Put c = G(rho_0) and
+s = G(1) - c: the orbit passes at "energy" c below saddle 0 and s above saddle 1, with
+c + s = G(1) = eps/3. To O(sqrt(eps)) the two halves decouple,
+
+    h = J(c) + K(s),  J = int_{rho_0}^{1/2} d rho / sqrt(F - c),  K = int_{1/2}^1 d rho / sqrt(F + s),
+
+because g_1 (and g_1 - g_1(1) near rho = 1, where g_1'(1) = 0) only changes F by a relative
+O(eps), i.e. h by O(eps log eps). With w = rho(1 - rho) both are integrals of
+1/(sqrt(1 - 4w) sqrt(w^2 -/+ b^2)) whose small-b expansions sympy evaluates term by term.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import sympy as sp
+
+from .model import first_integral_G
+from .symbols import delta, rho
+
+# ------------------------------------------------------------------ small amplitude (delta > 1)
+
+
+def _arcsine_moment(term: sp.Expr, s: sp.Symbol) -> sp.Expr:
+    """int_0^1 term(s) ds / sqrt(1 - s^2) for term = c s^n or c (1 + s)^(-m).
+
+    With s = sin(theta) and then t = tan(theta/2) both become rational integrals, which
+    sympy does exactly and fast: 1 + sin(theta) = (1 + t)^2/(1 + t^2), d theta = 2 dt/(1 + t^2).
+    """
+    coef, dep = term.as_independent(s, as_Add=False)
+    t = sp.Symbol("t", positive=True)
+    sin_t, dth = 2 * t / (1 + t**2), 2 / (1 + t**2)
+    integrand = sp.cancel(dep.subs(s, sin_t) * dth)
+    return coef * sp.integrate(integrand, (t, 0, 1))
+
+
+@lru_cache(maxsize=4)
+def small_amplitude_coefficients(order: int = 2) -> tuple[sp.Expr, ...]:
+    """Coefficients h_k(delta) of h(rho_0) = sum_k h_k (1 - rho_0)^k, k = 0..order (delta > 1).
+
+    With y = 1 - rho, a = 1 - rho_0 and y = a s, Eq. (8) becomes
+    int_0^1 ds / sqrt((1 - s^2) Q(s; a)), Q regular at a = 0; we expand 1/sqrt(Q) in a and
+    integrate each coefficient against ds/sqrt(1 - s^2) after partial fractions in s.
+    """
+    y, a, s, k = sp.symbols("y a s k", positive=True)
+    G = first_integral_G(rho).subs(delta, 1 + k**2)  # k = sqrt(delta - 1) > 0
+    Gy = G.subs(rho, 1 - y)
+    core = sp.factor(sp.cancel((Gy - Gy.subs(y, a)).subs(y, a * s) / (a**2 * (1 - s**2))))
+    series = sp.series(1 / sp.sqrt(core), a, 0, order + 1).removeO()
+    out = []
+    for j in range(order + 1):
+        terms = sp.Add.make_args(sp.apart(sp.factor(series.coeff(a, j)), s))
+        hj = sp.Add(*[_arcsine_moment(term, s) for term in terms])
+        out.append(sp.simplify(sp.factor(hj).subs(k, sp.sqrt(delta - 1))))
+    return tuple(out)
+
+
+@lru_cache(maxsize=1)
+def supercritical_delta() -> sp.Expr:
+    """delta at which h_1 changes sign (the bifurcation from rho = 1 turns supercritical)."""
+    h1 = small_amplitude_coefficients(1)[1]
+    roots = [r for r in sp.solve(sp.Eq(h1, 0), delta) if r.is_real and r > 1]
+    if len(roots) != 1:
+        raise RuntimeError(f"expected one root of h_1(delta) = 0 above 1, got {roots}")
+    return roots[0]
+
+
+@lru_cache(maxsize=1)
+def hs_near_two_coefficient() -> sp.Expr:
+    """C in h_c - h_s = C (2 - delta)^2 + O((2 - delta)^3), from the minimum of the expansion."""
+    h0, h1, h2 = small_amplitude_coefficients(2)
+    a = sp.Symbol("a", positive=True)
+    a_star = sp.solve(sp.diff(h1 * a + h2 * a**2, a), a)[0]
+    gap = -(h1 * a_star + h2 * a_star**2)  # h_c - h_s at this order
+    d2 = supercritical_delta()
+    return sp.nsimplify(sp.simplify(sp.limit(gap / (delta - d2) ** 2, delta, d2)), [sp.pi])
+
+
+# ------------------------------------------------------------------ delta -> 1/2
+
+
+@lru_cache(maxsize=1)
+def near_half_derivation() -> dict[str, sp.Expr]:
+    """Every step of the delta -> 1/2 matched asymptotics, as sympy expressions.
+
+    Keys: ``F`` (G at delta = 1/2, factored), ``G1`` (G(1) in eps), ``rate0``, ``rate1``
+    (1/sqrt of the saddles' curvature G''/2 at delta = 1/2), ``C_mid`` (the finite part
+    int_0^{1/4} (1/sqrt(1-4w) - 1)/w dw), ``J``, ``K`` (expansions in c and s to
+    O(sqrt)), ``h_cs`` (= J + K), ``c_star`` and ``s_star`` (minimiser at fixed c + s = G(1)),
+    ``h_s`` (the two-term asymptote in eps), ``constant``, ``next``.
+    """
+    eps, w, b, W, c, sv = sp.symbols("epsilon w b W c s", positive=True)
+    G = first_integral_G(rho)
+    half = sp.Rational(1, 2)
+    F = sp.factor(G.subs(delta, half))
+    G1 = sp.factor(G.subs(rho, 1).subs(delta, eps + half))
+    # the two saddles have the same curvature at delta = 1/2: G = F ~ rho^2/2 and ~ (1-rho)^2/2
+    rate0 = 1 / sp.sqrt(sp.diff(F, rho, 2).subs(rho, 0) / 2)
+    rate1 = 1 / sp.sqrt(sp.diff(F, rho, 2).subs(rho, 1) / 2)
+    # w = rho(1 - rho) maps each half of (0, 1) onto (0, 1/4): d rho = dw / sqrt(1 - 4w), F = w^2/2
+    if sp.simplify(F - (rho * (1 - rho)) ** 2 / 2) != 0:
+        raise RuntimeError("F is not (rho(1-rho))^2/2: the w-substitution does not apply")
+    phi = 1 / sp.sqrt(1 - 4 * w) - 1  # = 2w + O(w^2)
+    C_mid = sp.simplify(sp.integrate(phi / w, (w, 0, sp.Rational(1, 4))))
+    phi1 = sp.series(phi, w, 0, 2).removeO().coeff(w, 1)
+    # O(b) corrections of the finite part: phi ~ phi1 w near w = 0 where b matters
+    #   J: int_b^W phi1 w (1/sqrt(w^2-b^2) - 1/w) dw - int_0^b phi1 dw
+    #   K: int_0^W phi1 w (1/sqrt(w^2+b^2) - 1/w) dw
+    corr_J = sp.limit(sp.integrate(phi1 * w / sp.sqrt(w**2 - b**2), (w, b, W))
+                      - phi1 * (W - b) - phi1 * b, W, sp.oo)
+    corr_K = sp.limit(sp.integrate(phi1 * w / sp.sqrt(w**2 + b**2), (w, 0, W)) - phi1 * W,
+                      W, sp.oo)
+    # leading parts: int dw / sqrt(w^2 -/+ b^2) up to w = 1/4, expanded for small b
+    # acosh(1/4b) = log(1/2b) + log((1 + sqrt(1 - 16b^2))/2), and likewise asinh with +16b^2
+    lead_J = sp.log(1 / (2 * b)) + sp.series(sp.log((1 + sp.sqrt(1 - 16 * b**2)) / 2), b, 0, 2)
+    lead_K = sp.log(1 / (2 * b)) + sp.series(sp.log((1 + sp.sqrt(1 + 16 * b**2)) / 2), b, 0, 2)
+    lead_J, lead_K = lead_J.removeO(), lead_K.removeO()
+    for lead_, exact in ((lead_J, sp.acosh(1 / (4 * b))), (lead_K, sp.asinh(1 / (4 * b)))):
+        if abs(float((lead_ - exact).subs(b, sp.Rational(1, 1000)))) > 1e-5:
+            raise RuntimeError("small-b form of acosh/asinh is wrong")
+    # F - c = (w^2 - 2c)/2, F + s = (w^2 + 2s)/2: b = sqrt(2c), sqrt(2s); prefactor sqrt(2)
+    J = sp.expand(sp.sqrt(2) * (lead_J + C_mid + corr_J).subs(b, sp.sqrt(2 * c)))
+    K = sp.expand(sp.sqrt(2) * (lead_K + C_mid + corr_K).subs(b, sp.sqrt(2 * sv)))
+    h_cs = sp.expand(sp.expand_log(J + K, force=True))
+    # leading-order minimiser at fixed c + s = G(1): only the logarithms matter
+    lead = sp.Add(*[t for t in sp.Add.make_args(h_cs)
+                    if not (t.has(sp.sqrt(c)) or t.has(sp.sqrt(sv)))])
+    c_star = sp.solve(sp.Eq(sp.diff(lead.subs(sv, G1 - c), c), 0), c)
+    c_star = [r for r in c_star if r.is_positive][0]
+    s_star = sp.simplify(G1 - c_star)
+    h_s = sp.expand(sp.expand_log(h_cs.subs({c: c_star, sv: s_star}), force=True))
+    h_s = sp.collect(sp.simplify(h_s), sp.log(eps))
+    constant = _constant_of(h_s, eps)
+    return {"F": F, "G1": G1, "rate0": rate0, "rate1": rate1, "C_mid": C_mid,
+            "corr_J": corr_J, "corr_K": corr_K, "J": J, "K": K, "h_cs": h_cs,
+            "c_star": c_star, "s_star": s_star, "h_s": h_s, "constant": sp.simplify(constant),
+            "next": sp.simplify(h_s - _log_and_constant(h_s, eps)), "eps": eps}
+
+
+def _constant_of(expr: sp.Expr, eps: sp.Symbol) -> sp.Expr:
+    return sp.simplify(sp.limit(expr + sp.sqrt(2) * sp.log(eps), eps, 0))
+
+
+def _log_and_constant(expr: sp.Expr, eps: sp.Symbol) -> sp.Expr:
+    return -sp.sqrt(2) * sp.log(eps) + _constant_of(expr, eps)
+
+
+def hs_near_half_constant() -> sp.Expr:
+    """The additive constant of h_s = -sqrt(2) log(delta - 1/2) + const (derived: sqrt(2) log 12)."""
+    return near_half_derivation()["constant"]
+
+
+def hs_near_half_next_term() -> sp.Expr:
+    """The next term of the delta -> 1/2 expansion, in eps = delta - 1/2 (derived)."""
+    return near_half_derivation()["next"]
+
+
+def hs_near_half(delta_: float, terms: int = 2) -> float:
+    """Asymptotic h_s for delta -> 1/2: terms=1 gives log + constant, terms=2 adds the sqrt term."""
+    import math
+
+    eps = float(delta_) - 0.5
+    if not math.isfinite(eps) or eps <= 0:
+        raise ValueError(f"the delta -> 1/2 asymptote needs delta > 1/2, got {delta_!r}")
+    if terms not in (1, 2):
+        raise ValueError(f"terms must be 1 or 2, got {terms!r}")
+    d = near_half_derivation()
+    val = -math.sqrt(2) * math.log(eps) + float(d["constant"])
+    if terms == 2:
+        val += float(d["next"].subs(d["eps"], eps))
+    return val

@@ -1,0 +1,215 @@
+"""Mass conservation of the layer (Eq. 13) and the slope coupling delta = delta0 - beta h_x.
+
+Continuity (:func:`depth_integrated_continuity`). Integrate div v = 0 (incompressibility,
+stated after Eq. 1) over the depth, from a fixed bed z = b(x, y) to the free surface
+z = s(x, y, t). Leibniz' rule moves d_x, d_y out of the integrals; the boundary terms are
+cancelled by the kinematic condition at the free surface, w = s_t + u s_x + v s_y, and by no
+flux through the bed, w = u b_x + v b_y. With h = s - b:
+
+    h_t = -(d_x J_x + d_y J_y),   J_x = int_b^s u dz,  J_y = int_b^s v dz.
+
+Eq. (13) drops J_y (J_y ~ d_y h << J) and takes J_x from the stationary flux of a uniform
+layer with the ansatz of Eq. (11) (:func:`theory.flow.flux_derivation`): J_x = alpha h^3 A,
+alpha = 2 (pi^2 - 8) g sin(varphi) / (eta pi^3). Eq. (13) needs the flux along +x (downhill);
+Eq. (10) as printed has the opposite sign (see :mod:`theory.flow`).
+
+Slope coupling (:func:`slope_coupling`). A layer on a flat bed whose free surface z = s(x) has
+slope m = s' = h_x. Eq. (5) as printed (x downhill, z up, stresses compression-positive) is
+closed with a lateral earth-pressure relation sigma_xx = K sigma_zz. In the depth coordinate
+zeta = z - s(x) and for a slowly varying surface (s'' dropped), d_x|_z = d_x|_zeta - m d_zeta
+and Eq. (5) becomes
+
+    p' - m tau' = -g cos(varphi),   tau' - K m p' = g sin(varphi),   p = sigma_zz, tau = sigma_xz,
+
+with p = tau = 0 at zeta = 0 (traction-free surface: the traction sigma.n, n ~ (-m, 1),
+vanishes only so when K m^2 != 1). Then tau/p is uniform in depth:
+
+    phi = |sigma_xz / sigma_zz| = (tan(varphi) - K m) / (1 - m tan(varphi))
+        = tan(varphi) - (K - tan(varphi)^2) h_x + O(h_x^2),
+
+so delta = (phi - phi_0)/(phi_1 - phi_0) = delta_0 - beta h_x with
+beta = (K - tan(varphi)^2) / (phi_1 - phi_0). The tan^2 term comes from d_x sigma_xz =
+-g sin(varphi) h_x in the normal balance, which changes sigma_zz at the same order as the
+lateral term changes sigma_xz. The paper's beta = 1/(phi_1 - phi_0) is the limit
+tan(varphi)^2 << 1 for K = 1 (exact at first order only for K = 1 + tan(varphi)^2). The
+purely geometric reading, phi = tan of the local surface angle varphi - arctan(h_x), gives
+beta = (1 + tan(varphi)^2) / (phi_1 - phi_0) instead.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Literal
+
+import sympy as sp
+
+from .flow import flux_derivation
+from .symbols import g, phi0, phi1, t, varphi, x, y, z
+
+K = sp.Symbol("K", positive=True)  # lateral earth-pressure ratio sigma_xx / sigma_zz
+m = sp.Symbol("m", real=True)  # slope of the free surface relative to the bed, m = h_x
+zeta = sp.Symbol("zeta", nonpositive=True)  # depth coordinate z - s(x), zero at the surface
+
+BetaReading = Literal["paper", "bed", "geometric"]
+
+
+# ---------------------------------------------------------------------------- continuity
+
+
+@dataclass(frozen=True)
+class DepthIntegratedContinuity:
+    """Steps of the derivation of Eq. (13) from div v = 0.
+
+    depth_integral  int_b^s div v dz as sympy returns it (w_z integrated, the rest Integrals)
+    kinematic       {w(s): ..., w(b): ...}: free-surface and impermeable-bed conditions
+    residual        h_t + d_x J_x + d_y J_y - depth_integral, with the conditions: zero
+    equation        Eq(h_t, -(d_x J_x + d_y J_y)) with J_x, J_y as depth integrals
+    equation_13     Eq(h_t, -d_x(alpha h^3 A)), J_y dropped, J_x of the ansatz
+    """
+
+    depth_integral: sp.Expr
+    kinematic: dict
+    residual: sp.Expr
+    equation: sp.Eq
+    equation_13: sp.Eq
+
+
+@lru_cache(maxsize=1)
+def depth_integrated_continuity() -> DepthIntegratedContinuity:
+    """Derive h_t = -div_perp J from incompressibility integrated over the depth."""
+    u, v, w = (sp.Function(n)(x, y, z, t) for n in ("u", "v", "w"))
+    s = sp.Function("s")(x, y, t)  # free surface
+    b = sp.Function("b")(x, y)  # fixed bed
+    # int_b^s div v dz term by term: the w_z term integrates to w(s) - w(b)
+    depth_integral = sum(sp.integrate(term, (z, b, s))
+                         for term in (u.diff(x), v.diff(y), w.diff(z)))
+    kin = {
+        w.subs(z, s): s.diff(t) + u.subs(z, s) * s.diff(x) + v.subs(z, s) * s.diff(y),
+        w.subs(z, b): u.subs(z, b) * b.diff(x) + v.subs(z, b) * b.diff(y),
+    }
+    Jx, Jy = sp.Integral(u, (z, b, s)), sp.Integral(v, (z, b, s))
+    h_xyt = s - b
+    balance = h_xyt.diff(t) + Jx.diff(x) + Jy.diff(y)  # Leibniz' rule applied by sympy
+    residual = sp.simplify(sp.expand(balance - depth_integral.subs(kin)))
+    hf, Af = sp.Function("h")(x, y, t), sp.Function("A")(x, y, t)
+    alpha = flux_derivation("paper").alpha
+    eq = sp.Eq(hf.diff(t), -(sp.Derivative(Jx.subs(s, b + hf), x)
+                             + sp.Derivative(Jy.subs(s, b + hf), y)))
+    eq13 = sp.Eq(hf.diff(t), -sp.Derivative(alpha * hf**3 * Af, x))
+    return DepthIntegratedContinuity(depth_integral, kin, residual, eq, eq13)
+
+
+def alpha_coefficient() -> sp.Expr:
+    """alpha of Eq. (13): |J| / (h^3 A) for the ansatz of Eq. (11), from Eq. (10).
+
+    = 2 (pi^2 - 8) g sin(varphi) / (eta pi^3), the same in both sign readings of Eq. (10).
+    """
+    return flux_derivation("paper").alpha
+
+
+# ---------------------------------------------------------------------------- slope
+
+
+@dataclass(frozen=True)
+class SlopeCoupling:
+    """Yield ratio of a layer with free-surface slope m = h_x (sympy, in varphi, K, m).
+
+    sigma_zz, sigma_xz  static stresses in the depth coordinate zeta (zero at the surface)
+    surface_traction    traction sigma.n at the surface for the solution (zero vector)
+    phi                 |sigma_xz / sigma_zz|, uniform in depth (exact for a planar surface)
+    phi_first_order     tan(varphi) - (K - tan(varphi)^2) m
+    phi_geometric       tan(varphi - arctan m), tan of the local surface inclination
+    beta                (K - tan(varphi)^2) / (phi_1 - phi_0)
+    beta_geometric      (1 + tan(varphi)^2) / (phi_1 - phi_0)
+    K_paper             the K for which beta = 1/(phi_1 - phi_0): 1 + tan(varphi)^2
+    """
+
+    sigma_zz: sp.Expr
+    sigma_xz: sp.Expr
+    surface_traction: sp.Matrix
+    phi: sp.Expr
+    phi_first_order: sp.Expr
+    phi_geometric: sp.Expr
+    beta: sp.Expr
+    beta_geometric: sp.Expr
+    K_paper: sp.Expr
+
+
+@lru_cache(maxsize=1)
+def slope_coupling() -> SlopeCoupling:
+    """Solve Eq. (5) with sigma_xx = K sigma_zz below a free surface of slope m (see module)."""
+    dp, dtau = sp.symbols("dp dtau")  # d sigma_zz / d zeta, d sigma_xz / d zeta
+    # Eq. (5) with d_z = d_zeta and d_x|_z = -m d_zeta (s'' and d_x|_zeta terms dropped)
+    eqs = [sp.Eq(dp - m * dtau, -g * sp.cos(varphi)),
+           sp.Eq(dtau - K * m * dp, g * sp.sin(varphi))]
+    sol = sp.solve(eqs, [dp, dtau], dict=True)[0]
+    # traction-free surface: [[sigma_xx, sigma_xz], [sigma_xz, sigma_zz]] . (-m, 1) = 0
+    p0, tau0 = sp.symbols("p0 tau0")
+    bc = sp.solve([-m * K * p0 + tau0, -m * tau0 + p0], [p0, tau0], dict=True)[0]
+    sigma_zz = sp.simplify(bc[p0] + sol[dp] * zeta)
+    sigma_xz = sp.simplify(bc[tau0] + sol[dtau] * zeta)
+    traction = sp.Matrix([[K * sigma_zz, sigma_xz], [sigma_xz, sigma_zz]]) * sp.Matrix([-m, 1])
+    traction = traction.subs(zeta, 0).applyfunc(sp.simplify)
+    # compression-positive: sigma_zz >= 0 and sigma_xz <= 0 below the surface (Eq. 6)
+    phi_ = _in_tan(-sigma_xz / sigma_zz)
+    phi1st = sp.collect(sp.expand(sp.series(phi_, m, 0, 2).removeO()), m)
+    phi_geo = sp.expand_trig(sp.tan(varphi - sp.atan(m)))  # tan of the local surface angle
+    geo1st = sp.expand(sp.series(phi_geo, m, 0, 2).removeO())
+    beta = sp.factor(-phi1st.coeff(m, 1)) / (phi1 - phi0)
+    beta_geo = sp.factor(-geo1st.coeff(m, 1)) / (phi1 - phi0)
+    K_paper = sp.solve(sp.Eq(beta, 1 / (phi1 - phi0)), K)[0]
+    return SlopeCoupling(sigma_zz, sigma_xz, traction, phi_, phi1st, phi_geo,
+                         beta, beta_geo, sp.factor(K_paper))
+
+
+def _in_tan(expr: sp.Expr) -> sp.Expr:
+    """Write a ratio of sin(varphi), cos(varphi) terms in tan(varphi)."""
+    return sp.factor(sp.cancel(expr.subs(sp.sin(varphi), sp.tan(varphi) * sp.cos(varphi))))
+
+
+def beta_coefficient(K_: float | sp.Expr = 1) -> sp.Expr:
+    """beta of delta = delta0 - beta h_x at first order in h_x (text after Eq. 13).
+
+    Derived (:func:`slope_coupling`): beta = (K - tan(varphi)^2) / (phi_1 - phi_0) for the
+    closure sigma_xx = K sigma_zz; K = 1 gives (1 - tan(varphi)^2)/(phi_1 - phi_0), which is
+    the paper's 1/(phi_1 - phi_0) only where tan(varphi)^2 << 1.
+    """
+    Ks = sp.sympify(K_)
+    if Ks.is_number and (not Ks.is_real or not Ks.is_finite or Ks <= 0):
+        raise ValueError(f"K = sigma_xx/sigma_zz must be a finite positive number, got {K_!r}")
+    return slope_coupling().beta.subs(K, Ks)
+
+
+def beta_value(varphi_: float, phi0_: float, phi1_: float, K_: float = 1.0,
+               reading: BetaReading = "bed") -> float:
+    """beta as a float. ``reading``: "bed" (derived, closure sigma_xx = K sigma_zz),
+    "geometric" (tan of the local surface angle) or "paper" (1/(phi_1 - phi_0))."""
+    vals = {"varphi": varphi_, "phi0": phi0_, "phi1": phi1_, "K": K_}
+    for name, val in vals.items():
+        if not isinstance(val, int | float) or not math.isfinite(val):
+            raise ValueError(f"{name} must be a finite real number, got {val!r}")
+    if not 0 < varphi_ < math.pi / 2:
+        raise ValueError(f"varphi must be an inclination in (0, pi/2), got {varphi_}")
+    if not 0 <= phi0_ < phi1_:
+        raise ValueError(f"need 0 <= phi_0 < phi_1 (yield ratios), got {phi0_}, {phi1_}")
+    if K_ <= 0:
+        raise ValueError(f"K = sigma_xx/sigma_zz must be > 0, got {K_}")
+    t2 = math.tan(varphi_) ** 2
+    num = {"bed": K_ - t2, "geometric": 1 + t2, "paper": 1.0}
+    if reading not in num:
+        raise ValueError(f"reading must be one of {sorted(num)}, got {reading!r}")
+    return num[reading] / (phi1_ - phi0_)
+
+
+__all__ = [
+    "DepthIntegratedContinuity",
+    "K",
+    "SlopeCoupling",
+    "alpha_coefficient",
+    "beta_coefficient",
+    "beta_value",
+    "depth_integrated_continuity",
+    "slope_coupling",
+]
