@@ -8,8 +8,8 @@
 import numpy as np
 import sympy as sp
 
-from theory import chute_statics as cs
 from theory import chute_stability, front, phases, stress
+from theory import chute_statics as cs
 from theory.model import potential, reaction
 from theory.symbols import delta
 

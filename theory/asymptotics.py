@@ -20,7 +20,8 @@ rho' = rho(1 - rho)/sqrt(2) joins the saddles) and g_1 = dG/d delta. Put c = G(r
 s = G(1) - c: the orbit passes at "energy" c below saddle 0 and s above saddle 1, with
 c + s = G(1) = eps/3. To O(sqrt(eps)) the two halves decouple,
 
-    h = J(c) + K(s),  J = int_{rho_0}^{1/2} d rho / sqrt(F - c),  K = int_{1/2}^1 d rho / sqrt(F + s),
+    h = J(c) + K(s),   J = int_{rho_0}^{1/2} d rho / sqrt(F - c),
+                       K = int_{1/2}^1 d rho / sqrt(F + s),
 
 because g_1 (and g_1 - g_1(1) near rho = 1, where g_1'(1) = 0) only changes F by a relative
 O(eps), i.e. h by O(eps log eps). With w = rho(1 - rho) both are integrals of
@@ -164,7 +165,7 @@ def _log_and_constant(expr: sp.Expr, eps: sp.Symbol) -> sp.Expr:
 
 
 def hs_near_half_constant() -> sp.Expr:
-    """The additive constant of h_s = -sqrt(2) log(delta - 1/2) + const (derived: sqrt(2) log 12)."""
+    """The constant of h_s = -sqrt(2) log(delta - 1/2) + const (derived: sqrt(2) log 12)."""
     return near_half_derivation()["constant"]
 
 

@@ -219,7 +219,7 @@ def _cstep(fn, r0):
 
 def _h_mpmath(r0, d):
     """h(rho_0; delta) with mpmath tanh-sinh quadrature at the current working precision."""
-    return mp.fsum(mp.quad(lambda x: F(x, r0), [0, L(r0)]) for F, L in _mp_pieces(d))
+    return mp.fsum(mp.quad(lambda x, F=F: F(x, r0), [0, L(r0)]) for F, L in _mp_pieces(d))
 
 
 def _dh_mpmath(r0, d):
@@ -228,7 +228,7 @@ def _dh_mpmath(r0, d):
     for F, L in _mp_pieces(d):
         Lr = L(r0)
         total += F(Lr, r0) * _cstep(L, r0)
-        total += mp.quad(lambda x: _cstep(lambda r: F(x, r), r0), [0, Lr])
+        total += mp.quad(lambda x, F=F: _cstep(lambda r: F(x, r), r0), [0, Lr])
     return total
 
 
@@ -372,9 +372,8 @@ def existence_limit(delta_: float, digits: int | None = None) -> ExistenceLimit:
     with mp.workdps(digits + 15):
         dm = mp.mpf(delta_)
         if sup:
-            hs_m = sp.N(_small_amplitude_coefficients_expr()[0].subs(delta, sp.Rational(dm)),
-                        digits + 15)
-            hs_m, r_m = mp.mpf(str(hs_m)), mp.mpf(1)
+            h0 = sp.lambdify(delta, _small_amplitude_coefficients_expr()[0], "mpmath")
+            hs_m, r_m = h0(dm), mp.mpf(1)
         else:
             r_m = mp.findroot(lambda x: _dh_mpmath(x, dm), (mp.mpf(r) * (1 - mp.mpf(1e-9)),
                                                              mp.mpf(r) * (1 + mp.mpf(1e-9))),
@@ -382,3 +381,139 @@ def existence_limit(delta_: float, digits: int | None = None) -> ExistenceLimit:
             hs_m = _h_mpmath(r_m, dm)
     with mp.workdps(digits):
         return ExistenceLimit(d, +hs_m, +r_m, h_c, sup, digits, "mpmath tanh-sinh")
+
+
+# ---------------------------------------------------------------------------- profiles
+
+
+def _cheb_antiderivative(fn, length: float, tol: float = 1e-15) -> np.polynomial.Chebyshev:
+    """Chebyshev interpolant of int_0^x fn on [0, length], degree doubled until converged."""
+    for deg in (32, 64, 128, 256, 512):
+        c = np.polynomial.Chebyshev.interpolate(fn, deg, domain=[0.0, length])
+        if np.max(np.abs(c.coef[-4:])) <= tol * np.max(np.abs(c.coef)):
+            break
+    return c.integ(lbnd=0.0)
+
+
+def _invert(series, target: np.ndarray, length: float) -> np.ndarray:
+    """Solve series(x) = target for x in [0, length]; series is increasing."""
+    table_x = np.linspace(0.0, length, 2049)
+    x = np.interp(target, series(table_x), table_x)
+    d = series.deriv()
+    for _ in range(4):  # Newton from a table guess: quadratic convergence
+        x = np.clip(x - (series(x) - target) / d(x), 0.0, length)
+    return x
+
+
+@dataclass(frozen=True)
+class StationaryProfile:
+    """The stationary profile with surface value rho0 (Eqs. 4 and 8), rho(-h) = 1, rho_z(0) = 0.
+
+    ``rho_at(z)`` evaluates rho at depths z in [-h, 0] with spectral accuracy (Chebyshev
+    antiderivatives of the smooth integrands of Eq. (8), inverted by Newton's method).
+    """
+
+    delta: float
+    rho0: float
+    h: float
+    _lower: np.polynomial.Chebyshev
+    _U: float
+    _upper: np.polynomial.Chebyshev | None
+    _V: float
+    _amp: float
+
+    def rho_at(self, z_) -> np.ndarray:
+        z_ = np.asarray(z_, dtype=float)
+        if np.any((z_ < -self.h * (1 + 1e-13)) | (z_ > 0)) or np.any(~np.isfinite(z_)):
+            raise ValueError(f"z must lie in [-h, 0] = [{-self.h:.15g}, 0]")
+        out = np.empty_like(z_)
+        depth = -z_
+        z_split = float(self._lower(self._U))  # depth where the lower piece ends
+        lo = depth <= z_split
+        u = _invert(self._lower, depth[lo], self._U)
+        out[lo] = self.rho0 * np.cosh(u)
+        if self._upper is not None:
+            v = _invert(self._upper, np.maximum(self.h - depth[~lo], 0.0), self._V)
+            out[~lo] = 1.0 - self._amp * np.sinh(v)
+        else:
+            out[~lo] = 1.0
+        return out
+
+
+def profile(rho0_: float, delta_: float) -> StationaryProfile:
+    """Stationary profile of Eq. (4) in the chute with surface value rho0 (see Eq. 8)."""
+    d = _check_delta(delta_)
+    r0 = float(_check_rho0(rho0_, d))
+    f = _lambdified("numpy")
+    top = 1.0 if d >= 1 else d
+    U = float(_acosh_ratio(top - r0, r0))
+    lower = _cheb_antiderivative(lambda u: 1 / np.sqrt(
+        f["P_a"](1 - r0 - 2 * r0 * np.sinh(u / 2) ** 2, 1 - r0, d) if (d >= 1 and r0 > 0.5)
+        else f["P"](r0 * np.cosh(u), r0, d)), U)
+    upper, V, amp = None, 0.0, 0.0
+    if d < 1:
+        R0 = 1 - d
+        amp = float(np.sqrt(f["s"](r0, d - 0.5) / R0))
+        V = float(np.arcsinh((1 - d) / amp))
+        upper = _cheb_antiderivative(lambda v: np.cosh(v) / np.sqrt(
+            R0 + f["R"](amp * np.sinh(v), d) * np.sinh(v) ** 2), V)
+    h_total = float(lower(U)) + (float(upper(V)) if upper is not None else 0.0)
+    return StationaryProfile(d, r0, h_total, lower, U, upper, V, amp)
+
+
+def stationary_rho0(h_: float, delta_: float, branch: str = "flowing") -> float:
+    """Surface value rho_0 of the stationary state of depth h on one branch of Eq. (8).
+
+    ``branch="flowing"``: rho_0 below the minimiser (the stable flowing state, more fluid);
+    ``branch="threshold"``: rho_0 above it (the unstable state between rho = 1 and the flow;
+    it exists for h_s < h < h_c, or for all h > h_s when delta <= 1).
+    """
+    from scipy.optimize import brentq
+
+    d = _check_delta(delta_)
+    hv = float(h_)
+    if not math.isfinite(hv) or hv <= 0:
+        raise ValueError(f"h must be a positive finite depth, got {h_!r}")
+    if branch not in ("flowing", "threshold"):
+        raise ValueError(f"branch must be 'flowing' or 'threshold', got {branch!r}")
+    lim = existence_limit(d)
+    lo, hi = admissible_rho0(d)
+    if hv < lim.h_s:
+        raise ValueError(f"no stationary flow: h = {hv} is below h_s({d}) = {lim.h_s:.12g}")
+    if branch == "flowing":
+        b = hi if lim.supercritical else lim.rho0
+        if lim.supercritical and hv == lim.h_s:
+            return hi
+        a = _bracket_low(d, hv, b)
+        if lim.supercritical:
+            b = hi - (hi - a) * 1e-12
+    else:
+        if lim.supercritical:
+            raise ValueError(f"delta = {d} >= 2: the bifurcation is supercritical, no threshold "
+                             "branch exists")
+        if d > 1 and hv >= lim.h_c:
+            raise ValueError(f"no threshold state for h = {hv} >= h_c({d}) = {lim.h_c:.12g}")
+        a, b = lim.rho0, _bracket_high(d, hv, lim.rho0, hi)
+    if hv == lim.h_s:
+        return lim.rho0
+    return float(brentq(lambda r: float(_h_numpy(r, d)) - hv, a, b, xtol=1e-15,
+                        rtol=4 * np.finfo(float).eps))
+
+
+def _bracket_low(d: float, hv: float, b: float) -> float:
+    """A rho_0 < b with h(rho_0) > hv (h -> infinity as rho_0 -> 0)."""
+    a = 0.5 * b
+    while float(_h_numpy(a, d)) < hv:
+        a *= 0.5
+        if a < 1e-300:
+            raise RuntimeError(f"no bracket for h = {hv} at delta = {d}")
+    return a
+
+
+def _bracket_high(d: float, hv: float, r_star: float, hi: float) -> float:
+    """A rho_0 in (r_star, hi) with h(rho_0) > hv (h -> infinity or h_c as rho_0 -> hi)."""
+    for k in range(1, 60):
+        b = hi - (hi - r_star) * 0.5**k
+        if float(_h_numpy(b, d)) > hv:
+            return b
+    raise RuntimeError(f"no bracket on the threshold branch for h = {hv} at delta = {d}")

@@ -129,7 +129,8 @@ def run_claim(c: Claim) -> Entry:
     )
 
 
-def run(only: list[str] | None = None, progress: Callable[[str], None] | None = None) -> list[Entry]:
+def run(only: list[str] | None = None,
+        progress: Callable[[str], None] | None = None) -> list[Entry]:
     """Run the checks (all, or the ids in ``only``) and return their entries in registry order."""
     reg = load_all()
     ids = list(reg) if not only else only

@@ -4,4 +4,4 @@ Order follows the paper: model and phases, chute statics and stability, stationa
 and h_s, velocity and flux, amplitude equation and mass conservation, avalanches.
 """
 
-from . import basics, stationary, flow, scalings, amplitude, avalanches  # noqa: F401
+from . import basics, stationary, flow, scalings, amplitude, avalanches  # noqa: F401, I001

@@ -15,8 +15,8 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, minimize_scalar
 
-from theory import chute_statics as cs
 from theory import chute_stability, front, phases, stress
+from theory import chute_statics as cs
 from theory.symbols import delta, g, h, phi, phi0, phi1, varphi, z
 
 from ..registry import Outcome, claim
