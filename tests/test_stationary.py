@@ -1,0 +1,136 @@
+"""theory.stationary: Eq. (8), its two evaluation paths, profiles and branches."""
+
+import math
+
+import mpmath as mp
+import numpy as np
+import pytest
+import sympy as sp
+
+import theory
+from numerics.shooting import shoot_depth
+from theory import stationary
+from theory.symbols import delta, rho, rho0
+
+
+def test_derived_ingredients_are_exact_rewritings_of_G():
+    d = stationary.derived()
+    G = d["G"]
+    G0 = G.subs(rho, rho0)
+    assert sp.simplify(d["P"] * (rho**2 - rho0**2) - (G - G0)) == 0
+    y = d["y"]
+    assert sp.simplify(d["R"] * y**2 - (G.subs(rho, 1 - y) - G.subs(rho, 1))) == 0
+    # rho_1 solves G(rho_1) = G(1) and vanishes at delta = 1/2
+    r1 = d["rho_1"].subs(d["eps"], delta - sp.Rational(1, 2))
+    val = (G.subs(rho, r1) - G.subs(rho, 1)).subs(delta, sp.Rational(4, 5))
+    assert abs(float(val)) < 1e-15
+    assert d["rho_1"].subs(d["eps"], 0) == 0
+
+
+@pytest.mark.parametrize("d", [0.5 + 1e-8, 0.5 + 1e-4, 0.7, 0.99, 1.0, 1.5, 1.99, 3.0, 50.0])
+def test_gauss_legendre_converges_exponentially(d):
+    """Design: smooth integrands after the cosh/sinh substitutions -> spectral convergence.
+    32 nodes already reach 1e-14 against 30-digit mpmath; the default (40) has margin."""
+    lo, hi = stationary.admissible_rho0(d)
+    r0 = lo + 0.37 * (hi - lo)
+    with mp.workdps(30):
+        ref = float(stationary._h_mpmath(mp.mpf(r0), mp.mpf(d)))
+    errs = [abs(stationary._h_numpy(r0, d, n) / ref - 1) for n in (8, 16, 40)]
+    assert errs[2] < 1e-14
+    assert errs[0] > errs[2]  # it does converge (the check can fail)
+
+
+@pytest.mark.parametrize("d,frac", [(0.6, 0.3), (0.9, 0.8), (1.2, 0.5), (2.5, 0.95)])
+def test_quadrature_matches_shooting(d, frac):
+    lo, hi = stationary.admissible_rho0(d)
+    r0 = lo + frac * (hi - lo)
+    # DOP853 at rtol 1e-13: depth error ~1e-12
+    assert stationary.h_of_rho0(r0, d) == pytest.approx(shoot_depth(r0, d).h, rel=1e-11)
+
+
+@pytest.mark.parametrize("d", [0.5 + 1e-6, 0.8, 1.2, 1.9])
+def test_float_and_mpmath_paths_agree(d):
+    f = theory.existence_limit(d)
+    m = theory.existence_limit(d, digits=25)
+    assert f.h_s == pytest.approx(float(m.h_s), rel=1e-12)
+    assert f.rho0 == pytest.approx(float(m.rho0), rel=1e-9)
+    assert not f.supercritical and f.h_s < f.h_c
+
+
+def test_mpmath_path_gives_the_requested_digits():
+    a = theory.existence_limit(1.2, digits=30)
+    b = theory.existence_limit(1.2, digits=45)
+    assert abs((a.h_s - b.h_s) / b.h_s) < mp.mpf(10) ** -29
+    assert abs((a.rho0 - b.rho0) / b.rho0) < mp.mpf(10) ** -28
+
+
+def test_minimum_is_a_minimum():
+    e = theory.existence_limit(1.2)
+    for s in (1 - 1e-4, 1 + 1e-4):
+        assert stationary.h_of_rho0(e.rho0 * s, 1.2) > e.h_s
+    assert abs(stationary.dh_drho0(e.rho0, 1.2)) < 1e-10
+
+
+def test_supercritical_above_two():
+    for d in (2.0, 2.5, 10.0):
+        e = theory.existence_limit(d)
+        assert e.supercritical and e.rho0 == 1.0
+        assert e.h_s == pytest.approx(theory.neutral_curve(d), rel=1e-15)
+    # just below 2 the fold is subcritical, tiny and below h_c
+    e = theory.existence_limit(1.999)
+    assert not e.supercritical and 0 < e.h_c - e.h_s < 1e-6
+
+
+@pytest.mark.parametrize("bad", [0.5, 0.3, -1.0, math.nan, math.inf, "x"])
+def test_bad_delta_is_refused_with_the_valid_range(bad):
+    with pytest.raises(ValueError, match="delta"):
+        theory.existence_limit(bad)
+
+
+def test_bad_rho0_and_digits():
+    with pytest.raises(ValueError, match="admissible range"):
+        stationary.h_of_rho0(0.9, 0.8)  # rho_1(0.8) ~ 0.53
+    with pytest.raises(ValueError, match="digits"):
+        theory.existence_limit(1.2, digits=0)
+
+
+def test_profile_satisfies_the_boundary_value_problem():
+    for d, h in [(0.8, 6.0), (1.2, 3.0), (2.5, 2.0)]:
+        r0 = stationary.stationary_rho0(h, d)
+        p = stationary.profile(r0, d)
+        assert p.h == pytest.approx(h, rel=1e-13)
+        zz = np.linspace(-h, 0, 201)
+        rr = p.rho_at(zz)
+        assert rr[0] == pytest.approx(1.0, abs=1e-13) and rr[-1] == pytest.approx(r0, rel=1e-12)
+        # residual of rho'' + f(rho) = 0 by a 4th-order difference: O(dz^4) ~ 1e-8
+        dz = zz[1] - zz[0]
+        r2 = (-rr[4:] + 16 * rr[3:-1] - 30 * rr[2:-2] + 16 * rr[1:-3] - rr[:-4]) / (12 * dz**2)
+        f = rr[2:-2] * (1 - rr[2:-2]) * (rr[2:-2] - d)
+        assert np.max(np.abs(r2 + f)) < 1e-6
+
+
+def test_branches_bracket_the_fold():
+    d = 1.2
+    e = theory.existence_limit(d)
+    h = 0.5 * (e.h_s + e.h_c)
+    flow = stationary.stationary_rho0(h, d, "flowing")
+    thr = stationary.stationary_rho0(h, d, "threshold")
+    assert flow < e.rho0 < thr
+    for r in (flow, thr):
+        assert stationary.h_of_rho0(r, d) == pytest.approx(h, rel=1e-12)
+    with pytest.raises(ValueError, match="below h_s"):
+        stationary.stationary_rho0(0.9 * e.h_s, d)
+    with pytest.raises(ValueError, match="h_c"):
+        stationary.stationary_rho0(1.1 * e.h_c, d, "threshold")
+
+
+def test_hs_benchmark_float_path(benchmark):
+    """Target: under 1 ms per delta on the float path (measured, not asserted)."""
+    r = benchmark(theory.existence_limit, 1.2)
+    assert r.h_s == pytest.approx(2.6415233886789, rel=1e-12)
+
+
+def test_hs_benchmark_mpmath_30_digits(benchmark):
+    r = benchmark.pedantic(theory.existence_limit, args=(1.2,), kwargs={"digits": 30},
+                           rounds=1, iterations=1)
+    assert abs(float(r.h_s) - 2.6415233886789) < 1e-12
