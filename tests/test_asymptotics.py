@@ -47,9 +47,11 @@ def test_near_half_constant_is_sqrt2_log12():
 @pytest.mark.parametrize("k", [4, 6, 8])
 def test_asymptote_against_exact_h_s(k):
     eps = 10.0**-k
-    exact = float(theory.existence_limit(mp.mpf(0.5) + mp.mpf(10) ** -k, digits=20).h_s)
-    one = asymptotics.hs_near_half(0.5 + eps, terms=1)
-    two = asymptotics.hs_near_half(0.5 + eps, terms=2)
+    with mp.workdps(40):
+        d = mp.mpf(1) / 2 + mp.mpf(10) ** -k
+    exact = float(theory.existence_limit(d, digits=20).h_s)
+    one = asymptotics.hs_near_half(d, terms=1)
+    two = asymptotics.hs_near_half(d, terms=2)
     # one term misses ~1.63 sqrt(eps); two terms leave O(eps log eps)
     assert abs(exact - one) == pytest.approx(1.633 * math.sqrt(eps), rel=0.01)
     assert abs(exact - two) < 20 * eps * abs(math.log(eps))

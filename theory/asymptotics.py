@@ -175,10 +175,16 @@ def hs_near_half_next_term() -> sp.Expr:
 
 
 def hs_near_half(delta_: float, terms: int = 2) -> float:
-    """Asymptotic h_s for delta -> 1/2: terms=1 gives log + constant, terms=2 adds the sqrt term."""
+    """Asymptotic h_s for delta -> 1/2: terms=1 gives log + constant, terms=2 adds the sqrt term.
+
+    ``delta_`` may be an mpmath number, so that delta - 1/2 = 1e-12 is not lost to rounding.
+    """
     import math
 
-    eps = float(delta_) - 0.5
+    import mpmath as mp
+
+    with mp.workdps(40):  # an mpf delta close to 1/2 keeps its digits in eps
+        eps = float(mp.mpf(delta_) - mp.mpf(1) / 2)
     if not math.isfinite(eps) or eps <= 0:
         raise ValueError(f"the delta -> 1/2 asymptote needs delta > 1/2, got {delta_!r}")
     if terms not in (1, 2):

@@ -155,7 +155,13 @@ def _h_numpy(r0, d: float, n: int = _GL_NODES):
     if d >= 1:  # near rho = 1 evaluate P in y = 1 - rho, a = 1 - rho_0 (no cancellation)
         a_ = 1 - r0
         y_ = a_ - 2 * r0 * np.sinh(u / 2) ** 2
-        Pv = np.where(np.real(r0) > 0.5, f["P_a"](y_, a_, d), f["P"](rho_, r0, d))
+        near_one = np.real(r0) > 0.5
+        if near_one.all():
+            Pv = f["P_a"](y_, a_, d)
+        elif not near_one.any():
+            Pv = f["P"](rho_, r0, d)
+        else:
+            Pv = np.where(near_one, f["P_a"](y_, a_, d), f["P"](rho_, r0, d))
     else:
         Pv = f["P"](rho_, r0, d)
     h = np.sum(w / np.sqrt(Pv), axis=-1) * U[..., 0]
@@ -316,7 +322,7 @@ def _small_amplitude_float(d: float) -> tuple[float, float, tuple[float, float]]
 
 
 def _minimise_float(d: float) -> tuple[float, float, bool]:
-    """Root of d h / d rho_0: scan, Chebyshev interpolation in the bracket, Newton polish."""
+    """Root of d h / d rho_0: scan for the sign change, then a safeguarded secant."""
     h_c, d_super, expansion = _small_amplitude_float(d)
     if d >= d_super:  # h_1 >= 0: the minimum is at rho_0 -> 1 (checked globally by hs-large-delta)
         return h_c, 1.0, True
@@ -334,17 +340,22 @@ def _minimise_float(d: float) -> tuple[float, float, bool]:
         raise RuntimeError(f"no minimum of h(rho_0) found for delta = {d}")
     if up.size > 1:
         raise RuntimeError(f"h(rho_0) has {up.size} local minima for delta = {d}")
-    a, b = grid[up[0]], grid[up[0] + 1]
-    cheb = np.polynomial.Chebyshev.interpolate(lambda x: _dh_numpy(x, d), 12, domain=[a, b])
-    roots = [r.real for r in cheb.roots() if abs(r.imag) < 1e-9 * (b - a) and a <= r.real <= b]
-    r = roots[0] if len(roots) == 1 else 0.5 * (a + b)
-    curv = cheb.deriv()
-    for _ in range(8):  # Newton on the exact slope, curvature from the interpolant
-        hv, slope_r = _h_dh_numpy(r, d)
-        step = slope_r / curv(r)
-        if abs(step) <= 8 * np.finfo(float).eps * r:
+    i = up[0]
+    # safeguarded secant on the exact slope (superlinear), kept inside the sign-change bracket
+    a, b, sa, sb = grid[i], grid[i + 1], slope[i], slope[i + 1]
+    x0, s0, x1, s1 = a, sa, b, sb
+    for _ in range(60):
+        r = x1 - s1 * (x1 - x0) / (s1 - s0) if s1 != s0 else 0.5 * (a + b)
+        if not a < r < b:
+            r = 0.5 * (a + b)
+        hv, sr = _h_dh_numpy(r, d)
+        if sr < 0:
+            a, sa = r, sr
+        else:
+            b, sb = r, sr
+        x0, s0, x1, s1 = x1, s1, r, sr
+        if abs(x1 - x0) <= 8 * np.finfo(float).eps * r or sr == 0:
             break
-        r = min(max(r - step, a), b)
     return float(hv), float(r), False
 
 

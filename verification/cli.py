@@ -36,38 +36,62 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 def _theory_hs(args: argparse.Namespace) -> dict:
     import theory
 
-    r = theory.existence_limit(args.delta, digits=args.digits)
-    as_out = str if args.digits else float
+    import mpmath as mp
+
+    if args.digits:
+        with mp.workdps(args.digits + 20):  # read the decimal delta at full precision
+            delta_in = mp.mpf(args.delta)
+    else:
+        delta_in = float(args.delta)
+    r = theory.existence_limit(delta_in, digits=args.digits)
+
+    def as_out(v):
+        return mp.nstr(v, args.digits) if args.digits else float(v)
+
     return {
         "quantity": "h_s",
-        "delta": args.delta,
+        "delta": args.delta if args.digits else float(args.delta),
         "digits": args.digits,
         "h_s": as_out(r.h_s),
         "rho0": as_out(r.rho0),
         "supercritical": bool(r.supercritical),
-        "h_c": float(theory.neutral_curve(args.delta)),
+        "h_c": float(r.h_c),
     }
 
 
 def _theory_hc(args: argparse.Namespace) -> dict:
     import theory
 
-    return {"quantity": "h_c", "delta": args.delta, "h_c": float(theory.neutral_curve(args.delta))}
+    d = float(args.delta)
+    return {"quantity": "h_c", "delta": d, "h_c": float(theory.neutral_curve(d))}
 
 
 def _theory_front(args: argparse.Namespace) -> dict:
     import theory
 
-    return {"quantity": "V", "delta": args.delta, "V": float(theory.front_speed(args.delta))}
+    d = float(args.delta)
+    return {"quantity": "V", "delta": d, "V": float(theory.front_speed(d))}
+
+
+def _real_text(text: str) -> str:
+    """A real-number argument kept as text, so that --digits reads delta exactly (0.5000001
+    means that decimal, not its nearest binary float)."""
+    try:
+        float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a real number: {text!r}") from None
+    return text
 
 
 def _cmd_theory(args: argparse.Namespace) -> int:
+    from .registry import _jsonable
+
     try:
         out = args.theory_fn(args)
     except ValueError as exc:
         print(f"avalanches theory {args.quantity}: {exc}", file=sys.stderr)
         return 2
-    print(json.dumps(out, indent=2))
+    print(json.dumps(_jsonable(out), indent=2))
     return 0
 
 
@@ -92,15 +116,15 @@ def build_parser() -> argparse.ArgumentParser:
     th = sub.add_parser("theory", help="evaluate an analytic result, print JSON")
     tsub = th.add_subparsers(dest="quantity", required=True)
     hs = tsub.add_parser("hs", help="existence limit h_s(delta) of the flowing state (Eq. 8)")
-    hs.add_argument("--delta", type=float, required=True)
+    hs.add_argument("--delta", type=_real_text, required=True)
     hs.add_argument("--digits", type=int, default=None,
                     help="evaluate with mpmath to this many significant digits")
     hs.set_defaults(theory_fn=_theory_hs)
     hc = tsub.add_parser("hc", help="neutral curve h_c(delta) (Eq. 7)")
-    hc.add_argument("--delta", type=float, required=True)
+    hc.add_argument("--delta", type=_real_text, required=True)
     hc.set_defaults(theory_fn=_theory_hc)
     fr = tsub.add_parser("front", help="front speed V(delta)")
-    fr.add_argument("--delta", type=float, required=True)
+    fr.add_argument("--delta", type=_real_text, required=True)
     fr.set_defaults(theory_fn=_theory_front)
     th.set_defaults(fn=_cmd_theory)
 

@@ -236,8 +236,9 @@ def _near_half_table(ks=(2, 3, 4, 5, 6, 7, 8)) -> list[dict]:
     nxt = asymptotics.near_half_derivation()
     rows = []
     for k in ks:
-        eps = mp.mpf(10) ** (-k)
-        d = mp.mpf(1) / 2 + eps
+        with mp.workdps(40):  # delta = 1/2 + 10^-k exactly enough: eps keeps 30+ digits
+            eps = mp.mpf(10) ** (-k)
+            d = mp.mpf(1) / 2 + eps
         hs = stationary.existence_limit(d, digits=20).h_s
         one = -mp.sqrt(2) * mp.log(eps) + const
         two = one + float(nxt["next"].subs(nxt["eps"], float(eps)))
@@ -389,7 +390,7 @@ def check_stability_diagram() -> Outcome:
               "stability by the principal eigenvalue of the linearisation (static state: "
               "mu_0 = lambda(h)). Every point falls in the region h_s and h_c predict "
               f"({len(rows) - len(mism)}/{len(rows)}). The three-region picture holds only "
-              "for 1/2 < delta < 2 with delta > 1: for 1/2 < delta <= 1 rho = 1 is stable at "
+              "for 1 < delta < 2: for 1/2 < delta <= 1 rho = 1 is stable at "
               "every depth (h_c infinite), so there are two regions (static, bistable); for "
               "delta >= 2 h_s = h_c and the bistable band is empty (static, flow); for "
               "delta <= 1/2 no flowing state exists. The time-stepping check of the regions "

@@ -1,0 +1,652 @@
+"""Mean velocity along the flowing branch (Eqs. 8-10), its scalings, and the deep chute (Eq. 4).
+
+Notation. ``gsin_over_eta`` = g sin(varphi)/eta. The flux is taken downhill (the
+``convention="downhill"`` of :mod:`theory.flow`), J = (g sin varphi/eta) int_{-h}^0 z^2 (1 - rho)
+dz >= 0 (Eq. 10 after swapping the order of integration), and vbar = J/h. Stationary layers are
+the profiles of Eq. (8) with surface value rho_0, of depth h(rho_0; delta) (:mod:`theory.stationary`);
+the flowing branch is the stable one, rho_0 below the minimiser rho_0* of h(rho_0).
+
+1. Near the existence limit (text after Eq. 10, :func:`fold_scaling`).
+   * 1/2 < delta < 2 (subcritical): h(rho_0) has a quadratic minimum (a fold),
+     h - h_s = (h''/2)(rho_0 - rho_0*)^2 + ..., while vbar(rho_0) is smooth with vbar(rho_0*) =
+     vbar_s > 0. Hence vbar - vbar_s = C (h - h_s)^{1/2}, C = -vbar'(rho_0*) sqrt(2/h''), and vbar
+     itself tends to the finite vbar_s: the flow starts with a jump (hysteresis), not from zero.
+   * delta > 2 (supercritical, h_s = h_c): rho = 1 - a cos(pi z/2h) + O(a^2) (Eq. 11), so
+     J = (g sin varphi/eta) alpha_hat h^3 a with alpha_hat = 2(pi^2 - 8)/pi^3 (Eq. 10 on the ansatz),
+     and h - h_c = h_1 a + h_2 a^2 (:func:`theory.asymptotics.small_amplitude_coefficients`) with
+     h_1 > 0: vbar = (g sin varphi/eta) alpha_hat h_c^2 (h - h_c)/h_1, exponent 1.
+   * delta = 2: h_1 = 0, so a = ((h - h_c)/h_2)^{1/2} and vbar itself scales with exponent 1/2.
+
+2. Deep chute (paragraph after Eq. 10, :func:`deep_chute_derivation`). As h -> infinity the
+   flowing profile has rho_0 -> 0, c(rho_0) -> 0 and rho_z^2 = G(rho) - G(0) = rho^2 q(rho),
+   q = rho^2/2 - 2(delta + 1) rho/3 + delta > 0 on [0, 1] for delta > 1/2. With s = z + h (height
+   above the bed) and u = 1/rho the first integral becomes u_s^2 = Q(u), Q a quadratic, so
+   u_ss = Q'(u)/2 is *linear*: u = p + A e^{kappa s} + B e^{-kappa s}, kappa = sqrt(delta),
+   p = (delta + 1)/(3 delta); u(0) = 1 and u_s^2 = Q(u) fix A > B. The boundary layer
+   rho_bl(s) = 1/u(s) decays like e^{-kappa s}/A into the fluid bulk rho ~ 0; the surface value is
+   rho_0 = (2/A) e^{-kappa h} (1 + O(rho_0)) (the layer plus its mirror image in z = 0).
+   At delta = 1/2, A = B = 0: the layer detaches from the bed into the standing heteroclinic
+   front rho = 1/(1 + e^{(s - s_f)/sqrt 2}) (rho = 1 below, 0 above; free position s_f).
+   Mean velocity: with z^2 = (h - s)^2 in Eq. (10),
+       vbar = (g sin varphi/eta) (h^2/3 - M_0 h + 2 M_1 - M_2/h) + O(h^2 rho_0^2),
+   M_k = int_0^inf s^k rho_bl ds, M_0 in closed form. The O(rho_0) corrections cancel: the
+   mirror-image part of the true profile adds to int z^2 rho exactly what the tail of the
+   moments beyond s = h removes, so the series is exact to round-off once rho_0 < 1e-8.
+
+3. Along the branch (:class:`FlowingBranch`): vbar(h) is interpolated in t = logit(rho_0) on
+   Chebyshev nodes between the fold (or rho_0 = 1 - 1e-6 when supercritical) and rho_0 = 1e-8,
+   each node a spectral profile of :func:`theory.stationary.profile` with the flux of
+   :func:`theory.flow.flux`; beyond rho_0 = 1e-8 the deep-chute series is used (exact there),
+   below rho_0 = 1 - 1e-6 (supercritical only) the small-amplitude law.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import sympy as sp
+
+from . import flow, stationary
+from .asymptotics import small_amplitude_coefficients
+from .model import first_integral_G, reaction
+from .symbols import delta, eta, g, h, rho, varphi
+
+s = sp.Symbol("s", nonnegative=True)  # height above the bed, s = z + h
+s_f = sp.Symbol("s_f", real=True)  # position of the delta = 1/2 front
+_dp = sp.Symbol("delta", positive=True)  # delta > 1/2 > 0: lets sympy take square roots
+_u = sp.Symbol("u", positive=True)  # u = 1/rho
+M0_, M1_, M2_ = sp.symbols("M_0 M_1 M_2", positive=True)  # moments of the boundary layer
+
+RHO_DEEP = 1e-8  # below this surface value the deep-chute series is exact to round-off
+A_NEAR = 1e-6  # supercritical: for 1 - rho_0 below this the small-amplitude law is used
+_N_FLUX = 128  # Chebyshev points for the flux of one profile (converged to 1e-15 for h < 40)
+_N_BRANCH = 49  # Chebyshev nodes in t = logit(rho_0) along the branch
+
+
+# ---------------------------------------------------------------------------- validation
+
+
+def _check_delta(delta_) -> float:
+    try:
+        d = float(delta_)
+    except (TypeError, ValueError):
+        raise ValueError(f"delta must be a real number, got {delta_!r}") from None
+    if not math.isfinite(d) or d <= 0.5:
+        raise ValueError(f"the flowing branch and the deep-chute layer need a finite delta > 1/2 "
+                         f"(got {delta_!r}); at delta = 1/2 the layer detaches into the "
+                         "standing front (see deep_chute_derivation().heteroclinic)")
+    return d
+
+
+def _check_gsin(gsin_over_eta) -> float:
+    try:
+        G = float(gsin_over_eta)
+    except (TypeError, ValueError):
+        raise ValueError(f"gsin_over_eta must be a real number, got {gsin_over_eta!r}") from None
+    if not math.isfinite(G) or G < 0:
+        raise ValueError(f"gsin_over_eta = g sin(varphi)/eta must be finite and >= 0, got {G}")
+    return G
+
+
+def _check_depths(h_, h_min: float, what: str) -> np.ndarray:
+    hh = np.asarray(h_, dtype=float)
+    if not np.all(np.isfinite(hh)):
+        raise ValueError(f"h must be finite (got NaN or inf in {h_!r})")
+    if np.any(hh < h_min):
+        raise ValueError(f"h = {hh[hh < h_min].ravel()[:3]} is below {what} = {h_min:.15g}: "
+                         "no flowing stationary state exists there")
+    return hh
+
+
+def _out(arr: np.ndarray, like):
+    return float(arr) if np.ndim(like) == 0 else arr
+
+
+# ---------------------------------------------------------------------------- deep chute
+
+
+@dataclass(frozen=True)
+class DeepChuteDerivation:
+    """Steps of the deep-chute solution of Eq. (4) (sympy; delta as a positive symbol).
+
+    G_deep     G(rho) - G(0): rho_z^2 on the profile with rho_0 -> 0 (first integral, Eq. 8)
+    q          G_deep / rho^2, the quadratic of the boundary layer
+    Q          u_s^2 = Q(u) for u = 1/rho, a quadratic in u
+    linear_ode Eq(u_ss, Q'(u)/2): linear in u
+    general    general solution of linear_ode (constants C1, C2)
+    p, A, B    u = p + A e^{kappa s} + B e^{-kappa s} with u(0) = 1, u_s^2 = Q(u), u_s(0) > 0
+    kappa      sqrt(delta), the decay rate of the layer into the fluid bulk
+    rho_bl     1/u(s): rho = 1 at the bed s = 0, rho -> 0 as s -> infinity
+    residual   rho_bl'' + f(rho_bl), simplified (0: an exact solution of Eq. 4)
+    first_integral_residual  rho_bl'^2 - G_deep(rho_bl), simplified (0)
+    M0         int_0^inf rho_bl ds in closed form
+    J_series   J eta/(g sin varphi) in h and the moments M_0, M_1, M_2
+    vbar_series  J_series / h
+    heteroclinic  the delta = 1/2 limit: rho = 1/(1 + exp((s - s_f)/sqrt 2))
+    heteroclinic_residual  its Eq. (4) residual at delta = 1/2 (0)
+    """
+
+    G_deep: sp.Expr
+    q: sp.Expr
+    Q: sp.Expr
+    linear_ode: sp.Eq
+    general: sp.Expr
+    p: sp.Expr
+    A: sp.Expr
+    B: sp.Expr
+    kappa: sp.Expr
+    rho_bl: sp.Expr
+    residual: sp.Expr
+    first_integral_residual: sp.Expr
+    M0: sp.Expr
+    J_series: sp.Expr
+    vbar_series: sp.Expr
+    heteroclinic: sp.Expr
+    heteroclinic_residual: sp.Expr
+
+
+def _layer_constants(general: sp.Expr, Q: sp.Expr, kappa: sp.Expr):
+    """Fix C1, C2 of u = p + C1 e^{-kappa s} + C2 e^{kappa s}: u(0) = 1, u_s^2 = Q(u), u_s(0) > 0."""
+    C1, C2 = sp.Symbol("C1"), sp.Symbol("C2")
+    # u_s^2 - Q(u) is constant along any solution of the linear ODE: it must vanish
+    invariant = sp.simplify(sp.expand(general.diff(s) ** 2 - Q.subs(_u, general)))
+    if invariant.has(s):
+        raise RuntimeError(f"u_s^2 - Q(u) should not depend on s, got {invariant}")
+    sols = sp.solve([sp.Eq(general.subs(s, 0), 1), invariant], [C1, C2], dict=True)
+    # rho decreases away from the bed: u_s(0) = kappa (C2 - C1) > 0
+    test = {_dp: sp.Rational(3, 2)}
+    sol = next(x for x in sols if (x[C2] - x[C1]).subs(test) > 0)
+    p = general.subs({C1: 0, C2: 0})
+    return sp.simplify(p), sp.simplify(sol[C2]), sp.simplify(sol[C1])
+
+
+def _moment0(p: sp.Expr, A: sp.Expr, B: sp.Expr, kappa: sp.Expr) -> sp.Expr:
+    """int_0^inf ds / (p + A e^{kappa s} + B e^{-kappa s}) in closed form.
+
+    w = e^{kappa s}: (1/kappa) int_1^inf dw / (A (w - r_+)(w - r_-)); the roots r_- < r_+ < 1
+    are written r_+ = 1 - c_1, r_- = 1 - c_1 - c_2 with c_1, c_2 > 0 so sympy integrates to logs.
+    """
+    w = sp.Symbol("w", positive=True)
+    c1, c2 = sp.symbols("c_1 c_2", positive=True)
+    partial = sp.integrate(1 / ((w - 1 + c1) * (w - 1 + c1 + c2)), (w, 1, sp.oo))
+    r_plus, r_minus = sp.solve(sp.Eq(A * w**2 + p * w + B, 0), w)
+    if (r_plus - r_minus).subs(_dp, sp.Rational(3, 2)) < 0:
+        r_plus, r_minus = r_minus, r_plus
+    val = partial.subs({c1: 1 - r_plus, c2: r_plus - r_minus}) / (A * kappa)
+    return sp.simplify(sp.expand_log(val, force=True))
+
+
+@lru_cache(maxsize=1)
+def deep_chute_derivation() -> DeepChuteDerivation:
+    """Derive the deep-chute boundary layer of Eq. (4) and the mean-velocity series (Eq. 10)."""
+    G = first_integral_G(rho).subs(delta, _dp)
+    G_deep = sp.expand(G - G.subs(rho, 0))  # c(rho_0) -> 0 as rho_0 -> 0 (Eq. 8)
+    q = sp.factor(sp.cancel(G_deep / rho**2))
+    Q = sp.expand(sp.cancel(_u**4 * G_deep.subs(rho, 1 / _u)))  # rho_s^2 / rho^4
+    lin = sp.expand(sp.diff(Q, _u) / 2)  # d/ds of u_s^2 = Q(u) divided by 2 u_s
+    uf = sp.Function("u")
+    general = sp.dsolve(sp.Eq(uf(s).diff(s, 2), lin.subs(_u, uf(s))), uf(s)).rhs
+    kappa = sp.sqrt(_dp)
+    p, A, B = _layer_constants(general, Q, kappa)
+    u_sol = p + A * sp.exp(kappa * s) + B * sp.exp(-kappa * s)
+    rho_bl = 1 / u_sol
+    f = reaction(rho, _dp)
+    residual = sp.simplify(sp.diff(rho_bl, s, 2) + f.subs(rho, rho_bl))
+    fi_res = sp.simplify(sp.diff(rho_bl, s) ** 2 - G_deep.subs(rho, rho_bl))
+    M0 = _moment0(p, A, B, kappa)
+    # J eta/(g sin varphi) = int_0^h (h - s)^2 (1 - rho) ds; with rho = rho_bl and the moments
+    # taken to infinity (the exponentially small tails cancel, see the module docstring)
+    Mk = (M0_, M1_, M2_)
+    z2 = sp.Poly(sp.expand((h - s) ** 2), s)
+    rho_part = sum(z2.coeff_monomial(s**k) * Mk[k] for k in range(3))
+    J_series = sp.expand(sp.integrate((h - s) ** 2, (s, 0, h)) - rho_part)
+    half = sp.Rational(1, 2)
+    het = 1 / (1 + sp.exp((s - s_f) / sp.sqrt(2)))
+    het_res = sp.simplify(sp.diff(het, s, 2) + reaction(het, half))
+    return DeepChuteDerivation(G_deep, q, Q, sp.Eq(sp.Symbol("u_ss"), lin), general, p, A, B,
+                               kappa, rho_bl, residual, fi_res, M0, J_series,
+                               sp.expand(J_series / h), het, het_res)
+
+
+@dataclass(frozen=True)
+class DeepChuteCoefficients:
+    """Numbers of the deep-chute layer rho_bl(s) = 1/(p + A e^{kappa s} + B e^{-kappa s}).
+
+    M0, M1, M2  moments int_0^inf s^k rho_bl ds (M0 closed form; M1, M2 by quadrature, error
+                below ~1e-13 relative, quad's estimate in ``quad_error``)
+    b1, b0, bm1 vbar eta/(g sin varphi) = h^2/3 - b1 h + b0 - bm1/h: b1 = M0, b0 = 2 M1, bm1 = M2
+    rho0_prefactor  rho_0 = rho0_prefactor e^{-kappa h} (1 + O(rho_0)), = 2/A
+    """
+
+    delta: float
+    kappa: float
+    p: float
+    A: float
+    B: float
+    M0: float
+    M1: float
+    M2: float
+    b1: float
+    b0: float
+    bm1: float
+    rho0_prefactor: float
+    quad_error: float
+
+
+@lru_cache(maxsize=1)
+def _deep_lambdas():
+    d = deep_chute_derivation()
+    return tuple(sp.lambdify(_dp, e, "math") for e in (d.p, d.A, d.B, d.M0))
+
+
+def _rho_bl(sigma, p: float, A: float, B: float):
+    """rho_bl at kappa s = sigma >= 0, written with e^{-sigma} (no overflow for large s)."""
+    e = np.exp(-np.asarray(sigma, dtype=float))
+    return e / (p * e + A + B * e * e)
+
+
+@lru_cache(maxsize=64)
+def deep_chute_coefficients(delta_: float) -> DeepChuteCoefficients:
+    """Coefficients of the deep-chute layer and of the mean-velocity series (see module doc)."""
+    from scipy.integrate import quad
+
+    d = _check_delta(delta_)
+    fp, fA, fB, fM0 = _deep_lambdas()
+    p, A, B, k = fp(d), fA(d), fB(d), math.sqrt(d)
+    moments, err = [], 0.0
+    for j in (1, 2):  # M_j = kappa^{-(j+1)} int_0^inf sigma^j rho_bl(sigma) d sigma
+        val, e = quad(lambda sg, j=j: sg**j * _rho_bl(sg, p, A, B), 0, np.inf,
+                      epsabs=0, epsrel=1e-13, limit=200)
+        moments.append(val / k ** (j + 1))
+        err = max(err, e / abs(val))
+    M0 = fM0(d)
+    return DeepChuteCoefficients(d, k, p, A, B, M0, moments[0], moments[1], M0, 2 * moments[0],
+                                 moments[1], 2 / A, err)
+
+
+def deep_chute_profile(z_, h_: float, delta_: float):
+    """The deep-chute boundary layer rho_bl(z + h) of Eq. (4) on -h <= z <= 0 (h >> 1).
+
+    Exact solution of rho'' + f(rho) = 0 with rho = 1 at the bed and rho -> 0 above it; the
+    finite-depth profile differs from it by about rho_0 = (2/A) e^{-sqrt(delta) h} (near z = 0).
+    """
+    c = deep_chute_coefficients(_check_delta(delta_))
+    hv = float(h_)
+    if not math.isfinite(hv) or hv <= 0:
+        raise ValueError(f"h must be a positive finite depth, got {h_!r}")
+    zz = np.asarray(z_, dtype=float)
+    if not np.all(np.isfinite(zz)) or np.any((zz < -hv * (1 + 1e-13)) | (zz > 0)):
+        raise ValueError(f"z must be finite and lie in [-h, 0] = [{-hv}, 0]")
+    return _out(_rho_bl(c.kappa * np.maximum(zz + hv, 0.0), c.p, c.A, c.B), z_)
+
+
+def deep_chute_mean_velocity(h_, delta_: float, gsin_over_eta: float = 1.0):
+    """vbar = (g sin varphi/eta)(h^2/3 - M0 h + 2 M1 - M2/h), Eq. (10) for the deep chute.
+
+    Relative error O(rho_0^2), rho_0 = (2/A) e^{-sqrt(delta) h}: below 1e-15 once rho_0 < 1e-8.
+    """
+    c = deep_chute_coefficients(_check_delta(delta_))
+    G = _check_gsin(gsin_over_eta)
+    hh = _check_depths(h_, 1e-300, "0")
+    return _out(G * (hh**2 / 3 - c.b1 * hh + c.b0 - c.bm1 / hh), h_)
+
+
+def _deep_dvbar_dh(hh, c: DeepChuteCoefficients):
+    return 2 * hh / 3 - c.b1 + c.bm1 / hh**2
+
+
+# ---------------------------------------------------------------------------- threshold laws
+
+
+@dataclass(frozen=True)
+class ThresholdScalingDerivation:
+    """Small-amplitude mean velocity at the supercritical onset (sympy, per unit g sin/eta).
+
+    alpha_hat   J / ((g sin varphi/eta) h^3 a) for rho = 1 - a cos(pi z/2h) (Eqs. 10-11)
+    vbar_amp    vbar to first order in a = 1 - rho_0 at h = h_c: alpha_hat h_c^2 a
+    C_linear    delta > 2: vbar ~ C_linear (h - h_c), C_linear = alpha_hat h_c^2 / h_1
+    C_half      delta = 2: vbar ~ C_half (h - h_c)^{1/2}, C_half = alpha_hat h_c^2 / sqrt(h_2)
+    h_c, h_1, h_2  coefficients of h(a) = h_c + h_1 a + h_2 a^2 (theory.asymptotics)
+    """
+
+    alpha_hat: sp.Expr
+    vbar_amp: sp.Expr
+    C_linear: sp.Expr
+    C_half: sp.Expr
+    h_c: sp.Expr
+    h_1: sp.Expr
+    h_2: sp.Expr
+
+
+@lru_cache(maxsize=1)
+def threshold_scaling_derivation() -> ThresholdScalingDerivation:
+    """Derive vbar near h_c for delta >= 2 from Eqs. (8), (10), (11)."""
+    h0, h1, h2 = small_amplitude_coefficients(2)
+    alpha_hat = sp.simplify(flow.flux_derivation("paper").alpha * eta / (g * sp.sin(varphi)))
+    a = sp.Symbol("a", positive=True)
+    vbar_amp = alpha_hat * h0**2 * a  # J/h with J = alpha_hat h^3 a at h = h_c
+    eps = sp.Symbol("epsilon", positive=True)  # h - h_c
+    a_lin = sp.solve(sp.Eq(h1 * a, eps), a)[0]
+    C_lin = sp.simplify(vbar_amp.subs(a, a_lin) / eps)
+    two = sp.Integer(2)
+    a_half = sp.solve(sp.Eq((h2 * a**2).subs(delta, two), eps), a)[0]
+    C_half = sp.simplify(vbar_amp.subs(delta, two).subs(a, a_half) / sp.sqrt(eps))
+    return ThresholdScalingDerivation(alpha_hat, vbar_amp, C_lin, C_half, h0, h1, h2)
+
+
+@dataclass(frozen=True)
+class FoldScaling:
+    """vbar - vbar_s ~ coefficient (h - h_s)^exponent at the onset of the flowing branch.
+
+    regime      "subcritical" (1/2 < delta < 2: fold, vbar_s > 0), "critical" (delta = 2) or
+                "supercritical" (delta > 2); for the last two h_s = h_c and vbar_s = 0
+    rho0_star   surface value at h_s (1 when the branch starts at rho = 1)
+    d2h         h''(rho_0*) (subcritical; nan otherwise)
+    dvbar_drho0 d vbar / d rho_0 at rho_0* along the family of profiles (subcritical)
+    coefficient C, including gsin_over_eta
+    error       estimate of the relative error of C (Richardson difference; 0 when exact)
+    """
+
+    delta: float
+    regime: str
+    h_s: float
+    rho0_star: float
+    vbar_s: float
+    exponent: float
+    coefficient: float
+    d2h: float
+    dvbar_drho0: float
+    gsin_over_eta: float
+    error: float
+
+    def increment(self, h_):
+        """C (h - h_s)^exponent: the leading vbar - vbar_s for h just above h_s."""
+        hh = _check_depths(h_, self.h_s, "h_s")
+        return _out(self.coefficient * (hh - self.h_s) ** self.exponent, h_)
+
+
+def _richardson(fn, x0: float, step: float) -> tuple[float, float]:
+    """Central difference f'(x0) with one Richardson step; returns (value, |difference|)."""
+    d1 = (fn(x0 + step) - fn(x0 - step)) / (2 * step)
+    d2 = (fn(x0 + 2 * step) - fn(x0 - 2 * step)) / (4 * step)
+    val = (4 * d1 - d2) / 3
+    return val, abs(val - d1)
+
+
+@lru_cache(maxsize=64)
+def _fold_unit(d: float) -> FoldScaling:
+    lim = stationary.existence_limit(d)
+    if lim.supercritical:
+        ts = threshold_scaling_derivation()
+        if d == 2.0:
+            C, p, regime = float(ts.C_half), 0.5, "critical"
+        else:
+            C, p, regime = float(ts.C_linear.subs(delta, d)), 1.0, "supercritical"
+        return FoldScaling(d, regime, lim.h_s, 1.0, 0.0, p, C, math.nan, math.nan, 1.0, 0.0)
+    r = lim.rho0
+    tau = 1e-3 * min(r, 1 - r)  # FD step: truncation O(tau^4) after Richardson, round-off 1e-14/tau
+    Jp, eJ = _richardson(lambda x: _unit_state(x, d)[1], r, tau)
+    h2, eh = _richardson(lambda x: float(stationary.dh_drho0(x, d)), r, tau)
+    vs = _unit_state(r, d)[1] / lim.h_s
+    dv = Jp / lim.h_s  # h'(rho_0*) = 0: d(J/h) = J'/h at the fold
+    C = -dv * math.sqrt(2 / h2)
+    err = eJ / abs(Jp) + 0.5 * eh / abs(h2)
+    return FoldScaling(d, "subcritical", lim.h_s, r, vs, 0.5, C, h2, dv, 1.0, err)
+
+
+def fold_scaling(delta_: float, gsin_over_eta: float = 1.0) -> FoldScaling:
+    """Onset law of the mean velocity on the flowing branch (see the module docstring, part 1)."""
+    d = _check_delta(delta_)
+    G = _check_gsin(gsin_over_eta)
+    f = _fold_unit(d)
+    return FoldScaling(f.delta, f.regime, f.h_s, f.rho0_star, G * f.vbar_s, f.exponent,
+                       G * f.coefficient, f.d2h, G * f.dvbar_drho0, G, f.error)
+
+
+# ---------------------------------------------------------------------------- states
+
+
+@dataclass(frozen=True)
+class FlowingState:
+    """A stationary layer of Eq. (4) and its flux (Eq. 10, downhill) and mean velocity.
+
+    branch  "flowing" (rho_0 below the minimiser, stable) or "threshold" (above it)
+    method  "spectral" (profile of theory.stationary, Chebyshev flux), "deep-chute" (series,
+            exact to round-off for rho_0 < 1e-8) or "small-amplitude" (supercritical onset)
+    """
+
+    delta: float
+    rho0: float
+    h: float
+    J: float
+    vbar: float
+    gsin_over_eta: float
+    branch: str
+    method: str
+
+
+def _unit_state(r0: float, d: float) -> tuple[float, float]:
+    """(h, J) of the profile with surface value r0, g sin(varphi)/eta = 1."""
+    prof = stationary.profile(r0, d)
+    zz = flow.chebyshev_grid(prof.h, _N_FLUX)
+    J = flow.flux(zz, prof.rho_at(zz), 1.0, method="chebyshev", convention="downhill")
+    return prof.h, J
+
+
+def branch_state(rho0_: float, delta_: float, gsin_over_eta: float = 1.0) -> FlowingState:
+    """The stationary layer with surface value rho_0 (either branch), its J and vbar."""
+    d = _check_delta(delta_)
+    G = _check_gsin(gsin_over_eta)
+    r = float(rho0_)
+    lim = stationary.existence_limit(d)
+    hv, J = _unit_state(r, d)  # validates rho_0
+    branch = "flowing" if (lim.supercritical or r <= lim.rho0) else "threshold"
+    return FlowingState(d, r, hv, G * J, G * J / hv, G, branch, "spectral")
+
+
+def _logit(r: float) -> float:
+    return math.log(r) - math.log1p(-r)
+
+
+def _expit(t):
+    return 1.0 / (1.0 + np.exp(-t))
+
+
+def flowing_state(h_: float, delta_: float, gsin_over_eta: float = 1.0) -> FlowingState:
+    """The flowing-branch layer of depth h: rho_0 solved from Eq. (8), then J and vbar.
+
+    Root in t = logit(rho_0) (relative accuracy in rho_0, also for rho_0 ~ 1e-15) on the spectral
+    depth of :func:`theory.stationary.profile`; deep-chute series once rho_0 < 1e-8.
+    """
+    from scipy.optimize import brentq
+
+    d = _check_delta(delta_)
+    G = _check_gsin(gsin_over_eta)
+    br = flowing_branch(d)
+    hv = float(_check_depths(h_, br.h_s, "h_s"))
+    if hv >= br.h_deep:
+        c = deep_chute_coefficients(d)
+        v = float(deep_chute_mean_velocity(hv, d))
+        return FlowingState(d, c.rho0_prefactor * math.exp(-c.kappa * hv), hv, G * v * hv, G * v,
+                            G, "flowing", "deep-chute")
+    if hv < br.h_near:
+        return br._near_state(hv, G)
+    t_hi = br._t[1]
+    if hv == br.h_s or hv == br.h_near:
+        t = t_hi
+    else:
+        t = brentq(lambda tt: stationary.profile(float(_expit(tt)), d).h - hv, br._t[0], t_hi,
+                   xtol=1e-14, rtol=4 * np.finfo(float).eps)
+    st = branch_state(float(_expit(t)), d, G)
+    return FlowingState(d, st.rho0, hv, st.J, st.vbar, G, "flowing", "spectral")
+
+
+# ---------------------------------------------------------------------------- the branch
+
+
+@dataclass(frozen=True)
+class FlowingBranch:
+    """vbar(h) on the whole flowing branch at one delta (per unit g sin(varphi)/eta).
+
+    h_s, vbar_s   start of the branch (vbar_s = 0 when ``supercritical``)
+    h_deep        h(rho_0 = 1e-8): above it the deep-chute series (exact to round-off)
+    h_near        supercritical: h(rho_0 = 1 - 1e-6), below it the small-amplitude law
+                  (relative accuracy O(1 - rho_0) <= 1e-6); = h_s otherwise
+    interpolation_error  relative size of the last Chebyshev coefficients of log vbar(t) and
+                  log h(t), an estimate of the interpolation error of vbar
+    """
+
+    delta: float
+    h_s: float
+    vbar_s: float
+    supercritical: bool
+    h_deep: float
+    h_near: float
+    interpolation_error: float
+    _t: tuple[float, float]
+    _log_h: np.polynomial.Chebyshev
+    _log_v: np.polynomial.Chebyshev
+    _fold: FoldScaling
+
+    def _t_of_h(self, hv: float) -> float:
+        from scipy.optimize import brentq
+
+        lo, hi = self._t
+        if hv >= self.h_deep:
+            return lo
+        if hv <= self.h_near:
+            return hi
+        target = math.log(hv)
+        return brentq(lambda t: self._log_h(t) - target, lo, hi, xtol=1e-15,
+                      rtol=4 * np.finfo(float).eps)
+
+    def _near_a(self, hv: float) -> float:
+        ts = threshold_scaling_derivation()
+        h1 = float(ts.h_1.subs(delta, self.delta))
+        h2 = float(ts.h_2.subs(delta, self.delta))
+        eps = hv - self.h_s
+        return 2 * eps / (h1 + math.sqrt(h1 * h1 + 4 * h2 * eps))  # root of h1 a + h2 a^2 = eps
+
+    def _near_state(self, hv: float, G: float) -> FlowingState:
+        a = self._near_a(hv)
+        v = float(threshold_scaling_derivation().alpha_hat) * self.h_s**2 * a
+        return FlowingState(self.delta, 1 - a, hv, G * v * hv, G * v, G, "flowing",
+                            "small-amplitude")
+
+    def _vbar1(self, hv: float) -> float:
+        if hv >= self.h_deep:
+            return float(deep_chute_mean_velocity(hv, self.delta))
+        if hv < self.h_near:
+            return self._near_state(hv, 1.0).vbar
+        return float(np.exp(self._log_v(self._t_of_h(hv))))
+
+    def vbar(self, h_, gsin_over_eta: float = 1.0):
+        """Mean velocity J/h at depth(s) h >= h_s."""
+        G = _check_gsin(gsin_over_eta)
+        hh = _check_depths(h_, self.h_s, "h_s")
+        out = np.array([self._vbar1(float(x)) for x in hh.ravel()]).reshape(hh.shape)
+        return _out(G * out, h_)
+
+    def rho0(self, h_):
+        """Surface value rho_0 of the flowing layer of depth h."""
+        hh = _check_depths(h_, self.h_s, "h_s")
+        c = deep_chute_coefficients(self.delta)
+        out = []
+        for x in hh.ravel():
+            if x >= self.h_deep:
+                out.append(c.rho0_prefactor * math.exp(-c.kappa * x))
+            elif x < self.h_near:
+                out.append(1 - self._near_a(float(x)))
+            else:
+                out.append(float(_expit(self._t_of_h(float(x)))))
+        return _out(np.array(out).reshape(hh.shape), h_)
+
+    def _exp1(self, hv: float, increment: bool) -> float:
+        vs, hs = self.vbar_s, self.h_s
+        if hv == hs:
+            return self._fold.exponent if increment else math.inf
+        if hv >= self.h_deep:
+            c = deep_chute_coefficients(self.delta)
+            v = float(deep_chute_mean_velocity(hv, self.delta))
+            dv = _deep_dvbar_dh(hv, c)
+        elif hv < self.h_near:  # vbar = C (h - h_c)^p (1 + O(a))
+            p = self._fold.exponent
+            return p if increment else p * hv / (hv - hs)
+        else:
+            t = self._t_of_h(hv)
+            v = float(np.exp(self._log_v(t)))
+            dv = v * self._log_v.deriv()(t) / (hv * self._log_h.deriv()(t))
+        return (hv - hs) * dv / (v - vs) if increment else hv * dv / v
+
+    def exponent(self, h_, increment: bool = False):
+        """Local exponent d log vbar / d log h, or with ``increment=True``
+        d log(vbar - vbar_s) / d log(h - h_s)."""
+        hh = _check_depths(h_, self.h_s, "h_s")
+        out = np.array([self._exp1(float(x), increment) for x in hh.ravel()]).reshape(hh.shape)
+        return _out(out, h_)
+
+
+@lru_cache(maxsize=64)
+def _branch(d: float) -> FlowingBranch:
+    fold = _fold_unit(d)
+    sup = fold.regime != "subcritical"
+    t_hi = _logit(1 - A_NEAR) if sup else _logit(fold.rho0_star)
+    t_lo = _logit(RHO_DEEP)
+    n = _N_BRANCH - 1
+    tk = t_lo + (t_hi - t_lo) * (1 - np.cos(np.pi * np.arange(n + 1) / n)) / 2
+    hk, vk = np.empty(n + 1), np.empty(n + 1)
+    for i, t in enumerate(tk):
+        hk[i], J = _unit_state(float(_expit(t)), d)
+        vk[i] = J / hk[i]
+    if not sup:
+        hk[-1], vk[-1] = fold.h_s, fold.vbar_s  # the fold itself (existence_limit's h_s)
+    dom = [t_lo, t_hi]
+    log_h = np.polynomial.Chebyshev.fit(tk, np.log(hk), n, domain=dom)
+    log_v = np.polynomial.Chebyshev.fit(tk, np.log(vk), n, domain=dom)
+    err = max(np.max(np.abs(c.coef[-3:])) for c in (log_h, log_v))
+    return FlowingBranch(d, fold.h_s, fold.vbar_s, sup, float(hk[0]), float(hk[-1]) if sup
+                         else fold.h_s, float(err), (t_lo, t_hi), log_h, log_v, fold)
+
+
+def flowing_branch(delta_: float) -> FlowingBranch:
+    """The flowing branch vbar(h) at this delta (cached; see :class:`FlowingBranch`)."""
+    return _branch(_check_delta(delta_))
+
+
+def mean_velocity(h_, delta_: float, gsin_over_eta: float = 1.0):
+    """Mean velocity vbar = J/h of the flowing stationary layer of depth h (Eqs. 8-10).
+
+    Accepts a float or an array of depths h >= h_s(delta); vbar(h_s) = vbar_s > 0 for
+    delta < 2 (the branch starts at a fold), 0 for delta >= 2.
+    """
+    return flowing_branch(delta_).vbar(h_, gsin_over_eta)
+
+
+def local_exponent(h_, delta_: float, increment: bool = False):
+    """d log vbar / d log h along the flowing branch (``increment=True``: the exponent of
+    vbar - vbar_s against h - h_s). Tends to 2 + 3 M0/h as h -> infinity."""
+    return flowing_branch(delta_).exponent(h_, increment)
+
+
+__all__ = [
+    "DeepChuteCoefficients",
+    "DeepChuteDerivation",
+    "FlowingBranch",
+    "FlowingState",
+    "FoldScaling",
+    "ThresholdScalingDerivation",
+    "branch_state",
+    "deep_chute_coefficients",
+    "deep_chute_derivation",
+    "deep_chute_mean_velocity",
+    "deep_chute_profile",
+    "flowing_branch",
+    "flowing_state",
+    "fold_scaling",
+    "local_exponent",
+    "mean_velocity",
+    "threshold_scaling_derivation",
+]
