@@ -22,15 +22,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-
-def f(rho: float, delta: float) -> float:
-    """Local term of Eq. (4), written here independently of theory.model."""
-    return rho * (1.0 - rho) * (rho - delta)
-
-
-def df(rho: float, delta: float) -> float:
-    """d f / d rho."""
-    return -3.0 * rho**2 + 2.0 * (1.0 + delta) * rho - delta
+from .model import df, f
 
 
 def _rhs(s, y, delta):

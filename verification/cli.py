@@ -34,9 +34,9 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
 
 def _theory_hs(args: argparse.Namespace) -> dict:
-    import theory
-
     import mpmath as mp
+
+    import theory
 
     if args.digits:
         with mp.workdps(args.digits + 20):  # read the decimal delta at full precision

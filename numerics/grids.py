@@ -1,0 +1,109 @@
+"""Uniform grids with boundary conditions, separated from the operators that act on them
+(as in py-pde: grids, then stencils/operators, then PDEs, steppers and trackers).
+
+A :class:`Grid1D` is a vertex-centred grid x_j = a + j dx, j = 0..n, on [a, b]. The unknowns
+are the values at the nodes that a boundary condition does not fix: a Dirichlet end is not an
+unknown, a Neumann end is; with periodic ends the node x_n coincides with x_0 and is dropped.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+BCKind = Literal["dirichlet", "neumann", "periodic"]
+
+
+@dataclass(frozen=True)
+class BC:
+    """A boundary condition at one end: u = value (Dirichlet) or du/dn = value (Neumann,
+    derivative along the outward normal), or periodic."""
+
+    kind: BCKind
+    value: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("dirichlet", "neumann", "periodic"):
+            raise ValueError(f"boundary condition must be dirichlet, neumann or periodic, "
+                             f"got {self.kind!r}")
+        if not math.isfinite(self.value):
+            raise ValueError(f"boundary value must be finite, got {self.value!r}")
+
+
+def dirichlet(value: float = 0.0) -> BC:
+    return BC("dirichlet", value)
+
+
+def neumann(value: float = 0.0) -> BC:
+    return BC("neumann", value)
+
+
+PERIODIC = BC("periodic")
+
+
+@dataclass(frozen=True)
+class Grid1D:
+    """Vertex-centred uniform grid on [a, b] with n intervals and a BC at each end."""
+
+    a: float
+    b: float
+    n: int
+    left: BC
+    right: BC
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.a) and math.isfinite(self.b) and self.b > self.a):
+            raise ValueError(f"need a finite interval a < b, got [{self.a}, {self.b}]")
+        if not isinstance(self.n, int | np.integer) or self.n < 4:
+            raise ValueError(f"need at least 4 intervals, got n = {self.n!r}")
+        if (self.left.kind == "periodic") != (self.right.kind == "periodic"):
+            raise ValueError("periodic boundary conditions must be set at both ends")
+
+    @property
+    def dx(self) -> float:
+        return (self.b - self.a) / self.n
+
+    @property
+    def nodes(self) -> np.ndarray:
+        """All n + 1 nodes (for periodic grids the last one repeats the first)."""
+        return np.linspace(self.a, self.b, self.n + 1)
+
+    @property
+    def periodic(self) -> bool:
+        return self.left.kind == "periodic"
+
+    @property
+    def unknown_slice(self) -> slice:
+        """Which nodes are unknowns."""
+        if self.periodic:
+            return slice(0, self.n)
+        lo = 1 if self.left.kind == "dirichlet" else 0
+        hi = self.n if self.right.kind == "dirichlet" else self.n + 1
+        return slice(lo, hi)
+
+    @property
+    def x(self) -> np.ndarray:
+        """Coordinates of the unknowns."""
+        return self.nodes[self.unknown_slice]
+
+    @property
+    def size(self) -> int:
+        s = self.unknown_slice
+        return s.stop - s.start
+
+    def full(self, u: np.ndarray) -> np.ndarray:
+        """Values at all nodes: the unknowns plus the Dirichlet values (periodic: repeated)."""
+        out = np.empty(u.shape[:-1] + (self.n + 1,), dtype=np.result_type(u, float))
+        if self.periodic:
+            out[..., :-1] = u
+            out[..., -1] = u[..., 0]
+            return out
+        out[..., self.unknown_slice] = u
+        if self.left.kind == "dirichlet":
+            out[..., 0] = self.left.value
+        if self.right.kind == "dirichlet":
+            out[..., -1] = self.right.value
+        return out
