@@ -134,3 +134,27 @@ def test_hs_benchmark_mpmath_30_digits(benchmark):
     r = benchmark.pedantic(theory.existence_limit, args=(1.2,), kwargs={"digits": 30},
                            rounds=1, iterations=1)
     assert abs(float(r.h_s) - 2.6415233886789) < 1e-12
+
+
+@pytest.mark.parametrize("d,r0", [(0.8, 1e-14), (1.2, 1e-14), (0.5 + 1e-8, 1e-6)])
+def test_float_path_stays_converged_for_long_pieces(d, r0):
+    """rho_0 -> 0 or a near-saddle passage makes a piece ~log(1/gap) long: panels keep 1e-14."""
+    with mp.workdps(30):
+        ref = float(stationary._h_mpmath(mp.mpf(r0), mp.mpf(d)))
+    assert stationary.h_of_rho0(r0, d) == pytest.approx(ref, rel=1e-14)
+
+
+def test_deep_layer_branch_uses_a_relative_tolerance():
+    r = stationary.stationary_rho0(40.0, 0.8)
+    assert r < 1e-14
+    assert stationary.h_of_rho0(r, 0.8) == pytest.approx(40.0, rel=1e-13)
+
+
+def test_just_below_two_the_expansion_takes_over_smoothly():
+    a = theory.existence_limit(2 - 1.1e-5)  # numerical minimisation
+    b = theory.existence_limit(2 - 0.9e-5)  # two-term expansion
+    C = 16 / (27 * math.pi)
+    for e, s in ((a, 1.1e-5), (b, 0.9e-5)):
+        # the gap is ~2e-11 = 1e5 eps h_s: float resolution of h (a few eps) allows ~1e-2
+        assert (e.h_c - e.h_s) / s**2 == pytest.approx(C, rel=2e-2)
+        assert (1 - e.rho0) / s == pytest.approx(0.5658, rel=1e-3)

@@ -9,6 +9,8 @@ numba, matplotlib or :mod:`numerics`):
 - :func:`amplitude_coefficients` lambda(h), quadratic and cubic coefficients of Eq. (12)
 - :func:`alpha_coefficient`      alpha of Eq. (13)
 - :func:`hs_near_half_constant`  the additive constant of h_s as delta -> 1/2
+- :func:`mean_velocity`          vbar = J/h along the flowing branch (Eqs. 9-10)
+- :func:`flowing_branch`, :func:`fold_scaling`, :func:`deep_chute_profile`: its limits
 """
 
 from importlib import import_module
@@ -21,6 +23,10 @@ _API = {
     "amplitude_coefficients": "amplitude",
     "alpha_coefficient": "mass",
     "hs_near_half_constant": "asymptotics",
+    "mean_velocity": "flow_scalings",
+    "flowing_branch": "flow_scalings",
+    "fold_scaling": "flow_scalings",
+    "deep_chute_profile": "flow_scalings",
 }
 
 __all__ = sorted(_API)

@@ -1,10 +1,11 @@
 """Mean velocity along the flowing branch (Eqs. 8-10), its scalings, and the deep chute (Eq. 4).
 
 Notation. ``gsin_over_eta`` = g sin(varphi)/eta. The flux is taken downhill (the
-``convention="downhill"`` of :mod:`theory.flow`), J = (g sin varphi/eta) int_{-h}^0 z^2 (1 - rho)
-dz >= 0 (Eq. 10 after swapping the order of integration), and vbar = J/h. Stationary layers are
-the profiles of Eq. (8) with surface value rho_0, of depth h(rho_0; delta) (:mod:`theory.stationary`);
-the flowing branch is the stable one, rho_0 below the minimiser rho_0* of h(rho_0).
+``convention="downhill"`` of :mod:`theory.flow`),
+J = (g sin varphi/eta) int_{-h}^0 z^2 (1 - rho) dz >= 0 (Eq. 10 after swapping the order of
+integration), and vbar = J/h. Stationary layers are the profiles of Eq. (8) with surface value
+rho_0, of depth h(rho_0; delta) (:mod:`theory.stationary`); the flowing branch is the stable
+one, rho_0 below the minimiser rho_0* of h(rho_0).
 
 1. Near the existence limit (text after Eq. 10, :func:`fold_scaling`).
    * 1/2 < delta < 2 (subcritical): h(rho_0) has a quadratic minimum (a fold),
@@ -12,9 +13,9 @@ the flowing branch is the stable one, rho_0 below the minimiser rho_0* of h(rho_
      vbar_s > 0. Hence vbar - vbar_s = C (h - h_s)^{1/2}, C = -vbar'(rho_0*) sqrt(2/h''), and vbar
      itself tends to the finite vbar_s: the flow starts with a jump (hysteresis), not from zero.
    * delta > 2 (supercritical, h_s = h_c): rho = 1 - a cos(pi z/2h) + O(a^2) (Eq. 11), so
-     J = (g sin varphi/eta) alpha_hat h^3 a with alpha_hat = 2(pi^2 - 8)/pi^3 (Eq. 10 on the ansatz),
-     and h - h_c = h_1 a + h_2 a^2 (:func:`theory.asymptotics.small_amplitude_coefficients`) with
-     h_1 > 0: vbar = (g sin varphi/eta) alpha_hat h_c^2 (h - h_c)/h_1, exponent 1.
+     J = (g sin varphi/eta) alpha_hat h^3 a with alpha_hat = 2(pi^2 - 8)/pi^3 (Eq. 10 on the
+     ansatz), and h - h_c = h_1 a + h_2 a^2 (theory.asymptotics.small_amplitude_coefficients)
+     with h_1 > 0: vbar = (g sin varphi/eta) alpha_hat h_c^2 (h - h_c)/h_1, exponent 1.
    * delta = 2: h_1 = 0, so a = ((h - h_c)/h_2)^{1/2} and vbar itself scales with exponent 1/2.
 
 2. Deep chute (paragraph after Eq. 10, :func:`deep_chute_derivation`). As h -> infinity the
@@ -37,7 +38,8 @@ the flowing branch is the stable one, rho_0 below the minimiser rho_0* of h(rho_
    Chebyshev nodes between the fold (or rho_0 = 1 - 1e-6 when supercritical) and rho_0 = 1e-8,
    each node a spectral profile of :func:`theory.stationary.profile` with the flux of
    :func:`theory.flow.flux`; beyond rho_0 = 1e-8 the deep-chute series is used (exact there),
-   below rho_0 = 1 - 1e-6 (supercritical only) the small-amplitude law.
+   below rho_0 = 1 - 1e-6 (supercritical only) the small-amplitude law. Within 5% of h_s,
+   where inverting h(t) would magnify the interpolation error, rho_0 is solved on the profiles.
 """
 
 from __future__ import annotations
@@ -56,14 +58,16 @@ from .symbols import delta, eta, g, h, rho, varphi
 
 s = sp.Symbol("s", nonnegative=True)  # height above the bed, s = z + h
 s_f = sp.Symbol("s_f", real=True)  # position of the delta = 1/2 front
-_dp = sp.Symbol("delta", positive=True)  # delta > 1/2 > 0: lets sympy take square roots
+delta_pos = sp.Symbol("delta", positive=True)  # delta > 1/2 > 0: lets sympy take square roots
 _u = sp.Symbol("u", positive=True)  # u = 1/rho
 M0_, M1_, M2_ = sp.symbols("M_0 M_1 M_2", positive=True)  # moments of the boundary layer
 
 RHO_DEEP = 1e-8  # below this surface value the deep-chute series is exact to round-off
 A_NEAR = 1e-6  # supercritical: for 1 - rho_0 below this the small-amplitude law is used
 _N_FLUX = 128  # Chebyshev points for the flux of one profile (converged to 1e-15 for h < 40)
-_N_BRANCH = 49  # Chebyshev nodes in t = logit(rho_0) along the branch
+_T_PIECE = 12.0  # longest piece in t = logit(rho_0) of the branch interpolant
+_TAIL_TOL = 1e-9  # target size of the last Chebyshev coefficients of log h, log vbar
+_NEAR_ONSET = 0.05  # for h < (1 + this) h_s mean_velocity solves for rho_0 directly
 
 
 # ---------------------------------------------------------------------------- validation
@@ -120,8 +124,9 @@ class DeepChuteDerivation:
     p, A, B    u = p + A e^{kappa s} + B e^{-kappa s} with u(0) = 1, u_s^2 = Q(u), u_s(0) > 0
     kappa      sqrt(delta), the decay rate of the layer into the fluid bulk
     rho_bl     1/u(s): rho = 1 at the bed s = 0, rho -> 0 as s -> infinity
-    residual   rho_bl'' + f(rho_bl), simplified (0: an exact solution of Eq. 4)
-    first_integral_residual  rho_bl'^2 - G_deep(rho_bl), simplified (0)
+    residual   rho'' + f(rho) for rho = 1/u, u'' = Q'(u)/2, u'^2 = Q(u): cancelled (0), so rho_bl
+               solves Eq. (4) exactly
+    first_integral_residual  u'^2 - Q(u) for the chosen constants, simplified (0)
     M0         int_0^inf rho_bl ds in closed form
     J_series   J eta/(g sin varphi) in h and the moments M_0, M_1, M_2
     vbar_series  J_series / h
@@ -149,7 +154,10 @@ class DeepChuteDerivation:
 
 
 def _layer_constants(general: sp.Expr, Q: sp.Expr, kappa: sp.Expr):
-    """Fix C1, C2 of u = p + C1 e^{-kappa s} + C2 e^{kappa s}: u(0) = 1, u_s^2 = Q(u), u_s(0) > 0."""
+    """Fix C1, C2 of u = p + C1 e^{-kappa s} + C2 e^{kappa s}.
+
+    Conditions: u(0) = 1 (rho = 1 at the bed), u_s^2 = Q(u), u_s(0) > 0 (rho falls upward).
+    """
     C1, C2 = sp.Symbol("C1"), sp.Symbol("C2")
     # u_s^2 - Q(u) is constant along any solution of the linear ODE: it must vanish
     invariant = sp.simplify(sp.expand(general.diff(s) ** 2 - Q.subs(_u, general)))
@@ -157,7 +165,7 @@ def _layer_constants(general: sp.Expr, Q: sp.Expr, kappa: sp.Expr):
         raise RuntimeError(f"u_s^2 - Q(u) should not depend on s, got {invariant}")
     sols = sp.solve([sp.Eq(general.subs(s, 0), 1), invariant], [C1, C2], dict=True)
     # rho decreases away from the bed: u_s(0) = kappa (C2 - C1) > 0
-    test = {_dp: sp.Rational(3, 2)}
+    test = {delta_pos: sp.Rational(3, 2)}
     sol = next(x for x in sols if (x[C2] - x[C1]).subs(test) > 0)
     p = general.subs({C1: 0, C2: 0})
     return sp.simplify(p), sp.simplify(sol[C2]), sp.simplify(sol[C1])
@@ -166,36 +174,53 @@ def _layer_constants(general: sp.Expr, Q: sp.Expr, kappa: sp.Expr):
 def _moment0(p: sp.Expr, A: sp.Expr, B: sp.Expr, kappa: sp.Expr) -> sp.Expr:
     """int_0^inf ds / (p + A e^{kappa s} + B e^{-kappa s}) in closed form.
 
-    w = e^{kappa s}: (1/kappa) int_1^inf dw / (A (w - r_+)(w - r_-)); the roots r_- < r_+ < 1
-    are written r_+ = 1 - c_1, r_- = 1 - c_1 - c_2 with c_1, c_2 > 0 so sympy integrates to logs.
+    w = e^{kappa s}: (1/kappa) int_1^inf dw / (A (w - r_+)(w - r_-)), r_+- = (-p +- sqrt(disc))/2A,
+    disc = p^2 - 4AB. Both roots lie below 1; writing r_+ = 1 - c_1, r_- = 1 - c_1 - c_2 with
+    c_1, c_2 > 0 sympy integrates to log(1 + c_2/c_1)/c_2, and 1 - r_+- = (2A + p -+ sqrt(disc))/2A.
     """
     w = sp.Symbol("w", positive=True)
     c1, c2 = sp.symbols("c_1 c_2", positive=True)
-    partial = sp.integrate(1 / ((w - 1 + c1) * (w - 1 + c1 + c2)), (w, 1, sp.oo))
-    r_plus, r_minus = sp.solve(sp.Eq(A * w**2 + p * w + B, 0), w)
-    if (r_plus - r_minus).subs(_dp, sp.Rational(3, 2)) < 0:
-        r_plus, r_minus = r_minus, r_plus
-    val = partial.subs({c1: 1 - r_plus, c2: r_plus - r_minus}) / (A * kappa)
-    return sp.simplify(sp.expand_log(val, force=True))
+    # antiderivative of the partial fractions, then the limits (faster than a definite integral)
+    F = sp.logcombine(sp.integrate(sp.apart(1 / ((w - 1 + c1) * (w - 1 + c1 + c2)), w), w),
+                      force=True)
+    partial = sp.limit(F, w, sp.oo) - F.subs(w, 1)
+    if sp.simplify(sp.expand_log(partial - sp.log((c1 + c2) / c1) / c2, force=True)) != 0:
+        raise RuntimeError(f"unexpected form of the partial-fraction integral: {partial}")
+    disc = sp.simplify(p**2 - 4 * A * B)
+    S = sp.simplify(2 * A + p)
+    root = sp.sqrt(disc)
+    # (c_1 + c_2)/c_1 = (S + root)/(S - root); 1/(A c_2 kappa) = 1/(kappa root)
+    scale = sp.sqrt(6 * delta_pos)  # clears the denominators of S (a common factor of the ratio)
+    ratio = sp.simplify(sp.expand((S + root) * scale)) / sp.simplify(sp.expand((S - root) * scale))
+    val = sp.simplify(1 / (kappa * root)) * sp.log(ratio)
+    # guard against a wrong root ordering: compare with direct quadrature at one delta
+    d0 = sp.Rational(3, 2)
+    direct = sp.Integral(1 / (p + A * sp.exp(kappa * s) + B * sp.exp(-kappa * s)), (s, 0, sp.oo))
+    if abs(float(val.subs(delta_pos, d0)) - float(direct.subs(delta_pos, d0).evalf(20))) > 1e-15:
+        raise RuntimeError("closed form of M_0 disagrees with quadrature")
+    return val
 
 
 @lru_cache(maxsize=1)
 def deep_chute_derivation() -> DeepChuteDerivation:
     """Derive the deep-chute boundary layer of Eq. (4) and the mean-velocity series (Eq. 10)."""
-    G = first_integral_G(rho).subs(delta, _dp)
+    G = first_integral_G(rho).subs(delta, delta_pos)
     G_deep = sp.expand(G - G.subs(rho, 0))  # c(rho_0) -> 0 as rho_0 -> 0 (Eq. 8)
     q = sp.factor(sp.cancel(G_deep / rho**2))
     Q = sp.expand(sp.cancel(_u**4 * G_deep.subs(rho, 1 / _u)))  # rho_s^2 / rho^4
     lin = sp.expand(sp.diff(Q, _u) / 2)  # d/ds of u_s^2 = Q(u) divided by 2 u_s
     uf = sp.Function("u")
     general = sp.dsolve(sp.Eq(uf(s).diff(s, 2), lin.subs(_u, uf(s))), uf(s)).rhs
-    kappa = sp.sqrt(_dp)
+    kappa = sp.sqrt(delta_pos)
     p, A, B = _layer_constants(general, Q, kappa)
     u_sol = p + A * sp.exp(kappa * s) + B * sp.exp(-kappa * s)
     rho_bl = 1 / u_sol
-    f = reaction(rho, _dp)
-    residual = sp.simplify(sp.diff(rho_bl, s, 2) + f.subs(rho, rho_bl))
-    fi_res = sp.simplify(sp.diff(rho_bl, s) ** 2 - G_deep.subs(rho, rho_bl))
+    # rho = 1/u: rho'' = -u''/u^2 + 2 u'^2/u^3; with u'' = Q'(u)/2 (checked below) and
+    # u'^2 = Q(u) (the invariant, zero for these constants) Eq. (4) becomes a rational identity
+    if sp.simplify(sp.diff(u_sol, s, 2) - lin.subs(_u, u_sol)) != 0:
+        raise RuntimeError("u(s) does not solve the linear equation")
+    residual = sp.cancel(-lin / _u**2 + 2 * Q / _u**3 + reaction(rho, delta_pos).subs(rho, 1 / _u))
+    fi_res = sp.simplify(sp.expand(sp.diff(u_sol, s) ** 2 - Q.subs(_u, u_sol)))
     M0 = _moment0(p, A, B, kappa)
     # J eta/(g sin varphi) = int_0^h (h - s)^2 (1 - rho) ds; with rho = rho_bl and the moments
     # taken to infinity (the exponentially small tails cancel, see the module docstring)
@@ -239,7 +264,7 @@ class DeepChuteCoefficients:
 @lru_cache(maxsize=1)
 def _deep_lambdas():
     d = deep_chute_derivation()
-    return tuple(sp.lambdify(_dp, e, "math") for e in (d.p, d.A, d.B, d.M0))
+    return tuple(sp.lambdify(delta_pos, e, "math") for e in (d.p, d.A, d.B, d.M0))
 
 
 def _rho_bl(sigma, p: float, A: float, B: float):
@@ -267,11 +292,15 @@ def deep_chute_coefficients(delta_: float) -> DeepChuteCoefficients:
                                  moments[1], 2 / A, err)
 
 
-def deep_chute_profile(z_, h_: float, delta_: float):
+def deep_chute_profile(z_, h_: float, delta_: float, image: bool = False):
     """The deep-chute boundary layer rho_bl(z + h) of Eq. (4) on -h <= z <= 0 (h >> 1).
 
-    Exact solution of rho'' + f(rho) = 0 with rho = 1 at the bed and rho -> 0 above it; the
-    finite-depth profile differs from it by about rho_0 = (2/A) e^{-sqrt(delta) h} (near z = 0).
+    rho_bl is an exact solution of rho'' + f(rho) = 0 with rho = 1 at the bed z = -h and
+    rho -> 0 above it. The finite-depth profile (rho_z = 0 at z = 0) differs from it by the
+    mirror image rho_bl(h - z) of the layer in the free surface, at most rho_0/2 (at z = 0),
+    rho_0 = (2/A) e^{-sqrt(delta) h}. ``image=True`` adds that mirror image,
+    rho_bl(h + z) + rho_bl(h - z), which is correct to O(rho_0^2) (the linear superposition
+    of the two tails; rho_z(0) = 0 exactly, rho(-h) = 1 + O(rho_0^2)).
     """
     c = deep_chute_coefficients(_check_delta(delta_))
     hv = float(h_)
@@ -280,7 +309,10 @@ def deep_chute_profile(z_, h_: float, delta_: float):
     zz = np.asarray(z_, dtype=float)
     if not np.all(np.isfinite(zz)) or np.any((zz < -hv * (1 + 1e-13)) | (zz > 0)):
         raise ValueError(f"z must be finite and lie in [-h, 0] = [{-hv}, 0]")
-    return _out(_rho_bl(c.kappa * np.maximum(zz + hv, 0.0), c.p, c.A, c.B), z_)
+    out = _rho_bl(c.kappa * np.maximum(zz + hv, 0.0), c.p, c.A, c.B)
+    if image:
+        out = out + _rho_bl(c.kappa * (hv - zz), c.p, c.A, c.B)
+    return _out(out, z_)
 
 
 def deep_chute_mean_velocity(h_, delta_: float, gsin_over_eta: float = 1.0):
@@ -290,7 +322,9 @@ def deep_chute_mean_velocity(h_, delta_: float, gsin_over_eta: float = 1.0):
     """
     c = deep_chute_coefficients(_check_delta(delta_))
     G = _check_gsin(gsin_over_eta)
-    hh = _check_depths(h_, 1e-300, "0")
+    hh = np.asarray(h_, dtype=float)
+    if not np.all(np.isfinite(hh)) or np.any(hh <= 0):
+        raise ValueError(f"h must be finite and > 0, got {h_!r}")
     return _out(G * (hh**2 / 3 - c.b1 * hh + c.b0 - c.bm1 / hh), h_)
 
 
@@ -369,11 +403,17 @@ class FoldScaling:
 
 
 def _richardson(fn, x0: float, step: float) -> tuple[float, float]:
-    """Central difference f'(x0) with one Richardson step; returns (value, |difference|)."""
-    d1 = (fn(x0 + step) - fn(x0 - step)) / (2 * step)
-    d2 = (fn(x0 + 2 * step) - fn(x0 - 2 * step)) / (4 * step)
-    val = (4 * d1 - d2) / 3
-    return val, abs(val - d1)
+    """f'(x0) by central differences with one Richardson step (error O(step^4)).
+
+    Returns (value, error estimate): the estimate is |R(step) - R(2 step)|/15, the size of
+    the O(step^4) term of R(step) judged from its change when the step doubles.
+    """
+    def central(k: float) -> float:
+        return (fn(x0 + k * step) - fn(x0 - k * step)) / (2 * k * step)
+
+    c1, c2, c4 = central(1.0), central(2.0), central(4.0)
+    r1, r2 = (4 * c1 - c2) / 3, (4 * c2 - c4) / 3
+    return r1, abs(r1 - r2) / 15
 
 
 @lru_cache(maxsize=64)
@@ -387,13 +427,14 @@ def _fold_unit(d: float) -> FoldScaling:
             C, p, regime = float(ts.C_linear.subs(delta, d)), 1.0, "supercritical"
         return FoldScaling(d, regime, lim.h_s, 1.0, 0.0, p, C, math.nan, math.nan, 1.0, 0.0)
     r = lim.rho0
-    tau = 1e-3 * min(r, 1 - r)  # FD step: truncation O(tau^4) after Richardson, round-off 1e-14/tau
+    # FD step: truncation O(tau^4) ~ 1e-12 after Richardson, round-off ~ 1e-14 J / tau ~ 1e-11
+    tau = 1e-3 * min(r, 1 - r)
     Jp, eJ = _richardson(lambda x: _unit_state(x, d)[1], r, tau)
     h2, eh = _richardson(lambda x: float(stationary.dh_drho0(x, d)), r, tau)
     vs = _unit_state(r, d)[1] / lim.h_s
     dv = Jp / lim.h_s  # h'(rho_0*) = 0: d(J/h) = J'/h at the fold
     C = -dv * math.sqrt(2 / h2)
-    err = eJ / abs(Jp) + 0.5 * eh / abs(h2)
+    err = eJ / abs(Jp) + 0.5 * eh / abs(h2)  # relative error of C = -J'/h_s sqrt(2/h'')
     return FoldScaling(d, "subcritical", lim.h_s, r, vs, 0.5, C, h2, dv, 1.0, err)
 
 
@@ -447,6 +488,45 @@ def branch_state(rho0_: float, delta_: float, gsin_over_eta: float = 1.0) -> Flo
     return FlowingState(d, r, hv, G * J, G * J / hv, G, branch, "spectral")
 
 
+def _near_amplitude(d: float, h_c: float, hv: float) -> float:
+    """a = 1 - rho_0 from h - h_c = h_1 a + h_2 a^2 (supercritical onset, theory.asymptotics)."""
+    ts = threshold_scaling_derivation()
+    h1, h2 = float(ts.h_1.subs(delta, d)), float(ts.h_2.subs(delta, d))
+    eps = hv - h_c
+    if eps <= 0:
+        return 0.0
+    return 2 * eps / (h1 + math.sqrt(h1 * h1 + 4 * h2 * eps))  # cancellation-free root
+
+
+def _near_state(d: float, h_c: float, hv: float, G: float) -> FlowingState:
+    """Small-amplitude state: vbar = alpha_hat h_c^2 a (relative error O(a))."""
+    a = _near_amplitude(d, h_c, hv)
+    v = float(threshold_scaling_derivation().alpha_hat) * h_c**2 * a
+    return FlowingState(d, 1 - a, hv, G * v * hv, G * v, G, "flowing", "small-amplitude")
+
+
+@dataclass(frozen=True)
+class _Ends:
+    """Where the interpolated part of the branch starts and ends (t = logit(rho_0))."""
+
+    fold: FoldScaling
+    t_lo: float
+    t_hi: float
+    h_deep: float
+    h_near: float
+
+
+@lru_cache(maxsize=64)
+def _ends(d: float) -> _Ends:
+    fold = _fold_unit(d)
+    sup = fold.regime != "subcritical"
+    t_hi = _logit(1 - A_NEAR) if sup else _logit(fold.rho0_star)
+    t_lo = _logit(RHO_DEEP)
+    h_deep = _unit_state(float(_expit(t_lo)), d)[0]
+    h_near = _unit_state(float(_expit(t_hi)), d)[0] if sup else fold.h_s
+    return _Ends(fold, t_lo, t_hi, h_deep, h_near)
+
+
 def _logit(r: float) -> float:
     return math.log(r) - math.log1p(-r)
 
@@ -465,26 +545,42 @@ def flowing_state(h_: float, delta_: float, gsin_over_eta: float = 1.0) -> Flowi
 
     d = _check_delta(delta_)
     G = _check_gsin(gsin_over_eta)
-    br = flowing_branch(d)
-    hv = float(_check_depths(h_, br.h_s, "h_s"))
-    if hv >= br.h_deep:
+    e = _ends(d)
+    hv = float(_check_depths(h_, e.fold.h_s, "h_s"))
+    if hv >= e.h_deep:
         c = deep_chute_coefficients(d)
         v = float(deep_chute_mean_velocity(hv, d))
         return FlowingState(d, c.rho0_prefactor * math.exp(-c.kappa * hv), hv, G * v * hv, G * v,
                             G, "flowing", "deep-chute")
-    if hv < br.h_near:
-        return br._near_state(hv, G)
-    t_hi = br._t[1]
-    if hv == br.h_s or hv == br.h_near:
-        t = t_hi
+    if hv < e.h_near:
+        return _near_state(d, e.fold.h_s, hv, G)
+    if hv == e.h_near:  # the fold (subcritical) or rho_0 = 1 - A_NEAR (supercritical)
+        t = e.t_hi
     else:
-        t = brentq(lambda tt: stationary.profile(float(_expit(tt)), d).h - hv, br._t[0], t_hi,
+        t = brentq(lambda tt: stationary.profile(float(_expit(tt)), d).h - hv, e.t_lo, e.t_hi,
                    xtol=1e-14, rtol=4 * np.finfo(float).eps)
     st = branch_state(float(_expit(t)), d, G)
     return FlowingState(d, st.rho0, hv, st.J, st.vbar, G, "flowing", "spectral")
 
 
 # ---------------------------------------------------------------------------- the branch
+
+
+class _Piecewise:
+    """Piecewise Chebyshev interpolant on consecutive t-intervals (edges increasing)."""
+
+    def __init__(self, edges: np.ndarray, pieces: list[np.polynomial.Chebyshev]):
+        self.edges, self.pieces = edges, pieces
+        self.derivs = [c.deriv() for c in pieces]
+
+    def _index(self, t: float) -> int:
+        return int(np.clip(np.searchsorted(self.edges, t) - 1, 0, len(self.pieces) - 1))
+
+    def __call__(self, t: float) -> float:
+        return float(self.pieces[self._index(t)](t))
+
+    def deriv(self, t: float) -> float:
+        return float(self.derivs[self._index(t)](t))
 
 
 @dataclass(frozen=True)
@@ -495,8 +591,8 @@ class FlowingBranch:
     h_deep        h(rho_0 = 1e-8): above it the deep-chute series (exact to round-off)
     h_near        supercritical: h(rho_0 = 1 - 1e-6), below it the small-amplitude law
                   (relative accuracy O(1 - rho_0) <= 1e-6); = h_s otherwise
-    interpolation_error  relative size of the last Chebyshev coefficients of log vbar(t) and
-                  log h(t), an estimate of the interpolation error of vbar
+    interpolation_error  largest |last three Chebyshev coefficients| of log vbar(t) and
+                  log h(t) over the pieces: an estimate of the relative interpolation error
     """
 
     delta: float
@@ -507,8 +603,8 @@ class FlowingBranch:
     h_near: float
     interpolation_error: float
     _t: tuple[float, float]
-    _log_h: np.polynomial.Chebyshev
-    _log_v: np.polynomial.Chebyshev
+    _log_h: _Piecewise
+    _log_v: _Piecewise
     _fold: FoldScaling
 
     def _t_of_h(self, hv: float) -> float:
@@ -520,28 +616,24 @@ class FlowingBranch:
         if hv <= self.h_near:
             return hi
         target = math.log(hv)
-        return brentq(lambda t: self._log_h(t) - target, lo, hi, xtol=1e-15,
-                      rtol=4 * np.finfo(float).eps)
-
-    def _near_a(self, hv: float) -> float:
-        ts = threshold_scaling_derivation()
-        h1 = float(ts.h_1.subs(delta, self.delta))
-        h2 = float(ts.h_2.subs(delta, self.delta))
-        eps = hv - self.h_s
-        return 2 * eps / (h1 + math.sqrt(h1 * h1 + 4 * h2 * eps))  # root of h1 a + h2 a^2 = eps
-
-    def _near_state(self, hv: float, G: float) -> FlowingState:
-        a = self._near_a(hv)
-        v = float(threshold_scaling_derivation().alpha_hat) * self.h_s**2 * a
-        return FlowingState(self.delta, 1 - a, hv, G * v * hv, G * v, G, "flowing",
-                            "small-amplitude")
+        # log h(t) decreases along the flowing branch: pick the piece that brackets h
+        e = self._log_h.edges
+        k = len(e) - 2
+        while k > 0 and self._log_h(float(e[k])) < target:
+            k -= 1
+        return brentq(lambda t: self._log_h(t) - target, float(e[k]), float(e[k + 1]),
+                      xtol=1e-15, rtol=4 * np.finfo(float).eps)
 
     def _vbar1(self, hv: float) -> float:
         if hv >= self.h_deep:
             return float(deep_chute_mean_velocity(hv, self.delta))
         if hv < self.h_near:
-            return self._near_state(hv, 1.0).vbar
-        return float(np.exp(self._log_v(self._t_of_h(hv))))
+            return _near_state(self.delta, self.h_s, hv, 1.0).vbar
+        if hv < (1 + _NEAR_ONSET) * self.h_s:
+            # inverting h(t) near the onset magnifies the interpolation error of log h by
+            # h_s / (h - h_s): solve for rho_0 on the profiles themselves instead
+            return flowing_state(hv, self.delta).vbar
+        return math.exp(self._log_v(self._t_of_h(hv)))
 
     def vbar(self, h_, gsin_over_eta: float = 1.0):
         """Mean velocity J/h at depth(s) h >= h_s."""
@@ -559,7 +651,7 @@ class FlowingBranch:
             if x >= self.h_deep:
                 out.append(c.rho0_prefactor * math.exp(-c.kappa * x))
             elif x < self.h_near:
-                out.append(1 - self._near_a(float(x)))
+                out.append(1 - _near_amplitude(self.delta, self.h_s, float(x)))
             else:
                 out.append(float(_expit(self._t_of_h(float(x)))))
         return _out(np.array(out).reshape(hh.shape), h_)
@@ -577,8 +669,8 @@ class FlowingBranch:
             return p if increment else p * hv / (hv - hs)
         else:
             t = self._t_of_h(hv)
-            v = float(np.exp(self._log_v(t)))
-            dv = v * self._log_v.deriv()(t) / (hv * self._log_h.deriv()(t))
+            v = math.exp(self._log_v(t))
+            dv = v * self._log_v.deriv(t) / (hv * self._log_h.deriv(t))
         return (hv - hs) * dv / (v - vs) if increment else hv * dv / v
 
     def exponent(self, h_, increment: bool = False):
@@ -589,26 +681,51 @@ class FlowingBranch:
         return _out(out, h_)
 
 
+def _lobatto(lo: float, hi: float, n: int) -> np.ndarray:
+    return lo + (hi - lo) * (1 - np.cos(np.pi * np.arange(n + 1) / n)) / 2
+
+
+def _fit_piece(d: float, lo: float, hi: float, fold: tuple[float, float] | None):
+    """Chebyshev interpolants of log h and log vbar in t = logit(rho_0) on [lo, hi].
+
+    The degree doubles from 16 (Lobatto nodes nest, so earlier profiles are reused) until the
+    last three coefficients of both are below _TAIL_TOL. ``fold`` = (h_s, vbar_s) replaces the
+    node at t = hi by the fold itself. Returns (log_h, log_v, tail).
+    """
+    cache: dict[float, tuple[float, float]] = {}
+    for n in (16, 32, 64):
+        tk = _lobatto(lo, hi, n)
+        for t in tk:
+            if float(t) not in cache:
+                hv, J = _unit_state(float(_expit(t)), d)
+                cache[float(t)] = (hv, J / hv)
+        hk = np.array([cache[float(t)][0] for t in tk])
+        vk = np.array([cache[float(t)][1] for t in tk])
+        if fold is not None:
+            hk[-1], vk[-1] = fold
+        fits = [np.polynomial.Chebyshev.fit(tk, np.log(y), n, domain=[lo, hi]) for y in (hk, vk)]
+        tail = max(float(np.max(np.abs(c.coef[-3:]))) for c in fits)
+        if tail <= _TAIL_TOL:
+            break
+    return fits[0], fits[1], tail
+
+
 @lru_cache(maxsize=64)
 def _branch(d: float) -> FlowingBranch:
-    fold = _fold_unit(d)
+    e = _ends(d)
+    fold, t_lo, t_hi = e.fold, e.t_lo, e.t_hi
     sup = fold.regime != "subcritical"
-    t_hi = _logit(1 - A_NEAR) if sup else _logit(fold.rho0_star)
-    t_lo = _logit(RHO_DEEP)
-    n = _N_BRANCH - 1
-    tk = t_lo + (t_hi - t_lo) * (1 - np.cos(np.pi * np.arange(n + 1) / n)) / 2
-    hk, vk = np.empty(n + 1), np.empty(n + 1)
-    for i, t in enumerate(tk):
-        hk[i], J = _unit_state(float(_expit(t)), d)
-        vk[i] = J / hk[i]
-    if not sup:
-        hk[-1], vk[-1] = fold.h_s, fold.vbar_s  # the fold itself (existence_limit's h_s)
-    dom = [t_lo, t_hi]
-    log_h = np.polynomial.Chebyshev.fit(tk, np.log(hk), n, domain=dom)
-    log_v = np.polynomial.Chebyshev.fit(tk, np.log(vk), n, domain=dom)
-    err = max(np.max(np.abs(c.coef[-3:])) for c in (log_h, log_v))
-    return FlowingBranch(d, fold.h_s, fold.vbar_s, sup, float(hk[0]), float(hk[-1]) if sup
-                         else fold.h_s, float(err), (t_lo, t_hi), log_h, log_v, fold)
+    edges = np.linspace(t_lo, t_hi, int(math.ceil((t_hi - t_lo) / _T_PIECE)) + 1)
+    ph, pv, tails = [], [], []
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        last = hi == edges[-1] and not sup
+        lh, lv, tail = _fit_piece(d, float(lo), float(hi),
+                                  (fold.h_s, fold.vbar_s) if last else None)
+        ph.append(lh)
+        pv.append(lv)
+        tails.append(tail)
+    return FlowingBranch(d, fold.h_s, fold.vbar_s, sup, e.h_deep, e.h_near, max(tails),
+                         (t_lo, t_hi), _Piecewise(edges, ph), _Piecewise(edges, pv), fold)
 
 
 def flowing_branch(delta_: float) -> FlowingBranch:

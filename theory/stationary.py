@@ -128,13 +128,23 @@ def _check_rho0(rho0_, delta_: float) -> np.ndarray:
 
 # ---------------------------------------------------------------------------- float path
 
-_GL_NODES = 40  # per piece: 32 already give 1e-15 (convergence study in tests/test_stationary.py)
+_GL_NODES = 40  # per panel: 32 already give 1e-15 (convergence study in tests/test_stationary.py)
+# The integrands vary on an O(1) scale in u (and v); a piece longer than _PANEL (rho_0 -> 0 or a
+# near-saddle passage, length ~ log(1/gap)) is split into panels so the rule stays converged.
+_PANEL = 4.0
 
 
-@lru_cache(maxsize=8)
-def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+@lru_cache(maxsize=64)
+def _gauss_legendre(n: int, panels: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Composite Gauss-Legendre nodes and weights on [0, 1] with equal panels."""
     x, w = np.polynomial.legendre.leggauss(n)
-    return (x + 1) / 2, w / 2  # on [0, 1]
+    k = np.arange(panels)[:, None]
+    return ((k + (x + 1) / 2) / panels).ravel(), np.tile(w / (2 * panels), panels)
+
+
+def _rule(length, n: int) -> tuple[np.ndarray, np.ndarray]:
+    panels = max(1, math.ceil(float(np.max(np.abs(length))) / _PANEL))
+    return _gauss_legendre(n, panels)
 
 
 def _acosh_ratio(num_minus_den, den):
@@ -146,10 +156,10 @@ def _acosh_ratio(num_minus_den, den):
 def _h_numpy(r0, d: float, n: int = _GL_NODES):
     """h(rho_0; delta) for an array of rho_0 (real or complex, for complex-step derivatives)."""
     f = _lambdified("numpy")
-    x, w = _gauss_legendre(n)
     r0 = np.asarray(r0)[..., None]
     top = 1.0 if d >= 1 else d  # the lower piece runs from rho_0 to `top`
     U = _acosh_ratio(top - r0, r0)
+    x, w = _rule(U, n)
     u = U * x
     rho_ = r0 * np.cosh(u)
     if d >= 1:  # near rho = 1 evaluate P in y = 1 - rho, a = 1 - rho_0 (no cancellation)
@@ -170,6 +180,7 @@ def _h_numpy(r0, d: float, n: int = _GL_NODES):
         s = f["s"](r0, d - 0.5)
         amp = np.sqrt(s / R0)
         Vmax = np.arcsinh((1 - d) / amp)
+        x, w = _rule(Vmax, n)
         v = Vmax * x
         y_ = amp * np.sinh(v)
         h = h + np.sum(w * np.cosh(v) / np.sqrt(R0 + f["R"](y_, d) * np.sinh(v) ** 2),
@@ -321,11 +332,22 @@ def _small_amplitude_float(d: float) -> tuple[float, float, tuple[float, float]]
     return h0(d), d_super, (h1(d), h2(d))
 
 
+def _expansion_minimum(h_c: float, h1: float, h2: float) -> tuple[float, float, bool]:
+    """Minimum of h_c + h_1 a + h_2 a^2 (a = 1 - rho_0), for delta just below 2."""
+    a_star = -h1 / (2 * h2)
+    return h_c + h1 * a_star + h2 * a_star**2, 1.0 - a_star, False
+
+
 def _minimise_float(d: float) -> tuple[float, float, bool]:
     """Root of d h / d rho_0: scan for the sign change, then a safeguarded secant."""
     h_c, d_super, expansion = _small_amplitude_float(d)
     if d >= d_super:  # h_1 >= 0: the minimum is at rho_0 -> 1 (checked globally by hs-large-delta)
         return h_c, 1.0, True
+    if d > 1 and d_super - d < 1e-5:
+        # the fold sits at a* ~ 0.57 (2 - delta) and lies below h_c by ~0.19 (2 - delta)^2,
+        # under the float path's resolution of h near rho_0 = 1; the two-term expansion is
+        # exact there up to O((2 - delta)^3) in h (< 1e-16) and O((2 - delta) a*) in rho_0
+        return _expansion_minimum(h_c, *expansion)
     lo, hi = admissible_rho0(d)
     grid = _scan_grid(lo, hi)
     slope = _dh_numpy(grid, d)
@@ -334,9 +356,7 @@ def _minimise_float(d: float) -> tuple[float, float, bool]:
         if d >= 1 and np.all(slope < 0):
             # minimum closer to rho_0 = 1 than the grid: delta within ~1e-8 of 2, where the
             # two-term expansion h_c + h_1 a + h_2 a^2 is exact to far below round-off
-            h1, h2 = expansion
-            a_star = -h1 / (2 * h2)
-            return h_c + h1 * a_star + h2 * a_star**2, 1.0 - a_star, False
+            return _expansion_minimum(h_c, *expansion)
         raise RuntimeError(f"no minimum of h(rho_0) found for delta = {d}")
     if up.size > 1:
         raise RuntimeError(f"h(rho_0) has {up.size} local minima for delta = {d}")
@@ -397,9 +417,10 @@ def existence_limit(delta_: float, digits: int | None = None) -> ExistenceLimit:
 # ---------------------------------------------------------------------------- profiles
 
 
-def _cheb_antiderivative(fn, length: float, tol: float = 1e-15) -> np.polynomial.Chebyshev:
-    """Chebyshev interpolant of int_0^x fn on [0, length], degree doubled until converged."""
-    for deg in (32, 64, 128, 256, 512):
+def _cheb_antiderivative(fn, length: float, tol: float = 1e-14) -> np.polynomial.Chebyshev:
+    """Chebyshev interpolant of int_0^x fn on [0, length], degree doubled until the last
+    coefficients reach the round-off plateau (tol relative to the largest)."""
+    for deg in (32, 64, 128, 256, 512, 1024):
         c = np.polynomial.Chebyshev.interpolate(fn, deg, domain=[0.0, length])
         if np.max(np.abs(c.coef[-4:])) <= tol * np.max(np.abs(c.coef)):
             break
@@ -507,8 +528,9 @@ def stationary_rho0(h_: float, delta_: float, branch: str = "flowing") -> float:
         a, b = lim.rho0, _bracket_high(d, hv, lim.rho0, hi)
     if hv == lim.h_s:
         return lim.rho0
-    return float(brentq(lambda r: float(_h_numpy(r, d)) - hv, a, b, xtol=1e-15,
-                        rtol=4 * np.finfo(float).eps))
+    # relative tolerance only: deep layers have rho_0 ~ exp(-sqrt(delta) h), far below 1e-15
+    return float(brentq(lambda r: float(_h_numpy(r, d)) - hv, a, b,
+                        xtol=np.finfo(float).tiny, rtol=4 * np.finfo(float).eps))
 
 
 def _bracket_low(d: float, hv: float, b: float) -> float:
