@@ -39,7 +39,7 @@ def _cell(s: str) -> str:
     return s.replace("|", "\\|").replace("\n", " ")
 
 
-def markdown(entries: list[Entry]) -> str:
+def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
     counts = Counter(e.verdict for e in entries)
     lines = [
         "# Claims of Aranson & Tsimring (2001): verification report",
@@ -55,14 +55,22 @@ def markdown(entries: list[Entry]) -> str:
                _fmt(e.error), _fmt(e.tolerance), f"{e.run_time_s:.2f}"]
         lines.append("| " + " | ".join(_cell(c) for c in row) + " |")
     lines += ["", "## Notes", ""]
+    plots = plots or []
     for e in entries:
         lines += [f"### `{e.id}` ({e.verdict})", "", f"*{e.where}.* {e.statement}", "", e.note, ""]
+        for p in plots:
+            if p.stem == e.id or p.stem.startswith(f"{e.id}-"):
+                lines += [f"![work-precision {p.stem}]({p.as_posix()})", ""]
     return "\n".join(lines)
 
 
 def write_report(entries: list[Entry], outdir: str | Path = "report") -> tuple[Path, Path]:
+    """claims.json, index.md and the work-precision diagrams of the entries that have them."""
+    from .work_precision import plot_entries
+
     out = Path(outdir)
     js, md = out / "claims.json", out / "index.md"
     atomic_write_text(js, json.dumps([e.to_json() for e in entries], indent=2) + "\n")
-    atomic_write_text(md, markdown(entries))
+    plots = plot_entries(entries, out)
+    atomic_write_text(md, markdown(entries, [p.relative_to(out) for p in plots]))
     return js, md
