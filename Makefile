@@ -20,7 +20,7 @@ reproduce: $(STAMP)
 	$(BIN)/avalanches verify --report report
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q
 
 bench: $(STAMP)
 	$(BIN)/python -m pytest -q tests --benchmark-enable --benchmark-only

@@ -107,3 +107,33 @@ class Grid1D:
         if self.right.kind == "dirichlet":
             out[..., -1] = self.right.value
         return out
+
+
+@dataclass(frozen=True)
+class Grid2D:
+    """Tensor product of two :class:`Grid1D` (x along axis 0, z along axis 1), e.g. the chute
+    slab: x periodic or no-flux, z on [-h, 0] with rho = 1 at z = -h and rho_z = 0 at z = 0."""
+
+    x: Grid1D
+    z: Grid1D
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Shape (nx_unknowns, nz_unknowns) of the arrays of unknowns."""
+        return (self.x.size, self.z.size)
+
+    @property
+    def size(self) -> int:
+        return self.x.size * self.z.size
+
+    def mesh(self) -> tuple[np.ndarray, np.ndarray]:
+        """Coordinates (X, Z) of the unknowns, each of shape ``shape`` (indexing 'ij')."""
+        return np.meshgrid(self.x.x, self.z.x, indexing="ij")
+
+    def full(self, u: np.ndarray) -> np.ndarray:
+        """Values at all (nx + 1) x (nz + 1) nodes, Dirichlet values filled in (z first, then x,
+        so a corner where both ends are Dirichlet takes the x end's value)."""
+        if u.shape[-2:] != self.shape:
+            raise ValueError(f"expected trailing shape {self.shape}, got {u.shape}")
+        uz = self.z.full(u)
+        return np.moveaxis(self.x.full(np.moveaxis(uz, -2, -1)), -1, -2)

@@ -1,7 +1,8 @@
-"""Finite-difference second-derivative operators on :class:`numerics.grids.Grid1D`, shared by
-every simulator (the rho equation's fronts, chute layers and slabs).
+"""Finite-difference second-derivative operators on :class:`numerics.grids.Grid1D` and
+:class:`numerics.grids.Grid2D`, shared by every simulator of Eq. (4),
+rho_t = lap rho + rho (1 - rho)(rho - delta) (the fronts, chute layers and slabs).
 
-Every operator has the generalised form
+Every 1D operator has the generalised form
 
     D2 u = A^{-1} (B u + g),
 
@@ -10,20 +11,47 @@ contribute. Explicit schemes have A = I; compact (Pade) schemes have a tridiagon
 form makes implicit steps cheap for both: (I - c D2) u = r  <=>  (A - c B) u = A r + c g,
 a banded solve.
 
-Schemes (design orders, shown by the observed orders in tests/test_stencils.py):
-  * :func:`central_laplacian`: second-order central differences; Neumann ends by a mirrored
-    ghost node (local error O(dx) at that node, global error O(dx^2)); Dirichlet ends exact.
+Each row of (A, B, g) is a :class:`Closure` whose coefficients :func:`taylor_closure` derives
+with sympy by Taylor matching, and whose local truncation order it reports. Schemes (design
+orders shown by the observed orders in tests/test_stencils.py, see :func:`convergence_table`):
+
+  * :func:`central_laplacian`, design order 2: (u_{j-1} - 2u_j + u_{j+1})/dx^2, local order 2;
+    a Neumann node by a mirrored ghost node, local order 1 (global error still O(dx^2));
+    a Dirichlet end enters g. Spectrum in [-4/dx^2, 0].
+  * :func:`compact_laplacian`, design order 4: interior Pade row
+    (1/10) w_{j-1} + w_j + (1/10) w_{j+1} = (6/5)(u_{j-1} - 2u_j + u_{j+1})/dx^2, local order 4;
+    Neumann node w_0 + 6 w_1 = (89/18 u_0 - 12 u_1 + 15/2 u_2 - 4/9 u_3)/dx^2
+    + (5/3)(du/dn)/dx, local order 4; next to a Dirichlet node the explicit one-sided row
+    w_1 = (5/6 u_0 - 5/4 u_1 - 1/3 u_2 + 7/6 u_3 - 1/2 u_4 + 1/12 u_5)/dx^2, local order 4.
+    Spectrum real and non-positive with well-conditioned eigenvectors (tested): in
+    [-6/dx^2, 0] for periodic and Dirichlet ends; each Neumann end adds a boundary mode near
+    -9.26/dx^2, which then sets the explicit step limit (1.5 times smaller than the interior's).
+
+Global orders are shown on manufactured solutions by :func:`convergence_table`. With boundary
+closures the compact scheme's global error falls faster than dx^4 on coarse grids (slopes
+4.5 -> 4.1 for n = 16 -> 256 in the front and chute cases, consistent with a dx^5 boundary
+term with a large constant) and reaches the design order from above; beyond n ~ 500 on these
+cases the round-off ~ eps c/dx^2 of a solve takes over.
+
+:class:`Laplacian2D` adds two 1D operators along the axes of a (nx, nz) array.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from fractions import Fraction
+from functools import cache
 
 import numpy as np
 import scipy.sparse as sps
-from scipy.sparse.linalg import splu
+from scipy.sparse.linalg import LinearOperator, eigs, splu
 
-from .grids import Grid1D
+from .grids import BC, Grid1D, Grid2D, dirichlet, neumann
+
+_DENSE_EIG_MAX = 400  # largest grid whose spectrum spectral_radius computes densely
+_MAX_SHIFTS = 8  # factorisations of A - c B kept per operator (steppers use few distinct c)
 
 
 @dataclass(frozen=True)
@@ -41,23 +69,28 @@ class Operator1D:
     @property
     def explicit(self) -> bool:
         """True when A is the identity (D2 is a sparse matrix itself)."""
-        return self.A.nnz == self.A.shape[0] and np.all(self.A.diagonal() == 1.0)
+        return self.A.nnz == self.A.shape[0] and bool(np.all(self.A.diagonal() == 1.0))
+
+    def _check(self, u: np.ndarray) -> None:
+        if np.shape(u)[-1:] != (self.grid.size,):
+            raise ValueError(f"{self.name}: expected the last axis to hold the grid's "
+                             f"{self.grid.size} unknowns, got shape {np.shape(u)}")
 
     def apply(self, u: np.ndarray) -> np.ndarray:
         """D2 u for u of shape (..., size): the last axis is the grid."""
+        self._check(u)
         rhs = _along_last(self.B, u) + self.g
         return rhs if self.explicit else _along_last(self._lu("A", self.A), rhs, solve=True)
 
     def shifted_solve(self, c: float, r: np.ndarray) -> np.ndarray:
         """Solve (I - c D2) u = r, i.e. (A - c B) u = A r + c g (factorisation cached per c)."""
+        self._check(r)
+        _check_shift(c)
         rhs = _along_last(self.A, r) + c * self.g
-        return _along_last(self._lu(float(c), self.A - c * self.B), rhs, solve=True)
+        return _along_last(self._lu(float(c), lambda: self.A - c * self.B), rhs, solve=True)
 
     def _lu(self, key, M):
-        lu = self._lu_cache.get(key)
-        if lu is None:
-            lu = self._lu_cache.setdefault(key, splu(sps.csc_matrix(M)))
-        return lu
+        return _cached_lu(self._lu_cache, key, M)
 
     def matrix(self) -> np.ndarray:
         """Dense D2 (A^{-1} B) for spectra and stability limits on small grids."""
@@ -65,12 +98,48 @@ class Operator1D:
         return B if self.explicit else np.linalg.solve(self.A.toarray(), B)
 
     def spectral_radius(self) -> float:
-        """Largest |eigenvalue| of D2 (dense for small grids, an upper bound otherwise)."""
-        if self.grid.size <= 2000:
+        """Largest |eigenvalue| of D2, for explicit step limits (cached).
+
+        Exact (dense) for grids up to 400 unknowns. Larger explicit operators: the Gershgorin
+        bound max_i sum_j |B_ij|, an upper bound (tight for the central scheme, 4/dx^2).
+        Larger compact operators: an ARPACK estimate to relative tolerance 1e-3, raised by 1 %
+        so that it errs on the safe (large) side.
+        """
+        rho = self._lu_cache.get("spectral_radius")
+        if rho is None:
+            rho = self._lu_cache.setdefault("spectral_radius", self._spectral_radius())
+        return rho
+
+    def _spectral_radius(self) -> float:
+        n = self.grid.size
+        if n <= _DENSE_EIG_MAX:
             return float(np.max(np.abs(np.linalg.eigvals(self.matrix()))))
-        # Gershgorin on B with the compact scheme's factor: a safe bound
-        B = abs(self.B).sum(axis=1).max()
-        return float(B)
+        if self.explicit:
+            return float(abs(self.B).sum(axis=1).max())
+        lu = self._lu("A", self.A)
+        op = LinearOperator((n, n), matvec=lambda v: lu.solve(self.B @ v), dtype=float)
+        v0 = np.random.default_rng(0).standard_normal(n)  # reproducible start vector
+        lam = eigs(op, k=1, which="LM", tol=1e-3, v0=v0, return_eigenvectors=False)
+        return 1.01 * float(np.abs(lam[0]))
+
+
+def _check_shift(c: float) -> None:
+    if not math.isfinite(c):
+        raise ValueError(f"shifted_solve needs a finite shift c (c = dt times a stage "
+                         f"coefficient), got c = {c!r}")
+
+
+def _cached_lu(cache: dict, key, M):
+    """LU factorisation of M (a matrix, or a callable that builds it, called on a miss only)
+    cached under key; at most _MAX_SHIFTS shifts are kept (oldest
+    dropped) so that steppers with changing steps do not accumulate factorisations."""
+    lu = cache.get(key)
+    if lu is None:
+        shifts = [k for k in cache if isinstance(k, float)]
+        if isinstance(key, float) and len(shifts) >= _MAX_SHIFTS:
+            del cache[shifts[0]]
+        lu = cache.setdefault(key, splu(sps.csc_matrix(M() if callable(M) else M)))
+    return lu
 
 
 def _along_last(M, u: np.ndarray, solve: bool = False) -> np.ndarray:
@@ -80,23 +149,418 @@ def _along_last(M, u: np.ndarray, solve: bool = False) -> np.ndarray:
     return np.moveaxis(out.reshape((u.shape[-1],) + u.shape[:-1]), 0, -1)
 
 
+# --- closures by Taylor matching ------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Closure:
+    """One row of a second-derivative scheme about node j (w = u'', offsets k counted into the
+    domain, h = dx):
+
+        w_j + sum_k alpha_k w_{j+k} = sum_k a_k u_{j+k} / h^2 + e u'_in(x_j) / h,
+
+    where u'_in is the derivative along the inward direction (u'_in = -du/dn at a boundary).
+    The row's error is O(h^local_order) for smooth u.
+    """
+
+    alpha: tuple[tuple[int, Fraction], ...]
+    a: tuple[tuple[int, Fraction], ...]
+    e: Fraction
+    local_order: int
+
+    @property
+    def reach(self) -> int:
+        """Largest offset into the domain that the row uses."""
+        return max(k for k, _ in self.alpha + self.a)
+
+
+@cache
+def taylor_closure(lhs: tuple[int, ...], rhs: tuple[int, ...], derivative: bool = False,
+                   ) -> Closure:
+    """Coefficients of the row w_0 + sum_{k in lhs} alpha_k w_k = sum_{k in rhs} a_k u_k / h^2
+    (+ e u'_in / h if ``derivative``) that match the Taylor series of both sides in the first
+    M powers of h, M = number of coefficients; exact rationals from sympy.
+
+    With u_k = sum_m (k h)^m u^(m) / m!, the coefficient of h^(m-2) u^(m) must vanish for
+    m = 0 .. M-1; the first m >= M whose coefficient does not vanish gives the local order m - 2.
+    """
+    import sympy as sp  # lazily: only the first operator of each kind pays the import
+
+    al = sp.symbols(f"alpha:{len(lhs)}")
+    a = sp.symbols(f"a:{len(rhs)}")
+    e = sp.Symbol("e") if derivative else sp.Integer(0)
+    unknowns = [*al, *a] + ([e] if derivative else [])
+
+    def mismatch(m: int):
+        right = sum(ak * sp.Integer(k) ** m for ak, k in zip(a, rhs, strict=True))
+        right = right / sp.factorial(m) + (e if m == 1 else 0)
+        if m < 2:
+            return right
+        left = (1 if m == 2 else 0) + sum(
+            alk * sp.Integer(k) ** (m - 2) for alk, k in zip(al, lhs, strict=True)
+        ) / sp.factorial(m - 2)
+        return left - right
+
+    M = len(unknowns)
+    sol = sp.solve([mismatch(m) for m in range(M)], unknowns, dict=True)
+    if len(sol) != 1 or any(s not in sol[0] for s in unknowns):
+        raise ValueError(f"Taylor matching has no unique closure for lhs {lhs}, rhs {rhs}")
+    sol = sol[0]
+    m = M
+    while sp.simplify(mismatch(m).subs(sol)) == 0:
+        m += 1
+
+    def frac(x) -> Fraction:
+        x = sp.Rational(x)
+        return Fraction(int(x.p), int(x.q))
+
+    return Closure(
+        alpha=tuple((k, frac(sol[s])) for k, s in zip(lhs, al, strict=True)),
+        a=tuple((k, frac(sol[s])) for k, s in zip(rhs, a, strict=True)),
+        e=frac(sol[e]) if derivative else Fraction(0),
+        local_order=m - 2,
+    )
+
+
+@dataclass(frozen=True)
+class Scheme:
+    """The closures a scheme uses: interior rows, the row at a Neumann node and the row at the
+    node next to a Dirichlet node (whose value enters g)."""
+
+    name: str
+    order: int
+    interior: Closure
+    neumann: Closure
+    near_dirichlet: Closure
+
+
+def central_scheme() -> Scheme:
+    """Second order: 3-point interior row (used next to a Dirichlet node too) and the
+    mirrored-ghost Neumann row w_0 = (2u_1 - 2u_0)/h^2 + 2 (du/dn)/h (local order 1)."""
+    interior = taylor_closure((), (-1, 0, 1))
+    return Scheme("central-2", 2, interior, taylor_closure((), (0, 1), True), interior)
+
+
+def compact_scheme() -> Scheme:
+    """Fourth order: Pade interior row, the unique 4th-order Neumann row of the form
+    w_0 + alpha w_1 = (a_0..a_3 u_0..u_3)/h^2 + e u'_in/h, and the explicit 6-point one-sided
+    row next to a Dirichlet node (a compact row there would need w at the Dirichlet node)."""
+    return Scheme("compact-4", 4, taylor_closure((-1, 1), (-1, 0, 1)),
+                  taylor_closure((1,), (0, 1, 2, 3), True),
+                  taylor_closure((), (-1, 0, 1, 2, 3, 4)))
+
+
 def central_laplacian(grid: Grid1D) -> Operator1D:
     """Second-order central d^2/dx^2 with the grid's boundary conditions."""
-    n, dx = grid.size, grid.dx
-    main = np.full(n, -2.0)
-    off = np.ones(n - 1)
-    B = sps.diags([off, main, off], [-1, 0, 1], format="lil")
-    g = np.zeros(n)
+    return assemble(grid, central_scheme())
+
+
+def compact_laplacian(grid: Grid1D) -> Operator1D:
+    """Fourth-order compact (Pade) d^2/dx^2 with fourth-order closures at Neumann and
+    Dirichlet ends (or periodic), see the module docstring."""
+    return assemble(grid, compact_scheme())
+
+
+def _row_closure(grid: Grid1D, scheme: Scheme, j: int) -> tuple[Closure, int, BC | None]:
+    """The closure of node j, its inward direction (+1 from the left end, -1 from the right)
+    and the BC whose du/dn it uses."""
     if grid.periodic:
-        B[0, n - 1] = 1.0
-        B[n - 1, 0] = 1.0
-    else:
-        for end, bc in (("left", grid.left), ("right", grid.right)):
-            row, nb = (0, 1) if end == "left" else (n - 1, n - 2)
-            if bc.kind == "dirichlet":
-                g[row] += bc.value
-            else:  # mirrored ghost: u_ghost = u_nb + 2 dx (du/dn)
-                B[row, nb] = 2.0
-                g[row] += 2.0 * dx * bc.value
-    A = sps.identity(n, format="csc")
-    return Operator1D(grid, A, (B / dx**2).tocsc(), g / dx**2, 2, "central-2")
+        return scheme.interior, 1, None
+    for bc, node, s in ((grid.left, 0, 1), (grid.right, grid.n, -1)):
+        if bc.kind == "neumann" and j == node:
+            return scheme.neumann, s, bc
+        if bc.kind == "dirichlet" and j == node + s:
+            return scheme.near_dirichlet, s, None
+    return scheme.interior, 1, None
+
+
+def _known_value(grid: Grid1D, node: int) -> float | None:
+    """The Dirichlet value of node, or None if it is an unknown."""
+    for bc, end_node in ((grid.left, 0), (grid.right, grid.n)):
+        if node == end_node and bc.kind == "dirichlet":
+            return bc.value
+    return None
+
+
+def assemble(grid: Grid1D, scheme: Scheme) -> Operator1D:
+    """Operator1D of ``scheme`` on ``grid``: one closure per unknown node (A, B in COO)."""
+    closures = (scheme.interior, scheme.neumann, scheme.near_dirichlet)
+    reach = max(c.reach for c in closures)
+    if not grid.periodic and grid.n < 2 * reach:
+        raise ValueError(f"{scheme.name} needs at least {2 * reach} intervals for its boundary "
+                         f"closures, got n = {grid.n}")
+    lo, m, n, dx = grid.unknown_slice.start, grid.size, grid.n, grid.dx
+    rows: dict[str, list] = {"A": [], "B": []}
+    g = np.zeros(m)
+
+    def put(mat: str, i: int, node: int, coef: Fraction) -> None:
+        rows[mat].append((i, (node % n if grid.periodic else node) - lo, float(coef)))
+
+    for i in range(m):
+        j = i + lo
+        cl, s, bc = _row_closure(grid, scheme, j)
+        put("A", i, j, Fraction(1))
+        for k, coef in cl.alpha:
+            if _known_value(grid, j + s * k) is not None:
+                raise AssertionError("a closure's left side reaches a Dirichlet node")
+            put("A", i, j + s * k, coef)
+        for k, coef in cl.a:
+            value = _known_value(grid, j + s * k)
+            if value is None:
+                put("B", i, j + s * k, coef)
+            else:
+                g[i] += float(coef) * value
+        if bc is not None:  # e u'_in / h = -e (du/dn) h / h^2
+            g[i] -= float(cl.e) * bc.value * dx
+
+    def sparse(mat: str, scale: float) -> sps.csc_matrix:
+        r, c, v = zip(*rows[mat], strict=True)
+        return sps.coo_matrix((np.array(v) * scale, (r, c)), shape=(m, m)).tocsc()
+
+    return Operator1D(grid, sparse("A", 1.0), sparse("B", dx**-2), g / dx**2,
+                      scheme.order, scheme.name)
+
+
+# --- 2D ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Laplacian2D:
+    """lap U = D2x U (along axis -2) + D2z U (along axis -1) on arrays of shape
+    (..., nx_unknowns, nz_unknowns), each 1D operator with its own g.
+
+    ``shifted_solve`` is exact for explicit and compact operators alike: multiplying
+    (I - c (D2x + D2z)) U = R by Ax on the left and Az^T on the right gives the sparse system
+
+        (Ax (x) Az - c (Bx (x) Az + Ax (x) Bz)) vec U = vec(Ax R Az^T + c (gx sz^T + sx gz^T)),
+
+    with sx = Ax 1, sz = Az 1 (row-major vec, (x) the Kronecker product); it reduces to
+    I - c (Bx (x) I + I (x) Bz) when A = I. One sparse LU per c, cached.
+    """
+
+    op_x: Operator1D
+    op_z: Operator1D
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def grid(self) -> Grid2D:
+        return Grid2D(self.op_x.grid, self.op_z.grid)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.op_x.grid.size, self.op_z.grid.size)
+
+    @property
+    def order(self) -> int:
+        return min(self.op_x.order, self.op_z.order)
+
+    @property
+    def name(self) -> str:
+        return f"{self.op_x.name} x {self.op_z.name}"
+
+    @property
+    def explicit(self) -> bool:
+        return self.op_x.explicit and self.op_z.explicit
+
+    def _check(self, U: np.ndarray) -> None:
+        if U.shape[-2:] != self.shape:
+            raise ValueError(f"expected an array of trailing shape {self.shape} "
+                             f"(nx, nz unknowns), got {U.shape}")
+
+    def apply(self, U: np.ndarray) -> np.ndarray:
+        """D2x U + D2z U."""
+        self._check(U)
+        return _along_axis(self.op_x.apply, U, -2) + self.op_z.apply(U)
+
+    def spectral_radius(self) -> float:
+        """rho(D2x) + rho(D2z): the eigenvalues of the Kronecker sum are the sums lambda + mu,
+        and with both spectra real and non-positive the extremes add."""
+        return self.op_x.spectral_radius() + self.op_z.spectral_radius()
+
+    def shifted_solve(self, c: float, R: np.ndarray) -> np.ndarray:
+        """Solve (I - c (D2x + D2z)) U = R exactly (see the class docstring)."""
+        self._check(R)
+        _check_shift(c)
+        ox, oz = self.op_x, self.op_z
+        ones_x, ones_z = np.ones(self.shape[0]), np.ones(self.shape[1])
+        rhs = _along_axis(lambda v: _along_last(ox.A, v), _along_last(oz.A, R), -2)
+        rhs = rhs + c * (np.outer(ox.g, oz.A @ ones_z) + np.outer(ox.A @ ones_x, oz.g))
+        flat = rhs.reshape(rhs.shape[:-2] + (-1,))
+        out = _along_last(_cached_lu(self._cache, float(c), lambda: self._system(c)), flat,
+                          solve=True)
+        return out.reshape(R.shape)
+
+    def _system(self, c: float) -> sps.csc_matrix:
+        Ax, Bx, Az, Bz = self.op_x.A, self.op_x.B, self.op_z.A, self.op_z.B
+        return (sps.kron(Ax, Az) - c * (sps.kron(Bx, Az) + sps.kron(Ax, Bz))).tocsc()
+
+    def matrix(self) -> np.ndarray:
+        """Dense D2x (x) I + I (x) D2z (row-major vec) for spectra on small grids."""
+        nx, nz = self.shape
+        return (np.kron(self.op_x.matrix(), np.eye(nz))
+                + np.kron(np.eye(nx), self.op_z.matrix()))
+
+
+def _along_axis(f: Callable[[np.ndarray], np.ndarray], U: np.ndarray, axis: int) -> np.ndarray:
+    """Apply a last-axis operation f along ``axis`` of U."""
+    return np.moveaxis(f(np.moveaxis(U, axis, -1)), -1, axis)
+
+
+# --- manufactured solutions and convergence tables -----------------------------------------
+
+
+@dataclass(frozen=True)
+class Manufactured:
+    """A smooth u on [a, b] with its derivatives, and the BC kinds at the ends (BC values are
+    taken from u, so inhomogeneous Neumann values are exercised too)."""
+
+    a: float
+    b: float
+    left: str
+    right: str
+    u: Callable[[np.ndarray], np.ndarray]
+    du: Callable[[np.ndarray], np.ndarray]
+    d2u: Callable[[np.ndarray], np.ndarray]
+
+    def grid(self, n: int) -> Grid1D:
+        def bc(kind: str, x: float, outward: float) -> BC:
+            if kind == "periodic":
+                return BC("periodic")
+            if kind == "dirichlet":
+                return dirichlet(float(self.u(np.array(x))))
+            return neumann(outward * float(self.du(np.array(x))))
+
+        return Grid1D(self.a, self.b, n, bc(self.left, self.a, -1.0),
+                      bc(self.right, self.b, 1.0))
+
+
+def _phi(x):  # generic, non-symmetric smooth function: no closure is exact for it by symmetry
+    return np.exp(0.7 * x) * np.sin(3.0 * x + 0.4)
+
+
+def _dphi(x):
+    return np.exp(0.7 * x) * (0.7 * np.sin(3.0 * x + 0.4) + 3.0 * np.cos(3.0 * x + 0.4))
+
+
+def _d2phi(x):
+    return np.exp(0.7 * x) * (-8.51 * np.sin(3.0 * x + 0.4) + 4.2 * np.cos(3.0 * x + 0.4))
+
+
+def _chute_case(h: float = 2.0) -> Manufactured:
+    """On [-h, 0]: u = 1 + phi(z) - phi(-h) - phi'(0)(z + h), so u(-h) = 1 and u_z(0) = 0, the
+    chute layer's conditions (rho = 1 at the bottom, no flux at the free surface)."""
+    return Manufactured(
+        -h, 0.0, "dirichlet", "neumann",
+        lambda z: 1.0 + _phi(z) - _phi(-h) - _dphi(0.0) * (z + h),
+        lambda z: _dphi(z) - _dphi(0.0),
+        _d2phi,
+    )
+
+
+MANUFACTURED: dict[str, Manufactured] = {
+    # fronts on [0, L] with flux conditions at both ends
+    "neumann-neumann": Manufactured(0.0, 2.0, "neumann", "neumann", _phi, _dphi, _d2phi),
+    "chute": _chute_case(),
+    "periodic": Manufactured(
+        0.0, 2.0 * math.pi, "periodic", "periodic",
+        lambda x: np.exp(np.sin(x)) + 0.3 * np.cos(2.0 * x + 1.0),
+        lambda x: np.cos(x) * np.exp(np.sin(x)) - 0.6 * np.sin(2.0 * x + 1.0),
+        lambda x: (np.cos(x) ** 2 - np.sin(x)) * np.exp(np.sin(x))
+        - 1.2 * np.cos(2.0 * x + 1.0),
+    ),
+    # the remaining end combinations, so that every closure is used at both ends
+    "dirichlet-dirichlet": Manufactured(0.0, 2.0, "dirichlet", "dirichlet", _phi, _dphi,
+                                        _d2phi),
+    "neumann-dirichlet": Manufactured(0.0, 2.0, "neumann", "dirichlet", _phi, _dphi, _d2phi),
+}
+
+SCHEMES: dict[str, Callable[[], Scheme]] = {"central": central_scheme, "compact": compact_scheme}
+
+
+@dataclass(frozen=True)
+class ConvergenceTable:
+    """Errors of a scheme on a manufactured solution at several resolutions.
+
+    apply_error: max |D2 u - u''| over the unknowns (the rows' local truncation error, whose
+    order is the lowest local order of the closures used, ``local_order``);
+    solve_error: max |u_h - u| with (I - c D2) u_h = u - c u'', c = ((b - a)/pi)^2 (the decay
+    time of the domain's slowest Dirichlet mode, so that the problem is a boundary-value
+    problem, not a local one, while the round-off ~ eps c/dx^2 stays small), whose error has the
+    scheme's global ``design_order``;
+    residual: the normwise backward error |M u_h - b| / (|M| |u_h| + |b|) (max norms) of the
+    banded system M u_h = b, M = A - c B, b = A r + c g, that shifted_solve solves.
+    """
+
+    scheme: str
+    bc_case: str
+    design_order: int
+    local_order: int
+    ns: tuple[int, ...]
+    dx: tuple[float, ...]
+    apply_error: tuple[float, ...]
+    solve_error: tuple[float, ...]
+    residual: tuple[float, ...]
+
+    @property
+    def apply_order(self) -> tuple[float, ...]:
+        return observed_orders(self.dx, self.apply_error)
+
+    @property
+    def solve_order(self) -> tuple[float, ...]:
+        return observed_orders(self.dx, self.solve_error)
+
+    def format(self) -> str:
+        head = (f"{self.scheme} on {self.bc_case}: design order {self.design_order} "
+                f"(closures' local order {self.local_order})\n"
+                f"{'n':>6} {'dx':>10} {'apply err':>10} {'order':>6} {'solve err':>10} "
+                f"{'order':>6} {'residual':>9}")
+        lines = [head]
+        for i, n in enumerate(self.ns):
+            oa = f"{self.apply_order[i - 1]:6.2f}" if i else " " * 6
+            os_ = f"{self.solve_order[i - 1]:6.2f}" if i else " " * 6
+            lines.append(f"{n:6d} {self.dx[i]:10.3e} {self.apply_error[i]:10.3e} {oa} "
+                         f"{self.solve_error[i]:10.3e} {os_} {self.residual[i]:9.1e}")
+        return "\n".join(lines)
+
+    __str__ = format
+
+
+def _backward_error(M, u: np.ndarray, b: np.ndarray) -> float:
+    """Normwise backward error of u as a solution of M u = b (max norms)."""
+    norm_M = float(abs(M).sum(axis=1).max())
+    return float(np.max(np.abs(M @ u - b)) / (norm_M * np.max(np.abs(u)) + np.max(np.abs(b))))
+
+
+def observed_orders(dx, err) -> tuple[float, ...]:
+    """log(e_i / e_{i+1}) / log(dx_i / dx_{i+1}) for successive resolutions."""
+    dx, err = np.asarray(dx, float), np.asarray(err, float)
+    return tuple(float(o) for o in np.log(err[:-1] / err[1:]) / np.log(dx[:-1] / dx[1:]))
+
+
+def convergence_table(scheme: str | Scheme, bc_case: str, ns) -> ConvergenceTable:
+    """Convergence of ``scheme`` ('central', 'compact' or a :class:`Scheme`) on the
+    manufactured solution ``bc_case`` (a key of :data:`MANUFACTURED`) at the interval counts
+    ``ns``."""
+    if not (isinstance(scheme, Scheme) or scheme in SCHEMES) or bc_case not in MANUFACTURED:
+        raise ValueError(f"scheme must be a Scheme or one of {sorted(SCHEMES)} and bc_case one "
+                         f"of {sorted(MANUFACTURED)}, got {scheme!r}, {bc_case!r}")
+    sch = scheme if isinstance(scheme, Scheme) else SCHEMES[scheme]()
+    case = MANUFACTURED[bc_case]
+    used = [sch.interior]
+    for kind in (case.left, case.right):
+        used += {"neumann": [sch.neumann], "dirichlet": [sch.near_dirichlet]}.get(kind, [])
+    c = ((case.b - case.a) / math.pi) ** 2
+    dxs, ea, es, res = [], [], [], []
+    for n in ns:
+        op = assemble(case.grid(int(n)), sch)
+        x = op.grid.x
+        u, w = case.u(x), case.d2u(x)
+        r = u - c * w
+        uh = op.shifted_solve(c, r)
+        dxs.append(op.grid.dx)
+        ea.append(float(np.max(np.abs(op.apply(u) - w))))
+        es.append(float(np.max(np.abs(uh - u))))
+        res.append(_backward_error(op.A - c * op.B, uh, op.A @ r + c * op.g))
+    return ConvergenceTable(sch.name, bc_case, sch.order, min(cl.local_order for cl in used),
+                            tuple(int(n) for n in ns), tuple(dxs), tuple(ea), tuple(es),
+                            tuple(res))

@@ -1,0 +1,823 @@
+"""Stationary chute states of Eq. (4) by Newton's method, pseudo-arclength continuation in h
+(or delta), fold location by an extended (Moore-Spence) system, and stability of each state.
+
+The chute layer obeys rho'' + f(rho) = 0 on z in [-h, 0], rho_z(0) = 0, rho(-h) = 1 (Eq. 4
+stationary, the paper's BC). With z = h zeta the grid zeta in [-1, 0] is fixed and h is a
+parameter: rho_zetazeta / h^2 + f(rho) = 0 (both BCs are scale-free: rho_zeta = h rho_z = 0).
+With any :class:`numerics.stencils.Operator1D`, D2 u = A^{-1}(B u + g), we solve the system
+multiplied through by h^2 A,
+
+    G(u; h, delta) = B u + g + h^2 A f(u) = 0,                                         (*)
+
+which has the same solutions, keeps the Jacobian G_u = B + h^2 A diag f'(u) banded for compact
+schemes, and is polynomial in h (no 1/h^2 as h -> 0). A and B are constant, so Newton's
+iterates at fixed h are those of the unscaled residual A^{-1}(B u + g)/h^2 + f(u).
+
+Stability is that of the time-dependent problem rho_t = rho_zz + f = rho_zetazeta/h^2 + f:
+the growth rates are the eigenvalues mu of L = D2/h^2 + diag f'(rho) on the unknowns (the
+Dirichlet bed is not an unknown, the Neumann surface is), i.e. of the generalised problem
+G_u v = mu h^2 A v. (Pitfall: eig(G_u) itself is h^2 A L, not the growth rates.)
+
+Design orders (observed in tests/test_continuation.py): h_s, profiles and growth rates
+converge at the operator's order ``op.order`` -- 2 for central (observed 2.00), 4 for compact
+(observed 3.87-4.03 on n = 100..283; its closures add a dzeta^5 term, hence the lower orders
+on coarse grids); Romberg extrapolation of central folds (:func:`extrapolated_fold`) has
+order 6 (observed 5.98). Newton, the corrector and the extended system converge
+quadratically; the end of a threshold branch on rho = 1 is extrapolated at order 3 in the
+amplitude a_end.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sps
+from scipy.interpolate import CubicSpline
+from scipy.sparse.linalg import LinearOperator, eigs, splu
+
+from .grids import Grid1D, dirichlet, neumann
+from .model import df, f
+from .stencils import Operator1D, central_laplacian
+
+OpFactory = Callable[[Grid1D], Operator1D]
+
+_COS_TURN = 0.95  # largest accepted turn of the tangent per step, ~18 degrees
+_DENSE_EIG_MAX = 64  # below this size a dense generalised eigensolve is cheaper than ARPACK
+_STEP_FLOOR = 1e-9  # Newton steps this small that stop shrinking are round-off, not error
+_DELTA_HOMOTOPY = 0.8  # below this the flowing guess is far from the state (see flowing_state)
+
+
+class ConvergenceError(RuntimeError):
+    """Newton (or a continuation corrector) did not converge; ``residuals`` holds the history
+    of max-norm residuals and ``steps`` that of max-norm Newton steps."""
+
+    def __init__(self, message: str, residuals: Sequence[float] = (),
+                 steps: Sequence[float] = (), last: np.ndarray | None = None):
+        hist = ", ".join(f"{r:.2e}" for r in residuals)
+        super().__init__(f"{message} (residual history: [{hist}])")
+        self.residuals = tuple(residuals)
+        self.steps = tuple(steps)
+        self.last = last  # the last iterate, for diagnosis
+
+
+class NoFoldError(RuntimeError):
+    """The flowing branch has no fold (supercritical, delta >= 2), or the extended system
+    converged to the bifurcation point of the static state rho = 1 instead of a fold."""
+
+
+def d2f(rho, delta: float):
+    """f''(rho) = -6 rho + 2 (1 + delta), for the extended system's second derivatives.
+    (Belongs next to f and df in numerics.model; kept here because that file is not ours.)"""
+    return -6.0 * rho + 2.0 * (1.0 + delta)
+
+
+def _check_finite_positive(name: str, value: float) -> float:
+    value = float(value)
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+    return value
+
+
+# ------------------------------------------------------------------------------- the system
+
+
+@dataclass(frozen=True)
+class ChuteBVP:
+    """The discretised chute problem (*) on zeta in [-1, 0] with operator ``op``."""
+
+    delta: float
+    op: Operator1D
+
+    @classmethod
+    def on_grid(cls, delta: float, n: int, op_factory: OpFactory = central_laplacian
+                ) -> ChuteBVP:
+        """Grid1D(-1, 0, n, rho = 1 at the bed, rho_zeta = 0 at the surface) and its operator."""
+        if not math.isfinite(delta):
+            raise ValueError(f"delta must be finite, got {delta!r}")
+        grid = Grid1D(-1.0, 0.0, n, dirichlet(1.0), neumann(0.0))
+        op = op_factory(grid)
+        if not isinstance(op, Operator1D) or op.grid != grid:
+            raise TypeError("op_factory(grid) must return an Operator1D on that grid")
+        return cls(float(delta), op)
+
+    @property
+    def size(self) -> int:
+        return self.op.grid.size
+
+    @property
+    def zeta(self) -> np.ndarray:
+        """All nodes, bed (zeta = -1) to surface (zeta = 0)."""
+        return self.op.grid.nodes
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Trapezoid weights on the unknowns: the L2(-1, 0) norm makes arclength
+        independent of n (the bed node, fixed, carries no weight)."""
+        w = np.full(self.size, self.op.grid.dx)
+        w[-1] *= 0.5
+        return w
+
+    def full(self, u: np.ndarray) -> np.ndarray:
+        return self.op.grid.full(u)
+
+    def with_delta(self, delta: float) -> ChuteBVP:
+        return ChuteBVP(float(delta), self.op)
+
+    # G and its derivatives, Eq. (4) stationary times h^2 A (see (*) in the module docstring)
+    def residual(self, u: np.ndarray, h: float) -> np.ndarray:
+        return self.op.B @ u + self.op.g + h**2 * (self.op.A @ f(u, self.delta))
+
+    def jacobian(self, u: np.ndarray, h: float) -> sps.csc_matrix:
+        """G_u = B + h^2 A diag f'(u) (sparse, banded)."""
+        d = h**2 * df(u, self.delta)
+        if self.op.explicit:
+            return (self.op.B + sps.diags(d)).tocsc()
+        return (self.op.B + self.op.A @ sps.diags(d)).tocsc()
+
+    def d_dh(self, u: np.ndarray, h: float) -> np.ndarray:
+        return 2.0 * h * (self.op.A @ f(u, self.delta))
+
+    def d_ddelta(self, u: np.ndarray, h: float) -> np.ndarray:
+        # df/d delta = -rho (1 - rho)
+        return -h**2 * (self.op.A @ (u * (1.0 - u)))
+
+    def d_dparam(self, u: np.ndarray, h: float, param: str) -> np.ndarray:
+        return self.d_dh(u, h) if param == "h" else self.d_ddelta(u, h)
+
+    def growth_rates(self, u: np.ndarray, h: float, k: int = 3) -> np.ndarray:
+        """The k largest growth rates mu of L = D2/h^2 + diag f'(u), largest first (real parts:
+        the chute operator is of Sturm-Liouville type, its spectrum is real)."""
+        A = self.op.A
+        M = (self.op.B / h**2 + A @ sps.diags(df(u, self.delta))).tocsc()  # = A L
+        if self.size <= _DENSE_EIG_MAX:
+            mu = sla.eigvals(M.toarray(), A.toarray())
+        else:
+            mu = _top_eigs(M, A, float(np.max(df(u, self.delta))), k)
+        if not np.all(np.isfinite(mu)):
+            raise RuntimeError(f"growth rates are not finite at h = {h}: {mu}")
+        return np.sort(mu.real)[::-1][:k]
+
+
+def _top_eigs(M: sps.csc_matrix, A: sps.csc_matrix, df_max: float, k: int) -> np.ndarray:
+    """Largest eigenvalues of M v = mu A v by shift-invert about sigma above the spectrum:
+    D2 is negative definite, so mu <= max f' < sigma, and the largest mu are the nu = 1/(mu -
+    sigma) of largest modulus of T = (M - sigma A)^{-1} A."""
+    sigma = df_max + 1.0
+    lu = splu((M - sigma * A).tocsc())
+    T = LinearOperator(M.shape, matvec=lambda v: lu.solve(A @ v), dtype=float)
+    nu = eigs(T, k=k, which="LM", return_eigenvectors=False, v0=np.ones(M.shape[0]),
+              tol=1e-13)
+    mu = sigma + 1.0 / nu
+    if np.any(mu.real > sigma):
+        raise RuntimeError(f"growth rate above the shift {sigma}: the operator is not negative "
+                           f"definite; use a dense eigensolve")
+    return mu
+
+
+# ------------------------------------------------------------------------------- Newton
+
+
+@dataclass(frozen=True)
+class NewtonResult:
+    x: np.ndarray
+    iterations: int
+    residuals: tuple[float, ...]
+    steps: tuple[float, ...]
+
+
+def _newton(residual: Callable[[np.ndarray], np.ndarray],
+            jacobian: Callable[[np.ndarray], sps.spmatrix], x0: np.ndarray, tol: float,
+            max_iter: int, what: str, damped: bool = False) -> NewtonResult:
+    """Newton's method stopped when the max-norm step is <= tol (then, converging
+    quadratically, the error is ~ tol^2 above round-off). ``damped`` halves a step that does
+    not reduce the residual (Armijo backtracking), for starts far from a solution."""
+    x = np.array(x0, dtype=float)
+    r = residual(x)
+    res, steps = [float(np.max(np.abs(r)))], []
+    for it in range(1, max_iter + 1):
+        if not np.all(np.isfinite(r)):
+            raise ConvergenceError(f"{what}: residual is not finite", res, steps)
+        try:
+            dx = splu(sps.csc_matrix(jacobian(x))).solve(-r)
+        except RuntimeError as err:  # SuperLU: "Factor is exactly singular"
+            raise ConvergenceError(f"{what}: singular Jacobian ({err})", res, steps, x) from err
+        if not np.all(np.isfinite(dx)):
+            raise ConvergenceError(f"{what}: singular Jacobian (Newton step not finite)",
+                                   res, steps)
+        lam = 1.0
+        while True:
+            x_new = x + lam * dx
+            r_new = residual(x_new)
+            ok = np.all(np.isfinite(r_new)) and (
+                not damped or np.max(np.abs(r_new)) <= (1 - 1e-4 * lam) * res[-1]
+                or lam < 1e-3)
+            if ok:
+                break
+            lam *= 0.5
+        x, r = x_new, r_new
+        res.append(float(np.max(np.abs(r))))
+        steps.append(float(lam * np.max(np.abs(dx))))
+        if steps[-1] <= tol or (it > 2 and steps[-1] <= _STEP_FLOOR
+                                and steps[-1] > 0.5 * steps[-2]):
+            # converged, or stagnating at the round-off floor of an ill-conditioned system
+            return NewtonResult(x, it, tuple(res), tuple(steps))
+    raise ConvergenceError(f"{what}: no convergence in {max_iter} iterations "
+                           f"(last step {steps[-1]:.2e} > tol {tol:.1e})", res, steps, x)
+
+
+# ------------------------------------------------------------------------------- states
+
+
+@dataclass(frozen=True)
+class Stationary:
+    """A stationary chute state: profile, surface value and stability.
+
+    Attributes:
+      delta, h:     parameters of Eq. (4) and the layer depth.
+      scheme, n:    the operator's name and the number of grid intervals.
+      zeta, rho:    all nodes z/h in [-1, 0] and rho there (rho[0] = 1 at the bed).
+      rho0:         rho at the free surface z = 0.
+      growth_rates: the largest growth rates mu of the linearised dynamics, largest first.
+      iterations, residuals: Newton's count and max-norm residual history.
+    """
+
+    delta: float
+    h: float
+    scheme: str
+    n: int
+    zeta: np.ndarray
+    rho: np.ndarray
+    rho0: float
+    growth_rates: np.ndarray
+    iterations: int
+    residuals: tuple[float, ...]
+
+    @property
+    def stable(self) -> bool:
+        return bool(self.growth_rates[0] < 0)
+
+    @property
+    def n_unstable(self) -> int:
+        """Positive growth rates among those computed (len(growth_rates) is a cap)."""
+        return int(np.sum(self.growth_rates > 0))
+
+
+def flowing_guess(zeta: np.ndarray, h: float, delta: float) -> np.ndarray:
+    """rho small in the bulk rising to 1 at the bed: rho = exp(-sqrt(delta) (z + h)), the
+    decay from the bed into the saddle rho = 0 of rho'' = -f(rho) (rate sqrt(-f'(0)))."""
+    return np.exp(-math.sqrt(abs(delta)) * h * (1.0 + zeta))
+
+
+def _state(bvp: ChuteBVP, u: np.ndarray, h: float, iterations: int,
+           residuals: tuple[float, ...], k: int = 3) -> Stationary:
+    rho = bvp.full(u)
+    return Stationary(bvp.delta, float(h), bvp.op.name, bvp.op.grid.n, bvp.zeta, rho,
+                      float(rho[-1]), bvp.growth_rates(u, h, k), iterations, residuals)
+
+
+def solve_stationary(delta: float, h: float, n: int, op_factory: OpFactory = central_laplacian,
+                     guess: np.ndarray | Callable[[np.ndarray], np.ndarray] | None = None,
+                     tol: float = 1e-11, max_iter: int = 50) -> Stationary:
+    """Newton (damped) on (*) at fixed h. ``guess``: rho at all n + 1 nodes, or a callable of
+    zeta; default :func:`flowing_guess`. Raises :class:`ConvergenceError` on failure."""
+    h = _check_finite_positive("h", h)
+    bvp = ChuteBVP.on_grid(delta, n, op_factory)
+    zeta = bvp.zeta
+    if guess is None:
+        rho = flowing_guess(zeta, h, delta)
+    elif callable(guess):
+        rho = np.asarray(guess(zeta), dtype=float)
+    else:
+        rho = np.asarray(guess, dtype=float)
+    if rho.shape != zeta.shape or not np.all(np.isfinite(rho)):
+        raise ValueError(f"guess must give {zeta.size} finite values (all nodes), "
+                         f"got shape {rho.shape}")
+    sol = _newton(lambda u: bvp.residual(u, h), lambda u: bvp.jacobian(u, h),
+                  rho[bvp.op.grid.unknown_slice], tol, max_iter,
+                  f"Newton on the chute BVP at h = {h}, delta = {delta}", damped=True)
+    return _state(bvp, sol.x, h, sol.iterations, sol.residuals)
+
+
+# ------------------------------------------------------------------------------- folds
+
+
+@dataclass(frozen=True)
+class Fold:
+    """A fold (limit point) of stationary states, from the extended system.
+
+    Attributes:
+      delta, h:    the fold's parameters (h = h_s(delta) on the discrete grid).
+      param:       the parameter folded in ("h", or "delta" at fixed h).
+      scheme, n:   operator and number of intervals.
+      zeta, rho:   the critical profile at all nodes; rho0 its surface value.
+      phi:         the null vector of G_u (all nodes, 0 at the bed), normalised l.phi = 1.
+      growth_rate: largest growth rate there (0 up to discretisation of the eigensolve).
+      iterations, residuals, steps: Newton on the extended system.
+    """
+
+    delta: float
+    h: float
+    param: str
+    scheme: str
+    n: int
+    zeta: np.ndarray
+    rho: np.ndarray
+    rho0: float
+    phi: np.ndarray
+    growth_rate: float
+    iterations: int
+    residuals: tuple[float, ...]
+    steps: tuple[float, ...]
+
+    @property
+    def value(self) -> float:
+        """The folded parameter's value (h_s for param = "h")."""
+        return self.h if self.param == "h" else self.delta
+
+
+def _on_grid(values: np.ndarray, zeta_from: np.ndarray, zeta_to: np.ndarray) -> np.ndarray:
+    """A profile given on another grid, by cubic interpolation (a Newton start only)."""
+    if values.shape == zeta_to.shape and np.array_equal(zeta_from, zeta_to):
+        return values
+    return CubicSpline(zeta_from, values)(zeta_to)
+
+
+def _moore_spence(bvp: ChuteBVP, u: np.ndarray, phi: np.ndarray, h: float, param: str,
+                  tol: float, max_iter: int) -> tuple[ChuteBVP, np.ndarray, np.ndarray, float,
+                                                       NewtonResult]:
+    """Newton on the extended system G = 0, G_u phi = 0, l.phi = 1 for (u, phi, p), p = h or
+    delta. At a quadratic fold its Jacobian is nonsingular, so convergence is quadratic."""
+    m = bvp.size
+    A = bvp.op.A
+    w = bvp.weights
+    l_vec = w * phi / float(phi @ (w * phi))  # l.phi0 = 1, l in the L2 direction of phi0
+    p0 = h if param == "h" else bvp.delta
+
+    def split(x):
+        p = x[-1]
+        b = bvp if param == "h" else bvp.with_delta(p)
+        return b, x[:m], x[m:2 * m], (p if param == "h" else h)
+
+    def residual(x):
+        b, uu, ph, hh = split(x)
+        return np.concatenate([b.residual(uu, hh), b.jacobian(uu, hh) @ ph, [l_vec @ ph - 1.0]])
+
+    def jacobian(x):
+        b, uu, ph, hh = split(x)
+        J = b.jacobian(uu, hh)
+        Juu = hh**2 * (A @ sps.diags(d2f(uu, b.delta) * ph))  # d(G_u phi)/du
+        if param == "h":
+            Jp = 2.0 * hh * (A @ (df(uu, b.delta) * ph))  # d(G_u phi)/dh
+        else:
+            Jp = hh**2 * (A @ ((2.0 * uu - 1.0) * ph))  # d f'/d delta = 2 rho - 1
+        Gp = b.d_dparam(uu, hh, param)
+        return sps.bmat([[J, None, Gp[:, None]],
+                         [Juu, J, Jp[:, None]],
+                         [None, l_vec[None, :], None]], format="csc")
+
+    sol = _newton(residual, jacobian, np.concatenate([u, phi, [p0]]), tol, max_iter,
+                  f"extended (Moore-Spence) system for the fold in {param}")
+    b, uu, ph, hh = split(sol.x)
+    return b, uu, ph, hh, sol
+
+
+def _fold_from(bvp: ChuteBVP, u: np.ndarray, phi: np.ndarray, h: float, param: str,
+               tol: float, max_iter: int) -> Fold:
+    try:
+        b, uu, ph, hh, sol = _moore_spence(bvp, u, phi, h, param, tol, max_iter)
+    except ConvergenceError as err:
+        # the extended system is singular at the branch point on rho = 1 (G_p = 0 there):
+        # Newton creeps towards it linearly; say so rather than report a failed fold
+        if err.last is not None and np.max(np.abs(1.0 - err.last[:bvp.size])) < 1e-3:
+            raise _branch_point_error(bvp, float(err.last[-1]), param) from err
+        raise
+    if np.max(np.abs(1.0 - uu)) < 1e-6:
+        raise _branch_point_error(b, hh if param == "h" else b.delta, param)
+    rho = b.full(uu)
+    phi_full = np.zeros_like(rho)
+    phi_full[b.op.grid.unknown_slice] = ph  # phi = 0 at the bed (Dirichlet node)
+    return Fold(b.delta, float(hh), param, b.op.name, b.op.grid.n, b.zeta, rho, float(rho[-1]),
+                phi_full, float(b.growth_rates(uu, hh, 1)[0]), sol.iterations, sol.residuals,
+                sol.steps)
+
+
+def _branch_point_error(b: ChuteBVP, p: float, param: str) -> NoFoldError:
+    return NoFoldError(
+        f"the extended system tends to rho = 1 at {param} = {p:.12g} (delta = {b.delta}): the "
+        f"branch point where the branch of flowing states meets the static state (neutral "
+        f"curve h_c), not a fold (for delta >= 2 the flowing branch has none: supercritical; "
+        f"for 1 < delta < 2 start nearer the fold)")
+
+
+def locate_fold(delta: float, n: int, op_factory: OpFactory = central_laplacian,
+                guess: Fold | Stationary | None = None, tol: float = 1e-12,
+                max_iter: int = 25) -> Fold:
+    """h_s(delta) on the grid with n intervals: the fold of the flowing branch (Eq. 8's
+    minimum), by Newton on the extended system (:func:`_moore_spence`).
+
+    ``guess``: a :class:`Fold` (e.g. from another resolution: its profile and null vector are
+    interpolated onto this grid) or a :class:`Stationary` near the fold; default: the first
+    fold of :func:`flowing_branch` on this grid. Raises :class:`NoFoldError` when the flowing
+    branch has no fold (delta >= 2: it ends on rho = 1 at h_c) or the system converges to that
+    branch point.
+    """
+    bvp = ChuteBVP.on_grid(delta, n, op_factory)
+    if guess is None:
+        br = flowing_branch(delta, n, op_factory)
+        if not br.folds:
+            raise NoFoldError(f"the flowing branch at delta = {delta} has no fold: it {br.end} "
+                              f"at h = {br.h_meets_static:.12g} (its branch point on the static "
+                              f"state, h_c); supercritical")
+        return br.folds[0]
+    sl = bvp.op.grid.unknown_slice
+    rho = _on_grid(np.asarray(guess.rho), np.asarray(guess.zeta), bvp.zeta)[sl]
+    if isinstance(guess, Fold):
+        phi = _on_grid(np.asarray(guess.phi), np.asarray(guess.zeta), bvp.zeta)[sl]
+    else:  # the slowest mode of a state near the fold approximates the null vector
+        phi = np.cos(0.5 * math.pi * bvp.zeta[sl])
+    return _fold_from(bvp, rho, phi, guess.h, "h", tol, max_iter)
+
+
+# ------------------------------------------------------------------------------- continuation
+
+
+@dataclass(frozen=True)
+class Branch:
+    """A branch of stationary states traced by pseudo-arclength continuation.
+
+    Attributes (arrays along the branch, one entry per accepted point):
+      delta, h:      parameters (one of them varies: ``param``).
+      rho0:          surface value rho(z = 0).
+      profiles:      rho at all nodes ``zeta`` (shape (points, n + 1)).
+      s:             arclength in the norm ||(u, p)||^2 = int u^2 dzeta + p^2.
+      dparam_ds:     the tangent's parameter component; a sign change is a fold.
+      growth_rates:  the k largest growth rates at each point (shape (points, k)).
+      folds:         the folds found (sign changes of dparam_ds), located by the extended system.
+      end:           why the continuation stopped.
+      h_meets_static: h where the branch reaches rho = 1 (the neutral curve h_c; delta > 1),
+                     extrapolated from rho0 = 1 - a, a -> 0; nan if not reached.
+      notes:         sign changes of dparam_ds that did not lead to a fold (degenerate cases).
+    """
+
+    param: str
+    scheme: str
+    n: int
+    zeta: np.ndarray
+    delta: np.ndarray
+    h: np.ndarray
+    rho0: np.ndarray
+    profiles: np.ndarray
+    s: np.ndarray
+    dparam_ds: np.ndarray
+    growth_rates: np.ndarray
+    folds: tuple[Fold, ...]
+    end: str
+    h_meets_static: float = math.nan
+    notes: tuple[str, ...] = ()
+
+    @property
+    def stable(self) -> np.ndarray:
+        """mu_0 < 0 at each point."""
+        return self.growth_rates[:, 0] < 0
+
+    @property
+    def n_unstable(self) -> np.ndarray:
+        return np.sum(self.growth_rates > 0, axis=1)
+
+
+@dataclass(frozen=True)
+class _Point:
+    u: np.ndarray
+    p: float
+    t: np.ndarray  # unit tangent (u part, p part) in the weighted norm
+
+
+def _bordered(J: sps.spmatrix, Gp: np.ndarray, row_u: np.ndarray, row_p: float
+              ) -> sps.csc_matrix:
+    """[[J, Gp], [row_u, row_p]] assembled from COO triplets (bmat is slower per call)."""
+    m = J.shape[0]
+    Jc = J.tocoo()
+    idx = np.arange(m)
+    rows = np.concatenate([Jc.row, idx, np.full(m + 1, m)])
+    cols = np.concatenate([Jc.col, np.full(m, m), idx, [m]])
+    vals = np.concatenate([Jc.data, Gp, row_u, [row_p]])
+    return sps.csc_matrix((vals, (rows, cols)), shape=(m + 1, m + 1))
+
+
+def _continuation_error(what: str, p: float, param: str, ds: float) -> ConvergenceError:
+    return ConvergenceError(f"continuation stalled at {param} = {p:.10g}: {what}; step "
+                            f"{ds:.1e} below ds_min. A finer grid or a smaller ds_max may help")
+
+
+class _Tracer:
+    """Pseudo-arclength predictor-corrector for G(u, p) = 0, p = h or delta."""
+
+    def __init__(self, bvp: ChuteBVP, h: float, param: str, tol: float, a_end: float | None):
+        self.bvp, self.h, self.param, self.tol, self.a_end = bvp, h, param, tol, a_end
+        self.w = bvp.weights
+
+    def at(self, p: float) -> tuple[ChuteBVP, float]:
+        return (self.bvp, p) if self.param == "h" else (self.bvp.with_delta(p), self.h)
+
+    def G(self, u, p):
+        b, h = self.at(p)
+        return b.residual(u, h)
+
+    def parts(self, u, p):
+        b, h = self.at(p)
+        return b.jacobian(u, h), b.d_dparam(u, h, self.param)
+
+    def norm(self, tu: np.ndarray, tp: float) -> float:
+        return math.sqrt(float(tu @ (self.w * tu)) + tp * tp)
+
+    def tangent(self, u, p, t_prev: np.ndarray) -> np.ndarray:
+        """Solve [G_u G_p; W t_prev] t = [0; 1] (orientation kept: t.W t_prev > 0)."""
+        J, Gp = self.parts(u, p)
+        M = _bordered(J, Gp, self.w * t_prev[:-1], t_prev[-1])
+        rhs = np.zeros(u.size + 1)
+        rhs[-1] = 1.0
+        t = splu(M).solve(rhs)
+        return t / self.norm(t[:-1], t[-1])
+
+    def acceptable(self, pt: _Point, x: np.ndarray, ds: float) -> bool:
+        """The corrector stayed near the predictor (distance <= ds/4: no jump to another
+        branch, e.g. onto rho = 1 near its branch point) and did not cross into the window
+        rho0 > 1 - a_end/2 next to rho = 1 (so the branch stops before its branch point)."""
+        near_static = self.a_end is not None and x[-2] > 1.0 - 0.5 * self.a_end
+        on_static = np.max(np.abs(1.0 - x[:-1])) <= 1e-8
+        return self.distance(pt, x, ds) <= 0.25 * ds and not (near_static or on_static)
+
+    def distance(self, pt: _Point, x: np.ndarray, ds: float) -> float:
+        """Distance of the corrected point x from the predictor pt + ds t."""
+        dx = x - (np.concatenate([pt.u, [pt.p]]) + ds * pt.t)
+        return self.norm(dx[:-1], dx[-1])
+
+    def correct(self, pt: _Point, ds: float, max_iter: int = 8):
+        """Newton on G = 0 and W t.(x - x_pred) = 0 from x_pred = x + ds t; None on failure."""
+        x_pred = np.concatenate([pt.u, [pt.p]]) + ds * pt.t
+        row = np.concatenate([self.w * pt.t[:-1], [pt.t[-1]]])
+
+        def residual(x):
+            return np.concatenate([self.G(x[:-1], x[-1]), [row @ (x - x_pred)]])
+
+        def jacobian(x):
+            J, Gp = self.parts(x[:-1], x[-1])
+            return _bordered(J, Gp, row[:-1], row[-1])
+
+        try:
+            sol = _newton(residual, jacobian, x_pred, self.tol, max_iter, "corrector")
+        except ConvergenceError:
+            return None
+        return sol
+
+
+def _fold_between(tr: _Tracer, a: _Point, b: _Point, tol: float) -> Fold:
+    """The fold between two points whose tangents' p components differ in sign."""
+    pt = a if abs(a.t[-1]) < abs(b.t[-1]) else b
+    phi = pt.t[:-1] / max(np.max(np.abs(pt.t[:-1])), 1e-300)
+    bvp, h = tr.at(pt.p)
+    return _fold_from(bvp, pt.u, phi, h, tr.param, tol, 25)
+
+
+def continue_branch(start: Stationary, op_factory: OpFactory = central_laplacian,
+                    param: str = "h", direction: float = -1.0, ds: float = 0.2,
+                    ds_min: float = 1e-8, ds_max: float = 0.5, max_steps: int = 400,
+                    p_min: float | None = None, p_max: float | None = None,
+                    p_stop: float | None = None, a_end: float | None = 1e-3,
+                    stop_after_folds: int | None = None, k_rates: int = 3,
+                    tol: float = 1e-11) -> Branch:
+    """Pseudo-arclength continuation from ``start`` in ``param`` ("h" or "delta"), first in
+    the sign of ``direction``.
+
+    Predictor along the unit tangent, corrector on the bordered system (nonsingular at folds);
+    the step ds (arclength in the L2 norm of rho plus the parameter) adapts to the curvature
+    (see :func:`_step`, within [ds_min, ds_max]); it is halved and retried when the corrector
+    fails, lands farther than ds/4 from the predictor or turns the tangent by more than ~18
+    degrees (so as to stay on the branch near branch points). Stops when p leaves
+    [p_min, p_max], when p reaches ``p_stop`` (the last point then lies exactly there), when
+    rho0 >= 1 - a_end (the branch reaches rho = 1: h_meets_static is extrapolated), after
+    ``stop_after_folds`` folds, or after max_steps. Each fold (sign change of dp/ds) is located
+    by the extended system.
+    """
+    if param not in ("h", "delta"):
+        raise ValueError(f"param must be 'h' or 'delta', got {param!r}")
+    bvp = ChuteBVP.on_grid(start.delta, start.n, op_factory)
+    if bvp.op.name != start.scheme:
+        raise ValueError(f"start was computed with {start.scheme}, op_factory gives "
+                         f"{bvp.op.name}")
+    p_min = (1e-3 if param == "h" else 0.5) if p_min is None else p_min
+    p_max = math.inf if p_max is None else p_max
+    tr = _Tracer(bvp, start.h, param, tol, a_end)
+    u0 = start.rho[bvp.op.grid.unknown_slice]
+    p0 = start.h if param == "h" else start.delta
+    t0 = np.zeros(u0.size + 1)
+    t0[-1] = math.copysign(1.0, direction)
+    pts = [_Point(u0, p0, tr.tangent(u0, p0, t0))]
+    folds: list[Fold] = []
+    notes: list[str] = []
+    end = f"max_steps = {max_steps} reached"
+    s = [0.0]
+    for _ in range(max_steps):
+        pt = pts[-1]
+        new, ds_used, factor = _step(tr, pt, ds, ds_min)
+        if p_stop is not None and (new.p - p_stop) * (pt.p - p_stop) <= 0:
+            pts.append(_land(tr, pt, new, p_stop))
+            s.append(s[-1] + ds_used * (p_stop - pt.p) / (new.p - pt.p))
+            end = f"reached {param} = {p_stop:g}"
+            break
+        pts.append(new)
+        s.append(s[-1] + ds_used)
+        if np.sign(new.t[-1]) != np.sign(pt.t[-1]):
+            try:
+                folds.append(_fold_between(tr, pt, new, 1e-12))
+            except (NoFoldError, ConvergenceError) as err:
+                # e.g. delta ~ 2: the fold merges with the branch point on rho = 1
+                notes.append(f"d{param}/ds changes sign near {param} = {new.p:.10g}, rho0 = "
+                             f"{new.u[-1]:.10g}, but no fold was located: {err}")
+        ds = min(ds_used * factor, ds_max)
+        if a_end is not None and new.u[-1] >= 1.0 - a_end:
+            end = f"reached rho = 1 (rho0 >= 1 - {a_end:g})"
+            break
+        if not p_min <= new.p <= p_max:
+            end = f"{param} left [{p_min:g}, {p_max:g}]"
+            break
+        if stop_after_folds is not None and len(folds) >= stop_after_folds:
+            end = f"{len(folds)} fold(s) passed"
+            break
+    return _branch(tr, pts, s, folds, end, k_rates, a_end, notes)
+
+
+def _step(tr: _Tracer, pt: _Point, ds: float, ds_min: float) -> tuple[_Point, float, float]:
+    """One accepted predictor-corrector step (halving ds until accepted), the step used and
+    the factor for the next one: the predictor's distance from the branch is ~ kappa ds^2 / 2
+    (kappa the curvature), so ds * 0.05 ds / distance turns the tangent by ~0.1 rad per step;
+    clipped to [0.5, 2], and <= 0.5 after a slow corrector (> 5 iterations)."""
+    while True:
+        sol = tr.correct(pt, ds)
+        if sol is not None and tr.acceptable(pt, sol.x, ds):
+            u1, p1 = sol.x[:-1], float(sol.x[-1])
+            t1 = tr.tangent(u1, p1, pt.t)
+            if float(pt.t[:-1] @ (tr.w * t1[:-1]) + pt.t[-1] * t1[-1]) > _COS_TURN:
+                dist = tr.distance(pt, sol.x, ds)
+                factor = float(np.clip(0.05 * ds / max(dist, 1e-300), 0.5, 2.0))
+                return _Point(u1, p1, t1), ds, min(factor, 0.5) if sol.iterations > 5 else factor
+        ds *= 0.5
+        if ds < ds_min:
+            raise _continuation_error("corrector failed or tangent turned", pt.p, tr.param, ds)
+
+
+def _land(tr: _Tracer, a: _Point, b: _Point, p: float) -> _Point:
+    """The branch point at parameter p between a and b: Newton at fixed p from the linear
+    interpolant (a and b are one accepted step apart, so the start is O(ds^2) close)."""
+    theta = (p - a.p) / (b.p - a.p)
+    u = _newton(lambda v: tr.G(v, p), lambda v: tr.parts(v, p)[0],
+                (1 - theta) * a.u + theta * b.u, tr.tol, 20, f"landing at {tr.param} = {p}").x
+    return _Point(u, p, tr.tangent(u, p, a.t))
+
+
+def _branch(tr: _Tracer, pts: list[_Point], s: list[float], folds: list[Fold], end: str,
+            k: int, a_end: float | None, notes: list[str]) -> Branch:
+    bvp = tr.bvp
+    deltas, hs, rates, profiles = [], [], [], []
+    for pt in pts:
+        b, h = tr.at(pt.p)
+        deltas.append(b.delta)
+        hs.append(h)
+        rates.append(b.growth_rates(pt.u, h, k))
+        profiles.append(b.full(pt.u))
+    profiles_a = np.array(profiles)
+    h_static = math.nan
+    if end.startswith("reached rho = 1") and tr.param == "h" and a_end is not None:
+        h_static = _h_meets_static(tr, pts[-1], a_end)
+    return Branch(tr.param, bvp.op.name, bvp.op.grid.n, bvp.zeta, np.array(deltas),
+                  np.array(hs), profiles_a[:, -1], profiles_a, np.array(s),
+                  np.array([pt.t[-1] for pt in pts]), np.array(rates), tuple(folds), end,
+                  h_static, tuple(notes))
+
+
+def _h_meets_static(tr: _Tracer, last: _Point, a_end: float) -> float:
+    """h where the branch reaches rho = 1: solve with rho0 = 1 - a fixed (bordering row e_n)
+    for a = a_end, a_end/2, a_end/4 and extrapolate h(a) = h_c + h_1 a + h_2 a^2 to a = 0
+    (error O(a_end^3); the bordered matrix has condition ~ 1/a, since G_h = O(a))."""
+    bvp = tr.bvp
+    m = bvp.size
+    e = np.zeros(m)
+    e[-1] = 1.0
+    x = np.concatenate([last.u, [last.p]])
+    a_vals, h_vals = [], []
+    for a in (a_end, a_end / 2, a_end / 4):
+        def residual(y, a=a):
+            return np.concatenate([bvp.residual(y[:-1], y[-1]), [y[-2] - (1.0 - a)]])
+
+        def jacobian(y):
+            return _bordered(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
+
+        x = _newton(residual, jacobian, x, 1e-12, 30,
+                    f"branch end at rho0 = 1 - {a:g}").x
+        a_vals.append(a)
+        h_vals.append(x[-1])
+    return float(np.polyval(np.polyfit(a_vals, h_vals, 2), 0.0))
+
+
+def default_h_start(delta: float) -> float:
+    """A depth well inside the flowing region: twice the paper's asymptotic scale of h_s,
+    sqrt(2) |log(delta - 1/2)| (Eq. 8 as delta -> 1/2), plus a margin of 3."""
+    return 2.0 * (math.sqrt(2.0) * max(0.0, -math.log(delta - 0.5)) + 3.0)
+
+
+def flowing_branch(delta: float, n: int = 80, op_factory: OpFactory = central_laplacian,
+                   h_start: float | None = None, h_max: float | None = None,
+                   a_end: float = 1e-3, **kw) -> Branch:
+    """The flowing branch: Newton from :func:`flowing_guess` at a large depth ``h_start``,
+    then continuation down in h to the fold h_s and beyond it along the unstable threshold
+    branch: for delta > 1 until it reaches rho = 1 (at h_c, reported as h_meets_static), for
+    delta < 1 back up to ``h_max`` (default h_start). delta >= 2: no fold, the flowing branch
+    itself ends on rho = 1 at h_c (supercritical). Extra keywords go to
+    :func:`continue_branch`."""
+    if not delta > 0.5:
+        raise ValueError(f"no flowing state exists for delta <= 1/2 (h_s -> inf as delta -> "
+                         f"1/2, Eq. 8); got delta = {delta}")
+    h_start = default_h_start(delta) if h_start is None else _check_finite_positive(
+        "h_start", h_start)
+    start = flowing_state(delta, h_start, n, op_factory)
+    kw.setdefault("p_max", h_start if h_max is None else h_max)
+    return continue_branch(start, op_factory, "h", -1.0, a_end=a_end, **kw)
+
+
+def flowing_state(delta: float, h: float, n: int, op_factory: OpFactory = central_laplacian
+                  ) -> Stationary:
+    """The flowing state at depth h (> h_s): Newton from :func:`flowing_guess`. For delta <
+    0.8 the state's front sits far above the bed (its orbit lingers near both saddles rho = 0
+    and rho = 1 as delta -> 1/2) and Newton from the guess stalls, so it is reached by
+    continuation in delta at fixed h from delta = 0.8 (h_s decreases with delta, so the state
+    exists all along if h > h_s(delta); otherwise that continuation folds first and we say so).
+    """
+    if delta >= _DELTA_HOMOTOPY:
+        start = solve_stationary(delta, h, n, op_factory)
+    else:
+        ref = solve_stationary(_DELTA_HOMOTOPY, h, n, op_factory)
+        br = continue_branch(ref, op_factory, "delta", -1.0, p_stop=delta, a_end=None,
+                             stop_after_folds=1, k_rates=1)
+        if not br.end.startswith("reached delta"):
+            raise ConvergenceError(f"no flowing state at h = {h}, delta = {delta}: continuation "
+                                   f"in delta from {_DELTA_HOMOTOPY} stopped ({br.end}); "
+                                   f"a larger depth is needed")
+        start = solve_stationary(delta, h, n, op_factory, br.profiles[-1])
+    if np.max(np.abs(1.0 - start.rho)) < 1e-6:
+        raise ConvergenceError(f"Newton from the flowing guess at h = {h} converged to the static "
+                               f"state rho = 1: no flowing state found, choose a larger depth")
+    return start
+
+
+# ------------------------------------------------------------------------------- Richardson
+
+
+@dataclass(frozen=True)
+class ExtrapolatedFold:
+    """h_s from discrete folds at n, 2n, 4n, ... combined by Richardson (Romberg) extrapolation.
+
+    Attributes:
+      delta, order: parameter and the scheme's design order p.
+      h_s:          the most extrapolated value (last entry of the Romberg table).
+      folds:        the discrete folds used, coarsest first.
+      error_estimate: the change made by the last elimination, i.e. the error of the
+                    next-to-last column's finest entry: a conservative bound on that of h_s
+                    when the expansion holds (observed: 10-1000 times the true error).
+    """
+
+    delta: float
+    h_s: float
+    folds: tuple[Fold, ...]
+    order: int
+    error_estimate: float
+
+
+def extrapolated_fold(delta: float, n: int, op_factory: OpFactory = central_laplacian,
+                      levels: int = 3, guess: Fold | None = None) -> ExtrapolatedFold:
+    """Romberg extrapolation of the discrete fold on n, 2n, ..., 2^(levels-1) n, assuming
+    h(n) = h_s + C_p dzeta^p + C_(p+2) dzeta^(p+2) + ..., p the operator's design order.
+
+    Valid for the central scheme (symmetric stencil and mirrored-ghost Neumann row: even
+    powers; observed: 3 levels leave O(dzeta^6)). The compact scheme's one-sided closures add
+    a dzeta^5 term (observed), so for it only levels = 2 is justified (it leaves O(dzeta^5)).
+    """
+    if levels < 2:
+        raise ValueError(f"levels must be >= 2, got {levels}")
+    folds = [locate_fold(delta, n, op_factory, guess)]
+    for j in range(1, levels):
+        folds.append(locate_fold(delta, n * 2**j, op_factory, folds[-1]))
+    p = ChuteBVP.on_grid(delta, n, op_factory).op.order
+    col = [fo.h for fo in folds]
+    q = p
+    est = math.nan
+    while len(col) > 1:
+        r = 2.0**q
+        if len(col) == 2:
+            est = abs(col[1] - col[0]) / (r - 1.0)
+        col = [(r * b - a) / (r - 1.0) for a, b in zip(col[:-1], col[1:], strict=True)]
+        q += 2
+    return ExtrapolatedFold(float(delta), float(col[0]), tuple(folds), p, est)
