@@ -106,7 +106,7 @@ def measure_front_speed(delta: float, n: int = 400, length: float = 80.0,
                          f"i.e. n >= {math.ceil(min_points * length / math.sqrt(2))}")
     grid = Grid1D(0.0, length, n, neumann(0.0), neumann(0.0))
     problem = rho_equation(_scheme(scheme)(grid), d)
-    v_guess = abs(1 - 2 * d) / math.sqrt(2) + 2 * math.sqrt(max(-d, d - 1, 0.0))
+    v_guess = max(abs(1 - 2 * d) / math.sqrt(2), 2 * math.sqrt(max(-d, d - 1, 0.0)))
     travel = v_guess * t_end
     margin = 15 * math.sqrt(2)
     if travel + 2 * margin > length:

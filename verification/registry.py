@@ -51,6 +51,8 @@ class Claim:
     kind: Kind
     check: Callable[[], Outcome] | None = None
     open_note: str = ""
+    #: further checks of the same claim by other means, e.g. ("simulation", fn)
+    support: list[tuple[str, Callable[[], Outcome]]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -97,6 +99,20 @@ def claim(id: str, where: str, statement: str, kind: Kind):
     return wrap
 
 
+def supports(id: str, label: str):
+    """Decorator: add ``fn() -> Outcome`` as a further check of the registered claim ``id``
+    (e.g. the simulation evidence for a claim first judged analytically). The claim's verdict
+    is the least favourable of its checks: refuted > refined > confirmed (open ones aside)."""
+
+    def wrap(fn: Callable[[], Outcome]) -> Callable[[], Outcome]:
+        if id not in REGISTRY:
+            raise KeyError(f"claim {id!r} must be registered before evidence supports it")
+        REGISTRY[id].support.append((label, fn))
+        return fn
+
+    return wrap
+
+
 def open_claim(id: str, where: str, statement: str, kind: Kind, note: str) -> None:
     """Register a claim that no check judges yet (the note says what it waits for)."""
     _register(Claim(id, where, statement, kind, check=None, open_note=note))
@@ -109,19 +125,50 @@ def load_all() -> dict[str, Claim]:
     return REGISTRY
 
 
+def _run_check(fn: Callable[[], Outcome]) -> Outcome:
+    try:
+        return fn()
+    except Exception as exc:  # a crashing check is reported, never hidden
+        return Outcome("open", note=f"check raised {type(exc).__name__}: {exc}",
+                       evidence={"traceback": traceback.format_exc(limit=5)})
+
+
+_RANK = {"confirmed": 0, "refined": 1, "refuted": 2}
+
+
+def merge(parts: list[tuple[str, Outcome]]) -> Outcome:
+    """One outcome from a claim's checks: least favourable verdict, largest error, notes and
+    evidence kept per check."""
+    judged = [(lab, o) for lab, o in parts if o.verdict != "open"]
+    if not judged:
+        verdict = "open"
+    else:
+        verdict = max((o.verdict for _, o in judged), key=_RANK.__getitem__)
+    main = parts[0][1]
+    errors = [o.error for _, o in parts if o.error is not None]
+    note = main.note if len(parts) == 1 else "\n\n".join(
+        f"[{lab}] {o.verdict}: {o.note}" for lab, o in parts)
+    evidence = main.evidence if len(parts) == 1 else {
+        lab: o.evidence for lab, o in parts}
+    if len(parts) > 1:  # work-precision studies of every check, for the report's plots
+        wp = [s for _, o in parts for s in _as_list(o.evidence.get("work_precision"))]
+        if wp:
+            evidence["work_precision"] = wp
+    measured = main.measured if len(parts) == 1 else {lab: o.measured for lab, o in parts}
+    return Outcome(verdict, main.expected, measured, max(errors) if errors else None,
+                   main.tolerance, note, evidence)
+
+
+def _as_list(v) -> list:
+    return [] if v is None else (v if isinstance(v, list) else [v])
+
+
 def run_claim(c: Claim) -> Entry:
     t0 = time.perf_counter()
-    if c.check is None:
-        out = Outcome("open", note=c.open_note)
-    else:
-        try:
-            out = c.check()
-        except Exception as exc:  # a crashing check is reported, never hidden
-            out = Outcome(
-                "open",
-                note=f"check raised {type(exc).__name__}: {exc}",
-                evidence={"traceback": traceback.format_exc(limit=5)},
-            )
+    parts = [("analytic" if c.kind != "simulation" else "check",
+              _run_check(c.check) if c.check else Outcome("open", note=c.open_note))]
+    parts += [(label, _run_check(fn)) for label, fn in c.support]
+    out = merge(parts)
     dt = time.perf_counter() - t0
     return Entry(
         c.id, c.where, c.statement, c.kind, out.verdict, out.expected, out.measured,

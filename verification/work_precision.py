@@ -109,6 +109,9 @@ class Study:
             obs = r.observed_order(self.error_floor)
             ax.loglog(secs, errs, marker=markers[i % len(markers)],
                       label=f"{m} (design {r.design_order:g}, observed {obs:.2f})")
+        from matplotlib.ticker import NullFormatter
+
+        ax.xaxis.set_minor_formatter(NullFormatter())  # decade labels only: no overlap
         ax.set_xlabel("run time (s)")
         ax.set_ylabel(f"error in {self.quantity} (dimensionless)")
         ax.set_title(f"{self.claim_id}: error against run time", fontsize=10)
