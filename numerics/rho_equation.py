@@ -22,20 +22,10 @@ import numpy as np
 
 from .grids import Grid1D, dirichlet, neumann
 from .stencils import central_laplacian, compact_laplacian
-from .steppers import (
-    BDF,
-    RK4,
-    SBDF2,
-    Integration,
-    SemilinearProblem,
-    Stepper,
-    integrate,
-    rho_equation,
-)
+from .steppers import Integration, SemilinearProblem, Stepper, by_name, integrate, rho_equation
 from .trackers import LevelCrossing, front_speed_fit
 
 SCHEMES = {"central": central_laplacian, "compact": compact_laplacian}
-STEPPERS = {"rk4": RK4, "sbdf2": SBDF2, "bdf": BDF}
 
 
 def _scheme(name: str):
@@ -46,12 +36,7 @@ def _scheme(name: str):
 
 
 def _stepper(name: str | Stepper) -> Stepper:
-    if isinstance(name, Stepper):
-        return name
-    try:
-        return STEPPERS[name]()
-    except KeyError:
-        raise ValueError(f"stepper must be one of {sorted(STEPPERS)}, got {name!r}") from None
+    return by_name(name, ("rk4", "sbdf2", "bdf"))
 
 
 def _check_delta(delta: float) -> float:
@@ -163,7 +148,9 @@ def growth_rate(delta: float, h: float, n: int = 64, scheme: str = "compact",
     The perturbation is small enough (1e-7) that the quadratic term changes the rate by
     ~1e-7 relative; the higher modes it excites decay faster than the fundamental by
     8 pi^2/(4 h^2) at least, so the fit over the second half of [0, t_end] sees the
-    fundamental alone (t_end defaults to 8 e-folds of that gap).
+    fundamental alone (t_end defaults to 8 e-folds of that gap). Use a fixed-step stepper
+    (SBDF2 or RK4): BDF controls the error of rho ~ 1, not of the 1e-7 perturbation, and
+    gets the rate only to ~1%.
     """
     problem = chute_layer(delta, h, n, scheme)
     z = layer_grid(problem).x

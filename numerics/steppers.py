@@ -605,3 +605,18 @@ def _flush_subnormals(u: Array) -> int:
     if n:
         u[tiny] = 0.0
     return n
+
+
+STEPPERS: dict[str, type[Stepper]] = {"rk4": RK4, "sbdf2": SBDF2, "bdf": BDF,
+                                      "cn": CrankNicolson}
+
+
+def by_name(name: str | Stepper, choices: Iterable[str] | None = None,
+            why: str = "") -> Stepper:
+    """A stepper instance from its name (or the instance itself), restricted to ``choices``."""
+    if isinstance(name, Stepper):
+        return name
+    allowed = sorted(choices) if choices is not None else sorted(STEPPERS)
+    if name not in allowed:
+        raise ValueError(f"stepper must be one of {allowed}{why}, got {name!r}")
+    return STEPPERS[name]()

@@ -20,7 +20,7 @@ EXPECTED = {
 @pytest.mark.parametrize("cid, verdict", EXPECTED.items())
 def test_verdicts(cid, verdict):
     reg = registry.load_all()
-    entry = run_claim(reg[cid])
+    entry = run_claim(reg[cid], supports=False)  # the analytic check alone
     assert entry.verdict == verdict, entry.note
     if entry.tolerance is not None and entry.error is not None:
         assert entry.error <= entry.tolerance

@@ -15,7 +15,7 @@ EXPECTED = {
 
 @pytest.mark.parametrize("cid", list(EXPECTED))
 def test_claim_verdict(cid):
-    entry = run_claim(load_all()[cid])
+    entry = run_claim(load_all()[cid], supports=False)  # the analytic check alone
     assert entry.verdict == EXPECTED[cid], entry.note
     assert entry.note
 

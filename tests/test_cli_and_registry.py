@@ -80,3 +80,17 @@ def test_theory_hs_bad_delta_says_the_valid_range(capsys):
 def test_later_subcommands_say_they_are_not_there_yet(capsys):
     assert main(["simulate"]) == 2
     assert "issue #4" in capsys.readouterr().err
+
+
+def test_supporting_checks_merge_to_the_least_favourable_verdict():
+    ok = registry.Outcome("confirmed", error=1e-9, note="analytic fine")
+    bad = registry.Outcome("refuted", error=0.1, note="simulation disagrees")
+    none = registry.Outcome("open", note="not run")
+    m = registry.merge([("analytic", ok), ("simulation", bad), ("other", none)])
+    assert m.verdict == "refuted" and m.error == 0.1
+    assert "[simulation] refuted" in m.note
+    assert registry.merge([("analytic", ok), ("other", none)]).verdict == "confirmed"
+    c = registry.Claim("x-merge", "w", "s", "numeric", check=lambda: ok,
+                       support=[("simulation", lambda: bad)])
+    assert registry.run_claim(c).verdict == "refuted"
+    assert registry.run_claim(c, supports=False).verdict == "confirmed"

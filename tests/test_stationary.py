@@ -158,3 +158,8 @@ def test_just_below_two_the_expansion_takes_over_smoothly():
         # the gap is ~2e-11 = 1e5 eps h_s: float resolution of h (a few eps) allows ~1e-2
         assert (e.h_c - e.h_s) / s**2 == pytest.approx(C, rel=2e-2)
         assert (1 - e.rho0) / s == pytest.approx(0.5658, rel=1e-3)
+
+
+def test_too_deep_for_the_float_path_is_a_clear_error():
+    with pytest.raises(ValueError, match="too deep"):
+        stationary.stationary_rho0(100.0, 60.0)  # rho_0 ~ exp(-775) underflows

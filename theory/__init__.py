@@ -21,6 +21,7 @@ _API = {
     "existence_limit": "stationary",
     "ExistenceLimit": "stationary",
     "amplitude_coefficients": "amplitude",
+    "amplitude_front": "amplitude",
     "alpha_coefficient": "mass",
     "hs_near_half_constant": "asymptotics",
     "mean_velocity": "flow_scalings",

@@ -33,7 +33,7 @@ import numpy as np
 import sympy as sp
 
 from .model import reaction
-from .symbols import A, delta, h, t, x, y, z
+from .symbols import A, delta, h, t, x, xi, y, z
 
 A_xyt = sp.Function("A")(x, y, t)  # slowly varying amplitude of Eq. (11)
 mode = sp.cos(sp.pi * z / (2 * h))  # the most dangerous mode of the linear problem
@@ -247,15 +247,183 @@ def compare_fold_with_existence_limit(deltas) -> FoldComparison:
     return FoldComparison(d, h_sn, h_s, (h_sn - h_s) / h_s)
 
 
+# ---------------------------------------------------------------------------- front
+
+
+@dataclass(frozen=True)
+class FrontDerivation:
+    """Travelling front of the one-dimensional amplitude equation (Eq. 12 in x, sympy).
+
+    With b, c of :func:`amplitude_coefficients` and lambda < 0 < b^2 + 4 c lambda (the
+    bistable band h_sn < h < h_c, delta < 2) the uniform states are A = 0, A_1 and A_2,
+    0 < A_1 < A_2 the roots of c A^2 - b A - lambda = 0; 0 and A_2 are stable.
+
+    ansatz          A = A_2 / (1 + exp(kappa (x - v t))), flowing A_2 behind, static 0 ahead
+    reaction        lambda A + b A^2 - c A^3 = -c A (A - A_1)(A - A_2)
+    roots           (A_1, A_2) = (b -+ sqrt(b^2 + 4 c lambda)) / (2 c)
+    residual        A_t - A_xx - reaction for the ansatz, divided by A_2 phi (1 - phi), with
+                    phi = 1/(1 + exp(kappa xi)): linear in phi; both coefficients vanish
+    kappa, v        in A_1, A_2, c: kappa = A_2 sqrt(c/2), v = sqrt(c/2) (A_2 - 2 A_1)
+    v_lambda        v in lambda, b, c; v > 0: the flowing state invades the static layer
+    lambda_maxwell  the lambda where v = 0 (A_2 = 2 A_1): -2 b^2 / (9 c)
+    h_maxwell       the depth where lambda(h) = lambda_maxwell (a function of delta)
+    """
+
+    ansatz: sp.Expr
+    reaction: sp.Expr
+    roots: tuple[sp.Expr, sp.Expr]
+    residual: sp.Expr
+    kappa: sp.Expr
+    v: sp.Expr
+    v_lambda: sp.Expr
+    lambda_maxwell: sp.Expr
+    h_maxwell: sp.Expr
+
+
+_A1, _A2 = sp.symbols("A_1 A_2", positive=True)
+_kappa, _v = sp.Symbol("kappa", positive=True), sp.Symbol("v", real=True)
+_phi = sp.Symbol("phi", positive=True)
+
+
+@lru_cache(maxsize=1)
+def front_derivation() -> FrontDerivation:
+    """Derive the exact front of the 1D AE by substituting the logistic ansatz."""
+    co = amplitude_coefficients()
+    c = co.cubic
+    b_, c_ = sp.symbols("b c", positive=True)
+    # Vieta: c A^2 - b A - lambda = c (A - A_1)(A - A_2), so b = c (A_1 + A_2), lambda = -c A_1 A_2
+    vieta = {b_: c_ * (_A1 + _A2), lam: -c_ * _A1 * _A2}
+    reaction = lam * A + b_ * A**2 - c_ * A**3
+    if sp.expand(reaction.subs(vieta) + c_ * A * (A - _A1) * (A - _A2)) != 0:
+        raise RuntimeError("the reaction does not factor through its roots")
+    # A(x, t) = G(xi), xi = x - v t: A_t = -v G', A_xx = G''
+    G = _A2 / (1 + sp.exp(_kappa * xi))
+    res = -_v * G.diff(xi) - G.diff(xi, 2) - reaction.subs(vieta).subs(A, G)
+    # phi = 1/(1 + E), E = exp(kappa xi) = (1 - phi)/phi: the residual is A_2 phi (1 - phi) P(phi)
+    E = sp.Symbol("E", positive=True)
+    res = sp.together(res.subs(sp.exp(_kappa * xi), E).subs(E, (1 - _phi) / _phi))
+    P = sp.factor(sp.simplify(res / (_A2 * _phi * (1 - _phi))))
+    poly = sp.Poly(sp.expand(P), _phi)
+    if poly.degree() > 1:
+        raise RuntimeError(f"the logistic ansatz leaves a residual of degree {poly.degree()}")
+    sols = sp.solve(poly.coeffs(), [_kappa, _v], dict=True)
+    if len(sols) != 1:
+        raise RuntimeError(f"expected one front with kappa > 0, got {sols}")
+    kappa_, v_ = sp.simplify(sols[0][_kappa]), sp.simplify(sols[0][_v])
+    disc = sp.sqrt(b_**2 + 4 * c_ * lam)
+    roots = ((b_ - disc) / (2 * c_), (b_ + disc) / (2 * c_))
+    v_lam = sp.simplify(v_.subs({_A1: roots[0], _A2: roots[1]}))
+    lam_m = sp.solve(sp.Eq(v_lam, 0), lam)
+    if len(lam_m) != 1:
+        raise RuntimeError(f"expected one Maxwell point, got {lam_m}")
+    lam_m = sp.factor(lam_m[0].subs({b_: co.quadratic, c_: c}))
+    q = sp.Symbol("q", positive=True)  # q = pi^2/(4 h^2), as in fold_derivation
+    radicand = sp.solve(sp.Eq(co.lambda_.subs(h, sp.pi / (2 * sp.sqrt(q))), lam_m), q)[0]
+    h_m = sp.pi / (2 * sp.sqrt(radicand))
+    if sp.simplify(co.lambda_.subs(h, h_m) - lam_m) != 0:
+        raise RuntimeError("h_maxwell does not solve lambda(h) = lambda_maxwell")
+    ansatz = G.subs(xi, x - _v * t)
+    return FrontDerivation(ansatz, reaction, roots, sp.simplify(P), kappa_, v_, v_lam, lam_m,
+                           h_m)
+
+
+@dataclass(frozen=True)
+class AmplitudeFront:
+    """Result of :func:`amplitude_front`: the exact front of the 1D AE at (delta, h).
+
+    lambda_   lambda(h) < 0
+    A_1, A_2  0 < A_1 < A_2: the unstable (threshold) and stable (flowing) uniform states
+    v         front speed sqrt(c/2)(A_2 - 2 A_1): > 0 the flowing region spreads into the
+              static layer, < 0 it shrinks (static invades), 0 at the Maxwell depth
+    kappa     inverse width A_2 sqrt(c/2) of A = A_2 / (1 + exp(kappa (x - v t)))
+
+    Unpacks as (A_1, A_2, v, kappa).
+    """
+
+    delta: float
+    h: float
+    lambda_: float
+    A_1: float
+    A_2: float
+    v: float
+    kappa: float
+
+    def __iter__(self):
+        return iter((self.A_1, self.A_2, self.v, self.kappa))
+
+
+@lru_cache(maxsize=1)
+def _front_numeric():
+    fd, co = front_derivation(), amplitude_coefficients()
+    b_, c_ = sp.symbols("b c", positive=True)
+    sub = {b_: co.quadratic, c_: co.cubic}
+    args = (delta, h)
+    roots = [sp.lambdify(args, r.subs(sub).subs(lam, co.lambda_), "math") for r in fd.roots]
+    return (sp.lambdify(args, co.lambda_, "math"), sp.lambdify(delta, co.quadratic, "math"),
+            float(co.cubic), roots,
+            sp.lambdify((_A1, _A2), fd.v.subs(c_, co.cubic), "math"),
+            sp.lambdify(_A2, fd.kappa.subs(c_, co.cubic), "math"),
+            sp.lambdify(delta, fd.h_maxwell, "math"), sp.lambdify(delta, fd.lambda_maxwell,
+                                                                   "math"))
+
+
+def amplitude_front(delta_: float, h_: float) -> AmplitudeFront:
+    """The travelling front of Eq. (12) in x between the flowing state A_2 and A = 0.
+
+    Defined in the bistable band of the AE, h_sn(delta) < h < h_c(delta) with delta < 2
+    (:func:`amplitude_fold`); elsewhere ValueError names the valid depths.
+    """
+    d, hv = float(delta_), float(h_)
+    if not (np.isfinite(d) and np.isfinite(hv) and hv > 0):
+        raise ValueError(f"delta must be finite and h positive and finite, got {delta_!r}, "
+                         f"{h_!r}")
+    lam_fn, b_fn, c, roots, v_fn, k_fn, _, _ = _front_numeric()
+    fold = amplitude_fold(d)
+    if d >= 2:
+        raise ValueError(f"delta = {d} >= 2: the quadratic coefficient 8(2 - delta)/(3 pi) is "
+                         f"<= 0, the AE is not bistable (supercritical at h_c) and has no "
+                         f"front between A_2 and 0")
+    lam_h = lam_fn(d, hv)
+    if not (lam_h < 0 and b_fn(d) ** 2 + 4 * c * lam_h > 0):
+        raise ValueError(f"h = {hv} is outside the AE's bistable band at delta = {d}: need "
+                         f"h_sn = {fold.h:.12g} < h < h_c = {fold.h_c:.12g} "
+                         f"(lambda(h) = {lam_h:.6g})")
+    a1, a2 = (r(d, hv) for r in roots)
+    return AmplitudeFront(d, hv, lam_h, a1, a2, v_fn(a1, a2), k_fn(a2))
+
+
+def amplitude_maxwell_depth(delta_: float) -> float:
+    """The depth h_M where the AE front stands still (v = 0, A_2 = 2 A_1): lambda(h_M) =
+    -2 b^2/(9 c), i.e. h_M = pi / (2 sqrt(delta - 1 + 2 b^2/(9 c))); between h_sn and h_c.
+
+    For h_sn < h < h_M a flowing region shrinks, for h_M < h < h_c it spreads. inf where
+    delta - 1 + 2 b^2/(9c) <= 0 (every depth has v < 0); delta >= 2 raises ValueError (no
+    bistable band).
+    """
+    d = float(delta_)
+    if not np.isfinite(d):
+        raise ValueError(f"delta must be finite, got {delta_!r}")
+    if d >= 2:
+        raise ValueError(f"delta = {d} >= 2: the AE has no bistable band, hence no Maxwell "
+                         f"depth")
+    *_, h_fn, lam_m_fn = _front_numeric()
+    return h_fn(d) if d - 1 - lam_m_fn(d) > 0 else np.inf
+
+
 __all__ = [
     "AmplitudeCoefficients",
     "AmplitudeFold",
+    "AmplitudeFront",
     "FoldComparison",
     "FoldDerivation",
+    "FrontDerivation",
     "GalerkinProjection",
     "amplitude_coefficients",
     "amplitude_fold",
+    "amplitude_front",
+    "amplitude_maxwell_depth",
     "compare_fold_with_existence_limit",
     "fold_derivation",
+    "front_derivation",
     "galerkin_projection",
 ]

@@ -538,8 +538,11 @@ def _bracket_low(d: float, hv: float, b: float) -> float:
     a = 0.5 * b
     while float(_h_numpy(a, d)) < hv:
         a *= 0.5
-        if a < 1e-300:
-            raise RuntimeError(f"no bracket for h = {hv} at delta = {d}")
+        if a < 1e-150:  # rho_0 ~ exp(-sqrt(delta) h): beyond this the float path overflows
+            raise ValueError(
+                f"h = {hv} is too deep for the float path at delta = {d}: the flowing state "
+                f"has rho_0 < 1e-150 (about exp(-sqrt(delta) h)); its profile is the deep-chute "
+                "boundary layer (theory.flow_scalings.deep_chute_profile)")
     return a
 
 

@@ -163,11 +163,13 @@ def _as_list(v) -> list:
     return [] if v is None else (v if isinstance(v, list) else [v])
 
 
-def run_claim(c: Claim) -> Entry:
+def run_claim(c: Claim, supports: bool = True) -> Entry:
+    """Run a claim's check and (``supports=True``) every further check that supports it."""
     t0 = time.perf_counter()
     parts = [("analytic" if c.kind != "simulation" else "check",
               _run_check(c.check) if c.check else Outcome("open", note=c.open_note))]
-    parts += [(label, _run_check(fn)) for label, fn in c.support]
+    if supports:
+        parts += [(label, _run_check(fn)) for label, fn in c.support]
     out = merge(parts)
     dt = time.perf_counter() - t0
     return Entry(

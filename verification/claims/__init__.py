@@ -7,4 +7,4 @@ and h_s, velocity and flux, amplitude equation and mass conservation, avalanches
 from . import basics, stationary, flow, scalings, amplitude, avalanches  # noqa: F401, I001
 
 # simulation evidence (issue #3) for the claims above, registered with registry.supports
-from . import sim_fronts_and_folds, sim_stability, sim_flow  # noqa: F401, E402, I001
+from . import sim_fronts_and_folds, sim_stability, sim_flow, sim_slab  # noqa: F401, E402, I001

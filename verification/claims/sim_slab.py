@@ -1,0 +1,345 @@
+"""Simulation evidence (issue #3) for the amplitude equation's x-dependence (Eq. 12): a
+flowing region of the chute slab (Eq. 4 on (x, z), :mod:`numerics.chute_slab`) spreads into
+the static layer or shrinks, at a speed the AE predicts as that of its exact front,
+v = sqrt(c/2)(A_2 - 2 A_1) (:func:`theory.amplitude.amplitude_front`).
+
+Cases. Near delta = 2 the AE has one scale: with b = 8(2 - delta)/(3 pi), c = 3/4, its
+states are A ~ b/c, lengths ~ 1/b, times ~ c/b^2, speeds ~ V* = b/sqrt(2c), and the depth
+enters only through alpha = -lambda(h) c/b^2: the bistable band is 0 < alpha < 1/4, the
+Maxwell point (v = 0) alpha = 2/9. Each case fixes (delta, alpha): alpha = 0.2 spreads
+(v = +0.139 b), alpha = 0.24 shrinks (v = -0.163 b), and every length, time and step is
+chosen in those units, so the cases cost about the same (nz aside, see default_nz) and
+differ only by the AE's corrections.
+The deviation Delta = (v_slab - v_AE)/V* is the AE's error in its own units: for a
+single-mode reduction whose dropped harmonics feed back at relative order (2 - delta)^2 it
+should fall like (2 - delta)^2 as delta -> 2.
+
+Numerical error of each measured speed, estimated by reruns of the same case:
+  time   SBDF2 (order 2) at dt and dt/2, Richardson-extrapolated; error bound: the
+         correction itself (the error of the dt/2 run, conservative for the extrapolation);
+  z      compact at nz and nz/2: |v_nz - v_nz/2| / 15 (order 4);
+  x      compact at 4 and 2 points per front width 1/kappa: |v_4 - v_2| / 15 (order 4);
+  fit    transient: twice the change of the fitted slope between the window [T/2, T] and its
+         second half, plus twice the fit's standard error.
+The orders used are those of the speed itself: z 4.1 from nz = 16 up (pre-asymptotic below:
+3.2 from nz = 8) and dt 2.0, observed in tests/test_chute_slab.py; x in the study below.
+The x and z estimates are also added as corrections (first-order Richardson); the bound of
+the best value is the sum of all four. As a cross-check independent of the AE the speed is
+recomputed from the gradient structure of Eq. (4), v int int rho_x^2 = e_static - e_flowing
+(:func:`numerics.chute_slab.energy_balance`), on the dt/2 run's final state; and the exact
+Maxwell depth of the slab (where e_flowing = e_static, from 1D layer states) is set against
+the AE's.
+
+Work precision: the speed at delta = 1.8, alpha = 0.2 against x-resolution (central order 2
+and compact order 4 in x, compact in z at fixed nz = 16) against a compact run at 16 points
+per front width; the step is the same in every run (dt gamma = 0.05), so the temporal error
+is common to all runs and the reference and cancels in their difference, up to a cross term
+O(dx^p dt^2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from numerics import chute_slab as slab
+from numerics.stencils import compact_laplacian
+from theory import amplitude as am
+from theory.symbols import delta as d_sym
+
+from ..registry import Outcome, supports
+from ..work_precision import Study
+
+CLAIM = "amplitude-equation"
+ALPHA_SPREAD, ALPHA_SHRINK = 0.2, 0.24  # either side of the Maxwell point alpha = 2/9
+
+
+def _coefficients(delta: float) -> tuple[float, float]:
+    """(b, c) of Eq. (12) at delta, from theory.amplitude."""
+    co = am.amplitude_coefficients()
+    return float(co.quadratic.subs(d_sym, delta)), float(co.cubic)
+
+
+@dataclass(frozen=True)
+class SlabCase:
+    """One (delta, alpha) case with its AE prediction and the simulation's sizes, in the AE
+    units (module docstring): length L = (back + travel + ahead) front widths W = 1/kappa,
+    initial half-width back (+ travel if it shrinks) widths, run T = t_gaps / gamma with gamma
+    the AE front's slowest relaxation rate min(|lambda|, c A_2 (A_2 - A_1)), step dt_gap/gamma.
+    """
+
+    delta: float
+    alpha: float
+    h: float
+    front: am.AmplitudeFront
+    V_star: float
+    gamma: float
+    W: float
+    T: float
+    length: float
+    width: float
+    nx: int
+    nz: int
+    dt: float
+
+
+def default_nz(delta: float) -> int:
+    """z intervals: the z error shifts lambda by O(dz^4), and v by dv/dlambda ~ 1/b, i.e.
+    relatively by dz^4 / b^2; nz ~ (2 - delta)^(-1/2) keeps it fixed (nz = 32 at delta =
+    1.6 gives ~5e-6, measured), in multiples of 8, at least 32."""
+    s = 2.0 - delta
+    return max(32, 8 * math.ceil(4.0 * math.sqrt(0.4 / s)))
+
+
+def slab_case(delta: float, alpha: float, ppw: float = 4.0, nz: int | None = None,
+              back: float = 18.0, ahead: float = 14.0, t_gaps: float = 10.0,
+              dt_gap: float = 0.025) -> SlabCase:
+    """The case (delta, alpha): depth h with lambda(h) = -alpha b^2/c, AE front, sizes.
+
+    back = 18 widths between the centre and the edge (a shorter one, 12, biases the speed by
+    2e-5 to 5e-5 relative: the edge feels its mirror image); ahead = 14 widths of static layer
+    (far field ~ e^-14); t_gaps = 10 relaxation times (the slope's transient ~1e-6, measured
+    by speed_late); dt_gap = 0.025 (SBDF2's error ~1e-4 relative at 0.05, order 2).
+    """
+    b, c = _coefficients(delta)
+    lam = -alpha * b * b / c
+    h = math.pi / (2.0 * math.sqrt(delta - 1.0 - lam))
+    fr = am.amplitude_front(delta, h)
+    gamma = min(abs(fr.lambda_), c * fr.A_2 * (fr.A_2 - fr.A_1))
+    W, T = 1.0 / fr.kappa, t_gaps / gamma
+    travel = abs(fr.v) * T
+    width = back * W + (travel if fr.v < 0 else 0.0)
+    length = width + (travel if fr.v > 0 else 0.0) + ahead * W
+    nx = 2 * round(length / W * ppw / 2)
+    return SlabCase(delta, alpha, h, fr, b / math.sqrt(2 * c), gamma, W, T, length, width,
+                    nx, default_nz(delta) if nz is None else nz, dt_gap / gamma)
+
+
+def run_case(case: SlabCase, nx: int | None = None, nz: int | None = None,
+             dt: float | None = None, scheme=("compact", "compact")) -> slab.SlabFront:
+    """The slab run of a case (optionally at another resolution or step)."""
+    return slab.spreading_speed(case.delta, case.h, case.length, case.width,
+                                case.nx if nx is None else nx, case.nz if nz is None else nz,
+                                case.T, dt=case.dt if dt is None else dt, scheme=scheme,
+                                edge=2.0 / case.front.kappa)
+
+
+def measure_case(case: SlabCase) -> dict:
+    """Best speed of the case with its error budget (module docstring), against the AE."""
+    base = run_case(case)
+    fine_t = run_case(case, dt=case.dt / 2)
+    coarse_z = run_case(case, nz=case.nz // 2)
+    coarse_x = run_case(case, nx=2 * round(case.nx / 4))
+    e_t = abs(fine_t.speed - base.speed) / 3.0
+    corr_z = (base.speed - coarse_z.speed) / 15.0
+    corr_x = (base.speed - coarse_x.speed) / 15.0
+    e_fit = 2.0 * abs(base.speed - base.speed_late) + 2.0 * base.stderr
+    best = fine_t.speed + (fine_t.speed - base.speed) / 3.0 + corr_z + corr_x
+    err = e_t + abs(corr_z) + abs(corr_x) + e_fit
+    energy = slab.energy_balance(fine_t)
+    fr = case.front
+    return {
+        "delta": case.delta, "alpha": case.alpha, "h": case.h, "lambda": fr.lambda_,
+        "A_1": fr.A_1, "A_2": fr.A_2, "plateau_A": base.plateau, "v_AE": fr.v,
+        "v_slab": best, "error": err,
+        "errors": {"time": e_t, "z": abs(corr_z), "x": abs(corr_x), "fit": e_fit},
+        "v_raw": {"base": base.speed, "dt/2": fine_t.speed, "nz/2": coarse_z.speed,
+                  "nx/2": coarse_x.speed, "crossings": base.speed_crossing},
+        "v_energy_balance": energy.speed,
+        "energy_vs_fit": abs(energy.speed - fine_t.speed),
+        "Delta": (best - fr.v) / case.V_star, "Delta_error": err / case.V_star,
+        "rel_deviation": (best - fr.v) / abs(fr.v),
+        "far_field": base.far_field, "grid": {"nx": case.nx, "nz": case.nz, "L": case.length,
+                                              "T": case.T, "dt": case.dt},
+        "wall_s": sum(r.wall_time for r in (base, fine_t, coarse_z, coarse_x)),
+    }
+
+
+# --------------------------------------------------------------------------- work precision
+
+
+def resolution_study(delta: float = 1.8, alpha: float = ALPHA_SPREAD, nz: int = 16,
+                     ppw_central=(2.0, 2.83, 4.0, 5.66), ppw_compact=(1.41, 2.0, 2.83, 4.0),
+                     ppw_ref: float = 16.0, dt_gap: float = 0.05,
+                     case_kw: dict | None = None) -> Study:
+    """Speed against x-resolution (points per front width) for central and compact x
+    stencils, z compact at fixed nz, against a compact run at ppw_ref (module docstring).
+    case_kw: further :func:`slab_case` arguments (quick variants)."""
+    case = slab_case(delta, alpha, nz=nz, dt_gap=dt_gap, **(case_kw or {}))
+
+    def nx_of(ppw: float) -> int:
+        return 2 * round(case.length / case.W * ppw / 2)
+
+    ref = run_case(case, nx=nx_of(ppw_ref)).speed
+    st = Study(CLAIM, "slab front speed",
+               f"compact x at {ppw_ref:g} points per front width (nx = {nx_of(ppw_ref)}), "
+               f"delta = {delta}, alpha = {alpha}, nz = {nz}, same dt")
+    for name, order, ppws in (("central", 2, ppw_central), ("compact", 4, ppw_compact)):
+        for ppw in ppws:
+            n = nx_of(ppw)
+            st.add(f"{name} x", order, case.length / n, lambda n=n, name=name: abs(
+                run_case(case, nx=n, scheme=(name, "compact")).speed - ref))
+    return st
+
+
+# --------------------------------------------------------------------------- Maxwell depth
+
+
+def _layer_energy(delta: float, h: float, n: int) -> float:
+    rho = slab.flowing_profile(delta, h, n, "compact")
+    op_z = compact_laplacian(slab.slab_grid(h, 1.0, 4, n).z)
+    return slab.layer_energy(rho[1:], op_z, delta)
+
+
+def maxwell_depth(delta: float, n: int = 64) -> dict:
+    """Exact Maxwell depth of the slab: where the flowing layer state's energy equals the
+    static one's (the front stands still), from compact 1D states at n and n/2 (error
+    estimate |h_n - h_n/2| / 15), against the AE's h_M."""
+    fold, h_m_ae = am.amplitude_fold(delta), am.amplitude_maxwell_depth(delta)
+    lo = h_m_ae - 0.5 * (h_m_ae - fold.h)
+    hi = h_m_ae + 0.5 * (fold.h_c - h_m_ae)
+    # xtol 1e-12: below the discretisation error (~1e-9 at n = 64)
+    roots = [brentq(lambda hv, m=m: _layer_energy(delta, hv, m), lo, hi, xtol=1e-12)
+             for m in (n // 2, n)]
+    err = abs(roots[1] - roots[0]) / 15.0
+    return {"delta": delta, "h_M_exact": roots[1], "error": err, "h_M_AE": h_m_ae,
+            "rel_deviation": h_m_ae / roots[1] - 1.0,
+            "resolved": abs(h_m_ae - roots[1]) > 2.0 * err,
+            "alpha_M_exact": _alpha_of(delta, roots[1]), "alpha_M_AE": 2.0 / 9.0}
+
+
+def _alpha_of(delta: float, h: float) -> float:
+    b, c = _coefficients(delta)
+    return -(delta - 1.0 - math.pi**2 / (4.0 * h * h)) * c / (b * b)
+
+
+# --------------------------------------------------------------------------- the check
+
+
+def _series_exponent(rows: list[dict]) -> float:
+    """Least-squares slope of log|Delta| against log(2 - delta)."""
+    s = np.log([2.0 - r["delta"] for r in rows])
+    return float(np.polyfit(s, np.log([abs(r["Delta"]) for r in rows]), 1)[0])
+
+
+def resolved(r: dict) -> bool:
+    """The AE's deviation exceeds twice the case's numerical error bound."""
+    return abs(r["v_slab"] - r["v_AE"]) > 2.0 * r["error"]
+
+
+def judge(rows: list[dict], orders_ok: bool) -> tuple[str, dict]:
+    """Verdict from the measured cases.
+
+    open       the resolution study misses its design orders, or the energy balance
+               disagrees with the fitted speed beyond the error bars: the measurement itself
+               is not verified;
+    refuted    a region spreads where the AE says it shrinks or vice versa;
+    refined    the resolved deviations do not decrease toward delta = 2, or decrease slower
+               than (2 - delta)^1.5 (the AE would not be the limit it is derived as);
+    confirmed  otherwise: every unresolved case lies within twice its error bar of the AE.
+    """
+    signs = all(np.sign(r["v_slab"]) == np.sign(r["v_AE"]) and abs(r["v_slab"]) > r["error"]
+                for r in rows)
+    energy_ok = all(r["energy_vs_fit"] <= r["error"] for r in rows)
+    series = {}
+    for alpha in sorted({r["alpha"] for r in rows}):
+        sub = sorted((r for r in rows if r["alpha"] == alpha), key=lambda r: r["delta"])
+        ok = [r for r in sub if resolved(r)]
+        dev = [abs(r["Delta"]) for r in ok]  # delta increasing: 2 - delta decreasing
+        series[alpha] = {
+            "deltas": [r["delta"] for r in sub], "Delta": [r["Delta"] for r in sub],
+            "Delta_error": [r["Delta_error"] for r in sub],
+            "resolved": [resolved(r) for r in sub],
+            "decreasing_toward_2": all(a > b for a, b in zip(dev, dev[1:], strict=False)),
+            "exponent": _series_exponent(ok) if len(ok) >= 2 else math.nan}
+    facts = {"signs_agree": signs, "energy_balance_agrees": energy_ok,
+             "orders_match": orders_ok, "series": series}
+    if not orders_ok or not energy_ok:
+        return "open", facts
+    if not signs:
+        return "refuted", facts
+    improving = all(v["decreasing_toward_2"] and (math.isnan(v["exponent"])
+                                                  or v["exponent"] >= 1.5)
+                    for v in series.values())
+    return ("confirmed" if improving else "refined"), facts
+
+
+def _local_exponents(rows: list[dict]) -> str:
+    """log-slopes of |Delta| against 2 - delta between successive resolved cases."""
+    out = []
+    for alpha in sorted({r["alpha"] for r in rows}):
+        ok = sorted((r for r in rows if r["alpha"] == alpha and resolved(r)),
+                    key=lambda r: r["delta"])
+        slopes = [math.log(abs(a["Delta"] / b["Delta"])) / math.log((2 - a["delta"])
+                                                                     / (2 - b["delta"]))
+                  for a, b in zip(ok, ok[1:], strict=False)]
+        out.append(f"alpha = {alpha:g}: " + (", ".join(f"{p:.2f}" for p in slopes) or "none"))
+    return "; ".join(out)
+
+
+def _maxwell_coefficient(maxwell: list[dict]) -> str:
+    return ", ".join(f"{(m['alpha_M_exact'] - m['alpha_M_AE']) / (2 - m['delta'])**2:.1e}"
+                     for m in maxwell)
+
+
+def _series_text(facts: dict) -> str:
+    parts = []
+    for a, v in facts["series"].items():
+        vals = ", ".join(f"{x:+.1e}" + ("" if res else f" (within {2 * e:.0e})")
+                         for x, e, res in zip(v["Delta"], v["Delta_error"], v["resolved"],
+                                              strict=True))
+        parts.append(f"alpha = {a:g}: Delta = {vals} at delta = "
+                     f"{', '.join(f'{d:g}' for d in v['deltas'])}, exponent in 2 - delta "
+                     f"{v['exponent']:.2f} over the resolved cases")
+    return "; ".join(parts)
+
+
+@supports(CLAIM, "slab simulation")
+def simulate_slab_fronts(deltas=(1.9, 1.8, 1.6, 1.4), alphas=(ALPHA_SPREAD, ALPHA_SHRINK),
+                         case_kw: dict | None = None, study_kw: dict | None = None,
+                         maxwell_deltas=(1.9, 1.6, 1.4)) -> Outcome:
+    rows = [measure_case(slab_case(d, a, **(case_kw or {}))) for d in deltas for a in alphas]
+    st = resolution_study(**(study_kw or {}))
+    verdict, facts = judge(rows, st.orders_match(0.2))
+    maxwell = [maxwell_depth(d) for d in maxwell_deltas]
+    worst = max(abs(r["rel_deviation"]) for r in rows)
+    n_res = sum(resolved(r) for r in rows)
+    note = (
+        "A flowing region of the slab (Eq. 4 on x and z, compact stencils, SBDF2 split about "
+        "rho = 1), started as the flowing layer state joined to rho = 1, spreads for h above "
+        "the AE's Maxwell depth (alpha = 0.2) and shrinks below it (alpha = 0.24), as the "
+        "AE's exact front v = sqrt(c/2)(A_2 - 2 A_1) predicts "
+        f"({'all signs agree' if facts['signs_agree'] else 'SIGNS DISAGREE'}). The measured "
+        "speeds (Richardson in dt, nz and nx; error bars from those and from the fit's "
+        f"transient) match the AE to {worst:.1e} relative at worst. The deviation in AE units, "
+        f"Delta = (v_slab - v_AE)/V* with V* = b/sqrt(2c): {_series_text(facts)}. "
+        f"It exceeds twice its error bar in {n_res} of {len(rows)} cases; where resolved it "
+        f"{'shrinks' if verdict == 'confirmed' else 'does NOT shrink as expected'} toward "
+        "delta = 2 (the expected exponent is 2: the harmonics that the single-mode projection "
+        "drops feed back at relative order (2 - delta)^2; local exponents between successive "
+        f"resolved cases {_local_exponents(rows)}); the rest lie within their error bars. "
+        "The gradient-flow balance v int int rho_x^2 = e_static - e_flowing, evaluated on the "
+        "simulated front, agrees with the fitted speed within the error bars "
+        f"({'yes' if facts['energy_balance_agrees'] else 'NO'}). Exact Maxwell depth of the "
+        "slab (flowing and static layers of equal energy) against the AE's: "
+        + ", ".join(f"delta = {m['delta']:g}: rel. {m['rel_deviation']:+.1e}"
+                    for m in maxwell)
+        + f", i.e. (alpha_M - 2/9)/(2 - delta)^2 = {_maxwell_coefficient(maxwell)}: in this "
+        "band the AE is far more accurate than its derivation's assumption delta ~ 2 "
+        "suggests. Resolution study in "
+        "x at delta = 1.8: observed orders "
+        + ", ".join(f"{m} {o[1]:.2f} (design {o[0]:g})" for m, o in st.orders().items())
+        + ".")
+    return Outcome(
+        verdict,
+        expected="slab spreading speed = AE front speed v = sqrt(c/2)(A_2 - 2 A_1), to "
+                 "corrections that vanish as delta -> 2",
+        measured={"max relative deviation": worst, "orders": st.orders(), **{
+            f"exponent alpha={a:g}": v["exponent"] for a, v in facts["series"].items()}},
+        note=note,
+        evidence={"work_precision": st.to_json(), "cases": rows, "judgement": facts,
+                  "maxwell_depth": maxwell},
+    )
