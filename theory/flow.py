@@ -232,7 +232,7 @@ def _sign(convention: str) -> float:
     raise ValueError(f"convention must be 'paper' or 'downhill', got {convention!r}")
 
 
-def _check_gsin(gsin_over_eta) -> float:
+def check_gsin(gsin_over_eta) -> float:
     try:
         G = float(gsin_over_eta)
     except (TypeError, ValueError):
@@ -273,7 +273,7 @@ def velocity_profile(
     Accuracy: O(dz^4) for ``"spline"``, spectral for ``"chebyshev"`` (see module docstring).
     """
     zz, rr, h_ = _check_profile(z_, rho_, method)
-    G = _check_gsin(gsin_over_eta) * _sign(convention)
+    G = check_gsin(gsin_over_eta) * _sign(convention)
     return G * _cumulative(zz, (1.0 - rr) * zz, h_, method)
 
 
@@ -286,7 +286,7 @@ def flux(
     ``convention="paper"``: J <= 0 as printed; ``"downhill"``: the downhill flux -J >= 0.
     """
     zz, rr, h_ = _check_profile(z_, rho_, method)
-    G = _check_gsin(gsin_over_eta) * _sign(convention)
+    G = check_gsin(gsin_over_eta) * _sign(convention)
     return -G * _definite(zz, zz**2 * (1.0 - rr), h_, method)
 
 
@@ -309,7 +309,7 @@ def flux_of_ansatz(A_, h_, gsin_over_eta: float = 1.0, convention: Convention = 
         raise ValueError(f"h must be > 0 (layer depth), got min {ha.min()}")
     if np.any((Aa < 0) | (Aa > 1)):
         raise ValueError("A must lie in [0, 1] so that 0 <= rho = 1 - A cos(pi z/2h) <= 1")
-    G = _check_gsin(gsin_over_eta) * _sign(convention)
+    G = check_gsin(gsin_over_eta) * _sign(convention)
     out = _ansatz_flux_numeric()(Aa, ha, G)
     return float(out) if np.ndim(out) == 0 else out
 

@@ -85,16 +85,6 @@ def _check_delta(delta_) -> float:
     return d
 
 
-def _check_gsin(gsin_over_eta) -> float:
-    try:
-        G = float(gsin_over_eta)
-    except (TypeError, ValueError):
-        raise ValueError(f"gsin_over_eta must be a real number, got {gsin_over_eta!r}") from None
-    if not math.isfinite(G) or G < 0:
-        raise ValueError(f"gsin_over_eta = g sin(varphi)/eta must be finite and >= 0, got {G}")
-    return G
-
-
 def _check_depths(h_, h_min: float, what: str) -> np.ndarray:
     hh = np.asarray(h_, dtype=float)
     if not np.all(np.isfinite(hh)):
@@ -321,7 +311,7 @@ def deep_chute_mean_velocity(h_, delta_: float, gsin_over_eta: float = 1.0):
     Relative error O(rho_0^2), rho_0 = (2/A) e^{-sqrt(delta) h}: below 1e-15 once rho_0 < 1e-8.
     """
     c = deep_chute_coefficients(_check_delta(delta_))
-    G = _check_gsin(gsin_over_eta)
+    G = flow.check_gsin(gsin_over_eta)
     hh = np.asarray(h_, dtype=float)
     if not np.all(np.isfinite(hh)) or np.any(hh <= 0):
         raise ValueError(f"h must be finite and > 0, got {h_!r}")
@@ -441,7 +431,7 @@ def _fold_unit(d: float) -> FoldScaling:
 def fold_scaling(delta_: float, gsin_over_eta: float = 1.0) -> FoldScaling:
     """Onset law of the mean velocity on the flowing branch (see the module docstring, part 1)."""
     d = _check_delta(delta_)
-    G = _check_gsin(gsin_over_eta)
+    G = flow.check_gsin(gsin_over_eta)
     f = _fold_unit(d)
     return FoldScaling(f.delta, f.regime, f.h_s, f.rho0_star, G * f.vbar_s, f.exponent,
                        G * f.coefficient, f.d2h, G * f.dvbar_drho0, G, f.error)
@@ -480,7 +470,7 @@ def _unit_state(r0: float, d: float) -> tuple[float, float]:
 def branch_state(rho0_: float, delta_: float, gsin_over_eta: float = 1.0) -> FlowingState:
     """The stationary layer with surface value rho_0 (either branch), its J and vbar."""
     d = _check_delta(delta_)
-    G = _check_gsin(gsin_over_eta)
+    G = flow.check_gsin(gsin_over_eta)
     r = float(rho0_)
     lim = stationary.existence_limit(d)
     hv, J = _unit_state(r, d)  # validates rho_0
@@ -544,7 +534,7 @@ def flowing_state(h_: float, delta_: float, gsin_over_eta: float = 1.0) -> Flowi
     from scipy.optimize import brentq
 
     d = _check_delta(delta_)
-    G = _check_gsin(gsin_over_eta)
+    G = flow.check_gsin(gsin_over_eta)
     e = _ends(d)
     hv = float(_check_depths(h_, e.fold.h_s, "h_s"))
     if hv >= e.h_deep:
@@ -637,7 +627,7 @@ class FlowingBranch:
 
     def vbar(self, h_, gsin_over_eta: float = 1.0):
         """Mean velocity J/h at depth(s) h >= h_s."""
-        G = _check_gsin(gsin_over_eta)
+        G = flow.check_gsin(gsin_over_eta)
         hh = _check_depths(h_, self.h_s, "h_s")
         out = np.array([self._vbar1(float(x)) for x in hh.ravel()]).reshape(hh.shape)
         return _out(G * out, h_)
