@@ -114,7 +114,7 @@ class Study:
         ax.xaxis.set_minor_formatter(NullFormatter())  # decade labels only: no overlap
         ax.set_xlabel("run time (s)")
         ax.set_ylabel(f"error in {self.quantity} (dimensionless)")
-        ax.set_title(f"{self.claim_id}: error against run time", fontsize=10)
+        ax.set_title(f"{self.claim_id}: {self.quantity}", fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
         fig.tight_layout()

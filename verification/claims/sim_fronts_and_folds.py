@@ -291,14 +291,39 @@ def branch_summary(deltas=(0.8, 1.2, 1.8, 2.5), n: int = 60) -> list[dict]:
     return rows
 
 
+def threshold_study(delta: float = 1.2, h: float = 3.0, ns_central=(20, 40, 80, 160),
+                    ns_compact=(40, 57, 80, 113)) -> Study:
+    """Surface value of the second (threshold) state at h_s < h < h_c, by Newton from a
+    guess on that branch, against the quadrature (theory.stationary.stationary_rho0)."""
+    from theory import stationary
+
+    exact = stationary.stationary_rho0(h, delta, "threshold")
+    st = Study("stationary-unique", "rho_0 of the threshold state",
+               f"theory.stationary.stationary_rho0({h}, {delta}, 'threshold')",
+               error_floor=1e-12)
+    for name, ns in (("central", ns_central), ("compact", ns_compact)):
+        for n in ns:
+            def run(n=n, name=name):
+                def guess(zeta):  # a cosine bump reaching the threshold state's rho_0
+                    return 1 - (1 - exact) * np.cos(np.pi * zeta / 2)
+
+                s = cont.solve_stationary(delta, h, n, SCHEMES[name][0], guess=guess)
+                if s.stable:
+                    raise RuntimeError("Newton fell onto a stable state, not the threshold")
+                return abs(s.rho0 - exact)
+            st.add(name, SCHEMES[name][1], 1.0 / n, run)
+    return st
+
+
 @supports("stationary-unique", "simulation")
-def simulate_branches() -> Outcome:
+def simulate_branches(study_kw: dict | None = None) -> Outcome:
+    st = threshold_study(**(study_kw or {}))
     rows = branch_summary()
     sub = [r for r in rows if r["delta"] < 2]
     two = all(len(r["folds"]) == 1 for r in sub)
     sup_ok = all(not r["folds"] for r in rows if r["delta"] >= 2)
     folds_ok = all(abs(r["folds"][0] - r["h_s"]) < 1e-5 for r in sub if r["folds"])
-    verdict = "refuted" if (two and folds_ok) else "open"
+    verdict = "refuted" if (two and folds_ok and st.orders_match(0.2)) else "open"
     return Outcome(
         verdict,
         expected="one non-trivial state for every h > h_s",
@@ -311,15 +336,35 @@ def simulate_branches() -> Outcome:
               "that second branch ends on rho = 1 at h_c (h_meets_static), for delta < 1 it "
               "goes on to large h. For delta = 2.5 there is no fold "
               f"({'confirmed' if sup_ok else 'NOT confirmed'}): the branch is stable and ends "
-              "on rho = 1 at h_c (supercritical)."),
-        evidence={"branches": rows},
+              "on rho = 1 at h_c (supercritical). The second state is a solution of the "
+              "discrete problem that converges to the quadrature's threshold state at the "
+              "design orders ("
+              + ", ".join(f"{m} {o[1]:.2f}/{o[0]}" for m, o in st.orders().items())
+              + ")."),
+        evidence={"branches": rows, "work_precision": st.to_json()},
     )
 
 
+def meets_static_study(delta: float = 2.5, ns_central=(20, 40, 80, 160),
+                       ns_compact=(32, 45, 64, 90)) -> Study:
+    """Depth where the supercritical flowing branch reaches rho = 1, against h_c."""
+    exact = float(theory.neutral_curve(delta))
+    st = Study("hs-large-delta", "h where the flowing branch meets rho = 1",
+               f"h_c({delta}) = pi/(2 sqrt(delta - 1))", error_floor=1e-9)
+    for name, ns in (("central", ns_central), ("compact", ns_compact)):
+        for n in ns:
+            st.add(name, SCHEMES[name][1], 1.0 / n, lambda n=n, name=name: abs(
+                cont.flowing_branch(delta, n=n, op_factory=SCHEMES[name][0]).h_meets_static
+                - exact))
+    return st
+
+
 @supports("hs-large-delta", "simulation")
-def simulate_large_delta() -> Outcome:
+def simulate_large_delta(study_kw: dict | None = None) -> Outcome:
+    st = meets_static_study(**(study_kw or {}))
     rows = branch_summary(deltas=(2.5, 5.0, 50.0), n=60)
-    ok = all(not r["folds"] and abs(r["h_meets_static"] / r["h_c"] - 1) < 1e-5 for r in rows)
+    ok = all(not r["folds"] and abs(r["h_meets_static"] / r["h_c"] - 1) < 1e-5
+             for r in rows) and st.orders_match(0.2)
     return Outcome(
         "refined" if ok else "refuted",
         expected="h_s -> h_c for large delta",
@@ -329,6 +374,8 @@ def simulate_large_delta() -> Outcome:
         note=("Continuation of the flowing branch (compact, n = 60) for delta = 2.5, 5, 50: no "
               "fold; every state on it is stable and the branch meets rho = 1 at h_c (to the "
               "tolerance of the extrapolation a -> 0): h_s = h_c exactly for delta >= 2, as "
-              "the analytic check found."),
-        evidence={"branches": rows},
+              "the analytic check found. That depth converges to h_c at the design orders ("
+              + ", ".join(f"{m} {o[1]:.2f}/{o[0]}" for m, o in st.orders().items())
+              + ")."),
+        evidence={"branches": rows, "work_precision": st.to_json()},
     )
