@@ -78,8 +78,8 @@ def test_theory_hs_bad_delta_says_the_valid_range(capsys):
 
 
 def test_later_subcommands_say_they_are_not_there_yet(capsys):
-    assert main(["simulate"]) == 2
-    assert "issue #4" in capsys.readouterr().err
+    assert main(["figures"]) == 2
+    assert "issue #5" in capsys.readouterr().err
 
 
 def test_supporting_checks_merge_to_the_least_favourable_verdict():

@@ -128,8 +128,9 @@ def build_parser() -> argparse.ArgumentParser:
     fr.set_defaults(theory_fn=_theory_front)
     th.set_defaults(fn=_cmd_theory)
 
-    sim = sub.add_parser("simulate", help="(issue #4) run a simulation")
-    sim.set_defaults(fn=_not_yet("simulate", 4))
+    from .simulate import add_parser as _add_simulate
+
+    _add_simulate(sub)
     fig = sub.add_parser("figures", help="(issue #5) regenerate the figures")
     fig.set_defaults(fn=_not_yet("figures", 5))
     return p

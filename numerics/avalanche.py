@@ -1,0 +1,454 @@
+"""The A-h avalanche simulator: Eqs. (12)-(13) of Aranson & Tsimring (2001) in 2D.
+
+    A_t = lambda(h) A + lap A + b(delta) A^2 - (3/4) A^3,  lambda = delta - 1 - pi^2/(4 h^2),
+    b = 8 (2 - delta) / (3 pi),                            (Eq. 12)
+    h_t = -alpha d_x (h^3 A),                              (Eq. 13)
+    delta = delta0 - beta h_x.
+
+Local delta. The paper adopts delta = delta0 - beta h_x because a change of h changes the local
+surface slope; delta is the slope parameter of Eq. (12), so it enters both lambda and the
+quadratic coefficient b (both come from the same Galerkin projection, theory.amplitude).
+
+Grid and boundaries. Cell-centred, arrays [j, i] = (y row, x column), x downhill. Periodic in
+y. In x, ``bc="inflow-outflow"`` (default): a static layer h = h0, A = 0 enters upstream at x = 0
+(ghost cells), free outflow (zero gradient) downstream at x = Lx. The upstream state is the
+initial, undisturbed layer, so the boundary injects nothing the avalanche has not yet reached;
+zero gradient lets the front leave without reflection. ``bc="periodic"`` makes x periodic:
+then the total mass of h is conserved to round-off (tests/test_avalanche.py).
+
+Space. A: 5-point Laplacian (2nd order). h: conservative finite volumes,
+h_i += -dt/dx (J_{i+1/2} - J_{i-1/2}), J = alpha h_L^3 A_face, h_L the upwind (left, J >= 0)
+MUSCL state with a minmod slope (2nd order where smooth, 1st at extrema of h), A_face the mean
+of the two cells (scheme "if-ssprk2"); first-order upwind h_L = h_i for "if-euler". Each face
+flux is computed bit-identically by both cells, so the sum of h changes only through the x
+boundary faces.
+
+Time (design orders shown in tests/test_avalanche.py):
+  * "if-ssprk2" (default), order 2: integrating-factor (Lawson) SSP-RK2, the stiff linear
+    term lambda(h) A exact per cell, lambda integrated by the trapezoidal rule,
+        A1 = e^{dt lam0} (A0 + dt N(A0)),            h1 = h0 - dt D(h0, A0)
+        A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2} (A1 + dt N(A1)),
+        h2 = 1/2 h0 + 1/2 (h1 - dt D(h1, A1)),
+    N(A) = lap A + b A^2 - c A^3, D the flux divergence, lam1 = lambda(h1, delta(h1_x)).
+    (lam1 - lam0 = O(dt), so e^{dt (lam1-lam0)/2} = 1 + O(dt^2) keeps order 2.)
+  * "if-euler", order 1: the first stage alone (Lawson-Euler), upwind fluxes.
+
+Step limits (``Simulator.dt_limits``); dt = min of
+  * reaction-diffusion: dt <= C_rd / max(2/dx^2 + 2/dy^2 + max(0, c A^2 - b A)), C_rd = 0.8:
+    every Euler stage A + dt N(A) is then a non-negative combination of A_i and its
+    neighbours, so A >= 0 (times e^{...} > 0); stage 2 uses A1, hence the margin C_rd < 1.
+  * advection: dt <= C_adv dx / max(3 alpha h^2 A), C_adv = 0.5 (speed dJ/dh = 3 alpha h^2 A):
+    minmod gives h_L <= 1.5 h_i, so the outflow of cell i is at most dt/dx alpha 3.375 h_i^3
+    A <= 0.5625 h_i and the inflow is >= 0: each stage keeps h >= 0.4375 h_i > 0.
+  The linear term imposes no limit (exact); as h -> 0 in the wake lambda -> -inf and
+  e^{dt lam} -> 0 without overflow. SSP-RK2 is a convex combination of such Euler stages.
+
+Checks. Each stage flags, per row, the first cell with non-finite A or h, A < 0 beyond
+round-off (|A| < 1e-13 of the local scale is clamped to 0), h <= 0, or A > a_cap; step()
+then raises StepRejected (a RuntimeError) naming the time, the cell (x, y) and the broken
+limit. run() retries a rejected step with dt / 2 (at most MAX_RETRIES times, counted in
+RunResult.n_rejected) and then raises RuntimeError; a step limit below dt_min also raises.
+No NaN field is ever returned. A below 1e-300 is flushed to 0 inside the kernels.
+
+Shocks. h_t + d_x(alpha h^3 A) = 0 is a nonlinear conservation law: the pile-up at the front
+steepens into a shock, where the minmod MUSCL scheme is non-oscillatory and first order (the
+design orders hold for smooth, pre-shock fields; tests/test_avalanche.py uses t = 0.5).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from numerics import avalanche_kernels as K
+
+SCHEMES = ("if-ssprk2", "if-euler")
+BOUNDARIES = ("inflow-outflow", "periodic")
+DESIGN_ORDER = {"if-ssprk2": 2, "if-euler": 1}
+C_RD = 0.8
+C_ADV = 0.5
+NX_MIN, NY_MIN = 8, 4
+_CODE_TEXT = {
+    K.NONFINITE_A: "A is not finite",
+    K.NEGATIVE_A: "A < 0 (reaction-diffusion positivity limit dt <= C_rd / rate broken)",
+    K.NONFINITE_H: "h is not finite",
+    K.NONPOSITIVE_H: "h <= 0 (advection CFL dt <= C_adv dx / (3 alpha h^2 A) broken)",
+    K.A_CAP: "A exceeds a_cap (blow-up)",
+}
+
+
+class StepRejected(RuntimeError):
+    """A step produced a bad cell (the message names time, place and limit); run() retries
+    it with dt / 2 up to MAX_RETRIES times and then re-raises."""
+
+
+MAX_RETRIES = 8
+
+
+class BistabilityWarning(UserWarning):
+    """h0 lies outside the bistable band h_s(delta0) < h0 < h_c(delta0)."""
+
+
+@lru_cache(maxsize=64)
+def bistable_band(delta0: float) -> tuple[float, float]:
+    """(h_s, h_c) at delta0 from theory (Eq. 8 existence limit, Eq. 7 neutral curve)."""
+    import theory
+
+    ex = theory.existence_limit(delta0)
+    return float(ex.h_s), float(ex.h_c)
+
+
+@dataclass(frozen=True)
+class TriggerSpec:
+    """Localized trigger: A += a0 exp(-((x - x0)^2 + (y - y0)^2) / width^2), h untouched.
+
+    Defaults: centre (Lx/4, Ly/2) as in the paper; a0 = 1 is of the order of the flowing
+    branch A+ of the uniform Eq. (12) (A+ = 0.78 at point A, 1.04 at point B) and far above the
+    unstable branch (0.13, 0.015), width = 5 is several diffusion lengths 1/sqrt(|lambda(h0)|)
+    (3.7 at point A), so the bump is a supercritical nucleus. Only A is perturbed, so the mass
+    of h is the undisturbed h0 Lx Ly.
+    """
+
+    a0: float = 1.0
+    width: float = 5.0
+    x0_frac: float = 0.25
+    y0_frac: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("a0", "width", "x0_frac", "y0_frac"):
+            v = getattr(self, name)
+            if not math.isfinite(v):
+                raise ValueError(f"TriggerSpec.{name} must be finite, got {v}")
+        if self.a0 < 0 or self.width <= 0:
+            raise ValueError(f"TriggerSpec needs a0 >= 0 and width > 0, got {self.a0}, "
+                             f"{self.width}")
+        if not (0 <= self.x0_frac <= 1 and 0 <= self.y0_frac <= 1):
+            raise ValueError("TriggerSpec x0_frac, y0_frac must lie in [0, 1]")
+
+
+@dataclass(frozen=True)
+class AvalancheParams:
+    """Parameters of Eqs. (12)-(13) and the grid. Points A and B of the paper by classmethod.
+
+    check_band: warn (BistabilityWarning) if h0 is outside h_s(delta0) < h0 < h_c(delta0).
+    """
+
+    alpha: float
+    beta: float
+    delta0: float
+    h0: float
+    Lx: float = 400.0
+    Ly: float = 200.0
+    nx: int = 1200
+    ny: int = 600
+    trigger: TriggerSpec = field(default_factory=TriggerSpec)
+    bc: str = "inflow-outflow"
+    a_cap: float = 1e6
+    check_band: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "a_cap"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"AvalancheParams.{name} must be a finite number, got {v!r}")
+        if self.h0 <= 0:
+            raise ValueError(f"h0 must be > 0 (layer depth), got {self.h0}")
+        if self.alpha < 0:
+            raise ValueError(f"alpha must be >= 0, got {self.alpha}")
+        if self.Lx <= 0 or self.Ly <= 0:
+            raise ValueError(f"Lx, Ly must be > 0, got {self.Lx}, {self.Ly}")
+        if int(self.nx) != self.nx or int(self.ny) != self.ny:
+            raise ValueError("nx, ny must be integers")
+        if self.nx < NX_MIN or self.ny < NY_MIN:
+            raise ValueError(f"grid too small: need nx >= {NX_MIN}, ny >= {NY_MIN}, "
+                             f"got {self.nx} x {self.ny}")
+        if self.bc not in BOUNDARIES:
+            raise ValueError(f"bc must be one of {BOUNDARIES}, got {self.bc!r}")
+        if self.check_band:
+            self._warn_outside_band()
+
+    def _warn_outside_band(self) -> None:
+        h_s, h_c = bistable_band(float(self.delta0))
+        if not (h_s < self.h0 < h_c):
+            warnings.warn(f"h0 = {self.h0} is outside the bistable band h_s = {h_s:.4g} < h0 < "
+                          f"h_c = {h_c:.4g} at delta0 = {self.delta0}: no triangular "
+                          "avalanche expected (below h_s nothing flows, above h_c the static "
+                          "layer is linearly unstable)", BistabilityWarning, stacklevel=3)
+
+    @property
+    def dx(self) -> float:
+        return self.Lx / self.nx
+
+    @property
+    def dy(self) -> float:
+        return self.Ly / self.ny
+
+    def x(self) -> np.ndarray:
+        """Cell centres in x (downhill)."""
+        return (np.arange(self.nx) + 0.5) * self.dx
+
+    def y(self) -> np.ndarray:
+        """Cell centres in y."""
+        return (np.arange(self.ny) + 0.5) * self.dy
+
+    @classmethod
+    def point_A(cls, **kw) -> AvalancheParams:
+        """Fig. 4 of the paper (triangular avalanche): alpha 0.15, beta 0.25, delta 1.2, h0 3.
+
+        Any field (these four included) can be overridden by keyword."""
+        return cls(**{"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0, **kw})
+
+    @classmethod
+    def point_B(cls, **kw) -> AvalancheParams:
+        """Fig. 5 (uphill avalanche): alpha 0.05, beta 0.25, delta 1.07, h0 5.5 (overridable)."""
+        return cls(**{"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5, **kw})
+
+    def as_dict(self) -> dict:
+        """JSON-ready parameters (trigger nested)."""
+        d = {k: getattr(self, k) for k in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "nx",
+                                             "ny", "bc", "a_cap")}
+        d["trigger"] = {k: getattr(self.trigger, k) for k in ("a0", "width", "x0_frac",
+                                                              "y0_frac")}
+        return d
+
+
+@dataclass(frozen=True)
+class State:
+    """Fields at time t: A and h, float64 arrays of shape (ny, nx) (y rows, x columns)."""
+
+    t: float
+    A: np.ndarray
+    h: np.ndarray
+
+
+@dataclass(frozen=True)
+class DtLimits:
+    """The step limits at a state and where they bind ((x, y) of the binding cell)."""
+
+    reaction_diffusion: float
+    advection: float
+    where_rd: tuple[float, float]
+    where_adv: tuple[float, float]
+
+    @property
+    def dt(self) -> float:
+        return min(self.reaction_diffusion, self.advection)
+
+    @property
+    def binding(self) -> str:
+        return "reaction-diffusion" if self.reaction_diffusion <= self.advection else "advection"
+
+
+@dataclass
+class RunResult:
+    """Output of Simulator.run: snapshots at the save times and the mass history.
+
+    mass: sum h dx dy after every step (mass_t its times); outflow: cumulative
+    integral of the net boundary flux (out at x = Lx minus in at x = 0) times dy, so that
+    mass + outflow is conserved to round-off for either boundary condition.
+    """
+
+    times: np.ndarray
+    snapshots: list[State]
+    n_steps: int
+    wall_time: float
+    mass_t: np.ndarray
+    mass: np.ndarray
+    outflow: np.ndarray
+    final: State
+    n_rejected: int = 0
+
+    @property
+    def A(self) -> np.ndarray:
+        return np.stack([s.A for s in self.snapshots]) if self.snapshots else np.empty(0)
+
+    @property
+    def h(self) -> np.ndarray:
+        return np.stack([s.h for s in self.snapshots]) if self.snapshots else np.empty(0)
+
+
+def initial_state(params: AvalancheParams, t: float = 0.0) -> State:
+    """Static layer h = h0, A = 0 plus the Gaussian trigger of params.trigger in A."""
+    tr = params.trigger
+    x, y = params.x(), params.y()
+    x0, y0 = tr.x0_frac * params.Lx, tr.y0_frac * params.Ly
+    r2 = (x[None, :] - x0) ** 2 + (y[:, None] - y0) ** 2
+    A = tr.a0 * np.exp(-r2 / tr.width**2)
+    A[A < K.TINY] = 0.0
+    h = np.full((params.ny, params.nx), float(params.h0))
+    return State(float(t), A, h)
+
+
+class Simulator:
+    """Integrates Eqs. (12)-(13) with one of SCHEMES (see the module docstring)."""
+
+    def __init__(self, params: AvalancheParams, scheme: str = "if-ssprk2"):
+        if scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
+        self.params = params
+        self.scheme = scheme
+        self.design_order = DESIGN_ORDER[scheme]
+        self._periodic = params.bc == "periodic"
+        self._bad, self._flux, self._rates = K.empty_row_buffers(params.ny)
+        self._flux2 = np.zeros_like(self._flux)
+        shape = (params.ny, params.nx)
+        self._a1, self._h1 = np.empty(shape), np.empty(shape)
+        self.last_outflow = 0.0  # net boundary outflow (times dt dy) of the last step
+
+    # ------------------------------------------------------------------ limits
+    def dt_limits(self, state: State) -> DtLimits:
+        """Reaction-diffusion and advection step limits at ``state`` (one kernel pass)."""
+        p = self.params
+        self._check_shape(state)
+        K.rates(state.A, state.h, p.dx, p.dy, p.beta, p.delta0, p.h0, self._periodic, p.alpha,
+                self._rates)
+        r = self._rates
+        jr, ja = int(np.argmax(r[:, 0])), int(np.argmax(r[:, 2]))
+        rate, speed = float(r[jr, 0]), float(r[ja, 2])
+        if not (math.isfinite(rate) and math.isfinite(speed)):
+            raise RuntimeError(f"t = {state.t:.6g}: non-finite step-limit data "
+                               f"(rate {rate}, speed {speed})")
+        dt_rd = C_RD / rate
+        dt_adv = C_ADV * p.dx / speed if speed > 0 else math.inf
+        xs, ys = p.x(), p.y()
+        return DtLimits(dt_rd, dt_adv, (float(xs[int(r[jr, 1])]), float(ys[jr])),
+                        (float(xs[int(r[ja, 3])]), float(ys[ja])))
+
+    def stable_dt(self, state: State) -> float:
+        """The largest step that keeps A >= 0 and h > 0 (min of the limits of dt_limits)."""
+        return self.dt_limits(state).dt
+
+    # ------------------------------------------------------------------ step
+    def step(self, state: State, dt: float) -> State:
+        """One step of length dt; raises RuntimeError (time, place, limit) on a bad state."""
+        if not (dt > 0 and math.isfinite(dt)):
+            raise ValueError(f"dt must be finite and > 0, got {dt}")
+        self._check_shape(state)
+        p = self.params
+        muscl = self.scheme == "if-ssprk2"
+        args = (dt, p.dx, p.dy, p.alpha, p.beta, p.delta0, p.h0, self._periodic, muscl,
+                p.a_cap)
+        if self.scheme == "if-euler":
+            a1, h1 = np.empty_like(state.A), np.empty_like(state.h)
+            K.stage1(state.A, state.h, a1, h1, *args, self._bad, self._flux)
+            self._raise_if_bad(state.t, dt, 1)
+            self.last_outflow = dt * p.dy * float(np.sum(self._flux[:, 1] - self._flux[:, 0]))
+            return State(state.t + dt, a1, h1)
+        K.stage1(state.A, state.h, self._a1, self._h1, *args, self._bad, self._flux)
+        self._raise_if_bad(state.t, dt, 1)
+        a2, h2 = np.empty_like(state.A), np.empty_like(state.h)
+        K.stage2(state.A, state.h, self._a1, self._h1, a2, h2, *args, self._bad, self._flux2)
+        self._raise_if_bad(state.t, dt, 2)
+        net = (self._flux[:, 1] - self._flux[:, 0]) + (self._flux2[:, 1] - self._flux2[:, 0])
+        self.last_outflow = 0.5 * dt * p.dy * float(np.sum(net))
+        return State(state.t + dt, a2, h2)
+
+    def mass(self, state: State) -> float:
+        """Total mass sum h dx dy of the layer."""
+        return float(np.sum(state.h)) * self.params.dx * self.params.dy
+
+    def _check_shape(self, state: State) -> None:
+        shape = (self.params.ny, self.params.nx)
+        if state.A.shape != shape or state.h.shape != shape:
+            raise ValueError(f"state arrays must have shape (ny, nx) = {shape}, got "
+                             f"{state.A.shape}, {state.h.shape}")
+        if state.A.dtype != np.float64 or state.h.dtype != np.float64:
+            raise ValueError("state arrays must be float64")
+
+    def _raise_if_bad(self, t: float, dt: float, stage: int) -> None:
+        codes = self._bad[:, 0]
+        if not codes.any():
+            return
+        j = int(np.flatnonzero(codes)[0])
+        i = int(self._bad[j, 1])
+        p = self.params
+        raise StepRejected(
+            f"avalanche run diverged at t = {t:.6g} (step dt = {dt:.3g}, stage {stage}) at "
+            f"x = {(i + 0.5) * p.dx:.4g}, y = {(j + 0.5) * p.dy:.4g} (cell i = {i}, j = {j}): "
+            f"{_CODE_TEXT.get(int(codes[j]), 'unknown')}")
+
+    # ------------------------------------------------------------------ run
+    def run(self, state: State, t_end: float, save_at: Sequence[float] = (),
+            progress: bool = False, callback: Callable[[State], None] | None = None,
+            dt_max: float = math.inf, dt_min: float = 1e-9) -> RunResult:
+        """Integrate to t_end with adaptive dt = min(stable_dt, dt_max), landing on save_at.
+
+        Saves a copy of the state at each save time in (state.t, t_end]; calls callback(state)
+        after every step. A step limit below dt_min raises RuntimeError (time, place, limit).
+        A rejected step (bad cell; should not happen under the limits) is retried with dt / 2,
+        counted in RunResult.n_rejected; after MAX_RETRIES halvings RuntimeError.
+        """
+        saves = sorted(float(s) for s in save_at if state.t < s <= t_end)
+        targets = saves + ([t_end] if not saves or saves[-1] < t_end else [])
+        snaps: list[State] = []
+        mass_t, mass, outflow = [state.t], [self.mass(state)], [0.0]
+        bar = _progress_bar(t_end - state.t) if progress else None
+        t_start, n, cum, n_rejected = time.perf_counter(), 0, 0.0, 0
+        for target in targets:
+            while state.t < target:
+                lim = self.dt_limits(state)
+                if lim.dt < dt_min:
+                    where = lim.where_rd if lim.binding == "reaction-diffusion" else lim.where_adv
+                    raise RuntimeError(
+                        f"avalanche run stalled at t = {state.t:.6g}: {lim.binding} step "
+                        f"limit {lim.dt:.3g} < dt_min = {dt_min:.3g} at x = {where[0]:.4g}, "
+                        f"y = {where[1]:.4g}")
+                dt = min(lim.dt, dt_max)
+                remaining = target - state.t
+                if dt >= remaining * (1 - 1e-12):
+                    dt = remaining
+                t_old = state.t
+                state, dt, rejected = self._step_with_retries(state, dt)
+                n_rejected += rejected
+                if dt == remaining:
+                    state = State(target, state.A, state.h)
+                n += 1
+                cum += self.last_outflow
+                mass_t.append(state.t)
+                mass.append(self.mass(state))
+                outflow.append(cum)
+                if bar is not None:
+                    bar.update(state.t - t_old)
+                if callback is not None:
+                    callback(state)
+            if target in saves:
+                snaps.append(State(state.t, state.A.copy(), state.h.copy()))
+        if bar is not None:
+            bar.close()
+        return RunResult(np.array([s.t for s in snaps]), snaps, n, time.perf_counter() - t_start,
+                         np.array(mass_t), np.array(mass), np.array(outflow), state, n_rejected)
+
+    def _step_with_retries(self, state: State, dt: float) -> tuple[State, float, int]:
+        """step(state, dt), halving dt after a StepRejected (at most MAX_RETRIES times)."""
+        for k in range(MAX_RETRIES + 1):
+            try:
+                return self.step(state, dt), dt, k
+            except StepRejected as err:
+                if k == MAX_RETRIES:
+                    raise RuntimeError(f"{err} -- still after {MAX_RETRIES} halvings of dt "
+                                       f"down to {dt:.3g}") from err
+                dt *= 0.5
+        raise AssertionError("unreachable")
+
+
+def _progress_bar(total: float):
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="t", bar_format="{l_bar}{bar}| t {n:.1f}/{total:.1f} "
+                "[{elapsed}<{remaining}]")
+
+
+def lambda_of(h: np.ndarray | float, delta: np.ndarray | float) -> np.ndarray | float:
+    """lambda(h) = delta - 1 - pi^2 / (4 h^2) of Eq. (12) (numpy, for checks)."""
+    return delta - 1.0 - np.pi**2 / (4.0 * np.asarray(h) ** 2)
+
+
+def b_of(delta: np.ndarray | float) -> np.ndarray | float:
+    """b(delta) = 8 (2 - delta) / (3 pi) of Eq. (12) (numpy, for checks)."""
+    return 8.0 * (2.0 - np.asarray(delta)) / (3.0 * np.pi)

@@ -1,0 +1,297 @@
+"""Tests of the A-h avalanche simulator (numerics.avalanche, Eqs. 12-13) on small grids."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from numerics.avalanche import (
+    AvalancheParams,
+    BistabilityWarning,
+    Simulator,
+    State,
+    TriggerSpec,
+    b_of,
+    initial_state,
+    lambda_of,
+)
+
+
+def _small(**kw) -> AvalancheParams:
+    base = dict(Lx=24.0, Ly=12.0, nx=48, ny=24, trigger=TriggerSpec(a0=1.0, width=3.0),
+                check_band=False)
+    base.update(kw)
+    return AvalancheParams.point_A(**base)
+
+
+# ------------------------------------------------------------------ parameters
+
+
+def test_params_validation():
+    with pytest.raises(ValueError, match="h0 must be > 0"):
+        AvalancheParams(alpha=0.15, beta=0.25, delta0=1.2, h0=0.0, check_band=False)
+    with pytest.raises(ValueError, match="finite"):
+        AvalancheParams(alpha=math.nan, beta=0.25, delta0=1.2, h0=3.0, check_band=False)
+    with pytest.raises(ValueError, match="nx >= "):
+        AvalancheParams(alpha=0.15, beta=0.25, delta0=1.2, h0=3.0, nx=4, check_band=False)
+    with pytest.raises(ValueError, match="bc must be"):
+        _small(bc="reflecting")
+
+
+def test_band_warning_uses_theory():
+    import theory
+
+    ex = theory.existence_limit(1.2)
+    assert ex.h_s < 3.0 < ex.h_c  # point A is bistable
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BistabilityWarning)
+        AvalancheParams.point_A(nx=48, ny=24)
+        AvalancheParams.point_B(nx=48, ny=24)
+    with pytest.warns(BistabilityWarning, match="outside the bistable band"):
+        AvalancheParams(alpha=0.15, beta=0.25, delta0=1.2, h0=1.0, nx=48, ny=24)
+
+
+def test_kernel_coefficients_match_theory():
+    """lambda and b hard-coded in the kernels equal theory.amplitude_coefficients()."""
+    import sympy as sp
+
+    import theory
+    from theory.symbols import delta, h
+
+    co = theory.amplitude_coefficients()
+    lam = sp.lambdify((h, delta), co.lambda_, "numpy")
+    b = sp.lambdify(delta, co.quadratic, "numpy")
+    hh, dd = np.linspace(0.5, 8, 7), np.linspace(0.6, 2.5, 7)
+    np.testing.assert_allclose(lambda_of(hh, dd), lam(hh, dd), rtol=1e-14)
+    np.testing.assert_allclose(b_of(dd), b(dd), rtol=1e-14, atol=1e-15)
+    assert float(co.cubic) == 0.75
+
+
+def test_initial_state_trigger():
+    p = _small()
+    s = initial_state(p)
+    assert s.A.shape == s.h.shape == (p.ny, p.nx)
+    assert np.all(s.h == p.h0) and s.A.min() >= 0
+    j, i = np.unravel_index(np.argmax(s.A), s.A.shape)
+    assert abs(p.x()[i] - p.Lx / 4) <= p.dx and abs(p.y()[j] - p.Ly / 2) <= p.dy
+
+
+# ------------------------------------------------------------------ conservation, positivity
+
+
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler"])
+def test_mass_conserved_to_roundoff_periodic(scheme):
+    p = _small(bc="periodic")
+    sim = Simulator(p, scheme=scheme)
+    r = sim.run(initial_state(p), 15.0)
+    assert r.n_steps > 250
+    drift = np.max(np.abs(r.mass - r.mass[0])) / r.mass[0]
+    assert drift < 1e-13, drift
+    assert np.all(r.outflow == 0.0)
+    assert r.final.h.max() > p.h0 * 1.05  # the layer did move (the test is not vacuous)
+
+
+def test_mass_budget_inflow_outflow():
+    """With open x boundaries mass changes only by the boundary fluxes (to round-off)."""
+    p = _small(trigger=TriggerSpec(a0=1.0, width=3.0, x0_frac=0.8))
+    r = Simulator(p).run(initial_state(p), 6.0)
+    assert r.outflow[-1] > 1e-3  # mass did leave downstream
+    budget = np.abs(r.mass + r.outflow - r.mass[0]) / r.mass[0]
+    assert budget.max() < 1e-13, budget.max()
+
+
+def test_positivity_during_run():
+    p = _small()
+    sim = Simulator(p)
+    mins = []
+    sim.run(initial_state(p), 8.0, callback=lambda s: mins.append((s.A.min(), s.h.min())))
+    a_min, h_min = np.min(mins, axis=0)
+    assert a_min >= 0.0 and h_min > 0.0
+
+
+# ------------------------------------------------------------------ ODE check
+
+
+@pytest.mark.parametrize("scheme,order", [("if-ssprk2", 2), ("if-euler", 1)])
+def test_uniform_growth_rate(scheme, order):
+    """Uniform A: dA/dt = lambda A + b A^2 - c A^3 (h stays h0). Small A: rate lambda(h0)."""
+    from scipy.integrate import solve_ivp
+
+    h0, delta0 = 5.0, 1.2  # lambda(5) = 0.101 > 0: growing
+    p = AvalancheParams(alpha=0.1, beta=0.25, delta0=delta0, h0=h0, Lx=80, Ly=80, nx=8, ny=8,
+                        bc="periodic", check_band=False)
+    lam, b = float(lambda_of(h0, delta0)), float(b_of(delta0))
+    a_init, t_end = 1e-3, 10.0
+    exact = solve_ivp(lambda t, a: lam * a + b * a**2 - 0.75 * a**3, (0, t_end), [a_init],
+                      rtol=1e-12, atol=1e-16).y[0, -1]
+    assert exact / a_init > 2.5
+    errs = []
+    for dt in (0.5, 0.25):
+        s = State(0.0, np.full((8, 8), a_init), np.full((8, 8), h0))
+        r = Simulator(p, scheme=scheme).run(s, t_end, dt_max=dt)
+        assert np.ptp(r.final.A) == 0 and np.all(r.final.h == h0)
+        errs.append(abs(r.final.A[0, 0] - exact) / exact)
+    observed = math.log2(errs[0] / errs[1])
+    print(f"{scheme}: ODE errors {errs}, observed order {observed:.3f} (design {order})")
+    assert abs(observed - order) < 0.25
+    # exponential growth of a tiny amplitude at exactly lambda(h0) (linear term exact)
+    s = State(0.0, np.full((8, 8), 1e-12), np.full((8, 8), h0))
+    r = Simulator(p, scheme=scheme).run(s, 5.0, dt_max=0.5)
+    np.testing.assert_allclose(r.final.A[0, 0], 1e-12 * math.exp(5.0 * lam), rtol=1e-9)
+
+
+# ------------------------------------------------------------------ convergence
+
+
+def _convergence_errors(scheme: str):
+    """Periodic 12 x 6 box, smooth A bump, spacings 1, 2/3, 1/3 vs 1/6 (reference).
+
+    t_end = 0.5 is before h steepens into a shock (h_t + d_x(alpha h^3 A) = 0 is a nonlinear
+    conservation law: with A = 0.3 the characteristic speed 3 alpha h^2 A ~ 1.2 varies on the
+    bump's scale 2, so a shock forms near t ~ 2; after it every scheme is first order).
+    Errors: RMS of A and of h (columns) against the reference averaged onto each coarse cell.
+    """
+    Lx, Ly, t_end = 12.0, 6.0, 0.5
+    res = {}
+    for nx in (12, 18, 36, 72):
+        p = AvalancheParams(alpha=0.15, beta=0.25, delta0=1.2, h0=3.0, Lx=Lx, Ly=Ly, nx=nx,
+                            ny=nx // 2, bc="periodic", check_band=False)
+        x, y = p.x(), p.y()
+        A = 0.3 * np.exp(-((x[None, :] - 4.0) ** 2 + (y[:, None] - 3.0) ** 2) / 4.0)
+        h = np.full(A.shape, 3.0)
+        dt_max = 0.05 * p.dx**2 if scheme == "if-ssprk2" else 0.5 * p.dx**2
+        r = Simulator(p, scheme=scheme).run(State(0.0, A, h), t_end, dt_max=dt_max)
+        res[nx] = r.final
+    ref = res[72]
+    errs = []
+    for nx in (12, 18, 36):
+        f = 72 // nx
+        ea = _block_mean(ref.A, f) - res[nx].A
+        eh = _block_mean(ref.h, f) - res[nx].h
+        errs.append((math.sqrt(np.mean(ea**2)), math.sqrt(np.mean(eh**2))))
+    return np.array([Lx / 12, Lx / 18, Lx / 36]), np.array(errs)
+
+
+def _block_mean(u: np.ndarray, f: int) -> np.ndarray:
+    ny, nx = u.shape
+    return u.reshape(ny // f, f, nx // f, f).mean(axis=(1, 3))
+
+
+def fitted_order(dxs: np.ndarray, errs: np.ndarray, dx_ref: float) -> float:
+    """p of errs ~ C (dx^p - dx_ref^p), least squares in log (the reference's own error
+    ~ dx_ref^p is in every measured error; a plain log-ratio would inflate p, badly for p=1)."""
+    best_r, best_p = math.inf, math.nan
+    for p in np.linspace(0.3, 4.0, 3701):
+        m = np.log(dxs**p - dx_ref**p)
+        c = np.mean(np.log(errs) - m)
+        r = float(np.sum((np.log(errs) - c - m) ** 2))
+        if r < best_r:
+            best_r, best_p = r, float(p)
+    return best_p
+
+
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler"])
+def test_convergence_order(scheme):
+    """Observed order of each field (fit over dx = 1, 2/3, 1/3 against dx = 1/6); the
+    scheme's order is that of its lowest-order field, asserted within 0.4 of the design.
+    (Minmod clips the h slope at extrema, so h of if-ssprk2 comes out ~1.8, not 2.)"""
+    dxs, errs = _convergence_errors(scheme)
+    orders = [fitted_order(dxs, errs[:, k], 1.0 / 6.0) for k in (0, 1)]
+    ratios = np.log(errs[:-1] / errs[1:]) / np.log(dxs[:-1] / dxs[1:])[:, None]
+    design = Simulator(_small(), scheme=scheme).design_order
+    print(f"{scheme}: dx {dxs.tolist()}\n errors (A, h) {errs.tolist()}\n successive "
+          f"log-ratios (A, h) {ratios.tolist()}\n fitted orders A {orders[0]:.3f}, "
+          f"h {orders[1]:.3f} (design {design})")
+    assert abs(min(orders) - design) < 0.4, orders
+
+
+# ------------------------------------------------------------------ divergence
+
+
+def test_too_large_step_raises_clear_error():
+    p = _small()
+    sim = Simulator(p)
+    s = initial_state(p)
+    dt = 50 * sim.stable_dt(s)
+    with pytest.raises(RuntimeError, match=r"t = 0 .* at x = .*y = .*limit"):
+        sim.step(s, dt)
+
+
+def test_nonfinite_state_raises():
+    p = _small()
+    s = initial_state(p)
+    A = s.A.copy()
+    A[5, 7] = np.nan
+    with pytest.raises(RuntimeError, match="non-finite|not finite"):
+        Simulator(p).run(State(0.0, A, s.h), 1.0)
+
+
+def test_blow_up_caught_by_cap():
+    p = _small(a_cap=2.0)
+    s = initial_state(p)
+    with pytest.raises(RuntimeError, match="a_cap"):
+        Simulator(p).step(State(0.0, 3.0 * s.A + 2.5 * (s.A > 0.5), s.h), 1e-3)
+
+
+def test_run_lands_on_save_times():
+    p = _small()
+    r = Simulator(p).run(initial_state(p), 1.0, save_at=(0.25, 0.5, 1.0))
+    assert list(r.times) == [0.25, 0.5, 1.0]
+    assert r.final.t == 1.0 and len(r.snapshots) == 3
+    assert r.A.shape == (3, p.ny, p.nx)
+
+
+# ------------------------------------------------------------------ benchmark
+
+
+def test_bench_step_full_grid(benchmark):
+    """Time of one if-ssprk2 step at the paper's 1200 x 600 (benchmark only, no assertion)."""
+    p = AvalancheParams.point_A(check_band=False)
+    sim = Simulator(p)
+    s = initial_state(p)
+    dt = sim.stable_dt(s)
+    out = benchmark(sim.step, s, dt)
+    assert out.A.shape == (600, 1200)
+
+
+def test_decaying_A_has_no_subnormals():
+    """h0 = 1: lambda = -2.27, A = 1e-250 decays by e^-136 (1e-59) in 60 time units, through
+    the subnormal range (< 2.2e-308); the kernels must flush it to exact 0."""
+    p = AvalancheParams(alpha=0.15, beta=0.25, delta0=1.2, h0=1.0, Lx=80, Ly=80, nx=8, ny=8,
+                        bc="periodic", check_band=False)
+    s = State(0.0, np.full((8, 8), 1e-250), np.full((8, 8), 1.0))
+    r = Simulator(p).run(s, 60.0, dt_max=0.5)
+    A = r.final.A
+    assert np.all(A == 0.0)
+    assert not np.any((A != 0) & (np.abs(A) < np.finfo(float).tiny))
+
+
+def test_unknown_scheme_rejected():
+    with pytest.raises(ValueError, match="scheme must be one of"):
+        Simulator(_small(), scheme="rk4")
+
+
+def test_run_retries_rejected_steps(monkeypatch):
+    """With both step limits broken on purpose (C_rd = 8 > 1, C_adv = 50), steps are rejected
+    (A < 0 or h <= 0) and retried with dt / 2; the run still ends with A >= 0, h > 0."""
+    import numerics.avalanche as av
+
+    monkeypatch.setattr(av, "C_RD", 8.0)
+    monkeypatch.setattr(av, "C_ADV", 50.0)
+    p = _small()
+    rough = np.random.default_rng(1).uniform(0.0, 1.0, (p.ny, p.nx))  # grid-scale noise
+    r = Simulator(p).run(State(0.0, rough, np.full_like(rough, p.h0)), 1.0)
+    assert r.n_rejected > 0
+    assert r.final.A.min() >= 0 and r.final.h.min() > 0
+
+
+def test_retries_exhausted_raise_runtime_error():
+    p = _small()
+    s = initial_state(p)
+    A = s.A.copy()
+    A[3, 3] = np.inf  # not curable by a smaller step
+    with pytest.raises(RuntimeError, match="non-finite|not finite"):
+        Simulator(p)._step_with_retries(State(0.0, A, s.h), 1e-3)

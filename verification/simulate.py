@@ -1,0 +1,282 @@
+"""``avalanches simulate``: run the A-h avalanche model (Eqs. 12-13) and store snapshots.
+
+    avalanches simulate A                      # point A: alpha=0.15 beta=0.25 delta0=1.2 h0=3
+    avalanches simulate B --nx 600 --ny 300    # point B: alpha=0.05 beta=0.25 delta0=1.07 h0=5.5
+    avalanches simulate custom --alpha 0.1 --beta 0.25 --delta0 1.15 --h0 3.5 --t-end 100 \\
+        --save-at 50 100 --out run.npz --checkpoint run.ckpt.npz
+
+The output is ``.npz`` (no pickle) holding t, A, h at the save times and a JSON record with
+the parameters, grid, code version, warnings and run statistics (``numerics.avalanche_io``).
+With ``--checkpoint`` the run is resumable: run the same command again after a kill and it
+continues from the last checkpoint, ending with bitwise the same fields.
+
+Parameter checks (errors exit with status 2 and say what is wrong):
+  * h0 > 0, Lx, Ly > 0, alpha >= 0, beta >= 0, delta0 < 2 (b(delta) = 8(2-delta)/3pi > 0).
+  * Bistability: a localized avalanche needs h_s(delta0) < h0 < h_c(delta0) (Eq. 8 existence
+    limit, Eq. 7 neutral curve): below h_s no flowing state exists and the trigger dies out;
+    above h_c the whole layer is linearly unstable. An error when a triangular or uphill
+    avalanche is asked for (points A, B, or --expect), a warning otherwise.
+  * Front resolution: the narrowest scale of the amplitude front is ell = 1/sqrt(kappa), kappa
+    the largest decay rate of a linear perturbation of A about the static (A = 0) and flowing
+    (A = A_f) uniform states of Eq. 12 at h = h0. dx = max(Lx/nx, Ly/ny) > 2 ell is an
+    error, dx > ell/3 a warning.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import sys
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+PRESETS: dict[str, dict[str, Any]] = {
+    "A": {"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0,
+          "save_at": (50.0, 200.0, 250.0), "expect": "triangular"},
+    "B": {"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5,
+          "save_at": (40.0, 100.0, 180.0), "expect": "uphill"},
+}
+GRID_DEFAULTS = {"Lx": 400.0, "Ly": 200.0, "nx": 1200, "ny": 600}
+RESOLVE_ERROR, RESOLVE_WARN = 0.5, 3.0  # points per front length ell: error / warning below
+
+
+class ParameterError(ValueError):
+    """Parameters that cannot give the requested simulation; the message says why."""
+
+
+# --------------------------------------------------------------------------- checks
+
+
+def lambda_h(delta: float, h: float) -> float:
+    """Linear growth rate of A, lambda(h) = delta - 1 - pi^2/(4 h^2) (Eq. 12)."""
+    return delta - 1.0 - math.pi**2 / (4.0 * h * h)
+
+
+def b_coef(delta: float) -> float:
+    """Quadratic coefficient b(delta) = 8(2 - delta)/(3 pi) (Eq. 12)."""
+    return 8.0 * (2.0 - delta) / (3.0 * math.pi)
+
+
+def front_length(delta: float, h0: float) -> float:
+    """ell = 1/sqrt(kappa): kappa the fastest linear decay rate of A about the uniform states
+    A = 0 (rate lambda) and A_f (rate lambda + 2 b A_f - 9/4 A_f^2) of Eq. 12 at h = h0."""
+    lam, b = lambda_h(delta, h0), b_coef(delta)
+    rates = [abs(lam)]
+    disc = b * b + 3.0 * lam
+    if disc >= 0:
+        af = (b + math.sqrt(disc)) / 1.5
+        rates.append(abs(lam + 2 * b * af - 2.25 * af * af))
+    kappa = max(rates)
+    return math.inf if kappa == 0 else 1.0 / math.sqrt(kappa)
+
+
+def _check_basic(p: dict) -> None:
+    for k in ("alpha", "beta", "delta0", "h0", "Lx", "Ly"):
+        if not math.isfinite(p[k]):
+            raise ParameterError(f"{k} = {p[k]} is not a finite number")
+    if p["h0"] <= 0:
+        raise ParameterError(f"h0 = {p['h0']}: the layer thickness must be positive")
+    if p["Lx"] <= 0 or p["Ly"] <= 0:
+        raise ParameterError(f"domain Lx = {p['Lx']}, Ly = {p['Ly']} must be positive")
+    if p["nx"] < 8 or p["ny"] < 8:
+        raise ParameterError(f"grid nx = {p['nx']}, ny = {p['ny']}: need at least 8 x 8")
+    if p["alpha"] < 0 or p["beta"] < 0:
+        raise ParameterError(f"alpha = {p['alpha']}, beta = {p['beta']} must be >= 0")
+    if p["delta0"] >= 2:
+        raise ParameterError(f"delta0 = {p['delta0']} >= 2 makes b(delta) = 8(2-delta)/3pi "
+                             "<= 0: outside the amplitude model's range")
+
+
+def _check_bistable(p: dict, expect: str) -> list[str]:
+    import theory
+
+    d, h0 = p["delta0"], p["h0"]
+    h_s, h_c = float(theory.existence_limit(d).h_s), float(theory.neutral_curve(d))
+    msg = None
+    if h0 <= h_s:
+        msg = (f"h0 = {h0} <= h_s({d}) = {h_s:.4g}: no flowing state exists (Eq. 8), "
+               "a triggered avalanche dies out")
+    elif h0 >= h_c:
+        msg = (f"h0 = {h0} >= h_c({d}) = {h_c:.4g}: the static layer is linearly unstable "
+               "(Eq. 7), the whole layer flows instead of a localized avalanche")
+    if msg is None:
+        return []
+    if expect in ("triangular", "uphill"):
+        raise ParameterError(f"{msg}; a {expect} avalanche needs h_s < h0 < h_c")
+    return [msg]
+
+
+def _check_resolution(p: dict) -> list[str]:
+    dx = max(p["Lx"] / p["nx"], p["Ly"] / p["ny"])
+    ell = front_length(p["delta0"], p["h0"])
+    pts = ell / dx
+    if pts < RESOLVE_ERROR:
+        raise ParameterError(f"grid spacing {dx:.3g} cannot resolve the front (length "
+                             f"ell = {ell:.3g}, {pts:.2f} points); use nx >= "
+                             f"{math.ceil(p['Lx'] * RESOLVE_WARN / ell)}")
+    if pts < RESOLVE_WARN:
+        return [f"grid spacing {dx:.3g} resolves the front length ell = {ell:.3g} with only "
+                f"{pts:.2f} points (< {RESOLVE_WARN}); expect discretization error"]
+    return []
+
+
+def check_parameters(p: dict, expect: str = "any") -> list[str]:
+    """Raise ``ParameterError`` for impossible parameters; return warnings for doubtful ones."""
+    _check_basic(p)
+    return _check_bistable(p, expect) + _check_resolution(p)
+
+
+# --------------------------------------------------------------------------- parsing
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Register ``simulate`` on the ``avalanches`` command's subparsers."""
+    sp = subparsers.add_parser("simulate", help="run the A-h avalanche model, write snapshots",
+                               description=__doc__,
+                               formatter_class=argparse.RawDescriptionHelpFormatter)
+    sp.add_argument("point", choices=["A", "B", "custom"], help="parameter point")
+    for k in ("alpha", "beta", "delta0", "h0"):
+        sp.add_argument(f"--{k}", type=float, default=None, help="overrides the point's value")
+    sp.add_argument("--nx", type=int, default=GRID_DEFAULTS["nx"])
+    sp.add_argument("--ny", type=int, default=GRID_DEFAULTS["ny"])
+    sp.add_argument("--Lx", type=float, default=GRID_DEFAULTS["Lx"])
+    sp.add_argument("--Ly", type=float, default=GRID_DEFAULTS["Ly"])
+    sp.add_argument("--t-end", type=float, default=None, help="default: last save time")
+    sp.add_argument("--save-at", type=float, nargs="+", default=None, metavar="T")
+    sp.add_argument("--out", default=None, help="snapshot file (default avalanche_<point>.npz)")
+    sp.add_argument("--checkpoint", default=None, metavar="PATH",
+                    help="checkpoint file; rerun the same command to resume")
+    sp.add_argument("--checkpoint-every", type=float, default=60.0, metavar="SECONDS")
+    sp.add_argument("--checkpoint-every-steps", type=int, default=None, metavar="N")
+    sp.add_argument("--keep-checkpoint", action="store_true",
+                    help="keep the checkpoint file after a successful run")
+    sp.add_argument("--expect", choices=["triangular", "uphill", "any"], default=None,
+                    help="avalanche type asked for (A: triangular, B: uphill, custom: any)")
+    sp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sp.set_defaults(fn=main)
+    return sp
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """A stand-alone ``avalanches``-like parser holding only ``simulate`` (for tests)."""
+    p = argparse.ArgumentParser(prog="avalanches")
+    add_parser(p.add_subparsers(dest="command", required=True))
+    return p
+
+
+def resolve_run(args: argparse.Namespace) -> tuple[dict, list[float], float, str]:
+    """(parameters, save times, t_end, expected type) from the command line and presets."""
+    preset = PRESETS.get(args.point, {})
+    p: dict[str, Any] = {}
+    for k in ("alpha", "beta", "delta0", "h0"):
+        v = getattr(args, k)
+        if v is None and k not in preset:
+            raise ParameterError(f"custom run: --{k} is required")
+        p[k] = float(v if v is not None else preset[k])
+    p.update(Lx=float(args.Lx), Ly=float(args.Ly), nx=int(args.nx), ny=int(args.ny))
+    save = list(args.save_at) if args.save_at else list(preset.get("save_at", ()))
+    t_end = args.t_end if args.t_end is not None else (max(save) if save else None)
+    if t_end is None:
+        raise ParameterError("custom run: give --t-end and/or --save-at")
+    if not args.save_at and args.t_end is not None:  # a shortened preset run
+        save = [t for t in save if t < t_end]
+    if not save or (not args.save_at and save[-1] < t_end):
+        save = [*save, t_end]
+    save = sorted(save)
+    if save[0] < 0 or save[-1] > t_end or t_end <= 0:
+        raise ParameterError(f"save times {save} must lie in [0, t_end = {t_end}], t_end > 0")
+    expect = args.expect or preset.get("expect", "any")
+    return p, save, float(t_end), expect
+
+
+# --------------------------------------------------------------------------- running
+
+
+def _core() -> ModuleType:
+    """The simulator core, ``numerics.avalanche`` (imported late: it compiles numba kernels)."""
+    try:
+        from numerics import avalanche
+    except ImportError as exc:  # pragma: no cover - only while the core is missing
+        raise RuntimeError(f"the simulator core numerics.avalanche is not available: {exc}") \
+            from exc
+    return avalanche
+
+
+def make_params(core: ModuleType, p: dict) -> Any:
+    """``AvalancheParams`` from the checked values (its own defaults for the trigger)."""
+    names = {f.name for f in dataclasses.fields(core.AvalancheParams)}
+    missing = set(p) - names
+    if missing:
+        raise RuntimeError(f"AvalancheParams lacks fields {sorted(missing)}")
+    kw = dict(p, check_band=False) if "check_band" in names else dict(p)  # checked here
+    try:
+        return core.AvalancheParams(**kw)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from exc
+
+
+def field_stats(state0: Any, state: Any, p: dict, outflow: float = 0.0) -> dict:
+    """Mass of h (conserved by Eq. 13 up to the boundary ``outflow``) and the field ranges;
+    ``mass_h_balance_rel`` = (M(t) + outflow - M(0)) / M(0) is round-off for a sound scheme."""
+    cell = (p["Lx"] / p["nx"]) * (p["Ly"] / p["ny"])
+    m0, m1 = float(np.sum(state0.h) * cell), float(np.sum(state.h) * cell)
+    return {"mass_h_initial": m0, "mass_h_final": m1, "mass_h_rel_change": (m1 - m0) / m0,
+            "mass_h_balance_rel": (m1 + outflow - m0) / m0,
+            "h_min": float(np.min(state.h)), "h_max": float(np.max(state.h)),
+            "A_max": float(np.max(state.A))}
+
+
+def run(args: argparse.Namespace) -> dict:
+    """Check, simulate, write; returns the summary printed by ``main``."""
+    from numerics import avalanche_io as aio
+
+    from .version import code_version
+
+    p, save, t_end, expect = resolve_run(args)
+    warns = check_parameters(p, expect)
+    for w in warns:
+        print(f"avalanches simulate: warning: {w}", file=sys.stderr)
+    core = _core()
+    params = make_params(core, p)
+    sim, state0 = core.Simulator(params), core.initial_state(params)
+    meta = aio.run_metadata(params, code_version(), point=args.point, expect=expect,
+                            t_end=t_end, save_at=save, warnings=warns)
+    every_steps = args.checkpoint_every_steps
+    res = aio.run_with_checkpoints(
+        sim, state0, t_end, save, args.checkpoint, params=params, meta=meta,
+        every_steps=every_steps, every_seconds=None if every_steps else args.checkpoint_every,
+        progress=not args.no_progress)
+    fstats = field_stats(state0, res.state, p, res.stats["boundary_outflow"])
+    stats = {**res.stats, **fstats, "resumed_from": res.resumed_from}
+    out = Path(args.out or f"avalanche_{args.point}.npz")
+    res.snapshots.meta = {**meta, "stats": stats}
+    aio.save_snapshots(out, res.snapshots)
+    if args.checkpoint and not args.keep_checkpoint:
+        Path(args.checkpoint).unlink(missing_ok=True)
+    return {"out": str(out), "t": res.snapshots.t.tolist(), **stats}
+
+
+def main(args: argparse.Namespace | list[str] | None = None) -> int:
+    """Entry point of ``avalanches simulate``: 0 on success, 2 bad parameters, 3 diverged."""
+    if not isinstance(args, argparse.Namespace):
+        args = build_parser().parse_args(["simulate", *(args or sys.argv[1:])])
+    try:
+        summary = run(args)
+    except ParameterError as exc:
+        print(f"avalanches simulate: {exc}", file=sys.stderr)
+        return 2
+    except (ArithmeticError, RuntimeError) as exc:
+        hint = f" (resume from {args.checkpoint})" if args.checkpoint else ""
+        print(f"avalanches simulate: run failed: {exc}{hint}", file=sys.stderr)
+        return 3
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
