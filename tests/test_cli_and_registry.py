@@ -94,3 +94,8 @@ def test_supporting_checks_merge_to_the_least_favourable_verdict():
                        support=[("simulation", lambda: bad)])
     assert registry.run_claim(c).verdict == "refuted"
     assert registry.run_claim(c, supports=False).verdict == "confirmed"
+
+
+def test_simulate_is_wired_and_refuses_bad_parameters(capsys):
+    assert main(["simulate", "A", "--h0", "-1", "--no-progress"]) == 2
+    assert "positive" in capsys.readouterr().err
