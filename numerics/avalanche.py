@@ -299,6 +299,7 @@ class Simulator:
         self._flux2 = np.zeros_like(self._flux)
         shape = (params.ny, params.nx)
         self._a1, self._h1 = np.empty(shape), np.empty(shape)
+        self._lam0 = np.empty(shape)  # lambda of the step's base state, stage 1 -> stage 2
         self.last_outflow = 0.0  # net boundary outflow (times dt dy) of the last step
 
     # ------------------------------------------------------------------ limits
@@ -336,14 +337,16 @@ class Simulator:
                 p.a_cap)
         if self.scheme == "if-euler":
             a1, h1 = np.empty_like(state.A), np.empty_like(state.h)
-            K.stage1(state.A, state.h, a1, h1, *args, self._bad, self._flux)
+            K.stage1(state.A, state.h, a1, h1, *args, self._bad, self._flux, self._lam0)
             self._raise_if_bad(state.t, dt, 1)
             self.last_outflow = dt * p.dy * float(np.sum(self._flux[:, 1] - self._flux[:, 0]))
             return State(state.t + dt, a1, h1)
-        K.stage1(state.A, state.h, self._a1, self._h1, *args, self._bad, self._flux)
+        K.stage1(state.A, state.h, self._a1, self._h1, *args, self._bad, self._flux,
+                  self._lam0)
         self._raise_if_bad(state.t, dt, 1)
         a2, h2 = np.empty_like(state.A), np.empty_like(state.h)
-        K.stage2(state.A, state.h, self._a1, self._h1, a2, h2, *args, self._bad, self._flux2)
+        K.stage2(state.A, state.h, self._a1, self._h1, a2, h2, *args, self._bad, self._flux2,
+                  self._lam0)
         self._raise_if_bad(state.t, dt, 2)
         net = (self._flux[:, 1] - self._flux[:, 0]) + (self._flux2[:, 1] - self._flux2[:, 0])
         self.last_outflow = 0.5 * dt * p.dy * float(np.sum(net))

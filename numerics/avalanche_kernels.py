@@ -16,6 +16,10 @@ Per cell, with delta = delta0 - beta h_x (central difference) entering both lamb
 Time stepping: integrating-factor (Lawson) SSP-RK2 -- see numerics.avalanche for the formulas,
 the order and the positivity limits. Each stage is ONE pass over the grid that updates A and h
 together (kernel ``stage1`` then ``stage2``); ``rates`` is one read-only pass for the step limit.
+Both stages share one row driver (``_row``) and one cell update (``_cell``, stage chosen by a
+compile-time flag); a row runs left to right and hands each face flux J_{i+1/2} from cell i to
+cell i+1 (computed once, so conservation is bitwise); stage 1 stores lambda(h0) in a buffer
+that stage 2 reads instead of recomputing it.
 
 Every kernel is ``@njit(parallel=True, fastmath=False, cache=True)`` with ``prange`` over rows.
 Per-row outputs (bad-cell flag and position, boundary fluxes) avoid races; the driver reduces
@@ -100,7 +104,11 @@ def _n_of_a(am1, ac, ap1, ad, au, idx2, idy2, b):
 
 @njit(inline="always")
 def _check(a_new, h_new, scale, a_cap):
-    """Clamp round-off negatives of A, flush subnormals; return (A, code)."""
+    """Clamp round-off negatives of A, flush subnormals; return (A, code). The first test is
+    the common case (normal positive A, finite positive h), decided by three comparisons that
+    are all false for NaN, so every other case takes the full chain below."""
+    if TINY <= a_new <= a_cap and 0.0 < h_new < math.inf:
+        return a_new, OK
     if not math.isfinite(a_new):
         return a_new, NONFINITE_A
     if not math.isfinite(h_new):
@@ -120,57 +128,50 @@ def _check(a_new, h_new, scale, a_cap):
 
 
 @njit(inline="always")
-def _cell1(a0, h0, j, jm, jp, i, nx, periodic, h_in, dt, rdx, idx2, idy2, inv2dx, alpha, beta,
-           delta0, muscl, a_cap, ghost):
-    """Stage-1 update of cell (j, i): (A1, h1, J_left, J_right, code)."""
-    if ghost:
-        hm2 = _hx(h0, j, i - 2, nx, periodic, h_in)
-        hm1 = _hx(h0, j, i - 1, nx, periodic, h_in)
-        hp1 = _hx(h0, j, i + 1, nx, periodic, h_in)
-        am1 = _ax(a0, j, i - 1, nx, periodic)
-        ap1 = _ax(a0, j, i + 1, nx, periodic)
-    else:
-        hm2, hm1, hp1 = h0[j, i - 2], h0[j, i - 1], h0[j, i + 1]
-        am1, ap1 = a0[j, i - 1], a0[j, i + 1]
-    hc, ac = h0[j, i], a0[j, i]
-    lam, b = _lam_b(hm1, hc, hp1, inv2dx, beta, delta0)
-    n0 = _n_of_a(am1, ac, ap1, a0[jm, i], a0[jp, i], idx2, idy2, b)
-    an = _exp(dt * lam) * (ac + dt * n0)
-    f_right = _face_flux(hm1, hc, hp1, ac, ap1, alpha, muscl)
-    f_left = _face_flux(hm2, hm1, hc, am1, ac, alpha, muscl)
-    hn = hc - rdx * (f_right - f_left)
-    an, code = _check(an, hn, ac, a_cap)
-    return an, hn, f_left, f_right, code
+def _left_face(hs, as_, j, cfg):
+    """J at the x = 0 face of row j (between ghost cell -1 and cell 0) of state (as_, hs)."""
+    nx, periodic, h_in, alpha, muscl = cfg[0], cfg[1], cfg[2], cfg[8], cfg[11]
+    return _face_flux(_hx(hs, j, -2, nx, periodic, h_in), _hx(hs, j, -1, nx, periodic, h_in),
+                      hs[j, 0], _ax(as_, j, -1, nx, periodic), as_[j, 0], alpha, muscl)
 
 
 @njit(inline="always")
-def _cell2(a0, h0, a1, h1, j, jm, jp, i, nx, periodic, h_in, dt, rdx, idx2, idy2, inv2dx,
-           alpha, beta, delta0, muscl, a_cap, ghost):
-    """Stage-2 update of cell (j, i): (A2, h2, J_left, J_right, code)."""
+def _cell(ab, hb, as_, hs, lam_buf, j, jm, jp, i, f_left, cfg, second, ghost):
+    """Update of cell (j, i) in one stage: (A_new, h_new, J_right, code).
+
+    (as_, hs) is the state the right-hand side is evaluated on, (ab, hb) the step's base
+    state (the same arrays in stage 1). f_left is J at the left face, i.e. J_right of cell
+    i - 1 (each face flux is computed once, so both cells see the same bits: conservation).
+    Stage 1 (second=False): A1 = e^{dt lam0} (A0 + dt N(A0)), h1 = h0 - dt/dx (J+ - J-).
+    Stage 2: A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2} (A1 + dt N(A1)),
+    h2 = 1/2 h0 + 1/2 (h1 - dt/dx (J+ - J-)).
+    """
+    nx, periodic, h_in, dt, rdx, idx2, idy2, inv2dx = cfg[:8]
+    alpha, beta, delta0, muscl, a_cap = cfg[8:]
     if ghost:
-        gm1 = _hx(h0, j, i - 1, nx, periodic, h_in)
-        gp1 = _hx(h0, j, i + 1, nx, periodic, h_in)
-        hm2 = _hx(h1, j, i - 2, nx, periodic, h_in)
-        hm1 = _hx(h1, j, i - 1, nx, periodic, h_in)
-        hp1 = _hx(h1, j, i + 1, nx, periodic, h_in)
-        am1 = _ax(a1, j, i - 1, nx, periodic)
-        ap1 = _ax(a1, j, i + 1, nx, periodic)
+        hm1 = _hx(hs, j, i - 1, nx, periodic, h_in)
+        hp1 = _hx(hs, j, i + 1, nx, periodic, h_in)
+        ap1 = _ax(as_, j, i + 1, nx, periodic)
     else:
-        gm1, gp1 = h0[j, i - 1], h0[j, i + 1]
-        hm2, hm1, hp1 = h1[j, i - 2], h1[j, i - 1], h1[j, i + 1]
-        am1, ap1 = a1[j, i - 1], a1[j, i + 1]
-    hc, ac = h1[j, i], a1[j, i]
-    lam0, _ = _lam_b(gm1, h0[j, i], gp1, inv2dx, beta, delta0)
-    lam1, b1 = _lam_b(hm1, hc, hp1, inv2dx, beta, delta0)
-    n1 = _n_of_a(am1, ac, ap1, a1[jm, i], a1[jp, i], idx2, idy2, b1)
-    e_avg = _exp(0.5 * dt * (lam0 + lam1))
-    e_dif = _exp(0.5 * dt * (lam1 - lam0))
-    an = 0.5 * e_avg * a0[j, i] + 0.5 * e_dif * (ac + dt * n1)
+        hm1, hp1, ap1 = hs[j, i - 1], hs[j, i + 1], as_[j, i + 1]
+    am1 = _ax(as_, j, i - 1, nx, periodic) if ghost else as_[j, i - 1]
+    hc, ac = hs[j, i], as_[j, i]
+    lam, b = _lam_b(hm1, hc, hp1, inv2dx, beta, delta0)
+    n = _n_of_a(am1, ac, ap1, as_[jm, i], as_[jp, i], idx2, idy2, b)
     f_right = _face_flux(hm1, hc, hp1, ac, ap1, alpha, muscl)
-    f_left = _face_flux(hm2, hm1, hc, am1, ac, alpha, muscl)
-    hn = 0.5 * h0[j, i] + 0.5 * (hc - rdx * (f_right - f_left))
-    an, code = _check(an, hn, max(a0[j, i], ac), a_cap)
-    return an, hn, f_left, f_right, code
+    if not second:
+        lam_buf[j, i] = lam
+        an = _exp(dt * lam) * (ac + dt * n)
+        hn = hc - rdx * (f_right - f_left)
+        an, code = _check(an, hn, ac, a_cap)
+        return an, hn, f_right, code
+    lam0 = lam_buf[j, i]
+    e_avg = _exp(0.5 * dt * (lam0 + lam))
+    e_dif = _exp(0.5 * dt * (lam - lam0))
+    an = 0.5 * e_avg * ab[j, i] + 0.5 * e_dif * (ac + dt * n)
+    hn = 0.5 * hb[j, i] + 0.5 * (hc - rdx * (f_right - f_left))
+    an, code = _check(an, hn, max(ab[j, i], ac), a_cap)
+    return an, hn, f_right, code
 
 
 @njit(inline="always")
@@ -180,75 +181,91 @@ def _flag(row_bad, j, i, code):
         row_bad[j, 1] = i
 
 
+@njit(inline="always")
+def _put(aout, hout, row_bad, j, i, an, hn, code):
+    aout[j, i] = an
+    hout[j, i] = hn
+    _flag(row_bad, j, i, code)
+
+
+@njit(inline="always")
+def _row(ab, hb, as_, hs, aout, hout, lam_buf, j, cfg, second, row_bad, row_flux):
+    """One stage on row j, left to right: columns 0, 1, nx-2, nx-1 read ghost cells, the
+    interior reads the arrays directly; J_right of a cell is J_left of the next one."""
+    ny, nx = as_.shape
+    row_bad[j, 0] = OK
+    row_bad[j, 1] = -1
+    jm = j - 1 if j > 0 else ny - 1
+    jp = j + 1 if j < ny - 1 else 0
+    f = _left_face(hs, as_, j, cfg)
+    row_flux[j, 0] = f
+    for i in range(2):
+        an, hn, f, code = _cell(ab, hb, as_, hs, lam_buf, j, jm, jp, i, f, cfg, second, True)
+        _put(aout, hout, row_bad, j, i, an, hn, code)
+    for i in range(2, nx - 2):
+        an, hn, f, code = _cell(ab, hb, as_, hs, lam_buf, j, jm, jp, i, f, cfg, second, False)
+        _put(aout, hout, row_bad, j, i, an, hn, code)
+    for i in range(nx - 2, nx):
+        an, hn, f, code = _cell(ab, hb, as_, hs, lam_buf, j, jm, jp, i, f, cfg, second, True)
+        _put(aout, hout, row_bad, j, i, an, hn, code)
+    row_flux[j, 1] = f
+
+
+@njit(inline="always")
+def _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap):
+    """The per-stage constants as one tuple (read by _cell, _left_face)."""
+    return (nx, periodic, h_in, dt, dt / dx, 1.0 / (dx * dx), 1.0 / (dy * dy), 0.5 / dx,
+            alpha, beta, delta0, muscl, a_cap)
+
+
 @njit(parallel=True, fastmath=False, cache=True)
 def stage1(a0, h0, a1, h1, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap,
-           row_bad, row_flux):
+           row_bad, row_flux, lam0):
     """Lawson-Euler stage: A1 = e^{dt lam0} (A0 + dt N(A0)), h1 = h0 - dt/dx (J+ - J-).
 
-    row_bad[j] = (code, column) of the first bad cell of row j; row_flux[j] = (J at x = 0,
-    J at x = Lx) of row j (inflow and outflow through the x boundaries). Columns 0, 1,
-    nx-2, nx-1 read ghost cells; the interior loop reads the arrays directly.
+    row_bad[j] = (code, column) of the first (leftmost) bad cell of row j; row_flux[j] = (J at
+    x = 0, J at x = Lx) of row j (inflow and outflow through the x boundaries).
     """
     ny, nx = a0.shape
-    idx2, idy2, inv2dx, rdx = 1.0 / (dx * dx), 1.0 / (dy * dy), 0.5 / dx, dt / dx
+    cfg = _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap)
     for j in prange(ny):
-        row_bad[j, 0] = OK
-        row_bad[j, 1] = -1
-        jm = j - 1 if j > 0 else ny - 1
-        jp = j + 1 if j < ny - 1 else 0
-        for i in (0, 1, nx - 2, nx - 1):
-            an, hn, fl, fr, code = _cell1(a0, h0, j, jm, jp, i, nx, periodic, h_in, dt, rdx,
-                                          idx2, idy2, inv2dx, alpha, beta, delta0, muscl,
-                                          a_cap, True)
-            a1[j, i] = an
-            h1[j, i] = hn
-            _flag(row_bad, j, i, code)
-            if i == 0:
-                row_flux[j, 0] = fl
-            if i == nx - 1:
-                row_flux[j, 1] = fr
-        for i in range(2, nx - 2):
-            an, hn, fl, fr, code = _cell1(a0, h0, j, jm, jp, i, nx, periodic, h_in, dt, rdx,
-                                          idx2, idy2, inv2dx, alpha, beta, delta0, muscl,
-                                          a_cap, False)
-            a1[j, i] = an
-            h1[j, i] = hn
-            _flag(row_bad, j, i, code)
+        _row(a0, h0, a0, h0, a1, h1, lam0, j, cfg, False, row_bad, row_flux)
 
 
 @njit(parallel=True, fastmath=False, cache=True)
 def stage2(a0, h0, a1, h1, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl,
-           a_cap, row_bad, row_flux):
+           a_cap, row_bad, row_flux, lam0):
     """SSP-RK2 corrector with trapezoidal integrating factor (see numerics.avalanche).
 
     A2 = 1/2 e^{dt (lam0 + lam1)/2} A0 + 1/2 e^{dt (lam1 - lam0)/2} (A1 + dt N(A1)),
     h2 = 1/2 h0 + 1/2 (h1 - dt/dx (J+(h1, A1) - J-(h1, A1))).
     """
     ny, nx = a0.shape
-    idx2, idy2, inv2dx, rdx = 1.0 / (dx * dx), 1.0 / (dy * dy), 0.5 / dx, dt / dx
+    cfg = _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap)
     for j in prange(ny):
-        row_bad[j, 0] = OK
-        row_bad[j, 1] = -1
-        jm = j - 1 if j > 0 else ny - 1
-        jp = j + 1 if j < ny - 1 else 0
-        for i in (0, 1, nx - 2, nx - 1):
-            an, hn, fl, fr, code = _cell2(a0, h0, a1, h1, j, jm, jp, i, nx, periodic, h_in, dt,
-                                          rdx, idx2, idy2, inv2dx, alpha, beta, delta0, muscl,
-                                          a_cap, True)
-            a2[j, i] = an
-            h2[j, i] = hn
-            _flag(row_bad, j, i, code)
-            if i == 0:
-                row_flux[j, 0] = fl
-            if i == nx - 1:
-                row_flux[j, 1] = fr
-        for i in range(2, nx - 2):
-            an, hn, fl, fr, code = _cell2(a0, h0, a1, h1, j, jm, jp, i, nx, periodic, h_in, dt,
-                                          rdx, idx2, idy2, inv2dx, alpha, beta, delta0, muscl,
-                                          a_cap, False)
-            a2[j, i] = an
-            h2[j, i] = hn
-            _flag(row_bad, j, i, code)
+        _row(a0, h0, a1, h1, a2, h2, lam0, j, cfg, True, row_bad, row_flux)
+
+
+@njit(inline="always")
+def _rate_cell(a, h, j, i, cst, ghost):
+    """(reaction-diffusion rate, advection speed) of cell (j, i); (-1, -1) where A and both x
+    neighbours are 0 (no contribution beyond the diffusive floor)."""
+    nx, periodic, h_in, diff, inv2dx, beta, delta0, alpha = cst
+    ac = a[j, i]
+    if ghost:
+        am1, ap1 = _ax(a, j, i - 1, nx, periodic), _ax(a, j, i + 1, nx, periodic)
+    else:
+        am1, ap1 = a[j, i - 1], a[j, i + 1]
+    if ac == 0.0 and am1 == 0.0 and ap1 == 0.0:
+        return -1.0, -1.0
+    if ghost:
+        hm1, hp1 = _hx(h, j, i - 1, nx, periodic, h_in), _hx(h, j, i + 1, nx, periodic, h_in)
+    else:
+        hm1, hp1 = h[j, i - 1], h[j, i + 1]
+    _, b = _lam_b(hm1, h[j, i], hp1, inv2dx, beta, delta0)
+    r = diff + max(0.0, C_CUBIC * ac * ac - b * ac)
+    s = 3.0 * alpha * h[j, i] * h[j, i] * max(ac, max(am1, ap1))
+    return r, s
 
 
 @njit(parallel=True, fastmath=False, cache=True)
@@ -256,25 +273,21 @@ def rates(a, h, dx, dy, beta, delta0, h_in, periodic, alpha, row_out):
     """Per-row step-limit data, one read-only pass.
 
     row_out[j] = (max reaction-diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A), its
-    column, max advection speed 3 alpha h^2 max(A_{i-1}, A_i, A_{i+1}), its column).
+    column, max advection speed 3 alpha h^2 max(A_{i-1}, A_i, A_{i+1}), its column); the
+    first column wins ties. Columns 0 and nx-1 read ghost cells, the rest the arrays.
     """
     ny, nx = a.shape
     diff = 2.0 / (dx * dx) + 2.0 / (dy * dy)
-    inv2dx = 0.5 / dx
+    cst = (nx, periodic, h_in, diff, 0.5 / dx, beta, delta0, alpha)
     for j in prange(ny):
         rmax, imax_r, smax, imax_s = diff, 0, 0.0, 0
         for i in range(nx):
-            ac = a[j, i]
-            if ac == 0.0 and _ax(a, j, i - 1, nx, periodic) == 0.0 and (
-                    _ax(a, j, i + 1, nx, periodic) == 0.0):
-                continue
-            _, b = _lam_b(_hx(h, j, i - 1, nx, periodic, h_in), h[j, i],
-                          _hx(h, j, i + 1, nx, periodic, h_in), inv2dx, beta, delta0)
-            r = diff + max(0.0, C_CUBIC * ac * ac - b * ac)
+            if 0 < i < nx - 1:
+                r, s = _rate_cell(a, h, j, i, cst, False)
+            else:
+                r, s = _rate_cell(a, h, j, i, cst, True)
             if r > rmax:
                 rmax, imax_r = r, i
-            am = max(ac, max(_ax(a, j, i - 1, nx, periodic), _ax(a, j, i + 1, nx, periodic)))
-            s = 3.0 * alpha * h[j, i] * h[j, i] * am
             if s > smax:
                 smax, imax_s = s, i
         row_out[j, 0] = rmax

@@ -295,3 +295,81 @@ def test_retries_exhausted_raise_runtime_error():
     A[3, 3] = np.inf  # not curable by a smaller step
     with pytest.raises(RuntimeError, match="non-finite|not finite"):
         Simulator(p)._step_with_retries(State(0.0, A, s.h), 1e-3)
+
+
+# ------------------------------------------------------------------ kernels vs NumPy reference
+
+
+def _minmod(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    return np.where(p * q <= 0.0, 0.0, np.where(np.abs(p) < np.abs(q), p, q))
+
+
+def _reference_rhs(A: np.ndarray, h: np.ndarray, p: AvalancheParams, muscl: bool):
+    """lambda, N(A) and the face fluxes J_{i-1/2}, i = 0..nx, of Eqs. (12)-(13) in plain
+    NumPy on x-padded arrays (ghost cells as documented in numerics.avalanche)."""
+    if p.bc == "periodic":
+        hp = np.concatenate([h[:, -2:], h, h[:, :2]], axis=1)
+        ap = np.concatenate([A[:, -2:], A, A[:, :2]], axis=1)
+    else:
+        hp = np.concatenate([np.full((p.ny, 2), p.h0), h, h[:, -1:], h[:, -1:]], axis=1)
+        ap = np.concatenate([np.zeros((p.ny, 2)), A, A[:, -1:], A[:, -1:]], axis=1)
+    delta = p.delta0 - p.beta * (hp[:, 3:-1] - hp[:, 1:-3]) / (2 * p.dx)
+    lam = lambda_of(h, delta)
+    lap = ((ap[:, 1:-3] - 2 * A + ap[:, 3:-1]) / p.dx**2
+           + (np.roll(A, 1, 0) - 2 * A + np.roll(A, -1, 0)) / p.dy**2)
+    N = lap + b_of(delta) * A**2 - 0.75 * A**3
+    hk, hl_, hr = hp[:, 1:-2], hp[:, :-3], hp[:, 2:-1]  # cell k = left of face k - 1/2 + 1
+    hface = hk + 0.5 * _minmod(hk - hl_, hr - hk) if muscl else hk
+    J = p.alpha * hface**3 * 0.5 * (ap[:, 1:-2] + ap[:, 2:-1])
+    return lam, N, J
+
+
+@pytest.mark.parametrize("bc", ["periodic", "inflow-outflow"])
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler"])
+def test_step_matches_numpy_reference(bc, scheme):
+    """One step of the fused kernels equals the formulas of numerics.avalanche evaluated in
+    NumPy (same operations, other order: agreement to a few ulps, tolerance 1e-12), and the
+    boundary fluxes give the outflow; a smooth field with A > 0 everywhere, h varying."""
+    p = _small(bc=bc, nx=32, ny=16)
+    x, y = p.x(), p.y()
+    A = 0.5 + 0.3 * np.sin(2 * np.pi * x[None, :] / p.Lx) * np.cos(2 * np.pi * y[:, None] / p.Ly)
+    h = 3.0 + 0.2 * np.cos(2 * np.pi * x[None, :] / p.Lx + 0.3) + 0.1 * np.sin(
+        2 * np.pi * y[:, None] / p.Ly)
+    sim = Simulator(p, scheme)
+    s = State(0.0, A, h)
+    dt = 0.5 * sim.stable_dt(s)
+    out = sim.step(s, dt)
+    muscl = scheme == "if-ssprk2"
+    lam0, N0, J0 = _reference_rhs(A, h, p, muscl)
+    A1 = np.exp(dt * lam0) * (A + dt * N0)
+    h1 = h - dt / p.dx * (J0[:, 1:] - J0[:, :-1])
+    net = J0[:, -1] - J0[:, 0]
+    if scheme == "if-ssprk2":
+        lam1, N1, J1 = _reference_rhs(A1, h1, p, muscl)
+        A1 = (0.5 * np.exp(0.5 * dt * (lam0 + lam1)) * A
+              + 0.5 * np.exp(0.5 * dt * (lam1 - lam0)) * (A1 + dt * N1))
+        h1 = 0.5 * h + 0.5 * (h1 - dt / p.dx * (J1[:, 1:] - J1[:, :-1]))
+        net = 0.5 * (net + J1[:, -1] - J1[:, 0])
+    np.testing.assert_allclose(out.A, A1, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(out.h, h1, rtol=1e-12, atol=0)
+    assert sim.last_outflow == pytest.approx(dt * p.dy * np.sum(net), rel=1e-11, abs=1e-15)
+    assert np.max(np.abs(out.A - A)) > 1e3 * 1e-12 * np.max(A)  # the step did change A
+
+
+def test_bench_step_full_grid_flowing(benchmark):
+    """One if-ssprk2 step plus its step-limit pass at 1200 x 600 with A > 0 on the whole grid
+    (no cell skips the rates work; benchmark only, no assertion on time)."""
+    p = AvalancheParams.point_A(check_band=False)
+    x, y = p.x(), p.y()
+    A = 0.8 * np.exp(-((x[None, :] - 200) ** 2 / 80**2 + (y[:, None] - 100) ** 2 / 50**2))
+    h = 3.0 + 0.3 * np.sin(x[None, :] / 7) * np.cos(y[:, None] / 9)
+    sim = Simulator(p)
+    s = State(0.0, A, h)
+    dt = sim.stable_dt(s)
+
+    def one_step() -> State:
+        sim.dt_limits(s)
+        return sim.step(s, dt)
+
+    out = benchmark(one_step)
+    assert out.A.shape == (600, 1200) and out.A.min() >= 0
