@@ -19,9 +19,9 @@ then the total mass of h is conserved to round-off (tests/test_avalanche.py).
 Space. A: 5-point Laplacian (2nd order). h: conservative finite volumes,
 h_i += -dt/dx (J_{i+1/2} - J_{i-1/2}), J = alpha h_L^3 A_face, h_L the upwind (left, J >= 0)
 MUSCL state with a minmod slope (2nd order where smooth, 1st at extrema of h), A_face the mean
-of the two cells (scheme "if-ssprk2"); first-order upwind h_L = h_i for "if-euler". Each face
-flux is computed bit-identically by both cells, so the sum of h changes only through the x
-boundary faces.
+of the two cells (scheme "if-ssprk2"); first-order upwind h_L = h_i for "if-euler" and
+"euler". Each face flux is computed bit-identically by both cells, so the sum of h changes
+only through the x boundary faces.
 
 Time (design orders shown in tests/test_avalanche.py):
   * "if-ssprk2" (default), order 2: integrating-factor (Lawson) SSP-RK2, the stiff linear
@@ -32,6 +32,10 @@ Time (design orders shown in tests/test_avalanche.py):
     N(A) = lap A + b A^2 - c A^3, D the flux divergence, lam1 = lambda(h1, delta(h1_x)).
     (lam1 - lam0 = O(dt), so e^{dt (lam1-lam0)/2} = 1 + O(dt^2) keeps order 2.)
   * "if-euler", order 1: the first stage alone (Lawson-Euler), upwind fluxes.
+  * "euler", order 1: plain forward Euler, the linear term explicit,
+        A1 = A0 + dt (lam0 A0 + N(A0)),              h1 = h0 - dt D(h0, A0),
+    with the upwind fluxes of "if-euler". The matched reference mode: the same equations are
+    written for py-pde in numerics.avalanche_pypde (tests/test_avalanche_pypde.py compares).
 
 Step limits (``Simulator.dt_limits``); dt = min of
   * reaction-diffusion: dt <= C_rd / max(2/dx^2 + 2/dy^2 + max(0, c A^2 - b A)), C_rd = 0.8:
@@ -40,8 +44,12 @@ Step limits (``Simulator.dt_limits``); dt = min of
   * advection: dt <= C_adv dx / max(3 alpha h^2 A), C_adv = 0.5 (speed dJ/dh = 3 alpha h^2 A):
     minmod gives h_L <= 1.5 h_i, so the outflow of cell i is at most dt/dx alpha 3.375 h_i^3
     A <= 0.5625 h_i and the inflow is >= 0: each stage keeps h >= 0.4375 h_i > 0.
-  The linear term imposes no limit (exact); as h -> 0 in the wake lambda -> -inf and
-  e^{dt lam} -> 0 without overflow. SSP-RK2 is a convex combination of such Euler stages.
+  The linear term imposes no limit in the IF schemes (exact); as h -> 0 in the wake
+  lambda -> -inf and e^{dt lam} -> 0 without overflow. SSP-RK2 is a convex combination of such
+  Euler stages. In "euler" the linear term is explicit and enters the rate:
+  dt <= C_rd / max(2/dx^2 + 2/dy^2 + max(0, c A^2 - b A - lambda)), i.e. the coefficient
+  1 + dt (lambda - 2/dx^2 - 2/dy^2 + b A - c A^2) of A_i stays >= 0 (this contains the
+  explicit-decay bound |lambda| dt <= 1 of the linear term alone).
 
 Checks. Each stage flags, per row, the first cell with non-finite A or h, A < 0 beyond
 round-off (|A| < 1e-13 of the local scale is clamped to 0), h <= 0, or A > a_cap; step()
@@ -68,9 +76,9 @@ import numpy as np
 
 from numerics import avalanche_kernels as K
 
-SCHEMES = ("if-ssprk2", "if-euler")
+SCHEMES = ("if-ssprk2", "if-euler", "euler")
 BOUNDARIES = ("inflow-outflow", "periodic")
-DESIGN_ORDER = {"if-ssprk2": 2, "if-euler": 1}
+DESIGN_ORDER = {"if-ssprk2": 2, "if-euler": 1, "euler": 1}
 C_RD = 0.8
 C_ADV = 0.5
 NX_MIN, NY_MIN = 8, 4
@@ -308,7 +316,7 @@ class Simulator:
         p = self.params
         self._check_shape(state)
         K.rates(state.A, state.h, p.dx, p.dy, p.beta, p.delta0, p.h0, self._periodic, p.alpha,
-                self._rates)
+                self._rates, self.scheme == "euler")
         r = self._rates
         jr, ja = int(np.argmax(r[:, 0])), int(np.argmax(r[:, 2]))
         rate, speed = float(r[jr, 0]), float(r[ja, 2])
@@ -335,9 +343,10 @@ class Simulator:
         muscl = self.scheme == "if-ssprk2"
         args = (dt, p.dx, p.dy, p.alpha, p.beta, p.delta0, p.h0, self._periodic, muscl,
                 p.a_cap)
-        if self.scheme == "if-euler":
+        if self.scheme in ("if-euler", "euler"):
             a1, h1 = np.empty_like(state.A), np.empty_like(state.h)
-            K.stage1(state.A, state.h, a1, h1, *args, self._bad, self._flux, self._lam0)
+            K.stage1(state.A, state.h, a1, h1, *args, self._bad, self._flux, self._lam0,
+                     self.scheme == "euler")
             self._raise_if_bad(state.t, dt, 1)
             self.last_outflow = dt * p.dy * float(np.sum(self._flux[:, 1] - self._flux[:, 0]))
             return State(state.t + dt, a1, h1)

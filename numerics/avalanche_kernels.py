@@ -147,7 +147,7 @@ def _cell(ab, hb, as_, hs, lam_buf, j, jm, jp, i, f_left, cfg, second, ghost):
     h2 = 1/2 h0 + 1/2 (h1 - dt/dx (J+ - J-)).
     """
     nx, periodic, h_in, dt, rdx, idx2, idy2, inv2dx = cfg[:8]
-    alpha, beta, delta0, muscl, a_cap = cfg[8:]
+    alpha, beta, delta0, muscl, a_cap, explicit = cfg[8:]
     if ghost:
         hm1 = _hx(hs, j, i - 1, nx, periodic, h_in)
         hp1 = _hx(hs, j, i + 1, nx, periodic, h_in)
@@ -161,7 +161,10 @@ def _cell(ab, hb, as_, hs, lam_buf, j, jm, jp, i, f_left, cfg, second, ghost):
     f_right = _face_flux(hm1, hc, hp1, ac, ap1, alpha, muscl)
     if not second:
         lam_buf[j, i] = lam
-        an = _exp(dt * lam) * (ac + dt * n)
+        if explicit:
+            an = ac + dt * (lam * ac + n)
+        else:
+            an = _exp(dt * lam) * (ac + dt * n)
         hn = hc - rdx * (f_right - f_left)
         an, code = _check(an, hn, ac, a_cap)
         return an, hn, f_right, code
@@ -212,22 +215,23 @@ def _row(ab, hb, as_, hs, aout, hout, lam_buf, j, cfg, second, row_bad, row_flux
 
 
 @njit(inline="always")
-def _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap):
+def _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap, explicit):
     """The per-stage constants as one tuple (read by _cell, _left_face)."""
     return (nx, periodic, h_in, dt, dt / dx, 1.0 / (dx * dx), 1.0 / (dy * dy), 0.5 / dx,
-            alpha, beta, delta0, muscl, a_cap)
+            alpha, beta, delta0, muscl, a_cap, explicit)
 
 
 @njit(parallel=True, fastmath=False, cache=True)
 def stage1(a0, h0, a1, h1, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap,
-           row_bad, row_flux, lam0):
-    """Lawson-Euler stage: A1 = e^{dt lam0} (A0 + dt N(A0)), h1 = h0 - dt/dx (J+ - J-).
+           row_bad, row_flux, lam0, explicit=False):
+    """Lawson-Euler stage: A1 = e^{dt lam0} (A0 + dt N(A0)), h1 = h0 - dt/dx (J+ - J-);
+    with ``explicit`` plain forward Euler A1 = A0 + dt (lam0 A0 + N(A0)) (scheme "euler").
 
     row_bad[j] = (code, column) of the first (leftmost) bad cell of row j; row_flux[j] = (J at
     x = 0, J at x = Lx) of row j (inflow and outflow through the x boundaries).
     """
     ny, nx = a0.shape
-    cfg = _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap)
+    cfg = _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap, explicit)
     for j in prange(ny):
         _row(a0, h0, a0, h0, a1, h1, lam0, j, cfg, False, row_bad, row_flux)
 
@@ -241,7 +245,7 @@ def stage2(a0, h0, a1, h1, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, period
     h2 = 1/2 h0 + 1/2 (h1 - dt/dx (J+(h1, A1) - J-(h1, A1))).
     """
     ny, nx = a0.shape
-    cfg = _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap)
+    cfg = _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap, False)
     for j in prange(ny):
         _row(a0, h0, a1, h1, a2, h2, lam0, j, cfg, True, row_bad, row_flux)
 
@@ -250,7 +254,7 @@ def stage2(a0, h0, a1, h1, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, period
 def _rate_cell(a, h, j, i, cst, ghost):
     """(reaction-diffusion rate, advection speed) of cell (j, i); (-1, -1) where A and both x
     neighbours are 0 (no contribution beyond the diffusive floor)."""
-    nx, periodic, h_in, diff, inv2dx, beta, delta0, alpha = cst
+    nx, periodic, h_in, diff, inv2dx, beta, delta0, alpha, explicit = cst
     ac = a[j, i]
     if ghost:
         am1, ap1 = _ax(a, j, i - 1, nx, periodic), _ax(a, j, i + 1, nx, periodic)
@@ -262,23 +266,27 @@ def _rate_cell(a, h, j, i, cst, ghost):
         hm1, hp1 = _hx(h, j, i - 1, nx, periodic, h_in), _hx(h, j, i + 1, nx, periodic, h_in)
     else:
         hm1, hp1 = h[j, i - 1], h[j, i + 1]
-    _, b = _lam_b(hm1, h[j, i], hp1, inv2dx, beta, delta0)
-    r = diff + max(0.0, C_CUBIC * ac * ac - b * ac)
+    lam, b = _lam_b(hm1, h[j, i], hp1, inv2dx, beta, delta0)
+    if explicit:  # forward Euler: the linear term lam A counts too (|lam| dt bound)
+        r = diff + max(0.0, C_CUBIC * ac * ac - b * ac - lam)
+    else:
+        r = diff + max(0.0, C_CUBIC * ac * ac - b * ac)
     s = 3.0 * alpha * h[j, i] * h[j, i] * max(ac, max(am1, ap1))
     return r, s
 
 
 @njit(parallel=True, fastmath=False, cache=True)
-def rates(a, h, dx, dy, beta, delta0, h_in, periodic, alpha, row_out):
+def rates(a, h, dx, dy, beta, delta0, h_in, periodic, alpha, row_out, explicit=False):
     """Per-row step-limit data, one read-only pass.
 
-    row_out[j] = (max reaction-diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A), its
+    row_out[j] = (max reaction-diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A) (with
+    ``explicit``, forward Euler: + max(0, c A^2 - b A - lambda)), its
     column, max advection speed 3 alpha h^2 max(A_{i-1}, A_i, A_{i+1}), its column); the
     first column wins ties. Columns 0 and nx-1 read ghost cells, the rest the arrays.
     """
     ny, nx = a.shape
     diff = 2.0 / (dx * dx) + 2.0 / (dy * dy)
-    cst = (nx, periodic, h_in, diff, 0.5 / dx, beta, delta0, alpha)
+    cst = (nx, periodic, h_in, diff, 0.5 / dx, beta, delta0, alpha, explicit)
     for j in prange(ny):
         rmax, imax_r, smax, imax_s = diff, 0, 0.0, 0
         for i in range(nx):

@@ -82,7 +82,7 @@ def test_initial_state_trigger():
 # ------------------------------------------------------------------ conservation, positivity
 
 
-@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler"])
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
 def test_mass_conserved_to_roundoff_periodic(scheme):
     p = _small(bc="periodic")
     sim = Simulator(p, scheme=scheme)
@@ -115,7 +115,7 @@ def test_positivity_during_run():
 # ------------------------------------------------------------------ ODE check
 
 
-@pytest.mark.parametrize("scheme,order", [("if-ssprk2", 2), ("if-euler", 1)])
+@pytest.mark.parametrize("scheme,order", [("if-ssprk2", 2), ("if-euler", 1), ("euler", 1)])
 def test_uniform_growth_rate(scheme, order):
     """Uniform A: dA/dt = lambda A + b A^2 - c A^3 (h stays h0). Small A: rate lambda(h0)."""
     from scipy.integrate import solve_ivp
@@ -137,6 +137,8 @@ def test_uniform_growth_rate(scheme, order):
     observed = math.log2(errs[0] / errs[1])
     print(f"{scheme}: ODE errors {errs}, observed order {observed:.3f} (design {order})")
     assert abs(observed - order) < 0.25
+    if scheme == "euler":
+        return  # the linear term is explicit there: growth (1 + dt lam)^n, not e^{lam t}
     # exponential growth of a tiny amplitude at exactly lambda(h0) (linear term exact)
     s = State(0.0, np.full((8, 8), 1e-12), np.full((8, 8), h0))
     r = Simulator(p, scheme=scheme).run(s, 5.0, dt_max=0.5)
@@ -193,7 +195,7 @@ def fitted_order(dxs: np.ndarray, errs: np.ndarray, dx_ref: float) -> float:
     return best_p
 
 
-@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler"])
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
 def test_convergence_order(scheme):
     """Observed order of each field (fit over dx = 1, 2/3, 1/3 against dx = 1/6); the
     scheme's order is that of its lowest-order field, asserted within 0.4 of the design.
@@ -269,6 +271,29 @@ def test_decaying_A_has_no_subnormals():
     assert not np.any((A != 0) & (np.abs(A) < np.finfo(float).tiny))
 
 
+def test_euler_step_limit_includes_linear_term():
+    """Forward Euler ("euler"): the rate adds -lambda (explicit linear term), so where h is
+    small (lambda(0.5) = -10.7) its limit is far below the IF schemes' diffusive one, and a
+    step 1.2 x 2/|lambda| (A -> (1 + dt lambda) A < 0) is rejected with the limit named."""
+    h0, delta0 = 0.5, 1.2
+    p = AvalancheParams(alpha=0.1, beta=0.25, delta0=delta0, h0=h0, Lx=80, Ly=80, nx=8, ny=8,
+                        bc="periodic", check_band=False)
+    lam, b = float(lambda_of(h0, delta0)), float(b_of(delta0))
+    a = 1e-3
+    s = State(0.0, np.full((8, 8), a), np.full((8, 8), h0))
+    diff = 2 / p.dx**2 + 2 / p.dy**2
+    lim = Simulator(p, "euler").dt_limits(s)
+    assert lim.reaction_diffusion == pytest.approx(
+        0.8 / (diff + 0.75 * a * a - b * a - lam), rel=1e-12)
+    assert lim.reaction_diffusion * abs(lam) < 1.0
+    assert Simulator(p, "if-euler").dt_limits(s).reaction_diffusion == pytest.approx(
+        0.8 / diff, rel=1e-12)
+    with pytest.raises(RuntimeError, match="A < 0"):
+        Simulator(p, "euler").step(s, 1.2 * 2.0 / abs(lam))
+    r = Simulator(p, "euler").run(s, 2.0)
+    assert r.final.A.min() >= 0 and r.final.A.max() < a
+
+
 def test_unknown_scheme_rejected():
     with pytest.raises(ValueError, match="scheme must be one of"):
         Simulator(_small(), scheme="rk4")
@@ -325,7 +350,7 @@ def _reference_rhs(A: np.ndarray, h: np.ndarray, p: AvalancheParams, muscl: bool
 
 
 @pytest.mark.parametrize("bc", ["periodic", "inflow-outflow"])
-@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler"])
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
 def test_step_matches_numpy_reference(bc, scheme):
     """One step of the fused kernels equals the formulas of numerics.avalanche evaluated in
     NumPy (same operations, other order: agreement to a few ulps, tolerance 1e-12), and the
@@ -341,7 +366,7 @@ def test_step_matches_numpy_reference(bc, scheme):
     out = sim.step(s, dt)
     muscl = scheme == "if-ssprk2"
     lam0, N0, J0 = _reference_rhs(A, h, p, muscl)
-    A1 = np.exp(dt * lam0) * (A + dt * N0)
+    A1 = A + dt * (lam0 * A + N0) if scheme == "euler" else np.exp(dt * lam0) * (A + dt * N0)
     h1 = h - dt / p.dx * (J0[:, 1:] - J0[:, :-1])
     net = J0[:, -1] - J0[:, 0]
     if scheme == "if-ssprk2":
