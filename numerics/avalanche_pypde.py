@@ -1,0 +1,199 @@
+"""The A-h equations (Eqs. 12-13) written for py-pde: the benchmark peer of numerics.avalanche.
+
+    A_t = lambda(h, delta) A + lap A + b(delta) A^2 - (3/4) A^3,   (Eq. 12)
+    h_t = -alpha d_x (h^3 A),   delta = delta0 - beta h_x,         (Eq. 13)
+
+as a ``pde.PDEBase`` subclass, discretised exactly like scheme "euler" of
+numerics.avalanche.Simulator: the same CartesianGrid (cell centres, dx = Lx / nx), py-pde's
+5-point Laplacian and central gradient (h_x in delta) with ghost cells set by py-pde boundary
+conditions, the conservative first-order upwind flux difference
+-(J_{i+1/2} - J_{i-1/2}) / dx, J = alpha h_i^3 (A_i + A_{i+1}) / 2, and py-pde's explicit
+Euler stepper (``EulerSolver``, ``adaptive=False``) with the same fixed dt.
+
+Boundaries match ours exactly (no periodic substitute is needed): y periodic; in x either
+periodic or inflow-outflow, where the upstream ghost cell is set by py-pde's
+``virtual_point`` condition to the static layer (A = 0, h = h_in) and the downstream one by a
+zero-derivative (Neumann) condition, which copies the last cell. Only the first ghost layer is
+used (upwind h_L = h_i).
+
+py-pde runs compiled code: ``make_evolution_rate`` (the numba-backend hook of current py-pde;
+it supersedes the deprecated ``_make_pde_rhs_numba``) returns a numba function built from
+py-pde's ghost-cell setters and operators, jitted by py-pde's backend with py-pde's default
+options (its fastmath subset without NaN/inf flags; parallel over x on grids of >= 256^2
+points, as py-pde's operators), and py-pde compiles the stepping loop around it.
+``evolution_rate`` is the numpy reference of the same right-hand side. py-pde is imported
+lazily (it is in the ``test`` extra): importing this module does not need it.
+
+Array layout: py-pde stores fields as data[x, y]; ours are [y, x], so the data are transposes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from numerics.avalanche import AvalancheParams, State
+
+C_CUBIC = 0.75  # cubic coefficient of Eq. (12)
+
+
+def _bcs(p: AvalancheParams) -> tuple[Any, Any]:
+    """py-pde boundary conditions of A and h (ghost cells as numerics.avalanche_kernels)."""
+    if p.bc == "periodic":
+        return "periodic", "periodic"
+    bc_a = {"x-": {"virtual_point": "0"}, "x+": {"derivative": 0}, "y": "periodic"}
+    bc_h = {"x-": {"virtual_point": repr(float(p.h0))}, "x+": {"derivative": 0},
+            "y": "periodic"}
+    return bc_a, bc_h
+
+
+def make_pde(p: AvalancheParams):
+    """The py-pde PDE object of Eqs. (12)-(13) for the parameters and grid of ``p``."""
+    import pde
+
+    class AvalanchePDE(pde.PDEBase):
+        """Eqs. (12)-(13) with the discrete operators of scheme "euler" (module docstring)."""
+
+        check_implementation = False
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.params = p
+            self.bc_a, self.bc_h = _bcs(p)
+
+        def evolution_rate(self, state, t: float = 0):  # numpy reference
+            a_f, h_f = state
+            grid = a_f.grid
+            lap = a_f.laplace(bc=self.bc_a).data
+            hx = h_f.gradient(bc=self.bc_h).data[0]
+            a_g = _with_x_ghosts(a_f, self.bc_a)
+            h_g = _with_x_ghosts(h_f, self.bc_h)
+            a, h = a_f.data, h_f.data
+            delta = p.delta0 - p.beta * hx
+            lam = delta - 1.0 - (0.25 * math.pi * math.pi) / (h * h)
+            b = (8.0 / (3.0 * math.pi)) * (2.0 - delta)
+            flux = p.alpha * h_g[:-1] ** 3 * (0.5 * (a_g[:-1] + a_g[1:]))  # faces -1/2..nx-1/2
+            rate = state.copy()
+            rate[0].data[:] = lam * a + (lap + b * a * a - C_CUBIC * a * a * a)
+            rate[1].data[:] = -(flux[1:] - flux[:-1]) / grid.discretization[0]
+            return rate
+
+        def make_evolution_rate(self, state, backend) -> Callable:
+            import numba as nb
+
+            grid = state.grid
+            nx, ny = grid.shape
+            dx = float(grid.discretization[0])
+            alpha, beta, delta0 = float(p.alpha), float(p.beta), float(p.delta0)
+            # py-pde's operators on arrays with ghost cells, set by py-pde's BC setters
+            lap_op = backend.make_operator_no_bc(grid, "laplace")
+            grad_op = backend.make_operator_no_bc(grid, "gradient")
+            set_a = backend.make_full_data_setter(bcs=grid.get_boundary_conditions(self.bc_a))
+            set_h = backend.make_full_data_setter(bcs=grid.get_boundary_conditions(self.bc_h))
+            pi2_4 = 0.25 * math.pi * math.pi
+            b_fac = 8.0 / (3.0 * math.pi)
+            full_shape = (nx + 2, ny + 2)
+
+            def pde_rhs(state_data, t=0.0):
+                a, h = state_data[0], state_data[1]
+                a_g = np.empty(full_shape)
+                h_g = np.empty(full_shape)
+                set_a(a_g, a)
+                set_h(h_g, h)
+                lap = np.empty((nx, ny))
+                lap_op(a_g, lap)
+                grad = np.empty((2, nx, ny))
+                grad_op(h_g, grad)
+                hx = grad[0]
+                out = np.empty_like(state_data)
+                for i in nb.prange(nx):
+                    for j in range(ny):
+                        ac, hc = a[i, j], h[i, j]
+                        delta = delta0 - beta * hx[i, j]
+                        lam = delta - 1.0 - pi2_4 / (hc * hc)
+                        b = b_fac * (2.0 - delta)
+                        out[0, i, j] = lam * ac + (lap[i, j] + b * ac * ac
+                                                   - C_CUBIC * ac * ac * ac)
+                        hl, hr = h_g[i, j + 1], hc
+                        jl = alpha * hl * hl * hl * (0.5 * (a_g[i, j + 1] + ac))
+                        jr = alpha * hr * hr * hr * (0.5 * (ac + a_g[i + 2, j + 1]))
+                        out[1, i, j] = -(jr - jl) / dx
+                return out
+
+            # parallel over x as py-pde's own operators: only on large grids
+            parallel = nx * ny >= backend._config_parameter("multithreading_threshold")
+            return backend.compile_function(pde_rhs, parallel=parallel)
+
+    return AvalanchePDE()
+
+
+def _with_x_ghosts(field, bc) -> np.ndarray:
+    """field.data[x, y] with one ghost cell on both x ends (numpy, for evolution_rate)."""
+    full = np.empty(tuple(n + 2 for n in field.grid.shape))
+    full[1:-1, 1:-1] = field.data
+    field.grid.get_boundary_conditions(bc).set_ghost_cells(full)
+    return full[:, 1:-1]
+
+
+def make_grid(p: AvalancheParams):
+    """py-pde CartesianGrid of ``p`` (x downhill, periodic in y; in x as p.bc)."""
+    import pde
+
+    return pde.CartesianGrid([[0.0, p.Lx], [0.0, p.Ly]], [p.nx, p.ny],
+                             periodic=[p.bc == "periodic", True])
+
+
+def to_pypde(p: AvalancheParams, state: State):
+    """A py-pde FieldCollection (A, h) of ``state`` (transposed to data[x, y])."""
+    import pde
+
+    grid = make_grid(p)
+    return pde.FieldCollection([pde.ScalarField(grid, state.A.T.copy(), label="A"),
+                                pde.ScalarField(grid, state.h.T.copy(), label="h")])
+
+
+def from_pypde(fields, t: float) -> State:
+    """Our State of a py-pde FieldCollection (A, h)."""
+    return State(float(t), np.ascontiguousarray(fields[0].data.T),
+                 np.ascontiguousarray(fields[1].data.T))
+
+
+@dataclass
+class PyPdeRunner:
+    """py-pde's compiled fixed-dt explicit Euler stepper for ``params``, built once.
+
+    setup_seconds: py-pde's one-off cost (building the PDE, jit compilation of the stepper
+    and the first step, which numba compiles lazily) -- excluded from per-step timings.
+    """
+
+    params: AvalancheParams
+    dt: float
+    fields: Any
+    stepper: Callable[..., float]
+    setup_seconds: float
+    t: float
+
+    @classmethod
+    def build(cls, params: AvalancheParams, state: State, dt: float) -> PyPdeRunner:
+        """Compile py-pde's stepper for ``state``'s grid; run one step to finish compiling,
+        then restore ``state`` (the runner starts at ``state``)."""
+        import pde
+
+        t0 = time.perf_counter()
+        fields = to_pypde(params, state)
+        solver = pde.EulerSolver(make_pde(params), backend="numba", adaptive=False)
+        stepper = solver.make_stepper(fields, dt=dt)
+        stepper(fields, state.t, state.t + dt)  # numba compiles on the first call
+        fields.data[:] = to_pypde(params, state).data
+        return cls(params, dt, fields, stepper, time.perf_counter() - t0, state.t)
+
+    def steps(self, n: int) -> State:
+        """Advance n fixed steps of length dt; return the state (a copy)."""
+        self.stepper(self.fields, self.t, self.t + n * self.dt)
+        self.t += n * self.dt
+        return from_pypde(self.fields, self.t)
