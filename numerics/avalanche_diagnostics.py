@@ -643,7 +643,8 @@ def classify_evidence(
     1. Active set: A > a_tol, a_tol = a_rel x (largest A over all snapshots) unless given --
        the edge of the flowing region at a tenth of its amplitude.
     2. 'none' if the active set is empty in the last snapshot, or its area never grew
-       (non-increasing from snapshot to snapshot: a decaying trigger).
+       (non-increasing from snapshot to snapshot: a decaying trigger), or the integral of A
+       at the end is below its value at the middle time (decaying; :func:`classify_series`).
     3. 'uphill' if the upper edge (min x of the active set) ends more than ``margin``
        uphill of the trigger x_t and moved uphill by more than ``margin``
        (:meth:`EdgeHistory.moves_uphill`); margin = 5 max(dx, dy) unless given, so the
@@ -678,18 +679,46 @@ def classify_evidence(
         width_fit=wfit,
         width_linear=wlin,
     )
-    if area[-1] == 0 or np.all(np.diff(area) <= 0):
-        why = "no active cells at the end" if area[-1] == 0 else "active area never grew"
-        return Classification(AvalancheType.NONE, reason=why, **common)
-    if edges.moves_uphill(trigger[0], margin):
-        why = f"upper edge {edges.upper[-1]:.3g} < x_t - margin = {trigger[0] - margin:.3g}"
-        return Classification(AvalancheType.UPHILL, reason=why, **common)
-    if not wlin:
+    mass = np.array([float(a.sum()) * grid.dx * grid.dy for _, a in pairs])
+    kind, why = classify_series(t, area, mass, edges, trigger[0], margin)
+    if kind is AvalancheType.TRIANGULAR and not wlin:
         warnings.warn(
             "downhill-only avalanche whose trace does not widen linearly in time", stacklevel=2
         )
+    return Classification(kind, reason=why, **common)
+
+
+def classify_series(
+    t: Array,
+    active_area: Array,
+    a_integral: Array,
+    edges: EdgeHistory,
+    x_trigger: float,
+    margin: float,
+) -> tuple[AvalancheType, str]:
+    """The type from time series (the criteria of :func:`classify_evidence`, steps 2-4).
+
+    'none' if the active area is zero at the end, never grew, or the avalanche decays: the
+    integral of A at the end is below its value at the middle time t_mid = (t_0 + t_end)/2
+    (a patch that is still alive but losing its flowing grains, e.g. a sub-threshold
+    trigger, is not an avalanche). 'uphill' / 'triangular' by the upper edge (step 3).
+    """
+    t = np.asarray(t, dtype=float)
+    area, mass = np.asarray(active_area, dtype=float), np.asarray(a_integral, dtype=float)
+    if area[-1] == 0:
+        return AvalancheType.NONE, "no active cells at the end"
+    if np.all(np.diff(area) <= 0):
+        return AvalancheType.NONE, "active area never grew"
+    mid = int(np.searchsorted(t, 0.5 * (t[0] + t[-1])))
+    mid = min(max(mid, 0), t.size - 2)
+    if mass[-1] < mass[mid]:
+        return AvalancheType.NONE, (f"decaying: integral of A {mass[-1]:.3g} at t = {t[-1]:.3g}"
+                                    f" < {mass[mid]:.3g} at t = {t[mid]:.3g}")
+    if edges.moves_uphill(x_trigger, margin):
+        why = f"upper edge {edges.upper[-1]:.3g} < x_t - margin = {x_trigger - margin:.3g}"
+        return AvalancheType.UPHILL, why
     why = f"upper edge stays at x >= x_t - margin ({np.nanmin(edges.upper):.3g})"
-    return Classification(AvalancheType.TRIANGULAR, reason=why, **common)
+    return AvalancheType.TRIANGULAR, why
 
 
 def _none(

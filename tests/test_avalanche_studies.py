@@ -56,8 +56,10 @@ def test_weak_trigger_dies_at_point_A():
 def test_point_B_moves_uphill_point_A_does_not():
     """Default trigger, 100 x 50 at dx = 1 to t = 20 (the resolution-check setting, where
     dx = 1, 1/2, 1/3 agree to 3 % in the edges): B's uphill edge passes the trigger x_t = 25
-    by far more than the 5-cell margin; A's ends downhill of x_t."""
-    ra = st.run_case(st.Case("A", Lx=100.0, Ly=50.0, dx=1.0, t_end=20.0, n_snap=4))
+    by far more than the 5-cell margin; A's ends downhill of x_t. A is followed to t = 60:
+    until t ~ 20 its trigger is still decaying into the ridge (integral of A falling), which
+    the classifier calls 'none' (not yet an avalanche); by t = 60 the ridge grows."""
+    ra = st.run_case(st.Case("A", Lx=100.0, Ly=50.0, dx=1.0, t_end=60.0, n_snap=6))
     rb = st.run_case(st.Case("B", Lx=100.0, Ly=50.0, dx=1.0, t_end=20.0, n_snap=4))
     assert rb.kind == "uphill" and rb.upper[-1] < 25.0 - 10.0
     assert ra.kind == "triangular" and ra.upper[-1] > 25.0

@@ -1,0 +1,311 @@
+"""Cached A-h avalanche runs (Eqs. 12-13) with diagnostics along the way.
+
+A :class:`RunSpec` names a run: the parameters (:class:`numerics.avalanche.AvalancheParams`,
+trigger included), the scheme, the end time, the times at which full fields are kept
+(``field_times``, e.g. the paper's snapshot times) and the interval of the diagnostics
+(``diag_every``). :func:`run` integrates it once and stores it on disk; any later call with
+the same spec -- from a claim check or a figure -- loads it.
+
+Diagnostics (:func:`diagnose`, one row per time): from :mod:`numerics.avalanche_diagnostics`
+with the active set A > A_TOL (A_TOL = 0.02, absolute, so that runs at different parameters
+compare; it lies far below the flowing branch A+ ~ 0.8-1 and above the decaying tail of the
+trigger): A max and integral, active area, its upper (uphill, min x) and lower (downhill)
+edges and y extent, the trace (h below h0 by half the dip) area and widest column, the
+opening angle of the trace, the front thickness max h - h0 and its place, the number of
+secondary avalanches, and the moving fraction of the avalanche zone (active area over the
+union of the active set and the trace).
+
+Cache. One ``.npz`` per run (``np.savez``; read with ``allow_pickle=False``): the kept fields
+``A``, ``h`` (n, ny, nx) at ``t``, plus ``meta``, a JSON object with the spec, the diagnostic
+rows, the run statistics (steps, wall time, mass budget) and the code version. The file name
+carries a hash of the spec and of :func:`simulator_version` -- the source of the simulator,
+its kernels, the diagnostics and this module -- so a change of any of them recomputes, and a
+commit that touches none of them (a figure, the README) reuses. Folder: ``$AVALANCHES_CACHE``
+or ``.cache/avalanche-runs`` in the project root. Writes are atomic
+(:func:`numerics.avalanche_io.atomic_savez`).
+
+Checkpoints. A run longer than one diagnostic interval writes ``<name>.ckpt.npz`` (state,
+rows, kept fields) after each interval when at least ``checkpoint_seconds`` of wall time have
+passed; a restarted run resumes there. The step sequence depends only on the state (each
+step is the stable step, shortened to land on the next diagnostic time), so the resumed run
+ends with bitwise the same fields (tests/test_avalanche_runs.py).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from numerics import avalanche as av
+from numerics import avalanche_diagnostics as dg
+from numerics import avalanche_io as aio
+
+from .version import code_version
+
+A_TOL = 0.02
+FORMAT = "avalanches-cached-run/1"
+_SOURCES = ("numerics/avalanche.py", "numerics/avalanche_kernels.py",
+            "numerics/avalanche_diagnostics.py", "verification/avalanche_runs.py")
+_ROOT = Path(__file__).resolve().parent.parent
+
+
+def simulator_version() -> str:
+    """Hash of the source files a cached run depends on (see the module docstring)."""
+    digest = hashlib.sha256()
+    for rel in _SOURCES:
+        digest.update(rel.encode())
+        digest.update((_ROOT / rel).read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def cache_dir() -> Path:
+    """``$AVALANCHES_CACHE`` if set, else ``<project>/.cache/avalanche-runs``."""
+    env = os.environ.get("AVALANCHES_CACHE")
+    return Path(env) if env else _ROOT / ".cache" / "avalanche-runs"
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """A named run: parameters, scheme, end time, kept-field times, diagnostic interval."""
+
+    name: str
+    params: av.AvalancheParams
+    t_end: float
+    field_times: tuple[float, ...] = ()
+    diag_every: float = 10.0
+    scheme: str = "if-ssprk2"
+
+    def __post_init__(self) -> None:
+        if not (self.t_end > 0 and math.isfinite(self.t_end)):
+            raise ValueError(f"t_end must be finite and > 0, got {self.t_end}")
+        if not (0 < self.diag_every <= self.t_end):
+            raise ValueError(f"diag_every must lie in (0, t_end], got {self.diag_every}")
+        bad = [t for t in self.field_times if not 0 <= t <= self.t_end]
+        if bad:
+            raise ValueError(f"field_times {bad} lie outside [0, t_end = {self.t_end}]")
+        if self.scheme not in av.SCHEMES:
+            raise ValueError(f"scheme must be one of {av.SCHEMES}, got {self.scheme!r}")
+        if not self.name.replace("-", "").replace("_", "").replace(".", "").isalnum():
+            raise ValueError(f"name must be alphanumeric with - _ or ., got {self.name!r}")
+
+    def times(self) -> list[float]:
+        """Diagnostic times 0, diag_every, ..., t_end, plus the field times."""
+        n = int(math.floor(self.t_end / self.diag_every + 1e-9))
+        ts = {round(k * self.diag_every, 12) for k in range(n + 1)} | {float(self.t_end)}
+        return sorted(ts | {float(t) for t in self.field_times})
+
+    def as_dict(self) -> dict:
+        return {"name": self.name, "params": self.params.as_dict(), "t_end": self.t_end,
+                "field_times": list(self.field_times), "diag_every": self.diag_every,
+                "scheme": self.scheme}
+
+    def key(self) -> str:
+        blob = json.dumps({**self.as_dict(), "simulator": simulator_version()}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+    def path(self) -> Path:
+        return cache_dir() / f"{self.name}-{self.key()}.npz"
+
+
+@dataclass
+class CachedRun:
+    """A finished run: diagnostic rows (``column(name)`` over ``times``) and kept fields."""
+
+    spec: RunSpec
+    rows: list[dict]
+    fields: aio.Snapshots
+    stats: dict
+    from_cache: bool = False
+
+    @property
+    def times(self) -> np.ndarray:
+        return self.column("t")
+
+    def column(self, name: str) -> np.ndarray:
+        """One diagnostic over time as a float array (None -> NaN)."""
+        return np.array([np.nan if r.get(name) is None else r[name] for r in self.rows],
+                        dtype=float)
+
+    def field(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(A, h) kept at time t (one of spec.field_times)."""
+        k = np.flatnonzero(np.isclose(self.fields.t, t, rtol=0, atol=1e-9))
+        if k.size == 0:
+            raise KeyError(f"no fields kept at t = {t}; kept: {list(self.fields.t)}")
+        return self.fields.A[k[0]], self.fields.h[k[0]]
+
+    def grid(self) -> dg.FieldGrid:
+        return grid_of(self.spec.params)
+
+
+def grid_of(p: av.AvalancheParams) -> dg.FieldGrid:
+    """The simulator's cell-centred grid as a diagnostics FieldGrid (periodic in y)."""
+    return dg.FieldGrid.cell_centred(p.Lx, p.Ly, p.nx, p.ny, periodic_y=True)
+
+
+def trigger_xy(p: av.AvalancheParams) -> tuple[float, float]:
+    return p.trigger.x0_frac * p.Lx, p.trigger.y0_frac * p.Ly
+
+
+def diagnose(state: av.State, p: av.AvalancheParams, a_tol: float = A_TOL) -> dict:
+    """Diagnostics of one state as JSON-ready numbers (module docstring)."""
+    grid = grid_of(p)
+    A, h = state.A, state.h
+    cell = p.dx * p.dy
+    active = A > a_tol
+    row: dict = {"t": float(state.t), "A_max": float(A.max()),
+                 "A_integral": float(A.sum()) * cell,
+                 "active_area": float(np.count_nonzero(active)) * cell,
+                 "h_min": float(h.min()), "h_max": float(h.max())}
+    if not active.any():
+        row.update(upper_edge=None, lower_edge=None, y_extent=None, moving_fraction=None)
+        row.update({k: None for k in ("trace_area", "trace_width", "psi_deg", "psi_se_deg",
+                                      "psi_curvature_deg", "front_thickness", "front_x",
+                                      "front_y", "n_components", "n_secondary")})
+        return row
+    s = dg.summary(h, A, p.h0, grid, trigger_xy(p), a_tol)
+    tr = dg.trace(h, p.h0, grid)
+    zone = np.count_nonzero(active | tr.mask) * cell
+    ext = dg.avalanche_extent(A, grid, a_tol)
+    width = float(tr.mask.sum(axis=0).max()) * p.dy if tr.mask.any() else 0.0
+    row.update(upper_edge=s["upper_edge"], lower_edge=s["lower_edge"],
+               y_extent=float(ext.y_max - ext.y_min), moving_fraction=row["active_area"] / zone,
+               trace_area=s["trace_area"], trace_width=width, psi_deg=s["psi_deg"],
+               psi_se_deg=s["psi_se_deg"], psi_curvature_deg=s["psi_curvature_deg"],
+               front_thickness=s["front_thickness"], front_x=s["front_x"],
+               front_y=s["front_y"], n_components=s["n_components"],
+               n_secondary=s["n_secondary"])
+    return row
+
+
+# --------------------------------------------------------------------------- run / cache
+def run(spec: RunSpec, progress: bool | None = None, refresh: bool = False,
+        checkpoint_seconds: float = 30.0) -> CachedRun:
+    """The run of ``spec``: loaded from the cache, or computed (resuming a checkpoint) and
+    stored. ``progress`` None shows a bar for runs of more than 10^5 cells."""
+    path = spec.path()
+    if path.exists() and not refresh:
+        return load(path, spec)
+    p = spec.params
+    if progress is None:
+        progress = p.nx * p.ny > 100_000
+    sim = av.Simulator(p, spec.scheme)
+    ckpt = path.with_suffix(".ckpt.npz")
+    state, rows, kept, stats = _resume(ckpt, spec)
+    if state is None:
+        state = av.initial_state(p)
+        rows, kept = [diagnose(state, p)], _keep(state, spec, [])
+        stats = {"n_steps": 0, "wall_s": 0.0, "n_rejected": 0, "mass0": sim.mass(state),
+                 "outflow": 0.0}
+    bar = _bar(progress, state.t, spec.t_end, spec.name)
+    last = time.monotonic()
+    for target in [t for t in spec.times() if t > state.t]:
+        res = sim.run(state, target)
+        if bar is not None:
+            bar.update(target - state.t)
+        state = res.final
+        stats["n_steps"] += res.n_steps
+        stats["wall_s"] += res.wall_time
+        stats["n_rejected"] += res.n_rejected
+        stats["outflow"] += float(res.outflow[-1])
+        rows.append(diagnose(state, p))
+        kept = _keep(state, spec, kept)
+        if time.monotonic() - last >= checkpoint_seconds and target < spec.t_end:
+            _write(ckpt, spec, state, rows, kept, stats, final=False)
+            last = time.monotonic()
+    if bar is not None:
+        bar.close()
+    stats["mass"] = sim.mass(state)
+    stats["mass_budget_error"] = abs(stats["mass"] + stats["outflow"] - stats["mass0"]) / \
+        stats["mass0"]
+    _write(path, spec, state, rows, kept, stats, final=True)
+    ckpt.unlink(missing_ok=True)
+    return load(path, spec, from_cache=False)
+
+
+def _keep(state: av.State, spec: RunSpec, kept: list) -> list:
+    if any(abs(state.t - t) < 1e-9 for t in spec.field_times):
+        kept = [*kept, (state.t, state.A.copy(), state.h.copy())]
+    return kept
+
+
+def _write(path: Path, spec: RunSpec, state: av.State, rows: list, kept: list, stats: dict,
+           final: bool) -> None:
+    p = spec.params
+    meta = aio.run_metadata(p.as_dict(), code_version(), format=FORMAT, spec=spec.as_dict(),
+                            key=spec.key(), simulator_version=simulator_version(), rows=rows,
+                            stats=stats, final=final, t_state=state.t)
+    shape = (len(kept), p.ny, p.nx)
+    arrays = {"t": np.array([k[0] for k in kept], dtype=float),
+              "A": np.array([k[1] for k in kept], dtype=float).reshape(shape),
+              "h": np.array([k[2] for k in kept], dtype=float).reshape(shape),
+              "meta": np.array(json.dumps(aio.jsonable(meta), allow_nan=False))}
+    if not final:
+        arrays.update(state_A=state.A, state_h=state.h, state_t=np.array(state.t))
+    aio.atomic_savez(path, **arrays)
+
+
+def _read(path: Path) -> tuple[dict, dict]:
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = json.loads(str(arrays.pop("meta")))
+    if meta.get("format") != FORMAT:
+        raise ValueError(f"{path} is not a cached run ({meta.get('format')!r})")
+    return meta, arrays
+
+
+def load(path: Path, spec: RunSpec, from_cache: bool = True) -> CachedRun:
+    meta, arr = _read(path)
+    if meta["key"] != spec.key():
+        raise ValueError(f"{path} holds run {meta['key']}, not {spec.key()}")
+    snaps = aio.Snapshots(arr["t"], arr["A"], arr["h"], meta)
+    return CachedRun(spec, meta["rows"], snaps, meta["stats"], from_cache)
+
+
+def _resume(ckpt: Path, spec: RunSpec):
+    if not ckpt.exists():
+        return None, None, None, None
+    meta, arr = _read(ckpt)
+    if meta["key"] != spec.key():
+        ckpt.unlink()
+        return None, None, None, None
+    state = av.State(float(arr["state_t"]), arr["state_A"], arr["state_h"])
+    kept = [(float(t), a, h) for t, a, h in zip(arr["t"], arr["A"], arr["h"], strict=True)]
+    return state, meta["rows"], kept, meta["stats"]
+
+
+def _bar(progress: bool, t0: float, t_end: float, name: str):
+    if not progress:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=t_end, initial=t0, desc=name, unit="t",
+                bar_format="{l_bar}{bar}| t {n:.0f}/{total:.0f} [{elapsed}<{remaining}]")
+
+
+def _worker(spec: RunSpec) -> str:
+    import numba
+
+    numba.set_num_threads(1)  # one process per core
+    run(spec, progress=False)
+    return spec.name
+
+
+def run_all(specs: list[RunSpec], processes: int | None = None) -> list[CachedRun]:
+    """Every spec's run, computing the missing ones in parallel processes (one core each;
+    ``processes`` defaults to the number of cores), then loading all from the cache."""
+    todo = [s for s in specs if not s.path().exists()]
+    n = processes or os.cpu_count() or 1
+    if len(todo) > 1 and n > 1:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(min(n, len(todo)), mp_context=mp.get_context("spawn")) as ex:
+            list(ex.map(_worker, todo))
+    return [run(s, progress=False) for s in specs]
