@@ -192,8 +192,12 @@ class PyPdeRunner:
         fields.data[:] = to_pypde(params, state).data
         return cls(params, dt, fields, stepper, time.perf_counter() - t0, state.t)
 
-    def steps(self, n: int) -> State:
-        """Advance n fixed steps of length dt; return the state (a copy)."""
+    def advance(self, n: int = 1) -> None:
+        """Advance n fixed steps of length dt in place (py-pde's own loop, no copies)."""
         self.stepper(self.fields, self.t, self.t + n * self.dt)
         self.t += n * self.dt
+
+    def steps(self, n: int) -> State:
+        """Advance n fixed steps of length dt; return the state (a copy)."""
+        self.advance(n)
         return from_pypde(self.fields, self.t)

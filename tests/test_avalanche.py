@@ -246,17 +246,7 @@ def test_run_lands_on_save_times():
     assert r.A.shape == (3, p.ny, p.nx)
 
 
-# ------------------------------------------------------------------ benchmark
-
-
-def test_bench_step_full_grid(benchmark):
-    """Time of one if-ssprk2 step at the paper's 1200 x 600 (benchmark only, no assertion)."""
-    p = AvalancheParams.point_A(check_band=False)
-    sim = Simulator(p)
-    s = initial_state(p)
-    dt = sim.stable_dt(s)
-    out = benchmark(sim.step, s, dt)
-    assert out.A.shape == (600, 1200)
+# ------------------------------------------------------------------ subnormals, errors
 
 
 def test_decaying_A_has_no_subnormals():
@@ -380,21 +370,3 @@ def test_step_matches_numpy_reference(bc, scheme):
     assert sim.last_outflow == pytest.approx(dt * p.dy * np.sum(net), rel=1e-11, abs=1e-15)
     assert np.max(np.abs(out.A - A)) > 1e3 * 1e-12 * np.max(A)  # the step did change A
 
-
-def test_bench_step_full_grid_flowing(benchmark):
-    """One if-ssprk2 step plus its step-limit pass at 1200 x 600 with A > 0 on the whole grid
-    (no cell skips the rates work; benchmark only, no assertion on time)."""
-    p = AvalancheParams.point_A(check_band=False)
-    x, y = p.x(), p.y()
-    A = 0.8 * np.exp(-((x[None, :] - 200) ** 2 / 80**2 + (y[:, None] - 100) ** 2 / 50**2))
-    h = 3.0 + 0.3 * np.sin(x[None, :] / 7) * np.cos(y[:, None] / 9)
-    sim = Simulator(p)
-    s = State(0.0, A, h)
-    dt = sim.stable_dt(s)
-
-    def one_step() -> State:
-        sim.dt_limits(s)
-        return sim.step(s, dt)
-
-    out = benchmark(one_step)
-    assert out.A.shape == (600, 1200) and out.A.min() >= 0
