@@ -56,7 +56,8 @@ round-off (|A| < 1e-13 of the local scale is clamped to 0), h <= 0, or A > a_cap
 then raises StepRejected (a RuntimeError) naming the time, the cell (x, y) and the broken
 limit. run() retries a rejected step with dt / 2 (at most MAX_RETRIES times, counted in
 RunResult.n_rejected) and then raises RuntimeError; a step limit below dt_min also raises.
-No NaN field is ever returned. A below 1e-300 is flushed to 0 inside the kernels.
+No NaN field is ever returned. A below TINY = 1e-100 is flushed to 0 inside the kernels (then
+A^2 and A^3 are never subnormal, whose arithmetic is ~100x slower; such an A is physically 0).
 
 Shocks. h_t + d_x(alpha h^3 A) = 0 is a nonlinear conservation law: the pile-up at the front
 steepens into a shock, where the minmod MUSCL scheme is non-oscillatory and first order (the

@@ -33,7 +33,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-TINY = 1e-300  # |A| below this is flushed to zero (subnormal avoidance)
+TINY = 1e-100  # A below this is flushed to zero: A^2, A^3 >= 1e-300 are never subnormal
 ROUND = 1e-13  # negative A above -ROUND * (local A scale) is round-off: clamped to 0
 C_CUBIC = 0.75  # cubic coefficient of Eq. (12)
 PI = math.pi

@@ -7,7 +7,7 @@ fuse a few operations, and h += dt (-(J+ - J-) / dx) against our h - (dt/dx)(J+ 
 ulp-level difference per step that grows at most linearly: 200 steps give <~ 1e-13 relative,
 while any difference of the discretisation (a boundary cell, an operator) is O(dt) or
 O(dx^2) ~ 1e-3 (the negative control below shows a changed boundary condition is ~1e-3 off).
-A < 1e-300 (our flush threshold, numerics.avalanche_kernels.TINY) is below the tolerance.
+A < 1e-100 (our flush threshold, numerics.avalanche_kernels.TINY) is below the tolerance.
 """
 
 from __future__ import annotations
