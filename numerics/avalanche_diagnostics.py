@@ -35,6 +35,8 @@ the simulator; each diagnostic states its method and its accuracy.
   :func:`scipy.ndimage.label`, joined across y when y is periodic); the main avalanche is the
   component holding the most A; a *secondary avalanche* is any other component of at least
   ``min_cells`` cells whose centroid lies behind (uphill of) the main front.
+* :func:`static_islands` -- regions at rest (A <= a_tol) enclosed by the active set (a spot
+  left behind inside a flowing zone), the same labelling.
 * :func:`classify` -- 'triangular', 'uphill' or 'none'; criteria in :func:`classify_evidence`.
 * :func:`opening_angle_from_growth` -- a second, independent psi from a sequence: a
   triangular trace of opening psi whose front advances at speed V widens at
@@ -595,6 +597,50 @@ def active_components(A: Array, grid: FieldGrid, a_tol: float, min_cells: int = 
     return Components(comps, main, sec)
 
 
+@dataclass(frozen=True)
+class Islands:
+    """Regions at rest (A <= a_tol) enclosed by the active set: their cell counts, areas and
+    centroids (x, y)."""
+
+    cells: list[int]
+    areas: list[float]
+    centroids: list[tuple[float, float]]
+
+    @property
+    def n(self) -> int:
+        return len(self.cells)
+
+
+def static_islands(A: Array, grid: FieldGrid, a_tol: float, min_cells: int = 4) -> Islands:
+    """Islands at rest inside a flowing zone: components (8-connected, joined across a
+    periodic y) of A <= a_tol that touch neither x boundary column and, for a y that is not
+    periodic, neither y boundary row, of at least ``min_cells`` cells. A uniform layer at
+    rest has none; an avalanche zone that flows everywhere has none; a patch left behind
+    (stopped, or not yet reached) inside the zone is one."""
+    A = _check_field("A", A)
+    if a_tol <= 0:
+        raise ValueError(f"a_tol must be positive, got {a_tol}")
+    labels, n = _label(A <= a_tol, grid.periodic_y)
+    outside = set(np.unique(labels[:, [0, -1]]).tolist())
+    if not grid.periodic_y:
+        outside |= set(np.unique(labels[[0, -1], :]).tolist())
+    ny, nx = A.shape
+    ys, xs = np.mgrid[0:ny, 0:nx]
+    cells, areas, cents = [], [], []
+    for k in range(1, n + 1):
+        if k in outside:
+            continue
+        sel = labels == k
+        c = int(sel.sum())
+        if c < min_cells:
+            continue
+        cells.append(c)
+        areas.append(c * grid.dx * grid.dy)
+        cents.append((grid.x0 + grid.dx * float(xs[sel].mean()),
+                      grid.y0 + grid.dy * float(ys[sel].mean())))
+    return Islands(cells, areas, cents)
+
+
 # --------------------------------------------------------------------------- classification
 class AvalancheType(enum.StrEnum):
     """Avalanche types of the paper: downhill-only triangular, uphill (balloon), none."""
@@ -695,6 +741,7 @@ def classify_series(
     edges: EdgeHistory,
     x_trigger: float,
     margin: float,
+    x_outflow: float | None = None,
 ) -> tuple[AvalancheType, str]:
     """The type from time series (the criteria of :func:`classify_evidence`, steps 2-4).
 
@@ -702,9 +749,18 @@ def classify_series(
     integral of A at the end is below its value at the middle time t_mid = (t_0 + t_end)/2
     (a patch that is still alive but losing its flowing grains, e.g. a sub-threshold
     trigger, is not an avalanche). 'uphill' / 'triangular' by the upper edge (step 3).
+    With ``x_outflow`` (an open downstream boundary) only the times before the lower edge
+    comes within ``margin`` of it are used (at least two): an avalanche leaving the domain
+    loses A through the boundary, which is not decay.
     """
     t = np.asarray(t, dtype=float)
     area, mass = np.asarray(active_area, dtype=float), np.asarray(a_integral, dtype=float)
+    if x_outflow is not None:
+        inside = ~(np.asarray(edges.lower) >= x_outflow - margin)  # NaN (no edge) is inside
+        n = max(int(np.argmin(inside)) if not inside.all() else t.size, 2)
+        t, area, mass = t[:n], area[:n], mass[:n]
+        edges = EdgeHistory(t, edges.upper[:n], edges.lower[:n], edges.upper_speed,
+                            edges.lower_speed)
     if area[-1] == 0:
         return AvalancheType.NONE, "no active cells at the end"
     if np.all(np.diff(area) <= 0):

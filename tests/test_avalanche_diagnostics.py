@@ -427,3 +427,21 @@ def test_curvature_flags_curved_edges():
     curved = D.trace_opening_angle(H0 - DIP * S, H0, grid, 40.0)
     assert curved.curvature_deg > 10 * curved.bound_deg(e)
     assert curved.psi_halves_deg[0] < curved.psi_deg < curved.psi_halves_deg[1]
+
+
+def test_static_islands_inside_a_flowing_zone():
+    """A flowing disc with a spot at rest inside has one island; the disc alone has none,
+    and a layer at rest everywhere has none (its rest region touches the x boundaries)."""
+    g = D.FieldGrid(1.0, 1.0, periodic_y=True)
+    y, x = np.mgrid[0:40, 0:60]
+    r2 = (x - 30.0) ** 2 + (y - 20.0) ** 2
+    A = np.where(r2 < 15**2, 0.8, 0.0)
+    assert D.static_islands(A, g, 0.02).n == 0
+    A[(x - 33) ** 2 + (y - 20) ** 2 < 9] = 0.0
+    isl = D.static_islands(A, g, 0.02)
+    assert isl.n == 1 and isl.cells[0] == int(((x - 33) ** 2 + (y - 20) ** 2 < 9).sum())
+    assert isl.centroids[0] == pytest.approx((33.0, 20.0))
+    assert D.static_islands(np.zeros((40, 60)), g, 0.02).n == 0
+    # a band flowing across the whole periodic y: the rest regions on both sides touch x ends
+    band = np.where((x > 20) & (x < 40), 0.8, 0.0)
+    assert D.static_islands(band, g, 0.02).n == 0

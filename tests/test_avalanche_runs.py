@@ -98,3 +98,15 @@ def test_classify_series_decaying_patch_is_none():
     grow = np.array([5.0, 4.0, 4.5, 6.0])  # decays first (trigger), then grows: an avalanche
     kind, _ = dg.classify_series(t, area, grow, eh, 50.0, 5.0)
     assert kind is dg.AvalancheType.TRIANGULAR
+
+
+def test_classify_series_ignores_times_after_the_outflow():
+    """The integral of A falls once the front leaves through x = Lx: not decay."""
+    t = np.array([0.0, 10.0, 20.0, 30.0, 40.0])
+    area = np.array([10.0, 20.0, 40.0, 60.0, 50.0])
+    mass = np.array([5.0, 8.0, 12.0, 9.0, 6.0])
+    lower = np.array([60.0, 70.0, 85.0, 99.5, 99.5])
+    eh = dg.EdgeHistory(t, np.full(5, 50.0), lower, 0.0, 1.0)
+    assert dg.classify_series(t, area, mass, eh, 50.0, 5.0)[0] is dg.AvalancheType.NONE
+    kind, _ = dg.classify_series(t, area, mass, eh, 50.0, 5.0, x_outflow=100.0)
+    assert kind is dg.AvalancheType.TRIANGULAR

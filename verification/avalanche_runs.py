@@ -12,8 +12,10 @@ compare; it lies far below the flowing branch A+ ~ 0.8-1 and above the decaying 
 trigger): A max and integral, active area, its upper (uphill, min x) and lower (downhill)
 edges and y extent, the trace (h below h0 by half the dip) area and widest column, the
 opening angle of the trace, the front thickness max h - h0 and its place, the number of
-secondary avalanches, and the moving fraction of the avalanche zone (active area over the
-union of the active set and the trace).
+secondary avalanches, the moving fraction of the avalanche zone (active area over the
+union of the active set and the trace) and the active fraction of the trace (the part of
+the trace where A > A_TOL: near 0 when the trace is at rest behind the front), and the
+islands at rest enclosed by the active set (number and area).
 
 Cache. One ``.npz`` per run (``np.savez``; read with ``allow_pickle=False``): the kept fields
 ``A``, ``h`` (n, ny, nx) at ``t``, plus ``meta``, a JSON object with the spec, the diagnostic
@@ -164,7 +166,8 @@ def diagnose(state: av.State, p: av.AvalancheParams, a_tol: float = A_TOL) -> di
                  "active_area": float(np.count_nonzero(active)) * cell,
                  "h_min": float(h.min()), "h_max": float(h.max())}
     if not active.any():
-        row.update(upper_edge=None, lower_edge=None, y_extent=None, moving_fraction=None)
+        row.update(upper_edge=None, lower_edge=None, y_extent=None, moving_fraction=None,
+                   trace_active_fraction=None, n_islands=0, island_area=0.0)
         row.update({k: None for k in ("trace_area", "trace_width", "psi_deg", "psi_se_deg",
                                       "psi_curvature_deg", "front_thickness", "front_x",
                                       "front_y", "n_components", "n_secondary")})
@@ -174,6 +177,11 @@ def diagnose(state: av.State, p: av.AvalancheParams, a_tol: float = A_TOL) -> di
     zone = np.count_nonzero(active | tr.mask) * cell
     ext = dg.avalanche_extent(A, grid, a_tol)
     width = float(tr.mask.sum(axis=0).max()) * p.dy if tr.mask.any() else 0.0
+    isl = dg.static_islands(A, grid, a_tol)
+    row["n_islands"], row["island_area"] = isl.n, float(sum(isl.areas))
+    n_trace = int(np.count_nonzero(tr.mask))
+    row["trace_active_fraction"] = (float(np.count_nonzero(active & tr.mask)) / n_trace
+                                    if n_trace else None)
     row.update(upper_edge=s["upper_edge"], lower_edge=s["lower_edge"],
                y_extent=float(ext.y_max - ext.y_min), moving_fraction=row["active_area"] / zone,
                trace_area=s["trace_area"], trace_width=width, psi_deg=s["psi_deg"],
