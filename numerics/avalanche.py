@@ -73,6 +73,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 
+import numba
 import numpy as np
 
 from numerics import avalanche_kernels as K
@@ -305,11 +306,13 @@ class Simulator:
         self.design_order = DESIGN_ORDER[scheme]
         self._periodic = params.bc == "periodic"
         self._bad, self._flux, self._rates = K.empty_row_buffers(params.ny)
-        self._flux2 = np.zeros_like(self._flux)
-        shape = (params.ny, params.nx)
-        self._a1, self._h1 = np.empty(shape), np.empty(shape)
-        self._lam0 = np.empty(shape)  # lambda of the step's base state, stage 1 -> stage 2
+        self._bad2, self._flux2, self._next_rates = K.empty_row_buffers(params.ny)
         self.last_outflow = 0.0  # net boundary outflow (times dt dy) of the last step
+
+    def _nblocks(self) -> int:
+        """Row blocks of the kernels' prange: two per thread (a block recomputes stage 1 of
+        its two halo rows, 2 x 2 x threads of ny rows)."""
+        return max(1, min(self.params.ny, 2 * numba.get_num_threads()))
 
     # ------------------------------------------------------------------ limits
     def dt_limits(self, state: State) -> DtLimits:
@@ -317,18 +320,30 @@ class Simulator:
         p = self.params
         self._check_shape(state)
         K.rates(state.A, state.h, p.dx, p.dy, p.beta, p.delta0, p.h0, self._periodic, p.alpha,
-                self._rates, self.scheme == "euler")
-        r = self._rates
-        jr, ja = int(np.argmax(r[:, 0])), int(np.argmax(r[:, 2]))
-        rate, speed = float(r[jr, 0]), float(r[ja, 2])
+                self.scheme == "euler", self._rates, self._nblocks())
+        return self._limits_from_rows(state, self._rates)
+
+    def _dt_from_rows(self, state: State, rows: np.ndarray) -> tuple[float, float, int, int]:
+        """(dt_rd, dt_adv, row of the largest rate, row of the largest speed) from the
+        per-row maxima of the rates pass; raises on non-finite data."""
+        jr, ja = int(np.argmax(rows[:, 0])), int(np.argmax(rows[:, 1]))
+        rate, speed = float(rows[jr, 0]), float(rows[ja, 1])
         if not (math.isfinite(rate) and math.isfinite(speed)):
             raise RuntimeError(f"t = {state.t:.6g}: non-finite step-limit data "
                                f"(rate {rate}, speed {speed})")
-        dt_rd = C_RD / rate
-        dt_adv = C_ADV * p.dx / speed if speed > 0 else math.inf
+        dt_adv = C_ADV * self.params.dx / speed if speed > 0 else math.inf
+        return C_RD / rate, dt_adv, jr, ja
+
+    def _limits_from_rows(self, state: State, rows: np.ndarray) -> DtLimits:
+        p = self.params
+        dt_rd, dt_adv, jr, ja = self._dt_from_rows(state, rows)
+        args = (p.dx, p.dy, p.beta, p.delta0, p.h0, self._periodic, p.alpha,
+                self.scheme == "euler")
+        ir = K.rate_columns(state.A, state.h, jr, *args)[0]
+        ia = K.rate_columns(state.A, state.h, ja, *args)[1]
         xs, ys = p.x(), p.y()
-        return DtLimits(dt_rd, dt_adv, (float(xs[int(r[jr, 1])]), float(ys[jr])),
-                        (float(xs[int(r[ja, 3])]), float(ys[ja])))
+        return DtLimits(dt_rd, dt_adv, (float(xs[ir]), float(ys[jr])),
+                        (float(xs[ia]), float(ys[ja])))
 
     def stable_dt(self, state: State) -> float:
         """The largest step that keeps A >= 0 and h > 0 (min of the limits of dt_limits)."""
@@ -336,31 +351,34 @@ class Simulator:
 
     # ------------------------------------------------------------------ step
     def step(self, state: State, dt: float) -> State:
-        """One step of length dt; raises RuntimeError (time, place, limit) on a bad state."""
+        """One step of length dt; raises RuntimeError (time, place, limit) on a bad state.
+        The returned State has new arrays (never written again by the simulator)."""
+        self._check_shape(state)
+        return self._step_into(state, dt, np.empty_like(state.A), np.empty_like(state.h))
+
+    def _step_into(self, state: State, dt: float, a_out: np.ndarray,
+                   h_out: np.ndarray) -> State:
+        """One step writing into a_out, h_out (not state's arrays); leaves the new state's
+        per-row rate maxima in self._next_rates (the fused step-limit pass)."""
         if not (dt > 0 and math.isfinite(dt)):
             raise ValueError(f"dt must be finite and > 0, got {dt}")
-        self._check_shape(state)
         p = self.params
         muscl = self.scheme == "if-ssprk2"
         args = (dt, p.dx, p.dy, p.alpha, p.beta, p.delta0, p.h0, self._periodic, muscl,
                 p.a_cap)
         if self.scheme in ("if-euler", "euler"):
-            a1, h1 = np.empty_like(state.A), np.empty_like(state.h)
-            K.stage1(state.A, state.h, a1, h1, *args, self._bad, self._flux, self._lam0,
-                     self.scheme == "euler")
-            self._raise_if_bad(state.t, dt, 1)
+            K.step_single(state.A, state.h, a_out, h_out, *args, self.scheme == "euler",
+                          self._bad, self._flux, self._next_rates, self._nblocks())
+            self._raise_if_bad(self._bad, state.t, dt, 1)
             self.last_outflow = dt * p.dy * float(np.sum(self._flux[:, 1] - self._flux[:, 0]))
-            return State(state.t + dt, a1, h1)
-        K.stage1(state.A, state.h, self._a1, self._h1, *args, self._bad, self._flux,
-                  self._lam0)
-        self._raise_if_bad(state.t, dt, 1)
-        a2, h2 = np.empty_like(state.A), np.empty_like(state.h)
-        K.stage2(state.A, state.h, self._a1, self._h1, a2, h2, *args, self._bad, self._flux2,
-                  self._lam0)
-        self._raise_if_bad(state.t, dt, 2)
+            return State(state.t + dt, a_out, h_out)
+        K.step_ssprk2(state.A, state.h, a_out, h_out, *args, self._bad, self._flux, self._bad2,
+                      self._flux2, self._next_rates, self._nblocks())
+        self._raise_if_bad(self._bad, state.t, dt, 1)
+        self._raise_if_bad(self._bad2, state.t, dt, 2)
         net = (self._flux[:, 1] - self._flux[:, 0]) + (self._flux2[:, 1] - self._flux2[:, 0])
         self.last_outflow = 0.5 * dt * p.dy * float(np.sum(net))
-        return State(state.t + dt, a2, h2)
+        return State(state.t + dt, a_out, h_out)
 
     def mass(self, state: State) -> float:
         """Total mass sum h dx dy of the layer."""
@@ -373,13 +391,15 @@ class Simulator:
                              f"{state.A.shape}, {state.h.shape}")
         if state.A.dtype != np.float64 or state.h.dtype != np.float64:
             raise ValueError("state arrays must be float64")
+        if not (state.A.flags.c_contiguous and state.h.flags.c_contiguous):
+            raise ValueError("state arrays must be C-contiguous")
 
-    def _raise_if_bad(self, t: float, dt: float, stage: int) -> None:
-        codes = self._bad[:, 0]
+    def _raise_if_bad(self, bad: np.ndarray, t: float, dt: float, stage: int) -> None:
+        codes = bad[:, 0]
         if not codes.any():
             return
         j = int(np.flatnonzero(codes)[0])
-        i = int(self._bad[j, 1])
+        i = int(bad[j, 1])
         p = self.params
         raise StepRejected(
             f"avalanche run diverged at t = {t:.6g} (step dt = {dt:.3g}, stage {stage}) at "
@@ -396,28 +416,44 @@ class Simulator:
         after every step. A step limit below dt_min raises RuntimeError (time, place, limit).
         A rejected step (bad cell; should not happen under the limits) is retried with dt / 2,
         counted in RunResult.n_rejected; after MAX_RETRIES halvings RuntimeError.
+
+        The step limits of each new state come from the step kernel itself (fused pass).
+        Without a callback the steps alternate between two pairs of arrays owned by this
+        run (the input state is never written; RunResult.final keeps its pair); with one,
+        every step has new arrays and the limits are recomputed (the callback may keep or
+        modify the states it is given).
         """
+        self._check_shape(state)
         saves = sorted(float(s) for s in save_at if state.t < s <= t_end)
         targets = saves + ([t_end] if not saves or saves[-1] < t_end else [])
         snaps: list[State] = []
         mass_t, mass, outflow = [state.t], [self.mass(state)], [0.0]
         bar = _progress_bar(t_end - state.t) if progress else None
         t_start, n, cum, n_rejected = time.perf_counter(), 0, 0.0, 0
+        pairs = None if callback is not None else [
+            (np.empty_like(state.A), np.empty_like(state.h)) for _ in range(2)]
+        rows = None  # per-row rate maxima of `state`, when the last step computed them
         for target in targets:
             while state.t < target:
-                lim = self.dt_limits(state)
-                if lim.dt < dt_min:
+                if rows is None:
+                    self.dt_limits(state)
+                    rows = self._rates
+                dt_rd, dt_adv, jr, ja = self._dt_from_rows(state, rows)
+                lim_dt = min(dt_rd, dt_adv)
+                if lim_dt < dt_min:
+                    lim = self._limits_from_rows(state, rows)
                     where = lim.where_rd if lim.binding == "reaction-diffusion" else lim.where_adv
                     raise RuntimeError(
                         f"avalanche run stalled at t = {state.t:.6g}: {lim.binding} step "
                         f"limit {lim.dt:.3g} < dt_min = {dt_min:.3g} at x = {where[0]:.4g}, "
                         f"y = {where[1]:.4g}")
-                dt = min(lim.dt, dt_max)
+                dt = min(lim_dt, dt_max)
                 remaining = target - state.t
                 if dt >= remaining * (1 - 1e-12):
                     dt = remaining
                 t_old = state.t
-                state, dt, rejected = self._step_with_retries(state, dt)
+                out = pairs[n % 2] if pairs is not None else None
+                state, dt, rejected = self._step_with_retries(state, dt, out)
                 n_rejected += rejected
                 if dt == remaining:
                     state = State(target, state.A, state.h)
@@ -430,6 +466,10 @@ class Simulator:
                     bar.update(state.t - t_old)
                 if callback is not None:
                     callback(state)
+                    rows = None
+                else:
+                    self._rates, self._next_rates = self._next_rates, self._rates
+                    rows = self._rates
             if target in saves:
                 snaps.append(State(state.t, state.A.copy(), state.h.copy()))
         if bar is not None:
@@ -437,11 +477,16 @@ class Simulator:
         return RunResult(np.array([s.t for s in snaps]), snaps, n, time.perf_counter() - t_start,
                          np.array(mass_t), np.array(mass), np.array(outflow), state, n_rejected)
 
-    def _step_with_retries(self, state: State, dt: float) -> tuple[State, float, int]:
-        """step(state, dt), halving dt after a StepRejected (at most MAX_RETRIES times)."""
+    def _step_with_retries(self, state: State, dt: float,
+                           out: tuple[np.ndarray, np.ndarray] | None = None
+                           ) -> tuple[State, float, int]:
+        """step(state, dt) (into ``out`` if given), halving dt after a StepRejected (at most
+        MAX_RETRIES times)."""
         for k in range(MAX_RETRIES + 1):
             try:
-                return self.step(state, dt), dt, k
+                if out is None:
+                    return self.step(state, dt), dt, k
+                return self._step_into(state, dt, *out), dt, k
             except StepRejected as err:
                 if k == MAX_RETRIES:
                     raise RuntimeError(f"{err} -- still after {MAX_RETRIES} halvings of dt "

@@ -13,17 +13,33 @@ Per cell, with delta = delta0 - beta h_x (central difference) entering both lamb
            reconstruction of the upwind (left) cell, A_face = (A_i + A_{i+1}) / 2.
            J >= 0 (flow is downhill, dJ/dh = 3 alpha h^2 A >= 0), so the left state is upwind.
 
-Time stepping: integrating-factor (Lawson) SSP-RK2 -- see numerics.avalanche for the formulas,
-the order and the positivity limits. Each stage is ONE pass over the grid that updates A and h
-together (kernel ``stage1`` then ``stage2``); ``rates`` is one read-only pass for the step limit.
-Both stages share one row driver (``_row``) and one cell update (``_cell``, stage chosen by a
-compile-time flag); a row runs left to right and hands each face flux J_{i+1/2} from cell i to
-cell i+1 (computed once, so conservation is bitwise); stage 1 stores lambda(h0) in a buffer
-that stage 2 reads instead of recomputing it.
+Time stepping: see numerics.avalanche for the formulas, the order and the positivity limits.
 
-Every kernel is ``@njit(parallel=True, fastmath=False, cache=True)`` with ``prange`` over rows.
-Per-row outputs (bad-cell flag and position, boundary fluxes) avoid races; the driver reduces
-them. Values of A below ``TINY`` are flushed to 0 (no subnormals in the decaying A field).
+Structure (one kernel call per step, ``step_ssprk2`` or ``step_single``; ``@njit(parallel=True,
+fastmath=False, cache=True)``, ``prange`` over blocks of rows). Each block walks its rows
+top to bottom; per row and stage everything runs on row buffers (L1-resident) in loops
+without a loop-carried dependency or a data-dependent branch, so LLVM vectorizes them:
+  1. the row of h and A with its x ghost cells (one copy, so no loop has a boundary case);
+  2. the nx + 1 face fluxes J_{i-1/2} into a row buffer (minmod as selects): each face flux
+     is computed once and read by both its cells, so conservation of h is bitwise;
+  3. the cell update, with e^z as its degree-7 Taylor polynomial (|z| < 1/64: truncation
+     < 2e-19 relative, i.e. round-off); the count of cells with |z| >= 1/64 is reduced and,
+     where non-zero, a scalar fix-up pass recomputes just those cells with libm exp;
+  4. the check and flush pass: A below TINY -> 0 (no subnormals), round-off negatives
+     (> -1e-13 of the local scale) -> 0, and the count of bad cells (non-finite, A < 0,
+     h <= 0, A > a_cap) as an integer reduction; only a row with a bad cell is re-scanned
+     scalar for the first one and its code, so error messages name the exact cell.
+SSP-RK2 pipelines its two stages by rows: stage 1 of row j + 1 goes into a ring of three
+row buffers (A1, h1, lambda(h0)) and stage 2 of row j reads rows j - 1, j, j + 1 of it, so A1
+and h1 never go to memory (a block recomputes stage 1 of its two halo rows). The last stage
+also computes the next step's step-limit data of each new row from the row buffers (the
+``rates`` pass fused in); ``rates`` alone does it for an arbitrary state. Per-row outputs
+(bad-cell flag and position, boundary fluxes, rate maxima) avoid races; the driver reduces
+them. Row maxima use the integer order of non-negative doubles (a vectorizable integer max;
+NaN counted apart), so they equal the float maxima exactly.
+
+Results equal those of the former scalar kernels bitwise (same operations per cell, in the
+same order), up to the flush threshold TINY, which was 1e-300.
 """
 
 from __future__ import annotations
@@ -37,53 +53,28 @@ TINY = 1e-100  # A below this is flushed to zero: A^2, A^3 >= 1e-300 are never s
 ROUND = 1e-13  # negative A above -ROUND * (local A scale) is round-off: clamped to 0
 C_CUBIC = 0.75  # cubic coefficient of Eq. (12)
 PI = math.pi
+EXP_POLY = 0.015625  # |z| below this: e^z by the Taylor polynomial
 
 # bad-cell codes written into row_bad
 OK, NONFINITE_A, NEGATIVE_A, NONFINITE_H, NONPOSITIVE_H, A_CAP = 0, 1, 2, 3, 4, 5
 
 
-@njit(inline="always")
-def _hx(h, j, i, nx, periodic, h_in):
-    """h at column i of row j, with the x ghost cells of the boundary condition."""
-    if i < 0:
-        return h[j, i + nx] if periodic else h_in
-    if i >= nx:
-        return h[j, i - nx] if periodic else h[j, nx - 1]
-    return h[j, i]
+# ---------------------------------------------------------------------- cell arithmetic
 
 
 @njit(inline="always")
-def _ax(a, j, i, nx, periodic):
-    """A at column i of row j, with ghosts: 0 upstream (static layer), copy downstream."""
-    if i < 0:
-        return a[j, i + nx] if periodic else 0.0
-    if i >= nx:
-        return a[j, i - nx] if periodic else a[j, nx - 1]
-    return a[j, i]
+def _poly_exp(z):
+    """Degree-7 Taylor polynomial of e^z (round-off accurate for |z| < 1/64)."""
+    return 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z * (
+        1.0 / 120.0 + z * (1.0 / 720.0 + z * (1.0 / 5040.0)))))))
 
 
 @njit(inline="always")
 def _exp(z):
-    """e^z; for |z| < 1/64 a degree-7 Taylor polynomial (truncation < 2e-19 relative, i.e.
-    round-off), cheaper than libm exp -- dt lambda is that small almost everywhere."""
-    if abs(z) < 0.015625:
-        return 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z * (
-            1.0 / 120.0 + z * (1.0 / 720.0 + z * (1.0 / 5040.0)))))))
+    """e^z: the Taylor polynomial for |z| < 1/64, else libm exp (scalar fix-up path)."""
+    if abs(z) < EXP_POLY:
+        return _poly_exp(z)
     return math.exp(z)
-
-
-@njit(inline="always")
-def _minmod(p, q):
-    if p * q <= 0.0:
-        return 0.0
-    return p if abs(p) < abs(q) else q
-
-
-@njit(inline="always")
-def _face_flux(hm, h0, hp, a0, ap, alpha, muscl):
-    """J = alpha h_L^3 A_face at the face between cells (h0, a0) and (hp, ap); hm left of h0."""
-    hl = h0 + 0.5 * _minmod(h0 - hm, hp - h0) if muscl else h0
-    return alpha * hl * hl * hl * (0.5 * (a0 + ap))
 
 
 @njit(inline="always")
@@ -96,6 +87,13 @@ def _lam_b(hm1, hc, hp1, inv2dx, beta, delta0):
 
 
 @njit(inline="always")
+def _b_only(hm1, hp1, inv2dx, beta, delta0):
+    """b(delta) of Eq. (12) alone (as in _lam_b)."""
+    delta = delta0 - beta * (hp1 - hm1) * inv2dx
+    return (8.0 / (3.0 * PI)) * (2.0 - delta)
+
+
+@njit(inline="always")
 def _n_of_a(am1, ac, ap1, ad, au, idx2, idy2, b):
     """N(A) = lap A + b A^2 - c A^3 (Eq. 12 without the linear term); 5-point Laplacian."""
     lap = (am1 - 2.0 * ac + ap1) * idx2 + (ad - 2.0 * ac + au) * idy2
@@ -103,10 +101,20 @@ def _n_of_a(am1, ac, ap1, ad, au, idx2, idy2, b):
 
 
 @njit(inline="always")
+def _rhs(hp, ap, adn, aup, i, cst):
+    """(lambda, N(A), A) of cell i from the padded rows hp, ap (index i + 2 is cell i) and
+    the unpadded rows below / above (adn, aup)."""
+    inv2dx, beta, delta0, idx2, idy2 = cst[4], cst[5], cst[6], cst[2], cst[3]
+    lam, b = _lam_b(hp[i + 1], hp[i + 2], hp[i + 3], inv2dx, beta, delta0)
+    ac = ap[i + 2]
+    n = _n_of_a(ap[i + 1], ac, ap[i + 3], adn[i], aup[i], idx2, idy2, b)
+    return lam, n, ac
+
+
+@njit(inline="always")
 def _check(a_new, h_new, scale, a_cap):
-    """Clamp round-off negatives of A, flush subnormals; return (A, code). The first test is
-    the common case (normal positive A, finite positive h), decided by three comparisons that
-    are all false for NaN, so every other case takes the full chain below."""
+    """Scalar reference of the checks: (A, code) with round-off negatives clamped and
+    A < TINY flushed; used to find the first bad cell of a flagged row."""
     if TINY <= a_new <= a_cap and 0.0 < h_new < math.inf:
         return a_new, OK
     if not math.isfinite(a_new):
@@ -127,183 +135,355 @@ def _check(a_new, h_new, scale, a_cap):
     return a_new, OK
 
 
-@njit(inline="always")
-def _left_face(hs, as_, j, cfg):
-    """J at the x = 0 face of row j (between ghost cell -1 and cell 0) of state (as_, hs)."""
-    nx, periodic, h_in, alpha, muscl = cfg[0], cfg[1], cfg[2], cfg[8], cfg[11]
-    return _face_flux(_hx(hs, j, -2, nx, periodic, h_in), _hx(hs, j, -1, nx, periodic, h_in),
-                      hs[j, 0], _ax(as_, j, -1, nx, periodic), as_[j, 0], alpha, muscl)
+# ---------------------------------------------------------------------- row passes
 
 
 @njit(inline="always")
-def _cell(ab, hb, as_, hs, lam_buf, j, jm, jp, i, f_left, cfg, second, ghost):
-    """Update of cell (j, i) in one stage: (A_new, h_new, J_right, code).
-
-    (as_, hs) is the state the right-hand side is evaluated on, (ab, hb) the step's base
-    state (the same arrays in stage 1). f_left is J at the left face, i.e. J_right of cell
-    i - 1 (each face flux is computed once, so both cells see the same bits: conservation).
-    Stage 1 (second=False): A1 = e^{dt lam0} (A0 + dt N(A0)), h1 = h0 - dt/dx (J+ - J-).
-    Stage 2: A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2} (A1 + dt N(A1)),
-    h2 = 1/2 h0 + 1/2 (h1 - dt/dx (J+ - J-)).
-    """
-    nx, periodic, h_in, dt, rdx, idx2, idy2, inv2dx = cfg[:8]
-    alpha, beta, delta0, muscl, a_cap, explicit = cfg[8:]
-    if ghost:
-        hm1 = _hx(hs, j, i - 1, nx, periodic, h_in)
-        hp1 = _hx(hs, j, i + 1, nx, periodic, h_in)
-        ap1 = _ax(as_, j, i + 1, nx, periodic)
+def _ghosts(row, nx, periodic, ghost_lo):
+    """Fill the two x ghost cells at each end of a padded row (cell i at index i + 2)."""
+    if periodic:
+        row[0] = row[nx]
+        row[1] = row[nx + 1]
+        row[nx + 2] = row[2]
+        row[nx + 3] = row[3]
     else:
-        hm1, hp1, ap1 = hs[j, i - 1], hs[j, i + 1], as_[j, i + 1]
-    am1 = _ax(as_, j, i - 1, nx, periodic) if ghost else as_[j, i - 1]
-    hc, ac = hs[j, i], as_[j, i]
-    lam, b = _lam_b(hm1, hc, hp1, inv2dx, beta, delta0)
-    n = _n_of_a(am1, ac, ap1, as_[jm, i], as_[jp, i], idx2, idy2, b)
-    f_right = _face_flux(hm1, hc, hp1, ac, ap1, alpha, muscl)
-    if not second:
-        lam_buf[j, i] = lam
-        if explicit:
-            an = ac + dt * (lam * ac + n)
-        else:
-            an = _exp(dt * lam) * (ac + dt * n)
-        hn = hc - rdx * (f_right - f_left)
-        an, code = _check(an, hn, ac, a_cap)
-        return an, hn, f_right, code
-    lam0 = lam_buf[j, i]
-    e_avg = _exp(0.5 * dt * (lam0 + lam))
-    e_dif = _exp(0.5 * dt * (lam - lam0))
-    an = 0.5 * e_avg * ab[j, i] + 0.5 * e_dif * (ac + dt * n)
-    hn = 0.5 * hb[j, i] + 0.5 * (hc - rdx * (f_right - f_left))
-    an, code = _check(an, hn, max(ab[j, i], ac), a_cap)
-    return an, hn, f_right, code
+        row[0] = ghost_lo
+        row[1] = ghost_lo
+        row[nx + 2] = row[nx + 1]
+        row[nx + 3] = row[nx + 1]
 
 
 @njit(inline="always")
-def _flag(row_bad, j, i, code):
-    if code != OK and row_bad[j, 0] == OK:
-        row_bad[j, 0] = code
-        row_bad[j, 1] = i
+def _pad(src, dst, nx, periodic, ghost_lo):
+    for i in range(nx):
+        dst[i + 2] = src[i]
+    _ghosts(dst, nx, periodic, ghost_lo)
 
 
 @njit(inline="always")
-def _put(aout, hout, row_bad, j, i, an, hn, code):
-    aout[j, i] = an
-    hout[j, i] = hn
-    _flag(row_bad, j, i, code)
-
-
-@njit(inline="always")
-def _row(ab, hb, as_, hs, aout, hout, lam_buf, j, cfg, second, row_bad, row_flux):
-    """One stage on row j, left to right: columns 0, 1, nx-2, nx-1 read ghost cells, the
-    interior reads the arrays directly; J_right of a cell is J_left of the next one."""
-    ny, nx = as_.shape
-    row_bad[j, 0] = OK
-    row_bad[j, 1] = -1
-    jm = j - 1 if j > 0 else ny - 1
-    jp = j + 1 if j < ny - 1 else 0
-    f = _left_face(hs, as_, j, cfg)
-    row_flux[j, 0] = f
-    for i in range(2):
-        an, hn, f, code = _cell(ab, hb, as_, hs, lam_buf, j, jm, jp, i, f, cfg, second, True)
-        _put(aout, hout, row_bad, j, i, an, hn, code)
-    for i in range(2, nx - 2):
-        an, hn, f, code = _cell(ab, hb, as_, hs, lam_buf, j, jm, jp, i, f, cfg, second, False)
-        _put(aout, hout, row_bad, j, i, an, hn, code)
-    for i in range(nx - 2, nx):
-        an, hn, f, code = _cell(ab, hb, as_, hs, lam_buf, j, jm, jp, i, f, cfg, second, True)
-        _put(aout, hout, row_bad, j, i, an, hn, code)
-    row_flux[j, 1] = f
-
-
-@njit(inline="always")
-def _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap, explicit):
-    """The per-stage constants as one tuple (read by _cell, _left_face)."""
-    return (nx, periodic, h_in, dt, dt / dx, 1.0 / (dx * dx), 1.0 / (dy * dy), 0.5 / dx,
-            alpha, beta, delta0, muscl, a_cap, explicit)
-
-
-@njit(parallel=True, fastmath=False, cache=True)
-def stage1(a0, h0, a1, h1, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap,
-           row_bad, row_flux, lam0, explicit=False):
-    """Lawson-Euler stage: A1 = e^{dt lam0} (A0 + dt N(A0)), h1 = h0 - dt/dx (J+ - J-);
-    with ``explicit`` plain forward Euler A1 = A0 + dt (lam0 A0 + N(A0)) (scheme "euler").
-
-    row_bad[j] = (code, column) of the first (leftmost) bad cell of row j; row_flux[j] = (J at
-    x = 0, J at x = Lx) of row j (inflow and outflow through the x boundaries).
-    """
-    ny, nx = a0.shape
-    cfg = _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap, explicit)
-    for j in prange(ny):
-        _row(a0, h0, a0, h0, a1, h1, lam0, j, cfg, False, row_bad, row_flux)
-
-
-@njit(parallel=True, fastmath=False, cache=True)
-def stage2(a0, h0, a1, h1, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl,
-           a_cap, row_bad, row_flux, lam0):
-    """SSP-RK2 corrector with trapezoidal integrating factor (see numerics.avalanche).
-
-    A2 = 1/2 e^{dt (lam0 + lam1)/2} A0 + 1/2 e^{dt (lam1 - lam0)/2} (A1 + dt N(A1)),
-    h2 = 1/2 h0 + 1/2 (h1 - dt/dx (J+(h1, A1) - J-(h1, A1))).
-    """
-    ny, nx = a0.shape
-    cfg = _config(nx, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap, False)
-    for j in prange(ny):
-        _row(a0, h0, a1, h1, a2, h2, lam0, j, cfg, True, row_bad, row_flux)
-
-
-@njit(inline="always")
-def _rate_cell(a, h, j, i, cst, ghost):
-    """(reaction-diffusion rate, advection speed) of cell (j, i); (-1, -1) where A and both x
-    neighbours are 0 (no contribution beyond the diffusive floor)."""
-    nx, periodic, h_in, diff, inv2dx, beta, delta0, alpha, explicit = cst
-    ac = a[j, i]
-    if ghost:
-        am1, ap1 = _ax(a, j, i - 1, nx, periodic), _ax(a, j, i + 1, nx, periodic)
+def _fluxes(hp, ap, flux, nx, alpha, muscl):
+    """flux[f] = J at the left face of cell f (f = 0..nx), J = alpha h_L^3 (A_{f-1} + A_f)/2,
+    h_L = h_{f-1} (+ 1/2 minmod(h_{f-1} - h_{f-2}, h_f - h_{f-1}) if muscl)."""
+    if muscl:
+        for f in range(nx + 1):
+            h0 = hp[f + 1]
+            dl = h0 - hp[f]
+            dr = hp[f + 2] - h0
+            m = dl if abs(dl) < abs(dr) else dr
+            m = 0.0 if dl * dr <= 0.0 else m
+            hl = h0 + 0.5 * m
+            flux[f] = alpha * hl * hl * hl * (0.5 * (ap[f + 1] + ap[f + 2]))
     else:
-        am1, ap1 = a[j, i - 1], a[j, i + 1]
-    if ac == 0.0 and am1 == 0.0 and ap1 == 0.0:
-        return -1.0, -1.0
-    if ghost:
-        hm1, hp1 = _hx(h, j, i - 1, nx, periodic, h_in), _hx(h, j, i + 1, nx, periodic, h_in)
-    else:
-        hm1, hp1 = h[j, i - 1], h[j, i + 1]
-    lam, b = _lam_b(hm1, h[j, i], hp1, inv2dx, beta, delta0)
-    if explicit:  # forward Euler: the linear term lam A counts too (|lam| dt bound)
-        r = diff + max(0.0, C_CUBIC * ac * ac - b * ac - lam)
-    else:
-        r = diff + max(0.0, C_CUBIC * ac * ac - b * ac)
-    s = 3.0 * alpha * h[j, i] * h[j, i] * max(ac, max(am1, ap1))
-    return r, s
+        for f in range(nx + 1):
+            hl = hp[f + 1]
+            flux[f] = alpha * hl * hl * hl * (0.5 * (ap[f + 1] + ap[f + 2]))
 
 
-@njit(parallel=True, fastmath=False, cache=True)
-def rates(a, h, dx, dy, beta, delta0, h_in, periodic, alpha, row_out, explicit=False):
-    """Per-row step-limit data, one read-only pass.
-
-    row_out[j] = (max reaction-diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A) (with
-    ``explicit``, forward Euler: + max(0, c A^2 - b A - lambda)), its
-    column, max advection speed 3 alpha h^2 max(A_{i-1}, A_i, A_{i+1}), its column); the
-    first column wins ties. Columns 0 and nx-1 read ghost cells, the rest the arrays.
-    """
-    ny, nx = a.shape
-    diff = 2.0 / (dx * dx) + 2.0 / (dy * dy)
-    cst = (nx, periodic, h_in, diff, 0.5 / dx, beta, delta0, alpha, explicit)
-    for j in prange(ny):
-        rmax, imax_r, smax, imax_s = diff, 0, 0.0, 0
+@njit(inline="always")
+def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, hout, nx, cst, explicit):
+    """Stage 1 on a row: A1 raw into araw, h1 into hout[i + 2], lambda(h0) into lam_out.
+    Lawson: A1 = e^{dt lam} (A + dt N); explicit: A1 = A + dt (lam A + N). Returns the count
+    of cells whose e^z needs the exact exp (|z| >= 1/64), 0 for explicit."""
+    dt, rdx = cst[0], cst[1]
+    nbig = 0
+    if explicit:
         for i in range(nx):
-            if 0 < i < nx - 1:
-                r, s = _rate_cell(a, h, j, i, cst, False)
-            else:
-                r, s = _rate_cell(a, h, j, i, cst, True)
-            if r > rmax:
-                rmax, imax_r = r, i
-            if s > smax:
-                smax, imax_s = s, i
-        row_out[j, 0] = rmax
-        row_out[j, 1] = imax_r
-        row_out[j, 2] = smax
-        row_out[j, 3] = imax_s
+            lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+            lam_out[i] = lam
+            araw[i] = ac + dt * (lam * ac + n)
+            hout[i + 2] = hp[i + 2] - rdx * (flux[i + 1] - flux[i])
+    else:
+        for i in range(nx):
+            lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+            lam_out[i] = lam
+            z = dt * lam
+            nbig += abs(z) >= EXP_POLY
+            araw[i] = _poly_exp(z) * (ac + dt * n)
+            hout[i + 2] = hp[i + 2] - rdx * (flux[i + 1] - flux[i])
+    return nbig
+
+
+@njit(inline="always")
+def _fixup_stage1(hp, ap, adn, aup, araw, nx, cst):
+    """Scalar pass: cells with |dt lam| >= 1/64 recomputed with libm exp."""
+    dt = cst[0]
+    for i in range(nx):
+        lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+        z = dt * lam
+        if abs(z) >= EXP_POLY:
+            araw[i] = _exp(z) * (ac + dt * n)
+
+
+@njit(inline="always")
+def _cells_stage2(hp, ap, adn, aup, flux, lam0, ab, hb, araw, hout, nx, cst):
+    """Stage 2 on a row: A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2}
+    (A1 + dt N(A1)) raw into araw, h2 = 1/2 h0 + 1/2 (h1 - dt/dx (J+ - J-)) into hout[i + 2].
+    Returns the count of cells needing the exact exp."""
+    dt, rdx = cst[0], cst[1]
+    nbig = 0
+    for i in range(nx):
+        lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+        l0 = lam0[i]
+        z1 = 0.5 * dt * (l0 + lam)
+        z2 = 0.5 * dt * (lam - l0)
+        nbig += (abs(z1) >= EXP_POLY) | (abs(z2) >= EXP_POLY)
+        araw[i] = 0.5 * _poly_exp(z1) * ab[i] + 0.5 * _poly_exp(z2) * (ac + dt * n)
+        hout[i + 2] = 0.5 * hb[i] + 0.5 * (hp[i + 2] - rdx * (flux[i + 1] - flux[i]))
+    return nbig
+
+
+@njit(inline="always")
+def _fixup_stage2(hp, ap, adn, aup, lam0, ab, araw, nx, cst):
+    dt = cst[0]
+    for i in range(nx):
+        lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+        l0 = lam0[i]
+        z1 = 0.5 * dt * (l0 + lam)
+        z2 = 0.5 * dt * (lam - l0)
+        if abs(z1) >= EXP_POLY or abs(z2) >= EXP_POLY:
+            araw[i] = 0.5 * _exp(z1) * ab[i] + 0.5 * _exp(z2) * (ac + dt * n)
+
+
+@njit(inline="always")
+def _flush(araw, hout, scale_a, scale_b, aout, nx, a_cap):
+    """aout[i + 2] = araw[i], flushed to 0 below TINY; returns the number of bad cells
+    (non-finite A or h, A < -ROUND scale, h <= 0, A > a_cap), scale = max(scale_a[i + 2],
+    scale_b[i]) (the local A scale: A0 and, in stage 2, A1)."""
+    nbad = 0
+    for i in range(nx):
+        an = araw[i]
+        hn = hout[i + 2]
+        sa, sb = scale_a[i + 2], scale_b[i]
+        scale = sa if sa > sb else sb
+        ok = ((an >= 0.0) | (an >= -ROUND * scale)) & (an <= a_cap) & (hn > 0.0) & (
+            hn < math.inf)
+        nbad += not ok
+        aout[i + 2] = an if an >= TINY else 0.0
+    return nbad
+
+
+@njit(inline="always")
+def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
+    """Scalar re-scan of a flagged row: (code, column) of its first bad cell."""
+    for i in range(nx):
+        scale = max(scale_a[i + 2], scale_b[i])
+        code = _check(araw[i], hout[i + 2], scale, a_cap)[1]
+        if code != OK:
+            row_bad[j, 0] = code
+            row_bad[j, 1] = i
+            return
+
+
+@njit(inline="always")
+def _rates_row(ap, hp, rbuf, sbuf, nx, rc):
+    """Step-limit data of each cell of a padded row (state after a step): the reaction-
+    diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A) (explicit: - lambda inside the max)
+    and the advection speed 3 alpha h^2 max(A_{i-1}, A_i, A_{i+1}); cells where A and both x
+    neighbours are 0 contribute (diff, 0)."""
+    diff, inv2dx, beta, delta0, alpha, explicit = rc
+    if explicit:
+        for i in range(nx):
+            am1, ac, ap1 = ap[i + 1], ap[i + 2], ap[i + 3]
+            hc = hp[i + 2]
+            lam, b = _lam_b(hp[i + 1], hc, hp[i + 3], inv2dx, beta, delta0)
+            zero = (ac == 0.0) & (am1 == 0.0) & (ap1 == 0.0)
+            r = diff + max(0.0, C_CUBIC * ac * ac - b * ac - lam)
+            s = 3.0 * alpha * hc * hc * max(ac, max(am1, ap1))
+            rbuf[i] = diff if zero else r
+            sbuf[i] = 0.0 if zero else s
+    else:
+        for i in range(nx):
+            am1, ac, ap1 = ap[i + 1], ap[i + 2], ap[i + 3]
+            hc = hp[i + 2]
+            b = _b_only(hp[i + 1], hp[i + 3], inv2dx, beta, delta0)
+            zero = (ac == 0.0) & (am1 == 0.0) & (ap1 == 0.0)
+            r = diff + max(0.0, C_CUBIC * ac * ac - b * ac)
+            s = 3.0 * alpha * hc * hc * max(ac, max(am1, ap1))
+            rbuf[i] = diff if zero else r
+            sbuf[i] = 0.0 if zero else s
+
+
+@njit(inline="always")
+def _row_max(buf, ibuf, nx):
+    """max of buf (values >= +0 or NaN; NaN wins) by the integer order of the bit patterns
+    (ibuf = buf.view(int64)): a vectorizable integer reduction, exact."""
+    m = ibuf[0]
+    nnan = 0
+    for i in range(nx):
+        v = ibuf[i]
+        m = v if v > m else m
+        nnan += buf[i] != buf[i]
+    if nnan > 0:
+        return math.nan
+    ibuf[nx] = m  # spare slot, read back as float
+    return buf[nx]
+
+
+@njit(inline="always")
+def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j):
+    if rates_out.shape[0] == 0:
+        return
+    _rates_row(ap, hp, rbuf, sbuf, nx, rc)
+    rates_out[j, 0] = _row_max(rbuf, ribuf, nx)
+    rates_out[j, 1] = _row_max(sbuf, sibuf, nx)
+
+
+@njit(inline="always")
+def _consts(dt, dx, dy, beta, delta0):
+    """(dt, dt/dx, 1/dx^2, 1/dy^2, 1/(2 dx), beta, delta0) read by the row passes."""
+    return (dt, dt / dx, 1.0 / (dx * dx), 1.0 / (dy * dy), 0.5 / dx, beta, delta0)
+
+
+@njit(inline="always")
+def _rate_consts(dx, dy, beta, delta0, alpha, explicit):
+    return (2.0 / (dx * dx) + 2.0 / (dy * dy), 0.5 / dx, beta, delta0, alpha, explicit)
+
+
+@njit(inline="always")
+def _stage1_row(a0, h0, k, ny, nx, periodic, h_in, alpha, muscl, a_cap, cst, explicit,
+                hp, ap, flux, araw, lam_out, a_out, h_out, zeros, row_bad, row_flux, own):
+    """Stage 1 of row k (taken modulo ny) of (a0, h0) into the padded rows a_out, h_out and
+    lam_out; flags and boundary fluxes only if ``own`` (the block owns row k)."""
+    kk = k % ny
+    km = (kk - 1) % ny
+    kp = (kk + 1) % ny
+    _pad(h0[kk], hp, nx, periodic, h_in)
+    _pad(a0[kk], ap, nx, periodic, 0.0)
+    _fluxes(hp, ap, flux, nx, alpha, muscl)
+    nbig = _cells_stage1(hp, ap, a0[km], a0[kp], flux, lam_out, araw, h_out, nx, cst,
+                         explicit)
+    if nbig > 0:
+        _fixup_stage1(hp, ap, a0[km], a0[kp], araw, nx, cst)
+    nbad = _flush(araw, h_out, ap, zeros, a_out, nx, a_cap)
+    _ghosts(a_out, nx, periodic, 0.0)
+    _ghosts(h_out, nx, periodic, h_in)
+    if own:
+        row_bad[kk, 0] = OK
+        row_bad[kk, 1] = -1
+        if nbad > 0:
+            _first_bad(araw, h_out, ap, zeros, nx, a_cap, row_bad, kk)
+        row_flux[kk, 0] = flux[0]
+        row_flux[kk, 1] = flux[nx]
+
+
+# ---------------------------------------------------------------------- kernels
+
+
+@njit(parallel=True, fastmath=False, cache=True)
+def step_single(a0, h0, a1, h1, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap,
+                explicit, row_bad, row_flux, rates_out, nblocks):
+    """One single-stage step (a0, h0) -> (a1, h1): Lawson-Euler A1 = e^{dt lam0} (A0 +
+    dt N(A0)) or, with ``explicit``, forward Euler A1 = A0 + dt (lam0 A0 + N(A0)); h1 = h0 -
+    dt/dx (J+ - J-). row_bad[j] = (code, column) of the first bad cell of row j; row_flux[j] =
+    (J at x = 0, J at x = Lx); rates_out[j] = (max rate, max speed) of row j of the new state
+    (for the next step's limit; shape (0, 2) skips it)."""
+    ny, nx = a0.shape
+    cst = _consts(dt, dx, dy, beta, delta0)
+    rc = _rate_consts(dx, dy, beta, delta0, alpha, explicit)
+    for blk in prange(nblocks):
+        r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
+        hp, ap = np.empty(nx + 4), np.empty(nx + 4)
+        a_out, h_out = np.empty(nx + 4), np.empty(nx + 4)
+        flux, araw, lam = np.empty(nx + 1), np.empty(nx), np.empty(nx)
+        zeros = np.zeros(nx)
+        rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
+        ribuf, sibuf = rbuf.view(np.int64), sbuf.view(np.int64)
+        for j in range(r0, r1):
+            _stage1_row(a0, h0, j, ny, nx, periodic, h_in, alpha, muscl, a_cap, cst, explicit,
+                        hp, ap, flux, araw, lam, a_out, h_out, zeros, row_bad, row_flux, True)
+            for i in range(nx):
+                a1[j, i] = a_out[i + 2]
+                h1[j, i] = h_out[i + 2]
+            _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j)
+
+
+@njit(parallel=True, fastmath=False, cache=True)
+def step_ssprk2(a0, h0, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap,
+                row_bad1, row_flux1, row_bad2, row_flux2, rates_out, nblocks):
+    """One integrating-factor SSP-RK2 step (a0, h0) -> (a2, h2) (see numerics.avalanche), the
+    two stages pipelined by rows (module docstring). Stage 1 reports into row_bad1 / row_flux1,
+    stage 2 into row_bad2 / row_flux2 (as step_single); rates_out as in step_single."""
+    ny, nx = a0.shape
+    cst = _consts(dt, dx, dy, beta, delta0)
+    rc = _rate_consts(dx, dy, beta, delta0, alpha, False)
+    for blk in prange(nblocks):
+        r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
+        hp, ap = np.empty(nx + 4), np.empty(nx + 4)
+        flux, araw = np.empty(nx + 1), np.empty(nx)
+        zeros = np.zeros(nx)
+        a1r, h1r, l0r = np.empty((3, nx + 4)), np.empty((3, nx + 4)), np.empty((3, nx))
+        a_out, h_out = np.empty(nx + 4), np.empty(nx + 4)
+        rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
+        ribuf, sibuf = rbuf.view(np.int64), sbuf.view(np.int64)
+        for k in range(r0 - 1, r1 + 1):
+            s = (k + 3) % 3
+            _stage1_row(a0, h0, k, ny, nx, periodic, h_in, alpha, muscl, a_cap, cst, False,
+                        hp, ap, flux, araw, l0r[s], a1r[s], h1r[s], zeros, row_bad1,
+                        row_flux1, r0 <= k < r1)
+            if k <= r0:
+                continue
+            # stage 2 of row j = k - 1 on stage-1 rows j - 1, j, j + 1 of the ring
+            j = (k - 1) % ny
+            sj, sm = (k + 2) % 3, (k + 1) % 3
+            a1p, h1p = a1r[sj], h1r[sj]
+            _fluxes(h1p, a1p, flux, nx, alpha, muscl)
+            adn, aup = a1r[sm, 2:nx + 2], a1r[s, 2:nx + 2]
+            nbig = _cells_stage2(h1p, a1p, adn, aup, flux, l0r[sj], a0[j], h0[j], araw, h_out,
+                                 nx, cst)
+            if nbig > 0:
+                _fixup_stage2(h1p, a1p, adn, aup, l0r[sj], a0[j], araw, nx, cst)
+            nbad = _flush(araw, h_out, a1p, a0[j], a_out, nx, a_cap)
+            row_bad2[j, 0] = OK
+            row_bad2[j, 1] = -1
+            if nbad > 0:
+                _first_bad(araw, h_out, a1p, a0[j], nx, a_cap, row_bad2, j)
+            row_flux2[j, 0] = flux[0]
+            row_flux2[j, 1] = flux[nx]
+            _ghosts(a_out, nx, periodic, 0.0)
+            _ghosts(h_out, nx, periodic, h_in)
+            for i in range(nx):
+                a2[j, i] = a_out[i + 2]
+                h2[j, i] = h_out[i + 2]
+            _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j)
+
+
+@njit(parallel=True, fastmath=False, cache=True)
+def rates(a, h, dx, dy, beta, delta0, h_in, periodic, alpha, explicit, rates_out, nblocks):
+    """Per-row step-limit data of an arbitrary state, one read-only pass: rates_out[j] = (max
+    reaction-diffusion rate, max advection speed) of row j, as fused into the step kernels."""
+    ny, nx = a.shape
+    rc = _rate_consts(dx, dy, beta, delta0, alpha, explicit)
+    for blk in prange(nblocks):
+        r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
+        hp, ap = np.empty(nx + 4), np.empty(nx + 4)
+        rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
+        ribuf, sibuf = rbuf.view(np.int64), sbuf.view(np.int64)
+        for j in range(r0, r1):
+            _pad(h[j], hp, nx, periodic, h_in)
+            _pad(a[j], ap, nx, periodic, 0.0)
+            _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j)
+
+
+@njit(cache=True)
+def rate_columns(a, h, j, dx, dy, beta, delta0, h_in, periodic, alpha, explicit):
+    """(column of the largest rate, column of the largest speed) of row j, the first column
+    winning ties and column 0 where no cell exceeds the floor (for DtLimits.where_*)."""
+    nx = a.shape[1]
+    rc = _rate_consts(dx, dy, beta, delta0, alpha, explicit)
+    hp, ap = np.empty(nx + 4), np.empty(nx + 4)
+    rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
+    _pad(h[j], hp, nx, periodic, h_in)
+    _pad(a[j], ap, nx, periodic, 0.0)
+    _rates_row(ap, hp, rbuf, sbuf, nx, rc)
+    rmax, imax_r, smax, imax_s = rc[0], 0, 0.0, 0
+    for i in range(nx):
+        if rbuf[i] > rmax:
+            rmax, imax_r = rbuf[i], i
+        if sbuf[i] > smax:
+            smax, imax_s = sbuf[i], i
+    return imax_r, imax_s
 
 
 def empty_row_buffers(ny: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Allocate the per-row buffers (bad flags, boundary fluxes, rate data)."""
-    return (np.zeros((ny, 2), dtype=np.int64), np.zeros((ny, 2)), np.zeros((ny, 4)))
+    """Allocate the per-row buffers (bad flags, boundary fluxes, rate maxima)."""
+    return (np.zeros((ny, 2), dtype=np.int64), np.zeros((ny, 2)), np.zeros((ny, 2)))

@@ -370,3 +370,109 @@ def test_step_matches_numpy_reference(bc, scheme):
     assert sim.last_outflow == pytest.approx(dt * p.dy * np.sum(net), rel=1e-11, abs=1e-15)
     assert np.max(np.abs(out.A - A)) > 1e3 * 1e-12 * np.max(A)  # the step did change A
 
+
+
+# ------------------------------------------------------------------ fused kernels: limits, buffers
+
+
+def _rough_state(p: AvalancheParams, seed: int = 2) -> State:
+    """A >= 0 with exact zeros (so the 'no contribution' cells occur), h varying."""
+    rng = np.random.default_rng(seed)
+    A = rng.uniform(0.0, 1.5, (p.ny, p.nx))
+    A[rng.random(A.shape) < 0.4] = 0.0
+    h = 3.0 + 0.5 * rng.standard_normal(A.shape)
+    return State(0.0, A, np.abs(h) + 0.5)
+
+
+@pytest.mark.parametrize("bc", ["periodic", "inflow-outflow"])
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "euler"])
+def test_dt_limits_match_numpy_reference(bc, scheme):
+    """Step limits and where they bind equal a NumPy evaluation of the documented rates (max
+    over cells, first cell of the first row winning ties; cells where A and both x
+    neighbours are 0 give the diffusive floor); the fused limits of a step equal dt_limits
+    of the new state."""
+    p = _small(bc=bc, nx=32, ny=16)
+    s = _rough_state(p)
+    sim = Simulator(p, scheme)
+    lim = sim.dt_limits(s)
+    A, h = s.A, s.h
+    if bc == "periodic":
+        ap, hp = np.pad(A, ((0, 0), (1, 1)), mode="wrap"), np.pad(h, ((0, 0), (1, 1)), "wrap")
+    else:
+        ap = np.concatenate([np.zeros((p.ny, 1)), A, A[:, -1:]], axis=1)
+        hp = np.concatenate([np.full((p.ny, 1), p.h0), h, h[:, -1:]], axis=1)
+    delta = p.delta0 - p.beta * (hp[:, 2:] - hp[:, :-2]) / (2 * p.dx)
+    diff = 2 / p.dx**2 + 2 / p.dy**2
+    extra = 0.75 * A**2 - b_of(delta) * A
+    if scheme == "euler":
+        extra = extra - lambda_of(h, delta)
+    amax = np.maximum(A, np.maximum(ap[:, :-2], ap[:, 2:]))
+    zero = amax == 0.0
+    rate = np.where(zero, diff, diff + np.maximum(0.0, extra))
+    speed = np.where(zero, 0.0, 3 * p.alpha * h**2 * amax)
+    np.testing.assert_allclose(lim.reaction_diffusion, 0.8 / rate.max(), rtol=1e-13)
+    np.testing.assert_allclose(lim.advection, 0.5 * p.dx / speed.max(), rtol=1e-13)
+    jr, ir = np.unravel_index(np.argmax(rate), rate.shape)
+    ja, ia = np.unravel_index(np.argmax(speed), speed.shape)
+    assert lim.where_rd == (p.x()[ir], p.y()[jr])
+    assert lim.where_adv == (p.x()[ia], p.y()[ja])
+    # fused into the step: the next step's limits from the step kernel itself
+    out = sim.step(s, 0.5 * lim.dt)
+    fused = sim._dt_from_rows(out, sim._next_rates)[:2]
+    again = sim.dt_limits(out)
+    assert fused == (again.reaction_diffusion, again.advection)
+
+
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
+def test_run_buffers_and_callback_path_agree(scheme):
+    """run() without a callback (two alternating array pairs, fused step limits) gives
+    bitwise the results of run() with one (new arrays each step, limits recomputed); the
+    input state is never written, and a later run does not overwrite an earlier result."""
+    p = _small()
+    s0 = initial_state(p)
+    a0, h0 = s0.A.copy(), s0.h.copy()
+    sim = Simulator(p, scheme)
+    kept = []
+    r1 = sim.run(s0, 2.0, save_at=(1.0,))
+    r2 = Simulator(p, scheme).run(s0, 2.0, save_at=(1.0,), callback=kept.append)
+    assert r1.n_steps == r2.n_steps > 20
+    assert np.array_equal(r1.final.A, r2.final.A) and np.array_equal(r1.final.h, r2.final.h)
+    assert np.array_equal(r1.mass, r2.mass) and np.array_equal(r1.outflow, r2.outflow)
+    assert np.array_equal(r1.A, r2.A)
+    assert np.array_equal(s0.A, a0) and np.array_equal(s0.h, h0)
+    assert kept[-1] is r2.final or np.array_equal(kept[-1].A, r2.final.A)
+    assert len({id(k.A) for k in kept}) == len(kept)  # callback states own their arrays
+    final_a = r1.final.A.copy()
+    sim.run(r1.final, 3.0)
+    assert np.array_equal(r1.final.A, final_a)
+
+
+def test_bad_cell_position_is_exact():
+    """A NaN at A[5, 7] spreads in stage 1 to its 4 neighbours; the first flagged cell (first
+    row, then first column) is (i = 7, j = 4), reported exactly (row re-scan)."""
+    p = _small()
+    s = initial_state(p)
+    A = s.A.copy()
+    A[5, 7] = np.nan
+    with pytest.raises(RuntimeError, match=r"stage 1\) at .*\(cell i = 7, j = 4\): A is not "
+                                           r"finite"):
+        Simulator(p).step(State(0.0, A, s.h), 1e-3)
+    h = s.h.copy()
+    h[9, 30] = -1.0  # h <= 0 in one cell (A there is ~0: nothing else is bad)
+    with pytest.raises(RuntimeError, match=r"cell i = 30, j = 9\): h <= 0"):
+        Simulator(p, "if-euler").step(State(0.0, s.A, h), 1e-3)
+
+
+def test_large_exponent_cells_use_exact_exp():
+    """Where |dt lambda| >= 1/64 (thin layer, lambda(0.5) = -10.7) the kernels use libm exp,
+    not the Taylor polynomial: uniform decay A e^{lambda t} exactly (all other terms ~0)."""
+    h0, delta0 = 0.5, 1.2
+    p = AvalancheParams(alpha=0.0, beta=0.25, delta0=delta0, h0=h0, Lx=80, Ly=80, nx=8, ny=8,
+                        bc="periodic", check_band=False)
+    lam = float(lambda_of(h0, delta0))
+    a = 1e-20  # b A^2, c A^3 negligible at round-off (the Taylor polynomial at z = -0.53
+    # would be off by ~z^8 / 8! ~ 1e-7)
+    for scheme, dt in (("if-euler", 0.05), ("if-ssprk2", 0.05), ("if-ssprk2", 0.001)):
+        s = State(0.0, np.full((8, 8), a), np.full((8, 8), h0))
+        out = Simulator(p, scheme).step(s, dt)
+        np.testing.assert_allclose(out.A, a * math.exp(lam * dt), rtol=1e-14)
