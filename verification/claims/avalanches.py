@@ -40,6 +40,7 @@ from numerics import avalanche as av
 from numerics import avalanche_diagnostics as dg
 
 from .. import avalanche_runs as R
+from ..avalanche_convergence import convergence_evidence
 from ..registry import Outcome, claim
 
 T_END = {"A": 250.0, "B": 180.0}
@@ -122,6 +123,12 @@ def _slope(t: np.ndarray, x: np.ndarray) -> float:
     return float(np.polyfit(t, x, 1)[0]) if t.size >= 2 else math.nan
 
 
+def _straight(psi: float | None, curvature: float | None) -> bool:
+    """Straight-edged wedge: psi > 0 and the tip-half and front-half angles differ by less
+    than psi / 2 (module docstring)."""
+    return psi is not None and curvature is not None and psi > 0 and abs(curvature) < psi / 2
+
+
 def measure(run: R.CachedRun) -> dict:
     """The numbers the claims are judged on, at the run's last time."""
     p, last = run.spec.params, run.rows[-1]
@@ -130,10 +137,10 @@ def measure(run: R.CachedRun) -> dict:
     late = (t >= 0.5 * t[-1]) & np.isfinite(up)
     length = (last["lower_edge"] or 0.0) - (last["upper_edge"] or 0.0)
     psi, curv = last.get("psi_deg"), last.get("psi_curvature_deg")
-    straight = (psi is not None and curv is not None and psi > 0 and abs(curv) < 0.5 * psi)
+    trav = psi_at_travel(run)
+    straight = _straight(trav["psi_deg"], trav["psi_curvature_deg"])
     front_gap = (abs(last["lower_edge"] - last["front_x"]) if last.get("front_x") is not None
                  and last.get("lower_edge") is not None else math.nan)
-    trav = psi_at_travel(run)
     return {"kind": kind, "reason": why, "t": last["t"], "dx": p.dx,
             "psi_travel_deg": trav["psi_deg"], "psi_travel_t": trav["t"],
             "psi_travel_curvature_deg": trav["psi_curvature_deg"],
@@ -212,18 +219,30 @@ def check_triangular() -> Outcome:
     note = (f"dx = 1, 1/2, 1/3: types {[m['kind'] for m in ms]}; the upper edge never moves "
             f"uphill of where the trigger put it ({fine['upper_edge_start']:.1f} at t = 0, "
             f"largest uphill excursion {fine['uphill_excursion']:.2f}), "
-            f"moving downhill late (speed {fine['upper_speed_late']:.2f}); at t = 250 psi = "
-            f"{fine['psi_deg']:.1f} deg (tip/front halves differ by "
-            f"{fine['psi_curvature_deg']:.1f} deg), h_min = {fine['h_min']:.2f} < h0 = 3, "
+            f"moving downhill late (speed {fine['upper_speed_late']:.2f}); when the front has "
+            f"run {TRAVEL:g} (t = {fine['psi_travel_t']:g}) psi = {fine['psi_travel_deg']:.1f} "
+            f"deg (tip/front halves differ by {fine['psi_travel_curvature_deg']:.1f} deg), "
+            f"h_min = {fine['h_min']:.2f} < h0 = 3, "
             f"A > {R.A_TOL} on {fine['trace_active_fraction']:.2f} of the trace (the trace is at "
             "rest behind the flowing front). ")
     if not ok_trace:
         note += "The trace is not a straight-edged wedge or it still flows (see evidence). "
     note += _boundary_note(bnd)
+    conv = convergence_evidence()
+    o = conv["orders"]
+    note += (" Grid convergence of the simulator (shortened run, dx = 1 .. 1/6 against 1/12; "
+             "evidence.work_precision): if-ssprk2 orders h/A "
+             + ", ".join(f"{o[f'point A, t = {t}, h']['if-ssprk2']:.2f}/"
+                         f"{o[f'point A, t = {t}, A']['if-ssprk2']:.2f} at t = {t}"
+                         for t in ("0.5", "1", "3"))
+             + " (t = 3: after the pile-up has become a shock).")
     return Outcome(verdict, expected="downhill only, triangular trace with h < h0",
-                   measured={"types": [m["kind"] for m in ms], "psi_deg": fine["psi_deg"]},
-                   note=note, evidence={"runs": ms, "psi": _resolution(ms, "psi_deg"),
-                                        "boundary": bnd})
+                   measured={"types": [m["kind"] for m in ms],
+                             "psi_deg": fine["psi_travel_deg"]},
+                   note=note, evidence={"runs": ms, "psi": _resolution(ms, "psi_travel_deg"),
+                                        "boundary": bnd,
+                                        "work_precision": conv["work_precision"],
+                                        "convergence": {"orders": o, "note": conv["note"]}})
 
 
 def _boundary_note(b: dict) -> str:
@@ -332,32 +351,50 @@ def _types_text(rows: list[dict], key: str) -> str:
        "The opening angle psi of the triangular trace depends on delta as in the inset of "
        "Fig. 2 (alpha=0.15, beta=0.25).", "simulation")
 def check_opening_angle() -> Outcome:
-    rows = [r for r in sweep("delta")
-            if r["kind"] == "triangular" and r["psi_travel_deg"] is not None]
-    rows.sort(key=lambda r: r["delta0"])
+    rows = sorted((r for r in sweep("delta")
+                   if r["kind"] == "triangular" and r["psi_travel_deg"] is not None),
+                  key=lambda r: (r["delta0"], r["trigger_width"]))
+    for r in rows:
+        r["straight"] = _straight(r["psi_travel_deg"], r["psi_travel_curvature_deg"])
     ms = [measure(r) for r in paper_runs("A")]
     psi_dx = [m["psi_travel_deg"] for m in ms]
     err = abs(psi_dx[0] - psi_dx[-1]) if None not in (psi_dx[0], psi_dx[-1]) else math.nan
-    deltas = [r["delta0"] for r in rows]
-    psis = [r["psi_travel_deg"] for r in rows]
-    curv = [r["psi_travel_curvature_deg"] for r in rows]
-    increasing = len(psis) >= 2 and all(b - a > err for a, b in zip(psis, psis[1:], strict=False))
-    note = (f"Measured at h0 = 3 (point A's; the paper does not state h0), alpha = 0.15, beta = "
-            f"0.25, on 400 x 200 at dx = 1, when the front has run {TRAVEL:g} downhill of the "
-            f"trigger. Triangular for delta0 = {', '.join(f'{d:g}' for d in deltas)} (the band "
-            f"at h0 = 3 is 1.065 < delta0 < 1.27; below 1.2 the default trigger dies); psi = "
-            + ", ".join(f"{p:.1f}" for p in psis) + " deg, tip/front-half difference "
-            + ", ".join(f"{c:.1f}" for c in curv) + f" deg. Resolution: psi at delta0 = 1.2 is "
+    straight = [r for r in rows if r["straight"]]
+    curved = [r for r in rows if not r["straight"]]
+
+    def fmt(rs: list[dict]) -> str:
+        return ", ".join(f"{r['delta0']:g}: {r['psi_travel_deg']:.1f}"
+                         + ("" if r["trigger_width"] == 5.0 else f" (w {r['trigger_width']:g})")
+                         + ("" if r["straight"] else
+                            f" [halves differ {r['psi_travel_curvature_deg']:.0f}]")
+                         for r in rs)
+
+    straight_deltas = ", ".join(f"{r['delta0']:g}" for r in straight) or "none"
+    increasing = len(straight) >= 2 and all(
+        b["psi_travel_deg"] - a["psi_travel_deg"] > err
+        for a, b in zip(straight, straight[1:], strict=False))
+    note = (f"Measured at h0 = 3 (point A's; the paper does not state h0), alpha = 0.15, "
+            f"beta = 0.25, 400 x 200 at dx = 1, when the front has run {TRAVEL:g} downhill of "
+            "the trigger (traces of equal length; at equal time they differ in length). The "
+            "band at h0 = 3 is 1.065 < delta0 < 1.27. Triangular avalanches, psi in degrees by "
+            f"delta0: {fmt(rows)}. Straight-edged wedges (tip and front halves agree within "
+            f"psi/2) only at delta0 = {straight_deltas}"
+            "; elsewhere the edges curve (bell-shaped traces near h_c, tip set by the wider "
+            "trigger near h_s), so a single angle describes the trace only in that window. "
+            f"Resolution: psi at delta0 = 1.2 is "
             f"{', '.join('n/a' if v is None else f'{v:.1f}' for v in psi_dx)} deg at dx = 1, "
-            f"1/2, 1/3 (error of the dx = 1 sweep ~{err:.1f} deg). psi "
-            + ("increases with delta beyond that error" if increasing else
-               "does not increase monotonically beyond that error")
-            + ". The inset's values are not in the paper's source, so they cannot be "
-            "compared; the dependence is measured here. psi also grows in time while the "
-            "avalanche accelerates, so it is only defined at a stated time or travel.")
+            f"1/2, 1/3 (error of the dx = 1 sweep ~{err:.1f} deg). Where defined, psi "
+            + ("increases with delta0 beyond that error" if increasing else
+               "does not increase with delta0 beyond that error")
+            + ". The inset's values are not in the paper's source text, so they cannot be "
+            "compared: the dependence is measured here, with the h0 and the travel the "
+            "paper does not state (psi also grows in time while the avalanche accelerates).")
     return Outcome("refined", expected="psi(delta) of the inset (values not given)",
-                   measured={"delta0": deltas, "psi_deg": psis}, error=err, note=note,
-                   evidence={"sweep": rows, "psi_resolution_error_deg": err,
+                   measured={"delta0": [r["delta0"] for r in straight],
+                             "psi_deg": [r["psi_travel_deg"] for r in straight]},
+                   error=err, note=note,
+                   evidence={"sweep": rows, "curved": [r["delta0"] for r in curved],
+                             "psi_resolution_error_deg": err,
                              "psi_at_point_A": _resolution(ms, "psi_travel_deg"),
                              "increasing": increasing})
 
