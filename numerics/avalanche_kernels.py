@@ -62,14 +62,14 @@ OK, NONFINITE_A, NEGATIVE_A, NONFINITE_H, NONPOSITIVE_H, A_CAP = 0, 1, 2, 3, 4, 
 # ---------------------------------------------------------------------- cell arithmetic
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _poly_exp(z):
     """Degree-7 Taylor polynomial of e^z (round-off accurate for |z| < 1/64)."""
     return 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z * (
         1.0 / 120.0 + z * (1.0 / 720.0 + z * (1.0 / 5040.0)))))))
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _exp(z):
     """e^z: the Taylor polynomial for |z| < 1/64, else libm exp (scalar fix-up path)."""
     if abs(z) < EXP_POLY:
@@ -77,7 +77,7 @@ def _exp(z):
     return math.exp(z)
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _lam_b(hm1, hc, hp1, inv2dx, beta, delta0):
     """lambda(h, delta) and b(delta) of Eq. (12), delta = delta0 - beta h_x (central h_x)."""
     delta = delta0 - beta * (hp1 - hm1) * inv2dx
@@ -86,21 +86,21 @@ def _lam_b(hm1, hc, hp1, inv2dx, beta, delta0):
     return lam, b
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _b_only(hm1, hp1, inv2dx, beta, delta0):
     """b(delta) of Eq. (12) alone (as in _lam_b)."""
     delta = delta0 - beta * (hp1 - hm1) * inv2dx
     return (8.0 / (3.0 * PI)) * (2.0 - delta)
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _n_of_a(am1, ac, ap1, ad, au, idx2, idy2, b):
     """N(A) = lap A + b A^2 - c A^3 (Eq. 12 without the linear term); 5-point Laplacian."""
     lap = (am1 - 2.0 * ac + ap1) * idx2 + (ad - 2.0 * ac + au) * idy2
     return lap + b * ac * ac - C_CUBIC * ac * ac * ac
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _rhs(hp, ap, adn, aup, i, cst):
     """(lambda, N(A), A) of cell i from the padded rows hp, ap (index i + 2 is cell i) and
     the unpadded rows below / above (adn, aup)."""
@@ -111,7 +111,7 @@ def _rhs(hp, ap, adn, aup, i, cst):
     return lam, n, ac
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _check(a_new, h_new, scale, a_cap):
     """Scalar reference of the checks: (A, code) with round-off negatives clamped and
     A < TINY flushed; used to find the first bad cell of a flagged row."""
@@ -138,7 +138,7 @@ def _check(a_new, h_new, scale, a_cap):
 # ---------------------------------------------------------------------- row passes
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _ghosts(row, nx, periodic, ghost_lo):
     """Fill the two x ghost cells at each end of a padded row (cell i at index i + 2)."""
     if periodic:
@@ -153,14 +153,14 @@ def _ghosts(row, nx, periodic, ghost_lo):
         row[nx + 3] = row[nx + 1]
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _pad(src, dst, nx, periodic, ghost_lo):
     for i in range(nx):
         dst[i + 2] = src[i]
     _ghosts(dst, nx, periodic, ghost_lo)
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _fluxes(hp, ap, flux, nx, alpha, muscl):
     """flux[f] = J at the left face of cell f (f = 0..nx), J = alpha h_L^3 (A_{f-1} + A_f)/2,
     h_L = h_{f-1} (+ 1/2 minmod(h_{f-1} - h_{f-2}, h_f - h_{f-1}) if muscl)."""
@@ -179,90 +179,113 @@ def _fluxes(hp, ap, flux, nx, alpha, muscl):
             flux[f] = alpha * hl * hl * hl * (0.5 * (ap[f + 1] + ap[f + 2]))
 
 
-@njit(inline="always")
-def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, hout, nx, cst, explicit):
-    """Stage 1 on a row: A1 raw into araw, h1 into hout[i + 2], lambda(h0) into lam_out.
-    Lawson: A1 = e^{dt lam} (A + dt N); explicit: A1 = A + dt (lam A + N). Returns the count
-    of cells whose e^z needs the exact exp (|z| >= 1/64), 0 for explicit."""
+@njit(inline="always", error_model="numpy")
+def _ok(an, hn, scale, a_cap):
+    """The cell passes the checks (see _check; False for any NaN)."""
+    return ((an >= 0.0) | (an >= -ROUND * scale)) & (an <= a_cap) & (hn > 0.0) & (
+        hn < math.inf)
+
+
+@njit(inline="always", error_model="numpy")
+def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, aout, hout, nx, cst, a_cap,
+                  explicit):
+    """Stage 1 on a row: A1 raw into araw and flushed into aout[i + 2], h1 into hout[i + 2],
+    lambda(h0) into lam_out. Lawson: A1 = e^{dt lam} (A + dt N); explicit: A1 = A + dt (lam A +
+    N). Returns (count of cells whose e^z needs the exact exp, |z| >= 1/64 (0 for explicit),
+    count of bad cells)."""
     dt, rdx = cst[0], cst[1]
     nbig = 0
+    nbad = 0
     if explicit:
         for i in range(nx):
             lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
             lam_out[i] = lam
-            araw[i] = ac + dt * (lam * ac + n)
-            hout[i + 2] = hp[i + 2] - rdx * (flux[i + 1] - flux[i])
+            an = ac + dt * (lam * ac + n)
+            hn = hp[i + 2] - rdx * (flux[i + 1] - flux[i])
+            araw[i] = an
+            aout[i + 2] = an if an >= TINY else 0.0
+            hout[i + 2] = hn
+            nbad += not _ok(an, hn, ac, a_cap)
     else:
         for i in range(nx):
             lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
             lam_out[i] = lam
             z = dt * lam
             nbig += abs(z) >= EXP_POLY
-            araw[i] = _poly_exp(z) * (ac + dt * n)
-            hout[i + 2] = hp[i + 2] - rdx * (flux[i + 1] - flux[i])
-    return nbig
+            an = _poly_exp(z) * (ac + dt * n)
+            hn = hp[i + 2] - rdx * (flux[i + 1] - flux[i])
+            araw[i] = an
+            aout[i + 2] = an if an >= TINY else 0.0
+            hout[i + 2] = hn
+            nbad += not _ok(an, hn, ac, a_cap)
+    return nbig, nbad
 
 
-@njit(inline="always")
-def _fixup_stage1(hp, ap, adn, aup, araw, nx, cst):
+@njit(inline="always", error_model="numpy")
+def _fixup_stage1(hp, ap, adn, aup, lam_out, araw, nx, cst):
     """Scalar pass: cells with |dt lam| >= 1/64 recomputed with libm exp."""
     dt = cst[0]
     for i in range(nx):
-        lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
-        z = dt * lam
-        if abs(z) >= EXP_POLY:
-            araw[i] = _exp(z) * (ac + dt * n)
+        if abs(dt * lam_out[i]) >= EXP_POLY:
+            lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+            araw[i] = _exp(dt * lam) * (ac + dt * n)
 
 
-@njit(inline="always")
-def _cells_stage2(hp, ap, adn, aup, flux, lam0, ab, hb, araw, hout, nx, cst):
+@njit(inline="always", error_model="numpy")
+def _cells_stage2(hp, ap, adn, aup, flux, lam0, ab, hb, lam1, araw, aout, hout, nx, cst,
+                  a_cap):
     """Stage 2 on a row: A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2}
-    (A1 + dt N(A1)) raw into araw, h2 = 1/2 h0 + 1/2 (h1 - dt/dx (J+ - J-)) into hout[i + 2].
-    Returns the count of cells needing the exact exp."""
+    (A1 + dt N(A1)) raw into araw and flushed into aout[i + 2], h2 = 1/2 h0 + 1/2 (h1 -
+    dt/dx (J+ - J-)) into hout[i + 2], lambda(h1) into lam1. Returns (count of cells needing
+    the exact exp, count of bad cells)."""
     dt, rdx = cst[0], cst[1]
     nbig = 0
+    nbad = 0
     for i in range(nx):
         lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
         l0 = lam0[i]
+        lam1[i] = lam
         z1 = 0.5 * dt * (l0 + lam)
         z2 = 0.5 * dt * (lam - l0)
         nbig += (abs(z1) >= EXP_POLY) | (abs(z2) >= EXP_POLY)
-        araw[i] = 0.5 * _poly_exp(z1) * ab[i] + 0.5 * _poly_exp(z2) * (ac + dt * n)
-        hout[i + 2] = 0.5 * hb[i] + 0.5 * (hp[i + 2] - rdx * (flux[i + 1] - flux[i]))
-    return nbig
+        a0 = ab[i]
+        an = 0.5 * _poly_exp(z1) * a0 + 0.5 * _poly_exp(z2) * (ac + dt * n)
+        hn = 0.5 * hb[i] + 0.5 * (hp[i + 2] - rdx * (flux[i + 1] - flux[i]))
+        araw[i] = an
+        aout[i + 2] = an if an >= TINY else 0.0
+        hout[i + 2] = hn
+        nbad += not _ok(an, hn, ac if ac > a0 else a0, a_cap)
+    return nbig, nbad
 
 
-@njit(inline="always")
-def _fixup_stage2(hp, ap, adn, aup, lam0, ab, araw, nx, cst):
+@njit(inline="always", error_model="numpy")
+def _fixup_stage2(hp, ap, adn, aup, lam0, ab, lam1, araw, nx, cst):
+    """Scalar pass: cells with |z1| or |z2| >= 1/64 recomputed with libm exp."""
     dt = cst[0]
     for i in range(nx):
-        lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
-        l0 = lam0[i]
-        z1 = 0.5 * dt * (l0 + lam)
-        z2 = 0.5 * dt * (lam - l0)
-        if abs(z1) >= EXP_POLY or abs(z2) >= EXP_POLY:
+        l0, l1 = lam0[i], lam1[i]
+        if abs(0.5 * dt * (l0 + l1)) >= EXP_POLY or abs(0.5 * dt * (l1 - l0)) >= EXP_POLY:
+            lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+            z1 = 0.5 * dt * (l0 + lam)
+            z2 = 0.5 * dt * (lam - l0)
             araw[i] = 0.5 * _exp(z1) * ab[i] + 0.5 * _exp(z2) * (ac + dt * n)
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _flush(araw, hout, scale_a, scale_b, aout, nx, a_cap):
     """aout[i + 2] = araw[i], flushed to 0 below TINY; returns the number of bad cells
     (non-finite A or h, A < -ROUND scale, h <= 0, A > a_cap), scale = max(scale_a[i + 2],
-    scale_b[i]) (the local A scale: A0 and, in stage 2, A1)."""
+    scale_b[i]) (the local A scale: A0 and, in stage 2, A1). Re-run after a fix-up."""
     nbad = 0
     for i in range(nx):
         an = araw[i]
-        hn = hout[i + 2]
         sa, sb = scale_a[i + 2], scale_b[i]
-        scale = sa if sa > sb else sb
-        ok = ((an >= 0.0) | (an >= -ROUND * scale)) & (an <= a_cap) & (hn > 0.0) & (
-            hn < math.inf)
-        nbad += not ok
+        nbad += not _ok(an, hout[i + 2], sa if sa > sb else sb, a_cap)
         aout[i + 2] = an if an >= TINY else 0.0
     return nbad
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
     """Scalar re-scan of a flagged row: (code, column) of its first bad cell."""
     for i in range(nx):
@@ -274,7 +297,7 @@ def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
             return
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _rates_row(ap, hp, rbuf, sbuf, nx, rc):
     """Step-limit data of each cell of a padded row (state after a step): the reaction-
     diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A) (explicit: - lambda inside the max)
@@ -303,7 +326,7 @@ def _rates_row(ap, hp, rbuf, sbuf, nx, rc):
             sbuf[i] = 0.0 if zero else s
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _row_max(buf, ibuf, nx):
     """max of buf (values >= +0 or NaN; NaN wins) by the integer order of the bit patterns
     (ibuf = buf.view(int64)): a vectorizable integer reduction, exact."""
@@ -319,7 +342,7 @@ def _row_max(buf, ibuf, nx):
     return buf[nx]
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j):
     if rates_out.shape[0] == 0:
         return
@@ -328,18 +351,18 @@ def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j):
     rates_out[j, 1] = _row_max(sbuf, sibuf, nx)
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _consts(dt, dx, dy, beta, delta0):
     """(dt, dt/dx, 1/dx^2, 1/dy^2, 1/(2 dx), beta, delta0) read by the row passes."""
     return (dt, dt / dx, 1.0 / (dx * dx), 1.0 / (dy * dy), 0.5 / dx, beta, delta0)
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _rate_consts(dx, dy, beta, delta0, alpha, explicit):
     return (2.0 / (dx * dx) + 2.0 / (dy * dy), 0.5 / dx, beta, delta0, alpha, explicit)
 
 
-@njit(inline="always")
+@njit(inline="always", error_model="numpy")
 def _stage1_row(a0, h0, k, ny, nx, periodic, h_in, alpha, muscl, a_cap, cst, explicit,
                 hp, ap, flux, araw, lam_out, a_out, h_out, zeros, row_bad, row_flux, own):
     """Stage 1 of row k (taken modulo ny) of (a0, h0) into the padded rows a_out, h_out and
@@ -350,11 +373,11 @@ def _stage1_row(a0, h0, k, ny, nx, periodic, h_in, alpha, muscl, a_cap, cst, exp
     _pad(h0[kk], hp, nx, periodic, h_in)
     _pad(a0[kk], ap, nx, periodic, 0.0)
     _fluxes(hp, ap, flux, nx, alpha, muscl)
-    nbig = _cells_stage1(hp, ap, a0[km], a0[kp], flux, lam_out, araw, h_out, nx, cst,
-                         explicit)
+    nbig, nbad = _cells_stage1(hp, ap, a0[km], a0[kp], flux, lam_out, araw, a_out, h_out, nx,
+                               cst, a_cap, explicit)
     if nbig > 0:
-        _fixup_stage1(hp, ap, a0[km], a0[kp], araw, nx, cst)
-    nbad = _flush(araw, h_out, ap, zeros, a_out, nx, a_cap)
+        _fixup_stage1(hp, ap, a0[km], a0[kp], lam_out, araw, nx, cst)
+        nbad = _flush(araw, h_out, ap, zeros, a_out, nx, a_cap)
     _ghosts(a_out, nx, periodic, 0.0)
     _ghosts(h_out, nx, periodic, h_in)
     if own:
@@ -369,7 +392,7 @@ def _stage1_row(a0, h0, k, ny, nx, periodic, h_in, alpha, muscl, a_cap, cst, exp
 # ---------------------------------------------------------------------- kernels
 
 
-@njit(parallel=True, fastmath=False, cache=True)
+@njit(parallel=True, fastmath=False, cache=True, error_model="numpy")
 def step_single(a0, h0, a1, h1, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap,
                 explicit, row_bad, row_flux, rates_out, nblocks):
     """One single-stage step (a0, h0) -> (a1, h1): Lawson-Euler A1 = e^{dt lam0} (A0 +
@@ -397,7 +420,7 @@ def step_single(a0, h0, a1, h1, dt, dx, dy, alpha, beta, delta0, h_in, periodic,
             _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j)
 
 
-@njit(parallel=True, fastmath=False, cache=True)
+@njit(parallel=True, fastmath=False, cache=True, error_model="numpy")
 def step_ssprk2(a0, h0, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap,
                 row_bad1, row_flux1, row_bad2, row_flux2, rates_out, nblocks):
     """One integrating-factor SSP-RK2 step (a0, h0) -> (a2, h2) (see numerics.avalanche), the
@@ -409,7 +432,7 @@ def step_ssprk2(a0, h0, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, periodic,
     for blk in prange(nblocks):
         r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
         hp, ap = np.empty(nx + 4), np.empty(nx + 4)
-        flux, araw = np.empty(nx + 1), np.empty(nx)
+        flux, araw, lam1 = np.empty(nx + 1), np.empty(nx), np.empty(nx)
         zeros = np.zeros(nx)
         a1r, h1r, l0r = np.empty((3, nx + 4)), np.empty((3, nx + 4)), np.empty((3, nx))
         a_out, h_out = np.empty(nx + 4), np.empty(nx + 4)
@@ -428,11 +451,11 @@ def step_ssprk2(a0, h0, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, periodic,
             a1p, h1p = a1r[sj], h1r[sj]
             _fluxes(h1p, a1p, flux, nx, alpha, muscl)
             adn, aup = a1r[sm, 2:nx + 2], a1r[s, 2:nx + 2]
-            nbig = _cells_stage2(h1p, a1p, adn, aup, flux, l0r[sj], a0[j], h0[j], araw, h_out,
-                                 nx, cst)
+            nbig, nbad = _cells_stage2(h1p, a1p, adn, aup, flux, l0r[sj], a0[j], h0[j], lam1,
+                                       araw, a_out, h_out, nx, cst, a_cap)
             if nbig > 0:
-                _fixup_stage2(h1p, a1p, adn, aup, l0r[sj], a0[j], araw, nx, cst)
-            nbad = _flush(araw, h_out, a1p, a0[j], a_out, nx, a_cap)
+                _fixup_stage2(h1p, a1p, adn, aup, l0r[sj], a0[j], lam1, araw, nx, cst)
+                nbad = _flush(araw, h_out, a1p, a0[j], a_out, nx, a_cap)
             row_bad2[j, 0] = OK
             row_bad2[j, 1] = -1
             if nbad > 0:
@@ -447,7 +470,7 @@ def step_ssprk2(a0, h0, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, periodic,
             _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j)
 
 
-@njit(parallel=True, fastmath=False, cache=True)
+@njit(parallel=True, fastmath=False, cache=True, error_model="numpy")
 def rates(a, h, dx, dy, beta, delta0, h_in, periodic, alpha, explicit, rates_out, nblocks):
     """Per-row step-limit data of an arbitrary state, one read-only pass: rates_out[j] = (max
     reaction-diffusion rate, max advection speed) of row j, as fused into the step kernels."""
@@ -464,7 +487,7 @@ def rates(a, h, dx, dy, beta, delta0, h_in, periodic, alpha, explicit, rates_out
             _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rate_columns(a, h, j, dx, dy, beta, delta0, h_in, periodic, alpha, explicit):
     """(column of the largest rate, column of the largest speed) of row j, the first column
     winning ties and column 0 where no cell exceeds the floor (for DtLimits.where_*)."""
