@@ -41,6 +41,7 @@ import math
 import os
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -58,8 +59,10 @@ _SOURCES = ("numerics/avalanche.py", "numerics/avalanche_kernels.py",
 _ROOT = Path(__file__).resolve().parent.parent
 
 
+@lru_cache(maxsize=1)
 def simulator_version() -> str:
-    """Hash of the source files a cached run depends on (see the module docstring)."""
+    """Hash of the source files a cached run depends on (see the module docstring), read
+    once per process: the code this process imported is the code that runs."""
     digest = hashlib.sha256()
     for rel in _SOURCES:
         digest.update(rel.encode())
