@@ -1,5 +1,5 @@
 # Two commands do all the set-up on a machine that has only python3:
-#   make reproduce   venv + install + whole verification suite + report/
+#   make reproduce   venv + install + whole verification suite + figures into report/
 #   make test        venv + install + pytest
 PYTHON ?= python3
 VENV   := .venv
@@ -18,6 +18,7 @@ $(STAMP): pyproject.toml | $(BIN)/python
 
 reproduce: $(STAMP)
 	$(BIN)/avalanches verify --report report
+	$(BIN)/avalanches figures --report report
 
 test: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q

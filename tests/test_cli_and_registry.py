@@ -77,9 +77,9 @@ def test_theory_hs_bad_delta_says_the_valid_range(capsys):
     assert "delta > 1/2" in capsys.readouterr().err
 
 
-def test_later_subcommands_say_they_are_not_there_yet(capsys):
-    assert main(["figures"]) == 2
-    assert "issue #5" in capsys.readouterr().err
+def test_figures_unknown_name_is_refused(capsys):
+    assert main(["figures", "no-such-figure", "--report", "unused"]) == 2
+    assert "unknown figure" in capsys.readouterr().err
 
 
 def test_supporting_checks_merge_to_the_least_favourable_verdict():

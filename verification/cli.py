@@ -95,12 +95,30 @@ def _cmd_theory(args: argparse.Namespace) -> int:
     return 0
 
 
-def _not_yet(name: str, issue: int):
-    def cmd(args: argparse.Namespace) -> int:
-        print(f"avalanches {name}: not available yet (planned in issue #{issue})", file=sys.stderr)
-        return 2
+def _cmd_figures(args: argparse.Namespace) -> int:
+    from pathlib import Path
 
-    return cmd
+    from figures import registry as F
+
+    if args.list:
+        for name in F.MODULES:
+            f = F.get(name)
+            print(f"{name:24s} {f.needs:14s} {f.title}")
+        return 0
+    try:
+        made = F.make(args.names, args.report)
+    except KeyError as exc:
+        print(f"avalanches figures: {exc.args[0]}", file=sys.stderr)
+        return 2
+    index = Path(args.report) / "index.md"
+    if index.exists():  # show each figure under the claims it supports
+        from .report import atomic_write_text
+
+        atomic_write_text(index, F.link_figures(index.read_text(encoding="utf-8"), made,
+                                                Path(args.report)))
+    for name, paths in made.items():
+        print(f"[figures] {name}: {', '.join(str(p) for p in paths)}", file=sys.stderr)
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -131,8 +149,11 @@ def build_parser() -> argparse.ArgumentParser:
     from .simulate import add_parser as _add_simulate
 
     _add_simulate(sub)
-    fig = sub.add_parser("figures", help="(issue #5) regenerate the figures")
-    fig.set_defaults(fn=_not_yet("figures", 5))
+    fig = sub.add_parser("figures", help="regenerate the figures into REPORT/figures/")
+    fig.add_argument("names", nargs="*", metavar="NAME", help="figures to make (default all)")
+    fig.add_argument("--report", default="report", help="report folder (default: report)")
+    fig.add_argument("--list", action="store_true", help="list the figures and exit")
+    fig.set_defaults(fn=_cmd_figures)
     return p
 
 

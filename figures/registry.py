@@ -1,0 +1,104 @@
+"""The figures registry: every figure of the paper and beside it, with what it needs.
+
+A figure module registers ``make(outdir) -> list[Path]`` with :func:`figure`, naming the
+claims it supports (the report links the figure under them) and what it computes from
+(``needs``): "theory" (sympy/mpmath only), "rho simulator" (1D/2D runs of Eq. 4), "A-h runs"
+(the cached avalanche runs of :mod:`verification.avalanche_runs`) or "report" (data a claim
+check wrote into report/claims.json). :func:`make` imports only the modules of the figures
+asked for, so one figure alone runs only its own dependencies.
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+NEEDS = ("theory", "rho simulator", "A-h runs", "report")
+
+#: figure name -> the module (in figures/) that defines it; imported on demand
+MODULES: dict[str, str] = {
+    "geometry": "geometry",
+}
+
+
+@dataclass(frozen=True)
+class Figure:
+    name: str
+    title: str
+    claims: tuple[str, ...]
+    needs: str
+    make: Callable[[Path], list[Path]]
+
+
+FIGURES: dict[str, Figure] = {}
+
+
+def figure(name: str, title: str, claims: Iterable[str] = (), needs: str = "theory"):
+    """Decorator: register ``make(outdir) -> [png, pdf]`` as figure ``name``."""
+    if needs not in NEEDS:
+        raise ValueError(f"needs must be one of {NEEDS}, got {needs!r}")
+
+    def wrap(fn: Callable[[Path], list[Path]]) -> Callable[[Path], list[Path]]:
+        if name in FIGURES:
+            raise ValueError(f"figure {name!r} registered twice")
+        FIGURES[name] = Figure(name, title, tuple(claims), needs, fn)
+        return fn
+
+    return wrap
+
+
+def get(name: str) -> Figure:
+    """The registered figure ``name`` (importing only its module)."""
+    if name not in MODULES:
+        raise KeyError(f"unknown figure {name!r}; known: {', '.join(sorted(MODULES))}")
+    importlib.import_module(f"figures.{MODULES[name]}")
+    return FIGURES[name]
+
+
+def make(names: Iterable[str] | None, outdir: str | Path) -> dict[str, list[Path]]:
+    """Write the figures ``names`` (all when None) into ``outdir``; name -> files."""
+    names = list(MODULES) if not names else list(names)
+    unknown = [n for n in names if n not in MODULES]
+    if unknown:
+        raise KeyError(f"unknown figure(s) {unknown}; known: {', '.join(sorted(MODULES))}")
+    out = Path(outdir)
+    return {n: get(n).make(out) for n in names}
+
+
+_HEADING = re.compile(r"^### `([^`]+)` \(")
+
+
+def link_figures(index_md: str, made: dict[str, list[Path]], rel_to: Path) -> str:
+    """index.md with each made figure's PNG shown under the claims it supports (after the
+    claim's note, before the next heading); earlier figure links are replaced."""
+    by_claim: dict[str, list[Path]] = {}
+    for name, paths in made.items():
+        for c in FIGURES[name].claims:
+            by_claim.setdefault(c, []).extend(p for p in paths if p.suffix == ".png")
+    lines: list[str] = []
+    skip_blank = False
+    for ln in index_md.splitlines():  # drop earlier links with the blank line after each
+        if ln.startswith("![figure "):
+            skip_blank = True
+            continue
+        if not (skip_blank and ln == ""):
+            lines.append(ln)
+        skip_blank = False
+    out: list[str] = []
+    current = None
+
+    def flush() -> None:
+        for p in by_claim.get(current, []):
+            out.extend([f"![figure {p.stem}]({p.relative_to(rel_to).as_posix()})", ""])
+
+    for ln in lines:
+        m = _HEADING.match(ln)
+        if m:
+            flush()
+            current = m.group(1)
+        out.append(ln)
+    flush()
+    return "\n".join(out) + "\n"

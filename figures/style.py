@@ -1,0 +1,51 @@
+"""One look for every figure: legible fonts, colour-blind-safe colours, grey-readable maps,
+and atomic PNG + PDF output."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+#: Okabe-Ito: distinguishable by colour-blind readers, and by lightness in grey
+COLORS = ("#000000", "#E69F00", "#56B4E9", "#009E73", "#0072B2", "#D55E00", "#CC79A7",
+          "#F0E442")
+MARKERS = "osD^v<>p"
+H_CMAP = "gray"      # the paper's: white for the maximum of h, black for the minimum
+A_CMAP = "cividis"   # monotone in lightness, colour-blind safe
+
+RC = {"font.size": 10, "axes.labelsize": 10, "axes.titlesize": 10, "legend.fontsize": 8,
+      "xtick.labelsize": 9, "ytick.labelsize": 9, "figure.dpi": 100, "savefig.dpi": 150,
+      "axes.prop_cycle": matplotlib.cycler(color=COLORS), "savefig.bbox": "tight"}
+
+
+def new(*args, **kw):
+    """plt.subplots under the figures' rcParams."""
+    with plt.rc_context(RC):
+        return plt.subplots(*args, **kw)
+
+
+def save(fig, outdir: str | Path, name: str) -> list[Path]:
+    """Write outdir/figures/<name>.png and .pdf atomically; close the figure."""
+    folder = Path(outdir) / "figures"
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    with plt.rc_context(RC):
+        for ext in ("png", "pdf"):
+            path = folder / f"{name}.{ext}"
+            fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=f".{ext}")
+            os.close(fd)
+            try:
+                fig.savefig(tmp, format=ext)
+                os.replace(tmp, path)
+            except BaseException:
+                Path(tmp).unlink(missing_ok=True)
+                raise
+            paths.append(path)
+    plt.close(fig)
+    return paths
