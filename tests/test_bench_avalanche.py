@@ -72,9 +72,38 @@ def test_bench_triad_floor(benchmark, floor):
               f"(4 arrays) {floor * 1e3:.3f} ms")
 
 
+def _run_step(sim: Simulator, s: State):
+    """What Simulator.run does per step: dt from the fused step-limit data, the step into one
+    of two array pairs, the mass. Returns the function to benchmark."""
+    sim.step(s, 1e-6)  # fills the fused limit data (rates of a state ~ s)
+    pairs = [(np.empty_like(s.A), np.empty_like(s.h)) for _ in range(2)]
+    k = [0]
+
+    def one_step() -> State:
+        dt_rd, dt_adv, _, _ = sim._dt_from_rows(s, sim._next_rates)
+        k[0] += 1
+        out = sim._step_into(s, min(dt_rd, dt_adv), *pairs[k[0] % 2])
+        sim.mass(out)
+        return out
+
+    return one_step
+
+
 @pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
 def test_bench_step_flowing(benchmark, floor, scheme):
-    """One step as Simulator.run takes it (step-limit pass + step) on the flowing state."""
+    """One step as Simulator.run takes it (fused step limits, two alternating array pairs,
+    mass) on the flowing state."""
+    p = _params()
+    sim = Simulator(p, scheme)
+    s = _flowing_state(p)
+    out = benchmark(_run_step(sim, s))
+    assert out.A.shape == (NY, NX) and out.A.min() >= 0 and out.h.min() > 0
+    _record(benchmark, f"ours {scheme}", floor)
+
+
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "euler"])
+def test_bench_public_step(benchmark, floor, scheme):
+    """The public Simulator.step (new arrays each call) plus dt_limits (its own pass)."""
     p = _params()
     sim = Simulator(p, scheme)
     s = _flowing_state(p)
@@ -85,42 +114,25 @@ def test_bench_step_flowing(benchmark, floor, scheme):
         return sim.step(s, dt)
 
     out = benchmark(one_step)
-    assert out.A.shape == (NY, NX) and out.A.min() >= 0 and out.h.min() > 0
-    _record(benchmark, f"ours {scheme}", floor)
-
-
-def test_bench_step_only_euler(benchmark, floor):
-    """Our "euler" step without the step-limit pass: what the py-pde peer does per step."""
-    p = _params()
-    sim = Simulator(p, "euler")
-    s = _flowing_state(p)
-    dt = sim.stable_dt(s)
-    out = benchmark(sim.step, s, dt)
     assert out.A.min() >= 0
-    _record(benchmark, "ours euler step only", floor)
+    _record(benchmark, f"ours {scheme} step() + dt_limits()", floor)
 
 
 def test_bench_step_trigger(benchmark, floor):
-    """One if-ssprk2 step (with its limits) on the initial trigger state (A = 0 on most
-    of the grid)."""
+    """One if-ssprk2 step of run() on the initial trigger state (A = 0 on most of the grid)."""
     p = _params()
     sim = Simulator(p)
     s = initial_state(p)
-    dt = sim.stable_dt(s)
-
-    def one_step() -> State:
-        sim.dt_limits(s)
-        return sim.step(s, dt)
-
-    out = benchmark(one_step)
+    out = benchmark(_run_step(sim, s))
     assert out.A.shape == (NY, NX)
     _record(benchmark, "ours if-ssprk2 trigger", floor)
 
 
 def test_bench_pypde_peer_step(benchmark, floor):
     """py-pde's compiled explicit Euler step of the same equations, grid and dt as our
-    "euler" (numerics.avalanche_pypde); its setup (numba compilation) is excluded from the
-    timing and reported as extra_info["setup_seconds"]."""
+    "euler" (numerics.avalanche_pypde; py-pde's own fixed-dt loop, no step-limit pass, which
+    ours includes); its setup (numba compilation) is excluded from the timing and reported
+    as extra_info["setup_seconds"]."""
     if benchmark.disabled:
         pytest.skip("py-pde peer timing only under `make bench` (compiling it takes ~20 s; "
                     "its correctness is tests/test_avalanche_pypde.py)")
@@ -135,11 +147,11 @@ def test_bench_pypde_peer_step(benchmark, floor):
     assert np.all(np.isfinite(runner.fields.data))
     _record(benchmark, "py-pde euler", floor)
     benchmark.extra_info["setup_seconds"] = runner.setup_seconds
-    ours = _RESULTS.get("ours euler step only")
     msg = f"py-pde setup (compilation) {runner.setup_seconds:.1f} s"
-    if ours is not None:
-        benchmark.extra_info["speedup_of_ours"] = _RESULTS["py-pde euler"] / ours
-        msg += f"; ours (euler, step only) is {_RESULTS['py-pde euler'] / ours:.1f} x faster"
+    for key in ("ours euler", "ours euler step() + dt_limits()"):
+        if key in _RESULTS:
+            benchmark.extra_info[f"speedup of {key}"] = _RESULTS["py-pde euler"] / _RESULTS[key]
+            msg += f"; {key}: {_RESULTS['py-pde euler'] / _RESULTS[key]:.1f} x faster"
     print(msg)
 
 
@@ -151,14 +163,14 @@ def test_bench_point_a_full_run(benchmark, floor):
     p = _params()
     sim = Simulator(p)
     binding: dict[str, int] = {"reaction-diffusion": 0, "advection": 0}
-    orig = sim.dt_limits
+    orig = sim._dt_from_rows  # run() takes each step's dt from it
 
-    def counting_limits(state: State):
-        lim = orig(state)
-        binding[lim.binding] += 1
-        return lim
+    def counting(state: State, rows: np.ndarray):
+        out = orig(state, rows)
+        binding["reaction-diffusion" if out[0] <= out[1] else "advection"] += 1
+        return out
 
-    sim.dt_limits = counting_limits  # type: ignore[method-assign]
+    sim._dt_from_rows = counting  # type: ignore[method-assign]
     r = benchmark.pedantic(sim.run, args=(initial_state(p), 250.0), rounds=1, iterations=1)
     assert r.final.t == 250.0 and math.isfinite(float(r.final.A.max()))
     benchmark.extra_info.update({"n_steps": r.n_steps, "wall_time": r.wall_time,
