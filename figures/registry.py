@@ -21,6 +21,13 @@ NEEDS = ("theory", "rho simulator", "A-h runs", "report")
 #: figure name -> the module (in figures/) that defines it; imported on demand
 MODULES: dict[str, str] = {
     "geometry": "geometry",
+    "stability-diagram": "stability_diagram",
+    "front-speed": "front_speed",
+    "hs-asymptotics": "hs_curves",
+    "hc-minus-hs": "hs_curves",
+    "velocity-profiles": "flow_profiles",
+    "mean-velocity": "flow_profiles",
+    "pouliquen": "flow_profiles",
 }
 
 

@@ -1,0 +1,225 @@
+"""The theory figures of issue #5 (Fig. 2 and the figures beside it): the numbers behind each
+figure, not its pixels, and that each make() writes PNG + PDF. Small sample counts throughout;
+the A-h sweep behind Fig. 2's inset is replaced by a stand-in (it is ~40 cached runs)."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import theory
+from figures import registry as F
+
+
+def _written(paths: list[Path], stem: str) -> None:
+    assert sorted(p.suffix for p in paths) == [".pdf", ".png"]
+    assert all(p.stem == stem and p.parent.name == "figures" for p in paths)
+    assert all(p.exists() and p.stat().st_size > 1000 for p in paths)
+
+
+def test_modules_register_and_import_without_numba():
+    """Importing the figure modules pulls in no simulator: each imports what it needs when
+    its data are computed."""
+    code = ("import sys\n"
+            "import figures.stability_diagram, figures.front_speed, figures.hs_curves, "
+            "figures.flow_profiles\n"
+            "bad = [m for m in ('numba', 'numerics', 'verification') if m in sys.modules]\n"
+            "assert not bad, bad\n")
+    subprocess.run([sys.executable, "-c", code], check=True)
+    mine = {"stability-diagram": "A-h runs", "front-speed": "rho simulator",
+            "hs-asymptotics": "theory", "hc-minus-hs": "theory",
+            "velocity-profiles": "theory", "mean-velocity": "theory", "pouliquen": "theory"}
+    from verification.registry import REGISTRY, load_all
+
+    load_all()
+    for name, needs in mine.items():
+        f = F.get(name)
+        assert f.needs == needs and f.claims
+        assert all(c in REGISTRY for c in f.claims), (name, f.claims)
+
+
+# ------------------------------------------------------------------ h_s near 1/2 and near 2
+
+
+def test_hs_asymptotics_data_and_files(tmp_path):
+    from figures import hs_curves as H
+    from theory import asymptotics as asy
+
+    d = H.asymptotics_data(eps_min=1e-6, eps_max=0.5, n=5)
+    for e, hs in zip(d["eps"], d["h_s"], strict=True):
+        assert hs == theory.existence_limit(0.5 + e).h_s
+    assert d["constant"] == pytest.approx(math.sqrt(2) * math.log(12), rel=1e-15)
+    assert d["constant_expr"] == "sqrt(2)*log(12)"  # the derived constant, not a fit
+    np.testing.assert_allclose(d["asymptote"], -math.sqrt(2) * np.log(d["eps"])
+                               + math.sqrt(2) * math.log(12), rtol=1e-15)
+    np.testing.assert_allclose(d["asymptote2"],
+                               [asy.hs_near_half(0.5 + e, 2) for e in d["eps"]], rtol=1e-15)
+    # the asymptote is approached: remainder ~ (2 sqrt 6/3) sqrt(eps) at the smallest eps
+    assert abs(d["h_s"][0] - d["asymptote"][0]) == pytest.approx(
+        2 * math.sqrt(6) / 3 * math.sqrt(d["eps"][0]), rel=1e-2)
+    _written(F.get("hs-asymptotics").make(tmp_path, eps_min=1e-6, eps_max=0.5, n=5),
+             "hs-asymptotics")
+
+
+def test_hc_minus_hs_data_and_files(tmp_path):
+    from figures import hs_curves as H
+
+    d = H.gap_data(two_minus_min=1e-3, two_minus_max=0.5, n=4)
+    x = d["two_minus_delta"]
+    for xi, g in zip(x, d["gap"], strict=True):
+        assert g == theory.neutral_curve(2 - xi) - theory.existence_limit(2 - xi).h_s
+    assert d["coefficient"] == pytest.approx(16 / (27 * math.pi), rel=1e-15)
+    np.testing.assert_allclose(d["prediction"], 16 / (27 * math.pi) * x**2, rtol=1e-15)
+    assert d["gap"][0] / x[0] ** 2 == pytest.approx(d["coefficient"], rel=2e-3)
+    assert d["gap_above"] == [0.0] * len(d["delta_above"])  # h_s = h_c for delta >= 2
+    _written(F.get("hc-minus-hs").make(tmp_path, two_minus_max=0.5, n=4), "hc-minus-hs")
+
+
+# ------------------------------------------------------------------ front speed
+
+SMALL_RUN = {"n": 150, "length": 80.0, "t_end": 30.0}
+SMALL_OUT = {"n": 520, "t_end": 20.0}
+
+
+def test_front_speed_points_come_from_the_simulator(tmp_path):
+    from figures import front_speed as FS
+    from numerics import rho_equation as rhoeq
+    from theory.front import selected_front_speed
+
+    d = FS.data(deltas_in=(0.3,), deltas_out=(1.3,), run=SMALL_RUN, run_out=SMALL_OUT)
+    th = d["theory"]
+    np.testing.assert_array_equal(th["V_in"], theory.front_speed(th["delta_in"]))
+    (row,) = d["inside"]
+    assert row["delta"] == 0.3 and row["scheme"] == "compact" and row["stepper"] == "rk4"
+    again = rhoeq.measure_front_speed(0.3, n=row["n"], length=row["length"],
+                                      t_end=row["t_end"], scheme="compact", stepper="rk4")
+    assert row["V"] == again.V  # the plotted point is the simulator's, at the stated delta
+    assert row["V"] == pytest.approx(theory.front_speed(0.3), abs=1e-3)
+    (out,) = d["outside"]
+    assert out["delta"] == 1.3 and out["regime"] == "pushed"
+    assert out["selected"] == pytest.approx(float(selected_front_speed(1.3)))
+    assert out["measured"] == pytest.approx(out["selected"], abs=2e-2)
+    _written(F.get("front-speed").make(tmp_path, deltas_in=(0.3,), deltas_out=(),
+                                       run=SMALL_RUN), "front-speed")
+
+
+# ------------------------------------------------------------------ Fig. 2
+
+
+def _fake_sweep(kind: str) -> list[dict]:
+    assert kind == "delta"
+
+    def row(d, kind, psi, curv, w=5.0):
+        return {"delta0": d, "h0": 3.0, "kind": kind, "psi_travel_deg": psi,
+                "psi_travel_curvature_deg": curv, "trigger_width": w, "straight": None}
+
+    return [row(1.22, "triangular", 20.0, -3.0), row(1.20, "triangular", 12.0, 1.0),
+            row(1.16, "triangular", 4.0, 8.0, 15.0), row(1.10, "none", None, None),
+            row(1.28, "uphill", 30.0, 1.0), row(1.26, "triangular", None, None)]
+
+
+def test_stability_diagram_data(monkeypatch):
+    from figures import stability_diagram as SD
+    from verification.claims import avalanches as av
+    from verification.claims import sim_stability as ss
+
+    c = SD.curves(n=7)
+    for dl, hs in zip(c["delta_hs"], c["h_s"], strict=True):
+        assert hs == theory.existence_limit(dl).h_s
+    for dl, hc in zip(c["delta_hc"], c["h_c"], strict=True):
+        assert hc == theory.neutral_curve(dl)
+    assert c["h_s"].max() >= SD.H_RANGE[1] and c["h_c"].max() >= SD.H_RANGE[1]
+
+    pts = SD.sim_points(deltas=(1.2,))
+    assert [p["h"] for p in pts] == ss.diagram_depths(1.2)
+    assert [p["observed"] for p in pts] == ["static only", "bistable", "flow only"]
+    assert all(p["observed"] == p["predicted"] for p in pts)
+    ref = ss.classify(1.2, pts[1]["h"])
+    assert pts[1]["large_rho0"] == ref.large_rho0 and pts[1]["small_rho0"] == ref.small_rho0
+
+    monkeypatch.setattr(av, "sweep", _fake_sweep)
+    ins = SD.inset_data()
+    rows = ins["rows"]
+    assert [r["delta0"] for r in rows] == [1.16, 1.20, 1.22]  # triangular with psi, sorted
+    assert [r["straight"] for r in rows] == [False, True, True]  # 8 > 4/2; |1| < 6; |-3| < 10
+    assert [r["psi_deg"] for r in rows] == [4.0, 12.0, 20.0]
+    assert ins["alpha"] == 0.15 and ins["beta"] == 0.25
+
+
+def test_stability_diagram_files(tmp_path, monkeypatch):
+    from verification.claims import avalanches as av
+
+    monkeypatch.setattr(av, "sweep", _fake_sweep)
+    f = F.get("stability-diagram")
+    assert f.needs == "A-h runs" and "opening-angle" in f.claims
+    _written(f.make(tmp_path, deltas=(2.5,), n_curve=12), "fig2-stability-diagram")
+    _written(f.make(tmp_path / "no-inset", deltas=(), n_curve=12, inset=False),
+             "fig2-stability-diagram")
+
+
+# ------------------------------------------------------------------ flow
+
+
+def test_velocity_profiles_data_and_files(tmp_path):
+    from figures import flow_profiles as FP
+    from theory import flow, stationary
+
+    d = FP.profiles_data(delta=1.2, depths=(None, 4.0), n=33)
+    hs = theory.existence_limit(1.2).h_s
+    r_s, r4 = d["rows"]
+    assert r_s["h"] == hs and r_s["at_h_s"] and r4["h"] == 4.0
+    for r in (r_s, r4):
+        assert r["rho0"] == stationary.stationary_rho0(r["h"], 1.2)
+        assert r["profile_h"] == pytest.approx(r["h"], rel=1e-10)
+        np.testing.assert_array_equal(r["rho"], stationary.profile(r["rho0"], 1.2)
+                                      .rho_at(r["z"]))
+        np.testing.assert_array_equal(r["v"], flow.velocity_profile(
+            r["z"], r["rho"], 1.0, method="chebyshev", convention="downhill"))
+        assert r["rho"][0] == pytest.approx(1.0, abs=1e-12)
+        assert r["v"][0] == pytest.approx(0.0, abs=1e-12)  # no slip
+        assert np.all(np.diff(r["v"]) >= 0)  # downhill speed grows toward the surface
+    # vbar = J/h of the plotted profile against the flowing branch's own interpolant
+    assert r4["vbar"] == pytest.approx(theory.mean_velocity(4.0, 1.2), rel=1e-7)
+    _written(F.get("velocity-profiles").make(tmp_path, depths=(None, 4.0), n=33),
+             "velocity-profiles")
+
+
+def test_mean_velocity_data_and_files(tmp_path):
+    from figures import flow_profiles as FP
+    from theory import flow_scalings as fs
+
+    d = FP.mean_velocity_data(delta=1.2, h_max=20.0, n=8, deep_from=10.0)
+    fold = theory.fold_scaling(1.2)
+    np.testing.assert_array_equal(d["vbar"], theory.mean_velocity(d["h"], 1.2))
+    np.testing.assert_allclose(d["fold_law"], fold.vbar_s + fold.coefficient
+                               * (d["h"] - fold.h_s) ** 0.5, rtol=1e-14)
+    np.testing.assert_array_equal(d["deep"], fs.deep_chute_mean_velocity(d["h_deep"], 1.2))
+    assert d["h_deep"].min() >= 10.0
+    # the two limits are the limits of the plotted curve
+    assert d["fold_law"][0] == pytest.approx(d["vbar"][0], rel=1e-3)
+    assert d["deep"][-1] == pytest.approx(d["vbar"][-1], rel=1e-9)
+    assert d["exponent_increment"][0] == pytest.approx(0.5, abs=0.02)
+    _written(F.get("mean-velocity").make(tmp_path, h_max=20.0, n=8, deep_from=10.0),
+             "mean-velocity")
+
+
+def test_pouliquen_data_and_files(tmp_path, monkeypatch):
+    from figures import flow_profiles as FP
+    from verification.claims import scalings as sc
+
+    monkeypatch.setattr(sc, "_DELTAS", (1.2,))  # one branch: the claim's code, fewer curves
+    d = FP.pouliquen_data()
+    assert d["deltas"] == [1.2]
+    hs = theory.existence_limit(1.2).h_s
+    hh = d["x"] * hs
+    base = np.asarray(theory.mean_velocity(hh, 1.2)) / np.sqrt(hh)
+    np.testing.assert_allclose(d["varying"]["curves"][1.2], sc.sin_varphi(1.2) * base,
+                               rtol=1e-12)
+    np.testing.assert_allclose(d["constant"]["curves"][1.2], base, rtol=1e-12)
+    assert d["sin_varphi"][1.2] == sc.sin_varphi(1.2)
+    _written(F.get("pouliquen").make(tmp_path), "pouliquen")
