@@ -120,7 +120,12 @@ def open_claim(id: str, where: str, statement: str, kind: Kind, note: str) -> No
 
 def load_all() -> dict[str, Claim]:
     """Import every claims module so that the registry is complete."""
-    from . import claims  # noqa: F401  (importing registers)
+    import importlib
+
+    from . import claims
+
+    for name in claims.MODULES:  # importing registers
+        importlib.import_module(f"{claims.__name__}.{name}")
 
     return REGISTRY
 
