@@ -319,7 +319,8 @@ class Simulator:
         """Reaction-diffusion and advection step limits at ``state`` (one kernel pass)."""
         p = self.params
         self._check_shape(state)
-        K.rates(state.A, state.h, p.dx, p.dy, p.beta, p.delta0, p.h0, self._periodic, p.alpha,
+        a, h = np.ascontiguousarray(state.A), np.ascontiguousarray(state.h)  # no copy if C
+        K.rates(a, h, p.dx, p.dy, p.beta, p.delta0, p.h0, self._periodic, p.alpha,
                 self.scheme == "euler", self._rates, self._nblocks())
         return self._limits_from_rows(state, self._rates)
 
@@ -339,8 +340,9 @@ class Simulator:
         dt_rd, dt_adv, jr, ja = self._dt_from_rows(state, rows)
         args = (p.dx, p.dy, p.beta, p.delta0, p.h0, self._periodic, p.alpha,
                 self.scheme == "euler")
-        ir = K.rate_columns(state.A, state.h, jr, *args)[0]
-        ia = K.rate_columns(state.A, state.h, ja, *args)[1]
+        a, h = np.ascontiguousarray(state.A), np.ascontiguousarray(state.h)
+        ir = K.rate_columns(a, h, jr, *args)[0]
+        ia = K.rate_columns(a, h, ja, *args)[1]
         xs, ys = p.x(), p.y()
         return DtLimits(dt_rd, dt_adv, (float(xs[ir]), float(ys[jr])),
                         (float(xs[ia]), float(ys[ja])))
@@ -366,13 +368,14 @@ class Simulator:
         muscl = self.scheme == "if-ssprk2"
         args = (dt, p.dx, p.dy, p.alpha, p.beta, p.delta0, p.h0, self._periodic, muscl,
                 p.a_cap)
+        a0, h0 = np.ascontiguousarray(state.A), np.ascontiguousarray(state.h)  # no copy if C
         if self.scheme in ("if-euler", "euler"):
-            K.step_single(state.A, state.h, a_out, h_out, *args, self.scheme == "euler",
+            K.step_single(a0, h0, a_out, h_out, *args, self.scheme == "euler",
                           self._bad, self._flux, self._next_rates, self._nblocks())
             self._raise_if_bad(self._bad, state.t, dt, 1)
             self.last_outflow = dt * p.dy * float(np.sum(self._flux[:, 1] - self._flux[:, 0]))
             return State(state.t + dt, a_out, h_out)
-        K.step_ssprk2(state.A, state.h, a_out, h_out, *args, self._bad, self._flux, self._bad2,
+        K.step_ssprk2(a0, h0, a_out, h_out, *args, self._bad, self._flux, self._bad2,
                       self._flux2, self._next_rates, self._nblocks())
         self._raise_if_bad(self._bad, state.t, dt, 1)
         self._raise_if_bad(self._bad2, state.t, dt, 2)
@@ -391,8 +394,6 @@ class Simulator:
                              f"{state.A.shape}, {state.h.shape}")
         if state.A.dtype != np.float64 or state.h.dtype != np.float64:
             raise ValueError("state arrays must be float64")
-        if not (state.A.flags.c_contiguous and state.h.flags.c_contiguous):
-            raise ValueError("state arrays must be C-contiguous")
 
     def _raise_if_bad(self, bad: np.ndarray, t: float, dt: float, stage: int) -> None:
         codes = bad[:, 0]

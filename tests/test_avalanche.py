@@ -476,3 +476,15 @@ def test_large_exponent_cells_use_exact_exp():
         s = State(0.0, np.full((8, 8), a), np.full((8, 8), h0))
         out = Simulator(p, scheme).step(s, dt)
         np.testing.assert_allclose(out.A, a * math.exp(lam * dt), rtol=1e-14)
+
+
+def test_non_contiguous_state_accepted():
+    """Fortran-ordered (or otherwise non-C) arrays give bitwise the same step and limits."""
+    p = _small()
+    s = _rough_state(p)
+    f = State(0.0, np.asfortranarray(s.A), np.asfortranarray(s.h))
+    sim = Simulator(p)
+    assert sim.dt_limits(f) == sim.dt_limits(s)
+    dt = 0.5 * sim.stable_dt(s)
+    a, b = sim.step(s, dt), sim.step(f, dt)
+    assert np.array_equal(a.A, b.A) and np.array_equal(a.h, b.h)
