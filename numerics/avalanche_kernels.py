@@ -23,12 +23,13 @@ without a loop-carried dependency or a data-dependent branch, so LLVM vectorizes
   2. the nx + 1 face fluxes J_{i-1/2} into a row buffer (minmod as selects): each face flux
      is computed once and read by both its cells, so conservation of h is bitwise;
   3. the cell update, with e^z as its degree-7 Taylor polynomial (|z| < 1/64: truncation
-     < 2e-19 relative, i.e. round-off); the count of cells with |z| >= 1/64 is reduced and,
-     where non-zero, a scalar fix-up pass recomputes just those cells with libm exp;
-  4. the check and flush pass: A below TINY -> 0 (no subnormals), round-off negatives
-     (> -1e-13 of the local scale) -> 0, and the count of bad cells (non-finite, A < 0,
-     h <= 0, A > a_cap) as an integer reduction; only a row with a bad cell is re-scanned
-     scalar for the first one and its code, so error messages name the exact cell.
+     < 2e-19 relative, i.e. round-off), and in the same loop the checks and the flush: A
+     below TINY -> 0 (no subnormals), round-off negatives (> -1e-13 of the local scale) -> 0,
+     the count of bad cells (non-finite, A < 0, h <= 0, A > a_cap) and the count of cells
+     with |z| >= 1/64 as integer reductions;
+  4. only where that count is non-zero, a scalar fix-up pass recomputes just those cells
+     with libm exp and the check-and-flush pass runs again; only a row with a bad cell is
+     re-scanned scalar for the first one and its code, so error messages name the exact cell.
 SSP-RK2 pipelines its two stages by rows: stage 1 of row j + 1 goes into a ring of three
 row buffers (A1, h1, lambda(h0)) and stage 2 of row j reads rows j - 1, j, j + 1 of it, so A1
 and h1 never go to memory (a block recomputes stage 1 of its two halo rows). The last stage
