@@ -28,6 +28,12 @@ MODULES: dict[str, str] = {
     "velocity-profiles": "flow_profiles",
     "mean-velocity": "flow_profiles",
     "pouliquen": "flow_profiles",
+    "avalanche-A": "avalanche_snapshots",
+    "avalanche-B": "avalanche_snapshots",
+    "avalanche-fields": "avalanche_snapshots",
+    "trace-angle": "avalanche_snapshots",
+    "avalanche-edges": "avalanche_snapshots",
+    "work-precision": "work_precision",
 }
 
 

@@ -1,0 +1,131 @@
+"""Work-precision overview: error against run time for every numerical check of the report.
+
+Each claim check that converges a numerical method stores one or more
+:class:`verification.work_precision.Study` dicts in ``evidence["work_precision"]`` of its
+entry in ``report/claims.json`` (``avalanches verify`` writes it). This figure draws them all
+on one page, one panel per study: error against wall time (log-log), one line per method,
+the observed order of convergence beside the design order in the legend. They check the
+numbers behind the paper's Figs. 2-4 (front speed, neutral curve h_c of Eq. 7, h_s of Eq. 8,
+the flux of Eq. 10, the amplitude equation 12 and the mass flux of Eq. 13, the A-h simulator
+of Eqs. 12-13).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import textwrap
+from pathlib import Path
+
+from . import style
+from .registry import figure
+
+NCOLS = 3
+
+
+class ReportMissingError(FileNotFoundError):
+    """The report's claims.json is not there (the figure needs ``avalanches verify``)."""
+
+
+def data(claims_json: str | Path) -> list[dict]:
+    """One dict per study, in report order: claim id, study number (1-based, of how many),
+    quantity, reference, and per method the runs (seconds, error), design and observed
+    order (``Study.observed_order`` above the study's error floor)."""
+    from verification.work_precision import Study
+
+    path = Path(claims_json)
+    if not path.exists():
+        raise ReportMissingError(
+            f"{path} not found: the work-precision figure draws the studies a report holds; "
+            "run `avalanches verify` first (it writes report/claims.json), then "
+            "`avalanches figures work-precision`")
+    entries = json.loads(path.read_text(encoding="utf-8"))
+    if isinstance(entries, dict):  # tolerate {"claims": [...]}
+        entries = entries.get("claims", [])
+    out = []
+    for e in entries:
+        studies = (e.get("evidence") or {}).get("work_precision")
+        if not studies:
+            continue
+        studies = studies if isinstance(studies, list) else [studies]
+        for k, raw in enumerate(studies):
+            st = Study.from_json(e["id"], raw)
+            methods = [{"method": m, "design_order": r.design_order,
+                        "observed_order": r.observed_order(st.error_floor),
+                        "seconds": [x.seconds for x in r.runs],
+                        "errors": [x.error for x in r.runs],
+                        "resolutions": [x.resolution for x in r.runs]}
+                       for m, r in st.methods.items()]
+            out.append({"claim": e["id"], "index": k + 1, "of": len(studies),
+                        "quantity": st.quantity, "reference": st.reference,
+                        "error_floor": st.error_floor, "methods": methods})
+    return out
+
+
+def _order(v: float) -> str:
+    return "n/a" if v is None or not math.isfinite(v) else f"{v:.2f}"
+
+
+def _log_ticks(ax, values: list[float]) -> None:
+    """x limits over at least one decade (about the data's geometric middle), labels at the
+    decades and, over less than two decades, at 2 and 5 times them."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    v = [max(x, 1e-6) for x in values]
+    lo, hi = math.log10(min(v)), math.log10(max(v))
+    pad = max(0.5 * (1.0 - (hi - lo)), 0.0) + 0.08
+    ax.set_xlim(10 ** (lo - pad), 10 ** (hi + pad))
+    axis = ax.xaxis
+    axis.set_major_locator(LogLocator(base=10, numticks=8))
+    axis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
+    if hi - lo + 2 * pad < 2.0:
+        axis.set_minor_locator(LogLocator(base=10, subs=(2.0, 5.0), numticks=8))
+        axis.set_minor_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
+    else:
+        axis.set_minor_formatter(NullFormatter())
+
+
+def draw(panels: list[dict]):
+    """A grid of log-log panels (NCOLS per row), one per study."""
+    from matplotlib.ticker import NullFormatter
+
+    if not panels:
+        raise ValueError("no work-precision studies in the report (no entry has "
+                         "evidence['work_precision'])")
+    n = len(panels)
+    ncols = min(NCOLS, n)
+    nrows = math.ceil(n / ncols)
+    fig, axes = style.new(nrows, ncols, figsize=(4.6 * ncols, 4.3 * nrows), squeeze=False,
+                          layout="constrained")
+    for ax in axes.ravel()[n:]:
+        ax.set_visible(False)
+    for ax, pnl in zip(axes.ravel(), panels, strict=False):
+        for i, m in enumerate(pnl["methods"]):
+            secs = [max(s, 1e-6) for s in m["seconds"]]
+            errs = [max(err, 1e-17) for err in m["errors"]]
+            ax.loglog(secs, errs, marker=style.MARKERS[i % len(style.MARKERS)], ms=5,
+                      color=style.COLORS[(i + 4) % len(style.COLORS)] if i else style.COLORS[0],
+                      label=f"{m['method']}: design {m['design_order']:g}, "
+                            f"observed {_order(m['observed_order'])}")
+        if pnl["error_floor"] > 0:
+            ax.axhline(pnl["error_floor"], color="0.5", ls=":", lw=1.0,
+                       label=f"error floor {pnl['error_floor']:.0e}")
+        _log_ticks(ax, [s for m in pnl["methods"] for s in m["seconds"]])
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.grid(True, which="major", alpha=0.3)
+        ax.set_xlabel("run time (s)")
+        ax.set_ylabel("error (dimensionless)")
+        tag = "" if pnl["of"] == 1 else f" ({pnl['index']}/{pnl['of']})"
+        ax.set_title(textwrap.fill(f"{pnl['claim']}{tag}: {pnl['quantity']}", 52),
+                     fontsize=8.5)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
+    fig.suptitle("Work precision of every numerical check: error against run time, observed "
+                 "vs design order of convergence (wall-clock, shared 2-core machine)",
+                 fontsize=10)
+    return fig
+
+
+@figure("work-precision", "Work-precision diagrams of every numerical check (from the report)",
+        claims=(), needs="report")
+def make(outdir: Path) -> list[Path]:
+    return style.save(draw(data(Path(outdir) / "claims.json")), outdir, "work-precision")
