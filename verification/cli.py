@@ -107,8 +107,8 @@ def _cmd_figures(args: argparse.Namespace) -> int:
         return 0
     try:
         made = F.make(args.names, args.report)
-    except KeyError as exc:
-        print(f"avalanches figures: {exc.args[0]}", file=sys.stderr)
+    except (KeyError, FileNotFoundError) as exc:
+        print(f"avalanches figures: {exc.args[0] if exc.args else exc}", file=sys.stderr)
         return 2
     index = Path(args.report) / "index.md"
     if index.exists():  # show each figure under the claims it supports

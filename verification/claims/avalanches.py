@@ -50,7 +50,9 @@ PAPER_DXS = (1.0, 0.5, 1 / 3)
 MARGIN_CELLS = 5
 TRACE_ACTIVE_MAX, MOVING_UPHILL = 0.5, 0.9
 ALPHA, BETA = 0.15, 0.25
-SWEEP_DELTAS = tuple(round(1.04 + 0.02 * k, 2) for k in range(14))  # 1.04 .. 1.30
+# 1.04 .. 1.30 by 0.02, and 1.19, 1.21, 1.23 where the traces are straight-edged wedges
+SWEEP_DELTAS = tuple(sorted({round(1.04 + 0.02 * k, 2) for k in range(14)} |
+                            {1.19, 1.21, 1.23}))
 SWEEP_H0 = tuple(round(2.5 + 0.1 * k, 1) for k in range(13))        # 2.5 .. 3.7
 SWEEP_H0_B = tuple(round(3.0 + 0.4 * k, 1) for k in range(9))       # 3.0 .. 6.2
 
