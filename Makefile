@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: reproduce test bench lint clean
+.PHONY: reproduce test bench lint clean readme-figures
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,12 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python -m pytest -q tests --benchmark-enable --benchmark-only
+
+# the figures the README shows, copied from the last `make reproduce`
+readme-figures:
+	mkdir -p docs
+	cp report/figures/fig2-stability-diagram.png report/figures/fig3-avalanche-A.png \
+	   report/figures/fig4-avalanche-B.png docs/
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
