@@ -45,6 +45,7 @@ from theory import flow_scalings as fs
 
 from ..registry import Outcome, supports
 from ..work_precision import Study
+from . import analytic  # noqa: F401  (registers the claims supported here)
 from .scalings import _DELTAS, _fit_onset, sin_varphi
 
 SCHEMES = {"central": (central_laplacian, 2), "compact": (compact_laplacian, 4)}

@@ -21,6 +21,7 @@ from theory import chute_stability, front
 
 from ..registry import Outcome, supports
 from ..work_precision import Study
+from . import analytic  # noqa: F401  (registers the claims supported here)
 
 SCHEMES = {"central": (central_laplacian, 2), "compact": (compact_laplacian, 4)}
 

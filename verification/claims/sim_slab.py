@@ -52,6 +52,7 @@ from theory.symbols import delta as d_sym
 
 from ..registry import Outcome, supports
 from ..work_precision import Study
+from . import analytic  # noqa: F401  (registers the claims supported here)
 
 CLAIM = "amplitude-equation"
 ALPHA_SPREAD, ALPHA_SHRINK = 0.2, 0.24  # either side of the Maxwell point alpha = 2/9

@@ -43,6 +43,7 @@ from theory.symbols import h as h_sym
 
 from ..registry import Outcome, supports
 from ..work_precision import Study
+from . import analytic  # noqa: F401  (registers the claims supported here)
 
 SCHEME_ORDER = {"central": 2, "compact": 4}
 SMALL_PROBE = 0.01  # amplitude of the small perturbation of rho = 1: below the threshold
