@@ -128,4 +128,17 @@ def draw(panels: list[dict]):
 @figure("work-precision", "Work-precision diagrams of every numerical check (from the report)",
         claims=(), needs="report")
 def make(outdir: Path) -> list[Path]:
-    return style.save(draw(data(Path(outdir) / "claims.json")), outdir, "work-precision")
+    """The figure from outdir/claims.json; without a report there yet (a fresh clone), the
+    checks that carry studies are what this figure needs: run the verification first (its
+    long simulations are cached, so a later `avalanches verify` reuses them)."""
+    path = Path(outdir) / "claims.json"
+    if not path.exists():
+        import sys
+
+        from verification.registry import run
+        from verification.report import write_report
+
+        print(f"[figures] work-precision: {path} missing, running the verification",
+              file=sys.stderr)
+        write_report(run(None), outdir)
+    return style.save(draw(data(path)), outdir, "work-precision")

@@ -164,10 +164,19 @@ def test_work_precision_reads_every_study_with_its_orders(tmp_path):
     np.testing.assert_allclose(ys, m["compact"]["errors"])
 
 
-def test_work_precision_make_and_missing_report(tmp_path):
+def test_work_precision_make_and_missing_report(tmp_path, monkeypatch):
+    from figures import work_precision as wp
+
     with pytest.raises(FileNotFoundError, match="avalanches verify"):
-        F.get("work-precision").make(tmp_path)
-    _claims(tmp_path)
+        wp.data(tmp_path / "claims.json")
+    # without a report (a fresh clone) make() runs the verification first: a stand-in here
+    import verification.registry as reg
+    import verification.report as rep
+
+    calls = []
+    monkeypatch.setattr(reg, "run", lambda only=None, progress=None: calls.append(only) or [])
+    monkeypatch.setattr(rep, "write_report", lambda entries, out: _claims(out))
     paths = F.make(["work-precision"], tmp_path)["work-precision"]
+    assert calls == [None]  # all checks
     assert [p.name for p in paths] == ["work-precision.png", "work-precision.pdf"]
     assert F.get("work-precision").needs == "report"
