@@ -30,6 +30,12 @@ def new(*args, **kw):
         return plt.subplots(*args, **kw)
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def save(fig, outdir: str | Path, name: str) -> list[Path]:
     """Write outdir/figures/<name>.png and .pdf atomically; close the figure."""
     folder = Path(outdir) / "figures"
@@ -42,6 +48,7 @@ def save(fig, outdir: str | Path, name: str) -> list[Path]:
             os.close(fd)
             try:
                 fig.savefig(tmp, format=ext)
+                os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
                 os.replace(tmp, path)
             except BaseException:
                 Path(tmp).unlink(missing_ok=True)

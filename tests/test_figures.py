@@ -70,3 +70,14 @@ def test_link_figures_places_links_after_the_claims_note(tmp_path):
 def test_unknown_figure_raises():
     with pytest.raises(KeyError, match="unknown figure"):
         F.make(["nope"], "unused")
+
+
+def test_saved_figures_are_readable_by_others(tmp_path):
+    import os
+    import stat
+
+    paths = F.make(["geometry"], tmp_path)["geometry"]
+    mask = os.umask(0)
+    os.umask(mask)
+    for p in paths:
+        assert stat.S_IMODE(p.stat().st_mode) == 0o666 & ~mask
