@@ -246,7 +246,10 @@ def check_triangular() -> Outcome:
     ok_kind = all(m["kind"] == "triangular" and m["uphill_excursion"] < margin for m in ms)
     ok_trace = fine["straight_edges"] and fine["trace_active_fraction"] < TRACE_ACTIVE_MAX
     ok_below = fine["h_min"] < av.AvalancheParams.point_A().h0
-    verdict = "confirmed" if ok_kind and ok_trace and ok_below else "refined"
+    # not downhill-only at some dx: refuted; downhill-only but the trace is no resting
+    # wedge below h0: refined
+    verdict = ("refuted" if not ok_kind else
+               "confirmed" if ok_trace and ok_below else "refined")
     note = (f"dx = 1, 1/2, 1/3: types {[m['kind'] for m in ms]}; the upper edge moves uphill "
             f"only by the trigger's diffusive spreading ({fine['upper_edge_start']:.1f} at t = "
             f"0, largest uphill excursion {fine['uphill_excursion']:.2f} < margin {margin:g}), "
@@ -254,7 +257,7 @@ def check_triangular() -> Outcome:
             f"(speed {fine['upper_speed_late']:.2f} late); when the front has "
             f"run {TRAVEL:g} (t = {fine['psi_travel_t']:g}) psi = {fine['psi_travel_deg']:.1f} "
             f"deg (tip/front halves differ by {fine['psi_travel_curvature_deg']:.1f} deg), "
-            f"h_min = {fine['h_min']:.2f} < h0 = 3, "
+            f"h_min = {fine['h_min']:.2f} < h0 = {paper_spec('A').params.h0:g}, "
             f"A > {R.A_TOL} on {fine['trace_active_fraction']:.2f} of the trace (the trace is at "
             "rest behind the flowing front). ")
     if not ok_trace:
@@ -298,7 +301,10 @@ def check_uphill() -> Outcome:
     ok_kind = all(m["kind"] == "uphill" for m in ms)
     ok_moving = all(m["moving_fraction"] >= MOVING_UPHILL for m in ms)
     secondaries = [m["max_secondary"] for m in ms]
-    verdict = "confirmed" if ok_kind and ok_moving and max(secondaries) > 0 else "refined"
+    # no uphill propagation: refuted; uphill but not all of it (zone at rest, no
+    # secondary avalanche): refined
+    verdict = ("refuted" if not ok_kind else
+               "confirmed" if ok_moving and max(secondaries) > 0 else "refined")
     note = (f"dx = 1, 1/2, 1/3: types {[m['kind'] for m in ms]}; upper edge "
             f"{fine['upper_edge_end']:.1f} at t = 180 (trigger x_t = 100), uphill speed "
             f"{-fine['upper_speed_late']:.2f} late; moving fraction "
@@ -354,11 +360,24 @@ def check_front_thickening() -> Outcome:
                                              "runs": ms} for pt, ms in rows.items()})
 
 
+H0_SWEEP = 3.0  # the delta0 sweep's layer depth (point A's)
+
+
+def delta_band(h0: float) -> tuple[float, float]:
+    """(delta_lo, delta_hi): the delta0 range where h0 lies in the bistable band, i.e.
+    h_s(delta_lo) = h0 and h_c(delta_hi) = h0 (h_s and h_c both fall with delta0 on (1, 2))."""
+    from scipy.optimize import brentq
+
+    lo = brentq(lambda d: av.bistable_band(d)[0] - h0, 0.5 + 1e-6, 2.0, xtol=1e-10)
+    hi = brentq(lambda d: av.bistable_band(d)[1] - h0, 1.0 + 1e-9, 2.0, xtol=1e-10)
+    return float(lo), float(hi)
+
+
 def sweep(kind: str) -> list[dict]:
     """The sweep runs ('delta': delta0 at h0 = 3; 'h0': h0 at delta0 = 1.2; 'h0-B': h0 at
     delta0 = 1.07, alpha = 0.05), each with its type, psi and the band h_s, h_c."""
     if kind == "delta":
-        specs = [sweep_spec(d, 3.0) for d in SWEEP_DELTAS]
+        specs = [sweep_spec(d, H0_SWEEP) for d in SWEEP_DELTAS]
     elif kind == "h0":
         specs = [sweep_spec(1.2, h) for h in SWEEP_H0]
     elif kind == "h0-B":
@@ -412,14 +431,17 @@ def check_opening_angle() -> Outcome:
                             f" [halves differ {r['psi_travel_curvature_deg']:.0f}]")
                          for r in rs)
 
+    d_lo, d_hi = delta_band(H0_SWEEP)
     straight_deltas = ", ".join(f"{r['delta0']:g}" for r in straight) or "none"
     increasing = len(straight) >= 2 and all(
         b["psi_travel_deg"] - a["psi_travel_deg"] > err
         for a, b in zip(straight, straight[1:], strict=False))
-    note = (f"Measured at h0 = 3 (point A's; the paper does not state h0), alpha = 0.15, "
-            f"beta = 0.25, 400 x 200 at dx = 1, when the front has run {TRAVEL:g} downhill of "
-            "the trigger (traces of equal length; at equal time they differ in length). The "
-            "band at h0 = 3 is 1.065 < delta0 < 1.27. Triangular avalanches, psi in degrees by "
+    note = (f"Measured at h0 = {H0_SWEEP:g} (point A's; the paper does not state h0), alpha = "
+            f"{ALPHA:g}, beta = {BETA:g}, 400 x 200 at dx = 1, when the front has run {TRAVEL:g} "
+            "downhill of the trigger (traces of equal length; at equal time they differ in "
+            f"length). The band at h0 = {H0_SWEEP:g} is {d_lo:.4g} < delta0 < {d_hi:.4g} "
+            "(h_s(delta0) = h0 and h_c(delta0) = h0, from theory). Triangular avalanches, psi in "
+            "degrees by "
             f"delta0: {fmt(rows)}. Straight-edged wedges (tip and front halves agree within "
             f"psi/2) only at delta0 = {straight_deltas}"
             "; elsewhere the edges curve (bell-shaped traces near h_c, tip set by the wider "
@@ -432,7 +454,9 @@ def check_opening_angle() -> Outcome:
             + ". The inset's values are not in the paper's source text, so they cannot be "
             "compared: the dependence is measured here, with the h0 and the travel the "
             "paper does not state (psi also grows in time while the avalanche accelerates).")
-    return Outcome("refined", expected="psi(delta) of the inset (values not given)",
+    # without a straight-edged trace anywhere there is no opening angle to speak of
+    verdict = "refined" if straight else "refuted"
+    return Outcome(verdict, expected="psi(delta) of the inset (values not given)",
                    measured={"delta0": [r["delta0"] for r in straight],
                              "psi_deg": [r["psi_travel_deg"] for r in straight]},
                    error=err, note=note,
