@@ -8,3 +8,22 @@ import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture
+def falsify(request):
+    """``falsify(outcome)`` asserts that a falsifier test's stand-in measurement gives the
+    verdict declared for this test (``verification.registry.falsifiers``): the declaration in
+    the claims module and the test cannot drift apart."""
+    from verification.registry import declared_falsifier
+
+    cid, verdict = declared_falsifier(request.node.nodeid)
+
+    def check(outcome):
+        assert outcome.verdict == verdict, (
+            f"{cid}: stand-in gave {outcome.verdict!r}, declared {verdict!r}\n{outcome.note}")
+        return outcome
+
+    return check

@@ -9,6 +9,14 @@ Verdicts:
   refined    true with a correction, or only in a narrower range (the note says which);
   refuted    false as written (the note gives the counterexample);
   open       not checked yet (the note says what is missing).
+
+Every check must be able to say no. Each claim declares its *falsifiers* with
+:func:`falsifiers`: pytest node ids of tests that feed the check's judgement stand-in
+measurements, each with the verdict it must produce (the ``falsify`` fixture of
+``tests/conftest.py`` asserts it). A claim that cannot be wrong (a definition) says why in
+``irrefutable``; every other claim needs a falsifier that gives ``refuted``.
+An Outcome is consistent by construction: ``confirmed`` with both an error and a tolerance
+requires error <= tolerance, so in the report error <= tolerance means the check passed.
 """
 
 from __future__ import annotations
@@ -41,6 +49,17 @@ class Outcome:
     def __post_init__(self) -> None:
         if self.verdict not in VERDICTS:
             raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
+        if (self.verdict == "confirmed" and self.error is not None
+                and self.tolerance is not None and not self.error <= self.tolerance):
+            raise ValueError(f"a confirmed check needs error <= tolerance, got error "
+                             f"{self.error!r} > tolerance {self.tolerance!r}")
+
+    @property
+    def passed(self) -> bool | None:
+        """error <= tolerance, or None where the check states no such pair."""
+        if self.error is None or self.tolerance is None:
+            return None
+        return bool(self.error <= self.tolerance)
 
 
 @dataclass
@@ -53,6 +72,10 @@ class Claim:
     open_note: str = ""
     #: further checks of the same claim by other means, e.g. ("simulation", fn)
     support: list[tuple[str, Callable[[], Outcome]]] = field(default_factory=list)
+    #: pytest node id -> the verdict its stand-in measurement must produce
+    falsifiers: dict[str, Verdict] = field(default_factory=dict)
+    #: why no measurement can refute the claim (a definition); empty for a claim that can fail
+    irrefutable: str = ""
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -75,6 +98,11 @@ class Entry:
     run_time_s: float
     note: str
     evidence: dict[str, Any]
+    #: each check of the claim with its own verdict, error and tolerance
+    checks: list[dict[str, Any]] = field(default_factory=list)
+    #: [{"test": node id, "verdict": what its stand-in gives}]
+    falsifiers: list[dict[str, str]] = field(default_factory=list)
+    irrefutable: str = ""
 
     def to_json(self) -> dict[str, Any]:
         return _jsonable(asdict(self))
@@ -111,6 +139,32 @@ def supports(id: str, label: str):
         return fn
 
     return wrap
+
+
+def falsifiers(id: str, cases: dict[str, Verdict], irrefutable: str = "") -> None:
+    """Declare the tests that falsify claim ``id``: ``{node id: verdict}``, node ids relative
+    to the project root (``tests/test_x.py::test_y``). ``irrefutable`` says why the claim
+    cannot be refuted, for a claim whose falsifiers include no ``refuted``."""
+    if id not in REGISTRY:
+        raise KeyError(f"claim {id!r} must be registered before its falsifiers")
+    c = REGISTRY[id]
+    for node, verdict in cases.items():
+        if verdict not in VERDICTS:
+            raise ValueError(f"falsifier {node!r}: verdict must be one of {VERDICTS}")
+        if node in c.falsifiers:
+            raise ValueError(f"falsifier {node!r} declared twice for {id!r}")
+        c.falsifiers[node] = verdict
+    if irrefutable:
+        c.irrefutable = irrefutable
+
+
+def declared_falsifier(node: str) -> tuple[str, Verdict]:
+    """(claim id, verdict) that the test ``node`` is declared to produce; KeyError if none."""
+    for c in load_all().values():
+        if node in c.falsifiers:
+            return c.id, c.falsifiers[node]
+    raise KeyError(f"test {node!r} is not declared as a falsifier of any claim "
+                   "(verification.registry.falsifiers)")
 
 
 def open_claim(id: str, where: str, statement: str, kind: Kind, note: str) -> None:
@@ -150,7 +204,7 @@ def merge(parts: list[tuple[str, Outcome]]) -> Outcome:
     else:
         verdict = max((o.verdict for _, o in judged), key=_RANK.__getitem__)
     main = parts[0][1]
-    errors = [o.error for _, o in parts if o.error is not None]
+    bind = binding(parts)
     note = main.note if len(parts) == 1 else "\n\n".join(
         f"[{lab}] {o.verdict}: {o.note}" for lab, o in parts)
     evidence = main.evidence if len(parts) == 1 else {
@@ -160,8 +214,31 @@ def merge(parts: list[tuple[str, Outcome]]) -> Outcome:
         if wp:
             evidence["work_precision"] = wp
     measured = main.measured if len(parts) == 1 else {lab: o.measured for lab, o in parts}
-    return Outcome(verdict, main.expected, measured, max(errors) if errors else None,
-                   main.tolerance, note, evidence)
+    return Outcome(verdict, main.expected, measured, bind.error, bind.tolerance, note, evidence)
+
+
+def binding(parts: list[tuple[str, Outcome]]) -> Outcome:
+    """The check that sets a claim's verdict: the least favourable judged one, and among
+    those the one farthest beyond (or nearest to) its tolerance. Its error and tolerance are
+    the claim's, so that a claim's error <= tolerance means its binding check passed."""
+    judged = [o for _, o in parts if o.verdict != "open"] or [o for _, o in parts]
+    worst = max(_RANK.get(o.verdict, -1) for o in judged)
+    cands = [o for o in judged if _RANK.get(o.verdict, -1) == worst]
+
+    def ratio(o: Outcome) -> float:
+        if o.error is None or o.tolerance is None:
+            return -math.inf
+        if o.tolerance == 0:
+            return math.inf if o.error > 0 else 0.0
+        return o.error / o.tolerance
+
+    return max(cands, key=ratio)
+
+
+def check_rows(parts: list[tuple[str, Outcome]]) -> list[dict[str, Any]]:
+    """One row per check of a claim: label, verdict, error, tolerance, passed."""
+    return [{"check": lab, "verdict": o.verdict, "error": o.error, "tolerance": o.tolerance,
+             "passed": o.passed, "measured": o.measured} for lab, o in parts]
 
 
 def _as_list(v) -> list:
@@ -179,7 +256,8 @@ def run_claim(c: Claim, supports: bool = True) -> Entry:
     dt = time.perf_counter() - t0
     return Entry(
         c.id, c.where, c.statement, c.kind, out.verdict, out.expected, out.measured,
-        out.error, out.tolerance, dt, out.note, out.evidence,
+        out.error, out.tolerance, dt, out.note, out.evidence, check_rows(parts),
+        [{"test": k, "verdict": v} for k, v in c.falsifiers.items()], c.irrefutable,
     )
 
 

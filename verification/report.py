@@ -47,17 +47,33 @@ def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
         f"Code version `{code_version()}`. "
         + ", ".join(f"{counts.get(v, 0)} {v}" for v in ("confirmed", "refined", "refuted", "open")),
         "",
-        "| id | where | kind | verdict | expected | measured | error | tol. | time (s) |",
+        "Each row is one check of a claim (the first row of a claim carries its merged verdict, "
+        "the least favourable of its checks); error and tolerance are that check's own, so "
+        "error <= tolerance means it passed. Falsifiers: the tests whose stand-in measurements "
+        "drive the claim to other verdicts (listed under each note).",
+        "",
+        "| id | where | verdict | check | check verdict | error | tol. | passed | time (s) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for e in entries:
-        row = [e.id, e.where, e.kind, f"**{e.verdict}**", _fmt(e.expected), _fmt(e.measured),
-               _fmt(e.error), _fmt(e.tolerance), f"{e.run_time_s:.2f}"]
-        lines.append("| " + " | ".join(_cell(c) for c in row) + " |")
+        checks = e.checks or [{"check": "check", "verdict": e.verdict, "error": e.error,
+                               "tolerance": e.tolerance, "passed": None}]
+        for k, ch in enumerate(checks):
+            passed = {True: "yes", False: "no", None: ""}[ch.get("passed")]
+            head = [e.id, e.where, f"**{e.verdict}**"] if k == 0 else ["", "", ""]
+            row = head + [ch["check"], ch["verdict"], _fmt(ch["error"]), _fmt(ch["tolerance"]),
+                          passed, f"{e.run_time_s:.2f}" if k == 0 else ""]
+            lines.append("| " + " | ".join(_cell(c) for c in row) + " |")
     lines += ["", "## Notes", ""]
     plots = plots or []
     for e in entries:
-        lines += [f"### `{e.id}` ({e.verdict})", "", f"*{e.where}.* {e.statement}", "", e.note, ""]
+        lines += [f"### `{e.id}` ({e.verdict})", "", f"*{e.where}.* {e.statement}", "",
+                  f"Expected: {_fmt(e.expected)}. Measured: {_fmt(e.measured)}.", "", e.note, ""]
+        if e.falsifiers:
+            lines += ["Falsifiers: " + "; ".join(
+                f"`{f['test']}` -> {f['verdict']}" for f in e.falsifiers), ""]
+        if e.irrefutable:
+            lines += [f"Cannot be refuted: {e.irrefutable}", ""]
         for p in plots:
             if p.stem == e.id or p.stem.startswith(f"{e.id}-"):
                 lines += [f"![work-precision {p.stem}]({p.as_posix()})", ""]

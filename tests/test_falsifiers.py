@@ -1,0 +1,64 @@
+"""Every claim can say no: each has declared falsifier tests that exist, that drive it to at
+least two different verdicts (so at least one differs from today's, whatever that is) and,
+unless the claim is a definition that says why, to ``refuted``."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from verification import registry
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def claims():
+    return registry.load_all()
+
+
+@pytest.fixture(scope="module")
+def collected(claims):
+    files = sorted({n.split("::")[0] for c in claims.values() for n in c.falsifiers})
+    if not files:
+        return set()
+    r = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q",
+                        "-p", "no:cacheprovider", *files], cwd=ROOT, capture_output=True,
+                       text=True)
+    return {ln.strip() for ln in r.stdout.splitlines() if "::" in ln}
+
+
+def test_every_claim_has_falsifiers(claims):
+    assert not [c.id for c in claims.values() if not c.falsifiers]
+
+
+def test_every_declared_falsifier_exists(claims, collected):
+    missing = [(c.id, n) for c in claims.values() for n in c.falsifiers if n not in collected]
+    assert not missing
+
+
+def test_falsifiers_reach_two_verdicts(claims):
+    assert not [c.id for c in claims.values() if len(set(c.falsifiers.values())) < 2]
+
+
+def test_falsifiers_refute_unless_irrefutable(claims):
+    bad = [c.id for c in claims.values()
+           if "refuted" not in c.falsifiers.values() and not c.irrefutable]
+    assert not bad
+
+
+def test_a_confirmed_outcome_cannot_exceed_its_tolerance():
+    with pytest.raises(ValueError, match="error <= tolerance"):
+        registry.Outcome("confirmed", error=5.0, tolerance=1.2)
+    assert registry.Outcome("refined", error=5.0, tolerance=1.2).passed is False
+    assert registry.Outcome("confirmed", error=1.0, tolerance=1.2).passed is True
+
+
+def test_binding_check_sets_the_claims_error():
+    a = registry.Outcome("confirmed", error=1e-9, tolerance=1e-8)
+    s = registry.Outcome("refined", error=0.3, tolerance=0.1)
+    m = registry.merge([("analytic", a), ("simulation", s)])
+    assert (m.verdict, m.error, m.tolerance) == ("refined", 0.3, 0.1)
+    rows = registry.check_rows([("analytic", a), ("simulation", s)])
+    assert [r["passed"] for r in rows] == [True, False]
