@@ -1,12 +1,13 @@
 # Two commands do all the set-up on a machine that has only python3:
 #   make reproduce   venv + install + whole verification suite + figures into report/
 #   make test        venv + install + pytest
+#   make notebooks   the derivation notebooks executed, with outputs, into report/notebooks/
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: reproduce test bench lint clean readme-figures
+.PHONY: reproduce test notebooks bench lint clean readme-figures
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +23,13 @@ reproduce: $(STAMP)
 
 test: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q
+
+# every notebooks/*.py (jupytext) run by nbclient in a kernel of .venv/bin/python, written
+# atomically as report/notebooks/<name>.ipynb; a cell may run NOTEBOOK_TIMEOUT seconds
+NOTEBOOK_TIMEOUT ?= 600
+notebooks: $(STAMP)
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python notebooks/render.py \
+	   --out report/notebooks --timeout $(NOTEBOOK_TIMEOUT)
 
 bench: $(STAMP)
 	$(BIN)/python -m pytest -q tests --benchmark-enable --benchmark-only

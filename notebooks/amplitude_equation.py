@@ -22,7 +22,7 @@ import sympy as sp
 
 from theory import amplitude as am
 from theory import flow, mass
-from theory.symbols import eta, g, varphi
+from theory.symbols import delta, eta, g, varphi
 
 # %% [markdown]
 # ## 1. Galerkin projection of Eq. (4) onto the most dangerous mode
@@ -82,14 +82,20 @@ cmp_ = am.compare_fold_with_existence_limit(deltas)
 print(" delta     h_sn (AE)    h_s (Eq. 8)   rel. error")
 for d, hsn, hs, r in zip(cmp_.delta, cmp_.h_sn, cmp_.h_s, cmp_.rel_error, strict=True):
     print(f" {d:5.2f}  {hsn:11.6f}  {hs:12.6f}  {r: .2e}")
-for d in (2.0, 2.5):
-    f = am.amplitude_fold(d)
-    print(f"delta = {d}: h_sn = {f.h:.6f} = h_c = {f.h_c:.6f}, supercritical = {f.supercritical}")
+fold_supercritical = {d: am.amplitude_fold(d) for d in (2.0, 2.5)}
+for d, f in fold_supercritical.items():
+    print(f"delta = {d}: h_sn = {f.h:.6f}, h_c = {f.h_c:.6f}, supercritical = {f.supercritical}")
+small = np.abs(cmp_.rel_error) < 0.01
+delta_1pct = min(d for i, d in enumerate(cmp_.delta) if small[i:].all())
+h_sn_half = float(fd.h_sn.subs(delta, sp.Rational(1, 2)))
+print(f"|rel. error| < 1% for every delta >= {delta_1pct} of the table")
+print(f"h_sn(delta = 1/2) = {h_sn_half:.6f} (finite), while h_s -> infinity as delta -> 1/2")
 
 # %% [markdown]
-# The AE fold is within 1% of h_s for delta above ~0.71 and exact to O((2 - delta)^2) near
-# delta = 2. As delta -> 1/2 the exact h_s diverges while h_sn stays finite (about 7.8), and
-# the AE even predicts a fold for delta_* < delta <= 1/2, where no flowing state exists.
+# The table shows from which delta on the AE fold is within 1% of h_s; near delta = 2 the gap
+# is O((2 - delta)^2) (the coefficient C above; `asymptotics.py` measures it on the exact h_s).
+# As delta -> 1/2 the exact h_s diverges while h_sn stays finite (its value at 1/2 is printed),
+# and the AE even predicts a fold for delta_* < delta <= 1/2, where no flowing state exists.
 
 # %% [markdown]
 # ## 3. Velocity profile and flux (Eqs. 9-10)
@@ -115,8 +121,10 @@ print("tension-positive, x downhill: J =", flow.flux_derivation("consistent").an
 # %%
 zz = flow.chebyshev_grid(3.0, 32)
 rho_ = 1 - 0.5 * np.cos(np.pi * zz / 6)
-print("J (Chebyshev quadrature) =", flow.flux(zz, rho_, method="chebyshev"))
-print("J (closed form)          =", flow.flux_of_ansatz(0.5, 3.0))
+J_quadrature = flow.flux(zz, rho_, method="chebyshev")
+J_closed = flow.flux_of_ansatz(0.5, 3.0)
+print("J (Chebyshev quadrature) =", J_quadrature)
+print("J (closed form)          =", J_closed)
 
 # %% [markdown]
 # ## 4. Mass conservation (Eq. 13)
@@ -142,8 +150,11 @@ print("phi      =", sc.phi_first_order, "+ O(m^2)")
 print("beta     =", sc.beta)
 print("geometric reading: beta =", sc.beta_geometric)
 print("the paper's beta = 1/(phi1 - phi0) needs K =", sc.K_paper)
+beta_ratio = {}  # degrees -> (beta(K=1), beta geometric) / beta_paper, phi_1 - phi_0 = 0.4
 for deg in (20, 25, 30):
     v = np.radians(deg)
-    print(f"{deg} deg: beta(K=1)/beta_paper = {mass.beta_value(v, 0.4, 0.8) * 0.4:.3f}, "
-          f"geometric/paper = {mass.beta_value(v, 0.4, 0.8, reading='geometric') * 0.4:.3f}")
+    beta_ratio[deg] = (mass.beta_value(v, 0.4, 0.8) * 0.4,
+                       mass.beta_value(v, 0.4, 0.8, reading="geometric") * 0.4)
+    print(f"{deg} deg: beta(K=1)/beta_paper = {beta_ratio[deg][0]:.3f}, "
+          f"geometric/paper = {beta_ratio[deg][1]:.3f}")
 print("alpha, beta(K=1) as sympy:", mass.alpha_coefficient(), "|", mass.beta_coefficient())

@@ -41,10 +41,11 @@ print("h_c - h_s ~ C (2 - delta)^2, C =", asymptotics.hs_near_two_coefficient())
 
 # %%
 C = float(asymptotics.hs_near_two_coefficient())
+gap_ratio = {}  # 2 - delta -> (h_c - h_s) / (2 - delta)^2
 for s in (0.3, 0.1, 0.03, 0.01):
     e = theory.existence_limit(2 - s)
-    ratio = (e.h_c - e.h_s) / s**2
-    print(f"2 - delta = {s}: (h_c - h_s)/(2 - delta)^2 = {ratio:.6f} (C = {C:.6f})")
+    gap_ratio[s] = (e.h_c - e.h_s) / s**2
+    print(f"2 - delta = {s}: (h_c - h_s)/(2 - delta)^2 = {gap_ratio[s]:.6f} (C = {C:.6f})")
 
 # %% [markdown]
 # ## 2. delta -> 1/2: matched asymptotics across two saddles
@@ -56,6 +57,7 @@ for key in ("F", "G1", "C_mid", "J", "K", "h_cs", "c_star", "h_s"):
 print("constant =", D["constant"], "=", float(D["constant"]))
 
 # %%
+near_half = {}  # k -> (delta - 1/2 = 10^-k, exact h_s, one-term and two-term asymptotics)
 for k in (2, 4, 6, 8):
     with mp.workdps(40):  # so that delta - 1/2 is 10^-k to 30+ digits
         eps = mp.mpf(10) ** -k
@@ -63,5 +65,6 @@ for k in (2, 4, 6, 8):
     exact = theory.existence_limit(d, digits=20).h_s
     one = asymptotics.hs_near_half(d, terms=1)
     two = asymptotics.hs_near_half(d, terms=2)
+    near_half[k] = (eps, exact, one, two)
     print(f"eps = 1e-{k}: h_s = {mp.nstr(exact, 15)}, one term off by {float(exact) - one:+.3e}, "
           f"two terms off by {float(exact) - two:+.3e}, sqrt(eps) = {math.sqrt(float(eps)):.1e}")

@@ -33,8 +33,9 @@ from theory.symbols import rho, rho0
 # it vanishes at h_c = pi / (2 sqrt(delta - 1)). For delta <= 1 rho = 1 is stable at every depth.
 
 # %%
-for d in (0.8, 1.2, 2.0, 5.0):
-    print(f"delta = {d}: h_c = {theory.neutral_curve(d):.6f}")
+h_c = {d: theory.neutral_curve(d) for d in (0.8, 1.2, 2.0, 5.0)}
+for d, hc in h_c.items():
+    print(f"delta = {d}: h_c = {hc:.6f}")
 
 # %% [markdown]
 # ## 2. First integral and Eq. (8)
@@ -56,26 +57,33 @@ print("G - G_0  =", sp.factor(first_integral_G(rho) - first_integral_G(rho0)))
 # ends where the orbit passes a saddle, and tends to h_c as rho_0 -> 1 when delta > 1.
 
 # %%
+profiles = {}  # delta -> (admissible interval, rho_0, h by quadrature, h by shooting)
 for d in (0.8, 1.2, 2.5):
     lo, hi = stationary.admissible_rho0(d)
     r = np.array([lo + f * (hi - lo) for f in (0.05, 0.3, 0.6, 0.9, 0.99)])
     hq = stationary.h_of_rho0(r, d)
-    hs = [shooting.shoot_depth(float(x), d).h for x in r]
-    print(f"delta = {d}, rho_0 in ({lo:.4f}, {hi:.4f})")
+    hs = np.array([shooting.shoot_depth(float(x), d).h for x in r])
+    profiles[d] = ((lo, hi), r, hq, hs)
+    print(f"delta = {d}, rho_0 in ({lo:.4f}, {hi:.4f}); "
+          f"max |quadrature - shooting| / h = {np.max(np.abs(hq - hs) / hs):.1e}")
     for x, a, b in zip(r, hq, hs, strict=True):
         print(f"   rho_0 = {x:.4f}: quadrature {a:.12f}, shooting {b:.12f}")
 
 # %% [markdown]
-# h_s(delta) = min over rho_0. The float path (Gauss-Legendre on smooth integrands) and the
-# mpmath path (tanh-sinh at any precision) agree; for delta >= 2 the minimum is at rho_0 -> 1
-# and h_s = h_c (supercritical bifurcation: no bistability).
+# h_s(delta) = min over rho_0, by the float path (Gauss-Legendre on smooth integrands) and the
+# mpmath path (tanh-sinh at any precision); the table shows how far they agree, where the
+# minimiser rho_0* lies and, for delta >= 2, how close h_s comes to h_c (at a supercritical
+# bifurcation, rho_0* -> 1 and h_s = h_c: no bistability).
 
 # %%
+existence = {}  # delta -> (float result, 25-digit result)
 for d in (0.55, 0.8, 1.2, 1.8, 2.0, 3.0):
     f = theory.existence_limit(d)
     m = theory.existence_limit(d, digits=25)
+    existence[d] = (f, m)
     print(f"delta = {d}: h_s = {f.h_s:.15f} (float), {mp.nstr(m.h_s, 25)} (25 digits), "
-          f"rho_0* = {f.rho0:.10f}, h_c = {f.h_c:.6f}, supercritical = {f.supercritical}")
+          f"rho_0* = {f.rho0:.10f}, h_c = {f.h_c:.6f}, h_c - h_s = {f.h_c - f.h_s:.3e}, "
+          f"supercritical = {f.supercritical}")
 
 # %% [markdown]
 # ## 4. The two branches in the bistable band
@@ -87,8 +95,11 @@ for d in (0.55, 0.8, 1.2, 1.8, 2.0, 3.0):
 d = 1.2
 e = theory.existence_limit(d)
 h = 0.5 * (e.h_s + e.h_c)
+branches = {}  # branch -> (rho_0, principal eigenvalue mu_0)
 for branch in ("flowing", "threshold"):
     r = stationary.stationary_rho0(h, d, branch)
     mu = shooting.principal_eigenvalue(r, d, h)
+    branches[branch] = (r, mu)
     print(f"h = {h:.4f}, {branch:9s}: rho_0 = {r:.8f}, mu_0 = {mu:+.5f}")
-print("static layer: mu_0 =", shooting.principal_eigenvalue(1.0, d, h))
+mu_static = shooting.principal_eigenvalue(1.0, d, h)
+print("static layer: mu_0 =", mu_static)

@@ -252,23 +252,7 @@ def test_quick_check_verdict():
     assert "work_precision" in out.evidence
 
 
-def _row(d, alpha, v_ae, v, err=1e-7):
-    return {"delta": d, "alpha": alpha, "v_AE": v_ae, "v_slab": v, "error": err,
-            "energy_vs_fit": 0.0, "Delta": (v - v_ae) / (0.3 * (2 - d)),
-            "Delta_error": err / (0.3 * (2 - d))}
-
-
-def test_judge_logic():
-    good = [_row(d, 0.2, 0.1 * (2 - d), 0.1 * (2 - d) * (1 + (2 - d) ** 2 * 1e-2))
-            for d in (1.4, 1.6, 1.8)]
-    assert ss.judge(good, True)[0] == "confirmed"
-    assert ss.judge(good, False)[0] == "open"  # orders not shown: measurement unverified
-    flat = [_row(d, 0.2, 0.1 * (2 - d), 0.1 * (2 - d) + 1e-3) for d in (1.4, 1.6, 1.8)]
-    assert ss.judge(flat, True)[0] == "refined"  # deviation does not vanish toward 2
-    wrong = good[:2] + [_row(1.8, 0.2, 0.02, -0.02)]
-    assert ss.judge(wrong, True)[0] == "refuted"
-    bad_energy = [dict(r, energy_vs_fit=1.0) for r in good]
-    assert ss.judge(bad_energy, True)[0] == "open"
+# the verdict logic of the slab check: tests/test_falsify_sim_slab.py (stand-in measurements)
 
 
 def test_maxwell_depth_exact_vs_ae():

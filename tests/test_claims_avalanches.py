@@ -1,5 +1,5 @@
-"""The avalanche claims' measurements and verdict logic, on small grids and synthetic sweeps
-(the full-resolution runs belong to `make reproduce`)."""
+"""The avalanche claims' measurements on small grids (the full-resolution runs belong to
+`make reproduce`); their verdict logic is in tests/test_falsify_avalanches.py."""
 
 from __future__ import annotations
 
@@ -15,51 +15,86 @@ from verification.claims import avalanches as C
 @pytest.fixture(autouse=True)
 def cache(tmp_path, monkeypatch):
     monkeypatch.setenv("AVALANCHES_CACHE", str(tmp_path))
+    # the references' trigger dies by t ~ 45 (checked: t_dead < span), so a span of 60
+    # measures the same spreading as the claims' 250 at a quarter of the cost
+    monkeypatch.setattr(C, "SPREAD_T_END", 60.0)
+    C.spreading.cache_clear()
+    yield
+    C.spreading.cache_clear()
 
 
-def _small(point: str, t_end: float) -> R.CachedRun:
+def _small(point: str, t_end: float) -> R.RunSpec:
     p = C._point(point, Lx=80.0, Ly=40.0, nx=80, ny=40)
-    return R.run(R.RunSpec(f"small-{point}", p, t_end, (), 5.0))
+    return R.RunSpec(f"small-{point}", p, t_end, (), 5.0)
+
+
+def test_spreading_reference_is_the_same_trigger_below_h_s():
+    p = _small("A", 60.0).params
+    s = C.spread_spec(p)
+    q = s.params
+    h_s = av.bistable_band(1.2)[0]
+    assert q.h0 == pytest.approx(C.SUB_HS_FACTOR * h_s) and q.h0 < h_s
+    assert (q.alpha, q.beta, q.delta0, q.dx, q.dy) == (p.alpha, p.beta, p.delta0, p.dx, p.dy)
+    assert (q.trigger.a0, q.trigger.width) == (p.trigger.a0, p.trigger.width)
+    assert q.Lx == q.Ly == C.SPREAD_BOX_WIDTHS * p.trigger.width
+    coarse = C.spread_spec(p, dx=2 * p.dx).params
+    assert coarse.dx == 2 * p.dx and coarse.Lx == q.Lx  # the same box on the 2 dx grid
+    # paper spacing 1/3: 120 cells of 1/3 and 60 of 2/3 fill the same 40-wide box
+    p3 = C.paper_spec("A").params
+    assert C.spread_spec(p3).params.nx == 120 and C.spread_spec(p3, dx=2 * p3.dx).params.nx == 60
+
+
+def test_spreading_edge_at_t0_is_the_trigger_contour():
+    """At t = 0 the upper edge is the A = A_TOL contour of a0 exp(-r^2 / w^2) (hand-derived):
+    along the row nearest the centre (dy / 2 off it) x0 - sqrt(w^2 ln(a0 / tol) - dy^2 / 4);
+    the edge interpolates linearly between cell centres (error <= dx^2 |m''| / (8 |m'|)
+    ~ 0.09 at dx = 1)."""
+    p = _small("A", 60.0).params
+    run = R.run(C.spread_spec(p))
+    q = run.spec.params
+    w, tol = q.trigger.width, R.A_TOL
+    x0 = 0.5 * q.Lx
+    expected = x0 - math.sqrt(w**2 * math.log(q.trigger.a0 / tol) - (0.5 * q.dy) ** 2)
+    assert run.rows[0]["upper_edge"] == pytest.approx(expected, abs=0.1)
+
+
+def test_spreading_dies_below_h_s_and_ignores_the_box():
+    p = _small("A", 60.0).params
+    s = C.spreading(p)
+    assert 0 < s.t_dead < s.span  # the trigger decays: no avalanche below h_s
+    assert 0 < s.excursion < 0.25 * p.trigger.width  # spreads a little, then retreats
+    # converging: the dx = 1 value is closer to dx = 1/2's than dx = 2's is to dx = 1's
+    half = C.spreading(C._point("A", Lx=80.0, Ly=40.0, nx=160, ny=80))
+    assert abs(half.excursion - s.excursion) < s.resolution_error
+    assert s.margin == max(0.0, s.excursion) + abs(s.excursion - s.coarse_excursion)
+    box = C.spread_boundary(p)
+    assert box["difference"] < 1e-4 < box["resolution_error"]
+    assert box["box_large"][0] == C.SPREAD_BOX_CHECK * box["box"][0]
 
 
 def test_point_B_small_run_is_uphill_and_flows_everywhere():
-    m = C.measure(_small("B", 30.0))
+    m = C.measure(R.run(_small("B", 30.0)))
     assert m["kind"] == "uphill", m["reason"]
     assert m["upper_edge_end"] < m["x_trigger"] - 5.0 and m["uphill_excursion"] > 5.0
+    assert m["kind_5cells"] == m["kind_width"] == "uphill"
     assert m["moving_fraction"] >= C.MOVING_UPHILL
     assert m["front_thickness"] > 1.0  # the pile-up at the front
     assert m["mass_budget_error"] < 1e-12
 
 
-def test_point_A_small_run_moves_downhill_only():
-    run = _small("A", 60.0)
+def test_point_A_small_run_moves_downhill_but_first_grows_beyond_the_spreading():
+    """Point A's upper edge ends downhill (type triangular under every margin), but early on
+    it moves uphill further than the same trigger spreads below h_s."""
+    run = R.run(_small("A", 60.0))
     m = C.measure(run)
-    assert m["kind"] == "triangular", m["reason"]
-    assert m["uphill_excursion"] < 5.0 * run.spec.params.dx  # never uphill of the trigger
+    assert m["kind"] == m["kind_5cells"] == m["kind_width"] == "triangular", m["reason"]
+    assert m["margin"] == pytest.approx(C.margin_of(run.spec.params))
+    assert m["margin"] < m["uphill_excursion"] < m["margin_5cells"]
+    assert m["uphill_excursion_t"] <= 10.0
     assert m["front_thickness_min_after_10"] > 0
     # the front has not run TRAVEL = 200 in this domain: no psi at that travel
     assert C.psi_at_travel(run)["psi_deg"] is None
     assert C.psi_at_travel(run, travel=5.0)["t"] is not None
-
-
-def _row(pos: float, kind: str, key: float) -> dict:
-    return {"band_position": pos, "kind": kind, "delta0": key, "h0": key,
-            "trigger_width": 5.0}
-
-
-@pytest.mark.parametrize("b_sweep,verdict", [
-    ([("triangular", 0.4), ("uphill", 0.9)], "confirmed"),
-    ([("triangular", 0.4), ("triangular", 0.9)], "refined"),
-    ([("uphill", 0.4), ("triangular", 0.9)], "refuted"),
-])
-def test_type_transition_verdicts(monkeypatch, b_sweep, verdict):
-    """(i) triangular nearest h_s and (ii) uphill further up, in every sweep -> confirmed;
-    uphill missing from some sweeps -> refined; uphill nearer h_s -> refuted."""
-    good = [_row(0.1, "none", 1.0), _row(0.4, "triangular", 1.1), _row(0.9, "uphill", 1.2)]
-    other = [_row(p, k, 1.0 + p) for k, p in b_sweep]
-    monkeypatch.setattr(C, "sweep", lambda kind: other if kind == "h0-B" else good)
-    out = C.check_type_transition()
-    assert out.verdict == verdict, out.note
 
 
 def test_sweep_rejects_unknown_kind():
@@ -74,6 +109,7 @@ def test_sweep_spec_names_and_band():
     assert w.name.endswith("-w15") and w.key() != s.key()
     h_s, h_c = av.bistable_band(1.2)
     assert h_s < 3.0 < h_c and math.isfinite(h_c)
+    assert set(C.SWEEP_DELTAS) == set(C.SWEEP_DELTAS_REGULAR) | set(C.SWEEP_DELTAS_ADDED)
 
 
 def test_delta_band_ends_are_h_s_and_h_c():
@@ -82,47 +118,8 @@ def test_delta_band_ends_are_h_s_and_h_c():
     assert av.bistable_band(lo)[0] == pytest.approx(3.0, rel=1e-8)
 
 
-def _sweep_row(delta0: float, psi: float, curvature: float) -> dict:
-    return {"delta0": delta0, "kind": "triangular", "trigger_width": 5.0,
-            "psi_travel_deg": psi, "psi_travel_curvature_deg": curvature}
-
-
-@pytest.mark.parametrize("curvature,verdict", [(1.0, "refined"), (40.0, "refuted")])
-def test_opening_angle_needs_a_straight_edged_trace(monkeypatch, curvature, verdict):
-    """With straight edges somewhere the dependence is measured (refined: the inset's values
-    are not in the paper); with curved edges everywhere no opening angle exists (refuted)."""
-    rows = [_sweep_row(1.2, 13.0, curvature), _sweep_row(1.22, 22.0, curvature)]
-    monkeypatch.setattr(C, "sweep", lambda kind: [dict(r) for r in rows])
-    monkeypatch.setattr(C, "paper_runs", lambda point: [None, None])
-    monkeypatch.setattr(C, "measure", lambda run: {"psi_travel_deg": 13.0, "dx": 1.0})
-    out = C.check_opening_angle()
-    assert out.verdict == verdict, out.note
-    assert "1.064 < delta0 < 1.274" in out.note
-
-
-def _run_measure(kind: str, **kw) -> dict:
-    m = {"kind": kind, "uphill_excursion": 0.0, "dx": 1.0, "straight_edges": True,
-         "trace_active_fraction": 0.1, "h_min": 2.0, "moving_fraction": 0.99,
-         "max_secondary": 0, "max_islands": 1, "island_area_end": 10.0, "upper_edge_end": 10.0,
-         "upper_edge_start": 90.0, "upper_speed_late": -0.4, "psi_travel_t": 180.0,
-         "psi_travel_deg": 13.0, "psi_travel_curvature_deg": 1.0, "x_trigger": 100.0,
-         "outflow_t": None}
-    m.update(kw)
-    return m
-
-
-@pytest.mark.parametrize("check,good,bad", [
-    ("check_triangular", "triangular", "uphill"), ("check_uphill", "uphill", "triangular")])
-def test_avalanche_type_checks_can_refute(monkeypatch, check, good, bad):
-    """The wrong type at some resolution refutes the claim; the right one does not."""
-    monkeypatch.setattr(C, "paper_runs", lambda point: [None, None])
-    monkeypatch.setattr(C, "_boundary", lambda point: {"first_difference_t": None, "dx": 1.0,
-                                                       "long_domain": [600.0, 200.0]})
-    monkeypatch.setattr(C, "convergence_evidence", lambda: {
-        "work_precision": [], "note": "", "orders": {
-            f"point A, t = {t}, {f}": {"if-ssprk2": 2.0} for t in ("0.5", "1", "3")
-            for f in ("h", "A")}})
-    for kind, refuted in ((good, False), (bad, True)):
-        monkeypatch.setattr(C, "measure", lambda run, kind=kind: _run_measure(kind))
-        out = getattr(C, check)()
-        assert (out.verdict == "refuted") is refuted, out.note
+def test_margins_of_the_history():
+    p = C.paper_spec("A").params
+    assert C.margin_5cells(p) == pytest.approx(5 / 3)
+    assert C.margin_width(p) == 5.0
+    assert C.margin_width(C.sweep_spec(1.2, 3.0, trigger=C.LARGE_TRIGGER).params) == 15.0

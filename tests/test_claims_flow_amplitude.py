@@ -23,3 +23,12 @@ def test_claim_verdict(cid):
 def test_claim_order():
     ids = [i for i in load_all() if i in EXPECTED]
     assert ids == list(EXPECTED)
+
+
+@pytest.mark.parametrize("cid", ["velocity-profile", "flux"])
+def test_flow_claims_carry_a_measured_error(cid):
+    # the derived and the printed formula compared by quadrature: a real error and its
+    # criterion (issue 9: no typed-in error = tolerance = 0), and the check passed
+    entry = run_claim(load_all()[cid], supports=False)
+    assert entry.tolerance is not None and entry.tolerance > 0
+    assert entry.error is not None and 0 <= entry.error <= entry.tolerance

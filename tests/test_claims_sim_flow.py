@@ -114,6 +114,7 @@ def test_onset_increment_has_exponent_one_half():
     assert abs(c["p_extrapolated"] - 0.5) <= 2e-3
     assert abs(c["C0"] / c["C_theory"] - 1) <= 2e-3
     assert c["vbar_s"] > 0 and abs(c["vbar_s"] / c["vbar_s_theory"] - 1) < 1e-8
+    assert abs(c["p_vbar_extrapolated"]) <= 2e-3  # vbar itself jumps to vbar_s: exponent 0
 
 
 def test_large_h_exponent_tends_to_two_from_above():
@@ -132,10 +133,12 @@ def test_large_h_study_orders():
 
 
 def test_deep_layer_misses_its_mirror_image_by_rho0_half():
-    (row,) = F.deep_rows(hs=(20.0,))
-    # grid error ~6e-11 (compact dz = 0.0125) against rho_0/2 = 7.4e-10
+    (row,) = F.deep_rows(hs=(14.0,))
+    # grid error ~6e-11 (compact dz = 0.0125) against rho_0/2 = 5e-7: the layer alone misses
+    # the image to the grid error plus O(rho_0^2) ~ 3e-12, i.e. to ~1e-4 of rho_0/2
     assert row["err_with_image"] < 1e-10
-    assert abs(row["err_layer_only_over_rho0_half"] - 1) < 0.2
+    assert abs(row["err_layer_only_over_rho0_half"] - 1) < 1e-3
+    assert row["rho0_simulated"] == pytest.approx(row["rho0_theory"], rel=1e-5)
 
 
 def test_deep_profile_study_orders():
@@ -178,13 +181,16 @@ def test_registered_as_simulation_evidence():
         "onset_deltas": (1.2,), "vs_kw": {"delta": 0.8, "ns_central": (20, 40, 80),
                                           "ns_compact": (50, 71, 100)},
         "large_kw": {"dzs_central": (0.1, 0.05, 0.025), "dzs_compact": (0.05, 0.025, 0.0125)},
-        "exp_kw": {"hs": (10.0, 20.0)}}, "refined"),
+        "exp_kw": {"hs": (10.0, 20.0, 40.0)}}, "refined"),
     (F.simulate_deep_chute, {"study_kw": {"dzs_central": (0.1, 0.05, 0.025),
                                           "dzs_compact": (0.05, 0.025, 0.0125)},
-                             "rows_kw": {"hs": (20.0, 30.0)}}, "confirmed"),
+                             "rows_kw": {"hs": (8.0, 14.0)}}, "confirmed"),
     (F.simulate_pouliquen, {"study_kw": QUICK_POULIQUEN}, "confirmed"),
 ])
 def test_registered_check_verdict_on_a_small_case(fn, kw, verdict):
     out = fn(**kw)
     assert out.verdict == verdict, out.note
     assert out.evidence["work_precision"]
+    # a measured error and its criterion: passed exactly when the verdict is confirmed
+    assert out.error is not None and out.tolerance is not None
+    assert out.passed == (verdict == "confirmed")

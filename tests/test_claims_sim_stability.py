@@ -58,19 +58,36 @@ def test_exact_amplitude_matches_a_fine_newton_state():
 
 
 def test_regions_along_one_delta():
-    """delta = 1.2: 0.8 h_s static only, mid-band bistable, 1.3 h_c flow only; each
+    """delta = 1.2 at every sampled depth, 2 % on both sides of h_s and of h_c included: each
     observed region is the predicted one (a large probe that fails to flow, or a small one
-    that does, would show up here)."""
+    that does, would show up here), and each run ended resolved at a stable steady state."""
     pts = [S.classify(1.2, h, n=32) for h in S.diagram_depths(1.2)]
-    assert [p.observed for p in pts] == ["static only", "bistable", "flow only"]
-    assert all(p.observed == p.predicted for p in pts)
-    mid = pts[1]
-    assert S.SMALL_PROBE < mid.threshold_A  # the probe starts inside rho = 1's basin
-    assert 1 - mid.small_rho0 < 1e-8 and mid.large_rho0 < 0.5
+    assert [p.predicted for p in pts] == (["static only"] * 2 + ["bistable"] * 3
+                                          + ["flow only"] * 2)
+    assert [p.observed for p in pts] == [p.predicted for p in pts]
+    assert all(p.resolved and p.small_mu < 0 and p.large_mu < 0 for p in pts)
+    near_hc = pts[4]  # 2 % below h_c: rho = 1 decays at |lambda| ~ 0.04 (delta - 1)
+    assert near_hc.margin == pytest.approx(0.02, rel=1e-9)
+    assert near_hc.small_mu == pytest.approx(near_hc.lambda_exact, rel=1e-3)
+    assert S.PROBE_MARGIN * S.SMALL_PROBE < near_hc.threshold_A  # inside rho = 1's basin
+    assert 1 - near_hc.small_rho0 < 1e-8 and near_hc.large_rho0 < 0.5
+
+
+def test_distance_bound_and_slowest_rate():
+    """The settled-distance bound change / (1 - exp(-0.1 T |mu|)) (inf for mu >= 0), and the
+    discrete Jacobian's slowest rate at rho = 1 against Eq. (7)'s lambda(h) (compact, n = 64:
+    the discretisation error of the fundamental mode is O((k dz)^4))."""
+    assert S.distance_bound(1e-8, -0.01) == pytest.approx(1e-8 / (1 - math.exp(-0.4)))
+    assert S.distance_bound(1e-8, 1e-4) == math.inf
+    h = 3.0
+    one = np.ones(len(S.small_probe(1.2, h, 64)))
+    lam = 0.2 - math.pi**2 / (4 * h**2)
+    assert S.slowest_rate(1.2, h, one, 64) == pytest.approx(lam, rel=1e-8)
 
 
 def test_settle_refuses_a_run_that_has_not_settled():
-    h = S.diagram_depths(1.6)[1]  # mid-band, small probe decays at lambda ~ -0.019
+    hs, hc = S.boundaries(1.6)
+    h = 0.5 * (hs + hc)  # mid-band, small probe decays at lambda ~ -0.019
     with pytest.raises(RuntimeError, match="no steady state"):
         S.settle(1.6, h, S.small_probe(1.6, h, 32), 32, t_end=20.0, max_runs=2)
 
@@ -87,7 +104,8 @@ def test_rho0_study_orders():
 def test_stability_diagram_check_quick():
     out = S.sim_stability_diagram(deltas=(0.45, 0.9, 2.5), n=32)
     assert out.verdict == "confirmed", out.note
-    assert out.measured["mismatches"] == 0
+    assert out.measured["mismatches"] == 0 and out.measured["unresolved"] == 0
+    assert out.measured["points within 2 % of a boundary"] == 4  # 2 at 0.9, 2 at 2.5
     assert out.evidence["work_precision"]["methods"]
 
 

@@ -146,13 +146,39 @@ def test_rho0_prefactor_and_profile_error():
 # ---------------------------------------------------------------------------- onset laws
 
 
+def _shot(r0, dv):
+    """Independent shooting of Eq. (4) from the free surface (rho = r0, rho_z = 0) down to
+    rho = 1, in the depth D = -z, carrying J = int D^2 (1 - rho) dD: (h, J)."""
+    from scipy.integrate import solve_ivp
+
+    def rhs(D, Y):
+        r, rp, _ = Y
+        return [rp, -r * (1 - r) * (r - dv), D * D * (1 - r)]
+
+    def bed(D, Y):
+        return Y[0] - 1.0
+    bed.terminal, bed.direction = True, 1
+    sol = solve_ivp(rhs, (0.0, 100.0), [r0, 0.0, 0.0], method="DOP853", events=bed,
+                    rtol=1e-13, atol=1e-15)
+    return float(sol.t_events[0][0]), float(sol.y_events[0][0][2])
+
+
 def test_fold_scaling_subcritical():
+    from scipy.optimize import minimize_scalar
+
     dv = 1.2
     f = fs.fold_scaling(dv)
-    lim = stationary.existence_limit(dv)
     assert f.regime == "subcritical" and f.exponent == 0.5
-    assert f.h_s == lim.h_s and f.rho0_star == lim.rho0
-    assert f.vbar_s == pytest.approx(fs.branch_state(lim.rho0, dv).vbar, rel=1e-14)
+    # h_s and rho_0* against an independent minimisation of the shot depth h(rho_0) (not
+    # Eq. 8's quadrature): at the minimum h is flat, so h_s is as exact as one shot (~1e-12)
+    # while rho_0* is found to ~sqrt(1e-12 h / h'') ~ 1e-6; vbar_s (which varies linearly
+    # with rho_0 there) against the shot's own flux at theory's rho_0*
+    best = minimize_scalar(lambda r: _shot(r, dv)[0], bounds=(0.3, 0.8), method="bounded",
+                           options={"xatol": 1e-9})
+    assert f.h_s == pytest.approx(_shot(best.x, dv)[0], rel=1e-10)
+    assert f.rho0_star == pytest.approx(best.x, abs=1e-6)
+    h_star, J_star = _shot(f.rho0_star, dv)
+    assert f.vbar_s == pytest.approx(J_star / h_star, rel=1e-10)
     assert f.error < 1e-9
     # against the branch itself: (vbar - vbar_s)/sqrt(h - h_s) -> C, next term O(sqrt(h - h_s))
     eps = 1e-6 * f.h_s

@@ -56,11 +56,41 @@ def test_front_speed_rejects(bad):
 def test_selection_derivation():
     sd = front.front_selection_derivation()
     assert sd.pushed_pulled_delta == sp.Rational(-1, 2)
-    assert sp.simplify(sd.c_lin - 2 * sp.sqrt(-delta)) == 0
+    assert sd.pushed_pulled_delta_solid == sp.Rational(3, 2)
     assert sd.symmetry_residual == 0
+    assert sd.bistable == (0, 1)
     # V_exact >= c_lin for all delta < 0: the selection criterion is the decay rate
     for dv in (-0.1, -0.5, -2.0):
         assert float(sd.speed_excess.subs(delta, dv)) >= -1e-15
+
+
+def test_linear_spreading_speed_against_kpp_by_hand():
+    """Hand derivation (KPP): u = exp(-k (x - c t)) in u_t = u_xx + r u gives k c = k^2 + r,
+    c(k) = k + r/k, minimal at k = sqrt(r): c_lin = 2 sqrt(r), with r = f'(0) = -delta into
+    rho = 0 and r = f'(1) = delta - 1 into rho = 1 (f = rho (1 - rho)(rho - delta))."""
+    sd = front.front_selection_derivation()
+    k = sp.Symbol("k", positive=True)
+    assert sp.simplify(sd.leading_edge_speed - (k - delta / k)) == 0
+    assert sp.simplify(sd.leading_edge_speed_solid - (k + (delta - 1) / k)) == 0
+    assert sp.simplify(sd.c_lin - 2 * sp.sqrt(-delta)) == 0
+    assert sp.simplify(sd.c_lin_solid - 2 * sp.sqrt(delta - 1)) == 0
+    # the two derivations are independent; the symmetry rho -> 1 - rho relates them
+    assert sp.simplify(sd.c_lin_solid - sd.c_lin.subs(delta, 1 - delta)) == 0
+
+
+@pytest.mark.parametrize("dv", [-0.3, -2.0, 1.7, 4.0])
+def test_c_lin_is_the_minimum_over_k(dv):
+    """A brute-force scan of the derived c(k) finds the derived c_lin (no formula assumed)."""
+    sd = front.front_selection_derivation()
+    expr = sd.leading_edge_speed if dv < 0 else sd.leading_edge_speed_solid
+    c_k = sp.lambdify(sp.Symbol("k", positive=True), expr.subs(delta, dv), "numpy")
+    ks = np.geomspace(1e-3, 1e2, 400001)
+    assert np.min(c_k(ks)) == pytest.approx(front.front_selection(dv).c_lin, rel=1e-9)
+
+
+def test_bistable_interval_from_the_rates():
+    assert front.bistable_interval() == (0.0, 1.0)
+    assert np.isnan(front.front_selection(0.5).c_lin)
 
 
 @pytest.mark.parametrize(

@@ -74,13 +74,43 @@ def test_beta_coefficient_bad_K(bad):
         mass.beta_coefficient(bad)
 
 
-def test_beta_value_readings():
+def _phi_planar(vph: float, K_: float, m_: float) -> float:
+    """|sigma_xz / sigma_zz| below a planar surface of slope m: Eq. (5) with sigma_xx =
+    K sigma_zz and stresses linear in (z - m x), solved as a 2x2 linear system (no sympy)."""
+    P, T = np.linalg.solve([[1, m_], [K_ * m_, 1]], [math.cos(vph), math.sin(vph)])
+    return T / P
+
+
+@pytest.mark.parametrize("vph, K_", [(math.radians(30), 1.0), (math.radians(30), 2.0),
+                                     (0.47, 0.8), (0.2, 1.3)])
+def test_beta_value_bed_is_the_slope_derivative_of_phi(vph, K_):
+    """beta (phi_1 - phi_0) = -d phi / d h_x at h_x = 0: a central difference of the
+    independent planar solve (truncation ~ m^2 = 1e-10, round-off ~ 1e-16/m = 1e-11)."""
+    p0, p1, dm = 0.4, 0.8, 1e-5
+    deriv = (_phi_planar(vph, K_, dm) - _phi_planar(vph, K_, -dm)) / (2 * dm)
+    assert mass.beta_value(vph, p0, p1, K_=K_) == pytest.approx(-deriv / (p1 - p0), rel=1e-8)
+
+
+def test_beta_value_geometric_is_the_slope_derivative_of_the_surface_angle():
+    vph, p0, p1, dm = 0.47, 0.4, 0.8, 1e-5
+    # phi(m) = tan(varphi - arctan m): central difference in m
+    deriv = (math.tan(vph - math.atan(dm)) - math.tan(vph - math.atan(-dm))) / (2 * dm)
+    assert mass.beta_value(vph, p0, p1, reading="geometric") == pytest.approx(
+        -deriv / (p1 - p0), rel=1e-8)
+
+
+def test_beta_value_hand_values_and_limits():
+    # at 30 deg tan^2 = 1/3: K = 1 gives (2/3)/0.4 = 5/3, the geometric reading (4/3)/0.4
     vph, p0, p1 = math.radians(30), 0.4, 0.8
-    t2 = math.tan(vph) ** 2
-    assert mass.beta_value(vph, p0, p1, reading="paper") == pytest.approx(2.5)
-    assert mass.beta_value(vph, p0, p1) == pytest.approx((1 - t2) / 0.4)
-    assert mass.beta_value(vph, p0, p1, K_=2.0) == pytest.approx((2 - t2) / 0.4)
-    assert mass.beta_value(vph, p0, p1, reading="geometric") == pytest.approx((1 + t2) / 0.4)
+    assert mass.beta_value(vph, p0, p1) == pytest.approx(5 / 3, rel=1e-14)
+    assert mass.beta_value(vph, p0, p1, reading="geometric") == pytest.approx(10 / 3, rel=1e-14)
+    assert mass.beta_value(vph, p0, p1, reading="paper") == 2.5  # 1/(0.8 - 0.4) as printed
+    # small inclination, K = 1: both derived readings tend to the printed 1/(phi_1 - phi_0)
+    for reading in ("bed", "geometric"):
+        assert mass.beta_value(1e-6, p0, p1, reading=reading) == pytest.approx(2.5, rel=1e-11)
+    # K = 1 + tan^2 varphi makes the bed reading equal the printed value at any angle
+    assert mass.beta_value(0.6, p0, p1, K_=1 / math.cos(0.6) ** 2) == pytest.approx(
+        2.5, rel=1e-14)
 
 
 @pytest.mark.parametrize(

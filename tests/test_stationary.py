@@ -71,14 +71,62 @@ def test_minimum_is_a_minimum():
     assert abs(stationary.dh_drho0(e.rho0, 1.2)) < 1e-10
 
 
-def test_supercritical_above_two():
-    for d in (2.0, 2.5, 10.0):
-        e = theory.existence_limit(d)
-        assert e.supercritical and e.rho0 == 1.0
-        assert e.h_s == pytest.approx(theory.neutral_curve(d), rel=1e-15)
-    # just below 2 the fold is subcritical, tiny and below h_c
+@pytest.mark.parametrize("d", [2.0, 2.5, 10.0, 50.0])
+def test_supercritical_above_two_the_scan_finds_the_end_point(d):
+    """For delta >= 2 the global scan over rho_0 finds no interior minimum: h(rho_0)
+    decreases all the way into rho_0 -> 1, so h_s is the end value h(1^-) of Eq. (8), which
+    must be Eq. (7)'s h_c = pi/(2 sqrt(delta - 1)) (typed here by hand, not taken from
+    theory). A brute-force grid of the quadrature and direct shooting bound it from above."""
+    e = theory.existence_limit(d)
+    hc = math.pi / (2 * math.sqrt(d - 1))
+    assert e.supercritical and e.rho0 == 1.0 and e.local_minima == 1
+    assert e.h_end == pytest.approx(hc, rel=4e-16)
+    assert e.h_s == pytest.approx(hc, rel=4e-16)
+    r = np.concatenate([np.linspace(0.01, 0.99, 99), 1 - np.geomspace(1e-10, 1e-2, 30)])
+    h = stationary.h_of_rho0(r, d)
+    assert h.min() >= hc * (1 - 1e-15)
+    assert abs(h[99] / hc - 1) < 1e-9  # rho_0 = 1 - 1e-10: h -> h_c as rho_0 -> 1
+    # an independent evaluation of Eq. (8): no shot profile is shallower than h_c
+    assert min(shoot_depth(x, d).h for x in (0.2, 0.6, 0.9, 0.99, 1 - 1e-4)) > hc * (1 - 1e-10)
+
+
+def test_just_below_two_the_scan_finds_an_interior_minimum():
     e = theory.existence_limit(1.999)
-    assert not e.supercritical and 0 < e.h_c - e.h_s < 1e-6
+    assert not e.supercritical and e.local_minima == 1
+    # below h_c by ~ (16/(27 pi)) (2 - delta)^2 = 1.9e-7 (hand value of the expansion)
+    assert 0 < e.h_c - e.h_s < 1e-6
+    assert e.h_s < stationary.h_of_rho0(np.array([e.rho0 - 1e-4, e.rho0 + 1e-4]), 1.999).min()
+
+
+@pytest.mark.parametrize("d", [1.0, 1.2, 1.9, 2.0, 3.0, 50.0])
+@pytest.mark.parametrize("a", [1e-12, 1e-6, 0.01, 0.3, 0.49])
+def test_theta_form_near_rho0_one_against_mpmath(d, a):
+    """The theta form 1 - rho = a sin(theta) (a = 1 - rho_0 < 1/2): h and its complex-step
+    slope against the mpmath quadrature of the cosh form (60 digits: its P cancels to ~ a
+    near rho = 1, losing up to 2 log10(1/a) digits)."""
+    with mp.workdps(60):
+        r0 = 1 - mp.mpf(a)
+        pieces_h = stationary._h_mp_t(r0, mp.mpf(d), "rho0")
+        slope = stationary._dh_mp_t(r0, mp.mpf(d), "rho0")
+        # the cosh form at 30 digits, independent of the theta form
+        f = stationary._lambdified("mpmath")
+        cosh = mp.quad(lambda u: 1 / mp.sqrt(f["P"](r0 * mp.cosh(u), r0, mp.mpf(d))),
+                       [0, mp.acosh(1 / r0)])
+    assert abs(float(pieces_h / cosh) - 1) < 1e-25
+    h, s = stationary._h_dh_t(np.array([a]), d)
+    assert h[0] == pytest.approx(float(cosh), rel=2e-15)
+    assert -s[0] == pytest.approx(float(slope), rel=1e-12, abs=1e-15)
+
+
+def test_end_point_slope_is_the_small_amplitude_h1():
+    """d h / d a at a = 0 (theta form, complex step) against h_1 of theory.asymptotics, which
+    sympy derives by arcsine moments (an independent route): zero at delta = 2."""
+    from theory import asymptotics
+
+    h1 = sp.lambdify(delta, asymptotics.small_amplitude_coefficients(1)[1])
+    for d in (1.2, 1.9, 2.0, 2.5, 10.0):
+        _, s = stationary._h_dh_t(np.array([0.0]), d)
+        assert s[0] == pytest.approx(h1(d), rel=1e-13, abs=1e-16)
 
 
 @pytest.mark.parametrize("bad", [0.5, 0.3, -1.0, math.nan, math.inf, "x"])
@@ -150,14 +198,15 @@ def test_deep_layer_branch_uses_a_relative_tolerance():
     assert stationary.h_of_rho0(r, 0.8) == pytest.approx(40.0, rel=1e-13)
 
 
-def test_just_below_two_the_expansion_takes_over_smoothly():
-    a = theory.existence_limit(2 - 1.1e-5)  # numerical minimisation
-    b = theory.existence_limit(2 - 0.9e-5)  # two-term expansion
-    C = 16 / (27 * math.pi)
-    for e, s in ((a, 1.1e-5), (b, 0.9e-5)):
-        # the gap is ~2e-11 = 1e5 eps h_s: float resolution of h (a few eps) allows ~1e-2
-        assert (e.h_c - e.h_s) / s**2 == pytest.approx(C, rel=2e-2)
-        assert (1 - e.rho0) / s == pytest.approx(0.5658, rel=1e-3)
+@pytest.mark.parametrize("s", [1.1e-5, 0.9e-5, 1e-7])
+def test_just_below_two_the_minimum_follows_the_small_amplitude_expansion(s):
+    """The scan and secant in a = 1 - rho_0 resolve the minimum however close to rho_0 = 1 it
+    is: a* = 0.5658 (2 - delta), h_c - h_s = (16/(27 pi)) (2 - delta)^2 (hand values)."""
+    e = theory.existence_limit(2 - s)
+    assert not e.supercritical
+    assert (1 - e.rho0) / s == pytest.approx(0.5658, rel=1e-3)
+    if s > 1e-6:  # the gap ~2e-11 = 1e5 eps h_s: float resolution of h allows ~1e-2
+        assert (e.h_c - e.h_s) / s**2 == pytest.approx(16 / (27 * math.pi), rel=2e-2)
 
 
 def test_too_deep_for_the_float_path_is_a_clear_error():

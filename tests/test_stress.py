@@ -40,12 +40,41 @@ def test_kronecker_is_not_the_control_parameter():
     assert delta not in stress.stress_tensor().free_symbols
 
 
-def test_a_wrong_tensor_is_detected():
-    """The limit check can fail: drop the (1 - rho) delta_ij term and rho = 0 loses sigma0_ii."""
-    s0, G = stress.static_stress_matrix(), stress.velocity_gradient_matrix()
-    wrong = eta * (G + G.T) + rho * s0
-    expected = eta * (G + G.T) + sp.diag(*[s0[i, i] for i in range(3)])
-    assert not (wrong.subs(rho, 0) - expected).expand().is_zero_matrix
+def test_stress_against_a_hand_computation():
+    """Eq. (2) evaluated by hand for one state: rho = 1/4, eta = 2, sigma0 = [[1, 2, 3],
+    [2, 4, 5], [3, 5, 6]], v = (z, 0, x) so v_x,z = v_z,x = 1 and every other v_i,j = 0.
+    Diagonal: sigma0_ii (rho + 1 - rho) = 1, 4, 6; shear: rho sigma0_ij plus, for xz,
+    eta (1 + 1) = 4: xy = 2/4, yz = 5/4, xz = 3/4 + 4."""
+    s0 = np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 5.0], [3.0, 5.0, 6.0]])
+    G = np.zeros((3, 3))
+    G[0, 2] = G[2, 0] = 1.0
+    by_hand = np.array([[1.0, 0.5, 4.75], [0.5, 4.0, 1.25], [4.75, 1.25, 6.0]])
+    assert np.array_equal(stress.stress(0.25, s0, G, 2.0), by_hand)
+    exact = sp.Matrix(s0.astype(int).tolist()), sp.Matrix(G.astype(int).tolist())
+    sym = stress.stress_tensor(sp.Rational(1, 4), *exact, 2)
+    assert sym == sp.Matrix([[1, sp.Rational(1, 2), sp.Rational(19, 4)],
+                             [sp.Rational(1, 2), 4, sp.Rational(5, 4)],
+                             [sp.Rational(19, 4), sp.Rational(5, 4), 6]])
+
+
+def test_stress_limits_detect_a_wrong_tensor(monkeypatch):
+    """The limit check can fail: with the (1 - rho) delta_ij term dropped from the project's
+    tensor, stress_limits finds that rho = 0 loses the static normal stresses sigma0_ii."""
+    def wrong(rho_=rho, sigma0=None, grad_v=None, eta_=eta):
+        s0 = stress.static_stress_matrix() if sigma0 is None else sp.Matrix(sigma0)
+        G = stress.velocity_gradient_matrix() if grad_v is None else sp.Matrix(grad_v)
+        return eta_ * (G + G.T) + rho_ * s0
+
+    monkeypatch.setattr(stress, "stress_tensor", wrong)
+    stress.stress_limits.cache_clear()
+    try:
+        lim = stress.stress_limits()
+        assert not lim.holds
+        s0 = stress.static_stress_matrix()
+        assert lim.fluid_residual[0, 0] == -s0[0, 0]
+        assert lim.static_residual.is_zero_matrix  # rho = 1 is still right
+    finally:
+        stress.stress_limits.cache_clear()
 
 
 def test_numeric_stress_matches_symbolic():

@@ -107,56 +107,131 @@ def front_derivation() -> FrontDerivation:
 class FrontSelectionDerivation:
     """Speed selection when one phase is linearly unstable (delta < 0 or delta > 1).
 
-    For delta < 0, rho = 0 is unstable; the leading edge u ~ exp(-k (x - c t)) of the front
-    into it obeys c(k) = k + f'(0)/k (linearised Eq. 4), minimal at k* = sqrt(-delta):
-    c_lin = 2 sqrt(-delta). The exact front (decay rate kappa) is the selected, pushed one
-    iff kappa > k*, i.e. delta > pushed_pulled_delta = -1/2; otherwise the front is pulled.
-    Note that V - c_lin = sqrt(2) (sqrt(-delta) - 1/sqrt(2))^2 >= 0 for all delta < 0, so the
-    exact speed always exceeds c_lin: the criterion is the decay rate, not the speed.
-    For delta > 1 the symmetry rho -> 1 - rho, delta -> 1 - delta of Eq. (4) maps the problem
-    onto delta' = 1 - delta < 0: the front moves toward rho = 1, pulled for delta > 3/2.
+    Everything is derived from Eq. (4) (``_leading_edge``): the linearisation about the
+    unstable state, rho = 0 + u or rho = 1 - u, takes the leading edge u = exp(-k (x - c t))
+    (front into rho = 0, moving toward +x) or u = exp(k (x + c t)) (front into rho = 1,
+    moving toward -x); the linear equation fixes c(k) (the dispersion relation's speed
+    omega(k)/k), whose minimum over k > 0 is at k* and gives the linear spreading speed
+    c_lin. The exact front (decay rate kappa at both ends) is the selected, pushed one iff
+    kappa >= k*; the equality fixes the pushed/pulled thresholds; otherwise the front is
+    pulled at c_lin. The bistable range is where both linear rates f'(0), f'(1) are negative.
+
+    leading_edge_speed, k_star, c_lin       the front into rho = 0 (delta < 0)
+    pushed_pulled_delta                     kappa = k*: the lower threshold
+    leading_edge_speed_solid, k_star_solid, c_lin_solid, pushed_pulled_delta_solid
+                                            the same for the front into rho = 1 (delta > 1)
+    speed_excess    V_exact - c_lin for delta < 0, written as a square in s = sqrt(-delta)
+    symmetry_residual  -f(1 - u; delta) - f(u; 1 - delta): zero, so rho -> 1 - rho,
+                    delta -> 1 - delta maps one case onto the other (an independent check:
+                    c_lin_solid(delta) = c_lin(1 - delta))
+    bistable        (lower, upper) ends of the range where both phases are linearly stable
+    selected        the selected speed, Piecewise in delta, positive toward rho = 0
     """
 
     leading_edge_speed: sp.Expr  # c(k) for the front into rho = 0
     k_star: sp.Expr
     c_lin: sp.Expr
     pushed_pulled_delta: sp.Expr
-    speed_excess: sp.Expr  # V_exact - c_lin = sqrt(2) (sqrt(-delta) - 1/sqrt(2))^2, delta < 0
+    speed_excess: sp.Expr  # V_exact - c_lin, delta < 0
     symmetry_residual: sp.Expr  # -f(1 - u; delta) - f(u; 1 - delta), zero
     selected: sp.Piecewise
+    leading_edge_speed_solid: sp.Expr  # c(k) for the front into rho = 1
+    k_star_solid: sp.Expr
+    c_lin_solid: sp.Expr
+    pushed_pulled_delta_solid: sp.Expr
+    bistable: tuple[sp.Expr, sp.Expr]
+
+
+_k, _c = sp.symbols("k c", positive=True)  # leading-edge decay rate and speed
+_r = sp.Symbol("r", positive=True)  # growth rate f'(rho*) > 0 of the unstable state
+
+
+def _leading_edge(state: int) -> tuple[sp.Expr, sp.Expr, sp.Expr, sp.Expr]:
+    """c(k), k*, c_lin and the growth rate f'(state) for the front into rho = ``state``.
+
+    rho = state +- eps u with the leading-edge exponential u put into Eq. (4); the O(eps)
+    part of the residual, divided by u, is the linear dispersion relation, solved for c.
+    c(k) is then minimised over k > 0 with f'(state) = r > 0 (the state unstable): the
+    stationary point must be a minimum (c'' > 0) and c -> oo at both ends (checked).
+    """
+    eps = sp.Symbol("eps", positive=True)
+    if state == 0:
+        u = sp.exp(-_k * (x - _c * t))
+        rho_xt = eps * u
+    elif state == 1:
+        u = sp.exp(_k * (x + _c * t))
+        rho_xt = 1 - eps * u
+    else:
+        raise ValueError(f"state must be 0 or 1, got {state!r}")
+    lin = sp.diff(pde_residual(rho_xt), eps).subs(eps, 0)
+    (c_of_k,) = sp.solve(sp.simplify(lin / u), _c)
+    rate = sp.factor(sp.diff(reaction(), rho).subs(rho, state))
+    (d_of_r,) = sp.solve(sp.Eq(rate, _r), delta)
+    c_r = sp.simplify(c_of_k.subs(delta, d_of_r))
+    crit = [kk for kk in sp.solve(sp.diff(c_r, _k), _k) if kk.is_positive]
+    if len(crit) != 1:
+        raise RuntimeError(f"c(k) into rho = {state}: expected one critical k > 0, got {crit}")
+    k_star = crit[0]
+    if not sp.simplify(sp.diff(c_r, _k, 2).subs(_k, k_star)).is_positive:
+        raise RuntimeError(f"c(k) into rho = {state}: the critical k is not a minimum")
+    if sp.limit(c_r, _k, 0, "+") != sp.oo or sp.limit(c_r, _k, sp.oo) != sp.oo:
+        raise RuntimeError(f"c(k) into rho = {state}: the minimum is not global on k > 0")
+    c_lin = sp.simplify(c_r.subs(_k, k_star))
+    return c_of_k, k_star.subs(_r, rate), c_lin.subs(_r, rate), rate
+
+
+def _bistable_interval() -> tuple[sp.Expr, sp.Expr]:
+    """(lower, upper): both f'(0) and f'(1) are negative exactly for lower < delta < upper."""
+    ends = []
+    for state, slope in ((0, -1), (1, 1)):  # f'(0) falls, f'(1) rises with delta
+        rate = sp.diff(reaction(), rho).subs(rho, state)
+        (root,) = sp.solve(rate, delta)
+        if sp.sign(sp.diff(rate, delta)) != slope:
+            raise RuntimeError(f"the rate of rho = {state} has the wrong orientation in delta")
+        ends.append(root)
+    lo, hi = ends
+    if not sp.simplify(hi - lo).is_positive:
+        raise RuntimeError("no bistable range: the stability ends are not ordered")
+    return lo, hi
+
+
+@lru_cache(maxsize=1)
+def bistable_interval() -> tuple[float, float]:
+    """The range lo < delta < hi where both uniform phases are linearly stable (float)."""
+    lo, hi = _bistable_interval()
+    return float(lo), float(hi)
 
 
 @lru_cache(maxsize=1)
 def front_selection_derivation() -> FrontSelectionDerivation:
-    """Derive c_lin, the pushed/pulled threshold and the symmetric case (symbolic, cached)."""
+    """Derive c_lin, the pushed/pulled thresholds and the symmetric case (symbolic, cached)."""
     fd = front_derivation()
-    kk, c = sp.symbols("k c", positive=True)
-    d = sp.Symbol("d", positive=True)  # d = -delta > 0: rho = 0 unstable
-    fprime0 = sp.diff(reaction(), rho).subs(rho, 0)
-    # u = exp(-k (x - c t)) into u_t = u_xx + f'(0) u:  k c = k^2 + f'(0)
-    (c_of_k,) = sp.solve(sp.Eq(kk * c, kk**2 + fprime0), c)
-    (k_star,) = sp.solve(sp.diff(c_of_k.subs(delta, -d), kk), kk)
-    c_lin = sp.simplify(c_of_k.subs(delta, -d).subs(kk, k_star))
-    (d_pp,) = sp.solve(sp.Eq(fd.kappa, k_star), d)
+    c0_k, k0, c0, _ = _leading_edge(0)
+    c1_k, k1, c1, _ = _leading_edge(1)
+    lo, hi = _bistable_interval()
+    # pushed iff the exact front decays at least as fast as the slowest linear edge
+    (d_low,) = [s for s in sp.solve(sp.Eq(fd.kappa, k0), delta) if s < lo]
+    (d_high,) = [s for s in sp.solve(sp.Eq(fd.kappa, k1), delta) if s > hi]
     sq = sp.Symbol("s", positive=True)  # s = sqrt(-delta): the excess is a perfect square
-    excess = sp.factor((fd.speed.subs(delta, -d) - c_lin).subs(d, sq**2), extension=sp.sqrt(2))
+    excess = sp.factor((fd.speed - c0).subs(delta, -(sq**2)), extension=sp.sqrt(2))
     u = sp.Symbol("u", real=True)
     sym = sp.expand(-reaction(1 - u, delta) - reaction(u, 1 - delta))
-    d_low = -d_pp
-    d_high = 1 - d_low  # image of d_low under delta -> 1 - delta
-    pulled_low = c_lin.subs(d, -delta)
-    pulled_high = -c_lin.subs(d, delta - 1)  # toward rho = 1: negative in our convention
     selected = sp.Piecewise(
-        (pulled_low, delta < d_low), (fd.speed, delta <= d_high), (pulled_high, True)
+        (c0, delta < d_low), (fd.speed, delta <= d_high), (-c1, True)  # -: toward rho = 1
     )
     return FrontSelectionDerivation(
-        leading_edge_speed=c_of_k,
-        k_star=k_star.subs(d, -delta),
-        c_lin=pulled_low,
+        leading_edge_speed=c0_k,
+        k_star=k0,
+        c_lin=c0,
         pushed_pulled_delta=d_low,
         speed_excess=excess.subs(sq, sp.sqrt(-delta)),
         symmetry_residual=sym,
         selected=selected,
+        leading_edge_speed_solid=c1_k,
+        k_star_solid=k1,
+        c_lin_solid=c1,
+        pushed_pulled_delta_solid=d_high,
+        bistable=(lo, hi),
     )
 
 
@@ -180,13 +255,15 @@ def front_speed(delta_):
     """V(delta) = (1 - 2 delta)/sqrt(2) of the exact front of Eq. (4), positive toward rho = 0.
 
     Valid where the front connects two linearly stable (or marginal) phases, 0 <= delta <= 1
-    (the paper's phi_0 < phi < phi_1, with its end points); outside, use
-    :func:`selected_front_speed`. Accepts a float or an array.
+    (the paper's phi_0 < phi < phi_1, with its end points; the range is derived,
+    :func:`bistable_interval`); outside, use :func:`selected_front_speed`. Accepts a float or
+    an array.
     """
     arr = _as_delta_array(delta_)
-    if np.any((arr < 0) | (arr > 1)):
+    lo, hi = bistable_interval()
+    if np.any((arr < lo) | (arr > hi)):
         raise ValueError(
-            f"front_speed needs 0 <= delta <= 1 (both phases stable), got {delta_!r}; "
+            f"front_speed needs {lo:g} <= delta <= {hi:g} (both phases stable), got {delta_!r}; "
             "outside, one phase is unstable: use selected_front_speed(delta)"
         )
     return _out(np.asarray(_speed_numeric()(arr), dtype=float) + 0 * arr, delta_)
@@ -197,7 +274,14 @@ def _selected_branches():
     sd = front_selection_derivation()
     (low, _), (mid, _), (high, _) = sd.selected.args
     lam = [sp.lambdify(delta, e, "numpy") for e in (low, mid, high)]
-    return lam, float(sd.pushed_pulled_delta), float(1 - sd.pushed_pulled_delta)
+    return lam, float(sd.pushed_pulled_delta), float(sd.pushed_pulled_delta_solid)
+
+
+@lru_cache(maxsize=1)
+def _c_lin_numeric():
+    """The derived linear spreading speeds into rho = 0 and into rho = 1 (float functions)."""
+    sd = front_selection_derivation()
+    return sp.lambdify(delta, sd.c_lin, "math"), sp.lambdify(delta, sd.c_lin_solid, "math")
 
 
 def selected_front_speed(delta_):
@@ -243,12 +327,14 @@ def front_selection(delta_: float) -> FrontSelection:
     dv = float(_as_delta_array(delta_))
     speed = float(selected_front_speed(dv))
     _, d_low, d_high = _selected_branches()
-    if 0 < dv < 1:
+    lo, hi = bistable_interval()
+    c_fluid, c_solid = _c_lin_numeric()
+    if lo < dv < hi:
         regime, c_lin = "bistable", math.nan
-    elif dv <= 0:
-        regime, c_lin = ("pushed" if dv >= d_low else "pulled"), 2 * math.sqrt(-dv)
+    elif dv <= lo:
+        regime, c_lin = ("pushed" if dv >= d_low else "pulled"), float(c_fluid(dv)) + 0.0
     else:
-        regime, c_lin = ("pushed" if dv <= d_high else "pulled"), 2 * math.sqrt(dv - 1)
+        regime, c_lin = ("pushed" if dv <= d_high else "pulled"), float(c_solid(dv)) + 0.0
     invaded = "fluid" if speed > 0 else ("solid" if speed < 0 else "none")
     return FrontSelection(dv, speed, regime, invaded, c_lin)
 
@@ -282,6 +368,7 @@ __all__ = [
     "FrontSelection",
     "FrontSelectionDerivation",
     "V",
+    "bistable_interval",
     "front_ansatz",
     "front_derivation",
     "front_profile",

@@ -182,10 +182,24 @@ def beta_coefficient(K_: float | sp.Expr = 1) -> sp.Expr:
     return slope_coupling().beta.subs(K, Ks)
 
 
+#: the slope coupling as printed after Eq. (13): the "paper" reading of :func:`beta_value`
+BETA_PRINTED = 1 / (phi1 - phi0)
+
+
+@lru_cache(maxsize=1)
+def _beta_functions() -> dict[str, object]:
+    """Float functions (varphi, phi0, phi1, K) -> beta of each reading, lambdified from the
+    derived expressions of :func:`slope_coupling` (the printed one for "paper")."""
+    sc = slope_coupling()
+    exprs = {"bed": sc.beta, "geometric": sc.beta_geometric, "paper": BETA_PRINTED}
+    return {name: sp.lambdify((varphi, phi0, phi1, K), e, "math") for name, e in exprs.items()}
+
+
 def beta_value(varphi_: float, phi0_: float, phi1_: float, K_: float = 1.0,
                reading: BetaReading = "bed") -> float:
     """beta as a float. ``reading``: "bed" (derived, closure sigma_xx = K sigma_zz),
-    "geometric" (tan of the local surface angle) or "paper" (1/(phi_1 - phi_0))."""
+    "geometric" (tan of the local surface angle), both evaluated from the sympy derivation
+    of :func:`slope_coupling`, or "paper" (1/(phi_1 - phi_0), as printed)."""
     vals = {"varphi": varphi_, "phi0": phi0_, "phi1": phi1_, "K": K_}
     for name, val in vals.items():
         if not isinstance(val, int | float) or not math.isfinite(val):
@@ -196,14 +210,14 @@ def beta_value(varphi_: float, phi0_: float, phi1_: float, K_: float = 1.0,
         raise ValueError(f"need 0 <= phi_0 < phi_1 (yield ratios), got {phi0_}, {phi1_}")
     if K_ <= 0:
         raise ValueError(f"K = sigma_xx/sigma_zz must be > 0, got {K_}")
-    t2 = math.tan(varphi_) ** 2
-    num = {"bed": K_ - t2, "geometric": 1 + t2, "paper": 1.0}
-    if reading not in num:
-        raise ValueError(f"reading must be one of {sorted(num)}, got {reading!r}")
-    return num[reading] / (phi1_ - phi0_)
+    fns = _beta_functions()
+    if reading not in fns:
+        raise ValueError(f"reading must be one of {sorted(fns)}, got {reading!r}")
+    return float(fns[reading](float(varphi_), float(phi0_), float(phi1_), float(K_)))
 
 
 __all__ = [
+    "BETA_PRINTED",
     "DepthIntegratedContinuity",
     "K",
     "SlopeCoupling",

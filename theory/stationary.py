@@ -10,19 +10,31 @@ surface to 1 at the bed has depth
 and h_s(delta) = min over admissible rho_0 of h(rho_0; delta).
 
 Evaluation. The integrand has a 1/sqrt singularity at rho_0 and, near the saddles rho = 0 and
-rho = 1 of the phase plane, near-singularities that make a plain quadrature lose digits. Two
-substitutions, both exact, make the integrand smooth and bounded:
+rho = 1 of the phase plane, near-singularities that make a plain quadrature lose digits.
+Substitutions, all exact, make the integrand smooth and bounded:
 
 * lower piece, rho = rho_0 cosh(u):  d rho / sqrt(G - G_0) = du / sqrt(P(rho, rho_0)),
   P = (G(rho) - G(rho_0)) / (rho^2 - rho_0^2), a rational function with no cancellation;
 * upper piece (only for delta < 1, where rho = 1 is a saddle), 1 - rho = a sinh(v) with
   a^2 = s / R(0), s = G(1) - G(rho_0), R(y) = (G(1 - y) - G(1)) / y^2:
-  d rho / sqrt(G - G_0) = cosh(v) dv / sqrt(R(0) + R(y) sinh(v)^2).
+  d rho / sqrt(G - G_0) = cosh(v) dv / sqrt(R(0) + R(y) sinh(v)^2);
+* near rho_0 = 1 (delta >= 1, a = 1 - rho_0 < 1/2), 1 - rho = a sin(theta):
+  h = int_0^{pi/2} d theta / sqrt(Q(sin theta; a)), Q(s; a) = (G(1 - a s) - G(1 - a)) /
+  (a^2 (1 - s^2)), a rational function regular at a = 0. So h(a) is analytic at a = 0, its
+  slope has no cancellation there, and the same quadrature evaluates the end point
+  rho_0 -> 1 itself: h(1^-) = (pi/2) / sqrt(Q(s; 0)).
 
 Each piece is a smooth integral over an interval whose length grows only like log(1/gap).
 The float path uses fixed Gauss-Legendre nodes (vectorised numpy) and gets d h / d rho_0 by
 the complex-step method, exact to round-off; the mpmath path uses tanh-sinh quadrature at
 any working precision, and complex-step derivatives at that precision.
+
+Minimisation (:func:`existence_limit`), the same for every delta: a global scan of h and its
+slope over the whole admissible range of rho_0 (for delta > 1 including the end point
+rho_0 -> 1, where h -> h(1^-)), every local minimum of the scan refined by a safeguarded
+secant on the exact slope, and the smallest of them (or the end point, when h decreases all
+the way into it) taken as h_s. The mpmath path refines the float path's minimiser at the
+requested precision.
 """
 
 from __future__ import annotations
@@ -51,9 +63,11 @@ def derived() -> dict[str, sp.Expr]:
       ``P_a``      the same in y = 1 - rho, a = 1 - rho_0 (no cancellation near rho = 1);
       ``R``        (G(1 - y) - G(1)) / y^2, a polynomial since G'(1) = 0;
       ``s``        G(1) - G(rho_0) in eps = delta - 1/2 (no cancellation as eps -> 0);
-      ``rho_1``    the upper end of the admissible rho_0 for 1/2 < delta < 1: G(rho_1) = G(1).
+      ``rho_1``    the upper end of the admissible rho_0 for 1/2 < delta < 1: G(rho_1) = G(1);
+      ``Q``        (G(1 - a sn) - G(1 - a)) / (a^2 (1 - sn^2)) in sn = sin(theta), a = 1 - rho_0,
+                   cancelled to a rational function, regular at a = 0 (the theta form).
     """
-    y, a, eps = sp.symbols("y a epsilon")
+    y, a, eps, sn = sp.symbols("y a epsilon sn")
     G = first_integral_G(rho)
     G0 = first_integral_G(rho0)
     P = sp.cancel((G - G0) / (rho**2 - rho0**2))
@@ -68,8 +82,14 @@ def derived() -> dict[str, sp.Expr]:
     s = sp.factor(sp.expand((G.subs(rho, 1) - G0).subs(delta, eps + sp.Rational(1, 2))))
     # written in eps = delta - 1/2 so that rho_1 -> 0 as delta -> 1/2 without cancellation
     rho_1 = sp.factor(sp.expand(rho_1.subs(delta, eps + sp.Rational(1, 2))), deep=True)
-    return {"G": G, "P": P, "P_a": P_a, "R": R, "s": s, "rho_1": rho_1,
-            "y": y, "a": a, "eps": eps}
+    Gy = G.subs(rho, 1 - y)
+    Q = sp.cancel((Gy.subs(y, a * sn) - Gy.subs(y, a)) / (a**2 * (1 - sn**2)))
+    # collected in a with factored coefficients: Q(sn; 0) = delta - 1 and the slope's
+    # coefficient (proportional to 2 - delta) are evaluated without cancellation
+    Q = sp.Add(*[a**k * sp.factor(sp.cancel(c / (1 + sn))) for k, c in enumerate(reversed(
+        sp.Poly(sp.cancel(Q * (1 + sn)), a).all_coeffs()))])
+    return {"G": G, "P": P, "P_a": P_a, "R": R, "s": s, "rho_1": rho_1, "Q": Q,
+            "y": y, "a": a, "eps": eps, "sn": sn}
 
 
 @lru_cache(maxsize=2)
@@ -82,7 +102,26 @@ def _lambdified(backend: str) -> dict:
         "R": sp.lambdify((d["y"], delta), d["R"], mod),
         "s": sp.lambdify((rho0, d["eps"]), d["s"], mod),
         "rho_1": sp.lambdify(d["eps"], d["rho_1"], mod),
+        "Q": sp.lambdify((d["sn"], d["a"], _E1, _E2), _q_split(), mod),
     }
+
+
+_E1, _E2 = sp.symbols("e_1 e_2")  # delta - 1 and 2 - delta, passed as numbers
+
+
+@lru_cache(maxsize=1)
+def _q_split() -> sp.Expr:
+    """Q of :func:`derived` with delta - 1 = e_1 and delta - 2 = -e_2 as separate inputs, so
+    that Q(sn; 0) = e_1 and the order-a coefficient come without cancellation near delta = 1
+    and delta = 2 (Q is a sum of a^k times factored coefficients)."""
+    d = derived()
+    a, sn = d["a"], d["sn"]
+    coeffs = reversed(sp.Poly(sp.cancel(d["Q"] * (1 + sn)), a).all_coeffs())
+    out = sp.Add(*[a**k * sp.factor(sp.cancel(c / (1 + sn))).xreplace(
+        {delta - 1: _E1, delta - 2: -_E2}) for k, c in enumerate(coeffs)])
+    if out.has(delta) or sp.simplify(out.subs({_E1: delta - 1, _E2: 2 - delta}) - d["Q"]) != 0:
+        raise RuntimeError(f"Q could not be written in delta - 1 and 2 - delta: {out}")
+    return out
 
 
 # ---------------------------------------------------------------------------- validation
@@ -132,6 +171,9 @@ _GL_NODES = 40  # per panel: 32 already give 1e-15 (convergence study in tests/t
 # The integrands vary on an O(1) scale in u (and v); a piece longer than _PANEL (rho_0 -> 0 or a
 # near-saddle passage, length ~ log(1/gap)) is split into panels so the rule stays converged.
 _PANEL = 4.0
+# theta form for a = 1 - rho_0 below this (delta >= 1); above it Q(sn; a) comes close to 0 at
+# sn = 1 (Q(1; 1) = 0: rho_0 -> 0 is the saddle) and the cosh form is the smooth one
+_THETA_MAX_A = 0.5
 
 
 @lru_cache(maxsize=64)
@@ -153,28 +195,48 @@ def _acosh_ratio(num_minus_den, den):
     return np.log1p(t + np.sqrt(t * (t + 2)))
 
 
-def _h_numpy(r0, d: float, n: int = _GL_NODES):
-    """h(rho_0; delta) for an array of rho_0 (real or complex, for complex-step derivatives)."""
+def _h_theta_numpy(a, d: float, n: int = _GL_NODES):
+    """h in the theta form, 1 - rho = a sin(theta), for an array of a = 1 - rho_0 in
+    [0, _THETA_MAX_A] (real or complex); a = 0 gives the end point h(1^-) (delta > 1)."""
+    a = np.asarray(a)[..., None]
+    x, w = _gauss_legendre(n)
+    sn = np.sin(0.5 * np.pi * x)
+    Q = _lambdified("numpy")["Q"](sn, a, d - 1.0, 2.0 - d)
+    return 0.5 * np.pi * np.sum(w / np.sqrt(Q), axis=-1)
+
+
+def _h_cosh_numpy(r0, d: float, n: int = _GL_NODES):
+    """h by the cosh (and, for delta < 1, sinh) substitution, for an array of rho_0. Points
+    are evaluated in groups with the same number of panels, so each gets the rule its own
+    piece lengths need (and a scan is not slowed to the panels of its longest piece)."""
+    r0 = np.asarray(r0)
+    if r0.ndim == 0 or r0.size == 1:
+        return _h_cosh_block(r0, d, n)
+    top = 1.0 if d >= 1 else d
+    length = np.abs(_acosh_ratio(top - np.real(r0), np.real(r0)))
+    if d < 1:
+        f = _lambdified("numpy")
+        amp = np.sqrt(f["s"](np.real(r0), d - 0.5) / (1 - d))
+        length = np.maximum(length, np.abs(np.arcsinh((1 - d) / amp)))
+    panels = np.maximum(1, np.ceil(length / _PANEL)).astype(int)
+    if np.all(panels == panels.flat[0]):
+        return _h_cosh_block(r0, d, n)
+    out = np.empty(r0.shape, dtype=np.result_type(r0, float))
+    for p in np.unique(panels):
+        sel = panels == p
+        out[sel] = _h_cosh_block(r0[sel], d, n)
+    return out
+
+
+def _h_cosh_block(r0, d: float, n: int = _GL_NODES):
+    """:func:`_h_cosh_numpy` for one group (the panels set by its longest piece)."""
     f = _lambdified("numpy")
     r0 = np.asarray(r0)[..., None]
     top = 1.0 if d >= 1 else d  # the lower piece runs from rho_0 to `top`
     U = _acosh_ratio(top - r0, r0)
     x, w = _rule(U, n)
-    u = U * x
-    rho_ = r0 * np.cosh(u)
-    if d >= 1:  # near rho = 1 evaluate P in y = 1 - rho, a = 1 - rho_0 (no cancellation)
-        a_ = 1 - r0
-        y_ = a_ - 2 * r0 * np.sinh(u / 2) ** 2
-        near_one = np.real(r0) > 0.5
-        if near_one.all():
-            Pv = f["P_a"](y_, a_, d)
-        elif not near_one.any():
-            Pv = f["P"](rho_, r0, d)
-        else:
-            Pv = np.where(near_one, f["P_a"](y_, a_, d), f["P"](rho_, r0, d))
-    else:
-        Pv = f["P"](rho_, r0, d)
-    h = np.sum(w / np.sqrt(Pv), axis=-1) * U[..., 0]
+    rho_ = r0 * np.cosh(x * U)
+    h = np.sum(w / np.sqrt(f["P"](rho_, r0, d)), axis=-1) * U[..., 0]
     if d < 1:  # upper piece across the saddle rho = 1
         R0 = 1 - d
         s = f["s"](r0, d - 0.5)
@@ -188,12 +250,51 @@ def _h_numpy(r0, d: float, n: int = _GL_NODES):
     return h
 
 
+def _h_numpy(r0, d: float, n: int = _GL_NODES):
+    """h(rho_0; delta) for an array of rho_0 (real or complex, for complex-step derivatives)."""
+    r0 = np.asarray(r0)
+    if d < 1:
+        return _h_cosh_numpy(r0, d, n)
+    a = 1 - r0  # exact (Sterbenz) for rho_0 in [1/2, 1]
+    theta = np.real(a) < _THETA_MAX_A
+    if theta.all():
+        return _h_theta_numpy(a, d, n)
+    if not theta.any():
+        return _h_cosh_numpy(r0, d, n)
+    out = np.empty(r0.shape, dtype=np.result_type(r0, float))
+    out[theta] = _h_theta_numpy(a[theta], d, n)
+    out[~theta] = _h_cosh_numpy(r0[~theta], d, n)
+    return out
+
+
+def _h_of_t(t, d: float):
+    """h in the scan coordinate t: rho_0 for delta < 1, a = 1 - rho_0 for delta >= 1 (so that a
+    minimiser or end point near rho_0 = 1 keeps its relative digits)."""
+    t = np.asarray(t)
+    if d < 1:
+        return _h_cosh_numpy(t, d)
+    theta = np.real(t) < _THETA_MAX_A
+    out = np.empty(t.shape, dtype=np.result_type(t, float))
+    if theta.any():
+        out[theta] = _h_theta_numpy(t[theta], d)
+    if not theta.all():
+        out[~theta] = _h_cosh_numpy(1 - t[~theta], d)
+    return out
+
+
+_TAU = 1e-30  # complex step: h(t + i tau) = h + i tau h' + O(tau^2), exact to round-off
+
+
+def _h_dh_t(t, d: float) -> tuple[np.ndarray, np.ndarray]:
+    """h and d h / d t in one pass by the complex step."""
+    hc = _h_of_t(np.asarray(t, dtype=complex) + 1j * _TAU, d)
+    return np.real(hc), np.imag(hc) / _TAU
+
+
 def _h_dh_numpy(r0, d: float) -> tuple[np.ndarray, np.ndarray]:
-    """h and d h / d rho_0 in one pass by the complex step: h(rho_0 + i tau) = h + i tau h'
-    + O(tau^2), so both parts are exact to round-off for tau = 1e-30."""
-    tau = 1e-30
-    hc = _h_numpy(np.asarray(r0, dtype=complex) + 1j * tau, d)
-    return np.real(hc), np.imag(hc) / tau
+    """h and d h / d rho_0 by the complex step (both exact to round-off)."""
+    hc = _h_numpy(np.asarray(r0, dtype=complex) + 1j * _TAU, d)
+    return np.real(hc), np.imag(hc) / _TAU
 
 
 def _dh_numpy(r0, d: float) -> np.ndarray:
@@ -203,50 +304,73 @@ def _dh_numpy(r0, d: float) -> np.ndarray:
 # ---------------------------------------------------------------------------- mpmath path
 
 
-def _mp_pieces(d):
-    """The smooth integrals of Eq. (8) as (integrand(x, rho_0), upper_limit(rho_0)) pairs."""
+def _mp_pieces(d, t, coord: str):
+    """The smooth integrals of Eq. (8) at the point t of coordinate ``coord`` ("rho0" or "a"),
+    as (integrand(x, t), upper_limit(t)) pairs; t may be complex (complex step)."""
     f = _lambdified("mpmath")
     one = mp.mpf(1)
-    top = one if d >= 1 else d
     R0 = one - d
+    if coord == "a" and d < 1:
+        raise ValueError("the a = 1 - rho_0 coordinate is for delta >= 1")
+    if d >= 1 and mp.re(t if coord == "a" else one - t) < _THETA_MAX_A:
+        def a_of(t_):
+            return t_ if coord == "a" else one - t_
 
-    def lower(u, r0):
-        if d >= 1 and mp.re(r0) > 0.5:  # y = 1 - rho, a = 1 - rho_0: no cancellation near 1
-            a_ = one - r0
-            return 1 / mp.sqrt(f["P_a"](a_ - 2 * r0 * mp.sinh(u / 2) ** 2, a_, d))
+        e1, e2 = d - one, 2 - d
+        return [(lambda x, t_: 1 / mp.sqrt(f["Q"](mp.sin(x), a_of(t_), e1, e2)),
+                 lambda t_: mp.pi / 2)]
+
+    def r_of(t_):
+        return t_ if coord == "rho0" else one - t_
+
+    top = one if d >= 1 else d
+
+    def lower(u, t_):
+        r0 = r_of(t_)
         return 1 / mp.sqrt(f["P"](r0 * mp.cosh(u), r0, d))
 
-    def amp(r0):
-        return mp.sqrt(f["s"](r0, d - one / 2) / R0)
+    def amp(t_):
+        return mp.sqrt(f["s"](r_of(t_), d - one / 2) / R0)
 
-    def upper(v, r0):
-        return mp.cosh(v) / mp.sqrt(R0 + f["R"](amp(r0) * mp.sinh(v), d) * mp.sinh(v) ** 2)
+    def upper(v, t_):
+        return mp.cosh(v) / mp.sqrt(R0 + f["R"](amp(t_) * mp.sinh(v), d) * mp.sinh(v) ** 2)
 
-    pieces = [(lower, lambda r0: mp.acosh(top / r0))]
+    pieces = [(lower, lambda t_: mp.acosh(top / r_of(t_)))]
     if d < 1:
-        pieces.append((upper, lambda r0: mp.asinh((one - d) / amp(r0))))
+        pieces.append((upper, lambda t_: mp.asinh((one - d) / amp(t_))))
     return pieces
 
 
-def _cstep(fn, r0):
-    """d fn / d rho_0 by the complex step at the working precision (exact to round-off)."""
+def _cstep(fn, t):
+    """d fn / d t by the complex step at the working precision (exact to round-off)."""
     tau = mp.mpf(10) ** (-2 * mp.mp.dps)
-    return mp.im(fn(mp.mpc(r0, tau))) / tau
+    return mp.im(fn(mp.mpc(t, tau))) / tau
+
+
+def _h_mp_t(t, d, coord: str = "rho0"):
+    """h at t with mpmath tanh-sinh quadrature at the current working precision."""
+    return mp.fsum(mp.quad(lambda x, F=F: F(x, t), [0, L(t)])
+                   for F, L in _mp_pieces(d, t, coord))
+
+
+def _dh_mp_t(t, d, coord: str = "rho0"):
+    """d h / d t by Leibniz' rule, each derivative by the complex step pointwise."""
+    total = mp.mpf(0)
+    for F, L in _mp_pieces(d, t, coord):
+        Lr = L(t)
+        total += F(Lr, t) * _cstep(L, t)
+        total += mp.quad(lambda x, F=F: _cstep(lambda r: F(x, r), t), [0, Lr])
+    return total
 
 
 def _h_mpmath(r0, d):
     """h(rho_0; delta) with mpmath tanh-sinh quadrature at the current working precision."""
-    return mp.fsum(mp.quad(lambda x, F=F: F(x, r0), [0, L(r0)]) for F, L in _mp_pieces(d))
+    return _h_mp_t(r0, d, "rho0")
 
 
 def _dh_mpmath(r0, d):
-    """d h / d rho_0 by Leibniz' rule, each derivative by the complex step pointwise."""
-    total = mp.mpf(0)
-    for F, L in _mp_pieces(d):
-        Lr = L(r0)
-        total += F(Lr, r0) * _cstep(L, r0)
-        total += mp.quad(lambda x, F=F: _cstep(lambda r: F(x, r), r0), [0, Lr])
-    return total
+    """d h / d rho_0 at the current working precision."""
+    return _dh_mp_t(r0, d, "rho0")
 
 
 # ---------------------------------------------------------------------------- public API
@@ -291,11 +415,17 @@ class ExistenceLimit:
       delta:   the control parameter.
       h_s:     minimum over rho_0 of Eq. (8): below it only rho = 1 is stationary.
       rho0:    the minimising surface value (1.0 when ``supercritical``).
-      h_c:     the neutral curve of Eq. (7) at the same delta (inf for delta <= 1).
-      supercritical: True when the minimum sits at rho_0 -> 1, i.e. the flowing branch
-               bifurcates from rho = 1 at h_c itself and h_s = h_c (no bistability).
+      h_c:     the neutral curve of Eq. (7) at the same delta (inf for delta <= 1), from
+               :func:`theory.chute_stability.neutral_curve` (linear stability of rho = 1).
+      supercritical: True when the minimum over rho_0 sits at the end point rho_0 -> 1:
+               h(rho_0) decreases all the way into it, so h_s = h(1^-), the depth of the
+               infinitesimal mode, and the flowing branch bifurcates from rho = 1 there.
       digits:  None for the float path, else the number of significant digits of mpmath.
       method:  quadrature used.
+      local_minima: local minima of h(rho_0) the global scan found (the end point counted
+               when it is one).
+      h_end:   h(1^-), Eq. (8) evaluated at the end point rho_0 -> 1 by the theta form (inf
+               for delta <= 1, where h diverges there).
     """
 
     delta: float
@@ -305,84 +435,108 @@ class ExistenceLimit:
     supercritical: bool
     digits: int | None
     method: str
+    local_minima: int = 1
+    h_end: float = math.inf
 
 
-def _scan_grid(lo: float, hi: float) -> np.ndarray:
-    """Surface values clustered geometrically at both ends of the admissible interval."""
-    # down to 1e-8 of the span: a minimum closer to rho_0 = 1 (delta within ~1e-8 of 2) lies
-    # below h_c by < 0.19 (2 - delta)^2 ~ 1e-16 and is reported as supercritical
-    g = np.geomspace(1e-8, 0.5, 16)
+def _scan_grid(d: float) -> np.ndarray:
+    """Scan points t (rho_0 for delta < 1, a = 1 - rho_0 for delta >= 1) over the whole
+    admissible range: clustered geometrically at both ends (down to 1e-8 of the span, where
+    h(t) is within ~1e-8 relative of its end value or diverges like log t) and uniform (0.1
+    of the span apart) in between; for delta > 1 the end point a = 0 itself (rho_0 -> 1,
+    finite h) is included."""
+    g = np.geomspace(1e-8, 0.5, 16)  # ratio 3.4 between neighbours
+    inner = np.linspace(0.1, 0.9, 9)  # the middle, where the geometric points are 0.35 apart
+    lo, hi = (0.0, admissible_rho0(d)[1]) if d < 1 else (0.0, 1.0)
     span = hi - lo
-    return np.unique(np.concatenate([lo + span * g, hi - span * g]))
+    t = np.unique(np.concatenate([lo + span * g, hi - span * g, lo + span * inner]))
+    return np.concatenate([[0.0], t]) if d > 1 else t
 
 
-@lru_cache(maxsize=1)
-def _small_amplitude_lambdas():
-    from .asymptotics import small_amplitude_coefficients, supercritical_delta
-
-    h0, h1, h2 = (sp.lambdify(delta, e, "math") for e in small_amplitude_coefficients(2))
-    return h0, h1, h2, float(supercritical_delta())
-
-
-def _small_amplitude_float(d: float) -> tuple[float, float, tuple[float, float]]:
-    """h_c, the supercritical threshold, and (h_1, h_2) of the small-amplitude expansion."""
-    h0, h1, h2, d_super = _small_amplitude_lambdas()
-    if d <= 1:
-        return math.inf, d_super, (math.nan, math.nan)
-    return h0(d), d_super, (h1(d), h2(d))
-
-
-def _expansion_minimum(h_c: float, h1: float, h2: float) -> tuple[float, float, bool]:
-    """Minimum of h_c + h_1 a + h_2 a^2 (a = 1 - rho_0), for delta just below 2."""
-    a_star = -h1 / (2 * h2)
-    return h_c + h1 * a_star + h2 * a_star**2, 1.0 - a_star, False
-
-
-def _minimise_float(d: float) -> tuple[float, float, bool]:
-    """Root of d h / d rho_0: scan for the sign change, then a safeguarded secant."""
-    h_c, d_super, expansion = _small_amplitude_float(d)
-    if d >= d_super:  # h_1 >= 0: the minimum is at rho_0 -> 1 (checked globally by hs-large-delta)
-        return h_c, 1.0, True
-    if d > 1 and d_super - d < 1e-5:
-        # the fold sits at a* ~ 0.57 (2 - delta) and lies below h_c by ~0.19 (2 - delta)^2,
-        # under the float path's resolution of h near rho_0 = 1; the two-term expansion is
-        # exact there up to O((2 - delta)^3) in h (< 1e-16) and O((2 - delta) a*) in rho_0
-        return _expansion_minimum(h_c, *expansion)
-    lo, hi = admissible_rho0(d)
-    grid = _scan_grid(lo, hi)
-    slope = _dh_numpy(grid, d)
-    up = np.flatnonzero((slope[:-1] < 0) & (slope[1:] >= 0))
-    if up.size == 0:
-        if d >= 1 and np.all(slope < 0):
-            # minimum closer to rho_0 = 1 than the grid: delta within ~1e-8 of 2, where the
-            # two-term expansion h_c + h_1 a + h_2 a^2 is exact to far below round-off
-            return _expansion_minimum(h_c, *expansion)
-        raise RuntimeError(f"no minimum of h(rho_0) found for delta = {d}")
-    if up.size > 1:
-        raise RuntimeError(f"h(rho_0) has {up.size} local minima for delta = {d}")
-    i = up[0]
-    # safeguarded secant on the exact slope (superlinear), kept inside the sign-change bracket
-    a, b, sa, sb = grid[i], grid[i + 1], slope[i], slope[i + 1]
+def _secant_root(fn, a: float, b: float, sa: float, sb: float) -> tuple[float, float, float]:
+    """Root of the slope on [a, b] (sa < 0 <= sb): safeguarded secant kept in the bracket.
+    fn(t) -> (h, slope). Returns (t, h(t), slope(t))."""
     x0, s0, x1, s1 = a, sa, b, sb
-    for _ in range(60):
+    hv, r, sr = math.nan, b, sb
+    for _ in range(80):
         r = x1 - s1 * (x1 - x0) / (s1 - s0) if s1 != s0 else 0.5 * (a + b)
         if not a < r < b:
             r = 0.5 * (a + b)
-        hv, sr = _h_dh_numpy(r, d)
+        hv, sr = (float(v) for v in fn(r))
         if sr < 0:
             a, sa = r, sr
         else:
             b, sb = r, sr
         x0, s0, x1, s1 = x1, s1, r, sr
-        if abs(x1 - x0) <= 8 * np.finfo(float).eps * r or sr == 0:
+        if abs(x1 - x0) <= 8 * np.finfo(float).eps * abs(r) or sr == 0 or b - a <= 2 * (
+                np.finfo(float).eps * abs(r)):
             break
-    return float(hv), float(r), False
+    else:
+        raise RuntimeError(f"the secant on d h / d rho_0 did not converge in [{a}, {b}]")
+    return r, hv, sr
 
 
-def _small_amplitude_coefficients_expr():
-    from .asymptotics import small_amplitude_coefficients
+@dataclass(frozen=True)
+class _Scan:
+    t: float  # minimiser in the scan coordinate (0 for the end point)
+    h: float
+    end_point: bool
+    local_minima: int
+    bracket: tuple[float, float]
+    h_end: float
 
-    return small_amplitude_coefficients(2)
+
+def _minimise_float(d: float) -> _Scan:
+    """Global minimum of h over the admissible range: scan h and its slope, refine every
+    local minimum (a slope sign change - to +, or the end point a = 0 with slope >= 0), and
+    take the smallest."""
+    t = _scan_grid(d)
+    h, slope = _h_dh_t(t, d)
+    if not (np.all(np.isfinite(h)) and np.all(np.isfinite(slope))):
+        bad = t[~(np.isfinite(h) & np.isfinite(slope))]
+        raise RuntimeError(f"h(rho_0) is not finite on the scan at delta = {d} (t = {bad[:3]})")
+    h_end = float(h[0]) if d > 1 else math.inf
+    cands = []
+    if d > 1 and slope[0] >= 0:  # h decreases (or is flat) all the way into rho_0 -> 1
+        cands.append(_Scan(0.0, h_end, True, 0, (0.0, float(t[1])), h_end))
+    for i in np.flatnonzero((slope[:-1] < 0) & (slope[1:] >= 0)):
+        r, hv, _ = _secant_root(lambda x: _h_dh_t(x, d), float(t[i]), float(t[i + 1]),
+                                float(slope[i]), float(slope[i + 1]))
+        cands.append(_Scan(r, hv, False, 0, (float(t[i]), float(t[i + 1])), h_end))
+    if not cands:
+        raise RuntimeError(f"no minimum of h(rho_0) found for delta = {d}: the slope on the "
+                           f"scan never turns from negative to non-negative")
+    best = min(cands, key=lambda c: c.h)
+    return _Scan(best.t, best.h, best.end_point, len(cands), best.bracket, h_end)
+
+
+def _rho0_of_t(t: float, d: float) -> float:
+    return t if d < 1 else 1.0 - t
+
+
+def _refine_mp(dm, scan: _Scan, d: float, digits: int):
+    """The minimiser and h_s at the working precision, from the float scan's minimiser."""
+    coord = "rho0" if d < 1 else "a"
+    tol = mp.mpf(10) ** (-(digits + 10))
+    if scan.end_point:
+        s_end = _dh_mp_t(mp.mpf(0), dm, "a")
+        if s_end >= 0:  # the end point is the minimum at this precision too
+            return mp.mpf(0), _h_mp_t(mp.mpf(0), dm, "a"), True
+        # delta within the float path's resolution below 2: the minimiser is closer to the
+        # end point than the scan; Newton's first step from a = 0 on the slope starts it
+        e = mp.mpf(10) ** (-mp.mp.dps // 2)
+        curv = (_dh_mp_t(e, dm, "a") - s_end) / e
+        t0 = -s_end / curv
+    else:
+        t0 = mp.mpf(scan.t)
+    t_m = mp.findroot(lambda x: _dh_mp_t(x, dm, coord), (t0 * (1 - mp.mpf(1e-6)),
+                                                           t0 * (1 + mp.mpf(1e-6))),
+                      solver="secant", tol=tol)
+    a_, b_ = scan.bracket
+    if not (a_ <= t_m <= b_) and not scan.end_point:
+        raise RuntimeError(f"the mpmath minimiser {mp.nstr(t_m, 15)} left the float scan's "
+                           f"bracket [{a_}, {b_}] at delta = {d}")
+    return t_m, _h_mp_t(t_m, dm, coord), False
 
 
 def existence_limit(delta_: float, digits: int | None = None) -> ExistenceLimit:
@@ -394,24 +548,23 @@ def existence_limit(delta_: float, digits: int | None = None) -> ExistenceLimit:
     digits: None for the fast float path (relative accuracy ~1e-13); an integer for an
         mpmath evaluation with that many significant digits.
     """
+    from .chute_stability import neutral_curve
+
     d = _check_delta(delta_)
-    h_c = _small_amplitude_float(d)[0]
-    hs, r, sup = _minimise_float(d)
+    h_c = float(neutral_curve(d))
+    scan = _minimise_float(d)
     if digits is None:
-        return ExistenceLimit(d, hs, r, h_c, sup, None, f"Gauss-Legendre {_GL_NODES}/piece")
+        return ExistenceLimit(d, scan.h, _rho0_of_t(scan.t, d), h_c, scan.end_point, None,
+                              f"Gauss-Legendre {_GL_NODES}/piece", scan.local_minima,
+                              scan.h_end)
     _check_digits(digits)
     with mp.workdps(digits + 15):
         dm = mp.mpf(delta_)
-        if sup:
-            h0 = sp.lambdify(delta, _small_amplitude_coefficients_expr()[0], "mpmath")
-            hs_m, r_m = h0(dm), mp.mpf(1)
-        else:
-            r_m = mp.findroot(lambda x: _dh_mpmath(x, dm), (mp.mpf(r) * (1 - mp.mpf(1e-9)),
-                                                             mp.mpf(r) * (1 + mp.mpf(1e-9))),
-                              solver="secant", tol=mp.mpf(10) ** (-(digits + 10)))
-            hs_m = _h_mpmath(r_m, dm)
+        t_m, hs_m, sup = _refine_mp(dm, scan, d, digits)
+        r_m = t_m if d < 1 else 1 - t_m
     with mp.workdps(digits):
-        return ExistenceLimit(d, +hs_m, +r_m, h_c, sup, digits, "mpmath tanh-sinh")
+        return ExistenceLimit(d, +hs_m, +r_m, h_c, sup, digits, "mpmath tanh-sinh",
+                              scan.local_minima, scan.h_end)
 
 
 # ---------------------------------------------------------------------------- profiles

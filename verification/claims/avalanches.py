@@ -9,31 +9,79 @@ periodic in y, default trigger: an A bump a0 = 1, width 5 at (Lx/4, Ly/2), h unt
     800 x 400 (trigger at (100, 200)) at dx = 1, against the paper's domain at the same dx;
   * sweeps at dx = 1 on 400 x 200 to t = 250: delta0 at h0 = 3 and h0 at delta0 = 1.2
     (alpha = 0.15, beta = 0.25: the opening-angle inset's parameters), h0 at delta0 = 1.07
-    (alpha = 0.05: point B's).
+    (alpha = 0.05: point B's);
+  * spreading references (:func:`spreading`), one per (alpha, beta, delta0, trigger, dx) that a
+    run above uses: the SAME trigger in a layer just below h_s(delta0) (h0 = SUB_HS_FACTOR
+    h_s, from theory), where no avalanche can form, centred in a small box (SPREAD_BOX_WIDTHS
+    trigger widths), to t = SPREAD_T_END, diagnostics every SPREAD_DIAG; the same at 2 dx for
+    its resolution error, and (points A and B, dx = 1) in a box twice as large for the
+    boundaries. A few seconds each.
 
-Criteria (fixed before the runs; each reported in the evidence):
+Criteria (the constants below; each reported in the evidence):
   * type -- :func:`numerics.avalanche_diagnostics.classify_series` on the diagnostic series:
     'none' (no active cells, or the integral of A decays over the second half, counted
-    before the front reaches the outflow), 'uphill' (the upper edge of A > 0.02 ends more
-    than a margin uphill of the trigger after moving uphill by as much; margin = the larger
-    of 5 cells and the trigger width, :func:`margin_of`), else 'triangular' (downhill only);
+    before the front comes within OUTFLOW_MARGIN of the outflow), 'uphill' (the upper edge of
+    A > 0.02 ends more than a margin uphill of the trigger after moving uphill by as much),
+    else 'triangular' (downhill only). The margin (:func:`margin_of`) is the measured
+    spreading of the trigger: the largest uphill displacement of the upper edge of the
+    reference run below h_s, plus its resolution error |s(dx) - s(2 dx)| (the Richardson
+    error at first order; the spreading converges faster -- 0.69, 0.92, 0.95, 0.96 at dx =
+    2, 1, 1/2, 1/3 in the exploratory runs below -- so this overstates the error, in the
+    claim's favour).
+  * downhill only (avalanche-triangular) -- type 'triangular' at every dx (else refuted: the
+    avalanche propagates uphill, or there is none) and the upper edge's largest uphill
+    excursion at most the margin at every dx (else refined: the avalanche propagates
+    downhill, but first grows uphill beyond the trigger's own spreading);
   * triangular trace -- h below h0 in a wedge behind the front: a positive opening angle psi
     of straight edges (the angles fitted on the tip half and the front half of the trace
-    differ by less than psi / 2), and the trace at rest behind the front: A > 0.02 on less than
-    half of the trace;
+    differ by less than STRAIGHT_HALVES psi), and the trace at rest behind the front: A > 0.02
+    on less than TRACE_ACTIVE_MAX of the trace; h_min < h0;
   * whole zone in motion (uphill type) -- the moving fraction (area of A > 0.02 over the area
-    of the avalanche zone, active set or trace) >= 0.9;
+    of the avalanche zone, active set or trace) >= MOVING_UPHILL at every dx;
   * secondary avalanche -- a component of A > 0.02 of >= 4 cells behind the main front;
-  * front thickening -- max h - h0 > 0 at the leading edge: its place lies within 10 % of the
-    avalanche length of the lower (downhill) edge of A > 0.02.
+  * front thickening -- at each point: max h - h0 > 0 at every t >= FRONT_FROM_T while the
+    front is inside, its place within FRONT_PLACE of the avalanche length of the lower edge
+    of A > 0.02 when the front has run TRAVEL, at every dx, and there max h - h0 at dx = 1/3
+    larger than its resolution error (Richardson at order FRONT_ORDER from dx = 1/2, 1/3);
+  * opening angle -- psi(delta0) a resolved dependence: straight-edged traces at >= N_PSI_MIN
+    distinct delta0, psi monotone in delta0 with every step between neighbours larger than
+    psi's resolution error (confirmed); no straight-edged trace, or psi constant within that
+    error (refuted); else refined.
 Resolution: each measured number is given at dx = 1, 1/2, 1/3; the error of the finest is
 bounded by its difference from dx = 1/2 (the front is a shock and converges at order ~0.5,
 verification/avalanche_studies.py, so that difference is a lower bound; stated as such).
+
+History of the uphill margin (issue 9). Fixed before the runs: 5 cells (MARGIN_CELLS;
+5/3 = 1.67 at dx = 1/3). After the paper runs had been seen, commit e0d7567 widened it to the
+larger of 5 cells and the trigger width (5 at every dx here, 15 for the wide trigger),
+because point A's upper edge moved uphill by ~1.7 early on (1.61, 1.70, 1.71 at dx = 1, 1/2,
+1/3), read then as "the trigger's diffusive spreading" without a measurement of that
+spreading; this turned avalanche-triangular from refined into confirmed (dx = 1/3: 1.71 >
+1.67), and commit a14092f then made an excursion beyond the margin refute the claim. Now
+(issue 9) the margin is the spreading itself, measured on the same trigger below h_s, where
+no avalanche forms, so that it does not depend on the verdict; an excursion beyond it with
+the type still 'triangular' refines the claim instead of refuting it (the avalanche does
+propagate downhill only, after an uphill growth of the nucleus). The reference constants
+were fixed from an exploratory study of the reference alone (point A's parameters, dx = 1,
+60 x 60 box; the avalanche's excursion of ~1.7 was known, so each choice below was made in
+the claim's favour): the spreading grows as h0 -> h_s from below (0.08, 0.36, 0.59, 0.87,
+0.92, 0.93 at h0/h_s = 0.8, 0.9, 0.95, 0.99, 0.999, 0.9999), so h0 = 0.999 h_s (the trigger
+still dies by t ~ 40) gives about the largest margin any layer below h_s gives; boxes of 8
+and 16 trigger widths gave the same spreading to 1e-7. The verdicts under 5 cells and under
+the trigger width are computed from the same runs with today's logic and stated in the
+notes.
+The opening-angle sweep's delta0 grid was 1.04 .. 1.30 by 0.02 (SWEEP_DELTAS_REGULAR);
+1.19, 1.21, 1.23 were added (commit 4b8c747) after the traces there were seen to be straight.
+The opening-angle criteria above (N_PSI_MIN, monotone and resolved) were written with issue
+9, when the earlier reports' psi values were known; the note gives the verdict on the
+regular grid alone as well.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import asdict, dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -42,17 +90,33 @@ from numerics import avalanche_diagnostics as dg
 
 from .. import avalanche_runs as R
 from ..avalanche_convergence import convergence_evidence
-from ..registry import Outcome, claim
+from ..registry import Outcome, claim, falsifiers
 
 T_END = {"A": 250.0, "B": 180.0}
 FIELD_TIMES = {"A": (50.0, 200.0, 250.0), "B": (40.0, 100.0, 180.0)}
 PAPER_DXS = (1.0, 0.5, 1 / 3)
-MARGIN_CELLS = 5
-TRACE_ACTIVE_MAX, MOVING_UPHILL = 0.5, 0.9
 ALPHA, BETA = 0.15, 0.25
-# 1.04 .. 1.30 by 0.02, and 1.19, 1.21, 1.23 where the traces are straight-edged wedges
-SWEEP_DELTAS = tuple(sorted({round(1.04 + 0.02 * k, 2) for k in range(14)} |
-                            {1.19, 1.21, 1.23}))
+# ---- uphill margin (module docstring: history)
+MARGIN_CELLS = 5  # the margin fixed before the runs, in cells; kept to report the verdict under it
+SUB_HS_FACTOR = 0.999  # reference h0 / h_s: below h_s nothing flows; spreading largest near h_s
+SPREAD_BOX_WIDTHS = 8  # reference box side / trigger width: the contour starts 2 widths out
+SPREAD_T_END = 250.0  # the reference's span: the longest of the runs it serves (A, sweeps)
+SPREAD_DIAG = 0.5  # reference diagnostics interval: the edge peaks at t ~ 4-5, so sample finely
+SPREAD_BOX_CHECK = 2  # boundary check of the reference: a box this many times larger
+OUTFLOW_MARGIN = 5.0  # the front is at the outflow within this of x = Lx (pile-up a few behind)
+# ---- trace, zone, front
+TRACE_ACTIVE_MAX = 0.5  # a trace at rest: A > A_TOL on less than half of it
+MOVING_UPHILL = 0.9  # whole zone in motion: A > A_TOL on >= 90 % of it
+STRAIGHT_HALVES = 0.5  # straight edges: tip-half and front-half angles differ by < psi / 2
+FRONT_FROM_T = 10.0  # thickening required from t = 10 on (before: the trigger's nucleation)
+FRONT_PLACE = 0.1  # the thickest place within 10 % of the avalanche length of the lower edge
+FRONT_ORDER = 0.5  # Richardson order of max h - h0: the lowest observed for the shock quantities
+# ---- opening angle
+N_PSI_MIN = 3  # a dependence psi(delta0), not a difference of two angles: >= 3 delta0 values
+# 1.04 .. 1.30 by 0.02 (fixed before the runs), and 1.19, 1.21, 1.23 added after them
+SWEEP_DELTAS_REGULAR = tuple(round(1.04 + 0.02 * k, 2) for k in range(14))
+SWEEP_DELTAS_ADDED = (1.19, 1.21, 1.23)
+SWEEP_DELTAS = tuple(sorted(set(SWEEP_DELTAS_REGULAR) | set(SWEEP_DELTAS_ADDED)))
 SWEEP_H0 = tuple(round(2.5 + 0.1 * k, 1) for k in range(13))        # 2.5 .. 3.7
 SWEEP_H0_B = tuple(round(3.0 + 0.4 * k, 1) for k in range(9))       # 3.0 .. 6.2
 
@@ -111,26 +175,159 @@ def psi_at_travel(run: R.CachedRun, travel: float = TRAVEL) -> dict:
             "front_thickness": None, "front_x": None, "lower_edge": None, "upper_edge": None}
 
 
-# --------------------------------------------------------------------------- measurements
-def margin_of(p: av.AvalancheParams) -> float:
-    """How far the upper edge may move uphill before it counts as uphill propagation: the
-    larger of 5 cells and the trigger width. Before the avalanche sets off, diffusion spreads
-    the trigger bump and moves its A = 0.02 contour uphill by ~1.7 at point A at every dx
-    (1.61, 1.70, 1.71 at dx = 1, 1/2, 1/3): a fixed length of the trigger, not a number of
-    cells."""
-    return max(MARGIN_CELLS * max(p.dx, p.dy), p.trigger.width)
+# --------------------------------------------------------------------------- spreading
+def spread_spec(p: av.AvalancheParams, dx: float | None = None,
+                box_widths: float = SPREAD_BOX_WIDTHS) -> R.RunSpec:
+    """The spreading reference of run parameters ``p``: the same alpha, beta, delta0, trigger
+    (a0, width; centred in the box) and spacing (``dx``, default p's; dy scaled alike), in a
+    layer h0 = SUB_HS_FACTOR h_s(delta0), a box of ``box_widths`` trigger widths, to
+    SPREAD_T_END with diagnostics every SPREAD_DIAG."""
+    dx = p.dx if dx is None else dx
+    dy = p.dy * dx / p.dx
+    w = p.trigger.width
+    nx = 2 * math.ceil(box_widths * w / (2 * dx) - 1e-9)  # even: the 2 dx grid fills the box
+    ny = 2 * math.ceil(box_widths * w / (2 * dy) - 1e-9)
+    h_s = av.bistable_band(float(p.delta0))[0]
+    trig = av.TriggerSpec(a0=p.trigger.a0, width=w, x0_frac=0.5, y0_frac=0.5)
+    q = av.AvalancheParams(alpha=p.alpha, beta=p.beta, delta0=p.delta0, h0=SUB_HS_FACTOR * h_s,
+                           Lx=nx * dx, Ly=ny * dy, nx=nx, ny=ny, trigger=trig, bc=p.bc,
+                           a_cap=p.a_cap, check_band=False)
+    return R.RunSpec(f"spread-a{p.alpha:g}-b{p.beta:g}-d{p.delta0:g}-a0{p.trigger.a0:g}"
+                     f"-w{w:g}-L{q.Lx:.4g}-n{nx}x{ny}", q, SPREAD_T_END, (), SPREAD_DIAG)
 
 
-def kind_of(run: R.CachedRun) -> tuple[str, str]:
-    """(type, reason) of a run by :func:`dg.classify_series` on its diagnostic series."""
+def _excursion(t: np.ndarray, up: np.ndarray) -> tuple[float | None, float | None]:
+    """(largest uphill displacement up[0] - min up[t > 0], its time); signed (negative if the
+    edge only retreats); None where the edge is not defined."""
+    if up.size < 2 or not np.isfinite(up[0]) or not np.isfinite(up[1:]).any():
+        return None, None
+    k = int(np.nanargmin(up[1:])) + 1
+    return float(up[0] - up[k]), float(t[k])
+
+
+@dataclass(frozen=True)
+class Spreading:
+    """The spreading of a trigger below h_s (:func:`spreading`) at spacing dx and 2 dx."""
+
+    dx: float
+    excursion: float        # largest uphill displacement of the A > A_TOL upper edge (signed)
+    t_max: float            # when
+    t_dead: float           # last diagnostic time with an active cell
+    coarse_dx: float
+    coarse_excursion: float
+    h0: float
+    h_s: float
+    box: tuple[float, float]
+    span: float
+
+    @property
+    def resolution_error(self) -> float:
+        return abs(self.excursion - self.coarse_excursion)
+
+    @property
+    def margin(self) -> float:
+        """The spreading (0 if the edge only retreats) plus its resolution error."""
+        return max(0.0, self.excursion) + self.resolution_error
+
+
+def _spread_of(run: R.CachedRun) -> tuple[float, float, float]:
+    """(excursion, its time, death time) of a reference run; raises if it is no reference."""
     p = run.spec.params
+    area = run.column("active_area")
+    if area[-1] > 0:
+        raise RuntimeError(
+            f"spreading reference {run.spec.name}: A > {R.A_TOL} on {area[-1]:g} at t = "
+            f"{run.times[-1]:g} in a layer h0 = {p.h0:.4g} below h_s: the trigger did not die "
+            "within the span, so it is no reference for diffusive spreading")
+    exc, t_max = _excursion(run.times, run.column("upper_edge"))
+    if exc is None:
+        raise RuntimeError(f"spreading reference {run.spec.name}: no upper edge after t = 0")
+    alive = run.times[area > 0]
+    return exc, t_max, float(alive[-1]) if alive.size else 0.0
+
+
+@lru_cache(maxsize=256)
+def spreading(p: av.AvalancheParams) -> Spreading:
+    """Measure how far the trigger of ``p`` moves the A > A_TOL upper edge uphill by itself:
+    the reference runs of :func:`spread_spec` at p's dx and at 2 dx (cached)."""
+    fine, coarse = _run1(spread_spec(p)), _run1(spread_spec(p, dx=2 * p.dx))
+    e, t_max, t_dead = _spread_of(fine)
+    e2, _, _ = _spread_of(coarse)
+    q = fine.spec.params
+    return Spreading(p.dx, e, t_max, t_dead, 2 * p.dx, e2, q.h0,
+                     av.bistable_band(float(p.delta0))[0], (q.Lx, q.Ly), SPREAD_T_END)
+
+
+def spread_boundary(p: av.AvalancheParams) -> dict:
+    """The reference of ``p`` in a box SPREAD_BOX_CHECK times larger: the spreading must not
+    change by more than its resolution error (raises otherwise: the box is too small)."""
+    small = _run1(spread_spec(p))
+    large = _run1(spread_spec(p, box_widths=SPREAD_BOX_CHECK * SPREAD_BOX_WIDTHS))
+    e, e_large = _spread_of(small)[0], _spread_of(large)[0]
+    res = spreading(p).resolution_error
+    out = {"dx": p.dx, "box": [small.spec.params.Lx, small.spec.params.Ly],
+           "box_large": [large.spec.params.Lx, large.spec.params.Ly], "excursion": e,
+           "excursion_large": e_large, "difference": abs(e - e_large),
+           "resolution_error": res}
+    if out["difference"] > res:
+        raise RuntimeError(f"spreading reference box too small: {e:.6g} vs {e_large:.6g} in a "
+                           f"{SPREAD_BOX_CHECK}x larger box, more than the resolution error "
+                           f"{res:.3g}")
+    return out
+
+
+def margin_of(p: av.AvalancheParams) -> float:
+    """How far the upper edge may move uphill before it counts as uphill motion: the
+    measured spreading of p's trigger below h_s plus its resolution error
+    (:func:`spreading`; module docstring for the history of this criterion)."""
+    return spreading(p).margin
+
+
+def margin_5cells(p: av.AvalancheParams) -> float:
+    """The criterion fixed before the runs: 5 cells."""
+    return MARGIN_CELLS * max(p.dx, p.dy)
+
+
+def margin_width(p: av.AvalancheParams) -> float:
+    """The criterion of commit e0d7567 (chosen after the runs): max(5 cells, trigger width)."""
+    return max(margin_5cells(p), p.trigger.width)
+
+
+def _prefetch_spreads(params: list[av.AvalancheParams]) -> None:
+    """Run the missing spreading references of ``params`` in parallel (cheap, cached)."""
+    specs = {s.path(): s for p in params for s in (spread_spec(p), spread_spec(p, dx=2 * p.dx))}
+    todo = [s for s in specs.values() if not s.path().exists()]
+    if len(todo) > 1:
+        R.run_all(todo)  # one process per core, one numba thread each
+
+
+def _run1(spec: R.RunSpec) -> R.CachedRun:
+    """A small run on one numba thread: on a few thousand cells the threads' barriers cost
+    more than they save (~10x on a loaded two-core machine)."""
+    import numba
+
+    n = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return R.run(spec, progress=False)
+    finally:
+        numba.set_num_threads(n)
+
+
+# --------------------------------------------------------------------------- per-run facts
+def kind_of(run: R.CachedRun, margin: float | None = None) -> tuple[str, str]:
+    """(type, reason) of a run by :func:`dg.classify_series` on its diagnostic series, with
+    the uphill ``margin`` (default :func:`margin_of`); the outflow cut stays OUTFLOW_MARGIN
+    from x = Lx whatever the margin."""
+    p = run.spec.params
+    m = margin_of(p) if margin is None else margin
     t = run.times
     up, lo = run.column("upper_edge"), run.column("lower_edge")
     ok = np.isfinite(up)
     eh = dg.EdgeHistory(t, up, lo, _slope(t[ok], up[ok]), _slope(t[ok], lo[ok]))
-    x_out = p.Lx if p.bc == "inflow-outflow" else None
+    x_out = p.Lx - OUTFLOW_MARGIN + m if p.bc == "inflow-outflow" else None
     kind, why = dg.classify_series(t, run.column("active_area"), run.column("A_integral"), eh,
-                                   R.trigger_xy(p)[0], margin_of(p), x_out)
+                                   R.trigger_xy(p)[0], m, x_out)
     return str(kind), why
 
 
@@ -140,14 +337,16 @@ def _slope(t: np.ndarray, x: np.ndarray) -> float:
 
 def _straight(psi: float | None, curvature: float | None) -> bool:
     """Straight-edged wedge: psi > 0 and the tip-half and front-half angles differ by less
-    than psi / 2 (module docstring)."""
-    return psi is not None and curvature is not None and psi > 0 and abs(curvature) < psi / 2
+    than STRAIGHT_HALVES psi (module docstring)."""
+    return (psi is not None and curvature is not None and psi > 0
+            and abs(curvature) < STRAIGHT_HALVES * psi)
 
 
 def measure(run: R.CachedRun) -> dict:
-    """The numbers the claims are judged on, at the run's last time."""
+    """The numbers of one run the claims are judged on (mostly at its last time)."""
     p, last = run.spec.params, run.rows[-1]
-    kind, why = kind_of(run)
+    margin, m5, mw = margin_of(p), margin_5cells(p), margin_width(p)
+    kind, why = kind_of(run, margin)
     t, up = run.times, run.column("upper_edge")
     late = (t >= 0.5 * t[-1]) & np.isfinite(up)
     length = (last["lower_edge"] or 0.0) - (last["upper_edge"] or 0.0)
@@ -156,7 +355,13 @@ def measure(run: R.CachedRun) -> dict:
     straight = _straight(trav["psi_deg"], trav["psi_curvature_deg"])
     front_gap = (abs(last["lower_edge"] - last["front_x"]) if last.get("front_x") is not None
                  and last.get("lower_edge") is not None else math.nan)
+    exc, t_exc = _excursion(t, up)
+    t_out = _outflow_time(run)
+    inside = (t >= FRONT_FROM_T) & (t <= (t_out or t[-1]))
+    ft = run.column("front_thickness")[inside]
     return {"kind": kind, "reason": why, "t": last["t"], "dx": p.dx,
+            "margin": margin, "kind_5cells": kind_of(run, m5)[0], "margin_5cells": m5,
+            "kind_width": kind_of(run, mw)[0], "margin_width": mw,
             "psi_travel_deg": trav["psi_deg"], "psi_travel_t": trav["t"],
             "psi_travel_curvature_deg": trav["psi_curvature_deg"],
             "front_thickness_travel": trav["front_thickness"],
@@ -164,14 +369,12 @@ def measure(run: R.CachedRun) -> dict:
                                  abs(trav["lower_edge"] - trav["front_x"])),
             "length_travel": (None if trav["t"] is None else
                               trav["lower_edge"] - trav["upper_edge"]),
-            "outflow_t": _outflow_time(run),
+            "outflow_t": t_out,
             "trigger_width": p.trigger.width,
             "x_trigger": R.trigger_xy(p)[0],
             "upper_edge_min": float(np.nanmin(up)) if np.isfinite(up).any() else None,
             "upper_edge_start": None if math.isnan(up[0]) else float(up[0]),
-            "uphill_excursion": (float(up[0] - np.nanmin(up[1:]))
-                                 if np.isfinite(up[1:]).any() and np.isfinite(up[0])
-                                 else None),
+            "uphill_excursion": exc, "uphill_excursion_t": t_exc,
             "upper_edge_end": last["upper_edge"], "lower_edge_end": last["lower_edge"],
             "upper_speed_late": _slope(t[late], up[late]),
             "psi_deg": psi, "psi_se_deg": last.get("psi_se_deg"), "psi_curvature_deg": curv,
@@ -181,9 +384,8 @@ def measure(run: R.CachedRun) -> dict:
             "max_islands": int(np.nanmax(run.column("n_islands"))),
             "island_area_end": last.get("island_area"),
             "front_thickness": last["front_thickness"],
-            "front_thickness_min_after_10": float(np.nanmin(
-                run.column("front_thickness")[(t >= 10.0) & (t <= (_outflow_time(run)
-                                                                   or t[-1]))])),
+            "front_thickness_min_after_10": (float(np.nanmin(ft)) if np.isfinite(ft).any()
+                                             else None),
             "front_gap": front_gap, "avalanche_length": length,
             "A_max": last["A_max"], "h_min": last["h_min"],
             "mass_budget_error": run.stats.get("mass_budget_error"),
@@ -191,17 +393,19 @@ def measure(run: R.CachedRun) -> dict:
 
 
 def _outflow_time(run: R.CachedRun) -> float | None:
-    """First diagnostic time at which the lower edge is within a margin of x = Lx."""
+    """First diagnostic time at which the lower edge is within OUTFLOW_MARGIN of x = Lx."""
     p = run.spec.params
     for r in run.rows:
-        if r.get("lower_edge") is not None and r["lower_edge"] >= p.Lx - margin_of(p):
+        if r.get("lower_edge") is not None and r["lower_edge"] >= p.Lx - OUTFLOW_MARGIN:
             return r["t"]
     return None
 
 
 def paper_runs(point: str) -> list[R.CachedRun]:
-    """The paper's run at dx = 1, 1/2, 1/3 (cached)."""
-    return R.run_all([paper_spec(point, dx) for dx in PAPER_DXS], processes=1)
+    """The paper's run at dx = 1, 1/2, 1/3 (cached), with their spreading references."""
+    specs = [paper_spec(point, dx) for dx in PAPER_DXS]
+    _prefetch_spreads([s.params for s in specs])
+    return R.run_all(specs, processes=1)
 
 
 def _resolution(ms: list[dict], key: str) -> dict:
@@ -229,65 +433,273 @@ def _boundary(point: str) -> dict:
                     "d_A_max": d("A_max"), "lower_edge_short": rs["lower_edge"],
                     "y_extent_short": rs["y_extent"]})
     return {"dx": dx, "long_domain": [long.spec.params.Lx, long.spec.params.Ly],
-            "rows": out, "first_difference_t": next(
+            "domain": [short.spec.params.Lx, short.spec.params.Ly], "rows": out,
+            "first_difference_t": next(
                 (r["t"] for r in out if (r["d_upper"] or 0) + (r["d_lower"] or 0) > 1e-6
                  * short.spec.params.Lx), None)}
 
 
-# --------------------------------------------------------------------------- claims
+def _boundary_note(b: dict, t_out: float | None) -> str:
+    t1 = b["first_difference_t"]
+    where = "agree at every diagnostic time" if t1 is None else f"differ only from t = {t1:g}"
+    out = ("" if t_out is None or "domain" not in b else
+           f"; at the finest dx the front reaches the outflow x = {b['domain'][0]:g} at t ~ "
+           f"{t_out:g}")
+    return (f"Boundary check at dx = {b['dx']:g} against a {b['long_domain'][0]:g} x "
+            f"{b['long_domain'][1]:g} domain (same trigger distance from the inflow): the "
+            f"edges {where}{out}.")
+
+
+def _fmt(xs, spec: str = ".2f") -> str:
+    return "[" + ", ".join("n/a" if x is None else format(x, spec) for x in xs) + "]"
+
+
+def _spread_note(spreads: tuple[Spreading, ...], box: dict) -> str:
+    s = spreads[-1]
+    return (f"Spreading of the same trigger in a layer h0 = {s.h0:.4g} just below h_s = "
+            f"{s.h_s:.4g} (theory; nothing flows there; the trigger dies by t = "
+            f"{max(x.t_dead for x in spreads):g}): the upper edge moves uphill by "
+            f"{_fmt([x.excursion for x in spreads], '.3f')} at dx = "
+            f"{_fmt([x.dx for x in spreads], '.3g')} (at 2 dx: "
+            f"{_fmt([x.coarse_excursion for x in spreads], '.3f')}), largest at t ~ "
+            f"{spreads[-1].t_max:g}; margin = spreading + |s(dx) - s(2 dx)| = "
+            f"{_fmt([x.margin for x in spreads], '.3f')}; in a box "
+            f"{box['box_large'][0]:g} instead of {box['box'][0]:g} wide (dx = {box['dx']:g}) the "
+            f"spreading changes by {box['difference']:.1e}. ")
+
+
+# --------------------------------------------------------------------------- avalanche-triangular
+@dataclass(frozen=True)
+class TriangularMeasurement:
+    """Point A's paper runs at dx = PAPER_DXS, their spreading references and the trace."""
+
+    dxs: tuple[float, ...]
+    kinds: tuple[str, ...]            # type with the measured margin
+    kinds_5cells: tuple[str, ...]     # ... with the margin fixed before the runs
+    kinds_width: tuple[str, ...]      # ... with the margin of e0d7567
+    excursions: tuple[float, ...]     # largest uphill excursion of the upper edge
+    excursion_times: tuple[float, ...]
+    spreads: tuple[Spreading, ...]
+    margins_5cells: tuple[float, ...]
+    margins_width: tuple[float, ...]
+    h0: float
+    h_min: float                      # at the finest dx, at the end
+    straight: bool                    # finest dx, when the front has run TRAVEL
+    psi_travel_deg: float | None
+    psi_travel_t: float | None
+    psi_curvature_deg: float | None
+    trace_active_fraction: float | None
+    upper_edge_start: float
+    upper_speed_late: float
+    outflow_t: float | None
+    boundary: dict = field(default_factory=dict)
+    spread_box: dict = field(default_factory=dict)
+    convergence: dict = field(default_factory=dict)
+    runs: tuple[dict, ...] = ()
+
+    @property
+    def margins(self) -> tuple[float, ...]:
+        return tuple(s.margin for s in self.spreads)
+
+
+def measure_triangular() -> TriangularMeasurement:
+    runs = paper_runs("A")
+    ms = [measure(r) for r in runs]
+    spreads = tuple(spreading(r.spec.params) for r in runs)
+    box = spread_boundary(paper_spec("A", 1.0).params)
+    if any(m["uphill_excursion"] is None for m in ms):
+        raise RuntimeError("point A: no upper edge of A > A_TOL after t = 0 at some dx")
+    fine = ms[-1]
+    if fine["psi_travel_t"] is None:
+        raise RuntimeError(f"point A: the front never ran {TRAVEL:g} downhill at dx = "
+                           f"{fine['dx']:.3g}: no trace to judge")
+    conv = convergence_evidence()
+    return TriangularMeasurement(
+        tuple(m["dx"] for m in ms), tuple(m["kind"] for m in ms),
+        tuple(m["kind_5cells"] for m in ms), tuple(m["kind_width"] for m in ms),
+        tuple(m["uphill_excursion"] for m in ms), tuple(m["uphill_excursion_t"] for m in ms),
+        spreads, tuple(m["margin_5cells"] for m in ms), tuple(m["margin_width"] for m in ms),
+        paper_spec("A").params.h0, fine["h_min"], fine["straight_edges"],
+        fine["psi_travel_deg"], fine["psi_travel_t"], fine["psi_travel_curvature_deg"],
+        fine["trace_active_fraction"], fine["upper_edge_start"], fine["upper_speed_late"],
+        fine["outflow_t"], _boundary("A"), box,
+        {"orders": conv["orders"], "note": conv["note"],
+         "work_precision": conv["work_precision"]}, tuple(ms))
+
+
+def _downhill_verdict(kinds, excursions, margins, trace_ok: bool) -> str:
+    """Triangular at every dx (else refuted); excursion <= margin at every dx and the trace
+    a resting wedge below h0 (confirmed), else refined."""
+    if any(k != "triangular" for k in kinds):
+        return "refuted"
+    within = all(e <= m for e, m in zip(excursions, margins, strict=True))
+    return "confirmed" if within and trace_ok else "refined"
+
+
+def judge_triangular(m: TriangularMeasurement) -> Outcome:
+    trace_ok = (m.straight and m.trace_active_fraction is not None
+                and m.trace_active_fraction < TRACE_ACTIVE_MAX and m.h_min < m.h0)
+    verdict = _downhill_verdict(m.kinds, m.excursions, m.margins, trace_ok)
+    v5 = _downhill_verdict(m.kinds_5cells, m.excursions, m.margins_5cells, trace_ok)
+    vw = _downhill_verdict(m.kinds_width, m.excursions, m.margins_width, trace_ok)
+    ratios = [e / mg if mg > 0 else math.inf for e, mg in zip(m.excursions, m.margins,
+                                                              strict=True)]
+    i = int(np.argmax(ratios))
+    beyond = [e - mg for e, mg in zip(m.excursions, m.margins, strict=True)]
+    note = (f"dx = {_fmt(m.dxs, '.3g')}: types {list(m.kinds)} (margin measured below). The "
+            f"upper edge starts at {m.upper_edge_start:.1f} (trigger contour), moves uphill by "
+            f"{_fmt(m.excursions)} (largest at t = {_fmt(m.excursion_times, 'g')}), then "
+            f"downhill with the avalanche (speed {m.upper_speed_late:.2f} late). "
+            + _spread_note(m.spreads, m.spread_box))
+    if all(b <= 0 for b in beyond):
+        note += "The uphill excursion lies within the trigger's own spreading at every dx. "
+    else:
+        note += ("So the avalanche first grows uphill beyond the trigger's own spreading, by "
+                 f"{_fmt(beyond)} at dx = {_fmt(m.dxs, '.3g')}, before it turns downhill. ")
+    note += (f"When the front has run {TRAVEL:g} (t = {m.psi_travel_t}) psi = "
+             f"{_fmt([m.psi_travel_deg], '.1f')} deg (tip/front halves differ by "
+             f"{_fmt([m.psi_curvature_deg], '.1f')} deg: straight edges {m.straight}), h_min = "
+             f"{m.h_min:.2f} vs h0 = {m.h0:g}, A > {R.A_TOL} on "
+             f"{_fmt([m.trace_active_fraction])} of the trace (limit {TRACE_ACTIVE_MAX:g}). ")
+    if not trace_ok:
+        note += "The trace is not a resting straight-edged wedge below h0 (see evidence). "
+    note += (f"Verdict by criterion: measured spreading margin {verdict}; the 5-cell margin "
+             f"fixed before the runs ({_fmt(m.margins_5cells, '.3g')}, types "
+             f"{list(m.kinds_5cells)}) {v5}; the trigger-width margin chosen after the runs "
+             f"(e0d7567: {_fmt(m.margins_width, '.3g')}, types {list(m.kinds_width)}) {vw}. "
+             "error / tolerance: the largest uphill excursion / the margin at the binding dx. ")
+    note += _boundary_note(m.boundary, m.outflow_t)
+    o = m.convergence.get("orders", {})
+    keys = [(t, f"point A, t = {t}, h", f"point A, t = {t}, A") for t in ("0.5", "1", "3")]
+    if all(kh in o and ka in o for _, kh, ka in keys):
+        note += (" Grid convergence of the simulator (shortened run, dx = 1 .. 1/6 against "
+                 "1/12; evidence.work_precision): if-ssprk2 orders h/A "
+                 + ", ".join(f"{o[kh]['if-ssprk2']:.2f}/{o[ka]['if-ssprk2']:.2f} at t = {t}"
+                             for t, kh, ka in keys)
+                 + " (t = 3: after the pile-up has become a shock).")
+    return Outcome(verdict, expected="downhill only, triangular trace with h < h0",
+                   measured={"types": list(m.kinds), "uphill_excursion": list(m.excursions),
+                             "margin": list(m.margins), "psi_deg": m.psi_travel_deg,
+                             "verdict_5cells": v5, "verdict_trigger_width": vw},
+                   error=m.excursions[i], tolerance=m.margins[i], note=note,
+                   evidence={"runs": list(m.runs),
+                             "spreading": [{**asdict(s), "margin": s.margin,
+                                            "resolution_error": s.resolution_error}
+                                           for s in m.spreads],
+                             "spreading_box": m.spread_box, "boundary": m.boundary,
+                             "verdicts": {"measured": verdict, "5 cells": v5,
+                                          "trigger width": vw},
+                             "work_precision": m.convergence.get("work_precision", []),
+                             "convergence": {"orders": o,
+                                             "note": m.convergence.get("note", "")}})
+
+
 @claim("avalanche-triangular", "Fig. 3, point A",
        "Near the h_s line (alpha=0.15, beta=0.25, delta=1.2, h0=3) avalanches propagate only "
        "downhill and leave a triangular trace in which h is below h0.", "simulation")
 def check_triangular() -> Outcome:
-    ms = [measure(r) for r in paper_runs("A")]
-    fine = ms[-1]
-    bnd = _boundary("A")
-    margin = margin_of(paper_spec("A").params)
-    ok_kind = all(m["kind"] == "triangular" and m["uphill_excursion"] < margin for m in ms)
-    ok_trace = fine["straight_edges"] and fine["trace_active_fraction"] < TRACE_ACTIVE_MAX
-    ok_below = fine["h_min"] < av.AvalancheParams.point_A().h0
-    # not downhill-only at some dx: refuted; downhill-only but the trace is no resting
-    # wedge below h0: refined
-    verdict = ("refuted" if not ok_kind else
-               "confirmed" if ok_trace and ok_below else "refined")
-    note = (f"dx = 1, 1/2, 1/3: types {[m['kind'] for m in ms]}; the upper edge moves uphill "
-            f"only by the trigger's diffusive spreading ({fine['upper_edge_start']:.1f} at t = "
-            f"0, largest uphill excursion {fine['uphill_excursion']:.2f} < margin {margin:g}), "
-            "then downhill with the avalanche "
-            f"(speed {fine['upper_speed_late']:.2f} late); when the front has "
-            f"run {TRAVEL:g} (t = {fine['psi_travel_t']:g}) psi = {fine['psi_travel_deg']:.1f} "
-            f"deg (tip/front halves differ by {fine['psi_travel_curvature_deg']:.1f} deg), "
-            f"h_min = {fine['h_min']:.2f} < h0 = {paper_spec('A').params.h0:g}, "
-            f"A > {R.A_TOL} on {fine['trace_active_fraction']:.2f} of the trace (the trace is at "
-            "rest behind the flowing front). ")
-    if not ok_trace:
-        note += "The trace is not a straight-edged wedge or it still flows (see evidence). "
-    note += _boundary_note(bnd, fine["outflow_t"])
-    conv = convergence_evidence()
-    o = conv["orders"]
-    note += (" Grid convergence of the simulator (shortened run, dx = 1 .. 1/6 against 1/12; "
-             "evidence.work_precision): if-ssprk2 orders h/A "
-             + ", ".join(f"{o[f'point A, t = {t}, h']['if-ssprk2']:.2f}/"
-                         f"{o[f'point A, t = {t}, A']['if-ssprk2']:.2f} at t = {t}"
-                         for t in ("0.5", "1", "3"))
-             + " (t = 3: after the pile-up has become a shock).")
-    return Outcome(verdict, expected="downhill only, triangular trace with h < h0",
-                   measured={"types": [m["kind"] for m in ms],
-                             "psi_deg": fine["psi_travel_deg"]},
-                   note=note, evidence={"runs": ms, "psi": _resolution(ms, "psi_travel_deg"),
-                                        "boundary": bnd,
-                                        "work_precision": conv["work_precision"],
-                                        "convergence": {"orders": o, "note": conv["note"]}})
+    return judge_triangular(measure_triangular())
 
 
-def _boundary_note(b: dict, t_out: float | None) -> str:
-    t1 = b["first_difference_t"]
-    where = "never" if t1 is None else f"only from t = {t1:g}"
-    out = ("" if t_out is None else
-           f"; at the paper's resolution the front reaches the outflow x = 400 at t ~ {t_out:g}")
-    return (f"Boundary check at dx = {b['dx']:g} against a {b['long_domain'][0]:g} x "
-            f"{b['long_domain'][1]:g} domain (same trigger distance from the inflow): the "
-            f"edges differ {where}{out}.")
+_F = "tests/test_falsify_avalanches.py::"
+falsifiers("avalanche-triangular", {
+    _F + "test_triangular_today_beyond_spreading_refined": "refined",
+    _F + "test_triangular_within_spreading_confirmed": "confirmed",
+    _F + "test_triangular_curved_trace_refined": "refined",
+    _F + "test_triangular_uphill_at_one_dx_refuted": "refuted",
+    _F + "test_triangular_no_avalanche_refuted": "refuted",
+})
+
+
+# --------------------------------------------------------------------------- avalanche-uphill
+@dataclass(frozen=True)
+class UphillMeasurement:
+    """Point B's paper runs at dx = PAPER_DXS and their spreading references."""
+
+    dxs: tuple[float, ...]
+    kinds: tuple[str, ...]
+    kinds_5cells: tuple[str, ...]
+    spreads: tuple[Spreading, ...]
+    margins_5cells: tuple[float, ...]
+    moving_fractions: tuple[float, ...]
+    secondaries: tuple[int, ...]      # most secondary avalanches at any time, per dx
+    islands: tuple[int, ...]
+    island_area_end: float            # finest dx
+    x_trigger: float
+    upper_edge_start: float
+    upper_edge_end: float
+    upper_speed_late: float
+    t_end: float
+    outflow_t: float | None
+    boundary: dict = field(default_factory=dict)
+    spread_box: dict = field(default_factory=dict)
+    runs: tuple[dict, ...] = ()
+
+    @property
+    def margins(self) -> tuple[float, ...]:
+        return tuple(s.margin for s in self.spreads)
+
+
+def measure_uphill() -> UphillMeasurement:
+    runs = paper_runs("B")
+    ms = [measure(r) for r in runs]
+    spreads = tuple(spreading(r.spec.params) for r in runs)
+    box = spread_boundary(paper_spec("B", 1.0).params)
+    if any(m["moving_fraction"] is None for m in ms):
+        raise RuntimeError("point B: no active cells at the end at some dx")
+    f = ms[-1]
+    return UphillMeasurement(
+        tuple(m["dx"] for m in ms), tuple(m["kind"] for m in ms),
+        tuple(m["kind_5cells"] for m in ms), spreads, tuple(m["margin_5cells"] for m in ms),
+        tuple(m["moving_fraction"] for m in ms), tuple(m["max_secondary"] for m in ms),
+        tuple(m["max_islands"] for m in ms), f["island_area_end"] or 0.0, f["x_trigger"],
+        f["upper_edge_start"], f["upper_edge_end"], f["upper_speed_late"], f["t"],
+        f["outflow_t"], _boundary("B"), box, tuple(ms))
+
+
+def _uphill_verdict(kinds, moving, secondaries) -> str:
+    """Uphill at every dx (else refuted); the whole zone moving at every dx and a secondary
+    avalanche at some dx (confirmed), else refined."""
+    if any(k != "uphill" for k in kinds):
+        return "refuted"
+    ok_moving = all(f >= MOVING_UPHILL for f in moving)
+    return "confirmed" if ok_moving and max(secondaries) > 0 else "refined"
+
+
+def judge_uphill(m: UphillMeasurement) -> Outcome:
+    verdict = _uphill_verdict(m.kinds, m.moving_fractions, m.secondaries)
+    v5 = _uphill_verdict(m.kinds_5cells, m.moving_fractions, m.secondaries)
+    note = (f"dx = {_fmt(m.dxs, '.3g')}: types {list(m.kinds)}; the upper edge goes from "
+            f"{m.upper_edge_start:.1f} to {m.upper_edge_end:.1f} at t = {m.t_end:g} (trigger "
+            f"x_t = {m.x_trigger:g}), uphill speed {-m.upper_speed_late:.2f} late. "
+            + _spread_note(m.spreads, m.spread_box)
+            + f"Moving fraction {_fmt(m.moving_fractions, '.3f')} (criterion >= "
+            f"{MOVING_UPHILL:g}); secondary avalanches (separate A > {R.A_TOL} components "
+            f"behind the front): max {list(m.secondaries)} over t <= {m.t_end:g}. ")
+    if max(m.secondaries) == 0 and max(m.islands) > 0:
+        note += ("No secondary avalanche with this trigger. The wake holds islands at rest "
+                 f"(A <= {R.A_TOL} enclosed by the flowing zone): up to {list(m.islands)} at "
+                 f"dx = {_fmt(m.dxs, '.3g')}, area {m.island_area_end:.0f} at t = "
+                 f"{m.t_end:g} -- possibly the feature of the paper's Fig. 5c, but they do not "
+                 "flow. ")
+    elif max(m.secondaries) == 0:
+        note += "No secondary avalanche and no island at rest in the wake with this trigger. "
+    note += (f"Verdict with the measured margin {verdict}; with the 5-cell margin fixed before "
+             f"the runs ({_fmt(m.margins_5cells, '.3g')}, types {list(m.kinds_5cells)}) {v5}. "
+             "error / tolerance: 1 - the smallest moving fraction / 1 - "
+             f"{MOVING_UPHILL:g}. ")
+    note += _boundary_note(m.boundary, m.outflow_t)
+    return Outcome(verdict, expected="uphill motion, whole zone moving, secondaries possible",
+                   measured={"types": list(m.kinds), "moving_fraction": list(m.moving_fractions),
+                             "max_secondary": list(m.secondaries), "verdict_5cells": v5},
+                   error=1.0 - min(m.moving_fractions), tolerance=1.0 - MOVING_UPHILL,
+                   note=note,
+                   evidence={"runs": list(m.runs), "boundary": m.boundary,
+                             "spreading": [{**asdict(s), "margin": s.margin,
+                                            "resolution_error": s.resolution_error}
+                                           for s in m.spreads],
+                             "spreading_box": m.spread_box,
+                             "verdicts": {"measured": verdict, "5 cells": v5}})
 
 
 @claim("avalanche-uphill", "Fig. 4, point B",
@@ -295,71 +707,130 @@ def _boundary_note(b: dict, t_out: float | None) -> str:
        "avalanche also propagates uphill, the whole zone is in motion, and small secondary "
        "avalanches can appear in the wake.", "simulation")
 def check_uphill() -> Outcome:
-    ms = [measure(r) for r in paper_runs("B")]
-    fine = ms[-1]
-    bnd = _boundary("B")
-    ok_kind = all(m["kind"] == "uphill" for m in ms)
-    ok_moving = all(m["moving_fraction"] >= MOVING_UPHILL for m in ms)
-    secondaries = [m["max_secondary"] for m in ms]
-    # no uphill propagation: refuted; uphill but not all of it (zone at rest, no
-    # secondary avalanche): refined
-    verdict = ("refuted" if not ok_kind else
-               "confirmed" if ok_moving and max(secondaries) > 0 else "refined")
-    note = (f"dx = 1, 1/2, 1/3: types {[m['kind'] for m in ms]}; upper edge "
-            f"{fine['upper_edge_end']:.1f} at t = 180 (trigger x_t = 100), uphill speed "
-            f"{-fine['upper_speed_late']:.2f} late; moving fraction "
-            f"{[round(m['moving_fraction'], 3) for m in ms]} (whole zone flows); secondary "
-            f"avalanches (separate A > {R.A_TOL} components behind the front): max "
-            f"{secondaries} over t <= 180. ")
-    if max(secondaries) == 0:
-        note += ("No secondary avalanche with this trigger: the wake keeps flowing (A ~ A+), "
-                 "so nothing separates from the primary; the uphill propagation and the "
-                 "motion of the whole zone hold. What the wake does hold is an island at rest "
-                 f"(A <= {R.A_TOL} enclosed by the flowing zone; up to "
-                 f"{[m['max_islands'] for m in ms]} at dx = 1, 1/2, 1/3, area "
-                 f"{fine['island_area_end']:.0f} at t = 180): the thinned, stopped remnant of "
-                 "the trigger's first pile-up, carried downhill inside the zone -- possibly "
-                 "the feature the paper's Fig. 5c shows, but it does not flow. ")
-    note += _boundary_note(bnd, fine["outflow_t"])
-    return Outcome(verdict, expected="uphill motion, whole zone moving, secondaries possible",
-                   measured={"types": [m["kind"] for m in ms],
-                             "moving_fraction": fine["moving_fraction"],
-                             "max_secondary": secondaries},
-                   note=note, evidence={"runs": ms, "boundary": bnd})
+    return judge_uphill(measure_uphill())
+
+
+falsifiers("avalanche-uphill", {
+    _F + "test_uphill_today_no_secondary_refined": "refined",
+    _F + "test_uphill_with_secondary_confirmed": "confirmed",
+    _F + "test_uphill_zone_partly_at_rest_refined": "refined",
+    _F + "test_uphill_downhill_only_refuted": "refuted",
+})
+
+
+# --------------------------------------------------------------------------- front-thickening
+@dataclass(frozen=True)
+class PointFront:
+    """max h - h0 at one point's paper runs (dx = PAPER_DXS)."""
+
+    point: str
+    h0: float
+    dxs: tuple[float, ...]
+    thickness: tuple[float | None, ...]       # when the front has run TRAVEL
+    min_after: tuple[float | None, ...]       # smallest at t >= FRONT_FROM_T while inside
+    gap: tuple[float | None, ...]             # thickest place behind the lower edge
+    length: tuple[float | None, ...]          # avalanche length then
+    travel_t: float | None                    # finest dx
+
+    @property
+    def resolution_error(self) -> float | None:
+        """|T(finest) - T(next)| / (r^FRONT_ORDER - 1), r the spacing ratio (Richardson)."""
+        a, b = self.thickness[-2], self.thickness[-1]
+        if a is None or b is None:
+            return None
+        return abs(b - a) / ((self.dxs[-2] / self.dxs[-1]) ** FRONT_ORDER - 1.0)
+
+
+@dataclass(frozen=True)
+class FrontMeasurement:
+    points: tuple[PointFront, ...]
+    runs: dict = field(default_factory=dict)
+
+
+def measure_front_thickening() -> FrontMeasurement:
+    pts, runs = [], {}
+    for pt in ("A", "B"):
+        ms = [measure(r) for r in paper_runs(pt)]
+        runs[pt] = ms
+        if any(m["front_thickness_travel"] is None for m in ms):
+            raise RuntimeError(f"point {pt}: the front never ran {TRAVEL:g} downhill at some dx: "
+                               "no thickening to measure there")
+        pts.append(PointFront(pt, _point(pt).h0, tuple(m["dx"] for m in ms),
+                              tuple(m["front_thickness_travel"] for m in ms),
+                              tuple(m["front_thickness_min_after_10"] for m in ms),
+                              tuple(m["front_gap_travel"] for m in ms),
+                              tuple(m["length_travel"] for m in ms), ms[-1]["psi_travel_t"]))
+    return FrontMeasurement(tuple(pts), runs)
+
+
+def _front_facts(p: PointFront) -> dict:
+    err = p.resolution_error
+    fine = p.thickness[-1]
+    return {"significant": err is not None and fine is not None and fine > err,
+            "at_front": all(g is not None and n is not None and g <= FRONT_PLACE * n
+                            for g, n in zip(p.gap, p.length, strict=True)),
+            "persistent": all(v is not None and v > 0 for v in p.min_after),
+            "error": err, "thickness": fine}
+
+
+def judge_front_thickening(m: FrontMeasurement) -> Outcome:
+    facts = {p.point: _front_facts(p) for p in m.points}
+    holds = {k: f["significant"] and f["at_front"] and f["persistent"]
+             for k, f in facts.items()}
+    n = sum(holds.values())
+    verdict = "confirmed" if n == len(holds) else "refined" if n else "refuted"
+    parts = []
+    for p in m.points:
+        f = facts[p.point]
+        parts.append(
+            f"point {p.point} (h0 = {p.h0:g}): when the front has run {TRAVEL:g} (t = "
+            f"{p.travel_t} at the finest dx) max h - h0 = {_fmt(p.thickness)} at dx = "
+            f"{_fmt(p.dxs, '.3g')}, resolution error {_fmt([f['error']], '.3f')} (Richardson, "
+            f"order {FRONT_ORDER:g}); its place {_fmt(p.gap, '.1f')} behind the lower edge of "
+            f"the active set (avalanche length {_fmt(p.length, '.0f')}; criterion <= "
+            f"{FRONT_PLACE:g} of it: {f['at_front']}); smallest max h - h0 at t >= "
+            f"{FRONT_FROM_T:g} while the front is inside {_fmt(p.min_after)} -- thickening at "
+            f"the front {'shown' if holds[p.point] else 'not shown'}")
+    note = "; ".join(parts) + (". The pile-up is a shock of h_t + alpha (h^3 A)_x = 0, so its "
+                               "height depends on dx (evidence). error / tolerance: the "
+                               "resolution error of max h - h0 / max h - h0 at dx = "
+                               f"{m.points[0].dxs[-1]:.3g}, at the point where their ratio is "
+                               "largest.")
+
+    def ratio(k: str) -> float:
+        f = facts[k]
+        if f["error"] is None or f["thickness"] is None or f["thickness"] <= 0:
+            return math.inf
+        return f["error"] / f["thickness"]
+
+    worst = max(facts, key=ratio)
+    err, tol = facts[worst]["error"], facts[worst]["thickness"]
+    return Outcome(verdict, expected="max h > h0 at the front",
+                   measured={p.point: p.thickness[-1] for p in m.points},
+                   error=err, tolerance=tol, note=note,
+                   evidence={"facts": facts, **{
+                       p.point: {"thickness": {"values": list(p.thickness),
+                                               "dx": list(p.dxs),
+                                               "resolution_error": p.resolution_error},
+                                 "runs": m.runs.get(p.point, [])} for p in m.points}})
 
 
 @claim("front-thickening", "text before Fig. 3",
        "At the front of the avalanche the layer depth is increased with respect to h0.",
        "simulation")
 def check_front_thickening() -> Outcome:
-    """max h - h0 > 0 at every t >= 10 while the front is inside the domain, and, when the
-    front has run TRAVEL downhill, the thickest place lies at the leading edge (within 10 %
-    of the avalanche length of the lower edge of A > 0.02)."""
-    rows = {pt: [measure(r) for r in paper_runs(pt)] for pt in ("A", "B")}
-    ok = True
-    parts = []
-    for pt, ms in rows.items():
-        for m in ms:
-            at_front = m["front_gap_travel"] <= 0.1 * m["length_travel"]
-            ok &= m["front_thickness_min_after_10"] > 0 and at_front
-        f = ms[-1]
-        parts.append(
-            f"point {pt}: when the front has run {TRAVEL:g} (t = {f['psi_travel_t']:g} at dx = "
-            f"1/3) max h - h0 = {f['front_thickness_travel']:.2f} (h0 = "
-            f"{_point(pt).h0:g}; dx = 1/2: {ms[-2]['front_thickness_travel']:.2f}, dx = 1: "
-            f"{ms[0]['front_thickness_travel']:.2f}), {f['front_gap_travel']:.1f} behind the "
-            f"lower edge of the active set (avalanche length {f['length_travel']:.0f}); "
-            f"max h - h0 >= {min(m['front_thickness_min_after_10'] for m in ms):.2f} at every "
-            "t >= 10 while the front is inside")
-    note = "; ".join(parts) + (". The pile-up is a shock of h_t + alpha (h^3 A)_x = 0, so its "
-                               "height depends on dx (evidence); that it is there does not.")
-    return Outcome("confirmed" if ok else "refuted", expected="max h > h0 at the front",
-                   measured={pt: ms[-1]["front_thickness_travel"] for pt, ms in rows.items()},
-                   note=note, evidence={pt: {"thickness": _resolution(ms,
-                                                                      "front_thickness_travel"),
-                                             "runs": ms} for pt, ms in rows.items()})
+    return judge_front_thickening(measure_front_thickening())
 
 
+falsifiers("front-thickening", {
+    _F + "test_front_today_both_points_confirmed": "confirmed",
+    _F + "test_front_one_point_below_resolution_refined": "refined",
+    _F + "test_front_thickest_behind_the_front_refined": "refined",
+    _F + "test_front_no_thickening_refuted": "refuted",
+})
+
+
+# --------------------------------------------------------------------------- sweeps
 H0_SWEEP = 3.0  # the delta0 sweep's layer depth (point A's)
 
 
@@ -384,10 +855,12 @@ def sweep(kind: str) -> list[dict]:
         specs = [sweep_spec(1.07, h, alpha=0.05) for h in SWEEP_H0_B]
     else:
         raise ValueError(f"sweep kind must be 'delta', 'h0' or 'h0-B', got {kind!r}")
+    _prefetch_spreads([s.params for s in specs])
     out = [_sweep_row(run) for run in R.run_all(specs)]
     # near h_s the default nucleus dies: probe those in-band cases with a wider trigger
     retry = [sweep_spec(r["delta0"], r["h0"], r["alpha"], LARGE_TRIGGER) for r in out
              if r["kind"] == "none" and 0 < r["band_position"] < 1]
+    _prefetch_spreads([s.params for s in retry])
     return out + [_sweep_row(run) for run in R.run_all(retry)]
 
 
@@ -409,83 +882,177 @@ def _types_text(rows: list[dict], key: str) -> str:
     return "; ".join(f"{k}: {', '.join(v)}" for k, v in by.items())
 
 
+# --------------------------------------------------------------------------- opening-angle
+@dataclass(frozen=True)
+class OpeningAngleMeasurement:
+    """The delta0 sweep's triangular traces (psi when the front has run TRAVEL) and psi's
+    resolution error from point A's paper runs."""
+
+    rows: tuple[dict, ...]        # delta0, psi_deg, curvature_deg, trigger_width, straight
+    psi_dx: tuple[float, ...]     # psi at point A (delta0 = 1.2) at dx = PAPER_DXS
+    dxs: tuple[float, ...]
+    band: tuple[float, float]     # delta0 band at h0 = H0_SWEEP (theory)
+    h0: float = H0_SWEEP
+    regular: tuple[float, ...] = SWEEP_DELTAS_REGULAR
+    sweep: tuple[dict, ...] = ()  # every sweep row (evidence)
+
+    @property
+    def psi_error(self) -> float:
+        """Resolution error of a dx = 1 sweep value: |psi(dx = 1) - psi(finest)| at A."""
+        return abs(self.psi_dx[0] - self.psi_dx[-1])
+
+
+def measure_opening_angle() -> OpeningAngleMeasurement:
+    full = sweep("delta")
+    rows = sorted(({"delta0": r["delta0"], "psi_deg": r["psi_travel_deg"],
+                    "curvature_deg": r["psi_travel_curvature_deg"],
+                    "trigger_width": r["trigger_width"],
+                    "straight": _straight(r["psi_travel_deg"], r["psi_travel_curvature_deg"])}
+                   for r in full if r["kind"] == "triangular" and r["psi_travel_deg"] is not None),
+                  key=lambda r: (r["delta0"], r["trigger_width"]))
+    ms = [measure(r) for r in paper_runs("A")]
+    psi_dx = [m["psi_travel_deg"] for m in ms]
+    if any(v is None for v in psi_dx):
+        raise RuntimeError(f"point A: psi when the front has run {TRAVEL:g} is missing at some "
+                           f"dx ({psi_dx}): no resolution error for the sweep")
+    return OpeningAngleMeasurement(tuple(rows), tuple(psi_dx), tuple(m["dx"] for m in ms),
+                                   delta_band(H0_SWEEP), sweep=tuple(full))
+
+
+def _psi_points(rows, deltas=None) -> list[tuple[float, float]]:
+    """(delta0, psi) of the straight-edged traces, one per delta0 (default trigger first)."""
+    out: dict[float, float] = {}
+    for r in sorted(rows, key=lambda r: (r["delta0"], r["trigger_width"] != 5.0)):
+        if r["straight"] and (deltas is None or r["delta0"] in deltas):
+            out.setdefault(r["delta0"], r["psi_deg"])
+    return sorted(out.items())
+
+
+def _psi_dependence(points: list[tuple[float, float]], err: float) -> dict:
+    psis = [p for _, p in points]
+    steps = [b - a for a, b in zip(psis, psis[1:], strict=False)]
+    n = len(points)
+    resolved = bool(steps) and all(abs(s) > err for s in steps)
+    sign = 1 if steps and all(s > 0 for s in steps) else -1 if steps and all(
+        s < 0 for s in steps) else 0
+    flat = n >= 2 and max(psis) - min(psis) <= err
+    if n == 0 or flat:
+        verdict = "refuted"
+    elif n >= N_PSI_MIN and resolved and sign != 0:
+        verdict = "confirmed"
+    else:
+        verdict = "refined"
+    return {"n": n, "steps": steps, "resolved": resolved, "monotone": sign != 0,
+            "increasing": sign > 0, "flat": flat, "verdict": verdict,
+            "min_step": min((abs(s) for s in steps), default=None)}
+
+
+def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
+    err = m.psi_error
+    pts = _psi_points(m.rows)
+    dep = _psi_dependence(pts, err)
+    reg = _psi_dependence(_psi_points(m.rows, set(m.regular)), err)
+    d_lo, d_hi = m.band
+
+    def fmt(rs) -> str:
+        return ", ".join(f"{r['delta0']:g}: {r['psi_deg']:.1f}"
+                         + ("" if r["trigger_width"] == 5.0 else f" (w {r['trigger_width']:g})")
+                         + ("" if r["straight"] else
+                            f" [halves differ {_fmt([r['curvature_deg']], '.0f')[1:-1]}]")
+                         for r in rs) or "none"
+
+    window = (f"{pts[0][0]:g} .. {pts[-1][0]:g} ({(pts[-1][0] - pts[0][0]) / (d_hi - d_lo):.0%} "
+              "of the band)" if pts else "none")
+    trend = ("increases" if dep["increasing"] else "decreases") if dep["monotone"] else \
+        "is not monotone"
+    note = (f"Measured at h0 = {m.h0:g} (point A's; the paper does not state h0), alpha = "
+            f"{ALPHA:g}, beta = {BETA:g}, 400 x 200 at dx = 1, when the front has run {TRAVEL:g} "
+            f"downhill of the trigger (traces of equal length). The band at h0 = {m.h0:g} is "
+            f"{d_lo:.4g} < delta0 < {d_hi:.4g} "
+            "(h_s(delta0) = h0 and h_c(delta0) = h0, from theory). Triangular avalanches, psi in "
+            f"degrees by delta0: {fmt(m.rows)}. Straight-edged wedges (tip and front halves "
+            f"agree within {STRAIGHT_HALVES:g} psi) at {dep['n']} delta0: {window}. Resolution: "
+            f"psi at delta0 = 1.2 is {_fmt(m.psi_dx, '.2f')} deg at dx = {_fmt(m.dxs, '.3g')}, "
+            f"so a dx = 1 value is uncertain by {err:.2f} deg. ")
+    if dep["n"] >= 2:
+        note += (f"Over the straight-edged window psi {trend} with delta0, steps "
+                 f"{_fmt(dep['steps'])} deg (every step beyond the error: {dep['resolved']}). ")
+    note += (f"Criteria: >= {N_PSI_MIN} straight-edged traces, psi monotone with every step "
+             "beyond the resolution error: confirmed; no straight-edged trace or psi constant "
+             f"within the error: refuted; else refined. On the delta0 grid fixed before the runs "
+             f"(1.04 .. 1.30 by 0.02, without 1.19, 1.21, 1.23 added after them) the straight "
+             f"traces are {reg['n']} and the verdict would be {reg['verdict']}. The inset's values "
+             "are not in the paper's source text, so they cannot be compared: the dependence is "
+             "measured here, with the h0 and the travel the paper does not state. error / "
+             "tolerance: psi's resolution error / the smallest step between neighbouring "
+             "straight-edged delta0 (none with fewer than two).")
+    return Outcome(dep["verdict"], expected="psi(delta) of the inset (values not given)",
+                   measured={"delta0": [d for d, _ in pts], "psi_deg": [p for _, p in pts]},
+                   error=err if dep["min_step"] is not None else None,
+                   tolerance=dep["min_step"], note=note,
+                   evidence={"sweep": list(m.rows), "all_runs": list(m.sweep),
+                             "curved": [r["delta0"] for r in m.rows if not r["straight"]],
+                             "psi_resolution_error_deg": err,
+                             "psi_at_point_A": {"dx": list(m.dxs), "values": list(m.psi_dx)},
+                             "dependence": dep, "dependence_regular_grid": reg})
+
+
 @claim("opening-angle", "Fig. 2 inset",
        "The opening angle psi of the triangular trace depends on delta as in the inset of "
        "Fig. 2 (alpha=0.15, beta=0.25).", "simulation")
 def check_opening_angle() -> Outcome:
-    rows = sorted((r for r in sweep("delta")
-                   if r["kind"] == "triangular" and r["psi_travel_deg"] is not None),
-                  key=lambda r: (r["delta0"], r["trigger_width"]))
-    for r in rows:
-        r["straight"] = _straight(r["psi_travel_deg"], r["psi_travel_curvature_deg"])
-    ms = [measure(r) for r in paper_runs("A")]
-    psi_dx = [m["psi_travel_deg"] for m in ms]
-    err = abs(psi_dx[0] - psi_dx[-1]) if None not in (psi_dx[0], psi_dx[-1]) else math.nan
-    straight = [r for r in rows if r["straight"]]
-    curved = [r for r in rows if not r["straight"]]
-
-    def fmt(rs: list[dict]) -> str:
-        return ", ".join(f"{r['delta0']:g}: {r['psi_travel_deg']:.1f}"
-                         + ("" if r["trigger_width"] == 5.0 else f" (w {r['trigger_width']:g})")
-                         + ("" if r["straight"] else
-                            f" [halves differ {r['psi_travel_curvature_deg']:.0f}]")
-                         for r in rs)
-
-    d_lo, d_hi = delta_band(H0_SWEEP)
-    straight_deltas = ", ".join(f"{r['delta0']:g}" for r in straight) or "none"
-    increasing = len(straight) >= 2 and all(
-        b["psi_travel_deg"] - a["psi_travel_deg"] > err
-        for a, b in zip(straight, straight[1:], strict=False))
-    note = (f"Measured at h0 = {H0_SWEEP:g} (point A's; the paper does not state h0), alpha = "
-            f"{ALPHA:g}, beta = {BETA:g}, 400 x 200 at dx = 1, when the front has run {TRAVEL:g} "
-            "downhill of the trigger (traces of equal length; at equal time they differ in "
-            f"length). The band at h0 = {H0_SWEEP:g} is {d_lo:.4g} < delta0 < {d_hi:.4g} "
-            "(h_s(delta0) = h0 and h_c(delta0) = h0, from theory). Triangular avalanches, psi in "
-            "degrees by "
-            f"delta0: {fmt(rows)}. Straight-edged wedges (tip and front halves agree within "
-            f"psi/2) only at delta0 = {straight_deltas}"
-            "; elsewhere the edges curve (bell-shaped traces near h_c, tip set by the wider "
-            "trigger near h_s), so a single angle describes the trace only in that window. "
-            f"Resolution: psi at delta0 = 1.2 is "
-            f"{', '.join('n/a' if v is None else f'{v:.1f}' for v in psi_dx)} deg at dx = 1, "
-            f"1/2, 1/3 (error of the dx = 1 sweep ~{err:.1f} deg). Where defined, psi "
-            + ("increases with delta0 beyond that error" if increasing else
-               "does not increase with delta0 beyond that error")
-            + ". The inset's values are not in the paper's source text, so they cannot be "
-            "compared: the dependence is measured here, with the h0 and the travel the "
-            "paper does not state (psi also grows in time while the avalanche accelerates).")
-    # without a straight-edged trace anywhere there is no opening angle to speak of
-    verdict = "refined" if straight else "refuted"
-    return Outcome(verdict, expected="psi(delta) of the inset (values not given)",
-                   measured={"delta0": [r["delta0"] for r in straight],
-                             "psi_deg": [r["psi_travel_deg"] for r in straight]},
-                   error=err, note=note,
-                   evidence={"sweep": rows, "curved": [r["delta0"] for r in curved],
-                             "psi_resolution_error_deg": err,
-                             "psi_at_point_A": _resolution(ms, "psi_travel_deg"),
-                             "increasing": increasing})
+    return judge_opening_angle(measure_opening_angle())
 
 
-@claim("avalanche-type-transition", "text after Fig. 3",
-       "Triangular (downhill-only) avalanches occur close to the h_s line; for larger delta "
-       "(close to the h_c line) or thicker layers, avalanches of the uphill type appear.",
-       "simulation")
-def check_type_transition() -> Outcome:
-    """Per sweep: (i) the avalanche nearest h_s (lowest band position (h0 - h_s)/(h_c - h_s))
-    is triangular; (ii) uphill ones appear further up the band, none nearer h_s than a
-    triangular one. Confirmed if (i) and (ii) hold in every sweep, refined if (i) holds and
-    uphill avalanches appear in some sweeps only, refuted otherwise."""
-    sweeps = {"delta (alpha 0.15, h0 3)": ("delta0", sweep("delta")),
-              "h0 (alpha 0.15, delta0 1.2)": ("h0", sweep("h0")),
-              "h0 (alpha 0.05, delta0 1.07)": ("h0", sweep("h0-B"))}
+falsifiers("opening-angle", {
+    _F + "test_opening_angle_three_resolved_increasing_confirmed": "confirmed",
+    _F + "test_opening_angle_two_straight_refined": "refined",
+    _F + "test_opening_angle_not_monotone_refined": "refined",
+    _F + "test_opening_angle_no_straight_trace_refuted": "refuted",
+    _F + "test_opening_angle_constant_within_error_refuted": "refuted",
+})
+
+
+# --------------------------------------------------------------------------- type transition
+SWEEPS = {"delta (alpha 0.15, h0 3)": ("delta", "delta0"),
+          "h0 (alpha 0.15, delta0 1.2)": ("h0", "h0"),
+          "h0 (alpha 0.05, delta0 1.07)": ("h0-B", "h0")}
+
+
+@dataclass(frozen=True)
+class TransitionMeasurement:
+    """Per sweep: (type, band position (h0 - h_s)/(h_c - h_s), swept value, trigger width)
+    of each run."""
+
+    sweeps: dict  # name -> tuple of (kind, band_position, key value, trigger width)
+    rows: dict = field(default_factory=dict)  # name -> sweep rows (evidence)
+
+
+def measure_type_transition() -> TransitionMeasurement:
+    out, rows = {}, {}
+    for name, (kind, key) in SWEEPS.items():
+        rs = sweep(kind)
+        rows[name] = rs
+        out[name] = tuple((r["kind"], r["band_position"], r[key], r["trigger_width"])
+                          for r in rs)
+    return TransitionMeasurement(out, rows)
+
+
+def judge_type_transition(m: TransitionMeasurement) -> Outcome:
+    """Per sweep: (i) the avalanche nearest h_s (lowest band position) is triangular; (ii)
+    uphill ones lie further up the band than every triangular one. Confirmed if (i), (ii)
+    hold and uphill avalanches appear in every sweep, refined if (i), (ii) hold and uphill
+    ones appear in some sweeps only, refuted otherwise."""
     facts = {}
-    for name, (key, rows) in sweeps.items():
-        live = sorted((r for r in rows if r["kind"] != "none"),
-                      key=lambda r: r["band_position"])
-        tri = [r["band_position"] for r in live if r["kind"] == "triangular"]
-        up = [r["band_position"] for r in live if r["kind"] == "uphill"]
-        facts[name] = {"types": _types_text(rows, key),
-                       "nearest_h_s": live[0]["kind"] if live else None,
+    for name, runs in m.sweeps.items():
+        live = sorted((r for r in runs if r[0] != "none"), key=lambda r: r[1])
+        tri = [r[1] for r in live if r[0] == "triangular"]
+        up = [r[1] for r in live if r[0] == "uphill"]
+        by: dict[str, list[str]] = {}
+        for k, _, v, w in sorted(runs, key=lambda r: (r[2], r[3])):
+            by.setdefault(k, []).append(f"{v:g}" + ("" if w == 5.0 else f" (w = {w:g})"))
+        facts[name] = {"types": "; ".join(f"{k}: {', '.join(v)}" for k, v in by.items()),
+                       "nearest_h_s": live[0][0] if live else None,
                        "uphill_appears": bool(up),
                        "ordered": not (tri and up) or max(tri) < min(up),
                        "band_position_triangular": tri, "band_position_uphill": up}
@@ -501,13 +1068,34 @@ def check_type_transition() -> Outcome:
     note += (". Band position (h0 - h_s)/(h_c - h_s) of the uphill runs: "
              + "; ".join(f"{k}: {[round(v, 2) for v in f['band_position_uphill']]}"
                          for k, f in facts.items()) + ".")
-    if verdict == "refined":
-        missing = [k for k, f in facts.items() if not f["uphill_appears"]]
-        note += (" Triangular avalanches are the ones nearest h_s in every sweep, but uphill "
-                 f"ones do not appear in: {'; '.join(missing)} -- there the avalanches stay "
-                 "downhill-only up to and beyond h_c and widen instead (psi grows): the type "
-                 "depends on alpha as well as on the distance to h_c (point B has alpha = "
-                 "0.05, point A 0.15).")
+    bad = [k for k, f in facts.items() if not (f["nearest_h_s"] == "triangular"
+                                              and f["ordered"])]
+    if bad:
+        note += (" Not triangular nearest h_s, or uphill below a triangular one, in: "
+                 + "; ".join(f"{k} (nearest h_s: {facts[k]['nearest_h_s']})" for k in bad)
+                 + ".")
+    missing = [k for k, f in facts.items() if not f["uphill_appears"]]
+    if missing:
+        note += (f" No uphill avalanche in: {'; '.join(missing)}; there every avalanche of the "
+                 "sweep is downhill-only or none.")
+    note += (" The check is categorical (the order of the types along the band), so it states "
+             "no error / tolerance.")
     return Outcome(verdict, expected="triangular near h_s, uphill near h_c / thicker layers",
                    measured={k: f["types"] for k, f in facts.items()}, note=note,
-                   evidence={"facts": facts, "sweeps": {k: v[1] for k, v in sweeps.items()}})
+                   evidence={"facts": facts, "sweeps": m.rows})
+
+
+@claim("avalanche-type-transition", "text after Fig. 3",
+       "Triangular (downhill-only) avalanches occur close to the h_s line; for larger delta "
+       "(close to the h_c line) or thicker layers, avalanches of the uphill type appear.",
+       "simulation")
+def check_type_transition() -> Outcome:
+    return judge_type_transition(measure_type_transition())
+
+
+falsifiers("avalanche-type-transition", {
+    _F + "test_type_transition_today_uphill_missing_at_alpha_015_refined": "refined",
+    _F + "test_type_transition_uphill_in_every_sweep_confirmed": "confirmed",
+    _F + "test_type_transition_uphill_nearest_h_s_refuted": "refuted",
+    _F + "test_type_transition_uphill_below_triangular_refuted": "refuted",
+})

@@ -5,12 +5,35 @@ Theory numbers come from :mod:`theory.flow_scalings`. The independent numerics h
 Eq. (4) from the free surface with scipy's DOP853 (rho = rho_0, rho_z = 0 at z = 0, integrated
 down to the depth where rho = 1), carrying the flux integrand of Eq. (10) and the variational
 equation d rho / d rho_0 along: no quadrature of Eq. (8) and no spectral profile is used.
+
+Each check is ``judge_x(measure_x())``: ``measure_x`` computes and returns a small dataclass
+of what it found; ``judge_x`` only decides the verdict and writes the note from it, so stand-in
+measurements drive it to every verdict (tests/test_falsify_scalings.py). The simulation
+evidence of verification/claims/sim_flow.py uses the same verdict rules
+(:func:`exponent_verdict`, :func:`collapse_verdict`). A numerical failure (a fit that cannot
+resolve its tolerance, theory and shooting disagreeing) raises with a message.
+
+Criteria (the constants below) were fixed before the runs, with these changes in issue 9:
+- mean-velocity-scaling: the verdict was 'refined' whenever the numerics ran; it is now decided
+  by the measured exponents (ONSET_EXP_TOL, the tolerance the prefactor and exponent checks
+  had before, and LARGE_EXP_TOL, new, for the extrapolated large-h exponent over LARGE_H,
+  which replaces the test n > 2 at h = 10..160). Same verdict under both.
+- pouliquen-collapse: the curves counted as "not collapsed" when their spread exceeded
+  COLLAPSE_SPREAD at every h/h_s (confirmed) and as collapsed otherwise (refuted). Now a
+  spread below COLLAPSE_SPREAD at every h/h_s is a collapse (refuted), a spread above it at
+  every h/h_s is none (confirmed), and the case between (the curves come within 20 % of each
+  other over part of the window) is refined. Same verdict (confirmed) under both.
+- deep-chute: the profiles were compared at h = 10, 20, 40, where rho_0 at h = 40 lies below
+  round-off (a comparison that cannot fail); they are now chosen by their surface value
+  DEEP_RHO0, where rho_0/2 and rho_0^2 both stand above round-off. The criteria (err/rho_0
+  within 0.01 of 1/2, err with image <= 3 rho_0^2) are the old ones; a closed form that does
+  not approach the deep profiles (err > rho_0) now refutes.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import sympy as sp
@@ -22,12 +45,42 @@ from theory import flow_scalings as fs
 from theory.front import front_profile
 from theory.symbols import delta, h, rho
 
-from ..registry import Outcome, claim
+from ..registry import Outcome, claim, falsifiers
+
+# ---------------------------------------------------------------------------- criteria
+
+#: DOP853 tolerance of the shooting: global errors in h and J of ~1e-12 relative
+_RTOL = 1e-13
+#: onset: the deltas sampled (subcritical band, the critical delta = 2, supercritical side)
+ONSET_DELTAS = (0.6, 1.2, 1.8, 2.0, 2.5)
+#: onset window (h - h_s)/h_s of the fits: ODE errors ~1e-12 h_s stay below 1e-4 of the
+#: smallest dH, and the O(dH^{2q}) term left out of the extrapolation is <= ~1e-3 at the largest
+_REL_DH = np.geomspace(1e-8, 1e-4, 9)
+#: |exponent - 1/2| at onset (vbar or vbar - vbar_s): the two error terms above, ~1e-4 + ~1e-3
+ONSET_EXP_TOL = 2e-3
+#: theory's prefactor C of vbar - vbar_s ~ C (h - h_s)^p against shooting (same error terms)
+PREFACTOR_TOL = 2e-3
+#: theory's vbar_s against shooting, relative to max(1, vbar_s): ODE errors ~1e-12
+VBAR_S_TOL = 1e-9
+#: large h: deltas, and surface values of the shots that test the deep series against shooting
+LARGE_DELTAS = (0.8, 2.5)
+LARGE_RHO0 = (1e-2, 1e-3, 1e-4, 1e-5)
+#: series - shooting must fall as rho_0^2 (the O(rho_0) terms cancel): fitted order within this
+#: of 2 (O(rho_0^3) shifts the slope over rho_0 = 1e-2..1e-5 by < 0.1)
+RESIDUAL_ORDER_TOL = 0.1
+#: depths of the large-h exponent: d log vbar / d log h fitted as n_inf + a/h + b/h^2 (deep
+#: series, exact to round-off for h >= 20); the extrapolation's own error (its change when the
+#: shallowest depth is dropped) is ~2e-4
+LARGE_H = (20.0, 40.0, 80.0, 160.0, 320.0)
+#: |n_inf - 2|: 1 % of the exponent, 25 times below the distance to Pouliquen's 3/2
+LARGE_EXP_TOL = 0.02
+#: M0 closed form against quadrature of int_0^1 d rho / sqrt(q) (quad asked for 1e-13)
+M0_TOL = 1e-11
+#: crossover: h/h_s sampled for the local exponents, and the window of the effective exponent
+CROSS_X = np.geomspace(1.0005, 30.0, 40)
+N_EFF_X = np.linspace(1.5, 5.0, 15)
 
 # ---------------------------------------------------------------------------- shooting
-
-_RTOL = 1e-13  # DOP853 tolerance: global errors in h and J of ~1e-12 relative
-
 
 @dataclass(frozen=True)
 class _Shot:
@@ -80,7 +133,7 @@ def _shoot(rho0_: float, d: float) -> _Shot:
     return _Shot(float(hb), float(Yb[2]), float(-Yb[3] / slope))  # rho(h(r0); r0) = 1
 
 
-# ---------------------------------------------------------------------------- onset
+# ---------------------------------------------------------------------------- exponents
 
 
 def _fit_onset(dH: np.ndarray, dV: np.ndarray, p_exact: float, q: float) -> dict:
@@ -88,18 +141,131 @@ def _fit_onset(dH: np.ndarray, dV: np.ndarray, p_exact: float, q: float) -> dict
 
     Local slopes between consecutive points behave as p + c dH^q (q the order of the first
     correction: 1/2 at a fold or at delta = 2, 1 for delta > 2); a linear fit in dH^q
-    extrapolates to p0. Likewise dV / dH^p_exact = C0 + c' dH^q gives C0.
+    extrapolates to p0. Likewise dV / dH^p_exact = C0 + c' dH^q gives C0. ``p_error``: the
+    fit's own error, the larger of the intercept's standard error and its change when the
+    fit in dH^q is made quadratic (the neglected next term).
     """
     lx, ly = np.log(dH), np.log(dV)
     p_fit = float(np.polyfit(lx, ly, 1)[0])
     local = np.diff(ly) / np.diff(lx)
     mid = np.sqrt(dH[1:] * dH[:-1]) ** q
-    p0 = float(np.polyfit(mid, local, 1)[1])
+    coef, cov = np.polyfit(mid, local, 1, cov=True)
+    p0 = float(coef[1])
+    p_quad = float(np.polyfit(mid, local, 2)[-1])
+    p_err = max(math.sqrt(max(float(cov[1, 1]), 0.0)), abs(p0 - p_quad))
     C0 = float(np.polyfit(dH**q, dV / dH**p_exact, 1)[1])
-    return {"p_fit": p_fit, "p_extrapolated": p0, "local_slopes": local.tolist(), "C0": C0}
+    return {"p_fit": p_fit, "p_extrapolated": p0, "p_error": p_err,
+            "local_slopes": local.tolist(), "C0": C0}
 
 
-_REL_DH = np.geomspace(1e-8, 1e-4, 9)  # (h - h_s)/h_s of the onset fits
+def extrapolate_exponent(hh, n) -> tuple[float, float]:
+    """n_inf of local exponents n(h) = n_inf + a/h + b/h^2 (least squares over hh; a lower
+    degree below five depths) and its error estimate: the change of n_inf when the shallowest
+    depth is dropped."""
+    x = 1.0 / np.asarray(hh, dtype=float)
+    n = np.asarray(n, dtype=float)
+    deg = min(2, x.size - 2)
+    if deg < 1:
+        raise ValueError(f"need at least 3 depths to extrapolate an exponent, got {x.size}")
+    full = float(np.polyfit(x, n, deg)[-1])
+    return full, abs(full - float(np.polyfit(x[1:], n[1:], deg)[-1]))
+
+
+@dataclass(frozen=True)
+class OnsetExponents:
+    """Exponents at the onset of the flowing branch at one delta, extrapolated to h -> h_s:
+    p_vbar of vbar itself, p_increment of vbar - vbar_s (the same when vbar_s = 0), each with
+    the fit's own error; theory's prefactor and vbar_s against the measurement (relative)."""
+
+    delta: float
+    regime: str
+    vbar_s: float
+    p_vbar: float
+    p_vbar_error: float
+    p_increment: float
+    p_increment_error: float
+    prefactor_rel_error: float = 0.0
+    vbar_s_error: float = 0.0
+
+
+@dataclass(frozen=True)
+class LargeExponent:
+    """The large-h exponent at one delta: n_inf extrapolated from the local exponents
+    ``n`` (h -> d log vbar / d log h) and the extrapolation's error."""
+
+    delta: float
+    n_inf: float
+    n_inf_error: float
+    n: dict
+
+
+def onset_law(o: OnsetExponents) -> str:
+    """"vbar" if vbar itself has exponent 1/2 at onset, "increment" if only vbar - vbar_s has,
+    "neither" otherwise (within ONSET_EXP_TOL)."""
+    if abs(o.p_vbar - 0.5) <= ONSET_EXP_TOL:
+        return "vbar"
+    if abs(o.p_increment - 0.5) <= ONSET_EXP_TOL:
+        return "increment"
+    return "neither"
+
+
+def _binding(pairs) -> tuple[float, float]:
+    """(error, tolerance) of the criterion farthest beyond (or nearest to) its tolerance, so
+    that error <= tolerance exactly when every criterion holds."""
+    return max(pairs, key=lambda p: p[0] / p[1])
+
+
+def exponent_verdict(onset, large) -> tuple[str, float, float, dict, bool]:
+    """The mean-velocity claim's verdict from measured exponents.
+
+    confirmed: vbar itself has exponent 1/2 at onset at every delta and every large-h exponent
+    is 2; refined: the large-h exponent is 2 and at some delta vbar or vbar - vbar_s has 1/2
+    (but not vbar everywhere); refuted: a large-h exponent is not 2, or at no delta does
+    either have 1/2. Returns (verdict, error, tolerance, {delta: onset law}, large ok); error
+    and tolerance are those of the binding criterion (error <= tolerance iff confirmed).
+    """
+    laws = {o.delta: onset_law(o) for o in onset}
+    large_ok = all(abs(g.n_inf - 2) <= LARGE_EXP_TOL for g in large)
+    if large_ok and all(v == "vbar" for v in laws.values()):
+        verdict = "confirmed"
+    elif not large_ok or all(v == "neither" for v in laws.values()):
+        verdict = "refuted"
+    else:
+        verdict = "refined"
+    err, tol = _binding([(max(abs(o.p_vbar - 0.5) for o in onset), ONSET_EXP_TOL),
+                         (max(abs(g.n_inf - 2) for g in large), LARGE_EXP_TOL)])
+    return verdict, err, tol, laws, large_ok
+
+
+def exponent_resolution_failures(onset, large) -> list[str]:
+    """Fits whose own error exceeds the tolerance they are judged by (cannot decide)."""
+    bad = [f"onset fit at delta = {o.delta}: error {max(o.p_vbar_error, o.p_increment_error):.1e}"
+           for o in onset if max(o.p_vbar_error, o.p_increment_error) > ONSET_EXP_TOL]
+    bad += [f"large-h extrapolation at delta = {g.delta}: error {g.n_inf_error:.1e}"
+            for g in large if g.n_inf_error > LARGE_EXP_TOL]
+    return bad
+
+
+def describe_exponents(onset, large, laws) -> str:
+    """The measured exponents in words (for the notes of both mean-velocity checks)."""
+    def one(o):
+        law = laws[o.delta]
+        what = {"vbar": "vbar itself ~ (h - h_s)^{1/2}",
+                "increment": "only vbar - vbar_s ~ (h - h_s)^{1/2}",
+                "neither": "neither vbar nor vbar - vbar_s ~ (h - h_s)^{1/2}"}[law]
+        return (f"delta = {o.delta:g} ({o.regime}, vbar_s = {o.vbar_s:.4g}): exponent of vbar "
+                f"{o.p_vbar:.5f} +- {o.p_vbar_error:.0e}, of vbar - vbar_s {o.p_increment:.5f} "
+                f"+- {o.p_increment_error:.0e}: {what}")
+    return ("Onset (exponents extrapolated to h -> h_s, judged within "
+            f"{ONSET_EXP_TOL:g} of 1/2): " + "; ".join(one(o) for o in onset)
+            + ". Large h (d log vbar / d log h extrapolated to h -> infinity, judged within "
+            f"{LARGE_EXP_TOL:g} of 2): "
+            + "; ".join(f"delta = {g.delta:g}: n_inf = {g.n_inf:.5f} +- {g.n_inf_error:.0e} "
+                        f"(n = " + ", ".join(f"{v:.4f}" for v in g.n.values()) + " at h = "
+                        + ", ".join(f"{k:g}" for k in g.n) + ")" for g in large) + ".")
+
+
+# ---------------------------------------------------------------------------- onset
 
 
 def _onset_case(d: float) -> dict:
@@ -127,33 +293,32 @@ def _onset_case(d: float) -> dict:
     V = np.array([x.J / x.h for x in shots])
     dH, dV = H - hs, V - vs
     fit = _fit_onset(dH, dV, fold.exponent, q)
-    fit_v = float(np.polyfit(np.log(dH), np.log(V), 1)[0])
+    fit_v = _fit_onset(dH, V, fold.exponent, q)
     return {"delta": d, "regime": fold.regime, "h_s_shooting": hs, "h_s_theory": fold.h_s,
             "rho0_star_shooting": r_star, "rho0_star_theory": fold.rho0_star,
             "vbar_s_shooting": vs, "vbar_s_theory": fold.vbar_s,
             "d2h_shooting": d2h, "d2h_theory": fold.d2h,
             "exponent_theory": fold.exponent, "C_theory": fold.coefficient,
             "C_theory_error": fold.error, "dh_over_hs": (dH / hs).tolist(),
-            "exponent_of_vbar_itself": fit_v, **fit}
+            "p_vbar_extrapolated": fit_v["p_extrapolated"], "p_vbar_error": fit_v["p_error"],
+            **fit}
 
 
-def _onset_ok(c: dict) -> bool:
-    # exponent: ODE errors ~1e-12 h_s against dH >= 1e-8 h_s shift local slopes by <= 1e-4;
-    # the O(dH^{2q}) term left out of the extrapolation is <= ~1e-3 at dH = 1e-4 h_s
-    # (|c| ~ 1, h_s ~ 1-6). Prefactor: same terms, relative.
-    return (abs(c["p_extrapolated"] - c["exponent_theory"]) <= 2e-3
-            and abs(c["C0"] / c["C_theory"] - 1) <= 2e-3
-            and abs(c["vbar_s_shooting"] - c["vbar_s_theory"])
-            <= 1e-9 * max(1.0, c["vbar_s_theory"]))
+def _onset_exponents(c: dict) -> OnsetExponents:
+    return OnsetExponents(
+        c["delta"], c["regime"], c["vbar_s_shooting"], c["p_vbar_extrapolated"],
+        c["p_vbar_error"], c["p_extrapolated"], c["p_error"],
+        abs(c["C0"] / c["C_theory"] - 1),
+        abs(c["vbar_s_shooting"] - c["vbar_s_theory"]) / max(1.0, c["vbar_s_theory"]))
 
 
 # ---------------------------------------------------------------------------- large h
 
 
 def _large_h_case(d: float) -> dict:
-    """Deep series against shooting (relative residual ~ rho_0^2) and the local exponent."""
+    """Deep series against shooting (relative residual ~ rho_0^2) and the local exponents."""
     c = fs.deep_chute_coefficients(d)
-    r0s = np.array([1e-2, 1e-3, 1e-4, 1e-5])
+    r0s = np.array(LARGE_RHO0)
     res, hs = [], []
     for r0 in r0s:
         s = _shoot(float(r0), d)
@@ -162,21 +327,14 @@ def _large_h_case(d: float) -> dict:
         hs.append(s.h)
     res = np.array(res)
     slope = float(np.polyfit(np.log(r0s), np.log(np.abs(res)), 1)[0])
-    hh = np.array([10.0, 20.0, 40.0, 80.0, 160.0])
-    n = fs.local_exponent(hh, d)
+    hh = np.array(LARGE_H)
+    n = np.asarray(fs.local_exponent(hh, d))
+    n_inf, n_err = extrapolate_exponent(hh, n)
     return {"delta": d, "b1=M0": c.M0, "b0=2M1": c.b0, "bm1=M2": c.bm1,
             "shoot_rho0": r0s.tolist(), "shoot_h": hs, "relative_residual": res.tolist(),
             "residual_order_in_rho0": slope, "h": hh.tolist(), "local_exponent": n.tolist(),
+            "n_inf": n_inf, "n_inf_error": n_err,
             "(n-2) h / (3 M0)": ((n - 2) * hh / (3 * c.M0)).tolist()}
-
-
-def _large_h_ok(c: dict) -> bool:
-    # the O(rho_0) corrections cancel: residual order 2 in rho_0 (fit over rho_0 = 1e-2..1e-5,
-    # where O(rho_0^3) shifts the slope by < 0.1); n -> 2 with n - 2 ~ 3 M0 / h (within 10% at
-    # h = 160, where the next term is O(1/h) relative ~ M0^2/h ~ 1%)
-    return (abs(c["residual_order_in_rho0"] - 2) <= 0.1
-            and all(x > 2 for x in c["local_exponent"])
-            and abs(c["(n-2) h / (3 M0)"][-1] - 1) <= 0.1)
 
 
 # ---------------------------------------------------------------------------- crossover
@@ -184,25 +342,178 @@ def _large_h_ok(c: dict) -> bool:
 _DELTAS = (0.6, 0.8, 1.0, 1.2, 1.5, 1.8)  # subcritical branches (also used for Pouliquen)
 
 
+def _first_crossing(x: np.ndarray, fn, level: float) -> float | None:
+    """The smallest x where fn(x) passes ``level`` (sign change on the grid, then brentq)."""
+    vals = fn(x) - level
+    i = np.flatnonzero(np.diff(np.sign(vals)))
+    if not i.size:
+        return None
+    k = int(i[0])
+    return float(brentq(lambda xx: float(fn(np.array([xx]))[0]) - level, x[k], x[k + 1],
+                        xtol=1e-10))
+
+
 def _crossover_row(d: float) -> dict:
     br = fs.flowing_branch(d)
-    x = np.geomspace(1.0005, 30.0, 40)
-    n = fs.local_exponent(x * br.h_s, d)
-    n_inc = fs.local_exponent(x * br.h_s, d, increment=True)
-    i32 = np.flatnonzero(np.diff(np.sign(n_inc - 1.5)))
-    x32 = None
-    if i32.size:
-        k = int(i32[0])
-        x32 = brentq(lambda xx: fs.local_exponent(xx * br.h_s, d, increment=True) - 1.5,
-                     x[k], x[k + 1], xtol=1e-10)
-    xs = np.linspace(1.5, 5.0, 15)
-    n_eff = float(np.polyfit(np.log(xs), np.log(fs.mean_velocity(xs * br.h_s, d)), 1)[0])
+    x = CROSS_X
+    n = np.asarray(fs.local_exponent(x * br.h_s, d))
+    n_inc = np.asarray(fs.local_exponent(x * br.h_s, d, increment=True))
+
+    def expo(inc):
+        return lambda xx: np.asarray(fs.local_exponent(xx * br.h_s, d, increment=inc))
+    n_eff = float(np.polyfit(np.log(N_EFF_X), np.log(fs.mean_velocity(N_EFF_X * br.h_s, d)),
+                             1)[0])
     return {"delta": d, "h_s": br.h_s, "min_local_exponent": float(n.min()),
             "local_exponent_decreasing": bool(np.all(np.diff(n) < 0)),
-            "x_of_min": float(x[np.argmax(-n)]), "x_where_increment_exponent_is_3/2": x32,
+            "x_of_min": float(x[np.argmax(-n)]),
+            "x_where_exponent_is_3/2": _first_crossing(x, expo(False), 1.5),
+            "x_where_increment_exponent_is_3/2": _first_crossing(x, expo(True), 1.5),
             "effective_exponent_h_in_[1.5,5]h_s": n_eff,
             "table_x": x[::5].tolist(), "table_n": n[::5].tolist(),
             "table_n_increment": n_inc[::5].tolist()}
+
+
+@dataclass(frozen=True)
+class Crossover:
+    """Along one flowing branch (h/h_s in CROSS_X): the smallest d log vbar / d log h, whether
+    it decreases monotonically, where it and the increment's exponent first pass 3/2 (None:
+    never) and the effective exponent over N_EFF_X."""
+
+    delta: float
+    min_n: float
+    monotone: bool
+    x32_vbar: float | None
+    x32_increment: float | None
+    n_eff: float
+
+
+# ---------------------------------------------------------------------------- mean velocity
+
+
+@dataclass(frozen=True)
+class MeanVelocityMeasurement:
+    """Exponents of the mean-velocity claim (shooting at onset; deep series, checked against
+    shooting, at large h) and the crossover along theory's branches. ``series_ok``: the
+    leading 1/3 and -M0 of the deep series (sympy); ``m0_error``: M0 closed form against
+    quadrature; ``residual_orders``: delta -> order in rho_0 of series - shooting."""
+
+    onset: tuple[OnsetExponents, ...]
+    large: tuple[LargeExponent, ...]
+    crossover: tuple[Crossover, ...]
+    series_ok: bool
+    m0_error: float
+    residual_orders: dict
+    evidence: dict = field(default_factory=dict)
+
+
+def measure_mean_velocity_scaling() -> MeanVelocityMeasurement:
+    onset = [_onset_case(d) for d in ONSET_DELTAS]
+    large = [_large_h_case(d) for d in LARGE_DELTAS]
+    cross = [_crossover_row(d) for d in _DELTAS] + [_crossover_row(2.5)]
+    ds = fs.deep_chute_derivation()
+    series_ok = (ds.vbar_series.coeff(h, 2) == sp.Rational(1, 3)
+                 and ds.vbar_series.coeff(h, 1) == -fs.M0_)
+    # M0 closed form against direct quadrature of int_0^1 d rho / sqrt(q) (another integral)
+    q_fn = sp.lambdify((rho, fs.delta_pos), ds.q, "math")
+    m0_err = max(abs(quad(lambda r, d=d: 1 / math.sqrt(q_fn(r, d)), 0, 1, epsabs=0,
+                          epsrel=1e-13)[0] / fs.deep_chute_coefficients(d).M0 - 1)
+                 for d in (0.6, 0.8, 1.2, 2.0, 2.5))
+    return MeanVelocityMeasurement(
+        tuple(_onset_exponents(c) for c in onset),
+        tuple(LargeExponent(c["delta"], c["n_inf"], c["n_inf_error"],
+                            dict(zip(c["h"], c["local_exponent"], strict=True)))
+              for c in large),
+        tuple(Crossover(r["delta"], r["min_local_exponent"], r["local_exponent_decreasing"],
+                        r["x_where_exponent_is_3/2"], r["x_where_increment_exponent_is_3/2"],
+                        r["effective_exponent_h_in_[1.5,5]h_s"]) for r in cross),
+        bool(series_ok), float(m0_err),
+        {c["delta"]: c["residual_order_in_rho0"] for c in large},
+        {"onset (shooting vs theory)": onset, "large h (deep series)": large,
+         "crossover": cross, "vbar_series": str(ds.vbar_series),
+         "M0_closed_form": str(ds.M0),
+         "threshold_laws": {
+             "C_linear(delta>2)": str(fs.threshold_scaling_derivation().C_linear),
+             "C_half(delta=2)": str(fs.threshold_scaling_derivation().C_half)}})
+
+
+def _crossover_text(cross) -> str:
+    if not cross:
+        return ""
+    min_n = min(r.min_n for r in cross)
+    vbar_32 = [r.delta for r in cross if r.x32_vbar is not None]
+    inc_32 = {r.delta: r.x32_increment for r in cross}
+    txt = (f"Crossover (theory's branches, h/h_s in [{CROSS_X[0]:g}, {CROSS_X[-1]:g}], delta = "
+           + ", ".join(f"{r.delta:g}" for r in cross) + "): d log vbar / d log h has minimum "
+           f"{min_n:.4f}, "
+           + ("decreasing monotonically on every branch" if all(r.monotone for r in cross)
+              else "not monotone on delta = "
+              + ", ".join(f"{r.delta:g}" for r in cross if not r.monotone))
+           + "; it passes 3/2 on "
+           + (("delta = " + ", ".join(f"{d:g}" for d in vbar_32)) if vbar_32 else "no branch")
+           + ". The effective exponent of vbar over h/h_s in "
+           f"[{N_EFF_X[0]:g}, {N_EFF_X[-1]:g}] is "
+           + ", ".join(f"{r.n_eff:.2f}" for r in cross)
+           + ". The increment's exponent d log(vbar - vbar_s)/d log(h - h_s) passes 3/2 at "
+           "h/h_s = " + ", ".join(f"{v:.2f}" if v else "none" for v in inc_32.values()) + ".")
+    if not vbar_32 and all(v is not None for v in inc_32.values()):
+        txt += (" So a crossover through 3/2 exists for vbar - vbar_s, not for vbar itself: it "
+                "explains Pouliquen's vbar ~ h^{3/2} only if vbar_s is subtracted, which his "
+                "law does not do.")
+    return txt
+
+
+def judge_mean_velocity_scaling(m: MeanVelocityMeasurement) -> Outcome:
+    """Verdict by :func:`exponent_verdict`. Raises when a fit cannot resolve its tolerance or
+    theory (fold prefactor, vbar_s, deep series, M0) disagrees with the independent numerics."""
+    bad = exponent_resolution_failures(m.onset, m.large)
+    bad += [f"prefactor at delta = {o.delta}: theory/shooting - 1 = {o.prefactor_rel_error:.1e}"
+            for o in m.onset if o.prefactor_rel_error > PREFACTOR_TOL]
+    bad += [f"vbar_s at delta = {o.delta}: theory - shooting = {o.vbar_s_error:.1e}"
+            for o in m.onset if o.vbar_s_error > VBAR_S_TOL]
+    bad += [f"deep series - shooting at delta = {d}: order {p:.2f} in rho_0, not 2"
+            for d, p in m.residual_orders.items() if abs(p - 2) > RESIDUAL_ORDER_TOL]
+    if not m.series_ok:
+        bad.append("deep series: leading terms are not h^2/3 - M0 h")
+    if not m.m0_error <= M0_TOL:
+        bad.append(f"M0 closed form vs quadrature: {m.m0_error:.1e}")
+    if bad:
+        raise RuntimeError("mean-velocity-scaling: the measurement cannot decide: "
+                           + "; ".join(bad))
+    verdict, err, tol, laws, large_ok = exponent_verdict(m.onset, m.large)
+    sub = [o for o in m.onset if o.regime == "subcritical"]
+    note = describe_exponents(m.onset, m.large, laws)
+    if sub:
+        note += (" Theory (fold_scaling) agrees with the shooting: prefactor "
+                 f"-vbar'(rho_0*) sqrt(2/h'') to {max(o.prefactor_rel_error for o in m.onset):.0e}"
+                 f", vbar_s to {max(o.vbar_s_error for o in m.onset):.0e}; the deep series "
+                 "vbar = (g sin varphi/eta)(h^2/3 - M0 h + 2 M1 - M2/h) + O(rho_0^2) matches "
+                 "shooting at order " + ", ".join(f"{p:.2f}" for p in m.residual_orders.values())
+                 + f" in rho_0 (M0 closed form vs quadrature {m.m0_error:.0e}).")
+    note += " " + _crossover_text(m.crossover)
+    by_law = {k: [d for d, v in laws.items() if v == k] for k in ("vbar", "increment", "neither")}
+    note += (" Verdict " + verdict + ": 'v ~ (h - h_s)^{1/2}' holds for vbar itself at delta = "
+             + (", ".join(f"{d:g}" for d in by_law["vbar"]) or "none")
+             + ", only for vbar - vbar_s at delta = "
+             + (", ".join(f"{d:g}" for d in by_law["increment"]) or "none")
+             + ", for neither at delta = " + (", ".join(f"{d:g}" for d in by_law["neither"])
+                                              or "none")
+             + "; 'v ~ h^2' " + ("holds" if large_ok else "FAILS") + " at large h. (Before "
+             "issue 9 this check returned 'refined' whenever its numerics ran, whatever the "
+             "exponents.)")
+    return Outcome(
+        verdict,
+        expected="vbar ~ (h - h_s)^{1/2} near h_s; vbar ~ h^2 for h >> 1; exponent 3/2 as "
+                 "a crossover",
+        measured={"onset_exponent_of_vbar": {o.delta: o.p_vbar for o in m.onset},
+                  "onset_exponent_of_vbar_minus_vbar_s": {o.delta: o.p_increment
+                                                          for o in m.onset},
+                  "vbar_s": {o.delta: o.vbar_s for o in m.onset},
+                  "large_h_exponent": {g.delta: g.n_inf for g in m.large},
+                  "onset_law": laws,
+                  "min_dlogv_dlogh": min((r.min_n for r in m.crossover), default=None),
+                  "x_increment_exponent_3/2": {r.delta: r.x32_increment for r in m.crossover},
+                  "effective_exponent_[1.5,5]": {r.delta: r.n_eff for r in m.crossover}},
+        error=err, tolerance=tol, note=note, evidence=m.evidence)
 
 
 @claim(
@@ -213,91 +524,30 @@ def _crossover_row(d: float) -> dict:
     "numeric",
 )
 def check_mean_velocity_scaling() -> Outcome:
-    onset = [_onset_case(d) for d in (0.6, 1.2, 1.8, 2.0, 2.5)]
-    large = [_large_h_case(d) for d in (0.8, 2.5)]
-    cross = [_crossover_row(d) for d in _DELTAS] + [_crossover_row(2.5)]
-    ds = fs.deep_chute_derivation()
-    lead = ds.vbar_series.coeff(h, 2)
-    lin = ds.vbar_series.coeff(h, 1)
-    symbolic_ok = lead == sp.Rational(1, 3) and lin == -fs.M0_
-    # M0 closed form against direct quadrature of int_0^1 d rho / sqrt(q) (another integral)
-    q_fn = sp.lambdify((rho, fs.delta_pos), ds.q, "math")
-    m0_err = max(abs(quad(lambda r, d=d: 1 / math.sqrt(q_fn(r, d)), 0, 1, epsabs=0,
-                          epsrel=1e-13)[0] / fs.deep_chute_coefficients(d).M0 - 1)
-                 for d in (0.6, 0.8, 1.2, 2.0, 2.5))
-    on_ok = [_onset_ok(c) for c in onset]
-    lg_ok = [_large_h_ok(c) for c in large]
-    numeric_ok = all(on_ok) and all(lg_ok) and symbolic_ok and m0_err <= 1e-11
-    min_n = min(r["min_local_exponent"] for r in cross)
-    monotone = all(r["local_exponent_decreasing"] for r in cross)
-    x32 = {r["delta"]: r["x_where_increment_exponent_is_3/2"] for r in cross}
-    n_eff = {r["delta"]: r["effective_exponent_h_in_[1.5,5]h_s"] for r in cross}
-    evidence = {
-        "onset (shooting vs theory)": onset, "onset_ok": on_ok,
-        "large h (deep series)": large, "large_h_ok": lg_ok,
-        "vbar_series": str(ds.vbar_series), "M0_closed_form": str(ds.M0),
-        "M0_vs_quadrature_max_rel": m0_err, "crossover": cross,
-        "threshold_laws": {"C_linear(delta>2)": str(fs.threshold_scaling_derivation().C_linear),
-                           "C_half(delta=2)": str(fs.threshold_scaling_derivation().C_half)},
-    }
-    sub = [c for c in onset if c["regime"] == "subcritical"]
-    note = (
-        "(a) Onset. For 1/2 < delta < 2 the flowing branch starts at a fold of h(rho_0): "
-        "rho_0* - rho_0 ~ (h - h_s)^{1/2}, so vbar tends to a FINITE vbar_s (e.g. "
-        + ", ".join(f"{c['vbar_s_theory']:.4g} at delta={c['delta']}" for c in sub)
-        + ", g sin/eta = 1) and the (h - h_s)^{1/2} law holds for vbar - vbar_s (shooting: "
-        "extrapolated exponents "
-        + ", ".join(f"{c['p_extrapolated']:.5f}" for c in sub)
-        + "; prefactor -vbar'(rho_0*) sqrt(2/h'') confirmed to "
-        + f"{max(abs(c['C0'] / c['C_theory'] - 1) for c in onset):.0e}), while vbar itself has "
-        "exponent ~0 (fits "
-        + ", ".join(f"{c['exponent_of_vbar_itself']:.1e}" for c in sub)
-        + "): the flow starts with a jump (hysteresis). For delta > 2 (supercritical, h_s = "
-        "h_c) vbar -> 0 linearly, vbar = alpha_hat h_c^2 (h - h_c)/h_1 (exponent 1, measured "
-        f"{onset[-1]['p_extrapolated']:.5f}); only at delta = 2 (h_1 = 0) does vbar itself "
-        f"scale as (h - h_c)^{{1/2}} (measured {onset[-2]['p_extrapolated']:.5f}). "
-        "(b) Large h: vbar = (g sin varphi/eta)(h^2/3 - M0 h + 2 M1 - M2/h) + O(rho_0^2) from the "
-        "deep-chute layer (leading 1/3 and M0 in closed form, checked against quadrature and "
-        "shooting; the O(rho_0) terms cancel); local exponent -> 2 from ABOVE, n ~ 2 + 3 M0/h. "
-        f"(c) Crossover: d log vbar / d log h is > 2 everywhere on every branch (min {min_n:.4f} "
-        "on h/h_s in [1.0005, 30]), "
-        + ("decreasing monotonically" if monotone else "not monotone, but")
-        + " from infinity at onset; it never passes 3/2, and the effective exponent over "
-        "h/h_s in [1.5, 5] is "
-        + ", ".join(f"{v:.2f}" for v in n_eff.values())
-        + " (delta = " + ", ".join(str(k) for k in n_eff) + "). Only the increment exponent "
-        "d log(vbar - vbar_s)/d log(h - h_s) crosses over from 1/2 (1 for delta > 2) to 2, "
-        "passing 3/2 at h/h_s = "
-        + ", ".join(f"{v:.2f}" if v else "none" for v in x32.values())
-        + ". So 'v ~ (h - h_s)^{1/2}' holds for vbar - vbar_s (for vbar only at delta = 2), "
-        "'v ~ h^2' holds, and a crossover explains Pouliquen's vbar ~ h^{3/2} only if vbar_s "
-        "is subtracted, which his law does not do."
-    )
-    if not numeric_ok:
-        return Outcome("open", expected="exponent 1/2 at onset, 2 at large h",
-                       measured={"onset_ok": on_ok, "large_ok": lg_ok, "m0_err": m0_err},
-                       note="a numerical check failed; " + note, evidence=evidence)
-    worst = max(abs(c["p_extrapolated"] - c["exponent_theory"]) for c in onset)
-    return Outcome(
-        "refined",
-        expected="vbar ~ (h - h_s)^{1/2} near h_s; vbar ~ h^2 for h >> 1; exponent 3/2 as "
-                 "a crossover",
-        measured={"onset_exponent_of_vbar_minus_vbar_s": {c["delta"]: c["p_extrapolated"]
-                                                          for c in onset},
-                  "onset_exponent_of_vbar": {c["delta"]: c["exponent_of_vbar_itself"]
-                                             for c in onset},
-                  "vbar_s": {c["delta"]: c["vbar_s_theory"] for c in onset},
-                  "min_dlogv_dlogh": min_n, "x_increment_exponent_3/2": x32,
-                  "effective_exponent_[1.5,5]": n_eff},
-        error=worst, tolerance=2e-3, note=note, evidence=evidence)
+    return judge_mean_velocity_scaling(measure_mean_velocity_scaling())
+
+
+_FS = "tests/test_falsify_scalings.py::"
+falsifiers("mean-velocity-scaling", {
+    _FS + "test_mean_velocity_today_increment_only_refined": "refined",
+    _FS + "test_mean_velocity_vbar_itself_half_confirmed": "confirmed",
+    _FS + "test_mean_velocity_no_half_law_refuted": "refuted",
+    _FS + "test_mean_velocity_large_h_exponent_not_two_refuted": "refuted",
+})
 
 
 # ---------------------------------------------------------------------------- Pouliquen
 
 PHI0, PHI1 = math.tan(math.radians(21.0)), math.tan(math.radians(33.0))  # glass beads
 BETA_POULIQUEN = 0.136
-_X = np.linspace(1.5, 5.0, 15)  # h / h_s
-_COLLAPSE = 1.2  # curves within 20% of each other at every h/h_s would count as a collapse
+#: h/h_s of the comparison: Pouliquen's range of h/h_s (1.5 to 5)
+_X = np.linspace(1.5, 5.0, 15)
+#: curves within 20 % of each other (max/min <= 1.2 over delta) count as coinciding: well
+#: above the model's numerical error (1e-7, CROSS_TOL) and within the scatter of a collapse plot
+COLLAPSE_SPREAD = 1.2
+#: mean_velocity against independent shooting, relative: interpolation error ~1e-9
+#: (FlowingBranch.interpolation_error) plus shooting ~1e-12, margin for the rho_0 -> h trip
+CROSS_TOL = 1e-7
 
 
 def sin_varphi(delta_: float, phi0_: float = PHI0, phi1_: float = PHI1) -> float:
@@ -334,6 +584,116 @@ def _pouliquen_crosscheck() -> dict:
     return out
 
 
+def collapse_verdict(spreads: dict) -> tuple[str, float, float]:
+    """Verdict on 'the normalisation does not collapse the curves' from the spread max/min
+    over delta at each h/h_s, for each normalisation in ``spreads`` (name -> array).
+
+    refuted: in some normalisation the curves coincide (spread <= COLLAPSE_SPREAD) at every
+    h/h_s -- a collapse; confirmed: in every normalisation they differ by more than that at
+    every h/h_s; refined: between (they coincide over part of the window only).
+    error: min/max of the curves where they come closest, max over normalisations (1 would be
+    identical curves); tolerance 1/COLLAPSE_SPREAD: error <= tolerance iff confirmed.
+    """
+    arr = [np.asarray(s, dtype=float) for s in spreads.values()]
+    if any(a.max() <= COLLAPSE_SPREAD for a in arr):
+        verdict = "refuted"
+    elif all(a.min() >= COLLAPSE_SPREAD for a in arr):
+        verdict = "confirmed"
+    else:
+        verdict = "refined"
+    return verdict, max(1.0 / float(a.min()) for a in arr), 1.0 / COLLAPSE_SPREAD
+
+
+def describe_collapse(verdict: str, spreads: dict, x) -> str:
+    x = np.asarray(x, dtype=float)
+    parts = []
+    for name, s in spreads.items():
+        s = np.asarray(s, dtype=float)
+        close = x[s <= COLLAPSE_SPREAD]
+        parts.append(f"{name}: spread {s.min():.2f}-{s.max():.2f}"
+                     + (f", within {COLLAPSE_SPREAD:g} at h/h_s = "
+                        + ", ".join(f"{v:.2f}" for v in close) if close.size else ""))
+    crit = (f"Criterion: curves whose max/min over delta is <= {COLLAPSE_SPREAD:g} (within "
+            f"{100 * (COLLAPSE_SPREAD - 1):.0f} %) at every h/h_s collapse (refuted); > "
+            f"{COLLAPSE_SPREAD:g} at every h/h_s is no collapse (confirmed); between, refined. "
+            "Reported error = min/max where the curves come closest (1 = identical), tolerance "
+            f"1/{COLLAPSE_SPREAD:g}.")
+    outcome = {"confirmed": "no collapse: the curves differ by more than the criterion at "
+                            "every h/h_s in every normalisation",
+               "refined": "no collapse over the whole window, but the curves coincide within "
+                          "the criterion over part of it",
+               "refuted": "the curves collapse in at least one normalisation"}[verdict]
+    old = ("confirmed" if all(np.asarray(v, dtype=float).min() > COLLAPSE_SPREAD
+                              for v in spreads.values()) else "refuted")
+    hist = (f" (Before issue 9 a spread <= {COLLAPSE_SPREAD:g} at any single h/h_s counted as a "
+            f"collapse, with no refined case; under that criterion the verdict is {old}.)")
+    return f"Spread max/min at fixed h/h_s: {'; '.join(parts)}: {outcome}. {crit}{hist}"
+
+
+@dataclass(frozen=True)
+class CollapseMeasurement:
+    """vbar/sqrt(g h) at fixed h/h_s (x) on the flowing branches of ``deltas``: spread max/min
+    over delta at each x with sin(varphi) from the glass-bead angles and held constant;
+    log-log slopes of the curves; mean_velocity against independent shooting."""
+
+    x: tuple
+    deltas: tuple
+    spread_varying: tuple
+    spread_constant: tuple
+    loglog_slope: dict
+    sin_varphi: dict
+    crosscheck_max: float
+    evidence: dict = field(default_factory=dict)
+
+
+def measure_pouliquen_collapse() -> CollapseMeasurement:
+    var = _pouliquen_curves(sin_varphi)
+    const = _pouliquen_curves(lambda d: 1.0)
+    cross = _pouliquen_crosscheck()
+    sins = {d: sin_varphi(d) for d in _DELTAS}
+    return CollapseMeasurement(
+        tuple(float(v) for v in _X), tuple(_DELTAS), tuple(var["spread_max_over_min"]),
+        tuple(const["spread_max_over_min"]), var["loglog_slope"], sins, max(cross.values()),
+        {"sin(varphi) tan = phi0 + delta (phi1 - phi0), phi0 = tan 21, phi1 = tan 33": var,
+         "sin(varphi) = const": const, "mean_velocity_vs_shooting_rel": cross,
+         "h_s": {d: fs.flowing_branch(d).h_s for d in _DELTAS}})
+
+
+def judge_pouliquen_collapse(m: CollapseMeasurement) -> Outcome:
+    """Verdict by :func:`collapse_verdict`; raises if mean_velocity disagrees with shooting."""
+    if not m.crosscheck_max <= CROSS_TOL:
+        raise RuntimeError(f"pouliquen-collapse: mean_velocity differs from shooting by "
+                           f"{m.crosscheck_max:.1e} > {CROSS_TOL:g}: the curves are not trusted")
+    spreads = {"sin(varphi) from the angle": m.spread_varying,
+               "sin(varphi) constant": m.spread_constant}
+    verdict, err, tol = collapse_verdict(spreads)
+    sv, sc = np.asarray(m.spread_varying), np.asarray(m.spread_constant)
+    tighter = "varying" if sv.max() < sc.max() else "constant"
+    note = (
+        f"vbar = (g sin varphi/eta) F(h, delta) with g = eta = 1 and h in units of the OP length "
+        f"sqrt(D/a); curves vbar/sqrt(h) at h/h_s in [{m.x[0]:g}, {m.x[-1]:g}] for delta = "
+        f"{', '.join(f'{d:g}' for d in m.deltas)}, sin(varphi) from tan(varphi) = phi0 + delta "
+        f"(phi1 - phi0), phi0 = tan 21 deg, phi1 = tan 33 deg (sin varphi = "
+        f"{min(m.sin_varphi.values()):.3f}-{max(m.sin_varphi.values()):.3f}), or held constant. "
+        + describe_collapse(verdict, spreads, m.x)
+        + f" The {tighter} sin(varphi) gives the tighter curves. The shape also differs from "
+        f"Pouliquen's straight line beta h/h_s (beta = {BETA_POULIQUEN}, log-log slope 1): the "
+        f"model's log-log slopes over [{m.x[0]:g}, {m.x[-1]:g}] are "
+        + ", ".join(f"{v:.2f}" for v in m.loglog_slope.values())
+        + "; beta itself cannot be compared, since eta (and the unit of h) is free in the "
+        "model. mean_velocity was cross-checked against independent shooting (max relative "
+        f"difference {m.crosscheck_max:.1e}).")
+    return Outcome(
+        verdict,
+        expected=f"no collapse: spread of vbar/sqrt(gh) over delta at fixed h/h_s > "
+                 f"{COLLAPSE_SPREAD:g}",
+        measured={"spread_varying_sin": [float(sv.min()), float(sv.max())],
+                  "spread_constant_sin": [float(sc.min()), float(sc.max())],
+                  "loglog_slope": m.loglog_slope},
+        error=err, tolerance=tol, note=note,
+        evidence={**m.evidence, "h_over_hs": list(m.x), "sin_varphi": m.sin_varphi})
+
+
 @claim(
     "pouliquen-collapse", "Text after Eq. (10)",
     "Renormalization vbar/sqrt(g h), h/h_s as in Pouliquen (vbar/sqrt(g h) = beta h/h_s) does "
@@ -341,52 +701,39 @@ def _pouliquen_crosscheck() -> dict:
     "numeric",
 )
 def check_pouliquen_collapse() -> Outcome:
-    var = _pouliquen_curves(sin_varphi)
-    const = _pouliquen_curves(lambda d: 1.0)
-    cross = _pouliquen_crosscheck()
-    # mean_velocity: interpolation error ~1e-9 (FlowingBranch.interpolation_error) plus the
-    # shooting error ~1e-12; 1e-7 leaves margin for the rho_0 -> h round trip
-    cross_ok = max(cross.values()) <= 1e-7
-    sins = {d: sin_varphi(d) for d in _DELTAS}
-    evidence = {"sin(varphi) tan = phi0 + delta (phi1 - phi0), phi0 = tan 21, phi1 = tan 33": var,
-                "sin(varphi) = const": const, "sin_varphi": sins,
-                "h_over_hs": _X.tolist(), "mean_velocity_vs_shooting_rel": cross,
-                "h_s": {d: fs.flowing_branch(d).h_s for d in _DELTAS}}
-    no_collapse = var["spread_min"] > _COLLAPSE and const["spread_min"] > _COLLAPSE
-    tighter = "varying" if var["spread_max"] < const["spread_max"] else "constant"
-    note = (
-        f"vbar = (g sin varphi/eta) F(h, delta) with g = eta = 1 and h in units of the OP length "
-        f"sqrt(D/a). At fixed h/h_s in [1.5, 5] the curves vbar/sqrt(h) for delta = "
-        f"{', '.join(map(str, _DELTAS))} differ by a factor {var['spread_min']:.2f}-"
-        f"{var['spread_max']:.2f} (max/min) with sin(varphi) from tan(varphi) = phi0 + delta "
-        f"(phi1 - phi0), phi0 = tan 21 deg, phi1 = tan 33 deg (sin varphi = "
-        f"{min(sins.values()):.3f}-{max(sins.values()):.3f}), and {const['spread_min']:.2f}-"
-        f"{const['spread_max']:.2f} with sin(varphi) held constant; the {tighter} sin(varphi) "
-        "gives the tighter collapse (sin varphi grows with delta while F(x h_s)/sqrt(h) falls "
-        "with h_s, so the angle partly compensates: the constant case is NOT an upper bound on "
-        "collapse). A collapse would need a spread below "
-        f"{_COLLAPSE} (curves within 20%). The shape also differs from Pouliquen's straight "
-        f"line beta h/h_s (beta = {BETA_POULIQUEN}, log-log slope 1): the model's log-log slopes "
-        "over [1.5, 5] are "
-        + ", ".join(f"{v:.2f}" for v in var["loglog_slope"].values())
-        + " (vbar/sqrt(h) grows like (h/h_s)^{~2}); beta itself cannot be compared, since eta "
-        "(and the unit of h) is free in the model. mean_velocity was cross-checked against "
-        f"independent shooting (max relative difference {max(cross.values()):.1e})."
-    )
-    if not cross_ok:
-        return Outcome("open", note="mean_velocity disagrees with shooting; " + note,
-                       evidence=evidence)
-    return Outcome(
-        "confirmed" if no_collapse else "refuted",
-        expected=f"no collapse: spread of vbar/sqrt(gh) at fixed h/h_s > {_COLLAPSE}",
-        measured={"spread_varying_sin": [var["spread_min"], var["spread_max"]],
-                  "spread_constant_sin": [const["spread_min"], const["spread_max"]],
-                  "loglog_slope": var["loglog_slope"]},
-        error=min(var["spread_min"], const["spread_min"]), tolerance=_COLLAPSE,
-        note=note, evidence=evidence)
+    return judge_pouliquen_collapse(measure_pouliquen_collapse())
+
+
+falsifiers("pouliquen-collapse", {
+    _FS + "test_pouliquen_today_far_apart_confirmed": "confirmed",
+    _FS + "test_pouliquen_curves_cross_refined": "refined",
+    _FS + "test_pouliquen_curves_collapse_refuted": "refuted",
+})
 
 
 # ---------------------------------------------------------------------------- deep chute
+
+#: deltas of the deep-chute comparisons
+DEEP_DELTAS = (0.8, 1.2)
+#: surface values rho_0 of the compared stationary profiles (h from ~8 to ~17): the layer's
+#: error rho_0/2 >= 5e-7 and the image's O(rho_0^2) >= 1e-12 both stand above round-off
+DEEP_RHO0 = (1e-3, 1e-4, 1e-5, 1e-6)
+#: round-off floor of the spectral profile near the bed (rho = O(1))
+_ROUND = 1e-14
+#: a compared quantity must exceed the round-off floor this many times to be informative
+DEEP_INFORMATIVE = 10.0
+#: |err_layer/rho_0 - 1/2|: the layer misses its mirror image rho_0/2 (1 + O(rho_0)); with
+#: rho_0 <= 1e-3 the correction is ~1e-3, so 0.01 (2 % of rho_0/2)
+DEEP_RATIO_TOL = 0.01
+#: with the image the interaction O(rho_0^2) remains: err_image <= 3 rho_0^2 + round-off
+DEEP_IMAGE_COEF = 3.0
+#: a closed form that is the deep limit misses the profiles by O(rho_0) ~ e^{-sqrt(delta) h};
+#: an error above rho_0 itself means it is not (an O(1) error exceeds it by >= 3 orders)
+DEEP_VANISH = 1.0
+#: closed form against an independent solve_ivp of rho_s = -rho sqrt(q(rho)) (rtol 1e-13)
+DEEP_ODE_TOL = 1e-11
+#: the delta = 1/2 heteroclinic against theory.front's standing front: both closed forms
+DEEP_HET_TOL = 1e-15
 
 
 def _first_order_layer(d: float) -> float:
@@ -399,20 +746,122 @@ def _first_order_layer(d: float) -> float:
     return float(np.max(np.abs(sol.sol(ss)[0] - fs.deep_chute_profile(ss - s_end, s_end, d))))
 
 
-def _profile_case(d: float, hv: float) -> dict:
-    r0 = float(fs.flowing_branch(d).rho0(hv))
+@dataclass(frozen=True)
+class DeepCase:
+    """One stationary profile (theory.stationary.profile at surface value rho0) against the
+    closed-form layer: max |rho - rho_bl| without and with the mirror image."""
+
+    delta: float
+    rho0: float
+    h: float
+    err_layer: float
+    err_image: float
+
+
+def _profile_case(d: float, r0: float) -> DeepCase:
     prof = stationary.profile(r0, d)
     zz = np.unique(np.concatenate([flow.chebyshev_grid(prof.h, 257),
                                    np.linspace(-prof.h, 0, 401)]))
     spec = prof.rho_at(zz)
     e_bl = float(np.max(np.abs(spec - fs.deep_chute_profile(zz, prof.h, d))))
     e_img = float(np.max(np.abs(spec - fs.deep_chute_profile(zz, prof.h, d, image=True))))
-    return {"delta": d, "h": prof.h, "rho0": r0, "max_err_layer": e_bl,
-            "err_over_rho0": e_bl / r0, "max_err_with_image": e_img,
-            "image_err_over_rho0^2": e_img / r0**2}
+    return DeepCase(d, float(r0), float(prof.h), e_bl, e_img)
 
 
-_ROUND = 1e-14  # round-off floor of the spectral profile near the bed (rho = O(1))
+@dataclass(frozen=True)
+class DeepChuteMeasurement:
+    """residuals: sympy residuals of the closed form ("0" when exact): Eq. (4), the first
+    integral, rho_bl(0) - 1, rho_bl(infinity); heteroclinic_vs_front, first_order_ode_error:
+    max differences against theory.front and an independent solve_ivp; cases: profiles."""
+
+    residuals: dict
+    heteroclinic_vs_front: float
+    first_order_ode_error: float
+    cases: tuple[DeepCase, ...]
+    rho_bl: str = ""
+    evidence: dict = field(default_factory=dict)
+
+
+def measure_deep_chute() -> DeepChuteMeasurement:
+    ds = fs.deep_chute_derivation()
+    at_bed = sp.simplify(ds.rho_bl.subs(fs.s, 0) - 1)
+    at_inf = sp.limit(ds.rho_bl.subs(fs.delta_pos, sp.Rational(6, 5)), fs.s, sp.oo)
+    # delta = 1/2: the layer detaches into the standing front of Eq. (4) (V = 0); compare with
+    # theory.front (rho = 1 below, 0 above)
+    zf = 3.0
+    ss = np.linspace(-10, 16, 53)
+    het = sp.lambdify(fs.s, ds.heteroclinic.subs(fs.s_f, zf), "numpy")(ss)
+    het_vs_front = float(np.max(np.abs(het - front_profile(ss, 0.0, 0.5, zf))))
+    ode_err = {d: _first_order_layer(d) for d in DEEP_DELTAS}
+    cases = tuple(_profile_case(d, r0) for d in DEEP_DELTAS for r0 in DEEP_RHO0)
+    return DeepChuteMeasurement(
+        {"Eq. (4)": str(ds.residual), "first integral": str(ds.first_integral_residual),
+         "rho_bl(0) - 1": str(at_bed), "rho_bl(infinity) (delta = 6/5)": str(at_inf),
+         "heteroclinic (delta = 1/2)": str(ds.heteroclinic_residual)},
+        het_vs_front, max(ode_err.values()), cases, str(ds.rho_bl),
+        {"Q(u)": str(ds.Q), "linear_ode": str(ds.linear_ode), "p": str(ds.p), "A": str(ds.A),
+         "B": str(ds.B), "M0": str(ds.M0), "heteroclinic(delta=1/2)": str(ds.heteroclinic),
+         "first_order_ode_max_err": ode_err})
+
+
+def judge_deep_chute(m: DeepChuteMeasurement) -> Outcome:
+    """refuted: the closed form is not an exact solution of Eq. (4) (a sympy residual, the
+    independent ODE solve or the delta = 1/2 front disagree), or it does not approach the deep
+    stationary profiles (error > DEEP_VANISH rho_0); refined: it does, but the error is not
+    its mirror image (err/rho_0 not 1/2 within DEEP_RATIO_TOL, or the image leaves more than
+    DEEP_IMAGE_COEF rho_0^2); confirmed otherwise. Raises for an uninformative case."""
+    weak = [c for c in m.cases if min(c.rho0 / 2, DEEP_IMAGE_COEF * c.rho0**2)
+            < DEEP_INFORMATIVE * _ROUND]
+    if weak or not m.cases:
+        raise RuntimeError("deep-chute: cases with rho_0/2 or 3 rho_0^2 within round-off "
+                           f"cannot discriminate: rho_0 = {[c.rho0 for c in weak]}")
+    exact = (all(v == "0" for v in m.residuals.values())
+             and m.heteroclinic_vs_front <= DEEP_HET_TOL
+             and m.first_order_ode_error <= DEEP_ODE_TOL)
+    vanish = all(c.err_layer <= DEEP_VANISH * c.rho0 + _ROUND for c in m.cases)
+    ratio_dev = max(abs(c.err_layer / c.rho0 - 0.5) for c in m.cases)
+    image_ok = all(c.err_image <= DEEP_IMAGE_COEF * c.rho0**2 + _ROUND for c in m.cases)
+    if not (exact and vanish):
+        verdict = "refuted"
+    elif ratio_dev <= DEEP_RATIO_TOL and image_ok:
+        verdict = "confirmed"
+    else:
+        verdict = "refined"
+    cases_txt = "; ".join(
+        f"delta = {c.delta:g}, rho_0 = {c.rho0:.0e} (h = {c.h:.2f}): err/rho_0 = "
+        f"{c.err_layer / c.rho0:.4f}, with image err/rho_0^2 = {c.err_image / c.rho0**2:.2f}"
+        for c in m.cases)
+    note = (
+        "Analytic: with rho_0 -> 0 the first integral is rho_z^2 = G(rho) - G(0) = rho^2 q(rho); "
+        "u = 1/rho obeys u_s^2 = Q(u) (quadratic) hence the LINEAR u_ss = delta u - (delta+1)/3, "
+        f"so rho_bl(s) = {m.rho_bl or '1/(p + A e^(sqrt(delta) s) + B e^(-sqrt(delta) s))'}, "
+        "s = z + h. sympy residuals: " + ", ".join(f"{k} {v}" for k, v in m.residuals.items())
+        + "; against an independent solve_ivp of rho_s = -rho sqrt(q) "
+        f"{m.first_order_ode_error:.0e} (tolerance {DEEP_ODE_TOL:g}); at delta = 1/2 (A = B = 0, "
+        "the layer detaches) the "
+        f"standing front 1/(1 + e^((s - s_f)/sqrt 2)) matches theory.front to "
+        f"{m.heteroclinic_vs_front:.0e}. Against the stationary profiles (spectral, "
+        "theory.stationary) at surface values " + ", ".join(f"{r:.0e}" for r in DEEP_RHO0)
+        + f": {cases_txt}. Expected: the layer misses its mirror image in the free surface, "
+        f"err = rho_0/2 (1 + O(rho_0)) (|err/rho_0 - 1/2| <= {DEEP_RATIO_TOL:g}; measured "
+        f"{ratio_dev:.1e}), and with the image added err <= {DEEP_IMAGE_COEF:g} rho_0^2 ("
+        + ("holds" if image_ok else "FAILS") + "); an error above rho_0 would mean the closed "
+        "form is not the deep limit (" + ("not seen" if vanish else "SEEN") + "). (Since issue "
+        "9 the profiles are chosen by rho_0, where rho_0/2 and rho_0^2 stand above round-off; "
+        "the former cases at h = 10, 20, 40 included h = 40, where rho_0 < 1e-14 and the "
+        "comparison could not fail. The criteria are the old ones.) The rest of "
+        "the paragraph (surface slope set by the upstream supply, closure J = const) is a "
+        "modelling remark that Eq. (4) alone cannot check.")
+    if not exact:
+        note = "The closed form is NOT an exact solution of Eq. (4) as checked. " + note
+    return Outcome(verdict, expected="closed-form deep-chute solution of Eq. (4)",
+                   measured={"rho_bl": m.rho_bl,
+                             "err_over_rho0": {f"{c.delta:g}, {c.rho0:.0e}": c.err_layer / c.rho0
+                                               for c in m.cases}},
+                   error=ratio_dev, tolerance=DEEP_RATIO_TOL, note=note,
+                   evidence={**m.evidence, "residuals": m.residuals,
+                             "heteroclinic_vs_theory.front": m.heteroclinic_vs_front,
+                             "profiles": [vars(c) for c in m.cases]})
 
 
 @claim(
@@ -423,54 +872,12 @@ _ROUND = 1e-14  # round-off floor of the spectral profile near the bed (rho = O(
     "symbolic",
 )
 def check_deep_chute() -> Outcome:
-    ds = fs.deep_chute_derivation()
-    at_bed = sp.simplify(ds.rho_bl.subs(fs.s, 0) - 1)
-    at_inf = sp.limit(ds.rho_bl.subs(fs.delta_pos, sp.Rational(6, 5)), fs.s, sp.oo)
-    # delta = 1/2: the layer detaches into the standing front of Eq. (4) (V = 0); compare with
-    # theory.front (rho = 1 below, 0 above) and the reversed orientation exp(-(z + h)/sqrt 2)
-    zf = 3.0
-    ss = np.linspace(-10, 16, 53)
-    het = sp.lambdify(fs.s, ds.heteroclinic.subs(fs.s_f, zf), "numpy")(ss)
-    het_vs_front = float(np.max(np.abs(het - front_profile(ss, 0.0, 0.5, zf))))
-    symbolic_ok = (ds.residual == 0 and ds.first_integral_residual == 0 and at_bed == 0
-                   and at_inf == 0 and ds.heteroclinic_residual == 0 and het_vs_front < 1e-15)
-    ode_err = {d: _first_order_layer(d) for d in (0.8, 1.2)}
-    cases = [_profile_case(d, hv) for d in (0.8, 1.2) for hv in (10.0, 20.0, 40.0)]
-    # the layer misses the mirror image rho_bl(h - z), which is rho_0/2 at z = 0: error
-    # rho_0/2 (1 + O(rho_0)); with the image, the nonlinear interaction O(rho_0^2) remains
-    prof_ok = all(c["max_err_layer"] <= 0.51 * c["rho0"] + _ROUND
-                  and c["max_err_layer"] >= 0.49 * c["rho0"] - _ROUND
-                  and c["max_err_with_image"] <= 3 * c["rho0"] ** 2 + _ROUND for c in cases)
-    ok = symbolic_ok and prof_ok and max(ode_err.values()) <= 1e-11
-    evidence = {"Q(u)": str(ds.Q), "linear_ode": str(ds.linear_ode), "p": str(ds.p),
-                "A": str(ds.A), "B": str(ds.B), "rho_bl": str(ds.rho_bl), "M0": str(ds.M0),
-                "residual": str(ds.residual), "rho_bl(0)-1": str(at_bed),
-                "heteroclinic(delta=1/2)": str(ds.heteroclinic),
-                "heteroclinic_vs_theory.front": het_vs_front,
-                "first_order_ode_max_err": ode_err, "profiles": cases}
-    note = (
-        "Analytic: with rho_0 -> 0 the first integral is rho_z^2 = G(rho) - G(0) = rho^2 q(rho); "
-        "u = 1/rho obeys u_s^2 = Q(u) (quadratic) hence the LINEAR u_ss = delta u - (delta+1)/3, "
-        "so rho_bl(s) = 1/(p + A e^{sqrt(delta) s} + B e^{-sqrt(delta) s}), s = z + h, "
-        "p = (delta+1)/(3 delta), A,B = 1/3 - 1/(6 delta) +- sqrt((2 delta - 1)/(6 delta))/2 "
-        "(exact solution of Eq. 4 for every delta > 1/2, residual 0; matches an independent "
-        "solve_ivp of rho_s = -rho sqrt(q) to "
-        f"{max(ode_err.values()):.0e}). Against the spectral profiles at h = 10, 20, 40 "
-        "(delta = 0.8, 1.2) the max error is rho_0/2 (ratios "
-        + ", ".join(f"{c['err_over_rho0']:.3f}" for c in cases if c["rho0"] > 1e-12)
-        + "; at h = 40 rho_0 < 1e-14 and the error is round-off), i.e. ~ (1/A) e^{-sqrt(delta) h}: "
-        "the layer misses its mirror image in the free surface; adding it leaves "
-        "~(1.2-1.9) rho_0^2. At delta = 1/2, A = B = 0: the layer detaches from the bed and "
-        "the deep solution is the standing front rho = 1/(1 + e^{(z - z_f)/sqrt 2}) (rho = 1 "
-        "toward the bed, = theory.front at V = 0); the form 1/(1 + e^{-(z+h)/sqrt 2}) has the "
-        "opposite orientation (solid at the free surface). The rest of the paragraph (surface "
-        "slope set by the upstream supply, closure J = const) is a modelling remark that Eq. "
-        "(4) alone cannot check."
-    )
-    if not ok:
-        return Outcome("open", note="a check of the deep-chute solution failed; " + note,
-                       evidence=evidence)
-    worst = max(abs(c["err_over_rho0"] - 0.5) for c in cases if c["rho0"] > 1e-12)
-    return Outcome("confirmed", expected="closed-form deep-chute solution of Eq. (4)",
-                   measured=str(ds.rho_bl), error=worst, tolerance=0.01, note=note,
-                   evidence=evidence)
+    return judge_deep_chute(measure_deep_chute())
+
+
+falsifiers("deep-chute", {
+    _FS + "test_deep_chute_today_mirror_image_confirmed": "confirmed",
+    _FS + "test_deep_chute_residual_not_zero_refuted": "refuted",
+    _FS + "test_deep_chute_error_does_not_vanish_refuted": "refuted",
+    _FS + "test_deep_chute_error_not_the_image_refined": "refined",
+})

@@ -22,6 +22,18 @@ iteration error is ~1e-22 above round-off): no temporal error enters. The relaxe
 have the discrete stationary states as their fixed points whatever dt; their distance from the
 fixed point is bounded from the last change and the decay rate (see :func:`relaxed_flux`).
 
+Checks. Each supporting check is ``judge_x(measure_x())``: ``measure_x`` runs the studies and
+returns a small dataclass of what they found; ``judge_x`` decides the verdict and writes the
+note from it alone (stand-in measurements drive it to each verdict:
+tests/test_falsify_sim_flow.py). A study that misses its design order, or whose reference
+it should reproduce disagrees with it where that is an instrument check, raises: the
+simulation then cannot decide. The mean-velocity and Pouliquen checks use the verdict rules
+of the analytic checks (scalings.exponent_verdict, scalings.collapse_verdict). Criteria are
+the constants below, fixed before the runs; in issue 9 the deep-chute rows moved from
+h = 20, 30, 40 (rho_0/2 below the grid error from h = 30 on: a comparison that cannot fail)
+to DEEP_SIM_H, and the verdicts, 'confirmed'/'open' before for flux, deep chute and
+Pouliquen, can now be 'refuted'.
+
 Units: g sin(varphi)/eta = 1, the downhill flux J = int_{-h}^0 z^2 (1 - rho) dz >= 0 (the
 ``convention="downhill"`` of :mod:`theory.flow`), h in units of sqrt(D/a).
 """
@@ -30,7 +42,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -43,18 +55,44 @@ from numerics.stencils import central_laplacian, compact_laplacian
 from theory import flow, stationary
 from theory import flow_scalings as fs
 
-from ..registry import Outcome, supports
+from ..registry import Outcome, falsifiers, supports
 from ..work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
+from . import scalings as sc
 from .scalings import _DELTAS, _fit_onset, sin_varphi
 
 SCHEMES = {"central": (central_laplacian, 2), "compact": (compact_laplacian, 4)}
 ALPHA_HAT = 2 * (math.pi**2 - 8) / math.pi**3  # alpha of Eq. (13) as printed, g sin/eta = 1
 _GREGORY = (1 / 12, 1 / 24, 19 / 720, 3 / 160)  # Gregory end corrections, 1st-4th differences
-_RICHARDSON_MARGIN = 2.0  # see richardson()
-_REF_REL = 1e-12  # relative accuracy of the exact references (spectral profiles, ~1e-14)
 _N_CHEB = 129  # Chebyshev points for the exact flux and amplitude (converged for h <= 40)
-_COLLAPSE = 1.2  # as in the primary pouliquen-collapse check: curves within 20% = collapse
+
+# ---------------------------------------------------------------------------- criteria
+
+#: Richardson: the finest error may be this many times the estimate (see richardson())
+_RICHARDSON_MARGIN = 2.0
+#: relative accuracy of the exact references (spectral profiles, ~1e-14)
+_REF_REL = 1e-12
+#: observed order of a study within this of the design order, or the study cannot decide
+ORDER_TOL = 0.2
+#: mass conservation: exponent of e = alpha h^3 A/J - 1 in A: the e values (>= 5e-8) carry
+#: discretisation errors <= 1e-10 (defect_study) and the linear extrapolation leaves
+#: O(A_max^2) ~ 1e-3 in the slope; 0.02 covers both
+MASS_EXP_TOL = 0.02
+#: and |e| at the paper's points A and B: a one-mode flux within 2 % counts as the flux there
+PAPER_FLUX_TOL = 0.02
+#: mean velocity: vbar_s at the simulated fold against theory's (compact n = 200: error
+#: <= 1e-10 relative, vbar_s study)
+VBAR_S_SIM_TOL = 1e-9
+#: local exponents of simulated layers against the deep series: FD truncation ~1e-6, grid
+#: error of vbar ~1e-8
+LOCAL_EXP_TOL = 1e-4
+#: deep chute: depths of the layer-alone comparison (delta = 1.2, compact, dz = DEEP_SIM_DZ):
+#: rho_0/2 from ~1e-4 to ~3e-7, far above the grid error (~6e-11), unlike h >= 30 where
+#: rho_0/2 < 1e-14 (the h = 20, 30, 40 rows before issue 9 passed trivially there)
+DEEP_SIM_H = (8.0, 11.0, 14.0)
+DEEP_SIM_DZ = 0.0125
+#: allowance: twice the finest grid error plus the image's O(rho_0^2) (scalings.DEEP_IMAGE_COEF)
+DEEP_GRID_MARGIN = 2.0
 
 # ---------------------------------------------------------------------------- quadrature
 
@@ -254,7 +292,8 @@ def _run_series(st: Study, method: str, order: float, points: Sequence[tuple[flo
     vals = [float(v) for v in _timed(st, method, order, points,
                                      lambda v: abs(float(v) - exact) / scale)]
     out = richardson([p[0] for p in points], vals, order, exact, _REF_REL * scale)
-    return {"resolutions": [p[0] for p in points], "values": vals, **out}
+    return {"resolutions": [p[0] for p in points], "values": vals, "floor": _REF_REL * scale,
+            "scale": scale, **out}
 
 
 def _fmt_orders(st: Study) -> str:
@@ -263,6 +302,30 @@ def _fmt_orders(st: Study) -> str:
 
 def _all_consistent(detail: dict) -> bool:
     return all(v["consistent"] for v in detail.values())
+
+
+def _order_failures(orders: dict, what: str) -> list[str]:
+    """Methods whose observed order misses the design order by more than ORDER_TOL."""
+    return [f"{what} {m}: observed order {o:.2f}, design {d:g}" for m, (d, o) in orders.items()
+            if not abs(o - d) <= ORDER_TOL]
+
+
+def _richardson_pairs(series: dict) -> list[tuple[float, float]]:
+    """(finest error, allowed error) of each Richardson check, relative to its scale: the
+    limit is the reference iff error <= allowance."""
+    return [(v["finest_error"] / v["scale"],
+             (_RICHARDSON_MARGIN * v["richardson_estimate"] + v["floor"]) / v["scale"])
+            for v in series.values()]
+
+
+def _binding(pairs) -> tuple[float, float]:
+    """(error, tolerance) of the criterion farthest beyond (or nearest to) its tolerance."""
+    return max(pairs, key=lambda p: p[0] / p[1] if p[1] > 0 else math.inf)
+
+
+def _raise_if(bad: list[str], what: str) -> None:
+    if bad:
+        raise RuntimeError(f"{what}: the simulation cannot decide: " + "; ".join(bad))
 
 
 # ---------------------------------------------------------------------------- flux
@@ -332,46 +395,93 @@ def one_mode_rows(n: int = 200, scheme: str = "compact") -> list[dict]:
     return rows
 
 
-@supports("flux", "simulation")
-def simulate_flux(study_kw: dict | None = None, relax_kw: dict | None = None,
-                  one_mode: bool = True) -> Outcome:
+@dataclass(frozen=True)
+class SimFluxMeasurement:
+    """The flux study (J of simulated layers against the exact layer's, per scheme: observed
+    and design orders, and the finest error with its Richardson estimate), the relaxed
+    time-stepping runs against Newton's state, and the one-mode table (for the note)."""
+
+    delta: float
+    h: float
+    orders: dict
+    series: dict
+    relaxed: dict
+    one_mode: list = field(default_factory=list)
+    evidence: dict = field(default_factory=dict)
+
+
+def measure_sim_flux(study_kw: dict | None = None, relax_kw: dict | None = None,
+                     one_mode: bool = True) -> SimFluxMeasurement:
     st, det = flux_study(**(study_kw or {}))
     relax_rows = relaxed_flux(**(relax_kw or {}))
     table = one_mode_rows() if one_mode else []
-    methods = {m: det[m] for m in SCHEMES}
-    ok_orders = st.orders_match(0.2)
-    ok = ok_orders and _all_consistent(methods) and all(r["ok"] for r in relax_rows.values())
-    best = min(v["finest_error"] for v in methods.values()) / det["exact_J"]
+    return SimFluxMeasurement(
+        det["delta"], det["h"], st.orders(), {m: det[m] for m in SCHEMES}, relax_rows, table,
+        {"work_precision": st.to_json(), "convergence": det})
+
+
+def judge_sim_flux(m: SimFluxMeasurement) -> Outcome:
+    """confirmed: J of the simulated layers converges at the design orders to the exact
+    layer's J (finest error within the Richardson allowance) and the relaxed runs end on
+    Newton's state; refuted: a limit differs from it, or a relaxed run ends elsewhere.
+    Raises if an order misses its design order or a relaxed run did not converge."""
+    bad = _order_failures(m.orders, "flux")
+    bad += [f"relaxed run ({k}) did not converge" for k, r in m.relaxed.items()
+            if not r["converged"]]
+    _raise_if(bad, "flux (simulation)")
+    pairs = _richardson_pairs(m.series)
+    relax_pairs = [(r["rel_diff"], r["bound"]) for r in m.relaxed.values()]
+    limit_ok = all(e <= t for e, t in pairs)
+    relax_ok = all(e <= t for e, t in relax_pairs)
+    err, tol = _binding(pairs + relax_pairs)
+    best = min(e for e, _ in pairs)
     note = (
         "Simulated stationary layers (Newton on the discretised Eq. 4, central and compact "
         "schemes; downhill flux J = int z^2 (1 - rho) dz by 6th-order Gregory quadrature of the "
-        "nodal values, which does not limit either order) converge to the flux of the exact "
-        f"profile (delta = {det['delta']}, h = {det['h']}) at orders {_fmt_orders(st)}; "
-        f"best relative error {best:.1e}, and the finest errors agree with their Richardson "
-        f"estimates ({'yes' if _all_consistent(methods) else 'NO'}), so the limit is the "
-        "theory's J. Relaxed time-stepping runs (SBDF2, n = 64) end on Newton's state: J "
-        "differs by " + ", ".join(f"{m} {r['rel_diff']:.1e} (bound {r['bound']:.0e})"
-                                  for m, r in relax_rows.items()) + ". "
-    )
-    if table:
-        note += ("One-mode flux alpha h^3 A (A projected from the simulated profile) over J: "
+        "nodal values, which does not limit either order) against the flux of the exact "
+        f"profile (delta = {m.delta}, h = {m.h}): observed orders "
+        + ", ".join(f"{k} {o:.2f} (design {d:g})" for k, (d, o) in m.orders.items())
+        + f"; best relative error {best:.1e}; finest errors against their Richardson allowance "
+        + ", ".join(f"{k} {e:.1e} <= {t:.1e}" if e <= t else f"{k} {e:.1e} > {t:.1e}"
+                    for k, (e, t) in zip(m.series, pairs, strict=True))
+        + (": the limit is the theory's J. " if limit_ok else
+           ": the simulated layers converge to a DIFFERENT flux than the theory's J (the "
+           "exact profile of theory.stationary or the simulator is wrong). ")
+        + "Relaxed time-stepping runs (SBDF2) end on Newton's state: J differs by "
+        + ", ".join(f"{k} {r['rel_diff']:.1e} (bound {r['bound']:.0e})"
+                    for k, r in m.relaxed.items())
+        + ("." if relax_ok else ": a relaxed run does NOT end on Newton's state."))
+    if m.one_mode:
+        tab = m.one_mode
+        note += (" One-mode flux alpha h^3 A (A projected from the simulated profile) over J: "
                  + "; ".join(f"{r['state']}: A = {r['A']:.3g}, ratio {r['alpha_h3A_over_J']:.4f}"
-                             for r in table)
-                 + ". It is exact only as A -> 0 (near h_c, error O(A), see mass-conservation); "
-                 "for flowing layers it is off by a few % at h ~ h_s and grows with depth: in the "
-                 "deep chute J ~ h^3/3 while A -> 4/pi (rho -> 0), so the ratio tends to "
-                 f"{3 * ALPHA_HAT * 4 / math.pi:.3f}.")
+                             for r in tab)
+                 + f" (ratio {min(r['alpha_h3A_over_J'] for r in tab):.4f}-"
+                 f"{max(r['alpha_h3A_over_J'] for r in tab):.4f}; the deep-chute limit J ~ h^3/3, "
+                 f"A -> 4/pi gives {3 * ALPHA_HAT * 4 / math.pi:.3f}; see mass-conservation).")
     note += " (The sign of Eq. 10 as printed is the analytic check's concern, not this one's.)"
     return Outcome(
-        "confirmed" if ok else "open",
+        "confirmed" if limit_ok and relax_ok else "refuted",
         expected="J of simulated layers -> J of the exact profile at the design orders",
-        measured={"orders (design, observed)": st.orders(), "best relative error": best,
-                  "relaxed vs Newton": {m: r["rel_diff"] for m, r in relax_rows.items()},
-                  "alpha_h3A_over_J": {r["state"]: r["alpha_h3A_over_J"] for r in table}},
-        error=best, tolerance=None,
-        note=note if ok else "simulated flux does not converge to the theory's; " + note,
-        evidence={"work_precision": st.to_json(), "convergence": det, "relaxed": relax_rows,
-                  "one_mode_flux": table})
+        measured={"orders (design, observed)": m.orders, "best relative error": best,
+                  "relaxed vs Newton": {k: r["rel_diff"] for k, r in m.relaxed.items()},
+                  "alpha_h3A_over_J": {r["state"]: r["alpha_h3A_over_J"] for r in m.one_mode}},
+        error=err, tolerance=tol, note=note,
+        evidence={**m.evidence, "relaxed": m.relaxed, "one_mode_flux": m.one_mode})
+
+
+@supports("flux", "simulation")
+def simulate_flux(study_kw: dict | None = None, relax_kw: dict | None = None,
+                  one_mode: bool = True) -> Outcome:
+    return judge_sim_flux(measure_sim_flux(study_kw, relax_kw, one_mode))
+
+
+_FSF = "tests/test_falsify_sim_flow.py::"
+falsifiers("flux", {
+    _FSF + "test_sim_flux_today_converges_to_theory_confirmed": "confirmed",
+    _FSF + "test_sim_flux_other_limit_refuted": "refuted",
+    _FSF + "test_sim_flux_relaxed_run_elsewhere_refuted": "refuted",
+})
 
 
 # ---------------------------------------------------------------------------- mass conservation
@@ -447,57 +557,87 @@ def paper_points(n: int = 200, scheme: str = "compact") -> list[dict]:
     return rows
 
 
+@dataclass(frozen=True)
+class SimMassMeasurement:
+    """Small-amplitude sweeps (per delta: exponent of e = alpha h^3 A/J - 1 in A, extrapolated,
+    against the expected one, and e = c A^p), the defect study (orders; finest defect against
+    the exact layer's with its Richardson estimate) and e at the paper's points A and B."""
+
+    sweeps: list
+    orders: dict
+    series: dict
+    paper_points: list
+    evidence: dict = field(default_factory=dict)
+
+
+def measure_sim_mass_conservation(deltas=(1.2, 2.0, 2.5), defect_kw: dict | None = None,
+                                  sweep_kw: dict | None = None) -> SimMassMeasurement:
+    sweeps = [small_amplitude_defect(d, **(sweep_kw or {})) for d in deltas]
+    st, det = defect_study(**(defect_kw or {}))
+    return SimMassMeasurement(sweeps, st.orders(), {m: det[m] for m in SCHEMES},
+                              paper_points(), {"work_precision": st.to_json(), "defect": det})
+
+
+def judge_sim_mass_conservation(m: SimMassMeasurement) -> Outcome:
+    """refuted: e does not vanish as A^p with the expected p (within MASS_EXP_TOL): alpha h^3 A
+    is not the flux to leading order; refined: it does, but at the paper's own points A and B
+    |e| > PAPER_FLUX_TOL; confirmed otherwise. Raises if the defect study misses its orders or
+    its limit is not the exact layer's (the e values are then not trusted)."""
+    bad = _order_failures(m.orders, "defect")
+    bad += [f"defect {k}: finest error {e:.1e} > allowance {t:.1e}"
+            for k, (e, t) in zip(m.series, _richardson_pairs(m.series), strict=True) if e > t]
+    _raise_if(bad, "mass-conservation (simulation)")
+    worst = max(abs(s["exponent_extrapolated"] - s["exponent_expected"]) for s in m.sweeps)
+    paper_off = max(abs(r["e"]) for r in m.paper_points)
+    slopes_ok = worst <= MASS_EXP_TOL
+    verdict = ("refuted" if not slopes_ok else
+               "refined" if paper_off > PAPER_FLUX_TOL else "confirmed")
+    err, tol = _binding([(worst, MASS_EXP_TOL), (paper_off, PAPER_FLUX_TOL)])
+    note = (
+        "Eq. (13) takes the flux of a layer as alpha h^3 A. For simulated stationary layers "
+        "(compact, Newton at prescribed surface value rho0 = 1 - a next to the neutral "
+        "curve) with A their projected amplitude, the relative error e = alpha h^3 A/J - 1 "
+        "behaves as "
+        + "; ".join(f"delta = {s['delta']}: e = {s['c']:.3g} A^p, p = "
+                    f"{s['exponent_extrapolated']:.4f} (expected {s['exponent_expected']:g}; "
+                    f"e < 1% for A < {s['A_for_1%']:.2g})" for s in m.sweeps)
+        + f" (criterion |p - expected| <= {MASS_EXP_TOL:g}: "
+        + ("met, so alpha h^3 A is the flux to leading order in A, as the derivation near the "
+           "neutral curve assumes; the expected p is 2 at delta = 2, where the quadratic term "
+           "of f about rho = 1 vanishes and with it the O(A^2) correction of the profile)"
+           if slopes_ok else f"MISSED by {worst:.3f}: alpha h^3 A is not the flux to leading "
+           "order in A)")
+        + ". At the paper's own operating points: "
+        + "; ".join(f"point {r['point']}: delta = {r['delta']}, h = {r['h']}, A = {r['A']:.3f}, "
+                    f"e = {r['e']:+.3f}" for r in m.paper_points)
+        + f" (criterion |e| <= {PAPER_FLUX_TOL:g}: "
+        + ("met)" if paper_off <= PAPER_FLUX_TOL else
+           f"missed: the one-mode flux errs by up to {100 * paper_off:.0f}% where the paper "
+           "integrates Eq. 13)")
+        + ". The defect J - alpha h^3 A converges at orders "
+        + ", ".join(f"{k} {o:.2f} (design {d:g})" for k, (d, o) in m.orders.items())
+        + " to the exact profile's (Richardson-consistent).")
+    return Outcome(
+        verdict, expected="J = alpha h^3 A (1 + O(A)) near the neutral curve",
+        measured={"e_over_A^p": {s["delta"]: s["c"] for s in m.sweeps},
+                  "exponent": {s["delta"]: s["exponent_extrapolated"] for s in m.sweeps},
+                  "paper_points_e": {r["point"]: r["e"] for r in m.paper_points}},
+        error=err, tolerance=tol, note=note,
+        evidence={**m.evidence, "sweeps": m.sweeps, "paper_points": m.paper_points})
+
+
 @supports("mass-conservation", "simulation")
 def simulate_mass_conservation(deltas=(1.2, 2.0, 2.5), defect_kw: dict | None = None,
                                sweep_kw: dict | None = None) -> Outcome:
-    sweeps = [small_amplitude_defect(d, **(sweep_kw or {})) for d in deltas]
-    st, det = defect_study(**(defect_kw or {}))
-    pts = paper_points()
-    methods = {m: det[m] for m in SCHEMES}
-    numerics_ok = st.orders_match(0.2) and _all_consistent(methods)
-    # exponent: the e values (>= 5e-8) carry discretisation errors <= 1e-10 (defect_study) and
-    # the linear extrapolation leaves O(A_max^2) ~ 1e-3 in the slope; 0.02 covers both
-    slopes_ok = all(abs(s["exponent_extrapolated"] - s["exponent_expected"]) <= 0.02
-                    for s in sweeps)
-    note = (
-        "Eq. (13) takes the flux of a layer as alpha h^3 A. For simulated stationary layers "
-        "(compact n = 200, Newton at prescribed surface value rho0 = 1 - a next to the neutral "
-        "curve) with A their projected amplitude, the relative error e = alpha h^3 A/J - 1 "
-        "vanishes as A -> 0 like "
-        + "; ".join(f"delta = {s['delta']}: e = {s['c']:.3g} A^{s['exponent_expected']:g} "
-                    f"(exponent {s['exponent_extrapolated']:.4f}; e < 1% for A < "
-                    f"{s['A_for_1%']:.2g})" for s in sweeps)
-        + ". So alpha h^3 A is the flux to leading order in A, as the derivation near the "
-        "neutral curve assumes; at delta = 2 to second order, since there the quadratic term "
-        "of f about rho = 1, which gives Eq. (12) its 8(2 - delta)/(3 pi) A^2, vanishes and with "
-        "it the O(A^2) correction of the profile. At the paper's own "
-        "operating points the flowing layers are not small: "
-        + "; ".join(f"point {r['point']}: delta = {r['delta']}, h = {r['h']}, A = {r['A']:.3f}, "
-                    f"e = {r['e']:+.3f}" for r in pts)
-        + f". The defect J - alpha h^3 A converges at orders {_fmt_orders(st)} to the exact "
-        "profile's (Richardson-consistent: "
-        + ("yes" if _all_consistent(methods) else "NO") + ")."
-    )
-    if not numerics_ok:
-        return Outcome("open", note="simulated defect does not converge to the theory's; " + note,
-                       evidence={"work_precision": st.to_json(), "sweeps": sweeps,
-                                 "defect": det, "paper_points": pts})
-    worst = max(abs(s["exponent_extrapolated"] - s["exponent_expected"]) for s in sweeps)
-    # the paper integrates Eq. (13) at points A and B: is alpha h^3 A still the flux there?
-    paper_off = max(abs(r["e"]) for r in pts)
-    if slopes_ok and paper_off > 0.02:
-        note += (f" Verdict refined: J = alpha h^3 A holds to O(A), the derivation's assumption "
-                 f"A << 1, but at the paper's own points the one-mode flux errs by up to "
-                 f"{100 * paper_off:.0f}%.")
-    return Outcome(
-        ("refined" if paper_off > 0.02 else "confirmed") if slopes_ok else "refuted",
-        expected="J = alpha h^3 A (1 + O(A)) near the neutral curve",
-        measured={"e_over_A^p": {s["delta"]: s["c"] for s in sweeps},
-                  "exponent": {s["delta"]: s["exponent_extrapolated"] for s in sweeps},
-                  "paper_points_e": {r["point"]: r["e"] for r in pts}},
-        error=worst, tolerance=0.02, note=note,
-        evidence={"work_precision": st.to_json(), "sweeps": sweeps, "defect": det,
-                  "paper_points": pts})
+    return judge_sim_mass_conservation(
+        measure_sim_mass_conservation(deltas, defect_kw, sweep_kw))
+
+
+falsifiers("mass-conservation", {
+    _FSF + "test_sim_mass_today_paper_points_off_refined": "refined",
+    _FSF + "test_sim_mass_paper_points_within_two_percent_confirmed": "confirmed",
+    _FSF + "test_sim_mass_error_does_not_vanish_with_A_refuted": "refuted",
+})
 
 
 # ---------------------------------------------------------------------------- mean velocity
@@ -543,10 +683,13 @@ def onset_case(delta: float, n: int = 200, scheme: str = "compact") -> dict:
         V.append(vbar(lay))
     H_, V_ = np.array(H), np.array(V)
     fit = _fit_onset(H_ - hs, V_ - vs, 0.5, 0.5)
+    fit_v = _fit_onset(H_ - hs, V_, 0.5, 0.5)
     ref = fs.fold_scaling(delta)
     return {"delta": delta, "h_s": hs, "vbar_s": vs, "vbar_s_theory": ref.vbar_s,
             "C_theory": ref.coefficient, "dh_over_hs": ((H_ - hs) / hs).tolist(),
-            "exponent_of_vbar": float(np.polyfit(np.log(H_ - hs), np.log(V_), 1)[0]), **fit}
+            "exponent_of_vbar": float(np.polyfit(np.log(H_ - hs), np.log(V_), 1)[0]),
+            "p_vbar_extrapolated": fit_v["p_extrapolated"], "p_vbar_error": fit_v["p_error"],
+            **fit}
 
 
 def large_h_study(delta: float = 1.2, h: float = 20.0, dzs_central=(0.2, 0.1, 0.05, 0.025),
@@ -585,66 +728,105 @@ def local_exponents(delta: float = 1.2, hs=(10.0, 20.0, 40.0, 80.0), dz: float =
     return rows
 
 
-@supports("mean-velocity-scaling", "simulation")
-def simulate_mean_velocity(onset_deltas=(0.8, 1.2, 1.8), vs_kw: dict | None = None,
-                           large_kw: dict | None = None, exp_kw: dict | None = None
-                           ) -> Outcome:
+@dataclass(frozen=True)
+class SimMeanVelocityMeasurement:
+    """The simulated branch's exponents (onset: sc.OnsetExponents per delta, theory's
+    prefactor and vbar_s against them; large h: sc.LargeExponent from the local exponents of
+    simulated layers), those local exponents against the deep series (``exponent_diffs``,
+    h -> n_sim - n_theory), and the orders of the vbar_s and large-h studies with their
+    Richardson checks."""
+
+    onset: tuple
+    large: tuple
+    exponent_diffs: dict
+    orders: dict
+    series: dict
+    vbar_s_delta: float
+    vbar_s_theory: float
+    evidence: dict = field(default_factory=dict)
+
+
+def measure_sim_mean_velocity(onset_deltas=(0.8, 1.2, 1.8), vs_kw: dict | None = None,
+                              large_kw: dict | None = None, exp_kw: dict | None = None
+                              ) -> SimMeanVelocityMeasurement:
     st_s, det_s = vbar_s_study(**(vs_kw or {}))
     st_l, det_l = large_h_study(**(large_kw or {}))
     onset = [onset_case(d) for d in onset_deltas]
     expo = local_exponents(**(exp_kw or {}))
-    methods = {f"vbar_s {m}": det_s[m] for m in SCHEMES} | {f"large h {m}": det_l[m]
+    d_large = (exp_kw or {}).get("delta", 1.2)
+    hh = [r["h"] for r in expo]
+    n_inf, n_err = sc.extrapolate_exponent(hh, [r["exponent_sim"] for r in expo])
+    orders = {f"vbar_s {m}": o for m, o in st_s.orders().items()} | {
+        f"large h {m}": o for m, o in st_l.orders().items()}
+    series = {f"vbar_s {m}": det_s[m] for m in SCHEMES} | {f"large h {m}": det_l[m]
                                                             for m in SCHEMES}
-    numerics_ok = st_s.orders_match(0.2) and st_l.orders_match(0.2) and _all_consistent(methods)
-    # same budgets as the analytic check (fit truncation O(dH^{2q}) at dH <= 1e-4 h_s); the
-    # grid's own errors cancel, h_s and vbar_s being those of the same grid
-    onset_ok = all(abs(c["p_extrapolated"] - 0.5) <= 2e-3 and abs(c["C0"] / c["C_theory"] - 1)
-                   <= 2e-3 for c in onset)
-    # vbar_s > 0 and equal to the theory's (compact n = 200: error <= 1e-10 relative, vbar_s
-    # study), so vbar tends to a finite value, not to 0
-    jump = all(c["vbar_s"] > 0 and abs(c["vbar_s"] / c["vbar_s_theory"] - 1) <= 1e-9
-               for c in onset)
-    # exponent: FD truncation ~1e-6, grid error of vbar ~1e-8 -> |diff| <= 1e-4
-    expo_ok = all(abs(r["diff"]) <= 1e-4 and r["exponent_sim"] > 2 for r in expo)
-    n_loc = [r["exponent_sim"] for r in expo]
-    decreasing = all(np.diff(n_loc) < 0)
+    return SimMeanVelocityMeasurement(
+        tuple(sc.OnsetExponents(
+            c["delta"], "subcritical", c["vbar_s"], c["p_vbar_extrapolated"], c["p_vbar_error"],
+            c["p_extrapolated"], c["p_error"], abs(c["C0"] / c["C_theory"] - 1),
+            abs(c["vbar_s"] / c["vbar_s_theory"] - 1)) for c in onset),
+        (sc.LargeExponent(d_large, n_inf, n_err, {r["h"]: r["exponent_sim"] for r in expo}),),
+        {r["h"]: r["diff"] for r in expo}, orders, series, det_s["delta"],
+        det_s["vbar_s_theory"],
+        {"work_precision": [st_s.to_json(), st_l.to_json()], "vbar_s": det_s,
+         "large_h": det_l, "onset": onset, "local_exponents": expo})
+
+
+def judge_sim_mean_velocity(m: SimMeanVelocityMeasurement) -> Outcome:
+    """Verdict by scalings.exponent_verdict on the simulated exponents (the supercritical
+    onset, delta >= 2, is left to the analytic check). Raises when a study misses its order
+    or its reference, a fit cannot resolve its tolerance, or theory's prefactor, vbar_s or
+    local exponents disagree with the simulation."""
+    bad = _order_failures(m.orders, "mean velocity")
+    bad += [f"{k}: finest error {e:.1e} > allowance {t:.1e}"
+            for k, (e, t) in zip(m.series, _richardson_pairs(m.series), strict=True) if e > t]
+    bad += sc.exponent_resolution_failures(m.onset, m.large)
+    bad += [f"prefactor at delta = {o.delta}: {o.prefactor_rel_error:.1e}" for o in m.onset
+            if o.prefactor_rel_error > sc.PREFACTOR_TOL]
+    bad += [f"vbar_s at delta = {o.delta}: {o.vbar_s_error:.1e}" for o in m.onset
+            if o.vbar_s_error > VBAR_S_SIM_TOL]
+    bad += [f"local exponent at h = {hv:g}: sim - theory = {d:.1e}"
+            for hv, d in m.exponent_diffs.items() if abs(d) > LOCAL_EXP_TOL]
+    _raise_if(bad, "mean-velocity-scaling (simulation)")
+    verdict, err, tol, laws, _ = sc.exponent_verdict(m.onset, m.large)
     note = (
-        "Simulated flowing branch (Newton/extended system on the discretised Eq. 4). (a) The "
-        "fold: vbar at the simulated h_s is finite and converges to the theory's vbar_s "
-        f"({det_s['vbar_s_theory']:.6g} at delta = {det_s['delta']}) "
-        f"at orders {_fmt_orders(st_s)}. Next to the fold (compact n = 200, layers at "
-        "prescribed rho0, (h - h_s)/h_s = 1e-8..1e-4) vbar - vbar_s ~ C (h - h_s)^p with p = "
-        + ", ".join(f"{c['p_extrapolated']:.5f}" for c in onset)
-        + ", C/C_theory - 1 = " + ", ".join(f"{c['C0'] / c['C_theory'] - 1:.1e}" for c in onset)
-        + " (delta = " + ", ".join(str(c["delta"]) for c in onset) + "), while vbar itself has "
-        "exponent " + ", ".join(f"{c['exponent_of_vbar']:.1e}" for c in onset)
-        + ": the flow starts with a jump to vbar_s = "
-        + ", ".join(f"{c['vbar_s']:.5g}" for c in onset) + ". (b) Large h: vbar of simulated "
-        f"deep layers converges to the deep-chute series at orders {_fmt_orders(st_l)}; the "
-        "local exponent d log vbar/d log h of the simulated layers is "
-        + ", ".join(f"{r['exponent_sim']:.5f} (h = {r['h']:g})" for r in expo)
-        + f" ({'decreasing' if decreasing else 'NOT decreasing'} towards 2 from above, matching "
-        f"the theory's 2 + 3 M0/h + ... to {max(abs(r['diff']) for r in expo):.0e}). So, as "
-        "the analytic check found: (h - h_s)^{1/2} holds for vbar - vbar_s, not for vbar "
-        "(delta < 2), and vbar ~ h^2 at large h. (The supercritical onset, delta >= 2, where "
-        "vbar -> 0, is left to the analytic check.)"
-    )
-    ev = {"work_precision": [st_s.to_json(), st_l.to_json()], "vbar_s": det_s,
-          "large_h": det_l, "onset": onset, "local_exponents": expo}
-    if not numerics_ok:
-        return Outcome("open", note="simulation does not converge to the theory's numbers; "
-                       + note, evidence=ev)
-    ok = onset_ok and jump and expo_ok and decreasing
+        "Simulated flowing branch (Newton/extended system on the discretised Eq. 4; onset: "
+        "compact, layers at prescribed rho0 next to the simulated fold, h_s and vbar_s of the "
+        "same grid; large h: local exponents of compact layers by central differences in h). "
+        + sc.describe_exponents(m.onset, m.large, laws)
+        + " Against theory: vbar at the simulated fold converges to vbar_s = "
+        f"{m.vbar_s_theory:.6g} (delta = {m.vbar_s_delta}); orders "
+        + ", ".join(f"{k} {o:.2f} (design {d:g})" for k, (d, o) in m.orders.items())
+        + "; prefactor C/C_theory - 1 = "
+        + ", ".join(f"{o.prefactor_rel_error:.1e}" for o in m.onset)
+        + "; local exponents minus the deep series' "
+        + ", ".join(f"{d:.0e} (h = {hv:g})" for hv, d in m.exponent_diffs.items())
+        + ". (The supercritical onset, delta >= 2, where vbar -> 0, is left to the analytic "
+        "check.)")
     return Outcome(
-        "refined" if ok else "refuted",
-        expected="vbar ~ (h - h_s)^{1/2} near h_s; vbar ~ h^2 for h >> 1",
-        measured={"onset_exponent_of_vbar_minus_vbar_s": {c["delta"]: c["p_extrapolated"]
-                                                          for c in onset},
-                  "onset_exponent_of_vbar": {c["delta"]: c["exponent_of_vbar"] for c in onset},
-                  "vbar_s_simulated": {c["delta"]: c["vbar_s"] for c in onset},
-                  "local_exponent": {r["h"]: r["exponent_sim"] for r in expo}},
-        error=max(abs(c["p_extrapolated"] - 0.5) for c in onset), tolerance=2e-3,
-        note=note, evidence=ev)
+        verdict, expected="vbar ~ (h - h_s)^{1/2} near h_s; vbar ~ h^2 for h >> 1",
+        measured={"onset_exponent_of_vbar": {o.delta: o.p_vbar for o in m.onset},
+                  "onset_exponent_of_vbar_minus_vbar_s": {o.delta: o.p_increment
+                                                          for o in m.onset},
+                  "vbar_s_simulated": {o.delta: o.vbar_s for o in m.onset},
+                  "large_h_exponent": {g.delta: g.n_inf for g in m.large},
+                  "onset_law": laws},
+        error=err, tolerance=tol, note=note, evidence=m.evidence)
+
+
+@supports("mean-velocity-scaling", "simulation")
+def simulate_mean_velocity(onset_deltas=(0.8, 1.2, 1.8), vs_kw: dict | None = None,
+                           large_kw: dict | None = None, exp_kw: dict | None = None
+                           ) -> Outcome:
+    return judge_sim_mean_velocity(
+        measure_sim_mean_velocity(onset_deltas, vs_kw, large_kw, exp_kw))
+
+
+falsifiers("mean-velocity-scaling", {
+    _FSF + "test_sim_mean_velocity_today_increment_only_refined": "refined",
+    _FSF + "test_sim_mean_velocity_vbar_itself_half_confirmed": "confirmed",
+    _FSF + "test_sim_mean_velocity_large_h_not_two_refuted": "refuted",
+})
 
 
 # ---------------------------------------------------------------------------- deep chute
@@ -681,8 +863,8 @@ def deep_profile_study(delta: float = 1.2, h: float = 20.0,
     return st, {"delta": delta, "h": h, **detail}
 
 
-def deep_rows(delta: float = 1.2, hs=(20.0, 30.0, 40.0), dz: float = 0.0125) -> list[dict]:
-    """Finest compact layers at h = 20..40 against the closed form, with and without image."""
+def deep_rows(delta: float = 1.2, hs=DEEP_SIM_H, dz: float = DEEP_SIM_DZ) -> list[dict]:
+    """Finest compact layers at depths hs against the closed form, with and without image."""
     rows = []
     for h in hs:
         lay = simulate(delta, h, n_for(h, dz), "compact")
@@ -691,47 +873,93 @@ def deep_rows(delta: float = 1.2, hs=(20.0, 30.0, 40.0), dz: float = 0.0125) -> 
         rho0_th = c.rho0_prefactor * math.exp(-c.kappa * h)
         rows.append({"h": h, "n": lay.n, "dz": h / lay.n, "rho0_simulated": float(lay.rho[-1]),
                      "rho0_theory": rho0_th, "err_layer_only": e_bl, "err_with_image": e_img,
-                     "err_layer_only_over_rho0_half": e_bl / (0.5 * rho0_th)})
+                     "err_layer_only_over_rho0_half": e_bl / (0.5 * float(lay.rho[-1]))})
     return rows
+
+
+@dataclass(frozen=True)
+class SimDeepMeasurement:
+    """The deep-profile study at one depth (orders, finest max nodal error ``grid_error``
+    against the closed form with image) and the rows at DEEP_SIM_H: simulated rho_0 and the
+    max errors of the closed-form layer without and with its mirror image."""
+
+    delta: float
+    h_study: float
+    orders: dict
+    grid_error: float
+    rows: list
+    evidence: dict = field(default_factory=dict)
+
+
+def measure_sim_deep_chute(study_kw: dict | None = None, rows_kw: dict | None = None
+                           ) -> SimDeepMeasurement:
+    st, det = deep_profile_study(**(study_kw or {}))
+    rows = deep_rows(**(rows_kw or {}))
+    return SimDeepMeasurement(det["delta"], det["h"], st.orders(),
+                              det["compact"]["err_with_image"][-1], rows,
+                              {"work_precision": st.to_json(), "convergence": det})
+
+
+def _deep_allowance(m: SimDeepMeasurement, r: dict) -> float:
+    return (DEEP_GRID_MARGIN * m.grid_error + sc.DEEP_IMAGE_COEF * r["rho0_simulated"] ** 2
+            + 1e-13)
+
+
+def judge_sim_deep_chute(m: SimDeepMeasurement) -> Outcome:
+    """confirmed: at every depth the closed-form layer misses the simulated profile by its
+    mirror image rho_0/2 and the layer with image matches it, both within twice the grid error
+    plus the O(rho_0^2) interaction; refuted otherwise. Raises if the study misses its orders
+    or a depth is uninformative (rho_0/2 not 10 times above that allowance)."""
+    bad = _order_failures(m.orders, "deep profile")
+    bad += [f"h = {r['h']:g}: rho_0/2 = {0.5 * r['rho0_simulated']:.1e} within "
+            f"{sc.DEEP_INFORMATIVE:g} x the allowance {_deep_allowance(m, r):.1e}"
+            for r in m.rows
+            if 0.5 * r["rho0_simulated"] < sc.DEEP_INFORMATIVE * _deep_allowance(m, r)]
+    _raise_if(bad, "deep-chute (simulation)")
+    pairs = []
+    for r in m.rows:
+        a = _deep_allowance(m, r)
+        pairs += [(abs(r["err_layer_only"] - 0.5 * r["rho0_simulated"]), a),
+                  (r["err_with_image"], a)]
+    ok = all(e <= t for e, t in pairs)
+    err, tol = _binding(pairs)
+    note = (
+        "Simulated deep layers (Newton on the discretised Eq. 4, uniform grids in z) against the "
+        "closed-form boundary layer rho_bl(z + h) plus its mirror image rho_bl(h - z) "
+        "(reference exact to O(rho_0^2)): orders "
+        + ", ".join(f"{k} {o:.2f} (design {d:g})" for k, (d, o) in m.orders.items())
+        + f" (delta = {m.delta}, h = {m.h_study:g}; finest max nodal error {m.grid_error:.1e}). "
+        "At h = " + ", ".join(f"{r['h']:g}" for r in m.rows)
+        + f" (compact, dz <= {max(r['dz'] for r in m.rows):.3g}): simulated rho_0 = "
+        + ", ".join(f"{r['rho0_simulated']:.2e}" for r in m.rows)
+        + "; error of the layer alone " + ", ".join(f"{r['err_layer_only']:.3e}" for r in m.rows)
+        + " against rho_0/2 = " + ", ".join(f"{0.5 * r['rho0_simulated']:.3e}" for r in m.rows)
+        + "; with the image " + ", ".join(f"{r['err_with_image']:.1e}" for r in m.rows)
+        + f". Allowance {DEEP_GRID_MARGIN:g} x grid error + {sc.DEEP_IMAGE_COEF:g} rho_0^2: "
+        + ("both within it at every depth: the simulated deep layers are the closed form plus "
+           "its image, and the layer alone misses exactly the image." if ok else
+           "NOT within it: the simulated deep layers are not the closed form (+ image).")
+        + " (Before issue 9 the rows were at h = 20, 30, 40, where from h = 30 on rho_0/2 lies "
+        "below the grid error and the layer-alone comparison could not fail; the verdict "
+        "could only be confirmed or open.)")
+    return Outcome(
+        "confirmed" if ok else "refuted",
+        expected="simulated deep layers -> closed-form rho_bl (+ image) of Eq. (4)",
+        measured={"orders (design, observed)": m.orders,
+                  "err_with_image": {r["h"]: r["err_with_image"] for r in m.rows},
+                  "err_layer_only": {r["h"]: r["err_layer_only"] for r in m.rows}},
+        error=err, tolerance=tol, note=note, evidence={**m.evidence, "rows": m.rows})
 
 
 @supports("deep-chute", "simulation")
 def simulate_deep_chute(study_kw: dict | None = None, rows_kw: dict | None = None) -> Outcome:
-    st, det = deep_profile_study(**(study_kw or {}))
-    rows = deep_rows(**(rows_kw or {}))
-    compact = det["compact"]
-    # the finest compact error bounds what the grid adds; the layer alone must then miss the
-    # exact solution by rho_0/2 (its mirror image) to within that error
-    grid_err = compact["err_with_image"][-1]
-    layer_ok = all(abs(r["err_layer_only"] - 0.5 * r["rho0_theory"]) <= 2 * grid_err + 1e-15
-                   for r in rows)
-    # the grid error sits in the bed's boundary layer, the same at every depth for one dz
-    image_ok = all(r["err_with_image"] <= 2 * grid_err + 1e-13 for r in rows)
-    ok = st.orders_match(0.2) and layer_ok and image_ok
-    note = (
-        "Simulated deep layers (Newton on the discretised Eq. 4, uniform grids in z) converge "
-        "to the closed-form boundary layer rho_bl(z + h) plus its mirror image rho_bl(h - z) "
-        f"(reference exact to O(rho_0^2)) at orders {_fmt_orders(st)} (delta = {det['delta']}, "
-        f"h = {det['h']:g}; max nodal error {grid_err:.1e} at dz = {compact['dz'][-1]}). At h = "
-        + ", ".join(f"{r['h']:g}" for r in rows) + f" (compact, dz <= {rows[0]['dz']:.3g}) the "
-        "errors are, with "
-        "image: " + ", ".join(f"{r['err_with_image']:.1e}" for r in rows) + "; layer alone: "
-        + ", ".join(f"{r['err_layer_only']:.2e}" for r in rows) + " against rho_0/2 = "
-        + ", ".join(f"{0.5 * r['rho0_theory']:.2e}" for r in rows)
-        + ". So the grid resolves the mirror image that the layer alone misses (rho_0/2) "
-        "where rho_0/2 exceeds the grid error (h = "
-        + (", ".join(f"{r['h']:g}" for r in rows if 0.5 * r["rho0_theory"] > 2 * grid_err)
-           or "none") + "); deeper, the layer alone is exact to within the grid error."
-    )
-    return Outcome(
-        "confirmed" if ok else "open",
-        expected="simulated deep layers -> closed-form rho_bl (+ image) of Eq. (4)",
-        measured={"orders (design, observed)": st.orders(),
-                  "err_with_image": {r["h"]: r["err_with_image"] for r in rows},
-                  "err_layer_only": {r["h"]: r["err_layer_only"] for r in rows}},
-        error=grid_err, tolerance=None,
-        note=note if ok else "simulated deep layers disagree with the closed form; " + note,
-        evidence={"work_precision": st.to_json(), "convergence": det, "rows": rows})
+    return judge_sim_deep_chute(measure_sim_deep_chute(study_kw, rows_kw))
+
+
+falsifiers("deep-chute", {
+    _FSF + "test_sim_deep_today_layer_plus_image_confirmed": "confirmed",
+    _FSF + "test_sim_deep_layer_off_refuted": "refuted",
+})
 
 
 # ---------------------------------------------------------------------------- Pouliquen
@@ -804,42 +1032,81 @@ def pouliquen_study(deltas=_DELTAS, x=(1.5, 2.0, 3.0, 4.0, 5.0),
     return st, detail
 
 
-@supports("pouliquen-collapse", "simulation")
-def simulate_pouliquen(study_kw: dict | None = None) -> Outcome:
+@dataclass(frozen=True)
+class SimCollapseMeasurement:
+    """Simulated spreads max/min over delta of vbar/sqrt(h) at fixed h/h_s (finest compact
+    grids; sin varphi constant and from the angle), the log-log slopes, and the study: orders
+    and whether each scheme's spread converges to the exact layers' (Richardson)."""
+
+    x: tuple
+    deltas: tuple
+    spread_constant: tuple
+    spread_varying: tuple
+    loglog_slope: dict
+    spread_exact: tuple
+    orders: dict
+    consistent: dict
+    evidence: dict = field(default_factory=dict)
+
+
+def measure_sim_pouliquen(study_kw: dict | None = None) -> SimCollapseMeasurement:
     st, det = pouliquen_study(**(study_kw or {}))
     x = np.array(det["x"])
-    best = det["compact"]
-    curves = {float(d): np.array(v) for d, v in best["curves_finest"].items()}
+    curves = {float(d): np.array(v) for d, v in det["compact"]["curves_finest"].items()}
     spread_const = _spread(curves)
     spread_var = _spread({d: sin_varphi(d) * v for d, v in curves.items()})
     slopes = {d: float(np.polyfit(np.log(x), np.log(v), 1)[0]) for d, v in curves.items()}
-    numerics_ok = st.orders_match(0.2) and all(det[m]["consistent"] for m in SCHEMES)
-    no_collapse = spread_const.min() > _COLLAPSE and spread_var.min() > _COLLAPSE
+    return SimCollapseMeasurement(
+        tuple(det["x"]), tuple(det["deltas"]), tuple(spread_const.tolist()),
+        tuple(spread_var.tolist()), slopes, tuple(det["spread_exact"]), st.orders(),
+        {m: det[m]["consistent"] for m in SCHEMES},
+        {"work_precision": st.to_json(), "convergence": det})
+
+
+def judge_sim_pouliquen(m: SimCollapseMeasurement) -> Outcome:
+    """Verdict by scalings.collapse_verdict on the simulated spreads. Raises if the study
+    misses its orders or its spread does not converge to the exact layers'."""
+    bad = _order_failures(m.orders, "spread")
+    bad += [f"{k}: spread does not converge to the exact layers'" for k, ok in
+            m.consistent.items() if not ok]
+    _raise_if(bad, "pouliquen-collapse (simulation)")
+    spreads = {"sin(varphi) constant": m.spread_constant,
+               "sin(varphi) from the angle": m.spread_varying}
+    verdict, err, tol = sc.collapse_verdict(spreads)
     note = (
         "Simulated flowing branches (h_s from the simulated fold, layers by Newton at h = x h_s) "
-        "for delta = " + ", ".join(f"{d:g}" for d in det["deltas"]) + ": at h/h_s = "
-        + ", ".join(f"{v:g}" for v in x) + " the curves vbar/sqrt(h) differ by factors "
-        + ", ".join(f"{v:.3f}" for v in spread_const) + " (max/min, sin varphi constant) and "
-        + ", ".join(f"{v:.3f}" for v in spread_var) + " (sin varphi from tan varphi = phi0 + "
-        "delta (phi1 - phi0), as in the analytic check): far from a collapse (< "
-        f"{_COLLAPSE}). The simulated spread converges to that of the exact layers "
-        + ", ".join(f"{v:.4f}" for v in det["spread_exact"]) + f" at orders {_fmt_orders(st)} "
-        "(Richardson-consistent: "
-        + ("yes" if all(det[m]["consistent"] for m in SCHEMES) else "NO") + "). Log-log slopes "
-        "of the simulated vbar/sqrt(h) over [1.5, 5] h_s: "
-        + ", ".join(f"{s:.2f}" for s in slopes.values()) + " (Pouliquen's line has 1)."
-    )
-    ev = {"work_precision": st.to_json(), "convergence": det,
-          "spread_constant_sin": spread_const.tolist(), "spread_varying_sin": spread_var.tolist(),
-          "loglog_slope": slopes}
-    if not numerics_ok:
-        return Outcome("open", note="simulated spread does not converge to the exact one; "
-                       + note, evidence=ev)
+        "for delta = " + ", ".join(f"{d:g}" for d in m.deltas) + " at h/h_s = "
+        + ", ".join(f"{v:g}" for v in m.x) + ": spread max/min over delta of vbar/sqrt(h) "
+        + ", ".join(f"{v:.3f}" for v in m.spread_constant) + " (sin varphi constant), "
+        + ", ".join(f"{v:.3f}" for v in m.spread_varying) + " (sin varphi from tan varphi = "
+        "phi0 + delta (phi1 - phi0), as in the analytic check). "
+        + sc.describe_collapse(verdict, spreads, m.x)
+        + " The simulated spread converges to that of the exact layers "
+        + ", ".join(f"{v:.4f}" for v in m.spread_exact) + " at orders "
+        + ", ".join(f"{k} {o:.2f} (design {d:g})" for k, (d, o) in m.orders.items())
+        + " (Richardson-consistent). Log-log slopes of the simulated vbar/sqrt(h) over "
+        f"[{m.x[0]:g}, {m.x[-1]:g}] h_s: "
+        + ", ".join(f"{s:.2f}" for s in m.loglog_slope.values()) + " (Pouliquen's line has 1).")
+    sc_, sv = np.asarray(m.spread_constant), np.asarray(m.spread_varying)
     return Outcome(
-        "confirmed" if no_collapse else "refuted",
-        expected=f"no collapse: spread of vbar/sqrt(gh) at fixed h/h_s > {_COLLAPSE}",
-        measured={"spread_constant_sin": [float(spread_const.min()), float(spread_const.max())],
-                  "spread_varying_sin": [float(spread_var.min()), float(spread_var.max())],
-                  "loglog_slope": slopes},
-        error=float(min(spread_const.min(), spread_var.min())), tolerance=_COLLAPSE,
-        note=note, evidence=ev)
+        verdict,
+        expected=f"no collapse: spread of vbar/sqrt(gh) over delta at fixed h/h_s > "
+                 f"{sc.COLLAPSE_SPREAD:g}",
+        measured={"spread_constant_sin": [float(sc_.min()), float(sc_.max())],
+                  "spread_varying_sin": [float(sv.min()), float(sv.max())],
+                  "loglog_slope": m.loglog_slope},
+        error=err, tolerance=tol, note=note,
+        evidence={**m.evidence, "spread_constant_sin": list(m.spread_constant),
+                  "spread_varying_sin": list(m.spread_varying),
+                  "loglog_slope": m.loglog_slope})
+
+
+@supports("pouliquen-collapse", "simulation")
+def simulate_pouliquen(study_kw: dict | None = None) -> Outcome:
+    return judge_sim_pouliquen(measure_sim_pouliquen(study_kw))
+
+
+falsifiers("pouliquen-collapse", {
+    _FSF + "test_sim_pouliquen_today_far_apart_confirmed": "confirmed",
+    _FSF + "test_sim_pouliquen_collapse_refuted": "refuted",
+})

@@ -35,6 +35,15 @@ and compact order 4 in x, compact in z at fixed nz = 16) against a compact run a
 per front width; the step is the same in every run (dt gamma = 0.05), so the temporal error
 is common to all runs and the reference and cancels in their difference, up to a cross term
 O(dx^p dt^2).
+
+The check is ``judge_slab_fronts(measure_slab_fronts())``: the measurement (every run) is a
+:class:`SlabMeasurement`, the judgement uses only it (falsifiers with stand-in measurements:
+tests/test_falsify_sim_slab.py). The criteria (constants below) are those of the check before
+issue 9; issue 9 changed one piece of logic: a speed within its error of zero used to count as
+a sign disagreement (refuted) whatever the AE predicted; now it refutes only where the AE
+predicts a resolvable motion and is "open" (cannot tell) otherwise. In the run of issue 9
+every measured speed exceeded its error bound by more than 1.9e4, so neither rule applied and
+the verdict (confirmed) is the same under both.
 """
 
 from __future__ import annotations
@@ -50,12 +59,35 @@ from numerics.stencils import compact_laplacian
 from theory import amplitude as am
 from theory.symbols import delta as d_sym
 
-from ..registry import Outcome, supports
+from ..registry import Outcome, falsifiers, supports
 from ..work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
 
 CLAIM = "amplitude-equation"
+
+# --------------------------------------------------------------------------- criteria
 ALPHA_SPREAD, ALPHA_SHRINK = 0.2, 0.24  # either side of the Maxwell point alpha = 2/9
+#: the cases: toward delta = 2, where the AE's error should vanish, in steps the exponent fit
+#: resolves (2 - delta from 0.6 down to 0.1)
+DELTAS = (1.9, 1.8, 1.6, 1.4)
+#: where the exact Maxwell depth of the slab is compared with the AE's (reported, not judged)
+MAXWELL_DELTAS = (1.9, 1.6, 1.4)
+#: a deviation from the AE counts as resolved beyond twice the case's error bound (the bound
+#: adds four estimates, each taken conservatively; the factor 2 guards against their
+#: underestimate)
+RESOLVED_FACTOR = 2.0
+#: the direction of motion is measured where |v_slab| exceeds the case's error bound
+SIGN_FACTOR = 1.0
+#: the energy-balance speed (independent of the fit) must agree with the fitted speed within
+#: the case's error bound
+ENERGY_FACTOR = 1.0
+#: observed orders of the x-resolution study within 0.2 of design (2 central, 4 compact):
+#: over a factor 2-2.8 in resolution the pre-asymptotic drift of the slope is ~0.1
+ORDER_TOL = 0.2
+#: the AE's deviation must fall at least like (2 - delta)^1.5: the dropped harmonics predict
+#: 2; 1.5 allows a drift of 0.5 of the fitted slope over 2 - delta in [0.1, 0.6] and excludes
+#: order 1
+EXPONENT_MIN = 1.5
 
 
 def _coefficients(delta: float) -> tuple[float, float]:
@@ -220,31 +252,55 @@ def _alpha_of(delta: float, h: float) -> float:
 # --------------------------------------------------------------------------- the check
 
 
-def _series_exponent(rows: list[dict]) -> float:
+@dataclass(frozen=True)
+class SlabMeasurement:
+    """What the slab check measured: one row per case (:func:`measure_case`), the observed
+    and design orders of the x-resolution study {method: (design, observed)} and its JSON, and
+    the exact Maxwell depths (:func:`maxwell_depth`)."""
+
+    rows: tuple
+    orders: dict
+    study: dict
+    maxwell: tuple = ()
+
+
+def measure_slab_fronts(deltas=DELTAS, alphas=(ALPHA_SPREAD, ALPHA_SHRINK),
+                        case_kw: dict | None = None, study_kw: dict | None = None,
+                        maxwell_deltas=MAXWELL_DELTAS) -> SlabMeasurement:
+    """Run every case, the resolution study and the Maxwell depths (the expensive part)."""
+    rows = tuple(measure_case(slab_case(d, a, **(case_kw or {})))
+                 for d in deltas for a in alphas)
+    st = resolution_study(**(study_kw or {}))
+    return SlabMeasurement(rows, st.orders(), st.to_json(),
+                           tuple(maxwell_depth(d) for d in maxwell_deltas))
+
+
+def _series_exponent(rows) -> float:
     """Least-squares slope of log|Delta| against log(2 - delta)."""
     s = np.log([2.0 - r["delta"] for r in rows])
     return float(np.polyfit(s, np.log([abs(r["Delta"]) for r in rows]), 1)[0])
 
 
 def resolved(r: dict) -> bool:
-    """The AE's deviation exceeds twice the case's numerical error bound."""
-    return abs(r["v_slab"] - r["v_AE"]) > 2.0 * r["error"]
+    """The AE's deviation exceeds RESOLVED_FACTOR times the case's numerical error bound."""
+    return abs(r["v_slab"] - r["v_AE"]) > RESOLVED_FACTOR * r["error"]
 
 
-def judge(rows: list[dict], orders_ok: bool) -> tuple[str, dict]:
-    """Verdict from the measured cases.
+def _sign_resolved(r: dict) -> bool:
+    return abs(r["v_slab"]) > SIGN_FACTOR * r["error"]
 
-    open       the resolution study misses its design orders, or the energy balance
-               disagrees with the fitted speed beyond the error bars: the measurement itself
-               is not verified;
-    refuted    a region spreads where the AE says it shrinks or vice versa;
-    refined    the resolved deviations do not decrease toward delta = 2, or decrease slower
-               than (2 - delta)^1.5 (the AE would not be the limit it is derived as);
-    confirmed  otherwise: every unresolved case lies within twice its error bar of the AE.
-    """
-    signs = all(np.sign(r["v_slab"]) == np.sign(r["v_AE"]) and abs(r["v_slab"]) > r["error"]
-                for r in rows)
-    energy_ok = all(r["energy_vs_fit"] <= r["error"] for r in rows)
+
+def judge_facts(m: SlabMeasurement) -> dict:
+    """The facts the verdict is decided on (pure: from the measured rows and orders)."""
+    rows = m.rows
+    orders_ok = all(abs(obs - des) <= ORDER_TOL for des, obs in m.orders.values())
+    energy_ok = all(r["energy_vs_fit"] <= ENERGY_FACTOR * r["error"] for r in rows)
+    opposite = [r for r in rows if _sign_resolved(r) and np.sign(r["v_slab"]) != np.sign(
+        r["v_AE"])]
+    unresolved = [r for r in rows if not _sign_resolved(r)]
+    # a speed within its error of zero where the AE predicts a resolvable motion: the region
+    # does not move as the AE says
+    standing = [r for r in unresolved if abs(r["v_AE"]) > RESOLVED_FACTOR * r["error"]]
     series = {}
     for alpha in sorted({r["alpha"] for r in rows}):
         sub = sorted((r for r in rows if r["alpha"] == alpha), key=lambda r: r["delta"])
@@ -256,19 +312,40 @@ def judge(rows: list[dict], orders_ok: bool) -> tuple[str, dict]:
             "resolved": [resolved(r) for r in sub],
             "decreasing_toward_2": all(a > b for a, b in zip(dev, dev[1:], strict=False)),
             "exponent": _series_exponent(ok) if len(ok) >= 2 else math.nan}
-    facts = {"signs_agree": signs, "energy_balance_agrees": energy_ok,
-             "orders_match": orders_ok, "series": series}
-    if not orders_ok or not energy_ok:
-        return "open", facts
-    if not signs:
-        return "refuted", facts
     improving = all(v["decreasing_toward_2"] and (math.isnan(v["exponent"])
-                                                  or v["exponent"] >= 1.5)
+                                                  or v["exponent"] >= EXPONENT_MIN)
                     for v in series.values())
-    return ("confirmed" if improving else "refined"), facts
+    return {"orders_match": orders_ok, "energy_balance_agrees": energy_ok,
+            "signs_agree": not opposite and not unresolved,
+            "opposite_signs": [(r["delta"], r["alpha"]) for r in opposite],
+            "standing_where_AE_moves": [(r["delta"], r["alpha"]) for r in standing],
+            "sign_unresolved": [(r["delta"], r["alpha"]) for r in unresolved],
+            "improving": improving, "series": series}
 
 
-def _local_exponents(rows: list[dict]) -> str:
+def judge(facts: dict) -> str:
+    """Verdict from :func:`judge_facts`.
+
+    open       the resolution study misses its design orders (by more than ORDER_TOL), the
+               energy balance disagrees with the fitted speed beyond the error bar, or a
+               speed is within its error of zero where the AE predicts none resolvable
+               either: the measurement itself is not verified or cannot tell;
+    refuted    a region spreads where the AE says it shrinks or vice versa, or stands still
+               (speed within its error of 0) where the AE predicts a resolvable motion;
+    refined    the resolved deviations do not decrease toward delta = 2, or decrease slower
+               than (2 - delta)^EXPONENT_MIN (the AE would not be the limit it is derived as);
+    confirmed  otherwise.
+    """
+    if not facts["orders_match"] or not facts["energy_balance_agrees"]:
+        return "open"
+    if facts["opposite_signs"] or facts["standing_where_AE_moves"]:
+        return "refuted"
+    if facts["sign_unresolved"]:
+        return "open"
+    return "confirmed" if facts["improving"] else "refined"
+
+
+def _local_exponents(rows) -> str:
     """log-slopes of |Delta| against 2 - delta between successive resolved cases."""
     out = []
     for alpha in sorted({r["alpha"] for r in rows}):
@@ -281,7 +358,7 @@ def _local_exponents(rows: list[dict]) -> str:
     return "; ".join(out)
 
 
-def _maxwell_coefficient(maxwell: list[dict]) -> str:
+def _maxwell_coefficient(maxwell) -> str:
     return ", ".join(f"{(m['alpha_M_exact'] - m['alpha_M_AE']) / (2 - m['delta'])**2:.1e}"
                      for m in maxwell)
 
@@ -289,7 +366,7 @@ def _maxwell_coefficient(maxwell: list[dict]) -> str:
 def _series_text(facts: dict) -> str:
     parts = []
     for a, v in facts["series"].items():
-        vals = ", ".join(f"{x:+.1e}" + ("" if res else f" (within {2 * e:.0e})")
+        vals = ", ".join(f"{x:+.1e}" + ("" if res else f" (within {RESOLVED_FACTOR * e:.0e})")
                          for x, e, res in zip(v["Delta"], v["Delta_error"], v["resolved"],
                                               strict=True))
         parts.append(f"alpha = {a:g}: Delta = {vals} at delta = "
@@ -298,49 +375,89 @@ def _series_text(facts: dict) -> str:
     return "; ".join(parts)
 
 
-@supports(CLAIM, "slab simulation")
-def simulate_slab_fronts(deltas=(1.9, 1.8, 1.6, 1.4), alphas=(ALPHA_SPREAD, ALPHA_SHRINK),
-                         case_kw: dict | None = None, study_kw: dict | None = None,
-                         maxwell_deltas=(1.9, 1.6, 1.4)) -> Outcome:
-    rows = [measure_case(slab_case(d, a, **(case_kw or {}))) for d in deltas for a in alphas]
-    st = resolution_study(**(study_kw or {}))
-    verdict, facts = judge(rows, st.orders_match(0.2))
-    maxwell = [maxwell_depth(d) for d in maxwell_deltas]
+def _sign_text(rows) -> str:
+    """How each alpha's regions moved, from the measured speeds."""
+    out = []
+    for alpha in sorted({r["alpha"] for r in rows}):
+        sub = [r for r in rows if r["alpha"] == alpha]
+        ae = "/".join(sorted({"spreads" if r["v_AE"] > 0 else "shrinks" for r in sub}))
+        groups: dict[str, list[str]] = {}
+        for r in sub:
+            what = (("spreads" if r["v_slab"] > 0 else "shrinks") if _sign_resolved(r)
+                    else "moves at a speed within its error of 0")
+            groups.setdefault(what, []).append(f"{r['delta']:g}")
+        sim = "; ".join(f"{w} at delta = {', '.join(ds)}" for w, ds in groups.items())
+        agree = sum(1 for r in sub
+                    if _sign_resolved(r) and np.sign(r["v_slab"]) == np.sign(r["v_AE"]))
+        out.append(f"at alpha = {alpha:g} the AE front {ae}, the slab region {sim} "
+                   f"({agree} of {len(sub)} with the AE's sign)")
+    return "; ".join(out)
+
+
+def judge_slab_fronts(m: SlabMeasurement) -> Outcome:
+    """The verdict (:func:`judge`) and the note, from the measurement alone."""
+    facts = judge_facts(m)
+    verdict = judge(facts)
+    rows, maxwell = m.rows, m.maxwell
     worst = max(abs(r["rel_deviation"]) for r in rows)
     n_res = sum(resolved(r) for r in rows)
+    shrink_txt = {"confirmed": "shrinks", "refined": "does NOT shrink as required"}.get(
+        verdict, "is not judged")
     note = (
         "A flowing region of the slab (Eq. 4 on x and z, compact stencils, SBDF2 split about "
-        "rho = 1), started as the flowing layer state joined to rho = 1, spreads for h above "
-        "the AE's Maxwell depth (alpha = 0.2) and shrinks below it (alpha = 0.24), as the "
-        "AE's exact front v = sqrt(c/2)(A_2 - 2 A_1) predicts "
-        f"({'all signs agree' if facts['signs_agree'] else 'SIGNS DISAGREE'}). The measured "
+        "rho = 1), started as the flowing layer state joined to rho = 1, against the AE's "
+        f"exact front v = sqrt(c/2)(A_2 - 2 A_1): {_sign_text(rows)}. The measured "
         "speeds (Richardson in dt, nz and nx; error bars from those and from the fit's "
         f"transient) match the AE to {worst:.1e} relative at worst. The deviation in AE units, "
         f"Delta = (v_slab - v_AE)/V* with V* = b/sqrt(2c): {_series_text(facts)}. "
-        f"It exceeds twice its error bar in {n_res} of {len(rows)} cases; where resolved it "
-        f"{'shrinks' if verdict == 'confirmed' else 'does NOT shrink as expected'} toward "
-        "delta = 2 (the expected exponent is 2: the harmonics that the single-mode projection "
-        "drops feed back at relative order (2 - delta)^2; local exponents between successive "
-        f"resolved cases {_local_exponents(rows)}); the rest lie within their error bars. "
+        f"It exceeds {RESOLVED_FACTOR:g} times its error bar in {n_res} of {len(rows)} cases; "
+        f"where resolved it {shrink_txt} toward delta = 2 (criterion: decreasing, exponent >= "
+        f"{EXPONENT_MIN:g}; the dropped harmonics predict 2; local exponents between "
+        f"successive resolved cases {_local_exponents(rows)}). "
         "The gradient-flow balance v int int rho_x^2 = e_static - e_flowing, evaluated on the "
         "simulated front, agrees with the fitted speed within the error bars "
-        f"({'yes' if facts['energy_balance_agrees'] else 'NO'}). Exact Maxwell depth of the "
-        "slab (flowing and static layers of equal energy) against the AE's: "
-        + ", ".join(f"delta = {m['delta']:g}: rel. {m['rel_deviation']:+.1e}"
-                    for m in maxwell)
-        + f", i.e. (alpha_M - 2/9)/(2 - delta)^2 = {_maxwell_coefficient(maxwell)}: in this "
-        "band the AE is far more accurate than its derivation's assumption delta ~ 2 "
-        "suggests. Resolution study in "
-        "x at delta = 1.8: observed orders "
-        + ", ".join(f"{m} {o[1]:.2f} (design {o[0]:g})" for m, o in st.orders().items())
-        + ".")
+        f"({'yes' if facts['energy_balance_agrees'] else 'NO'}). ")
+    if maxwell:
+        note += ("Exact Maxwell depth of the slab (flowing and static layers of equal energy) "
+                 "against the AE's: "
+                 + ", ".join(f"delta = {mx['delta']:g}: rel. {mx['rel_deviation']:+.1e}"
+                             for mx in maxwell)
+                 + f", i.e. (alpha_M - 2/9)/(2 - delta)^2 = {_maxwell_coefficient(maxwell)}. ")
+    note += ("Resolution study in x: observed orders "
+             + ", ".join(f"{k} {o[1]:.2f} (design {o[0]:g})" for k, o in m.orders.items())
+             + f" (criterion: within {ORDER_TOL:g}: "
+             f"{'yes' if facts['orders_match'] else 'NO'}).")
+    if verdict == "open":
+        note += (" The measurement is not verified (orders, energy balance) or cannot tell "
+                 f"the direction of motion ({facts['sign_unresolved']}): not judged.")
     return Outcome(
         verdict,
         expected="slab spreading speed = AE front speed v = sqrt(c/2)(A_2 - 2 A_1), to "
                  "corrections that vanish as delta -> 2",
-        measured={"max relative deviation": worst, "orders": st.orders(), **{
+        measured={"max relative deviation": worst, "orders": m.orders, **{
             f"exponent alpha={a:g}": v["exponent"] for a, v in facts["series"].items()}},
         note=note,
-        evidence={"work_precision": st.to_json(), "cases": rows, "judgement": facts,
-                  "maxwell_depth": maxwell},
+        evidence={"work_precision": m.study, "cases": list(rows), "judgement": facts,
+                  "maxwell_depth": list(maxwell)},
     )
+
+
+@supports(CLAIM, "slab simulation")
+def simulate_slab_fronts(deltas=DELTAS, alphas=(ALPHA_SPREAD, ALPHA_SHRINK),
+                         case_kw: dict | None = None, study_kw: dict | None = None,
+                         maxwell_deltas=MAXWELL_DELTAS) -> Outcome:
+    return judge_slab_fronts(measure_slab_fronts(deltas, alphas, case_kw, study_kw,
+                                                 maxwell_deltas))
+
+
+_FS = "tests/test_falsify_sim_slab.py::"
+falsifiers(CLAIM, {
+    _FS + "test_slab_today_confirmed": "confirmed",
+    _FS + "test_slab_deviation_flat_toward_two_refined": "refined",
+    _FS + "test_slab_deviation_first_order_refined": "refined",
+    _FS + "test_slab_region_spreads_where_ae_shrinks_refuted": "refuted",
+    _FS + "test_slab_region_stands_where_ae_moves_refuted": "refuted",
+    _FS + "test_slab_direction_unresolvable_open": "open",
+    _FS + "test_slab_orders_missed_open": "open",
+    _FS + "test_slab_energy_balance_disagrees_open": "open",
+})

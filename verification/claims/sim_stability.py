@@ -2,10 +2,11 @@
 equation (Eqs. 11-12), by time stepping the chute layer of Eq. (4),
 rho_t = rho_zz + rho (1 - rho)(rho - delta), rho(-h) = 1, rho_z(0) = 0.
 
-* ``stability-diagram``: at points of the (delta, h) plane a small perturbation of rho = 1
-  (does the static state survive?) and a large one (does a flowing state attract?) are
-  relaxed with :func:`numerics.rho_equation.relax`; the pair of outcomes names the region
-  (static only / bistable / flow only), compared with h_s (Eq. 8) and h_c (Eq. 7) of theory.
+* ``stability-diagram``: at points of the (delta, h) plane, far from and within
+  BOUNDARY_OFFSET of h_s and h_c, a small perturbation of rho = 1 (does the static state
+  survive?) and a large one (does a flowing state attract?) are relaxed with
+  :func:`numerics.rho_equation.relax`; the pair of outcomes names the region (static only /
+  bistable / flow only), compared with h_s (Eq. 8) and h_c (Eq. 7) of theory.
   Work precision: rho_0 of the relaxed flowing state against the exact stationary rho_0.
 * ``amplitude-equation``: A(t) = (2/h) int (1 - rho) cos(pi z/2h) dz projected from the
   simulated rho(z, t), against the amplitude ODE A_t = lambda A + b A^2 - (3/4) A^3
@@ -18,13 +19,29 @@ discrete steady state exactly ((3/2) u - dt D2 u = 2 u - u/2 + dt R(u) gives D2 
 so a relaxed state carries the spatial error only (runs continue until the last tenth changes
 it by less than the stated tolerance). Trajectories A(t) use scipy's BDF at rtol 1e-10, whose
 temporal error is estimated by a rerun at rtol 1e-9.
+
+Slow dynamics near a boundary. Within 2 % of h_c the static state's rate lambda(h) is small
+(~0.04 (delta - 1)), and just above h_s the flowing state's slowest rate shrinks like
+sqrt(h - h_s); just below h_s the large probe passes the ghost of the fold. A run is accepted
+only when the last tenth of a relaxation changed rho by <= SETTLE_TOL, and then the slowest
+rate mu of the final state is measured (largest eigenvalue of the discrete Jacobian there):
+mu < 0 says the run ended at a stable steady state (not in a bottleneck), and the distance
+left along the slowest mode is at most SETTLE_TOL / (1 - exp(-0.1 T_RUN |mu|)); a point is
+resolved when that bound is below RESOLVE_FRACTION * STATIC_TOL (the static/flowing
+threshold), for both probes.
+
+Every check is ``judge_*(measure_*())``; the judges' falsifiers are in
+``tests/test_falsify_sim_stability.py``. Criteria changed in issue 9: SMALL_PROBE 0.01 ->
+1e-4 (0.01 is within 20 % of the threshold state's amplitude 0.0123 at 0.98 h_c, delta = 1.2,
+a point the old sample did not have; the verdict of the old sample was confirmed); the
+'resolved' test and the near-boundary points are new.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -41,14 +58,43 @@ from theory import stationary as th_stat
 from theory.symbols import delta as d_sym
 from theory.symbols import h as h_sym
 
-from ..registry import Outcome, supports
+from ..registry import Outcome, falsifiers, supports
 from ..work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
 
+# ------------------------------------------------------------------------------- criteria
+
 SCHEME_ORDER = {"central": 2, "compact": 4}
-SMALL_PROBE = 0.01  # amplitude of the small perturbation of rho = 1: below the threshold
-#                     state's amplitude at every bistable point (RegionPoint.threshold_A)
+#: observed orders of the work-precision studies must be within this of the design order
+ORDER_SLACK = 0.2
+#: amplitude of the small perturbation of rho = 1: a tenth of STATIC_TOL, and at least
+#: PROBE_MARGIN times below the threshold state's amplitude at every bistable point (checked)
+SMALL_PROBE = 1e-4
+#: the basin of rho = 1 is bounded by the threshold state's stable manifold, which crosses the
+#: cos-mode direction only near A_thr: a factor 10 keeps the probe well inside
+PROBE_MARGIN = 10.0
 STATIC_TOL = 1e-3  # 1 - rho_0 below this at the end: the layer is static (as in relax)
+SETTLE_TOL = 1e-8  # a run is settled when its last tenth changed rho by at most this
+T_RUN = 400.0  # length of one relaxation (relax's default)
+MAX_RUNS = 25  # relaxations continued at most this often (10^4 time units)
+#: a settled state must lie within this fraction of STATIC_TOL of its steady state
+RESOLVE_FRACTION = 0.1
+#: the sampled deltas: delta <= 1/2, 1/2 < delta <= 1, 1 < delta < 2, delta >= 2
+DIAGRAM_DELTAS = (0.45, 0.7, 0.9, 1.2, 1.6, 2.5)
+#: points within 2 % on both sides of h_s and of h_c (issue 9)
+BOUNDARY_OFFSET = 0.02
+DIAGRAM_N = 64  # compact n = 64: rho_0 to ~6e-9 (work-precision study), far below 2 %
+#: the discretisation must move the boundaries by less than this fraction of BOUNDARY_OFFSET
+DISCRETISATION_FRACTION = 1e-2
+
+_FS = "tests/test_falsify_sim_stability.py::"
+
+#: a criterion changed after results were seen (issue 9)
+PROBE_HISTORY = (
+    "Criterion history (issue 9): SMALL_PROBE was 0.01; with the points 2 % below h_c the "
+    "threshold amplitude falls to 0.0123 (delta = 1.2), so 0.01 no longer lies safely inside "
+    "rho = 1's basin and the probe became 1e-4 (PROBE_MARGIN checks it). With 0.01 the same "
+    "near-boundary points gave the predicted regions (verdict confirmed as well).")
 
 
 # ============================================================================ shared pieces
@@ -84,7 +130,7 @@ def last_change(r: Relaxation) -> float:
 
 
 def settle(delta: float, h: float, initial: str | np.ndarray, n: int, scheme: str = "compact",
-           t_end: float = 400.0, tol: float = 1e-8, max_runs: int = 25
+           t_end: float = T_RUN, tol: float = SETTLE_TOL, max_runs: int = MAX_RUNS
            ) -> tuple[Relaxation, int]:
     """:func:`relax` continued from its final state until the last tenth of a run changes
     rho by <= tol; returns the last relaxation and the number of runs. RuntimeError (with the
@@ -107,6 +153,25 @@ def small_probe(delta: float, h: float, n: int, scheme: str = "compact") -> np.n
     return 1.0 - SMALL_PROBE * np.cos(np.pi * z / (2.0 * h))
 
 
+def slowest_rate(delta: float, h: float, u: np.ndarray, n: int, scheme: str = "compact"
+                 ) -> float:
+    """Largest real part of the eigenvalues of the discrete Jacobian D2 + diag(R'(u)) at u:
+    negative at a stable steady state, the slowest decay rate of perturbations there."""
+    p = chute_layer(delta, h, n, scheme)
+    D2 = p.diffusion_matrix
+    J = (D2.toarray() if hasattr(D2, "toarray") else np.asarray(D2)) + np.diag(
+        p.reaction_derivative(u))
+    return float(np.max(np.linalg.eigvals(J).real))
+
+
+def distance_bound(change: float, mu: float, t_end: float = T_RUN) -> float:
+    """Distance left to the steady state along the slowest mode (rate mu < 0) when the last
+    tenth of a run moved the state by ``change``: change / (1 - exp(-0.1 t_end |mu|))."""
+    if not mu < 0:
+        return math.inf
+    return change / -math.expm1(-0.1 * t_end * abs(mu))
+
+
 # ============================================================================ stability diagram
 
 
@@ -118,7 +183,10 @@ class RegionPoint:
     the nearest of them; threshold_A: amplitude of the exact threshold state (the basin
     boundary of rho = 1; nan outside the bistable band), which the small probe must stay
     below; small_rho0, large_rho0: final surface values of the small and large probes;
-    small_runs, large_runs: relax runs needed to settle."""
+    small_runs, large_runs: relax runs needed to settle; small_mu, large_mu: slowest rates of
+    the final states (discrete Jacobian); small_dist, large_dist: the distance bounds
+    (:func:`distance_bound`); static_rate: the discrete growth rate of rho = 1 at h, and
+    lambda_exact the exact one (Eq. 7's lambda(h)), whose difference moves h_c."""
 
     delta: float
     h: float
@@ -132,6 +200,24 @@ class RegionPoint:
     large_rho0: float
     small_runs: int
     large_runs: int
+    small_mu: float = math.nan
+    large_mu: float = math.nan
+    small_dist: float = math.nan
+    large_dist: float = math.nan
+    static_rate: float = math.nan
+    lambda_exact: float = math.nan
+
+    @property
+    def resolved(self) -> bool:
+        """Both runs ended at stable steady states within RESOLVE_FRACTION * STATIC_TOL."""
+        lim = RESOLVE_FRACTION * STATIC_TOL
+        return bool(self.small_dist <= lim and self.large_dist <= lim)
+
+    @property
+    def hc_shift(self) -> float:
+        """Relative shift of the discrete neutral curve implied by the discrete rate of rho = 1:
+        (mu_d - lambda) / (h d lambda/dh), d lambda/dh = pi^2 / (2 h^3)."""
+        return abs(self.static_rate - self.lambda_exact) / (math.pi**2 / (2 * self.h**2))
 
 
 def boundaries(delta: float) -> tuple[float, float]:
@@ -148,15 +234,22 @@ def predicted_region(delta: float, h: float) -> str:
 
 
 def diagram_depths(delta: float) -> list[float]:
-    """0.8 h_s; the middle of the band (h_s, h_c) when it is wider than 2 %; 1.3 h_c; for
-    delta <= 1 (h_c = inf) 1.3 h_s and 2 h_s instead; for delta <= 1/2 h = 5 and 20."""
-    hs, hc = boundaries(delta)
+    """The depths sampled at delta (:func:`diagram_depths_of` its h_s and h_c)."""
+    return diagram_depths_of(*boundaries(delta))
+
+
+def diagram_depths_of(hs: float, hc: float) -> list[float]:
+    """0.8 h_s, (1 -/+ BOUNDARY_OFFSET) h_s, the middle of the band (h_s, h_c) when it is wider
+    than 2 BOUNDARY_OFFSET, (1 -/+ BOUNDARY_OFFSET) h_c, 1.3 h_c; for h_c = inf (delta <= 1)
+    1.3 h_s and 2 h_s instead of the h_c points; for h_s = nan (delta <= 1/2) h = 5 and 20."""
     if math.isnan(hs):
         return [5.0, 20.0]
+    near_s = [(1 - BOUNDARY_OFFSET) * hs, (1 + BOUNDARY_OFFSET) * hs]
     if not math.isfinite(hc):
-        return [0.8 * hs, 1.3 * hs, 2.0 * hs]
-    mid = [0.5 * (hs + hc)] if hc > 1.02 * hs else []
-    return [0.8 * hs, *mid, 1.3 * hc]
+        return sorted([0.8 * hs, *near_s, 1.3 * hs, 2.0 * hs])
+    mid = [0.5 * (hs + hc)] if hc > (1 + 2 * BOUNDARY_OFFSET) * hs else []
+    near_c = [(1 - BOUNDARY_OFFSET) * hc, (1 + BOUNDARY_OFFSET) * hc]
+    return sorted({round(x, 12) for x in [0.8 * hs, *near_s, *mid, *near_c, 1.3 * hc]})
 
 
 def _margin(h: float, hs: float, hc: float) -> float:
@@ -164,9 +257,11 @@ def _margin(h: float, hs: float, hc: float) -> float:
     return min(dists) if dists else math.inf
 
 
-def classify(delta: float, h: float, n: int = 64, scheme: str = "compact") -> RegionPoint:
+def classify(delta: float, h: float, n: int = DIAGRAM_N, scheme: str = "compact"
+             ) -> RegionPoint:
     """Region at (delta, h) from two relaxations: the static state survives a small probe
-    (rho_0 -> 1) and a flowing state attracts the large one (relax's "large" initial state)."""
+    (rho_0 -> 1) and a flowing state attracts the large one (relax's "large" initial state);
+    each final state's slowest rate and distance bound say whether the run resolved it."""
     hs, hc = boundaries(delta)
     small, n_small = settle(delta, h, small_probe(delta, h, n, scheme), n, scheme)
     large, n_large = settle(delta, h, "large", n, scheme)
@@ -178,8 +273,15 @@ def classify(delta: float, h: float, n: int = 64, scheme: str = "compact") -> Re
         observed = "flow only" if flow_ok else "no stable state"
     region = predicted_region(delta, h)
     thr = exact_amplitude(h, delta, "threshold") if region == "bistable" else math.nan
+    mu_s = slowest_rate(delta, h, small.run.u[-1], n, scheme)
+    mu_l = slowest_rate(delta, h, large.run.u[-1], n, scheme)
+    one = np.ones_like(small.run.u[-1])
+    lam = delta - 1 - math.pi**2 / (4 * h**2)  # Eq. 7's lambda(h), exact
     return RegionPoint(delta, h, hs, hc, _margin(h, hs, hc), thr, region, observed,
-                       small.rho0_final, large.rho0_final, n_small, n_large)
+                       small.rho0_final, large.rho0_final, n_small, n_large, mu_s, mu_l,
+                       distance_bound(last_change(small), mu_s),
+                       distance_bound(last_change(large), mu_l),
+                       slowest_rate(delta, h, one, n, scheme), lam)
 
 
 def error_at(study: Study, method: str, resolution: float) -> float:
@@ -221,55 +323,121 @@ def rho0_study(delta: float = 0.9, h_factor: float = 1.3,
                         lambda r, _s, _n: abs(r.rho0_final - ref), ns, tol=1e-12)
 
 
-DIAGRAM_DELTAS = (0.45, 0.7, 0.9, 1.2, 1.6, 2.5)
+@dataclass(frozen=True)
+class SimDiagramMeasurement:
+    """The classified points, the work-precision orders {method: (design, observed)}, the
+    compact rho_0 error at the points' n (err_n), and the study (JSON) for the report."""
+
+    points: tuple[RegionPoint, ...]
+    orders: dict[str, tuple[float, float]]
+    err_n: float
+    n: int
+    study: dict = field(default_factory=dict)
 
 
-@supports("stability-diagram", "simulation")
-def sim_stability_diagram(deltas: Sequence[float] = DIAGRAM_DELTAS, n: int = 64,
-                          study_ns: Sequence[int] = (32, 64, 128, 256)) -> Outcome:
-    """Regions of Fig. 2 by time stepping, against h_s and h_c of theory."""
-    pts = [classify(d, hv, n) for d in deltas for hv in diagram_depths(d)]
-    mism = [p for p in pts if p.predicted != p.observed]
+def measure_sim_stability_diagram(deltas: Sequence[float] = DIAGRAM_DELTAS,
+                                  n: int = DIAGRAM_N,
+                                  study_ns: Sequence[int] = (32, 64, 128, 256)
+                                  ) -> SimDiagramMeasurement:
+    pts = tuple(classify(d, hv, n) for d in deltas for hv in diagram_depths(d))
     study = rho0_study(ns=study_ns)
-    orders = study.orders()
-    orders_ok = study.orders_match(0.2)
-    seen = {}
+    err_n = error_at(study, "compact + SBDF2 (steady state)", diagram_study_depth() / n)
+    return SimDiagramMeasurement(pts, study.orders(), err_n, n, study.to_json())
+
+
+def judge_sim_stability_diagram(m: SimDiagramMeasurement) -> Outcome:
+    pts = m.points
+    unresolved = [p for p in pts if not p.resolved]
+    mism = [p for p in pts if p.resolved and p.predicted != p.observed]
+    orders_ok = all(abs(o - dsg) <= ORDER_SLACK for dsg, o in m.orders.values())
+    thr = [p.threshold_A for p in pts if math.isfinite(p.threshold_A)]
+    min_thr = min(thr, default=math.inf)
+    probe_ok = PROBE_MARGIN * SMALL_PROBE <= min_thr
+    finite_c = [p for p in pts if math.isfinite(p.h_c)]
+    hc_shift = max((p.hc_shift for p in finite_c), default=0.0)
+    disc_lim = DISCRETISATION_FRACTION * BOUNDARY_OFFSET
+    disc_ok = hc_shift <= disc_lim and m.err_n <= disc_lim
+    if mism:
+        verdict = "refuted"
+    elif unresolved or not (orders_ok and probe_ok and disc_ok):
+        verdict = "open"
+    else:
+        verdict = "confirmed"
+    seen: dict[float, set[str]] = {}
     for p in pts:
         seen.setdefault(p.delta, set()).add(p.observed)
-    margin = min(p.margin for p in pts)
-    close = [p for p in pts if p.margin < 0.199]
-    near_txt = ", ".join(f"{100 * p.margin:.1f} % at delta = {p.delta:g}, h = {p.h:.4g}"
-                         for p in close) + (", >= 20 % elsewhere" if close else ">= 20 %")
-    err_n = error_at(study, "compact + SBDF2 (steady state)",
-                     diagram_study_depth() / n)
+    near = [p for p in pts if p.margin <= BOUNDARY_OFFSET * (1 + 1e-9)]
+    slow = max(pts, key=lambda p: max(p.small_mu, p.large_mu))
+    worst = max(pts, key=lambda p: max(p.small_dist, p.large_dist))
+    runs = max(pts, key=lambda p: max(p.small_runs, p.large_runs))
     seen_txt = "; ".join(f"{k:g}: " + ", ".join(sorted(v)) for k, v in seen.items())
-    min_thr = min((p.threshold_A for p in pts if math.isfinite(p.threshold_A)),
-                  default=math.nan)
-    probe_ok = not min_thr <= SMALL_PROBE
-    verdict = "refuted" if mism else ("confirmed" if orders_ok and probe_ok else "open")
+    reasons = []
+    if unresolved:
+        reasons.append(f"{len(unresolved)} point(s) not resolved (e.g. delta = "
+                       f"{unresolved[0].delta:g}, h = {unresolved[0].h:.4g}: distance bounds "
+                       f"{unresolved[0].small_dist:.1e}, {unresolved[0].large_dist:.1e})")
+    if not probe_ok:
+        reasons.append(f"the probe {SMALL_PROBE:g} is not {PROBE_MARGIN:g} times below the "
+                       f"smallest threshold amplitude {min_thr:.3g}")
+    if not orders_ok:
+        reasons.append("the work-precision orders miss their design orders")
+    if not disc_ok:
+        reasons.append(f"the discretisation moves the boundaries by more than {disc_lim:.0e}")
     note = (
-        f"Time stepping (compact n = {n}, SBDF2 at its reaction step limit) at {len(pts)} "
-        f"points: a small probe rho = 1 - {SMALL_PROBE} cos(pi z/2h) tests whether rho = 1 "
-        "survives, relax's large initial state whether a flowing state attracts; each run is "
-        "continued until its last tenth changes rho by < 1e-8. "
-        f"{len(pts) - len(mism)}/{len(pts)} points fall in the region h_s and h_c of theory "
-        f"predict. Distance of h from the nearest boundary: {near_txt}; the discretisation "
-        f"error at n = {n} (rho_0: {err_n:.1e}; h_s and h_c converge at the same order) is "
-        f"far below any margin; the probe stays below the threshold state's amplitude "
-        f"(min {min_thr:.3g}). Regions seen: {seen_txt}: three for 1 < delta < 2, "
-        "static/bistable for 1/2 < delta <= 1 (h_c infinite), static/flow for delta >= 2 "
-        "(h_s = h_c), static only for delta <= 1/2. Work precision: rho_0 of the relaxed "
-        "flowing state at delta = 0.9, h = 1.3 h_s against the exact stationary rho_0; observed "
-        + ", ".join(f"{m} {o:.2f} (design {dsg:g})" for m, (dsg, o) in orders.items())
-        + "; SBDF2's fixed point is the discrete steady state, so no temporal error enters.")
+        (("Not judged: " + "; ".join(reasons) + ". ") if verdict == "open" else "")
+        + f"Time stepping (compact n = {m.n}, SBDF2) at {len(pts)} points, {len(near)} of them "
+        f"within {100 * BOUNDARY_OFFSET:g} % of h_s or h_c: a small probe rho = 1 - "
+        f"{SMALL_PROBE:g} cos(pi z/2h) tests whether rho = 1 survives, relax's large initial "
+        "state whether a flowing state attracts; each run is continued (up to "
+        f"{MAX_RUNS} x {T_RUN:g}) until its last tenth changes rho by <= {SETTLE_TOL:.0e}. "
+        f"{len(pts) - len(mism) - len(unresolved)}/{len(pts)} points fall in the region h_s "
+        "and h_c of theory predict"
+        + ("; mismatches: " + ", ".join(f"delta = {p.delta:g}, h = {p.h:.4g} (predicted "
+                                        f"{p.predicted}, found {p.observed})" for p in mism)
+           if mism else "")
+        + ". Slow dynamics: the slowest final-state rate is "
+        f"{max(slow.small_mu, slow.large_mu):.2e} (delta = {slow.delta:g}, h = {slow.h:.4g}, "
+        f"margin {100 * slow.margin:.1f} %); the "
+        f"largest distance bound left by a settled run is "
+        f"{max(worst.small_dist, worst.large_dist):.1e} (delta = {worst.delta:g}, h = "
+        f"{worst.h:.4g}) against {RESOLVE_FRACTION * STATIC_TOL:.0e}; the most runs needed: "
+        f"{max(runs.small_runs, runs.large_runs)} (delta = {runs.delta:g}, h = {runs.h:.4g}). "
+        f"Discretisation at n = {m.n}: rho_0 errs by {m.err_n:.1e}, the discrete neutral curve "
+        f"sits {hc_shift:.1e} (relative) from h_c; the probe is {min_thr / SMALL_PROBE:.3g} "
+        f"times below the smallest threshold amplitude ({min_thr:.3g}). Regions seen: "
+        f"{seen_txt}. Work precision: rho_0 of the relaxed flowing state at delta = 0.9, "
+        "h = 1.3 h_s against the exact stationary rho_0; observed "
+        + ", ".join(f"{k} {o:.2f} (design {dsg:g})" for k, (dsg, o) in m.orders.items())
+        + "; SBDF2's fixed point is the discrete steady state, so no temporal error enters. "
+        + PROBE_HISTORY)
     return Outcome(
         verdict,
         expected="regions from h_s (Eq. 8) and h_c (Eq. 7): static only / bistable / flow only",
-        measured={"mismatches": len(mism), "points": len(pts), "min margin": margin,
+        measured={"mismatches": len(mism), "unresolved": len(unresolved), "points": len(pts),
+                  "points within 2 % of a boundary": len(near),
+                  "min margin": min(p.margin for p in pts),
                   "regions seen per delta": {f"{k:g}": sorted(v) for k, v in seen.items()},
-                  "orders (design, observed)": {m: list(v) for m, v in orders.items()}},
-        error=float(len(mism)), tolerance=0.0, note=note,
-        evidence={"points": [asdict(p) for p in pts], "work_precision": study.to_json()})
+                  "orders (design, observed)": {k: list(v) for k, v in m.orders.items()}},
+        error=float(len(mism)), tolerance=0.0,  # one resolved point in the wrong region refutes
+        note=note,
+        evidence={"points": [asdict(p) | {"resolved": p.resolved} for p in pts],
+                  "work_precision": m.study})
+
+
+@supports("stability-diagram", "simulation")
+def sim_stability_diagram(deltas: Sequence[float] = DIAGRAM_DELTAS, n: int = DIAGRAM_N,
+                          study_ns: Sequence[int] = (32, 64, 128, 256)) -> Outcome:
+    """Regions of Fig. 2 by time stepping, against h_s and h_c of theory."""
+    return judge_sim_stability_diagram(measure_sim_stability_diagram(deltas, n, study_ns))
+
+
+falsifiers("stability-diagram", {
+    _FS + "test_sim_diagram_today_confirmed": "confirmed",
+    _FS + "test_sim_diagram_wrong_region_near_hc_refuted": "refuted",
+    _FS + "test_sim_diagram_run_stopped_in_bottleneck_open": "open",
+    _FS + "test_sim_diagram_probe_too_large_open": "open",
+    _FS + "test_sim_diagram_orders_off_open": "open",
+})
 
 
 # ============================================================================ amplitude equation
@@ -531,18 +699,35 @@ def amplitude_study(delta: float = 1.9, lam: float = 0.02,
 
 
 NEAR_TWO = 1.9  # "delta near 2" in the verdict: delta >= 1.9
+NEAR_TWO_A_MAX = 0.25  # "small A": saturated rows judged near delta = 2 have A_sim <= this
+LAW_A_MAX = 0.5  # the harmonic-feedback law is judged on rows with A_sim <= this
 AE_ACCURATE = 1e-3  # relative error at which we call the AE accurate
 
 
-@supports("amplitude-equation", "simulation")
-def sim_amplitude_equation(saturated: Sequence[tuple[float, float]] = SATURATED_CASES,
-                           trajectories: Sequence[tuple] | None = None, n: int = 64,
-                           study_ns: Sequence[int] = AE_STUDY_NS,
-                           temporal_check: bool = True) -> Outcome:
-    """The AE (Eq. 12) against projected simulations: where it holds and how it fails."""
-    rows = [saturated_row(d, lam, n) for d, lam in saturated]
+@dataclass(frozen=True)
+class AEMeasurement:
+    """Saturated rows, trajectories, the work-precision orders {method: (design, observed)},
+    the compact error of A at the rows' n (err_n), BDF's temporal error estimate (or None),
+    and the coefficients of the dropped terms over k^2 at lambda = 0 (harmonic_feedback):
+    2 sum a_m^2/(n^2 - 1), (5/4) a_1/8, 3/(16 * 8)."""
+
+    rows: tuple[SaturatedRow, ...]
+    trajectories: tuple[Trajectory, ...]
+    orders: dict[str, tuple[float, float]]
+    err_n: float
+    n: int
+    temporal: dict | None
+    dropped: tuple[float, float, float]
+    study: dict = field(default_factory=dict)
+
+
+def measure_sim_amplitude_equation(saturated: Sequence[tuple[float, float]] = SATURATED_CASES,
+                                   trajectories: Sequence[tuple] | None = None, n: int = 64,
+                                   study_ns: Sequence[int] = AE_STUDY_NS,
+                                   temporal_check: bool = True) -> AEMeasurement:
+    rows = tuple(saturated_row(d, lam, n) for d, lam in saturated)
     cases = trajectory_cases() if trajectories is None else list(trajectories)
-    trs = [trajectory(*c, n=n) for c in cases]
+    trs = tuple(trajectory(*c, n=n) for c in cases)
     study = amplitude_study(ns=study_ns)
     temporal = None
     if temporal_check and trs:  # BDF's temporal error: rerun the first case at rtol 1e-9
@@ -551,80 +736,114 @@ def sim_amplitude_equation(saturated: Sequence[tuple[float, float]] = SATURATED_
                     "t_sim change, rtol 1e-9 vs 1e-10 (relative)":
                         abs(loose.t_sim - trs[0].t_sim) / trs[0].t_sim,
                     "max_dev change": abs(loose.max_dev - trs[0].max_dev)}
-    small = [r for r in rows if r.A_sim <= 0.5]
-    law_ok = all(r.law_error <= r.law_bound for r in small)
-    fates_ok = all(t.fate_sim == t.fate_ae for t in trs)
-    near = [r for r in rows if r.delta >= NEAR_TWO and r.A_sim <= 0.25]
+    nn, a = _harmonic_sums()
+    dropped = (float(2 * np.sum(a * a / (nn**2 - 1))), float(1.25 * a[0] / 8), 3 / 128)
+    err_n = error_at(study, "compact + SBDF2 (steady state)", depth_for_rate(1.9, 0.02) / n)
+    return AEMeasurement(rows, trs, study.orders(), err_n, n, temporal, dropped,
+                         study.to_json())
+
+
+def _nanmax(xs) -> float:
+    xs = [abs(x) for x in xs if not math.isnan(x)]
+    return max(xs) if xs else 0.0
+
+
+def judge_sim_amplitude_equation(m: AEMeasurement) -> Outcome:
+    rows, trs = m.rows, m.trajectories
+    near = [r for r in rows if r.delta >= NEAR_TWO and r.A_sim <= NEAR_TWO_A_MAX]
     near_t = [t for t in trs if t.delta >= NEAR_TWO]
-    near_ok = (all(abs(r.rel_error) <= AE_ACCURATE for r in near)
-               and all(abs(t.t_rel_error) <= AE_ACCURATE and t.max_dev <= AE_ACCURATE
-                       and not abs(t.final_rel_error) > AE_ACCURATE for t in near_t))
+    if not (near or near_t):
+        raise ValueError(f"no saturated row or trajectory with delta >= {NEAR_TWO}: the "
+                         "accuracy near delta = 2 is not measured")
+    errs = {f"saturated A, delta = {r.delta:g}, lambda = {r.lam:g}": abs(r.rel_error)
+            for r in near}
+    for t in near_t:
+        errs[f"{t.label}: crossing time"] = abs(t.t_rel_error)
+        errs[f"{t.label}: max |A_sim - A_ae|/max A"] = t.max_dev
+        if not math.isnan(t.final_rel_error):
+            errs[f"{t.label}: final A"] = abs(t.final_rel_error)
+    worst_near = max(errs, key=errs.get)
+    near_err = errs[worst_near]
+    near_ok = near_err <= AE_ACCURATE
+    small = [r for r in rows if r.A_sim <= LAW_A_MAX]
+    law_bad = [r for r in small if not r.law_error <= r.law_bound]
+    fate_bad = [t for t in trs if t.fate_sim != t.fate_ae]
     lam_rows = sorted((r for r in rows if r.lam == rows[0].lam), key=lambda r: -r.delta)
     monotone = all(abs(a.rel_error) <= abs(b.rel_error)
                    for a, b in zip(lam_rows, lam_rows[1:], strict=False))
-    orders_ok = study.orders_match(0.2)
-    # inaccurate near delta = 2 contradicts the claim; a different error law narrows it; an
-    # unjustified error estimate (orders off) leaves it open
+    orders_ok = all(abs(o - dsg) <= ORDER_SLACK for dsg, o in m.orders.values())
+    # inaccurate near delta = 2 contradicts the claim; a different error law, a wrong fate or a
+    # non-monotone error narrows it; an unjustified error estimate (orders off) leaves it open
     if not near_ok:
         verdict = "refuted"
-    elif not (law_ok and fates_ok and monotone):
+    elif law_bad or fate_bad or not monotone:
         verdict = "refined"
     else:
         verdict = "confirmed" if orders_ok else "open"
-    worst = max(rows, key=lambda r: abs(r.rel_error))
-    note = _ae_note(rows, trs, study, temporal, n, law_ok, fates_ok, near_ok, monotone, worst)
+    worst = max(rows, key=lambda r: abs(r.rel_error)) if rows else None
+    bits = [f"delta = {r.delta:g}, lambda = {r.lam:g}, A = {r.A_sim:.3f}: {r.rel_error:+.1e} "
+            f"(law within {100 * r.law_error:.1f} %)" for r in rows]
+    orders = ", ".join(f"{k} {o:.2f} (design {dsg:g})" for k, (dsg, o) in m.orders.items())
+    dt_err = (f"{m.temporal['t_sim change, rtol 1e-9 vs 1e-10 (relative)']:.0e} relative in the "
+              "crossing time from rtol 1e-9 to 1e-10" if m.temporal else "not estimated")
+    traj = "; ".join(f"{t.label}: fate {t.fate_sim} (AE: {t.fate_ae}), crossing time "
+                     f"{t.t_rel_error:+.1e}, max deviation {t.max_dev:.1e}" for t in trs)
+    note = (
+        f"A(t) projected from compact-grid simulations of the chute layer (n = {m.n}; spatial "
+        f"error of A ~ {m.err_n:.0e} from the work-precision study; BDF at rtol 1e-10, change "
+        f"{dt_err}) against the AE integrated from the same A(0). Saturated amplitude of the "
+        "relaxed flowing state vs the AE's fixed point A_+ (relative error A_ae/A_sim - 1): "
+        + "; ".join(bits) + ". The AE's residual on these states against the predicted "
+        "harmonic feedback 2 (2 - delta)^2 A^3 sum a_m^2/D_m - (5/4)(2 - delta) a_1 A^4/D_1 + "
+        "3 A^5/(16 D_1) (see harmonic_feedback): "
+        + (f"within its omitted orders A^2 + (2 - delta) A for every A <= {LAW_A_MAX:g}"
+           if not law_bad else "NOT within its omitted orders at " + ", ".join(
+               f"delta = {r.delta:g}, lambda = {r.lam:g}" for r in law_bad))
+        + f" (dropped coefficients over k^2: {m.dropped[0]:.2g}, {m.dropped[1]:.2g}, "
+        f"{m.dropped[2]:.2g}). Near delta = 2 (delta >= {NEAR_TWO:g}, A <= {NEAR_TWO_A_MAX:g}) "
+        f"the largest relative error is {near_err:.1e} ({worst_near}) against {AE_ACCURATE:.0e}"
+        + (", so the AE is accurate there" if near_ok else ": the AE is NOT accurate there")
+        + "; along lambda = " + (f"{rows[0].lam:g}" if rows else "-") + " the error "
+        + ("grows monotonically as delta leaves 2" if monotone else
+           "does NOT grow monotonically as delta leaves 2")
+        + (f" (worst: delta = {worst.delta:g}, lambda = {worst.lam:g}, "
+           f"{100 * abs(worst.rel_error):.1f} %)" if worst else "")
+        + ". Trajectories: " + traj + ". "
+        + ("Every fate is the AE's. " if not fate_bad else
+           "Fates differ from the AE's: " + ", ".join(t.label for t in fate_bad) + ". ")
+        + f"Work precision of the projected amplitude: observed {orders}"
+        + ("" if orders_ok else f" (NOT within {ORDER_SLACK} of design: the error estimate is "
+           "not justified, so the check is not judged)") + ".")
     return Outcome(
         verdict,
         expected="AE accurate for delta ~ 2 and small A; error O((2-delta)^2 A^3) otherwise",
         measured={"saturated rel. error by (delta, lambda)": {
             f"{r.delta:g}, {r.lam:g}": r.rel_error for r in rows},
             "trajectory t_rel_error": {t.label: t.t_rel_error for t in trs},
-            "law agrees (A <= 0.5)": law_ok, "fates agree": fates_ok,
-            "accurate near delta = 2": near_ok, "error grows away from 2": monotone},
-        error=abs(worst.rel_error), tolerance=AE_ACCURATE, note=note,
+            f"law agrees (A <= {LAW_A_MAX:g})": not law_bad, "fates agree": not fate_bad,
+            "accurate near delta = 2": near_ok, "error grows away from 2": monotone,
+            "worst error near delta = 2": {worst_near: near_err}},
+        error=near_err, tolerance=AE_ACCURATE, note=note,
         evidence={"saturated": [asdict(r) for r in rows],
                   "trajectories": [asdict(t) for t in trs],
-                  "temporal_error_estimate": temporal,
-                  "work_precision": study.to_json()})
+                  "temporal_error_estimate": m.temporal,
+                  "work_precision": m.study})
 
 
-def _ae_note(rows, trs, study, temporal, n, law_ok, fates_ok, near_ok, monotone, worst
-             ) -> str:
-    def row(d, lam):
-        return next((r for r in rows if r.delta == d and r.lam == lam), None)
+@supports("amplitude-equation", "simulation")
+def sim_amplitude_equation(saturated: Sequence[tuple[float, float]] = SATURATED_CASES,
+                           trajectories: Sequence[tuple] | None = None, n: int = 64,
+                           study_ns: Sequence[int] = AE_STUDY_NS,
+                           temporal_check: bool = True) -> Outcome:
+    """The AE (Eq. 12) against projected simulations: where it holds and how it fails."""
+    return judge_sim_amplitude_equation(measure_sim_amplitude_equation(
+        saturated, trajectories, n, study_ns, temporal_check))
 
-    bits = []
-    for d, lam in ((1.95, 0.02), (1.9, 0.02), (1.5, 0.02), (1.2, 0.02), (2.0, 0.5)):
-        r = row(d, lam)
-        if r is not None:
-            bits.append(f"delta = {d:g}, A = {r.A_sim:.3f}: {r.rel_error:+.1e} "
-                        f"(law within {100 * r.law_error:.1f} %)")
-    orders = ", ".join(f"{m} {o:.2f} (design {dsg:g})" for m, (dsg, o) in study.orders().items())
-    err_n = error_at(study, "compact + SBDF2 (steady state)", depth_for_rate(1.9, 0.02) / n)
-    dt_err = (f"{temporal['t_sim change, rtol 1e-9 vs 1e-10 (relative)']:.0e} relative in the "
-              f"crossing time from rtol 1e-9 to 1e-10" if temporal else "not estimated")
-    return (
-        f"A(t) projected from compact-grid simulations of the chute layer (n = {n}; spatial "
-        f"error of A ~ {err_n:.0e} from the work-precision study; BDF at rtol 1e-10, change "
-        f"{dt_err}) against the AE integrated from the same A(0). Saturated amplitude of the "
-        "relaxed flowing state vs the AE's fixed point A_+ (relative error A_ae/A_sim - 1): "
-        + "; ".join(bits) + ". The AE's residual on these states is the predicted harmonic "
-        "feedback 2 (2 - delta)^2 A^3 sum a_m^2/D_m - (5/4)(2 - delta) a_1 A^4/D_1 + "
-        "3 A^5/(16 D_1) (see harmonic_feedback) "
-        + ("within its omitted orders A^2 + (2 - delta) A for every A <= 0.5"
-           if law_ok else "NOT within its omitted orders for some A <= 0.5")
-        + ". So the AE is accurate for delta near 2 and small A "
-        + ("(errors <= 1e-3 for delta >= 1.9: saturated A, time to the half-saturated level, "
-           "whole trajectories)" if near_ok else "(NOT within 1e-3 near delta = 2)")
-        + " and its error grows as delta leaves 2 "
-        + ("monotonically" if monotone else "(not monotonically)")
-        + f" and as A grows (worst: delta = {worst.delta:g}, lambda = {worst.lam:g}, "
-        f"{100 * abs(worst.rel_error):.1f} %), as the paper's assumption (2 - delta) A^2 ~ A^3 "
-        "says. The coefficients of the dropped terms are small (2 sum a_m^2/(n^2 - 1) = "
-        "0.0073, (5/4) a_1/8 = 0.027 and 3/128, each over k^2 ~ delta - 1), so the AE errs "
-        "by a few per cent at most even far from delta = 2 (the worst case above). Growth "
-        "and decay from A(0) = 0.01 follow the AE (the linear "
-        "rate lambda(h) is exact); in the bistable band the fate of A(0) = 0.95 and 1.05 "
-        "times the exact threshold amplitude "
-        + ("is the AE's in every case" if fates_ok else "differs from the AE's")
-        + f". Work precision of the projected amplitude: observed {orders}.")
+
+falsifiers("amplitude-equation", {
+    _FS + "test_sim_ae_today_confirmed": "confirmed",
+    _FS + "test_sim_ae_inaccurate_near_two_refuted": "refuted",
+    _FS + "test_sim_ae_wrong_fate_refined": "refined",
+    _FS + "test_sim_ae_error_law_broken_refined": "refined",
+    _FS + "test_sim_ae_orders_off_open": "open",
+})
