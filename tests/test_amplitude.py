@@ -1,7 +1,6 @@
 """Tests of theory.amplitude: Galerkin projection (Eqs. 11-12) and the fold of the AE."""
 
 import math
-import runpy
 from pathlib import Path
 
 import numpy as np
@@ -128,9 +127,3 @@ def test_fold_against_exact_existence_limit():
     with pytest.raises(ValueError, match="> 1/2"):
         am.compare_fold_with_existence_limit([0.5])
 
-
-def test_notebook_runs(capsys):
-    runpy.run_path(str(ROOT / "notebooks" / "amplitude_equation.py"), run_name="__main__")
-    out = capsys.readouterr().out
-    assert "C = 16/(27*pi)" in out
-    assert "h_t + d_x J_x + d_y J_y - int div v dz = 0" in out

@@ -150,12 +150,22 @@ PSI_TODAY = C.OpeningAngleMeasurement(
     psi_dx=(13.5, 13.6, 13.4), dxs=C.PAPER_DXS, band=(1.0637, 1.2742))
 
 
-def test_opening_angle_three_resolved_increasing_confirmed(falsify):
+def test_opening_angle_today_narrow_window_refined(falsify):
+    # three straight, resolved, increasing: a dependence, but on 3 of 9 triangular delta0
     out = falsify(C.judge_opening_angle(PSI_TODAY))
     assert out.error == pytest.approx(0.1) and out.tolerance == pytest.approx(4.5)
+    assert out.evidence["dependence"]["verdict"] == "confirmed"  # without the coverage
+    assert out.evidence["coverage"] == pytest.approx(3 / 9)
     # on the delta0 grid fixed before the runs only 1.20 and 1.22 remain: refined
     assert out.evidence["dependence_regular_grid"]["verdict"] == "refined"
     assert out.evidence["dependence"]["increasing"]
+
+
+def test_opening_angle_three_resolved_increasing_confirmed(falsify):
+    # straight-edged wedges over the whole triangular range, psi growing resolvably
+    rows = tuple(_row(r["delta0"], 3.0 + 40.0 * (r["delta0"] - 1.14)) for r in PSI_TODAY.rows)
+    out = falsify(C.judge_opening_angle(replace(PSI_TODAY, rows=rows)))
+    assert out.evidence["coverage"] == 1.0 and out.passed
 
 
 def test_opening_angle_two_straight_refined(falsify):

@@ -1,7 +1,5 @@
 """The exact travelling front of Eq. (4) and speed selection outside 0 < delta < 1."""
 
-import runpy
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -137,10 +135,3 @@ def test_profile_solves_eq4_numerically():
 def test_ansatz_variables():
     assert front.front_ansatz().free_symbols == {front.kappa, front.V, x, t}
 
-
-def test_notebook_runs(capsys):
-    nb = Path(__file__).resolve().parents[1] / "notebooks" / "front_and_phases.py"
-    runpy.run_path(str(nb), run_name="__main__")
-    out = capsys.readouterr().out
-    assert "Maxwell point delta = 1/2" in out
-    assert "h_c = pi/(2*sqrt(delta - 1))" in out

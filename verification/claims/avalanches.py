@@ -74,7 +74,11 @@ The opening-angle sweep's delta0 grid was 1.04 .. 1.30 by 0.02 (SWEEP_DELTAS_REG
 1.19, 1.21, 1.23 were added (commit 4b8c747) after the traces there were seen to be straight.
 The opening-angle criteria above (N_PSI_MIN, monotone and resolved) were written with issue
 9, when the earlier reports' psi values were known; the note gives the verdict on the
-regular grid alone as well.
+regular grid alone as well. PSI_COVERAGE_MIN was added after the first issue-9 report, which
+gave 'confirmed' from three straight-edged traces within delta0 = 1.20-1.22 (3 of the 12
+delta0 with triangular avalanches): the inset presents psi as a function of delta over the
+triangular range, and a psi that exists on a quarter of it holds in a narrower range
+(refined). The note states the verdict without this criterion.
 """
 
 from __future__ import annotations
@@ -113,6 +117,10 @@ FRONT_PLACE = 0.1  # the thickest place within 10 % of the avalanche length of t
 FRONT_ORDER = 0.5  # Richardson order of max h - h0: the lowest observed for the shock quantities
 # ---- opening angle
 N_PSI_MIN = 3  # a dependence psi(delta0), not a difference of two angles: >= 3 delta0 values
+# the inset draws psi as a function over the triangular range: a straight-edged wedge (a psi
+# at all) on at least half of the delta0 that give triangular avalanches (added by the lead
+# in issue 9 after the sweep was seen; the note gives the verdict without it)
+PSI_COVERAGE_MIN = 0.5
 # 1.04 .. 1.30 by 0.02 (fixed before the runs), and 1.19, 1.21, 1.23 added after them
 SWEEP_DELTAS_REGULAR = tuple(round(1.04 + 0.02 * k, 2) for k in range(14))
 SWEEP_DELTAS_ADDED = (1.19, 1.21, 1.23)
@@ -953,6 +961,11 @@ def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
     dep = _psi_dependence(pts, err)
     reg = _psi_dependence(_psi_points(m.rows, set(m.regular)), err)
     d_lo, d_hi = m.band
+    n_tri = len({r["delta0"] for r in m.rows})  # delta0 with a triangular avalanche
+    coverage = dep["n"] / n_tri if n_tri else 0.0
+    verdict = dep["verdict"]
+    if verdict == "confirmed" and coverage < PSI_COVERAGE_MIN:
+        verdict = "refined"  # a resolved psi(delta0), but only on a sliver of the range
 
     def fmt(rs) -> str:
         return ", ".join(f"{r['delta0']:g}: {r['psi_deg']:.1f}"
@@ -977,16 +990,21 @@ def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
     if dep["n"] >= 2:
         note += (f"Over the straight-edged window psi {trend} with delta0, steps "
                  f"{_fmt(dep['steps'])} deg (every step beyond the error: {dep['resolved']}). ")
-    note += (f"Criteria: >= {N_PSI_MIN} straight-edged traces, psi monotone with every step "
+    note += (f"Straight-edged traces at {dep['n']} of the {n_tri} delta0 with a triangular "
+             f"avalanche ({coverage:.0%}; at least {PSI_COVERAGE_MIN:.0%} required). ")
+    note += (f"Criteria: >= {N_PSI_MIN} straight-edged traces on at least "
+             f"{PSI_COVERAGE_MIN:.0%} of the triangular delta0, psi monotone with every step "
              "beyond the resolution error: confirmed; no straight-edged trace or psi constant "
-             f"within the error: refuted; else refined. On the delta0 grid fixed before the runs "
+             f"within the error: refuted; else refined. Without the coverage criterion (added "
+             f"after the first issue-9 report, module docstring) the verdict would be "
+             f"{dep['verdict']}. On the delta0 grid fixed before the runs "
              f"(1.04 .. 1.30 by 0.02, without 1.19, 1.21, 1.23 added after them) the straight "
              f"traces are {reg['n']} and the verdict would be {reg['verdict']}. The inset's values "
              "are not in the paper's source text, so they cannot be compared: the dependence is "
              "measured here, with the h0 and the travel the paper does not state. error / "
              "tolerance: psi's resolution error / the smallest step between neighbouring "
              "straight-edged delta0 (none with fewer than two).")
-    return Outcome(dep["verdict"], expected="psi(delta) of the inset (values not given)",
+    return Outcome(verdict, expected="psi(delta) of the inset (values not given)",
                    measured={"delta0": [d for d, _ in pts], "psi_deg": [p for _, p in pts]},
                    error=err if dep["min_step"] is not None else None,
                    tolerance=dep["min_step"], note=note,
@@ -994,7 +1012,8 @@ def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
                              "curved": [r["delta0"] for r in m.rows if not r["straight"]],
                              "psi_resolution_error_deg": err,
                              "psi_at_point_A": {"dx": list(m.dxs), "values": list(m.psi_dx)},
-                             "dependence": dep, "dependence_regular_grid": reg})
+                             "dependence": dep, "dependence_regular_grid": reg,
+                             "coverage": coverage})
 
 
 @claim("opening-angle", "Fig. 2 inset",
@@ -1006,6 +1025,7 @@ def check_opening_angle() -> Outcome:
 
 falsifiers("opening-angle", {
     _F + "test_opening_angle_three_resolved_increasing_confirmed": "confirmed",
+    _F + "test_opening_angle_today_narrow_window_refined": "refined",
     _F + "test_opening_angle_two_straight_refined": "refined",
     _F + "test_opening_angle_not_monotone_refined": "refined",
     _F + "test_opening_angle_no_straight_trace_refuted": "refuted",
