@@ -295,9 +295,14 @@ def draw_edges(d: dict):
         ax.plot(t, lo, "-v", ms=4, color=style.COLORS[5], label="lower edge (downhill front)")
         ax.plot(t, up, "-^", ms=4, color=style.COLORS[4], label="upper edge (uphill end)")
         xt, m = s["x_trigger"], s["margin"]
+        # the uphill criterion (EdgeHistory.moves_uphill): the upper edge ends below both
+        # x_trigger - margin and its own start - margin; the lower of the two binds
+        u0 = next((float(u) for u in up if np.isfinite(u)), xt)
+        x_crit = min(xt, u0) - m
         ax.axhline(xt, color="k", ls="--", lw=1.0, label=f"trigger x = {xt:g}")
-        ax.axhline(xt - m, color="k", ls=":", lw=1.0,
-                   label=f"x = {xt - m:g}: trigger - margin {m:g} (uphill criterion)")
+        ax.axhline(x_crit, color="k", ls=":", lw=1.0,
+                   label=f"x = {x_crit:.1f}: upper-edge start - margin {m:.2f} "
+                   "(uphill criterion)")
         ax.axhline(s["Lx"], color="0.4", ls="-.", lw=1.0, label=f"outflow x = {s['Lx']:g}")
         ax.set_xlabel("t (dimensionless)")
         ax.set_title(f"{PAPER_FIG[pt]}: {POINT_NAMES[pt]}\n{_params_text(s['params'])}",

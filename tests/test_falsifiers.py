@@ -62,3 +62,22 @@ def test_binding_check_sets_the_claims_error():
     assert (m.verdict, m.error, m.tolerance) == ("refined", 0.3, 0.1)
     rows = registry.check_rows([("analytic", a), ("simulation", s)])
     assert [r["passed"] for r in rows] == [True, False]
+
+
+def test_every_falsifier_asserts_its_declared_verdict(claims):
+    """A declared falsifier must take the ``falsify`` fixture, which asserts the verdict."""
+    import importlib.util
+    import inspect
+
+    mods, bad = {}, []
+    for c in claims.values():
+        for node in c.falsifiers:
+            path, name = node.split("::", 1)
+            if path not in mods:
+                spec = importlib.util.spec_from_file_location(f"_f_{len(mods)}", ROOT / path)
+                mods[path] = importlib.util.module_from_spec(spec)
+                spec.loader.exec_module(mods[path])
+            fn = getattr(mods[path], name.split("[")[0], None)
+            if fn is None or "falsify" not in inspect.signature(fn).parameters:
+                bad.append(node)
+    assert not bad
