@@ -1,4 +1,5 @@
-"""Layering: theory/ stands alone and stays light."""
+"""Layering: theory/ stands alone and stays light; so does numerics.support, the helpers every
+layer shares."""
 
 import ast
 import subprocess
@@ -8,26 +9,49 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _modules_loaded_by(code: str) -> list[str]:
+    """The modules a fresh interpreter holds after running ``code`` in the project root."""
+    r = subprocess.run([sys.executable, "-c", code + "\nimport sys; print(*sys.modules)"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.split()
+
+
 def test_import_theory_pulls_in_no_numba_matplotlib_or_numerics():
-    code = (
-        "import sys, theory\n"
+    loaded = _modules_loaded_by(
+        "import theory\n"
         "theory.existence_limit(1.2); theory.front_speed(0.3); theory.neutral_curve(1.5)\n"
-        "theory.amplitude_coefficients(); theory.alpha_coefficient()\n"
-        "bad = [m for m in sys.modules if m.split('.')[0] in "
-        "('numba', 'matplotlib', 'numerics', 'verification', 'figures')]\n"
-        "print(bad); sys.exit(1 if bad else 0)\n"
-    )
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
-    assert r.returncode == 0, r.stdout + r.stderr
+        "theory.amplitude_coefficients(); theory.alpha_coefficient()")
+    bad = [m for m in loaded
+           if m.split(".")[0] in ("numba", "matplotlib", "numerics", "verification", "figures")]
+    assert not bad, bad
+
+
+def _absolute_imports(folder: Path):
+    """(file, imported module) for every absolute import of the sources in ``folder``."""
+    for path in folder.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                yield from ((path, a.name) for a in node.names)
+            elif isinstance(node, ast.ImportFrom) and node.level == 0:
+                yield path, node.module or ""
 
 
 def test_theory_sources_import_no_other_project_package():
-    for path in (ROOT / "theory").glob("*.py"):
-        tree = ast.parse(path.read_text())
-        for node in ast.walk(tree):
-            if isinstance(node, ast.Import | ast.ImportFrom):
-                names = [a.name for a in node.names] if isinstance(node, ast.Import) else [
-                    node.module or ""]
-                for n in names:
-                    top = n.split(".")[0]
-                    assert top not in ("numerics", "verification", "figures"), (path, n)
+    for path, n in _absolute_imports(ROOT / "theory"):
+        assert n.split(".")[0] not in ("numerics", "verification", "figures"), (path, n)
+
+
+def test_numerics_support_is_light_and_stands_alone():
+    """figures, verification.report and notebooks/render.py use numerics.support: importing
+    it (and showing no bar) loads numpy only, none of numba, matplotlib, tqdm, scipy or
+    another project package."""
+    loaded = _modules_loaded_by(
+        "import numerics.support as s\ns.progress_bar(0, 1, enabled=False).update(1)")
+    bad = [m for m in loaded if m.split(".")[0] in (
+        "numba", "matplotlib", "tqdm", "scipy", "theory", "verification", "figures")
+        or m.startswith("numerics.") and not m.startswith("numerics.support")]
+    assert not bad, bad
+    for path, n in _absolute_imports(ROOT / "numerics" / "support"):
+        assert n.split(".")[0] not in ("numerics", "theory", "verification", "figures"), (
+            path, n)

@@ -1,0 +1,71 @@
+"""Atomic writes: a reader sees the old file or the new one, never half a file.
+
+Every writer goes through :func:`atomic_open`: the data goes to a temporary file beside the
+target (``.<name>.<random>.tmp``, same folder so the rename stays on one file system), is
+flushed and fsync'ed, gets the usual mode (``0o666 & ~umask``, not mkstemp's 0600) and is
+moved into place with ``os.replace``. On any error, Ctrl-C included, the temporary file is
+removed and the target is left as it was.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import IO, Any
+
+
+def umask() -> int:
+    """The process's current umask (read by setting and restoring it)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+@contextlib.contextmanager
+def atomic_open(path: str | os.PathLike, mode: str = "w",
+                encoding: str | None = "utf-8") -> Iterator[IO[Any]]:
+    """A file object to write ``path`` through (mode "w" text, or "wb" binary); the file
+    appears at ``path`` only when the ``with`` block ends without an exception."""
+    if mode not in ("w", "wb"):
+        raise ValueError(f"mode must be 'w' or 'wb', got {mode!r}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, mode, encoding=None if "b" in mode else encoding) as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~umask())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    with atomic_open(path, "w") as fh:
+        fh.write(text)
+    return Path(path)
+
+
+def atomic_write_json(path: str | os.PathLike, obj: Any, **dumps_kw: Any) -> Path:
+    """``obj`` as JSON (:func:`numerics.support.jsonio.dumps`: non-finite floats as the
+    strings "inf", "-inf", "nan") written to ``path`` atomically, with a final newline."""
+    from .jsonio import dumps
+
+    return atomic_write_text(path, dumps(obj, **dumps_kw) + "\n")
+
+
+def atomic_savez(path: str | os.PathLike, **arrays: Any) -> Path:
+    """``np.savez(**arrays)`` to ``path`` atomically."""
+    import numpy as np
+
+    with atomic_open(path, "wb") as fh:
+        np.savez(fh, **arrays)
+    return Path(path)

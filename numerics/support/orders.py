@@ -1,0 +1,80 @@
+"""Observed orders of convergence (and power-law exponents) from errors at several spacings.
+
+The basic fit is :func:`loglog_slope`, the least-squares slope of log y against log x: with
+x the spacing (grid step, time step) and y the error it is the observed order
+(:func:`observed_order`, which drops errors at or below a floor), with other x and y the
+exponent of a power law y ~ C x^p. :func:`pairwise_orders` gives the order between successive
+spacings. Two fits for errors that are not plain C dx^p: :func:`corrected_order` against a
+reference of the same scheme, :func:`three_point_order` from three values without a reference.
+:func:`off_design` names the methods whose observed order misses the design order.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+
+def loglog_slope(x, y) -> float:
+    """Least-squares slope of log y against log x (x, y > 0)."""
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+def observed_order(dx: Sequence[float], err: Sequence[float], floor: float = 0.0) -> float:
+    """Observed order p of err ~ C dx^p: :func:`loglog_slope` over the points whose error is
+    above ``floor`` (and positive: errors at the reference's accuracy or round-off carry no
+    order information); NaN with fewer than two such points."""
+    pts = [(d, e) for d, e in zip(dx, err, strict=True) if e > floor and e > 0]
+    if len(pts) < 2:
+        return math.nan
+    return loglog_slope([p[0] for p in pts], [p[1] for p in pts])
+
+
+def pairwise_orders(dx: Sequence[float], err: Sequence[float]) -> tuple[float, ...]:
+    """log(e_i / e_{i+1}) / log(dx_i / dx_{i+1}) for successive spacings."""
+    dx, err = np.asarray(dx, float), np.asarray(err, float)
+    return tuple(float(o) for o in np.log(err[:-1] / err[1:]) / np.log(dx[:-1] / dx[1:]))
+
+
+def corrected_order(dxs: Sequence[float], errs: Sequence[float], dx_ref: float) -> float:
+    """p of errs ~ C (dx^p - dx_ref^p), least squares in log over p in [0.3, 4] (step 1e-3):
+    the order against a reference of the same scheme at spacing ``dx_ref``, whose own error
+    C dx_ref^p is in every measured error (a plain log-log slope would be too high). NaN when
+    the best p is at an end of the range."""
+    x = np.asarray(dxs, float)
+    y = np.log(np.asarray(errs, float))
+    ps = np.arange(0.3, 4.0 + 5e-4, 1e-3)
+    m = np.log(x[None, :] ** ps[:, None] - dx_ref ** ps[:, None])
+    c = np.mean(y[None, :] - m, axis=1, keepdims=True)
+    r = np.sum((y[None, :] - c - m) ** 2, axis=1)
+    k = int(np.argmin(r))
+    return float(ps[k]) if 0 < k < len(ps) - 1 else math.nan
+
+
+def three_point_order(dxs: tuple[float, float, float], q: tuple[float, float, float]) -> float:
+    """Observed order p from three spacings dx1 > dx2 > dx3 and values q_i, assuming
+    q_i = q* + C dx_i^p: solves (q1 - q2) / (q2 - q3) = (dx1^p - dx2^p) / (dx2^p - dx3^p).
+    NaN if the differences change sign (not in the asymptotic range) or p is outside (0, 8]."""
+    from scipy.optimize import brentq
+
+    d1, d2, d3 = dxs
+    e12, e23 = q[0] - q[1], q[1] - q[2]
+    if e12 == 0 or e23 == 0 or (e12 > 0) != (e23 > 0):
+        return math.nan
+    ratio = e12 / e23
+
+    def g(p: float) -> float:
+        return (d1**p - d2**p) / (d2**p - d3**p) - ratio
+
+    lo, hi = 1e-3, 8.0
+    if g(lo) * g(hi) > 0:
+        return math.nan
+    return float(brentq(g, lo, hi))
+
+
+def off_design(orders: Mapping[str, tuple[float, float]], tol: float) -> list[str]:
+    """The keys of ``orders`` (name -> (design order, observed order)) whose observed order
+    misses the design order by more than ``tol``; a NaN order misses."""
+    return [m for m, (design, obs) in orders.items() if not abs(obs - design) <= tol]
