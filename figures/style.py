@@ -3,14 +3,14 @@ and atomic PNG + PDF output."""
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from numerics.support import atomic_open  # noqa: E402
 
 #: Okabe-Ito: distinguishable by colour-blind readers, and by lightness in grey
 COLORS = ("#000000", "#E69F00", "#56B4E9", "#009E73", "#0072B2", "#D55E00", "#CC79A7",
@@ -30,12 +30,6 @@ def new(*args, **kw):
         return plt.subplots(*args, **kw)
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 def save(fig, outdir: str | Path, name: str) -> list[Path]:
     """Write outdir/figures/<name>.png and .pdf atomically; close the figure."""
     folder = Path(outdir) / "figures"
@@ -44,15 +38,8 @@ def save(fig, outdir: str | Path, name: str) -> list[Path]:
     with plt.rc_context(RC):
         for ext in ("png", "pdf"):
             path = folder / f"{name}.{ext}"
-            fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=f".{ext}")
-            os.close(fd)
-            try:
-                fig.savefig(tmp, format=ext)
-                os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
-                os.replace(tmp, path)
-            except BaseException:
-                Path(tmp).unlink(missing_ok=True)
-                raise
+            with atomic_open(path, "wb") as fh:
+                fig.savefig(fh, format=ext)
             paths.append(path)
     plt.close(fig)
     return paths

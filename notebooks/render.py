@@ -118,19 +118,10 @@ def write_atomic(nb, target: Path) -> None:
     """Write `nb` to `target` through a temporary file in the same directory."""
     import nbformat
 
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}-", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            nbformat.write(nb, fh)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates it 0600; a report file is readable
-        os.replace(tmp, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+    from numerics.support import atomic_open
+
+    with atomic_open(target, "w") as fh:
+        nbformat.write(nb, fh)
 
 
 def render(sources: Sequence[Path], out: Path = DEFAULT_OUT, timeout: int = CELL_TIMEOUT_S,

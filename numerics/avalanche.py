@@ -77,6 +77,7 @@ import numba
 import numpy as np
 
 from numerics import avalanche_kernels as K
+from numerics.support import progress_bar
 
 SCHEMES = ("if-ssprk2", "if-euler", "euler")
 BOUNDARIES = ("inflow-outflow", "periodic")
@@ -429,7 +430,7 @@ class Simulator:
         targets = saves + ([t_end] if not saves or saves[-1] < t_end else [])
         snaps: list[State] = []
         mass_t, mass, outflow = [state.t], [self.mass(state)], [0.0]
-        bar = _progress_bar(t_end - state.t) if progress else None
+        bar = progress_bar(state.t, t_end, enabled=progress)
         t_start, n, cum, n_rejected = time.perf_counter(), 0, 0.0, 0
         pairs = None if callback is not None else [
             (np.empty_like(state.A), np.empty_like(state.h)) for _ in range(2)]
@@ -463,8 +464,7 @@ class Simulator:
                 mass_t.append(state.t)
                 mass.append(self.mass(state))
                 outflow.append(cum)
-                if bar is not None:
-                    bar.update(state.t - t_old)
+                bar.update(state.t - t_old)
                 if callback is not None:
                     callback(state)
                     rows = None
@@ -473,8 +473,7 @@ class Simulator:
                     rows = self._rates
             if target in saves:
                 snaps.append(State(state.t, state.A.copy(), state.h.copy()))
-        if bar is not None:
-            bar.close()
+        bar.close()
         return RunResult(np.array([s.t for s in snaps]), snaps, n, time.perf_counter() - t_start,
                          np.array(mass_t), np.array(mass), np.array(outflow), state, n_rejected)
 
@@ -494,13 +493,6 @@ class Simulator:
                                        f"down to {dt:.3g}") from err
                 dt *= 0.5
         raise AssertionError("unreachable")
-
-
-def _progress_bar(total: float):
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit="t", bar_format="{l_bar}{bar}| t {n:.1f}/{total:.1f} "
-                "[{elapsed}<{remaining}]")
 
 
 def lambda_of(h: np.ndarray | float, delta: np.ndarray | float) -> np.ndarray | float:

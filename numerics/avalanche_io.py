@@ -4,8 +4,10 @@ File format (both snapshots and checkpoints): one ``.npz`` written with ``np.sav
 with ``allow_pickle=False``. Arrays ``t`` (n,), ``A`` and ``h`` (n, ny, nx), float64, plus
 ``meta``: a 0-d unicode array holding a JSON object (parameters, grid, code version, run
 statistics). Every write goes to a temporary file in the target folder, is fsync'ed, and is
-moved into place with ``os.replace``, so a reader sees the old file or the new one, never a
-torn one. Loaders check shapes, dtypes and finiteness and refuse NaN/inf fields.
+moved into place with ``os.replace`` (:func:`numerics.support.atomic_savez`), so a reader
+sees the old file or the new one, never a torn one; non-finite numbers in ``meta`` follow
+:mod:`numerics.support.jsonio` (the strings "inf", "-inf", "nan", read back as floats).
+Loaders check shapes, dtypes and finiteness and refuse NaN/inf fields.
 
 Checkpoint/resume (``run_with_checkpoints``): the step sequence is a deterministic function of
 the state alone -- each step is ``dt = simulator.stable_dt(state)``, shortened to land exactly
@@ -21,11 +23,8 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import json
 import math
 import os
-import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -33,6 +32,8 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
+
+from .support import atomic_savez, dumps, jsonable, loads, progress_bar
 
 FORMAT = "avalanches-snapshots/1"
 CHECKPOINT_FORMAT = "avalanches-checkpoint/1"
@@ -81,28 +82,7 @@ class CheckpointMismatch(ValueError):
     """A checkpoint file exists but belongs to a different run (parameters, times, grid)."""
 
 
-# --------------------------------------------------------------------------- JSON helpers
-
-
-def jsonable(obj: Any) -> Any:
-    """Parameters (dataclasses, numpy scalars, tuples, paths) as plain JSON values."""
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {f.name: jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return repr(obj)
-    if isinstance(obj, (str, int, float, bool)) or obj is None:
-        return obj
-    if isinstance(obj, Path):
-        return str(obj)
-    return repr(obj)
+# --------------------------------------------------------------------------- metadata
 
 
 def run_metadata(params: Any, code_version: str, **extra: Any) -> dict:
@@ -121,38 +101,8 @@ def run_metadata(params: Any, code_version: str, **extra: Any) -> dict:
     return meta
 
 
-# --------------------------------------------------------------------------- atomic npz
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def atomic_savez(path: str | os.PathLike, **arrays: np.ndarray) -> Path:
-    """``np.savez`` to a temp file beside ``path``, fsync, then ``os.replace`` (atomic)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **arrays)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
-
-
 def _meta_array(meta: dict) -> np.ndarray:
-    return np.array(json.dumps(jsonable(meta), sort_keys=True, allow_nan=False))
+    return np.array(dumps(meta, sort_keys=True))
 
 
 def _check_fields(t: np.ndarray, A: np.ndarray, h: np.ndarray, where: str) -> None:
@@ -188,7 +138,7 @@ def _read_npz(path: Path, fmt: str) -> tuple[dict, dict[str, np.ndarray]]:
         data = {k: z[k] for k in z.files}
     if "meta" not in data:
         raise ValueError(f"{path}: not an avalanches file (no meta record)")
-    meta = json.loads(str(data.pop("meta")[()]))
+    meta = loads(str(data.pop("meta")[()]))
     if meta.get("format") != fmt:
         raise ValueError(f"{path}: format {meta.get('format')!r}, expected {fmt!r}")
     return meta, data
@@ -240,20 +190,10 @@ def _fingerprint(state: Any, t_end: float, save_at: Sequence[float], params: Any
                  scheme: Any = None) -> str:
     """Identifies a run: parameters, scheme, target times, grid shape (resume only the same
     run)."""
-    key = json.dumps({"params": jsonable(params), "scheme": jsonable(scheme),
-                      "t_end": float(t_end).hex(),
-                      "save_at": [float(s).hex() for s in save_at],
-                      "shape": list(np.shape(state.A))}, sort_keys=True)
+    key = dumps({"params": params, "scheme": scheme, "t_end": float(t_end).hex(),
+                 "save_at": [float(s).hex() for s in save_at],
+                 "shape": list(np.shape(state.A))}, sort_keys=True)
     return hashlib.sha256(key.encode()).hexdigest()[:16]
-
-
-def _progress_bar(enabled: bool | None, t0: float, t_end: float):
-    """tqdm over simulated time, on stderr; off unless asked and stderr is a terminal."""
-    from tqdm import tqdm
-
-    on = bool(enabled) and sys.stderr.isatty()
-    return tqdm(total=t_end, initial=t0, disable=not on, unit="t", file=sys.stderr,
-                bar_format="{l_bar}{bar}| t={n:.2f}/{total:.2f} [{elapsed}<{remaining}]")
 
 
 @dataclass
@@ -404,7 +344,8 @@ def _advance(simulator, state, t_end, pending, loop, ckpt, fp, every_steps, ever
     targets = sorted(set(pending) | {float(t_end)})
     last_ckpt, t_start = time.monotonic(), time.monotonic()
     wall0 = loop.wall_s
-    with _progress_bar(progress, float(state.t), float(t_end)) as bar:
+    # a bar only where asked and stderr is a terminal
+    with progress_bar(state.t, t_end, enabled=None if progress else False) as bar:
         try:
             for target in targets:
                 while float(state.t) < target:

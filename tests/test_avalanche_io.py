@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from numerics import avalanche_io as aio
+from numerics.support import umask
 
 # --------------------------------------------------------------------------- stand-in core
 
@@ -155,7 +156,7 @@ def test_atomic_write_keeps_old_file_when_writing_fails(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="disk full"):
         aio.save_snapshots(path, _snaps(n=2))
     assert path.read_bytes() == before
-    assert path.stat().st_mode & 0o777 == 0o666 & ~aio._umask()  # usual mode, not mkstemp's
+    assert path.stat().st_mode & 0o777 == 0o666 & ~umask()  # usual mode, not mkstemp's
     assert [q.name for q in tmp_path.iterdir()] == ["run.npz"]  # temp file removed
 
 

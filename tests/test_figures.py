@@ -32,10 +32,12 @@ def test_geometry_data_is_the_inclined_layer():
 
 
 def test_geometry_alone_writes_png_and_pdf_without_simulators(tmp_path):
-    """One named figure runs only its own dependencies: Fig. 1 imports no simulator."""
+    """One named figure runs only its own dependencies: Fig. 1 imports no simulator (of
+    numerics only the shared helpers, numerics.support, for the atomic save)."""
     code = ("import sys; from figures import registry as F; "
             f"F.make(['geometry'], {str(tmp_path)!r}); "
-            "bad = [m for m in ('numba', 'numerics', 'verification') if m in sys.modules]; "
+            "bad = [m for m in sys.modules if m.split('.')[0] in ('numba', 'verification') "
+            "or m.startswith('numerics.') and not m.startswith('numerics.support')]; "
             "assert not bad, bad")
     subprocess.run([sys.executable, "-c", code], check=True)
     paths = [tmp_path / "figures" / f"fig1-geometry.{e}" for e in ("png", "pdf")]

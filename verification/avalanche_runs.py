@@ -24,7 +24,8 @@ carries a hash of the spec and of :func:`simulator_version` -- the source of the
 its kernels, the diagnostics and this module -- so a change of any of them recomputes, and a
 commit that touches none of them (a figure, the README) reuses. Folder: ``$AVALANCHES_CACHE``
 or ``.cache/avalanche-runs`` in the project root. Writes are atomic
-(:func:`numerics.avalanche_io.atomic_savez`).
+(:func:`numerics.support.atomic_savez`); non-finite diagnostics are stored as "inf", "-inf"
+or "nan" (:mod:`numerics.support.jsonio`) and read back as floats.
 
 Checkpoints. A run longer than one diagnostic interval writes ``<name>.ckpt.npz`` (state,
 rows, kept fields) after each interval when at least ``checkpoint_seconds`` of wall time have
@@ -49,6 +50,7 @@ import numpy as np
 from numerics import avalanche as av
 from numerics import avalanche_diagnostics as dg
 from numerics import avalanche_io as aio
+from numerics.support import atomic_savez, dumps, loads, progress_bar
 
 from .version import code_version
 
@@ -214,12 +216,11 @@ def run(spec: RunSpec, progress: bool | None = None, refresh: bool = False,
         rows, kept = [diagnose(state, p)], _keep(state, spec, [])
         stats = {"n_steps": 0, "wall_s": 0.0, "n_rejected": 0, "mass0": sim.mass(state),
                  "outflow": 0.0}
-    bar = _bar(progress, state.t, spec.t_end, spec.name)
+    bar = progress_bar(state.t, spec.t_end, desc=spec.name, enabled=progress)
     last = time.monotonic()
     for target in [t for t in spec.times() if t > state.t]:
         res = sim.run(state, target)
-        if bar is not None:
-            bar.update(target - state.t)
+        bar.update(target - state.t)
         state = res.final
         stats["n_steps"] += res.n_steps
         stats["wall_s"] += res.wall_time
@@ -230,8 +231,7 @@ def run(spec: RunSpec, progress: bool | None = None, refresh: bool = False,
         if time.monotonic() - last >= checkpoint_seconds and target < spec.t_end:
             _write(ckpt, spec, state, rows, kept, stats, final=False)
             last = time.monotonic()
-    if bar is not None:
-        bar.close()
+    bar.close()
     stats["mass"] = sim.mass(state)
     stats["mass_budget_error"] = abs(stats["mass"] + stats["outflow"] - stats["mass0"]) / \
         stats["mass0"]
@@ -256,16 +256,16 @@ def _write(path: Path, spec: RunSpec, state: av.State, rows: list, kept: list, s
     arrays = {"t": np.array([k[0] for k in kept], dtype=float),
               "A": np.array([k[1] for k in kept], dtype=float).reshape(shape),
               "h": np.array([k[2] for k in kept], dtype=float).reshape(shape),
-              "meta": np.array(json.dumps(aio.jsonable(meta), allow_nan=False))}
+              "meta": np.array(dumps(meta))}
     if not final:
         arrays.update(state_A=state.A, state_h=state.h, state_t=np.array(state.t))
-    aio.atomic_savez(path, **arrays)
+    atomic_savez(path, **arrays)
 
 
 def _read(path: Path) -> tuple[dict, dict]:
     with np.load(path, allow_pickle=False) as z:
         arrays = {k: z[k] for k in z.files}
-    meta = json.loads(str(arrays.pop("meta")))
+    meta = loads(str(arrays.pop("meta")))
     if meta.get("format") != FORMAT:
         raise ValueError(f"{path} is not a cached run ({meta.get('format')!r})")
     return meta, arrays
@@ -289,15 +289,6 @@ def _resume(ckpt: Path, spec: RunSpec):
     state = av.State(float(arr["state_t"]), arr["state_A"], arr["state_h"])
     kept = [(float(t), a, h) for t, a, h in zip(arr["t"], arr["A"], arr["h"], strict=True)]
     return state, meta["rows"], kept, meta["stats"]
-
-
-def _bar(progress: bool, t0: float, t_end: float, name: str):
-    if not progress:
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=t_end, initial=t0, desc=name, unit="t",
-                bar_format="{l_bar}{bar}| t {n:.0f}/{total:.0f} [{elapsed}<{remaining}]")
 
 
 def _worker(spec: RunSpec) -> str:

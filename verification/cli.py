@@ -10,7 +10,6 @@ simulations and figures.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 
@@ -84,14 +83,14 @@ def _real_text(text: str) -> str:
 
 
 def _cmd_theory(args: argparse.Namespace) -> int:
-    from .registry import _jsonable
+    from numerics.support import dumps
 
     try:
         out = args.theory_fn(args)
     except ValueError as exc:
         print(f"avalanches theory {args.quantity}: {exc}", file=sys.stderr)
         return 2
-    print(json.dumps(_jsonable(out), indent=2))
+    print(dumps(out, indent=2))
     return 0
 
 
@@ -112,7 +111,7 @@ def _cmd_figures(args: argparse.Namespace) -> int:
         return 2
     index = Path(args.report) / "index.md"
     if index.exists():  # show each figure under the claims it supports
-        from .report import atomic_write_text
+        from numerics.support import atomic_write_text
 
         atomic_write_text(index, F.link_figures(index.read_text(encoding="utf-8"), made,
                                                 Path(args.report)))

@@ -28,6 +28,8 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
+from numerics.support import jsonable
+
 Verdict = Literal["confirmed", "refined", "refuted", "open"]
 Kind = Literal["symbolic", "numeric", "simulation"]
 VERDICTS = ("confirmed", "refined", "refuted", "open")
@@ -105,7 +107,7 @@ class Entry:
     irrefutable: str = ""
 
     def to_json(self) -> dict[str, Any]:
-        return _jsonable(asdict(self))
+        return jsonable(asdict(self))
 
 
 REGISTRY: dict[str, Claim] = {}
@@ -275,29 +277,3 @@ def run(only: list[str] | None = None,
             progress(i)
         entries.append(run_claim(reg[i]))
     return entries
-
-
-def _jsonable(v: Any) -> Any:
-    """Turn numpy/mpmath/sympy scalars and containers into plain JSON values."""
-    if isinstance(v, dict):
-        return {str(k): _jsonable(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_jsonable(x) for x in v]
-    if v is None or isinstance(v, bool | str | int):
-        return v
-    if isinstance(v, float):
-        return v if math.isfinite(v) else str(v)
-    try:  # numpy scalar / array
-        import numpy as np
-
-        if isinstance(v, np.ndarray):
-            return _jsonable(v.tolist())
-        if isinstance(v, np.generic):
-            return _jsonable(v.item())
-    except ImportError:  # pragma: no cover
-        pass
-    try:
-        f = float(v)
-        return f if math.isfinite(f) else str(f)
-    except (TypeError, ValueError):
-        return str(v)

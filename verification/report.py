@@ -3,27 +3,13 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections import Counter
 from pathlib import Path
 
+from numerics.support import atomic_write_json, atomic_write_text
+
 from .registry import Entry
 from .version import code_version
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write through a temporary file and rename, so a reader never sees half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _fmt(v) -> str:
@@ -86,7 +72,7 @@ def write_report(entries: list[Entry], outdir: str | Path = "report") -> tuple[P
 
     out = Path(outdir)
     js, md = out / "claims.json", out / "index.md"
-    atomic_write_text(js, json.dumps([e.to_json() for e in entries], indent=2) + "\n")
+    atomic_write_json(js, [e.to_json() for e in entries], indent=2)
     plots = plot_entries(entries, out)
     atomic_write_text(md, markdown(entries, [p.relative_to(out) for p in plots]))
     return js, md
