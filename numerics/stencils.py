@@ -49,6 +49,7 @@ import scipy.sparse as sps
 from scipy.sparse.linalg import LinearOperator, eigs, splu
 
 from .grids import BC, Grid1D, Grid2D, dirichlet, neumann
+from .support import pairwise_orders
 
 _DENSE_EIG_MAX = 400  # largest grid whose spectrum spectral_radius computes densely
 _MAX_SHIFTS = 8  # factorisations of A - c B kept per operator (steppers use few distinct c)
@@ -503,11 +504,11 @@ class ConvergenceTable:
 
     @property
     def apply_order(self) -> tuple[float, ...]:
-        return observed_orders(self.dx, self.apply_error)
+        return pairwise_orders(self.dx, self.apply_error)
 
     @property
     def solve_order(self) -> tuple[float, ...]:
-        return observed_orders(self.dx, self.solve_error)
+        return pairwise_orders(self.dx, self.solve_error)
 
     def format(self) -> str:
         head = (f"{self.scheme} on {self.bc_case}: design order {self.design_order} "
@@ -529,12 +530,6 @@ def _backward_error(M, u: np.ndarray, b: np.ndarray) -> float:
     """Normwise backward error of u as a solution of M u = b (max norms)."""
     norm_M = float(abs(M).sum(axis=1).max())
     return float(np.max(np.abs(M @ u - b)) / (norm_M * np.max(np.abs(u)) + np.max(np.abs(b))))
-
-
-def observed_orders(dx, err) -> tuple[float, ...]:
-    """log(e_i / e_{i+1}) / log(dx_i / dx_{i+1}) for successive resolutions."""
-    dx, err = np.asarray(dx, float), np.asarray(err, float)
-    return tuple(float(o) for o in np.log(err[:-1] / err[1:]) / np.log(dx[:-1] / dx[1:]))
 
 
 def convergence_table(scheme: str | Scheme, bc_case: str, ns) -> ConvergenceTable:

@@ -46,13 +46,12 @@ import numpy as np
 import pytest
 
 from numerics.avalanche import TriggerSpec
+from numerics.support import corrected_order, pairwise_orders
 from verification.avalanche_convergence import (
     ConvergenceSetup,
     block_mean,
     convergence_evidence,
     convergence_study,
-    corrected_order,
-    local_orders,
 )
 
 REDUCED = ConvergenceSetup(Lx=24.0, Ly=12.0, spacings=(1.0, 0.5, 0.25), ref_spacing=0.125,
@@ -115,7 +114,7 @@ def test_block_mean_and_orders_helpers():
     dxs = [1.0, 0.5, 0.25]
     errs = [3.0 * (d**2 - 0.125**2) for d in dxs]
     assert corrected_order(dxs, errs, 0.125) == pytest.approx(2.0, abs=1e-3)
-    assert local_orders(dxs, [d**1.5 for d in dxs]) == pytest.approx([1.5, 1.5])
+    assert pairwise_orders(dxs, [d**1.5 for d in dxs]) == pytest.approx((1.5, 1.5))
 
 
 def test_setup_validation():

@@ -13,14 +13,6 @@ from numerics import avalanche as av
 from verification import avalanche_studies as st
 
 
-def test_observed_order_recovers_design_order():
-    dxs = (1.0, 0.5, 1 / 3)
-    for p in (1.0, 2.0):
-        q = tuple(3.0 + 0.7 * d**p for d in dxs)
-        assert st.observed_order(dxs, q) == pytest.approx(p, rel=1e-8)
-    assert math.isnan(st.observed_order(dxs, (1.0, 2.0, 1.5)))  # non-monotone
-
-
 def test_h_bump_trigger_adds_the_gaussian_mass():
     base = st.Case("A", Lx=80.0, Ly=40.0, dx=0.5)
     bumped = st.Case("A", Lx=80.0, Ly=40.0, dx=0.5, dh=1.5, wh=4.0)

@@ -25,9 +25,9 @@ from numerics.stencils import (
     compact_laplacian,
     compact_scheme,
     convergence_table,
-    observed_orders,
     taylor_closure,
 )
+from numerics.support import pairwise_orders
 
 EPS = np.finfo(float).eps
 TOL_ORDER = 0.2  # the project's tolerance on observed against design order
@@ -141,7 +141,7 @@ def test_convergence_table_formats_and_validates():
     text = t.format()
     assert "compact-4 on periodic: design order 4" in text and len(text.splitlines()) == 6
     assert str(t) == text and len(t.solve_order) == 3
-    assert observed_orders([1.0, 0.5], [1.0, 0.0625]) == pytest.approx((4.0,))
+    assert pairwise_orders([1.0, 0.5], [1.0, 0.0625]) == pytest.approx((4.0,))
     with pytest.raises(ValueError, match="bc_case"):
         convergence_table("spectral", "periodic", (16, 32))
 
@@ -275,8 +275,8 @@ def test_laplacian2d_observed_order(scheme):
         e_solve.append(np.abs(lap.shifted_solve(c, U - c * W) - U).max())
     design = lap.order
     local = 1 if scheme == "central" else 4  # the central O(dx) Neumann row in z
-    assert np.all(np.abs(np.array(observed_orders(dx, e_solve)) - design) <= TOL_ORDER)
-    assert np.all(np.abs(np.array(observed_orders(dx, e_apply)) - local) <= TOL_ORDER)
+    assert np.all(np.abs(np.array(pairwise_orders(dx, e_solve)) - design) <= TOL_ORDER)
+    assert np.all(np.abs(np.array(pairwise_orders(dx, e_apply)) - local) <= TOL_ORDER)
 
 
 # --- benchmarks (pytest-benchmark; run with make bench) -------------------------------------

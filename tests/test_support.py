@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -161,3 +162,17 @@ def test_off_design_names_the_misses_and_nan():
     orders = {"a": (2.0, 1.9), "b": (2.0, 1.7), "c": (1.0, math.nan), "d": (4.0, 4.15)}
     assert S.off_design(orders, 0.2) == ["b", "c"]
 
+
+def test_no_module_keeps_its_own_copy():
+    """The helpers have one home: no other source writes through mkstemp or fits orders with
+    its own polyfit of logs (tests excepted)."""
+    root = Path(__file__).resolve().parents[1]
+    for folder in ("numerics", "verification", "figures", "notebooks"):
+        for path in (root / folder).rglob("*.py"):
+            if "support" in path.parts:
+                continue
+            text = path.read_text()
+            assert "mkstemp(" not in text and "os.replace(" not in text, path
+            assert "polyfit(np.log(" not in text, path
+            assert "from tqdm" not in text, path
+    assert os.path.isdir(root / "numerics" / "support")

@@ -37,8 +37,9 @@ least-squares slope of log error against log dx over all four spacings. The refe
 error is in every measured error: for the same scheme (if-ssprk2, order 2) the measured error
 is about C (dx^2 - dx_ref^2), which makes the plain slope over dx = 1 ... 1/6 about 0.15 too
 high; the summary therefore also gives the reference-corrected fit of C (dx^p - dx_ref^p)
-(:func:`corrected_order`). For the first-order schemes the reference's error (second order,
-C' dx_ref^2) is small against their C dx and not of the same form, so no correction applies.
+(:func:`numerics.support.corrected_order`). For the first-order schemes the reference's error
+(second order, C' dx_ref^2) is small against their C dx and not of the same form, so no
+correction applies.
 
 Smoothness (measured, ``summary["smoothness"]``): max |h_x| of the reference against that of
 the finest if-ssprk2 grid. The pile-up at the front steepens into a shock of
@@ -100,6 +101,7 @@ from numerics.avalanche import (
     TriggerSpec,
     initial_state,
 )
+from numerics.support import corrected_order, pairwise_orders
 
 from .work_precision import MethodRuns, Run, Study
 
@@ -213,26 +215,6 @@ def l1_error(u: np.ndarray, u_ref: np.ndarray, f: int) -> float:
 def max_hx(h: np.ndarray, dx: float) -> float:
     """max |h_x| (x differences of neighbouring cells over dx): the steepness of the front."""
     return float(np.max(np.abs(np.diff(h, axis=1)))) / dx
-
-
-def local_orders(dxs: list[float], errs: list[float]) -> list[float]:
-    """log(e_k / e_{k+1}) / log(dx_k / dx_{k+1}) for successive spacings."""
-    return [float(math.log(errs[k] / errs[k + 1]) / math.log(dxs[k] / dxs[k + 1]))
-            for k in range(len(dxs) - 1)]
-
-
-def corrected_order(dxs: list[float], errs: list[float], dx_ref: float) -> float:
-    """p of errs ~ C (dx^p - dx_ref^p), least squares in log over p in [0.3, 4] (step 1e-3):
-    the order against a reference of the same scheme, whose own error C dx_ref^p is in every
-    measured error (a plain log-log slope would be too high)."""
-    x = np.asarray(dxs, float)
-    y = np.log(np.asarray(errs, float))
-    ps = np.arange(0.3, 4.0 + 5e-4, 1e-3)
-    m = np.log(x[None, :] ** ps[:, None] - dx_ref ** ps[:, None])
-    c = np.mean(y[None, :] - m, axis=1, keepdims=True)
-    r = np.sum((y[None, :] - c - m) ** 2, axis=1)
-    k = int(np.argmin(r))
-    return float(ps[k]) if 0 < k < len(ps) - 1 else math.nan  # at an end: no fit in range
 
 
 def run_trajectory(params: AvalancheParams, scheme: str, times: tuple[float, ...],
@@ -361,7 +343,7 @@ def _orders_of(st: Study, su: ConvergenceSetup) -> dict:
         dxs = [r.resolution for r in mr.runs]
         errs = [r.error for r in mr.runs]
         row = {"design": mr.design_order, "observed": mr.observed_order(st.error_floor),
-               "local": local_orders(dxs, errs), "errors": errs}
+               "local": list(pairwise_orders(dxs, errs)), "errors": errs}
         if scheme == su.ref_scheme:
             row["ref_corrected"] = corrected_order(dxs, errs, su.ref_spacing)
         out[scheme] = row

@@ -48,9 +48,9 @@ upper (uphill) / lower (downhill) x edges of A > A_TOL, trigger at x_t = Lx/4; r
 2. Resolution. 100 x 50 domain, t = 10 and 20, default trigger, dx = 1, 1/2, 1/3: every
    quantity agrees within 7.5 % between dx = 1 and 1/3 (A max 5-7.5 % at point A, 0.2-0.4 % at
    B; edges 0.1-3 %; max h - h0 2-6 %; trace area 0.5-1 %). Observed orders
-   (:func:`observed_order`): the downhill edge (a shock of h_t + (alpha h^3 A)_x = 0) 0.6-0.7,
-   uphill edge and B's A max 1.7-2.6; point A's A max at t = 20 is not in the asymptotic range
-   (p = 0.23).
+   (:func:`numerics.support.three_point_order`): the downhill edge (a shock of
+   h_t + (alpha h^3 A)_x = 0) 0.6-0.7, uphill edge and B's A max 1.7-2.6; point A's A max at
+   t = 20 is not in the asymptotic range (p = 0.23).
    Longer, 200 x 100, dx = 1, 1/2, 1/3: point A at t = 100: A max 0.148/0.168/0.179 (p = 0.14,
    not asymptotic), lo 130.7/135.2/137.2 (p = 0.40, Richardson estimate 149), up 95.3/97.0/97.8,
    max h - h0 5.62/5.89/5.97 (p = 1.3), trace 260 at all three; point B at t = 60: A max
@@ -85,11 +85,8 @@ upper (uphill) / lower (downhill) x edges of A > A_TOL, trigger at x_t = Lx/4; r
 
 from __future__ import annotations
 
-import json
 import math
-import os
 import sys
-import tempfile
 import warnings
 from dataclasses import asdict, dataclass, field
 
@@ -97,6 +94,7 @@ import numpy as np
 
 from numerics import avalanche as av
 from numerics import avalanche_diagnostics as dg
+from numerics.support import atomic_write_json
 
 A_TOL = 0.02
 POINTS = {"A": av.AvalancheParams.point_A, "B": av.AvalancheParams.point_B}
@@ -145,12 +143,8 @@ class CaseResult:
     n_steps: int = 0
 
     def as_dict(self) -> dict:
-        """JSON-ready dict (NaN -> None)."""
-        d = asdict(self)
-        for k, v in d.items():
-            if isinstance(v, list):
-                d[k] = [None if (isinstance(x, float) and math.isnan(x)) else x for x in v]
-        return d
+        """The fields as a dict (written by :func:`write_json`, NaN as "nan")."""
+        return asdict(self)
 
 
 def triggered_state(case: Case) -> av.State:
@@ -225,27 +219,6 @@ def paper_cases(dxs: tuple[float, ...] = (1.0, 0.5)) -> list[Case]:
             + [Case("B", dx=dx, Lx=400.0, Ly=200.0, t_end=180.0, n_snap=9) for dx in dxs])
 
 
-def observed_order(dxs: tuple[float, float, float], q: tuple[float, float, float]) -> float:
-    """Observed order p from three spacings dx1 > dx2 > dx3 and values q_i, assuming
-    q_i = q* + C dx_i^p: solves (q1 - q2) / (q2 - q3) = (dx1^p - dx2^p) / (dx2^p - dx3^p).
-    NaN if the differences change sign (not in the asymptotic range) or p is outside (0, 8]."""
-    from scipy.optimize import brentq
-
-    d1, d2, d3 = dxs
-    e12, e23 = q[0] - q[1], q[1] - q[2]
-    if e12 == 0 or e23 == 0 or (e12 > 0) != (e23 > 0):
-        return math.nan
-    ratio = e12 / e23
-
-    def g(p: float) -> float:
-        return (d1**p - d2**p) / (d2**p - d3**p) - ratio
-
-    lo, hi = 1e-3, 8.0
-    if g(lo) * g(hi) > 0:
-        return math.nan
-    return float(brentq(g, lo, hi))
-
-
 def format_row(r: CaseResult) -> str:
     """One table line: case, then per-snapshot A max / edges / area / dh and the class."""
     c = r.case
@@ -268,11 +241,7 @@ def write_json(path: str, results: list[CaseResult]) -> None:
 
     payload = {"code_version": code_version(), "a_tol": A_TOL,
                "runs": [r.as_dict() for r in results]}
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(payload, fh, indent=1)
-    os.replace(tmp, path)
+    atomic_write_json(path, payload, indent=1)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
+from numerics.support import observed_order, off_design
 
 
 @dataclass
@@ -34,11 +34,8 @@ class MethodRuns:
     def observed_order(self, floor: float = 0.0) -> float:
         """Slope of log(error) vs log(resolution), over runs whose error is above ``floor``
         (errors at the reference's accuracy or round-off carry no order information)."""
-        pts = [(r.resolution, r.error) for r in self.runs if r.error > floor and r.error > 0]
-        if len(pts) < 2:
-            return math.nan
-        x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
-        return float(np.polyfit(x, y, 1)[0])
+        return observed_order([r.resolution for r in self.runs], [r.error for r in self.runs],
+                              floor)
 
 
 @dataclass
@@ -70,7 +67,7 @@ class Study:
                 for m, r in self.methods.items()}
 
     def orders_match(self, tol: float = 0.2) -> bool:
-        return all(abs(obs - des) <= tol for des, obs in self.orders().values())
+        return not off_design(self.orders(), tol)
 
     def to_json(self) -> dict:
         return {

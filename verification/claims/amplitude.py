@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
+from numerics.support import loglog_slope
 from theory import amplitude as am
 from theory import flow, mass
 from theory.mass import K
@@ -96,8 +97,7 @@ def _same(a: sp.Expr, b: sp.Expr) -> bool:
 
 def _log_slope(xs, ys) -> float:
     """Least-squares slope of log|y| against log x."""
-    return float(np.polyfit(np.log(np.asarray(xs, float)),
-                            np.log(np.abs(np.asarray(ys, float))), 1)[0])
+    return loglog_slope(np.asarray(xs, float), np.abs(np.asarray(ys, float)))
 
 
 # ---------------------------------------------------------------------------- Eq. (12)

@@ -40,6 +40,7 @@ import sympy as sp
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import brentq
 
+from numerics.support import loglog_slope
 from theory import chute_stability, flow, stationary
 from theory import flow_scalings as fs
 from theory.front import front_profile
@@ -146,7 +147,7 @@ def _fit_onset(dH: np.ndarray, dV: np.ndarray, p_exact: float, q: float) -> dict
     fit in dH^q is made quadratic (the neglected next term).
     """
     lx, ly = np.log(dH), np.log(dV)
-    p_fit = float(np.polyfit(lx, ly, 1)[0])
+    p_fit = loglog_slope(dH, dV)
     local = np.diff(ly) / np.diff(lx)
     mid = np.sqrt(dH[1:] * dH[:-1]) ** q
     coef, cov = np.polyfit(mid, local, 1, cov=True)
@@ -326,7 +327,7 @@ def _large_h_case(d: float) -> dict:
         res.append((s.J / s.h - v_series) / (s.J / s.h))
         hs.append(s.h)
     res = np.array(res)
-    slope = float(np.polyfit(np.log(r0s), np.log(np.abs(res)), 1)[0])
+    slope = loglog_slope(r0s, np.abs(res))
     hh = np.array(LARGE_H)
     n = np.asarray(fs.local_exponent(hh, d))
     n_inf, n_err = extrapolate_exponent(hh, n)
@@ -361,8 +362,7 @@ def _crossover_row(d: float) -> dict:
 
     def expo(inc):
         return lambda xx: np.asarray(fs.local_exponent(xx * br.h_s, d, increment=inc))
-    n_eff = float(np.polyfit(np.log(N_EFF_X), np.log(fs.mean_velocity(N_EFF_X * br.h_s, d)),
-                             1)[0])
+    n_eff = loglog_slope(N_EFF_X, fs.mean_velocity(N_EFF_X * br.h_s, d))
     return {"delta": d, "h_s": br.h_s, "min_local_exponent": float(n.min()),
             "local_exponent_decreasing": bool(np.all(np.diff(n) < 0)),
             "x_of_min": float(x[np.argmax(-n)]),
@@ -564,7 +564,7 @@ def _pouliquen_curves(prefactor) -> dict:
         curves[d] = prefactor(d) * fs.mean_velocity(hh, d) / np.sqrt(hh)  # vbar/sqrt(g h), g=1
     Y = np.array(list(curves.values()))
     spread = Y.max(axis=0) / Y.min(axis=0)
-    slopes = {d: float(np.polyfit(np.log(_X), np.log(y), 1)[0]) for d, y in curves.items()}
+    slopes = {d: loglog_slope(_X, y) for d, y in curves.items()}
     beta_fit = {d: float(np.dot(y, _X) / np.dot(_X, _X)) for d, y in curves.items()}
     lin_dev = {d: float(np.max(np.abs(y / (beta_fit[d] * _X) - 1))) for d, y in curves.items()}
     return {"spread_max_over_min": spread.tolist(), "spread_min": float(spread.min()),

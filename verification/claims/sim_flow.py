@@ -52,6 +52,7 @@ from numerics import continuation as cont
 from numerics import rho_equation as rhoeq
 from numerics.continuation import ChuteBVP, _bordered, _newton
 from numerics.stencils import central_laplacian, compact_laplacian
+from numerics.support import loglog_slope, off_design
 from theory import flow, stationary
 from theory import flow_scalings as fs
 
@@ -306,8 +307,8 @@ def _all_consistent(detail: dict) -> bool:
 
 def _order_failures(orders: dict, what: str) -> list[str]:
     """Methods whose observed order misses the design order by more than ORDER_TOL."""
-    return [f"{what} {m}: observed order {o:.2f}, design {d:g}" for m, (d, o) in orders.items()
-            if not abs(o - d) <= ORDER_TOL]
+    return [f"{what} {m}: observed order {orders[m][1]:.2f}, design {orders[m][0]:g}"
+            for m in off_design(orders, ORDER_TOL)]
 
 
 def _richardson_pairs(series: dict) -> list[tuple[float, float]]:
@@ -687,7 +688,7 @@ def onset_case(delta: float, n: int = 200, scheme: str = "compact") -> dict:
     ref = fs.fold_scaling(delta)
     return {"delta": delta, "h_s": hs, "vbar_s": vs, "vbar_s_theory": ref.vbar_s,
             "C_theory": ref.coefficient, "dh_over_hs": ((H_ - hs) / hs).tolist(),
-            "exponent_of_vbar": float(np.polyfit(np.log(H_ - hs), np.log(V_), 1)[0]),
+            "exponent_of_vbar": loglog_slope(H_ - hs, V_),
             "p_vbar_extrapolated": fit_v["p_extrapolated"], "p_vbar_error": fit_v["p_error"],
             **fit}
 
@@ -1055,7 +1056,7 @@ def measure_sim_pouliquen(study_kw: dict | None = None) -> SimCollapseMeasuremen
     curves = {float(d): np.array(v) for d, v in det["compact"]["curves_finest"].items()}
     spread_const = _spread(curves)
     spread_var = _spread({d: sin_varphi(d) * v for d, v in curves.items()})
-    slopes = {d: float(np.polyfit(np.log(x), np.log(v), 1)[0]) for d, v in curves.items()}
+    slopes = {d: loglog_slope(x, v) for d, v in curves.items()}
     return SimCollapseMeasurement(
         tuple(det["x"]), tuple(det["deltas"]), tuple(spread_const.tolist()),
         tuple(spread_var.tolist()), slopes, tuple(det["spread_exact"]), st.orders(),

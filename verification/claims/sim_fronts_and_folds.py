@@ -29,6 +29,7 @@ from numerics import rho_equation as rhoeq
 from numerics.grids import Grid1D, dirichlet, neumann
 from numerics.stencils import central_laplacian, compact_laplacian
 from numerics.steppers import RK4, integrate, rho_equation
+from numerics.support import loglog_slope, off_design
 from theory import front
 from theory.symbols import delta as delta_symbol
 
@@ -726,7 +727,7 @@ def judge_branch_sim(m: BranchSimMeasurement) -> Outcome:
     none = [(d, round(c["h"], 4)) for d, c in cells if c["states"] == 0]
     many = [(d, round(c["h"], 4), c["states"]) for d, c in cells if c["states"] >= 2]
     stable_unique = all(c["stable"] == 1 for _, c in cells if c["states"] >= 1)
-    th_ok = all(abs(o - p) <= ORDER_TOL for p, o in m.threshold_orders.values())
+    th_ok = not off_design(m.threshold_orders, ORDER_TOL)
     orders = ", ".join(f"{k} {o:.2f}/{p}" for k, (p, o) in m.threshold_orders.items())
     table = "; ".join(
         f"delta = {r['delta']} (h_s = {r['h_s']:.5f}, h_c = {r['h_c']:.5f}, folds "
@@ -851,7 +852,7 @@ def judge_large_delta_sim(m: LargeDeltaSimMeasurement) -> Outcome:
         est = abs(hf - hc_) / ((nf / nc) ** SCHEMES["compact"][1] - 1.0)
         tol = RICHARDSON_SAFETY * est / r["h_c"] + MEETS_FLOOR
         a, dev = np.array(r["shape"]).T
-        q = float(np.polyfit(np.log(a), np.log(dev), 1)[0]) if np.all(dev > 0) else math.inf
+        q = loglog_slope(a, dev) if np.all(dev > 0) else math.inf
         rows.append({"delta": r["delta"], "h_min": hf, "h_c": r["h_c"],
                      "h_s_theory": r["h_s_theory"], "folds": r["grids"][-1]["folds"],
                      "gap_hc": abs(hf - r["h_c"]) / r["h_c"],
@@ -865,7 +866,7 @@ def judge_large_delta_sim(m: LargeDeltaSimMeasurement) -> Outcome:
     bind = _binding(checks)
     failed = [c["what"] for c in checks if c["error"] > c["tolerance"]]
     bad_shape = [r["delta"] for r in rows if not r["shape_order"] >= SHAPE_ORDER_MIN]
-    orders_ok = all(abs(o - p) <= ORDER_TOL for p, o in m.study_orders.values())
+    orders_ok = not off_design(m.study_orders, ORDER_TOL)
     table = "; ".join(
         f"delta = {r['delta']}: folds {[round(f, 6) for f in r['folds']]}, h_min = "
         f"{r['h_min']:.10f}, h_c = {r['h_c']:.10f}, theory h_s = {r['h_s_theory']:.10f} "

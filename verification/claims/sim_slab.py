@@ -56,6 +56,7 @@ from scipy.optimize import brentq
 
 from numerics import chute_slab as slab
 from numerics.stencils import compact_laplacian
+from numerics.support import loglog_slope, off_design
 from theory import amplitude as am
 from theory.symbols import delta as d_sym
 
@@ -277,8 +278,7 @@ def measure_slab_fronts(deltas=DELTAS, alphas=(ALPHA_SPREAD, ALPHA_SHRINK),
 
 def _series_exponent(rows) -> float:
     """Least-squares slope of log|Delta| against log(2 - delta)."""
-    s = np.log([2.0 - r["delta"] for r in rows])
-    return float(np.polyfit(s, np.log([abs(r["Delta"]) for r in rows]), 1)[0])
+    return loglog_slope([2.0 - r["delta"] for r in rows], [abs(r["Delta"]) for r in rows])
 
 
 def resolved(r: dict) -> bool:
@@ -293,7 +293,7 @@ def _sign_resolved(r: dict) -> bool:
 def judge_facts(m: SlabMeasurement) -> dict:
     """The facts the verdict is decided on (pure: from the measured rows and orders)."""
     rows = m.rows
-    orders_ok = all(abs(obs - des) <= ORDER_TOL for des, obs in m.orders.values())
+    orders_ok = not off_design(m.orders, ORDER_TOL)
     energy_ok = all(r["energy_vs_fit"] <= ENERGY_FACTOR * r["error"] for r in rows)
     opposite = [r for r in rows if _sign_resolved(r) and np.sign(r["v_slab"]) != np.sign(
         r["v_AE"])]
