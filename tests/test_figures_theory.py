@@ -91,12 +91,13 @@ def _written(paths: list[Path], stem: str) -> None:
 
 
 def test_modules_register_and_import_without_numba():
-    """Importing the figure modules pulls in no simulator: each imports what it needs when
-    its data are computed."""
+    """Importing the figure modules pulls in no simulator (only numerics.support, for the
+    atomic save): each imports what it needs when its data are computed."""
     code = ("import sys\n"
             "import figures.stability_diagram, figures.front_speed, figures.hs_curves, "
             "figures.flow_profiles\n"
-            "bad = [m for m in ('numba', 'numerics', 'verification') if m in sys.modules]\n"
+            "bad = [m for m in sys.modules if m == 'numba' or m.startswith('verification')\n"
+            "       or (m.startswith('numerics.') and not m.startswith('numerics.support'))]\n"
             "assert not bad, bad\n")
     subprocess.run([sys.executable, "-c", code], check=True)
     mine = {"stability-diagram": "A-h runs", "front-speed": "rho simulator",
