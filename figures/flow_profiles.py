@@ -14,7 +14,7 @@
   vbar - vbar_s between exponents 1/2 and 2 (the paper's explanation of Pouliquen's 3/2).
 * ``pouliquen``: Pouliquen's normalisation vbar/sqrt(g h) against h/h_s for several delta, as
   the pouliquen-collapse claim computes it
-  (:func:`verification.claims.scalings._pouliquen_curves`, with sin(varphi) from
+  (:func:`verification.claims.scalings.pouliquen_curves`, with sin(varphi) from
   tan(varphi) = phi_0 + delta (phi_1 - phi_0) for glass beads, and with sin(varphi) held
   constant): the curves do not collapse, and they are not straight lines (Pouliquen's law
   vbar/sqrt(g h) = beta h/h_s has log-log slope 1).
@@ -211,16 +211,16 @@ def make_mean_velocity(outdir: Path, **kw) -> list[Path]:
 
 
 def pouliquen_data() -> dict:
-    """The pouliquen-collapse claim's curves vbar/sqrt(g h) at h/h_s = ``scalings._X`` for
-    delta in ``scalings._DELTAS``: with sin(varphi) from the glass-bead angles and with
+    """The pouliquen-collapse claim's curves vbar/sqrt(g h) at h/h_s = ``scalings.POULIQUEN_X`` for
+    delta in ``scalings.BRANCH_DELTAS``: with sin(varphi) from the glass-bead angles and with
     sin(varphi) = 1 (constant), plus h_s of each delta."""
     from theory import flow_scalings as fs
     from verification.claims import scalings as sc
 
-    varying = sc._pouliquen_curves(sc.sin_varphi)
-    const = sc._pouliquen_curves(lambda _d: 1.0)
+    varying = sc.pouliquen_curves(sc.sin_varphi)
+    const = sc.pouliquen_curves(lambda _d: 1.0)
     deltas = [float(k) for k in varying["curves"]]
-    return {"x": np.asarray(sc._X, dtype=float), "deltas": deltas,
+    return {"x": np.asarray(sc.POULIQUEN_X, dtype=float), "deltas": deltas,
             "h_s": {d: float(fs.flowing_branch(d).h_s) for d in deltas},
             "sin_varphi": {d: float(sc.sin_varphi(d)) for d in deltas},
             "varying": varying, "constant": const, "phi0": sc.PHI0, "phi1": sc.PHI1,

@@ -52,7 +52,7 @@ def theory_curves(n: int = 681) -> dict[str, np.ndarray]:
             "delta": dd, "V_selected": np.asarray(front.selected_front_speed(dd)),
             "V_exact_formula": np.asarray(exact(dd), dtype=float) + 0 * dd,
             "pushed_pulled": (float(sel.pushed_pulled_delta),
-                              float(1 - sel.pushed_pulled_delta))}
+                              float(sel.pushed_pulled_delta_solid))}
 
 
 def simulated_in_range(deltas: Sequence[float] = IN_RANGE, run: dict | None = None

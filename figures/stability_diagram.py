@@ -16,7 +16,7 @@ one whether a flowing state attracts. About 0.2 s per point, so no disk cache is
 Inset (optional, ``inset=True``): the opening angle psi of the triangular trace against
 delta0 for alpha = 0.15, beta = 0.25 (h0 = 3), from the cached A-h sweep of
 :func:`verification.claims.avalanches.sweep` ("delta"), measured when the front has run
-200 downhill of the trigger; straight-edged wedges (``_straight``) filled, curved ones open.
+200 downhill of the trigger; straight-edged wedges (``is_straight``) filled, curved ones open.
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ def inset_data() -> dict:
         out.append({"delta0": float(r["delta0"]), "psi_deg": float(r["psi_travel_deg"]),
                     "curvature_deg": r["psi_travel_curvature_deg"],
                     "trigger_width": float(r["trigger_width"]), "h0": float(r["h0"]),
-                    "straight": bool(av._straight(r["psi_travel_deg"],
+                    "straight": bool(av.is_straight(r["psi_travel_deg"],
                                                   r["psi_travel_curvature_deg"]))})
     return {"rows": out, "alpha": av.ALPHA, "beta": av.BETA, "travel": av.TRAVEL}
 

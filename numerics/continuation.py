@@ -189,7 +189,7 @@ class NewtonResult:
     steps: tuple[float, ...]
 
 
-def _newton(residual: Callable[[np.ndarray], np.ndarray],
+def newton_solve(residual: Callable[[np.ndarray], np.ndarray],
             jacobian: Callable[[np.ndarray], sps.spmatrix], x0: np.ndarray, tol: float,
             max_iter: int, what: str, damped: bool = False) -> NewtonResult:
     """Newton's method stopped when the max-norm step is <= tol (then, converging
@@ -296,7 +296,7 @@ def solve_stationary(delta: float, h: float, n: int, op_factory: OpFactory = cen
     if rho.shape != zeta.shape or not np.all(np.isfinite(rho)):
         raise ValueError(f"guess must give {zeta.size} finite values (all nodes), "
                          f"got shape {rho.shape}")
-    sol = _newton(lambda u: bvp.residual(u, h), lambda u: bvp.jacobian(u, h),
+    sol = newton_solve(lambda u: bvp.residual(u, h), lambda u: bvp.jacobian(u, h),
                   rho[bvp.op.grid.unknown_slice], tol, max_iter,
                   f"Newton on the chute BVP at h = {h}, delta = {delta}", damped=True)
     return _state(bvp, sol.x, h, sol.iterations, sol.residuals)
@@ -379,7 +379,7 @@ def _moore_spence(bvp: ChuteBVP, u: np.ndarray, phi: np.ndarray, h: float, param
                          [Juu, J, Jp[:, None]],
                          [None, l_vec[None, :], None]], format="csc")
 
-    sol = _newton(residual, jacobian, np.concatenate([u, phi, [p0]]), tol, max_iter,
+    sol = newton_solve(residual, jacobian, np.concatenate([u, phi, [p0]]), tol, max_iter,
                   f"extended (Moore-Spence) system for the fold in {param}")
     b, uu, ph, hh = split(sol.x)
     return b, uu, ph, hh, sol
@@ -496,7 +496,7 @@ class _Point:
     t: np.ndarray  # unit tangent (u part, p part) in the weighted norm
 
 
-def _bordered(J: sps.spmatrix, Gp: np.ndarray, row_u: np.ndarray, row_p: float
+def bordered_solve(J: sps.spmatrix, Gp: np.ndarray, row_u: np.ndarray, row_p: float
               ) -> sps.csc_matrix:
     """[[J, Gp], [row_u, row_p]] assembled from COO triplets (bmat is slower per call)."""
     m = J.shape[0]
@@ -537,7 +537,7 @@ class _Tracer:
     def tangent(self, u, p, t_prev: np.ndarray) -> np.ndarray:
         """Solve [G_u G_p; W t_prev] t = [0; 1] (orientation kept: t.W t_prev > 0)."""
         J, Gp = self.parts(u, p)
-        M = _bordered(J, Gp, self.w * t_prev[:-1], t_prev[-1])
+        M = bordered_solve(J, Gp, self.w * t_prev[:-1], t_prev[-1])
         rhs = np.zeros(u.size + 1)
         rhs[-1] = 1.0
         t = splu(M).solve(rhs)
@@ -566,10 +566,10 @@ class _Tracer:
 
         def jacobian(x):
             J, Gp = self.parts(x[:-1], x[-1])
-            return _bordered(J, Gp, row[:-1], row[-1])
+            return bordered_solve(J, Gp, row[:-1], row[-1])
 
         try:
-            sol = _newton(residual, jacobian, x_pred, self.tol, max_iter, "corrector")
+            sol = newton_solve(residual, jacobian, x_pred, self.tol, max_iter, "corrector")
         except ConvergenceError:
             return None
         return sol
@@ -674,7 +674,7 @@ def _land(tr: _Tracer, a: _Point, b: _Point, p: float) -> _Point:
     """The branch point at parameter p between a and b: Newton at fixed p from the linear
     interpolant (a and b are one accepted step apart, so the start is O(ds^2) close)."""
     theta = (p - a.p) / (b.p - a.p)
-    u = _newton(lambda v: tr.G(v, p), lambda v: tr.parts(v, p)[0],
+    u = newton_solve(lambda v: tr.G(v, p), lambda v: tr.parts(v, p)[0],
                 (1 - theta) * a.u + theta * b.u, tr.tol, 20, f"landing at {tr.param} = {p}").x
     return _Point(u, p, tr.tangent(u, p, a.t))
 
@@ -714,9 +714,9 @@ def _h_meets_static(tr: _Tracer, last: _Point, a_end: float) -> float:
             return np.concatenate([bvp.residual(y[:-1], y[-1]), [y[-2] - (1.0 - a)]])
 
         def jacobian(y):
-            return _bordered(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
+            return bordered_solve(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
 
-        x = _newton(residual, jacobian, x, 1e-12, 30,
+        x = newton_solve(residual, jacobian, x, 1e-12, 30,
                     f"branch end at rho0 = 1 - {a:g}").x
         a_vals.append(a)
         h_vals.append(x[-1])

@@ -74,16 +74,16 @@ def test_extrapolated_exponent_of_a_known_series():
 def test_fit_onset_recovers_a_half_power_law():
     dH = np.geomspace(1e-8, 1e-4, 9)
     dV = 0.7 * dH**0.5 * (1 + 0.3 * dH**0.5)
-    fit = S._fit_onset(dH, dV, 0.5, 0.5)
+    fit = S.fit_onset(dH, dV, 0.5, 0.5)
     assert abs(fit["p_extrapolated"] - 0.5) < 1e-6 and abs(fit["C0"] - 0.7) < 1e-6
     assert fit["p_error"] < S.ONSET_EXP_TOL
 
 
 # ---------------------------------------------------------------------------- Pouliquen
 
-_X = (1.5, 2.0, 3.0, 5.0)
+POULIQUEN_X = (1.5, 2.0, 3.0, 5.0)
 _PQ = S.CollapseMeasurement(
-    x=_X, deltas=(0.6, 1.2, 1.8), spread_varying=(5.84, 5.62, 5.46, 5.25),
+    x=POULIQUEN_X, deltas=(0.6, 1.2, 1.8), spread_varying=(5.84, 5.62, 5.46, 5.25),
     spread_constant=(7.99, 7.69, 7.46, 7.18), loglog_slope={0.6: 1.96, 1.2: 1.99, 1.8: 2.04},
     sin_varphi={0.6: 0.48, 1.2: 0.57, 1.8: 0.65}, crosscheck_max=1.3e-10)
 

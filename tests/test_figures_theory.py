@@ -294,7 +294,7 @@ def test_pouliquen_data_and_files(tmp_path, monkeypatch):
     from figures import flow_profiles as FP
     from verification.claims import scalings as sc
 
-    monkeypatch.setattr(sc, "_DELTAS", (1.2,))  # one branch: the claim's code, fewer curves
+    monkeypatch.setattr(sc, "BRANCH_DELTAS", (1.2,))  # one branch: the claim's code, fewer curves
     d = FP.pouliquen_data()
     assert d["deltas"] == [1.2]
     hs = theory.existence_limit(1.2).h_s

@@ -55,3 +55,59 @@ def test_numerics_support_is_light_and_stands_alone():
     for path, n in _absolute_imports(ROOT / "numerics" / "support"):
         assert n.split(".")[0] not in ("numerics", "theory", "verification", "figures"), (
             path, n)
+
+
+PACKAGES = ("theory", "numerics", "verification", "figures", "notebooks")
+
+
+def _module_of(path: Path) -> str:
+    rel = path.relative_to(ROOT).with_suffix("")
+    parts = rel.parts[:-1] if rel.name == "__init__" else rel.parts
+    return ".".join(parts)
+
+
+def _resolve(path: Path, node: ast.ImportFrom) -> str:
+    """Absolute name of the module an ImportFrom reads from."""
+    if node.level == 0:
+        return node.module or ""
+    base = _module_of(path).split(".")
+    if path.name != "__init__.py":
+        base = base[:-1]
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
+def _private(name: str) -> bool:
+    return name.startswith("_") and not name.startswith("__")
+
+
+def _crossings(path: Path) -> list[str]:
+    """Private names this file takes from another project module: ``from m import _x`` and
+    ``alias._x`` where alias is a project module bound by an import."""
+    tree, here, out, aliases = ast.parse(path.read_text()), _module_of(path), [], set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            src = _resolve(path, node)
+            if src.split(".")[0] not in PACKAGES or src == here:
+                continue
+            for a in node.names:
+                if _private(a.name):
+                    out.append(f"{path.name}: from {src} import {a.name}")
+                elif (ROOT / Path(*src.split("."), a.name)).with_suffix(".py").exists() or \
+                        (ROOT / Path(*src.split("."), a.name)).is_dir():
+                    aliases.add(a.asname or a.name)
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.split(".")[0] in PACKAGES and a.asname:
+                    aliases.add(a.asname)
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                and node.value.id in aliases and _private(node.attr)):
+            out.append(f"{path.name}: {node.value.id}.{node.attr}")
+    return out
+
+
+def test_no_private_name_crosses_a_module():
+    files = [p for pkg in PACKAGES for p in (ROOT / pkg).rglob("*.py")]
+    bad = [c for p in files for c in _crossings(p)]
+    assert not bad, bad

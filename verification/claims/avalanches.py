@@ -343,7 +343,7 @@ def _slope(t: np.ndarray, x: np.ndarray) -> float:
     return float(np.polyfit(t, x, 1)[0]) if t.size >= 2 else math.nan
 
 
-def _straight(psi: float | None, curvature: float | None) -> bool:
+def is_straight(psi: float | None, curvature: float | None) -> bool:
     """Straight-edged wedge: psi > 0 and the tip-half and front-half angles differ by less
     than STRAIGHT_HALVES psi (module docstring)."""
     return (psi is not None and curvature is not None and psi > 0
@@ -360,7 +360,7 @@ def measure(run: R.CachedRun) -> dict:
     length = (last["lower_edge"] or 0.0) - (last["upper_edge"] or 0.0)
     psi, curv = last.get("psi_deg"), last.get("psi_curvature_deg")
     trav = psi_at_travel(run)
-    straight = _straight(trav["psi_deg"], trav["psi_curvature_deg"])
+    straight = is_straight(trav["psi_deg"], trav["psi_curvature_deg"])
     front_gap = (abs(last["lower_edge"] - last["front_x"]) if last.get("front_x") is not None
                  and last.get("lower_edge") is not None else math.nan)
     exc, t_exc = _excursion(t, up)
@@ -915,7 +915,7 @@ def measure_opening_angle() -> OpeningAngleMeasurement:
     rows = sorted(({"delta0": r["delta0"], "psi_deg": r["psi_travel_deg"],
                     "curvature_deg": r["psi_travel_curvature_deg"],
                     "trigger_width": r["trigger_width"],
-                    "straight": _straight(r["psi_travel_deg"], r["psi_travel_curvature_deg"])}
+                    "straight": is_straight(r["psi_travel_deg"], r["psi_travel_curvature_deg"])}
                    for r in full if r["kind"] == "triangular" and r["psi_travel_deg"] is not None),
                   key=lambda r: (r["delta0"], r["trigger_width"]))
     ms = [measure(r) for r in paper_runs("A")]

@@ -137,7 +137,7 @@ def _shoot(rho0_: float, d: float) -> _Shot:
 # ---------------------------------------------------------------------------- exponents
 
 
-def _fit_onset(dH: np.ndarray, dV: np.ndarray, p_exact: float, q: float) -> dict:
+def fit_onset(dH: np.ndarray, dV: np.ndarray, p_exact: float, q: float) -> dict:
     """Exponent and prefactor of dV ~ C dH^p, extrapolated to dH -> 0.
 
     Local slopes between consecutive points behave as p + c dH^q (q the order of the first
@@ -293,8 +293,8 @@ def _onset_case(d: float) -> dict:
     H = np.array([x.h for x in shots])
     V = np.array([x.J / x.h for x in shots])
     dH, dV = H - hs, V - vs
-    fit = _fit_onset(dH, dV, fold.exponent, q)
-    fit_v = _fit_onset(dH, V, fold.exponent, q)
+    fit = fit_onset(dH, dV, fold.exponent, q)
+    fit_v = fit_onset(dH, V, fold.exponent, q)
     return {"delta": d, "regime": fold.regime, "h_s_shooting": hs, "h_s_theory": fold.h_s,
             "rho0_star_shooting": r_star, "rho0_star_theory": fold.rho0_star,
             "vbar_s_shooting": vs, "vbar_s_theory": fold.vbar_s,
@@ -340,7 +340,7 @@ def _large_h_case(d: float) -> dict:
 
 # ---------------------------------------------------------------------------- crossover
 
-_DELTAS = (0.6, 0.8, 1.0, 1.2, 1.5, 1.8)  # subcritical branches (also used for Pouliquen)
+BRANCH_DELTAS = (0.6, 0.8, 1.0, 1.2, 1.5, 1.8)  # subcritical branches (also used for Pouliquen)
 
 
 def _first_crossing(x: np.ndarray, fn, level: float) -> float | None:
@@ -409,7 +409,7 @@ class MeanVelocityMeasurement:
 def measure_mean_velocity_scaling() -> MeanVelocityMeasurement:
     onset = [_onset_case(d) for d in ONSET_DELTAS]
     large = [_large_h_case(d) for d in LARGE_DELTAS]
-    cross = [_crossover_row(d) for d in _DELTAS] + [_crossover_row(2.5)]
+    cross = [_crossover_row(d) for d in BRANCH_DELTAS] + [_crossover_row(2.5)]
     ds = fs.deep_chute_derivation()
     series_ok = (ds.vbar_series.coeff(h, 2) == sp.Rational(1, 3)
                  and ds.vbar_series.coeff(h, 1) == -fs.M0_)
@@ -541,7 +541,7 @@ falsifiers("mean-velocity-scaling", {
 PHI0, PHI1 = math.tan(math.radians(21.0)), math.tan(math.radians(33.0))  # glass beads
 BETA_POULIQUEN = 0.136
 #: h/h_s of the comparison: Pouliquen's range of h/h_s (1.5 to 5)
-_X = np.linspace(1.5, 5.0, 15)
+POULIQUEN_X = np.linspace(1.5, 5.0, 15)
 #: curves within 20 % of each other (max/min <= 1.2 over delta) count as coinciding: well
 #: above the model's numerical error (1e-7, CROSS_TOL) and within the scatter of a collapse plot
 COLLAPSE_SPREAD = 1.2
@@ -556,17 +556,18 @@ def sin_varphi(delta_: float, phi0_: float = PHI0, phi1_: float = PHI1) -> float
     return tan_v / math.sqrt(1 + tan_v**2)
 
 
-def _pouliquen_curves(prefactor) -> dict:
+def pouliquen_curves(prefactor) -> dict:
     curves = {}
-    for d in _DELTAS:
+    for d in BRANCH_DELTAS:
         hs = fs.flowing_branch(d).h_s
-        hh = _X * hs
+        hh = POULIQUEN_X * hs
         curves[d] = prefactor(d) * fs.mean_velocity(hh, d) / np.sqrt(hh)  # vbar/sqrt(g h), g=1
     Y = np.array(list(curves.values()))
     spread = Y.max(axis=0) / Y.min(axis=0)
-    slopes = {d: loglog_slope(_X, y) for d, y in curves.items()}
-    beta_fit = {d: float(np.dot(y, _X) / np.dot(_X, _X)) for d, y in curves.items()}
-    lin_dev = {d: float(np.max(np.abs(y / (beta_fit[d] * _X) - 1))) for d, y in curves.items()}
+    slopes = {d: loglog_slope(POULIQUEN_X, y) for d, y in curves.items()}
+    x = POULIQUEN_X
+    beta_fit = {d: float(np.dot(y, x) / np.dot(x, x)) for d, y in curves.items()}
+    lin_dev = {d: float(np.max(np.abs(y / (beta_fit[d] * x) - 1))) for d, y in curves.items()}
     return {"spread_max_over_min": spread.tolist(), "spread_min": float(spread.min()),
             "spread_max": float(spread.max()), "loglog_slope": slopes,
             "beta_fit_through_origin": beta_fit, "max_dev_from_linear": lin_dev,
@@ -647,16 +648,17 @@ class CollapseMeasurement:
 
 
 def measure_pouliquen_collapse() -> CollapseMeasurement:
-    var = _pouliquen_curves(sin_varphi)
-    const = _pouliquen_curves(lambda d: 1.0)
+    var = pouliquen_curves(sin_varphi)
+    const = pouliquen_curves(lambda d: 1.0)
     cross = _pouliquen_crosscheck()
-    sins = {d: sin_varphi(d) for d in _DELTAS}
+    sins = {d: sin_varphi(d) for d in BRANCH_DELTAS}
     return CollapseMeasurement(
-        tuple(float(v) for v in _X), tuple(_DELTAS), tuple(var["spread_max_over_min"]),
+        tuple(float(v) for v in POULIQUEN_X), tuple(BRANCH_DELTAS),
+        tuple(var["spread_max_over_min"]),
         tuple(const["spread_max_over_min"]), var["loglog_slope"], sins, max(cross.values()),
         {"sin(varphi) tan = phi0 + delta (phi1 - phi0), phi0 = tan 21, phi1 = tan 33": var,
          "sin(varphi) = const": const, "mean_velocity_vs_shooting_rel": cross,
-         "h_s": {d: fs.flowing_branch(d).h_s for d in _DELTAS}})
+         "h_s": {d: fs.flowing_branch(d).h_s for d in BRANCH_DELTAS}})
 
 
 def judge_pouliquen_collapse(m: CollapseMeasurement) -> Outcome:

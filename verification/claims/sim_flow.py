@@ -50,7 +50,7 @@ from scipy.interpolate import CubicSpline
 
 from numerics import continuation as cont
 from numerics import rho_equation as rhoeq
-from numerics.continuation import ChuteBVP, _bordered, _newton
+from numerics.continuation import ChuteBVP, bordered_solve, newton_solve
 from numerics.stencils import central_laplacian, compact_laplacian
 from numerics.support import loglog_slope, off_design
 from theory import flow, stationary
@@ -60,7 +60,7 @@ from ..registry import Outcome, falsifiers, supports
 from ..work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
 from . import scalings as sc
-from .scalings import _DELTAS, _fit_onset, sin_varphi
+from .scalings import BRANCH_DELTAS, fit_onset, sin_varphi
 
 SCHEMES = {"central": (central_laplacian, 2), "compact": (compact_laplacian, 4)}
 ALPHA_HAT = 2 * (math.pi**2 - 8) / math.pi**3  # alpha of Eq. (13) as printed, g sin/eta = 1
@@ -211,9 +211,9 @@ def solve_at_rho0(delta: float, rho0: float, n: int, scheme: str, start, tol: fl
         return np.concatenate([bvp.residual(y[:-1], y[-1]), [y[-2] - rho0]])
 
     def jacobian(y):
-        return _bordered(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
+        return bordered_solve(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
 
-    sol = _newton(residual, jacobian, x0, tol, 40,
+    sol = newton_solve(residual, jacobian, x0, tol, 40,
                   f"layer with rho0 = {rho0:.12g} at delta = {delta} ({scheme}, n = {n})",
                   damped=True)
     h = float(sol.x[-1])
@@ -674,7 +674,7 @@ _REL_DRHO = np.geomspace(1e-4, 1e-2, 9)  # (rho0* - rho0)/rho0*: (h - h_s)/h_s ~
 def onset_case(delta: float, n: int = 200, scheme: str = "compact") -> dict:
     """vbar - vbar_s against h - h_s on the simulated flowing branch next to its fold: layers
     at rho0 = rho0*(1 - r) (solve_at_rho0, regular at the fold), h_s and vbar_s of the same
-    grid; exponent and prefactor extrapolated as in the analytic check (scalings._fit_onset)."""
+    grid; exponent and prefactor extrapolated as in the analytic check (scalings.fit_onset)."""
     fo = cont.locate_fold(delta, n, SCHEMES[scheme][0], coarse_fold(delta))
     hs, vs = fo.h, vbar(fo)
     lay, H, V = fo, [], []
@@ -683,8 +683,8 @@ def onset_case(delta: float, n: int = 200, scheme: str = "compact") -> dict:
         H.append(lay.h)
         V.append(vbar(lay))
     H_, V_ = np.array(H), np.array(V)
-    fit = _fit_onset(H_ - hs, V_ - vs, 0.5, 0.5)
-    fit_v = _fit_onset(H_ - hs, V_, 0.5, 0.5)
+    fit = fit_onset(H_ - hs, V_ - vs, 0.5, 0.5)
+    fit_v = fit_onset(H_ - hs, V_, 0.5, 0.5)
     ref = fs.fold_scaling(delta)
     return {"delta": delta, "h_s": hs, "vbar_s": vs, "vbar_s_theory": ref.vbar_s,
             "C_theory": ref.coefficient, "dh_over_hs": ((H_ - hs) / hs).tolist(),
@@ -1000,7 +1000,7 @@ def pouliquen_simulated(deltas, x, dz: float, scheme: str) -> dict[float, np.nda
     return out
 
 
-def pouliquen_study(deltas=_DELTAS, x=(1.5, 2.0, 3.0, 4.0, 5.0),
+def pouliquen_study(deltas=BRANCH_DELTAS, x=(1.5, 2.0, 3.0, 4.0, 5.0),
                     dzs_central=(0.1, 0.05, 0.025, 0.0125),
                     dzs_compact=(0.028, 0.02, 0.014, 0.01)) -> tuple[Study, dict]:
     """Spread max/min over delta of vbar/sqrt(h) at fixed h/h_s, simulated against exact.
