@@ -246,6 +246,12 @@ def _binding(rows: list[dict]) -> dict:
     return max(rows, key=lambda r: r["error"] / r["tolerance"])
 
 
+def _summary(rows: dict) -> dict:
+    """Per method: self-convergence order, finest value, its error and tolerance."""
+    return {k: {kk: r[kk] for kk in ("self_order", "finest", "error", "tolerance")}
+            for k, r in rows.items()}
+
+
 def _unconverged(rows: dict) -> list[str]:
     return [k for k, r in rows.items()
             if not abs(r["self_order"] - r["design_order"]) <= ORDER_TOL]
@@ -278,8 +284,7 @@ def judge_front_sim(m: FrontSimMeasurement) -> Outcome:
         f"finest error {r['error']:.1e} vs tolerance {r['tolerance']:.1e} (Richardson "
         f"estimate {r['estimate']:.1e})" for k, r in rows.items())
     common = dict(expected=f"V({m.delta}) = (1 - 2 delta)/sqrt 2 = {V:.15g}",
-                  measured={k: {kk: r[kk] for kk in ("self_order", "finest", "error",
-                                                     "tolerance")} for k, r in rows.items()},
+                  measured=_summary(rows),
                   error=bind["error"], tolerance=bind["tolerance"],
                   evidence={"work_precision": m.study, "convergence": rows,
                             "outside_range": out_rows})
@@ -577,8 +582,7 @@ def judge_fold_sim(m: FoldSimMeasurement) -> Outcome:
         f"{k}: order {r['self_order']:.2f}/{r['design_order']}, finest error "
         f"{r['error']:.1e} vs tolerance {r['tolerance']:.1e}" for k, r in rows.items())
     common = dict(expected=f"h_s({m.delta}) = min over rho_0 of Eq. (8) = {m.h_s:.15g}",
-                  measured={k: {kk: r[kk] for kk in ("self_order", "finest", "error",
-                                                     "tolerance")} for k, r in rows.items()}
+                  measured=_summary(rows)
                   | {"time-stepping bracket": [ts.get("lo"), ts.get("hi")]},
                   error=bind["error"], tolerance=bind["tolerance"],
                   evidence={"work_precision": m.study, "convergence": rows,
