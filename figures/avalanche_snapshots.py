@@ -14,8 +14,8 @@ Beside them:
 
 * ``avalanche-fields`` -- the order-parameter amplitude A (Eq. 12) beside h for both
   avalanches, one scale per field and avalanche;
-* ``trace-angle`` -- the trace of point A (h < h0 - tol, :func:`numerics.avalanche_diagnostics
-  .trace`), its edges and the lines fitted by :func:`~numerics.avalanche_diagnostics
+* ``trace-angle`` -- the trace of point A (h < h0 - tol, :func:`numerics.avalanche.diagnostics
+  .trace`), its edges and the lines fitted by :func:`~numerics.avalanche.diagnostics
   .opening_angle`, with psi (the inset of Fig. 2) and its standard error. The claims compare
   psi when the front has run 200 downhill of the trigger (t = 180 at dx = 1/3,
   :func:`verification.claims.avalanches.psi_at_travel`); that field is not kept, so the figure
@@ -25,7 +25,7 @@ Beside them:
   uphill past the trigger, A's does not.
 
 Every ``*_data`` function takes ``dx`` (default 1/3, the paper's 1200 x 600) or a ``spec``
-(any :class:`verification.avalanche_runs.RunSpec`, e.g. a small grid in the tests) and
+(any :class:`verification.studies.runs.RunSpec`, e.g. a small grid in the tests) and
 returns the numbers that are drawn; ``draw_*`` turns them into a figure.
 """
 
@@ -68,7 +68,7 @@ def _grid_text(p) -> str:
 def snapshot_data(point: str = "A", dx: float = PAPER_DX, spec=None) -> dict:
     """The kept fields of the paper's run of ``point`` (or of ``spec``): times, h and A per
     time, the shared ranges of h and of A over the panels, the domain and the trigger."""
-    from verification import avalanche_runs as R
+    from verification.studies import runs as R
 
     run = R.run(_spec(point, dx, spec))
     p = run.spec.params
@@ -96,13 +96,13 @@ def trace_data(dx: float = PAPER_DX, t: float | None = None, spec=None) -> dict:
     downhill (the last kept time if it never does); for the paper's run at dx = 1/3 that is
     t = 200 (:data:`TRACE_T`; the front has run 200 at t = 180, which is not kept).
 
-    The same method as the run's diagnostics (:func:`numerics.avalanche_diagnostics.summary`:
+    The same method as the run's diagnostics (:func:`numerics.avalanche.diagnostics.summary`:
     trace at half the dip, largest component, edges about the trigger's y, default trims), so
     ``fit.psi_deg`` equals the diagnostic row's psi at ``t``. ``travel``: the claims' psi when
     the front has run 200 downhill (:func:`verification.claims.avalanches.psi_at_travel`)."""
-    from numerics import avalanche_diagnostics as dg
-    from verification import avalanche_runs as R
+    from numerics.avalanche import diagnostics as dg
     from verification.claims.avalanches import TRAVEL, psi_at_travel
+    from verification.studies import runs as R
 
     run = R.run(_spec("A", dx, spec))
     p = run.spec.params
@@ -128,8 +128,8 @@ def edges_data(dx: float = PAPER_DX, specs: dict | None = None) -> dict:
     """Per point: the diagnostic times, the upper and lower edges of A > A_TOL (NaN where
     there is no active cell), the trigger x, the uphill margin of the type criterion and
     the outflow boundary x = Lx."""
-    from verification import avalanche_runs as R
     from verification.claims.avalanches import margin_of
+    from verification.studies import runs as R
 
     specs = specs or {}
     out = {}

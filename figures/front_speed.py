@@ -8,7 +8,7 @@ front 2 sqrt(-delta) or -2 sqrt(delta - 1) beyond (:func:`theory.front.selected_
 
 Simulated points: time stepping Eq. (4) on a line (compact fourth-order differences, RK4),
 the speed fitted to the rho = 1/2 crossing over the second half of the run --
-:func:`numerics.rho_equation.measure_front_speed` as the front-speed claim calls it inside
+:func:`numerics.rho.scenes.measure_front_speed` as the front-speed claim calls it inside
 0 < delta < 1, and :func:`verification.claims.sim_fronts_and_folds.outside_range` (the claim's
 own runs, with their domain sizing) outside it. Positive V: the front moves into rho = 0
 (the static phase invades the flowing one).
@@ -58,7 +58,7 @@ def theory_curves(n: int = 681) -> dict[str, np.ndarray]:
 def simulated_in_range(deltas: Sequence[float] = IN_RANGE, run: dict | None = None
                        ) -> list[dict]:
     """measure_front_speed at each delta in (0, 1) with the parameters ``run`` (default RUN)."""
-    from numerics import rho_equation as rhoeq
+    from numerics.rho import scenes as rhoeq
 
     kw = {**RUN, **(run or {})}
     out = []

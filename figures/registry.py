@@ -3,7 +3,7 @@
 A figure module registers ``make(outdir) -> list[Path]`` with :func:`figure`, naming the
 claims it supports (the report links the figure under them) and what it computes from
 (``needs``): "theory" (sympy/mpmath only), "rho simulator" (1D/2D runs of Eq. 4), "A-h runs"
-(the cached avalanche runs of :mod:`verification.avalanche_runs`) or "report" (data a claim
+(the cached avalanche runs of :mod:`verification.studies.runs`) or "report" (data a claim
 check wrote into report/claims.json). :func:`make` imports only the modules of the figures
 asked for, so one figure alone runs only its own dependencies.
 """

@@ -1,7 +1,7 @@
 """Work-precision overview: error against run time for every numerical check of the report.
 
 Each claim check that converges a numerical method stores one or more
-:class:`verification.work_precision.Study` dicts in ``evidence["work_precision"]`` of its
+:class:`verification.studies.work_precision.Study` dicts in ``evidence["work_precision"]`` of its
 entry in ``report/claims.json`` (``avalanches verify`` writes it). This figure draws them all
 on one page, one panel per study: error against wall time (log-log), one line per method,
 the observed order of convergence beside the design order in the legend. They check the
@@ -31,7 +31,7 @@ def data(claims_json: str | Path) -> list[dict]:
     """One dict per study, in report order: claim id, study number (1-based, of how many),
     quantity, reference, and per method the runs (seconds, error), design and observed
     order (``Study.observed_order`` above the study's error floor)."""
-    from verification.work_precision import Study
+    from verification.studies.work_precision import Study
 
     path = Path(claims_json)
     if not path.exists():

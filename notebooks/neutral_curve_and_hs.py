@@ -12,7 +12,7 @@
 #
 # Aranson & Tsimring (2001), Eqs. (7)-(8). The stationary chute layer obeys
 # rho'' + f(rho) = 0 on -h < z < 0, rho_z(0) = 0, rho(-h) = 1. Everything below comes from
-# `theory` (sympy derivations) and is checked against `numerics.shooting`, which integrates
+# `theory` (sympy derivations) and is checked against `numerics.rho.shooting`, which integrates
 # the ODE directly. Run as a script: `python notebooks/neutral_curve_and_hs.py`.
 
 # %%
@@ -21,7 +21,7 @@ import numpy as np
 import sympy as sp
 
 import theory
-from numerics import shooting
+from numerics.rho import shooting
 from theory import stationary
 from theory.model import first_integral_G, potential, reaction
 from theory.symbols import rho, rho0

@@ -1,4 +1,6 @@
 """Numerics: finite-difference simulators and independent solvers that check :mod:`theory`.
 
-Issue #3 adds the rho-equation simulator, issue #4 the A-h avalanche simulator.
+- :mod:`numerics.rho`        Eq. (4), the order parameter rho (never imports theory)
+- :mod:`numerics.avalanche`  Eqs. (12)-(13), the A-h avalanche system in 2D
+- :mod:`numerics.support`    atomic files, JSON, progress bars, observed orders (both use it)
 """

@@ -292,7 +292,7 @@ def test_unknown_scheme_rejected():
 def test_run_retries_rejected_steps(monkeypatch):
     """With both step limits broken on purpose (C_rd = 8 > 1, C_adv = 50), steps are rejected
     (A < 0 or h <= 0) and retried with dt / 2; the run still ends with A >= 0, h > 0."""
-    import numerics.avalanche as av
+    import numerics.avalanche.simulator as av
 
     monkeypatch.setattr(av, "C_RD", 8.0)
     monkeypatch.setattr(av, "C_ADV", 50.0)

@@ -1,5 +1,5 @@
 """Grid-refinement orders of the A-h simulator (Eqs. 12-13 of Aranson & Tsimring 2001), a
-reduced version of verification.avalanche_convergence: points A and B on a 24 x 12 domain
+reduced version of verification.studies.convergence: points A and B on a 24 x 12 domain
 (inflow-outflow), trigger a0 = 1, width 5 at (Lx/2, Ly/2), spacings dx = dy = 1, 1/2, 1/4
 against if-ssprk2 at dx = 1/8, at t = 1. The trigger sits 12 from the inflow x = 0, as in the
 default study (48 x 24, Lx/4): at Lx/4 = 6 it would put A = 0.24 at the inflow, whose ghost
@@ -47,7 +47,7 @@ import pytest
 
 from numerics.avalanche import TriggerSpec
 from numerics.support import corrected_order, pairwise_orders
-from verification.avalanche_convergence import (
+from verification.studies.convergence import (
     ConvergenceSetup,
     block_mean,
     convergence_evidence,

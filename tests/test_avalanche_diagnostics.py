@@ -1,4 +1,4 @@
-"""numerics.avalanche_diagnostics on synthetic fields whose answers are known.
+"""numerics.avalanche.diagnostics on synthetic fields whose answers are known.
 
 * A wedge trace h = h0 - d S, S = sig(dist to upper edge) sig(dist to lower edge) sig(dist to
   front), sig(s) = (1 + tanh(s / w)) / 2: at level h0 - d/2 the edges are exactly the wedge's
@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from numerics import avalanche_diagnostics as D
+from numerics.avalanche import diagnostics as D
 
 H0 = 3.0
 DIP = 0.8

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from numerics import avalanche_io as aio
+from numerics.avalanche import io as aio
 from numerics.support import umask
 
 # --------------------------------------------------------------------------- stand-in core
@@ -254,7 +254,7 @@ _KILL_SCRIPT = """
 import os, sys, signal
 sys.path.insert(0, {root!r}); sys.path.insert(0, {here!r})
 import test_avalanche_io as T
-from numerics import avalanche_io as aio
+from numerics.avalanche import io as aio
 p = T.FakeParams(); sim = T.FakeSimulator(p)
 def cb(state, step):
     if step == {kill} and {kill_it}:
@@ -307,10 +307,10 @@ def test_dataclass_state_is_restamped_not_mutated(tmp_path):
 
 @pytest.fixture
 def fake_core(monkeypatch):
-    """``verification.simulate`` wired to the stand-in core (no numba compile in these tests)."""
+    """``avalanches.simulate`` wired to the stand-in core (no numba compile in these tests)."""
     import types
 
-    from verification import simulate
+    from avalanches import simulate
 
     core = types.SimpleNamespace(AvalancheParams=FakeParams, initial_state=fake_initial_state,
                                  Simulator=FakeSimulator)
@@ -388,7 +388,7 @@ def test_simulate_custom_requires_parameters_and_warns(fake_core, tmp_path, caps
 
 
 def test_front_length_and_presets_resolved_at_paper_grid():
-    from verification import simulate as S
+    from avalanches import simulate as S
 
     for point in ("A", "B"):
         q = S.PRESETS[point]
@@ -444,7 +444,7 @@ def test_real_core_checkpointed_run_matches_simulator_run_bitwise(core, tmp_path
 
 
 def test_real_core_simulate_point_A_shortened(core, tmp_path, capsys):
-    from verification import simulate
+    from avalanches import simulate
 
     out = tmp_path / "a.npz"
     rc = simulate.main(["A", "--nx", "48", "--ny", "24", "--Lx", "16", "--Ly", "8",

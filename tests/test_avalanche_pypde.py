@@ -1,4 +1,4 @@
-"""The py-pde peer (numerics.avalanche_pypde) reproduces scheme "euler" of numerics.avalanche.
+"""The py-pde peer (numerics.avalanche.pypde_peer) reproduces scheme "euler" of numerics.avalanche.
 
 Same equations (Eqs. 12-13), grid, ghost cells, discrete operators and fixed dt: after 200
 steps A and h agree to round-off. Tolerance 1e-12 relative to each field's maximum: the two
@@ -7,7 +7,7 @@ fuse a few operations, and h += dt (-(J+ - J-) / dx) against our h - (dt/dx)(J+ 
 ulp-level difference per step that grows at most linearly: 200 steps give <~ 1e-13 relative,
 while any difference of the discretisation (a boundary cell, an operator) is O(dt) or
 O(dx^2) ~ 1e-3 (the negative control below shows a changed boundary condition is ~1e-3 off).
-A < 1e-100 (our flush threshold, numerics.avalanche_kernels.TINY) is below the tolerance.
+A < 1e-100 (our flush threshold, numerics.avalanche.kernels.TINY) is below the tolerance.
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ def _close(ours, theirs) -> tuple[float, float]:
 
 
 def test_pypde_peer_matches_euler_scheme():
-    from numerics.avalanche_pypde import PyPdeRunner
+    from numerics.avalanche.pypde_peer import PyPdeRunner
 
     p = _params()
     s0 = initial_state(p)
@@ -70,7 +70,7 @@ def test_pypde_peer_matches_euler_scheme():
 
 def test_pypde_numpy_rate_matches_one_step():
     """py-pde's numpy evolution_rate (the reference of its compiled rate) is one Euler step."""
-    from numerics import avalanche_pypde as P
+    from numerics.avalanche import pypde_peer as P
 
     for bc in ("inflow-outflow", "periodic"):
         p = _params(bc=bc)

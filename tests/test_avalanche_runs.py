@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from numerics import avalanche as av
-from numerics import avalanche_diagnostics as dg
-from verification import avalanche_runs as R
+from numerics.avalanche import diagnostics as dg
+from verification.studies import runs as R
 
 
 @pytest.fixture

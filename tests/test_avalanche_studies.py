@@ -1,4 +1,4 @@
-"""Tests of verification.avalanche_studies (tiny grids; the studies themselves are in the
+"""Tests of verification.studies.triggers (tiny grids; the studies themselves are in the
 module's main and the report)."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from numerics import avalanche as av
-from verification import avalanche_studies as st
+from verification.studies import triggers as st
 
 
 def test_h_bump_trigger_adds_the_gaussian_mass():

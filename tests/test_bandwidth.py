@@ -1,8 +1,8 @@
-"""numerics.bandwidth: the STREAM-like triad and the step floor."""
+"""numerics.avalanche.bandwidth: the STREAM-like triad and the step floor."""
 
 import pytest
 
-from numerics import bandwidth
+from numerics.avalanche import bandwidth
 
 
 def test_triad_measures_a_plausible_bandwidth():

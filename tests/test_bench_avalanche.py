@@ -6,8 +6,8 @@ peer (~20 s of numba compilation; its correctness is tests/test_avalanche_pypde.
 whole point-A run (minutes) are skipped.
 
 Figures reported in extra_info (and printed, `-s`): seconds per step, the memory-bandwidth
-floor of a step measured in the same run (numerics.bandwidth: STREAM-like triad on arrays of
-the grid's size; a step must at least read and write A and h, 4 arrays), the ratio to it,
+floor of a step measured in the same run (numerics.avalanche.bandwidth: STREAM-like triad on
+arrays of the grid's size; a step must at least read and write A and h, 4 arrays), the ratio to it,
 and for the py-pde peer its one-off setup time and its ratio to our "euler" step at the same
 grid and dt. The README section "A-h simulator performance" quotes them.
 """
@@ -19,8 +19,7 @@ import math
 import numpy as np
 import pytest
 
-from numerics import bandwidth
-from numerics.avalanche import AvalancheParams, Simulator, State, initial_state
+from numerics.avalanche import AvalancheParams, Simulator, State, bandwidth, initial_state
 
 NX, NY = 1200, 600
 _RESULTS: dict[str, float] = {}  # min seconds per step of the benchmarks run so far
@@ -130,14 +129,14 @@ def test_bench_step_trigger(benchmark, floor):
 
 def test_bench_pypde_peer_step(benchmark, floor):
     """py-pde's compiled explicit Euler step of the same equations, grid and dt as our
-    "euler" (numerics.avalanche_pypde; py-pde's own fixed-dt loop, no step-limit pass, which
+    "euler" (numerics.avalanche.pypde_peer; py-pde's own fixed-dt loop, no step-limit pass, which
     ours includes); its setup (numba compilation) is excluded from the timing and reported
     as extra_info["setup_seconds"]."""
     if benchmark.disabled:
         pytest.skip("py-pde peer timing only under `make bench` (compiling it takes ~20 s; "
                     "its correctness is tests/test_avalanche_pypde.py)")
     pytest.importorskip("pde", reason="py-pde (the benchmark peer) is not installed")
-    from numerics.avalanche_pypde import PyPdeRunner
+    from numerics.avalanche.pypde_peer import PyPdeRunner
 
     p = _params()
     s = _flowing_state(p)

@@ -6,7 +6,7 @@ Run with `make bench`; in `make test` each runs once (benchmarks disabled).
 import pytest
 
 import theory
-from numerics import rho_equation as rhoeq
+from numerics.rho import scenes as rhoeq
 from theory import stationary
 
 

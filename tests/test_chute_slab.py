@@ -1,4 +1,4 @@
-"""Tests of numerics.chute_slab (Eq. 4 on the chute slab) and of its verification entry
+"""Tests of numerics.rho.chute_slab (Eq. 4 on the chute slab) and of its verification entry
 (verification.claims.sim_slab, quick variants).
 
 Orders shown here: the speed's x-order (central 2, compact 4) in the quick resolution study,
@@ -12,9 +12,9 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from numerics import chute_slab as cs
-from numerics.grids import Grid1D, dirichlet, neumann
-from numerics.steppers import RK4, SBDF2, integrate
+from numerics.rho import chute_slab as cs
+from numerics.rho.grids import Grid1D, dirichlet, neumann
+from numerics.rho.steppers import RK4, SBDF2, integrate
 from verification.claims import sim_slab as ss
 
 D, H = 1.6, 1.98  # bistable (h_s = 1.966 < h < h_c = 2.028), above the Maxwell depth 1.9725

@@ -8,8 +8,8 @@ import math
 import pytest
 
 from numerics import avalanche as av
-from verification import avalanche_runs as R
 from verification.claims import avalanches as C
+from verification.studies import runs as R
 
 
 @pytest.fixture(autouse=True)

@@ -4,7 +4,7 @@ hs-large-delta: quick variants of the registered studies."""
 import pytest
 
 import theory
-from numerics import rho_equation as rhoeq
+from numerics.rho import scenes as rhoeq
 from theory import chute_stability
 from verification.claims import sim_fronts_and_folds as S
 from verification.registry import load_all

@@ -44,8 +44,8 @@ def test_projection_is_fourth_order_and_exact_for_the_mode():
 def test_exact_amplitude_matches_a_fine_newton_state():
     """The reference A (theory profile, Gauss-Legendre) against the simulator's own
     stationary state on a fine grid (compact n = 256, error ~2e-11)."""
-    from numerics.continuation import solve_stationary
-    from numerics.stencils import compact_laplacian
+    from numerics.rho.continuation import solve_stationary
+    from numerics.rho.stencils import compact_laplacian
 
     d, h = 1.9, S.depth_for_rate(1.9, 0.02)
     st = solve_stationary(d, h, 256, compact_laplacian,

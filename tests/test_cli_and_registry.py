@@ -4,8 +4,8 @@ import json
 
 import pytest
 
+from avalanches.cli import main
 from verification import registry
-from verification.cli import main
 from verification.report import write_report
 
 REQUIRED_IDS = [

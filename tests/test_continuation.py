@@ -1,6 +1,6 @@
-"""numerics.continuation: Newton, pseudo-arclength continuation, folds (h_s) and stability of
+"""numerics.rho.continuation: Newton, pseudo-arclength continuation, folds (h_s) and stability of
 the stationary chute states of Eq. (4), checked against theory/ (Eq. 7 and the quadrature of
-Eq. 8) and numerics.shooting. Runs on every Laplacian numerics.stencils offers (compact ones
+Eq. 8) and numerics.rho.shooting. Runs on every Laplacian numerics.rho.stencils offers (compact ones
 are skipped where absent)."""
 
 import math
@@ -10,8 +10,8 @@ import pytest
 from scipy.optimize import brentq
 
 import theory
-from numerics import continuation as cont
-from numerics import shooting, stencils
+from numerics.rho import continuation as cont
+from numerics.rho import shooting, stencils
 from theory import stationary as ts
 
 # design order -> resolutions in the asymptotic range. Central: error 2.00-order from n = 20.
@@ -118,7 +118,7 @@ def test_growth_rate_of_static_state_is_lambda_of_h(op):
 
 def test_growth_rates_of_both_states_against_shooting():
     """At delta = 1.2, h = 3 (bistable band): flowing state mu_0 < 0, threshold state exactly
-    one mu > 0; both converge to the Sturm-Liouville shooting of numerics.shooting at order 2
+    one mu > 0; both converge to the Sturm-Liouville shooting of numerics.rho.shooting at order 2
     (central; the reference is accurate to ~1e-10, far below the errors here)."""
     d, h, ns = 1.2, 3.0, (20, 40, 80, 160)
     r_s = theory.existence_limit(d).rho0

@@ -17,10 +17,10 @@ import math
 import numpy as np
 import pytest
 
-from numerics import continuation as C
-from numerics import rho_equation as R
-from numerics.stencils import compact_laplacian
-from numerics.steppers import BDF, RK4, SBDF2, integrate
+from numerics.rho import continuation as C
+from numerics.rho import scenes as R
+from numerics.rho.stencils import compact_laplacian
+from numerics.rho.steppers import BDF, RK4, SBDF2, integrate
 from theory import front_speed
 from theory.chute_stability import growth_rate as lambda_exact
 from theory.stationary import existence_limit, profile, stationary_rho0

@@ -9,8 +9,8 @@ import sys
 import numpy as np
 import pytest
 
+from avalanches.cli import main
 from figures import registry as F
-from verification.cli import main
 
 
 def test_every_listed_module_registers_its_figure():

@@ -12,8 +12,8 @@ from figures import avalanche_snapshots as S
 from figures import registry as F
 from figures import work_precision as W
 from numerics import avalanche as av
-from numerics import avalanche_diagnostics as dg
-from verification import avalanche_runs as R
+from numerics.avalanche import diagnostics as dg
+from verification.studies import runs as R
 
 TIMES = (5.0, 10.0, 20.0)
 

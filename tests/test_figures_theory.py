@@ -163,7 +163,7 @@ SMALL_OUT = {"n": 520, "t_end": 20.0}
 
 def test_front_speed_points_come_from_the_simulator(tmp_path):
     from figures import front_speed as FS
-    from numerics import rho_equation as rhoeq
+    from numerics.rho import scenes as rhoeq
     from theory.front import selected_front_speed
 
     d = FS.data(deltas_in=(0.3,), deltas_out=(1.3,), run=SMALL_RUN, run_out=SMALL_OUT)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from numerics.grids import BC, PERIODIC, Grid1D, Grid2D, dirichlet, neumann
+from numerics.rho.grids import BC, PERIODIC, Grid1D, Grid2D, dirichlet, neumann
 
 
 def test_unknowns_follow_the_boundary_conditions():

@@ -1,11 +1,11 @@
-"""numerics.shooting: independent depth, stability and counting of stationary states."""
+"""numerics.rho.shooting: independent depth, stability and counting of stationary states."""
 
 import math
 
 import numpy as np
 import pytest
 
-from numerics import shooting
+from numerics.rho import shooting
 
 
 def test_shooting_converges_with_tolerance():

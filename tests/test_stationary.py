@@ -8,7 +8,7 @@ import pytest
 import sympy as sp
 
 import theory
-from numerics.shooting import shoot_depth
+from numerics.rho.shooting import shoot_depth
 from theory import stationary
 from theory.symbols import delta, rho, rho0
 

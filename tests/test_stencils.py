@@ -15,8 +15,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from numerics.grids import PERIODIC, Grid1D, dirichlet, neumann
-from numerics.stencils import (
+from numerics.rho.grids import PERIODIC, Grid1D, dirichlet, neumann
+from numerics.rho.stencils import (
     MANUFACTURED,
     Laplacian2D,
     Scheme,

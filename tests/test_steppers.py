@@ -1,4 +1,4 @@
-"""numerics.steppers: observed temporal orders, stability limits and refusals, the driver.
+"""numerics.rho.steppers: observed temporal orders, stability limits and refusals, the driver.
 
 Order tests integrate Eq. (4) with delta = 0.3, rho_t = rho_xx + rho(1 - rho)(rho - delta),
 on [-20, 20] (80 intervals, Neumann ends) from a smooth front to T = 2, and compare with a
@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 import scipy.sparse as sps
 
-from numerics import steppers as S
-from numerics.grids import Grid1D, neumann
-from numerics.stencils import Operator1D, central_laplacian
+from numerics.rho import steppers as S
+from numerics.rho.grids import Grid1D, neumann
+from numerics.rho.stencils import Operator1D, central_laplacian
 
 DELTA, T = 0.3, 2.0
 

@@ -96,7 +96,7 @@ def test_nonfinite_rule_round_trips():
 
 
 def test_registry_and_snapshot_metadata_follow_the_same_rule(tmp_path):
-    from numerics import avalanche_io as aio
+    from numerics.avalanche import io as aio
     from verification.registry import Entry
 
     e = Entry("c", "where", "stmt", "numeric", "open", math.inf, np.float64("nan"), None,

@@ -1,5 +1,5 @@
-"""numerics.trackers: level-crossing accuracy on the exact front of Eq. (4), the speed fit,
-Norm and Mass, and the trackers inside numerics.steppers.integrate.
+"""numerics.rho.trackers: level-crossing accuracy on the exact front of Eq. (4), the speed fit,
+Norm and Mass, and the trackers inside numerics.rho.steppers.integrate.
 
 The exact travelling front rho = 1/(1 + exp((x - x0 - V t)/sqrt 2)), V = (1 - 2 delta)/sqrt 2
 (the paper's text after Eq. 4) is typed in here as the reference; the simulator never uses it.
@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from numerics import steppers as S
-from numerics import trackers as TR
-from numerics.grids import Grid1D, dirichlet, neumann
-from numerics.stencils import central_laplacian
+from numerics.rho import steppers as S
+from numerics.rho import trackers as TR
+from numerics.rho.grids import Grid1D, dirichlet, neumann
+from numerics.rho.stencils import central_laplacian
 
 DELTA = 0.3
 V = (1.0 - 2.0 * DELTA) / math.sqrt(2.0)

@@ -1,11 +1,11 @@
-"""verification.work_precision: observed orders, JSON round trip, the diagram."""
+"""verification.studies.work_precision: observed orders, JSON round trip, the diagram."""
 
 import math
 
 import pytest
 
 from verification.registry import Entry
-from verification.work_precision import Study, plot_entries
+from verification.studies.work_precision import Study, plot_entries
 
 
 def _study() -> Study:

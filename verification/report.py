@@ -68,7 +68,7 @@ def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
 
 def write_report(entries: list[Entry], outdir: str | Path = "report") -> tuple[Path, Path]:
     """claims.json, index.md and the work-precision diagrams of the entries that have them."""
-    from .work_precision import plot_entries
+    from .studies.work_precision import plot_entries
 
     out = Path(outdir)
     js, md = out / "claims.json", out / "index.md"

@@ -1,6 +1,6 @@
 """Claims about 2D avalanches of the A-h system (Eqs. 12-13), judged with the A-h simulator.
 
-Runs (all cached, :mod:`verification.avalanche_runs`; scheme if-ssprk2, inflow-outflow in x,
+Runs (all cached, :mod:`verification.studies.runs`; scheme if-ssprk2, inflow-outflow in x,
 periodic in y, default trigger: an A bump a0 = 1, width 5 at (Lx/4, Ly/2), h untouched):
   * the paper's runs: domain 400 x 200 at the paper's 1200 x 600 (dx = 1/3), point A to
     t = 250, point B to t = 180, fields kept at the paper's snapshot times, diagnostics
@@ -18,7 +18,7 @@ periodic in y, default trigger: an A bump a0 = 1, width 5 at (Lx/4, Ly/2), h unt
     boundaries. A few seconds each.
 
 Criteria (the constants below; each reported in the evidence):
-  * type -- :func:`numerics.avalanche_diagnostics.classify_series` on the diagnostic series:
+  * type -- :func:`numerics.avalanche.diagnostics.classify_series` on the diagnostic series:
     'none' (no active cells, or the integral of A decays over the second half, counted
     before the front comes within OUTFLOW_MARGIN of the outflow), 'uphill' (the upper edge of
     A > 0.02 ends more than a margin uphill of the trigger after moving uphill by as much),
@@ -49,7 +49,7 @@ Criteria (the constants below; each reported in the evidence):
     error (refuted); else refined.
 Resolution: each measured number is given at dx = 1, 1/2, 1/3; the error of the finest is
 bounded by its difference from dx = 1/2 (the front is a shock and converges at order ~0.5,
-verification/avalanche_studies.py, so that difference is a lower bound; stated as such).
+verification/studies/triggers.py, so that difference is a lower bound; stated as such).
 
 History of the uphill margin (issue 9). Fixed before the runs: 5 cells (MARGIN_CELLS;
 5/3 = 1.67 at dx = 1/3). After the paper runs had been seen, commit e0d7567 widened it to the
@@ -90,11 +90,11 @@ from functools import lru_cache
 import numpy as np
 
 from numerics import avalanche as av
-from numerics import avalanche_diagnostics as dg
+from numerics.avalanche import diagnostics as dg
 
-from .. import avalanche_runs as R
-from ..avalanche_convergence import convergence_evidence
 from ..registry import Outcome, claim, falsifiers
+from ..studies import runs as R
+from ..studies.convergence import convergence_evidence
 
 T_END = {"A": 250.0, "B": 180.0}
 FIELD_TIMES = {"A": (50.0, 200.0, 250.0), "B": (40.0, 100.0, 180.0)}

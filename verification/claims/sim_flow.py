@@ -3,10 +3,10 @@ form alpha h^3 A in Eq. (13), the mean-velocity scalings, the deep chute and Pou
 normalisation (text after Eq. 10).
 
 Every profile here is produced by the finite-difference simulators of Eq. (4) in
-:mod:`numerics` -- Newton on the discretised chute problem (:func:`numerics.continuation.
-solve_stationary`, the fold by its extended system :func:`~numerics.continuation.locate_fold`,
+:mod:`numerics` -- Newton on the discretised chute problem (:func:`numerics.rho.continuation.
+solve_stationary`, the fold by its extended system :func:`~numerics.rho.continuation.locate_fold`,
 states at a prescribed surface value by the bordered Newton of :func:`solve_at_rho0`) and, as a
-cross-check, relaxed time-stepping runs (:func:`numerics.rho_equation.relax`). Theory enters
+cross-check, relaxed time-stepping runs (:func:`numerics.rho.scenes.relax`). Theory enters
 only as the reference: the exact profiles of :func:`theory.stationary.profile` with
 :func:`theory.flow.flux`, and :mod:`theory.flow_scalings`.
 
@@ -48,16 +48,16 @@ from functools import lru_cache
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from numerics import continuation as cont
-from numerics import rho_equation as rhoeq
-from numerics.continuation import ChuteBVP, bordered_solve, newton_solve
-from numerics.stencils import central_laplacian, compact_laplacian
+from numerics.rho import continuation as cont
+from numerics.rho import scenes as rhoeq
+from numerics.rho.continuation import ChuteBVP, bordered_solve, newton_solve
+from numerics.rho.stencils import central_laplacian, compact_laplacian
 from numerics.support import loglog_slope, off_design
 from theory import flow, stationary
 from theory import flow_scalings as fs
 
 from ..registry import Outcome, falsifiers, supports
-from ..work_precision import Study
+from ..studies.work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
 from . import scalings as sc
 from .scalings import BRANCH_DELTAS, fit_onset, sin_varphi
@@ -168,7 +168,7 @@ def exact_layer(h: float, delta: float, branch: str = "flowing") -> ExactLayer:
 
 @dataclass(frozen=True)
 class Layer:
-    """A simulated stationary layer (same fields as numerics.continuation.Stationary uses)."""
+    """A simulated stationary layer (same fields as numerics.rho.continuation.Stationary uses)."""
 
     delta: float
     h: float
@@ -196,9 +196,9 @@ def n_for(h: float, dz: float) -> int:
 def solve_at_rho0(delta: float, rho0: float, n: int, scheme: str, start, tol: float = 1e-12
                   ) -> Layer:
     """The stationary layer with surface value rho0 (h unknown): Newton on G(u; h) = 0 of
-    numerics.continuation (Eq. 4 stationary, times h^2 A) bordered by u_surface = rho0, from the
+    numerics.rho.continuation (Eq. 4 stationary, times h^2 A) bordered by u_surface = rho0, from the
     layer ``start`` (any zeta, rho, h). Regular at the fold, where h(rho0) is stationary, and it
-    cannot fall onto rho = 1 (rho0 < 1 is imposed). (Belongs in numerics.continuation; kept
+    cannot fall onto rho = 1 (rho0 < 1 is imposed). (Belongs in numerics.rho.continuation; kept
     here because that file is not ours. It uses that module's Newton and bordering helpers.)"""
     bvp = ChuteBVP.on_grid(delta, n, SCHEMES[scheme][0])
     e = np.zeros(bvp.size)
@@ -246,7 +246,7 @@ def branch_guess(delta: float, h: float) -> Callable[[np.ndarray], np.ndarray]:
 def simulate(delta: float, h: float, n: int, scheme: str) -> cont.Stationary:
     """The flowing layer of depth h (> h_s): Newton on the discretised chute problem from the
     coarse branch; layers deeper than the branch's start from the guess of
-    numerics.continuation.flowing_state (the decay from the bed into rho = 0)."""
+    numerics.rho.continuation.flowing_state (the decay from the bed into rho = 0)."""
     op = SCHEMES[scheme][0]
     if h > float(np.max(coarse_branch(delta).h)):
         return cont.flowing_state(delta, h, n, op)

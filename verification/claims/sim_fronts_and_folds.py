@@ -2,7 +2,7 @@
 the branch structure, from the finite-difference simulators of Eq. (4) in :mod:`numerics`.
 
 Each study runs the second-order central and the fourth-order compact schemes at four or
-more resolutions and records error against run time (:mod:`verification.work_precision`).
+more resolutions and records error against run time (:mod:`verification.studies.work_precision`).
 
 Every check is ``judge_*(measure_*())``. Where a simulated number is compared with a formula,
 the tolerance is the simulation's own error estimate, fixed by the criteria below before the
@@ -24,17 +24,17 @@ import numpy as np
 from scipy.optimize import brentq
 
 import theory
-from numerics import continuation as cont
-from numerics import rho_equation as rhoeq
-from numerics.grids import Grid1D, dirichlet, neumann
-from numerics.stencils import central_laplacian, compact_laplacian
-from numerics.steppers import RK4, integrate, rho_equation
+from numerics.rho import continuation as cont
+from numerics.rho import scenes as rhoeq
+from numerics.rho.grids import Grid1D, dirichlet, neumann
+from numerics.rho.stencils import central_laplacian, compact_laplacian
+from numerics.rho.steppers import RK4, integrate, rho_equation
 from numerics.support import loglog_slope, off_design
 from theory import front
 from theory.symbols import delta as delta_symbol
 
 from ..registry import Outcome, falsifiers, supports
-from ..work_precision import Study
+from ..studies.work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
 
 SCHEMES = {"central": (central_laplacian, 2), "compact": (compact_laplacian, 4)}

@@ -1,5 +1,5 @@
 """Simulation evidence (issue #3) for the amplitude equation's x-dependence (Eq. 12): a
-flowing region of the chute slab (Eq. 4 on (x, z), :mod:`numerics.chute_slab`) spreads into
+flowing region of the chute slab (Eq. 4 on (x, z), :mod:`numerics.rho.chute_slab`) spreads into
 the static layer or shrinks, at a speed the AE predicts as that of its exact front,
 v = sqrt(c/2)(A_2 - 2 A_1) (:func:`theory.amplitude.amplitude_front`).
 
@@ -26,7 +26,7 @@ The orders used are those of the speed itself: z 4.1 from nz = 16 up (pre-asympt
 The x and z estimates are also added as corrections (first-order Richardson); the bound of
 the best value is the sum of all four. As a cross-check independent of the AE the speed is
 recomputed from the gradient structure of Eq. (4), v int int rho_x^2 = e_static - e_flowing
-(:func:`numerics.chute_slab.energy_balance`), on the dt/2 run's final state; and the exact
+(:func:`numerics.rho.chute_slab.energy_balance`), on the dt/2 run's final state; and the exact
 Maxwell depth of the slab (where e_flowing = e_static, from 1D layer states) is set against
 the AE's.
 
@@ -54,14 +54,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from numerics import chute_slab as slab
-from numerics.stencils import compact_laplacian
+from numerics.rho import chute_slab as slab
+from numerics.rho.stencils import compact_laplacian
 from numerics.support import loglog_slope, off_design
 from theory import amplitude as am
 from theory.symbols import delta as d_sym
 
 from ..registry import Outcome, falsifiers, supports
-from ..work_precision import Study
+from ..studies.work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
 
 CLAIM = "amplitude-equation"

@@ -5,7 +5,7 @@ rho_t = rho_zz + rho (1 - rho)(rho - delta), rho(-h) = 1, rho_z(0) = 0.
 * ``stability-diagram``: at points of the (delta, h) plane, far from and within
   BOUNDARY_OFFSET of h_s and h_c, a small perturbation of rho = 1 (does the static state
   survive?) and a large one (does a flowing state attract?) are relaxed with
-  :func:`numerics.rho_equation.relax`; the pair of outcomes names the region (static only /
+  :func:`numerics.rho.scenes.relax`; the pair of outcomes names the region (static only /
   bistable / flow only), compared with h_s (Eq. 8) and h_c (Eq. 7) of theory.
   Work precision: rho_0 of the relaxed flowing state against the exact stationary rho_0.
 * ``amplitude-equation``: A(t) = (2/h) int (1 - rho) cos(pi z/2h) dz projected from the
@@ -50,8 +50,8 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
-from numerics.rho_equation import Relaxation, chute_layer, layer_grid, relax
-from numerics.steppers import BDF, integrate
+from numerics.rho.scenes import Relaxation, chute_layer, layer_grid, relax
+from numerics.rho.steppers import BDF, integrate
 from theory import amplitude as am
 from theory import neutral_curve
 from theory import stationary as th_stat
@@ -59,7 +59,7 @@ from theory.symbols import delta as d_sym
 from theory.symbols import h as h_sym
 
 from ..registry import Outcome, falsifiers, supports
-from ..work_precision import Study
+from ..studies.work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
 
 # ------------------------------------------------------------------------------- criteria

@@ -3,7 +3,7 @@ limits of h_s, the empirical law of Daerr & Douady, and the stability diagram (F
 
 Each check sets the theory (quadrature of Eq. 8, sympy asymptotics) against independent
 numerics: direct shooting of rho'' + f(rho) = 0 (DOP853 and mpmath Taylor series) and
-Sturm-Liouville shooting for the stability of each state (:mod:`numerics.shooting`).
+Sturm-Liouville shooting for the stability of each state (:mod:`numerics.rho.shooting`).
 
 Every check is ``judge_<name>(measure_<name>())``: ``measure_*`` computes, ``judge_*`` only
 decides, from the measurement and the criteria below (fixed before the runs, each with its
@@ -36,7 +36,7 @@ import numpy as np
 import sympy as sp
 from scipy.optimize import minimize_scalar
 
-from numerics import shooting
+from numerics.rho import shooting
 from theory import asymptotics, stationary
 from theory.chute_stability import neutral_curve
 from theory.model import first_integral_G, reaction

@@ -9,7 +9,7 @@ trackers):
   Eqs. 7-8); :func:`growth_rate` measures the growth or decay of a small perturbation of
   rho = 1 and :func:`relax` follows a perturbation to its final state (static or flowing).
 
-The simulator solves Eq. (4) itself (f from :mod:`numerics.model`); it never uses the
+The simulator solves Eq. (4) itself (f from :mod:`numerics.rho.model`); it never uses the
 closed forms of :mod:`theory`, which it checks.
 """
 

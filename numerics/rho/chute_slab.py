@@ -3,11 +3,11 @@
 no-flux in x. The scene of the amplitude equation's x-dependence (Eq. 12): a flowing region
 of the layer spreads along x or shrinks, and :func:`spreading_speed` measures how fast.
 
-Pieces, all shared: :class:`numerics.grids.Grid1D` per axis, :class:`numerics.stencils.
+Pieces, all shared: :class:`numerics.rho.grids.Grid1D` per axis, :class:`numerics.rho.stencils.
 Laplacian2D` (central order 2 or compact order 4 per axis, chosen separately), the steppers of
-:mod:`numerics.steppers` (SBDF2 with the exact 2D shifted solve, or RK4), the front tracker of
-:mod:`numerics.trackers` (:class:`LevelCrossing` on the projected amplitude, then
-:func:`front_speed_fit`), and the flowing layer state of :mod:`numerics.continuation`.
+:mod:`numerics.rho.steppers` (SBDF2 with the exact 2D shifted solve, or RK4), the front tracker of
+:mod:`numerics.rho.trackers` (:class:`LevelCrossing` on the projected amplitude, then
+:func:`front_speed_fit`), and the flowing layer state of :mod:`numerics.rho.continuation`.
 
 Split about the static state. Near threshold the linear rate of the mode cos(pi z/2h),
 lambda = (delta - 1) - pi^2/(4h^2), is the small difference of two O(1) terms; an IMEX step
@@ -35,7 +35,7 @@ Design orders: the measured speed inherits the spatial orders of the Laplacian (
 compact; shown in tests/test_chute_slab.py and verification.claims.sim_slab) and SBDF2's
 order 2 or RK4's 4 in time.
 
-The simulator uses only the model equation (numerics.model); it never imports theory.
+The simulator uses only the model equation (numerics.rho.model); it never imports theory.
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ import numpy as np
 from . import model
 from .continuation import ConvergenceError, solve_stationary
 from .grids import PERIODIC, Grid1D, Grid2D, dirichlet, neumann
-from .rho_equation import SCHEMES
+from .scenes import SCHEMES
 from .stencils import Laplacian2D
 from .steppers import SBDF2, SemilinearProblem, Stepper, by_name, integrate, rho_equation
 from .trackers import LevelCrossing, Tracker, front_speed_fit
@@ -161,7 +161,7 @@ def slab_problem(delta: float, h: float, length: float, nx: int, nz: int,
                  split: bool = True) -> SemilinearProblem:
     """Eq. (4) on the slab. split=True: implicit part L = lap + (delta - 1)(rho - 1)
     (:class:`StaticSplit`), explicit remainder f(rho) - (delta - 1)(rho - 1); split=False:
-    implicit lap, explicit f, as :func:`numerics.steppers.rho_equation`. Same equation."""
+    implicit lap, explicit f, as :func:`numerics.rho.steppers.rho_equation`. Same equation."""
     d = float(delta)
     if not math.isfinite(d):
         raise ValueError(f"delta must be finite, got {delta!r}")
@@ -252,7 +252,7 @@ class EdgeTracker(Tracker):
 def flowing_profile(delta: float, h: float, nz: int, scheme: str = "compact",
                     amplitudes=(0.9, 0.5, 0.25, 0.12, 0.06)) -> Array:
     """rho(z) of the stable flowing layer state at depth h on the slab's z nodes (all
-    nz + 1): Newton (numerics.continuation) from 1 - a cos(pi z/2h) for each a in turn until
+    nz + 1): Newton (numerics.rho.continuation) from 1 - a cos(pi z/2h) for each a in turn until
     a stable, non-static state is found; RuntimeError if none (h below the existence limit)."""
     tried = []
     for a in amplitudes:

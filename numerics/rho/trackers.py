@@ -1,4 +1,4 @@
-"""Trackers that :func:`numerics.steppers.integrate` calls at t0 and every ``every`` steps,
+"""Trackers that :func:`numerics.rho.steppers.integrate` calls at t0 and every ``every`` steps,
 and the front-speed fit that turns tracked front positions into a speed.
 
 A front of Eq. (4) connects rho = 1 and rho = 0 and moves with a constant speed once its

@@ -1,7 +1,7 @@
 """Trigger-sensitivity and resolution studies of the A-h avalanche model (Eqs. 12-13).
 
 Runs :mod:`numerics.avalanche` on reduced domains/grids and summarises each run with
-:mod:`numerics.avalanche_diagnostics`. Model as simulated: A_t = lambda(h) A + lap A +
+:mod:`numerics.avalanche.diagnostics`. Model as simulated: A_t = lambda(h) A + lap A +
 b(delta) A^2 - (3/4) A^3 (Eq. 12), h_t = -alpha d_x(h^3 A) (Eq. 13), delta = delta0 - beta h_x,
 x downhill, inflow-outflow in x, periodic in y.
 
@@ -17,7 +17,7 @@ the dip, ``trace``); max h - h0. Classification by ``classify_evidence`` on the 
 
 Findings (2026-12-12, scheme if-ssprk2, inflow-outflow in x; A_TOL = 0.02; "up"/"lo" are the
 upper (uphill) / lower (downhill) x edges of A > A_TOL, trigger at x_t = Lx/4; raw numbers from
-``python -m verification.avalanche_studies OUT.json`` and :func:`paper_cases`):
+``python -m verification.studies.triggers OUT.json`` and :func:`paper_cases`):
 
 1. Trigger sensitivity, 200 x 100 domain (x_t = 50), t <= 60; dx = 1 and dx = 1/2 give the
    same class in every case and numbers within a few per cent.
@@ -93,7 +93,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from numerics import avalanche as av
-from numerics import avalanche_diagnostics as dg
+from numerics.avalanche import diagnostics as dg
 from numerics.support import atomic_write_json
 
 A_TOL = 0.02

@@ -414,7 +414,7 @@ def convergence_evidence(setup: ConvergenceSetup | None = None) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """python -m verification.avalanche_convergence [OUT.json]: run the default study, print
+    """python -m verification.studies.convergence [OUT.json]: run the default study, print
     the orders table and cost, optionally write the summary and the studies."""
     import json
     import sys

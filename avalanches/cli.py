@@ -14,8 +14,8 @@ import sys
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
-    from .registry import run
-    from .report import write_report
+    from verification.registry import run
+    from verification.report import write_report
 
     def progress(cid: str) -> None:
         print(f"[verify] {cid} ...", file=sys.stderr, flush=True)
@@ -145,7 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
     fr.set_defaults(theory_fn=_theory_front)
     th.set_defaults(fn=_cmd_theory)
 
-    from .simulate import add_parser as _add_simulate
+    from avalanches.simulate import add_parser as _add_simulate
 
     _add_simulate(sub)
     fig = sub.add_parser("figures", help="regenerate the figures into REPORT/figures/")

@@ -33,7 +33,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from .support import atomic_savez, dumps, jsonable, loads, progress_bar
+from ..support import atomic_savez, dumps, jsonable, loads, progress_bar
 
 FORMAT = "avalanches-snapshots/1"
 CHECKPOINT_FORMAT = "avalanches-checkpoint/1"

@@ -35,7 +35,7 @@ Time (design orders shown in tests/test_avalanche.py):
   * "euler", order 1: plain forward Euler, the linear term explicit,
         A1 = A0 + dt (lam0 A0 + N(A0)),              h1 = h0 - dt D(h0, A0),
     with the upwind fluxes of "if-euler". The matched reference mode: the same equations are
-    written for py-pde in numerics.avalanche_pypde (tests/test_avalanche_pypde.py compares).
+    written for py-pde in numerics.avalanche.pypde_peer (tests/test_avalanche_pypde.py compares).
 
 Step limits (``Simulator.dt_limits``); dt = min of
   * reaction-diffusion: dt <= C_rd / max(2/dx^2 + 2/dy^2 + max(0, c A^2 - b A)), C_rd = 0.8:
@@ -68,23 +68,20 @@ from __future__ import annotations
 
 import math
 import time
-import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from functools import lru_cache
+from dataclasses import dataclass
 
 import numba
 import numpy as np
 
-from numerics import avalanche_kernels as K
+from numerics.avalanche import kernels as K
+from numerics.avalanche.params import AvalancheParams, State
 from numerics.support import progress_bar
 
 SCHEMES = ("if-ssprk2", "if-euler", "euler")
-BOUNDARIES = ("inflow-outflow", "periodic")
 DESIGN_ORDER = {"if-ssprk2": 2, "if-euler": 1, "euler": 1}
 C_RD = 0.8
 C_ADV = 0.5
-NX_MIN, NY_MIN = 8, 4
 _CODE_TEXT = {
     K.NONFINITE_A: "A is not finite",
     K.NEGATIVE_A: "A < 0 (reaction-diffusion positivity limit dt <= C_rd / rate broken)",
@@ -101,141 +98,6 @@ class StepRejected(RuntimeError):
 
 MAX_RETRIES = 8
 
-
-class BistabilityWarning(UserWarning):
-    """h0 lies outside the bistable band h_s(delta0) < h0 < h_c(delta0)."""
-
-
-@lru_cache(maxsize=64)
-def bistable_band(delta0: float) -> tuple[float, float]:
-    """(h_s, h_c) at delta0 from theory (Eq. 8 existence limit, Eq. 7 neutral curve)."""
-    import theory
-
-    ex = theory.existence_limit(delta0)
-    return float(ex.h_s), float(ex.h_c)
-
-
-@dataclass(frozen=True)
-class TriggerSpec:
-    """Localized trigger: A += a0 exp(-((x - x0)^2 + (y - y0)^2) / width^2), h untouched.
-
-    Defaults: centre (Lx/4, Ly/2) as in the paper; a0 = 1 is of the order of the flowing
-    branch A+ of the uniform Eq. (12) (A+ = 0.78 at point A, 1.04 at point B) and far above the
-    unstable branch (0.13, 0.015), width = 5 is several diffusion lengths 1/sqrt(|lambda(h0)|)
-    (3.7 at point A), so the bump is a supercritical nucleus. Only A is perturbed, so the mass
-    of h is the undisturbed h0 Lx Ly.
-    """
-
-    a0: float = 1.0
-    width: float = 5.0
-    x0_frac: float = 0.25
-    y0_frac: float = 0.5
-
-    def __post_init__(self) -> None:
-        for name in ("a0", "width", "x0_frac", "y0_frac"):
-            v = getattr(self, name)
-            if not math.isfinite(v):
-                raise ValueError(f"TriggerSpec.{name} must be finite, got {v}")
-        if self.a0 < 0 or self.width <= 0:
-            raise ValueError(f"TriggerSpec needs a0 >= 0 and width > 0, got {self.a0}, "
-                             f"{self.width}")
-        if not (0 <= self.x0_frac <= 1 and 0 <= self.y0_frac <= 1):
-            raise ValueError("TriggerSpec x0_frac, y0_frac must lie in [0, 1]")
-
-
-@dataclass(frozen=True)
-class AvalancheParams:
-    """Parameters of Eqs. (12)-(13) and the grid. Points A and B of the paper by classmethod.
-
-    check_band: warn (BistabilityWarning) if h0 is outside h_s(delta0) < h0 < h_c(delta0).
-    """
-
-    alpha: float
-    beta: float
-    delta0: float
-    h0: float
-    Lx: float = 400.0
-    Ly: float = 200.0
-    nx: int = 1200
-    ny: int = 600
-    trigger: TriggerSpec = field(default_factory=TriggerSpec)
-    bc: str = "inflow-outflow"
-    a_cap: float = 1e6
-    check_band: bool = True
-
-    def __post_init__(self) -> None:
-        for name in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "a_cap"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"AvalancheParams.{name} must be a finite number, got {v!r}")
-        if self.h0 <= 0:
-            raise ValueError(f"h0 must be > 0 (layer depth), got {self.h0}")
-        if self.alpha < 0:
-            raise ValueError(f"alpha must be >= 0, got {self.alpha}")
-        if self.Lx <= 0 or self.Ly <= 0:
-            raise ValueError(f"Lx, Ly must be > 0, got {self.Lx}, {self.Ly}")
-        if int(self.nx) != self.nx or int(self.ny) != self.ny:
-            raise ValueError("nx, ny must be integers")
-        if self.nx < NX_MIN or self.ny < NY_MIN:
-            raise ValueError(f"grid too small: need nx >= {NX_MIN}, ny >= {NY_MIN}, "
-                             f"got {self.nx} x {self.ny}")
-        if self.bc not in BOUNDARIES:
-            raise ValueError(f"bc must be one of {BOUNDARIES}, got {self.bc!r}")
-        if self.check_band:
-            self._warn_outside_band()
-
-    def _warn_outside_band(self) -> None:
-        h_s, h_c = bistable_band(float(self.delta0))
-        if not (h_s < self.h0 < h_c):
-            warnings.warn(f"h0 = {self.h0} is outside the bistable band h_s = {h_s:.4g} < h0 < "
-                          f"h_c = {h_c:.4g} at delta0 = {self.delta0}: no triangular "
-                          "avalanche expected (below h_s nothing flows, above h_c the static "
-                          "layer is linearly unstable)", BistabilityWarning, stacklevel=3)
-
-    @property
-    def dx(self) -> float:
-        return self.Lx / self.nx
-
-    @property
-    def dy(self) -> float:
-        return self.Ly / self.ny
-
-    def x(self) -> np.ndarray:
-        """Cell centres in x (downhill)."""
-        return (np.arange(self.nx) + 0.5) * self.dx
-
-    def y(self) -> np.ndarray:
-        """Cell centres in y."""
-        return (np.arange(self.ny) + 0.5) * self.dy
-
-    @classmethod
-    def point_A(cls, **kw) -> AvalancheParams:
-        """Fig. 4 of the paper (triangular avalanche): alpha 0.15, beta 0.25, delta 1.2, h0 3.
-
-        Any field (these four included) can be overridden by keyword."""
-        return cls(**{"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0, **kw})
-
-    @classmethod
-    def point_B(cls, **kw) -> AvalancheParams:
-        """Fig. 5 (uphill avalanche): alpha 0.05, beta 0.25, delta 1.07, h0 5.5 (overridable)."""
-        return cls(**{"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5, **kw})
-
-    def as_dict(self) -> dict:
-        """JSON-ready parameters (trigger nested)."""
-        d = {k: getattr(self, k) for k in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "nx",
-                                             "ny", "bc", "a_cap")}
-        d["trigger"] = {k: getattr(self.trigger, k) for k in ("a0", "width", "x0_frac",
-                                                              "y0_frac")}
-        return d
-
-
-@dataclass(frozen=True)
-class State:
-    """Fields at time t: A and h, float64 arrays of shape (ny, nx) (y rows, x columns)."""
-
-    t: float
-    A: np.ndarray
-    h: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -493,13 +355,3 @@ class Simulator:
                                        f"down to {dt:.3g}") from err
                 dt *= 0.5
         raise AssertionError("unreachable")
-
-
-def lambda_of(h: np.ndarray | float, delta: np.ndarray | float) -> np.ndarray | float:
-    """lambda(h) = delta - 1 - pi^2 / (4 h^2) of Eq. (12) (numpy, for checks)."""
-    return delta - 1.0 - np.pi**2 / (4.0 * np.asarray(h) ** 2)
-
-
-def b_of(delta: np.ndarray | float) -> np.ndarray | float:
-    """b(delta) = 8 (2 - delta) / (3 pi) of Eq. (12) (numpy, for checks)."""
-    return 8.0 * (2.0 - np.asarray(delta)) / (3.0 * np.pi)

@@ -6,7 +6,7 @@ trigger included), the scheme, the end time, the times at which full fields are 
 (``diag_every``). :func:`run` integrates it once and stores it on disk; any later call with
 the same spec -- from a claim check or a figure -- loads it.
 
-Diagnostics (:func:`diagnose`, one row per time): from :mod:`numerics.avalanche_diagnostics`
+Diagnostics (:func:`diagnose`, one row per time): from :mod:`numerics.avalanche.diagnostics`
 with the active set A > A_TOL (A_TOL = 0.02, absolute, so that runs at different parameters
 compare; it lies far below the flowing branch A+ ~ 0.8-1 and above the decaying tail of the
 trigger): A max and integral, active area, its upper (uphill, min x) and lower (downhill)
@@ -48,17 +48,18 @@ from pathlib import Path
 import numpy as np
 
 from numerics import avalanche as av
-from numerics import avalanche_diagnostics as dg
-from numerics import avalanche_io as aio
+from numerics.avalanche import diagnostics as dg
+from numerics.avalanche import io as aio
 from numerics.support import atomic_savez, dumps, loads, progress_bar
 
-from .version import code_version
+from ..version import code_version
 
 A_TOL = 0.02
 FORMAT = "avalanches-cached-run/1"
-_SOURCES = ("numerics/avalanche.py", "numerics/avalanche_kernels.py",
-            "numerics/avalanche_diagnostics.py", "verification/avalanche_runs.py")
-_ROOT = Path(__file__).resolve().parent.parent
+_SOURCES = ("numerics/avalanche/params.py", "numerics/avalanche/simulator.py",
+            "numerics/avalanche/kernels.py",
+            "numerics/avalanche/diagnostics.py", "verification/studies/runs.py")
+_ROOT = Path(__file__).resolve().parents[2]
 
 
 @lru_cache(maxsize=1)

@@ -1,7 +1,7 @@
 """Time steppers for semilinear problems u_t = D2 u + R(u), shared by every simulator.
 
 Eq. (4), rho_t = lap rho + rho (1 - rho)(rho - delta), is the case D2 = a discrete Laplacian
-(:mod:`numerics.stencils`) and R = f of :mod:`numerics.model`. The steppers use only the
+(:mod:`numerics.rho.stencils`) and R = f of :mod:`numerics.rho.model`. The steppers use only the
 operator's methods ``apply``, ``shifted_solve(c, r)`` (solves (I - c D2) u = r),
 ``spectral_radius()`` and, for the implicit Jacobians, ``B`` with ``A = I`` or ``matrix()``.
 
@@ -29,7 +29,7 @@ Schemes, design orders (shown in tests/test_steppers.py) and stability limits:
     Newton matrix I - dt/2 (D2 + diag f') is non-singular when dt max(f', 0) < 2.
 
 :func:`integrate` drives any of them to exact save times, calls trackers
-(:mod:`numerics.trackers`), refuses non-finite states with a RuntimeError and flushes
+(:mod:`numerics.rho.trackers`), refuses non-finite states with a RuntimeError and flushes
 subnormal values to zero.
 """
 
@@ -95,7 +95,7 @@ class SemilinearProblem:
 
 
 def rho_equation(op: Any, delta: float) -> SemilinearProblem:
-    """Eq. (4): rho_t = D2 rho + rho (1 - rho)(rho - delta), f and f' from numerics.model."""
+    """Eq. (4): rho_t = D2 rho + rho (1 - rho)(rho - delta), f and f' from numerics.rho.model."""
     if not math.isfinite(delta):
         raise ValueError(f"delta must be finite, got {delta!r}")
     return SemilinearProblem(op, partial(model.f, delta=delta), partial(model.df, delta=delta),
@@ -404,7 +404,7 @@ class Integration:
 
     t          the save times (exactly the requested ones)
     u          snapshots, u[k] at t[k]
-    tracks     tracker outputs by name (:class:`numerics.trackers.Track`)
+    tracks     tracker outputs by name (:class:`numerics.rho.trackers.Track`)
     n_steps    steps taken; dt_min, dt_max the smallest and largest step
     wall_time  seconds; stats: the stepper's counters (rhs, solves, ...) and n_flushed
     """

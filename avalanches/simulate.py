@@ -6,7 +6,7 @@
         --save-at 50 100 --out run.npz --checkpoint run.ckpt.npz
 
 The output is ``.npz`` (no pickle) holding t, A, h at the save times and a JSON record with
-the parameters, grid, code version, warnings and run statistics (``numerics.avalanche_io``).
+the parameters, grid, code version, warnings and run statistics (``numerics.avalanche.io``).
 With ``--checkpoint`` the run is resumable: run the same command again after a kill and it
 continues from the last checkpoint, ending with bitwise the same fields.
 
@@ -233,9 +233,8 @@ def field_stats(state0: Any, state: Any, p: dict, outflow: float = 0.0) -> dict:
 
 def run(args: argparse.Namespace) -> dict:
     """Check, simulate, write; returns the summary printed by ``main``."""
-    from numerics import avalanche_io as aio
-
-    from .version import code_version
+    from numerics.avalanche import io as aio
+    from verification.version import code_version
 
     p, save, t_end, expect = resolve_run(args)
     warns = check_parameters(p, expect)

@@ -1,5 +1,5 @@
-"""Finite-difference second-derivative operators on :class:`numerics.grids.Grid1D` and
-:class:`numerics.grids.Grid2D`, shared by every simulator of Eq. (4),
+"""Finite-difference second-derivative operators on :class:`numerics.rho.grids.Grid1D` and
+:class:`numerics.rho.grids.Grid2D`, shared by every simulator of Eq. (4),
 rho_t = lap rho + rho (1 - rho)(rho - delta) (the fronts, chute layers and slabs).
 
 Every 1D operator has the generalised form
@@ -48,8 +48,8 @@ import numpy as np
 import scipy.sparse as sps
 from scipy.sparse.linalg import LinearOperator, eigs, splu
 
+from ..support import pairwise_orders
 from .grids import BC, Grid1D, Grid2D, dirichlet, neumann
-from .support import pairwise_orders
 
 _DENSE_EIG_MAX = 400  # largest grid whose spectrum spectral_radius computes densely
 _MAX_SHIFTS = 8  # factorisations of A - c B kept per operator (steppers use few distinct c)

@@ -17,7 +17,7 @@ the simulator; each diagnostic states its method and its accuracy.
 * :func:`trace_edges` -- upper and lower edges y_up(x), y_lo(x) of the trace, per column,
   by linear interpolation of g = h - (h0 - tol) across y between the last inside and the
   first outside node. Error |dy_edge| <= dy^2 max|g_yy| / (8 min|g_y|) on the bracketing
-  cell (second order; see :mod:`numerics.trackers`), plus noise / |g_y|.
+  cell (second order; see :mod:`numerics.rho.trackers`), plus noise / |g_y|.
 * :func:`opening_angle` -- psi of a triangular trace: least-squares lines through y_up(x)
   and y_lo(x) over the trace with ``trim_tip`` and ``trim_front`` (fractions of its length)
   cut off at the tip and at the front; psi = atan(s_up) - atan(s_lo) in degrees. The

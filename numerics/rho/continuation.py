@@ -4,7 +4,7 @@
 The chute layer obeys rho'' + f(rho) = 0 on z in [-h, 0], rho_z(0) = 0, rho(-h) = 1 (Eq. 4
 stationary, the paper's BC). With z = h zeta the grid zeta in [-1, 0] is fixed and h is a
 parameter: rho_zetazeta / h^2 + f(rho) = 0 (both BCs are scale-free: rho_zeta = h rho_z = 0).
-With any :class:`numerics.stencils.Operator1D`, D2 u = A^{-1}(B u + g), we solve the system
+With any :class:`numerics.rho.stencils.Operator1D`, D2 u = A^{-1}(B u + g), we solve the system
 multiplied through by h^2 A,
 
     G(u; h, delta) = B u + g + h^2 A f(u) = 0,                                         (*)
@@ -71,7 +71,7 @@ class NoFoldError(RuntimeError):
 
 def d2f(rho, delta: float):
     """f''(rho) = -6 rho + 2 (1 + delta), for the extended system's second derivatives.
-    (Belongs next to f and df in numerics.model; kept here because that file is not ours.)"""
+    (Belongs next to f and df in numerics.rho.model; kept here because that file is not ours.)"""
     return -6.0 * rho + 2.0 * (1.0 + delta)
 
 

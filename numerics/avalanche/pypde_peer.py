@@ -43,7 +43,7 @@ C_CUBIC = 0.75  # cubic coefficient of Eq. (12)
 
 
 def _bcs(p: AvalancheParams) -> tuple[Any, Any]:
-    """py-pde boundary conditions of A and h (ghost cells as numerics.avalanche_kernels)."""
+    """py-pde boundary conditions of A and h (ghost cells as numerics.avalanche.kernels)."""
     if p.bc == "periodic":
         return "periodic", "periodic"
     bc_a = {"x-": {"virtual_point": "0"}, "x+": {"derivative": 0}, "y": "periodic"}

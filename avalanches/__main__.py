@@ -1,0 +1,7 @@
+"""``python -m avalanches``: the same command as ``avalanches``."""
+
+import sys
+
+from avalanches.cli import main
+
+sys.exit(main())

@@ -1,0 +1,36 @@
+"""The A-h avalanche simulator, Eqs. (12)-(13) of Aranson & Tsimring (2001), in 2D.
+
+Modules: :mod:`.params` (parameters, trigger, state, points A and B), :mod:`.simulator` (the
+time loop and its steps), :mod:`.kernels` (fused Numba kernels), :mod:`.io` (snapshot and
+checkpoint files), :mod:`.diagnostics` (measurements on fields), :mod:`.pypde_peer` (the same
+equations for py-pde), :mod:`.bandwidth` (the memory-bandwidth floor of a step).
+
+The names below resolve lazily, so ``from numerics.avalanche import AvalancheParams`` loads
+numpy only; the simulator's names compile its kernels on first use.
+"""
+
+from importlib import import_module
+
+_API = {
+    "AvalancheParams": "params", "TriggerSpec": "params", "State": "params",
+    "BistabilityWarning": "params", "bistable_band": "params", "lambda_of": "params",
+    "b_of": "params", "BOUNDARIES": "params", "NX_MIN": "params", "NY_MIN": "params",
+    "Simulator": "simulator", "initial_state": "simulator", "RunResult": "simulator",
+    "DtLimits": "simulator", "StepRejected": "simulator", "SCHEMES": "simulator",
+    "DESIGN_ORDER": "simulator", "C_RD": "simulator", "C_ADV": "simulator",
+    "MAX_RETRIES": "simulator",
+}
+
+__all__ = sorted(_API)
+
+
+def __getattr__(name: str):
+    try:
+        module = _API[name]
+    except KeyError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    return getattr(import_module(f"{__name__}.{module}"), name)
+
+
+def __dir__():
+    return sorted(list(globals()) + __all__)
