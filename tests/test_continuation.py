@@ -12,6 +12,7 @@ from scipy.optimize import brentq
 import theory
 from numerics.rho import continuation as cont
 from numerics.rho import shooting, stencils
+from numerics.rho.newton import ConvergenceError
 from theory import stationary as ts
 
 # design order -> resolutions in the asymptotic range. Central: error 2.00-order from n = 20.
@@ -65,7 +66,7 @@ def test_newton_converges_quadratically_to_the_flowing_profile():
 
 
 def test_newton_failure_is_a_clear_error():
-    with pytest.raises(cont.ConvergenceError, match="no convergence in 2 iterations") as err:
+    with pytest.raises(ConvergenceError, match="no convergence in 2 iterations") as err:
         cont.solve_stationary(1.2, 4.0, 40, max_iter=2)
     assert len(err.value.residuals) == 3 and "residual history" in str(err.value)
     for bad in (math.nan, -1.0, math.inf):
@@ -75,7 +76,7 @@ def test_newton_failure_is_a_clear_error():
         cont.solve_stationary(1.2, 4.0, 40, guess=np.full(41, np.nan))
     with pytest.raises(ValueError, match="no flowing state exists for delta <= 1/2"):
         cont.flowing_branch(0.5, 40)
-    with pytest.raises(cont.ConvergenceError, match="converged to the static state"):
+    with pytest.raises(ConvergenceError, match="converged to the static state"):
         cont.flowing_branch(1.2, 40, h_start=2.0)  # h < h_s: only rho = 1 is stationary
 
 

@@ -19,6 +19,7 @@ import pytest
 
 from numerics.rho import continuation as C
 from numerics.rho import scenes as R
+from numerics.rho.newton import ConvergenceError
 from numerics.rho.stencils import compact_laplacian
 from numerics.rho.steppers import BDF, RK4, SBDF2, integrate
 from theory import front_speed
@@ -170,7 +171,7 @@ def test_thin_layer_only_static_and_fast_decay():
     assert abs(g.rate - mu) / abs(mu) < 1e-5
     r = R.relax(d, h, "large", n=n)
     assert not r.flowing and r.converged and abs(1 - r.rho0_final) < 1e-12
-    with pytest.raises(C.ConvergenceError, match="converged to the static state"):
+    with pytest.raises(ConvergenceError, match="converged to the static state"):
         C.flowing_state(d, h, n)
 
 

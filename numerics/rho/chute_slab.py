@@ -47,8 +47,9 @@ from functools import cached_property
 import numpy as np
 
 from . import model
-from .continuation import ConvergenceError, solve_stationary
+from .continuation import solve_stationary
 from .grids import PERIODIC, Grid1D, Grid2D, dirichlet, neumann
+from .newton import ConvergenceError
 from .scenes import SCHEMES
 from .stencils import Laplacian2D
 from .steppers import SBDF2, SemilinearProblem, Stepper, by_name, integrate, rho_equation

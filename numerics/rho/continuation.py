@@ -30,7 +30,7 @@ amplitude a_end.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,39 +40,20 @@ from scipy.interpolate import CubicSpline
 from scipy.sparse.linalg import LinearOperator, eigs, splu
 
 from .grids import Grid1D, dirichlet, neumann
-from .model import df, f
+from .model import d2f, df, f
+from .newton import ConvergenceError, NewtonResult, bordered_matrix, newton_solve
 from .stencils import Operator1D, central_laplacian
 
 OpFactory = Callable[[Grid1D], Operator1D]
 
 _COS_TURN = 0.95  # largest accepted turn of the tangent per step, ~18 degrees
 _DENSE_EIG_MAX = 64  # below this size a dense generalised eigensolve is cheaper than ARPACK
-_STEP_FLOOR = 1e-9  # Newton steps this small that stop shrinking are round-off, not error
 _DELTA_HOMOTOPY = 0.8  # below this the flowing guess is far from the state (see flowing_state)
-
-
-class ConvergenceError(RuntimeError):
-    """Newton (or a continuation corrector) did not converge; ``residuals`` holds the history
-    of max-norm residuals and ``steps`` that of max-norm Newton steps."""
-
-    def __init__(self, message: str, residuals: Sequence[float] = (),
-                 steps: Sequence[float] = (), last: np.ndarray | None = None):
-        hist = ", ".join(f"{r:.2e}" for r in residuals)
-        super().__init__(f"{message} (residual history: [{hist}])")
-        self.residuals = tuple(residuals)
-        self.steps = tuple(steps)
-        self.last = last  # the last iterate, for diagnosis
 
 
 class NoFoldError(RuntimeError):
     """The flowing branch has no fold (supercritical, delta >= 2), or the extended system
     converged to the bifurcation point of the static state rho = 1 instead of a fold."""
-
-
-def d2f(rho, delta: float):
-    """f''(rho) = -6 rho + 2 (1 + delta), for the extended system's second derivatives.
-    (Belongs next to f and df in numerics.rho.model; kept here because that file is not ours.)"""
-    return -6.0 * rho + 2.0 * (1.0 + delta)
 
 
 def _check_finite_positive(name: str, value: float) -> float:
@@ -176,57 +157,6 @@ def _top_eigs(M: sps.csc_matrix, A: sps.csc_matrix, df_max: float, k: int) -> np
         raise RuntimeError(f"growth rate above the shift {sigma}: the operator is not negative "
                            f"definite; use a dense eigensolve")
     return mu
-
-
-# ------------------------------------------------------------------------------- Newton
-
-
-@dataclass(frozen=True)
-class NewtonResult:
-    x: np.ndarray
-    iterations: int
-    residuals: tuple[float, ...]
-    steps: tuple[float, ...]
-
-
-def newton_solve(residual: Callable[[np.ndarray], np.ndarray],
-            jacobian: Callable[[np.ndarray], sps.spmatrix], x0: np.ndarray, tol: float,
-            max_iter: int, what: str, damped: bool = False) -> NewtonResult:
-    """Newton's method stopped when the max-norm step is <= tol (then, converging
-    quadratically, the error is ~ tol^2 above round-off). ``damped`` halves a step that does
-    not reduce the residual (Armijo backtracking), for starts far from a solution."""
-    x = np.array(x0, dtype=float)
-    r = residual(x)
-    res, steps = [float(np.max(np.abs(r)))], []
-    for it in range(1, max_iter + 1):
-        if not np.all(np.isfinite(r)):
-            raise ConvergenceError(f"{what}: residual is not finite", res, steps)
-        try:
-            dx = splu(sps.csc_matrix(jacobian(x))).solve(-r)
-        except RuntimeError as err:  # SuperLU: "Factor is exactly singular"
-            raise ConvergenceError(f"{what}: singular Jacobian ({err})", res, steps, x) from err
-        if not np.all(np.isfinite(dx)):
-            raise ConvergenceError(f"{what}: singular Jacobian (Newton step not finite)",
-                                   res, steps)
-        lam = 1.0
-        while True:
-            x_new = x + lam * dx
-            r_new = residual(x_new)
-            ok = np.all(np.isfinite(r_new)) and (
-                not damped or np.max(np.abs(r_new)) <= (1 - 1e-4 * lam) * res[-1]
-                or lam < 1e-3)
-            if ok:
-                break
-            lam *= 0.5
-        x, r = x_new, r_new
-        res.append(float(np.max(np.abs(r))))
-        steps.append(float(lam * np.max(np.abs(dx))))
-        if steps[-1] <= tol or (it > 2 and steps[-1] <= _STEP_FLOOR
-                                and steps[-1] > 0.5 * steps[-2]):
-            # converged, or stagnating at the round-off floor of an ill-conditioned system
-            return NewtonResult(x, it, tuple(res), tuple(steps))
-    raise ConvergenceError(f"{what}: no convergence in {max_iter} iterations "
-                           f"(last step {steps[-1]:.2e} > tol {tol:.1e})", res, steps, x)
 
 
 # ------------------------------------------------------------------------------- states
@@ -496,18 +426,6 @@ class _Point:
     t: np.ndarray  # unit tangent (u part, p part) in the weighted norm
 
 
-def bordered_solve(J: sps.spmatrix, Gp: np.ndarray, row_u: np.ndarray, row_p: float
-              ) -> sps.csc_matrix:
-    """[[J, Gp], [row_u, row_p]] assembled from COO triplets (bmat is slower per call)."""
-    m = J.shape[0]
-    Jc = J.tocoo()
-    idx = np.arange(m)
-    rows = np.concatenate([Jc.row, idx, np.full(m + 1, m)])
-    cols = np.concatenate([Jc.col, np.full(m, m), idx, [m]])
-    vals = np.concatenate([Jc.data, Gp, row_u, [row_p]])
-    return sps.csc_matrix((vals, (rows, cols)), shape=(m + 1, m + 1))
-
-
 def _continuation_error(what: str, p: float, param: str, ds: float) -> ConvergenceError:
     return ConvergenceError(f"continuation stalled at {param} = {p:.10g}: {what}; step "
                             f"{ds:.1e} below ds_min. A finer grid or a smaller ds_max may help")
@@ -537,7 +455,7 @@ class _Tracer:
     def tangent(self, u, p, t_prev: np.ndarray) -> np.ndarray:
         """Solve [G_u G_p; W t_prev] t = [0; 1] (orientation kept: t.W t_prev > 0)."""
         J, Gp = self.parts(u, p)
-        M = bordered_solve(J, Gp, self.w * t_prev[:-1], t_prev[-1])
+        M = bordered_matrix(J, Gp, self.w * t_prev[:-1], t_prev[-1])
         rhs = np.zeros(u.size + 1)
         rhs[-1] = 1.0
         t = splu(M).solve(rhs)
@@ -566,7 +484,7 @@ class _Tracer:
 
         def jacobian(x):
             J, Gp = self.parts(x[:-1], x[-1])
-            return bordered_solve(J, Gp, row[:-1], row[-1])
+            return bordered_matrix(J, Gp, row[:-1], row[-1])
 
         try:
             sol = newton_solve(residual, jacobian, x_pred, self.tol, max_iter, "corrector")
@@ -714,7 +632,7 @@ def _h_meets_static(tr: _Tracer, last: _Point, a_end: float) -> float:
             return np.concatenate([bvp.residual(y[:-1], y[-1]), [y[-2] - (1.0 - a)]])
 
         def jacobian(y):
-            return bordered_solve(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
+            return bordered_matrix(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
 
         x = newton_solve(residual, jacobian, x, 1e-12, 30,
                     f"branch end at rho0 = 1 - {a:g}").x

@@ -16,6 +16,11 @@ def df(rho, delta: float):
     return -3.0 * rho**2 + 2.0 * (1.0 + delta) * rho - delta
 
 
+def d2f(rho, delta: float):
+    """f''(rho) = -6 rho + 2 (1 + delta) (the fold's extended system needs it)."""
+    return -6.0 * rho + 2.0 * (1.0 + delta)
+
+
 def max_abs_df(delta: float, lo: float = 0.0, hi: float = 1.0) -> float:
     """max |f'(rho)| over [lo, hi]: the stiffness of the reaction for step-size limits."""
     r = np.array([lo, hi, min(max((1.0 + delta) / 3.0, lo), hi)])

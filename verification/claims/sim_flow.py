@@ -50,7 +50,8 @@ from scipy.interpolate import CubicSpline
 
 from numerics.rho import continuation as cont
 from numerics.rho import scenes as rhoeq
-from numerics.rho.continuation import ChuteBVP, bordered_solve, newton_solve
+from numerics.rho.continuation import ChuteBVP
+from numerics.rho.newton import ConvergenceError, bordered_matrix, newton_solve
 from numerics.rho.stencils import central_laplacian, compact_laplacian
 from numerics.support import loglog_slope, off_design
 from theory import flow, stationary
@@ -211,14 +212,14 @@ def solve_at_rho0(delta: float, rho0: float, n: int, scheme: str, start, tol: fl
         return np.concatenate([bvp.residual(y[:-1], y[-1]), [y[-2] - rho0]])
 
     def jacobian(y):
-        return bordered_solve(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
+        return bordered_matrix(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
 
     sol = newton_solve(residual, jacobian, x0, tol, 40,
                   f"layer with rho0 = {rho0:.12g} at delta = {delta} ({scheme}, n = {n})",
                   damped=True)
     h = float(sol.x[-1])
     if not (math.isfinite(h) and h > 0):
-        raise cont.ConvergenceError(f"layer with rho0 = {rho0}: Newton gave depth h = {h}")
+        raise ConvergenceError(f"layer with rho0 = {rho0}: Newton gave depth h = {h}")
     return Layer(float(delta), h, bvp.op.name, n, bvp.zeta, bvp.full(sol.x[:-1]),
                  sol.iterations)
 
