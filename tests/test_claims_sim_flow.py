@@ -4,7 +4,6 @@ Quick variants of each study (fewer resolutions, deltas and depths than the regi
 checks); tolerances as in the module, where each is justified.
 """
 
-import math
 
 import numpy as np
 import pytest
@@ -23,47 +22,18 @@ def _orders_ok(st, tol=0.2):
 # ---------------------------------------------------------------------------- pieces
 
 
-def test_gregory_exact_for_quintics_and_order_6():
-    x = np.linspace(-1.0, 0.0, 11)
-    for k in range(6):
-        exact = (0.0 - (-1.0) ** (k + 1)) / (k + 1)
-        assert abs(F.gregory(x**k, 0.1) - exact) < 1e-15
-    errs, ns = [], (10, 20, 40, 80)
-    for n in ns:
-        z = np.linspace(0.0, 1.3, n + 1)
-        exact = (math.exp(2.6) * (2 * math.sin(3.9) - 3 * math.cos(3.9)) + 3) / 13
-        errs.append(abs(F.gregory(np.exp(2 * z) * np.sin(3 * z), 1.3 / n) - exact))
-    order = np.polyfit(np.log(ns), np.log(errs), 1)[0]
-    assert abs(-order - 6) < 0.2
-
-
-def test_gregory_refuses_short_grids():
-    with pytest.raises(ValueError, match="intervals"):
-        F.gregory(np.ones(8), 0.1)
-
-
 def test_amplitude_of_the_ansatz_is_A():
     z = np.linspace(-1.0, 0.0, 201)
-    lay = F.Layer(1.2, 3.0, "test", 200, z, 1 - 0.3 * np.cos(0.5 * np.pi * z), 0)
-    assert abs(F.amplitude(lay) - 0.3) < 1e-12
+    rho = 1 - 0.3 * np.cos(0.5 * np.pi * z)
+    assert abs(F.profile_amplitude(z, rho) - 0.3) < 1e-12
     # and J of the ansatz is alpha h^3 A (Eq. 10 on Eq. 11, the primary check's identity)
-    assert abs(F.flux(lay) / (F.ALPHA_HAT * 27 * 0.3) - 1) < 1e-10
+    assert abs(F.profile_flux(z, rho, 3.0) / (F.ALPHA_HAT * 27 * 0.3) - 1) < 1e-10
 
 
 def test_richardson_flags_a_wrong_limit():
     res, vals = [0.1, 0.05], [1.0 + 1e-4, 1.0 + 2.5e-5]  # error 1e-2 res^2 about 1.0
     assert F.richardson(res, vals, 2, 1.0)["consistent"]
     assert not F.richardson(res, vals, 2, 1.0 + 1e-4)["consistent"]
-
-
-def test_solve_at_rho0_is_regular_at_the_fold():
-    fo = F.cont.locate_fold(1.2, 100, F.compact_laplacian, F.coarse_fold(1.2))
-    at = F.solve_at_rho0(1.2, fo.rho0, 100, "compact", fo)
-    assert abs(at.h - fo.h) < 1e-9
-    # both sides of the fold are reached, and both lie deeper than h_s
-    lo = F.solve_at_rho0(1.2, fo.rho0 - 0.05, 100, "compact", fo)
-    hi = F.solve_at_rho0(1.2, fo.rho0 + 0.05, 100, "compact", fo)
-    assert lo.h > fo.h and hi.h > fo.h and abs(lo.rho0 - (fo.rho0 - 0.05)) < 1e-12
 
 
 # ---------------------------------------------------------------------------- flux

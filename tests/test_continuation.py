@@ -232,6 +232,44 @@ def test_hs_near_one_half(op):
     assert 22 < fine.h < 24
 
 
+# ------------------------------------------------------------------------------- rho0 given
+
+
+def test_solve_at_rho0_is_regular_at_the_fold():
+    fo = cont.locate_fold(1.2, 100, stencils.compact_laplacian, cont.locate_fold(1.2, 40))
+    at = cont.solve_at_rho0(1.2, fo.rho0, 100, stencils.compact_laplacian, fo)
+    assert abs(at.h - fo.h) < 1e-9 and at.scheme == fo.scheme and at.n == 100
+    # both sides of the fold are reached, both deeper than h_s; the flowing side is stable
+    lo = cont.solve_at_rho0(1.2, fo.rho0 - 0.05, 100, stencils.compact_laplacian, fo)
+    hi = cont.solve_at_rho0(1.2, fo.rho0 + 0.05, 100, stencils.compact_laplacian, fo)
+    assert lo.h > fo.h and hi.h > fo.h and abs(lo.rho0 - (fo.rho0 - 0.05)) < 1e-12
+    assert lo.stable and not hi.stable
+    # the same state as Newton at fixed h = lo.h
+    fixed = cont.solve_stationary(1.2, lo.h, 100, stencils.compact_laplacian, lo.rho)
+    assert np.max(np.abs(fixed.rho - lo.rho)) < 1e-10
+
+
+def test_solve_at_rho0_next_to_the_neutral_curve():
+    """From the small-amplitude mode at the exact discrete h_c (central): rho0 = 1 - a lies
+    at h - h_c = O(a) on the threshold branch (delta = 1.5 < 2: unstable), and the branch
+    traced by continuation passes through it."""
+    d, n, a = 1.5, 40, 1e-3
+    hc = discrete_hc(d, n)
+    st = cont.solve_at_rho0(d, 1 - a, n, h=hc)
+    assert st.rho0 == pytest.approx(1 - a, abs=1e-14) and 0 < abs(st.h - hc) < 10 * a
+    assert not st.stable and st.n_unstable == 1
+    br = cont.flowing_branch(d, n, a_end=0.5 * a)
+    k = int(np.argmin(np.abs(br.rho0 - (1 - a))))
+    assert abs(br.h[k] - st.h) < 1e-3
+    with pytest.raises(ValueError, match="exactly one"):
+        cont.solve_at_rho0(d, 1 - a, n)
+    with pytest.raises(ValueError, match="exactly one"):
+        cont.solve_at_rho0(d, 1 - a, n, start=st, h=hc)
+    for bad in (1.0, 0.0, math.nan):
+        with pytest.raises(ValueError, match="rho0 must lie"):
+            cont.solve_at_rho0(d, bad, n, h=hc)
+
+
 # ------------------------------------------------------------------------------- rho = 1
 
 

@@ -1,9 +1,12 @@
-"""Grids: unknowns, coordinates and boundary values of Grid1D and Grid2D."""
+"""Grids: unknowns, coordinates and boundary values of Grid1D and Grid2D; Gregory's rule on
+uniform nodes."""
+
+import math
 
 import numpy as np
 import pytest
 
-from numerics.rho.grids import BC, PERIODIC, Grid1D, Grid2D, dirichlet, neumann
+from numerics.rho.grids import BC, PERIODIC, Grid1D, Grid2D, dirichlet, gregory, neumann
 
 
 def test_unknowns_follow_the_boundary_conditions():
@@ -54,3 +57,22 @@ def test_grid2d_shape_mesh_and_full():
     assert np.all(F[:, 0] == 1.0) and np.all(F[:, 1:] == 0.0)  # z = -h row, then unknowns
     with pytest.raises(ValueError, match="trailing shape"):
         slab.full(np.zeros((3, 4)))
+
+
+def test_gregory_exact_for_quintics_and_order_6():
+    x = np.linspace(-1.0, 0.0, 11)
+    for k in range(6):
+        exact = (0.0 - (-1.0) ** (k + 1)) / (k + 1)
+        assert abs(gregory(x**k, 0.1) - exact) < 1e-15
+    errs, ns = [], (10, 20, 40, 80)
+    for n in ns:
+        z = np.linspace(0.0, 1.3, n + 1)
+        exact = (math.exp(2.6) * (2 * math.sin(3.9) - 3 * math.cos(3.9)) + 3) / 13
+        errs.append(abs(gregory(np.exp(2 * z) * np.sin(3 * z), 1.3 / n) - exact))
+    order = np.polyfit(np.log(ns), np.log(errs), 1)[0]
+    assert abs(-order - 6) < 0.2
+
+
+def test_gregory_refuses_short_grids():
+    with pytest.raises(ValueError, match="intervals"):
+        gregory(np.ones(8), 0.1)

@@ -2,8 +2,8 @@
 
 Solved here from the model alone (:mod:`.model`); nothing in this package imports
 :mod:`theory`, so its results check the derivations independently. Modules: :mod:`.model`
-(f, f', f''), :mod:`.grids`, :mod:`.stencils`, :mod:`.steppers`, :mod:`.trackers`,
-:mod:`.newton` (Newton's method, bordered matrices), :mod:`.continuation` (stationary solves,
-arclength continuation, folds), :mod:`.scenes` (fronts
-and chute layers set up and measured), :mod:`.chute_slab` (the 2D slab), :mod:`.shooting`.
+(f, f', f''), :mod:`.grids` (and Gregory's rule), :mod:`.stencils`, :mod:`.steppers`,
+:mod:`.trackers`, :mod:`.newton` (Newton's method, bordered matrices), :mod:`.continuation`
+(stationary solves, arclength continuation, folds), :mod:`.scenes` (fronts and chute layers
+set up and measured), :mod:`.chute_slab` (the 2D slab), :mod:`.shooting`.
 """

@@ -1,5 +1,6 @@
-"""Stationary chute states of Eq. (4) by Newton's method, pseudo-arclength continuation in h
-(or delta), fold location by an extended (Moore-Spence) system, and stability of each state.
+"""Stationary chute states of Eq. (4) by Newton's method (:mod:`.newton`) at fixed h or at a
+prescribed surface value rho0, pseudo-arclength continuation in h (or delta), fold location by
+an extended (Moore-Spence) system, and stability of each state.
 
 The chute layer obeys rho'' + f(rho) = 0 on z in [-h, 0], rho_z(0) = 0, rho(-h) = 1 (Eq. 4
 stationary, the paper's BC). With z = h zeta the grid zeta in [-1, 0] is fixed and h is a
@@ -230,6 +231,58 @@ def solve_stationary(delta: float, h: float, n: int, op_factory: OpFactory = cen
                   rho[bvp.op.grid.unknown_slice], tol, max_iter,
                   f"Newton on the chute BVP at h = {h}, delta = {delta}", damped=True)
     return _state(bvp, sol.x, h, sol.iterations, sol.residuals)
+
+
+def _at_rho0(bvp: ChuteBVP, rho0: float, x0: np.ndarray, tol: float, max_iter: int,
+             what: str, damped: bool = False) -> NewtonResult:
+    """Newton for (u, h) on G(u; h) = 0 bordered by u_surface = rho0 (the row e_n; the
+    Jacobian's last column is G_h), from x0 = (u, h)."""
+    e = np.zeros(bvp.size)
+    e[-1] = 1.0
+
+    def residual(y):
+        return np.concatenate([bvp.residual(y[:-1], y[-1]), [y[-2] - rho0]])
+
+    def jacobian(y):
+        return bordered_matrix(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
+
+    return newton_solve(residual, jacobian, x0, tol, max_iter, what, damped)
+
+
+def solve_at_rho0(delta: float, rho0: float, n: int, op_factory: OpFactory = central_laplacian,
+                  start: Stationary | Fold | None = None, h: float | None = None,
+                  tol: float = 1e-12, max_iter: int = 40) -> Stationary:
+    """The stationary state with surface value rho0, its depth h unknown: damped Newton on (*)
+    bordered by rho(0) = rho0. Regular at the fold, where h(rho0) is stationary, and it cannot
+    fall onto rho = 1 (rho0 < 1 is imposed), so it reaches both sides of the fold and states
+    next to the neutral curve.
+
+    Newton starts from ``start`` (a state or fold on any grid: its profile, interpolated onto
+    this one, and its depth) or, without one, at depth ``h`` from the small-amplitude mode
+    1 - (1 - rho0) cos(pi zeta/2) (for states next to the neutral curve h_c). Raises
+    :class:`~numerics.rho.newton.ConvergenceError` on failure."""
+    rho0 = float(rho0)
+    if not 0.0 < rho0 < 1.0:
+        raise ValueError(f"rho0 must lie in (0, 1), got {rho0!r}")
+    if (start is None) == (h is None):
+        raise ValueError("give exactly one of start (a state) and h (a depth)")
+    bvp = ChuteBVP.on_grid(delta, n, op_factory)
+    zeta = bvp.zeta
+    if start is None:
+        rho, h0 = 1.0 - (1.0 - rho0) * np.cos(0.5 * math.pi * zeta), _check_finite_positive(
+            "h", h)
+    else:
+        rho, h0 = _on_grid(np.asarray(start.rho), np.asarray(start.zeta), zeta), start.h
+    x0 = np.concatenate([rho[bvp.op.grid.unknown_slice], [h0]])
+    x0[-2] = rho0
+    sol = _at_rho0(bvp, rho0, x0, tol, max_iter,
+                   f"state with rho0 = {rho0:.12g} at delta = {delta} ({bvp.op.name}, n = {n})",
+                   damped=True)
+    h_sol = float(sol.x[-1])
+    if not (math.isfinite(h_sol) and h_sol > 0):
+        raise ConvergenceError(f"state with rho0 = {rho0}: Newton gave depth h = {h_sol}",
+                               sol.residuals, sol.steps, sol.x)
+    return _state(bvp, sol.x[:-1], h_sol, sol.iterations, sol.residuals)
 
 
 # ------------------------------------------------------------------------------- folds
@@ -618,24 +671,13 @@ def _branch(tr: _Tracer, pts: list[_Point], s: list[float], folds: list[Fold], e
 
 
 def _h_meets_static(tr: _Tracer, last: _Point, a_end: float) -> float:
-    """h where the branch reaches rho = 1: solve with rho0 = 1 - a fixed (bordering row e_n)
+    """h where the branch reaches rho = 1: solve with rho0 = 1 - a fixed (:func:`_at_rho0`)
     for a = a_end, a_end/2, a_end/4 and extrapolate h(a) = h_c + h_1 a + h_2 a^2 to a = 0
     (error O(a_end^3); the bordered matrix has condition ~ 1/a, since G_h = O(a))."""
-    bvp = tr.bvp
-    m = bvp.size
-    e = np.zeros(m)
-    e[-1] = 1.0
     x = np.concatenate([last.u, [last.p]])
     a_vals, h_vals = [], []
     for a in (a_end, a_end / 2, a_end / 4):
-        def residual(y, a=a):
-            return np.concatenate([bvp.residual(y[:-1], y[-1]), [y[-2] - (1.0 - a)]])
-
-        def jacobian(y):
-            return bordered_matrix(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
-
-        x = newton_solve(residual, jacobian, x, 1e-12, 30,
-                    f"branch end at rho0 = 1 - {a:g}").x
+        x = _at_rho0(tr.bvp, 1.0 - a, x, 1e-12, 30, f"branch end at rho0 = 1 - {a:g}").x
         a_vals.append(a)
         h_vals.append(x[-1])
     return float(np.polyval(np.polyfit(a_vals, h_vals, 2), 0.0))

@@ -4,6 +4,7 @@
 A :class:`Grid1D` is a vertex-centred grid x_j = a + j dx, j = 0..n, on [a, b]. The unknowns
 are the values at the nodes that a boundary condition does not fix: a Dirichlet end is not an
 unknown, a Neumann end is; with periodic ends the node x_n coincides with x_0 and is dropped.
+:func:`gregory` integrates nodal values on such a grid to O(dx^6).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Literal
 import numpy as np
 
 BCKind = Literal["dirichlet", "neumann", "periodic"]
+_GREGORY = (1 / 12, 1 / 24, 19 / 720, 3 / 160)  # Gregory end corrections, 1st-4th differences
 
 
 @dataclass(frozen=True)
@@ -137,3 +139,18 @@ class Grid2D:
             raise ValueError(f"expected trailing shape {self.shape}, got {u.shape}")
         uz = self.z.full(u)
         return np.moveaxis(self.x.full(np.moveaxis(uz, -2, -1)), -1, -2)
+
+
+def gregory(f: np.ndarray, dx: float) -> float:
+    """int f over n + 1 uniform nodes by Gregory's rule: the trapezoid rule corrected at each
+    end through fourth differences (error O(dx^6), exact for polynomials of degree <= 5)."""
+    f = np.asarray(f, dtype=float)
+    if f.ndim != 1 or f.size < 2 * len(_GREGORY) + 2:
+        raise ValueError(f"Gregory's rule of order 6 needs >= {2 * len(_GREGORY) + 1} "
+                         f"intervals on a 1-D grid, got shape {f.shape}")
+    q = f.sum() - 0.5 * (f[0] + f[-1])
+    lo, hi = f[: len(_GREGORY) + 1], f[::-1][: len(_GREGORY) + 1]
+    for k, c in enumerate(_GREGORY, start=1):
+        # -c_k (nabla^k f_n + (-1)^k Delta^k f_0), with nabla^k f_n = (-1)^k Delta^k of reversed f
+        q -= c * (-1) ** k * (np.diff(lo, k)[0] + np.diff(hi, k)[0])
+    return float(q * dx)

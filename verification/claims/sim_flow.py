@@ -5,17 +5,19 @@ normalisation (text after Eq. 10).
 Every profile here is produced by the finite-difference simulators of Eq. (4) in
 :mod:`numerics` -- Newton on the discretised chute problem (:func:`numerics.rho.continuation.
 solve_stationary`, the fold by its extended system :func:`~numerics.rho.continuation.locate_fold`,
-states at a prescribed surface value by the bordered Newton of :func:`solve_at_rho0`) and, as a
-cross-check, relaxed time-stepping runs (:func:`numerics.rho.scenes.relax`). Theory enters
-only as the reference: the exact profiles of :func:`theory.stationary.profile` with
-:func:`theory.flow.flux`, and :mod:`theory.flow_scalings`.
+states at a prescribed surface value by the bordered Newton of
+:func:`~numerics.rho.continuation.solve_at_rho0`) and, as a cross-check, relaxed time-stepping
+runs (:func:`numerics.rho.scenes.relax`). Theory enters only as the reference: the exact
+profiles of :func:`theory.stationary.profile` with :func:`theory.flow.flux`, and
+:mod:`theory.flow_scalings`.
 
 Quadrature. Integrals over the simulated nodal values (flux, projected amplitude) use Gregory's
-rule with end corrections through fourth differences on the uniform grid (:func:`gregory`,
-error O(dz^6), exact for quintics). It is two orders above the compact scheme's design order 4
-(and four above central's 2), so the observed orders are those of the profiles themselves.
-(``theory.flow.flux(method="spline")`` would be O(dz^4), on a par with the compact scheme, and
-its Chebyshev method needs Chebyshev nodes: neither is used on simulated data.)
+rule with end corrections through fourth differences on the uniform grid
+(:func:`numerics.rho.grids.gregory`, error O(dz^6), exact for quintics). It is two orders above
+the compact scheme's design order 4 (and four above central's 2), so the observed orders are
+those of the profiles themselves. (``theory.flow.flux(method="spline")`` would be O(dz^4), on a
+par with the compact scheme, and its Chebyshev method needs Chebyshev nodes: neither is used on
+simulated data.)
 
 Time. The states are stationary solutions found by Newton (step tolerance 1e-11, so the
 iteration error is ~1e-22 above round-off): no temporal error enters. The relaxed runs (SBDF2)
@@ -50,8 +52,7 @@ from scipy.interpolate import CubicSpline
 
 from numerics.rho import continuation as cont
 from numerics.rho import scenes as rhoeq
-from numerics.rho.continuation import ChuteBVP
-from numerics.rho.newton import ConvergenceError, bordered_matrix, newton_solve
+from numerics.rho.grids import gregory
 from numerics.rho.stencils import central_laplacian, compact_laplacian
 from numerics.support import loglog_slope, off_design
 from theory import flow, stationary
@@ -65,7 +66,6 @@ from .scalings import BRANCH_DELTAS, fit_onset, sin_varphi
 
 SCHEMES = {"central": (central_laplacian, 2), "compact": (compact_laplacian, 4)}
 ALPHA_HAT = 2 * (math.pi**2 - 8) / math.pi**3  # alpha of Eq. (13) as printed, g sin/eta = 1
-_GREGORY = (1 / 12, 1 / 24, 19 / 720, 3 / 160)  # Gregory end corrections, 1st-4th differences
 _N_CHEB = 129  # Chebyshev points for the exact flux and amplitude (converged for h <= 40)
 
 # ---------------------------------------------------------------------------- criteria
@@ -99,33 +99,29 @@ DEEP_GRID_MARGIN = 2.0
 # ---------------------------------------------------------------------------- quadrature
 
 
-def gregory(f: np.ndarray, dx: float) -> float:
-    """int f over n + 1 uniform nodes by Gregory's rule: the trapezoid rule corrected at each
-    end through fourth differences (error O(dx^6), exact for polynomials of degree <= 5)."""
-    f = np.asarray(f, dtype=float)
-    if f.ndim != 1 or f.size < 2 * len(_GREGORY) + 2:
-        raise ValueError(f"Gregory's rule of order 6 needs >= {2 * len(_GREGORY) + 1} "
-                         f"intervals on a 1-D grid, got shape {f.shape}")
-    q = f.sum() - 0.5 * (f[0] + f[-1])
-    lo, hi = f[: len(_GREGORY) + 1], f[::-1][: len(_GREGORY) + 1]
-    for k, c in enumerate(_GREGORY, start=1):
-        # -c_k (nabla^k f_n + (-1)^k Delta^k f_0), with nabla^k f_n = (-1)^k Delta^k of reversed f
-        q -= c * (-1) ** k * (np.diff(lo, k)[0] + np.diff(hi, k)[0])
-    return float(q * dx)
+def profile_flux(zeta: np.ndarray, rho: np.ndarray, h: float) -> float:
+    """Downhill flux J = h^3 int_{-1}^0 zeta^2 (1 - rho) d zeta of Eq. (10) (z = h zeta) of the
+    profile rho at uniform nodes ``zeta`` from -1 to 0 in a layer of depth h."""
+    z = np.asarray(zeta)
+    return h**3 * gregory(z**2 * (1.0 - np.asarray(rho)), z[1] - z[0])
+
+
+def profile_amplitude(zeta: np.ndarray, rho: np.ndarray) -> float:
+    """Projected amplitude A = (2/h) int_{-h}^0 (1 - rho) cos(pi z/2h) dz of Eq. (11)'s mode
+    (the Galerkin projection, int cos^2 = h/2), so that the ansatz has exactly A."""
+    z = np.asarray(zeta)
+    return 2.0 * gregory((1.0 - np.asarray(rho)) * np.cos(0.5 * math.pi * z), z[1] - z[0])
 
 
 def flux(layer) -> float:
-    """Downhill flux J = h^3 int_{-1}^0 zeta^2 (1 - rho) d zeta of Eq. (10) (z = h zeta) for a
-    simulated layer (any object with uniform ``zeta`` from -1 to 0, ``rho`` there and ``h``)."""
-    z = np.asarray(layer.zeta)
-    return layer.h**3 * gregory(z**2 * (1.0 - np.asarray(layer.rho)), z[1] - z[0])
+    """:func:`profile_flux` of a simulated layer (a numerics.rho.continuation Stationary or
+    Fold: uniform ``zeta`` from -1 to 0, ``rho`` there and ``h``)."""
+    return profile_flux(layer.zeta, layer.rho, layer.h)
 
 
 def amplitude(layer) -> float:
-    """Projected amplitude A = (2/h) int_{-h}^0 (1 - rho) cos(pi z/2h) dz of Eq. (11)'s mode
-    (the Galerkin projection, int cos^2 = h/2), so that the ansatz has exactly A."""
-    z = np.asarray(layer.zeta)
-    return 2.0 * gregory((1.0 - np.asarray(layer.rho)) * np.cos(0.5 * math.pi * z), z[1] - z[0])
+    """:func:`profile_amplitude` of a simulated layer."""
+    return profile_amplitude(layer.zeta, layer.rho)
 
 
 def vbar(layer) -> float:
@@ -167,23 +163,6 @@ def exact_layer(h: float, delta: float, branch: str = "flowing") -> ExactLayer:
 # ---------------------------------------------------------------------------- simulated layers
 
 
-@dataclass(frozen=True)
-class Layer:
-    """A simulated stationary layer (same fields as numerics.rho.continuation.Stationary uses)."""
-
-    delta: float
-    h: float
-    scheme: str
-    n: int
-    zeta: np.ndarray
-    rho: np.ndarray
-    iterations: int
-
-    @property
-    def rho0(self) -> float:
-        return float(self.rho[-1])
-
-
 def _interp(layer, zeta: np.ndarray) -> np.ndarray:
     """A simulated profile on another grid (a Newton start only)."""
     return CubicSpline(np.asarray(layer.zeta), np.asarray(layer.rho))(zeta)
@@ -194,34 +173,11 @@ def n_for(h: float, dz: float) -> int:
     return max(16, math.ceil(h / dz - 1e-9))
 
 
-def solve_at_rho0(delta: float, rho0: float, n: int, scheme: str, start, tol: float = 1e-12
-                  ) -> Layer:
-    """The stationary layer with surface value rho0 (h unknown): Newton on G(u; h) = 0 of
-    numerics.rho.continuation (Eq. 4 stationary, times h^2 A) bordered by u_surface = rho0, from the
-    layer ``start`` (any zeta, rho, h). Regular at the fold, where h(rho0) is stationary, and it
-    cannot fall onto rho = 1 (rho0 < 1 is imposed). (Belongs in numerics.rho.continuation; kept
-    here because that file is not ours. It uses that module's Newton and bordering helpers.)"""
-    bvp = ChuteBVP.on_grid(delta, n, SCHEMES[scheme][0])
-    e = np.zeros(bvp.size)
-    e[-1] = 1.0
-    sl = bvp.op.grid.unknown_slice
-    x0 = np.concatenate([_interp(start, bvp.zeta)[sl], [start.h]])
-    x0[-2] = rho0
-
-    def residual(y):
-        return np.concatenate([bvp.residual(y[:-1], y[-1]), [y[-2] - rho0]])
-
-    def jacobian(y):
-        return bordered_matrix(bvp.jacobian(y[:-1], y[-1]), bvp.d_dh(y[:-1], y[-1]), e, 0.0)
-
-    sol = newton_solve(residual, jacobian, x0, tol, 40,
-                  f"layer with rho0 = {rho0:.12g} at delta = {delta} ({scheme}, n = {n})",
-                  damped=True)
-    h = float(sol.x[-1])
-    if not (math.isfinite(h) and h > 0):
-        raise ConvergenceError(f"layer with rho0 = {rho0}: Newton gave depth h = {h}")
-    return Layer(float(delta), h, bvp.op.name, n, bvp.zeta, bvp.full(sol.x[:-1]),
-                 sol.iterations)
+def near_static(delta: float, rho0: float, n: int, scheme: str) -> cont.Stationary:
+    """The layer with surface value rho0 next to rho = 1 (cont.solve_at_rho0 from the
+    small-amplitude mode at the coarse branch's end on rho = 1, its h_meets_static)."""
+    return cont.solve_at_rho0(delta, rho0, n, SCHEMES[scheme][0],
+                              h=float(coarse_branch(delta).h_meets_static))
 
 
 @lru_cache(maxsize=32)
@@ -360,13 +316,12 @@ def relaxed_flux(delta: float = 1.2, h: float = 6.0, n: int = 64) -> dict:
         run = rhoeq.relax(delta, h, "large", n=n, scheme=name)
         grid = rhoeq.chute_layer(delta, h, n, name).op.grid
         z = grid.nodes / h
-        relaxed = Layer(delta, h, name, n, z, grid.full(run.run.u[-1]), 0)
         newton = cont.solve_stationary(delta, h, n, SCHEMES[name][0])
         change = float(np.max(np.abs(run.run.u[-1] - run.run.u[-2])))
         t_last = float(run.run.t[-1] - run.run.t[-2])
         mu0 = float(newton.growth_rates[0])
         dist = change / (1 - math.exp(mu0 * t_last)) if mu0 < 0 else math.inf
-        J_new, J_rel = flux(newton), flux(relaxed)
+        J_new, J_rel = flux(newton), profile_flux(z, grid.full(run.run.u[-1]), h)
         bound = (h**3 / 3) * dist / J_new + 1e-13
         rows[name] = {"J_newton": J_new, "J_relaxed": J_rel, "rel_diff": abs(J_rel / J_new - 1),
                       "bound": bound, "mu0": mu0, "converged": run.converged,
@@ -380,7 +335,7 @@ def one_mode_rows(n: int = 200, scheme: str = "compact") -> list[dict]:
     A <= 1e-8 relative (flux_study), far below the differences measured here."""
     cases: list[tuple[str, object]] = []
     for d in (1.2, 2.5):
-        near = solve_at_rho0(d, 1 - 0.01, n, scheme, _mode_start(d, 0.01))
+        near = near_static(d, 1 - 0.01, n, scheme)
         cases.append((f"near h_c, delta = {d}, rho0 = 0.99", near))
     fo = cont.locate_fold(1.2, n, SCHEMES[scheme][0], coarse_fold(1.2))
     cases.append(("fold (h_s), delta = 1.2", fo))
@@ -489,15 +444,6 @@ falsifiers("flux", {
 # ---------------------------------------------------------------------------- mass conservation
 
 
-def _mode_start(delta: float, a: float) -> Layer:
-    """Newton start for a small-amplitude layer: 1 - a cos(pi zeta/2) at the simulated branch's
-    end on rho = 1 (its h_meets_static)."""
-    b = coarse_branch(delta)
-    z = np.linspace(-1.0, 0.0, 65)
-    return Layer(delta, float(b.h_meets_static), "start", 64, z,
-                 1.0 - a * np.cos(0.5 * math.pi * z), 0)
-
-
 _A_SWEEP = tuple(np.geomspace(1e-3, 3e-2, 7))  # 1 - rho0 of the small-amplitude layers
 
 
@@ -509,14 +455,15 @@ def small_amplitude_defect(delta: float, a_values: Sequence[float] = _A_SWEEP,
     of f about rho = 1, (delta - 2)(1 - rho)^2, vanishes, the profile's first correction is
     O(A^3) and e = O(A^2). The exponent is extrapolated to A -> 0 from the local slopes
     (linear in A, as the next term is one order higher), and c = lim e/A^p likewise."""
-    start = _mode_start(delta, a_values[0])
     A, e, h = [], [], []
+    lay = None
     for a in a_values:
-        start = solve_at_rho0(delta, 1.0 - a, n, scheme, start)
-        J, Am = flux(start), amplitude(start)
+        lay = (near_static(delta, 1.0 - a, n, scheme) if lay is None else
+               cont.solve_at_rho0(delta, 1.0 - a, n, SCHEMES[scheme][0], lay))
+        J, Am = flux(lay), amplitude(lay)
         A.append(Am)
-        e.append(ALPHA_HAT * start.h**3 * Am / J - 1.0)
-        h.append(start.h)
+        e.append(ALPHA_HAT * lay.h**3 * Am / J - 1.0)
+        h.append(lay.h)
     A_, e_ = np.array(A), np.array(e)
     p_exp = 2.0 if delta == 2.0 else 1.0
     local = np.diff(np.log(np.abs(e_))) / np.diff(np.log(A_))
@@ -676,11 +623,12 @@ def onset_case(delta: float, n: int = 200, scheme: str = "compact") -> dict:
     """vbar - vbar_s against h - h_s on the simulated flowing branch next to its fold: layers
     at rho0 = rho0*(1 - r) (solve_at_rho0, regular at the fold), h_s and vbar_s of the same
     grid; exponent and prefactor extrapolated as in the analytic check (scalings.fit_onset)."""
-    fo = cont.locate_fold(delta, n, SCHEMES[scheme][0], coarse_fold(delta))
+    op = SCHEMES[scheme][0]
+    fo = cont.locate_fold(delta, n, op, coarse_fold(delta))
     hs, vs = fo.h, vbar(fo)
     lay, H, V = fo, [], []
     for r in _REL_DRHO:
-        lay = solve_at_rho0(delta, fo.rho0 * (1 - r), n, scheme, lay)
+        lay = cont.solve_at_rho0(delta, fo.rho0 * (1 - r), n, op, lay)
         H.append(lay.h)
         V.append(vbar(lay))
     H_, V_ = np.array(H), np.array(V)
