@@ -75,9 +75,9 @@ def test_newton_failure_is_a_clear_error():
     with pytest.raises(ValueError, match="finite values"):
         cont.solve_stationary(1.2, 4.0, 40, guess=np.full(41, np.nan))
     with pytest.raises(ValueError, match="no flowing state exists for delta <= 1/2"):
-        cont.flowing_branch(0.5, 40)
+        cont.trace_flowing_branch(0.5, 40)
     with pytest.raises(ConvergenceError, match="converged to the static state"):
-        cont.flowing_branch(1.2, 40, h_start=2.0)  # h < h_s: only rho = 1 is stationary
+        cont.trace_flowing_branch(1.2, 40, h_start=2.0)  # h < h_s: only rho = 1 is stationary
 
 
 @pytest.mark.parametrize("h", [0.05, 100.0])
@@ -143,7 +143,7 @@ def test_growth_rates_of_both_states_against_shooting():
 @pytest.mark.parametrize("op", [p.values[0] for p in SCHEMES if p.values[0] is not None])
 @pytest.mark.parametrize("delta", [0.8, 1.2])
 def test_flowing_branch_stable_threshold_branch_unstable(op, delta):
-    br = cont.flowing_branch(delta, 40, op)
+    br = cont.trace_flowing_branch(delta, 40, op)
     assert len(br.folds) == 1 and not br.notes
     fold = br.folds[0]
     assert abs(fold.growth_rate) < 1e-10  # the fold is where mu_0 crosses 0
@@ -224,7 +224,7 @@ def test_hs_near_one_half(op):
     n and 2n; the error of the finer one is below twice its Richardson estimate."""
     d = 0.5 + 1e-6
     hs = theory.existence_limit(d).h_s
-    coarse = cont.flowing_branch(d, 200, op, stop_after_folds=1).folds[0]
+    coarse = cont.trace_flowing_branch(d, 200, op, stop_after_folds=1).folds[0]
     fine = cont.locate_fold(d, 400, op, coarse)
     p = cont.ChuteBVP.on_grid(d, 200, op).op.order
     estimate = abs(fine.h - coarse.h) / (2**p - 1)
@@ -258,7 +258,7 @@ def test_solve_at_rho0_next_to_the_neutral_curve():
     st = cont.solve_at_rho0(d, 1 - a, n, h=hc)
     assert st.rho0 == pytest.approx(1 - a, abs=1e-14) and 0 < abs(st.h - hc) < 10 * a
     assert not st.stable and st.n_unstable == 1
-    br = cont.flowing_branch(d, n, a_end=0.5 * a)
+    br = cont.trace_flowing_branch(d, n, a_end=0.5 * a)
     k = int(np.argmin(np.abs(br.rho0 - (1 - a))))
     assert abs(br.h[k] - st.h) < 1e-3
     with pytest.raises(ValueError, match="exactly one"):
@@ -281,8 +281,8 @@ def test_threshold_branch_reaches_static_state_at_hc(delta):
     change under doubling (7x the error) bounds it."""
     n = 40
     exact = discrete_hc(delta, n)
-    e1 = cont.flowing_branch(delta, n, a_end=1e-3).h_meets_static - exact
-    e2 = cont.flowing_branch(delta, n, a_end=2e-3).h_meets_static - exact
+    e1 = cont.trace_flowing_branch(delta, n, a_end=1e-3).h_meets_static - exact
+    e2 = cont.trace_flowing_branch(delta, n, a_end=2e-3).h_meets_static - exact
     assert abs(e1) < abs(e2 - e1)
     assert abs(math.log2(e2 / e1) - 3) < 0.2
     assert abs(exact - theory.neutral_curve(delta)) < 1e-3  # O(dzeta^2) of the scheme
@@ -295,7 +295,7 @@ def test_supercritical_branch_has_no_fold(op, delta):
     every state stable (exchange of stability at h_c), no fold; locate_fold says so.
     (delta = 2 is the degenerate threshold: reported without a fold down to a_end = 1e-3.)"""
     n = 200 if delta > 10 else 40  # delta = 50: bed layer of width 1/sqrt(50) in h = 6
-    br = cont.flowing_branch(delta, n, op)
+    br = cont.trace_flowing_branch(delta, n, op)
     assert br.folds == () and br.notes == ()
     assert np.all(br.dparam_ds < 0) and np.all(br.stable)
     assert br.end.startswith("reached rho = 1")

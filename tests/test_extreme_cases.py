@@ -65,7 +65,7 @@ def test_near_half_relaxation_ends_flowing(hs_half):
     discretisation error of the exact one (central n = 200: ~0.4 %)."""
     h = 1.02 * hs_half
     n = 200
-    newton = C.flowing_state(D_HALF, h, n)
+    newton = C.solve_flowing_layer(D_HALF, h, n)
     assert -1e-5 < newton.growth_rates[0] < 0  # stable, but only just
     r = R.relax(D_HALF, h, "large", n=n, scheme="central", stepper=BDF(1e-8, 1e-12),
                 t_end=2e7)
@@ -75,7 +75,7 @@ def test_near_half_relaxation_ends_flowing(hs_half):
     exact = stationary_rho0(h, D_HALF)
     assert abs(r.rho0_final - exact) / exact < 1e-2
     # n -> 2n shrinks the error 4x (central, order 2): it is the spatial one
-    fine = C.flowing_state(D_HALF, h, 2 * n)
+    fine = C.solve_flowing_layer(D_HALF, h, 2 * n)
     ratio = (newton.rho0 - exact) / (fine.rho0 - exact)
     assert 3.5 < ratio < 4.5
 
@@ -172,7 +172,7 @@ def test_thin_layer_only_static_and_fast_decay():
     r = R.relax(d, h, "large", n=n)
     assert not r.flowing and r.converged and abs(1 - r.rho0_final) < 1e-12
     with pytest.raises(ConvergenceError, match="converged to the static state"):
-        C.flowing_state(d, h, n)
+        C.solve_flowing_layer(d, h, n)
 
 
 # ----------------------------------------------------------------------------- h = 100

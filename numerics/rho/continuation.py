@@ -49,7 +49,7 @@ OpFactory = Callable[[Grid1D], Operator1D]
 
 _COS_TURN = 0.95  # largest accepted turn of the tangent per step, ~18 degrees
 _DENSE_EIG_MAX = 64  # below this size a dense generalised eigensolve is cheaper than ARPACK
-_DELTA_HOMOTOPY = 0.8  # below this the flowing guess is far from the state (see flowing_state)
+_DELTA_HOMOTOPY = 0.8  # below it the flowing guess is far from the state (solve_flowing_layer)
 
 
 class NoFoldError(RuntimeError):
@@ -404,13 +404,13 @@ def locate_fold(delta: float, n: int, op_factory: OpFactory = central_laplacian,
 
     ``guess``: a :class:`Fold` (e.g. from another resolution: its profile and null vector are
     interpolated onto this grid) or a :class:`Stationary` near the fold; default: the first
-    fold of :func:`flowing_branch` on this grid. Raises :class:`NoFoldError` when the flowing
+    fold of :func:`trace_flowing_branch` on this grid. Raises :class:`NoFoldError` when the flowing
     branch has no fold (delta >= 2: it ends on rho = 1 at h_c) or the system converges to that
     branch point.
     """
     bvp = ChuteBVP.on_grid(delta, n, op_factory)
     if guess is None:
-        br = flowing_branch(delta, n, op_factory)
+        br = trace_flowing_branch(delta, n, op_factory)
         if not br.folds:
             raise NoFoldError(f"the flowing branch at delta = {delta} has no fold: it {br.end} "
                               f"at h = {br.h_meets_static:.12g} (its branch point on the static "
@@ -689,32 +689,35 @@ def default_h_start(delta: float) -> float:
     return 2.0 * (math.sqrt(2.0) * max(0.0, -math.log(delta - 0.5)) + 3.0)
 
 
-def flowing_branch(delta: float, n: int = 80, op_factory: OpFactory = central_laplacian,
-                   h_start: float | None = None, h_max: float | None = None,
-                   a_end: float = 1e-3, **kw) -> Branch:
-    """The flowing branch: Newton from :func:`flowing_guess` at a large depth ``h_start``,
-    then continuation down in h to the fold h_s and beyond it along the unstable threshold
-    branch: for delta > 1 until it reaches rho = 1 (at h_c, reported as h_meets_static), for
-    delta < 1 back up to ``h_max`` (default h_start). delta >= 2: no fold, the flowing branch
-    itself ends on rho = 1 at h_c (supercritical). Extra keywords go to
-    :func:`continue_branch`."""
+def trace_flowing_branch(delta: float, n: int = 80, op_factory: OpFactory = central_laplacian,
+                         h_start: float | None = None, h_max: float | None = None,
+                         a_end: float = 1e-3, **kw) -> Branch:
+    """The discrete flowing branch, traced by continuation (a :class:`Branch`; theory's
+    exact one, with vbar(h), is theory.flow_scalings.flowing_branch): Newton from
+    :func:`flowing_guess` at a large depth ``h_start``, then continuation down in h to the fold
+    h_s and beyond it along the unstable threshold branch: for delta > 1 until it reaches
+    rho = 1 (at h_c, reported as h_meets_static), for delta < 1 back up to ``h_max`` (default
+    h_start). delta >= 2: no fold, the flowing branch itself ends on rho = 1 at h_c
+    (supercritical). Extra keywords go to :func:`continue_branch`."""
     if not delta > 0.5:
         raise ValueError(f"no flowing state exists for delta <= 1/2 (h_s -> inf as delta -> "
                          f"1/2, Eq. 8); got delta = {delta}")
     h_start = default_h_start(delta) if h_start is None else _check_finite_positive(
         "h_start", h_start)
-    start = flowing_state(delta, h_start, n, op_factory)
+    start = solve_flowing_layer(delta, h_start, n, op_factory)
     kw.setdefault("p_max", h_start if h_max is None else h_max)
     return continue_branch(start, op_factory, "h", -1.0, a_end=a_end, **kw)
 
 
-def flowing_state(delta: float, h: float, n: int, op_factory: OpFactory = central_laplacian
-                  ) -> Stationary:
-    """The flowing state at depth h (> h_s): Newton from :func:`flowing_guess`. For delta <
-    0.8 the state's front sits far above the bed (its orbit lingers near both saddles rho = 0
-    and rho = 1 as delta -> 1/2) and Newton from the guess stalls, so it is reached by
-    continuation in delta at fixed h from delta = 0.8 (h_s decreases with delta, so the state
-    exists all along if h > h_s(delta); otherwise that continuation folds first and we say so).
+def solve_flowing_layer(delta: float, h: float, n: int, op_factory: OpFactory = central_laplacian
+                        ) -> Stationary:
+    """The discrete flowing layer at depth h (> h_s), a :class:`Stationary` (theory's exact
+    one, with J and vbar, is theory.flow_scalings.flowing_state): Newton from
+    :func:`flowing_guess`. For delta < 0.8 the state's front sits far above the bed (its orbit
+    lingers near both saddles rho = 0 and rho = 1 as delta -> 1/2) and Newton from the guess
+    stalls, so it is reached by continuation in delta at fixed h from delta = 0.8 (h_s
+    decreases with delta, so the state exists all along if h > h_s(delta); otherwise that
+    continuation folds first and we say so).
     """
     if delta >= _DELTA_HOMOTOPY:
         start = solve_stationary(delta, h, n, op_factory)

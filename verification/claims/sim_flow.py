@@ -183,7 +183,7 @@ def near_static(delta: float, rho0: float, n: int, scheme: str) -> cont.Stationa
 @lru_cache(maxsize=32)
 def coarse_branch(delta: float) -> cont.Branch:
     """The simulated flowing branch (central, n = 40) by continuation: Newton starts only."""
-    return cont.flowing_branch(delta, 40)
+    return cont.trace_flowing_branch(delta, 40)
 
 
 @lru_cache(maxsize=32)
@@ -203,10 +203,10 @@ def branch_guess(delta: float, h: float) -> Callable[[np.ndarray], np.ndarray]:
 def simulate(delta: float, h: float, n: int, scheme: str) -> cont.Stationary:
     """The flowing layer of depth h (> h_s): Newton on the discretised chute problem from the
     coarse branch; layers deeper than the branch's start from the guess of
-    numerics.rho.continuation.flowing_state (the decay from the bed into rho = 0)."""
+    numerics.rho.continuation.solve_flowing_layer (the decay from the bed into rho = 0)."""
     op = SCHEMES[scheme][0]
     if h > float(np.max(coarse_branch(delta).h)):
-        return cont.flowing_state(delta, h, n, op)
+        return cont.solve_flowing_layer(delta, h, n, op)
     return cont.solve_stationary(delta, h, n, op, guess=branch_guess(delta, h))
 
 
@@ -938,7 +938,7 @@ def pouliquen_simulated(deltas, x, dz: float, scheme: str) -> dict[float, np.nda
         hs = cont.locate_fold(d, n_for(coarse_fold(d).h, dz), op, coarse_fold(d)).h
         xs = sorted(x, reverse=True)
         h0 = xs[0] * hs
-        lay = cont.flowing_state(d, h0, n_for(h0, dz), op)
+        lay = cont.solve_flowing_layer(d, h0, n_for(h0, dz), op)
         vals = {}
         for xi in xs:
             h = xi * hs

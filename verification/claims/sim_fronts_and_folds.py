@@ -626,7 +626,7 @@ falsifiers("hs-integral", {
 def branch_summary(deltas=(0.8, 1.2, 1.8, 2.5), n: int = 60) -> list[dict]:
     rows = []
     for d in deltas:
-        b = cont.flowing_branch(d, n=n, op_factory=compact_laplacian)
+        b = cont.trace_flowing_branch(d, n=n, op_factory=compact_laplacian)
         stable = b.stable
         rows.append({"delta": d, "folds": [f.h for f in b.folds], "end": b.end,
                      "h_meets_static": b.h_meets_static,
@@ -785,7 +785,7 @@ def meets_static_study(delta: float = 2.5, ns_central=(20, 40, 80, 160),
     for name, ns in (("central", ns_central), ("compact", ns_compact)):
         for n in ns:
             st.add(name, SCHEMES[name][1], 1.0 / n, lambda n=n, name=name: abs(
-                cont.flowing_branch(delta, n=n, op_factory=SCHEMES[name][0]).h_meets_static
+                cont.trace_flowing_branch(delta, n=n, op_factory=SCHEMES[name][0]).h_meets_static
                 - exact))
     return st
 
@@ -822,7 +822,7 @@ def measure_large_delta_sim(study_kw: dict | None = None) -> LargeDeltaSimMeasur
     for d in LARGE_DELTAS:
         per_n, shape = [], None
         for n in LARGE_NS:
-            b = cont.flowing_branch(d, n=n, op_factory=compact_laplacian)
+            b = cont.trace_flowing_branch(d, n=n, op_factory=compact_laplacian)
             lows = [f.h for f in b.folds] + ([b.h_meets_static]
                                              if math.isfinite(b.h_meets_static) else [])
             if not lows:
