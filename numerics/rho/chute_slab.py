@@ -295,7 +295,7 @@ class SlabFront:
     plateau      A at the centre at t_end; plateau_drift its relative change over the window
     far_field    max over the window of A at the far end / plateau (domain long enough if
                  small)
-    times        the tracked times
+    t            the tracked times
     edges        the right edge's distance from the centre (half-plateau crossing)
     half_width   the equivalent half-width
     rho          the state at t_end (unknowns, shape (nx, nz) or (nx + 1, nz))
@@ -321,12 +321,12 @@ class SlabFront:
     plateau: float
     plateau_drift: float
     far_field: float
-    times: Array
+    t: Array
     edges: Array
     half_width: Array
     rho: Array
     n_steps: int
-    wall_time: float
+    wall_s: float
 
 
 def _stepper(name: str | Stepper) -> Stepper:
@@ -390,7 +390,7 @@ def spreading_speed(delta: float, h: float, length: float, width: float, nx: int
         float(plateau[-1]), float(np.ptp(plateau) / abs(plateau[-1])),
         float(np.max(np.abs(tr.values[window, 3])) / abs(plateau[-1])),
         tr.t, tr.values[:, 2] - (0.0 if x_bc == "neumann" else 0.5 * length), tr.values[:, 4],
-        run.u[-1], run.n_steps, run.wall_time)
+        run.u[-1], run.n_steps, run.wall_s)
 
 
 # ------------------------------------------------------------------------------ energy

@@ -60,8 +60,8 @@ class FrontSpeed:
     dx: float
     scheme: str
     stepper: str
-    wall_time: float
-    times: np.ndarray
+    wall_s: float
+    t: np.ndarray
     positions: np.ndarray
 
 
@@ -107,7 +107,7 @@ def measure_front_speed(delta: float, n: int = 400, length: float = 80.0,
     run = integrate(problem, u0, (0.0, t_end), st, dt=dt, save_at=(t_end,), trackers=(tr,))
     track = run.tracks[tr.name]
     fit = front_speed_fit(track.t, track.values, t_min=t_end / 2 if t_fit is None else t_fit)
-    return FrontSpeed(d, fit.speed, fit.stderr, n, grid.dx, scheme, st.name, run.wall_time,
+    return FrontSpeed(d, fit.speed, fit.stderr, n, grid.dx, scheme, st.name, run.wall_s,
                       track.t, track.values)
 
 
@@ -137,7 +137,7 @@ class GrowthRate:
     n: int
     scheme: str
     stepper: str
-    wall_time: float
+    wall_s: float
 
 
 def growth_rate(delta: float, h: float, n: int = 64, scheme: str = "compact",
@@ -162,7 +162,7 @@ def growth_rate(delta: float, h: float, n: int = 64, scheme: str = "compact",
     run = integrate(problem, u0, (0.0, t1), st, dt=dt, save_at=save)
     amp = np.max(np.abs(1.0 - run.u), axis=1)
     rate = float(np.polyfit(run.t, np.log(amp), 1)[0])
-    return GrowthRate(float(delta), float(h), rate, n, scheme, st.name, run.wall_time)
+    return GrowthRate(float(delta), float(h), rate, n, scheme, st.name, run.wall_s)
 
 
 @dataclass(frozen=True)

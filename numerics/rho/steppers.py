@@ -406,7 +406,7 @@ class Integration:
     u          snapshots, u[k] at t[k]
     tracks     tracker outputs by name (:class:`numerics.rho.trackers.Track`)
     n_steps    steps taken; dt_min, dt_max the smallest and largest step
-    wall_time  seconds; stats: the stepper's counters (rhs, solves, ...) and n_flushed
+    wall_s     seconds; stats: the stepper's counters (rhs, solves, ...) and n_flushed
     """
 
     t: Array
@@ -415,7 +415,7 @@ class Integration:
     n_steps: int
     dt_min: float
     dt_max: float
-    wall_time: float
+    wall_s: float
     stepper: str
     stats: Mapping[str, float] = field(default_factory=dict)
 

@@ -188,7 +188,7 @@ def measure_case(case: SlabCase) -> dict:
         "rel_deviation": (best - fr.v) / abs(fr.v),
         "far_field": base.far_field, "grid": {"nx": case.nx, "nz": case.nz, "L": case.length,
                                               "T": case.T, "dt": case.dt},
-        "wall_s": sum(r.wall_time for r in (base, fine_t, coarse_z, coarse_x)),
+        "wall_s": sum(r.wall_s for r in (base, fine_t, coarse_z, coarse_x)),
     }
 
 

@@ -654,7 +654,7 @@ def trajectory(label: str, delta: float, h: float, A0: float, t_end: float | Non
                       t_ae, (t_ae - t_sim) / t_sim, fate[A_fin > STATIC_TOL],
                       fate[A_fin_ae > STATIC_TOL and abs(A_fin_ae - a_plus) < 1e-6],
                       float(np.max(np.abs(A - ae.y[0])) / np.max(A)), A_fin, A_fin_ae,
-                      rel_fin, run.wall_time)
+                      rel_fin, run.wall_s)
 
 
 def trajectory_cases() -> list[tuple[str, float, float, float]]:
