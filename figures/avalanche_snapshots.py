@@ -18,7 +18,7 @@ Beside them:
   .trace`), its edges and the lines fitted by :func:`~numerics.avalanche.diagnostics
   .opening_angle`, with psi (the inset of Fig. 2) and its standard error. The claims compare
   psi when the front has run 200 downhill of the trigger (t = 180 at dx = 1/3,
-  :func:`verification.claims.avalanches.psi_at_travel`); that field is not kept, so the figure
+  :func:`verification.studies.specs.psi_at_travel`); that field is not kept, so the figure
   uses the kept field at t = 200 (front at x ~ 340) and states both numbers;
 * ``avalanche-edges`` -- the upper (uphill) and lower (downhill) edges of the active zone
   A > 0.02 against time for A and B, from the runs' diagnostic rows: B's upper edge moves
@@ -50,7 +50,7 @@ CLAIMS_SNAP = {"A": ("avalanche-triangular", "front-thickening"),
 def _spec(point: str, dx: float, spec=None):
     if spec is not None:
         return spec
-    from verification.claims.avalanches import paper_spec
+    from verification.studies.specs import paper_spec
 
     return paper_spec(point, dx)
 
@@ -99,10 +99,10 @@ def trace_data(dx: float = PAPER_DX, t: float | None = None, spec=None) -> dict:
     The same method as the run's diagnostics (:func:`numerics.avalanche.diagnostics.summary`:
     trace at half the dip, largest component, edges about the trigger's y, default trims), so
     ``fit.psi_deg`` equals the diagnostic row's psi at ``t``. ``travel``: the claims' psi when
-    the front has run 200 downhill (:func:`verification.claims.avalanches.psi_at_travel`)."""
+    the front has run 200 downhill (:func:`verification.studies.specs.psi_at_travel`)."""
     from numerics.avalanche import diagnostics as dg
-    from verification.claims.avalanches import TRAVEL, psi_at_travel
     from verification.studies import runs as R
+    from verification.studies.specs import TRAVEL, psi_at_travel
 
     run = R.run(_spec("A", dx, spec))
     p = run.spec.params
@@ -128,8 +128,8 @@ def edges_data(dx: float = PAPER_DX, specs: dict | None = None) -> dict:
     """Per point: the diagnostic times, the upper and lower edges of A > A_TOL (NaN where
     there is no active cell), the trigger x, the uphill margin of the type criterion and
     the outflow boundary x = Lx."""
-    from verification.claims.avalanches import margin_of
     from verification.studies import runs as R
+    from verification.studies.specs import margin_of
 
     specs = specs or {}
     out = {}

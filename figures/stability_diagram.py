@@ -15,7 +15,7 @@ one whether a flowing state attracts. About 0.2 s per point, so no disk cache is
 
 Inset (optional, ``inset=True``): the opening angle psi of the triangular trace against
 delta0 for alpha = 0.15, beta = 0.25 (h0 = 3), from the cached A-h sweep of
-:func:`verification.claims.avalanches.sweep` ("delta"), measured when the front has run
+:func:`verification.studies.specs.sweep` ("delta"), measured when the front has run
 200 downhill of the trigger; straight-edged wedges (``is_straight``) filled, curved ones open.
 """
 
@@ -71,9 +71,9 @@ def inset_data() -> dict:
     """psi (deg) against delta0 from the A-h sweep at h0 = 3, alpha = 0.15, beta = 0.25:
     triangular runs with a measured psi; ``straight`` recomputed from psi and its curvature
     (tip-half vs front-half angle) as the opening-angle claim does."""
-    from verification.claims import avalanches as av
+    from verification.studies import specs
 
-    rows = sorted((r for r in av.sweep("delta")
+    rows = sorted((r for r in specs.sweep("delta")
                    if r["kind"] == "triangular" and r["psi_travel_deg"] is not None),
                   key=lambda r: (r["delta0"], r["trigger_width"]))
     out = []
@@ -81,9 +81,9 @@ def inset_data() -> dict:
         out.append({"delta0": float(r["delta0"]), "psi_deg": float(r["psi_travel_deg"]),
                     "curvature_deg": r["psi_travel_curvature_deg"],
                     "trigger_width": float(r["trigger_width"]), "h0": float(r["h0"]),
-                    "straight": bool(av.is_straight(r["psi_travel_deg"],
-                                                  r["psi_travel_curvature_deg"]))})
-    return {"rows": out, "alpha": av.ALPHA, "beta": av.BETA, "travel": av.TRAVEL}
+                    "straight": bool(specs.is_straight(r["psi_travel_deg"],
+                                                       r["psi_travel_curvature_deg"]))})
+    return {"rows": out, "alpha": specs.ALPHA, "beta": specs.BETA, "travel": specs.TRAVEL}
 
 
 def data(deltas: Sequence[float] | None = None, n_sim: int = 64, n_curve: int = 300,

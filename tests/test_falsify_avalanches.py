@@ -11,14 +11,15 @@ from dataclasses import replace
 import pytest
 
 from verification.claims import avalanches as C
+from verification.studies import specs as S
 
 H_S_A, H_S_B = 2.6415233886789555, 2.981844184268287  # theory.existence_limit(1.2 / 1.07)
 
 
 def _spreads(h_s: float, fine: tuple[float, ...], coarse: tuple[float, ...]):
-    return tuple(C.Spreading(dx, e, 4.5, 42.0, 2 * dx, e2, C.SUB_HS_FACTOR * h_s, h_s,
-                             (40.0, 40.0), C.SPREAD_T_END)
-                 for dx, e, e2 in zip(C.PAPER_DXS, fine, coarse, strict=True))
+    return tuple(S.Spreading(dx, e, 4.5, 42.0, 2 * dx, e2, S.SUB_HS_FACTOR * h_s, h_s,
+                             (40.0, 40.0), S.SPREAD_T_END)
+                 for dx, e, e2 in zip(S.PAPER_DXS, fine, coarse, strict=True))
 
 
 BOX = {"dx": 1.0, "box": [40.0, 40.0], "box_large": [80.0, 80.0], "excursion": 0.924,
@@ -30,11 +31,11 @@ BOUNDARY = {"dx": 0.5, "long_domain": [600.0, 200.0], "domain": [400.0, 200.0],
 #: early on, the trigger alone below h_s spreads 0.92 / 0.95 / 0.96 (margins ~1.16 / 0.98 /
 #: 0.98), a straight-edged trace at rest below h0
 TRI_TODAY = C.TriangularMeasurement(
-    dxs=C.PAPER_DXS, kinds=("triangular",) * 3, kinds_5cells=("triangular",) * 3,
+    dxs=S.PAPER_DXS, kinds=("triangular",) * 3, kinds_5cells=("triangular",) * 3,
     kinds_width=("triangular",) * 3, excursions=(1.61, 1.70, 1.71),
     excursion_times=(10.0, 10.0, 10.0),
     spreads=_spreads(H_S_A, (0.924, 0.954, 0.960), (0.688, 0.924, 0.943)),
-    margins_5cells=tuple(5 * dx for dx in C.PAPER_DXS), margins_width=(5.0, 5.0, 5.0),
+    margins_5cells=tuple(5 * dx for dx in S.PAPER_DXS), margins_width=(5.0, 5.0, 5.0),
     h0=3.0, h_min=1.86, straight=True, psi_travel_deg=13.4, psi_travel_t=180.0,
     psi_curvature_deg=1.2, trace_active_fraction=0.05, upper_edge_start=90.1,
     upper_speed_late=0.35, outflow_t=230.0, boundary=BOUNDARY, spread_box=BOX)
@@ -77,9 +78,9 @@ def test_triangular_no_avalanche_refuted(falsify):
 #: point B today: uphill at every dx, the whole zone moving, no secondary avalanche, one
 #: island at rest in the wake
 UP_TODAY = C.UphillMeasurement(
-    dxs=C.PAPER_DXS, kinds=("uphill",) * 3, kinds_5cells=("uphill",) * 3,
+    dxs=S.PAPER_DXS, kinds=("uphill",) * 3, kinds_5cells=("uphill",) * 3,
     spreads=_spreads(H_S_B, (0.779, 0.80, 0.81), (0.610, 0.779, 0.79)),
-    margins_5cells=tuple(5 * dx for dx in C.PAPER_DXS), moving_fractions=(0.99, 0.99, 0.99),
+    margins_5cells=tuple(5 * dx for dx in S.PAPER_DXS), moving_fractions=(0.99, 0.99, 0.99),
     secondaries=(0, 0, 0), islands=(1, 1, 1), island_area_end=300.0, x_trigger=100.0,
     upper_edge_start=90.1, upper_edge_end=20.0, upper_speed_late=-0.45, t_end=180.0,
     outflow_t=140.0, boundary=BOUNDARY, spread_box=BOX)
@@ -105,9 +106,9 @@ def test_uphill_downhill_only_refuted(falsify):
 
 
 #: front thickening today: a pile-up of several h0 at both points, at the leading edge
-FRONT_A = C.PointFront("A", 3.0, C.PAPER_DXS, (5.62, 5.89, 5.97), (3.0, 3.2, 3.3),
+FRONT_A = C.PointFront("A", 3.0, S.PAPER_DXS, (5.62, 5.89, 5.97), (3.0, 3.2, 3.3),
                        (2.0, 1.8, 1.7), (150.0, 160.0, 165.0), 180.0)
-FRONT_B = C.PointFront("B", 5.5, C.PAPER_DXS, (12.0, 13.1, 13.5), (8.0, 8.5, 8.8),
+FRONT_B = C.PointFront("B", 5.5, S.PAPER_DXS, (12.0, 13.1, 13.5), (8.0, 8.5, 8.8),
                        (3.0, 2.7, 2.6), (230.0, 240.0, 245.0), 110.0)
 FRONT_TODAY = C.FrontMeasurement((FRONT_A, FRONT_B))
 
@@ -147,7 +148,7 @@ PSI_TODAY = C.OpeningAngleMeasurement(
     rows=(_row(1.14, 3.0, False, 15.0), _row(1.16, 6.0, False), _row(1.18, 9.0, False),
           _row(1.19, 11.0, False), _row(1.20, 13.5), _row(1.21, 18.0), _row(1.22, 22.5),
           _row(1.23, 26.0, False), _row(1.24, 29.0, False)),
-    psi_dx=(13.5, 13.6, 13.4), dxs=C.PAPER_DXS, band=(1.0637, 1.2742))
+    psi_dx=(13.5, 13.6, 13.4), dxs=S.PAPER_DXS, band=(1.0637, 1.2742))
 
 
 def test_opening_angle_today_narrow_window_refined(falsify):

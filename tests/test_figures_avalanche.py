@@ -111,9 +111,9 @@ def test_edges_are_the_runs_diagnostic_rows(specs):
 
 
 def test_avalanche_figures_write_png_and_pdf(specs, tmp_path, monkeypatch):
-    from verification.claims import avalanches as C
+    from verification.studies import specs as SP
 
-    monkeypatch.setattr(C, "paper_spec", lambda point, dx=1 / 3: specs[point])
+    monkeypatch.setattr(SP, "paper_spec", lambda point, dx=1 / 3: specs[point])
     names = ["avalanche-A", "avalanche-B", "avalanche-fields", "trace-angle",
              "avalanche-edges"]
     made = F.make(names, tmp_path)

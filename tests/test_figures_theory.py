@@ -200,8 +200,8 @@ def _fake_sweep(kind: str) -> list[dict]:
 
 def test_stability_diagram_data(monkeypatch):
     from figures import stability_diagram as SD
-    from verification.claims import avalanches as av
     from verification.claims import sim_stability as ss
+    from verification.studies import specs as av
 
     c = SD.curves(n=7)
     for dl, hs in zip(c["delta_hs"], c["h_s"], strict=True):  # the test's own Eq. (8)
@@ -233,7 +233,7 @@ def test_stability_diagram_data(monkeypatch):
 
 
 def test_stability_diagram_files(tmp_path, monkeypatch):
-    from verification.claims import avalanches as av
+    from verification.studies import specs as av
 
     monkeypatch.setattr(av, "sweep", _fake_sweep)
     f = F.get("stability-diagram")

@@ -1,7 +1,9 @@
 """Claims about 2D avalanches of the A-h system (Eqs. 12-13), judged with the A-h simulator.
 
-Runs (all cached, :mod:`verification.studies.runs`; scheme if-ssprk2, inflow-outflow in x,
-periodic in y, default trigger: an A bump a0 = 1, width 5 at (Lx/4, Ly/2), h untouched):
+Runs (all cached, :mod:`verification.studies.runs`; their specs, the spreading references,
+the per-run measurements and the sweeps are in :mod:`verification.studies.specs`, shared
+with the figures; scheme if-ssprk2, inflow-outflow in x, periodic in y, default trigger: an
+A bump a0 = 1, width 5 at (Lx/4, Ly/2), h untouched):
   * the paper's runs: domain 400 x 200 at the paper's 1200 x 600 (dx = 1/3), point A to
     t = 250, point B to t = 180, fields kept at the paper's snapshot times, diagnostics
     every 10 time units; the same at dx = 1 and 1/2 for the resolution error;
@@ -17,7 +19,9 @@ periodic in y, default trigger: an A bump a0 = 1, width 5 at (Lx/4, Ly/2), h unt
     its resolution error, and (points A and B, dx = 1) in a box twice as large for the
     boundaries. A few seconds each.
 
-Criteria (the constants below; each reported in the evidence):
+Criteria (the constants below, and those the per-run measurement applies, imported from
+verification.studies.specs: MARGIN_CELLS, OUTFLOW_MARGIN, STRAIGHT_HALVES, FRONT_FROM_T;
+each reported in the evidence):
   * type -- :func:`numerics.avalanche.diagnostics.classify_series` on the diagnostic series:
     'none' (no active cells, or the integral of A decays over the second half, counted
     before the front comes within OUTFLOW_MARGIN of the outflow), 'uphill' (the upper edge of
@@ -85,34 +89,37 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
 from numerics import avalanche as av
-from numerics.avalanche import diagnostics as dg
 
 from ..registry import Outcome, claim, falsifiers
 from ..studies import runs as R
 from ..studies.convergence import convergence_evidence
+from ..studies.specs import (
+    ALPHA,
+    BETA,
+    FRONT_FROM_T,
+    H0_SWEEP,
+    STRAIGHT_HALVES,
+    SWEEP_DELTAS_REGULAR,
+    TRAVEL,
+    Spreading,
+    is_straight,
+    long_spec,
+    measure,
+    paper_runs,
+    paper_spec,
+    point_params,
+    spread_boundary,
+    spreading,
+    sweep,
+)
 
-T_END = {"A": 250.0, "B": 180.0}
-FIELD_TIMES = {"A": (50.0, 200.0, 250.0), "B": (40.0, 100.0, 180.0)}
-PAPER_DXS = (1.0, 0.5, 1 / 3)
-ALPHA, BETA = 0.15, 0.25
-# ---- uphill margin (module docstring: history)
-MARGIN_CELLS = 5  # the margin fixed before the runs, in cells; kept to report the verdict under it
-SUB_HS_FACTOR = 0.999  # reference h0 / h_s: below h_s nothing flows; spreading largest near h_s
-SPREAD_BOX_WIDTHS = 8  # reference box side / trigger width: the contour starts 2 widths out
-SPREAD_T_END = 250.0  # the reference's span: the longest of the runs it serves (A, sweeps)
-SPREAD_DIAG = 0.5  # reference diagnostics interval: the edge peaks at t ~ 4-5, so sample finely
-SPREAD_BOX_CHECK = 2  # boundary check of the reference: a box this many times larger
-OUTFLOW_MARGIN = 5.0  # the front is at the outflow within this of x = Lx (pile-up a few behind)
 # ---- trace, zone, front
 TRACE_ACTIVE_MAX = 0.5  # a trace at rest: A > A_TOL on less than half of it
 MOVING_UPHILL = 0.9  # whole zone in motion: A > A_TOL on >= 90 % of it
-STRAIGHT_HALVES = 0.5  # straight edges: tip-half and front-half angles differ by < psi / 2
-FRONT_FROM_T = 10.0  # thickening required from t = 10 on (before: the trigger's nucleation)
 FRONT_PLACE = 0.1  # the thickest place within 10 % of the avalanche length of the lower edge
 FRONT_ORDER = 0.5  # Richardson order of max h - h0: the lowest observed for the shock quantities
 # ---- opening angle
@@ -121,299 +128,6 @@ N_PSI_MIN = 3  # a dependence psi(delta0), not a difference of two angles: >= 3 
 # at all) on at least half of the delta0 that give triangular avalanches (added by the lead
 # in issue 9 after the sweep was seen; the note gives the verdict without it)
 PSI_COVERAGE_MIN = 0.5
-# 1.04 .. 1.30 by 0.02 (fixed before the runs), and 1.19, 1.21, 1.23 added after them
-SWEEP_DELTAS_REGULAR = tuple(round(1.04 + 0.02 * k, 2) for k in range(14))
-SWEEP_DELTAS_ADDED = (1.19, 1.21, 1.23)
-SWEEP_DELTAS = tuple(sorted(set(SWEEP_DELTAS_REGULAR) | set(SWEEP_DELTAS_ADDED)))
-SWEEP_H0 = tuple(round(2.5 + 0.1 * k, 1) for k in range(13))        # 2.5 .. 3.7
-SWEEP_H0_B = tuple(round(3.0 + 0.4 * k, 1) for k in range(9))       # 3.0 .. 6.2
-
-
-def _point(point: str, **kw) -> av.AvalancheParams:
-    return (av.AvalancheParams.point_A if point == "A" else av.AvalancheParams.point_B)(**kw)
-
-
-def _grid(Lx: float, Ly: float, dx: float) -> dict:
-    return {"Lx": Lx, "Ly": Ly, "nx": int(round(Lx / dx)), "ny": int(round(Ly / dx))}
-
-
-def paper_spec(point: str, dx: float = 1 / 3) -> R.RunSpec:
-    """The paper's run of point A or B on 400 x 200 at spacing dx (1/3: 1200 x 600)."""
-    p = _point(point, **_grid(400.0, 200.0, dx))
-    return R.RunSpec(f"paper-{point}-n{p.nx}", p, T_END[point], FIELD_TIMES[point], 10.0)
-
-
-def long_spec(point: str) -> R.RunSpec:
-    """The boundary check: A on 600 x 200 at dx = 1/2, B on 800 x 400 at dx = 1, trigger at
-    the same distance x = 100 from the inflow (and mid-width) as in the paper's domain."""
-    Lx, Ly, dx = (600.0, 200.0, 0.5) if point == "A" else (800.0, 400.0, 1.0)
-    trig = av.TriggerSpec(x0_frac=100.0 / Lx, y0_frac=0.5)
-    p = _point(point, trigger=trig, **_grid(Lx, Ly, dx))
-    return R.RunSpec(f"long-{point}-n{p.nx}", p, T_END[point], (), 10.0)
-
-
-LARGE_TRIGGER = av.TriggerSpec(a0=1.0, width=15.0)
-TRAVEL = 200.0  # psi is compared across runs when the front has run this far from x_t
-
-
-def sweep_spec(delta0: float, h0: float, alpha: float = ALPHA,
-               trigger: av.TriggerSpec | None = None) -> R.RunSpec:
-    """One sweep run: 400 x 200 at dx = 1 to t = 250, beta = 0.25, default trigger (or
-    ``trigger``)."""
-    trig = trigger or av.TriggerSpec()
-    p = av.AvalancheParams(alpha=alpha, beta=BETA, delta0=delta0, h0=h0, trigger=trig,
-                           check_band=False, **_grid(400.0, 200.0, 1.0))
-    tag = "" if trigger is None else f"-w{trig.width:g}"
-    return R.RunSpec(f"sweep-a{alpha:g}-d{delta0:g}-h{h0:g}{tag}", p, 250.0, (), 10.0)
-
-
-def psi_at_travel(run: R.CachedRun, travel: float = TRAVEL) -> dict:
-    """psi (and its curvature) at the first diagnostic time when the lower edge has run
-    ``travel`` downhill of the trigger: traces of equal length compare across parameters
-    and grids (at equal time they do not: the front speed differs, and on finer grids the
-    front runs ahead). None if the front never gets that far."""
-    x_t = R.trigger_xy(run.spec.params)[0]
-    for r in run.rows:
-        if r.get("lower_edge") is not None and r["lower_edge"] >= x_t + travel:
-            return {"t": r["t"], "psi_deg": r["psi_deg"], "psi_se_deg": r["psi_se_deg"],
-                    "psi_curvature_deg": r["psi_curvature_deg"],
-                    "front_thickness": r["front_thickness"], "front_x": r["front_x"],
-                    "lower_edge": r["lower_edge"], "upper_edge": r["upper_edge"]}
-    return {"t": None, "psi_deg": None, "psi_se_deg": None, "psi_curvature_deg": None,
-            "front_thickness": None, "front_x": None, "lower_edge": None, "upper_edge": None}
-
-
-# --------------------------------------------------------------------------- spreading
-def spread_spec(p: av.AvalancheParams, dx: float | None = None,
-                box_widths: float = SPREAD_BOX_WIDTHS) -> R.RunSpec:
-    """The spreading reference of run parameters ``p``: the same alpha, beta, delta0, trigger
-    (a0, width; centred in the box) and spacing (``dx``, default p's; dy scaled alike), in a
-    layer h0 = SUB_HS_FACTOR h_s(delta0), a box of ``box_widths`` trigger widths, to
-    SPREAD_T_END with diagnostics every SPREAD_DIAG."""
-    dx = p.dx if dx is None else dx
-    dy = p.dy * dx / p.dx
-    w = p.trigger.width
-    nx = 2 * math.ceil(box_widths * w / (2 * dx) - 1e-9)  # even: the 2 dx grid fills the box
-    ny = 2 * math.ceil(box_widths * w / (2 * dy) - 1e-9)
-    h_s = av.bistable_band(float(p.delta0))[0]
-    trig = av.TriggerSpec(a0=p.trigger.a0, width=w, x0_frac=0.5, y0_frac=0.5)
-    q = av.AvalancheParams(alpha=p.alpha, beta=p.beta, delta0=p.delta0, h0=SUB_HS_FACTOR * h_s,
-                           Lx=nx * dx, Ly=ny * dy, nx=nx, ny=ny, trigger=trig, bc=p.bc,
-                           a_cap=p.a_cap, check_band=False)
-    return R.RunSpec(f"spread-a{p.alpha:g}-b{p.beta:g}-d{p.delta0:g}-a0{p.trigger.a0:g}"
-                     f"-w{w:g}-L{q.Lx:.4g}-n{nx}x{ny}", q, SPREAD_T_END, (), SPREAD_DIAG)
-
-
-def _excursion(t: np.ndarray, up: np.ndarray) -> tuple[float | None, float | None]:
-    """(largest uphill displacement up[0] - min up[t > 0], its time); signed (negative if the
-    edge only retreats); None where the edge is not defined."""
-    if up.size < 2 or not np.isfinite(up[0]) or not np.isfinite(up[1:]).any():
-        return None, None
-    k = int(np.nanargmin(up[1:])) + 1
-    return float(up[0] - up[k]), float(t[k])
-
-
-@dataclass(frozen=True)
-class Spreading:
-    """The spreading of a trigger below h_s (:func:`spreading`) at spacing dx and 2 dx."""
-
-    dx: float
-    excursion: float        # largest uphill displacement of the A > A_TOL upper edge (signed)
-    t_max: float            # when
-    t_dead: float           # last diagnostic time with an active cell
-    coarse_dx: float
-    coarse_excursion: float
-    h0: float
-    h_s: float
-    box: tuple[float, float]
-    span: float
-
-    @property
-    def resolution_error(self) -> float:
-        return abs(self.excursion - self.coarse_excursion)
-
-    @property
-    def margin(self) -> float:
-        """The spreading (0 if the edge only retreats) plus its resolution error."""
-        return max(0.0, self.excursion) + self.resolution_error
-
-
-def _spread_of(run: R.CachedRun) -> tuple[float, float, float]:
-    """(excursion, its time, death time) of a reference run; raises if it is no reference."""
-    p = run.spec.params
-    area = run.column("active_area")
-    if area[-1] > 0:
-        raise RuntimeError(
-            f"spreading reference {run.spec.name}: A > {R.A_TOL} on {area[-1]:g} at t = "
-            f"{run.times[-1]:g} in a layer h0 = {p.h0:.4g} below h_s: the trigger did not die "
-            "within the span, so it is no reference for diffusive spreading")
-    exc, t_max = _excursion(run.times, run.column("upper_edge"))
-    if exc is None:
-        raise RuntimeError(f"spreading reference {run.spec.name}: no upper edge after t = 0")
-    alive = run.times[area > 0]
-    return exc, t_max, float(alive[-1]) if alive.size else 0.0
-
-
-@lru_cache(maxsize=256)
-def spreading(p: av.AvalancheParams) -> Spreading:
-    """Measure how far the trigger of ``p`` moves the A > A_TOL upper edge uphill by itself:
-    the reference runs of :func:`spread_spec` at p's dx and at 2 dx (cached)."""
-    fine, coarse = _run1(spread_spec(p)), _run1(spread_spec(p, dx=2 * p.dx))
-    e, t_max, t_dead = _spread_of(fine)
-    e2, _, _ = _spread_of(coarse)
-    q = fine.spec.params
-    return Spreading(p.dx, e, t_max, t_dead, 2 * p.dx, e2, q.h0,
-                     av.bistable_band(float(p.delta0))[0], (q.Lx, q.Ly), SPREAD_T_END)
-
-
-def spread_boundary(p: av.AvalancheParams) -> dict:
-    """The reference of ``p`` in a box SPREAD_BOX_CHECK times larger: the spreading must not
-    change by more than its resolution error (raises otherwise: the box is too small)."""
-    small = _run1(spread_spec(p))
-    large = _run1(spread_spec(p, box_widths=SPREAD_BOX_CHECK * SPREAD_BOX_WIDTHS))
-    e, e_large = _spread_of(small)[0], _spread_of(large)[0]
-    res = spreading(p).resolution_error
-    out = {"dx": p.dx, "box": [small.spec.params.Lx, small.spec.params.Ly],
-           "box_large": [large.spec.params.Lx, large.spec.params.Ly], "excursion": e,
-           "excursion_large": e_large, "difference": abs(e - e_large),
-           "resolution_error": res}
-    if out["difference"] > res:
-        raise RuntimeError(f"spreading reference box too small: {e:.6g} vs {e_large:.6g} in a "
-                           f"{SPREAD_BOX_CHECK}x larger box, more than the resolution error "
-                           f"{res:.3g}")
-    return out
-
-
-def margin_of(p: av.AvalancheParams) -> float:
-    """How far the upper edge may move uphill before it counts as uphill motion: the
-    measured spreading of p's trigger below h_s plus its resolution error
-    (:func:`spreading`; module docstring for the history of this criterion)."""
-    return spreading(p).margin
-
-
-def margin_5cells(p: av.AvalancheParams) -> float:
-    """The criterion fixed before the runs: 5 cells."""
-    return MARGIN_CELLS * max(p.dx, p.dy)
-
-
-def margin_width(p: av.AvalancheParams) -> float:
-    """The criterion of commit e0d7567 (chosen after the runs): max(5 cells, trigger width)."""
-    return max(margin_5cells(p), p.trigger.width)
-
-
-def _prefetch_spreads(params: list[av.AvalancheParams]) -> None:
-    """Run the missing spreading references of ``params`` in parallel (cheap, cached)."""
-    specs = {s.path(): s for p in params for s in (spread_spec(p), spread_spec(p, dx=2 * p.dx))}
-    todo = [s for s in specs.values() if not s.path().exists()]
-    if len(todo) > 1:
-        R.run_all(todo)  # one process per core, one numba thread each
-
-
-def _run1(spec: R.RunSpec) -> R.CachedRun:
-    """A small run on one numba thread: on a few thousand cells the threads' barriers cost
-    more than they save (~10x on a loaded two-core machine)."""
-    import numba
-
-    n = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        return R.run(spec, progress=False)
-    finally:
-        numba.set_num_threads(n)
-
-
-# --------------------------------------------------------------------------- per-run facts
-def kind_of(run: R.CachedRun, margin: float | None = None) -> tuple[str, str]:
-    """(type, reason) of a run by :func:`dg.classify_series` on its diagnostic series, with
-    the uphill ``margin`` (default :func:`margin_of`); the outflow cut stays OUTFLOW_MARGIN
-    from x = Lx whatever the margin."""
-    p = run.spec.params
-    m = margin_of(p) if margin is None else margin
-    t = run.times
-    up, lo = run.column("upper_edge"), run.column("lower_edge")
-    ok = np.isfinite(up)
-    eh = dg.EdgeHistory(t, up, lo, _slope(t[ok], up[ok]), _slope(t[ok], lo[ok]))
-    x_out = p.Lx - OUTFLOW_MARGIN + m if p.bc == "inflow-outflow" else None
-    kind, why = dg.classify_series(t, run.column("active_area"), run.column("A_integral"), eh,
-                                   R.trigger_xy(p)[0], m, x_out)
-    return str(kind), why
-
-
-def _slope(t: np.ndarray, x: np.ndarray) -> float:
-    return float(np.polyfit(t, x, 1)[0]) if t.size >= 2 else math.nan
-
-
-def is_straight(psi: float | None, curvature: float | None) -> bool:
-    """Straight-edged wedge: psi > 0 and the tip-half and front-half angles differ by less
-    than STRAIGHT_HALVES psi (module docstring)."""
-    return (psi is not None and curvature is not None and psi > 0
-            and abs(curvature) < STRAIGHT_HALVES * psi)
-
-
-def measure(run: R.CachedRun) -> dict:
-    """The numbers of one run the claims are judged on (mostly at its last time)."""
-    p, last = run.spec.params, run.rows[-1]
-    margin, m5, mw = margin_of(p), margin_5cells(p), margin_width(p)
-    kind, why = kind_of(run, margin)
-    t, up = run.times, run.column("upper_edge")
-    late = (t >= 0.5 * t[-1]) & np.isfinite(up)
-    length = (last["lower_edge"] or 0.0) - (last["upper_edge"] or 0.0)
-    psi, curv = last.get("psi_deg"), last.get("psi_curvature_deg")
-    trav = psi_at_travel(run)
-    straight = is_straight(trav["psi_deg"], trav["psi_curvature_deg"])
-    front_gap = (abs(last["lower_edge"] - last["front_x"]) if last.get("front_x") is not None
-                 and last.get("lower_edge") is not None else math.nan)
-    exc, t_exc = _excursion(t, up)
-    t_out = _outflow_time(run)
-    inside = (t >= FRONT_FROM_T) & (t <= (t_out or t[-1]))
-    ft = run.column("front_thickness")[inside]
-    return {"kind": kind, "reason": why, "t": last["t"], "dx": p.dx,
-            "margin": margin, "kind_5cells": kind_of(run, m5)[0], "margin_5cells": m5,
-            "kind_width": kind_of(run, mw)[0], "margin_width": mw,
-            "psi_travel_deg": trav["psi_deg"], "psi_travel_t": trav["t"],
-            "psi_travel_curvature_deg": trav["psi_curvature_deg"],
-            "front_thickness_travel": trav["front_thickness"],
-            "front_gap_travel": (None if trav["t"] is None else
-                                 abs(trav["lower_edge"] - trav["front_x"])),
-            "length_travel": (None if trav["t"] is None else
-                              trav["lower_edge"] - trav["upper_edge"]),
-            "outflow_t": t_out,
-            "trigger_width": p.trigger.width,
-            "x_trigger": R.trigger_xy(p)[0],
-            "upper_edge_min": float(np.nanmin(up)) if np.isfinite(up).any() else None,
-            "upper_edge_start": None if math.isnan(up[0]) else float(up[0]),
-            "uphill_excursion": exc, "uphill_excursion_t": t_exc,
-            "upper_edge_end": last["upper_edge"], "lower_edge_end": last["lower_edge"],
-            "upper_speed_late": _slope(t[late], up[late]),
-            "psi_deg": psi, "psi_se_deg": last.get("psi_se_deg"), "psi_curvature_deg": curv,
-            "straight_edges": bool(straight), "moving_fraction": last["moving_fraction"],
-            "trace_active_fraction": last.get("trace_active_fraction"),
-            "max_secondary": int(np.nanmax(run.column("n_secondary"))) if run.rows else 0,
-            "max_islands": int(np.nanmax(run.column("n_islands"))),
-            "island_area_end": last.get("island_area"),
-            "front_thickness": last["front_thickness"],
-            "front_thickness_min_after_10": (float(np.nanmin(ft)) if np.isfinite(ft).any()
-                                             else None),
-            "front_gap": front_gap, "avalanche_length": length,
-            "A_max": last["A_max"], "h_min": last["h_min"],
-            "mass_budget_error": run.stats.get("mass_budget_error"),
-            "n_steps": run.stats["n_steps"], "wall_s": run.stats["wall_s"]}
-
-
-def _outflow_time(run: R.CachedRun) -> float | None:
-    """First diagnostic time at which the lower edge is within OUTFLOW_MARGIN of x = Lx."""
-    p = run.spec.params
-    for r in run.rows:
-        if r.get("lower_edge") is not None and r["lower_edge"] >= p.Lx - OUTFLOW_MARGIN:
-            return r["t"]
-    return None
-
-
-def paper_runs(point: str) -> list[R.CachedRun]:
-    """The paper's run at dx = 1, 1/2, 1/3 (cached), with their spreading references."""
-    specs = [paper_spec(point, dx) for dx in PAPER_DXS]
-    _prefetch_spreads([s.params for s in specs])
-    return R.run_all(specs, processes=1)
 
 
 def _resolution(ms: list[dict], key: str) -> dict:
@@ -763,7 +477,7 @@ def measure_front_thickening() -> FrontMeasurement:
         if any(m["front_thickness_travel"] is None for m in ms):
             raise RuntimeError(f"point {pt}: the front never ran {TRAVEL:g} downhill at some dx: "
                                "no thickening to measure there")
-        pts.append(PointFront(pt, _point(pt).h0, tuple(m["dx"] for m in ms),
+        pts.append(PointFront(pt, point_params(pt).h0, tuple(m["dx"] for m in ms),
                               tuple(m["front_thickness_travel"] for m in ms),
                               tuple(m["front_thickness_min_after_10"] for m in ms),
                               tuple(m["front_gap_travel"] for m in ms),
@@ -839,7 +553,6 @@ falsifiers("front-thickening", {
 
 
 # --------------------------------------------------------------------------- sweeps
-H0_SWEEP = 3.0  # the delta0 sweep's layer depth (point A's)
 
 
 def delta_band(h0: float) -> tuple[float, float]:
@@ -850,34 +563,6 @@ def delta_band(h0: float) -> tuple[float, float]:
     lo = brentq(lambda d: av.bistable_band(d)[0] - h0, 0.5 + 1e-6, 2.0, xtol=1e-10)
     hi = brentq(lambda d: av.bistable_band(d)[1] - h0, 1.0 + 1e-9, 2.0, xtol=1e-10)
     return float(lo), float(hi)
-
-
-def sweep(kind: str) -> list[dict]:
-    """The sweep runs ('delta': delta0 at h0 = 3; 'h0': h0 at delta0 = 1.2; 'h0-B': h0 at
-    delta0 = 1.07, alpha = 0.05), each with its type, psi and the band h_s, h_c."""
-    if kind == "delta":
-        specs = [sweep_spec(d, H0_SWEEP) for d in SWEEP_DELTAS]
-    elif kind == "h0":
-        specs = [sweep_spec(1.2, h) for h in SWEEP_H0]
-    elif kind == "h0-B":
-        specs = [sweep_spec(1.07, h, alpha=0.05) for h in SWEEP_H0_B]
-    else:
-        raise ValueError(f"sweep kind must be 'delta', 'h0' or 'h0-B', got {kind!r}")
-    _prefetch_spreads([s.params for s in specs])
-    out = [_sweep_row(run) for run in R.run_all(specs)]
-    # near h_s the default nucleus dies: probe those in-band cases with a wider trigger
-    retry = [sweep_spec(r["delta0"], r["h0"], r["alpha"], LARGE_TRIGGER) for r in out
-             if r["kind"] == "none" and 0 < r["band_position"] < 1]
-    _prefetch_spreads([s.params for s in retry])
-    return out + [_sweep_row(run) for run in R.run_all(retry)]
-
-
-def _sweep_row(run: R.CachedRun) -> dict:
-    p = run.spec.params
-    h_s, h_c = av.bistable_band(p.delta0)
-    pos = (p.h0 - h_s) / (h_c - h_s) if math.isfinite(h_c) else math.nan
-    return {"delta0": p.delta0, "h0": p.h0, "alpha": p.alpha, "h_s": h_s, "h_c": h_c,
-            "band_position": pos, **measure(run)}
 
 
 def _types_text(rows: list[dict], key: str) -> str:
