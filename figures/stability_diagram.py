@@ -8,8 +8,8 @@ flowing states coexist) and h > h_c (rho = 1 linearly unstable, flow only). Poin
 (delta = 1.2, h = 3; Fig. 3) and B (delta = 1.07, h = 5.5; Fig. 4) are marked.
 
 Markers: the region found by time stepping Eq. (4) at the claim's points
-(:func:`verification.claims.sim_stability.classify` at
-:func:`~verification.claims.sim_stability.diagram_depths` of each delta of
+(:func:`verification.studies.stability.classify` at
+:func:`~verification.studies.stability.diagram_depths` of each delta of
 ``DIAGRAM_DELTAS``): a small probe of rho = 1 tests whether the static state survives, a large
 one whether a flowing state attracts. About 0.2 s per point, so no disk cache is kept.
 
@@ -61,7 +61,7 @@ def sim_points(deltas: Sequence[float] | None = None, n: int = 64) -> list[dict]
     depth of ``diagram_depths(delta)`` for each delta (default ``DIAGRAM_DELTAS``)."""
     from dataclasses import asdict
 
-    from verification.claims import sim_stability as ss
+    from verification.studies import stability as ss
 
     deltas = ss.DIAGRAM_DELTAS if deltas is None else tuple(deltas)
     return [asdict(ss.classify(d, h, n)) for d in deltas for h in ss.diagram_depths(d)]

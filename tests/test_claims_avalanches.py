@@ -9,8 +9,8 @@ import pytest
 
 from numerics import avalanche as av
 from verification.claims import avalanches as C
-from verification.studies import specs as S
 from verification.studies import runs as R
+from verification.studies import specs as S
 
 
 @pytest.fixture(autouse=True)

@@ -17,6 +17,7 @@ from theory import amplitude as am
 from theory.symbols import delta
 from verification.claims import sim_stability as S
 from verification.registry import load_all
+from verification.studies import stability as ST
 
 # ----------------------------------------------------------------------------- projection
 
@@ -34,11 +35,11 @@ def test_projection_is_fourth_order_and_exact_for_the_mode():
     errs = []
     for n in (16, 32, 64):
         z = np.linspace(-h, 0, n + 1)
-        errs.append(abs(S.project_amplitude(z, 1 - u(z), h) - exact))
+        errs.append(abs(ST.project_amplitude(z, 1 - u(z), h) - exact))
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert np.all(np.abs(orders - 4) < 0.2), orders
     z = np.linspace(-h, 0, 17)
-    assert abs(S.project_amplitude(z, 1 - 0.3 * np.cos(k * z), h) - 0.3) < 1e-15
+    assert abs(ST.project_amplitude(z, 1 - 0.3 * np.cos(k * z), h) - 0.3) < 1e-15
 
 
 def test_exact_amplitude_matches_a_fine_newton_state():
@@ -50,8 +51,8 @@ def test_exact_amplitude_matches_a_fine_newton_state():
     d, h = 1.9, S.depth_for_rate(1.9, 0.02)
     st = solve_stationary(d, h, 256, compact_laplacian,
                           guess=lambda zeta: 1 - 0.2 * np.cos(np.pi * zeta / 2))
-    A = S.project_amplitude(st.zeta * h, st.rho, h)
-    assert abs(A - S.exact_amplitude(h, d)) < 1e-10
+    A = ST.project_amplitude(st.zeta * h, st.rho, h)
+    assert abs(A - ST.exact_amplitude(h, d)) < 1e-10
 
 
 # ----------------------------------------------------------------------------- diagram
@@ -61,7 +62,7 @@ def test_regions_along_one_delta():
     """delta = 1.2 at every sampled depth, 2 % on both sides of h_s and of h_c included: each
     observed region is the predicted one (a large probe that fails to flow, or a small one
     that does, would show up here), and each run ended resolved at a stable steady state."""
-    pts = [S.classify(1.2, h, n=32) for h in S.diagram_depths(1.2)]
+    pts = [ST.classify(1.2, h, n=32) for h in ST.diagram_depths(1.2)]
     assert [p.predicted for p in pts] == (["static only"] * 2 + ["bistable"] * 3
                                           + ["flow only"] * 2)
     assert [p.observed for p in pts] == [p.predicted for p in pts]
@@ -69,7 +70,7 @@ def test_regions_along_one_delta():
     near_hc = pts[4]  # 2 % below h_c: rho = 1 decays at |lambda| ~ 0.04 (delta - 1)
     assert near_hc.margin == pytest.approx(0.02, rel=1e-9)
     assert near_hc.small_mu == pytest.approx(near_hc.lambda_exact, rel=1e-3)
-    assert S.PROBE_MARGIN * S.SMALL_PROBE < near_hc.threshold_A  # inside rho = 1's basin
+    assert S.PROBE_MARGIN * ST.SMALL_PROBE < near_hc.threshold_A  # inside rho = 1's basin
     assert 1 - near_hc.small_rho0 < 1e-8 and near_hc.large_rho0 < 0.5
 
 
@@ -77,19 +78,19 @@ def test_distance_bound_and_slowest_rate():
     """The settled-distance bound change / (1 - exp(-0.1 T |mu|)) (inf for mu >= 0), and the
     discrete Jacobian's slowest rate at rho = 1 against Eq. (7)'s lambda(h) (compact, n = 64:
     the discretisation error of the fundamental mode is O((k dz)^4))."""
-    assert S.distance_bound(1e-8, -0.01) == pytest.approx(1e-8 / (1 - math.exp(-0.4)))
-    assert S.distance_bound(1e-8, 1e-4) == math.inf
+    assert ST.distance_bound(1e-8, -0.01) == pytest.approx(1e-8 / (1 - math.exp(-0.4)))
+    assert ST.distance_bound(1e-8, 1e-4) == math.inf
     h = 3.0
-    one = np.ones(len(S.small_probe(1.2, h, 64)))
+    one = np.ones(len(ST.small_probe(1.2, h, 64)))
     lam = 0.2 - math.pi**2 / (4 * h**2)
-    assert S.slowest_rate(1.2, h, one, 64) == pytest.approx(lam, rel=1e-8)
+    assert ST.slowest_rate(1.2, h, one, 64) == pytest.approx(lam, rel=1e-8)
 
 
 def test_settle_refuses_a_run_that_has_not_settled():
-    hs, hc = S.boundaries(1.6)
+    hs, hc = ST.boundaries(1.6)
     h = 0.5 * (hs + hc)  # mid-band, small probe decays at lambda ~ -0.019
     with pytest.raises(RuntimeError, match="no steady state"):
-        S.settle(1.6, h, S.small_probe(1.6, h, 32), 32, t_end=20.0, max_runs=2)
+        ST.settle(1.6, h, ST.small_probe(1.6, h, 32), 32, t_end=20.0, max_runs=2)
 
 
 def test_rho0_study_orders():

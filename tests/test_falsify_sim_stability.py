@@ -10,6 +10,7 @@ import math
 from dataclasses import replace
 
 from verification.claims import sim_stability as S
+from verification.studies import stability as ST
 
 
 def _hc(d: float) -> float:
@@ -22,7 +23,7 @@ _HS = {0.45: math.nan, 0.9: 3.6039, 1.2: 2.6415, 2.5: _hc(2.5)}
 _FLOW_RHO0 = 0.3
 
 
-def _point(d: float, h: float, observed: str | None = None, **kw) -> S.RegionPoint:
+def _point(d: float, h: float, observed: str | None = None, **kw) -> ST.RegionPoint:
     """A resolved point as today's runs give it: the observed region is the predicted one
     unless ``observed`` says otherwise; final-state rates and distance bounds of today's size."""
     hs, hc = _HS[d], _hc(d)
@@ -37,13 +38,13 @@ def _point(d: float, h: float, observed: str | None = None, **kw) -> S.RegionPoi
                 small_dist=1.2e-8, large_dist=1e-9, static_rate=lam * (1 + 1e-9),
                 lambda_exact=lam)
     base.update(kw)
-    return S.RegionPoint(d, h, hs, hc, margin, predicted=pred, observed=obs, **base)
+    return ST.RegionPoint(d, h, hs, hc, margin, predicted=pred, observed=obs, **base)
 
 
 def _points() -> tuple:
     pts = [_point(0.45, 5.0), _point(0.45, 20.0)]
     for d in (0.9, 1.2, 2.5):
-        pts += [_point(d, h) for h in S.diagram_depths_of(_HS[d], _hc(d))]
+        pts += [_point(d, h) for h in ST.diagram_depths_of(_HS[d], _hc(d))]
     return tuple(pts)
 
 

@@ -200,8 +200,8 @@ def _fake_sweep(kind: str) -> list[dict]:
 
 def test_stability_diagram_data(monkeypatch):
     from figures import stability_diagram as SD
-    from verification.claims import sim_stability as ss
     from verification.studies import specs as av
+    from verification.studies import stability as ss
 
     c = SD.curves(n=7)
     for dl, hs in zip(c["delta_hs"], c["h_s"], strict=True):  # the test's own Eq. (8)
