@@ -9,7 +9,7 @@ front 2 sqrt(-delta) or -2 sqrt(delta - 1) beyond (:func:`theory.front.selected_
 Simulated points: time stepping Eq. (4) on a line (compact fourth-order differences, RK4),
 the speed fitted to the rho = 1/2 crossing over the second half of the run --
 :func:`numerics.rho.scenes.measure_front_speed` as the front-speed claim calls it inside
-0 < delta < 1, and :func:`verification.claims.sim_fronts_and_folds.outside_range` (the claim's
+0 < delta < 1, and :func:`verification.studies.fronts.outside_range` (the claim's
 own runs, with their domain sizing) outside it. Positive V: the front moves into rho = 0
 (the static phase invades the flowing one).
 """
@@ -74,7 +74,7 @@ def simulated_outside(deltas: Sequence[float] = OUTSIDE, run: dict | None = None
     """The front-speed claim's outside-range runs (regime, selected and measured speed)."""
     if not deltas:
         return []
-    from verification.claims import sim_fronts_and_folds as sf
+    from verification.studies import fronts as sf
 
     kw = {**RUN_OUT, **(run or {})}
     return [{**r, **kw} for r in sf.outside_range(deltas=tuple(deltas), **kw)]
