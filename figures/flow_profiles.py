@@ -14,7 +14,7 @@
   vbar - vbar_s between exponents 1/2 and 2 (the paper's explanation of Pouliquen's 3/2).
 * ``pouliquen``: Pouliquen's normalisation vbar/sqrt(g h) against h/h_s for several delta, as
   the pouliquen-collapse claim computes it
-  (:func:`verification.claims.scalings.pouliquen_curves`, with sin(varphi) from
+  (:func:`verification.studies.pouliquen.pouliquen_curves`, with sin(varphi) from
   tan(varphi) = phi_0 + delta (phi_1 - phi_0) for glass beads, and with sin(varphi) held
   constant): the curves do not collapse, and they are not straight lines (Pouliquen's law
   vbar/sqrt(g h) = beta h/h_s has log-log slope 1).
@@ -211,11 +211,11 @@ def make_mean_velocity(outdir: Path, **kw) -> list[Path]:
 
 
 def pouliquen_data() -> dict:
-    """The pouliquen-collapse claim's curves vbar/sqrt(g h) at h/h_s = ``scalings.POULIQUEN_X`` for
-    delta in ``scalings.BRANCH_DELTAS``: with sin(varphi) from the glass-bead angles and with
+    """The pouliquen-collapse claim's curves vbar/sqrt(g h) at h/h_s = ``pouliquen.POULIQUEN_X`` for
+    delta in ``pouliquen.BRANCH_DELTAS``: with sin(varphi) from the glass-bead angles and with
     sin(varphi) = 1 (constant), plus h_s of each delta."""
     from theory import flow_scalings as fs
-    from verification.claims import scalings as sc
+    from verification.studies import pouliquen as sc
 
     varying = sc.pouliquen_curves(sc.sin_varphi)
     const = sc.pouliquen_curves(lambda _d: 1.0)

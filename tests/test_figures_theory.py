@@ -292,7 +292,7 @@ def test_mean_velocity_data_and_files(tmp_path):
 
 def test_pouliquen_data_and_files(tmp_path, monkeypatch):
     from figures import flow_profiles as FP
-    from verification.claims import scalings as sc
+    from verification.studies import pouliquen as sc
 
     monkeypatch.setattr(sc, "BRANCH_DELTAS", (1.2,))  # one branch: the claim's code, fewer curves
     d = FP.pouliquen_data()

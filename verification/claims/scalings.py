@@ -47,6 +47,13 @@ from theory.front import front_profile
 from theory.symbols import delta, h, rho
 
 from ..registry import Outcome, claim, falsifiers
+from ..studies.pouliquen import (
+    BETA_POULIQUEN,
+    BRANCH_DELTAS,
+    POULIQUEN_X,
+    pouliquen_curves,
+    sin_varphi,
+)
 
 # ---------------------------------------------------------------------------- criteria
 
@@ -339,8 +346,7 @@ def _large_h_case(d: float) -> dict:
 
 
 # ---------------------------------------------------------------------------- crossover
-
-BRANCH_DELTAS = (0.6, 0.8, 1.0, 1.2, 1.5, 1.8)  # subcritical branches (also used for Pouliquen)
+# (on the subcritical branches BRANCH_DELTAS of verification.studies.pouliquen)
 
 
 def _first_crossing(x: np.ndarray, fn, level: float) -> float | None:
@@ -537,41 +543,14 @@ falsifiers("mean-velocity-scaling", {
 
 
 # ---------------------------------------------------------------------------- Pouliquen
+# (the curves, their h/h_s and deltas: verification.studies.pouliquen)
 
-PHI0, PHI1 = math.tan(math.radians(21.0)), math.tan(math.radians(33.0))  # glass beads
-BETA_POULIQUEN = 0.136
-#: h/h_s of the comparison: Pouliquen's range of h/h_s (1.5 to 5)
-POULIQUEN_X = np.linspace(1.5, 5.0, 15)
 #: curves within 20 % of each other (max/min <= 1.2 over delta) count as coinciding: well
 #: above the model's numerical error (1e-7, CROSS_TOL) and within the scatter of a collapse plot
 COLLAPSE_SPREAD = 1.2
 #: mean_velocity against independent shooting, relative: interpolation error ~1e-9
 #: (FlowingBranch.interpolation_error) plus shooting ~1e-12, margin for the rho_0 -> h trip
 CROSS_TOL = 1e-7
-
-
-def sin_varphi(delta_: float, phi0_: float = PHI0, phi1_: float = PHI1) -> float:
-    """sin of the inclination for tan(varphi) = phi = phi0 + delta (phi1 - phi0)."""
-    tan_v = phi0_ + delta_ * (phi1_ - phi0_)
-    return tan_v / math.sqrt(1 + tan_v**2)
-
-
-def pouliquen_curves(prefactor) -> dict:
-    curves = {}
-    for d in BRANCH_DELTAS:
-        hs = fs.flowing_branch(d).h_s
-        hh = POULIQUEN_X * hs
-        curves[d] = prefactor(d) * fs.mean_velocity(hh, d) / np.sqrt(hh)  # vbar/sqrt(g h), g=1
-    Y = np.array(list(curves.values()))
-    spread = Y.max(axis=0) / Y.min(axis=0)
-    slopes = {d: loglog_slope(POULIQUEN_X, y) for d, y in curves.items()}
-    x = POULIQUEN_X
-    beta_fit = {d: float(np.dot(y, x) / np.dot(x, x)) for d, y in curves.items()}
-    lin_dev = {d: float(np.max(np.abs(y / (beta_fit[d] * x) - 1))) for d, y in curves.items()}
-    return {"spread_max_over_min": spread.tolist(), "spread_min": float(spread.min()),
-            "spread_max": float(spread.max()), "loglog_slope": slopes,
-            "beta_fit_through_origin": beta_fit, "max_dev_from_linear": lin_dev,
-            "curves": {d: y.tolist() for d, y in curves.items()}}
 
 
 def _pouliquen_crosscheck() -> dict:
