@@ -14,6 +14,7 @@ import sys
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
+    from figures.work_precision import plot_entries
     from verification.registry import run
     from verification.report import write_report
 
@@ -25,7 +26,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     except KeyError as exc:
         print(f"avalanches verify: {exc.args[0]}", file=sys.stderr)
         return 2
-    js, md = write_report(entries, args.report)
+    js, md = write_report(entries, args.report, plot=plot_entries)
     for e in entries:
         print(f"{e.id:28s} {e.verdict:10s} {e.run_time_s:8.2f} s")
     print(f"wrote {js} and {md}")

@@ -8,6 +8,9 @@ the observed order of convergence beside the design order in the legend. They ch
 numbers behind the paper's Figs. 2-4 (front speed, neutral curve h_c of Eq. 7, h_s of Eq. 8,
 the flux of Eq. 10, the amplitude equation 12 and the mass flux of Eq. 13, the A-h simulator
 of Eqs. 12-13).
+
+Beside it, :func:`plot_entries` draws one diagram per study (report/work_precision/<id>.png)
+for the report's index.md; ``avalanches verify`` calls it with the entries it has just run.
 """
 
 from __future__ import annotations
@@ -128,17 +131,60 @@ def draw(panels: list[dict]):
 @figure("work-precision", "Work-precision diagrams of every numerical check (from the report)",
         claims=(), needs="report")
 def make(outdir: Path) -> list[Path]:
-    """The figure from outdir/claims.json; without a report there yet (a fresh clone), the
-    checks that carry studies are what this figure needs: run the verification first (its
-    long simulations are cached, so a later `avalanches verify` reuses them)."""
-    path = Path(outdir) / "claims.json"
-    if not path.exists():
-        import sys
+    """The figure from outdir/claims.json; without a report there (a fresh clone) it raises
+    :class:`ReportMissingError`: run `avalanches verify` first (drawing a figure runs no
+    check)."""
+    return style.save(draw(data(Path(outdir) / "claims.json")), outdir, "work-precision")
 
-        from verification.registry import run
-        from verification.report import write_report
 
-        print(f"[figures] work-precision: {path} missing, running the verification",
-              file=sys.stderr)
-        write_report(run(None), outdir)
-    return style.save(draw(data(path)), outdir, "work-precision")
+# --------------------------------------------------------------------------- the report's plots
+
+
+def plot_study(study, outdir: str | Path, suffix: str = "") -> Path:
+    """Write report/work_precision/<claim_id><suffix>.png (error vs seconds, log-log) of one
+    :class:`verification.studies.work_precision.Study`."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(outdir) / "work_precision" / f"{study.claim_id}{suffix}.png"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(5.5, 4.0), dpi=120)
+    markers = "osD^v<>p"
+    for i, (m, r) in enumerate(study.methods.items()):
+        secs = [max(x.seconds, 1e-6) for x in r.runs]
+        errs = [max(x.error, 1e-17) for x in r.runs]
+        obs = r.observed_order(study.error_floor)
+        ax.loglog(secs, errs, marker=markers[i % len(markers)],
+                  label=f"{m} (design {r.design_order:g}, observed {obs:.2f})")
+    from matplotlib.ticker import NullFormatter
+
+    ax.xaxis.set_minor_formatter(NullFormatter())  # decade labels only: no overlap
+    ax.set_xlabel("run time (s)")
+    ax.set_ylabel(f"error in {study.quantity} (dimensionless)")
+    ax.set_title(f"{study.claim_id}: {study.quantity}", fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    tmp = out.with_suffix(".tmp.png")
+    fig.savefig(tmp)
+    plt.close(fig)
+    tmp.replace(out)
+    return out
+
+
+def plot_entries(entries, outdir: str | Path) -> list[Path]:
+    """Work-precision PNGs for every report entry whose evidence carries studies."""
+    from verification.studies.work_precision import Study
+
+    paths = []
+    for e in entries:
+        studies = (e.evidence or {}).get("work_precision")
+        if not studies:
+            continue
+        studies = studies if isinstance(studies, list) else [studies]
+        for k, raw in enumerate(studies):
+            suffix = "" if len(studies) == 1 else f"-{k + 1}"
+            paths.append(plot_study(Study.from_json(e.id, raw), outdir, suffix))
+    return paths

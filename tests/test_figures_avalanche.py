@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+from avalanches.cli import main
 from figures import avalanche_snapshots as S
 from figures import registry as F
 from figures import work_precision as W
@@ -165,18 +166,18 @@ def test_work_precision_reads_every_study_with_its_orders(tmp_path):
 
 
 def test_work_precision_make_and_missing_report(tmp_path, monkeypatch):
-    from figures import work_precision as wp
+    """Drawing the figure runs no check: without a report it says to run `avalanches verify`
+    (make reproduce does, before `avalanches figures`); with one it draws its studies."""
+    import verification.registry as reg
 
     with pytest.raises(FileNotFoundError, match="avalanches verify"):
-        wp.data(tmp_path / "claims.json")
-    # without a report (a fresh clone) make() runs the verification first: a stand-in here
-    import verification.registry as reg
-    import verification.report as rep
-
-    calls = []
-    monkeypatch.setattr(reg, "run", lambda only=None, progress=None: calls.append(only) or [])
-    monkeypatch.setattr(rep, "write_report", lambda entries, out: _claims(out))
+        W.data(tmp_path / "claims.json")
+    monkeypatch.setattr(reg, "run", lambda *a, **k: pytest.fail("a figure ran the checks"))
+    with pytest.raises(W.ReportMissingError, match="avalanches verify"):
+        F.make(["work-precision"], tmp_path)
+    assert main(["figures", "work-precision", "--report", str(tmp_path)]) == 2
+    assert not (tmp_path / "figures").exists()
+    _claims(tmp_path)
     paths = F.make(["work-precision"], tmp_path)["work-precision"]
-    assert calls == [None]  # all checks
     assert [p.name for p in paths] == ["work-precision.png", "work-precision.pdf"]
     assert F.get("work-precision").needs == "report"

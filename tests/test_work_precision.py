@@ -1,11 +1,14 @@
-"""verification.studies.work_precision: observed orders, JSON round trip, the diagram."""
+"""verification.studies.work_precision: observed orders, JSON round trip; the diagram
+(figures.work_precision.plot_entries) and its link in the report."""
 
 import math
 
 import pytest
 
+from figures.work_precision import plot_entries
 from verification.registry import Entry
-from verification.studies.work_precision import Study, plot_entries
+from verification.report import write_report
+from verification.studies.work_precision import Study
 
 
 def _study() -> Study:
@@ -46,3 +49,18 @@ def test_round_trip_and_plot(tmp_path):
               {"work_precision": st.to_json()})
     (png,) = plot_entries([e], tmp_path)
     assert png.exists() and png.stat().st_size > 1000
+
+
+def test_report_links_the_plots_its_caller_draws(tmp_path):
+    """write_report draws nothing itself; given figures' plot_entries (as ``avalanches verify``
+    passes it) index.md shows each study's diagram under its claim."""
+    e = Entry("demo", "w", "s", "numeric", "confirmed", None, None, None, None, 0.0, "",
+              {"work_precision": [_study().to_json(), _study().to_json()]})
+    _, md = write_report([e], tmp_path / "bare")
+    assert "work_precision" not in md.read_text()
+    assert not (tmp_path / "bare" / "work_precision").exists()
+    _, md = write_report([e], tmp_path, plot=plot_entries)
+    text = md.read_text()
+    for k in (1, 2):
+        assert f"![work-precision demo-{k}](work_precision/demo-{k}.png)" in text
+        assert (tmp_path / "work_precision" / f"demo-{k}.png").exists()

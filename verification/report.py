@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from collections import Counter
+from collections.abc import Callable
 from pathlib import Path
 
 from numerics.support import atomic_write_json, atomic_write_text
@@ -66,13 +67,16 @@ def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
     return "\n".join(lines)
 
 
-def write_report(entries: list[Entry], outdir: str | Path = "report") -> tuple[Path, Path]:
-    """claims.json, index.md and the work-precision diagrams of the entries that have them."""
-    from .studies.work_precision import plot_entries
-
+def write_report(entries: list[Entry], outdir: str | Path = "report",
+                 plot: Callable[[list[Entry], Path], list[Path]] | None = None
+                 ) -> tuple[Path, Path]:
+    """claims.json, then (``plot`` given) the work-precision diagrams ``plot(entries, outdir)``
+    writes under outdir and returns, then index.md linking them under their claims. The
+    plotting is the caller's: ``avalanches verify`` passes
+    :func:`figures.work_precision.plot_entries`."""
     out = Path(outdir)
     js, md = out / "claims.json", out / "index.md"
     atomic_write_json(js, [e.to_json() for e in entries], indent=2)
-    plots = plot_entries(entries, out)
+    plots = plot(entries, out) if plot is not None else []
     atomic_write_text(md, markdown(entries, [p.relative_to(out) for p in plots]))
     return js, md

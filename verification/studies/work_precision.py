@@ -3,8 +3,8 @@
 A :class:`Study` holds, per method, runs at several resolutions: the resolution (grid
 spacing or step), the error against a reference, and the wall time. It computes the observed
 order of convergence (least-squares slope of log error against log resolution) next to the
-design order, and writes the work-precision diagram (error against seconds, log-log, one line
-per method) as a PNG for the report. Claims store :meth:`Study.to_json` in their evidence.
+design order. Claims store :meth:`Study.to_json` in their evidence; the diagrams (error against
+seconds, log-log, one line per method) are drawn by :mod:`figures.work_precision`.
 """
 
 from __future__ import annotations
@@ -13,7 +13,6 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from numerics.support import observed_order, off_design
 
@@ -88,49 +87,3 @@ class Study:
             st.methods[m] = MethodRuns(m, r["design_order"], [
                 Run(x["resolution"], x["error"], x["seconds"]) for x in r["runs"]])
         return st
-
-    def plot(self, outdir: str | Path, suffix: str = "") -> Path:
-        """Write report/work_precision/<claim_id>.png (error vs seconds, log-log)."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        out = Path(outdir) / "work_precision" / f"{self.claim_id}{suffix}.png"
-        out.parent.mkdir(parents=True, exist_ok=True)
-        fig, ax = plt.subplots(figsize=(5.5, 4.0), dpi=120)
-        markers = "osD^v<>p"
-        for i, (m, r) in enumerate(self.methods.items()):
-            secs = [max(x.seconds, 1e-6) for x in r.runs]
-            errs = [max(x.error, 1e-17) for x in r.runs]
-            obs = r.observed_order(self.error_floor)
-            ax.loglog(secs, errs, marker=markers[i % len(markers)],
-                      label=f"{m} (design {r.design_order:g}, observed {obs:.2f})")
-        from matplotlib.ticker import NullFormatter
-
-        ax.xaxis.set_minor_formatter(NullFormatter())  # decade labels only: no overlap
-        ax.set_xlabel("run time (s)")
-        ax.set_ylabel(f"error in {self.quantity} (dimensionless)")
-        ax.set_title(f"{self.claim_id}: {self.quantity}", fontsize=9)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        tmp = out.with_suffix(".tmp.png")
-        fig.savefig(tmp)
-        plt.close(fig)
-        tmp.replace(out)
-        return out
-
-
-def plot_entries(entries, outdir: str | Path) -> list[Path]:
-    """Work-precision PNGs for every report entry whose evidence carries studies."""
-    paths = []
-    for e in entries:
-        studies = (e.evidence or {}).get("work_precision")
-        if not studies:
-            continue
-        studies = studies if isinstance(studies, list) else [studies]
-        for k, data in enumerate(studies):
-            suffix = "" if len(studies) == 1 else f"-{k + 1}"
-            paths.append(Study.from_json(e.id, data).plot(outdir, suffix))
-    return paths
