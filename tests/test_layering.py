@@ -1,10 +1,19 @@
 """Layering: theory/ stands alone and stays light; so does numerics.support, the helpers every
-layer shares."""
+layer shares. The packages import downward only:
+
+    theory  <-  numerics (rho, avalanche)  <-  verification.studies  <-  verification.claims
+            <-  figures (reads studies and the report)  <-  avalanches (the command)
+
+checked on every import statement of every source file (those inside functions too,
+relative imports resolved), plus at run time: importing every figure module registers no
+claim."""
 
 import ast
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -57,7 +66,7 @@ def test_numerics_support_is_light_and_stands_alone():
             path, n)
 
 
-PACKAGES = ("theory", "numerics", "verification", "figures", "notebooks")
+PACKAGES = ("theory", "numerics", "verification", "figures", "notebooks", "avalanches")
 
 
 def _module_of(path: Path) -> str:
@@ -111,3 +120,91 @@ def test_no_private_name_crosses_a_module():
     files = [p for pkg in PACKAGES for p in (ROOT / pkg).rglob("*.py")]
     bad = [c for p in files for c in _crossings(p)]
     assert not bad, bad
+
+
+# ------------------------------------------------------------------------ the order of layers
+def _imports(package: str):
+    """(file, module) for every import in the sources under ``package`` (dotted; its files
+    and subpackages), in functions as well, relative imports resolved; ``from m import x``
+    gives m and m.x (x may be a submodule)."""
+    for path in sorted((ROOT / Path(*package.split("."))).rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                yield from ((path, a.name) for a in node.names)
+            elif isinstance(node, ast.ImportFrom):
+                src = _resolve(path, node)
+                yield path, src
+                yield from ((path, f"{src}.{a.name}") for a in node.names)
+
+
+def _under(module: str, prefixes) -> bool:
+    return any(module == p or module.startswith(p + ".") for p in prefixes)
+
+
+def _violations(package: str, forbidden) -> list[str]:
+    return sorted({f"{p.relative_to(ROOT)}: {m}" for p, m in _imports(package)
+                   if _under(m, forbidden)})
+
+
+#: package -> the project modules its sources must not import
+LAYERS = {
+    "theory": ("numerics", "verification", "figures", "avalanches", "notebooks"),
+    "numerics": ("verification", "figures", "avalanches", "notebooks"),
+    "numerics.rho": ("theory", "numerics.avalanche"),
+    "numerics.avalanche": ("numerics.rho",),
+    "verification": ("figures", "avalanches", "notebooks"),
+    "verification.studies": ("verification.claims", "verification.registry",
+                             "verification.report", "figures", "avalanches"),
+    "verification.claims": ("figures", "avalanches"),
+    "figures": ("verification.claims", "verification.registry", "verification.report",
+                "avalanches"),
+}
+
+
+@pytest.mark.parametrize("package", LAYERS)
+def test_layers_import_downward_only(package):
+    assert not _violations(package, LAYERS[package])
+
+
+def test_the_layer_check_sees_relative_and_function_level_imports(tmp_path):
+    """The scan resolves ``from ..claims import x`` and ``from . import claims`` and finds
+    imports inside functions (the figures import lazily)."""
+    pkg = ROOT / "verification" / "studies"
+    path = pkg / "specs.py"
+    tree = ast.parse("def f():\n    from ..claims import avalanches\n    from .. import report\n")
+    found = {_resolve(path, n) + "." + n.names[0].name for n in ast.walk(tree)
+             if isinstance(n, ast.ImportFrom)}
+    assert found == {"verification.claims.avalanches", "verification.report"}
+    assert _under("verification.claims.avalanches", LAYERS["verification.studies"])
+    assert not _under("verification.studies.runs", LAYERS["figures"])
+
+
+def test_importing_every_figure_registers_no_claim():
+    """Drawing needs the figure modules; importing them all (and the figures registry's
+    listing) loads no claims module, the registry stays empty, and no figure imports the
+    command."""
+    code = ("from figures import registry as F\n"
+            "import importlib\n"
+            "for m in sorted(set(F.MODULES.values())):\n"
+            "    importlib.import_module('figures.' + m)\n"
+            "assert all(F.get(n) for n in F.MODULES)\n"
+            "import verification.registry as R\n"
+            "assert not R.REGISTRY, list(R.REGISTRY)\n")
+    loaded = _modules_loaded_by(code)
+    bad = [m for m in loaded if _under(m, ("verification.claims", "verification.report",
+                                           "avalanches"))]
+    assert not bad, bad
+
+
+def test_studies_register_no_claim():
+    """The experiments shared by claims and figures load no claims module when imported."""
+    import pkgutil
+
+    import verification.studies as st
+
+    names = [m.name for m in pkgutil.iter_modules(st.__path__)]
+    code = "".join(f"import verification.studies.{n}\n" for n in names) + (
+        "import verification.registry as R\nassert not R.REGISTRY, list(R.REGISTRY)\n")
+    loaded = _modules_loaded_by(code)
+    assert not [m for m in loaded if _under(m, ("verification.claims", "figures",
+                                                "avalanches"))]
