@@ -117,6 +117,7 @@ from ..studies.specs import (
     sweep,
 )
 
+# ---- criteria (those of the per-run measurement are imported above, from the study)
 # ---- trace, zone, front
 TRACE_ACTIVE_MAX = 0.5  # a trace at rest: A > A_TOL on less than half of it
 MOVING_UPHILL = 0.9  # whole zone in motion: A > A_TOL on >= 90 % of it
@@ -553,6 +554,7 @@ falsifiers("front-thickening", {
 
 
 # --------------------------------------------------------------------------- sweeps
+# (the sweep runs and their rows: verification.studies.specs.sweep)
 
 
 def delta_band(h0: float) -> tuple[float, float]:
