@@ -35,6 +35,8 @@ from typing import Any
 
 import numpy as np
 
+from numerics.avalanche.params import front_length
+
 PRESETS: dict[str, dict[str, Any]] = {
     "A": {"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0,
           "save_at": (50.0, 200.0, 250.0), "expect": "triangular"},
@@ -50,29 +52,6 @@ class ParameterError(ValueError):
 
 
 # --------------------------------------------------------------------------- checks
-
-
-def lambda_h(delta: float, h: float) -> float:
-    """Linear growth rate of A, lambda(h) = delta - 1 - pi^2/(4 h^2) (Eq. 12)."""
-    return delta - 1.0 - math.pi**2 / (4.0 * h * h)
-
-
-def b_coef(delta: float) -> float:
-    """Quadratic coefficient b(delta) = 8(2 - delta)/(3 pi) (Eq. 12)."""
-    return 8.0 * (2.0 - delta) / (3.0 * math.pi)
-
-
-def front_length(delta: float, h0: float) -> float:
-    """ell = 1/sqrt(kappa): kappa the fastest linear decay rate of A about the uniform states
-    A = 0 (rate lambda) and A_f (rate lambda + 2 b A_f - 9/4 A_f^2) of Eq. 12 at h = h0."""
-    lam, b = lambda_h(delta, h0), b_coef(delta)
-    rates = [abs(lam)]
-    disc = b * b + 3.0 * lam
-    if disc >= 0:
-        af = (b + math.sqrt(disc)) / 1.5
-        rates.append(abs(lam + 2 * b * af - 2.25 * af * af))
-    kappa = max(rates)
-    return math.inf if kappa == 0 else 1.0 / math.sqrt(kappa)
 
 
 def _check_basic(p: dict) -> None:

@@ -55,10 +55,12 @@ def test_band_warning_uses_theory():
 
 
 def test_kernel_coefficients_match_theory():
-    """lambda and b hard-coded in the kernels equal theory.amplitude_coefficients()."""
+    """The floats the kernels read are theory.amplitude_coefficients(), derived once
+    (params.eq12_coefficients), and bitwise the constants the kernels had typed before."""
     import sympy as sp
 
     import theory
+    from numerics.avalanche.params import eq12_coefficients
     from theory.symbols import delta, h
 
     co = theory.amplitude_coefficients()
@@ -67,7 +69,33 @@ def test_kernel_coefficients_match_theory():
     hh, dd = np.linspace(0.5, 8, 7), np.linspace(0.6, 2.5, 7)
     np.testing.assert_allclose(lambda_of(hh, dd), lam(hh, dd), rtol=1e-14)
     np.testing.assert_allclose(b_of(dd), b(dd), rtol=1e-14, atol=1e-15)
-    assert float(co.cubic) == 0.75
+    e = eq12_coefficients()
+    assert e.kappa == 0.25 * math.pi * math.pi and e.b_slope == 8.0 / (3.0 * math.pi)
+    assert (e.b_root, e.cubic, e.diffusion) == (2.0, 0.75, 1.0) == (2.0, float(co.cubic), 1.0)
+
+
+def test_eq12_coefficients_refuse_another_form(monkeypatch):
+    """A lambda(h) or b(delta) of another form than the kernels evaluate raises."""
+    import dataclasses
+
+    import sympy as sp
+
+    import theory
+    from numerics.avalanche import params
+    from theory.symbols import delta, h
+
+    co = theory.amplitude_coefficients()
+    for bad in (dict(lambda_=delta - 1 - sp.pi**2 / (4 * h)),
+                dict(lambda_=2 * delta - 1 - sp.pi**2 / (4 * h**2)),
+                dict(quadratic=(2 - delta) ** 2), dict(diffusion=sp.Integer(2))):
+        monkeypatch.setattr(theory, "amplitude_coefficients",
+                            lambda bad=bad: dataclasses.replace(co, **bad))
+        params.eq12_coefficients.cache_clear()
+        with pytest.raises(RuntimeError, match="theory's"):
+            params.eq12_coefficients()
+    monkeypatch.undo()
+    params.eq12_coefficients.cache_clear()
+    assert params.eq12_coefficients().kappa == 0.25 * math.pi * math.pi
 
 
 def test_initial_state_trigger():

@@ -399,7 +399,9 @@ def test_front_length_and_presets_resolved_at_paper_grid():
     b = 8 * 0.8 / (3 * np.pi)
     af = max(np.roots([-0.75, b, lam]).real)
     kappa = abs(lam + 2 * b * af - 2.25 * af**2)
-    assert S.front_length(1.2, 3.0) == pytest.approx(kappa**-0.5, rel=1e-12)
+    from numerics.avalanche.params import front_length
+
+    assert front_length(1.2, 3.0) == pytest.approx(kappa**-0.5, rel=1e-12)
 
 
 def test_add_parser_wires_into_a_parent_parser(fake_core):

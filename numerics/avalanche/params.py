@@ -1,8 +1,11 @@
 """Parameters of the A-h avalanche model, Eqs. (12)-(13) of Aranson & Tsimring (2001): the
 physical constants (alpha, beta, delta0, the layer depth h0), the grid, the trigger, and the
-paper's points A and B; the state (t, A, h) the simulator advances.
+paper's points A and B (:data:`POINTS`); the state (t, A, h) the simulator advances; the
+coefficients of Eq. (12) as floats, derived once from theory (:func:`eq12_coefficients`), and
+the constants the kernels read (:func:`kernel_constants`).
 
-Importing this module loads numpy only; :func:`bistable_band` asks theory (sympy) on first use.
+Importing this module loads numpy only; theory (sympy) is imported on the first call that
+needs it (:func:`eq12_coefficients`, :func:`bistable_band`).
 """
 
 from __future__ import annotations
@@ -155,11 +158,103 @@ class State:
 
 
 
+# ---------------------------------------------------------------------- Eq. (12) coefficients
+
+
+@dataclass(frozen=True)
+class Eq12Coefficients:
+    """The coefficients of Eq. (12) as floats, derived from theory by :func:`eq12_coefficients`:
+
+        A_t = lambda(h, delta) A + diffusion lap A + b(delta) A^2 - cubic A^3,
+        lambda(h, delta) = delta - 1 - kappa / h^2,   b(delta) = b_slope (b_root - delta),
+
+    kappa = pi^2/4, b_slope = 8/(3 pi), b_root = 2, cubic = 3/4, diffusion = 1. The methods
+    evaluate them in the kernels' order of operations (floats or numpy arrays).
+    """
+
+    kappa: float
+    b_slope: float
+    b_root: float
+    cubic: float
+    diffusion: float
+
+    def lambda_(self, h, delta):
+        """Linear growth rate lambda(h, delta) = delta - 1 - kappa / h^2."""
+        return delta - 1.0 - self.kappa / (h * h)
+
+    def quadratic(self, delta):
+        """Quadratic coefficient b(delta) = b_slope (b_root - delta) (> 0 for delta < b_root)."""
+        return self.b_slope * (self.b_root - delta)
+
+    def depth_for_rate(self, delta: float, lam: float) -> float:
+        """The depth h with lambda(h, delta) = lam, sqrt(kappa / (delta - 1 - lam))."""
+        q = delta - 1.0 - lam
+        if not q > 0:
+            raise ValueError(f"no depth has lambda = {lam} at delta = {delta} "
+                             f"(needs lambda < delta - 1 = {delta - 1.0})")
+        return math.sqrt(self.kappa / q)
+
+
+@lru_cache(maxsize=1)
+def eq12_coefficients() -> Eq12Coefficients:
+    """Eq. (12)'s coefficients from :func:`theory.amplitude_coefficients` (sympy, once).
+
+    Checks the form the kernels are written for and raises RuntimeError if theory's
+    expressions have another: lambda = delta - 1 - kappa / h^2 with a constant kappa > 0, b
+    linear in delta and decreasing, constant cubic > 0, unit diffusion (the kernels'
+    Laplacian has no coefficient).
+    """
+    import sympy as sp
+
+    import theory
+    from theory.symbols import delta, h
+
+    co = theory.amplitude_coefficients()
+    kappa = sp.simplify((delta - 1 - co.lambda_) * h**2)
+    if kappa.free_symbols or not kappa.is_positive or sp.simplify(
+            co.lambda_ - (delta - 1 - kappa / h**2)) != 0:
+        raise RuntimeError(f"theory's lambda(h) = {co.lambda_} is not delta - 1 - kappa/h^2 "
+                           "with a constant kappa > 0, the form the kernels evaluate")
+    b = sp.expand(co.quadratic)
+    b_slope = -sp.diff(b, delta)
+    if b_slope.free_symbols or not b_slope.is_positive:
+        raise RuntimeError(f"theory's b(delta) = {co.quadratic} is not b_slope (b_root - delta) "
+                           "with a constant b_slope > 0, the form the kernels evaluate")
+    b_root = sp.simplify(b.subs(delta, 0) / b_slope)
+    if b_root.free_symbols or sp.simplify(b - b_slope * (b_root - delta)) != 0:
+        raise RuntimeError(f"theory's b(delta) = {co.quadratic} is not linear in delta")
+    cubic, diffusion = sp.nsimplify(co.cubic), sp.nsimplify(co.diffusion)
+    if cubic.free_symbols or not cubic.is_positive:
+        raise RuntimeError(f"theory's cubic coefficient {co.cubic} is not a constant > 0")
+    if diffusion != 1:
+        raise RuntimeError(f"theory's diffusion coefficient {co.diffusion} is not 1, the "
+                           "kernels' Laplacian")
+    return Eq12Coefficients(float(kappa), float(b_slope), float(b_root), float(cubic),
+                            float(diffusion))
+
+
 def lambda_of(h: np.ndarray | float, delta: np.ndarray | float) -> np.ndarray | float:
-    """lambda(h) = delta - 1 - pi^2 / (4 h^2) of Eq. (12) (numpy, for checks)."""
-    return delta - 1.0 - np.pi**2 / (4.0 * np.asarray(h) ** 2)
+    """lambda(h) = delta - 1 - pi^2 / (4 h^2) of Eq. (12) (numpy; :func:`eq12_coefficients`)."""
+    hh = np.asarray(h, dtype=float)
+    return eq12_coefficients().lambda_(hh, np.asarray(delta, dtype=float))
 
 
 def b_of(delta: np.ndarray | float) -> np.ndarray | float:
-    """b(delta) = 8 (2 - delta) / (3 pi) of Eq. (12) (numpy, for checks)."""
-    return 8.0 * (2.0 - np.asarray(delta)) / (3.0 * np.pi)
+    """b(delta) = 8 (2 - delta) / (3 pi) of Eq. (12) (numpy; :func:`eq12_coefficients`)."""
+    return eq12_coefficients().quadratic(np.asarray(delta, dtype=float))
+
+
+def front_length(delta: float, h: float) -> float:
+    """ell = 1/sqrt(r), the narrowest length of an amplitude front of Eq. (12) at depth h: r
+    the fastest linear decay rate of A about the uniform states, A = 0 (rate lambda) and the
+    flowing A_f = (b + sqrt(b^2 + 4 c lambda)) / (2 c) (rate lambda + 2 b A_f - 3 c A_f^2);
+    inf where both rates vanish."""
+    co = eq12_coefficients()
+    lam, b, c = co.lambda_(h, delta), co.quadratic(delta), co.cubic
+    rates = [abs(lam)]
+    disc = b * b + 4.0 * c * lam
+    if disc >= 0:
+        af = (b + math.sqrt(disc)) / (2.0 * c)
+        rates.append(abs(lam + 2.0 * b * af - 3.0 * c * af * af))
+    r = max(rates)
+    return math.inf if r == 0 else 1.0 / math.sqrt(r)

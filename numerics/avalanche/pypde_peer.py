@@ -29,7 +29,6 @@ Array layout: py-pde stores fields as data[x, y]; ours are [y, x], so the data a
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -37,9 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from numerics.avalanche import AvalancheParams, State
-
-C_CUBIC = 0.75  # cubic coefficient of Eq. (12)
+from numerics.avalanche.params import AvalancheParams, State, eq12_coefficients
 
 
 def _bcs(p: AvalancheParams) -> tuple[Any, Any]:
@@ -55,6 +52,9 @@ def _bcs(p: AvalancheParams) -> tuple[Any, Any]:
 def make_pde(p: AvalancheParams):
     """The py-pde PDE object of Eqs. (12)-(13) for the parameters and grid of ``p``."""
     import pde
+
+    co = eq12_coefficients()
+    kappa, b_slope, b_root, cubic = co.kappa, co.b_slope, co.b_root, co.cubic
 
     class AvalanchePDE(pde.PDEBase):
         """Eqs. (12)-(13) with the discrete operators of scheme "euler" (module docstring)."""
@@ -75,11 +75,11 @@ def make_pde(p: AvalancheParams):
             h_g = _with_x_ghosts(h_f, self.bc_h)
             a, h = a_f.data, h_f.data
             delta = p.delta0 - p.beta * hx
-            lam = delta - 1.0 - (0.25 * math.pi * math.pi) / (h * h)
-            b = (8.0 / (3.0 * math.pi)) * (2.0 - delta)
+            lam = delta - 1.0 - kappa / (h * h)
+            b = b_slope * (b_root - delta)
             flux = p.alpha * h_g[:-1] ** 3 * (0.5 * (a_g[:-1] + a_g[1:]))  # faces -1/2..nx-1/2
             rate = state.copy()
-            rate[0].data[:] = lam * a + (lap + b * a * a - C_CUBIC * a * a * a)
+            rate[0].data[:] = lam * a + (lap + b * a * a - cubic * a * a * a)
             rate[1].data[:] = -(flux[1:] - flux[:-1]) / grid.discretization[0]
             return rate
 
@@ -95,8 +95,6 @@ def make_pde(p: AvalancheParams):
             grad_op = backend.make_operator_no_bc(grid, "gradient")
             set_a = backend.make_full_data_setter(bcs=grid.get_boundary_conditions(self.bc_a))
             set_h = backend.make_full_data_setter(bcs=grid.get_boundary_conditions(self.bc_h))
-            pi2_4 = 0.25 * math.pi * math.pi
-            b_fac = 8.0 / (3.0 * math.pi)
             full_shape = (nx + 2, ny + 2)
 
             def pde_rhs(state_data, t=0.0):
@@ -115,10 +113,10 @@ def make_pde(p: AvalancheParams):
                     for j in range(ny):
                         ac, hc = a[i, j], h[i, j]
                         delta = delta0 - beta * hx[i, j]
-                        lam = delta - 1.0 - pi2_4 / (hc * hc)
-                        b = b_fac * (2.0 - delta)
+                        lam = delta - 1.0 - kappa / (hc * hc)
+                        b = b_slope * (b_root - delta)
                         out[0, i, j] = lam * ac + (lap[i, j] + b * ac * ac
-                                                   - C_CUBIC * ac * ac * ac)
+                                                   - cubic * ac * ac * ac)
                         hl, hr = h_g[i, j + 1], hc
                         jl = alpha * hl * hl * hl * (0.5 * (a_g[i, j + 1] + ac))
                         jr = alpha * hr * hr * hr * (0.5 * (ac + a_g[i + 2, j + 1]))

@@ -54,11 +54,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from numerics.avalanche.params import eq12_coefficients
 from numerics.rho import chute_slab as slab
 from numerics.rho.stencils import compact_laplacian
 from numerics.support import loglog_slope, off_design
 from theory import amplitude as am
-from theory.symbols import delta as d_sym
 
 from ..registry import Outcome, falsifiers, supports
 from ..studies.work_precision import Study
@@ -92,9 +92,9 @@ EXPONENT_MIN = 1.5
 
 
 def _coefficients(delta: float) -> tuple[float, float]:
-    """(b, c) of Eq. (12) at delta, from theory.amplitude."""
-    co = am.amplitude_coefficients()
-    return float(co.quadratic.subs(d_sym, delta)), float(co.cubic)
+    """(b, c) of Eq. (12) at delta (derived by theory.amplitude; :func:`eq12_coefficients`)."""
+    co = eq12_coefficients()
+    return float(co.quadratic(delta)), co.cubic
 
 
 @dataclass(frozen=True)
@@ -140,7 +140,7 @@ def slab_case(delta: float, alpha: float, ppw: float = 4.0, nz: int | None = Non
     """
     b, c = _coefficients(delta)
     lam = -alpha * b * b / c
-    h = math.pi / (2.0 * math.sqrt(delta - 1.0 - lam))
+    h = eq12_coefficients().depth_for_rate(delta, lam)
     fr = am.amplitude_front(delta, h)
     gamma = min(abs(fr.lambda_), c * fr.A_2 * (fr.A_2 - fr.A_1))
     W, T = 1.0 / fr.kappa, t_gaps / gamma
@@ -247,7 +247,7 @@ def maxwell_depth(delta: float, n: int = 64) -> dict:
 
 def _alpha_of(delta: float, h: float) -> float:
     b, c = _coefficients(delta)
-    return -(delta - 1.0 - math.pi**2 / (4.0 * h * h)) * c / (b * b)
+    return -eq12_coefficients().lambda_(h, delta) * c / (b * b)
 
 
 # --------------------------------------------------------------------------- the check

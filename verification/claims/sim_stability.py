@@ -10,7 +10,8 @@ rho_t = rho_zz + rho (1 - rho)(rho - delta), rho(-h) = 1, rho_z(0) = 0.
   Work precision: rho_0 of the relaxed flowing state against the exact stationary rho_0.
 * ``amplitude-equation``: A(t) = (2/h) int (1 - rho) cos(pi z/2h) dz projected from the
   simulated rho(z, t), against the amplitude ODE A_t = lambda A + b A^2 - (3/4) A^3
-  (coefficients from :func:`theory.amplitude.amplitude_coefficients`) from the same A(0);
+  (coefficients from :func:`theory.amplitude.amplitude_coefficients`, as floats by
+  :func:`numerics.avalanche.params.eq12_coefficients`) from the same A(0);
   and the residual of the AE on relaxed flowing states against the leading terms the
   single-mode projection drops (:func:`harmonic_feedback`).
 
@@ -45,18 +46,15 @@ from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 
 import numpy as np
-import sympy as sp
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
+from numerics.avalanche.params import eq12_coefficients
 from numerics.rho.scenes import Relaxation, chute_layer, layer_grid, relax
 from numerics.rho.steppers import BDF, integrate
-from theory import amplitude as am
 from theory import neutral_curve
 from theory import stationary as th_stat
-from theory.symbols import delta as d_sym
-from theory.symbols import h as h_sym
 
 from ..registry import Outcome, falsifiers, supports
 from ..studies.work_precision import Study
@@ -276,7 +274,7 @@ def classify(delta: float, h: float, n: int = DIAGRAM_N, scheme: str = "compact"
     mu_s = slowest_rate(delta, h, small.run.u[-1], n, scheme)
     mu_l = slowest_rate(delta, h, large.run.u[-1], n, scheme)
     one = np.ones_like(small.run.u[-1])
-    lam = delta - 1 - math.pi**2 / (4 * h**2)  # Eq. 7's lambda(h), exact
+    lam = ae_coefficients(delta, h)[0]  # Eq. 7's lambda(h), exact (= Eq. 12's)
     return RegionPoint(delta, h, hs, hc, _margin(h, hs, hc), thr, region, observed,
                        small.rho0_final, large.rho0_final, n_small, n_large, mu_s, mu_l,
                        distance_bound(last_change(small), mu_s),
@@ -443,16 +441,12 @@ falsifiers("stability-diagram", {
 # ============================================================================ amplitude equation
 
 
-@lru_cache(maxsize=1)
-def _ae_coefficients() -> Callable[[float, float], tuple[float, float, float]]:
-    co = am.amplitude_coefficients()
-    fn = sp.lambdify((d_sym, h_sym), [co.lambda_, co.quadratic, co.cubic], "math")
-    return lambda delta, h: tuple(float(v) for v in fn(delta, h))
-
-
 def ae_coefficients(delta: float, h: float) -> tuple[float, float, float]:
-    """(lambda(h), b, c) of Eq. (12): A_t = lambda A + b A^2 - c A^3 (uniform A)."""
-    return _ae_coefficients()(float(delta), float(h))
+    """(lambda(h), b, c) of Eq. (12): A_t = lambda A + b A^2 - c A^3 (uniform A), derived by
+    theory.amplitude (:func:`numerics.avalanche.params.eq12_coefficients`)."""
+    co = eq12_coefficients()
+    delta, h = float(delta), float(h)
+    return co.lambda_(h, delta), co.quadratic(delta), co.cubic
 
 
 def ae_rhs(delta: float, h: float, A):
@@ -471,11 +465,8 @@ def ae_fixed_points(delta: float, h: float) -> tuple[float, float]:
 
 
 def depth_for_rate(delta: float, lam: float) -> float:
-    """h with lambda(h) = delta - 1 - pi^2/(4 h^2) = lam."""
-    q = delta - 1.0 - lam
-    if q <= 0:
-        raise ValueError(f"no depth has lambda = {lam} at delta = {delta}")
-    return math.pi / (2.0 * math.sqrt(q))
+    """h with lambda(h) = delta - 1 - pi^2/(4 h^2) = lam (ValueError where none has)."""
+    return eq12_coefficients().depth_for_rate(float(delta), float(lam))
 
 
 def _harmonic_sums(kmax: int = 2000) -> tuple[np.ndarray, np.ndarray]:
