@@ -98,6 +98,27 @@ def test_eq12_coefficients_refuse_another_form(monkeypatch):
     assert params.eq12_coefficients().kappa == 0.25 * math.pi * math.pi
 
 
+def test_kernel_constants_one_named_record():
+    """The kernels read one named record built from the parameters (no positional mix-up);
+    the SSP-RK2 kernel refuses a record of the explicit scheme."""
+    from numerics.avalanche import kernels as K
+    from numerics.avalanche.params import eq12_coefficients, kernel_constants
+
+    p = _small(bc="periodic")
+    kc = kernel_constants(p, muscl=True, explicit=False)
+    assert (kc.dx, kc.alpha, kc.beta, kc.delta0, kc.h_layer) == (p.dx, 0.15, 0.25, 1.2, 3.0)
+    assert kc.idx2 == 1.0 / (p.dx * p.dx) and kc.inv2dx == 0.5 / p.dx and kc.periodic
+    assert kc.diffusion_rate == 2.0 / (p.dx * p.dx) + 2.0 / (p.dy * p.dy)
+    e = eq12_coefficients()
+    assert (kc.kappa, kc.b_slope, kc.b_root, kc.cubic) == (e.kappa, e.b_slope, e.b_root, e.cubic)
+    s = initial_state(p)
+    a, h = np.empty_like(s.A), np.empty_like(s.h)
+    bad, flux, rates = K.empty_row_buffers(p.ny)
+    with pytest.raises(ValueError, match="Lawson stages only"):
+        K.step_ssprk2(s.A, s.h, a, h, 0.01, kc._replace(explicit=True), bad, flux, bad, flux,
+                      rates, 1)
+
+
 def test_initial_state_trigger():
     p = _small()
     s = initial_state(p)

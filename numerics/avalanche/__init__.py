@@ -1,6 +1,7 @@
 """The A-h avalanche simulator, Eqs. (12)-(13) of Aranson & Tsimring (2001), in 2D.
 
-Modules: :mod:`.params` (parameters, trigger, state, points A and B), :mod:`.simulator` (the
+Modules: :mod:`.params` (parameters, trigger, state, points A and B, the Eq. 12 coefficients
+from theory and the kernels' constants), :mod:`.simulator` (the
 time loop and its steps), :mod:`.kernels` (fused Numba kernels), :mod:`.io` (snapshot and
 checkpoint files), :mod:`.diagnostics` (measurements on fields), :mod:`.pypde_peer` (the same
 equations for py-pde), :mod:`.bandwidth` (the memory-bandwidth floor of a step).
@@ -15,6 +16,8 @@ _API = {
     "AvalancheParams": "params", "TriggerSpec": "params", "State": "params",
     "BistabilityWarning": "params", "bistable_band": "params", "lambda_of": "params",
     "b_of": "params", "BOUNDARIES": "params", "NX_MIN": "params", "NY_MIN": "params",
+    "Eq12Coefficients": "params", "eq12_coefficients": "params", "front_length": "params",
+    "KernelConstants": "params", "kernel_constants": "params",
     "Simulator": "simulator", "initial_state": "simulator", "RunResult": "simulator",
     "DtLimits": "simulator", "StepRejected": "simulator", "SCHEMES": "simulator",
     "DESIGN_ORDER": "simulator", "C_RD": "simulator", "C_ADV": "simulator",

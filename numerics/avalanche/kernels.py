@@ -1,13 +1,21 @@
 """Fused Numba kernels of the A-h avalanche simulator (Eqs. 12-13); driven by numerics.avalanche.
 
-Grid: cell-centred, array index [j, i] = (y row, x column), spacing dx, dy. Periodic in y. In x
-either periodic (``periodic=True``) or inflow-outflow: ghost cells upstream (i < 0) hold the
-static layer h = h_in, A = 0; downstream (i >= nx) copy the last cell (zero gradient, free
-outflow).
+Constants: every kernel takes one :class:`numerics.avalanche.params.KernelConstants` record
+``kc`` (grid spacings, alpha, beta, delta0, the upstream layer depth, the Eq. 12 coefficients,
+a_cap and the scheme's switches), built by :func:`numerics.avalanche.params.kernel_constants`,
+and the step dt apart. Fields: ``a_old, h_old`` the state a step starts from, ``a_new, h_new``
+the state it writes (stage 1 of SSP-RK2 stays in row buffers).
 
-Per cell, with delta = delta0 - beta h_x (central difference) entering both lambda and b:
-  lambda = delta - 1 - pi^2 / (4 h^2)           (Eq. 12)
-  b      = 8 (2 - delta) / (3 pi),  c = 3/4     (Eq. 12)
+Grid: cell-centred, array index [j, i] = (y row, x column), spacing dx, dy. Periodic in y. In x
+either periodic (``kc.periodic``) or inflow-outflow: ghost cells upstream (i < 0) hold the
+static layer h = kc.h_layer, A = 0; downstream (i >= nx) copy the last cell (zero gradient,
+free outflow).
+
+Per cell, with delta = delta0 - beta h_x (central difference) entering both lambda and b, and
+the coefficients of Eq. 12 as derived by theory (:func:`numerics.avalanche.params.
+eq12_coefficients`: kappa = pi^2/4, b_slope = 8/(3 pi), b_root = 2, c = 3/4):
+  lambda = delta - 1 - kappa / h^2              (Eq. 12)
+  b      = b_slope (b_root - delta)             (Eq. 12)
   N(A)   = lap A + b A^2 - c A^3                (lap: 5-point, 2nd order)
   J      = alpha h^3 A at faces                 (Eq. 13), h_face from a minmod-limited MUSCL
            reconstruction of the upwind (left) cell, A_face = (A_i + A_{i+1}) / 2.
@@ -52,8 +60,6 @@ from numba import njit, prange
 
 TINY = 1e-100  # A below this is flushed to zero: A^2, A^3 >= 1e-300 are never subnormal
 ROUND = 1e-13  # negative A above -ROUND * (local A scale) is round-off: clamped to 0
-C_CUBIC = 0.75  # cubic coefficient of Eq. (12)
-PI = math.pi
 EXP_POLY = 0.015625  # |z| below this: e^z by the Taylor polynomial
 
 # bad-cell codes written into row_bad
@@ -79,36 +85,35 @@ def _exp(z):
 
 
 @njit(inline="always", error_model="numpy")
-def _lam_b(hm1, hc, hp1, inv2dx, beta, delta0):
+def _lam_b(hm1, hc, hp1, kc):
     """lambda(h, delta) and b(delta) of Eq. (12), delta = delta0 - beta h_x (central h_x)."""
-    delta = delta0 - beta * (hp1 - hm1) * inv2dx
-    lam = delta - 1.0 - (0.25 * PI * PI) / (hc * hc)
-    b = (8.0 / (3.0 * PI)) * (2.0 - delta)
+    delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx
+    lam = delta - 1.0 - kc.kappa / (hc * hc)
+    b = kc.b_slope * (kc.b_root - delta)
     return lam, b
 
 
 @njit(inline="always", error_model="numpy")
-def _b_only(hm1, hp1, inv2dx, beta, delta0):
+def _b_only(hm1, hp1, kc):
     """b(delta) of Eq. (12) alone (as in _lam_b)."""
-    delta = delta0 - beta * (hp1 - hm1) * inv2dx
-    return (8.0 / (3.0 * PI)) * (2.0 - delta)
+    delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx
+    return kc.b_slope * (kc.b_root - delta)
 
 
 @njit(inline="always", error_model="numpy")
-def _n_of_a(am1, ac, ap1, ad, au, idx2, idy2, b):
+def _n_of_a(am1, ac, ap1, ad, au, kc, b):
     """N(A) = lap A + b A^2 - c A^3 (Eq. 12 without the linear term); 5-point Laplacian."""
-    lap = (am1 - 2.0 * ac + ap1) * idx2 + (ad - 2.0 * ac + au) * idy2
-    return lap + b * ac * ac - C_CUBIC * ac * ac * ac
+    lap = (am1 - 2.0 * ac + ap1) * kc.idx2 + (ad - 2.0 * ac + au) * kc.idy2
+    return lap + b * ac * ac - kc.cubic * ac * ac * ac
 
 
 @njit(inline="always", error_model="numpy")
-def _rhs(hp, ap, adn, aup, i, cst):
+def _rhs(hp, ap, adn, aup, i, kc):
     """(lambda, N(A), A) of cell i from the padded rows hp, ap (index i + 2 is cell i) and
     the unpadded rows below / above (adn, aup)."""
-    inv2dx, beta, delta0, idx2, idy2 = cst[4], cst[5], cst[6], cst[2], cst[3]
-    lam, b = _lam_b(hp[i + 1], hp[i + 2], hp[i + 3], inv2dx, beta, delta0)
+    lam, b = _lam_b(hp[i + 1], hp[i + 2], hp[i + 3], kc)
     ac = ap[i + 2]
-    n = _n_of_a(ap[i + 1], ac, ap[i + 3], adn[i], aup[i], idx2, idy2, b)
+    n = _n_of_a(ap[i + 1], ac, ap[i + 3], adn[i], aup[i], kc, b)
     return lam, n, ac
 
 
@@ -162,17 +167,18 @@ def _pad(src, dst, nx, periodic, ghost_lo):
 
 
 @njit(inline="always", error_model="numpy")
-def _fluxes(hp, ap, flux, nx, alpha, muscl):
+def _fluxes(hp, ap, flux, nx, kc):
     """flux[f] = J at the left face of cell f (f = 0..nx), J = alpha h_L^3 (A_{f-1} + A_f)/2,
-    h_L = h_{f-1} (+ 1/2 minmod(h_{f-1} - h_{f-2}, h_f - h_{f-1}) if muscl)."""
-    if muscl:
+    h_L = h_{f-1} (+ 1/2 minmod(h_{f-1} - h_{f-2}, h_f - h_{f-1}) if kc.muscl)."""
+    alpha = kc.alpha
+    if kc.muscl:
         for f in range(nx + 1):
-            h0 = hp[f + 1]
-            dl = h0 - hp[f]
-            dr = hp[f + 2] - h0
+            hu = hp[f + 1]  # the upwind cell f - 1
+            dl = hu - hp[f]
+            dr = hp[f + 2] - hu
             m = dl if abs(dl) < abs(dr) else dr
             m = 0.0 if dl * dr <= 0.0 else m
-            hl = h0 + 0.5 * m
+            hl = hu + 0.5 * m
             flux[f] = alpha * hl * hl * hl * (0.5 * (ap[f + 1] + ap[f + 2]))
     else:
         for f in range(nx + 1):
@@ -188,33 +194,32 @@ def _ok(an, hn, scale, a_cap):
 
 
 @njit(inline="always", error_model="numpy")
-def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, aout, hout, nx, cst, a_cap,
-                  explicit):
+def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, aout, hout, nx, kc, dt, dt_dx):
     """Stage 1 on a row: A1 raw into araw and flushed into aout[i + 2], h1 into hout[i + 2],
-    lambda(h0) into lam_out. Lawson: A1 = e^{dt lam} (A + dt N); explicit: A1 = A + dt (lam A +
-    N). Returns (count of cells whose e^z needs the exact exp, |z| >= 1/64 (0 for explicit),
-    count of bad cells)."""
-    dt, rdx = cst[0], cst[1]
+    lambda(h_old) into lam_out. Lawson: A1 = e^{dt lam} (A + dt N); kc.explicit: A1 = A +
+    dt (lam A + N). Returns (count of cells whose e^z needs the exact exp, |z| >= 1/64 (0 for
+    explicit), count of bad cells)."""
+    a_cap = kc.a_cap
     nbig = 0
     nbad = 0
-    if explicit:
+    if kc.explicit:
         for i in range(nx):
-            lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+            lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
             lam_out[i] = lam
             an = ac + dt * (lam * ac + n)
-            hn = hp[i + 2] - rdx * (flux[i + 1] - flux[i])
+            hn = hp[i + 2] - dt_dx * (flux[i + 1] - flux[i])
             araw[i] = an
             aout[i + 2] = an if an >= TINY else 0.0
             hout[i + 2] = hn
             nbad += not _ok(an, hn, ac, a_cap)
     else:
         for i in range(nx):
-            lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+            lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
             lam_out[i] = lam
             z = dt * lam
             nbig += abs(z) >= EXP_POLY
             an = _poly_exp(z) * (ac + dt * n)
-            hn = hp[i + 2] - rdx * (flux[i + 1] - flux[i])
+            hn = hp[i + 2] - dt_dx * (flux[i + 1] - flux[i])
             araw[i] = an
             aout[i + 2] = an if an >= TINY else 0.0
             hout[i + 2] = hn
@@ -223,53 +228,52 @@ def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, aout, hout, nx, cst, a_
 
 
 @njit(inline="always", error_model="numpy")
-def _fixup_stage1(hp, ap, adn, aup, lam_out, araw, nx, cst):
+def _fixup_stage1(hp, ap, adn, aup, lam_out, araw, nx, kc, dt):
     """Scalar pass: cells with |dt lam| >= 1/64 recomputed with libm exp."""
-    dt = cst[0]
     for i in range(nx):
         if abs(dt * lam_out[i]) >= EXP_POLY:
-            lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+            lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
             araw[i] = _exp(dt * lam) * (ac + dt * n)
 
 
 @njit(inline="always", error_model="numpy")
-def _cells_stage2(hp, ap, adn, aup, flux, lam0, ab, hb, lam1, araw, aout, hout, nx, cst,
-                  a_cap):
-    """Stage 2 on a row: A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2}
+def _cells_stage2(hp, ap, adn, aup, flux, lam_old, a_old, h_old, lam1, araw, aout, hout, nx,
+                  kc, dt, dt_dx):
+    """Stage 2 on a row, hp, ap the padded stage-1 rows and a_old, h_old, lam_old the row of
+    the old state (A0, h0, lam0): A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2}
     (A1 + dt N(A1)) raw into araw and flushed into aout[i + 2], h2 = 1/2 h0 + 1/2 (h1 -
     dt/dx (J+ - J-)) into hout[i + 2], lambda(h1) into lam1. Returns (count of cells needing
     the exact exp, count of bad cells)."""
-    dt, rdx = cst[0], cst[1]
+    a_cap = kc.a_cap
     nbig = 0
     nbad = 0
     for i in range(nx):
-        lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
-        l0 = lam0[i]
+        lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
+        l0 = lam_old[i]
         lam1[i] = lam
         z1 = 0.5 * dt * (l0 + lam)
         z2 = 0.5 * dt * (lam - l0)
         nbig += (abs(z1) >= EXP_POLY) | (abs(z2) >= EXP_POLY)
-        a0 = ab[i]
-        an = 0.5 * _poly_exp(z1) * a0 + 0.5 * _poly_exp(z2) * (ac + dt * n)
-        hn = 0.5 * hb[i] + 0.5 * (hp[i + 2] - rdx * (flux[i + 1] - flux[i]))
+        ao = a_old[i]
+        an = 0.5 * _poly_exp(z1) * ao + 0.5 * _poly_exp(z2) * (ac + dt * n)
+        hn = 0.5 * h_old[i] + 0.5 * (hp[i + 2] - dt_dx * (flux[i + 1] - flux[i]))
         araw[i] = an
         aout[i + 2] = an if an >= TINY else 0.0
         hout[i + 2] = hn
-        nbad += not _ok(an, hn, ac if ac > a0 else a0, a_cap)
+        nbad += not _ok(an, hn, ac if ac > ao else ao, a_cap)
     return nbig, nbad
 
 
 @njit(inline="always", error_model="numpy")
-def _fixup_stage2(hp, ap, adn, aup, lam0, ab, lam1, araw, nx, cst):
+def _fixup_stage2(hp, ap, adn, aup, lam_old, a_old, lam1, araw, nx, kc, dt):
     """Scalar pass: cells with |z1| or |z2| >= 1/64 recomputed with libm exp."""
-    dt = cst[0]
     for i in range(nx):
-        l0, l1 = lam0[i], lam1[i]
+        l0, l1 = lam_old[i], lam1[i]
         if abs(0.5 * dt * (l0 + l1)) >= EXP_POLY or abs(0.5 * dt * (l1 - l0)) >= EXP_POLY:
-            lam, n, ac = _rhs(hp, ap, adn, aup, i, cst)
+            lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
             z1 = 0.5 * dt * (l0 + lam)
             z2 = 0.5 * dt * (lam - l0)
-            araw[i] = 0.5 * _exp(z1) * ab[i] + 0.5 * _exp(z2) * (ac + dt * n)
+            araw[i] = 0.5 * _exp(z1) * a_old[i] + 0.5 * _exp(z2) * (ac + dt * n)
 
 
 @njit(inline="always", error_model="numpy")
@@ -299,19 +303,19 @@ def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
 
 
 @njit(inline="always", error_model="numpy")
-def _rates_row(ap, hp, rbuf, sbuf, nx, rc):
+def _rates_row(ap, hp, rbuf, sbuf, nx, kc):
     """Step-limit data of each cell of a padded row (state after a step): the reaction-
-    diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A) (explicit: - lambda inside the max)
-    and the advection speed 3 alpha h^2 max(A_{i-1}, A_i, A_{i+1}); cells where A and both x
-    neighbours are 0 contribute (diff, 0)."""
-    diff, inv2dx, beta, delta0, alpha, explicit = rc
-    if explicit:
+    diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A) (kc.explicit: - lambda inside the
+    max) and the advection speed 3 alpha h^2 max(A_{i-1}, A_i, A_{i+1}); cells where A and both
+    x neighbours are 0 contribute (diff, 0)."""
+    diff, alpha, c = kc.diffusion_rate, kc.alpha, kc.cubic
+    if kc.explicit:
         for i in range(nx):
             am1, ac, ap1 = ap[i + 1], ap[i + 2], ap[i + 3]
             hc = hp[i + 2]
-            lam, b = _lam_b(hp[i + 1], hc, hp[i + 3], inv2dx, beta, delta0)
+            lam, b = _lam_b(hp[i + 1], hc, hp[i + 3], kc)
             zero = (ac == 0.0) & (am1 == 0.0) & (ap1 == 0.0)
-            r = diff + max(0.0, C_CUBIC * ac * ac - b * ac - lam)
+            r = diff + max(0.0, c * ac * ac - b * ac - lam)
             s = 3.0 * alpha * hc * hc * max(ac, max(am1, ap1))
             rbuf[i] = diff if zero else r
             sbuf[i] = 0.0 if zero else s
@@ -319,9 +323,9 @@ def _rates_row(ap, hp, rbuf, sbuf, nx, rc):
         for i in range(nx):
             am1, ac, ap1 = ap[i + 1], ap[i + 2], ap[i + 3]
             hc = hp[i + 2]
-            b = _b_only(hp[i + 1], hp[i + 3], inv2dx, beta, delta0)
+            b = _b_only(hp[i + 1], hp[i + 3], kc)
             zero = (ac == 0.0) & (am1 == 0.0) & (ap1 == 0.0)
-            r = diff + max(0.0, C_CUBIC * ac * ac - b * ac)
+            r = diff + max(0.0, c * ac * ac - b * ac)
             s = 3.0 * alpha * hc * hc * max(ac, max(am1, ap1))
             rbuf[i] = diff if zero else r
             sbuf[i] = 0.0 if zero else s
@@ -344,43 +348,33 @@ def _row_max(buf, ibuf, nx):
 
 
 @njit(inline="always", error_model="numpy")
-def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j):
+def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j):
     if rates_out.shape[0] == 0:
         return
-    _rates_row(ap, hp, rbuf, sbuf, nx, rc)
+    _rates_row(ap, hp, rbuf, sbuf, nx, kc)
     rates_out[j, 0] = _row_max(rbuf, ribuf, nx)
     rates_out[j, 1] = _row_max(sbuf, sibuf, nx)
 
 
 @njit(inline="always", error_model="numpy")
-def _consts(dt, dx, dy, beta, delta0):
-    """(dt, dt/dx, 1/dx^2, 1/dy^2, 1/(2 dx), beta, delta0) read by the row passes."""
-    return (dt, dt / dx, 1.0 / (dx * dx), 1.0 / (dy * dy), 0.5 / dx, beta, delta0)
-
-
-@njit(inline="always", error_model="numpy")
-def _rate_consts(dx, dy, beta, delta0, alpha, explicit):
-    return (2.0 / (dx * dx) + 2.0 / (dy * dy), 0.5 / dx, beta, delta0, alpha, explicit)
-
-
-@njit(inline="always", error_model="numpy")
-def _stage1_row(a0, h0, k, ny, nx, periodic, h_in, alpha, muscl, a_cap, cst, explicit,
-                hp, ap, flux, araw, lam_out, a_out, h_out, zeros, row_bad, row_flux, own):
-    """Stage 1 of row k (taken modulo ny) of (a0, h0) into the padded rows a_out, h_out and
-    lam_out; flags and boundary fluxes only if ``own`` (the block owns row k)."""
+def _stage1_row(a_old, h_old, k, ny, nx, kc, dt, dt_dx, hp, ap, flux, araw, lam_out, a_out,
+                h_out, zeros, row_bad, row_flux, own):
+    """Stage 1 of row k (taken modulo ny) of (a_old, h_old) into the padded rows a_out,
+    h_out and lam_out; flags and boundary fluxes only if ``own`` (the block owns row k)."""
     kk = k % ny
     km = (kk - 1) % ny
     kp = (kk + 1) % ny
-    _pad(h0[kk], hp, nx, periodic, h_in)
-    _pad(a0[kk], ap, nx, periodic, 0.0)
-    _fluxes(hp, ap, flux, nx, alpha, muscl)
-    nbig, nbad = _cells_stage1(hp, ap, a0[km], a0[kp], flux, lam_out, araw, a_out, h_out, nx,
-                               cst, a_cap, explicit)
+    periodic, h_layer, a_cap = kc.periodic, kc.h_layer, kc.a_cap
+    _pad(h_old[kk], hp, nx, periodic, h_layer)
+    _pad(a_old[kk], ap, nx, periodic, 0.0)
+    _fluxes(hp, ap, flux, nx, kc)
+    nbig, nbad = _cells_stage1(hp, ap, a_old[km], a_old[kp], flux, lam_out, araw, a_out, h_out,
+                               nx, kc, dt, dt_dx)
     if nbig > 0:
-        _fixup_stage1(hp, ap, a0[km], a0[kp], lam_out, araw, nx, cst)
+        _fixup_stage1(hp, ap, a_old[km], a_old[kp], lam_out, araw, nx, kc, dt)
         nbad = _flush(araw, h_out, ap, zeros, a_out, nx, a_cap)
     _ghosts(a_out, nx, periodic, 0.0)
-    _ghosts(h_out, nx, periodic, h_in)
+    _ghosts(h_out, nx, periodic, h_layer)
     if own:
         row_bad[kk, 0] = OK
         row_bad[kk, 1] = -1
@@ -394,16 +388,14 @@ def _stage1_row(a0, h0, k, ny, nx, periodic, h_in, alpha, muscl, a_cap, cst, exp
 
 
 @njit(parallel=True, fastmath=False, cache=True, error_model="numpy")
-def step_single(a0, h0, a1, h1, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap,
-                explicit, row_bad, row_flux, rates_out, nblocks):
-    """One single-stage step (a0, h0) -> (a1, h1): Lawson-Euler A1 = e^{dt lam0} (A0 +
-    dt N(A0)) or, with ``explicit``, forward Euler A1 = A0 + dt (lam0 A0 + N(A0)); h1 = h0 -
-    dt/dx (J+ - J-). row_bad[j] = (code, column) of the first bad cell of row j; row_flux[j] =
-    (J at x = 0, J at x = Lx); rates_out[j] = (max rate, max speed) of row j of the new state
-    (for the next step's limit; shape (0, 2) skips it)."""
-    ny, nx = a0.shape
-    cst = _consts(dt, dx, dy, beta, delta0)
-    rc = _rate_consts(dx, dy, beta, delta0, alpha, explicit)
+def step_single(a_old, h_old, a_new, h_new, dt, kc, row_bad, row_flux, rates_out, nblocks):
+    """One single-stage step (a_old, h_old) -> (a_new, h_new): Lawson-Euler A1 = e^{dt lam0}
+    (A0 + dt N(A0)) or, with ``kc.explicit``, forward Euler A1 = A0 + dt (lam0 A0 + N(A0));
+    h1 = h0 - dt/dx (J+ - J-). row_bad[j] = (code, column) of the first bad cell of row j;
+    row_flux[j] = (J at x = 0, J at x = Lx); rates_out[j] = (max rate, max speed) of row j of
+    the new state (for the next step's limit; shape (0, 2) skips it)."""
+    ny, nx = a_old.shape
+    dt_dx = dt / kc.dx
     for blk in prange(nblocks):
         r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
         hp, ap = np.empty(nx + 4), np.empty(nx + 4)
@@ -413,23 +405,26 @@ def step_single(a0, h0, a1, h1, dt, dx, dy, alpha, beta, delta0, h_in, periodic,
         rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
         ribuf, sibuf = rbuf.view(np.int64), sbuf.view(np.int64)
         for j in range(r0, r1):
-            _stage1_row(a0, h0, j, ny, nx, periodic, h_in, alpha, muscl, a_cap, cst, explicit,
-                        hp, ap, flux, araw, lam, a_out, h_out, zeros, row_bad, row_flux, True)
+            _stage1_row(a_old, h_old, j, ny, nx, kc, dt, dt_dx, hp, ap, flux, araw, lam, a_out,
+                        h_out, zeros, row_bad, row_flux, True)
             for i in range(nx):
-                a1[j, i] = a_out[i + 2]
-                h1[j, i] = h_out[i + 2]
-            _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j)
+                a_new[j, i] = a_out[i + 2]
+                h_new[j, i] = h_out[i + 2]
+            _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j)
 
 
 @njit(parallel=True, fastmath=False, cache=True, error_model="numpy")
-def step_ssprk2(a0, h0, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, periodic, muscl, a_cap,
-                row_bad1, row_flux1, row_bad2, row_flux2, rates_out, nblocks):
-    """One integrating-factor SSP-RK2 step (a0, h0) -> (a2, h2) (see numerics.avalanche), the
-    two stages pipelined by rows (module docstring). Stage 1 reports into row_bad1 / row_flux1,
-    stage 2 into row_bad2 / row_flux2 (as step_single); rates_out as in step_single."""
-    ny, nx = a0.shape
-    cst = _consts(dt, dx, dy, beta, delta0)
-    rc = _rate_consts(dx, dy, beta, delta0, alpha, False)
+def step_ssprk2(a_old, h_old, a_new, h_new, dt, kc, row_bad1, row_flux1, row_bad2, row_flux2,
+                rates_out, nblocks):
+    """One integrating-factor SSP-RK2 step (a_old, h_old) -> (a_new, h_new) (see
+    numerics.avalanche), the two stages pipelined by rows (module docstring); Lawson stages
+    only (``kc.explicit`` must be False). Stage 1 reports into row_bad1 / row_flux1, stage 2
+    into row_bad2 / row_flux2 (as step_single); rates_out as in step_single."""
+    if kc.explicit:
+        raise ValueError("step_ssprk2 has Lawson stages only: kc.explicit must be False")
+    ny, nx = a_old.shape
+    dt_dx = dt / kc.dx
+    periodic, h_layer, a_cap = kc.periodic, kc.h_layer, kc.a_cap
     for blk in prange(nblocks):
         r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
         hp, ap = np.empty(nx + 4), np.empty(nx + 4)
@@ -441,65 +436,62 @@ def step_ssprk2(a0, h0, a2, h2, dt, dx, dy, alpha, beta, delta0, h_in, periodic,
         ribuf, sibuf = rbuf.view(np.int64), sbuf.view(np.int64)
         for k in range(r0 - 1, r1 + 1):
             s = (k + 3) % 3
-            _stage1_row(a0, h0, k, ny, nx, periodic, h_in, alpha, muscl, a_cap, cst, False,
-                        hp, ap, flux, araw, l0r[s], a1r[s], h1r[s], zeros, row_bad1,
-                        row_flux1, r0 <= k < r1)
+            _stage1_row(a_old, h_old, k, ny, nx, kc, dt, dt_dx, hp, ap, flux, araw, l0r[s],
+                        a1r[s], h1r[s], zeros, row_bad1, row_flux1, r0 <= k < r1)
             if k <= r0:
                 continue
             # stage 2 of row j = k - 1 on stage-1 rows j - 1, j, j + 1 of the ring
             j = (k - 1) % ny
             sj, sm = (k + 2) % 3, (k + 1) % 3
             a1p, h1p = a1r[sj], h1r[sj]
-            _fluxes(h1p, a1p, flux, nx, alpha, muscl)
+            _fluxes(h1p, a1p, flux, nx, kc)
             adn, aup = a1r[sm, 2:nx + 2], a1r[s, 2:nx + 2]
-            nbig, nbad = _cells_stage2(h1p, a1p, adn, aup, flux, l0r[sj], a0[j], h0[j], lam1,
-                                       araw, a_out, h_out, nx, cst, a_cap)
+            nbig, nbad = _cells_stage2(h1p, a1p, adn, aup, flux, l0r[sj], a_old[j], h_old[j],
+                                       lam1, araw, a_out, h_out, nx, kc, dt, dt_dx)
             if nbig > 0:
-                _fixup_stage2(h1p, a1p, adn, aup, l0r[sj], a0[j], lam1, araw, nx, cst)
-                nbad = _flush(araw, h_out, a1p, a0[j], a_out, nx, a_cap)
+                _fixup_stage2(h1p, a1p, adn, aup, l0r[sj], a_old[j], lam1, araw, nx, kc, dt)
+                nbad = _flush(araw, h_out, a1p, a_old[j], a_out, nx, a_cap)
             row_bad2[j, 0] = OK
             row_bad2[j, 1] = -1
             if nbad > 0:
-                _first_bad(araw, h_out, a1p, a0[j], nx, a_cap, row_bad2, j)
+                _first_bad(araw, h_out, a1p, a_old[j], nx, a_cap, row_bad2, j)
             row_flux2[j, 0] = flux[0]
             row_flux2[j, 1] = flux[nx]
             _ghosts(a_out, nx, periodic, 0.0)
-            _ghosts(h_out, nx, periodic, h_in)
+            _ghosts(h_out, nx, periodic, h_layer)
             for i in range(nx):
-                a2[j, i] = a_out[i + 2]
-                h2[j, i] = h_out[i + 2]
-            _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j)
+                a_new[j, i] = a_out[i + 2]
+                h_new[j, i] = h_out[i + 2]
+            _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j)
 
 
 @njit(parallel=True, fastmath=False, cache=True, error_model="numpy")
-def rates(a, h, dx, dy, beta, delta0, h_in, periodic, alpha, explicit, rates_out, nblocks):
+def rates(a, h, kc, rates_out, nblocks):
     """Per-row step-limit data of an arbitrary state, one read-only pass: rates_out[j] = (max
     reaction-diffusion rate, max advection speed) of row j, as fused into the step kernels."""
     ny, nx = a.shape
-    rc = _rate_consts(dx, dy, beta, delta0, alpha, explicit)
     for blk in prange(nblocks):
         r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
         hp, ap = np.empty(nx + 4), np.empty(nx + 4)
         rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
         ribuf, sibuf = rbuf.view(np.int64), sbuf.view(np.int64)
         for j in range(r0, r1):
-            _pad(h[j], hp, nx, periodic, h_in)
-            _pad(a[j], ap, nx, periodic, 0.0)
-            _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, rc, rates_out, j)
+            _pad(h[j], hp, nx, kc.periodic, kc.h_layer)
+            _pad(a[j], ap, nx, kc.periodic, 0.0)
+            _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j)
 
 
 @njit(cache=True, error_model="numpy")
-def rate_columns(a, h, j, dx, dy, beta, delta0, h_in, periodic, alpha, explicit):
+def rate_columns(a, h, j, kc):
     """(column of the largest rate, column of the largest speed) of row j, the first column
     winning ties and column 0 where no cell exceeds the floor (for DtLimits.where_*)."""
     nx = a.shape[1]
-    rc = _rate_consts(dx, dy, beta, delta0, alpha, explicit)
     hp, ap = np.empty(nx + 4), np.empty(nx + 4)
     rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
-    _pad(h[j], hp, nx, periodic, h_in)
-    _pad(a[j], ap, nx, periodic, 0.0)
-    _rates_row(ap, hp, rbuf, sbuf, nx, rc)
-    rmax, imax_r, smax, imax_s = rc[0], 0, 0.0, 0
+    _pad(h[j], hp, nx, kc.periodic, kc.h_layer)
+    _pad(a[j], ap, nx, kc.periodic, 0.0)
+    _rates_row(ap, hp, rbuf, sbuf, nx, kc)
+    rmax, imax_r, smax, imax_s = kc.diffusion_rate, 0, 0.0, 0
     for i in range(nx):
         if rbuf[i] > rmax:
             rmax, imax_r = rbuf[i], i

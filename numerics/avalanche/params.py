@@ -14,6 +14,7 @@ import math
 import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 
@@ -258,3 +259,45 @@ def front_length(delta: float, h: float) -> float:
         rates.append(abs(lam + 2.0 * b * af - 3.0 * c * af * af))
     r = max(rates)
     return math.inf if r == 0 else 1.0 / math.sqrt(r)
+
+
+# ---------------------------------------------------------------------- kernel constants
+
+
+class KernelConstants(NamedTuple):
+    """Everything numerics.avalanche.kernels reads besides the fields and dt, as one record
+    (a NamedTuple of floats and bools, which numba passes by value), so that no call can
+    put a constant in the wrong place. Built by :func:`kernel_constants`."""
+
+    dx: float              # cell width in x (the kernels form dt / dx)
+    idx2: float            # 1 / dx^2 (Laplacian)
+    idy2: float            # 1 / dy^2
+    inv2dx: float          # 1 / (2 dx) (central h_x in delta)
+    diffusion_rate: float  # 2 / dx^2 + 2 / dy^2: the floor of the step-limit rate
+    alpha: float           # Eq. (13)
+    beta: float            # delta = delta0 - beta h_x
+    delta0: float
+    h_layer: float         # depth of the static layer upstream (inflow ghost cells), params.h0
+    kappa: float           # Eq. (12), eq12_coefficients(): lambda = delta - 1 - kappa / h^2
+    b_slope: float         # b = b_slope (b_root - delta)
+    b_root: float
+    cubic: float           # - cubic A^3
+    a_cap: float           # A above it is a blow-up (the step is rejected)
+    periodic: bool         # x periodic (else inflow-outflow)
+    muscl: bool            # MUSCL-minmod face depths (else first-order upwind)
+    explicit: bool         # forward Euler in the linear term (else Lawson, exact)
+
+
+def kernel_constants(params: AvalancheParams, *, muscl: bool,
+                     explicit: bool) -> KernelConstants:
+    """The kernels' constants for ``params`` and a scheme's switches (MUSCL faces, explicit
+    linear term), with the Eq. (12) coefficients of :func:`eq12_coefficients`."""
+    co = eq12_coefficients()
+    dx, dy = float(params.dx), float(params.dy)
+    return KernelConstants(
+        dx=dx, idx2=1.0 / (dx * dx), idy2=1.0 / (dy * dy), inv2dx=0.5 / dx,
+        diffusion_rate=2.0 / (dx * dx) + 2.0 / (dy * dy), alpha=float(params.alpha),
+        beta=float(params.beta), delta0=float(params.delta0), h_layer=float(params.h0),
+        kappa=co.kappa, b_slope=co.b_slope, b_root=co.b_root, cubic=co.cubic,
+        a_cap=float(params.a_cap), periodic=params.bc == "periodic", muscl=bool(muscl),
+        explicit=bool(explicit))

@@ -75,7 +75,7 @@ import numba
 import numpy as np
 
 from numerics.avalanche import kernels as K
-from numerics.avalanche.params import AvalancheParams, State
+from numerics.avalanche.params import AvalancheParams, State, kernel_constants
 from numerics.support import progress_bar
 
 SCHEMES = ("if-ssprk2", "if-euler", "euler")
@@ -167,7 +167,10 @@ class Simulator:
         self.params = params
         self.scheme = scheme
         self.design_order = DESIGN_ORDER[scheme]
-        self._periodic = params.bc == "periodic"
+        # the kernels' constants: MUSCL faces for the second-order scheme, the linear term
+        # explicit in "euler"
+        self._kc = kernel_constants(params, muscl=scheme == "if-ssprk2",
+                                    explicit=scheme == "euler")
         self._bad, self._flux, self._rates = K.empty_row_buffers(params.ny)
         self._bad2, self._flux2, self._next_rates = K.empty_row_buffers(params.ny)
         self.last_outflow = 0.0  # net boundary outflow (times dt dy) of the last step
@@ -180,11 +183,9 @@ class Simulator:
     # ------------------------------------------------------------------ limits
     def dt_limits(self, state: State) -> DtLimits:
         """Reaction-diffusion and advection step limits at ``state`` (one kernel pass)."""
-        p = self.params
         self._check_shape(state)
         a, h = np.ascontiguousarray(state.A), np.ascontiguousarray(state.h)  # no copy if C
-        K.rates(a, h, p.dx, p.dy, p.beta, p.delta0, p.h0, self._periodic, p.alpha,
-                self.scheme == "euler", self._rates, self._nblocks())
+        K.rates(a, h, self._kc, self._rates, self._nblocks())
         return self._limits_from_rows(state, self._rates)
 
     def _dt_from_rows(self, state: State, rows: np.ndarray) -> tuple[float, float, int, int]:
@@ -201,11 +202,9 @@ class Simulator:
     def _limits_from_rows(self, state: State, rows: np.ndarray) -> DtLimits:
         p = self.params
         dt_rd, dt_adv, jr, ja = self._dt_from_rows(state, rows)
-        args = (p.dx, p.dy, p.beta, p.delta0, p.h0, self._periodic, p.alpha,
-                self.scheme == "euler")
         a, h = np.ascontiguousarray(state.A), np.ascontiguousarray(state.h)
-        ir = K.rate_columns(a, h, jr, *args)[0]
-        ia = K.rate_columns(a, h, ja, *args)[1]
+        ir = K.rate_columns(a, h, jr, self._kc)[0]
+        ia = K.rate_columns(a, h, ja, self._kc)[1]
         xs, ys = p.x(), p.y()
         return DtLimits(dt_rd, dt_adv, (float(xs[ir]), float(ys[jr])),
                         (float(xs[ia]), float(ys[ja])))
@@ -227,23 +226,20 @@ class Simulator:
         per-row rate maxima in self._next_rates (the fused step-limit pass)."""
         if not (dt > 0 and math.isfinite(dt)):
             raise ValueError(f"dt must be finite and > 0, got {dt}")
-        p = self.params
-        muscl = self.scheme == "if-ssprk2"
-        args = (dt, p.dx, p.dy, p.alpha, p.beta, p.delta0, p.h0, self._periodic, muscl,
-                p.a_cap)
-        a0, h0 = np.ascontiguousarray(state.A), np.ascontiguousarray(state.h)  # no copy if C
+        dy = self.params.dy
+        a_old, h_old = np.ascontiguousarray(state.A), np.ascontiguousarray(state.h)  # C: no copy
         if self.scheme in ("if-euler", "euler"):
-            K.step_single(a0, h0, a_out, h_out, *args, self.scheme == "euler",
-                          self._bad, self._flux, self._next_rates, self._nblocks())
+            K.step_single(a_old, h_old, a_out, h_out, dt, self._kc, self._bad, self._flux,
+                          self._next_rates, self._nblocks())
             self._raise_if_bad(self._bad, state.t, dt, 1)
-            self.last_outflow = dt * p.dy * float(np.sum(self._flux[:, 1] - self._flux[:, 0]))
+            self.last_outflow = dt * dy * float(np.sum(self._flux[:, 1] - self._flux[:, 0]))
             return State(state.t + dt, a_out, h_out)
-        K.step_ssprk2(a0, h0, a_out, h_out, *args, self._bad, self._flux, self._bad2,
-                      self._flux2, self._next_rates, self._nblocks())
+        K.step_ssprk2(a_old, h_old, a_out, h_out, dt, self._kc, self._bad, self._flux,
+                      self._bad2, self._flux2, self._next_rates, self._nblocks())
         self._raise_if_bad(self._bad, state.t, dt, 1)
         self._raise_if_bad(self._bad2, state.t, dt, 2)
         net = (self._flux[:, 1] - self._flux[:, 0]) + (self._flux2[:, 1] - self._flux2[:, 0])
-        self.last_outflow = 0.5 * dt * p.dy * float(np.sum(net))
+        self.last_outflow = 0.5 * dt * dy * float(np.sum(net))
         return State(state.t + dt, a_out, h_out)
 
     def mass(self, state: State) -> float:
