@@ -1,7 +1,7 @@
 """``avalanches simulate``: run the A-h avalanche model (Eqs. 12-13) and store snapshots.
 
-    avalanches simulate A                      # point A: alpha=0.15 beta=0.25 delta0=1.2 h0=3
-    avalanches simulate B --nx 600 --ny 300    # point B: alpha=0.05 beta=0.25 delta0=1.07 h0=5.5
+    avalanches simulate A                      # point A of the paper (Fig. 3)
+    avalanches simulate B --nx 600 --ny 300    # point B (Fig. 4), on a coarser grid
     avalanches simulate custom --alpha 0.1 --beta 0.25 --delta0 1.15 --h0 3.5 --t-end 100 \\
         --save-at 50 100 --out run.npz --checkpoint run.ckpt.npz
 
@@ -35,13 +35,13 @@ from typing import Any
 
 import numpy as np
 
-from numerics.avalanche.params import front_length
+from numerics.avalanche.params import POINTS, front_length
 
+#: the paper's points (their values from numerics.avalanche.params.POINTS) with the save times
+#: and the avalanche type of the paper's Figs. 3 and 4
 PRESETS: dict[str, dict[str, Any]] = {
-    "A": {"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0,
-          "save_at": (50.0, 200.0, 250.0), "expect": "triangular"},
-    "B": {"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5,
-          "save_at": (40.0, 100.0, 180.0), "expect": "uphill"},
+    "A": {**POINTS["A"], "save_at": (50.0, 200.0, 250.0), "expect": "triangular"},
+    "B": {**POINTS["B"], "save_at": (40.0, 100.0, 180.0), "expect": "uphill"},
 }
 GRID_DEFAULTS = {"Lx": 400.0, "Ly": 200.0, "nx": 1200, "ny": 600}
 RESOLVE_ERROR, RESOLVE_WARN = 0.5, 3.0  # points per front length ell: error / warning below
@@ -118,7 +118,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     sp = subparsers.add_parser("simulate", help="run the A-h avalanche model, write snapshots",
                                description=__doc__,
                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    sp.add_argument("point", choices=["A", "B", "custom"], help="parameter point")
+    values = "; ".join(f"{name}: " + ", ".join(f"{k}={v:g}" for k, v in POINTS[name].items())
+                       for name in PRESETS)
+    sp.add_argument("point", choices=[*PRESETS, "custom"],
+                    help=f"parameter point of the paper ({values}) or custom")
     for k in ("alpha", "beta", "delta0", "h0"):
         sp.add_argument(f"--{k}", type=float, default=None, help="overrides the point's value")
     sp.add_argument("--nx", type=int, default=GRID_DEFAULTS["nx"])

@@ -30,7 +30,6 @@ import numpy as np
 from . import style
 from .registry import figure
 
-POINTS = {"A": (1.2, 3.0), "B": (1.07, 5.5)}  # (delta, h) of Figs. 3 and 4
 REGIONS = ("static only", "bistable", "flow only")
 H_RANGE = (0.8, 30.0)  # plotted depths (log axis: h_s and h_c both diverge)
 DELTA_RANGE = (0.4, 2.6)
@@ -90,8 +89,11 @@ def data(deltas: Sequence[float] | None = None, n_sim: int = 64, n_curve: int = 
          inset: bool = True) -> dict:
     """Everything Fig. 2 draws: the theory curves, the simulated regions, points A and B, and
     (``inset=True``) the A-h sweep's opening angles."""
+    from numerics.avalanche.params import POINTS  # the paper's points A and B
+
+    labelled = {name: (pt["delta0"], pt["h0"]) for name, pt in POINTS.items()}
     return {"curves": curves(n_curve), "points": sim_points(deltas, n_sim),
-            "labelled": POINTS, "inset": inset_data() if inset else None}
+            "labelled": labelled, "inset": inset_data() if inset else None}
 
 
 def _region_fills(ax, c: dict) -> None:

@@ -41,6 +41,22 @@ def test_params_validation():
         _small(bc="reflecting")
 
 
+def test_points_A_and_B_have_one_home():
+    """params.POINTS holds the paper's points; the classmethods and the command's presets
+    take them from there."""
+    from avalanches.simulate import PRESETS
+    from numerics.avalanche.params import POINTS
+
+    assert sorted(POINTS) == ["A", "B"]
+    for name, make in (("A", AvalancheParams.point_A), ("B", AvalancheParams.point_B)):
+        p = make(nx=48, ny=24)
+        assert {k: getattr(p, k) for k in POINTS[name]} == dict(POINTS[name])
+        assert {k: PRESETS[name][k] for k in POINTS[name]} == dict(POINTS[name])
+        assert AvalancheParams.at_point(name, nx=48, ny=24, h0=3.5).h0 == 3.5
+    with pytest.raises(ValueError, match="unknown point 'C'"):
+        AvalancheParams.at_point("C")
+
+
 def test_band_warning_uses_theory():
     import theory
 

@@ -14,11 +14,19 @@ import math
 import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
+from types import MappingProxyType
 from typing import NamedTuple
 
 import numpy as np
 
 BOUNDARIES = ("inflow-outflow", "periodic")
+#: The paper's points, the one home of their values: A of Fig. 3 (``Fig4`` in the paper's
+#: source; a triangular avalanche, downhill only) and B of Fig. 4 (``Fig5``; an uphill
+#: avalanche). Read-only; as parameters :meth:`AvalancheParams.at_point`.
+POINTS = MappingProxyType({
+    "A": MappingProxyType({"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0}),
+    "B": MappingProxyType({"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5}),
+})
 NX_MIN, NY_MIN = 8, 4
 
 
@@ -65,7 +73,8 @@ class TriggerSpec:
 
 @dataclass(frozen=True)
 class AvalancheParams:
-    """Parameters of Eqs. (12)-(13) and the grid. Points A and B of the paper by classmethod.
+    """Parameters of Eqs. (12)-(13) and the grid. Points A and B of the paper (:data:`POINTS`)
+    by classmethod.
 
     check_band: warn (BistabilityWarning) if h0 is outside h_s(delta0) < h0 < h_c(delta0).
     """
@@ -129,16 +138,22 @@ class AvalancheParams:
         return (np.arange(self.ny) + 0.5) * self.dy
 
     @classmethod
-    def point_A(cls, **kw) -> AvalancheParams:
-        """Fig. 4 of the paper (triangular avalanche): alpha 0.15, beta 0.25, delta 1.2, h0 3.
+    def at_point(cls, name: str, **kw) -> AvalancheParams:
+        """The paper's point ``name`` ('A' or 'B', :data:`POINTS`); any field (alpha, beta,
+        delta0, h0 included) can be overridden by keyword."""
+        if name not in POINTS:
+            raise ValueError(f"unknown point {name!r}; the paper's points are {sorted(POINTS)}")
+        return cls(**{**POINTS[name], **kw})
 
-        Any field (these four included) can be overridden by keyword."""
-        return cls(**{"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0, **kw})
+    @classmethod
+    def point_A(cls, **kw) -> AvalancheParams:
+        """Fig. 3 of the paper (triangular avalanche), POINTS['A'] (overridable by keyword)."""
+        return cls.at_point("A", **kw)
 
     @classmethod
     def point_B(cls, **kw) -> AvalancheParams:
-        """Fig. 5 (uphill avalanche): alpha 0.05, beta 0.25, delta 1.07, h0 5.5 (overridable)."""
-        return cls(**{"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5, **kw})
+        """Fig. 4 of the paper (uphill avalanche), POINTS['B'] (overridable by keyword)."""
+        return cls.at_point("B", **kw)
 
     def as_dict(self) -> dict:
         """JSON-ready parameters (trigger nested)."""

@@ -48,6 +48,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from numerics.avalanche.params import POINTS
 from numerics.rho import continuation as cont
 from numerics.rho import scenes as rhoeq
 from numerics.rho.continuation import ChuteBVP, bordered_solve, newton_solve
@@ -383,7 +384,7 @@ def one_mode_rows(n: int = 200, scheme: str = "compact") -> list[dict]:
         cases.append((f"near h_c, delta = {d}, rho0 = 0.99", near))
     fo = cont.locate_fold(1.2, n, SCHEMES[scheme][0], coarse_fold(1.2))
     cases.append(("fold (h_s), delta = 1.2", fo))
-    for d, h, what in ((1.2, 3.0, "paper's point A"), (1.07, 5.5, "paper's point B"),
+    for d, h, what in ((*_point("A"), "paper's point A"), (*_point("B"), "paper's point B"),
                        (1.2, 6.0, "flowing"), (1.2, 20.0, "deep")):
         nn = max(n, n_for(h, 0.05))
         cases.append((f"{what}, delta = {d}, h = {h}", simulate(d, h, nn, scheme)))
@@ -547,10 +548,15 @@ def defect_study(delta: float = 1.2, h: float = 3.0, ns_central=(20, 40, 80, 160
     return st, {"D_exact": D_exact, "J_exact": ex.J, "A_exact": ex.A, **detail}
 
 
+def _point(name: str) -> tuple[float, float]:
+    """(delta, h) of the paper's point ``name`` (numerics.avalanche.params.POINTS)."""
+    return POINTS[name]["delta0"], POINTS[name]["h0"]
+
+
 def paper_points(n: int = 200, scheme: str = "compact") -> list[dict]:
     """e at the flowing states of the paper's Figs. 3-4 (points A and B of Fig. 2)."""
     rows = []
-    for d, h, label in ((1.2, 3.0, "A (Fig. 3)"), (1.07, 5.5, "B (Fig. 4)")):
+    for d, h, label in ((*_point("A"), "A (Fig. 3)"), (*_point("B"), "B (Fig. 4)")):
         lay = simulate(d, h, n, scheme)
         J, A = flux(lay), amplitude(lay)
         rows.append({"point": label, "delta": d, "h": h, "A": A, "J": J,

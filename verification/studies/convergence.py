@@ -101,12 +101,12 @@ from numerics.avalanche import (
     TriggerSpec,
     initial_state,
 )
+from numerics.avalanche.params import POINTS
 from numerics.support import corrected_order, pairwise_orders
 
 from .work_precision import MethodRuns, Run, Study
 
 CLAIM = "avalanche-convergence"
-POINTS = {"A": AvalancheParams.point_A, "B": AvalancheParams.point_B}
 FIELDS = ("h", "A")
 SMOOTH_TOL = 0.1  # max |h_x| of the finest grid within 10 % of the reference's: "resolved"
 
@@ -169,8 +169,8 @@ class ConvergenceSetup:
 
     def params(self, point: str, dx: float) -> AvalancheParams:
         nx, ny = self.cells(dx)
-        return POINTS[point](Lx=self.Lx, Ly=self.Ly, nx=nx, ny=ny, trigger=self.trigger,
-                             bc=self.bc)
+        return AvalancheParams.at_point(point, Lx=self.Lx, Ly=self.Ly, nx=nx, ny=ny,
+                                        trigger=self.trigger, bc=self.bc)
 
     def as_dict(self) -> dict:
         d = asdict(self)

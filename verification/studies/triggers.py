@@ -97,7 +97,6 @@ from numerics.avalanche import diagnostics as dg
 from numerics.support import atomic_write_json
 
 A_TOL = 0.02
-POINTS = {"A": av.AvalancheParams.point_A, "B": av.AvalancheParams.point_B}
 
 
 @dataclass(frozen=True)
@@ -119,8 +118,8 @@ class Case:
         """AvalancheParams of the case (band warning silenced: points A, B are in-band)."""
         nx, ny = int(round(self.Lx / self.dx)), int(round(self.Ly / self.dx))
         trig = av.TriggerSpec(a0=self.a0, width=self.w)
-        return POINTS[self.point](Lx=self.Lx, Ly=self.Ly, nx=nx, ny=ny, trigger=trig,
-                                  check_band=False)
+        return av.AvalancheParams.at_point(self.point, Lx=self.Lx, Ly=self.Ly, nx=nx, ny=ny,
+                                           trigger=trig, check_band=False)
 
 
 @dataclass
