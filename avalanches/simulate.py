@@ -11,7 +11,9 @@ With ``--checkpoint`` the run is resumable: run the same command again after a k
 continues from the last checkpoint, ending with bitwise the same fields.
 
 Parameter checks (errors exit with status 2 and say what is wrong):
-  * h0 > 0, Lx, Ly > 0, alpha >= 0, beta >= 0, delta0 < 2 (b(delta) = 8(2-delta)/3pi > 0).
+  * The model's range, as numerics.avalanche.AvalancheParams checks it: finite numbers,
+    h0 > 0, Lx, Ly > 0, alpha >= 0, beta >= 0, delta0 < 2 (b(delta) = 8(2-delta)/3pi > 0),
+    at least 4 cells in x and in y.
   * Bistability: a localized avalanche needs h_s(delta0) < h0 < h_c(delta0) (Eq. 8 existence
     limit, Eq. 7 neutral curve): below h_s no flowing state exists and the trigger dies out;
     above h_c the whole layer is linearly unstable. An error when a triangular or uphill
@@ -35,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from numerics.avalanche.params import POINTS, front_length
+from numerics.avalanche.params import POINTS, AvalancheParams, bistable_band, front_length
 
 #: the paper's points (their values from numerics.avalanche.params.POINTS) with the save times
 #: and the avalanche type of the paper's Figs. 3 and 4
@@ -54,28 +56,19 @@ class ParameterError(ValueError):
 # --------------------------------------------------------------------------- checks
 
 
-def _check_basic(p: dict) -> None:
-    for k in ("alpha", "beta", "delta0", "h0", "Lx", "Ly"):
-        if not math.isfinite(p[k]):
-            raise ParameterError(f"{k} = {p[k]} is not a finite number")
-    if p["h0"] <= 0:
-        raise ParameterError(f"h0 = {p['h0']}: the layer thickness must be positive")
-    if p["Lx"] <= 0 or p["Ly"] <= 0:
-        raise ParameterError(f"domain Lx = {p['Lx']}, Ly = {p['Ly']} must be positive")
-    if p["nx"] < 8 or p["ny"] < 8:
-        raise ParameterError(f"grid nx = {p['nx']}, ny = {p['ny']}: need at least 8 x 8")
-    if p["alpha"] < 0 or p["beta"] < 0:
-        raise ParameterError(f"alpha = {p['alpha']}, beta = {p['beta']} must be >= 0")
-    if p["delta0"] >= 2:
-        raise ParameterError(f"delta0 = {p['delta0']} >= 2 makes b(delta) = 8(2-delta)/3pi "
-                             "<= 0: outside the amplitude model's range")
+def _check_range(p: dict) -> None:
+    """The model's range, whose one home is ``AvalancheParams`` (numerics.avalanche.params:
+    finite numbers, h0 > 0, alpha, beta >= 0, delta0 < 2, the grid minimum): its ValueError
+    as a ParameterError."""
+    try:
+        AvalancheParams(**p, check_band=False)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from exc
 
 
 def _check_bistable(p: dict, expect: str) -> list[str]:
-    import theory
-
     d, h0 = p["delta0"], p["h0"]
-    h_s, h_c = float(theory.existence_limit(d).h_s), float(theory.neutral_curve(d))
+    h_s, h_c = bistable_band(d)
     msg = None
     if h0 <= h_s:
         msg = (f"h0 = {h0} <= h_s({d}) = {h_s:.4g}: no flowing state exists (Eq. 8), "
@@ -106,7 +99,7 @@ def _check_resolution(p: dict) -> list[str]:
 
 def check_parameters(p: dict, expect: str = "any") -> list[str]:
     """Raise ``ParameterError`` for impossible parameters; return warnings for doubtful ones."""
-    _check_basic(p)
+    _check_range(p)
     return _check_bistable(p, expect) + _check_resolution(p)
 
 

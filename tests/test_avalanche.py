@@ -31,14 +31,34 @@ def _small(**kw) -> AvalancheParams:
 
 
 def test_params_validation():
-    with pytest.raises(ValueError, match="h0 must be > 0"):
-        AvalancheParams(alpha=0.15, beta=0.25, delta0=1.2, h0=0.0, check_band=False)
-    with pytest.raises(ValueError, match="finite"):
-        AvalancheParams(alpha=math.nan, beta=0.25, delta0=1.2, h0=3.0, check_band=False)
-    with pytest.raises(ValueError, match="nx >= "):
-        AvalancheParams(alpha=0.15, beta=0.25, delta0=1.2, h0=3.0, nx=4, check_band=False)
-    with pytest.raises(ValueError, match="bc must be"):
-        _small(bc="reflecting")
+    """The model's range, each rule with a message naming the value and what is valid."""
+    base = dict(alpha=0.15, beta=0.25, delta0=1.2, h0=3.0, check_band=False)
+    for bad, match in ((dict(h0=0.0), r"h0 = 0.0: the layer depth must be positive; valid: h0 > 0"),
+                       (dict(alpha=math.nan), r"alpha = nan is not a finite number"),
+                       (dict(nx=math.inf), r"nx = inf is not a finite number"),
+                       (dict(alpha=-0.1), r"runs? uphill; valid: alpha >= 0"),
+                       (dict(beta=-0.1), r"valid: beta >= 0"),
+                       (dict(delta0=2.0), r"b\(delta\) = .* <= 0.*valid: delta0 < 2"),
+                       (dict(Ly=0.0), r"valid: Lx > 0 and Ly > 0"),
+                       (dict(nx=3), r"nx = 3, ny = 600 is too small.*valid: nx >= 4 and ny >= 4"),
+                       (dict(ny=8.5), r"must be integers"),
+                       (dict(a_cap=0.0), r"valid: a_cap > 0"),
+                       (dict(bc="reflecting"), r"bc = 'reflecting' is not a boundary")):
+        with pytest.raises(ValueError, match=match):
+            AvalancheParams(**{**base, **bad})
+    AvalancheParams(**{**base, "nx": 4, "ny": 4, "beta": 0.0, "alpha": 0.0, "delta0": 1.99})
+
+
+@pytest.mark.parametrize("bc", ["periodic", "inflow-outflow"])
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
+def test_smallest_grid_runs(scheme, bc):
+    """GRID_MIN x GRID_MIN cells: every scheme steps (the stencils fit), h stays positive."""
+    from numerics.avalanche.params import GRID_MIN
+
+    p = AvalancheParams.point_A(Lx=8.0, Ly=8.0, nx=GRID_MIN, ny=GRID_MIN, bc=bc,
+                                check_band=False)
+    r = Simulator(p, scheme).run(initial_state(p), 0.5)
+    assert np.all(np.isfinite(r.final.A)) and np.all(r.final.h > 0) and r.n_steps > 0
 
 
 def test_points_A_and_B_have_one_home():

@@ -362,6 +362,8 @@ def test_simulate_preset_with_checkpoint_resumes_bitwise(fake_core, tmp_path, mo
     (["--h0", "0"], "must be positive"),
     (["--h0", "-1"], "must be positive"),
     (["--delta0", "2.5"], "b\\(delta\\)"),
+    (["--beta", "-0.1"], "valid: beta >= 0"),     # the model's range: AvalancheParams' rules
+    (["--ny", "3"], "too small.*valid: nx >= 4 and ny >= 4"),
     (["--h0", "2"], "h_s"),                      # below the existence limit, triangular asked
     (["--h0", "4"], "h_c"),                      # above the neutral curve
     (["--nx", "8", "--Lx", "400"], "cannot resolve"),

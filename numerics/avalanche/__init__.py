@@ -15,7 +15,7 @@ from importlib import import_module
 _API = {
     "AvalancheParams": "params", "TriggerSpec": "params", "State": "params",
     "BistabilityWarning": "params", "bistable_band": "params", "lambda_of": "params",
-    "b_of": "params", "BOUNDARIES": "params", "NX_MIN": "params", "NY_MIN": "params",
+    "b_of": "params", "BOUNDARIES": "params", "GRID_MIN": "params", "POINTS": "params",
     "Eq12Coefficients": "params", "eq12_coefficients": "params", "front_length": "params",
     "KernelConstants": "params", "kernel_constants": "params",
     "Simulator": "simulator", "initial_state": "simulator", "RunResult": "simulator",

@@ -11,6 +11,7 @@ needs it (:func:`eq12_coefficients`, :func:`bistable_band`).
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -27,7 +28,12 @@ POINTS = MappingProxyType({
     "A": MappingProxyType({"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0}),
     "B": MappingProxyType({"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5}),
 })
-NX_MIN, NY_MIN = 8, 4
+#: cells per direction, at least: the widest stencil, the flux difference of a cell with
+#: MUSCL face depths, reads the 4 cells i-2 .. i+1 along x (the 5-point Laplacian 3 along
+#: each direction), so on fewer cells a periodic stencil would read one cell twice. The
+#: same minimum in y keeps one rule (3 would do there); grids this small serve to compile
+#: the kernels (verification/studies/convergence.py warms up on 8 x 4).
+GRID_MIN = 4
 
 
 class BistabilityWarning(UserWarning):
@@ -76,6 +82,10 @@ class AvalancheParams:
     """Parameters of Eqs. (12)-(13) and the grid. Points A and B of the paper (:data:`POINTS`)
     by classmethod.
 
+    The model's range (ValueError otherwise, the message saying what is wrong and what is
+    valid; the one home of these rules, the ``avalanches simulate`` command included): finite
+    numbers, h0 > 0, alpha >= 0, beta >= 0, delta0 < b_root = 2 (b(delta) of Eq. 12 > 0),
+    Lx, Ly > 0, a_cap > 0, integer nx, ny >= GRID_MIN, bc one of BOUNDARIES.
     check_band: warn (BistabilityWarning) if h0 is outside h_s(delta0) < h0 < h_c(delta0).
     """
 
@@ -93,25 +103,46 @@ class AvalancheParams:
     check_band: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "a_cap"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"AvalancheParams.{name} must be a finite number, got {v!r}")
-        if self.h0 <= 0:
-            raise ValueError(f"h0 must be > 0 (layer depth), got {self.h0}")
-        if self.alpha < 0:
-            raise ValueError(f"alpha must be >= 0, got {self.alpha}")
-        if self.Lx <= 0 or self.Ly <= 0:
-            raise ValueError(f"Lx, Ly must be > 0, got {self.Lx}, {self.Ly}")
-        if int(self.nx) != self.nx or int(self.ny) != self.ny:
-            raise ValueError("nx, ny must be integers")
-        if self.nx < NX_MIN or self.ny < NY_MIN:
-            raise ValueError(f"grid too small: need nx >= {NX_MIN}, ny >= {NY_MIN}, "
-                             f"got {self.nx} x {self.ny}")
-        if self.bc not in BOUNDARIES:
-            raise ValueError(f"bc must be one of {BOUNDARIES}, got {self.bc!r}")
+        self._check_range()
         if self.check_band:
             self._warn_outside_band()
+
+    def _check_range(self) -> None:
+        """Raise ValueError where a parameter lies outside the model's range (class doc)."""
+        for name in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "a_cap", "nx", "ny"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
+                raise ValueError(f"{name} = {v!r} is not a finite number")
+        if self.h0 <= 0:
+            raise ValueError(f"h0 = {self.h0}: the layer depth must be positive; valid: h0 > 0")
+        if self.alpha < 0:
+            raise ValueError(f"alpha = {self.alpha} < 0 would make the flux J = alpha h^3 A of "
+                             "Eq. 13 run uphill; valid: alpha >= 0")
+        if self.beta < 0:
+            raise ValueError(f"beta = {self.beta} < 0: outside the model's range (the local "
+                             "slope delta = delta0 - beta h_x of Eqs. 12-13 has beta >= 0); "
+                             "valid: beta >= 0")
+        if self.Lx <= 0 or self.Ly <= 0:
+            raise ValueError(f"domain Lx = {self.Lx}, Ly = {self.Ly}: the lengths must be "
+                             "positive; valid: Lx > 0 and Ly > 0")
+        if int(self.nx) != self.nx or int(self.ny) != self.ny:
+            raise ValueError(f"grid nx = {self.nx}, ny = {self.ny}: cell counts must be "
+                             "integers")
+        if self.nx < GRID_MIN or self.ny < GRID_MIN:
+            raise ValueError(f"grid nx = {self.nx}, ny = {self.ny} is too small for the "
+                             f"stencils; valid: nx >= {GRID_MIN} and ny >= {GRID_MIN}")
+        if self.a_cap <= 0:
+            raise ValueError(f"a_cap = {self.a_cap}: the blow-up bound of A must be positive; "
+                             "valid: a_cap > 0")
+        if self.bc not in BOUNDARIES:
+            raise ValueError(f"bc = {self.bc!r} is not a boundary condition; valid: one of "
+                             f"{BOUNDARIES}")
+        b_root = eq12_coefficients().b_root
+        if self.delta0 >= b_root:
+            raise ValueError(f"delta0 = {self.delta0} >= {b_root:g} makes the quadratic "
+                             f"coefficient b(delta) = {eq12_coefficients().b_slope:.4g} "
+                             f"({b_root:g} - delta) of Eq. 12 <= 0: outside the amplitude "
+                             f"model's range; valid: delta0 < {b_root:g}")
 
     def _warn_outside_band(self) -> None:
         h_s, h_c = bistable_band(float(self.delta0))
