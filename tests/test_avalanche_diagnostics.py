@@ -1,4 +1,5 @@
-"""numerics.avalanche.diagnostics on synthetic fields whose answers are known.
+"""numerics.avalanche.diagnostics and numerics.avalanche.classify on synthetic fields whose
+answers are known.
 
 * A wedge trace h = h0 - d S, S = sig(dist to upper edge) sig(dist to lower edge) sig(dist to
   front), sig(s) = (1 + tanh(s / w)) / 2: at level h0 - d/2 the edges are exactly the wedge's
@@ -16,6 +17,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
+from numerics.avalanche import classify as C
 from numerics.avalanche import diagnostics as D
 
 H0 = 3.0
@@ -315,33 +317,33 @@ def decaying_sequence(tau=10.0):
 
 
 def test_classify_triangular():
-    ev = D.classify_evidence(triangular_sequence(), TIMES, GRID, H0, (XT, YT))
-    assert ev.kind is D.AvalancheType.TRIANGULAR, ev.reason
+    ev = C.classify_evidence(triangular_sequence(), TIMES, GRID, H0, (XT, YT))
+    assert ev.kind is C.AvalancheType.TRIANGULAR, ev.reason
     assert ev.width_linear
     assert ev.edges.upper_speed > 0 and ev.edges.lower_speed > 0
     assert np.all(ev.edges.upper >= XT - ev.margin)
 
 
 def test_classify_uphill_and_none():
-    assert D.classify(uphill_sequence(), TIMES, GRID, H0, (XT, YT)) == "uphill"
-    assert D.classify(decaying_sequence(), TIMES, GRID, H0, (XT, YT)) is D.AvalancheType.NONE
+    assert C.classify(uphill_sequence(), TIMES, GRID, H0, (XT, YT)) == "uphill"
+    assert C.classify(decaying_sequence(), TIMES, GRID, H0, (XT, YT)) is C.AvalancheType.NONE
     # slow decay: still active at the end, but the active area only shrinks
-    slow = D.classify_evidence(decaying_sequence(50.0), TIMES, GRID, H0, (XT, YT))
-    assert slow.kind is D.AvalancheType.NONE and slow.active_area[-1] > 0
+    slow = C.classify_evidence(decaying_sequence(50.0), TIMES, GRID, H0, (XT, YT))
+    assert slow.kind is C.AvalancheType.NONE and slow.active_area[-1] > 0
     zeros = [(np.full(SHAPE, H0), np.zeros(SHAPE))] * 2
-    assert D.classify(zeros, [0.0, 1.0], GRID, H0, (XT, YT)) is D.AvalancheType.NONE
+    assert C.classify(zeros, [0.0, 1.0], GRID, H0, (XT, YT)) is C.AvalancheType.NONE
 
 
 def test_classify_margin_decides():
     """An upper edge that creeps uphill by less than the margin stays 'triangular'; a larger
     margin than the uphill excursion turns an uphill case into triangular (criteria bite)."""
     seq = uphill_sequence()
-    assert D.classify(seq, TIMES, GRID, H0, (XT, YT), margin=100.0) is D.AvalancheType.TRIANGULAR
+    assert C.classify(seq, TIMES, GRID, H0, (XT, YT), margin=100.0) is C.AvalancheType.TRIANGULAR
 
 
 def test_classify_rejects_bad_times():
     with pytest.raises(ValueError, match="increase"):
-        D.classify(triangular_sequence()[:2], [1.0, 1.0], GRID, H0, (XT, YT))
+        C.classify(triangular_sequence()[:2], [1.0, 1.0], GRID, H0, (XT, YT))
 
 
 def test_summary_is_json_ready():
@@ -362,8 +364,8 @@ def test_classify_warns_when_trace_does_not_widen():
         A = blob(GRID, SHAPE, XT + 10.0 + 1.5 * t, YT, 3.0, 3.0 + 0.05 * t)
         seq.append((H0 - DIP * blob(GRID, SHAPE, XT + 1.5 * t, YT, 4.0, 6.0), A))
     with pytest.warns(UserWarning, match="widen linearly"):
-        ev = D.classify_evidence(seq, TIMES, GRID, H0, (XT, YT))
-    assert ev.kind is D.AvalancheType.TRIANGULAR and not ev.width_linear
+        ev = C.classify_evidence(seq, TIMES, GRID, H0, (XT, YT))
+    assert ev.kind is C.AvalancheType.TRIANGULAR and not ev.width_linear
 
 
 def test_opening_angle_from_growth_agrees_with_edge_fit():
@@ -394,7 +396,7 @@ def test_cell_centred_grid_and_state_objects():
             self.h, self.A = h, A
 
     seq = [State(h, A) for h, A in uphill_sequence()]
-    assert D.classify(seq, TIMES, GRID, H0, (XT, YT)) is D.AvalancheType.UPHILL
+    assert C.classify(seq, TIMES, GRID, H0, (XT, YT)) is C.AvalancheType.UPHILL
 
 
 def test_separate_trigger_dip_does_not_enter_the_fit():

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from numerics import avalanche as av
+from numerics.avalanche import classify as cl
 from numerics.avalanche import diagnostics as dg
 from verification.studies import runs as R
 
@@ -93,11 +94,11 @@ def test_classify_series_decaying_patch_is_none():
     area = np.array([10.0, 12.0, 12.0, 11.0])
     mass = np.array([5.0, 4.0, 3.0, 2.0])
     eh = dg.EdgeHistory(t, np.full(4, 50.0), np.full(4, 60.0), 0.0, 0.0)
-    kind, why = dg.classify_series(t, area, mass, eh, 50.0, 5.0)
-    assert kind is dg.AvalancheType.NONE and "decaying" in why
+    kind, why = cl.classify_series(t, area, mass, eh, 50.0, 5.0)
+    assert kind is cl.AvalancheType.NONE and "decaying" in why
     grow = np.array([5.0, 4.0, 4.5, 6.0])  # decays first (trigger), then grows: an avalanche
-    kind, _ = dg.classify_series(t, area, grow, eh, 50.0, 5.0)
-    assert kind is dg.AvalancheType.TRIANGULAR
+    kind, _ = cl.classify_series(t, area, grow, eh, 50.0, 5.0)
+    assert kind is cl.AvalancheType.TRIANGULAR
 
 
 def test_classify_series_ignores_times_after_the_outflow():
@@ -107,6 +108,6 @@ def test_classify_series_ignores_times_after_the_outflow():
     mass = np.array([5.0, 8.0, 12.0, 9.0, 6.0])
     lower = np.array([60.0, 70.0, 85.0, 99.5, 99.5])
     eh = dg.EdgeHistory(t, np.full(5, 50.0), lower, 0.0, 1.0)
-    assert dg.classify_series(t, area, mass, eh, 50.0, 5.0)[0] is dg.AvalancheType.NONE
-    kind, _ = dg.classify_series(t, area, mass, eh, 50.0, 5.0, x_outflow=100.0)
-    assert kind is dg.AvalancheType.TRIANGULAR
+    assert cl.classify_series(t, area, mass, eh, 50.0, 5.0)[0] is cl.AvalancheType.NONE
+    kind, _ = cl.classify_series(t, area, mass, eh, 50.0, 5.0, x_outflow=100.0)
+    assert kind is cl.AvalancheType.TRIANGULAR

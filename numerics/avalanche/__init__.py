@@ -1,10 +1,11 @@
 """The A-h avalanche simulator, Eqs. (12)-(13) of Aranson & Tsimring (2001), in 2D.
 
 Modules: :mod:`.params` (parameters, trigger, state, points A and B, the Eq. 12 coefficients
-from theory and the kernels' constants), :mod:`.simulator` (the
-time loop and its steps), :mod:`.kernels` (fused Numba kernels), :mod:`.io` (snapshot and
-checkpoint files), :mod:`.diagnostics` (measurements on fields), :mod:`.pypde_peer` (the same
-equations for py-pde), :mod:`.bandwidth` (the memory-bandwidth floor of a step).
+from theory and the kernels' constants), :mod:`.simulator` (the time loop and its steps),
+:mod:`.kernels` (fused Numba kernels), :mod:`.io` (snapshot and checkpoint files),
+:mod:`.diagnostics` (measurements on fields), :mod:`.classify` (the avalanche type from
+them), :mod:`.pypde_peer` (the same equations for py-pde), :mod:`.bandwidth` (the
+memory-bandwidth floor of a step).
 
 The names below resolve lazily, so ``from numerics.avalanche import AvalancheParams`` loads
 numpy only; the simulator's names compile its kernels on first use.

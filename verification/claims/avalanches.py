@@ -90,6 +90,7 @@ from functools import lru_cache
 import numpy as np
 
 from numerics import avalanche as av
+from numerics.avalanche import classify as cl
 from numerics.avalanche import diagnostics as dg
 
 from ..registry import Outcome, claim, falsifiers
@@ -334,7 +335,7 @@ def kind_of(run: R.CachedRun, margin: float | None = None) -> tuple[str, str]:
     ok = np.isfinite(up)
     eh = dg.EdgeHistory(t, up, lo, _slope(t[ok], up[ok]), _slope(t[ok], lo[ok]))
     x_out = p.Lx - OUTFLOW_MARGIN + m if p.bc == "inflow-outflow" else None
-    kind, why = dg.classify_series(t, run.column("active_area"), run.column("A_integral"), eh,
+    kind, why = cl.classify_series(t, run.column("active_area"), run.column("A_integral"), eh,
                                    R.trigger_xy(p)[0], m, x_out)
     return str(kind), why
 

@@ -93,6 +93,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from numerics import avalanche as av
+from numerics.avalanche import classify as cl
 from numerics.avalanche import diagnostics as dg
 from numerics.support import atomic_write_json
 
@@ -192,7 +193,7 @@ def run_case(case: Case) -> CaseResult:
     res.mass_drift = float(abs(m[-1] - m[0]) / m[0])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ev = dg.classify_evidence(run.snapshots, run.times, grid, p.h0,
+        ev = cl.classify_evidence(run.snapshots, run.times, grid, p.h0,
                                   trig, a_tol=A_TOL)
     res.kind, res.reason = str(ev.kind), ev.reason
     return res
