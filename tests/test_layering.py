@@ -57,6 +57,16 @@ def test_numerics_support_is_light_and_stands_alone():
             path, n)
 
 
+def test_avalanche_params_and_the_simulate_command_import_light():
+    """numerics.avalanche.params (and the command that uses it) load numpy only: theory
+    (sympy) comes on the first call that needs the Eq. 12 coefficients, numba with the
+    simulator."""
+    loaded = _modules_loaded_by("import numerics.avalanche.params, avalanches.simulate")
+    bad = [m for m in loaded if m.split(".")[0] in (
+        "numba", "sympy", "scipy", "theory", "verification", "matplotlib")]
+    assert not bad, bad
+
+
 PACKAGES = ("theory", "numerics", "verification", "figures", "notebooks")
 
 

@@ -56,6 +56,8 @@ from ..version import code_version
 
 A_TOL = 0.02
 FORMAT = "avalanches-cached-run/1"
+# params.py also holds the Eq. 12 coefficients and the kernels' constants; classify.py is not
+# here: a cached run stores diagnostics (diagnostics.summary), the claims classify on reading
 _SOURCES = ("numerics/avalanche/params.py", "numerics/avalanche/simulator.py",
             "numerics/avalanche/kernels.py",
             "numerics/avalanche/diagnostics.py", "verification/studies/runs.py")
