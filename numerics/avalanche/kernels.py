@@ -39,7 +39,7 @@ without a loop-carried dependency or a data-dependent branch, so LLVM vectorizes
      with libm exp and the check-and-flush pass runs again; only a row with a bad cell is
      re-scanned scalar for the first one and its code, so error messages name the exact cell.
 SSP-RK2 pipelines its two stages by rows: stage 1 of row j + 1 goes into a ring of three
-row buffers (A1, h1, lambda(h0)) and stage 2 of row j reads rows j - 1, j, j + 1 of it, so A1
+row buffers (A1, h1, lambda(h_old)) and stage 2 of row j reads rows j - 1, j, j + 1 of it, so A1
 and h1 never go to memory (a block recomputes stage 1 of its two halo rows). The last stage
 also computes the next step's step-limit data of each new row from the row buffers (the
 ``rates`` pass fused in); ``rates`` alone does it for an arbitrary state. Per-row outputs
