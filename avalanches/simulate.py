@@ -1,7 +1,7 @@
 """``avalanches simulate``: run the A-h avalanche model (Eqs. 12-13) and store snapshots.
 
-    avalanches simulate A                      # point A: alpha=0.15 beta=0.25 delta0=1.2 h0=3
-    avalanches simulate B --nx 600 --ny 300    # point B: alpha=0.05 beta=0.25 delta0=1.07 h0=5.5
+    avalanches simulate A                      # point A of the paper (Fig. 3)
+    avalanches simulate B --nx 600 --ny 300    # point B (Fig. 4), on a coarser grid
     avalanches simulate custom --alpha 0.1 --beta 0.25 --delta0 1.15 --h0 3.5 --t-end 100 \\
         --save-at 50 100 --out run.npz --checkpoint run.ckpt.npz
 
@@ -11,7 +11,9 @@ With ``--checkpoint`` the run is resumable: run the same command again after a k
 continues from the last checkpoint, ending with bitwise the same fields.
 
 Parameter checks (errors exit with status 2 and say what is wrong):
-  * h0 > 0, Lx, Ly > 0, alpha >= 0, beta >= 0, delta0 < 2 (b(delta) = 8(2-delta)/3pi > 0).
+  * The model's range, as numerics.avalanche.AvalancheParams checks it: finite numbers,
+    h0 > 0, Lx, Ly > 0, alpha >= 0, beta >= 0, delta0 < 2 (b(delta) = 8(2-delta)/3pi > 0),
+    at least 4 cells in x and in y.
   * Bistability: a localized avalanche needs h_s(delta0) < h0 < h_c(delta0) (Eq. 8 existence
     limit, Eq. 7 neutral curve): below h_s no flowing state exists and the trigger dies out;
     above h_c the whole layer is linearly unstable. An error when a triangular or uphill
@@ -35,11 +37,13 @@ from typing import Any
 
 import numpy as np
 
+from numerics.avalanche.params import POINTS, AvalancheParams, bistable_band, front_length
+
+#: the paper's points (their values from numerics.avalanche.params.POINTS) with the save times
+#: and the avalanche type of the paper's Figs. 3 and 4
 PRESETS: dict[str, dict[str, Any]] = {
-    "A": {"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0,
-          "save_at": (50.0, 200.0, 250.0), "expect": "triangular"},
-    "B": {"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5,
-          "save_at": (40.0, 100.0, 180.0), "expect": "uphill"},
+    "A": {**POINTS["A"], "save_at": (50.0, 200.0, 250.0), "expect": "triangular"},
+    "B": {**POINTS["B"], "save_at": (40.0, 100.0, 180.0), "expect": "uphill"},
 }
 GRID_DEFAULTS = {"Lx": 400.0, "Ly": 200.0, "nx": 1200, "ny": 600}
 RESOLVE_ERROR, RESOLVE_WARN = 0.5, 3.0  # points per front length ell: error / warning below
@@ -52,51 +56,19 @@ class ParameterError(ValueError):
 # --------------------------------------------------------------------------- checks
 
 
-def lambda_h(delta: float, h: float) -> float:
-    """Linear growth rate of A, lambda(h) = delta - 1 - pi^2/(4 h^2) (Eq. 12)."""
-    return delta - 1.0 - math.pi**2 / (4.0 * h * h)
-
-
-def b_coef(delta: float) -> float:
-    """Quadratic coefficient b(delta) = 8(2 - delta)/(3 pi) (Eq. 12)."""
-    return 8.0 * (2.0 - delta) / (3.0 * math.pi)
-
-
-def front_length(delta: float, h0: float) -> float:
-    """ell = 1/sqrt(kappa): kappa the fastest linear decay rate of A about the uniform states
-    A = 0 (rate lambda) and A_f (rate lambda + 2 b A_f - 9/4 A_f^2) of Eq. 12 at h = h0."""
-    lam, b = lambda_h(delta, h0), b_coef(delta)
-    rates = [abs(lam)]
-    disc = b * b + 3.0 * lam
-    if disc >= 0:
-        af = (b + math.sqrt(disc)) / 1.5
-        rates.append(abs(lam + 2 * b * af - 2.25 * af * af))
-    kappa = max(rates)
-    return math.inf if kappa == 0 else 1.0 / math.sqrt(kappa)
-
-
-def _check_basic(p: dict) -> None:
-    for k in ("alpha", "beta", "delta0", "h0", "Lx", "Ly"):
-        if not math.isfinite(p[k]):
-            raise ParameterError(f"{k} = {p[k]} is not a finite number")
-    if p["h0"] <= 0:
-        raise ParameterError(f"h0 = {p['h0']}: the layer thickness must be positive")
-    if p["Lx"] <= 0 or p["Ly"] <= 0:
-        raise ParameterError(f"domain Lx = {p['Lx']}, Ly = {p['Ly']} must be positive")
-    if p["nx"] < 8 or p["ny"] < 8:
-        raise ParameterError(f"grid nx = {p['nx']}, ny = {p['ny']}: need at least 8 x 8")
-    if p["alpha"] < 0 or p["beta"] < 0:
-        raise ParameterError(f"alpha = {p['alpha']}, beta = {p['beta']} must be >= 0")
-    if p["delta0"] >= 2:
-        raise ParameterError(f"delta0 = {p['delta0']} >= 2 makes b(delta) = 8(2-delta)/3pi "
-                             "<= 0: outside the amplitude model's range")
+def _check_range(p: dict) -> None:
+    """The model's range, whose one home is ``AvalancheParams`` (numerics.avalanche.params:
+    finite numbers, h0 > 0, alpha, beta >= 0, delta0 < 2, the grid minimum): its ValueError
+    as a ParameterError."""
+    try:
+        AvalancheParams(**p, check_band=False)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from exc
 
 
 def _check_bistable(p: dict, expect: str) -> list[str]:
-    import theory
-
     d, h0 = p["delta0"], p["h0"]
-    h_s, h_c = float(theory.existence_limit(d).h_s), float(theory.neutral_curve(d))
+    h_s, h_c = bistable_band(d)
     msg = None
     if h0 <= h_s:
         msg = (f"h0 = {h0} <= h_s({d}) = {h_s:.4g}: no flowing state exists (Eq. 8), "
@@ -127,7 +99,7 @@ def _check_resolution(p: dict) -> list[str]:
 
 def check_parameters(p: dict, expect: str = "any") -> list[str]:
     """Raise ``ParameterError`` for impossible parameters; return warnings for doubtful ones."""
-    _check_basic(p)
+    _check_range(p)
     return _check_bistable(p, expect) + _check_resolution(p)
 
 
@@ -139,7 +111,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     sp = subparsers.add_parser("simulate", help="run the A-h avalanche model, write snapshots",
                                description=__doc__,
                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    sp.add_argument("point", choices=["A", "B", "custom"], help="parameter point")
+    values = "; ".join(f"{name}: " + ", ".join(f"{k}={v:g}" for k, v in POINTS[name].items())
+                       for name in PRESETS)
+    sp.add_argument("point", choices=[*PRESETS, "custom"],
+                    help=f"parameter point of the paper ({values}) or custom")
     for k in ("alpha", "beta", "delta0", "h0"):
         sp.add_argument(f"--{k}", type=float, default=None, help="overrides the point's value")
     sp.add_argument("--nx", type=int, default=GRID_DEFAULTS["nx"])

@@ -31,14 +31,50 @@ def _small(**kw) -> AvalancheParams:
 
 
 def test_params_validation():
-    with pytest.raises(ValueError, match="h0 must be > 0"):
-        AvalancheParams(alpha=0.15, beta=0.25, delta0=1.2, h0=0.0, check_band=False)
-    with pytest.raises(ValueError, match="finite"):
-        AvalancheParams(alpha=math.nan, beta=0.25, delta0=1.2, h0=3.0, check_band=False)
-    with pytest.raises(ValueError, match="nx >= "):
-        AvalancheParams(alpha=0.15, beta=0.25, delta0=1.2, h0=3.0, nx=4, check_band=False)
-    with pytest.raises(ValueError, match="bc must be"):
-        _small(bc="reflecting")
+    """The model's range, each rule with a message naming the value and what is valid."""
+    base = dict(alpha=0.15, beta=0.25, delta0=1.2, h0=3.0, check_band=False)
+    for bad, match in ((dict(h0=0.0), r"h0 = 0.0: the layer depth must be positive; valid: h0 > 0"),
+                       (dict(alpha=math.nan), r"alpha = nan is not a finite number"),
+                       (dict(nx=math.inf), r"nx = inf is not a finite number"),
+                       (dict(alpha=-0.1), r"runs? uphill; valid: alpha >= 0"),
+                       (dict(beta=-0.1), r"valid: beta >= 0"),
+                       (dict(delta0=2.0), r"b\(delta\) = .* <= 0.*valid: delta0 < 2"),
+                       (dict(Ly=0.0), r"valid: Lx > 0 and Ly > 0"),
+                       (dict(nx=3), r"nx = 3, ny = 600 is too small.*valid: nx >= 4 and ny >= 4"),
+                       (dict(ny=8.5), r"must be integers"),
+                       (dict(a_cap=0.0), r"valid: a_cap > 0"),
+                       (dict(bc="reflecting"), r"bc = 'reflecting' is not a boundary")):
+        with pytest.raises(ValueError, match=match):
+            AvalancheParams(**{**base, **bad})
+    AvalancheParams(**{**base, "nx": 4, "ny": 4, "beta": 0.0, "alpha": 0.0, "delta0": 1.99})
+
+
+@pytest.mark.parametrize("bc", ["periodic", "inflow-outflow"])
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
+def test_smallest_grid_runs(scheme, bc):
+    """GRID_MIN x GRID_MIN cells: every scheme steps (the stencils fit), h stays positive."""
+    from numerics.avalanche.params import GRID_MIN
+
+    p = AvalancheParams.point_A(Lx=8.0, Ly=8.0, nx=GRID_MIN, ny=GRID_MIN, bc=bc,
+                                check_band=False)
+    r = Simulator(p, scheme).run(initial_state(p), 0.5)
+    assert np.all(np.isfinite(r.final.A)) and np.all(r.final.h > 0) and r.n_steps > 0
+
+
+def test_points_A_and_B_have_one_home():
+    """params.POINTS holds the paper's points; the classmethods and the command's presets
+    take them from there."""
+    from avalanches.simulate import PRESETS
+    from numerics.avalanche.params import POINTS
+
+    assert sorted(POINTS) == ["A", "B"]
+    for name, make in (("A", AvalancheParams.point_A), ("B", AvalancheParams.point_B)):
+        p = make(nx=48, ny=24)
+        assert {k: getattr(p, k) for k in POINTS[name]} == dict(POINTS[name])
+        assert {k: PRESETS[name][k] for k in POINTS[name]} == dict(POINTS[name])
+        assert AvalancheParams.at_point(name, nx=48, ny=24, h0=3.5).h0 == 3.5
+    with pytest.raises(ValueError, match="unknown point 'C'"):
+        AvalancheParams.at_point("C")
 
 
 def test_band_warning_uses_theory():
@@ -55,10 +91,12 @@ def test_band_warning_uses_theory():
 
 
 def test_kernel_coefficients_match_theory():
-    """lambda and b hard-coded in the kernels equal theory.amplitude_coefficients()."""
+    """The floats the kernels read are theory.amplitude_coefficients(), derived once
+    (params.eq12_coefficients), and bitwise the constants the kernels had typed before."""
     import sympy as sp
 
     import theory
+    from numerics.avalanche.params import eq12_coefficients
     from theory.symbols import delta, h
 
     co = theory.amplitude_coefficients()
@@ -67,7 +105,54 @@ def test_kernel_coefficients_match_theory():
     hh, dd = np.linspace(0.5, 8, 7), np.linspace(0.6, 2.5, 7)
     np.testing.assert_allclose(lambda_of(hh, dd), lam(hh, dd), rtol=1e-14)
     np.testing.assert_allclose(b_of(dd), b(dd), rtol=1e-14, atol=1e-15)
-    assert float(co.cubic) == 0.75
+    e = eq12_coefficients()
+    assert e.kappa == 0.25 * math.pi * math.pi and e.b_slope == 8.0 / (3.0 * math.pi)
+    assert (e.b_root, e.cubic, e.diffusion) == (2.0, 0.75, 1.0) == (2.0, float(co.cubic), 1.0)
+
+
+def test_eq12_coefficients_refuse_another_form(monkeypatch):
+    """A lambda(h) or b(delta) of another form than the kernels evaluate raises."""
+    import dataclasses
+
+    import sympy as sp
+
+    import theory
+    from numerics.avalanche import params
+    from theory.symbols import delta, h
+
+    co = theory.amplitude_coefficients()
+    for bad in (dict(lambda_=delta - 1 - sp.pi**2 / (4 * h)),
+                dict(lambda_=2 * delta - 1 - sp.pi**2 / (4 * h**2)),
+                dict(quadratic=(2 - delta) ** 2), dict(diffusion=sp.Integer(2))):
+        monkeypatch.setattr(theory, "amplitude_coefficients",
+                            lambda bad=bad: dataclasses.replace(co, **bad))
+        params.eq12_coefficients.cache_clear()
+        with pytest.raises(RuntimeError, match="theory's"):
+            params.eq12_coefficients()
+    monkeypatch.undo()
+    params.eq12_coefficients.cache_clear()
+    assert params.eq12_coefficients().kappa == 0.25 * math.pi * math.pi
+
+
+def test_kernel_constants_one_named_record():
+    """The kernels read one named record built from the parameters (no positional mix-up);
+    the SSP-RK2 kernel refuses a record of the explicit scheme."""
+    from numerics.avalanche import kernels as K
+    from numerics.avalanche.params import eq12_coefficients, kernel_constants
+
+    p = _small(bc="periodic")
+    kc = kernel_constants(p, muscl=True, explicit=False)
+    assert (kc.dx, kc.alpha, kc.beta, kc.delta0, kc.h_layer) == (p.dx, 0.15, 0.25, 1.2, 3.0)
+    assert kc.idx2 == 1.0 / (p.dx * p.dx) and kc.inv2dx == 0.5 / p.dx and kc.periodic
+    assert kc.diffusion_rate == 2.0 / (p.dx * p.dx) + 2.0 / (p.dy * p.dy)
+    e = eq12_coefficients()
+    assert (kc.kappa, kc.b_slope, kc.b_root, kc.cubic) == (e.kappa, e.b_slope, e.b_root, e.cubic)
+    s = initial_state(p)
+    a, h = np.empty_like(s.A), np.empty_like(s.h)
+    bad, flux, rates = K.empty_row_buffers(p.ny)
+    with pytest.raises(ValueError, match="Lawson stages only"):
+        K.step_ssprk2(s.A, s.h, a, h, 0.01, kc._replace(explicit=True), bad, flux, bad, flux,
+                      rates, 1)
 
 
 def test_initial_state_trigger():

@@ -362,6 +362,8 @@ def test_simulate_preset_with_checkpoint_resumes_bitwise(fake_core, tmp_path, mo
     (["--h0", "0"], "must be positive"),
     (["--h0", "-1"], "must be positive"),
     (["--delta0", "2.5"], "b\\(delta\\)"),
+    (["--beta", "-0.1"], "valid: beta >= 0"),     # the model's range: AvalancheParams' rules
+    (["--ny", "3"], "too small.*valid: nx >= 4 and ny >= 4"),
     (["--h0", "2"], "h_s"),                      # below the existence limit, triangular asked
     (["--h0", "4"], "h_c"),                      # above the neutral curve
     (["--nx", "8", "--Lx", "400"], "cannot resolve"),
@@ -399,7 +401,9 @@ def test_front_length_and_presets_resolved_at_paper_grid():
     b = 8 * 0.8 / (3 * np.pi)
     af = max(np.roots([-0.75, b, lam]).real)
     kappa = abs(lam + 2 * b * af - 2.25 * af**2)
-    assert S.front_length(1.2, 3.0) == pytest.approx(kappa**-0.5, rel=1e-12)
+    from numerics.avalanche.params import front_length
+
+    assert front_length(1.2, 3.0) == pytest.approx(kappa**-0.5, rel=1e-12)
 
 
 def test_add_parser_wires_into_a_parent_parser(fake_core):

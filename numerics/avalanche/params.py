@@ -1,21 +1,39 @@
 """Parameters of the A-h avalanche model, Eqs. (12)-(13) of Aranson & Tsimring (2001): the
 physical constants (alpha, beta, delta0, the layer depth h0), the grid, the trigger, and the
-paper's points A and B; the state (t, A, h) the simulator advances.
+paper's points A and B (:data:`POINTS`); the state (t, A, h) the simulator advances; the
+coefficients of Eq. (12) as floats, derived once from theory (:func:`eq12_coefficients`), and
+the constants the kernels read (:func:`kernel_constants`).
 
-Importing this module loads numpy only; :func:`bistable_band` asks theory (sympy) on first use.
+Importing this module loads numpy only; theory (sympy) is imported on the first call that
+needs it (:func:`eq12_coefficients`, :func:`bistable_band`).
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
+from types import MappingProxyType
+from typing import NamedTuple
 
 import numpy as np
 
 BOUNDARIES = ("inflow-outflow", "periodic")
-NX_MIN, NY_MIN = 8, 4
+#: The paper's points, the one home of their values: A of Fig. 3 (``Fig4`` in the paper's
+#: source; a triangular avalanche, downhill only) and B of Fig. 4 (``Fig5``; an uphill
+#: avalanche). Read-only; as parameters :meth:`AvalancheParams.at_point`.
+POINTS = MappingProxyType({
+    "A": MappingProxyType({"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0}),
+    "B": MappingProxyType({"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5}),
+})
+#: cells per direction, at least: the widest stencil, the flux difference of a cell with
+#: MUSCL face depths, reads the 4 cells i-2 .. i+1 along x (the 5-point Laplacian 3 along
+#: each direction), so on fewer cells a periodic stencil would read one cell twice. The
+#: same minimum in y keeps one rule (3 would do there); grids this small serve to compile
+#: the kernels (verification/studies/convergence.py warms up on 8 x 4).
+GRID_MIN = 4
 
 
 class BistabilityWarning(UserWarning):
@@ -61,8 +79,13 @@ class TriggerSpec:
 
 @dataclass(frozen=True)
 class AvalancheParams:
-    """Parameters of Eqs. (12)-(13) and the grid. Points A and B of the paper by classmethod.
+    """Parameters of Eqs. (12)-(13) and the grid. Points A and B of the paper (:data:`POINTS`)
+    by classmethod.
 
+    The model's range (ValueError otherwise, the message saying what is wrong and what is
+    valid; the one home of these rules, the ``avalanches simulate`` command included): finite
+    numbers, h0 > 0, alpha >= 0, beta >= 0, delta0 < b_root = 2 (b(delta) of Eq. 12 > 0),
+    Lx, Ly > 0, a_cap > 0, integer nx, ny >= GRID_MIN, bc one of BOUNDARIES.
     check_band: warn (BistabilityWarning) if h0 is outside h_s(delta0) < h0 < h_c(delta0).
     """
 
@@ -80,25 +103,46 @@ class AvalancheParams:
     check_band: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "a_cap"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"AvalancheParams.{name} must be a finite number, got {v!r}")
-        if self.h0 <= 0:
-            raise ValueError(f"h0 must be > 0 (layer depth), got {self.h0}")
-        if self.alpha < 0:
-            raise ValueError(f"alpha must be >= 0, got {self.alpha}")
-        if self.Lx <= 0 or self.Ly <= 0:
-            raise ValueError(f"Lx, Ly must be > 0, got {self.Lx}, {self.Ly}")
-        if int(self.nx) != self.nx or int(self.ny) != self.ny:
-            raise ValueError("nx, ny must be integers")
-        if self.nx < NX_MIN or self.ny < NY_MIN:
-            raise ValueError(f"grid too small: need nx >= {NX_MIN}, ny >= {NY_MIN}, "
-                             f"got {self.nx} x {self.ny}")
-        if self.bc not in BOUNDARIES:
-            raise ValueError(f"bc must be one of {BOUNDARIES}, got {self.bc!r}")
+        self._check_range()
         if self.check_band:
             self._warn_outside_band()
+
+    def _check_range(self) -> None:
+        """Raise ValueError where a parameter lies outside the model's range (class doc)."""
+        for name in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "a_cap", "nx", "ny"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
+                raise ValueError(f"{name} = {v!r} is not a finite number")
+        if self.h0 <= 0:
+            raise ValueError(f"h0 = {self.h0}: the layer depth must be positive; valid: h0 > 0")
+        if self.alpha < 0:
+            raise ValueError(f"alpha = {self.alpha} < 0 would make the flux J = alpha h^3 A of "
+                             "Eq. 13 run uphill; valid: alpha >= 0")
+        if self.beta < 0:
+            raise ValueError(f"beta = {self.beta} < 0: outside the model's range (the local "
+                             "slope delta = delta0 - beta h_x of Eqs. 12-13 has beta >= 0); "
+                             "valid: beta >= 0")
+        if self.Lx <= 0 or self.Ly <= 0:
+            raise ValueError(f"domain Lx = {self.Lx}, Ly = {self.Ly}: the lengths must be "
+                             "positive; valid: Lx > 0 and Ly > 0")
+        if int(self.nx) != self.nx or int(self.ny) != self.ny:
+            raise ValueError(f"grid nx = {self.nx}, ny = {self.ny}: cell counts must be "
+                             "integers")
+        if self.nx < GRID_MIN or self.ny < GRID_MIN:
+            raise ValueError(f"grid nx = {self.nx}, ny = {self.ny} is too small for the "
+                             f"stencils; valid: nx >= {GRID_MIN} and ny >= {GRID_MIN}")
+        if self.a_cap <= 0:
+            raise ValueError(f"a_cap = {self.a_cap}: the blow-up bound of A must be positive; "
+                             "valid: a_cap > 0")
+        if self.bc not in BOUNDARIES:
+            raise ValueError(f"bc = {self.bc!r} is not a boundary condition; valid: one of "
+                             f"{BOUNDARIES}")
+        b_root = eq12_coefficients().b_root
+        if self.delta0 >= b_root:
+            raise ValueError(f"delta0 = {self.delta0} >= {b_root:g} makes the quadratic "
+                             f"coefficient b(delta) = {eq12_coefficients().b_slope:.4g} "
+                             f"({b_root:g} - delta) of Eq. 12 <= 0: outside the amplitude "
+                             f"model's range; valid: delta0 < {b_root:g}")
 
     def _warn_outside_band(self) -> None:
         h_s, h_c = bistable_band(float(self.delta0))
@@ -125,16 +169,22 @@ class AvalancheParams:
         return (np.arange(self.ny) + 0.5) * self.dy
 
     @classmethod
-    def point_A(cls, **kw) -> AvalancheParams:
-        """Fig. 4 of the paper (triangular avalanche): alpha 0.15, beta 0.25, delta 1.2, h0 3.
+    def at_point(cls, name: str, **kw) -> AvalancheParams:
+        """The paper's point ``name`` ('A' or 'B', :data:`POINTS`); any field (alpha, beta,
+        delta0, h0 included) can be overridden by keyword."""
+        if name not in POINTS:
+            raise ValueError(f"unknown point {name!r}; the paper's points are {sorted(POINTS)}")
+        return cls(**{**POINTS[name], **kw})
 
-        Any field (these four included) can be overridden by keyword."""
-        return cls(**{"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0, **kw})
+    @classmethod
+    def point_A(cls, **kw) -> AvalancheParams:
+        """Fig. 3 of the paper (triangular avalanche), POINTS['A'] (overridable by keyword)."""
+        return cls.at_point("A", **kw)
 
     @classmethod
     def point_B(cls, **kw) -> AvalancheParams:
-        """Fig. 5 (uphill avalanche): alpha 0.05, beta 0.25, delta 1.07, h0 5.5 (overridable)."""
-        return cls(**{"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5, **kw})
+        """Fig. 4 of the paper (uphill avalanche), POINTS['B'] (overridable by keyword)."""
+        return cls.at_point("B", **kw)
 
     def as_dict(self) -> dict:
         """JSON-ready parameters (trigger nested)."""
@@ -155,11 +205,145 @@ class State:
 
 
 
+# ---------------------------------------------------------------------- Eq. (12) coefficients
+
+
+@dataclass(frozen=True)
+class Eq12Coefficients:
+    """The coefficients of Eq. (12) as floats, derived from theory by :func:`eq12_coefficients`:
+
+        A_t = lambda(h, delta) A + diffusion lap A + b(delta) A^2 - cubic A^3,
+        lambda(h, delta) = delta - 1 - kappa / h^2,   b(delta) = b_slope (b_root - delta),
+
+    kappa = pi^2/4, b_slope = 8/(3 pi), b_root = 2, cubic = 3/4, diffusion = 1. The methods
+    evaluate them in the kernels' order of operations (floats or numpy arrays).
+    """
+
+    kappa: float
+    b_slope: float
+    b_root: float
+    cubic: float
+    diffusion: float
+
+    def lambda_(self, h, delta):
+        """Linear growth rate lambda(h, delta) = delta - 1 - kappa / h^2."""
+        return delta - 1.0 - self.kappa / (h * h)
+
+    def quadratic(self, delta):
+        """Quadratic coefficient b(delta) = b_slope (b_root - delta) (> 0 for delta < b_root)."""
+        return self.b_slope * (self.b_root - delta)
+
+    def depth_for_rate(self, delta: float, lam: float) -> float:
+        """The depth h with lambda(h, delta) = lam, sqrt(kappa / (delta - 1 - lam))."""
+        q = delta - 1.0 - lam
+        if not q > 0:
+            raise ValueError(f"no depth has lambda = {lam} at delta = {delta} "
+                             f"(needs lambda < delta - 1 = {delta - 1.0})")
+        return math.sqrt(self.kappa / q)
+
+
+@lru_cache(maxsize=1)
+def eq12_coefficients() -> Eq12Coefficients:
+    """Eq. (12)'s coefficients from :func:`theory.amplitude_coefficients` (sympy, once).
+
+    Checks the form the kernels are written for and raises RuntimeError if theory's
+    expressions have another: lambda = delta - 1 - kappa / h^2 with a constant kappa > 0, b
+    linear in delta and decreasing, constant cubic > 0, unit diffusion (the kernels'
+    Laplacian has no coefficient).
+    """
+    import sympy as sp
+
+    import theory
+    from theory.symbols import delta, h
+
+    co = theory.amplitude_coefficients()
+    kappa = sp.simplify((delta - 1 - co.lambda_) * h**2)
+    if kappa.free_symbols or not kappa.is_positive or sp.simplify(
+            co.lambda_ - (delta - 1 - kappa / h**2)) != 0:
+        raise RuntimeError(f"theory's lambda(h) = {co.lambda_} is not delta - 1 - kappa/h^2 "
+                           "with a constant kappa > 0, the form the kernels evaluate")
+    b = sp.expand(co.quadratic)
+    b_slope = -sp.diff(b, delta)
+    if b_slope.free_symbols or not b_slope.is_positive:
+        raise RuntimeError(f"theory's b(delta) = {co.quadratic} is not b_slope (b_root - delta) "
+                           "with a constant b_slope > 0, the form the kernels evaluate")
+    b_root = sp.simplify(b.subs(delta, 0) / b_slope)
+    if b_root.free_symbols or sp.simplify(b - b_slope * (b_root - delta)) != 0:
+        raise RuntimeError(f"theory's b(delta) = {co.quadratic} is not linear in delta")
+    cubic, diffusion = sp.nsimplify(co.cubic), sp.nsimplify(co.diffusion)
+    if cubic.free_symbols or not cubic.is_positive:
+        raise RuntimeError(f"theory's cubic coefficient {co.cubic} is not a constant > 0")
+    if diffusion != 1:
+        raise RuntimeError(f"theory's diffusion coefficient {co.diffusion} is not 1, the "
+                           "kernels' Laplacian")
+    return Eq12Coefficients(float(kappa), float(b_slope), float(b_root), float(cubic),
+                            float(diffusion))
+
+
 def lambda_of(h: np.ndarray | float, delta: np.ndarray | float) -> np.ndarray | float:
-    """lambda(h) = delta - 1 - pi^2 / (4 h^2) of Eq. (12) (numpy, for checks)."""
-    return delta - 1.0 - np.pi**2 / (4.0 * np.asarray(h) ** 2)
+    """lambda(h) = delta - 1 - pi^2 / (4 h^2) of Eq. (12) (numpy; :func:`eq12_coefficients`)."""
+    hh = np.asarray(h, dtype=float)
+    return eq12_coefficients().lambda_(hh, np.asarray(delta, dtype=float))
 
 
 def b_of(delta: np.ndarray | float) -> np.ndarray | float:
-    """b(delta) = 8 (2 - delta) / (3 pi) of Eq. (12) (numpy, for checks)."""
-    return 8.0 * (2.0 - np.asarray(delta)) / (3.0 * np.pi)
+    """b(delta) = 8 (2 - delta) / (3 pi) of Eq. (12) (numpy; :func:`eq12_coefficients`)."""
+    return eq12_coefficients().quadratic(np.asarray(delta, dtype=float))
+
+
+def front_length(delta: float, h: float) -> float:
+    """ell = 1/sqrt(r), the narrowest length of an amplitude front of Eq. (12) at depth h: r
+    the fastest linear decay rate of A about the uniform states, A = 0 (rate lambda) and the
+    flowing A_f = (b + sqrt(b^2 + 4 c lambda)) / (2 c) (rate lambda + 2 b A_f - 3 c A_f^2);
+    inf where both rates vanish."""
+    co = eq12_coefficients()
+    lam, b, c = co.lambda_(h, delta), co.quadratic(delta), co.cubic
+    rates = [abs(lam)]
+    disc = b * b + 4.0 * c * lam
+    if disc >= 0:
+        af = (b + math.sqrt(disc)) / (2.0 * c)
+        rates.append(abs(lam + 2.0 * b * af - 3.0 * c * af * af))
+    r = max(rates)
+    return math.inf if r == 0 else 1.0 / math.sqrt(r)
+
+
+# ---------------------------------------------------------------------- kernel constants
+
+
+class KernelConstants(NamedTuple):
+    """Everything numerics.avalanche.kernels reads besides the fields and dt, as one record
+    (a NamedTuple of floats and bools, which numba passes by value), so that no call can
+    put a constant in the wrong place. Built by :func:`kernel_constants`."""
+
+    dx: float              # cell width in x (the kernels form dt / dx)
+    idx2: float            # 1 / dx^2 (Laplacian)
+    idy2: float            # 1 / dy^2
+    inv2dx: float          # 1 / (2 dx) (central h_x in delta)
+    diffusion_rate: float  # 2 / dx^2 + 2 / dy^2: the floor of the step-limit rate
+    alpha: float           # Eq. (13)
+    beta: float            # delta = delta0 - beta h_x
+    delta0: float
+    h_layer: float         # depth of the static layer upstream (inflow ghost cells), params.h0
+    kappa: float           # Eq. (12), eq12_coefficients(): lambda = delta - 1 - kappa / h^2
+    b_slope: float         # b = b_slope (b_root - delta)
+    b_root: float
+    cubic: float           # - cubic A^3
+    a_cap: float           # A above it is a blow-up (the step is rejected)
+    periodic: bool         # x periodic (else inflow-outflow)
+    muscl: bool            # MUSCL-minmod face depths (else first-order upwind)
+    explicit: bool         # forward Euler in the linear term (else Lawson, exact)
+
+
+def kernel_constants(params: AvalancheParams, *, muscl: bool,
+                     explicit: bool) -> KernelConstants:
+    """The kernels' constants for ``params`` and a scheme's switches (MUSCL faces, explicit
+    linear term), with the Eq. (12) coefficients of :func:`eq12_coefficients`."""
+    co = eq12_coefficients()
+    dx, dy = float(params.dx), float(params.dy)
+    return KernelConstants(
+        dx=dx, idx2=1.0 / (dx * dx), idy2=1.0 / (dy * dy), inv2dx=0.5 / dx,
+        diffusion_rate=2.0 / (dx * dx) + 2.0 / (dy * dy), alpha=float(params.alpha),
+        beta=float(params.beta), delta0=float(params.delta0), h_layer=float(params.h0),
+        kappa=co.kappa, b_slope=co.b_slope, b_root=co.b_root, cubic=co.cubic,
+        a_cap=float(params.a_cap), periodic=params.bc == "periodic", muscl=bool(muscl),
+        explicit=bool(explicit))

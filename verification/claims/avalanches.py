@@ -22,7 +22,7 @@ A bump a0 = 1, width 5 at (Lx/4, Ly/2), h untouched):
 Criteria (the constants below, and those the per-run measurement applies, imported from
 verification.studies.specs: MARGIN_CELLS, OUTFLOW_MARGIN, STRAIGHT_HALVES, FRONT_FROM_T;
 each reported in the evidence):
-  * type -- :func:`numerics.avalanche.diagnostics.classify_series` on the diagnostic series:
+  * type -- :func:`numerics.avalanche.classify.classify_series` on the diagnostic series:
     'none' (no active cells, or the integral of A decays over the second half, counted
     before the front comes within OUTFLOW_MARGIN of the outflow), 'uphill' (the upper edge of
     A > 0.02 ends more than a margin uphill of the trigger after moving uphill by as much),

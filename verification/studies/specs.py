@@ -16,6 +16,7 @@ from functools import lru_cache
 import numpy as np
 
 from numerics import avalanche as av
+from numerics.avalanche import classify as cl
 from numerics.avalanche import diagnostics as dg
 
 from . import runs as R
@@ -46,7 +47,8 @@ H0_SWEEP = 3.0  # the delta0 sweep's layer depth (point A's)
 
 
 def point_params(point: str, **kw) -> av.AvalancheParams:
-    return (av.AvalancheParams.point_A if point == "A" else av.AvalancheParams.point_B)(**kw)
+    """The paper's point A or B (:data:`numerics.avalanche.params.POINTS`), overridden by kw."""
+    return av.AvalancheParams.at_point(point, **kw)
 
 
 def _grid(Lx: float, Ly: float, dx: float) -> dict:
@@ -241,7 +243,7 @@ def _run1(spec: R.RunSpec) -> R.CachedRun:
 
 # --------------------------------------------------------------------------- per-run facts
 def kind_of(run: R.CachedRun, margin: float | None = None) -> tuple[str, str]:
-    """(type, reason) of a run by :func:`dg.classify_series` on its diagnostic series, with
+    """(type, reason) of a run by :func:`numerics.avalanche.classify.classify_series` on its diagnostic series, with
     the uphill ``margin`` (default :func:`margin_of`); the outflow cut stays OUTFLOW_MARGIN
     from x = Lx whatever the margin."""
     p = run.spec.params
@@ -251,7 +253,7 @@ def kind_of(run: R.CachedRun, margin: float | None = None) -> tuple[str, str]:
     ok = np.isfinite(up)
     eh = dg.EdgeHistory(t, up, lo, _slope(t[ok], up[ok]), _slope(t[ok], lo[ok]))
     x_out = p.Lx - OUTFLOW_MARGIN + m if p.bc == "inflow-outflow" else None
-    kind, why = dg.classify_series(t, run.column("active_area"), run.column("A_integral"), eh,
+    kind, why = cl.classify_series(t, run.column("active_area"), run.column("A_integral"), eh,
                                    R.trigger_xy(p)[0], m, x_out)
     return str(kind), why
 

@@ -17,6 +17,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from numerics.avalanche.params import eq12_coefficients
 from numerics.rho.scenes import Relaxation, chute_layer, layer_grid, relax
 from theory import neutral_curve
 from theory import stationary as th_stat
@@ -218,7 +219,7 @@ def classify(delta: float, h: float, n: int = DIAGRAM_N, scheme: str = "compact"
     mu_s = slowest_rate(delta, h, small.run.u[-1], n, scheme)
     mu_l = slowest_rate(delta, h, large.run.u[-1], n, scheme)
     one = np.ones_like(small.run.u[-1])
-    lam = delta - 1 - math.pi**2 / (4 * h**2)  # Eq. 7's lambda(h), exact
+    lam = eq12_coefficients().lambda_(float(h), float(delta))  # Eq. 7's lambda(h) = Eq. 12's
     return RegionPoint(delta, h, hs, hc, _margin(h, hs, hc), thr, region, observed,
                        small.rho0_final, large.rho0_final, n_small, n_large, mu_s, mu_l,
                        distance_bound(last_change(small), mu_s),

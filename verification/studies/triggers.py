@@ -93,11 +93,11 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from numerics import avalanche as av
+from numerics.avalanche import classify as cl
 from numerics.avalanche import diagnostics as dg
 from numerics.support import atomic_write_json
 
 A_TOL = 0.02
-POINTS = {"A": av.AvalancheParams.point_A, "B": av.AvalancheParams.point_B}
 
 
 @dataclass(frozen=True)
@@ -119,8 +119,8 @@ class Case:
         """AvalancheParams of the case (band warning silenced: points A, B are in-band)."""
         nx, ny = int(round(self.Lx / self.dx)), int(round(self.Ly / self.dx))
         trig = av.TriggerSpec(a0=self.a0, width=self.w)
-        return POINTS[self.point](Lx=self.Lx, Ly=self.Ly, nx=nx, ny=ny, trigger=trig,
-                                  check_band=False)
+        return av.AvalancheParams.at_point(self.point, Lx=self.Lx, Ly=self.Ly, nx=nx, ny=ny,
+                                           trigger=trig, check_band=False)
 
 
 @dataclass
@@ -193,7 +193,7 @@ def run_case(case: Case) -> CaseResult:
     res.mass_drift = float(abs(m[-1] - m[0]) / m[0])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ev = dg.classify_evidence(run.snapshots, run.times, grid, p.h0,
+        ev = cl.classify_evidence(run.snapshots, run.times, grid, p.h0,
                                   trig, a_tol=A_TOL)
     res.kind, res.reason = str(ev.kind), ev.reason
     return res
