@@ -243,7 +243,8 @@ def _run1(spec: R.RunSpec) -> R.CachedRun:
 
 # --------------------------------------------------------------------------- per-run facts
 def kind_of(run: R.CachedRun, margin: float | None = None) -> tuple[str, str]:
-    """(type, reason) of a run by :func:`numerics.avalanche.classify.classify_series` on its diagnostic series, with
+    """(type, reason) of a run by :func:`numerics.avalanche.classify.classify_series` on its
+    diagnostic series, with
     the uphill ``margin`` (default :func:`margin_of`); the outflow cut stays OUTFLOW_MARGIN
     from x = Lx whatever the margin."""
     p = run.spec.params
