@@ -7,8 +7,9 @@
 
 The output is ``.npz`` (no pickle) holding t, A, h at the save times and a JSON record with
 the parameters, grid, code version, warnings and run statistics (``numerics.avalanche.io``).
-With ``--checkpoint`` the run is resumable: run the same command again after a kill and it
-continues from the last checkpoint, ending with bitwise the same fields.
+The run is ``Simulator.run``, the same loop as every other A-h run. With ``--checkpoint`` it
+is resumable: run the same command again after a kill and it continues from the last
+checkpoint (``numerics.avalanche.io.CheckpointTracker``), ending with bitwise the same fields.
 
 Parameter checks (errors exit with status 2 and say what is wrong):
   * h0 > 0, Lx, Ly > 0, alpha >= 0, beta >= 0, delta0 < 2 (b(delta) = 8(2-delta)/3pi > 0).
@@ -232,7 +233,8 @@ def field_stats(state0: Any, state: Any, p: dict, outflow: float = 0.0) -> dict:
 
 
 def run(args: argparse.Namespace) -> dict:
-    """Check, simulate, write; returns the summary printed by ``main``."""
+    """Check, simulate (``Simulator.run``, with a CheckpointTracker under ``--checkpoint``),
+    write; returns the summary printed by ``main``."""
     from numerics.avalanche import io as aio
     from verification.version import code_version
 
@@ -245,19 +247,22 @@ def run(args: argparse.Namespace) -> dict:
     sim, state0 = core.Simulator(params), core.initial_state(params)
     meta = aio.run_metadata(params, code_version(), point=args.point, expect=expect,
                             t_end=t_end, save_at=save, warnings=warns)
-    every_steps = args.checkpoint_every_steps
-    res = aio.run_with_checkpoints(
-        sim, state0, t_end, save, args.checkpoint, params=params, meta=meta,
-        every_steps=every_steps, every_seconds=None if every_steps else args.checkpoint_every,
-        progress=not args.no_progress)
-    fstats = field_stats(state0, res.state, p, res.stats["boundary_outflow"])
-    stats = {**res.stats, **fstats, "resumed_from": res.resumed_from}
+    trackers = []
+    if args.checkpoint:
+        every_steps = args.checkpoint_every_steps
+        trackers.append(aio.CheckpointTracker(
+            args.checkpoint, every_steps=every_steps,
+            every_seconds=None if every_steps else args.checkpoint_every, meta=meta))
+    res = sim.run(state0, t_end, save, trackers=trackers,
+                  progress=False if args.no_progress else None)
+    stats = {**res.stats(), **field_stats(state0, res.final, p, res.outflow)}
+    if trackers:
+        stats["checkpoints_written"] = trackers[0].written
     out = Path(args.out or f"avalanche_{args.point}.npz")
-    res.snapshots.meta = {**meta, "stats": stats}
-    aio.save_snapshots(out, res.snapshots)
+    aio.save_snapshots(out, aio.Snapshots(res.t, res.A, res.h, {**meta, "stats": stats}))
     if args.checkpoint and not args.keep_checkpoint:
         Path(args.checkpoint).unlink(missing_ok=True)
-    return {"out": str(out), "t": res.snapshots.t.tolist(), **stats}
+    return {"out": str(out), "t": res.t.tolist(), **stats}
 
 
 def main(args: argparse.Namespace | list[str] | None = None) -> int:

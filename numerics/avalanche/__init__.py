@@ -1,9 +1,11 @@
 """The A-h avalanche simulator, Eqs. (12)-(13) of Aranson & Tsimring (2001), in 2D.
 
 Modules: :mod:`.params` (parameters, trigger, state, points A and B), :mod:`.simulator` (the
-time loop and its steps), :mod:`.kernels` (fused Numba kernels), :mod:`.io` (snapshot and
-checkpoint files), :mod:`.diagnostics` (measurements on fields), :mod:`.pypde_peer` (the same
-equations for py-pde), :mod:`.bandwidth` (the memory-bandwidth floor of a step).
+one time loop, ``Simulator.run``, and its steps), :mod:`.trackers` (what a run records:
+snapshots, diagnostics, mass, progress, callbacks), :mod:`.kernels` (fused Numba kernels),
+:mod:`.io` (snapshot files; checkpoints, the CheckpointTracker), :mod:`.diagnostics`
+(measurements on fields), :mod:`.pypde_peer` (the same equations for py-pde),
+:mod:`.bandwidth` (the memory-bandwidth floor of a step).
 
 The names below resolve lazily, so ``from numerics.avalanche import AvalancheParams`` loads
 numpy only; the simulator's names compile its kernels on first use.
@@ -18,7 +20,11 @@ _API = {
     "Simulator": "simulator", "initial_state": "simulator", "RunResult": "simulator",
     "DtLimits": "simulator", "StepRejected": "simulator", "SCHEMES": "simulator",
     "DESIGN_ORDER": "simulator", "C_RD": "simulator", "C_ADV": "simulator",
-    "MAX_RETRIES": "simulator",
+    "MAX_RETRIES": "simulator", "next_dt": "simulator",
+    "Tracker": "trackers", "RunInfo": "trackers", "SnapshotTracker": "trackers",
+    "DiagnosticsTracker": "trackers", "MassTracker": "trackers", "MassHistory": "trackers",
+    "ProgressTracker": "trackers", "CallbackTracker": "trackers",
+    "CheckpointTracker": "io", "CheckpointMismatch": "io",
 }
 
 __all__ = sorted(_API)

@@ -1,19 +1,26 @@
 """Storing and resuming A-h avalanche runs (Eqs. 12-13): snapshot files and checkpoints.
 
 File format (both snapshots and checkpoints): one ``.npz`` written with ``np.savez`` and read
-with ``allow_pickle=False``. Arrays ``t`` (n,), ``A`` and ``h`` (n, ny, nx), float64, plus
-``meta``: a 0-d unicode array holding a JSON object (parameters, grid, code version, run
-statistics). Every write goes to a temporary file in the target folder, is fsync'ed, and is
-moved into place with ``os.replace`` (:func:`numerics.support.atomic_savez`), so a reader
-sees the old file or the new one, never a torn one; non-finite numbers in ``meta`` follow
-:mod:`numerics.support.jsonio` (the strings "inf", "-inf", "nan", read back as floats).
+with ``allow_pickle=False``. Snapshot files: arrays ``t`` (n,), ``A`` and ``h`` (n, ny, nx),
+float64, plus ``meta``: a 0-d unicode array holding a JSON object (parameters, grid, code
+version, run statistics). Every write goes to a temporary file in the target folder, is
+fsync'ed, and is moved into place with ``os.replace`` (:func:`numerics.support.atomic_savez`),
+so a reader sees the old file or the new one, never a torn one; non-finite numbers in ``meta``
+follow :mod:`numerics.support.jsonio` (the strings "inf", "-inf", "nan", read back as floats).
 Loaders check shapes, dtypes and finiteness and refuse NaN/inf fields.
 
-Checkpoint/resume (``run_with_checkpoints``): the step sequence is a deterministic function of
-the state alone -- each step is ``dt = simulator.stable_dt(state)``, shortened to land exactly
-on the next save time -- and a checkpoint stores ``t``, ``A``, ``h`` bit for bit. A resumed run
-therefore replays the same steps and ends with bitwise the same fields as an uninterrupted one.
-The simulator must not carry history between steps (no step-size controller memory).
+Checkpoints (:class:`CheckpointTracker`, a tracker of the one time loop ``Simulator.run``):
+one format, ``CHECKPOINT_FORMAT``. The file holds the state (``A``, ``h`` bit for bit, its time
+as hex in meta), the loop's counters (steps, rejections, outflow as hex, wall time), what
+every recording tracker has kept so far (arrays ``<tracker>.<key>``, JSON under
+``meta["trackers"]``: snapshots, diagnostic rows, mass history) and the run's fingerprint
+(:func:`run_fingerprint`: parameters, scheme, times, dt bounds, the initial fields, the
+trackers' identities). It is written every ``every_steps`` steps and/or ``every_seconds`` of
+wall time, on Ctrl-C (KeyboardInterrupt) and at the end. The step sequence is a function of
+the state and the pending target times alone (each step is the stable step, shortened to land
+on the next target; no controller memory), so a run resumed from a checkpoint replays the
+same steps and ends bitwise equal to an uninterrupted one. A checkpoint of another run is
+refused (:class:`CheckpointMismatch`).
 
 This module is part of ``numerics`` and must not import ``verification``: the code version
 string is passed in by the caller.
@@ -21,38 +28,21 @@ string is passed in by the caller.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
-import math
 import os
 import time
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 
-from ..support import atomic_savez, dumps, jsonable, loads, progress_bar
+from ..support import atomic_savez, dumps, jsonable, loads
+from .params import State
+from .trackers import RunInfo, Tracker
 
 FORMAT = "avalanches-snapshots/1"
-CHECKPOINT_FORMAT = "avalanches-checkpoint/1"
-
-
-class SimState(Protocol):
-    """What the loop needs of ``numerics.avalanche.State``: time and the two (ny, nx) fields."""
-
-    t: float
-    A: np.ndarray
-    h: np.ndarray
-
-
-class SimulatorLike(Protocol):
-    """What the loop needs of ``numerics.avalanche.Simulator``."""
-
-    def step(self, state: Any, dt: float) -> Any: ...
-
-    def stable_dt(self, state: Any) -> float: ...
+CHECKPOINT_FORMAT = "avalanches-checkpoint/2"
 
 
 @dataclass
@@ -68,18 +58,9 @@ class Snapshots:
         return int(self.t.shape[0])
 
 
-@dataclass
-class RunResult:
-    """What ``run_with_checkpoints`` returns."""
-
-    state: Any
-    snapshots: Snapshots
-    stats: dict
-    resumed_from: float | None = None
-
-
 class CheckpointMismatch(ValueError):
-    """A checkpoint file exists but belongs to a different run (parameters, times, grid)."""
+    """A checkpoint file exists but belongs to a different run (parameters, scheme, times,
+    grid, initial fields or trackers), or lacks what the run needs."""
 
 
 # --------------------------------------------------------------------------- metadata
@@ -159,223 +140,123 @@ def load_snapshots(path: str | os.PathLike) -> Snapshots:
     return Snapshots(d["t"], d["A"], d["h"], meta)
 
 
-# --------------------------------------------------------------------------- stepping
+# --------------------------------------------------------------------------- checkpoints
 
 
-def _with_time(state: Any, t: float) -> Any:
-    """The same state stamped with time ``t`` (used to land exactly on a save time)."""
-    if dataclasses.is_dataclass(state):
-        return dataclasses.replace(state, t=t)
-    return state._replace(t=t)  # NamedTuple
+def _digest(*arrays: np.ndarray) -> str:
+    d = hashlib.sha256()
+    for a in arrays:
+        d.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+    return d.hexdigest()[:16]
 
 
-def next_dt(dt_stable: float, t: float, t_target: float) -> float:
-    """Step to take from ``t`` towards ``t_target`` given the stability limit ``dt_stable``.
-
-    Deterministic in (dt_stable, t, t_target), which makes a resumed run replay the same
-    steps. Same rule as ``numerics.avalanche.Simulator.run`` (so both give bitwise the same
-    fields): the stable step, or the remainder when the stable step reaches the target
-    (within a relative 1e-12)."""
-    if not (dt_stable > 0 and math.isfinite(dt_stable)):
-        raise FloatingPointError(f"stable time step is {dt_stable!r} at t = {t:.6g}")
-    r = t_target - t
-    return r if dt_stable >= r * (1 - 1e-12) else dt_stable
-
-
-def _landed(t: float, target: float) -> bool:
-    return abs(t - target) <= 8.0 * np.finfo(float).eps * max(1.0, abs(target))
-
-
-def _fingerprint(state: Any, t_end: float, save_at: Sequence[float], params: Any,
-                 scheme: Any = None) -> str:
-    """Identifies a run: parameters, scheme, target times, grid shape (resume only the same
-    run)."""
-    key = dumps({"params": params, "scheme": scheme, "t_end": float(t_end).hex(),
-                 "save_at": [float(s).hex() for s in save_at],
-                 "shape": list(np.shape(state.A))}, sort_keys=True)
+def run_fingerprint(state0: Any, info: RunInfo, extra: Any = None) -> str:
+    """Identifies a run (resume only the same run): parameters, scheme, start and end times,
+    dt bounds, the initial fields, the identities of the trackers that shape or record it
+    (their times) and ``extra`` (the caller's, e.g. a cache key)."""
+    sim = info.simulator
+    ids = sorted((tr.identity() for tr in info.trackers if tr.identity() is not None),
+                 key=lambda d: d["name"])
+    key = dumps({"params": getattr(sim, "params", None), "scheme": getattr(sim, "scheme", None),
+                 "t0": float(info.t0).hex(), "t_end": float(info.t_end).hex(),
+                 "dt_max": float(info.dt_max).hex(), "dt_min": float(info.dt_min).hex(),
+                 "shape": list(np.shape(state0.A)), "fields0": _digest(state0.A, state0.h),
+                 "trackers": ids, "extra": extra}, sort_keys=True)
     return hashlib.sha256(key.encode()).hexdigest()[:16]
 
 
-@dataclass
-class _Loop:
-    """Mutable bookkeeping of one run: saved snapshots and statistics (dt_min, dt_max: range
-    of the stable step limit; boundary_outflow: summed ``simulator.last_outflow``)."""
-
-    t: list = field(default_factory=list)
-    A: list = field(default_factory=list)
-    h: list = field(default_factory=list)
-    steps: int = 0
-    dt_min: float = math.inf
-    dt_max: float = 0.0
-    wall_s: float = 0.0
-    checkpoints_written: int = 0
-    boundary_outflow: float = 0.0
+def read_checkpoint(path: str | os.PathLike) -> tuple[dict, dict[str, np.ndarray]]:
+    """(meta, arrays) of a checkpoint file (format checked, no pickle)."""
+    return _read_npz(Path(path), CHECKPOINT_FORMAT)
 
 
-    def stats(self) -> dict:
-        return {"steps": self.steps, "dt_min": self.dt_min if self.steps else None,
-                "dt_max": self.dt_max if self.steps else None, "wall_s": self.wall_s,
-                "checkpoints_written": self.checkpoints_written,
-                "boundary_outflow_hex": float(self.boundary_outflow).hex(),
-                "boundary_outflow": self.boundary_outflow}
+class CheckpointTracker(Tracker):
+    """Checkpoints of the run in ``path`` (module docstring): written every ``every_steps``
+    steps and/or every ``every_seconds`` of wall time, on Ctrl-C, and at the end (unless
+    ``at_end`` is False); a run started with an existing checkpoint of the same run resumes
+    from it, one of another run raises CheckpointMismatch. ``identity`` enters the
+    fingerprint; ``meta`` (JSON) is written with every checkpoint. ``written`` counts the
+    checkpoints of the run (earlier processes included)."""
 
+    name = "checkpoint"
+    every_step = True
+    order = 100  # last: it saves what the other trackers kept at this step
 
-def write_checkpoint(path: str | os.PathLike, state: Any, loop: _Loop, fingerprint: str,
-                     meta: dict | None = None, complete: bool = False) -> Path:
-    """Full state (t, A, h bit for bit) plus the snapshots saved so far, atomically."""
-    A, h = np.asarray(state.A, dtype=np.float64), np.asarray(state.h, dtype=np.float64)
-    _check_fields(np.array([float(state.t)]), A[None], h[None], f"checkpoint {path}")
-    ny, nx = A.shape
-    snaps_t = np.array(loop.t, dtype=np.float64)
-    snaps_A = np.array(loop.A, dtype=np.float64).reshape(-1, ny, nx)
-    snaps_h = np.array(loop.h, dtype=np.float64).reshape(-1, ny, nx)
-    loop.checkpoints_written += 1  # counting this one
-    m = {**(meta or {}), "format": CHECKPOINT_FORMAT, "fingerprint": fingerprint,
-         "complete": complete, "stats": loop.stats(), "t_hex": float(state.t).hex()}
-    return atomic_savez(path, A=A, h=h, snap_t=snaps_t, snap_A=snaps_A, snap_h=snaps_h,
-                        meta=_meta_array(m))
+    def __init__(self, path: str | os.PathLike, every_steps: int | None = None,
+                 every_seconds: float | None = None, *, identity: Any = None,
+                 meta: dict | None = None, at_end: bool = True,
+                 name: str | None = None) -> None:
+        super().__init__((), name)
+        if every_steps is not None and not (isinstance(every_steps, int) and every_steps > 0):
+            raise ValueError(f"every_steps must be a positive integer, got {every_steps!r}")
+        self.path = Path(path)
+        self.every_steps, self.every_seconds = every_steps, every_seconds
+        self.extra, self.meta, self.at_end = identity, dict(meta or {}), at_end
+        self.fingerprint = ""
+        self.written = 0
+        self._ready = False  # set once resume() is through: never overwrite before that
+        self._last = time.monotonic()
 
+    def _saved(self, info: RunInfo) -> list[Tracker]:
+        return [tr for tr in info.trackers if tr.identity() is not None]
 
-def read_checkpoint(path: str | os.PathLike, fingerprint: str) -> tuple[float, dict, _Loop, dict]:
-    """(t, {A, h}, loop bookkeeping, meta) from a checkpoint of the run ``fingerprint``."""
-    path = Path(path)
-    meta, d = _read_npz(path, CHECKPOINT_FORMAT)
-    if meta.get("fingerprint") != fingerprint:
-        raise CheckpointMismatch(
-            f"{path} belongs to a different run (fingerprint {meta.get('fingerprint')} != "
-            f"{fingerprint}: parameters, t_end, save times or grid differ); remove it or "
-            "choose another checkpoint path")
-    t = float.fromhex(meta["t_hex"])
-    _check_fields(np.array([t]), d["A"][None], d["h"][None], str(path))
-    s = meta.get("stats", {})
-    loop = _Loop(t=d["snap_t"].tolist(), A=list(d["snap_A"]), h=list(d["snap_h"]),
-                 steps=int(s.get("steps", 0)), wall_s=float(s.get("wall_s", 0.0)),
-                 dt_min=s.get("dt_min") or math.inf, dt_max=s.get("dt_max") or 0.0,
-                 checkpoints_written=int(s.get("checkpoints_written", 0)),
-                 boundary_outflow=float.fromhex(s.get("boundary_outflow_hex", "0x0p+0")))
-    return t, {"A": d["A"], "h": d["h"]}, loop, meta
+    def resume(self, state: Any, info: RunInfo) -> State | None:
+        self.fingerprint = run_fingerprint(state, info, self.extra)
+        if not self.path.exists():
+            self._ready = True
+            return None
+        meta, d = read_checkpoint(self.path)
+        if meta.get("fingerprint") != self.fingerprint:
+            raise CheckpointMismatch(
+                f"{self.path} belongs to a different run (fingerprint {meta.get('fingerprint')}"
+                f" != {self.fingerprint}: parameters, scheme, times, grid, initial fields or "
+                "trackers differ); remove it or choose another checkpoint path")
+        t = float.fromhex(meta["t_hex"])
+        _check_fields(np.array([t]), d["A"][None], d["h"][None], str(self.path))
+        info.restore(meta["info"])
+        info.resumed_from = t
+        self.written = int(meta.get("checkpoints_written", 0))
+        for tr in self._saved(info):
+            prefix = f"{tr.name}."
+            tr.load({k[len(prefix):]: v for k, v in d.items() if k.startswith(prefix)},
+                    meta["trackers"][tr.name])
+            missed = [x for x in tr.pending() if x < t]
+            if missed:
+                raise CheckpointMismatch(f"{self.path} is at t = {t} but {tr.name} lacks the "
+                                         f"times {missed}; remove it and rerun")
+        self._ready = True
+        return State(t, d["A"], d["h"])
 
+    def start(self, state: Any, info: RunInfo) -> None:
+        self._last = time.monotonic()
 
-def _restore(state0: Any, t: float, fields: dict) -> Any:
-    if dataclasses.is_dataclass(state0):
-        return dataclasses.replace(state0, t=t, A=fields["A"], h=fields["h"])
-    return state0._replace(t=t, A=fields["A"], h=fields["h"])
+    def write(self, state: Any, info: RunInfo, complete: bool = False) -> Path:
+        """The checkpoint of ``state`` and of what the trackers kept so far, atomically."""
+        A, h = np.asarray(state.A, dtype=np.float64), np.asarray(state.h, dtype=np.float64)
+        _check_fields(np.array([float(state.t)]), A[None], h[None], f"checkpoint {self.path}")
+        arrays: dict[str, np.ndarray] = {"A": A, "h": h}
+        kept: dict[str, dict] = {}
+        for tr in self._saved(info):
+            arr, kept[tr.name] = tr.save()
+            arrays.update({f"{tr.name}.{k}": np.asarray(v) for k, v in arr.items()})
+        self.written += 1  # counting this one
+        m = {**self.meta, "format": CHECKPOINT_FORMAT, "fingerprint": self.fingerprint,
+             "complete": complete, "t_hex": float(state.t).hex(), "info": info.counters(),
+             "trackers": kept, "checkpoints_written": self.written}
+        path = atomic_savez(self.path, **arrays, meta=_meta_array(m))
+        self._last = time.monotonic()
+        return path
 
+    def step(self, state: Any, info: RunInfo) -> None:
+        if (self.every_steps and info.n_steps % self.every_steps == 0) or (
+                self.every_seconds is not None
+                and time.monotonic() - self._last >= self.every_seconds):
+            self.write(state, info)
 
-def _validate_times(t0: float, t_end: float, save_at: Sequence[float]) -> list[float]:
-    s = [float(x) for x in save_at]
-    if not t_end > t0:
-        raise ValueError(f"t_end = {t_end} must exceed the initial time {t0}")
-    if any(b <= a for a, b in zip(s, s[1:], strict=False)):
-        raise ValueError(f"save times must be strictly increasing: {s}")
-    if s and (s[0] < t0 or s[-1] > t_end):
-        raise ValueError(f"save times {s} must lie in [t0, t_end] = [{t0}, {t_end}]")
-    return s
+    def finish(self, state: Any, info: RunInfo) -> None:
+        if self.at_end:
+            self.write(state, info, complete=True)
 
-
-def run_with_checkpoints(
-    simulator: SimulatorLike,
-    state: Any,
-    t_end: float,
-    save_at: Sequence[float] = (),
-    checkpoint_path: str | os.PathLike | None = None,
-    *,
-    every_steps: int | None = None,
-    every_seconds: float | None = None,
-    params: Any = None,
-    meta: dict | None = None,
-    progress: bool | None = False,
-    callback: Callable[[Any, int], None] | None = None,
-    dt_min: float = 1e-9,
-) -> RunResult:
-    """Advance Eqs. 12-13 from ``state`` to ``t_end``, saving fields at ``save_at``.
-
-    With ``checkpoint_path``, the full state is written there every ``every_steps`` steps
-    and/or every ``every_seconds`` of wall time, and on Ctrl-C; if the file already holds a
-    checkpoint of the same run (same ``params``, ``t_end``, ``save_at``, grid), the run
-    resumes from it and ends with bitwise the same fields as an uninterrupted run. A
-    checkpoint of another run raises ``CheckpointMismatch``. ``callback(state, step)`` is
-    called after every step (an exception from it aborts the run without a checkpoint).
-    A stable step below ``dt_min`` raises RuntimeError (time, and place/limit when the
-    simulator offers ``dt_limits``). If the simulator reports ``last_outflow`` (net mass of h
-    through the boundary in the last step) its sum is kept in ``stats["boundary_outflow"]``.
-    """
-    params = params if params is not None else getattr(simulator, "params", None)
-    saves = _validate_times(float(state.t), t_end, save_at)
-    fp = _fingerprint(state, t_end, saves, params, getattr(simulator, "scheme", None))
-    loop, resumed_from = _Loop(), None
-    if checkpoint_path is not None and Path(checkpoint_path).exists():
-        t, fields, loop, _ = read_checkpoint(checkpoint_path, fp)
-        state, resumed_from = _restore(state, t, fields), t
-    pending = [s for s in saves if not any(_landed(s, x) for x in loop.t)]
-    missed = [s for s in pending if s < float(state.t) and not _landed(s, float(state.t))]
-    if missed:
-        raise CheckpointMismatch(f"{checkpoint_path} is at t = {float(state.t)} but lacks the "
-                                 f"snapshots at {missed}; remove it and rerun")
-    state = _advance(simulator, state, t_end, pending, loop, checkpoint_path, fp,
-                     every_steps, every_seconds, meta, progress, callback, dt_min)
-    if checkpoint_path is not None:
-        write_checkpoint(checkpoint_path, state, loop, fp, meta, complete=True)
-    ny, nx = np.shape(state.A)
-    snaps = Snapshots(np.array(loop.t, dtype=np.float64),
-                      np.array(loop.A, dtype=np.float64).reshape(-1, ny, nx),
-                      np.array(loop.h, dtype=np.float64).reshape(-1, ny, nx),
-                      dict(meta or {}, stats=loop.stats()))
-    return RunResult(state, snaps, loop.stats(), resumed_from)
-
-
-def _stable_dt(simulator: SimulatorLike, state: Any, dt_min: float) -> float:
-    """simulator.stable_dt, refusing a stalled run with the time, limit and place."""
-    dt = float(simulator.stable_dt(state))
-    if dt < dt_min:
-        where = ""
-        if hasattr(simulator, "dt_limits"):
-            lim = simulator.dt_limits(state)
-            xy = lim.where_rd if lim.binding == "reaction-diffusion" else lim.where_adv
-            where = f": {lim.binding} limit binds at x = {xy[0]:.4g}, y = {xy[1]:.4g}"
-        raise RuntimeError(f"run stalled at t = {float(state.t):.6g}: stable step {dt:.3g} < "
-                           f"dt_min = {dt_min:.3g}{where}")
-    return dt
-
-
-def _advance(simulator, state, t_end, pending, loop, ckpt, fp, every_steps, every_seconds,
-             meta, progress, callback, dt_min):
-    """The stepping loop of ``run_with_checkpoints`` (see there)."""
-    targets = sorted(set(pending) | {float(t_end)})
-    last_ckpt, t_start = time.monotonic(), time.monotonic()
-    wall0 = loop.wall_s
-    # a bar only where asked and stderr is a terminal
-    with progress_bar(state.t, t_end, enabled=None if progress else False) as bar:
-        try:
-            for target in targets:
-                while float(state.t) < target:
-                    t_old = float(state.t)
-                    dt_stable = _stable_dt(simulator, state, dt_min)
-                    dt = next_dt(dt_stable, t_old, target)
-                    state = simulator.step(state, dt)
-                    loop.boundary_outflow += float(getattr(simulator, "last_outflow", 0.0))
-                    if dt == target - t_old:  # the last step onto a target: land exactly
-                        state = _with_time(state, target)
-                    loop.steps += 1
-                    loop.dt_min = min(loop.dt_min, dt_stable)  # the limits, not the
-                    loop.dt_max = max(loop.dt_max, dt_stable)  # shortened landing steps
-                    bar.update(dt)
-                    if callback is not None:
-                        callback(state, loop.steps)
-                    loop.wall_s = wall0 + time.monotonic() - t_start
-                    due = (every_steps and loop.steps % every_steps == 0) or (
-                        every_seconds is not None and
-                        time.monotonic() - last_ckpt >= every_seconds)
-                    if ckpt is not None and due:
-                        write_checkpoint(ckpt, state, loop, fp, meta)
-                        last_ckpt = time.monotonic()
-                if target in pending:
-                    loop.t.append(float(state.t))
-                    loop.A.append(np.array(state.A, dtype=np.float64, copy=True))
-                    loop.h.append(np.array(state.h, dtype=np.float64, copy=True))
-        except KeyboardInterrupt:
-            if ckpt is not None:
-                write_checkpoint(ckpt, state, loop, fp, meta)
-            raise
-    loop.wall_s = wall0 + time.monotonic() - t_start
-    return state
+    def abort(self, state: Any, info: RunInfo, error: BaseException) -> None:
+        if isinstance(error, KeyboardInterrupt) and self._ready:
+            self.write(state, info)

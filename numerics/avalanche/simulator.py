@@ -55,9 +55,20 @@ Checks. Each stage flags, per row, the first cell with non-finite A or h, A < 0 
 round-off (|A| < 1e-13 of the local scale is clamped to 0), h <= 0, or A > a_cap; step()
 then raises StepRejected (a RuntimeError) naming the time, the cell (x, y) and the broken
 limit. run() retries a rejected step with dt / 2 (at most MAX_RETRIES times, counted in
-RunResult.n_rejected) and then raises RuntimeError; a step limit below dt_min also raises.
-No NaN field is ever returned. A below TINY = 1e-100 is flushed to 0 inside the kernels (then
+RunResult.n_rejected) and then raises RuntimeError; a step limit below dt_min also raises,
+naming the binding limit and its place. No NaN field is ever returned. A below TINY = 1e-100 is flushed to 0 inside the kernels (then
 A^2 and A^3 are never subnormal, whose arithmetic is ~100x slower; such an A is physically 0).
+
+Time loop. ``Simulator.run`` is the one loop of every A-h run (the command ``avalanches
+simulate``, the cached runs of verification.studies.runs, the studies), built like py-pde's
+Controller with trackers (numerics.avalanche.trackers): each step of Eqs. (12)-(13) is
+dt = min(stable limit, dt_max), the limit from the per-row rates that the step kernel leaves
+for the new state (no extra pass), shortened to land exactly on the next target -- the union
+of the trackers' times and t_end -- where the state is stamped with the target time. The steps
+alternate between two array pairs (no allocation per step) unless a tracker keeps states.
+Snapshots, diagnostics, the mass history, the progress bar, callbacks and checkpoints
+(numerics.avalanche.io.CheckpointTracker) are trackers; the step sequence depends on the state
+and the pending targets only, so a resumed run replays the same steps.
 
 Shocks. h_t + d_x(alpha h^3 A) = 0 is a nonlinear conservation law: the pile-up at the front
 steepens into a shock, where the minmod MUSCL scheme is non-oscillatory and first order (the
@@ -67,16 +78,22 @@ design orders hold for smooth, pre-shock fields; tests/test_avalanche.py uses t 
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 
 import numba
 import numpy as np
 
 from numerics.avalanche import kernels as K
 from numerics.avalanche.params import AvalancheParams, State
-from numerics.support import progress_bar
+from numerics.avalanche.trackers import (
+    MassHistory,
+    MassTracker,
+    ProgressTracker,
+    RunInfo,
+    SnapshotTracker,
+    Tracker,
+)
 
 SCHEMES = ("if-ssprk2", "if-euler", "euler")
 DESIGN_ORDER = {"if-ssprk2": 2, "if-euler": 1, "euler": 1}
@@ -120,30 +137,49 @@ class DtLimits:
 
 @dataclass
 class RunResult:
-    """Output of Simulator.run: snapshots at the save times and the mass history.
+    """What Simulator.run returns (one type for every run).
 
-    mass: sum h dx dy after every step (mass_t its times); outflow: cumulative
-    integral of the net boundary flux (out at x = Lx minus in at x = 0) times dy, so that
-    mass + outflow is conserved to round-off for either boundary condition.
+    t, A, h: the kept fields (A[k], h[k] at t[k], stacked (n, ny, nx)) of the SnapshotTracker
+    (``save_at``); final: the state at t_end; outflow: cumulative net boundary outflow of h
+    (out at x = Lx minus in at x = 0, times dt dy), so that mass + outflow is conserved to
+    round-off for either boundary condition; mass: the per-step history of a MassTracker, if
+    one ran; dt_limit_min/max: range of the stable step limit; resumed_from: the time a
+    checkpoint resumed the run at; trackers: every tracker of the run by name.
     """
 
-    times: np.ndarray
-    snapshots: list[State]
-    n_steps: int
-    wall_time: float
-    mass_t: np.ndarray
-    mass: np.ndarray
-    outflow: np.ndarray
+    t: np.ndarray
+    A: np.ndarray
+    h: np.ndarray
     final: State
-    n_rejected: int = 0
+    n_steps: int
+    n_rejected: int
+    wall_s: float
+    outflow: float
+    mass: MassHistory | None = None
+    dt_limit_min: float = math.inf
+    dt_limit_max: float = 0.0
+    resumed_from: float | None = None
+    trackers: dict[str, Tracker] = field(default_factory=dict)
 
-    @property
-    def A(self) -> np.ndarray:
-        return np.stack([s.A for s in self.snapshots]) if self.snapshots else np.empty(0)
+    def states(self) -> list[State]:
+        """The kept fields as States (views of A and h)."""
+        return [State(float(t), a, h) for t, a, h in zip(self.t, self.A, self.h, strict=True)]
 
-    @property
-    def h(self) -> np.ndarray:
-        return np.stack([s.h for s in self.snapshots]) if self.snapshots else np.empty(0)
+    def stats(self) -> dict:
+        """The run's statistics as JSON-ready numbers (outflow also bit for bit, as hex)."""
+        return {"n_steps": self.n_steps, "n_rejected": self.n_rejected, "wall_s": self.wall_s,
+                "outflow": self.outflow, "outflow_hex": float(self.outflow).hex(),
+                "dt_limit_min": self.dt_limit_min if self.n_steps else None,
+                "dt_limit_max": self.dt_limit_max if self.n_steps else None,
+                "resumed_from": self.resumed_from}
+
+
+def next_dt(dt: float, remaining: float) -> float:
+    """The step towards a target ``remaining`` away, given the allowed step ``dt``: dt, or
+    the remainder when dt reaches the target (within a relative 1e-12), so that the run lands
+    on it exactly. A function of the state alone (no controller memory): a resumed run
+    replays the same steps."""
+    return remaining if dt >= remaining * (1 - 1e-12) else dt
 
 
 def initial_state(params: AvalancheParams, t: float = 0.0) -> State:
@@ -271,73 +307,95 @@ class Simulator:
             f"{_CODE_TEXT.get(int(codes[j]), 'unknown')}")
 
     # ------------------------------------------------------------------ run
-    def run(self, state: State, t_end: float, save_at: Sequence[float] = (),
-            progress: bool = False, callback: Callable[[State], None] | None = None,
+    def run(self, state: State, t_end: float, save_at: Sequence[float] = (), *,
+            trackers: Sequence[Tracker] = (), progress: bool | None = False,
             dt_max: float = math.inf, dt_min: float = 1e-9) -> RunResult:
-        """Integrate to t_end with adaptive dt = min(stable_dt, dt_max), landing on save_at.
+        """Integrate from ``state`` to t_end: the one time loop of the A-h model.
 
-        Saves a copy of the state at each save time in (state.t, t_end]; calls callback(state)
-        after every step. A step limit below dt_min raises RuntimeError (time, place, limit).
-        A rejected step (bad cell; should not happen under the limits) is retried with dt / 2,
-        counted in RunResult.n_rejected; after MAX_RETRIES halvings RuntimeError.
+        Each step is dt = min(stable limit, dt_max), the limit taken from the per-row rates
+        that the previous step's kernel left (fused pass), shortened to land exactly on the
+        next target (the union of the trackers' pending times and t_end; the state is then
+        stamped with the target time). ``save_at`` adds a SnapshotTracker (copies of A, h
+        at those times, RunResult.t/A/h), ``progress`` a ProgressTracker (None: only on a
+        terminal); ``trackers`` are any others (trackers module, and
+        numerics.avalanche.io.CheckpointTracker). A stable limit below dt_min raises
+        RuntimeError (time, limit, place). A rejected step (StepRejected: a bad cell; should
+        not happen under the limits) is retried with dt / 2, counted in n_rejected; after
+        MAX_RETRIES halvings RuntimeError.
 
-        The step limits of each new state come from the step kernel itself (fused pass).
-        Without a callback the steps alternate between two pairs of arrays owned by this
-        run (the input state is never written; RunResult.final keeps its pair); with one,
-        every step has new arrays and the limits are recomputed (the callback may keep or
-        modify the states it is given).
+        Unless a tracker keeps states (``keeps_state``), the steps alternate between two
+        pairs of arrays owned by this run: the input state is never written, and
+        RunResult.final keeps its pair.
         """
         self._check_shape(state)
-        saves = sorted(float(s) for s in save_at if state.t < s <= t_end)
-        targets = saves + ([t_end] if not saves or saves[-1] < t_end else [])
-        snaps: list[State] = []
-        mass_t, mass, outflow = [state.t], [self.mass(state)], [0.0]
-        bar = progress_bar(state.t, t_end, enabled=progress)
-        t_start, n, cum, n_rejected = time.perf_counter(), 0, 0.0, 0
-        pairs = None if callback is not None else [
+        t0, t_end = float(state.t), float(t_end)
+        if not t_end > t0:
+            raise ValueError(f"t_end = {t_end} must exceed the initial time {t0}")
+        trs = list(trackers)
+        if len(save_at):
+            trs.insert(0, SnapshotTracker(save_at))
+        if progress is not False:
+            trs.append(ProgressTracker(enabled=progress))
+        trs = _ordered(trs, t0, t_end)
+        info = RunInfo(self, t0, t_end, trs, dt_max=float(dt_max), dt_min=float(dt_min))
+        try:
+            for tr in trs:
+                resumed = tr.resume(state, info)
+                if resumed is not None:
+                    self._check_shape(resumed)
+                    state = resumed
+            for tr in trs:
+                tr.start(state, info)
+            _handle_due(trs, state, info)
+            state = self._advance(state, info, trs)
+        except BaseException as err:
+            for tr in trs:
+                tr.abort(state, info, err)
+            raise
+        for tr in trs:
+            tr.finish(state, info)
+        return _result(state, info, trs)
+
+    def _advance(self, state: State, info: RunInfo, trs: list[Tracker]) -> State:
+        """The steps of run(): from state to info.t_end through every pending target."""
+        targets = sorted({t for tr in trs for t in tr.pending() if t > state.t}
+                         | ({info.t_end} if info.t_end > state.t else set()))
+        if not targets:
+            return state
+        stepping = [tr for tr in trs if tr.every_step]
+        pairs = None if any(tr.keeps_state for tr in trs) else [
             (np.empty_like(state.A), np.empty_like(state.h)) for _ in range(2)]
-        rows = None  # per-row rate maxima of `state`, when the last step computed them
+        self.dt_limits(state)
+        rows = self._rates.copy()  # per-row rate maxima of `state` (the loop's own copy)
+        n = 0
         for target in targets:
             while state.t < target:
-                if rows is None:
-                    self.dt_limits(state)
-                    rows = self._rates
-                dt_rd, dt_adv, jr, ja = self._dt_from_rows(state, rows)
+                dt_rd, dt_adv, _, _ = self._dt_from_rows(state, rows)
                 lim_dt = min(dt_rd, dt_adv)
-                if lim_dt < dt_min:
-                    lim = self._limits_from_rows(state, rows)
-                    where = lim.where_rd if lim.binding == "reaction-diffusion" else lim.where_adv
-                    raise RuntimeError(
-                        f"avalanche run stalled at t = {state.t:.6g}: {lim.binding} step "
-                        f"limit {lim.dt:.3g} < dt_min = {dt_min:.3g} at x = {where[0]:.4g}, "
-                        f"y = {where[1]:.4g}")
-                dt = min(lim_dt, dt_max)
+                if lim_dt < info.dt_min:
+                    self._raise_stall(state, rows, info.dt_min)
                 remaining = target - state.t
-                if dt >= remaining * (1 - 1e-12):
-                    dt = remaining
-                t_old = state.t
+                dt = next_dt(min(lim_dt, info.dt_max), remaining)
                 out = pairs[n % 2] if pairs is not None else None
                 state, dt, rejected = self._step_with_retries(state, dt, out)
-                n_rejected += rejected
                 if dt == remaining:
                     state = State(target, state.A, state.h)
+                np.copyto(rows, self._next_rates)  # the fused limits of the new state
                 n += 1
-                cum += self.last_outflow
-                mass_t.append(state.t)
-                mass.append(self.mass(state))
-                outflow.append(cum)
-                bar.update(state.t - t_old)
-                if callback is not None:
-                    callback(state)
-                    rows = None
-                else:
-                    self._rates, self._next_rates = self._next_rates, self._rates
-                    rows = self._rates
-            if target in saves:
-                snaps.append(State(state.t, state.A.copy(), state.h.copy()))
-        bar.close()
-        return RunResult(np.array([s.t for s in snaps]), snaps, n, time.perf_counter() - t_start,
-                         np.array(mass_t), np.array(mass), np.array(outflow), state, n_rejected)
+                info.record_step(dt, lim_dt, rejected, self.last_outflow)
+                if state.t == target:
+                    _handle_due(trs, state, info)
+                for tr in stepping:
+                    tr.step(state, info)
+        return state
+
+    def _raise_stall(self, state: State, rows: np.ndarray, dt_min: float) -> None:
+        lim = self._limits_from_rows(state, rows)
+        where = lim.where_rd if lim.binding == "reaction-diffusion" else lim.where_adv
+        raise RuntimeError(
+            f"avalanche run stalled at t = {state.t:.6g}: {lim.binding} step "
+            f"limit {lim.dt:.3g} < dt_min = {dt_min:.3g} at x = {where[0]:.4g}, "
+            f"y = {where[1]:.4g}")
 
     def _step_with_retries(self, state: State, dt: float,
                            out: tuple[np.ndarray, np.ndarray] | None = None
@@ -355,3 +413,40 @@ class Simulator:
                                        f"down to {dt:.3g}") from err
                 dt *= 0.5
         raise AssertionError("unreachable")
+
+
+def _ordered(trs: list[Tracker], t0: float, t_end: float) -> list[Tracker]:
+    """The trackers sorted by ``order``; refuses duplicate names and times outside
+    [t0, t_end]."""
+    names = [tr.name for tr in trs]
+    if len(set(names)) != len(names):
+        raise ValueError(f"tracker names must be distinct (they key the checkpoint): {names}")
+    for tr in trs:
+        bad = [t for t in tr.times if not t0 <= t <= t_end]
+        if bad:
+            raise ValueError(f"{tr.name} times {bad} must lie in [t0, t_end] = [{t0}, {t_end}]")
+    return sorted(trs, key=lambda tr: tr.order)
+
+
+def _handle_due(trs: list[Tracker], state: State, info: RunInfo) -> None:
+    """Hand ``state`` to every tracker whose next time it is."""
+    for tr in trs:
+        while tr.n_done < len(tr.times) and tr.times[tr.n_done] <= state.t:
+            if tr.times[tr.n_done] < state.t:
+                raise RuntimeError(f"{tr.name}: time {tr.times[tr.n_done]} was passed "
+                                   f"(the run is at t = {state.t})")
+            tr.handle(state, info)
+            tr.n_done += 1
+
+
+def _result(state: State, info: RunInfo, trs: list[Tracker]) -> RunResult:
+    snap = next((tr for tr in trs if isinstance(tr, SnapshotTracker)), None)
+    mass = next((tr for tr in trs if isinstance(tr, MassTracker)), None)
+    if snap is not None:
+        t, A, h = snap.t.copy(), snap.A, snap.h
+    else:
+        t, A = np.empty(0), np.empty((0, *np.shape(state.A)))
+        h = A.copy()
+    return RunResult(t, A, h, state, info.n_steps, info.n_rejected, info.wall_s, info.outflow,
+                     mass.history() if mass is not None else None, info.dt_limit_min,
+                     info.dt_limit_max, info.resumed_from, {tr.name: tr for tr in trs})

@@ -70,8 +70,8 @@ asymptotic (their O(dx^2) part is still comparable); by t = 1 it is order 1. Aft
 formed (t = 3) h drops to 1.3 (if-ssprk2) and 0.8 (first order): at a shock every scheme is at
 most first order in L1. A, smooth across the h shock, keeps ~1.8-1.9 (if-ssprk2).
 
-Timings: each run is timed per segment (time.perf_counter, after a JIT warm-up), the segment to
-each snapshot time cumulative, so a study at time t plots error against the run time to t;
+Timings: each run is timed to each snapshot time (the run's wall time there, after a JIT
+warm-up: SnapshotTracker.wall_s), so a study at time t plots error against the run time to t;
 runs under 0.5 s are timed as the best of 5 (identical results, checked). The study runs the
 kernels in one numba thread (``ConvergenceSetup.threads``; the caller's setting is restored):
 on the shared 2-core machine two threads were 5 times slower in wall and CPU time (the reference
@@ -97,6 +97,7 @@ from numerics.avalanche import (
     SCHEMES,
     AvalancheParams,
     Simulator,
+    SnapshotTracker,
     State,
     TriggerSpec,
     initial_state,
@@ -219,8 +220,8 @@ def max_hx(h: np.ndarray, dx: float) -> float:
 
 def run_trajectory(params: AvalancheParams, scheme: str, times: tuple[float, ...],
                    repeat_below_s: float = 0.0, repeats: int = 1) -> Trajectory:
-    """Run from the trigger state through ``times``, one Simulator.run per segment (the same
-    step sequence as one run that lands on each time), timing each segment (cumulative).
+    """Run from the trigger state through ``times`` (one Simulator.run landing on each),
+    with the run's wall time and step count up to each time (a SnapshotTracker's).
 
     A run whose total time is below ``repeat_below_s`` is repeated (``repeats`` runs in all)
     and each time taken as the minimum over the runs: on a shared machine a short run's wall
@@ -236,20 +237,9 @@ def run_trajectory(params: AvalancheParams, scheme: str, times: tuple[float, ...
 
 
 def _trajectory(params: AvalancheParams, scheme: str, times: tuple[float, ...]) -> Trajectory:
-    sim = Simulator(params, scheme)
-    state = initial_state(params)
-    states, secs, steps = [], [], []
-    total, n = 0.0, 0
-    for t in times:
-        t0 = time.perf_counter()
-        r = sim.run(state, t)
-        total += time.perf_counter() - t0
-        n += r.n_steps
-        state = r.final
-        states.append(state)
-        secs.append(total)
-        steps.append(n)
-    return Trajectory(states, secs, steps)
+    kept = SnapshotTracker(times)
+    r = Simulator(params, scheme).run(initial_state(params), times[-1], trackers=[kept])
+    return Trajectory(r.states(), kept.wall_s.tolist(), kept.n_steps.tolist())
 
 
 def _warm_up(schemes: tuple[str, ...]) -> None:

@@ -27,11 +27,14 @@ or ``.cache/avalanche-runs`` in the project root. Writes are atomic
 (:func:`numerics.support.atomic_savez`); non-finite diagnostics are stored as "inf", "-inf"
 or "nan" (:mod:`numerics.support.jsonio`) and read back as floats.
 
-Checkpoints. A run longer than one diagnostic interval writes ``<name>.ckpt.npz`` (state,
-rows, kept fields) after each interval when at least ``checkpoint_seconds`` of wall time have
-passed; a restarted run resumes there. The step sequence depends only on the state (each
-step is the stable step, shortened to land on the next diagnostic time), so the resumed run
-ends with bitwise the same fields (tests/test_avalanche_runs.py).
+Run. One ``Simulator.run`` to t_end with three trackers: a DiagnosticsTracker (the rows, at
+:meth:`RunSpec.times`: 0, diag_every, ..., t_end and the field times), a SnapshotTracker (the
+kept fields, at field_times) and a CheckpointTracker (``<name>-<key>.ckpt.npz``, the one
+checkpoint format of :mod:`numerics.avalanche.io`: state, rows and kept fields so far), written
+whenever ``checkpoint_seconds`` of wall time have passed since the last one and on Ctrl-C; a
+restarted run resumes there. The step sequence depends only on the state and the pending
+targets (each step is the stable step, shortened to land on the next target time), so the
+resumed run ends with bitwise the same fields (tests/test_avalanche_runs.py).
 """
 
 from __future__ import annotations
@@ -40,7 +43,6 @@ import hashlib
 import json
 import math
 import os
-import time
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -50,15 +52,17 @@ import numpy as np
 from numerics import avalanche as av
 from numerics.avalanche import diagnostics as dg
 from numerics.avalanche import io as aio
-from numerics.support import atomic_savez, dumps, loads, progress_bar
+from numerics.avalanche import trackers as T
+from numerics.support import atomic_savez, dumps, loads
 
 from ..version import code_version
 
 A_TOL = 0.02
 FORMAT = "avalanches-cached-run/1"
 _SOURCES = ("numerics/avalanche/params.py", "numerics/avalanche/simulator.py",
-            "numerics/avalanche/kernels.py",
-            "numerics/avalanche/diagnostics.py", "verification/studies/runs.py")
+            "numerics/avalanche/kernels.py", "numerics/avalanche/trackers.py",
+            "numerics/avalanche/io.py", "numerics/avalanche/diagnostics.py",
+            "verification/studies/runs.py")
 _ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -210,57 +214,31 @@ def run(spec: RunSpec, progress: bool | None = None, refresh: bool = False,
     if progress is None:
         progress = p.nx * p.ny > 100_000
     sim = av.Simulator(p, spec.scheme)
+    state0 = av.initial_state(p)
     ckpt = path.with_suffix(".ckpt.npz")
-    state, rows, kept, stats = _resume(ckpt, spec)
-    if state is None:
-        state = av.initial_state(p)
-        rows, kept = [diagnose(state, p)], _keep(state, spec, [])
-        stats = {"n_steps": 0, "wall_s": 0.0, "n_rejected": 0, "mass0": sim.mass(state),
-                 "outflow": 0.0}
-    bar = progress_bar(state.t, spec.t_end, desc=spec.name, enabled=progress)
-    last = time.monotonic()
-    for target in [t for t in spec.times() if t > state.t]:
-        res = sim.run(state, target)
-        bar.update(target - state.t)
-        state = res.final
-        stats["n_steps"] += res.n_steps
-        stats["wall_s"] += res.wall_time
-        stats["n_rejected"] += res.n_rejected
-        stats["outflow"] += float(res.outflow[-1])
-        rows.append(diagnose(state, p))
-        kept = _keep(state, spec, kept)
-        if time.monotonic() - last >= checkpoint_seconds and target < spec.t_end:
-            _write(ckpt, spec, state, rows, kept, stats, final=False)
-            last = time.monotonic()
-    bar.close()
-    stats["mass"] = sim.mass(state)
-    stats["mass_budget_error"] = abs(stats["mass"] + stats["outflow"] - stats["mass0"]) / \
-        stats["mass0"]
-    _write(path, spec, state, rows, kept, stats, final=True)
+    diag = T.DiagnosticsTracker(lambda s: diagnose(s, p), spec.times(), name="diagnose")
+    kept = T.SnapshotTracker(sorted(set(spec.field_times)), name="fields")
+    res = sim.run(state0, spec.t_end, trackers=[
+        diag, kept, T.ProgressTracker(spec.name, enabled=progress),
+        aio.CheckpointTracker(ckpt, every_seconds=checkpoint_seconds,
+                              identity={"cache_key": spec.key()}, at_end=False)])
+    mass0, mass = sim.mass(state0), sim.mass(res.final)
+    stats = {"n_steps": res.n_steps, "wall_s": res.wall_s, "n_rejected": res.n_rejected,
+             "mass0": mass0, "outflow": res.outflow, "mass": mass,
+             "mass_budget_error": abs(mass + res.outflow - mass0) / mass0}
+    _write(path, spec, res.final, diag.rows, kept, stats)
     ckpt.unlink(missing_ok=True)
     return load(path, spec, from_cache=False)
 
 
-def _keep(state: av.State, spec: RunSpec, kept: list) -> list:
-    if any(abs(state.t - t) < 1e-9 for t in spec.field_times):
-        kept = [*kept, (state.t, state.A.copy(), state.h.copy())]
-    return kept
-
-
-def _write(path: Path, spec: RunSpec, state: av.State, rows: list, kept: list, stats: dict,
-           final: bool) -> None:
+def _write(path: Path, spec: RunSpec, state: av.State, rows: list, kept: T.SnapshotTracker,
+           stats: dict) -> None:
     p = spec.params
     meta = aio.run_metadata(p.as_dict(), code_version(), format=FORMAT, spec=spec.as_dict(),
                             key=spec.key(), simulator_version=simulator_version(), rows=rows,
-                            stats=stats, final=final, t_state=state.t)
-    shape = (len(kept), p.ny, p.nx)
-    arrays = {"t": np.array([k[0] for k in kept], dtype=float),
-              "A": np.array([k[1] for k in kept], dtype=float).reshape(shape),
-              "h": np.array([k[2] for k in kept], dtype=float).reshape(shape),
-              "meta": np.array(dumps(meta))}
-    if not final:
-        arrays.update(state_A=state.A, state_h=state.h, state_t=np.array(state.t))
-    atomic_savez(path, **arrays)
+                            stats=stats, final=True, t_state=state.t)
+    atomic_savez(path, t=kept.t, A=kept.A.reshape(-1, p.ny, p.nx),
+                 h=kept.h.reshape(-1, p.ny, p.nx), meta=np.array(dumps(meta)))
 
 
 def _read(path: Path) -> tuple[dict, dict]:
@@ -278,18 +256,6 @@ def load(path: Path, spec: RunSpec, from_cache: bool = True) -> CachedRun:
         raise ValueError(f"{path} holds run {meta['key']}, not {spec.key()}")
     snaps = aio.Snapshots(arr["t"], arr["A"], arr["h"], meta)
     return CachedRun(spec, meta["rows"], snaps, meta["stats"], from_cache)
-
-
-def _resume(ckpt: Path, spec: RunSpec):
-    if not ckpt.exists():
-        return None, None, None, None
-    meta, arr = _read(ckpt)
-    if meta["key"] != spec.key():
-        ckpt.unlink()
-        return None, None, None, None
-    state = av.State(float(arr["state_t"]), arr["state_A"], arr["state_h"])
-    kept = [(float(t), a, h) for t, a, h in zip(arr["t"], arr["A"], arr["h"], strict=True)]
-    return state, meta["rows"], kept, meta["stats"]
 
 
 def _worker(spec: RunSpec) -> str:

@@ -187,14 +187,14 @@ def run_case(case: Case) -> CaseResult:
     grid = dg.FieldGrid.cell_centred(p.Lx, p.Ly, p.nx, p.ny)
     res = CaseResult(case, n_steps=run.n_steps)
     trig = (0.25 * p.Lx, 0.5 * p.Ly)
-    for st in run.snapshots:
+    snaps = run.states()
+    for st in snaps:
         _snapshot_row(res, st, grid, p.h0, trig)
-    m = run.mass + run.outflow
-    res.mass_drift = float(abs(m[-1] - m[0]) / m[0])
+    m0 = sim.mass(s0)
+    res.mass_drift = float(abs(sim.mass(run.final) + run.outflow - m0) / m0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ev = dg.classify_evidence(run.snapshots, run.times, grid, p.h0,
-                                  trig, a_tol=A_TOL)
+        ev = dg.classify_evidence(snaps, run.t, grid, p.h0, trig, a_tol=A_TOL)
     res.kind, res.reason = str(ev.kind), ev.reason
     return res
 
