@@ -11,12 +11,16 @@ import pytest
 from numerics.avalanche import (
     AvalancheParams,
     BistabilityWarning,
+    CallbackTracker,
+    MassTracker,
     Simulator,
+    SnapshotTracker,
     State,
     TriggerSpec,
     b_of,
     initial_state,
     lambda_of,
+    next_dt,
 )
 
 
@@ -86,20 +90,20 @@ def test_initial_state_trigger():
 def test_mass_conserved_to_roundoff_periodic(scheme):
     p = _small(bc="periodic")
     sim = Simulator(p, scheme=scheme)
-    r = sim.run(initial_state(p), 15.0)
-    assert r.n_steps > 250
-    drift = np.max(np.abs(r.mass - r.mass[0])) / r.mass[0]
+    r = sim.run(initial_state(p), 15.0, trackers=[MassTracker()])
+    assert r.n_steps > 250 and r.mass.t.size == r.n_steps + 1  # the start and every step
+    drift = np.max(np.abs(r.mass.total - r.mass.total[0])) / r.mass.total[0]
     assert drift < 1e-13, drift
-    assert np.all(r.outflow == 0.0)
+    assert np.all(r.mass.outflow == 0.0) and r.outflow == 0.0
     assert r.final.h.max() > p.h0 * 1.05  # the layer did move (the test is not vacuous)
 
 
 def test_mass_budget_inflow_outflow():
     """With open x boundaries mass changes only by the boundary fluxes (to round-off)."""
     p = _small(trigger=TriggerSpec(a0=1.0, width=3.0, x0_frac=0.8))
-    r = Simulator(p).run(initial_state(p), 6.0)
-    assert r.outflow[-1] > 1e-3  # mass did leave downstream
-    budget = np.abs(r.mass + r.outflow - r.mass[0]) / r.mass[0]
+    r = Simulator(p).run(initial_state(p), 6.0, trackers=[MassTracker()])
+    assert r.outflow > 1e-3 and r.outflow == r.mass.outflow[-1]  # mass did leave downstream
+    budget = np.abs(r.mass.budget - r.mass.total[0]) / r.mass.total[0]
     assert budget.max() < 1e-13, budget.max()
 
 
@@ -107,7 +111,9 @@ def test_positivity_during_run():
     p = _small()
     sim = Simulator(p)
     mins = []
-    sim.run(initial_state(p), 8.0, callback=lambda s: mins.append((s.A.min(), s.h.min())))
+    track = CallbackTracker(lambda s, info: mins.append((s.A.min(), s.h.min())),
+                            keeps_state=False)  # the alternating pairs' states
+    sim.run(initial_state(p), 8.0, trackers=[track])
     a_min, h_min = np.min(mins, axis=0)
     assert a_min >= 0.0 and h_min > 0.0
 
@@ -241,9 +247,61 @@ def test_blow_up_caught_by_cap():
 def test_run_lands_on_save_times():
     p = _small()
     r = Simulator(p).run(initial_state(p), 1.0, save_at=(0.25, 0.5, 1.0))
-    assert list(r.times) == [0.25, 0.5, 1.0]
-    assert r.final.t == 1.0 and len(r.snapshots) == 3
-    assert r.A.shape == (3, p.ny, p.nx)
+    assert list(r.t) == [0.25, 0.5, 1.0] and [s.t for s in r.states()] == [0.25, 0.5, 1.0]
+    assert r.final.t == 1.0 and r.A.shape == r.h.shape == (3, p.ny, p.nx)
+    assert np.array_equal(r.A[-1], r.final.A) and r.A[-1] is not r.final.A
+
+
+def test_next_dt_lands_on_targets_and_never_exceeds_the_allowed_step():
+    assert next_dt(0.1, 1.0) == 0.1
+    assert next_dt(0.1, 0.05) == 0.05
+    assert next_dt(0.1, 0.15) == 0.1
+    r = 1.0 - (0.9 + 1e-14)
+    assert next_dt(r * (1 - 1e-13), r) == r  # within a relative 1e-12: land
+    assert next_dt(r * (1 - 1e-11), r) == r * (1 - 1e-11)
+
+
+def test_tracker_times_shape_the_steps_and_land_exactly():
+    """Targets are the union of every tracker's times and t_end; a time equal to the start
+    is handled at the start; bad times are refused."""
+    p = _small()
+    seen = []
+    track = CallbackTracker(lambda s, info: seen.append((s.t, info.n_steps)),
+                            times=(0.0, 0.3, 0.7), keeps_state=False)
+    steps, plain_steps = [], []
+    every = CallbackTracker(lambda s, info: steps.append(s.t), keeps_state=False, name="every")
+    r = Simulator(p).run(initial_state(p), 1.0, save_at=(0.5, 1.0), trackers=[track, every])
+    assert [t for t, _ in seen] == [0.0, 0.3, 0.7] and seen[0][1] == 0
+    assert list(r.t) == [0.5, 1.0] and {0.3, 0.5, 0.7, 1.0} <= set(steps)
+    Simulator(p).run(initial_state(p), 1.0, save_at=(0.5, 1.0), trackers=[
+        CallbackTracker(lambda s, info: plain_steps.append(s.t), keeps_state=False)])
+    assert {0.5, 1.0} <= set(plain_steps) and not {0.3, 0.7} & set(plain_steps)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        Simulator(p).run(initial_state(p), 1.0, save_at=(0.5, 0.25))
+    with pytest.raises(ValueError, match="must lie in"):
+        Simulator(p).run(initial_state(p), 1.0, save_at=(0.5, 2.0))
+    with pytest.raises(ValueError, match="must exceed"):
+        Simulator(p).run(initial_state(p), 0.0)
+    with pytest.raises(ValueError, match="distinct"):
+        Simulator(p).run(initial_state(p), 1.0, save_at=(0.5,),
+                         trackers=[SnapshotTracker((0.2,))])
+
+
+def test_stalled_run_names_the_binding_limit_and_place():
+    """A step limit below dt_min stops the run with the time, the limit and where it binds:
+    here the advection CFL at the cell of the largest 3 alpha h^2 A."""
+    p = _small(bc="periodic")
+    s = initial_state(p)
+    h = s.h.copy()
+    h[12, 13] = 40.0  # in the trigger (A ~ 1): speed 3 alpha h^2 A ~ 700, dt_adv ~ 3.5e-4
+    lim = Simulator(p).dt_limits(State(0.0, s.A, h))
+    assert lim.binding == "advection" and lim.where_adv == (p.x()[13], p.y()[12])
+    with pytest.raises(RuntimeError, match=rf"stalled at t = 0: advection step limit .* < "
+                                           rf"dt_min = .* at x = {p.x()[13]:.4g}, "
+                                           rf"y = {p.y()[12]:.4g}"):
+        Simulator(p).run(State(0.0, s.A, h), 1.0, dt_min=2 * lim.dt)
+    r = Simulator(p).run(State(0.0, s.A, h), 0.01, dt_min=0.5 * lim.dt)  # above: it runs
+    assert r.final.t == 0.01 and r.dt_limit_min >= 0.5 * lim.dt
 
 
 # ------------------------------------------------------------------ subnormals, errors
@@ -425,19 +483,20 @@ def test_dt_limits_match_numpy_reference(bc, scheme):
 
 @pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
 def test_run_buffers_and_callback_path_agree(scheme):
-    """run() without a callback (two alternating array pairs, fused step limits) gives
-    bitwise the results of run() with one (new arrays each step, limits recomputed); the
-    input state is never written, and a later run does not overwrite an earlier result."""
+    """run() without a tracker that keeps states (two alternating array pairs) gives bitwise
+    the results of run() with one (new arrays each step); the input state is never written,
+    and a later run does not overwrite an earlier result."""
     p = _small()
     s0 = initial_state(p)
     a0, h0 = s0.A.copy(), s0.h.copy()
     sim = Simulator(p, scheme)
     kept = []
-    r1 = sim.run(s0, 2.0, save_at=(1.0,))
-    r2 = Simulator(p, scheme).run(s0, 2.0, save_at=(1.0,), callback=kept.append)
+    r1 = sim.run(s0, 2.0, save_at=(1.0,), trackers=[MassTracker()])
+    r2 = Simulator(p, scheme).run(s0, 2.0, save_at=(1.0,), trackers=[
+        MassTracker(), CallbackTracker(lambda s, info: kept.append(s))])
     assert r1.n_steps == r2.n_steps > 20
     assert np.array_equal(r1.final.A, r2.final.A) and np.array_equal(r1.final.h, r2.final.h)
-    assert np.array_equal(r1.mass, r2.mass) and np.array_equal(r1.outflow, r2.outflow)
+    assert np.array_equal(r1.mass.budget, r2.mass.budget) and r1.outflow == r2.outflow
     assert np.array_equal(r1.A, r2.A)
     assert np.array_equal(s0.A, a0) and np.array_equal(s0.h, h0)
     assert kept[-1] is r2.final or np.array_equal(kept[-1].A, r2.final.A)

@@ -1,93 +1,70 @@
-"""Snapshot files, checkpoint/resume (bitwise), and ``avalanches simulate`` (numerics/avalanche_io,
-verification/simulate). Runs on a stand-in simulator with the core's interface so that these
-tests hold the I/O layer to account independently of ``numerics.avalanche``; one test uses the
-real core when it is importable."""
+"""Snapshot files, checkpoints of the one time loop (numerics.avalanche.io.CheckpointTracker
+in Simulator.run: resume bitwise, refusal of another run's checkpoint, Ctrl-C, SIGKILL, atomic
+writes) and ``avalanches simulate`` (avalanches/simulate.py), on the real core at small grids."""
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 import subprocess
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from numerics.avalanche import (
+    AvalancheParams,
+    CallbackTracker,
+    DiagnosticsTracker,
+    MassTracker,
+    Simulator,
+    State,
+    initial_state,
+)
 from numerics.avalanche import io as aio
 from numerics.support import umask
 
-# --------------------------------------------------------------------------- stand-in core
+ROOT = Path(__file__).resolve().parents[1]
 
 
-@dataclass(frozen=True)
-class FakeParams:
-    alpha: float = 0.15
-    beta: float = 0.25
-    delta0: float = 1.2
-    h0: float = 4.0
-    Lx: float = 16.0
-    Ly: float = 8.0
-    nx: int = 32
-    ny: int = 16
-    trigger: tuple = (1.0, 2.0)
-
-
-@dataclass(frozen=True)
-class FakeState:
-    t: float
-    A: np.ndarray
-    h: np.ndarray
-
-
-def fake_initial_state(p: FakeParams) -> FakeState:
-    x = (np.arange(p.nx) + 0.5) * p.Lx / p.nx
-    y = (np.arange(p.ny) + 0.5) * p.Ly / p.ny
-    X, Y = np.meshgrid(x, y)
-    A = p.trigger[0] * np.exp(-((X - p.Lx / 4) ** 2 + (Y - p.Ly / 2) ** 2) / p.trigger[1] ** 2)
-    return FakeState(0.0, A, np.full((p.ny, p.nx), p.h0))
-
-
-class FakeSimulator:
-    """Explicit Euler for A_t = lap A + A(1-A) - 0.1 A, h_t = -alpha d_x(h^3 A) (upwind,
-    periodic, conservative). Its stable step depends on the state, so the step sequence varies
-    during a run, as in the real core."""
-
-    def __init__(self, params: FakeParams):
-        self.params = params
-        self.dx = params.Lx / params.nx
-        self.dy = params.Ly / params.ny
-
-    def stable_dt(self, s: FakeState) -> float:
-        speed = 3 * self.params.alpha * float(np.max(s.h**2 * s.A)) + 1e-12
-        return min(0.2 * min(self.dx, self.dy) ** 2, 0.4 * self.dx / speed)
-
-    def step(self, s: FakeState, dt: float) -> FakeState:
-        A, h = s.A, s.h
-        lap = ((np.roll(A, 1, 1) - 2 * A + np.roll(A, -1, 1)) / self.dx**2
-               + (np.roll(A, 1, 0) - 2 * A + np.roll(A, -1, 0)) / self.dy**2)
-        J = self.params.alpha * h**3 * A  # flux through the right face (upwind, speed >= 0)
-        h_new = h - dt * (J - np.roll(J, 1, 1)) / self.dx
-        A_new = np.maximum(A + dt * (lap + A * (1 - A) - 0.1 * A), 0.0)
-        return FakeState(s.t + dt, A_new, h_new)
+def _params(**kw) -> AvalancheParams:
+    base = dict(Lx=16.0, Ly=8.0, nx=32, ny=16, check_band=False)
+    return AvalancheParams.point_A(**{**base, **kw})
 
 
 class Abort(Exception):
     pass
 
 
-def _params(**kw) -> FakeParams:
-    return FakeParams(**kw)
+def _diag(state) -> dict:
+    return {"t": state.t, "A_max": float(state.A.max()), "h_sum": float(state.h.sum())}
 
 
-def _run(tmp_path, ckpt=None, callback=None, every_steps=7, t_end=2.0, save_at=(0.5, 1.0, 2.0)):
+def _run(ckpt=None, callback=None, every_steps=7, t_end=2.0, save_at=(0.5, 1.0, 2.0),
+         keeps_state=False, scheme="if-ssprk2", **kw):
+    """Point A on 32 x 16 cells with snapshots, diagnostics, mass and (given ckpt) checkpoints;
+    ``callback(state, info)`` after every step."""
     p = _params()
-    sim = FakeSimulator(p)
-    return aio.run_with_checkpoints(sim, fake_initial_state(p), t_end, save_at, ckpt,
-                                    every_steps=every_steps, callback=callback,
-                                    meta={"code_version": "test"})
+    diag_times = [t for t in (0.0, 0.25, 1.0, 1.5) if t <= t_end]
+    trackers = [DiagnosticsTracker(_diag, diag_times), MassTracker()]
+    if ckpt is not None:
+        trackers.append(aio.CheckpointTracker(ckpt, every_steps=every_steps,
+                                              meta={"code_version": "test"}, **kw))
+    if callback is not None:
+        trackers.append(CallbackTracker(callback, keeps_state=keeps_state))
+    return Simulator(p, scheme).run(initial_state(p), t_end, save_at, trackers=trackers)
+
+
+def _same(a, b) -> None:
+    """Two runs bitwise equal: final state, kept fields, counters and every tracker's data."""
+    assert a.final.t == b.final.t and a.n_steps == b.n_steps and a.outflow == b.outflow
+    assert np.array_equal(a.final.A, b.final.A) and np.array_equal(a.final.h, b.final.h)
+    assert np.array_equal(a.t, b.t) and np.array_equal(a.A, b.A) and np.array_equal(a.h, b.h)
+    for k in ("t", "total", "outflow"):
+        assert np.array_equal(getattr(a.mass, k), getattr(b.mass, k)), k
+    assert a.trackers["diagnostics"].rows == b.trackers["diagnostics"].rows
+    assert np.array_equal(a.trackers["snapshots"].n_steps, b.trackers["snapshots"].n_steps)
 
 
 # --------------------------------------------------------------------------- snapshot files
@@ -100,14 +77,16 @@ def _snaps(n=3, ny=4, nx=5, meta=None) -> aio.Snapshots:
 
 
 def test_snapshot_round_trip_bitwise_with_metadata(tmp_path):
-    s = _snaps(meta=aio.run_metadata(_params(nx=5, ny=4), "1.2.3+gabc", stats={"steps": 9}))
+    p = _params(nx=10, ny=4)
+    s = _snaps(nx=10, meta=aio.run_metadata(p, "1.2.3+gabc", stats={"steps": 9}))
     path = aio.save_snapshots(tmp_path / "run.npz", s)
     back = aio.load_snapshots(path)
     for k in ("t", "A", "h"):
         assert np.array_equal(getattr(back, k), getattr(s, k))
     assert back.meta["code_version"] == "1.2.3+gabc"
-    assert back.meta["params"]["alpha"] == 0.15 and back.meta["params"]["trigger"] == [1.0, 2.0]
-    assert back.meta["grid"]["dx"] == 16.0 / 5 and back.meta["stats"]["steps"] == 9
+    assert back.meta["params"]["alpha"] == 0.15
+    assert back.meta["params"]["trigger"]["width"] == p.trigger.width
+    assert back.meta["grid"]["dx"] == 16.0 / 10 and back.meta["stats"]["steps"] == 9
     # no pickle anywhere: the file loads with allow_pickle=False and meta is plain JSON text
     with np.load(path, allow_pickle=False) as z:
         assert sorted(z.files) == ["A", "h", "meta", "t"]
@@ -160,202 +139,242 @@ def test_atomic_write_keeps_old_file_when_writing_fails(tmp_path, monkeypatch):
     assert [q.name for q in tmp_path.iterdir()] == ["run.npz"]  # temp file removed
 
 
-# --------------------------------------------------------------------------- stepping
-
-
-def test_next_dt_lands_on_targets_and_never_exceeds_stable_step():
-    assert aio.next_dt(0.1, 0.0, 1.0) == 0.1
-    assert aio.next_dt(0.1, 0.95, 1.0) == pytest.approx(0.05)
-    assert aio.next_dt(0.1, 0.85, 1.0) == 0.1
-    assert aio.next_dt(0.1, 0.9 + 1e-14, 1.0) == 1.0 - (0.9 + 1e-14)  # within 1e-12: land
-    for bad in (0.0, -1.0, float("nan"), float("inf")):
-        with pytest.raises(FloatingPointError, match="t = 0.3"):
-            aio.next_dt(bad, 0.3, 1.0)
-
-
-def test_run_saves_exactly_at_requested_times(tmp_path):
-    r = _run(tmp_path, t_end=2.0, save_at=(0.0, 0.5, 1.0, 2.0))
-    assert r.snapshots.t.tolist() == [0.0, 0.5, 1.0, 2.0]
-    assert r.state.t == 2.0 and r.stats["steps"] > 20
-    assert r.stats["dt_max"] <= 0.2 * 0.5**2 + 1e-15
-    assert np.array_equal(r.snapshots.A[-1], r.state.A)
-    # the stand-in's h update is conservative: mass to round-off (a test that the loop does
-    # not drop or repeat steps would not see this, but a mis-stamped field would)
-    h = r.snapshots.h
-    assert abs(h[-1].sum() - h[0].sum()) <= 1e-12 * h[0].sum()
-
-
-def test_bad_times_are_refused(tmp_path):
-    with pytest.raises(ValueError, match="increasing"):
-        _run(tmp_path, save_at=(1.0, 0.5))
-    with pytest.raises(ValueError, match="lie in"):
-        _run(tmp_path, save_at=(0.5, 3.0))
-    with pytest.raises(ValueError, match="exceed"):
-        _run(tmp_path, t_end=0.0, save_at=())
-
-
 # --------------------------------------------------------------------------- checkpoints
 
 
-@pytest.mark.parametrize("kill_after", [3, 23, 40])
-def test_killed_and_resumed_run_equals_uninterrupted_bitwise(tmp_path, kill_after):
-    ref = _run(tmp_path, ckpt=None)
+@pytest.fixture(scope="module")
+def ref():
+    r = _run()
+    assert r.n_steps > 40 and r.t.tolist() == [0.5, 1.0, 2.0]
+    assert len(r.trackers["diagnostics"].rows) == 4 and r.mass.t.size == r.n_steps + 1
+    return r
+
+
+@pytest.mark.parametrize("kill_after,keeps_state", [(3, False), (23, False), (38, True)])
+def test_killed_and_resumed_run_equals_uninterrupted_bitwise(tmp_path, ref, kill_after,
+                                                             keeps_state):
     ckpt = tmp_path / "run.ckpt.npz"
 
-    def killer(state, step):
-        if step == kill_after:
+    def killer(state, info):
+        if info.n_steps == kill_after:
             raise Abort
 
-    with pytest.raises(Abort):
-        _run(tmp_path, ckpt=ckpt, callback=killer)
+    with pytest.raises(Abort):  # not a Ctrl-C: no checkpoint of its own
+        _run(ckpt, callback=killer, keeps_state=keeps_state)
     assert ckpt.exists() == (kill_after >= 7)  # first checkpoint after 7 steps
     steps_seen = []
-    res = _run(tmp_path, ckpt=ckpt, callback=lambda s, k: steps_seen.append(k))
+    res = _run(ckpt, callback=lambda s, info: steps_seen.append(info.n_steps),
+               keeps_state=keeps_state)
     if kill_after >= 7:
         # it resumed from the last checkpoint, not from t = 0, and replayed the lost steps
         assert res.resumed_from is not None and res.resumed_from > 0
         assert steps_seen[0] == 7 * (kill_after // 7) + 1
-    assert res.stats["steps"] == ref.stats["steps"]
-    assert res.state.t == ref.state.t
-    assert np.array_equal(res.state.A, ref.state.A) and np.array_equal(res.state.h, ref.state.h)
-    assert np.array_equal(res.snapshots.t, ref.snapshots.t)
-    assert np.array_equal(res.snapshots.A, ref.snapshots.A)
-    assert np.array_equal(res.snapshots.h, ref.snapshots.h)
+    _same(res, ref)
     # a second restart with the completed checkpoint does no steps and returns the same
-    again = _run(tmp_path, ckpt=ckpt, callback=lambda s, k: pytest.fail("stepped again"))
-    assert np.array_equal(again.state.A, ref.state.A)
-    assert np.array_equal(again.snapshots.h, ref.snapshots.h)
+    again = _run(ckpt, callback=lambda s, info: pytest.fail("stepped again"))
+    _same(again, ref)
+    assert again.resumed_from == 2.0
 
 
 def test_resume_refuses_a_checkpoint_of_another_run(tmp_path):
     ckpt = tmp_path / "c.npz"
-    _run(tmp_path, ckpt=ckpt, t_end=1.0, save_at=(0.5,))
+    _run(ckpt, t_end=1.0, save_at=(0.5,))
+    for other in (dict(t_end=2.0, save_at=(0.5,)), dict(t_end=1.0, save_at=(0.25,)),
+                  dict(t_end=1.0, save_at=(0.5,), scheme="euler"),
+                  dict(t_end=1.0, save_at=(0.5,), identity={"key": "other"})):
+        with pytest.raises(aio.CheckpointMismatch, match="different run"):
+            _run(ckpt, **other)
+    p = _params()
+    s0 = initial_state(p)
+    other_start = State(0.0, 0.5 * s0.A, s0.h)  # same parameters, other initial fields
     with pytest.raises(aio.CheckpointMismatch, match="different run"):
-        _run(tmp_path, ckpt=ckpt, t_end=2.0, save_at=(0.5,))
+        Simulator(p).run(other_start, 1.0, (0.5,), trackers=[
+            DiagnosticsTracker(_diag, (0.0, 0.25)), MassTracker(), aio.CheckpointTracker(ckpt)])
+    assert _run(ckpt, t_end=1.0, save_at=(0.5,)).resumed_from == 1.0  # the file is intact
 
 
-def test_checkpoint_on_ctrl_c(tmp_path):
+def test_checkpoint_on_ctrl_c(tmp_path, ref):
     ckpt = tmp_path / "c.npz"
 
-    def interrupt(state, step):
-        if step == 5:
+    def interrupt(state, info):
+        if info.n_steps == 5:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        _run(tmp_path, ckpt=ckpt, callback=interrupt, every_steps=None)
-    meta, _ = aio._read_npz(ckpt, aio.CHECKPOINT_FORMAT)
-    assert meta["stats"]["steps"] == 5 and not meta["complete"]
-    ref = _run(tmp_path)
-    res = _run(tmp_path, ckpt=ckpt, every_steps=None)
-    assert np.array_equal(res.state.A, ref.state.A) and np.array_equal(res.state.h, ref.state.h)
+        _run(ckpt, callback=interrupt, every_steps=None)
+    meta, arrays = aio.read_checkpoint(ckpt)
+    assert meta["info"]["n_steps"] == 5 and not meta["complete"]
+    assert meta["checkpoints_written"] == 1 and meta["code_version"] == "test"
+    t = float.fromhex(meta["t_hex"])
+    assert t == arrays["mass.t"][-1] and arrays["mass.t"].size == 6  # the start + 5 steps
+    rows = meta["trackers"]["diagnostics"]["rows"]
+    assert [r["t"] for r in rows] == [x for x in (0.0, 0.25, 1.0, 1.5) if x <= t]
+    _same(_run(ckpt, every_steps=None), ref)
+
+
+def test_ctrl_c_inside_a_tracker_at_a_target_resumes_there(tmp_path, ref):
+    """Ctrl-C while the diagnostics of t = 1 run: the checkpoint holds the state at t = 1
+    without its row; the resumed run computes the row first, then steps on."""
+    ckpt = tmp_path / "c.npz"
+    p = _params()
+    calls = []
+
+    def dying(state):
+        calls.append(state.t)
+        if state.t == 1.0 and len(calls) == 3:
+            raise KeyboardInterrupt
+        return _diag(state)
+
+    def trackers(fn):
+        return [DiagnosticsTracker(fn, (0.0, 0.25, 1.0, 1.5)), MassTracker(),
+                aio.CheckpointTracker(ckpt, every_steps=7)]
+
+    with pytest.raises(KeyboardInterrupt):
+        Simulator(p).run(initial_state(p), 2.0, (0.5, 1.0, 2.0), trackers=trackers(dying))
+    assert aio.read_checkpoint(ckpt)[0]["t_hex"] == (1.0).hex()
+    res = Simulator(p).run(initial_state(p), 2.0, (0.5, 1.0, 2.0), trackers=trackers(dying))
+    assert res.resumed_from == 1.0 and calls[-3:] == [1.0, 1.0, 1.5]
+    _same(res, ref)
+
+
+def test_a_failed_checkpoint_write_leaves_the_last_one(tmp_path, ref, monkeypatch):
+    """Atomic writes: a checkpoint write that dies half-way (disk full) leaves the previous
+    checkpoint intact and no temporary file; the run resumes from it bitwise."""
+    ckpt = tmp_path / "c.npz"
+    real, calls = np.savez, {"n": 0}
+
+    def flaky(f, **arrays):
+        calls["n"] += 1
+        if calls["n"] == 3:
+            f.write(b"partial garbage")
+            raise OSError("disk full")
+        return real(f, **arrays)
+
+    monkeypatch.setattr(np, "savez", flaky)
+    with pytest.raises(OSError, match="disk full"):
+        _run(ckpt)
+    monkeypatch.setattr(np, "savez", real)
+    assert [q.name for q in tmp_path.iterdir()] == ["c.npz"]
+    assert aio.read_checkpoint(ckpt)[0]["info"]["n_steps"] == 14
+    with np.load(ckpt, allow_pickle=False) as z:  # no pickle: plain arrays and JSON text
+        json.loads(str(z["meta"][()]))
+    res = _run(ckpt)
+    assert res.resumed_from is not None
+    _same(res, ref)
 
 
 _KILL_SCRIPT = """
-import os, sys, signal
-sys.path.insert(0, {root!r}); sys.path.insert(0, {here!r})
-import test_avalanche_io as T
+import os, signal
+from numerics.avalanche import CallbackTracker, Simulator, initial_state
 from numerics.avalanche import io as aio
-p = T.FakeParams(); sim = T.FakeSimulator(p)
-def cb(state, step):
-    if step == {kill} and {kill_it}:
+import test_avalanche_io as T
+def cb(state, info):
+    if info.n_steps == {kill} and {kill_it}:
         os.kill(os.getpid(), signal.SIGKILL)
-r = aio.run_with_checkpoints(sim, T.fake_initial_state(p), 2.0, (0.5, 1.0, 2.0), {ckpt!r},
-                             every_steps=7, callback=cb)
-aio.save_snapshots({out!r}, r.snapshots)
+p = T._params()
+r = Simulator(p).run(initial_state(p), 2.0, (0.5, 1.0, 2.0), trackers=[
+    aio.CheckpointTracker({ckpt!r}, every_steps=7), CallbackTracker(cb, keeps_state=False)])
+aio.save_snapshots({out!r}, aio.Snapshots(r.t, r.A, r.h))
 """
 
 
 def test_sigkilled_process_resumes_bitwise(tmp_path):
     """The real thing: a process killed with SIGKILL (no cleanup) is restarted."""
-    root = str(Path(aio.__file__).resolve().parent.parent)
-    here = str(Path(__file__).resolve().parent)
     ckpt, out = str(tmp_path / "c.npz"), str(tmp_path / "out.npz")
 
     def script(kill_it: bool) -> list[str]:
-        code = _KILL_SCRIPT.format(root=root, here=here, kill=30, kill_it=kill_it,
-                                   ckpt=ckpt, out=out)
-        return [sys.executable, "-c", code]
+        return [sys.executable, "-c", _KILL_SCRIPT.format(kill=30, kill_it=kill_it,
+                                                          ckpt=ckpt, out=out)]
 
-    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
-    first = subprocess.run(script(True), env=env, capture_output=True, timeout=60)
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1",
+               PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "tests")]))
+    first = subprocess.run(script(True), env=env, capture_output=True, timeout=120)
     assert first.returncode == -9 and Path(ckpt).exists() and not Path(out).exists()
-    second = subprocess.run(script(False), env=env, capture_output=True, timeout=60)
+    assert aio.read_checkpoint(ckpt)[0]["info"]["n_steps"] == 28
+    second = subprocess.run(script(False), env=env, capture_output=True, timeout=120)
     assert second.returncode == 0, second.stderr.decode()
-    ref = _run(tmp_path)
     got = aio.load_snapshots(out)
-    assert np.array_equal(got.A, ref.snapshots.A) and np.array_equal(got.h, ref.snapshots.h)
+    p = _params()  # the same targets as the script's run (no diagnostics times)
+    plain = Simulator(p).run(initial_state(p), 2.0, (0.5, 1.0, 2.0))
+    assert np.array_equal(got.A, plain.A) and np.array_equal(got.h, plain.h)
 
 
-def test_progress_bar_is_off_when_not_a_tty(tmp_path, capsys):
-    _run(tmp_path, t_end=0.5, save_at=())
-    r = aio.run_with_checkpoints(FakeSimulator(_params()), fake_initial_state(_params()), 0.5,
-                                 (), progress=True)
-    assert r.state.t == 0.5
+def test_wall_clock_checkpoint_cadence(tmp_path):
+    ckpt = tmp_path / "c.npz"
+    r = _run(ckpt, every_steps=None, every_seconds=0.0, t_end=0.5, save_at=(0.5,))
+    written = r.trackers["checkpoint"].written
+    assert written == r.n_steps + 1  # every step, then the final one
+    meta, _ = aio.read_checkpoint(ckpt)
+    assert meta["complete"] and meta["checkpoints_written"] == written
+
+
+def test_progress_bar_is_off_when_not_a_tty(capsys):
+    p = _params()
+    r = Simulator(p).run(initial_state(p), 0.5, progress=None)
+    assert r.final.t == 0.5
     assert capsys.readouterr().err == ""
 
 
-def test_dataclass_state_is_restamped_not_mutated(tmp_path):
-    s0 = fake_initial_state(_params())
-    A0 = s0.A.copy()
-    aio.run_with_checkpoints(FakeSimulator(_params()), s0, 0.3, (0.3,))
-    assert s0.t == 0.0 and np.array_equal(s0.A, A0)
-    assert dataclasses.replace(s0, t=1.0).t == 1.0
+def test_input_state_is_not_mutated():
+    p = _params()
+    s0 = initial_state(p)
+    A0, h0 = s0.A.copy(), s0.h.copy()
+    r = Simulator(p).run(s0, 0.3, (0.3,))
+    assert s0.t == 0.0 and np.array_equal(s0.A, A0) and np.array_equal(s0.h, h0)
+    assert r.final.A is not s0.A and r.final.t == 0.3
 
 
 # --------------------------------------------------------------------------- avalanches simulate
 
 
 @pytest.fixture
-def fake_core(monkeypatch):
-    """``avalanches.simulate`` wired to the stand-in core (no numba compile in these tests)."""
-    import types
-
+def simulate():
     from avalanches import simulate
 
-    core = types.SimpleNamespace(AvalancheParams=FakeParams, initial_state=fake_initial_state,
-                                 Simulator=FakeSimulator)
-    monkeypatch.setattr(simulate, "_core", lambda: core)
     return simulate
 
 
 SMALL = ["--nx", "32", "--ny", "16", "--Lx", "8", "--Ly", "4", "--no-progress"]
 
 
-def test_simulate_custom_writes_self_describing_file(fake_core, tmp_path, capsys):
+def test_simulate_custom_writes_self_describing_file(simulate, tmp_path, capsys):
     out = tmp_path / "r.npz"
-    rc = fake_core.main(["custom", "--alpha", "0.15", "--beta", "0.25", "--delta0", "1.2",
-                         "--h0", "3", *SMALL, "--t-end", "1", "--save-at", "0.5", "1",
-                         "--out", str(out)])
+    rc = simulate.main(["custom", "--alpha", "0.15", "--beta", "0.25", "--delta0", "1.2",
+                        "--h0", "3", *SMALL, "--t-end", "1", "--save-at", "0.5", "1",
+                        "--out", str(out)])
     assert rc == 0, capsys.readouterr().err
     summary = json.loads(capsys.readouterr().out)
     s = aio.load_snapshots(out)
     assert s.t.tolist() == [0.5, 1.0] and s.A.shape == (2, 16, 32)
     assert s.meta["params"]["h0"] == 3.0 and s.meta["grid"]["dx"] == 0.25
-    assert s.meta["code_version"] and s.meta["stats"]["steps"] == summary["steps"] > 0
-    assert abs(s.meta["stats"]["mass_h_rel_change"]) < 1e-13
+    assert s.meta["code_version"] and s.meta["stats"]["n_steps"] == summary["n_steps"] > 0
+    assert abs(s.meta["stats"]["mass_h_balance_rel"]) < 1e-13
+    assert s.meta["stats"]["outflow_hex"] == float(s.meta["stats"]["outflow"]).hex()
 
 
-def test_simulate_preset_with_checkpoint_resumes_bitwise(fake_core, tmp_path, monkeypatch):
+def test_simulate_preset_with_checkpoint_resumes_bitwise(simulate, tmp_path, monkeypatch):
     ref, out, ckpt = tmp_path / "ref.npz", tmp_path / "o.npz", tmp_path / "c.npz"
     base = ["B", *SMALL, "--t-end", "1.5", "--save-at", "0.5", "1.5"]
-    assert fake_core.main([*base, "--out", str(ref)]) == 0
+    assert simulate.main([*base, "--out", str(ref)]) == 0
     calls = {"n": 0}
-    real_step = FakeSimulator.step
+    real_step = Simulator._step_into
 
-    def dying_step(self, s, dt):
+    def dying_step(self, s, dt, a_out, h_out):
         calls["n"] += 1
         if calls["n"] == 20:
             raise FloatingPointError(f"stand-in divergence at t = {s.t:g}")
-        return real_step(self, s, dt)
+        return real_step(self, s, dt, a_out, h_out)
 
-    monkeypatch.setattr(FakeSimulator, "step", dying_step)
+    monkeypatch.setattr(Simulator, "_step_into", dying_step)
     args = [*base, "--out", str(out), "--checkpoint", str(ckpt), "--checkpoint-every-steps", "6"]
-    assert fake_core.main(args) == 3 and ckpt.exists() and not out.exists()
-    assert fake_core.main(args) == 0 and not ckpt.exists()
+    assert simulate.main(args) == 3 and ckpt.exists() and not out.exists()
+    assert aio.read_checkpoint(ckpt)[0]["info"]["n_steps"] == 18
+    assert simulate.main(args) == 0 and not ckpt.exists()
     a, b = aio.load_snapshots(ref), aio.load_snapshots(out)
     assert np.array_equal(a.A, b.A) and np.array_equal(a.h, b.h)
-    assert b.meta["stats"]["resumed_from"] > 0 and b.meta["stats"]["steps"] == a.meta["stats"][
-        "steps"]
+    assert b.meta["stats"]["resumed_from"] > 0
+    for k in ("n_steps", "outflow_hex", "mass_h_final"):
+        assert b.meta["stats"][k] == a.meta["stats"][k], k
 
 
 @pytest.mark.parametrize("extra,match", [
@@ -367,21 +386,21 @@ def test_simulate_preset_with_checkpoint_resumes_bitwise(fake_core, tmp_path, mo
     (["--nx", "8", "--Lx", "400"], "cannot resolve"),
     (["--save-at", "5", "--t-end", "2"], "save times"),
 ])
-def test_simulate_bad_parameters_exit_2_with_reason(fake_core, capsys, extra, match):
-    assert fake_core.main(["A", *SMALL, "--t-end", "1", *extra]) == 2
+def test_simulate_bad_parameters_exit_2_with_reason(simulate, capsys, extra, match):
+    assert simulate.main(["A", *SMALL, "--t-end", "1", *extra]) == 2
     import re
 
     assert re.search(match, capsys.readouterr().err)
 
 
-def test_simulate_custom_requires_parameters_and_warns(fake_core, tmp_path, capsys):
-    assert fake_core.main(["custom", "--alpha", "0.1", *SMALL, "--t-end", "1"]) == 2
+def test_simulate_custom_requires_parameters_and_warns(simulate, tmp_path, capsys):
+    assert simulate.main(["custom", "--alpha", "0.1", *SMALL, "--t-end", "1"]) == 2
     assert "--beta is required" in capsys.readouterr().err
     # outside the bistable range without --expect: a warning, recorded in the file
     out = tmp_path / "w.npz"
-    rc = fake_core.main(["custom", "--alpha", "0.1", "--beta", "0.25", "--delta0", "1.2",
-                         "--h0", "2", "--nx", "8", "--ny", "8", "--Lx", "8", "--Ly", "8",
-                         "--no-progress", "--t-end", "0.2", "--out", str(out)])
+    rc = simulate.main(["custom", "--alpha", "0.1", "--beta", "0.25", "--delta0", "1.2",
+                        "--h0", "2", "--nx", "8", "--ny", "8", "--Lx", "8", "--Ly", "8",
+                        "--no-progress", "--t-end", "0.2", "--out", str(out)])
     err = capsys.readouterr().err
     assert rc == 0 and "h_s" in err and "only" in err  # bistability + resolution warnings
     assert len(aio.load_snapshots(out).meta["warnings"]) == 2
@@ -402,50 +421,19 @@ def test_front_length_and_presets_resolved_at_paper_grid():
     assert S.front_length(1.2, 3.0) == pytest.approx(kappa**-0.5, rel=1e-12)
 
 
-def test_add_parser_wires_into_a_parent_parser(fake_core):
+def test_add_parser_wires_into_a_parent_parser(simulate):
     import argparse
 
     parent = argparse.ArgumentParser(prog="avalanches")
-    fake_core.add_parser(parent.add_subparsers(dest="command", required=True))
+    simulate.add_parser(parent.add_subparsers(dest="command", required=True))
     ns = parent.parse_args(["simulate", "A", "--save-at", "1", "2"])
-    assert ns.fn is fake_core.main and ns.save_at == [1.0, 2.0] and ns.point == "A"
+    assert ns.fn is simulate.main and ns.save_at == [1.0, 2.0] and ns.point == "A"
 
 
 # --------------------------------------------------------------------------- the real core
 
 
-@pytest.fixture(scope="module")
-def core():
-    return pytest.importorskip("numerics.avalanche")
-
-
-def _small_A(core):
-    return core.AvalancheParams.point_A(Lx=16.0, Ly=8.0, nx=48, ny=24)
-
-
-def test_real_core_checkpointed_run_matches_simulator_run_bitwise(core, tmp_path):
-    p = _small_A(core)
-    ref = core.Simulator(p).run(core.initial_state(p), 3.0, (1.0, 3.0))
-    ckpt = tmp_path / "c.npz"
-
-    def killer(state, step):
-        if step == 100:
-            raise Abort
-
-    with pytest.raises(Abort):
-        aio.run_with_checkpoints(core.Simulator(p), core.initial_state(p), 3.0, (1.0, 3.0),
-                                 ckpt, every_steps=30, callback=killer)
-    res = aio.run_with_checkpoints(core.Simulator(p), core.initial_state(p), 3.0, (1.0, 3.0),
-                                   ckpt, every_steps=30)
-    assert res.resumed_from is not None and res.stats["steps"] == ref.n_steps
-    assert np.array_equal(res.snapshots.t, ref.times)
-    assert np.array_equal(res.snapshots.A, ref.A) and np.array_equal(res.snapshots.h, ref.h)
-    assert res.stats["boundary_outflow"] == ref.outflow[-1]  # same sum, same order
-
-
-def test_real_core_simulate_point_A_shortened(core, tmp_path, capsys):
-    from avalanches import simulate
-
+def test_real_core_simulate_point_A_shortened(simulate, tmp_path, capsys):
     out = tmp_path / "a.npz"
     rc = simulate.main(["A", "--nx", "48", "--ny", "24", "--Lx", "16", "--Ly", "8",
                         "--t-end", "2", "--no-progress", "--out", str(out)])
@@ -455,21 +443,13 @@ def test_real_core_simulate_point_A_shortened(core, tmp_path, capsys):
     assert abs(s.meta["stats"]["mass_h_balance_rel"]) < 1e-13
 
 
-def test_wall_clock_checkpoint_cadence(tmp_path):
-    ckpt = tmp_path / "c.npz"
-    p = _params()
-    r = aio.run_with_checkpoints(FakeSimulator(p), fake_initial_state(p), 0.5, (0.5,), ckpt,
-                                 every_seconds=0.0)
-    assert r.stats["checkpoints_written"] == r.stats["steps"] + 1  # every step, then final
-    meta, _ = aio._read_npz(ckpt, aio.CHECKPOINT_FORMAT)
-    assert meta["complete"] and meta["stats"]["checkpoints_written"] == r.stats["steps"] + 1
-
-
-def test_resume_refuses_another_scheme(tmp_path):
-    ckpt = tmp_path / "c.npz"
-    p = _params()
-    aio.run_with_checkpoints(FakeSimulator(p), fake_initial_state(p), 0.2, (), ckpt)
-    other = FakeSimulator(p)
-    other.scheme = "other"
-    with pytest.raises(aio.CheckpointMismatch):
-        aio.run_with_checkpoints(other, fake_initial_state(p), 0.2, (), ckpt)
+def test_simulate_is_the_simulator_run(simulate, tmp_path, capsys):
+    """``avalanches simulate`` runs Simulator.run itself: bitwise the same fields and steps."""
+    out = tmp_path / "a.npz"
+    assert simulate.main(["A", *SMALL, "--t-end", "1.5", "--save-at", "0.5", "1.5",
+                          "--out", str(out)]) == 0
+    p = AvalancheParams.point_A(Lx=8.0, Ly=4.0, nx=32, ny=16, check_band=False)
+    r = Simulator(p).run(initial_state(p), 1.5, (0.5, 1.5))
+    s = aio.load_snapshots(out)
+    assert np.array_equal(s.A, r.A) and np.array_equal(s.h, r.h)
+    assert s.meta["stats"]["n_steps"] == r.n_steps

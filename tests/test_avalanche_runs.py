@@ -9,6 +9,7 @@ import pytest
 
 from numerics import avalanche as av
 from numerics.avalanche import diagnostics as dg
+from numerics.avalanche import io as aio
 from verification.studies import runs as R
 
 
@@ -69,6 +70,10 @@ def test_resume_from_checkpoint_is_bitwise(cache, monkeypatch):
         R.run(spec, checkpoint_seconds=0.0)
     ckpt = spec.path().with_suffix(".ckpt.npz")
     assert ckpt.exists() and not spec.path().exists()
+    meta, arrays = aio.read_checkpoint(ckpt)  # the one checkpoint format of the loop
+    assert meta["t_hex"] == (4.0).hex() and meta["format"] == aio.CHECKPOINT_FORMAT
+    assert [r["t"] for r in meta["trackers"]["diagnose"]["rows"]] == [0.0, 2.0]  # not yet 4
+    assert arrays["fields.t"].tolist() == [2.0]
     monkeypatch.setattr(R, "diagnose", real)
     resumed = R.run(spec, checkpoint_seconds=0.0)
     assert not ckpt.exists()

@@ -73,7 +73,7 @@ def test_bench_triad_floor(benchmark, floor):
 
 def _run_step(sim: Simulator, s: State):
     """What Simulator.run does per step: dt from the fused step-limit data, the step into one
-    of two array pairs, the mass. Returns the function to benchmark."""
+    of two array pairs. Returns the function to benchmark."""
     sim.step(s, 1e-6)  # fills the fused limit data (rates of a state ~ s)
     pairs = [(np.empty_like(s.A), np.empty_like(s.h)) for _ in range(2)]
     k = [0]
@@ -81,17 +81,15 @@ def _run_step(sim: Simulator, s: State):
     def one_step() -> State:
         dt_rd, dt_adv, _, _ = sim._dt_from_rows(s, sim._next_rates)
         k[0] += 1
-        out = sim._step_into(s, min(dt_rd, dt_adv), *pairs[k[0] % 2])
-        sim.mass(out)
-        return out
+        return sim._step_into(s, min(dt_rd, dt_adv), *pairs[k[0] % 2])
 
     return one_step
 
 
 @pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
 def test_bench_step_flowing(benchmark, floor, scheme):
-    """One step as Simulator.run takes it (fused step limits, two alternating array pairs,
-    mass) on the flowing state."""
+    """One step as Simulator.run takes it (fused step limits, two alternating array pairs) on
+    the flowing state."""
     p = _params()
     sim = Simulator(p, scheme)
     s = _flowing_state(p)
@@ -172,11 +170,11 @@ def test_bench_point_a_full_run(benchmark, floor):
     sim._dt_from_rows = counting  # type: ignore[method-assign]
     r = benchmark.pedantic(sim.run, args=(initial_state(p), 250.0), rounds=1, iterations=1)
     assert r.final.t == 250.0 and math.isfinite(float(r.final.A.max()))
-    benchmark.extra_info.update({"n_steps": r.n_steps, "wall_time": r.wall_time,
-                                 "seconds_per_step": r.wall_time / r.n_steps,
-                                 "ratio_to_floor": r.wall_time / r.n_steps / floor,
+    benchmark.extra_info.update({"n_steps": r.n_steps, "wall_s": r.wall_s,
+                                 "seconds_per_step": r.wall_s / r.n_steps,
+                                 "ratio_to_floor": r.wall_s / r.n_steps / floor,
                                  "binding": binding, "n_rejected": r.n_rejected})
-    print(f"\npoint A to t = 250: {r.wall_time:.2f} s, {r.n_steps} steps "
-          f"({r.wall_time / r.n_steps * 1e3:.3f} ms per step, "
-          f"{r.wall_time / r.n_steps / floor:.1f} x the floor), binding limits {binding}, "
+    print(f"\npoint A to t = 250: {r.wall_s:.2f} s, {r.n_steps} steps "
+          f"({r.wall_s / r.n_steps * 1e3:.3f} ms per step, "
+          f"{r.wall_s / r.n_steps / floor:.1f} x the floor), binding limits {binding}, "
           f"{r.n_rejected} rejected")

@@ -56,8 +56,9 @@ round-off (|A| < 1e-13 of the local scale is clamped to 0), h <= 0, or A > a_cap
 then raises StepRejected (a RuntimeError) naming the time, the cell (x, y) and the broken
 limit. run() retries a rejected step with dt / 2 (at most MAX_RETRIES times, counted in
 RunResult.n_rejected) and then raises RuntimeError; a step limit below dt_min also raises,
-naming the binding limit and its place. No NaN field is ever returned. A below TINY = 1e-100 is flushed to 0 inside the kernels (then
-A^2 and A^3 are never subnormal, whose arithmetic is ~100x slower; such an A is physically 0).
+naming the binding limit and its place. No NaN field is ever returned. A below TINY = 1e-100
+is flushed to 0 inside the kernels (then A^2 and A^3 are never subnormal, whose arithmetic is
+~100x slower; such an A is physically 0).
 
 Time loop. ``Simulator.run`` is the one loop of every A-h run (the command ``avalanches
 simulate``, the cached runs of verification.studies.runs, the studies), built like py-pde's
@@ -337,20 +338,21 @@ class Simulator:
         if progress is not False:
             trs.append(ProgressTracker(enabled=progress))
         trs = _ordered(trs, t0, t_end)
-        info = RunInfo(self, t0, t_end, trs, dt_max=float(dt_max), dt_min=float(dt_min))
+        info = RunInfo(self, t0, t_end, trs, dt_max=float(dt_max), dt_min=float(dt_min),
+                       state=state)
         try:
             for tr in trs:
                 resumed = tr.resume(state, info)
                 if resumed is not None:
                     self._check_shape(resumed)
-                    state = resumed
+                    state = info.state = resumed
             for tr in trs:
                 tr.start(state, info)
             _handle_due(trs, state, info)
             state = self._advance(state, info, trs)
         except BaseException as err:
             for tr in trs:
-                tr.abort(state, info, err)
+                tr.abort(info.state, info, err)
             raise
         for tr in trs:
             tr.finish(state, info)
@@ -382,6 +384,7 @@ class Simulator:
                     state = State(target, state.A, state.h)
                 np.copyto(rows, self._next_rates)  # the fused limits of the new state
                 n += 1
+                info.state = state
                 info.record_step(dt, lim_dt, rejected, self.last_outflow)
                 if state.t == target:
                     _handle_due(trs, state, info)

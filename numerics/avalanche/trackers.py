@@ -61,6 +61,7 @@ class RunInfo:
     dt_limit_min: float = math.inf
     dt_limit_max: float = 0.0
     resumed_from: float | None = None
+    state: Any = None  # the run's current state: the last accepted step (or the start)
     wall_before: float = 0.0  # wall seconds of the run before this process resumed it
     clock0: float = field(default_factory=time.perf_counter)
 
