@@ -250,9 +250,10 @@ def run(args: argparse.Namespace) -> dict:
     trackers = []
     if args.checkpoint:
         every_steps = args.checkpoint_every_steps
-        trackers.append(aio.CheckpointTracker(
+        trackers.append(aio.CheckpointTracker(  # a final (complete) one only if it is kept
             args.checkpoint, every_steps=every_steps,
-            every_seconds=None if every_steps else args.checkpoint_every, meta=meta))
+            every_seconds=None if every_steps else args.checkpoint_every, meta=meta,
+            at_end=args.keep_checkpoint))
     res = sim.run(state0, t_end, save, trackers=trackers,
                   progress=False if args.no_progress else None)
     stats = {**res.stats(), **field_stats(state0, res.final, p, res.outflow)}
