@@ -28,12 +28,10 @@ Parameter checks (errors exit with status 2 and say what is wrong):
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import math
 import sys
 from pathlib import Path
-from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -57,12 +55,11 @@ class ParameterError(ValueError):
 # --------------------------------------------------------------------------- checks
 
 
-def _check_range(p: dict) -> None:
-    """The model's range, whose one home is ``AvalancheParams`` (numerics.avalanche.params:
-    finite numbers, h0 > 0, alpha, beta >= 0, delta0 < 2, the grid minimum): its ValueError
-    as a ParameterError."""
+def make_params(p: dict) -> AvalancheParams:
+    """``AvalancheParams`` from the checked values (its own defaults for the trigger); its
+    range rules (numerics.avalanche.params) are the command's: a ValueError is a ParameterError."""
     try:
-        AvalancheParams(**p, check_band=False)
+        return AvalancheParams(**p, check_band=False)  # the band is checked here, by --expect
     except ValueError as exc:
         raise ParameterError(str(exc)) from exc
 
@@ -100,7 +97,7 @@ def _check_resolution(p: dict) -> list[str]:
 
 def check_parameters(p: dict, expect: str = "any") -> list[str]:
     """Raise ``ParameterError`` for impossible parameters; return warnings for doubtful ones."""
-    _check_range(p)
+    make_params(p)  # the model's range: AvalancheParams' rules
     return _check_bistable(p, expect) + _check_resolution(p)
 
 
@@ -173,29 +170,6 @@ def resolve_run(args: argparse.Namespace) -> tuple[dict, list[float], float, str
 # --------------------------------------------------------------------------- running
 
 
-def _core() -> ModuleType:
-    """The simulator core, ``numerics.avalanche`` (imported late: it compiles numba kernels)."""
-    try:
-        from numerics import avalanche
-    except ImportError as exc:  # pragma: no cover - only while the core is missing
-        raise RuntimeError(f"the simulator core numerics.avalanche is not available: {exc}") \
-            from exc
-    return avalanche
-
-
-def make_params(core: ModuleType, p: dict) -> Any:
-    """``AvalancheParams`` from the checked values (its own defaults for the trigger)."""
-    names = {f.name for f in dataclasses.fields(core.AvalancheParams)}
-    missing = set(p) - names
-    if missing:
-        raise RuntimeError(f"AvalancheParams lacks fields {sorted(missing)}")
-    kw = dict(p, check_band=False) if "check_band" in names else dict(p)  # checked here
-    try:
-        return core.AvalancheParams(**kw)
-    except ValueError as exc:
-        raise ParameterError(str(exc)) from exc
-
-
 def field_stats(state0: Any, state: Any, p: dict, outflow: float = 0.0) -> dict:
     """Mass of h (conserved by Eq. 13 up to the boundary ``outflow``) and the field ranges;
     ``mass_h_balance_rel`` = (M(t) + outflow - M(0)) / M(0) is round-off for a sound scheme."""
@@ -217,9 +191,10 @@ def run(args: argparse.Namespace) -> dict:
     warns = check_parameters(p, expect)
     for w in warns:
         print(f"avalanches simulate: warning: {w}", file=sys.stderr)
-    core = _core()
-    params = make_params(core, p)
-    sim, state0 = core.Simulator(params), core.initial_state(params)
+    from numerics.avalanche.simulator import Simulator, initial_state  # compiles the kernels
+
+    params = make_params(p)
+    sim, state0 = Simulator(params), initial_state(params)
     meta = aio.run_metadata(params, code_version(), point=args.point, expect=expect,
                             t_end=t_end, save_at=save, warnings=warns)
     trackers = []

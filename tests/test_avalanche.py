@@ -8,20 +8,16 @@ import warnings
 import numpy as np
 import pytest
 
-from numerics.avalanche import (
+from numerics.avalanche.params import (
     AvalancheParams,
     BistabilityWarning,
-    CallbackTracker,
-    MassTracker,
-    Simulator,
-    SnapshotTracker,
     State,
     TriggerSpec,
     b_of,
-    initial_state,
     lambda_of,
-    next_dt,
 )
+from numerics.avalanche.simulator import Simulator, initial_state, next_dt
+from numerics.avalanche.trackers import CallbackTracker, MassTracker, SnapshotTracker
 
 
 def _small(**kw) -> AvalancheParams:

@@ -45,7 +45,7 @@ import math
 import numpy as np
 import pytest
 
-from numerics.avalanche import TriggerSpec
+from numerics.avalanche.params import TriggerSpec
 from numerics.support import corrected_order, pairwise_orders
 from verification.studies.convergence import (
     ConvergenceSetup,

@@ -13,16 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from numerics.avalanche import (
-    AvalancheParams,
-    CallbackTracker,
-    DiagnosticsTracker,
-    MassTracker,
-    Simulator,
-    State,
-    initial_state,
-)
 from numerics.avalanche import io as aio
+from numerics.avalanche.params import AvalancheParams, State
+from numerics.avalanche.simulator import Simulator, initial_state
+from numerics.avalanche.trackers import CallbackTracker, DiagnosticsTracker, MassTracker
 from numerics.support import umask
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -265,7 +259,8 @@ def test_a_failed_checkpoint_write_leaves_the_last_one(tmp_path, ref, monkeypatc
 
 _KILL_SCRIPT = """
 import os, signal
-from numerics.avalanche import CallbackTracker, Simulator, initial_state
+from numerics.avalanche.simulator import initial_state, Simulator
+from numerics.avalanche.trackers import CallbackTracker
 from numerics.avalanche import io as aio
 import test_avalanche_io as T
 def cb(state, info):

@@ -15,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from numerics.avalanche import AvalancheParams, Simulator, TriggerSpec, initial_state
+from numerics.avalanche.params import AvalancheParams, TriggerSpec
+from numerics.avalanche.simulator import Simulator, initial_state
 
 pytest.importorskip("pde", reason="py-pde (the benchmark peer, in the 'test' extra) is not "
                                   "installed")

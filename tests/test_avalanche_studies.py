@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from numerics import avalanche as av
+from numerics.avalanche.simulator import initial_state
 from verification.studies import triggers as st
 
 
@@ -18,7 +18,7 @@ def test_h_bump_trigger_adds_the_gaussian_mass():
     bumped = st.Case("A", Lx=80.0, Ly=40.0, dx=0.5, dh=1.5, wh=4.0)
     s0, s1 = st.triggered_state(base), st.triggered_state(bumped)
     p = base.params()
-    np.testing.assert_array_equal(s0.A, av.initial_state(p).A)
+    np.testing.assert_array_equal(s0.A, initial_state(p).A)
     np.testing.assert_array_equal(s0.A, s1.A)
     added = float((s1.h - s0.h).sum()) * p.dx * p.dy
     assert added == pytest.approx(1.5 * math.pi * 4.0**2, rel=1e-6)  # bump far from edges

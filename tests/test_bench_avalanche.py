@@ -19,7 +19,9 @@ import math
 import numpy as np
 import pytest
 
-from numerics.avalanche import AvalancheParams, Simulator, State, bandwidth, initial_state
+from numerics.avalanche import bandwidth
+from numerics.avalanche.params import AvalancheParams, State
+from numerics.avalanche.simulator import Simulator, initial_state
 
 NX, NY = 1200, 600
 _RESULTS: dict[str, float] = {}  # min seconds per step of the benchmarks run so far

@@ -392,7 +392,7 @@ class Trajectory:
     A_final_sim: float
     A_final_ae: float
     final_rel_error: float
-    wall_time: float
+    wall_s: float
 
 
 def _crossing(problem, run, A: np.ndarray, level: float, h: float, stepper) -> float:

@@ -92,17 +92,9 @@ from dataclasses import asdict, dataclass, field
 import numba
 import numpy as np
 
-from numerics.avalanche import (
-    DESIGN_ORDER,
-    SCHEMES,
-    AvalancheParams,
-    Simulator,
-    SnapshotTracker,
-    State,
-    TriggerSpec,
-    initial_state,
-)
-from numerics.avalanche.params import POINTS
+from numerics.avalanche.params import POINTS, AvalancheParams, State, TriggerSpec
+from numerics.avalanche.simulator import DESIGN_ORDER, SCHEMES, Simulator, initial_state
+from numerics.avalanche.trackers import SnapshotTracker
 from numerics.support import corrected_order, pairwise_orders
 
 from .work_precision import MethodRuns, Run, Study

@@ -53,6 +53,7 @@ from numerics import avalanche as av
 from numerics.avalanche import diagnostics as dg
 from numerics.avalanche import io as aio
 from numerics.avalanche import trackers as T
+from numerics.avalanche.simulator import SCHEMES, Simulator, initial_state
 from numerics.support import atomic_savez, dumps, loads
 
 from ..version import code_version
@@ -104,8 +105,8 @@ class RunSpec:
         bad = [t for t in self.field_times if not 0 <= t <= self.t_end]
         if bad:
             raise ValueError(f"field_times {bad} lie outside [0, t_end = {self.t_end}]")
-        if self.scheme not in av.SCHEMES:
-            raise ValueError(f"scheme must be one of {av.SCHEMES}, got {self.scheme!r}")
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {SCHEMES}, got {self.scheme!r}")
         if not self.name.replace("-", "").replace("_", "").replace(".", "").isalnum():
             raise ValueError(f"name must be alphanumeric with - _ or ., got {self.name!r}")
 
@@ -215,8 +216,8 @@ def run(spec: RunSpec, progress: bool | None = None, refresh: bool = False,
     p = spec.params
     if progress is None:
         progress = p.nx * p.ny > 100_000
-    sim = av.Simulator(p, spec.scheme)
-    state0 = av.initial_state(p)
+    sim = Simulator(p, spec.scheme)
+    state0 = initial_state(p)
     ckpt = path.with_suffix(".ckpt.npz")
     diag = T.DiagnosticsTracker(lambda s: diagnose(s, p), spec.times(), name="diagnose")
     kept = T.SnapshotTracker(sorted(set(spec.field_times)), name="fields")

@@ -95,6 +95,7 @@ import numpy as np
 from numerics import avalanche as av
 from numerics.avalanche import classify as cl
 from numerics.avalanche import diagnostics as dg
+from numerics.avalanche.simulator import Simulator, initial_state
 from numerics.support import atomic_write_json
 
 A_TOL = 0.02
@@ -150,7 +151,7 @@ class CaseResult:
 def triggered_state(case: Case) -> av.State:
     """Initial state: h = h0 + dh exp(-r^2/wh^2), A = a0 exp(-r^2/w^2) at (Lx/4, Ly/2)."""
     p = case.params()
-    s = av.initial_state(p)
+    s = initial_state(p)
     if case.dh == 0.0:
         return s
     x, y = p.x(), p.y()
@@ -160,7 +161,7 @@ def triggered_state(case: Case) -> av.State:
 
 def _snapshot_row(res: CaseResult, st: av.State, grid: dg.FieldGrid, h0: float,
                   trig: tuple[float, float]) -> None:
-    """Append the diagnostics of one snapshot (``avalanche_diagnostics.summary``)."""
+    """Append the diagnostics of one snapshot (:func:`numerics.avalanche.diagnostics.summary`)."""
     sm = dg.summary(st.h, st.A, h0, grid, trig, A_TOL)
 
     def num(v: float | int | None) -> float:
@@ -180,7 +181,7 @@ def _snapshot_row(res: CaseResult, st: av.State, grid: dg.FieldGrid, h0: float,
 def run_case(case: Case) -> CaseResult:
     """Run a Case to t_end with n_snap equally spaced snapshots and summarise it."""
     p = case.params()
-    sim = av.Simulator(p)
+    sim = Simulator(p)
     s0 = triggered_state(case)
     times = np.linspace(case.t_end / case.n_snap, case.t_end, case.n_snap)
     run = sim.run(s0, case.t_end, save_at=list(times))
@@ -247,7 +248,7 @@ def write_json(path: str, results: list[CaseResult]) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run the trigger tables (points A, B; dx 1 and 1/2) and the resolution check."""
     argv = sys.argv[1:] if argv is None else argv
-    out = argv[0] if argv else "avalanche_studies.json"
+    out = argv[0] if argv else "trigger_studies.json"
     results = []
     for point in ("A", "B"):
         for dx in (1.0, 0.5):
