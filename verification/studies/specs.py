@@ -18,13 +18,14 @@ import numpy as np
 from numerics import avalanche as av
 from numerics.avalanche import classify as cl
 from numerics.avalanche import diagnostics as dg
+from numerics.avalanche.params import POINTS
 
 from . import runs as R
 
 T_END = {"A": 250.0, "B": 180.0}
 FIELD_TIMES = {"A": (50.0, 200.0, 250.0), "B": (40.0, 100.0, 180.0)}
 PAPER_DXS = (1.0, 0.5, 1 / 3)
-ALPHA, BETA = 0.15, 0.25
+ALPHA, BETA = POINTS["A"]["alpha"], POINTS["A"]["beta"]  # the sweeps: point A's alpha, beta
 # ---- uphill margin (history: the docstring of verification.claims.avalanches)
 MARGIN_CELLS = 5  # the margin fixed before the runs, in cells; kept to report the verdict under it
 SUB_HS_FACTOR = 0.999  # reference h0 / h_s: below h_s nothing flows; spreading largest near h_s
@@ -43,7 +44,7 @@ SWEEP_DELTAS_ADDED = (1.19, 1.21, 1.23)
 SWEEP_DELTAS = tuple(sorted(set(SWEEP_DELTAS_REGULAR) | set(SWEEP_DELTAS_ADDED)))
 SWEEP_H0 = tuple(round(2.5 + 0.1 * k, 1) for k in range(13))        # 2.5 .. 3.7
 SWEEP_H0_B = tuple(round(3.0 + 0.4 * k, 1) for k in range(9))       # 3.0 .. 6.2
-H0_SWEEP = 3.0  # the delta0 sweep's layer depth (point A's)
+H0_SWEEP = POINTS["A"]["h0"]  # the delta0 sweep's layer depth (point A's)
 
 
 def point_params(point: str, **kw) -> av.AvalancheParams:
@@ -342,9 +343,10 @@ def sweep(kind: str) -> list[dict]:
     if kind == "delta":
         specs = [sweep_spec(d, H0_SWEEP) for d in SWEEP_DELTAS]
     elif kind == "h0":
-        specs = [sweep_spec(1.2, h) for h in SWEEP_H0]
+        specs = [sweep_spec(POINTS["A"]["delta0"], h) for h in SWEEP_H0]
     elif kind == "h0-B":
-        specs = [sweep_spec(1.07, h, alpha=0.05) for h in SWEEP_H0_B]
+        b = POINTS["B"]
+        specs = [sweep_spec(b["delta0"], h, alpha=b["alpha"]) for h in SWEEP_H0_B]
     else:
         raise ValueError(f"sweep kind must be 'delta', 'h0' or 'h0-B', got {kind!r}")
     _prefetch_spreads([s.params for s in specs])
