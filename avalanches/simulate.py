@@ -19,7 +19,7 @@ Parameter checks (errors exit with status 2 and say what is wrong):
     limit, Eq. 7 neutral curve): below h_s no flowing state exists and the trigger dies out;
     above h_c the whole layer is linearly unstable. An error when a triangular or uphill
     avalanche is asked for (points A, B, or --expect), a warning otherwise.
-  * Front resolution: the narrowest scale of the amplitude front is ell = 1/sqrt(kappa), kappa
+  * Front resolution: the narrowest scale of the amplitude front is ell = 1/sqrt(r), r
     the largest decay rate of a linear perturbation of A about the static (A = 0) and flowing
     (A = A_f) uniform states of Eq. 12 at h = h0. dx = max(Lx/nx, Ly/ny) > 2 ell is an
     error, dx > ell/3 a warning.
@@ -170,11 +170,11 @@ def resolve_run(args: argparse.Namespace) -> tuple[dict, list[float], float, str
 # --------------------------------------------------------------------------- running
 
 
-def field_stats(state0: Any, state: Any, p: dict, outflow: float = 0.0) -> dict:
-    """Mass of h (conserved by Eq. 13 up to the boundary ``outflow``) and the field ranges;
-    ``mass_h_balance_rel`` = (M(t) + outflow - M(0)) / M(0) is round-off for a sound scheme."""
-    cell = (p["Lx"] / p["nx"]) * (p["Ly"] / p["ny"])
-    m0, m1 = float(np.sum(state0.h) * cell), float(np.sum(state.h) * cell)
+def field_stats(sim: Any, state0: Any, state: Any, outflow: float = 0.0) -> dict:
+    """Mass of h (``sim.mass``; conserved by Eq. 13 up to the boundary ``outflow``) and the
+    field ranges; ``mass_h_balance_rel`` = (M(t) + outflow - M(0)) / M(0) is round-off for a
+    sound scheme."""
+    m0, m1 = sim.mass(state0), sim.mass(state)
     return {"mass_h_initial": m0, "mass_h_final": m1, "mass_h_rel_change": (m1 - m0) / m0,
             "mass_h_balance_rel": (m1 + outflow - m0) / m0,
             "h_min": float(np.min(state.h)), "h_max": float(np.max(state.h)),
@@ -206,7 +206,7 @@ def run(args: argparse.Namespace) -> dict:
             at_end=args.keep_checkpoint))
     res = sim.run(state0, t_end, save, trackers=trackers,
                   progress=False if args.no_progress else None)
-    stats = {**res.stats(), **field_stats(state0, res.final, p, res.outflow)}
+    stats = {**res.stats(), **field_stats(sim, state0, res.final, res.outflow)}
     if trackers:
         stats["checkpoints_written"] = trackers[0].written
     out = Path(args.out or f"avalanche_{args.point}.npz")

@@ -82,8 +82,11 @@ def run_metadata(params: Any, code_version: str, **extra: Any) -> dict:
     return meta
 
 
-def _meta_array(meta: dict) -> np.ndarray:
-    return np.array(dumps(meta, sort_keys=True))
+def write_npz(path: str | os.PathLike, meta: dict, **arrays: np.ndarray) -> Path:
+    """``arrays`` and the JSON record ``meta`` (with its "format") into one ``.npz``,
+    atomically: the file layout of every avalanches data file (snapshots, checkpoints, the
+    run cache)."""
+    return atomic_savez(path, **arrays, meta=np.array(dumps(meta, sort_keys=True)))
 
 
 def _check_fields(t: np.ndarray, A: np.ndarray, h: np.ndarray, where: str) -> None:
@@ -111,10 +114,12 @@ def save_snapshots(path: str | os.PathLike, snaps: Snapshots) -> Path:
     h = np.asarray(snaps.h, dtype=np.float64)
     _check_fields(t, A, h, f"save {path}")
     meta = {**snaps.meta, "format": FORMAT}
-    return atomic_savez(path, t=t, A=A, h=h, meta=_meta_array(meta))
+    return write_npz(path, meta, t=t, A=A, h=h)
 
 
-def _read_npz(path: Path, fmt: str) -> tuple[dict, dict[str, np.ndarray]]:
+def read_npz(path: str | os.PathLike, fmt: str) -> tuple[dict, dict[str, np.ndarray]]:
+    """(meta, arrays) of a file of :func:`write_npz` in format ``fmt`` (no pickle;
+    ValueError for another file)."""
     with np.load(path, allow_pickle=False) as z:
         data = {k: z[k] for k in z.files}
     if "meta" not in data:
@@ -128,7 +133,7 @@ def _read_npz(path: Path, fmt: str) -> tuple[dict, dict[str, np.ndarray]]:
 def load_snapshots(path: str | os.PathLike) -> Snapshots:
     """Read a snapshot file, validating shapes, dtypes, finiteness and positivity."""
     path = Path(path)
-    meta, d = _read_npz(path, FORMAT)
+    meta, d = read_npz(path, FORMAT)
     for k in ("t", "A", "h"):
         if k not in d:
             raise ValueError(f"{path}: missing array {k!r}")
@@ -167,7 +172,7 @@ def run_fingerprint(state0: Any, info: RunInfo, extra: Any = None) -> str:
 
 def read_checkpoint(path: str | os.PathLike) -> tuple[dict, dict[str, np.ndarray]]:
     """(meta, arrays) of a checkpoint file (format checked, no pickle)."""
-    return _read_npz(Path(path), CHECKPOINT_FORMAT)
+    return read_npz(Path(path), CHECKPOINT_FORMAT)
 
 
 class CheckpointTracker(Tracker):
@@ -243,7 +248,7 @@ class CheckpointTracker(Tracker):
         m = {**self.meta, "format": CHECKPOINT_FORMAT, "fingerprint": self.fingerprint,
              "complete": complete, "t_hex": float(state.t).hex(), "info": info.counters(),
              "trackers": kept, "checkpoints_written": self.written}
-        path = atomic_savez(self.path, **arrays, meta=_meta_array(m))
+        path = write_npz(self.path, m, **arrays)
         self._last = time.monotonic()
         return path
 

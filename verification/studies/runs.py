@@ -23,9 +23,9 @@ rows, the run statistics (steps, wall time, mass budget) and the code version. T
 carries a hash of the spec and of :func:`simulator_version` -- the source of the simulator,
 its kernels, the diagnostics and this module -- so a change of any of them recomputes, and a
 commit that touches none of them (a figure, the README) reuses. Folder: ``$AVALANCHES_CACHE``
-or ``.cache/avalanche-runs`` in the project root. Writes are atomic
-(:func:`numerics.support.atomic_savez`); non-finite diagnostics are stored as "inf", "-inf"
-or "nan" (:mod:`numerics.support.jsonio`) and read back as floats.
+or ``.cache/avalanche-runs`` in the project root. Written and read by
+:func:`numerics.avalanche.io.write_npz` / ``read_npz`` (atomic); non-finite diagnostics are
+stored as "inf", "-inf" or "nan" (:mod:`numerics.support.jsonio`) and read back as floats.
 
 Run. One ``Simulator.run`` to t_end with three trackers: a DiagnosticsTracker (the rows, at
 :meth:`RunSpec.times`: 0, diag_every, ..., t_end and the field times), a SnapshotTracker (the
@@ -54,7 +54,6 @@ from numerics.avalanche import diagnostics as dg
 from numerics.avalanche import io as aio
 from numerics.avalanche import trackers as T
 from numerics.avalanche.simulator import SCHEMES, Simulator, initial_state
-from numerics.support import atomic_savez, dumps, loads
 
 from ..version import code_version
 
@@ -240,21 +239,12 @@ def _write(path: Path, spec: RunSpec, state: av.State, rows: list, kept: T.Snaps
     meta = aio.run_metadata(p.as_dict(), code_version(), format=FORMAT, spec=spec.as_dict(),
                             key=spec.key(), simulator_version=simulator_version(), rows=rows,
                             stats=stats, final=True, t_state=state.t)
-    atomic_savez(path, t=kept.t, A=kept.A.reshape(-1, p.ny, p.nx),
-                 h=kept.h.reshape(-1, p.ny, p.nx), meta=np.array(dumps(meta)))
-
-
-def _read(path: Path) -> tuple[dict, dict]:
-    with np.load(path, allow_pickle=False) as z:
-        arrays = {k: z[k] for k in z.files}
-    meta = loads(str(arrays.pop("meta")))
-    if meta.get("format") != FORMAT:
-        raise ValueError(f"{path} is not a cached run ({meta.get('format')!r})")
-    return meta, arrays
+    aio.write_npz(path, meta, t=kept.t, A=kept.A.reshape(-1, p.ny, p.nx),
+                  h=kept.h.reshape(-1, p.ny, p.nx))
 
 
 def load(path: Path, spec: RunSpec, from_cache: bool = True) -> CachedRun:
-    meta, arr = _read(path)
+    meta, arr = aio.read_npz(path, FORMAT)
     if meta["key"] != spec.key():
         raise ValueError(f"{path} holds run {meta['key']}, not {spec.key()}")
     snaps = aio.Snapshots(arr["t"], arr["A"], arr["h"], meta)
