@@ -24,7 +24,11 @@ eq12_coefficients`: kappa = pi^2/4, b_slope = 8/(3 pi), b_root = 2, c = 3/4):
 Time stepping: see numerics.avalanche for the formulas, the order and the positivity limits.
 
 Structure (one kernel call per step, ``step_ssprk2`` or ``step_single``; ``@njit(parallel=True,
-fastmath=False, cache=True)``, ``prange`` over blocks of rows). Each block walks its rows
+fastmath=False, cache=True)``, ``prange`` over blocks of rows; the cell and row helpers are
+plain ``@njit`` functions that LLVM inlines: forcing numba's IR-level inlining,
+``inline="always"``, gave the same machine speed and bitwise the same fields but tripled
+the compile time, ~57 s instead of ~17 s for both kernels on this machine, paid by every
+fresh process without a cache). Each block walks its rows
 top to bottom; per row and stage everything runs on row buffers (L1-resident) in loops
 without a loop-carried dependency or a data-dependent branch, so LLVM vectorizes them:
   1. the row of h and A with its x ghost cells (one copy, so no loop has a boundary case);
@@ -69,14 +73,14 @@ OK, NONFINITE_A, NEGATIVE_A, NONFINITE_H, NONPOSITIVE_H, A_CAP = 0, 1, 2, 3, 4, 
 # ---------------------------------------------------------------------- cell arithmetic
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _poly_exp(z):
     """Degree-7 Taylor polynomial of e^z (round-off accurate for |z| < 1/64)."""
     return 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z * (
         1.0 / 120.0 + z * (1.0 / 720.0 + z * (1.0 / 5040.0)))))))
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _exp(z):
     """e^z: the Taylor polynomial for |z| < 1/64, else libm exp (scalar fix-up path)."""
     if abs(z) < EXP_POLY:
@@ -84,7 +88,7 @@ def _exp(z):
     return math.exp(z)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _lam_b(hm1, hc, hp1, kc):
     """lambda(h, delta) and b(delta) of Eq. (12), delta = delta0 - beta h_x (central h_x)."""
     delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx
@@ -93,21 +97,21 @@ def _lam_b(hm1, hc, hp1, kc):
     return lam, b
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _b_only(hm1, hp1, kc):
     """b(delta) of Eq. (12) alone (as in _lam_b)."""
     delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx
     return kc.b_slope * (kc.b_root - delta)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _n_of_a(am1, ac, ap1, ad, au, kc, b):
     """N(A) = lap A + b A^2 - c A^3 (Eq. 12 without the linear term); 5-point Laplacian."""
     lap = (am1 - 2.0 * ac + ap1) * kc.idx2 + (ad - 2.0 * ac + au) * kc.idy2
     return lap + b * ac * ac - kc.cubic * ac * ac * ac
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _rhs(hp, ap, adn, aup, i, kc):
     """(lambda, N(A), A) of cell i from the padded rows hp, ap (index i + 2 is cell i) and
     the unpadded rows below / above (adn, aup)."""
@@ -117,7 +121,7 @@ def _rhs(hp, ap, adn, aup, i, kc):
     return lam, n, ac
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _check(a_new, h_new, scale, a_cap):
     """Scalar reference of the checks: (A, code) with round-off negatives clamped and
     A < TINY flushed; used to find the first bad cell of a flagged row."""
@@ -144,7 +148,7 @@ def _check(a_new, h_new, scale, a_cap):
 # ---------------------------------------------------------------------- row passes
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _ghosts(row, nx, periodic, ghost_lo):
     """Fill the two x ghost cells at each end of a padded row (cell i at index i + 2)."""
     if periodic:
@@ -159,14 +163,14 @@ def _ghosts(row, nx, periodic, ghost_lo):
         row[nx + 3] = row[nx + 1]
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _pad(src, dst, nx, periodic, ghost_lo):
     for i in range(nx):
         dst[i + 2] = src[i]
     _ghosts(dst, nx, periodic, ghost_lo)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _fluxes(hp, ap, flux, nx, kc):
     """flux[f] = J at the left face of cell f (f = 0..nx), J = alpha h_L^3 (A_{f-1} + A_f)/2,
     h_L = h_{f-1} (+ 1/2 minmod(h_{f-1} - h_{f-2}, h_f - h_{f-1}) if kc.muscl)."""
@@ -186,14 +190,14 @@ def _fluxes(hp, ap, flux, nx, kc):
             flux[f] = alpha * hl * hl * hl * (0.5 * (ap[f + 1] + ap[f + 2]))
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _ok(an, hn, scale, a_cap):
     """The cell passes the checks (see _check; False for any NaN)."""
     return ((an >= 0.0) | (an >= -ROUND * scale)) & (an <= a_cap) & (hn > 0.0) & (
         hn < math.inf)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, aout, hout, nx, kc, dt, dt_dx):
     """Stage 1 on a row: A1 raw into araw and flushed into aout[i + 2], h1 into hout[i + 2],
     lambda(h_old) into lam_out. Lawson: A1 = e^{dt lam} (A + dt N); kc.explicit: A1 = A +
@@ -227,7 +231,7 @@ def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, aout, hout, nx, kc, dt,
     return nbig, nbad
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _fixup_stage1(hp, ap, adn, aup, lam_out, araw, nx, kc, dt):
     """Scalar pass: cells with |dt lam| >= 1/64 recomputed with libm exp."""
     for i in range(nx):
@@ -236,7 +240,7 @@ def _fixup_stage1(hp, ap, adn, aup, lam_out, araw, nx, kc, dt):
             araw[i] = _exp(dt * lam) * (ac + dt * n)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _cells_stage2(hp, ap, adn, aup, flux, lam_old, a_old, h_old, lam1, araw, aout, hout, nx,
                   kc, dt, dt_dx):
     """Stage 2 on a row, hp, ap the padded stage-1 rows and a_old, h_old, lam_old the row of
@@ -264,7 +268,7 @@ def _cells_stage2(hp, ap, adn, aup, flux, lam_old, a_old, h_old, lam1, araw, aou
     return nbig, nbad
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _fixup_stage2(hp, ap, adn, aup, lam_old, a_old, lam1, araw, nx, kc, dt):
     """Scalar pass: cells with |z1| or |z2| >= 1/64 recomputed with libm exp."""
     for i in range(nx):
@@ -276,7 +280,7 @@ def _fixup_stage2(hp, ap, adn, aup, lam_old, a_old, lam1, araw, nx, kc, dt):
             araw[i] = 0.5 * _exp(z1) * a_old[i] + 0.5 * _exp(z2) * (ac + dt * n)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _flush(araw, hout, scale_a, scale_b, aout, nx, a_cap):
     """aout[i + 2] = araw[i], flushed to 0 below TINY; returns the number of bad cells
     (non-finite A or h, A < -ROUND scale, h <= 0, A > a_cap), scale = max(scale_a[i + 2],
@@ -290,7 +294,7 @@ def _flush(araw, hout, scale_a, scale_b, aout, nx, a_cap):
     return nbad
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
     """Scalar re-scan of a flagged row: (code, column) of its first bad cell."""
     for i in range(nx):
@@ -302,7 +306,7 @@ def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
             return
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _rates_row(ap, hp, rbuf, sbuf, nx, kc):
     """Step-limit data of each cell of a padded row (state after a step): the reaction-
     diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A) (kc.explicit: - lambda inside the
@@ -331,7 +335,7 @@ def _rates_row(ap, hp, rbuf, sbuf, nx, kc):
             sbuf[i] = 0.0 if zero else s
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _row_max(buf, ibuf, nx):
     """max of buf (values >= +0 or NaN; NaN wins) by the integer order of the bit patterns
     (ibuf = buf.view(int64)): a vectorizable integer reduction, exact."""
@@ -347,7 +351,7 @@ def _row_max(buf, ibuf, nx):
     return buf[nx]
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j):
     if rates_out.shape[0] == 0:
         return
@@ -356,7 +360,7 @@ def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j):
     rates_out[j, 1] = _row_max(sbuf, sibuf, nx)
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def _stage1_row(a_old, h_old, k, ny, nx, kc, dt, dt_dx, hp, ap, flux, araw, lam_out, a_out,
                 h_out, zeros, row_bad, row_flux, own):
     """Stage 1 of row k (taken modulo ny) of (a_old, h_old) into the padded rows a_out,
