@@ -22,7 +22,7 @@ reproduce: $(STAMP)
 	$(BIN)/avalanches figures --report report
 
 test: $(STAMP)
-	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -n auto
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -n auto --dist worksteal
 
 # every notebooks/*.py (jupytext) run by nbclient in a kernel of .venv/bin/python, written
 # atomically as report/notebooks/<name>.ipynb; a cell may run NOTEBOOK_TIMEOUT seconds
