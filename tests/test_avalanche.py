@@ -16,7 +16,7 @@ from numerics.avalanche.params import (
     b_of,
     lambda_of,
 )
-from numerics.avalanche.simulator import Simulator, initial_state, next_dt
+from numerics.avalanche.simulator import SCHEMES, STAGES, Simulator, initial_state, next_dt
 from numerics.avalanche.trackers import CallbackTracker, MassTracker, SnapshotTracker
 
 
@@ -50,7 +50,7 @@ def test_params_validation():
 
 
 @pytest.mark.parametrize("bc", ["periodic", "inflow-outflow"])
-@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
+@pytest.mark.parametrize("scheme", SCHEMES)
 def test_smallest_grid_runs(scheme, bc):
     """GRID_MIN x GRID_MIN cells: every scheme steps (the stencils fit), h stays positive."""
     from numerics.avalanche.params import GRID_MIN
@@ -149,10 +149,11 @@ def test_kernel_constants_one_named_record():
     assert (kc.kappa, kc.b_slope, kc.b_root, kc.cubic) == (e.kappa, e.b_slope, e.b_root, e.cubic)
     s = initial_state(p)
     a, h = np.empty_like(s.A), np.empty_like(s.h)
-    bad, flux, rates = K.empty_row_buffers(p.ny)
+    bad, flux, rates = K.empty_row_buffers(p.ny, 2)
     with pytest.raises(ValueError, match="Lawson stages only"):
-        K.step_ssprk2(s.A, s.h, a, h, 0.01, kc._replace(explicit=True), bad, flux, bad, flux,
-                      rates, 1)
+        K.step_ssprk(s.A, s.h, a, h, 0.01, 2, kc._replace(explicit=True), bad, flux, rates, 1)
+    with pytest.raises(ValueError, match="stages >= 2"):
+        K.step_ssprk(s.A, s.h, a, h, 0.01, 1, kc, bad, flux, rates, 1)
 
 
 def test_initial_state_trigger():
@@ -167,12 +168,12 @@ def test_initial_state_trigger():
 # ------------------------------------------------------------------ conservation, positivity
 
 
-@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
+@pytest.mark.parametrize("scheme", SCHEMES)
 def test_mass_conserved_to_roundoff_periodic(scheme):
     p = _small(bc="periodic")
     sim = Simulator(p, scheme=scheme)
     r = sim.run(initial_state(p), 15.0, trackers=[MassTracker()])
-    assert r.n_steps > 250 and r.mass.t.size == r.n_steps + 1  # the start and every step
+    assert r.n_steps > 250 / sim.ssp_coefficient and r.mass.t.size == r.n_steps + 1
     drift = np.max(np.abs(r.mass.total - r.mass.total[0])) / r.mass.total[0]
     assert drift < 1e-13, drift
     assert np.all(r.mass.outflow == 0.0) and r.outflow == 0.0
@@ -202,7 +203,7 @@ def test_positivity_during_run():
 # ------------------------------------------------------------------ ODE check
 
 
-@pytest.mark.parametrize("scheme,order", [("if-ssprk2", 2), ("if-euler", 1), ("euler", 1)])
+@pytest.mark.parametrize("scheme,order", [(s, 2 if STAGES[s] > 1 else 1) for s in SCHEMES])
 def test_uniform_growth_rate(scheme, order):
     """Uniform A: dA/dt = lambda A + b A^2 - c A^3 (h stays h0). Small A: rate lambda(h0)."""
     from scipy.integrate import solve_ivp
@@ -282,7 +283,7 @@ def fitted_order(dxs: np.ndarray, errs: np.ndarray, dx_ref: float) -> float:
     return best_p
 
 
-@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
+@pytest.mark.parametrize("scheme", SCHEMES)
 def test_convergence_order(scheme):
     """Observed order of each field (fit over dx = 1, 2/3, 1/3 against dx = 1/6); the
     scheme's order is that of its lowest-order field, asserted within 0.4 of the design.
@@ -479,7 +480,7 @@ def _reference_rhs(A: np.ndarray, h: np.ndarray, p: AvalancheParams, muscl: bool
 
 
 @pytest.mark.parametrize("bc", ["periodic", "inflow-outflow"])
-@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
+@pytest.mark.parametrize("scheme", SCHEMES)
 def test_step_matches_numpy_reference(bc, scheme):
     """One step of the fused kernels equals the formulas of numerics.avalanche evaluated in
     NumPy (same operations, other order: agreement to a few ulps, tolerance 1e-12), and the
@@ -493,17 +494,26 @@ def test_step_matches_numpy_reference(bc, scheme):
     s = State(0.0, A, h)
     dt = 0.5 * sim.stable_dt(s)
     out = sim.step(s, dt)
-    muscl = scheme == "if-ssprk2"
+    stages = STAGES[scheme]
+    muscl = stages > 1
     lam0, N0, J0 = _reference_rhs(A, h, p, muscl)
-    A1 = A + dt * (lam0 * A + N0) if scheme == "euler" else np.exp(dt * lam0) * (A + dt * N0)
-    h1 = h - dt / p.dx * (J0[:, 1:] - J0[:, :-1])
-    net = J0[:, -1] - J0[:, 0]
-    if scheme == "if-ssprk2":
-        lam1, N1, J1 = _reference_rhs(A1, h1, p, muscl)
-        A1 = (0.5 * np.exp(0.5 * dt * (lam0 + lam1)) * A
-              + 0.5 * np.exp(0.5 * dt * (lam1 - lam0)) * (A1 + dt * N1))
-        h1 = 0.5 * h + 0.5 * (h1 - dt / p.dx * (J1[:, 1:] - J1[:, :-1]))
-        net = 0.5 * (net + J1[:, -1] - J1[:, 0])
+    if stages == 1:
+        A1 = A + dt * (lam0 * A + N0) if scheme == "euler" else np.exp(dt * lam0) * (A + dt * N0)
+        h1 = h - dt / p.dx * (J0[:, 1:] - J0[:, :-1])
+        net = J0[:, -1] - J0[:, 0]
+    else:  # IF-SSPRK(s,2): s - 1 Lawson-Euler stages of tau = dt / (s - 1), then the average
+        tau = dt / (stages - 1)
+        a_m, h_m, lam, N, J, P, net = A, h, lam0, N0, J0, 1.0, 0.0
+        for _ in range(stages - 1):
+            P = P * np.exp(tau * lam)
+            a_m = np.exp(tau * lam) * (a_m + tau * N)
+            h_m = h_m - tau / p.dx * (J[:, 1:] - J[:, :-1])
+            net = net + J[:, -1] - J[:, 0]
+            lam, N, J = _reference_rhs(a_m, h_m, p, muscl)
+        w0, w1 = 1 / stages, (stages - 1) / stages
+        A1 = np.exp(0.5 * tau * (lam - lam0)) * (w0 * P * A + w1 * (a_m + tau * N))
+        h1 = w0 * h + w1 * (h_m - tau / p.dx * (J[:, 1:] - J[:, :-1]))
+        net = (net + J[:, -1] - J[:, 0]) / stages
     np.testing.assert_allclose(out.A, A1, rtol=1e-12, atol=0)
     np.testing.assert_allclose(out.h, h1, rtol=1e-12, atol=0)
     assert sim.last_outflow == pytest.approx(dt * p.dy * np.sum(net), rel=1e-11, abs=1e-15)
@@ -524,7 +534,7 @@ def _rough_state(p: AvalancheParams, seed: int = 2) -> State:
 
 
 @pytest.mark.parametrize("bc", ["periodic", "inflow-outflow"])
-@pytest.mark.parametrize("scheme", ["if-ssprk2", "euler"])
+@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-ssprk2-s4", "euler"])
 def test_dt_limits_match_numpy_reference(bc, scheme):
     """Step limits and where they bind equal a NumPy evaluation of the documented rates (max
     over cells, first cell of the first row winning ties; cells where A and both x
@@ -549,8 +559,9 @@ def test_dt_limits_match_numpy_reference(bc, scheme):
     zero = amax == 0.0
     rate = np.where(zero, diff, diff + np.maximum(0.0, extra))
     speed = np.where(zero, 0.0, 3 * p.alpha * h**2 * amax)
-    np.testing.assert_allclose(lim.reaction_diffusion, 0.8 / rate.max(), rtol=1e-13)
-    np.testing.assert_allclose(lim.advection, 0.5 * p.dx / speed.max(), rtol=1e-13)
+    c = sim.ssp_coefficient  # the step is c Euler stages' limit
+    np.testing.assert_allclose(lim.reaction_diffusion, c * 0.8 / rate.max(), rtol=1e-13)
+    np.testing.assert_allclose(lim.advection, c * 0.5 * p.dx / speed.max(), rtol=1e-13)
     jr, ir = np.unravel_index(np.argmax(rate), rate.shape)
     ja, ia = np.unravel_index(np.argmax(speed), speed.shape)
     assert lim.where_rd == (p.x()[ir], p.y()[jr])
@@ -562,7 +573,7 @@ def test_dt_limits_match_numpy_reference(bc, scheme):
     assert fused == (again.reaction_diffusion, again.advection)
 
 
-@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
+@pytest.mark.parametrize("scheme", SCHEMES)
 def test_run_buffers_and_callback_path_agree(scheme):
     """run() without a tracker that keeps states (two alternating array pairs) gives bitwise
     the results of run() with one (new arrays each step); the input state is never written,
@@ -575,7 +586,7 @@ def test_run_buffers_and_callback_path_agree(scheme):
     r1 = sim.run(s0, 2.0, save_at=(1.0,), trackers=[MassTracker()])
     r2 = Simulator(p, scheme).run(s0, 2.0, save_at=(1.0,), trackers=[
         MassTracker(), CallbackTracker(lambda s, info: kept.append(s))])
-    assert r1.n_steps == r2.n_steps > 20
+    assert r1.n_steps == r2.n_steps > 20 / sim.ssp_coefficient
     assert np.array_equal(r1.final.A, r2.final.A) and np.array_equal(r1.final.h, r2.final.h)
     assert np.array_equal(r1.mass.budget, r2.mass.budget) and r1.outflow == r2.outflow
     assert np.array_equal(r1.A, r2.A)

@@ -24,7 +24,7 @@ eq12_coefficients`: kappa = pi^2/4, b_slope = 8/(3 pi), b_root = 2, c = 3/4):
 Time stepping: see numerics.avalanche for the formulas, the order and the positivity limits.
 
 Structure (one kernel call per step, ``step_ssprk2`` or ``step_single``; ``@njit(parallel=True,
-fastmath=False, cache=True)``, ``prange`` over blocks of rows; the cell and row helpers are
+fastmath=FM, cache=True)``, ``prange`` over blocks of rows; the cell and row helpers are
 plain ``@njit`` functions that LLVM inlines: forcing numba's IR-level inlining,
 ``inline="always"``, gave the same machine speed and bitwise the same fields but tripled
 the compile time, ~57 s instead of ~17 s for both kernels on this machine, paid by every
@@ -62,6 +62,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+FM = {"contract", "afn", "arcp", "nsz"}  # fast-math subset (no nnan, ninf: the checks need them)
 TINY = 1e-100  # A below this is flushed to zero: A^2, A^3 >= 1e-300 are never subnormal
 ROUND = 1e-13  # negative A above -ROUND * (local A scale) is round-off: clamped to 0
 EXP_POLY = 0.015625  # |z| below this: e^z by the Taylor polynomial
@@ -73,14 +74,14 @@ OK, NONFINITE_A, NEGATIVE_A, NONFINITE_H, NONPOSITIVE_H, A_CAP = 0, 1, 2, 3, 4, 
 # ---------------------------------------------------------------------- cell arithmetic
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _poly_exp(z):
     """Degree-7 Taylor polynomial of e^z (round-off accurate for |z| < 1/64)."""
     return 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z * (
         1.0 / 120.0 + z * (1.0 / 720.0 + z * (1.0 / 5040.0)))))))
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _exp(z):
     """e^z: the Taylor polynomial for |z| < 1/64, else libm exp (scalar fix-up path)."""
     if abs(z) < EXP_POLY:
@@ -88,7 +89,7 @@ def _exp(z):
     return math.exp(z)
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _lam_b(hm1, hc, hp1, kc):
     """lambda(h, delta) and b(delta) of Eq. (12), delta = delta0 - beta h_x (central h_x)."""
     delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx
@@ -97,21 +98,21 @@ def _lam_b(hm1, hc, hp1, kc):
     return lam, b
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _b_only(hm1, hp1, kc):
     """b(delta) of Eq. (12) alone (as in _lam_b)."""
     delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx
     return kc.b_slope * (kc.b_root - delta)
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _n_of_a(am1, ac, ap1, ad, au, kc, b):
     """N(A) = lap A + b A^2 - c A^3 (Eq. 12 without the linear term); 5-point Laplacian."""
     lap = (am1 - 2.0 * ac + ap1) * kc.idx2 + (ad - 2.0 * ac + au) * kc.idy2
     return lap + b * ac * ac - kc.cubic * ac * ac * ac
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _rhs(hp, ap, adn, aup, i, kc):
     """(lambda, N(A), A) of cell i from the padded rows hp, ap (index i + 2 is cell i) and
     the unpadded rows below / above (adn, aup)."""
@@ -121,7 +122,7 @@ def _rhs(hp, ap, adn, aup, i, kc):
     return lam, n, ac
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _check(a_new, h_new, scale, a_cap):
     """Scalar reference of the checks: (A, code) with round-off negatives clamped and
     A < TINY flushed; used to find the first bad cell of a flagged row."""
@@ -148,7 +149,7 @@ def _check(a_new, h_new, scale, a_cap):
 # ---------------------------------------------------------------------- row passes
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _ghosts(row, nx, periodic, ghost_lo):
     """Fill the two x ghost cells at each end of a padded row (cell i at index i + 2)."""
     if periodic:
@@ -163,14 +164,14 @@ def _ghosts(row, nx, periodic, ghost_lo):
         row[nx + 3] = row[nx + 1]
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _pad(src, dst, nx, periodic, ghost_lo):
     for i in range(nx):
         dst[i + 2] = src[i]
     _ghosts(dst, nx, periodic, ghost_lo)
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _fluxes(hp, ap, flux, nx, kc):
     """flux[f] = J at the left face of cell f (f = 0..nx), J = alpha h_L^3 (A_{f-1} + A_f)/2,
     h_L = h_{f-1} (+ 1/2 minmod(h_{f-1} - h_{f-2}, h_f - h_{f-1}) if kc.muscl)."""
@@ -190,19 +191,22 @@ def _fluxes(hp, ap, flux, nx, kc):
             flux[f] = alpha * hl * hl * hl * (0.5 * (ap[f + 1] + ap[f + 2]))
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _ok(an, hn, scale, a_cap):
     """The cell passes the checks (see _check; False for any NaN)."""
     return ((an >= 0.0) | (an >= -ROUND * scale)) & (an <= a_cap) & (hn > 0.0) & (
         hn < math.inf)
 
 
-@njit(error_model="numpy")
-def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, aout, hout, nx, kc, dt, dt_dx):
-    """Stage 1 on a row: A1 raw into araw and flushed into aout[i + 2], h1 into hout[i + 2],
-    lambda(h_old) into lam_out. Lawson: A1 = e^{dt lam} (A + dt N); kc.explicit: A1 = A +
-    dt (lam A + N). Returns (count of cells whose e^z needs the exact exp, |z| >= 1/64 (0 for
-    explicit), count of bad cells)."""
+@njit(error_model="numpy", fastmath=FM)
+def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, lam_out, araw,
+                 aout, hout, nx, kc, tau, tau_dx):
+    """An Euler stage of length tau on a row: A' raw into araw and flushed into aout[i + 2],
+    h' = h - tau/dx (J+ - J-) into hout[i + 2], lambda(h) into lam_out. Lawson: A' = E (A +
+    tau N(A)), E = e^{tau lam}, the running integrating factor p_out = E (``first``) or p_in E
+    and l0_out = lambda of the first stage (lam or l0_in); kc.explicit: A' = A + tau (lam A +
+    N), p_out and l0_out untouched. Returns (count of cells whose e^z needs the exact exp,
+    |z| >= 1/64 (0 for explicit), count of bad cells)."""
     a_cap = kc.a_cap
     nbig = 0
     nbad = 0
@@ -210,8 +214,8 @@ def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, aout, hout, nx, kc, dt,
         for i in range(nx):
             lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
             lam_out[i] = lam
-            an = ac + dt * (lam * ac + n)
-            hn = hp[i + 2] - dt_dx * (flux[i + 1] - flux[i])
+            an = ac + tau * (lam * ac + n)
+            hn = hp[i + 2] - tau_dx * (flux[i + 1] - flux[i])
             araw[i] = an
             aout[i + 2] = an if an >= TINY else 0.0
             hout[i + 2] = hn
@@ -220,10 +224,13 @@ def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, aout, hout, nx, kc, dt,
         for i in range(nx):
             lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
             lam_out[i] = lam
-            z = dt * lam
+            z = tau * lam
             nbig += abs(z) >= EXP_POLY
-            an = _poly_exp(z) * (ac + dt * n)
-            hn = hp[i + 2] - dt_dx * (flux[i + 1] - flux[i])
+            e = _poly_exp(z)
+            p_out[i] = e if first else p_in[i] * e
+            l0_out[i] = lam if first else l0_in[i]
+            an = e * (ac + tau * n)
+            hn = hp[i + 2] - tau_dx * (flux[i + 1] - flux[i])
             araw[i] = an
             aout[i + 2] = an if an >= TINY else 0.0
             hout[i + 2] = hn
@@ -231,36 +238,36 @@ def _cells_stage1(hp, ap, adn, aup, flux, lam_out, araw, aout, hout, nx, kc, dt,
     return nbig, nbad
 
 
-@njit(error_model="numpy")
-def _fixup_stage1(hp, ap, adn, aup, lam_out, araw, nx, kc, dt):
-    """Scalar pass: cells with |dt lam| >= 1/64 recomputed with libm exp."""
+@njit(error_model="numpy", fastmath=FM)
+def _fixup_stage(hp, ap, adn, aup, p_in, first, p_out, lam_out, araw, nx, kc, tau):
+    """Scalar pass: cells with |tau lam| >= 1/64 recomputed with libm exp."""
     for i in range(nx):
-        if abs(dt * lam_out[i]) >= EXP_POLY:
+        if abs(tau * lam_out[i]) >= EXP_POLY:
             lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
-            araw[i] = _exp(dt * lam) * (ac + dt * n)
+            e = math.exp(tau * lam)
+            p_out[i] = e if first else p_in[i] * e
+            araw[i] = e * (ac + tau * n)
 
 
-@njit(error_model="numpy")
-def _cells_stage2(hp, ap, adn, aup, flux, lam_old, a_old, h_old, lam1, araw, aout, hout, nx,
-                  kc, dt, dt_dx):
-    """Stage 2 on a row, hp, ap the padded stage-1 rows and a_old, h_old, lam_old the row of
-    the old state (A0, h0, lam0): A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2}
-    (A1 + dt N(A1)) raw into araw and flushed into aout[i + 2], h2 = 1/2 h0 + 1/2 (h1 -
-    dt/dx (J+ - J-)) into hout[i + 2], lambda(h1) into lam1. Returns (count of cells needing
-    the exact exp, count of bad cells)."""
+@njit(error_model="numpy", fastmath=FM)
+def _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old, h_old, lam_out, araw, aout, hout,
+                 nx, kc, tau, tau_dx, w0, w1):
+    """The last stage of IF-SSPRK(s,2) on a row; hp, ap the padded rows of stage s - 1 (A',
+    h'), p_in its integrating factor P, l0_in lambda of the first stage, a_old, h_old the row of
+    the old state: A_new = e^{z} (w0 P A0 + w1 (A' + tau N(A'))), z = tau (lam' - lam0) / 2, and
+    h_new = w0 h0 + w1 (h' - tau/dx (J+ - J-)), w0 = 1/s, w1 = (s-1)/s; lambda(h') into
+    lam_out. Returns (count of cells needing the exact exp, count of bad cells)."""
     a_cap = kc.a_cap
     nbig = 0
     nbad = 0
     for i in range(nx):
         lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
-        l0 = lam_old[i]
-        lam1[i] = lam
-        z1 = 0.5 * dt * (l0 + lam)
-        z2 = 0.5 * dt * (lam - l0)
-        nbig += (abs(z1) >= EXP_POLY) | (abs(z2) >= EXP_POLY)
+        lam_out[i] = lam
+        z = 0.5 * tau * (lam - l0_in[i])
+        nbig += abs(z) >= EXP_POLY
         ao = a_old[i]
-        an = 0.5 * _poly_exp(z1) * ao + 0.5 * _poly_exp(z2) * (ac + dt * n)
-        hn = 0.5 * h_old[i] + 0.5 * (hp[i + 2] - dt_dx * (flux[i + 1] - flux[i]))
+        an = _poly_exp(z) * (w0 * p_in[i] * ao + w1 * (ac + tau * n))
+        hn = w0 * h_old[i] + w1 * (hp[i + 2] - tau_dx * (flux[i + 1] - flux[i]))
         araw[i] = an
         aout[i + 2] = an if an >= TINY else 0.0
         hout[i + 2] = hn
@@ -268,19 +275,17 @@ def _cells_stage2(hp, ap, adn, aup, flux, lam_old, a_old, h_old, lam1, araw, aou
     return nbig, nbad
 
 
-@njit(error_model="numpy")
-def _fixup_stage2(hp, ap, adn, aup, lam_old, a_old, lam1, araw, nx, kc, dt):
-    """Scalar pass: cells with |z1| or |z2| >= 1/64 recomputed with libm exp."""
+@njit(error_model="numpy", fastmath=FM)
+def _fixup_final(hp, ap, adn, aup, p_in, l0_in, a_old, lam_out, araw, nx, kc, tau, w0, w1):
+    """Scalar pass: cells with |z| >= 1/64 recomputed with libm exp."""
     for i in range(nx):
-        l0, l1 = lam_old[i], lam1[i]
-        if abs(0.5 * dt * (l0 + l1)) >= EXP_POLY or abs(0.5 * dt * (l1 - l0)) >= EXP_POLY:
+        if abs(0.5 * tau * (lam_out[i] - l0_in[i])) >= EXP_POLY:
             lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
-            z1 = 0.5 * dt * (l0 + lam)
-            z2 = 0.5 * dt * (lam - l0)
-            araw[i] = 0.5 * _exp(z1) * a_old[i] + 0.5 * _exp(z2) * (ac + dt * n)
+            z = 0.5 * tau * (lam - l0_in[i])
+            araw[i] = math.exp(z) * (w0 * p_in[i] * a_old[i] + w1 * (ac + tau * n))
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _flush(araw, hout, scale_a, scale_b, aout, nx, a_cap):
     """aout[i + 2] = araw[i], flushed to 0 below TINY; returns the number of bad cells
     (non-finite A or h, A < -ROUND scale, h <= 0, A > a_cap), scale = max(scale_a[i + 2],
@@ -294,7 +299,7 @@ def _flush(araw, hout, scale_a, scale_b, aout, nx, a_cap):
     return nbad
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
     """Scalar re-scan of a flagged row: (code, column) of its first bad cell."""
     for i in range(nx):
@@ -306,7 +311,7 @@ def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
             return
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _rates_row(ap, hp, rbuf, sbuf, nx, kc):
     """Step-limit data of each cell of a padded row (state after a step): the reaction-
     diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A) (kc.explicit: - lambda inside the
@@ -335,7 +340,7 @@ def _rates_row(ap, hp, rbuf, sbuf, nx, kc):
             sbuf[i] = 0.0 if zero else s
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _row_max(buf, ibuf, nx):
     """max of buf (values >= +0 or NaN; NaN wins) by the integer order of the bit patterns
     (ibuf = buf.view(int64)): a vectorizable integer reduction, exact."""
@@ -351,7 +356,7 @@ def _row_max(buf, ibuf, nx):
     return buf[nx]
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", fastmath=FM)
 def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j):
     if rates_out.shape[0] == 0:
         return
@@ -360,38 +365,35 @@ def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j):
     rates_out[j, 1] = _row_max(sbuf, sibuf, nx)
 
 
-@njit(error_model="numpy")
-def _stage1_row(a_old, h_old, k, ny, nx, kc, dt, dt_dx, hp, ap, flux, araw, lam_out, a_out,
-                h_out, zeros, row_bad, row_flux, own):
-    """Stage 1 of row k (taken modulo ny) of (a_old, h_old) into the padded rows a_out,
-    h_out and lam_out; flags and boundary fluxes only if ``own`` (the block owns row k)."""
-    kk = k % ny
-    km = (kk - 1) % ny
-    kp = (kk + 1) % ny
+@njit(error_model="numpy", fastmath=FM)
+def _stage_row(hp, ap, adn, aup, p_in, l0_in, first, p_out, l0_out, a_out, h_out, jj, nx, kc,
+               tau, tau_dx, flux, araw, lam, zeros, row_bad, row_flux, own):
+    """An Euler stage (_cells_stage) of row jj from its padded rows hp, ap and the unpadded
+    A rows below / above (adn, aup) into the padded rows a_out, h_out (ghosts filled);
+    flags and boundary fluxes into row_bad[jj], row_flux[jj] only if ``own`` (the block
+    owns the row)."""
     periodic, h_layer, a_cap = kc.periodic, kc.h_layer, kc.a_cap
-    _pad(h_old[kk], hp, nx, periodic, h_layer)
-    _pad(a_old[kk], ap, nx, periodic, 0.0)
     _fluxes(hp, ap, flux, nx, kc)
-    nbig, nbad = _cells_stage1(hp, ap, a_old[km], a_old[kp], flux, lam_out, araw, a_out, h_out,
-                               nx, kc, dt, dt_dx)
+    nbig, nbad = _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, lam,
+                              araw, a_out, h_out, nx, kc, tau, tau_dx)
     if nbig > 0:
-        _fixup_stage1(hp, ap, a_old[km], a_old[kp], lam_out, araw, nx, kc, dt)
+        _fixup_stage(hp, ap, adn, aup, p_in, first, p_out, lam, araw, nx, kc, tau)
         nbad = _flush(araw, h_out, ap, zeros, a_out, nx, a_cap)
     _ghosts(a_out, nx, periodic, 0.0)
     _ghosts(h_out, nx, periodic, h_layer)
     if own:
-        row_bad[kk, 0] = OK
-        row_bad[kk, 1] = -1
+        row_bad[jj, 0] = OK
+        row_bad[jj, 1] = -1
         if nbad > 0:
-            _first_bad(araw, h_out, ap, zeros, nx, a_cap, row_bad, kk)
-        row_flux[kk, 0] = flux[0]
-        row_flux[kk, 1] = flux[nx]
+            _first_bad(araw, h_out, ap, zeros, nx, a_cap, row_bad, jj)
+        row_flux[jj, 0] = flux[0]
+        row_flux[jj, 1] = flux[nx]
 
 
 # ---------------------------------------------------------------------- kernels
 
 
-@njit(parallel=True, fastmath=False, cache=True, error_model="numpy")
+@njit(parallel=True, fastmath=FM, cache=True, error_model="numpy")
 def step_single(a_old, h_old, a_new, h_new, dt, kc, row_bad, row_flux, rates_out, nblocks):
     """One single-stage step (a_old, h_old) -> (a_new, h_new): Lawson-Euler A1 = e^{dt lam0}
     (A0 + dt N(A0)) or, with ``kc.explicit``, forward Euler A1 = A0 + dt (lam0 A0 + N(A0));
@@ -405,71 +407,106 @@ def step_single(a_old, h_old, a_new, h_new, dt, kc, row_bad, row_flux, rates_out
         hp, ap = np.empty(nx + 4), np.empty(nx + 4)
         a_out, h_out = np.empty(nx + 4), np.empty(nx + 4)
         flux, araw, lam = np.empty(nx + 1), np.empty(nx), np.empty(nx)
+        pbuf, lbuf = np.empty(nx), np.empty(nx)
         zeros = np.zeros(nx)
         rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
         ribuf, sibuf = rbuf.view(np.int64), sbuf.view(np.int64)
         for j in range(r0, r1):
-            _stage1_row(a_old, h_old, j, ny, nx, kc, dt, dt_dx, hp, ap, flux, araw, lam, a_out,
-                        h_out, zeros, row_bad, row_flux, True)
+            _pad(h_old[j], hp, nx, kc.periodic, kc.h_layer)
+            _pad(a_old[j], ap, nx, kc.periodic, 0.0)
+            _stage_row(hp, ap, a_old[(j - 1) % ny], a_old[(j + 1) % ny], zeros, zeros, True,
+                       pbuf, lbuf, a_out, h_out, j, nx, kc, dt, dt_dx, flux, araw, lam, zeros,
+                       row_bad, row_flux, True)
             for i in range(nx):
                 a_new[j, i] = a_out[i + 2]
                 h_new[j, i] = h_out[i + 2]
             _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j)
 
 
-@njit(parallel=True, fastmath=False, cache=True, error_model="numpy")
-def step_ssprk2(a_old, h_old, a_new, h_new, dt, kc, row_bad1, row_flux1, row_bad2, row_flux2,
-                rates_out, nblocks):
-    """One integrating-factor SSP-RK2 step (a_old, h_old) -> (a_new, h_new) (see
-    numerics.avalanche), the two stages pipelined by rows (module docstring); Lawson stages
-    only (``kc.explicit`` must be False). Stage 1 reports into row_bad1 / row_flux1, stage 2
-    into row_bad2 / row_flux2 (as step_single); rates_out as in step_single."""
+@njit(error_model="numpy", fastmath=FM)
+def _slot(j):
+    """Ring slot (0, 1, 2) of row j (j may be negative: halo rows of the first block)."""
+    return ((j % 3) + 3) % 3
+
+
+@njit(parallel=True, fastmath=FM, cache=True, error_model="numpy")
+def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, rates_out,
+               nblocks):
+    """One integrating-factor SSPRK(s,2) step (a_old, h_old) -> (a_new, h_new), s = ``stages``
+    >= 2 (see numerics.avalanche): s - 1 Euler stages of length tau = dt / (s - 1) and the
+    final combination, pipelined by rows (module docstring); Lawson stages only
+    (``kc.explicit`` must be False). Stage m (1..s) reports into row_bad[m - 1] and
+    row_flux[m - 1] (arrays (s, ny, 2)); rates_out as in step_single."""
     if kc.explicit:
-        raise ValueError("step_ssprk2 has Lawson stages only: kc.explicit must be False")
+        raise ValueError("step_ssprk has Lawson stages only: kc.explicit must be False")
+    if stages < 2:
+        raise ValueError("step_ssprk needs stages >= 2")
+    s = stages
     ny, nx = a_old.shape
-    dt_dx = dt / kc.dx
+    tau = dt / (s - 1)
+    tau_dx = tau / kc.dx
+    w0, w1 = 1.0 / s, (s - 1.0) / s
     periodic, h_layer, a_cap = kc.periodic, kc.h_layer, kc.a_cap
     for blk in prange(nblocks):
         r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
-        hp, ap = np.empty(nx + 4), np.empty(nx + 4)
-        flux, araw, lam1 = np.empty(nx + 1), np.empty(nx), np.empty(nx)
+        # rings of three padded rows per stage (stage 0: the old state) and, per row, the
+        # running integrating factor P and lambda of the first stage
+        ra, rh = np.empty((s, 3, nx + 4)), np.empty((s, 3, nx + 4))
+        rp, rl = np.ones((s, 3, nx)), np.zeros((s, 3, nx))
+        flux, araw, lam = np.empty(nx + 1), np.empty(nx), np.empty(nx)
         zeros = np.zeros(nx)
-        a1r, h1r, l0r = np.empty((3, nx + 4)), np.empty((3, nx + 4)), np.empty((3, nx))
         a_out, h_out = np.empty(nx + 4), np.empty(nx + 4)
         rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
         ribuf, sibuf = rbuf.view(np.int64), sbuf.view(np.int64)
-        for k in range(r0 - 1, r1 + 1):
-            s = (k + 3) % 3
-            _stage1_row(a_old, h_old, k, ny, nx, kc, dt, dt_dx, hp, ap, flux, araw, l0r[s],
-                        a1r[s], h1r[s], zeros, row_bad1, row_flux1, r0 <= k < r1)
-            if k <= r0:
+        for k in range(r0 - s - 1, r1 + s - 1):
+            # stage 0 (the old state): row k + 1; then stage m on row k + 1 - m
+            q = _slot(k + 1)
+            kq = (k + 1) % ny
+            _pad(h_old[kq], rh[0, q], nx, periodic, h_layer)
+            _pad(a_old[kq], ra[0, q], nx, periodic, 0.0)
+            for m in range(1, s):
+                j = k + 1 - m
+                if j < r0 - (s - m) or j >= r1 + (s - m):
+                    continue
+                sj, sm, sp = _slot(j), _slot(j - 1), _slot(j + 1)
+                _stage_row(rh[m - 1, sj], ra[m - 1, sj], ra[m - 1, sm, 2:nx + 2],
+                           ra[m - 1, sp, 2:nx + 2], rp[m - 1, sj], rl[m - 1, sj], m == 1,
+                           rp[m, sj], rl[m, sj], ra[m, sj], rh[m, sj], j % ny, nx, kc, tau,
+                           tau_dx, flux, araw, lam, zeros, row_bad[m - 1], row_flux[m - 1],
+                           r0 <= j < r1)
+            # the final stage on row k + 1 - s
+            j = k + 1 - s
+            if j < r0 or j >= r1:
                 continue
-            # stage 2 of row j = k - 1 on stage-1 rows j - 1, j, j + 1 of the ring
-            j = (k - 1) % ny
-            sj, sm = (k + 2) % 3, (k + 1) % 3
-            a1p, h1p = a1r[sj], h1r[sj]
-            _fluxes(h1p, a1p, flux, nx, kc)
-            adn, aup = a1r[sm, 2:nx + 2], a1r[s, 2:nx + 2]
-            nbig, nbad = _cells_stage2(h1p, a1p, adn, aup, flux, l0r[sj], a_old[j], h_old[j],
-                                       lam1, araw, a_out, h_out, nx, kc, dt, dt_dx)
+            jj = j % ny
+            sj, sm, sp = _slot(j), _slot(j - 1), _slot(j + 1)
+            hp, ap = rh[s - 1, sj], ra[s - 1, sj]
+            adn, aup = ra[s - 1, sm, 2:nx + 2], ra[s - 1, sp, 2:nx + 2]
+            p_in, l0_in = rp[s - 1, sj], rl[s - 1, sj]
+            _fluxes(hp, ap, flux, nx, kc)
+            nbig, nbad = _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old[jj],
+                                      h_old[jj], lam, araw, a_out, h_out, nx, kc, tau,
+                                      tau_dx, w0, w1)
             if nbig > 0:
-                _fixup_stage2(h1p, a1p, adn, aup, l0r[sj], a_old[j], lam1, araw, nx, kc, dt)
-                nbad = _flush(araw, h_out, a1p, a_old[j], a_out, nx, a_cap)
-            row_bad2[j, 0] = OK
-            row_bad2[j, 1] = -1
+                _fixup_final(hp, ap, adn, aup, p_in, l0_in, a_old[jj], lam, araw, nx, kc,
+                             tau, w0, w1)
+                nbad = _flush(araw, h_out, ap, a_old[jj], a_out, nx, a_cap)
+            fb, ff = row_bad[s - 1], row_flux[s - 1]
+            fb[jj, 0] = OK
+            fb[jj, 1] = -1
             if nbad > 0:
-                _first_bad(araw, h_out, a1p, a_old[j], nx, a_cap, row_bad2, j)
-            row_flux2[j, 0] = flux[0]
-            row_flux2[j, 1] = flux[nx]
+                _first_bad(araw, h_out, ap, a_old[jj], nx, a_cap, fb, jj)
+            ff[jj, 0] = flux[0]
+            ff[jj, 1] = flux[nx]
             _ghosts(a_out, nx, periodic, 0.0)
             _ghosts(h_out, nx, periodic, h_layer)
             for i in range(nx):
-                a_new[j, i] = a_out[i + 2]
-                h_new[j, i] = h_out[i + 2]
-            _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j)
+                a_new[jj, i] = a_out[i + 2]
+                h_new[jj, i] = h_out[i + 2]
+            _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, jj)
 
 
-@njit(parallel=True, fastmath=False, cache=True, error_model="numpy")
+@njit(parallel=True, fastmath=FM, cache=True, error_model="numpy")
 def rates(a, h, kc, rates_out, nblocks):
     """Per-row step-limit data of an arbitrary state, one read-only pass: rates_out[j] = (max
     reaction-diffusion rate, max advection speed) of row j, as fused into the step kernels."""
@@ -504,6 +541,8 @@ def rate_columns(a, h, j, kc):
     return imax_r, imax_s
 
 
-def empty_row_buffers(ny: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Allocate the per-row buffers (bad flags, boundary fluxes, rate maxima)."""
-    return (np.zeros((ny, 2), dtype=np.int64), np.zeros((ny, 2)), np.zeros((ny, 2)))
+def empty_row_buffers(ny: int, stages: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Allocate the per-row buffers: bad flags and boundary fluxes per stage ((ny, 2) for one
+    stage, else (stages, ny, 2)) and the rate maxima (ny, 2)."""
+    shape = (ny, 2) if stages == 1 else (stages, ny, 2)
+    return (np.zeros(shape, dtype=np.int64), np.zeros(shape), np.zeros((ny, 2)))

@@ -96,8 +96,14 @@ from numerics.avalanche.trackers import (
     Tracker,
 )
 
-SCHEMES = ("if-ssprk2", "if-euler", "euler")
-DESIGN_ORDER = {"if-ssprk2": 2, "if-euler": 1, "euler": 1}
+#: stages s of the integrating-factor SSPRK(s,2) schemes; "if-euler" and "euler" are single
+#: Euler stages
+STAGES = {"if-ssprk2": 2, "if-ssprk2-s3": 3, "if-ssprk2-s4": 4, "if-ssprk2-s5": 5,
+          "if-euler": 1, "euler": 1}
+SCHEMES = tuple(STAGES)
+DESIGN_ORDER = {name: 2 if s > 1 else 1 for name, s in STAGES.items()}
+#: SSP coefficient: the step is this many times the Euler stage's positivity limit
+SSP_COEFFICIENT = {name: max(1, s - 1) for name, s in STAGES.items()}
 C_RD = 0.8
 C_ADV = 0.5
 _CODE_TEXT = {
@@ -203,13 +209,14 @@ class Simulator:
             raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
         self.params = params
         self.scheme = scheme
+        self.stages = STAGES[scheme]
         self.design_order = DESIGN_ORDER[scheme]
-        # the kernels' constants: MUSCL faces for the second-order scheme, the linear term
+        self.ssp_coefficient = SSP_COEFFICIENT[scheme]
+        # the kernels' constants: MUSCL faces for the second-order schemes, the linear term
         # explicit in "euler"
-        self._kc = kernel_constants(params, muscl=scheme == "if-ssprk2",
-                                    explicit=scheme == "euler")
-        self._bad, self._flux, self._rates = K.empty_row_buffers(params.ny)
-        self._bad2, self._flux2, self._next_rates = K.empty_row_buffers(params.ny)
+        self._kc = kernel_constants(params, muscl=self.stages > 1, explicit=scheme == "euler")
+        self._bad, self._flux, self._next_rates = K.empty_row_buffers(params.ny, self.stages)
+        self._rates = np.zeros((params.ny, 2))
         self.last_outflow = 0.0  # net boundary outflow (times dt dy) of the last step
 
     def _nblocks(self) -> int:
@@ -233,8 +240,9 @@ class Simulator:
         if not (math.isfinite(rate) and math.isfinite(speed)):
             raise RuntimeError(f"t = {state.t:.6g}: non-finite step-limit data "
                                f"(rate {rate}, speed {speed})")
-        dt_adv = C_ADV * self.params.dx / speed if speed > 0 else math.inf
-        return C_RD / rate, dt_adv, jr, ja
+        c = self.ssp_coefficient
+        dt_adv = c * C_ADV * self.params.dx / speed if speed > 0 else math.inf
+        return c * C_RD / rate, dt_adv, jr, ja
 
     def _limits_from_rows(self, state: State, rows: np.ndarray) -> DtLimits:
         p = self.params
@@ -265,18 +273,19 @@ class Simulator:
             raise ValueError(f"dt must be finite and > 0, got {dt}")
         dy = self.params.dy
         a_old, h_old = np.ascontiguousarray(state.A), np.ascontiguousarray(state.h)  # C: no copy
-        if self.scheme in ("if-euler", "euler"):
+        if self.stages == 1:
             K.step_single(a_old, h_old, a_out, h_out, dt, self._kc, self._bad, self._flux,
                           self._next_rates, self._nblocks())
             self._raise_if_bad(self._bad, state.t, dt, 1)
             self.last_outflow = dt * dy * float(np.sum(self._flux[:, 1] - self._flux[:, 0]))
             return State(state.t + dt, a_out, h_out)
-        K.step_ssprk2(a_old, h_old, a_out, h_out, dt, self._kc, self._bad, self._flux,
-                      self._bad2, self._flux2, self._next_rates, self._nblocks())
-        self._raise_if_bad(self._bad, state.t, dt, 1)
-        self._raise_if_bad(self._bad2, state.t, dt, 2)
-        net = (self._flux[:, 1] - self._flux[:, 0]) + (self._flux2[:, 1] - self._flux2[:, 0])
-        self.last_outflow = 0.5 * dt * dy * float(np.sum(net))
+        K.step_ssprk(a_old, h_old, a_out, h_out, dt, self.stages, self._kc, self._bad,
+                     self._flux, self._next_rates, self._nblocks())
+        for m in range(self.stages):
+            self._raise_if_bad(self._bad[m], state.t, dt, m + 1)
+        # h_new = h0 - (dt / s) sum over the s stages of D: the outflow likewise
+        net = self._flux[:, :, 1] - self._flux[:, :, 0]
+        self.last_outflow = dt / self.stages * dy * float(np.sum(net))
         return State(state.t + dt, a_out, h_out)
 
     def mass(self, state: State) -> float:
