@@ -349,15 +349,15 @@ def test_tracker_times_shape_the_steps_and_land_exactly():
     p = _small()
     seen = []
     track = CallbackTracker(lambda s, info: seen.append((s.t, info.n_steps)),
-                            times=(0.0, 0.3, 0.7), keeps_state=False)
+                            times=(0.0, 0.31, 0.73), keeps_state=False)
     steps, plain_steps = [], []
     every = CallbackTracker(lambda s, info: steps.append(s.t), keeps_state=False, name="every")
     r = Simulator(p).run(initial_state(p), 1.0, save_at=(0.5, 1.0), trackers=[track, every])
-    assert [t for t, _ in seen] == [0.0, 0.3, 0.7] and seen[0][1] == 0
-    assert list(r.t) == [0.5, 1.0] and {0.3, 0.5, 0.7, 1.0} <= set(steps)
+    assert [t for t, _ in seen] == [0.0, 0.31, 0.73] and seen[0][1] == 0
+    assert list(r.t) == [0.5, 1.0] and {0.31, 0.5, 0.73, 1.0} <= set(steps)
     Simulator(p).run(initial_state(p), 1.0, save_at=(0.5, 1.0), trackers=[
         CallbackTracker(lambda s, info: plain_steps.append(s.t), keeps_state=False)])
-    assert {0.5, 1.0} <= set(plain_steps) and not {0.3, 0.7} & set(plain_steps)
+    assert {0.5, 1.0} <= set(plain_steps) and not {0.31, 0.73} & set(plain_steps)
     with pytest.raises(ValueError, match="strictly increasing"):
         Simulator(p).run(initial_state(p), 1.0, save_at=(0.5, 0.25))
     with pytest.raises(ValueError, match="must lie in"):

@@ -46,6 +46,7 @@ import numpy as np
 import pytest
 
 from numerics.avalanche.params import TriggerSpec
+from numerics.avalanche.simulator import SCHEMES
 from numerics.support import corrected_order, pairwise_orders
 from verification.studies.convergence import (
     ConvergenceSetup,
@@ -98,7 +99,7 @@ def test_first_order_schemes_are_first_order(reduced, point):
 def test_studies_record_every_run(reduced):
     assert set(reduced.studies) == {(pt, 1.0, f) for pt in ("A", "B") for f in ("h", "A")}
     for st in reduced.studies.values():
-        assert set(st.methods) == {"if-ssprk2", "if-euler", "euler"}
+        assert set(st.methods) == set(SCHEMES)
         for mr in st.methods.values():
             assert [r.resolution for r in mr.runs] == [1.0, 0.5, 0.25]
             assert all(r.error > 0 and r.seconds > 0 for r in mr.runs)

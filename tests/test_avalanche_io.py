@@ -15,7 +15,7 @@ import pytest
 
 from numerics.avalanche import io as aio
 from numerics.avalanche.params import AvalancheParams, State
-from numerics.avalanche.simulator import Simulator, initial_state
+from numerics.avalanche.simulator import DEFAULT_SCHEME, Simulator, initial_state
 from numerics.avalanche.trackers import CallbackTracker, DiagnosticsTracker, MassTracker
 from numerics.support import umask
 
@@ -170,6 +170,23 @@ def test_killed_and_resumed_run_equals_uninterrupted_bitwise(tmp_path, ref, kill
     assert again.resumed_from == 2.0
 
 
+def test_default_scheme_killed_and_resumed_bitwise(tmp_path):
+    """The same with the default scheme (several stages per kernel call: nothing of a step
+    outlives it, so a resumed run replays the same steps)."""
+    ckpt = tmp_path / "run.ckpt.npz"
+    plain = _run(scheme=DEFAULT_SCHEME)
+
+    def killer(state, info):
+        if info.n_steps == 16:
+            raise Abort
+
+    with pytest.raises(Abort):
+        _run(ckpt, callback=killer, scheme=DEFAULT_SCHEME)
+    res = _run(ckpt, scheme=DEFAULT_SCHEME)
+    assert res.resumed_from is not None and plain.n_steps > 16
+    _same(res, plain)
+
+
 def test_resume_refuses_a_checkpoint_of_another_run(tmp_path):
     ckpt = tmp_path / "c.npz"
     _run(ckpt, t_end=1.0, save_at=(0.5,))
@@ -224,9 +241,11 @@ def test_ctrl_c_inside_a_tracker_at_a_target_resumes_there(tmp_path, ref):
                 aio.CheckpointTracker(ckpt, every_steps=7)]
 
     with pytest.raises(KeyboardInterrupt):
-        Simulator(p).run(initial_state(p), 2.0, (0.5, 1.0, 2.0), trackers=trackers(dying))
+        Simulator(p, "if-ssprk2").run(initial_state(p), 2.0, (0.5, 1.0, 2.0),
+                                      trackers=trackers(dying))
     assert aio.read_checkpoint(ckpt)[0]["t_hex"] == (1.0).hex()
-    res = Simulator(p).run(initial_state(p), 2.0, (0.5, 1.0, 2.0), trackers=trackers(dying))
+    res = Simulator(p, "if-ssprk2").run(initial_state(p), 2.0, (0.5, 1.0, 2.0),
+                                        trackers=trackers(dying))
     assert res.resumed_from == 1.0 and calls[-3:] == [1.0, 1.0, 1.5]
     _same(res, ref)
 
@@ -267,7 +286,7 @@ def cb(state, info):
     if info.n_steps == {kill} and {kill_it}:
         os.kill(os.getpid(), signal.SIGKILL)
 p = T._params()
-r = Simulator(p).run(initial_state(p), 2.0, (0.5, 1.0, 2.0), trackers=[
+r = Simulator(p, "if-ssprk2").run(initial_state(p), 2.0, (0.5, 1.0, 2.0), trackers=[
     aio.CheckpointTracker({ckpt!r}, every_steps=7), CallbackTracker(cb, keeps_state=False)])
 aio.save_snapshots({out!r}, aio.Snapshots(r.t, r.A, r.h))
 """
@@ -290,7 +309,7 @@ def test_sigkilled_process_resumes_bitwise(tmp_path):
     assert second.returncode == 0, second.stderr.decode()
     got = aio.load_snapshots(out)
     p = _params()  # the same targets as the script's run (no diagnostics times)
-    plain = Simulator(p).run(initial_state(p), 2.0, (0.5, 1.0, 2.0))
+    plain = Simulator(p, "if-ssprk2").run(initial_state(p), 2.0, (0.5, 1.0, 2.0))
     assert np.array_equal(got.A, plain.A) and np.array_equal(got.h, plain.h)
 
 

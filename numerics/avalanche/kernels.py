@@ -4,7 +4,7 @@ Constants: every kernel takes one :class:`numerics.avalanche.params.KernelConsta
 ``kc`` (grid spacings, alpha, beta, delta0, the upstream layer depth, the Eq. 12 coefficients,
 a_cap and the scheme's switches), built by :func:`numerics.avalanche.params.kernel_constants`,
 and the step dt apart. Fields: ``a_old, h_old`` the state a step starts from, ``a_new, h_new``
-the state it writes (stage 1 of SSP-RK2 stays in row buffers).
+the state it writes (the intermediate stages stay in row buffers).
 
 Grid: cell-centred, array index [j, i] = (y row, x column), spacing dx, dy. Periodic in y. In x
 either periodic (``kc.periodic``) or inflow-outflow: ghost cells upstream (i < 0) hold the
@@ -23,17 +23,16 @@ eq12_coefficients`: kappa = pi^2/4, b_slope = 8/(3 pi), b_root = 2, c = 3/4):
 
 Time stepping: see numerics.avalanche for the formulas, the order and the positivity limits.
 
-Structure (one kernel call per step, ``step_ssprk2`` or ``step_single``; ``@njit(parallel=True,
+Structure (one kernel call per step, ``step_ssprk`` or ``step_single``; ``@njit(parallel=True,
 fastmath=FM, cache=True)``, ``prange`` over blocks of rows; the cell and row helpers are
 plain ``@njit`` functions that LLVM inlines: forcing numba's IR-level inlining,
-``inline="always"``, gave the same machine speed and bitwise the same fields but tripled
-the compile time, ~57 s instead of ~17 s for both kernels on this machine, paid by every
-fresh process without a cache). Each block walks its rows
-top to bottom; per row and stage everything runs on row buffers (L1-resident) in loops
+``inline="always"``, gave the same machine speed but tripled the compile time). Each block
+walks its rows top to bottom; per row and stage everything runs on row buffers in loops
 without a loop-carried dependency or a data-dependent branch, so LLVM vectorizes them:
   1. the row of h and A with its x ghost cells (one copy, so no loop has a boundary case);
   2. the nx + 1 face fluxes J_{i-1/2} into a row buffer (minmod as selects): each face flux
-     is computed once and read by both its cells, so conservation of h is bitwise;
+     is computed once and read by both its cells, so conservation of h is exact up to the
+     rounding of the cell updates;
   3. the cell update, with e^z as its degree-7 Taylor polynomial (|z| < 1/64: truncation
      < 2e-19 relative, i.e. round-off), and in the same loop the checks and the flush: A
      below TINY -> 0 (no subnormals), round-off negatives (> -1e-13 of the local scale) -> 0,
@@ -42,17 +41,24 @@ without a loop-carried dependency or a data-dependent branch, so LLVM vectorizes
   4. only where that count is non-zero, a scalar fix-up pass recomputes just those cells
      with libm exp and the check-and-flush pass runs again; only a row with a bad cell is
      re-scanned scalar for the first one and its code, so error messages name the exact cell.
-SSP-RK2 pipelines its two stages by rows: stage 1 of row j + 1 goes into a ring of three
-row buffers (A1, h1, lambda(h_old)) and stage 2 of row j reads rows j - 1, j, j + 1 of it, so A1
-and h1 never go to memory (a block recomputes stage 1 of its two halo rows). The last stage
-also computes the next step's step-limit data of each new row from the row buffers (the
-``rates`` pass fused in); ``rates`` alone does it for an arbitrary state. Per-row outputs
-(bad-cell flag and position, boundary fluxes, rate maxima) avoid races; the driver reduces
-them. Row maxima use the integer order of non-negative doubles (a vectorizable integer max;
-NaN counted apart), so they equal the float maxima exactly.
+SSPRK(s,2) pipelines its s stages by rows: at the step through row k a block pads row k + 1
+of the old state into the ring of stage 0, runs stage m = 1 .. s - 1 on row k + 1 - m from
+rows k - m .. k + 2 - m of stage m - 1's ring (three padded rows of A and h, with the running
+integrating factor P and lambda of the first stage per row) into stage m's ring, and the last
+stage on row k + 1 - s, which it writes to memory: intermediate stages never leave the row
+buffers (a block recomputes s - m halo rows of stage m on each side). The last stage also
+computes the next step's step-limit data of each new row from the row buffers (the ``rates``
+pass fused in); ``rates`` alone does it for an arbitrary state. Per-row outputs (bad-cell
+flag and position, boundary fluxes, rate maxima) avoid races; the driver reduces them. Row
+maxima use the integer order of non-negative doubles (a vectorizable integer max; NaN
+counted apart), so they equal the float maxima exactly.
 
-Results equal those of the former scalar kernels bitwise (same operations per cell, in the
-same order), up to the flush threshold TINY, which was 1e-300.
+Floating point: the fast-math subset FM lets LLVM contract a * b + c into FMAs, use
+reciprocals and ignore the sign of zero; no-NaN and no-inf are not assumed (the checks rely
+on NaN comparing false). Results are deterministic at a fixed thread count (a fixed
+partition into blocks, no floating-point reduction across threads); they are not bitwise
+those of the former kernels without FMA (differences at round-off, amplified only where the
+dynamics amplify them). The flush threshold TINY was 1e-300 before 2026-12-16.
 """
 
 from __future__ import annotations
@@ -193,9 +199,9 @@ def _fluxes(hp, ap, flux, nx, kc):
 
 @njit(error_model="numpy", fastmath=FM)
 def _ok(an, hn, scale, a_cap):
-    """The cell passes the checks (see _check; False for any NaN)."""
-    return ((an >= 0.0) | (an >= -ROUND * scale)) & (an <= a_cap) & (hn > 0.0) & (
-        hn < math.inf)
+    """The cell passes the checks (see _check; False for any NaN; scale >= 0, so A >= 0
+    passes)."""
+    return (an >= -ROUND * scale) & (an <= a_cap) & (hn > 0.0) & (hn < math.inf)
 
 
 @njit(error_model="numpy", fastmath=FM)

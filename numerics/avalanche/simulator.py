@@ -19,34 +19,45 @@ then the total mass of h is conserved to round-off (tests/test_avalanche.py).
 Space. A: 5-point Laplacian (2nd order). h: conservative finite volumes,
 h_i += -dt/dx (J_{i+1/2} - J_{i-1/2}), J = alpha h_L^3 A_face, h_L the upwind (left, J >= 0)
 MUSCL state with a minmod slope (2nd order where smooth, 1st at extrema of h), A_face the mean
-of the two cells (scheme "if-ssprk2"); first-order upwind h_L = h_i for "if-euler" and
-"euler". Each face flux is computed bit-identically by both cells, so the sum of h changes
-only through the x boundary faces.
+of the two cells (the second-order schemes "if-ssprk2*"); first-order upwind h_L = h_i for
+"if-euler" and "euler". Each face flux is computed bit-identically by both cells, so the sum
+of h changes only through the x boundary faces.
 
 Time (design orders shown in tests/test_avalanche.py):
-  * "if-ssprk2" (default), order 2: integrating-factor (Lawson) SSP-RK2, the stiff linear
-    term lambda(h) A exact per cell, lambda integrated by the trapezoidal rule,
-        A1 = e^{dt lam0} (A0 + dt N(A0)),            h1 = h0 - dt D(h0, A0)
-        A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2} (A1 + dt N(A1)),
-        h2 = 1/2 h0 + 1/2 (h1 - dt D(h1, A1)),
-    N(A) = lap A + b A^2 - c A^3, D the flux divergence, lam1 = lambda(h1, delta(h1_x)).
-    (lam1 - lam0 = O(dt), so e^{dt (lam1-lam0)/2} = 1 + O(dt^2) keeps order 2.)
-  * "if-euler", order 1: the first stage alone (Lawson-Euler), upwind fluxes.
+  * "if-ssprk2-s3" (default), "if-ssprk2" (s = 2), "-s4", "-s5", order 2: integrating-factor
+    (Lawson) form of the optimal s-stage SSPRK(s,2) (SSP coefficient s - 1): s - 1 Euler
+    stages of tau = dt / (s - 1) and an average, the stiff linear term lambda(h) A integrated
+    exactly per cell and stage,
+        A^(m) = E_m (A^(m-1) + tau N(A^(m-1))),  E_m = e^{tau lam^(m-1)},
+        h^(m) = h^(m-1) - tau D(h^(m-1), A^(m-1)),                     m = 1 .. s-1,
+        A_new = e^{tau (lam^(s-1) - lam^(0))/2} (1/s P A^(0) + (s-1)/s (A^(s-1) + tau N(A^(s-1)))),
+        h_new = 1/s h^(0) + (s-1)/s (h^(s-1) - tau D(h^(s-1), A^(s-1))),
+    N(A) = lap A + b A^2 - c A^3, D the flux divergence, lam^(m) = lambda(h^(m), delta(h^(m)_x))
+    and P = E_1 ... E_{s-1} the integrating factor the stages carried. Both terms of A_new
+    thus carry e^{tau (lam^(0)/2 + lam^(1) + ... + lam^(s-2) + lam^(s-1)/2)}, the trapezoidal
+    rule for the integral of lambda over the step (2nd order); for s = 2 this is the former
+    IF-SSP-RK2, A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2} (A1 + dt N(A1)).
+    Every exponent is a stage's tau lambda or the O(tau^2) correction, never dt lambda.
+  * "if-euler", order 1: one Lawson-Euler stage of tau = dt, upwind fluxes.
   * "euler", order 1: plain forward Euler, the linear term explicit,
         A1 = A0 + dt (lam0 A0 + N(A0)),              h1 = h0 - dt D(h0, A0),
     with the upwind fluxes of "if-euler". The matched reference mode: the same equations are
     written for py-pde in numerics.avalanche.pypde_peer (tests/test_avalanche_pypde.py compares).
 
-Step limits (``Simulator.dt_limits``); dt = min of
-  * reaction-diffusion: dt <= C_rd / max(2/dx^2 + 2/dy^2 + max(0, c A^2 - b A)), C_rd = 0.8:
-    every Euler stage A + dt N(A) is then a non-negative combination of A_i and its
-    neighbours, so A >= 0 (times e^{...} > 0); stage 2 uses A1, hence the margin C_rd < 1.
-  * advection: dt <= C_adv dx / max(3 alpha h^2 A), C_adv = 0.5 (speed dJ/dh = 3 alpha h^2 A):
-    minmod gives h_L <= 1.5 h_i, so the outflow of cell i is at most dt/dx alpha 3.375 h_i^3
+Step limits (``Simulator.dt_limits``): the Euler stage of length tau must satisfy
+  * reaction-diffusion: tau <= C_rd / max(2/dx^2 + 2/dy^2 + max(0, c A^2 - b A)), C_rd = 0.8:
+    every Euler stage A + tau N(A) is then a non-negative combination of A_i and its
+    neighbours, so A >= 0 (times e^{...} > 0); later stages use A^(m), hence the margin
+    C_rd < 1.
+  * advection: tau <= C_adv dx / max(3 alpha h^2 A), C_adv = 0.5 (speed dJ/dh = 3 alpha h^2 A):
+    minmod gives h_L <= 1.5 h_i, so the outflow of cell i is at most tau/dx alpha 3.375 h_i^3
     A <= 0.5625 h_i and the inflow is >= 0: each stage keeps h >= 0.4375 h_i > 0.
-  The linear term imposes no limit in the IF schemes (exact); as h -> 0 in the wake
-  lambda -> -inf and e^{dt lam} -> 0 without overflow. SSP-RK2 is a convex combination of such
-  Euler stages. In "euler" the linear term is explicit and enters the rate:
+  and the step is dt = (SSP coefficient) tau: s - 1 for SSPRK(s,2), whose stages are such
+  Euler stages and whose result is a convex combination of them (times positive factors), 1
+  for the single-stage schemes. The limits are taken at the step's initial state; later
+  stages are checked (below), which the margins make a formality. The linear term imposes no
+  limit in the IF schemes (exact); as h -> 0 in the wake lambda -> -inf and e^{tau lam} -> 0
+  without overflow. In "euler" the linear term is explicit and enters the rate:
   dt <= C_rd / max(2/dx^2 + 2/dy^2 + max(0, c A^2 - b A - lambda)), i.e. the coefficient
   1 + dt (lambda - 2/dx^2 - 2/dy^2 + b A - c A^2) of A_i stays >= 0 (this contains the
   explicit-decay bound |lambda| dt <= 1 of the linear term alone).
@@ -101,6 +112,7 @@ from numerics.avalanche.trackers import (
 STAGES = {"if-ssprk2": 2, "if-ssprk2-s3": 3, "if-ssprk2-s4": 4, "if-ssprk2-s5": 5,
           "if-euler": 1, "euler": 1}
 SCHEMES = tuple(STAGES)
+DEFAULT_SCHEME = "if-ssprk2-s3"
 DESIGN_ORDER = {name: 2 if s > 1 else 1 for name, s in STAGES.items()}
 #: SSP coefficient: the step is this many times the Euler stage's positivity limit
 SSP_COEFFICIENT = {name: max(1, s - 1) for name, s in STAGES.items()}
@@ -204,7 +216,7 @@ def initial_state(params: AvalancheParams, t: float = 0.0) -> State:
 class Simulator:
     """Integrates Eqs. (12)-(13) with one of SCHEMES (see the module docstring)."""
 
-    def __init__(self, params: AvalancheParams, scheme: str = "if-ssprk2"):
+    def __init__(self, params: AvalancheParams, scheme: str = DEFAULT_SCHEME):
         if scheme not in SCHEMES:
             raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
         self.params = params

@@ -53,7 +53,7 @@ from numerics import avalanche as av
 from numerics.avalanche import diagnostics as dg
 from numerics.avalanche import io as aio
 from numerics.avalanche import trackers as T
-from numerics.avalanche.simulator import SCHEMES, Simulator, initial_state
+from numerics.avalanche.simulator import DEFAULT_SCHEME, SCHEMES, Simulator, initial_state
 
 from ..version import code_version
 
@@ -94,7 +94,7 @@ class RunSpec:
     t_end: float
     field_times: tuple[float, ...] = ()
     diag_every: float = 10.0
-    scheme: str = "if-ssprk2"
+    scheme: str = DEFAULT_SCHEME
 
     def __post_init__(self) -> None:
         if not (self.t_end > 0 and math.isfinite(self.t_end)):
