@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from numerics.avalanche.params import POINTS, AvalancheParams, bistable_band, front_length
+from numerics.avalanche.schemes import DEFAULT_SCHEME, SCHEMES
 
 #: the paper's points (their values from numerics.avalanche.params.POINTS) with the save times
 #: and the avalanche type of the paper's Figs. 3 and 4
@@ -130,6 +131,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                     help="keep the checkpoint file after a successful run")
     sp.add_argument("--expect", choices=["triangular", "uphill", "any"], default=None,
                     help="avalanche type asked for (A: triangular, B: uphill, custom: any)")
+    sp.add_argument("--scheme", choices=SCHEMES, default=DEFAULT_SCHEME,
+                    help="time stepper (README: work-precision of the schemes)")
     sp.add_argument("--no-progress", action="store_true", help="no progress bar")
     sp.set_defaults(fn=main)
     return sp
@@ -194,9 +197,9 @@ def run(args: argparse.Namespace) -> dict:
     from numerics.avalanche.simulator import Simulator, initial_state  # compiles the kernels
 
     params = make_params(p)
-    sim, state0 = Simulator(params), initial_state(params)
+    sim, state0 = Simulator(params, args.scheme), initial_state(params)
     meta = aio.run_metadata(params, code_version(), point=args.point, expect=expect,
-                            t_end=t_end, save_at=save, warnings=warns)
+                            t_end=t_end, save_at=save, warnings=warns, scheme=args.scheme)
     trackers = []
     if args.checkpoint:
         every_steps = args.checkpoint_every_steps

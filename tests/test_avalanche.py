@@ -16,7 +16,8 @@ from numerics.avalanche.params import (
     b_of,
     lambda_of,
 )
-from numerics.avalanche.simulator import SCHEMES, STAGES, Simulator, initial_state, next_dt
+from numerics.avalanche.schemes import SCHEMES, STAGES
+from numerics.avalanche.simulator import Simulator, initial_state, next_dt
 from numerics.avalanche.trackers import CallbackTracker, MassTracker, SnapshotTracker
 
 

@@ -46,7 +46,7 @@ import numpy as np
 import pytest
 
 from numerics.avalanche.params import TriggerSpec
-from numerics.avalanche.simulator import SCHEMES
+from numerics.avalanche.schemes import SCHEMES
 from numerics.support import corrected_order, pairwise_orders
 from verification.studies.convergence import (
     ConvergenceSetup,

@@ -15,7 +15,8 @@ import pytest
 
 from numerics.avalanche import io as aio
 from numerics.avalanche.params import AvalancheParams, State
-from numerics.avalanche.simulator import DEFAULT_SCHEME, Simulator, initial_state
+from numerics.avalanche.schemes import DEFAULT_SCHEME
+from numerics.avalanche.simulator import Simulator, initial_state
 from numerics.avalanche.trackers import CallbackTracker, DiagnosticsTracker, MassTracker
 from numerics.support import umask
 

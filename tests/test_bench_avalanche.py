@@ -1,30 +1,35 @@
 """Benchmarks of the A-h simulator (Eqs. 12-13) at the paper's 1200 x 600 grid (`make bench`).
 
 No assertion on time anywhere (benchmarks, not timed tests). Under `make test` benchmarking is
-disabled: each benchmarked function then runs once (a smoke test at full size), the py-pde
+disabled: each benchmarked function then runs once (a smoke test at full size); the py-pde
 peer (~20 s of numba compilation; its correctness is tests/test_avalanche_pypde.py) and the
-whole point-A run (minutes) are skipped.
+whole runs (minutes) are skipped.
 
-Figures reported in extra_info (and printed, `-s`): seconds per step, the memory-bandwidth
-floor of a step measured in the same run (numerics.avalanche.bandwidth: STREAM-like triad on
-arrays of the grid's size; a step must at least read and write A and h, 4 arrays), the ratio to it,
-and for the py-pde peer its one-off setup time and its ratio to our "euler" step at the same
-grid and dt. The README section "A-h simulator performance" quotes them.
+Figures reported in extra_info (and printed, `-s`): seconds per step and per unit of model
+time (a step of a scheme with SSP coefficient c is c Euler stages' limits long), the
+memory-bandwidth floor of a step measured in the same run (numerics.avalanche.bandwidth:
+STREAM-like triad on arrays of the grid's size; a step must at least read and write A and h,
+4 arrays) and the ratio to it; for the py-pde peer its one-off setup time and its ratio to
+our "euler" step at the same grid and dt; for the whole point-A run t = 0 .. 250 (the command
+``avalanches simulate A --t-end 250``, default scheme) ours against py-pde's fixed-step Euler
+at its own stability limit (numerics.avalanche.pypde_peer.stable_dt) over the same span, both
+without compilation (reported apart). The README section "A-h simulator performance" quotes
+them.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pytest
 
 from numerics.avalanche import bandwidth
 from numerics.avalanche.params import AvalancheParams, State
+from numerics.avalanche.schemes import DEFAULT_SCHEME, SCHEMES
 from numerics.avalanche.simulator import Simulator, initial_state
 
 NX, NY = 1200, 600
-_RESULTS: dict[str, float] = {}  # min seconds per step of the benchmarks run so far
+T_END = 250.0  # the paper's point-A run
+_RESULTS: dict[str, float] = {}  # min seconds per step (or per run) of the benchmarks so far
 
 
 def _params() -> AvalancheParams:
@@ -88,16 +93,21 @@ def _run_step(sim: Simulator, s: State):
     return one_step
 
 
-@pytest.mark.parametrize("scheme", ["if-ssprk2", "if-euler", "euler"])
+@pytest.mark.parametrize("scheme", SCHEMES)
 def test_bench_step_flowing(benchmark, floor, scheme):
     """One step as Simulator.run takes it (fused step limits, two alternating array pairs) on
-    the flowing state."""
+    the flowing state; also per unit of model time at the step's stable dt."""
     p = _params()
     sim = Simulator(p, scheme)
     s = _flowing_state(p)
     out = benchmark(_run_step(sim, s))
     assert out.A.shape == (NY, NX) and out.A.min() >= 0 and out.h.min() > 0
     _record(benchmark, f"ours {scheme}", floor)
+    if not benchmark.disabled:
+        dt = sim.stable_dt(s)
+        benchmark.extra_info.update({"dt": dt, "stages": sim.stages,
+                                     "seconds_per_unit_time": _RESULTS[f"ours {scheme}"] / dt})
+        print(f"{scheme}: dt {dt:.4g}, {_RESULTS[f'ours {scheme}'] / dt:.4f} s per unit time")
 
 
 @pytest.mark.parametrize("scheme", ["if-ssprk2", "euler"])
@@ -154,29 +164,66 @@ def test_bench_pypde_peer_step(benchmark, floor):
     print(msg)
 
 
-def test_bench_point_a_full_run(benchmark, floor):
-    """The whole point-A run (paper's grid 1200 x 600, default if-ssprk2) to t = 250, once.
+def _warm(p: AvalancheParams, scheme: str) -> float:
+    """Seconds to load (or compile) the kernels of ``scheme``: a short run on a small grid
+    (the kernels are specialized by type, not size)."""
+    import time
+
+    q = AvalancheParams.point_A(nx=16, ny=8, Lx=p.Lx / 75, Ly=p.Ly / 75, check_band=False)
+    t0 = time.perf_counter()
+    Simulator(q, scheme).run(initial_state(q), 0.2)
+    return time.perf_counter() - t0
+
+
+def test_bench_point_a_full_run(benchmark, floor, tmp_path):
+    """The user's command ``avalanches simulate A --t-end 250`` (1200 x 600, default scheme,
+    snapshots written), once, in this process; its wall time excludes the kernels' loading,
+    reported apart. Only under `make bench`."""
+    if benchmark.disabled:
+        pytest.skip("the whole point-A run (a minute) runs only under `make bench`")
+    from avalanches import simulate
+
+    load_s = _warm(_params(), DEFAULT_SCHEME)
+    args = ["A", "--t-end", str(T_END), "--no-progress", "--out", str(tmp_path / "A.npz")]
+    summary = benchmark.pedantic(simulate.run, args=(simulate.build_parser().parse_args(
+        ["simulate", *args]),), rounds=1, iterations=1)
+    wall = float(benchmark.stats.stats.min)
+    _RESULTS["ours whole run"] = wall
+    n = summary["n_steps"]
+    benchmark.extra_info.update({"scheme": DEFAULT_SCHEME, "n_steps": n, "run_wall_s":
+                                 summary["wall_s"], "command_wall_s": wall,
+                                 "kernel_load_s": load_s, "seconds_per_step": wall / n,
+                                 "ratio_to_floor": wall / n / floor,
+                                 "n_rejected": summary["n_rejected"]})
+    print(f"\npoint A to t = {T_END:g} ({DEFAULT_SCHEME}): {wall:.2f} s for the command "
+          f"({summary['wall_s']:.2f} s in the run loop), {n} steps ({wall / n * 1e3:.3f} ms "
+          f"per step, {wall / n / floor:.1f} x the floor), {summary['n_rejected']} rejected; "
+          f"kernels loaded in {load_s:.1f} s")
+
+
+def test_bench_pypde_full_run(benchmark, floor):
+    """py-pde's fixed-step Euler (numerics.avalanche.pypde_peer) over the same run: point A,
+    1200 x 600, t = 0 .. 250 from the same initial state, at its stability limit; setup
+    (compilation) excluded and reported. Compared with the whole run above (same process).
     Only under `make bench`."""
     if benchmark.disabled:
-        pytest.skip("the whole point-A run (minutes) runs only under `make bench`")
+        pytest.skip("the py-pde whole run (minutes) runs only under `make bench`")
+    pytest.importorskip("pde", reason="py-pde (the benchmark peer) is not installed")
+    from numerics.avalanche.pypde_peer import PyPdeRunner, stable_dt
+
     p = _params()
-    sim = Simulator(p)
-    binding: dict[str, int] = {"reaction-diffusion": 0, "advection": 0}
-    orig = sim._dt_from_rows  # run() takes each step's dt from it
-
-    def counting(state: State, rows: np.ndarray):
-        out = orig(state, rows)
-        binding["reaction-diffusion" if out[0] <= out[1] else "advection"] += 1
-        return out
-
-    sim._dt_from_rows = counting  # type: ignore[method-assign]
-    r = benchmark.pedantic(sim.run, args=(initial_state(p), 250.0), rounds=1, iterations=1)
-    assert r.final.t == 250.0 and math.isfinite(float(r.final.A.max()))
-    benchmark.extra_info.update({"n_steps": r.n_steps, "wall_s": r.wall_s,
-                                 "seconds_per_step": r.wall_s / r.n_steps,
-                                 "ratio_to_floor": r.wall_s / r.n_steps / floor,
-                                 "binding": binding, "n_rejected": r.n_rejected})
-    print(f"\npoint A to t = 250: {r.wall_s:.2f} s, {r.n_steps} steps "
-          f"({r.wall_s / r.n_steps * 1e3:.3f} ms per step, "
-          f"{r.wall_s / r.n_steps / floor:.1f} x the floor), binding limits {binding}, "
-          f"{r.n_rejected} rejected")
+    dt = stable_dt(p, T_END)
+    n = round(T_END / dt)
+    runner = PyPdeRunner.build(p, initial_state(p), dt)
+    benchmark.pedantic(runner.advance, args=(n,), rounds=1, iterations=1)
+    assert np.all(np.isfinite(runner.fields.data)) and runner.t == pytest.approx(T_END)
+    wall = float(benchmark.stats.stats.min)
+    benchmark.extra_info.update({"dt": dt, "n_steps": n, "setup_seconds": runner.setup_seconds,
+                                 "seconds_per_step": wall / n})
+    msg = (f"\npy-pde Euler to t = {T_END:g}: {wall:.1f} s, {n} steps of dt = {dt:.5g} "
+           f"({wall / n * 1e3:.2f} ms per step), setup {runner.setup_seconds:.1f} s")
+    if "ours whole run" in _RESULTS:
+        ratio = wall / _RESULTS["ours whole run"]
+        benchmark.extra_info["speedup of ours (whole run)"] = ratio
+        msg += f"; ours ({DEFAULT_SCHEME}) is {ratio:.1f} x faster"
+    print(msg)

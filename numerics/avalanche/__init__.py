@@ -2,7 +2,8 @@
 
 Modules: :mod:`.params` (parameters, trigger, state, points A and B, the Eq. 12 coefficients
 from theory and the kernels' constants), :mod:`.simulator` (the one time loop,
-``Simulator.run``, and its steps), :mod:`.trackers` (what a run records: snapshots,
+``Simulator.run``, and its steps), :mod:`.schemes` (the time steppers by name, order and
+SSP coefficient), :mod:`.trackers` (what a run records: snapshots,
 diagnostics, mass, progress, callbacks), :mod:`.kernels` (fused Numba kernels), :mod:`.io`
 (snapshot files; checkpoints, the CheckpointTracker), :mod:`.diagnostics` (measurements on
 fields), :mod:`.classify` (the avalanche type from them), :mod:`.pypde_peer` (the same

@@ -29,6 +29,7 @@ Array layout: py-pde stores fields as data[x, y]; ours are [y, x], so the data a
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -159,6 +160,23 @@ def from_pypde(fields, t: float) -> State:
     """Our State of a py-pde FieldCollection (A, h)."""
     return State(float(t), np.ascontiguousarray(fields[0].data.T),
                  np.ascontiguousarray(fields[1].data.T))
+
+
+#: the peer's step as a fraction of forward Euler's diffusive limit 1 / (2/dx^2 + 2/dy^2): the
+#: margin 2 % of 2 (4/dx^2 + 4/dy^2) covers reaction rates |lambda + 2 b A - 3 c A^2| up to
+#: 0.04 (2/dx^2 + 2/dy^2) (2.9 at dx = 1/3; ~1.3 at A ~ 1.2, h ~ 3)
+STABILITY_FRACTION = 0.98
+
+
+def stable_dt(p: AvalancheParams, t_span: float | None = None) -> float:
+    """The peer's fixed step at its own stability limit: forward Euler is stable for
+    dt (4/dx^2 + 4/dy^2 + r) <= 2 (the 5-point Laplacian's most negative eigenvalue, r the
+    reaction's rate), i.e. dt = STABILITY_FRACTION / (2/dx^2 + 2/dy^2); with ``t_span``
+    shortened to t_span / n for the smallest whole number n of steps (lands on t_span)."""
+    dt = STABILITY_FRACTION / (2.0 / p.dx**2 + 2.0 / p.dy**2)
+    if t_span is None:
+        return dt
+    return t_span / math.ceil(t_span / dt - 1e-12)
 
 
 @dataclass

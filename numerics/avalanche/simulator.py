@@ -98,6 +98,13 @@ import numpy as np
 
 from numerics.avalanche import kernels as K
 from numerics.avalanche.params import AvalancheParams, State, kernel_constants
+from numerics.avalanche.schemes import (
+    DEFAULT_SCHEME,
+    DESIGN_ORDER,
+    SCHEMES,
+    SSP_COEFFICIENT,
+    STAGES,
+)
 from numerics.avalanche.trackers import (
     MassHistory,
     MassTracker,
@@ -107,15 +114,6 @@ from numerics.avalanche.trackers import (
     Tracker,
 )
 
-#: stages s of the integrating-factor SSPRK(s,2) schemes; "if-euler" and "euler" are single
-#: Euler stages
-STAGES = {"if-ssprk2": 2, "if-ssprk2-s3": 3, "if-ssprk2-s4": 4, "if-ssprk2-s5": 5,
-          "if-euler": 1, "euler": 1}
-SCHEMES = tuple(STAGES)
-DEFAULT_SCHEME = "if-ssprk2-s3"
-DESIGN_ORDER = {name: 2 if s > 1 else 1 for name, s in STAGES.items()}
-#: SSP coefficient: the step is this many times the Euler stage's positivity limit
-SSP_COEFFICIENT = {name: max(1, s - 1) for name, s in STAGES.items()}
 C_RD = 0.8
 C_ADV = 0.5
 _CODE_TEXT = {

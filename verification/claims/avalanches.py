@@ -2,8 +2,8 @@
 
 Runs (all cached, :mod:`verification.studies.runs`; their specs, the spreading references,
 the per-run measurements and the sweeps are in :mod:`verification.studies.specs`, shared
-with the figures; scheme if-ssprk2, inflow-outflow in x, periodic in y, default trigger: an
-A bump a0 = 1, width 5 at (Lx/4, Ly/2), h untouched):
+with the figures; the default scheme of numerics.avalanche.schemes, inflow-outflow in x,
+periodic in y, default trigger: an A bump a0 = 1, width 5 at (Lx/4, Ly/2), h untouched):
   * the paper's runs: domain 400 x 200 at the paper's 1200 x 600 (dx = 1/3), point A to
     t = 250, point B to t = 180, fields kept at the paper's snapshot times, diagnostics
     every 10 time units; the same at dx = 1 and 1/2 for the resolution error;
@@ -93,10 +93,12 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from numerics import avalanche as av
+from numerics.avalanche.schemes import DEFAULT_SCHEME
 
 from ..registry import Outcome, claim, falsifiers
 from ..studies import runs as R
 from ..studies.convergence import convergence_evidence
+from ..studies.scheme_accuracy import scheme_accuracy
 from ..studies.specs import (
     ALPHA,
     BETA,
@@ -219,10 +221,26 @@ class TriangularMeasurement:
     spread_box: dict = field(default_factory=dict)
     convergence: dict = field(default_factory=dict)
     runs: tuple[dict, ...] = ()
+    scheme_accuracy: dict = field(default_factory=dict)  # SchemeAccuracy.as_dict()
 
     @property
     def margins(self) -> tuple[float, ...]:
         return tuple(s.margin for s in self.spreads)
+
+
+def _accuracy_note(acc: dict) -> str:
+    """One sentence on the default stepper against if-ssprk2 (scheme_accuracy study)."""
+    if not acc:
+        return ""
+    rows = acc["rows"]
+    worst_c = max(r["scheme_common"] / r["resolution_common"] for r in rows)
+    worst_f = max(r["scheme_fine"] / r["resolution_common"] for r in rows)
+    met = {True: "met", False: "not met"}
+    return (f" Time stepper (evidence.scheme_accuracy): the default {acc['scheme']} differs "
+            f"from {acc['reference']} at dx = 1/3 by at most {worst_c:.3f} of the latter's "
+            f"dx = 1/3 vs 1/2 difference on the common dx = 1 grid and {worst_f:.3f} on the "
+            f"run's own grid (h and A, L1 and max, t = 50, 200, 250; criterion < "
+            f"{acc['fraction']:.3g}: {met[acc['ok_common']]} / {met[acc['ok_fine']]}).")
 
 
 def measure_triangular() -> TriangularMeasurement:
@@ -247,7 +265,8 @@ def measure_triangular() -> TriangularMeasurement:
         fine["trace_active_fraction"], fine["upper_edge_start"], fine["upper_speed_late"],
         fine["outflow_t"], _boundary("A"), box,
         {"orders": conv["orders"], "note": conv["note"],
-         "work_precision": conv["work_precision"]}, tuple(ms))
+         "work_precision": conv["work_precision"]}, tuple(ms),
+        scheme_accuracy=scheme_accuracy("A").as_dict())
 
 
 def _downhill_verdict(kinds, excursions, margins, trace_ok: bool) -> str:
@@ -296,10 +315,11 @@ def judge_triangular(m: TriangularMeasurement) -> Outcome:
     keys = [(t, f"point A, t = {t}, h", f"point A, t = {t}, A") for t in ("0.5", "1", "3")]
     if all(kh in o and ka in o for _, kh, ka in keys):
         note += (" Grid convergence of the simulator (shortened run, dx = 1 .. 1/6 against "
-                 "1/12; evidence.work_precision): if-ssprk2 orders h/A "
-                 + ", ".join(f"{o[kh]['if-ssprk2']:.2f}/{o[ka]['if-ssprk2']:.2f} at t = {t}"
-                             for t, kh, ka in keys)
+                 f"1/12; evidence.work_precision): {DEFAULT_SCHEME} orders h/A "
+                 + ", ".join(f"{o[kh][DEFAULT_SCHEME]:.2f}/{o[ka][DEFAULT_SCHEME]:.2f} at "
+                             f"t = {t}" for t, kh, ka in keys)
                  + " (t = 3: after the pile-up has become a shock).")
+    note += _accuracy_note(m.scheme_accuracy)
     return Outcome(verdict, expected="downhill only, triangular trace with h < h0",
                    measured={"types": list(m.kinds), "uphill_excursion": list(m.excursions),
                              "margin": list(m.margins), "psi_deg": m.psi_travel_deg,
@@ -314,7 +334,8 @@ def judge_triangular(m: TriangularMeasurement) -> Outcome:
                                           "trigger width": vw},
                              "work_precision": m.convergence.get("work_precision", []),
                              "convergence": {"orders": o,
-                                             "note": m.convergence.get("note", "")}})
+                                             "note": m.convergence.get("note", "")},
+                             "scheme_accuracy": m.scheme_accuracy})
 
 
 @claim("avalanche-triangular", "Fig. 3, point A",

@@ -93,7 +93,8 @@ import numba
 import numpy as np
 
 from numerics.avalanche.params import POINTS, AvalancheParams, State, TriggerSpec
-from numerics.avalanche.simulator import DESIGN_ORDER, SCHEMES, Simulator, initial_state
+from numerics.avalanche.schemes import DESIGN_ORDER, SCHEMES
+from numerics.avalanche.simulator import Simulator, initial_state
 from numerics.avalanche.trackers import SnapshotTracker
 from numerics.support import corrected_order, pairwise_orders
 

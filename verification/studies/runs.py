@@ -53,7 +53,8 @@ from numerics import avalanche as av
 from numerics.avalanche import diagnostics as dg
 from numerics.avalanche import io as aio
 from numerics.avalanche import trackers as T
-from numerics.avalanche.simulator import DEFAULT_SCHEME, SCHEMES, Simulator, initial_state
+from numerics.avalanche.schemes import DEFAULT_SCHEME, SCHEMES
+from numerics.avalanche.simulator import Simulator, initial_state
 
 from ..version import code_version
 

@@ -19,6 +19,7 @@ from numerics import avalanche as av
 from numerics.avalanche import classify as cl
 from numerics.avalanche import diagnostics as dg
 from numerics.avalanche.params import POINTS
+from numerics.avalanche.schemes import DEFAULT_SCHEME
 
 from . import runs as R
 
@@ -56,10 +57,13 @@ def _grid(Lx: float, Ly: float, dx: float) -> dict:
     return {"Lx": Lx, "Ly": Ly, "nx": int(round(Lx / dx)), "ny": int(round(Ly / dx))}
 
 
-def paper_spec(point: str, dx: float = 1 / 3) -> R.RunSpec:
-    """The paper's run of point A or B on 400 x 200 at spacing dx (1/3: 1200 x 600)."""
+def paper_spec(point: str, dx: float = 1 / 3, scheme: str = DEFAULT_SCHEME) -> R.RunSpec:
+    """The paper's run of point A or B on 400 x 200 at spacing dx (1/3: 1200 x 600), with the
+    default time stepper or ``scheme`` (named in the run's name then)."""
     p = point_params(point, **_grid(400.0, 200.0, dx))
-    return R.RunSpec(f"paper-{point}-n{p.nx}", p, T_END[point], FIELD_TIMES[point], 10.0)
+    tag = "" if scheme == DEFAULT_SCHEME else f"-{scheme}"
+    return R.RunSpec(f"paper-{point}-n{p.nx}{tag}", p, T_END[point], FIELD_TIMES[point], 10.0,
+                     scheme=scheme)
 
 
 def long_spec(point: str) -> R.RunSpec:
