@@ -171,12 +171,17 @@ def test_initial_state_trigger():
 
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_mass_conserved_to_roundoff_periodic(scheme):
-    p = _small(bc="periodic")
+    """Periodic x: the sum of h is conserved to round-off over 750-3000 steps. Cell roundings
+    random-walk the total by ~eps sqrt(steps / cells) (measured: 3e-16 at most); the
+    tolerance 1e-14 = 45 eps fails a systematic O(eps) per step, e.g. the final average of
+    SSPRK(3,2) written w0 h0 + w1 h' with inexact 1/3, 2/3 (6e-14 in 1500 steps, measured)."""
+    p = AvalancheParams.point_A(nx=64, ny=32, Lx=32.0, Ly=16.0, bc="periodic", check_band=False,
+                                trigger=TriggerSpec(a0=1.0, width=3.0, x0_frac=0.5))
     sim = Simulator(p, scheme=scheme)
-    r = sim.run(initial_state(p), 15.0, trackers=[MassTracker()])
-    assert r.n_steps > 250 / sim.ssp_coefficient and r.mass.t.size == r.n_steps + 1
+    r = sim.run(initial_state(p), 150.0, trackers=[MassTracker()])
+    assert r.n_steps > 700 and r.mass.t.size == r.n_steps + 1
     drift = np.max(np.abs(r.mass.total - r.mass.total[0])) / r.mass.total[0]
-    assert drift < 1e-13, drift
+    assert drift < 1e-14, drift
     assert np.all(r.mass.outflow == 0.0) and r.outflow == 0.0
     assert r.final.h.max() > p.h0 * 1.05  # the layer did move (the test is not vacuous)
 

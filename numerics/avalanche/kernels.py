@@ -261,8 +261,12 @@ def _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old, h_old, lam_out, ara
     """The last stage of IF-SSPRK(s,2) on a row; hp, ap the padded rows of stage s - 1 (A',
     h'), p_in its integrating factor P, l0_in lambda of the first stage, a_old, h_old the row of
     the old state: A_new = e^{z} (w0 P A0 + w1 (A' + tau N(A'))), z = tau (lam' - lam0) / 2, and
-    h_new = w0 h0 + w1 (h' - tau/dx (J+ - J-)), w0 = 1/s, w1 = (s-1)/s; lambda(h') into
-    lam_out. Returns (count of cells needing the exact exp, count of bad cells)."""
+    h_new = w0 h0 + w1 (h' - tau/dx (J+ - J-)), w0 = 1/s, w1 = (s-1)/s, evaluated as
+    h' + w0 (h0 - h') - w1 tau/dx (J+ - J-): w0 + w1 = 1 only up to rounding for s = 3, 5, and
+    in the plain form that rounding would scale the mass by 1 + O(eps) every step (a drift of
+    6e-14 in 1500 steps, measured), in this one the sum of h changes only by flux
+    differences; lambda(h') into lam_out. Returns (count of cells needing the exact exp,
+    count of bad cells)."""
     a_cap = kc.a_cap
     nbig = 0
     nbad = 0
@@ -273,7 +277,8 @@ def _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old, h_old, lam_out, ara
         nbig += abs(z) >= EXP_POLY
         ao = a_old[i]
         an = _poly_exp(z) * (w0 * p_in[i] * ao + w1 * (ac + tau * n))
-        hn = w0 * h_old[i] + w1 * (hp[i + 2] - tau_dx * (flux[i + 1] - flux[i]))
+        hc = hp[i + 2]
+        hn = hc + w0 * (h_old[i] - hc) - w1 * (tau_dx * (flux[i + 1] - flux[i]))
         araw[i] = an
         aout[i + 2] = an if an >= TINY else 0.0
         hout[i + 2] = hn
