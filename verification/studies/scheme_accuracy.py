@@ -115,7 +115,7 @@ def scheme_accuracy(point: str = "A", scheme: str = DEFAULT_SCHEME) -> SchemeAcc
         raise ValueError(f"scheme {scheme!r} is the reference itself; pick another")
     specs = [paper_spec(point, FINE_DX, scheme), paper_spec(point, FINE_DX, REFERENCE_SCHEME),
              paper_spec(point, COARSE_DX, REFERENCE_SCHEME)]
-    new, ref, coarse = R.run_all(specs)
+    new, ref, coarse = R.run_all(specs, processes=1)  # one at a time, each on every core
     f_fine = round(COMMON_DX / FINE_DX)
     f_coarse = round(COMMON_DX / COARSE_DX)
     rows = []
