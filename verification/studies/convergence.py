@@ -3,9 +3,11 @@
 Model: Eqs. (12)-(13) of Aranson & Tsimring (2001), as integrated by :mod:`numerics.avalanche`,
     A_t = lambda(h) A + lap A + b(delta) A^2 - (3/4) A^3,   (Eq. 12)
     h_t = -alpha d_x (h^3 A),  delta = delta0 - beta h_x.    (Eq. 13)
-Schemes and design orders (``numerics.avalanche.DESIGN_ORDER``):
-  * "if-ssprk2", order 2: integrating-factor SSP-RK2 in time, 5-point Laplacian and
-    MUSCL-minmod conservative flux (2nd order where h is smooth, 1st at its extrema);
+Schemes and design orders (``numerics.avalanche.schemes.DESIGN_ORDER``):
+  * "if-ssprk2" and "if-ssprk2-s3", "-s4", "-s5" (the default is -s3), order 2:
+    integrating-factor SSPRK(s,2) in time (s = 2 .. 5 stages, steps s - 1 Euler limits
+    long), 5-point Laplacian and MUSCL-minmod conservative flux (2nd order where h is
+    smooth, 1st at its extrema);
   * "if-euler", order 1: Lawson-Euler, 5-point Laplacian, first-order upwind flux;
   * "euler", order 1: forward Euler (linear term explicit), the same space discretization.
 The step is adaptive (``Simulator.dt_limits``): the diffusion limit dt = 0.2 dx^2 binds at
@@ -379,7 +381,8 @@ def convergence_evidence(setup: ConvergenceSetup | None = None) -> dict:
         f"dx = dy = {', '.join(f'{d:.3g}' for d in su.spacings)} against {su.ref_scheme} at "
         f"dx = {su.ref_spacing:.3g}; L1 errors of h and A after averaging the reference's "
         "cells onto each grid; the step is adaptive (dt ~ dx^2 where diffusion binds), so "
-        "refining dx refines dt. Design orders: if-ssprk2 2 (IF SSP-RK2, MUSCL-minmod flux), "
+        "refining dx refines dt. Design orders: if-ssprk2 and if-ssprk2-s3/-s4/-s5 2 (IF "
+        "SSPRK(s,2), s = 2..5, MUSCL-minmod flux), "
         "if-euler and euler 1 (upwind flux of h; A itself is discretized to second order and "
         "takes the first-order error of h only through lambda(h) and delta(h_x), so its "
         "order lies between 1 and 2). Front steepness: " + regimes + ". Observed orders "
