@@ -147,8 +147,10 @@ def build_parser() -> argparse.ArgumentParser:
     th.set_defaults(fn=_cmd_theory)
 
     from avalanches.simulate import add_parser as _add_simulate
+    from avalanches.sweep import add_parser as _add_sweep
 
     _add_simulate(sub)
+    _add_sweep(sub)
     fig = sub.add_parser("figures", help="regenerate the figures into REPORT/figures/")
     fig.add_argument("names", nargs="*", metavar="NAME", help="figures to make (default all)")
     fig.add_argument("--report", default="report", help="report folder (default: report)")

@@ -17,9 +17,9 @@ from .orders import (
     pairwise_orders,
     three_point_order,
 )
-from .progress import progress_bar
+from .progress import count_bar, progress_bar
 
 __all__ = ["atomic_open", "atomic_savez", "atomic_write_json", "atomic_write_text", "umask",
            "dumps", "jsonable", "loads", "restore_nonfinite", "corrected_order",
            "loglog_slope", "observed_order", "off_design", "pairwise_orders",
-           "three_point_order", "progress_bar"]
+           "three_point_order", "progress_bar", "count_bar"]

@@ -1,8 +1,9 @@
-"""Progress bars over simulated time, one look for every run.
+"""Progress bars over simulated time, one look for every run, and over counted items.
 
 :func:`progress_bar` gives a tqdm bar on stderr (``t 12.50/100.00 [elapsed<remaining]``, the
-position in simulated time from ``t0`` to ``t_end``) or, when disabled, a no-op object with
-the same ``update`` / ``close`` / context-manager interface (tqdm is then not imported).
+position in simulated time from ``t0`` to ``t_end``), :func:`count_bar` one over a number of
+items (the points of a sweep); disabled, either is a no-op object with the same ``update`` /
+``close`` / context-manager interface (tqdm is then not imported).
 """
 
 from __future__ import annotations
@@ -45,3 +46,16 @@ def progress_bar(t0: float, t_end: float, desc: str | None = None,
 
     return tqdm(total=float(t_end), initial=float(t0), desc=desc, unit="t", file=sys.stderr,
                 bar_format=BAR_FORMAT)
+
+
+def count_bar(total: int, desc: str | None = None, enabled: bool | None = True,
+              unit: str = "point") -> Any:
+    """A bar over ``total`` items (advance it with ``update(1)``); ``enabled`` as in
+    :func:`progress_bar`."""
+    if enabled is None:
+        enabled = bool(getattr(sys.stderr, "isatty", lambda: False)())
+    if not enabled:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(total=int(total), desc=desc, unit=unit, file=sys.stderr)

@@ -1,0 +1,173 @@
+"""The sweep engine (verification.studies.sweep): a tiny sweep on a local dask cluster, the
+same sweep on a scheduler and a worker started as separate processes and reached by address,
+a killed sweep resumed, the dataset files."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from verification.studies import sweep as SW
+
+ROOT = Path(__file__).resolve().parents[1]
+TWO = SW.SweepSpec("two", {"h0": (3.0, 3.3)}, {"Lx": 40.0, "Ly": 20.0, "t_end": 20.0,
+                                               "diag_every": 2.0, "width": 3.0})
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch) -> Path:
+    """A fresh run cache for this test (workers inherit the environment)."""
+    d = tmp_path / "cache"
+    monkeypatch.setenv("AVALANCHES_CACHE", str(d))
+    return d
+
+
+@pytest.fixture(scope="module")
+def shared(tmp_path_factory) -> str:
+    """One local cluster (one single-thread worker, its own run cache) for the tests that
+    need several sweeps: the address they pass as the scheduler."""
+    from dask.distributed import LocalCluster
+
+    old = os.environ.get("AVALANCHES_CACHE")
+    os.environ["AVALANCHES_CACHE"] = str(tmp_path_factory.mktemp("worker-cache"))
+    try:
+        cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+    finally:
+        if old is None:
+            os.environ.pop("AVALANCHES_CACHE")
+        else:
+            os.environ["AVALANCHES_CACHE"] = old
+    yield cluster.scheduler_address
+    cluster.close()
+
+
+def _values(ds) -> dict[str, np.ndarray]:
+    return {k: np.asarray(ds[k].values) for k in ds.data_vars}
+
+
+def _same(a, b) -> None:
+    va, vb = _values(a), _values(b)
+    assert va.keys() == vb.keys()
+    for k in va:
+        np.testing.assert_array_equal(va[k], vb[k], err_msg=k)
+
+
+def test_spec_validation_and_points():
+    s = SW.SweepSpec("s", {"delta0": (1.1, 1.2), "h0": (3.0, 3.2, 3.4)})
+    assert s.shape == (2, 3) and len(s.points()) == 6
+    assert s.points()[1] == {"delta0": 1.1, "h0": 3.2}  # C order: the last axis fastest
+    spec = s.run_spec(s.points()[5])
+    assert (spec.params.delta0, spec.params.h0, spec.params.nx) == (1.2, 3.4, 400)
+    with pytest.raises(ValueError, match="unknown sweep axes"):
+        SW.SweepSpec("s", {"gamma": (1.0,)})
+    with pytest.raises(ValueError, match="distinct values"):
+        SW.SweepSpec("s", {"h0": (3.0, 3.0)})
+    with pytest.raises(ValueError, match="unknown base"):
+        SW.SweepSpec("s", {"h0": (3.0,)}, {"nx": 10})
+    assert len(SW.PRESETS["type-map"].points()) == 900
+
+
+def test_tiny_sweep_on_a_local_cluster(cache, tmp_path):
+    """Every point computed once on two single-thread workers; a repeated sweep computes
+    nothing and gives the same dataset; zarr and netCDF read back identical."""
+    spec = SW.PRESETS["tiny"]
+    res = SW.run_sweep(spec, n_workers=2, progress=False)
+    assert res.computed == 4 and len(list((cache / "sweep-points").glob("*.json"))) == 4
+    ds = res.dataset()
+    assert dict(ds.sizes) == {"delta0": 2, "h0": 2}
+    assert set(ds.data_vars) == set(SW.VARIABLES)
+    assert ds.type.attrs["flag_meanings"].split() == list(SW.TYPES)
+    assert np.isfinite(ds.h_s.values).all() and ds.attrs["code_version"]
+    again = SW.run_sweep(spec, progress=False)
+    assert again.computed == 0
+    _same(again.dataset(), ds)
+    for name in ("t.zarr", "t.nc"):
+        path = SW.save_dataset(ds, tmp_path / name)
+        back = SW.open_dataset(path)
+        _same(back, ds)
+        assert back.attrs["criteria"] == ds.attrs["criteria"]
+
+
+def _start(cmd: list[str], env: dict, pattern: str) -> tuple[subprocess.Popen, str]:
+    """Start a dask process, wait for ``pattern`` in its stderr, return it and the match."""
+    proc = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    lines = []
+    while time.monotonic() < deadline:
+        line = proc.stderr.readline()
+        if not line:
+            if proc.poll() is not None:
+                break
+            continue
+        lines.append(line)
+        m = re.search(pattern, line)
+        if m:
+            return proc, m.group(1)
+    proc.kill()
+    raise RuntimeError(f"{cmd[:3]} did not start: {''.join(lines)[-2000:]}")
+
+
+def test_same_sweep_on_a_scheduler_reached_by_address(cache, tmp_path):
+    """A scheduler and one worker as separate processes (`dask scheduler`, `dask worker
+    ADDRESS`): the sweep through the address gives the dataset of the local cluster."""
+    local = SW.to_dataset(TWO, [SW.measure_point(TWO.run_spec(pt)) for pt in TWO.points()])
+    other = tmp_path / "other-cache"  # nothing cached: the worker computes every point
+    env = dict(os.environ, AVALANCHES_CACHE=str(other), NUMBA_NUM_THREADS="1",
+               PYTHONPATH=str(ROOT))
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    sched, addr = _start([*dask, "--host", "127.0.0.1", "--port", "0", "--no-dashboard"],
+                         env, r"Scheduler at:\s+(tcp://\S+)")
+    worker = None
+    try:
+        worker, _ = _start([sys.executable, "-m", "distributed.cli.dask_worker", addr,
+                            "--nthreads", "1", "--no-dashboard"], env,
+                           r"(Registered to)")
+        os.environ["AVALANCHES_CACHE"] = str(other)  # the caller's result files there too
+        res = SW.run_sweep(TWO, scheduler=addr, progress=False)
+        assert res.computed == 2 and list((other / "sweep-points").glob("*.json"))
+        _same(res.dataset(), local)
+    finally:
+        for proc in (worker, sched):
+            if proc is not None:
+                proc.terminate()
+                proc.wait(timeout=30)
+
+
+def test_killed_sweep_resumes_with_the_missing_points(cache, shared):
+    """A sweep stopped after its first result (Ctrl-C) keeps that result; the same sweep
+    again computes only the other point and equals an uninterrupted one."""
+    def stop(name, result):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        SW.run_sweep(TWO, scheduler=shared, progress=False, on_result=stop)
+    assert len(list((cache / "sweep-points").glob("*.json"))) == 1
+    res = SW.run_sweep(TWO, scheduler=shared, progress=False)
+    assert res.computed == 1
+    plain = [SW.measure_point(TWO.run_spec(pt)) for pt in TWO.points()]
+    _same(res.dataset(), SW.to_dataset(TWO, plain))
+
+
+def test_cli_sweep_and_its_errors(cache, tmp_path, capsys, shared):
+    from avalanches.cli import main
+
+    out = tmp_path / "two.nc"
+    assert main(["sweep", "--axis", "h0=3.0,3.3", "--base", "Lx=40", "--base", "Ly=20",
+                 "--base", "t_end=20", "--base", "diag_every=2", "--base", "width=3",
+                 "--name", "two", "--scheduler", shared, "--no-progress", "--out",
+                 str(out)]) == 0
+    assert "2 points (2 computed now)" in capsys.readouterr().out
+    _same(SW.open_dataset(out), SW.run_sweep(TWO, progress=False).dataset())
+    assert main(["sweep", "--preset", "nope"]) == 2
+    assert "unknown preset" in capsys.readouterr().err
+    assert main(["sweep"]) == 2
+    assert main(["sweep", "--list"]) == 0
+    assert "type-map" in capsys.readouterr().out
