@@ -146,11 +146,13 @@ def build_parser() -> argparse.ArgumentParser:
     fr.set_defaults(theory_fn=_theory_front)
     th.set_defaults(fn=_cmd_theory)
 
+    from avalanches.movie import add_parser as _add_movie
     from avalanches.simulate import add_parser as _add_simulate
     from avalanches.sweep import add_parser as _add_sweep
 
     _add_simulate(sub)
     _add_sweep(sub)
+    _add_movie(sub)
     fig = sub.add_parser("figures", help="regenerate the figures into REPORT/figures/")
     fig.add_argument("names", nargs="*", metavar="NAME", help="figures to make (default all)")
     fig.add_argument("--report", default="report", help="report folder (default: report)")

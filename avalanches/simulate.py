@@ -133,6 +133,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                     help="avalanche type asked for (A: triangular, B: uphill, custom: any)")
     sp.add_argument("--scheme", choices=SCHEMES, default=DEFAULT_SCHEME,
                     help="time stepper (README: work-precision of the schemes)")
+    sp.add_argument("--frames-every", type=float, default=None, metavar="DT",
+                    help="also store movie frames every DT (OUT.frames.npz; avalanches movie)")
     sp.add_argument("--no-progress", action="store_true", help="no progress bar")
     sp.set_defaults(fn=main)
     return sp
@@ -201,6 +203,9 @@ def run(args: argparse.Namespace) -> dict:
     meta = aio.run_metadata(params, code_version(), point=args.point, expect=expect,
                             t_end=t_end, save_at=save, warnings=warns, scheme=args.scheme)
     trackers = []
+    frames = _frames_tracker(params, t_end, args.frames_every)
+    if frames is not None:
+        trackers.append(frames)
     if args.checkpoint:
         every_steps = args.checkpoint_every_steps
         trackers.append(aio.CheckpointTracker(  # a final (complete) one only if it is kept
@@ -210,13 +215,51 @@ def run(args: argparse.Namespace) -> dict:
     res = sim.run(state0, t_end, save, trackers=trackers,
                   progress=False if args.no_progress else None)
     stats = {**res.stats(), **field_stats(sim, state0, res.final, res.outflow)}
-    if trackers:
-        stats["checkpoints_written"] = trackers[0].written
+    if args.checkpoint:
+        stats["checkpoints_written"] = trackers[-1].written
     out = Path(args.out or f"avalanche_{args.point}.npz")
     aio.save_snapshots(out, aio.Snapshots(res.t, res.A, res.h, {**meta, "stats": stats}))
+    summary = {"out": str(out), "t": res.t.tolist(), **stats}
+    if frames is not None:
+        fpath = frames_path(out)
+        k = frames.coarsen
+        grid = {"Lx": params.Lx, "Ly": params.Ly, "nx": params.nx // k, "ny": params.ny // k}
+        aio.save_snapshots(fpath, aio.Snapshots(frames.t, frames.A, frames.h, {
+            **meta, "grid": {**grid, "dx": params.dx * k, "dy": params.dy * k},
+            "frames": {"every": args.frames_every, "coarsen": k, "dtype": "float32",
+                       "of": str(out)}}))
+        summary["frames"] = {"out": str(fpath), "n": len(frames.t), "coarsen": k}
     if args.checkpoint and not args.keep_checkpoint:
         Path(args.checkpoint).unlink(missing_ok=True)
-    return {"out": str(out), "t": res.t.tolist(), **stats}
+    return summary
+
+
+#: movie frames keep at most this many cells across (block means of k x k cells)
+FRAME_MAX_NX = 400
+
+
+def frames_path(out: Path) -> Path:
+    """The frames file that goes with the snapshot file ``out`` (``A.npz`` -> ``A.frames.npz``)."""
+    return out.with_name(out.stem + ".frames.npz")
+
+
+def _frames_tracker(params: Any, t_end: float, every: float | None):
+    """A SnapshotTracker of float32 frames at 0, every, 2 every, ... <= t_end, coarsened by the
+    smallest common divisor k of nx and ny with nx / k <= FRAME_MAX_NX (None: no frames)."""
+    if every is None:
+        return None
+    if not (every > 0 and math.isfinite(every)):
+        raise ParameterError(f"--frames-every {every}: must be a positive time")
+    n = int(math.floor(t_end / every + 1e-9))
+    if n > 2000:
+        raise ParameterError(f"--frames-every {every}: {n} frames to t = {t_end:g}; at most "
+                             "2000 (a larger interval)")
+    from numerics.avalanche.trackers import SnapshotTracker
+
+    g = math.gcd(params.nx, params.ny)
+    k = next((d for d in range(1, g + 1) if g % d == 0 and params.nx // d <= FRAME_MAX_NX), g)
+    times = [round(i * every, 12) for i in range(n + 1)]
+    return SnapshotTracker(times, name="frames", coarsen=k, dtype=np.float32)
 
 
 def main(args: argparse.Namespace | list[str] | None = None) -> int:

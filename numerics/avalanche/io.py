@@ -93,9 +93,13 @@ def _check_fields(t: np.ndarray, A: np.ndarray, h: np.ndarray, where: str) -> No
     """Shapes (n,), (n, ny, nx), (n, ny, nx); all finite; h > 0 and A >= 0 (Eqs. 12-13)."""
     if t.ndim != 1 or A.ndim != 3 or A.shape != h.shape or A.shape[0] != t.shape[0]:
         raise ValueError(f"{where}: inconsistent shapes t{t.shape} A{A.shape} h{h.shape}")
+    if t.dtype != np.float64:
+        raise ValueError(f"{where}: t has dtype {t.dtype}, expected float64")
+    for name, a in (("A", A), ("h", h)):
+        if a.dtype not in (np.float64, np.float32):
+            raise ValueError(f"{where}: {name} has dtype {a.dtype}, expected float64 (or "
+                             "float32: movie frames)")
     for name, a in (("t", t), ("A", A), ("h", h)):
-        if a.dtype != np.float64:
-            raise ValueError(f"{where}: {name} has dtype {a.dtype}, expected float64")
         if not np.all(np.isfinite(a)):
             bad = np.argwhere(~np.isfinite(a))[0].tolist()
             raise ValueError(f"{where}: {name} has a non-finite value at index {bad}")
@@ -108,10 +112,12 @@ def _check_fields(t: np.ndarray, A: np.ndarray, h: np.ndarray, where: str) -> No
 
 
 def save_snapshots(path: str | os.PathLike, snaps: Snapshots) -> Path:
-    """Write ``snaps`` atomically; refuses NaN/inf or inconsistent shapes before writing."""
+    """Write ``snaps`` atomically; refuses NaN/inf or inconsistent shapes before writing.
+    Fields are float64, or float32 where given so (movie frames)."""
     t = np.asarray(snaps.t, dtype=np.float64)
-    A = np.asarray(snaps.A, dtype=np.float64)
-    h = np.asarray(snaps.h, dtype=np.float64)
+    kind = np.float32 if np.asarray(snaps.A).dtype == np.float32 else np.float64
+    A = np.asarray(snaps.A, dtype=kind)
+    h = np.asarray(snaps.h, dtype=kind)
     _check_fields(t, A, h, f"save {path}")
     meta = {**snaps.meta, "format": FORMAT}
     return write_npz(path, meta, t=t, A=A, h=h)

@@ -153,31 +153,63 @@ class Tracker:
 
 
 class SnapshotTracker(Tracker):
-    """Copies of A and h at ``times``, with the step count and wall time at each."""
+    """Copies of A and h at ``times``, with the step count and wall time at each.
+
+    ``coarsen`` = k > 1 keeps the means over k x k blocks of cells instead (k must divide nx
+    and ny: the frames of a movie), ``dtype`` the kept precision (float32 halves a frame)."""
 
     name = "snapshots"
 
-    def __init__(self, times: Sequence[float], name: str | None = None) -> None:
+    def __init__(self, times: Sequence[float], name: str | None = None, coarsen: int = 1,
+                 dtype: Any = np.float64) -> None:
         super().__init__(times, name)
+        if int(coarsen) != coarsen or coarsen < 1:
+            raise ValueError(f"coarsen must be a whole number >= 1, got {coarsen}")
+        self.coarsen, self.dtype = int(coarsen), np.dtype(dtype)
+        if self.dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
+            raise ValueError(f"dtype must be float32 or float64, got {self.dtype}")
         self._t = np.empty(0)
-        self._A = self._h = np.empty((0, 0, 0))
+        self._A = self._h = np.empty((0, 0, 0), dtype=self.dtype)
         self._steps = np.empty(0, dtype=np.int64)
         self._wall = np.empty(0)
 
     def _allocate(self, shape: tuple[int, int]) -> None:
         n = len(self.times)
         self._t, self._wall = np.full(n, np.nan), np.full(n, np.nan)
-        self._A, self._h = np.empty((n, *shape)), np.empty((n, *shape))
+        self._A = np.empty((n, *shape), dtype=self.dtype)
+        self._h = np.empty((n, *shape), dtype=self.dtype)
         self._steps = np.zeros(n, dtype=np.int64)
 
+    def _kept_shape(self, shape: tuple[int, int]) -> tuple[int, int]:
+        ny, nx = shape
+        k = self.coarsen
+        if ny % k or nx % k:
+            raise ValueError(f"{self.name}: coarsen = {k} must divide the grid (ny, nx) = "
+                             f"{(ny, nx)}")
+        return ny // k, nx // k
+
+    def _keep(self, u: np.ndarray) -> np.ndarray:
+        k = self.coarsen
+        if k == 1:
+            return u
+        ny, nx = u.shape
+        return u.reshape(ny // k, k, nx // k, k).mean(axis=(1, 3))
+
+    def identity(self) -> dict | None:
+        ident = super().identity()
+        if ident is not None and (self.coarsen != 1 or self.dtype != np.float64):
+            ident.update(coarsen=self.coarsen, dtype=self.dtype.name)
+        return ident
+
     def start(self, state: Any, info: RunInfo) -> None:
-        if self._A.shape[1:] != np.shape(state.A):
-            self._allocate(np.shape(state.A))
+        shape = self._kept_shape(np.shape(state.A))
+        if self._A.shape[1:] != shape:
+            self._allocate(shape)
 
     def handle(self, state: Any, info: RunInfo) -> None:
         k = self.n_done
         self._t[k], self._steps[k], self._wall[k] = state.t, info.n_steps, info.wall_s
-        self._A[k], self._h[k] = state.A, state.h  # copies
+        self._A[k], self._h[k] = self._keep(state.A), self._keep(state.h)  # copies
 
     @property
     def t(self) -> np.ndarray:

@@ -1,0 +1,84 @@
+"""Movies of an A-h run (Eqs. 12-13): h and A over time from stored frames.
+
+:func:`render_movie` draws each frame of a snapshot file (``avalanches simulate --frames-every
+DT`` writes ``OUT.frames.npz``; any snapshot file works) as two panels, the layer depth h and
+the amplitude A, x downhill, with colour scales fixed over the whole movie so that frames
+compare, and writes a GIF (Pillow, no other program needed) or an MP4 (needs ffmpeg).
+The file appears only when complete (written to a temporary sibling, then renamed).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from numerics.avalanche.io import Snapshots
+from numerics.support import umask
+
+
+def _writer(path: Path, fps: int):
+    from matplotlib import animation
+
+    if path.suffix == ".gif":
+        return animation.PillowWriter(fps=fps)
+    if path.suffix == ".mp4":
+        if not animation.writers.is_available("ffmpeg"):
+            raise RuntimeError(f"{path}: an MP4 needs ffmpeg, which is not installed; write a "
+                               ".gif instead (Pillow)")
+        return animation.FFMpegWriter(fps=fps)
+    raise ValueError(f"movie file must end in .gif or .mp4, got {path}")
+
+
+def render_movie(snaps: Snapshots, out: str | os.PathLike, fps: int = 10,
+                 dpi: int = 80) -> Path:
+    """Write the movie of ``snaps`` (grid from ``snaps.meta['grid']``) to ``out``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib import animation
+
+    out = Path(out)
+    if len(snaps) == 0:
+        raise ValueError("no frames to draw")
+    if fps < 1:
+        raise ValueError(f"fps must be >= 1, got {fps}")
+    writer = _writer(out, fps)
+    grid = snaps.meta.get("grid", {})
+    ny, nx = snaps.A.shape[1:]
+    extent = (0.0, float(grid.get("Lx", nx)), 0.0, float(grid.get("Ly", ny)))
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 6.4), constrained_layout=True)
+    panels = []
+    for ax, name, field, cmap in ((axes[0], "h", snaps.h, "viridis"),
+                                  (axes[1], "A", snaps.A, "magma")):
+        lo, hi = float(np.min(field)), float(np.max(field))
+        im = ax.imshow(field[0], origin="lower", extent=extent, cmap=cmap, vmin=lo,
+                       vmax=hi if hi > lo else lo + 1.0, aspect="equal", interpolation="nearest")
+        fig.colorbar(im, ax=ax, shrink=0.8, label=name)
+        ax.set_ylabel("y")
+        panels.append((im, field))
+    axes[1].set_xlabel("x (downhill)")
+    title = axes[0].set_title("")
+
+    def draw(k: int):
+        for im, field in panels:
+            im.set_data(field[k])
+        title.set_text(f"t = {float(snaps.t[k]):.1f}")
+        return [im for im, _ in panels] + [title]
+
+    anim = animation.FuncAnimation(fig, draw, frames=len(snaps), blit=False)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=out.suffix)
+    os.close(fd)
+    try:
+        anim.save(tmp, writer=writer, dpi=dpi)
+        os.chmod(tmp, 0o666 & ~umask())
+        os.replace(tmp, out)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return out
