@@ -10,13 +10,12 @@ The file appears only when complete (written to a temporary sibling, then rename
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from numerics.avalanche.io import Snapshots
-from numerics.support import umask
+from numerics.support import atomic_target
 
 
 def _writer(path: Path, fps: int):
@@ -70,15 +69,9 @@ def render_movie(snaps: Snapshots, out: str | os.PathLike, fps: int = 10,
         return [im for im, _ in panels] + [title]
 
     anim = animation.FuncAnimation(fig, draw, frames=len(snaps), blit=False)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=out.suffix)
-    os.close(fd)
     try:
-        anim.save(tmp, writer=writer, dpi=dpi)
-        os.chmod(tmp, 0o666 & ~umask())
-        os.replace(tmp, out)
+        with atomic_target(out) as tmp:
+            anim.save(tmp, writer=writer, dpi=dpi)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return out

@@ -176,3 +176,25 @@ def test_no_module_keeps_its_own_copy():
             assert "polyfit(np.log(" not in text, path
             assert "from tqdm" not in text, path
     assert os.path.isdir(root / "numerics" / "support")
+
+
+def test_atomic_target_replaces_complete_or_not_at_all(tmp_path):
+    """A folder written through atomic_target replaces the old one only when complete; an
+    exception leaves the old one and no temporary folder."""
+    from numerics.support import atomic_target
+
+    out = tmp_path / "d.zarr"
+    with atomic_target(out) as tmp:
+        tmp.mkdir()
+        (tmp / "a").write_text("1")
+    assert (out / "a").read_text() == "1"
+    with pytest.raises(RuntimeError), atomic_target(out) as tmp:
+        tmp.mkdir()
+        (tmp / "a").write_text("2")
+        raise RuntimeError("killed half-way")
+    assert (out / "a").read_text() == "1"
+    f = tmp_path / "m.gif"
+    with atomic_target(f) as tmp:
+        tmp.write_bytes(b"GIF89a")
+    assert f.read_bytes() == b"GIF89a" and f.stat().st_mode & 0o777 != 0o600
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.zarr", "m.gif"]

@@ -7,7 +7,14 @@ shown, scipy only for :func:`three_point_order`), so ``figures``, ``verification
 the project.
 """
 
-from .atomic import atomic_open, atomic_savez, atomic_write_json, atomic_write_text, umask
+from .atomic import (
+    atomic_open,
+    atomic_savez,
+    atomic_target,
+    atomic_write_json,
+    atomic_write_text,
+    umask,
+)
 from .jsonio import dumps, jsonable, loads, restore_nonfinite
 from .orders import (
     corrected_order,
@@ -19,7 +26,8 @@ from .orders import (
 )
 from .progress import count_bar, progress_bar
 
-__all__ = ["atomic_open", "atomic_savez", "atomic_write_json", "atomic_write_text", "umask",
+__all__ = ["atomic_open", "atomic_savez", "atomic_target", "atomic_write_json",
+           "atomic_write_text", "umask",
            "dumps", "jsonable", "loads", "restore_nonfinite", "corrected_order",
            "loglog_slope", "observed_order", "off_design", "pairwise_orders",
            "three_point_order", "progress_bar", "count_bar"]

@@ -69,3 +69,27 @@ def atomic_savez(path: str | os.PathLike, **arrays: Any) -> Path:
     with atomic_open(path, "wb") as fh:
         np.savez(fh, **arrays)
     return Path(path)
+
+
+@contextlib.contextmanager
+def atomic_target(path: str | os.PathLike) -> Iterator[Path]:
+    """A temporary path beside ``path`` for a writer that wants a name, not a file object
+    (a zarr folder, matplotlib's movie writers): whatever the ``with`` block writes there, a
+    file or a folder, replaces ``path`` when the block ends without an exception (an older
+    folder is removed first, so for a folder the swap is not atomic, only complete);
+    otherwise it is removed and ``path`` is left as it was."""
+    import shutil
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmpdir = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}."))
+    tmp = tmpdir / path.name
+    try:
+        yield tmp
+        if tmp.is_file():
+            os.chmod(tmp, 0o666 & ~umask())
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path)
+        os.replace(tmp, path)
+    finally:
+        shutil.rmtree(tmpdir, ignore_errors=True)

@@ -41,8 +41,6 @@ import itertools
 import json
 import math
 import os
-import shutil
-import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -53,7 +51,7 @@ import numpy as np
 from numerics import avalanche as av
 from numerics.avalanche.classify import AvalancheType
 from numerics.avalanche.schemes import DEFAULT_SCHEME
-from numerics.support import atomic_write_json, count_bar
+from numerics.support import atomic_target, atomic_write_json, count_bar
 from numerics.support.jsonio import loads
 
 from ..version import code_version
@@ -285,25 +283,16 @@ def to_dataset(spec: SweepSpec, results: Sequence[Mapping[str, Any]]):
 
 
 def save_dataset(ds, path: str | os.PathLike) -> Path:
-    """Write ``ds`` to ``path`` (``.zarr``: a zarr folder; ``.nc``: netCDF) atomically: into a
-    temporary sibling first, then renamed into place (an older one replaced)."""
+    """Write ``ds`` to ``path`` (``.zarr``: a zarr folder; ``.nc``: netCDF), complete or not
+    at all (:func:`numerics.support.atomic_target`; an older one replaced)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.")) / path.name
-    try:
+    if path.suffix not in (".zarr", ".nc"):
+        raise ValueError(f"dataset path must end in .zarr or .nc, got {path}")
+    with atomic_target(path) as tmp:
         if path.suffix == ".zarr":
             ds.to_zarr(tmp, mode="w", zarr_format=2, consolidated=True)
-        elif path.suffix == ".nc":
-            ds.to_netcdf(tmp, engine="scipy")
         else:
-            raise ValueError(f"dataset path must end in .zarr or .nc, got {path}")
-        if path.is_dir():
-            shutil.rmtree(path)
-        elif path.exists():
-            path.unlink()
-        os.replace(tmp, path)
-    finally:
-        shutil.rmtree(tmp.parent, ignore_errors=True)
+            ds.to_netcdf(tmp, engine="scipy")
     return path
 
 
