@@ -34,6 +34,7 @@ MODULES: dict[str, str] = {
     "trace-angle": "avalanche_snapshots",
     "avalanche-edges": "avalanche_snapshots",
     "work-precision": "work_precision",
+    "type-map": "type_map",
 }
 
 
