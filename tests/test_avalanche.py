@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 import warnings
 
@@ -127,12 +129,60 @@ def test_eq12_coefficients_refuse_another_form(monkeypatch):
                 dict(quadratic=(2 - delta) ** 2), dict(diffusion=sp.Integer(2))):
         monkeypatch.setattr(theory, "amplitude_coefficients",
                             lambda bad=bad: dataclasses.replace(co, **bad))
-        params.eq12_coefficients.cache_clear()
         with pytest.raises(RuntimeError, match="theory's"):
-            params.eq12_coefficients()
+            params.derive_eq12_coefficients()
     monkeypatch.undo()
+    assert params.derive_eq12_coefficients().kappa == 0.25 * math.pi * math.pi
+
+
+def test_bistable_band_kept_on_disk(tmp_path, monkeypatch):
+    """bistable_band derives (theory) once per delta0 and version of theory, then reads the
+    file: with theory made to fail, the stored value still comes back, a new delta0 does not."""
+    import theory
+    from numerics.avalanche import params
+
+    path = tmp_path / "band-x.json"
+    monkeypatch.setattr(params, "theory_cache_path", lambda kind: path)
+    params.bistable_band.cache_clear()
+    band = params.bistable_band(1.2)
+    assert json.loads(path.read_text())[(1.2).hex()] == list(band)
+
+    def broken(delta):
+        raise AssertionError("theory was called")
+
+    monkeypatch.setattr(theory, "existence_limit", broken)
+    params.bistable_band.cache_clear()
+    assert params.bistable_band(1.2) == band
+    with pytest.raises(AssertionError, match="theory was called"):
+        params.bistable_band(1.21)
+    monkeypatch.undo()
+    params.bistable_band.cache_clear()
+    assert params.bistable_band(1.2) == band
+
+
+def test_eq12_coefficients_cached_on_disk_by_the_derivation_s_source(tmp_path, monkeypatch):
+    """eq12_coefficients reads the file of its digest if valid, else derives and writes it;
+    the digest changes with theory's source; what is read equals the derivation."""
+    from numerics.avalanche import params
+
+    path = tmp_path / "eq12-x.json"
+    monkeypatch.setattr(params, "eq12_cache_path", lambda: path)
+    derived = params.derive_eq12_coefficients()
+    for content in (None, "not json", '{"kappa": 1.0}'):  # missing, corrupt, incomplete
+        if content is not None:
+            path.write_text(content)
+        params.eq12_coefficients.cache_clear()
+        assert params.eq12_coefficients() == derived
+        assert json.loads(path.read_text())["kappa"] == derived.kappa
+    path.write_text(json.dumps({**dataclasses.asdict(derived), "kappa": 9.0}))
     params.eq12_coefficients.cache_clear()
-    assert params.eq12_coefficients().kappa == 0.25 * math.pi * math.pi
+    assert params.eq12_coefficients().kappa == 9.0  # the file is what a process reads
+    params.eq12_coefficients.cache_clear()
+    monkeypatch.undo()
+    real = params.eq12_cache_path()
+    assert real.name.startswith("eq12-") and real.parent.name == ".cache"
+    params.eq12_coefficients.cache_clear()
+    assert params.eq12_coefficients() == derived
 
 
 def test_kernel_constants_one_named_record():

@@ -10,15 +10,20 @@ needs it (:func:`eq12_coefficients`, :func:`bistable_band`).
 
 from __future__ import annotations
 
+import contextlib
+import json
 import math
 import numbers
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from functools import lru_cache
+from pathlib import Path
 from types import MappingProxyType
 from typing import NamedTuple
 
 import numpy as np
+
+from numerics.support import atomic_write_json
 
 BOUNDARIES = ("inflow-outflow", "periodic")
 #: The paper's points, the one home of their values: A of Fig. 3 (``Fig4`` in the paper's
@@ -42,11 +47,44 @@ class BistabilityWarning(UserWarning):
 
 @lru_cache(maxsize=64)
 def bistable_band(delta0: float) -> tuple[float, float]:
-    """(h_s, h_c) at delta0 from theory (Eq. 8 existence limit, Eq. 7 neutral curve)."""
+    """(h_s, h_c) at delta0 from theory (Eq. 8 existence limit, Eq. 7 neutral curve), kept on
+    disk per value of delta0 and version of theory (:func:`theory_cache_path`): a process
+    reads them instead of re-running theory's ~3 s of sympy derivations."""
+    path = theory_cache_path("band")
+    key = float(delta0).hex()
+    stored = _read_json(path)
+    if isinstance(stored.get(key), list) and len(stored[key]) == 2:
+        return float(stored[key][0]), float(stored[key][1])
     import theory
 
     ex = theory.existence_limit(delta0)
-    return float(ex.h_s), float(ex.h_c)
+    band = float(ex.h_s), float(ex.h_c)
+    with contextlib.suppress(OSError):  # merged with what other processes wrote meanwhile
+        atomic_write_json(path, {**_read_json(path), key: list(band)})
+    return band
+
+
+def theory_cache_path(kind: str) -> Path:
+    """``<project>/.cache/<kind>-<digest>.json``, the digest of every source file of theory/,
+    of this module and of sympy's version: a change of any of them derives again."""
+    import hashlib
+    from importlib import metadata
+
+    root = Path(__file__).resolve().parents[2]
+    digest = hashlib.sha256()
+    for f in sorted((root / "theory").rglob("*.py")) + [Path(__file__).resolve()]:
+        digest.update(f.relative_to(root).as_posix().encode())
+        digest.update(f.read_bytes())
+    digest.update(metadata.version("sympy").encode())
+    return root / ".cache" / f"{kind}-{digest.hexdigest()[:16]}.json"
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        d = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+    return d if isinstance(d, dict) else {}
 
 
 @dataclass(frozen=True)
@@ -242,9 +280,28 @@ class Eq12Coefficients:
         return math.sqrt(self.kappa / q)
 
 
+def eq12_cache_path() -> Path:
+    """Where the derived Eq. (12) coefficients are kept (:func:`theory_cache_path`)."""
+    return theory_cache_path("eq12")
+
+
 @lru_cache(maxsize=1)
 def eq12_coefficients() -> Eq12Coefficients:
-    """Eq. (12)'s coefficients from :func:`theory.amplitude_coefficients` (sympy, once).
+    """Eq. (12)'s coefficients of :func:`derive_eq12_coefficients`, derived once per version of
+    the derivation: a process reads them from :func:`eq12_cache_path` (written atomically
+    after a derivation; ~1 s of sympy saved per process) or derives and stores them."""
+    path = eq12_cache_path()
+    d = _read_json(path)
+    with contextlib.suppress(KeyError, TypeError, ValueError):
+        return Eq12Coefficients(*(float(d[f.name]) for f in fields(Eq12Coefficients)))
+    co = derive_eq12_coefficients()
+    with contextlib.suppress(OSError):  # a read-only installation derives every time
+        atomic_write_json(path, {**asdict(co), "derived_by": "theory.amplitude_coefficients"})
+    return co
+
+
+def derive_eq12_coefficients() -> Eq12Coefficients:
+    """Eq. (12)'s coefficients from :func:`theory.amplitude_coefficients` (sympy).
 
     Checks the form the kernels are written for and raises RuntimeError if theory's
     expressions have another: lambda = delta - 1 - kappa / h^2 with a constant kappa > 0, b
