@@ -47,14 +47,20 @@ def _close(ours, theirs) -> tuple[float, float]:
             float(np.max(np.abs(ours.h - theirs.h)) / np.max(np.abs(ours.h))))
 
 
-def test_pypde_peer_matches_euler_scheme():
+def test_pypde_peer_matches_euler_scheme(benchmark):
+    """The compiled peer equals "euler" (the numpy evolution_rate is checked below in every
+    run). Runs under `make bench`, where the peer is timed: compiling py-pde's stepper takes
+    ~23 s, the largest single cost of `make test` (which skips it); the benchmark is the
+    compiled peer's step."""
+    if benchmark.disabled:
+        pytest.skip("compiled py-pde peer: under `make bench` (~23 s of numba compilation)")
     from numerics.avalanche.pypde_peer import PyPdeRunner
 
     p = _params()
     s0 = initial_state(p)
     dt = Simulator(p, "euler").stable_dt(s0)
     runner = PyPdeRunner.build(p, s0, dt)
-    theirs = runner.steps(N_STEPS)
+    theirs = benchmark.pedantic(runner.steps, args=(N_STEPS,), rounds=1, iterations=1)
     ours = _ours(p, dt)
     err_a, err_h = _close(ours, theirs)
     print(f"py-pde vs euler after {N_STEPS} steps (dt = {dt:.4g}): relative max difference "

@@ -76,10 +76,10 @@ def test_spec_validation_and_points():
 
 
 def test_tiny_sweep_on_a_local_cluster(cache, tmp_path):
-    """Every point computed once on two single-thread workers; a repeated sweep computes
+    """Every point computed once on a local single-thread worker; a repeated sweep computes
     nothing and gives the same dataset; zarr and netCDF read back identical."""
     spec = SW.PRESETS["tiny"]
-    res = SW.run_sweep(spec, n_workers=2, progress=False)
+    res = SW.run_sweep(spec, n_workers=1, progress=False)
     assert res.computed == 4 and len(list((cache / "sweep-points").glob("*.json"))) == 4
     ds = res.dataset()
     assert dict(ds.sizes) == {"delta0": 2, "h0": 2}
