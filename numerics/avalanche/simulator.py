@@ -433,6 +433,19 @@ class Simulator:
         raise AssertionError("unreachable")
 
 
+def warm_up(schemes: Sequence[str] = SCHEMES) -> None:
+    """Load every kernel the schemes use from numba's cache, compiling it first if missing
+    (~18 s once per version of the kernels): a short run on a GRID_MIN-sized grid, its
+    step limits and where they bind (the kernels are specialized by type, not size).
+    ``make`` runs it while installing, so that the test workers load instead of compiling
+    the same kernels side by side."""
+    p = AvalancheParams.point_A(Lx=8.0, Ly=4.0, nx=8, ny=4, check_band=False)
+    for name in schemes:
+        sim = Simulator(p, name)
+        r = sim.run(initial_state(p), 0.05)
+        sim.dt_limits(r.final)
+
+
 def _ordered(trs: list[Tracker], t0: float, t_end: float) -> list[Tracker]:
     """The trackers sorted by ``order``; refuses duplicate names and times outside
     [t0, t_end]."""

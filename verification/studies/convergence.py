@@ -96,7 +96,7 @@ import numpy as np
 
 from numerics.avalanche.params import POINTS, AvalancheParams, State, TriggerSpec
 from numerics.avalanche.schemes import DESIGN_ORDER, SCHEMES
-from numerics.avalanche.simulator import Simulator, initial_state
+from numerics.avalanche.simulator import Simulator, initial_state, warm_up
 from numerics.avalanche.trackers import SnapshotTracker
 from numerics.support import corrected_order, pairwise_orders
 
@@ -238,10 +238,8 @@ def _trajectory(params: AvalancheParams, scheme: str, times: tuple[float, ...]) 
 
 
 def _warm_up(schemes: tuple[str, ...]) -> None:
-    """Load or compile every scheme's kernels on a tiny grid, so no timing includes the JIT."""
-    p = AvalancheParams.point_A(Lx=8.0, Ly=4.0, nx=8, ny=4, check_band=False)
-    for s in schemes:
-        Simulator(p, s).run(initial_state(p), 0.05)
+    """Load or compile every scheme's kernels, so no timing includes the JIT."""
+    warm_up(schemes)
 
 
 def _record(st: Study, scheme: str, dx: float, err: float, seconds: float) -> None:
