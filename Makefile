@@ -12,16 +12,9 @@ STAMP  := $(VENV)/.installed
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
-# pip byte-compiles what it installs one file after another (~30 s of a ~50 s install);
-# --no-compile and compileall on every core instead (21 s + 24 s on two cores, measured),
-# beside it the A-h kernels compiled into numba's cache once (~18 s on one core), which
-# every test worker and run then loads instead of compiling it itself
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet --no-compile --upgrade pip
-	$(BIN)/python -m pip install --quiet --no-compile -e ".[test]"
-	$(BIN)/python -m compileall -q -j 0 $(VENV)/lib > /dev/null & \
-	  $(BIN)/python -c "from numerics.avalanche.simulator import warm_up; warm_up()"; \
-	  wait
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
 reproduce: $(STAMP)
