@@ -221,7 +221,9 @@ def run_sweep(spec: SweepSpec, scheduler: str | None = None, n_workers: int | No
     """Every point of ``spec``: cached results read, missing ones computed on the cluster
     (module docstring) and written as they arrive; ``on_result(name, result)`` after each
     written one. Raises RuntimeError naming the point if a task fails (the others that
-    finished are kept)."""
+    finished are kept). From a script, call it under ``if __name__ == "__main__":``: the
+    local cluster's worker processes start by importing the main module (else dask reports
+    "Nanny failed to start")."""
     specs = [spec.run_spec(pt) for pt in spec.points()]
     todo = [s for s in specs if not result_path(s).exists()]
     computed = 0
