@@ -29,26 +29,6 @@ def cache(tmp_path, monkeypatch) -> Path:
     return d
 
 
-@pytest.fixture(scope="module")
-def shared(tmp_path_factory) -> str:
-    """One local cluster (one single-thread worker, its own run cache) for the tests that
-    need several sweeps: the address they pass as the scheduler."""
-    from dask.distributed import LocalCluster
-
-    old = os.environ.get("AVALANCHES_CACHE")
-    os.environ["AVALANCHES_CACHE"] = str(tmp_path_factory.mktemp("worker-cache"))
-    try:
-        cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-    finally:
-        if old is None:
-            os.environ.pop("AVALANCHES_CACHE")
-        else:
-            os.environ["AVALANCHES_CACHE"] = old
-    yield cluster.scheduler_address
-    cluster.close()
-
-
 def _values(ds) -> dict[str, np.ndarray]:
     return {k: np.asarray(ds[k].values) for k in ds.data_vars}
 
@@ -115,25 +95,20 @@ def _start(cmd: list[str], env: dict, pattern: str) -> tuple[subprocess.Popen, s
     raise RuntimeError(f"{cmd[:3]} did not start: {''.join(lines)[-2000:]}")
 
 
-def test_same_sweep_on_a_scheduler_reached_by_address(cache, tmp_path):
+@pytest.fixture(scope="module")
+def external(tmp_path_factory) -> str:
     """A scheduler and one worker as separate processes (`dask scheduler`, `dask worker
-    ADDRESS`): the sweep through the address gives the dataset of the local cluster."""
-    local = SW.to_dataset(TWO, [SW.measure_point(TWO.run_spec(pt)) for pt in TWO.points()])
-    other = tmp_path / "other-cache"  # nothing cached: the worker computes every point
-    env = dict(os.environ, AVALANCHES_CACHE=str(other), NUMBA_NUM_THREADS="1",
-               PYTHONPATH=str(ROOT))
-    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
-    sched, addr = _start([*dask, "--host", "127.0.0.1", "--port", "0", "--no-dashboard"],
-                         env, r"Scheduler at:\s+(tcp://\S+)")
+    ADDRESS`, the worker with its own, empty run cache): their address."""
+    env = dict(os.environ, AVALANCHES_CACHE=str(tmp_path_factory.mktemp("worker-cache")),
+               NUMBA_NUM_THREADS="1", PYTHONPATH=str(ROOT))
+    sched, addr = _start([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host",
+                          "127.0.0.1", "--port", "0", "--no-dashboard"], env,
+                         r"Scheduler at:\s+(tcp://\S+)")
     worker = None
     try:
         worker, _ = _start([sys.executable, "-m", "distributed.cli.dask_worker", addr,
-                            "--nthreads", "1", "--no-dashboard"], env,
-                           r"(Registered to)")
-        os.environ["AVALANCHES_CACHE"] = str(other)  # the caller's result files there too
-        res = SW.run_sweep(TWO, scheduler=addr, progress=False)
-        assert res.computed == 2 and list((other / "sweep-points").glob("*.json"))
-        _same(res.dataset(), local)
+                            "--nthreads", "1", "--no-dashboard"], env, r"(Registered to)")
+        yield addr
     finally:
         for proc in (worker, sched):
             if proc is not None:
@@ -141,28 +116,37 @@ def test_same_sweep_on_a_scheduler_reached_by_address(cache, tmp_path):
                 proc.wait(timeout=30)
 
 
-def test_killed_sweep_resumes_with_the_missing_points(cache, shared):
+def test_same_sweep_on_a_scheduler_reached_by_address(cache, external):
+    """The sweep through the address of a scheduler and a worker started as separate
+    processes gives the dataset of the points measured here."""
+    local = SW.to_dataset(TWO, [SW.measure_point(TWO.run_spec(pt)) for pt in TWO.points()])
+    res = SW.run_sweep(TWO, scheduler=external, progress=False)
+    assert res.computed == 2 and len(list((cache / "sweep-points").glob("*.json"))) == 2
+    _same(res.dataset(), local)
+
+
+def test_killed_sweep_resumes_with_the_missing_points(cache, external):
     """A sweep stopped after its first result (Ctrl-C) keeps that result; the same sweep
     again computes only the other point and equals an uninterrupted one."""
     def stop(name, result):
         raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        SW.run_sweep(TWO, scheduler=shared, progress=False, on_result=stop)
+        SW.run_sweep(TWO, scheduler=external, progress=False, on_result=stop)
     assert len(list((cache / "sweep-points").glob("*.json"))) == 1
-    res = SW.run_sweep(TWO, scheduler=shared, progress=False)
+    res = SW.run_sweep(TWO, scheduler=external, progress=False)
     assert res.computed == 1
     plain = [SW.measure_point(TWO.run_spec(pt)) for pt in TWO.points()]
     _same(res.dataset(), SW.to_dataset(TWO, plain))
 
 
-def test_cli_sweep_and_its_errors(cache, tmp_path, capsys, shared):
+def test_cli_sweep_and_its_errors(cache, tmp_path, capsys, external):
     from avalanches.cli import main
 
     out = tmp_path / "two.nc"
     assert main(["sweep", "--axis", "h0=3.0,3.3", "--base", "Lx=40", "--base", "Ly=20",
                  "--base", "t_end=20", "--base", "diag_every=2", "--base", "width=3",
-                 "--name", "two", "--scheduler", shared, "--no-progress", "--out",
+                 "--name", "two", "--scheduler", external, "--no-progress", "--out",
                  str(out)]) == 0
     assert "2 points (2 computed now)" in capsys.readouterr().out
     _same(SW.open_dataset(out), SW.run_sweep(TWO, progress=False).dataset())
