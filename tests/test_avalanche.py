@@ -21,6 +21,7 @@ from numerics.avalanche.params import (
 from numerics.avalanche.schemes import SCHEMES, STAGES
 from numerics.avalanche.simulator import Simulator, initial_state, next_dt
 from numerics.avalanche.trackers import CallbackTracker, MassTracker, SnapshotTracker
+from numerics.support import block_mean
 
 
 def _small(**kw) -> AvalancheParams:
@@ -315,15 +316,10 @@ def _convergence_errors(scheme: str):
     errs = []
     for nx in (12, 18, 36):
         f = 72 // nx
-        ea = _block_mean(ref.A, f) - res[nx].A
-        eh = _block_mean(ref.h, f) - res[nx].h
+        ea = block_mean(ref.A, f) - res[nx].A
+        eh = block_mean(ref.h, f) - res[nx].h
         errs.append((math.sqrt(np.mean(ea**2)), math.sqrt(np.mean(eh**2))))
     return np.array([Lx / 12, Lx / 18, Lx / 36]), np.array(errs)
-
-
-def _block_mean(u: np.ndarray, f: int) -> np.ndarray:
-    ny, nx = u.shape
-    return u.reshape(ny // f, f, nx // f, f).mean(axis=(1, 3))
 
 
 def fitted_order(dxs: np.ndarray, errs: np.ndarray, dx_ref: float) -> float:

@@ -47,10 +47,9 @@ import pytest
 
 from numerics.avalanche.params import TriggerSpec
 from numerics.avalanche.schemes import SCHEMES
-from numerics.support import corrected_order, pairwise_orders
+from numerics.support import block_mean, corrected_order, pairwise_orders
 from verification.studies.convergence import (
     ConvergenceSetup,
-    block_mean,
     convergence_evidence,
     convergence_study,
 )

@@ -25,7 +25,7 @@ import pytest
 from numerics.avalanche import bandwidth
 from numerics.avalanche.params import AvalancheParams, State
 from numerics.avalanche.schemes import DEFAULT_SCHEME, SCHEMES
-from numerics.avalanche.simulator import Simulator, initial_state
+from numerics.avalanche.simulator import Simulator, initial_state, warm_up
 
 NX, NY = 1200, 600
 T_END = 250.0  # the paper's point-A run
@@ -164,14 +164,12 @@ def test_bench_pypde_peer_step(benchmark, floor):
     print(msg)
 
 
-def _warm(p: AvalancheParams, scheme: str) -> float:
-    """Seconds to load (or compile) the kernels of ``scheme``: a short run on a small grid
-    (the kernels are specialized by type, not size)."""
+def _warm(scheme: str) -> float:
+    """Seconds to load (or compile) the kernels of ``scheme`` (Simulator's warm_up)."""
     import time
 
-    q = AvalancheParams.point_A(nx=16, ny=8, Lx=p.Lx / 75, Ly=p.Ly / 75, check_band=False)
     t0 = time.perf_counter()
-    Simulator(q, scheme).run(initial_state(q), 0.2)
+    warm_up((scheme,))
     return time.perf_counter() - t0
 
 
@@ -183,7 +181,7 @@ def test_bench_point_a_full_run(benchmark, floor, tmp_path):
         pytest.skip("the whole point-A run (a minute) runs only under `make bench`")
     from avalanches import simulate
 
-    load_s = _warm(_params(), DEFAULT_SCHEME)
+    load_s = _warm(DEFAULT_SCHEME)
     args = ["A", "--t-end", str(T_END), "--no-progress", "--out", str(tmp_path / "A.npz")]
     summary = benchmark.pedantic(simulate.run, args=(simulate.build_parser().parse_args(
         ["simulate", *args]),), rounds=1, iterations=1)

@@ -88,14 +88,6 @@ def _poly_exp(z):
 
 
 @njit(error_model="numpy", fastmath=FM)
-def _exp(z):
-    """e^z: the Taylor polynomial for |z| < 1/64, else libm exp (scalar fix-up path)."""
-    if abs(z) < EXP_POLY:
-        return _poly_exp(z)
-    return math.exp(z)
-
-
-@njit(error_model="numpy", fastmath=FM)
 def _lam_b(hm1, hc, hp1, kc):
     """lambda(h, delta) and b(delta) of Eq. (12), delta = delta0 - beta h_x (central h_x)."""
     delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx

@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from numerics.support import atomic_write_json
+from numerics.support import atomic_write_json, source_digest
 
 BOUNDARIES = ("inflow-outflow", "periodic")
 #: The paper's points, the one home of their values: A of Fig. 3 (``Fig4`` in the paper's
@@ -67,16 +67,12 @@ def bistable_band(delta0: float) -> tuple[float, float]:
 def theory_cache_path(kind: str) -> Path:
     """``<project>/.cache/<kind>-<digest>.json``, the digest of every source file of theory/,
     of this module and of sympy's version: a change of any of them derives again."""
-    import hashlib
     from importlib import metadata
 
     root = Path(__file__).resolve().parents[2]
-    digest = hashlib.sha256()
-    for f in sorted((root / "theory").rglob("*.py")) + [Path(__file__).resolve()]:
-        digest.update(f.relative_to(root).as_posix().encode())
-        digest.update(f.read_bytes())
-    digest.update(metadata.version("sympy").encode())
-    return root / ".cache" / f"{kind}-{digest.hexdigest()[:16]}.json"
+    files = sorted((root / "theory").rglob("*.py")) + [Path(__file__).resolve()]
+    key = source_digest(root, files, metadata.version("sympy"))
+    return root / ".cache" / f"{kind}-{key}.json"
 
 
 def _read_json(path: Path) -> dict:

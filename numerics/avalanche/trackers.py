@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from ..support import progress_bar
+from ..support import block_mean, progress_bar
 
 
 @dataclass
@@ -189,11 +189,7 @@ class SnapshotTracker(Tracker):
         return ny // k, nx // k
 
     def _keep(self, u: np.ndarray) -> np.ndarray:
-        k = self.coarsen
-        if k == 1:
-            return u
-        ny, nx = u.shape
-        return u.reshape(ny // k, k, nx // k, k).mean(axis=(1, 3))
+        return u if self.coarsen == 1 else block_mean(u, self.coarsen)
 
     def identity(self) -> dict | None:
         ident = super().identity()

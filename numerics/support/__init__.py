@@ -1,5 +1,6 @@
 """Helpers every layer shares: atomic file writes, JSON with one rule for non-finite numbers,
-progress bars with one look, and observed orders of convergence.
+progress bars with one look, observed orders of convergence, block means of fields and
+content keys of source files.
 
 Importing this package loads numpy only (no numba, no matplotlib, no tqdm until a bar is
 shown, scipy only for :func:`three_point_order`), so ``figures``, ``verification.report`` and
@@ -15,6 +16,8 @@ from .atomic import (
     atomic_write_text,
     umask,
 )
+from .blocks import block_mean
+from .digest import source_digest
 from .jsonio import dumps, jsonable, loads, restore_nonfinite
 from .orders import (
     corrected_order,
@@ -30,4 +33,4 @@ __all__ = ["atomic_open", "atomic_savez", "atomic_target", "atomic_write_json",
            "atomic_write_text", "umask",
            "dumps", "jsonable", "loads", "restore_nonfinite", "corrected_order",
            "loglog_slope", "observed_order", "off_design", "pairwise_orders",
-           "three_point_order", "progress_bar", "count_bar"]
+           "three_point_order", "progress_bar", "count_bar", "block_mean", "source_digest"]

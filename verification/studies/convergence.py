@@ -98,7 +98,7 @@ from numerics.avalanche.params import POINTS, AvalancheParams, State, TriggerSpe
 from numerics.avalanche.schemes import DESIGN_ORDER, SCHEMES
 from numerics.avalanche.simulator import Simulator, initial_state, warm_up
 from numerics.avalanche.trackers import SnapshotTracker
-from numerics.support import corrected_order, pairwise_orders
+from numerics.support import block_mean, corrected_order, pairwise_orders
 
 from .work_precision import MethodRuns, Run, Study
 
@@ -195,14 +195,6 @@ class ConvergenceResult:
 # --------------------------------------------------------------------------- pieces
 
 
-def block_mean(u: np.ndarray, f: int) -> np.ndarray:
-    """Mean of u over f x f blocks of cells (the fine cells nested in one coarse cell)."""
-    ny, nx = u.shape
-    if ny % f or nx % f:
-        raise ValueError(f"shape {u.shape} is not a multiple of the block size {f}")
-    return u.reshape(ny // f, f, nx // f, f).mean(axis=(1, 3))
-
-
 def l1_error(u: np.ndarray, u_ref: np.ndarray, f: int) -> float:
     """Mean over the coarse cells of |u - (u_ref block-averaged by f)|."""
     return float(np.mean(np.abs(u - block_mean(u_ref, f))))
@@ -237,11 +229,6 @@ def _trajectory(params: AvalancheParams, scheme: str, times: tuple[float, ...]) 
     return Trajectory(r.states(), kept.wall_s.tolist(), kept.n_steps.tolist())
 
 
-def _warm_up(schemes: tuple[str, ...]) -> None:
-    """Load or compile every scheme's kernels, so no timing includes the JIT."""
-    warm_up(schemes)
-
-
 def _record(st: Study, scheme: str, dx: float, err: float, seconds: float) -> None:
     """Add one run to a Study; the h and A studies of a run share its measured time (one run
     gives both fields), so the time is recorded directly instead of by Study.add."""
@@ -269,7 +256,7 @@ def convergence_study(setup: ConvergenceSetup | None = None) -> ConvergenceResul
 
 def _convergence_study(su: ConvergenceSetup) -> ConvergenceResult:
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    _warm_up(tuple(dict.fromkeys((*su.schemes, su.ref_scheme))))
+    warm_up(tuple(dict.fromkeys((*su.schemes, su.ref_scheme))))  # no timing includes the JIT
     dxs = list(su.spacings)
     studies: dict[tuple[str, float, str], Study] = {}
     orders: dict = {}

@@ -55,6 +55,7 @@ from numerics.avalanche import io as aio
 from numerics.avalanche import trackers as T
 from numerics.avalanche.schemes import DEFAULT_SCHEME, SCHEMES
 from numerics.avalanche.simulator import Simulator, initial_state
+from numerics.support import source_digest
 
 from ..version import code_version
 
@@ -62,7 +63,8 @@ A_TOL = 0.02
 FORMAT = "avalanches-cached-run/1"
 # params.py also holds the Eq. 12 coefficients and the kernels' constants; classify.py is not
 # here: a cached run stores diagnostics (diagnostics.summary), the claims classify on reading
-_SOURCES = ("numerics/avalanche/params.py", "numerics/avalanche/simulator.py",
+_SOURCES = ("numerics/avalanche/params.py", "numerics/avalanche/schemes.py",
+            "numerics/avalanche/simulator.py",
             "numerics/avalanche/kernels.py", "numerics/avalanche/trackers.py",
             "numerics/avalanche/io.py", "numerics/avalanche/diagnostics.py",
             "verification/studies/runs.py")
@@ -73,11 +75,7 @@ _ROOT = Path(__file__).resolve().parents[2]
 def simulator_version() -> str:
     """Hash of the source files a cached run depends on (see the module docstring), read
     once per process: the code this process imported is the code that runs."""
-    digest = hashlib.sha256()
-    for rel in _SOURCES:
-        digest.update(rel.encode())
-        digest.update((_ROOT / rel).read_bytes())
-    return digest.hexdigest()[:16]
+    return source_digest(_ROOT, _SOURCES)
 
 
 def cache_dir() -> Path:

@@ -26,6 +26,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from numerics.avalanche.schemes import DEFAULT_SCHEME
+from numerics.support import block_mean
 
 from . import runs as R
 from .specs import FIELD_TIMES, paper_spec
@@ -84,12 +85,6 @@ class SchemeAccuracy:
                 "rows": [{**asdict(r), "bound": r.bound, "ok_common": r.ok_common,
                           "ok_fine": r.ok_fine} for r in self.rows],
                 "wall_s": self.wall_s, "n_steps": self.n_steps}
-
-
-def block_mean(u: np.ndarray, f: int) -> np.ndarray:
-    """Mean over f x f blocks of cells (the cells of a grid f times coarser)."""
-    ny, nx = u.shape
-    return u.reshape(ny // f, f, nx // f, f).mean(axis=(1, 3))
 
 
 def _norms(d: np.ndarray) -> dict[str, float]:

@@ -282,6 +282,8 @@ def measure(run: R.CachedRun) -> dict:
     kind, why = kind_of(run, margin)
     t, up = run.times, run.column("upper_edge")
     late = (t >= 0.5 * t[-1]) & np.isfinite(up)
+    lo = run.column("lower_edge")
+    late_lo = (t >= 0.5 * t[-1]) & np.isfinite(lo)
     length = (last["lower_edge"] or 0.0) - (last["upper_edge"] or 0.0)
     psi, curv = last.get("psi_deg"), last.get("psi_curvature_deg")
     trav = psi_at_travel(run)
@@ -291,7 +293,8 @@ def measure(run: R.CachedRun) -> dict:
     exc, t_exc = _excursion(t, up)
     t_out = _outflow_time(run)
     inside = (t >= FRONT_FROM_T) & (t <= (t_out or t[-1]))
-    ft = run.column("front_thickness")[inside]
+    thick = run.column("front_thickness")
+    ft = thick[inside]
     return {"kind": kind, "reason": why, "t": last["t"], "dx": p.dx,
             "margin": margin, "kind_5cells": kind_of(run, m5)[0], "margin_5cells": m5,
             "kind_width": kind_of(run, mw)[0], "margin_width": mw,
@@ -310,6 +313,7 @@ def measure(run: R.CachedRun) -> dict:
             "uphill_excursion": exc, "uphill_excursion_t": t_exc,
             "upper_edge_end": last["upper_edge"], "lower_edge_end": last["lower_edge"],
             "upper_speed_late": _slope(t[late], up[late]),
+            "lower_speed_late": _slope(t[late_lo], lo[late_lo]),
             "psi_deg": psi, "psi_se_deg": last.get("psi_se_deg"), "psi_curvature_deg": curv,
             "straight_edges": bool(straight), "moving_fraction": last["moving_fraction"],
             "trace_active_fraction": last.get("trace_active_fraction"),
@@ -319,6 +323,8 @@ def measure(run: R.CachedRun) -> dict:
             "front_thickness": last["front_thickness"],
             "front_thickness_min_after_10": (float(np.nanmin(ft)) if np.isfinite(ft).any()
                                              else None),
+            "front_thickness_max": (float(np.nanmax(thick)) if np.isfinite(thick).any()
+                                    else None),
             "front_gap": front_gap, "avalanche_length": length,
             "A_max": last["A_max"], "h_min": last["h_min"],
             "mass_budget_error": run.stats.get("mass_budget_error"),

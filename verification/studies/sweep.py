@@ -51,7 +51,7 @@ import numpy as np
 from numerics import avalanche as av
 from numerics.avalanche.classify import AvalancheType
 from numerics.avalanche.schemes import DEFAULT_SCHEME
-from numerics.support import atomic_target, atomic_write_json, count_bar
+from numerics.support import atomic_target, atomic_write_json, count_bar, source_digest
 from numerics.support.jsonio import loads
 
 from ..version import code_version
@@ -120,11 +120,7 @@ class SweepSpec:
 
 
 def _measure_version() -> str:
-    digest = hashlib.sha256()
-    for rel in _MEASURE_SOURCES:
-        digest.update(rel.encode())
-        digest.update((_ROOT / rel).read_bytes())
-    return digest.hexdigest()[:16]
+    return source_digest(_ROOT, _MEASURE_SOURCES)
 
 
 def criteria() -> dict[str, Any]:
@@ -146,12 +142,6 @@ def result_path(spec: R.RunSpec) -> Path:
     return R.cache_dir() / "sweep-points" / f"{spec.name}-{result_key(spec)}.json"
 
 
-def _slope_late(run: R.CachedRun, column: str) -> float:
-    t, x = run.times, run.column(column)
-    ok = (t >= 0.5 * t[-1]) & np.isfinite(x)
-    return float(np.polyfit(t[ok], x[ok], 1)[0]) if ok.sum() >= 2 else math.nan
-
-
 def measure_point(spec: R.RunSpec) -> dict[str, Any]:
     """Run (cached) and measure one point: the :data:`VARIABLES` as JSON-ready numbers."""
     from . import specs as S
@@ -159,12 +149,10 @@ def measure_point(spec: R.RunSpec) -> dict[str, Any]:
     run = R.run(spec, progress=False)
     m = S.measure(run)
     h_s, h_c = av.bistable_band(float(spec.params.delta0))
-    thick = run.column("front_thickness")
     return {"type": m["kind"], "reason": m["reason"], "psi_deg": m["psi_deg"],
             "psi_se_deg": m["psi_se_deg"], "psi_travel_deg": m["psi_travel_deg"],
-            "front_speed": _slope_late(run, "lower_edge"),
-            "uphill_edge_speed": m["upper_speed_late"], "h_min": m["h_min"],
-            "max_thickening": float(np.nanmax(thick)) if np.isfinite(thick).any() else None,
+            "front_speed": m["lower_speed_late"], "uphill_edge_speed": m["upper_speed_late"],
+            "h_min": m["h_min"], "max_thickening": m["front_thickness_max"],
             "n_secondary": m["max_secondary"], "h_s": h_s, "h_c": h_c,
             "n_steps": m["n_steps"], "wall_s": m["wall_s"]}
 

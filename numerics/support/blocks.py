@@ -1,0 +1,13 @@
+"""Block means: a field on a grid k times coarser, by averaging the nested cells."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def block_mean(u: np.ndarray, f: int) -> np.ndarray:
+    """Mean of u over f x f blocks of cells (the fine cells nested in one coarse cell)."""
+    ny, nx = np.shape(u)
+    if f < 1 or ny % f or nx % f:
+        raise ValueError(f"shape {np.shape(u)} is not a multiple of the block size {f}")
+    return np.asarray(u).reshape(ny // f, f, nx // f, f).mean(axis=(1, 3))
