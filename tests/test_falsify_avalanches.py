@@ -12,6 +12,7 @@ import pytest
 
 from verification.claims import avalanches as C
 from verification.studies import specs as S
+from verification.studies import type_map as TM
 
 H_S_A, H_S_B = 2.6415233886789555, 2.981844184268287  # theory.existence_limit(1.2 / 1.07)
 
@@ -192,42 +193,66 @@ def test_opening_angle_constant_within_error_refuted(falsify):
     assert out.passed is False
 
 
-def _sweep(*runs: tuple[str, float]) -> tuple:
-    return tuple((k, pos, 1.0 + pos, 5.0) for k, pos in runs)
+def _line(fixed: float, *pts: tuple[str, float], alpha: float = 0.15,
+          axis: str = "h0") -> TM.Line:
+    """A map line whose points are (type, band position q); the swept value is 2 + q."""
+    return TM.Line(alpha, axis, fixed, tuple(2.0 + q for _, q in pts),
+                   tuple(t for t, _ in pts), tuple(q for _, q in pts), (0.3,) * len(pts))
 
 
-#: today: triangular nearest h_s in all three sweeps, uphill ones only at alpha = 0.05
-#: (band positions >= 0.82)
-TT_TODAY = C.TransitionMeasurement({
-    "delta (alpha 0.15, h0 3)": _sweep(("none", 0.05), ("triangular", 0.2),
-                                       ("triangular", 0.6), ("triangular", 1.1)),
-    "h0 (alpha 0.15, delta0 1.2)": _sweep(("none", 0.0), ("triangular", 0.3),
-                                          ("triangular", 0.9)),
-    "h0 (alpha 0.05, delta0 1.07)": _sweep(("triangular", 0.1), ("triangular", 0.5),
-                                           ("uphill", 0.82), ("uphill", 0.95)),
-})
+def _map(*lines: TM.Line, spots: dict | None = None) -> C.TransitionMeasurement:
+    return C.TransitionMeasurement(tuple(lines), (), spots or {}, "stand-in", 1.0)
 
 
-def test_type_transition_today_uphill_missing_at_alpha_015_refined(falsify):
-    out = falsify(C.judge_type_transition(TT_TODAY))
+#: an ordered map: none below h_s, triangular in the band, uphill from q ~ 0.8 on, lines
+#: that end inside the band without uphill
+ORDERED = (
+    _line(1.1, ("none", -0.1), ("triangular", 0.2), ("triangular", 0.6), ("uphill", 1.1)),
+    _line(1.2, ("none", -0.2), ("triangular", 0.3), ("uphill", 0.8), ("uphill", 1.4)),
+    _line(1.3, ("none", -0.1), ("triangular", 0.1), ("triangular", 0.5)),
+    _line(3.0, ("triangular", 0.2), ("triangular", 0.5), ("uphill", 1.2), axis="delta0"),
+)
+SPOTS_SAME = {"dx_fine": 1 / 3, "all_same_type": True, "rows": [
+    {"alpha": 0.15, "delta0": 1.2, "h0": 3.0, "type_dx1": "triangular", "type_fine":
+     "triangular", "same_type": True, "d_psi_travel_deg": 0.2, "d_front_speed": 0.01,
+     "d_uphill_edge_speed": 0.02}]}
+
+
+def test_type_transition_ordered_with_uphill_past_h_c_confirmed(falsify):
+    out = falsify(C.judge_type_transition(_map(*ORDERED, spots=SPOTS_SAME)))
     assert out.error is None and out.tolerance is None  # categorical
+    assert out.measured["lines_ordered"] == 4
 
 
-def test_type_transition_uphill_in_every_sweep_confirmed(falsify):
-    s = dict(TT_TODAY.sweeps)
-    s["delta (alpha 0.15, h0 3)"] = _sweep(("triangular", 0.2), ("uphill", 0.9))
-    s["h0 (alpha 0.15, delta0 1.2)"] = _sweep(("triangular", 0.3), ("uphill", 0.95))
-    falsify(C.judge_type_transition(C.TransitionMeasurement(s)))
+def test_type_transition_no_uphill_past_h_c_on_one_line_refined(falsify):
+    ln = _line(1.15, ("triangular", 0.3), ("triangular", 0.9), ("triangular", 1.2))
+    out = falsify(C.judge_type_transition(_map(*ORDERED, ln, spots=SPOTS_SAME)))
+    assert out.measured["lines_past_h_c_without_uphill"] == 1
+
+
+def test_type_transition_disorder_on_a_minority_refined(falsify):
+    ln = _line(1.25, ("triangular", 0.2), ("uphill", 0.5), ("triangular", 0.7),
+               ("uphill", 1.1))
+    out = falsify(C.judge_type_transition(_map(*ORDERED, ln, spots=SPOTS_SAME)))
+    assert out.measured["lines_ordered"] == 4 and out.measured["lines_live"] == 5
+
+
+def test_type_transition_spot_check_changes_a_type_refined(falsify):
+    rows = [{**SPOTS_SAME["rows"][0], "type_fine": "uphill", "same_type": False}]
+    falsify(C.judge_type_transition(_map(*ORDERED, spots={**SPOTS_SAME, "rows": rows,
+                                                          "all_same_type": False})))
 
 
 def test_type_transition_uphill_nearest_h_s_refuted(falsify):
-    s = dict(TT_TODAY.sweeps)
-    s["h0 (alpha 0.05, delta0 1.07)"] = _sweep(("uphill", 0.1), ("triangular", 0.5))
-    falsify(C.judge_type_transition(C.TransitionMeasurement(s)))
+    flipped = [_line(ln.fixed, *(("uphill" if t == "triangular" else "triangular"
+                                  if t == "uphill" else t, q)
+                                 for t, q in zip(ln.types, ln.q, strict=True)), axis=ln.axis)
+               for ln in ORDERED]
+    falsify(C.judge_type_transition(_map(*flipped, spots=SPOTS_SAME)))
 
 
-def test_type_transition_uphill_below_triangular_refuted(falsify):
-    s = dict(TT_TODAY.sweeps)
-    s["h0 (alpha 0.05, delta0 1.07)"] = _sweep(("triangular", 0.1), ("uphill", 0.4),
-                                               ("triangular", 0.6), ("uphill", 0.9))
-    falsify(C.judge_type_transition(C.TransitionMeasurement(s)))
+def test_type_transition_no_uphill_anywhere_refuted(falsify):
+    tri = [_line(ln.fixed, *(("triangular" if t == "uphill" else t, q)
+                             for t, q in zip(ln.types, ln.q, strict=True)), axis=ln.axis)
+           for ln in ORDERED]
+    falsify(C.judge_type_transition(_map(*tri, spots=SPOTS_SAME)))

@@ -4,6 +4,7 @@ a killed sweep resumed, the dataset files."""
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -138,6 +139,31 @@ def test_killed_sweep_resumes_with_the_missing_points(cache, external):
     assert res.computed == 1
     plain = [SW.measure_point(TWO.run_spec(pt)) for pt in TWO.points()]
     _same(res.dataset(), SW.to_dataset(TWO, plain))
+
+
+def test_points_off_the_grid_and_the_cached_fraction(cache, external):
+    """run_points measures arbitrary points with changed settings (a finer dx) like a sweep
+    point; cached_fraction counts the sweep's results on disk."""
+    assert SW.cached_fraction(TWO) == 0.0
+    SW.run_sweep(TWO, scheduler=external, progress=False)
+    assert SW.cached_fraction(TWO) == 1.0
+    pt = {"h0": 3.3}
+    fine = SW.run_points(TWO, [pt], {"dx": 0.5}, scheduler=external)
+    spec = SW.SweepSpec(TWO.name, TWO.axes, {**TWO.base, "dx": 0.5}).run_spec(pt)
+    assert spec.params.nx == 80
+    # the worker keeps its own run cache, so the run is repeated here: all but its wall time
+    # agree (NaN == NaN through JSON: a measure that is not defined on this tiny run)
+    here = {**SW.measure_point(spec), "wall_s": fine[0]["wall_s"]}
+    assert json.dumps(fine, sort_keys=True) == json.dumps([here], sort_keys=True)
+
+
+def test_coarse_map_shares_the_full_maps_runs():
+    """Every point of the quick map is a run of the full one (same name, same key)."""
+    keys = {s.path() for s in map(SW.PRESETS["type-map"].run_spec,
+                                  SW.PRESETS["type-map"].points())}
+    coarse = SW.PRESETS["type-map-coarse"]
+    assert {coarse.run_spec(p).path() for p in coarse.points()} <= keys
+    assert coarse.shape == (1, 7, 8)
 
 
 def test_cli_sweep_and_its_errors(cache, tmp_path, capsys, external):

@@ -87,6 +87,7 @@ triangular range, and a psi that exists on a quarter of it holds in a narrower r
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import asdict, dataclass, field
 
@@ -97,6 +98,7 @@ from numerics.avalanche.schemes import DEFAULT_SCHEME
 
 from ..registry import Outcome, claim, falsifiers
 from ..studies import runs as R
+from ..studies import type_map as TM
 from ..studies.convergence import convergence_evidence
 from ..studies.scheme_accuracy import scheme_accuracy
 from ..studies.specs import (
@@ -742,75 +744,141 @@ falsifiers("opening-angle", {
 
 
 # --------------------------------------------------------------------------- type transition
-SWEEPS = {"delta (alpha 0.15, h0 3)": ("delta", "delta0"),
-          "h0 (alpha 0.15, delta0 1.2)": ("h0", "h0"),
-          "h0 (alpha 0.05, delta0 1.07)": ("h0-B", "h0")}
+# Judged on the type map (verification.studies.type_map; issue 12). Criteria written after
+# the quick map (8 x 6 points at alpha = 0.15) had been seen and before the full map ran:
+# the map is cut into lines -- columns (h0 grows at fixed alpha, delta0: "thicker layers")
+# and rows (delta0 grows at fixed alpha, h0: "larger delta") -- and on each line with an
+# avalanche the claim predicts an order: (i) the avalanche nearest h_s (lowest band position
+# q = (h0 - h_s)/(h_c - h_s)) is triangular where the line has an avalanche inside the band
+# (q < 1), (ii) no triangular avalanche lies further up the band than an uphill one, and
+# (iii) a line that reaches past h_c (a point at q >= 1) has an uphill avalanche.
+# Before issue 12 the claim was judged on three line sweeps with (i), (ii) and "uphill in
+# every sweep"; that old criterion, applied to the map's lines, is stated in the note.
+# Resolution: a confirmed map becomes refined if a spot check at the finer dx changes a type.
+ORDER_MAJORITY = 0.5  # refuted if the order (i)-(ii) holds on at most half the lines
 
 
 @dataclass(frozen=True)
 class TransitionMeasurement:
-    """Per sweep: (type, band position (h0 - h_s)/(h_c - h_s), swept value, trigger width)
-    of each run."""
+    """The map's lines (:class:`verification.studies.type_map.Line`), its boundary, the spot
+    checks at a finer dx and which map it was (preset, dx)."""
 
-    sweeps: dict  # name -> tuple of (kind, band_position, key value, trigger width)
-    rows: dict = field(default_factory=dict)  # name -> sweep rows (evidence)
+    lines: tuple  # of type_map.Line
+    boundary: tuple = ()  # of type_map.Boundary
+    spots: dict = field(default_factory=dict)
+    preset: str = ""
+    dx: float = 1.0
 
 
 def measure_type_transition() -> TransitionMeasurement:
-    out, rows = {}, {}
-    for name, (kind, key) in SWEEPS.items():
-        rs = sweep(kind)
-        rows[name] = rs
-        out[name] = tuple((r["kind"], r["band_position"], r[key], r["trigger_width"])
-                          for r in rs)
-    return TransitionMeasurement(out, rows)
+    name = TM.preset()
+    ds = TM.load(name)
+    return TransitionMeasurement(tuple(TM.lines(ds)), tuple(TM.boundary(ds)),
+                                 TM.spot_checks(), name, float(json.loads(
+                                     ds.attrs["base"])["dx"]))
+
+
+def _line_facts(ln) -> dict:
+    """(i)-(iii) of the section's criteria on one line."""
+    pts = sorted(zip(ln.q, ln.types, ln.values, strict=True))
+    live = [(q, t) for q, t, _ in pts if t != "none"]
+    inside = [(q, t) for q, t in live if q < 1]
+    tri = [q for q, t in live if t == "triangular"]
+    up = [q for q, t in live if t == "uphill"]
+    reaches = any(q >= 1 for q, _, _ in pts)
+    nearest = inside[0][1] if inside else None
+    ordered = not (tri and up) or max(tri) < min(up)
+    return {"line": ln.label, "axis": ln.axis, "live": bool(live),
+            "nearest_h_s": nearest, "ordered": ordered,
+            "order_ok": bool(live) and nearest in (None, "triangular") and ordered,
+            "reaches_h_c": reaches, "uphill": bool(up),
+            "uphill_ok": (not reaches) or bool(up),
+            "types": " ".join(f"{v:g}:{t[0]}" for _, t, v in sorted(
+                zip(ln.q, ln.types, ln.values, strict=True), key=lambda r: r[2]))}
+
+
+def _transition_verdict(facts: list[dict]) -> tuple[str, str]:
+    """(verdict, verdict under the criterion before issue 12: uphill on every live line)."""
+    live = [f for f in facts if f["live"]]
+    if not live or not any(f["uphill"] for f in live):
+        return "refuted", "refuted"
+    n_ok = sum(f["order_ok"] for f in live)
+    if n_ok <= ORDER_MAJORITY * len(live):
+        verdict = "refuted"
+    elif n_ok == len(live) and all(f["uphill_ok"] for f in live):
+        verdict = "confirmed"
+    else:
+        verdict = "refined"
+    old = ("refuted" if n_ok < len(live) else
+           "confirmed" if all(f["uphill"] for f in live) else "refined")
+    return verdict, old
+
+
+def _boundary_text(bs) -> str:
+    by: dict[float, list[str]] = {}
+    for b in bs:
+        by.setdefault(b.alpha, []).append(f"{b.delta0:g}: {b.h0:.2f}+-{b.uncertainty:.2f}"
+                                          f" (q {b.q:.2f})")
+    return "; ".join(f"alpha {a:g}: " + ", ".join(v) for a, v in sorted(by.items()))
+
+
+def _spots_text(sp: dict) -> str:
+    if not sp.get("rows"):
+        return "no spot checks"
+    rows = sp["rows"]
+
+    def worst(k):
+        ds = [r[f"d_{k}"] for r in rows if r[f"d_{k}"] is not None]
+        return f"{max(ds):.3g}" if ds else "n/a"
+
+    return (f"{len(rows)} map points run again at dx = {sp['dx_fine']:.3g}: types "
+            + ", ".join(f"({r['alpha']:g}, {r['delta0']:g}, {r['h0']:g}) {r['type_dx1']}"
+                        + ("" if r["same_type"] else f" -> {r['type_fine']}") for r in rows)
+            + f"; the same type at both spacings: {sp['all_same_type']}; largest differences:"
+            f" psi {worst('psi_travel_deg')} deg, downhill front speed "
+            f"{worst('front_speed')}, upper-edge speed {worst('uphill_edge_speed')}")
 
 
 def judge_type_transition(m: TransitionMeasurement) -> Outcome:
-    """Per sweep: (i) the avalanche nearest h_s (lowest band position) is triangular; (ii)
-    uphill ones lie further up the band than every triangular one. Confirmed if (i), (ii)
-    hold and uphill avalanches appear in every sweep, refined if (i), (ii) hold and uphill
-    ones appear in some sweeps only, refuted otherwise."""
-    facts = {}
-    for name, runs in m.sweeps.items():
-        live = sorted((r for r in runs if r[0] != "none"), key=lambda r: r[1])
-        tri = [r[1] for r in live if r[0] == "triangular"]
-        up = [r[1] for r in live if r[0] == "uphill"]
-        by: dict[str, list[str]] = {}
-        for k, _, v, w in sorted(runs, key=lambda r: (r[2], r[3])):
-            by.setdefault(k, []).append(f"{v:g}" + ("" if w == 5.0 else f" (w = {w:g})"))
-        facts[name] = {"types": "; ".join(f"{k}: {', '.join(v)}" for k, v in by.items()),
-                       "nearest_h_s": live[0][0] if live else None,
-                       "uphill_appears": bool(up),
-                       "ordered": not (tri and up) or max(tri) < min(up),
-                       "band_position_triangular": tri, "band_position_uphill": up}
-    first_tri = all(f["nearest_h_s"] == "triangular" and f["ordered"] for f in facts.values())
-    n_up = sum(f["uphill_appears"] for f in facts.values())
-    if first_tri and n_up == len(facts):
-        verdict = "confirmed"
-    elif first_tri and n_up > 0:
-        verdict = "refined"
-    else:
-        verdict = "refuted"
-    note = " | ".join(f"{k}: {f['types']}" for k, f in facts.items())
-    note += (". Band position (h0 - h_s)/(h_c - h_s) of the uphill runs: "
-             + "; ".join(f"{k}: {[round(v, 2) for v in f['band_position_uphill']]}"
-                         for k, f in facts.items()) + ".")
-    bad = [k for k, f in facts.items() if not (f["nearest_h_s"] == "triangular"
-                                              and f["ordered"])]
+    facts = [_line_facts(ln) for ln in m.lines]
+    verdict, old = _transition_verdict(facts)
+    if verdict == "confirmed" and m.spots.get("rows") and not m.spots["all_same_type"]:
+        verdict = "refined"  # a type the map gives at dx = 1 changes at the finer dx
+    live = [f for f in facts if f["live"]]
+    n_ok = sum(f["order_ok"] for f in live)
+    bad = [f for f in live if not f["order_ok"]]
+    miss = [f for f in live if not f["uphill_ok"]]
+    alphas = sorted({ln.alpha for ln in m.lines})
+    note = (f"Type map '{m.preset}' (alpha = {', '.join(f'{a:g}' for a in alphas)}, beta = "
+            f"{BETA:g}, 400 x 200 at dx = {m.dx:g}, t = 250; "
+            f"{sum(len(ln.values) for ln in m.lines if ln.axis == 'h0')} points): "
+            f"{len(live)} lines (columns in h0 and rows in delta0) have an avalanche; the order "
+            f"(triangular nearest h_s, no triangular above an uphill one) holds on {n_ok} of "
+            f"them ({n_ok / len(live):.0%}; refuted at <= {ORDER_MAJORITY:.0%})"
+            if live else f"Type map '{m.preset}': no avalanche anywhere")
     if bad:
-        note += (" Not triangular nearest h_s, or uphill below a triangular one, in: "
-                 + "; ".join(f"{k} (nearest h_s: {facts[k]['nearest_h_s']})" for k in bad)
-                 + ".")
-    missing = [k for k, f in facts.items() if not f["uphill_appears"]]
-    if missing:
-        note += (f" No uphill avalanche in: {'; '.join(missing)}; there every avalanche of the "
-                 "sweep is downhill-only or none.")
-    note += (" The check is categorical (the order of the types along the band), so it states "
-             "no error / tolerance.")
+        note += "; it fails on " + "; ".join(f"{f['line']} [{f['types']}]" for f in bad[:8])
+        note += " ..." if len(bad) > 8 else ""
+    note += (f". Lines that reach past h_c: {sum(f['reaches_h_c'] for f in live)}, of which "
+             f"{sum(f['reaches_h_c'] and f['uphill'] for f in live)} have an uphill avalanche")
+    if miss:
+        note += (" (none on: " + "; ".join(f"{f['line']} [{f['types']}]" for f in miss[:6])
+                 + (" ..." if len(miss) > 6 else "") + ")")
+    note += (f". Triangular-uphill boundary h0 (band position q) by delta0: "
+             f"{_boundary_text(m.boundary) or 'none'}. Resolution: {_spots_text(m.spots)}. "
+             f"Under the criterion before issue 12 (uphill on every line with an avalanche) the "
+             f"verdict would be {old}. The check is categorical (the order of the types), so it "
+             "states no error / tolerance.")
     return Outcome(verdict, expected="triangular near h_s, uphill near h_c / thicker layers",
-                   measured={k: f["types"] for k, f in facts.items()}, note=note,
-                   evidence={"facts": facts, "sweeps": m.rows})
+                   measured={"lines_ordered": n_ok, "lines_live": len(live),
+                             "lines_past_h_c_without_uphill": len(miss),
+                             "boundary": [{"alpha": b.alpha, "delta0": b.delta0, "h0": b.h0,
+                                           "uncertainty": b.uncertainty, "q": b.q,
+                                           "h0_speed_sign_change": b.h_speed}
+                                          for b in m.boundary],
+                             "verdict_before_issue_12": old},
+                   note=note, evidence={"preset": m.preset, "facts": facts,
+                                        "spot_checks": m.spots})
 
 
 @claim("avalanche-type-transition", "text after Fig. 3",
@@ -822,8 +890,10 @@ def check_type_transition() -> Outcome:
 
 
 falsifiers("avalanche-type-transition", {
-    _F + "test_type_transition_today_uphill_missing_at_alpha_015_refined": "refined",
-    _F + "test_type_transition_uphill_in_every_sweep_confirmed": "confirmed",
+    _F + "test_type_transition_ordered_with_uphill_past_h_c_confirmed": "confirmed",
+    _F + "test_type_transition_no_uphill_past_h_c_on_one_line_refined": "refined",
+    _F + "test_type_transition_disorder_on_a_minority_refined": "refined",
+    _F + "test_type_transition_spot_check_changes_a_type_refined": "refined",
     _F + "test_type_transition_uphill_nearest_h_s_refuted": "refuted",
-    _F + "test_type_transition_uphill_below_triangular_refuted": "refuted",
+    _F + "test_type_transition_no_uphill_anywhere_refuted": "refuted",
 })

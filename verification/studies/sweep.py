@@ -14,6 +14,7 @@ and its measurement (:func:`measure_point`, from :func:`verification.studies.spe
   h_min              minimum of h at the end (the trace)
   max_thickening     largest front thickness max h - h0 over the run
   n_secondary        largest number of secondary avalanches seen
+  active_fraction    area of A > A_TOL over the domain's area at the end (1: all in motion)
   h_s, h_c           the bistable band of delta0 (theory)
 
 Engine. Every point whose result is not on disk becomes a task on a dask.distributed cluster:
@@ -63,7 +64,8 @@ BASE = {"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0, "a0": 1.0, "width
         "dx": 1.0, "Lx": 400.0, "Ly": 200.0, "t_end": 250.0, "diag_every": 10.0,
         "scheme": DEFAULT_SCHEME}
 VARIABLES = ("type", "psi_deg", "psi_se_deg", "psi_travel_deg", "front_speed",
-             "uphill_edge_speed", "h_min", "max_thickening", "n_secondary", "h_s", "h_c")
+             "uphill_edge_speed", "h_min", "max_thickening", "n_secondary", "active_fraction",
+             "h_s", "h_c")
 TYPES = tuple(t.value for t in AvalancheType)
 FORMAT = "avalanches-sweep-point/1"
 # what a point's measurement depends on besides its run (hashed into the result key)
@@ -146,14 +148,16 @@ def measure_point(spec: R.RunSpec) -> dict[str, Any]:
     """Run (cached) and measure one point: the :data:`VARIABLES` as JSON-ready numbers."""
     from . import specs as S
 
-    run = R.run(spec, progress=False)
+    run, p = R.run(spec, progress=False), spec.params
     m = S.measure(run)
     h_s, h_c = av.bistable_band(float(spec.params.delta0))
     return {"type": m["kind"], "reason": m["reason"], "psi_deg": m["psi_deg"],
             "psi_se_deg": m["psi_se_deg"], "psi_travel_deg": m["psi_travel_deg"],
             "front_speed": m["lower_speed_late"], "uphill_edge_speed": m["upper_speed_late"],
             "h_min": m["h_min"], "max_thickening": m["front_thickness_max"],
-            "n_secondary": m["max_secondary"], "h_s": h_s, "h_c": h_c,
+            "n_secondary": m["max_secondary"],
+            "active_fraction": run.rows[-1]["active_area"] / (p.Lx * p.Ly),
+            "h_s": h_s, "h_c": h_c,
             "n_steps": m["n_steps"], "wall_s": m["wall_s"]}
 
 
@@ -213,31 +217,56 @@ def run_sweep(spec: SweepSpec, scheduler: str | None = None, n_workers: int | No
     local cluster's worker processes start by importing the main module (else dask reports
     "Nanny failed to start")."""
     specs = [spec.run_spec(pt) for pt in spec.points()]
-    todo = [s for s in specs if not result_path(s).exists()]
-    computed = 0
-    if todo:
-        from dask.distributed import as_completed
-
-        by_name = {s.name: s for s in todo}
-        with _Cluster(scheduler, n_workers) as client, count_bar(
-                len(specs), desc=spec.name, enabled=progress) as bar:
-            bar.update(len(specs) - len(todo))
-            futures = [client.submit(_task, s, key=f"{s.name}-{result_key(s)}", pure=False)
-                       for s in todo]
-            for fut in as_completed(futures):
-                if fut.status == "error":
-                    name = fut.key.rsplit("-", 1)[0]
-                    raise RuntimeError(f"sweep {spec.name}: point {name} failed: "
-                                       f"{fut.exception()!r}")
-                name, res = fut.result()
-                atomic_write_json(result_path(by_name[name]),
-                                  {"format": FORMAT, "name": name, "result": res,
-                                   "code_version": code_version()})
-                computed += 1
-                bar.update(1)
-                if on_result is not None:
-                    on_result(name, res)
+    computed = _compute(specs, spec.name, scheduler, n_workers, progress, on_result)
     return SweepResult(spec, [_load(s) for s in specs], computed)
+
+
+def run_points(spec: SweepSpec, points: Sequence[Mapping[str, float]],
+               base: Mapping[str, Any] | None = None, **options: Any) -> list[dict[str, Any]]:
+    """The results of arbitrary ``points`` (each {axis: value} over ``spec``'s axes) of
+    ``spec`` with ``base`` overriding its settings (e.g. a finer dx for spot checks), in
+    order; computed like :func:`run_sweep` (``options``: scheduler, n_workers, progress)."""
+    sub = SweepSpec(spec.name, spec.axes, {**dict(spec.base), **dict(base or {})})
+    specs = [sub.run_spec(pt) for pt in points]
+    _compute(specs, f"{spec.name} points", options.get("scheduler"), options.get("n_workers"),
+             options.get("progress", False), None)
+    return [_load(s) for s in specs]
+
+
+def cached_fraction(spec: SweepSpec) -> float:
+    """The fraction of ``spec``'s points whose result is on disk (1.0: nothing to compute)."""
+    specs = [spec.run_spec(pt) for pt in spec.points()]
+    return sum(result_path(s).exists() for s in specs) / len(specs)
+
+
+def _compute(specs: list[R.RunSpec], desc: str, scheduler: str | None, n_workers: int | None,
+             progress: bool | None, on_result: Callable[[str, dict], None] | None) -> int:
+    """Compute and write the results of ``specs`` that are not on disk; how many."""
+    todo = list({result_path(s): s for s in specs if not result_path(s).exists()}.values())
+    if not todo:
+        return 0
+    from dask.distributed import as_completed
+
+    by_name = {s.name: s for s in todo}
+    computed = 0
+    with _Cluster(scheduler, n_workers) as client, count_bar(
+            len(specs), desc=desc, enabled=progress) as bar:
+        bar.update(len(specs) - len(todo))
+        futures = [client.submit(_task, s, key=f"{s.name}-{result_key(s)}", pure=False)
+                   for s in todo]
+        for fut in as_completed(futures):
+            if fut.status == "error":
+                name = fut.key.rsplit("-", 1)[0]
+                raise RuntimeError(f"sweep {desc}: point {name} failed: {fut.exception()!r}")
+            name, res = fut.result()
+            atomic_write_json(result_path(by_name[name]),
+                              {"format": FORMAT, "name": name, "result": res,
+                               "code_version": code_version()})
+            computed += 1
+            bar.update(1)
+            if on_result is not None:
+                on_result(name, res)
+    return computed
 
 
 def _load(spec: R.RunSpec) -> dict[str, Any]:
@@ -303,8 +332,11 @@ def _grid(start: float, stop: float, n: int) -> tuple[float, ...]:
 #: named sweeps (``avalanches sweep --preset NAME``). "tiny": a smoke test of the engine (a
 #: 40 x 20 box to t = 20, seconds); "type-map": the (delta0, h0) map at three alphas, 20 x 15
 #: points each over the bistable range (h_s(1.03) = 3.1 ... h_s(1.41) = 2.2, h_c(1.41) = 2.5),
-#: 400 x 200 at dx = 1 to t = 250 (900 runs); "type-map-coarse": 8 x 6 points at point A's
-#: alpha on the same ranges.
+#: 400 x 200 at dx = 1 to t = 250 (900 runs); "type-map-thick": its extension to thicker layers
+#: (h0 = 5.2 .. 6.4) at delta0 = 1.05, 1.07, 1.09, where h_c = 7.0, 5.9, 5.2 lie above the
+#: map (63 runs; point B is delta0 = 1.07, h0 = 5.5); "type-map-coarse": 7 x 8 points at point A's
+#: alpha on the same ranges, a subset of "type-map" (alpha 0.15, every third delta0, every
+#: second h0; the same axes, so the same run names and keys): the full map's runs serve it.
 PRESETS = {
     "tiny": SweepSpec("tiny", {"delta0": (1.2, 1.25), "h0": (3.0, 3.3)},
                       {"Lx": 40.0, "Ly": 20.0, "t_end": 20.0, "diag_every": 2.0,
@@ -312,6 +344,10 @@ PRESETS = {
     "type-map": SweepSpec("type-map", {"alpha": (0.05, 0.10, 0.15),
                                        "delta0": _grid(1.03, 1.41, 20),
                                        "h0": _grid(2.2, 5.0, 15)}),
-    "type-map-coarse": SweepSpec("type-map-coarse", {"delta0": _grid(1.05, 1.40, 8),
-                                                     "h0": _grid(2.2, 5.0, 6)}),
+    "type-map-thick": SweepSpec("type-map-thick", {"alpha": (0.05, 0.10, 0.15),
+                                                   "delta0": _grid(1.03, 1.41, 20)[1:4],
+                                                   "h0": _grid(5.2, 6.4, 7)}),
+    "type-map-coarse": SweepSpec("type-map-coarse", {"alpha": (0.15,),
+                                                     "delta0": _grid(1.03, 1.41, 20)[::3],
+                                                     "h0": _grid(2.2, 5.0, 15)[::2]}),
 }
