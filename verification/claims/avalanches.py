@@ -773,9 +773,9 @@ class TransitionMeasurement:
 def measure_type_transition() -> TransitionMeasurement:
     name = TM.preset()
     ds = TM.load(name)
-    return TransitionMeasurement(tuple(TM.lines(ds)), tuple(TM.boundary(ds)),
-                                 TM.spot_checks(), name, float(json.loads(
-                                     ds.attrs["base"])["dx"]))
+    spots = TM.spot_checks("full" if name == TM.FULL else "quick")  # as thorough as the map
+    dx = float(json.loads(ds.attrs["base"])["dx"])
+    return TransitionMeasurement(tuple(TM.lines(ds)), tuple(TM.boundary(ds)), spots, name, dx)
 
 
 def _line_facts(ln) -> dict:
@@ -789,6 +789,7 @@ def _line_facts(ln) -> dict:
     nearest = inside[0][1] if inside else None
     ordered = not (tri and up) or max(tri) < min(up)
     return {"line": ln.label, "axis": ln.axis, "live": bool(live),
+            "q_lowest_live": live[0][0] if live else None,
             "nearest_h_s": nearest, "ordered": ordered,
             "order_ok": bool(live) and nearest in (None, "triangular") and ordered,
             "reaches_h_c": reaches, "uphill": bool(up),
@@ -831,12 +832,16 @@ def _spots_text(sp: dict) -> str:
         ds = [r[f"d_{k}"] for r in rows if r[f"d_{k}"] is not None]
         return f"{max(ds):.3g}" if ds else "n/a"
 
+    tri = [r for r in rows if r["type_dx1"] == "triangular" and r["same_type"]
+           and r["d_psi_travel_deg"] is not None]
+    psi = (f"psi (triangular points, a wedge) {max(r['d_psi_travel_deg'] for r in tri):.3g} deg, "
+           if tri else "")
     return (f"{len(rows)} map points run again at dx = {sp['dx_fine']:.3g}: types "
             + ", ".join(f"({r['alpha']:g}, {r['delta0']:g}, {r['h0']:g}) {r['type_dx1']}"
                         + ("" if r["same_type"] else f" -> {r['type_fine']}") for r in rows)
-            + f"; the same type at both spacings: {sp['all_same_type']}; largest differences:"
-            f" psi {worst('psi_travel_deg')} deg, downhill front speed "
-            f"{worst('front_speed')}, upper-edge speed {worst('uphill_edge_speed')}")
+            + f"; the same type at both spacings: {sp['all_same_type']}; largest differences: "
+            f"{psi}downhill front speed {worst('front_speed')}, upper-edge speed "
+            f"{worst('uphill_edge_speed')}")
 
 
 def judge_type_transition(m: TransitionMeasurement) -> Outcome:
@@ -857,14 +862,20 @@ def judge_type_transition(m: TransitionMeasurement) -> Outcome:
             f"them ({n_ok / len(live):.0%}; refuted at <= {ORDER_MAJORITY:.0%})"
             if live else f"Type map '{m.preset}': no avalanche anywhere")
     if bad:
-        note += "; it fails on " + "; ".join(f"{f['line']} [{f['types']}]" for f in bad[:8])
+        note += "; it fails on " + "; ".join(
+            f"{f['line']} [{f['types']}; lowest band position of an avalanche "
+            f"{f['q_lowest_live']:.2f}]" for f in bad[:8])
         note += " ..." if len(bad) > 8 else ""
     note += (f". Lines that reach past h_c: {sum(f['reaches_h_c'] for f in live)}, of which "
              f"{sum(f['reaches_h_c'] and f['uphill'] for f in live)} have an uphill avalanche")
     if miss:
         note += (" (none on: " + "; ".join(f"{f['line']} [{f['types']}]" for f in miss[:6])
                  + (" ..." if len(miss) > 6 else "") + ")")
-    note += (f". Triangular-uphill boundary h0 (band position q) by delta0: "
+    qs = {a: [b.q for b in m.boundary if b.alpha == a] for a in alphas}
+    note += (". Band position q of the triangular-uphill boundary: " + "; ".join(
+        f"alpha {a:g}: {min(v):.2f} .. {max(v):.2f} over {len(v)} delta0" for a, v in qs.items()
+        if v) if m.boundary else ". No triangular-uphill boundary")
+    note += (f". Boundary h0 (band position q) by delta0: "
              f"{_boundary_text(m.boundary) or 'none'}. Resolution: {_spots_text(m.spots)}. "
              f"Under the criterion before issue 12 (uphill on every line with an avalanche) the "
              f"verdict would be {old}. The check is categorical (the order of the types), so it "

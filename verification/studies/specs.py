@@ -283,7 +283,11 @@ def measure(run: R.CachedRun) -> dict:
     t, up = run.times, run.column("upper_edge")
     late = (t >= 0.5 * t[-1]) & np.isfinite(up)
     lo = run.column("lower_edge")
-    late_lo = (t >= 0.5 * t[-1]) & np.isfinite(lo)
+    t_out = _outflow_time(run)
+    # the front's speed before it reaches the outflow, where the lower edge stops: the second
+    # half of the time it runs inside
+    t_in = t[-1] if t_out is None else t_out
+    late_lo = (t >= 0.5 * t_in) & (t <= t_in) & np.isfinite(lo)
     length = (last["lower_edge"] or 0.0) - (last["upper_edge"] or 0.0)
     psi, curv = last.get("psi_deg"), last.get("psi_curvature_deg")
     trav = psi_at_travel(run)
@@ -291,7 +295,6 @@ def measure(run: R.CachedRun) -> dict:
     front_gap = (abs(last["lower_edge"] - last["front_x"]) if last.get("front_x") is not None
                  and last.get("lower_edge") is not None else math.nan)
     exc, t_exc = _excursion(t, up)
-    t_out = _outflow_time(run)
     inside = (t >= FRONT_FROM_T) & (t <= (t_out or t[-1]))
     thick = run.column("front_thickness")
     ft = thick[inside]

@@ -9,7 +9,8 @@ and its measurement (:func:`measure_point`, from :func:`verification.studies.spe
   type               none / triangular / uphill / ... (int8 codes, CF flag_values/meanings)
   psi_deg, psi_se_deg  opening angle of the trace and its standard error at the end
   psi_travel_deg     psi when the front has run TRAVEL = 200 downhill of the trigger
-  front_speed        downhill (lower) edge speed, least squares over the second half
+  front_speed        downhill (lower) edge speed, least squares over the second half of the
+                     time before the front reaches the outflow
   uphill_edge_speed  upper edge speed over the second half (negative: moving uphill)
   h_min              minimum of h at the end (the trace)
   max_thickening     largest front thickness max h - h0 over the run
