@@ -76,7 +76,12 @@ def draw(d: dict):
         _panel(ax, d, a)
     axes[0][0].set_ylabel(r"$h_0$")
     fig.suptitle(rf"avalanche type, $\beta$ = 0.25, dx = {d['dx']:g}, t = 250 ({d['preset']})")
-    axes[0][-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
+    seen: dict[str, object] = {}  # one legend entry per label over the panels (A, B apart)
+    for ax in axes[0]:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(label, handle)
+    axes[0][-1].legend(seen.values(), seen.keys(), loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                       fontsize=7)
     return fig
 
 
