@@ -1,0 +1,219 @@
+"""Secondary avalanches around point B (Fig. 4c: "Sometime we observed small secondary
+avalanches in the wake of large primary avalanche"): runs of Eqs. (12-13) followed in frames
+every FRAME_DT by the front detector of :mod:`numerics.avalanche.fronts`, over triggers
+(amplitude a0, width, position) and parameters near B (delta0, h0). Shared by the claim
+``avalanche-uphill`` (:mod:`verification.claims.avalanches`) and the figure
+``secondary-avalanches``. Registers no claim.
+
+Runs. 400 x 200 at dx = 1 (point B's alpha 0.05, beta 0.25; default scheme, trigger and
+boundaries of :mod:`verification.studies.specs`), to the paper's t_end = 180, one factor
+varied at a time from point B (:func:`specs`); the quick variant (``make reproduce``) varies
+each factor over two values besides B's, the full one (:func:`verification.studies.scale.full`)
+over more and adds B at dx = 1/2 and 1/3 (the paper's grid). Each run is one
+``Simulator.run`` with a tracker that applies :func:`numerics.avalanche.fronts.frame_structures`
+at each frame time (the frame times shape the step sequence, so a run here is not bitwise the
+cached paper run) and keeps only the per-frame structures, the islands and the active area:
+one JSON file per run, ``<cache>/secondary/<name>-<key>.json``, keyed by content (the spec,
+the simulator's version :func:`verification.studies.runs.simulator_version`, and the digest
+of the detector and of this module).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from numerics import avalanche as av
+from numerics.avalanche import fronts as F
+from numerics.avalanche.params import POINTS
+from numerics.avalanche.schemes import DEFAULT_SCHEME
+from numerics.support import atomic_write_json, source_digest
+from numerics.support.jsonio import loads
+
+from . import runs as R
+from .scale import full
+
+FORMAT = "avalanches-secondary/1"
+FRAME_DT = 2.0  # a structure moving at <= V_MAX shifts by <= 8 between frames: linkable
+T_END = 180.0   # the paper's Fig. 4c time
+FIG4C_T = 180.0
+FIG4C_X = (230.0, 290.0)  # where Fig. 4(c) shows a structure with its own bright arc
+BASE = {"a0": 1.0, "width": 5.0, "x0_frac": 0.25, "delta0": POINTS["B"]["delta0"],
+        "h0": POINTS["B"]["h0"]}
+#: the varied factors (one at a time from BASE), quick and full; fixed before the runs
+QUICK = {"a0": (0.5, 2.0), "width": (3.0, 10.0), "x0_frac": (0.375,),
+         "delta0": (1.06, 1.08), "h0": (5.0, 5.8)}
+FULL = {"a0": (0.3, 0.5, 2.0, 4.0), "width": (3.0, 7.5, 10.0, 15.0),
+        "x0_frac": (0.125, 0.375), "delta0": (1.05, 1.06, 1.065, 1.075, 1.08),
+        "h0": (4.5, 5.0, 5.25, 5.75, 5.8)}
+DX_CHECK = (0.5, 1 / 3)  # the full variant: point B on finer grids as well
+_SOURCES = ("numerics/avalanche/fronts.py", "verification/studies/secondary.py")
+_ROOT = Path(__file__).resolve().parents[2]
+
+
+@dataclass(frozen=True)
+class SecondarySpec:
+    """One followed run: a label (the factor varied), the parameters, frames every frame_dt."""
+
+    name: str
+    label: str
+    params: av.AvalancheParams
+    t_end: float = T_END
+    frame_dt: float = FRAME_DT
+    scheme: str = DEFAULT_SCHEME
+
+    def frame_times(self) -> tuple[float, ...]:
+        n = int(round(self.t_end / self.frame_dt))
+        return tuple(round(k * self.frame_dt, 9) for k in range(1, n + 1))
+
+    def as_dict(self) -> dict:
+        return {"name": self.name, "label": self.label, "params": self.params.as_dict(),
+                "t_end": self.t_end, "frame_dt": self.frame_dt, "scheme": self.scheme}
+
+    def key(self) -> str:
+        blob = json.dumps({**self.as_dict(), "simulator": R.simulator_version(),
+                           "detector": _detector_version(), "format": FORMAT}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+    def path(self) -> Path:
+        return R.cache_dir() / "secondary" / f"{self.name}-{self.key()}.json"
+
+
+@lru_cache(maxsize=1)
+def _detector_version() -> str:
+    return source_digest(_ROOT, _SOURCES)
+
+
+def make_spec(label: str = "B", dx: float = 1.0, **kw: float) -> SecondarySpec:
+    """Point B on 400 x 200 at spacing dx, BASE overridden by kw (a0, width, x0_frac, delta0,
+    h0)."""
+    v = {**BASE, **kw}
+    trig = av.TriggerSpec(a0=v["a0"], width=v["width"], x0_frac=v["x0_frac"], y0_frac=0.5)
+    nx, ny = int(round(400.0 / dx)), int(round(200.0 / dx))
+    p = av.AvalancheParams(alpha=POINTS["B"]["alpha"], beta=POINTS["B"]["beta"],
+                           delta0=v["delta0"], h0=v["h0"], Lx=400.0, Ly=200.0, nx=nx, ny=ny,
+                           trigger=trig, check_band=False)
+    tag = "-".join(f"{k}{v[k]:g}" for k in BASE)
+    return SecondarySpec(f"secondary-n{nx}-{tag}", label, p)
+
+
+def specs(full_variant: bool | None = None) -> list[SecondarySpec]:
+    """Point B, then one factor at a time (QUICK or FULL), then (full) B at DX_CHECK."""
+    big = full() if full_variant is None else full_variant
+    out = [make_spec()]
+    for k, vals in (FULL if big else QUICK).items():
+        out += [make_spec(f"{k} = {v:g}", **{k: v}) for v in vals]
+    if big:
+        out += [make_spec(f"B, dx = {dx:.3g}", dx=dx) for dx in DX_CHECK]
+    return out
+
+
+# --------------------------------------------------------------------------- run / cache
+def compute(spec: SecondarySpec) -> dict:
+    """Run ``spec`` and detect per frame; the JSON-ready result (not stored)."""
+    from numerics.avalanche import trackers as T
+    from numerics.avalanche.simulator import Simulator, initial_state
+
+    p = spec.params
+    grid = F.Grid(p.dx, p.dy)  # y is periodic under both boundary conditions
+    frames: list[dict] = []
+
+    def detect(state: av.State, info: object) -> None:
+        fr = F.frame_structures(state.t, state.h, state.A, p.h0, grid).as_dict()
+        fr["active_area"] = float(np.count_nonzero(state.A > F.A_TOL)) * p.dx * p.dy
+        frames.append(fr)
+
+    sim = Simulator(p, spec.scheme)
+    tr = T.CallbackTracker(detect, spec.frame_times(), keeps_state=False, name="fronts")
+    res = sim.run(initial_state(p), spec.t_end, trackers=[tr])
+    return {"format": FORMAT, "spec": spec.as_dict(), "key": spec.key(), "frames": frames,
+            "stats": {"n_steps": res.n_steps, "wall_s": res.wall_s}}
+
+
+def load_or_compute(spec: SecondarySpec) -> dict:
+    path = spec.path()
+    if path.exists():
+        data = loads(path.read_text())
+        if data.get("key") == spec.key():
+            return data
+    data = compute(spec)
+    atomic_write_json(path, data)
+    return data
+
+
+def _worker(spec: SecondarySpec) -> str:
+    import numba
+
+    numba.set_num_threads(1)  # one process per core
+    load_or_compute(spec)
+    return spec.name
+
+
+def run_all(specs_: list[SecondarySpec], processes: int | None = None) -> list[dict]:
+    """Every spec's result, the missing ones computed in parallel processes (one core each)."""
+    todo = [s for s in specs_ if not s.path().exists()]
+    n = processes or os.cpu_count() or 1
+    if len(todo) > 1 and n > 1:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(min(n, len(todo)), mp_context=mp.get_context("spawn")) as ex:
+            list(ex.map(_worker, todo))
+    return [load_or_compute(s) for s in specs_]
+
+
+# --------------------------------------------------------------------------- statistics
+def frames_of(data: dict) -> list[F.Frame]:
+    return [F.Frame.from_dict(f) for f in data["frames"]]
+
+
+def row(spec: SecondarySpec, data: dict) -> dict:
+    """One run's counts: secondary avalanches, stopped ridges, islands at rest, its tracks."""
+    p = spec.params
+    frames = frames_of(data)
+    s = F.summarize(frames, p.Ly)
+    alive = data["frames"][-1]["active_area"] > 0 if data["frames"] else False
+    return {"label": spec.label, "name": spec.name, "dx": p.dx, "a0": p.trigger.a0,
+            "width": p.trigger.width, "x_trigger": p.trigger.x0_frac * p.Lx,
+            "delta0": p.delta0, "h0": p.h0, "avalanche": bool(alive), **s,
+            "wall_s": data["stats"]["wall_s"]}
+
+
+def statistics(full_variant: bool | None = None) -> dict:
+    """The rows of every run (:func:`specs`), their counts over the runs at dx = 1 with an
+    avalanche, and the structure of Fig. 4(c) in point B's finest run (:func:`fig4c`)."""
+    sp = specs(full_variant)
+    rows = [row(s, d) for s, d in zip(sp, run_all(sp), strict=True)]
+    around = [r for r in rows if r["dx"] == 1.0 and r["avalanche"]]
+    finest = min((r for r in rows if r["label"] == "B" or r["label"].startswith("B, dx")),
+                 key=lambda r: r["dx"])
+    return {"variant": "full" if (full() if full_variant is None else full_variant)
+            else "quick",
+            "rows": rows, "n_runs": len(around),
+            "n_with_secondary": sum(r["n_secondary"] > 0 for r in around),
+            "n_with_stopped": sum(r["n_stopped"] > 0 for r in around),
+            "n_with_islands": sum(r["max_islands"] > 0 for r in around),
+            "n_no_avalanche": sum(not r["avalanche"] for r in rows),
+            "fig4c": fig4c(finest), "fig4c_dx": finest["dx"]}
+
+
+def fig4c(r: dict, t: float = FIG4C_T, window: tuple[float, float] = FIG4C_X) -> dict:
+    """What lies in Fig. 4(c)'s window at time t in run row ``r``: the persistent tracks whose
+    crest at t lies in ``window`` (kind, first and last place and time, speed, whether it
+    borders an island at rest)."""
+    hits = []
+    for tr in r["tracks"]:
+        at = [p for p in tr["points"] if abs(p[0] - t) < 1e-6]
+        if at and window[0] <= at[0][1] <= window[1]:
+            hits.append({k: tr[k] for k in ("kind", "n_frames", "t_first", "t_last", "x_first",
+                                            "x_last", "y_mean", "displacement", "speed",
+                                            "prominence_max", "a_median", "by_island_frames")})
+    return {"t": t, "window": list(window), "tracks": hits,
+            "kind": hits[0]["kind"] if len(hits) == 1 else
+            ("none" if not hits else "+".join(sorted({h["kind"] for h in hits})))}
