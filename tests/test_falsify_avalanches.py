@@ -75,36 +75,6 @@ def test_triangular_no_avalanche_refuted(falsify):
     falsify(C.judge_triangular(replace(TRI_TODAY, kinds=("none",) * 3)))
 
 
-#: point B today: uphill at every dx, the whole zone moving, no secondary avalanche, one
-#: island at rest in the wake
-UP_TODAY = C.UphillMeasurement(
-    dxs=S.PAPER_DXS, kinds=("uphill",) * 3, kinds_5cells=("uphill",) * 3,
-    spreads=_spreads(H_S_B, (0.779, 0.80, 0.81), (0.610, 0.779, 0.79)),
-    margins_5cells=tuple(5 * dx for dx in S.PAPER_DXS), moving_fractions=(0.99, 0.99, 0.99),
-    secondaries=(0, 0, 0), islands=(1, 1, 1), island_area_end=300.0, x_trigger=100.0,
-    upper_edge_start=90.1, upper_edge_end=20.0, upper_speed_late=-0.45, t_end=180.0,
-    outflow_t=140.0, boundary=BOUNDARY, spread_box=BOX)
-
-
-def test_uphill_today_no_secondary_refined(falsify):
-    out = falsify(C.judge_uphill(UP_TODAY))
-    assert out.passed is True  # the zone moves: only the secondary avalanche is missing
-
-
-def test_uphill_with_secondary_confirmed(falsify):
-    falsify(C.judge_uphill(replace(UP_TODAY, secondaries=(0, 2, 1))))
-
-
-def test_uphill_zone_partly_at_rest_refined(falsify):
-    out = falsify(C.judge_uphill(replace(UP_TODAY, secondaries=(0, 2, 1),
-                                         moving_fractions=(0.99, 0.7, 0.99))))
-    assert out.passed is False and out.error == pytest.approx(0.3)
-
-
-def test_uphill_downhill_only_refuted(falsify):
-    falsify(C.judge_uphill(replace(UP_TODAY, kinds=("uphill", "triangular", "triangular"))))
-
-
 #: front thickening today: a pile-up of several h0 at both points, at the leading edge
 FRONT_A = C.PointFront("A", 3.0, S.PAPER_DXS, (5.62, 5.89, 5.97), (3.0, 3.2, 3.3),
                        (2.0, 1.8, 1.7), (150.0, 160.0, 165.0), 180.0)

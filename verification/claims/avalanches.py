@@ -42,7 +42,13 @@ each reported in the evidence):
     on less than TRACE_ACTIVE_MAX of the trace; h_min < h0;
   * whole zone in motion (uphill type) -- the moving fraction (area of A > 0.02 over the area
     of the avalanche zone, active set or trace) >= MOVING_UPHILL at every dx;
-  * secondary avalanche -- a component of A > 0.02 of >= 4 cells behind the main front;
+  * secondary avalanche (issue 12; until then: a component of A > 0.02 of >= 4 cells behind
+    the main front, which cannot form in a zone that flows everywhere) -- a ridge of h behind
+    the main front, separate from it, that lasts >= N_PERSIST frames, moves downhill by more
+    than D_MOVE and flows (:mod:`numerics.avalanche.fronts`, frames every 2 time units,
+    :mod:`verification.studies.secondary`); "sometimes" -- secondary avalanches in at least
+    SOMETIMES_MIN but not every one of the runs around B (triggers a0, width, position;
+    delta0, h0; dx = 1), and one in Fig. 4(c)'s window x = 230-290 at t = 180 in B's own run;
   * front thickening -- at each point: max h - h0 > 0 at every t >= FRONT_FROM_T while the
     front is inside, its place within FRONT_PLACE of the avalanche length of the lower edge
     of A > 0.02 when the front has run TRAVEL, at every dx, and there max h - h0 at dx = 1/3
@@ -93,6 +99,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from numerics import avalanche as av
+from numerics.avalanche import fronts as F
 from numerics.avalanche.schemes import DEFAULT_SCHEME
 
 from ..registry import Outcome, claim, falsifiers
@@ -356,9 +363,51 @@ falsifiers("avalanche-triangular", {
 
 
 # --------------------------------------------------------------------------- avalanche-uphill
+# ---- secondary avalanches (issue 12; fixed before the production runs of
+# verification.studies.secondary). "Sometime we observed small secondary avalanches in the
+# wake" is a frequency: consistent when at least SOMETIMES_MIN of the runs around B (dx = 1,
+# with an avalanche) have a secondary avalanche but not every one of them (then they are the
+# rule there, not an occasional event); and the caption's "a small secondary avalanche is seen
+# on the image (c)" asks that point B's own run shows one in Fig. 4(c)'s window at t = 180.
+SOMETIMES_MIN = 1
+
+
+@dataclass(frozen=True)
+class SecondaryStats:
+    """The secondary-avalanche statistics around point B (verification.studies.secondary:
+    one row per run with its counts, the counts over the runs at dx = 1 with an avalanche,
+    and what lies in Fig. 4(c)'s window in B's finest run)."""
+
+    variant: str
+    rows: tuple[dict, ...]
+    n_runs: int
+    n_with_secondary: int
+    n_with_stopped: int
+    n_with_islands: int
+    n_no_avalanche: int
+    fig4c: dict
+    fig4c_dx: float
+
+    @classmethod
+    def of(cls, d: dict) -> SecondaryStats:
+        return cls(**{**d, "rows": tuple(d["rows"])})
+
+    @property
+    def frequency(self) -> str:
+        """'never', 'sometimes' or 'always' over the runs around B."""
+        if self.n_with_secondary < SOMETIMES_MIN:
+            return "never"
+        return "always" if self.n_with_secondary == self.n_runs else "sometimes"
+
+    @property
+    def at_fig4c(self) -> bool:
+        return self.fig4c["kind"] == "secondary"
+
+
 @dataclass(frozen=True)
 class UphillMeasurement:
-    """Point B's paper runs at dx = PAPER_DXS and their spreading references."""
+    """Point B's paper runs at dx = PAPER_DXS, their spreading references, and the
+    secondary-avalanche statistics around B."""
 
     dxs: tuple[float, ...]
     kinds: tuple[str, ...]
@@ -366,7 +415,7 @@ class UphillMeasurement:
     spreads: tuple[Spreading, ...]
     margins_5cells: tuple[float, ...]
     moving_fractions: tuple[float, ...]
-    secondaries: tuple[int, ...]      # most secondary avalanches at any time, per dx
+    secondaries: tuple[int, ...]      # old criterion: most separate A components behind, per dx
     islands: tuple[int, ...]
     island_area_end: float            # finest dx
     x_trigger: float
@@ -375,6 +424,7 @@ class UphillMeasurement:
     upper_speed_late: float
     t_end: float
     outflow_t: float | None
+    secondary: SecondaryStats
     boundary: dict = field(default_factory=dict)
     spread_box: dict = field(default_factory=dict)
     runs: tuple[dict, ...] = ()
@@ -385,6 +435,8 @@ class UphillMeasurement:
 
 
 def measure_uphill() -> UphillMeasurement:
+    from ..studies import secondary as SE
+
     runs = paper_runs("B")
     ms = [measure(r) for r in runs]
     spreads = tuple(spreading(r.spec.params) for r in runs)
@@ -398,44 +450,117 @@ def measure_uphill() -> UphillMeasurement:
         tuple(m["moving_fraction"] for m in ms), tuple(m["max_secondary"] for m in ms),
         tuple(m["max_islands"] for m in ms), f["island_area_end"] or 0.0, f["x_trigger"],
         f["upper_edge_start"], f["upper_edge_end"], f["upper_speed_late"], f["t"],
-        f["outflow_t"], _boundary("B"), box, tuple(ms))
+        f["outflow_t"], SecondaryStats.of(SE.statistics()), _boundary("B"), box, tuple(ms))
 
 
-def _uphill_verdict(kinds, moving, secondaries) -> str:
-    """Uphill at every dx (else refuted); the whole zone moving at every dx and a secondary
-    avalanche at some dx (confirmed), else refined."""
+def _uphill_verdict(kinds, moving, sec: SecondaryStats) -> str:
+    """Uphill at every dx (else refuted); the whole zone moving at every dx, secondary
+    avalanches 'sometimes' around B and one in Fig. 4(c)'s window at B (confirmed), else
+    refined."""
+    if any(k != "uphill" for k in kinds):
+        return "refuted"
+    ok_moving = all(f >= MOVING_UPHILL for f in moving)
+    return ("confirmed" if ok_moving and sec.frequency == "sometimes" and sec.at_fig4c
+            else "refined")
+
+
+def _uphill_verdict_old(kinds, moving, secondaries) -> str:
+    """The criterion before issue 12: a separate A > A_TOL component behind the front at
+    some dx (with uphill and moving as above)."""
     if any(k != "uphill" for k in kinds):
         return "refuted"
     ok_moving = all(f >= MOVING_UPHILL for f in moving)
     return "confirmed" if ok_moving and max(secondaries) > 0 else "refined"
 
 
+def _row_text(r: dict) -> str:
+    if not r["avalanche"]:
+        return f"{r['label']}: no avalanche"
+    return f"{r['label']}: {r['n_secondary']}/{r['n_stopped']}/{r['max_islands']}"
+
+
+def _fig4c_text(sec: SecondaryStats) -> str:
+    f = sec.fig4c
+    head = (f"Fig. 4(c)'s window x = {f['window'][0]:g}-{f['window'][1]:g} at t = {f['t']:g} "
+            f"(B, dx = {sec.fig4c_dx:.3g}): ")
+    if not f["tracks"]:
+        return head + "no persistent ridge there. "
+    parts = []
+    for tr in f["tracks"]:
+        parts.append(
+            f"a {'secondary avalanche' if tr['kind'] == 'secondary' else 'stopped ridge'}: a "
+            f"ridge seen from t = {tr['t_first']:g} (x = {tr['x_first']:.1f}) to "
+            f"{tr['t_last']:g} (x = {tr['x_last']:.1f}, y = {tr['y_mean']:.0f}), crest speed "
+            f"{tr['speed']:.2f} downhill, prominence up to {tr['prominence_max']:.1f}, median A "
+            f"on it {tr['a_median']:.2f} (flowing), bordering an island at rest on "
+            f"{tr['by_island_frames']} of its {tr['n_frames']} frames")
+    return head + "; ".join(parts) + ". "
+
+
+def _secondary_note(m: UphillMeasurement) -> str:
+    sec = m.secondary
+    rows = list(sec.rows)
+    dt = ", ".join(f"{d:g}" for d in sorted({r["frame_dt"] for r in rows}))
+    return (f"Secondary avalanches ({sec.variant} variant; numerics.avalanche.fronts: a ridge "
+            f"of h behind the main front, followed in frames every {dt}, that lasts >= "
+            f"{F.N_PERSIST} frames, moves downhill by > {F.D_MOVE:g} and flows): runs with one "
+            f"{sec.n_with_secondary} of {sec.n_runs} around B at dx = 1 ({sec.frequency}; "
+            f"with a stopped ridge {sec.n_with_stopped}, with an island at rest "
+            f"{sec.n_with_islands}; no avalanche in {sec.n_no_avalanche}). Per run, "
+            "secondary/stopped/most islands: " + "; ".join(_row_text(r) for r in rows)
+            + ". " + _fig4c_text(sec) + _speed_text(m))
+
+
+def _speed_text(m: UphillMeasurement) -> str:
+    if not m.runs or m.runs[0].get("lower_speed_late") is None:
+        return ""
+    return (f"(The main front's lower edge moves at {m.runs[0]['lower_speed_late']:.2f} late "
+            f"at dx = {m.runs[0]['dx']:g}.) ")
+
+
 def judge_uphill(m: UphillMeasurement) -> Outcome:
-    verdict = _uphill_verdict(m.kinds, m.moving_fractions, m.secondaries)
-    v5 = _uphill_verdict(m.kinds_5cells, m.moving_fractions, m.secondaries)
+    """Judged on uphill type and moving zone at every dx (as before issue 12) and on the
+    secondary-avalanche statistics (SOMETIMES_MIN; :class:`SecondaryStats`).
+
+    Changed in issue 12: the secondary-avalanche part was "a separate component of A > 0.02
+    of >= 4 cells behind the main front at some dx"; at point B the whole zone flows (> 99 %),
+    so that component cannot form and the criterion could not see a second front inside the
+    moving zone. Now a secondary avalanche is a ridge of h behind the main front that moves
+    downhill on its own (numerics.avalanche.fronts), counted over triggers and parameters
+    around B; the verdict under the old criterion is stated in the note."""
+    sec = m.secondary
+    verdict = _uphill_verdict(m.kinds, m.moving_fractions, sec)
+    v5 = _uphill_verdict(m.kinds_5cells, m.moving_fractions, sec)
+    v_old = _uphill_verdict_old(m.kinds, m.moving_fractions, m.secondaries)
     note = (f"dx = {_fmt(m.dxs, '.3g')}: types {list(m.kinds)}; the upper edge goes from "
             f"{m.upper_edge_start:.1f} to {m.upper_edge_end:.1f} at t = {m.t_end:g} (trigger "
             f"x_t = {m.x_trigger:g}), uphill speed {-m.upper_speed_late:.2f} late. "
             + _spread_note(m.spreads, m.spread_box)
             + f"Moving fraction {_fmt(m.moving_fractions, '.3f')} (criterion >= "
-            f"{MOVING_UPHILL:g}); secondary avalanches (separate A > {R.A_TOL} components "
-            f"behind the front): max {list(m.secondaries)} over t <= {m.t_end:g}. ")
-    if max(m.secondaries) == 0 and max(m.islands) > 0:
-        note += ("No secondary avalanche with this trigger. The wake holds islands at rest "
-                 f"(A <= {R.A_TOL} enclosed by the flowing zone): up to {list(m.islands)} at "
-                 f"dx = {_fmt(m.dxs, '.3g')}, area {m.island_area_end:.0f} at t = "
-                 f"{m.t_end:g} -- possibly the feature of the paper's Fig. 5c, but they do not "
-                 "flow. ")
-    elif max(m.secondaries) == 0:
-        note += "No secondary avalanche and no island at rest in the wake with this trigger. "
-    note += (f"Verdict with the measured margin {verdict}; with the 5-cell margin fixed before "
-             f"the runs ({_fmt(m.margins_5cells, '.3g')}, types {list(m.kinds_5cells)}) {v5}. "
-             "error / tolerance: 1 - the smallest moving fraction / 1 - "
+            f"{MOVING_UPHILL:g}). " + _secondary_note(m))
+    why = {"never": "No run around B shows a secondary avalanche: the paper's remark is not "
+                    "reproduced",
+           "always": "Every run around B shows one: in the model they are the rule there, "
+                     "not 'sometimes'",
+           "sometimes": "Some runs around B show one, others not, as 'sometimes'"}
+    note += why[sec.frequency] + ("" if sec.at_fig4c else
+                                  "; point B's run shows none in Fig. 4(c)'s window") + ". "
+    note += (f"Verdict {verdict}; with the 5-cell margin fixed before the runs "
+             f"({_fmt(m.margins_5cells, '.3g')}, types {list(m.kinds_5cells)}) {v5}. "
+             f"Under the old secondary criterion (separate A > {R.A_TOL} components behind the "
+             f"front: max {list(m.secondaries)} over t <= {m.t_end:g}; islands at rest up to "
+             f"{list(m.islands)}, area {m.island_area_end:.0f} at t = {m.t_end:g} at the finest "
+             f"dx) {v_old}. error / tolerance: 1 - the smallest moving fraction / 1 - "
              f"{MOVING_UPHILL:g}. ")
     note += _boundary_note(m.boundary, m.outflow_t)
-    return Outcome(verdict, expected="uphill motion, whole zone moving, secondaries possible",
+    return Outcome(verdict, expected="uphill motion, whole zone moving, secondary avalanches "
+                                     "sometimes (in some runs around B, and in Fig. 4c)",
                    measured={"types": list(m.kinds), "moving_fraction": list(m.moving_fractions),
-                             "max_secondary": list(m.secondaries), "verdict_5cells": v5},
+                             "secondary_frequency": sec.frequency,
+                             "runs_with_secondary": [sec.n_with_secondary, sec.n_runs],
+                             "fig4c": sec.fig4c["kind"], "verdict_5cells": v5,
+                             "verdict_old_criterion": v_old,
+                             "max_secondary_old": list(m.secondaries)},
                    error=1.0 - min(m.moving_fractions), tolerance=1.0 - MOVING_UPHILL,
                    note=note,
                    evidence={"runs": list(m.runs), "boundary": m.boundary,
@@ -443,7 +568,9 @@ def judge_uphill(m: UphillMeasurement) -> Outcome:
                                             "resolution_error": s.resolution_error}
                                            for s in m.spreads],
                              "spreading_box": m.spread_box,
-                             "verdicts": {"measured": verdict, "5 cells": v5}})
+                             "secondary": asdict(sec),
+                             "verdicts": {"measured": verdict, "5 cells": v5,
+                                          "old secondary criterion": v_old}})
 
 
 @claim("avalanche-uphill", "Fig. 4, point B",
@@ -454,11 +581,14 @@ def check_uphill() -> Outcome:
     return judge_uphill(measure_uphill())
 
 
+_FS = "tests/test_falsify_secondary.py::"
 falsifiers("avalanche-uphill", {
-    _F + "test_uphill_today_no_secondary_refined": "refined",
-    _F + "test_uphill_with_secondary_confirmed": "confirmed",
-    _F + "test_uphill_zone_partly_at_rest_refined": "refined",
-    _F + "test_uphill_downhill_only_refuted": "refuted",
+    _FS + "test_uphill_secondary_sometimes_confirmed": "confirmed",
+    _FS + "test_uphill_secondary_never_refined": "refined",
+    _FS + "test_uphill_secondary_always_refined": "refined",
+    _FS + "test_uphill_secondary_not_at_fig4c_refined": "refined",
+    _FS + "test_uphill_zone_partly_at_rest_refined": "refined",
+    _FS + "test_uphill_downhill_only_refuted": "refuted",
 })
 
 

@@ -181,7 +181,8 @@ def row(spec: SecondarySpec, data: dict) -> dict:
     alive = data["frames"][-1]["active_area"] > 0 if data["frames"] else False
     return {"label": spec.label, "name": spec.name, "dx": p.dx, "a0": p.trigger.a0,
             "width": p.trigger.width, "x_trigger": p.trigger.x0_frac * p.Lx,
-            "delta0": p.delta0, "h0": p.h0, "avalanche": bool(alive), **s,
+            "delta0": p.delta0, "h0": p.h0, "frame_dt": spec.frame_dt,
+            "avalanche": bool(alive), **s,
             "wall_s": data["stats"]["wall_s"]}
 
 
