@@ -80,6 +80,16 @@ still dies by t ~ 40) gives about the largest margin any layer below h_s gives; 
 and 16 trigger widths gave the same spreading to 1e-7. The verdicts under 5 cells and under
 the trigger width are computed from the same runs with today's logic and stated in the
 notes.
+History of the secondary-avalanche criterion (issue 12). Until issue 12 a secondary avalanche
+was a separate component of A > 0.02 (>= 4 cells) behind the main front; at point B the whole
+zone flows (A > 0.02 on > 99 % of it), so no such component formed at any dx and the claim
+was refined for "no secondary avalanche", while Fig. 4(c)'s structure at x ~ 230-290 was read
+as the island at rest beside it. Now fronts are sought in h (numerics.avalanche.fronts) and
+followed in time (verification.studies.secondary); the detector's thresholds were set after
+one exploratory run of point B at dx = 1 (frames every 2), which showed a ridge behind the
+main front moving downhill at ~1 from t ~ 106 with an island at rest forming ahead of it from
+t ~ 130; the frequency criterion (SOMETIMES_MIN, not every run, and one at Fig. 4(c)) and the
+run list were fixed before the other runs. The note gives the verdict under the old criterion.
 The opening-angle sweep's delta0 grid was 1.04 .. 1.30 by 0.02 (SWEEP_DELTAS_REGULAR);
 1.19, 1.21, 1.23 were added (commit 4b8c747) after the traces there were seen to be straight.
 The opening-angle criteria above (N_PSI_MIN, monotone and resolved) were written with issue
