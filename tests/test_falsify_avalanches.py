@@ -137,61 +137,6 @@ def test_front_no_thickening_refuted(falsify):
     assert out.passed is False
 
 
-def _row(delta0: float, psi: float, straight: bool = True, width: float = 5.0) -> dict:
-    return {"delta0": delta0, "psi_deg": psi, "curvature_deg": 1.0 if straight else 12.0,
-            "trigger_width": width, "straight": straight}
-
-
-#: the delta0 sweep today: straight-edged wedges at 1.20-1.22, psi 13.5 -> 22.5 deg,
-#: curved traces on either side; psi at point A 13.5 / 13.6 / 13.4 at dx = 1, 1/2, 1/3
-PSI_TODAY = C.OpeningAngleMeasurement(
-    rows=(_row(1.14, 3.0, False, 15.0), _row(1.16, 6.0, False), _row(1.18, 9.0, False),
-          _row(1.19, 11.0, False), _row(1.20, 13.5), _row(1.21, 18.0), _row(1.22, 22.5),
-          _row(1.23, 26.0, False), _row(1.24, 29.0, False)),
-    psi_dx=(13.5, 13.6, 13.4), dxs=S.PAPER_DXS, band=(1.0637, 1.2742))
-
-
-def test_opening_angle_today_narrow_window_refined(falsify):
-    # three straight, resolved, increasing: a dependence, but on 3 of 9 triangular delta0
-    out = falsify(C.judge_opening_angle(PSI_TODAY))
-    assert out.error == pytest.approx(0.1) and out.tolerance == pytest.approx(4.5)
-    assert out.evidence["dependence"]["verdict"] == "confirmed"  # without the coverage
-    assert out.evidence["coverage"] == pytest.approx(3 / 9)
-    # on the delta0 grid fixed before the runs only 1.20 and 1.22 remain: refined
-    assert out.evidence["dependence_regular_grid"]["verdict"] == "refined"
-    assert out.evidence["dependence"]["increasing"]
-
-
-def test_opening_angle_three_resolved_increasing_confirmed(falsify):
-    # straight-edged wedges over the whole triangular range, psi growing resolvably
-    rows = tuple(_row(r["delta0"], 3.0 + 40.0 * (r["delta0"] - 1.14)) for r in PSI_TODAY.rows)
-    out = falsify(C.judge_opening_angle(replace(PSI_TODAY, rows=rows)))
-    assert out.evidence["coverage"] == 1.0 and out.passed
-
-
-def test_opening_angle_two_straight_refined(falsify):
-    m = replace(PSI_TODAY, rows=tuple(r for r in PSI_TODAY.rows if r["delta0"] != 1.21))
-    falsify(C.judge_opening_angle(m))
-
-
-def test_opening_angle_not_monotone_refined(falsify):
-    rows = tuple(_row(1.21, 25.0) if r["delta0"] == 1.21 else r for r in PSI_TODAY.rows)
-    out = falsify(C.judge_opening_angle(replace(PSI_TODAY, rows=rows)))
-    assert not out.evidence["dependence"]["monotone"]
-
-
-def test_opening_angle_no_straight_trace_refuted(falsify):
-    rows = tuple({**r, "straight": False} for r in PSI_TODAY.rows)
-    out = falsify(C.judge_opening_angle(replace(PSI_TODAY, rows=rows)))
-    assert out.error is None and out.tolerance is None  # no dependence to resolve
-
-
-def test_opening_angle_constant_within_error_refuted(falsify):
-    rows = (_row(1.20, 13.50), _row(1.21, 13.55), _row(1.22, 13.52))
-    out = falsify(C.judge_opening_angle(replace(PSI_TODAY, rows=rows)))
-    assert out.passed is False
-
-
 def _sweep(*runs: tuple[str, float]) -> tuple:
     return tuple((k, pos, 1.0 + pos, 5.0) for k, pos in runs)
 

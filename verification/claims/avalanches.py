@@ -96,6 +96,7 @@ from numerics import avalanche as av
 from numerics.avalanche.schemes import DEFAULT_SCHEME
 
 from ..registry import Outcome, claim, falsifiers
+from ..studies import opening_angle as OA
 from ..studies import runs as R
 from ..studies.convergence import convergence_evidence
 from ..studies.scheme_accuracy import scheme_accuracy
@@ -104,8 +105,6 @@ from ..studies.specs import (
     BETA,
     FRONT_FROM_T,
     H0_SWEEP,
-    STRAIGHT_HALVES,
-    SWEEP_DELTAS_REGULAR,
     TRAVEL,
     Spreading,
     is_straight,
@@ -599,129 +598,202 @@ def _types_text(rows: list[dict], key: str) -> str:
 
 
 # --------------------------------------------------------------------------- opening-angle
+# Criteria (issue 12; fixed before the production runs of verification.studies.opening_angle,
+# whose own constants fix the runs, the readings and "settled"):
+N_PSI_SETTLED_MIN = 3    # a dependence psi(delta0): settled psi at >= 3 delta0 of the h0 line
+PSI_SETTLED_COVERAGE = 0.5  # ... on at least half of its triangular delta0 inside the band
+N_TRIGGERS_MIN = 3       # trigger independence: >= 3 (a0, width) with a settled psi at A ...
+# ... agreeing pairwise within hypot of their errors (OA.trigger_agreement)
+SLOPE_SIGMAS = 2.0       # resolved: the linear law's slope beyond 2 standard errors and ...
+# ... psi's range over the line beyond its largest error, no constant within errors
+# (chi-square p >= OA.FIT_P_MIN), and monotone: no step between neighbours against the trend
+# by more than hypot of the two errors
+_G = "tests/test_falsify_opening_angle.py::"
+
+
 @dataclass(frozen=True)
 class OpeningAngleMeasurement:
-    """The delta0 sweep's triangular traces (psi when the front has run TRAVEL) and psi's
-    resolution error from point A's paper runs."""
+    """The settled growth angle on the long domain (verification.studies.opening_angle): the
+    h0 = 3 line, the band line (h0 at Q_BAND in the band), point A's triggers; and the old
+    reading (400 x 200, fitted psi when the front has run TRAVEL) with its verdict."""
 
-    rows: tuple[dict, ...]        # delta0, psi_deg, curvature_deg, trigger_width, straight
-    psi_dx: tuple[float, ...]     # psi at point A (delta0 = 1.2) at dx = PAPER_DXS
-    dxs: tuple[float, ...]
-    band: tuple[float, float]     # delta0 band at h0 = H0_SWEEP (theory)
-    h0: float = H0_SWEEP
-    regular: tuple[float, ...] = SWEEP_DELTAS_REGULAR
-    sweep: tuple[dict, ...] = ()  # every sweep row (evidence)
-
-    @property
-    def psi_error(self) -> float:
-        """Resolution error of a dx = 1 sweep value: |psi(dx = 1) - psi(finest)| at A."""
-        return abs(self.psi_dx[0] - self.psi_dx[-1])
-
-
-def measure_opening_angle() -> OpeningAngleMeasurement:
-    full = sweep("delta")
-    rows = sorted(({"delta0": r["delta0"], "psi_deg": r["psi_travel_deg"],
-                    "curvature_deg": r["psi_travel_curvature_deg"],
-                    "trigger_width": r["trigger_width"],
-                    "straight": is_straight(r["psi_travel_deg"], r["psi_travel_curvature_deg"])}
-                   for r in full if r["kind"] == "triangular" and r["psi_travel_deg"] is not None),
-                  key=lambda r: (r["delta0"], r["trigger_width"]))
-    ms = [measure(r) for r in paper_runs("A")]
-    psi_dx = [m["psi_travel_deg"] for m in ms]
-    if any(v is None for v in psi_dx):
-        raise RuntimeError(f"point A: psi when the front has run {TRAVEL:g} is missing at some "
-                           f"dx ({psi_dx}): no resolution error for the sweep")
-    return OpeningAngleMeasurement(tuple(rows), tuple(psi_dx), tuple(m["dx"] for m in ms),
-                                   delta_band(H0_SWEEP), sweep=tuple(full))
+    h0_line: tuple[dict, ...]     # OA.Reading.as_dict() per delta0
+    band_line: tuple[dict, ...]
+    triggers: tuple[dict, ...]
+    resolution: dict              # dx, psi (growth), psi_fit, error
+    band: tuple[float, float]     # delta0 band at h0 = 3 (theory)
+    variant: str = "quick"
+    domain: tuple[float, float] = (0.0, 0.0)
+    q_band: float = OA.Q_BAND
+    old: dict = field(default_factory=dict)  # the old criterion's verdict on the old data
+    wall_s: float = 0.0
 
 
-def _psi_points(rows, deltas=None) -> list[tuple[float, float]]:
-    """(delta0, psi) of the straight-edged traces, one per delta0 (default trigger first)."""
-    out: dict[float, float] = {}
+def _old_opening_angle() -> dict:
+    """The issue-9 criterion on its data (the 400 x 200 delta0 sweep, fitted psi when the
+    front has run TRAVEL; straight-edged traces, >= N_PSI_MIN, monotone, every step beyond
+    psi's resolution error, coverage >= PSI_COVERAGE_MIN)."""
+    rows = [r for r in sweep("delta") if r["kind"] == "triangular"
+            and r["psi_travel_deg"] is not None]
+    pts: dict[float, float] = {}
     for r in sorted(rows, key=lambda r: (r["delta0"], r["trigger_width"] != 5.0)):
-        if r["straight"] and (deltas is None or r["delta0"] in deltas):
-            out.setdefault(r["delta0"], r["psi_deg"])
-    return sorted(out.items())
-
-
-def _psi_dependence(points: list[tuple[float, float]], err: float) -> dict:
-    psis = [p for _, p in points]
+        if is_straight(r["psi_travel_deg"], r["psi_travel_curvature_deg"]):
+            pts.setdefault(r["delta0"], r["psi_travel_deg"])
+    psi_dx = [m["psi_travel_deg"] for m in (measure(r) for r in paper_runs("A"))]
+    err = abs(psi_dx[0] - psi_dx[-1])
+    psis = [pts[d] for d in sorted(pts)]
     steps = [b - a for a, b in zip(psis, psis[1:], strict=False)]
-    n = len(points)
-    resolved = bool(steps) and all(abs(s) > err for s in steps)
-    sign = 1 if steps and all(s > 0 for s in steps) else -1 if steps and all(
-        s < 0 for s in steps) else 0
-    flat = n >= 2 and max(psis) - min(psis) <= err
-    if n == 0 or flat:
+    mono = bool(steps) and (all(s > 0 for s in steps) or all(s < 0 for s in steps))
+    n_tri = len({r["delta0"] for r in rows})
+    if not pts or (len(psis) >= 2 and max(psis) - min(psis) <= err):
         verdict = "refuted"
-    elif n >= N_PSI_MIN and resolved and sign != 0:
+    elif len(psis) >= N_PSI_MIN and mono and all(abs(s) > err for s in steps) \
+            and len(psis) / n_tri >= PSI_COVERAGE_MIN:
         verdict = "confirmed"
     else:
         verdict = "refined"
-    return {"n": n, "steps": steps, "resolved": resolved, "monotone": sign != 0,
-            "increasing": sign > 0, "flat": flat, "verdict": verdict,
-            "min_step": min((abs(s) for s in steps), default=None)}
+    return {"verdict": verdict, "delta0": sorted(pts), "psi_deg": psis, "error": err,
+            "n_triangular": n_tri}
+
+
+def measure_opening_angle() -> OpeningAngleMeasurement:
+    st = OA.study()
+    res = st.resolution
+    return OpeningAngleMeasurement(
+        tuple(r.as_dict() for r in st.h0_line), tuple(r.as_dict() for r in st.band_line),
+        tuple(r.as_dict() for r in st.triggers),
+        {"dx": list(res.dxs), "psi": list(res.psi), "psi_fit": list(res.psi_fit),
+         "error": res.error, "fit_error": res.fit_error,
+         "travel": list(OA.RESOLUTION_TRAVEL)},
+        st.band_h0, st.variant, st.domain, OA.Q_BAND, _old_opening_angle(), st.wall_s)
+
+
+def _settled(rows, band: tuple[float, float] | None = None) -> list[dict]:
+    """The settled triangular readings (inside the delta0 band, if given), by delta0."""
+    return sorted((r for r in rows if r["kind"] == "triangular" and r["settled"]
+                   and (band is None or band[0] < r["delta0"] < band[1])),
+                  key=lambda r: r["delta0"])
+
+
+def _line_dependence(rows: list[dict], x_lo: float) -> dict:
+    """Laws and the resolved / monotone / flat tests over settled readings (criteria above)."""
+    x = np.array([r["delta0"] for r in rows], dtype=float)
+    y = np.array([r["psi_deg"] for r in rows], dtype=float)
+    e = np.array([r["psi_error"] for r in rows], dtype=float)
+    laws = OA.fit_laws(x, y, e, x_lo) if x.size else {"n": 0}
+    lin, const = laws.get("linear"), laws.get("constant")
+    flat = bool(const and const["within_errors"] and np.ptp(y) <= e.max())
+    sign = 0 if lin is None else (1 if lin["b"] > 0 else -1)
+    steps = np.diff(y)
+    back = [float(s) for s, a, b in zip(steps, e, e[1:], strict=False)
+            if sign and s * sign < 0 and abs(s) > math.hypot(a, b)]
+    resolved = bool(lin and abs(lin["b"]) > SLOPE_SIGMAS * lin["b_se"] and not flat
+                    and np.ptp(y) > e.max())
+    return {"n": int(x.size), "delta0": x.tolist(), "psi_deg": y.tolist(),
+            "psi_error": e.tolist(), "laws": laws, "flat": flat, "resolved": resolved,
+            "monotone": not back, "against_trend": back, "sign": sign,
+            "range": float(np.ptp(y)) if y.size else None,
+            "max_error": float(e.max()) if e.size else None}
+
+
+def _law_text(dep: dict, name: str) -> str:
+    laws = dep["laws"]
+    if dep["n"] < 3:
+        return f"{name}: {dep['n']} settled delta0, no law fitted. "
+    out = [f"{name}: "]
+    lin = laws["linear"]
+    out.append(f"linear psi = {lin['a']:.1f} ({lin['a_se']:.1f}) + {lin['b']:.1f} "
+               f"({lin['b_se']:.1f}) delta0 deg, chi2 = {lin['chi2']:.1f} / {lin['dof']} "
+               f"(p = {lin['p']:.2g}, {'within' if lin['within_errors'] else 'not within'} "
+               "errors)")
+    pw = laws.get("power", {})
+    if "c" in pw:
+        out.append(f"; power psi = {pw['c']:.1f} ({pw['c_se']:.1f}) (delta0 - "
+                   f"{pw['x_lo']:.4g})^{pw['p_exp']:.2f} ({pw['p_exp_se']:.2f}), chi2 = "
+                   f"{pw['chi2']:.1f} / {pw['dof']} (p = {pw['p']:.2g}, "
+                   f"{'within' if pw['within_errors'] else 'not within'} errors)")
+    c = laws["constant"]
+    out.append(f"; constant {c['value']:.1f} (p = {c['p']:.2g}). ")
+    return "".join(out)
+
+
+def _reading_text(r: dict, by_trigger: bool = False) -> str:
+    tag = f"(a0 {r['a0']:g}, w {r['width']:g})" if by_trigger else f"{r['delta0']:g}"
+    if r["kind"] != "triangular":
+        return f"{tag}: {r['kind']}"
+    if r["psi_deg"] is None:
+        return f"{tag}: no window (travel {r['travel_max']:.0f})"
+    prev = "n/a" if r["psi_prev_deg"] is None else f"{r['psi_prev_deg']:.1f}"
+    return (f"{tag}: {r['psi_deg']:.1f} +- {r['psi_error']:.1f} (previous window {prev}, "
+            f"{'settled' if r['settled'] else 'not settled'}; travel {r['travel_max']:.0f}; "
+            f"fitted {_fmt([r['psi_fit_last']], '.1f')[1:-1]})")
 
 
 def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
-    err = m.psi_error
-    pts = _psi_points(m.rows)
-    dep = _psi_dependence(pts, err)
-    reg = _psi_dependence(_psi_points(m.rows, set(m.regular)), err)
     d_lo, d_hi = m.band
-    n_tri = len({r["delta0"] for r in m.rows})  # delta0 with a triangular avalanche
-    coverage = dep["n"] / n_tri if n_tri else 0.0
-    verdict = dep["verdict"]
-    if verdict == "confirmed" and coverage < PSI_COVERAGE_MIN:
-        verdict = "refined"  # a resolved psi(delta0), but only on a sliver of the range
-
-    def fmt(rs) -> str:
-        return ", ".join(f"{r['delta0']:g}: {r['psi_deg']:.1f}"
-                         + ("" if r["trigger_width"] == 5.0 else f" (w {r['trigger_width']:g})")
-                         + ("" if r["straight"] else
-                            f" [halves differ {_fmt([r['curvature_deg']], '.0f')[1:-1]}]")
-                         for r in rs) or "none"
-
-    window = (f"{pts[0][0]:g} .. {pts[-1][0]:g} ({(pts[-1][0] - pts[0][0]) / (d_hi - d_lo):.0%} "
-              "of the band)" if pts else "none")
-    trend = ("increases" if dep["increasing"] else "decreases") if dep["monotone"] else \
-        "is not monotone"
-    note = (f"Measured at h0 = {m.h0:g} (point A's; the paper does not state h0), alpha = "
-            f"{ALPHA:g}, beta = {BETA:g}, 400 x 200 at dx = 1, when the front has run {TRAVEL:g} "
-            f"downhill of the trigger (traces of equal length). The band at h0 = {m.h0:g} is "
-            f"{d_lo:.4g} < delta0 < {d_hi:.4g} "
-            "(h_s(delta0) = h0 and h_c(delta0) = h0, from theory). Triangular avalanches, psi in "
-            f"degrees by delta0: {fmt(m.rows)}. Straight-edged wedges (tip and front halves "
-            f"agree within {STRAIGHT_HALVES:g} psi) at {dep['n']} delta0: {window}. Resolution: "
-            f"psi at delta0 = 1.2 is {_fmt(m.psi_dx, '.2f')} deg at dx = {_fmt(m.dxs, '.3g')}, "
-            f"so a dx = 1 value is uncertain by {err:.2f} deg. ")
-    if dep["n"] >= 2:
-        note += (f"Over the straight-edged window psi {trend} with delta0, steps "
-                 f"{_fmt(dep['steps'])} deg (every step beyond the error: {dep['resolved']}). ")
-    note += (f"Straight-edged traces at {dep['n']} of the {n_tri} delta0 with a triangular "
-             f"avalanche ({coverage:.0%}; at least {PSI_COVERAGE_MIN:.0%} required). ")
-    note += (f"Criteria: >= {N_PSI_MIN} straight-edged traces on at least "
-             f"{PSI_COVERAGE_MIN:.0%} of the triangular delta0, psi monotone with every step "
-             "beyond the resolution error: confirmed; no straight-edged trace or psi constant "
-             f"within the error: refuted; else refined. Without the coverage criterion (added "
-             f"after the first issue-9 report, module docstring) the verdict would be "
-             f"{dep['verdict']}. On the delta0 grid fixed before the runs "
-             f"(1.04 .. 1.30 by 0.02, without 1.19, 1.21, 1.23 added after them) the straight "
-             f"traces are {reg['n']} and the verdict would be {reg['verdict']}. The inset's values "
-             "are not in the paper's source text, so they cannot be compared: the dependence is "
-             "measured here, with the h0 and the travel the paper does not state. error / "
-             "tolerance: psi's resolution error / the smallest step between neighbouring "
-             "straight-edged delta0 (none with fewer than two).")
-    return Outcome(verdict, expected="psi(delta) of the inset (values not given)",
-                   measured={"delta0": [d for d, _ in pts], "psi_deg": [p for _, p in pts]},
-                   error=err if dep["min_step"] is not None else None,
-                   tolerance=dep["min_step"], note=note,
-                   evidence={"sweep": list(m.rows), "all_runs": list(m.sweep),
-                             "curved": [r["delta0"] for r in m.rows if not r["straight"]],
-                             "psi_resolution_error_deg": err,
-                             "psi_at_point_A": {"dx": list(m.dxs), "values": list(m.psi_dx)},
-                             "dependence": dep, "dependence_regular_grid": reg,
-                             "coverage": coverage})
+    tri = [r for r in m.h0_line if r["kind"] == "triangular" and d_lo < r["delta0"] < d_hi]
+    st = _settled(m.h0_line, m.band)
+    cover = len(st) / len(tri) if tri else 0.0
+    dep = _line_dependence(st, d_lo)
+    band_dep = _line_dependence(_settled(m.band_line), 1.0)
+    trig = OA.trigger_agreement(list(m.triggers))
+    trig_ok = trig["agree"] and trig["n_settled"] >= N_TRIGGERS_MIN
+    contradicts = band_dep["resolved"] and dep["sign"] and band_dep["sign"] != dep["sign"]
+    if not st or dep["flat"]:
+        verdict = "refuted"
+    elif (len(st) >= N_PSI_SETTLED_MIN and cover >= PSI_SETTLED_COVERAGE and trig_ok
+          and dep["resolved"] and dep["monotone"] and not contradicts):
+        verdict = "confirmed"
+    else:
+        verdict = "refined"
+    why = [k for k, ok in (("fewer than 3 settled delta0", len(st) >= N_PSI_SETTLED_MIN),
+                           (f"settled on {cover:.0%} of the triangular delta0",
+                            cover >= PSI_SETTLED_COVERAGE),
+                           ("triggers disagree or too few settle", trig_ok),
+                           ("dependence not resolved", dep["resolved"]),
+                           ("not monotone", dep["monotone"]),
+                           ("the band line's trend is opposite", not contradicts)) if not ok]
+    trend = {1: "grows", -1: "falls", 0: "-"}[dep["sign"]]
+    res = m.resolution
+    note = (f"Variant {m.variant}: {m.domain[0]:g} x {m.domain[1]:g} at dx = {OA.DX:g}, "
+            f"trigger {OA.TRIGGER_X:g} from the inflow, alpha = {ALPHA:g}, beta = {BETA:g}; psi "
+            f"= 2 atan(W'/2), W the trace's width against the front's travel, fitted over "
+            f"windows of {OA.WINDOW:g} of travel; settled = the last two windows differ by less "
+            f"than hypot(resolution error, fit errors). Resolution error {res['error']:.2f} deg "
+            f"(point A, 400 x 200, travel {res['travel'][0]:g}-{res['travel'][1]:g}: "
+            f"{_fmt(res['psi'], '.2f')} at dx = {_fmt(res['dx'], '.3g')}). "
+            f"h0 = {H0_SWEEP:g} (band {d_lo:.4g} < delta0 < {d_hi:.4g}): "
+            + "; ".join(_reading_text(r) for r in m.h0_line) + ". "
+            f"Band line q = {m.q_band:g}: "
+            + "; ".join(f"{_reading_text(r)} [h0 {r['h0']:.3g}]" for r in m.band_line) + ". "
+            "Triggers at A: " + "; ".join(_reading_text(r, True) for r in m.triggers)
+            + (f" (largest pairwise difference {trig['worst_ratio']:.2f} of the combined "
+               "error)" if trig["worst_ratio"] is not None else "") + ". "
+            f"Settled on the h0 line at {len(st)} of {len(tri)} triangular delta0 in the band "
+            f"({cover:.0%}); there psi {trend} with delta0 (range "
+            f"{_fmt([dep['range']], '.1f')[1:-1]} deg). "
+            + _law_text(dep, "h0 line") + _law_text(band_dep, "band line")
+            + (f"Not confirmed: {', '.join(why)}. " if verdict != "confirmed" else "")
+            + f"Criteria: settled psi at >= {N_PSI_SETTLED_MIN} delta0 on >= "
+            f"{PSI_SETTLED_COVERAGE:.0%} of the triangular delta0 of the h0 line, >= "
+            f"{N_TRIGGERS_MIN} triggers settled and agreeing, a slope beyond {SLOPE_SIGMAS:g} "
+            "standard errors, monotone, the band line not opposite: confirmed; no settled psi "
+            "or psi constant within errors: refuted; else refined. The old criterion (issue 9: "
+            f"fitted psi on 400 x 200 when the front has run {TRAVEL:g}) on its data gives "
+            f"{m.old.get('verdict', 'n/a')} (straight-edged at delta0 "
+            f"{_fmt(m.old.get('delta0', []), 'g')}: psi {_fmt(m.old.get('psi_deg', []), '.1f')}"
+            f", error {m.old.get('error', math.nan):.2f}). error / tolerance: the largest "
+            "error of a settled psi / psi's range over the h0 line.")
+    return Outcome(verdict, expected="psi(delta) of the inset (values not given): a resolved, "
+                   "monotone dependence over the triangular range",
+                   measured={"delta0": dep["delta0"], "psi_deg": dep["psi_deg"]},
+                   error=dep["max_error"], tolerance=dep["range"], note=note,
+                   evidence={"h0_line": list(m.h0_line), "band_line": list(m.band_line),
+                             "triggers": list(m.triggers), "trigger_agreement": trig,
+                             "resolution": res, "dependence": dep,
+                             "band_dependence": band_dep, "coverage": cover,
+                             "old_criterion": m.old, "variant": m.variant,
+                             "wall_s": m.wall_s})
 
 
 @claim("opening-angle", "Fig. 2 inset",
@@ -732,12 +804,13 @@ def check_opening_angle() -> Outcome:
 
 
 falsifiers("opening-angle", {
-    _F + "test_opening_angle_three_resolved_increasing_confirmed": "confirmed",
-    _F + "test_opening_angle_today_narrow_window_refined": "refined",
-    _F + "test_opening_angle_two_straight_refined": "refined",
-    _F + "test_opening_angle_not_monotone_refined": "refined",
-    _F + "test_opening_angle_no_straight_trace_refuted": "refuted",
-    _F + "test_opening_angle_constant_within_error_refuted": "refuted",
+    _G + "test_settled_resolved_increasing_confirmed": "confirmed",
+    _G + "test_not_settled_anywhere_refuted": "refuted",
+    _G + "test_constant_within_error_refuted": "refuted",
+    _G + "test_triggers_disagree_refined": "refined",
+    _G + "test_settled_on_too_few_refined": "refined",
+    _G + "test_not_monotone_refined": "refined",
+    _G + "test_band_line_opposite_refined": "refined",
 })
 
 
