@@ -240,13 +240,17 @@ class Settling:
 
 
 def settling(r: Rows, resolution_error: float) -> Settling:
-    """Growth angles over [s_max - WINDOW, s_max] and [s_max - 2 WINDOW, s_max - WINDOW]."""
+    """Growth angles over [s_max - WINDOW, s_max] and [s_max - 2 WINDOW, s_max - WINDOW]
+    (None for a window that starts before the first usable row)."""
     if r.travel.size == 0:
         return Settling(None, None, resolution_error, math.nan)
-    s = float(r.travel[-1])
-    last = growth_angle(r.travel, r.width, s - WINDOW, s)
-    prev = growth_angle(r.travel, r.width, s - 2 * WINDOW, s - WINDOW)
-    return Settling(last, prev, resolution_error, s)
+    s, s0 = float(r.travel[-1]), float(r.travel[0])
+
+    def window(lo: float, hi: float) -> Growth | None:  # only windows the rows cover
+        return growth_angle(r.travel, r.width, lo, hi) if lo >= s0 else None
+
+    return Settling(window(s - WINDOW, s), window(s - 2 * WINDOW, s - WINDOW),
+                    resolution_error, s)
 
 
 @dataclass(frozen=True)
@@ -358,15 +362,17 @@ def fit_laws(x: np.ndarray, y: np.ndarray, err: np.ndarray, x_lo: float) -> dict
 
 
 def _power_fit(u: np.ndarray, y: np.ndarray, err: np.ndarray, optimize, verdict) -> dict:
-    """c u^p by least squares weighted by err, started from the log-log line."""
+    """c u^p by least squares weighted by err, started from the log-log line; the covariance
+    from the weighted Jacobian at the optimum (errors absolute)."""
     p0 = np.polyfit(np.log(u), np.log(y), 1)
-    try:
-        (c, p), cov = optimize.curve_fit(lambda t, c, p: c * t**p, u, y,
-                                         p0=(math.exp(p0[1]), p0[0]), sigma=err,
-                                         absolute_sigma=True, maxfev=10000)
-    except (RuntimeError, ValueError) as e:
-        return {"failed": str(e)}
-    chi2 = float(np.sum(((y - c * u**p) / err) ** 2))
+    res = optimize.least_squares(lambda q: (q[0] * u ** q[1] - y) / err,
+                                 (math.exp(p0[1]), p0[0]), method="lm")
+    if not res.success:
+        return {"failed": res.message}
+    c, p = res.x
+    jac = np.vstack([u**p, c * u**p * np.log(u)]).T / err[:, None]
+    cov = np.linalg.inv(jac.T @ jac)
+    chi2 = float(np.sum(res.fun**2))
     return {"c": float(c), "p_exp": float(p), "c_se": float(math.sqrt(cov[0, 0])),
             "p_exp_se": float(math.sqrt(cov[1, 1])), **verdict(chi2, u.size - 2)}
 
