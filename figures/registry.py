@@ -35,6 +35,7 @@ MODULES: dict[str, str] = {
     "avalanche-edges": "avalanche_snapshots",
     "work-precision": "work_precision",
     "type-map": "type_map",
+    "opening-angle": "opening_angle",
 }
 
 

@@ -132,3 +132,22 @@ def test_tiny_run_gives_readings(tmp_path, monkeypatch):
     rd = OA.reading(run, resolution_error=0.6, kind="triangular")
     assert not rd.settle.settled and rd.as_dict()["travel_max"] == pytest.approx(
         rows.travel[-1])
+
+
+def test_figure_draws_stand_in_data(tmp_path):
+    """The opening-angle figure on stand-in numbers (no run): both panels, the laws."""
+    from figures import opening_angle as FO
+    from figures import style
+
+    x = np.array([1.14, 1.18, 1.22, 1.26])
+    laws = OA.fit_laws(x, 5.0 + 40.0 * (x - 1.1), np.full(4, 0.5), 1.064)
+    prof = {"a0": 1.0, "width": 5.0, "settled": True, "travel": [300.0, 350.0, 400.0],
+            "psi": [14.0, 14.5, 14.6], "se": [0.3, 0.3, 0.3]}
+    line = [{"delta0": float(d), "h0": 3.0, "kind": "triangular", "psi": 5.0 + 40 * (d - 1.1),
+             "err": 0.5, "settled": d != 1.26} for d in x]
+    d = {"variant": "stand-in", "domain": (1000.0, 400.0), "window": OA.WINDOW,
+         "resolution_error": 0.6, "q": OA.Q_BAND, "triggers": [prof, {**prof, "a0": 2.0}],
+         "h0_line": line, "band_line": line[:2], "laws": {"h0": laws, "band": {"n": 2}},
+         "band": (1.064, 1.274)}
+    paths = style.save(FO.draw(d), tmp_path, "opening-angle")
+    assert [p.suffix for p in paths] == [".png", ".pdf"] and all(p.stat().st_size for p in paths)
