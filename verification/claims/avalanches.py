@@ -47,10 +47,17 @@ each reported in the evidence):
     front is inside, its place within FRONT_PLACE of the avalanche length of the lower edge
     of A > 0.02 when the front has run TRAVEL, at every dx, and there max h - h0 at dx = 1/3
     larger than its resolution error (Richardson at order FRONT_ORDER from dx = 1/2, 1/3);
-  * opening angle -- psi(delta0) a resolved dependence: straight-edged traces at >= N_PSI_MIN
-    distinct delta0, psi monotone in delta0 with every step between neighbours larger than
-    psi's resolution error (confirmed); no straight-edged trace, or psi constant within that
-    error (refuted); else refined.
+  * opening angle (issue 12) -- judged on the long-domain study
+    verification.studies.opening_angle (its docstring: runs, readings, "settled"): psi =
+    2 atan(W'/2), the trace width W against the front's travel over the last window of
+    travel, where it has settled (the last two windows agree within hypot of the resolution
+    error and the fit errors); confirmed if psi is settled at >= N_PSI_SETTLED_MIN delta0 of
+    the h0 = 3 line inside the band, on >= PSI_SETTLED_COVERAGE of its triangular delta0, at
+    least N_TRIGGERS_MIN triggers at point A settle and agree, and psi(delta0) is resolved
+    (linear slope beyond SLOPE_SIGMAS standard errors, no constant within errors) and monotone,
+    the band line (h0 at Q_BAND in the band) not resolved with the opposite trend; refuted if
+    no psi settles on the h0 line or a constant fits within errors; else refined. The laws
+    fitted (linear, power in the distance to the range's lower end) are stated.
 Resolution: each measured number is given at dx = 1, 1/2, 1/3; the error of the finest is
 bounded by its difference from dx = 1/2 (the front is a shock and converges at order ~0.5,
 verification/studies/triggers.py, so that difference is a lower bound; stated as such).
@@ -74,15 +81,26 @@ still dies by t ~ 40) gives about the largest margin any layer below h_s gives; 
 and 16 trigger widths gave the same spreading to 1e-7. The verdicts under 5 cells and under
 the trigger width are computed from the same runs with today's logic and stated in the
 notes.
-The opening-angle sweep's delta0 grid was 1.04 .. 1.30 by 0.02 (SWEEP_DELTAS_REGULAR);
-1.19, 1.21, 1.23 were added (commit 4b8c747) after the traces there were seen to be straight.
-The opening-angle criteria above (N_PSI_MIN, monotone and resolved) were written with issue
-9, when the earlier reports' psi values were known; the note gives the verdict on the
-regular grid alone as well. PSI_COVERAGE_MIN was added after the first issue-9 report, which
-gave 'confirmed' from three straight-edged traces within delta0 = 1.20-1.22 (3 of the 12
-delta0 with triangular avalanches): the inset presents psi as a function of delta over the
-triangular range, and a psi that exists on a quarter of it holds in a narrower range
-(refined). The note states the verdict without this criterion.
+History of the opening-angle criterion. Issue 9: psi fitted on the trace edges
+(numerics.avalanche.diagnostics.opening_angle) in the 400 x 200 delta0 sweep at dx = 1, when
+the front had run TRAVEL = 200; straight-edged traces (tip and front halves within
+STRAIGHT_HALVES psi) at >= N_PSI_MIN delta0, monotone, every step beyond psi's resolution error,
+on >= PSI_COVERAGE_MIN of the triangular delta0 (the delta0 grid was 1.04 .. 1.30 by 0.02;
+1.19, 1.21, 1.23 were added, commit 4b8c747, after the traces there were seen to be straight;
+PSI_COVERAGE_MIN was added after the first issue-9 report had given 'confirmed' from three
+straight traces within 1.20-1.22). Issue 12 replaced it, because that psi depends on how it is
+read (13.4 deg when the front has run 200, 14.5 deg fitted on x 174-270 at t = 200 at point
+A), the edges were straight only at 1.20-1.22, and the trace there starts as a narrow creeping
+ridge, so psi still carried the trigger. Now: a domain long enough for psi to settle, psi the
+local opening far from the trigger (the growth angle; the fitted angle is reported but not
+judged: on the bulb-shaped traces at delta0 >= 1.23 it falls with travel while the trace
+widens at a fixed rate), settling and trigger independence required, a law fitted. The new
+criteria (the constants of the opening-angle section and of the study) were fixed after one
+exploratory pair of runs (delta0 = 1.2 and 1.26 at h0 = 3, 600 x 300, default trigger, to t =
+300), before the production runs: there the growth angle went 10.8, 11.9, 13.6 deg (windows
+ending at travel 260, 310, 360; still growing) at 1.2 and 21.6 .. 18.7 deg (travel 160 .. 510;
+slowly falling) at 1.26, the fitted angle 13.5 -> 18.6 and 24 -> 11 deg. The note gives the
+old criterion's verdict on its data (the issue-9 sweep) as well.
 """
 
 from __future__ import annotations

@@ -71,8 +71,8 @@ from . import specs as S
 # ---- domain and runs (per variant)
 DX = 1.0
 ALPHA, BETA = S.ALPHA, S.BETA
-DOMAIN = {"quick": (500.0, 250.0), "full": (1000.0, 400.0)}   # Lx, Ly
-T_END = {"quick": 300.0, "full": 520.0}
+DOMAIN = {"quick": (600.0, 300.0), "full": (1000.0, 400.0)}   # Lx, Ly
+T_END = {"quick": 320.0, "full": 520.0}
 TRIGGER_X = 100.0          # trigger distance from the inflow (the paper's domain: Lx / 4)
 DIAG_EVERY = 5.0
 H0_LINE = S.H0_SWEEP       # 3, point A's layer
