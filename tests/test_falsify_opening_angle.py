@@ -22,7 +22,8 @@ def _r(delta0: float, psi: float | None, settled: bool = True, kind: str = "tria
             "kind": kind, "travel_max": 850.0, "psi_deg": psi, "psi_error": err,
             "psi_prev_deg": None if psi is None else psi + (0.2 if settled else 3.0),
             "change": -0.2 if settled else -3.0, "settle_error": 1.0, "settled": settled,
-            "psi_fit_last": psi, "psi_fit_change": 1.0, "psi_front_last": psi}
+            "psi_fit_last": psi, "psi_fit_change": 1.0, "psi_front_last": psi,
+            "thickness_last": 12.0, "speed_last": 2.0}
 
 
 def _law(d: float) -> float:

@@ -24,7 +24,7 @@ def _rows(psi_deg, s_max: float = 800.0, ds: float = 10.0, w0: float = 12.0) -> 
         w = w0 + 2 * s * math.tan(math.radians(p) / 2)
         out.append({"t": 2.0 * k, "lower_edge": X_T + s, "trace_width": float(round(w)),
                     "y_extent": w + 20.0, "psi_deg": p + 1.0, "psi_se_deg": 0.1,
-                    "psi_curvature_deg": -2.0})
+                    "psi_curvature_deg": -2.0, "front_thickness": 5.0})
     return out
 
 

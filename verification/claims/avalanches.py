@@ -744,7 +744,9 @@ def _reading_text(r: dict, by_trigger: bool = False) -> str:
     prev = "n/a" if r["psi_prev_deg"] is None else f"{r['psi_prev_deg']:.1f}"
     return (f"{tag}: {r['psi_deg']:.1f} +- {r['psi_error']:.1f} (previous window {prev}, "
             f"{'settled' if r['settled'] else 'not settled'}; travel {r['travel_max']:.0f}; "
-            f"fitted {_fmt([r['psi_fit_last']], '.1f')[1:-1]})")
+            f"fitted {_fmt([r['psi_fit_last']], '.1f')[1:-1]}; front "
+            f"{_fmt([r.get('thickness_last')], '.1f')[1:-1]} above h0, speed "
+            f"{_fmt([r.get('speed_last')], '.2f')[1:-1]})")
 
 
 def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:

@@ -143,6 +143,7 @@ class Rows:
     psi_fit_se: np.ndarray
     psi_front: np.ndarray    # psi_deg + psi_curvature_deg / 2
     t: np.ndarray
+    thickness: np.ndarray    # front thickness max h - h0
 
 
 def usable_rows(rows: list[dict], x_trigger: float, Lx: float, Ly: float) -> Rows:
@@ -159,10 +160,12 @@ def usable_rows(rows: list[dict], x_trigger: float, Lx: float, Ly: float) -> Row
         if out and s <= out[-1][0]:
             continue
         psi, se, c = r.get("psi_deg"), r.get("psi_se_deg"), r.get("psi_curvature_deg")
+        th = r.get("front_thickness")
         nan = math.nan
         out.append((s, w, nan if psi is None else psi, nan if se is None else se,
-                    nan if psi is None or c is None else psi + c / 2, r["t"]))
-    cols = np.array(out, dtype=float).reshape(-1, 6).T
+                    nan if psi is None or c is None else psi + c / 2, r["t"],
+                    nan if th is None else th))
+    cols = np.array(out, dtype=float).reshape(-1, 7).T
     return Rows(*cols)
 
 
@@ -267,6 +270,8 @@ class Reading:
     psi_fit_last: float | None        # diagnostics' psi_deg at the last usable row
     psi_fit_change: float | None      # its max - min over the last WINDOW of travel
     psi_front_last: float | None
+    thickness_last: float | None = None   # front thickness at the last usable row
+    speed_last: float | None = None       # front speed over the last window of travel
     rows: Rows | None = field(repr=False, compare=False, default=None)
 
     def as_dict(self) -> dict:
@@ -277,7 +282,8 @@ class Reading:
                 "psi_prev_deg": None if st.previous is None else st.previous.psi_deg,
                 "change": st.change, "settle_error": st.error, "settled": st.settled,
                 "psi_fit_last": self.psi_fit_last, "psi_fit_change": self.psi_fit_change,
-                "psi_front_last": self.psi_front_last}
+                "psi_front_last": self.psi_front_last, "thickness_last": self.thickness_last,
+                "speed_last": self.speed_last}
 
 
 def _last(x: np.ndarray) -> float | None:
@@ -292,9 +298,11 @@ def reading(run: R.CachedRun, resolution_error: float, kind: str | None = None) 
     st = settling(r, resolution_error)
     tail = (r.travel >= st.travel_max - WINDOW) & np.isfinite(r.psi_fit)
     change = float(np.ptp(r.psi_fit[tail])) if tail.sum() >= 2 else None
+    last = r.travel >= st.travel_max - WINDOW
+    speed = (dg.fit_line(r.t[last], r.travel[last]).slope if last.sum() >= 3 else None)
     return Reading(float(p.delta0), float(p.h0), float(p.trigger.a0), float(p.trigger.width),
                    band_position(float(p.delta0), float(p.h0)), kind, st, _last(r.psi_fit),
-                   change, _last(r.psi_front), r)
+                   change, _last(r.psi_front), _last(r.thickness), speed, r)
 
 
 # --------------------------------------------------------------------------- resolution
