@@ -2,7 +2,8 @@
 long-domain study (verification.studies.opening_angle).
 
 Left: psi against the front's travel for point A's triggers, the growth angle 2 atan(W'/2)
-over windows of WINDOW travel (the settling; filled where the run's last two windows agree).
+over windows of WINDOW travel (the settling; filled where the run's last two windows agree),
+and dashed the fitted edge angle of the diagnostics (reported, not judged).
 Right: the settled psi(delta0) on the h0 = 3 line and on the band line (h0 at Q_BAND in the
 bistable band), error bars hypot(resolution, fit), with the fitted linear and power laws;
 unsettled readings hollow. :func:`data` runs (or reads from the cache) the variant's runs.
@@ -24,7 +25,8 @@ def _profile(rd: OA.Reading) -> dict:
     prof = OA.growth_profile(rd.rows)
     return {"a0": rd.a0, "width": rd.width, "settled": rd.settle.settled,
             "travel": [g.hi for g in prof], "psi": [g.psi_deg for g in prof],
-            "se": [g.se_deg for g in prof]}
+            "se": [g.se_deg for g in prof], "rows_travel": rd.rows.travel.tolist(),
+            "psi_fit": rd.rows.psi_fit.tolist()}
 
 
 def _line(readings) -> list[dict]:
@@ -59,6 +61,9 @@ def draw(d: dict):
                     ms=4, mfc=c if t["settled"] else "w", capsize=2,
                     label=f"a0 = {t['a0']:g}, w = {t['width']:g}"
                     + ("" if t["settled"] else " (not settled)"))
+        if t.get("psi_fit"):
+            a1.plot(t["rows_travel"], t["psi_fit"], "--", color=c, lw=0.8, alpha=0.7)
+    a1.plot([], [], "k--", lw=0.8, label="fitted edge angle (diagnostics' psi_deg)")
     a1.set_xlabel("travel of the front (lower edge - trigger x)")
     a1.set_ylabel(r"$\psi$ (deg), growth angle over " f"{d['window']:g} of travel")
     a1.set_title(f"point A, {d['domain'][0]:g} x {d['domain'][1]:g}, dx = 1 ({d['variant']})")
