@@ -23,7 +23,8 @@ def _r(delta0: float, psi: float | None, settled: bool = True, kind: str = "tria
             "psi_prev_deg": None if psi is None else psi + (0.2 if settled else 3.0),
             "change": -0.2 if settled else -3.0, "settle_error": 1.0, "settled": settled,
             "psi_fit_last": psi, "psi_fit_change": 1.0, "psi_front_last": psi,
-            "thickness_last": 12.0, "speed_last": 2.0}
+            "thickness_last": 12.0, "speed_last": 2.0, "psi_active_deg": psi,
+            "psi_active_settled": settled}
 
 
 def _law(d: float) -> float:

@@ -746,7 +746,9 @@ def _reading_text(r: dict, by_trigger: bool = False) -> str:
             f"{'settled' if r['settled'] else 'not settled'}; travel {r['travel_max']:.0f}; "
             f"fitted {_fmt([r['psi_fit_last']], '.1f')[1:-1]}; front "
             f"{_fmt([r.get('thickness_last')], '.1f')[1:-1]} above h0, speed "
-            f"{_fmt([r.get('speed_last')], '.2f')[1:-1]})")
+            f"{_fmt([r.get('speed_last')], '.2f')[1:-1]}; active-set width angle "
+            f"{_fmt([r.get('psi_active_deg')], '.1f')[1:-1]}"
+            f"{'' if r.get('psi_active_settled') else ' not settled'})")
 
 
 def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:

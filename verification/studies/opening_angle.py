@@ -25,6 +25,10 @@ active set Y_MARGIN inside the y boundary on each side:
     the dip; numerics.avalanche.diagnostics.trace_width), so psi = 2 atan(W'(s) / 2) from a
     line fit of W against s over a WINDOW of travel (:func:`growth_angle`). The trigger only
     shifts W_0; psi is the local opening far from it. The standard error is the fit's.
+  * the same growth angle of the active set's y extent (A > A_TOL: the flowing front, whose
+    width the trace keeps behind it), reported: it is not widened by the trigger's own dip,
+    which is the widest part of the trace until the avalanche's trace outgrows it (for the
+    wide LINE_TRIGGER near the lower end of the range, over the first ~250 of travel);
   * the fitted angle psi_deg of the diagnostics (edge lines fitted on the trace's middle 60
     %, numerics.avalanche.diagnostics.opening_angle) and its front half psi_deg +
     psi_curvature_deg / 2 (the curvature is front-half minus tip-half psi; the whole-range
@@ -77,9 +81,9 @@ TRIGGER_X = 100.0          # trigger distance from the inflow (the paper's domai
 DIAG_EVERY = 5.0
 H0_LINE = S.H0_SWEEP       # 3, point A's layer
 Q_BAND = 0.4               # the band line's place (h0 - h_s) / (h_c - h_s)
-DELTAS_H0 = {"quick": (1.16, 1.2, 1.24),
+DELTAS_H0 = {"quick": (1.18, 1.2, 1.24),
              "full": (1.14, 1.16, 1.18, 1.2, 1.22, 1.24, 1.26, 1.27)}
-DELTAS_Q = {"quick": (1.12, 1.2, 1.28),
+DELTAS_Q = {"quick": (1.14, 1.2, 1.26),
             "full": (1.1, 1.14, 1.18, 1.22, 1.26, 1.3)}
 LINE_TRIGGER = (1.0, 15.0)  # (a0, width)
 TRIGGERS = {"quick": ((1.0, 5.0), (2.0, 5.0), (1.0, 15.0)),
@@ -144,6 +148,7 @@ class Rows:
     psi_front: np.ndarray    # psi_deg + psi_curvature_deg / 2
     t: np.ndarray
     thickness: np.ndarray    # front thickness max h - h0
+    active_width: np.ndarray  # y extent of the active set A > A_TOL
 
 
 def usable_rows(rows: list[dict], x_trigger: float, Lx: float, Ly: float) -> Rows:
@@ -164,8 +169,8 @@ def usable_rows(rows: list[dict], x_trigger: float, Lx: float, Ly: float) -> Row
         nan = math.nan
         out.append((s, w, nan if psi is None else psi, nan if se is None else se,
                     nan if psi is None or c is None else psi + c / 2, r["t"],
-                    nan if th is None else th))
-    cols = np.array(out, dtype=float).reshape(-1, 7).T
+                    nan if th is None else th, ye))
+    cols = np.array(out, dtype=float).reshape(-1, 8).T
     return Rows(*cols)
 
 
@@ -242,15 +247,17 @@ class Settling:
                                                          self.last.se_deg)
 
 
-def settling(r: Rows, resolution_error: float) -> Settling:
-    """Growth angles over [s_max - WINDOW, s_max] and [s_max - 2 WINDOW, s_max - WINDOW]
-    (None for a window that starts before the first usable row)."""
+def settling(r: Rows, resolution_error: float, width: np.ndarray | None = None) -> Settling:
+    """Growth angles of the trace width (or of ``width``, e.g. the active set's y extent) over
+    [s_max - WINDOW, s_max] and [s_max - 2 WINDOW, s_max - WINDOW] (None for a window that
+    starts before the first usable row)."""
+    width = r.width if width is None else width
     if r.travel.size == 0:
         return Settling(None, None, resolution_error, math.nan)
     s, s0 = float(r.travel[-1]), float(r.travel[0])
 
     def window(lo: float, hi: float) -> Growth | None:  # only windows the rows cover
-        return growth_angle(r.travel, r.width, lo, hi) if lo >= s0 else None
+        return growth_angle(r.travel, width, lo, hi) if lo >= s0 else None
 
     return Settling(window(s - WINDOW, s), window(s - 2 * WINDOW, s - WINDOW),
                     resolution_error, s)
@@ -272,6 +279,7 @@ class Reading:
     psi_front_last: float | None
     thickness_last: float | None = None   # front thickness at the last usable row
     speed_last: float | None = None       # front speed over the last window of travel
+    active: Settling | None = None        # the same on the active set's y extent (reported)
     rows: Rows | None = field(repr=False, compare=False, default=None)
 
     def as_dict(self) -> dict:
@@ -283,7 +291,9 @@ class Reading:
                 "change": st.change, "settle_error": st.error, "settled": st.settled,
                 "psi_fit_last": self.psi_fit_last, "psi_fit_change": self.psi_fit_change,
                 "psi_front_last": self.psi_front_last, "thickness_last": self.thickness_last,
-                "speed_last": self.speed_last}
+                "speed_last": self.speed_last,
+                "psi_active_deg": None if self.active is None else self.active.psi_deg,
+                "psi_active_settled": None if self.active is None else self.active.settled}
 
 
 def _last(x: np.ndarray) -> float | None:
@@ -302,7 +312,8 @@ def reading(run: R.CachedRun, resolution_error: float, kind: str | None = None) 
     speed = (dg.fit_line(r.t[last], r.travel[last]).slope if last.sum() >= 3 else None)
     return Reading(float(p.delta0), float(p.h0), float(p.trigger.a0), float(p.trigger.width),
                    band_position(float(p.delta0), float(p.h0)), kind, st, _last(r.psi_fit),
-                   change, _last(r.psi_front), _last(r.thickness), speed, r)
+                   change, _last(r.psi_front), _last(r.thickness), speed,
+                   settling(r, resolution_error, r.active_width), r)
 
 
 # --------------------------------------------------------------------------- resolution
