@@ -87,7 +87,7 @@ DELTAS_Q = {"quick": (1.14, 1.2, 1.26),
             "full": (1.1, 1.14, 1.18, 1.22, 1.26, 1.3)}
 LINE_TRIGGER = (1.0, 15.0)  # (a0, width)
 TRIGGERS = {"quick": ((1.0, 5.0), (2.0, 5.0), (1.0, 15.0)),
-            "full": ((1.0, 5.0), (2.0, 5.0), (0.7, 8.0), (1.0, 10.0), (1.0, 15.0))}
+            "full": ((1.0, 5.0), (2.0, 5.0), (0.7, 8.0), (1.0, 15.0))}
 POINT_A = (POINTS["A"]["delta0"], POINTS["A"]["h0"])
 # ---- readings and criteria (fixed before the production runs)
 Y_MARGIN = 10.0            # the active set stays this far from the y boundary (each side)
