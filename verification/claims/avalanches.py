@@ -110,7 +110,6 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from numerics import avalanche as av
 from numerics.avalanche.schemes import DEFAULT_SCHEME
 
 from ..registry import Outcome, claim, falsifiers
@@ -597,12 +596,9 @@ falsifiers("front-thickening", {
 
 def delta_band(h0: float) -> tuple[float, float]:
     """(delta_lo, delta_hi): the delta0 range where h0 lies in the bistable band, i.e.
-    h_s(delta_lo) = h0 and h_c(delta_hi) = h0 (h_s and h_c both fall with delta0 on (1, 2))."""
-    from scipy.optimize import brentq
-
-    lo = brentq(lambda d: av.bistable_band(d)[0] - h0, 0.5 + 1e-6, 2.0, xtol=1e-10)
-    hi = brentq(lambda d: av.bistable_band(d)[1] - h0, 1.0 + 1e-9, 2.0, xtol=1e-10)
-    return float(lo), float(hi)
+    h_s(delta_lo) = h0 and h_c(delta_hi) = h0 (h_s and h_c both fall with delta0 on (1, 2));
+    verification.studies.opening_angle.delta_band."""
+    return OA.delta_band(h0)
 
 
 def _types_text(rows: list[dict], key: str) -> str:

@@ -425,7 +425,8 @@ class Study:
 
 
 def delta_band(h0: float) -> tuple[float, float]:
-    """(delta_lo, delta_hi) with h_s(delta_lo) = h0 = h_c(delta_hi) (theory)."""
+    """(delta_lo, delta_hi) with h_s(delta_lo) = h0 = h_c(delta_hi) (theory; h_s and h_c both
+    fall with delta0 on (1, 2))."""
     from scipy.optimize import brentq
 
     lo = brentq(lambda d: av.bistable_band(d)[0] - h0, 0.5 + 1e-6, 2.0, xtol=1e-10)
