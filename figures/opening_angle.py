@@ -64,6 +64,7 @@ def draw(d: dict):
         if t.get("psi_fit"):
             a1.plot(t["rows_travel"], t["psi_fit"], "--", color=c, lw=0.8, alpha=0.7)
     a1.plot([], [], "k--", lw=0.8, label="fitted edge angle (diagnostics' psi_deg)")
+    a1.set_ylim(bottom=-2.0)  # the fitted angle of the early, trigger-shaped trace is off-scale
     a1.set_xlabel("travel of the front (lower edge - trigger x)")
     a1.set_ylabel(r"$\psi$ (deg), growth angle over " f"{d['window']:g} of travel")
     a1.set_title(f"point A, {d['domain'][0]:g} x {d['domain'][1]:g}, dx = 1 ({d['variant']})")
