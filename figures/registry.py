@@ -36,6 +36,7 @@ MODULES: dict[str, str] = {
     "work-precision": "work_precision",
     "type-map": "type_map",
     "secondary-avalanches": "secondary",
+    "opening-angle": "opening_angle",
 }
 
 
