@@ -67,6 +67,7 @@ import numpy as np
 from numerics import avalanche as av
 from numerics.avalanche import diagnostics as dg
 from numerics.avalanche.params import POINTS
+from numerics.support import loglog_slope
 
 from . import runs as R
 from . import scale
@@ -383,9 +384,10 @@ def fit_laws(x: np.ndarray, y: np.ndarray, err: np.ndarray, x_lo: float) -> dict
 def _power_fit(u: np.ndarray, y: np.ndarray, err: np.ndarray, optimize, verdict) -> dict:
     """c u^p by least squares weighted by err, started from the log-log line; the covariance
     from the weighted Jacobian at the optimum (errors absolute)."""
-    p0 = np.polyfit(np.log(u), np.log(y), 1)
-    res = optimize.least_squares(lambda q: (q[0] * u ** q[1] - y) / err,
-                                 (math.exp(p0[1]), p0[0]), method="lm")
+    p0 = loglog_slope(u, y)  # the log-log line's slope; its intercept through the means
+    c0 = math.exp(float(np.mean(np.log(y)) - p0 * np.mean(np.log(u))))
+    res = optimize.least_squares(lambda q: (q[0] * u ** q[1] - y) / err, (c0, p0),
+                                 method="lm")
     if not res.success:
         return {"failed": res.message}
     c, p = res.x
