@@ -6,8 +6,10 @@ Regions none / triangular / uphill (the sweep's type codes), the bistable band h
 h0 < h_c(delta0) of theory, the paper's points A and B (on the panel of their alpha), and the
 triangular-uphill boundary per delta0: the midpoint of the last triangular and the first
 uphill h0 with half their spacing as its uncertainty, and (open circles) the h0 where the
-late speed of the upper edge changes sign. The map's dataset is written beside the figure as
-``report/data/<preset>.nc`` (netCDF; :func:`verification.studies.sweep.open_dataset`).
+late speed of the upper edge changes sign; dots mark the points where the whole layer is in
+motion at the end (:func:`verification.studies.type_map.whole_layer`). The map's dataset is
+written beside the figure as ``report/data/<preset>.nc`` (netCDF;
+:func:`verification.studies.sweep.open_dataset`).
 """
 
 from __future__ import annotations
@@ -37,7 +39,8 @@ def data(preset: str | None = None) -> dict:
     return {"preset": preset or TM.preset(), "alpha": ds.alpha.values, "delta0": d0,
             "h0": ds.h0.values, "types": TM.type_names(ds),
             "band_delta": fine, "h_s": band[:, 0], "h_c": band[:, 1],
-            "boundary": TM.boundary(ds), "dx": float(json.loads(ds.attrs["base"])["dx"]),
+            "boundary": TM.boundary(ds), "whole_layer": TM.whole_layer(ds),
+            "dx": float(json.loads(ds.attrs["base"])["dx"]),
             "code_version": ds.attrs["code_version"], "dataset": ds}
 
 
@@ -48,6 +51,9 @@ def _panel(ax, d: dict, a: int) -> None:
         i, k = np.nonzero(types == name)
         ax.scatter(d0[i], h0[k], s=size, marker="s", color=color, edgecolor="k", lw=0.3,
                    label=name)
+    if "whole_layer" in d:
+        i, k = np.nonzero(d["whole_layer"][a])
+        ax.plot(d0[i], h0[k], "k.", ms=3, label=f"whole layer moving (>= {TM.WHOLE_LAYER:.0%})")
     ax.plot(d["band_delta"], d["h_s"], "k-", lw=1.2, label="$h_s$ (theory)")
     ax.plot(d["band_delta"], np.minimum(d["h_c"], h0[-1] * 1.2), "k--", lw=1.2,
             label="$h_c$ (theory)")

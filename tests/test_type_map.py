@@ -59,3 +59,10 @@ def test_draw_on_stand_in_data(tmp_path):
          "code_version": "test"}
     paths = style.save(F.draw(d), tmp_path, "type-map")
     assert [p.suffix for p in paths] == [".png", ".pdf"] and all(p.stat().st_size for p in paths)
+
+
+def test_whole_layer_marks_the_points_all_in_motion():
+    af = np.zeros((1, 4, 4))
+    af[0, 0, 3], af[0, 2, 3] = 1.0, TM.WHOLE_LAYER - 0.01
+    ds = _ds().assign(active_fraction=(("alpha", "delta0", "h0"), af))
+    assert TM.whole_layer(ds).sum() == 1 and TM.whole_layer(ds)[0, 0, 3]

@@ -999,6 +999,7 @@ class TransitionMeasurement:
     spots: dict = field(default_factory=dict)
     preset: str = ""
     dx: float = 1.0
+    whole_layer: dict = field(default_factory=dict)  # alpha -> points with all in motion
 
 
 def measure_type_transition() -> TransitionMeasurement:
@@ -1006,7 +1007,10 @@ def measure_type_transition() -> TransitionMeasurement:
     ds = TM.load(name)
     spots = TM.spot_checks("full" if name == TM.FULL else "quick")  # as thorough as the map
     dx = float(json.loads(ds.attrs["base"])["dx"])
-    return TransitionMeasurement(tuple(TM.lines(ds)), tuple(TM.boundary(ds)), spots, name, dx)
+    whole = {float(a): int(n) for a, n in zip(ds.alpha.values, TM.whole_layer(ds).sum(axis=(1, 2)),
+                                              strict=True)}
+    return TransitionMeasurement(tuple(TM.lines(ds)), tuple(TM.boundary(ds)), spots, name, dx,
+                                 whole)
 
 
 def _line_facts(ln) -> dict:
@@ -1106,6 +1110,10 @@ def judge_type_transition(m: TransitionMeasurement) -> Outcome:
     note += (". Band position q of the triangular-uphill boundary: " + "; ".join(
         f"alpha {a:g}: {min(v):.2f} .. {max(v):.2f} over {len(v)} delta0" for a, v in qs.items()
         if v) if m.boundary else ". No triangular-uphill boundary")
+    if m.whole_layer:
+        note += (". Within the uphill type, the whole layer is in motion at the end (A > "
+                 f"{R.A_TOL} on >= {TM.WHOLE_LAYER:.0%} of the domain, no deposit at rest) at "
+                 + ", ".join(f"{n} points at alpha {a:g}" for a, n in m.whole_layer.items()))
     note += (f". Boundary h0 (band position q) by delta0: "
              f"{_boundary_text(m.boundary) or 'none'}. Resolution: {_spots_text(m.spots)}. "
              f"Under the criterion before issue 12 (uphill on every line with an avalanche) the "

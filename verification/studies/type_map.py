@@ -13,6 +13,8 @@ point A's alpha). From it:
 * :func:`boundary` -- per column, the triangular-uphill boundary: the bracket between the
   last triangular h0 and the first uphill h0 above it (midpoint, half width) and, as a second
   estimate, the h0 where the late upper-edge speed changes sign (linear interpolation);
+* :func:`whole_layer` -- the points where the whole layer is in motion at the end
+  (active_fraction >= WHOLE_LAYER): no deposit at rest is left anywhere;
 * :func:`spot_checks` -- map points run again at a finer dx (SPOT_DX): type, psi, downhill
   front speed and upper-edge speed at both spacings and their differences.
 """
@@ -33,6 +35,9 @@ FULL, QUICK = "type-map", "type-map-coarse"
 #: sweeps joined to a map (the union of their grids; points in neither are "missing")
 EXTENSIONS = {FULL: ("type-map-thick",), QUICK: ()}
 MISSING = "missing"
+#: whole layer in motion: A > A_TOL on at least this fraction of the domain at the end (no
+#: deposit at rest behind the front; a regime within the uphill type)
+WHOLE_LAYER = 0.99
 #: finer spacing of the spot checks: the paper's 1/3 in the full variant, 1/2 in the quick one
 SPOT_DX = {"full": 1 / 3, "quick": 0.5}
 #: spot checks (alpha, delta0, h0), all on the full map's grid: across each region and at
@@ -173,6 +178,12 @@ def boundary(ds) -> list[Boundary]:
         out.append(Boundary(ln.alpha, ln.fixed, ln.values[lo], ln.values[hi],
                             _sign_change(ln.values, ln.upper_speed, lo, hi), h_s, h_c))
     return out
+
+
+def whole_layer(ds) -> np.ndarray:
+    """(alpha, delta0, h0) booleans: the whole layer in motion at the end (WHOLE_LAYER)."""
+    af = ds.active_fraction.transpose("alpha", "delta0", "h0").values
+    return np.nan_to_num(af, nan=0.0) >= WHOLE_LAYER
 
 
 # --------------------------------------------------------------------------- spot checks
