@@ -160,8 +160,12 @@ def _violations(package: str, forbidden) -> list[str]:
 LAYERS = {
     "theory": ("numerics", "verification", "figures", "avalanches", "notebooks"),
     "numerics": ("verification", "figures", "avalanches", "notebooks"),
-    "numerics.rho": ("theory", "numerics.avalanche"),
-    "numerics.avalanche": ("numerics.rho",),
+    "numerics.rho": ("theory", "numerics.avalanche", "numerics.depth"),
+    "numerics.avalanche": ("numerics.rho", "numerics.depth"),
+    # the depth-resolved model shares the A-h parameters (params) and nothing else of it
+    "numerics.depth": ("numerics.avalanche.simulator", "numerics.avalanche.kernels",
+                       "numerics.avalanche.diagnostics", "numerics.avalanche.classify",
+                       "numerics.avalanche.fronts", "numerics.avalanche.trackers"),
     "verification": ("figures", "avalanches", "notebooks"),
     "verification.studies": ("verification.claims", "verification.registry",
                              "verification.report", "figures", "avalanches"),

@@ -1,0 +1,294 @@
+"""The depth-resolved model: Eq. (4) in a layer of varying depth with mass conservation, in
+1D downhill (x, z): the model that the A-h system (Eqs. 12-13) reduces.
+
+    rho_t = rho_xx + rho_zz + rho (1 - rho)(rho - delta),   -h(x, t) < z < 0,      (Eq. 4)
+    rho = 1 at the bed z = -h, rho_z = 0 at the surface z = 0 (the chute's BCs),
+    J(x) = (g sin(varphi)/eta) int_{-h}^0 z^2 (1 - rho) dz = alpha h^3 m,          (Eqs. 9-10)
+    h_t = -J_x,  delta = delta0 - beta h_x,                                         (Eq. 13)
+
+with m = int_0^1 w_J (1 - rho) d sigma (:mod:`numerics.depth.layer`, w_J from theory), so that
+rho = 1 - A sin(pi sigma/2) (Eq. 11) gives J = alpha h^3 A exactly: (alpha, beta, delta0, h0)
+mean the same as in the A-h model (the parameters are an
+:class:`numerics.avalanche.params.AvalancheParams`; its x grid, trigger and x boundary are
+used, y is not).
+
+Terrain-following coordinates. (x, sigma), sigma = (z + h)/h; with a = h_x/h the Laplacian is
+    lap rho = rho_xx - 2 a sigma rho_x,sigma + (1/h^2 + a^2 sigma^2) rho_sigma,sigma
+              + sigma (2 a^2 - h_xx/h) rho_sigma
+(tests/test_depth.py checks it on a manufactured solution against sympy's Laplacian in (x, z)).
+The modelling choices (:class:`numerics.depth.layer.DepthOptions`): the frame in which rho
+evolves -- "layer" (fixed sigma: rho_t|sigma = lap rho + f, the ansatz's reading, primary),
+"bed" (fixed height above the bed: + sigma (h_t/h) rho_sigma), "material" (advected by the
+flow: - u rho_x - omega rho_sigma, u of Eq. 9 and h omega = sigma J_x - d_x int_0^sigma h u,
+continuity with the kinematic conditions omega = 0 at bed and surface); and the surface
+condition -- "flat" (rho_z = 0, primary) or "normal" (rho_n = 0 on the tilted surface).
+
+Space (order 2). x: cell centres dx (the A-h grid), sigma: nodes j/nz. Central differences;
+the surface condition by a ghost node; h_x, h_xx central; the flux through faces as in the
+A-h model, J = alpha h_L^3 (m_i + m_i+1)/2, h_L upwind MUSCL-minmod: the sum of h changes only
+through the x boundary faces (to round-off if periodic). Depth integrals by Simpson's rule
+(O(dsigma^4)). x boundaries as the A-h model: inflow of the static layer (rho = 1, h = h0)
+upstream, zero gradient downstream; or periodic.
+
+Time (order 2). The IMEX Runge-Kutta scheme IMEX-SSP2(2,2,2) of Pareschi & Russo (2005):
+explicit part Heun's SSPRK2, implicit part L-stable SDIRK with gamma = 1 - 1/sqrt(2). Implicit:
+the sigma diffusion (1/h^2 + a^2 sigma^2) rho_sigma,sigma and the linearisation of the
+reaction about the static state, (delta - 1)(rho - 1) -- the static split of
+numerics.rho.chute_slab, for the same reason: near threshold the mode's rate is the small
+difference of those two O(1) terms, and with the sigma diffusion stiff (1/(h dsigma)^2) the
+step is no longer bound by it. Explicit: everything else, and h. A tridiagonal solve per
+column and stage (the h of the stage is known first, as h has no implicit part). "imex-euler"
+(order 1) is the same with one stage. h is advanced by SSP stages (convex combinations of
+Euler steps), so the step limit below keeps h > 0.
+
+Step limits (:meth:`DepthSimulator.dt_limits`, taken from the state at each step): x
+diffusion tau <= C_DIFF dx^2 (the explicit Euler stage of rho_xx), advection tau <= C_ADV dx
+/ max(3 alpha h^2 m) (as numerics.avalanche), and gamma tau (delta - 1) <= C_DOM (the column
+systems stay diagonally dominant). A state with h <= 0 or non-finite values raises.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from numerics.avalanche.params import AvalancheParams
+from numerics.support import progress_bar
+
+from . import kernels as K
+from .layer import DepthOptions, layer_weights, one_mode, projected_amplitude
+
+Array = np.ndarray
+SCHEMES = {"imex-ssp2": 2, "imex-euler": 1}  # name: design order
+DEFAULT_SCHEME = "imex-ssp2"
+GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
+C_DIFF = 0.4   # tau <= C_DIFF dx^2: Euler stage of rho_xx (<= 0.5), margin for the mixed term
+C_ADV = 0.5    # tau <= C_ADV dx / max(3 alpha h^2 m): h_L <= 1.5 h_i keeps h > 0 (A-h model)
+C_DOM = 0.5    # gamma tau max(delta - 1, 0) <= C_DOM: column matrices diagonally dominant
+
+
+class StepRejected(RuntimeError):
+    """A step produced h <= 0 or a non-finite value."""
+
+
+@dataclass
+class DepthState:
+    """t, rho[i, j] (x cell, sigma node) and h[i]."""
+
+    t: float
+    rho: Array
+    h: Array
+
+    def copy(self) -> DepthState:
+        return DepthState(self.t, self.rho.copy(), self.h.copy())
+
+
+@dataclass(frozen=True)
+class DtLimits:
+    diffusion: float
+    advection: float
+    dominance: float
+
+    @property
+    def dt(self) -> float:
+        return min(self.diffusion, self.advection, self.dominance)
+
+
+@dataclass
+class DepthRun:
+    """Frames of a run: t (n_t,), x (n_x,), A (projected amplitude), m (flux moment, J =
+    alpha h^3 m), h; rho kept at ``rho_times``; mass (sum h dx) per frame; step statistics."""
+
+    t: Array
+    x: Array
+    A: Array
+    m: Array
+    h: Array
+    mass: Array
+    rho: dict[float, Array]
+    params: AvalancheParams
+    options: DepthOptions
+    scheme: str
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def J(self) -> Array:
+        return self.params.alpha * self.h**3 * self.m
+
+
+def initial_state(params: AvalancheParams, options: DepthOptions) -> DepthState:
+    """The static layer h = h0, rho = 1, with the trigger as Eq. (11)'s mode: 1 - rho = a0
+    exp(-(x - x0)^2/width^2) sin(pi sigma/2) (the A-h trigger's A, uniform in y)."""
+    tr = params.trigger
+    if tr.a0 > 1:
+        raise ValueError(f"trigger a0 = {tr.a0} > 1 would make rho < 0 at the surface; valid: "
+                         "0 <= a0 <= 1")
+    x = params.x()
+    A0 = tr.a0 * np.exp(-((x - tr.x0_frac * params.Lx) / tr.width) ** 2)
+    return DepthState(0.0, one_mode(A0, options.nz), np.full(params.nx, float(params.h0)))
+
+
+class DepthSimulator:
+    """Advance the depth-resolved model (module docstring) for ``params`` (AvalancheParams:
+    alpha, beta, delta0, h0, Lx, nx, trigger, bc) with ``options`` (nz, frame, surface)."""
+
+    def __init__(self, params: AvalancheParams, options: DepthOptions | None = None,
+                 scheme: str = DEFAULT_SCHEME) -> None:
+        if scheme not in SCHEMES:
+            raise ValueError(f"scheme = {scheme!r}; valid: one of {sorted(SCHEMES)}")
+        self.params, self.options, self.scheme = params, options or DepthOptions(), scheme
+        p, o = params, self.options
+        nz = o.nz
+        self.nx, self.nz, self.dx, self.ds = p.nx, nz, p.dx, 1.0 / nz
+        self.periodic = p.bc == "periodic"
+        self.normal = o.surface == "normal"
+        self.frame = K.FRAME_CODES[o.frame]
+        w = layer_weights(nz)
+        self.wflux, self.wvel = np.array(w.flux), np.array(w.vel)
+        ne = p.nx + 2 * K.G
+        self._rhoe = np.empty((ne, nz + 2))
+        self._he = np.empty(ne)
+        self._m = np.empty(ne)
+        self._F = np.zeros(ne)
+        self._c = np.empty(nz + 1)
+        self._d = np.empty(nz + 1)
+
+    # ------------------------------------------------------------------ the two parts
+    def _explicit(self, rho: Array, h: Array) -> tuple[Array, Array, float]:
+        """(E_rho, E_h, max characteristic speed) at (rho, h)."""
+        p = self.params
+        K.extend(rho, h, self._rhoe, self._he, self.dx, self.ds, float(p.h0), self.periodic,
+                 self.normal)
+        K.face_fluxes(self._rhoe, self._he, self.wflux, p.alpha, True, self._m, self._F)
+        er, eh = np.empty_like(rho), np.empty_like(h)
+        K.explicit_rhs(self._rhoe, self._he, self._F, self.dx, self.ds, p.alpha, p.beta,
+                       p.delta0, self.frame, self.wvel, er, eh)
+        return er, eh, K.advect_speed(self._he, self._m, p.alpha)
+
+    def _slopes(self, h: Array) -> Array:
+        hx = np.empty_like(h)
+        K.slopes(h, self.dx, float(self.params.h0), self.periodic, hx)
+        return hx
+
+    def _apply(self, rho: Array, h: Array) -> Array:
+        out = np.empty_like(rho)
+        K.implicit_apply(rho, h, self._slopes(h), self.ds, self.params.beta,
+                         self.params.delta0, out)
+        return out
+
+    def _solve(self, b: Array, h: Array, gdt: float) -> Array:
+        out = np.empty_like(b)
+        K.implicit_solve(b, h, self._slopes(h), self.ds, self.params.beta, self.params.delta0,
+                         gdt, out, self._c, self._d)
+        return out
+
+    def rhs(self, state: DepthState) -> tuple[Array, Array]:
+        """The whole right-hand side (rho_t, h_t) at a state: lap rho + f and -J_x."""
+        er, eh, _ = self._explicit(state.rho, state.h)
+        return er + self._apply(state.rho, state.h), eh
+
+    # ------------------------------------------------------------------ stepping
+    def dt_limits(self, state: DepthState) -> DtLimits:
+        _, _, c = self._explicit(state.rho, state.h)
+        p = self.params
+        hx = self._slopes(state.h)
+        dm1 = float(np.max(p.delta0 - p.beta * hx - 1.0))
+        adv = C_ADV * self.dx / c if c > 0 else math.inf
+        dom = C_DOM / (GAMMA * dm1) if dm1 > 0 else math.inf
+        return DtLimits(C_DIFF * self.dx**2, adv, dom)
+
+    def step(self, state: DepthState, dt: float) -> DepthState:
+        rho, h = state.rho, state.h
+        if self.scheme == "imex-euler":
+            e1, f1, _ = self._explicit(rho, h)
+            h1 = h + dt * f1
+            self._check(h1, state.t, dt)
+            r1 = self._solve(rho + dt * e1, h1, dt)
+            return self._checked(DepthState(state.t + dt, r1, h1), dt)
+        g = GAMMA
+        r1 = self._solve(rho, h, g * dt)                      # stage 1: h1 = h
+        t1 = self._apply(r1, h)
+        e1, f1, _ = self._explicit(r1, h)
+        h2 = h + dt * f1
+        self._check(h2, state.t, dt)
+        r2 = self._solve(rho + dt * e1 + (1 - 2 * g) * dt * t1, h2, g * dt)
+        t2 = self._apply(r2, h2)
+        e2, f2, _ = self._explicit(r2, h2)
+        h_new = 0.5 * h + 0.5 * (h2 + dt * f2)
+        rho_new = rho + 0.5 * dt * (e1 + e2 + t1 + t2)
+        rho_new[:, 0] = 1.0
+        return self._checked(DepthState(state.t + dt, rho_new, h_new), dt)
+
+    def _check(self, h: Array, t: float, dt: float) -> None:
+        if not np.all(np.isfinite(h)) or h.min() <= 0:
+            i = int(np.argmin(np.where(np.isfinite(h), h, -np.inf)))
+            raise StepRejected(f"step t = {t:.6g}, dt = {dt:.3g}: h = {h[i]:.4g} at x = "
+                               f"{(i + 0.5) * self.dx:.4g} (h must stay > 0 and finite); the "
+                               "step exceeded its stability limit -- take a smaller dt")
+
+    def _checked(self, st: DepthState, dt: float) -> DepthState:
+        self._check(st.h, st.t - dt, dt)
+        if not np.all(np.isfinite(st.rho)):
+            raise StepRejected(f"step to t = {st.t:.6g}, dt = {dt:.3g}: rho is not finite")
+        return st
+
+    def mass(self, state: DepthState) -> float:
+        return float(np.sum(state.h) * self.dx)
+
+    # ------------------------------------------------------------------ runs
+    def run(self, state: DepthState, t_end: float, every: float,
+            rho_times: Sequence[float] = (), dt: float | None = None,
+            progress: bool | None = False) -> DepthRun:
+        """Frames every ``every`` from state.t to t_end (exact times); ``dt`` fixed (checked
+        against the limits at every step) or None: the largest stable step (0.9 of the
+        limit), chosen afresh each step."""
+        if not (math.isfinite(t_end) and t_end > state.t):
+            raise ValueError(f"t_end = {t_end} must be finite and > t = {state.t}")
+        if not (0 < every <= t_end - state.t):
+            raise ValueError(f"every = {every} must lie in (0, t_end - t]")
+        n = int(math.floor((t_end - state.t) / every + 1e-9))
+        times = sorted({state.t + k * every for k in range(n + 1)} | {float(t_end)}
+                       | {float(t) for t in rho_times})
+        frames: dict[str, list] = {"t": [], "A": [], "m": [], "h": [], "mass": []}
+        kept: dict[float, Array] = {}
+        keep = {float(t) for t in rho_times}
+        st, steps, dts, t0 = state.copy(), 0, [], time.perf_counter()
+        bar = progress_bar(state.t, t_end, desc="depth run", enabled=progress)
+        for target in times:
+            while st.t < target - 1e-12:
+                lim = self.dt_limits(st).dt
+                if dt is not None and dt > lim:
+                    raise ValueError(f"dt = {dt:g} exceeds the stability limit {lim:.4g} at "
+                                     f"t = {st.t:.4g} (module docstring); valid: dt <= {lim:.4g}")
+                d = min(dt if dt is not None else 0.9 * lim, target - st.t)
+                st = self.step(st, d)
+                bar.update(d)
+                steps += 1
+                dts.append(d)
+            st.t = target if abs(st.t - target) < 1e-9 else st.t
+            self._frame(st, frames)
+            if any(abs(target - k) < 1e-9 for k in keep):
+                kept[target] = st.rho.copy()
+        bar.close()
+        stats = {"steps": steps, "dt_min": float(min(dts)) if dts else math.nan,
+                 "dt_max": float(max(dts)) if dts else math.nan,
+                 "wall_s": time.perf_counter() - t0, "nodes": self.nx * (self.nz + 1)}
+        return DepthRun(np.array(frames["t"]), self.params.x(), np.array(frames["A"]),
+                        np.array(frames["m"]), np.array(frames["h"]),
+                        np.array(frames["mass"]), kept, self.params, self.options,
+                        self.scheme, stats)
+
+    def _frame(self, st: DepthState, frames: dict[str, list]) -> None:
+        frames["t"].append(st.t)
+        frames["A"].append(projected_amplitude(st.rho, self.nz))
+        frames["m"].append((1.0 - st.rho) @ self.wflux)
+        frames["h"].append(st.h.copy())
+        frames["mass"].append(self.mass(st))
+
+
+__all__ = ["DEFAULT_SCHEME", "SCHEMES", "DepthRun", "DepthSimulator", "DepthState", "DtLimits",
+           "StepRejected", "initial_state"]
