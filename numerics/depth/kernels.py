@@ -85,36 +85,55 @@ def face_fluxes(rhoe, he, wflux, alpha, muscl, m, F):
 
 
 @nb.njit(cache=True)
-def _column_velocity(rhoe, i, hh, alpha, wvel, ds, u, Q):
-    """u_j = alpha h^2 int_0^sigma_j w_v (1 - rho) (Eq. 9) and Q_j = h int_0^sigma_j u at
-    extended cell i (cumulative trapezoid)."""
-    nzp = u.shape[0]
-    for j in range(nzp):
-        s = 0.0
-        for k in range(j + 1):
-            s += wvel[j, k] * (1.0 - rhoe[i, k])
-        u[j] = alpha * hh * hh * s
-    Q[0] = 0.0
-    for j in range(1, nzp):
-        Q[j] = Q[j - 1] + 0.5 * ds * (u[j - 1] + u[j]) * hh
+def column_velocities(rhoe, he, alpha, wvel, ds, U, Q):
+    """U[i, j] = alpha h^2 int_0^sigma_j w_v (1 - rho) (Eq. 9) and Q[i, j] = h int_0^sigma_j U
+    at every extended cell (cumulative trapezoid): the advected frame's velocity and the
+    partial fluxes that give omega by continuity."""
+    ne = he.shape[0]
+    nzp = U.shape[1]
+    for i in range(ne):
+        hh = he[i]
+        for j in range(nzp):
+            s = 0.0
+            for k in range(j + 1):
+                s += wvel[j, k] * (1.0 - rhoe[i, k])
+            U[i, j] = alpha * hh * hh * s
+        Q[i, 0] = 0.0
+        for j in range(1, nzp):
+            Q[i, j] = Q[i, j - 1] + 0.5 * ds * (U[i, j - 1] + U[i, j]) * hh
 
 
 @nb.njit(cache=True)
-def explicit_rhs(rhoe, he, F, dx, ds, alpha, beta, delta0, frame, wvel, out_rho, out_h):
+def omega(Q, he, dx, ds, i, j):
+    """sigma velocity of the grains, h omega = sigma dQ_1/dx - dQ_sigma/dx (continuity;
+    omega = 0 at the bed and, Q_1 being the column's flux, at the surface)."""
+    nz = Q.shape[1] - 1
+    s = j * ds
+    return (s * (Q[i + 1, nz] - Q[i - 1, nz]) - (Q[i + 1, j] - Q[i - 1, j])) \
+        / (2.0 * dx * he[i])
+
+
+@nb.njit(cache=True)
+def material_speeds(U, Q, he, dx, ds):
+    """(max u, max |omega|) over the interior cells: the advected frame's CFL speeds."""
+    umax, wmax = 0.0, 0.0
+    for i in range(G, he.shape[0] - G):
+        for j in range(U.shape[1]):
+            umax = max(umax, abs(U[i, j]))
+            wmax = max(wmax, abs(omega(Q, he, dx, ds, i, j)))
+    return umax, wmax
+
+
+@nb.njit(cache=True)
+def explicit_rhs(rhoe, he, F, dx, ds, beta, delta0, frame, U, Q, out_rho, out_h):
     """The explicit part: out_h = -dJ/dx (Eq. 10 with h_t = -J_x); out_rho = rho_xx - 2 a sigma
-    rho_x,sigma + sigma (2 a^2 - h_xx/h) rho_sigma + the surface ghost's non-flat part + the
-    reaction remainder (+ the frame's transport), a = h_x/h, delta = delta0 - beta h_x."""
+    rho_x,sigma + the surface ghost's non-flat part + the reaction remainder (+ the frame's
+    transport), a = h_x/h, delta = delta0 - beta h_x."""
     nx = out_h.shape[0]
     nz = out_rho.shape[1] - 1
     idx2 = 1.0 / (dx * dx)
     ids2 = 1.0 / (ds * ds)
     nzp = nz + 1
-    u = np.empty(nzp)
-    Q = np.empty(nzp)
-    um = np.empty(nzp)
-    Qm = np.empty(nzp)
-    up = np.empty(nzp)
-    Qp = np.empty(nzp)
     for i in range(nx):
         I = i + G
         hh = he[I]
@@ -124,10 +143,6 @@ def explicit_rhs(rhoe, he, F, dx, ds, alpha, beta, delta0, frame, wvel, out_rho,
         delta = delta0 - beta * hx
         ht = -(F[I] - F[I - 1]) / dx
         out_h[i] = ht
-        if frame == 2:
-            _column_velocity(rhoe, I, hh, alpha, wvel, ds, u, Q)
-            _column_velocity(rhoe, I - 1, he[I - 1], alpha, wvel, ds, um, Qm)
-            _column_velocity(rhoe, I + 1, he[I + 1], alpha, wvel, ds, up, Qp)
         out_rho[i, 0] = 0.0
         for j in range(1, nzp):
             s = j * ds
@@ -136,71 +151,79 @@ def explicit_rhs(rhoe, he, F, dx, ds, alpha, beta, delta0, frame, wvel, out_rho,
             rxs = (rhoe[I + 1, j + 1] - rhoe[I + 1, j - 1] - rhoe[I - 1, j + 1]
                    + rhoe[I - 1, j - 1]) / (4.0 * dx * ds)
             rs = (rhoe[I, j + 1] - rhoe[I, j - 1]) / (2.0 * ds)
-            e = rxx - 2.0 * a * s * rxs + s * (2.0 * a * a - hxx / hh) * rs \
-                + _remainder(r, delta)
+            e = rxx - 2.0 * a * s * rxs + _remainder(r, delta)
             if j == nz:  # the implicit part takes the flat ghost rho_nz+1 = rho_nz-1
                 c2 = 1.0 / (hh * hh) + a * a * s * s
-                e += c2 * (rhoe[I, nz + 1] - rhoe[I, nz - 1]) * ids2
+                c1 = s * (2.0 * a * a - hxx / hh)
+                e += (c2 * ids2 + 0.5 * c1 / ds) * (rhoe[I, nz + 1] - rhoe[I, nz - 1])
             if frame == 1:  # rho fixed above the bed: d_t|sigma = d_t|zeta + sigma h_t/h d_s
                 e += s * ht / hh * rs
             elif frame == 2:  # advected: - u rho_x|sigma - omega rho_sigma (u >= 0: upwind)
                 rx = (3.0 * r - 4.0 * rhoe[I - 1, j] + rhoe[I - 2, j]) / (2.0 * dx)
-                om = (s * (Qp[nz] - Qm[nz]) - (Qp[j] - Qm[j])) / (2.0 * dx * hh)
-                e -= u[j] * rx + om * rs
+                om = omega(Q, he, dx, ds, I, j)
+                if om > 0.0:  # upwind in sigma (first order): a centred term is unstable
+                    rsu = (r - rhoe[I, j - 1]) / ds
+                else:
+                    rsu = (rhoe[I, j + 1] - r) / ds
+                e -= U[I, j] * rx + om * rsu
             out_rho[i, j] = e
 
 
+@nb.njit(cache=True, inline="always")
+def _column_coefficients(hh, hx, hxx, s):
+    """(c2, c1) of the sigma part of the mapped Laplacian at sigma = s: c2 rho_ss + c1 rho_s,
+    c2 = 1/h^2 + a^2 s^2, c1 = s (2 a^2 - h_xx/h), a = h_x/h."""
+    a = hx / hh
+    return 1.0 / (hh * hh) + a * a * s * s, s * (2.0 * a * a - hxx / hh)
+
+
 @nb.njit(cache=True)
-def implicit_apply(rho, hcol, hx, ds, beta, delta0, out):
-    """out = T rho, T rho_j = c2 (rho_j+1 - 2 rho_j + rho_j-1)/ds^2 + (delta - 1)(rho_j - 1),
-    c2 = 1/h^2 + (h_x/h)^2 sigma^2, rho_0 = 1, flat ghost rho_nz+1 = rho_nz-1."""
+def implicit_apply(rho, hcol, hx, hxx, ds, beta, delta0, out):
+    """out = T rho, T rho_j = c2 (rho_j+1 - 2 rho_j + rho_j-1)/ds^2 + c1 (rho_j+1 - rho_j-1)/(2
+    ds) + (delta - 1)(rho_j - 1), rho_0 = 1, flat ghost rho_nz+1 = rho_nz-1 (the sigma part
+    of the mapped Laplacian and the static linearisation of the reaction)."""
     nx, nzp = rho.shape
     nz = nzp - 1
     ids2 = 1.0 / (ds * ds)
     for i in range(nx):
-        hh = hcol[i]
-        a = hx[i] / hh
         dm1 = delta0 - beta * hx[i] - 1.0
         out[i, 0] = 0.0
         for j in range(1, nzp):
-            s = j * ds
-            c2 = 1.0 / (hh * hh) + a * a * s * s
+            c2, c1 = _column_coefficients(hcol[i], hx[i], hxx[i], j * ds)
             above = rho[i, j + 1] if j < nz else rho[i, nz - 1]
             out[i, j] = c2 * (above - 2.0 * rho[i, j] + rho[i, j - 1]) * ids2 \
-                + dm1 * (rho[i, j] - 1.0)
+                + c1 * (above - rho[i, j - 1]) / (2.0 * ds) + dm1 * (rho[i, j] - 1.0)
 
 
 @nb.njit(cache=True)
-def implicit_solve(b, hcol, hx, ds, beta, delta0, gdt, out, work_c, work_d):
+def implicit_solve(b, hcol, hx, hxx, ds, beta, delta0, gdt, out, work_c, work_d):
     """Solve (I - gdt T) rho = b per column (Thomas; T of :func:`implicit_apply`, affine: its
     constant part moves to the right-hand side); out[:, 0] = 1. Diagonally dominant while
-    gdt (delta - 1) < 1 (checked by the caller's step limit)."""
+    gdt (delta - 1) < 1 and |c1| dsigma <= 2 c2 (the caller's step limit checks the first)."""
     nx, nzp = b.shape
     nz = nzp - 1
     ids2 = 1.0 / (ds * ds)
     for i in range(nx):
-        hh = hcol[i]
-        a = hx[i] / hh
         dm1 = delta0 - beta * hx[i] - 1.0
-        # forward sweep over j = 1 .. nz: sub l_j, diag d_j, sup u_j
-        for j in range(1, nzp):
-            s = j * ds
-            k = gdt * (1.0 / (hh * hh) + a * a * s * s) * ids2
-            diag = 1.0 + 2.0 * k - gdt * dm1
+        for j in range(1, nzp):  # row j: lower rho_j-1, diag rho_j, upper rho_j+1
+            c2, c1 = _column_coefficients(hcol[i], hx[i], hxx[i], j * ds)
+            k2 = gdt * c2 * ids2
+            k1 = gdt * c1 / (2.0 * ds)
+            diag = 1.0 + 2.0 * k2 - gdt * dm1
             rhs = b[i, j] - gdt * dm1
+            lower = -k2 + k1
+            upper = -k2 - k1
+            if j == nz:  # flat ghost: rho_nz+1 = rho_nz-1
+                lower += upper
+                upper = 0.0
             if j == 1:
-                rhs += k  # rho_0 = 1
-                lower = 0.0
+                rhs -= lower  # rho_0 = 1
+                work_c[j] = upper / diag
+                work_d[j] = rhs / diag
             else:
-                lower = -2.0 * k if j == nz else -k
-            upper = -k if j < nz else 0.0
-            if j > 1:
                 denom = diag - lower * work_c[j - 1]
                 work_c[j] = upper / denom
                 work_d[j] = (rhs - lower * work_d[j - 1]) / denom
-            else:
-                work_c[j] = upper / diag
-                work_d[j] = rhs / diag
         out[i, nz] = work_d[nz]
         for j in range(nz - 1, 0, -1):
             out[i, j] = work_d[j] - work_c[j] * out[i, j + 1]
@@ -208,8 +231,8 @@ def implicit_solve(b, hcol, hx, ds, beta, delta0, gdt, out, work_c, work_d):
 
 
 @nb.njit(cache=True)
-def slopes(h, dx, h_in, periodic, hx):
-    """h_x at the cells, centred, with the ghost depths of :func:`extend`."""
+def slopes(h, dx, h_in, periodic, hx, hxx):
+    """h_x and h_xx at the cells, centred, with the ghost depths of :func:`extend`."""
     nx = h.shape[0]
     for i in range(nx):
         if periodic:
@@ -219,6 +242,7 @@ def slopes(h, dx, h_in, periodic, hx):
             hm = h[i - 1] if i > 0 else h_in
             hp = h[i + 1] if i < nx - 1 else h[nx - 1]
         hx[i] = (hp - hm) / (2.0 * dx)
+        hxx[i] = (hp - 2.0 * h[i] + hm) / (dx * dx)
 
 
 @nb.njit(cache=True)

@@ -20,7 +20,8 @@ The modelling choices (:class:`numerics.depth.layer.DepthOptions`): the frame in
 evolves -- "layer" (fixed sigma: rho_t|sigma = lap rho + f, the ansatz's reading, primary),
 "bed" (fixed height above the bed: + sigma (h_t/h) rho_sigma), "material" (advected by the
 flow: - u rho_x - omega rho_sigma, u of Eq. 9 and h omega = sigma J_x - d_x int_0^sigma h u,
-continuity with the kinematic conditions omega = 0 at bed and surface); and the surface
+continuity with the kinematic conditions omega = 0 at bed and surface; upwind differences,
+second order in x, first in sigma); and the surface
 condition -- "flat" (rho_z = 0, primary) or "normal" (rho_n = 0 on the tilted surface).
 
 Space (order 2). x: cell centres dx (the A-h grid), sigma: nodes j/nz. Central differences;
@@ -32,8 +33,9 @@ upstream, zero gradient downstream; or periodic.
 
 Time (order 2). The IMEX Runge-Kutta scheme IMEX-SSP2(2,2,2) of Pareschi & Russo (2005):
 explicit part Heun's SSPRK2, implicit part L-stable SDIRK with gamma = 1 - 1/sqrt(2). Implicit:
-the sigma diffusion (1/h^2 + a^2 sigma^2) rho_sigma,sigma and the linearisation of the
-reaction about the static state, (delta - 1)(rho - 1) -- the static split of
+the sigma part of the Laplacian, (1/h^2 + a^2 sigma^2) rho_sigma,sigma + sigma (2 a^2 -
+h_xx/h) rho_sigma, and the linearisation of the reaction about the static state,
+(delta - 1)(rho - 1) -- the static split of
 numerics.rho.chute_slab, for the same reason: near threshold the mode's rate is the small
 difference of those two O(1) terms, and with the sigma diffusion stiff (1/(h dsigma)^2) the
 step is no longer bound by it. Explicit: everything else, and h. A tridiagonal solve per
@@ -42,9 +44,12 @@ column and stage (the h of the stage is known first, as h has no implicit part).
 Euler steps), so the step limit below keeps h > 0.
 
 Step limits (:meth:`DepthSimulator.dt_limits`, taken from the state at each step): x
-diffusion tau <= C_DIFF dx^2 (the explicit Euler stage of rho_xx), advection tau <= C_ADV dx
-/ max(3 alpha h^2 m) (as numerics.avalanche), and gamma tau (delta - 1) <= C_DOM (the column
-systems stay diagonally dominant). A state with h <= 0 or non-finite values raises.
+diffusion and the mixed term, tau (2/dx^2 + 2 max|a| / (dx dsigma)) <= 2 C_DIFF (the explicit
+Euler stage of rho_xx - 2 a sigma rho_x,sigma by the sum of its stencil weights; tau <= C_DIFF
+dx^2 on a flat layer, smaller where the surface steepens into the pile), advection tau <= C_ADV dx
+/ max(3 alpha h^2 m) (as numerics.avalanche; in the advected frame also C_ADV dx / max u and
+C_ADV dsigma / max |omega|), and gamma tau (delta - 1) <= C_DOM (the column systems stay
+diagonally dominant). A state with h <= 0 or non-finite values raises.
 """
 
 from __future__ import annotations
@@ -66,7 +71,7 @@ Array = np.ndarray
 SCHEMES = {"imex-ssp2": 2, "imex-euler": 1}  # name: design order
 DEFAULT_SCHEME = "imex-ssp2"
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
-C_DIFF = 0.4   # tau <= C_DIFF dx^2: Euler stage of rho_xx (<= 0.5), margin for the mixed term
+C_DIFF = 0.4   # tau <= C_DIFF dx^2 on a flat layer: Euler stage of rho_xx (<= 0.5)
 C_ADV = 0.5    # tau <= C_ADV dx / max(3 alpha h^2 m): h_L <= 1.5 h_i keeps h > 0 (A-h model)
 C_DOM = 0.5    # gamma tau max(delta - 1, 0) <= C_DOM: column matrices diagonally dominant
 
@@ -154,57 +159,69 @@ class DepthSimulator:
         self._he = np.empty(ne)
         self._m = np.empty(ne)
         self._F = np.zeros(ne)
+        self._U = np.zeros((ne, nz + 1))
+        self._Q = np.zeros((ne, nz + 1))
         self._c = np.empty(nz + 1)
         self._d = np.empty(nz + 1)
 
     # ------------------------------------------------------------------ the two parts
-    def _explicit(self, rho: Array, h: Array) -> tuple[Array, Array, float]:
-        """(E_rho, E_h, max characteristic speed) at (rho, h)."""
+    def _explicit(self, rho: Array, h: Array) -> tuple[Array, Array]:
+        """(E_rho, E_h) at (rho, h); leaves the extended fields for :meth:`dt_limits`."""
         p = self.params
         K.extend(rho, h, self._rhoe, self._he, self.dx, self.ds, float(p.h0), self.periodic,
                  self.normal)
         K.face_fluxes(self._rhoe, self._he, self.wflux, p.alpha, True, self._m, self._F)
+        if self.frame == K.FRAME_CODES["material"]:
+            K.column_velocities(self._rhoe, self._he, p.alpha, self.wvel, self.ds, self._U,
+                                self._Q)
         er, eh = np.empty_like(rho), np.empty_like(h)
-        K.explicit_rhs(self._rhoe, self._he, self._F, self.dx, self.ds, p.alpha, p.beta,
-                       p.delta0, self.frame, self.wvel, er, eh)
-        return er, eh, K.advect_speed(self._he, self._m, p.alpha)
+        K.explicit_rhs(self._rhoe, self._he, self._F, self.dx, self.ds, p.beta, p.delta0,
+                       self.frame, self._U, self._Q, er, eh)
+        return er, eh
 
-    def _slopes(self, h: Array) -> Array:
-        hx = np.empty_like(h)
-        K.slopes(h, self.dx, float(self.params.h0), self.periodic, hx)
-        return hx
+    def _slopes(self, h: Array) -> tuple[Array, Array]:
+        hx, hxx = np.empty_like(h), np.empty_like(h)
+        K.slopes(h, self.dx, float(self.params.h0), self.periodic, hx, hxx)
+        return hx, hxx
 
     def _apply(self, rho: Array, h: Array) -> Array:
         out = np.empty_like(rho)
-        K.implicit_apply(rho, h, self._slopes(h), self.ds, self.params.beta,
+        K.implicit_apply(rho, h, *self._slopes(h), self.ds, self.params.beta,
                          self.params.delta0, out)
         return out
 
     def _solve(self, b: Array, h: Array, gdt: float) -> Array:
         out = np.empty_like(b)
-        K.implicit_solve(b, h, self._slopes(h), self.ds, self.params.beta, self.params.delta0,
-                         gdt, out, self._c, self._d)
+        K.implicit_solve(b, h, *self._slopes(h), self.ds, self.params.beta,
+                         self.params.delta0, gdt, out, self._c, self._d)
         return out
 
     def rhs(self, state: DepthState) -> tuple[Array, Array]:
         """The whole right-hand side (rho_t, h_t) at a state: lap rho + f and -J_x."""
-        er, eh, _ = self._explicit(state.rho, state.h)
+        er, eh = self._explicit(state.rho, state.h)
         return er + self._apply(state.rho, state.h), eh
 
     # ------------------------------------------------------------------ stepping
     def dt_limits(self, state: DepthState) -> DtLimits:
-        _, _, c = self._explicit(state.rho, state.h)
+        self._explicit(state.rho, state.h)
         p = self.params
-        hx = self._slopes(state.h)
-        dm1 = float(np.max(p.delta0 - p.beta * hx - 1.0))
+        c = K.advect_speed(self._he, self._m, p.alpha)
         adv = C_ADV * self.dx / c if c > 0 else math.inf
+        if self.frame == K.FRAME_CODES["material"]:
+            u, w = K.material_speeds(self._U, self._Q, self._he, self.dx, self.ds)
+            adv = min(adv, C_ADV * self.dx / u if u > 0 else math.inf,
+                      C_ADV * self.ds / w if w > 0 else math.inf)
+        hx, _ = self._slopes(state.h)
+        dm1 = float(np.max(p.delta0 - p.beta * hx - 1.0))
         dom = C_DOM / (GAMMA * dm1) if dm1 > 0 else math.inf
-        return DtLimits(C_DIFF * self.dx**2, adv, dom)
+        a = float(np.max(np.abs(hx) / state.h))
+        diff = 2 * C_DIFF / (2 / self.dx**2 + 2 * a / (self.dx * self.ds))
+        return DtLimits(diff, adv, dom)
 
     def step(self, state: DepthState, dt: float) -> DepthState:
         rho, h = state.rho, state.h
         if self.scheme == "imex-euler":
-            e1, f1, _ = self._explicit(rho, h)
+            e1, f1 = self._explicit(rho, h)
             h1 = h + dt * f1
             self._check(h1, state.t, dt)
             r1 = self._solve(rho + dt * e1, h1, dt)
@@ -212,12 +229,12 @@ class DepthSimulator:
         g = GAMMA
         r1 = self._solve(rho, h, g * dt)                      # stage 1: h1 = h
         t1 = self._apply(r1, h)
-        e1, f1, _ = self._explicit(r1, h)
+        e1, f1 = self._explicit(r1, h)
         h2 = h + dt * f1
         self._check(h2, state.t, dt)
         r2 = self._solve(rho + dt * e1 + (1 - 2 * g) * dt * t1, h2, g * dt)
         t2 = self._apply(r2, h2)
-        e2, f2, _ = self._explicit(r2, h2)
+        e2, f2 = self._explicit(r2, h2)
         h_new = 0.5 * h + 0.5 * (h2 + dt * f2)
         rho_new = rho + 0.5 * dt * (e1 + e2 + t1 + t2)
         rho_new[:, 0] = 1.0
