@@ -92,14 +92,22 @@ class TriggerSpec:
     unstable branch (0.13, 0.015), width = 5 is several diffusion lengths 1/sqrt(|lambda(h0)|)
     (3.7 at point A), so the bump is a supercritical nucleus. Only A is perturbed, so the mass
     of h is the undisturbed h0 Lx Ly.
+
+    ``stripe=True``: a trigger localized in x only, A += a0 exp(-(x - x0)^2 / width^2) uniform
+    in y (y0_frac is then unused): with y periodic the fields stay uniform in y, Eqs. (12)-(13)
+    in one dimension x (verification.studies.line1d).
     """
 
     a0: float = 1.0
     width: float = 5.0
     x0_frac: float = 0.25
     y0_frac: float = 0.5
+    stripe: bool = False
 
     def __post_init__(self) -> None:
+        if not isinstance(self.stripe, (bool, np.bool_)):
+            raise ValueError(f"TriggerSpec.stripe must be a bool, got {self.stripe!r}")
+        object.__setattr__(self, "stripe", bool(self.stripe))  # JSON-ready
         for name in ("a0", "width", "x0_frac", "y0_frac"):
             v = getattr(self, name)
             if not math.isfinite(v):
@@ -226,6 +234,8 @@ class AvalancheParams:
                                              "ny", "bc", "a_cap")}
         d["trigger"] = {k: getattr(self.trigger, k) for k in ("a0", "width", "x0_frac",
                                                               "y0_frac")}
+        if self.trigger.stripe:  # only then: records of localized triggers stay as before
+            d["trigger"]["stripe"] = True
         return d
 
 

@@ -200,11 +200,13 @@ def next_dt(dt: float, remaining: float) -> float:
 
 
 def initial_state(params: AvalancheParams, t: float = 0.0) -> State:
-    """Static layer h = h0, A = 0 plus the Gaussian trigger of params.trigger in A."""
+    """Static layer h = h0, A = 0 plus the Gaussian trigger of params.trigger in A: a bump
+    about (x0, y0), or with ``stripe`` a stripe about x = x0, the same in every row."""
     tr = params.trigger
     x, y = params.x(), params.y()
     x0, y0 = tr.x0_frac * params.Lx, tr.y0_frac * params.Ly
-    r2 = (x[None, :] - x0) ** 2 + (y[:, None] - y0) ** 2
+    ry2 = np.zeros((params.ny, 1)) if tr.stripe else (y[:, None] - y0) ** 2
+    r2 = (x[None, :] - x0) ** 2 + ry2
     A = tr.a0 * np.exp(-r2 / tr.width**2)
     A[A < K.TINY] = 0.0
     h = np.full((params.ny, params.nx), float(params.h0))
