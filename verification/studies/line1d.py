@@ -223,7 +223,7 @@ def ah_trace(params: av.AvalancheParams, t_end: float, every: float,
     every ``every`` (:func:`frame_times`), row 0 of the fields.
 
     Runs on one numba thread, through the project's run cache (runs.run; ``cache=False``
-    recomputes and stores nothing): deterministic, ~1 ms per step. Raises ValueError for a
+    recomputes and stores nothing): deterministic, ~0.3 ms per step. Raises ValueError for a
     periodic x (the measurements assume an outflow downstream) and RuntimeError if the fields
     are not uniform in y to UNIFORM_RTOL.
     """
