@@ -141,7 +141,7 @@ def _periodic_run(dt: float, scheme: str, t_end: float = 4.0):
 
 @pytest.mark.parametrize(("scheme", "design"), [("imex-ssp2", 2), ("imex-euler", 1)])
 def test_time_order(scheme, design):
-    dts = (0.1, 0.05, 0.025, 0.0125)
+    dts = (0.05, 0.025, 0.0125, 0.00625)
     finals = [_periodic_run(dt, scheme)[1] for dt in dts]
     # successive differences: |u(dt) - u(dt/2)| = C dt^p (1 - 2^-p), ratio 2^p
     diffs = [np.max(np.abs(a.h[-1] - b.h[-1]))
