@@ -8,7 +8,6 @@ stencils read no boundary logic.
 from __future__ import annotations
 
 import numba as nb
-import numpy as np
 
 G = 2  # ghost cells per side in x (the MUSCL face depth reads i-2 .. i+1)
 FRAME_CODES = {"layer": 0, "bed": 1, "material": 2}

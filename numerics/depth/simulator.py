@@ -44,12 +44,14 @@ column and stage (the h of the stage is known first, as h has no implicit part).
 Euler steps), so the step limit below keeps h > 0.
 
 Step limits (:meth:`DepthSimulator.dt_limits`, taken from the state at each step): x
-diffusion and the mixed term, tau (2/dx^2 + 2 max|a| / (dx dsigma)) <= 2 C_DIFF (the explicit
-Euler stage of rho_xx - 2 a sigma rho_x,sigma by the sum of its stencil weights; tau <= C_DIFF
-dx^2 on a flat layer, smaller where the surface steepens into the pile), advection tau <= C_ADV dx
-/ max(3 alpha h^2 m) (as numerics.avalanche; in the advected frame also C_ADV dx / max u and
-C_ADV dsigma / max |omega|), and gamma tau (delta - 1) <= C_DOM (the column systems stay
-diagonally dominant). A state with h <= 0 or non-finite values raises.
+diffusion and the mixed term, tau <= C_DIFF dx^2. In Fourier terms the explicit part is
+-(X + M), X = 4 sin^2(k dx/2)/dx^2 <= 4/dx^2 and the mixed term |M| <= 2 (|a| sigma / sqrt(c2))
+sqrt(X c2 Y) < X + c2 Y (c2 Y the sigma diffusion, implicit; |a| sigma < sqrt(c2) always):
+an Euler stage damped by the implicit part stays bounded while tau (X + |M|) < 2 + tau c2 Y,
+which tau 2 X < 2, tau < dx^2/4, guarantees whatever the slope of the surface. Advection
+tau <= C_ADV dx / max(3 alpha h^2 m) (as numerics.avalanche; in the advected frame also
+C_ADV dx / max u and C_ADV dsigma / max |omega|), and gamma tau (delta - 1) <= C_DOM (the
+column systems stay diagonally dominant). A state with h <= 0 or non-finite values raises.
 """
 
 from __future__ import annotations
@@ -71,9 +73,10 @@ Array = np.ndarray
 SCHEMES = {"imex-ssp2": 2, "imex-euler": 1}  # name: design order
 DEFAULT_SCHEME = "imex-ssp2"
 GAMMA = 1.0 - 1.0 / math.sqrt(2.0)
-C_DIFF = 0.4   # tau <= C_DIFF dx^2 on a flat layer: Euler stage of rho_xx (<= 0.5)
+C_DIFF = 0.22  # tau <= C_DIFF dx^2 < dx^2/4: x diffusion with the mixed term (docstring)
 C_ADV = 0.5    # tau <= C_ADV dx / max(3 alpha h^2 m): h_L <= 1.5 h_i keeps h > 0 (A-h model)
 C_DOM = 0.5    # gamma tau max(delta - 1, 0) <= C_DOM: column matrices diagonally dominant
+DT_FLOOR = 1e-5  # a stable step below this: the state has broken down (a run refuses it)
 
 
 class StepRejected(RuntimeError):
@@ -214,9 +217,7 @@ class DepthSimulator:
         hx, _ = self._slopes(state.h)
         dm1 = float(np.max(p.delta0 - p.beta * hx - 1.0))
         dom = C_DOM / (GAMMA * dm1) if dm1 > 0 else math.inf
-        a = float(np.max(np.abs(hx) / state.h))
-        diff = 2 * C_DIFF / (2 / self.dx**2 + 2 * a / (self.dx * self.ds))
-        return DtLimits(diff, adv, dom)
+        return DtLimits(C_DIFF * self.dx**2, adv, dom)
 
     def step(self, state: DepthState, dt: float) -> DepthState:
         rho, h = state.rho, state.h
@@ -259,10 +260,13 @@ class DepthSimulator:
     # ------------------------------------------------------------------ runs
     def run(self, state: DepthState, t_end: float, every: float,
             rho_times: Sequence[float] = (), dt: float | None = None,
-            progress: bool | None = False) -> DepthRun:
+            progress: bool | None = False, stop_on_failure: bool = False) -> DepthRun:
         """Frames every ``every`` from state.t to t_end (exact times); ``dt`` fixed (checked
         against the limits at every step) or None: the largest stable step (0.9 of the
-        limit), chosen afresh each step."""
+        limit), chosen afresh each step. A step that fails (StepRejected), or a stable step
+        below DT_FLOOR, raises -- or, with ``stop_on_failure``, ends the run at the last
+        frame, stats["stopped"] saying when and why (where the surface of a 1D pile steepens
+        into a shock the terrain-following coordinates cannot follow)."""
         if not (math.isfinite(t_end) and t_end > state.t):
             raise ValueError(f"t_end = {t_end} must be finite and > t = {state.t}")
         if not (0 < every <= t_end - state.t):
@@ -273,31 +277,49 @@ class DepthSimulator:
         frames: dict[str, list] = {"t": [], "A": [], "m": [], "h": [], "mass": []}
         kept: dict[float, Array] = {}
         keep = {float(t) for t in rho_times}
-        st, steps, dts, t0 = state.copy(), 0, [], time.perf_counter()
+        st, dts, t0 = state.copy(), [], time.perf_counter()
+        stopped = None
         bar = progress_bar(state.t, t_end, desc="depth run", enabled=progress)
-        for target in times:
-            while st.t < target - 1e-12:
-                lim = self.dt_limits(st).dt
-                if dt is not None and dt > lim:
-                    raise ValueError(f"dt = {dt:g} exceeds the stability limit {lim:.4g} at "
-                                     f"t = {st.t:.4g} (module docstring); valid: dt <= {lim:.4g}")
-                d = min(dt if dt is not None else 0.9 * lim, target - st.t)
-                st = self.step(st, d)
-                bar.update(d)
-                steps += 1
-                dts.append(d)
-            st.t = target if abs(st.t - target) < 1e-9 else st.t
-            self._frame(st, frames)
-            if any(abs(target - k) < 1e-9 for k in keep):
-                kept[target] = st.rho.copy()
-        bar.close()
-        stats = {"steps": steps, "dt_min": float(min(dts)) if dts else math.nan,
+        try:
+            for target in times:
+                st = self._advance(st, target, dt, bar, dts)
+                self._frame(st, frames)
+                if any(abs(target - k) < 1e-9 for k in keep):
+                    kept[target] = st.rho.copy()
+        except StepRejected as e:
+            if not stop_on_failure:
+                raise
+            stopped = {"t": float(frames["t"][-1]) if frames["t"] else state.t,
+                       "reason": str(e)}
+        finally:
+            bar.close()
+        stats = {"steps": len(dts), "dt_min": float(min(dts)) if dts else math.nan,
                  "dt_max": float(max(dts)) if dts else math.nan,
-                 "wall_s": time.perf_counter() - t0, "nodes": self.nx * (self.nz + 1)}
+                 "wall_s": time.perf_counter() - t0, "nodes": self.nx * (self.nz + 1),
+                 "stopped": stopped}
         return DepthRun(np.array(frames["t"]), self.params.x(), np.array(frames["A"]),
                         np.array(frames["m"]), np.array(frames["h"]),
                         np.array(frames["mass"]), kept, self.params, self.options,
                         self.scheme, stats)
+
+    def _advance(self, st: DepthState, target: float, dt: float | None, bar,
+                 dts: list[float]) -> DepthState:
+        """Steps from st to exactly ``target``."""
+        while st.t < target - 1e-12:
+            lim = self.dt_limits(st).dt
+            if dt is not None and dt > lim:
+                raise ValueError(f"dt = {dt:g} exceeds the stability limit {lim:.4g} at "
+                                 f"t = {st.t:.4g} (module docstring); valid: dt <= {lim:.4g}")
+            if lim < DT_FLOOR:
+                raise StepRejected(f"t = {st.t:.6g}: the stable step {lim:.3g} fell below "
+                                   f"{DT_FLOOR:g} (max |h_x| = "
+                                   f"{np.max(np.abs(np.diff(st.h))) / self.dx:.3g})")
+            d = min(dt if dt is not None else 0.9 * lim, target - st.t)
+            st = self.step(st, d)
+            bar.update(d)
+            dts.append(d)
+        st.t = target if abs(st.t - target) < 1e-9 else st.t
+        return st
 
     def _frame(self, st: DepthState, frames: dict[str, list]) -> None:
         frames["t"].append(st.t)

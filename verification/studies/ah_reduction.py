@@ -1,0 +1,367 @@
+"""The A-h model (Eqs. 12-13) against the depth-resolved model it reduces (numerics.depth: Eq.
+4 in x-z with the flux of Eqs. 9-10 and h_t = -J_x), on the same problems, both in 1D downhill
+(a layer uniform in y, a trigger localized in x), issue 13. Registers no claim; the claim
+``ah-reduction`` (verification.claims.ah_reduction) judges what this measures.
+
+Problems (parameters shared: the depth model takes the A-h model's AvalancheParams):
+  * uniform layers (:func:`uniform_rows`): the flowing state of a layer of depth h at slope
+    delta -- the depth model's is the stationary chute profile of Eq. (4) (Newton on the
+    compact order-4 discretisation, numerics.rho.continuation, n = UNIFORM_N), the A-h model's
+    Eq. (12)'s flowing branch A+ -- compared by the flux J/alpha (h^3 int w_J (1 - rho) against
+    h^3 A+) and the profile (rho against 1 - A+ sin(pi sigma/2)), over the bistable band; the
+    depth model's time stepper relaxed to the same state is a cross-check (:func:`relaxed_flux`);
+  * triggers (:func:`compare`): the default trigger (a0 = 1, width 5 at Lx/4) as a stripe on
+    Lx = LX at points A and B and along a line in delta0 through each (LINES), both models to
+    T_END, frames every EVERY; the depth model at (DX, NZ) and, for its resolution error, at
+    (DX/2 in the full variant, 2 DX in the quick one; NZ) and (DX, 2 NZ) (points only; the
+    lines use the points' relative errors). Both
+    traces are measured (verification.studies.line1d.measure) over the same window: up to the
+    first frame at which either front is within OUTFLOW_MARGIN of the outflow, or the depth
+    run stopped (a shock of h it cannot follow: numerics.depth.simulator, stop_on_failure);
+  * the smallest nucleating trigger (:func:`thresholds`): bisection in a0 (width 5) to
+    NUCLEATION_TOL in both models at A and B;
+  * the type boundary (:func:`boundary_line`): the type along h0 at point B's delta0, alpha.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from numerics import avalanche as av
+from numerics.avalanche.params import POINTS, eq12_coefficients
+from numerics.depth.layer import DepthOptions, flux_moment, layer_weights
+from numerics.depth.simulator import DepthSimulator, initial_state
+from numerics.support import source_digest
+
+from . import line1d as L1
+from . import runs as R
+from . import scale
+
+LX = 400.0
+#: the comparison's spacing: at dx = 1 the depth model's pile at point B breaks down at t ~ 80
+#: (a one-cell spike of h, the shock no longer followed; exploratory runs), at dx = 1/2 not
+DX = 0.5
+#: the nucleation thresholds' spacing (the A-h brackets are the same at dx = 1 and 1/2,
+#: verification.studies.line1d; a nucleating pulse is decided long before a breakdown)
+DX_THRESHOLD = 1.0
+NZ = 16
+EVERY = 1.0
+T_END = {"A": 200.0, "B": 100.0}
+#: lines in delta0 through each point (its alpha, beta, h0), chosen before the runs; the
+#: quick variant takes every other value
+LINES = {"A": (1.15, 1.18, 1.2, 1.22, 1.25), "B": (1.05, 1.06, 1.07, 1.08, 1.09)}
+#: the type along h0 at point B's alpha, beta, delta0 (quick: every other value)
+BOUNDARY_H0 = tuple(round(4.0 + 0.25 * k, 2) for k in range(11))  # 4.0 .. 6.5
+#: a depth frame has broken down where one cell of h stands above both neighbours by more
+#: than this fraction: the pile's shock is then a grid-scale spike, not a profile (the
+#: shocks of both models overshoot by <= 25 % in the runs at A and B; the breakdown at dx = 1
+#: reaches 300 %)
+SPIKE_MAX = 0.5
+NUCLEATION_TOL = 0.01
+UNIFORM_DELTAS = (1.07, 1.2, 1.5, 1.8)
+UNIFORM_POINTS = 6  # depths per delta, evenly across the band
+UNIFORM_N = 200
+_SOURCES = ("numerics/depth/layer.py", "numerics/depth/kernels.py",
+            "numerics/depth/simulator.py", "theory/layer_flux.py",
+            "verification/studies/ah_reduction.py")
+_ROOT = Path(__file__).resolve().parents[2]
+
+
+# ------------------------------------------------------------------------- parameters
+def point_params(point: str, **kw) -> av.AvalancheParams:
+    """Point A or B on the 1D domain (Lx = LX, spacing dx, default DX), inflow-outflow,
+    default trigger; ``kw`` overrides the physics (delta0, h0, ...)."""
+    dx = kw.pop("dx", DX)
+    base = {**POINTS[point], **kw}
+    nx = round(LX / dx)
+    return av.AvalancheParams(**base, Lx=LX, nx=nx, ny=4, Ly=4 * LX / nx, check_band=False)
+
+
+def lines() -> dict[str, tuple[float, ...]]:
+    return LINES if scale.full() else {k: v[::2] for k, v in LINES.items()}
+
+
+def boundary_h0() -> tuple[float, ...]:
+    return BOUNDARY_H0 if scale.full() else BOUNDARY_H0[::2]
+
+
+# ------------------------------------------------------------------------- depth runs
+@lru_cache(maxsize=1)
+def depth_version() -> str:
+    return source_digest(_ROOT, _SOURCES)
+
+
+def _depth_path(params: av.AvalancheParams, options: DepthOptions, t_end: float,
+                every: float) -> Path:
+    blob = json.dumps({"params": params.as_dict(), "options": options.as_dict(),
+                       "t_end": t_end, "every": every, "code": depth_version()},
+                      sort_keys=True)
+    key = hashlib.sha256(blob.encode()).hexdigest()[:16]
+    return R.cache_dir() / "depth" / f"depth1d-{key}.npz"
+
+
+def depth_trace(params: av.AvalancheParams, options: DepthOptions | None = None,
+                t_end: float = 200.0, every: float = EVERY) -> L1.Trace1D:
+    """The depth-resolved model on the 1D problem of ``params``: projected A(x, t) and h(x, t)
+    as a Trace1D (cached on disk by content: parameters, options, span, code). A run that
+    stops (a shock it cannot follow) ends at its last frame; meta["stopped"] says when."""
+    options = options or DepthOptions(nz=NZ)
+    path = _depth_path(params, options, float(t_end), float(every))
+    if path.exists():
+        return L1.Trace1D.load(path)
+    sim = DepthSimulator(params, options)
+    with L1.one_numba_thread():
+        run = sim.run(initial_state(params, options), float(t_end), float(every),
+                      stop_on_failure=True)
+    tr = params.trigger
+    meta = {"model": "depth", "params": params.as_dict(), "options": options.as_dict(),
+            "t_end": float(t_end), "every": float(every), "stopped": run.stats["stopped"],
+            "steps": run.stats["steps"], "wall_s": run.stats["wall_s"],
+            "mass_change": float(run.mass[-1] - run.mass[0]), "code": depth_version()}
+    trace = L1.Trace1D(run.t, run.x, run.A, run.h, params.h0, params.dx, tr.x0_frac * params.Lx,
+                       tr.width, meta)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    trace.save(path)
+    return trace
+
+
+def depth_runner(params: av.AvalancheParams, t_end: float, every: float = EVERY):
+    def runner(a0: float) -> L1.Trace1D:
+        p = dataclasses.replace(params, trigger=dataclasses.replace(params.trigger, a0=a0))
+        return depth_trace(p, None, t_end, every)
+
+    return runner
+
+
+# ------------------------------------------------------------------------- comparisons
+def spike(h: np.ndarray) -> np.ndarray:
+    """Per frame: the largest excess of a cell of h over the larger of its two neighbours,
+    relative to it (0 for a profile without one-cell maxima)."""
+    mid, nb = h[:, 1:-1], np.maximum(h[:, :-2], h[:, 2:])
+    return np.maximum(0.0, (mid - nb) / nb).max(axis=1)
+
+
+def breakdown(trace: L1.Trace1D) -> float | None:
+    """The first frame time whose spike exceeds SPIKE_MAX (None: never)."""
+    k = np.nonzero(spike(trace.h) > SPIKE_MAX)[0]
+    return float(trace.t[k[0]]) if k.size else None
+
+
+def valid_until(*traces: L1.Trace1D) -> float:
+    """The common window: the last frame before any front comes within OUTFLOW_MARGIN of the
+    outflow, before any trace breaks down (:func:`breakdown`), and no later than the end of
+    the shortest (a stopped depth run) trace."""
+    t = min(float(tr.t[-1]) for tr in traces)
+    for tr in traces:
+        tb = breakdown(tr)
+        if tb is not None:
+            t = min(t, float(tr.t[tr.t < tb][-1]))
+    for tr in traces:
+        m = L1.measure(tr.until(t))
+        if m.t_outflow is not None:
+            t = min(t, float(m.t_ref))
+    return t
+
+
+def quantities(m: L1.LineMeasures, h0: float) -> dict[str, float]:
+    """The compared numbers of one measured trace."""
+    return {"front_speed": m.front_speed, "trace_deficit": h0 - m.h_min,
+            "front_height": m.front_height, "upper_speed": m.upper_speed}
+
+
+@dataclass(frozen=True)
+class Row:
+    """One problem in both models: types, quantities, the depth values' resolution errors,
+    the common window and the depth run's stop."""
+
+    label: str
+    delta0: float
+    h0: float
+    alpha: float
+    t_window: float
+    kind_ah: str
+    kind_depth: str
+    ah: dict
+    depth: dict
+    resolution: dict
+    stopped: dict | None
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def compare(params: av.AvalancheParams, t_end: float, label: str,
+            resolution: dict | None = None) -> Row:
+    """Both models on ``params`` (1D); ``resolution``: the depth values' absolute errors, or
+    None to measure them here: the larger change of each value under nz -> 2 nz and dx ->
+    dx/2 (full variant) or dx -> 2 dx (quick: the coarser run's change overstates the error
+    of a converging scheme, in the claim's favour). The window is common to every run."""
+    ah = L1.ah_trace(params, t_end, EVERY)
+    dp = depth_trace(params, DepthOptions(nz=NZ), t_end)
+    extra = []
+    if resolution is None:
+        other = point_like(params, dx=params.dx / 2 if scale.full() else 2 * params.dx)
+        extra = [depth_trace(other, DepthOptions(nz=NZ), t_end),
+                 depth_trace(params, DepthOptions(nz=2 * NZ), t_end)]
+    t = valid_until(ah, dp, *extra)
+    mah, mdp = L1.measure(ah.until(t)), L1.measure(dp.until(t))
+    qa, qd = quantities(mah, params.h0), quantities(mdp, params.h0)
+    if resolution is None:
+        qs = [quantities(L1.measure(tr.until(t)), params.h0) for tr in extra]
+        resolution = {k: max(abs(q[k] - qd[k]) for q in qs) for k in qd}
+    return Row(label, params.delta0, params.h0, params.alpha, t, mah.kind, mdp.kind, qa, qd,
+               resolution, dp.meta.get("stopped"))
+
+
+def point_like(params: av.AvalancheParams, dx: float) -> av.AvalancheParams:
+    nx = round(params.Lx / dx)
+    return dataclasses.replace(params, nx=nx, Ly=4 * params.Lx / nx)
+
+
+def relative_errors(row: Row) -> dict[str, float]:
+    """Resolution error over |value| per quantity (to carry from a point to its line)."""
+    return {k: row.resolution[k] / abs(v) if v else math.inf for k, v in row.depth.items()}
+
+
+def point_rows() -> dict[str, Row]:
+    return {pt: compare(point_params(pt), T_END[pt], pt) for pt in ("A", "B")}
+
+
+def line_rows(points: dict[str, Row]) -> list[Row]:
+    """The lines in delta0 (:func:`lines`) at DX, the resolution error of each quantity taken
+    relative from its point's row."""
+    rows = []
+    for pt, deltas in lines().items():
+        rel = relative_errors(points[pt])
+        for d in deltas:
+            p = point_params(pt, delta0=d)
+            r = compare(p, T_END[pt], f"{pt}-line", resolution={})
+            res = {k: rel[k] * abs(v) for k, v in r.depth.items()}
+            rows.append(dataclasses.replace(r, resolution=res))
+    return rows
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    point: str
+    ah: L1.Threshold
+    depth: L1.Threshold
+
+
+def thresholds(point: str) -> Thresholds:
+    """The smallest nucleating a0 (width 5) in both models at DX_THRESHOLD."""
+    p = point_params(point, dx=DX_THRESHOLD)
+    t = T_END[point]
+    return Thresholds(point, L1.nucleation_threshold(L1.ah_runner(p, t, EVERY), 0.0, 1.0,
+                                                     NUCLEATION_TOL),
+                      L1.nucleation_threshold(depth_runner(p, t), 0.0, 1.0, NUCLEATION_TOL))
+
+
+def boundary_line() -> list[dict]:
+    """The type in both models along h0 (point B's alpha, beta, delta0)."""
+    out = []
+    for h0 in boundary_h0():
+        p = point_params("B", h0=h0)
+        ah, dp = L1.ah_trace(p, T_END["B"], EVERY), depth_trace(p, None, T_END["B"])
+        t = valid_until(ah, dp)
+        out.append({"h0": h0, "t_window": t, "ah": L1.measure(ah.until(t)).kind,
+                    "depth": L1.measure(dp.until(t)).kind,
+                    "stopped": dp.meta.get("stopped")})
+    return out
+
+
+# ------------------------------------------------------------------------- everything
+@dataclass(frozen=True)
+class ReductionStudy:
+    """Every comparison (:func:`study`), with the variant and the wall time."""
+
+    points: dict
+    lines: list
+    thresholds: list
+    boundary: list
+    uniform: list
+    folds: dict
+    variant: str
+    wall_s: float
+
+
+def study() -> ReductionStudy:
+    import time
+
+    t0 = time.perf_counter()
+    pts = point_rows()
+    return ReductionStudy(pts, line_rows(pts), [thresholds(p) for p in ("A", "B")],
+                          boundary_line(), uniform_rows(),
+                          {d: amplitude_fold_depth(d) for d in UNIFORM_DELTAS},
+                          scale.variant(), time.perf_counter() - t0)
+
+
+# ------------------------------------------------------------------------- uniform layers
+def amplitude_fold_depth(delta: float) -> float:
+    """The depth where Eq. (12)'s flowing branch begins (b^2 + 4 c lambda = 0): the A-h
+    model's h_s, against Eq. (8)'s h_s of the depth model."""
+    c = eq12_coefficients()
+    b = float(c.quadratic(delta))
+    lam = -b * b / (4 * c.cubic)
+    return float(c.depth_for_rate(delta, lam))
+
+
+def flowing_amplitude(delta: float, h: float) -> float:
+    """A+ of Eq. (12) for a uniform layer, nan where the flowing branch does not exist."""
+    c = eq12_coefficients()
+    lam = float(c.lambda_(h, delta))
+    b, cubic = float(c.quadratic(delta)), c.cubic
+    disc = b * b + 4 * cubic * lam
+    return (b + math.sqrt(disc)) / (2 * cubic) if disc >= 0 else math.nan
+
+
+def uniform_rows() -> list[dict]:
+    """Per delta of UNIFORM_DELTAS, UNIFORM_POINTS depths across the band (h_s, h_c): J/alpha
+    and the profile of the depth model's flowing layer against alpha h^3 A+ of Eq. (12)."""
+    from numerics.rho.continuation import solve_flowing_layer
+    from numerics.rho.stencils import compact_laplacian
+
+    rows = []
+    w = layer_weights(UNIFORM_N)  # the simulator's weights on the same n (Simpson)
+    for delta in UNIFORM_DELTAS:
+        h_s, h_c = av.bistable_band(delta)
+        hi = h_c if math.isfinite(h_c) else 2 * h_s
+        for k in range(UNIFORM_POINTS):
+            h = h_s + (hi - h_s) * (k + 0.5) / UNIFORM_POINTS
+            st = solve_flowing_layer(delta, h, UNIFORM_N, compact_laplacian)
+            rho = _on_sigma(st, h)
+            m = float(flux_moment(rho[None, :], UNIFORM_N)[0])
+            a_proj = float((1.0 - rho) @ w.amp)
+            a_plus = flowing_amplitude(delta, h)
+            prof = (float(np.max(np.abs(rho - (1 - a_plus * np.sin(0.5 * np.pi * w.sigma)))))
+                    if math.isfinite(a_plus) else math.nan)
+            rows.append({"delta": delta, "h": h, "h_s": h_s, "h_c": h_c,
+                         "J_depth": h**3 * m, "J_ah": h**3 * a_plus if math.isfinite(a_plus)
+                         else math.nan, "A_proj": a_proj, "A_plus": a_plus,
+                         "profile_error": prof})
+    return rows
+
+
+def _on_sigma(state, h: float) -> np.ndarray:
+    """The stationary profile on the sigma nodes j/n: its nodes zeta = z/h run from the bed
+    (-1) to the surface (0) on the same n + 1 uniform points, so sigma = zeta + 1."""
+    zeta = np.asarray(state.zeta, dtype=float)
+    if zeta.size != UNIFORM_N + 1 or not np.allclose(zeta + 1, np.linspace(0, 1, zeta.size)):
+        raise ValueError("the stationary profile is not on the uniform sigma nodes")
+    return np.asarray(state.rho, dtype=float)
+
+
+__all__ = ["BOUNDARY_H0", "DX", "EVERY", "LINES", "LX", "NZ", "SPIKE_MAX", "T_END",
+           "UNIFORM_DELTAS", "ReductionStudy", "Row", "Thresholds", "amplitude_fold_depth",
+           "boundary_h0", "boundary_line", "breakdown", "compare", "depth_runner",
+           "depth_trace", "flowing_amplitude", "line_rows", "lines", "point_params",
+           "point_rows", "quantities", "relative_errors", "spike", "study", "thresholds",
+           "uniform_rows", "valid_until"]
