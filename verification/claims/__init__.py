@@ -7,5 +7,5 @@ simulation evidence (issue #3) for the claims above, registered with registry.su
 that reuses ``claims.scalings``) imports only that one and what it needs.
 """
 
-MODULES = ("basics", "stationary", "flow", "scalings", "amplitude", "avalanches",
+MODULES = ("basics", "stationary", "flow", "scalings", "amplitude", "avalanches", "ah_reduction",
            "sim_fronts_and_folds", "sim_stability", "sim_flow", "sim_slab")

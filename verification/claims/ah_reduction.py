@@ -4,10 +4,29 @@ mass conservation" -- the A-h model against the depth-resolved model it reduces
 
 Criteria (fixed before the comparison runs; one exploratory pair of runs at point A to t = 60,
 dx = 1, nz = 16, preceded them and showed both models forming a pile-up and a trace of the
-same depth, h_min 1.91 and 1.94, with the A-h front faster):
+same depth, h_min 1.91 and 1.94, with the A-h front faster): the constants below. Changed
+after exploratory runs, before the study's runs: the spacing dx = 1 -> 1/2 (the depth run at
+point B breaks down at t ~ 80 at dx = 1: a one-cell spike of h where the pile is a shock) and,
+in the quick variant, the resolution error from dx -> 2 dx instead of dx -> dx/2 (the coarser
+run's change is the larger, so the allowance grows: in the claim's favour; the full variant
+keeps dx -> dx/2).
+
+Evidence (:func:`measure_reduction` from verification.studies.ah_reduction.study): per trigger
+problem (points A, B; the lines in delta0 through them) and quantity (QUANTITIES) the depth
+value, its resolution error, the A-h value and their difference; the types; the nucleation
+thresholds; the type along h0 at B's delta0; the uniform layers' flux. :func:`judge_reduction`
+decides from those alone (tests/test_falsify_ah_reduction.py drives it to every verdict).
 """
 
+
+
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..registry import Outcome, claim, falsifiers
+from ..studies import ah_reduction as S
 
 #: a quantity agrees when |A-h - depth| <= AGREE_REL |depth| + the depth value's resolution
 #: error (the larger of its changes under dx -> dx/2 and nz -> 2 nz): 20 %, about the one-mode
@@ -18,12 +37,178 @@ AGREE_REL = 0.20
 #: speed, the trace depth h0 - h_min, the front's height max h - h0, and the type
 QUANTITIES = ("front_speed", "trace_deficit", "front_height")
 #: uniform layers (item 1): the flowing state's flux, J of the depth-resolved stationary layer
-#: against alpha h^3 A+ of Eq. (12)'s flowing branch, over the bistable band at each delta
-UNIFORM_DELTAS = (1.07, 1.2, 1.5, 1.8)
+#: against alpha h^3 A+ of Eq. (12)'s flowing branch, over the bistable band at each delta of
+#: S.UNIFORM_DELTAS (1.07, 1.2, 1.5, 1.8)
 #: the nucleation threshold (smallest a0 of the width-5 trigger that nucleates) agrees when
-#: the two brackets, widened by AGREE_REL, overlap
-NUCLEATION_TOL = 0.01   # bisection down to this bracket in a0
+#: the two brackets, widened by AGREE_REL, overlap (bisection to S.NUCLEATION_TOL in a0)
 #: verdict: 'confirmed' if every row agrees and the type matches everywhere; 'refined' if the
 #: type matches at points A and B and at least HOLDS_MIN of the rows agree (the note says
 #: where it holds); 'refuted' otherwise (a different type at A or B, or most rows off)
 HOLDS_MIN = 0.5
+
+
+# ----------------------------------------------------------------------------- facts
+@dataclass(frozen=True)
+class ReductionFacts:
+    """What the comparison found, as plain rows (the judgement reads nothing else).
+
+    rows: per trigger problem and quantity, {"problem", "quantity", "ah", "depth", "error"}
+    types: per trigger problem (and the h0 line), {"problem", "ah", "depth"}
+    thresholds: per point, {"point", "ah": [lo, hi], "depth": [lo, hi]}
+    uniform: per layer, {"delta", "h", "J_ah", "J_depth"}
+    """
+
+    rows: list[dict]
+    types: list[dict]
+    thresholds: list[dict]
+    uniform: list[dict]
+    windows: dict = field(default_factory=dict)
+    folds: dict = field(default_factory=dict)
+    variant: str = "quick"
+    wall_s: float = 0.0
+
+
+def measure_reduction() -> ReductionFacts:
+    st = S.study()
+    rows, types, windows = [], [], {}
+    trig = [(k, r) for k, r in st.points.items()] + [
+        (f"{r.label} delta0={r.delta0:g}", r) for r in st.lines]
+    for name, r in trig:
+        types.append({"problem": name, "ah": r.kind_ah, "depth": r.kind_depth})
+        windows[name] = {"t_window": r.t_window, "stopped": r.stopped}
+        for q in QUANTITIES:
+            rows.append({"problem": name, "quantity": q, "ah": r.ah[q], "depth": r.depth[q],
+                         "error": r.resolution.get(q, math.nan)})
+    for b in st.boundary:
+        types.append({"problem": f"B-h0-line h0={b['h0']:g}", "ah": b["ah"],
+                      "depth": b["depth"]})
+    th = [{"point": t.point, "ah": [t.ah.lo, t.ah.hi], "depth": [t.depth.lo, t.depth.hi]}
+          for t in st.thresholds]
+    uni = [{"delta": u["delta"], "h": u["h"], "J_ah": u["J_ah"], "J_depth": u["J_depth"]}
+           for u in st.uniform]
+    return ReductionFacts(rows, types, th, uni, windows, st.folds, st.variant, st.wall_s)
+
+
+# ----------------------------------------------------------------------------- judgement
+def agrees(ah: float, depth: float, error: float) -> bool:
+    """|A-h - depth| <= AGREE_REL |depth| + error; two undefined values (nan: no front, no
+    trace) agree, one alone does not."""
+    if math.isnan(ah) or math.isnan(depth):
+        return math.isnan(ah) and math.isnan(depth)
+    err = 0.0 if math.isnan(error) else error
+    return abs(ah - depth) <= AGREE_REL * abs(depth) + err
+
+
+def brackets_agree(a: list[float], b: list[float]) -> bool:
+    """The two threshold brackets, each widened by AGREE_REL, overlap."""
+    lo_a, hi_a = a[0] * (1 - AGREE_REL), a[1] * (1 + AGREE_REL)
+    lo_b, hi_b = b[0] * (1 - AGREE_REL), b[1] * (1 + AGREE_REL)
+    return lo_a <= hi_b and lo_b <= hi_a
+
+
+def judge_facts(f: ReductionFacts) -> dict:
+    """Per row, type, threshold and layer: agrees or not; the counts the verdict reads."""
+    rows = [{**r, "difference": r["ah"] - r["depth"],
+             "agrees": agrees(r["ah"], r["depth"], r["error"])} for r in f.rows]
+    uni = [{**u, "difference": u["J_ah"] - u["J_depth"],
+            "relative": (u["J_ah"] - u["J_depth"]) / u["J_depth"],
+            "agrees": agrees(u["J_ah"], u["J_depth"], 0.0)} for u in f.uniform]
+    types = [{**t, "same": t["ah"] == t["depth"]} for t in f.types]
+    th = [{**t, "agrees": brackets_agree(t["ah"], t["depth"])} for t in f.thresholds]
+    every = rows + uni + th
+    n_ok = sum(r["agrees"] for r in every)
+    by_q = {q: [r for r in rows if r["quantity"] == q] for q in QUANTITIES}
+    return {"rows": rows, "uniform": uni, "types": types, "thresholds": th,
+            "n_rows": len(every), "n_agree": n_ok,
+            "fraction": n_ok / len(every) if every else math.nan,
+            "types_same": all(t["same"] for t in types),
+            "points_same": all(t["same"] for t in types if t["problem"] in ("A", "B")),
+            "by_quantity": {q: sum(r["agrees"] for r in v) / len(v) if v else math.nan
+                            for q, v in by_q.items()},
+            "uniform_fraction": (sum(u["agrees"] for u in uni) / len(uni)) if uni
+            else math.nan}
+
+
+def judge(j: dict) -> str:
+    if j["types_same"] and j["n_agree"] == j["n_rows"]:
+        return "confirmed"
+    if not j["points_same"] or not j["fraction"] >= HOLDS_MIN:
+        return "refuted"
+    return "refined"
+
+
+def _pct(x: float) -> str:
+    return "n/a" if math.isnan(x) else f"{100 * x:.0f}%"
+
+
+def _where(j: dict) -> str:
+    """Which quantities agree, and the uniform layers' range."""
+    parts = [f"{q} agrees on {_pct(v)} of the trigger problems"
+             for q, v in j["by_quantity"].items()]
+    off = [u for u in j["uniform"] if not u["agrees"]]
+    uni = (f"uniform flux within {AGREE_REL:.0%} on {_pct(j['uniform_fraction'])} of the "
+           "layers")
+    if off:
+        worst = max(off, key=lambda u: abs(u["relative"]))
+        uni += (f", off at {sorted({u['delta'] for u in off})} (worst {worst['relative']:+.0%}"
+                f" at delta {worst['delta']:g}, h {worst['h']:.3g})")
+    diff_types = [t["problem"] for t in j["types"] if not t["same"]]
+    tys = ("the type matches everywhere" if not diff_types
+           else f"the type differs at {', '.join(diff_types)}")
+    th = "; ".join(f"nucleation at {t['point']}: A-h a0 in [{t['ah'][0]:.3g}, "
+                   f"{t['ah'][1]:.3g}], depth [{t['depth'][0]:.3g}, {t['depth'][1]:.3g}]"
+                   + ("" if t["agrees"] else " (disagree)") for t in j["thresholds"])
+    return "; ".join(parts + [uni, tys, th])
+
+
+def judge_reduction(f: ReductionFacts) -> Outcome:
+    j = judge_facts(f)
+    verdict = judge(j)
+    pts = {r["problem"]: r for r in j["rows"] if r["problem"] in ("A", "B")
+           and r["quantity"] == "front_speed"}
+    speeds = "; ".join(f"front speed at {k}: A-h {r['ah']:.3g}, depth {r['depth']:.3g} "
+                       f"+- {r['error']:.2g}" for k, r in pts.items())
+    note = (f"{j['n_agree']} of {j['n_rows']} compared numbers agree within {AGREE_REL:.0%} "
+            f"plus the depth model's resolution error ({f.variant} variant, 1D, dx = "
+            f"{S.DX:g}, nz = {S.NZ}): {_where(j)}. {speeds}. Verdict rule: confirmed if all "
+            f"agree and the types match, refuted if a type differs at A or B or fewer than "
+            f"{HOLDS_MIN:.0%} agree, else refined.")
+    worst = _worst(j)
+    return Outcome(verdict, expected=f"agreement within {AGREE_REL:.0%}",
+                   measured={"fraction_agree": j["fraction"],
+                             "by_quantity": j["by_quantity"],
+                             "uniform_fraction": j["uniform_fraction"]},
+                   error=worst, tolerance=AGREE_REL, note=note,
+                   evidence={"judgement": j, "windows": f.windows, "folds": f.folds,
+                             "variant": f.variant, "wall_s": f.wall_s,
+                             "criteria": {"AGREE_REL": AGREE_REL, "HOLDS_MIN": HOLDS_MIN,
+                                          "QUANTITIES": QUANTITIES,
+                                          "SPIKE_MAX": S.SPIKE_MAX}})
+
+
+def _worst(j: dict) -> float:
+    """The largest (|A-h - depth| - resolution error) / |depth| over every compared number:
+    the error that agreement bounds by AGREE_REL."""
+    pairs = [(r["difference"], r["error"], r["depth"]) for r in j["rows"]] + [
+        (u["difference"], 0.0, u["J_depth"]) for u in j["uniform"]]
+    vals = [(abs(d) - (0.0 if math.isnan(e) else e)) / abs(v) for d, e, v in pairs
+            if v and not math.isnan(d)]
+    return max(vals) if vals else math.nan
+
+
+@claim("ah-reduction", "Eqs. (12)-(13), text after Eq. (12)",
+       "Eqs. (12)-(13), the amplitude equation with mass conservation, describe the "
+       "avalanches of Eq. (4) with mass conservation (the depth-resolved model).",
+       "simulation")
+def check_reduction() -> Outcome:
+    return judge_reduction(measure_reduction())
+
+
+_F = "tests/test_falsify_ah_reduction.py::"
+falsifiers("ah-reduction", {
+    _F + "test_everything_agrees_confirmed": "confirmed",
+    _F + "test_front_speed_off_refined": "refined",
+    _F + "test_type_differs_at_a_point_refuted": "refuted",
+    _F + "test_most_numbers_off_refuted": "refuted",
+    _F + "test_type_differs_on_a_line_refined": "refined",
+})
