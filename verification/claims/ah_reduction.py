@@ -161,6 +161,31 @@ def _where(j: dict) -> str:
     return "; ".join(parts + [uni, tys, th])
 
 
+def _num(v: float) -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.4g}"
+
+
+def tables(j: dict) -> str:
+    """The comparison as markdown tables: trigger problems, uniform layers, thresholds,
+    types (the depth value with its resolution error, the A-h value, the difference)."""
+    out = ["", "| problem | quantity | depth-resolved | +- resolution | A-h | difference | "
+           "agrees |", "|---|---|---|---|---|---|---|"]
+    out += [f"| {r['problem']} | {r['quantity']} | {_num(r['depth'])} | {_num(r['error'])} | "
+            f"{_num(r['ah'])} | {_num(r['difference'])} | {'yes' if r['agrees'] else 'no'} |"
+            for r in j["rows"]]
+    out += ["", "| delta | h | J/alpha depth-resolved | J/alpha A-h | relative difference | "
+            "agrees |", "|---|---|---|---|---|---|"]
+    out += [f"| {u['delta']:g} | {u['h']:.4g} | {_num(u['J_depth'])} | {_num(u['J_ah'])} | "
+            f"{u['relative']:+.1%} | {'yes' if u['agrees'] else 'no'} |" for u in j["uniform"]]
+    out += ["", "| point | nucleating a0, depth-resolved | A-h | agrees |", "|---|---|---|---|"]
+    out += [f"| {t['point']} | [{t['depth'][0]:.4g}, {t['depth'][1]:.4g}] | "
+            f"[{t['ah'][0]:.4g}, {t['ah'][1]:.4g}] | {'yes' if t['agrees'] else 'no'} |"
+            for t in j["thresholds"]]
+    out += ["", "| problem | type, depth-resolved | A-h |", "|---|---|---|"]
+    out += [f"| {t['problem']} | {t['depth']} | {t['ah']} |" for t in j["types"]]
+    return "\n".join(out + [""])
+
+
 def judge_reduction(f: ReductionFacts) -> Outcome:
     j = judge_facts(f)
     verdict = judge(j)
@@ -172,7 +197,7 @@ def judge_reduction(f: ReductionFacts) -> Outcome:
             f"plus the depth model's resolution error ({f.variant} variant, 1D, dx = "
             f"{S.DX:g}, nz = {S.NZ}): {_where(j)}. {speeds}. Verdict rule: confirmed if all "
             f"agree and the types match, refuted if a type differs at A or B or fewer than "
-            f"{HOLDS_MIN:.0%} agree, else refined.")
+            f"{HOLDS_MIN:.0%} agree, else refined.\n" + tables(j))
     worst = _worst(j)
     return Outcome(verdict, expected=f"agreement within {AGREE_REL:.0%}",
                    measured={"fraction_agree": j["fraction"],

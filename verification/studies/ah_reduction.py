@@ -242,6 +242,8 @@ def line_rows(points: dict[str, Row]) -> list[Row]:
     for pt, deltas in lines().items():
         rel = relative_errors(points[pt])
         for d in deltas:
+            if d == POINTS[pt]["delta0"]:  # the point's own row: compared once, in points
+                continue
             p = point_params(pt, delta0=d)
             r = compare(p, T_END[pt], f"{pt}-line", resolution={})
             res = {k: rel[k] * abs(v) for k, v in r.depth.items()}
