@@ -69,9 +69,9 @@ NUCLEATION_TOL = 0.01
 UNIFORM_DELTAS = (1.07, 1.2, 1.5, 1.8)
 UNIFORM_POINTS = 6  # depths per delta, evenly across the band
 UNIFORM_N = 200
+#: what a cached depth run depends on (the simulator and the flux kernels it takes from theory)
 _SOURCES = ("numerics/depth/layer.py", "numerics/depth/kernels.py",
-            "numerics/depth/simulator.py", "theory/layer_flux.py",
-            "verification/studies/ah_reduction.py")
+            "numerics/depth/simulator.py", "theory/layer_flux.py", "theory/flow.py")
 _ROOT = Path(__file__).resolve().parents[2]
 
 
