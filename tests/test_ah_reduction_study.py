@@ -1,0 +1,73 @@
+"""verification.studies.ah_reduction on small problems: the depth traces (cache, stop), the
+common window, the breakdown detector, the A-h flowing branch and a uniform layer's flux."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from numerics.avalanche.params import eq12_coefficients
+from numerics.depth.layer import DepthOptions
+from verification.studies import ah_reduction as S
+from verification.studies import line1d as L1
+
+
+@pytest.fixture
+def small_a(tmp_path, monkeypatch):
+    monkeypatch.setenv("AVALANCHES_CACHE", str(tmp_path))
+    p = S.point_params("A", dx=1.0)
+    import dataclasses
+
+    return dataclasses.replace(p, Lx=200.0, nx=200, Ly=4.0)
+
+
+def test_depth_trace_is_cached_and_reloads_the_same(small_a):
+    a = S.depth_trace(small_a, DepthOptions(nz=8), 20.0, 2.0)
+    b = S.depth_trace(small_a, DepthOptions(nz=8), 20.0, 2.0)
+    assert np.array_equal(a.h, b.h) and np.array_equal(a.A, b.A)
+    assert a.meta["model"] == "depth" and a.meta["stopped"] is None
+    assert abs(a.meta["mass_change"]) < 1.0  # inflow-outflow: only what crosses the ends
+
+
+def test_both_models_agree_on_the_type_of_a_short_run_at_point_a(small_a):
+    row = S.compare(small_a, 80.0, "A-small", resolution={})
+    assert row.kind_ah == row.kind_depth == "triangular"
+    assert row.t_window <= 80.0 and row.ah["front_speed"] > 0 < row.depth["front_speed"]
+
+
+def test_breakdown_finds_a_one_cell_spike_and_the_window_ends_before_it():
+    x = np.arange(50) + 0.5
+    h = np.full((5, 50), 3.0)
+    h[3, 20] = 3.0 * (1 + 2 * S.SPIKE_MAX)  # a one-cell spike in frame 3
+    h[2, 20] = 3.0 * (1 + 0.5 * S.SPIKE_MAX)  # an overshoot below the limit
+    tr = L1.Trace1D(np.arange(5.0), x, np.zeros((5, 50)), h, 3.0, 1.0, 10.0, 5.0)
+    assert S.breakdown(tr) == 3.0
+    assert S.valid_until(tr) == 2.0
+    assert S.spike(h)[2] == pytest.approx(0.5 * S.SPIKE_MAX)
+
+
+def test_flowing_amplitude_is_the_upper_root_of_eq12():
+    c = eq12_coefficients()
+    for delta, h in ((1.2, 3.0), (1.07, 5.5)):
+        a = S.flowing_amplitude(delta, h)
+        lam, b = float(c.lambda_(h, delta)), float(c.quadratic(delta))
+        assert abs(lam * a + b * a**2 - c.cubic * a**3) < 1e-12
+    assert math.isnan(S.flowing_amplitude(1.2, 1.0))  # below the fold: no flowing branch
+    h_f = S.amplitude_fold_depth(1.2)
+    assert not math.isnan(S.flowing_amplitude(1.2, h_f * (1 + 1e-9)))
+    assert math.isnan(S.flowing_amplitude(1.2, h_f * (1 - 1e-6)))
+
+
+def test_uniform_rows_at_point_a_match_the_known_one_mode_flux_error(monkeypatch):
+    """At delta = 1.2, h = 3 the A-h flux alpha h^3 A+ is a few per cent below the depth
+    model's (claim mass-conservation: the one-mode flux errs by 3 % at point A)."""
+    monkeypatch.setattr(S, "UNIFORM_DELTAS", (1.2,))
+    monkeypatch.setattr(S, "UNIFORM_POINTS", 2)
+    rows = S.uniform_rows()
+    assert len(rows) == 2
+    for r in rows:
+        rel = (r["J_ah"] - r["J_depth"]) / r["J_depth"]
+        assert -0.1 < rel < 0  # the A-h flux is the smaller, by less than 10 %
+        assert r["h_s"] < r["h"] < r["h_c"]
