@@ -3,8 +3,10 @@
 A figure module registers ``make(outdir) -> list[Path]`` with :func:`figure`, naming the
 claims it supports (the report links the figure under them) and what it computes from
 (``needs``): "theory" (sympy/mpmath only), "rho simulator" (1D/2D runs of Eq. 4), "A-h runs"
-(the cached avalanche runs of :mod:`verification.studies.runs`) or "report" (data a claim
-check wrote into report/claims.json). :func:`make` imports only the modules of the figures
+(the cached avalanche runs of :mod:`verification.studies.runs`), "depth runs" (the cached 1D
+runs of the depth-resolved model and the A-h model beside them,
+:mod:`verification.studies.ah_reduction`) or "report" (data a claim check wrote into
+report/claims.json). :func:`make` imports only the modules of the figures
 asked for, so one figure alone runs only its own dependencies.
 """
 
@@ -16,7 +18,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-NEEDS = ("theory", "rho simulator", "A-h runs", "report")
+NEEDS = ("theory", "rho simulator", "A-h runs", "depth runs", "report")
 
 #: figure name -> the module (in figures/) that defines it; imported on demand
 MODULES: dict[str, str] = {
@@ -37,6 +39,7 @@ MODULES: dict[str, str] = {
     "type-map": "type_map",
     "secondary-avalanches": "secondary",
     "opening-angle": "opening_angle",
+    "ah-vs-depth": "ah_vs_depth",
 }
 
 
