@@ -193,6 +193,7 @@ def _line(ax, d: dict, q: str, label: str, pt: str, col: int) -> None:
             ax.text(xk, 0.5, f"A-h {ka}, depth {kd}", rotation=90, fontsize=7, ha="center",
                     va="center", transform=ax.get_xaxis_transform())
             first = False
+    ax.margins(x=0.08)
     ax.set_xlabel(r"$\delta_0$")
     ax.set_ylabel(label)
     ax.set_title(f"(c) line through {pt} ($h_0$ = {d['h0']:g}, $\\alpha$ = {d['alpha']:g})"
@@ -208,11 +209,12 @@ def _uniform(ax, ax_rel, u: dict[float, dict]) -> None:
         ax.plot(d["h"], d["J_depth"], "s--", color=c, ms=3, mfc="none")
         ax_rel.plot(d["q"], d["J_ah"] / d["J_depth"] - 1.0, "o-", color=c, ms=3,
                     label=rf"$\delta$ = {delta:g}")
-    ax.set_yscale("log")
+    if u:
+        ax.set_yscale("log")
+        ax.legend(fontsize=7)
     ax.set_xlabel("h")
     ax.set_ylabel(r"$J/\alpha$")
     ax.set_title(r"(d) uniform layers: $h^3 A_+$ solid, depth dashed (open)")
-    ax.legend(fontsize=7)
     ax_rel.axhline(0.0, color="0.6", lw=0.6)
     ax_rel.set_xlabel(r"$(h - h_s)/(h_c - h_s)$")
     ax_rel.set_ylabel(r"$J_{A-h}/J_{depth} - 1$")
