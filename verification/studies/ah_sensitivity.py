@@ -55,7 +55,9 @@ common window; "gap" = depth - A-h:
     gets to t = 21, with a one-cell spike of h (ah_reduction.spike 1.08 > SPIKE_MAX) from t ~
     20: a grid-scale breakdown of the pile under this condition, not a step-size limit alone.
     The comparison with the A-h model is therefore only over the collapse of the trigger,
-    where no type is defined yet (A: 'none' in all three models at t = 12).
+    where no type is defined yet (A: 'none' in all three models at t = 12; B, for "material"
+    and "normal" alike: 'triangular' in all three at t = 6, the upper edge not yet a margin
+    uphill, where the whole runs of the A-h and the primary model are 'uphill').
   Only "bed" gives a comparison over the reduction's own window; it moves the depth model
   towards the A-h model in the front speed at both points and leaves the types unchanged.
 """
