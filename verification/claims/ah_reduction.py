@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 from ..registry import Outcome, claim, falsifiers
 from ..studies import ah_reduction as S
+from ..studies import ah_sensitivity as SENS
 
 #: a quantity agrees when |A-h - depth| <= AGREE_REL |depth| + the depth value's resolution
 #: error (the larger of its changes under dx -> dx/2 and nz -> 2 nz): 20 %, about the one-mode
@@ -66,6 +67,11 @@ class ReductionFacts:
     folds: dict = field(default_factory=dict)
     variant: str = "quick"
     wall_s: float = 0.0
+    #: the modelling choices' sensitivity (verification.studies.ah_sensitivity), reported with
+    #: the verdict, not judged: per point and option {"point", "option", "t_window",
+    #: "stopped", "gap_primary", "gap_variant"} (gap: depth - A-h front speed)
+    sensitivity: list = field(default_factory=list)
+    sensitivity_table: str = ""
 
 
 def measure_reduction() -> ReductionFacts:
@@ -86,7 +92,12 @@ def measure_reduction() -> ReductionFacts:
           for t in st.thresholds]
     uni = [{"delta": u["delta"], "h": u["h"], "J_ah": u["J_ah"], "J_depth": u["J_depth"]}
            for u in st.uniform]
-    return ReductionFacts(rows, types, th, uni, windows, st.folds, st.variant, st.wall_s)
+    sens = SENS.study()
+    srows = [{"point": r.point, "option": r.option, "t_window": r.t_window,
+              "stopped": r.stopped, "gap_primary": r.gap_primary["front_speed"],
+              "gap_variant": r.gap_variant["front_speed"]} for r in sens.rows]
+    return ReductionFacts(rows, types, th, uni, windows, st.folds, st.variant,
+                          st.wall_s + sens.wall_s, srows, SENS.table(sens.rows))
 
 
 # ----------------------------------------------------------------------------- judgement
@@ -186,6 +197,18 @@ def tables(j: dict) -> str:
     return "\n".join(out + [""])
 
 
+def _sensitivity_text(f: ReductionFacts) -> str:
+    """One sentence per option: how it moves the front-speed gap, or when it stopped."""
+    parts = []
+    for r in f.sensitivity:
+        if r["stopped"] is not None:
+            parts.append(f"{r['option']} at {r['point']} stops at t = {r['stopped']['t']:g}")
+        else:
+            parts.append(f"{r['option']} at {r['point']} moves the front-speed gap depth - A-h "
+                         f"from {r['gap_primary']:+.3g} to {r['gap_variant']:+.3g}")
+    return (" Modelling choices: " + "; ".join(parts) + ".") if parts else ""
+
+
 def judge_reduction(f: ReductionFacts) -> Outcome:
     j = judge_facts(f)
     verdict = judge(j)
@@ -197,7 +220,9 @@ def judge_reduction(f: ReductionFacts) -> Outcome:
             f"plus the depth model's resolution error ({f.variant} variant, 1D, dx = "
             f"{S.DX:g}, nz = {S.NZ}): {_where(j)}. {speeds}. Verdict rule: confirmed if all "
             f"agree and the types match, refuted if a type differs at A or B or fewer than "
-            f"{HOLDS_MIN:.0%} agree, else refined.\n" + tables(j))
+            f"{HOLDS_MIN:.0%} agree, else refined.{_sensitivity_text(f)}\n" + tables(j)
+            + (("\nSensitivity to the modelling choices (not judged):\n\n"
+                + f.sensitivity_table + "\n") if f.sensitivity_table else ""))
     worst = _worst(j)
     return Outcome(verdict, expected=f"agreement within {AGREE_REL:.0%}",
                    measured={"fraction_agree": j["fraction"],
