@@ -24,6 +24,7 @@ rows of (c) and (d)).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -143,7 +144,10 @@ def data() -> dict:
                       pts[pt].t_window, pts[pt].stopped)
     meta = {"dx": AR.DX, "nz": AR.NZ, "Lx": AR.LX, "t_end": dict(AR.T_END),
             "variant": scale.variant(), "code": AR.depth_version()}
-    return assemble(points, AR.line_rows(pts), AR.uniform_rows(), meta)
+    # the lines with their points (the claim counts a point's row once, under points)
+    lines = AR.line_rows(pts) + [dataclasses.replace(r, label=f"{k}-line")
+                                 for k, r in pts.items()]
+    return assemble(points, lines, AR.uniform_rows(), meta)
 
 
 # ------------------------------------------------------------------ drawing
