@@ -22,6 +22,7 @@ import sympy as sp
 
 from theory import amplitude as am
 from theory import flow, mass
+from theory.layer_flux import layer_flux
 from theory.symbols import delta, eta, g, varphi
 
 # %% [markdown]
@@ -125,6 +126,17 @@ J_quadrature = flow.flux(zz, rho_, method="chebyshev")
 J_closed = flow.flux_of_ansatz(0.5, 3.0)
 print("J (Chebyshev quadrature) =", J_quadrature)
 print("J (closed form)          =", J_closed)
+
+# %% [markdown]
+# The same flux in the layer coordinate sigma = (z + h)/h (`theory.layer_flux`, the kernels of
+# the depth-resolved model `numerics.depth`): J = alpha h^3 int_0^1 w_J (1 - rho) d sigma and
+# v = alpha h^2 int_0^sigma w_v (1 - rho); the mode of Eq. (11) gives exactly alpha h^3 A.
+
+# %%
+lf = layer_flux()
+print("w_J(sigma) =", lf.flux_weight, "   w_v(sigma) =", lf.velocity_weight)
+print("int w_J sin(pi sigma/2) d sigma =", lf.ansatz_identity,
+      "   w_v (1 - sigma) - w_J =", lf.flux_from_velocity)
 
 # %% [markdown]
 # ## 4. Mass conservation (Eq. 13)

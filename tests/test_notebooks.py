@@ -429,3 +429,10 @@ def test_front_and_phases_rendered_outputs(rendered):
         v = _num(text, f"delta = {d}: h_c =")
         assert v == math.inf if d <= 1 else v == pytest.approx(_hc(d), abs=PRINTED_6F)
     assert "expression check: True" in text
+
+
+def test_amplitude_notebook_layer_flux_identity(amplitude):
+    """The layer-coordinate flux of the depth-resolved model: Eq. (11)'s mode gives J =
+    alpha h^3 A, and the velocity kernel integrates to the flux kernel."""
+    ns, _ = amplitude
+    assert ns["lf"].ansatz_identity == 1 and ns["lf"].flux_from_velocity == 0
