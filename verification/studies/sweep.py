@@ -41,6 +41,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import logging
 import math
 import os
 from collections.abc import Callable, Mapping, Sequence
@@ -193,8 +194,11 @@ class _Cluster:
         self.cluster = None
         if scheduler is None:
             n = n_workers or os.cpu_count() or 1
+            # worker logs below CRITICAL silenced: at shutdown a worker's last heartbeat can
+            # meet a closed scheduler and print a traceback that means nothing (task errors
+            # still reach the client as exceptions)
             self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=None)
+                                        dashboard_address=None, silence_logs=logging.CRITICAL)
             self.client = Client(self.cluster)
         else:
             self.client = Client(scheduler)
