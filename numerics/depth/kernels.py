@@ -32,9 +32,9 @@ def _remainder(r: float, delta: float) -> float:
 def extend(rho, h, rhoe, he, dx, ds, h_in, periodic, normal):
     """Fill rhoe (nx + 2G, nz + 2) and he (nx + 2G): interior, x ghosts (periodic, or the
     static layer rho = 1, h = h_in upstream and zero gradient downstream), and the ghost node
-    above the surface from the surface condition: rho_sigma = 0 ("flat"), or the conormal
-    derivative zero, (1 + h_x^2)/h rho_sigma = h_x rho_x ("normal", rho_n = 0 on the tilted
-    surface), each by a centred difference (order 2)."""
+    above the surface from the surface condition: rho_sigma = 0 ("flat", centred, order 2),
+    or the conormal derivative zero, (1 + h_x^2)/h rho_sigma = h_x rho_x ("normal", rho_n = 0
+    on the tilted surface; rho_x upwind, first order)."""
     nx, nzp = rho.shape
     nz = nzp - 1
     for i in range(nx):
@@ -58,9 +58,15 @@ def extend(rho, h, rhoe, he, dx, ds, h_in, periodic, normal):
     for i in range(ne):
         rhoe[i, nz + 1] = rhoe[i, nz - 1]
     if normal:
+        # the ghost carries rho_x into the surface node's equation as a transport term
+        # + V rho_x, V = 2 h_x / (h dsigma): differenced upwind (first order), since a centred
+        # one at cell Peclet numbers V dx > 2 oscillates where the surface steepens
         for i in range(1, ne - 1):
             hx = (he[i + 1] - he[i - 1]) / (2.0 * dx)
-            rx = (rhoe[i + 1, nz] - rhoe[i - 1, nz]) / (2.0 * dx)
+            if hx > 0.0:
+                rx = (rhoe[i + 1, nz] - rhoe[i, nz]) / dx
+            else:
+                rx = (rhoe[i, nz] - rhoe[i - 1, nz]) / dx
             rhoe[i, nz + 1] += 2.0 * ds * he[i] * hx * rx / (1.0 + hx * hx)
 
 

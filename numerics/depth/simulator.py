@@ -50,7 +50,8 @@ sqrt(X c2 Y) < X + c2 Y (c2 Y the sigma diffusion, implicit; |a| sigma < sqrt(c2
 an Euler stage damped by the implicit part stays bounded while tau (X + |M|) < 2 + tau c2 Y,
 which tau 2 X < 2, tau < dx^2/4, guarantees whatever the slope of the surface. Advection
 tau <= C_ADV dx / max(3 alpha h^2 m) (as numerics.avalanche; in the advected frame also
-C_ADV dx / max u and C_ADV dsigma / max |omega|), and gamma tau (delta - 1) <= C_DOM (the
+C_ADV dx / max u and C_ADV dsigma / max |omega|; with the "normal" surface C_ADV dx / max
+2|h_x|/(h dsigma), the transport its ghost node brings), and gamma tau (delta - 1) <= C_DOM (the
 column systems stay diagonally dominant). A state with h <= 0 or non-finite values raises.
 """
 
@@ -215,6 +216,9 @@ class DepthSimulator:
             adv = min(adv, C_ADV * self.dx / u if u > 0 else math.inf,
                       C_ADV * self.ds / w if w > 0 else math.inf)
         hx, _ = self._slopes(state.h)
+        if self.normal:  # the surface node's transport + V rho_x, V = 2 h_x / (h dsigma)
+            v = float(np.max(2 * np.abs(hx) / (state.h * self.ds)))
+            adv = min(adv, C_ADV * self.dx / v if v > 0 else math.inf)
         dm1 = float(np.max(p.delta0 - p.beta * hx - 1.0))
         dom = C_DOM / (GAMMA * dm1) if dm1 > 0 else math.inf
         return DtLimits(C_DIFF * self.dx**2, adv, dom)
