@@ -21,45 +21,38 @@ early shortens its own row's window, and its stop time and reason are in the row
 the change variant - primary and the gaps depth - A-h under the primary and under the
 variant (:class:`SensitivityRow`); :func:`table` prints them.
 
-Found (2026-12-17, quick and full alike: every run at DX = 1/2, nz = 16, adaptive dt; 6
-depth runs, 47 s in all on one core, cached with the reduction's runs). Values over each row's
-common window; "gap" = depth - A-h:
+Found (2026-12-17, quick and full alike: every run at DX = 1/2, nz = 16, adaptive dt; cached
+with the reduction's runs). Values over each row's common window; "gap" = depth - A-h:
 
   | pt | option | window | front speed prim. / var. (gap prim. -> var.) | h0 - h_min | height |
   |---|---|---|---|---|---|
   | A | bed | t <= 174 | 0.723 / 1.04 (-1.36 -> -1.04) | 1.06 / 1.02 | 7.87 / 7.76 |
   | A | material | t <= 62 (stops 67) | 0.524 / 1.02 (-0.63 -> -0.14) | 1.06 / 1.05 | 4.02 / 18.6 |
-  | A | normal | t <= 12 (stops 12) | 0.712 / 1.15 (-0.27 -> +0.18) | 0.224 / 0.267 | 5.31 / 6.92 |
+  | A | normal | t <= 174 | 0.723 / 1.62 (-1.36 -> -0.46) | 1.06 / 1.11 | 7.87 / 15.2 |
   | B | bed | t <= 100 | 1.30 / 1.76 (-1.05 -> -0.59) | 0.217 / 0.286 | 15.0 / 13.7 |
   | B | material | t <= 6 (stops 9) | 0.973 / 1.47 (-0.30 -> +0.20) | 0.194 / 0.234 | 8.58 / 11.9 |
-  | B | normal | t <= 6 (stops 7) | 0.973 / 0.891 (-0.30 -> -0.38) | 0.194 / 0.174 | 8.58 / 10.3 |
+  | B | normal | t <= 100 | 1.30 / 1.53 (-1.05 -> -0.82) | 0.217 / 0.345 | 15.0 / 25.9 |
 
   * (a) the frame "bed" runs the whole span at both points with the primary's types
     (triangular at A, uphill at B): the front runs 44 % (A) and 36 % (B) faster, the upper
     edge 39 % faster downhill at A and 10 % slower uphill at B; the trace deficit moves by
     -4 % (A), +32 % (B), the front height by -1 % (A), -8 % (B). It closes about a quarter
-    (A) and half (B) of the front-speed gap to the A-h model (A-h 2.08, 2.35), which stays
-    the largest difference: the choice (a) moves the front speed by more than the depth
-    value's resolution error (0.09 at A, 0.18 at B; ah_reduction.compare) and by less than
-    the gap to the A-h model;
+    (A) and half (B) of the front-speed gap to the A-h model (A-h 2.08, 2.35);
   * (b) the frame "material" stops at a shock of h (the stable step below DT_FLOOR, max |h_x|
     96 at A, 83 at B; the spike criterion, ah_reduction.breakdown, fires at t = 63 and 7):
-    after t = 67 at A, after t = 9 at B,
-    i.e. during the trigger's collapse at B. Up to then its front is faster (A: 1.02 against
-    0.524 over t <= 62) and its pile 4.6 times as high (18.6 against 4.0): the advection of rho
-    steepens the pile into a shock the terrain-following coordinates cannot follow;
-  * (c) the surface "normal" (rho_n = 0) stops after t = 12 (A) and t = 7 (B), a step driving h
-    negative near the pile's upstream foot (x ~ 122 at A). Exploratory runs at point A:
-    refining makes it earlier (stops at t = 33, 30, 25 for dx = 1, nz = 8, 16, 32; 16, 12, 10
-    at dx = 1/2; 13, 9, 7 at dx = 1/4), and a fixed dt = 0.002 (1/8 of the adaptive step)
-    gets to t = 21, with a one-cell spike of h (ah_reduction.spike 1.08 > SPIKE_MAX) from t ~
-    20: a grid-scale breakdown of the pile under this condition, not a step-size limit alone.
-    The comparison with the A-h model is therefore only over the collapse of the trigger,
-    where no type is defined yet (A: 'none' in all three models at t = 12; B, for "material"
-    and "normal" alike: 'triangular' in all three at t = 6, the upper edge not yet a margin
-    uphill, where the whole runs of the A-h and the primary model are 'uphill').
-  Only "bed" gives a comparison over the reduction's own window; it moves the depth model
-  towards the A-h model in the front speed at both points and leaves the types unchanged.
+    after t = 67 at A, after t = 9 at B, i.e. during the trigger's collapse at B. Up to then
+    its front is faster (A: 1.02 against 0.524 over t <= 62) and its pile 4.6 times as high:
+    the advection of rho steepens the pile into a shock the terrain-following coordinates
+    cannot follow;
+  * (c) the surface "normal" (rho_n = 0), with the tangential rho_x of its ghost node upwinded
+    (first order; centred, it broke down at t = 12 at A and 7 at B, earlier on finer grids: a
+    transport term V rho_x, V = 2 h_x/(h dsigma), at cell Peclet numbers above 2), runs the
+    whole span with the primary's types: the front 124 % faster at A (1.62, against the A-h
+    2.08: two thirds of the gap closed) and 18 % at B, the pile at A as high as the A-h
+    model's (15.2 against 15.9), at B higher (25.9 against 17.9). Its resolution was not
+    studied (one dx).
+  The surface condition is the choice that moves the depth model most, towards the A-h
+  model at A; no choice changes a type.
 """
 
 from __future__ import annotations
