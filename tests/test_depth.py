@@ -90,6 +90,66 @@ def test_mapped_operator_converges_at_order_2_on_a_manufactured_solution():
     assert 1.85 < order < 2.15, (errs, order)
 
 
+def _manufactured_normal():
+    """A profile with rho_n = 0 on the tilted surface z = 0 (sigma = 1) of the same h(x):
+    rho = 1 - A sin(pi sigma/2) + c sigma^2 (sigma - 1), whose rho_sigma(1) = c and rho_x(1) =
+    -A', so c = -h h_x A' / (1 + h_x^2) makes (1 + h_x^2)/h rho_sigma = h_x rho_x there."""
+    x, zeta, s = sp.symbols("x zeta sigma", real=True)
+    k = 2 * sp.pi / LX
+    H = 3 + sp.Rational(2, 5) * sp.sin(k * x)
+    Amp = sp.Rational(1, 2) + sp.Rational(3, 10) * sp.cos(k * x)
+    hx = sp.diff(H, x)
+    c = -H * hx * sp.diff(Amp, x) / (1 + hx**2)
+
+    def R(ss):
+        return 1 - Amp * sp.sin(sp.pi * ss / 2) + c * ss**2 * (ss - 1)
+
+    rt = R(zeta / H)
+    lap = sp.diff(rt, x, 2) + sp.diff(rt, zeta, 2)
+    delta = sp.Rational(6, 5) - sp.Rational(1, 4) * hx
+    full = (lap + rt * (1 - rt) * (rt - delta)).subs(zeta, s * H)
+    return (sp.lambdify((x, s), R(s), "numpy"), sp.lambdify(x, H, "numpy"),
+            sp.lambdify((x, s), full, "numpy"))
+
+
+def test_normal_surface_operator_on_a_manufactured_solution():
+    """The "normal" surface (rho_n = 0 on the tilted surface): the operator at order 2 below
+    the surface on a profile that satisfies rho_n = 0, and there its ghost node's first-order
+    rho_x (upwind) enters divided by dsigma, an O(1) local error at the surface node alone (as
+    any perturbed Neumann ghost); the solution it gives converges at order 1
+    (test_normal_surface_solution_converges)."""
+    rho_f, h_f, rhs_f = _manufactured_normal()
+    inner, dxs = [], []
+    for nx, nz in ((20, 8), (40, 16), (80, 32)):
+        p = _params(nx)
+        sim = DepthSimulator(p, L.DepthOptions(nz=nz, surface="normal"))
+        x, s = p.x(), L.sigma_nodes(nz)
+        X, S = np.meshgrid(x, s, indexing="ij")
+        st = DepthState(0.0, rho_f(X, S) * np.ones_like(X), h_f(x))
+        inner.append(np.abs(sim.rhs(st)[0] - rhs_f(X, S))[:, 1:-1].max())
+        dxs.append(p.dx)
+    assert 1.85 < loglog_slope(np.array(dxs), np.array(inner)) < 2.15, inner
+
+
+def test_normal_surface_solution_converges():
+    """Self-convergence of A at t = 3 with the "normal" surface (the gentle trigger of
+    test_solution_converges_at_order_2_in_space): at least its design order 1 (observed 2.2,
+    2.4: the first-order part carries h_x rho_x, small on this gentle surface), and it differs
+    from the flat surface's by more than its own error (the condition acts: 6e-4 against
+    4e-5 in L1)."""
+    As, flat = [], None
+    for nx, nz in ((20, 8), (40, 16), (80, 32), (160, 64)):
+        p = _params(nx, trigger=TriggerSpec(a0=0.3, width=8.0, x0_frac=0.5))
+        sim = DepthSimulator(p, L.DepthOptions(nz=nz, surface="normal"))
+        As.append(sim.run(initial_state(p, sim.options), 3.0, 3.0, dt=0.005).A[-1])
+        if nx == 160:
+            ref = DepthSimulator(p, L.DepthOptions(nz=nz))
+            flat = ref.run(initial_state(p, ref.options), 3.0, 3.0, dt=0.005).A[-1]
+    d = [np.mean(np.abs(_restrict(As[k + 1], 2) - As[k])) for k in range(3)]
+    assert math.log2(d[1] / d[2]) > 0.9, d
+    assert np.mean(np.abs(flat - As[-1])) > 3 * d[2]
+
+
 def _restrict(f: np.ndarray, n: int) -> np.ndarray:
     """Mean of each n fine cells: the coarse cell's centre value to O(dx^2)."""
     return f.reshape(-1, n).mean(axis=1)
