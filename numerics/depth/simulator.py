@@ -169,8 +169,9 @@ class DepthSimulator:
         self._d = np.empty(nz + 1)
 
     # ------------------------------------------------------------------ the two parts
-    def _explicit(self, rho: Array, h: Array) -> tuple[Array, Array]:
-        """(E_rho, E_h) at (rho, h); leaves the extended fields for :meth:`dt_limits`."""
+    def _prepare(self, rho: Array, h: Array) -> None:
+        """The extended fields, face fluxes (and the advected frame's velocities) at (rho, h):
+        what the explicit part and the step limits read."""
         p = self.params
         K.extend(rho, h, self._rhoe, self._he, self.dx, self.ds, float(p.h0), self.periodic,
                  self.normal)
@@ -178,6 +179,11 @@ class DepthSimulator:
         if self.frame == K.FRAME_CODES["material"]:
             K.column_velocities(self._rhoe, self._he, p.alpha, self.wvel, self.ds, self._U,
                                 self._Q)
+
+    def _explicit(self, rho: Array, h: Array) -> tuple[Array, Array]:
+        """(E_rho, E_h) at (rho, h)."""
+        p = self.params
+        self._prepare(rho, h)
         er, eh = np.empty_like(rho), np.empty_like(h)
         K.explicit_rhs(self._rhoe, self._he, self._F, self.dx, self.ds, p.beta, p.delta0,
                        self.frame, self._U, self._Q, er, eh)
@@ -207,7 +213,7 @@ class DepthSimulator:
 
     # ------------------------------------------------------------------ stepping
     def dt_limits(self, state: DepthState) -> DtLimits:
-        self._explicit(state.rho, state.h)
+        self._prepare(state.rho, state.h)
         p = self.params
         c = K.advect_speed(self._he, self._m, p.alpha)
         adv = C_ADV * self.dx / c if c > 0 else math.inf

@@ -8,8 +8,7 @@ Problems (parameters shared: the depth model takes the A-h model's AvalanchePara
     delta -- the depth model's is the stationary chute profile of Eq. (4) (Newton on the
     compact order-4 discretisation, numerics.rho.continuation, n = UNIFORM_N), the A-h model's
     Eq. (12)'s flowing branch A+ -- compared by the flux J/alpha (h^3 int w_J (1 - rho) against
-    h^3 A+) and the profile (rho against 1 - A+ sin(pi sigma/2)), over the bistable band; the
-    depth model's time stepper relaxed to the same state is a cross-check (:func:`relaxed_flux`);
+    h^3 A+) and the profile (rho against 1 - A+ sin(pi sigma/2)), over the bistable band;
   * triggers (:func:`compare`): the default trigger (a0 = 1, width 5 at Lx/4) as a stripe on
     Lx = LX at points A and B and along a line in delta0 through each (LINES), both models to
     T_END, frames every EVERY; the depth model at (DX, NZ) and, for its resolution error, at
@@ -308,12 +307,12 @@ def study() -> ReductionStudy:
 
 # ------------------------------------------------------------------------- uniform layers
 def amplitude_fold_depth(delta: float) -> float:
-    """The depth where Eq. (12)'s flowing branch begins (b^2 + 4 c lambda = 0): the A-h
-    model's h_s, against Eq. (8)'s h_s of the depth model."""
-    c = eq12_coefficients()
-    b = float(c.quadratic(delta))
-    lam = -b * b / (4 * c.cubic)
-    return float(c.depth_for_rate(delta, lam))
+    """The depth where Eq. (12)'s flowing branch begins (its saddle-node h_sn,
+    theory.amplitude.amplitude_fold): the A-h model's h_s, against Eq. (8)'s h_s of the depth
+    model."""
+    from theory.amplitude import amplitude_fold
+
+    return float(amplitude_fold(delta).h)
 
 
 def flowing_amplitude(delta: float, h: float) -> float:
@@ -339,7 +338,7 @@ def uniform_rows() -> list[dict]:
         for k in range(UNIFORM_POINTS):
             h = h_s + (hi - h_s) * (k + 0.5) / UNIFORM_POINTS
             st = solve_flowing_layer(delta, h, UNIFORM_N, compact_laplacian)
-            rho = _on_sigma(st, h)
+            rho = _on_sigma(st)
             m = float(flux_moment(rho[None, :], UNIFORM_N)[0])
             a_proj = float((1.0 - rho) @ w.amp)
             a_plus = flowing_amplitude(delta, h)
@@ -352,7 +351,7 @@ def uniform_rows() -> list[dict]:
     return rows
 
 
-def _on_sigma(state, h: float) -> np.ndarray:
+def _on_sigma(state) -> np.ndarray:
     """The stationary profile on the sigma nodes j/n: its nodes zeta = z/h run from the bed
     (-1) to the surface (0) on the same n + 1 uniform points, so sigma = zeta + 1."""
     zeta = np.asarray(state.zeta, dtype=float)
