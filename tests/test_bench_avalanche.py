@@ -13,11 +13,15 @@ STREAM-like triad on arrays of the grid's size; a step must at least read and wr
 our "euler" step at the same grid and dt; for the whole point-A run t = 0 .. 250 (the command
 ``avalanches simulate A --t-end 250``, default scheme) ours against py-pde's fixed-step Euler
 at its own stability limit (numerics.avalanche.pypde_peer.stable_dt) over the same span, both
-without compilation (reported apart). The README section "A-h simulator performance" quotes
-them.
+without compilation (reported apart); the cost of IEEE arithmetic: the step with the kernels
+as they are against a copy compiled in this process with the former fast-math subset (issue
+19). The README section "A-h simulator performance" quotes them.
 """
 
 from __future__ import annotations
+
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -162,6 +166,53 @@ def test_bench_pypde_peer_step(benchmark, floor):
             benchmark.extra_info[f"speedup of {key}"] = _RESULTS["py-pde euler"] / _RESULTS[key]
             msg += f"; {key}: {_RESULTS['py-pde euler'] / _RESULTS[key]:.1f} x faster"
     print(msg)
+
+
+FAST_MATH = {"contract", "afn", "arcp", "nsz"}  # the kernels' flags before issue 19
+
+
+def _fast_math_kernels():
+    """numerics.avalanche.kernels compiled (not cached) with FAST_MATH on every function: the
+    same source, only the decorators changed."""
+    from numerics.avalanche import kernels
+
+    src = Path(kernels.__file__).read_text()
+    n = src.count("@njit(")
+    src = src.replace("@njit(", f"@njit(fastmath={FAST_MATH!r}, ")
+    src = src.replace("cache=True", "cache=False")
+    assert n > 10, "the kernels' decorators were not found"
+    mod = type(sys)("kernels_fast_math")
+    exec(compile(src, "kernels_fast_math", "exec"), mod.__dict__)
+    return mod
+
+
+@pytest.mark.parametrize("scheme", [DEFAULT_SCHEME, "if-euler"])
+def test_bench_fastmath_cost(benchmark, floor, scheme, monkeypatch):
+    """The cost of IEEE kernels: one step (as test_bench_step_flowing) with the former
+    fast-math subset, compiled here, against the kernels as they are, in the same run."""
+    if benchmark.disabled:
+        pytest.skip("compiling the fast-math copy takes ~10 s: only under `make bench`")
+    import numerics.avalanche.simulator as S
+
+    p = _params()
+    s = _flowing_state(p)
+    ieee = _run_step(Simulator(p, scheme), s)
+    monkeypatch.setattr(S, "K", _fast_math_kernels())
+    fast = _run_step(Simulator(p, scheme), s)
+    benchmark(fast)
+    _record(benchmark, f"fast-math {scheme}", floor)
+    t_ieee = min(_timed(ieee) for _ in range(benchmark.stats.stats.rounds))
+    ratio = t_ieee / _RESULTS[f"fast-math {scheme}"]
+    benchmark.extra_info.update({"ieee_seconds_per_step": t_ieee, "ieee_over_fast_math": ratio})
+    print(f"{scheme}: IEEE {t_ieee * 1e3:.3f} ms per step, {ratio:.3f} x the fast-math step")
+
+
+def _timed(f) -> float:
+    import time
+
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
 
 
 def _warm(scheme: str) -> float:

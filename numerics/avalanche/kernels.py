@@ -24,7 +24,7 @@ eq12_coefficients`: kappa = pi^2/4, b_slope = 8/(3 pi), b_root = 2, c = 3/4):
 Time stepping: see numerics.avalanche for the formulas, the order and the positivity limits.
 
 Structure (one kernel call per step, ``step_ssprk`` or ``step_single``; ``@njit(parallel=True,
-fastmath=FM, cache=True)``, ``prange`` over blocks of rows; the cell and row helpers are
+cache=True)``, ``prange`` over blocks of rows; the cell and row helpers are
 plain ``@njit`` functions that LLVM inlines: forcing numba's IR-level inlining,
 ``inline="always"``, gave the same machine speed but tripled the compile time). Each block
 walks its rows top to bottom; per row and stage everything runs on row buffers in loops
@@ -53,12 +53,16 @@ flag and position, boundary fluxes, rate maxima) avoid races; the driver reduces
 maxima use the integer order of non-negative doubles (a vectorizable integer max; NaN
 counted apart), so they equal the float maxima exactly.
 
-Floating point: the fast-math subset FM lets LLVM contract a * b + c into FMAs, use
-reciprocals and ignore the sign of zero; no-NaN and no-inf are not assumed (the checks rely
-on NaN comparing false). Results are deterministic at a fixed thread count (a fixed
-partition into blocks, no floating-point reduction across threads); they are not bitwise
-those of the former kernels without FMA (differences at round-off, amplified only where the
-dynamics amplify them). The flush threshold TINY was 1e-300 before 2026-12-16.
+Floating point: IEEE semantics, no fast-math flag. Every transformation LLVM may then make
+(vectorization, inlining, scheduling) leaves each value bitwise the same, so a result does not
+depend on how the machine code was produced: compiled in this process or loaded from numba's
+cache (whose key ignores NUMBA_OPT and the vectorizer settings), by another pipeline or
+optimisation level. With the former fast-math subset {contract, afn, arcp, nsz} a fresh compile
+and a cache load placed FMAs differently (fields differing by ~3e-15 after 2 time units,
+issue 19); removing it cost nothing measurable (``make bench``: test_bench_fastmath_cost).
+Results are deterministic at a fixed thread count (a fixed partition into blocks, no
+floating-point reduction across threads; tests/test_determinism.py). The flush threshold
+TINY was 1e-300 before 2026-12-16.
 """
 
 from __future__ import annotations
@@ -68,7 +72,6 @@ import math
 import numpy as np
 from numba import njit, prange
 
-FM = {"contract", "afn", "arcp", "nsz"}  # fast-math subset (no nnan, ninf: the checks need them)
 TINY = 1e-100  # A below this is flushed to zero: A^2, A^3 >= 1e-300 are never subnormal
 ROUND = 1e-13  # negative A above -ROUND * (local A scale) is round-off: clamped to 0
 EXP_POLY = 0.015625  # |z| below this: e^z by the Taylor polynomial
@@ -80,14 +83,14 @@ OK, NONFINITE_A, NEGATIVE_A, NONFINITE_H, NONPOSITIVE_H, A_CAP = 0, 1, 2, 3, 4, 
 # ---------------------------------------------------------------------- cell arithmetic
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _poly_exp(z):
     """Degree-7 Taylor polynomial of e^z (round-off accurate for |z| < 1/64)."""
     return 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z * (
         1.0 / 120.0 + z * (1.0 / 720.0 + z * (1.0 / 5040.0)))))))
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _lam_b(hm1, hc, hp1, kc):
     """lambda(h, delta) and b(delta) of Eq. (12), delta = delta0 - beta h_x (central h_x)."""
     delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx
@@ -96,21 +99,21 @@ def _lam_b(hm1, hc, hp1, kc):
     return lam, b
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _b_only(hm1, hp1, kc):
     """b(delta) of Eq. (12) alone (as in _lam_b)."""
     delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx
     return kc.b_slope * (kc.b_root - delta)
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _n_of_a(am1, ac, ap1, ad, au, kc, b):
     """N(A) = lap A + b A^2 - c A^3 (Eq. 12 without the linear term); 5-point Laplacian."""
     lap = (am1 - 2.0 * ac + ap1) * kc.idx2 + (ad - 2.0 * ac + au) * kc.idy2
     return lap + b * ac * ac - kc.cubic * ac * ac * ac
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _rhs(hp, ap, adn, aup, i, kc):
     """(lambda, N(A), A) of cell i from the padded rows hp, ap (index i + 2 is cell i) and
     the unpadded rows below / above (adn, aup)."""
@@ -120,7 +123,7 @@ def _rhs(hp, ap, adn, aup, i, kc):
     return lam, n, ac
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _check(a_new, h_new, scale, a_cap):
     """Scalar reference of the checks: (A, code) with round-off negatives clamped and
     A < TINY flushed; used to find the first bad cell of a flagged row."""
@@ -147,7 +150,7 @@ def _check(a_new, h_new, scale, a_cap):
 # ---------------------------------------------------------------------- row passes
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _ghosts(row, nx, periodic, ghost_lo):
     """Fill the two x ghost cells at each end of a padded row (cell i at index i + 2)."""
     if periodic:
@@ -162,14 +165,14 @@ def _ghosts(row, nx, periodic, ghost_lo):
         row[nx + 3] = row[nx + 1]
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _pad(src, dst, nx, periodic, ghost_lo):
     for i in range(nx):
         dst[i + 2] = src[i]
     _ghosts(dst, nx, periodic, ghost_lo)
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _fluxes(hp, ap, flux, nx, kc):
     """flux[f] = J at the left face of cell f (f = 0..nx), J = alpha h_L^3 (A_{f-1} + A_f)/2,
     h_L = h_{f-1} (+ 1/2 minmod(h_{f-1} - h_{f-2}, h_f - h_{f-1}) if kc.muscl)."""
@@ -189,14 +192,14 @@ def _fluxes(hp, ap, flux, nx, kc):
             flux[f] = alpha * hl * hl * hl * (0.5 * (ap[f + 1] + ap[f + 2]))
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _ok(an, hn, scale, a_cap):
     """The cell passes the checks (see _check; False for any NaN; scale >= 0, so A >= 0
     passes)."""
     return (an >= -ROUND * scale) & (an <= a_cap) & (hn > 0.0) & (hn < math.inf)
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, lam_out, araw,
                  aout, hout, nx, kc, tau, tau_dx):
     """An Euler stage of length tau on a row: A' raw into araw and flushed into aout[i + 2],
@@ -236,7 +239,7 @@ def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, lam_
     return nbig, nbad
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _fixup_stage(hp, ap, adn, aup, p_in, first, p_out, lam_out, araw, nx, kc, tau):
     """Scalar pass: cells with |tau lam| >= 1/64 recomputed with libm exp."""
     for i in range(nx):
@@ -247,7 +250,7 @@ def _fixup_stage(hp, ap, adn, aup, p_in, first, p_out, lam_out, araw, nx, kc, ta
             araw[i] = e * (ac + tau * n)
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old, h_old, lam_out, araw, aout, hout,
                  nx, kc, tau, tau_dx, w0, w1):
     """The last stage of IF-SSPRK(s,2) on a row; hp, ap the padded rows of stage s - 1 (A',
@@ -278,7 +281,7 @@ def _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old, h_old, lam_out, ara
     return nbig, nbad
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _fixup_final(hp, ap, adn, aup, p_in, l0_in, a_old, lam_out, araw, nx, kc, tau, w0, w1):
     """Scalar pass: cells with |z| >= 1/64 recomputed with libm exp."""
     for i in range(nx):
@@ -288,7 +291,7 @@ def _fixup_final(hp, ap, adn, aup, p_in, l0_in, a_old, lam_out, araw, nx, kc, ta
             araw[i] = math.exp(z) * (w0 * p_in[i] * a_old[i] + w1 * (ac + tau * n))
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _flush(araw, hout, scale_a, scale_b, aout, nx, a_cap):
     """aout[i + 2] = araw[i], flushed to 0 below TINY; returns the number of bad cells
     (non-finite A or h, A < -ROUND scale, h <= 0, A > a_cap), scale = max(scale_a[i + 2],
@@ -302,7 +305,7 @@ def _flush(araw, hout, scale_a, scale_b, aout, nx, a_cap):
     return nbad
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
     """Scalar re-scan of a flagged row: (code, column) of its first bad cell."""
     for i in range(nx):
@@ -314,7 +317,7 @@ def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
             return
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _rates_row(ap, hp, rbuf, sbuf, nx, kc):
     """Step-limit data of each cell of a padded row (state after a step): the reaction-
     diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A) (kc.explicit: - lambda inside the
@@ -343,7 +346,7 @@ def _rates_row(ap, hp, rbuf, sbuf, nx, kc):
             sbuf[i] = 0.0 if zero else s
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _row_max(buf, ibuf, nx):
     """max of buf (values >= +0 or NaN; NaN wins) by the integer order of the bit patterns
     (ibuf = buf.view(int64)): a vectorizable integer reduction, exact."""
@@ -359,7 +362,7 @@ def _row_max(buf, ibuf, nx):
     return buf[nx]
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j):
     if rates_out.shape[0] == 0:
         return
@@ -368,7 +371,7 @@ def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j):
     rates_out[j, 1] = _row_max(sbuf, sibuf, nx)
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _stage_row(hp, ap, adn, aup, p_in, l0_in, first, p_out, l0_out, a_out, h_out, jj, nx, kc,
                tau, tau_dx, flux, araw, lam, zeros, row_bad, row_flux, own):
     """An Euler stage (_cells_stage) of row jj from its padded rows hp, ap and the unpadded
@@ -396,7 +399,7 @@ def _stage_row(hp, ap, adn, aup, p_in, l0_in, first, p_out, l0_out, a_out, h_out
 # ---------------------------------------------------------------------- kernels
 
 
-@njit(parallel=True, fastmath=FM, cache=True, error_model="numpy")
+@njit(parallel=True, cache=True, error_model="numpy")
 def step_single(a_old, h_old, a_new, h_new, dt, kc, row_bad, row_flux, rates_out, nblocks):
     """One single-stage step (a_old, h_old) -> (a_new, h_new): Lawson-Euler A1 = e^{dt lam0}
     (A0 + dt N(A0)) or, with ``kc.explicit``, forward Euler A1 = A0 + dt (lam0 A0 + N(A0));
@@ -426,13 +429,13 @@ def step_single(a_old, h_old, a_new, h_new, dt, kc, row_bad, row_flux, rates_out
             _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j)
 
 
-@njit(error_model="numpy", fastmath=FM)
+@njit(error_model="numpy")
 def _slot(j):
     """Ring slot (0, 1, 2) of row j (j may be negative: halo rows of the first block)."""
     return ((j % 3) + 3) % 3
 
 
-@njit(parallel=True, fastmath=FM, cache=True, error_model="numpy")
+@njit(parallel=True, cache=True, error_model="numpy")
 def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, rates_out,
                nblocks):
     """One integrating-factor SSPRK(s,2) step (a_old, h_old) -> (a_new, h_new), s = ``stages``
@@ -509,7 +512,7 @@ def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, ra
             _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, jj)
 
 
-@njit(parallel=True, fastmath=FM, cache=True, error_model="numpy")
+@njit(parallel=True, cache=True, error_model="numpy")
 def rates(a, h, kc, rates_out, nblocks):
     """Per-row step-limit data of an arbitrary state, one read-only pass: rates_out[j] = (max
     reaction-diffusion rate, max advection speed) of row j, as fused into the step kernels."""
