@@ -18,14 +18,12 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	touch $(STAMP)
 
 reproduce: $(STAMP)
-	$(BIN)/avalanches verify --report report
-	$(BIN)/avalanches figures --report report
+	$(BIN)/avalanches reproduce --report report
 
 # the same with the full studies (verification/studies/scale.py): the whole type map, the long
 # opening-angle domains, every trigger of the secondary-avalanche statistics (about an hour)
 reproduce-full: $(STAMP)
-	AVALANCHES_FULL=1 $(BIN)/avalanches verify --report report
-	AVALANCHES_FULL=1 $(BIN)/avalanches figures --report report
+	AVALANCHES_FULL=1 $(BIN)/avalanches reproduce --report report
 
 test: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -n auto --dist worksteal

@@ -1,7 +1,8 @@
 """The ``avalanches`` command: dispatches to verification, theory evaluations, and (later)
 simulations and figures.
 
-    avalanches verify [--only ID ...] [--report DIR]
+    avalanches verify [--only ID ...] [--report DIR] [--workers N]
+    avalanches reproduce [--report DIR] [--workers N]   (verify + figures, one cluster)
     avalanches theory hs --delta D [--digits N]
     avalanches theory hc --delta D
     avalanches theory front --delta D
@@ -22,7 +23,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         print(f"[verify] {cid} ...", file=sys.stderr, flush=True)
 
     try:
-        entries = run(args.only, progress=progress)
+        entries = run(args.only, progress=progress, workers=args.workers)
     except KeyError as exc:
         print(f"avalanches verify: {exc.args[0]}", file=sys.stderr)
         return 2
@@ -96,7 +97,6 @@ def _cmd_theory(args: argparse.Namespace) -> int:
 
 
 def _cmd_figures(args: argparse.Namespace) -> int:
-    from pathlib import Path
 
     from figures import registry as F
 
@@ -106,19 +106,30 @@ def _cmd_figures(args: argparse.Namespace) -> int:
             print(f"{name:24s} {f.needs:14s} {f.title}")
         return 0
     try:
-        made = F.make(args.names, args.report)
+        made = F.make(args.names, args.report, workers=args.workers)
     except (KeyError, FileNotFoundError) as exc:
         print(f"avalanches figures: {exc.args[0] if exc.args else exc}", file=sys.stderr)
         return 2
-    index = Path(args.report) / "index.md"
-    if index.exists():  # show each figure under the claims it supports
-        from numerics.support import atomic_write_text
-
-        atomic_write_text(index, F.link_figures(index.read_text(encoding="utf-8"), made,
-                                                Path(args.report)))
+    F.link_index(args.report, made)  # each figure under the claims it supports
     for name, paths in made.items():
         print(f"[figures] {name}: {', '.join(str(p) for p in paths)}", file=sys.stderr)
     return 0
+
+
+def _workers(text: str) -> int:
+    n = int(text) if text.isdigit() else 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"--workers {text!r}: a positive integer (1: all in "
+                                         "this process, one after another)")
+    return n
+
+
+def add_workers(p: argparse.ArgumentParser, what: str) -> None:
+    import os
+
+    p.add_argument("--workers", type=_workers, default=os.cpu_count() or 1,
+                   help=f"run the {what} as tasks on a local dask cluster of this many "
+                        "single-thread workers (default: one per core; 1: in this process)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -129,6 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("verify", help="run the claims registry and write report/")
     v.add_argument("--only", nargs="+", metavar="ID", help="run only these claim ids")
     v.add_argument("--report", default="report", help="output folder (default: report)")
+    add_workers(v, "claims")
     v.set_defaults(fn=_cmd_verify)
 
     th = sub.add_parser("theory", help="evaluate an analytic result, print JSON")
@@ -147,16 +159,19 @@ def build_parser() -> argparse.ArgumentParser:
     th.set_defaults(fn=_cmd_theory)
 
     from avalanches.movie import add_parser as _add_movie
+    from avalanches.reproduce import add_parser as _add_reproduce
     from avalanches.simulate import add_parser as _add_simulate
     from avalanches.sweep import add_parser as _add_sweep
 
     _add_simulate(sub)
     _add_sweep(sub)
     _add_movie(sub)
+    _add_reproduce(sub)
     fig = sub.add_parser("figures", help="regenerate the figures into REPORT/figures/")
     fig.add_argument("names", nargs="*", metavar="NAME", help="figures to make (default all)")
     fig.add_argument("--report", default="report", help="report folder (default: report)")
     fig.add_argument("--list", action="store_true", help="list the figures and exit")
+    add_workers(fig, "figures")
     fig.set_defaults(fn=_cmd_figures)
     return p
 

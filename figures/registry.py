@@ -16,6 +16,7 @@ import importlib
 import re
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 NEEDS = ("theory", "rho simulator", "A-h runs", "depth runs", "report")
@@ -77,14 +78,39 @@ def get(name: str) -> Figure:
     return FIGURES[name]
 
 
-def make(names: Iterable[str] | None, outdir: str | Path) -> dict[str, list[Path]]:
-    """Write the figures ``names`` (all when None) into ``outdir``; name -> files."""
+def make(names: Iterable[str] | None, outdir: str | Path,
+         workers: int | None = None) -> dict[str, list[Path]]:
+    """Write the figures ``names`` (all when None) into ``outdir``; name -> files.
+    ``workers`` > 1: the figures as tasks on a local dask cluster of that many workers
+    (:func:`verification.studies.pool.map_tasks`)."""
     names = list(MODULES) if not names else list(names)
     unknown = [n for n in names if n not in MODULES]
     if unknown:
         raise KeyError(f"unknown figure(s) {unknown}; known: {', '.join(sorted(MODULES))}")
-    out = Path(outdir)
-    return {n: get(n).make(out) for n in names}
+    for n in names:  # registered here too (link_figures reads what each supports)
+        get(n)
+    if (workers or 1) < 2 or len(names) < 2:  # in this process: imports only what it needs
+        return {n: make_one(n, outdir) for n in names}
+    from verification.studies import pool
+
+    made = pool.map_tasks(partial(make_one, outdir=str(outdir)), names, workers)
+    return dict(zip(names, made, strict=True))
+
+
+def make_one(name: str, outdir: str | Path, *_after: object) -> list[Path]:
+    """Write figure ``name`` into ``outdir`` (a task of :func:`make`; ``_after``: results of
+    tasks it waited for); its files."""
+    return get(name).make(Path(outdir))
+
+
+def link_index(report: str | Path, made: dict[str, list[Path]]) -> None:
+    """report/index.md (if written) with the made figures under their claims."""
+    from numerics.support import atomic_write_text
+
+    index = Path(report) / "index.md"
+    if index.exists():
+        atomic_write_text(index, link_figures(index.read_text(encoding="utf-8"), made,
+                                              Path(report)))
 
 
 _HEADING = re.compile(r"^### `([^`]+)` \(")

@@ -691,3 +691,20 @@ def test_non_contiguous_state_accepted():
     dt = 0.5 * sim.stable_dt(s)
     a, b = sim.step(s, dt), sim.step(f, dt)
     assert np.array_equal(a.A, b.A) and np.array_equal(a.h, b.h)
+
+
+def test_kernel_exp_is_round_off_accurate_everywhere():
+    """The kernels' e^z (numerics.avalanche.kernels._exp: 2^k e^r, Estrin degree 13) against
+    mpmath: its rounding error bound is ~4 half-ulps (the leading terms 1 + r + r^2/2 each
+    rounded once, the reduction's k LN2_LO term below 1e-20); clamped, NaN kept."""
+    import mpmath as mp
+
+    from numerics.avalanche.kernels import EXP_MAX, EXP_MIN, _exp
+
+    rng = np.random.default_rng(7)
+    zs = np.concatenate([rng.uniform(-1, 1, 4000), rng.uniform(-60, 60, 4000),
+                         rng.uniform(EXP_MIN, EXP_MAX, 2000), [0.0, 1e-300, -1e-300]])
+    err = max(float(abs(mp.mpf(_exp(float(z))) / mp.exp(mp.mpf(float(z))) - 1)) for z in zs)
+    assert err < 4 * 2.0**-53, err
+    assert _exp(0.0) == 1.0 and np.isnan(_exp(np.nan))
+    assert _exp(1e4) == _exp(EXP_MAX) and 0 < _exp(-1e4) == _exp(EXP_MIN) < 1e-300

@@ -8,9 +8,13 @@ schemes -- computed four ways must be bitwise equal:
   2. in a subprocess with an empty NUMBA_CACHE_DIR: every kernel compiled there and written;
   3. in a second subprocess with the cache the first one filled: every kernel loaded;
   4. in a subprocess with another empty cache and another pipeline (NUMBA_OPT=0, no
-     vectorizers): the code differs, the values may not.
+     vectorizers): the code differs, the values may not;
+  5. in a subprocess at another thread count (1, or 2 where this process has 1): the kernels
+     partition rows into blocks, with no floating-point reduction across them, so the values
+     do not depend on it either -- the parallel `make reproduce` computes runs on one thread
+     per worker that a process on every core reads from the run cache.
 The subprocesses report numba's cache hits and misses, so that (2) provably compiled and (3)
-provably loaded. The thread count is this process's in all four.
+provably loaded. (1)-(4) run at this process's thread count.
 
 Run as a script (``python tests/test_determinism.py OUT.npz THREADS``) it writes the runs
 and the cache statistics to OUT.npz.
@@ -125,6 +129,9 @@ def test_results_do_not_depend_on_how_the_kernels_were_loaded(tmp_path):
     _assert_same(mine, tmp_path / "compiled.npz", "a fresh compile (empty cache)")
     _assert_same(mine, tmp_path / "loaded.npz", "a load from the cache")
     _assert_same(mine, tmp_path / "opt0.npz", "a fresh compile at NUMBA_OPT=0")
+    other = 1 if threads > 1 else 2
+    _subprocess(tmp_path / "threads.npz", other, fresh)
+    _assert_same(mine, tmp_path / "threads.npz", f"a run on {other} thread(s)")
 
 
 def test_no_kernel_asks_for_fast_math():

@@ -47,8 +47,13 @@ class Outcome:
     tolerance: float | None = None
     note: str = ""
     evidence: dict[str, Any] = field(default_factory=dict)
+    #: "quick" or "full" for a check whose studies have both (verification.studies.scale);
+    #: "" for one that computes the same in both
+    variant: str = ""
 
     def __post_init__(self) -> None:
+        if self.variant not in ("", "quick", "full"):
+            raise ValueError(f"variant must be '', 'quick' or 'full', got {self.variant!r}")
         if self.verdict not in VERDICTS:
             raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
         if (self.verdict == "confirmed" and self.error is not None
@@ -105,6 +110,8 @@ class Entry:
     #: [{"test": node id, "verdict": what its stand-in gives}]
     falsifiers: list[dict[str, str]] = field(default_factory=list)
     irrefutable: str = ""
+    #: the variant that judged it ("quick", "full"; "" where both compute the same)
+    variant: str = ""
 
     def to_json(self) -> dict[str, Any]:
         return jsonable(asdict(self))
@@ -216,7 +223,9 @@ def merge(parts: list[tuple[str, Outcome]]) -> Outcome:
         if wp:
             evidence["work_precision"] = wp
     measured = main.measured if len(parts) == 1 else {lab: o.measured for lab, o in parts}
-    return Outcome(verdict, main.expected, measured, bind.error, bind.tolerance, note, evidence)
+    variant = next((o.variant for _, o in parts if o.variant), "")
+    return Outcome(verdict, main.expected, measured, bind.error, bind.tolerance, note, evidence,
+                   variant)
 
 
 def binding(parts: list[tuple[str, Outcome]]) -> Outcome:
@@ -260,20 +269,79 @@ def run_claim(c: Claim, supports: bool = True) -> Entry:
         c.id, c.where, c.statement, c.kind, out.verdict, out.expected, out.measured,
         out.error, out.tolerance, dt, out.note, out.evidence, check_rows(parts),
         [{"test": k, "verdict": v} for k, v in c.falsifiers.items()], c.irrefutable,
+        out.variant,
     )
 
 
-def run(only: list[str] | None = None,
-        progress: Callable[[str], None] | None = None) -> list[Entry]:
-    """Run the checks (all, or the ids in ``only``) and return their entries in registry order."""
+def run(only: list[str] | None = None, progress: Callable[[str], None] | None = None,
+        workers: int | None = None) -> list[Entry]:
+    """Run the checks (all, or the ids in ``only``) and return their entries in registry
+    order. ``workers`` > 1: every claim a task on a local dask cluster of that many
+    single-thread workers (:mod:`verification.studies.pool`; a claim's own runs become
+    subtasks on the same cluster), the slow ones first (:data:`verification.claims.
+    EXPECTED_S`); ``progress(id)`` as each claim starts (sequential) or ends (parallel)."""
     reg = load_all()
     ids = list(reg) if not only else only
     unknown = [i for i in ids if i not in reg]
     if unknown:
         raise KeyError(f"unknown claim id(s) {unknown}; known ids: {sorted(reg)}")
+    if workers is not None and workers > 1 and len(ids) > 1:
+        return _run_parallel(ids, workers, progress)
     entries = []
     for i in ids:
         if progress:
             progress(i)
         entries.append(run_claim(reg[i]))
     return entries
+
+
+def _claim_task(cid: str, *_after: Any) -> Entry:
+    """A claim as a task (``_after``: the results of the tasks it waited for)."""
+    return run_claim(load_all()[cid])
+
+
+def uses_kernels(c: Claim) -> bool:
+    """The claim's checks run the numba kernels (its module is one of KERNEL_MODULES)."""
+    from .claims import KERNEL_MODULES
+
+    fns = [f for f in (c.check, *(fn for _, fn in c.support)) if f is not None]
+    return any(f.__module__.rsplit(".", 1)[-1] in KERNEL_MODULES for f in fns)
+
+
+def submit(client, ids: list[str], warm=None) -> dict[Any, str]:
+    """Each claim of ``ids`` a task of ``client``, the slow ones first (:data:`verification.
+    claims.EXPECTED_S`), those that run the kernels after the future ``warm`` (the kernels
+    compiled once, then loaded by every worker: two workers would compile them side by
+    side); future -> id."""
+    from .claims import EXPECTED_S
+    from .studies import pool
+
+    reg = load_all()
+    rank = sorted(ids, key=lambda i: -EXPECTED_S.get(i, 0.0))
+    return {client.submit(pool.one_thread, _claim_task, i,
+                          *((warm,) if warm is not None and uses_kernels(reg[i]) else ()),
+                          key=f"claim-{i}", priority=len(rank) - k): i
+            for k, i in enumerate(rank)}
+
+
+def gather(futures: dict[Any, str], progress: Callable[[str], None] | None = None
+           ) -> dict[str, Entry]:
+    """The entries of :func:`submit`'s futures as they finish (``progress(id)`` after each)."""
+    from dask.distributed import as_completed
+
+    done = {}
+    for fut in as_completed(futures):
+        done[futures[fut]] = fut.result()
+        if progress:
+            progress(futures[fut])
+    return done
+
+
+def _run_parallel(ids: list[str], workers: int,
+                  progress: Callable[[str], None] | None) -> list[Entry]:
+    from .studies import pool
+
+    with pool.client(n_workers=workers) as client:
+        warm = pool.submit_warm_up(client)
+        done = gather(submit(client, ids, warm), progress)
+    return [done[i] for i in ids]

@@ -37,10 +37,15 @@ def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
         "Each row is one check of a claim (the first row of a claim carries its merged verdict, "
         "the least favourable of its checks); error and tolerance are that check's own, so "
         "error <= tolerance means it passed. Falsifiers: the tests whose stand-in measurements "
-        "drive the claim to other verdicts (listed under each note).",
+        "drive the claim to other verdicts (listed under each note). Variant: the one that "
+        "judged the claim, quick (`make reproduce`) or full (`make reproduce-full`), where its "
+        "studies have both; one where both compute the same. Time: the claim's wall time "
+        "(`avalanches verify` on several workers: its task's, with its runs spread over the "
+        "cluster beside other claims).",
         "",
-        "| id | where | verdict | check | check verdict | error | tol. | passed | time (s) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| id | where | verdict | check | check verdict | error | tol. | passed | variant | "
+        "time (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for e in entries:
         checks = e.checks or [{"check": "check", "verdict": e.verdict, "error": e.error,
@@ -49,7 +54,8 @@ def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
             passed = {True: "yes", False: "no", None: ""}[ch.get("passed")]
             head = [e.id, e.where, f"**{e.verdict}**"] if k == 0 else ["", "", ""]
             row = head + [ch["check"], ch["verdict"], _fmt(ch["error"]), _fmt(ch["tolerance"]),
-                          passed, f"{e.run_time_s:.2f}" if k == 0 else ""]
+                          passed, (e.variant or "one") if k == 0 else "",
+                          f"{e.run_time_s:.2f}" if k == 0 else ""]
             lines.append("| " + " | ".join(_cell(c) for c in row) + " |")
     lines += ["", "## Notes", ""]
     plots = plots or []

@@ -24,23 +24,25 @@ eq12_coefficients`: kappa = pi^2/4, b_slope = 8/(3 pi), b_root = 2, c = 3/4):
 Time stepping: see numerics.avalanche for the formulas, the order and the positivity limits.
 
 Structure (one kernel call per step, ``step_ssprk`` or ``step_single``; ``@njit(parallel=True,
-cache=True)``, ``prange`` over blocks of rows; the cell and row helpers are
-plain ``@njit`` functions that LLVM inlines: forcing numba's IR-level inlining,
-``inline="always"``, gave the same machine speed but tripled the compile time). Each block
+cache=True)``, ``prange`` over blocks of rows; the cell and row helpers are plain ``@njit``
+functions that LLVM inlines, the row stage forced to (``forceinline``: left to LLVM's cost
+model it stayed a call and the step took 1.2x as long; numba's IR-level ``inline="always"``
+tripled the compile time). Each block
 walks its rows top to bottom; per row and stage everything runs on row buffers in loops
 without a loop-carried dependency or a data-dependent branch, so LLVM vectorizes them:
   1. the row of h and A with its x ghost cells (one copy, so no loop has a boundary case);
   2. the nx + 1 face fluxes J_{i-1/2} into a row buffer (minmod as selects): each face flux
      is computed once and read by both its cells, so conservation of h is exact up to the
      rounding of the cell updates;
-  3. the cell update, with e^z as its degree-7 Taylor polynomial (|z| < 1/64: truncation
-     < 2e-19 relative, i.e. round-off), and in the same loop the checks and the flush: A
-     below TINY -> 0 (no subnormals), round-off negatives (> -1e-13 of the local scale) -> 0,
-     the count of bad cells (non-finite, A < 0, h <= 0, A > a_cap) and the count of cells
-     with |z| >= 1/64 as integer reductions;
-  4. only where that count is non-zero, a scalar fix-up pass recomputes just those cells
-     with libm exp and the check-and-flush pass runs again; only a row with a bad cell is
-     re-scanned scalar for the first one and its code, so error messages name the exact cell.
+  3. the cell update, with e^z by :func:`_exp` (vectorizable at every z, round-off
+     accurate), and in the same loop the checks and the flush: A below TINY -> 0 (no
+     subnormals), round-off negatives (> -1e-13 of the local scale) -> 0, and the count of
+     bad cells (non-finite, A < 0, h <= 0, A > a_cap) as an integer reduction; only a row
+     with a bad cell is re-scanned scalar for the first one and its code, so error messages
+     name the exact cell.
+Until issue 19 e^z was a degree-7 Taylor polynomial for |z| < 1/64 with a scalar libm fix-up
+pass for the other cells of a row: the mere presence of that pass (never taken on a flowing
+state) kept the row loops from their fast form, a step 1.4x as long.
 SSPRK(s,2) pipelines its s stages by rows: at the step through row k a block pads row k + 1
 of the old state into the ring of stage 0, runs stage m = 1 .. s - 1 on row k + 1 - m from
 rows k - m .. k + 2 - m of stage m - 1's ring (three padded rows of A and h, with the running
@@ -70,11 +72,19 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from llvmlite import ir
+from numba import njit, prange, types
+from numba.extending import intrinsic
 
 TINY = 1e-100  # A below this is flushed to zero: A^2, A^3 >= 1e-300 are never subnormal
 ROUND = 1e-13  # negative A above -ROUND * (local A scale) is round-off: clamped to 0
-EXP_POLY = 0.015625  # |z| below this: e^z by the Taylor polynomial
+# e^z = 2^k e^r, k = round(z / ln 2), r = (z - k LN2_HI) - k LN2_LO (Cody-Waite: k LN2_HI is
+# exact for |k| < 2^21), |r| <= ln(2)/2; e^r by its Taylor polynomial of degree 13 (truncation
+# < 4.2e-18 relative) in Estrin's form (5 % faster steps than Horner's, both ~1 ulp); z clamped
+# to [EXP_MIN, EXP_MAX], where 2^k stays a normal double
+LN2_HI, LN2_LO = 6.93147180369123816490e-01, 1.90821492927058770002e-10
+INV_LN2 = 1.44269504088896338700e+00
+EXP_MIN, EXP_MAX = -708.0, 709.0
 
 # bad-cell codes written into row_bad
 OK, NONFINITE_A, NEGATIVE_A, NONFINITE_H, NONPOSITIVE_H, A_CAP = 0, 1, 2, 3, 4, 5
@@ -83,11 +93,41 @@ OK, NONFINITE_A, NEGATIVE_A, NONFINITE_H, NONPOSITIVE_H, A_CAP = 0, 1, 2, 3, 4, 
 # ---------------------------------------------------------------------- cell arithmetic
 
 
+@intrinsic
+def _pow2(typingctx, k):
+    """2.0^k for an integer -1022 <= k <= 1023, from its bits (exponent field k + 1023): what
+    ldexp does, as two integer operations that vectorize."""
+    sig = types.float64(types.int64)
+
+    def codegen(context, builder, signature, args):
+        i64 = ir.IntType(64)
+        bits = builder.shl(builder.add(args[0], ir.Constant(i64, 1023)), ir.Constant(i64, 52))
+        return builder.bitcast(bits, ir.DoubleType())
+
+    return sig, codegen
+
+
 @njit(error_model="numpy")
-def _poly_exp(z):
-    """Degree-7 Taylor polynomial of e^z (round-off accurate for |z| < 1/64)."""
-    return 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z * (1.0 / 24.0 + z * (
-        1.0 / 120.0 + z * (1.0 / 720.0 + z * (1.0 / 5040.0)))))))
+def _exp(z):
+    """e^z for every double z, branch-free (vectorizes), to round-off (the constants above;
+    tests/test_avalanche.py measures it against mpmath). z > EXP_MAX gives e^EXP_MAX (A then
+    exceeds a_cap: the checks catch it), z < EXP_MIN e^EXP_MIN (A then flushes to 0); NaN
+    gives NaN."""
+    z = EXP_MAX if z > EXP_MAX else z
+    z = EXP_MIN if z < EXP_MIN else z
+    k = math.floor(z * INV_LN2 + 0.5)
+    r = (z - k * LN2_HI) - k * LN2_LO
+    r2 = r * r
+    r4 = r2 * r2
+    q0 = 1.0 + r
+    q1 = 1.0 / 2.0 + r * (1.0 / 6.0)
+    q2 = 1.0 / 24.0 + r * (1.0 / 120.0)
+    q3 = 1.0 / 720.0 + r * (1.0 / 5040.0)
+    q4 = 1.0 / 40320.0 + r * (1.0 / 362880.0)
+    q5 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0)
+    q6 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0)
+    p = (q0 + r2 * q1) + r4 * ((q2 + r2 * q3) + r4 * ((q4 + r2 * q5) + r4 * q6))
+    return p * _pow2(int(k) if k == k else 0)
 
 
 @njit(error_model="numpy")
@@ -200,21 +240,18 @@ def _ok(an, hn, scale, a_cap):
 
 
 @njit(error_model="numpy")
-def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, lam_out, araw,
-                 aout, hout, nx, kc, tau, tau_dx):
+def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, araw, aout, hout,
+                 nx, kc, tau, tau_dx):
     """An Euler stage of length tau on a row: A' raw into araw and flushed into aout[i + 2],
-    h' = h - tau/dx (J+ - J-) into hout[i + 2], lambda(h) into lam_out. Lawson: A' = E (A +
-    tau N(A)), E = e^{tau lam}, the running integrating factor p_out = E (``first``) or p_in E
-    and l0_out = lambda of the first stage (lam or l0_in); kc.explicit: A' = A + tau (lam A +
-    N), p_out and l0_out untouched. Returns (count of cells whose e^z needs the exact exp,
-    |z| >= 1/64 (0 for explicit), count of bad cells)."""
+    h' = h - tau/dx (J+ - J-) into hout[i + 2]. Lawson: A' = E (A + tau N(A)), E = e^{tau
+    lam}, the running integrating factor p_out = E (``first``) or p_in E and l0_out = lambda of
+    the first stage (lam or l0_in); kc.explicit: A' = A + tau (lam A + N), p_out and l0_out
+    untouched. Returns the count of bad cells."""
     a_cap = kc.a_cap
-    nbig = 0
     nbad = 0
     if kc.explicit:
         for i in range(nx):
             lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
-            lam_out[i] = lam
             an = ac + tau * (lam * ac + n)
             hn = hp[i + 2] - tau_dx * (flux[i + 1] - flux[i])
             araw[i] = an
@@ -224,10 +261,7 @@ def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, lam_
     else:
         for i in range(nx):
             lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
-            lam_out[i] = lam
-            z = tau * lam
-            nbig += abs(z) >= EXP_POLY
-            e = _poly_exp(z)
+            e = _exp(tau * lam)
             p_out[i] = e if first else p_in[i] * e
             l0_out[i] = lam if first else l0_in[i]
             an = e * (ac + tau * n)
@@ -236,23 +270,12 @@ def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, lam_
             aout[i + 2] = an if an >= TINY else 0.0
             hout[i + 2] = hn
             nbad += not _ok(an, hn, ac, a_cap)
-    return nbig, nbad
+    return nbad
 
 
 @njit(error_model="numpy")
-def _fixup_stage(hp, ap, adn, aup, p_in, first, p_out, lam_out, araw, nx, kc, tau):
-    """Scalar pass: cells with |tau lam| >= 1/64 recomputed with libm exp."""
-    for i in range(nx):
-        if abs(tau * lam_out[i]) >= EXP_POLY:
-            lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
-            e = math.exp(tau * lam)
-            p_out[i] = e if first else p_in[i] * e
-            araw[i] = e * (ac + tau * n)
-
-
-@njit(error_model="numpy")
-def _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old, h_old, lam_out, araw, aout, hout,
-                 nx, kc, tau, tau_dx, w0, w1):
+def _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old, h_old, araw, aout, hout, nx, kc,
+                 tau, tau_dx, w0, w1):
     """The last stage of IF-SSPRK(s,2) on a row; hp, ap the padded rows of stage s - 1 (A',
     h'), p_in its integrating factor P, l0_in lambda of the first stage, a_old, h_old the row of
     the old state: A_new = e^{z} (w0 P A0 + w1 (A' + tau N(A'))), z = tau (lam' - lam0) / 2, and
@@ -260,48 +283,19 @@ def _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old, h_old, lam_out, ara
     h' + w0 (h0 - h') - w1 tau/dx (J+ - J-): w0 + w1 = 1 only up to rounding for s = 3, 5, and
     in the plain form that rounding would scale the mass by 1 + O(eps) every step (a drift of
     6e-14 in 1500 steps, measured), in this one the sum of h changes only by flux
-    differences; lambda(h') into lam_out. Returns (count of cells needing the exact exp,
-    count of bad cells)."""
+    differences. Returns the count of bad cells."""
     a_cap = kc.a_cap
-    nbig = 0
     nbad = 0
     for i in range(nx):
         lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
-        lam_out[i] = lam
-        z = 0.5 * tau * (lam - l0_in[i])
-        nbig += abs(z) >= EXP_POLY
         ao = a_old[i]
-        an = _poly_exp(z) * (w0 * p_in[i] * ao + w1 * (ac + tau * n))
+        an = _exp(0.5 * tau * (lam - l0_in[i])) * (w0 * p_in[i] * ao + w1 * (ac + tau * n))
         hc = hp[i + 2]
         hn = hc + w0 * (h_old[i] - hc) - w1 * (tau_dx * (flux[i + 1] - flux[i]))
         araw[i] = an
         aout[i + 2] = an if an >= TINY else 0.0
         hout[i + 2] = hn
         nbad += not _ok(an, hn, ac if ac > ao else ao, a_cap)
-    return nbig, nbad
-
-
-@njit(error_model="numpy")
-def _fixup_final(hp, ap, adn, aup, p_in, l0_in, a_old, lam_out, araw, nx, kc, tau, w0, w1):
-    """Scalar pass: cells with |z| >= 1/64 recomputed with libm exp."""
-    for i in range(nx):
-        if abs(0.5 * tau * (lam_out[i] - l0_in[i])) >= EXP_POLY:
-            lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
-            z = 0.5 * tau * (lam - l0_in[i])
-            araw[i] = math.exp(z) * (w0 * p_in[i] * a_old[i] + w1 * (ac + tau * n))
-
-
-@njit(error_model="numpy")
-def _flush(araw, hout, scale_a, scale_b, aout, nx, a_cap):
-    """aout[i + 2] = araw[i], flushed to 0 below TINY; returns the number of bad cells
-    (non-finite A or h, A < -ROUND scale, h <= 0, A > a_cap), scale = max(scale_a[i + 2],
-    scale_b[i]) (the local A scale: A0 and, in stage 2, A1). Re-run after a fix-up."""
-    nbad = 0
-    for i in range(nx):
-        an = araw[i]
-        sa, sb = scale_a[i + 2], scale_b[i]
-        nbad += not _ok(an, hout[i + 2], sa if sa > sb else sb, a_cap)
-        aout[i + 2] = an if an >= TINY else 0.0
     return nbad
 
 
@@ -371,20 +365,17 @@ def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j):
     rates_out[j, 1] = _row_max(sbuf, sibuf, nx)
 
 
-@njit(error_model="numpy")
+@njit(error_model="numpy", forceinline=True)
 def _stage_row(hp, ap, adn, aup, p_in, l0_in, first, p_out, l0_out, a_out, h_out, jj, nx, kc,
-               tau, tau_dx, flux, araw, lam, zeros, row_bad, row_flux, own):
+               tau, tau_dx, flux, araw, zeros, row_bad, row_flux, own):
     """An Euler stage (_cells_stage) of row jj from its padded rows hp, ap and the unpadded
     A rows below / above (adn, aup) into the padded rows a_out, h_out (ghosts filled);
     flags and boundary fluxes into row_bad[jj], row_flux[jj] only if ``own`` (the block
     owns the row)."""
     periodic, h_layer, a_cap = kc.periodic, kc.h_layer, kc.a_cap
     _fluxes(hp, ap, flux, nx, kc)
-    nbig, nbad = _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, lam,
-                              araw, a_out, h_out, nx, kc, tau, tau_dx)
-    if nbig > 0:
-        _fixup_stage(hp, ap, adn, aup, p_in, first, p_out, lam, araw, nx, kc, tau)
-        nbad = _flush(araw, h_out, ap, zeros, a_out, nx, a_cap)
+    nbad = _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, araw, a_out,
+                        h_out, nx, kc, tau, tau_dx)
     _ghosts(a_out, nx, periodic, 0.0)
     _ghosts(h_out, nx, periodic, h_layer)
     if own:
@@ -412,7 +403,7 @@ def step_single(a_old, h_old, a_new, h_new, dt, kc, row_bad, row_flux, rates_out
         r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
         hp, ap = np.empty(nx + 4), np.empty(nx + 4)
         a_out, h_out = np.empty(nx + 4), np.empty(nx + 4)
-        flux, araw, lam = np.empty(nx + 1), np.empty(nx), np.empty(nx)
+        flux, araw = np.empty(nx + 1), np.empty(nx)
         pbuf, lbuf = np.empty(nx), np.empty(nx)
         zeros = np.zeros(nx)
         rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
@@ -421,7 +412,7 @@ def step_single(a_old, h_old, a_new, h_new, dt, kc, row_bad, row_flux, rates_out
             _pad(h_old[j], hp, nx, kc.periodic, kc.h_layer)
             _pad(a_old[j], ap, nx, kc.periodic, 0.0)
             _stage_row(hp, ap, a_old[(j - 1) % ny], a_old[(j + 1) % ny], zeros, zeros, True,
-                       pbuf, lbuf, a_out, h_out, j, nx, kc, dt, dt_dx, flux, araw, lam, zeros,
+                       pbuf, lbuf, a_out, h_out, j, nx, kc, dt, dt_dx, flux, araw, zeros,
                        row_bad, row_flux, True)
             for i in range(nx):
                 a_new[j, i] = a_out[i + 2]
@@ -459,7 +450,7 @@ def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, ra
         # running integrating factor P and lambda of the first stage
         ra, rh = np.empty((s, 3, nx + 4)), np.empty((s, 3, nx + 4))
         rp, rl = np.ones((s, 3, nx)), np.zeros((s, 3, nx))
-        flux, araw, lam = np.empty(nx + 1), np.empty(nx), np.empty(nx)
+        flux, araw = np.empty(nx + 1), np.empty(nx)
         zeros = np.zeros(nx)
         a_out, h_out = np.empty(nx + 4), np.empty(nx + 4)
         rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
@@ -478,7 +469,7 @@ def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, ra
                 _stage_row(rh[m - 1, sj], ra[m - 1, sj], ra[m - 1, sm, 2:nx + 2],
                            ra[m - 1, sp, 2:nx + 2], rp[m - 1, sj], rl[m - 1, sj], m == 1,
                            rp[m, sj], rl[m, sj], ra[m, sj], rh[m, sj], j % ny, nx, kc, tau,
-                           tau_dx, flux, araw, lam, zeros, row_bad[m - 1], row_flux[m - 1],
+                           tau_dx, flux, araw, zeros, row_bad[m - 1], row_flux[m - 1],
                            r0 <= j < r1)
             # the final stage on row k + 1 - s
             j = k + 1 - s
@@ -490,13 +481,8 @@ def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, ra
             adn, aup = ra[s - 1, sm, 2:nx + 2], ra[s - 1, sp, 2:nx + 2]
             p_in, l0_in = rp[s - 1, sj], rl[s - 1, sj]
             _fluxes(hp, ap, flux, nx, kc)
-            nbig, nbad = _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old[jj],
-                                      h_old[jj], lam, araw, a_out, h_out, nx, kc, tau,
-                                      tau_dx, w0, w1)
-            if nbig > 0:
-                _fixup_final(hp, ap, adn, aup, p_in, l0_in, a_old[jj], lam, araw, nx, kc,
-                             tau, w0, w1)
-                nbad = _flush(araw, h_out, ap, a_old[jj], a_out, nx, a_cap)
+            nbad = _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old[jj], h_old[jj],
+                                araw, a_out, h_out, nx, kc, tau, tau_dx, w0, w1)
             fb, ff = row_bad[s - 1], row_flux[s - 1]
             fb[jj, 0] = OK
             fb[jj, 1] = -1

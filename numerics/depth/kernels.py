@@ -8,6 +8,7 @@ stencils read no boundary logic.
 from __future__ import annotations
 
 import numba as nb
+import numpy as np
 
 G = 2  # ghost cells per side in x (the MUSCL face depth reads i-2 .. i+1)
 FRAME_CODES = {"layer": 0, "bed": 1, "material": 2}
@@ -175,11 +176,18 @@ def explicit_rhs(rhoe, he, F, dx, ds, beta, delta0, frame, U, Q, out_rho, out_h)
 
 
 @nb.njit(cache=True, inline="always")
-def _column_coefficients(hh, hx, hxx, s):
-    """(c2, c1) of the sigma part of the mapped Laplacian at sigma = s: c2 rho_ss + c1 rho_s,
-    c2 = 1/h^2 + a^2 s^2, c1 = s (2 a^2 - h_xx/h), a = h_x/h."""
+def _column_terms(hh, hx, hxx):
+    """The sigma-independent parts of the column's coefficients (:func:`_column_coefficients`):
+    (1/h^2, a^2, 2 a^2 - h_xx/h), a = h_x/h, computed once per column."""
     a = hx / hh
-    return 1.0 / (hh * hh) + a * a * s * s, s * (2.0 * a * a - hxx / hh)
+    return 1.0 / (hh * hh), a * a, 2.0 * a * a - hxx / hh
+
+
+@nb.njit(cache=True, inline="always")
+def _column_coefficients(inv_h2, a2, q, s):
+    """(c2, c1) of the sigma part of the mapped Laplacian at sigma = s: c2 rho_ss + c1 rho_s,
+    c2 = 1/h^2 + a^2 s^2, c1 = s (2 a^2 - h_xx/h), from :func:`_column_terms`."""
+    return inv_h2 + a2 * s * s, s * q
 
 
 @nb.njit(cache=True)
@@ -190,49 +198,64 @@ def implicit_apply(rho, hcol, hx, hxx, ds, beta, delta0, out):
     nx, nzp = rho.shape
     nz = nzp - 1
     ids2 = 1.0 / (ds * ds)
+    two_ds = 2.0 * ds
     for i in range(nx):
         dm1 = delta0 - beta * hx[i] - 1.0
+        inv_h2, a2, q = _column_terms(hcol[i], hx[i], hxx[i])  # loaded once: out may alias
         out[i, 0] = 0.0
         for j in range(1, nzp):
-            c2, c1 = _column_coefficients(hcol[i], hx[i], hxx[i], j * ds)
+            c2, c1 = _column_coefficients(inv_h2, a2, q, j * ds)
             above = rho[i, j + 1] if j < nz else rho[i, nz - 1]
             out[i, j] = c2 * (above - 2.0 * rho[i, j] + rho[i, j - 1]) * ids2 \
-                + c1 * (above - rho[i, j - 1]) / (2.0 * ds) + dm1 * (rho[i, j] - 1.0)
+                + c1 * (above - rho[i, j - 1]) / two_ds + dm1 * (rho[i, j] - 1.0)
+
+
+@nb.njit(cache=True, inline="always")
+def _row(b, i, j, s, inv_h2, a2, q, dm1, gdt, ids2, two_ds):
+    """(diag, rhs, lower, upper) of row j of column i of (I - gdt T) rho = b."""
+    c2, c1 = _column_coefficients(inv_h2[i], a2[i], q[i], s)
+    k2 = gdt * c2 * ids2
+    k1 = gdt * c1 / two_ds
+    return 1.0 + 2.0 * k2 - gdt * dm1[i], b[i, j] - gdt * dm1[i], -k2 + k1, -k2 - k1
 
 
 @nb.njit(cache=True)
 def implicit_solve(b, hcol, hx, hxx, ds, beta, delta0, gdt, out, work_c, work_d):
     """Solve (I - gdt T) rho = b per column (Thomas; T of :func:`implicit_apply`, affine: its
     constant part moves to the right-hand side); out[:, 0] = 1. Diagonally dominant while
-    gdt (delta - 1) < 1 and |c1| dsigma <= 2 c2 (the caller's step limit checks the first)."""
+    gdt (delta - 1) < 1 and |c1| dsigma <= 2 c2 (the caller's step limit checks the first).
+    work_c, work_d: (nz + 1, nx). The sweep runs over sigma outside and the columns inside
+    (independent recurrences: their divisions vectorize), the first and last rows peeled
+    off; each column's own operations are those of a column-by-column sweep, in order."""
     nx, nzp = b.shape
     nz = nzp - 1
     ids2 = 1.0 / (ds * ds)
+    two_ds = 2.0 * ds
+    dm1, inv_h2, a2, q = np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx)
     for i in range(nx):
-        dm1 = delta0 - beta * hx[i] - 1.0
-        for j in range(1, nzp):  # row j: lower rho_j-1, diag rho_j, upper rho_j+1
-            c2, c1 = _column_coefficients(hcol[i], hx[i], hxx[i], j * ds)
-            k2 = gdt * c2 * ids2
-            k1 = gdt * c1 / (2.0 * ds)
-            diag = 1.0 + 2.0 * k2 - gdt * dm1
-            rhs = b[i, j] - gdt * dm1
-            lower = -k2 + k1
-            upper = -k2 - k1
-            if j == nz:  # flat ghost: rho_nz+1 = rho_nz-1
+        dm1[i] = delta0 - beta * hx[i] - 1.0
+        inv_h2[i], a2[i], q[i] = _column_terms(hcol[i], hx[i], hxx[i])
+    for i in range(nx):  # row 1: rho_0 = 1 moves to the right-hand side
+        diag, rhs, lower, upper = _row(b, i, 1, ds, inv_h2, a2, q, dm1, gdt, ids2, two_ds)
+        rhs -= lower
+        work_c[1, i] = upper / diag
+        work_d[1, i] = rhs / diag
+    for j in range(2, nzp):  # row j: lower rho_j-1, diag rho_j, upper rho_j+1
+        s = j * ds
+        for i in range(nx):
+            diag, rhs, lower, upper = _row(b, i, j, s, inv_h2, a2, q, dm1, gdt, ids2, two_ds)
+            if j == nz:  # flat ghost: rho_nz+1 = rho_nz-1 (j is fixed in this loop)
                 lower += upper
                 upper = 0.0
-            if j == 1:
-                rhs -= lower  # rho_0 = 1
-                work_c[j] = upper / diag
-                work_d[j] = rhs / diag
-            else:
-                denom = diag - lower * work_c[j - 1]
-                work_c[j] = upper / denom
-                work_d[j] = (rhs - lower * work_d[j - 1]) / denom
-        out[i, nz] = work_d[nz]
-        for j in range(nz - 1, 0, -1):
-            out[i, j] = work_d[j] - work_c[j] * out[i, j + 1]
+            denom = diag - lower * work_c[j - 1, i]
+            work_c[j, i] = upper / denom
+            work_d[j, i] = (rhs - lower * work_d[j - 1, i]) / denom
+    for i in range(nx):
+        out[i, nz] = work_d[nz, i]
         out[i, 0] = 1.0
+    for j in range(nz - 1, 0, -1):
+        for i in range(nx):
+            out[i, j] = work_d[j, i] - work_c[j, i] * out[i, j + 1]
 
 
 @nb.njit(cache=True)

@@ -165,8 +165,8 @@ class DepthSimulator:
         self._F = np.zeros(ne)
         self._U = np.zeros((ne, nz + 1))
         self._Q = np.zeros((ne, nz + 1))
-        self._c = np.empty(nz + 1)
-        self._d = np.empty(nz + 1)
+        self._c = np.empty((nz + 1, p.nx))  # the column solves' work arrays
+        self._d = np.empty((nz + 1, p.nx))
 
     # ------------------------------------------------------------------ the two parts
     def _prepare(self, rho: Array, h: Array) -> None:
@@ -339,5 +339,20 @@ class DepthSimulator:
         frames["mass"].append(self.mass(st))
 
 
+def warm_up() -> None:
+    """Load every kernel from numba's cache, compiling it first if missing (~3 s): a short
+    run of each scheme, frame and surface on a small grid (kernels are specialized by type,
+    not size)."""
+    from .layer import FRAMES, SURFACES
+
+    p = AvalancheParams.point_A(Lx=8.0, Ly=4.0, nx=8, ny=4, check_band=False)
+    for scheme in SCHEMES:
+        for frame in FRAMES:
+            for surface in SURFACES:
+                o = DepthOptions(nz=4, frame=frame, surface=surface)
+                sim = DepthSimulator(p, o, scheme)
+                sim.run(initial_state(p, o), 0.05, 0.05)
+
+
 __all__ = ["DEFAULT_SCHEME", "SCHEMES", "DepthRun", "DepthSimulator", "DepthState", "DtLimits",
-           "StepRejected", "initial_state"]
+           "StepRejected", "initial_state", "warm_up"]

@@ -69,8 +69,12 @@ class Operator1D:
 
     @property
     def explicit(self) -> bool:
-        """True when A is the identity (D2 is a sparse matrix itself)."""
-        return self.A.nnz == self.A.shape[0] and bool(np.all(self.A.diagonal() == 1.0))
+        """True when A is the identity (D2 is a sparse matrix itself); read once."""
+        e = self._lu_cache.get("explicit")
+        if e is None:
+            e = self._lu_cache.setdefault("explicit", self.A.nnz == self.A.shape[0]
+                                          and bool(np.all(self.A.diagonal() == 1.0)))
+        return e
 
     def _check(self, u: np.ndarray) -> None:
         if np.shape(u)[-1:] != (self.grid.size,):
@@ -145,6 +149,8 @@ def _cached_lu(cache: dict, key, M):
 
 def _along_last(M, u: np.ndarray, solve: bool = False) -> np.ndarray:
     """M @ u (or M^{-1} u with M an LU factorisation) along the last axis of u."""
+    if u.ndim == 1:  # the common case, without the moves
+        return M.solve(u) if solve else M @ u
     flat = np.moveaxis(u, -1, 0).reshape(u.shape[-1], -1)
     out = M.solve(flat) if solve else M @ flat
     return np.moveaxis(out.reshape((u.shape[-1],) + u.shape[:-1]), 0, -1)

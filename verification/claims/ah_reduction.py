@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from ..registry import Outcome, claim, falsifiers
 from ..studies import ah_reduction as S
 from ..studies import ah_sensitivity as SENS
+from ..studies import pool
 
 #: a quantity agrees when |A-h - depth| <= AGREE_REL |depth| + the depth value's resolution
 #: error (the larger of its changes under dx -> dx/2 and nz -> 2 nz): 20 %, about the one-mode
@@ -75,6 +76,7 @@ class ReductionFacts:
 
 
 def measure_reduction() -> ReductionFacts:
+    pool.prefetch(*S.prefetch_items(), *SENS.prefetch_items())
     st = S.study()
     rows, types, windows = [], [], {}
     trig = [(k, r) for k, r in st.points.items()] + [
@@ -233,7 +235,7 @@ def judge_reduction(f: ReductionFacts) -> Outcome:
                              "variant": f.variant, "wall_s": f.wall_s,
                              "criteria": {"AGREE_REL": AGREE_REL, "HOLDS_MIN": HOLDS_MIN,
                                           "QUANTITIES": QUANTITIES,
-                                          "SPIKE_MAX": S.SPIKE_MAX}})
+                                          "SPIKE_MAX": S.SPIKE_MAX}}, variant=f.variant)
 
 
 def _worst(j: dict) -> float:

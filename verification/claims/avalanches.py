@@ -124,6 +124,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import asdict, dataclass, field
+from functools import partial
 
 import numpy as np
 
@@ -132,9 +133,11 @@ from numerics.avalanche.schemes import DEFAULT_SCHEME
 
 from ..registry import Outcome, claim, falsifiers
 from ..studies import opening_angle as OA
+from ..studies import pool
 from ..studies import runs as R
 from ..studies import type_map as TM
 from ..studies.convergence import convergence_evidence
+from ..studies.scale import full
 from ..studies.scheme_accuracy import scheme_accuracy
 from ..studies.specs import (
     ALPHA,
@@ -264,9 +267,11 @@ class TriangularMeasurement:
 
 
 def _accuracy_note(acc: dict) -> str:
-    """One sentence on the default stepper against if-ssprk2 (scheme_accuracy study)."""
+    """One sentence on the default stepper against if-ssprk2 (scheme_accuracy study, in the
+    full variant only: its reference runs are evidence, no verdict rests on them)."""
     if not acc:
-        return ""
+        return (" Time stepper: the default against if-ssprk2 at dx = 1/3 (the "
+                "scheme-accuracy table) is judged in the full variant (make reproduce-full).")
     rows = acc["rows"]
     worst_c = max(r["scheme_common"] / r["resolution_common"] for r in rows)
     worst_f = max(r["scheme_fine"] / r["resolution_common"] for r in rows)
@@ -279,6 +284,8 @@ def _accuracy_note(acc: dict) -> str:
 
 
 def measure_triangular() -> TriangularMeasurement:
+    pool.prefetch(partial(paper_runs, "A"), partial(_boundary, "A"),
+                  partial(spread_boundary, paper_spec("A", 1.0).params))
     runs = paper_runs("A")
     ms = [measure(r) for r in runs]
     spreads = tuple(spreading(r.spec.params) for r in runs)
@@ -301,7 +308,7 @@ def measure_triangular() -> TriangularMeasurement:
         fine["outflow_t"], _boundary("A"), box,
         {"orders": conv["orders"], "note": conv["note"],
          "work_precision": conv["work_precision"]}, tuple(ms),
-        scheme_accuracy=scheme_accuracy("A").as_dict())
+        scheme_accuracy=scheme_accuracy("A").as_dict() if full() else {})
 
 
 def _downhill_verdict(kinds, excursions, margins, trace_ok: bool) -> str:
@@ -370,7 +377,8 @@ def judge_triangular(m: TriangularMeasurement) -> Outcome:
                              "work_precision": m.convergence.get("work_precision", []),
                              "convergence": {"orders": o,
                                              "note": m.convergence.get("note", "")},
-                             "scheme_accuracy": m.scheme_accuracy})
+                             "scheme_accuracy": m.scheme_accuracy},
+                   variant="full" if m.scheme_accuracy else "quick")
 
 
 @claim("avalanche-triangular", "Fig. 3, point A",
@@ -465,6 +473,8 @@ class UphillMeasurement:
 def measure_uphill() -> UphillMeasurement:
     from ..studies import secondary as SE
 
+    pool.prefetch(partial(paper_runs, "B"), partial(_boundary, "B"),
+                  partial(spread_boundary, paper_spec("B", 1.0).params), SE.statistics)
     runs = paper_runs("B")
     ms = [measure(r) for r in runs]
     spreads = tuple(spreading(r.spec.params) for r in runs)
@@ -598,7 +608,8 @@ def judge_uphill(m: UphillMeasurement) -> Outcome:
                              "spreading_box": m.spread_box,
                              "secondary": asdict(sec),
                              "verdicts": {"measured": verdict, "5 cells": v5,
-                                          "old secondary criterion": v_old}})
+                                          "old secondary criterion": v_old}},
+                   variant=sec.variant)
 
 
 @claim("avalanche-uphill", "Fig. 4, point B",
@@ -813,6 +824,7 @@ def _old_opening_angle() -> dict:
 
 
 def measure_opening_angle() -> OpeningAngleMeasurement:
+    pool.prefetch(OA.study, partial(sweep, "delta"), partial(paper_runs, "A"))
     st = OA.study()
     res = st.resolution
     return OpeningAngleMeasurement(
@@ -953,7 +965,7 @@ def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
                              "resolution": res, "dependence": dep,
                              "band_dependence": band_dep, "coverage": cover,
                              "old_criterion": m.old, "variant": m.variant,
-                             "wall_s": m.wall_s})
+                             "wall_s": m.wall_s}, variant=m.variant)
 
 
 @claim("opening-angle", "Fig. 2 inset",
@@ -1004,6 +1016,8 @@ class TransitionMeasurement:
 
 def measure_type_transition() -> TransitionMeasurement:
     name = TM.preset()
+    pool.prefetch(partial(TM.load, name),
+                  partial(TM.spot_checks, "full" if name == TM.FULL else "quick"))
     ds = TM.load(name)
     spots = TM.spot_checks("full" if name == TM.FULL else "quick")  # as thorough as the map
     dx = float(json.loads(ds.attrs["base"])["dx"])
@@ -1128,7 +1142,8 @@ def judge_type_transition(m: TransitionMeasurement) -> Outcome:
                                           for b in m.boundary],
                              "verdict_before_issue_12": old},
                    note=note, evidence={"preset": m.preset, "facts": facts,
-                                        "spot_checks": m.spots})
+                                        "spot_checks": m.spots},
+                   variant="full" if m.preset == TM.FULL else "quick")
 
 
 @claim("avalanche-type-transition", "text after Fig. 3",

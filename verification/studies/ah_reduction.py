@@ -29,7 +29,7 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 
 import numpy as np
@@ -257,13 +257,17 @@ class Thresholds:
     depth: L1.Threshold
 
 
-def thresholds(point: str) -> Thresholds:
-    """The smallest nucleating a0 (width 5) in both models at DX_THRESHOLD."""
+def threshold(point: str, model: str) -> L1.Threshold:
+    """The smallest nucleating a0 (width 5) of ``model`` ("ah" or "depth") at DX_THRESHOLD."""
     p = point_params(point, dx=DX_THRESHOLD)
     t = T_END[point]
-    return Thresholds(point, L1.nucleation_threshold(L1.ah_runner(p, t, EVERY), 0.0, 1.0,
-                                                     NUCLEATION_TOL),
-                      L1.nucleation_threshold(depth_runner(p, t), 0.0, 1.0, NUCLEATION_TOL))
+    runner = L1.ah_runner(p, t, EVERY) if model == "ah" else depth_runner(p, t)
+    return L1.nucleation_threshold(runner, 0.0, 1.0, NUCLEATION_TOL)
+
+
+def thresholds(point: str) -> Thresholds:
+    """The smallest nucleating a0 (width 5) in both models at DX_THRESHOLD."""
+    return Thresholds(point, threshold(point, "ah"), threshold(point, "depth"))
 
 
 def boundary_line() -> list[dict]:
@@ -277,6 +281,28 @@ def boundary_line() -> list[dict]:
                     "depth": L1.measure(dp.until(t)).kind,
                     "stopped": dp.meta.get("stopped")})
     return out
+
+
+def prefetch_items() -> list:
+    """The study's independent runs and bisections as calls (each caches what it computes):
+    for :func:`verification.studies.pool.prefetch`, so that :func:`study` then reads them."""
+    items = []
+    for pt in ("A", "B"):
+        p, t = point_params(pt), T_END[pt]
+        other = point_like(p, dx=p.dx / 2 if scale.full() else 2 * p.dx)
+        items += [partial(L1.ah_trace, p, t, EVERY), partial(depth_trace, p, None, t),
+                  partial(depth_trace, other, None, t),
+                  partial(depth_trace, p, DepthOptions(nz=2 * NZ), t)]
+        items += [partial(threshold, pt, m) for m in ("ah", "depth")]
+        for d in lines()[pt]:
+            if d != POINTS[pt]["delta0"]:
+                q = point_params(pt, delta0=d)
+                items += [partial(L1.ah_trace, q, t, EVERY), partial(depth_trace, q, None, t)]
+    for h0 in boundary_h0():
+        q = point_params("B", h0=h0)
+        items += [partial(L1.ah_trace, q, T_END["B"], EVERY),
+                  partial(depth_trace, q, None, T_END["B"])]
+    return items
 
 
 # ------------------------------------------------------------------------- everything

@@ -61,6 +61,7 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass
+from functools import partial
 
 from numerics.depth.layer import DepthOptions
 
@@ -156,6 +157,14 @@ def traces(point: str, option: str) -> tuple[L1.Trace1D, L1.Trace1D, L1.Trace1D]
 def row(point: str, option: str) -> SensitivityRow:
     """The measured row of ``point`` and ``option`` (runs what is not cached)."""
     return tabulate(point, option, *traces(point, option), VARIANTS[option])
+
+
+def prefetch_items(points: tuple[str, ...] = POINTS,
+                   options: tuple[str, ...] = tuple(VARIANTS)) -> list:
+    """The variant depth runs of :func:`study` as calls (cached; the A-h and primary runs are
+    the reduction study's, ah_reduction.prefetch_items)."""
+    return [partial(AR.depth_trace, AR.point_params(pt), VARIANTS[o], AR.T_END[pt])
+            for pt in points for o in options]
 
 
 @dataclass(frozen=True)

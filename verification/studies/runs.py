@@ -58,6 +58,7 @@ from numerics.avalanche.simulator import Simulator, initial_state
 from numerics.support import source_digest
 
 from ..version import code_version
+from . import pool
 
 A_TOL = 0.02
 FORMAT = "avalanches-cached-run/1"
@@ -250,23 +251,16 @@ def load(path: Path, spec: RunSpec, from_cache: bool = True) -> CachedRun:
     return CachedRun(spec, meta["rows"], snaps, meta["stats"], from_cache)
 
 
-def _worker(spec: RunSpec) -> str:
-    import numba
-
-    numba.set_num_threads(1)  # one process per core
+def _compute(spec: RunSpec) -> str:
+    """A task of :func:`run_all`: the run computed and cached; only its name travels back."""
     run(spec, progress=False)
     return spec.name
 
 
 def run_all(specs: list[RunSpec], processes: int | None = None) -> list[CachedRun]:
-    """Every spec's run, computing the missing ones in parallel processes (one core each;
-    ``processes`` defaults to the number of cores), then loading all from the cache."""
-    todo = [s for s in specs if not s.path().exists()]
-    n = processes or os.cpu_count() or 1
-    if len(todo) > 1 and n > 1:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(min(n, len(todo)), mp_context=mp.get_context("spawn")) as ex:
-            list(ex.map(_worker, todo))
+    """Every spec's run, the missing ones computed as parallel tasks (one core each,
+    :func:`verification.studies.pool.map_tasks`; ``processes`` caps a local cluster's workers,
+    1: here, one at a time on every core), then all loaded from the cache."""
+    todo = list({s.path(): s for s in specs if not s.path().exists()}.values())
+    pool.map_tasks(_compute, todo, processes, key=RunSpec.key)
     return [run(s, progress=False) for s in specs]

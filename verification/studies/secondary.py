@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -36,6 +35,7 @@ from numerics.avalanche.schemes import DEFAULT_SCHEME
 from numerics.support import atomic_write_json, source_digest
 from numerics.support.jsonio import loads
 
+from . import pool
 from . import runs as R
 from .scale import full
 
@@ -147,24 +147,16 @@ def load_or_compute(spec: SecondarySpec) -> dict:
     return data
 
 
-def _worker(spec: SecondarySpec) -> str:
-    import numba
-
-    numba.set_num_threads(1)  # one process per core
+def _compute(spec: SecondarySpec) -> str:
     load_or_compute(spec)
     return spec.name
 
 
 def run_all(specs_: list[SecondarySpec], processes: int | None = None) -> list[dict]:
-    """Every spec's result, the missing ones computed in parallel processes (one core each)."""
-    todo = [s for s in specs_ if not s.path().exists()]
-    n = processes or os.cpu_count() or 1
-    if len(todo) > 1 and n > 1:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(min(n, len(todo)), mp_context=mp.get_context("spawn")) as ex:
-            list(ex.map(_worker, todo))
+    """Every spec's result, the missing ones computed as parallel tasks (one core each,
+    :func:`verification.studies.pool.map_tasks`)."""
+    todo = list({s.path(): s for s in specs_ if not s.path().exists()}.values())
+    pool.map_tasks(_compute, todo, processes, key=SecondarySpec.key)
     return [load_or_compute(s) for s in specs_]
 
 

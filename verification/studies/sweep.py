@@ -41,7 +41,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import logging
 import math
 import os
 from collections.abc import Callable, Mapping, Sequence
@@ -58,6 +57,7 @@ from numerics.support import atomic_target, atomic_write_json, count_bar, source
 from numerics.support.jsonio import loads
 
 from ..version import code_version
+from . import pool
 from . import runs as R
 
 AXES = ("delta0", "h0", "alpha", "beta", "a0", "width", "dx", "Lx", "Ly")
@@ -165,10 +165,7 @@ def measure_point(spec: R.RunSpec) -> dict[str, Any]:
 
 def _task(spec: R.RunSpec) -> tuple[str, dict[str, Any]]:
     """What a worker does for one point (one numba thread: one worker per core)."""
-    import numba
-
-    numba.set_num_threads(1)
-    return spec.name, measure_point(spec)
+    return pool.one_thread(lambda: (spec.name, measure_point(spec)))
 
 
 @dataclass
@@ -182,34 +179,6 @@ class SweepResult:
 
     def dataset(self):
         return to_dataset(self.spec, self.results)
-
-
-class _Cluster:
-    """A client of ``scheduler`` (an address) or of a new LocalCluster (one single-thread
-    worker process per core, or ``n_workers``)."""
-
-    def __init__(self, scheduler: str | None, n_workers: int | None):
-        from dask.distributed import Client, LocalCluster
-
-        self.cluster = None
-        if scheduler is None:
-            n = n_workers or os.cpu_count() or 1
-            # worker logs below CRITICAL silenced: at shutdown a worker's last heartbeat can
-            # meet a closed scheduler and print a traceback that means nothing (task errors
-            # still reach the client as exceptions)
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.CRITICAL)
-            self.client = Client(self.cluster)
-        else:
-            self.client = Client(scheduler)
-
-    def __enter__(self):
-        return self.client
-
-    def __exit__(self, *exc: object) -> None:
-        self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
 
 
 def run_sweep(spec: SweepSpec, scheduler: str | None = None, n_workers: int | None = None,
@@ -254,11 +223,11 @@ def _compute(specs: list[R.RunSpec], desc: str, scheduler: str | None, n_workers
 
     by_name = {s.name: s for s in todo}
     computed = 0
-    with _Cluster(scheduler, n_workers) as client, count_bar(
+    with pool.client(scheduler, n_workers) as client, count_bar(
             len(specs), desc=desc, enabled=progress) as bar:
         bar.update(len(specs) - len(todo))
-        futures = [client.submit(_task, s, key=f"{s.name}-{result_key(s)}", pure=False)
-                   for s in todo]
+        futures = [client.submit(_task, s, key=f"{s.name}-{result_key(s)}", pure=False,
+                                 priority=pool.SUBTASK_PRIORITY) for s in todo]
         for fut in as_completed(futures):
             if fut.status == "error":
                 name = fut.key.rsplit("-", 1)[0]

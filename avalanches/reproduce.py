@@ -1,0 +1,88 @@
+"""``avalanches reproduce``: every claim and every figure into report/, on one local cluster.
+
+    avalanches reproduce [--report DIR] [--workers N]
+
+What ``make reproduce`` runs: ``avalanches verify`` and ``avalanches figures`` as tasks of one
+dask cluster (verification.studies.pool; one single-thread worker per core), so that the cores
+stay busy. First the kernels are compiled (or loaded) once; the claims start beside it, the
+slow ones first, those that run the kernels after it; the figures that read no run (theory,
+the rho simulator) fill the gaps, those that read runs follow the claims they support; when
+every claim is judged the report is written, then the figure of the report. The report and
+the figures are those of the two commands run one after the other.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+#: figures that read no cached run and not the report: they may start at once; the others
+#: start when the claims they support (figures.registry: Figure.claims), whose studies compute
+#: what they read, are judged, the work-precision diagrams when the report is written
+INDEPENDENT_NEEDS = ("theory", "rho simulator")
+
+
+def run(report: str | Path, workers: int, only: list[str] | None = None,
+        figures: list[str] | None = None) -> dict:
+    """Every claim (or those of ``only``) and every figure (or ``figures``) into ``report``
+    on a local cluster of ``workers`` workers; wall times of the claims and of everything."""
+    from dask.distributed import as_completed
+
+    from figures import registry as F
+    from figures.work_precision import plot_entries
+    from verification import registry as V
+    from verification.report import write_report
+    from verification.studies import pool
+
+    t0 = time.perf_counter()
+    ids = list(V.load_all()) if only is None else list(only)
+    names = list(F.MODULES) if figures is None else list(figures)
+    with pool.client(n_workers=workers) as client:
+        warm = pool.submit_warm_up(client)
+        claims = V.submit(client, ids, warm)
+        by_id = {i: f for f, i in claims.items()}
+        figs = {}
+        for n in names:  # each figure after the claims that compute what it reads
+            fig = F.get(n)
+            if fig.needs == "report":
+                continue
+            after = () if fig.needs in INDEPENDENT_NEEDS else [by_id[c] for c in fig.claims
+                                                                if c in by_id]
+            figs[client.submit(pool.one_thread, F.make_one, n, str(report), *after,
+                               key=f"figure-{n}", priority=-1)] = n
+        done = V.gather(claims, lambda i: print(f"[verify] {i} done", file=sys.stderr,
+                                                flush=True))
+        entries = [done[i] for i in ids]
+        js, md = write_report(entries, report, plot=plot_entries)
+        t_claims = time.perf_counter() - t0
+        figs.update({client.submit(pool.one_thread, F.make_one, n, str(report),
+                                   key=f"figure-{n}", priority=-1): n
+                     for n in names if F.get(n).needs == "report"})
+        made = {}
+        for fut in as_completed(figs):
+            made[figs[fut]] = fut.result()
+            print(f"[figures] {figs[fut]}: {', '.join(str(p) for p in made[figs[fut]])}",
+                  file=sys.stderr, flush=True)
+    F.link_index(report, {n: made[n] for n in names})
+    for e in entries:
+        print(f"{e.id:28s} {e.verdict:10s} {e.run_time_s:8.2f} s")
+    wall = time.perf_counter() - t0
+    print(f"wrote {js}, {md} and {len(made)} figures: claims judged in {t_claims:.0f} s, "
+          f"all in {wall:.0f} s on {workers} workers")
+    return {"claims_s": t_claims, "wall_s": wall}
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    from avalanches.cli import add_workers
+
+    p = sub.add_parser("reproduce", help="every claim and figure into REPORT/ (make reproduce)")
+    p.add_argument("--report", default="report", help="output folder (default: report)")
+    add_workers(p, "claims and figures")
+    p.set_defaults(fn=_cmd)
+
+
+def _cmd(args: argparse.Namespace) -> int:
+    run(args.report, args.workers)
+    return 0

@@ -1,0 +1,139 @@
+"""Tasks on dask.distributed: the one way the suite computes in parallel.
+
+:func:`client` gives a dask client: inside a task of a cluster (a claim that ``avalanches
+verify`` sent to a worker, a figure), that same cluster through ``worker_client`` -- the waiting
+task secedes from its worker's thread pool, so its subtasks fill every worker and no second
+cluster starts; else the scheduler at ``scheduler`` (an address), or a new LocalCluster of
+single-thread worker processes, one per core. :func:`map_tasks` maps a function over items as
+tasks of that client (outside a cluster: in this process when there is one item or one core),
+subtasks ahead of tasks not yet started (:data:`SUBTASK_PRIORITY`), so a started claim
+finishes before new ones begin. Every task runs with one numba thread; the kernels' results do
+not depend on the thread count (tests/test_determinism.py), so a run computed in a task equals
+the same run computed in the main process on every core.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+SUBTASK_PRIORITY = 1000  # above every top-level task's priority (those are <= 100)
+#: a local cluster's workers: without the statistical profiler (a stack sample every 10 ms),
+#: with a slower system monitor, and without dask's MALLOC_TRIM_THRESHOLD_ = 64 KiB: setting
+#: any malloc threshold turns off glibc's dynamic mmap threshold, so that every temporary above
+#: 128 KiB (a diagnostic's 1200 x 600 field) was mapped, faulted in and unmapped again (16
+#: million page faults, ~30 s of system time in `make reproduce`); the thread variables as dask's
+QUIET = {"distributed.worker.profile.enabled": False,
+         "distributed.admin.system-monitor.gil.enabled": False,
+         "distributed.admin.system-monitor.interval": "2s",
+         "distributed.nanny.pre-spawn-environ": {
+             "OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}}
+
+
+def cores() -> int:
+    return os.cpu_count() or 1
+
+
+def in_task() -> bool:
+    """True inside a task running on a dask worker."""
+    try:
+        from distributed import get_worker
+    except ImportError:  # pragma: no cover - distributed is a dependency
+        return False
+    try:
+        get_worker()
+    except ValueError:
+        return False
+    return True
+
+
+@contextmanager
+def client(scheduler: str | None = None, n_workers: int | None = None) -> Iterator[Any]:
+    """A dask client (module docstring); a LocalCluster it started closes on exit."""
+    from dask.distributed import Client, LocalCluster, worker_client
+
+    if in_task():
+        with worker_client() as c:
+            yield c
+        return
+    if scheduler is not None:
+        with Client(scheduler) as c:
+            yield c
+        return
+    import dask
+
+    # worker logs below CRITICAL silenced: at shutdown a worker's last heartbeat can meet a
+    # closed scheduler and print a traceback that means nothing (task errors still reach
+    # the client as exceptions)
+    with dask.config.set(QUIET), \
+            LocalCluster(n_workers=n_workers or cores(), threads_per_worker=1, processes=True,
+                         dashboard_address=None, silence_logs=logging.CRITICAL) as cluster, \
+            Client(cluster) as c:
+        yield c
+
+
+def one_thread(fn: Callable[..., Any], *args: Any) -> Any:
+    """``fn(*args)`` with one numba thread (a task: one worker per core)."""
+    import numba
+
+    numba.set_num_threads(1)
+    return fn(*args)
+
+
+def map_tasks(fn: Callable[[Any], Any], items: Iterable[Any], processes: int | None = None,
+              key: Callable[[Any], str] | None = None) -> list[Any]:
+    """``[fn(x) for x in items]`` computed as tasks (module docstring); ``processes`` caps the
+    workers of a LocalCluster started here (1: in this process, on every numba thread).
+    ``key(x)`` names a task by its content: tasks of the same key sent by two claims at once
+    are one task on the cluster, computed once (e.g. a cached run both need)."""
+    items = list(items)
+    n = min(processes or cores(), len(items))
+    if not in_task() and n < 2:
+        return [fn(x) for x in items]
+    with client(n_workers=n) as c:
+        futures = [c.submit(one_thread, fn, x, priority=SUBTASK_PRIORITY,
+                            **({"key": f"{fn.__name__}-{key(x)}"} if key else {"pure": False}))
+                   for x in items]
+        return c.gather(futures)
+
+
+def _call(fn: Callable[[], Any]) -> None:
+    fn()
+
+
+def prefetch(*fns: Callable[[], Any]) -> None:
+    """Inside a task of a cluster: the calls ``fn()`` -- each computing and caching on disk
+    what a claim will read (its runs) -- as concurrent subtasks, their results dropped; the
+    caller then reads them from the cache. Outside one: nothing (the caller computes them in
+    order). A long claim's independent parts so fill every worker at once instead of one
+    phase after another."""
+    if in_task() and len(fns) > 1:
+        map_tasks(_call, fns)
+
+
+WARM_UP_PRIORITY = 10_000  # before anything else
+
+
+def warm_up() -> str:
+    """The numba kernels of the A-h model (every scheme) and of the depth-resolved model
+    compiled, or loaded from numba's cache, by a short run of each."""
+    from numerics.avalanche.schemes import SCHEMES
+    from numerics.avalanche.simulator import warm_up as warm_ah
+    from numerics.depth.simulator import warm_up as warm_depth
+
+    warm_ah(SCHEMES)
+    warm_depth()
+    return "warm"
+
+
+def submit_warm_up(c: Any) -> Any:
+    """:func:`warm_up` as the first task of client ``c`` (its future): tasks that need the
+    kernels wait for it, so they are compiled once while other work runs beside."""
+    return c.submit(one_thread, warm_up, key="warm-up-kernels", priority=WARM_UP_PRIORITY)
+
+
+__all__ = ["SUBTASK_PRIORITY", "WARM_UP_PRIORITY", "client", "cores", "in_task", "map_tasks",
+           "one_thread", "prefetch", "submit_warm_up", "warm_up"]
