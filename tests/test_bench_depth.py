@@ -17,36 +17,34 @@ this floor is a cache-bandwidth floor. No assertion on time (benchmarks, not tim
 Under `make test` (benchmarks disabled) each runs once on a tiny grid (dx = 2, nz = 8, to
 t = 4) as a correctness check of the code path it times.
 
-Measured (2026-12-17, one `--benchmark-enable` run of this file, this shared 2-core AMD EPYC
-machine, load 0.5-0.6, NUMBA_NUM_THREADS=1, minimum of the rounds; ``-s`` prints them, each
-benchmark's extra_info holds them):
+Measured (2026-12-24, one `make bench`, the 2-core AMD EPYC (Zen 5) machine,
+NUMBA_NUM_THREADS=1, minimum of the rounds; ``-s`` prints them, each benchmark's extra_info
+holds them):
 
   | point A, dx = 1/3, nx = 1200 | ms / step | ns / node | us / x cell | x floor | dt | s / unit t |
   |---|---|---|---|---|---|---|
-  | depth, dt_limits + step (nz = 16, 20 400 nodes) | 1.58 | 77.4 | 1.32 | 188 | 0.0220 | 0.072 |
-  | depth, run loop over t = 20 .. 25 (228 steps) | 1.85 | 90.6 | 1.54 | 221 | 0.0219 | 0.084 |
-  | A-h, dt_limits + step (4 rows, 4 800 nodes) | 0.751 | 156 | 0.63 | 122 | 0.0444 | 0.017 |
-  | A-h, run loop over t = 20 .. 25 (113 steps) | 0.531 | 111 | 0.44 | 88 | 0.0443 | 0.012 |
+  | depth, dt_limits + step (nz = 16, 20 400 nodes) | 0.317 | 15.5 | 0.26 | 207 | 0.0220 | 0.0144 |
+  | depth, run loop over t = 20 .. 25 (228 steps) | 0.323 | 15.8 | 0.27 | 210 | 0.0219 | 0.0147 |
+  | A-h, dt_limits + step (4 rows, 4 800 nodes) | 0.094 | 19.6 | 0.08 | 45 | 0.0444 | 0.0021 |
+  | A-h, run loop over t = 20 .. 25 (113 steps) | 0.079 | 16.5 | 0.07 | 38 | 0.0443 | 0.0018 |
 
-  Floors (triad in cache, this run): depth 8.4 us (read + write rho and h), A-h 6.0-6.1 us
-  (A and h on 4 rows). Per step the depth model costs 3.5 x the A-h model's run loop (2.1 x
-  their single steps), per unit of model time 7 x: its step is diffusion-limited, 0.9 C_DIFF
-  dx^2 = 0.022 (x diffusion and the mixed term stay explicit), against the A-h scheme's
-  0.044. Both run far above their floors: on 1200 cells the fixed costs of a step (the limits'
-  pass, allocations, Python between the kernels: the depth step makes ~20 kernel calls, for
-  its limits and its two stages' explicit parts, implicit parts and column solves) weigh
-  heavily, as the A-h model's 156 ns per node on 4 rows against ~8 ns per cell at 1200 x 600
-  (2 threads; README, "A-h simulator performance") shows.
+  Floors (triad in cache, this run): depth 1.5 us (read + write rho and h), A-h 2.1 us (A and
+  h on 4 rows). Per step the depth model costs 4 x the A-h model's run loop, per unit of model
+  time 8 x: its step is diffusion-limited, 0.9 C_DIFF dx^2 = 0.022 (x diffusion and the mixed
+  term stay explicit), against the A-h scheme's 0.044. Both run far above their floors: on
+  1200 cells the fixed costs of a step (the limits' pass, allocations, Python between the
+  kernels: the depth step makes ~20 kernel calls, for its limits and its two stages'
+  explicit parts, implicit parts and column solves) weigh heavily. (2026-12-17, a slower
+  machine, before issue 19's column solves: 1.58, 1.85, 0.751, 0.531 ms.)
 
 No x-y-z simulator was built (issue 13 asked for x-z; the comparison with the A-h model is 1D).
 An x-y-z run at the paper's 1200 x 600 x 16 (17 sigma nodes: 12.24 million nodes), estimated
-from the measured per-node cost with the same scheme (the run loop's 90.6 ns per node per
-step, one core): 1.11 s per step; the explicit x and y diffusion together halve the step
-(X + Y <= 8/dx^2 against tau < dx^2/4), 22 800 steps to t = 250: ~25 000 s, 7.0 core-hours
-(~3.5 h on both cores if it parallelised perfectly), with ~1.2 GB for ~12 arrays of the nodes.
-A lower bound: the y derivatives, the y part of the mixed term and (for the surface "normal"
-and the frame "material") the y flux add work per node. The A-h model's paper run takes 39 s
-(2 threads, README): ~640 x less.
+from the measured per-node cost with the same scheme (the run loop's 15.8 ns per node per
+step, one core): 0.19 s per step; the explicit x and y diffusion together halve the step
+(X + Y <= 8/dx^2 against tau < dx^2/4), 22 800 steps to t = 250: ~4 400 s, 1.2 core-hours,
+with ~1.2 GB for ~12 arrays of the nodes. A lower bound: the y derivatives, the y part of the
+mixed term and (for the surface "normal" and the frame "material") the y flux add work per
+node. The A-h model's paper run takes 15 s (2 threads, README): ~300 x less.
 """
 
 from __future__ import annotations
