@@ -61,10 +61,12 @@ depend on how the machine code was produced: compiled in this process or loaded 
 cache (whose key ignores NUMBA_OPT and the vectorizer settings), by another pipeline or
 optimisation level. With the former fast-math subset {contract, afn, arcp, nsz} a fresh compile
 and a cache load placed FMAs differently (fields differing by ~3e-15 after 2 time units,
-issue 19); removing it cost nothing measurable (``make bench``: test_bench_fastmath_cost).
-Results are deterministic at a fixed thread count (a fixed partition into blocks, no
-floating-point reduction across threads; tests/test_determinism.py). The flush threshold
-TINY was 1e-300 before 2026-12-16.
+issue 19); without it a step takes 1.001x (if-ssprk2-s3) and 1.009x (if-euler) as long
+(``make bench``, test_bench_fastmath_cost, 2026-12-24).
+Results do not depend on the thread count either: blocks partition the rows, a block
+recomputes its halo rows with the same arithmetic, and no floating-point reduction crosses
+blocks (tests/test_determinism.py runs 1 and 2 threads). The flush threshold TINY was 1e-300
+before 2026-12-16.
 """
 
 from __future__ import annotations
