@@ -42,7 +42,7 @@ def run(report: str | Path, workers: int, only: list[str] | None = None,
     with pool.client(n_workers=workers) as client:
         warm = pool.submit_warm_up(client)
         claims = V.submit(client, ids, warm)
-        by_id = {i: f for f, i in claims.items()}
+        by_id = {i: f for f, group in claims.items() for i in group}
         figs = {}
         for n in names:  # each figure after the claims that compute what it reads
             fig = F.get(n)

@@ -41,6 +41,7 @@ MODULES: dict[str, str] = {
     "secondary-avalanches": "secondary",
     "opening-angle": "opening_angle",
     "ah-vs-depth": "ah_vs_depth",
+    "avalanche-resolution": "resolution",
 }
 
 

@@ -41,12 +41,30 @@ def test_stripe_trigger_is_uniform_in_y_and_default_unchanged():
 def test_line_params_and_bad_input():
     p = av.AvalancheParams.point_A(Lx=100.0, nx=200)
     q = L.line_params(p)
-    assert (q.ny, q.dy, q.dx, q.trigger.stripe) == (GRID_MIN, 0.5, 0.5, True)
+    assert (q.ny, q.dy, q.dx, q.trigger.stripe) == (1, 0.5, 0.5, True)
     with pytest.raises(ValueError, match="inflow-outflow"):
         L.ah_trace(dataclasses.replace(p, bc="periodic"), 10.0, 1.0, cache=False)
     with pytest.raises(ValueError, match="every"):
         L.frame_times(10.0, 20.0)
     assert L.frame_times(1.0, 0.3) == (0.0, 0.3, 0.6, 0.9, 1.0)
+
+
+def test_one_row_is_bitwise_the_row_of_a_grid_min_run():
+    """line_params' single row (periodic in y: its own neighbour) against the same problem on
+    GRID_MIN rows, every scheme: the y differences vanish exactly in both."""
+    from numerics.avalanche.simulator import Simulator, initial_state
+
+    q = L.line_params(av.AvalancheParams.point_A(Lx=60.0, nx=120))
+    wide = dataclasses.replace(q, ny=GRID_MIN, Ly=GRID_MIN * q.dx)
+    for scheme in ("if-ssprk2-s3", "if-euler", "euler"):
+        one = Simulator(q, scheme).run(initial_state(q), 8.0, (4.0, 8.0))
+        four = Simulator(wide, scheme).run(initial_state(wide), 8.0, (4.0, 8.0))
+        assert one.n_steps == four.n_steps
+        for k in range(GRID_MIN):
+            assert np.array_equal(one.A[:, 0], four.A[:, k]), scheme
+            assert np.array_equal(one.h[:, 0], four.h[:, k]), scheme
+    with pytest.raises(ValueError, match="ny = 1 for a problem uniform in y"):
+        dataclasses.replace(q, ny=2)
 
 
 # ------------------------------------------------------------------ the A-h model in 1D

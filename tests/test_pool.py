@@ -101,3 +101,9 @@ def test_worker_environment_keeps_glibc_dynamic_malloc_thresholds():
     env = pool.QUIET["distributed.nanny.pre-spawn-environ"]
     assert not any(k.startswith("MALLOC_") for k in env) and env["OMP_NUM_THREADS"] == 1
     assert Path(pool.__file__).exists()
+
+
+def test_claims_that_share_a_computation_are_one_task():
+    tasks = registry._tasks(["stress-limits", "hs-empirical-law", "hs-near-half"])
+    assert ("hs-near-half", "hs-empirical-law") in tasks and ("stress-limits",) in tasks
+    assert registry._tasks(["hs-empirical-law"]) == [("hs-empirical-law",)]

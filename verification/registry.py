@@ -295,9 +295,10 @@ def run(only: list[str] | None = None, progress: Callable[[str], None] | None = 
     return entries
 
 
-def _claim_task(cid: str, *_after: Any) -> Entry:
-    """A claim as a task (``_after``: the results of the tasks it waited for)."""
-    return run_claim(load_all()[cid])
+def _claims_task(cids: tuple[str, ...], *_after: Any) -> list[Entry]:
+    """Claims as one task, in order (``_after``: the results of the tasks it waited for)."""
+    reg = load_all()
+    return [run_claim(reg[c]) for c in cids]
 
 
 def uses_kernels(c: Claim) -> bool:
@@ -308,32 +309,47 @@ def uses_kernels(c: Claim) -> bool:
     return any(f.__module__.rsplit(".", 1)[-1] in KERNEL_MODULES for f in fns)
 
 
-def submit(client, ids: list[str], warm=None) -> dict[Any, str]:
-    """Each claim of ``ids`` a task of ``client``, the slow ones first (:data:`verification.
-    claims.EXPECTED_S`), those that run the kernels after the future ``warm`` (the kernels
-    compiled once, then loaded by every worker: two workers would compile them side by
-    side); future -> id."""
-    from .claims import EXPECTED_S
+def _tasks(ids: list[str]) -> list[tuple[str, ...]]:
+    """The claims of ``ids`` as tasks: a group of verification.claims.TOGETHER whose members
+    are all asked for is one task, every other claim one of its own; slow ones first."""
+    from .claims import EXPECTED_S, TOGETHER
+
+    tasks, taken = [], set()
+    for group in TOGETHER:
+        if all(i in ids for i in group):
+            tasks.append(tuple(group))
+            taken |= set(group)
+    tasks += [(i,) for i in ids if i not in taken]
+    return sorted(tasks, key=lambda t: -sum(EXPECTED_S.get(i, 0.0) for i in t))
+
+
+def submit(client, ids: list[str], warm=None) -> dict[Any, tuple[str, ...]]:
+    """The claims of ``ids`` as tasks of ``client`` (:func:`_tasks`), those that run the
+    kernels after the future ``warm`` (the kernels compiled once, then loaded by every
+    worker: two workers would compile them side by side); future -> the claim ids."""
     from .studies import pool
 
     reg = load_all()
-    rank = sorted(ids, key=lambda i: -EXPECTED_S.get(i, 0.0))
-    return {client.submit(pool.one_thread, _claim_task, i,
-                          *((warm,) if warm is not None and uses_kernels(reg[i]) else ()),
-                          key=f"claim-{i}", priority=len(rank) - k): i
-            for k, i in enumerate(rank)}
+    tasks = _tasks(ids)
+    out = {}
+    for k, t in enumerate(tasks):
+        after = (warm,) if warm is not None and any(uses_kernels(reg[i]) for i in t) else ()
+        out[client.submit(pool.one_thread, _claims_task, t, *after,
+                          key=f"claims-{'+'.join(t)}", priority=len(tasks) - k)] = t
+    return out
 
 
-def gather(futures: dict[Any, str], progress: Callable[[str], None] | None = None
+def gather(futures: dict[Any, tuple[str, ...]], progress: Callable[[str], None] | None = None
            ) -> dict[str, Entry]:
     """The entries of :func:`submit`'s futures as they finish (``progress(id)`` after each)."""
     from dask.distributed import as_completed
 
     done = {}
     for fut in as_completed(futures):
-        done[futures[fut]] = fut.result()
-        if progress:
-            progress(futures[fut])
+        for e in fut.result():
+            done[e.id] = e
+            if progress:
+                progress(e.id)
     return done
 
 

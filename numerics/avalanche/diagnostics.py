@@ -374,7 +374,7 @@ def _profile_edges(m: Array, coord: Array, tol: float) -> tuple[float, float]:
     if inside.size == 0:
         return math.nan, math.nan
     j0, j1 = int(inside[0]), int(inside[-1])
-    step = coord[1] - coord[0]
+    step = coord[1] - coord[0] if coord.size > 1 else 0.0  # one row: both ends are edges
     a = coord[j0] if j0 == 0 else coord[j0 - 1] + step * _crossing(m[j0 - 1] - tol, m[j0] - tol)
     last = m.size - 1
     b = coord[j1] if j1 == last else coord[j1] + step * _crossing(m[j1] - tol, m[j1 + 1] - tol)

@@ -37,7 +37,10 @@ POINTS = MappingProxyType({
 #: MUSCL face depths, reads the 4 cells i-2 .. i+1 along x (the 5-point Laplacian 3 along
 #: each direction), so on fewer cells a periodic stencil would read one cell twice. The
 #: same minimum in y keeps one rule (3 would do there); grids this small serve to compile
-#: the kernels (verification/studies/convergence.py warms up on 8 x 4).
+#: the kernels (verification/studies/convergence.py warms up on 8 x 4). One exception: ny = 1,
+#: a problem uniform in y (periodic in y, the row is its own neighbour, so the y differences
+#: vanish exactly): the 1D avalanche (verification.studies.line1d), bitwise the row of a
+#: GRID_MIN-row run at half its cost.
 GRID_MIN = 4
 
 
@@ -127,7 +130,8 @@ class AvalancheParams:
     The model's range (ValueError otherwise, the message saying what is wrong and what is
     valid; the one home of these rules, the ``avalanches simulate`` command included): finite
     numbers, h0 > 0, alpha >= 0, beta >= 0, delta0 < b_root = 2 (b(delta) of Eq. 12 > 0),
-    Lx, Ly > 0, a_cap > 0, integer nx, ny >= GRID_MIN, bc one of BOUNDARIES.
+    Lx, Ly > 0, a_cap > 0, integer nx >= GRID_MIN, ny >= GRID_MIN or ny = 1 (uniform in y),
+    bc one of BOUNDARIES.
     check_band: warn (BistabilityWarning) if h0 is outside h_s(delta0) < h0 < h_c(delta0).
     """
 
@@ -170,9 +174,10 @@ class AvalancheParams:
         if int(self.nx) != self.nx or int(self.ny) != self.ny:
             raise ValueError(f"grid nx = {self.nx}, ny = {self.ny}: cell counts must be "
                              "integers")
-        if self.nx < GRID_MIN or self.ny < GRID_MIN:
+        if self.nx < GRID_MIN or (self.ny < GRID_MIN and self.ny != 1):
             raise ValueError(f"grid nx = {self.nx}, ny = {self.ny} is too small for the "
-                             f"stencils; valid: nx >= {GRID_MIN} and ny >= {GRID_MIN}")
+                             f"stencils; valid: nx >= {GRID_MIN} and ny >= {GRID_MIN}, or "
+                             "ny = 1 for a problem uniform in y")
         if self.a_cap <= 0:
             raise ValueError(f"a_cap = {self.a_cap}: the blow-up bound of A must be positive; "
                              "valid: a_cap > 0")

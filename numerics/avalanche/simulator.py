@@ -116,6 +116,7 @@ from numerics.avalanche.trackers import (
 
 C_RD = 0.8
 C_ADV = 0.5
+BLOCK_ROWS = 4  # the fewest rows of a kernel block (Simulator._nblocks)
 _CODE_TEXT = {
     K.NONFINITE_A: "A is not finite",
     K.NEGATIVE_A: "A < 0 (reaction-diffusion positivity limit dt <= C_rd / rate broken)",
@@ -232,9 +233,12 @@ class Simulator:
         self.last_outflow = 0.0  # net boundary outflow (times dt dy) of the last step
 
     def _nblocks(self) -> int:
-        """Row blocks of the kernels' prange: two per thread (a block recomputes stage 1 of
-        its two halo rows, 2 x 2 x threads of ny rows)."""
-        return max(1, min(self.params.ny, 2 * numba.get_num_threads()))
+        """Row blocks of the kernels' prange: two per thread (balance on a shared machine),
+        one on one thread, and none of fewer than BLOCK_ROWS rows: a block recomputes s - m
+        halo rows of stage m on each side, so on the 4 rows of a 1D problem two blocks took
+        1.3x as long as one. The fields do not depend on it (tests/test_determinism.py)."""
+        n = numba.get_num_threads()
+        return max(1, min(2 * n if n > 1 else 1, self.params.ny // BLOCK_ROWS))
 
     # ------------------------------------------------------------------ limits
     def dt_limits(self, state: State) -> DtLimits:

@@ -20,7 +20,9 @@ from .blocks import block_mean
 from .digest import source_digest
 from .jsonio import dumps, jsonable, loads, restore_nonfinite
 from .orders import (
+    Limit,
     corrected_order,
+    extrapolate,
     loglog_slope,
     observed_order,
     off_design,
@@ -31,6 +33,7 @@ from .progress import count_bar, progress_bar
 
 __all__ = ["atomic_open", "atomic_savez", "atomic_target", "atomic_write_json",
            "atomic_write_text", "umask",
-           "dumps", "jsonable", "loads", "restore_nonfinite", "corrected_order",
+           "dumps", "jsonable", "loads", "restore_nonfinite", "Limit", "corrected_order",
+           "extrapolate",
            "loglog_slope", "observed_order", "off_design", "pairwise_orders",
            "three_point_order", "progress_bar", "count_bar", "block_mean", "source_digest"]

@@ -6,13 +6,16 @@ x the spacing (grid step, time step) and y the error it is the observed order
 exponent of a power law y ~ C x^p. :func:`pairwise_orders` gives the order between successive
 spacings. Two fits for errors that are not plain C dx^p: :func:`corrected_order` against a
 reference of the same scheme, :func:`three_point_order` from three values without a reference.
-:func:`off_design` names the methods whose observed order misses the design order.
+:func:`extrapolate` turns a value measured at several spacings into its observed order, its
+Richardson limit and the error of the finest value (:class:`Limit`). :func:`off_design`
+names the methods whose observed order misses the design order.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -72,6 +75,52 @@ def three_point_order(dxs: tuple[float, float, float], q: tuple[float, float, fl
     if g(lo) * g(hi) > 0:
         return math.nan
     return float(brentq(g, lo, hi))
+
+
+@dataclass(frozen=True)
+class Limit:
+    """A value q measured at spacings dx (coarse to fine) and what its three finest say, under
+    q(dx) = q* + C dx^p: the observed order p (:func:`three_point_order`; NaN where the
+    differences change sign or p falls outside (0, 8]: no asymptotic range; inf where the
+    three are equal: resolved exactly), the limit q* and the finest value's error
+    |q_finest - q*| (NaN without an order), the successive differences q_i - q_{i+1}, and their
+    ratios (coarse over fine; > 1 while they shrink)."""
+
+    dxs: tuple[float, ...]
+    values: tuple[float, ...]
+    order: float
+    limit: float
+    error: float
+    differences: tuple[float, ...]
+    ratios: tuple[float, ...]
+
+    def as_dict(self) -> dict:
+        return {"dxs": list(self.dxs), "values": list(self.values), "order": self.order,
+                "limit": self.limit, "error": self.error,
+                "differences": list(self.differences), "ratios": list(self.ratios)}
+
+
+def extrapolate(dxs: Sequence[float], values: Sequence[float]) -> Limit:
+    """:class:`Limit` of ``values`` at the strictly decreasing spacings ``dxs`` (>= 3, finite
+    values; else ValueError)."""
+    d = tuple(float(x) for x in dxs)
+    q = tuple(float(v) for v in values)
+    if len(d) != len(q) or len(d) < 3:
+        raise ValueError(f"extrapolate needs >= 3 spacings with a value each, got {len(d)} "
+                         f"spacings and {len(q)} values")
+    if any(b >= a for a, b in zip(d, d[1:], strict=False)) or d[-1] <= 0:
+        raise ValueError(f"spacings must be positive and strictly decreasing, got {d}")
+    if not all(math.isfinite(v) for v in q):
+        raise ValueError(f"values must be finite, got {q}")
+    diffs = tuple(a - b for a, b in zip(q, q[1:], strict=False))
+    ratios = tuple(a / b if b != 0 else math.inf for a, b in zip(diffs, diffs[1:], strict=False))
+    if q[-3] == q[-2] == q[-1]:
+        return Limit(d, q, math.inf, q[-1], 0.0, diffs, ratios)
+    p = three_point_order(d[-3:], q[-3:])
+    if math.isnan(p):
+        return Limit(d, q, p, math.nan, math.nan, diffs, ratios)
+    step = (q[-2] - q[-1]) / ((d[-2] / d[-1]) ** p - 1.0)
+    return Limit(d, q, p, q[-1] - step, abs(step), diffs, ratios)
 
 
 def off_design(orders: Mapping[str, tuple[float, float]], tol: float) -> list[str]:

@@ -7,16 +7,21 @@ simulation evidence (issue #3) for the claims above, registered with registry.su
 that reuses ``claims.scalings``) imports only that one and what it needs.
 """
 
-MODULES = ("basics", "stationary", "flow", "scalings", "amplitude", "avalanches", "ah_reduction",
-           "sim_fronts_and_folds", "sim_stability", "sim_flow", "sim_slab")
+MODULES = ("basics", "stationary", "flow", "scalings", "amplitude", "avalanches", "resolution",
+           "ah_reduction", "sim_fronts_and_folds", "sim_stability", "sim_flow", "sim_slab")
+
+#: claims that read one in-process computation (an lru_cache): one task runs them in order,
+#: so that a parallel run computes it once (hs-empirical-law reads hs-near-half's table)
+TOGETHER = (("hs-near-half", "hs-empirical-law"),)
 
 #: the modules whose claims run the numba kernels (the A-h and the depth-resolved models)
-KERNEL_MODULES = ("avalanches", "ah_reduction")
+KERNEL_MODULES = ("avalanches", "resolution", "ah_reduction")
 
 #: rough single-core seconds of the slow claims, their runs included (quick variant, measured
 #: 2026-12-24 on the 2-core machine): only the order in which ``avalanches verify`` and
 #: ``avalanches reproduce`` start them on their workers (longest first); no result depends on it
 EXPECTED_S = {"avalanche-type-transition": 95.0, "avalanche-triangular": 75.0,
               "avalanche-uphill": 65.0, "opening-angle": 60.0, "ah-reduction": 60.0,
+              "avalanche-resolution": 40.0,
               "amplitude-equation": 13.0, "front-speed": 9.0, "neutral-curve": 7.0,
               "hs-near-half": 6.0, "hs-empirical-law": 6.0}

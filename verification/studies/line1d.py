@@ -9,10 +9,10 @@ amplitude a0 of any model through a runner ``a0 -> Trace1D``. Registers no claim
 The A-h model in 1D (:func:`ah_trace`): Eqs. (12)-(13),
     A_t = lambda(h) A + A_xx + b(delta) A^2 - (3/4) A^3,  h_t = -alpha (h^3 A)_x,
     delta = delta0 - beta h_x,
-run by the 2D simulator (numerics.avalanche.simulator) on GRID_MIN rows, periodic in y with
-dy = dx, the trigger a stripe A = a0 exp(-(x - x0)^2 / width^2) (TriggerSpec.stripe): every
-row then does the same arithmetic on the same numbers, so the fields stay uniform in y (checked
-to round-off; the rows come out bitwise equal) and row 0 is the 1D solution. Inflow-outflow in
+run by the 2D simulator (numerics.avalanche.simulator) on one row, periodic in y with dy = dx
+(the row is its own neighbour: the y differences vanish exactly), the trigger a stripe A = a0
+exp(-(x - x0)^2 / width^2) (TriggerSpec.stripe): bitwise the row of the same run on GRID_MIN
+rows (tests/test_line1d.py), at half its cost. Inflow-outflow in
 x: a static layer h = h0, A = 0 enters at x = 0, the flow leaves freely at x = Lx.
 
 Found at dx = 1, Lx = 200, to t = 200, frames every 1, the trigger a0 = 1, width 5 at x0 =
@@ -62,7 +62,6 @@ import numpy as np
 from numerics import avalanche as av
 from numerics.avalanche import io as aio
 from numerics.avalanche.diagnostics import EdgeHistory, fit_line
-from numerics.avalanche.params import GRID_MIN
 from numerics.avalanche.schemes import DEFAULT_SCHEME
 from numerics.support import jsonable
 
@@ -93,8 +92,6 @@ MARGIN_CELLS = SP.MARGIN_CELLS
 #: the whole layer in motion: A > A_TOL on at least this fraction of the cells at the end (no
 #: deposit at rest anywhere), the 2D type map's level (verification.studies.type_map)
 WHOLE_LAYER = 0.99
-#: the fields of the A-h run must be uniform in y to this relative level (round-off)
-UNIFORM_RTOL = 1e-12
 KINDS = ("none", "triangular", "uphill", "whole-layer")
 TRACE_FORMAT = "avalanches-trace1d/1"
 
@@ -182,10 +179,10 @@ class Trace1D:
 
 # --------------------------------------------------------------------------- the A-h model
 def line_params(params: av.AvalancheParams) -> av.AvalancheParams:
-    """``params`` as the 1D problem that :func:`ah_trace` runs: GRID_MIN rows, Ly = GRID_MIN
-    dx (so dy = dx), the trigger a stripe (TriggerSpec.stripe); x, the physics and the rest of
-    the trigger unchanged."""
-    return dataclasses.replace(params, ny=GRID_MIN, Ly=GRID_MIN * params.dx,
+    """``params`` as the 1D problem that :func:`ah_trace` runs: one row, Ly = dx (so dy = dx),
+    the trigger a stripe (TriggerSpec.stripe); x, the physics and the rest of the trigger
+    unchanged."""
+    return dataclasses.replace(params, ny=1, Ly=params.dx,
                                trigger=dataclasses.replace(params.trigger, stripe=True))
 
 
@@ -223,9 +220,8 @@ def ah_trace(params: av.AvalancheParams, t_end: float, every: float,
     every ``every`` (:func:`frame_times`), row 0 of the fields.
 
     Runs on one numba thread, through the project's run cache (runs.run; ``cache=False``
-    recomputes and stores nothing): deterministic, ~0.3 ms per step. Raises ValueError for a
-    periodic x (the measurements assume an outflow downstream) and RuntimeError if the fields
-    are not uniform in y to UNIFORM_RTOL.
+    recomputes and stores nothing): deterministic. Raises ValueError for a periodic x (the
+    measurements assume an outflow downstream).
     """
     if params.bc != "inflow-outflow":
         raise ValueError(f"ah_trace runs inflow-outflow in x, got bc = {params.bc!r}")
@@ -245,11 +241,6 @@ def ah_trace(params: av.AvalancheParams, t_end: float, every: float,
             t, A, h = res.t, res.A, res.h
             stats = {"n_steps": res.n_steps, "wall_s": res.wall_s}
             from_cache = False
-    for name, f in (("A", A), ("h", h)):
-        dev = float(np.max(np.abs(f - f[:, :1, :])))
-        if dev > UNIFORM_RTOL * max(1.0, float(np.max(np.abs(f)))):
-            raise RuntimeError(f"ah_trace: {name} is not uniform in y (rows differ by "
-                               f"{dev:.3g}): the run is not one-dimensional")
     meta = {"model": "A-h", "equations": "Aranson & Tsimring (2001) Eqs. 12-13",
             "params": q.as_dict(), "scheme": scheme, "t_end": float(t_end),
             "every": float(every), "cache_key": spec.key(), "from_cache": from_cache,

@@ -1,0 +1,213 @@
+"""Claim ``avalanche-resolution`` (issue 20): "Figs. 3-4 are resolved at the paper's 1200 x 600"
+-- the paper shows its avalanches at one spacing, dx = 1/3, as if their numbers were those of
+Eqs. (12)-(13); a number is the equations' only where it converges under refinement.
+
+Evidence: verification.studies.resolution (2D: the runs of Figs. 3-4 at dx = 1, 1/2, 1/3, and
+1/4, 1/6 in the full variant; 1D to dx = 1/8, 1/16 in the full variant; each with the paper's
+beta and with beta = 0). Judged on the 2D tables at the paper's beta, per point, the
+quantities each figure shows (JUDGED); the 1D tables and the beta = 0 control say why a
+quantity does not converge, in the note and the evidence.
+
+Criteria (fixed 2026-12-24 after the 1D tables of the issue's review and before any 2D table
+of this study was computed; the review's 2D front positions at dx = 1, 1/2, 1/3, 1/4 were
+known): the constants below. A quantity is resolved at the paper's spacing when
+  * its three finest values fit q(dx) = q* + C dx^p (numerics.support.extrapolate) with
+    p >= ORDER_MIN and the value at dx = 1/3 within RESOLVED_REL of the limit q*, or
+  * they show no order (differences of both signs: noise about a value) and spread by at
+    most FLAT_REL of their mean;
+and the avalanche's type is the same at every spacing.
+
+Changed after the first run (2026-12-24, quick variant, verdict refined with 7 of 12 resolved):
+point B's n_secondary left JUDGED. It was specs.measure's count of separate A > A_TOL
+components behind the front (the criterion before issue 12), 0 at every dx, not the moving
+ridge of Fig. 4(c) that avalanche-uphill follows (numerics.avalanche.fronts; its full variant
+tracks it at dx = 1, 1/2, 1/3, crest at x = 246, 252, 254 at t = 180). With it the verdict was
+the same (refined; 7 of 12 instead of 6 of 11).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from numerics.support import loglog_slope
+
+from ..registry import Outcome, claim, falsifiers
+from ..studies import resolution as RS
+
+#: resolved: the value at the paper's dx within 5 % of its extrapolated limit (a figure's
+#: number read off to two digits)
+RESOLVED_REL = 0.05
+#: an observed order below 1/2 extrapolates a limit the spacings cannot vouch for (the
+#: review's front position fitted dx^(1/2)): such a quantity is not resolved
+ORDER_MIN = 0.5
+#: without an order, values within half the tolerance of each other are noise about a
+#: resolved value (the opening angle's own reading error is ~4 %, specs.psi_at_travel)
+FLAT_REL = RESOLVED_REL / 2
+#: the quantities judged per point: what Fig. 3 (A: a triangular trace of angle psi) and
+#: Fig. 4 (B: uphill; its secondary avalanche is judged by avalanche-uphill) show, and the
+#: front of both
+JUDGED = {"A": ("front_x", "front_speed", "front_height", "trace_depth", "upper_x", "psi"),
+          "B": ("front_x", "front_speed", "front_height", "trace_depth", "upper_x")}
+#: verdict: confirmed if every judged quantity is resolved and the types agree; refuted if a
+#: type changes with dx at A or B, or fewer than REFUTE_BELOW of the judged quantities are
+#: resolved; refined otherwise (the note lists what is resolved and what is not)
+REFUTE_BELOW = 0.5
+
+
+# ----------------------------------------------------------------------------- facts
+@dataclass(frozen=True)
+class Resolved:
+    """One judged quantity at one point: its values, limit and the verdict on it."""
+
+    point: str
+    quantity: str
+    dxs: tuple
+    values: tuple
+    order: float
+    limit: float
+    error_at_paper: float  # |q(paper dx) - q*| / |q*| (nan without a limit)
+    spread: float  # (max - min) / |mean| of the three finest
+    resolved: bool
+
+
+def resolved(point: str, quantity: str, table: RS.Table, paper_dx: float) -> Resolved:
+    """The criteria of the module docstring on one quantity of ``table``."""
+    lim = table.limits.get(quantity)
+    vals = tuple(table.values[quantity])
+    if lim is None:  # undefined at some spacing: not resolved
+        return Resolved(point, quantity, table.dxs, vals, math.nan, math.nan, math.nan,
+                        math.nan, False)
+    three = np.array(vals[-3:], dtype=float)
+    mean = float(np.mean(three))
+    spread = float(np.ptp(three) / abs(mean)) if mean != 0 else (0.0 if np.ptp(three) == 0
+                                                                 else math.inf)
+    k = min(range(len(table.dxs)), key=lambda i: abs(table.dxs[i] - paper_dx))
+    p, q_star = lim["order"], lim["limit"]
+    if math.isfinite(q_star):
+        err = abs(vals[k] - q_star) / abs(q_star) if q_star != 0 else abs(vals[k] - q_star)
+    else:
+        err = math.nan
+    ok = (p >= ORDER_MIN and err <= RESOLVED_REL) if math.isfinite(err) else spread <= FLAT_REL
+    return Resolved(point, quantity, table.dxs, vals, p, q_star, err, spread, bool(ok))
+
+
+@dataclass(frozen=True)
+class ResolutionFacts:
+    """The judged quantities, the types per point and spacing, and (reported, not judged)
+    the 1D and control tables' verdicts with the slope coupling's growth."""
+
+    rows: tuple  # of Resolved
+    kinds: dict  # point -> kinds per spacing (2D, the paper's beta)
+    diagnosis: dict  # per 1D/control table: label -> {quantity: resolved?, growth}
+    variant: str = "quick"
+
+
+def _growth(t: RS.Table) -> float:
+    """Exponent g of delta_front - delta0 ~ dx^g (log-log slope; -1: it grows like 1/dx);
+    nan where the slope term is absent (beta = 0) or delta_front does not exceed delta0."""
+    d0 = RS.params_1d(t.point, 1.0).delta0
+    excess = [d - d0 for d in t.delta_front]
+    if t.beta == 0 or min(excess) <= 0:
+        return math.nan
+    return loglog_slope(t.dxs, excess)
+
+
+def facts_of(st: RS.ResolutionStudy) -> ResolutionFacts:
+    rows, kinds, diag = [], {}, {}
+    for pt in RS.POINTS:
+        beta = RS.params_1d(pt, 1.0).beta
+        t2 = st.get(pt, beta, "2D")
+        kinds[pt] = t2.kinds
+        rows += [resolved(pt, q, t2, st.paper_dx) for q in JUDGED[pt]]
+    for t in st.tables:
+        qs = [q for q in t.values if t.limits.get(q) is not None]
+        diag[t.label] = {"resolved": {q: resolved(t.point, q, t, t.dxs[-1]).resolved
+                                      for q in qs},
+                         "front_speed": t.values["front_speed"], "kinds": list(t.kinds),
+                         "delta_front": list(t.delta_front), "growth": _growth(t)}
+    return ResolutionFacts(tuple(rows), kinds, diag, st.variant)
+
+
+# ----------------------------------------------------------------------------- judgement
+def _fmt(v, f=".3g") -> str:
+    return "nan" if v is None or (isinstance(v, float) and not math.isfinite(v)) else \
+        format(v, f)
+
+
+def _row_text(r: Resolved) -> str:
+    vals = ", ".join(_fmt(v, ".4g") for v in r.values)
+    how = (f"order {_fmt(r.order, '.2f')}, limit {_fmt(r.limit, '.4g')}, off "
+           f"{_fmt(100 * r.error_at_paper, '.1f')} % at dx = 1/3" if math.isfinite(r.limit)
+           else f"no order, spread {_fmt(100 * r.spread, '.1f')} %")
+    return f"{r.point} {r.quantity} [{vals}] ({how})"
+
+
+def judge_resolution(f: ResolutionFacts) -> Outcome:
+    same_type = {pt: len(set(k)) == 1 for pt, k in f.kinds.items()}
+    n_ok = sum(r.resolved for r in f.rows)
+    frac = n_ok / len(f.rows) if f.rows else 0.0
+    if not all(same_type.values()) or frac < REFUTE_BELOW:
+        verdict = "refuted"
+    elif n_ok == len(f.rows):
+        verdict = "confirmed"
+    else:
+        verdict = "refined"
+    good = [r for r in f.rows if r.resolved]
+    bad = [r for r in f.rows if not r.resolved]
+    note = (f"2D, the paper's beta, dx = {', '.join(_fmt(d, '.3g') for d in f.rows[0].dxs)} "
+            f"({f.variant} variant): types {dict((k, list(v)) for k, v in f.kinds.items())}. "
+            f"Resolved at the paper's dx = 1/3 ({n_ok} of {len(f.rows)}): "
+            + ("; ".join(_row_text(r) for r in good) or "none") + ". Not resolved: "
+            + ("; ".join(_row_text(r) for r in bad) or "none") + ". ")
+    diag = []
+    for label, d in f.diagnosis.items():
+        fs = ", ".join(_fmt(v, ".3f") for v in d["front_speed"])
+        res = d["resolved"].get("front_speed")
+        g = d["growth"]
+        state = ("no order from 2 spacings" if res is None else
+                 "resolved" if res else "not resolved")
+        diag.append(f"{label}: front speed [{fs}] {state}"
+                    + (f", delta_front [{', '.join(_fmt(v, '.3g') for v in d['delta_front'])}]"
+                       f" ~ dx^{_fmt(g, '.2f')}" if math.isfinite(g) else ""))
+    note += "Diagnosis (not judged): " + "; ".join(diag) + ". "
+    note += (f"Criteria: resolved = order >= {ORDER_MIN:g} and within {RESOLVED_REL:.0%} of "
+             f"the limit at dx = 1/3, or no order and a spread <= {FLAT_REL:.1%}; confirmed if "
+             f"all are, refuted if a type changes with dx or fewer than {REFUTE_BELOW:.0%} "
+             "are, else refined. error / tolerance: the worst relative error at dx = 1/3 "
+             "among the quantities with a limit / RESOLVED_REL.")
+    errs = [r.error_at_paper for r in f.rows if math.isfinite(r.error_at_paper)]
+    return Outcome(verdict, expected="every number of Figs. 3-4 resolved at dx = 1/3",
+                   measured={"resolved": n_ok, "judged": len(f.rows),
+                             "not_resolved": [f"{r.point} {r.quantity}" for r in bad],
+                             "same_type": same_type},
+                   error=max(errs) if errs else None, tolerance=RESOLVED_REL, note=note,
+                   evidence={"rows": [r.__dict__ for r in f.rows], "kinds": f.kinds,
+                             "diagnosis": f.diagnosis,
+                             "criteria": {"RESOLVED_REL": RESOLVED_REL, "ORDER_MIN": ORDER_MIN,
+                                          "FLAT_REL": FLAT_REL, "REFUTE_BELOW": REFUTE_BELOW,
+                                          "JUDGED": JUDGED}},
+                   variant=f.variant)
+
+
+def measure_resolution() -> ResolutionFacts:
+    return facts_of(RS.study())
+
+
+@claim("avalanche-resolution", "Figs. 3-4 (the paper's 1200 x 600)",
+       "The avalanches of Figs. 3-4, computed on 1200 x 600 points, are resolved: their "
+       "numbers are those of Eqs. (12)-(13), not of the grid.", "simulation")
+def check_resolution() -> Outcome:
+    return judge_resolution(measure_resolution())
+
+
+_F = "tests/test_falsify_resolution.py::"
+falsifiers("avalanche-resolution", {
+    _F + "test_everything_converges_confirmed": "confirmed",
+    _F + "test_front_without_a_limit_refined": "refined",
+    _F + "test_type_changes_with_dx_refuted": "refuted",
+    _F + "test_nothing_converges_refuted": "refuted",
+    _F + "test_noise_about_a_value_is_resolved": "confirmed",
+})

@@ -1,0 +1,255 @@
+"""The A-h avalanche (Eqs. 12-13) under grid refinement: which of its numbers converge (issue 20).
+
+Question: are the numbers the avalanche claims rest on -- the front's place, speed and height,
+the trace's depth and angle, the upper edge, the type -- properties of the equations or of the
+grid? Each is measured at a sequence of spacings dx and handed to
+:func:`numerics.support.extrapolate` (observed order from the three finest, Richardson limit,
+the finest value's error), in two settings:
+
+  * 1D (verification.studies.line1d: the layer uniform in y, the stripe trigger; the domain of
+    verification.studies.ah_reduction, Lx = 400, to its T_END), points A and B, dx = 1 .. 1/8
+    (1/16 in the full variant). The traces at one point are measured over a common window,
+    up to the earliest time any of them sends its front out (line1d.measure on trace.until),
+    so that every dx is read over the same times.
+  * 2D, the paper's runs of Figs. 3-4 (verification.studies.specs.paper_spec: 400 x 200, the
+    default trigger) at dx = 1, 1/2, 1/3 (1/4 and 1/6 in the full variant, to T_FIX only),
+    read at a fixed time T_FIX (A: 200, before the front reaches the outflow at every dx; B:
+    100, its front leaves at t ~ 140 at dx = 1/3) and over a fixed window WINDOW for the front
+    speed.
+
+Each in the paper's slope coupling beta = 0.25 and in the control beta = 0 (delta = delta0: no
+slope term; in 2D only in the full variant, at dx = 1, 1/2, 1/3). Beside every
+table the slope coupling where it is largest, delta_front = max over the cells of delta0 -
+beta h_x (h_x central, as the kernels take it): at a shock one or two cells wide h_x grows like
+1/dx, and with it the delta of Eq. (12), derived near delta = 2. Registers no claim; the claim
+``avalanche-resolution`` (verification.claims.resolution) judges the tables, the figure
+``avalanche-resolution`` draws them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from functools import partial
+
+import numpy as np
+
+from numerics import avalanche as av
+from numerics.support import extrapolate
+
+from . import ah_reduction as AR
+from . import line1d as L1
+from . import pool, scale
+from . import runs as R
+from . import specs as S
+
+POINTS = ("A", "B")
+BETA_CONTROL = 0.0
+#: the spacings of each variant (coarse to fine)
+DXS_1D = {"quick": (1.0, 0.5, 0.25, 0.125), "full": (1.0, 0.5, 0.25, 0.125, 0.0625)}
+DXS_2D = {"quick": (1.0, 0.5, 1 / 3), "full": (1.0, 0.5, 1 / 3, 0.25, 1 / 6)}
+DXS_2D_CONTROL = {"quick": (), "full": (1.0, 0.5, 1 / 3)}  # quick: the 1D control says it
+#: 2D: the front and the upper edge read at this time, the front speed fitted over WINDOW
+T_FIX = {"A": 200.0, "B": 100.0}
+WINDOW = {"A": (150.0, 200.0), "B": (50.0, 100.0)}
+#: the measured quantities (1D; 2D): name -> what it is
+QUANTITIES_1D = {"front_speed": "lower-edge speed over the late window",
+                 "front_height": "max h - h0 at the window's end",
+                 "trace_depth": "h0 - h_min behind the front at the window's end",
+                 "upper_speed": "upper-edge speed over the late window",
+                 "upper_travel": "how far the upper edge moved uphill of its start"}
+QUANTITIES_2D = {"front_x": "lower edge at T_FIX", "front_speed": "lower-edge speed over WINDOW",
+                 "front_height": "front thickness max h - h0 at T_FIX",
+                 "trace_depth": "h0 - h_min at T_FIX", "upper_x": "upper edge at T_FIX",
+                 "psi": "opening angle when the front has run 200 (specs.psi_at_travel)"}
+#: the 2D quantities defined at each point (psi is the angle of a triangular trace: A's)
+DEFINED_2D = {"A": tuple(QUANTITIES_2D), "B": tuple(q for q in QUANTITIES_2D if q != "psi")}
+
+
+def variant() -> str:
+    return scale.variant()
+
+
+# --------------------------------------------------------------------------- the runs
+def params_1d(point: str, dx: float, beta: float | None = None) -> av.AvalancheParams:
+    """The 1D problem of ``point`` at spacing dx (ah_reduction's domain), beta overridden."""
+    kw = {} if beta is None else {"beta": beta}
+    return AR.point_params(point, dx=dx, **kw)
+
+
+def trace_1d(point: str, dx: float, beta: float | None = None) -> L1.Trace1D:
+    return L1.ah_trace(params_1d(point, dx, beta), AR.T_END[point], AR.EVERY)
+
+
+def spec_2d(point: str, dx: float, beta: float | None = None) -> R.RunSpec:
+    """The paper's run of ``point`` at dx (specs.paper_spec, shared with the avalanche
+    claims); off the paper's spacings, or with the control beta, the same run to T_FIX with
+    the fields kept there."""
+    base = S.paper_spec(point, dx)
+    if beta is None and any(math.isclose(dx, d) for d in S.PAPER_DXS):
+        return base
+    p = base.params if beta is None else dataclasses.replace(base.params, beta=beta)
+    tag = "" if beta is None else f"-b{beta:g}"
+    t = T_FIX[point]
+    return R.RunSpec(f"resolution-{point}{tag}-n{p.nx}", p, t, (t,), base.diag_every)
+
+
+def _settings(var: str) -> list[tuple[str, float | None, str, tuple[float, ...]]]:
+    """(point, beta, dim, dxs) of every table of the variant."""
+    out = []
+    for pt in POINTS:
+        out += [(pt, None, "1D", DXS_1D[var]), (pt, BETA_CONTROL, "1D", DXS_1D[var]),
+                (pt, None, "2D", DXS_2D[var])]
+        if DXS_2D_CONTROL[var]:
+            out.append((pt, BETA_CONTROL, "2D", DXS_2D_CONTROL[var]))
+    return out
+
+
+def prefetch_items(var: str | None = None) -> list:
+    """Every run of the variant as a call (cached): for verification.studies.pool.prefetch."""
+    var = var or variant()
+    items = []
+    for pt, beta, dim, dxs in _settings(var):
+        for dx in dxs:
+            if dim == "1D":
+                items.append(partial(trace_1d, pt, dx, beta))
+            else:
+                spec = spec_2d(pt, dx, beta)
+                items += [partial(R.run, spec, False), partial(S.spreading, spec.params)]
+    return items
+
+
+# --------------------------------------------------------------------------- measurements
+def delta_front(h: np.ndarray, p: av.AvalancheParams) -> float:
+    """max of delta0 - beta h_x over the cells (h_x central, x the last axis; the inflow and
+    outflow cells left out): the slope coupling where the surface falls most steeply."""
+    hx = (h[..., 2:] - h[..., :-2]) / (2.0 * p.dx)
+    return float(np.max(p.delta0 - p.beta * hx))
+
+
+@dataclass(frozen=True)
+class Table:
+    """One point, beta and dimension: per spacing the type and every quantity, their limits
+    (numerics.support.Limit.as_dict; None with fewer than 3 spacings or a quantity that is
+    not defined at every one) and the slope coupling delta_front."""
+
+    point: str
+    beta: float
+    dim: str
+    dxs: tuple[float, ...]
+    kinds: tuple[str, ...]
+    values: dict
+    limits: dict
+    delta_front: tuple[float, ...]
+    window: tuple[float, float]
+    variant: str
+
+    @property
+    def label(self) -> str:
+        return f"{self.dim} {self.point}, beta = {self.beta:g}"
+
+    def as_dict(self) -> dict:
+        return {**dataclasses.asdict(self), "label": self.label}
+
+
+def _limits(dxs: tuple[float, ...], values: dict) -> dict:
+    out = {}
+    for q, v in values.items():
+        ok = len(v) >= 3 and all(x is not None and math.isfinite(x) for x in v)
+        out[q] = extrapolate(dxs, v).as_dict() if ok else None
+    return out
+
+
+def _number(v) -> float | None:
+    return None if v is None or not math.isfinite(float(v)) else float(v)
+
+
+def table_1d(point: str, beta: float | None, dxs: tuple[float, ...]) -> Table:
+    traces = [trace_1d(point, dx, beta) for dx in dxs]
+    t_c = min(L1.measure(tr).t_ref for tr in traces)  # the common window's end
+    values: dict[str, list] = {q: [] for q in QUANTITIES_1D}
+    kinds, deltas, t_from = [], [], math.nan
+    for tr, dx in zip(traces, dxs, strict=True):
+        m = L1.measure(tr.until(t_c))
+        kinds.append(m.kind)
+        values["front_speed"].append(_number(m.front_speed))
+        values["front_height"].append(_number(m.front_height))
+        values["trace_depth"].append(_number(tr.h0 - m.h_min))
+        values["upper_speed"].append(_number(m.upper_speed))
+        values["upper_travel"].append(_number(m.upper_travel))
+        late = (tr.t >= m.front.t_from) & (tr.t <= t_c) if math.isfinite(m.front.t_from) \
+            else tr.t <= t_c
+        deltas.append(delta_front(tr.h[late], params_1d(point, dx, beta)))
+        t_from = m.front.t_from
+    b = AR.point_params(point).beta if beta is None else beta
+    return Table(point, float(b), "1D", tuple(dxs), tuple(kinds), values, _limits(dxs, values),
+                 tuple(deltas), (float(t_from), float(t_c)), variant())
+
+
+def _at(run: R.CachedRun, name: str, t: float) -> float | None:
+    for r in run.rows:
+        if abs(r["t"] - t) < 1e-9:
+            return _number(r.get(name))
+    return None
+
+
+def _speed_2d(run: R.CachedRun, window: tuple[float, float]) -> float | None:
+    t = np.array([r["t"] for r in run.rows])
+    lo = run.column("lower_edge")
+    k = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9) & np.isfinite(lo)
+    return float(np.polyfit(t[k], lo[k], 1)[0]) if k.sum() >= 3 else None
+
+
+def table_2d(point: str, beta: float | None, dxs: tuple[float, ...]) -> Table:
+    runs = R.run_all([spec_2d(point, dx, beta) for dx in dxs], processes=1)
+    t = T_FIX[point]
+    values: dict[str, list] = {q: [] for q in QUANTITIES_2D}
+    kinds, deltas = [], []
+    for run in runs:
+        p = run.spec.params
+        m = S.measure(run)
+        kinds.append(m["kind"])
+        values["front_x"].append(_at(run, "lower_edge", t))
+        values["front_speed"].append(_speed_2d(run, WINDOW[point]))
+        values["front_height"].append(_at(run, "front_thickness", t))
+        h_min = _at(run, "h_min", t)
+        values["trace_depth"].append(None if h_min is None else p.h0 - h_min)
+        values["upper_x"].append(_at(run, "upper_edge", t))
+        values["psi"].append(_number(m["psi_travel_deg"]))
+        deltas.append(delta_front(run.field(t)[1], p))
+    b = runs[0].spec.params.beta
+    return Table(point, float(b), "2D", tuple(dxs), tuple(kinds), values, _limits(dxs, values),
+                 tuple(deltas), WINDOW[point], variant())
+
+
+@dataclass(frozen=True)
+class ResolutionStudy:
+    """Every table of the variant (:func:`study`)."""
+
+    tables: tuple[Table, ...]
+    variant: str
+    paper_dx: float = 1 / 3
+    quantities: dict = field(default_factory=lambda: {"1D": QUANTITIES_1D,
+                                                      "2D": QUANTITIES_2D})
+
+    def get(self, point: str, beta: float, dim: str) -> Table:
+        for t in self.tables:
+            if (t.point, t.dim) == (point, dim) and math.isclose(t.beta, beta):
+                return t
+        raise KeyError(f"no {dim} table at point {point}, beta = {beta}")
+
+
+def study(var: str | None = None) -> ResolutionStudy:
+    """Run (or read) every run of the variant and tabulate them."""
+    var = var or variant()
+    pool.prefetch(*prefetch_items(var))
+    tables = tuple((table_1d if dim == "1D" else table_2d)(pt, beta, dxs)
+                   for pt, beta, dim, dxs in _settings(var))
+    return ResolutionStudy(tables, var)
+
+
+__all__ = ["BETA_CONTROL", "DEFINED_2D", "DXS_1D", "DXS_2D", "DXS_2D_CONTROL", "POINTS",
+           "QUANTITIES_1D", "QUANTITIES_2D", "T_FIX", "WINDOW", "ResolutionStudy", "Table",
+           "delta_front", "params_1d", "prefetch_items", "spec_2d", "study", "table_1d",
+           "table_2d", "trace_1d"]
