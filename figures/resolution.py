@@ -2,7 +2,8 @@
 resolution, claim avalanche-resolution).
 
 Top row, 1D (points A and B, dx = 1 .. 1/8 or 1/16): the front speed and the front height
-against dx, with the paper's beta (filled) and beta = 0 (hollow), and the slope coupling at the
+against dx, with the paper's beta (filled), beta = 0 (hollow) and the slope taken over
+SLOPE_LENGTH (dashed, crosses), and the slope coupling at the
 front, delta_front - delta0, on log-log axes against dx with a dx^-1 guide. Bottom row, 2D (the
 runs of Figs. 3-4): each judged quantity over its value at the paper's dx = 1/3 against dx,
 the Richardson limit of the three finest as a bar at dx = 0 where an order >= 1/2 exists.
@@ -28,9 +29,10 @@ def data(var: str | None = None) -> dict:
             "tables": [t.as_dict() for t in st.tables]}
 
 
-def _pick(d: dict, dim: str, point: str, control: bool) -> dict | None:
+def _pick(d: dict, dim: str, point: str, control: bool, ell: bool = False) -> dict | None:
     for t in d["tables"]:
-        if t["dim"] == dim and t["point"] == point and (t["beta"] == 0) == control:
+        if (t["dim"] == dim and t["point"] == point and (t["beta"] == 0) == control
+                and bool(t.get("slope_length")) == ell):
             return t
     return None
 
@@ -50,6 +52,13 @@ def _top(axes, d: dict) -> None:
             a_height.plot(t["dxs"], t["values"]["front_height"], "-" + style.MARKERS[k],
                           color=c, mfc=mfc, label=lab)
             if not control:
+                t_ell = _pick(d, "1D", pt, False, ell=True)
+                if t_ell is not None:
+                    lab_ell = f"{pt}, slope over {t_ell['slope_length']:g}"
+                    a_speed.plot(t_ell["dxs"], t_ell["values"]["front_speed"], "--x", color=c,
+                                 label=lab_ell)
+                    a_height.plot(t_ell["dxs"], t_ell["values"]["front_height"], "--x",
+                                  color=c, label=lab_ell)
                 d0 = RS.params_1d(pt, 1.0).delta0
                 a_delta.loglog(t["dxs"], np.array(t["delta_front"]) - d0, "-" + style.MARKERS[k],
                                color=c, label=f"{pt} (1D)")

@@ -708,3 +708,37 @@ def test_kernel_exp_is_round_off_accurate_everywhere():
     assert err < 4 * 2.0**-53, err
     assert _exp(0.0) == 1.0 and np.isnan(_exp(np.nan))
     assert _exp(1e4) == _exp(EXP_MAX) and 0 < _exp(-1e4) == _exp(EXP_MIN) < 1e-300
+
+
+def test_slope_over_a_length_reads_h_across_it():
+    """numerics.avalanche.kernels._sides on a linear h = 2 + 0.1 x: h(x -+ ell/2) exactly in
+    the interior (linear interpolation of a linear profile), the static layer upstream of the
+    inflow; ell <= 2 dx keeps the paper's local slope (the central difference, bitwise the
+    default kernels), and the option's range is checked."""
+    import dataclasses
+
+    from numerics.avalanche import kernels as K
+    from numerics.avalanche.params import kernel_constants
+
+    base = AvalancheParams.point_A(Lx=20.0, Ly=4.0, nx=40, ny=4, check_band=False)
+    assert type(kernel_constants(dataclasses.replace(base, slope_length=1.0), muscl=True,
+                                 explicit=False)).__name__ == "KernelConstants"  # ell = 2 dx
+    for ell in (1.3, 2.0, 3.7):
+        p = dataclasses.replace(base, slope_length=ell)
+        kc = kernel_constants(p, muscl=True, explicit=False)
+        assert type(kc).__name__ == "LengthSlopeConstants"
+        x = p.x()
+        hp = np.empty(p.nx + 4)
+        K._pad(2.0 + 0.1 * x, hp, p.nx, False, p.h0)
+        buf = K.side_buffer(p.nx, kc)
+        K._sides(hp, buf, p.nx, kc)
+        lo, hi = buf[:p.nx], buf[p.nx:2 * p.nx]
+        inner = (x - ell / 2 > x[0]) & (x + ell / 2 < x[-1])
+        np.testing.assert_allclose(lo[inner], 2.0 + 0.1 * (x[inner] - ell / 2), rtol=1e-14)
+        np.testing.assert_allclose(hi[inner], 2.0 + 0.1 * (x[inner] + ell / 2), rtol=1e-14)
+        np.testing.assert_allclose((hi - lo)[inner] * kc.slope_scale, 0.1, rtol=1e-12)
+        assert lo[0] == pytest.approx((1 - kc.slope_f) * p.h0 + kc.slope_f * p.h0)  # ghosts
+    with pytest.raises(ValueError, match="slope_length"):
+        dataclasses.replace(base, slope_length=-1.0)
+    with pytest.raises(ValueError, match="slope_length"):
+        dataclasses.replace(base, slope_length=11.0)

@@ -6,10 +6,10 @@ dx = 1/3 (Lx = 400, nx = 1200), the depth model with nz = 16 (17 sigma nodes, 20
 each model's own state after the trigger (its run from the stripe trigger to T_AFTER = 20:
 the trigger has collapsed into the pulse). One step as each run loop takes it: the depth
 model's dt_limits + step at 0.9 of the limit (DepthSimulator._advance), the A-h model's
-public dt_limits + step (numerics.avalanche.simulator on GRID_MIN = 4 rows, default scheme;
+public dt_limits + step (numerics.avalanche.simulator on the one row of line1d, default scheme;
 its run loop fuses the limits into the step, so this is an upper bound of its step), and
 both run loops over T_RUN of model time (seconds per step = wall / steps). Per node: seconds
-per step over nx (nz + 1) for the depth model and over nx * 4 for the A-h model (per x cell:
+per step over nx (nz + 1) for the depth model and over nx for the A-h model (per x cell:
 over nx for both). The memory-bandwidth floor (numerics.avalanche.bandwidth, STREAM-like
 triad measured in the same run on arrays of each model's size): a step must read and write
 rho and h (depth) or A and h (A-h) once; at this size every array fits in the L2 cache, so
@@ -17,31 +17,32 @@ this floor is a cache-bandwidth floor. No assertion on time (benchmarks, not tim
 Under `make test` (benchmarks disabled) each runs once on a tiny grid (dx = 2, nz = 8, to
 t = 4) as a correctness check of the code path it times.
 
-Measured (2026-12-24, one `make bench`, the 2-core AMD EPYC (Zen 5) machine,
-NUMBA_NUM_THREADS=1, minimum of the rounds; ``-s`` prints them, each benchmark's extra_info
-holds them):
+Measured (2026-12-24, one `--benchmark-enable` run of this file, the 2-core AMD EPYC (Zen 5)
+machine, NUMBA_NUM_THREADS=1, minimum of the rounds; ``-s`` prints them, each benchmark's
+extra_info holds them):
 
   | point A, dx = 1/3, nx = 1200 | ms / step | ns / node | us / x cell | x floor | dt | s / unit t |
   |---|---|---|---|---|---|---|
-  | depth, dt_limits + step (nz = 16, 20 400 nodes) | 0.317 | 15.5 | 0.26 | 207 | 0.0220 | 0.0144 |
-  | depth, run loop over t = 20 .. 25 (228 steps) | 0.323 | 15.8 | 0.27 | 210 | 0.0219 | 0.0147 |
-  | A-h, dt_limits + step (4 rows, 4 800 nodes) | 0.094 | 19.6 | 0.08 | 45 | 0.0444 | 0.0021 |
-  | A-h, run loop over t = 20 .. 25 (113 steps) | 0.079 | 16.5 | 0.07 | 38 | 0.0443 | 0.0018 |
+  | depth, dt_limits + step (nz = 16, 20 400 nodes) | 0.331 | 16.2 | 0.28 | 129 | 0.0220 | 0.0151 |
+  | depth, run loop over t = 20 .. 25 (228 steps) | 0.347 | 17.0 | 0.29 | 135 | 0.0219 | 0.0158 |
+  | A-h, dt_limits + step (1 row, 1 200 nodes) | 0.056 | 46.6 | 0.05 | 16 | 0.0444 | 0.0013 |
+  | A-h, run loop over t = 20 .. 25 (113 steps) | 0.042 | 35.0 | 0.03 | 12 | 0.0443 | 0.0009 |
 
-  Floors (triad in cache, this run): depth 1.5 us (read + write rho and h), A-h 2.1 us (A and
-  h on 4 rows). Per step the depth model costs 4 x the A-h model's run loop, per unit of model
-  time 8 x: its step is diffusion-limited, 0.9 C_DIFF dx^2 = 0.022 (x diffusion and the mixed
-  term stay explicit), against the A-h scheme's 0.044. Both run far above their floors: on
-  1200 cells the fixed costs of a step (the limits' pass, allocations, Python between the
-  kernels: the depth step makes ~20 kernel calls, for its limits and its two stages'
-  explicit parts, implicit parts and column solves) weigh heavily. (2026-12-17, a slower
-  machine, before issue 19's column solves: 1.58, 1.85, 0.751, 0.531 ms.)
+  Floors (triad in cache, this run): depth 2.6 us (read + write rho and h), A-h 3.5-3.6 us
+  (A and h on the row). Per step the depth model costs 8 x the A-h model's run loop, per unit
+  of model time 18 x: its step is diffusion-limited, 0.9 C_DIFF dx^2 = 0.022 (x diffusion and
+  the mixed term stay explicit), against the A-h scheme's 0.044. Both run far above their
+  floors: on 1200 cells the fixed costs of a step (the limits' pass, allocations, Python
+  between the kernels: the depth step makes ~20 kernel calls, for its limits and its two
+  stages' explicit parts, implicit parts and column solves) weigh heavily. (2026-12-17, a
+  slower machine, before issue 19's column solves and with the A-h model on 4 rows: 1.58,
+  1.85, 0.751, 0.531 ms.)
 
 No x-y-z simulator was built (issue 13 asked for x-z; the comparison with the A-h model is 1D).
 An x-y-z run at the paper's 1200 x 600 x 16 (17 sigma nodes: 12.24 million nodes), estimated
-from the measured per-node cost with the same scheme (the run loop's 15.8 ns per node per
-step, one core): 0.19 s per step; the explicit x and y diffusion together halve the step
-(X + Y <= 8/dx^2 against tau < dx^2/4), 22 800 steps to t = 250: ~4 400 s, 1.2 core-hours,
+from the measured per-node cost with the same scheme (the run loop's 17.0 ns per node per
+step, one core): 0.21 s per step; the explicit x and y diffusion together halve the step
+(X + Y <= 8/dx^2 against tau < dx^2/4), 22 800 steps to t = 250: ~4 700 s, 1.3 core-hours,
 with ~1.2 GB for ~12 arrays of the nodes. A lower bound: the y derivatives, the y part of the
 mixed term and (for the surface "normal" and the frame "material") the y flux add work per
 node. The A-h model's paper run takes 15 s (2 threads, README): ~300 x less.
@@ -56,7 +57,7 @@ import numpy as np
 import pytest
 
 from numerics.avalanche import bandwidth
-from numerics.avalanche.params import GRID_MIN, AvalancheParams, State
+from numerics.avalanche.params import AvalancheParams, State
 from numerics.avalanche.simulator import Simulator
 from numerics.avalanche.simulator import initial_state as ah_initial_state
 from numerics.depth.layer import DepthOptions
@@ -93,7 +94,7 @@ class Problem:
 
     @property
     def ah_nodes(self) -> int:
-        return self.nx * GRID_MIN
+        return self.nx * self.ah.params.ny
 
 
 @lru_cache(maxsize=2)
@@ -167,18 +168,17 @@ def test_bench_depth_step(benchmark):
 
 
 def test_bench_ah_step(benchmark):
-    """One A-h step (default scheme, public dt_limits + step) on 4 rows at the same dx, on
-    its state after the trigger; the tiny variant checks the rows stay equal (1D)."""
+    """One A-h step (default scheme, public dt_limits + step) on the 1D row of
+    verification.studies.line1d at the same dx, on its state after the trigger."""
     pb = _problem(benchmark)
     sim, s = pb.ah, pb.ah_state
     with L1.one_numba_thread():
         out = benchmark(ah_step, sim, s)
-    assert out.A.shape == (GRID_MIN, pb.nx) and out.A.min() >= 0 and out.h.min() > 0
-    assert np.array_equal(out.h, np.broadcast_to(out.h[:1], out.h.shape))
+    assert out.A.shape == (1, pb.nx) and out.A.min() >= 0 and out.h.min() > 0
     if benchmark.disabled:
         return
     _record(benchmark, "A-h step", float(benchmark.stats.stats.min), pb.ah_nodes, pb.nx,
-            bandwidth.step_floor(pb.nx, GRID_MIN, repeats=50), out.t - s.t)
+            bandwidth.step_floor(pb.nx, pb.ah.params.ny, repeats=50), out.t - s.t)
 
 
 # ------------------------------------------------------------------ the run loops
@@ -211,7 +211,7 @@ def test_bench_ah_run_loop(benchmark):
                                  warmup_rounds=1)
     per = float(benchmark.stats.stats.min) / res.n_steps
     _record(benchmark, "A-h run loop", per, pb.ah_nodes, pb.nx,
-            bandwidth.step_floor(pb.nx, GRID_MIN, repeats=50), T_RUN / res.n_steps)
+            bandwidth.step_floor(pb.nx, pb.ah.params.ny, repeats=50), T_RUN / res.n_steps)
     if "depth run loop" in _RESULTS:
         r = _RESULTS["depth run loop"] / per
         benchmark.extra_info["depth / A-h per step"] = r

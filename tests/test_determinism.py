@@ -1,9 +1,10 @@
 """Results do not depend on how the kernels were loaded (issue 19).
 
 The same small runs of every numba kernel path -- the A-h model (Eqs. 12-13) with the
-pipelined SSPRK kernel, the single-stage kernel in its Lawson and explicit forms, the step
-limits; the depth-resolved model (numerics.depth) in its primary and its other choices, both
-schemes -- computed four ways must be bitwise equal:
+pipelined SSPRK kernel (one scheme with the slope taken over a length: the kernels' other
+specialization), the single-stage kernel in its Lawson and explicit forms, the step limits;
+the depth-resolved model (numerics.depth) in its primary and its other choices, both schemes
+-- computed five ways must be bitwise equal:
   1. in this test process (kernels from whatever cache the session found, or compiled);
   2. in a subprocess with an empty NUMBA_CACHE_DIR: every kernel compiled there and written;
   3. in a second subprocess with the cache the first one filled: every kernel loaded;
@@ -22,6 +23,7 @@ and the cache statistics to OUT.npz.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import subprocess
@@ -48,6 +50,8 @@ def ah_runs() -> dict[str, np.ndarray]:
     out = {}
     for scheme in AH_SCHEMES:
         sim = Simulator(p, scheme)
+        if scheme == "if-ssprk2":  # the kernels' other specialization: the slope over 2.5
+            sim = Simulator(dataclasses.replace(p, slope_length=2.5), scheme)
         r = sim.run(initial_state(p), 2.0, (0.5, 1.0, 2.0))
         lim = sim.dt_limits(r.final)
         out[f"ah/{scheme}/A"], out[f"ah/{scheme}/h"] = r.A, r.h

@@ -76,7 +76,7 @@ import math
 import numpy as np
 from llvmlite import ir
 from numba import njit, prange, types
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 
 TINY = 1e-100  # A below this is flushed to zero: A^2, A^3 >= 1e-300 are never subnormal
 ROUND = 1e-13  # negative A above -ROUND * (local A scale) is round-off: clamped to 0
@@ -134,8 +134,10 @@ def _exp(z):
 
 @njit(error_model="numpy")
 def _lam_b(hm1, hc, hp1, kc):
-    """lambda(h, delta) and b(delta) of Eq. (12), delta = delta0 - beta h_x (central h_x)."""
-    delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx
+    """lambda(h, delta) and b(delta) of Eq. (12), delta = delta0 - beta h_x, h_x = (hp1 - hm1)
+    kc.slope_scale: the central difference (hm1, hp1 the neighbours' h, scale 1/(2 dx)) or
+    the slope over kc.slope_length (hm1, hp1 = h(x -+ ell/2), scale 1/ell; :func:`_sides`)."""
+    delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.slope_scale
     lam = delta - 1.0 - kc.kappa / (hc * hc)
     b = kc.b_slope * (kc.b_root - delta)
     return lam, b
@@ -144,8 +146,63 @@ def _lam_b(hm1, hc, hp1, kc):
 @njit(error_model="numpy")
 def _b_only(hm1, hp1, kc):
     """b(delta) of Eq. (12) alone (as in _lam_b)."""
-    delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.inv2dx
+    delta = kc.delta0 - kc.beta * (hp1 - hm1) * kc.slope_scale
     return kc.b_slope * (kc.b_root - delta)
+
+
+def _local(kc):
+    """True for the paper's local slope: kc a KernelConstants, not a LengthSlopeConstants
+    (a compile-time constant by the overload below, so that each specialization keeps only its
+    own code: a runtime switch, or the local slope read through other arrays, cost 5-15 % per
+    step, measured)."""
+    return type(kc).__name__ == "KernelConstants"
+
+
+@overload(_local)
+def _local_overload(kc):
+    local = kc.instance_class.__name__ == "KernelConstants"
+    return lambda kc: local
+
+
+@njit(error_model="numpy")
+def side_buffer(nx, kc):
+    """The work row of :func:`_sides` (empty for the paper's local slope)."""
+    return np.empty(0 if _local(kc) else 3 * nx + 2 * (kc.slope_k + 1))
+
+
+@njit(error_model="numpy")
+def _sides(hp, buf, nx, kc):
+    """For a slope over the length ell = kc.slope_length: buf[:nx] = h(x - ell/2) and
+    buf[nx:2 nx] = h(x + ell/2) of each cell of the padded row hp, h linear between cell
+    centres (ell/2 = (k + f) dx, k = kc.slope_k, f = kc.slope_f; beyond the row the ghosts of
+    _ghosts: inflow the static layer, outflow the last cell, or periodic). Nothing for the
+    paper's local slope (the neighbours h_{i-1}, h_{i+1} are read from hp itself)."""
+    if _local(kc):
+        return
+    k, f = kc.slope_k, kc.slope_f
+    g = k + 1
+    lo, hi, w = buf[:nx], buf[nx:2 * nx], buf[2 * nx:]
+    for i in range(nx):
+        w[i + g] = hp[i + 2]
+    for c in range(g):
+        if kc.periodic:
+            w[c] = hp[(nx - g + c) % nx + 2]
+            w[nx + g + c] = hp[c % nx + 2]
+        else:
+            w[c] = kc.h_layer
+            w[nx + g + c] = hp[nx + 1]
+    for i in range(nx):
+        j = i + g
+        hi[i] = (1.0 - f) * w[j + k] + f * w[j + k + 1]
+        lo[i] = (1.0 - f) * w[j - k] + f * w[j - k - 1]
+
+
+@njit(error_model="numpy")
+def _sides_of(hp, sides, i, nx, kc):
+    """(h on the uphill side, h on the downhill side) of cell i for the slope in delta."""
+    if _local(kc):
+        return hp[i + 1], hp[i + 3]
+    return sides[i], sides[nx + i]
 
 
 @njit(error_model="numpy")
@@ -156,10 +213,11 @@ def _n_of_a(am1, ac, ap1, ad, au, kc, b):
 
 
 @njit(error_model="numpy")
-def _rhs(hp, ap, adn, aup, i, kc):
-    """(lambda, N(A), A) of cell i from the padded rows hp, ap (index i + 2 is cell i) and
-    the unpadded rows below / above (adn, aup)."""
-    lam, b = _lam_b(hp[i + 1], hp[i + 2], hp[i + 3], kc)
+def _rhs(hp, ap, adn, aup, sides, i, nx, kc):
+    """(lambda, N(A), A) of cell i from the padded rows hp, ap (index i + 2 is cell i), the
+    unpadded rows below / above (adn, aup) and the slope's sides (:func:`_sides`)."""
+    hm, hq = _sides_of(hp, sides, i, nx, kc)
+    lam, b = _lam_b(hm, hp[i + 2], hq, kc)
     ac = ap[i + 2]
     n = _n_of_a(ap[i + 1], ac, ap[i + 3], adn[i], aup[i], kc, b)
     return lam, n, ac
@@ -242,8 +300,8 @@ def _ok(an, hn, scale, a_cap):
 
 
 @njit(error_model="numpy")
-def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, araw, aout, hout,
-                 nx, kc, tau, tau_dx):
+def _cells_stage(hp, ap, adn, aup, sides, flux, p_in, l0_in, first, p_out, l0_out, araw, aout,
+                 hout, nx, kc, tau, tau_dx):
     """An Euler stage of length tau on a row: A' raw into araw and flushed into aout[i + 2],
     h' = h - tau/dx (J+ - J-) into hout[i + 2]. Lawson: A' = E (A + tau N(A)), E = e^{tau
     lam}, the running integrating factor p_out = E (``first``) or p_in E and l0_out = lambda of
@@ -253,7 +311,7 @@ def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, araw
     nbad = 0
     if kc.explicit:
         for i in range(nx):
-            lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
+            lam, n, ac = _rhs(hp, ap, adn, aup, sides, i, nx, kc)
             an = ac + tau * (lam * ac + n)
             hn = hp[i + 2] - tau_dx * (flux[i + 1] - flux[i])
             araw[i] = an
@@ -262,7 +320,7 @@ def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, araw
             nbad += not _ok(an, hn, ac, a_cap)
     else:
         for i in range(nx):
-            lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
+            lam, n, ac = _rhs(hp, ap, adn, aup, sides, i, nx, kc)
             e = _exp(tau * lam)
             p_out[i] = e if first else p_in[i] * e
             l0_out[i] = lam if first else l0_in[i]
@@ -276,8 +334,8 @@ def _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, araw
 
 
 @njit(error_model="numpy")
-def _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old, h_old, araw, aout, hout, nx, kc,
-                 tau, tau_dx, w0, w1):
+def _cells_final(hp, ap, adn, aup, sides, flux, p_in, l0_in, a_old, h_old, araw, aout, hout,
+                 nx, kc, tau, tau_dx, w0, w1):
     """The last stage of IF-SSPRK(s,2) on a row; hp, ap the padded rows of stage s - 1 (A',
     h'), p_in its integrating factor P, l0_in lambda of the first stage, a_old, h_old the row of
     the old state: A_new = e^{z} (w0 P A0 + w1 (A' + tau N(A'))), z = tau (lam' - lam0) / 2, and
@@ -289,7 +347,7 @@ def _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old, h_old, araw, aout, 
     a_cap = kc.a_cap
     nbad = 0
     for i in range(nx):
-        lam, n, ac = _rhs(hp, ap, adn, aup, i, kc)
+        lam, n, ac = _rhs(hp, ap, adn, aup, sides, i, nx, kc)
         ao = a_old[i]
         an = _exp(0.5 * tau * (lam - l0_in[i])) * (w0 * p_in[i] * ao + w1 * (ac + tau * n))
         hc = hp[i + 2]
@@ -314,17 +372,19 @@ def _first_bad(araw, hout, scale_a, scale_b, nx, a_cap, row_bad, j):
 
 
 @njit(error_model="numpy")
-def _rates_row(ap, hp, rbuf, sbuf, nx, kc):
+def _rates_row(ap, hp, sides, rbuf, sbuf, nx, kc):
     """Step-limit data of each cell of a padded row (state after a step): the reaction-
     diffusion rate 2/dx^2 + 2/dy^2 + max(0, c A^2 - b A) (kc.explicit: - lambda inside the
     max) and the advection speed 3 alpha h^2 max(A_{i-1}, A_i, A_{i+1}); cells where A and both
-    x neighbours are 0 contribute (diff, 0)."""
+    x neighbours are 0 contribute (diff, 0). sides: a side_buffer."""
+    _sides(hp, sides, nx, kc)
     diff, alpha, c = kc.diffusion_rate, kc.alpha, kc.cubic
     if kc.explicit:
         for i in range(nx):
             am1, ac, ap1 = ap[i + 1], ap[i + 2], ap[i + 3]
             hc = hp[i + 2]
-            lam, b = _lam_b(hp[i + 1], hc, hp[i + 3], kc)
+            hm, hq = _sides_of(hp, sides, i, nx, kc)
+            lam, b = _lam_b(hm, hc, hq, kc)
             zero = (ac == 0.0) & (am1 == 0.0) & (ap1 == 0.0)
             r = diff + max(0.0, c * ac * ac - b * ac - lam)
             s = 3.0 * alpha * hc * hc * max(ac, max(am1, ap1))
@@ -334,7 +394,8 @@ def _rates_row(ap, hp, rbuf, sbuf, nx, kc):
         for i in range(nx):
             am1, ac, ap1 = ap[i + 1], ap[i + 2], ap[i + 3]
             hc = hp[i + 2]
-            b = _b_only(hp[i + 1], hp[i + 3], kc)
+            hm, hq = _sides_of(hp, sides, i, nx, kc)
+            b = _b_only(hm, hq, kc)
             zero = (ac == 0.0) & (am1 == 0.0) & (ap1 == 0.0)
             r = diff + max(0.0, c * ac * ac - b * ac)
             s = 3.0 * alpha * hc * hc * max(ac, max(am1, ap1))
@@ -359,25 +420,26 @@ def _row_max(buf, ibuf, nx):
 
 
 @njit(error_model="numpy")
-def _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j):
+def _rates_out(ap, hp, sides, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j):
     if rates_out.shape[0] == 0:
         return
-    _rates_row(ap, hp, rbuf, sbuf, nx, kc)
+    _rates_row(ap, hp, sides, rbuf, sbuf, nx, kc)
     rates_out[j, 0] = _row_max(rbuf, ribuf, nx)
     rates_out[j, 1] = _row_max(sbuf, sibuf, nx)
 
 
 @njit(error_model="numpy", forceinline=True)
 def _stage_row(hp, ap, adn, aup, p_in, l0_in, first, p_out, l0_out, a_out, h_out, jj, nx, kc,
-               tau, tau_dx, flux, araw, zeros, row_bad, row_flux, own):
+               tau, tau_dx, flux, araw, sides, zeros, row_bad, row_flux, own):
     """An Euler stage (_cells_stage) of row jj from its padded rows hp, ap and the unpadded
     A rows below / above (adn, aup) into the padded rows a_out, h_out (ghosts filled);
     flags and boundary fluxes into row_bad[jj], row_flux[jj] only if ``own`` (the block
     owns the row)."""
     periodic, h_layer, a_cap = kc.periodic, kc.h_layer, kc.a_cap
+    _sides(hp, sides, nx, kc)
     _fluxes(hp, ap, flux, nx, kc)
-    nbad = _cells_stage(hp, ap, adn, aup, flux, p_in, l0_in, first, p_out, l0_out, araw, a_out,
-                        h_out, nx, kc, tau, tau_dx)
+    nbad = _cells_stage(hp, ap, adn, aup, sides, flux, p_in, l0_in, first, p_out, l0_out, araw,
+                        a_out, h_out, nx, kc, tau, tau_dx)
     _ghosts(a_out, nx, periodic, 0.0)
     _ghosts(h_out, nx, periodic, h_layer)
     if own:
@@ -405,7 +467,7 @@ def step_single(a_old, h_old, a_new, h_new, dt, kc, row_bad, row_flux, rates_out
         r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
         hp, ap = np.empty(nx + 4), np.empty(nx + 4)
         a_out, h_out = np.empty(nx + 4), np.empty(nx + 4)
-        flux, araw = np.empty(nx + 1), np.empty(nx)
+        flux, araw, sides = np.empty(nx + 1), np.empty(nx), side_buffer(nx, kc)
         pbuf, lbuf = np.empty(nx), np.empty(nx)
         zeros = np.zeros(nx)
         rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
@@ -414,12 +476,12 @@ def step_single(a_old, h_old, a_new, h_new, dt, kc, row_bad, row_flux, rates_out
             _pad(h_old[j], hp, nx, kc.periodic, kc.h_layer)
             _pad(a_old[j], ap, nx, kc.periodic, 0.0)
             _stage_row(hp, ap, a_old[(j - 1) % ny], a_old[(j + 1) % ny], zeros, zeros, True,
-                       pbuf, lbuf, a_out, h_out, j, nx, kc, dt, dt_dx, flux, araw, zeros,
-                       row_bad, row_flux, True)
+                       pbuf, lbuf, a_out, h_out, j, nx, kc, dt, dt_dx, flux, araw, sides,
+                       zeros, row_bad, row_flux, True)
             for i in range(nx):
                 a_new[j, i] = a_out[i + 2]
                 h_new[j, i] = h_out[i + 2]
-            _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j)
+            _rates_out(a_out, h_out, sides, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j)
 
 
 @njit(error_model="numpy")
@@ -452,7 +514,7 @@ def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, ra
         # running integrating factor P and lambda of the first stage
         ra, rh = np.empty((s, 3, nx + 4)), np.empty((s, 3, nx + 4))
         rp, rl = np.ones((s, 3, nx)), np.zeros((s, 3, nx))
-        flux, araw = np.empty(nx + 1), np.empty(nx)
+        flux, araw, sides = np.empty(nx + 1), np.empty(nx), side_buffer(nx, kc)
         zeros = np.zeros(nx)
         a_out, h_out = np.empty(nx + 4), np.empty(nx + 4)
         rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
@@ -471,8 +533,8 @@ def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, ra
                 _stage_row(rh[m - 1, sj], ra[m - 1, sj], ra[m - 1, sm, 2:nx + 2],
                            ra[m - 1, sp, 2:nx + 2], rp[m - 1, sj], rl[m - 1, sj], m == 1,
                            rp[m, sj], rl[m, sj], ra[m, sj], rh[m, sj], j % ny, nx, kc, tau,
-                           tau_dx, flux, araw, zeros, row_bad[m - 1], row_flux[m - 1],
-                           r0 <= j < r1)
+                           tau_dx, flux, araw, sides, zeros, row_bad[m - 1],
+                           row_flux[m - 1], r0 <= j < r1)
             # the final stage on row k + 1 - s
             j = k + 1 - s
             if j < r0 or j >= r1:
@@ -482,9 +544,10 @@ def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, ra
             hp, ap = rh[s - 1, sj], ra[s - 1, sj]
             adn, aup = ra[s - 1, sm, 2:nx + 2], ra[s - 1, sp, 2:nx + 2]
             p_in, l0_in = rp[s - 1, sj], rl[s - 1, sj]
+            _sides(hp, sides, nx, kc)
             _fluxes(hp, ap, flux, nx, kc)
-            nbad = _cells_final(hp, ap, adn, aup, flux, p_in, l0_in, a_old[jj], h_old[jj],
-                                araw, a_out, h_out, nx, kc, tau, tau_dx, w0, w1)
+            nbad = _cells_final(hp, ap, adn, aup, sides, flux, p_in, l0_in, a_old[jj],
+                                h_old[jj], araw, a_out, h_out, nx, kc, tau, tau_dx, w0, w1)
             fb, ff = row_bad[s - 1], row_flux[s - 1]
             fb[jj, 0] = OK
             fb[jj, 1] = -1
@@ -497,7 +560,7 @@ def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, ra
             for i in range(nx):
                 a_new[jj, i] = a_out[i + 2]
                 h_new[jj, i] = h_out[i + 2]
-            _rates_out(a_out, h_out, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, jj)
+            _rates_out(a_out, h_out, sides, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, jj)
 
 
 @njit(parallel=True, cache=True, error_model="numpy")
@@ -510,10 +573,11 @@ def rates(a, h, kc, rates_out, nblocks):
         hp, ap = np.empty(nx + 4), np.empty(nx + 4)
         rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
         ribuf, sibuf = rbuf.view(np.int64), sbuf.view(np.int64)
+        sides = side_buffer(nx, kc)
         for j in range(r0, r1):
             _pad(h[j], hp, nx, kc.periodic, kc.h_layer)
             _pad(a[j], ap, nx, kc.periodic, 0.0)
-            _rates_out(ap, hp, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j)
+            _rates_out(ap, hp, sides, rbuf, sbuf, ribuf, sibuf, nx, kc, rates_out, j)
 
 
 @njit(cache=True, error_model="numpy")
@@ -525,7 +589,7 @@ def rate_columns(a, h, j, kc):
     rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
     _pad(h[j], hp, nx, kc.periodic, kc.h_layer)
     _pad(a[j], ap, nx, kc.periodic, 0.0)
-    _rates_row(ap, hp, rbuf, sbuf, nx, kc)
+    _rates_row(ap, hp, side_buffer(nx, kc), rbuf, sbuf, nx, kc)
     rmax, imax_r, smax, imax_s = kc.diffusion_rate, 0, 0.0, 0
     for i in range(nx):
         if rbuf[i] > rmax:

@@ -146,6 +146,11 @@ class AvalancheParams:
     trigger: TriggerSpec = field(default_factory=TriggerSpec)
     bc: str = "inflow-outflow"
     a_cap: float = 1e6
+    #: the length over which the surface slope of delta = delta0 - beta h_x is taken, h_x =
+    #: (h(x + ell/2) - h(x - ell/2)) / ell (numerics.avalanche.kernels._slope_row): 0, or any
+    #: ell <= 2 dx, is the paper's local slope (the central difference); ell > 0 fixed as dx
+    #: -> 0 bounds the slope a shock of h can give (issue 20, verification.studies.resolution)
+    slope_length: float = 0.0
     check_band: bool = True
 
     def __post_init__(self) -> None:
@@ -155,7 +160,8 @@ class AvalancheParams:
 
     def _check_range(self) -> None:
         """Raise ValueError where a parameter lies outside the model's range (class doc)."""
-        for name in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "a_cap", "nx", "ny"):
+        for name in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "a_cap", "nx", "ny",
+                     "slope_length"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
                 raise ValueError(f"{name} = {v!r} is not a finite number")
@@ -178,6 +184,10 @@ class AvalancheParams:
             raise ValueError(f"grid nx = {self.nx}, ny = {self.ny} is too small for the "
                              f"stencils; valid: nx >= {GRID_MIN} and ny >= {GRID_MIN}, or "
                              "ny = 1 for a problem uniform in y")
+        if not 0 <= self.slope_length <= 0.5 * self.Lx:
+            raise ValueError(f"slope_length = {self.slope_length}: the slope is taken over a "
+                             "length in the domain; valid: 0 <= slope_length <= Lx / 2 "
+                             f"= {0.5 * self.Lx:g} (0: the paper's local slope)")
         if self.a_cap <= 0:
             raise ValueError(f"a_cap = {self.a_cap}: the blow-up bound of A must be positive; "
                              "valid: a_cap > 0")
@@ -241,6 +251,8 @@ class AvalancheParams:
                                                               "y0_frac")}
         if self.trigger.stripe:  # only then: records of localized triggers stay as before
             d["trigger"]["stripe"] = True
+        if self.slope_length:  # likewise: records of the paper's local slope stay as before
+            d["slope_length"] = self.slope_length
         return d
 
 
@@ -386,7 +398,10 @@ class KernelConstants(NamedTuple):
     dx: float              # cell width in x (the kernels form dt / dx)
     idx2: float            # 1 / dx^2 (Laplacian)
     idy2: float            # 1 / dy^2
-    inv2dx: float          # 1 / (2 dx) (central h_x in delta)
+    inv2dx: float          # 1 / (2 dx)
+    slope_k: int           # h_x in delta over slope_length: ell / 2 = (slope_k + slope_f) dx,
+    slope_f: float         # slope_k = 0 for the central difference (ell <= 2 dx)
+    slope_scale: float     # h_x = (difference) slope_scale: 1 / (2 dx), or 1 / ell
     diffusion_rate: float  # 2 / dx^2 + 2 / dy^2: the floor of the step-limit rate
     alpha: float           # Eq. (13)
     beta: float            # delta = delta0 - beta h_x
@@ -402,14 +417,30 @@ class KernelConstants(NamedTuple):
     explicit: bool         # forward Euler in the linear term (else Lawson, exact)
 
 
+#: the fields of :class:`KernelConstants` for a slope over params.slope_length > 2 dx: a type of
+#: its own, so that the kernels compile a specialization for it and keep the local slope's code
+#: as it is (numerics.avalanche.kernels._local)
+LengthSlopeConstants = NamedTuple("LengthSlopeConstants",
+                                  list(KernelConstants.__annotations__.items()))
+
+
 def kernel_constants(params: AvalancheParams, *, muscl: bool,
-                     explicit: bool) -> KernelConstants:
+                     explicit: bool) -> KernelConstants | LengthSlopeConstants:
     """The kernels' constants for ``params`` and a scheme's switches (MUSCL faces, explicit
     linear term), with the Eq. (12) coefficients of :func:`eq12_coefficients`."""
     co = eq12_coefficients()
     dx, dy = float(params.dx), float(params.dy)
-    return KernelConstants(
+    ell = float(params.slope_length)
+    if ell <= 2.0 * dx:  # the central difference: what linear interpolation gives there too
+        k, f, scale = 0, 0.0, 0.5 / dx
+    else:
+        half = 0.5 * ell / dx
+        k = int(math.floor(half))
+        k, f, scale = k, half - k, 1.0 / ell
+    cls = KernelConstants if k == 0 else LengthSlopeConstants
+    return cls(
         dx=dx, idx2=1.0 / (dx * dx), idy2=1.0 / (dy * dy), inv2dx=0.5 / dx,
+        slope_k=k, slope_f=f, slope_scale=scale,
         diffusion_rate=2.0 / (dx * dx) + 2.0 / (dy * dy), alpha=float(params.alpha),
         beta=float(params.beta), delta0=float(params.delta0), h_layer=float(params.h0),
         kappa=co.kappa, b_slope=co.b_slope, b_root=co.b_root, cubic=co.cubic,

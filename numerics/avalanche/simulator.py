@@ -439,14 +439,15 @@ class Simulator:
         raise AssertionError("unreachable")
 
 
-def warm_up(schemes: Sequence[str] = SCHEMES) -> None:
+def warm_up(schemes: Sequence[str] = SCHEMES, length_slope: bool = False) -> None:
     """Load every kernel the schemes use from numba's cache, compiling it first if missing
-    (~18 s once per version of the kernels): a short run on a GRID_MIN-sized grid, its
+    (~9 s once per version of the kernels): a short run on a GRID_MIN-sized grid, its
     step limits and where they bind (the kernels are specialized by type, not size).
-    ``make`` runs it while installing, so that the test workers load instead of compiling
-    the same kernels side by side."""
-    p = AvalancheParams.point_A(Lx=8.0, Ly=4.0, nx=8, ny=4, check_band=False)
-    for name in schemes:
+    ``length_slope``: the same for the kernels' other specialization, a slope taken over a
+    length (AvalancheParams.slope_length > 2 dx), with the schemes' first."""
+    p = AvalancheParams.point_A(Lx=8.0, Ly=4.0, nx=8, ny=4, check_band=False,
+                                slope_length=2.5 if length_slope else 0.0)
+    for name in schemes[:1] if length_slope else schemes:
         sim = Simulator(p, name)
         r = sim.run(initial_state(p), 0.05)
         sim.dt_limits(r.final)

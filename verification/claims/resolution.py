@@ -28,7 +28,7 @@ the same (refined; 7 of 12 instead of 6 of 11).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -103,6 +103,9 @@ class ResolutionFacts:
     kinds: dict  # point -> kinds per spacing (2D, the paper's beta)
     diagnosis: dict  # per 1D/control table: label -> {quantity: resolved?, growth}
     variant: str = "quick"
+    #: the slope over a length against the paper's local one, per table with the option:
+    #: label -> {"dx": the spacing compared, quantity: [paper, option, relative change]}
+    option: dict = field(default_factory=dict)
 
 
 def _growth(t: RS.Table) -> float:
@@ -128,7 +131,29 @@ def facts_of(st: RS.ResolutionStudy) -> ResolutionFacts:
                                       for q in qs},
                          "front_speed": t.values["front_speed"], "kinds": list(t.kinds),
                          "delta_front": list(t.delta_front), "growth": _growth(t)}
-    return ResolutionFacts(tuple(rows), kinds, diag, st.variant)
+    return ResolutionFacts(tuple(rows), kinds, diag, st.variant, _option(st))
+
+
+def _option(st: RS.ResolutionStudy) -> dict:
+    """Each table with the slope over a length against the paper's at the same point and
+    beta: at dx = 1/3 where both have it, else at their finest common spacing."""
+    out = {}
+    for t in st.tables:
+        if not t.slope_length:
+            continue
+        ref = st.get(t.point, t.beta, t.dim)
+        common = [d for d in t.dxs if any(math.isclose(d, r) for r in ref.dxs)]
+        if not common:
+            continue
+        dx = next((d for d in common if math.isclose(d, st.paper_dx)), min(common))
+        i, j = t.dxs.index(dx), next(k for k, r in enumerate(ref.dxs) if math.isclose(r, dx))
+        row = {"dx": dx}
+        for q in t.values:
+            a, b = ref.values[q][j], t.values[q][i]
+            rel = (b - a) / abs(a) if a not in (None, 0) and b is not None else math.nan
+            row[q] = [a, b, rel]
+        out[t.label] = row
+    return out
 
 
 # ----------------------------------------------------------------------------- judgement
@@ -173,6 +198,13 @@ def judge_resolution(f: ResolutionFacts) -> Outcome:
                     + (f", delta_front [{', '.join(_fmt(v, '.3g') for v in d['delta_front'])}]"
                        f" ~ dx^{_fmt(g, '.2f')}" if math.isfinite(g) else ""))
     note += "Diagnosis (not judged): " + "; ".join(diag) + ". "
+    if f.option:
+        note += ("The slope over a length (not judged; what each number becomes with it "
+                 "against the paper's local slope): " + "; ".join(
+                     f"{label} at dx = {_fmt(o['dx'], '.3g')}: " + ", ".join(
+                         f"{q} {_fmt(v[0], '.4g')} -> {_fmt(v[1], '.4g')}"
+                         f" ({_fmt(100 * v[2], '+.1f')} %)" for q, v in o.items() if q != "dx")
+                     for label, o in f.option.items()) + ". ")
     note += (f"Criteria: resolved = order >= {ORDER_MIN:g} and within {RESOLVED_REL:.0%} of "
              f"the limit at dx = 1/3, or no order and a spread <= {FLAT_REL:.1%}; confirmed if "
              f"all are, refuted if a type changes with dx or fewer than {REFUTE_BELOW:.0%} "
@@ -185,7 +217,7 @@ def judge_resolution(f: ResolutionFacts) -> Outcome:
                              "same_type": same_type},
                    error=max(errs) if errs else None, tolerance=RESOLVED_REL, note=note,
                    evidence={"rows": [r.__dict__ for r in f.rows], "kinds": f.kinds,
-                             "diagnosis": f.diagnosis,
+                             "diagnosis": f.diagnosis, "option": f.option,
                              "criteria": {"RESOLVED_REL": RESOLVED_REL, "ORDER_MIN": ORDER_MIN,
                                           "FLAT_REL": FLAT_REL, "REFUTE_BELOW": REFUTE_BELOW,
                                           "JUDGED": JUDGED}},

@@ -118,13 +118,15 @@ WARM_UP_PRIORITY = 10_000  # before anything else
 
 
 def warm_up() -> str:
-    """The numba kernels of the A-h model (every scheme) and of the depth-resolved model
+    """The numba kernels of the A-h model (every scheme, and the default scheme with the slope
+    over a length: the kernels' second specialization) and of the depth-resolved model
     compiled, or loaded from numba's cache, by a short run of each."""
-    from numerics.avalanche.schemes import SCHEMES
+    from numerics.avalanche.schemes import DEFAULT_SCHEME, SCHEMES
     from numerics.avalanche.simulator import warm_up as warm_ah
     from numerics.depth.simulator import warm_up as warm_depth
 
     warm_ah(SCHEMES)
+    warm_ah((DEFAULT_SCHEME,), length_slope=True)
     warm_depth()
     return "warm"
 

@@ -18,7 +18,12 @@ the finest value's error), in two settings:
     speed.
 
 Each in the paper's slope coupling beta = 0.25 and in the control beta = 0 (delta = delta0: no
-slope term; in 2D only in the full variant, at dx = 1, 1/2, 1/3). Beside every
+slope term; in 2D only in the full variant, at dx = 1, 1/2, 1/3), and with the regularising
+option of issue 20, the slope of delta taken over SLOPE_LENGTH (AvalancheParams.slope_length:
+h_x = (h(x + ell/2) - h(x - ell/2)) / ell; ell = 1, the order parameter's correlation length
+sqrt(D/a) of Eq. 4, the shortest length on which rho, and with it the stress ratio phi it
+responds to, varies): 1D in both variants, 2D at dx = 1/3, 1/4, 1/6 in the full one (at dx
+>= ell/2 the option is the paper's local slope). Beside every
 table the slope coupling where it is largest, delta_front = max over the cells of delta0 -
 beta h_x (h_x central, as the kernels take it): at a shock one or two cells wide h_x grows like
 1/dx, and with it the delta of Eq. (12), derived near delta = 2. Registers no claim; the claim
@@ -50,6 +55,8 @@ BETA_CONTROL = 0.0
 DXS_1D = {"quick": (1.0, 0.5, 0.25, 0.125), "full": (1.0, 0.5, 0.25, 0.125, 0.0625)}
 DXS_2D = {"quick": (1.0, 0.5, 1 / 3), "full": (1.0, 0.5, 1 / 3, 0.25, 1 / 6)}
 DXS_2D_CONTROL = {"quick": (), "full": (1.0, 0.5, 1 / 3)}  # quick: the 1D control says it
+SLOPE_LENGTH = 1.0
+DXS_2D_SLOPE = {"quick": (), "full": (1 / 3, 0.25, 1 / 6)}
 #: 2D: the front and the upper edge read at this time, the front speed fitted over WINDOW
 T_FIX = {"A": 200.0, "B": 100.0}
 WINDOW = {"A": (150.0, 200.0), "B": (50.0, 100.0)}
@@ -72,37 +79,44 @@ def variant() -> str:
 
 
 # --------------------------------------------------------------------------- the runs
-def params_1d(point: str, dx: float, beta: float | None = None) -> av.AvalancheParams:
-    """The 1D problem of ``point`` at spacing dx (ah_reduction's domain), beta overridden."""
+def params_1d(point: str, dx: float, beta: float | None = None,
+              ell: float = 0.0) -> av.AvalancheParams:
+    """The 1D problem of ``point`` at spacing dx (ah_reduction's domain), beta overridden, the
+    slope over ``ell``."""
     kw = {} if beta is None else {"beta": beta}
-    return AR.point_params(point, dx=dx, **kw)
+    # ell <= 2 dx is the local slope (the central difference): the paper's run, shared
+    return AR.point_params(point, dx=dx, slope_length=ell if ell > 2 * dx else 0.0, **kw)
 
 
-def trace_1d(point: str, dx: float, beta: float | None = None) -> L1.Trace1D:
-    return L1.ah_trace(params_1d(point, dx, beta), AR.T_END[point], AR.EVERY)
+def trace_1d(point: str, dx: float, beta: float | None = None,
+             ell: float = 0.0) -> L1.Trace1D:
+    return L1.ah_trace(params_1d(point, dx, beta, ell), AR.T_END[point], AR.EVERY)
 
 
-def spec_2d(point: str, dx: float, beta: float | None = None) -> R.RunSpec:
+def spec_2d(point: str, dx: float, beta: float | None = None, ell: float = 0.0) -> R.RunSpec:
     """The paper's run of ``point`` at dx (specs.paper_spec, shared with the avalanche
-    claims); off the paper's spacings, or with the control beta, the same run to T_FIX with
-    the fields kept there."""
+    claims); off the paper's spacings, with the control beta or the slope over ``ell``, the
+    same run to T_FIX with the fields kept there."""
     base = S.paper_spec(point, dx)
-    if beta is None and any(math.isclose(dx, d) for d in S.PAPER_DXS):
+    if beta is None and not ell and any(math.isclose(dx, d) for d in S.PAPER_DXS):
         return base
-    p = base.params if beta is None else dataclasses.replace(base.params, beta=beta)
-    tag = "" if beta is None else f"-b{beta:g}"
+    p = dataclasses.replace(base.params, beta=base.params.beta if beta is None else beta,
+                            slope_length=ell if ell > 2 * dx else 0.0)
+    tag = ("" if beta is None else f"-b{beta:g}") + (f"-l{ell:g}" if ell else "")
     t = T_FIX[point]
     return R.RunSpec(f"resolution-{point}{tag}-n{p.nx}", p, t, (t,), base.diag_every)
 
 
-def _settings(var: str) -> list[tuple[str, float | None, str, tuple[float, ...]]]:
-    """(point, beta, dim, dxs) of every table of the variant."""
+def _settings(var: str) -> list[tuple[str, float | None, str, tuple[float, ...], float]]:
+    """(point, beta, dim, dxs, slope length) of every table of the variant."""
     out = []
     for pt in POINTS:
-        out += [(pt, None, "1D", DXS_1D[var]), (pt, BETA_CONTROL, "1D", DXS_1D[var]),
-                (pt, None, "2D", DXS_2D[var])]
+        out += [(pt, None, "1D", DXS_1D[var], 0.0), (pt, BETA_CONTROL, "1D", DXS_1D[var], 0.0),
+                (pt, None, "1D", DXS_1D[var], SLOPE_LENGTH), (pt, None, "2D", DXS_2D[var], 0.0)]
         if DXS_2D_CONTROL[var]:
-            out.append((pt, BETA_CONTROL, "2D", DXS_2D_CONTROL[var]))
+            out.append((pt, BETA_CONTROL, "2D", DXS_2D_CONTROL[var], 0.0))
+        if DXS_2D_SLOPE[var]:
+            out.append((pt, None, "2D", DXS_2D_SLOPE[var], SLOPE_LENGTH))
     return out
 
 
@@ -110,21 +124,31 @@ def prefetch_items(var: str | None = None) -> list:
     """Every run of the variant as a call (cached): for verification.studies.pool.prefetch."""
     var = var or variant()
     items = []
-    for pt, beta, dim, dxs in _settings(var):
+    for pt, beta, dim, dxs, ell in _settings(var):
         for dx in dxs:
             if dim == "1D":
-                items.append(partial(trace_1d, pt, dx, beta))
+                items.append(partial(trace_1d, pt, dx, beta, ell))
             else:
-                spec = spec_2d(pt, dx, beta)
+                spec = spec_2d(pt, dx, beta, ell)
                 items += [partial(R.run, spec, False), partial(S.spreading, spec.params)]
     return items
 
 
 # --------------------------------------------------------------------------- measurements
 def delta_front(h: np.ndarray, p: av.AvalancheParams) -> float:
-    """max of delta0 - beta h_x over the cells (h_x central, x the last axis; the inflow and
-    outflow cells left out): the slope coupling where the surface falls most steeply."""
-    hx = (h[..., 2:] - h[..., :-2]) / (2.0 * p.dx)
+    """max of delta0 - beta h_x over the cells, h_x as the kernels take it: central (the
+    inflow and outflow cells left out), or over p.slope_length > 2 dx, (h(x + ell/2) - h(x -
+    ell/2)) / ell with h linear between cell centres (numpy's interp: written apart from the
+    kernels' _sides), cells within ell/2 of an end left out. x is the last axis."""
+    rows = np.atleast_2d(h)
+    ell = p.slope_length
+    if ell <= 2 * p.dx:
+        hx = (rows[:, 2:] - rows[:, :-2]) / (2.0 * p.dx)
+    else:
+        x = p.x()
+        inner = (x - ell / 2 >= x[0]) & (x + ell / 2 <= x[-1])
+        hx = np.array([(np.interp(x[inner] + ell / 2, x, r) - np.interp(x[inner] - ell / 2, x, r))
+                       / ell for r in rows])
     return float(np.max(p.delta0 - p.beta * hx))
 
 
@@ -144,10 +168,12 @@ class Table:
     delta_front: tuple[float, ...]
     window: tuple[float, float]
     variant: str
+    slope_length: float = 0.0
 
     @property
     def label(self) -> str:
-        return f"{self.dim} {self.point}, beta = {self.beta:g}"
+        ell = f", ell = {self.slope_length:g}" if self.slope_length else ""
+        return f"{self.dim} {self.point}, beta = {self.beta:g}{ell}"
 
     def as_dict(self) -> dict:
         return {**dataclasses.asdict(self), "label": self.label}
@@ -165,8 +191,8 @@ def _number(v) -> float | None:
     return None if v is None or not math.isfinite(float(v)) else float(v)
 
 
-def table_1d(point: str, beta: float | None, dxs: tuple[float, ...]) -> Table:
-    traces = [trace_1d(point, dx, beta) for dx in dxs]
+def table_1d(point: str, beta: float | None, dxs: tuple[float, ...], ell: float = 0.0) -> Table:
+    traces = [trace_1d(point, dx, beta, ell) for dx in dxs]
     t_c = min(L1.measure(tr).t_ref for tr in traces)  # the common window's end
     values: dict[str, list] = {q: [] for q in QUANTITIES_1D}
     kinds, deltas, t_from = [], [], math.nan
@@ -180,11 +206,11 @@ def table_1d(point: str, beta: float | None, dxs: tuple[float, ...]) -> Table:
         values["upper_travel"].append(_number(m.upper_travel))
         late = (tr.t >= m.front.t_from) & (tr.t <= t_c) if math.isfinite(m.front.t_from) \
             else tr.t <= t_c
-        deltas.append(delta_front(tr.h[late], params_1d(point, dx, beta)))
+        deltas.append(delta_front(tr.h[late], params_1d(point, dx, beta, ell)))
         t_from = m.front.t_from
     b = AR.point_params(point).beta if beta is None else beta
     return Table(point, float(b), "1D", tuple(dxs), tuple(kinds), values, _limits(dxs, values),
-                 tuple(deltas), (float(t_from), float(t_c)), variant())
+                 tuple(deltas), (float(t_from), float(t_c)), variant(), ell)
 
 
 def _at(run: R.CachedRun, name: str, t: float) -> float | None:
@@ -201,8 +227,8 @@ def _speed_2d(run: R.CachedRun, window: tuple[float, float]) -> float | None:
     return float(np.polyfit(t[k], lo[k], 1)[0]) if k.sum() >= 3 else None
 
 
-def table_2d(point: str, beta: float | None, dxs: tuple[float, ...]) -> Table:
-    runs = R.run_all([spec_2d(point, dx, beta) for dx in dxs], processes=1)
+def table_2d(point: str, beta: float | None, dxs: tuple[float, ...], ell: float = 0.0) -> Table:
+    runs = R.run_all([spec_2d(point, dx, beta, ell) for dx in dxs], processes=1)
     t = T_FIX[point]
     values: dict[str, list] = {q: [] for q in QUANTITIES_2D}
     kinds, deltas = [], []
@@ -220,7 +246,7 @@ def table_2d(point: str, beta: float | None, dxs: tuple[float, ...]) -> Table:
         deltas.append(delta_front(run.field(t)[1], p))
     b = runs[0].spec.params.beta
     return Table(point, float(b), "2D", tuple(dxs), tuple(kinds), values, _limits(dxs, values),
-                 tuple(deltas), WINDOW[point], variant())
+                 tuple(deltas), WINDOW[point], variant(), ell)
 
 
 @dataclass(frozen=True)
@@ -233,23 +259,25 @@ class ResolutionStudy:
     quantities: dict = field(default_factory=lambda: {"1D": QUANTITIES_1D,
                                                       "2D": QUANTITIES_2D})
 
-    def get(self, point: str, beta: float, dim: str) -> Table:
+    def get(self, point: str, beta: float, dim: str, ell: float = 0.0) -> Table:
         for t in self.tables:
-            if (t.point, t.dim) == (point, dim) and math.isclose(t.beta, beta):
+            if ((t.point, t.dim) == (point, dim) and math.isclose(t.beta, beta)
+                    and math.isclose(t.slope_length, ell)):
                 return t
-        raise KeyError(f"no {dim} table at point {point}, beta = {beta}")
+        raise KeyError(f"no {dim} table at point {point}, beta = {beta}, ell = {ell}")
 
 
 def study(var: str | None = None) -> ResolutionStudy:
     """Run (or read) every run of the variant and tabulate them."""
     var = var or variant()
     pool.prefetch(*prefetch_items(var))
-    tables = tuple((table_1d if dim == "1D" else table_2d)(pt, beta, dxs)
-                   for pt, beta, dim, dxs in _settings(var))
+    tables = tuple((table_1d if dim == "1D" else table_2d)(pt, beta, dxs, ell)
+                   for pt, beta, dim, dxs, ell in _settings(var))
     return ResolutionStudy(tables, var)
 
 
-__all__ = ["BETA_CONTROL", "DEFINED_2D", "DXS_1D", "DXS_2D", "DXS_2D_CONTROL", "POINTS",
+__all__ = ["BETA_CONTROL", "DEFINED_2D", "DXS_1D", "DXS_2D", "DXS_2D_CONTROL", "DXS_2D_SLOPE",
+           "SLOPE_LENGTH", "POINTS",
            "QUANTITIES_1D", "QUANTITIES_2D", "T_FIX", "WINDOW", "ResolutionStudy", "Table",
            "delta_front", "params_1d", "prefetch_items", "spec_2d", "study", "table_1d",
            "table_2d", "trace_1d"]
