@@ -182,9 +182,9 @@ def _resolution(ms: list[dict], key: str) -> dict:
 
 def _boundary(point: str) -> dict:
     """Diagnostics of the paper's domain vs the long domain at the same dx, per time."""
-    long = R.run(long_spec(point))
+    ls = long_spec(point)
+    long, short = R.run_all([ls, paper_spec(point, ls.params.dx)])  # keyed: shared at once
     dx = long.spec.params.dx
-    short = R.run(paper_spec(point, dx))
     shift = R.trigger_xy(long.spec.params)[0] - R.trigger_xy(short.spec.params)[0]
     out = []
     for rs, rl in zip(short.rows, long.rows, strict=True):

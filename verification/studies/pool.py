@@ -84,18 +84,19 @@ def one_thread(fn: Callable[..., Any], *args: Any) -> Any:
 
 
 def map_tasks(fn: Callable[[Any], Any], items: Iterable[Any], processes: int | None = None,
-              key: Callable[[Any], str] | None = None) -> list[Any]:
+              key: Callable[[Any], str] | None = None, pure: bool = False) -> list[Any]:
     """``[fn(x) for x in items]`` computed as tasks (module docstring); ``processes`` caps the
     workers of a LocalCluster started here (1: in this process, on every numba thread).
     ``key(x)`` names a task by its content: tasks of the same key sent by two claims at once
-    are one task on the cluster, computed once (e.g. a cached run both need)."""
+    are one task on the cluster, computed once (e.g. a cached run both need); ``pure``: the
+    same by dask's own token of (fn, x)."""
     items = list(items)
     n = min(processes or cores(), len(items))
     if not in_task() and n < 2:
         return [fn(x) for x in items]
     with client(n_workers=n) as c:
         futures = [c.submit(one_thread, fn, x, priority=SUBTASK_PRIORITY,
-                            **({"key": f"{fn.__name__}-{key(x)}"} if key else {"pure": False}))
+                            **({"key": f"{fn.__name__}-{key(x)}"} if key else {"pure": pure}))
                    for x in items]
         return c.gather(futures)
 
@@ -111,7 +112,7 @@ def prefetch(*fns: Callable[[], Any]) -> None:
     order). A long claim's independent parts so fill every worker at once instead of one
     phase after another."""
     if in_task() and len(fns) > 1:
-        map_tasks(_call, fns)
+        map_tasks(_call, fns, pure=True)  # the same call from two claims: one task
 
 
 WARM_UP_PRIORITY = 10_000  # before anything else

@@ -125,12 +125,14 @@ def prefetch_items(var: str | None = None) -> list:
     var = var or variant()
     items = []
     for pt, beta, dim, dxs, ell in _settings(var):
-        for dx in dxs:
-            if dim == "1D":
-                items.append(partial(trace_1d, pt, dx, beta, ell))
-            else:
-                spec = spec_2d(pt, dx, beta, ell)
-                items += [partial(R.run, spec, False), partial(S.spreading, spec.params)]
+        if dim == "1D":
+            items += [partial(trace_1d, pt, dx, beta, ell) for dx in dxs]
+            continue
+        specs = [spec_2d(pt, dx, beta, ell) for dx in dxs]
+        # run_all's tasks are keyed by the run: the paper's runs, which the avalanche claims
+        # compute at the same time, are computed once
+        items.append(partial(R.run_all, specs))
+        items += [partial(S.spreading, sp.params) for sp in specs]
     return items
 
 
