@@ -31,6 +31,41 @@ def _log_pid(path: str) -> int:
     return 1
 
 
+def _log_item(item: tuple[str, int, str]) -> str:
+    import time
+
+    name, _, path = item
+    time.sleep(0.3)  # the later items are sent (and wait) while this one runs
+    with open(path, "a") as f:
+        f.write(name + "\n")
+    return name
+
+
+def _ranked(path: str) -> list[str]:
+    # the first two go to the worker as they come (a group's first 2 x threads tasks), the
+    # rest wait in the scheduler's queue
+    items = [(name, 0, path) for name in ("a", "b", "c")] + [("low", 1, path), ("high", 9, path)]
+    return pool.map_tasks(_log_item, items, rank=lambda x: x[1])
+
+
+def test_waiting_subtasks_start_highest_rank_first(tmp_path):
+    log = tmp_path / "order.txt"
+    with pool.client(n_workers=1) as c:
+        assert c.submit(_ranked, str(log), pure=False).result() == ["a", "b", "c", "low", "high"]
+    order = log.read_text().split()
+    assert order.index("high") < order.index("low") < order.index("c")  # FIFO: c, low, high
+    with pytest.raises(ValueError, match="rank"):
+        pool.map_tasks(_square, [1], rank=lambda x: pool.MAX_RANK + 1)
+
+
+def test_longer_runs_rank_higher():
+    from verification.studies import runs as R
+    from verification.studies import specs as S
+
+    ranks = [R.work_rank(S.paper_spec("A", dx)) for dx in S.PAPER_DXS]
+    assert ranks == sorted(ranks) and 0 < ranks[0] and ranks[-1] <= pool.MAX_RANK
+
+
 def test_map_tasks_outside_a_cluster_runs_here():
     assert not pool.in_task()
     assert pool.map_tasks(_square, [3]) == [9]
@@ -107,3 +142,14 @@ def test_claims_that_share_a_computation_are_one_task():
     tasks = registry._tasks(["stress-limits", "hs-empirical-law", "hs-near-half"])
     assert ("hs-near-half", "hs-empirical-law") in tasks and ("stress-limits",) in tasks
     assert registry._tasks(["hs-empirical-law"]) == [("hs-empirical-law",)]
+
+
+def test_task_log_writes_one_json_line_per_task(tmp_path, monkeypatch):
+    log = tmp_path / "tasks.jsonl"
+    monkeypatch.setenv("AVALANCHES_TASK_LOG", str(log))
+    assert pool.one_thread(_square, 3) == 9
+    with pytest.raises(ZeroDivisionError):
+        pool.one_thread(divmod, 1, 0)
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    assert [r["key"] for r in rows] == ["(no task)"] * 2
+    assert "_square" in rows[0]["call"] and rows[0]["stop"] >= rows[0]["start"]

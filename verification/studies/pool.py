@@ -76,29 +76,72 @@ def client(scheduler: str | None = None, n_workers: int | None = None) -> Iterat
 
 
 def one_thread(fn: Callable[..., Any], *args: Any) -> Any:
-    """``fn(*args)`` with one numba thread (a task: one worker per core)."""
+    """``fn(*args)`` with one numba thread (a task: one worker per core). With
+    ``$AVALANCHES_TASK_LOG`` set, a JSON line per task (key, call, pid, start, stop) is
+    appended to that file: where the time of a parallel run goes."""
     import numba
 
     numba.set_num_threads(1)
-    return fn(*args)
+    log = os.environ.get("AVALANCHES_TASK_LOG")
+    if not log:
+        return fn(*args)
+    import json
+    import time
+
+    t0 = time.time()
+    try:
+        return fn(*args)
+    finally:
+        _append_line(log, json.dumps({"key": _task_key(), "call": repr((fn, *args))[:300],
+                                      "pid": os.getpid(), "start": t0, "stop": time.time()}))
+
+
+def _task_key() -> str:
+    from distributed import get_worker
+
+    try:
+        return str(get_worker().get_current_task())
+    except ValueError:
+        return "(no task)"
+
+
+def _append_line(path: str, line: str) -> None:
+    # one write of a short line in append mode: lines of concurrent workers do not interleave
+    with open(path, "a") as f:
+        f.write(line + "\n")
 
 
 def map_tasks(fn: Callable[[Any], Any], items: Iterable[Any], processes: int | None = None,
-              key: Callable[[Any], str] | None = None, pure: bool = False) -> list[Any]:
+              key: Callable[[Any], str] | None = None, pure: bool = False,
+              rank: Callable[[Any], int] | None = None) -> list[Any]:
     """``[fn(x) for x in items]`` computed as tasks (module docstring); ``processes`` caps the
     workers of a LocalCluster started here (1: in this process, on every numba thread).
     ``key(x)`` names a task by its content: tasks of the same key sent by two claims at once
     are one task on the cluster, computed once (e.g. a cached run both need); ``pure``: the
-    same by dask's own token of (fn, x)."""
+    same by dask's own token of (fn, x). ``rank(x)`` (0 .. :data:`MAX_RANK`, e.g. a log of
+    the expected work) orders the subtasks waiting in the scheduler's queue, highest first, so
+    that the long ones start early (dask queues a task group's tasks beyond twice the
+    cluster's threads; the first ones go to the workers as they come)."""
     items = list(items)
+    priorities = [_priority(rank, x) for x in items]
     n = min(processes or cores(), len(items))
     if not in_task() and n < 2:
         return [fn(x) for x in items]
     with client(n_workers=n) as c:
-        futures = [c.submit(one_thread, fn, x, priority=SUBTASK_PRIORITY,
+        futures = [c.submit(one_thread, fn, x, priority=p,
                             **({"key": f"{fn.__name__}-{key(x)}"} if key else {"pure": pure}))
-                   for x in items]
+                   for x, p in zip(items, priorities, strict=True)]
         return c.gather(futures)
+
+
+MAX_RANK = 1000  # subtasks keep priorities in [SUBTASK_PRIORITY, WARM_UP_PRIORITY)
+
+
+def _priority(rank: Callable[[Any], int] | None, x: Any) -> int:
+    r = 0 if rank is None else rank(x)
+    if not 0 <= r <= MAX_RANK:
+        raise ValueError(f"a task's rank must lie in [0, {MAX_RANK}], got {r}")
+    return SUBTASK_PRIORITY + r
 
 
 def _call(fn: Callable[[], Any]) -> None:
@@ -138,5 +181,5 @@ def submit_warm_up(c: Any) -> Any:
     return c.submit(one_thread, warm_up, key="warm-up-kernels", priority=WARM_UP_PRIORITY)
 
 
-__all__ = ["SUBTASK_PRIORITY", "WARM_UP_PRIORITY", "client", "cores", "in_task", "map_tasks",
-           "one_thread", "prefetch", "submit_warm_up", "warm_up"]
+__all__ = ["MAX_RANK", "SUBTASK_PRIORITY", "WARM_UP_PRIORITY", "client", "cores", "in_task",
+           "map_tasks", "one_thread", "prefetch", "submit_warm_up", "warm_up"]

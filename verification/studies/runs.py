@@ -257,10 +257,17 @@ def _compute(spec: RunSpec) -> str:
     return spec.name
 
 
+def work_rank(spec: RunSpec) -> int:
+    """8 log2 of a run's expected work, cells x steps ~ nx ny t_end / dx^2 (the diffusive step
+    limit): waiting runs start longest first, so that a long one sent late does not end last."""
+    p = spec.params
+    return max(0, round(8 * math.log2(p.nx * p.ny * spec.t_end / p.dx**2)))
+
+
 def run_all(specs: list[RunSpec], processes: int | None = None) -> list[CachedRun]:
     """Every spec's run, the missing ones computed as parallel tasks (one core each,
     :func:`verification.studies.pool.map_tasks`; ``processes`` caps a local cluster's workers,
     1: here, one at a time on every core), then all loaded from the cache."""
     todo = list({s.path(): s for s in specs if not s.path().exists()}.values())
-    pool.map_tasks(_compute, todo, processes, key=RunSpec.key)
+    pool.map_tasks(_compute, todo, processes, key=RunSpec.key, rank=work_rank)
     return [run(s, progress=False) for s in specs]

@@ -346,8 +346,9 @@ def _outflow_time(run: R.CachedRun) -> float | None:
 def paper_runs(point: str) -> list[R.CachedRun]:
     """The paper's run at dx = 1, 1/2, 1/3 (cached), with their spreading references."""
     specs = [paper_spec(point, dx) for dx in PAPER_DXS]
+    runs = R.run_all(specs, processes=1)  # first: the longest runs of the suite
     _prefetch_spreads([s.params for s in specs])
-    return R.run_all(specs, processes=1)
+    return runs
 
 
 def sweep(kind: str) -> list[dict]:
