@@ -35,6 +35,10 @@ def test_both_models_agree_on_the_type_of_a_short_run_at_point_a(small_a):
     row = S.compare(small_a, 80.0, "A-small", resolution={})
     assert row.kind_ah == row.kind_depth == "triangular"
     assert row.t_window <= 80.0 and row.ah["front_speed"] > 0 < row.depth["front_speed"]
+    # the A-h value's resolution error: its change at the other spacing, always measured
+    other = L1.ah_trace(S.point_like(small_a, S.other_dx(small_a)), 80.0, S.EVERY)
+    v = S.quantities(L1.measure(other.until(row.t_window)), small_a.h0)["front_speed"]
+    assert row.resolution_ah["front_speed"] == abs(v - row.ah["front_speed"]) > 0
 
 
 def test_breakdown_finds_a_one_cell_spike_and_the_window_ends_before_it():

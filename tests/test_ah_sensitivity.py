@@ -30,12 +30,14 @@ def pulse(v: float, t_end: float = 40.0, meta: dict | None = None,
     return L1.Trace1D(t, x, A, h, H0, 1.0, 50.0, 5.0, meta or {})
 
 
-def test_variants_change_one_choice_each_from_the_primary():
+def test_variants_change_one_choice_each_or_frame_and_surface_together():
     assert S.PRIMARY == DepthOptions(nz=AR.NZ)
     for name, o in S.VARIANTS.items():
         diff = [f.name for f in dataclasses.fields(o)
                 if getattr(o, f.name) != getattr(S.PRIMARY, f.name)]
-        assert len(diff) == 1, (name, diff)
+        assert diff == (["frame", "surface"] if "+" in name else [diff[0]]), (name, diff)
+    two = {(o.frame, o.surface) for o in [S.PRIMARY, *S.VARIANTS.values()]}
+    assert {("layer", "flat"), ("bed", "flat"), ("layer", "normal"), ("bed", "normal")} <= two
     assert {o.frame for o in S.VARIANTS.values()} == {"layer", "bed", "material"}
     assert {o.surface for o in S.VARIANTS.values()} == {"flat", "normal"}
 
@@ -86,3 +88,9 @@ def test_table_shows_every_quantity_and_the_stop():
 def test_unknown_option_is_refused_before_any_run():
     with pytest.raises(ValueError, match="valid: one of"):
         S.traces("A", "layer")
+
+
+def test_a_variants_resolution_is_its_change_at_the_other_spacing():
+    r = S.tabulate("A", "bed", pulse(2.0), pulse(1.0), pulse(1.5), variant_other=pulse(1.6))
+    assert abs(r.variant_resolution["front_speed"] - 0.1) < 0.02
+    assert S.tabulate("A", "bed", pulse(2.0), pulse(1.0), pulse(1.5)).variant_resolution == {}

@@ -10,18 +10,23 @@ from dataclasses import replace
 from verification.claims import ah_reduction as C
 
 PROBLEMS = ("A", "B", "A-line delta0=1.15", "B-line delta0=1.05")
+#: the quick variant's real mix: two points, two controls at beta = 0, two lines per point
+#: (3 quantities each: 24 avalanche rows), 4 x 6 uniform layers and two thresholds
+REAL_PROBLEMS = ("A", "B", "A beta=0", "B beta=0", "A-line delta0=1.15",
+                 "A-line delta0=1.25", "B-line delta0=1.05", "B-line delta0=1.09")
 
 
-def _agreeing() -> C.ReductionFacts:
-    rows = [{"problem": p, "quantity": q, "ah": v, "depth": v * 1.05, "error": 0.01}
-            for p in PROBLEMS for q, v in zip(C.QUANTITIES, (1.0, 1.1, 8.0), strict=True)]
+def _agreeing(problems: tuple[str, ...] = PROBLEMS, n_uniform: int = 3) -> C.ReductionFacts:
+    rows = [{"problem": p, "quantity": q, "ah": v, "depth": v * 1.05, "error": 0.01,
+             "error_ah": 0.01}
+            for p in problems for q, v in zip(C.QUANTITIES, (1.0, 1.1, 8.0), strict=True)]
     types = [{"problem": p, "ah": k, "depth": k}
-             for p, k in zip(PROBLEMS, ("triangular", "uphill", "triangular", "uphill"),
-                             strict=True)]
+             for p, k in zip(problems, ("triangular", "uphill") * len(problems), strict=False)]
     th = [{"point": "A", "ah": [0.148, 0.156], "depth": [0.164, 0.172]},
           {"point": "B", "ah": [0.062, 0.070], "depth": [0.062, 0.070]}]
-    uni = [{"delta": d, "h": h, "J_ah": j, "J_depth": j * 1.03}
-           for d, h, j in ((1.07, 3.2, 25.6), (1.2, 3.0, 21.2), (1.5, 2.15, 4.67))]
+    layers = ((1.07, 3.2, 25.6), (1.2, 3.0, 21.2), (1.5, 2.15, 4.67))
+    uni = [{"delta": d, "h": h * (1 + 0.01 * k), "J_ah": j, "J_depth": j * 1.03}
+           for k in range(max(1, n_uniform // len(layers))) for d, h, j in layers][:n_uniform]
     return C.ReductionFacts(rows, types, th, uni)
 
 
@@ -65,8 +70,33 @@ def test_most_numbers_off_refuted(falsify):
     falsify(C.judge_reduction(replace(f, uniform=uni)))
 
 
+def test_real_row_mix_every_avalanche_row_off_refuted(falsify):
+    """Every avalanche number off 3x (both models resolved), every static row agreeing, with
+    the study's own mix of rows (24 uniform layers): under criteria version 1 this was
+    refined (the static rows outvoted the avalanche rows)."""
+    f = _agreeing(REAL_PROBLEMS, n_uniform=24)
+    assert len(f.uniform) == 24 and len(f.rows) == 24
+    for q in C.QUANTITIES:
+        f = _with_rows(f, q, 3.0)
+    out = falsify(C.judge_reduction(f))
+    assert out.measured["static_fraction"] == 1.0 and out.measured["fraction_agree"] == 0.0
+
+
+def test_unresolved_front_speed_is_not_counted_refined(falsify):
+    """The A-h front speed off 2x but changing by 25 % under refinement (what the runs show
+    at beta = 0.25): not a disagreement, not an agreement -- reported as not resolved."""
+    f = _with_rows(_agreeing(), "front_speed", 2.0)
+    rows = [{**r, "error_ah": 0.25 * r["ah"]} if r["quantity"] == "front_speed" else r
+            for r in f.rows]
+    out = falsify(C.judge_reduction(replace(f, rows=rows)))
+    assert out.measured["decided"] == 8 and out.measured["fraction_agree"] == 1.0
+    assert "not resolved: not compared" in out.note
+
+
 def test_agreement_rule_reads_the_error_and_undefined_values():
     assert C.agrees(1.25, 1.0, 0.05) and not C.agrees(1.26, 1.0, 0.05)
     assert C.agrees(math.nan, math.nan, 0.0) and not C.agrees(1.0, math.nan, 0.0)
     assert C.brackets_agree([0.148, 0.156], [0.164, 0.172])
     assert not C.brackets_agree([0.05, 0.06], [0.164, 0.172])
+    assert C.resolved(2.0, C.DECIDE_REL * 2.0) and not C.resolved(2.0, 0.21 * 2.0)
+    assert C.resolved(math.nan, math.nan) and not C.resolved(2.0, math.nan)

@@ -1,6 +1,8 @@
 """The layer-following coordinate of the depth-resolved model and its quadratures.
 
-sigma = (z + h)/h in [0, 1]: 0 at the rough bed (rho = 1), 1 at the free surface. Nodes
+sigma = z/h in [0, 1], z the height above the flat bed: 0 at the rough bed (rho = 1), 1 at the
+free surface z = h(x, t) (the paper's coordinate of a uniform layer, bed -h, surface 0, is
+z - h). Nodes
 sigma_j = j / nz, j = 0 .. nz (nz even). Integrals over the depth use Simpson's rule,
 O(dsigma^4): the projected amplitude of Eq. (11),
     A(x) = 2 int_0^1 (1 - rho) sin(pi sigma/2) d sigma,

@@ -1,9 +1,9 @@
 """The depth-resolved model: Eq. (4) in a layer of varying depth with mass conservation, in
 1D downhill (x, z): the model that the A-h system (Eqs. 12-13) reduces.
 
-    rho_t = rho_xx + rho_zz + rho (1 - rho)(rho - delta),   -h(x, t) < z < 0,      (Eq. 4)
-    rho = 1 at the bed z = -h, rho_z = 0 at the surface z = 0 (the chute's BCs),
-    J(x) = (g sin(varphi)/eta) int_{-h}^0 z^2 (1 - rho) dz = alpha h^3 m,          (Eqs. 9-10)
+    rho_t = rho_xx + rho_zz + rho (1 - rho)(rho - delta),   0 < z < h(x, t),       (Eq. 4)
+    rho = 1 at the flat bed z = 0, rho_z = 0 at the free surface z = h (the chute's BCs),
+    J(x) = (g sin(varphi)/eta) int_0^h (h - z)^2 (1 - rho) dz = alpha h^3 m,       (Eqs. 9-10)
     h_t = -J_x,  delta = delta0 - beta h_x,                                         (Eq. 13)
 
 with m = int_0^1 w_J (1 - rho) d sigma (:mod:`numerics.depth.layer`, w_J from theory), so that
@@ -12,7 +12,11 @@ mean the same as in the A-h model (the parameters are an
 :class:`numerics.avalanche.params.AvalancheParams`; its x grid, trigger and x boundary are
 used, y is not).
 
-Terrain-following coordinates. (x, sigma), sigma = (z + h)/h; with a = h_x/h the Laplacian is
+(The paper's z of a uniform layer runs from the bed z = -h to the surface z = 0; here the bed is
+flat and the surface z = h(x, t) moves, so z is the height above the bed and h - z the paper's
+depth below the surface.)
+
+Terrain-following coordinates. (x, sigma), sigma = z/h; with a = h_x/h the Laplacian is
     lap rho = rho_xx - 2 a sigma rho_x,sigma + (1/h^2 + a^2 sigma^2) rho_sigma,sigma
               + sigma (2 a^2 - h_xx/h) rho_sigma
 (tests/test_depth.py checks it on a manufactured solution against sympy's Laplacian in (x, z)).

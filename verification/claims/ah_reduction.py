@@ -11,14 +11,20 @@ in the quick variant, the resolution error from dx -> 2 dx instead of dx -> dx/2
 run's change is the larger, so the allowance grows: in the claim's favour; the full variant
 keeps dx -> dx/2).
 
+Criteria version 2 (issue 20, set before its runs; :data:`CRITERIA_HISTORY` keeps version 1
+and its verdict): a compared avalanche number is decided only where both models resolve it
+(each model's resolution error within DECIDE_REL of its value), and agrees when the difference
+is within AGREE_REL plus both resolution errors; the avalanche (dynamic) rows and the static
+rows (uniform flux, nucleation thresholds) are judged apart, and the static rows can no longer
+outvote the avalanche rows; the control problems at beta = 0 (both models converge there)
+join the avalanche rows.
+
 Evidence (:func:`measure_reduction` from verification.studies.ah_reduction.study): per trigger
-problem (points A, B; the lines in delta0 through them) and quantity (QUANTITIES) the depth
-value, its resolution error, the A-h value and their difference; the types; the nucleation
+problem (points A, B; the controls at beta = 0; the lines in delta0 through A and B) and
+quantity (QUANTITIES) both values and both resolution errors; the types; the nucleation
 thresholds; the type along h0 at B's delta0; the uniform layers' flux. :func:`judge_reduction`
 decides from those alone (tests/test_falsify_ah_reduction.py drives it to every verdict).
 """
-
-
 
 from __future__ import annotations
 
@@ -43,10 +49,27 @@ QUANTITIES = ("front_speed", "trace_deficit", "front_height")
 #: S.UNIFORM_DELTAS (1.07, 1.2, 1.5, 1.8)
 #: the nucleation threshold (smallest a0 of the width-5 trigger that nucleates) agrees when
 #: the two brackets, widened by AGREE_REL, overlap (bisection to S.NUCLEATION_TOL in a0)
-#: verdict: 'confirmed' if every row agrees and the type matches everywhere; 'refined' if the
-#: type matches at points A and B and at least HOLDS_MIN of the rows agree (the note says
-#: where it holds); 'refuted' otherwise (a different type at A or B, or most rows off)
+#: an avalanche row is decided when each model's resolution error is at most DECIDE_REL of its
+#: value: half the agreement tolerance, so that the resolution cannot decide the comparison
+#: by itself; a row either model does not resolve is reported, not counted
+DECIDE_REL = AGREE_REL / 2
+#: verdict (version 2): 'refuted' if the type differs at point A or B, or fewer than
+#: HOLDS_MIN of the decided avalanche rows agree; 'confirmed' if every avalanche and static
+#: row is decided and agrees and the type matches everywhere; else 'refined' (the note says
+#: where it holds). The static rows (uniform flux, thresholds) can stop a confirmation, never
+#: a refutation
 HOLDS_MIN = 0.5
+#: the criteria before, with the verdict they gave
+CRITERIA_HISTORY = (
+    {"version": 1, "until": "issue 20 (2026-12-24)",
+     "rule": "one fraction over every row (avalanche, uniform flux, thresholds) >= HOLDS_MIN "
+             "and the types at A and B: refined; the A-h value's resolution not read",
+     "verdict": "refined (quick: 34 of 44 agree; full: 38 of 56)",
+     "why_changed": "the 26 static rows outvoted the avalanche rows: with every avalanche row "
+                    "off 3x the fraction stayed 0.568 and the verdict refined; the A-h front "
+                    "speed, compared as a disagreement (the 1.7-2.9x headline), does not "
+                    "converge under refinement (avalanche-resolution)"},
+)
 
 
 # ----------------------------------------------------------------------------- facts
@@ -54,7 +77,8 @@ HOLDS_MIN = 0.5
 class ReductionFacts:
     """What the comparison found, as plain rows (the judgement reads nothing else).
 
-    rows: per trigger problem and quantity, {"problem", "quantity", "ah", "depth", "error"}
+    rows: per trigger problem and quantity, {"problem", "quantity", "ah", "depth", "error",
+    "error_ah"} (the resolution errors of the depth and the A-h value)
     types: per trigger problem (and the h0 line), {"problem", "ah", "depth"}
     thresholds: per point, {"point", "ah": [lo, hi], "depth": [lo, hi]}
     uniform: per layer, {"delta", "h", "J_ah", "J_depth"}
@@ -79,14 +103,15 @@ def measure_reduction() -> ReductionFacts:
     pool.prefetch(*S.prefetch_items(), *SENS.prefetch_items())
     st = S.study()
     rows, types, windows = [], [], {}
-    trig = [(k, r) for k, r in st.points.items()] + [
+    trig = [*st.points.items(), *st.controls.items()] + [
         (f"{r.label} delta0={r.delta0:g}", r) for r in st.lines]
     for name, r in trig:
         types.append({"problem": name, "ah": r.kind_ah, "depth": r.kind_depth})
         windows[name] = {"t_window": r.t_window, "stopped": r.stopped}
         for q in QUANTITIES:
             rows.append({"problem": name, "quantity": q, "ah": r.ah[q], "depth": r.depth[q],
-                         "error": r.resolution.get(q, math.nan)})
+                         "error": r.resolution.get(q, math.nan),
+                         "error_ah": r.resolution_ah.get(q, math.nan)})
     for b in st.boundary:
         types.append({"problem": f"B-h0-line h0={b['h0']:g}", "ah": b["ah"],
                       "depth": b["depth"]})
@@ -97,7 +122,9 @@ def measure_reduction() -> ReductionFacts:
     sens = SENS.study()
     srows = [{"point": r.point, "option": r.option, "t_window": r.t_window,
               "stopped": r.stopped, "gap_primary": r.gap_primary["front_speed"],
-              "gap_variant": r.gap_variant["front_speed"]} for r in sens.rows]
+              "gap_variant": r.gap_variant["front_speed"],
+              "resolution": r.variant_resolution.get("front_speed", math.nan)}
+             for r in sens.rows]
     return ReductionFacts(rows, types, th, uni, windows, st.folds, st.variant,
                           st.wall_s + sens.wall_s, srows, SENS.table(sens.rows))
 
@@ -119,34 +146,57 @@ def brackets_agree(a: list[float], b: list[float]) -> bool:
     return lo_a <= hi_b and lo_b <= hi_a
 
 
+def _err(e: float) -> float:
+    return 0.0 if e is None or math.isnan(e) else e
+
+
+def resolved(value: float, error: float) -> bool:
+    """A model's value is resolved enough to decide: undefined (nan: no front, no trace --
+    compared as such) or its resolution error within DECIDE_REL of it (an unknown error: no)."""
+    if math.isnan(value):
+        return True
+    return error is not None and not math.isnan(error) and error <= DECIDE_REL * abs(value)
+
+
+def _fraction(rows: list[dict]) -> float:
+    return sum(r["agrees"] for r in rows) / len(rows) if rows else math.nan
+
+
 def judge_facts(f: ReductionFacts) -> dict:
-    """Per row, type, threshold and layer: agrees or not; the counts the verdict reads."""
+    """Per row, type, threshold and layer: decided, agrees or not; the counts the verdict
+    reads (avalanche rows and static rows apart)."""
     rows = [{**r, "difference": r["ah"] - r["depth"],
-             "agrees": agrees(r["ah"], r["depth"], r["error"])} for r in f.rows]
+             "decided": resolved(r["ah"], r.get("error_ah")) and resolved(r["depth"],
+                                                                          r["error"]),
+             "agrees": agrees(r["ah"], r["depth"], _err(r["error"]) + _err(r.get("error_ah")))}
+            for r in f.rows]
     uni = [{**u, "difference": u["J_ah"] - u["J_depth"],
             "relative": (u["J_ah"] - u["J_depth"]) / u["J_depth"],
             "agrees": agrees(u["J_ah"], u["J_depth"], 0.0)} for u in f.uniform]
     types = [{**t, "same": t["ah"] == t["depth"]} for t in f.types]
     th = [{**t, "agrees": brackets_agree(t["ah"], t["depth"])} for t in f.thresholds]
-    every = rows + uni + th
-    n_ok = sum(r["agrees"] for r in every)
-    by_q = {q: [r for r in rows if r["quantity"] == q] for q in QUANTITIES}
+    decided = [r for r in rows if r["decided"]]
+    static = uni + th
+    by_q = {q: [r for r in decided if r["quantity"] == q] for q in QUANTITIES}
     return {"rows": rows, "uniform": uni, "types": types, "thresholds": th,
-            "n_rows": len(every), "n_agree": n_ok,
-            "fraction": n_ok / len(every) if every else math.nan,
+            "n_dynamic": len(rows), "n_decided": len(decided),
+            "n_agree": sum(r["agrees"] for r in decided),
+            "fraction": _fraction(decided),
+            "n_static": len(static), "n_static_agree": sum(r["agrees"] for r in static),
+            "static_fraction": _fraction(static),
+            "undecided": [f"{r['problem']} {r['quantity']}" for r in rows if not r["decided"]],
             "types_same": all(t["same"] for t in types),
             "points_same": all(t["same"] for t in types if t["problem"] in ("A", "B")),
-            "by_quantity": {q: sum(r["agrees"] for r in v) / len(v) if v else math.nan
-                            for q, v in by_q.items()},
-            "uniform_fraction": (sum(u["agrees"] for u in uni) / len(uni)) if uni
-            else math.nan}
+            "by_quantity": {q: _fraction(v) for q, v in by_q.items()},
+            "uniform_fraction": _fraction(uni)}
 
 
 def judge(j: dict) -> str:
-    if j["types_same"] and j["n_agree"] == j["n_rows"]:
-        return "confirmed"
-    if not j["points_same"] or not j["fraction"] >= HOLDS_MIN:
+    if not j["points_same"] or (j["n_decided"] and not j["fraction"] >= HOLDS_MIN):
         return "refuted"
+    if (j["types_same"] and j["n_decided"] == j["n_dynamic"] and j["n_agree"] == j["n_decided"]
+            and j["n_static_agree"] == j["n_static"]):
+        return "confirmed"
     return "refined"
 
 
@@ -156,7 +206,7 @@ def _pct(x: float) -> str:
 
 def _where(j: dict) -> str:
     """Which quantities agree, and the uniform layers' range."""
-    parts = [f"{q} agrees on {_pct(v)} of the trigger problems"
+    parts = [f"{q} agrees on {_pct(v)} of the trigger problems where both models resolve it"
              for q, v in j["by_quantity"].items()]
     off = [u for u in j["uniform"] if not u["agrees"]]
     uni = (f"uniform flux within {AGREE_REL:.0%} on {_pct(j['uniform_fraction'])} of the "
@@ -181,10 +231,12 @@ def _num(v: float) -> str:
 def tables(j: dict) -> str:
     """The comparison as markdown tables: trigger problems, uniform layers, thresholds,
     types (the depth value with its resolution error, the A-h value, the difference)."""
-    out = ["", "| problem | quantity | depth-resolved | +- resolution | A-h | difference | "
-           "agrees |", "|---|---|---|---|---|---|---|"]
+    out = ["", "| problem | quantity | depth-resolved | +- resolution | A-h | +- resolution | "
+           "difference | decided | agrees |", "|---|---|---|---|---|---|---|---|---|"]
     out += [f"| {r['problem']} | {r['quantity']} | {_num(r['depth'])} | {_num(r['error'])} | "
-            f"{_num(r['ah'])} | {_num(r['difference'])} | {'yes' if r['agrees'] else 'no'} |"
+            f"{_num(r['ah'])} | {_num(r.get('error_ah', math.nan))} | "
+            f"{_num(r['difference'])} | {'yes' if r['decided'] else 'no'} | "
+            f"{('yes' if r['agrees'] else 'no') if r['decided'] else '-'} |"
             for r in j["rows"]]
     out += ["", "| delta | h | J/alpha depth-resolved | J/alpha A-h | relative difference | "
             "agrees |", "|---|---|---|---|---|---|"]
@@ -207,44 +259,63 @@ def _sensitivity_text(f: ReductionFacts) -> str:
             parts.append(f"{r['option']} at {r['point']} stops at t = {r['stopped']['t']:g}")
         else:
             parts.append(f"{r['option']} at {r['point']} moves the front-speed gap depth - A-h "
-                         f"from {r['gap_primary']:+.3g} to {r['gap_variant']:+.3g}")
+                         f"from {r['gap_primary']:+.3g} to {r['gap_variant']:+.3g} (the "
+                         f"variant's front speed +- {_num(r.get('resolution', math.nan))} "
+                         "under refinement)")
     return (" Modelling choices: " + "; ".join(parts) + ".") if parts else ""
 
 
 def judge_reduction(f: ReductionFacts) -> Outcome:
     j = judge_facts(f)
     verdict = judge(j)
-    pts = {r["problem"]: r for r in j["rows"] if r["problem"] in ("A", "B")
-           and r["quantity"] == "front_speed"}
-    speeds = "; ".join(f"front speed at {k}: A-h {r['ah']:.3g}, depth {r['depth']:.3g} "
-                       f"+- {r['error']:.2g}" for k, r in pts.items())
-    note = (f"{j['n_agree']} of {j['n_rows']} compared numbers agree within {AGREE_REL:.0%} "
-            f"plus the depth model's resolution error ({f.variant} variant, 1D, dx = "
-            f"{S.DX:g}, nz = {S.NZ}): {_where(j)}. {speeds}. Verdict rule: confirmed if all "
-            f"agree and the types match, refuted if a type differs at A or B or fewer than "
-            f"{HOLDS_MIN:.0%} agree, else refined.{_sensitivity_text(f)}\n" + tables(j)
+    note = (f"Avalanche rows: {j['n_decided']} of {j['n_dynamic']} decided (both models "
+            f"resolve the number within {DECIDE_REL:.0%}), {j['n_agree']} of them agree within "
+            f"{AGREE_REL:.0%} plus both resolution errors; static rows: "
+            f"{j['n_static_agree']} of {j['n_static']} agree ({f.variant} variant, 1D, dx = "
+            f"{S.DX:g}, nz = {S.NZ}): {_where(j)}. {_speeds(j)} Verdict rule (criteria "
+            f"version 2): refuted if a type differs at A or B or fewer than {HOLDS_MIN:.0%} of "
+            f"the decided avalanche rows agree, confirmed if every row is decided and agrees "
+            f"and the types match, else refined; under version 1 "
+            f"({CRITERIA_HISTORY[-1]['verdict']}) the static rows outvoted the avalanche rows "
+            f"and unresolved numbers counted.{_sensitivity_text(f)}\n" + tables(j)
             + (("\nSensitivity to the modelling choices (not judged):\n\n"
                 + f.sensitivity_table + "\n") if f.sensitivity_table else ""))
     worst = _worst(j)
     return Outcome(verdict, expected=f"agreement within {AGREE_REL:.0%}",
-                   measured={"fraction_agree": j["fraction"],
+                   measured={"fraction_agree": j["fraction"], "decided": j["n_decided"],
+                             "dynamic": j["n_dynamic"],
+                             "static_fraction": j["static_fraction"],
                              "by_quantity": j["by_quantity"],
                              "uniform_fraction": j["uniform_fraction"]},
                    error=worst, tolerance=AGREE_REL, note=note,
                    evidence={"judgement": j, "windows": f.windows, "folds": f.folds,
                              "variant": f.variant, "wall_s": f.wall_s,
-                             "criteria": {"AGREE_REL": AGREE_REL, "HOLDS_MIN": HOLDS_MIN,
-                                          "QUANTITIES": QUANTITIES,
-                                          "SPIKE_MAX": S.SPIKE_MAX}}, variant=f.variant)
+                             "criteria": {"AGREE_REL": AGREE_REL, "DECIDE_REL": DECIDE_REL,
+                                          "HOLDS_MIN": HOLDS_MIN, "QUANTITIES": QUANTITIES,
+                                          "SPIKE_MAX": S.SPIKE_MAX,
+                                          "history": CRITERIA_HISTORY}}, variant=f.variant)
+
+
+def _speeds(j: dict) -> str:
+    """The front speeds of the points and controls, each resolved or not (no ratio of an
+    unresolved speed is a finding)."""
+    parts = []
+    for r in j["rows"]:
+        if r["quantity"] != "front_speed" or "line" in r["problem"]:
+            continue
+        state = "" if r["decided"] else " (not resolved: not compared)"
+        parts.append(f"{r['problem']}: A-h {_num(r['ah'])} +- {_num(r.get('error_ah'))}, "
+                     f"depth {_num(r['depth'])} +- {_num(r['error'])}{state}")
+    return ("Front speeds: " + "; ".join(parts) + ".") if parts else ""
 
 
 def _worst(j: dict) -> float:
-    """The largest (|A-h - depth| - resolution error) / |depth| over every compared number:
+    """The largest (|A-h - depth| - resolution errors) / |depth| over every decided number:
     the error that agreement bounds by AGREE_REL."""
-    pairs = [(r["difference"], r["error"], r["depth"]) for r in j["rows"]] + [
+    pairs = [(r["difference"], _err(r["error"]) + _err(r.get("error_ah")), r["depth"])
+             for r in j["rows"] if r["decided"]] + [
         (u["difference"], 0.0, u["J_depth"]) for u in j["uniform"]]
-    vals = [(abs(d) - (0.0 if math.isnan(e) else e)) / abs(v) for d, e, v in pairs
-            if v and not math.isnan(d)]
+    vals = [(abs(d) - e) / abs(v) for d, e, v in pairs if v and not math.isnan(d)]
     return max(vals) if vals else math.nan
 
 
@@ -263,4 +334,6 @@ falsifiers("ah-reduction", {
     _F + "test_type_differs_at_a_point_refuted": "refuted",
     _F + "test_most_numbers_off_refuted": "refuted",
     _F + "test_type_differs_on_a_line_refined": "refined",
+    _F + "test_real_row_mix_every_avalanche_row_off_refuted": "refuted",
+    _F + "test_unresolved_front_speed_is_not_counted_refined": "refined",
 })

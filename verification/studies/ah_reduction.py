@@ -13,7 +13,10 @@ Problems (parameters shared: the depth model takes the A-h model's AvalanchePara
     Lx = LX at points A and B and along a line in delta0 through each (LINES), both models to
     T_END, frames every EVERY; the depth model at (DX, NZ) and, for its resolution error, at
     (DX/2 in the full variant, 2 DX in the quick one; NZ) and (DX, 2 NZ) (points only; the
-    lines use the points' relative errors). Both
+    lines use the points' relative errors); the A-h model at the same two spacings, for its own
+    resolution error (every problem: its runs are cheap). The control problems (issue 20):
+    points A and B with the slope coupling off (beta = CONTROL_BETA), where the A-h front
+    converges (claim avalanche-resolution). All
     traces are measured (verification.studies.line1d.measure) over the same window: up to the
     first frame at which either front is within OUTFLOW_MARGIN of the outflow, or the depth
     run stopped (a shock of h it cannot follow: numerics.depth.simulator, stop_on_failure);
@@ -28,7 +31,7 @@ import dataclasses
 import hashlib
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from pathlib import Path
 
@@ -52,6 +55,13 @@ DX = 0.5
 #: verification.studies.line1d; a nucleating pulse is decided long before a breakdown)
 DX_THRESHOLD = 1.0
 NZ = 16
+#: the control problems' beta (issue 20): without the slope coupling the A-h front speed
+#: converges under refinement, with the paper's beta = 0.25 it does not (avalanche-resolution)
+CONTROL_BETA = 0.0
+#: the controls' second spacing in both variants: dx/2, since at 2 dx = 1 the depth model's
+#: beta = 0 pile breaks down at once (a one-cell spike, breakdown(), at t = 12 at A and t = 4
+#: at B; measured 2026-12-24), leaving no window to compare
+CONTROL_OTHER_DX = 0.5 * DX
 EVERY = 1.0
 T_END = {"A": 200.0, "B": 100.0}
 #: lines in delta0 through each point (its alpha, beta, h0), chosen before the runs; the
@@ -82,6 +92,11 @@ def point_params(point: str, **kw) -> av.AvalancheParams:
     base = {**POINTS[point], **kw}
     nx = round(LX / dx)
     return av.AvalancheParams(**base, Lx=LX, nx=nx, ny=4, Ly=4 * LX / nx, check_band=False)
+
+
+def other_dx(params: av.AvalancheParams) -> float:
+    """The second spacing of a resolution error: dx/2 (full variant) or 2 dx (quick)."""
+    return params.dx / 2 if scale.full() else 2 * params.dx
 
 
 def lines() -> dict[str, tuple[float, ...]]:
@@ -178,8 +193,9 @@ def quantities(m: L1.LineMeasures, h0: float) -> dict[str, float]:
 
 @dataclass(frozen=True)
 class Row:
-    """One problem in both models: types, quantities, the depth values' resolution errors,
-    the common window and the depth run's stop."""
+    """One problem in both models: types, quantities, the depth values' resolution errors
+    (``resolution``) and the A-h values' (``resolution_ah``), the common window and the depth
+    run's stop."""
 
     label: str
     delta0: float
@@ -192,32 +208,36 @@ class Row:
     depth: dict
     resolution: dict
     stopped: dict | None
+    resolution_ah: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
 
 
 def compare(params: av.AvalancheParams, t_end: float, label: str,
-            resolution: dict | None = None) -> Row:
+            resolution: dict | None = None, dx_other: float | None = None) -> Row:
     """Both models on ``params`` (1D); ``resolution``: the depth values' absolute errors, or
     None to measure them here: the larger change of each value under nz -> 2 nz and dx ->
-    dx/2 (full variant) or dx -> 2 dx (quick: the coarser run's change overstates the error
-    of a converging scheme, in the claim's favour). The window is common to every run."""
-    ah = L1.ah_trace(params, t_end, EVERY)
+    :func:`other_dx` (dx/2 in the full variant; 2 dx in the quick one: the coarser run's
+    change overstates the error of a converging scheme). The A-h values' error is always
+    measured: their change under dx -> other_dx (or ``dx_other``). The window is common to
+    every run."""
+    other = point_like(params, dx=dx_other or other_dx(params))
+    ah, ah_other = L1.ah_trace(params, t_end, EVERY), L1.ah_trace(other, t_end, EVERY)
     dp = depth_trace(params, DepthOptions(nz=NZ), t_end)
     extra = []
     if resolution is None:
-        other = point_like(params, dx=params.dx / 2 if scale.full() else 2 * params.dx)
         extra = [depth_trace(other, DepthOptions(nz=NZ), t_end),
                  depth_trace(params, DepthOptions(nz=2 * NZ), t_end)]
-    t = valid_until(ah, dp, *extra)
+    t = valid_until(ah, ah_other, dp, *extra)
     mah, mdp = L1.measure(ah.until(t)), L1.measure(dp.until(t))
     qa, qd = quantities(mah, params.h0), quantities(mdp, params.h0)
     if resolution is None:
         qs = [quantities(L1.measure(tr.until(t)), params.h0) for tr in extra]
         resolution = {k: max(abs(q[k] - qd[k]) for q in qs) for k in qd}
+    qo = quantities(L1.measure(ah_other.until(t)), params.h0)
     return Row(label, params.delta0, params.h0, params.alpha, t, mah.kind, mdp.kind, qa, qd,
-               resolution, dp.meta.get("stopped"))
+               resolution, dp.meta.get("stopped"), {k: abs(qo[k] - qa[k]) for k in qa})
 
 
 def point_like(params: av.AvalancheParams, dx: float) -> av.AvalancheParams:
@@ -232,6 +252,17 @@ def relative_errors(row: Row) -> dict[str, float]:
 
 def point_rows() -> dict[str, Row]:
     return {pt: compare(point_params(pt), T_END[pt], pt) for pt in ("A", "B")}
+
+
+def control_label(point: str) -> str:
+    return f"{point} beta={CONTROL_BETA:g}"
+
+
+def control_rows() -> dict[str, Row]:
+    """Points A and B with beta = CONTROL_BETA, each with both models' resolution errors."""
+    return {control_label(pt): compare(point_params(pt, beta=CONTROL_BETA), T_END[pt],
+                                       control_label(pt), dx_other=CONTROL_OTHER_DX)
+            for pt in ("A", "B")}
 
 
 def line_rows(points: dict[str, Row]) -> list[Row]:
@@ -288,16 +319,20 @@ def prefetch_items() -> list:
     for :func:`verification.studies.pool.prefetch`, so that :func:`study` then reads them."""
     items = []
     for pt in ("A", "B"):
-        p, t = point_params(pt), T_END[pt]
-        other = point_like(p, dx=p.dx / 2 if scale.full() else 2 * p.dx)
-        items += [partial(L1.ah_trace, p, t, EVERY), partial(depth_trace, p, None, t),
-                  partial(depth_trace, other, None, t),
-                  partial(depth_trace, p, DepthOptions(nz=2 * NZ), t)]
+        t = T_END[pt]
+        for p, dxo in ((point_params(pt), other_dx(point_params(pt))),
+                       (point_params(pt, beta=CONTROL_BETA), CONTROL_OTHER_DX)):
+            other = point_like(p, dx=dxo)
+            items += [partial(L1.ah_trace, p, t, EVERY), partial(L1.ah_trace, other, t, EVERY),
+                      partial(depth_trace, p, None, t), partial(depth_trace, other, None, t),
+                      partial(depth_trace, p, DepthOptions(nz=2 * NZ), t)]
         items += [partial(threshold, pt, m) for m in ("ah", "depth")]
         for d in lines()[pt]:
             if d != POINTS[pt]["delta0"]:
                 q = point_params(pt, delta0=d)
-                items += [partial(L1.ah_trace, q, t, EVERY), partial(depth_trace, q, None, t)]
+                items += [partial(L1.ah_trace, q, t, EVERY),
+                          partial(L1.ah_trace, point_like(q, dx=other_dx(q)), t, EVERY),
+                          partial(depth_trace, q, None, t)]
     for h0 in boundary_h0():
         q = point_params("B", h0=h0)
         items += [partial(L1.ah_trace, q, T_END["B"], EVERY),
@@ -311,6 +346,7 @@ class ReductionStudy:
     """Every comparison (:func:`study`), with the variant and the wall time."""
 
     points: dict
+    controls: dict
     lines: list
     thresholds: list
     boundary: list
@@ -325,7 +361,8 @@ def study() -> ReductionStudy:
 
     t0 = time.perf_counter()
     pts = point_rows()
-    return ReductionStudy(pts, line_rows(pts), [thresholds(p) for p in ("A", "B")],
+    return ReductionStudy(pts, control_rows(), line_rows(pts),
+                          [thresholds(p) for p in ("A", "B")],
                           boundary_line(), uniform_rows(),
                           {d: amplitude_fold_depth(d) for d in UNIFORM_DELTAS},
                           scale.variant(), time.perf_counter() - t0)
@@ -386,9 +423,9 @@ def _on_sigma(state) -> np.ndarray:
     return np.asarray(state.rho, dtype=float)
 
 
-__all__ = ["BOUNDARY_H0", "DX", "EVERY", "LINES", "LX", "NZ", "SPIKE_MAX", "T_END",
-           "UNIFORM_DELTAS", "ReductionStudy", "Row", "Thresholds", "amplitude_fold_depth",
-           "boundary_h0", "boundary_line", "breakdown", "compare", "depth_runner",
-           "depth_trace", "flowing_amplitude", "line_rows", "lines", "point_params",
-           "point_rows", "quantities", "relative_errors", "spike", "study", "thresholds",
-           "uniform_rows", "valid_until"]
+__all__ = ["BOUNDARY_H0", "CONTROL_BETA", "CONTROL_OTHER_DX", "DX", "EVERY", "LINES", "LX", "NZ",
+           "SPIKE_MAX", "T_END", "UNIFORM_DELTAS", "ReductionStudy", "Row", "Thresholds",
+           "amplitude_fold_depth", "boundary_h0", "boundary_line", "breakdown", "compare",
+           "control_label", "control_rows", "depth_runner", "depth_trace", "flowing_amplitude",
+           "line_rows", "lines", "other_dx", "point_params", "point_rows", "quantities",
+           "relative_errors", "spike", "study", "thresholds", "uniform_rows", "valid_until"]

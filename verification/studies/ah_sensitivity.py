@@ -13,7 +13,7 @@ The depth-resolved model (numerics.depth: Eq. 4 in x-z with the flux of Eqs. 9-1
       primary) or rho_n = 0 on the tilted surface (surface "normal").
 For points A and B on the 1D problem of verification.studies.ah_reduction (Lx = LX, dx = DX,
 nz = NZ, the stripe trigger, to T_END) each non-primary option (:data:`VARIANTS`, one choice
-changed at a time) runs against the primary, and both against the A-h model. All three traces
+or both changed) runs against the primary, and both against the A-h model. All three traces
 are measured (verification.studies.line1d.measure, the quantities of
 ah_reduction.quantities and the type) over their common window (ah_reduction.valid_until of
 the three: the front off the outflow, no breakdown, no stopped run), so a variant that stops
@@ -21,38 +21,14 @@ early shortens its own row's window, and its stop time and reason are in the row
 the change variant - primary and the gaps depth - A-h under the primary and under the
 variant (:class:`SensitivityRow`); :func:`table` prints them.
 
-Found (2026-12-17, quick and full alike: every run at DX = 1/2, nz = 16, adaptive dt; cached
-with the reduction's runs). Values over each row's common window; "gap" = depth - A-h:
-
-  | pt | option | window | front speed prim. / var. (gap prim. -> var.) | h0 - h_min | height |
-  |---|---|---|---|---|---|
-  | A | bed | t <= 174 | 0.723 / 1.04 (-1.36 -> -1.04) | 1.06 / 1.02 | 7.87 / 7.76 |
-  | A | material | t <= 62 (stops 67) | 0.524 / 1.02 (-0.63 -> -0.14) | 1.06 / 1.05 | 4.02 / 18.6 |
-  | A | normal | t <= 174 | 0.723 / 1.62 (-1.36 -> -0.46) | 1.06 / 1.11 | 7.87 / 15.2 |
-  | B | bed | t <= 100 | 1.30 / 1.76 (-1.05 -> -0.59) | 0.217 / 0.286 | 15.0 / 13.7 |
-  | B | material | t <= 6 (stops 9) | 0.973 / 1.47 (-0.30 -> +0.20) | 0.194 / 0.234 | 8.58 / 11.9 |
-  | B | normal | t <= 100 | 1.30 / 1.53 (-1.05 -> -0.82) | 0.217 / 0.345 | 15.0 / 25.9 |
-
-  * (a) the frame "bed" runs the whole span at both points with the primary's types
-    (triangular at A, uphill at B): the front runs 44 % (A) and 36 % (B) faster, the upper
-    edge 39 % faster downhill at A and 10 % slower uphill at B; the trace deficit moves by
-    -4 % (A), +32 % (B), the front height by -1 % (A), -8 % (B). It closes about a quarter
-    (A) and half (B) of the front-speed gap to the A-h model (A-h 2.08, 2.35);
-  * (b) the frame "material" stops at a shock of h (the stable step below DT_FLOOR, max |h_x|
-    96 at A, 83 at B; the spike criterion, ah_reduction.breakdown, fires at t = 63 and 7):
-    after t = 67 at A, after t = 9 at B, i.e. during the trigger's collapse at B. Up to then
-    its front is faster (A: 1.02 against 0.524 over t <= 62) and its pile 4.6 times as high:
-    the advection of rho steepens the pile into a shock the terrain-following coordinates
-    cannot follow;
-  * (c) the surface "normal" (rho_n = 0), with the tangential rho_x of its ghost node upwinded
-    (first order; centred, it broke down at t = 12 at A and 7 at B, earlier on finer grids: a
-    transport term V rho_x, V = 2 h_x/(h dsigma), at cell Peclet numbers above 2), runs the
-    whole span with the primary's types: the front 124 % faster at A (1.62, against the A-h
-    2.08: two thirds of the gap closed) and 18 % at B, the pile at A as high as the A-h
-    model's (15.2 against 15.9), at B higher (25.9 against 17.9). Its resolution was not
-    studied (one dx).
-  The surface condition is the choice that moves the depth model most, towards the A-h
-  model at A; no choice changes a type.
+Each variant is also run at ah_reduction.other_dx (2 dx quick, dx/2 full): its quantities'
+change under refinement (``variant_resolution``), so that a gap is read against how well the
+variant resolves it. "bed+normal" changes both (a) and (c): Eq. (4) is posed at fixed (x, z)
+(the time derivative of the frame "bed"; the frame "layer" drops the term sigma (h_t/h)
+rho_sigma of the moving coordinate), and rho_n = 0 is the natural condition of Eq. (4)'s
+gradient flow on the tilted free surface; it is the reading of Eq. (4) closest to the letter.
+The measured rows (windows, types, stops, changes, gaps) are in the claim ah-reduction's note
+in the report; none is typed here.
 """
 
 from __future__ import annotations
@@ -68,11 +44,13 @@ from numerics.depth.layer import DepthOptions
 from . import ah_reduction as AR
 from . import line1d as L1
 
-#: one choice changed at a time from the primary DepthOptions(nz=NZ) ("layer", "flat")
+#: the choices changed from the primary DepthOptions(nz=NZ) ("layer", "flat"): one at a time,
+#: and frame x surface together (the 2 x 2 set with the primary, "bed", "normal")
 VARIANTS: dict[str, DepthOptions] = {
     "bed": DepthOptions(nz=AR.NZ, frame="bed"),
     "material": DepthOptions(nz=AR.NZ, frame="material"),
     "normal": DepthOptions(nz=AR.NZ, surface="normal"),
+    "bed+normal": DepthOptions(nz=AR.NZ, frame="bed", surface="normal"),
 }
 PRIMARY = DepthOptions(nz=AR.NZ)
 POINTS = ("A", "B")
@@ -89,7 +67,7 @@ class SensitivityRow:
     the comparison with the A-h model: gap_variant - gap_primary = change); the types; the
     variant's stop (None, or {"t", "reason"} of numerics.depth's stop_on_failure) and the
     first frame it breaks down (ah_reduction.breakdown; None: never) over its whole run, and
-    the primary's."""
+    the primary's; ``variant_resolution``: |variant at other_dx - variant| per quantity."""
 
     point: str
     option: str
@@ -110,6 +88,7 @@ class SensitivityRow:
     breakdown: float | None
     stopped_primary: dict | None
     breakdown_primary: float | None
+    variant_resolution: dict = dataclasses.field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -122,10 +101,12 @@ def _rel(d: float, ref: float) -> float:
 
 
 def tabulate(point: str, option: str, ah: L1.Trace1D, primary: L1.Trace1D,
-             variant: L1.Trace1D, options: DepthOptions | None = None) -> SensitivityRow:
+             variant: L1.Trace1D, options: DepthOptions | None = None,
+             variant_other: L1.Trace1D | None = None) -> SensitivityRow:
     """The row of ``point`` and ``option`` from the three traces (any traces: the tests give
     stand-ins): the common window (ah_reduction.valid_until of all three), each measured up to
-    it (line1d.measure), ah_reduction.quantities of each, the changes and gaps."""
+    it (line1d.measure), ah_reduction.quantities of each, the changes and gaps;
+    ``variant_other``, the variant at the other spacing, measured over the same window."""
     t = AR.valid_until(ah, primary, variant)
     ms = {k: L1.measure(tr.until(t)) for k, tr in (("ah", ah), ("primary", primary),
                                                     ("variant", variant))}
@@ -141,30 +122,46 @@ def tabulate(point: str, option: str, ah: L1.Trace1D, primary: L1.Trace1D,
         gap_primary={k: q["primary"][k] - q["ah"][k] for k in QUANTITIES},
         gap_variant={k: q["variant"][k] - q["ah"][k] for k in QUANTITIES},
         stopped=variant.meta.get("stopped"), breakdown=AR.breakdown(variant),
-        stopped_primary=primary.meta.get("stopped"), breakdown_primary=AR.breakdown(primary))
+        stopped_primary=primary.meta.get("stopped"), breakdown_primary=AR.breakdown(primary),
+        variant_resolution=_resolution(variant_other, t, ah.h0, q["variant"]))
 
 
-def traces(point: str, option: str) -> tuple[L1.Trace1D, L1.Trace1D, L1.Trace1D]:
-    """(A-h, primary depth, variant depth) traces of ``point`` with the non-primary
-    ``option`` (a key of VARIANTS), at ah_reduction.DX to T_END (cached runs)."""
+def _resolution(other: L1.Trace1D | None, t: float, h0: float, q: dict) -> dict:
+    if other is None:
+        return {}
+    qo = AR.quantities(L1.measure(other.until(min(t, float(other.t[-1])))), h0)
+    return {k: abs(qo[k] - q[k]) for k in QUANTITIES}
+
+
+def traces(point: str, option: str) -> tuple[L1.Trace1D, ...]:
+    """(A-h, primary depth, variant depth, variant depth at ah_reduction.other_dx) traces of
+    ``point`` with the non-primary ``option`` (a key of VARIANTS), at ah_reduction.DX to
+    T_END (cached runs)."""
     if option not in VARIANTS:
         raise ValueError(f"option = {option!r}; valid: one of {tuple(VARIANTS)}")
     p, t_end = AR.point_params(point), AR.T_END[point]
+    other = AR.point_like(p, AR.other_dx(p))
     return (L1.ah_trace(p, t_end, AR.EVERY), AR.depth_trace(p, PRIMARY, t_end),
-            AR.depth_trace(p, VARIANTS[option], t_end))
+            AR.depth_trace(p, VARIANTS[option], t_end),
+            AR.depth_trace(other, VARIANTS[option], t_end))
 
 
 def row(point: str, option: str) -> SensitivityRow:
     """The measured row of ``point`` and ``option`` (runs what is not cached)."""
-    return tabulate(point, option, *traces(point, option), VARIANTS[option])
+    ah, primary, variant, other = traces(point, option)
+    return tabulate(point, option, ah, primary, variant, VARIANTS[option], other)
 
 
 def prefetch_items(points: tuple[str, ...] = POINTS,
                    options: tuple[str, ...] = tuple(VARIANTS)) -> list:
-    """The variant depth runs of :func:`study` as calls (cached; the A-h and primary runs are
-    the reduction study's, ah_reduction.prefetch_items)."""
-    return [partial(AR.depth_trace, AR.point_params(pt), VARIANTS[o], AR.T_END[pt])
-            for pt in points for o in options]
+    """The variant depth runs of :func:`study` (both spacings) as calls (cached; the A-h and
+    primary runs are the reduction study's, ah_reduction.prefetch_items)."""
+    out = []
+    for pt in points:
+        p = AR.point_params(pt)
+        for q in (p, AR.point_like(p, AR.other_dx(p))):
+            out += [partial(AR.depth_trace, q, VARIANTS[o], AR.T_END[pt]) for o in options]
+    return out
 
 
 @dataclass(frozen=True)
@@ -189,13 +186,15 @@ def table(rows: list[SensitivityRow]) -> str:
     """A markdown table: per row and quantity the A-h value, primary, variant, the change
     (relative) and the gap depth - A-h under the primary and under the variant; a last
     column with the window, the types and any stop or breakdown."""
-    head = ("| point | option | quantity | A-h | primary | variant | variant - primary "
-            "(rel.) | gap primary | gap variant |\n|---|---|---|---|---|---|---|---|---|")
+    head = ("| point | option | quantity | A-h | primary | variant | +- resolution | "
+            "variant - primary (rel.) | gap primary | gap variant |\n"
+            "|---|---|---|---|---|---|---|---|---|---|")
     lines = [head]
     for r in rows:
         for k in QUANTITIES:
             lines.append(f"| {r.point} | {r.option} | {k} | {_fmt(r.ah[k])} | "
                          f"{_fmt(r.primary[k])} | {_fmt(r.variant[k])} | "
+                         f"{_fmt(r.variant_resolution.get(k, math.nan))} | "
                          f"{_fmt(r.change[k])} ({_fmt(100 * r.rel_change[k])} %) | "
                          f"{_fmt(r.gap_primary[k])} | {_fmt(r.gap_variant[k])} |")
     lines.append("")
