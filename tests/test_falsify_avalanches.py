@@ -76,24 +76,40 @@ def test_triangular_no_avalanche_refuted(falsify):
     falsify(C.judge_triangular(replace(TRI_TODAY, kinds=("none",) * 3)))
 
 
-#: front thickening today: a pile-up of several h0 at both points, at the leading edge
+#: front thickening today: a pile-up of several h0 at both points, at the leading edge; at
+#: the fixed time (version 2) the values of the report's avalanche-resolution table
 FRONT_A = C.PointFront("A", 3.0, S.PAPER_DXS, (5.62, 5.89, 5.97), (3.0, 3.2, 3.3),
-                       (2.0, 1.8, 1.7), (150.0, 160.0, 165.0), 180.0)
+                       (2.0, 1.8, 1.7), (150.0, 160.0, 165.0), 180.0,
+                       (11.62, 12.29, 12.49), 200.0)
 FRONT_B = C.PointFront("B", 5.5, S.PAPER_DXS, (12.0, 13.1, 13.5), (8.0, 8.5, 8.8),
-                       (3.0, 2.7, 2.6), (230.0, 240.0, 245.0), 110.0)
+                       (3.0, 2.7, 2.6), (230.0, 240.0, 245.0), 110.0,
+                       (16.94, 16.98, 16.97), 100.0)
 FRONT_TODAY = C.FrontMeasurement((FRONT_A, FRONT_B))
 
 
 def test_front_today_both_points_confirmed(falsify):
     out = falsify(C.judge_front_thickening(FRONT_TODAY))
-    # B binds: |13.5 - 13.1| / (1.5^0.5 - 1) = 1.78 against 13.5
-    assert out.error == pytest.approx(0.4 / (1.5**0.5 - 1)) and out.tolerance == 13.5
+    # A binds: the observed-order step of (11.62, 12.29, 12.49) against 12.49 (B is flat:
+    # its spread 0.04)
+    lim = C.extrapolate(S.PAPER_DXS, FRONT_A.fixed)
+    assert out.error == pytest.approx(lim.error) and out.tolerance == 12.49
+    assert FRONT_B.fixed_error == pytest.approx(0.04)
 
 
 def test_front_one_point_below_resolution_refined(falsify):
-    b = replace(FRONT_B, thickness=(0.1, 2.0, 0.3))  # 0.3 above h0, uncertain by 7.6
+    b = replace(FRONT_B, fixed=(0.1, 0.25, 0.3))  # 0.3 above h0 by order ~2.7, error ~0.03
+    b = replace(b, fixed=(0.1, 2.0, 0.3))  # non-monotone, not flat: not resolved
     out = falsify(C.judge_front_thickening(replace(FRONT_TODAY, points=(FRONT_A, b))))
-    assert out.passed is False
+    assert out.passed is not True and "not resolved" in out.note
+
+
+def test_front_height_that_does_not_converge_refined(falsify):
+    """A pile that grows under refinement (increments 4, 6): no limit to judge at, so not
+    confirmed, however high it stands (the 1D piles' behaviour, avalanche-resolution)."""
+    b = replace(FRONT_B, fixed=(10.0, 14.0, 20.0))
+    assert b.fixed_error is None
+    out = falsify(C.judge_front_thickening(replace(FRONT_TODAY, points=(FRONT_A, b))))
+    assert out.passed is not True and "not resolved" in out.note.split("point B")[1]
 
 
 def test_front_thickest_behind_the_front_refined(falsify):
@@ -102,7 +118,8 @@ def test_front_thickest_behind_the_front_refined(falsify):
 
 
 def test_front_no_thickening_refuted(falsify):
-    flat = {"thickness": (-0.01, -0.02, -0.02), "min_after": (-0.05, -0.04, -0.04)}
+    flat = {"thickness": (-0.01, -0.02, -0.02), "min_after": (-0.05, -0.04, -0.04),
+            "fixed": (-0.02, -0.02, -0.02)}
     m = C.FrontMeasurement((replace(FRONT_A, **flat), replace(FRONT_B, **flat)))
     out = falsify(C.judge_front_thickening(m))
     assert out.passed is False

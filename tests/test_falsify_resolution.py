@@ -103,3 +103,14 @@ def test_the_criteria_on_one_quantity():
     assert not C.resolved("A", "front_x", slow, 1 / 3).resolved
     none = replace(t, limits={**t.limits, "psi": None})
     assert not C.resolved("A", "psi", none, 1 / 3).resolved
+
+
+def test_convergence_text_reads_order_flat_or_not_converging():
+    """The sentence other avalanche claims use: every branch of the rules, on stand-ins."""
+    from verification.claims.resolution import convergence_text
+
+    dxs = (1.0, 0.5, 1 / 3)
+    assert "converges (order" in convergence_text("q", dxs, (1.0, 1.5, 1.667))
+    assert "flat within" in convergence_text("q", dxs, (13.51, 13.64, 13.36))
+    assert "not shown to converge" in convergence_text("q", dxs, (305.3, 330.4, 342.8))
+    assert "undefined" in convergence_text("q", dxs, (1.0, None, 2.0))

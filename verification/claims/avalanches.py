@@ -51,8 +51,13 @@ each reported in the evidence):
     delta0, h0; dx = 1), and one in Fig. 4(c)'s window x = 230-290 at t = 180 in B's own run;
   * front thickening -- at each point: max h - h0 > 0 at every t >= FRONT_FROM_T while the
     front is inside, its place within FRONT_PLACE of the avalanche length of the lower edge
-    of A > 0.02 when the front has run TRAVEL, at every dx, and there max h - h0 at dx = 1/3
-    larger than its resolution error (Richardson at order FRONT_ORDER from dx = 1/2, 1/3);
+    of A > 0.02 when the front has run TRAVEL, at every dx, and max h - h0 at the fixed time
+    T_FIX of avalanche-resolution, at dx = 1/3, larger than its resolution error (criteria
+    version 2, issue 20: the error from the observed order of the three spacings,
+    numerics.support.extrapolate, order >= ORDER_MIN, or their spread where flat within
+    FLAT_REL; else not resolved. Version 1 read it when the front had run TRAVEL -- a time
+    set by the front position, which does not converge -- with an assumed Richardson order
+    FRONT_ORDER; its verdict is in the note);
   * opening angle (issue 12) -- judged on the long-domain study
     verification.studies.opening_angle (its docstring: runs, readings, "settled"): psi =
     2 atan(W'/2), the trace width W against the front's travel over the last window of
@@ -64,9 +69,13 @@ each reported in the evidence):
     the band line (h0 at Q_BAND in the band) not resolved with the opposite trend; refuted if
     no psi settles on the h0 line or a constant fits within errors; else refined. The laws
     fitted (linear, power in the distance to the range's lower end) are stated.
-Resolution: each measured number is given at dx = 1, 1/2, 1/3; the error of the finest is
-bounded by its difference from dx = 1/2 (the front is a shock and converges at order ~0.5,
-verification/studies/triggers.py, so that difference is a lower bound; stated as such).
+Resolution (issue 20): each measured number is given at dx = 1, 1/2, 1/3, and each note says
+how the numbers its verdict rests on behave under refinement (claims.resolution's
+convergence_text: observed order and limit, flat, or not shown to converge). The verdicts
+rest on the types, the early uphill excursion, the moving fraction, the front height at a
+fixed time and the opening angle; the front's position and speed, which do not converge
+(claim avalanche-resolution), are reported and never judged; the type map and the
+secondary-avalanche statistics are dx = 1 numbers (spot-checked at dx = 1/2, not refined).
 
 History of the uphill margin (issue 9). Fixed before the runs: 5 cells (MARGIN_CELLS;
 5/3 = 1.67 at dx = 1/3). After the paper runs had been seen, commit e0d7567 widened it to the
@@ -130,6 +139,7 @@ import numpy as np
 
 from numerics.avalanche import fronts as F
 from numerics.avalanche.schemes import DEFAULT_SCHEME
+from numerics.support.orders import extrapolate
 
 from ..registry import Outcome, claim, falsifiers
 from ..studies import opening_angle as OA
@@ -137,6 +147,7 @@ from ..studies import pool
 from ..studies import runs as R
 from ..studies import type_map as TM
 from ..studies.convergence import convergence_evidence
+from ..studies.resolution import T_FIX
 from ..studies.scale import full
 from ..studies.scheme_accuracy import scheme_accuracy
 from ..studies.specs import (
@@ -156,13 +167,15 @@ from ..studies.specs import (
     spreading,
     sweep,
 )
+from .resolution import FLAT_REL, ORDER_MIN, convergence_text
 
 # ---- criteria (those of the per-run measurement are imported above, from the study)
 # ---- trace, zone, front
 TRACE_ACTIVE_MAX = 0.5  # a trace at rest: A > A_TOL on less than half of it
 MOVING_UPHILL = 0.9  # whole zone in motion: A > A_TOL on >= 90 % of it
 FRONT_PLACE = 0.1  # the thickest place within 10 % of the avalanche length of the lower edge
-FRONT_ORDER = 0.5  # Richardson order of max h - h0: the lowest observed for the shock quantities
+FRONT_ORDER = 0.5  # version 1 only: an assumed Richardson order of max h - h0
+# version 2: the resolution rules of avalanche-resolution (ORDER_MIN, FLAT_REL, imported)
 # ---- opening angle
 N_PSI_MIN = 3  # a dependence psi(delta0), not a difference of two angles: >= 3 delta0 values
 # the inset draws psi as a function over the triangular range: a straight-edged wedge (a psi
@@ -352,6 +365,9 @@ def judge_triangular(m: TriangularMeasurement) -> Outcome:
              f"{list(m.kinds_5cells)}) {v5}; the trigger-width margin chosen after the runs "
              f"(e0d7567: {_fmt(m.margins_width, '.3g')}, types {list(m.kinds_width)}) {vw}. "
              "error / tolerance: the largest uphill excursion / the margin at the binding dx. ")
+    note += ("Resolution: the verdict rests on the type (" + _same_type_text(m.kinds) + ") and "
+             + convergence_text("the uphill excursion", m.dxs, m.excursions) + "; "
+             + convergence_text("the spreading margin", m.dxs, m.margins) + ". ")
     note += _boundary_note(m.boundary, m.outflow_t)
     o = m.convergence.get("orders", {})
     keys = [(t, f"point A, t = {t}, h", f"point A, t = {t}, A") for t in ("0.5", "1", "3")]
@@ -556,6 +572,11 @@ def _speed_text(m: UphillMeasurement) -> str:
             f"at dx = {m.runs[0]['dx']:g}.) ")
 
 
+def _same_type_text(kinds) -> str:
+    return (f"{kinds[0]} at every dx" if len(set(kinds)) == 1
+            else f"changes with dx: {list(kinds)}")
+
+
 def judge_uphill(m: UphillMeasurement) -> Outcome:
     """Judged on uphill type and moving zone at every dx (as before issue 12) and on the
     secondary-avalanche statistics (SOMETIMES_MIN; :class:`SecondaryStats`).
@@ -590,6 +611,10 @@ def judge_uphill(m: UphillMeasurement) -> Outcome:
              f"{list(m.islands)}, area {m.island_area_end:.0f} at t = {m.t_end:g} at the finest "
              f"dx) {v_old}. error / tolerance: 1 - the smallest moving fraction / 1 - "
              f"{MOVING_UPHILL:g}. ")
+    note += ("Resolution: the type (" + _same_type_text(m.kinds) + "), "
+             + convergence_text("the moving fraction", m.dxs, m.moving_fractions)
+             + "; the secondary-avalanche statistics are counted at dx = 1 only (not refined; "
+             "Fig. 4(c)'s window is read at every dx). ")
     note += _boundary_note(m.boundary, m.outflow_t)
     return Outcome(verdict, expected="uphill motion, whole zone moving, secondary avalanches "
                                      "sometimes (in some runs around B, and in Fig. 4c)",
@@ -644,14 +669,30 @@ class PointFront:
     gap: tuple[float | None, ...]             # thickest place behind the lower edge
     length: tuple[float | None, ...]          # avalanche length then
     travel_t: float | None                    # finest dx
+    fixed: tuple[float | None, ...] = ()      # max h - h0 at t = t_fixed (version 2)
+    t_fixed: float | None = None
 
     @property
     def resolution_error(self) -> float | None:
-        """|T(finest) - T(next)| / (r^FRONT_ORDER - 1), r the spacing ratio (Richardson)."""
+        """Version 1: |T(finest) - T(next)| / (r^FRONT_ORDER - 1) of the travel reading."""
         a, b = self.thickness[-2], self.thickness[-1]
         if a is None or b is None:
             return None
         return abs(b - a) / ((self.dxs[-2] / self.dxs[-1]) ** FRONT_ORDER - 1.0)
+
+    @property
+    def fixed_error(self) -> float | None:
+        """Version 2: the error of the fixed-time value at the finest dx -- the observed-order
+        extrapolation's step (order >= ORDER_MIN), or the spread of values flat within
+        FLAT_REL; None where neither holds (not resolved)."""
+        v = self.fixed
+        if len(v) < 3 or any(x is None for x in v) or len(v) != len(self.dxs):
+            return None
+        lim = extrapolate(self.dxs, v)
+        if lim.order >= ORDER_MIN:
+            return lim.error
+        spread = max(v) - min(v)
+        return spread if spread <= FLAT_REL * abs(v[-1]) else None
 
 
 @dataclass(frozen=True)
@@ -668,47 +709,76 @@ def measure_front_thickening() -> FrontMeasurement:
         if any(m["front_thickness_travel"] is None for m in ms):
             raise RuntimeError(f"point {pt}: the front never ran {TRAVEL:g} downhill at some dx: "
                                "no thickening to measure there")
+        t_fix = T_FIX[pt]
+        fixed = tuple(_row_at(r, "front_thickness", t_fix) for r in paper_runs(pt))
         pts.append(PointFront(pt, point_params(pt).h0, tuple(m["dx"] for m in ms),
                               tuple(m["front_thickness_travel"] for m in ms),
                               tuple(m["front_thickness_min_after_10"] for m in ms),
                               tuple(m["front_gap_travel"] for m in ms),
-                              tuple(m["length_travel"] for m in ms), ms[-1]["psi_travel_t"]))
+                              tuple(m["length_travel"] for m in ms), ms[-1]["psi_travel_t"],
+                              fixed, t_fix))
     return FrontMeasurement(tuple(pts), runs)
 
 
+def _row_at(run: R.CachedRun, name: str, t: float) -> float | None:
+    """A diagnostic of ``run`` at the diagnostic time t (None: not there, or not finite)."""
+    for r in run.rows:
+        if abs(r["t"] - t) < 1e-9:
+            v = r.get(name)
+            return float(v) if v is not None and math.isfinite(v) else None
+    return None
+
+
 def _front_facts(p: PointFront) -> dict:
-    err = p.resolution_error
-    fine = p.thickness[-1]
+    err, fine = p.fixed_error, (p.fixed[-1] if p.fixed else None)
+    at_front = all(g is not None and n is not None and g <= FRONT_PLACE * n
+                   for g, n in zip(p.gap, p.length, strict=True))
+    persistent = all(v is not None and v > 0 for v in p.min_after)
+    err1, fine1 = p.resolution_error, p.thickness[-1]
     return {"significant": err is not None and fine is not None and fine > err,
-            "at_front": all(g is not None and n is not None and g <= FRONT_PLACE * n
-                            for g, n in zip(p.gap, p.length, strict=True)),
-            "persistent": all(v is not None and v > 0 for v in p.min_after),
-            "error": err, "thickness": fine}
+            "resolved": err is not None, "at_front": at_front, "persistent": persistent,
+            "error": err, "thickness": fine,
+            "version_1": {"significant": err1 is not None and fine1 is not None
+                          and fine1 > err1, "error": err1, "thickness": fine1}}
+
+
+def _front_verdict(holds: dict, absent: dict) -> str:
+    if all(holds.values()):
+        return "confirmed"
+    return "refuted" if all(absent.values()) else "refined"
 
 
 def judge_front_thickening(m: FrontMeasurement) -> Outcome:
     facts = {p.point: _front_facts(p) for p in m.points}
     holds = {k: f["significant"] and f["at_front"] and f["persistent"]
              for k, f in facts.items()}
-    n = sum(holds.values())
-    verdict = "confirmed" if n == len(holds) else "refined" if n else "refuted"
+    absent = {k: not f["persistent"] for k, f in facts.items()}
+    verdict = _front_verdict(holds, absent)
+    old = _front_verdict({k: f["version_1"]["significant"] and f["at_front"]
+                          and f["persistent"] for k, f in facts.items()}, absent)
     parts = []
     for p in m.points:
         f = facts[p.point]
+        res = (f"resolution error {f['error']:.3g} (observed order)" if f["resolved"] else
+               f"not resolved (no order >= {ORDER_MIN:g}, not flat within {FLAT_REL:.1%})")
         parts.append(
-            f"point {p.point} (h0 = {p.h0:g}): when the front has run {TRAVEL:g} (t = "
-            f"{p.travel_t} at the finest dx) max h - h0 = {_fmt(p.thickness)} at dx = "
-            f"{_fmt(p.dxs, '.3g')}, resolution error {_fmt([f['error']], '.3f')} (Richardson, "
-            f"order {FRONT_ORDER:g}); its place {_fmt(p.gap, '.1f')} behind the lower edge of "
-            f"the active set (avalanche length {_fmt(p.length, '.0f')}; criterion <= "
-            f"{FRONT_PLACE:g} of it: {f['at_front']}); smallest max h - h0 at t >= "
-            f"{FRONT_FROM_T:g} while the front is inside {_fmt(p.min_after)} -- thickening at "
-            f"the front {'shown' if holds[p.point] else 'not shown'}")
-    note = "; ".join(parts) + (". The pile-up is a shock of h_t + alpha (h^3 A)_x = 0, so its "
-                               "height depends on dx (evidence). error / tolerance: the "
-                               "resolution error of max h - h0 / max h - h0 at dx = "
-                               f"{m.points[0].dxs[-1]:.3g}, at the point where their ratio is "
-                               "largest.")
+            f"point {p.point} (h0 = {p.h0:g}): at t = {p.t_fixed:g} max h - h0 = "
+            f"{_fmt(p.fixed)} at dx = {_fmt(p.dxs, '.3g')}, {res}; when the front has run "
+            f"{TRAVEL:g} (t = {p.travel_t} at the finest dx, a later time at the coarser "
+            f"dx: the front position does not converge) {_fmt(p.thickness)}, its place "
+            f"{_fmt(p.gap, '.1f')} behind the lower edge of the active set (avalanche length "
+            f"{_fmt(p.length, '.0f')}; criterion <= {FRONT_PLACE:g} of it: {f['at_front']}); "
+            f"smallest max h - h0 at t >= {FRONT_FROM_T:g} while the front is inside "
+            f"{_fmt(p.min_after)} -- thickening at the front "
+            f"{'shown' if holds[p.point] else 'not shown'}")
+    note = "; ".join(parts) + (
+        ". The pile-up is a shock of h_t + alpha (h^3 A)_x = 0 (its 1D height converges in "
+        "neither the A-h nor the depth model: avalanche-resolution). Criteria version 2 "
+        "(issue 20): the height at a fixed time with its observed-order error; under "
+        f"version 1 (the travel reading, Richardson at an assumed order {FRONT_ORDER:g}) the "
+        f"verdict is {old}. error / tolerance: the resolution error of max h - h0 / max h - "
+        f"h0 at dx = {m.points[0].dxs[-1]:.3g} (version 2), at the point where their ratio "
+        "is largest.")
 
     def ratio(k: str) -> float:
         f = facts[k]
@@ -719,12 +789,14 @@ def judge_front_thickening(m: FrontMeasurement) -> Outcome:
     worst = max(facts, key=ratio)
     err, tol = facts[worst]["error"], facts[worst]["thickness"]
     return Outcome(verdict, expected="max h > h0 at the front",
-                   measured={p.point: p.thickness[-1] for p in m.points},
+                   measured={p.point: p.fixed[-1] if p.fixed else None for p in m.points},
                    error=err, tolerance=tol, note=note,
-                   evidence={"facts": facts, **{
+                   evidence={"facts": facts, "version_1_verdict": old, **{
                        p.point: {"thickness": {"values": list(p.thickness),
                                                "dx": list(p.dxs),
-                                               "resolution_error": p.resolution_error},
+                                               "resolution_error": p.resolution_error,
+                                               "fixed": list(p.fixed), "t_fixed": p.t_fixed,
+                                               "fixed_error": p.fixed_error},
                                  "runs": m.runs.get(p.point, [])} for p in m.points}})
 
 
@@ -738,6 +810,7 @@ def check_front_thickening() -> Outcome:
 falsifiers("front-thickening", {
     _F + "test_front_today_both_points_confirmed": "confirmed",
     _F + "test_front_one_point_below_resolution_refined": "refined",
+    _F + "test_front_height_that_does_not_converge_refined": "refined",
     _F + "test_front_thickest_behind_the_front_refined": "refined",
     _F + "test_front_no_thickening_refuted": "refuted",
 })
@@ -933,7 +1006,8 @@ def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
             f"windows of {OA.WINDOW:g} of travel; settled = the last two windows differ by less "
             f"than hypot(resolution error, fit errors). Resolution error {res['error']:.2f} deg "
             f"(point A, 400 x 200, travel {res['travel'][0]:g}-{res['travel'][1]:g}: "
-            f"{_fmt(res['psi'], '.2f')} at dx = {_fmt(res['dx'], '.3g')}). "
+            f"{_fmt(res['psi'], '.2f')} at dx = {_fmt(res['dx'], '.3g')}: |psi(1) - psi(1/3)|;"
+            f" {convergence_text('psi', res['dx'], res['psi'])}). "
             f"h0 = {H0_SWEEP:g} (band {d_lo:.4g} < delta0 < {d_hi:.4g}): "
             + "; ".join(_reading_text(r) for r in m.h0_line) + ". "
             f"Band line q = {m.q_band:g}: "
@@ -1129,7 +1203,10 @@ def judge_type_transition(m: TransitionMeasurement) -> Outcome:
                  f"{R.A_TOL} on >= {TM.WHOLE_LAYER:.0%} of the domain, no deposit at rest) at "
                  + ", ".join(f"{n} points at alpha {a:g}" for a, n in m.whole_layer.items()))
     note += (f". Boundary h0 (band position q) by delta0: "
-             f"{_boundary_text(m.boundary) or 'none'}. Resolution: {_spots_text(m.spots)}. "
+             f"{_boundary_text(m.boundary) or 'none'}. Resolution: {_spots_text(m.spots)}; "
+             f"the verdict reads only the types (the map's front and edge speeds are dx = "
+             f"{m.dx:g} numbers, the front speed one that does not converge: "
+             "avalanche-resolution). "
              f"Under the criterion before issue 12 (uphill on every line with an avalanche) the "
              f"verdict would be {old}. The check is categorical (the order of the types), so it "
              "states no error / tolerance.")

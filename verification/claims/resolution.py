@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from numerics.support import loglog_slope
+from numerics.support.orders import extrapolate
 
 from ..registry import Outcome, claim, falsifiers
 from ..studies import resolution as RS
@@ -154,6 +155,25 @@ def _option(st: RS.ResolutionStudy) -> dict:
             row[q] = [a, b, rel]
         out[t.label] = row
     return out
+
+
+def convergence_text(name: str, dxs, values) -> str:
+    """How a number of another avalanche claim behaves under refinement, by this claim's
+    rules: its observed order and limit (order >= ORDER_MIN), flat (spread <= FLAT_REL), or
+    not converging -- so that a verdict can say what it rests on."""
+    vals = ", ".join(_fmt(v, ".4g") for v in values)
+    head = f"{name} [{vals}] at dx = [{', '.join(_fmt(d, '.3g') for d in dxs)}]"
+    if len(values) < 3 or any(v is None or not math.isfinite(v) for v in values):
+        return f"{head}: undefined at some dx"
+    lim = extrapolate(dxs, values)
+    spread = float(np.ptp(values)) / abs(values[-1]) if values[-1] else math.inf
+    if lim.order >= ORDER_MIN:
+        return (f"{head}: converges (order {_fmt(lim.order, '.2f')}, limit "
+                f"{_fmt(lim.limit, '.4g')} +- {_fmt(lim.error, '.2g')})")
+    if spread <= FLAT_REL:
+        return f"{head}: flat within {100 * spread:.1f} %"
+    return (f"{head}: not shown to converge (order {_fmt(lim.order, '.2f')}, spread "
+            f"{100 * spread:.1f} %): a number of these spacings, not shown grid-independent")
 
 
 # ----------------------------------------------------------------------------- judgement
