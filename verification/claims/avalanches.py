@@ -613,8 +613,8 @@ def judge_uphill(m: UphillMeasurement) -> Outcome:
              f"{MOVING_UPHILL:g}. ")
     note += ("Resolution: the type (" + _same_type_text(m.kinds) + "), "
              + convergence_text("the moving fraction", m.dxs, m.moving_fractions)
-             + "; the secondary-avalanche statistics are counted at dx = 1 only (not refined; "
-             "Fig. 4(c)'s window is read at every dx). ")
+             + f"; the secondary-avalanche statistics are counted at dx = 1 and Fig. 4(c)'s "
+             f"window read at dx = {m.secondary.fig4c_dx:.3g} (not refined). ")
     note += _boundary_note(m.boundary, m.outflow_t)
     return Outcome(verdict, expected="uphill motion, whole zone moving, secondary avalanches "
                                      "sometimes (in some runs around B, and in Fig. 4c)",
