@@ -75,3 +75,18 @@ def test_uniform_rows_at_point_a_match_the_known_one_mode_flux_error(monkeypatch
         rel = (r["J_ah"] - r["J_depth"]) / r["J_depth"]
         assert -0.1 < rel < 0  # the A-h flux is the smaller, by less than 10 %
         assert r["h_s"] < r["h"] < r["h_c"]
+
+
+def test_long_wave_rows_are_the_derivatives_of_the_layer_flux(monkeypatch):
+    """linear_rows differentiates layer_flux: on a stand-in J = h^3 delta^2 (both models) the
+    central differences give c = 3 h^2 delta^2 and D = beta 2 h^3 delta, each within its own
+    error estimate (for h^3 exactly the truncation error, step^2 delta^2)."""
+    monkeypatch.setattr(S, "layer_flux", lambda model, delta, h: h**3 * delta**2)
+    monkeypatch.setattr(S, "_hs_slope", lambda delta: -2.0)
+    layer = {"delta": 1.2, "h": 3.0, "h_s": 2.6, "h_c": 3.6}
+    (r,) = S.linear_rows([layer], 0.25)
+    for m in ("ah", "depth"):
+        assert abs(r[f"c_{m}"] - 3 * 9.0 * 1.44) <= 1.001 * r[f"c_{m}_error"] < 1e-3
+        assert abs(r[f"D_{m}"] - 0.25 * 2 * 27.0 * 1.2) <= 1e-9 + r[f"D_{m}_error"] < 1e-3
+    assert r["step_h"] == pytest.approx(S.LINEAR_STEP * 0.4)
+    assert r["step_delta"] == pytest.approx(r["step_h"] / 2.0)

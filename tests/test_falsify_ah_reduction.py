@@ -27,7 +27,10 @@ def _agreeing(problems: tuple[str, ...] = PROBLEMS, n_uniform: int = 3) -> C.Red
     layers = ((1.07, 3.2, 25.6), (1.2, 3.0, 21.2), (1.5, 2.15, 4.67))
     uni = [{"delta": d, "h": h * (1 + 0.01 * k), "J_ah": j, "J_depth": j * 1.03}
            for k in range(max(1, n_uniform // len(layers))) for d, h, j in layers][:n_uniform]
-    return C.ReductionFacts(rows, types, th, uni)
+    lin = [{"delta": u["delta"], "h": u["h"], "c_ah": 3.1, "c_depth": 3.0, "D_ah": -0.5,
+            "D_depth": -0.52, **{f"{q}_{m}_error": 1e-6 for q in C.LINEAR
+                                 for m in ("ah", "depth")}} for u in uni]
+    return C.ReductionFacts(rows, types, th, uni, linear=lin)
 
 
 def _with_rows(f: C.ReductionFacts, quantity: str, factor: float) -> C.ReductionFacts:
@@ -100,3 +103,12 @@ def test_agreement_rule_reads_the_error_and_undefined_values():
     assert not C.brackets_agree([0.05, 0.06], [0.164, 0.172])
     assert C.resolved(2.0, C.DECIDE_REL * 2.0) and not C.resolved(2.0, 0.21 * 2.0)
     assert C.resolved(math.nan, math.nan) and not C.resolved(2.0, math.nan)
+
+
+def test_long_waves_off_refined(falsify):
+    """The kinematic wave speed of the uniform layers off by half (a static row): it stops the
+    confirmation, never refutes the avalanche rows."""
+    f = _agreeing()
+    lin = [{**u, "c_ah": 0.5 * u["c_depth"]} for u in f.linear]
+    out = falsify(C.judge_reduction(replace(f, linear=lin)))
+    assert "long-wave c within 20% on 0%" in out.note

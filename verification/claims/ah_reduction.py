@@ -35,6 +35,7 @@ from ..registry import Outcome, claim, falsifiers
 from ..studies import ah_reduction as S
 from ..studies import ah_sensitivity as SENS
 from ..studies import pool
+from ..studies.scale import full
 
 #: a quantity agrees when |A-h - depth| <= AGREE_REL |depth| + the depth value's resolution
 #: error (the larger of its changes under dx -> dx/2 and nz -> 2 nz): 20 %, about the one-mode
@@ -44,6 +45,9 @@ AGREE_REL = 0.20
 #: the quantities compared per trigger run (each a row of the table): the downhill front
 #: speed, the trace depth h0 - h_min, the front's height max h - h0, and the type
 QUANTITIES = ("front_speed", "trace_deficit", "front_height")
+#: the long waves on the uniform layers (static rows, issue 20): the kinematic wave speed
+#: c = dJ/dh and the slope diffusivity D = beta dJ/ddelta, agreeing as the flux does
+LINEAR = ("c", "D")
 #: uniform layers (item 1): the flowing state's flux, J of the depth-resolved stationary layer
 #: against alpha h^3 A+ of Eq. (12)'s flowing branch, over the bistable band at each delta of
 #: S.UNIFORM_DELTAS (1.07, 1.2, 1.5, 1.8)
@@ -82,6 +86,8 @@ class ReductionFacts:
     types: per trigger problem (and the h0 line), {"problem", "ah", "depth"}
     thresholds: per point, {"point", "ah": [lo, hi], "depth": [lo, hi]}
     uniform: per layer, {"delta", "h", "J_ah", "J_depth"}
+    linear: per layer, the long waves' {"delta", "h", "c_ah", "c_depth", "D_ah", "D_depth"}
+    and their "<name>_error" (verification.studies.ah_reduction.linear_rows)
     """
 
     rows: list[dict]
@@ -97,10 +103,14 @@ class ReductionFacts:
     #: "stopped", "gap_primary", "gap_variant"} (gap: depth - A-h front speed)
     sensitivity: list = field(default_factory=list)
     sensitivity_table: str = ""
+    linear: list = field(default_factory=list)
 
 
 def measure_reduction() -> ReductionFacts:
-    pool.prefetch(*S.prefetch_items(), *SENS.prefetch_items())
+    # the modelling choices' sensitivity (not judged; 16 depth runs, ~43 core-s) in the full
+    # variant only
+    sens_items = SENS.prefetch_items() if full() else []
+    pool.prefetch(*S.prefetch_items(), *sens_items)
     st = S.study()
     rows, types, windows = [], [], {}
     trig = [*st.points.items(), *st.controls.items()] + [
@@ -119,14 +129,15 @@ def measure_reduction() -> ReductionFacts:
           for t in st.thresholds]
     uni = [{"delta": u["delta"], "h": u["h"], "J_ah": u["J_ah"], "J_depth": u["J_depth"]}
            for u in st.uniform]
-    sens = SENS.study()
+    sens = SENS.study() if full() else SENS.SensitivityStudy([], 0.0)
     srows = [{"point": r.point, "option": r.option, "t_window": r.t_window,
               "stopped": r.stopped, "gap_primary": r.gap_primary["front_speed"],
               "gap_variant": r.gap_variant["front_speed"],
               "resolution": r.variant_resolution.get("front_speed", math.nan)}
              for r in sens.rows]
     return ReductionFacts(rows, types, th, uni, windows, st.folds, st.variant,
-                          st.wall_s + sens.wall_s, srows, SENS.table(sens.rows))
+                          st.wall_s + sens.wall_s, srows,
+                          SENS.table(sens.rows) if sens.rows else "", st.linear)
 
 
 # ----------------------------------------------------------------------------- judgement
@@ -175,10 +186,16 @@ def judge_facts(f: ReductionFacts) -> dict:
             "agrees": agrees(u["J_ah"], u["J_depth"], 0.0)} for u in f.uniform]
     types = [{**t, "same": t["ah"] == t["depth"]} for t in f.types]
     th = [{**t, "agrees": brackets_agree(t["ah"], t["depth"])} for t in f.thresholds]
+    lin = [{"delta": u["delta"], "h": u["h"], "quantity": q, "ah": u[f"{q}_ah"],
+            "depth": u[f"{q}_depth"], "agrees": agrees(
+                u[f"{q}_ah"], u[f"{q}_depth"], u[f"{q}_ah_error"] + u[f"{q}_depth_error"])}
+           for u in f.linear for q in LINEAR]
     decided = [r for r in rows if r["decided"]]
-    static = uni + th
+    static = uni + th + lin
     by_q = {q: [r for r in decided if r["quantity"] == q] for q in QUANTITIES}
-    return {"rows": rows, "uniform": uni, "types": types, "thresholds": th,
+    return {"rows": rows, "uniform": uni, "types": types, "thresholds": th, "linear": lin,
+            "linear_fraction": {q: _fraction([r for r in lin if r["quantity"] == q])
+                                for q in LINEAR},
             "n_dynamic": len(rows), "n_decided": len(decided),
             "n_agree": sum(r["agrees"] for r in decided),
             "fraction": _fraction(decided),
@@ -218,10 +235,12 @@ def _where(j: dict) -> str:
     diff_types = [t["problem"] for t in j["types"] if not t["same"]]
     tys = ("the type matches everywhere" if not diff_types
            else f"the type differs at {', '.join(diff_types)}")
+    lin = "; ".join(f"long-wave {q} within {AGREE_REL:.0%} on {_pct(v)} of the layers"
+                    for q, v in j.get("linear_fraction", {}).items())
     th = "; ".join(f"nucleation at {t['point']}: A-h a0 in [{t['ah'][0]:.3g}, "
                    f"{t['ah'][1]:.3g}], depth [{t['depth'][0]:.3g}, {t['depth'][1]:.3g}]"
                    + ("" if t["agrees"] else " (disagree)") for t in j["thresholds"])
-    return "; ".join(parts + [uni, tys, th])
+    return "; ".join(parts + [uni, *([lin] if lin else []), tys, th])
 
 
 def _num(v: float) -> str:
@@ -242,6 +261,10 @@ def tables(j: dict) -> str:
             "agrees |", "|---|---|---|---|---|---|"]
     out += [f"| {u['delta']:g} | {u['h']:.4g} | {_num(u['J_depth'])} | {_num(u['J_ah'])} | "
             f"{u['relative']:+.1%} | {'yes' if u['agrees'] else 'no'} |" for u in j["uniform"]]
+    out += ["", "| delta | h | long wave | depth-resolved | A-h | agrees |",
+            "|---|---|---|---|---|---|"]
+    out += [f"| {r['delta']:g} | {r['h']:.4g} | {r['quantity']}/alpha | {_num(r['depth'])} | "
+            f"{_num(r['ah'])} | {'yes' if r['agrees'] else 'no'} |" for r in j.get("linear", [])]
     out += ["", "| point | nucleating a0, depth-resolved | A-h | agrees |", "|---|---|---|---|"]
     out += [f"| {t['point']} | [{t['depth'][0]:.4g}, {t['depth'][1]:.4g}] | "
             f"[{t['ah'][0]:.4g}, {t['ah'][1]:.4g}] | {'yes' if t['agrees'] else 'no'} |"
@@ -262,7 +285,9 @@ def _sensitivity_text(f: ReductionFacts) -> str:
                          f"from {r['gap_primary']:+.3g} to {r['gap_variant']:+.3g} (the "
                          f"variant's front speed +- {_num(r.get('resolution', math.nan))} "
                          "under refinement)")
-    return (" Modelling choices: " + "; ".join(parts) + ".") if parts else ""
+    return ((" Modelling choices: " + "; ".join(parts) + ".") if parts else
+            " Modelling choices (frame x surface with each variant's resolution): in the full "
+            "variant (make reproduce-full).")
 
 
 def judge_reduction(f: ReductionFacts) -> Outcome:
@@ -292,6 +317,7 @@ def judge_reduction(f: ReductionFacts) -> Outcome:
                              "variant": f.variant, "wall_s": f.wall_s,
                              "criteria": {"AGREE_REL": AGREE_REL, "DECIDE_REL": DECIDE_REL,
                                           "HOLDS_MIN": HOLDS_MIN, "QUANTITIES": QUANTITIES,
+                                          "LINEAR": LINEAR,
                                           "SPIKE_MAX": S.SPIKE_MAX,
                                           "history": CRITERIA_HISTORY}}, variant=f.variant)
 
@@ -336,4 +362,5 @@ falsifiers("ah-reduction", {
     _F + "test_type_differs_on_a_line_refined": "refined",
     _F + "test_real_row_mix_every_avalanche_row_off_refuted": "refuted",
     _F + "test_unresolved_front_speed_is_not_counted_refined": "refined",
+    _F + "test_long_waves_off_refined": "refined",
 })

@@ -22,7 +22,13 @@ Problems (parameters shared: the depth model takes the A-h model's AvalanchePara
     run stopped (a shock of h it cannot follow: numerics.depth.simulator, stop_on_failure);
   * the smallest nucleating trigger (:func:`thresholds`): bisection in a0 (width 5) to
     NUCLEATION_TOL in both models at A and B;
-  * the type boundary (:func:`boundary_line`): the type along h0 at point B's delta0, alpha.
+  * the type boundary (:func:`boundary_line`): the type along h0 at point B's delta0, alpha;
+  * long waves on the uniform layers (:func:`linear_rows`, issue 20): with delta = delta0 -
+    beta h_x, h_t + J_x = 0 linearised about a flowing layer is h_t + c h_x = D h_xx, the
+    kinematic wave speed c = dJ/dh and the slope diffusivity D = beta dJ/ddelta (J = alpha
+    h^3 A+ in the A-h model, alpha h^3 m of the stationary profile in the depth model), both
+    by central differences of the uniform states in h and delta (steps LINEAR_STEP of the
+    distance to the band's edge, the error from the same difference at twice the step).
 """
 
 from __future__ import annotations
@@ -78,6 +84,10 @@ NUCLEATION_TOL = 0.01
 UNIFORM_DELTAS = (1.07, 1.2, 1.5, 1.8)
 UNIFORM_POINTS = 6  # depths per delta, evenly across the band
 UNIFORM_N = 200
+#: the long-wave derivatives' step: this fraction of the layer's distance to the nearer edge of
+#: the band (so that h +- 2 steps, and delta +- 2 steps through the slope of h_s(delta), stay
+#: on the flowing branch of both models); the error from the difference at twice the step
+LINEAR_STEP = 0.05
 #: what a cached depth run depends on (the simulator and the flux kernels it takes from theory)
 _SOURCES = ("numerics/depth/layer.py", "numerics/depth/kernels.py",
             "numerics/depth/simulator.py", "theory/layer_flux.py", "theory/flow.py")
@@ -354,6 +364,7 @@ class ReductionStudy:
     folds: dict
     variant: str
     wall_s: float
+    linear: list = field(default_factory=list)
 
 
 def study() -> ReductionStudy:
@@ -361,11 +372,13 @@ def study() -> ReductionStudy:
 
     t0 = time.perf_counter()
     pts = point_rows()
+    uni = uniform_rows()
+    lin = linear_rows(uni, POINTS["A"]["beta"])
     return ReductionStudy(pts, control_rows(), line_rows(pts),
                           [thresholds(p) for p in ("A", "B")],
-                          boundary_line(), uniform_rows(),
+                          boundary_line(), uni,
                           {d: amplitude_fold_depth(d) for d in UNIFORM_DELTAS},
-                          scale.variant(), time.perf_counter() - t0)
+                          scale.variant(), time.perf_counter() - t0, lin)
 
 
 # ------------------------------------------------------------------------- uniform layers
@@ -414,6 +427,50 @@ def uniform_rows() -> list[dict]:
     return rows
 
 
+def layer_flux(model: str, delta: float, h: float) -> float:
+    """J/alpha of a uniform flowing layer: h^3 A+ of Eq. (12) ("ah"), h^3 m of the depth
+    model's stationary profile ("depth")."""
+    if model == "ah":
+        return h**3 * flowing_amplitude(delta, h)
+    from numerics.rho.continuation import solve_flowing_layer
+    from numerics.rho.stencils import compact_laplacian
+
+    rho = _on_sigma(solve_flowing_layer(delta, h, UNIFORM_N, compact_laplacian))
+    return h**3 * float(flux_moment(rho[None, :], UNIFORM_N)[0])
+
+
+def _hs_slope(delta: float, eps: float = 1e-3) -> float:
+    """dh_s/ddelta of the band (theory, by a central difference)."""
+    return (av.bistable_band(delta + eps)[0] - av.bistable_band(delta - eps)[0]) / (2 * eps)
+
+
+def _central(f, x: float, step: float) -> tuple[float, float]:
+    """f'(x) by the central difference at ``step`` and its error estimate, the change from
+    the difference at 2 step (order 2: the error is a third of that change)."""
+    d1 = (f(x + step) - f(x - step)) / (2 * step)
+    d2 = (f(x + 2 * step) - f(x - 2 * step)) / (4 * step)
+    return d1, abs(d2 - d1) / 3
+
+
+def linear_rows(layers: list[dict], beta: float) -> list[dict]:
+    """Per uniform layer (delta, h): the long-wave speed c = dJ/dh and the slope diffusivity
+    D = beta dJ/ddelta of both models, in units of alpha, with the derivatives' errors."""
+    rows = []
+    for u in layers:
+        d, h = u["delta"], u["h"]
+        gap = min(h - u["h_s"], u["h_c"] - h)
+        step_h = LINEAR_STEP * gap
+        step_d = step_h / max(abs(_hs_slope(d)), 1.0)  # |dh_s/ddelta| >= 1 assumed at most
+        row = {"delta": d, "h": h, "step_h": step_h, "step_delta": step_d}
+        for model in ("ah", "depth"):
+            c, ec = _central(partial(layer_flux, model, d), h, step_h)
+            j, ej = _central(partial(layer_flux, model, h=h), d, step_d)
+            row |= {f"c_{model}": c, f"c_{model}_error": ec, f"D_{model}": beta * j,
+                    f"D_{model}_error": abs(beta) * ej}
+        rows.append(row)
+    return rows
+
+
 def _on_sigma(state) -> np.ndarray:
     """The stationary profile on the sigma nodes j/n: its nodes zeta = z/h run from the bed
     (-1) to the surface (0) on the same n + 1 uniform points, so sigma = zeta + 1."""
@@ -423,9 +480,10 @@ def _on_sigma(state) -> np.ndarray:
     return np.asarray(state.rho, dtype=float)
 
 
-__all__ = ["BOUNDARY_H0", "CONTROL_BETA", "CONTROL_OTHER_DX", "DX", "EVERY", "LINES", "LX", "NZ",
-           "SPIKE_MAX", "T_END", "UNIFORM_DELTAS", "ReductionStudy", "Row", "Thresholds",
-           "amplitude_fold_depth", "boundary_h0", "boundary_line", "breakdown", "compare",
-           "control_label", "control_rows", "depth_runner", "depth_trace", "flowing_amplitude",
-           "line_rows", "lines", "other_dx", "point_params", "point_rows", "quantities",
-           "relative_errors", "spike", "study", "thresholds", "uniform_rows", "valid_until"]
+__all__ = ["BOUNDARY_H0", "CONTROL_BETA", "CONTROL_OTHER_DX", "DX", "EVERY", "LINEAR_STEP", "LINES",
+           "LX", "NZ", "ReductionStudy", "Row", "SPIKE_MAX", "T_END", "Thresholds",
+           "UNIFORM_DELTAS", "amplitude_fold_depth", "boundary_h0", "boundary_line", "breakdown",
+           "compare", "control_label", "control_rows", "depth_runner", "depth_trace",
+           "flowing_amplitude", "layer_flux", "line_rows", "linear_rows", "lines", "other_dx",
+           "point_params", "point_rows", "quantities", "relative_errors", "spike", "study",
+           "thresholds", "uniform_rows", "valid_until"]
