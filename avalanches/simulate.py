@@ -4,6 +4,7 @@
     avalanches simulate B --nx 600 --ny 300    # point B (Fig. 4), on a coarser grid
     avalanches simulate custom --alpha 0.1 --beta 0.25 --delta0 1.15 --h0 3.5 --t-end 100 \\
         --save-at 50 100 --out run.npz --checkpoint run.ckpt.npz
+    avalanches simulate A --slope-length 1     # delta's slope over a length 1 (issue 20)
 
 The output is ``.npz`` (no pickle) holding t, A, h at the save times and a JSON record with
 the parameters, grid, code version, warnings and run statistics (``numerics.avalanche.io``).
@@ -131,6 +132,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                     help="keep the checkpoint file after a successful run")
     sp.add_argument("--expect", choices=["triangular", "uphill", "any"], default=None,
                     help="avalanche type asked for (A: triangular, B: uphill, custom: any)")
+    sp.add_argument("--slope-length", type=float, default=0.0, metavar="ELL",
+                    help="take delta's slope h_x over the length ELL (default 0: the paper's "
+                         "local slope; a fixed ELL gives the front a limit under refinement)")
     sp.add_argument("--scheme", choices=SCHEMES, default=DEFAULT_SCHEME,
                     help="time stepper (README: work-precision of the schemes)")
     sp.add_argument("--frames-every", type=float, default=None, metavar="DT",
@@ -156,7 +160,8 @@ def resolve_run(args: argparse.Namespace) -> tuple[dict, list[float], float, str
         if v is None and k not in preset:
             raise ParameterError(f"custom run: --{k} is required")
         p[k] = float(v if v is not None else preset[k])
-    p.update(Lx=float(args.Lx), Ly=float(args.Ly), nx=int(args.nx), ny=int(args.ny))
+    p.update(Lx=float(args.Lx), Ly=float(args.Ly), nx=int(args.nx), ny=int(args.ny),
+             slope_length=float(args.slope_length))
     save = list(args.save_at) if args.save_at else list(preset.get("save_at", ()))
     t_end = args.t_end if args.t_end is not None else (max(save) if save else None)
     if t_end is None:

@@ -367,6 +367,16 @@ def test_simulate_custom_writes_self_describing_file(simulate, tmp_path, capsys)
     assert s.meta["stats"]["outflow_hex"] == float(s.meta["stats"]["outflow"]).hex()
 
 
+def test_simulate_takes_the_slope_over_a_length(simulate, tmp_path, capsys):
+    out = tmp_path / "ell.npz"
+    base = ["custom", "--alpha", "0.15", "--beta", "0.25", "--delta0", "1.2", "--h0", "3",
+            *SMALL, "--t-end", "0.5"]
+    assert simulate.main([*base, "--slope-length", "1", "--out", str(out)]) == 0
+    assert aio.load_snapshots(out).meta["params"]["slope_length"] == 1.0
+    assert simulate.main([*base, "--slope-length", "-1", "--out", str(out)]) == 2
+    assert "slope_length" in capsys.readouterr().err
+
+
 def test_simulate_preset_with_checkpoint_resumes_bitwise(simulate, tmp_path, monkeypatch):
     ref, out, ckpt = tmp_path / "ref.npz", tmp_path / "o.npz", tmp_path / "c.npz"
     base = ["B", *SMALL, "--t-end", "1.5", "--save-at", "0.5", "1.5"]
