@@ -114,3 +114,11 @@ def test_convergence_text_reads_order_flat_or_not_converging():
     assert "flat within" in convergence_text("q", dxs, (13.51, 13.64, 13.36))
     assert "not shown to converge" in convergence_text("q", dxs, (305.3, 330.4, 342.8))
     assert "undefined" in convergence_text("q", dxs, (1.0, None, 2.0))
+
+
+def test_the_note_prints_every_table():
+    note = _judge(_study()).note
+    assert "**2D A, beta = 0.25** (quick variant)" in note and "**1D B, beta = 0**" in note
+    assert "| front_x | 343.4 | 340.8 | 340.4 | 2.00 | 340 | 0.38 |" in note  # order 2 built in
+    assert "| front_x | 343.4 | 340.8 | - | - | - |" in note  # two spacings: no limit
+    assert "| type | triangular | triangular | triangular | | | |" in note

@@ -107,6 +107,7 @@ class ResolutionFacts:
     #: the slope over a length against the paper's local one, per table with the option:
     #: label -> {"dx": the spacing compared, quantity: [paper, option, relative change]}
     option: dict = field(default_factory=dict)
+    tables: tuple = ()  # every RS.Table of the study, printed in the note
 
 
 def _growth(t: RS.Table) -> float:
@@ -132,7 +133,7 @@ def facts_of(st: RS.ResolutionStudy) -> ResolutionFacts:
                                       for q in qs},
                          "front_speed": t.values["front_speed"], "kinds": list(t.kinds),
                          "delta_front": list(t.delta_front), "growth": _growth(t)}
-    return ResolutionFacts(tuple(rows), kinds, diag, st.variant, _option(st))
+    return ResolutionFacts(tuple(rows), kinds, diag, st.variant, _option(st), tuple(st.tables))
 
 
 def _option(st: RS.ResolutionStudy) -> dict:
@@ -182,6 +183,26 @@ def _fmt(v, f=".3g") -> str:
         format(v, f)
 
 
+def tables_text(tables) -> str:
+    """Every resolution table as markdown: per quantity the values at each dx, the observed
+    order and the extrapolated limit with its error (or why there is none), the types and the
+    slope coupling delta_front."""
+    out = []
+    for t in tables:
+        dxs = " | ".join(f"dx = {_fmt(d, '.3g')}" for d in t.dxs)
+        out += ["", f"**{t.label}** ({t.variant} variant)", "",
+                f"| quantity | {dxs} | order | limit | +- |",
+                "|---|" + "---|" * len(t.dxs) + "---|---|---|"]
+        for q, vals in [*t.values.items(), ("delta_front", list(t.delta_front))]:
+            lim = t.limits.get(q) if q != "delta_front" else None
+            cells = " | ".join(_fmt(v, ".4g") for v in vals)
+            tail = (f"{_fmt(lim['order'], '.2f')} | {_fmt(lim['limit'], '.4g')} | "
+                    f"{_fmt(lim['error'], '.2g')}" if lim else "- | - | -")
+            out.append(f"| {q} | {cells} | {tail} |")
+        out.append(f"| type | {' | '.join(t.kinds)} | | | |")
+    return "\n".join(out + [""])
+
+
 def _row_text(r: Resolved) -> str:
     vals = ", ".join(_fmt(v, ".4g") for v in r.values)
     how = (f"order {_fmt(r.order, '.2f')}, limit {_fmt(r.limit, '.4g')}, off "
@@ -229,7 +250,7 @@ def judge_resolution(f: ResolutionFacts) -> Outcome:
              f"the limit at dx = 1/3, or no order and a spread <= {FLAT_REL:.1%}; confirmed if "
              f"all are, refuted if a type changes with dx or fewer than {REFUTE_BELOW:.0%} "
              "are, else refined. error / tolerance: the worst relative error at dx = 1/3 "
-             "among the quantities with a limit / RESOLVED_REL.")
+             "among the quantities with a limit / RESOLVED_REL.\n" + tables_text(f.tables))
     errs = [r.error_at_paper for r in f.rows if math.isfinite(r.error_at_paper)]
     return Outcome(verdict, expected="every number of Figs. 3-4 resolved at dx = 1/3",
                    measured={"resolved": n_ok, "judged": len(f.rows),
