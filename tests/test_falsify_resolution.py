@@ -118,7 +118,7 @@ def test_convergence_text_reads_order_flat_or_not_converging():
 
 def test_the_note_prints_every_table():
     note = _judge(_study()).note
-    assert "**2D A, beta = 0.25** (quick variant)" in note and "**1D B, beta = 0**" in note
+    assert "**2D A, beta = 0.25** (quick variant)" in note and "**2D B, beta = 0**" in note
     assert "| front_x | 343.4 | 340.8 | 340.4 | 2.00 | 340 | 0.38 |" in note  # order 2 built in
     assert "| front_x | 343.4 | 340.8 | - | - | - |" in note  # two spacings: no limit
     assert "| type | triangular | triangular | triangular | | | |" in note
