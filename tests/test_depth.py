@@ -94,14 +94,17 @@ def _operator_errors(manufactured, grids) -> tuple[list, list]:
 
 
 def test_mapped_operator_converges_at_order_2_on_a_steep_surface():
-    """The terrain-following metric on a steep surface: h from 1 to 5 in five waves over LX,
-    max |h_x| = 2 pi 5 2 / LX = 1.57 (a 57 degree face), still order 2 (max errors 0.054,
-    0.014, 0.0035, 0.00087 at nx = 80 .. 640: orders 1.98, 1.99; measured 2026-12-24). The
-    runs' piles are shocks (|h_x| 10-75 at the front, issue 20) whose face no grid of the runs
-    resolves: the coordinate is verified up to |h_x| ~ 1.6, not at the shock."""
-    errs, dxs = _operator_errors(_manufactured(2, 5), ((80, 8), (160, 16), (320, 32)))
-    order = loglog_slope(np.array(dxs), np.array(errs))
-    assert 1.85 < order < 2.15, (errs, order)
+    """The terrain-following metric on steep surfaces: h from 1 to 5 in 5 and 20 waves over LX,
+    max |h_x| = 1.57 and 6.28 (57 and 81 degree faces), at 16, 32, 64 cells per wave: order 2
+    at both (1.98 and 1.98; 1.98 at |h_x| = 3.14 too; measured 2026-12-24). The coordinate has
+    no slope limit of its own; at the runs' shocks (max |h_x| 13 and 22 in the depth runs at
+    A and B, dx = 1/2) what limits it is the cells across the face: its resolution error,
+    which the ah-reduction claim measures."""
+    for waves, nx0 in ((5, 80), (20, 320)):
+        grids = ((nx0, 8), (2 * nx0, 16), (4 * nx0, 32))
+        errs, dxs = _operator_errors(_manufactured(2, waves), grids)
+        order = loglog_slope(np.array(dxs), np.array(errs))
+        assert 1.85 < order < 2.15, (waves, errs, order)
 
 
 def test_mapped_operator_converges_at_order_2_on_a_manufactured_solution():
