@@ -271,4 +271,7 @@ def test_bad_input_is_refused_with_what_is_valid():
         initial_state(p, L.DepthOptions())
     with pytest.raises(ValueError, match="scheme"):
         DepthSimulator(_params(40), scheme="rk4")
+    with pytest.raises(ValueError, match="local slope"):  # an A-h option, not silently dropped
+        DepthSimulator(_params(40, slope_length=4.0))
+    DepthSimulator(_params(40, slope_length=2.0))  # <= 2 dx: the local slope itself
     assert math.isclose(L.simpson_weights(8).sum(), 1.0)

@@ -153,6 +153,11 @@ class DepthSimulator:
                  scheme: str = DEFAULT_SCHEME) -> None:
         if scheme not in SCHEMES:
             raise ValueError(f"scheme = {scheme!r}; valid: one of {sorted(SCHEMES)}")
+        if params.slope_length > 2 * params.dx:
+            raise ValueError(f"slope_length = {params.slope_length:g}: the depth-resolved model "
+                             "takes delta's local slope (central h_x) only; valid: slope_length "
+                             f"<= 2 dx = {2 * params.dx:g} (the slope over a length is an option "
+                             "of the A-h model)")
         self.params, self.options, self.scheme = params, options or DepthOptions(), scheme
         p, o = params, self.options
         nz = o.nz
