@@ -114,9 +114,10 @@ def test_stress_limits_static_shear_at_rho0_refuted(falsify):
 
 
 def test_phase_reversed_inequality_refuted(falsify):
-    """Today's derivation: rho = 1 is stable for phi < phi_1, where the print says unstable."""
+    """Today's derivation: rho = 1 is stable for phi < phi_1, where the print says unstable;
+    read as the misprint of phi >= phi_1 the statement holds."""
     out = falsify(B.judge_phase_stability(_phase()))
-    assert "phi >= phi_1" in out.note and "refuted" in out.note
+    assert out.measured["read as phi >= phi_1"] == "confirmed"
 
 
 def test_phase_model_as_printed_confirmed(falsify):
@@ -127,6 +128,16 @@ def test_phase_model_as_printed_confirmed(falsify):
     against its own derived set."""
     m = _phase(solid_unstable=sp.Interval(-oo, oo))
     falsify(B.judge_phase_stability(m))
+
+
+def test_phase_misprint_reading_can_be_refuted():
+    """rho = 1 unstable exactly for phi <= phi_1, as printed (so no coexistence window): read
+    as 'phi >= phi_1' the statement fails, and the note says so."""
+    m = _phase(solid_unstable=sp.Interval(-oo, 0) | sp.Interval(0, 1),
+               both_linearly_stable=sp.S.EmptySet)
+    out = B.judge_phase_stability(m)
+    assert out.measured["read as phi >= phi_1"] == "refuted"
+    assert "'phi >= phi_1' that the paper's own text implies" in out.note
 
 
 def test_phase_only_boundary_point_misplaced_refined(falsify):

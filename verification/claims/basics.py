@@ -286,6 +286,16 @@ def _contradiction(printed: sp.Set, derived: sp.Set) -> tuple[str, sp.Set]:
     return "fails", wrong
 
 
+#: phase-stability (issue 21): the paper's own words that make "unstable if phi <= phi_1" a
+#: misprint of "phi >= phi_1", quoted in the note; the corrected statement is judged by the
+#: same rule as the printed ones (holds: confirmed; off at isolated points: refined)
+MISPRINT_QUOTES = (
+    "'For phi_0 < phi < phi_1 both static (rho = 1) and dynamic (rho = 0) phases are linearly "
+    "stable'", "'For delta > 1 it [rho = 1] is stable at small h, but loses stability at a "
+    "certain threshold h_c > 1'")
+MISPRINT_VERDICT = {"holds": "confirmed", "boundary": "refined", "fails": "refuted"}
+
+
 @claim(
     "phase-stability",
     "Eqs. (3)-(4) and the paragraph before Eq. (4)",
@@ -348,13 +358,21 @@ def judge_phase_stability(m: PhaseStabilityMeasurement) -> Outcome:
             note += f"'{k}' holds as written. "
     if status["static equilibrium unstable if phi <= phi_1"][0] != "holds":
         note += ("Corrected statement: the static equilibrium is unstable if "
-                 f"{derived['rho=1 unstable']}.")
+                 f"{derived['rho=1 unstable']}. ")
+    fixed, fixed_wrong = _contradiction(sp.Interval(d1, sp.oo), m.solid_unstable)
+    fixed_verdict = MISPRINT_VERDICT[fixed]
+    how = "holds" if fixed == "holds" else f"is contradicted for {_phi_text(fixed_wrong)}"
+    note += (f"Read as the misprint of 'phi >= phi_1' that the paper's own text implies (its "
+             f"F = -rho + delta gives the static phase the rate f'(1) = {m.rates['rho=1']}, "
+             f"and it writes {'; '.join(MISPRINT_QUOTES)}), the statement {how}: "
+             f"{fixed_verdict} (the verdict of the claim is that of the statement as printed).")
     return Outcome(
         verdict,
         expected={k: k for k in printed} | {"Eq. (4)": "Eq. (3) with F = -rho + delta, "
                                                         "D = a = 1"},
         measured=derived | {"Eq.(3) - Eq.(4) at D = a = 1": str(m.eq4_residual),
-                            "fixed points": list(m.fixed_points)},
+                            "fixed points": list(m.fixed_points),
+                            "read as phi >= phi_1": fixed_verdict},
         note=note,
         evidence={"status": {k: [s, str(w)] for k, (s, w) in status.items()},
                   "rates": m.rates, "marginal_ut": m.marginal_ut},
