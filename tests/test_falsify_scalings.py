@@ -22,7 +22,8 @@ _ONSET = (_onset(0.6, "subcritical", 3.14, 0.0, 0.5), _onset(1.2, "subcritical",
           _onset(2.0, "critical", 0.0, 0.5, 0.5), _onset(2.5, "supercritical", 0.0, 1.0, 1.0))
 _LARGE = (S.LargeExponent(0.8, 1.99976, 2e-4, {20.0: 2.27, 320.0: 2.018}),)
 _CROSS = (S.Crossover(1.2, 2.05, True, None, 2.19, 2.49),)
-_MV = S.MeanVelocityMeasurement(_ONSET, _LARGE, _CROSS, series_ok=True, m0_error=2e-16,
+_SERIES = {"h^2": "1/3", "h": "-M_0", "M0": "M_0"}  # the deep series' leading terms, today
+_MV = S.MeanVelocityMeasurement(_ONSET, _LARGE, _CROSS, series_leading=_SERIES, m0_error=2e-16,
                                 residual_orders={0.8: 2.04})
 
 
@@ -148,3 +149,11 @@ def test_deep_chute_uninformative_case_raises():
     cases = _CASES + (S.DeepCase(1.2, 1e-16, 40.0, 1e-15, 1e-15),)
     with pytest.raises(RuntimeError, match="round-off"):
         S.judge_deep_chute(dataclasses.replace(_DEEP, cases=cases))
+
+
+def test_mean_velocity_deep_series_off_the_law_raises():
+    """The judge compares the series' leading coefficients (the measurement returns them): a
+    series h^2/2 - M0 h is a broken derivation, which the judge refuses to judge on."""
+    off = dataclasses.replace(_MV, series_leading={**_SERIES, "h^2": "1/2"})
+    with pytest.raises(RuntimeError, match="1/2 h"):
+        S.judge_mean_velocity_scaling(off)

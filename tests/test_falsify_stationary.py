@@ -22,7 +22,7 @@ def _hc(d: float) -> float:
 
 INTEGRAL_TODAY = S.IntegralMeasurement(
     derived_radicand="rho**4/2 - 2*(delta + 1)*rho**3/3 + delta*rho**2 - c(rho0)",
-    radicand_matches=True, residual_zero=True,
+    radicand_difference="0", first_integral_residual="0",
     rows=tuple({"delta": d, "rho0": 0.5, "rel_err": 3e-14} for d in S.INTEGRAL_DELTAS),
     mins=tuple({"delta": d, "float_vs_mp": 6e-16, "shooting_vs_mp": 2e-14}
                for d in S.INTEGRAL_DELTAS),
@@ -36,8 +36,10 @@ def test_hs_integral_today_confirmed(falsify):
 
 def test_hs_integral_wrong_printed_radicand_refuted(falsify):
     # e.g. c(rho_0) printed with 2(delta+1)/3 -> (delta+1)/3: the derived radicand differs
-    out = falsify(S.judge_hs_integral(replace(INTEGRAL_TODAY, radicand_matches=False)))
-    assert "NOT the first integral" in out.note
+    off = replace(INTEGRAL_TODAY, radicand_difference="-(delta + 1)*rho**3/3")
+    out = falsify(S.judge_hs_integral(off))
+    assert out.measured["matches_paper"] is False
+    assert "-(delta + 1)*rho**3/3" in out.note
 
 
 def test_hs_integral_quadrature_off_shooting_refuted(falsify):
@@ -117,7 +119,7 @@ def _large_row(d: float, gap: float = 0.0, a: float = 0.0) -> S.LargeDeltaRow:
 
 
 LARGE_TODAY = S.LargeDeltaMeasurement(
-    h0_is_eq7=True, h1="2*(delta - 2)/(3*(delta - 1)**(3/2))", h2_at_super="3*pi/16",
+    h0="pi/(2*sqrt(delta - 1))", h1="2*(delta - 2)/(3*(delta - 1)**(3/2))", h2_at_super="3*pi/16",
     d_super=2.0, h1_sign_above=0.12, gap_coefficient="16/(27*pi)",
     rows=tuple(_large_row(d) for d in sorted(set(S.CONTEXT_DELTAS + S.LARGE_DELTAS))))
 
@@ -153,7 +155,9 @@ def test_hs_large_delta_finite_amplitude_minimum_refined(falsify):
 
 
 def test_hs_large_delta_wrong_mode_refuted(falsify):
-    falsify(S.judge_hs_large_delta(replace(LARGE_TODAY, h0_is_eq7=False)))
+    """The a -> 0 limit with the mode cos(kz), k = sqrt(delta - 1)/2: h0 twice Eq. (7)'s."""
+    out = falsify(S.judge_hs_large_delta(replace(LARGE_TODAY, h0="pi/sqrt(delta - 1)")))
+    assert "NOT Eq. (7)'s h_c" in out.note
 
 
 def test_hs_large_delta_shallower_shot_profile_is_not_judged():

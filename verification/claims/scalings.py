@@ -399,17 +399,26 @@ class Crossover:
 @dataclass(frozen=True)
 class MeanVelocityMeasurement:
     """Exponents of the mean-velocity claim (shooting at onset; deep series, checked against
-    shooting, at large h) and the crossover along theory's branches. ``series_ok``: the
-    leading 1/3 and -M0 of the deep series (sympy); ``m0_error``: M0 closed form against
+    shooting, at large h) and the crossover along theory's branches. ``series_leading``: the
+    deep series' coefficients of h^2 and h and theory's M0 (sympy strings; the judge compares
+    them with the 1/3 and -M0 of the deep-chute law); ``m0_error``: M0 closed form against
     quadrature; ``residual_orders``: delta -> order in rho_0 of series - shooting."""
 
     onset: tuple[OnsetExponents, ...]
     large: tuple[LargeExponent, ...]
     crossover: tuple[Crossover, ...]
-    series_ok: bool
+    series_leading: dict
     m0_error: float
     residual_orders: dict
     evidence: dict = field(default_factory=dict)
+
+
+def _series_is_deep_law(c: dict) -> bool:
+    """The deep series' leading coefficients are 1/3 (h^2) and -M0 (h)."""
+    names = {str(fs.M0_): fs.M0_}  # the symbol with its assumptions
+    return (sp.simplify(sp.sympify(c["h^2"]) - sp.Rational(1, 3)) == 0
+            and sp.simplify(sp.sympify(c["h"], locals=names)
+                            + sp.sympify(c["M0"], locals=names)) == 0)
 
 
 def measure_mean_velocity_scaling() -> MeanVelocityMeasurement:
@@ -417,8 +426,8 @@ def measure_mean_velocity_scaling() -> MeanVelocityMeasurement:
     large = [_large_h_case(d) for d in LARGE_DELTAS]
     cross = [_crossover_row(d) for d in BRANCH_DELTAS] + [_crossover_row(2.5)]
     ds = fs.deep_chute_derivation()
-    series_ok = (ds.vbar_series.coeff(h, 2) == sp.Rational(1, 3)
-                 and ds.vbar_series.coeff(h, 1) == -fs.M0_)
+    leading = {"h^2": str(ds.vbar_series.coeff(h, 2)), "h": str(ds.vbar_series.coeff(h, 1)),
+               "M0": str(fs.M0_)}
     # M0 closed form against direct quadrature of int_0^1 d rho / sqrt(q) (another integral)
     q_fn = sp.lambdify((rho, fs.delta_pos), ds.q, "math")
     m0_err = max(abs(quad(lambda r, d=d: 1 / math.sqrt(q_fn(r, d)), 0, 1, epsabs=0,
@@ -432,7 +441,7 @@ def measure_mean_velocity_scaling() -> MeanVelocityMeasurement:
         tuple(Crossover(r["delta"], r["min_local_exponent"], r["local_exponent_decreasing"],
                         r["x_where_exponent_is_3/2"], r["x_where_increment_exponent_is_3/2"],
                         r["effective_exponent_h_in_[1.5,5]h_s"]) for r in cross),
-        bool(series_ok), float(m0_err),
+        leading, float(m0_err),
         {c["delta"]: c["residual_order_in_rho0"] for c in large},
         {"onset (shooting vs theory)": onset, "large h (deep series)": large,
          "crossover": cross, "vbar_series": str(ds.vbar_series),
@@ -478,8 +487,9 @@ def judge_mean_velocity_scaling(m: MeanVelocityMeasurement) -> Outcome:
             for o in m.onset if o.vbar_s_error > VBAR_S_TOL]
     bad += [f"deep series - shooting at delta = {d}: order {p:.2f} in rho_0, not 2"
             for d, p in m.residual_orders.items() if abs(p - 2) > RESIDUAL_ORDER_TOL]
-    if not m.series_ok:
-        bad.append("deep series: leading terms are not h^2/3 - M0 h")
+    if not _series_is_deep_law(m.series_leading):
+        bad.append(f"deep series: leading terms {m.series_leading['h^2']} h^2 + "
+                   f"{m.series_leading['h']} h, not h^2/3 - M0 h")
     if not m.m0_error <= M0_TOL:
         bad.append(f"M0 closed form vs quadrature: {m.m0_error:.1e}")
     if bad:

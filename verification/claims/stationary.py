@@ -155,14 +155,16 @@ def _first_integral_residual() -> sp.Expr:
 
 @dataclass(frozen=True)
 class IntegralMeasurement:
-    """derived_radicand: G(rho) - G(rho_0) from the model; radicand_matches: it equals the
-    printed radicand; residual_zero: the first integral reproduces rho'' + f = 0; rows: h(rho_0)
-    by quadrature and by shooting; mins: h_s (float, 30-digit mpmath) and the minimum of the
-    shot depth; mp: mpmath quadrature and Taylor shooting at MP_DIGITS digits."""
+    """derived_radicand: G(rho) - G(rho_0) from the model; radicand_difference: it minus the
+    printed radicand (simplified; "0" where they agree); first_integral_residual: what the
+    first integral leaves of rho'' + f = 0 (simplified); the judge compares both with 0;
+    rows: h(rho_0) by quadrature and by shooting; mins: h_s (float, 30-digit mpmath) and the
+    minimum of the shot depth; mp: mpmath quadrature and Taylor shooting at MP_DIGITS
+    digits."""
 
     derived_radicand: str
-    radicand_matches: bool
-    residual_zero: bool
+    radicand_difference: str
+    first_integral_residual: str
     rows: tuple[dict, ...]
     mins: tuple[dict, ...]
     mp: dict
@@ -179,8 +181,8 @@ class IntegralMeasurement:
 
 def measure_hs_integral() -> IntegralMeasurement:
     derived = sp.expand(first_integral_G(rho) - first_integral_G(rho0))
-    sym_ok = sp.simplify(derived - _paper_integrand_radicand()) == 0
-    resid_ok = _first_integral_residual() == 0
+    difference = sp.simplify(derived - _paper_integrand_radicand())
+    residual = _first_integral_residual()
     rows = []
     for d in INTEGRAL_DELTAS:
         lo, hi = stationary.admissible_rho0(d)
@@ -208,7 +210,7 @@ def measure_hs_integral() -> IntegralMeasurement:
         rel = abs(float((h_q - h_t) / h_t))
     mpd = {"delta": "1.2", "rho0": "0.5", "quadrature": mp.nstr(h_q, MP_DIGITS),
            "taylor_shooting": mp.nstr(h_t, MP_DIGITS), "rel_err": rel}
-    return IntegralMeasurement(str(sp.factor(derived)), bool(sym_ok), bool(resid_ok),
+    return IntegralMeasurement(str(sp.factor(derived)), str(difference), str(residual),
                                tuple(rows), tuple(mins), mpd)
 
 
@@ -217,12 +219,15 @@ def judge_hs_integral(m: IntegralMeasurement) -> Outcome:
     name, err, tol = _binding(errs)
     failed = [k for k, (e, t) in errs.items() if not e <= t]
     float_vs_mp = "h_s: float vs mpmath"
-    if not (m.radicand_matches and m.residual_zero):
+    matches = sp.simplify(sp.sympify(m.radicand_difference)) == 0
+    residual_zero = sp.simplify(sp.sympify(m.first_integral_residual)) == 0
+    if not (matches and residual_zero):
         verdict = "refuted"
         head = ("The printed radicand is NOT the first integral of rho'' + f = 0: derived "
                 f"G(rho) - G(rho_0) = {m.derived_radicand}"
-                + ("" if m.residual_zero else "; the first integral does not reproduce the "
-                   "ODE") + ". ")
+                + f" (minus the printed one: {m.radicand_difference})"
+                + ("" if residual_zero else "; the first integral does not reproduce the "
+                   f"ODE: residual {m.first_integral_residual}") + ". ")
     elif failed == [float_vs_mp]:
         verdict = "open"  # two evaluations of the same formula disagree: nothing is judged
         head = ("The float and mpmath evaluations of Eq. (8) disagree beyond "
@@ -249,8 +254,9 @@ def judge_hs_integral(m: IntegralMeasurement) -> Outcome:
     return Outcome(
         verdict,
         expected="radicand of Eq. (8) = rho^4/2 - 2(delta+1)rho^3/3 + delta rho^2 - c(rho_0)",
-        measured={"derived_radicand": m.derived_radicand, "matches_paper": m.radicand_matches,
-                  "first_integral_residual_zero": m.residual_zero,
+        measured={"derived_radicand": m.derived_radicand, "matches_paper": matches,
+                  "minus_printed": m.radicand_difference,
+                  "first_integral_residual": m.first_integral_residual,
                   "errors (error, tolerance)": {k: list(v) for k, v in errs.items()}},
         error=err, tolerance=tol, note=note,
         evidence={"h_of_rho0": list(m.rows), "h_s": list(m.mins), "mp": mp_row})
@@ -430,11 +436,12 @@ class LargeDeltaRow:
 
 @dataclass(frozen=True)
 class LargeDeltaMeasurement:
-    """h0_is_eq7: the a -> 0 limit of Eq. (8) (sympy expansion) is pi/(2 sqrt(delta - 1)),
-    i.e. the bifurcating mode is cos(kz) with k = sqrt(delta - 1); h1: the O(a) coefficient,
+    """h0: the a -> 0 limit of Eq. (8) (sympy expansion), which the judge compares with Eq.
+    (7)'s h_c = pi/(2 sqrt(delta - 1)) (the bifurcating mode cos(kz), k = sqrt(delta - 1)); h1:
+    the O(a) coefficient,
     d_super: its zero above delta = 1, h1_sign_above: its sign at 2 d_super - 1 (above)."""
 
-    h0_is_eq7: bool
+    h0: str
     h1: str
     h2_at_super: str
     d_super: float
@@ -446,7 +453,6 @@ class LargeDeltaMeasurement:
 def measure_hs_large_delta() -> LargeDeltaMeasurement:
     h0, h1, h2 = asymptotics.small_amplitude_coefficients(2)
     d_super = asymptotics.supercritical_delta()
-    hc_ok = sp.simplify(h0 - sp.pi / (2 * sp.sqrt(delta - 1))) == 0
     grid = np.sort(np.concatenate([np.geomspace(SHOOT_R0_MIN, 0.5, SHOOT_POINTS),
                                    1 - np.geomspace(SHOOT_A_MIN, 0.5, SHOOT_POINTS)]))
     rows = []
@@ -457,7 +463,7 @@ def measure_hs_large_delta() -> LargeDeltaMeasurement:
         rows.append(LargeDeltaRow(d, float(neutral_curve(d)), e.h_s, e.rho0, e.supercritical,
                                   e.local_minima, float(curve[i]), float(1 - grid[i])))
     return LargeDeltaMeasurement(
-        bool(hc_ok), str(h1), str(sp.simplify(h2.subs(delta, d_super))), float(d_super),
+        str(sp.simplify(h0)), str(h1), str(sp.simplify(h2.subs(delta, d_super))), float(d_super),
         float(h1.subs(delta, 2 * d_super - 1)), str(asymptotics.hs_near_two_coefficient()),
         tuple(rows))
 
@@ -484,7 +490,9 @@ def judge_hs_large_delta(m: LargeDeltaMeasurement) -> Outcome:
     approaching = all(b < a for a, b in zip(gaps, gaps[1:], strict=False))
     amps = [0.0 if r.end_point else 1 - r.rho0 for r in large]
     small = all(a <= A_SMALL for a in amps)
-    if not m.h0_is_eq7:
+    h0_is_eq7 = sp.simplify(sp.sympify(m.h0, locals={"delta": delta})
+                            - sp.pi / (2 * sp.sqrt(delta - 1))) == 0
+    if not h0_is_eq7:
         verdict = "refuted"
         head = ("The a -> 0 limit of Eq. (8) is NOT pi/(2 sqrt(delta - 1)): the critical mode "
                 "does not have k = sqrt(delta - 1). ")
@@ -528,7 +536,7 @@ def judge_hs_large_delta(m: LargeDeltaMeasurement) -> Outcome:
         + f"Direct shooting ({2 * SHOOT_POINTS} surface values, 1 - rho_0 >= {SHOOT_A_MIN:g}) "
         f"finds no profile shallower than h_s (closest: {deepest.shot_min / deepest.h_s - 1:+.1e}"
         f" relative at delta = {deepest.delta:g}). The a -> 0 limit of Eq. (8) is "
-        f"{'' if m.h0_is_eq7 else 'NOT '}Eq. (7)'s h_c; the O(a) coefficient h_1 = {m.h1} "
+        f"{'' if h0_is_eq7 else 'NOT '}Eq. (7)'s h_c; the O(a) coefficient h_1 = {m.h1} "
         f"vanishes at delta = {m.d_super:g} (h_2 = {m.h2_at_super} there) and has sign "
         f"{'+' if m.h1_sign_above > 0 else '-'} above it, so from delta = {m.d_super:g} on the "
         "end point is a local minimum. In the sample h_s = h_c to "
