@@ -20,10 +20,16 @@ def falsify(request):
     from verification.registry import declared_falsifier
 
     cid, verdict = declared_falsifier(request.node.nodeid)
+    judged = []
 
     def check(outcome):
+        judged.append(outcome.verdict)
         assert outcome.verdict == verdict, (
             f"{cid}: stand-in gave {outcome.verdict!r}, declared {verdict!r}\n{outcome.note}")
         return outcome
 
-    return check
+    yield check
+    # a falsifier that never hands its outcome over asserts nothing about the verdict
+    if not judged:
+        pytest.fail(f"{request.node.nodeid}: a declared falsifier of {cid} that never called "
+                    "falsify(outcome)")

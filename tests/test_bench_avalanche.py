@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 
 from numerics.avalanche import bandwidth
+from numerics.avalanche import io as aio
 from numerics.avalanche.params import AvalancheParams, State
 from numerics.avalanche.schemes import DEFAULT_SCHEME, SCHEMES
 from numerics.avalanche.simulator import Simulator, initial_state, warm_up
@@ -239,6 +240,9 @@ def test_bench_point_a_full_run(benchmark, floor, tmp_path):
     wall = float(benchmark.stats.stats.min)
     _RESULTS["ours whole run"] = wall
     n = summary["n_steps"]
+    # the timed command did the whole run: its file holds t = T_END, mass balanced to round-off
+    s = aio.load_snapshots(tmp_path / "A.npz")
+    assert s.t[-1] == T_END and abs(s.meta["stats"]["mass_h_balance_rel"]) < 1e-13
     benchmark.extra_info.update({"scheme": DEFAULT_SCHEME, "n_steps": n, "run_wall_s":
                                  summary["wall_s"], "command_wall_s": wall,
                                  "kernel_load_s": load_s, "seconds_per_step": wall / n,

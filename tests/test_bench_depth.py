@@ -193,6 +193,8 @@ def test_bench_depth_run_loop(benchmark):
         run = benchmark.pedantic(pb.depth.run, args=(s, s.t + T_RUN, T_RUN), rounds=3,
                                  iterations=1, warmup_rounds=1)
     n = run.stats["steps"]
+    # the loop ran the span (a timed loop that stopped early would time something else)
+    assert run.stats["stopped"] is None and run.t[-1] == pytest.approx(s.t + T_RUN) and n > 0
     per = float(benchmark.stats.stats.min) / n
     _record(benchmark, "depth run loop", per, pb.depth_nodes, pb.nx,
             floor_seconds(pb.depth_nodes, pb.nx, 1), T_RUN / n)
@@ -209,6 +211,7 @@ def test_bench_ah_run_loop(benchmark):
     with L1.one_numba_thread():
         res = benchmark.pedantic(pb.ah.run, args=(s, s.t + T_RUN), rounds=3, iterations=1,
                                  warmup_rounds=1)
+    assert res.final.t == pytest.approx(s.t + T_RUN) and res.n_steps > 0  # ran the span
     per = float(benchmark.stats.stats.min) / res.n_steps
     _record(benchmark, "A-h run loop", per, pb.ah_nodes, pb.nx,
             bandwidth.step_floor(pb.nx, pb.ah.params.ny, repeats=50), T_RUN / res.n_steps)

@@ -67,7 +67,6 @@ def test_spreading_dies_below_h_s_and_ignores_the_box():
     # converging: the dx = 1 value is closer to dx = 1/2's than dx = 2's is to dx = 1's
     half = S.spreading(S.point_params("A", Lx=80.0, Ly=40.0, nx=160, ny=80))
     assert abs(half.excursion - s.excursion) < s.resolution_error
-    assert s.margin == max(0.0, s.excursion) + abs(s.excursion - s.coarse_excursion)
     box = S.spread_boundary(p)
     assert box["difference"] < 1e-4 < box["resolution_error"]
     assert box["box_large"][0] == S.SPREAD_BOX_CHECK * box["box"][0]

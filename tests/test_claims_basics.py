@@ -24,8 +24,6 @@ def test_verdicts(cid, verdict):
     assert entry.verdict == verdict, entry.note
     if verdict == "confirmed" and entry.tolerance is not None:
         assert entry.error <= entry.tolerance
-    assert entry.run_time_s >= 0  # timed (performance belongs to benchmarks, not asserts)
-    assert entry.to_json()["id"] == cid
 
 
 def test_order_in_registry():

@@ -39,7 +39,7 @@ def test_verify_only_writes_claims_json_and_index(tmp_path, capsys):
     for key in ("id", "where", "statement", "kind", "verdict", "expected", "measured", "error",
                 "tolerance", "run_time_s", "note"):
         assert key in e
-    assert e["verdict"] in registry.VERDICTS and e["run_time_s"] >= 0
+    assert e["verdict"] == registry.run(["stress-limits"])[0].verdict
     assert "| stress-limits |" in (tmp_path / "index.md").read_text()
 
 

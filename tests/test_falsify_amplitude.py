@@ -81,7 +81,7 @@ def test_amplitude_equation_numeric_projection_off_open(falsify):
 def test_amplitude_equation_first_order_truncation_refined(falsify):
     # the AE's gap error vanishing only like (2 - delta)^1: not the delta -> 2 limit
     out = falsify(am.judge_amplitude_equation(replace(AE_TODAY, near_two=_near_two(4e-3, 1.0))))
-    assert "confirmed" in out.note  # the verdict without the criterion, as the note records
+    assert out.measured["truncation_exponent"] == pytest.approx(1.0, abs=1e-6)  # below 1.5
 
 
 # ------------------------------------------------------------------ mass-conservation

@@ -64,7 +64,8 @@ def test_uphill_secondary_sometimes_confirmed(falsify):
     out = falsify(C.judge_uphill(UP))
     assert out.measured["runs_with_secondary"] == [2, 3]
     assert out.measured["verdict_old_criterion"] == "refined"  # no separate A component
-    assert "no avalanche" in out.note
+    assert out.measured["fig4c"] == "secondary" and out.measured["secondary_frequency"] == \
+        "sometimes"
 
 
 def test_uphill_secondary_never_refined(falsify):
@@ -83,7 +84,7 @@ def test_uphill_secondary_not_at_fig4c_refined(falsify):
     stopped = {**FIG4C, "kind": "island", "tracks": [{**FIG4C["tracks"][0], "kind": "island"}]}
     sec = _stats(_row("B", 0, n_stop=1), _row("a0 = 2", 1), fig4c=stopped)
     out = falsify(C.judge_uphill(replace(UP, secondary=sec)))
-    assert "stopped ridge" in out.note
+    assert out.measured["fig4c"] == "island" and out.measured["runs_with_secondary"] == [1, 2]
 
 
 def test_uphill_zone_partly_at_rest_refined(falsify):

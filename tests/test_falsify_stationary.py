@@ -98,7 +98,7 @@ def test_stationary_unique_solution_below_hs_refuted(falsify):
     rows = tuple(replace(r, n_flowing=1, n_stable=1, rho0=(0.3,), mu0=(-0.1,))
                  for r in UNIQUE_TODAY.rows)
     out = falsify(S.judge_stationary_unique(S.UniqueMeasurement(rows)))
-    assert "below h_s" in out.note
+    assert out.measured["no_solution_below_h_s"] is False
 
 
 def test_stationary_unique_no_solution_above_hs_refuted(falsify):
