@@ -81,3 +81,51 @@ def test_every_falsifier_asserts_its_declared_verdict(claims):
             if fn is None or "falsify" not in inspect.signature(fn).parameters:
                 bad.append(node)
     assert not bad
+
+
+def _note_literals(fn) -> list[str]:
+    """The string literals a test asserts to be in an outcome's note: ``"..." in x.note``."""
+    import ast
+    import inspect
+    import textwrap
+
+    tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+    return [n.left.value for n in ast.walk(tree)
+            if isinstance(n, ast.Compare) and len(n.ops) == 1 and isinstance(n.ops[0], ast.In)
+            and isinstance(n.left, ast.Constant) and isinstance(n.left.value, str)
+            and isinstance(n.comparators[0], ast.Attribute) and n.comparators[0].attr == "note"]
+
+
+def test_no_falsifier_asserts_text_every_note_of_its_claim_contains(claims):
+    """The guard of issue 21: a falsifier that checks ``"text" in outcome.note`` must name
+    text that some other falsifier outcome of the same claim lacks; text in every note (a
+    fixed sentence, the criteria) shows nothing. Each falsifier is run again with a falsify
+    that records the outcome (those that take only ``falsify``); per claim the notes are
+    compared with each test's literals."""
+    import importlib.util
+    import inspect
+
+    notes: dict[str, dict[str, str]] = {}
+    literals: dict[str, list[tuple[str, str]]] = {}
+    mods: dict = {}
+    for cid, c in claims.items():
+        for node in c.falsifiers:
+            path, name = node.split("::", 1)
+            if path not in mods:
+                spec = importlib.util.spec_from_file_location(f"_g_{len(mods)}", ROOT / path)
+                mods[path] = importlib.util.module_from_spec(spec)
+                spec.loader.exec_module(mods[path])
+            fn = getattr(mods[path], name.split("[")[0], None)
+            if fn is None or set(inspect.signature(fn).parameters) != {"falsify"}:
+                continue
+            seen = []
+            try:
+                fn(lambda out, seen=seen: seen.append(out) or out)
+            except AssertionError:
+                pass  # the test's own asserts; the verdict check is the falsify fixture's
+            if seen:
+                notes.setdefault(cid, {})[node] = seen[-1].note
+                literals.setdefault(cid, []).extend((node, t) for t in _note_literals(fn))
+    bad = [f"{node}: {text!r}" for cid, pairs in literals.items() for node, text in pairs
+           if len(notes[cid]) > 1 and all(text in n for n in notes[cid].values())]
+    assert not bad, "asserted text that every note of the claim contains:\n" + "\n".join(bad)
