@@ -182,6 +182,25 @@ N_PSI_MIN = 3  # a dependence psi(delta0), not a difference of two angles: >= 3 
 # at all) on at least half of the delta0 that give triangular avalanches (added by the lead
 # in issue 9 after the sweep was seen; the note gives the verdict without it)
 PSI_COVERAGE_MIN = 0.5
+# ---- opening angle, issue 12 (fixed before the production runs of
+# verification.studies.opening_angle, whose own constants fix the runs, readings, "settled"):
+N_PSI_SETTLED_MIN = 3    # a dependence psi(delta0): settled psi at >= 3 delta0 of the h0 line
+PSI_SETTLED_COVERAGE = 0.5  # ... on at least half of its triangular delta0 inside the band
+N_TRIGGERS_MIN = 3       # trigger independence: >= 3 (a0, width) with a settled psi at A ...
+# ... agreeing pairwise within hypot of their errors (OA.trigger_agreement)
+SLOPE_SIGMAS = 2.0       # resolved: the linear law's slope beyond 2 standard errors and ...
+# ... psi's range over the line beyond its largest error, no constant within errors
+# (chi-square p >= OA.FIT_P_MIN), and monotone: no step between neighbours against the trend
+# by more than hypot of the two errors
+# ---- avalanche-uphill: secondary avalanches (issue 12; fixed before the production runs of
+# verification.studies.secondary). "Sometime we observed small secondary avalanches in the
+# wake" is a frequency: consistent when at least SOMETIMES_MIN of the runs around B (dx = 1,
+# with an avalanche) have a secondary avalanche but not every one of them (then they are the
+# rule there, not an occasional event); and the caption's "a small secondary avalanche is seen
+# on the image (c)" asks that point B's own run shows one in Fig. 4(c)'s window at t = 180.
+SOMETIMES_MIN = 1
+# ---- type transition (the order (i)-(iii) of the map's lines: judge_type_transition)
+ORDER_MAJORITY = 0.5  # refuted if the order (i)-(ii) holds on at most half the lines
 
 
 def _resolution(ms: list[dict], key: str) -> dict:
@@ -415,13 +434,6 @@ falsifiers("avalanche-triangular", {
 
 
 # --------------------------------------------------------------------------- avalanche-uphill
-# ---- secondary avalanches (issue 12; fixed before the production runs of
-# verification.studies.secondary). "Sometime we observed small secondary avalanches in the
-# wake" is a frequency: consistent when at least SOMETIMES_MIN of the runs around B (dx = 1,
-# with an avalanche) have a secondary avalanche but not every one of them (then they are the
-# rule there, not an occasional event); and the caption's "a small secondary avalanche is seen
-# on the image (c)" asks that point B's own run shows one in Fig. 4(c)'s window at t = 180.
-SOMETIMES_MIN = 1
 
 
 @dataclass(frozen=True)
@@ -838,16 +850,6 @@ def _types_text(rows: list[dict], key: str) -> str:
 
 
 # --------------------------------------------------------------------------- opening-angle
-# Criteria (issue 12; fixed before the production runs of verification.studies.opening_angle,
-# whose own constants fix the runs, the readings and "settled"):
-N_PSI_SETTLED_MIN = 3    # a dependence psi(delta0): settled psi at >= 3 delta0 of the h0 line
-PSI_SETTLED_COVERAGE = 0.5  # ... on at least half of its triangular delta0 inside the band
-N_TRIGGERS_MIN = 3       # trigger independence: >= 3 (a0, width) with a settled psi at A ...
-# ... agreeing pairwise within hypot of their errors (OA.trigger_agreement)
-SLOPE_SIGMAS = 2.0       # resolved: the linear law's slope beyond 2 standard errors and ...
-# ... psi's range over the line beyond its largest error, no constant within errors
-# (chi-square p >= OA.FIT_P_MIN), and monotone: no step between neighbours against the trend
-# by more than hypot of the two errors
 _G = "tests/test_falsify_opening_angle.py::"
 
 
@@ -1072,7 +1074,6 @@ falsifiers("opening-angle", {
 # Before issue 12 the claim was judged on three line sweeps with (i), (ii) and "uphill in
 # every sweep"; that old criterion, applied to the map's lines, is stated in the note.
 # Resolution: a confirmed map becomes refined if a spot check at the finer dx changes a type.
-ORDER_MAJORITY = 0.5  # refuted if the order (i)-(ii) holds on at most half the lines
 
 
 @dataclass(frozen=True)

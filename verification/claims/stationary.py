@@ -65,6 +65,10 @@ TOL_MP = 1e-22
 UNIQUE_DELTAS = (0.8, 1.2, 1.8, 2.5)
 #: depths: 5 % around h_s, the middle of the band (if any), 1.3 h_c (2, 4 h_s if h_c = inf)
 UNIQUE_HS_FACTORS = (0.95, 1.05)
+UNIQUE_BAND_MID = 0.5
+UNIQUE_HC_FACTOR = 1.3
+UNIQUE_NO_HC_FACTORS = (2.0, 4.0)
+UNIQUE_BAND_TOL = 1e-6  # h_c > (1 + this) h_s: a band (h_s = h_c to round-off for delta >= 2)
 
 #: hs-large-delta: "large delta" from above the supercritical threshold to 50
 LARGE_DELTAS = (2.5, 3.0, 5.0, 10.0, 50.0)
@@ -329,13 +333,15 @@ class UniqueMeasurement:
 
 
 def _unique_depths(d: float, hs: float, hc: float) -> list[float]:
+    """The sampled depths at delta = d (UNIQUE_HS_FACTORS h_s, then UNIQUE_BAND_MID of the
+    band and UNIQUE_HC_FACTOR h_c, or UNIQUE_NO_HC_FACTORS h_s where h_c is infinite)."""
     out = [f * hs for f in UNIQUE_HS_FACTORS]
     if math.isfinite(hc):
-        if hc > (1 + 1e-6) * hs:  # a bistable band (h_s = h_c to round-off for delta >= 2)
-            out.append(0.5 * (hs + hc))
-        out.append(1.3 * hc)
+        if hc > (1 + UNIQUE_BAND_TOL) * hs:  # a band (h_s = h_c to round-off for delta >= 2)
+            out.append(hs + UNIQUE_BAND_MID * (hc - hs))
+        out.append(UNIQUE_HC_FACTOR * hc)
     else:
-        out += [2 * hs, 4 * hs]
+        out += [f * hs for f in UNIQUE_NO_HC_FACTORS]
     return sorted(out)
 
 
