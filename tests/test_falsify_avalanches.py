@@ -72,6 +72,12 @@ def test_triangular_uphill_at_one_dx_refuted(falsify):
                                        kinds=("triangular", "triangular", "uphill"))))
 
 
+def test_triangular_trace_not_below_h0_refuted(falsify):
+    """A downhill avalanche whose trace is not decreased (h_min = h0): the printed 'trace in
+    which h is below h0' fails (before issue 21 this gave refined)."""
+    falsify(C.judge_triangular(replace(TRI_TODAY, h_min=TRI_TODAY.h0)))
+
+
 def test_triangular_no_avalanche_refuted(falsify):
     falsify(C.judge_triangular(replace(TRI_TODAY, kinds=("none",) * 3)))
 

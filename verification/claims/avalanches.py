@@ -39,7 +39,9 @@ each reported in the evidence):
   * triangular trace -- h below h0 in a wedge behind the front: a positive opening angle psi
     of straight edges (the angles fitted on the tip half and the front half of the trace
     differ by less than STRAIGHT_HALVES psi), and the trace at rest behind the front: A > 0.02
-    on less than TRACE_ACTIVE_MAX of the trace; h_min < h0;
+    on less than TRACE_ACTIVE_MAX of the trace; h_min < h0. Since issue 21 a trace not below
+    h0 or not at rest refutes (before: refined; today's verdict is the same under both), a
+    curved one refines;
   * whole zone in motion (uphill type) -- the moving fraction (area of A > 0.02 over the area
     of the avalanche zone, active set or trace) >= MOVING_UPHILL at every dx;
   * secondary avalanche (issue 12; until then: a component of A > 0.02 of >= 4 cells behind
@@ -343,21 +345,31 @@ def measure_triangular() -> TriangularMeasurement:
         scheme_accuracy=scheme_accuracy("A").as_dict() if full() else {})
 
 
-def _downhill_verdict(kinds, excursions, margins, trace_ok: bool) -> str:
-    """Triangular at every dx (else refuted); excursion <= margin at every dx and the trace
-    a resting wedge below h0 (confirmed), else refined."""
-    if any(k != "triangular" for k in kinds):
+def _trace_kind(m: TriangularMeasurement) -> str:
+    """'wedge': at rest (A > A_TOL on less than TRACE_ACTIVE_MAX of it), h below h0 and
+    straight-edged; 'curved': the same but not straight; 'none': no trace in the printed sense
+    (h not below h0, or not at rest)."""
+    if not (m.h_min < m.h0 and m.trace_active_fraction is not None
+            and m.trace_active_fraction < TRACE_ACTIVE_MAX):
+        return "none"
+    return "wedge" if m.straight else "curved"
+
+
+def _downhill_verdict(kinds, excursions, margins, trace: str) -> str:
+    """Triangular at every dx and a trace below h0 at rest (else refuted, criteria of issue
+    21: before, a missing trace gave refined); excursion <= margin at every dx and a
+    straight-edged wedge (confirmed), else refined."""
+    if any(k != "triangular" for k in kinds) or trace == "none":
         return "refuted"
     within = all(e <= m for e, m in zip(excursions, margins, strict=True))
-    return "confirmed" if within and trace_ok else "refined"
+    return "confirmed" if within and trace == "wedge" else "refined"
 
 
 def judge_triangular(m: TriangularMeasurement) -> Outcome:
-    trace_ok = (m.straight and m.trace_active_fraction is not None
-                and m.trace_active_fraction < TRACE_ACTIVE_MAX and m.h_min < m.h0)
-    verdict = _downhill_verdict(m.kinds, m.excursions, m.margins, trace_ok)
-    v5 = _downhill_verdict(m.kinds_5cells, m.excursions, m.margins_5cells, trace_ok)
-    vw = _downhill_verdict(m.kinds_width, m.excursions, m.margins_width, trace_ok)
+    trace = _trace_kind(m)
+    verdict = _downhill_verdict(m.kinds, m.excursions, m.margins, trace)
+    v5 = _downhill_verdict(m.kinds_5cells, m.excursions, m.margins_5cells, trace)
+    vw = _downhill_verdict(m.kinds_width, m.excursions, m.margins_width, trace)
     ratios = [e / mg if mg > 0 else math.inf for e, mg in zip(m.excursions, m.margins,
                                                               strict=True)]
     i = int(np.argmax(ratios))
@@ -377,7 +389,7 @@ def judge_triangular(m: TriangularMeasurement) -> Outcome:
              f"{_fmt([m.psi_curvature_deg], '.1f')} deg: straight edges {m.straight}), h_min = "
              f"{m.h_min:.2f} vs h0 = {m.h0:g}, A > {R.A_TOL} on "
              f"{_fmt([m.trace_active_fraction])} of the trace (limit {TRACE_ACTIVE_MAX:g}). ")
-    if not trace_ok:
+    if trace != "wedge":
         note += "The trace is not a resting straight-edged wedge below h0 (see evidence). "
     note += (f"Verdict by criterion: measured spreading margin {verdict}; the 5-cell margin "
              f"fixed before the runs ({_fmt(m.margins_5cells, '.3g')}, types "
@@ -430,6 +442,7 @@ falsifiers("avalanche-triangular", {
     _F + "test_triangular_curved_trace_refined": "refined",
     _F + "test_triangular_uphill_at_one_dx_refuted": "refuted",
     _F + "test_triangular_no_avalanche_refuted": "refuted",
+    _F + "test_triangular_trace_not_below_h0_refuted": "refuted",
 })
 
 
