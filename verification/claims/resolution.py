@@ -151,6 +151,8 @@ def _option(st: RS.ResolutionStudy) -> dict:
         i, j = t.dxs.index(dx), next(k for k, r in enumerate(ref.dxs) if math.isclose(r, dx))
         row = {"dx": dx}
         for q in t.values:
+            if t.dim == "2D" and q not in RS.DEFINED_2D[t.point]:
+                continue  # psi at B: an uphill trace has no wedge angle
             a, b = ref.values[q][j], t.values[q][i]
             rel = (b - a) / abs(a) if a not in (None, 0) and b is not None else math.nan
             row[q] = [a, b, rel]
@@ -193,7 +195,9 @@ def tables_text(tables) -> str:
         out += ["", f"**{t.label}** ({t.variant} variant)", "",
                 f"| quantity | {dxs} | order | limit | +- |",
                 "|---|" + "---|" * len(t.dxs) + "---|---|---|"]
-        for q, vals in [*t.values.items(), ("delta_front", list(t.delta_front))]:
+        shown = [(q, v) for q, v in t.values.items()
+                 if t.dim != "2D" or q in RS.DEFINED_2D[t.point]]  # no wedge angle at B
+        for q, vals in [*shown, ("delta_front", list(t.delta_front))]:
             lim = t.limits.get(q) if q != "delta_front" else None
             cells = " | ".join(_fmt(v, ".4g") for v in vals)
             tail = (f"{_fmt(lim['order'], '.2f')} | {_fmt(lim['limit'], '.4g')} | "
