@@ -90,3 +90,12 @@ def test_long_wave_rows_are_the_derivatives_of_the_layer_flux(monkeypatch):
         assert abs(r[f"D_{m}"] - 0.25 * 2 * 27.0 * 1.2) <= 1e-9 + r[f"D_{m}_error"] < 1e-3
     assert r["step_h"] == pytest.approx(S.LINEAR_STEP * 0.4)
     assert r["step_delta"] == pytest.approx(r["step_h"] / 2.0)
+
+
+def test_surface_slopes_find_when_the_surface_steepens():
+    t, x = np.arange(5.0), np.arange(10) + 0.5
+    h = np.tile(3.0 + 0.5 * x, (5, 1))  # |h_x| = 0.5
+    h[3:, 6] += 2.0  # a step from t = 3: |h_x| = 2.5
+    tr = L1.Trace1D(t, x, np.zeros_like(h), h, 3.0, 1.0, 5.0, 5.0, {})
+    assert S.surface_slopes(tr) == {"max": 2.5, "t_steep": 3.0}
+    assert S.surface_slopes(tr.until(2.0))["t_steep"] is None

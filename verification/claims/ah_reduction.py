@@ -117,7 +117,7 @@ def measure_reduction() -> ReductionFacts:
         (f"{r.label} delta0={r.delta0:g}", r) for r in st.lines]
     for name, r in trig:
         types.append({"problem": name, "ah": r.kind_ah, "depth": r.kind_depth})
-        windows[name] = {"t_window": r.t_window, "stopped": r.stopped}
+        windows[name] = {"t_window": r.t_window, "stopped": r.stopped, "slopes": r.slopes}
         for q in QUANTITIES:
             rows.append({"problem": name, "quantity": q, "ah": r.ah[q], "depth": r.depth[q],
                          "error": r.resolution.get(q, math.nan),
@@ -293,16 +293,17 @@ def _sensitivity_text(f: ReductionFacts) -> str:
 def judge_reduction(f: ReductionFacts) -> Outcome:
     j = judge_facts(f)
     verdict = judge(j)
+    rule = (f"Verdict rule (criteria version 2): refuted if a type differs at A or B or fewer "
+            f"than {HOLDS_MIN:.0%} of the decided avalanche rows agree, confirmed if every row "
+            "is decided and agrees and the types match, else refined; under version 1 "
+            f"({CRITERIA_HISTORY[-1]['verdict']}) the static rows outvoted the avalanche rows "
+            "and unresolved numbers counted.")
     note = (f"Avalanche rows: {j['n_decided']} of {j['n_dynamic']} decided (both models "
             f"resolve the number within {DECIDE_REL:.0%}), {j['n_agree']} of them agree within "
             f"{AGREE_REL:.0%} plus both resolution errors; static rows: "
             f"{j['n_static_agree']} of {j['n_static']} agree ({f.variant} variant, 1D, dx = "
-            f"{S.DX:g}, nz = {S.NZ}): {_where(j)}. {_speeds(j)} Verdict rule (criteria "
-            f"version 2): refuted if a type differs at A or B or fewer than {HOLDS_MIN:.0%} of "
-            f"the decided avalanche rows agree, confirmed if every row is decided and agrees "
-            f"and the types match, else refined; under version 1 "
-            f"({CRITERIA_HISTORY[-1]['verdict']}) the static rows outvoted the avalanche rows "
-            f"and unresolved numbers counted.{_sensitivity_text(f)}\n" + tables(j)
+            f"{S.DX:g}, nz = {S.NZ}): {_where(j)}. {_speeds(j)} {_slopes_text(f)}{rule}"
+            f"{_sensitivity_text(f)}\n" + tables(j)
             + (("\nSensitivity to the modelling choices (not judged):\n\n"
                 + f.sensitivity_table + "\n") if f.sensitivity_table else ""))
     worst = _worst(j)
@@ -320,6 +321,22 @@ def judge_reduction(f: ReductionFacts) -> Outcome:
                                           "LINEAR": LINEAR,
                                           "SPIKE_MAX": S.SPIKE_MAX,
                                           "history": CRITERIA_HISTORY}}, variant=f.variant)
+
+
+def _slopes_text(f: ReductionFacts) -> str:
+    """When the trigger problems leave the small-slope regime (|h_x| <= SMALL_SLOPE)."""
+    rows = [(k, w["slopes"]) for k, w in f.windows.items() if w.get("slopes")]
+    if not rows:
+        return ""
+    never = [k for k, sl in rows if any(v["t_steep"] is None for v in sl.values())]
+    times = [v["t_steep"] for _, sl in rows for v in sl.values() if v["t_steep"] is not None]
+    top = max(v["max"] for _, sl in rows for v in sl.values())
+    head = (f"Small slopes: the surface steepens beyond |h_x| = {S.SMALL_SLOPE:g} by t = "
+            f"{max(times):g} in both models" if times else "Small slopes: no surface steepens")
+    return (head + (f" on every trigger problem but {', '.join(never)}" if never and times
+                    else " on every trigger problem" if times else "")
+            + f" (up to |h_x| = {top:.3g} within the windows): the reduction's small-slope "
+            "regime is tested by the long-wave rows. ")
 
 
 def _speeds(j: dict) -> str:

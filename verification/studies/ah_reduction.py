@@ -68,6 +68,9 @@ CONTROL_BETA = 0.0
 #: beta = 0 pile breaks down at once (a one-cell spike, breakdown(), at t = 12 at A and t = 4
 #: at B; measured 2026-12-24), leaving no window to compare
 CONTROL_OTHER_DX = 0.5 * DX
+#: the small-slope regime of the reduction (issue 20): |h_x| below this; a trigger problem
+#: records when its surface first steepens beyond it (Row.slopes)
+SMALL_SLOPE = 1.0
 EVERY = 1.0
 T_END = {"A": 200.0, "B": 100.0}
 #: lines in delta0 through each point (its alpha, beta, h0), chosen before the runs; the
@@ -219,6 +222,9 @@ class Row:
     resolution: dict
     stopped: dict | None
     resolution_ah: dict = field(default_factory=dict)
+    #: per model ("ah", "depth"): the largest |h_x| over the window and the first frame time
+    #: with |h_x| > SMALL_SLOPE (None: never)
+    slopes: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -247,7 +253,16 @@ def compare(params: av.AvalancheParams, t_end: float, label: str,
         resolution = {k: max(abs(q[k] - qd[k]) for q in qs) for k in qd}
     qo = quantities(L1.measure(ah_other.until(t)), params.h0)
     return Row(label, params.delta0, params.h0, params.alpha, t, mah.kind, mdp.kind, qa, qd,
-               resolution, dp.meta.get("stopped"), {k: abs(qo[k] - qa[k]) for k in qa})
+               resolution, dp.meta.get("stopped"), {k: abs(qo[k] - qa[k]) for k in qa},
+               {"ah": surface_slopes(ah.until(t)), "depth": surface_slopes(dp.until(t))})
+
+
+def surface_slopes(trace: L1.Trace1D) -> dict:
+    """The largest |h_x| (one-sided differences) over the frames of ``trace`` and the first
+    frame time at which it exceeds SMALL_SLOPE (None: never)."""
+    s = (np.abs(np.diff(trace.h, axis=1)) / trace.dx).max(axis=1)
+    k = np.nonzero(s > SMALL_SLOPE)[0]
+    return {"max": float(s.max()), "t_steep": float(trace.t[k[0]]) if k.size else None}
 
 
 def point_like(params: av.AvalancheParams, dx: float) -> av.AvalancheParams:
@@ -481,9 +496,9 @@ def _on_sigma(state) -> np.ndarray:
 
 
 __all__ = ["BOUNDARY_H0", "CONTROL_BETA", "CONTROL_OTHER_DX", "DX", "EVERY", "LINEAR_STEP", "LINES",
-           "LX", "NZ", "ReductionStudy", "Row", "SPIKE_MAX", "T_END", "Thresholds",
+           "LX", "NZ", "ReductionStudy", "Row", "SMALL_SLOPE", "SPIKE_MAX", "T_END", "Thresholds",
            "UNIFORM_DELTAS", "amplitude_fold_depth", "boundary_h0", "boundary_line", "breakdown",
            "compare", "control_label", "control_rows", "depth_runner", "depth_trace",
            "flowing_amplitude", "layer_flux", "line_rows", "linear_rows", "lines", "other_dx",
            "point_params", "point_rows", "quantities", "relative_errors", "spike", "study",
-           "thresholds", "uniform_rows", "valid_until"]
+           "surface_slopes", "thresholds", "uniform_rows", "valid_until"]
