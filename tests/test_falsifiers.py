@@ -64,22 +64,28 @@ def test_binding_check_sets_the_claims_error():
     assert [r["passed"] for r in rows] == [True, False]
 
 
-def test_every_falsifier_asserts_its_declared_verdict(claims):
-    """A declared falsifier must take the ``falsify`` fixture, which asserts the verdict."""
+def _falsifier_functions(claims):
+    """(claim id, node id, the test function or None) of every declared falsifier, each test
+    module loaded once."""
     import importlib.util
-    import inspect
 
-    mods, bad = {}, []
-    for c in claims.values():
+    mods: dict = {}
+    for cid, c in claims.items():
         for node in c.falsifiers:
             path, name = node.split("::", 1)
             if path not in mods:
                 spec = importlib.util.spec_from_file_location(f"_f_{len(mods)}", ROOT / path)
                 mods[path] = importlib.util.module_from_spec(spec)
                 spec.loader.exec_module(mods[path])
-            fn = getattr(mods[path], name.split("[")[0], None)
-            if fn is None or "falsify" not in inspect.signature(fn).parameters:
-                bad.append(node)
+            yield cid, node, getattr(mods[path], name.split("[")[0], None)
+
+
+def test_every_falsifier_asserts_its_declared_verdict(claims):
+    """A declared falsifier must take the ``falsify`` fixture, which asserts the verdict."""
+    import inspect
+
+    bad = [node for _, node, fn in _falsifier_functions(claims)
+           if fn is None or "falsify" not in inspect.signature(fn).parameters]
     assert not bad
 
 
@@ -102,30 +108,21 @@ def test_no_falsifier_asserts_text_every_note_of_its_claim_contains(claims):
     fixed sentence, the criteria) shows nothing. Each falsifier is run again with a falsify
     that records the outcome (those that take only ``falsify``); per claim the notes are
     compared with each test's literals."""
-    import importlib.util
     import inspect
 
     notes: dict[str, dict[str, str]] = {}
     literals: dict[str, list[tuple[str, str]]] = {}
-    mods: dict = {}
-    for cid, c in claims.items():
-        for node in c.falsifiers:
-            path, name = node.split("::", 1)
-            if path not in mods:
-                spec = importlib.util.spec_from_file_location(f"_g_{len(mods)}", ROOT / path)
-                mods[path] = importlib.util.module_from_spec(spec)
-                spec.loader.exec_module(mods[path])
-            fn = getattr(mods[path], name.split("[")[0], None)
-            if fn is None or set(inspect.signature(fn).parameters) != {"falsify"}:
-                continue
-            seen = []
-            try:
-                fn(lambda out, seen=seen: seen.append(out) or out)
-            except AssertionError:
-                pass  # the test's own asserts; the verdict check is the falsify fixture's
-            if seen:
-                notes.setdefault(cid, {})[node] = seen[-1].note
-                literals.setdefault(cid, []).extend((node, t) for t in _note_literals(fn))
+    for cid, node, fn in _falsifier_functions(claims):
+        if fn is None or set(inspect.signature(fn).parameters) != {"falsify"}:
+            continue
+        seen = []
+        try:
+            fn(lambda out, seen=seen: seen.append(out) or out)
+        except AssertionError:
+            pass  # the test's own asserts; the verdict check is the falsify fixture's
+        if seen:
+            notes.setdefault(cid, {})[node] = seen[-1].note
+            literals.setdefault(cid, []).extend((node, t) for t in _note_literals(fn))
     bad = [f"{node}: {text!r}" for cid, pairs in literals.items() for node, text in pairs
            if len(notes[cid]) > 1 and all(text in n for n in notes[cid].values())]
     assert not bad, "asserted text that every note of the claim contains:\n" + "\n".join(bad)
