@@ -163,4 +163,4 @@ def test_registered_check_verdict_on_a_small_case(fn, kw, verdict):
     assert out.evidence["work_precision"]
     # a measured error and its criterion: passed exactly when the verdict is confirmed
     assert out.error is not None and out.tolerance is not None
-    assert out.passed == (verdict == "confirmed")
+    assert out.within_tolerance == (verdict == "confirmed")

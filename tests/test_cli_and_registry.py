@@ -99,3 +99,20 @@ def test_supporting_checks_merge_to_the_least_favourable_verdict():
 def test_simulate_is_wired_and_refuses_bad_parameters(capsys):
     assert main(["simulate", "A", "--h0", "-1", "--no-progress"]) == 2
     assert "positive" in capsys.readouterr().err
+
+
+def test_refined_claims_say_in_their_row_where_they_hold(tmp_path):
+    """Issue 21: the row says whether the statement holds as printed (yes / no / where) apart
+    from whether the number is within its tolerance."""
+    from verification.report import write_report
+
+    entries = registry.run(["chute-statics", "slope-coupling", "stress-limits"])
+    by_id = {e.id: e for e in entries}
+    for cid in ("chute-statics", "slope-coupling"):
+        assert by_id[cid].verdict == "refined" and by_id[cid].as_printed.startswith("where: ")
+    assert by_id["stress-limits"].as_printed == "yes"
+    js, md = write_report(entries, tmp_path)
+    row = next(ln for ln in md.read_text().splitlines() if ln.startswith("| chute-statics |"))
+    assert "where: the plane-parallel direction is the yield direction only" in row
+    rows = {e["id"]: e for e in json.loads(js.read_text())}
+    assert rows["stress-limits"]["as_printed"] == "yes"

@@ -51,8 +51,8 @@ def test_falsifiers_refute_unless_irrefutable(claims):
 def test_a_confirmed_outcome_cannot_exceed_its_tolerance():
     with pytest.raises(ValueError, match="error <= tolerance"):
         registry.Outcome("confirmed", error=5.0, tolerance=1.2)
-    assert registry.Outcome("refined", error=5.0, tolerance=1.2).passed is False
-    assert registry.Outcome("confirmed", error=1.0, tolerance=1.2).passed is True
+    assert registry.Outcome("refined", error=5.0, tolerance=1.2).within_tolerance is False
+    assert registry.Outcome("confirmed", error=1.0, tolerance=1.2).within_tolerance is True
 
 
 def test_binding_check_sets_the_claims_error():
@@ -61,7 +61,7 @@ def test_binding_check_sets_the_claims_error():
     m = registry.merge([("analytic", a), ("simulation", s)])
     assert (m.verdict, m.error, m.tolerance) == ("refined", 0.3, 0.1)
     rows = registry.check_rows([("analytic", a), ("simulation", s)])
-    assert [r["passed"] for r in rows] == [True, False]
+    assert [r["within_tolerance"] for r in rows] == [True, False]
 
 
 def _falsifier_functions(claims):

@@ -50,7 +50,7 @@ AE_TODAY = am.AmplitudeMeasurement(
 
 def test_amplitude_equation_today_confirmed(falsify):
     out = falsify(am.judge_amplitude_equation(AE_TODAY))
-    assert out.error == AE_TODAY.gl_max_rel_dev and out.passed
+    assert out.error == AE_TODAY.gl_max_rel_dev and out.within_tolerance
     assert AE_TODAY.truncation_exponent == pytest.approx(2.11, abs=1e-5)
 
 
@@ -59,7 +59,7 @@ def test_amplitude_equation_wrong_quadratic_refuted(falsify):
     wrong = dict(AE_TODAY.derived, quadratic=4 * (2 - delta) / (3 * sp.pi))
     out = falsify(am.judge_amplitude_equation(replace(AE_TODAY, derived=wrong,
                                                       gl_max_rel_dev=0.2)))
-    assert "quadratic" in out.note and out.passed is False
+    assert "quadratic" in out.note and out.within_tolerance is False
 
 
 def test_amplitude_equation_wrong_cubic_refuted(falsify):
@@ -75,7 +75,7 @@ def test_amplitude_equation_projections_disagree_open(falsify):
 
 def test_amplitude_equation_numeric_projection_off_open(falsify):
     out = falsify(am.judge_amplitude_equation(replace(AE_TODAY, gl_max_rel_dev=1e-6)))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def test_amplitude_equation_first_order_truncation_refined(falsify):
@@ -104,7 +104,7 @@ MASS_TODAY = am.MassMeasurement(sp.Integer(0), am.ALPHA_PRINTED, _flux())
 
 def test_mass_conservation_today_confirmed(falsify):
     out = falsify(am.judge_mass_conservation(MASS_TODAY))
-    assert out.passed and "negative (toward -x)" in out.note
+    assert out.within_tolerance and "negative (toward -x)" in out.note
 
 
 def test_mass_conservation_alpha_without_factor_two_refuted(falsify):
@@ -120,7 +120,7 @@ def test_mass_conservation_continuity_residual_refuted(falsify):
 
 def test_mass_conservation_quadrature_disagrees_open(falsify):
     out = falsify(am.judge_mass_conservation(replace(MASS_TODAY, flux=_flux(cheb_rel=1e-6))))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 # ------------------------------------------------------------------ slope-coupling
@@ -150,7 +150,7 @@ SLOPE_TODAY = am.SlopeMeasurement(
 
 def test_slope_coupling_today_refined(falsify):
     out = falsify(am.judge_slope_coupling(SLOPE_TODAY))
-    assert out.passed
+    assert out.within_tolerance
     assert "0.667 at 30 deg" in out.note  # 1 - tan^2(30 deg) = 2/3, from the measured beta
 
 
@@ -168,7 +168,7 @@ def test_slope_coupling_wrong_small_angle_limit_refuted(falsify):
 def test_slope_coupling_march_disagrees_open(falsify):
     out = falsify(am.judge_slope_coupling(replace(SLOPE_TODAY,
                                                   march=_runs(BETA_DERIVED, offset=1e-3))))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def test_slope_coupling_depth_dependent_phi_open(falsify):

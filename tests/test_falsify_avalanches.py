@@ -46,7 +46,7 @@ def test_triangular_today_beyond_spreading_refined(falsify):
     out = falsify(C.judge_triangular(TRI_TODAY))
     # the binding dx is dx = 1/3 (1.71 / 0.977), and error > tolerance: the test failed
     assert out.error == 1.71 and out.tolerance == pytest.approx(0.960 + 0.017)
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def test_triangular_verdict_under_each_margin():
@@ -58,7 +58,7 @@ def test_triangular_verdict_under_each_margin():
 
 def test_triangular_within_spreading_confirmed(falsify):
     out = falsify(C.judge_triangular(replace(TRI_TODAY, excursions=(0.8, 0.9, 0.95))))
-    assert out.passed is True
+    assert out.within_tolerance is True
 
 
 def test_triangular_curved_trace_refined(falsify):
@@ -106,7 +106,7 @@ def test_front_one_point_below_resolution_refined(falsify):
     b = replace(FRONT_B, fixed=(0.1, 0.25, 0.3))  # 0.3 above h0 by order ~2.7, error ~0.03
     b = replace(b, fixed=(0.1, 2.0, 0.3))  # non-monotone, not flat: not resolved
     out = falsify(C.judge_front_thickening(replace(FRONT_TODAY, points=(FRONT_A, b))))
-    assert out.passed is not True and "not resolved" in out.note
+    assert out.within_tolerance is not True and "not resolved" in out.note
 
 
 def test_front_height_that_does_not_converge_refined(falsify):
@@ -115,7 +115,7 @@ def test_front_height_that_does_not_converge_refined(falsify):
     b = replace(FRONT_B, fixed=(10.0, 14.0, 20.0))
     assert b.fixed_error is None
     out = falsify(C.judge_front_thickening(replace(FRONT_TODAY, points=(FRONT_A, b))))
-    assert out.passed is not True and "not resolved" in out.note.split("point B")[1]
+    assert out.within_tolerance is not True and "not resolved" in out.note.split("point B")[1]
 
 
 def test_front_thickest_behind_the_front_refined(falsify):
@@ -128,7 +128,7 @@ def test_front_no_thickening_refuted(falsify):
             "fixed": (-0.02, -0.02, -0.02)}
     m = C.FrontMeasurement((replace(FRONT_A, **flat), replace(FRONT_B, **flat)))
     out = falsify(C.judge_front_thickening(m))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def _line(fixed: float, *pts: tuple[str, float], alpha: float = 0.15,

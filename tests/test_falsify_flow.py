@@ -21,7 +21,7 @@ _VEL = F.VelocityProfileMeasurement(
 
 def test_velocity_profile_today_confirmed(falsify):
     out = falsify(F.judge_velocity_profile(_VEL))
-    assert out.passed
+    assert out.within_tolerance
 
 
 def test_velocity_profile_symbolic_residual_refuted(falsify):
@@ -33,7 +33,7 @@ def test_velocity_profile_symbolic_residual_refuted(falsify):
 def test_velocity_profile_quadrature_differs_refuted(falsify):
     # the printed equation integrated from the bed misses the derived profile by 1%
     out = falsify(F.judge_velocity_profile(dataclasses.replace(_VEL, profile_error=1e-2)))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def test_velocity_profile_unresolved_quadrature_raises():
@@ -59,7 +59,7 @@ _FLUX = F.FluxMeasurement(inner_residual="0", swap_residual="0", alpha_residual=
 
 def test_flux_today_sign_opposite_refined(falsify):
     out = falsify(F.judge_flux(_FLUX))
-    assert out.passed  # the magnitude test passed; the sign refines
+    assert out.within_tolerance  # the magnitude test passed; the sign refines
 
 
 def test_flux_sign_as_eq13_confirmed(falsify):

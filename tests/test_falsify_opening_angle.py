@@ -48,7 +48,7 @@ def test_settled_resolved_increasing_confirmed(falsify):
     dep = out.evidence["dependence"]
     assert dep["laws"]["linear"]["b"] == pytest.approx(60.0, rel=1e-6)
     assert dep["laws"]["linear"]["within_errors"] and dep["resolved"] and dep["monotone"]
-    assert out.passed  # the old criterion's verdict: the stand-in's own, not re-asserted
+    assert out.within_tolerance  # the old criterion's verdict: the stand-in's own, not re-asserted
 
 
 def test_not_settled_anywhere_refuted(falsify):

@@ -29,7 +29,7 @@ _MV = S.MeanVelocityMeasurement(_ONSET, _LARGE, _CROSS, series_leading=_SERIES, 
 
 def test_mean_velocity_today_increment_only_refined(falsify):
     out = falsify(S.judge_mean_velocity_scaling(_MV))
-    assert out.passed is False  # vbar itself misses 1/2 by ~0.5
+    assert out.within_tolerance is False  # vbar itself misses 1/2 by ~0.5
     assert "only for vbar - vbar_s at delta = 0.6, 1.2" in out.note
 
 
@@ -37,7 +37,7 @@ def test_mean_velocity_vbar_itself_half_confirmed(falsify):
     onset = tuple(dataclasses.replace(o, p_vbar=0.5, p_increment=0.5, vbar_s=0.0)
                   for o in _ONSET)
     out = falsify(S.judge_mean_velocity_scaling(dataclasses.replace(_MV, onset=onset)))
-    assert out.passed
+    assert out.within_tolerance
 
 
 def test_mean_velocity_no_half_law_refuted(falsify):
@@ -91,14 +91,14 @@ _PQ = S.CollapseMeasurement(
 
 def test_pouliquen_today_far_apart_confirmed(falsify):
     out = falsify(S.judge_pouliquen_collapse(_PQ))
-    assert out.passed and out.error == pytest.approx(1 / 5.25)
+    assert out.within_tolerance and out.error == pytest.approx(1 / 5.25)
 
 
 def test_pouliquen_curves_cross_refined(falsify):
     # the curves cross near h/h_s = 2 (within 20 % there), apart elsewhere
     out = falsify(S.judge_pouliquen_collapse(dataclasses.replace(
         _PQ, spread_varying=(1.6, 1.05, 1.4, 2.2))))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def test_pouliquen_curves_collapse_refuted(falsify):
@@ -122,7 +122,7 @@ _DEEP = S.DeepChuteMeasurement(_RES, heteroclinic_vs_front=0.0, first_order_ode_
 
 
 def test_deep_chute_today_mirror_image_confirmed(falsify):
-    assert falsify(S.judge_deep_chute(_DEEP)).passed
+    assert falsify(S.judge_deep_chute(_DEEP)).within_tolerance
 
 
 def test_deep_chute_residual_not_zero_refuted(falsify):
@@ -141,7 +141,7 @@ def test_deep_chute_error_not_the_image_refined(falsify):
     cases = tuple(dataclasses.replace(c, err_layer=0.8 * c.rho0, err_image=0.3 * c.rho0)
                   for c in _CASES)
     out = falsify(S.judge_deep_chute(dataclasses.replace(_DEEP, cases=cases)))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def test_deep_chute_uninformative_case_raises():

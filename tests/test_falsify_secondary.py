@@ -72,7 +72,7 @@ def test_uphill_secondary_never_refined(falsify):
     none = _stats(_row("B", 0), _row("a0 = 2", 0), fig4c={**FIG4C, "kind": "none",
                                                           "tracks": []})
     out = falsify(C.judge_uphill(replace(UP, secondary=none)))
-    assert "not reproduced" in out.note and out.passed is True
+    assert "not reproduced" in out.note and out.within_tolerance is True
 
 
 def test_uphill_secondary_always_refined(falsify):
@@ -89,7 +89,7 @@ def test_uphill_secondary_not_at_fig4c_refined(falsify):
 
 def test_uphill_zone_partly_at_rest_refined(falsify):
     out = falsify(C.judge_uphill(replace(UP, moving_fractions=(0.99, 0.7, 0.99))))
-    assert out.passed is False and out.error == pytest.approx(0.3)
+    assert out.within_tolerance is False and out.error == pytest.approx(0.3)
 
 
 def test_uphill_downhill_only_refuted(falsify):

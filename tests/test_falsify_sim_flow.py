@@ -27,14 +27,14 @@ _FLUX = F.SimFluxMeasurement(
 
 
 def test_sim_flux_today_converges_to_theory_confirmed(falsify):
-    assert falsify(F.judge_sim_flux(_FLUX)).passed
+    assert falsify(F.judge_sim_flux(_FLUX)).within_tolerance
 
 
 def test_sim_flux_other_limit_refuted(falsify):
     # compact converges at order 4, but to a J 1e-6 away from the theory's (estimate 5e-9)
     series = {**_FLUX.series, "compact": _series(3.8e-5, 4.6e-9, 38.3)}
     out = falsify(F.judge_sim_flux(dataclasses.replace(_FLUX, series=series)))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def test_sim_flux_relaxed_run_elsewhere_refuted(falsify):
@@ -71,13 +71,13 @@ _MASS = F.SimMassMeasurement(
 
 def test_sim_mass_today_paper_points_off_refined(falsify):
     out = falsify(F.judge_sim_mass_conservation(_MASS))
-    assert out.passed is False and out.error == pytest.approx(0.167)
+    assert out.within_tolerance is False and out.error == pytest.approx(0.167)
 
 
 def test_sim_mass_paper_points_within_two_percent_confirmed(falsify):
     pts = [{**r, "e": 0.01} for r in _MASS.paper_points]
     assert falsify(F.judge_sim_mass_conservation(
-        dataclasses.replace(_MASS, paper_points=pts))).passed
+        dataclasses.replace(_MASS, paper_points=pts))).within_tolerance
 
 
 def test_sim_mass_error_does_not_vanish_with_A_refuted(falsify):
@@ -116,7 +116,8 @@ def test_sim_mean_velocity_today_increment_only_refined(falsify):
 
 def test_sim_mean_velocity_vbar_itself_half_confirmed(falsify):
     onset = tuple(dataclasses.replace(o, p_vbar=0.5, vbar_s=0.0) for o in _MV.onset)
-    assert falsify(F.judge_sim_mean_velocity(dataclasses.replace(_MV, onset=onset))).passed
+    out = falsify(F.judge_sim_mean_velocity(dataclasses.replace(_MV, onset=onset)))
+    assert out.within_tolerance
 
 
 def test_sim_mean_velocity_large_h_not_two_refuted(falsify):
@@ -143,7 +144,7 @@ _DEEP = F.SimDeepMeasurement(
 
 
 def test_sim_deep_today_layer_plus_image_confirmed(falsify):
-    assert falsify(F.judge_sim_deep_chute(_DEEP)).passed
+    assert falsify(F.judge_sim_deep_chute(_DEEP)).within_tolerance
 
 
 def test_sim_deep_layer_off_refuted(falsify):
@@ -169,7 +170,7 @@ _PQ = F.SimCollapseMeasurement(
 
 
 def test_sim_pouliquen_today_far_apart_confirmed(falsify):
-    assert falsify(F.judge_sim_pouliquen(_PQ)).passed
+    assert falsify(F.judge_sim_pouliquen(_PQ)).within_tolerance
 
 
 def test_sim_pouliquen_collapse_refuted(falsify):

@@ -127,13 +127,13 @@ AE_TODAY = S.AEMeasurement(
 
 def test_sim_ae_today_confirmed(falsify):
     out = falsify(S.judge_sim_amplitude_equation(AE_TODAY))
-    assert out.passed and out.error == 7.0e-4  # the binding near-two error is delta = 1.9's
+    assert out.within_tolerance and out.error == 7.0e-4  # the binding: delta = 1.9's near-two
 
 
 def test_sim_ae_inaccurate_near_two_refuted(falsify):
     rows = tuple(replace(r, rel_error=-5e-3) if r.delta == 1.9 else r for r in AE_TODAY.rows)
     out = falsify(S.judge_sim_amplitude_equation(replace(AE_TODAY, rows=rows)))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def test_sim_ae_wrong_fate_refined(falsify):

@@ -31,7 +31,7 @@ INTEGRAL_TODAY = S.IntegralMeasurement(
 
 def test_hs_integral_today_confirmed(falsify):
     out = falsify(S.judge_hs_integral(INTEGRAL_TODAY))
-    assert out.passed
+    assert out.within_tolerance
 
 
 def test_hs_integral_wrong_printed_radicand_refuted(falsify):
@@ -45,7 +45,7 @@ def test_hs_integral_wrong_printed_radicand_refuted(falsify):
 def test_hs_integral_quadrature_off_shooting_refuted(falsify):
     rows = tuple(dict(r, rel_err=2e-6) for r in INTEGRAL_TODAY.rows)
     out = falsify(S.judge_hs_integral(replace(INTEGRAL_TODAY, rows=rows)))
-    assert out.passed is False and out.error == 2e-6
+    assert out.within_tolerance is False and out.error == 2e-6
 
 
 def test_hs_integral_shallower_shot_profile_refuted(falsify):
@@ -56,7 +56,7 @@ def test_hs_integral_shallower_shot_profile_refuted(falsify):
 def test_hs_integral_float_and_mpmath_disagree_open(falsify):
     mins = tuple(dict(m, float_vs_mp=1e-9) for m in INTEGRAL_TODAY.mins)
     out = falsify(S.judge_hs_integral(replace(INTEGRAL_TODAY, mins=mins)))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 # ------------------------------------------------------------------ stationary-unique
@@ -91,7 +91,7 @@ def test_stationary_unique_one_solution_everywhere_confirmed(falsify):
     rows = tuple(replace(r, n_flowing=1, n_stable=1, rho0=(0.3,), mu0=(-0.1,))
                  if r.h > r.h_s else r for r in UNIQUE_TODAY.rows)
     out = falsify(S.judge_stationary_unique(S.UniqueMeasurement(rows)))
-    assert out.passed
+    assert out.within_tolerance
 
 
 def test_stationary_unique_solution_below_hs_refuted(falsify):
@@ -131,7 +131,7 @@ def _with_large(fn) -> S.LargeDeltaMeasurement:
 
 def test_hs_large_delta_today_confirmed(falsify):
     out = falsify(S.judge_hs_large_delta(LARGE_TODAY))
-    assert out.passed and "sharper form h_s = h_c" in out.note
+    assert out.within_tolerance and "sharper form h_s = h_c" in out.note
 
 
 def test_hs_large_delta_gap_stays_refuted(falsify):
@@ -144,7 +144,7 @@ def test_hs_large_delta_gap_closing_slowly_refined(falsify):
     # a world with h_c - h_s ~ h_c / delta^2: the limit holds, but not reached at delta = 50
     m = _with_large(lambda r: replace(r, h_s=r.h_c * (1 - r.delta**-2), shot_min=r.h_c))
     out = falsify(S.judge_hs_large_delta(m))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def test_hs_large_delta_finite_amplitude_minimum_refined(falsify):
@@ -192,12 +192,12 @@ NEAR_HALF_TODAY = _near_half()
 
 def test_hs_near_half_today_confirmed(falsify):
     out = falsify(S.judge_hs_near_half(NEAR_HALF_TODAY))
-    assert out.passed and abs(out.measured["ratio_to_next_term"] - 1) < 1e-3
+    assert out.within_tolerance and abs(out.measured["ratio_to_next_term"] - 1) < 1e-3
 
 
 def test_hs_near_half_wrong_log_coefficient_refuted(falsify):
     out = falsify(S.judge_hs_near_half(_near_half(coef=-1.0)))
-    assert out.passed is False
+    assert out.within_tolerance is False
 
 
 def test_hs_near_half_far_from_saddles_refined(falsify):
@@ -225,7 +225,7 @@ LAW_TODAY = _law(lambda e: -math.sqrt(2) * math.log(e) + _CONST - _NEXT * math.s
 
 def test_hs_empirical_law_today_refined(falsify):
     out = falsify(S.judge_hs_empirical_law(LAW_TODAY))
-    assert out.passed is False  # the law as printed (offset phi_0) fails
+    assert out.within_tolerance is False  # the law as printed (offset phi_0) fails
     assert out.measured["delta_* = 0.5"]["holds"]
 
 
@@ -234,7 +234,7 @@ def test_hs_empirical_law_delta_decays_to_zero_confirmed(falsify):
     m = S.EmpiricalLawMeasurement((-0.4, -0.45, -0.49),
                                   tuple(-1.4 * math.log(d) for d in (0.1, 0.05, 0.01)))
     out = falsify(S.judge_hs_empirical_law(m))
-    assert out.passed
+    assert out.within_tolerance
 
 
 def test_hs_empirical_law_power_law_refuted(falsify):

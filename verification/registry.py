@@ -16,7 +16,10 @@ measurements, each with the verdict it must produce (the ``falsify`` fixture of
 ``tests/conftest.py`` asserts it). A claim that cannot be wrong (a definition) says why in
 ``irrefutable``; every other claim needs a falsifier that gives ``refuted``.
 An Outcome is consistent by construction: ``confirmed`` with both an error and a tolerance
-requires error <= tolerance, so in the report error <= tolerance means the check passed.
+requires error <= tolerance. Two things are reported apart (issue 21): whether the number
+agrees (``within_tolerance``: error <= tolerance, a property of the check's number only, so a
+refined or refuted check can be within it) and whether the statement holds as printed (the
+verdict; for ``refined``, ``holds`` says where or in which form it does).
 """
 
 from __future__ import annotations
@@ -50,6 +53,8 @@ class Outcome:
     #: "quick" or "full" for a check whose studies have both (verification.studies.scale);
     #: "" for one that computes the same in both
     variant: str = ""
+    #: for a refined verdict: where, or in which form, the statement holds (one line)
+    holds: str = ""
 
     def __post_init__(self) -> None:
         if self.variant not in ("", "quick", "full"):
@@ -62,8 +67,9 @@ class Outcome:
                              f"{self.error!r} > tolerance {self.tolerance!r}")
 
     @property
-    def passed(self) -> bool | None:
-        """error <= tolerance, or None where the check states no such pair."""
+    def within_tolerance(self) -> bool | None:
+        """error <= tolerance (the number agrees; not the verdict), or None where the check
+        states no such pair."""
         if self.error is None or self.tolerance is None:
             return None
         return bool(self.error <= self.tolerance)
@@ -112,9 +118,17 @@ class Entry:
     irrefutable: str = ""
     #: the variant that judged it ("quick", "full"; "" where both compute the same)
     variant: str = ""
+    #: a refined claim: where, or in which form, it holds (Outcome.holds)
+    holds: str = ""
+
+    @property
+    def as_printed(self) -> str:
+        """Whether the statement holds as printed: yes, no, where: ..., or '' (open)."""
+        return {"confirmed": "yes", "refuted": "no", "open": ""}.get(
+            self.verdict, f"where: {self.holds}" if self.holds else "in part (note)")
 
     def to_json(self) -> dict[str, Any]:
-        return jsonable(asdict(self))
+        return jsonable({**asdict(self), "as_printed": self.as_printed})
 
 
 REGISTRY: dict[str, Claim] = {}
@@ -225,13 +239,13 @@ def merge(parts: list[tuple[str, Outcome]]) -> Outcome:
     measured = main.measured if len(parts) == 1 else {lab: o.measured for lab, o in parts}
     variant = next((o.variant for _, o in parts if o.variant), "")
     return Outcome(verdict, main.expected, measured, bind.error, bind.tolerance, note, evidence,
-                   variant)
+                   variant, bind.holds or main.holds)
 
 
 def binding(parts: list[tuple[str, Outcome]]) -> Outcome:
     """The check that sets a claim's verdict: the least favourable judged one, and among
     those the one farthest beyond (or nearest to) its tolerance. Its error and tolerance are
-    the claim's, so that a claim's error <= tolerance means its binding check passed."""
+    the claim's, so that a claim is within tolerance when its binding check is."""
     judged = [o for _, o in parts if o.verdict != "open"] or [o for _, o in parts]
     worst = max(_RANK.get(o.verdict, -1) for o in judged)
     cands = [o for o in judged if _RANK.get(o.verdict, -1) == worst]
@@ -247,9 +261,10 @@ def binding(parts: list[tuple[str, Outcome]]) -> Outcome:
 
 
 def check_rows(parts: list[tuple[str, Outcome]]) -> list[dict[str, Any]]:
-    """One row per check of a claim: label, verdict, error, tolerance, passed."""
+    """One row per check of a claim: label, verdict, error, tolerance, within tolerance."""
     return [{"check": lab, "verdict": o.verdict, "error": o.error, "tolerance": o.tolerance,
-             "passed": o.passed, "measured": o.measured} for lab, o in parts]
+             "within_tolerance": o.within_tolerance, "measured": o.measured}
+            for lab, o in parts]
 
 
 def _as_list(v) -> list:
@@ -269,7 +284,7 @@ def run_claim(c: Claim, supports: bool = True) -> Entry:
         c.id, c.where, c.statement, c.kind, out.verdict, out.expected, out.measured,
         out.error, out.tolerance, dt, out.note, out.evidence, check_rows(parts),
         [{"test": k, "verdict": v} for k, v in c.falsifiers.items()], c.irrefutable,
-        out.variant,
+        out.variant, out.holds,
     )
 
 

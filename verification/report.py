@@ -35,26 +35,30 @@ def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
         + ", ".join(f"{counts.get(v, 0)} {v}" for v in ("confirmed", "refined", "refuted", "open")),
         "",
         "Each row is one check of a claim (the first row of a claim carries its merged verdict, "
-        "the least favourable of its checks); error and tolerance are that check's own, so "
-        "error <= tolerance means it passed. Falsifiers: the tests whose stand-in measurements "
+        "the least favourable of its checks). As printed: whether the claim holds as the paper "
+        "prints it (yes, no, or where / in which form it holds, for a refined claim). Error "
+        "and tolerance are the check's own; within tol.: error <= tolerance, i.e. the number "
+        "agrees -- a refined or refuted check can be within it (a refinement is in the "
+        "statement, not in the number). Falsifiers: the tests whose stand-in measurements "
         "drive the claim to other verdicts (listed under each note). Variant: the one that "
         "judged the claim, quick (`make reproduce`) or full (`make reproduce-full`), where its "
         "studies have both; one where both compute the same. Time: the claim's wall time "
         "(`avalanches verify` on several workers: its task's, with its runs spread over the "
         "cluster beside other claims).",
         "",
-        "| id | where | verdict | check | check verdict | error | tol. | passed | variant | "
-        "time (s) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| id | where | verdict | as printed | check | check verdict | error | tol. | within tol. "
+        "| variant | time (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for e in entries:
         checks = e.checks or [{"check": "check", "verdict": e.verdict, "error": e.error,
-                               "tolerance": e.tolerance, "passed": None}]
+                               "tolerance": e.tolerance, "within_tolerance": None}]
         for k, ch in enumerate(checks):
-            passed = {True: "yes", False: "no", None: ""}[ch.get("passed")]
-            head = [e.id, e.where, f"**{e.verdict}**"] if k == 0 else ["", "", ""]
+            within = {True: "yes", False: "no", None: ""}[ch.get("within_tolerance")]
+            head = ([e.id, e.where, f"**{e.verdict}**", e.as_printed] if k == 0
+                    else ["", "", "", ""])
             row = head + [ch["check"], ch["verdict"], _fmt(ch["error"]), _fmt(ch["tolerance"]),
-                          passed, (e.variant or "one") if k == 0 else "",
+                          within, (e.variant or "one") if k == 0 else "",
                           f"{e.run_time_s:.2f}" if k == 0 else ""]
             lines.append("| " + " | ".join(_cell(c) for c in row) + " |")
     lines += ["", "## Notes", ""]

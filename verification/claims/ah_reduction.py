@@ -307,7 +307,10 @@ def judge_reduction(f: ReductionFacts) -> Outcome:
             + (("\nSensitivity to the modelling choices (not judged):\n\n"
                 + f.sensitivity_table + "\n") if f.sensitivity_table else ""))
     worst = _worst(j)
-    return Outcome(verdict, expected=f"agreement within {AGREE_REL:.0%}",
+    holds = (f"on {j['n_agree']} of the {j['n_decided']} avalanche numbers both models resolve "
+             f"(of {j['n_dynamic']}), {j['n_static_agree']} of {j['n_static']} static rows; "
+             "the types at A and B" if verdict == "refined" else "")
+    return Outcome(verdict, expected=f"agreement within {AGREE_REL:.0%}", holds=holds,
                    measured={"fraction_agree": j["fraction"], "decided": j["n_decided"],
                              "dynamic": j["n_dynamic"],
                              "static_fraction": j["static_fraction"],

@@ -644,7 +644,9 @@ def judge_slope_coupling(m: SlopeMeasurement) -> Outcome:
         f"{m.beta_geometric}, i.e. "
         + ", ".join(f"{v['geometric / paper']:.3f}" for v in ratios.values())
         + f" times the printed value at the same angles. {march_txt}.")
-    return Outcome("refined", note=note, **kw)
+    return Outcome("refined", note=note, holds=f"as beta = {m.beta} for a closure sigma_xx = K "
+                   "sigma_zz; the printed 1/(phi_1 - phi_0) is its small-angle K = 1 limit",
+                   **kw)
 
 
 @claim(

@@ -409,7 +409,12 @@ def judge_triangular(m: TriangularMeasurement) -> Outcome:
                              f"t = {t}" for t, kh, ka in keys)
                  + " (t = 3: after the pile-up has become a shock).")
     note += _accuracy_note(m.scheme_accuracy)
-    return Outcome(verdict, expected="downhill only, triangular trace with h < h0",
+    holds = ""
+    if verdict == "refined":
+        holds = (f"downhill only after the nucleus first grows uphill by {max(beyond):.2g} "
+                 "beyond the trigger's own spreading" if any(b > 0 for b in beyond)
+                 else "downhill only; the trace is not a straight-edged wedge")
+    return Outcome(verdict, expected="downhill only, triangular trace with h < h0", holds=holds,
                    measured={"types": list(m.kinds), "uphill_excursion": list(m.excursions),
                              "margin": list(m.margins), "psi_deg": m.psi_travel_deg,
                              "verdict_5cells": v5, "verdict_trigger_width": vw},
@@ -1045,7 +1050,11 @@ def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
             f"{_fmt(m.old.get('delta0', []), 'g')}: psi {_fmt(m.old.get('psi_deg', []), '.1f')}"
             f", error {m.old.get('error', math.nan):.2f}). error / tolerance: the largest "
             "error of a settled psi / psi's range over the h0 line.")
-    return Outcome(verdict, expected="psi(delta) of the inset (values not given): a resolved, "
+    holds = (f"psi settles at {len(st)} of {len(tri)} triangular delta0 of h0 = {H0_SWEEP:g}; "
+             f"not shown as a resolved monotone law over the triangular range"
+             if verdict == "refined" else "")
+    return Outcome(verdict, holds=holds,
+                   expected="psi(delta) of the inset (values not given): a resolved, "
                    "monotone dependence over the triangular range",
                    measured={"delta0": dep["delta0"], "psi_deg": dep["psi_deg"]},
                    error=dep["max_error"], tolerance=dep["range"], note=note,
@@ -1224,7 +1233,14 @@ def judge_type_transition(m: TransitionMeasurement) -> Outcome:
              f"Under the criterion before issue 12 (uphill on every line with an avalanche) the "
              f"verdict would be {old}. The check is categorical (the order of the types), so it "
              "states no error / tolerance.")
-    return Outcome(verdict, expected="triangular near h_s, uphill near h_c / thicker layers",
+    qs_all = [b.q for b in m.boundary]
+    holds = ((f"in order (triangular nearest h_s) on {n_ok} of {len(live)} map lines, but the "
+              f"triangular-uphill boundary lies at band position q = {min(qs_all):.2f} .. "
+              f"{max(qs_all):.2f}" + (" (above h_c)" if min(qs_all) > 1 else "")
+              if qs_all else f"in order on {n_ok} of {len(live)} map lines")
+             if verdict == "refined" else "")
+    return Outcome(verdict, holds=holds,
+                   expected="triangular near h_s, uphill near h_c / thicker layers",
                    measured={"lines_ordered": n_ok, "lines_live": len(live),
                              "lines_past_h_c_without_uphill": len(miss),
                              "boundary": [{"alpha": b.alpha, "delta0": b.delta0, "h0": b.h0,

@@ -737,6 +737,9 @@ def judge_chute_statics(m: ChuteStaticsMeasurement) -> Outcome:
         tolerance=SCAN_TOL,
         note=note,
         evidence={"scan": rows, "eq6": eq6, "mohr_vs_scan": mohr_err},
+        holds=(f"the plane-parallel direction is the yield direction only for the closures "
+               f"{where} (K* = {m.K_required}), not for {not_where}"
+               if verdict == "refined" else ""),
     )
 
 
@@ -924,7 +927,9 @@ def judge_neutral_curve(m: NeutralCurveMeasurement) -> Outcome:
         )
     else:
         note += f"h_c > 1 at every sampled delta ({above})."
-    return Outcome(verdict, error=err, tolerance=NEUTRAL_TOL, note=note, **common)
+    holds = (f"h_c > 1 only for delta < {m.delta_unit:.6g} (= 1 + pi^2/4)"
+             if verdict == "refined" else "")
+    return Outcome(verdict, error=err, tolerance=NEUTRAL_TOL, note=note, holds=holds, **common)
 
 
 falsifiers("neutral-curve", {

@@ -443,7 +443,8 @@ def judge_flux(m: FluxMeasurement) -> Outcome:
             "redone tension-positive with x downhill (theory.flow, reading 'consistent'), "
             f"eta v_x,z = {m.evidence.get('consistent reading', velocity_consistent_rhs())} "
             f"and J = {m.evidence.get('J_ansatz_consistent_reading', '+alpha h^3 A')}.")
-    return Outcome("refined", note=note, **kw)
+    return Outcome("refined", note=note, holds="in magnitude; the sign holds with x uphill in "
+                   "Eqs. (5)-(10) (or tension-positive stresses), as Eq. (13) needs", **kw)
 
 
 @claim(

@@ -256,7 +256,10 @@ def judge_resolution(f: ResolutionFacts) -> Outcome:
              "are, else refined. error / tolerance: the worst relative error at dx = 1/3 "
              "among the quantities with a limit / RESOLVED_REL.\n" + tables_text(f.tables))
     errs = [r.error_at_paper for r in f.rows if math.isfinite(r.error_at_paper)]
+    holds = (f"{n_ok} of {len(f.rows)} numbers resolved at dx = 1/3; not "
+             + ", ".join(f"{r.point} {r.quantity}" for r in bad) if verdict == "refined" else "")
     return Outcome(verdict, expected="every number of Figs. 3-4 resolved at dx = 1/3",
+                   holds=holds,
                    measured={"resolved": n_ok, "judged": len(f.rows),
                              "not_resolved": [f"{r.point} {r.quantity}" for r in bad],
                              "same_type": same_type},

@@ -529,7 +529,14 @@ def judge_mean_velocity_scaling(m: MeanVelocityMeasurement) -> Outcome:
                   "min_dlogv_dlogh": min((r.min_n for r in m.crossover), default=None),
                   "x_increment_exponent_3/2": {r.delta: r.x32_increment for r in m.crossover},
                   "effective_exponent_[1.5,5]": {r.delta: r.n_eff for r in m.crossover}},
-        error=err, tolerance=tol, note=note, evidence=m.evidence)
+        error=err, tolerance=tol, note=note, evidence=m.evidence,
+        holds=(f"v ~ (h - h_s)^(1/2) for vbar at delta = {_ds(by_law['vbar'])}, for vbar - "
+               f"vbar_s at {_ds(by_law['increment'])}, for neither at {_ds(by_law['neither'])}"
+               f"; v ~ h^2 {'holds' if large_ok else 'fails'}" if verdict == "refined" else ""))
+
+
+def _ds(ds: list) -> str:
+    return ", ".join(f"{d:g}" for d in ds) or "none"
 
 
 @claim(

@@ -578,7 +578,10 @@ def judge_sim_mass_conservation(m: SimMassMeasurement) -> Outcome:
                   "exponent": {s["delta"]: s["exponent_extrapolated"] for s in m.sweeps},
                   "paper_points_e": {r["point"]: r["e"] for r in m.paper_points}},
         error=err, tolerance=tol, note=note,
-        evidence={**m.evidence, "sweeps": m.sweeps, "paper_points": m.paper_points})
+        evidence={**m.evidence, "sweeps": m.sweeps, "paper_points": m.paper_points},
+        holds=(f"to leading order in A near the neutral curve; at the paper's points the "
+               f"one-mode flux errs by up to {100 * paper_off:.0f} %"
+               if verdict == "refined" else ""))
 
 
 @supports("mass-conservation", "simulation")

@@ -774,6 +774,8 @@ def judge_hs_empirical_law(m: EmpiricalLawMeasurement) -> Outcome:
         note=note + " " + HISTORY["hs-empirical-law"],
         evidence={"eps": list(m.eps), "h_s": list(m.h_s),
                   "fits": {str(o): f for o, f in fits.items()}},
+        holds=(f"as phi - (phi_0 + phi_1)/2 ~ exp(-h_s/h_0), h_0 = {half['h_0']:.6g}, not "
+               "with phi_0" if verdict == "refined" else ""),
     )
 
 
@@ -910,6 +912,9 @@ def judge_stability_diagram(m: DiagramMeasurement) -> Outcome:
         evidence={"points": [r.__dict__ | {"flow_mu0": list(r.flow_mu0),
                                            "predicted": r.predicted, "observed": r.observed}
                              for r in m.rows]},
+        holds=(f"the three regions exist only at delta = {', '.join(f'{d:g}' for d in three)} "
+               f"of the sampled {', '.join(f'{d:g}' for d in sorted(per_delta))}"
+               if verdict == "refined" else ""),
     )
 
 
