@@ -34,10 +34,21 @@ def test_mean_velocity_today_increment_only_refined(falsify):
 
 
 def test_mean_velocity_vbar_itself_half_confirmed(falsify):
+    """vbar itself ~ (h - h_s)^{1/2}, and its local exponent passes 3/2 on the way to 2."""
     onset = tuple(dataclasses.replace(o, p_vbar=0.5, p_increment=0.5, vbar_s=0.0)
                   for o in _ONSET)
-    out = falsify(S.judge_mean_velocity_scaling(dataclasses.replace(_MV, onset=onset)))
+    cross = (S.Crossover(1.2, 1.3, True, 2.6, 2.19, 1.6),)
+    out = falsify(S.judge_mean_velocity_scaling(dataclasses.replace(_MV, onset=onset,
+                                                                    crossover=cross)))
     assert out.within_tolerance
+
+
+def test_mean_velocity_no_crossover_through_three_halves_refuted(falsify):
+    """Neither vbar's nor the increment's local exponent passes 3/2 on a branch: 'the
+    exponent 3/2 is the result of the crossover' fails (judged since issue 21)."""
+    cross = (S.Crossover(1.2, 2.05, True, None, None, 2.49),)
+    out = falsify(S.judge_mean_velocity_scaling(dataclasses.replace(_MV, crossover=cross)))
+    assert "the crossover sentence: refuted" in out.note
 
 
 def test_mean_velocity_no_half_law_refuted(falsify):

@@ -245,6 +245,19 @@ def exponent_verdict(onset, large) -> tuple[str, float, float, dict, bool]:
     return verdict, err, tol, laws, large_ok
 
 
+def crossover_verdict(cross) -> str:
+    """The sentence "the exponent 3/2 is the result of the crossover" (judged since issue 21;
+    before, reported only): confirmed if d log vbar / d log h passes 3/2 on every branch;
+    refined if it does not but the increment's exponent d log(vbar - vbar_s)/d log(h - h_s)
+    does on every branch (a crossover of vbar - vbar_s); refuted if on some branch neither
+    passes 3/2; '' without branches."""
+    if not cross:
+        return ""
+    if all(r.x32_vbar is not None for r in cross):
+        return "confirmed"
+    return "refined" if all(r.x32_increment is not None for r in cross) else "refuted"
+
+
 def exponent_resolution_failures(onset, large) -> list[str]:
     """Fits whose own error exceeds the tolerance they are judged by (cannot decide)."""
     bad = [f"onset fit at delta = {o.delta}: error {max(o.p_vbar_error, o.p_increment_error):.1e}"
@@ -495,7 +508,10 @@ def judge_mean_velocity_scaling(m: MeanVelocityMeasurement) -> Outcome:
     if bad:
         raise RuntimeError("mean-velocity-scaling: the measurement cannot decide: "
                            + "; ".join(bad))
-    verdict, err, tol, laws, large_ok = exponent_verdict(m.onset, m.large)
+    v_exp, err, tol, laws, large_ok = exponent_verdict(m.onset, m.large)
+    v_cross = crossover_verdict(m.crossover)
+    order = ("confirmed", "refined", "refuted")
+    verdict = max((v for v in (v_exp, v_cross) if v), key=order.index)
     sub = [o for o in m.onset if o.regime == "subcritical"]
     note = describe_exponents(m.onset, m.large, laws)
     if sub:
@@ -513,7 +529,10 @@ def judge_mean_velocity_scaling(m: MeanVelocityMeasurement) -> Outcome:
              + (", ".join(f"{d:g}" for d in by_law["increment"]) or "none")
              + ", for neither at delta = " + (", ".join(f"{d:g}" for d in by_law["neither"])
                                               or "none")
-             + "; 'v ~ h^2' " + ("holds" if large_ok else "FAILS") + " at large h. (Before "
+             + "; 'v ~ h^2' " + ("holds" if large_ok else "FAILS") + " at large h; the "
+             f"crossover sentence: {v_cross or 'not judged (no branches)'} (the verdict is the "
+             f"less favourable of the exponents' {v_exp} and the crossover's; before issue 21 "
+             f"the crossover was reported, not judged, and the verdict was {v_exp}). (Before "
              "issue 9 this check returned 'refined' whenever its numerics ran, whatever the "
              "exponents.)")
     return Outcome(
@@ -532,7 +551,10 @@ def judge_mean_velocity_scaling(m: MeanVelocityMeasurement) -> Outcome:
         error=err, tolerance=tol, note=note, evidence=m.evidence,
         holds=(f"v ~ (h - h_s)^(1/2) for vbar at delta = {_ds(by_law['vbar'])}, for vbar - "
                f"vbar_s at {_ds(by_law['increment'])}, for neither at {_ds(by_law['neither'])}"
-               f"; v ~ h^2 {'holds' if large_ok else 'fails'}" if verdict == "refined" else ""))
+               f"; v ~ h^2 {'holds' if large_ok else 'fails'}; 3/2 is a crossover of "
+               + ("vbar" if v_cross == "confirmed" else "vbar - vbar_s only"
+                  if v_cross == "refined" else "neither")
+               if verdict == "refined" else ""))
 
 
 def _ds(ds: list) -> str:
@@ -556,6 +578,7 @@ falsifiers("mean-velocity-scaling", {
     _FS + "test_mean_velocity_vbar_itself_half_confirmed": "confirmed",
     _FS + "test_mean_velocity_no_half_law_refuted": "refuted",
     _FS + "test_mean_velocity_large_h_exponent_not_two_refuted": "refuted",
+    _FS + "test_mean_velocity_no_crossover_through_three_halves_refuted": "refuted",
 })
 
 
