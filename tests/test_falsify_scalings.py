@@ -128,12 +128,29 @@ _RES = {"Eq. (4)": "0", "first integral": "0", "rho_bl(0) - 1": "0",
         "rho_bl(infinity) (delta = 6/5)": "0", "heteroclinic (delta = 1/2)": "0"}
 _CASES = tuple(S.DeepCase(1.2, r0, h, 0.5 * r0 * (1 + 0.5 * r0), 1.2 * r0**2)
                for r0, h in ((1e-3, 7.74), (1e-4, 9.84), (1e-6, 14.05)))
+#: the J = const closure: dJ/ddelta > 0 at every deep sample (stand-ins of the magnitude of the
+#: report's, 25 .. 1e4)
+_SLOPES = tuple((d, h, 25.0 * (h / 10) ** 3 * d, 3e-3) for h in (10.0, 20.0, 40.0)
+                for d in (0.6, 1.2, 1.8))
 _DEEP = S.DeepChuteMeasurement(_RES, heteroclinic_vs_front=0.0, first_order_ode_error=3e-13,
-                               cases=_CASES)
+                               cases=_CASES, flux_slope=_SLOPES)
 
 
 def test_deep_chute_today_mirror_image_confirmed(falsify):
     assert falsify(S.judge_deep_chute(_DEEP)).within_tolerance
+
+
+def test_deep_chute_flux_not_monotone_in_delta_refuted(falsify):
+    """dJ/ddelta changing sign at a deep layer: a supply J0 carried at two surface slopes,
+    so the closure J = const does not set the slope (the second half, judged since issue 21)."""
+    slopes = (*_SLOPES[:-1], (1.8, 40.0, -5.0, 3e-3))
+    out = falsify(S.judge_deep_chute(dataclasses.replace(_DEEP, flux_slope=slopes)))
+    assert "it changes sign" in out.note
+
+
+def test_deep_chute_flux_slope_unresolved_refined(falsify):
+    slopes = (*_SLOPES[:-1], (1.8, 40.0, 1e-3, 3e-3))  # below its own error
+    falsify(S.judge_deep_chute(dataclasses.replace(_DEEP, flux_slope=slopes)))
 
 
 def test_deep_chute_residual_not_zero_refuted(falsify):

@@ -755,6 +755,15 @@ DEEP_VANISH = 1.0
 DEEP_ODE_TOL = 1e-11
 #: the delta = 1/2 heteroclinic against theory.front's standing front: both closed forms
 DEEP_HET_TOL = 1e-15
+#: the second half (issue 21: judged, before only remarked): with delta = delta0 - beta h_x
+#: (Eq. 13) a closure J = const sets the surface slope through J(h, delta) = J0 -- uniquely,
+#: and so "set by the sand poured upstream", where J is strictly monotone in delta at fixed
+#: deep h. dJ/ddelta of theory's flowing state (theory.flow_scalings.flowing_state) by
+#: central differences of step DEEP_SLOPE_STEP (error from twice the step), at the depths
+#: DEEP_SLOPE_H and deltas DEEP_SLOPE_DELTAS (the deep range, delta from 0.6 to 1.8)
+DEEP_SLOPE_H = (10.0, 20.0, 40.0)
+DEEP_SLOPE_DELTAS = (0.6, 0.8, 1.0, 1.2, 1.5, 1.8)
+DEEP_SLOPE_STEP = 1e-4
 
 
 def _first_order_layer(d: float) -> float:
@@ -801,6 +810,8 @@ class DeepChuteMeasurement:
     cases: tuple[DeepCase, ...]
     rho_bl: str = ""
     evidence: dict = field(default_factory=dict)
+    #: (delta, h, dJ/ddelta, its error) over the deep range: the J = const closure's slope
+    flux_slope: tuple = ()
 
 
 def measure_deep_chute() -> DeepChuteMeasurement:
@@ -815,6 +826,7 @@ def measure_deep_chute() -> DeepChuteMeasurement:
     het_vs_front = float(np.max(np.abs(het - front_profile(ss, 0.0, 0.5, zf))))
     ode_err = {d: _first_order_layer(d) for d in DEEP_DELTAS}
     cases = tuple(_profile_case(d, r0) for d in DEEP_DELTAS for r0 in DEEP_RHO0)
+    slopes = tuple(_flux_slope(d, hv) for hv in DEEP_SLOPE_H for d in DEEP_SLOPE_DELTAS)
     return DeepChuteMeasurement(
         {"Eq. (4)": str(ds.residual), "first integral": str(ds.first_integral_residual),
          "rho_bl(0) - 1": str(at_bed), "rho_bl(infinity) (delta = 6/5)": str(at_inf),
@@ -822,7 +834,45 @@ def measure_deep_chute() -> DeepChuteMeasurement:
         het_vs_front, max(ode_err.values()), cases, str(ds.rho_bl),
         {"Q(u)": str(ds.Q), "linear_ode": str(ds.linear_ode), "p": str(ds.p), "A": str(ds.A),
          "B": str(ds.B), "M0": str(ds.M0), "heteroclinic(delta=1/2)": str(ds.heteroclinic),
-         "first_order_ode_max_err": ode_err})
+         "first_order_ode_max_err": ode_err}, slopes)
+
+
+def _flux_slope(d: float, hv: float) -> tuple[float, float, float, float]:
+    """(delta, h, dJ/ddelta, error) of theory's flowing layer, central differences."""
+    def J(x: float) -> float:
+        return fs.flowing_state(hv, x).J
+
+    e = DEEP_SLOPE_STEP
+    d1 = (J(d + e) - J(d - e)) / (2 * e)
+    d2 = (J(d + 2 * e) - J(d - 2 * e)) / (4 * e)
+    return d, hv, d1, abs(d2 - d1) / 3
+
+
+def closure_sets_slope(slopes: tuple) -> str:
+    """The second half: 'confirmed' if dJ/ddelta keeps one sign beyond its error at every
+    sample (the supply fixes delta, hence h_x, uniquely), 'refuted' if it changes sign
+    (a supply with two slopes), 'refined' if some sample cannot tell ('' without samples)."""
+    if not slopes:
+        return ""
+    signs = {math.copysign(1.0, g) for _, _, g, err in slopes if abs(g) > err}
+    if len(signs) > 1:
+        return "refuted"
+    return "confirmed" if all(abs(g) > err for _, _, g, err in slopes) else "refined"
+
+
+def _closure_text(m: DeepChuteMeasurement, v: str) -> str:
+    if not m.flux_slope:
+        return "The closure J = const (the second half) is not sampled."
+    gs = [g for _, _, g, _ in m.flux_slope]
+    return (f"The second half: with delta = delta0 - beta h_x, J(h, delta) = J0 sets the surface "
+            f"slope; dJ/ddelta (units g sin varphi/eta) of the flowing layer at h = "
+            f"{', '.join(f'{h:g}' for h in DEEP_SLOPE_H)}, delta = "
+            f"{', '.join(f'{d:g}' for d in DEEP_SLOPE_DELTAS)} lies in [{min(gs):.4g}, "
+            f"{max(gs):.4g}] (largest error {max(e for *_, e in m.flux_slope):.1e}): "
+            + ("one sign everywhere, so the supply fixes the slope uniquely, and it differs "
+               "from the plane's unless J0 = J(h, delta0)" if v == "confirmed" else
+               "it changes sign: a supply can be carried at two slopes" if v == "refuted"
+               else "not resolved at every sample") + f" ({v}).")
 
 
 def judge_deep_chute(m: DeepChuteMeasurement) -> Outcome:
@@ -848,6 +898,10 @@ def judge_deep_chute(m: DeepChuteMeasurement) -> Outcome:
         verdict = "confirmed"
     else:
         verdict = "refined"
+    first = verdict
+    second = closure_sets_slope(m.flux_slope)
+    order = ("confirmed", "refined", "refuted")
+    verdict = max((v for v in (first, second) if v), key=order.index)
     cases_txt = "; ".join(
         f"delta = {c.delta:g}, rho_0 = {c.rho0:.0e} (h = {c.h:.2f}): err/rho_0 = "
         f"{c.err_layer / c.rho0:.4f}, with image err/rho_0^2 = {c.err_image / c.rho0**2:.2f}"
@@ -870,9 +924,10 @@ def judge_deep_chute(m: DeepChuteMeasurement) -> Outcome:
         "form is not the deep limit (" + ("not seen" if vanish else "SEEN") + "). (Since issue "
         "9 the profiles are chosen by rho_0, where rho_0/2 and rho_0^2 stand above round-off; "
         "the former cases at h = 10, 20, 40 included h = 40, where rho_0 < 1e-14 and the "
-        "comparison could not fail. The criteria are the old ones.) The rest of "
-        "the paragraph (surface slope set by the upstream supply, closure J = const) is a "
-        "modelling remark that Eq. (4) alone cannot check.")
+        "comparison could not fail. The criteria are the old ones.) " + _closure_text(m, second)
+        + f" Verdict: the less favourable of the closed form's ({first}) and the closure's "
+        f"({second or 'not judged'}); before issue 21 the second half was a remark and the "
+        f"verdict was {first}.")
     if not exact:
         note = "The closed form is NOT an exact solution of Eq. (4) as checked. " + note
     return Outcome(verdict, expected="closed-form deep-chute solution of Eq. (4)",
@@ -898,6 +953,8 @@ def check_deep_chute() -> Outcome:
 
 falsifiers("deep-chute", {
     _FS + "test_deep_chute_today_mirror_image_confirmed": "confirmed",
+    _FS + "test_deep_chute_flux_not_monotone_in_delta_refuted": "refuted",
+    _FS + "test_deep_chute_flux_slope_unresolved_refined": "refined",
     _FS + "test_deep_chute_residual_not_zero_refuted": "refuted",
     _FS + "test_deep_chute_error_does_not_vanish_refuted": "refuted",
     _FS + "test_deep_chute_error_not_the_image_refined": "refined",
