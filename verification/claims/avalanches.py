@@ -1048,8 +1048,12 @@ def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
             f"fitted psi on 400 x 200 when the front has run {TRAVEL:g}) on its data gives "
             f"{m.old.get('verdict', 'n/a')} (straight-edged at delta0 "
             f"{_fmt(m.old.get('delta0', []), 'g')}: psi {_fmt(m.old.get('psi_deg', []), '.1f')}"
-            f", error {m.old.get('error', math.nan):.2f}). error / tolerance: the largest "
-            "error of a settled psi / psi's range over the h0 line.")
+            f", error {m.old.get('error', math.nan):.2f}). The quick delta0 lists were moved "
+            "after the runs had been seen (e3559b9: h0 line "
+            f"{OA.QUICK_LISTS_BEFORE_E3559B9['h0']}, band line "
+            f"{OA.QUICK_LISTS_BEFORE_E3559B9['band']} before); under the old lists the quick "
+            f"verdict is {OA.QUICK_LISTS_BEFORE_E3559B9['verdict']}. error / tolerance: the "
+            "largest error of a settled psi / psi's range over the h0 line.")
     holds = (f"psi settles at {len(st)} of {len(tri)} triangular delta0 of h0 = {H0_SWEEP:g}; "
              f"not shown as a resolved monotone law over the triangular range"
              if verdict == "refined" else "")

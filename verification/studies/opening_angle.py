@@ -86,6 +86,11 @@ DELTAS_H0 = {"quick": (1.18, 1.2, 1.24),
              "full": (1.14, 1.16, 1.18, 1.2, 1.22, 1.24, 1.26, 1.27)}
 DELTAS_Q = {"quick": (1.14, 1.2, 1.26),
             "full": (1.1, 1.14, 1.18, 1.22, 1.26, 1.3)}
+#: the quick lists before commit e3559b9 (2026-12-17), which moved them clear of the wide
+#: trigger's dip after the runs had been seen; the quick verdict under them (computed
+#: 2026-12-24 with the same judge: psi settled at 1 of 3 delta0 of each line)
+QUICK_LISTS_BEFORE_E3559B9 = {"h0": (1.16, 1.2, 1.24), "band": (1.12, 1.2, 1.28),
+                              "verdict": "refined"}
 LINE_TRIGGER = (1.0, 15.0)  # (a0, width)
 TRIGGERS = {"quick": ((1.0, 5.0), (2.0, 5.0), (1.0, 15.0)),
             "full": ((1.0, 5.0), (2.0, 5.0), (0.7, 8.0), (1.0, 15.0))}
