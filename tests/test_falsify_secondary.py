@@ -26,10 +26,14 @@ def _spreads(h_s: float, fine: tuple[float, ...], coarse: tuple[float, ...]):
                  for dx, e, e2 in zip(S.PAPER_DXS, fine, coarse, strict=True))
 
 
-def _row(label: str, n_sec: int, n_stop: int = 0, islands: int = 1, alive: bool = True) -> dict:
+def _row(label: str, n_sec: int, n_stop: int = 0, islands: int = 1, alive: bool = True,
+         height: float = 5.3) -> dict:
+    """A run's counts; each secondary avalanche a track of prominence ``height`` beside a
+    primary thickened by 17 over the same frames (today's Fig. 4(c) ridge: 5.3)."""
+    tracks = [{"kind": "secondary", "prominence_max": height, "main_thickening": 17.0}] * n_sec
     return {"label": label, "dx": 1.0, "frame_dt": 2.0, "avalanche": alive,
             "n_secondary": n_sec, "n_stopped": n_stop, "n_transient": 0,
-            "max_islands": islands, "tracks": []}
+            "max_islands": islands, "tracks": tracks}
 
 
 FIG4C = {"t": 180.0, "window": [230.0, 290.0], "kind": "secondary",
@@ -85,6 +89,14 @@ def test_uphill_secondary_not_at_fig4c_refined(falsify):
     sec = _stats(_row("B", 0, n_stop=1), _row("a0 = 2", 1), fig4c=stopped)
     out = falsify(C.judge_uphill(replace(UP, secondary=sec)))
     assert out.measured["fig4c"] == "island" and out.measured["runs_with_secondary"] == [1, 2]
+
+
+def test_uphill_secondary_as_high_as_the_primary_refined(falsify):
+    """A 'secondary' ridge standing above the primary's thickening: not 'small' (judged since
+    issue 21)."""
+    sec = _stats(_row("B", 1, height=20.0), _row("a0 = 2", 0))
+    out = falsify(C.judge_uphill(replace(UP, secondary=sec)))
+    assert sec.size_ratio == pytest.approx(20.0 / 17.0) and "NOT small" in out.note
 
 
 def test_uphill_zone_partly_at_rest_refined(falsify):

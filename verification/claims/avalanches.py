@@ -201,6 +201,9 @@ SLOPE_SIGMAS = 2.0       # resolved: the linear law's slope beyond 2 standard er
 # rule there, not an occasional event); and the caption's "a small secondary avalanche is seen
 # on the image (c)" asks that point B's own run shows one in Fig. 4(c)'s window at t = 180.
 SOMETIMES_MIN = 1
+#: "small" (issue 21; the printed contrast "small secondary ... large primary", not tuned):
+#: a secondary ridge stands lower than the primary's thickening over the same frames
+SMALL_RATIO = 1.0
 # ---- type transition (the order (i)-(iii) of the map's lines: judge_type_transition)
 ORDER_MAJORITY = 0.5  # refuted if the order (i)-(ii) holds on at most half the lines
 
@@ -475,6 +478,22 @@ class SecondaryStats:
         return cls(**{**d, "rows": tuple(d["rows"])})
 
     @property
+    def size_ratio(self) -> float | None:
+        """The largest secondary ridge's prominence over the primary's thickening in the same
+        frames, over every secondary track of the runs (None: none, or not recorded)."""
+        rs = [tr["prominence_max"] / tr["main_thickening"] for r in self.rows
+              for tr in r.get("tracks", ()) if tr.get("kind") == "secondary"
+              and tr.get("main_thickening")]
+        return max(rs) if rs else None
+
+    @property
+    def small(self) -> bool | None:
+        """'small secondary avalanches in the wake of large primary avalanche' (judged since
+        issue 21): every secondary ridge lower than the primary's thickening (SMALL_RATIO)."""
+        r = self.size_ratio
+        return None if r is None else r < SMALL_RATIO
+
+    @property
     def frequency(self) -> str:
         """'never', 'sometimes' or 'always' over the runs around B."""
         if self.n_with_secondary < SOMETIMES_MIN:
@@ -545,7 +564,7 @@ def _uphill_verdict(kinds, moving, sec: SecondaryStats) -> str:
         return "refuted"
     ok_moving = all(f >= MOVING_UPHILL for f in moving)
     return ("confirmed" if ok_moving and sec.frequency == "sometimes" and sec.at_fig4c
-            else "refined")
+            and sec.small is not False else "refined")
 
 
 def _uphill_verdict_old(kinds, moving, secondaries) -> str:
@@ -592,7 +611,16 @@ def _secondary_note(m: UphillMeasurement) -> str:
             f"with a stopped ridge {sec.n_with_stopped}, with an island at rest "
             f"{sec.n_with_islands}; no avalanche in {sec.n_no_avalanche}). Per run, "
             "secondary/stopped/most islands: " + "; ".join(_row_text(r) for r in rows)
-            + ". " + _fig4c_text(sec) + _speed_text(m))
+            + ". " + _fig4c_text(sec) + _small_text(sec) + _speed_text(m))
+
+
+def _small_text(sec: SecondaryStats) -> str:
+    r = sec.size_ratio
+    if r is None:
+        return "'Small': no secondary ridge to measure. "
+    return (f"'Small' (judged since issue 21; before, not judged): the highest secondary ridge "
+            f"stands {r:.2f} of the primary's thickening over the same frames (criterion < "
+            f"{SMALL_RATIO:g}): {'small' if sec.small else 'NOT small'}. ")
 
 
 def _speed_text(m: UphillMeasurement) -> str:
@@ -681,6 +709,7 @@ falsifiers("avalanche-uphill", {
     _FS + "test_uphill_secondary_never_refined": "refined",
     _FS + "test_uphill_secondary_always_refined": "refined",
     _FS + "test_uphill_secondary_not_at_fig4c_refined": "refined",
+    _FS + "test_uphill_secondary_as_high_as_the_primary_refined": "refined",
     _FS + "test_uphill_zone_partly_at_rest_refined": "refined",
     _FS + "test_uphill_downhill_only_refuted": "refuted",
 })

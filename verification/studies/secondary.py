@@ -170,6 +170,9 @@ def row(spec: SecondarySpec, data: dict) -> dict:
     p = spec.params
     frames = frames_of(data)
     s = F.summarize(frames, p.Ly)
+    for tr in s["tracks"]:  # the primary's thickening over the track's frames ("small")
+        tr["main_thickening"] = max((f.thickening for f in frames
+                                     if tr["t_first"] <= f.t <= tr["t_last"]), default=None)
     alive = data["frames"][-1]["active_area"] > 0 if data["frames"] else False
     return {"label": spec.label, "name": spec.name, "dx": p.dx, "a0": p.trigger.a0,
             "width": p.trigger.width, "x_trigger": p.trigger.x0_frac * p.Lx,
