@@ -16,8 +16,10 @@ def cache(tmp_path, monkeypatch):
 
 def test_quick_and_full_run_lists_vary_one_factor_at_a_time():
     quick, big = SE.specs(False), SE.specs(True)
-    assert quick[0].label == "B" and len(quick) == 1 + sum(map(len, SE.QUICK.values()))
-    assert len(big) == 1 + sum(map(len, SE.FULL.values())) + len(SE.DX_CHECK)
+    assert quick[0].label == "B"
+    assert len(quick) == 1 + sum(map(len, SE.QUICK.values())) + len(SE.DX_CHECK["quick"])
+    assert len(big) == 1 + sum(map(len, SE.FULL.values())) + len(SE.DX_CHECK["full"])
+    assert min(s.params.dx for s in quick) == 0.5  # Fig. 4(c): not the tuning run's dx = 1
     assert len({s.name for s in big}) == len(big)  # names (and files) distinct
     p = quick[0].params
     assert (p.alpha, p.beta, p.delta0, p.h0, p.nx, p.ny) == (0.05, 0.25, 1.07, 5.5, 400, 200)

@@ -8,8 +8,9 @@ every FRAME_DT by the front detector of :mod:`numerics.avalanche.fronts`, over t
 Runs. 400 x 200 at dx = 1 (point B's alpha 0.05, beta 0.25; default scheme, trigger and
 boundaries of :mod:`verification.studies.specs`), to the paper's t_end = 180, one factor
 varied at a time from point B (:func:`specs`); the quick variant (``make reproduce``) varies
-each factor over two values besides B's, the full one (:func:`verification.studies.scale.full`)
-over more and adds B at dx = 1/2 and 1/3 (the paper's grid). Each run is one
+each factor over two values besides B's and adds B at dx = 1/2, the full one
+(:func:`verification.studies.scale.full`) over more and adds B at dx = 1/2 and 1/3 (the paper's
+grid); Fig. 4(c) is read on the finest B run. Each run is one
 ``Simulator.run`` with a tracker that applies :func:`numerics.avalanche.fronts.frame_structures`
 at each frame time (the frame times shape the step sequence, so a run here is not bitwise the
 cached paper run) and keeps only the per-frame structures, the islands and the active area:
@@ -52,7 +53,9 @@ QUICK = {"a0": (0.5, 2.0), "width": (3.0, 10.0), "x0_frac": (0.375,),
 FULL = {"a0": (0.3, 0.5, 2.0, 4.0), "width": (3.0, 7.5, 10.0, 15.0),
         "x0_frac": (0.125, 0.375), "delta0": (1.05, 1.06, 1.065, 1.075, 1.08),
         "h0": (4.5, 5.0, 5.25, 5.75, 5.8)}
-DX_CHECK = (0.5, 1 / 3)  # the full variant: point B on finer grids as well
+#: point B on finer grids as well; Fig. 4(c) is read on the finest, never on the dx = 1 run
+#: the detector's thresholds were set on (issue 21: before, the quick variant read dx = 1)
+DX_CHECK = {"quick": (0.5,), "full": (0.5, 1 / 3)}
 _SOURCES = ("numerics/avalanche/fronts.py", "verification/studies/secondary.py")
 _ROOT = Path(__file__).resolve().parents[2]
 
@@ -104,13 +107,12 @@ def make_spec(label: str = "B", dx: float = 1.0, **kw: float) -> SecondarySpec:
 
 
 def specs(full_variant: bool | None = None) -> list[SecondarySpec]:
-    """Point B, then one factor at a time (QUICK or FULL), then (full) B at DX_CHECK."""
+    """Point B, then one factor at a time (QUICK or FULL), then B at DX_CHECK."""
     big = full() if full_variant is None else full_variant
     out = [make_spec()]
     for k, vals in (FULL if big else QUICK).items():
         out += [make_spec(f"{k} = {v:g}", **{k: v}) for v in vals]
-    if big:
-        out += [make_spec(f"B, dx = {dx:.3g}", dx=dx) for dx in DX_CHECK]
+    out += [make_spec(f"B, dx = {dx:.3g}", dx=dx) for dx in DX_CHECK["full" if big else "quick"]]
     return out
 
 
