@@ -81,7 +81,7 @@ def test_long_wave_rows_are_the_derivatives_of_the_layer_flux(monkeypatch):
     """linear_rows differentiates layer_flux: on a stand-in J = h^3 delta^2 (both models) the
     central differences give c = 3 h^2 delta^2 and D = beta 2 h^3 delta, each within its own
     error estimate (for h^3 exactly the truncation error, step^2 delta^2)."""
-    monkeypatch.setattr(S, "layer_flux", lambda model, delta, h: h**3 * delta**2)
+    monkeypatch.setattr(S, "layer_flux", lambda model, delta, h, n=0: h**3 * delta**2)
     monkeypatch.setattr(S, "_hs_slope", lambda delta: -2.0)
     layer = {"delta": 1.2, "h": 3.0, "h_s": 2.6, "h_c": 3.6}
     (r,) = S.linear_rows([layer], 0.25)

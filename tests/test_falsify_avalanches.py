@@ -10,6 +10,7 @@ from dataclasses import replace
 
 import pytest
 
+from numerics.support import extrapolate
 from verification.claims import avalanches as C
 from verification.studies import specs as S
 from verification.studies import type_map as TM
@@ -97,7 +98,7 @@ def test_front_today_both_points_confirmed(falsify):
     out = falsify(C.judge_front_thickening(FRONT_TODAY))
     # A binds: the observed-order step of (11.62, 12.29, 12.49) against 12.49 (B is flat:
     # its spread 0.04)
-    lim = C.extrapolate(S.PAPER_DXS, FRONT_A.fixed)
+    lim = extrapolate(S.PAPER_DXS, FRONT_A.fixed)
     assert out.error == pytest.approx(lim.error) and out.tolerance == 12.49
     assert FRONT_B.fixed_error == pytest.approx(0.04)
 

@@ -101,7 +101,7 @@ def test_the_criteria_on_one_quantity():
     assert r.resolved and abs(r.order - 2.0) < 1e-6 and r.error_at_paper < 0.002
     slow = _table("A", law=lambda q, dx: q * (1 - 0.12 * dx**0.36))
     assert not C.resolved("A", "front_x", slow, 1 / 3).resolved
-    none = replace(t, limits={**t.limits, "psi": None})
+    none = replace(t, values={**t.values, "psi": [13.5, None, 13.4]})  # undefined at a dx
     assert not C.resolved("A", "psi", none, 1 / 3).resolved
 
 

@@ -218,14 +218,17 @@ def _run_check(fn: Callable[[], Outcome]) -> Outcome:
 _RANK = {"confirmed": 0, "refined": 1, "refuted": 2}
 
 
+def least_favourable(*verdicts: str) -> str:
+    """The least favourable of judged verdicts (confirmed < refined < refuted); 'open' and
+    '' (a part not judged) are skipped; 'open' when none is judged."""
+    judged = [v for v in verdicts if v in _RANK]
+    return max(judged, key=_RANK.__getitem__) if judged else "open"
+
+
 def merge(parts: list[tuple[str, Outcome]]) -> Outcome:
     """One outcome from a claim's checks: least favourable verdict, largest error, notes and
     evidence kept per check."""
-    judged = [(lab, o) for lab, o in parts if o.verdict != "open"]
-    if not judged:
-        verdict = "open"
-    else:
-        verdict = max((o.verdict for _, o in judged), key=_RANK.__getitem__)
+    verdict = least_favourable(*(o.verdict for _, o in parts))
     main = parts[0][1]
     bind = binding(parts)
     note = main.note if len(parts) == 1 else "\n\n".join(

@@ -21,6 +21,7 @@ from .digest import source_digest
 from .jsonio import dumps, jsonable, loads, restore_nonfinite
 from .orders import (
     Limit,
+    central_difference,
     corrected_order,
     extrapolate,
     loglog_slope,
@@ -33,7 +34,8 @@ from .progress import count_bar, progress_bar
 
 __all__ = ["atomic_open", "atomic_savez", "atomic_target", "atomic_write_json",
            "atomic_write_text", "umask",
-           "dumps", "jsonable", "loads", "restore_nonfinite", "Limit", "corrected_order",
+           "dumps", "jsonable", "loads", "restore_nonfinite", "Limit", "central_difference",
+           "corrected_order",
            "extrapolate",
            "loglog_slope", "observed_order", "off_design", "pairwise_orders",
            "three_point_order", "progress_bar", "count_bar", "block_mean", "source_digest"]

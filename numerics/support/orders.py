@@ -8,7 +8,8 @@ spacings. Two fits for errors that are not plain C dx^p: :func:`corrected_order`
 reference of the same scheme, :func:`three_point_order` from three values without a reference.
 :func:`extrapolate` turns a value measured at several spacings into its observed order, its
 Richardson limit and the error of the finest value (:class:`Limit`). :func:`off_design`
-names the methods whose observed order misses the design order.
+names the methods whose observed order misses the design order. :func:`central_difference`
+is f'(x) at order 2 with its error from the same difference at twice the step.
 """
 
 from __future__ import annotations
@@ -121,6 +122,14 @@ def extrapolate(dxs: Sequence[float], values: Sequence[float]) -> Limit:
         return Limit(d, q, p, math.nan, math.nan, diffs, ratios)
     step = (q[-2] - q[-1]) / ((d[-2] / d[-1]) ** p - 1.0)
     return Limit(d, q, p, q[-1] - step, abs(step), diffs, ratios)
+
+
+def central_difference(f, x: float, step: float) -> tuple[float, float]:
+    """f'(x) by the central difference at ``step`` and its error, |D(2 step) - D(step)| / 3
+    (the truncation error of an order-2 difference is a third of that change)."""
+    d1 = (f(x + step) - f(x - step)) / (2 * step)
+    d2 = (f(x + 2 * step) - f(x - 2 * step)) / (4 * step)
+    return d1, abs(d2 - d1) / 3
 
 
 def off_design(orders: Mapping[str, tuple[float, float]], tol: float) -> list[str]:

@@ -85,7 +85,8 @@ class ReductionFacts:
     "error_ah"} (the resolution errors of the depth and the A-h value)
     types: per trigger problem (and the h0 line), {"problem", "ah", "depth"}
     thresholds: per point, {"point", "ah": [lo, hi], "depth": [lo, hi]}
-    uniform: per layer, {"delta", "h", "J_ah", "J_depth"}
+    uniform: per layer, {"delta", "h", "J_ah", "J_depth", "J_depth_error"} (its change on
+    twice the grid)
     linear: per layer, the long waves' {"delta", "h", "c_ah", "c_depth", "D_ah", "D_depth"}
     and their "<name>_error" (verification.studies.ah_reduction.linear_rows)
     """
@@ -127,8 +128,8 @@ def measure_reduction() -> ReductionFacts:
                       "depth": b["depth"]})
     th = [{"point": t.point, "ah": [t.ah.lo, t.ah.hi], "depth": [t.depth.lo, t.depth.hi]}
           for t in st.thresholds]
-    uni = [{"delta": u["delta"], "h": u["h"], "J_ah": u["J_ah"], "J_depth": u["J_depth"]}
-           for u in st.uniform]
+    uni = [{"delta": u["delta"], "h": u["h"], "J_ah": u["J_ah"], "J_depth": u["J_depth"],
+            "J_depth_error": u["J_depth_error"]} for u in st.uniform]
     sens = SENS.study() if full() else SENS.SensitivityStudy([], 0.0)
     srows = [{"point": r.point, "option": r.option, "t_window": r.t_window,
               "stopped": r.stopped, "gap_primary": r.gap_primary["front_speed"],
@@ -183,7 +184,8 @@ def judge_facts(f: ReductionFacts) -> dict:
             for r in f.rows]
     uni = [{**u, "difference": u["J_ah"] - u["J_depth"],
             "relative": (u["J_ah"] - u["J_depth"]) / u["J_depth"],
-            "agrees": agrees(u["J_ah"], u["J_depth"], 0.0)} for u in f.uniform]
+            "agrees": agrees(u["J_ah"], u["J_depth"], u.get("J_depth_error", 0.0))}
+           for u in f.uniform]
     types = [{**t, "same": t["ah"] == t["depth"]} for t in f.types]
     th = [{**t, "agrees": brackets_agree(t["ah"], t["depth"])} for t in f.thresholds]
     lin = [{"delta": u["delta"], "h": u["h"], "quantity": q, "ah": u[f"{q}_ah"],
@@ -360,7 +362,7 @@ def _worst(j: dict) -> float:
     the error that agreement bounds by AGREE_REL."""
     pairs = [(r["difference"], _err(r["error"]) + _err(r.get("error_ah")), r["depth"])
              for r in j["rows"] if r["decided"]] + [
-        (u["difference"], 0.0, u["J_depth"]) for u in j["uniform"]]
+        (u["difference"], u.get("J_depth_error", 0.0), u["J_depth"]) for u in j["uniform"]]
     vals = [(abs(d) - e) / abs(v) for d, e, v in pairs if v and not math.isnan(d)]
     return max(vals) if vals else math.nan
 

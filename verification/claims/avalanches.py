@@ -141,7 +141,6 @@ import numpy as np
 
 from numerics.avalanche import fronts as F
 from numerics.avalanche.schemes import DEFAULT_SCHEME
-from numerics.support.orders import extrapolate
 
 from ..registry import Outcome, claim, falsifiers
 from ..studies import opening_angle as OA
@@ -149,7 +148,7 @@ from ..studies import pool
 from ..studies import runs as R
 from ..studies import type_map as TM
 from ..studies.convergence import convergence_evidence
-from ..studies.resolution import T_FIX
+from ..studies.resolution import T_FIX, diagnostic_at
 from ..studies.scale import full
 from ..studies.scheme_accuracy import scheme_accuracy
 from ..studies.specs import (
@@ -169,7 +168,7 @@ from ..studies.specs import (
     spreading,
     sweep,
 )
-from .resolution import FLAT_REL, ORDER_MIN, convergence_text
+from .resolution import FLAT_REL, ORDER_MIN, convergence, convergence_text
 
 # ---- criteria (those of the per-run measurement are imported above, from the study)
 # ---- trace, zone, front
@@ -744,14 +743,9 @@ class PointFront:
         """Version 2: the error of the fixed-time value at the finest dx -- the observed-order
         extrapolation's step (order >= ORDER_MIN), or the spread of values flat within
         FLAT_REL; None where neither holds (not resolved)."""
-        v = self.fixed
-        if len(v) < 3 or any(x is None for x in v) or len(v) != len(self.dxs):
+        if len(self.fixed) != len(self.dxs):
             return None
-        lim = extrapolate(self.dxs, v)
-        if lim.order >= ORDER_MIN:
-            return lim.error
-        spread = max(v) - min(v)
-        return spread if spread <= FLAT_REL * abs(v[-1]) else None
+        return convergence(self.dxs, self.fixed).error
 
 
 @dataclass(frozen=True)
@@ -769,7 +763,7 @@ def measure_front_thickening() -> FrontMeasurement:
             raise RuntimeError(f"point {pt}: the front never ran {TRAVEL:g} downhill at some dx: "
                                "no thickening to measure there")
         t_fix = T_FIX[pt]
-        fixed = tuple(_row_at(r, "front_thickness", t_fix) for r in paper_runs(pt))
+        fixed = tuple(diagnostic_at(r, "front_thickness", t_fix) for r in paper_runs(pt))
         pts.append(PointFront(pt, point_params(pt).h0, tuple(m["dx"] for m in ms),
                               tuple(m["front_thickness_travel"] for m in ms),
                               tuple(m["front_thickness_min_after_10"] for m in ms),
@@ -777,15 +771,6 @@ def measure_front_thickening() -> FrontMeasurement:
                               tuple(m["length_travel"] for m in ms), ms[-1]["psi_travel_t"],
                               fixed, t_fix))
     return FrontMeasurement(tuple(pts), runs)
-
-
-def _row_at(run: R.CachedRun, name: str, t: float) -> float | None:
-    """A diagnostic of ``run`` at the diagnostic time t (None: not there, or not finite)."""
-    for r in run.rows:
-        if abs(r["t"] - t) < 1e-9:
-            v = r.get(name)
-            return float(v) if v is not None and math.isfinite(v) else None
-    return None
 
 
 def _front_facts(p: PointFront) -> dict:

@@ -75,24 +75,22 @@ class Resolved:
 
 
 def resolved(point: str, quantity: str, table: RS.Table, paper_dx: float) -> Resolved:
-    """The criteria of the module docstring on one quantity of ``table``."""
-    lim = table.limits.get(quantity)
+    """The criteria of the module docstring on one quantity of ``table``: its
+    :func:`convergence`, and where it converges the value at paper_dx within RESOLVED_REL
+    of the limit."""
     vals = tuple(table.values[quantity])
-    if lim is None:  # undefined at some spacing: not resolved
+    c = convergence(table.dxs, vals)
+    if c.kind == "undefined":  # undefined at some spacing: not resolved
         return Resolved(point, quantity, table.dxs, vals, math.nan, math.nan, math.nan,
                         math.nan, False)
-    three = np.array(vals[-3:], dtype=float)
-    mean = float(np.mean(three))
-    spread = float(np.ptp(three) / abs(mean)) if mean != 0 else (0.0 if np.ptp(three) == 0
-                                                                 else math.inf)
     k = min(range(len(table.dxs)), key=lambda i: abs(table.dxs[i] - paper_dx))
-    p, q_star = lim["order"], lim["limit"]
+    q_star = c.limit
     if math.isfinite(q_star):
         err = abs(vals[k] - q_star) / abs(q_star) if q_star != 0 else abs(vals[k] - q_star)
     else:
         err = math.nan
-    ok = (p >= ORDER_MIN and err <= RESOLVED_REL) if math.isfinite(err) else spread <= FLAT_REL
-    return Resolved(point, quantity, table.dxs, vals, p, q_star, err, spread, bool(ok))
+    ok = err <= RESOLVED_REL if c.kind == "converges" else c.kind == "flat"
+    return Resolved(point, quantity, table.dxs, vals, c.order, q_star, err, c.spread, bool(ok))
 
 
 @dataclass(frozen=True)
@@ -160,23 +158,49 @@ def _option(st: RS.ResolutionStudy) -> dict:
     return out
 
 
-def convergence_text(name: str, dxs, values) -> str:
+@dataclass(frozen=True)
+class Convergence:
     """How a number of another avalanche claim behaves under refinement, by this claim's
-    rules: its observed order and limit (order >= ORDER_MIN), flat (spread <= FLAT_REL), or
-    not converging -- so that a verdict can say what it rests on."""
+    rules: kind 'converges' (observed order >= ORDER_MIN; error = the Richardson step),
+    'flat' (no order -- differences of both signs -- and the three finest values spread by
+    <= FLAT_REL of their mean; error = that spread), 'no' (neither; no error) or 'undefined'
+    (fewer than 3 finite values)."""
+
+    kind: str
+    order: float = math.nan
+    limit: float = math.nan
+    error: float | None = None
+    spread: float = math.nan
+
+
+def convergence(dxs, values) -> Convergence:
+    if len(values) < 3 or any(v is None or not math.isfinite(v) for v in values):
+        return Convergence("undefined")
+    lim = extrapolate(dxs, values)
+    three = np.array(values[-3:], dtype=float)
+    mean, ptp = float(np.mean(three)), float(np.ptp(three))
+    spread = ptp / abs(mean) if mean != 0 else (0.0 if ptp == 0 else math.inf)
+    if lim.order >= ORDER_MIN:
+        return Convergence("converges", lim.order, lim.limit, lim.error, spread)
+    if math.isnan(lim.order) and spread <= FLAT_REL:  # no order: noise about a value
+        return Convergence("flat", lim.order, lim.limit, ptp, spread)
+    return Convergence("no", lim.order, lim.limit, None, spread)
+
+
+def convergence_text(name: str, dxs, values) -> str:
+    """:func:`convergence` as a sentence, so that a verdict can say what it rests on."""
     vals = ", ".join(_fmt(v, ".4g") for v in values)
     head = f"{name} [{vals}] at dx = [{', '.join(_fmt(d, '.3g') for d in dxs)}]"
-    if len(values) < 3 or any(v is None or not math.isfinite(v) for v in values):
+    c = convergence(dxs, values)
+    if c.kind == "undefined":
         return f"{head}: undefined at some dx"
-    lim = extrapolate(dxs, values)
-    spread = float(np.ptp(values)) / abs(values[-1]) if values[-1] else math.inf
-    if lim.order >= ORDER_MIN:
-        return (f"{head}: converges (order {_fmt(lim.order, '.2f')}, limit "
-                f"{_fmt(lim.limit, '.4g')} +- {_fmt(lim.error, '.2g')})")
-    if spread <= FLAT_REL:
-        return f"{head}: flat within {100 * spread:.1f} %"
-    return (f"{head}: not shown to converge (order {_fmt(lim.order, '.2f')}, spread "
-            f"{100 * spread:.1f} %): a number of these spacings, not shown grid-independent")
+    if c.kind == "converges":
+        return (f"{head}: converges (order {_fmt(c.order, '.2f')}, limit "
+                f"{_fmt(c.limit, '.4g')} +- {_fmt(c.error, '.2g')})")
+    if c.kind == "flat":
+        return f"{head}: flat within {100 * c.spread:.1f} %"
+    return (f"{head}: not shown to converge (order {_fmt(c.order, '.2f')}, spread "
+            f"{100 * c.spread:.1f} %): a number of these spacings, not shown grid-independent")
 
 
 # ----------------------------------------------------------------------------- judgement

@@ -40,13 +40,13 @@ import sympy as sp
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import brentq
 
-from numerics.support import loglog_slope
+from numerics.support import central_difference, loglog_slope
 from theory import chute_stability, flow, stationary
 from theory import flow_scalings as fs
 from theory.front import front_profile
 from theory.symbols import delta, h, rho
 
-from ..registry import Outcome, claim, falsifiers
+from ..registry import Outcome, claim, falsifiers, least_favourable
 from ..studies.pouliquen import (
     BETA_POULIQUEN,
     BRANCH_DELTAS,
@@ -510,8 +510,7 @@ def judge_mean_velocity_scaling(m: MeanVelocityMeasurement) -> Outcome:
                            + "; ".join(bad))
     v_exp, err, tol, laws, large_ok = exponent_verdict(m.onset, m.large)
     v_cross = crossover_verdict(m.crossover)
-    order = ("confirmed", "refined", "refuted")
-    verdict = max((v for v in (v_exp, v_cross) if v), key=order.index)
+    verdict = least_favourable(v_exp, v_cross)
     sub = [o for o in m.onset if o.regime == "subcritical"]
     note = describe_exponents(m.onset, m.large, laws)
     if sub:
@@ -839,13 +838,8 @@ def measure_deep_chute() -> DeepChuteMeasurement:
 
 def _flux_slope(d: float, hv: float) -> tuple[float, float, float, float]:
     """(delta, h, dJ/ddelta, error) of theory's flowing layer, central differences."""
-    def J(x: float) -> float:
-        return fs.flowing_state(hv, x).J
-
-    e = DEEP_SLOPE_STEP
-    d1 = (J(d + e) - J(d - e)) / (2 * e)
-    d2 = (J(d + 2 * e) - J(d - 2 * e)) / (4 * e)
-    return d, hv, d1, abs(d2 - d1) / 3
+    g, err = central_difference(lambda x: fs.flowing_state(hv, x).J, d, DEEP_SLOPE_STEP)
+    return d, hv, g, err
 
 
 def closure_sets_slope(slopes: tuple) -> str:
@@ -900,8 +894,7 @@ def judge_deep_chute(m: DeepChuteMeasurement) -> Outcome:
         verdict = "refined"
     first = verdict
     second = closure_sets_slope(m.flux_slope)
-    order = ("confirmed", "refined", "refuted")
-    verdict = max((v for v in (first, second) if v), key=order.index)
+    verdict = least_favourable(first, second)
     cases_txt = "; ".join(
         f"delta = {c.delta:g}, rho_0 = {c.rho0:.0e} (h = {c.h:.2f}): err/rho_0 = "
         f"{c.err_layer / c.rho0:.4f}, with image err/rho_0^2 = {c.err_image / c.rho0**2:.2f}"

@@ -47,7 +47,7 @@ from numerics import avalanche as av
 from numerics.avalanche.params import POINTS, eq12_coefficients
 from numerics.depth.layer import DepthOptions, flux_moment, layer_weights
 from numerics.depth.simulator import DepthSimulator, initial_state
-from numerics.support import source_digest
+from numerics.support import central_difference, source_digest
 
 from . import line1d as L1
 from . import runs as R
@@ -418,8 +418,6 @@ def flowing_amplitude(delta: float, h: float) -> float:
 def uniform_rows() -> list[dict]:
     """Per delta of UNIFORM_DELTAS, UNIFORM_POINTS depths across the band (h_s, h_c): J/alpha
     and the profile of the depth model's flowing layer against alpha h^3 A+ of Eq. (12)."""
-    from numerics.rho.continuation import solve_flowing_layer
-    from numerics.rho.stencils import compact_laplacian
 
     rows = []
     w = layer_weights(UNIFORM_N)  # the simulator's weights on the same n (Simpson)
@@ -428,8 +426,7 @@ def uniform_rows() -> list[dict]:
         hi = h_c if math.isfinite(h_c) else 2 * h_s
         for k in range(UNIFORM_POINTS):
             h = h_s + (hi - h_s) * (k + 0.5) / UNIFORM_POINTS
-            st = solve_flowing_layer(delta, h, UNIFORM_N, compact_laplacian)
-            rho = _on_sigma(st)
+            rho = depth_layer(delta, h)
             m = float(flux_moment(rho[None, :], UNIFORM_N)[0])
             a_proj = float((1.0 - rho) @ w.amp)
             a_plus = flowing_amplitude(delta, h)
@@ -438,20 +435,28 @@ def uniform_rows() -> list[dict]:
             rows.append({"delta": delta, "h": h, "h_s": h_s, "h_c": h_c,
                          "J_depth": h**3 * m, "J_ah": h**3 * a_plus if math.isfinite(a_plus)
                          else math.nan, "A_proj": a_proj, "A_plus": a_plus,
-                         "profile_error": prof})
+                         "profile_error": prof,
+                         # the discretisation's share: the same layer on 2 UNIFORM_N
+                         "J_depth_error": abs(layer_flux("depth", delta, h, 2 * UNIFORM_N)
+                                              - h**3 * m)})
     return rows
 
 
-def layer_flux(model: str, delta: float, h: float) -> float:
-    """J/alpha of a uniform flowing layer: h^3 A+ of Eq. (12) ("ah"), h^3 m of the depth
-    model's stationary profile ("depth")."""
-    if model == "ah":
-        return h**3 * flowing_amplitude(delta, h)
+def depth_layer(delta: float, h: float, n: int = UNIFORM_N) -> np.ndarray:
+    """rho on the sigma nodes of the depth model's stationary flowing layer (Newton on the
+    compact order-4 discretisation with n intervals)."""
     from numerics.rho.continuation import solve_flowing_layer
     from numerics.rho.stencils import compact_laplacian
 
-    rho = _on_sigma(solve_flowing_layer(delta, h, UNIFORM_N, compact_laplacian))
-    return h**3 * float(flux_moment(rho[None, :], UNIFORM_N)[0])
+    return _on_sigma(solve_flowing_layer(delta, h, n, compact_laplacian), n)
+
+
+def layer_flux(model: str, delta: float, h: float, n: int = UNIFORM_N) -> float:
+    """J/alpha of a uniform flowing layer: h^3 A+ of Eq. (12) ("ah"), h^3 m of the depth
+    model's stationary profile on n intervals ("depth")."""
+    if model == "ah":
+        return h**3 * flowing_amplitude(delta, h)
+    return h**3 * float(flux_moment(depth_layer(delta, h, n)[None, :], n)[0])
 
 
 def _hs_slope(delta: float, eps: float = 1e-3) -> float:
@@ -459,38 +464,38 @@ def _hs_slope(delta: float, eps: float = 1e-3) -> float:
     return (av.bistable_band(delta + eps)[0] - av.bistable_band(delta - eps)[0]) / (2 * eps)
 
 
-def _central(f, x: float, step: float) -> tuple[float, float]:
-    """f'(x) by the central difference at ``step`` and its error estimate, the change from
-    the difference at 2 step (order 2: the error is a third of that change)."""
-    d1 = (f(x + step) - f(x - step)) / (2 * step)
-    d2 = (f(x + 2 * step) - f(x - 2 * step)) / (4 * step)
-    return d1, abs(d2 - d1) / 3
-
-
 def linear_rows(layers: list[dict], beta: float) -> list[dict]:
     """Per uniform layer (delta, h): the long-wave speed c = dJ/dh and the slope diffusivity
-    D = beta dJ/ddelta of both models, in units of alpha, with the derivatives' errors."""
+    D = beta dJ/ddelta of both models, in units of alpha, with the derivatives' errors (the
+    difference's, and for the depth model also its change on 2 UNIFORM_N intervals)."""
     rows = []
     for u in layers:
         d, h = u["delta"], u["h"]
         gap = min(h - u["h_s"], u["h_c"] - h)
         step_h = LINEAR_STEP * gap
-        step_d = step_h / max(abs(_hs_slope(d)), 1.0)  # |dh_s/ddelta| >= 1 assumed at most
+        # h_s moves by at most step_h over a delta step (and the step is at most step_h)
+        step_d = step_h / max(abs(_hs_slope(d)), 1.0)
         row = {"delta": d, "h": h, "step_h": step_h, "step_delta": step_d}
         for model in ("ah", "depth"):
-            c, ec = _central(partial(layer_flux, model, d), h, step_h)
-            j, ej = _central(partial(layer_flux, model, h=h), d, step_d)
+            c, ec = central_difference(partial(layer_flux, model, d), h, step_h)
+            j, ej = central_difference(partial(layer_flux, model, h=h), d, step_d)
+            if model == "depth":  # the discretisation's share: the same on 2 UNIFORM_N
+                c2, _ = central_difference(partial(layer_flux, model, d, n=2 * UNIFORM_N),
+                                           h, step_h)
+                j2, _ = central_difference(partial(layer_flux, model, h=h, n=2 * UNIFORM_N),
+                                           d, step_d)
+                ec, ej = ec + abs(c2 - c), ej + abs(j2 - j)
             row |= {f"c_{model}": c, f"c_{model}_error": ec, f"D_{model}": beta * j,
                     f"D_{model}_error": abs(beta) * ej}
         rows.append(row)
     return rows
 
 
-def _on_sigma(state) -> np.ndarray:
+def _on_sigma(state, n: int = UNIFORM_N) -> np.ndarray:
     """The stationary profile on the sigma nodes j/n: its nodes zeta = z/h run from the bed
     (-1) to the surface (0) on the same n + 1 uniform points, so sigma = zeta + 1."""
     zeta = np.asarray(state.zeta, dtype=float)
-    if zeta.size != UNIFORM_N + 1 or not np.allclose(zeta + 1, np.linspace(0, 1, zeta.size)):
+    if zeta.size != n + 1 or not np.allclose(zeta + 1, np.linspace(0, 1, zeta.size)):
         raise ValueError("the stationary profile is not on the uniform sigma nodes")
     return np.asarray(state.rho, dtype=float)
 
@@ -498,7 +503,7 @@ def _on_sigma(state) -> np.ndarray:
 __all__ = ["BOUNDARY_H0", "CONTROL_BETA", "CONTROL_OTHER_DX", "DX", "EVERY", "LINEAR_STEP", "LINES",
            "LX", "NZ", "ReductionStudy", "Row", "SMALL_SLOPE", "SPIKE_MAX", "T_END", "Thresholds",
            "UNIFORM_DELTAS", "amplitude_fold_depth", "boundary_h0", "boundary_line", "breakdown",
-           "compare", "control_label", "control_rows", "depth_runner", "depth_trace",
+           "compare", "control_label", "depth_layer", "control_rows", "depth_runner", "depth_trace",
            "flowing_amplitude", "layer_flux", "line_rows", "linear_rows", "lines", "other_dx",
            "point_params", "point_rows", "quantities", "relative_errors", "spike", "study",
            "surface_slopes", "thresholds", "uniform_rows", "valid_until"]

@@ -215,7 +215,8 @@ def table_1d(point: str, beta: float | None, dxs: tuple[float, ...], ell: float 
                  tuple(deltas), (float(t_from), float(t_c)), variant(), ell)
 
 
-def _at(run: R.CachedRun, name: str, t: float) -> float | None:
+def diagnostic_at(run: R.CachedRun, name: str, t: float) -> float | None:
+    """One diagnostic of ``run`` at the diagnostic time t (None: no row at t, or not finite)."""
     for r in run.rows:
         if abs(r["t"] - t) < 1e-9:
             return _number(r.get(name))
@@ -238,12 +239,12 @@ def table_2d(point: str, beta: float | None, dxs: tuple[float, ...], ell: float 
         p = run.spec.params
         m = S.measure(run)
         kinds.append(m["kind"])
-        values["front_x"].append(_at(run, "lower_edge", t))
+        values["front_x"].append(diagnostic_at(run, "lower_edge", t))
         values["front_speed"].append(_speed_2d(run, WINDOW[point]))
-        values["front_height"].append(_at(run, "front_thickness", t))
-        h_min = _at(run, "h_min", t)
+        values["front_height"].append(diagnostic_at(run, "front_thickness", t))
+        h_min = diagnostic_at(run, "h_min", t)
         values["trace_depth"].append(None if h_min is None else p.h0 - h_min)
-        values["upper_x"].append(_at(run, "upper_edge", t))
+        values["upper_x"].append(diagnostic_at(run, "upper_edge", t))
         values["psi"].append(_number(m["psi_travel_deg"]))
         deltas.append(delta_front(run.field(t)[1], p))
     b = runs[0].spec.params.beta
@@ -281,5 +282,5 @@ def study(var: str | None = None) -> ResolutionStudy:
 __all__ = ["BETA_CONTROL", "DEFINED_2D", "DXS_1D", "DXS_2D", "DXS_2D_CONTROL", "DXS_2D_SLOPE",
            "SLOPE_LENGTH", "POINTS",
            "QUANTITIES_1D", "QUANTITIES_2D", "T_FIX", "WINDOW", "ResolutionStudy", "Table",
-           "delta_front", "params_1d", "prefetch_items", "spec_2d", "study", "table_1d",
-           "table_2d", "trace_1d"]
+           "delta_front", "diagnostic_at", "params_1d", "prefetch_items", "spec_2d", "study",
+           "table_1d", "table_2d", "trace_1d"]
