@@ -14,9 +14,10 @@ GRID = F.Grid(1.0, 1.0)
 TIMES = np.arange(0.0, 21.0, 2.0)
 
 
-def _zone(ridge_x: float | None, ridge_a: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+def _zone(ridge_x: float | None, ridge_a: float = 0.8) -> tuple[np.ndarray, np.ndarray]:
     """(h, A): flowing zone 20 < x < 180 (A = 0.5, h = 3) with its main front, a ridge of 12
-    at x = 175, and optionally a ridge of 3 at ``ridge_x`` (mid-width, 20 wide in y)."""
+    at x = 175, and optionally a ridge of 3 at ``ridge_x`` (mid-width, 20 wide in y) with A =
+    ``ridge_a`` on it."""
     x = np.arange(LX) + 0.5
     y = (np.arange(LY) + 0.5)[:, None]
     inside = (x > 20) & (x < 180)
@@ -30,8 +31,9 @@ def _zone(ridge_x: float | None, ridge_a: float = 0.5) -> tuple[np.ndarray, np.n
     return h, A
 
 
-def _frames(xs) -> list[F.Frame]:
-    return [F.frame_structures(t, *_zone(x), H0, GRID) for t, x in zip(TIMES, xs, strict=True)]
+def _frames(xs, ridge_a: float = 0.8) -> list[F.Frame]:
+    return [F.frame_structures(t, *_zone(x, ridge_a), H0, GRID)
+            for t, x in zip(TIMES, xs, strict=True)]
 
 
 def test_moving_ridge_is_a_secondary_avalanche():
@@ -41,6 +43,37 @@ def test_moving_ridge_is_a_secondary_avalanche():
     assert tr["n_frames"] == TIMES.size
     assert tr["speed"] == pytest.approx(2.0, abs=0.05)
     assert tr["y_mean"] == pytest.approx(50.0, abs=0.5)
+
+
+def test_flow_around_is_the_ring_of_flowing_cells():
+    """Against a brute-force ring on the whole field (every cell's distance to every ridge
+    cell), for ridges away from and across the periodic y seam."""
+    for y_shift in (0, 45):
+        h, A = (np.roll(f, y_shift, axis=0) for f in _zone(60.0))
+        (s,) = F.frame_structures(0.0, h, A, H0, GRID).candidates
+        R = F.ridge_prominence(h, int(F.RIDGE_WINDOW))
+        ii, jj = np.nonzero((R > F.ridge_threshold(h, H0)[0]) & (np.abs(np.arange(LX) - 60)
+                                                                 < 15))
+        yy, xx = np.mgrid[0:LY, 0:LX]
+        dy = np.abs(yy[..., None] - ii)
+        d = np.hypot(xx[..., None] - jj, np.minimum(dy, LY - dy)).min(axis=-1)
+        ring = (d <= F.FLOW_RING) & (d > 0) & (A > F.A_TOL)
+        assert s.a_around == pytest.approx(A[ring].mean(), rel=1e-12)
+        assert 0.5 < s.a_around < s.a_mean  # part of the A = 0.8 patch lies in the ring
+
+
+def test_ridge_carried_by_the_flow_is_not_an_avalanche_of_its_own():
+    """A moving ridge with no more flow on it than around it (issue 21: 'flows' against the
+    surrounding flow); under the rule before, A > A_TOL, it counted."""
+    s = F.summarize(_frames(60.0 + 2.0 * TIMES, ridge_a=0.5), LY)
+    assert (s["n_secondary"], s["n_stopped"], s["n_secondary_absolute"]) == (0, 1, 1)
+    assert s["tracks"][0]["a_contrast"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_unknown_flow_rule_is_refused():
+    tr = F.track(_frames(60.0 + 2.0 * TIMES), LY)[0]
+    with pytest.raises(ValueError, match="flows must be one of"):
+        F.classify(tr, "relative")
 
 
 def test_fixed_ridge_is_a_stopped_island():

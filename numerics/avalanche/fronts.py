@@ -29,14 +29,18 @@ across the slope, column j downhill, y periodic):
 Over frames (:func:`track`): candidates are linked frame to frame, nearest centroid first,
 when the centroid moved by at most V_MAX dt + LINK_SLACK (y periodic). A track is
   * a SECONDARY AVALANCHE when it lasts >= N_PERSIST frames, its crest moves downhill by more
-    than D_MOVE from its first to its last frame, and it flows (median over its frames of the
-    mean A on its cells > A_TOL): a front of its own, moving;
+    than D_MOVE from its first to its last frame, and it flows *of its own*: the median over
+    its frames of the mean A on its cells exceeds A_TOL and the mean A of the flowing cells
+    around it (within FLOW_RING; 0 where none flow) -- a front of its own, moving;
   * a STOPPED ISLAND (a ridge that stays) when it lasts >= N_PERSIST frames but moves by at
     most D_MOVE, or does not flow;
   * transient otherwise (a ridge seen on fewer frames: not counted).
 The thresholds below were set after one exploratory run of point B at dx = 1 (frames every 2
 time units, the paper's t_end 180), before every run of the statistics
-(:mod:`verification.studies.secondary`); each states why.
+(:mod:`verification.studies.secondary`); each states why. Changed in issue 21 (before the
+runs): "flows" was only A > A_TOL on the ridge, which every ridge at point B meets (the whole
+zone flows); it is now measured against the flow around the ridge. The rule before is
+``classify(track, "absolute")``.
 
 Pure numpy/scipy; nothing here depends on the simulator.
 """
@@ -67,13 +71,17 @@ LINK_SLACK = 5.0  # plus one trigger width for the change of shape between frame
 N_PERSIST = 5  # a structure, not a flicker: seen on >= 5 frames (10 time units at dt = 2)
 D_MOVE = 10.0  # moving: its crest advances downhill by > 2 trigger widths (a ridge at rest
 #                jitters by ~1 cell)
+FLOW_RING = 10.0  # the flow around a ridge: cells within 2 trigger widths of it (about its own
+#                   width at point B), so the ring samples the layer the ridge runs on
+FLOW_RULES = ("contrast", "absolute")  # flows of its own (since issue 21) / A > A_TOL (before)
 
 
 @dataclass(frozen=True)
 class Structure:
     """One ridge component of a frame: R-weighted crest centroid (x, y), its downhill-most
-    x, area, largest prominence, mean A on its cells, whether it is part of the main front
-    and whether it borders an island at rest (within MAIN_GAP of one)."""
+    x, area, largest prominence, mean A on its cells, mean A of the flowing cells within
+    FLOW_RING around it (0 where none), whether it is part of the main front and whether it
+    borders an island at rest (within MAIN_GAP of one)."""
 
     x: float
     y: float
@@ -83,6 +91,7 @@ class Structure:
     a_mean: float
     main: bool
     by_island: bool
+    a_around: float
 
 
 @dataclass(frozen=True)
@@ -215,6 +224,46 @@ def _distance(mask: np.ndarray, grid: Grid) -> np.ndarray:
     return d[ny:2 * ny] if grid.periodic_y else d
 
 
+def flow_around(ii: np.ndarray, jj: np.ndarray, A: np.ndarray, grid: Grid,
+                a_tol: float = A_TOL) -> float:
+    """Mean A of the flowing cells (A > a_tol) within FLOW_RING of the cells (ii, jj), outside
+    them; 0 where none flow (the ridge then runs on a layer at rest). Computed in the cells'
+    bounding box widened by FLOW_RING (across the periodic y seam when the cells wrap), on
+    the whole field when that box is as wide as the field."""
+    ny, nx = A.shape
+    rows = _ring_rows(ii, ny, math.ceil(FLOW_RING / grid.dy), grid.periodic_y)
+    if rows is None:
+        mask = np.zeros(A.shape, bool)
+        mask[ii, jj] = True
+        ring = (_distance(mask, grid) <= FLOW_RING) & ~mask & (A > a_tol)
+        return float(A[ring].mean()) if ring.any() else 0.0
+    pj = math.ceil(FLOW_RING / grid.dx)
+    cols = np.arange(max(jj.min() - pj, 0), min(jj.max() + pj + 1, nx))
+    where = np.full(ny, -1)
+    where[rows] = np.arange(rows.size)
+    mask = np.zeros((rows.size, cols.size), bool)
+    mask[where[ii], jj - cols[0]] = True
+    sub = A[np.ix_(rows, cols)]
+    d = ndimage.distance_transform_edt(~mask, sampling=(grid.dy, grid.dx))
+    ring = (d <= FLOW_RING) & ~mask & (sub > a_tol)
+    return float(sub[ring].mean()) if ring.any() else 0.0
+
+
+def _ring_rows(ii: np.ndarray, ny: int, pad: int, periodic: bool) -> np.ndarray | None:
+    """The rows of the cells' y extent padded by ``pad`` (the extent taken across the seam
+    when periodic: the rows after the largest empty gap); None when it covers every row."""
+    occ = np.unique(ii)
+    if not periodic:
+        return np.arange(max(occ[0] - pad, 0), min(occ[-1] + pad + 1, ny))
+    gap = (np.roll(occ, -1) - occ) % ny  # rows from each occupied one to the next
+    gap[gap == 0] = ny                   # one occupied row: the gap is all the others
+    k = int(np.argmax(gap))
+    start, span = int(occ[(k + 1) % occ.size]), ny - int(gap[k]) + 1
+    if span + 2 * pad >= ny:
+        return None
+    return (start - pad + np.arange(span + 2 * pad)) % ny
+
+
 def ridge_threshold(h: np.ndarray, h0: float) -> tuple[float, float]:
     """(threshold on R, main thickening max h - h0) of a frame (module docstring)."""
     thick = float(h.max()) - h0
@@ -244,16 +293,19 @@ def frame_structures(t: float, h: np.ndarray, A: np.ndarray, h0: float, grid: Gr
         main = bool(d_ext[ii, jj].min() <= MAIN_GAP or x[jj].max() >= nx * grid.dx - MAIN_GAP)
         out.append(Structure(float(np.sum(w * x[jj]) / np.sum(w)), _centroid_y(ii, w, ny, grid),
                              float(x[jj].max()), float(area), float(w.max()),
-                             float(A[ii, jj].mean()), main, bool(near_island[ii, jj].any())))
+                             float(A[ii, jj].mean()), main, bool(near_island[ii, jj].any()),
+                             flow_around(ii, jj, A, grid, a_tol)))
     return Frame(float(t), thr, thick, tuple(sorted(out, key=lambda s: s.x)), tuple(islands))
 
 
 # --------------------------------------------------------------------------- over frames
 @dataclass
 class Track:
-    """One candidate followed over frames: (t, x, y, prominence, a_mean, by_island) each."""
+    """One candidate followed over frames: (t, x, y, prominence, a_mean, by_island, a_around)
+    each."""
 
-    points: list[tuple[float, float, float, float, float, bool]] = field(default_factory=list)
+    points: list[tuple[float, float, float, float, float, bool, float]] = field(
+        default_factory=list)
 
     @property
     def t(self) -> np.ndarray:
@@ -282,6 +334,11 @@ class Track:
         return float(np.median([p[4] for p in self.points]))
 
     @property
+    def a_contrast(self) -> float:
+        """Median over frames of A on the ridge minus A of the flow around it (FLOW_RING)."""
+        return float(np.median([p[4] - p[6] for p in self.points]))
+
+    @property
     def kind(self) -> str:
         return classify(self)
 
@@ -292,18 +349,21 @@ class Track:
                                                                        self.points])),
                 "displacement": self.displacement, "speed": self.speed,
                 "prominence_max": max(p[3] for p in self.points),
-                "a_median": self.a_median,
+                "a_median": self.a_median, "a_contrast": self.a_contrast,
+                "kind_absolute": classify(self, "absolute"),
                 "by_island_frames": int(sum(bool(p[5]) for p in self.points)),
                 "points": [list(p) for p in self.points]}
 
 
-def classify(tr: Track) -> str:
-    """'secondary', 'island' or 'transient' (module docstring)."""
+def classify(tr: Track, flows: str = "contrast") -> str:
+    """'secondary', 'island' or 'transient' (module docstring); ``flows`` one of FLOW_RULES:
+    'contrast' (flows of its own, since issue 21) or 'absolute' (A > A_TOL, before)."""
+    if flows not in FLOW_RULES:
+        raise ValueError(f"flows must be one of {FLOW_RULES}, got {flows!r}")
     if tr.n_frames < N_PERSIST:
         return "transient"
-    if tr.displacement > D_MOVE and tr.a_median > A_TOL:
-        return "secondary"
-    return "island"
+    flowing = tr.a_median > A_TOL and (flows == "absolute" or tr.a_contrast > 0)
+    return "secondary" if tr.displacement > D_MOVE and flowing else "island"
 
 
 def _gap(a: Structure, b: Structure, ly: float | None) -> float:
@@ -342,8 +402,8 @@ def track(frames: Sequence[Frame], ly: float | None = None) -> list[Track]:
     return done + [tr for tr, _ in open_]
 
 
-def _point(t: float, s: Structure) -> tuple[float, float, float, float, float, bool]:
-    return (float(t), s.x, s.y, s.prominence, s.a_mean, s.by_island)
+def _point(t: float, s: Structure) -> tuple[float, float, float, float, float, bool, float]:
+    return (float(t), s.x, s.y, s.prominence, s.a_mean, s.by_island, s.a_around)
 
 
 def summarize(frames: Sequence[Frame], ly: float | None = None) -> dict:
@@ -352,6 +412,8 @@ def summarize(frames: Sequence[Frame], ly: float | None = None) -> dict:
     tracks = track(frames, ly)
     kinds = [tr.kind for tr in tracks]
     return {"n_secondary": kinds.count("secondary"), "n_stopped": kinds.count("island"),
+            "n_secondary_absolute": sum(classify(tr, "absolute") == "secondary"
+                                        for tr in tracks),
             "n_transient": kinds.count("transient"),
             "max_islands": max((len(f.islands) for f in frames), default=0),
             "tracks": [tr.as_dict() for tr in tracks if tr.kind != "transient"]}

@@ -43,6 +43,16 @@ from .scale import full
 FORMAT = "avalanches-secondary/1"
 FRAME_DT = 2.0  # a structure moving at <= V_MAX shifts by <= 8 between frames: linkable
 T_END = 180.0   # the paper's Fig. 4c time
+#: the frequency runs' horizon (issue 21, fixed before the runs): at least the paper's t_end,
+#: and on until the avalanche zone reaches the inflow (its upper edge of A > A_TOL within
+#: INFLOW_MARGIN of x = 0) -- only then has the primary swept all the layer uphill, i.e. the
+#: wake a secondary avalanche can start in is complete; afterwards the inflow boundary, not
+#: the avalanche, sets the layer there. T_MAX caps a zone that never gets there (3.3 x the
+#: paper's t_end; such a run's horizon is stated as capped). Before issue 21 every run ended
+#: at T_END, which cut off late-starting avalanches (weak triggers, thinner layers).
+INFLOW_MARGIN = 5.0  # as the outflow's OUTFLOW_MARGIN (verification.studies.specs)
+T_MAX = 600.0
+CHUNK = 20.0    # the runs go in pieces of this length, so that one can stop at its horizon
 FIG4C_T = 180.0
 FIG4C_X = (230.0, 290.0)  # where Fig. 4(c) shows a structure with its own bright arc
 BASE = {"a0": 1.0, "width": 5.0, "x0_frac": 0.25, "delta0": POINTS["B"]["delta0"],
@@ -70,6 +80,7 @@ class SecondarySpec:
     t_end: float = T_END
     frame_dt: float = FRAME_DT
     scheme: str = DEFAULT_SCHEME
+    until_inflow: bool = False  # stop at the first frame after T_END with the zone at the inflow
 
     def frame_times(self) -> tuple[float, ...]:
         n = int(round(self.t_end / self.frame_dt))
@@ -77,7 +88,8 @@ class SecondarySpec:
 
     def as_dict(self) -> dict:
         return {"name": self.name, "label": self.label, "params": self.params.as_dict(),
-                "t_end": self.t_end, "frame_dt": self.frame_dt, "scheme": self.scheme}
+                "t_end": self.t_end, "frame_dt": self.frame_dt, "scheme": self.scheme,
+                "until_inflow": self.until_inflow}
 
     def key(self) -> str:
         blob = json.dumps({**self.as_dict(), "simulator": R.simulator_version(),
@@ -93,9 +105,11 @@ def _detector_version() -> str:
     return source_digest(_ROOT, _SOURCES)
 
 
-def make_spec(label: str = "B", dx: float = 1.0, **kw: float) -> SecondarySpec:
+def make_spec(label: str = "B", dx: float = 1.0, horizon: bool = True, **kw: float
+              ) -> SecondarySpec:
     """Point B on 400 x 200 at spacing dx, BASE overridden by kw (a0, width, x0_frac, delta0,
-    h0)."""
+    h0); to the frequency horizon (T_END, then until the zone reaches the inflow, at most
+    T_MAX) or, with ``horizon`` False, to T_END."""
     v = {**BASE, **kw}
     trig = av.TriggerSpec(a0=v["a0"], width=v["width"], x0_frac=v["x0_frac"], y0_frac=0.5)
     nx, ny = int(round(400.0 / dx)), int(round(200.0 / dx))
@@ -103,23 +117,30 @@ def make_spec(label: str = "B", dx: float = 1.0, **kw: float) -> SecondarySpec:
                            delta0=v["delta0"], h0=v["h0"], Lx=400.0, Ly=200.0, nx=nx, ny=ny,
                            trigger=trig, check_band=False)
     tag = "-".join(f"{k}{v[k]:g}" for k in BASE)
-    return SecondarySpec(f"secondary-n{nx}-{tag}", label, p)
+    if not horizon:
+        return SecondarySpec(f"secondary-n{nx}-{tag}", label, p)
+    return SecondarySpec(f"secondary-n{nx}-{tag}-inflow", label, p, T_MAX, until_inflow=True)
 
 
 def specs(full_variant: bool | None = None) -> list[SecondarySpec]:
-    """Point B, then one factor at a time (QUICK or FULL), then B at DX_CHECK."""
+    """Point B, then one factor at a time (QUICK or FULL), to the frequency horizon; then B at
+    DX_CHECK to T_END (Fig. 4c)."""
     big = full() if full_variant is None else full_variant
     out = [make_spec()]
     for k, vals in (FULL if big else QUICK).items():
         out += [make_spec(f"{k} = {v:g}", **{k: v}) for v in vals]
-    out += [make_spec(f"B, dx = {dx:.3g}", dx=dx) for dx in DX_CHECK["full" if big else "quick"]]
+    out += [make_spec(f"B, dx = {dx:.3g}", dx=dx, horizon=False)
+            for dx in DX_CHECK["full" if big else "quick"]]
     return out
 
 
 # --------------------------------------------------------------------------- run / cache
 def compute(spec: SecondarySpec) -> dict:
-    """Run ``spec`` and detect per frame; the JSON-ready result (not stored)."""
+    """Run ``spec`` in pieces of CHUNK, detecting per frame, to t_end or (``until_inflow``) to
+    the first frame at or after T_END with the zone at the inflow; the JSON-ready result
+    (not stored)."""
     from numerics.avalanche import trackers as T
+    from numerics.avalanche.diagnostics import avalanche_extent
     from numerics.avalanche.simulator import Simulator, initial_state
 
     p = spec.params
@@ -129,13 +150,37 @@ def compute(spec: SecondarySpec) -> dict:
     def detect(state: av.State, info: object) -> None:
         fr = F.frame_structures(state.t, state.h, state.A, p.h0, grid).as_dict()
         fr["active_area"] = float(np.count_nonzero(state.A > F.A_TOL)) * p.dx * p.dy
+        up = avalanche_extent(state.A, grid, F.A_TOL).upper
+        fr["upper_edge"] = None if np.isnan(up) else up
         frames.append(fr)
 
     sim = Simulator(p, spec.scheme)
-    tr = T.CallbackTracker(detect, spec.frame_times(), keeps_state=False, name="fronts")
-    res = sim.run(initial_state(p), spec.t_end, trackers=[tr])
+    state, n_steps, wall, t_in = initial_state(p), 0, 0.0, None
+    times = spec.frame_times()
+    while state.t < spec.t_end - 1e-9:
+        t_next = min(state.t + CHUNK, spec.t_end)
+        mine = [t for t in times if state.t + 1e-9 < t <= t_next + 1e-9]
+        tr = T.CallbackTracker(detect, mine, keeps_state=False, name="fronts")
+        res = sim.run(state, t_next, trackers=[tr])
+        state, n_steps, wall = res.final, n_steps + res.n_steps, wall + res.wall_s
+        t_in = inflow_time(frames)
+        if spec.until_inflow and t_in is not None:
+            break
+    horizon = ({"t": t_in, "reason": "inflow"} if spec.until_inflow and t_in is not None
+               else {"t": float(spec.t_end), "reason": "t_end"})
     return {"format": FORMAT, "spec": spec.as_dict(), "key": spec.key(), "frames": frames,
-            "stats": {"n_steps": res.n_steps, "wall_s": res.wall_s}}
+            "horizon": horizon,
+            "stats": {"n_steps": n_steps, "wall_s": wall}}
+
+
+def inflow_time(frames: list[dict]) -> float | None:
+    """The first frame time at or after T_END with the zone's upper edge within INFLOW_MARGIN
+    of the inflow x = 0 (None: no such frame)."""
+    for f in frames:
+        if f["t"] >= T_END - 1e-9 and f["upper_edge"] is not None \
+                and f["upper_edge"] <= INFLOW_MARGIN:
+            return float(f["t"])
+    return None
 
 
 def load_or_compute(spec: SecondarySpec) -> dict:
@@ -168,27 +213,41 @@ def frames_of(data: dict) -> list[F.Frame]:
 
 
 def row(spec: SecondarySpec, data: dict) -> dict:
-    """One run's counts: secondary avalanches, stopped ridges, islands at rest, its tracks."""
+    """One run's counts to its horizon: secondary avalanches, stopped ridges, islands at rest,
+    its tracks; and under the rule before issue 21 ("before": frames to T_END, a ridge flows
+    when A > A_TOL on it)."""
     p = spec.params
-    frames = frames_of(data)
+    raw = [f for f in data["frames"] if f["t"] <= data["horizon"]["t"] + 1e-9]
+    early = [f for f in raw if f["t"] <= T_END + 1e-9]
+    frames = [F.Frame.from_dict(f) for f in raw]
     s = F.summarize(frames, p.Ly)
     for tr in s["tracks"]:  # the primary's thickening over the track's frames ("small")
         tr["main_thickening"] = max((f.thickening for f in frames
                                      if tr["t_first"] <= f.t <= tr["t_last"]), default=None)
-    alive = data["frames"][-1]["active_area"] > 0 if data["frames"] else False
+    s_early = F.summarize(frames[:len(early)], p.Ly)
+    starts = [tr["t_first"] for tr in s["tracks"] if tr["kind"] == "secondary"]
     return {"label": spec.label, "name": spec.name, "dx": p.dx, "a0": p.trigger.a0,
             "width": p.trigger.width, "x_trigger": p.trigger.x0_frac * p.Lx,
             "delta0": p.delta0, "h0": p.h0, "frame_dt": spec.frame_dt,
-            "avalanche": bool(alive), **s,
+            "avalanche": _alive(raw), "horizon": data["horizon"],
+            "first_secondary_t": min(starts, default=None), **s,
+            "before": {"avalanche": _alive(early), "n_secondary": s_early["n_secondary_absolute"]},
             "wall_s": data["stats"]["wall_s"]}
+
+
+def _alive(frames: list[dict]) -> bool:
+    """An avalanche: A > A_TOL somewhere in the last frame."""
+    return bool(frames) and frames[-1]["active_area"] > 0
 
 
 def statistics(full_variant: bool | None = None) -> dict:
     """The rows of every run (:func:`specs`), their counts over the runs at dx = 1 with an
-    avalanche, and the structure of Fig. 4(c) in point B's finest run (:func:`fig4c`)."""
+    avalanche (to the horizon; and "before": to T_END under the rule before issue 21), and
+    the structure of Fig. 4(c) in point B's finest run (:func:`fig4c`)."""
     sp = specs(full_variant)
     rows = [row(s, d) for s, d in zip(sp, run_all(sp), strict=True)]
     around = [r for r in rows if r["dx"] == 1.0 and r["avalanche"]]
+    before = [r["before"] for r in rows if r["dx"] == 1.0 and r["before"]["avalanche"]]
     finest = min((r for r in rows if r["label"] == "B" or r["label"].startswith("B, dx")),
                  key=lambda r: r["dx"])
     return {"variant": "full" if (full() if full_variant is None else full_variant)
@@ -198,6 +257,8 @@ def statistics(full_variant: bool | None = None) -> dict:
             "n_with_stopped": sum(r["n_stopped"] > 0 for r in around),
             "n_with_islands": sum(r["max_islands"] > 0 for r in around),
             "n_no_avalanche": sum(not r["avalanche"] for r in rows),
+            "before": {"n_runs": len(before),
+                       "n_with_secondary": sum(b["n_secondary"] > 0 for b in before)},
             "fig4c": fig4c(finest), "fig4c_dx": finest["dx"]}
 
 
