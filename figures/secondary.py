@@ -8,7 +8,7 @@ Top: h (grey, white = high) of point B at dx = 1 at FIG_TIMES (a cached run of
 (orange circles) at their crests, the islands at rest (cyan squares), and Fig. 4(c)'s window
 x = 230-290 (dotted). Bottom: every ridge's crest x against t from the study's frames (every 2
 time units; grey: main front, orange: candidates), the persistent tracks as lines (solid:
-secondary avalanche, dashed: stopped ridge).
+secondary avalanche, dashed: a ridge stopped or carried by the flow, not flowing of its own).
 """
 
 from __future__ import annotations
@@ -101,8 +101,8 @@ def draw(d: dict):
     ax.legend(loc="upper left")
     r = d["row"]
     fig.suptitle(f"Point B (dx = {r['dx']:g}): {r['n_secondary']} secondary avalanche(s), "
-                 f"{r['n_stopped']} stopped ridge(s), up to {r['max_islands']} island(s) at "
-                 "rest")
+                 f"{r['n_stopped']} stopped or carried ridge(s), up to {r['max_islands']} "
+                 "island(s) at rest")
     return fig
 
 

@@ -27,28 +27,40 @@ def _spreads(h_s: float, fine: tuple[float, ...], coarse: tuple[float, ...]):
 
 
 def _row(label: str, n_sec: int, n_stop: int = 0, islands: int = 1, alive: bool = True,
-         height: float = 5.3) -> dict:
-    """A run's counts; each secondary avalanche a track of prominence ``height`` beside a
-    primary thickened by 17 over the same frames (today's Fig. 4(c) ridge: 5.3)."""
-    tracks = [{"kind": "secondary", "prominence_max": height, "main_thickening": 17.0}] * n_sec
+         height: float = 5.3, t_first: float = 214.0) -> dict:
+    """A run's counts to its horizon; each secondary avalanche a track of prominence
+    ``height`` (flowing 0.05 above the flow around it) beside a primary thickened by 17 over
+    the same frames, the first seen at ``t_first``."""
+    tracks = [{"kind": "secondary", "prominence_max": height, "main_thickening": 17.0,
+               "a_contrast": 0.05}] * n_sec
     return {"label": label, "dx": 1.0, "frame_dt": 2.0, "avalanche": alive,
+            "horizon": {"t": 302.0, "reason": "inflow"},
+            "first_secondary_t": t_first if n_sec else None,
             "n_secondary": n_sec, "n_stopped": n_stop, "n_transient": 0,
             "max_islands": islands, "tracks": tracks}
 
 
 FIG4C = {"t": 180.0, "window": [230.0, 290.0], "kind": "secondary",
-         "tracks": [{"kind": "secondary", "n_frames": 38, "t_first": 106.0, "t_last": 180.0,
-                     "x_first": 168.5, "x_last": 245.6, "y_mean": 100.0, "displacement": 77.1,
-                     "speed": 1.02, "prominence_max": 5.3, "a_median": 0.36,
+         "kind_absolute": "secondary",
+         "tracks": [{"kind": "secondary", "kind_absolute": "secondary", "n_frames": 38,
+                     "t_first": 106.0, "t_last": 180.0, "x_first": 168.5, "x_last": 245.6,
+                     "y_mean": 100.0, "displacement": 77.1, "speed": 1.02,
+                     "prominence_max": 5.3, "a_median": 0.36, "a_contrast": 0.05,
                      "by_island_frames": 27}]}
+#: the structure the runs of issue 21 found there: a ridge that moves with less flow on it
+#: than around it (a secondary avalanche only under the rule before, A > A_TOL)
+CARRIED = {**FIG4C, "kind": "island",
+           "tracks": [{**FIG4C["tracks"][0], "kind": "island", "a_contrast": -0.15}]}
 
 
-def _stats(*rows: dict, fig4c: dict = FIG4C) -> C.SecondaryStats:
+def _stats(*rows: dict, fig4c: dict = FIG4C, before: tuple[int, int] | None = None
+           ) -> C.SecondaryStats:
     live = [r for r in rows if r["avalanche"]]
+    b = {} if before is None else {"n_with_secondary": before[0], "n_runs": before[1]}
     return C.SecondaryStats("quick", rows, len(live), sum(r["n_secondary"] > 0 for r in live),
                             sum(r["n_stopped"] > 0 for r in live),
                             sum(r["max_islands"] > 0 for r in live),
-                            sum(not r["avalanche"] for r in rows), fig4c, 1.0)
+                            sum(not r["avalanche"] for r in rows), fig4c, 1.0, b)
 
 
 SOME = _stats(_row("B", 1), _row("a0 = 2", 1), _row("h0 = 5", 0, islands=0),
@@ -89,6 +101,17 @@ def test_uphill_secondary_not_at_fig4c_refined(falsify):
     sec = _stats(_row("B", 0, n_stop=1), _row("a0 = 2", 1), fig4c=stopped)
     out = falsify(C.judge_uphill(replace(UP, secondary=sec)))
     assert out.measured["fig4c"] == "island" and out.measured["runs_with_secondary"] == [1, 2]
+
+
+def test_uphill_fig4c_ridge_carried_by_the_flow_refined(falsify):
+    """Fig. 4(c)'s ridge moves but flows less than the layer around it (issue 21's rule); with
+    the rule before (A > A_TOL, to t = 180; 8 of 10 runs) the same measurement confirmed."""
+    sec = _stats(_row("B", 0, n_stop=1), _row("width = 3", 1, t_first=264.0),
+                 _row("h0 = 5", 0, n_stop=0), fig4c=CARRIED, before=(2, 3))
+    out = falsify(C.judge_uphill(replace(UP, secondary=sec)))
+    assert out.measured["verdict_before_issue21"] == "confirmed"
+    assert "carried by the flow" in out.holds and "1 of 3" in out.holds
+    assert "first at t = 264" in out.holds
 
 
 def test_uphill_secondary_as_high_as_the_primary_refined(falsify):

@@ -146,6 +146,7 @@ from ..registry import Outcome, claim, falsifiers
 from ..studies import opening_angle as OA
 from ..studies import pool
 from ..studies import runs as R
+from ..studies import secondary as SE
 from ..studies import type_map as TM
 from ..studies.convergence import convergence_evidence
 from ..studies.resolution import T_FIX, diagnostic_at
@@ -199,6 +200,10 @@ SLOPE_SIGMAS = 2.0       # resolved: the linear law's slope beyond 2 standard er
 # with an avalanche) have a secondary avalanche but not every one of them (then they are the
 # rule there, not an occasional event); and the caption's "a small secondary avalanche is seen
 # on the image (c)" asks that point B's own run shows one in Fig. 4(c)'s window at t = 180.
+# Issue 21 (before the runs): the frequency is counted to each run's horizon (secondary.py:
+# at least t = 180, then until the zone reaches the inflow, i.e. over the complete wake), and
+# a ridge flows when A on it exceeds the flow around it (fronts.FLOW_RING); before, to t = 180
+# with A > A_TOL (the verdict under that rule is in the note).
 SOMETIMES_MIN = 1
 #: "small" (issue 21; the printed contrast "small secondary ... large primary", not tuned):
 #: a secondary ridge stands lower than the primary's thickening over the same frames
@@ -456,6 +461,14 @@ falsifiers("avalanche-triangular", {
 # --------------------------------------------------------------------------- avalanche-uphill
 
 
+def frequency(n_with: int, n_runs: int) -> str:
+    """'never' (fewer than SOMETIMES_MIN runs with a secondary avalanche), 'always' (every
+    run) or 'sometimes'."""
+    if n_with < SOMETIMES_MIN:
+        return "never"
+    return "always" if n_with == n_runs else "sometimes"
+
+
 @dataclass(frozen=True)
 class SecondaryStats:
     """The secondary-avalanche statistics around point B (verification.studies.secondary:
@@ -471,6 +484,7 @@ class SecondaryStats:
     n_no_avalanche: int
     fig4c: dict
     fig4c_dx: float
+    before: dict = field(default_factory=dict)  # to t = 180, flows = A > A_TOL (before issue 21)
 
     @classmethod
     def of(cls, d: dict) -> SecondaryStats:
@@ -480,10 +494,18 @@ class SecondaryStats:
     def size_ratio(self) -> float | None:
         """The largest secondary ridge's prominence over the primary's thickening in the same
         frames, over every secondary track of the runs (None: none, or not recorded)."""
-        rs = [tr["prominence_max"] / tr["main_thickening"] for r in self.rows
-              for tr in r.get("tracks", ()) if tr.get("kind") == "secondary"
-              and tr.get("main_thickening")]
-        return max(rs) if rs else None
+        top = self.largest_secondary
+        return None if top is None else top[0]
+
+    @property
+    def largest_secondary(self) -> tuple[float, str, float, float | None] | None:
+        """(size ratio, run label, first time, the run's primary at the outflow) of the
+        secondary track with the largest ratio."""
+        rs = [(tr["prominence_max"] / tr["main_thickening"], r.get("label", ""),
+               tr.get("t_first", math.nan), r.get("outflow_t")) for r in self.rows
+              for tr in r.get("tracks", ())
+              if tr.get("kind") == "secondary" and tr.get("main_thickening")]
+        return max(rs, key=lambda x: x[0]) if rs else None
 
     @property
     def small(self) -> bool | None:
@@ -495,9 +517,20 @@ class SecondaryStats:
     @property
     def frequency(self) -> str:
         """'never', 'sometimes' or 'always' over the runs around B."""
-        if self.n_with_secondary < SOMETIMES_MIN:
-            return "never"
-        return "always" if self.n_with_secondary == self.n_runs else "sometimes"
+        return frequency(self.n_with_secondary, self.n_runs)
+
+    @property
+    def frequency_before(self) -> str | None:
+        """The frequency under the rule before issue 21 (to t = 180, flows = A > A_TOL)."""
+        b = self.before
+        return frequency(b["n_with_secondary"], b["n_runs"]) if b else None
+
+    @property
+    def flow_contrast(self) -> float | None:
+        """The smallest contrast A on the ridge - A around it over the secondary tracks."""
+        cs = [tr["a_contrast"] for r in self.rows for tr in r.get("tracks", ())
+              if tr.get("kind") == "secondary" and "a_contrast" in tr]
+        return min(cs) if cs else None
 
     @property
     def at_fig4c(self) -> bool:
@@ -535,8 +568,6 @@ class UphillMeasurement:
 
 
 def measure_uphill() -> UphillMeasurement:
-    from ..studies import secondary as SE
-
     pool.prefetch(partial(paper_runs, "B"), partial(_boundary, "B"),
                   partial(spread_boundary, paper_spec("B", 1.0).params), SE.statistics)
     runs = paper_runs("B")
@@ -555,15 +586,18 @@ def measure_uphill() -> UphillMeasurement:
         f["outflow_t"], SecondaryStats.of(SE.statistics()), _boundary("B"), box, tuple(ms))
 
 
-def _uphill_verdict(kinds, moving, sec: SecondaryStats) -> str:
+def _uphill_verdict(kinds, moving, sec: SecondaryStats, before: bool = False) -> str:
     """Uphill at every dx (else refuted); the whole zone moving at every dx, secondary
-    avalanches 'sometimes' around B and one in Fig. 4(c)'s window at B (confirmed), else
-    refined."""
+    avalanches 'sometimes' around B, one in Fig. 4(c)'s window at B and small (confirmed),
+    else refined. ``before``: the frequency and Fig. 4(c) under the rule before issue 21."""
     if any(k != "uphill" for k in kinds):
         return "refuted"
     ok_moving = all(f >= MOVING_UPHILL for f in moving)
-    return ("confirmed" if ok_moving and sec.frequency == "sometimes" and sec.at_fig4c
-            and sec.small is not False else "refined")
+    freq = sec.frequency_before if before else sec.frequency
+    fig4c = sec.fig4c.get("kind_absolute") if before else sec.fig4c["kind"]
+    small = before or sec.small is not False  # 'small' was not judged before issue 21
+    return ("confirmed" if ok_moving and freq == "sometimes" and fig4c == "secondary"
+            and small else "refined")
 
 
 def _uphill_verdict_old(kinds, moving, secondaries) -> str:
@@ -578,7 +612,17 @@ def _uphill_verdict_old(kinds, moving, secondaries) -> str:
 def _row_text(r: dict) -> str:
     if not r["avalanche"]:
         return f"{r['label']}: no avalanche"
-    return f"{r['label']}: {r['n_secondary']}/{r['n_stopped']}/{r['max_islands']}"
+    t = r.get("first_secondary_t")
+    return (f"{r['label']}: {r['n_secondary']}/{r['n_stopped']}/{r['max_islands']}"
+            + ("" if t is None else f" ({t:g})"))
+
+
+def _track_kind(tr: dict) -> str:
+    if tr["kind"] == "secondary":
+        return "secondary avalanche"
+    if tr["displacement"] > F.D_MOVE:
+        return "ridge carried by the flow (it moves, but does not flow of its own)"
+    return "stopped ridge"
 
 
 def _fig4c_text(sec: SecondaryStats) -> str:
@@ -590,12 +634,14 @@ def _fig4c_text(sec: SecondaryStats) -> str:
     parts = []
     for tr in f["tracks"]:
         parts.append(
-            f"a {'secondary avalanche' if tr['kind'] == 'secondary' else 'stopped ridge'}: a "
-            f"ridge seen from t = {tr['t_first']:g} (x = {tr['x_first']:.1f}) to "
-            f"{tr['t_last']:g} (x = {tr['x_last']:.1f}, y = {tr['y_mean']:.0f}), crest speed "
-            f"{tr['speed']:.2f} downhill, prominence up to {tr['prominence_max']:.1f}, median A "
-            f"on it {tr['a_median']:.2f} (flowing), bordering an island at rest on "
-            f"{tr['by_island_frames']} of its {tr['n_frames']} frames")
+            f"a {_track_kind(tr)}: a ridge seen from t = {tr['t_first']:g} (x = "
+            f"{tr['x_first']:.1f}) to {tr['t_last']:g} (x = {tr['x_last']:.1f}, y = "
+            f"{tr['y_mean']:.0f}), crest speed {tr['speed']:.2f} downhill, prominence up to "
+            f"{tr['prominence_max']:.1f}, median A on it {tr['a_median']:.2f}"
+            + ("" if "a_contrast" not in tr else
+               f", {tr['a_contrast']:+.3f} against the flow around it")
+            + f", bordering an island at rest on {tr['by_island_frames']} of its "
+            f"{tr['n_frames']} frames")
     return head + "; ".join(parts) + ". "
 
 
@@ -605,21 +651,77 @@ def _secondary_note(m: UphillMeasurement) -> str:
     dt = ", ".join(f"{d:g}" for d in sorted({r["frame_dt"] for r in rows}))
     return (f"Secondary avalanches ({sec.variant} variant; numerics.avalanche.fronts: a ridge "
             f"of h behind the main front, followed in frames every {dt}, that lasts >= "
-            f"{F.N_PERSIST} frames, moves downhill by > {F.D_MOVE:g} and flows): runs with one "
+            f"{F.N_PERSIST} frames, moves downhill by > {F.D_MOVE:g} and flows of its own: A on "
+            f"it above the flow within {F.FLOW_RING:g} around it): runs with one "
             f"{sec.n_with_secondary} of {sec.n_runs} around B at dx = 1 ({sec.frequency}; "
-            f"with a stopped ridge {sec.n_with_stopped}, with an island at rest "
-            f"{sec.n_with_islands}; no avalanche in {sec.n_no_avalanche}). Per run, "
-            "secondary/stopped/most islands: " + "; ".join(_row_text(r) for r in rows)
-            + ". " + _fig4c_text(sec) + _small_text(sec) + _speed_text(m))
+            f"with a stopped or carried ridge {sec.n_with_stopped}, with an island at rest "
+            f"{sec.n_with_islands}; no avalanche in {sec.n_no_avalanche}). "
+            + _horizon_text(rows) + "Per run, secondary/stopped or carried/most islands (first "
+            "secondary at t): " + "; ".join(_row_text(r) for r in rows) + ". " + _flows_text(sec)
+            + _late_text(sec, m.boundary) + _before_text(sec) + _fig4c_text(sec)
+            + _small_text(sec) + _speed_text(m))
+
+
+def _horizon_text(rows: list[dict]) -> str:
+    hs = [r["horizon"] for r in rows if r["dx"] == 1.0 and "horizon" in r]
+    if not hs:
+        return ""
+    ts = [h["t"] for h in hs]
+    ends = {"inflow": "at the inflow", "at rest": "with the zone at rest", "t_end": "at the cap"}
+    how = ", ".join(f"{sum(h['reason'] == k for h in hs)} {v}" for k, v in ends.items()
+                    if any(h["reason"] == k for h in hs))
+    return (f"Each run is followed to its horizon (issue 21; verification.studies.secondary: "
+            f"at least the paper's t = {SE.T_END:g}, then until the zone reaches the inflow, "
+            f"the whole wake swept; at most t = {SE.T_MAX:g}): t = {min(ts):g} .. {max(ts):g}, "
+            f"ended {how}. ")
+
+
+def _late_text(sec: SecondaryStats, boundary: dict) -> str:
+    """When the secondary avalanches start: against their run's primary front reaching the
+    outflow, and the boundary check's first difference."""
+    rs = [r for r in sec.rows if r.get("first_secondary_t") is not None]
+    if not rs:
+        return ""
+    after = sum(r.get("outflow_t") is not None and r["first_secondary_t"] > r["outflow_t"]
+                for r in rs)
+    t_b = boundary.get("first_difference_t")
+    return (f"Of the {len(rs)} runs with one, {after} form their first secondary avalanche "
+            "after that run's primary front reached the outflow ("
+            + ", ".join(f"{r['label']}: t = {r['first_secondary_t']:g} against "
+                        + ("never" if r.get("outflow_t") is None else f"{r['outflow_t']:g}")
+                        for r in rs) + ")"
+            + ("" if t_b is None else f"; the 400 x 200 domain's edges differ from a twice "
+               f"longer one's from t = {t_b:g} (boundary check below)") + ". ")
+
+
+def _flows_text(sec: SecondaryStats) -> str:
+    c = sec.flow_contrast
+    if c is None:
+        return ""
+    return (f"'Flows' (judged against the surrounding flow since issue 21): the smallest median "
+            f"A on a secondary ridge minus A around it is {c:.3f}. ")
+
+
+def _before_text(sec: SecondaryStats) -> str:
+    if not sec.before:
+        return ""
+    b = sec.before
+    return (f"Under the rule before issue 21 (to t = {SE.T_END:g}, a ridge flows when A > "
+            f"{F.A_TOL:g} on it): {b['n_with_secondary']} of {b['n_runs']} runs "
+            f"({sec.frequency_before}), Fig. 4(c) {sec.fig4c.get('kind_absolute')}. ")
 
 
 def _small_text(sec: SecondaryStats) -> str:
-    r = sec.size_ratio
-    if r is None:
+    top = sec.largest_secondary
+    if top is None:
         return "'Small': no secondary ridge to measure. "
+    r, label, t0, t_out = top
+    late = ("" if t_out is None or not t0 > t_out else
+            f"; it starts at t = {t0:g}, after that run's primary front reached the outflow "
+            f"(t = {t_out:g}): its frames hold no primary front to compare with")
     return (f"'Small' (judged since issue 21; before, not judged): the highest secondary ridge "
-            f"stands {r:.2f} of the primary's thickening over the same frames (criterion < "
-            f"{SMALL_RATIO:g}): {'small' if sec.small else 'NOT small'}. ")
+            f"({label}) stands {r:.2f} of the primary's thickening over the same frames "
+            f"(criterion < {SMALL_RATIO:g}): {'small' if sec.small else 'NOT small'}{late}. ")
 
 
 def _speed_text(m: UphillMeasurement) -> str:
@@ -632,6 +734,22 @@ def _speed_text(m: UphillMeasurement) -> str:
 def _same_type_text(kinds) -> str:
     return (f"{kinds[0]} at every dx" if len(set(kinds)) == 1
             else f"changes with dx: {list(kinds)}")
+
+
+def _uphill_holds(m: UphillMeasurement) -> str:
+    """Where the refined statement holds: the parts that do, and the secondary avalanches'
+    frequency, start and Fig. 4(c)."""
+    sec = m.secondary
+    ok = [p for p, good in (("uphill", all(k == "uphill" for k in m.kinds)),
+                            ("the whole zone moving",
+                             all(f >= MOVING_UPHILL for f in m.moving_fractions))) if good]
+    starts = [r["first_secondary_t"] for r in sec.rows if r.get("first_secondary_t")]
+    when = f", first at t = {min(starts):g}" if starts else ""
+    trs = sec.fig4c["tracks"]
+    fig = _track_kind(trs[0]) if len(trs) == 1 else sec.fig4c["kind"]
+    return (" and ".join(ok) + f" at every dx; secondary avalanches flowing of their own in "
+            f"{sec.n_with_secondary} of {sec.n_runs} runs around B ({sec.frequency}{when}); "
+            f"Fig. 4(c)'s window: {fig}")
 
 
 def judge_uphill(m: UphillMeasurement) -> Outcome:
@@ -648,6 +766,8 @@ def judge_uphill(m: UphillMeasurement) -> Outcome:
     verdict = _uphill_verdict(m.kinds, m.moving_fractions, sec)
     v5 = _uphill_verdict(m.kinds_5cells, m.moving_fractions, sec)
     v_old = _uphill_verdict_old(m.kinds, m.moving_fractions, m.secondaries)
+    v_before = _uphill_verdict(m.kinds, m.moving_fractions, sec, before=True) if sec.before \
+        else None
     note = (f"dx = {_fmt(m.dxs, '.3g')}: types {list(m.kinds)}; the upper edge goes from "
             f"{m.upper_edge_start:.1f} to {m.upper_edge_end:.1f} at t = {m.t_end:g} (trigger "
             f"x_t = {m.x_trigger:g}), uphill speed {-m.upper_speed_late:.2f} late. "
@@ -661,7 +781,10 @@ def judge_uphill(m: UphillMeasurement) -> Outcome:
            "sometimes": "Some runs around B show one, others not, as 'sometimes'"}
     note += why[sec.frequency] + ("" if sec.at_fig4c else
                                   "; point B's run shows none in Fig. 4(c)'s window") + ". "
-    note += (f"Verdict {verdict}; with the 5-cell margin fixed before the runs "
+    note += (f"Verdict {verdict}"
+             + ("" if v_before is None else f" (before issue 21, to t = {SE.T_END:g} with "
+                f"'flows' = A > {F.A_TOL:g}: {v_before})")
+             + "; with the 5-cell margin fixed before the runs "
              f"({_fmt(m.margins_5cells, '.3g')}, types {list(m.kinds_5cells)}) {v5}. "
              f"Under the old secondary criterion (separate A > {R.A_TOL} components behind the "
              f"front: max {list(m.secondaries)} over t <= {m.t_end:g}; islands at rest up to "
@@ -675,11 +798,13 @@ def judge_uphill(m: UphillMeasurement) -> Outcome:
     note += _boundary_note(m.boundary, m.outflow_t)
     return Outcome(verdict, expected="uphill motion, whole zone moving, secondary avalanches "
                                      "sometimes (in some runs around B, and in Fig. 4c)",
+                   holds=_uphill_holds(m) if verdict == "refined" else "",
                    measured={"types": list(m.kinds), "moving_fraction": list(m.moving_fractions),
                              "secondary_frequency": sec.frequency,
                              "runs_with_secondary": [sec.n_with_secondary, sec.n_runs],
                              "fig4c": sec.fig4c["kind"], "verdict_5cells": v5,
                              "verdict_old_criterion": v_old,
+                             "verdict_before_issue21": v_before,
                              "max_secondary_old": list(m.secondaries)},
                    error=1.0 - min(m.moving_fractions), tolerance=1.0 - MOVING_UPHILL,
                    note=note,
@@ -690,7 +815,8 @@ def judge_uphill(m: UphillMeasurement) -> Outcome:
                              "spreading_box": m.spread_box,
                              "secondary": asdict(sec),
                              "verdicts": {"measured": verdict, "5 cells": v5,
-                                          "old secondary criterion": v_old}},
+                                          "old secondary criterion": v_old,
+                                          "before issue 21": v_before}},
                    variant=sec.variant)
 
 
@@ -708,6 +834,7 @@ falsifiers("avalanche-uphill", {
     _FS + "test_uphill_secondary_never_refined": "refined",
     _FS + "test_uphill_secondary_always_refined": "refined",
     _FS + "test_uphill_secondary_not_at_fig4c_refined": "refined",
+    _FS + "test_uphill_fig4c_ridge_carried_by_the_flow_refined": "refined",
     _FS + "test_uphill_secondary_as_high_as_the_primary_refined": "refined",
     _FS + "test_uphill_zone_partly_at_rest_refined": "refined",
     _FS + "test_uphill_downhill_only_refuted": "refuted",

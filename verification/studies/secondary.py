@@ -6,9 +6,10 @@ every FRAME_DT by the front detector of :mod:`numerics.avalanche.fronts`, over t
 ``secondary-avalanches``. Registers no claim.
 
 Runs. 400 x 200 at dx = 1 (point B's alpha 0.05, beta 0.25; default scheme, trigger and
-boundaries of :mod:`verification.studies.specs`), to the paper's t_end = 180, one factor
-varied at a time from point B (:func:`specs`); the quick variant (``make reproduce``) varies
-each factor over two values besides B's and adds B at dx = 1/2, the full one
+boundaries of :mod:`verification.studies.specs`), each to its :func:`horizon` (at least the
+paper's t_end = 180, then until the zone reaches the inflow; to t_end only before issue 21),
+one factor varied at a time from point B (:func:`specs`); the quick variant (``make
+reproduce``) varies each factor over two values besides B's and adds B at dx = 1/2, the full one
 (:func:`verification.studies.scale.full`) over more and adds B at dx = 1/2 and 1/3 (the paper's
 grid); Fig. 4(c) is read on the finest B run. Each run is one
 ``Simulator.run`` with a tracker that applies :func:`numerics.avalanche.fronts.frame_structures`
@@ -16,7 +17,7 @@ at each frame time (the frame times shape the step sequence, so a run here is no
 cached paper run) and keeps only the per-frame structures, the islands and the active area:
 one JSON file per run, ``<cache>/secondary/<name>-<key>.json``, keyed by content (the spec,
 the simulator's version :func:`verification.studies.runs.simulator_version`, and the digest
-of the detector and of this module).
+of the detector and of this module). The B runs at DX_CHECK go to t_end only.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from numerics.support.jsonio import loads
 from . import pool
 from . import runs as R
 from .scale import full
+from .specs import OUTFLOW_MARGIN
 
 FORMAT = "avalanches-secondary/1"
 FRAME_DT = 2.0  # a structure moving at <= V_MAX shifts by <= 8 between frames: linkable
@@ -50,7 +52,7 @@ T_END = 180.0   # the paper's Fig. 4c time
 #: the avalanche, sets the layer there. T_MAX caps a zone that never gets there (3.3 x the
 #: paper's t_end; such a run's horizon is stated as capped). Before issue 21 every run ended
 #: at T_END, which cut off late-starting avalanches (weak triggers, thinner layers).
-INFLOW_MARGIN = 5.0  # as the outflow's OUTFLOW_MARGIN (verification.studies.specs)
+INFLOW_MARGIN = OUTFLOW_MARGIN  # as at the outflow (verification.studies.specs)
 T_MAX = 600.0
 CHUNK = 20.0    # the runs go in pieces of this length, so that one can stop at its horizon
 FIG4C_T = 180.0
@@ -80,7 +82,7 @@ class SecondarySpec:
     t_end: float = T_END
     frame_dt: float = FRAME_DT
     scheme: str = DEFAULT_SCHEME
-    until_inflow: bool = False  # stop at the first frame after T_END with the zone at the inflow
+    to_horizon: bool = False  # stop at the frequency horizon (:func:`horizon`)
 
     def frame_times(self) -> tuple[float, ...]:
         n = int(round(self.t_end / self.frame_dt))
@@ -89,7 +91,7 @@ class SecondarySpec:
     def as_dict(self) -> dict:
         return {"name": self.name, "label": self.label, "params": self.params.as_dict(),
                 "t_end": self.t_end, "frame_dt": self.frame_dt, "scheme": self.scheme,
-                "until_inflow": self.until_inflow}
+                "to_horizon": self.to_horizon}
 
     def key(self) -> str:
         blob = json.dumps({**self.as_dict(), "simulator": R.simulator_version(),
@@ -119,7 +121,7 @@ def make_spec(label: str = "B", dx: float = 1.0, horizon: bool = True, **kw: flo
     tag = "-".join(f"{k}{v[k]:g}" for k in BASE)
     if not horizon:
         return SecondarySpec(f"secondary-n{nx}-{tag}", label, p)
-    return SecondarySpec(f"secondary-n{nx}-{tag}-inflow", label, p, T_MAX, until_inflow=True)
+    return SecondarySpec(f"secondary-n{nx}-{tag}-inflow", label, p, T_MAX, to_horizon=True)
 
 
 def specs(full_variant: bool | None = None) -> list[SecondarySpec]:
@@ -136,9 +138,8 @@ def specs(full_variant: bool | None = None) -> list[SecondarySpec]:
 
 # --------------------------------------------------------------------------- run / cache
 def compute(spec: SecondarySpec) -> dict:
-    """Run ``spec`` in pieces of CHUNK, detecting per frame, to t_end or (``until_inflow``) to
-    the first frame at or after T_END with the zone at the inflow; the JSON-ready result
-    (not stored)."""
+    """Run ``spec`` in pieces of CHUNK, detecting per frame, to t_end or (``to_horizon``) to
+    its :func:`horizon`; the JSON-ready result (not stored)."""
     from numerics.avalanche import trackers as T
     from numerics.avalanche.diagnostics import avalanche_extent
     from numerics.avalanche.simulator import Simulator, initial_state
@@ -150,12 +151,13 @@ def compute(spec: SecondarySpec) -> dict:
     def detect(state: av.State, info: object) -> None:
         fr = F.frame_structures(state.t, state.h, state.A, p.h0, grid).as_dict()
         fr["active_area"] = float(np.count_nonzero(state.A > F.A_TOL)) * p.dx * p.dy
-        up = avalanche_extent(state.A, grid, F.A_TOL).upper
-        fr["upper_edge"] = None if np.isnan(up) else up
+        ext = avalanche_extent(state.A, grid, F.A_TOL)
+        fr["upper_edge"] = None if np.isnan(ext.upper) else ext.upper
+        fr["lower_edge"] = None if np.isnan(ext.lower) else ext.lower
         frames.append(fr)
 
     sim = Simulator(p, spec.scheme)
-    state, n_steps, wall, t_in = initial_state(p), 0, 0.0, None
+    state, n_steps, wall, end = initial_state(p), 0, 0.0, None
     times = spec.frame_times()
     while state.t < spec.t_end - 1e-9:
         t_next = min(state.t + CHUNK, spec.t_end)
@@ -163,23 +165,24 @@ def compute(spec: SecondarySpec) -> dict:
         tr = T.CallbackTracker(detect, mine, keeps_state=False, name="fronts")
         res = sim.run(state, t_next, trackers=[tr])
         state, n_steps, wall = res.final, n_steps + res.n_steps, wall + res.wall_s
-        t_in = inflow_time(frames)
-        if spec.until_inflow and t_in is not None:
+        end = horizon(frames) if spec.to_horizon else None
+        if end is not None:
             break
-    horizon = ({"t": t_in, "reason": "inflow"} if spec.until_inflow and t_in is not None
-               else {"t": float(spec.t_end), "reason": "t_end"})
     return {"format": FORMAT, "spec": spec.as_dict(), "key": spec.key(), "frames": frames,
-            "horizon": horizon,
+            "horizon": end or {"t": float(spec.t_end), "reason": "t_end"},
             "stats": {"n_steps": n_steps, "wall_s": wall}}
 
 
-def inflow_time(frames: list[dict]) -> float | None:
-    """The first frame time at or after T_END with the zone's upper edge within INFLOW_MARGIN
-    of the inflow x = 0 (None: no such frame)."""
+def horizon(frames: list[dict]) -> dict | None:
+    """The first frame at or after T_END with the zone's upper edge within INFLOW_MARGIN of
+    the inflow x = 0 (reason 'inflow') or with the zone at rest ('at rest'); None: none yet."""
     for f in frames:
-        if f["t"] >= T_END - 1e-9 and f["upper_edge"] is not None \
-                and f["upper_edge"] <= INFLOW_MARGIN:
-            return float(f["t"])
+        if f["t"] < T_END - 1e-9:
+            continue
+        if f["active_area"] == 0:
+            return {"t": float(f["t"]), "reason": "at rest"}
+        if f["upper_edge"] is not None and f["upper_edge"] <= INFLOW_MARGIN:
+            return {"t": float(f["t"]), "reason": "inflow"}
     return None
 
 
@@ -213,9 +216,9 @@ def frames_of(data: dict) -> list[F.Frame]:
 
 
 def row(spec: SecondarySpec, data: dict) -> dict:
-    """One run's counts to its horizon: secondary avalanches, stopped ridges, islands at rest,
-    its tracks; and under the rule before issue 21 ("before": frames to T_END, a ridge flows
-    when A > A_TOL on it)."""
+    """One run's counts to its horizon: secondary avalanches, stopped or carried ridges,
+    islands at rest, its tracks; whether it had an avalanche at T_END; and under the rule
+    before issue 21 ("before": frames to T_END, a ridge flows when A > A_TOL on it)."""
     p = spec.params
     raw = [f for f in data["frames"] if f["t"] <= data["horizon"]["t"] + 1e-9]
     early = [f for f in raw if f["t"] <= T_END + 1e-9]
@@ -226,17 +229,20 @@ def row(spec: SecondarySpec, data: dict) -> dict:
                                      if tr["t_first"] <= f.t <= tr["t_last"]), default=None)
     s_early = F.summarize(frames[:len(early)], p.Ly)
     starts = [tr["t_first"] for tr in s["tracks"] if tr["kind"] == "secondary"]
+    out_t = next((f["t"] for f in raw if f["lower_edge"] is not None
+                  and f["lower_edge"] >= p.Lx - OUTFLOW_MARGIN), None)
     return {"label": spec.label, "name": spec.name, "dx": p.dx, "a0": p.trigger.a0,
             "width": p.trigger.width, "x_trigger": p.trigger.x0_frac * p.Lx,
             "delta0": p.delta0, "h0": p.h0, "frame_dt": spec.frame_dt,
-            "avalanche": _alive(raw), "horizon": data["horizon"],
-            "first_secondary_t": min(starts, default=None), **s,
-            "before": {"avalanche": _alive(early), "n_secondary": s_early["n_secondary_absolute"]},
+            "avalanche": _alive(early), "horizon": data["horizon"],
+            "first_secondary_t": min(starts, default=None), "outflow_t": out_t, **s,
+            "before": {"n_secondary": s_early["n_secondary_absolute"]},
             "wall_s": data["stats"]["wall_s"]}
 
 
 def _alive(frames: list[dict]) -> bool:
-    """An avalanche: A > A_TOL somewhere in the last frame."""
+    """An avalanche: A > A_TOL somewhere in the last frame (taken at T_END: a trigger that
+    does not start one has died by then, an avalanche that stops later still counts)."""
     return bool(frames) and frames[-1]["active_area"] > 0
 
 
@@ -247,7 +253,7 @@ def statistics(full_variant: bool | None = None) -> dict:
     sp = specs(full_variant)
     rows = [row(s, d) for s, d in zip(sp, run_all(sp), strict=True)]
     around = [r for r in rows if r["dx"] == 1.0 and r["avalanche"]]
-    before = [r["before"] for r in rows if r["dx"] == 1.0 and r["before"]["avalanche"]]
+    before = [r["before"] for r in around]
     finest = min((r for r in rows if r["label"] == "B" or r["label"].startswith("B, dx")),
                  key=lambda r: r["dx"])
     return {"variant": "full" if (full() if full_variant is None else full_variant)
@@ -272,7 +278,14 @@ def fig4c(r: dict, t: float = FIG4C_T, window: tuple[float, float] = FIG4C_X) ->
         if at and window[0] <= at[0][1] <= window[1]:
             hits.append({k: tr[k] for k in ("kind", "n_frames", "t_first", "t_last", "x_first",
                                             "x_last", "y_mean", "displacement", "speed",
-                                            "prominence_max", "a_median", "by_island_frames")})
-    return {"t": t, "window": list(window), "tracks": hits,
-            "kind": hits[0]["kind"] if len(hits) == 1 else
-            ("none" if not hits else "+".join(sorted({h["kind"] for h in hits})))}
+                                            "prominence_max", "a_median", "a_contrast",
+                                            "kind_absolute", "by_island_frames")})
+    return {"t": t, "window": list(window), "tracks": hits, "kind": _kinds(hits, "kind"),
+            "kind_absolute": _kinds(hits, "kind_absolute")}
+
+
+def _kinds(hits: list[dict], key: str) -> str:
+    """The kind of the one track, 'none', or the kinds joined by '+'."""
+    if len(hits) == 1:
+        return hits[0][key]
+    return "none" if not hits else "+".join(sorted({h[key] for h in hits}))
