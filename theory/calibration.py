@@ -46,8 +46,11 @@ _FORMAT = "avalanches-material/1"
 
 
 # --------------------------------------------------------------------------- fast h_s
-_U_RANGE = (math.log(1e-9), math.log(60.0))  # u = log(delta - 1/2)
-_N_TABLE = 241
+#: the spline's range in u = log(delta - 1/2): up to delta = 2, where the minimum of Eq. (8)
+#: reaches the end point rho_0 -> 1 (theory.asymptotics.supercritical_delta) and h_s = h_c
+#: from there on (hs-large-delta); h_s has a kink there, so the spline ends on it
+_U_RANGE = (math.log(1e-9), math.log(1.5))
+_N_TABLE = 201
 
 
 @lru_cache(maxsize=1)
@@ -62,15 +65,20 @@ def _hs_table():
 
 
 def hs_fast(delta_):
-    """h_s(delta) (Eq. 8) by a cubic spline in log(delta - 1/2) through the float path of
-    :func:`theory.existence_limit` (its interpolation error is measured in the tests); for
-    1/2 + 1e-9 <= delta <= 60.5, float or array."""
+    """h_s(delta) (Eq. 8), float or array, for delta >= 1/2 + 1e-9: for delta < 2 a cubic
+    spline in log(delta - 1/2) through the float path of :func:`theory.existence_limit` (its
+    interpolation error is measured in the tests), for delta >= 2 Eq. (7)'s h_c, which h_s
+    equals there."""
+    from .chute_stability import neutral_curve
+
     d = np.asarray(delta_, dtype=float)
-    lo, hi = 0.5 + math.exp(_U_RANGE[0]), 0.5 + math.exp(_U_RANGE[1])
-    if np.any(~((d >= lo) & (d <= hi))):
-        raise ValueError(f"hs_fast needs {lo:.9g} <= delta <= {hi:.4g} (no flow exists for "
-                         f"delta <= 1/2), got {delta_!r}")
-    out = _hs_table()(np.log(d - 0.5))
+    lo = 0.5 + math.exp(_U_RANGE[0])
+    if np.any(~(d >= lo)):
+        raise ValueError(f"hs_fast needs delta >= {lo:.9g} (no flow exists for delta <= 1/2), "
+                         f"got {delta_!r}")
+    low = d < 2.0
+    out = np.where(low, _hs_table()(np.log(np.where(low, d, 1.0) - 0.5)),
+                   neutral_curve(np.where(low, 2.0, d)))
     return float(out) if out.ndim == 0 else out
 
 
@@ -297,7 +305,7 @@ def fit_hstop(law, n_points: int = FIT_POINTS, h_range: tuple[float, float] | No
     def model(p):
         phi0, phi1, ell = _unpack(p, t_lo)
         dl = (t - phi0) / (phi1 - phi0)
-        return np.log(ell * hs_fast(np.clip(dl, 0.5 + 1e-9, 60.0)))
+        return np.log(ell * hs_fast(np.maximum(dl, 0.5 + 1e-9)))
 
     # start: the divergence a little below the range, Delta from the law's span, ell from
     # the thickest point

@@ -37,6 +37,8 @@ Verdict = Literal["confirmed", "refined", "refuted", "open"]
 Kind = Literal["symbolic", "numeric", "simulation"]
 VERDICTS = ("confirmed", "refined", "refuted", "open")
 KINDS = ("symbolic", "numeric", "simulation")
+#: the report's sections: the paper's claims, and the model against measured laws
+SECTIONS = {"paper": "The paper's claims", "experiments": "Against experiments"}
 
 
 @dataclass
@@ -89,10 +91,14 @@ class Claim:
     falsifiers: dict[str, Verdict] = field(default_factory=dict)
     #: why no measurement can refute the claim (a definition); empty for a claim that can fail
     irrefutable: str = ""
+    #: the report section (SECTIONS)
+    section: str = "paper"
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ValueError(f"kind must be one of {KINDS}, got {self.kind!r}")
+        if self.section not in SECTIONS:
+            raise ValueError(f"section must be one of {sorted(SECTIONS)}, got {self.section!r}")
 
 
 @dataclass
@@ -120,6 +126,8 @@ class Entry:
     variant: str = ""
     #: a refined claim: where, or in which form, it holds (Outcome.holds)
     holds: str = ""
+    #: the report section (SECTIONS)
+    section: str = "paper"
 
     @property
     def as_printed(self) -> str:
@@ -140,11 +148,12 @@ def _register(c: Claim) -> None:
     REGISTRY[c.id] = c
 
 
-def claim(id: str, where: str, statement: str, kind: Kind):
-    """Decorator: register ``fn() -> Outcome`` as the check of claim ``id``."""
+def claim(id: str, where: str, statement: str, kind: Kind, section: str = "paper"):
+    """Decorator: register ``fn() -> Outcome`` as the check of claim ``id`` (in the report
+    section ``section``, one of SECTIONS)."""
 
     def wrap(fn: Callable[[], Outcome]) -> Callable[[], Outcome]:
-        _register(Claim(id, where, statement, kind, check=fn))
+        _register(Claim(id, where, statement, kind, check=fn, section=section))
         return fn
 
     return wrap
@@ -287,7 +296,7 @@ def run_claim(c: Claim, supports: bool = True) -> Entry:
         c.id, c.where, c.statement, c.kind, out.verdict, out.expected, out.measured,
         out.error, out.tolerance, dt, out.note, out.evidence, check_rows(parts),
         [{"test": k, "verdict": v} for k, v in c.falsifiers.items()], c.irrefutable,
-        out.variant, out.holds,
+        out.variant, out.holds, c.section,
     )
 
 

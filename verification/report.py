@@ -9,7 +9,7 @@ from pathlib import Path
 
 from numerics.support import atomic_write_json, atomic_write_text
 
-from .registry import Entry
+from .registry import SECTIONS, Entry
 from .version import code_version
 
 
@@ -24,6 +24,23 @@ def _fmt(v) -> str:
 
 def _cell(s: str) -> str:
     return s.replace("|", "\\|").replace("\n", " ")
+
+
+def _table(entries: list[Entry]) -> list[str]:
+    lines = ["| id | where | verdict | as printed | check | check verdict | error | tol. | "
+             "within tol. | variant | time (s) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for e in entries:
+        checks = e.checks or [{"check": "check", "verdict": e.verdict, "error": e.error,
+                               "tolerance": e.tolerance, "within_tolerance": None}]
+        for k, ch in enumerate(checks):
+            within = {True: "yes", False: "no", None: ""}[ch.get("within_tolerance")]
+            head = ([e.id, e.where, f"**{e.verdict}**", e.as_printed] if k == 0
+                    else ["", "", "", ""])
+            row = head + [ch["check"], ch["verdict"], _fmt(ch["error"]), _fmt(ch["tolerance"]),
+                          within, (e.variant or "one") if k == 0 else "",
+                          f"{e.run_time_s:.2f}" if k == 0 else ""]
+            lines.append("| " + " | ".join(_cell(c) for c in row) + " |")
+    return lines
 
 
 def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
@@ -46,21 +63,11 @@ def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
         "(`avalanches verify` on several workers: its task's, with its runs spread over the "
         "cluster beside other claims).",
         "",
-        "| id | where | verdict | as printed | check | check verdict | error | tol. | within tol. "
-        "| variant | time (s) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for e in entries:
-        checks = e.checks or [{"check": "check", "verdict": e.verdict, "error": e.error,
-                               "tolerance": e.tolerance, "within_tolerance": None}]
-        for k, ch in enumerate(checks):
-            within = {True: "yes", False: "no", None: ""}[ch.get("within_tolerance")]
-            head = ([e.id, e.where, f"**{e.verdict}**", e.as_printed] if k == 0
-                    else ["", "", "", ""])
-            row = head + [ch["check"], ch["verdict"], _fmt(ch["error"]), _fmt(ch["tolerance"]),
-                          within, (e.variant or "one") if k == 0 else "",
-                          f"{e.run_time_s:.2f}" if k == 0 else ""]
-            lines.append("| " + " | ".join(_cell(c) for c in row) + " |")
+    for sec, title in SECTIONS.items():
+        rows = [e for e in entries if e.section == sec]
+        if rows:
+            lines += [f"## {title}", ""] + _table(rows) + [""]
     lines += ["", "## Notes", ""]
     plots = plots or []
     for e in entries:

@@ -8,14 +8,15 @@ that reuses ``claims.scalings``) imports only that one and what it needs.
 """
 
 MODULES = ("basics", "stationary", "flow", "scalings", "amplitude", "avalanches", "resolution",
-           "ah_reduction", "sim_fronts_and_folds", "sim_stability", "sim_flow", "sim_slab")
+           "ah_reduction", "sim_fronts_and_folds", "sim_stability", "sim_flow", "sim_slab",
+           "experiments")
 
 #: claims that read one in-process computation (an lru_cache): one task runs them in order,
 #: so that a parallel run computes it once (hs-empirical-law reads hs-near-half's table)
 TOGETHER = (("hs-near-half", "hs-empirical-law"),)
 
 #: the modules whose claims run the numba kernels (the A-h and the depth-resolved models)
-KERNEL_MODULES = ("avalanches", "resolution", "ah_reduction")
+KERNEL_MODULES = ("avalanches", "resolution", "ah_reduction", "experiments")
 
 #: rough single-core seconds of the slow claims, their runs included (quick variant, measured
 #: 2026-12-24 on the 2-core machine): only the order in which ``avalanches verify`` and

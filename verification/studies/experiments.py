@@ -7,6 +7,18 @@ Sampling settings (fixed with the criteria, before the first fit):
 
 from __future__ import annotations
 
+import math
+from dataclasses import asdict, dataclass
+from functools import cache
+
+import numpy as np
+
+from numerics import avalanche as av
+from theory import calibration as C
+from theory import experiments as E
+
+from . import runs as R
+
 #: eta is fitted where Fr = beta h / h_stop is matched exactly: the middle angle of fp2003's
 #: range and h / h_stop = 3 (inside the flow rule's measured h / h_stop ~ 1 .. 10)
 ETA_POINT = {"law": "fp2003-glass", "theta": "mid", "h_over_hstop": 3.0}
@@ -14,9 +26,196 @@ ETA_POINT = {"law": "fp2003-glass", "theta": "mid", "h_over_hstop": 3.0}
 #: included) and h / h_stop = 1.5 .. 10 (the flow rule's measured range), 12 values in log
 FLOW_ANGLES = 4
 FLOW_H = (1.5, 10.0, 12)
-#: the A-h runs: three angles evenly over the calibrated band delta > 1 inside fp2003's range
-#: (the A-h model has an unstable band only there) and three band positions
+#: the A-h runs: three angles evenly inside the calibrated bistable band 1 < delta < 2 (at
+#: 1/4, 1/2, 3/4 of it) within fp2003's range, and three band positions. Amended before any
+#: A-h run, after the fit: first "evenly over delta > 1", but for delta >= 2 the band is closed
+#: (h_s = h_c: stability-diagram), so band positions exist only below delta = 2
 TYPE_ANGLES = 3
 TYPE_Q = (0.2, 0.5, 0.8)
 #: alpha of the runs: the paper's point B value; tau follows from alpha = ALPHA_0 U tau / ell
 TYPE_ALPHA = 0.05
+
+BASIS = tuple(k for k, v in E.laws().items() if v.basis)
+SENSITIVITY = tuple(k for k, v in E.laws().items() if not v.basis)
+FLOW_LAW = TYPE_LAW = ETA_POINT["law"]
+START_LAW = next(k for k, v in E.laws().items() if v.has_start)
+
+
+@cache
+def calibration(law_id: str) -> C.Calibration:
+    """The fit of the model's h_s to one law (theory.calibration.fit_hstop)."""
+    return C.fit_hstop(E.law(law_id))
+
+
+def calibrations() -> dict[str, C.Calibration]:
+    return {k: calibration(k) for k in (*BASIS, *SENSITIVITY)}
+
+
+# --------------------------------------------------------------------------- h_start
+@dataclass(frozen=True)
+class StartPrediction:
+    """ell h_c(delta(theta)) of the mapping fitted to one law's h_stop against its measured
+    h_start: the divergence angles and the curve over the h_start law's range."""
+
+    law_id: str
+    theta_one: float          # arctan(phi1): where the model's h_start diverges (deg)
+    theta_one_se: float
+    theta_start_law: float    # the law's divergence, delta3 (deg)
+    theta: tuple[float, ...]  # sample angles over h_start / d = 1 .. 20
+    h_law: tuple[float, ...]  # h_start / d of the law there
+    h_model: tuple[float | None, ...]  # ell h_c / d (None: the model's rest never fails)
+    log_ratio: tuple[float | None, ...]
+
+
+def start_prediction(law_id: str = START_LAW, n: int = C.FIT_POINTS) -> StartPrediction:
+    L, cal = E.law(law_id), calibration(law_id)
+    m = cal.material
+    h = np.geomspace(E.H_RANGE[0] * L.d, E.H_RANGE[1] * L.d, n)
+    th = np.asarray(L.theta_start(h))
+    dl = np.asarray(m.delta(th))
+    hm = [m.h_start(t) / L.d if d > 1 else None for t, d in zip(th, dl, strict=True)]
+    lr = [None if x is None else math.log(x / (hh / L.d)) for x, hh in zip(hm, h, strict=True)]
+    return StartPrediction(law_id, m.theta_one, cal.stderr["theta_one"],
+                           float(np.degrees(np.arctan(L.tan_start))), tuple(th.tolist()),
+                           tuple((h / L.d).tolist()), tuple(hm), tuple(lr))
+
+
+# --------------------------------------------------------------------------- flow rule
+@dataclass(frozen=True)
+class FlowRule:
+    """Fr of the model's stationary flow against Fr = beta h / h_stop on FLOW_ANGLES x FLOW_H,
+    eta fitted at ETA_POINT (rows: angles; columns: h / h_stop; None: no flow in the model)."""
+
+    law_id: str
+    beta: float
+    eta: float                # m^2 / s
+    eta_point: dict
+    angles: tuple[float, ...]
+    ratios: tuple[float, ...]
+    fr_law: tuple[tuple[float, ...], ...]
+    fr_model: tuple[tuple[float | None, ...], ...]
+    log_ratio: tuple[tuple[float | None, ...], ...]
+    spread: tuple[float | None, ...]  # max / min of Fr model over the angles, per h / h_stop
+
+
+def _fr(m: C.Material, L: E.Law, theta: float, r: float) -> float | None:
+    h = r * L.h_stop(theta)
+    return m.froude(h, theta) if h > m.h_stop(theta) else None
+
+
+def flow_rule(law_id: str = FLOW_LAW) -> FlowRule:
+    L, m = E.law(law_id), calibration(law_id).material
+    lo, hi = L.theta_range()
+    th_ref = 0.5 * (lo + hi) if ETA_POINT["theta"] == "mid" else float(ETA_POINT["theta"])
+    r_ref = ETA_POINT["h_over_hstop"]
+    unit = m.with_(eta=1.0)
+    fr1 = _fr(unit, L, th_ref, r_ref)
+    if fr1 is None:
+        raise RuntimeError(f"{law_id}: no model flow at the eta point {th_ref:.4g} deg, "
+                           f"h / h_stop = {r_ref}")
+    eta = fr1 / (L.flow_beta * r_ref)  # Fr is proportional to 1 / eta
+    mat = m.with_(eta=eta)
+    angles = np.linspace(lo, hi, FLOW_ANGLES)
+    ratios = np.geomspace(*FLOW_H[:2], FLOW_H[2])
+    law = [[L.flow_beta * r for r in ratios] for _ in angles]
+    mod = [[_fr(mat, L, t, r) for r in ratios] for t in angles]
+    lr = [[None if f is None else math.log(f / g) for f, g in zip(a, b, strict=True)]
+          for a, b in zip(mod, law, strict=True)]
+    spread = []
+    for j in range(len(ratios)):
+        col = [row[j] for row in mod]
+        spread.append(None if any(c is None for c in col) else max(col) / min(col))
+    return FlowRule(law_id, L.flow_beta, eta, {"theta": th_ref, "h_over_hstop": r_ref},
+                    tuple(angles.tolist()), tuple(ratios.tolist()),
+                    tuple(map(tuple, law)), tuple(map(tuple, mod)), tuple(map(tuple, lr)),
+                    tuple(spread))
+
+
+def material(law_id: str = FLOW_LAW) -> C.Material:
+    """The calibrated material of one law with eta fitted at ETA_POINT (fp2003's)."""
+    m = calibration(law_id).material
+    return m if law_id != FLOW_LAW else m.with_(eta=flow_rule(law_id).eta)
+
+
+# --------------------------------------------------------------------------- A-h types
+#: the runs: 400 x 200 at dx = 1 to t = 250 with the default trigger, as the type map's
+#: (verification.studies.specs.sweep_spec), at the calibrated beta
+T_END, DIAG_DT = 250.0, 10.0
+
+
+@dataclass(frozen=True)
+class TypePoint:
+    """One A-h run placed in (theta, h / d): its parameters, what alpha = TYPE_ALPHA implies
+    for tau, and its type and opening angle (psi when the front has run specs.TRAVEL)."""
+
+    theta: float
+    q: float
+    delta0: float
+    h0: float
+    h_over_d: float
+    hstop_over_d: float       # the model's ell h_s / d at theta
+    hstart_over_d: float      # the model's ell h_c / d
+    alpha: float
+    beta: float
+    tau_s: float              # the time unit tau that alpha implies (s)
+    kind: str
+    psi_deg: float | None
+    front_speed: float | None  # model units
+    front_speed_m_s: float | None
+
+
+def type_angles(law_id: str = TYPE_LAW) -> tuple[float, ...]:
+    """TYPE_ANGLES angles at 1/4 .. 3/4 of the calibrated bistable band 1 < delta < 2 within
+    the law's range."""
+    m, L = material(law_id), E.law(law_id)
+    lo = max(m.theta(1.0), L.theta_range()[0])
+    hi = min(m.theta(2.0), L.theta_range()[1])
+    if not hi > lo:
+        raise RuntimeError(f"{law_id}: the calibrated band 1 < delta < 2 lies outside the "
+                           f"law's range {L.theta_range()}")
+    f = np.arange(1, TYPE_ANGLES + 1) / (TYPE_ANGLES + 1)
+    return tuple((lo + f * (hi - lo)).tolist())
+
+
+def type_specs(law_id: str = TYPE_LAW) -> list[tuple[R.RunSpec, dict]]:
+    """The A-h runs (spec, placement) at type_angles x TYPE_Q."""
+    m = material(law_id)
+    out = []
+    for th in type_angles(law_id):
+        d0 = m.delta(th)
+        hs, hc = av.bistable_band(d0)
+        for q in TYPE_Q:
+            h0 = hs + q * (hc - hs)
+            p = av.AvalancheParams(alpha=TYPE_ALPHA, beta=m.beta, delta0=d0, h0=h0,
+                                   trigger=av.TriggerSpec(), check_band=False, Lx=400.0,
+                                   Ly=200.0, nx=400, ny=200)
+            name = f"experiments-{law_id}-t{th:.4f}-q{q:g}"
+            out.append((R.RunSpec(name, p, T_END, (), DIAG_DT),
+                        {"theta": th, "q": q, "h_s": hs, "h_c": hc}))
+    return out
+
+
+def type_points(law_id: str = TYPE_LAW) -> list[TypePoint]:
+    """Run (cached, in parallel) and measure the A-h runs in (theta, h / d)."""
+    from . import specs as S
+
+    m = material(law_id)
+    sp = type_specs(law_id)
+    runs = R.run_all([s for s, _ in sp])
+    out = []
+    for (spec, where), run in zip(sp, runs, strict=True):
+        p, th = spec.params, where["theta"]
+        me = S.measure(run)
+        u = m.velocity_unit(th)
+        tau = TYPE_ALPHA * m.length_unit / (C.ALPHA_0 * u)
+        v = me["lower_speed_late"] if me["kind"] != "none" else None
+        v = None if v is None or not math.isfinite(v) else v
+        out.append(TypePoint(th, where["q"], p.delta0, p.h0, p.h0 * m.ell, where["h_s"] * m.ell,
+                             where["h_c"] * m.ell, p.alpha, p.beta, tau, me["kind"],
+                             me["psi_travel_deg"], v,
+                             None if v is None else v * m.length_unit / tau))
+    return out
+
+
+def as_dict(obj) -> dict:
+    return asdict(obj)
