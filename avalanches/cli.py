@@ -1,11 +1,15 @@
-"""The ``avalanches`` command: dispatches to verification, theory evaluations, and (later)
-simulations and figures.
+"""The ``avalanches`` command: the verification report, theory evaluations, simulations,
+sweeps, movies, figures and the calibration to a material.
 
     avalanches verify [--only ID ...] [--report DIR] [--workers N]
     avalanches reproduce [--report DIR] [--workers N]   (verify + figures, one cluster)
     avalanches theory hs --delta D [--digits N]
-    avalanches theory hc --delta D
+    avalanches theory hs --material FILE --theta DEG     (h_stop in mm)
+    avalanches theory hc --delta D | --material FILE --theta DEG
     avalanches theory front --delta D
+    avalanches simulate A | B | custom ... | --material FILE --theta DEG --h 3mm
+    avalanches calibrate --law fp2003-glass [--eta-at THETA H] [--out FILE]
+    avalanches sweep ... | movie ... | figures [NAME ...]
 """
 
 from __future__ import annotations
@@ -34,11 +38,34 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _material_point(args: argparse.Namespace, quantity: str) -> dict:
+    """h_stop (hs) or h_start (hc) of a material file at --theta, in mm and model units."""
+    from theory.calibration import Material
+
+    if args.theta is None:
+        raise ValueError("--material needs --theta (degrees)")
+    m = Material.load(args.material)
+    d = m.delta(args.theta)
+    h = m.h_stop(args.theta) if quantity == "hs" else m.h_start(args.theta)
+    name = "h_stop" if quantity == "hs" else "h_start"
+    return {"quantity": name, "material": m.name, "theta_deg": args.theta, "delta": d,
+            f"{name}_mm": h * 1e3, f"{name}_d": h / m.d, "model_units": h / m.length_unit,
+            "length_unit_mm": m.length_unit * 1e3}
+
+
+def _need_delta(args: argparse.Namespace) -> None:
+    if args.delta is None:
+        raise ValueError("give --delta D, or --material FILE --theta DEG")
+
+
 def _theory_hs(args: argparse.Namespace) -> dict:
     import mpmath as mp
 
     import theory
 
+    if args.material:
+        return _material_point(args, "hs")
+    _need_delta(args)
     if args.digits:
         with mp.workdps(args.digits + 20):  # read the decimal delta at full precision
             delta_in = mp.mpf(args.delta)
@@ -63,6 +90,9 @@ def _theory_hs(args: argparse.Namespace) -> dict:
 def _theory_hc(args: argparse.Namespace) -> dict:
     import theory
 
+    if args.material:
+        return _material_point(args, "hc")
+    _need_delta(args)
     d = float(args.delta)
     return {"quantity": "h_c", "delta": d, "h_c": float(theory.neutral_curve(d))}
 
@@ -145,19 +175,28 @@ def build_parser() -> argparse.ArgumentParser:
 
     th = sub.add_parser("theory", help="evaluate an analytic result, print JSON")
     tsub = th.add_subparsers(dest="quantity", required=True)
-    hs = tsub.add_parser("hs", help="existence limit h_s(delta) of the flowing state (Eq. 8)")
-    hs.add_argument("--delta", type=_real_text, required=True)
+    hs = tsub.add_parser("hs", help="existence limit h_s(delta) of the flowing state (Eq. 8); "
+                         "with --material: h_stop in mm", epilog="example: avalanches theory "
+                         "hs --delta 1.2 --digits 30; avalanches theory hs --material "
+                         "material.json --theta 24")
+    hs.add_argument("--delta", type=_real_text, default=None)
     hs.add_argument("--digits", type=int, default=None,
                     help="evaluate with mpmath to this many significant digits")
+    hc = tsub.add_parser("hc", help="neutral curve h_c(delta) (Eq. 7); with --material: "
+                         "h_start in mm", epilog="example: avalanches theory hc --delta 1.2")
+    hc.add_argument("--delta", type=_real_text, default=None)
+    for q in (hs, hc):
+        q.add_argument("--material", default=None, metavar="FILE",
+                       help="a material file of `avalanches calibrate`")
+        q.add_argument("--theta", type=float, default=None, help="inclination (deg)")
     hs.set_defaults(theory_fn=_theory_hs)
-    hc = tsub.add_parser("hc", help="neutral curve h_c(delta) (Eq. 7)")
-    hc.add_argument("--delta", type=_real_text, required=True)
     hc.set_defaults(theory_fn=_theory_hc)
     fr = tsub.add_parser("front", help="front speed V(delta)")
     fr.add_argument("--delta", type=_real_text, required=True)
     fr.set_defaults(theory_fn=_theory_front)
     th.set_defaults(fn=_cmd_theory)
 
+    from avalanches.calibrate import add_parser as _add_calibrate
     from avalanches.movie import add_parser as _add_movie
     from avalanches.reproduce import add_parser as _add_reproduce
     from avalanches.simulate import add_parser as _add_simulate
@@ -167,6 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_sweep(sub)
     _add_movie(sub)
     _add_reproduce(sub)
+    _add_calibrate(sub)
     fig = sub.add_parser("figures", help="regenerate the figures into REPORT/figures/")
     fig.add_argument("names", nargs="*", metavar="NAME", help="figures to make (default all)")
     fig.add_argument("--report", default="report", help="report folder (default: report)")

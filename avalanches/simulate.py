@@ -5,6 +5,12 @@
     avalanches simulate custom --alpha 0.1 --beta 0.25 --delta0 1.15 --h0 3.5 --t-end 100 \\
         --save-at 50 100 --out run.npz --checkpoint run.ckpt.npz
     avalanches simulate A --slope-length 1     # delta's slope over a length 1 (issue 20)
+    avalanches simulate --material beads.json --theta 24 --h 3mm --alpha 0.05 --t-end 200
+
+With ``--material`` (a file of ``avalanches calibrate``) the run is set up in physical units:
+delta0 = delta(theta), h0 = h / ell, beta = 1/(phi1 - phi0), alpha from Eq. (13) with the
+material's eta and tau (or ``--alpha``, tau then implied); the summary gives lengths in mm,
+times in s and the front speed in m/s beside the model units.
 
 The output is ``.npz`` (no pickle) holding t, A, h at the save times and a JSON record with
 the parameters, grid, code version, warnings and run statistics (``numerics.avalanche.io``).
@@ -113,8 +119,18 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                                formatter_class=argparse.RawDescriptionHelpFormatter)
     values = "; ".join(f"{name}: " + ", ".join(f"{k}={v:g}" for k, v in POINTS[name].items())
                        for name in PRESETS)
-    sp.add_argument("point", choices=[*PRESETS, "custom"],
-                    help=f"parameter point of the paper ({values}) or custom")
+    sp.add_argument("point", choices=[*PRESETS, "custom"], nargs="?", default=None,
+                    help=f"parameter point of the paper ({values}) or custom (none with "
+                         "--material)")
+    sp.add_argument("--material", default=None, metavar="FILE",
+                    help="a material file (avalanches calibrate): set up in physical units")
+    sp.add_argument("--theta", type=float, default=None, help="with --material: inclination "
+                    "(deg)")
+    sp.add_argument("--h", default=None, help="with --material: layer depth with its unit, "
+                    "e.g. 3mm or 6d (grain diameters)")
+    sp.add_argument("--tau", type=float, default=None, metavar="SECONDS",
+                    help="with --material: the time unit (no steady law measures it; or give "
+                         "--alpha, tau then follows)")
     for k in ("alpha", "beta", "delta0", "h0"):
         sp.add_argument(f"--{k}", type=float, default=None, help="overrides the point's value")
     sp.add_argument("--nx", type=int, default=GRID_DEFAULTS["nx"])
@@ -151,9 +167,33 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def material_preset(args: argparse.Namespace) -> dict:
+    """The model parameters of --material at --theta, --h (and --alpha if given)."""
+    from theory.calibration import Material, parse_length
+
+    if args.theta is None or args.h is None:
+        raise ParameterError("--material needs --theta DEG and --h DEPTH (e.g. 3mm)")
+    try:
+        m = Material.load(args.material)
+        if args.tau is not None:
+            m = m.with_(tau=args.tau)
+        return {**m.run_parameters(args.theta, parse_length(args.h, m.d), args.alpha),
+                "material": m.name, "theta_deg": args.theta}
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
+
+
 def resolve_run(args: argparse.Namespace) -> tuple[dict, list[float], float, str]:
     """(parameters, save times, t_end, expected type) from the command line and presets."""
-    preset = PRESETS.get(args.point, {})
+    if args.material:
+        if args.point not in (None, "material"):
+            raise ParameterError("--material sets up its own run: give no point (A, B, custom)")
+        preset = material_preset(args)
+        args.point = "material"
+    elif args.point is None:
+        raise ParameterError("give a point (A, B or custom) or --material FILE")
+    else:
+        preset = PRESETS.get(args.point, {})
     p: dict[str, Any] = {}
     for k in ("alpha", "beta", "delta0", "h0"):
         v = getattr(args, k)
@@ -168,6 +208,8 @@ def resolve_run(args: argparse.Namespace) -> tuple[dict, list[float], float, str
         raise ParameterError("custom run: give --t-end and/or --save-at")
     if not args.save_at and args.t_end is not None:  # a shortened preset run
         save = [t for t in save if t < t_end]
+    if args.point == "material" and not args.save_at:  # two frames: a front speed
+        save = [t_end / 2]
     if not save or (not args.save_at and save[-1] < t_end):
         save = [*save, t_end]
     save = sorted(save)
@@ -224,7 +266,10 @@ def run(args: argparse.Namespace) -> dict:
         stats["checkpoints_written"] = trackers[-1].written
     out = Path(args.out or f"avalanche_{args.point}.npz")
     aio.save_snapshots(out, aio.Snapshots(res.t, res.A, res.h, {**meta, "stats": stats}))
-    summary = {"out": str(out), "t": res.t.tolist(), **stats}
+    summary = {"out": str(out), "t": res.t.tolist(), **stats,
+               "front": front_summary(params, res.t, res.A)}
+    if args.material:
+        summary["physical"] = physical_summary(material_preset(args), summary)
     if frames is not None:
         fpath = frames_path(out)
         k = frames.coarsen
@@ -239,6 +284,34 @@ def run(args: argparse.Namespace) -> dict:
     return summary
 
 
+def front_summary(params: Any, t: np.ndarray, A: np.ndarray) -> dict:
+    """The downhill edge of A > A_TOL at each save time and its speed between the last two."""
+    from numerics.avalanche.diagnostics import FieldGrid, avalanche_extent
+
+    grid = FieldGrid.cell_centred(params.Lx, params.Ly, params.nx, params.ny)
+    lower = [avalanche_extent(a, grid, FRONT_A_TOL).lower for a in A]
+    ok = [(ti, x) for ti, x in zip(t, lower, strict=True) if math.isfinite(x)]
+    speed = ((ok[-1][1] - ok[-2][1]) / (ok[-1][0] - ok[-2][0])
+             if len(ok) >= 2 and ok[-1][0] > ok[-2][0] else None)
+    return {"lower_edge": [None if not math.isfinite(x) else float(x) for x in lower],
+            "speed": speed, "a_tol": FRONT_A_TOL}
+
+
+def physical_summary(mp: dict, summary: dict) -> dict:
+    """The run in physical units: lengths in mm, times in s, the front speed in m/s."""
+    ell, tau = mp["length_unit_m"], mp["tau_s"]
+    v = summary["front"]["speed"]
+    return {"material": mp["material"], "theta_deg": mp["theta_deg"],
+            "length_unit_mm": ell * 1e3, "time_unit_s": tau, "h0_mm": mp["h0"] * ell * 1e3,
+            "t_s": [t * tau for t in summary["t"]],
+            "lower_edge_mm": [None if x is None else x * ell * 1e3
+                              for x in summary["front"]["lower_edge"]],
+            "front_speed_m_s": None if v is None else v * ell / tau,
+            "h_min_mm": summary["h_min"] * ell * 1e3, "h_max_mm": summary["h_max"] * ell * 1e3}
+
+
+#: the front: the project's active-set level (verification.studies.runs.A_TOL)
+FRONT_A_TOL = 0.02
 #: movie frames keep at most this many cells across (block means of k x k cells)
 FRAME_MAX_NX = 400
 

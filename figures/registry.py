@@ -42,6 +42,10 @@ MODULES: dict[str, str] = {
     "opening-angle": "opening_angle",
     "ah-vs-depth": "ah_vs_depth",
     "avalanche-resolution": "resolution",
+    "hstop-vs-experiment": "experiments",
+    "hstart-prediction": "experiments",
+    "flow-rule": "experiments",
+    "types-physical": "experiments",
 }
 
 

@@ -29,8 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Material", "Calibration", "ShapeAsymptotics", "fit_hstop", "shape_asymptotics",
-           "hs_fast", "G", "FIT_POINTS", "LAW_SCATTER", "ALPHA_0"]
+__all__ = ["Material", "Calibration", "ShapeAsymptotics", "fit_hstop", "fit_eta",
+           "shape_asymptotics", "hs_fast", "parse_length", "G", "FIT_POINTS", "LAW_SCATTER",
+           "ALPHA_0"]
 
 G = 9.81  # m / s^2
 #: a law stands for its data "to a few per cent" (the data file): the relative scatter taken
@@ -180,9 +181,9 @@ class Material:
     def _need(self, k: str) -> float:
         v = getattr(self, k)
         if v is None:
-            raise ValueError(f"{self.name}: {k} is not set (eta: fit it with "
-                             "verification.studies.experiments or `avalanches calibrate "
-                             "--eta-at`; tau: no steady law measures it, give it)")
+            raise ValueError(f"{self.name}: {k} is not set (eta: `avalanches calibrate "
+                             "--eta-at THETA H` or theory.calibration.fit_eta; tau: no steady "
+                             "law measures it -- give it, e.g. simulate --tau, or give alpha)")
         return v
 
     def velocity_unit(self, theta):
@@ -211,6 +212,18 @@ class Material:
     def alpha(self, theta) -> float:
         """Eq. (13)'s alpha in the units ell, tau: ALPHA_0 g sin(theta) ell d tau / eta."""
         return ALPHA_0 * self.velocity_unit(theta) * self._need("tau") / self.length_unit
+
+    def run_parameters(self, theta: float, h_m: float, alpha: float | None = None) -> dict:
+        """The A-h parameters (model units) of a layer of depth h_m (m) at theta: delta0, h0,
+        beta, and alpha (Eq. 13 with eta and tau; or ``alpha`` given, tau then implied)."""
+        d0 = self.delta(theta)
+        if alpha is None:
+            alpha = self.alpha(theta)
+            tau = self._need("tau")
+        else:
+            tau = alpha * self.length_unit / (ALPHA_0 * self.velocity_unit(theta))
+        return {"delta0": d0, "h0": self.to_model_length(h_m), "beta": self.beta,
+                "alpha": float(alpha), "tau_s": float(tau), "length_unit_m": self.length_unit}
 
     def with_(self, **kw) -> Material:
         return Material(**{**asdict(self), **kw})
@@ -331,6 +344,50 @@ def fit_hstop(law, n_points: int = FIT_POINTS, h_range: tuple[float, float] | No
                        tuple(r.tolist()), math.sqrt(float(np.mean(r**2))),
                        float(np.max(np.abs(r))), se, bool(res.success), str(res.message),
                        n_points, scatter)
+
+
+def fit_eta(material: Material, law, theta: float, h_over_hstop: float,
+            beta: float | None = None) -> Material:
+    """``material`` with eta such that the model's Fr equals the flow rule beta h / h_stop
+    (the law's beta unless given) at one point (theta in deg, h = h_over_hstop x the law's
+    h_stop); Fr is proportional to 1 / eta (Eq. 9), so this is exact."""
+    b = law.flow_beta if beta is None else beta
+    if b is None or not b > 0:
+        raise ValueError(f"{law.id}: no flow rule beta; give beta > 0")
+    h = h_over_hstop * law.h_stop(theta)
+    if not h > material.h_stop(theta):
+        raise ValueError(f"at theta = {theta} deg, h = {h_over_hstop:g} h_stop = {h:.4g} m lies "
+                         f"below the model's own h_stop {material.h_stop(theta):.4g} m: the "
+                         "model does not flow there; choose a thicker point")
+    fr1 = material.with_(eta=1.0).froude(h, theta)
+    return material.with_(eta=fr1 / (b * h_over_hstop))
+
+
+_UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6}
+
+
+def parse_length(text: str, d: float | None = None) -> float:
+    """'3mm', '0.3cm', '0.003m', '300um' -> metres; '6d' -> 6 grain diameters (needs d)."""
+    t = text.strip().lower()
+    for unit in sorted(_UNITS, key=len, reverse=True):
+        if t.endswith(unit):
+            return _positive(t[: -len(unit)], text) * _UNITS[unit]
+    if t.endswith("d"):
+        if d is None:
+            raise ValueError(f"{text!r}: a length in grain diameters needs the material's d")
+        return _positive(t[:-1], text) * d
+    raise ValueError(f"{text!r}: give a length with a unit: m, cm, mm, um or d (grain "
+                     "diameters), e.g. 3mm")
+
+
+def _positive(num: str, text: str) -> float:
+    try:
+        v = float(num)
+    except ValueError:
+        raise ValueError(f"{text!r} is not a length (e.g. 3mm)") from None
+    if not (v > 0 and math.isfinite(v)):
+        raise ValueError(f"{text!r}: a length must be positive")
+    return v
 
 
 def _angle_errors(phi0: float, phi1: float, cov: np.ndarray) -> dict[str, float]:

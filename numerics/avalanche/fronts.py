@@ -213,15 +213,19 @@ def static_parts(A: np.ndarray, grid: Grid, a_tol: float = A_TOL
     return exterior, isl_mask, sorted(islands, key=lambda i: i.x)
 
 
-def _distance(mask: np.ndarray, grid: Grid) -> np.ndarray:
-    """Distance from each cell to the nearest cell of ``mask`` (inf if none; y periodic by
-    tiling the field three times across y)."""
+def _distance(mask: np.ndarray, grid: Grid, upto: float = MAIN_GAP) -> np.ndarray:
+    """Distance from each cell to the nearest cell of ``mask`` (inf if none), exact up to
+    ``upto`` (every use compares with a length <= upto): y periodic by padding the field
+    with ``upto`` of its rows from the other side, not by tiling it whole."""
     if not mask.any():
         return np.full(mask.shape, np.inf)
     ny = mask.shape[0]
-    m = np.vstack([mask] * 3) if grid.periodic_y else mask
+    if not grid.periodic_y:
+        return ndimage.distance_transform_edt(~mask, sampling=(grid.dy, grid.dx))
+    pad = min(ny, math.ceil(upto / grid.dy) + 1)
+    m = np.vstack([mask[ny - pad:], mask, mask[:pad]])
     d = ndimage.distance_transform_edt(~m, sampling=(grid.dy, grid.dx))
-    return d[ny:2 * ny] if grid.periodic_y else d
+    return d[pad:pad + ny]
 
 
 def flow_around(ii: np.ndarray, jj: np.ndarray, A: np.ndarray, grid: Grid,
@@ -235,7 +239,7 @@ def flow_around(ii: np.ndarray, jj: np.ndarray, A: np.ndarray, grid: Grid,
     if rows is None:
         mask = np.zeros(A.shape, bool)
         mask[ii, jj] = True
-        ring = (_distance(mask, grid) <= FLOW_RING) & ~mask & (A > a_tol)
+        ring = (_distance(mask, grid, FLOW_RING) <= FLOW_RING) & ~mask & (A > a_tol)
         return float(A[ring].mean()) if ring.any() else 0.0
     pj = math.ceil(FLOW_RING / grid.dx)
     cols = np.arange(max(jj.min() - pj, 0), min(jj.max() + pj + 1, nx))

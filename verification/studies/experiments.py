@@ -108,13 +108,8 @@ def flow_rule(law_id: str = FLOW_LAW) -> FlowRule:
     lo, hi = L.theta_range()
     th_ref = 0.5 * (lo + hi) if ETA_POINT["theta"] == "mid" else float(ETA_POINT["theta"])
     r_ref = ETA_POINT["h_over_hstop"]
-    unit = m.with_(eta=1.0)
-    fr1 = _fr(unit, L, th_ref, r_ref)
-    if fr1 is None:
-        raise RuntimeError(f"{law_id}: no model flow at the eta point {th_ref:.4g} deg, "
-                           f"h / h_stop = {r_ref}")
-    eta = fr1 / (L.flow_beta * r_ref)  # Fr is proportional to 1 / eta
-    mat = m.with_(eta=eta)
+    mat = C.fit_eta(m, L, th_ref, r_ref)
+    eta = mat.eta
     angles = np.linspace(lo, hi, FLOW_ANGLES)
     ratios = np.geomspace(*FLOW_H[:2], FLOW_H[2])
     law = [[L.flow_beta * r for r in ratios] for _ in angles]
