@@ -52,10 +52,12 @@ def run(report: str | Path, workers: int, only: list[str] | None = None,
                                                                 if c in by_id]
             figs[client.submit(pool.one_thread, F.make_one, n, str(report), *after,
                                key=f"figure-{n}", priority=-1)] = n
+        plots = []  # each claim's work-precision plots as it is judged, not all at the end
         done = V.gather(claims, lambda i: print(f"[verify] {i} done", file=sys.stderr,
-                                                flush=True))
+                                                flush=True),
+                        on_entry=lambda e: plots.extend(plot_entries([e], report)))
         entries = [done[i] for i in ids]
-        js, md = write_report(entries, report, plot=plot_entries)
+        js, md = write_report(entries, report, plot=lambda _entries, _out: plots)
         t_claims = time.perf_counter() - t0
         figs.update({client.submit(pool.one_thread, F.make_one, n, str(report),
                                    key=f"figure-{n}", priority=-1): n

@@ -11,6 +11,9 @@ numba, matplotlib or :mod:`numerics`):
 - :func:`hs_near_half_constant`  the additive constant of h_s as delta -> 1/2
 - :func:`mean_velocity`          vbar = J/h along the flowing branch (Eqs. 9-10)
 - :func:`flowing_branch`, :func:`fold_scaling`, :func:`deep_chute_profile`: its limits
+- :class:`Material`, :func:`fit_hstop`  the map to a laboratory material and its fit to a
+                                 measured h_stop law (:mod:`theory.calibration`; the laws in
+                                 :mod:`theory.experiments`)
 """
 
 from importlib import import_module
@@ -28,6 +31,8 @@ _API = {
     "flowing_branch": "flow_scalings",
     "fold_scaling": "flow_scalings",
     "deep_chute_profile": "flow_scalings",
+    "Material": "calibration",
+    "fit_hstop": "calibration",
 }
 
 __all__ = sorted(_API)

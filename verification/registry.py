@@ -366,15 +366,18 @@ def submit(client, ids: list[str], warm=None) -> dict[Any, tuple[str, ...]]:
     return out
 
 
-def gather(futures: dict[Any, tuple[str, ...]], progress: Callable[[str], None] | None = None
-           ) -> dict[str, Entry]:
-    """The entries of :func:`submit`'s futures as they finish (``progress(id)`` after each)."""
+def gather(futures: dict[Any, tuple[str, ...]], progress: Callable[[str], None] | None = None,
+           on_entry: Callable[[Entry], None] | None = None) -> dict[str, Entry]:
+    """The entries of :func:`submit`'s futures as they finish (``progress(id)`` and
+    ``on_entry(entry)`` after each)."""
     from dask.distributed import as_completed
 
     done = {}
     for fut in as_completed(futures):
         for e in fut.result():
             done[e.id] = e
+            if on_entry:
+                on_entry(e)
             if progress:
                 progress(e.id)
     return done

@@ -12,8 +12,10 @@ MODULES = ("basics", "stationary", "flow", "scalings", "amplitude", "avalanches"
            "experiments")
 
 #: claims that read one in-process computation (an lru_cache): one task runs them in order,
-#: so that a parallel run computes it once (hs-empirical-law reads hs-near-half's table)
-TOGETHER = (("hs-near-half", "hs-empirical-law"),)
+#: so that a parallel run computes it once (hs-empirical-law reads hs-near-half's table; the
+#: claims against experiments read the same fits, studies.experiments.calibration)
+TOGETHER = (("hs-near-half", "hs-empirical-law"),
+            ("hstop-shape", "hstart-prediction", "flow-rule", "daerr-douady-types"))
 
 #: the modules whose claims run the numba kernels (the A-h and the depth-resolved models)
 KERNEL_MODULES = ("avalanches", "resolution", "ah_reduction", "experiments")
@@ -23,6 +25,6 @@ KERNEL_MODULES = ("avalanches", "resolution", "ah_reduction", "experiments")
 #: ``avalanches reproduce`` start them on their workers (longest first); no result depends on it
 EXPECTED_S = {"avalanche-type-transition": 95.0, "avalanche-triangular": 75.0,
               "avalanche-uphill": 65.0, "opening-angle": 60.0, "ah-reduction": 60.0,
-              "avalanche-resolution": 40.0,
+              "avalanche-resolution": 40.0, "daerr-douady-types": 15.0,
               "amplitude-equation": 13.0, "front-speed": 9.0, "neutral-curve": 7.0,
               "hs-near-half": 6.0, "hs-empirical-law": 6.0}

@@ -241,7 +241,9 @@ def judge_hstart(sp: X.StartPrediction) -> Outcome:
             + ", ".join(_fmt(h) for h in sp.h_model) + f" d; log(model / law) {curve}; within "
             f"{SHAPE_TOL:g}: {part} ({v_curve}). The model's h_start grows only as "
             f"(delta - 1)^(-1/2) towards its divergence, the law's as (tan theta - tan "
-            f"delta3)^(-1). Verdict {verdict}; error / tolerance: the angle difference / its "
+            f"delta3)^(-1). Sensitivity (the other laws' mappings, not a basis): the divergence "
+            f"at " + ", ".join(f"{k}: {t:.2f} +- {e:.2f}" for k, t, e in sp.sensitivity)
+            + f" deg. Verdict {verdict}; error / tolerance: the angle difference / its "
             f"tolerance.")
     holds = (f"the divergence angle ({sp.theta_one:.2f} +- {sp.theta_one_se:.2f} against "
              f"{sp.theta_start_law:g} deg)" + ("" if v_curve == "refuted" else
@@ -331,6 +333,26 @@ def _by_angle(points) -> dict[float, list]:
     return {k: sorted(v, key=lambda p: p.q) for k, v in sorted(out.items())}
 
 
+def _paper_points_text(points: list[X.TypePoint]) -> str:
+    """How far the calibrated parameters lie from the paper's points A and B."""
+    from numerics.avalanche.params import POINTS
+
+    m = X.material(X.TYPE_LAW)
+    th = [p.theta for p in points]
+    beta_k1 = [p.beta * (1 - np.tan(np.radians(t)) ** 2) for p, t in zip(points, th,
+                                                                           strict=True)]
+    where = "; ".join(
+        f"{k} (alpha = {v['alpha']:g}, beta = {v['beta']:g}, delta0 = {v['delta0']:g}, h0 = "
+        f"{v['h0']:g}) lies at theta = {m.theta(v['delta0']):.2f} deg, h = "
+        f"{v['h0'] * m.ell:.2f} d" for k, v in POINTS.items())
+    return (f"The paper's points in this map: {where}; the calibrated beta is "
+            f"{points[0].beta / POINTS['A']['beta']:.0f} x theirs (with slope-coupling's "
+            f"refined form (K - tan^2 theta)/(phi1 - phi0), K = 1: {min(beta_k1):.1f} .. "
+            f"{max(beta_k1):.1f}), and the other laws' fits give beta = "
+            + ", ".join(f"{k}: {c.material.beta:.3g}" for k, c in X.calibrations().items()
+                        if k != X.TYPE_LAW) + ". ")
+
+
 def judge_types(points: list[X.TypePoint]) -> Outcome:
     lines = _by_angle(points)
     a = {t: ps[0].kind == "triangular" for t, ps in lines.items()}
@@ -371,8 +393,8 @@ def judge_types(points: list[X.TypePoint]) -> Outcome:
             f"(here {min(lines):.2f} .. {max(lines):.2f} deg; the measured band of the beads, "
             f"between h_stop and h_start, spans the law's whole range) and band positions q = "
             f"{', '.join(f'{q:g}' for q in X.TYPE_Q)}: " + rows + ". " + obs
-            + f". 'none': the trigger dies without an avalanche. Types at dx = 1 (the type "
-            f"map's spacing). Verdict {verdict}.")
+            + ". 'none': the trigger dies without an avalanche. Types at dx = 1 (the type "
+            "map's spacing). " + _paper_points_text(points) + f"Verdict {verdict}.")
     holds = obs if verdict == "refined" else ""
     n_ok = sum(a.values()) + sum(b.values()) + sum(c.values()) + int(d)
     return Outcome(verdict, expected="triangular near h_stop, uphill near h_start, psi "

@@ -65,6 +65,8 @@ class StartPrediction:
     h_law: tuple[float, ...]  # h_start / d of the law there
     h_model: tuple[float | None, ...]  # ell h_c / d (None: the model's rest never fails)
     log_ratio: tuple[float | None, ...]
+    #: the divergence angle (deg) and its standard error with the other laws' mappings
+    sensitivity: tuple[tuple[str, float, float], ...] = ()
 
 
 def start_prediction(law_id: str = START_LAW, n: int = C.FIT_POINTS) -> StartPrediction:
@@ -75,9 +77,11 @@ def start_prediction(law_id: str = START_LAW, n: int = C.FIT_POINTS) -> StartPre
     dl = np.asarray(m.delta(th))
     hm = [m.h_start(t) / L.d if d > 1 else None for t, d in zip(th, dl, strict=True)]
     lr = [None if x is None else math.log(x / (hh / L.d)) for x, hh in zip(hm, h, strict=True)]
+    others = tuple((k, c.material.theta_one, c.stderr["theta_one"])
+                   for k, c in calibrations().items() if k != law_id)
     return StartPrediction(law_id, m.theta_one, cal.stderr["theta_one"],
                            float(np.degrees(np.arctan(L.tan_start))), tuple(th.tolist()),
-                           tuple((h / L.d).tolist()), tuple(hm), tuple(lr))
+                           tuple((h / L.d).tolist()), tuple(hm), tuple(lr), others)
 
 
 # --------------------------------------------------------------------------- flow rule
