@@ -14,6 +14,7 @@ the figures are those of the two commands run one after the other.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -24,10 +25,34 @@ from pathlib import Path
 INDEPENDENT_NEEDS = ("theory", "rho simulator")
 
 
+def default_formats() -> str:
+    """PNG in the quick variant (what the report shows), PNG and PDF in the full one."""
+    from verification.studies.scale import full
+
+    return "png,pdf" if full() else "png"
+
+
 def run(report: str | Path, workers: int, only: list[str] | None = None,
-        figures: list[str] | None = None) -> dict:
-    """Every claim (or those of ``only``) and every figure (or ``figures``) into ``report``
-    on a local cluster of ``workers`` workers; wall times of the claims and of everything."""
+        figures: list[str] | None = None, formats: str | None = None) -> dict:
+    """Every claim (or those of ``only``) and every figure (or ``figures``, in ``formats``:
+    figures.style.formats; default :func:`default_formats`) into ``report`` on a local
+    cluster of ``workers`` workers; wall times of the claims and of everything."""
+    from figures import style
+
+    before = os.environ.get(style.FORMATS_ENV)
+    os.environ[style.FORMATS_ENV] = formats or default_formats()  # the workers inherit it
+    try:
+        style.formats()  # a bad value fails here, before any work
+        return _run(report, workers, only, figures)
+    finally:
+        if before is None:
+            del os.environ[style.FORMATS_ENV]
+        else:
+            os.environ[style.FORMATS_ENV] = before
+
+
+def _run(report: str | Path, workers: int, only: list[str] | None,
+         figures: list[str] | None) -> dict:
     from dask.distributed import as_completed
 
     from figures import registry as F
@@ -81,10 +106,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("reproduce", help="every claim and figure into REPORT/ (make reproduce)")
     p.add_argument("--report", default="report", help="output folder (default: report)")
+    p.add_argument("--formats", default=None, help="figure formats, comma-separated (default: "
+                   "png; png,pdf under AVALANCHES_FULL=1)")
     add_workers(p, "claims and figures")
     p.set_defaults(fn=_cmd)
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    run(args.report, args.workers)
+    try:
+        run(args.report, args.workers, formats=args.formats)
+    except ValueError as exc:
+        print(f"avalanches reproduce: {exc}", file=sys.stderr)
+        return 2
     return 0

@@ -1,8 +1,9 @@
 """One look for every figure: legible fonts, colour-blind-safe colours, grey-readable maps,
-and atomic PNG + PDF output."""
+and atomic PNG + PDF output (the formats: :func:`formats`)."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import matplotlib
@@ -30,13 +31,32 @@ def new(*args, **kw):
         return plt.subplots(*args, **kw)
 
 
+#: the formats every figure is written in: ``$AVALANCHES_FIGURE_FORMATS`` (comma-separated), else
+#: PNG and PDF; `make reproduce` writes PNG only (what the report shows; the PDFs cost ~40 %
+#: of the figures' time), `make reproduce-full` and `avalanches figures` both
+FORMATS_ENV = "AVALANCHES_FIGURE_FORMATS"
+KNOWN_FORMATS = ("png", "pdf", "svg")
+
+
+def formats() -> tuple[str, ...]:
+    """The output formats (module comment); a clear error for an unknown one."""
+    raw = os.environ.get(FORMATS_ENV, "png,pdf")
+    out = tuple(f.strip().lower() for f in raw.split(",") if f.strip())
+    bad = [f for f in out if f not in KNOWN_FORMATS]
+    if bad or not out:
+        raise ValueError(f"{FORMATS_ENV}={raw!r}: formats must be among {KNOWN_FORMATS}, e.g. "
+                         "'png,pdf'")
+    return out
+
+
 def save(fig, outdir: str | Path, name: str) -> list[Path]:
-    """Write outdir/figures/<name>.png and .pdf atomically; close the figure."""
+    """Write outdir/figures/<name>.<format> for each of :func:`formats` atomically; close the
+    figure."""
     folder = Path(outdir) / "figures"
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
     with plt.rc_context(RC):
-        for ext in ("png", "pdf"):
+        for ext in formats():
             path = folder / f"{name}.{ext}"
             with atomic_open(path, "wb") as fh:
                 fig.savefig(fh, format=ext)

@@ -25,6 +25,6 @@ KERNEL_MODULES = ("avalanches", "resolution", "ah_reduction", "experiments")
 #: ``avalanches reproduce`` start them on their workers (longest first); no result depends on it
 EXPECTED_S = {"avalanche-type-transition": 95.0, "avalanche-triangular": 75.0,
               "avalanche-uphill": 65.0, "opening-angle": 60.0, "ah-reduction": 60.0,
-              "avalanche-resolution": 40.0, "daerr-douady-types": 15.0,
+              "avalanche-resolution": 100.0, "daerr-douady-types": 15.0,
               "amplitude-equation": 13.0, "front-speed": 9.0, "neutral-curve": 7.0,
               "hs-near-half": 6.0, "hs-empirical-law": 6.0}
