@@ -27,11 +27,23 @@ def _float(v: float) -> float | str:
     return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
 
 
+_PLAIN = (str, int, bool, type(None))
+
+
 def jsonable(obj: Any) -> Any:
     """``obj`` as plain JSON values: dataclasses and mappings as dicts (keys as strings),
     lists, tuples and arrays as lists, numpy scalars as Python numbers, paths as strings,
     other numbers through ``float``, non-finite floats as "inf" / "-inf" / "nan", anything
     else as ``str(obj)``."""
+    t = type(obj)  # the exact built-in types first: the bulk of every run's diagnostics
+    if t is float:
+        return _float(obj)
+    if t in _PLAIN:
+        return obj
+    if t is dict:
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if t is list or t is tuple:
+        return [jsonable(v) for v in obj]
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
         return {f.name: jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
     if isinstance(obj, dict):
