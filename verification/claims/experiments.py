@@ -299,7 +299,10 @@ def judge_flow_rule(fr: X.FlowRule) -> Outcome:
             + rows + f". At fixed h / h_stop the model's Fr varies over the angles by a "
             f"factor {min(spread):.3g} .. {max(spread):.3g} (the paper's remark that the "
             f"Pouliquen scaling does not collapse its curves, measured); the law has none. "
-            f"Verdict {verdict}; error / tolerance: the largest |log ratio| (inf where the "
+            + "".join(f"Sensitivity: with {k}'s own mapping and eta, the spread at h / h_stop = "
+                      f"{fr.eta_point['h_over_hstop']:g} over its angles is {_fmt(v)}. "
+                      for k, v in fr.sensitivity)
+            + f"Verdict {verdict}; error / tolerance: the largest |log ratio| (inf where the "
             f"model does not flow) / {SHAPE_TOL:g}.")
     holds = ("; ".join(f"{t:.2f} deg: h/h_stop {math.exp(lo):.3g} .. {math.exp(hi):.3g}"
                        for t, (_, _, lo, hi) in zip(fr.angles, per, strict=True))

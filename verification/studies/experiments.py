@@ -100,6 +100,9 @@ class FlowRule:
     fr_model: tuple[tuple[float | None, ...], ...]
     log_ratio: tuple[tuple[float | None, ...], ...]
     spread: tuple[float | None, ...]  # max / min of Fr model over the angles, per h / h_stop
+    #: the other basis laws, each with its own mapping and eta fitted the same way: the
+    #: spread of Fr over its FLOW_ANGLES at h / h_stop = ETA_POINT's (not a basis)
+    sensitivity: tuple[tuple[str, float | None], ...] = ()
 
 
 def _fr(m: C.Material, L: E.Law, theta: float, r: float) -> float | None:
@@ -107,12 +110,27 @@ def _fr(m: C.Material, L: E.Law, theta: float, r: float) -> float | None:
     return m.froude(h, theta) if h > m.h_stop(theta) else None
 
 
-def flow_rule(law_id: str = FLOW_LAW) -> FlowRule:
+def _eta_material(law_id: str) -> C.Material:
+    """The law's mapping with eta fitted at ETA_POINT (its middle angle)."""
     L, m = E.law(law_id), calibration(law_id).material
     lo, hi = L.theta_range()
     th_ref = 0.5 * (lo + hi) if ETA_POINT["theta"] == "mid" else float(ETA_POINT["theta"])
+    return C.fit_eta(m, L, th_ref, ETA_POINT["h_over_hstop"])
+
+
+def _spread_at_ref(law_id: str) -> float | None:
+    L, mat = E.law(law_id), _eta_material(law_id)
+    fr = [_fr(mat, L, t, ETA_POINT["h_over_hstop"])
+          for t in np.linspace(*L.theta_range(), FLOW_ANGLES)]
+    return None if any(f is None for f in fr) else max(fr) / min(fr)
+
+
+def flow_rule(law_id: str = FLOW_LAW) -> FlowRule:
+    L = E.law(law_id)
+    lo, hi = L.theta_range()
+    th_ref = 0.5 * (lo + hi) if ETA_POINT["theta"] == "mid" else float(ETA_POINT["theta"])
     r_ref = ETA_POINT["h_over_hstop"]
-    mat = C.fit_eta(m, L, th_ref, r_ref)
+    mat = _eta_material(law_id)
     eta = mat.eta
     angles = np.linspace(lo, hi, FLOW_ANGLES)
     ratios = np.geomspace(*FLOW_H[:2], FLOW_H[2])
@@ -127,7 +145,7 @@ def flow_rule(law_id: str = FLOW_LAW) -> FlowRule:
     return FlowRule(law_id, L.flow_beta, eta, {"theta": th_ref, "h_over_hstop": r_ref},
                     tuple(angles.tolist()), tuple(ratios.tolist()),
                     tuple(map(tuple, law)), tuple(map(tuple, mod)), tuple(map(tuple, lr)),
-                    tuple(spread))
+                    tuple(spread), tuple((k, _spread_at_ref(k)) for k in BASIS if k != law_id))
 
 
 def material(law_id: str = FLOW_LAW) -> C.Material:
