@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from functools import lru_cache
 from pathlib import Path
 
@@ -278,7 +278,6 @@ class Calibration:
     message: str
     n_points: int
     scatter: float
-    extra: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return {**asdict(self), "material": self.material.to_json()}

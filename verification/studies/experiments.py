@@ -8,7 +8,7 @@ Sampling settings (fixed with the criteria, before the first fit):
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
@@ -233,6 +233,3 @@ def type_points(law_id: str = TYPE_LAW) -> list[TypePoint]:
                              None if v is None else v * m.length_unit / tau))
     return out
 
-
-def as_dict(obj) -> dict:
-    return asdict(obj)
