@@ -162,18 +162,49 @@ def add_workers(p: argparse.ArgumentParser, what: str) -> None:
                         "single-thread workers (default: one per core; 1: in this process)")
 
 
+_RAW = argparse.RawDescriptionHelpFormatter
+
+VERIFY_DOC = """Judge the claims (every one, or --only IDS) and write REPORT/claims.json and
+REPORT/index.md: each claim's verdict (confirmed / refined / refuted / open), error,
+tolerance, note and falsifiers.
+
+examples:
+  avalanches verify                           # every claim, one worker per core
+  avalanches verify --only hs-near-half front-speed --workers 1
+"""
+THEORY_DOC = """Evaluate one analytic result of the paper and print it as JSON: the float path,
+or mpmath with --digits; with --material (a file of `avalanches calibrate`) in millimetres.
+
+examples:
+  avalanches theory hs --delta 1.2
+  avalanches theory hs --delta 0.5000001 --digits 40
+  avalanches theory hc --material beads.json --theta 24
+  avalanches theory front --delta 0.3
+"""
+FIGURES_DOC = """Draw figures (every one, or NAME ...) into REPORT/figures/, computing only what
+each needs (a theory figure starts no simulator); --list shows them with what they need.
+
+examples:
+  avalanches figures --list
+  avalanches figures stability-diagram hs-asymptotics
+"""
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="avalanches", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(prog="avalanches", description=__doc__, formatter_class=_RAW,
+                                epilog="`avalanches COMMAND --help` for each command's purpose "
+                                       "and examples")
     sub = p.add_subparsers(dest="command", required=True)
 
-    v = sub.add_parser("verify", help="run the claims registry and write report/")
+    v = sub.add_parser("verify", help="run the claims registry and write report/",
+                       description=VERIFY_DOC, formatter_class=_RAW)
     v.add_argument("--only", nargs="+", metavar="ID", help="run only these claim ids")
     v.add_argument("--report", default="report", help="output folder (default: report)")
     add_workers(v, "claims")
     v.set_defaults(fn=_cmd_verify)
 
-    th = sub.add_parser("theory", help="evaluate an analytic result, print JSON")
+    th = sub.add_parser("theory", help="evaluate an analytic result, print JSON",
+                        description=THEORY_DOC, formatter_class=_RAW)
     tsub = th.add_subparsers(dest="quantity", required=True)
     hs = tsub.add_parser("hs", help="existence limit h_s(delta) of the flowing state (Eq. 8); "
                          "with --material: h_stop in mm", epilog="example: avalanches theory "
@@ -191,7 +222,8 @@ def build_parser() -> argparse.ArgumentParser:
         q.add_argument("--theta", type=float, default=None, help="inclination (deg)")
     hs.set_defaults(theory_fn=_theory_hs)
     hc.set_defaults(theory_fn=_theory_hc)
-    fr = tsub.add_parser("front", help="front speed V(delta)")
+    fr = tsub.add_parser("front", help="front speed V(delta)",
+                         epilog="example: avalanches theory front --delta 0.3")
     fr.add_argument("--delta", type=_real_text, required=True)
     fr.set_defaults(theory_fn=_theory_front)
     th.set_defaults(fn=_cmd_theory)
@@ -207,7 +239,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_movie(sub)
     _add_reproduce(sub)
     _add_calibrate(sub)
-    fig = sub.add_parser("figures", help="regenerate the figures into REPORT/figures/")
+    fig = sub.add_parser("figures", help="regenerate the figures into REPORT/figures/",
+                         description=FIGURES_DOC, formatter_class=_RAW)
     fig.add_argument("names", nargs="*", metavar="NAME", help="figures to make (default all)")
     fig.add_argument("--report", default="report", help="report folder (default: report)")
     fig.add_argument("--list", action="store_true", help="list the figures and exit")

@@ -104,7 +104,10 @@ def _run(report: str | Path, workers: int, only: list[str] | None,
 def add_parser(sub: argparse._SubParsersAction) -> None:
     from avalanches.cli import add_workers
 
-    p = sub.add_parser("reproduce", help="every claim and figure into REPORT/ (make reproduce)")
+    p = sub.add_parser("reproduce", help="every claim and figure into REPORT/ (make reproduce)",
+                       description=__doc__ + "\nexamples:\n  avalanches reproduce\n"
+                       "  AVALANCHES_FULL=1 avalanches reproduce --formats png,pdf\n",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--report", default="report", help="output folder (default: report)")
     p.add_argument("--formats", default=None, help="figure formats, comma-separated (default: "
                    "png; png,pdf under AVALANCHES_FULL=1)")
