@@ -42,7 +42,7 @@ bench: $(STAMP)
 readme-figures:
 	mkdir -p docs
 	cp report/figures/fig2-stability-diagram.png report/figures/fig3-avalanche-A.png \
-	   report/figures/fig4-avalanche-B.png docs/
+	   report/figures/fig4-avalanche-B.png report/figures/hstop-vs-experiment.png docs/
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -1,0 +1,171 @@
+"""The documentation's generated parts, from a report (``report/claims.json``):
+
+* :func:`summary` -- one line per claim (id, section, verdict, finding), kept in
+  ``docs/claims-summary.json`` so that the README's table has a source in every clone;
+* :func:`readme_table` / :func:`update_readme` -- the README's claim table, between the
+  markers ``<!-- claims:start -->`` and ``<!-- claims:end -->``;
+* :func:`report_pages` -- the report as pages of the site: an overview with the claims by
+  verdict and one page per claim (statement, checks, note, falsifiers, figures).
+
+    python -m avalanches.site summary --report report    # docs/claims-summary.json, README
+    python -m avalanches.site pages --report report      # docs/report/*.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+from pathlib import Path
+
+from numerics.support import atomic_write_json, atomic_write_text
+
+__all__ = ["summary", "readme_table", "update_readme", "report_pages", "ROOT", "SUMMARY"]
+
+ROOT = Path(__file__).resolve().parents[1]
+SUMMARY = ROOT / "docs" / "claims-summary.json"
+START, END = "<!-- claims:start -->", "<!-- claims:end -->"
+FINDING_MAX = 150
+SECTIONS = {"paper": "The paper's claims", "experiments": "Against experiments"}
+
+
+def _finding(e: dict) -> str:
+    """One line: where / in which form a refined claim holds; else holds or not as printed."""
+    ap = e.get("as_printed", "")
+    text = {"yes": "holds as printed", "no": "does not hold as printed",
+            "": "not judged"}.get(ap, ap.removeprefix("where: "))
+    return text if len(text) <= FINDING_MAX else text[: FINDING_MAX - 3].rstrip() + "..."
+
+
+def summary(claims_json: str | Path) -> list[dict]:
+    """id, section, verdict and a one-line finding of every claim of a report."""
+    entries = json.loads(Path(claims_json).read_text())
+    return [{"id": e["id"], "section": e.get("section", "paper"), "where": e["where"],
+             "verdict": e["verdict"], "finding": _finding(e)} for e in entries]
+
+
+def readme_table(rows: list[dict]) -> str:
+    """The README's table: one row per claim, grouped by section."""
+    out = []
+    for sec, title in SECTIONS.items():
+        part = [r for r in rows if r["section"] == sec]
+        if not part:
+            continue
+        out += [f"**{title}**", "", "| claim | where | verdict | finding |",
+                "|---|---|---|---|"]
+        out += [f"| `{r['id']}` | {r['where']} | {r['verdict']} | "
+                f"{r['finding'].replace('|', '/')} |" for r in part]
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
+def update_readme(readme: str, rows: list[dict]) -> str:
+    """``readme`` with the table between the markers replaced."""
+    i, j = readme.index(START), readme.index(END)
+    return readme[: i + len(START)] + "\n" + readme_table(rows) + readme[j:]
+
+
+def readme_current(readme_path: Path = ROOT / "README.md", summary_path: Path = SUMMARY) -> bool:
+    """Whether the README's table is the one of the summary."""
+    text = readme_path.read_text()
+    rows = json.loads(summary_path.read_text())
+    return update_readme(text, rows) == text
+
+
+# --------------------------------------------------------------------------- report pages
+def _claim_page(e: dict, figures: list[str]) -> str:
+    lines = [f"# `{e['id']}`: {e['verdict']}", "", f"*{e['where']}.* {e['statement']}", "",
+             f"**As printed:** {e.get('as_printed', '')}", "",
+             "| check | verdict | error | tolerance | within tol. |", "|---|---|---|---|---|"]
+    for ch in e.get("checks", []):
+        within = {True: "yes", False: "no", None: ""}[ch.get("within_tolerance")]
+        lines.append(f"| {ch['check']} | {ch['verdict']} | {_num(ch.get('error'))} | "
+                     f"{_num(ch.get('tolerance'))} | {within} |")
+    lines += ["", "## Note", "", e.get("note", "").replace("\n\n", "\n\n"), ""]
+    if e.get("falsifiers"):
+        lines += ["## Falsifiers", ""] + [f"- `{f['test']}` gives {f['verdict']}"
+                                          for f in e["falsifiers"]] + [""]
+    if e.get("irrefutable"):
+        lines += [f"Cannot be refuted: {e['irrefutable']}", ""]
+    if figures:
+        lines += ["## Figures", ""] + [f"![{Path(f).stem}]({f})" for f in figures] + [""]
+    return "\n".join(lines)
+
+
+def _num(v) -> str:
+    return "" if v is None else (f"{v:.3g}" if isinstance(v, float) else str(v))
+
+
+def report_pages(claims_json: str | Path, out: str | Path,
+                 figures_by_claim: dict[str, list[str]] | None = None) -> list[Path]:
+    """The report as MyST pages in ``out``: index.md (the claims by section with verdict
+    filters) and <id>.md per claim; figure paths relative to ``out``."""
+    entries = json.loads(Path(claims_json).read_text())
+    outdir = Path(out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    figs = figures_by_claim or {}
+    paths = []
+    for e in entries:
+        p = outdir / f"{e['id']}.md"
+        atomic_write_text(p, _claim_page(e, figs.get(e["id"], [])))
+        paths.append(p)
+    counts = {v: sum(e["verdict"] == v for e in entries)
+              for v in ("confirmed", "refined", "refuted", "open")}
+    idx = ["# The report", "", ", ".join(f"{n} {v}" for v, n in counts.items()) + ".", "",
+           "Show: " + " ".join(f'<button class="verdict-filter" data-verdict="{v}">{v}'
+                               "</button>" for v in ("all", *counts)), ""]
+    for sec, title in SECTIONS.items():
+        part = [e for e in entries if e.get("section", "paper") == sec]
+        if not part:
+            continue
+        idx += [f"## {title}", "", '<table class="claims">',
+                "<tr><th>claim</th><th>where</th><th>verdict</th><th>as printed</th></tr>"]
+        idx += [f'<tr data-verdict="{e["verdict"]}"><td><a href="{e["id"]}.html">{e["id"]}'
+                f'</a></td><td>{e["where"]}</td><td>{e["verdict"]}</td>'
+                f'<td>{_finding(e)}</td></tr>' for e in part]
+        idx += ["</table>", ""]
+    idx += ["```{toctree}", ":hidden:", ""] + [e["id"] for e in entries] + ["```", ""]
+    p = outdir / "index.md"
+    atomic_write_text(p, "\n".join(idx))
+    return [p, *paths]
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m avalanches.site", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("what", choices=("summary", "pages"))
+    p.add_argument("--report", default="report")
+    a = p.parse_args(argv)
+    claims = Path(a.report) / "claims.json"
+    if not claims.exists():
+        p.error(f"{claims} does not exist: run `make reproduce` first")
+    if a.what == "summary":
+        rows = summary(claims)
+        atomic_write_json(SUMMARY, rows, indent=1)
+        readme = ROOT / "README.md"
+        atomic_write_text(readme, update_readme(readme.read_text(), rows))
+    else:
+        report_pages(claims, ROOT / "docs" / "report", _figures_by_claim(Path(a.report)))
+    return 0
+
+
+def _figures_by_claim(report: Path) -> dict[str, list[str]]:
+    """Each claim's images as report/index.md shows them under its note (its figures and
+    work-precision plots), as paths from docs/report/ into docs/_static/report/, where the
+    docs build copies report/figures and report/work_precision."""
+    out: dict[str, list[str]] = {}
+    current = None
+    index = report / "index.md"
+    for ln in index.read_text().splitlines() if index.exists() else []:
+        m = re.match(r"^### `([^`]+)` \(", ln)
+        if m:
+            current = m.group(1)
+            continue
+        m = re.match(r"^!\[[^\]]*\]\(([^)]+)\)", ln)
+        if m and current:
+            out.setdefault(current, []).append(f"../_static/report/{m.group(1)}")
+    return out
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
