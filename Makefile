@@ -7,7 +7,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: reproduce reproduce-full test notebooks bench lint clean readme-figures
+.PHONY: reproduce reproduce-full test notebooks bench lint clean readme-figures docs docs-check
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -37,6 +37,27 @@ notebooks: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python -m pytest -q tests --benchmark-enable --benchmark-only
+
+# the documentation site from the last `make reproduce` (and the notebooks), warnings as errors
+docs: $(STAMP) notebooks
+	$(BIN)/python -m avalanches.site docs --report report
+	$(BIN)/sphinx-build -W --keep-going -q -b html docs docs/_build/html
+
+# the built site opened in headless Chromium (docs/check.py): pages load, images and internal
+# links resolve, no console error; screenshots in docs/_build/screenshots. Without a report
+# (a fresh clone, CI) the site is built from the stand-in report of tests/data first.
+# Chromium is Debian's package: installed here where missing (needs root; says so otherwise).
+docs-check: $(STAMP)
+	@command -v chromium >/dev/null || { echo "docs-check: installing Debian's chromium"; \
+	  if [ "$$(id -u)" = 0 ]; then DEBIAN_FRONTEND=noninteractive apt-get install -y -q \
+	  chromium >/dev/null || { apt-get update -q >/dev/null && \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium >/dev/null; }; \
+	  else echo "docs-check: chromium is missing and installing it needs root"; exit 1; fi; }
+	@$(BIN)/python -c "import playwright" 2>/dev/null || $(BIN)/python -m pip install -q playwright
+	@if [ ! -f docs/_build/html/index.html ]; then \
+	  $(BIN)/python -m avalanches.site docs --report $${REPORT:-tests/data/report-standin} && \
+	  $(BIN)/sphinx-build -W --keep-going -q -b html docs docs/_build/html; fi
+	$(BIN)/python docs/check.py
 
 # the figures the README shows, copied from the last `make reproduce`
 readme-figures:

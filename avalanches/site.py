@@ -7,8 +7,13 @@
 * :func:`report_pages` -- the report as pages of the site: an overview with the claims by
   verdict and one page per claim (statement, checks, note, falsifiers, figures).
 
+* :func:`api_pages` -- one API page per public module (autodoc);
+* :func:`prepare` -- everything `make docs` generates before sphinx-build: the report pages,
+  the report's images in docs/_static/report, the executed notebooks in docs/notebooks, the
+  API pages.
+
     python -m avalanches.site summary --report report    # docs/claims-summary.json, README
-    python -m avalanches.site pages --report report      # docs/report/*.md
+    python -m avalanches.site docs --report report       # the generated pages of the site
 """
 
 from __future__ import annotations
@@ -20,7 +25,8 @@ from pathlib import Path
 
 from numerics.support import atomic_write_json, atomic_write_text
 
-__all__ = ["summary", "readme_table", "update_readme", "report_pages", "ROOT", "SUMMARY"]
+__all__ = ["summary", "readme_table", "update_readme", "report_pages", "api_pages", "prepare",
+           "ROOT", "SUMMARY", "PACKAGES"]
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMMARY = ROOT / "docs" / "claims-summary.json"
@@ -130,10 +136,92 @@ def report_pages(claims_json: str | Path, out: str | Path,
     return [p, *paths]
 
 
+#: the packages whose public modules the API reference documents
+PACKAGES = ("theory", "numerics", "verification", "figures", "avalanches")
+
+
+def public_modules() -> list[str]:
+    """Every importable public module of PACKAGES (no name part starting with '_')."""
+    import importlib
+    import pkgutil
+
+    out = []
+    for pkg in PACKAGES:
+        mod = importlib.import_module(pkg)
+        out.append(pkg)
+        for info in pkgutil.walk_packages(mod.__path__, prefix=f"{pkg}."):
+            if not any(part.startswith("_") for part in info.name.split(".")):
+                out.append(info.name)
+    return sorted(out)
+
+
+def api_pages(out: str | Path, modules: list[str] | None = None) -> list[Path]:
+    """docs/api/index.md and one page per module with its autodoc."""
+    outdir = Path(out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    mods = public_modules() if modules is None else modules
+    paths = []
+    for m in mods:
+        p = outdir / f"{m}.md"
+        atomic_write_text(p, f"# `{m}`\n\n```{{eval-rst}}\n.. automodule:: {m}\n   :members:\n"
+                             "```\n")
+        paths.append(p)
+    rows = [f"- [`{m}`]({m}.md)" for m in mods]
+    idx = (["# API reference", "", "Every public module, its docstrings as written (they "
+            "cite the paper's equations).", ""] + rows
+           + ["", "```{toctree}", ":hidden:", ""] + mods + ["```", ""])
+    p = outdir / "index.md"
+    atomic_write_text(p, "\n".join(idx))
+    return [p, *paths]
+
+
+def notebook_pages(src: str | Path, out: str | Path) -> list[Path]:
+    """The executed notebooks of `make notebooks` (``src``/*.ipynb) copied into ``out`` with
+    an index; without them the index says how to make them."""
+    import shutil
+
+    outdir = Path(out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    nbs = sorted(Path(src).glob("*.ipynb")) if Path(src).exists() else []
+    for nb in nbs:
+        shutil.copy2(nb, outdir / nb.name)
+    idx = ["# Notebooks", "", "The derivations of `theory/`, executed by `make notebooks` "
+           "with their outputs.", ""]
+    if not nbs:
+        idx += ["(None here: run `make notebooks` before `make docs`.)", ""]
+    idx += ["```{toctree}", ":maxdepth: 1", ""] + [nb.stem for nb in nbs] + ["```", ""]
+    p = outdir / "index.md"
+    atomic_write_text(p, "\n".join(idx))
+    return [p, *(outdir / nb.name for nb in nbs)]
+
+
+def prepare(report: str | Path, docs: str | Path = ROOT / "docs",
+            modules: list[str] | None = None) -> None:
+    """The site's generated parts (module docstring) from ``report`` (API pages of
+    ``modules``, default every public one)."""
+    import shutil
+
+    rep, d = Path(report), Path(docs)
+    claims = rep / "claims.json"
+    if not claims.exists():
+        raise FileNotFoundError(f"{claims} does not exist: run `make reproduce` first")
+    static = d / "_static" / "report"
+    shutil.rmtree(static, ignore_errors=True)
+    for sub in ("figures", "work_precision"):
+        if (rep / sub).exists():
+            shutil.copytree(rep / sub, static / sub)
+    shutil.rmtree(d / "report", ignore_errors=True)
+    report_pages(claims, d / "report", _figures_by_claim(rep))
+    shutil.rmtree(d / "notebooks", ignore_errors=True)
+    notebook_pages(rep / "notebooks", d / "notebooks")
+    shutil.rmtree(d / "api", ignore_errors=True)
+    api_pages(d / "api", modules)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m avalanches.site", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=("summary", "pages"))
+    p.add_argument("what", choices=("summary", "docs"))
     p.add_argument("--report", default="report")
     a = p.parse_args(argv)
     claims = Path(a.report) / "claims.json"
@@ -145,7 +233,7 @@ def main(argv: list[str] | None = None) -> int:
         readme = ROOT / "README.md"
         atomic_write_text(readme, update_readme(readme.read_text(), rows))
     else:
-        report_pages(claims, ROOT / "docs" / "report", _figures_by_claim(Path(a.report)))
+        prepare(a.report)
     return 0
 
 

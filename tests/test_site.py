@@ -55,3 +55,47 @@ def test_report_pages_from_a_stand_in_report(tmp_path):
     assert rows[1]["finding"] == "does not hold as printed"
     table = site.readme_table(rows)
     assert "**Against experiments**" in table and "| `a-claim` |" in table
+
+
+def _links(html: Path) -> list[str]:
+    import re
+
+    text = html.read_text(encoding="utf-8")
+    return re.findall(r'(?:href|src)="([^"#?]+)[^"]*"', text)
+
+
+def test_site_builds_without_warnings_and_every_link_resolves(tmp_path):
+    """The site from the stand-in report (tests/data/report-standin), warnings as errors, with
+    the API pages of a few modules (all of them: `make docs`); then every internal link and
+    image of every page points to a file of the build."""
+    import shutil
+
+    from sphinx.cmd.build import build_main
+
+    docs = tmp_path / "docs"
+    shutil.copytree(ROOT / "docs", docs, ignore=shutil.ignore_patterns(
+        "_build", "report", "api", "notebooks"))
+    shutil.rmtree(docs / "_static" / "report", ignore_errors=True)
+    site.prepare(ROOT / "tests" / "data" / "report-standin", docs,
+                 modules=["theory", "theory.calibration", "avalanches.site"])
+    out = tmp_path / "html"
+    assert build_main(["-W", "--keep-going", "-q", "-b", "html", str(docs), str(out)]) == 0
+    pages = list(out.rglob("*.html"))
+    assert (out / "report" / "hstop-shape.html").exists() and len(pages) > 15
+    bad = []
+    for page in pages:
+        for link in _links(page):
+            if link.startswith(("http:", "https:", "mailto:", "javascript:")):
+                continue
+            if not (page.parent / link).resolve().exists():
+                bad.append(f"{page.relative_to(out)} -> {link}")
+    assert not bad, bad[:10]
+
+
+def test_every_public_module_gets_an_api_page(tmp_path):
+    mods = site.public_modules()
+    assert {"theory.calibration", "numerics.avalanche.fronts", "verification.registry",
+            "figures.experiments", "avalanches.cli"} <= set(mods)
+    assert not [m for m in mods if any(p.startswith("_") for p in m.split("."))]
+    paths = site.api_pages(tmp_path, mods[:3])
+    assert len(paths) == 4 and "automodule:: " + mods[0] in paths[1].read_text()
