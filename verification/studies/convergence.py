@@ -127,7 +127,7 @@ class ConvergenceSetup:
     trigger: TriggerSpec = field(default_factory=TriggerSpec)
     bc: str = "inflow-outflow"
     repeat_below_s: float = 0.5  # runs faster than this are timed as the best of `repeats`
-    repeats: int = 5
+    repeats: int = 3  # best of 3 (5 before issue 22: the make-reproduce budget)
     threads: int | None = 1  # numba threads during the study (None: leave the caller's)
 
     def __post_init__(self) -> None:
