@@ -87,7 +87,7 @@ def _claim_page(e: dict, figures: list[str]) -> str:
         within = {True: "yes", False: "no", None: ""}[ch.get("within_tolerance")]
         lines.append(f"| {ch['check']} | {ch['verdict']} | {_num(ch.get('error'))} | "
                      f"{_num(ch.get('tolerance'))} | {within} |")
-    lines += ["", "## Note", "", e.get("note", "").replace("\n\n", "\n\n"), ""]
+    lines += ["", "## Note", "", e.get("note", ""), ""]
     if e.get("falsifiers"):
         lines += ["## Falsifiers", ""] + [f"- `{f['test']}` gives {f['verdict']}"
                                           for f in e["falsifiers"]] + [""]

@@ -147,3 +147,14 @@ def test_types_reversed_refuted(falsify):
            for q, k in zip(X.TYPE_Q, ("uphill", "triangular", "triangular"), strict=True)]
     out = falsify(C.judge_types(pts))
     assert out.measured["c"] == {t: False for t in THETAS}
+
+
+def test_types_that_change_at_dx_half_judged_there_refined(falsify):
+    """As observed at dx = 1, but at dx = 1/2 nothing is uphill: judged on the finer runs."""
+    kinds = ("triangular", "triangular", "uphill")
+    pts = [_point(t, q, k, psi=5.0 + i if k == "triangular" else None)
+           for i, t in enumerate(THETAS) for q, k in zip(X.TYPE_Q, kinds, strict=True)]
+    finer = [replace(p, kind="triangular", dx=0.5) for p in pts]
+    out = falsify(C.judge_types(pts, {0.5: finer}))
+    assert "judged on the finest runs" in out.note and out.variant == "full"
+    assert "the same type at 6 of 9 points" in out.note

@@ -279,9 +279,6 @@ class Calibration:
     n_points: int
     scatter: float
 
-    def as_dict(self) -> dict:
-        return {**asdict(self), "material": self.material.to_json()}
-
 
 def _sample(law, n: int, h_range) -> np.ndarray:
     h = np.geomspace(h_range[0] * law.d, h_range[1] * law.d, n)

@@ -5,8 +5,9 @@ Claims (section "Against experiments"): ``hstop-shape``, ``hstart-prediction``,
 ``flow-rule``, ``daerr-douady-types``. The measurements are in
 :mod:`verification.studies.experiments`; here only the criteria and the judges.
 
-Criteria (fixed on 2026-12-24 before the first fit was run; a change afterwards is recorded
-here with the verdict it gave):
+Criteria (fixed on 2026-12-24 before the first fit was run; the sampling they name, ETA_POINT,
+FLOW_ANGLES, FLOW_H, TYPE_ANGLES, TYPE_Q and TYPE_ALPHA, sits with the study that uses it; a
+change afterwards is recorded here with the verdict it gave):
 
 * hstop-shape -- the fit follows a law as well as the law follows its data when the largest
   |log(h_s model / h_stop law)| over the law's range (h_stop / d = 1 .. 20) is at most
@@ -35,6 +36,10 @@ here with the verdict it gave):
   angle no uphill run lies below a triangular one, (d) the opening angle psi of the
   triangular runs at the lowest q grows with theta. Confirmed when (a)-(d) hold; refuted when
   (a) and (b) both fail at every angle (the types reversed or absent); refined otherwise.
+  Resolution (added on 2026-12-24 after an offline run at dx = 1/2 gave the dx = 1 types at all
+  nine points, verdict refined either way): the full variant repeats the runs at
+  studies.experiments.TYPE_DX_CHECK; where a finer spacing gives another type at any point,
+  (a)-(d) are judged on the finest runs.
 """
 
 from __future__ import annotations
@@ -49,14 +54,6 @@ from theory import experiments as E
 
 from ..registry import Outcome, claim, falsifiers, least_favourable
 from ..studies import experiments as X
-from ..studies.experiments import (  # noqa: F401  (the criteria shared with the study)
-    ETA_POINT,
-    FLOW_ANGLES,
-    FLOW_H,
-    TYPE_ALPHA,
-    TYPE_ANGLES,
-    TYPE_Q,
-)
 
 SHAPE_TOL = 0.05        # theory.calibration.LAW_SCATTER: the laws' few per cent, in log h
 PART_MIN = 0.5          # refined: the statement holds on at least half of the range (in log)
@@ -245,10 +242,10 @@ def judge_hstart(sp: X.StartPrediction) -> Outcome:
             f"at " + ", ".join(f"{k}: {t:.2f} +- {e:.2f}" for k, t, e in sp.sensitivity)
             + f" deg. Verdict {verdict}; error / tolerance: the angle difference / its "
             f"tolerance.")
-    holds = (f"the divergence angle ({sp.theta_one:.2f} +- {sp.theta_one_se:.2f} against "
-             f"{sp.theta_start_law:g} deg)" + ("" if v_curve == "refuted" else
-                                               f" and the curve on {part}")
-             if angle_ok else f"the curve on {part}") if verdict == "refined" else ""
+    parts = ([f"the divergence angle ({sp.theta_one:.2f} +- {sp.theta_one_se:.2f} against "
+              f"{sp.theta_start_law:g} deg)"] if angle_ok else []) + (
+        [f"the curve on {part}"] if v_curve != "refuted" else [])
+    holds = " and ".join(parts) if verdict == "refined" else ""
     return Outcome(verdict, expected=f"divergence at delta3 = {sp.theta_start_law:g} deg, "
                    f"curve within {SHAPE_TOL:g}",
                    measured={"theta_one": sp.theta_one, "theta_one_se": sp.theta_one_se,
@@ -356,7 +353,29 @@ def _paper_points_text(points: list[X.TypePoint]) -> str:
                         if k != X.TYPE_LAW) + ". ")
 
 
-def judge_types(points: list[X.TypePoint]) -> Outcome:
+def _resolution_text(points: list[X.TypePoint], finer: dict[float, list[X.TypePoint]]) -> str:
+    if not finer:
+        return ("Types at dx = 1 only in the quick variant (make reproduce-full repeats the "
+                "runs at dx = 1/2). ")
+    parts = []
+    for dx, pts in finer.items():
+        same = sum(a.kind == b.kind for a, b in zip(points, pts, strict=True))
+        dpsi = [abs(b.psi_deg - a.psi_deg) / abs(a.psi_deg) for a, b in
+                zip(points, pts, strict=True) if a.psi_deg and b.psi_deg and a.kind == b.kind
+                and a.kind == "triangular"]
+        parts.append(f"at dx = {dx:g} the same type at {same} of {len(points)} points"
+                     + (f", psi within {max(dpsi):.1%}" if dpsi else ""))
+    return "Resolution: " + "; ".join(parts) + ". "
+
+
+def judge_types(points: list[X.TypePoint],
+                finer: dict[float, list[X.TypePoint]] | None = None) -> Outcome:
+    finer = finer or {}
+    coarse = points
+    changed = any(a.kind != b.kind for pts in finer.values()
+                  for a, b in zip(points, pts, strict=True))
+    if changed:  # judged on the finest runs (module docstring)
+        points = finer[min(finer)]
     lines = _by_angle(points)
     a = {t: ps[0].kind == "triangular" for t, ps in lines.items()}
     b = {t: ps[-1].kind == "uphill" for t, ps in lines.items()}
@@ -396,15 +415,19 @@ def judge_types(points: list[X.TypePoint]) -> Outcome:
             f"(here {min(lines):.2f} .. {max(lines):.2f} deg; the measured band of the beads, "
             f"between h_stop and h_start, spans the law's whole range) and band positions q = "
             f"{', '.join(f'{q:g}' for q in X.TYPE_Q)}: " + rows + ". " + obs
-            + ". 'none': the trigger dies without an avalanche. Types at dx = 1 (the type "
-            "map's spacing). " + _paper_points_text(points) + f"Verdict {verdict}.")
+            + ". 'none': the trigger dies without an avalanche. " + _resolution_text(coarse, finer)
+            + ("The types change with dx: judged on the finest runs. " if changed else "")
+            + _paper_points_text(points) + f"Verdict {verdict}.")
     holds = obs if verdict == "refined" else ""
     n_ok = sum(a.values()) + sum(b.values()) + sum(c.values()) + int(d)
     return Outcome(verdict, expected="triangular near h_stop, uphill near h_start, psi "
                    "growing with theta", measured={"a": a, "b": b, "c": c, "d": d,
                                                    "types": [p.kind for p in points]},
                    error=float(3 * len(lines) + 1 - n_ok), tolerance=0.0, note=note,
-                   holds=holds, evidence={"points": [asdict(p) for p in points]})
+                   holds=holds, variant="full" if finer else "quick",
+                   evidence={"points": [asdict(p) for p in coarse],
+                             "finer": {f"{dx:g}": [asdict(p) for p in pts]
+                                       for dx, pts in finer.items()}})
 
 
 @claim("daerr-douady-types", "Fig. 3-4 against Daerr & Douady 1999",
@@ -413,11 +436,12 @@ def judge_types(points: list[X.TypePoint]) -> Outcome:
        "triangular ones grows with the inclination, as Daerr and Douady observed.",
        "simulation", section="experiments")
 def check_types() -> Outcome:
-    return judge_types(X.type_points())
+    return judge_types(X.type_points(), {dx: X.type_points(dx=dx) for dx in X.type_check_dxs()})
 
 
 falsifiers("daerr-douady-types", {
     _F + "test_types_as_observed_confirmed": "confirmed",
     _F + "test_types_todays_runs_refined": "refined",
     _F + "test_types_reversed_refuted": "refuted",
+    _F + "test_types_that_change_at_dx_half_judged_there_refined": "refined",
 })

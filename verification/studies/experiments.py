@@ -34,6 +34,9 @@ TYPE_ANGLES = 3
 TYPE_Q = (0.2, 0.5, 0.8)
 #: alpha of the runs: the paper's point B value; tau follows from alpha = ALPHA_0 U tau / ell
 TYPE_ALPHA = 0.05
+#: the spacings at which the full variant repeats the A-h runs (their resolution; added after
+#: an offline run at dx = 1/2 gave the types of dx = 1 at all nine points)
+TYPE_DX_CHECK = {"quick": (), "full": (0.5,)}
 
 BASIS = tuple(k for k, v in E.laws().items() if v.basis)
 SENSITIVITY = tuple(k for k, v in E.laws().items() if not v.basis)
@@ -110,12 +113,16 @@ def _fr(m: C.Material, L: E.Law, theta: float, r: float) -> float | None:
     return m.froude(h, theta) if h > m.h_stop(theta) else None
 
 
-def _eta_material(law_id: str) -> C.Material:
-    """The law's mapping with eta fitted at ETA_POINT (its middle angle)."""
-    L, m = E.law(law_id), calibration(law_id).material
+def _eta_theta(L: E.Law) -> float:
+    """ETA_POINT's angle for law L (its range's middle for 'mid')."""
     lo, hi = L.theta_range()
-    th_ref = 0.5 * (lo + hi) if ETA_POINT["theta"] == "mid" else float(ETA_POINT["theta"])
-    return C.fit_eta(m, L, th_ref, ETA_POINT["h_over_hstop"])
+    return 0.5 * (lo + hi) if ETA_POINT["theta"] == "mid" else float(ETA_POINT["theta"])
+
+
+def _eta_material(law_id: str) -> C.Material:
+    """The law's mapping with eta fitted at ETA_POINT."""
+    L = E.law(law_id)
+    return C.fit_eta(calibration(law_id).material, L, _eta_theta(L), ETA_POINT["h_over_hstop"])
 
 
 def _spread_at_ref(law_id: str) -> float | None:
@@ -128,8 +135,7 @@ def _spread_at_ref(law_id: str) -> float | None:
 def flow_rule(law_id: str = FLOW_LAW) -> FlowRule:
     L = E.law(law_id)
     lo, hi = L.theta_range()
-    th_ref = 0.5 * (lo + hi) if ETA_POINT["theta"] == "mid" else float(ETA_POINT["theta"])
-    r_ref = ETA_POINT["h_over_hstop"]
+    th_ref, r_ref = _eta_theta(L), ETA_POINT["h_over_hstop"]
     mat = _eta_material(law_id)
     eta = mat.eta
     angles = np.linspace(lo, hi, FLOW_ANGLES)
@@ -179,6 +185,7 @@ class TypePoint:
     psi_deg: float | None
     front_speed: float | None  # model units
     front_speed_m_s: float | None
+    dx: float = 1.0
 
 
 def type_angles(law_id: str = TYPE_LAW) -> tuple[float, ...]:
@@ -194,8 +201,15 @@ def type_angles(law_id: str = TYPE_LAW) -> tuple[float, ...]:
     return tuple((lo + f * (hi - lo)).tolist())
 
 
-def type_specs(law_id: str = TYPE_LAW) -> list[tuple[R.RunSpec, dict]]:
-    """The A-h runs (spec, placement) at type_angles x TYPE_Q."""
+def type_check_dxs() -> tuple[float, ...]:
+    """The variant's TYPE_DX_CHECK spacings."""
+    from .scale import full
+
+    return TYPE_DX_CHECK["full" if full() else "quick"]
+
+
+def type_specs(law_id: str = TYPE_LAW, dx: float = 1.0) -> list[tuple[R.RunSpec, dict]]:
+    """The A-h runs (spec, placement) at type_angles x TYPE_Q, at spacing dx."""
     m = material(law_id)
     out = []
     for th in type_angles(law_id):
@@ -205,19 +219,19 @@ def type_specs(law_id: str = TYPE_LAW) -> list[tuple[R.RunSpec, dict]]:
             h0 = hs + q * (hc - hs)
             p = av.AvalancheParams(alpha=TYPE_ALPHA, beta=m.beta, delta0=d0, h0=h0,
                                    trigger=av.TriggerSpec(), check_band=False, Lx=400.0,
-                                   Ly=200.0, nx=400, ny=200)
-            name = f"experiments-{law_id}-t{th:.4f}-q{q:g}"
+                                   Ly=200.0, nx=int(round(400 / dx)), ny=int(round(200 / dx)))
+            name = f"experiments-{law_id}-t{th:.4f}-q{q:g}" + ("" if dx == 1 else f"-dx{dx:g}")
             out.append((R.RunSpec(name, p, T_END, (), DIAG_DT),
                         {"theta": th, "q": q, "h_s": hs, "h_c": hc}))
     return out
 
 
-def type_points(law_id: str = TYPE_LAW) -> list[TypePoint]:
-    """Run (cached, in parallel) and measure the A-h runs in (theta, h / d)."""
+def type_points(law_id: str = TYPE_LAW, dx: float = 1.0) -> list[TypePoint]:
+    """Run (cached, in parallel) and measure the A-h runs in (theta, h / d) at spacing dx."""
     from . import specs as S
 
     m = material(law_id)
-    sp = type_specs(law_id)
+    sp = type_specs(law_id, dx)
     runs = R.run_all([s for s, _ in sp])
     out = []
     for (spec, where), run in zip(sp, runs, strict=True):
@@ -230,6 +244,6 @@ def type_points(law_id: str = TYPE_LAW) -> list[TypePoint]:
         out.append(TypePoint(th, where["q"], p.delta0, p.h0, p.h0 * m.ell, where["h_s"] * m.ell,
                              where["h_c"] * m.ell, p.alpha, p.beta, tau, me["kind"],
                              me["psi_travel_deg"], v,
-                             None if v is None else v * m.length_unit / tau))
+                             None if v is None else v * m.length_unit / tau, dx))
     return out
 
