@@ -1,17 +1,15 @@
 """``avalanches calibrate``: fit the model's mapping to a measured h_stop law, print it with its
 uncertainties and write it as a material file (JSON) for ``theory --material`` and
-``simulate --material``.
+``simulate --material``. Examples::
 
     avalanches calibrate --law fp2003-glass                      # a published law
     avalanches calibrate --theta1 20.9 --theta2 32.76 --L 1.65 --d 0.5mm --out beads.json
     avalanches calibrate --law fp2003-glass --eta-at 25 3       # eta from Fr = beta h/h_stop
 
-The fit (theory.calibration.fit_hstop): phi0, phi1 and the length unit ell (in grain
-diameters) by least squares of log h_stop over h_stop / d = 1 .. 20. A law the model cannot
-follow within the laws' few-per-cent scatter is fitted all the same, with a warning that
-gives the largest residual (the report's hstop-shape says why). ``--eta-at THETA H`` adds
-Eq. (9)'s eta, fitted so that the model's Froude number equals the law's flow rule at
-(THETA deg, h = H h_stop).
+The fit (theory.calibration.fit_hstop) gives phi0, phi1 and the length unit ell (in grain
+diameters), least squares of log h_stop over h_stop / d = 1 .. 20; a law the model cannot
+follow within the laws' scatter is fitted all the same, with a warning. ``--eta-at THETA H``
+adds Eq. 9's eta, fitted to the law's flow rule at (THETA deg, h = H h_stop).
 """
 
 from __future__ import annotations
@@ -22,9 +20,19 @@ import math
 import sys
 from pathlib import Path
 
+__all__ = ["user_law", "summary", "main", "add_parser"]
+
 
 def user_law(args: argparse.Namespace):
-    """A rational h_stop law from the command line (Forterre & Pouliquen's form)."""
+    """The h_stop law given on the command line (Forterre & Pouliquen's form).
+
+    Args:
+        args: the parsed arguments (``--theta1``, ``--theta2``, ``--L``, ``--d``, ``--form``,
+            ``--flow-beta``).
+
+    Returns:
+        A :class:`theory.experiments.Law` with the id "user".
+    """
     from theory import calibration as C
     from theory import experiments as E
 
@@ -35,6 +43,16 @@ def user_law(args: argparse.Namespace):
 
 
 def summary(cal, law) -> dict:
+    """The printed summary of a calibration: the fitted mapping with its standard errors.
+
+    Args:
+        cal: the calibration (:func:`theory.calibration.fit_hstop`'s result).
+        law: the law it was fitted to.
+
+    Returns:
+        A JSON-ready dict: the law, phi0, phi1, ell, the angles of delta = 1/2 and 1, beta,
+        eta, each with its standard error, and the residuals.
+    """
     m, se = cal.material, cal.stderr
     return {"law": law.id, "form": law.form, "d_m": law.d,
             "phi0": m.phi0, "phi0_se": se["phi0"], "phi1": m.phi1, "phi1_se": se["phi1"],
@@ -48,6 +66,14 @@ def summary(cal, law) -> dict:
 
 
 def main(args: argparse.Namespace) -> int:
+    """Run ``avalanches calibrate``: fit, warn, write the material file, print the summary.
+
+    Args:
+        args: the parsed arguments of :func:`add_parser`'s subcommand.
+
+    Returns:
+        The exit status: 0 on success, 2 for a bad law or arguments.
+    """
     from theory import calibration as C
     from theory import experiments as E
 
@@ -78,6 +104,11 @@ def main(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``calibrate`` on the ``avalanches`` command's subparsers.
+
+    Args:
+        sub: the subparsers of the ``avalanches`` parser.
+    """
     p = sub.add_parser("calibrate", help="fit the model to a measured h_stop law (material "
                        "file)", description=__doc__,
                        formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -1,5 +1,6 @@
 """The ``avalanches`` command: the verification report, theory evaluations, simulations,
-sweeps, movies, figures and the calibration to a material.
+sweeps, movies, figures and the calibration to a material. The commands, each with its own
+--help::
 
     avalanches verify [--only ID ...] [--report DIR] [--workers N]
     avalanches reproduce [--report DIR] [--workers N]   (verify + figures, one cluster)
@@ -16,6 +17,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+
+__all__ = ["add_workers", "build_parser", "main"]
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
@@ -155,6 +158,12 @@ def _workers(text: str) -> int:
 
 
 def add_workers(p: argparse.ArgumentParser, what: str) -> None:
+    """Add the ``--workers N`` option (default: one per core) to a command's parser.
+
+    Args:
+        p: the command's parser.
+        what: what the workers run, for the help text (e.g. "claims").
+    """
     import os
 
     p.add_argument("--workers", type=_workers, default=os.cpu_count() or 1,
@@ -191,6 +200,11 @@ examples:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``avalanches`` parser with every subcommand.
+
+    Returns:
+        The parser; each subcommand sets ``fn``, the function that runs it.
+    """
     p = argparse.ArgumentParser(prog="avalanches", description=__doc__, formatter_class=_RAW,
                                 epilog="`avalanches COMMAND --help` for each command's purpose "
                                        "and examples")
@@ -250,6 +264,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``avalanches`` command.
+
+    Args:
+        argv: the arguments; None: the process's command line.
+
+    Returns:
+        The exit status of the command run: 0 on success, 2 for bad input, 3 for a failed
+        simulation (argparse itself exits with 2 for arguments it rejects).
+    """
     args = build_parser().parse_args(argv)
     return args.fn(args)
 

@@ -1,14 +1,12 @@
-"""``avalanches reproduce``: every claim and every figure into report/, on one local cluster.
+"""``avalanches reproduce``: every claim and every figure into report/, on one local cluster::
 
-    avalanches reproduce [--report DIR] [--workers N]
+    avalanches reproduce [--report DIR] [--workers N] [--formats png,pdf]
 
 What ``make reproduce`` runs: ``avalanches verify`` and ``avalanches figures`` as tasks of one
-dask cluster (verification.studies.pool; one single-thread worker per core), so that the cores
-stay busy. First the kernels are compiled (or loaded) once; the claims start beside it, the
-slow ones first, those that run the kernels after it; the figures that read no run (theory,
-the rho simulator) fill the gaps, those that read runs follow the claims they support; when
-every claim is judged the report is written, then the figure of the report. The report and
-the figures are those of the two commands run one after the other.
+dask cluster (one single-thread worker per core), so that the cores stay busy: the claims
+start first, the slow ones first, each figure that reads runs after the claims that compute
+them, the others in the gaps. The report and the figures are those of the two commands run
+one after the other.
 """
 
 from __future__ import annotations
@@ -19,14 +17,20 @@ import sys
 import time
 from pathlib import Path
 
-#: figures that read no cached run and not the report: they may start at once; the others
+__all__ = ["INDEPENDENT_NEEDS", "default_formats", "run", "add_parser"]
+
+#: figures that read no cached run and not the report, so they may start at once; the others
 #: start when the claims they support (figures.registry: Figure.claims), whose studies compute
 #: what they read, are judged, the work-precision diagrams when the report is written
 INDEPENDENT_NEEDS = ("theory", "rho simulator")
 
 
 def default_formats() -> str:
-    """PNG in the quick variant (what the report shows), PNG and PDF in the full one."""
+    """PNG in the quick variant (what the report shows), PNG and PDF in the full one.
+
+    Returns:
+        The formats as :data:`figures.style.FORMATS_ENV` takes them: "png" or "png,pdf".
+    """
     from verification.studies.scale import full
 
     return "png,pdf" if full() else "png"
@@ -34,9 +38,23 @@ def default_formats() -> str:
 
 def run(report: str | Path, workers: int, only: list[str] | None = None,
         figures: list[str] | None = None, formats: str | None = None) -> dict:
-    """Every claim (or those of ``only``) and every figure (or ``figures``, in ``formats``:
-    figures.style.formats; default :func:`default_formats`) into ``report`` on a local
-    cluster of ``workers`` workers; wall times of the claims and of everything."""
+    """Judge the claims and draw the figures into ``report`` on one local dask cluster.
+
+    Args:
+        report: the report folder.
+        workers: the cluster's single-thread workers.
+        only: the claim ids to judge; None: every claim.
+        figures: the figure names to draw; None: every figure.
+        formats: the figure formats, comma-separated (:func:`figures.style.formats`);
+            None: :func:`default_formats`.
+
+    Returns:
+        The wall times in seconds: ``claims_s`` (until every claim is judged) and
+        ``wall_s`` (everything).
+
+    Raises:
+        ValueError: for an unknown format, before any work.
+    """
     from figures import style
 
     before = os.environ.get(style.FORMATS_ENV)
@@ -102,6 +120,11 @@ def _run(report: str | Path, workers: int, only: list[str] | None,
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``reproduce`` on the ``avalanches`` command's subparsers.
+
+    Args:
+        sub: the subparsers of the ``avalanches`` parser.
+    """
     from avalanches.cli import add_workers
 
     p = sub.add_parser("reproduce", help="every claim and figure into REPORT/ (make reproduce)",

@@ -1,35 +1,25 @@
 """``avalanches simulate``: run the A-h avalanche model (Eqs. 12-13) and store snapshots.
 
+Examples::
+
     avalanches simulate A                      # point A of the paper (Fig. 3)
     avalanches simulate B --nx 600 --ny 300    # point B (Fig. 4), on a coarser grid
     avalanches simulate custom --alpha 0.1 --beta 0.25 --delta0 1.15 --h0 3.5 --t-end 100 \\
         --save-at 50 100 --out run.npz --checkpoint run.ckpt.npz
-    avalanches simulate A --slope-length 1     # delta's slope over a length 1 (issue 20)
+    avalanches simulate A --slope-length 1     # delta's slope taken over a length 1
     avalanches simulate --material beads.json --theta 24 --h 3mm --alpha 0.05 --t-end 200
 
-With ``--material`` (a file of ``avalanches calibrate``) the run is set up in physical units:
-delta0 = delta(theta), h0 = h / ell, beta = 1/(phi1 - phi0), alpha from Eq. (13) with the
-material's eta and tau (or ``--alpha``, tau then implied); the summary gives lengths in mm,
-times in s and the front speed in m/s beside the model units.
+With ``--material`` (a file of ``avalanches calibrate``) the run is set up in physical units
+and the summary gives lengths in mm, times in s and the front speed in m/s beside the model
+units. The output is ``.npz`` (no pickle): t, A, h at the save times and a JSON record of the
+parameters, grid, code version, warnings and run statistics (``numerics.avalanche.io``).
+With ``--checkpoint`` the run is resumable: the same command after a kill continues from the
+last checkpoint and ends with bitwise the same fields.
 
-The output is ``.npz`` (no pickle) holding t, A, h at the save times and a JSON record with
-the parameters, grid, code version, warnings and run statistics (``numerics.avalanche.io``).
-The run is ``Simulator.run``, the same loop as every other A-h run. With ``--checkpoint`` it
-is resumable: run the same command again after a kill and it continues from the last
-checkpoint (``numerics.avalanche.io.CheckpointTracker``), ending with bitwise the same fields.
-
-Parameter checks (errors exit with status 2 and say what is wrong):
-  * The model's range, as numerics.avalanche.AvalancheParams checks it: finite numbers,
-    h0 > 0, Lx, Ly > 0, alpha >= 0, beta >= 0, delta0 < 2 (b(delta) = 8(2-delta)/3pi > 0),
-    at least 4 cells in x and in y.
-  * Bistability: a localized avalanche needs h_s(delta0) < h0 < h_c(delta0) (Eq. 8 existence
-    limit, Eq. 7 neutral curve): below h_s no flowing state exists and the trigger dies out;
-    above h_c the whole layer is linearly unstable. An error when a triangular or uphill
-    avalanche is asked for (points A, B, or --expect), a warning otherwise.
-  * Front resolution: the narrowest scale of the amplitude front is ell = 1/sqrt(r), r
-    the largest decay rate of a linear perturbation of A about the static (A = 0) and flowing
-    (A = A_f) uniform states of Eq. 12 at h = h0. dx = max(Lx/nx, Ly/ny) > 2 ell is an
-    error, dx > ell/3 a warning.
+Parameters are checked before the run (:class:`ParameterError`, exit status 2, says what is
+wrong): the model's range (numerics.avalanche.AvalancheParams), the bistable band
+h_s(delta0) < h0 < h_c(delta0) of Eqs. 7-8 (an error when a triangular or uphill avalanche
+is asked for, else a warning), and whether the grid resolves the amplitude front.
 """
 
 from __future__ import annotations
@@ -45,6 +35,11 @@ import numpy as np
 
 from numerics.avalanche.params import POINTS, AvalancheParams, bistable_band, front_length
 from numerics.avalanche.schemes import DEFAULT_SCHEME, SCHEMES
+
+__all__ = ["PRESETS", "GRID_DEFAULTS", "RESOLVE_ERROR", "RESOLVE_WARN", "FRONT_A_TOL",
+           "FRAME_MAX_NX", "ParameterError", "make_params", "check_parameters", "add_parser",
+           "build_parser", "material_preset", "resolve_run", "field_stats", "run",
+           "front_summary", "physical_summary", "frames_path", "main"]
 
 #: the paper's points (their values from numerics.avalanche.params.POINTS) with the save times
 #: and the avalanche type of the paper's Figs. 3 and 4
@@ -64,8 +59,20 @@ class ParameterError(ValueError):
 
 
 def make_params(p: dict) -> AvalancheParams:
-    """``AvalancheParams`` from the checked values (its own defaults for the trigger); its
-    range rules (numerics.avalanche.params) are the command's: a ValueError is a ParameterError."""
+    """``AvalancheParams`` from the checked values (its own defaults for the trigger).
+
+    Its range rules (:mod:`numerics.avalanche.params`) are the command's; the bistable band
+    is checked by :func:`check_parameters` instead.
+
+    Args:
+        p: the parameters: alpha, beta, delta0, h0, Lx, Ly, nx, ny, slope_length.
+
+    Returns:
+        The :class:`numerics.avalanche.params.AvalancheParams`.
+
+    Raises:
+        ParameterError: for values outside the model's range.
+    """
     try:
         return AvalancheParams(**p, check_band=False)  # the band is checked here, by --expect
     except ValueError as exc:
@@ -104,7 +111,25 @@ def _check_resolution(p: dict) -> list[str]:
 
 
 def check_parameters(p: dict, expect: str = "any") -> list[str]:
-    """Raise ``ParameterError`` for impossible parameters; return warnings for doubtful ones."""
+    """Check a run's parameters: raise for impossible ones, warn for doubtful ones.
+
+    The model's range (:func:`make_params`); the bistable band h_s(delta0) < h0 <
+    h_c(delta0) (Eq. 8 existence limit, Eq. 7 neutral curve); the resolution of the
+    amplitude front, whose length ell is :func:`numerics.avalanche.params.front_length`:
+    fewer than ``RESOLVE_ERROR`` cells per ell is an error, fewer than
+    ``RESOLVE_WARN`` a warning.
+
+    Args:
+        p: the parameters (as :func:`make_params` takes them).
+        expect: the avalanche type asked for: "triangular" or "uphill" make a layer outside
+            the band an error, "any" a warning.
+
+    Returns:
+        The warnings, as text.
+
+    Raises:
+        ParameterError: for impossible parameters.
+    """
     make_params(p)  # the model's range: AvalancheParams' rules
     return _check_bistable(p, expect) + _check_resolution(p)
 
@@ -113,7 +138,14 @@ def check_parameters(p: dict, expect: str = "any") -> list[str]:
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
-    """Register ``simulate`` on the ``avalanches`` command's subparsers."""
+    """Register ``simulate`` on the ``avalanches`` command's subparsers.
+
+    Args:
+        subparsers: the subparsers of the ``avalanches`` parser.
+
+    Returns:
+        The ``simulate`` parser.
+    """
     sp = subparsers.add_parser("simulate", help="run the A-h avalanche model, write snapshots",
                                description=__doc__,
                                formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -161,14 +193,32 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """A stand-alone ``avalanches``-like parser holding only ``simulate`` (for tests)."""
+    """A stand-alone ``avalanches``-like parser holding only ``simulate`` (for tests).
+
+    Returns:
+        The parser.
+    """
     p = argparse.ArgumentParser(prog="avalanches")
     add_parser(p.add_subparsers(dest="command", required=True))
     return p
 
 
 def material_preset(args: argparse.Namespace) -> dict:
-    """The model parameters of --material at --theta, --h (and --alpha if given)."""
+    """The model parameters of ``--material`` at ``--theta``, ``--h`` (and ``--alpha``).
+
+    delta0 = delta(theta), h0 = h / ell, beta = 1/(phi1 - phi0), alpha from Eq. 13 with the
+    material's eta and time unit tau (``--tau``), or ``--alpha`` with tau then implied.
+
+    Args:
+        args: the parsed arguments.
+
+    Returns:
+        The run parameters of :meth:`theory.calibration.Material.run_parameters`, with the
+        material's name and ``theta_deg``.
+
+    Raises:
+        ParameterError: without ``--theta`` or ``--h``, or for a bad material file.
+    """
     from theory.calibration import Material, parse_length
 
     if args.theta is None or args.h is None:
@@ -184,7 +234,17 @@ def material_preset(args: argparse.Namespace) -> dict:
 
 
 def resolve_run(args: argparse.Namespace) -> tuple[dict, list[float], float, str]:
-    """(parameters, save times, t_end, expected type) from the command line and presets."""
+    """The run the command line asks for, from its options and the presets.
+
+    Args:
+        args: the parsed arguments (``args.point`` becomes "material" under ``--material``).
+
+    Returns:
+        ``(parameters, save times, t_end, expected type)``.
+
+    Raises:
+        ParameterError: for a missing or inconsistent option.
+    """
     if args.material:
         if args.point not in (None, "material"):
             raise ParameterError("--material sets up its own run: give no point (A, B, custom)")
@@ -223,9 +283,21 @@ def resolve_run(args: argparse.Namespace) -> tuple[dict, list[float], float, str
 
 
 def field_stats(sim: Any, state0: Any, state: Any, outflow: float = 0.0) -> dict:
-    """Mass of h (``sim.mass``; conserved by Eq. 13 up to the boundary ``outflow``) and the
-    field ranges; ``mass_h_balance_rel`` = (M(t) + outflow - M(0)) / M(0) is round-off for a
-    sound scheme."""
+    """The mass of h and the field ranges of a finished run.
+
+    The mass is conserved by Eq. 13 up to what left through the boundary, so
+    ``mass_h_balance_rel`` = (M(t) + outflow - M(0)) / M(0) is round-off for a sound scheme.
+
+    Args:
+        sim: the simulator (its ``mass``).
+        state0: the initial state.
+        state: the final state.
+        outflow: the mass that left through the outflow boundary.
+
+    Returns:
+        A dict: the initial and final mass, their relative change, the balance, h_min,
+        h_max and A_max.
+    """
     m0, m1 = sim.mass(state0), sim.mass(state)
     return {"mass_h_initial": m0, "mass_h_final": m1, "mass_h_rel_change": (m1 - m0) / m0,
             "mass_h_balance_rel": (m1 + outflow - m0) / m0,
@@ -234,8 +306,21 @@ def field_stats(sim: Any, state0: Any, state: Any, outflow: float = 0.0) -> dict
 
 
 def run(args: argparse.Namespace) -> dict:
-    """Check, simulate (``Simulator.run``, with a CheckpointTracker under ``--checkpoint``),
-    write; returns the summary printed by ``main``."""
+    """Check, simulate and write the run the arguments ask for.
+
+    The run is ``Simulator.run``, with a CheckpointTracker under ``--checkpoint`` and a
+    frames tracker under ``--frames-every``.
+
+    Args:
+        args: the parsed arguments of the ``simulate`` subcommand.
+
+    Returns:
+        The summary :func:`main` prints: the output file, the save times, the run statistics,
+        the front (:func:`front_summary`) and, as asked, the physical units and the frames.
+
+    Raises:
+        ParameterError: for bad parameters.
+    """
     from numerics.avalanche import io as aio
     from verification.version import code_version
 
@@ -285,7 +370,17 @@ def run(args: argparse.Namespace) -> dict:
 
 
 def front_summary(params: Any, t: np.ndarray, A: np.ndarray) -> dict:
-    """The downhill edge of A > A_TOL at each save time and its speed between the last two."""
+    """The downhill edge of A > :data:`FRONT_A_TOL` at each save time and its speed.
+
+    Args:
+        params: the run's parameters (its domain and grid).
+        t: the save times.
+        A: the amplitude at each save time.
+
+    Returns:
+        A dict: ``lower_edge`` per time (None where no cell is active), ``speed`` between
+        the last two times with an edge (None without two) and ``a_tol``.
+    """
     from numerics.avalanche.diagnostics import FieldGrid, avalanche_extent
 
     grid = FieldGrid.cell_centred(params.Lx, params.Ly, params.nx, params.ny)
@@ -298,7 +393,16 @@ def front_summary(params: Any, t: np.ndarray, A: np.ndarray) -> dict:
 
 
 def physical_summary(mp: dict, summary: dict) -> dict:
-    """The run in physical units: lengths in mm, times in s, the front speed in m/s."""
+    """The run in physical units: lengths in mm, times in s, the front speed in m/s.
+
+    Args:
+        mp: :func:`material_preset`'s parameters (length and time units).
+        summary: the run's summary in model units.
+
+    Returns:
+        A dict of the material, theta, the units, h0, the times, the front's edges and
+        speed, h_min and h_max in physical units.
+    """
     ell, tau = mp["length_unit_m"], mp["tau_s"]
     v = summary["front"]["speed"]
     return {"material": mp["material"], "theta_deg": mp["theta_deg"],
@@ -310,14 +414,22 @@ def physical_summary(mp: dict, summary: dict) -> dict:
             "h_min_mm": summary["h_min"] * ell * 1e3, "h_max_mm": summary["h_max"] * ell * 1e3}
 
 
-#: the front: the project's active-set level (verification.studies.runs.A_TOL)
+#: the level of A that marks the front, the project's active-set level
+#: (verification.studies.runs.A_TOL)
 FRONT_A_TOL = 0.02
 #: movie frames keep at most this many cells across (block means of k x k cells)
 FRAME_MAX_NX = 400
 
 
 def frames_path(out: Path) -> Path:
-    """The frames file that goes with the snapshot file ``out`` (``A.npz`` -> ``A.frames.npz``)."""
+    """The frames file that goes with the snapshot file ``out``.
+
+    Args:
+        out: the snapshot file, e.g. ``A.npz``.
+
+    Returns:
+        Its frames file, e.g. ``A.frames.npz``.
+    """
     return out.with_name(out.stem + ".frames.npz")
 
 
@@ -341,7 +453,15 @@ def _frames_tracker(params: Any, t_end: float, every: float | None):
 
 
 def main(args: argparse.Namespace | list[str] | None = None) -> int:
-    """Entry point of ``avalanches simulate``: 0 on success, 2 bad parameters, 3 diverged."""
+    """Entry point of ``avalanches simulate``: run and print the summary as JSON.
+
+    Args:
+        args: the parsed arguments, or the command line after ``simulate`` as a list
+            (None: the process's).
+
+    Returns:
+        The exit status: 0 on success, 2 for bad parameters, 3 when the run failed.
+    """
     if not isinstance(args, argparse.Namespace):
         args = build_parser().parse_args(["simulate", *(args or sys.argv[1:])])
     try:

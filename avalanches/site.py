@@ -1,16 +1,14 @@
-"""The documentation's generated parts, from a report (``report/claims.json``):
+"""The documentation's generated parts, from a report (``report/claims.json``).
 
-* :func:`summary` -- one line per claim (id, section, verdict, finding), kept in
-  ``docs/claims-summary.json`` so that the README's table has a source in every clone;
-* :func:`readme_table` / :func:`update_readme` -- the README's claim table, between the
-  markers ``<!-- claims:start -->`` and ``<!-- claims:end -->``;
-* :func:`report_pages` -- the report as pages of the site: an overview with the claims by
-  verdict and one page per claim (statement, checks, note, falsifiers, figures).
-
-* :func:`api_pages` -- one API page per public module (autodoc);
-* :func:`prepare` -- everything `make docs` generates before sphinx-build: the report pages,
-  the report's images in docs/_static/report, the executed notebooks in docs/notebooks, the
-  API pages.
+* :func:`summary`, :func:`readme_table`, :func:`update_readme` -- the README's claim table
+  (between ``<!-- claims:start -->`` and ``<!-- claims:end -->``) and its source
+  ``docs/claims-summary.json``, present in every clone;
+* :func:`report_pages` -- the report as pages: an overview with verdict filters, one page per
+  claim (statement, checks, note, falsifiers, figures);
+* :func:`notebook_pages`, :func:`api_pages`, :func:`paper_page` -- the executed notebooks,
+  one API page per public module, the page of the paper's equations;
+* :func:`link_equations` -- "Eq. 12" made a link to that equation, in docstrings and pages;
+* :func:`prepare` -- all that `make docs` generates before sphinx-build.
 
     python -m avalanches.site summary --report report    # docs/claims-summary.json, README
     python -m avalanches.site docs --report report       # the generated pages of the site
@@ -25,14 +23,86 @@ from pathlib import Path
 
 from numerics.support import atomic_write_json, atomic_write_text
 
-__all__ = ["summary", "readme_table", "update_readme", "report_pages", "api_pages", "prepare",
-           "ROOT", "SUMMARY", "PACKAGES"]
+__all__ = ["summary", "readme_table", "update_readme", "readme_current", "report_pages",
+           "notebook_pages", "api_pages", "paper_page", "link_equations", "public_modules",
+           "prepare", "main", "ROOT", "SUMMARY", "PACKAGES", "PAPER_TEX", "EQUATIONS"]
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMMARY = ROOT / "docs" / "claims-summary.json"
+PAPER_TEX = ROOT.parent / "shared" / "paper" / "aranson-tsimring-2001.tex"
 START, END = "<!-- claims:start -->", "<!-- claims:end -->"
 FINDING_MAX = 150
 SECTIONS = {"paper": "The paper's claims", "experiments": "Against experiments"}
+#: the paper's numbered equations -- title, and the modules that derive or solve each
+EQUATIONS = {
+    1: ("Momentum balance of the granular medium", ["theory.stress"]),
+    2: ("Stress tensor: viscous and static parts", ["theory.stress"]),
+    3: ("The order-parameter equation", ["theory.model"]),
+    4: ("The order-parameter equation, scaled (the rho equation)",
+        ["theory.model", "numerics.rho.model", "numerics.depth"]),
+    5: ("Static stresses on an incline: the balance", ["theory.chute_statics"]),
+    6: ("Static stresses on an incline: the solution", ["theory.chute_statics"]),
+    7: ("Stability limit of a layer, h_c", ["theory.chute_stability",
+                                              "numerics.rho.shooting"]),
+    8: ("Existence limit of a layer, h_s", ["theory.stationary", "numerics.rho.continuation"]),
+    9: ("Velocity profile of the flowing layer", ["theory.flow", "theory.layer_flux"]),
+    10: ("Flux of the layer", ["theory.flow", "theory.layer_flux", "numerics.depth"]),
+    11: ("The profile near the static state", ["theory.amplitude"]),
+    12: ("The amplitude equation", ["theory.amplitude", "numerics.avalanche"]),
+    13: ("Mass conservation", ["theory.mass", "numerics.avalanche"]),
+}
+_EQ = re.compile(r"\b(Eqs?)\.\s*\(?(\d{1,2})\)?((?:\s*(?:-|\u2013|,|and)\s*\(?\d{1,2}\)?)*)")
+_LITERAL = re.compile(r"(``.*?``|\{\w+\}`[^`]*`|:\w+(?::\w+)?:`[^`]*`|`[^`]*`_?|\$[^$]*\$)")
+
+
+def link_equations(text: str, myst: bool = False) -> str:
+    """Each "Eq. 12" or "Eqs. 12-13" outside literals, roles and math made a reference.
+
+    Args:
+        text: a docstring line (reStructuredText) or a MyST page's text.
+        myst: write MyST's ``{ref}`...``` instead of reStructuredText's ``:ref:`...```.
+
+    Returns:
+        The text with each citation of an equation linked to ``paper-eq-N`` (the first
+        number of a range), as :func:`paper_page` labels them.
+    """
+    role = "{ref}" if myst else ":ref:"
+
+    def one(m: re.Match) -> str:
+        n = int(m.group(2))
+        return f"{role}`{m.group(0)} <paper-eq-{n}>`" if n in EQUATIONS else m.group(0)
+
+    parts = _LITERAL.split(text)
+    return "".join(p if i % 2 else _EQ.sub(one, p) for i, p in enumerate(parts))
+
+
+def paper_page(tex: str | Path = PAPER_TEX) -> str:
+    """The page of the paper's numbered equations (docs/paper.md), from the paper's source.
+
+    Args:
+        tex: the paper's LaTeX source.
+
+    Returns:
+        MyST Markdown: each equation as the paper writes it under the label ``paper-eq-N``,
+        with the modules that derive or solve it.
+    """
+    src = Path(tex).read_text(encoding="utf-8")
+    envs = re.findall(r"\\begin\{(equation|eqnarray)\}(.*?)\\end\{\1\}", src, re.S)
+    if len(envs) != len(EQUATIONS):
+        raise ValueError(f"{tex}: {len(envs)} numbered equations, EQUATIONS has "
+                         f"{len(EQUATIONS)}")
+    out = ["# The paper's equations", "",
+           "The numbered equations of Aranson & Tsimring, *Continuum description of "
+           "avalanches in granular media* (2001), as the paper writes them; docstrings and "
+           "report pages that cite \"Eq. N\" link here.", ""]
+    for n, (_, body) in enumerate(envs, 1):
+        title, modules = EQUATIONS[n]
+        body = re.sub(r"\\label\{[^}]*\}", "", body)
+        lines = [ln.rstrip() for ln in body.splitlines() if ln.strip()]
+        where = ", ".join(f"{{py:mod}}`{m}`" for m in modules)
+        out += [f"(paper-eq-{n})=", f"## Eq. {n}: {title}", "", "$$", *lines, "$$", "",
+                f"Derived or solved in {where}.", ""]
+    return "\n".join(out)
 
 
 def _finding(e: dict) -> str:
@@ -44,14 +114,28 @@ def _finding(e: dict) -> str:
 
 
 def summary(claims_json: str | Path) -> list[dict]:
-    """id, section, verdict and a one-line finding of every claim of a report."""
+    """id, section, verdict and a one-line finding of every claim of a report.
+
+    Args:
+        claims_json: the report's ``claims.json``.
+
+    Returns:
+        One dict per claim: ``id``, ``section``, ``where``, ``verdict``, ``finding``.
+    """
     entries = json.loads(Path(claims_json).read_text())
     return [{"id": e["id"], "section": e.get("section", "paper"), "where": e["where"],
              "verdict": e["verdict"], "finding": _finding(e)} for e in entries]
 
 
 def readme_table(rows: list[dict]) -> str:
-    """The README's table: one row per claim, grouped by section."""
+    """The README's table: one row per claim, grouped by section.
+
+    Args:
+        rows: the :func:`summary` of a report.
+
+    Returns:
+        Markdown tables, one per section.
+    """
     out = []
     for sec, title in SECTIONS.items():
         part = [r for r in rows if r["section"] == sec]
@@ -66,13 +150,29 @@ def readme_table(rows: list[dict]) -> str:
 
 
 def update_readme(readme: str, rows: list[dict]) -> str:
-    """``readme`` with the table between the markers replaced."""
+    """The README with the claim table between its markers replaced.
+
+    Args:
+        readme: the README's text.
+        rows: the :func:`summary` of a report.
+
+    Returns:
+        The new text.
+    """
     i, j = readme.index(START), readme.index(END)
     return readme[: i + len(START)] + "\n" + readme_table(rows) + readme[j:]
 
 
 def readme_current(readme_path: Path = ROOT / "README.md", summary_path: Path = SUMMARY) -> bool:
-    """Whether the README's table is the one of the summary."""
+    """Whether the README's table is the one of the summary.
+
+    Args:
+        readme_path: the README.
+        summary_path: the summary (``docs/claims-summary.json``).
+
+    Returns:
+        True when regenerating the table would change nothing.
+    """
     text = readme_path.read_text()
     rows = json.loads(summary_path.read_text())
     return update_readme(text, rows) == text
@@ -80,14 +180,15 @@ def readme_current(readme_path: Path = ROOT / "README.md", summary_path: Path = 
 
 # --------------------------------------------------------------------------- report pages
 def _claim_page(e: dict, figures: list[str]) -> str:
-    lines = [f"# `{e['id']}`: {e['verdict']}", "", f"*{e['where']}.* {e['statement']}", "",
+    lines = [f"# `{e['id']}`: {e['verdict']}", "",
+             link_equations(f"*{e['where']}.* {e['statement']}", myst=True), "",
              f"**As printed:** {e.get('as_printed', '')}", "",
              "| check | verdict | error | tolerance | within tol. |", "|---|---|---|---|---|"]
     for ch in e.get("checks", []):
         within = {True: "yes", False: "no", None: ""}[ch.get("within_tolerance")]
         lines.append(f"| {ch['check']} | {ch['verdict']} | {_num(ch.get('error'))} | "
                      f"{_num(ch.get('tolerance'))} | {within} |")
-    lines += ["", "## Note", "", e.get("note", ""), ""]
+    lines += ["", "## Note", "", link_equations(e.get("note", ""), myst=True), ""]
     if e.get("falsifiers"):
         lines += ["## Falsifiers", ""] + [f"- `{f['test']}` gives {f['verdict']}"
                                           for f in e["falsifiers"]] + [""]
@@ -104,8 +205,17 @@ def _num(v) -> str:
 
 def report_pages(claims_json: str | Path, out: str | Path,
                  figures_by_claim: dict[str, list[str]] | None = None) -> list[Path]:
-    """The report as MyST pages in ``out``: index.md (the claims by section with verdict
-    filters) and <id>.md per claim; figure paths relative to ``out``."""
+    """The report as MyST pages: index.md (the claims by section, verdict filters) and one
+    page per claim.
+
+    Args:
+        claims_json: the report's ``claims.json``.
+        out: the folder of the pages.
+        figures_by_claim: each claim's image paths, relative to ``out``.
+
+    Returns:
+        The paths written, the overview first.
+    """
     entries = json.loads(Path(claims_json).read_text())
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -141,7 +251,11 @@ PACKAGES = ("theory", "numerics", "verification", "figures", "avalanches")
 
 
 def public_modules() -> list[str]:
-    """Every importable public module of PACKAGES (no name part starting with '_')."""
+    """Every importable public module of PACKAGES (no name part starting with ``_``).
+
+    Returns:
+        The dotted module names, sorted.
+    """
     import importlib
     import pkgutil
 
@@ -156,7 +270,15 @@ def public_modules() -> list[str]:
 
 
 def api_pages(out: str | Path, modules: list[str] | None = None) -> list[Path]:
-    """docs/api/index.md and one page per module with its autodoc."""
+    """The API reference: docs/api/index.md and one autodoc page per module.
+
+    Args:
+        out: the folder of the pages.
+        modules: the modules to document; default every public one.
+
+    Returns:
+        The paths written, the index first.
+    """
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     mods = public_modules() if modules is None else modules
@@ -167,8 +289,9 @@ def api_pages(out: str | Path, modules: list[str] | None = None) -> list[Path]:
                              "```\n")
         paths.append(p)
     rows = [f"- [`{m}`]({m}.md)" for m in mods]
-    idx = (["# API reference", "", "Every public module, its docstrings as written (they "
-            "cite the paper's equations).", ""] + rows
+    idx = (["# API reference", "", "Every public module, by package. Docstrings follow one "
+            "convention (Google style: Args, Returns); a cited equation links to "
+            "[the paper's equations](../paper.md).", ""] + rows
            + ["", "```{toctree}", ":hidden:", ""] + mods + ["```", ""])
     p = outdir / "index.md"
     atomic_write_text(p, "\n".join(idx))
@@ -176,8 +299,16 @@ def api_pages(out: str | Path, modules: list[str] | None = None) -> list[Path]:
 
 
 def notebook_pages(src: str | Path, out: str | Path) -> list[Path]:
-    """The executed notebooks of `make notebooks` (``src``/*.ipynb) copied into ``out`` with
-    an index; without them the index says how to make them."""
+    """The executed notebooks of `make notebooks` copied into the site, with an index.
+
+    Args:
+        src: the folder of the executed notebooks (``*.ipynb``); without them the index says
+            how to make them.
+        out: the folder of the pages.
+
+    Returns:
+        The paths written, the index first.
+    """
     import shutil
 
     outdir = Path(out)
@@ -197,8 +328,16 @@ def notebook_pages(src: str | Path, out: str | Path) -> list[Path]:
 
 def prepare(report: str | Path, docs: str | Path = ROOT / "docs",
             modules: list[str] | None = None) -> None:
-    """The site's generated parts (module docstring) from ``report`` (API pages of
-    ``modules``, default every public one)."""
+    """Everything `make docs` generates before sphinx-build, from a report.
+
+    Args:
+        report: the report folder of `make reproduce` (``claims.json``, figures, notebooks).
+        docs: the documentation's source folder.
+        modules: the modules with API pages; default every public one.
+
+    Raises:
+        FileNotFoundError: the report has no ``claims.json``.
+    """
     import shutil
 
     rep, d = Path(report), Path(docs)
@@ -219,6 +358,14 @@ def prepare(report: str | Path, docs: str | Path = ROOT / "docs",
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m avalanches.site summary|docs --report DIR``.
+
+    Args:
+        argv: the command line without the program name; default ``sys.argv[1:]``.
+
+    Returns:
+        The exit status, 0.
+    """
     p = argparse.ArgumentParser(prog="python -m avalanches.site", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("what", choices=("summary", "docs"))

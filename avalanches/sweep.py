@@ -1,5 +1,7 @@
 """``avalanches sweep``: a parameter grid of A-h runs on dask.distributed, written as a dataset.
 
+Examples::
+
     avalanches sweep --preset tiny --out tiny.zarr
     avalanches sweep --axis delta0=1.1,1.2,1.3 --axis h0=2.8,3.0 --base dx=0.5 --out s.nc
     avalanches sweep --preset type-map --scheduler tcp://10.0.0.1:8786 --out map.zarr
@@ -16,6 +18,8 @@ from __future__ import annotations
 import argparse
 import sys
 from typing import Any
+
+__all__ = ["add_parser", "build", "main"]
 
 
 def _axis(text: str) -> tuple[str, tuple[float, ...]]:
@@ -40,7 +44,14 @@ def _base(text: str) -> tuple[str, Any]:
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
-    """Register ``sweep`` on the ``avalanches`` command's subparsers."""
+    """Register ``sweep`` on the ``avalanches`` command's subparsers.
+
+    Args:
+        subparsers: the subparsers of the ``avalanches`` parser.
+
+    Returns:
+        The ``sweep`` parser.
+    """
     sp = subparsers.add_parser("sweep", help="a parameter grid of A-h runs on dask",
                                description=__doc__,
                                formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -61,7 +72,17 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def build(args: argparse.Namespace):
-    """The SweepSpec the arguments name."""
+    """The sweep the arguments name: a preset, or the grid of ``--axis`` and ``--base``.
+
+    Args:
+        args: the parsed arguments of the ``sweep`` subcommand.
+
+    Returns:
+        A :class:`verification.studies.sweep.SweepSpec`.
+
+    Raises:
+        ValueError: for an unknown preset, a preset with axes, or no axis.
+    """
     from verification.studies import sweep as SW
 
     if args.preset is not None:
@@ -76,6 +97,14 @@ def build(args: argparse.Namespace):
 
 
 def main(args: argparse.Namespace) -> int:
+    """Run ``avalanches sweep``: list the presets, or run the sweep and write its dataset.
+
+    Args:
+        args: the parsed arguments of the ``sweep`` subcommand.
+
+    Returns:
+        The exit status: 0 on success, 2 for bad arguments.
+    """
     from verification.studies import sweep as SW
 
     if args.list:

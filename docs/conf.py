@@ -1,8 +1,10 @@
 """Sphinx configuration of the avalanches documentation (`make docs`).
 
-Sphinx with MyST (Markdown pages, the README's former sections unchanged) and myst-nb (the
-derivation notebooks as `make notebooks` executed them, not run again): the scientific-Python
-convention (py-pde, scipy, Dedalus), with autodoc for the API reference from the docstrings.
+Sphinx with MyST (Markdown pages) and myst-nb (the derivation notebooks as `make notebooks`
+executed them, not run again): the scientific-Python convention (py-pde, scipy, Dedalus).
+The API reference is autodoc with napoleon: docstrings in Google style (Args, Returns, as
+py-pde's), the convention tests/test_docstrings.py checks. A docstring's "Eq. 12" becomes a
+link to that equation on the page of the paper's equations (paper.md).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ sys.path.insert(0, str(ROOT))
 
 project = "avalanches"
 author = "the avalanches developers"
-extensions = ["myst_nb", "sphinx.ext.autodoc", "sphinx.ext.mathjax"]
+extensions = ["myst_nb", "sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.mathjax"]
 source_suffix = {".md": "myst-nb", ".ipynb": "myst-nb"}
 exclude_patterns = ["_build", "README.md"]
 myst_enable_extensions = ["dollarmath", "colon_fence"]
@@ -28,15 +30,32 @@ html_css_files = ["site.css"]
 html_title = "avalanches"
 autodoc_default_options = {"members": True, "undoc-members": False}
 autodoc_member_order = "bysource"
+autodoc_typehints = "signature"
+napoleon_google_docstring = True
+napoleon_numpy_docstring = False
+napoleon_use_ivar = True  # dataclass fields as :ivar: (no second description of the field)
+napoleon_use_rtype = False
+strip_signature_backslash = True  # napoleon escapes a parameter name ending in _ (delta_)
 suppress_warnings = ["myst.header"]
 
 
-def _verbatim(app, what, name, obj, options, lines):
-    """Docstrings are plain text written to be read next to the paper, not reStructuredText:
-    show them as they are (a literal block), so that no markup is misread."""
-    if lines:
-        lines[:] = [".. code-block:: text", ""] + ["    " + ln for ln in lines] + [""]
+def _equation_links(app, what, name, obj, options, lines):
+    from avalanches.site import link_equations
+
+    lines[:] = [link_equations(ln) for ln in lines]
+
+
+def _skip_fields(app, what, name, obj, skip, options):
+    """A class's data members (dataclass and named-tuple fields) are described in its
+    docstring's Args/Attributes (the convention): not listed a second time."""
+    from functools import cached_property
+
+    kept = (property, cached_property, classmethod, staticmethod)
+    if what == "class" and not (callable(obj) or isinstance(obj, kept)):
+        return True
+    return None
 
 
 def setup(app):
-    app.connect("autodoc-process-docstring", _verbatim)
+    app.connect("autodoc-process-docstring", _equation_links)
+    app.connect("autodoc-skip-member", _skip_fields)

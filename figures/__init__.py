@@ -1,4 +1,4 @@
-"""Figures of the paper and beside it (issue #5): ``avalanches figures [NAME ...]``.
+"""Figures of the paper and beside it: ``avalanches figures [NAME ...]``.
 
 :mod:`figures.registry` lists them (name -> module, the claims each supports, what it needs);
 :mod:`figures.style` gives them one look. Each module has ``data(...)`` (the numbers behind
@@ -9,3 +9,5 @@ claims judge), or read what ``avalanches verify`` wrote into the report; they im
 module, registry or report writer, so drawing a figure registers and runs no check
 (tests/test_layering.py).
 """
+
+__all__: list[str] = []

@@ -1,25 +1,12 @@
-"""``ah-vs-depth``: the A-h model (Eqs. 12-13) against the depth-resolved model it reduces
-(numerics.depth: Eq. 4 in x-z, the flux of Eqs. 9-10, h_t = -J_x), both in 1D downhill on the
-problems of :mod:`verification.studies.ah_reduction` (its cached runs; no 2D run).
+"""``ah-vs-depth``: the A-h model (Eqs. 12-13) against the depth-resolved model it reduces.
 
-(a) h(x, t) of both models at points A and B at PROFILE_FRACTIONS of the common window
-    (A-h solid, depth dashed, one colour per time);
-(b) the front (lower edge) and upper edge of the active set A > A_TOL against t in both models
-    (line1d.measure over each whole run), the common window (ah_reduction.valid_until)
-    marked: shaded beyond it; a stopped depth run's stop time dotted;
-(c) along the lines in delta0 through A and through B (ah_reduction.line_rows): the downhill
-    front speed, the trace deficit h0 - h_min and the front height max h - h0 of both models
-    against delta0 (the depth values with their resolution errors; an open symbol where the
-    two models' types differ);
-(d) the uniform layers (ah_reduction.uniform_rows): J/alpha of the depth model's stationary
-    flowing layer and of Eq. (12)'s flowing branch, h^3 A+, against h over the bistable band,
-    one colour per delta; beside it their relative difference against the band position
-    (h - h_s)/(h_c - h_s).
-
-The drawing takes plain arrays and dicts (:func:`assemble` builds them from traces and rows,
-:func:`draw` draws them); the data are written beside the figure as ``report/data/
-ah-vs-depth.npz`` (the arrays of (a) and (b)) and ``ah-vs-depth.json`` (windows, types, the
-rows of (c) and (d)).
+The depth-resolved model (:mod:`numerics.depth`: Eq. 4 in x-z, the flux of Eqs. 9-10,
+h_t = -J_x) and the A-h model, both in 1D downhill on the problems of
+:mod:`verification.studies.ah_reduction` (its cached runs; no 2D run): (a) h profiles and
+(b) the edges of the active set at points A and B, (c) front speed, trace deficit and front
+height along lines in delta0, (d) the flux of uniform layers over the bistable band.
+:func:`assemble` builds the figure's data from traces and rows, :func:`draw` draws them, and
+:func:`save_data` writes them beside the figure (``report/data/ah-vs-depth.npz``, ``.json``).
 """
 
 from __future__ import annotations
@@ -35,11 +22,15 @@ from numerics.support import atomic_savez, atomic_write_json, jsonable
 from . import style
 from .registry import figure
 
+__all__ = ["NAME", "POINT_NAMES", "PROFILE_FRACTIONS", "LINE_QUANTITIES", "POINT_ARRAYS",
+           "profile_times", "point_data", "line_data", "uniform_data", "assemble", "data",
+           "draw", "save_data", "write", "make"]
+
 NAME = "ah-vs-depth"
 POINT_NAMES = ("A", "B")
 #: the profile times of (a), as fractions of the common window (rounded to the frames)
 PROFILE_FRACTIONS = (0.2, 0.4, 0.6, 0.8, 1.0)
-#: the quantities of (c): key, axis label
+#: the quantities of (c), each as (key, axis label)
 LINE_QUANTITIES = (("front_speed", "front speed"), ("trace_deficit", r"$h_0 - h_{min}$"),
                    ("front_height", r"front height $\max h - h_0$"))
 #: the arrays of a point's panel data, written to the npz as "<point>_<name>"
@@ -49,7 +40,19 @@ POINT_ARRAYS = ("x", "profile_t", "h_ah", "h_depth", "t_ah", "upper_ah", "lower_
 
 # ------------------------------------------------------------------ data
 def profile_times(t_ah: np.ndarray, t_depth: np.ndarray, t_window: float) -> np.ndarray:
-    """The frame times nearest PROFILE_FRACTIONS of the window that both runs hold."""
+    """The frame times nearest :data:`PROFILE_FRACTIONS` of the window that both runs hold.
+
+    Args:
+        t_ah: the A-h trace's frame times.
+        t_depth: the depth trace's frame times.
+        t_window: the end of the common window.
+
+    Returns:
+        The sorted distinct common frame times, at most one per fraction.
+
+    Raises:
+        ValueError: when the traces share no frame time inside the window.
+    """
     common = np.intersect1d(np.round(t_ah, 9), np.round(t_depth, 9))
     common = common[common <= t_window + 1e-9]
     if common.size == 0:
@@ -63,8 +66,22 @@ def _frames(t: np.ndarray, times: np.ndarray) -> np.ndarray:
 
 
 def point_data(ah, depth, t_window: float, stopped: dict | None = None) -> dict:
-    """Panels (a) and (b) of one point from its two traces (line1d.Trace1D: the A-h model's
-    and the depth model's of the same problem) and the common window."""
+    """Panels (a) and (b) of one point from its two traces and the common window.
+
+    Args:
+        ah: the A-h model's trace (a :class:`verification.studies.line1d.Trace1D`).
+        depth: the depth model's trace of the same problem, on the same cells.
+        t_window: the end of the window both models are compared over.
+        stopped: the depth run's stop record (its ``"t"``), or None if it never stopped.
+
+    Returns:
+        A dict of the cells, the profiles at :func:`profile_times`, both models' edges
+        against t (:func:`verification.studies.line1d.measure`), the window, the stop time
+        (NaN if none) and both avalanche types inside the window.
+
+    Raises:
+        ValueError: when the traces do not share their cells.
+    """
     from verification.studies import line1d as L1
 
     if ah.x.shape != depth.x.shape or not np.allclose(ah.x, depth.x):
@@ -82,9 +99,17 @@ def point_data(ah, depth, t_window: float, stopped: dict | None = None) -> dict:
 
 
 def line_data(rows) -> dict[str, dict]:
-    """Panel (c): per point the rows of its line (ah_reduction.Row with label "<pt>-line")
-    sorted by delta0, as arrays: delta0, "<q>_ah", "<q>_depth", "<q>_res" per quantity, the
-    types, the windows and whether the depth run stopped."""
+    """Panel (c): the rows of each point's line in delta0, as arrays.
+
+    Args:
+        rows: :mod:`verification.studies.ah_reduction` rows; those labelled ``"<pt>-line"``
+            are used.
+
+    Returns:
+        Point -> a dict sorted by delta0: ``delta0``, ``"<q>_ah"``, ``"<q>_depth"`` and
+        ``"<q>_res"`` (resolution error) per quantity of :data:`LINE_QUANTITIES`, the types,
+        the windows and whether the depth run stopped. Points without rows are left out.
+    """
     out: dict[str, dict] = {}
     for pt in POINT_NAMES:
         rs = sorted((r for r in rows if r.label == f"{pt}-line"), key=lambda r: r.delta0)
@@ -104,8 +129,15 @@ def line_data(rows) -> dict[str, dict]:
 
 
 def uniform_data(rows: list[dict]) -> dict[float, dict]:
-    """Panel (d): per delta the uniform layers (ah_reduction.uniform_rows' dicts) as arrays
-    h, J_ah, J_depth, q = (h - h_s)/(h_c - h_s), with h_s, h_c."""
+    """Panel (d): the uniform layers of each delta as arrays.
+
+    Args:
+        rows: the dicts of :func:`verification.studies.ah_reduction.uniform_rows`.
+
+    Returns:
+        delta -> a dict sorted by h: ``h``, ``J_ah``, ``J_depth``, the band position
+        ``q`` = (h - h_s)/(h_c - h_s) (2 h_s in place of an infinite h_c), ``h_s``, ``h_c``.
+    """
     out: dict[float, dict] = {}
     for delta in sorted({r["delta"] for r in rows}):
         rs = sorted((r for r in rows if r["delta"] == delta), key=lambda r: r["h"])
@@ -120,16 +152,33 @@ def uniform_data(rows: list[dict]) -> dict[float, dict]:
 
 def assemble(points: dict[str, tuple], lines, uniform: list[dict], meta: dict | None = None
              ) -> dict:
-    """The figure's data from plain inputs: ``points`` maps "A", "B" to (ah trace, depth trace,
-    t_window, stopped); ``lines``: the line rows; ``uniform``: uniform_rows' dicts."""
+    """The figure's data from plain inputs.
+
+    Args:
+        points: "A", "B" -> (A-h trace, depth trace, t_window, stopped), the arguments of
+            :func:`point_data`.
+        lines: the line rows (:func:`line_data`).
+        uniform: the uniform layers' dicts (:func:`uniform_data`).
+        meta: the run settings shown in the title and written to the JSON.
+
+    Returns:
+        A dict ``points``, ``lines``, ``uniform``, ``meta``: what :func:`draw` and
+        :func:`save_data` take.
+    """
     return {"points": {pt: point_data(*v) for pt, v in points.items()},
             "lines": line_data(lines), "uniform": uniform_data(uniform),
             "meta": dict(meta or {})}
 
 
 def data() -> dict:
-    """From the cached runs of verification.studies.ah_reduction: the point rows (their
-    windows), the point traces at DX, NZ, the lines and the uniform layers."""
+    """The figure's data from the cached runs of :mod:`verification.studies.ah_reduction`.
+
+    The point rows (their windows), the point traces at the study's DX and NZ, the lines in
+    delta0 and the uniform layers; runs what is not cached.
+
+    Returns:
+        :func:`assemble`'s dict.
+    """
     from numerics.depth.layer import DepthOptions
     from verification.studies import ah_reduction as AR
     from verification.studies import line1d as L1
@@ -226,7 +275,14 @@ def _uniform(ax, ax_rel, u: dict[float, dict]) -> None:
 
 
 def draw(d: dict):
-    """The figure from :func:`assemble`'s dict (4 rows x 3 columns)."""
+    """The figure from :func:`assemble`'s dict (4 rows x 3 columns).
+
+    Args:
+        d: :func:`assemble`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, axs = style.new(4, 3, figsize=(15, 15.5), constrained_layout=True)
     for c, pt in enumerate(POINT_NAMES):
         if pt in d["points"]:
@@ -250,7 +306,16 @@ def draw(d: dict):
 
 # ------------------------------------------------------------------ output
 def save_data(d: dict, outdir: str | Path) -> list[Path]:
-    """report/data/ah-vs-depth.npz (the point arrays, "<pt>_<name>") and .json (the rest)."""
+    """Write the figure's data: ``data/ah-vs-depth.npz`` and ``.json`` under ``outdir``.
+
+    Args:
+        d: :func:`assemble`'s dict.
+        outdir: the report folder.
+
+    Returns:
+        The two files: the npz of the point arrays (``"<pt>_<name>"``, names of
+        :data:`POINT_ARRAYS`) and the JSON of the rest.
+    """
     folder = Path(outdir) / "data"
     folder.mkdir(parents=True, exist_ok=True)
     arrays = {f"{pt}_{k}": np.asarray(v[k]) for pt, v in d["points"].items()
@@ -266,7 +331,15 @@ def save_data(d: dict, outdir: str | Path) -> list[Path]:
 
 
 def write(d: dict, outdir: str | Path) -> list[Path]:
-    """The figure (PNG, PDF) and its data files."""
+    """Write the figure (PNG, PDF) and its data files.
+
+    Args:
+        d: :func:`assemble`'s dict.
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return [*style.save(draw(d), outdir, NAME), *save_data(d, outdir)]
 
 
@@ -274,4 +347,12 @@ def write(d: dict, outdir: str | Path) -> list[Path]:
         "and B, front speed, trace and front height along delta0, uniform-layer flux",
         claims=("ah-reduction",), needs="depth runs")
 def make(outdir: Path) -> list[Path]:
+    """Write the ``ah-vs-depth`` figure and its data from the cached runs.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return write(data(), outdir)

@@ -1,32 +1,15 @@
-"""The avalanche figures of the paper and the ones beside them, from the cached A-h runs.
+"""The avalanche figures of the paper (Figs. 3-4) and the ones beside them, from the A-h runs.
 
-* ``avalanche-A`` -- Fig. 3 of the paper (``Fig4`` in its source): the triangular avalanche
-  of point A (alpha = 0.15, beta = 0.25, delta = 1.2, h0 = 3) at t = 50, 200, 250;
-* ``avalanche-B`` -- Fig. 4 (``Fig5`` in its source): the uphill avalanche of point B
-  (alpha = 0.05, beta = 0.25, delta = 1.07, h0 = 5.5) at t = 40, 100, 180.
+``avalanche-A`` and ``avalanche-B`` are Figs. 3 and 4 of the paper, the triangular avalanche
+of point A and the uphill avalanche of point B, drawn as the paper draws them (grey-coded
+layer thickness h on one linear scale for the three panels). Beside them ``avalanche-fields``
+(the amplitude A of Eq. 12 beside h), ``trace-angle`` (the trace of point A and its fitted
+opening angle psi, the inset of Fig. 2) and ``avalanche-edges`` (the edges of the active zone
+against time). The runs are the cached ones of :mod:`verification.studies.runs`.
 
-Both as the paper draws them: grey-coded layer thickness h, white for the maximum and black
-for the minimum, on one linear scale shared by the three panels (the pile-up at the front,
-h ~ 15-25, takes most of that scale, so the trace h < h0 is dark grey to black), axes in the
-paper's units (x downhill 0-400, y across 0-200).
-
-Beside them:
-
-* ``avalanche-fields`` -- the order-parameter amplitude A (Eq. 12) beside h for both
-  avalanches, one scale per field and avalanche;
-* ``trace-angle`` -- the trace of point A (h < h0 - tol, :func:`numerics.avalanche.diagnostics
-  .trace`), its edges and the lines fitted by :func:`~numerics.avalanche.diagnostics
-  .opening_angle`, with psi (the inset of Fig. 2) and its standard error. The claims compare
-  psi when the front has run 200 downhill of the trigger (t = 180 at dx = 1/3,
-  :func:`verification.studies.specs.psi_at_travel`); that field is not kept, so the figure
-  uses the kept field at t = 200 (front at x ~ 340) and states both numbers;
-* ``avalanche-edges`` -- the upper (uphill) and lower (downhill) edges of the active zone
-  A > 0.02 against time for A and B, from the runs' diagnostic rows: B's upper edge moves
-  uphill past the trigger, A's does not.
-
-Every ``*_data`` function takes ``dx`` (default 1/3, the paper's 1200 x 600) or a ``spec``
-(any :class:`verification.studies.runs.RunSpec`, e.g. a small grid in the tests) and
-returns the numbers that are drawn; ``draw_*`` turns them into a figure.
+Every ``*_data`` function takes ``dx`` (default 1/3, the paper's 1200 x 600 grid) or a
+``spec`` (any :class:`verification.studies.runs.RunSpec`, e.g. a small grid in the tests)
+and returns the numbers that are drawn; ``draw_*`` turns them into a figure.
 """
 
 from __future__ import annotations
@@ -38,6 +21,11 @@ import numpy as np
 
 from . import style
 from .registry import figure
+
+__all__ = ["PAPER_DX", "TRACE_T", "POINT_NAMES", "PAPER_FIG", "CLAIMS_SNAP", "snapshot_data",
+           "fields_data", "trace_data", "edges_data", "draw_snapshots", "draw_fields",
+           "draw_trace", "draw_edges", "make_a", "make_b", "make_fields", "make_trace",
+           "make_edges"]
 
 PAPER_DX = 1 / 3
 TRACE_T = 200.0  # the kept field of point A (dx = 1/3) nearest the time its front has run 200
@@ -66,8 +54,17 @@ def _grid_text(p) -> str:
 
 # --------------------------------------------------------------------------- data
 def snapshot_data(point: str = "A", dx: float = PAPER_DX, spec=None) -> dict:
-    """The kept fields of the paper's run of ``point`` (or of ``spec``): times, h and A per
-    time, the shared ranges of h and of A over the panels, the domain and the trigger."""
+    """The kept fields of the paper's run of ``point`` (or of ``spec``).
+
+    Args:
+        point: "A" or "B".
+        dx: the grid spacing of the paper's run (:func:`verification.studies.specs.paper_spec`).
+        spec: a run spec to use instead of the paper's run.
+
+    Returns:
+        A dict: the kept times, h and A per time, the shared ranges of h and of A over the
+        panels, the domain ``extent``, the parameters, the trigger and the run's name.
+    """
     from verification.studies import runs as R
 
     run = R.run(_spec(point, dx, spec))
@@ -84,7 +81,15 @@ def snapshot_data(point: str = "A", dx: float = PAPER_DX, spec=None) -> dict:
 
 
 def fields_data(dx: float = PAPER_DX, specs: dict | None = None) -> dict:
-    """{"A": snapshot_data("A"), "B": snapshot_data("B")} (``specs``: point -> RunSpec)."""
+    """:func:`snapshot_data` of both points.
+
+    Args:
+        dx: the grid spacing of the paper's runs.
+        specs: point -> a run spec to use instead of the paper's run.
+
+    Returns:
+        ``{"A": snapshot_data("A"), "B": snapshot_data("B")}``.
+    """
     specs = specs or {}
     return {pt: snapshot_data(pt, dx, specs.get(pt)) for pt in ("A", "B")}
 
@@ -92,14 +97,22 @@ def fields_data(dx: float = PAPER_DX, specs: dict | None = None) -> dict:
 def trace_data(dx: float = PAPER_DX, t: float | None = None, spec=None) -> dict:
     """The trace of point A at the kept time ``t``, its edges and the opening-angle fit.
 
-    ``t`` None: the kept field time nearest to the time at which the front has run 200
-    downhill (the last kept time if it never does); for the paper's run at dx = 1/3 that is
-    t = 200 (:data:`TRACE_T`; the front has run 200 at t = 180, which is not kept).
+    The same method as the run's diagnostics (:func:`numerics.avalanche.diagnostics.summary`),
+    so ``fit.psi_deg`` equals the diagnostic row's psi at ``t``.
 
-    The same method as the run's diagnostics (:func:`numerics.avalanche.diagnostics.summary`:
-    trace at half the dip, largest component, edges about the trigger's y, default trims), so
-    ``fit.psi_deg`` equals the diagnostic row's psi at ``t``. ``travel``: the claims' psi when
-    the front has run 200 downhill (:func:`verification.studies.specs.psi_at_travel`)."""
+    Args:
+        dx: the grid spacing of the paper's run.
+        t: a kept field time; None: the kept time nearest to the one at which the front has
+            run 200 downhill (the last kept time if it never does), t = 200
+            (``TRACE_T``) for the paper's run.
+        spec: a run spec to use instead of the paper's run.
+
+    Returns:
+        A dict: ``t``, h, A, the trace ``mask`` and its ``level``, the ``edges``, the
+        ``fit`` (:func:`numerics.avalanche.diagnostics.opening_angle`), the grid, the
+        trigger, the diagnostic ``row`` at ``t`` and ``travel``, the claims' psi when the
+        front has run 200 downhill (:func:`verification.studies.specs.psi_at_travel`).
+    """
     from numerics.avalanche import diagnostics as dg
     from verification.studies import runs as R
     from verification.studies.specs import TRAVEL, psi_at_travel
@@ -125,9 +138,17 @@ def trace_data(dx: float = PAPER_DX, t: float | None = None, spec=None) -> dict:
 
 
 def edges_data(dx: float = PAPER_DX, specs: dict | None = None) -> dict:
-    """Per point: the diagnostic times, the upper and lower edges of A > A_TOL (NaN where
-    there is no active cell), the trigger x, the uphill margin of the type criterion and
-    the outflow boundary x = Lx."""
+    """The edges of the active zone against time for points A and B.
+
+    Args:
+        dx: the grid spacing of the paper's runs.
+        specs: point -> a run spec to use instead of the paper's run.
+
+    Returns:
+        Point -> a dict: the diagnostic times, the upper and lower edges of A > A_TOL (NaN
+        where no cell is active), the trigger x, the uphill margin of the type criterion,
+        the outflow boundary x = Lx, the active level, the parameters and the run's name.
+    """
     from verification.studies import runs as R
     from verification.studies.specs import margin_of
 
@@ -156,7 +177,14 @@ def _field_axes(ax, extent, last_row: bool, ylabel: str = "y (across, dimensionl
 
 
 def draw_snapshots(d: dict):
-    """Fig. 3 / Fig. 4 of the paper: grey-coded h, one linear scale for the three panels."""
+    """Fig. 3 / Fig. 4 of the paper: grey-coded h, one linear scale for the three panels.
+
+    Args:
+        d: :func:`snapshot_data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     n = len(d["times"])
     p = d["params"]
     fig, axes = style.new(n, 1, figsize=(6.4, 2.55 * n + 1.0), squeeze=False,
@@ -188,8 +216,14 @@ def draw_snapshots(d: dict):
 
 
 def draw_fields(d: dict):
-    """A (style.A_CMAP) beside h (grey) at the kept times of both avalanches; one scale per
-    field and avalanche."""
+    """A beside h at the kept times of both avalanches; one scale per field and avalanche.
+
+    Args:
+        d: :func:`fields_data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     import matplotlib.pyplot as plt
 
     with plt.rc_context(style.RC):
@@ -225,7 +259,14 @@ def draw_fields(d: dict):
 
 
 def draw_trace(d: dict):
-    """The trace of point A, its edges and the fitted edge lines with psi (Fig. 2 inset)."""
+    """The trace of point A, its edges and the fitted edge lines with psi (Fig. 2 inset).
+
+    Args:
+        d: :func:`trace_data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     import matplotlib.patheffects as pe
 
     fit, e, p = d["fit"], d["edges"], d["params"]
@@ -285,7 +326,14 @@ def draw_trace(d: dict):
 
 
 def draw_edges(d: dict):
-    """Upper and lower edges of the active zone A > 0.02 against time, A and B."""
+    """Upper and lower edges of the active zone A > 0.02 against time, A and B.
+
+    Args:
+        d: :func:`edges_data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, axes = style.new(1, 2, figsize=(9.0, 4.2), sharey=True, layout="constrained")
     for ax, pt in zip(axes, ("A", "B"), strict=True):
         s = d[pt]
@@ -321,28 +369,68 @@ def draw_edges(d: dict):
 @figure("avalanche-A", "Fig. 3: triangular avalanche (point A), grey-coded h at t = 50, 200, "
         "250", claims=CLAIMS_SNAP["A"], needs="A-h runs")
 def make_a(outdir: Path) -> list[Path]:
+    """Write fig3-avalanche-A (figure ``avalanche-A``, Fig. 3).
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_snapshots(snapshot_data("A")), outdir, "fig3-avalanche-A")
 
 
 @figure("avalanche-B", "Fig. 4: uphill avalanche (point B), grey-coded h at t = 40, 100, 180",
         claims=CLAIMS_SNAP["B"], needs="A-h runs")
 def make_b(outdir: Path) -> list[Path]:
+    """Write fig4-avalanche-B (figure ``avalanche-B``, Fig. 4).
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_snapshots(snapshot_data("B")), outdir, "fig4-avalanche-B")
 
 
 @figure("avalanche-fields", "A beside h for the avalanches of points A and B",
         claims=("avalanche-triangular", "avalanche-uphill"), needs="A-h runs")
 def make_fields(outdir: Path) -> list[Path]:
+    """Write the ``avalanche-fields`` figure.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_fields(fields_data()), outdir, "avalanche-fields")
 
 
 @figure("trace-angle", "Trace of point A, its edges and the fitted opening angle psi",
         claims=("avalanche-triangular", "opening-angle"), needs="A-h runs")
 def make_trace(outdir: Path) -> list[Path]:
+    """Write the ``trace-angle`` figure.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_trace(trace_data()), outdir, "trace-angle")
 
 
 @figure("avalanche-edges", "Upper and lower edges of the active zone against time, A and B",
         claims=("avalanche-triangular", "avalanche-uphill"), needs="A-h runs")
 def make_edges(outdir: Path) -> list[Path]:
+    """Write the ``avalanche-edges`` figure.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_edges(edges_data()), outdir, "avalanche-edges")

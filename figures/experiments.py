@@ -1,16 +1,11 @@
-"""The model against experiments on glass beads (verification.claims.experiments).
+"""The model against experiments on glass beads (the claims of verification.claims.experiments).
 
-* ``hstop-vs-experiment``: h_stop / d against theta for each law over its range (solid), the
-  model's fit ell h_s(delta(theta)) to each (dashed), the nonlocal-fluidity peer curve
-  (dotted, figures only); below, the residuals log(model / law) against h_stop / d with the
-  laws' scatter band.
-* ``hstart-prediction``: pf2002's h_stop and measured h_start laws, and the model's ell h_s
-  and ell h_c with the mapping fitted to h_stop alone; the divergence angles (delta3 and the
-  model's arctan phi1 with its 2 sigma band).
-* ``flow-rule``: Fr = u / sqrt(g h cos theta) against h / h_stop: the measured rule
-  beta h / h_stop and the model at the flow-rule angles (eta fitted at the marked point).
-* ``types-physical``: the A-h runs of daerr-douady-types in (theta, h / d) by type, over the
-  laws' h_stop and h_start and the model's calibrated band.
+Four figures of the model calibrated to published h_stop laws
+(:mod:`verification.studies.experiments`): ``hstop-vs-experiment`` (the laws, the model's
+fits ell h_s of Eq. 8 and their residuals), ``hstart-prediction`` (h_start predicted as
+ell h_c of Eq. 7 from the h_stop fit alone), ``flow-rule`` (the Froude number against
+h / h_stop beside the measured flow rule) and ``types-physical`` (the A-h runs by avalanche
+type in physical coordinates). Each has a ``draw_*`` function and a registered ``make_*``.
 """
 
 from __future__ import annotations
@@ -21,6 +16,9 @@ import numpy as np
 
 from . import style
 from .registry import figure
+
+__all__ = ["CLAIMS", "KIND_STYLE", "draw_hstop", "draw_hstart", "draw_flow_rule", "draw_types",
+           "make_hstop", "make_hstart", "make_flow_rule", "make_types"]
 
 CLAIMS = ("hstop-shape", "hstart-prediction", "flow-rule", "daerr-douady-types")
 KIND_STYLE = {"triangular": ("^", 2), "uphill": ("s", 5), "none": ("x", 0)}
@@ -34,6 +32,15 @@ def _laws_and_fits():
 
 
 def draw_hstop():
+    """h_stop / d against theta: each law, the model's fit to it, the peer model; residuals.
+
+    The upper panel: each law over its range (solid), the model's fit ell h_s(delta(theta))
+    (dashed), the nonlocal-fluidity peer curve (dotted); the lower one: the residuals
+    log(model / law) against h_stop / d with the laws' scatter band.
+
+    Returns:
+        The matplotlib figure.
+    """
     E, X, cals = _laws_and_fits()
     fig, (ax, bx) = style.new(2, 1, figsize=(6.4, 6.6),
                               gridspec_kw={"height_ratios": [3, 2]})
@@ -65,6 +72,11 @@ def draw_hstop():
 
 
 def draw_hstart():
+    """The h_start law predicted from the h_stop fit alone, and the divergence angles.
+
+    Returns:
+        The matplotlib figure.
+    """
     E, X, _ = _laws_and_fits()
     sp = X.start_prediction()
     L, m = E.law(sp.law_id), X.calibration(sp.law_id).material
@@ -95,6 +107,11 @@ def draw_hstart():
 
 
 def draw_flow_rule():
+    """Fr = u / sqrt(g h cos theta) against h / h_stop: the measured rule and the model.
+
+    Returns:
+        The matplotlib figure.
+    """
     _, X, _ = _laws_and_fits()
     fr = X.flow_rule()
     fig, ax = style.new(figsize=(6.4, 4.6))
@@ -115,6 +132,11 @@ def draw_flow_rule():
 
 
 def draw_types():
+    """The A-h runs by avalanche type in (theta, h / d) over the laws and the model's band.
+
+    Returns:
+        The matplotlib figure.
+    """
     E, X, _ = _laws_and_fits()
     pts = X.type_points()
     L = E.law(X.TYPE_LAW)
@@ -152,22 +174,54 @@ def draw_types():
 @figure("hstop-vs-experiment", "h_stop laws of glass beads and the model's fits",
         claims=("hstop-shape",), needs="theory")
 def make_hstop(outdir: Path) -> list[Path]:
+    """Write the ``hstop-vs-experiment`` figure.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_hstop(), outdir, "hstop-vs-experiment")
 
 
 @figure("hstart-prediction", "h_start predicted from the h_stop fit",
         claims=("hstart-prediction",), needs="theory")
 def make_hstart(outdir: Path) -> list[Path]:
+    """Write the ``hstart-prediction`` figure.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_hstart(), outdir, "hstart-prediction")
 
 
 @figure("flow-rule", "The flow rule Fr = beta h / h_stop and the model",
         claims=("flow-rule",), needs="theory")
 def make_flow_rule(outdir: Path) -> list[Path]:
+    """Write the ``flow-rule`` figure.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_flow_rule(), outdir, "flow-rule")
 
 
 @figure("types-physical", "Avalanche types in (theta, h/d)",
         claims=("daerr-douady-types",), needs="A-h runs")
 def make_types(outdir: Path) -> list[Path]:
+    """Write the ``types-physical`` figure.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_types(), outdir, "types-physical")

@@ -1,23 +1,12 @@
 """Beside the paper (Eqs. 9-10 and the text after them): the stationary flow of the chute layer.
 
-* ``velocity-profiles``: rho(z) of the flowing stationary state of Eq. (4) (surface value
-  rho_0 from Eq. 8 on the flowing branch, :func:`theory.stationary.stationary_rho0`; spectral
-  profile :func:`theory.stationary.profile`) and its velocity v(z) from Eq. (9),
-  eta v_z = g sin(varphi) (1 - rho) z with no slip at the bed
-  (:func:`theory.flow.velocity_profile`, the downhill component: Eqs. 9-10 as printed give
-  the flow toward -x, see :mod:`theory.flow`), for several depths h at one delta.
-* ``mean-velocity``: vbar = J/h along the flowing branch (:func:`theory.mean_velocity`) with
-  its two limits -- the fold law vbar = vbar_s + C (h - h_s)^{1/2} (:func:`theory.fold_scaling`;
-  the flow starts with a jump vbar_s > 0 for 1/2 < delta < 2) and the deep chute
-  vbar = h^2/3 - M_0 h + 2 M_1 - M_2/h
-  (:func:`theory.flow_scalings.deep_chute_mean_velocity`) -- and the crossover of
-  vbar - vbar_s between exponents 1/2 and 2 (the paper's explanation of Pouliquen's 3/2).
-* ``pouliquen``: Pouliquen's normalisation vbar/sqrt(g h) against h/h_s for several delta, as
-  the pouliquen-collapse claim computes it
-  (:func:`verification.studies.pouliquen.pouliquen_curves`, with sin(varphi) from
-  tan(varphi) = phi_0 + delta (phi_1 - phi_0) for glass beads, and with sin(varphi) held
-  constant): the curves do not collapse, and they are not straight lines (Pouliquen's law
-  vbar/sqrt(g h) = beta h/h_s has log-log slope 1).
+Three figures: ``velocity-profiles`` (rho(z) of the flowing stationary state of Eq. 4 and its
+velocity v(z) from Eq. 9, for several depths h at one delta), ``mean-velocity`` (vbar = J/h
+along the flowing branch with its fold and deep-chute limits, and the crossover of the
+exponent between 1/2 and 2, the paper's explanation of Pouliquen's 3/2) and ``pouliquen``
+(Pouliquen's normalisation vbar/sqrt(g h) against h/h_s for several delta, as the
+pouliquen-collapse claim computes it). Each has ``*_data``, ``draw_*`` and a registered
+``make_*``.
 
 Units: lengths in the order-parameter length sqrt(D/a) (D = a = 1 in Eq. 4), velocities with
 g sin(varphi)/eta = 1 unless stated (g = 1 in the Pouliquen figure).
@@ -33,6 +22,10 @@ import numpy as np
 from . import style
 from .registry import figure
 
+__all__ = ["PROFILE_DELTA", "PROFILE_DEPTHS", "MEAN_DELTA", "LINESTYLES", "profiles_data",
+           "draw_profiles", "make_profiles", "mean_velocity_data", "draw_mean_velocity",
+           "make_mean_velocity", "pouliquen_data", "draw_pouliquen", "make_pouliquen"]
+
 PROFILE_DELTA = 1.2  # point A's delta
 PROFILE_DEPTHS = (None, 3.0, 4.0, 6.0, 10.0)  # None: h = h_s (the fold)
 MEAN_DELTA = 1.2
@@ -44,9 +37,22 @@ LINESTYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1)))
 
 def profiles_data(delta: float = PROFILE_DELTA,
                   depths: Sequence[float | None] = PROFILE_DEPTHS, n: int = 129) -> dict:
-    """rho(z) and the downhill v(z) (Eq. 9, g sin(varphi)/eta = 1) of the flowing state at
-    each depth (None: h_s), on n Chebyshev-Lobatto points of [-h, 0]; also J (Eq. 10) and
-    vbar = J/h."""
+    """rho(z) and the downhill v(z) of the flowing state at each depth.
+
+    The surface value rho_0 is Eq. 8's on the flowing branch
+    (:func:`theory.stationary.stationary_rho0`), the profile spectral
+    (:func:`theory.stationary.profile`), v(z) Eq. 9's with g sin(varphi)/eta = 1 and no slip
+    at the bed (:func:`theory.flow.velocity_profile`, the downhill component).
+
+    Args:
+        delta: the control parameter delta of Eq. 4.
+        depths: the layer depths h; None stands for h_s, the fold.
+        n: Chebyshev-Lobatto points on [-h, 0].
+
+    Returns:
+        A dict: ``delta``, ``h_s``, ``h_c`` and ``rows``, one dict per depth with z, rho,
+        v, the flux J (Eq. 10) and vbar = J/h.
+    """
     import theory
     from theory import flow, stationary
 
@@ -72,9 +78,17 @@ def _depth_label(r: dict) -> str:
 
 
 def draw_profiles(d: dict):
-    """rho(z) (left) and v(z)/v(0) (right) against the depth coordinate z (surface at z = 0;
-    the surface speed v(0) and vbar are given in the legend: they grow ~100-fold over the
-    depths shown, so the shapes are compared normalised)."""
+    """rho(z) (left) and v(z)/v(0) (right) against the depth coordinate z (surface z = 0).
+
+    The surface speed v(0) and vbar are given in the legend: they grow about 100-fold over
+    the depths shown, so the shapes are compared normalised.
+
+    Args:
+        d: :func:`profiles_data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, (ax, bx) = style.new(1, 2, figsize=(8.6, 4.8), sharey=True)
     for k, r in enumerate(d["rows"]):
         kw = {"color": style.COLORS[k % len(style.COLORS)],
@@ -107,7 +121,15 @@ def draw_profiles(d: dict):
         "on the flowing branch for several h", claims=("velocity-profile", "flux"),
         needs="theory")
 def make_profiles(outdir: Path, **kw) -> list[Path]:
-    """Write velocity-profiles.png/.pdf (keywords go to :func:`profiles_data`)."""
+    """Write velocity-profiles.png/.pdf.
+
+    Args:
+        outdir: the report folder.
+        **kw: keywords of :func:`profiles_data`.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_profiles(profiles_data(**kw)), outdir, "velocity-profiles")
 
 
@@ -116,9 +138,22 @@ def make_profiles(outdir: Path, **kw) -> list[Path]:
 
 def mean_velocity_data(delta: float = MEAN_DELTA, h_max: float = 60.0, n: int = 80,
                        deep_from: float = 4.0) -> dict:
-    """vbar(h) on the flowing branch from h_s to h_max (geometric in h - h_s), the fold law
-    vbar_s + C (h - h_s)^{1/2}, the deep-chute series (for h >= deep_from), and the local
-    exponents d log vbar / d log h and d log(vbar - vbar_s) / d log(h - h_s)."""
+    """vbar(h) on the flowing branch with its two limits and its local exponents.
+
+    The fold law vbar_s + C (h - h_s)^(1/2) (:func:`theory.fold_scaling`) and the deep-chute
+    series h^2/3 - M_0 h + 2 M_1 - M_2/h
+    (:func:`theory.flow_scalings.deep_chute_mean_velocity`).
+
+    Args:
+        delta: the control parameter delta of Eq. 4.
+        h_max: the largest depth.
+        n: the number of depths, geometric in h - h_s from h_s to ``h_max``.
+        deep_from: the smallest depth of the deep-chute series.
+
+    Returns:
+        A dict: h, vbar, the fold law and its constants, the deep-chute series, and the
+        local exponents d log vbar / d log h and d log(vbar - vbar_s) / d log(h - h_s).
+    """
     import theory
     from theory import flow_scalings as fs
 
@@ -153,8 +188,16 @@ def _null_formatter():
 
 
 def draw_mean_velocity(d: dict):
-    """(a) vbar against h with both limits; (b) vbar - vbar_s against h - h_s (log-log);
-    (c) the local exponents, against Pouliquen's 3/2."""
+    """(a) vbar against h with both limits; (b) vbar - vbar_s against h - h_s; (c) exponents.
+
+    Panel (c) draws the local exponents against Pouliquen's 3/2.
+
+    Args:
+        d: :func:`mean_velocity_data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, (ax, bx, cx) = style.new(1, 3, figsize=(12.6, 4.2))
     h, v, hs, vs = d["h"], d["vbar"], d["h_s"], d["vbar_s"]
     C = d["fold_coefficient"]
@@ -203,7 +246,15 @@ def draw_mean_velocity(d: dict):
 @figure("mean-velocity", "Mean velocity vbar(h) with the fold law (h - h_s)^{1/2} and the "
         "deep-chute law h^2", claims=("mean-velocity-scaling", "deep-chute"), needs="theory")
 def make_mean_velocity(outdir: Path, **kw) -> list[Path]:
-    """Write mean-velocity.png/.pdf (keywords go to :func:`mean_velocity_data`)."""
+    """Write mean-velocity.png/.pdf.
+
+    Args:
+        outdir: the report folder.
+        **kw: keywords of :func:`mean_velocity_data`.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_mean_velocity(mean_velocity_data(**kw)), outdir, "mean-velocity")
 
 
@@ -211,9 +262,17 @@ def make_mean_velocity(outdir: Path, **kw) -> list[Path]:
 
 
 def pouliquen_data() -> dict:
-    """The pouliquen-collapse claim's curves vbar/sqrt(g h) at h/h_s = ``pouliquen.POULIQUEN_X`` for
-    delta in ``pouliquen.BRANCH_DELTAS``: with sin(varphi) from the glass-bead angles and with
-    sin(varphi) = 1 (constant), plus h_s of each delta."""
+    """The pouliquen-collapse claim's curves vbar/sqrt(g h) against h/h_s.
+
+    At h/h_s = ``POULIQUEN_X`` for delta in ``BRANCH_DELTAS`` of
+    :mod:`verification.studies.pouliquen`
+    (:func:`verification.studies.pouliquen.pouliquen_curves`): with sin(varphi) from
+    tan(varphi) = phi_0 + delta (phi_1 - phi_0) for glass beads, and with sin(varphi) = 1.
+
+    Returns:
+        A dict: the abscissae ``x``, the ``deltas``, h_s and sin(varphi) of each delta, the
+        ``varying`` and ``constant`` curves and the constants of the study.
+    """
     from theory import flow_scalings as fs
     from verification.studies import pouliquen as sc
 
@@ -228,8 +287,16 @@ def pouliquen_data() -> dict:
 
 
 def draw_pouliquen(d: dict):
-    """vbar/sqrt(g h) against h/h_s, one curve per delta; left sin(varphi) from the angle,
-    right constant; a slope-1 guide for Pouliquen's straight line."""
+    """vbar/sqrt(g h) against h/h_s, one curve per delta, with a slope-1 guide.
+
+    Left sin(varphi) from the angle, right constant; the guide is Pouliquen's straight line.
+
+    Args:
+        d: :func:`pouliquen_data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, axes = style.new(1, 2, figsize=(9.0, 4.3))
     x = d["x"]
     panels = ((d["varying"], r"$\sin\varphi$ from $\tan\varphi = \phi_0 + \delta(\phi_1 - "
@@ -265,5 +332,13 @@ def draw_pouliquen(d: dict):
 @figure("pouliquen", "Pouliquen's normalisation vbar/sqrt(gh) against h/h_s for several "
         "delta: no collapse", claims=("pouliquen-collapse",), needs="theory")
 def make_pouliquen(outdir: Path, **kw) -> list[Path]:
-    """Write pouliquen.png/.pdf (keywords go to :func:`pouliquen_data`)."""
+    """Write pouliquen.png/.pdf.
+
+    Args:
+        outdir: the report folder.
+        **kw: keywords of :func:`pouliquen_data` (it takes none).
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_pouliquen(pouliquen_data(**kw)), outdir, "pouliquen")

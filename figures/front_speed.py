@@ -1,17 +1,12 @@
 """Beside the paper (text after Eq. 4): the speed of the front between rho = 1 and rho = 0.
 
-Theory: V = (1 - 2 delta)/sqrt(2) of the exact front of Eq. (4) (:func:`theory.front_speed`),
-stated for phi_0 < phi < phi_1, i.e. 0 < delta < 1, where both phases are linearly stable.
-Outside that range (shaded) one phase is unstable and the front selected from steep initial
-data is the exact one while it is pushed (-1/2 <= delta < 0, 1 < delta <= 3/2) and the pulled
-front 2 sqrt(-delta) or -2 sqrt(delta - 1) beyond (:func:`theory.front.selected_front_speed`).
-
-Simulated points: time stepping Eq. (4) on a line (compact fourth-order differences, RK4),
-the speed fitted to the rho = 1/2 crossing over the second half of the run --
-:func:`numerics.rho.scenes.measure_front_speed` as the front-speed claim calls it inside
-0 < delta < 1, and :func:`verification.studies.fronts.outside_range` (the claim's
-own runs, with their domain sizing) outside it. Positive V: the front moves into rho = 0
-(the static phase invades the flowing one).
+The figure ``front-speed`` draws V(delta): the exact front's V = (1 - 2 delta)/sqrt(2) of
+Eq. 4 (:func:`theory.front_speed`), stated for 0 < delta < 1 where both phases are linearly
+stable, the speed selected outside that range (pushed or pulled fronts,
+:func:`theory.front.selected_front_speed`), and the speeds measured by time stepping Eq. 4 on
+a line (:func:`numerics.rho.scenes.measure_front_speed` inside the range,
+:func:`verification.studies.fronts.outside_range` outside it, as the front-speed claim
+runs them). Positive V: the static phase invades the flowing one.
 """
 
 from __future__ import annotations
@@ -24,10 +19,13 @@ import numpy as np
 from . import style
 from .registry import figure
 
+__all__ = ["IN_RANGE", "OUTSIDE", "DELTA_RANGE", "RUN", "RUN_OUT", "theory_curves",
+           "simulated_in_range", "simulated_outside", "data", "draw", "make"]
+
 IN_RANGE = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
 OUTSIDE = (-1.0, -0.6, -0.3, 1.3, 1.6, 2.0)
 DELTA_RANGE = (-1.2, 2.2)
-#: the in-range runs: the front-speed claim's scheme and stepper on a coarser grid
+#: the in-range runs, with the front-speed claim's scheme and stepper on a coarser grid
 #: (dx = 0.5, ~3 points per front width sqrt 2; speed error ~1e-5, far below the marker size)
 RUN = {"n": 200, "length": 100.0, "t_end": 50.0, "scheme": "compact", "stepper": "rk4"}
 #: the outside runs (outside_range's n is per 260 units of domain; its default is 1040)
@@ -35,9 +33,16 @@ RUN_OUT = {"n": 520, "t_end": 60.0}
 
 
 def theory_curves(n: int = 681) -> dict[str, np.ndarray]:
-    """V(delta) on [0, 1] (theory.front_speed), the selected speed on the whole plotted range,
-    and the exact front's formula continued outside [0, 1] (where it is no longer selected
-    beyond the pushed/pulled transitions)."""
+    """The theory's front speeds against delta.
+
+    Args:
+        n: the number of deltas on the plotted range ``DELTA_RANGE``.
+
+    Returns:
+        A dict: V(delta) on [0, 1] (:func:`theory.front_speed`), the selected speed on the
+        whole plotted range, the exact front's formula continued outside [0, 1] (no longer
+        selected beyond the pushed/pulled transitions) and the two transition deltas.
+    """
     import sympy as sp
 
     import theory
@@ -57,7 +62,16 @@ def theory_curves(n: int = 681) -> dict[str, np.ndarray]:
 
 def simulated_in_range(deltas: Sequence[float] = IN_RANGE, run: dict | None = None
                        ) -> list[dict]:
-    """measure_front_speed at each delta in (0, 1) with the parameters ``run`` (default RUN)."""
+    """The front speed measured by time stepping Eq. 4 at each delta in (0, 1).
+
+    Args:
+        deltas: the deltas.
+        run: settings of :func:`numerics.rho.scenes.measure_front_speed` over :data:`RUN`.
+
+    Returns:
+        One dict per delta: ``delta``, the measured ``V``, its ``stderr``, ``dx`` and the
+        run settings.
+    """
     from numerics.rho import scenes as rhoeq
 
     kw = {**RUN, **(run or {})}
@@ -71,7 +85,17 @@ def simulated_in_range(deltas: Sequence[float] = IN_RANGE, run: dict | None = No
 
 def simulated_outside(deltas: Sequence[float] = OUTSIDE, run: dict | None = None
                       ) -> list[dict]:
-    """The front-speed claim's outside-range runs (regime, selected and measured speed)."""
+    """The front-speed claim's runs outside 0 < delta < 1.
+
+    Args:
+        deltas: the deltas (none: no run).
+        run: settings of :func:`verification.studies.fronts.outside_range` over
+            :data:`RUN_OUT`.
+
+    Returns:
+        One dict per delta: the regime (pushed or pulled), the selected and the measured
+        speed, and the run settings.
+    """
     if not deltas:
         return []
     from verification.studies import fronts as sf
@@ -82,13 +106,30 @@ def simulated_outside(deltas: Sequence[float] = OUTSIDE, run: dict | None = None
 
 def data(deltas_in: Sequence[float] = IN_RANGE, deltas_out: Sequence[float] = OUTSIDE,
          run: dict | None = None, run_out: dict | None = None) -> dict:
-    """Theory curves and the simulated points inside and outside 0 < delta < 1."""
+    """Theory curves and the simulated points inside and outside 0 < delta < 1.
+
+    Args:
+        deltas_in: the deltas of :func:`simulated_in_range`.
+        deltas_out: the deltas of :func:`simulated_outside`.
+        run: settings of the runs inside the range.
+        run_out: settings of the runs outside it.
+
+    Returns:
+        A dict ``theory`` (:func:`theory_curves`), ``inside``, ``outside``.
+    """
     return {"theory": theory_curves(), "inside": simulated_in_range(deltas_in, run),
             "outside": simulated_outside(deltas_out, run_out)}
 
 
 def draw(d: dict):
-    """V against delta: theory line, selected speed, the simulated points, shading outside."""
+    """V against delta: theory line, selected speed, the simulated points, shading outside.
+
+    Args:
+        d: :func:`data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, ax = style.new(figsize=(6.4, 4.4))
     th = d["theory"]
     lo, hi = DELTA_RANGE
@@ -132,6 +173,14 @@ def draw(d: dict):
         "of Eq. (4), shaded outside 0 < delta < 1", claims=("front-speed",),
         needs="rho simulator")
 def make(outdir: Path, **kw) -> list[Path]:
-    """Write front-speed.png/.pdf (keywords go to :func:`data`)."""
+    """Write front-speed.png/.pdf.
+
+    Args:
+        outdir: the report folder.
+        **kw: keywords of :func:`data`.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw(data(**kw)), outdir, "front-speed")
 

@@ -1,5 +1,9 @@
 """Fig. 1 of the paper: the chute geometry -- a layer of depth h on a rough plane inclined at
-the angle phi to the horizontal, x along the plane (downhill), z normal to it, gravity g."""
+the angle phi to the horizontal, x along the plane (downhill), z normal to it, gravity g.
+
+:func:`data` gives the corner points, :func:`draw` the figure, :func:`make` writes it
+(``avalanches figures geometry``).
+"""
 
 from __future__ import annotations
 
@@ -11,6 +15,8 @@ import numpy as np
 from . import style
 from .registry import figure
 
+__all__ = ["PHI_DEG", "data", "draw", "make"]
+
 PHI_DEG = 25.0  # drawn angle (any angle in the chute range reads the same)
 
 
@@ -18,7 +24,17 @@ def data(phi_deg: float = PHI_DEG, length: float = 10.0, depth: float = 1.6) -> 
     """Corner points of the plane and of the layer in the lab frame (X horizontal, Y up).
 
     The plane runs downhill from the origin along t = (cos phi, -sin phi); its normal is
-    n = (sin phi, cos phi); the layer fills 0 <= z <= depth above it."""
+    n = (sin phi, cos phi); the layer fills 0 <= z <= depth above it.
+
+    Args:
+        phi_deg: the inclination phi in degrees.
+        length: the length of the drawn plane.
+        depth: the depth h of the drawn layer.
+
+    Returns:
+        A dict: ``phi_deg``, the unit vectors ``t`` and ``n``, the plane's end points
+        ``base``, the layer's four corners ``layer``, ``length`` and ``depth``.
+    """
     phi = math.radians(phi_deg)
     t = np.array([math.cos(phi), -math.sin(phi)])
     n = np.array([math.sin(phi), math.cos(phi)])
@@ -29,6 +45,14 @@ def data(phi_deg: float = PHI_DEG, length: float = 10.0, depth: float = 1.6) -> 
 
 
 def draw(d: dict):
+    """The chute sketch: plane, layer of grains, axes x and z, depth h, angle phi, gravity.
+
+    Args:
+        d: :func:`data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     from matplotlib.patches import Arc, FancyArrowPatch, Polygon
 
     fig, ax = style.new(figsize=(6.0, 3.6))
@@ -83,4 +107,12 @@ def draw(d: dict):
 
 @figure("geometry", "Fig. 1: chute geometry", claims=(), needs="theory")
 def make(outdir: Path) -> list[Path]:
+    """Write fig1-geometry (figure ``geometry``).
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw(data()), outdir, "fig1-geometry")

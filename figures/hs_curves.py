@@ -1,18 +1,11 @@
 """Beside Fig. 2 (text after Eq. 8): the two ends of the existence limit h_s(delta).
 
-* ``hs-asymptotics``: h_s against eps = delta - 1/2 on a log axis, with the paper's asymptote
-  h_s = -sqrt(2) log(delta - 1/2) + const and the constant derived by matched asymptotics,
-  const = sqrt(2) log 12 (:func:`theory.hs_near_half_constant`), plus the next term
-  -(2 sqrt 6/3) sqrt(eps) (:func:`theory.asymptotics.hs_near_half`, ``terms=2``). The lower
-  panel shows what is left: h_s minus each asymptote, which vanishes as eps -> 0 like
-  sqrt(eps) (one term) and faster (two terms) -- the constant is right.
-* ``hc-minus-hs``: h_c - h_s (Eq. 7 minus Eq. 8) against 2 - delta, with the small-amplitude
-  prediction h_c - h_s = (16/(27 pi)) (2 - delta)^2 + O((2 - delta)^3)
-  (:func:`theory.asymptotics.hs_near_two_coefficient`); for delta >= 2 h_s = h_c exactly
-  (the bifurcation turns supercritical), so the bistable band of Fig. 2 closes at delta = 2.
-
-h_s is the float path of :func:`theory.existence_limit` (relative accuracy ~1e-15, enough for
-h_c - h_s ~ 2e-7 at 2 - delta = 1e-3).
+``hs-asymptotics`` draws h_s as delta -> 1/2 against the paper's asymptote
+h_s = -sqrt(2) log(delta - 1/2) + const, with the constant sqrt(2) log 12 derived by matched
+asymptotics (:func:`theory.hs_near_half_constant`) and the next term. ``hc-minus-hs`` draws
+h_c - h_s (Eq. 7 minus Eq. 8) near delta = 2 against the small-amplitude prediction
+(16/(27 pi)) (2 - delta)^2 (:func:`theory.asymptotics.hs_near_two_coefficient`): the bistable
+band of Fig. 2 closes at delta = 2.
 """
 
 from __future__ import annotations
@@ -25,12 +18,24 @@ import numpy as np
 from . import style
 from .registry import figure
 
+__all__ = ["RATIO_MAX", "asymptotics_data", "draw_asymptotics", "gap_data", "draw_gap",
+           "make_asymptotics", "make_gap"]
+
 RATIO_MAX = 0.3  # panel (b) of hc-minus-hs: the ratio where the leading term dominates
 
 
 def asymptotics_data(eps_min: float = 1e-8, eps_max: float = 1.5, n: int = 60) -> dict:
-    """h_s(1/2 + eps) on a geometric eps grid, the one-term asymptote with the derived
-    constant, and the two-term asymptote."""
+    """h_s(1/2 + eps) on a geometric eps grid and its one- and two-term asymptotes.
+
+    Args:
+        eps_min: the smallest eps = delta - 1/2.
+        eps_max: the largest eps.
+        n: the number of eps values.
+
+    Returns:
+        A dict: ``eps``, ``h_s``, the derived ``constant`` (and its expression), the one-term
+        ``asymptote``, the two-term ``asymptote2`` and the next term's expression.
+    """
     import theory
     from theory import asymptotics as asy
 
@@ -46,7 +51,14 @@ def asymptotics_data(eps_min: float = 1e-8, eps_max: float = 1.5, n: int = 60) -
 
 
 def draw_asymptotics(d: dict):
-    """(a) h_s and the asymptotes against delta - 1/2 (log axis); (b) the remainders."""
+    """(a) h_s and the asymptotes against delta - 1/2 (log axis); (b) the remainders.
+
+    Args:
+        d: :func:`asymptotics_data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, (ax, bx) = style.new(2, 1, figsize=(6.0, 6.4), sharex=True,
                               gridspec_kw={"height_ratios": [3, 2]})
     eps = d["eps"]
@@ -80,8 +92,19 @@ def draw_asymptotics(d: dict):
 
 
 def gap_data(two_minus_min: float = 1e-3, two_minus_max: float = 0.9, n: int = 40) -> dict:
-    """h_c - h_s at delta = 2 - x on a geometric x grid, and (16/(27 pi)) x^2; the ratio
-    (h_c - h_s)/x^2, which tends to the coefficient as x -> 0."""
+    """h_c - h_s at delta = 2 - x on a geometric x grid, and (16/(27 pi)) x^2.
+
+    The ratio (h_c - h_s)/x^2 tends to the coefficient as x -> 0.
+
+    Args:
+        two_minus_min: the smallest x = 2 - delta.
+        two_minus_max: the largest x.
+        n: the number of x values.
+
+    Returns:
+        A dict: x, h_c, h_s, the gap, the ``coefficient`` (and its expression), the
+        ``prediction`` and the gap at a few deltas >= 2 (zero).
+    """
     import theory
     from theory import asymptotics as asy
 
@@ -99,8 +122,16 @@ def gap_data(two_minus_min: float = 1e-3, two_minus_max: float = 0.9, n: int = 4
 
 
 def draw_gap(d: dict):
-    """(a) h_c - h_s against 2 - delta (log-log) with the amplitude-equation law; (b) the
-    ratio (h_c - h_s)/(2 - delta)^2 approaching 16/(27 pi)."""
+    """(a) h_c - h_s against 2 - delta with the amplitude-equation law; (b) their ratio.
+
+    Panel (b): (h_c - h_s)/(2 - delta)^2 approaching 16/(27 pi).
+
+    Args:
+        d: :func:`gap_data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, (ax, bx) = style.new(1, 2, figsize=(8.6, 3.9))
     x = d["two_minus_delta"]
     ax.loglog(x, d["gap"], "-", color=style.COLORS[0], lw=2.4,
@@ -130,12 +161,28 @@ def draw_gap(d: dict):
         "(derived constant) and the next term", claims=("hs-near-half", "hs-empirical-law"),
         needs="theory")
 def make_asymptotics(outdir: Path, **kw) -> list[Path]:
-    """Write hs-asymptotics.png/.pdf (keywords go to :func:`asymptotics_data`)."""
+    """Write hs-asymptotics.png/.pdf.
+
+    Args:
+        outdir: the report folder.
+        **kw: keywords of :func:`asymptotics_data`.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_asymptotics(asymptotics_data(**kw)), outdir, "hs-asymptotics")
 
 
 @figure("hc-minus-hs", "h_c - h_s near delta = 2 against (16/(27 pi)) (2 - delta)^2",
         claims=("hs-large-delta", "stability-diagram"), needs="theory")
 def make_gap(outdir: Path, **kw) -> list[Path]:
-    """Write hc-minus-hs.png/.pdf (keywords go to :func:`gap_data`)."""
+    """Write hc-minus-hs.png/.pdf.
+
+    Args:
+        outdir: the report folder.
+        **kw: keywords of :func:`gap_data`.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw_gap(gap_data(**kw)), outdir, "hc-minus-hs")

@@ -2,9 +2,8 @@
 
 :func:`render_movie` draws each frame of a snapshot file (``avalanches simulate --frames-every
 DT`` writes ``OUT.frames.npz``; any snapshot file works) as two panels, the layer depth h and
-the amplitude A, x downhill, with colour scales fixed over the whole movie so that frames
-compare, and writes a GIF (Pillow, no other program needed) or an MP4 (needs ffmpeg).
-The file appears only when complete (written to a temporary sibling, then renamed).
+the amplitude A, with colour scales fixed over the whole movie, and writes a GIF (Pillow) or
+an MP4 (ffmpeg). ``avalanches movie`` is its command.
 """
 
 from __future__ import annotations
@@ -16,6 +15,8 @@ import numpy as np
 
 from numerics.avalanche.io import Snapshots
 from numerics.support import atomic_target
+
+__all__ = ["render_movie"]
 
 
 def _writer(path: Path, fps: int):
@@ -33,7 +34,26 @@ def _writer(path: Path, fps: int):
 
 def render_movie(snaps: Snapshots, out: str | os.PathLike, fps: int = 10,
                  dpi: int = 80) -> Path:
-    """Write the movie of ``snaps`` (grid from ``snaps.meta['grid']``) to ``out``."""
+    """Write the movie of ``snaps`` to ``out``, a .gif or .mp4 file.
+
+    Two panels per frame, h above A, x downhill, each colour scale fixed over the whole
+    movie so that frames compare; the file appears only when complete (written to a
+    temporary sibling, then renamed).
+
+    Args:
+        snaps: the frames (a :class:`numerics.avalanche.io.Snapshots`); the domain comes
+            from ``snaps.meta['grid']``, else the cell counts.
+        out: the movie file; ``.gif`` (Pillow) or ``.mp4`` (needs ffmpeg).
+        fps: frames per second, at least 1.
+        dpi: the resolution of the frames.
+
+    Returns:
+        The path written.
+
+    Raises:
+        ValueError: for no frames, ``fps < 1`` or another suffix.
+        RuntimeError: for an MP4 without ffmpeg.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

@@ -1,12 +1,9 @@
-"""``opening-angle``: the opening angle psi of the triangular trace (Fig. 2 inset) from the
-long-domain study (verification.studies.opening_angle).
+"""``opening-angle``: the opening angle psi of the triangular trace (Fig. 2 inset).
 
-Left: psi against the front's travel for point A's triggers, the growth angle 2 atan(W'/2)
-over windows of WINDOW travel (the settling; filled where the run's last two windows agree),
-and dashed the fitted edge angle of the diagnostics (reported, not judged).
-Right: the settled psi(delta0) on the h0 = 3 line and on the band line (h0 at Q_BAND in the
-bistable band), error bars hypot(resolution, fit), with the fitted linear and power laws;
-unsettled readings hollow. :func:`data` runs (or reads from the cache) the variant's runs.
+From the long-domain study :mod:`verification.studies.opening_angle`: how psi settles as the
+front travels, for point A's triggers, and the settled psi(delta0) on two lines through the
+bistable band with the fitted linear and power laws. :func:`data` runs (or reads from the
+cache) the variant's runs.
 """
 
 from __future__ import annotations
@@ -19,6 +16,8 @@ from verification.studies import opening_angle as OA
 
 from . import style
 from .registry import figure
+
+__all__ = ["data", "draw", "make"]
 
 
 def _profile(rd: OA.Reading) -> dict:
@@ -35,6 +34,16 @@ def _line(readings) -> list[dict]:
 
 
 def data(var: str | None = None) -> dict:
+    """The opening-angle study's numbers (runs what is not cached).
+
+    Args:
+        var: the study's variant (:mod:`verification.studies.scale`); None: the current one.
+
+    Returns:
+        A dict: the variant, the domain, the travel window, the resolution error, the band
+        position ``q``, the triggers' growth profiles, the two lines' settled readings, the
+        fitted laws and the band at h0 = 3.
+    """
     st = OA.study(var)
     return {"variant": st.variant, "domain": st.domain, "window": OA.WINDOW,
             "resolution_error": st.resolution.error, "q": OA.Q_BAND,
@@ -54,6 +63,14 @@ def _law_curve(ax, law: dict, color: str, x: np.ndarray) -> None:
 
 
 def draw(d: dict):
+    """Left: psi against the front's travel per trigger; right: settled psi(delta0), laws.
+
+    Args:
+        d: :func:`data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, (a1, a2) = style.new(1, 2, figsize=(10.5, 4.2), constrained_layout=True)
     for k, t in enumerate(d["triggers"]):
         c = style.COLORS[k % len(style.COLORS)]
@@ -93,4 +110,12 @@ def draw(d: dict):
 @figure("opening-angle", "Opening angle psi: settling with travel, psi(delta0) on two lines "
         "with the fitted laws", claims=("opening-angle",), needs="A-h runs")
 def make(outdir: Path) -> list[Path]:
+    """Write the ``opening-angle`` figure.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw(data()), outdir, "opening-angle")

@@ -1,13 +1,9 @@
-"""``avalanche-resolution``: the A-h avalanche under grid refinement (verification.studies.
-resolution, claim avalanche-resolution).
+"""``avalanche-resolution``: the A-h avalanche (Eqs. 12-13) under grid refinement.
 
-Top row, 1D (points A and B, dx = 1 .. 1/8 or 1/16): the front speed and the front height
-against dx, with the paper's beta (filled), beta = 0 (hollow) and the slope taken over
-SLOPE_LENGTH (dashed, crosses), and the slope coupling at the
-front, delta_front - delta0, on log-log axes against dx with a dx^-1 guide. Bottom row, 2D (the
-runs of Figs. 3-4): each judged quantity over its value at the paper's dx = 1/3 against dx,
-the Richardson limit of the three finest as a bar at dx = 0 where an order >= 1/2 exists.
-:func:`data` runs (or reads from the cache) the variant's runs.
+From :mod:`verification.studies.resolution` (the claim avalanche-resolution): in 1D at points
+A and B the front speed and height against dx and the slope coupling at the front; in 2D each
+judged quantity of the runs of Figs. 3-4 against dx with its Richardson limit. :func:`data`
+runs (or reads from the cache) the variant's runs.
 """
 
 from __future__ import annotations
@@ -22,8 +18,18 @@ from verification.studies import resolution as RS
 from . import style
 from .registry import figure
 
+__all__ = ["data", "draw", "make"]
+
 
 def data(var: str | None = None) -> dict:
+    """The resolution study's tables (runs what is not cached).
+
+    Args:
+        var: the study's variant (:mod:`verification.studies.scale`); None: the current one.
+
+    Returns:
+        A dict: the variant, the paper's dx and the study's tables as dicts.
+    """
     st = RS.study(var)
     return {"variant": st.variant, "paper_dx": st.paper_dx,
             "tables": [t.as_dict() for t in st.tables]}
@@ -110,6 +116,14 @@ def _bottom(axes, d: dict) -> None:
 
 
 def draw(d: dict):
+    """Top row 1D (speed, height, slope coupling against dx), bottom row 2D, orders beside.
+
+    Args:
+        d: :func:`data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, axes = style.new(2, 3, figsize=(13.5, 8.0), constrained_layout=True)
     _top(axes[0], d)
     _bottom(axes[1][:2], d)
@@ -136,4 +150,12 @@ def _o(lim: dict | None) -> str:
         "height, the slope coupling at the shock, the 2D numbers of Figs. 3-4 against dx",
         claims=("avalanche-resolution",), needs="A-h runs")
 def make(outdir: Path) -> list[Path]:
+    """Write the ``avalanche-resolution`` figure.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw(data()), outdir, "avalanche-resolution")

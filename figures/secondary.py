@@ -1,14 +1,9 @@
-"""``secondary-avalanches``: the fronts behind point B's uphill avalanche (Fig. 4c of the paper,
-"a small secondary avalanche is seen on the image (c)"), found and followed by
-:mod:`numerics.avalanche.fronts`.
+"""``secondary-avalanches``: the fronts behind point B's uphill avalanche (Fig. 4c).
 
-Top: h (grey, white = high) of point B at dx = 1 at FIG_TIMES (a cached run of
-:mod:`verification.studies.runs` keeping those fields), with the edge of the flowing zone
-(A = 0.02), the ridges of the main front (blue crosses) and the candidate fronts behind it
-(orange circles) at their crests, the islands at rest (cyan squares), and Fig. 4(c)'s window
-x = 230-290 (dotted). Bottom: every ridge's crest x against t from the study's frames (every 2
-time units; grey: main front, orange: candidates), the persistent tracks as lines (solid:
-secondary avalanche, dashed: a ridge stopped or carried by the flow, not flowing of its own).
+The paper sees "a small secondary avalanche" on Fig. 4(c); this figure shows the fronts behind
+the main one as :mod:`numerics.avalanche.fronts` finds and follows them in h: snapshots of
+point B with the structures marked, and every ridge's crest against time with the tracks of
+:mod:`verification.studies.secondary`.
 """
 
 from __future__ import annotations
@@ -19,6 +14,8 @@ import numpy as np
 
 from . import style
 from .registry import figure
+
+__all__ = ["FIG_TIMES", "data", "draw", "make"]
 
 FIG_TIMES = (100.0, 130.0, 160.0, 180.0)
 
@@ -32,9 +29,19 @@ def _field_spec():
 
 
 def data(spec=None, study=None) -> dict:
-    """Fields of ``spec`` (default: point B at dx = 1 keeping FIG_TIMES) with the structures
-    of each, and the frames and tracks of the study run ``study`` (a SecondarySpec; default
-    point B's)."""
+    """Fields of a run with the structures of each, and the frames and tracks of the study.
+
+    Args:
+        spec: the run whose fields are drawn; default point B at dx = 1 keeping
+            ``FIG_TIMES``.
+        study: the study run (a :mod:`verification.studies.secondary` spec); default point
+            B's.
+
+    Returns:
+        A dict: the ``panels`` (t, A, h and the frame's structures), the domain, the shared
+        range of h, the study's ``frames``, its ``row`` (tracks and counts) and Fig. 4(c)'s
+        x window.
+    """
     from numerics.avalanche import fronts as F
     from verification.studies import runs as R
     from verification.studies import secondary as SE
@@ -78,6 +85,14 @@ def _panel(ax, d: dict, pn: dict) -> None:
 
 
 def draw(d: dict):
+    """Top: h with the structures at each time; bottom: crest x against t with the tracks.
+
+    Args:
+        d: :func:`data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     n = len(d["panels"])
     fig, axs = style.new(2, n, figsize=(3.2 * n, 5.6), height_ratios=(1.0, 1.2))
     for ax, pn in zip(axs[0], d["panels"], strict=True):
@@ -109,4 +124,12 @@ def draw(d: dict):
 @figure("secondary-avalanches", "Fronts behind point B's uphill avalanche, followed in time "
         "(secondary avalanches, Fig. 4c)", claims=("avalanche-uphill",), needs="A-h runs")
 def make(outdir: Path) -> list[Path]:
+    """Write the ``secondary-avalanches`` figure.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw(data()), outdir, "secondary-avalanches")

@@ -1,22 +1,12 @@
 """Fig. 2 of the paper: the stability diagram of the chute layer in the (delta, h) plane.
 
-Curves (theory): the neutral curve h_c = pi / (2 sqrt(delta - 1)) of Eq. (7) (dashed; infinite
-for delta <= 1) and the existence limit h_s(delta) of the flowing state, the minimum of
-Eq. (8) over rho_0 (solid; infinite as delta -> 1/2, equal to h_c for delta >= 2). They divide
-the plane into h < h_s (only the static state rho = 1), h_s < h < h_c (bistable: static and
-flowing states coexist) and h > h_c (rho = 1 linearly unstable, flow only). Points A
-(delta = 1.2, h = 3; Fig. 3) and B (delta = 1.07, h = 5.5; Fig. 4) are marked.
-
-Markers: the region found by time stepping Eq. (4) at the claim's points
-(:func:`verification.studies.stability.classify` at
-:func:`~verification.studies.stability.diagram_depths` of each delta of
-``DIAGRAM_DELTAS``): a small probe of rho = 1 tests whether the static state survives, a large
-one whether a flowing state attracts. About 0.2 s per point, so no disk cache is kept.
-
-Inset (optional, ``inset=True``): the opening angle psi of the triangular trace against
-delta0 for alpha = 0.15, beta = 0.25 (h0 = 3), from the cached A-h sweep of
-:func:`verification.studies.specs.sweep` ("delta"), measured when the front has run
-200 downhill of the trigger; straight-edged wedges (``is_straight``) filled, curved ones open.
+The neutral curve h_c = pi / (2 sqrt(delta - 1)) of Eq. 7 and the existence limit h_s(delta)
+of the flowing state, the minimum of Eq. 8, divide the plane into static only, bistable and
+flow only; points A and B (Figs. 3-4) are marked. Markers show the region found by time
+stepping Eq. 4 at the stability-diagram claim's points
+(:func:`verification.studies.stability.classify`); an optional inset draws the opening angle
+psi of the triangular trace against delta0 from the cached A-h sweep
+(:func:`verification.studies.specs.sweep`).
 """
 
 from __future__ import annotations
@@ -30,19 +20,33 @@ import numpy as np
 from . import style
 from .registry import figure
 
+__all__ = ["REGIONS", "H_RANGE", "DELTA_RANGE", "REGION_MARKERS", "curves", "sim_points",
+           "inset_data", "data", "draw", "make"]
+
 REGIONS = ("static only", "bistable", "flow only")
 H_RANGE = (0.8, 30.0)  # plotted depths (log axis: h_s and h_c both diverge)
 DELTA_RANGE = (0.4, 2.6)
-#: marker of each observed region: (marker, face colour); edges black (grey-readable)
+#: marker of each observed region, as (marker, face colour); edges black (grey-readable)
 REGION_MARKERS = {"static only": ("o", "white"), "bistable": ("D", "0.55"),
                   "flow only": ("^", "black"), "no stable state": ("X", style.COLORS[5])}
 
 
 def curves(n: int = 300, delta_max: float = DELTA_RANGE[1], h_max: float = H_RANGE[1]
            ) -> dict[str, np.ndarray]:
-    """h_s (Eq. 8, float path of :func:`theory.existence_limit`) on delta in (1/2, delta_max]
-    and h_c (Eq. 7, :func:`theory.neutral_curve`) on (1, delta_max], both sampled densely where
-    they diverge so that the curves reach ``h_max``."""
+    """The theory curves h_s (Eq. 8) and h_c (Eq. 7) against delta.
+
+    h_s (float path of :func:`theory.existence_limit`) on delta in (1/2, ``delta_max``] and
+    h_c (:func:`theory.neutral_curve`) on (1, ``delta_max``], both sampled densely where they
+    diverge so that the curves reach ``h_max``.
+
+    Args:
+        n: points per curve.
+        delta_max: the largest delta.
+        h_max: the depth the curves must reach where they diverge.
+
+    Returns:
+        A dict of arrays: ``delta_hs``, ``h_s``, ``delta_hc``, ``h_c``.
+    """
     import theory
 
     # h_s ~ -sqrt(2) log(delta - 1/2) + 3.51 and h_c ~ (pi/2)(delta - 1)^{-1/2}: the smallest
@@ -56,8 +60,19 @@ def curves(n: int = 300, delta_max: float = DELTA_RANGE[1], h_max: float = H_RAN
 
 
 def sim_points(deltas: Sequence[float] | None = None, n: int = 64) -> list[dict]:
-    """The regions found by time stepping at the stability-diagram claim's points: every
-    depth of ``diagram_depths(delta)`` for each delta (default ``DIAGRAM_DELTAS``)."""
+    """The regions found by time stepping Eq. 4 at the stability-diagram claim's points.
+
+    A small probe of rho = 1 tests whether the static state survives, a large one whether a
+    flowing state attracts (:func:`verification.studies.stability.classify`).
+
+    Args:
+        deltas: the deltas; None: ``DIAGRAM_DELTAS`` of :mod:`verification.studies.stability`.
+            Each is run at every depth of its ``diagram_depths(delta)``.
+        n: grid points of each run.
+
+    Returns:
+        One dict per point: delta, h, the ``observed`` and the ``predicted`` region.
+    """
     from dataclasses import asdict
 
     from verification.studies import stability as ss
@@ -67,9 +82,16 @@ def sim_points(deltas: Sequence[float] | None = None, n: int = 64) -> list[dict]
 
 
 def inset_data() -> dict:
-    """psi (deg) against delta0 from the A-h sweep at h0 = 3, alpha = 0.15, beta = 0.25:
-    triangular runs with a measured psi; ``straight`` recomputed from psi and its curvature
-    (tip-half vs front-half angle) as the opening-angle claim does."""
+    """psi (deg) against delta0 from the A-h sweep at h0 = 3, alpha = 0.15, beta = 0.25.
+
+    The triangular runs with a measured psi (when the front has run 200 downhill of the
+    trigger); ``straight`` recomputed from psi and its curvature (tip-half against
+    front-half angle) as the opening-angle claim does.
+
+    Returns:
+        A dict: ``rows`` (delta0, psi, curvature, trigger width, h0, straight), ``alpha``,
+        ``beta`` and ``travel``.
+    """
     from verification.studies import specs
 
     rows = sorted((r for r in specs.sweep("delta")
@@ -87,8 +109,18 @@ def inset_data() -> dict:
 
 def data(deltas: Sequence[float] | None = None, n_sim: int = 64, n_curve: int = 300,
          inset: bool = True) -> dict:
-    """Everything Fig. 2 draws: the theory curves, the simulated regions, points A and B, and
-    (``inset=True``) the A-h sweep's opening angles."""
+    """Everything Fig. 2 draws.
+
+    Args:
+        deltas: the deltas of the simulated points (:func:`sim_points`).
+        n_sim: grid points of each simulated point.
+        n_curve: points per theory curve (:func:`curves`).
+        inset: whether to add the A-h sweep's opening angles (:func:`inset_data`).
+
+    Returns:
+        A dict: ``curves``, ``points``, ``labelled`` (points A and B as (delta, h)) and
+        ``inset`` (None without it).
+    """
     from numerics.avalanche.params import POINTS  # the paper's points A and B
 
     labelled = {name: (pt["delta0"], pt["h0"]) for name, pt in POINTS.items()}
@@ -112,7 +144,14 @@ def _region_fills(ax, c: dict) -> None:
 
 
 def draw(d: dict):
-    """The diagram (log h axis), the simulated regions as markers, and the optional inset."""
+    """The diagram (log h axis), the simulated regions as markers, and the optional inset.
+
+    Args:
+        d: :func:`data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     fig, ax = style.new(figsize=(7.0, 5.2))
     c = d["curves"]
     _region_fills(ax, c)
@@ -191,5 +230,13 @@ def _draw_inset(ax, ins: dict) -> None:
         claims=("stability-diagram", "neutral-curve", "hs-integral", "opening-angle"),
         needs="A-h runs")
 def make(outdir: Path, **kw) -> list[Path]:
-    """Write fig2-stability-diagram.png/.pdf (keywords go to :func:`data`)."""
+    """Write fig2-stability-diagram.png/.pdf.
+
+    Args:
+        outdir: the report folder.
+        **kw: keywords of :func:`data`.
+
+    Returns:
+        The files written.
+    """
     return style.save(draw(data(**kw)), outdir, "fig2-stability-diagram")

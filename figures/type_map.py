@@ -1,15 +1,10 @@
-"""``type-map``: the avalanche type over (delta0, h0), one panel per alpha, from the map of
-:mod:`verification.studies.type_map` (the full map at three alphas when it is cached or the
-full studies are asked for, else the quick one at point A's alpha).
+"""``type-map``: the avalanche type over (delta0, h0), one panel per alpha.
 
-Regions none / triangular / uphill (the sweep's type codes), the bistable band h_s(delta0) <
-h0 < h_c(delta0) of theory, the paper's points A and B (on the panel of their alpha), and the
-triangular-uphill boundary per delta0: the midpoint of the last triangular and the first
-uphill h0 with half their spacing as its uncertainty, and (open circles) the h0 where the
-late speed of the upper edge changes sign; dots mark the points where the whole layer is in
-motion at the end (:func:`verification.studies.type_map.whole_layer`). The map's dataset is
-written beside the figure as ``report/data/<preset>.nc`` (netCDF;
-:func:`verification.studies.sweep.open_dataset`).
+From the map of :mod:`verification.studies.type_map` (the full map at three alphas when it is
+cached or the full studies are asked for, else the quick one at point A's alpha): the regions
+none / triangular / uphill, the bistable band h_s(delta0) < h0 < h_c(delta0) of Eqs. 7-8, the
+paper's points A and B and the triangular-uphill boundary. :func:`make` writes the map's
+dataset beside the figure as ``report/data/<preset>.nc``.
 """
 
 from __future__ import annotations
@@ -27,11 +22,22 @@ from verification.studies import type_map as TM
 from . import style
 from .registry import figure
 
+__all__ = ["TYPE_COLORS", "data", "draw", "make"]
+
 TYPE_COLORS = {"none": "#dddddd", "triangular": "#56B4E9", "uphill": "#E69F00"}
 
 
 def data(preset: str | None = None) -> dict:
-    """The map's numbers: axes, type names (alpha, delta0, h0), band, boundary, attributes."""
+    """The map's numbers: axes, type names (alpha, delta0, h0), band, boundary, attributes.
+
+    Args:
+        preset: the map's sweep preset; None: the one :func:`verification.studies.type_map.preset`
+            chooses.
+
+    Returns:
+        A dict: the preset, the axes, the type names, the band h_s, h_c on a fine delta0
+        grid, the boundary, the whole-layer flags, dx, the code version and the dataset.
+    """
     ds = TM.load(preset)
     d0 = ds.delta0.values
     fine = np.linspace(d0[0], d0[-1], 200)
@@ -75,6 +81,14 @@ def _panel(ax, d: dict, a: int) -> None:
 
 
 def draw(d: dict):
+    """One panel per alpha: the types, the band, the boundary, points A and B; one legend.
+
+    Args:
+        d: :func:`data`'s dict.
+
+    Returns:
+        The matplotlib figure.
+    """
     n = len(d["alpha"])
     fig, axes = style.new(1, n, figsize=(3.6 * n + 1.8, 4.4), constrained_layout=True,
                           sharey=True, squeeze=False)
@@ -94,6 +108,14 @@ def draw(d: dict):
 @figure("type-map", "Avalanche type over (delta0, h0) per alpha, with h_s, h_c, A, B and the "
         "triangular-uphill boundary", claims=("avalanche-type-transition",), needs="A-h runs")
 def make(outdir: Path) -> list[Path]:
+    """Write the ``type-map`` figure and the map's dataset (``data/<preset>.nc``).
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written: the figure's and the netCDF dataset.
+    """
     d = data()
     nc = SW.save_dataset(d["dataset"], Path(outdir) / "data" / f"{d['preset']}.nc")
     return [*style.save(draw(d), outdir, "type-map"), nc]

@@ -1,16 +1,15 @@
 """Work-precision overview: error against run time for every numerical check of the report.
 
-Each claim check that converges a numerical method stores one or more
-:class:`verification.studies.work_precision.Study` dicts in ``evidence["work_precision"]`` of its
-entry in ``report/claims.json`` (``avalanches verify`` writes it). This figure draws them all
-on one page, one panel per study: error against wall time (log-log), one line per method,
-the observed order of convergence beside the design order in the legend. They check the
-numbers behind the paper's Figs. 2-4 (front speed, neutral curve h_c of Eq. 7, h_s of Eq. 8,
-the flux of Eq. 10, the amplitude equation 12 and the mass flux of Eq. 13, the A-h simulator
-of Eqs. 12-13).
+Each claim check that converges a numerical method stores
+:class:`verification.studies.work_precision.Study` dicts in ``evidence["work_precision"]``
+of its entry in ``report/claims.json``. The ``work-precision`` figure draws them all, one
+log-log panel per study and one line per method, with the observed beside the design order
+of convergence. They check the numbers behind Figs. 2-4 (front speed, h_c of Eq. 7, h_s of
+Eq. 8, the flux of Eq. 10, Eqs. 12-13 and the A-h simulator). Without a report the figure
+raises :class:`ReportMissingError`.
 
-Beside it, :func:`plot_entries` draws one diagram per study (report/work_precision/<id>.png)
-for the report's index.md; ``avalanches verify`` calls it with the entries it has just run.
+:func:`plot_entries` draws one diagram per study (report/work_precision/<id>.png) for the
+report's index.md; ``avalanches verify`` calls it with the entries it has just run.
 """
 
 from __future__ import annotations
@@ -23,6 +22,8 @@ from pathlib import Path
 from . import style
 from .registry import figure
 
+__all__ = ["NCOLS", "ReportMissingError", "data", "draw", "make", "plot_study", "plot_entries"]
+
 NCOLS = 3
 
 
@@ -31,9 +32,19 @@ class ReportMissingError(FileNotFoundError):
 
 
 def data(claims_json: str | Path) -> list[dict]:
-    """One dict per study, in report order: claim id, study number (1-based, of how many),
-    quantity, reference, and per method the runs (seconds, error), design and observed
-    order (``Study.observed_order`` above the study's error floor)."""
+    """The work-precision studies of a report's claims.json, one dict per study.
+
+    Args:
+        claims_json: the path of report/claims.json.
+
+    Returns:
+        One dict per study, in report order: claim id, study number (1-based, of how
+        many), quantity, reference, error floor, and per method the runs (seconds, error,
+        resolution), design and observed order (``Study.observed_order`` above the floor).
+
+    Raises:
+        ReportMissingError: when the file is not there.
+    """
     from verification.studies.work_precision import Study
 
     path = Path(claims_json)
@@ -89,7 +100,17 @@ def _log_ticks(ax, values: list[float]) -> None:
 
 
 def draw(panels: list[dict]):
-    """A grid of log-log panels (NCOLS per row), one per study."""
+    """A grid of log-log panels (``NCOLS`` per row), one per study.
+
+    Args:
+        panels: :func:`data`'s list.
+
+    Returns:
+        The matplotlib figure.
+
+    Raises:
+        ValueError: for no study.
+    """
     from matplotlib.ticker import NullFormatter
 
     if not panels:
@@ -131,9 +152,19 @@ def draw(panels: list[dict]):
 @figure("work-precision", "Work-precision diagrams of every numerical check (from the report)",
         claims=(), needs="report")
 def make(outdir: Path) -> list[Path]:
-    """The figure from outdir/claims.json; without a report there (a fresh clone) it raises
-    :class:`ReportMissingError`: run `avalanches verify` first (drawing a figure runs no
-    check)."""
+    """Write the ``work-precision`` figure from ``outdir/claims.json``.
+
+    Drawing a figure runs no check: without a report there, run ``avalanches verify`` first.
+
+    Args:
+        outdir: the report folder.
+
+    Returns:
+        The files written.
+
+    Raises:
+        ReportMissingError: when the report has no claims.json.
+    """
     return style.save(draw(data(Path(outdir) / "claims.json")), outdir, "work-precision")
 
 
@@ -141,8 +172,16 @@ def make(outdir: Path) -> list[Path]:
 
 
 def plot_study(study, outdir: str | Path, suffix: str = "") -> Path:
-    """Write report/work_precision/<claim_id><suffix>.png (error vs seconds, log-log) of one
-    :class:`verification.studies.work_precision.Study`."""
+    """Write one study's diagram, error against seconds (log-log), as a PNG.
+
+    Args:
+        study: a :class:`verification.studies.work_precision.Study`.
+        outdir: the report folder; the file is ``work_precision/<claim_id><suffix>.png``.
+        suffix: appended to the claim id (e.g. ``-2`` for a claim's second study).
+
+    Returns:
+        The path written.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -175,7 +214,15 @@ def plot_study(study, outdir: str | Path, suffix: str = "") -> Path:
 
 
 def plot_entries(entries, outdir: str | Path) -> list[Path]:
-    """Work-precision PNGs for every report entry whose evidence carries studies."""
+    """Work-precision PNGs (:func:`plot_study`) for every entry whose evidence has studies.
+
+    Args:
+        entries: report entries (with ``id`` and ``evidence``).
+        outdir: the report folder.
+
+    Returns:
+        The paths written.
+    """
     from verification.studies.work_precision import Study
 
     paths = []

@@ -4,3 +4,6 @@
 - :mod:`numerics.avalanche`  Eqs. (12)-(13), the A-h avalanche system in 2D
 - :mod:`numerics.support`    atomic files, JSON, progress bars, observed orders (both use it)
 """
+
+# the package defines no names of its own: its subpackages are imported where they are used
+__all__: list[str] = []

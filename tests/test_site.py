@@ -82,6 +82,10 @@ def test_site_builds_without_warnings_and_every_link_resolves(tmp_path):
     assert build_main(["-W", "--keep-going", "-q", "-b", "html", str(docs), str(out)]) == 0
     pages = list(out.rglob("*.html"))
     assert (out / "report" / "hstop-shape.html").exists() and len(pages) > 15
+    assert 'id="paper-eq-12"' in (out / "paper.html").read_text(encoding="utf-8")
+    api = (out / "api" / "avalanches.site.html").read_text(encoding="utf-8")
+    assert "../paper.html#paper-eq-12" in api  # a docstring's "Eq. 12", linked
+    assert 'class="field-list' in api  # napoleon rendered the Args/Returns sections
     bad = []
     for page in pages:
         for link in _links(page):
@@ -99,3 +103,25 @@ def test_every_public_module_gets_an_api_page(tmp_path):
     assert not [m for m in mods if any(p.startswith("_") for p in m.split("."))]
     paths = site.api_pages(tmp_path, mods[:3])
     assert len(paths) == 4 and "automodule:: " + mods[0] in paths[1].read_text()
+
+
+def test_equation_citations_become_links_outside_literals():
+    link = site.link_equations
+    assert link("Eq. 12 and Eqs. 12-13") == (":ref:`Eq. 12 <paper-eq-12>` and "
+                                             ":ref:`Eqs. 12-13 <paper-eq-12>`")
+    kept = "``Eq. 4`` :math:`Eq. 3` $Eq. 2$ Eq. 99"
+    assert link(kept) == kept
+    assert link("(Eq. (8))", myst=True) == "({ref}`Eq. (8) <paper-eq-8>`)"
+
+
+@pytest.mark.skipif(not site.PAPER_TEX.exists(), reason="no paper source beside this clone")
+def test_the_equations_page_is_the_papers():
+    """docs/paper.md is what paper_page makes of the paper's source (every numbered equation)."""
+    assert site.paper_page() == (ROOT / "docs" / "paper.md").read_text(encoding="utf-8")
+
+
+def test_paper_page_refuses_a_source_with_other_equations(tmp_path):
+    tex = tmp_path / "p.tex"
+    tex.write_text("\\begin{equation}a=b\\end{equation}")
+    with pytest.raises(ValueError, match="1 numbered equations"):
+        site.paper_page(tex)

@@ -1,27 +1,18 @@
-"""Amplitude equation of a shallow chute (Eqs. 11-12) and its saddle-node (fold).
+"""Amplitude equation of a shallow chute (Eqs. 11-12), its saddle-node (fold) and its front.
 
-Galerkin projection (:func:`galerkin_projection`). Insert the ansatz of Eq. (11),
-rho = 1 - A(x, y, t) cos(k z), k = pi / (2h), into Eq. (4); the mode satisfies both boundary
-conditions (rho = 1 at the bed z = -h, rho_z = 0 at the free surface z = 0). Multiply the
-residual by cos(k z), integrate over -h < z < 0 and divide by the norm int cos^2 = h/2. With
-int cos^3 = 4h/(3 pi) and int cos^4 = 3h/8 this gives Eq. (12),
+The Galerkin projection of Eq. 4 onto the mode of Eq. 11, ``rho = 1 - A cos(pi z / 2h)``,
+gives Eq. 12, ``A_t = lambda(h) A + lap A + 8 (2 - delta)/(3 pi) A^2 - (3/4) A^3`` with
+``lambda(h) = delta - 1 - pi^2 / (4 h^2)`` (:func:`galerkin_projection`,
+:func:`amplitude_coefficients`). Its uniform states fold at a depth h_sn, the
+amplitude-equation approximation of the existence limit h_s of Eq. 8 (:func:`fold_derivation`,
+:func:`amplitude_fold`, :func:`compare_fold_with_existence_limit`), and in the bistable band
+h_sn < h < h_c it has an exact logistic front (:func:`front_derivation`,
+:func:`amplitude_front`, :func:`amplitude_maxwell_depth`).
 
-    A_t = lambda(h) A + lap_perp A + 8 (2 - delta)/(3 pi) A^2 - (3/4) A^3,
-    lambda(h) = delta - 1 - pi^2 / (4 h^2).
-
-The projection keeps one mode: the A^2 term drives higher harmonics that feed back into the
-A^3 coefficient at order (2 - delta)^2 A^3, negligible only when (2 - delta) A^2 ~ A^3,
-i.e. delta near 2 (the paper's assumption). h is taken constant across the projection
-(terms in h_x, h_xx from d_x cos(pi z / 2h(x)) are dropped with the slow variation).
-
-Fold (:func:`fold_derivation`, :func:`amplitude_fold`). Uniform stationary states with A != 0
-solve lambda + b A - c A^2 = 0 (b, c the quadratic and cubic coefficients). For b > 0
-(delta < 2) the two roots merge at lambda_sn = -b^2 / (4 c), A_sn = b / (2 c), i.e. at
-depth h_sn = pi / (2 sqrt(delta - 1 + b^2/(4c))): the AE approximation of h_s (Eq. 8). For
-delta <= delta_* (the root of delta - 1 + b^2/(4c) in (0, 1), about 0.331) no depth has a
-fold: h_sn = inf. For delta >= 2 (b <= 0) the A > 0 root exists iff lambda > 0 and grows
-from A = 0 at h_c (supercritical): h_sn = h_c of Eq. (7), A_sn = 0. Near delta = 2,
-h_c - h_sn = 16/(27 pi) (2 - delta)^2 + O((2 - delta)^3).
+Classes: :class:`GalerkinProjection`, :class:`AmplitudeCoefficients`, :class:`FoldDerivation`,
+:class:`AmplitudeFold`, :class:`FoldComparison`, :class:`FrontDerivation`,
+:class:`AmplitudeFront`. The derivation and its validity are described in the how-to page
+on the methods of :mod:`theory`.
 """
 
 from __future__ import annotations
@@ -46,15 +37,17 @@ s_two = sp.Symbol("s", positive=True)  # s = 2 - delta, distance from delta = 2
 
 @dataclass(frozen=True)
 class GalerkinProjection:
-    """Steps of the projection of Eq. (4) onto the mode of Eq. (11).
+    """Steps of the projection of Eq. 4 onto the mode of Eq. 11 (sympy expressions).
 
-    ansatz        rho = 1 - A(x, y, t) cos(pi z / 2h)
-    boundary      (rho(-h) - 1, rho_z(0)): both zero, the BCs of the stationary problem
-    residual      rho_t - lap rho - f(rho) of Eq. (4) for the ansatz
-    mode_integrals  {n: int_{-h}^0 cos^n dz} for n = 2, 3, 4
-    norm          int_{-h}^0 cos^2 dz
-    projected     int residual * cos dz / norm (zero is the amplitude equation)
-    rhs           A_t solved from projected = 0
+    Attributes:
+        ansatz: ``rho = 1 - A(x, y, t) cos(pi z / 2h)``.
+        boundary: ``(rho(-h) - 1, rho_z(0))``, both zero: the boundary conditions at the bed
+            and at the free surface.
+        residual: ``rho_t - lap rho - f(rho)`` of Eq. 4 for the ansatz.
+        mode_integrals: ``{n: int_{-h}^0 cos^n dz}`` for n = 2, 3, 4.
+        norm: ``int_{-h}^0 cos^2 dz``.
+        projected: ``int residual cos dz / norm``; setting it to zero gives the amplitude equation.
+        rhs: ``A_t`` solved from ``projected = 0``.
     """
 
     ansatz: sp.Expr
@@ -68,7 +61,11 @@ class GalerkinProjection:
 
 @lru_cache(maxsize=1)
 def galerkin_projection() -> GalerkinProjection:
-    """Project Eq. (4) (with :func:`theory.model.reaction`) onto cos(pi z / 2h)."""
+    """Project Eq. 4 (with :func:`theory.model.reaction`) onto ``cos(pi z / 2h)``.
+
+    Returns:
+        The :class:`GalerkinProjection` with every step (cached).
+    """
     rho_ = 1 - A_xyt * mode
     boundary = (sp.simplify(rho_.subs(z, -h) - 1), sp.simplify(rho_.diff(z).subs(z, 0)))
     lap = rho_.diff(x, 2) + rho_.diff(y, 2) + rho_.diff(z, 2)
@@ -87,13 +84,14 @@ def galerkin_projection() -> GalerkinProjection:
 
 @dataclass(frozen=True)
 class AmplitudeCoefficients:
-    """Coefficients of Eq. (12), A_t = lambda_ A + lap A + quadratic A^2 - cubic A^3.
+    """Coefficients of Eq. 12, ``A_t = lambda A + lap A + quadratic A^2 - cubic A^3`` (sympy).
 
-    lambda_    linear growth rate lambda(h) (sympy, in delta and h)
-    quadratic  coefficient of A^2
-    cubic      coefficient of -A^3 (the minus sign of Eq. 12 is not included)
-    diffusion  coefficient of lap_perp A (1)
-    equation   sympy Eq of Eq. (12) for A(x, y, t)
+    Attributes:
+        lambda_: the linear growth rate ``lambda(h)``, in delta and h.
+        quadratic: coefficient of ``A^2``.
+        cubic: coefficient of ``-A^3`` (the minus sign of Eq. 12 is not included).
+        diffusion: coefficient of ``lap_perp A`` (1).
+        equation: sympy ``Eq`` of Eq. 12 for ``A(x, y, t)``.
     """
 
     lambda_: sp.Expr
@@ -105,7 +103,14 @@ class AmplitudeCoefficients:
 
 @lru_cache(maxsize=1)
 def amplitude_coefficients() -> AmplitudeCoefficients:
-    """Coefficients of the amplitude equation (Eq. 12), from :func:`galerkin_projection`."""
+    """Coefficients of the amplitude equation (Eq. 12), from :func:`galerkin_projection`.
+
+    Returns:
+        The :class:`AmplitudeCoefficients` (cached).
+
+    Raises:
+        RuntimeError: if the projection produced a term Eq. 12 lacks, or anisotropic diffusion.
+    """
     rhs = galerkin_projection().rhs
     Lx, Ly = sp.symbols("L_x L_y")  # stand-ins for A_xx and A_yy
     flat = rhs.subs({A_xyt.diff(x, 2): Lx, A_xyt.diff(y, 2): Ly}).subs(A_xyt, A)
@@ -127,14 +132,15 @@ def amplitude_coefficients() -> AmplitudeCoefficients:
 
 @dataclass(frozen=True)
 class FoldDerivation:
-    """Saddle-node of the uniform amplitude equation lambda + b A - c A^2 = 0 (sympy).
+    """Saddle-node of the uniform amplitude equation ``lambda + b A - c A^2 = 0`` (sympy).
 
-    lambda_sn       -b^2 / (4 c)
-    A_sn            b / (2 c), the amplitude at the fold
-    h_sn            depth where lambda(h) = lambda_sn (valid for delta_star < delta < 2)
-    delta_star      below it lambda(h) < lambda_sn at every h: no fold, h_sn = inf
-    h_c             lambda(h_c) = 0: the neutral curve of Eq. (7) (valid for delta > 1)
-    gap_coefficient C in h_c - h_sn = C (2 - delta)^2 + O((2 - delta)^3)
+    Attributes:
+        lambda_sn: ``-b^2 / (4 c)``.
+        A_sn: ``b / (2 c)``, the amplitude at the fold.
+        h_sn: the depth where ``lambda(h) = lambda_sn`` (valid for delta_star < delta < 2).
+        delta_star: below it ``lambda(h) < lambda_sn`` at every h: no fold, h_sn = inf.
+        h_c: ``lambda(h_c) = 0``, the neutral curve of Eq. 7 (valid for delta > 1).
+        gap_coefficient: C in ``h_c - h_sn = C (2 - delta)^2 + O((2 - delta)^3)``.
     """
 
     lambda_sn: sp.Expr
@@ -147,7 +153,14 @@ class FoldDerivation:
 
 @lru_cache(maxsize=1)
 def fold_derivation() -> FoldDerivation:
-    """Derive the fold of the uniform amplitude equation from :func:`amplitude_coefficients`."""
+    """Derive the fold of the uniform amplitude equation from :func:`amplitude_coefficients`.
+
+    Returns:
+        The :class:`FoldDerivation` (cached).
+
+    Raises:
+        RuntimeError: if the solved h_sn does not satisfy ``lambda(h_sn) = lambda_sn``.
+    """
     co = amplitude_coefficients()
     b, c = co.quadratic, co.cubic
     branch = lam + b * A - c * A**2  # A_t / A for uniform A != 0
@@ -178,14 +191,15 @@ def _fold_numeric():
 
 @dataclass(frozen=True)
 class AmplitudeFold:
-    """Result of :func:`amplitude_fold` (float, or arrays for an array delta).
+    """Result of :func:`amplitude_fold` (floats, or arrays for an array delta).
 
-    delta          the control parameter
-    h              h_sn: minimal depth of a uniform stationary A > 0 state of Eq. (12)
-                   (inf for delta <= delta_star; h_c for delta >= 2)
-    A              amplitude at that depth (A_sn = b/(2c); 0 for delta >= 2; nan if no fold)
-    h_c            neutral curve of Eq. (7) (inf for delta <= 1)
-    supercritical  True for delta >= 2: the A > 0 branch grows from A = 0 at h_c
+    Attributes:
+        delta: the control parameter.
+        h: h_sn, the minimal depth of a uniform stationary A > 0 state of Eq. 12 (inf for
+            delta <= delta_star; h_c for delta >= 2).
+        A: the amplitude at that depth, ``b/(2c)`` (0 for delta >= 2; nan if there is no fold).
+        h_c: the neutral curve of Eq. 7 (inf for delta <= 1).
+        supercritical: True for delta >= 2, where the A > 0 branch grows from A = 0 at h_c.
     """
 
     delta: float | np.ndarray
@@ -198,9 +212,18 @@ class AmplitudeFold:
 def amplitude_fold(delta_) -> AmplitudeFold:
     """The saddle-node h_sn(delta) of the uniform amplitude equation (Eq. 12).
 
-    The AE approximation of the existence limit h_s of Eq. (8). Any real delta is accepted
-    (arrays too); where no A > 0 stationary state exists at any depth (delta <= delta_star,
-    about 0.331) ``h`` is inf and ``A`` nan. NaN or inf delta raises ValueError.
+    It is the amplitude-equation approximation of the existence limit h_s of Eq. 8. Where no
+    A > 0 stationary state exists at any depth (delta <= delta_star, about 0.331) ``h`` is inf
+    and ``A`` nan.
+
+    Args:
+        delta_: any finite real delta, or an array of them.
+
+    Returns:
+        An :class:`AmplitudeFold` (floats for a scalar delta, arrays otherwise).
+
+    Raises:
+        ValueError: for a NaN or infinite delta.
     """
     d = np.asarray(delta_, dtype=float)
     if not np.all(np.isfinite(d)):
@@ -224,7 +247,14 @@ def amplitude_fold(delta_) -> AmplitudeFold:
 
 @dataclass(frozen=True)
 class FoldComparison:
-    """h_sn of the AE against the exact h_s of Eq. (8), by delta (arrays)."""
+    """h_sn of the amplitude equation against the exact h_s of Eq. 8, by delta (arrays).
+
+    Attributes:
+        delta: the control parameters.
+        h_sn: the fold depth of :func:`amplitude_fold`.
+        h_s: the existence limit of :func:`theory.existence_limit`.
+        rel_error: ``(h_sn - h_s) / h_s``.
+    """
 
     delta: np.ndarray
     h_sn: np.ndarray
@@ -233,9 +263,18 @@ class FoldComparison:
 
 
 def compare_fold_with_existence_limit(deltas) -> FoldComparison:
-    """FOLD VS EXACT: h_sn(delta) against :func:`theory.existence_limit` (delta > 1/2).
+    """Compare h_sn(delta) with the exact :func:`theory.existence_limit` (delta > 1/2).
 
-    Calls the exact solver of :mod:`theory.stationary` (imported here, not at module load).
+    The exact solver of :mod:`theory.stationary` is imported on call, not at module load.
+
+    Args:
+        deltas: a delta or an array of them, each finite and > 1/2.
+
+    Returns:
+        A :class:`FoldComparison`.
+
+    Raises:
+        ValueError: if a delta is not finite or is <= 1/2.
     """
     from .stationary import existence_limit
 
@@ -254,19 +293,21 @@ def compare_fold_with_existence_limit(deltas) -> FoldComparison:
 class FrontDerivation:
     """Travelling front of the one-dimensional amplitude equation (Eq. 12 in x, sympy).
 
-    With b, c of :func:`amplitude_coefficients` and lambda < 0 < b^2 + 4 c lambda (the
-    bistable band h_sn < h < h_c, delta < 2) the uniform states are A = 0, A_1 and A_2,
-    0 < A_1 < A_2 the roots of c A^2 - b A - lambda = 0; 0 and A_2 are stable.
+    In the bistable band (``lambda < 0 < b^2 + 4 c lambda``, delta < 2) the uniform states are
+    A = 0, A_1 and A_2, with ``0 < A_1 < A_2`` the roots of ``c A^2 - b A - lambda = 0``; 0 and
+    A_2 are stable.
 
-    ansatz          A = A_2 / (1 + exp(kappa (x - v t))), flowing A_2 behind, static 0 ahead
-    reaction        lambda A + b A^2 - c A^3 = -c A (A - A_1)(A - A_2)
-    roots           (A_1, A_2) = (b -+ sqrt(b^2 + 4 c lambda)) / (2 c)
-    residual        A_t - A_xx - reaction for the ansatz, divided by A_2 phi (1 - phi), with
-                    phi = 1/(1 + exp(kappa xi)): linear in phi; both coefficients vanish
-    kappa, v        in A_1, A_2, c: kappa = A_2 sqrt(c/2), v = sqrt(c/2) (A_2 - 2 A_1)
-    v_lambda        v in lambda, b, c; v > 0: the flowing state invades the static layer
-    lambda_maxwell  the lambda where v = 0 (A_2 = 2 A_1): -2 b^2 / (9 c)
-    h_maxwell       the depth where lambda(h) = lambda_maxwell (a function of delta)
+    Attributes:
+        ansatz: ``A = A_2 / (1 + exp(kappa (x - v t)))``, flowing A_2 behind, static 0 ahead.
+        reaction: ``lambda A + b A^2 - c A^3 = -c A (A - A_1)(A - A_2)``.
+        roots: ``(A_1, A_2) = (b -+ sqrt(b^2 + 4 c lambda)) / (2 c)``.
+        residual: ``A_t - A_xx - reaction`` for the ansatz, divided by ``A_2 phi (1 - phi)``
+            with ``phi = 1/(1 + exp(kappa xi))``; linear in phi, both coefficients vanish.
+        kappa: ``A_2 sqrt(c/2)``, in A_1, A_2, c.
+        v: ``sqrt(c/2) (A_2 - 2 A_1)``; v > 0 means the flowing state invades the static layer.
+        v_lambda: v in lambda, b, c.
+        lambda_maxwell: the lambda where v = 0 (``A_2 = 2 A_1``): ``-2 b^2 / (9 c)``.
+        h_maxwell: the depth where ``lambda(h) = lambda_maxwell``, a function of delta.
     """
 
     ansatz: sp.Expr
@@ -287,7 +328,14 @@ _phi = sp.Symbol("phi", positive=True)
 
 @lru_cache(maxsize=1)
 def front_derivation() -> FrontDerivation:
-    """Derive the exact front of the 1D AE by substituting the logistic ansatz."""
+    """Derive the exact front of the 1D amplitude equation by substituting the logistic ansatz.
+
+    Returns:
+        The :class:`FrontDerivation` (cached).
+
+    Raises:
+        RuntimeError: if a step of the derivation does not close as expected.
+    """
     co = amplitude_coefficients()
     c = co.cubic
     b_, c_ = sp.symbols("b c", positive=True)
@@ -329,15 +377,19 @@ def front_derivation() -> FrontDerivation:
 
 @dataclass(frozen=True)
 class AmplitudeFront:
-    """Result of :func:`amplitude_front`: the exact front of the 1D AE at (delta, h).
+    """Result of :func:`amplitude_front`: the exact front of the 1D amplitude equation.
 
-    lambda_   lambda(h) < 0
-    A_1, A_2  0 < A_1 < A_2: the unstable (threshold) and stable (flowing) uniform states
-    v         front speed sqrt(c/2)(A_2 - 2 A_1): > 0 the flowing region spreads into the
-              static layer, < 0 it shrinks (static invades), 0 at the Maxwell depth
-    kappa     inverse width A_2 sqrt(c/2) of A = A_2 / (1 + exp(kappa (x - v t)))
+    Unpacks as ``(A_1, A_2, v, kappa)``.
 
-    Unpacks as (A_1, A_2, v, kappa).
+    Attributes:
+        delta: the control parameter.
+        h: the layer depth.
+        lambda_: ``lambda(h) < 0``.
+        A_1: the unstable (threshold) uniform state, ``0 < A_1 < A_2``.
+        A_2: the stable flowing uniform state.
+        v: the front speed ``sqrt(c/2) (A_2 - 2 A_1)``: > 0 the flowing region spreads into the
+            static layer, < 0 it shrinks, 0 at the Maxwell depth.
+        kappa: the inverse width ``A_2 sqrt(c/2)`` of ``A = A_2 / (1 + exp(kappa (x - v t)))``.
     """
 
     delta: float
@@ -368,10 +420,20 @@ def _front_numeric():
 
 
 def amplitude_front(delta_: float, h_: float) -> AmplitudeFront:
-    """The travelling front of Eq. (12) in x between the flowing state A_2 and A = 0.
+    """The travelling front of Eq. 12 in x between the flowing state A_2 and A = 0.
 
-    Defined in the bistable band of the AE, h_sn(delta) < h < h_c(delta) with delta < 2
-    (:func:`amplitude_fold`); elsewhere ValueError names the valid depths.
+    Defined in the bistable band of the amplitude equation, h_sn(delta) < h < h_c(delta) with
+    delta < 2 (:func:`amplitude_fold`).
+
+    Args:
+        delta_: the control parameter, finite and < 2.
+        h_: the layer depth, positive and finite.
+
+    Returns:
+        An :class:`AmplitudeFront`.
+
+    Raises:
+        ValueError: outside the bistable band (the message names the valid depths).
     """
     d, hv = float(delta_), float(h_)
     if not (np.isfinite(d) and np.isfinite(hv) and hv > 0):
@@ -393,12 +455,20 @@ def amplitude_front(delta_: float, h_: float) -> AmplitudeFront:
 
 
 def amplitude_maxwell_depth(delta_: float) -> float:
-    """The depth h_M where the AE front stands still (v = 0, A_2 = 2 A_1): lambda(h_M) =
-    -2 b^2/(9 c), i.e. h_M = pi / (2 sqrt(delta - 1 + 2 b^2/(9 c))); between h_sn and h_c.
+    """The depth h_M where the amplitude-equation front stands still (v = 0, ``A_2 = 2 A_1``).
 
-    For h_sn < h < h_M a flowing region shrinks, for h_M < h < h_c it spreads. inf where
-    delta - 1 + 2 b^2/(9c) <= 0 (every depth has v < 0); delta >= 2 raises ValueError (no
-    bistable band).
+    ``lambda(h_M) = -2 b^2/(9 c)``, i.e. ``h_M = pi / (2 sqrt(delta - 1 + 2 b^2/(9 c)))``,
+    between h_sn and h_c: for h_sn < h < h_M a flowing region shrinks, for h_M < h < h_c it
+    spreads.
+
+    Args:
+        delta_: the control parameter, finite and < 2.
+
+    Returns:
+        h_M as a float; inf where ``delta - 1 + 2 b^2/(9c) <= 0`` (every depth has v < 0).
+
+    Raises:
+        ValueError: for a non-finite delta or delta >= 2 (no bistable band).
     """
     d = float(delta_)
     if not np.isfinite(d):

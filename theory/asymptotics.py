@@ -1,31 +1,19 @@
-"""Asymptotics of h(rho_0; delta) and of h_s(delta) (text after Eq. 8), derived with sympy.
+"""Asymptotics of h(rho_0; delta) and of h_s(delta) (the text after Eq. 8), derived with sympy.
 
 Two limits of the paper:
 
-* delta -> infinity: "the critical solution has the form rho = 1 + a cos(kz), a << 1,
-  k = sqrt(delta - 1), and h_s -> h_c". We expand Eq. (8) in the amplitude a = 1 - rho_0:
-  h = h_c + h_1(delta) a + h_2(delta) a^2 + ...  The sign of h_1 decides where the minimum
-  over rho_0 sits: h_1 < 0 for delta < 2 (interior minimum, h_s < h_c, bistability), and
-  h_1 >= 0 for delta >= 2 (the minimum is at a -> 0, so h_s = h_c exactly). Near delta = 2,
-  h_c - h_s = h_1^2/(4 h_2) + ... = (16/(27 pi)) (2 - delta)^2 + O((2 - delta)^3).
+* delta -> infinity (in fact any delta > 1): the critical solution is
+  ``rho = 1 - a cos(k z)`` with small ``a = 1 - rho_0`` and ``k = sqrt(delta - 1)``; Eq. 8
+  expands as ``h = h_c + h_1 a + h_2 a^2 + ...`` (:func:`small_amplitude_coefficients`). The
+  sign of h_1 changes at delta = 2 (:func:`supercritical_delta`), where h_s reaches h_c of
+  Eq. 7, and ``h_c - h_s ~ C (2 - delta)^2`` (:func:`hs_near_two_coefficient`).
+* delta -> 1/2: the paper's ``h_s = -sqrt(2) log(delta - 1/2) + const``; matched asymptotics
+  (:func:`near_half_derivation`) give the constant ``sqrt(2) log 12``
+  (:func:`hs_near_half_constant`) and the next term (:func:`hs_near_half_next_term`),
+  evaluated by :func:`hs_near_half`.
 
-* delta -> 1/2: "the critical phase trajectory comes close to two saddle points rho = 0 and
-  rho = 1, and an asymptotic evaluation gives h_s = -sqrt(2) log(delta - 1/2) + const".
-  Matched asymptotics (below) give const = sqrt(2) log 12 and the next term
-  -4 sqrt(eps/6), eps = delta - 1/2.
-
-The matched-asymptotics derivation. Write eps = delta - 1/2, G = F + eps g_1 with
-F = G|_{delta=1/2} = (rho (1 - rho))^2 / 2 (a perfect square: the heteroclinic orbit
-rho' = rho(1 - rho)/sqrt(2) joins the saddles) and g_1 = dG/d delta. Put c = G(rho_0) and
-s = G(1) - c: the orbit passes at "energy" c below saddle 0 and s above saddle 1, with
-c + s = G(1) = eps/3. To O(sqrt(eps)) the two halves decouple,
-
-    h = J(c) + K(s),   J = int_{rho_0}^{1/2} d rho / sqrt(F - c),
-                       K = int_{1/2}^1 d rho / sqrt(F + s),
-
-because g_1 (and g_1 - g_1(1) near rho = 1, where g_1'(1) = 0) only changes F by a relative
-O(eps), i.e. h by O(eps log eps). With w = rho(1 - rho) both are integrals of
-1/(sqrt(1 - 4w) sqrt(w^2 -/+ b^2)) whose small-b expansions sympy evaluates term by term.
+The steps of both derivations are described in the how-to page on the methods of
+:mod:`theory`.
 """
 
 from __future__ import annotations
@@ -55,11 +43,17 @@ def _arcsine_moment(term: sp.Expr, s: sp.Symbol) -> sp.Expr:
 
 @lru_cache(maxsize=4)
 def small_amplitude_coefficients(order: int = 2) -> tuple[sp.Expr, ...]:
-    """Coefficients h_k(delta) of h(rho_0) = sum_k h_k (1 - rho_0)^k, k = 0..order (delta > 1).
+    """Coefficients h_k(delta) of ``h(rho_0) = sum_k h_k (1 - rho_0)^k``, k = 0..order (delta > 1).
 
-    With y = 1 - rho, a = 1 - rho_0 and y = a s, Eq. (8) becomes
-    int_0^1 ds / sqrt((1 - s^2) Q(s; a)), Q regular at a = 0; we expand 1/sqrt(Q) in a and
-    integrate each coefficient against ds/sqrt(1 - s^2) after partial fractions in s.
+    With ``y = 1 - rho``, ``a = 1 - rho_0`` and ``y = a s``, Eq. 8 becomes
+    ``int_0^1 ds / sqrt((1 - s^2) Q(s; a))`` with Q regular at a = 0; ``1/sqrt(Q)`` is expanded
+    in a and each coefficient integrated against ``ds/sqrt(1 - s^2)`` after partial fractions.
+
+    Args:
+        order: the highest power of ``1 - rho_0`` kept.
+
+    Returns:
+        The tuple ``(h_0, ..., h_order)`` of sympy expressions in delta (h_0 is h_c of Eq. 7).
     """
     y, a, s, k = sp.symbols("y a s k", positive=True)
     G = first_integral_G(rho).subs(delta, 1 + k**2)  # k = sqrt(delta - 1) > 0
@@ -76,7 +70,14 @@ def small_amplitude_coefficients(order: int = 2) -> tuple[sp.Expr, ...]:
 
 @lru_cache(maxsize=1)
 def supercritical_delta() -> sp.Expr:
-    """delta at which h_1 changes sign (the bifurcation from rho = 1 turns supercritical)."""
+    """The delta at which h_1 changes sign (the bifurcation from rho = 1 turns supercritical).
+
+    Returns:
+        The root above 1 of ``h_1(delta) = 0`` (sympy; it is 2).
+
+    Raises:
+        RuntimeError: if there is not exactly one such root.
+    """
     h1 = small_amplitude_coefficients(1)[1]
     roots = [r for r in sp.solve(sp.Eq(h1, 0), delta) if r.is_real and r > 1]
     if len(roots) != 1:
@@ -86,7 +87,11 @@ def supercritical_delta() -> sp.Expr:
 
 @lru_cache(maxsize=1)
 def hs_near_two_coefficient() -> sp.Expr:
-    """C in h_c - h_s = C (2 - delta)^2 + O((2 - delta)^3), from the minimum of the expansion."""
+    """C in ``h_c - h_s = C (2 - delta)^2 + O((2 - delta)^3)``, from the minimum of the expansion.
+
+    Returns:
+        C as an exact sympy number (``16/(27 pi)``).
+    """
     h0, h1, h2 = small_amplitude_coefficients(2)
     a = sp.Symbol("a", positive=True)
     a_star = sp.solve(sp.diff(h1 * a + h2 * a**2, a), a)[0]
@@ -102,11 +107,17 @@ def hs_near_two_coefficient() -> sp.Expr:
 def near_half_derivation() -> dict[str, sp.Expr]:
     """Every step of the delta -> 1/2 matched asymptotics, as sympy expressions.
 
-    Keys: ``F`` (G at delta = 1/2, factored), ``G1`` (G(1) in eps), ``rate0``, ``rate1``
-    (1/sqrt of the saddles' curvature G''/2 at delta = 1/2), ``C_mid`` (the finite part
-    int_0^{1/4} (1/sqrt(1-4w) - 1)/w dw), ``J``, ``K`` (expansions in c and s to
-    O(sqrt)), ``h_cs`` (= J + K), ``c_star`` and ``s_star`` (minimiser at fixed c + s = G(1)),
-    ``h_s`` (the two-term asymptote in eps), ``constant``, ``next``.
+    Returns:
+        A dict with the keys ``F`` (G at delta = 1/2, factored), ``G1`` (G(1) in eps),
+        ``rate0`` and ``rate1`` (1/sqrt of the saddles' curvature G''/2 at delta = 1/2),
+        ``C_mid`` (the finite part ``int_0^{1/4} (1/sqrt(1-4w) - 1)/w dw``), ``corr_J`` and
+        ``corr_K`` (its O(b) corrections), ``J`` and ``K`` (the two halves, expanded in c and s
+        to O(sqrt)), ``h_cs`` (``J + K``), ``c_star`` and ``s_star`` (the minimiser at fixed
+        ``c + s = G(1)``), ``h_s`` (the two-term asymptote), ``constant``, ``next`` and ``eps``
+        (the symbol ``eps = delta - 1/2``).
+
+    Raises:
+        RuntimeError: if a step of the derivation does not hold.
     """
     eps, w, b, W, c, sv = sp.symbols("epsilon w b W c s", positive=True)
     G = first_integral_G(rho)
@@ -165,19 +176,36 @@ def _log_and_constant(expr: sp.Expr, eps: sp.Symbol) -> sp.Expr:
 
 
 def hs_near_half_constant() -> sp.Expr:
-    """The constant of h_s = -sqrt(2) log(delta - 1/2) + const (derived: sqrt(2) log 12)."""
+    """The constant of ``h_s = -sqrt(2) log(delta - 1/2) + const``.
+
+    Returns:
+        The derived constant, ``sqrt(2) log 12`` (sympy).
+    """
     return near_half_derivation()["constant"]
 
 
 def hs_near_half_next_term() -> sp.Expr:
-    """The next term of the delta -> 1/2 expansion, in eps = delta - 1/2 (derived)."""
+    """The next term of the delta -> 1/2 expansion of h_s.
+
+    Returns:
+        A sympy expression in ``eps = delta - 1/2`` (``-4 sqrt(eps/6)``).
+    """
     return near_half_derivation()["next"]
 
 
 def hs_near_half(delta_: float, terms: int = 2) -> float:
-    """Asymptotic h_s for delta -> 1/2: terms=1 gives log + constant, terms=2 adds the sqrt term.
+    """Asymptotic h_s for delta -> 1/2.
 
-    ``delta_`` may be an mpmath number, so that delta - 1/2 = 1e-12 is not lost to rounding.
+    Args:
+        delta_: delta > 1/2; may be an mpmath number, so that ``delta - 1/2 = 1e-12`` is not
+            lost to rounding.
+        terms: 1 for the logarithm and the constant, 2 to add the square-root term.
+
+    Returns:
+        The asymptote as a float.
+
+    Raises:
+        ValueError: for delta <= 1/2 or ``terms`` other than 1 or 2.
     """
     import math
 
@@ -194,3 +222,14 @@ def hs_near_half(delta_: float, terms: int = 2) -> float:
     if terms == 2:
         val += float(d["next"].subs(d["eps"], eps))
     return val
+
+
+__all__ = [
+    "hs_near_half",
+    "hs_near_half_constant",
+    "hs_near_half_next_term",
+    "hs_near_two_coefficient",
+    "near_half_derivation",
+    "small_amplitude_coefficients",
+    "supercritical_delta",
+]

@@ -1,22 +1,16 @@
 """The map between the model and the laboratory, and its calibration to a measured h_stop law.
 
-Classes: :class:`Material` (a calibrated mapping: forward and inverse, physical units),
+The map uses the paper's own definitions: ``delta = (phi - phi_0)/(phi_1 - phi_0)`` with
+``phi = tan(theta)`` (Eq. 4), lengths in the unit ell of Eq. 4 (in grain diameters d),
+velocities in ``U = g sin(theta) ell^2 / eta`` (Eq. 9), and the A-h parameters beta and
+alpha of Eq. 13. Then ``h_stop(theta) = ell d h_s(delta)`` (Eq. 8: below h_s only rest) and
+``h_start(theta) = ell d h_c(delta)`` (Eq. 7: above h_c rest is unstable).
+
+Classes: :class:`Material` (a calibrated mapping, forward and inverse, in physical units),
 :class:`Calibration` (what :func:`fit_hstop` returns), :class:`ShapeAsymptotics` (what
-:func:`shape_asymptotics` derives). Functions: :func:`fit_hstop`, :func:`shape_asymptotics`,
-:func:`hs_fast`.
-
-The map (the paper's own definitions):
-  * delta = (phi - phi_0)/(phi_1 - phi_0) with phi = tan(theta): on an incline the largest
-    stress ratio |sigma_mn / sigma_nn| of the static layer is tan(theta) (Eq. 3, the
-    plane-parallel direction; `stress-ratio` refines it to sigma_xx = sigma_zz (1 + 2 tan^2));
-  * lengths in the unit ell of Eq. (4) (sqrt(D/a); D = a = 1), in grain diameters d;
-  * velocities in U = g sin(theta) ell^2 / eta (Eq. 9: eta dv/dz = g sin(phi)(1 - rho) z),
-    eta a fitted constant; times in tau (Eq. 4's 1/a), which no steady law measures;
-  * the A-h parameters: beta = 1/(phi_1 - phi_0) (after Eq. 13), alpha = 2(pi^2 - 8)/pi^3
-    g sin(theta) ell tau / eta (Eq. 13's alpha in the units ell, tau).
-
-Then h_stop(theta) = ell d h_s(delta) (Eq. 8: below h_s only rest) and h_start(theta) =
-ell d h_c(delta) (Eq. 7: above h_c rest is unstable).
+:func:`shape_asymptotics` derives). Functions: :func:`fit_hstop`, :func:`fit_eta`,
+:func:`shape_asymptotics`, :func:`hs_fast`, :func:`parse_length`. The map, the fit and its
+error model are described in the how-to page on the methods of :mod:`theory`.
 """
 
 from __future__ import annotations
@@ -34,20 +28,20 @@ __all__ = ["Material", "Calibration", "ShapeAsymptotics", "fit_hstop", "fit_eta"
            "ALPHA_0"]
 
 G = 9.81  # m / s^2
-#: a law stands for its data "to a few per cent" (the data file): the relative scatter taken
+#: a law stands for its data "to a few per cent" (the data file) -- the relative scatter taken
 #: for each point of the fit, and for the residual criteria of the claims
 LAW_SCATTER = 0.05
-#: the fit samples a law at this many angles, evenly in log h_stop over its range: about the
+#: the fit samples a law at this many angles, evenly in log h_stop over its range -- about the
 #: number of measured angles behind such a law (the points themselves are not available); the
 #: standard errors scale as 1/sqrt(FIT_POINTS)
 FIT_POINTS = 12
-#: Eq. (13)'s alpha for g sin(theta)/eta = 1: alpha = ALPHA_0 U tau / ell
+#: Eq. (13)'s alpha for g sin(theta)/eta = 1 -- alpha = ALPHA_0 U tau / ell
 ALPHA_0 = 2 * (math.pi**2 - 8) / math.pi**3
 _FORMAT = "avalanches-material/1"
 
 
 # --------------------------------------------------------------------------- fast h_s
-#: the spline's range in u = log(delta - 1/2): up to delta = 2, where the minimum of Eq. (8)
+#: the spline's range in u = log(delta - 1/2) -- up to delta = 2, where the minimum of Eq. (8)
 #: reaches the end point rho_0 -> 1 (theory.asymptotics.supercritical_delta) and h_s = h_c
 #: from there on (hs-large-delta); h_s has a kink there, so the spline ends on it
 _U_RANGE = (math.log(1e-9), math.log(1.5))
@@ -66,10 +60,21 @@ def _hs_table():
 
 
 def hs_fast(delta_):
-    """h_s(delta) (Eq. 8), float or array, for delta >= 1/2 + 1e-9: for delta < 2 a cubic
-    spline in log(delta - 1/2) through the float path of :func:`theory.existence_limit` (its
-    interpolation error is measured in the tests), for delta >= 2 Eq. (7)'s h_c, which h_s
-    equals there."""
+    """Fast h_s(delta) of Eq. 8, float or array, for ``delta >= 1/2 + 1e-9``.
+
+    For delta < 2 a cubic spline in ``log(delta - 1/2)`` through the float path of
+    :func:`theory.existence_limit` (its interpolation error is measured in the tests); for
+    delta >= 2 the h_c of Eq. 7, which h_s equals there.
+
+    Args:
+        delta_: delta, a float or an array.
+
+    Returns:
+        h_s as a float (scalar delta) or an array.
+
+    Raises:
+        ValueError: for a delta below ``1/2 + 1e-9`` (no flow exists for delta <= 1/2).
+    """
     from .chute_stability import neutral_curve
 
     d = np.asarray(delta_, dtype=float)
@@ -86,12 +91,22 @@ def hs_fast(delta_):
 # --------------------------------------------------------------------------- the map
 @dataclass(frozen=True)
 class Material:
-    """A calibrated mapping between the model and one material (module docstring).
+    """A calibrated mapping between the model and one material.
 
-    phi0, phi1: the friction coefficients of Eq. (4)'s delta; ell: the length unit in grain
-    diameters; d: the grain diameter (m); eta: Eq. (9)'s viscosity (m^2/s), None until
-    fitted; tau: the time unit (s), None unless set; cov: the covariance of (phi0, phi1, ell)
-    from the fit; source: where the mapping came from.
+    Attributes:
+        name: the material's name (the law id for a fit).
+        d: the grain diameter (m).
+        phi0: the friction coefficient phi_0 of the delta of Eq. 4.
+        phi1: the friction coefficient phi_1 of the delta of Eq. 4.
+        ell: the length unit in grain diameters.
+        eta: the viscosity of Eq. 9 (m^2/s); None until fitted.
+        tau: the time unit (s); None unless set.
+        cov: the covariance of ``(phi0, phi1, ell)`` from the fit, or None.
+        source: where the mapping came from.
+
+    Raises:
+        ValueError: unless ``0 <= phi0 < phi1``, ``ell > 0``, ``d > 0`` and eta, tau are
+            positive or None.
     """
 
     name: str
@@ -116,7 +131,14 @@ class Material:
 
     # ---- angles <-> delta
     def delta(self, theta):
-        """delta(theta) = (tan theta - phi0)/(phi1 - phi0), theta in degrees (0 < theta < 90)."""
+        """delta(theta) = (tan theta - phi0)/(phi1 - phi0).
+
+        Args:
+            theta: the inclination in degrees (0 < theta < 90), float or array.
+
+        Returns:
+            delta, a float or an array.
+        """
         th = np.asarray(theta, dtype=float)
         if np.any(~((th > 0) & (th < 90))):
             raise ValueError(f"theta must lie in (0, 90) degrees, got {theta!r}")
@@ -124,7 +146,14 @@ class Material:
         return float(out) if out.ndim == 0 else out
 
     def theta(self, delta_):
-        """The inverse: theta (deg) of delta (tan theta = phi0 + delta (phi1 - phi0) > 0)."""
+        """The inverse of :meth:`delta`: ``tan theta = phi0 + delta (phi1 - phi0)``.
+
+        Args:
+            delta_: delta, a float or an array, with ``tan theta > 0``.
+
+        Returns:
+            theta in degrees, a float or an array.
+        """
         t = self.phi0 + np.asarray(delta_, dtype=float) * (self.phi1 - self.phi0)
         if np.any(~(t > 0)):
             raise ValueError(f"delta must exceed {-self.phi0 / (self.phi1 - self.phi0):.4g} "
@@ -149,10 +178,26 @@ class Material:
         return self.ell * self.d
 
     def to_model_length(self, h_m):
+        """A length in metres in the model's unit ``ell d``.
+
+        Args:
+            h_m: the length in metres, float or array.
+
+        Returns:
+            The length in model units (a float for a scalar).
+        """
         return np.asarray(h_m, dtype=float) / self.length_unit if np.ndim(h_m) else \
             float(h_m) / self.length_unit
 
     def to_metres(self, h_model):
+        """A length in model units in metres.
+
+        Args:
+            h_model: the length in model units, float or array.
+
+        Returns:
+            The length in metres (a float for a scalar).
+        """
         return np.asarray(h_model, dtype=float) * self.length_unit if np.ndim(h_model) else \
             float(h_model) * self.length_unit
 
@@ -166,12 +211,26 @@ class Material:
         return d
 
     def h_stop(self, theta):
-        """ell d h_s(delta(theta)) in metres (Eq. 8): a thinner layer cannot flow."""
+        """``ell d h_s(delta(theta))`` in metres (Eq. 8): a thinner layer cannot flow.
+
+        Args:
+            theta: the inclination in degrees, float or array, above the angle of delta = 1/2.
+
+        Returns:
+            h_stop in metres (a float for a scalar theta).
+        """
         out = self.to_metres(hs_fast(self._flowing_delta(theta, "h_stop", 0.5)))
         return float(out) if np.ndim(out) == 0 else out
 
     def h_start(self, theta):
-        """ell d h_c(delta(theta)) in metres (Eq. 7): a thicker layer cannot stay at rest."""
+        """``ell d h_c(delta(theta))`` in metres (Eq. 7): a thicker layer cannot stay at rest.
+
+        Args:
+            theta: the inclination in degrees, float or array, above the angle of delta = 1.
+
+        Returns:
+            h_start in metres (a float for a scalar theta).
+        """
         from .chute_stability import neutral_curve
 
         out = self.to_metres(neutral_curve(self._flowing_delta(theta, "h_start", 1.0)))
@@ -187,20 +246,46 @@ class Material:
         return v
 
     def velocity_unit(self, theta):
-        """U = g sin(theta) (ell d)^2 / eta in m/s (Eq. 9)."""
+        """``U = g sin(theta) (ell d)^2 / eta`` in m/s (Eq. 9).
+
+        Args:
+            theta: the inclination in degrees, float or array.
+
+        Returns:
+            U (a float for a scalar theta).
+
+        Raises:
+            ValueError: if eta is not set.
+        """
         th = np.radians(np.asarray(theta, dtype=float))
         out = G * np.sin(th) * self.length_unit**2 / self._need("eta")
         return float(out) if out.ndim == 0 else out
 
     def mean_velocity(self, h_m: float, theta: float) -> float:
-        """The depth-averaged velocity (m/s) of the stationary flow of depth h_m (Eqs. 9-10)."""
+        """The depth-averaged velocity (m/s) of the stationary flow of depth ``h_m`` (Eqs. 9-10).
+
+        Args:
+            h_m: the layer depth in metres.
+            theta: the inclination in degrees.
+
+        Returns:
+            The mean velocity in m/s.
+        """
         from .flow_scalings import mean_velocity
 
         h = self.to_model_length(h_m)
         return float(mean_velocity(h, self.delta(theta))) * self.velocity_unit(theta)
 
     def froude(self, h_m: float, theta: float) -> float:
-        """Fr = u / sqrt(g h cos theta) of the model's stationary flow."""
+        """``Fr = u / sqrt(g h cos theta)`` of the model's stationary flow.
+
+        Args:
+            h_m: the layer depth in metres.
+            theta: the inclination in degrees.
+
+        Returns:
+            The Froude number.
+        """
         c = math.cos(math.radians(theta))
         return self.mean_velocity(h_m, theta) / math.sqrt(G * h_m * c)
 
@@ -210,12 +295,27 @@ class Material:
         return 1.0 / (self.phi1 - self.phi0)
 
     def alpha(self, theta) -> float:
-        """Eq. (13)'s alpha in the units ell, tau: ALPHA_0 g sin(theta) ell d tau / eta."""
+        """The alpha of Eq. 13 in the units ell, tau: ``ALPHA_0 g sin(theta) ell d tau / eta``.
+
+        Args:
+            theta: the inclination in degrees.
+
+        Returns:
+            alpha (needs eta and tau).
+        """
         return ALPHA_0 * self.velocity_unit(theta) * self._need("tau") / self.length_unit
 
     def run_parameters(self, theta: float, h_m: float, alpha: float | None = None) -> dict:
-        """The A-h parameters (model units) of a layer of depth h_m (m) at theta: delta0, h0,
-        beta, and alpha (Eq. 13 with eta and tau; or ``alpha`` given, tau then implied)."""
+        """The A-h parameters (model units) of a layer of depth ``h_m`` at ``theta``.
+
+        Args:
+            theta: the inclination in degrees.
+            h_m: the layer depth in metres.
+            alpha: the alpha of Eq. 13; None to compute it from eta and tau (given, it implies tau).
+
+        Returns:
+            A dict with ``delta0``, ``h0``, ``beta``, ``alpha``, ``tau_s`` and ``length_unit_m``.
+        """
         d0 = self.delta(theta)
         if alpha is None:
             alpha = self.alpha(theta)
@@ -226,14 +326,38 @@ class Material:
                 "alpha": float(alpha), "tau_s": float(tau), "length_unit_m": self.length_unit}
 
     def with_(self, **kw) -> Material:
+        """A copy with some fields replaced.
+
+        Args:
+            **kw: the fields to replace.
+
+        Returns:
+            A new :class:`Material`.
+        """
         return Material(**{**asdict(self), **kw})
 
     # ---- JSON
     def to_json(self) -> dict:
+        """The material as a JSON-ready dict, tagged with its file format.
+
+        Returns:
+            A dict with ``format`` and every field.
+        """
         return {"format": _FORMAT, **asdict(self)}
 
     @classmethod
     def from_json(cls, data: dict) -> Material:
+        """The material of a dict written by :meth:`to_json`.
+
+        Args:
+            data: the dict.
+
+        Returns:
+            A :class:`Material`.
+
+        Raises:
+            ValueError: if ``data`` is not in the material file format.
+        """
         if data.get("format") != _FORMAT:
             raise ValueError(f"not a material file (format {data.get('format')!r}, expected "
                              f"{_FORMAT!r})")
@@ -244,6 +368,17 @@ class Material:
 
     @classmethod
     def load(cls, path: str | Path) -> Material:
+        """Read a material file.
+
+        Args:
+            path: the JSON file (as written by ``avalanches calibrate --out FILE``).
+
+        Returns:
+            A :class:`Material`.
+
+        Raises:
+            ValueError: if the file does not exist or is not a material file.
+        """
         p = Path(path)
         if not p.exists():
             raise ValueError(f"material file {p} does not exist (write one with `avalanches "
@@ -252,6 +387,7 @@ class Material:
 
     @property
     def stderr(self) -> dict[str, float] | None:
+        """The standard errors of phi0, phi1 and ell from ``cov`` (None without one)."""
         if self.cov is None:
             return None
         return {k: math.sqrt(self.cov[i][i]) for i, k in enumerate(("phi0", "phi1", "ell"))}
@@ -260,10 +396,23 @@ class Material:
 # --------------------------------------------------------------------------- the fit
 @dataclass(frozen=True)
 class Calibration:
-    """Result of :func:`fit_hstop` (scipy-style): the fitted Material, the sample angles, the
-    law and model log h_stop there, the residuals (model - law, in log), their rms and
-    largest modulus, the standard errors of phi0, phi1, ell and of the derived angles, and
-    the optimiser's status."""
+    """Result of :func:`fit_hstop` (scipy-style).
+
+    Attributes:
+        material: the fitted :class:`Material`.
+        law_id: the id of the law fitted.
+        theta: the sample angles (degrees).
+        log_law: the law's log h_stop (in grain diameters) at those angles.
+        log_model: the model's log h_stop there.
+        residuals: model - law, in log.
+        rms: their root mean square.
+        max_abs: their largest modulus.
+        stderr: the standard errors of phi0, phi1, ell and of the derived angles and beta.
+        success: the optimiser's status.
+        message: the optimiser's message.
+        n_points: the number of sample angles.
+        scatter: the relative scatter assumed for the law.
+    """
 
     material: Material
     law_id: str
@@ -294,11 +443,23 @@ def _unpack(p, t_lo: float):
 
 def fit_hstop(law, n_points: int = FIT_POINTS, h_range: tuple[float, float] | None = None,
               scatter: float = LAW_SCATTER) -> Calibration:
-    """Least squares of log h_stop: the model's ell d h_s(delta(theta)) against the law at
-    ``n_points`` angles evenly in log h_stop over ``h_range`` (h_stop / d; default the
-    law's H_RANGE). Fitted: phi0, phi1, ell. Standard errors from the Gauss-Newton
-    covariance s^2 (J^T J)^-1 with s = max(rms residual, scatter): the law's few-per-cent
-    scatter, or the misfit where the model cannot follow the shape."""
+    """Least squares of log h_stop: the model's ``ell d h_s(delta(theta))`` against a law.
+
+    Fitted: phi0, phi1, ell. Standard errors come from the Gauss-Newton covariance
+    ``s^2 (J^T J)^-1`` with ``s = max(rms residual, scatter)``.
+
+    Args:
+        law: the measured law (a :class:`theory.experiments.Law`).
+        n_points: the number of angles, evenly in log h_stop (at least 4).
+        h_range: the range of h_stop / d sampled; None for the law's ``H_RANGE``.
+        scatter: the relative scatter of the law's data.
+
+    Returns:
+        A :class:`Calibration`.
+
+    Raises:
+        ValueError: for ``n_points < 4``.
+    """
     from scipy.optimize import least_squares
 
     from .experiments import H_RANGE
@@ -344,9 +505,23 @@ def fit_hstop(law, n_points: int = FIT_POINTS, h_range: tuple[float, float] | No
 
 def fit_eta(material: Material, law, theta: float, h_over_hstop: float,
             beta: float | None = None) -> Material:
-    """``material`` with eta such that the model's Fr equals the flow rule beta h / h_stop
-    (the law's beta unless given) at one point (theta in deg, h = h_over_hstop x the law's
-    h_stop); Fr is proportional to 1 / eta (Eq. 9), so this is exact."""
+    """``material`` with the eta for which the model's Fr equals the flow rule ``beta h / h_stop``.
+
+    The match is made at one point; Fr is proportional to 1 / eta (Eq. 9), so it is exact.
+
+    Args:
+        material: the calibrated :class:`Material`.
+        law: the law whose ``flow_beta`` and h_stop are used.
+        theta: the inclination in degrees.
+        h_over_hstop: the depth of the point, in units of the law's h_stop.
+        beta: the flow-rule coefficient; None for the law's.
+
+    Returns:
+        A new :class:`Material` with eta set.
+
+    Raises:
+        ValueError: without a positive beta, or if the point lies below the model's h_stop.
+    """
     b = law.flow_beta if beta is None else beta
     if b is None or not b > 0:
         raise ValueError(f"{law.id}: no flow rule beta; give beta > 0")
@@ -363,7 +538,18 @@ _UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6}
 
 
 def parse_length(text: str, d: float | None = None) -> float:
-    """'3mm', '0.3cm', '0.003m', '300um' -> metres; '6d' -> 6 grain diameters (needs d)."""
+    """A length with a unit in metres: '3mm', '0.3cm', '0.003m', '300um'; '6d' is 6 grain diameters.
+
+    Args:
+        text: the length with its unit (m, cm, mm, um or d).
+        d: the grain diameter in metres, needed for a length in d.
+
+    Returns:
+        The length in metres.
+
+    Raises:
+        ValueError: for a missing unit, a non-positive number, or d missing for a length in d.
+    """
     t = text.strip().lower()
     for unit in sorted(_UNITS, key=len, reverse=True):
         if t.endswith(unit):
@@ -401,17 +587,21 @@ def _angle_errors(phi0: float, phi1: float, cov: np.ndarray) -> dict[str, float]
 # --------------------------------------------------------------------------- shapes
 @dataclass(frozen=True)
 class ShapeAsymptotics:
-    """What shapes the model's h_stop can follow (derived with sympy; x = tan theta minus the
-    divergence, y = tan theta2 - tan theta at a law's zero).
+    """What shapes the model's h_stop can follow (derived with sympy).
 
-    model_divergence: ell h_s as x -> 0 (delta -> 1/2: -sqrt 2 ell log x + ...);
-    rational_divergence / exponential_divergence: the laws' leading terms as x -> 0;
-    ratio_rational / ratio_exponential: lim model / law as x -> 0 (0: the law outgrows the
-    model; finite: the model can follow it, with ell set by that limit = 1);
-    model_large_angle: ell h_s for delta -> oo (never zero at a finite angle);
-    laws_at_zero: the laws' leading term as y -> 0 (h_stop -> 0 at theta2);
-    ell_matching_exponential: the ell (in d) that matches the exponential law's log
-    divergence, B / sqrt 2.
+    Here x is tan theta minus the divergence and y is ``tan theta2 - tan theta`` at a law's zero.
+
+    Attributes:
+        model_divergence: ell h_s as x -> 0 (delta -> 1/2: ``-sqrt(2) ell log x + ...``).
+        rational_divergence: the rational law's leading term as x -> 0.
+        exponential_divergence: the exponential law's leading term as x -> 0.
+        ratio_rational: lim model / rational law as x -> 0 (0: the law outgrows the model).
+        ratio_exponential: lim model / exponential law as x -> 0 (finite: the model can follow
+            it, with ell set by that limit = 1).
+        model_large_angle: ell h_s for delta -> oo (never zero at a finite angle).
+        laws_at_zero: the laws' leading terms as y -> 0 (h_stop -> 0 at theta2).
+        ell_matching_exponential: the ell (in d) that matches the exponential law's logarithmic
+            divergence, ``B / sqrt(2)``.
     """
 
     model_divergence: object
@@ -424,14 +614,25 @@ class ShapeAsymptotics:
     ell_matching_exponential: object
 
     def as_dict(self) -> dict:
+        """The fields as strings, for JSON.
+
+        Returns:
+            A dict of the fields with every expression as a string.
+        """
         return {k: (str(v) if not isinstance(v, dict) else {a: str(b) for a, b in v.items()})
                 for k, v in asdict(self).items()}
 
 
 @lru_cache(maxsize=1)
 def shape_asymptotics() -> ShapeAsymptotics:
-    """Derive the leading behaviours (class docstring) from Eq. (7), the delta -> 1/2 asymptote
-    of Eq. (8) (:func:`theory.asymptotics.near_half_derivation`) and the two law forms."""
+    """Derive the leading behaviours of :class:`ShapeAsymptotics`.
+
+    From Eq. 7, the delta -> 1/2 asymptote of Eq. 8
+    (:func:`theory.asymptotics.near_half_derivation`) and the two law forms.
+
+    Returns:
+        The :class:`ShapeAsymptotics` (cached).
+    """
     import sympy as sp
 
     from .asymptotics import near_half_derivation

@@ -1,13 +1,15 @@
-"""Linear stability of the static layer rho = 1 in the chute: eigenmodes and Eq. (7).
+"""Linear stability of the static layer rho = 1 in the chute: eigenmodes and Eq. 7.
 
-Linearising Eq. (4) about rho = 1 with rho = 1 - u gives u_t = u_zz + f'(1) u with
-f'(1) = delta - 1, on -h < z < 0 with the boundary conditions of the paper: no flux at the
-free surface, u_z(0) = 0, and solid at the bed, u(-h) = 0.
+Linearising Eq. 4 about rho = 1 with ``rho = 1 - u`` gives ``u_t = u_zz + (delta - 1) u`` on
+-h < z < 0, with no flux at the free surface (``u_z(0) = 0``) and solid at the bed
+(``u(-h) = 0``). The eigenmodes are ``cos(k_n z)``, ``k_n = (2n + 1) pi / (2h)``, with rates
+``lambda_n = delta - 1 - k_n^2``; the neutral curve of the most dangerous one, n = 0, is
+Eq. 7, ``h_c = pi / (2 sqrt(delta - 1))``, and mode n turns unstable at ``(2n + 1) h_c``.
 
-Eigenmodes (``neutral_curve_derivation``): u = cos(k_n z), k_n = (2n + 1) pi / (2h), with
-lambda_n(h) = delta - 1 - k_n^2; the most dangerous is n = 0, cos(pi z / 2h), whose
-neutral curve lambda_0 = 0 is Eq. (7), h_c = pi / (2 sqrt(delta - 1)). Mode n becomes
-unstable at (2n + 1) h_c.
+Classes: :class:`NeutralCurveDerivation` (the symbolic eigenproblem,
+:func:`neutral_curve_derivation`), :class:`ModeStability` (the rates at one point,
+:func:`mode_stability`). Float paths: :func:`growth_rate`, :func:`neutral_curve`,
+:func:`mode_threshold`.
 """
 
 from __future__ import annotations
@@ -30,21 +32,23 @@ lam = sp.Symbol("lambda", real=True)  # growth rate
 
 @dataclass(frozen=True)
 class NeutralCurveDerivation:
-    """Symbolic results of the linear stability problem of rho = 1 (Eq. 7 and the text before).
+    """Symbolic results of the linear stability problem of rho = 1 (Eq. 7 and the text before it).
 
-    linear_rate        f'(1) = delta - 1: u_t = u_zz + linear_rate * u
-    det_oscillatory    determinant of the BC system for u = C1 sin(kz) + C2 cos(kz)
-    det_exponential    the same for u = C1 exp(-qz) + C2 exp(qz) (never zero: no such mode)
-    det_linear         the same for u = C1 + C2 z (k = 0; nonzero: no such mode)
-    roots_kh           the roots of det_oscillatory in 0 < k h < 8 pi (k h = (2n+1) pi/2)
-    wavenumber         k_n = (2n + 1) pi / (2h)
-    mode               the eigenfunction cos(k_n z)
-    bc_residuals       (u_z(0), u(-h)) of ``mode``: both zero
-    eigenvalue         lambda_n = delta - 1 - k_n^2
-    growth_rate        lambda(h) = lambda_0, the most dangerous mode
-    h_c                neutral curve lambda_0 = 0, Eq. (7)
-    h_threshold        (2n + 1) h_c, where mode n turns unstable
-    hc_gt_one_below    delta below which h_c > 1 (1 + pi^2/4)
+    Attributes:
+        linear_rate: ``f'(1) = delta - 1``, so that ``u_t = u_zz + linear_rate u``.
+        det_oscillatory: the determinant of the boundary-condition system for
+            ``u = C1 sin(kz) + C2 cos(kz)``.
+        det_exponential: the same for ``u = C1 exp(-qz) + C2 exp(qz)`` (never zero: no mode).
+        det_linear: the same for ``u = C1 + C2 z`` (k = 0; nonzero: no mode).
+        roots_kh: the roots of det_oscillatory in 0 < k h < 8 pi (``k h = (2n+1) pi/2``).
+        wavenumber: ``k_n = (2n + 1) pi / (2h)``.
+        mode: the eigenfunction ``cos(k_n z)``.
+        bc_residuals: ``(u_z(0), u(-h))`` of the mode, both zero.
+        eigenvalue: ``lambda_n = delta - 1 - k_n^2``.
+        growth_rate: ``lambda(h) = lambda_0``, the rate of the most dangerous mode.
+        h_c: the neutral curve ``lambda_0 = 0``, Eq. 7.
+        h_threshold: ``(2n + 1) h_c``, where mode n turns unstable.
+        hc_gt_one_below: the delta below which h_c > 1 (``1 + pi^2/4``).
     """
 
     linear_rate: sp.Expr
@@ -82,7 +86,11 @@ def _general_solution(k2: sp.Expr) -> tuple[sp.Expr, tuple[sp.Symbol, sp.Symbol]
 
 @lru_cache(maxsize=1)
 def neutral_curve_derivation() -> NeutralCurveDerivation:
-    """Solve the eigenproblem of the linearised Eq. (4) about rho = 1 (symbolic, cached)."""
+    """Solve the eigenproblem of the linearised Eq. 4 about rho = 1 (symbolic).
+
+    Returns:
+        The :class:`NeutralCurveDerivation` (cached).
+    """
     f1 = sp.diff(reaction(), rho).subs(rho, 1)  # u_t = u_zz + f'(1) u for rho = 1 - u
     osc, c_osc = _general_solution(k**2)  # lambda = f'(1) - k^2 < f'(1)
     det_osc = _bc_determinant(osc, c_osc)
@@ -123,12 +131,26 @@ def neutral_curve_derivation() -> NeutralCurveDerivation:
 
 
 def eigenmode(n_: int = 0) -> sp.Expr:
-    """The n-th eigenfunction cos((2n+1) pi z / (2h)) of the linearised problem (symbolic)."""
+    """The n-th eigenfunction ``cos((2n+1) pi z / (2h))`` of the linearised problem (symbolic).
+
+    Args:
+        n_: the mode index, an integer >= 0.
+
+    Returns:
+        The eigenfunction as a sympy expression in z and h.
+    """
     return neutral_curve_derivation().mode.subs(n, _mode_index(n_))
 
 
 def eigenvalue(n_: int = 0) -> sp.Expr:
-    """lambda_n(h, delta) = delta - 1 - (2n+1)^2 pi^2 / (4 h^2) (symbolic)."""
+    """The rate ``lambda_n(h, delta) = delta - 1 - (2n+1)^2 pi^2 / (4 h^2)`` (symbolic).
+
+    Args:
+        n_: the mode index, an integer >= 0.
+
+    Returns:
+        The rate as a sympy expression in h and delta.
+    """
     return neutral_curve_derivation().eigenvalue.subs(n, _mode_index(n_))
 
 
@@ -156,7 +178,19 @@ def _finite(name: str, v) -> np.ndarray:
 
 
 def growth_rate(h_, delta_, n: int = 0):
-    """lambda_n(h) = delta - 1 - (2n+1)^2 pi^2 / (4 h^2) of mode n (floats or arrays, h > 0)."""
+    """The rate ``lambda_n(h) = delta - 1 - (2n+1)^2 pi^2 / (4 h^2)`` of mode n (float path).
+
+    Args:
+        h_: the layer depth (> 0), float or array.
+        delta_: the control parameter, float or array.
+        n: the mode index, an integer >= 0.
+
+    Returns:
+        The rate, a float or an array.
+
+    Raises:
+        ValueError: for non-finite input, h <= 0 or a bad mode index.
+    """
     hh, dd = _finite("h", h_), _finite("delta", delta_)
     if np.any(hh <= 0):
         raise ValueError(f"layer depth h must be > 0, got {h_!r}")
@@ -166,10 +200,18 @@ def growth_rate(h_, delta_, n: int = 0):
 
 
 def neutral_curve(delta_):
-    """h_c(delta) = pi / (2 sqrt(delta - 1)) of Eq. (7) for delta > 1; inf for delta <= 1.
+    """``h_c(delta) = pi / (2 sqrt(delta - 1))`` of Eq. 7 for delta > 1; inf for delta <= 1.
 
-    For delta <= 1 every mode has lambda_n < 0 at all h: rho = 1 is stable for every depth.
-    Accepts a float or an array; NaN raises ValueError.
+    For delta <= 1 every mode has ``lambda_n < 0`` at all h: rho = 1 is stable at every depth.
+
+    Args:
+        delta_: the control parameter, float or array.
+
+    Returns:
+        h_c, a float or an array.
+
+    Raises:
+        ValueError: for a NaN delta.
     """
     dd = np.asarray(delta_, dtype=float)
     if np.any(np.isnan(dd)):
@@ -181,18 +223,37 @@ def neutral_curve(delta_):
 
 
 def mode_threshold(delta_, n: int = 0):
-    """Depth (2n+1) h_c(delta) at which mode n turns unstable (inf for delta <= 1)."""
+    """The depth ``(2n+1) h_c(delta)`` at which mode n turns unstable.
+
+    Args:
+        delta_: the control parameter, float or array.
+        n: the mode index, an integer >= 0.
+
+    Returns:
+        The threshold depth (inf for delta <= 1).
+    """
     return (2 * _mode_index(n) + 1) * neutral_curve(delta_)
 
 
 def critical_delta_for_unit_hc() -> float:
-    """delta = 1 + pi^2/4 where h_c = 1: h_c > 1 holds only below it."""
+    """The delta ``1 + pi^2/4`` where h_c = 1: h_c > 1 holds only below it.
+
+    Returns:
+        That delta as a float.
+    """
     return float(neutral_curve_derivation().hc_gt_one_below)
 
 
 @dataclass(frozen=True)
 class ModeStability:
-    """Linear stability of rho = 1 at one (delta, h): rates of the first modes."""
+    """Linear stability of rho = 1 at one (delta, h): the rates of the first modes.
+
+    Attributes:
+        delta: the control parameter.
+        h: the layer depth.
+        rates: ``(lambda_0, lambda_1, ...)``.
+        h_c: the neutral curve of Eq. 7 at delta.
+    """
 
     delta: float
     h: float
@@ -201,15 +262,29 @@ class ModeStability:
 
     @property
     def stable(self) -> bool:
+        """True if the most dangerous mode decays (``lambda_0 < 0``)."""
         return self.rates[0] < 0
 
     @property
     def unstable_modes(self) -> int:
+        """The number of growing modes among those computed."""
         return sum(r > 0 for r in self.rates)
 
 
 def mode_stability(delta_: float, h_: float, n_modes: int = 4) -> ModeStability:
-    """Rates lambda_0..lambda_{n_modes-1} and h_c at one point of the (delta, h) plane."""
+    """The rates ``lambda_0 .. lambda_{n_modes-1}`` and h_c at one point of the (delta, h) plane.
+
+    Args:
+        delta_: the control parameter (finite).
+        h_: the layer depth (finite, > 0).
+        n_modes: the number of modes.
+
+    Returns:
+        A :class:`ModeStability`.
+
+    Raises:
+        ValueError: for non-finite input or h <= 0.
+    """
     if not math.isfinite(float(delta_)) or not math.isfinite(float(h_)) or h_ <= 0:
         raise ValueError(f"need finite delta and h > 0, got delta={delta_!r}, h={h_!r}")
     rates = tuple(growth_rate(h_, delta_, j) for j in range(_mode_index(n_modes)))

@@ -1,14 +1,14 @@
-"""Static stresses in the chute (Eqs. 5-6) and the yield ratio phi of the paragraph after.
+"""Static stresses in the chute (Eqs. 5-6) and the yield ratio phi of the paragraph after them.
 
-Axes: x downhill along the bed, z normal to it, free surface z = 0, bed z = -h; varphi is the
-inclination. Eq. (5) is the static balance with compressive stresses counted positive (Eq. 1
-counts tension positive: Eq. 5 is Eq. 1 at rest with sigma -> -sigma0), which
-``static_stresses`` derives by matching the two.
+Axes: x downhill along the bed, z normal to it, free surface z = 0, bed z = -h; varphi is
+the inclination. Eq. 5 is the static balance with compressive stresses counted positive
+(Eq. 1 counts tension positive); :func:`static_stresses` derives Eq. 6 and checks the match
+of the two conventions. The yield ratio ``phi = max |sigma_mn / sigma_nn|`` over orthogonal
+directions n, m (text before Eq. 3) follows from the Mohr circle of the x-z stress
+(:func:`yield_direction`, :func:`yield_ratio`, :func:`chute_yield_ratio`).
 
-phi = max |sigma_mn / sigma_nn| over orthogonal directions n, m (text before Eq. 3). In the
-x-z plane, with n = (-sin theta, cos theta), m = (cos theta, sin theta) (theta = 0: n normal
-to the bed), the traction point (sigma_nn, sigma_mn) runs over the Mohr circle of centre
-C = (sigma_xx + sigma_zz)/2 and radius r, so phi = r / sqrt(C^2 - r^2) (C > r).
+Classes: :class:`StaticStresses`, :class:`YieldDirection`. The Mohr-circle argument is
+described in the how-to page on the methods of :mod:`theory`.
 """
 
 from __future__ import annotations
@@ -29,7 +29,16 @@ K = sp.Symbol("K", positive=True)  # sigma0_xx / sigma0_zz (lateral stress ratio
 
 
 def eq5_residuals(s_xx: sp.Expr, s_xz: sp.Expr, s_zz: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
-    """LHS - RHS of the two equations (5) for stress fields of (x, z)."""
+    """LHS - RHS of the two equations of Eq. 5 for stress fields of (x, z).
+
+    Args:
+        s_xx: the compressive-positive sigma0_xx.
+        s_xz: sigma0_xz.
+        s_zz: sigma0_zz.
+
+    Returns:
+        The (z, x) residuals as sympy expressions.
+    """
     return (
         sp.diff(s_zz, z) + sp.diff(s_xz, x) + g * sp.cos(varphi),
         sp.diff(s_xz, z) + sp.diff(s_xx, x) - g * sp.sin(varphi),
@@ -39,10 +48,19 @@ def eq5_residuals(s_xx: sp.Expr, s_xz: sp.Expr, s_zz: sp.Expr) -> tuple[sp.Expr,
 def eq1_static_residuals(
     s_xx: sp.Expr, s_xz: sp.Expr, s_zz: sp.Expr, x_sign: int = 1
 ) -> tuple[sp.Expr, sp.Expr]:
-    """Eq. (1) at rest, d_j sigma_ij + g_i = 0, x and z components (tension positive).
+    """Eq. 1 at rest, ``d_j sigma_ij + g_i = 0``, x and z components (tension positive).
 
-    Gravity in the tilted frame is g (x_sign sin varphi, -cos varphi): x_sign = +1 for x
-    downhill, -1 for x uphill; z points out of the layer.
+    Gravity in the tilted frame is ``g (x_sign sin varphi, -cos varphi)``; z points out of the
+    layer.
+
+    Args:
+        s_xx: sigma_xx.
+        s_xz: sigma_xz.
+        s_zz: sigma_zz.
+        x_sign: +1 for x downhill, -1 for x uphill.
+
+    Returns:
+        The (x, z) residuals as sympy expressions.
     """
     return (
         sp.diff(s_xx, x) + sp.diff(s_xz, z) + x_sign * g * sp.sin(varphi),
@@ -54,13 +72,15 @@ def eq1_static_residuals(
 class StaticStresses:
     """Symbolic statics of the chute.
 
-    sigma_zz, sigma_xz   Eq. (6), traction-free at z = 0, x-independent
-    sigma_xx_x           d sigma_xx / dx forced by Eq. (5): 0 (sigma_xx itself stays free)
-    shear_to_normal      sigma_xz / sigma_zz = -tan(varphi)
-    phi_plane            |sigma_xz / sigma_zz| = tan(varphi) (0 < varphi < pi/2)
-    conventions          (stress sign, x sign) pairs for which Eq. 1 at rest equals Eq. 5:
-                         (-1, +1) = compressive positive, x downhill
-    eq5_residuals        Eq. (5) with the solution and any sigma_xx(z) substituted (both zero)
+    Attributes:
+        sigma_zz: Eq. 6, traction-free at z = 0, x-independent.
+        sigma_xz: Eq. 6, likewise.
+        sigma_xx_x: ``d sigma_xx / dx`` forced by Eq. 5: 0 (sigma_xx itself stays free).
+        shear_to_normal: ``sigma_xz / sigma_zz = -tan(varphi)``.
+        phi_plane: ``|sigma_xz / sigma_zz| = tan(varphi)`` (0 < varphi < pi/2).
+        conventions: the (stress sign, x sign) pairs for which Eq. 1 at rest equals Eq. 5:
+            (-1, +1), compressive positive and x downhill.
+        eq5_residuals: Eq. 5 with the solution and any ``sigma_xx(z)`` substituted (both zero).
     """
 
     sigma_zz: sp.Expr
@@ -74,7 +94,11 @@ class StaticStresses:
 
 @lru_cache(maxsize=1)
 def static_stresses() -> StaticStresses:
-    """Solve Eq. (5) for x-independent stresses with a traction-free surface -> Eq. (6)."""
+    """Solve Eq. 5 for x-independent stresses with a traction-free surface, giving Eq. 6.
+
+    Returns:
+        The :class:`StaticStresses` (cached).
+    """
     Szz, Sxz, Sxx = (sp.Function(nm)(z) for nm in ("sigma_zz", "sigma_xz", "sigma_xx"))
     e1, e2 = eq5_residuals(Sxx, Sxz, Szz)  # x-independent: d/dx terms drop out
     free_surface = {Szz.subs(z, 0): 0, Sxz.subs(z, 0): 0}  # traction-free at z = 0
@@ -108,7 +132,14 @@ def static_stresses() -> StaticStresses:
 
 
 def plane_tractions() -> tuple[sp.Expr, sp.Expr]:
-    """(sigma_nn, sigma_mn) of the x-z stress for the directions rotated by theta."""
+    """The tractions of the x-z stress on the directions rotated by theta.
+
+    Here ``n = (-sin theta, cos theta)`` and ``m = (cos theta, sin theta)``; theta = 0 puts n
+    normal to the bed.
+
+    Returns:
+        ``(sigma_nn, sigma_mn)`` as sympy expressions in sxx, szz, sxz and theta.
+    """
     S = sp.Matrix([[sxx, sxz], [sxz, szz]])
     nvec = sp.Matrix([-sp.sin(theta), sp.cos(theta)])
     mvec = sp.Matrix([sp.cos(theta), sp.sin(theta)])
@@ -116,28 +147,38 @@ def plane_tractions() -> tuple[sp.Expr, sp.Expr]:
 
 
 def plane_ratio() -> sp.Expr:
-    """R(theta) = sigma_mn / sigma_nn; R(0) = sigma_xz / sigma_zz (n normal to the bed)."""
+    """The traction ratio ``R(theta) = sigma_mn / sigma_nn``.
+
+    Returns:
+        R as a sympy expression; ``R(0) = sigma_xz / sigma_zz`` (n normal to the bed).
+    """
     s_nn, s_mn = plane_tractions()
     return s_mn / s_nn
 
 
 @dataclass(frozen=True)
 class YieldDirection:
-    """Where max |sigma_mn/sigma_nn| sits for the chute stresses (x-z plane).
+    """Where ``max |sigma_mn / sigma_nn|`` sits for the chute stresses (x-z plane).
 
-    stationarity_numerator   numerator of dR/dtheta at theta = 0 (zero iff theta = 0 is critical)
-    sigma_xx_required        sigma_xx that makes theta = 0 critical: sigma_zz (1 + 2 tan^2)
-    K_required               the same as sigma_xx / sigma_zz: 1 + 2 T^2, T = tan(varphi)
-    mohr_residual            (s_nn - C)^2 + s_mn^2 - r^2 (zero: the tractions lie on the circle)
-    phi_max                  r / sqrt(C^2 - r^2) for generic sigma_xx, sigma_zz, sigma_xz
-    phi_max_of_K             phi_max for the chute (sigma_xz = -T sigma_zz, sigma_xx = K sigma_zz)
-    phi_at_K_required        phi_max_of_K at K = 1 + 2 T^2 (= T: the plane-parallel direction)
-    phi_isotropic            phi_max_of_K at K = 1: T / sqrt(1 - T^2) (> T; needs T < 1)
-    K_minimising             K where d phi_max_of_K / dK = 0 (= K_required: phi >= T always)
-    curvature_at_K_required  d^2 |R| / dtheta^2 at theta = 0 for K = 1 + 2 T^2 (< 0: a maximum)
-    ratio_near_y             |sigma_mn/sigma_nn| for n in the y-z plane at angle alpha from y,
-                             m = x, when sigma0_yy = sigma0_xy = sigma0_yz = 0
-    ratio_near_y_limit       its limit alpha -> 0+ (oo: the 3-D maximum is unbounded)
+    Here T = tan(varphi).
+
+    Attributes:
+        stationarity_numerator: the numerator of ``dR/dtheta`` at theta = 0 (zero iff theta = 0
+            is critical).
+        sigma_xx_required: the sigma_xx that makes theta = 0 critical, ``sigma_zz (1 + 2 T^2)``.
+        K_required: the same as ``sigma_xx / sigma_zz``: ``1 + 2 T^2``.
+        mohr_residual: ``(s_nn - C)^2 + s_mn^2 - r^2`` (zero: the tractions lie on the circle).
+        phi_max: ``r / sqrt(C^2 - r^2)`` for generic sigma_xx, sigma_zz, sigma_xz.
+        phi_max_of_K: phi_max for the chute (``sigma_xz = -T sigma_zz``,
+            ``sigma_xx = K sigma_zz``).
+        phi_at_K_required: phi_max_of_K at ``K = 1 + 2 T^2``; it is T, the plane-parallel value.
+        phi_isotropic: phi_max_of_K at K = 1, ``T / sqrt(1 - T^2)`` (> T; needs T < 1).
+        K_minimising: the K where ``d phi_max_of_K / dK = 0`` (K_required: phi >= T always).
+        curvature_at_K_required: ``d^2 |R| / dtheta^2`` at theta = 0 for ``K = 1 + 2 T^2``
+            (< 0: a maximum).
+        ratio_near_y: ``|sigma_mn / sigma_nn|`` for n in the y-z plane at angle alpha from y and
+            m = x, when ``sigma0_yy = sigma0_xy = sigma0_yz = 0``.
+        ratio_near_y_limit: its limit alpha -> 0+ (oo: the 3-D maximum is unbounded).
     """
 
     stationarity_numerator: sp.Expr
@@ -168,7 +209,11 @@ def _mohr_max() -> tuple[sp.Expr, sp.Expr, sp.Expr]:
 
 @lru_cache(maxsize=1)
 def yield_direction() -> YieldDirection:
-    """Derive the maximising direction of |sigma_mn/sigma_nn| in the chute (symbolic, cached)."""
+    """Derive the maximising direction of ``|sigma_mn / sigma_nn|`` in the chute (symbolic).
+
+    Returns:
+        The :class:`YieldDirection` (cached).
+    """
     R = plane_ratio()
     stat_num = sp.factor(sp.numer(sp.together(sp.diff(R, theta).subs(theta, 0))))
     (sxx_req,) = sp.solve(stat_num, sxx)
@@ -219,11 +264,24 @@ def _check_finite(**kw) -> list[np.ndarray]:
 
 
 def yield_ratio(sigma_xx, sigma_zz, sigma_xz):
-    """phi = max over x-z directions of |sigma_mn/sigma_nn| (Mohr: r / sqrt(C^2 - r^2)).
+    """phi, the maximum over x-z directions of ``|sigma_mn / sigma_nn|`` (Mohr circle).
 
-    Stresses compressive-positive (Eq. 5/6 convention). Returns inf where the Mohr circle
-    reaches sigma_nn <= 0 (C <= r): some plane then carries no normal stress and the ratio is
-    unbounded. Floats or broadcastable arrays.
+    By the Mohr circle, ``phi = r / sqrt(C^2 - r^2)``.
+
+    Stresses are compressive-positive (the convention of Eqs. 5-6); floats or broadcastable
+    arrays.
+
+    Args:
+        sigma_xx: sigma_xx.
+        sigma_zz: sigma_zz.
+        sigma_xz: sigma_xz.
+
+    Returns:
+        phi, a float or an array; inf where the Mohr circle reaches ``sigma_nn <= 0``
+        (C <= r): some plane then carries no normal stress and the ratio is unbounded.
+
+    Raises:
+        ValueError: for non-finite stresses.
     """
     s_xx, s_zz, s_xz = _check_finite(sigma_xx=sigma_xx, sigma_zz=sigma_zz, sigma_xz=sigma_xz)
     C = 0.5 * (s_xx + s_zz)
@@ -234,10 +292,20 @@ def yield_ratio(sigma_xx, sigma_zz, sigma_xz):
 
 
 def chute_yield_ratio(varphi_, K_=1.0):
-    """phi for the chute stresses of Eq. (6) with sigma_xx = K sigma_zz (0 < varphi < pi/2).
+    """phi for the chute stresses of Eq. 6 with ``sigma_xx = K sigma_zz``.
 
-    K = 1 + 2 tan^2(varphi) gives exactly tan(varphi) (the paper's plane-parallel yield
-    direction); any other K gives more. Floats or arrays.
+    ``K = 1 + 2 tan^2(varphi)`` gives exactly tan(varphi) (the paper's plane-parallel yield
+    direction); any other K gives more.
+
+    Args:
+        varphi_: the inclination in radians, in (0, pi/2), float or array.
+        K_: the lateral stress ratio ``sigma_xx / sigma_zz`` (>= 0), float or array.
+
+    Returns:
+        phi, a float or an array.
+
+    Raises:
+        ValueError: for an inclination outside (0, pi/2) or K < 0.
     """
     vp, KK = _check_finite(varphi=varphi_, K=K_)
     if np.any((vp <= 0) | (vp >= np.pi / 2)):
@@ -253,7 +321,17 @@ def _K_required_numeric():
 
 
 def plane_parallel_K(varphi_):
-    """K = sigma_xx/sigma_zz = 1 + 2 tan^2(varphi) at which theta = 0 maximises the ratio."""
+    """The ``K = sigma_xx / sigma_zz = 1 + 2 tan^2(varphi)`` at which theta = 0 maximises the ratio.
+
+    Args:
+        varphi_: the inclination in radians, in (0, pi/2), float or array.
+
+    Returns:
+        K, a float or an array.
+
+    Raises:
+        ValueError: for an inclination outside (0, pi/2).
+    """
     (vp,) = _check_finite(varphi=varphi_)
     if np.any((vp <= 0) | (vp >= np.pi / 2)):
         raise ValueError(f"inclination varphi must lie in (0, pi/2) rad, got {varphi_!r}")

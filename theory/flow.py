@@ -1,35 +1,20 @@
 """Velocity profile (Eq. 9) and flux (Eq. 10) of a stationary chute flow.
 
-Derivation (:func:`velocity_derivation`). A steady flow uniform in x, v = (v_x(z), 0, 0), has
-no inertia ((v . grad) v = v_x d_x v = 0), so the x-momentum balance of Eq. (1) is the same as
-the static one of Eq. (5): d sigma_xz / dz = g sin(varphi), with sigma_xz = 0 at the
-traction-free surface z = 0, i.e. sigma_xz = g sin(varphi) z. The xz component of Eq. (2) is
-eta v_x,z + rho sigma0_xz, and sigma0_xz = g sin(varphi) z (Eq. 6), hence
+A steady flow uniform in x has no inertia, so the x-momentum balance of Eq. 1 is the static
+one of Eq. 5; with the xz component of Eq. 2 and the static shear of Eq. 6 it gives Eq. 9,
+``eta v_x,z = g sin(varphi) (1 - rho) z`` (:func:`velocity_derivation`). Swapping the order
+of the double integral of Eq. 10 gives ``J = -(g sin(varphi)/eta) int_{-h}^0 z^2 (1 - rho) dz``
+and, for the ansatz of Eq. 11, ``J = -alpha h^3 A`` with the alpha of Eq. 13
+(:func:`flux_derivation`). Two readings of the signs are derived: ``"paper"`` (Eqs. 5-10 as
+printed, flow toward -x) and ``"consistent"`` (tension-positive, x downhill, as Eq. 13 uses);
+the float functions take ``convention="paper"`` or ``"downhill"``.
 
-    eta v_x,z = g sin(varphi) z - rho sigma0_xz = g sin(varphi) (1 - rho) z.      (Eq. 9)
+Float path: :func:`velocity_profile` and :func:`flux` integrate a sampled profile by a cubic
+spline (any grid, O(dz^4)) or by Chebyshev interpolation on :func:`chebyshev_grid`
+(spectral); :func:`flux_of_ansatz` is the closed form for Eq. 11.
 
-Eq. (10) integrates v_x from the bed, so it assumes no slip, v_x(-h) = 0. Swapping the order
-of the double integral of Eq. (10) over {-h <= z' <= z <= 0} gives the single integral
-
-    J = -(g sin(varphi) / eta) int_{-h}^0 z^2 (1 - rho) dz,
-
-and for the ansatz of Eq. (11), 1 - rho = A cos(pi z / 2h): J = -alpha h^3 A with
-alpha = 2 (pi^2 - 8) g sin(varphi) / (eta pi^3).
-
-Sign. With the signs of Eqs. (5)-(6) as printed, v_x <= 0 and J <= 0 for 0 <= rho <= 1: the
-flow runs toward -x. Eq. (13) uses J = +alpha h^3 A with x downhill (simulation section).
-The two agree only if x points uphill in Eqs. (5)-(10): Eq. (6) has sigma_zz >= 0, a
-compression-positive stress, while Eqs. (1)-(2) are written tension-positive. The reading
-``"consistent"`` of :func:`velocity_derivation` redoes the derivation tension-positive with x
-downhill (gravity g_x = +g sin(varphi)) and gets v_x >= 0, J = +alpha h^3 A: the magnitude is
-the same. Float functions take ``convention="paper"`` (Eqs. 9-10 as printed) or
-``"downhill"`` (the component along the downhill direction, as Eq. 13 uses).
-
-Float path. :func:`velocity_profile` and :func:`flux` take a profile sampled on a grid z on
-[-h, 0]: ``method="spline"`` (any strictly increasing grid) integrates the not-a-knot cubic
-spline of the integrand, error O(dz^4) for a smooth rho; ``method="chebyshev"`` needs the
-Chebyshev-Lobatto grid of :func:`chebyshev_grid` and integrates the interpolating polynomial,
-error decaying spectrally (faster than any power of 1/n for an analytic rho).
+Classes: :class:`VelocityDerivation`, :class:`FluxDerivation`. The sign question is described
+in the how-to page on the methods of :mod:`theory`.
 """
 
 from __future__ import annotations
@@ -64,15 +49,17 @@ _X_SIGN = {"paper": 1, "consistent": -1}
 
 @dataclass(frozen=True)
 class VelocityDerivation:
-    """Steps of the derivation of Eq. (9).
+    """Steps of the derivation of Eq. 9.
 
-    sigma0_xz  static shear stress (Eq. 5 with sigma0_xx,x = 0, zero at z = 0; Eq. 6)
-    sigma_xz   total shear stress of the steady flow (Eq. 1, same balance as statics)
-    sigma_xz_eq2  the xz component of Eq. (2) for v = (v_x(z), 0, 0)
-    equation   Eq(eta v_x'(z), ...): Eq. (9)
-    no_slip    Eq(v_x(-h), 0), the bottom condition Eq. (10) implies
-    velocity   v_x(z) = (1/eta) int_{-h}^z [rhs of Eq. 9](z') dz' (an unevaluated Integral)
-    inertia    x component of (v . grad) v (zero: why Eq. 1 reduces to statics)
+    Attributes:
+        reading: ``"paper"`` or ``"consistent"``, the sign reading derived.
+        sigma0_xz: the static shear stress (Eq. 5 with ``sigma0_xx,x = 0``, zero at z = 0; Eq. 6).
+        sigma_xz: the total shear stress of the steady flow (Eq. 1, the same balance as statics).
+        sigma_xz_eq2: the xz component of Eq. 2 for ``v = (v_x(z), 0, 0)``.
+        equation: ``Eq(eta v_x'(z), ...)``, Eq. 9.
+        no_slip: ``Eq(v_x(-h), 0)``, the bottom condition Eq. 10 implies.
+        velocity: ``v_x(z) = (1/eta) int_{-h}^z [rhs of Eq. 9](z') dz'`` (unevaluated).
+        inertia: the x component of ``(v . grad) v`` (zero: why Eq. 1 reduces to statics).
     """
 
     reading: str
@@ -100,11 +87,18 @@ def _shear_from_balance(rhs: sp.Expr) -> sp.Expr:
 
 @lru_cache(maxsize=2)
 def velocity_derivation(reading: Reading = "paper") -> VelocityDerivation:
-    """Derive Eq. (9) from Eqs. (1), (2), (5) for a steady flow uniform in x.
+    """Derive Eq. 9 from Eqs. 1, 2 and 5 for a steady flow uniform in x.
 
-    ``reading="paper"``: signs of Eq. (5) as printed (gives Eq. 9 exactly as printed).
-    ``reading="consistent"``: tension-positive stresses with x downhill, the reading in which
-    Eq. (13) holds (gives eta v_x,z = -g sin(varphi) (1 - rho) z, v_x >= 0).
+    Args:
+        reading: ``"paper"``, the signs of Eq. 5 as printed (gives Eq. 9 exactly as printed);
+            ``"consistent"``, tension-positive stresses with x downhill, the reading in which
+            Eq. 13 holds (gives ``eta v_x,z = -g sin(varphi) (1 - rho) z``, ``v_x >= 0``).
+
+    Returns:
+        The :class:`VelocityDerivation` (cached).
+
+    Raises:
+        ValueError: for an unknown reading.
     """
     X = _check_reading(reading)
     gx_term = X * g * sp.sin(varphi)  # d_j sigma_xj in both statics and steady flow
@@ -131,14 +125,18 @@ def velocity_derivation(reading: Reading = "paper") -> VelocityDerivation:
 
 @dataclass(frozen=True)
 class FluxDerivation:
-    """Steps of the reduction of Eq. (10).
+    """Steps of the reduction of Eq. 10.
 
-    double_integral  J as printed in Eq. (10): int_{-h}^0 int_{-h}^z (.) dz' dz (Integral)
-    swapped          the same integral with the order swapped: int_{-h}^0 (.)(z') L(z') dz'
-    length           L(z') = int_{z'}^0 dz = -z', the z-length of the swapped region
-    single_integral  J = -(g sin varphi / eta) int_{-h}^0 z^2 (1 - rho) dz (Integral)
-    ansatz_flux      J for 1 - rho = A cos(pi z / 2h) (Eq. 11), evaluated
-    alpha            |J| / (h^3 A) for the ansatz, the alpha of Eq. (13)
+    Attributes:
+        reading: ``"paper"`` or ``"consistent"``, the sign reading derived.
+        double_integral: J as printed in Eq. 10, ``int_{-h}^0 int_{-h}^z (.) dz' dz``
+            (unevaluated).
+        swapped: the same integral with the order swapped, ``int_{-h}^0 (.)(z') L(z') dz'``.
+        length: ``L(z') = int_{z'}^0 dz = -z'``, the z-length of the swapped region.
+        single_integral: ``J = -(g sin varphi / eta) int_{-h}^0 z^2 (1 - rho) dz``
+            (unevaluated).
+        ansatz_flux: J for ``1 - rho = A cos(pi z / 2h)`` (Eq. 11), evaluated.
+        alpha: ``|J| / (h^3 A)`` for the ansatz, the alpha of Eq. 13.
     """
 
     reading: str
@@ -152,11 +150,17 @@ class FluxDerivation:
 
 @lru_cache(maxsize=2)
 def flux_derivation(reading: Reading = "paper") -> FluxDerivation:
-    """Derive the single-integral form of Eq. (10) and the flux of the ansatz of Eq. (11).
+    """Derive the single-integral form of Eq. 10 and the flux of the ansatz of Eq. 11.
 
-    The inner integrand q(z') = v_x'(z') is the right-hand side of Eq. (9) over eta.
-    Over the triangle {-h <= z' <= z <= 0}, int dz int_{-h}^z q dz' = int q(z') L(z') dz'
-    with L(z') = int_{z'}^0 dz.
+    The inner integrand ``q(z') = v_x'(z')`` is the right-hand side of Eq. 9 over eta; over the
+    triangle ``-h <= z' <= z <= 0``, ``int dz int_{-h}^z q dz' = int q(z') L(z') dz'`` with
+    ``L(z') = int_{z'}^0 dz``.
+
+    Args:
+        reading: ``"paper"`` or ``"consistent"``, as in :func:`velocity_derivation`.
+
+    Returns:
+        The :class:`FluxDerivation` (cached).
     """
     vd = velocity_derivation(reading)
     q = (vd.equation.rhs / eta).subs(z, zp)
@@ -176,7 +180,18 @@ def flux_derivation(reading: Reading = "paper") -> FluxDerivation:
 
 
 def chebyshev_grid(h_: float, n: int) -> np.ndarray:
-    """n Chebyshev-Lobatto points on [-h, 0], increasing (z[0] = -h, z[-1] = 0)."""
+    """n Chebyshev-Lobatto points on [-h, 0], increasing (``z[0] = -h``, ``z[-1] = 0``).
+
+    Args:
+        h_: the layer depth (> 0).
+        n: the number of points (an integer >= 3).
+
+    Returns:
+        The grid as an array.
+
+    Raises:
+        ValueError: for a bad h or n.
+    """
     h_ = _check_positive(h_, "h")
     if not isinstance(n, int | np.integer) or n < 3:
         raise ValueError(f"n must be an integer >= 3, got {n!r}")
@@ -233,6 +248,17 @@ def _sign(convention: str) -> float:
 
 
 def check_gsin(gsin_over_eta) -> float:
+    """Check the velocity scale ``g sin(varphi) / eta``.
+
+    Args:
+        gsin_over_eta: the value to check.
+
+    Returns:
+        It as a float.
+
+    Raises:
+        ValueError: unless it is a finite real number >= 0.
+    """
     try:
         G = float(gsin_over_eta)
     except (TypeError, ValueError):
@@ -266,11 +292,24 @@ def velocity_profile(
     z_, rho_, gsin_over_eta: float = 1.0, method: Method = "spline",
     convention: Convention = "paper",
 ) -> np.ndarray:
-    """v_x(z) of Eq. (9) with v_x(-h) = 0, for a profile rho(z) sampled on z in [-h, 0].
+    """v_x(z) of Eq. 9 with ``v_x(-h) = 0``, for a profile rho(z) sampled on z in [-h, 0].
 
-    v_x(z) = (g sin varphi / eta) int_{-h}^z (1 - rho(z')) z' dz'  (``convention="paper"``:
-    v_x <= 0 for 0 <= rho <= 1); ``"downhill"`` returns the downhill component -v_x >= 0.
-    Accuracy: O(dz^4) for ``"spline"``, spectral for ``"chebyshev"`` (see module docstring).
+    ``v_x(z) = (g sin varphi / eta) int_{-h}^z (1 - rho(z')) z' dz'``.
+
+    Args:
+        z_: the grid, strictly increasing from -h to 0.
+        rho_: the profile on it, in [0, 1].
+        gsin_over_eta: ``g sin(varphi) / eta``.
+        method: ``"spline"`` (any grid, error O(dz^4)) or ``"chebyshev"`` (the grid of
+            :func:`chebyshev_grid`, spectral).
+        convention: ``"paper"`` (``v_x <= 0``, as printed) or ``"downhill"`` (the downhill
+            component ``-v_x >= 0``).
+
+    Returns:
+        v_x at every grid point.
+
+    Raises:
+        ValueError: for a bad grid, profile, method or convention.
     """
     zz, rr, h_ = _check_profile(z_, rho_, method)
     G = check_gsin(gsin_over_eta) * _sign(convention)
@@ -281,9 +320,21 @@ def flux(
     z_, rho_, gsin_over_eta: float = 1.0, method: Method = "spline",
     convention: Convention = "paper",
 ) -> float:
-    """J of Eq. (10), evaluated as -(g sin varphi / eta) int_{-h}^0 z^2 (1 - rho) dz.
+    """J of Eq. 10, evaluated as ``-(g sin varphi / eta) int_{-h}^0 z^2 (1 - rho) dz``.
 
-    ``convention="paper"``: J <= 0 as printed; ``"downhill"``: the downhill flux -J >= 0.
+    Args:
+        z_: the grid, strictly increasing from -h to 0.
+        rho_: the profile on it, in [0, 1].
+        gsin_over_eta: ``g sin(varphi) / eta``.
+        method: ``"spline"`` or ``"chebyshev"``, as in :func:`velocity_profile`.
+        convention: ``"paper"`` (J <= 0, as printed) or ``"downhill"`` (the downhill flux
+            ``-J >= 0``).
+
+    Returns:
+        J as a float.
+
+    Raises:
+        ValueError: for a bad grid, profile, method or convention.
     """
     zz, rr, h_ = _check_profile(z_, rho_, method)
     G = check_gsin(gsin_over_eta) * _sign(convention)
@@ -299,8 +350,21 @@ def _ansatz_flux_numeric():
 
 
 def flux_of_ansatz(A_, h_, gsin_over_eta: float = 1.0, convention: Convention = "paper"):
-    """J of Eq. (10) for rho = 1 - A cos(pi z / 2h) (Eq. 11): -alpha h^3 A (paper), or
-    +alpha h^3 A (``convention="downhill"``, the flux of Eq. 13). Accepts arrays."""
+    """J of Eq. 10 for ``rho = 1 - A cos(pi z / 2h)`` (Eq. 11).
+
+    Args:
+        A_: the amplitude, in [0, 1], float or array.
+        h_: the layer depth (> 0), float or array.
+        gsin_over_eta: ``g sin(varphi) / eta``.
+        convention: ``"paper"`` gives ``-alpha h^3 A``; ``"downhill"`` gives ``+alpha h^3 A``,
+            the flux of Eq. 13.
+
+    Returns:
+        J, a float or an array.
+
+    Raises:
+        ValueError: for non-finite input, h <= 0 or A outside [0, 1].
+    """
     Aa = np.asarray(A_, dtype=float)
     ha = np.asarray(h_, dtype=float)
     if not (np.all(np.isfinite(Aa)) and np.all(np.isfinite(ha))):
@@ -318,6 +382,7 @@ __all__ = [
     "FluxDerivation",
     "VelocityDerivation",
     "chebyshev_grid",
+    "check_gsin",
     "flux",
     "flux_derivation",
     "flux_of_ansatz",

@@ -1,45 +1,27 @@
 """Mean velocity along the flowing branch (Eqs. 8-10), its scalings, and the deep chute (Eq. 4).
 
-Notation. ``gsin_over_eta`` = g sin(varphi)/eta. The flux is taken downhill (the
-``convention="downhill"`` of :mod:`theory.flow`),
-J = (g sin varphi/eta) int_{-h}^0 z^2 (1 - rho) dz >= 0 (Eq. 10 after swapping the order of
-integration), and vbar = J/h. Stationary layers are the profiles of Eq. (8) with surface value
-rho_0, of depth h(rho_0; delta) (:mod:`theory.stationary`); the flowing branch is the stable
-one, rho_0 below the minimiser rho_0* of h(rho_0).
+``gsin_over_eta`` is ``g sin(varphi)/eta``; the flux is taken downhill
+(``convention="downhill"`` of :mod:`theory.flow`),
+``J = (g sin varphi/eta) int_{-h}^0 z^2 (1 - rho) dz >= 0``, and ``vbar = J/h``. Stationary
+layers are the profiles of Eq. 8 with surface value rho_0 (:mod:`theory.stationary`); the
+flowing branch is the stable one, rho_0 below the minimiser of h(rho_0).
 
-1. Near the existence limit (text after Eq. 10, :func:`fold_scaling`).
-   * 1/2 < delta < 2 (subcritical): h(rho_0) has a quadratic minimum (a fold),
-     h - h_s = (h''/2)(rho_0 - rho_0*)^2 + ..., while vbar(rho_0) is smooth with vbar(rho_0*) =
-     vbar_s > 0. Hence vbar - vbar_s = C (h - h_s)^{1/2}, C = -vbar'(rho_0*) sqrt(2/h''), and vbar
-     itself tends to the finite vbar_s: the flow starts with a jump (hysteresis), not from zero.
-   * delta > 2 (supercritical, h_s = h_c): rho = 1 - a cos(pi z/2h) + O(a^2) (Eq. 11), so
-     J = (g sin varphi/eta) alpha_hat h^3 a with alpha_hat = 2(pi^2 - 8)/pi^3 (Eq. 10 on the
-     ansatz), and h - h_c = h_1 a + h_2 a^2 (theory.asymptotics.small_amplitude_coefficients)
-     with h_1 > 0: vbar = (g sin varphi/eta) alpha_hat h_c^2 (h - h_c)/h_1, exponent 1.
-   * delta = 2: h_1 = 0, so a = ((h - h_c)/h_2)^{1/2} and vbar itself scales with exponent 1/2.
+* Near the existence limit (text after Eq. 10; :func:`fold_scaling`,
+  :func:`threshold_scaling_derivation`): ``vbar - vbar_s ~ C (h - h_s)^(1/2)`` with a finite
+  jump vbar_s for 1/2 < delta < 2, ``vbar ~ C (h - h_c)`` for delta > 2 and
+  ``vbar ~ C (h - h_c)^(1/2)`` at delta = 2.
+* Deep chute (paragraph after Eq. 10; :func:`deep_chute_derivation`,
+  :func:`deep_chute_coefficients`, :func:`deep_chute_profile`,
+  :func:`deep_chute_mean_velocity`): an exact boundary layer at the bed and the series
+  ``vbar = (g sin varphi/eta)(h^2/3 - M_0 h + 2 M_1 - M_2/h)``.
+* Along the branch (:func:`flowing_branch`, :func:`mean_velocity`, :func:`local_exponent`,
+  :func:`flowing_state`, :func:`branch_state`): spectral profiles interpolated in
+  ``logit(rho_0)``, joined to the two limits.
 
-2. Deep chute (paragraph after Eq. 10, :func:`deep_chute_derivation`). As h -> infinity the
-   flowing profile has rho_0 -> 0, c(rho_0) -> 0 and rho_z^2 = G(rho) - G(0) = rho^2 q(rho),
-   q = rho^2/2 - 2(delta + 1) rho/3 + delta > 0 on [0, 1] for delta > 1/2. With s = z + h (height
-   above the bed) and u = 1/rho the first integral becomes u_s^2 = Q(u), Q a quadratic, so
-   u_ss = Q'(u)/2 is *linear*: u = p + A e^{kappa s} + B e^{-kappa s}, kappa = sqrt(delta),
-   p = (delta + 1)/(3 delta); u(0) = 1 and u_s^2 = Q(u) fix A > B. The boundary layer
-   rho_bl(s) = 1/u(s) decays like e^{-kappa s}/A into the fluid bulk rho ~ 0; the surface value is
-   rho_0 = (2/A) e^{-kappa h} (1 + O(rho_0)) (the layer plus its mirror image in z = 0).
-   At delta = 1/2, A = B = 0: the layer detaches from the bed into the standing heteroclinic
-   front rho = 1/(1 + e^{(s - s_f)/sqrt 2}) (rho = 1 below, 0 above; free position s_f).
-   Mean velocity: with z^2 = (h - s)^2 in Eq. (10),
-       vbar = (g sin varphi/eta) (h^2/3 - M_0 h + 2 M_1 - M_2/h) + O(h^2 rho_0^2),
-   M_k = int_0^inf s^k rho_bl ds, M_0 in closed form. The O(rho_0) corrections cancel: the
-   mirror-image part of the true profile adds to int z^2 rho exactly what the tail of the
-   moments beyond s = h removes, so the series is exact to round-off once rho_0 < 1e-8.
-
-3. Along the branch (:class:`FlowingBranch`): vbar(h) is interpolated in t = logit(rho_0) on
-   Chebyshev nodes between the fold (or rho_0 = 1 - 1e-6 when supercritical) and rho_0 = 1e-8,
-   each node a spectral profile of :func:`theory.stationary.profile` with the flux of
-   :func:`theory.flow.flux`; beyond rho_0 = 1e-8 the deep-chute series is used (exact there),
-   below rho_0 = 1 - 1e-6 (supercritical only) the small-amplitude law. Within 5% of h_s,
-   where inverting h(t) would magnify the interpolation error, rho_0 is solved on the profiles.
+Classes: :class:`DeepChuteDerivation`, :class:`DeepChuteCoefficients`,
+:class:`ThresholdScalingDerivation`, :class:`FoldScaling`, :class:`FlowingState`,
+:class:`FlowingBranch`. The derivations and the interpolation are described in the how-to
+page on the methods of :mod:`theory`.
 """
 
 from __future__ import annotations
@@ -104,24 +86,26 @@ def _out(arr: np.ndarray, like):
 
 @dataclass(frozen=True)
 class DeepChuteDerivation:
-    """Steps of the deep-chute solution of Eq. (4) (sympy; delta as a positive symbol).
+    """Steps of the deep-chute solution of Eq. 4 (sympy; delta as a positive symbol).
 
-    G_deep     G(rho) - G(0): rho_z^2 on the profile with rho_0 -> 0 (first integral, Eq. 8)
-    q          G_deep / rho^2, the quadratic of the boundary layer
-    Q          u_s^2 = Q(u) for u = 1/rho, a quadratic in u
-    linear_ode Eq(u_ss, Q'(u)/2): linear in u
-    general    general solution of linear_ode (constants C1, C2)
-    p, A, B    u = p + A e^{kappa s} + B e^{-kappa s} with u(0) = 1, u_s^2 = Q(u), u_s(0) > 0
-    kappa      sqrt(delta), the decay rate of the layer into the fluid bulk
-    rho_bl     1/u(s): rho = 1 at the bed s = 0, rho -> 0 as s -> infinity
-    residual   rho'' + f(rho) for rho = 1/u, u'' = Q'(u)/2, u'^2 = Q(u): cancelled (0), so rho_bl
-               solves Eq. (4) exactly
-    first_integral_residual  u'^2 - Q(u) for the chosen constants, simplified (0)
-    M0         int_0^inf rho_bl ds in closed form
-    J_series   J eta/(g sin varphi) in h and the moments M_0, M_1, M_2
-    vbar_series  J_series / h
-    heteroclinic  the delta = 1/2 limit: rho = 1/(1 + exp((s - s_f)/sqrt 2))
-    heteroclinic_residual  its Eq. (4) residual at delta = 1/2 (0)
+    Attributes:
+        G_deep: ``G(rho) - G(0)``, ``rho_z^2`` on the profile with rho_0 -> 0 (first integral).
+        q: ``G_deep / rho^2``, the quadratic of the boundary layer.
+        Q: ``u_s^2 = Q(u)`` for ``u = 1/rho``, a quadratic in u.
+        linear_ode: ``Eq(u_ss, Q'(u)/2)``, linear in u.
+        general: the general solution of linear_ode (constants C1, C2).
+        p: the constant of ``u = p + A e^{kappa s} + B e^{-kappa s}``.
+        A: the growing coefficient, fixed by ``u(0) = 1``, ``u_s^2 = Q(u)`` and ``u_s(0) > 0``.
+        B: the decaying coefficient, likewise.
+        kappa: ``sqrt(delta)``, the decay rate of the layer into the fluid bulk.
+        rho_bl: ``1/u(s)``: rho = 1 at the bed s = 0, rho -> 0 as s -> infinity.
+        residual: ``rho'' + f(rho)`` for ``rho = 1/u``, cancelled (0): rho_bl solves Eq. 4.
+        first_integral_residual: ``u'^2 - Q(u)`` for the chosen constants, simplified (0).
+        M0: ``int_0^inf rho_bl ds`` in closed form.
+        J_series: ``J eta/(g sin varphi)`` in h and the moments M_0, M_1, M_2.
+        vbar_series: ``J_series / h``.
+        heteroclinic: the delta = 1/2 limit, ``rho = 1/(1 + exp((s - s_f)/sqrt 2))``.
+        heteroclinic_residual: its Eq. 4 residual at delta = 1/2 (0).
     """
 
     G_deep: sp.Expr
@@ -193,7 +177,14 @@ def _moment0(p: sp.Expr, A: sp.Expr, B: sp.Expr, kappa: sp.Expr) -> sp.Expr:
 
 @lru_cache(maxsize=1)
 def deep_chute_derivation() -> DeepChuteDerivation:
-    """Derive the deep-chute boundary layer of Eq. (4) and the mean-velocity series (Eq. 10)."""
+    """Derive the deep-chute boundary layer of Eq. 4 and the mean-velocity series (Eq. 10).
+
+    Returns:
+        The :class:`DeepChuteDerivation` (cached).
+
+    Raises:
+        RuntimeError: if a step of the derivation does not hold.
+    """
     G = first_integral_G(rho).subs(delta, delta_pos)
     G_deep = sp.expand(G - G.subs(rho, 0))  # c(rho_0) -> 0 as rho_0 -> 0 (Eq. 8)
     q = sp.factor(sp.cancel(G_deep / rho**2))
@@ -228,12 +219,24 @@ def deep_chute_derivation() -> DeepChuteDerivation:
 
 @dataclass(frozen=True)
 class DeepChuteCoefficients:
-    """Numbers of the deep-chute layer rho_bl(s) = 1/(p + A e^{kappa s} + B e^{-kappa s}).
+    """Numbers of the deep-chute layer ``rho_bl(s) = 1/(p + A e^{kappa s} + B e^{-kappa s})``.
 
-    M0, M1, M2  moments int_0^inf s^k rho_bl ds (M0 closed form; M1, M2 by quadrature, error
-                below ~1e-13 relative, quad's estimate in ``quad_error``)
-    b1, b0, bm1 vbar eta/(g sin varphi) = h^2/3 - b1 h + b0 - bm1/h: b1 = M0, b0 = 2 M1, bm1 = M2
-    rho0_prefactor  rho_0 = rho0_prefactor e^{-kappa h} (1 + O(rho_0)), = 2/A
+    The mean velocity is ``vbar eta/(g sin varphi) = h^2/3 - b1 h + b0 - bm1/h``.
+
+    Attributes:
+        delta: the control parameter.
+        kappa: ``sqrt(delta)``.
+        p: the constant of u.
+        A: the growing coefficient of u.
+        B: the decaying coefficient of u.
+        M0: ``int_0^inf rho_bl ds`` (closed form).
+        M1: ``int_0^inf s rho_bl ds`` (quadrature, relative error below about 1e-13).
+        M2: ``int_0^inf s^2 rho_bl ds`` (likewise).
+        b1: M0.
+        b0: ``2 M1``.
+        bm1: M2.
+        rho0_prefactor: ``2/A``, in ``rho_0 = rho0_prefactor e^{-kappa h} (1 + O(rho_0))``.
+        quad_error: the quadrature's relative error estimate.
     """
 
     delta: float
@@ -265,7 +268,17 @@ def _rho_bl(sigma, p: float, A: float, B: float):
 
 @lru_cache(maxsize=64)
 def deep_chute_coefficients(delta_: float) -> DeepChuteCoefficients:
-    """Coefficients of the deep-chute layer and of the mean-velocity series (see module doc)."""
+    """Coefficients of the deep-chute layer and of the mean-velocity series.
+
+    Args:
+        delta_: the control parameter, finite and > 1/2.
+
+    Returns:
+        The :class:`DeepChuteCoefficients` (cached).
+
+    Raises:
+        ValueError: for delta <= 1/2 or a non-finite delta.
+    """
     from scipy.integrate import quad
 
     d = _check_delta(delta_)
@@ -283,14 +296,23 @@ def deep_chute_coefficients(delta_: float) -> DeepChuteCoefficients:
 
 
 def deep_chute_profile(z_, h_: float, delta_: float, image: bool = False):
-    """The deep-chute boundary layer rho_bl(z + h) of Eq. (4) on -h <= z <= 0 (h >> 1).
+    """The deep-chute boundary layer ``rho_bl(z + h)`` of Eq. 4 on -h <= z <= 0 (h >> 1).
 
-    rho_bl is an exact solution of rho'' + f(rho) = 0 with rho = 1 at the bed z = -h and
-    rho -> 0 above it. The finite-depth profile (rho_z = 0 at z = 0) differs from it by the
-    mirror image rho_bl(h - z) of the layer in the free surface, at most rho_0/2 (at z = 0),
-    rho_0 = (2/A) e^{-sqrt(delta) h}. ``image=True`` adds that mirror image,
-    rho_bl(h + z) + rho_bl(h - z), which is correct to O(rho_0^2) (the linear superposition
-    of the two tails; rho_z(0) = 0 exactly, rho(-h) = 1 + O(rho_0^2)).
+    rho_bl solves ``rho'' + f(rho) = 0`` exactly with rho = 1 at the bed. The finite-depth
+    profile (``rho_z = 0`` at z = 0) differs from it by the mirror image ``rho_bl(h - z)``, at
+    most ``rho_0/2`` at z = 0, with ``rho_0 = (2/A) e^{-sqrt(delta) h}``.
+
+    Args:
+        z_: the depths, in [-h, 0], float or array.
+        h_: the layer depth (> 0).
+        delta_: the control parameter (> 1/2).
+        image: add the mirror image, ``rho_bl(h + z) + rho_bl(h - z)``, correct to O(rho_0^2).
+
+    Returns:
+        rho at z, a float or an array.
+
+    Raises:
+        ValueError: for a bad depth, z outside [-h, 0] or delta <= 1/2.
     """
     c = deep_chute_coefficients(_check_delta(delta_))
     hv = float(h_)
@@ -306,9 +328,21 @@ def deep_chute_profile(z_, h_: float, delta_: float, image: bool = False):
 
 
 def deep_chute_mean_velocity(h_, delta_: float, gsin_over_eta: float = 1.0):
-    """vbar = (g sin varphi/eta)(h^2/3 - M0 h + 2 M1 - M2/h), Eq. (10) for the deep chute.
+    """``vbar = (g sin varphi/eta)(h^2/3 - M0 h + 2 M1 - M2/h)``, Eq. 10 for the deep chute.
 
-    Relative error O(rho_0^2), rho_0 = (2/A) e^{-sqrt(delta) h}: below 1e-15 once rho_0 < 1e-8.
+    The relative error is O(rho_0^2), ``rho_0 = (2/A) e^{-sqrt(delta) h}``: below 1e-15 once
+    rho_0 < 1e-8.
+
+    Args:
+        h_: the layer depth (> 0), float or array.
+        delta_: the control parameter (> 1/2).
+        gsin_over_eta: ``g sin(varphi)/eta``.
+
+    Returns:
+        vbar, a float or an array.
+
+    Raises:
+        ValueError: for a bad depth or delta.
     """
     c = deep_chute_coefficients(_check_delta(delta_))
     G = flow.check_gsin(gsin_over_eta)
@@ -327,13 +361,18 @@ def _deep_dvbar_dh(hh, c: DeepChuteCoefficients):
 
 @dataclass(frozen=True)
 class ThresholdScalingDerivation:
-    """Small-amplitude mean velocity at the supercritical onset (sympy, per unit g sin/eta).
+    """Small-amplitude mean velocity at the supercritical onset (sympy, per unit ``g sin/eta``).
 
-    alpha_hat   J / ((g sin varphi/eta) h^3 a) for rho = 1 - a cos(pi z/2h) (Eqs. 10-11)
-    vbar_amp    vbar to first order in a = 1 - rho_0 at h = h_c: alpha_hat h_c^2 a
-    C_linear    delta > 2: vbar ~ C_linear (h - h_c), C_linear = alpha_hat h_c^2 / h_1
-    C_half      delta = 2: vbar ~ C_half (h - h_c)^{1/2}, C_half = alpha_hat h_c^2 / sqrt(h_2)
-    h_c, h_1, h_2  coefficients of h(a) = h_c + h_1 a + h_2 a^2 (theory.asymptotics)
+    Attributes:
+        alpha_hat: ``J / ((g sin varphi/eta) h^3 a)`` for ``rho = 1 - a cos(pi z/2h)``
+            (Eqs. 10-11).
+        vbar_amp: vbar to first order in ``a = 1 - rho_0`` at h = h_c, ``alpha_hat h_c^2 a``.
+        C_linear: delta > 2: ``vbar ~ C_linear (h - h_c)``, ``C_linear = alpha_hat h_c^2 / h_1``.
+        C_half: delta = 2: ``vbar ~ C_half (h - h_c)^{1/2}``,
+            ``C_half = alpha_hat h_c^2 / sqrt(h_2)``.
+        h_c: the coefficient h_c of ``h(a) = h_c + h_1 a + h_2 a^2`` (:mod:`theory.asymptotics`).
+        h_1: the coefficient h_1.
+        h_2: the coefficient h_2.
     """
 
     alpha_hat: sp.Expr
@@ -347,7 +386,11 @@ class ThresholdScalingDerivation:
 
 @lru_cache(maxsize=1)
 def threshold_scaling_derivation() -> ThresholdScalingDerivation:
-    """Derive vbar near h_c for delta >= 2 from Eqs. (8), (10), (11)."""
+    """Derive vbar near h_c for delta >= 2 from Eqs. 8, 10 and 11.
+
+    Returns:
+        The :class:`ThresholdScalingDerivation` (cached).
+    """
     h0, h1, h2 = small_amplitude_coefficients(2)
     alpha_hat = sp.simplify(flow.flux_derivation("paper").alpha * eta / (g * sp.sin(varphi)))
     a = sp.Symbol("a", positive=True)
@@ -363,15 +406,21 @@ def threshold_scaling_derivation() -> ThresholdScalingDerivation:
 
 @dataclass(frozen=True)
 class FoldScaling:
-    """vbar - vbar_s ~ coefficient (h - h_s)^exponent at the onset of the flowing branch.
+    """``vbar - vbar_s ~ coefficient (h - h_s)^exponent`` at the onset of the flowing branch.
 
-    regime      "subcritical" (1/2 < delta < 2: fold, vbar_s > 0), "critical" (delta = 2) or
-                "supercritical" (delta > 2); for the last two h_s = h_c and vbar_s = 0
-    rho0_star   surface value at h_s (1 when the branch starts at rho = 1)
-    d2h         h''(rho_0*) (subcritical; nan otherwise)
-    dvbar_drho0 d vbar / d rho_0 at rho_0* along the family of profiles (subcritical)
-    coefficient C, including gsin_over_eta
-    error       estimate of the relative error of C (Richardson difference; 0 when exact)
+    Attributes:
+        delta: the control parameter.
+        regime: "subcritical" (1/2 < delta < 2: a fold, vbar_s > 0), "critical" (delta = 2) or
+            "supercritical" (delta > 2); for the last two h_s = h_c and vbar_s = 0.
+        h_s: the start of the branch.
+        rho0_star: the surface value at h_s (1 when the branch starts at rho = 1).
+        vbar_s: the mean velocity at h_s.
+        exponent: 1/2 or 1.
+        coefficient: C, including gsin_over_eta.
+        d2h: ``h''(rho_0*)`` (subcritical; nan otherwise).
+        dvbar_drho0: ``d vbar / d rho_0`` at rho_0* along the family of profiles (subcritical).
+        gsin_over_eta: ``g sin(varphi)/eta``.
+        error: an estimate of the relative error of C (Richardson difference; 0 when exact).
     """
 
     delta: float
@@ -387,7 +436,14 @@ class FoldScaling:
     error: float
 
     def increment(self, h_):
-        """C (h - h_s)^exponent: the leading vbar - vbar_s for h just above h_s."""
+        """``C (h - h_s)^exponent``: the leading ``vbar - vbar_s`` for h just above h_s.
+
+        Args:
+            h_: the depth(s), >= h_s.
+
+        Returns:
+            The increment, a float or an array.
+        """
         hh = _check_depths(h_, self.h_s, "h_s")
         return _out(self.coefficient * (hh - self.h_s) ** self.exponent, h_)
 
@@ -429,7 +485,15 @@ def _fold_unit(d: float) -> FoldScaling:
 
 
 def fold_scaling(delta_: float, gsin_over_eta: float = 1.0) -> FoldScaling:
-    """Onset law of the mean velocity on the flowing branch (see the module docstring, part 1)."""
+    """Onset law of the mean velocity on the flowing branch.
+
+    Args:
+        delta_: the control parameter (> 1/2).
+        gsin_over_eta: ``g sin(varphi)/eta``.
+
+    Returns:
+        A :class:`FoldScaling`.
+    """
     d = _check_delta(delta_)
     G = flow.check_gsin(gsin_over_eta)
     f = _fold_unit(d)
@@ -442,11 +506,19 @@ def fold_scaling(delta_: float, gsin_over_eta: float = 1.0) -> FoldScaling:
 
 @dataclass(frozen=True)
 class FlowingState:
-    """A stationary layer of Eq. (4) and its flux (Eq. 10, downhill) and mean velocity.
+    """A stationary layer of Eq. 4 with its flux (Eq. 10, downhill) and mean velocity.
 
-    branch  "flowing" (rho_0 below the minimiser, stable) or "threshold" (above it)
-    method  "spectral" (profile of theory.stationary, Chebyshev flux), "deep-chute" (series,
-            exact to round-off for rho_0 < 1e-8) or "small-amplitude" (supercritical onset)
+    Attributes:
+        delta: the control parameter.
+        rho0: the surface value rho_0.
+        h: the layer depth.
+        J: the downhill flux.
+        vbar: ``J / h``.
+        gsin_over_eta: ``g sin(varphi)/eta``.
+        branch: "flowing" (rho_0 below the minimiser, stable) or "threshold" (above it).
+        method: "spectral" (a profile of :mod:`theory.stationary`, Chebyshev flux), "deep-chute"
+            (the series, exact to round-off for rho_0 < 1e-8) or "small-amplitude" (the
+            supercritical onset).
     """
 
     delta: float
@@ -468,7 +540,16 @@ def _unit_state(r0: float, d: float) -> tuple[float, float]:
 
 
 def branch_state(rho0_: float, delta_: float, gsin_over_eta: float = 1.0) -> FlowingState:
-    """The stationary layer with surface value rho_0 (either branch), its J and vbar."""
+    """The stationary layer with surface value rho_0 (either branch), with its J and vbar.
+
+    Args:
+        rho0_: the surface value.
+        delta_: the control parameter (> 1/2).
+        gsin_over_eta: ``g sin(varphi)/eta``.
+
+    Returns:
+        A :class:`FlowingState` (method "spectral").
+    """
     d = _check_delta(delta_)
     G = flow.check_gsin(gsin_over_eta)
     r = float(rho0_)
@@ -526,10 +607,19 @@ def _expit(t):
 
 
 def flowing_state(h_: float, delta_: float, gsin_over_eta: float = 1.0) -> FlowingState:
-    """The flowing-branch layer of depth h: rho_0 solved from Eq. (8), then J and vbar.
+    """The flowing-branch layer of depth h: rho_0 solved from Eq. 8, then J and vbar.
 
-    Root in t = logit(rho_0) (relative accuracy in rho_0, also for rho_0 ~ 1e-15) on the spectral
-    depth of :func:`theory.stationary.profile`; deep-chute series once rho_0 < 1e-8.
+    The root is found in ``t = logit(rho_0)`` (relative accuracy in rho_0, also for
+    rho_0 ~ 1e-15) on the spectral depth of :func:`theory.stationary.profile`; the deep-chute
+    series is used once rho_0 < 1e-8.
+
+    Args:
+        h_: the depth, >= h_s.
+        delta_: the control parameter (> 1/2).
+        gsin_over_eta: ``g sin(varphi)/eta``.
+
+    Returns:
+        A :class:`FlowingState`.
     """
     from scipy.optimize import brentq
 
@@ -575,14 +665,19 @@ class _Piecewise:
 
 @dataclass(frozen=True)
 class FlowingBranch:
-    """vbar(h) on the whole flowing branch at one delta (per unit g sin(varphi)/eta).
+    """vbar(h) on the whole flowing branch at one delta (per unit ``g sin(varphi)/eta``).
 
-    h_s, vbar_s   start of the branch (vbar_s = 0 when ``supercritical``)
-    h_deep        h(rho_0 = 1e-8): above it the deep-chute series (exact to round-off)
-    h_near        supercritical: h(rho_0 = 1 - 1e-6), below it the small-amplitude law
-                  (relative accuracy O(1 - rho_0) <= 1e-6); = h_s otherwise
-    interpolation_error  largest |last three Chebyshev coefficients| of log vbar(t) and
-                  log h(t) over the pieces: an estimate of the relative interpolation error
+    Attributes:
+        delta: the control parameter.
+        h_s: the start of the branch.
+        vbar_s: the mean velocity there (0 when ``supercritical``).
+        supercritical: True for delta >= 2.
+        h_deep: ``h(rho_0 = 1e-8)``: above it the deep-chute series (exact to round-off).
+        h_near: supercritical: ``h(rho_0 = 1 - 1e-6)``, below it the small-amplitude law
+            (relative accuracy ``O(1 - rho_0) <= 1e-6``); h_s otherwise.
+        interpolation_error: the largest modulus of the last three Chebyshev coefficients of
+            ``log vbar(t)`` and ``log h(t)`` over the pieces, an estimate of the relative
+            interpolation error.
     """
 
     delta: float
@@ -626,14 +721,29 @@ class FlowingBranch:
         return math.exp(self._log_v(self._t_of_h(hv)))
 
     def vbar(self, h_, gsin_over_eta: float = 1.0):
-        """Mean velocity J/h at depth(s) h >= h_s."""
+        """Mean velocity J/h at depth(s) h >= h_s.
+
+        Args:
+            h_: the depth(s), float or array.
+            gsin_over_eta: ``g sin(varphi)/eta``.
+
+        Returns:
+            vbar, a float or an array.
+        """
         G = flow.check_gsin(gsin_over_eta)
         hh = _check_depths(h_, self.h_s, "h_s")
         out = np.array([self._vbar1(float(x)) for x in hh.ravel()]).reshape(hh.shape)
         return _out(G * out, h_)
 
     def rho0(self, h_):
-        """Surface value rho_0 of the flowing layer of depth h."""
+        """Surface value rho_0 of the flowing layer of depth h.
+
+        Args:
+            h_: the depth(s), >= h_s, float or array.
+
+        Returns:
+            rho_0, a float or an array.
+        """
         hh = _check_depths(h_, self.h_s, "h_s")
         c = deep_chute_coefficients(self.delta)
         out = []
@@ -664,8 +774,15 @@ class FlowingBranch:
         return (hv - hs) * dv / (v - vs) if increment else hv * dv / v
 
     def exponent(self, h_, increment: bool = False):
-        """Local exponent d log vbar / d log h, or with ``increment=True``
-        d log(vbar - vbar_s) / d log(h - h_s)."""
+        """Local exponent ``d log vbar / d log h``.
+
+        Args:
+            h_: the depth(s), >= h_s, float or array.
+            increment: give ``d log(vbar - vbar_s) / d log(h - h_s)`` instead.
+
+        Returns:
+            The exponent, a float or an array.
+        """
         hh = _check_depths(h_, self.h_s, "h_s")
         out = np.array([self._exp1(float(x), increment) for x in hh.ravel()]).reshape(hh.shape)
         return _out(out, h_)
@@ -719,22 +836,44 @@ def _branch(d: float) -> FlowingBranch:
 
 
 def flowing_branch(delta_: float) -> FlowingBranch:
-    """The flowing branch vbar(h) at this delta (cached; see :class:`FlowingBranch`)."""
+    """The flowing branch vbar(h) at this delta.
+
+    Args:
+        delta_: the control parameter (> 1/2).
+
+    Returns:
+        The :class:`FlowingBranch` (cached).
+    """
     return _branch(_check_delta(delta_))
 
 
 def mean_velocity(h_, delta_: float, gsin_over_eta: float = 1.0):
-    """Mean velocity vbar = J/h of the flowing stationary layer of depth h (Eqs. 8-10).
+    """Mean velocity ``vbar = J/h`` of the flowing stationary layer of depth h (Eqs. 8-10).
 
-    Accepts a float or an array of depths h >= h_s(delta); vbar(h_s) = vbar_s > 0 for
-    delta < 2 (the branch starts at a fold), 0 for delta >= 2.
+    ``vbar(h_s) = vbar_s > 0`` for delta < 2 (the branch starts at a fold), 0 for delta >= 2.
+
+    Args:
+        h_: the depth(s), >= h_s(delta), float or array.
+        delta_: the control parameter (> 1/2).
+        gsin_over_eta: ``g sin(varphi)/eta``.
+
+    Returns:
+        vbar, a float or an array.
     """
     return flowing_branch(delta_).vbar(h_, gsin_over_eta)
 
 
 def local_exponent(h_, delta_: float, increment: bool = False):
-    """d log vbar / d log h along the flowing branch (``increment=True``: the exponent of
-    vbar - vbar_s against h - h_s). Tends to 2 + 3 M0/h as h -> infinity."""
+    """``d log vbar / d log h`` along the flowing branch (``2 + 3 M0/h`` as h -> infinity).
+
+    Args:
+        h_: the depth(s), >= h_s, float or array.
+        delta_: the control parameter (> 1/2).
+        increment: give the exponent of ``vbar - vbar_s`` against ``h - h_s`` instead.
+
+    Returns:
+        The exponent, a float or an array.
+    """
     return flowing_branch(delta_).exponent(h_, increment)
 
 

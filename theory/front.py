@@ -1,16 +1,17 @@
-"""The exact travelling front of Eq. (4) and the front speed selected outside 0 < delta < 1.
+"""The exact travelling front of Eq. 4 and the front speed selected outside 0 < delta < 1.
 
-Text after Eq. (4): for phi_0 < phi < phi_1 (0 < delta < 1) Eq. (4) has a front connecting
-rho = 1 and rho = 0 that moves toward rho = 0 with V = (1 - 2 delta)/sqrt(2).
+Text after Eq. 4: for phi_0 < phi < phi_1 (0 < delta < 1) Eq. 4 has a front connecting
+rho = 1 and rho = 0 that moves toward rho = 0 with ``V = (1 - 2 delta)/sqrt(2)``.
+:func:`front_derivation` puts the logistic ansatz ``rho = 1/(1 + exp(kappa (x - V t)))``
+into Eq. 4 and solves for kappa and V; :func:`front_speed` and :func:`front_profile`
+evaluate the result. Outside 0 <= delta <= 1 one phase is linearly unstable (see
+:mod:`theory.phases`) and the front into it is either pushed (the exact front) or pulled (the
+linear spreading speed): :func:`front_selection_derivation`, :func:`selected_front_speed`,
+:func:`front_selection`.
 
-Derivation (``front_derivation``): the ansatz rho = 1/(1 + exp(kappa (x - V t))) is put into
-Eq. (4); with E = exp(kappa xi) the residual is a rational function of E whose numerator
-coefficients must vanish, which fixes kappa = +-1/sqrt(2) and V. kappa > 0 puts rho = 1 at
-x -> -inf and rho = 0 at x -> +inf, so V > 0 means rho = 1 (solid) invades rho = 0 (fluid).
-
-Outside 0 <= delta <= 1 one phase is linearly unstable (see :mod:`theory.phases`) and the
-front into it is either pushed (the exact front, steeper than the linear leading edge) or
-pulled (the linear spreading speed); ``selected_front_speed`` gives the selected speed.
+Classes: :class:`FrontDerivation`, :class:`FrontSelectionDerivation`,
+:class:`FrontSelection`. The selection argument is described in the how-to page on the
+methods of :mod:`theory`.
 """
 
 from __future__ import annotations
@@ -31,26 +32,44 @@ _E = sp.Symbol("E", positive=True)  # exp(kappa xi)
 
 
 def front_ansatz(kappa_: sp.Expr = kappa, V_: sp.Expr = V) -> sp.Expr:
-    """rho(x, t) = 1 / (1 + exp(kappa (x - V t))): rho = 1 behind, rho = 0 ahead (kappa > 0)."""
+    """``rho(x, t) = 1 / (1 + exp(kappa (x - V t)))``: rho = 1 behind, rho = 0 ahead (kappa > 0).
+
+    Args:
+        kappa_: the inverse front width (sympy).
+        V_: the front speed, positive toward rho = 0 (sympy).
+
+    Returns:
+        The ansatz as a sympy expression in x and t.
+    """
     return 1 / (1 + sp.exp(kappa_ * (x - V_ * t)))
 
 
 def pde_residual(rho_xt: sp.Expr, delta_: sp.Expr = delta) -> sp.Expr:
-    """rho_t - rho_xx - f(rho) of Eq. (4) in one dimension; zero for an exact solution."""
+    """``rho_t - rho_xx - f(rho)`` of Eq. 4 in one dimension; zero for an exact solution.
+
+    Args:
+        rho_xt: a sympy expression in x and t.
+        delta_: the control parameter (sympy).
+
+    Returns:
+        The residual as a sympy expression.
+    """
     return sp.diff(rho_xt, t) - sp.diff(rho_xt, x, 2) - reaction(rho_xt, delta_)
 
 
 @dataclass(frozen=True)
 class FrontDerivation:
-    """Symbolic results for the travelling front of Eq. (4).
+    """Symbolic results for the travelling front of Eq. 4.
 
-    solutions        all (kappa, V) with which the ansatz solves Eq. (4)
-    kappa, speed     the branch with kappa > 0 (speed toward rho = 0)
-    profile          rho(x, t) of that branch
-    residual         Eq. (4) residual of ``profile``, simplified (exactly 0)
-    maxwell_delta    delta where the potential has V(0) = V(1), i.e. speed = 0
-    potential_gap    V(1) - V(0) of ``theory.model.potential``
-    energy_speed     V from the energy identity V int rho_xi^2 dxi = V(1) - V(0)
+    Attributes:
+        solutions: all (kappa, V) with which the ansatz solves Eq. 4.
+        kappa: the branch with kappa > 0.
+        speed: its speed, positive toward rho = 0.
+        profile: ``rho(x, t)`` of that branch.
+        residual: the Eq. 4 residual of the profile, simplified (exactly 0).
+        maxwell_delta: the delta where the potential has V(0) = V(1), i.e. speed = 0.
+        potential_gap: ``V(1) - V(0)`` of :func:`theory.model.potential`.
+        energy_speed: V from the energy identity ``V int rho_xi^2 dxi = V(1) - V(0)``.
     """
 
     solutions: tuple[tuple[sp.Expr, sp.Expr], ...]
@@ -75,7 +94,11 @@ def _travelling_residual() -> sp.Expr:
 
 @lru_cache(maxsize=1)
 def front_derivation() -> FrontDerivation:
-    """Solve for the exact front of Eq. (4) (symbolic, cached)."""
+    """Solve for the exact front of Eq. 4 (symbolic).
+
+    Returns:
+        The :class:`FrontDerivation` (cached).
+    """
     num = sp.numer(sp.together(_travelling_residual()))
     coeffs = sp.Poly(sp.expand(num), _E).coeffs()
     sols = sp.solve(coeffs, [kappa, V], dict=True)
@@ -107,25 +130,25 @@ def front_derivation() -> FrontDerivation:
 class FrontSelectionDerivation:
     """Speed selection when one phase is linearly unstable (delta < 0 or delta > 1).
 
-    Everything is derived from Eq. (4) (``_leading_edge``): the linearisation about the
-    unstable state, rho = 0 + u or rho = 1 - u, takes the leading edge u = exp(-k (x - c t))
-    (front into rho = 0, moving toward +x) or u = exp(k (x + c t)) (front into rho = 1,
-    moving toward -x); the linear equation fixes c(k) (the dispersion relation's speed
-    omega(k)/k), whose minimum over k > 0 is at k* and gives the linear spreading speed
-    c_lin. The exact front (decay rate kappa at both ends) is the selected, pushed one iff
-    kappa >= k*; the equality fixes the pushed/pulled thresholds; otherwise the front is
-    pulled at c_lin. The bistable range is where both linear rates f'(0), f'(1) are negative.
+    The linearisation about the unstable state fixes the speed c(k) of a leading edge of decay
+    rate k; its minimum over k > 0, at k*, is the linear spreading speed c_lin. The exact front
+    (decay rate kappa) is selected (pushed) iff kappa >= k*; otherwise the front is pulled at
+    c_lin.
 
-    leading_edge_speed, k_star, c_lin       the front into rho = 0 (delta < 0)
-    pushed_pulled_delta                     kappa = k*: the lower threshold
-    leading_edge_speed_solid, k_star_solid, c_lin_solid, pushed_pulled_delta_solid
-                                            the same for the front into rho = 1 (delta > 1)
-    speed_excess    V_exact - c_lin for delta < 0, written as a square in s = sqrt(-delta)
-    symmetry_residual  -f(1 - u; delta) - f(u; 1 - delta): zero, so rho -> 1 - rho,
-                    delta -> 1 - delta maps one case onto the other (an independent check:
-                    c_lin_solid(delta) = c_lin(1 - delta))
-    bistable        (lower, upper) ends of the range where both phases are linearly stable
-    selected        the selected speed, Piecewise in delta, positive toward rho = 0
+    Attributes:
+        leading_edge_speed: c(k) for the front into rho = 0 (delta < 0).
+        k_star: its minimiser k*.
+        c_lin: its minimum, the linear spreading speed into rho = 0.
+        pushed_pulled_delta: kappa = k*, the lower pushed/pulled threshold.
+        speed_excess: ``V_exact - c_lin`` for delta < 0, a square in ``s = sqrt(-delta)``.
+        symmetry_residual: ``-f(1 - u; delta) - f(u; 1 - delta)``, zero: ``rho -> 1 - rho``,
+            ``delta -> 1 - delta`` maps one case onto the other.
+        selected: the selected speed, Piecewise in delta, positive toward rho = 0.
+        leading_edge_speed_solid: c(k) for the front into rho = 1 (delta > 1).
+        k_star_solid: its minimiser.
+        c_lin_solid: the linear spreading speed into rho = 1.
+        pushed_pulled_delta_solid: the upper pushed/pulled threshold.
+        bistable: the (lower, upper) ends of the range where both phases are linearly stable.
     """
 
     leading_edge_speed: sp.Expr  # c(k) for the front into rho = 0
@@ -197,14 +220,22 @@ def _bistable_interval() -> tuple[sp.Expr, sp.Expr]:
 
 @lru_cache(maxsize=1)
 def bistable_interval() -> tuple[float, float]:
-    """The range lo < delta < hi where both uniform phases are linearly stable (float)."""
+    """The range lo < delta < hi where both uniform phases are linearly stable.
+
+    Returns:
+        ``(lo, hi)`` as floats (cached; derived, it is (0, 1)).
+    """
     lo, hi = _bistable_interval()
     return float(lo), float(hi)
 
 
 @lru_cache(maxsize=1)
 def front_selection_derivation() -> FrontSelectionDerivation:
-    """Derive c_lin, the pushed/pulled thresholds and the symmetric case (symbolic, cached)."""
+    """Derive c_lin, the pushed/pulled thresholds and the symmetric case (symbolic).
+
+    Returns:
+        The :class:`FrontSelectionDerivation` (cached).
+    """
     fd = front_derivation()
     c0_k, k0, c0, _ = _leading_edge(0)
     c1_k, k1, c1, _ = _leading_edge(1)
@@ -252,12 +283,20 @@ def _speed_numeric():
 
 
 def front_speed(delta_):
-    """V(delta) = (1 - 2 delta)/sqrt(2) of the exact front of Eq. (4), positive toward rho = 0.
+    """``V(delta) = (1 - 2 delta)/sqrt(2)`` of the exact front of Eq. 4, positive toward rho = 0.
 
     Valid where the front connects two linearly stable (or marginal) phases, 0 <= delta <= 1
-    (the paper's phi_0 < phi < phi_1, with its end points; the range is derived,
-    :func:`bistable_interval`); outside, use :func:`selected_front_speed`. Accepts a float or
-    an array.
+    (the paper's phi_0 < phi < phi_1 with its end points; :func:`bistable_interval`); outside,
+    use :func:`selected_front_speed`.
+
+    Args:
+        delta_: the control parameter, float or array.
+
+    Returns:
+        V, a float or an array.
+
+    Raises:
+        ValueError: for a non-finite delta or one outside the bistable range.
     """
     arr = _as_delta_array(delta_)
     lo, hi = bistable_interval()
@@ -285,12 +324,21 @@ def _c_lin_numeric():
 
 
 def selected_front_speed(delta_):
-    """Speed of the front selected from steep initial data, any finite delta (float or array).
+    """Speed of the front selected from steep initial data, any finite delta.
 
-    Positive toward rho = 0. Piecewise (derived in ``front_selection_derivation``):
-      delta < -1/2        pulled into rho = 0:  2 sqrt(-delta)
-      -1/2 <= delta <= 3/2  exact (pushed or bistable) front: (1 - 2 delta)/sqrt(2)
-      delta > 3/2         pulled into rho = 1:  -2 sqrt(delta - 1)
+    Positive toward rho = 0; Piecewise (derived in :func:`front_selection_derivation`):
+    pulled into rho = 0, ``2 sqrt(-delta)``, for delta < -1/2; the exact (pushed or bistable)
+    front, ``(1 - 2 delta)/sqrt(2)``, for -1/2 <= delta <= 3/2; pulled into rho = 1,
+    ``-2 sqrt(delta - 1)``, for delta > 3/2.
+
+    Args:
+        delta_: the control parameter, float or array.
+
+    Returns:
+        The speed, a float or an array.
+
+    Raises:
+        ValueError: for a non-finite delta.
     """
     arr = _as_delta_array(delta_)
     (low, mid, high), d_low, d_high = _selected_branches()
@@ -303,12 +351,14 @@ def selected_front_speed(delta_):
 
 @dataclass(frozen=True)
 class FrontSelection:
-    """Which front Eq. (4) selects at one delta.
+    """Which front Eq. 4 selects at one delta.
 
-    speed      selected speed, positive toward rho = 0
-    regime     'bistable' (0 < delta < 1), 'pushed' or 'pulled' (one phase unstable)
-    invaded    'fluid' (rho = 0 is replaced by rho = 1) or 'solid', or 'none' at delta = 1/2
-    c_lin      linear spreading speed into the unstable phase (nan when none is unstable)
+    Attributes:
+        delta: the control parameter.
+        speed: the selected speed, positive toward rho = 0.
+        regime: 'bistable' (0 < delta < 1), 'pushed' or 'pulled' (one phase unstable).
+        invaded: 'fluid' (rho = 0 is replaced by rho = 1), 'solid', or 'none' at delta = 1/2.
+        c_lin: the linear spreading speed into the unstable phase (nan when none is unstable).
     """
 
     delta: float
@@ -319,7 +369,17 @@ class FrontSelection:
 
 
 def front_selection(delta_: float) -> FrontSelection:
-    """Classify the front at a single finite ``delta_`` (see :func:`selected_front_speed`)."""
+    """Classify the front at a single finite delta (see :func:`selected_front_speed`).
+
+    Args:
+        delta_: the control parameter, a scalar.
+
+    Returns:
+        A :class:`FrontSelection`.
+
+    Raises:
+        ValueError: for an array or a non-finite delta.
+    """
     if np.ndim(delta_) != 0:
         raise ValueError(
             "front_selection takes a single delta; use selected_front_speed for arrays"
@@ -348,9 +408,21 @@ def _profile_numeric():
 
 
 def front_profile(x_, t_: float = 0.0, delta_: float = 0.5, x0: float = 0.0):
-    """The exact front rho(x, t) = 1/(1 + exp((x - x0 - V t)/sqrt(2))) of Eq. (4).
+    """The exact front ``rho(x, t) = 1/(1 + exp((x - x0 - V t)/sqrt(2)))`` of Eq. 4.
 
     An exact solution for every finite delta (the selected one only for -1/2 <= delta <= 3/2).
+
+    Args:
+        x_: the positions, float or array.
+        t_: the time.
+        delta_: the control parameter, a scalar.
+        x0: the position of the front at t = 0.
+
+    Returns:
+        rho, a float or an array.
+
+    Raises:
+        ValueError: for an array delta or non-finite input.
     """
     if np.ndim(delta_) != 0:
         raise ValueError("front_profile takes a single delta")

@@ -1,20 +1,17 @@
-"""Velocity (Eq. 9) and flux (Eq. 10) of a layer of any profile, in the layer-following
-coordinate sigma = (z + h)/h (0 at the bed z = -h, 1 at the free surface z = 0), in units of
-the alpha of Eq. (13): the kernels a depth-resolved simulator of Eq. (4) integrates.
+"""Velocity (Eq. 9) and flux (Eq. 10) of a layer of any profile, in the layer-following coordinate.
 
-From the single-integral form of Eq. (10) (:func:`theory.flow.flux_derivation`, the reading
-"consistent": x downhill, v_x >= 0),
+The coordinate is ``sigma = (z + h)/h`` (0 at the bed z = -h, 1 at the free surface z = 0)
+and the unit is the alpha of Eq. 13: these are the kernels a depth-resolved simulator of
+Eq. 4 integrates. From the single-integral form of Eq. 10 (the reading "consistent" of
+:func:`theory.flow.flux_derivation`: x downhill, ``v_x >= 0``),
+``J = alpha h^3 int_0^1 w_J(sigma) (1 - rho) d sigma`` with
+``w_J = (1 - sigma)^2 / alpha_hat``, and
+``v_x(sigma) = alpha h^2 int_0^sigma w_v (1 - rho) d sigma'`` with
+``w_v = (1 - sigma') / alpha_hat``, where ``alpha_hat = 2 (pi^2 - 8)/pi^3``. The ansatz of
+Eq. 11, ``1 - rho = A sin(pi sigma/2)``, gives exactly ``J = alpha h^3 A``, so a
+depth-resolved model with the same alpha shares every parameter with the A-h model.
 
-    J = (g sin(varphi)/eta) int_{-h}^0 z^2 (1 - rho) dz
-      = alpha h^3 int_0^1 w_J(sigma) (1 - rho) d sigma,      w_J = (1 - sigma)^2 / alpha_hat,
-
-    v_x(sigma) = (g sin(varphi)/eta) int_{-h}^z (1 - rho) (-z') dz'
-      = alpha h^2 int_0^sigma w_v(sigma') (1 - rho) d sigma',  w_v = (1 - sigma') / alpha_hat,
-
-with alpha = alpha_hat g sin(varphi)/eta, alpha_hat = 2 (pi^2 - 8)/pi^3 (Eq. 13). The ansatz of
-Eq. (11), 1 - rho = A cos(pi z/2h) = A sin(pi sigma/2), gives exactly J = alpha h^3 A
-(:attr:`LayerFlux.ansatz_identity` is that integral, 1); a depth-resolved model with the same
-alpha therefore shares every parameter with the A-h model.
+Classes: :class:`LayerFlux` (what :func:`layer_flux` derives).
 """
 
 from __future__ import annotations
@@ -33,14 +30,17 @@ s_ = sp.Symbol("s", real=True)          # integration variable in sigma
 
 @dataclass(frozen=True)
 class LayerFlux:
-    """The flux and velocity kernels in sigma, derived from Eqs. (9)-(10).
+    """The flux and velocity kernels in sigma, derived from Eqs. 9-10.
 
-    alpha_hat        alpha / (g sin(varphi)/eta), the number of Eq. (13)
-    flux_weight      w_J(sigma): J = alpha h^3 int_0^1 w_J (1 - rho) d sigma
-    velocity_weight  w_v(sigma'): v_x(sigma) = alpha h^2 int_0^sigma w_v (1 - rho) d sigma'
-    flux_from_velocity  w_v(sigma) (1 - sigma) - w_J(sigma): h int_0^1 v_x d sigma with the
-                     order of integration swapped has the kernel w_v (1 - sigma); 0
-    ansatz_identity  int_0^1 w_J sin(pi sigma/2) d sigma (J / (alpha h^3 A) for Eq. 11): 1
+    Attributes:
+        alpha_hat: ``alpha / (g sin(varphi)/eta)``, the number of Eq. 13.
+        flux_weight: ``w_J(sigma)``: ``J = alpha h^3 int_0^1 w_J (1 - rho) d sigma``.
+        velocity_weight: ``w_v(sigma')``: ``v_x(sigma) = alpha h^2 int_0^sigma w_v (1 - rho)
+            d sigma'``.
+        flux_from_velocity: ``w_v(sigma) (1 - sigma) - w_J(sigma)``, zero: ``h int_0^1 v_x
+            d sigma`` with the order of integration swapped has the kernel ``w_v (1 - sigma)``.
+        ansatz_identity: ``int_0^1 w_J sin(pi sigma/2) d sigma``, i.e. ``J / (alpha h^3 A)`` for
+            Eq. 11: 1.
     """
 
     alpha_hat: sp.Expr
@@ -52,7 +52,11 @@ class LayerFlux:
 
 @lru_cache(maxsize=1)
 def layer_flux() -> LayerFlux:
-    """Derive w_J and w_v from the single integral of Eq. (10) and the velocity of Eq. (9)."""
+    """Derive w_J and w_v from the single integral of Eq. 10 and the velocity of Eq. 9.
+
+    Returns:
+        The :class:`LayerFlux` (cached).
+    """
     fd = flux_derivation("consistent")
     gsin = g * sp.sin(varphi) / eta
     # the single integral's kernel K(z) (J = int K(z) (1 - rho) dz) and the velocity's

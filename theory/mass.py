@@ -1,39 +1,21 @@
-"""Mass conservation of the layer (Eq. 13) and the slope coupling delta = delta0 - beta h_x.
+"""Mass conservation of the layer (Eq. 13) and the slope coupling ``delta = delta0 - beta h_x``.
 
-Continuity (:func:`depth_integrated_continuity`). Integrate div v = 0 (incompressibility,
-stated after Eq. 1) over the depth, from a fixed bed z = b(x, y) to the free surface
-z = s(x, y, t). Leibniz' rule moves d_x, d_y out of the integrals; the boundary terms are
-cancelled by the kinematic condition at the free surface, w = s_t + u s_x + v s_y, and by no
-flux through the bed, w = u b_x + v b_y. With h = s - b:
+Continuity (:func:`depth_integrated_continuity`): integrating ``div v = 0`` over the depth,
+with the kinematic condition at the free surface and no flux through the bed, gives
+``h_t = -(d_x J_x + d_y J_y)``; Eq. 13 drops J_y and takes ``J_x = alpha h^3 A`` from the
+stationary flux of the ansatz of Eq. 11 (:func:`alpha_coefficient`,
+:func:`theory.flow.flux_derivation`).
 
-    h_t = -(d_x J_x + d_y J_y),   J_x = int_b^s u dz,  J_y = int_b^s v dz.
+Slope coupling (:func:`slope_coupling`, :func:`beta_coefficient`, :func:`beta_value`): Eq. 5
+below a free surface of slope ``m = h_x``, closed with ``sigma_xx = K sigma_zz``, gives a
+uniform ``phi = |sigma_xz / sigma_zz| = tan(varphi) - (K - tan(varphi)^2) h_x + O(h_x^2)``,
+hence ``beta = (K - tan(varphi)^2) / (phi_1 - phi_0)``. The paper's
+``beta = 1/(phi_1 - phi_0)`` (``BETA_PRINTED``) is its limit ``tan(varphi)^2 << 1`` for
+K = 1; the geometric reading (the tan of the local surface angle) gives
+``(1 + tan(varphi)^2) / (phi_1 - phi_0)``.
 
-Eq. (13) drops J_y (J_y ~ d_y h << J) and takes J_x from the stationary flux of a uniform
-layer with the ansatz of Eq. (11) (:func:`theory.flow.flux_derivation`): J_x = alpha h^3 A,
-alpha = 2 (pi^2 - 8) g sin(varphi) / (eta pi^3). Eq. (13) needs the flux along +x (downhill);
-Eq. (10) as printed has the opposite sign (see :mod:`theory.flow`).
-
-Slope coupling (:func:`slope_coupling`). A layer on a flat bed whose free surface z = s(x) has
-slope m = s' = h_x. Eq. (5) as printed (x downhill, z up, stresses compression-positive) is
-closed with a lateral earth-pressure relation sigma_xx = K sigma_zz. In the depth coordinate
-zeta = z - s(x) and for a slowly varying surface (s'' dropped), d_x|_z = d_x|_zeta - m d_zeta
-and Eq. (5) becomes
-
-    p' - m tau' = -g cos(varphi),   tau' - K m p' = g sin(varphi),   p = sigma_zz, tau = sigma_xz,
-
-with p = tau = 0 at zeta = 0 (traction-free surface: the traction sigma.n, n ~ (-m, 1),
-vanishes only so when K m^2 != 1). Then tau/p is uniform in depth:
-
-    phi = |sigma_xz / sigma_zz| = (tan(varphi) - K m) / (1 - m tan(varphi))
-        = tan(varphi) - (K - tan(varphi)^2) h_x + O(h_x^2),
-
-so delta = (phi - phi_0)/(phi_1 - phi_0) = delta_0 - beta h_x with
-beta = (K - tan(varphi)^2) / (phi_1 - phi_0). The tan^2 term comes from d_x sigma_xz =
--g sin(varphi) h_x in the normal balance, which changes sigma_zz at the same order as the
-lateral term changes sigma_xz. The paper's beta = 1/(phi_1 - phi_0) is the limit
-tan(varphi)^2 << 1 for K = 1 (exact at first order only for K = 1 + tan(varphi)^2). The
-purely geometric reading, phi = tan of the local surface angle varphi - arctan(h_x), gives
-beta = (1 + tan(varphi)^2) / (phi_1 - phi_0) instead.
+Classes: :class:`DepthIntegratedContinuity`, :class:`SlopeCoupling`. Both derivations are
+described in the how-to page on the methods of :mod:`theory`.
 """
 
 from __future__ import annotations
@@ -60,13 +42,15 @@ BetaReading = Literal["paper", "bed", "geometric"]
 
 @dataclass(frozen=True)
 class DepthIntegratedContinuity:
-    """Steps of the derivation of Eq. (13) from div v = 0.
+    """Steps of the derivation of Eq. 13 from ``div v = 0``.
 
-    depth_integral  int_b^s div v dz as sympy returns it (w_z integrated, the rest Integrals)
-    kinematic       {w(s): ..., w(b): ...}: free-surface and impermeable-bed conditions
-    residual        h_t + d_x J_x + d_y J_y - depth_integral, with the conditions: zero
-    equation        Eq(h_t, -(d_x J_x + d_y J_y)) with J_x, J_y as depth integrals
-    equation_13     Eq(h_t, -d_x(alpha h^3 A)), J_y dropped, J_x of the ansatz
+    Attributes:
+        depth_integral: ``int_b^s div v dz`` as sympy returns it (w_z integrated, the rest as
+            Integrals).
+        kinematic: ``{w(s): ..., w(b): ...}``, the free-surface and impermeable-bed conditions.
+        residual: ``h_t + d_x J_x + d_y J_y - depth_integral`` with the conditions: zero.
+        equation: ``Eq(h_t, -(d_x J_x + d_y J_y))`` with J_x, J_y as depth integrals.
+        equation_13: ``Eq(h_t, -d_x(alpha h^3 A))``, J_y dropped and J_x of the ansatz.
     """
 
     depth_integral: sp.Expr
@@ -78,7 +62,11 @@ class DepthIntegratedContinuity:
 
 @lru_cache(maxsize=1)
 def depth_integrated_continuity() -> DepthIntegratedContinuity:
-    """Derive h_t = -div_perp J from incompressibility integrated over the depth."""
+    """Derive ``h_t = -div_perp J`` from incompressibility integrated over the depth.
+
+    Returns:
+        The :class:`DepthIntegratedContinuity` (cached).
+    """
     u, v, w = (sp.Function(n)(x, y, z, t) for n in ("u", "v", "w"))
     s = sp.Function("s")(x, y, t)  # free surface
     b = sp.Function("b")(x, y)  # fixed bed
@@ -102,9 +90,11 @@ def depth_integrated_continuity() -> DepthIntegratedContinuity:
 
 
 def alpha_coefficient() -> sp.Expr:
-    """alpha of Eq. (13): |J| / (h^3 A) for the ansatz of Eq. (11), from Eq. (10).
+    """The alpha of Eq. 13: ``|J| / (h^3 A)`` for the ansatz of Eq. 11, from Eq. 10.
 
-    = 2 (pi^2 - 8) g sin(varphi) / (eta pi^3), the same in both sign readings of Eq. (10).
+    Returns:
+        ``2 (pi^2 - 8) g sin(varphi) / (eta pi^3)`` (sympy), the same in both sign readings of
+        Eq. 10.
     """
     return flux_derivation("paper").alpha
 
@@ -114,16 +104,18 @@ def alpha_coefficient() -> sp.Expr:
 
 @dataclass(frozen=True)
 class SlopeCoupling:
-    """Yield ratio of a layer with free-surface slope m = h_x (sympy, in varphi, K, m).
+    """Yield ratio of a layer with free-surface slope ``m = h_x`` (sympy, in varphi, K, m).
 
-    sigma_zz, sigma_xz  static stresses in the depth coordinate zeta (zero at the surface)
-    surface_traction    traction sigma.n at the surface for the solution (zero vector)
-    phi                 |sigma_xz / sigma_zz|, uniform in depth (exact for a planar surface)
-    phi_first_order     tan(varphi) - (K - tan(varphi)^2) m
-    phi_geometric       tan(varphi - arctan m), tan of the local surface inclination
-    beta                (K - tan(varphi)^2) / (phi_1 - phi_0)
-    beta_geometric      (1 + tan(varphi)^2) / (phi_1 - phi_0)
-    K_paper             the K for which beta = 1/(phi_1 - phi_0): 1 + tan(varphi)^2
+    Attributes:
+        sigma_zz: the static normal stress in the depth coordinate zeta (zero at the surface).
+        sigma_xz: the static shear stress, likewise.
+        surface_traction: the traction ``sigma . n`` at the surface for the solution (zero).
+        phi: ``|sigma_xz / sigma_zz|``, uniform in depth (exact for a planar surface).
+        phi_first_order: ``tan(varphi) - (K - tan(varphi)^2) m``.
+        phi_geometric: ``tan(varphi - arctan m)``, the tan of the local surface inclination.
+        beta: ``(K - tan(varphi)^2) / (phi_1 - phi_0)``.
+        beta_geometric: ``(1 + tan(varphi)^2) / (phi_1 - phi_0)``.
+        K_paper: the K for which ``beta = 1/(phi_1 - phi_0)``: ``1 + tan(varphi)^2``.
     """
 
     sigma_zz: sp.Expr
@@ -139,7 +131,11 @@ class SlopeCoupling:
 
 @lru_cache(maxsize=1)
 def slope_coupling() -> SlopeCoupling:
-    """Solve Eq. (5) with sigma_xx = K sigma_zz below a free surface of slope m (see module)."""
+    """Solve Eq. 5 with ``sigma_xx = K sigma_zz`` below a free surface of slope m.
+
+    Returns:
+        The :class:`SlopeCoupling` (cached).
+    """
     dp, dtau = sp.symbols("dp dtau")  # d sigma_zz / d zeta, d sigma_xz / d zeta
     # Eq. (5) with d_z = d_zeta and d_x|_z = -m d_zeta (s'' and d_x|_zeta terms dropped)
     eqs = [sp.Eq(dp - m * dtau, -g * sp.cos(varphi)),
@@ -170,11 +166,19 @@ def _in_tan(expr: sp.Expr) -> sp.Expr:
 
 
 def beta_coefficient(K_: float | sp.Expr = 1) -> sp.Expr:
-    """beta of delta = delta0 - beta h_x at first order in h_x (text after Eq. 13).
+    """The beta of ``delta = delta0 - beta h_x`` at first order in h_x (text after Eq. 13).
 
-    Derived (:func:`slope_coupling`): beta = (K - tan(varphi)^2) / (phi_1 - phi_0) for the
-    closure sigma_xx = K sigma_zz; K = 1 gives (1 - tan(varphi)^2)/(phi_1 - phi_0), which is
-    the paper's 1/(phi_1 - phi_0) only where tan(varphi)^2 << 1.
+    Derived by :func:`slope_coupling`: ``beta = (K - tan(varphi)^2) / (phi_1 - phi_0)``; K = 1
+    gives the paper's ``1/(phi_1 - phi_0)`` only where ``tan(varphi)^2 << 1``.
+
+    Args:
+        K_: the closure ``sigma_xx / sigma_zz``, a positive number or a sympy expression.
+
+    Returns:
+        beta as a sympy expression in varphi, phi_0, phi_1.
+
+    Raises:
+        ValueError: for a K that is not a finite positive number.
     """
     Ks = sp.sympify(K_)
     if Ks.is_number and (not Ks.is_real or not Ks.is_finite or Ks <= 0):
@@ -182,7 +186,7 @@ def beta_coefficient(K_: float | sp.Expr = 1) -> sp.Expr:
     return slope_coupling().beta.subs(K, Ks)
 
 
-#: the slope coupling as printed after Eq. (13): the "paper" reading of :func:`beta_value`
+#: the slope coupling as printed after Eq. (13) -- the "paper" reading of :func:`beta_value`
 BETA_PRINTED = 1 / (phi1 - phi0)
 
 
@@ -197,9 +201,23 @@ def _beta_functions() -> dict[str, object]:
 
 def beta_value(varphi_: float, phi0_: float, phi1_: float, K_: float = 1.0,
                reading: BetaReading = "bed") -> float:
-    """beta as a float. ``reading``: "bed" (derived, closure sigma_xx = K sigma_zz),
-    "geometric" (tan of the local surface angle), both evaluated from the sympy derivation
-    of :func:`slope_coupling`, or "paper" (1/(phi_1 - phi_0), as printed)."""
+    """beta as a float, in one of three readings.
+
+    Args:
+        varphi_: the inclination in radians, in (0, pi/2).
+        phi0_: the yield ratio phi_0 (>= 0).
+        phi1_: the yield ratio phi_1 (> phi_0).
+        K_: the closure ``sigma_xx / sigma_zz`` (> 0).
+        reading: "bed" (derived, closure ``sigma_xx = K sigma_zz``), "geometric" (the tan of
+            the local surface angle), both from :func:`slope_coupling`, or "paper"
+            (``1/(phi_1 - phi_0)``, as printed).
+
+    Returns:
+        beta as a float.
+
+    Raises:
+        ValueError: for non-finite or out-of-range input, or an unknown reading.
+    """
     vals = {"varphi": varphi_, "phi0": phi0_, "phi1": phi1_, "K": K_}
     for name, val in vals.items():
         if not isinstance(val, int | float) or not math.isfinite(val):

@@ -1,10 +1,14 @@
-"""Uniform phases of Eqs. (3)-(4) and their linear stability (the paragraph before Eq. 4).
+"""Uniform phases of Eqs. 3-4 and their linear stability (the paragraph before Eq. 4).
 
-Fixed points of the local term f(rho) = rho (1 - rho)(rho - delta): rho = 0 (fluid), rho = 1
-(solid) and rho = delta. A perturbation u exp(i k x + s t) of a fixed point rho* of Eq. (3)
-grows at s = -D k^2 + a f'(rho*) (with a > 0 the rate of Eq. 3, and f the Eq.-4 term), so the
-wave number only stabilises and the sign of s(k = 0) decides: rho = 0 is stable iff delta > 0
-(phi > phi_0), rho = 1 iff delta < 1 (phi < phi_1).
+The local term ``f(rho) = rho (1 - rho)(rho - delta)`` has the fixed points rho = 0 (fluid),
+rho = 1 (solid) and rho = delta (:func:`fixed_points`). A perturbation
+``u exp(i k x + s t)`` of a fixed point rho* of Eq. 3 grows at ``s = -D k^2 + a f'(rho*)``
+(:func:`dispersion_relation`, :func:`linear_rate`), so the wave number only stabilises and
+the sign of ``s(k = 0)`` decides: rho = 0 is stable iff delta > 0 (phi > phi_0), rho = 1 iff
+delta < 1 (phi < phi_1), with delta of :func:`delta_of_phi`.
+
+Classes: :class:`PhaseStabilityDerivation` (:func:`phase_stability_derivation`, symbolic),
+:class:`PhaseState` (:func:`phase_state`, at one delta).
 """
 
 from __future__ import annotations
@@ -23,25 +27,49 @@ k = sp.Symbol("k", real=True)  # wave number of a perturbation
 
 @lru_cache(maxsize=1)
 def fixed_points() -> tuple[sp.Expr, ...]:
-    """Uniform stationary states of Eq. (4): roots of f(rho), sorted as (0, 1, delta)."""
+    """Uniform stationary states of Eq. 4: the roots of f(rho).
+
+    Returns:
+        The roots sorted as ``(0, 1, delta)`` (sympy; cached).
+    """
     roots = sp.solve(reaction(), rho)
     return tuple(sorted(roots, key=lambda r: (r.free_symbols != set(), sp.default_sort_key(r))))
 
 
 def linear_rate(rho_star: sp.Expr, general: bool = False) -> sp.Expr:
-    """Growth rate f'(rho*) of a uniform perturbation (Eq. 4), or of Eq. (3) if ``general``."""
+    """Growth rate ``f'(rho*)`` of a uniform perturbation of Eq. 4.
+
+    Args:
+        rho_star: the fixed point (sympy).
+        general: use the local term of Eq. 3 instead (``a f'(rho*)``).
+
+    Returns:
+        The rate as a factored sympy expression.
+    """
     f = reaction_general() if general else reaction()
     return sp.factor(sp.diff(f, rho).subs(rho, rho_star))
 
 
 def dispersion_relation(rho_star: sp.Expr, general: bool = False) -> sp.Expr:
-    """s(k) for u ~ exp(i k x + s t) about rho*: -D k^2 + f'(rho*) (Eq. 3 if ``general``)."""
+    """``s(k)`` for ``u ~ exp(i k x + s t)`` about rho*: ``-D k^2 + f'(rho*)``.
+
+    Args:
+        rho_star: the fixed point (sympy).
+        general: Eq. 3 (with D and a) instead of Eq. 4 (``D = a = 1``).
+
+    Returns:
+        s as a sympy expression in k.
+    """
     diffusion = D if general else 1
     return -diffusion * k**2 + linear_rate(rho_star, general)
 
 
 def delta_of_phi() -> sp.Expr:
-    """delta = (phi - phi_0)/(phi_1 - phi_0), the control parameter of Eq. (4)."""
+    """``delta = (phi - phi_0)/(phi_1 - phi_0)``, the control parameter of Eq. 4.
+
+    Returns:
+        The sympy expression in phi, phi_0, phi_1.
+    """
     return (phi - phi0) / (phi1 - phi0)
 
 
@@ -49,16 +77,23 @@ def delta_of_phi() -> sp.Expr:
 class PhaseStabilityDerivation:
     """Symbolic results for the uniform phases.
 
-    rate_fluid, rate_solid, rate_middle  f'(rho*) at rho* = 0, 1, delta (Eq. 4)
-    rate_fluid_eq3, rate_solid_eq3       the same for Eq. (3): a times the Eq.-4 rates
-    fluid_stable, solid_stable           the conditions on delta (sympy relations)
-    fluid_stable_phi, solid_stable_phi   the same in terms of phi (phi_1 > phi_0)
-    eq4_residual                         Eq.(3)|_{D=a=1} - Eq.(4), local term (0)
-    solid_marginal_ut                    u_t for rho = 1 - u at delta = 1: u^2 (1 - u)
-    fluid_marginal_ut                    u_t for rho = u at delta = 0: u^2 (1 - u)
+    At the marginal points (delta = 0 for the fluid, delta = 1 for the solid) the linear rate
+    vanishes and the quadratic term makes the phase unstable to every perturbation into the
+    physical range 0 < rho < 1 (algebraic growth).
 
-    At the marginal points the linear rate vanishes and the quadratic term makes the phase
-    unstable to every perturbation into the physical range 0 < rho < 1 (algebraic growth).
+    Attributes:
+        rate_fluid: ``f'(0)`` of Eq. 4.
+        rate_solid: ``f'(1)`` of Eq. 4.
+        rate_middle: ``f'(delta)`` of Eq. 4.
+        rate_fluid_eq3: ``f'(0)`` of Eq. 3, a times the Eq. 4 rate.
+        rate_solid_eq3: ``f'(1)`` of Eq. 3.
+        fluid_stable: the condition on delta for rho = 0 to be stable (a sympy relation).
+        solid_stable: the same for rho = 1.
+        fluid_stable_phi: the fluid condition in terms of phi (phi_1 > phi_0).
+        solid_stable_phi: the solid condition in terms of phi.
+        eq4_residual: the local term of Eq. 3 at ``D = a = 1`` minus that of Eq. 4 (0).
+        solid_marginal_ut: ``u_t`` for ``rho = 1 - u`` at delta = 1: ``u^2 (1 - u)``.
+        fluid_marginal_ut: ``u_t`` for ``rho = u`` at delta = 0: ``u^2 (1 - u)``.
     """
 
     rate_fluid: sp.Expr
@@ -89,7 +124,11 @@ def _stable_in_phi(rate: sp.Expr) -> sp.Basic:
 
 @lru_cache(maxsize=1)
 def phase_stability_derivation() -> PhaseStabilityDerivation:
-    """Linearise Eqs. (3)-(4) about the uniform phases (symbolic, cached)."""
+    """Linearise Eqs. 3-4 about the uniform phases (symbolic).
+
+    Returns:
+        The :class:`PhaseStabilityDerivation` (cached).
+    """
     r0, r1 = linear_rate(0), linear_rate(1)
     rmid = linear_rate(delta)
     fluid = sp.solve_univariate_inequality(r0 < 0, delta, relational=True)
@@ -114,12 +153,14 @@ def phase_stability_derivation() -> PhaseStabilityDerivation:
 
 @dataclass(frozen=True)
 class PhaseState:
-    """Linear stability of the uniform phases of Eq. (4) at one delta.
+    """Linear stability of the uniform phases of Eq. 4 at one delta.
 
-    rate_fluid, rate_solid   growth rates f'(0) = -delta, f'(1) = delta - 1 (k = 0 modes)
-    fluid_stable             rho = 0 linearly stable (delta > 0)
-    solid_stable             rho = 1 linearly stable (delta < 1)
-    bistable                 both stable (0 < delta < 1): the coexistence / Bagnold-hysteresis range
+    Attributes:
+        delta: the control parameter.
+        rate_fluid: the growth rate ``f'(0) = -delta`` (k = 0 mode).
+        rate_solid: the growth rate ``f'(1) = delta - 1``.
+        fluid_stable: rho = 0 is linearly stable (delta > 0).
+        solid_stable: rho = 1 is linearly stable (delta < 1).
     """
 
     delta: float
@@ -130,6 +171,7 @@ class PhaseState:
 
     @property
     def bistable(self) -> bool:
+        """Both phases stable (0 < delta < 1): the coexistence (hysteresis) range."""
         return self.fluid_stable and self.solid_stable
 
 
@@ -140,7 +182,17 @@ def _rates_numeric():
 
 
 def phase_state(delta_: float) -> PhaseState:
-    """Stability of rho = 0 and rho = 1 at ``delta_`` (any finite real delta)."""
+    """Stability of rho = 0 and rho = 1 at one delta.
+
+    Args:
+        delta_: any finite real delta.
+
+    Returns:
+        A :class:`PhaseState`.
+
+    Raises:
+        ValueError: for a non-finite delta.
+    """
     dv = float(delta_)
     if not math.isfinite(dv):
         raise ValueError(f"delta must be a finite real number, got {delta_!r}")

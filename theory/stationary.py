@@ -1,40 +1,21 @@
-"""Stationary chute profiles of Eq. (4) and the existence limit h_s of the flowing state (Eq. 8).
+"""Stationary chute profiles of Eq. 4 and the existence limit h_s of the flowing state (Eq. 8).
 
-A stationary layer obeys rho'' + f(rho) = 0 on -h < z < 0 with rho_z(0) = 0 (free surface)
-and rho(-h) = 1 (rough bed). The first integral (see :func:`theory.model.first_integral_G`)
-gives rho_z^2 = G(rho) - G(rho_0), rho_0 = rho(0), so a monotone profile from rho_0 at the
-surface to 1 at the bed has depth
+A stationary layer obeys ``rho'' + f(rho) = 0`` on -h < z < 0 with ``rho_z(0) = 0`` (free
+surface) and ``rho(-h) = 1`` (rough bed). The first integral
+(:func:`theory.model.first_integral_G`) gives ``rho_z^2 = G(rho) - G(rho_0)``, so a monotone
+profile from rho_0 at the surface to 1 at the bed has depth
+``h(rho_0; delta) = int_{rho_0}^1 d rho / sqrt(G(rho) - G(rho_0))`` (:func:`h_of_rho0`,
+:func:`dh_drho0`), and ``h_s(delta)`` is its minimum over the admissible rho_0
+(:func:`admissible_rho0`, :func:`existence_limit`).
 
-    h(rho_0; delta) = int_{rho_0}^1 d rho / sqrt(G(rho) - G(rho_0)),      (Eq. 8, before the min)
+Exact substitutions (:func:`derived`) make every piece of the integral smooth and bounded. The
+float path uses fixed Gauss-Legendre nodes and complex-step slopes; the mpmath path uses
+tanh-sinh quadrature at any working precision. The profiles themselves
+(:func:`profile`, :func:`stationary_rho0`) are Chebyshev antiderivatives of the same
+integrands, inverted by Newton's method.
 
-and h_s(delta) = min over admissible rho_0 of h(rho_0; delta).
-
-Evaluation. The integrand has a 1/sqrt singularity at rho_0 and, near the saddles rho = 0 and
-rho = 1 of the phase plane, near-singularities that make a plain quadrature lose digits.
-Substitutions, all exact, make the integrand smooth and bounded:
-
-* lower piece, rho = rho_0 cosh(u):  d rho / sqrt(G - G_0) = du / sqrt(P(rho, rho_0)),
-  P = (G(rho) - G(rho_0)) / (rho^2 - rho_0^2), a rational function with no cancellation;
-* upper piece (only for delta < 1, where rho = 1 is a saddle), 1 - rho = a sinh(v) with
-  a^2 = s / R(0), s = G(1) - G(rho_0), R(y) = (G(1 - y) - G(1)) / y^2:
-  d rho / sqrt(G - G_0) = cosh(v) dv / sqrt(R(0) + R(y) sinh(v)^2);
-* near rho_0 = 1 (delta >= 1, a = 1 - rho_0 < 1/2), 1 - rho = a sin(theta):
-  h = int_0^{pi/2} d theta / sqrt(Q(sin theta; a)), Q(s; a) = (G(1 - a s) - G(1 - a)) /
-  (a^2 (1 - s^2)), a rational function regular at a = 0. So h(a) is analytic at a = 0, its
-  slope has no cancellation there, and the same quadrature evaluates the end point
-  rho_0 -> 1 itself: h(1^-) = (pi/2) / sqrt(Q(s; 0)).
-
-Each piece is a smooth integral over an interval whose length grows only like log(1/gap).
-The float path uses fixed Gauss-Legendre nodes (vectorised numpy) and gets d h / d rho_0 by
-the complex-step method, exact to round-off; the mpmath path uses tanh-sinh quadrature at
-any working precision, and complex-step derivatives at that precision.
-
-Minimisation (:func:`existence_limit`), the same for every delta: a global scan of h and its
-slope over the whole admissible range of rho_0 (for delta > 1 including the end point
-rho_0 -> 1, where h -> h(1^-)), every local minimum of the scan refined by a safeguarded
-secant on the exact slope, and the smallest of them (or the end point, when h decreases all
-the way into it) taken as h_s. The mpmath path refines the float path's minimiser at the
-requested precision.
+Classes: :class:`ExistenceLimit`, :class:`StationaryProfile`. The substitutions and the global
+minimisation are described in the how-to page on the methods of :mod:`theory`.
 """
 
 from __future__ import annotations
@@ -55,17 +36,16 @@ from .symbols import delta, rho, rho0
 
 @lru_cache(maxsize=1)
 def derived() -> dict[str, sp.Expr]:
-    """The symbolic ingredients of Eq. (8), each derived from G of :mod:`theory.model`.
+    """The symbolic ingredients of Eq. 8, each derived from G of :mod:`theory.model`.
 
-    Returns a dict with
-      ``G``        G(rho), with rho_z^2 = G(rho) - G(rho_0) on a stationary profile;
-      ``P``        (G(rho) - G(rho_0)) / (rho^2 - rho_0^2), cancelled to a rational function;
-      ``P_a``      the same in y = 1 - rho, a = 1 - rho_0 (no cancellation near rho = 1);
-      ``R``        (G(1 - y) - G(1)) / y^2, a polynomial since G'(1) = 0;
-      ``s``        G(1) - G(rho_0) in eps = delta - 1/2 (no cancellation as eps -> 0);
-      ``rho_1``    the upper end of the admissible rho_0 for 1/2 < delta < 1: G(rho_1) = G(1);
-      ``Q``        (G(1 - a sn) - G(1 - a)) / (a^2 (1 - sn^2)) in sn = sin(theta), a = 1 - rho_0,
-                   cancelled to a rational function, regular at a = 0 (the theta form).
+    Returns:
+        A dict (cached) with ``G`` (G(rho), with ``rho_z^2 = G(rho) - G(rho_0)``), ``P``
+        (``(G(rho) - G(rho_0)) / (rho^2 - rho_0^2)``, cancelled to a rational function), ``P_a``
+        (the same in ``y = 1 - rho``, ``a = 1 - rho_0``), ``R`` (``(G(1 - y) - G(1)) / y^2``, a
+        polynomial since ``G'(1) = 0``), ``s`` (``G(1) - G(rho_0)`` in ``eps = delta - 1/2``),
+        ``rho_1`` (the upper end of the admissible rho_0 for 1/2 < delta < 1, ``G(rho_1) = G(1)``),
+        ``Q`` (``(G(1 - a sn) - G(1 - a)) / (a^2 (1 - sn^2))`` in ``sn = sin(theta)``, regular at
+        a = 0) and the symbols ``y``, ``a``, ``eps``, ``sn``.
     """
     y, a, eps, sn = sp.symbols("y a epsilon sn")
     G = first_integral_G(rho)
@@ -145,9 +125,18 @@ def _check_delta(delta_: float) -> float:
 def admissible_rho0(delta_: float) -> tuple[float, float]:
     """Open interval of surface values rho_0 that give a monotone profile rho_0 -> 1 (Eq. 8).
 
-    For 1/2 < delta < 1 it is (0, rho_1(delta)), rho_1 the turning point of the orbit through
-    the saddle rho = 1 (h -> infinity at both ends); for delta >= 1 it is (0, 1), and h -> h_c
-    as rho_0 -> 1.
+    For 1/2 < delta < 1 it is ``(0, rho_1(delta))``, rho_1 the turning point of the orbit
+    through the saddle rho = 1 (h -> infinity at both ends); for delta >= 1 it is (0, 1), and
+    h -> h_c as rho_0 -> 1.
+
+    Args:
+        delta_: the control parameter (> 1/2).
+
+    Returns:
+        ``(lo, hi)`` as floats.
+
+    Raises:
+        ValueError: for delta <= 1/2 or a non-finite delta.
     """
     d = _check_delta(delta_)
     return (0.0, float(_lambdified("numpy")["rho_1"](d - 0.5)) if d < 1 else 1.0)
@@ -379,8 +368,18 @@ def _dh_mpmath(r0, d):
 def h_of_rho0(rho0_, delta_: float, digits: int | None = None):
     """Depth h(rho_0; delta) of the stationary profile with surface value rho_0 (Eq. 8).
 
-    Float path (``digits=None``): vectorised over ``rho0_``, relative accuracy ~1e-13.
-    mpmath path: a scalar ``mpf`` with ``digits`` significant digits.
+    Args:
+        rho0_: the surface value rho(0), inside :func:`admissible_rho0`; an array on the float
+            path.
+        delta_: the control parameter (> 1/2).
+        digits: None for the float path (vectorised, relative accuracy about 1e-13), or the
+            number of significant digits of an mpmath evaluation (scalar).
+
+    Returns:
+        h as a float or an array (float path), or an mpmath number.
+
+    Raises:
+        ValueError: for a delta, rho_0 or digits out of range.
     """
     d = _check_delta(delta_)
     if digits is None:
@@ -396,7 +395,15 @@ def h_of_rho0(rho0_, delta_: float, digits: int | None = None):
 
 
 def dh_drho0(rho0_, delta_: float) -> np.ndarray | float:
-    """Slope d h / d rho_0 of Eq. (8) (complex-step, float path)."""
+    """Slope ``d h / d rho_0`` of Eq. 8 (complex step, float path).
+
+    Args:
+        rho0_: the surface value(s), inside :func:`admissible_rho0`.
+        delta_: the control parameter (> 1/2).
+
+    Returns:
+        The slope, a float or an array.
+    """
     d = _check_delta(delta_)
     out = _dh_numpy(_check_rho0(rho0_, d), d)
     return float(out) if np.ndim(out) == 0 else out
@@ -412,20 +419,20 @@ class ExistenceLimit:
     """Result of :func:`existence_limit`.
 
     Attributes:
-      delta:   the control parameter.
-      h_s:     minimum over rho_0 of Eq. (8): below it only rho = 1 is stationary.
-      rho0:    the minimising surface value (1.0 when ``supercritical``).
-      h_c:     the neutral curve of Eq. (7) at the same delta (inf for delta <= 1), from
-               :func:`theory.chute_stability.neutral_curve` (linear stability of rho = 1).
-      supercritical: True when the minimum over rho_0 sits at the end point rho_0 -> 1:
-               h(rho_0) decreases all the way into it, so h_s = h(1^-), the depth of the
-               infinitesimal mode, and the flowing branch bifurcates from rho = 1 there.
-      digits:  None for the float path, else the number of significant digits of mpmath.
-      method:  quadrature used.
-      local_minima: local minima of h(rho_0) the global scan found (the end point counted
-               when it is one).
-      h_end:   h(1^-), Eq. (8) evaluated at the end point rho_0 -> 1 by the theta form (inf
-               for delta <= 1, where h diverges there).
+        delta: the control parameter.
+        h_s: the minimum over rho_0 of Eq. 8: below it only rho = 1 is stationary.
+        rho0: the minimising surface value (1.0 when ``supercritical``).
+        h_c: the neutral curve of Eq. 7 at the same delta (inf for delta <= 1), from
+            :func:`theory.chute_stability.neutral_curve`.
+        supercritical: True when the minimum sits at the end point rho_0 -> 1: h(rho_0)
+            decreases all the way into it, so h_s = h(1^-), the depth of the infinitesimal mode,
+            and the flowing branch bifurcates from rho = 1 there.
+        digits: None for the float path, else the number of significant digits of mpmath.
+        method: the quadrature used.
+        local_minima: the number of local minima of h(rho_0) the global scan found (the end point
+            counted when it is one).
+        h_end: h(1^-), Eq. 8 at the end point rho_0 -> 1 by the theta form (inf for delta <= 1,
+            where h diverges there).
     """
 
     delta: float
@@ -542,11 +549,16 @@ def _refine_mp(dm, scan: _Scan, d: float, digits: int):
 def existence_limit(delta_: float, digits: int | None = None) -> ExistenceLimit:
     """The existence limit h_s(delta) of the flowing state and the minimising rho_0 (Eq. 8).
 
-    Parameters
-    ----------
-    delta_: control parameter, delta > 1/2 (no flowing state exists for delta <= 1/2).
-    digits: None for the fast float path (relative accuracy ~1e-13); an integer for an
-        mpmath evaluation with that many significant digits.
+    Args:
+        delta_: the control parameter, delta > 1/2 (no flowing state exists for delta <= 1/2).
+        digits: None for the fast float path (relative accuracy about 1e-13); an integer for an
+            mpmath evaluation with that many significant digits.
+
+    Returns:
+        An :class:`ExistenceLimit`.
+
+    Raises:
+        ValueError: for delta <= 1/2 or bad digits.
     """
     from .chute_stability import neutral_curve
 
@@ -592,10 +604,14 @@ def _invert(series, target: np.ndarray, length: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class StationaryProfile:
-    """The stationary profile with surface value rho0 (Eqs. 4 and 8), rho(-h) = 1, rho_z(0) = 0.
+    """The stationary profile with surface value rho0 (Eqs. 4 and 8).
 
-    ``rho_at(z)`` evaluates rho at depths z in [-h, 0] with spectral accuracy (Chebyshev
-    antiderivatives of the smooth integrands of Eq. (8), inverted by Newton's method).
+    It has ``rho(-h) = 1`` and ``rho_z(0) = 0``.
+
+    Attributes:
+        delta: the control parameter.
+        rho0: the surface value.
+        h: the depth of the profile.
     """
 
     delta: float
@@ -608,6 +624,20 @@ class StationaryProfile:
     _amp: float
 
     def rho_at(self, z_) -> np.ndarray:
+        """rho at depths z with spectral accuracy.
+
+        The Chebyshev antiderivatives of the smooth integrands of Eq. 8 are inverted by Newton's
+        method.
+
+        Args:
+            z_: the depths, in [-h, 0].
+
+        Returns:
+            rho at z, an array.
+
+        Raises:
+            ValueError: for z outside [-h, 0] or non-finite.
+        """
         z_ = np.asarray(z_, dtype=float)
         if np.any((z_ < -self.h * (1 + 1e-13)) | (z_ > 0)) or np.any(~np.isfinite(z_)):
             raise ValueError(f"z must lie in [-h, 0] = [{-self.h:.15g}, 0]")
@@ -626,7 +656,15 @@ class StationaryProfile:
 
 
 def profile(rho0_: float, delta_: float) -> StationaryProfile:
-    """Stationary profile of Eq. (4) in the chute with surface value rho0 (see Eq. 8)."""
+    """Stationary profile of Eq. 4 in the chute with surface value rho0 (see Eq. 8).
+
+    Args:
+        rho0_: the surface value, inside :func:`admissible_rho0`.
+        delta_: the control parameter (> 1/2).
+
+    Returns:
+        A :class:`StationaryProfile`.
+    """
     d = _check_delta(delta_)
     r0 = float(_check_rho0(rho0_, d))
     f = _lambdified("numpy")
@@ -647,11 +685,20 @@ def profile(rho0_: float, delta_: float) -> StationaryProfile:
 
 
 def stationary_rho0(h_: float, delta_: float, branch: str = "flowing") -> float:
-    """Surface value rho_0 of the stationary state of depth h on one branch of Eq. (8).
+    """Surface value rho_0 of the stationary state of depth h on one branch of Eq. 8.
 
-    ``branch="flowing"``: rho_0 below the minimiser (the stable flowing state, more fluid);
-    ``branch="threshold"``: rho_0 above it (the unstable state between rho = 1 and the flow;
-    it exists for h_s < h < h_c, or for all h > h_s when delta <= 1).
+    Args:
+        h_: the depth, >= h_s.
+        delta_: the control parameter (> 1/2).
+        branch: "flowing", rho_0 below the minimiser (the stable flowing state, more fluid); or
+            "threshold", rho_0 above it (the unstable state between rho = 1 and the flow; it
+            exists for h_s < h < h_c, or for all h > h_s when delta <= 1).
+
+    Returns:
+        rho_0 as a float.
+
+    Raises:
+        ValueError: below h_s, for a bad branch, or where the requested branch does not exist.
     """
     from scipy.optimize import brentq
 
@@ -706,3 +753,16 @@ def _bracket_high(d: float, hv: float, r_star: float, hi: float) -> float:
         if float(_h_numpy(b, d)) > hv:
             return b
     raise RuntimeError(f"no bracket on the threshold branch for h = {hv} at delta = {d}")
+
+
+__all__ = [
+    "ExistenceLimit",
+    "StationaryProfile",
+    "admissible_rho0",
+    "derived",
+    "dh_drho0",
+    "existence_limit",
+    "h_of_rho0",
+    "profile",
+    "stationary_rho0",
+]

@@ -24,3 +24,6 @@ g, eta = sp.symbols("g eta", positive=True)
 varphi = sp.Symbol("varphi", positive=True)  # inclination of the chute
 phi, phi0, phi1 = sp.symbols("phi phi_0 phi_1", positive=True)  # yield ratios
 D, a = sp.symbols("D a", positive=True)  # diffusivity and rate of Eq. (3)
+
+__all__ = ["A", "D", "a", "delta", "eta", "g", "h", "phi", "phi0", "phi1", "rho", "rho0", "t",
+           "varphi", "x", "xi", "y", "z"]

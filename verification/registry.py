@@ -1,25 +1,19 @@
 """The claims registry: every claim of the paper paired with the check that judges it.
 
 Each claim is registered once with :func:`claim` (a check function) or :func:`open_claim`
-(not checkable yet). A check returns an :class:`Outcome`; :func:`run` times it and turns
-it into a :class:`Entry`, the row that goes into ``report/claims.json``.
+(not checkable yet), and may gain further checks with :func:`supports`. A check returns an
+:class:`Outcome`; :func:`run` times it and turns the registered :class:`Claim` into an
+:class:`Entry`, the row that goes into ``report/claims.json``.
 
-Verdicts:
-  confirmed  the claim holds as written, within the stated tolerance;
-  refined    true with a correction, or only in a narrower range (the note says which);
-  refuted    false as written (the note gives the counterexample);
-  open       not checked yet (the note says what is missing).
-
-Every check must be able to say no. Each claim declares its *falsifiers* with
-:func:`falsifiers`: pytest node ids of tests that feed the check's judgement stand-in
-measurements, each with the verdict it must produce (the ``falsify`` fixture of
-``tests/conftest.py`` asserts it). A claim that cannot be wrong (a definition) says why in
-``irrefutable``; every other claim needs a falsifier that gives ``refuted``.
-An Outcome is consistent by construction: ``confirmed`` with both an error and a tolerance
-requires error <= tolerance. Two things are reported apart (issue 21): whether the number
-agrees (``within_tolerance``: error <= tolerance, a property of the check's number only, so a
-refined or refuted check can be within it) and whether the statement holds as printed (the
-verdict; for ``refined``, ``holds`` says where or in which form it does).
+Verdicts: ``confirmed`` (the claim holds as written, within the stated tolerance),
+``refined`` (true with a correction, or only in a narrower range), ``refuted`` (false as
+written), ``open`` (not checked yet). A claim's verdict is the least favourable of its
+checks'. Every check must be able to say no: each claim declares its falsifiers with
+:func:`falsifiers`, tests that feed the judgement stand-in measurements with the verdict
+each must produce; a claim that cannot be wrong says why in ``irrefutable``. Whether the
+number agrees (``within_tolerance``) and whether the statement holds as printed (the
+verdict) are reported apart. The rules are described in the docs page
+``docs/howto/criteria/registry.md``.
 """
 
 from __future__ import annotations
@@ -33,17 +27,44 @@ from typing import Any, Literal
 
 from numerics.support import jsonable
 
+__all__ = [
+    "Verdict", "Kind", "VERDICTS", "KINDS", "SECTIONS", "REGISTRY", "Outcome", "Claim",
+    "Entry", "claim", "supports", "falsifiers", "declared_falsifier", "open_claim",
+    "load_all", "least_favourable", "merge", "binding", "check_rows", "run_claim", "run",
+    "uses_kernels", "submit", "gather",
+]
+
 Verdict = Literal["confirmed", "refined", "refuted", "open"]
 Kind = Literal["symbolic", "numeric", "simulation"]
 VERDICTS = ("confirmed", "refined", "refuted", "open")
 KINDS = ("symbolic", "numeric", "simulation")
-#: the report's sections: the paper's claims, and the model against measured laws
+#: the report's sections -- the paper's claims, and the model against measured laws
 SECTIONS = {"paper": "The paper's claims", "experiments": "Against experiments"}
 
 
 @dataclass
 class Outcome:
-    """What a check found. ``expected``/``measured`` are JSON-friendly (str, float, list, dict)."""
+    """What a check found; consistent by construction.
+
+    ``expected``/``measured`` are JSON-friendly (str, float, list, dict). ``confirmed`` with
+    both an error and a tolerance requires error <= tolerance.
+
+    Attributes:
+        verdict: one of ``VERDICTS``.
+        expected: what the claim says.
+        measured: what the check found.
+        error: the check's error, or None.
+        tolerance: the tolerance it is judged against, or None.
+        note: the verdict's reasons, for the report.
+        evidence: the tables behind the note.
+        variant: ``"quick"`` or ``"full"`` for a check whose studies have both
+            (:mod:`verification.studies.scale`); ``""`` for one that computes the same in both.
+        holds: for a refined verdict: where, or in which form, the statement holds (one line).
+
+    Raises:
+        ValueError: for an unknown verdict or variant, or a confirmed outcome beyond its
+            tolerance.
+    """
 
     verdict: Verdict
     expected: Any = None
@@ -55,7 +76,7 @@ class Outcome:
     #: "quick" or "full" for a check whose studies have both (verification.studies.scale);
     #: "" for one that computes the same in both
     variant: str = ""
-    #: for a refined verdict: where, or in which form, the statement holds (one line)
+    #: for a refined verdict -- where, or in which form, the statement holds (one line)
     holds: str = ""
 
     def __post_init__(self) -> None:
@@ -70,8 +91,7 @@ class Outcome:
 
     @property
     def within_tolerance(self) -> bool | None:
-        """error <= tolerance (the number agrees; not the verdict), or None where the check
-        states no such pair."""
+        """error <= tolerance (the number agrees; not the verdict), or None without such a pair."""
         if self.error is None or self.tolerance is None:
             return None
         return bool(self.error <= self.tolerance)
@@ -79,6 +99,24 @@ class Outcome:
 
 @dataclass
 class Claim:
+    """A registered claim of the paper with its checks and falsifiers.
+
+    Attributes:
+        id: the claim's id.
+        where: where the paper states it.
+        statement: the claim, as the paper states it.
+        kind: ``"symbolic"``, ``"numeric"`` or ``"simulation"``.
+        check: the check ``fn() -> Outcome``, or None (open).
+        open_note: for an open claim, what it waits for.
+        support: further checks of the same claim by other means, e.g. ("simulation", fn).
+        falsifiers: pytest node id -> the verdict its stand-in measurement must produce.
+        irrefutable: why no measurement can refute the claim (a definition); empty for a claim
+            that can fail.
+        section: the report section (a key of ``SECTIONS``).
+
+    Raises:
+        ValueError: for an unknown kind or section.
+    """
     id: str
     where: str
     statement: str
@@ -103,7 +141,29 @@ class Claim:
 
 @dataclass
 class Entry:
-    """One row of the report."""
+    """One row of the report: a claim with its merged outcome.
+
+    Attributes:
+        id: the claim's id.
+        where: where the paper states it.
+        statement: the claim.
+        kind: ``"symbolic"``, ``"numeric"`` or ``"simulation"``.
+        verdict: the merged verdict.
+        expected: what the claim says.
+        measured: what the checks found.
+        error: the binding check's error.
+        tolerance: the binding check's tolerance.
+        run_time_s: the claim's wall time.
+        note: the notes of the checks.
+        evidence: the evidence of the checks.
+        checks: each check of the claim with its own verdict, error and tolerance.
+        falsifiers: ``[{"test": node id, "verdict": what its stand-in gives}]``.
+        irrefutable: why the claim cannot be refuted, if so.
+        variant: the variant that judged it (``"quick"``, ``"full"``; ``""`` where both
+            compute the same).
+        holds: a refined claim: where, or in which form, it holds (:attr:`Outcome.holds`).
+        section: the report section (a key of ``SECTIONS``).
+    """
 
     id: str
     where: str
@@ -119,12 +179,12 @@ class Entry:
     evidence: dict[str, Any]
     #: each check of the claim with its own verdict, error and tolerance
     checks: list[dict[str, Any]] = field(default_factory=list)
-    #: [{"test": node id, "verdict": what its stand-in gives}]
+    #: [{"test" -- node id, "verdict" -- what its stand-in gives}]
     falsifiers: list[dict[str, str]] = field(default_factory=list)
     irrefutable: str = ""
     #: the variant that judged it ("quick", "full"; "" where both compute the same)
     variant: str = ""
-    #: a refined claim: where, or in which form, it holds (Outcome.holds)
+    #: a refined claim -- where, or in which form, it holds (Outcome.holds)
     holds: str = ""
     #: the report section (SECTIONS)
     section: str = "paper"
@@ -136,6 +196,11 @@ class Entry:
             self.verdict, f"where: {self.holds}" if self.holds else "in part (note)")
 
     def to_json(self) -> dict[str, Any]:
+        """The entry as JSON-friendly data, with ``as_printed``.
+
+        Returns:
+            A dict of the fields and ``as_printed``.
+        """
         return jsonable({**asdict(self), "as_printed": self.as_printed})
 
 
@@ -149,8 +214,18 @@ def _register(c: Claim) -> None:
 
 
 def claim(id: str, where: str, statement: str, kind: Kind, section: str = "paper"):
-    """Decorator: register ``fn() -> Outcome`` as the check of claim ``id`` (in the report
-    section ``section``, one of SECTIONS)."""
+    """Decorator: register ``fn() -> Outcome`` as the check of claim ``id``.
+
+    Args:
+        id: the claim's id (unique).
+        where: where the paper states it.
+        statement: the claim.
+        kind: ``"symbolic"``, ``"numeric"`` or ``"simulation"``.
+        section: the report section, one of ``SECTIONS``.
+
+    Returns:
+        The decorator, which returns the check unchanged.
+    """
 
     def wrap(fn: Callable[[], Outcome]) -> Callable[[], Outcome]:
         _register(Claim(id, where, statement, kind, check=fn, section=section))
@@ -160,9 +235,19 @@ def claim(id: str, where: str, statement: str, kind: Kind, section: str = "paper
 
 
 def supports(id: str, label: str):
-    """Decorator: add ``fn() -> Outcome`` as a further check of the registered claim ``id``
-    (e.g. the simulation evidence for a claim first judged analytically). The claim's verdict
-    is the least favourable of its checks: refuted > refined > confirmed (open ones aside)."""
+    """Decorator: add ``fn() -> Outcome`` as a further check of the registered claim ``id``.
+
+    For example the simulation evidence for a claim first judged analytically. The claim's
+    verdict is the least favourable of its checks: refuted > refined > confirmed (open ones
+    aside).
+
+    Args:
+        id: the claim's id (registered before).
+        label: the check's label in the report.
+
+    Returns:
+        The decorator, which returns the check unchanged.
+    """
 
     def wrap(fn: Callable[[], Outcome]) -> Callable[[], Outcome]:
         if id not in REGISTRY:
@@ -174,9 +259,19 @@ def supports(id: str, label: str):
 
 
 def falsifiers(id: str, cases: dict[str, Verdict], irrefutable: str = "") -> None:
-    """Declare the tests that falsify claim ``id``: ``{node id: verdict}``, node ids relative
-    to the project root (``tests/test_x.py::test_y``). ``irrefutable`` says why the claim
-    cannot be refuted, for a claim whose falsifiers include no ``refuted``."""
+    """Declare the tests that falsify claim ``id``.
+
+    Args:
+        id: the claim's id (registered before).
+        cases: ``{node id: verdict}``, node ids relative to the project root
+            (``tests/test_x.py::test_y``).
+        irrefutable: why the claim cannot be refuted, for a claim whose falsifiers include no
+            ``refuted``.
+
+    Raises:
+        KeyError: if the claim is not registered.
+        ValueError: for an unknown verdict or a node declared twice.
+    """
     if id not in REGISTRY:
         raise KeyError(f"claim {id!r} must be registered before its falsifiers")
     c = REGISTRY[id]
@@ -191,7 +286,17 @@ def falsifiers(id: str, cases: dict[str, Verdict], irrefutable: str = "") -> Non
 
 
 def declared_falsifier(node: str) -> tuple[str, Verdict]:
-    """(claim id, verdict) that the test ``node`` is declared to produce; KeyError if none."""
+    """The claim and verdict that the test ``node`` is declared to produce.
+
+    Args:
+        node: the test's pytest node id.
+
+    Returns:
+        ``(claim id, verdict)``.
+
+    Raises:
+        KeyError: if no claim declares it.
+    """
     for c in load_all().values():
         if node in c.falsifiers:
             return c.id, c.falsifiers[node]
@@ -200,12 +305,24 @@ def declared_falsifier(node: str) -> tuple[str, Verdict]:
 
 
 def open_claim(id: str, where: str, statement: str, kind: Kind, note: str) -> None:
-    """Register a claim that no check judges yet (the note says what it waits for)."""
+    """Register a claim that no check judges yet (the note says what it waits for).
+
+    Args:
+        id: the claim's id (unique).
+        where: where the paper states it.
+        statement: the claim.
+        kind: ``"symbolic"``, ``"numeric"`` or ``"simulation"``.
+        note: what the claim waits for.
+    """
     _register(Claim(id, where, statement, kind, check=None, open_note=note))
 
 
 def load_all() -> dict[str, Claim]:
-    """Import every claims module so that the registry is complete."""
+    """Import every claims module so that the registry is complete.
+
+    Returns:
+        The registry, claim id -> :class:`Claim`.
+    """
     import importlib
 
     from . import claims
@@ -228,15 +345,30 @@ _RANK = {"confirmed": 0, "refined": 1, "refuted": 2}
 
 
 def least_favourable(*verdicts: str) -> str:
-    """The least favourable of judged verdicts (confirmed < refined < refuted); 'open' and
-    '' (a part not judged) are skipped; 'open' when none is judged."""
+    """The least favourable of judged verdicts (confirmed < refined < refuted).
+
+    Args:
+        *verdicts: the verdicts; ``"open"`` and ``""`` (a part not judged) are skipped.
+
+    Returns:
+        The least favourable, or ``"open"`` when none is judged.
+    """
     judged = [v for v in verdicts if v in _RANK]
     return max(judged, key=_RANK.__getitem__) if judged else "open"
 
 
 def merge(parts: list[tuple[str, Outcome]]) -> Outcome:
-    """One outcome from a claim's checks: least favourable verdict, largest error, notes and
-    evidence kept per check."""
+    """One outcome from a claim's checks.
+
+    The least favourable verdict, the binding check's error and tolerance
+    (:func:`binding`), notes and evidence kept per check.
+
+    Args:
+        parts: ``(label, outcome)`` of each check, the main one first.
+
+    Returns:
+        The merged :class:`Outcome`.
+    """
     verdict = least_favourable(*(o.verdict for _, o in parts))
     main = parts[0][1]
     bind = binding(parts)
@@ -255,9 +387,18 @@ def merge(parts: list[tuple[str, Outcome]]) -> Outcome:
 
 
 def binding(parts: list[tuple[str, Outcome]]) -> Outcome:
-    """The check that sets a claim's verdict: the least favourable judged one, and among
-    those the one farthest beyond (or nearest to) its tolerance. Its error and tolerance are
-    the claim's, so that a claim is within tolerance when its binding check is."""
+    """The check that sets a claim's verdict.
+
+    The least favourable judged one, and among those the one farthest beyond (or nearest to)
+    its tolerance. Its error and tolerance are the claim's, so that a claim is within tolerance
+    when its binding check is.
+
+    Args:
+        parts: ``(label, outcome)`` of each check.
+
+    Returns:
+        The binding check's :class:`Outcome`.
+    """
     judged = [o for _, o in parts if o.verdict != "open"] or [o for _, o in parts]
     worst = max(_RANK.get(o.verdict, -1) for o in judged)
     cands = [o for o in judged if _RANK.get(o.verdict, -1) == worst]
@@ -273,7 +414,14 @@ def binding(parts: list[tuple[str, Outcome]]) -> Outcome:
 
 
 def check_rows(parts: list[tuple[str, Outcome]]) -> list[dict[str, Any]]:
-    """One row per check of a claim: label, verdict, error, tolerance, within tolerance."""
+    """One row per check of a claim: label, verdict, error, tolerance, within tolerance.
+
+    Args:
+        parts: ``(label, outcome)`` of each check.
+
+    Returns:
+        The rows, as dicts (with ``measured``).
+    """
     return [{"check": lab, "verdict": o.verdict, "error": o.error, "tolerance": o.tolerance,
              "within_tolerance": o.within_tolerance, "measured": o.measured}
             for lab, o in parts]
@@ -284,7 +432,15 @@ def _as_list(v) -> list:
 
 
 def run_claim(c: Claim, supports: bool = True) -> Entry:
-    """Run a claim's check and (``supports=True``) every further check that supports it."""
+    """Run a claim's check and (``supports=True``) every further check that supports it.
+
+    Args:
+        c: the claim.
+        supports: whether to run the supporting checks too.
+
+    Returns:
+        The claim's :class:`Entry`.
+    """
     t0 = time.perf_counter()
     parts = [("analytic" if c.kind != "simulation" else "check",
               _run_check(c.check) if c.check else Outcome("open", note=c.open_note))]
@@ -302,11 +458,23 @@ def run_claim(c: Claim, supports: bool = True) -> Entry:
 
 def run(only: list[str] | None = None, progress: Callable[[str], None] | None = None,
         workers: int | None = None) -> list[Entry]:
-    """Run the checks (all, or the ids in ``only``) and return their entries in registry
-    order. ``workers`` > 1: every claim a task on a local dask cluster of that many
-    single-thread workers (:mod:`verification.studies.pool`; a claim's own runs become
-    subtasks on the same cluster), the slow ones first (:data:`verification.claims.
-    EXPECTED_S`); ``progress(id)`` as each claim starts (sequential) or ends (parallel)."""
+    """Run the checks (all, or the ids in ``only``) and return their entries in registry order.
+
+    With ``workers`` > 1 every claim is a task on a local dask cluster of that many
+    single-thread workers (:mod:`verification.studies.pool`; a claim's own runs become subtasks
+    on the same cluster), the slow ones first (:data:`verification.claims.EXPECTED_S`).
+
+    Args:
+        only: the claim ids to run (None: all).
+        progress: called with each claim id as it starts (sequential) or ends (parallel).
+        workers: the number of workers (None or 1: sequential).
+
+    Returns:
+        The :class:`Entry` of each claim.
+
+    Raises:
+        KeyError: for an unknown claim id.
+    """
     reg = load_all()
     ids = list(reg) if not only else only
     unknown = [i for i in ids if i not in reg]
@@ -329,7 +497,14 @@ def _claims_task(cids: tuple[str, ...], *_after: Any) -> list[Entry]:
 
 
 def uses_kernels(c: Claim) -> bool:
-    """The claim's checks run the numba kernels (its module is one of KERNEL_MODULES)."""
+    """Whether the claim's checks run the numba kernels (its module is one of KERNEL_MODULES).
+
+    Args:
+        c: the claim.
+
+    Returns:
+        True if a check's module is in :data:`verification.claims.KERNEL_MODULES`.
+    """
     from .claims import KERNEL_MODULES
 
     fns = [f for f in (c.check, *(fn for _, fn in c.support)) if f is not None]
@@ -351,9 +526,20 @@ def _tasks(ids: list[str]) -> list[tuple[str, ...]]:
 
 
 def submit(client, ids: list[str], warm=None) -> dict[Any, tuple[str, ...]]:
-    """The claims of ``ids`` as tasks of ``client`` (:func:`_tasks`), those that run the
-    kernels after the future ``warm`` (the kernels compiled once, then loaded by every
-    worker: two workers would compile them side by side); future -> the claim ids."""
+    """The claims of ``ids`` as tasks of ``client``, the kernel users after the future ``warm``.
+
+    The kernels are compiled once, then loaded by every worker (two workers would compile them
+    side by side); claims of a group of :data:`verification.claims.TOGETHER` that are all asked
+    for form one task; slow ones first.
+
+    Args:
+        client: a dask distributed client.
+        ids: the claim ids.
+        warm: the warm-up future, or None.
+
+    Returns:
+        future -> the claim ids of its task.
+    """
     from .studies import pool
 
     reg = load_all()
@@ -368,8 +554,16 @@ def submit(client, ids: list[str], warm=None) -> dict[Any, tuple[str, ...]]:
 
 def gather(futures: dict[Any, tuple[str, ...]], progress: Callable[[str], None] | None = None,
            on_entry: Callable[[Entry], None] | None = None) -> dict[str, Entry]:
-    """The entries of :func:`submit`'s futures as they finish (``progress(id)`` and
-    ``on_entry(entry)`` after each)."""
+    """The entries of :func:`submit`'s futures as they finish.
+
+    Args:
+        futures: future -> claim ids, as :func:`submit` returns.
+        progress: called with each claim id as its entry arrives.
+        on_entry: called with each entry as it arrives.
+
+    Returns:
+        claim id -> :class:`Entry`.
+    """
     from dask.distributed import as_completed
 
     done = {}

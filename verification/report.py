@@ -12,6 +12,8 @@ from numerics.support import atomic_write_json, atomic_write_text
 from .registry import SECTIONS, Entry
 from .version import code_version
 
+__all__ = ["markdown", "write_report"]
+
 
 def _fmt(v) -> str:
     if v is None:
@@ -44,6 +46,19 @@ def _table(entries: list[Entry]) -> list[str]:
 
 
 def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
+    """The report as markdown: counts, one table per section, then each claim's note.
+
+    Each claim's row carries its merged verdict, one row per check below it; the notes list
+    the falsifiers, the reason a claim cannot be refuted, and the work-precision diagrams whose
+    file names start with the claim's id.
+
+    Args:
+        entries: the registry's entries (:func:`verification.registry.run`).
+        plots: the diagrams' paths, relative to the report's folder, or None.
+
+    Returns:
+        The text of ``index.md``.
+    """
     counts = Counter(e.verdict for e in entries)
     lines = [
         "# Claims of Aranson & Tsimring (2001): verification report",
@@ -87,10 +102,20 @@ def markdown(entries: list[Entry], plots: list[Path] | None = None) -> str:
 def write_report(entries: list[Entry], outdir: str | Path = "report",
                  plot: Callable[[list[Entry], Path], list[Path]] | None = None
                  ) -> tuple[Path, Path]:
-    """claims.json, then (``plot`` given) the work-precision diagrams ``plot(entries, outdir)``
-    writes under outdir and returns, then index.md linking them under their claims. The
-    plotting is the caller's: ``avalanches verify`` passes
-    :func:`figures.work_precision.plot_entries`."""
+    """Write ``claims.json``, then (``plot`` given) the diagrams, then ``index.md`` linking them.
+
+    The plotting is the caller's: ``plot(entries, outdir)`` writes the work-precision diagrams
+    under ``outdir`` and returns their paths; ``avalanches verify`` passes
+    :func:`figures.work_precision.plot_entries`.
+
+    Args:
+        entries: the registry's entries.
+        outdir: the report's folder.
+        plot: the diagrams' writer, or None for none.
+
+    Returns:
+        The paths of ``claims.json`` and ``index.md``.
+    """
     out = Path(outdir)
     js, md = out / "claims.json", out / "index.md"
     atomic_write_json(js, [e.to_json() for e in entries], indent=2)

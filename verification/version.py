@@ -7,9 +7,16 @@ from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
 
+__all__ = ["code_version"]
+
 
 @lru_cache(maxsize=1)
 def code_version() -> str:
+    """The package version plus ``+g<commit>`` (and ``.dirty``) where git can tell (cached).
+
+    Returns:
+        The version string, e.g. ``0.1.0+g0123456789ab.dirty``.
+    """
     try:
         v = metadata.version("avalanches")
     except metadata.PackageNotFoundError:

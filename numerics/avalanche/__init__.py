@@ -1,4 +1,4 @@
-"""The A-h avalanche simulator, Eqs. (12)-(13) of Aranson & Tsimring (2001), in 2D.
+"""The A-h avalanche simulator, Eqs. 12-13 of Aranson & Tsimring (2001), in 2D.
 
 Modules: :mod:`.params` (parameters, trigger, state, points A and B, the Eq. 12 coefficients
 from theory and the kernels' constants), :mod:`.simulator` (the one time loop,

@@ -1,9 +1,12 @@
-"""Classification of 2D avalanches of the A-h model (Eqs. 12-13): 'triangular' (downhill
-only), 'uphill' (balloon) or 'none', from snapshot sequences (:func:`classify_evidence`,
-:func:`classify`) or from the time series of a run's diagnostics (:func:`classify_series`).
+"""Classification of 2D avalanches of the A-h model (Eqs. 12-13).
 
-The measurements it decides on (active set A > a_tol, its edges, the trace width) are those of
-:mod:`numerics.avalanche.diagnostics`; the criteria are in :func:`classify_evidence`.
+An avalanche is 'triangular' (downhill only), 'uphill' (balloon) or 'none'
+(:class:`AvalancheType`), decided from snapshot sequences (:func:`classify_evidence`, which
+returns the evidence as a :class:`Classification`, and :func:`classify`) or from the time
+series of a run's diagnostics (:func:`classify_series`). The measurements it decides on (the
+active set A > a_tol, its edges, the trace width) are those of
+:mod:`numerics.avalanche.diagnostics`; the criteria are stated on the documentation's page of
+the A-h simulator.
 """
 
 from __future__ import annotations
@@ -27,6 +30,9 @@ from numerics.avalanche.diagnostics import (
     trace_width,
 )
 
+__all__ = ["AvalancheType", "Classification", "classify", "classify_evidence",
+           "classify_series"]
+
 
 class AvalancheType(enum.StrEnum):
     """Avalanche types of the paper: downhill-only triangular, uphill (balloon), none."""
@@ -38,7 +44,19 @@ class AvalancheType(enum.StrEnum):
 
 @dataclass(frozen=True)
 class Classification:
-    """The type and the evidence it was decided on."""
+    """The type and the evidence it was decided on.
+
+    Attributes:
+        kind: the :class:`AvalancheType`.
+        a_tol: the level of the active set A > a_tol.
+        margin: the distance an edge must move to count as moving.
+        active_area: area of the active set per snapshot.
+        edges: the edges of the active set against time.
+        width: the trace width W per snapshot.
+        width_fit: the line fit of W(t) (None on fewer than 3 snapshots).
+        width_linear: whether W grows linearly in time.
+        reason: why this type, in words.
+    """
 
     kind: AvalancheType
     a_tol: float
@@ -62,21 +80,31 @@ def classify_evidence(
     margin: float | None = None,
     linear_rtol: float = 0.1,
 ) -> Classification:
-    """Classify an avalanche from snapshots (h, A) at increasing ``times``; the criteria:
+    """Classify an avalanche from snapshots (h, A) at increasing ``times``.
 
-    1. Active set: A > a_tol, a_tol = a_rel x (largest A over all snapshots) unless given --
-       the edge of the flowing region at a tenth of its amplitude.
-    2. 'none' if the active set is empty in the last snapshot, or its area never grew
-       (non-increasing from snapshot to snapshot: a decaying trigger), or the integral of A
-       at the end is below its value at the middle time (decaying; :func:`classify_series`).
-    3. 'uphill' if the upper edge (min x of the active set) ends more than ``margin``
-       uphill of the trigger x_t and moved uphill by more than ``margin``
-       (:meth:`EdgeHistory.moves_uphill`); margin = 5 max(dx, dy) unless given, so the
-       spreading of the trigger over a few cells does not count.
-    4. 'triangular' otherwise: the upper edge ends within ``margin`` of the trigger or of
-       its first position, or downhill of them (downhill only). The trace width W(t)
-       (y extent of the trace at its widest column) is checked to grow linearly in time:
-       a line fit with rms residual <= linear_rtol x (range of W); if not, a warning says so.
+    'none' if the active set is empty at the end, never grew or decays; 'uphill' if its
+    upper edge moved uphill of the trigger by more than ``margin``; 'triangular' otherwise,
+    with a warning if the trace does not widen linearly in time (the criteria in full: the
+    documentation's page of the A-h simulator).
+
+    Args:
+        snapshots: (h, A) pairs, or objects with ``.h`` and ``.A``; at least 2.
+        times: their times, increasing.
+        grid: the grid of the fields.
+        h0: the depth of the undisturbed layer.
+        trigger: (x, y) of the trigger.
+        a_tol: the level of the active set (default ``a_rel`` times the largest A).
+        a_rel: the default level relative to the largest A over all snapshots.
+        margin: the distance an edge must move (default 5 max(dx, dy)).
+        linear_rtol: W(t) is linear if the rms residual of its line fit is at most this
+            fraction of the range of W.
+
+    Returns:
+        The :class:`Classification`.
+
+    Raises:
+        ValueError: fewer than 2 snapshots, a time per snapshot missing, or times that do
+            not increase.
     """
     pairs = snapshot_pairs(snapshots)
     t = np.asarray(times, dtype=float)
@@ -121,15 +149,25 @@ def classify_series(
     margin: float,
     x_outflow: float | None = None,
 ) -> tuple[AvalancheType, str]:
-    """The type from time series (the criteria of :func:`classify_evidence`, steps 2-4).
+    """The type from time series (the criteria of :func:`classify_evidence`).
 
-    'none' if the active area is zero at the end, never grew, or the avalanche decays: the
-    integral of A at the end is below its value at the middle time t_mid = (t_0 + t_end)/2
-    (a patch that is still alive but losing its flowing grains, e.g. a sub-threshold
-    trigger, is not an avalanche). 'uphill' / 'triangular' by the upper edge (step 3).
-    With ``x_outflow`` (an open downstream boundary) only the times before the lower edge
-    comes within ``margin`` of it are used (at least two): an avalanche leaving the domain
-    loses A through the boundary, which is not decay.
+    'none' if the active area is zero at the end, never grew, or the integral of A at the
+    end is below its value at the middle time (decaying); else 'uphill' or 'triangular' by
+    the upper edge (:meth:`~numerics.avalanche.diagnostics.EdgeHistory.moves_uphill`).
+
+    Args:
+        t: the times.
+        active_area: the area of the active set at each time.
+        a_integral: the integral of A at each time.
+        edges: the edges of the active set against time.
+        x_trigger: x of the trigger.
+        margin: the distance an edge must move to count as moving.
+        x_outflow: x of an open downstream boundary: only the times before the lower edge
+            comes within ``margin`` of it are used (at least two), since an avalanche
+            leaving the domain loses A through the boundary, which is not decay.
+
+    Returns:
+        (type, reason in words).
     """
     t = np.asarray(t, dtype=float)
     area, mass = np.asarray(active_area, dtype=float), np.asarray(a_integral, dtype=float)
@@ -180,5 +218,17 @@ def classify(
     trigger: tuple[float, float],
     **options,
 ) -> AvalancheType:
-    """Avalanche type of a snapshot sequence; criteria in :func:`classify_evidence`."""
+    """Avalanche type of a snapshot sequence; criteria in :func:`classify_evidence`.
+
+    Args:
+        snapshots: (h, A) pairs, or objects with ``.h`` and ``.A``.
+        times: their times, increasing.
+        grid: the grid of the fields.
+        h0: the depth of the undisturbed layer.
+        trigger: (x, y) of the trigger.
+        **options: the keyword arguments of :func:`classify_evidence`.
+
+    Returns:
+        The :class:`AvalancheType`.
+    """
     return classify_evidence(snapshots, times, grid, h0, trigger, **options).kind

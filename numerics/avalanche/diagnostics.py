@@ -1,52 +1,27 @@
 """Diagnostics of 2D avalanche fields of the A-h model (Eqs. 12-13), on plain arrays.
 
-Fields are snapshots ``h[i, j]``, ``A[i, j]`` of shape (ny, nx) on a uniform grid: row i is
-y_i = y0 + i dy (across the slope), column j is x_j = x0 + j dx (x points downhill, so
-"uphill" is smaller x). :meth:`FieldGrid.cell_centred` gives the simulator's cell-centred
-grid (x0 = dx/2, y0 = dy/2). Snapshots are pairs (h, A) or objects with ``.h`` and ``.A``
-(e.g. ``zip(snaps.h, snaps.A)`` of the I/O's arrays (n, ny, nx)). Nothing here depends on
-the simulator; each diagnostic states its method and its accuracy.
+Fields are snapshots ``h[i, j]``, ``A[i, j]`` of shape (ny, nx) on a uniform
+:class:`FieldGrid`: row i across the slope, column j downhill (so "uphill" is smaller x).
+Snapshots are pairs (h, A) or objects with ``.h`` and ``.A``. Nothing here depends on the
+simulator; the methods and their accuracy are described on the documentation's page of the
+A-h simulator.
 
-* :func:`trace` -- the trace, where h < h0 - tol (the paper: "the layer thickness h is
-  decreased with respect to original value h0"). ``tol = fraction * dip`` with the dip
-  ``h0 - min h``; ``fraction = 1/2`` puts the level at the middle of the edge profile,
-  where |h_y| is largest and an error e in h moves the edge least (by e / |h_y|); a level
-  below a few noise amplitudes (``noise``) would pick up noise, so tol >= 4 noise.
-  Area = cell count x dx dy; its error is at most half a cell along the perimeter,
-  |dArea| <= P max(dx, dy) / 2 (first order in the spacing).
-* :func:`trace_edges` -- upper and lower edges y_up(x), y_lo(x) of the trace, per column,
-  by linear interpolation of g = h - (h0 - tol) across y between the last inside and the
-  first outside node. Error |dy_edge| <= dy^2 max|g_yy| / (8 min|g_y|) on the bracketing
-  cell (second order; see :mod:`numerics.rho.trackers`), plus noise / |g_y|.
-* :func:`opening_angle` -- psi of a triangular trace: least-squares lines through y_up(x)
-  and y_lo(x) over the trace with ``trim_tip`` and ``trim_front`` (fractions of its length)
-  cut off at the tip and at the front; psi = atan(s_up) - atan(s_lo) in degrees. The
-  standard error comes from the residuals of the two fits, taken as independent; with
-  edge errors that are correlated from column to column (smooth fields) it is a lower
-  bound; the worst case for edge errors bounded by E over a fitted length L is
-  |dpsi| <= 6 E / L (rad), returned as ``bound_deg`` given E. Neither covers curved edges:
-  ``curvature_deg``, psi(front half) - psi(tip half), measures that systematic error.
-* :func:`avalanche_extent` / :func:`edges_vs_time` -- the upper (min x) and lower (max x)
-  edges of the set where A > a_tol (or |h - h0| > h_tol): crossings of the column profile
-  m(x) = max_y A by linear interpolation, second-order like the trace edges.
-* :func:`front_thickness` -- max(h) - h0 and its place, refined by the vertex of the local
-  quadratic (9-point stencil) around the largest node: location O(dx^2), height O(dx^3).
-* :func:`active_components` -- connected components of A > a_tol (8-connectivity,
-  :func:`scipy.ndimage.label`, joined across y when y is periodic); the main avalanche is the
-  component holding the most A; a *secondary avalanche* is any other component of at least
-  ``min_cells`` cells whose centroid lies behind (uphill of) the main front.
-* :func:`static_islands` -- regions at rest (A <= a_tol) enclosed by the active set (a spot
-  left behind inside a flowing zone), the same labelling.
-* :func:`trace_width` -- the widest y extent of the trace (cell count, error <= dy);
-  :func:`snapshot_pairs` -- the checked (h, A) pairs of a snapshot sequence.
-* :func:`opening_angle_from_growth` -- a second, independent psi from a sequence: a
-  triangular trace of opening psi whose front advances at speed V widens at
-  dW/dt = 2 V tan(psi/2), so psi = 2 atan(W' / 2V) from line fits of the trace width W(t)
-  and the lower edge x_f(t) of the active set against time.
-* :func:`summary` -- the diagnostics of one snapshot as a JSON-ready dict of floats.
+* The trace, where the layer is thinner than h0 (:func:`trace`, a :class:`Trace`), its
+  edges across y per column (:func:`trace_edges`, :class:`TraceEdges`) and its width
+  (:func:`trace_width`).
+* The opening angle psi of a triangular trace from line fits of its edges
+  (:func:`opening_angle`, :func:`trace_opening_angle`: an :class:`OpeningAngle` of two
+  :class:`LineFit`), or from how fast the trace widens as the front advances
+  (:func:`opening_angle_from_growth`, a :class:`GrowthAngle`).
+* The extent of the active set A > a_tol (:func:`avalanche_extent`, an :class:`Extent`) and
+  its edges against time (:func:`edges_vs_time`, an :class:`EdgeHistory`).
+* The thickening at the front (:func:`front_thickness`, a :class:`FrontThickness`).
+* Connected components of the active set (:func:`active_components`: :class:`Components` of
+  :class:`Component`) and islands at rest inside it (:func:`static_islands`, :class:`Islands`).
+* :func:`summary`: the diagnostics of one snapshot as a JSON-ready dict.
 
-The classification of an avalanche ('triangular', 'uphill' or 'none') from these
-measurements is :mod:`numerics.avalanche.classify`.
+The classification of an avalanche from these measurements is
+:mod:`numerics.avalanche.classify`.
 """
 
 from __future__ import annotations
@@ -60,10 +35,25 @@ from scipy import ndimage
 
 Array = np.ndarray
 
+__all__ = ["Component", "Components", "EdgeHistory", "Extent", "FieldGrid", "FrontThickness",
+           "GrowthAngle", "Islands", "LineFit", "OpeningAngle", "Trace", "TraceEdges",
+           "active_components", "avalanche_extent", "edges_vs_time", "fit_line",
+           "front_thickness", "opening_angle", "opening_angle_from_growth", "snapshot_pairs",
+           "static_islands", "summary", "trace", "trace_edges", "trace_opening_angle",
+           "trace_tolerance", "trace_width"]
+
 
 @dataclass(frozen=True)
 class FieldGrid:
-    """Uniform grid of a (ny, nx) snapshot: x_j = x0 + j dx (downhill), y_i = y0 + i dy."""
+    """Uniform grid of a (ny, nx) snapshot: x_j = x0 + j dx (downhill), y_i = y0 + i dy.
+
+    Attributes:
+        dx: spacing in x, > 0.
+        dy: spacing in y, > 0.
+        x0: x of column 0.
+        y0: y of row 0.
+        periodic_y: whether y is periodic (components join across the seam).
+    """
 
     dx: float
     dy: float
@@ -79,24 +69,63 @@ class FieldGrid:
     def cell_centred(
         cls, lx: float, ly: float, nx: int, ny: int, periodic_y: bool = True
     ) -> FieldGrid:
-        """Grid of cell centres x_j = (j + 1/2) Lx/nx, y_i = (i + 1/2) Ly/ny (the simulator's)."""
+        """Grid of cell centres x_j = (j + 1/2) Lx/nx, y_i = (i + 1/2) Ly/ny (the simulator's).
+
+        Args:
+            lx: the domain's length in x.
+            ly: the domain's width in y.
+            nx: cells in x.
+            ny: cells in y.
+            periodic_y: whether y is periodic.
+
+        Returns:
+            The grid.
+        """
         dx, dy = lx / nx, ly / ny
         return cls(dx, dy, 0.5 * dx, 0.5 * dy, periodic_y)
 
     def x(self, nx: int) -> Array:
-        """Column coordinates x_j."""
+        """Column coordinates x_j.
+
+        Args:
+            nx: columns.
+
+        Returns:
+            The (nx,) array.
+        """
         return self.x0 + self.dx * np.arange(nx)
 
     def y(self, ny: int) -> Array:
-        """Row coordinates y_i."""
+        """Row coordinates y_i.
+
+        Args:
+            ny: rows.
+
+        Returns:
+            The (ny,) array.
+        """
         return self.y0 + self.dy * np.arange(ny)
 
     def column(self, x: float) -> float:
-        """Fractional column index of the point x."""
+        """Fractional column index of a point.
+
+        Args:
+            x: the point's x.
+
+        Returns:
+            (x - x0) / dx.
+        """
         return (x - self.x0) / self.dx
 
     def row(self, y: float) -> float:
-        """Fractional row index of the point y."""
+        """Fractional row index of a point.
+
+        Args:
+            y: the point's y.
+
+        Returns:
+            (y - y0) / dy.
+        """
         return (y - self.y0) / self.dy
 
 
@@ -117,7 +146,16 @@ def _crossing(f0: float, f1: float) -> float:
 # --------------------------------------------------------------------------- trace
 @dataclass(frozen=True)
 class Trace:
-    """The trace: ``mask`` (h < level), ``level = h0 - tol``, ``area`` and its error bound."""
+    """The trace of an avalanche: the cells where h < h0 - tol.
+
+    Attributes:
+        mask: the trace's cells, (ny, nx) bool.
+        h0: the depth of the undisturbed layer.
+        tol: the depth of the level below h0.
+        level: h0 - tol.
+        area: cell count times dx dy.
+        area_bound: the error bound of the area, half a cell along the perimeter.
+    """
 
     mask: Array
     h0: float
@@ -128,7 +166,17 @@ class Trace:
 
 
 def trace_tolerance(h: Array, h0: float, fraction: float = 0.5, noise: float = 0.0) -> float:
-    """tol = max(fraction * (h0 - min h), 4 noise); 0 < fraction < 1 (module docstring)."""
+    """The trace's level below h0: a fraction of the dip, at least 4 noise amplitudes.
+
+    Args:
+        h: the layer depth.
+        h0: the depth of the undisturbed layer.
+        fraction: the fraction of the dip h0 - min h, in (0, 1).
+        noise: the noise amplitude of h.
+
+    Returns:
+        ``tol = max(fraction * (h0 - min h), 4 noise)``.
+    """
     if not 0.0 < fraction < 1.0:
         raise ValueError(f"fraction must lie in (0, 1), got {fraction}")
     dip = h0 - float(np.min(h))
@@ -144,10 +192,20 @@ def trace(
     tol: float | None = None,
     largest_only: bool = True,
 ) -> Trace:
-    """Trace of an avalanche: the cells where h < h0 - tol (see the module docstring).
+    """Trace of an avalanche: the cells where h < h0 - tol.
 
-    With ``largest_only`` only the largest connected component is kept, which drops
-    isolated noise cells. An empty trace (no dip above the noise) has area 0.
+    Args:
+        h: the layer depth, (ny, nx).
+        h0: the depth of the undisturbed layer, > 0.
+        grid: the grid of the fields.
+        fraction: the level's fraction of the dip (:func:`trace_tolerance`).
+        noise: the noise amplitude of h.
+        tol: the level below h0 (default: :func:`trace_tolerance`).
+        largest_only: keep only the largest connected component (drops isolated noise
+            cells).
+
+    Returns:
+        The :class:`Trace`; an empty trace (no dip above the noise) has area 0.
     """
     h = _check_field("h", h)
     if h0 <= 0:
@@ -182,7 +240,13 @@ def _perimeter(mask: Array, grid: FieldGrid) -> float:
 # --------------------------------------------------------------------------- edges of the trace
 @dataclass(frozen=True)
 class TraceEdges:
-    """Per column: x, the upper edge y_up(x) and lower edge y_lo(x) (NaN where undefined)."""
+    """The upper and lower edges of the trace, per column (NaN where undefined).
+
+    Attributes:
+        x: the columns' x.
+        upper: the upper edge y_up(x).
+        lower: the lower edge y_lo(x).
+    """
 
     x: Array
     upper: Array
@@ -190,21 +254,33 @@ class TraceEdges:
 
     @property
     def valid(self) -> Array:
+        """The columns where both edges exist."""
         return np.isfinite(self.upper) & np.isfinite(self.lower)
 
 
 def trace_edges(
     h: Array, level: float, grid: FieldGrid, y_center: float, mask: Array | None = None
 ) -> TraceEdges:
-    """Edges of {h < level} per column, sub-grid by linear interpolation in y.
+    """Edges of the set h < level per column, sub-grid by linear interpolation in y.
 
-    In each column the inside run (h < level) that holds the row nearest ``y_center`` (the
-    trigger's y, the trace's axis) is taken; its edges are the zero crossings of
-    g = h - level between its end nodes and the next outside nodes. Columns where that row
-    is outside, or the run touches the first/last row, get NaN. With ``mask`` (the
-    :attr:`Trace.mask`, a connected component of h < level) only its cells count as inside,
-    so a separate dip (e.g. the trigger's) does not add edge points; the mask's boundary
-    nodes in a column are then still bracketing a crossing of g.
+    In each column the inside run that holds the row nearest ``y_center`` is taken; its
+    edges are the zero crossings of g = h - level between its end nodes and the next outside
+    nodes. Columns where that row is outside, or the run touches the first or last row, get
+    NaN.
+
+    Args:
+        h: the layer depth, (ny, nx).
+        level: the level, h0 - tol.
+        grid: the grid of the fields.
+        y_center: the trigger's y, the trace's axis.
+        mask: the :attr:`Trace.mask`: only its cells count as inside, so a separate dip
+            (e.g. the trigger's) adds no edge points.
+
+    Returns:
+        The :class:`TraceEdges`.
+
+    Raises:
+        ValueError: ``y_center`` outside the grid, or a mask of another shape.
     """
     h = _check_field("h", h)
     ny, nx = h.shape
@@ -237,7 +313,15 @@ def trace_edges(
 # --------------------------------------------------------------------------- opening angle
 @dataclass(frozen=True)
 class LineFit:
-    """y = intercept + slope x by least squares over n points; ``slope_se`` its standard error."""
+    """A least-squares line y = intercept + slope x.
+
+    Attributes:
+        slope: the slope.
+        intercept: the intercept.
+        slope_se: the slope's standard error.
+        rms: the rms residual.
+        n: the number of points.
+    """
 
     slope: float
     intercept: float
@@ -247,7 +331,17 @@ class LineFit:
 
 
 def fit_line(x: Array, y: Array) -> LineFit:
-    """Ordinary least squares line; se(slope) = sqrt(s^2 / Sxx), s^2 = RSS / (n - 2)."""
+    """Ordinary least squares line, with the slope's standard error.
+
+    ``se(slope) = sqrt(s^2 / Sxx)``, ``s^2 = RSS / (n - 2)``.
+
+    Args:
+        x: the abscissae, at least 3, not all equal.
+        y: the ordinates.
+
+    Returns:
+        The :class:`LineFit`.
+    """
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     n = x.size
@@ -266,12 +360,17 @@ def fit_line(x: Array, y: Array) -> LineFit:
 
 @dataclass(frozen=True)
 class OpeningAngle:
-    """psi (degrees) between the fitted edges, its standard error, the fits and the range used.
+    """The opening angle psi between the fitted edges of a triangular trace.
 
-    ``bound_deg(E)`` is the worst-case psi error for edge errors bounded by E (6 E / L).
-    ``psi_halves_deg``: psi fitted on the tip-side and the front-side half of the range; on
-    a straight-sided (triangular) trace they agree within their errors, on curved edges they
-    do not, and ``curvature_deg`` = their difference is then the systematic error of psi.
+    Attributes:
+        psi_deg: psi in degrees.
+        psi_se_deg: its standard error (a lower bound for correlated edge errors).
+        upper: the line fit of the upper edge.
+        lower: the line fit of the lower edge.
+        x_range: the x range of the fits.
+        apex: (x, y) where the fitted lines meet.
+        psi_halves_deg: psi fitted on the tip-side and the front-side half of the range;
+            on straight (triangular) edges they agree within their errors.
     """
 
     psi_deg: float
@@ -284,9 +383,18 @@ class OpeningAngle:
 
     @property
     def curvature_deg(self) -> float:
+        """psi(front half) - psi(tip half), the systematic error of psi on curved edges."""
         return self.psi_halves_deg[1] - self.psi_halves_deg[0]
 
     def bound_deg(self, edge_error: float) -> float:
+        """The worst-case psi error for edge errors bounded by E over the fitted length L.
+
+        Args:
+            edge_error: the bound E of the edge errors.
+
+        Returns:
+            ``6 E / L`` in degrees.
+        """
         length = self.x_range[1] - self.x_range[0]
         return math.degrees(6.0 * edge_error / length)
 
@@ -294,11 +402,22 @@ class OpeningAngle:
 def opening_angle(
     edges: TraceEdges, trim_tip: float = 0.2, trim_front: float = 0.2, min_points: int = 5
 ) -> OpeningAngle:
-    """Opening angle of a triangular trace from its edges (module docstring).
+    """Opening angle of a triangular trace from line fits of its edges.
 
     The trace runs from the first to the last column where both edges exist (tip at small
-    x, front at large x); ``trim_tip`` and ``trim_front`` of that length are left out,
-    where the edges bend into the tip and into the front.
+    x, front at large x); psi = atan(s_up) - atan(s_lo) of the fitted slopes.
+
+    Args:
+        edges: the trace's edges.
+        trim_tip: the fraction of the length left out at the tip, where the edges bend.
+        trim_front: the fraction left out at the front.
+        min_points: the fewest columns to fit.
+
+    Returns:
+        The :class:`OpeningAngle`.
+
+    Raises:
+        ValueError: bad trims or too few columns.
     """
     if not (0 <= trim_tip and 0 <= trim_front and trim_tip + trim_front < 1):
         raise ValueError(f"bad trims: trim_tip={trim_tip}, trim_front={trim_front}")
@@ -351,7 +470,21 @@ def trace_opening_angle(
     trim_tip: float = 0.2,
     trim_front: float = 0.2,
 ) -> OpeningAngle:
-    """:func:`trace` (largest component), :func:`trace_edges` on its mask, :func:`opening_angle`."""
+    """Opening angle of the trace of h: :func:`trace`, :func:`trace_edges`, :func:`opening_angle`.
+
+    Args:
+        h: the layer depth, (ny, nx).
+        h0: the depth of the undisturbed layer.
+        grid: the grid of the fields.
+        y_center: the trigger's y.
+        fraction: the level's fraction of the dip.
+        noise: the noise amplitude of h.
+        trim_tip: the fraction of the length left out at the tip.
+        trim_front: the fraction left out at the front.
+
+    Returns:
+        The :class:`OpeningAngle`.
+    """
     tr = trace(h, h0, grid, fraction=fraction, noise=noise)
     edges = trace_edges(h, tr.level, grid, y_center, mask=tr.mask)
     return opening_angle(edges, trim_tip, trim_front)
@@ -360,7 +493,14 @@ def trace_opening_angle(
 # --------------------------------------------------------------------------- avalanche extent
 @dataclass(frozen=True)
 class Extent:
-    """Upper (min x, uphill) and lower (max x, downhill) edges of the active set; NaN if empty."""
+    """The edges of a set such as the active set; NaN if it is empty.
+
+    Attributes:
+        upper: the upper edge (min x, uphill).
+        lower: the lower edge (max x, downhill).
+        y_min: the smallest y.
+        y_max: the largest y.
+    """
 
     upper: float
     lower: float
@@ -382,10 +522,19 @@ def _profile_edges(m: Array, coord: Array, tol: float) -> tuple[float, float]:
 
 
 def avalanche_extent(field: Array, grid: FieldGrid, tol: float, reference: float = 0.0) -> Extent:
-    """Edges of {|field - reference| > tol}: for A use reference 0, for h use reference h0.
+    """Edges of the set where ``|field - reference| > tol``.
 
-    The x edges are crossings of m(x) = max_y |field - reference| (the set's projection on
-    x), the y edges of max_x; both by linear interpolation (second order, module docstring).
+    The x edges are crossings of the set's projection on x, ``max_y |field - reference|``,
+    the y edges of ``max_x``; both by linear interpolation (second order).
+
+    Args:
+        field: the field, (ny, nx).
+        grid: the grid of the fields.
+        tol: the level, > 0.
+        reference: 0 for A, h0 for h.
+
+    Returns:
+        The :class:`Extent`.
     """
     f = np.abs(_check_field("field", field) - reference)
     if tol <= 0:
@@ -398,7 +547,15 @@ def avalanche_extent(field: Array, grid: FieldGrid, tol: float, reference: float
 
 @dataclass(frozen=True)
 class EdgeHistory:
-    """Edges against time and straight-line speeds (NaN where fewer than 2 valid points)."""
+    """Edges against time and straight-line speeds (NaN where fewer than 2 valid points).
+
+    Attributes:
+        t: the times.
+        upper: the upper edge at each time.
+        lower: the lower edge at each time.
+        upper_speed: least-squares dx/dt of the upper edge.
+        lower_speed: least-squares dx/dt of the lower edge.
+    """
 
     t: Array
     upper: Array
@@ -407,8 +564,16 @@ class EdgeHistory:
     lower_speed: float
 
     def moves_uphill(self, x_trigger: float, margin: float) -> bool:
-        """Uphill motion: the upper edge ends more than ``margin`` uphill of the trigger
-        (x < x_trigger - margin) and has moved uphill by more than ``margin``."""
+        """Whether the upper edge moves uphill.
+
+        Args:
+            x_trigger: x of the trigger.
+            margin: the distance that counts.
+
+        Returns:
+            True if the upper edge ends more than ``margin`` uphill of the trigger and has
+            moved uphill by more than ``margin``.
+        """
         ok = np.isfinite(self.upper)
         if ok.sum() < 2:
             return False
@@ -430,7 +595,18 @@ def edges_vs_time(
     tol: float,
     reference: float = 0.0,
 ) -> EdgeHistory:
-    """:func:`avalanche_extent` of each snapshot; speeds are least-squares slopes dx/dt."""
+    """:func:`avalanche_extent` of each snapshot; speeds are least-squares slopes dx/dt.
+
+    Args:
+        fields: the fields, one per time.
+        times: their times.
+        grid: the grid of the fields.
+        tol: the level.
+        reference: 0 for A, h0 for h.
+
+    Returns:
+        The :class:`EdgeHistory`.
+    """
     ext = [avalanche_extent(f, grid, tol, reference) for f in fields]
     t = np.asarray(times, dtype=float)
     if t.size != len(ext):
@@ -443,7 +619,14 @@ def edges_vs_time(
 # --------------------------------------------------------------------------- front thickness
 @dataclass(frozen=True)
 class FrontThickness:
-    """max(h) - h0 and its place (x, y), refined by a local quadratic (module docstring)."""
+    """The largest thickening of the layer and its place, refined by a local quadratic.
+
+    Attributes:
+        thickness: max(h) - h0.
+        x: x of the maximum.
+        y: y of the maximum.
+        node: (row, column) of the largest node.
+    """
 
     thickness: float
     x: float
@@ -475,8 +658,16 @@ def front_thickness(h: Array, h0: float, grid: FieldGrid) -> FrontThickness:
 
     The largest node is refined by the vertex of the local quadratic (9-point central
     differences, mixed derivative included): location error O(dx^2), height O(dx^3) for a
-    smooth peak resolved by the grid (dx, dy well below its width). Rows wrap when y is
-    periodic; a maximum on a boundary that does not wrap is not refined.
+    smooth peak resolved by the grid. A maximum on a boundary that does not wrap is not
+    refined.
+
+    Args:
+        h: the layer depth, (ny, nx).
+        h0: the depth of the undisturbed layer.
+        grid: the grid of the fields.
+
+    Returns:
+        The :class:`FrontThickness`.
     """
     h = _check_field("h", h)
     ny, nx = h.shape
@@ -529,7 +720,18 @@ def _label(mask: Array, periodic_y: bool) -> tuple[Array, int]:
 
 @dataclass(frozen=True)
 class Component:
-    """One connected active region: cells, area, sum of A dx dy, centroid, x range, max A."""
+    """One connected active region.
+
+    Attributes:
+        cells: its cell count.
+        area: its area.
+        mass: the sum of A dx dy over it.
+        x_centroid: A-weighted centroid x.
+        y_centroid: A-weighted centroid y (a circular mean when y is periodic).
+        x_min: its smallest x.
+        x_max: its largest x.
+        a_max: its largest A.
+    """
 
     cells: int
     area: float
@@ -543,7 +745,13 @@ class Component:
 
 @dataclass(frozen=True)
 class Components:
-    """All components (``main`` is the index of the main avalanche) and the secondary ones."""
+    """The components of the active set.
+
+    Attributes:
+        components: all components.
+        main: the index of the main avalanche, the one holding the most A (None if none).
+        secondary: the secondary avalanches behind the main front.
+    """
 
     components: list[Component]
     main: int | None
@@ -551,13 +759,25 @@ class Components:
 
     @property
     def n_secondary(self) -> int:
+        """The number of secondary avalanches."""
         return len(self.secondary)
 
 
 def active_components(A: Array, grid: FieldGrid, a_tol: float, min_cells: int = 4) -> Components:
-    """Components of A > a_tol; secondary avalanches behind the main front (module docstring).
+    """Components of A > a_tol, and the secondary avalanches behind the main front.
 
-    The y centroid of a component across the periodic seam is a circular mean.
+    8-connected, joined across y when y is periodic. The main avalanche is the component
+    holding the most A; a secondary avalanche is any other of at least ``min_cells`` cells
+    whose centroid lies uphill of the main front.
+
+    Args:
+        A: the flow amplitude, (ny, nx).
+        grid: the grid of the fields.
+        a_tol: the level of the active set, > 0.
+        min_cells: the fewest cells of a secondary avalanche.
+
+    Returns:
+        The :class:`Components`.
     """
     A = _check_field("A", A)
     if a_tol <= 0:
@@ -601,8 +821,13 @@ def active_components(A: Array, grid: FieldGrid, a_tol: float, min_cells: int = 
 
 @dataclass(frozen=True)
 class Islands:
-    """Regions at rest (A <= a_tol) enclosed by the active set: their cell counts, areas and
-    centroids (x, y)."""
+    """Regions at rest (A <= a_tol) enclosed by the active set.
+
+    Attributes:
+        cells: their cell counts.
+        areas: their areas.
+        centroids: their centroids (x, y).
+    """
 
     cells: list[int]
     areas: list[float]
@@ -610,15 +835,26 @@ class Islands:
 
     @property
     def n(self) -> int:
+        """The number of islands."""
         return len(self.cells)
 
 
 def static_islands(A: Array, grid: FieldGrid, a_tol: float, min_cells: int = 4) -> Islands:
-    """Islands at rest inside a flowing zone: components (8-connected, joined across a
-    periodic y) of A <= a_tol that touch neither x boundary column and, for a y that is not
-    periodic, neither y boundary row, of at least ``min_cells`` cells. A uniform layer at
-    rest has none; an avalanche zone that flows everywhere has none; a patch left behind
-    (stopped, or not yet reached) inside the zone is one."""
+    """Islands at rest inside a flowing zone.
+
+    Components (8-connected, joined across a periodic y) of A <= a_tol that touch neither x
+    boundary column and, for a y that is not periodic, neither y boundary row. A patch left
+    behind (stopped, or not yet reached) inside the zone is one.
+
+    Args:
+        A: the flow amplitude, (ny, nx).
+        grid: the grid of the fields.
+        a_tol: the level of the active set, > 0.
+        min_cells: the fewest cells of an island.
+
+    Returns:
+        The :class:`Islands`.
+    """
     A = _check_field("A", A)
     if a_tol <= 0:
         raise ValueError(f"a_tol must be positive, got {a_tol}")
@@ -645,8 +881,14 @@ def static_islands(A: Array, grid: FieldGrid, a_tol: float, min_cells: int = 4) 
 
 # --------------------------------------------------------------------------- sequences
 def snapshot_pairs(snapshots: Iterable) -> list[tuple[Array, Array]]:
-    """The (h, A) pairs of snapshots given as pairs or as objects with ``.h`` and ``.A``,
-    each field checked (2D, finite)."""
+    """The (h, A) pairs of a snapshot sequence, each field checked (2D, finite).
+
+    Args:
+        snapshots: pairs (h, A) or objects with ``.h`` and ``.A``.
+
+    Returns:
+        A list of (h, A) float arrays.
+    """
     out = []
     for s in snapshots:
         h, a = (s.h, s.A) if hasattr(s, "h") else s
@@ -655,8 +897,16 @@ def snapshot_pairs(snapshots: Iterable) -> list[tuple[Array, Array]]:
 
 
 def trace_width(h: Array, h0: float, grid: FieldGrid) -> float:
-    """Largest y extent (over columns) of the trace, in length units; 0 if there is none.
-    Counted in cells: error at most one cell, dy."""
+    """Largest y extent (over columns) of the trace, counted in cells (error at most dy).
+
+    Args:
+        h: the layer depth, (ny, nx).
+        h0: the depth of the undisturbed layer.
+        grid: the grid of the fields.
+
+    Returns:
+        The width in length units; 0 if there is no trace.
+    """
     tr = trace(h, h0, grid)
     if not tr.mask.any():
         return 0.0
@@ -665,7 +915,14 @@ def trace_width(h: Array, h0: float, grid: FieldGrid) -> float:
 
 @dataclass(frozen=True)
 class GrowthAngle:
-    """psi = 2 atan(W' / 2V) (degrees), its standard error and the two speeds."""
+    """The opening angle from growth, ``psi = 2 atan(W' / 2V)``.
+
+    Attributes:
+        psi_deg: psi in degrees.
+        psi_se_deg: its standard error.
+        width_rate: W', the rate the trace widens.
+        front_speed: V, the speed of the front.
+    """
 
     psi_deg: float
     psi_se_deg: float
@@ -680,11 +937,25 @@ def opening_angle_from_growth(
     h0: float,
     a_tol: float,
 ) -> GrowthAngle:
-    """Opening angle from how fast the trace widens and the front advances (module docstring).
+    """Opening angle from how fast the trace widens and the front advances.
 
-    W(t): widest y extent of the trace (:func:`trace`, cell count, error <= dy); x_f(t):
-    lower edge of A > a_tol. Both fitted by lines in t; the standard error propagates the two
-    slope errors (independent). Needs >= 3 snapshots of a growing triangular avalanche.
+    W(t) is the widest y extent of the trace (:func:`trace_width`), x_f(t) the lower edge of
+    A > a_tol; both are fitted by lines in t, and the standard error propagates the two
+    slope errors (taken as independent).
+
+    Args:
+        snapshots: (h, A) pairs or objects with ``.h`` and ``.A``; at least 3 of a growing
+            triangular avalanche.
+        times: their times.
+        grid: the grid of the fields.
+        h0: the depth of the undisturbed layer.
+        a_tol: the level of the active set.
+
+    Returns:
+        The :class:`GrowthAngle`.
+
+    Raises:
+        ValueError: too few snapshots, an empty active set or a front that does not advance.
     """
     pairs = snapshot_pairs(snapshots)
     t = np.asarray(times, dtype=float)
@@ -714,10 +985,20 @@ def summary(
 ) -> dict[str, float | int | None]:
     """Diagnostics of one snapshot as plain numbers (for JSON metadata and claims).
 
-    Keys: trace_area, trace_area_bound, trace_tol, psi_deg, psi_se_deg, psi_curvature_deg
-    (:class:`OpeningAngle`; None where the
-    trace has too few edge columns for a fit), upper_edge, lower_edge (active set A > a_tol),
-    front_thickness, front_x, front_y, n_components, n_secondary.
+    Args:
+        h: the layer depth, (ny, nx).
+        A: the flow amplitude, (ny, nx).
+        h0: the depth of the undisturbed layer.
+        grid: the grid of the fields.
+        trigger: (x, y) of the trigger.
+        a_tol: the level of the active set.
+        noise: the noise amplitude of h.
+
+    Returns:
+        A dict with trace_area, trace_area_bound, trace_tol, psi_deg, psi_se_deg,
+        psi_curvature_deg (:class:`OpeningAngle`; None where the trace has too few edge
+        columns for a fit), upper_edge, lower_edge (active set A > a_tol),
+        front_thickness, front_x, front_y, n_components, n_secondary.
     """
     tr = trace(h, h0, grid, noise=noise)
     try:

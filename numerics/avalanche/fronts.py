@@ -1,46 +1,20 @@
-"""Fronts inside an avalanche zone of the A-h model (Eqs. 12-13), followed in time: the main
-front and the *secondary* fronts behind it, to decide what the paper's "small secondary
-avalanches in the wake of large primary avalanche" (Fig. 4c, point B) are.
+"""Fronts inside an avalanche zone of the A-h model (Eqs. 12-13), followed in time.
 
-Why a new criterion. At point B the whole avalanche zone flows (A > A_TOL on > 99 % of it),
-so a criterion that asks for a separate component of A > A_TOL behind the front
-(:func:`numerics.avalanche.diagnostics.active_components`) cannot fire there. The paper's
-images are h; a front is a ridge of thickened layer (h above its surroundings, steep drop
-downhill: "at the front of the avalanche the layer depth is increased"). So a front is
-sought in h, per frame, and a secondary avalanche is told from a patch at rest by following
-it in time.
+The main front and the *secondary* fronts behind it, to decide what the paper's "small
+secondary avalanches in the wake of large primary avalanche" (Fig. 4c, point B) are. Where
+the whole zone flows, a separate component of A behind the front cannot exist, so a front is
+sought in h, as a ridge of thickened layer, and a secondary avalanche is told from a patch
+at rest by following it in time.
 
-Per frame (:func:`frame_structures`; fields ``h[i, j]``, ``A[i, j]`` of shape (ny, nx), row i
-across the slope, column j downhill, y periodic):
-  * ridge prominence along x: R = h - max(min of h over the RIDGE_WINDOW upstream, min of h
-    over the RIDGE_WINDOW downstream) -- how far h stands above the layer on both sides, so a
-    ridge must rise above the upstream level AND drop downhill within the window (a step,
-    like the uphill edge of a depleted zone, gives R = 0);
-  * ridge cells: R > max(RIDGE_THETA * (max h - h0), RIDGE_FLOOR * h0), i.e. a tenth of the
-    main front's thickening; components of at least MIN_AREA (8-connected, joined across the
-    periodic y seam);
-  * the static exterior: components of A <= A_TOL that touch the inflow or the outflow
-    column (the undisturbed layer); the other components of A <= A_TOL of at least MIN_AREA
-    are *islands at rest* inside the zone;
-  * the main front: ridge components within MAIN_GAP of the static exterior or of the
-    outflow (the ridge at the outer, downhill edge of the flowing zone); every other ridge
-    component is a *candidate* secondary front: behind the main front, separate from it,
-    inside the flowing zone (it may border an island).
-Over frames (:func:`track`): candidates are linked frame to frame, nearest centroid first,
-when the centroid moved by at most V_MAX dt + LINK_SLACK (y periodic). A track is
-  * a SECONDARY AVALANCHE when it lasts >= N_PERSIST frames, its crest moves downhill by more
-    than D_MOVE from its first to its last frame, and it flows *of its own*: the median over
-    its frames of the mean A on its cells exceeds A_TOL and the mean A of the flowing cells
-    around it (within FLOW_RING; 0 where none flow) -- a front of its own, moving;
-  * a STOPPED ISLAND (a ridge that stays) when it lasts >= N_PERSIST frames but moves by at
-    most D_MOVE, or does not flow;
-  * transient otherwise (a ridge seen on fewer frames: not counted).
-The thresholds below were set after one exploratory run of point B at dx = 1 (frames every 2
-time units, the paper's t_end 180), before every run of the statistics
-(:mod:`verification.studies.secondary`); each states why. Changed in issue 21 (before the
-runs): "flows" was only A > A_TOL on the ridge, which every ridge at point B meets (the whole
-zone flows); it is now measured against the flow around the ridge. The rule before is
-``classify(track, "absolute")``.
+Per frame (:func:`frame_structures`, a :class:`Frame` on a :class:`Grid`): the ridge
+prominence of h along x (:func:`ridge_prominence`, :func:`ridge_threshold`), its connected
+components (:func:`label`), each a :class:`Structure` (main front or candidate), and the
+layer at rest (:func:`static_parts`: the exterior and each :class:`Island` inside the
+zone; :func:`flow_around` the flow around a ridge). Over frames (:func:`track`): candidates
+linked frame to frame into a :class:`Track`, classified (:func:`classify`) as a secondary
+avalanche, a stopped island or a transient; :func:`summarize` counts them over a run. The
+criteria, their thresholds (the module's constants) and why are stated on the
+documentation's page of the A-h simulator.
 
 Pure numpy/scipy; nothing here depends on the simulator.
 """
@@ -54,7 +28,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy import ndimage
 
-# ---- criteria (module docstring); lengths in the model's units, times in its time units
+# ---- criteria (docs: the A-h simulator page); lengths in model units, times in its time units
 A_TOL = 0.02  # flowing: A > 0.02, the project's active-set level (verification.studies.runs)
 RIDGE_WINDOW = 20.0  # 4 trigger widths: wider than a secondary ridge (~10 at point B), so its
 #                      sides are in the window; narrower than the main front's long rear slope
@@ -73,15 +47,30 @@ D_MOVE = 10.0  # moving: its crest advances downhill by > 2 trigger widths (a ri
 #                jitters by ~1 cell)
 FLOW_RING = 10.0  # the flow around a ridge: cells within 2 trigger widths of it (about its own
 #                   width at point B), so the ring samples the layer the ridge runs on
-FLOW_RULES = ("contrast", "absolute")  # flows of its own (since issue 21) / A > A_TOL (before)
+FLOW_RULES = ("contrast", "absolute")  # flows of its own (criteria version 2) / A > A_TOL (v1)
+
+__all__ = ["A_TOL", "D_MOVE", "FLOW_RING", "FLOW_RULES", "LINK_SLACK", "MAIN_GAP", "MIN_AREA",
+           "N_PERSIST", "RIDGE_FLOOR", "RIDGE_THETA", "RIDGE_WINDOW", "V_MAX", "Frame", "Grid",
+           "Island", "Structure", "Track", "classify", "flow_around", "frame_structures",
+           "label", "ridge_prominence", "ridge_threshold", "static_parts", "summarize", "track"]
 
 
 @dataclass(frozen=True)
 class Structure:
-    """One ridge component of a frame: R-weighted crest centroid (x, y), its downhill-most
-    x, area, largest prominence, mean A on its cells, mean A of the flowing cells within
-    FLOW_RING around it (0 where none), whether it is part of the main front and whether it
-    borders an island at rest (within MAIN_GAP of one)."""
+    """One ridge component of a frame.
+
+    Attributes:
+        x: x of the prominence-weighted crest centroid.
+        y: y of that centroid (a circular mean when y is periodic).
+        x_max: its downhill-most x.
+        area: its area.
+        prominence: its largest prominence R.
+        a_mean: the mean A on its cells.
+        main: whether it is part of the main front.
+        by_island: whether it borders an island at rest (within ``MAIN_GAP`` of one).
+        a_around: the mean A of the flowing cells within ``FLOW_RING`` around it (0 where
+            none flow).
+    """
 
     x: float
     y: float
@@ -96,7 +85,13 @@ class Structure:
 
 @dataclass(frozen=True)
 class Island:
-    """A component of A <= A_TOL inside the zone (touching neither x boundary)."""
+    """A component of A <= A_TOL inside the zone (touching neither x boundary).
+
+    Attributes:
+        x: its centroid's x.
+        y: its centroid's y.
+        area: its area.
+    """
 
     x: float
     y: float
@@ -105,7 +100,15 @@ class Island:
 
 @dataclass(frozen=True)
 class Frame:
-    """The structures of one frame, the ridge threshold used and the main thickening."""
+    """The structures of one frame, the ridge threshold used and the main thickening.
+
+    Attributes:
+        t: the frame's time.
+        threshold: the threshold on the ridge prominence.
+        thickening: the main thickening max h - h0.
+        structures: the ridge components, sorted by x.
+        islands: the islands at rest, sorted by x.
+    """
 
     t: float
     threshold: float
@@ -115,15 +118,29 @@ class Frame:
 
     @property
     def candidates(self) -> tuple[Structure, ...]:
+        """The structures that are not part of the main front (candidate secondary fronts)."""
         return tuple(s for s in self.structures if not s.main)
 
     def as_dict(self) -> dict:
+        """The frame as JSON-ready data.
+
+        Returns:
+            A dict of the numbers and the structures and islands as dicts.
+        """
         return {"t": self.t, "threshold": self.threshold, "thickening": self.thickening,
                 "structures": [asdict(s) for s in self.structures],
                 "islands": [asdict(i) for i in self.islands]}
 
     @classmethod
     def from_dict(cls, d: dict) -> Frame:
+        """The frame of :meth:`as_dict`.
+
+        Args:
+            d: a dict of :meth:`as_dict`.
+
+        Returns:
+            The frame.
+        """
         return cls(float(d["t"]), float(d["threshold"]), float(d["thickening"]),
                    tuple(Structure(**s) for s in d["structures"]),
                    tuple(Island(**i) for i in d["islands"]))
@@ -131,23 +148,55 @@ class Frame:
 
 @dataclass(frozen=True)
 class Grid:
-    """Cell-centred uniform grid: x_j = (j + 1/2) dx, y_i = (i + 1/2) dy, y periodic."""
+    """Cell-centred uniform grid: x_j = (j + 1/2) dx, y_i = (i + 1/2) dy.
+
+    Attributes:
+        dx: spacing in x.
+        dy: spacing in y.
+        periodic_y: whether y is periodic.
+    """
 
     dx: float
     dy: float
     periodic_y: bool = True
 
     def x(self, nx: int) -> np.ndarray:
+        """Column centres.
+
+        Args:
+            nx: columns.
+
+        Returns:
+            The (nx,) array.
+        """
         return (np.arange(nx) + 0.5) * self.dx
 
     def y(self, ny: int) -> np.ndarray:
+        """Row centres.
+
+        Args:
+            ny: rows.
+
+        Returns:
+            The (ny,) array.
+        """
         return (np.arange(ny) + 0.5) * self.dy
 
 
 # --------------------------------------------------------------------------- per frame
 def ridge_prominence(h: np.ndarray, n: int) -> np.ndarray:
-    """R = h - max(min h over [x - n, x], min h over [x, x + n]) along each row (n cells;
-    'nearest' beyond the ends). R >= 0; > 0 on a ridge narrower than the window."""
+    """The ridge prominence of h along each row.
+
+    ``R = h - max(min h over [x - n, x], min h over [x, x + n])``, n cells, the nearest
+    value beyond the ends: how far h stands above the layer on both sides.
+
+    Args:
+        h: the layer depth, (ny, nx).
+        n: the window in cells.
+
+    Returns:
+        R, >= 0, and > 0 on a ridge narrower than the window.
+    """
     s = n + 1
     up = ndimage.minimum_filter1d(h, s, axis=1, mode="nearest", origin=n - s // 2)
     down = ndimage.minimum_filter1d(h, s, axis=1, mode="nearest", origin=-(s // 2))
@@ -155,8 +204,15 @@ def ridge_prominence(h: np.ndarray, n: int) -> np.ndarray:
 
 
 def label(mask: np.ndarray, periodic_y: bool = True) -> tuple[np.ndarray, int]:
-    """8-connected components of ``mask``, joined across the y seam when y is periodic;
-    labels renumbered 1..n."""
+    """8-connected components of ``mask``, joined across the y seam when y is periodic.
+
+    Args:
+        mask: the cells, (ny, nx) bool.
+        periodic_y: whether y is periodic.
+
+    Returns:
+        (labels, n): the labels, renumbered 1..n (0 outside), and n.
+    """
     labels, n = ndimage.label(mask, structure=np.ones((3, 3), dtype=int))
     if not periodic_y or n == 0 or mask.shape[0] < 2:
         return labels, n
@@ -193,8 +249,19 @@ def _centroid_y(ii: np.ndarray, w: np.ndarray, ny: int, grid: Grid) -> float:
 
 def static_parts(A: np.ndarray, grid: Grid, a_tol: float = A_TOL
                  ) -> tuple[np.ndarray, np.ndarray, list[Island]]:
-    """(exterior mask, island mask, islands): components of A <= a_tol touching an x
-    boundary column are the layer at rest outside; the others of >= MIN_AREA are islands."""
+    """The layer at rest: the exterior and the islands inside the zone.
+
+    Components of A <= a_tol touching an x boundary column are the layer at rest outside;
+    the others of at least ``MIN_AREA`` are islands.
+
+    Args:
+        A: the flow amplitude, (ny, nx).
+        grid: the grid of the fields.
+        a_tol: the level of flowing.
+
+    Returns:
+        (exterior mask, island mask, islands sorted by x).
+    """
     labels, n = label(A <= a_tol, grid.periodic_y)
     outside = set(np.unique(labels[:, [0, -1]]).tolist()) - {0}
     exterior = np.isin(labels, list(outside)) if outside else np.zeros(A.shape, bool)
@@ -230,10 +297,21 @@ def _distance(mask: np.ndarray, grid: Grid, upto: float = MAIN_GAP) -> np.ndarra
 
 def flow_around(ii: np.ndarray, jj: np.ndarray, A: np.ndarray, grid: Grid,
                 a_tol: float = A_TOL) -> float:
-    """Mean A of the flowing cells (A > a_tol) within FLOW_RING of the cells (ii, jj), outside
-    them; 0 where none flow (the ridge then runs on a layer at rest). Computed in the cells'
-    bounding box widened by FLOW_RING (across the periodic y seam when the cells wrap), on
-    the whole field when that box is as wide as the field."""
+    """Mean A of the flowing cells within ``FLOW_RING`` of the cells (ii, jj), outside them.
+
+    Computed in the cells' bounding box widened by ``FLOW_RING`` (across the periodic y seam
+    when the cells wrap), on the whole field when that box is as wide as the field.
+
+    Args:
+        ii: the cells' rows.
+        jj: the cells' columns.
+        A: the flow amplitude, (ny, nx).
+        grid: the grid of the fields.
+        a_tol: the level of flowing.
+
+    Returns:
+        The mean A, 0 where none flow (the ridge then runs on a layer at rest).
+    """
     ny, nx = A.shape
     rows = _ring_rows(ii, ny, math.ceil(FLOW_RING / grid.dy), grid.periodic_y)
     if rows is None:
@@ -269,15 +347,35 @@ def _ring_rows(ii: np.ndarray, ny: int, pad: int, periodic: bool) -> np.ndarray 
 
 
 def ridge_threshold(h: np.ndarray, h0: float) -> tuple[float, float]:
-    """(threshold on R, main thickening max h - h0) of a frame (module docstring)."""
+    """The threshold on the ridge prominence of a frame.
+
+    Args:
+        h: the layer depth, (ny, nx).
+        h0: the depth of the undisturbed layer.
+
+    Returns:
+        (threshold, main thickening max h - h0): the threshold is
+        ``max(RIDGE_THETA * (max h - h0), RIDGE_FLOOR * h0)``.
+    """
     thick = float(h.max()) - h0
     return max(RIDGE_THETA * thick, RIDGE_FLOOR * h0), thick
 
 
 def frame_structures(t: float, h: np.ndarray, A: np.ndarray, h0: float, grid: Grid,
                      a_tol: float = A_TOL) -> Frame:
-    """The ridge components of one frame, main front or candidate, and the islands at rest
-    (module docstring)."""
+    """The ridge components of one frame, main front or candidate, and the islands at rest.
+
+    Args:
+        t: the frame's time.
+        h: the layer depth, (ny, nx).
+        A: the flow amplitude, (ny, nx).
+        h0: the depth of the undisturbed layer.
+        grid: the grid of the fields.
+        a_tol: the level of flowing.
+
+    Returns:
+        The :class:`Frame`.
+    """
     ny, nx = h.shape
     n_win = max(1, int(round(RIDGE_WINDOW / grid.dx)))
     R = ridge_prominence(h, n_win)
@@ -305,22 +403,29 @@ def frame_structures(t: float, h: np.ndarray, A: np.ndarray, h0: float, grid: Gr
 # --------------------------------------------------------------------------- over frames
 @dataclass
 class Track:
-    """One candidate followed over frames: (t, x, y, prominence, a_mean, by_island, a_around)
-    each."""
+    """One candidate followed over frames.
+
+    Attributes:
+        points: per frame, (t, x, y, prominence, a_mean, by_island, a_around) of the
+            :class:`Structure`.
+    """
 
     points: list[tuple[float, float, float, float, float, bool, float]] = field(
         default_factory=list)
 
     @property
     def t(self) -> np.ndarray:
+        """The frames' times."""
         return np.array([p[0] for p in self.points])
 
     @property
     def x(self) -> np.ndarray:
+        """The crest's x per frame."""
         return np.array([p[1] for p in self.points])
 
     @property
     def n_frames(self) -> int:
+        """The number of frames."""
         return len(self.points)
 
     @property
@@ -335,6 +440,7 @@ class Track:
 
     @property
     def a_median(self) -> float:
+        """Median over frames of the mean A on the ridge."""
         return float(np.median([p[4] for p in self.points]))
 
     @property
@@ -344,9 +450,16 @@ class Track:
 
     @property
     def kind(self) -> str:
+        """'secondary', 'island' or 'transient' (:func:`classify`, rule 'contrast')."""
         return classify(self)
 
     def as_dict(self) -> dict:
+        """The track as JSON-ready data.
+
+        Returns:
+            A dict of its kind (by both rules), extent, displacement, speed, the medians of
+            A and the points.
+        """
         return {"kind": self.kind, "n_frames": self.n_frames, "t_first": self.points[0][0],
                 "t_last": self.points[-1][0], "x_first": self.points[0][1],
                 "x_last": self.points[-1][1], "y_mean": float(np.mean([p[2] for p in
@@ -360,8 +473,20 @@ class Track:
 
 
 def classify(tr: Track, flows: str = "contrast") -> str:
-    """'secondary', 'island' or 'transient' (module docstring); ``flows`` one of FLOW_RULES:
-    'contrast' (flows of its own, since issue 21) or 'absolute' (A > A_TOL, before)."""
+    """Classify a track: a secondary avalanche, a stopped island or a transient.
+
+    Args:
+        tr: the track.
+        flows: what "flows" means, one of ``FLOW_RULES``: 'contrast' (criteria version 2:
+            the ridge flows more than the flow around it) or 'absolute' (version 1: A above
+            ``A_TOL`` on the ridge).
+
+    Returns:
+        'secondary', 'island' or 'transient'.
+
+    Raises:
+        ValueError: an unknown rule.
+    """
     if flows not in FLOW_RULES:
         raise ValueError(f"flows must be one of {FLOW_RULES}, got {flows!r}")
     if tr.n_frames < N_PERSIST:
@@ -378,9 +503,18 @@ def _gap(a: Structure, b: Structure, ly: float | None) -> float:
 
 
 def track(frames: Sequence[Frame], ly: float | None = None) -> list[Track]:
-    """Link the candidates of consecutive frames into tracks: nearest pairs first, each pair
-    closer than V_MAX dt + LINK_SLACK; ``ly`` the periodic width in y (None: not periodic).
-    A track ends at the first frame without a match."""
+    """Link the candidates of consecutive frames into tracks.
+
+    Nearest pairs first, each pair closer than ``V_MAX dt + LINK_SLACK``; a track ends at
+    the first frame without a match.
+
+    Args:
+        frames: the frames, in time order.
+        ly: the periodic width in y (None: not periodic).
+
+    Returns:
+        The list of tracks.
+    """
     done: list[Track] = []
     open_: list[tuple[Track, Structure]] = []
     t_prev = None
@@ -411,8 +545,17 @@ def _point(t: float, s: Structure) -> tuple[float, float, float, float, float, b
 
 
 def summarize(frames: Sequence[Frame], ly: float | None = None) -> dict:
-    """Counts over a run: secondary avalanches, stopped ridges, transients, the most islands
-    at rest in a frame, and the tracks (as dicts)."""
+    """Counts over a run.
+
+    Args:
+        frames: the frames, in time order.
+        ly: the periodic width in y (None: not periodic).
+
+    Returns:
+        A dict of the counts of secondary avalanches (by both rules), stopped ridges and
+        transients, the most islands at rest in a frame, and the non-transient tracks (as
+        dicts).
+    """
     tracks = track(frames, ly)
     kinds = [tr.kind for tr in tracks]
     return {"n_secondary": kinds.count("secondary"), "n_stopped": kinds.count("island"),

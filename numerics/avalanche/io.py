@@ -1,26 +1,15 @@
 """Storing and resuming A-h avalanche runs (Eqs. 12-13): snapshot files and checkpoints.
 
-File format (both snapshots and checkpoints): one ``.npz`` written with ``np.savez`` and read
-with ``allow_pickle=False``. Snapshot files: arrays ``t`` (n,), ``A`` and ``h`` (n, ny, nx),
-float64, plus ``meta``: a 0-d unicode array holding a JSON object (parameters, grid, code
-version, run statistics). Every write goes to a temporary file in the target folder, is
-fsync'ed, and is moved into place with ``os.replace`` (:func:`numerics.support.atomic_savez`),
-so a reader sees the old file or the new one, never a torn one; non-finite numbers in ``meta``
-follow :mod:`numerics.support.jsonio` (the strings "inf", "-inf", "nan", read back as floats).
-Loaders check shapes, dtypes and finiteness and refuse NaN/inf fields.
-
-Checkpoints (:class:`CheckpointTracker`, a tracker of the one time loop ``Simulator.run``):
-one format, ``CHECKPOINT_FORMAT``. The file holds the state (``A``, ``h`` bit for bit, its time
-as hex in meta), the loop's counters (steps, rejections, outflow as hex, wall time), what
-every recording tracker has kept so far (arrays ``<tracker>.<key>``, JSON under
-``meta["trackers"]``: snapshots, diagnostic rows, mass history) and the run's fingerprint
-(:func:`run_fingerprint`: parameters, scheme, times, dt bounds, the initial fields, the
-trackers' identities). It is written every ``every_steps`` steps and/or ``every_seconds`` of
-wall time, on Ctrl-C (KeyboardInterrupt) and at the end. The step sequence is a function of
-the state and the pending target times alone (each step is the stable step, shortened to land
-on the next target; no controller memory), so a run resumed from a checkpoint replays the
-same steps and ends bitwise equal to an uninterrupted one. A checkpoint of another run is
-refused (:class:`CheckpointMismatch`).
+Both are one ``.npz`` of arrays and a JSON record ``meta``, written atomically (a reader sees
+the old file or the new one, never a torn one) and read without pickle; loaders check shapes,
+dtypes and finiteness and refuse NaN/inf fields. :class:`Snapshots` are the fields at the
+saved times (format ``FORMAT``). :class:`CheckpointTracker`, a tracker of the one time loop
+``Simulator.run``, writes checkpoints (format ``CHECKPOINT_FORMAT``): the state bit for bit,
+the loop's counters, what the recording trackers kept and the run's fingerprint
+(:func:`run_fingerprint`). Since a step depends only on the state and the pending target
+times, a resumed run replays the same steps and ends bitwise equal to an uninterrupted one;
+a checkpoint of another run is refused (:class:`CheckpointMismatch`). The file layout is on
+the documentation's page of the A-h simulator.
 
 This module is part of ``numerics`` and must not import ``verification``: the code version
 string is passed in by the caller.
@@ -43,11 +32,21 @@ from .trackers import RunInfo, Tracker
 
 FORMAT = "avalanches-snapshots/1"
 CHECKPOINT_FORMAT = "avalanches-checkpoint/2"
+__all__ = ["CHECKPOINT_FORMAT", "FORMAT", "CheckpointMismatch", "CheckpointTracker",
+           "Snapshots", "load_snapshots", "read_checkpoint", "read_npz", "run_fingerprint",
+           "run_metadata", "save_snapshots", "write_npz"]
 
 
 @dataclass
 class Snapshots:
-    """Fields of Eqs. 12-13 at the saved times: ``A[i], h[i]`` at ``t[i]``; ``meta`` is JSON."""
+    """Fields of Eqs. 12-13 at the saved times: ``A[i], h[i]`` at ``t[i]``.
+
+    Attributes:
+        t: the times, (n,).
+        A: A at the times, (n, ny, nx).
+        h: h at the times, (n, ny, nx).
+        meta: the JSON record (parameters, grid, code version, run statistics).
+    """
 
     t: np.ndarray
     A: np.ndarray
@@ -59,15 +58,26 @@ class Snapshots:
 
 
 class CheckpointMismatch(ValueError):
-    """A checkpoint file exists but belongs to a different run (parameters, scheme, times,
-    grid, initial fields or trackers), or lacks what the run needs."""
+    """A checkpoint file exists but belongs to another run, or lacks what the run needs.
+
+    Another run: other parameters, scheme, times, grid, initial fields or trackers.
+    """
 
 
 # --------------------------------------------------------------------------- metadata
 
 
 def run_metadata(params: Any, code_version: str, **extra: Any) -> dict:
-    """The self-description written with every file: parameters, grid, code version."""
+    """The self-description written with every file: parameters, grid, code version.
+
+    Args:
+        params: the parameters (anything :func:`numerics.support.jsonable` takes).
+        code_version: the code version string.
+        **extra: further JSON-ready entries.
+
+    Returns:
+        The JSON-ready dict (with the equations, the grid spacings and the creation time).
+    """
     p = jsonable(params)
     grid = {}
     if isinstance(p, dict):
@@ -83,9 +93,18 @@ def run_metadata(params: Any, code_version: str, **extra: Any) -> dict:
 
 
 def write_npz(path: str | os.PathLike, meta: dict, **arrays: np.ndarray) -> Path:
-    """``arrays`` and the JSON record ``meta`` (with its "format") into one ``.npz``,
-    atomically: the file layout of every avalanches data file (snapshots, checkpoints, the
-    run cache)."""
+    """Write arrays and a JSON record into one ``.npz``, atomically.
+
+    The file layout of every avalanches data file (snapshots, checkpoints, the run cache).
+
+    Args:
+        path: the file.
+        meta: the JSON record, with its "format".
+        **arrays: the arrays by name.
+
+    Returns:
+        The path written.
+    """
     return atomic_savez(path, **arrays, meta=np.array(dumps(meta, sort_keys=True)))
 
 
@@ -113,7 +132,18 @@ def _check_fields(t: np.ndarray, A: np.ndarray, h: np.ndarray, where: str) -> No
 
 def save_snapshots(path: str | os.PathLike, snaps: Snapshots) -> Path:
     """Write ``snaps`` atomically; refuses NaN/inf or inconsistent shapes before writing.
-    Fields are float64, or float32 where given so (movie frames)."""
+
+    Args:
+        path: the file.
+        snaps: the snapshots; fields float64, or float32 where given so (movie frames).
+
+    Returns:
+        The path written.
+
+    Raises:
+        ValueError: inconsistent shapes, a bad dtype, a non-finite, negative A or
+            non-positive h value, or times that do not increase.
+    """
     t = np.asarray(snaps.t, dtype=np.float64)
     kind = np.float32 if np.asarray(snaps.A).dtype == np.float32 else np.float64
     A = np.asarray(snaps.A, dtype=kind)
@@ -124,8 +154,18 @@ def save_snapshots(path: str | os.PathLike, snaps: Snapshots) -> Path:
 
 
 def read_npz(path: str | os.PathLike, fmt: str) -> tuple[dict, dict[str, np.ndarray]]:
-    """(meta, arrays) of a file of :func:`write_npz` in format ``fmt`` (no pickle;
-    ValueError for another file)."""
+    """Read a file of :func:`write_npz` (no pickle).
+
+    Args:
+        path: the file.
+        fmt: the format its record must name.
+
+    Returns:
+        (meta, arrays): the JSON record and the arrays by name.
+
+    Raises:
+        ValueError: no record, or another format.
+    """
     with np.load(path, allow_pickle=False) as z:
         data = {k: z[k] for k in z.files}
     if "meta" not in data:
@@ -137,7 +177,17 @@ def read_npz(path: str | os.PathLike, fmt: str) -> tuple[dict, dict[str, np.ndar
 
 
 def load_snapshots(path: str | os.PathLike) -> Snapshots:
-    """Read a snapshot file, validating shapes, dtypes, finiteness and positivity."""
+    """Read a snapshot file, validating shapes, dtypes, finiteness and positivity.
+
+    Args:
+        path: the file.
+
+    Returns:
+        The :class:`Snapshots`.
+
+    Raises:
+        ValueError: another format, a missing array or invalid fields.
+    """
     path = Path(path)
     meta, d = read_npz(path, FORMAT)
     for k in ("t", "A", "h"):
@@ -162,9 +212,18 @@ def _digest(*arrays: np.ndarray) -> str:
 
 
 def run_fingerprint(state0: Any, info: RunInfo, extra: Any = None) -> str:
-    """Identifies a run (resume only the same run): parameters, scheme, start and end times,
-    dt bounds, the initial fields, the identities of the trackers that shape or record it
-    (their times) and ``extra`` (the caller's, e.g. a cache key)."""
+    """Identify a run, so that a checkpoint resumes only the same run.
+
+    Args:
+        state0: the initial state.
+        info: the run's settings (simulator, times, step bounds, trackers).
+        extra: the caller's part, e.g. a cache key.
+
+    Returns:
+        A 16-hex-digit digest of the parameters, scheme, start and end times, step bounds,
+        the initial fields, the identities of the trackers that shape or record the run
+        and ``extra``.
+    """
     sim = info.simulator
     ids = sorted((tr.identity() for tr in info.trackers if tr.identity() is not None),
                  key=lambda d: d["name"])
@@ -177,17 +236,37 @@ def run_fingerprint(state0: Any, info: RunInfo, extra: Any = None) -> str:
 
 
 def read_checkpoint(path: str | os.PathLike) -> tuple[dict, dict[str, np.ndarray]]:
-    """(meta, arrays) of a checkpoint file (format checked, no pickle)."""
+    """Read a checkpoint file (format checked, no pickle).
+
+    Args:
+        path: the file.
+
+    Returns:
+        (meta, arrays) as :func:`read_npz`.
+    """
     return read_npz(Path(path), CHECKPOINT_FORMAT)
 
 
 class CheckpointTracker(Tracker):
-    """Checkpoints of the run in ``path`` (module docstring): written every ``every_steps``
-    steps and/or every ``every_seconds`` of wall time, on Ctrl-C, and at the end (unless
-    ``at_end`` is False); a run started with an existing checkpoint of the same run resumes
-    from it, one of another run raises CheckpointMismatch. ``identity`` enters the
-    fingerprint; ``meta`` (JSON) is written with every checkpoint. ``written`` counts the
-    checkpoints of the run (earlier processes included)."""
+    """Checkpoints of the run in ``path``, and the resume from one.
+
+    A checkpoint is written every ``every_steps`` steps and/or every ``every_seconds`` of
+    wall time, on Ctrl-C, and at the end. A run started with an existing checkpoint of the
+    same run resumes from it; one of another run raises :class:`CheckpointMismatch`.
+    ``written`` counts the checkpoints of the run (earlier processes included).
+
+    Args:
+        path: the checkpoint file.
+        every_steps: write every this many steps (None: not by steps).
+        every_seconds: write every this many wall seconds (None: not by time).
+        identity: the caller's part of the fingerprint (:func:`run_fingerprint`).
+        meta: a JSON record written with every checkpoint.
+        at_end: write one at the end of the run.
+        name: its name (default "checkpoint").
+
+    Raises:
+        ValueError: ``every_steps`` not a positive integer.
+    """
 
     name = "checkpoint"
     every_step = True
@@ -212,6 +291,18 @@ class CheckpointTracker(Tracker):
         return [tr for tr in info.trackers if tr.identity() is not None]
 
     def resume(self, state: Any, info: RunInfo) -> State | None:
+        """The state of an existing checkpoint of this run, the counters and trackers restored.
+
+        Args:
+            state: the run's initial state.
+            info: the run's settings and counters (restored from the checkpoint).
+
+        Returns:
+            The checkpoint's state, or None without a checkpoint file.
+
+        Raises:
+            CheckpointMismatch: the file belongs to another run or lacks a tracker's times.
+        """
         self.fingerprint = run_fingerprint(state, info, self.extra)
         if not self.path.exists():
             self._ready = True
@@ -239,10 +330,25 @@ class CheckpointTracker(Tracker):
         return State(t, d["A"], d["h"])
 
     def start(self, state: Any, info: RunInfo) -> None:
+        """Start the wall clock of ``every_seconds``.
+
+        Args:
+            state: the run's current state.
+            info: the run's settings and counters.
+        """
         self._last = time.monotonic()
 
     def write(self, state: Any, info: RunInfo, complete: bool = False) -> Path:
-        """The checkpoint of ``state`` and of what the trackers kept so far, atomically."""
+        """Write the checkpoint of ``state`` and of what the trackers kept so far, atomically.
+
+        Args:
+            state: the state to save.
+            info: the run's settings and counters.
+            complete: mark it as the end of the run.
+
+        Returns:
+            The path written.
+        """
         A, h = np.asarray(state.A, dtype=np.float64), np.asarray(state.h, dtype=np.float64)
         _check_fields(np.array([float(state.t)]), A[None], h[None], f"checkpoint {self.path}")
         arrays: dict[str, np.ndarray] = {"A": A, "h": h}
@@ -259,15 +365,34 @@ class CheckpointTracker(Tracker):
         return path
 
     def step(self, state: Any, info: RunInfo) -> None:
+        """Write a checkpoint when ``every_steps`` or ``every_seconds`` says so.
+
+        Args:
+            state: the run's current state.
+            info: the run's settings and counters.
+        """
         if (self.every_steps and info.n_steps % self.every_steps == 0) or (
                 self.every_seconds is not None
                 and time.monotonic() - self._last >= self.every_seconds):
             self.write(state, info)
 
     def finish(self, state: Any, info: RunInfo) -> None:
+        """Write the final checkpoint (``at_end``), marked complete.
+
+        Args:
+            state: the run's current state.
+            info: the run's settings and counters.
+        """
         if self.at_end:
             self.write(state, info, complete=True)
 
     def abort(self, state: Any, info: RunInfo, error: BaseException) -> None:
+        """On Ctrl-C (KeyboardInterrupt), write a checkpoint of the last accepted state.
+
+        Args:
+            state: the run's current state.
+            info: the run's settings and counters.
+            error: the exception leaving the loop.
+        """
         if isinstance(error, KeyboardInterrupt) and self._ready:
             self.write(state, info)

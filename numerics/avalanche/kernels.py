@@ -1,72 +1,26 @@
-"""Fused Numba kernels of the A-h avalanche simulator (Eqs. 12-13); driven by numerics.avalanche.
+"""Fused Numba kernels of the A-h avalanche simulator (Eqs. 12-13).
 
-Constants: every kernel takes one :class:`numerics.avalanche.params.KernelConstants` record
-``kc`` (grid spacings, alpha, beta, delta0, the upstream layer depth, the Eq. 12 coefficients,
-a_cap and the scheme's switches), built by :func:`numerics.avalanche.params.kernel_constants`,
-and the step dt apart. Fields: ``a_old, h_old`` the state a step starts from, ``a_new, h_new``
-the state it writes (the intermediate stages stay in row buffers).
+One kernel call per time step: :func:`step_ssprk` (integrating-factor SSPRK(s,2)) or
+:func:`step_single` (Lawson-Euler or forward Euler); :func:`rates` gives the per-row
+step-limit data of an arbitrary state, :func:`rate_columns` where in a row they peak. Every
+kernel takes one :class:`numerics.avalanche.params.KernelConstants` record ``kc`` (grid
+spacings, alpha, beta, delta0, the upstream layer depth, the Eq. 12 coefficients, ``a_cap``
+and the scheme's switches) and the step dt apart; ``a_old, h_old`` is the state a step
+starts from, ``a_new, h_new`` the state it writes.
 
-Grid: cell-centred, array index [j, i] = (y row, x column), spacing dx, dy. Periodic in y. In x
-either periodic (``kc.periodic``) or inflow-outflow: ghost cells upstream (i < 0) hold the
-static layer h = kc.h_layer, A = 0; downstream (i >= nx) copy the last cell (zero gradient,
-free outflow).
+Per cell, with delta = delta0 - beta h_x entering both lambda and b: the growth rate
+lambda = delta - 1 - kappa / h^2 and b = b_slope (b_root - delta) of Eq. 12, the 5-point
+Laplacian of A, and the face flux J = alpha h^3 A of Eq. 13 with the upwind (left) depth,
+MUSCL-minmod reconstructed in the second-order schemes, and the mean A of the two cells.
+Each face flux is computed once and read by both its cells, so h is conserved up to the
+rounding of the cell updates. The stages are pipelined by rows and vectorize; the step
+also leaves the next step's limit data (the ``rates`` pass fused in).
 
-Per cell, with delta = delta0 - beta h_x (central difference) entering both lambda and b, and
-the coefficients of Eq. 12 as derived by theory (:func:`numerics.avalanche.params.
-eq12_coefficients`: kappa = pi^2/4, b_slope = 8/(3 pi), b_root = 2, c = 3/4):
-  lambda = delta - 1 - kappa / h^2              (Eq. 12)
-  b      = b_slope (b_root - delta)             (Eq. 12)
-  N(A)   = lap A + b A^2 - c A^3                (lap: 5-point, 2nd order)
-  J      = alpha h^3 A at faces                 (Eq. 13), h_face from a minmod-limited MUSCL
-           reconstruction of the upwind (left) cell, A_face = (A_i + A_{i+1}) / 2.
-           J >= 0 (flow is downhill, dJ/dh = 3 alpha h^2 A >= 0), so the left state is upwind.
-
-Time stepping: see numerics.avalanche for the formulas, the order and the positivity limits.
-
-Structure (one kernel call per step, ``step_ssprk`` or ``step_single``; ``@njit(parallel=True,
-cache=True)``, ``prange`` over blocks of rows; the cell and row helpers are plain ``@njit``
-functions that LLVM inlines, the row stage forced to (``forceinline``: left to LLVM's cost
-model it stayed a call and the step took 1.2x as long; numba's IR-level ``inline="always"``
-tripled the compile time). Each block
-walks its rows top to bottom; per row and stage everything runs on row buffers in loops
-without a loop-carried dependency or a data-dependent branch, so LLVM vectorizes them:
-  1. the row of h and A with its x ghost cells (one copy, so no loop has a boundary case);
-  2. the nx + 1 face fluxes J_{i-1/2} into a row buffer (minmod as selects): each face flux
-     is computed once and read by both its cells, so conservation of h is exact up to the
-     rounding of the cell updates;
-  3. the cell update, with e^z by :func:`_exp` (vectorizable at every z, round-off
-     accurate), and in the same loop the checks and the flush: A below TINY -> 0 (no
-     subnormals), round-off negatives (> -1e-13 of the local scale) -> 0, and the count of
-     bad cells (non-finite, A < 0, h <= 0, A > a_cap) as an integer reduction; only a row
-     with a bad cell is re-scanned scalar for the first one and its code, so error messages
-     name the exact cell.
-Until issue 19 e^z was a degree-7 Taylor polynomial for |z| < 1/64 with a scalar libm fix-up
-pass for the other cells of a row: the mere presence of that pass (never taken on a flowing
-state) kept the row loops from their fast form, a step 1.4x as long.
-SSPRK(s,2) pipelines its s stages by rows: at the step through row k a block pads row k + 1
-of the old state into the ring of stage 0, runs stage m = 1 .. s - 1 on row k + 1 - m from
-rows k - m .. k + 2 - m of stage m - 1's ring (three padded rows of A and h, with the running
-integrating factor P and lambda of the first stage per row) into stage m's ring, and the last
-stage on row k + 1 - s, which it writes to memory: intermediate stages never leave the row
-buffers (a block recomputes s - m halo rows of stage m on each side). The last stage also
-computes the next step's step-limit data of each new row from the row buffers (the ``rates``
-pass fused in); ``rates`` alone does it for an arbitrary state. Per-row outputs (bad-cell
-flag and position, boundary fluxes, rate maxima) avoid races; the driver reduces them. Row
-maxima use the integer order of non-negative doubles (a vectorizable integer max; NaN
-counted apart), so they equal the float maxima exactly.
-
-Floating point: IEEE semantics, no fast-math flag. Every transformation LLVM may then make
-(vectorization, inlining, scheduling) leaves each value bitwise the same, so a result does not
-depend on how the machine code was produced: compiled in this process or loaded from numba's
-cache (whose key ignores NUMBA_OPT and the vectorizer settings), by another pipeline or
-optimisation level. With the former fast-math subset {contract, afn, arcp, nsz} a fresh compile
-and a cache load placed FMAs differently (fields differing by ~3e-15 after 2 time units,
-issue 19); without it a step takes 1.001x (if-ssprk2-s3) and 1.009x (if-euler) as long
-(``make bench``, test_bench_fastmath_cost, 2026-12-24).
-Results do not depend on the thread count either: blocks partition the rows, a block
-recomputes its halo rows with the same arithmetic, and no floating-point reduction crosses
-blocks (tests/test_determinism.py runs 1 and 2 threads). The flush threshold TINY was 1e-300
-before 2026-12-16.
+Floating point: IEEE semantics, no fast-math flag, and no floating-point reduction across
+blocks of rows, so a result is bitwise the same whether the code was compiled in this
+process or loaded from numba's cache, and for any thread count. The structure of the
+kernels, the checks and the choices behind them are described on the documentation's page
+of the A-h simulator.
 """
 
 from __future__ import annotations
@@ -90,6 +44,10 @@ EXP_MIN, EXP_MAX = -708.0, 709.0
 
 # bad-cell codes written into row_bad
 OK, NONFINITE_A, NEGATIVE_A, NONFINITE_H, NONPOSITIVE_H, A_CAP = 0, 1, 2, 3, 4, 5
+
+__all__ = ["A_CAP", "NEGATIVE_A", "NONFINITE_A", "NONFINITE_H", "NONPOSITIVE_H", "OK", "ROUND",
+           "TINY", "empty_row_buffers", "rate_columns", "rates", "side_buffer", "step_single",
+           "step_ssprk"]
 
 
 # ---------------------------------------------------------------------- cell arithmetic
@@ -166,7 +124,15 @@ def _local_overload(kc):
 
 @njit(error_model="numpy")
 def side_buffer(nx, kc):
-    """The work row of :func:`_sides` (empty for the paper's local slope)."""
+    """The work row of a slope taken over a length (``_sides``).
+
+    Args:
+        nx: cells in x.
+        kc: the kernels' constants.
+
+    Returns:
+        An empty float64 row, of length 0 for the paper's local slope.
+    """
     return np.empty(0 if _local(kc) else 3 * nx + 2 * (kc.slope_k + 1))
 
 
@@ -456,11 +422,24 @@ def _stage_row(hp, ap, adn, aup, p_in, l0_in, first, p_out, l0_out, a_out, h_out
 
 @njit(parallel=True, cache=True, error_model="numpy")
 def step_single(a_old, h_old, a_new, h_new, dt, kc, row_bad, row_flux, rates_out, nblocks):
-    """One single-stage step (a_old, h_old) -> (a_new, h_new): Lawson-Euler A1 = e^{dt lam0}
-    (A0 + dt N(A0)) or, with ``kc.explicit``, forward Euler A1 = A0 + dt (lam0 A0 + N(A0));
-    h1 = h0 - dt/dx (J+ - J-). row_bad[j] = (code, column) of the first bad cell of row j;
-    row_flux[j] = (J at x = 0, J at x = Lx); rates_out[j] = (max rate, max speed) of row j of
-    the new state (for the next step's limit; shape (0, 2) skips it)."""
+    """One single-stage step (a_old, h_old) -> (a_new, h_new).
+
+    Lawson-Euler ``A1 = e^(dt lam0) (A0 + dt N(A0))`` or, with ``kc.explicit``, forward
+    Euler ``A1 = A0 + dt (lam0 A0 + N(A0))``; ``h1 = h0 - dt/dx (J+ - J-)``.
+
+    Args:
+        a_old: A of the old state, (ny, nx).
+        h_old: h of the old state, (ny, nx).
+        a_new: A of the new state, written.
+        h_new: h of the new state, written.
+        dt: the step.
+        kc: the kernels' constants.
+        row_bad: (ny, 2) int64, written: (code, column) of the first bad cell of each row.
+        row_flux: (ny, 2), written: (J at x = 0, J at x = Lx) of each row.
+        rates_out: (ny, 2), written: (max rate, max speed) of each row of the new state,
+            for the next step's limit; shape (0, 2) skips it.
+        nblocks: blocks of rows run in parallel.
+    """
     ny, nx = a_old.shape
     dt_dx = dt / kc.dx
     for blk in prange(nblocks):
@@ -493,11 +472,28 @@ def _slot(j):
 @njit(parallel=True, cache=True, error_model="numpy")
 def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, rates_out,
                nblocks):
-    """One integrating-factor SSPRK(s,2) step (a_old, h_old) -> (a_new, h_new), s = ``stages``
-    >= 2 (see numerics.avalanche): s - 1 Euler stages of length tau = dt / (s - 1) and the
-    final combination, pipelined by rows (module docstring); Lawson stages only
-    (``kc.explicit`` must be False). Stage m (1..s) reports into row_bad[m - 1] and
-    row_flux[m - 1] (arrays (s, ny, 2)); rates_out as in step_single."""
+    """One integrating-factor SSPRK(s,2) step (a_old, h_old) -> (a_new, h_new).
+
+    s - 1 Lawson-Euler stages of length ``tau = dt / (s - 1)`` and the final combination,
+    pipelined by rows; ``kc.explicit`` must be False.
+
+    Args:
+        a_old: A of the old state, (ny, nx).
+        h_old: h of the old state, (ny, nx).
+        a_new: A of the new state, written.
+        h_new: h of the new state, written.
+        dt: the step.
+        stages: s >= 2.
+        kc: the kernels' constants.
+        row_bad: (s, ny, 2) int64, written: stage m (1..s) reports the first bad cell of
+            each row into ``row_bad[m - 1]``, as in :func:`step_single`.
+        row_flux: (s, ny, 2), written: the boundary fluxes of each stage, likewise.
+        rates_out: as in :func:`step_single`.
+        nblocks: blocks of rows run in parallel.
+
+    Raises:
+        ValueError: ``kc.explicit`` or ``stages < 2``.
+    """
     if kc.explicit:
         raise ValueError("step_ssprk has Lawson stages only: kc.explicit must be False")
     if stages < 2:
@@ -565,8 +561,18 @@ def step_ssprk(a_old, h_old, a_new, h_new, dt, stages, kc, row_bad, row_flux, ra
 
 @njit(parallel=True, cache=True, error_model="numpy")
 def rates(a, h, kc, rates_out, nblocks):
-    """Per-row step-limit data of an arbitrary state, one read-only pass: rates_out[j] = (max
-    reaction-diffusion rate, max advection speed) of row j, as fused into the step kernels."""
+    """Per-row step-limit data of an arbitrary state, one read-only pass.
+
+    The same data the step kernels leave for their new state.
+
+    Args:
+        a: A, (ny, nx).
+        h: h, (ny, nx).
+        kc: the kernels' constants.
+        rates_out: (ny, 2), written: (max reaction-diffusion rate, max advection speed) of
+            each row.
+        nblocks: blocks of rows run in parallel.
+    """
     ny, nx = a.shape
     for blk in prange(nblocks):
         r0, r1 = blk * ny // nblocks, (blk + 1) * ny // nblocks
@@ -582,8 +588,18 @@ def rates(a, h, kc, rates_out, nblocks):
 
 @njit(cache=True, error_model="numpy")
 def rate_columns(a, h, j, kc):
-    """(column of the largest rate, column of the largest speed) of row j, the first column
-    winning ties and column 0 where no cell exceeds the floor (for DtLimits.where_*)."""
+    """Where in row ``j`` the step-limit data peak (for the places of ``DtLimits``).
+
+    Args:
+        a: A, (ny, nx).
+        h: h, (ny, nx).
+        j: the row.
+        kc: the kernels' constants.
+
+    Returns:
+        (column of the largest rate, column of the largest speed), the first column winning
+        ties and column 0 where no cell exceeds the floor.
+    """
     nx = a.shape[1]
     hp, ap = np.empty(nx + 4), np.empty(nx + 4)
     rbuf, sbuf = np.empty(nx + 1), np.empty(nx + 1)
@@ -600,7 +616,15 @@ def rate_columns(a, h, j, kc):
 
 
 def empty_row_buffers(ny: int, stages: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Allocate the per-row buffers: bad flags and boundary fluxes per stage ((ny, 2) for one
-    stage, else (stages, ny, 2)) and the rate maxima (ny, 2)."""
+    """Allocate the per-row buffers of the step kernels.
+
+    Args:
+        ny: rows.
+        stages: stages of the scheme.
+
+    Returns:
+        (bad flags, boundary fluxes, rate maxima): the first two (ny, 2) for one stage,
+        else (stages, ny, 2); the rate maxima (ny, 2).
+    """
     shape = (ny, 2) if stages == 1 else (stages, ny, 2)
     return (np.zeros(shape, dtype=np.int64), np.zeros(shape), np.zeros((ny, 2)))

@@ -1,11 +1,15 @@
-"""Parameters of the A-h avalanche model, Eqs. (12)-(13) of Aranson & Tsimring (2001): the
-physical constants (alpha, beta, delta0, the layer depth h0), the grid, the trigger, and the
-paper's points A and B (:data:`POINTS`); the state (t, A, h) the simulator advances; the
-coefficients of Eq. (12) as floats, derived once from theory (:func:`eq12_coefficients`), and
-the constants the kernels read (:func:`kernel_constants`).
+"""Parameters of the A-h avalanche model, Eqs. 12-13 of Aranson & Tsimring (2001).
+
+:class:`AvalancheParams`: the physical constants (alpha, beta, delta0, the layer depth h0),
+the grid, the boundary condition and the :class:`TriggerSpec`, checked against the model's
+range (a :class:`BistabilityWarning` when h0 lies outside the bistable band); the paper's
+points A and B (:data:`POINTS`). :class:`State`: the fields (t, A, h) the simulator advances.
+:class:`Eq12Coefficients`: the coefficients of Eq. 12 as floats, derived once from theory
+(:func:`eq12_coefficients`). :class:`KernelConstants` (and ``LengthSlopeConstants``, its twin
+for a slope taken over a length): the constants the kernels read (:func:`kernel_constants`).
 
 Importing this module loads numpy only; theory (sympy) is imported on the first call that
-needs it (:func:`eq12_coefficients`, :func:`bistable_band`).
+needs it (:func:`eq12_coefficients`, :func:`bistable_band`), and its results are kept on disk.
 """
 
 from __future__ import annotations
@@ -25,15 +29,21 @@ import numpy as np
 
 from numerics.support import atomic_write_json, source_digest
 
+__all__ = ["BOUNDARIES", "GRID_MIN", "POINTS", "AvalancheParams", "BistabilityWarning",
+           "Eq12Coefficients", "KernelConstants", "LengthSlopeConstants", "State",
+           "TriggerSpec", "b_of", "bistable_band", "derive_eq12_coefficients",
+           "eq12_cache_path", "eq12_coefficients", "front_length", "kernel_constants",
+           "lambda_of", "theory_cache_path"]
+
 BOUNDARIES = ("inflow-outflow", "periodic")
-#: The paper's points, the one home of their values: A of Fig. 3 (``Fig4`` in the paper's
+#: The paper's points, the one home of their values -- A of Fig. 3 (``Fig4`` in the paper's
 #: source; a triangular avalanche, downhill only) and B of Fig. 4 (``Fig5``; an uphill
 #: avalanche). Read-only; as parameters :meth:`AvalancheParams.at_point`.
 POINTS = MappingProxyType({
     "A": MappingProxyType({"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0}),
     "B": MappingProxyType({"alpha": 0.05, "beta": 0.25, "delta0": 1.07, "h0": 5.5}),
 })
-#: cells per direction, at least: the widest stencil, the flux difference of a cell with
+#: cells per direction, at least -- the widest stencil, the flux difference of a cell with
 #: MUSCL face depths, reads the 4 cells i-2 .. i+1 along x (the 5-point Laplacian 3 along
 #: each direction), so on fewer cells a periodic stencil would read one cell twice. The
 #: same minimum in y keeps one rule (3 would do there); grids this small serve to compile
@@ -50,9 +60,17 @@ class BistabilityWarning(UserWarning):
 
 @lru_cache(maxsize=64)
 def bistable_band(delta0: float) -> tuple[float, float]:
-    """(h_s, h_c) at delta0 from theory (Eq. 8 existence limit, Eq. 7 neutral curve), kept on
-    disk per value of delta0 and version of theory (:func:`theory_cache_path`): a process
-    reads them instead of re-running theory's ~3 s of sympy derivations."""
+    """The bistable band (h_s, h_c) at ``delta0``: Eq. 8 existence limit, Eq. 7 neutral curve.
+
+    Kept on disk per value of delta0 and version of theory (:func:`theory_cache_path`): a
+    process reads them instead of re-running theory's sympy derivations.
+
+    Args:
+        delta0: the slope parameter.
+
+    Returns:
+        (h_s, h_c) as floats.
+    """
     path = theory_cache_path("band")
     key = float(delta0).hex()
     stored = _read_json(path)
@@ -68,8 +86,16 @@ def bistable_band(delta0: float) -> tuple[float, float]:
 
 
 def theory_cache_path(kind: str) -> Path:
-    """``<project>/.cache/<kind>-<digest>.json``, the digest of every source file of theory/,
-    of this module and of sympy's version: a change of any of them derives again."""
+    """Where a result derived from theory is kept.
+
+    Args:
+        kind: the result's name, the file's prefix.
+
+    Returns:
+        ``<project>/.cache/<kind>-<digest>.json``, the digest of every source file of
+        theory/, of this module and of sympy's version: a change of any of them derives
+        again.
+    """
     from importlib import metadata
 
     root = Path(__file__).resolve().parents[2]
@@ -88,17 +114,19 @@ def _read_json(path: Path) -> dict:
 
 @dataclass(frozen=True)
 class TriggerSpec:
-    """Localized trigger: A += a0 exp(-((x - x0)^2 + (y - y0)^2) / width^2), h untouched.
+    """Localized trigger: ``A += a0 exp(-((x - x0)^2 + (y - y0)^2) / width^2)``, h untouched.
 
-    Defaults: centre (Lx/4, Ly/2) as in the paper; a0 = 1 is of the order of the flowing
-    branch A+ of the uniform Eq. (12) (A+ = 0.78 at point A, 1.04 at point B) and far above the
-    unstable branch (0.13, 0.015), width = 5 is several diffusion lengths 1/sqrt(|lambda(h0)|)
-    (3.7 at point A), so the bump is a supercritical nucleus. Only A is perturbed, so the mass
-    of h is the undisturbed h0 Lx Ly.
+    Only A is perturbed, so the mass of h is the undisturbed h0 Lx Ly. The defaults (centre
+    (Lx/4, Ly/2) as in the paper, a supercritical nucleus) are explained on the
+    documentation's page of the A-h simulator.
 
-    ``stripe=True``: a trigger localized in x only, A += a0 exp(-(x - x0)^2 / width^2) uniform
-    in y (y0_frac is then unused): with y periodic the fields stay uniform in y, Eqs. (12)-(13)
-    in one dimension x (verification.studies.line1d).
+    Attributes:
+        a0: the amplitude, >= 0.
+        width: the Gaussian width, > 0.
+        x0_frac: the centre's x as a fraction of Lx.
+        y0_frac: the centre's y as a fraction of Ly (unused for a stripe).
+        stripe: a trigger localized in x only, ``a0 exp(-(x - x0)^2 / width^2)`` uniform in
+            y: with y periodic the fields stay uniform in y, Eqs. 12-13 in one dimension.
     """
 
     a0: float = 1.0
@@ -124,15 +152,30 @@ class TriggerSpec:
 
 @dataclass(frozen=True)
 class AvalancheParams:
-    """Parameters of Eqs. (12)-(13) and the grid. Points A and B of the paper (:data:`POINTS`)
-    by classmethod.
+    """Parameters of Eqs. 12-13 and the grid; the paper's points A and B by classmethod.
 
-    The model's range (ValueError otherwise, the message saying what is wrong and what is
-    valid; the one home of these rules, the ``avalanches simulate`` command included): finite
-    numbers, h0 > 0, alpha >= 0, beta >= 0, delta0 < b_root = 2 (b(delta) of Eq. 12 > 0),
-    Lx, Ly > 0, a_cap > 0, integer nx >= GRID_MIN, ny >= GRID_MIN or ny = 1 (uniform in y),
-    bc one of BOUNDARIES.
-    check_band: warn (BistabilityWarning) if h0 is outside h_s(delta0) < h0 < h_c(delta0).
+    The model's range, checked here for every caller (ValueError otherwise, saying what is
+    wrong and what is valid): finite numbers, h0 > 0, alpha >= 0, beta >= 0,
+    ``delta0 < b_root = 2`` (b(delta) of Eq. 12 > 0), Lx, Ly > 0, a_cap > 0, integer
+    ``nx >= GRID_MIN``, ``ny >= GRID_MIN`` or ny = 1 (uniform in y), bc one of
+    ``BOUNDARIES``, ``0 <= slope_length <= Lx / 2``.
+
+    Attributes:
+        alpha: the flux coefficient of Eq. 13.
+        beta: the slope coupling of delta = delta0 - beta h_x.
+        delta0: the slope parameter of the undisturbed layer.
+        h0: the depth of the static layer.
+        Lx: the domain's length in x (downhill).
+        Ly: the domain's width in y.
+        nx: cells in x.
+        ny: cells in y.
+        trigger: the :class:`TriggerSpec`.
+        bc: the boundary in x, "inflow-outflow" or "periodic".
+        a_cap: A above it is a blow-up (the step is rejected).
+        slope_length: the length ell over which h_x in delta is taken; 0 (or any
+            ``ell <= 2 dx``) is the paper's local central difference.
+        check_band: warn (:class:`BistabilityWarning`) if h0 lies outside
+            ``h_s(delta0) < h0 < h_c(delta0)``.
     """
 
     alpha: float
@@ -147,9 +190,9 @@ class AvalancheParams:
     bc: str = "inflow-outflow"
     a_cap: float = 1e6
     #: the length over which the surface slope of delta = delta0 - beta h_x is taken, h_x =
-    #: (h(x + ell/2) - h(x - ell/2)) / ell (numerics.avalanche.kernels._slope_row): 0, or any
+    #: (h(x + ell/2) - h(x - ell/2)) / ell (numerics.avalanche.kernels._sides): 0, or any
     #: ell <= 2 dx, is the paper's local slope (the central difference); ell > 0 fixed as dx
-    #: -> 0 bounds the slope a shock of h can give (issue 20, verification.studies.resolution)
+    #: -> 0 bounds the slope a shock of h can give (verification.studies.resolution)
     slope_length: float = 0.0
     check_band: bool = True
 
@@ -211,40 +254,76 @@ class AvalancheParams:
 
     @property
     def dx(self) -> float:
+        """The cell width in x, Lx / nx."""
         return self.Lx / self.nx
 
     @property
     def dy(self) -> float:
+        """The cell width in y, Ly / ny."""
         return self.Ly / self.ny
 
     def x(self) -> np.ndarray:
-        """Cell centres in x (downhill)."""
+        """Cell centres in x (downhill).
+
+        Returns:
+            The (nx,) array ``(i + 1/2) dx``.
+        """
         return (np.arange(self.nx) + 0.5) * self.dx
 
     def y(self) -> np.ndarray:
-        """Cell centres in y."""
+        """Cell centres in y.
+
+        Returns:
+            The (ny,) array ``(j + 1/2) dy``.
+        """
         return (np.arange(self.ny) + 0.5) * self.dy
 
     @classmethod
     def at_point(cls, name: str, **kw) -> AvalancheParams:
-        """The paper's point ``name`` ('A' or 'B', :data:`POINTS`); any field (alpha, beta,
-        delta0, h0 included) can be overridden by keyword."""
+        """The paper's point ``name`` (:data:`POINTS`).
+
+        Args:
+            name: "A" or "B".
+            **kw: fields to override (alpha, beta, delta0, h0 included).
+
+        Returns:
+            The parameters.
+        """
         if name not in POINTS:
             raise ValueError(f"unknown point {name!r}; the paper's points are {sorted(POINTS)}")
         return cls(**{**POINTS[name], **kw})
 
     @classmethod
     def point_A(cls, **kw) -> AvalancheParams:
-        """Fig. 3 of the paper (triangular avalanche), POINTS['A'] (overridable by keyword)."""
+        """Point A, Fig. 3 of the paper (triangular avalanche).
+
+        Args:
+            **kw: fields to override.
+
+        Returns:
+            The parameters.
+        """
         return cls.at_point("A", **kw)
 
     @classmethod
     def point_B(cls, **kw) -> AvalancheParams:
-        """Fig. 4 of the paper (uphill avalanche), POINTS['B'] (overridable by keyword)."""
+        """Point B, Fig. 4 of the paper (uphill avalanche).
+
+        Args:
+            **kw: fields to override.
+
+        Returns:
+            The parameters.
+        """
         return cls.at_point("B", **kw)
 
     def as_dict(self) -> dict:
-        """JSON-ready parameters (trigger nested)."""
+        """JSON-ready parameters.
+
+        Returns:
+            A dict with the trigger nested; ``stripe`` and ``slope_length`` only where set,
+            so that the records of other runs stay as they were.
+        """
         d = {k: getattr(self, k) for k in ("alpha", "beta", "delta0", "h0", "Lx", "Ly", "nx",
                                              "ny", "bc", "a_cap")}
         d["trigger"] = {k: getattr(self.trigger, k) for k in ("a0", "width", "x0_frac",
@@ -258,7 +337,13 @@ class AvalancheParams:
 
 @dataclass(frozen=True)
 class State:
-    """Fields at time t: A and h, float64 arrays of shape (ny, nx) (y rows, x columns)."""
+    """The fields of Eqs. 12-13 at one time.
+
+    Attributes:
+        t: the time.
+        A: the flow amplitude, float64 (ny, nx) (y rows, x columns).
+        h: the layer depth, likewise.
+    """
 
     t: float
     A: np.ndarray
@@ -271,13 +356,18 @@ class State:
 
 @dataclass(frozen=True)
 class Eq12Coefficients:
-    """The coefficients of Eq. (12) as floats, derived from theory by :func:`eq12_coefficients`:
+    """The coefficients of Eq. 12 as floats, derived from theory by :func:`eq12_coefficients`.
 
-        A_t = lambda(h, delta) A + diffusion lap A + b(delta) A^2 - cubic A^3,
-        lambda(h, delta) = delta - 1 - kappa / h^2,   b(delta) = b_slope (b_root - delta),
+    The equation is ``A_t = lambda(h, delta) A + diffusion lap A + b(delta) A^2 - cubic A^3``
+    with ``lambda = delta - 1 - kappa / h^2`` and ``b = b_slope (b_root - delta)``. The
+    methods evaluate them in the kernels' order of operations (floats or numpy arrays).
 
-    kappa = pi^2/4, b_slope = 8/(3 pi), b_root = 2, cubic = 3/4, diffusion = 1. The methods
-    evaluate them in the kernels' order of operations (floats or numpy arrays).
+    Attributes:
+        kappa: pi^2/4.
+        b_slope: 8/(3 pi).
+        b_root: 2.
+        cubic: 3/4.
+        diffusion: 1.
     """
 
     kappa: float
@@ -287,15 +377,41 @@ class Eq12Coefficients:
     diffusion: float
 
     def lambda_(self, h, delta):
-        """Linear growth rate lambda(h, delta) = delta - 1 - kappa / h^2."""
+        """Linear growth rate ``lambda(h, delta) = delta - 1 - kappa / h^2``.
+
+        Args:
+            h: the layer depth.
+            delta: the local slope parameter.
+
+        Returns:
+            lambda, of the type of the arguments.
+        """
         return delta - 1.0 - self.kappa / (h * h)
 
     def quadratic(self, delta):
-        """Quadratic coefficient b(delta) = b_slope (b_root - delta) (> 0 for delta < b_root)."""
+        """Quadratic coefficient ``b(delta) = b_slope (b_root - delta)``.
+
+        Args:
+            delta: the local slope parameter.
+
+        Returns:
+            b, > 0 for ``delta < b_root``.
+        """
         return self.b_slope * (self.b_root - delta)
 
     def depth_for_rate(self, delta: float, lam: float) -> float:
-        """The depth h with lambda(h, delta) = lam, sqrt(kappa / (delta - 1 - lam))."""
+        """The depth h with ``lambda(h, delta) = lam``.
+
+        Args:
+            delta: the local slope parameter.
+            lam: the growth rate, below delta - 1.
+
+        Returns:
+            ``sqrt(kappa / (delta - 1 - lam))``.
+
+        Raises:
+            ValueError: no depth has that rate.
+        """
         q = delta - 1.0 - lam
         if not q > 0:
             raise ValueError(f"no depth has lambda = {lam} at delta = {delta} "
@@ -304,15 +420,24 @@ class Eq12Coefficients:
 
 
 def eq12_cache_path() -> Path:
-    """Where the derived Eq. (12) coefficients are kept (:func:`theory_cache_path`)."""
+    """Where the derived Eq. 12 coefficients are kept.
+
+    Returns:
+        The path (:func:`theory_cache_path`).
+    """
     return theory_cache_path("eq12")
 
 
 @lru_cache(maxsize=1)
 def eq12_coefficients() -> Eq12Coefficients:
-    """Eq. (12)'s coefficients of :func:`derive_eq12_coefficients`, derived once per version of
-    the derivation: a process reads them from :func:`eq12_cache_path` (written atomically
-    after a derivation; ~1 s of sympy saved per process) or derives and stores them."""
+    """The coefficients of Eq. 12, derived once per version of the derivation.
+
+    A process reads them from :func:`eq12_cache_path` (written atomically after a
+    derivation) or derives them (:func:`derive_eq12_coefficients`) and stores them.
+
+    Returns:
+        The :class:`Eq12Coefficients`.
+    """
     path = eq12_cache_path()
     d = _read_json(path)
     with contextlib.suppress(KeyError, TypeError, ValueError):
@@ -324,12 +449,15 @@ def eq12_coefficients() -> Eq12Coefficients:
 
 
 def derive_eq12_coefficients() -> Eq12Coefficients:
-    """Eq. (12)'s coefficients from :func:`theory.amplitude_coefficients` (sympy).
+    """The coefficients of Eq. 12 from :func:`theory.amplitude_coefficients` (sympy).
 
-    Checks the form the kernels are written for and raises RuntimeError if theory's
-    expressions have another: lambda = delta - 1 - kappa / h^2 with a constant kappa > 0, b
-    linear in delta and decreasing, constant cubic > 0, unit diffusion (the kernels'
-    Laplacian has no coefficient).
+    Returns:
+        The :class:`Eq12Coefficients`.
+
+    Raises:
+        RuntimeError: theory's expressions do not have the form the kernels are written for:
+            ``lambda = delta - 1 - kappa / h^2`` with a constant kappa > 0, b linear in
+            delta and decreasing, a constant cubic > 0, unit diffusion.
     """
     import sympy as sp
 
@@ -361,21 +489,45 @@ def derive_eq12_coefficients() -> Eq12Coefficients:
 
 
 def lambda_of(h: np.ndarray | float, delta: np.ndarray | float) -> np.ndarray | float:
-    """lambda(h) = delta - 1 - pi^2 / (4 h^2) of Eq. (12) (numpy; :func:`eq12_coefficients`)."""
+    """The growth rate ``lambda(h) = delta - 1 - pi^2 / (4 h^2)`` of Eq. 12 (numpy).
+
+    Args:
+        h: the layer depth.
+        delta: the local slope parameter.
+
+    Returns:
+        lambda, with the coefficients of :func:`eq12_coefficients`.
+    """
     hh = np.asarray(h, dtype=float)
     return eq12_coefficients().lambda_(hh, np.asarray(delta, dtype=float))
 
 
 def b_of(delta: np.ndarray | float) -> np.ndarray | float:
-    """b(delta) = 8 (2 - delta) / (3 pi) of Eq. (12) (numpy; :func:`eq12_coefficients`)."""
+    """The quadratic coefficient ``b(delta) = 8 (2 - delta) / (3 pi)`` of Eq. 12 (numpy).
+
+    Args:
+        delta: the local slope parameter.
+
+    Returns:
+        b, with the coefficients of :func:`eq12_coefficients`.
+    """
     return eq12_coefficients().quadratic(np.asarray(delta, dtype=float))
 
 
 def front_length(delta: float, h: float) -> float:
-    """ell = 1/sqrt(r), the narrowest length of an amplitude front of Eq. (12) at depth h: r
-    the fastest linear decay rate of A about the uniform states, A = 0 (rate lambda) and the
-    flowing A_f = (b + sqrt(b^2 + 4 c lambda)) / (2 c) (rate lambda + 2 b A_f - 3 c A_f^2);
-    inf where both rates vanish."""
+    """The narrowest length of an amplitude front of Eq. 12 at depth h.
+
+    ``ell = 1/sqrt(r)``, r the fastest linear decay rate of A about the uniform states: A = 0
+    (rate lambda) and the flowing ``A_f = (b + sqrt(b^2 + 4 c lambda)) / (2 c)`` (rate
+    ``lambda + 2 b A_f - 3 c A_f^2``).
+
+    Args:
+        delta: the slope parameter.
+        h: the layer depth.
+
+    Returns:
+        ell, inf where both rates vanish.
+    """
     co = eq12_coefficients()
     lam, b, c = co.lambda_(h, delta), co.quadratic(delta), co.cubic
     rates = [abs(lam)]
@@ -391,9 +543,34 @@ def front_length(delta: float, h: float) -> float:
 
 
 class KernelConstants(NamedTuple):
-    """Everything numerics.avalanche.kernels reads besides the fields and dt, as one record
-    (a NamedTuple of floats and bools, which numba passes by value), so that no call can
-    put a constant in the wrong place. Built by :func:`kernel_constants`."""
+    """Everything the kernels read besides the fields and dt, as one record.
+
+    A NamedTuple of floats and bools, which numba passes by value, so that no call can put a
+    constant in the wrong place. Built by :func:`kernel_constants`.
+
+    Attributes:
+        dx: cell width in x (the kernels form dt / dx).
+        idx2: 1 / dx^2 (Laplacian).
+        idy2: 1 / dy^2.
+        inv2dx: 1 / (2 dx).
+        slope_k: h_x in delta over ``slope_length``: ell / 2 = (slope_k + slope_f) dx;
+            0 for the central difference (ell <= 2 dx).
+        slope_f: the fraction of a cell in ell / 2.
+        slope_scale: h_x = (difference) slope_scale: 1 / (2 dx), or 1 / ell.
+        diffusion_rate: 2 / dx^2 + 2 / dy^2, the floor of the step-limit rate.
+        alpha: Eq. 13.
+        beta: delta = delta0 - beta h_x.
+        delta0: the slope parameter.
+        h_layer: depth of the static layer upstream (inflow ghost cells), params.h0.
+        kappa: lambda = delta - 1 - kappa / h^2 (Eq. 12).
+        b_slope: b = b_slope (b_root - delta).
+        b_root: the root of b.
+        cubic: the coefficient of - A^3.
+        a_cap: A above it is a blow-up (the step is rejected).
+        periodic: x periodic (else inflow-outflow).
+        muscl: MUSCL-minmod face depths (else first-order upwind).
+        explicit: forward Euler in the linear term (else Lawson, exact).
+    """
 
     dx: float              # cell width in x (the kernels form dt / dx)
     idx2: float            # 1 / dx^2 (Laplacian)
@@ -417,7 +594,7 @@ class KernelConstants(NamedTuple):
     explicit: bool         # forward Euler in the linear term (else Lawson, exact)
 
 
-#: the fields of :class:`KernelConstants` for a slope over params.slope_length > 2 dx: a type of
+#: the fields of :class:`KernelConstants` for a slope over params.slope_length > 2 dx -- a type of
 #: its own, so that the kernels compile a specialization for it and keep the local slope's code
 #: as it is (numerics.avalanche.kernels._local)
 LengthSlopeConstants = NamedTuple("LengthSlopeConstants",
@@ -426,8 +603,17 @@ LengthSlopeConstants = NamedTuple("LengthSlopeConstants",
 
 def kernel_constants(params: AvalancheParams, *, muscl: bool,
                      explicit: bool) -> KernelConstants | LengthSlopeConstants:
-    """The kernels' constants for ``params`` and a scheme's switches (MUSCL faces, explicit
-    linear term), with the Eq. (12) coefficients of :func:`eq12_coefficients`."""
+    """The kernels' constants for ``params`` and a scheme's switches.
+
+    Args:
+        params: the parameters and grid.
+        muscl: MUSCL-minmod face depths (the second-order schemes).
+        explicit: the linear term explicit (scheme "euler").
+
+    Returns:
+        A :class:`KernelConstants` with the coefficients of :func:`eq12_coefficients`, or a
+        ``LengthSlopeConstants`` for a slope over ``slope_length > 2 dx``.
+    """
     co = eq12_coefficients()
     dx, dy = float(params.dx), float(params.dy)
     ell = float(params.slope_length)

@@ -1,30 +1,17 @@
-"""The A-h equations (Eqs. 12-13) written for py-pde: the benchmark peer of numerics.avalanche.
+"""The A-h equations (Eqs. 12-13) written for py-pde: the benchmark peer of the simulator.
 
-    A_t = lambda(h, delta) A + lap A + b(delta) A^2 - (3/4) A^3,   (Eq. 12)
-    h_t = -alpha d_x (h^3 A),   delta = delta0 - beta h_x,         (Eq. 13)
+:func:`make_pde` is a ``pde.PDEBase`` subclass discretised exactly like scheme "euler" of
+:class:`numerics.avalanche.simulator.Simulator`: the same cell-centred grid, py-pde's 5-point
+Laplacian and central gradient (h_x in delta) with ghost cells set by py-pde's boundary
+conditions (y periodic; in x periodic, or the static layer upstream by a ``virtual_point``
+and zero gradient downstream), the conservative first-order upwind flux difference of h, and
+py-pde's explicit Euler stepper with a fixed step (:func:`stable_dt`). Its compiled
+right-hand side is built from py-pde's own operators and jitted by py-pde's numba backend;
+``evolution_rate`` is the numpy reference of the same right-hand side. :class:`PyPdeRunner`
+holds the compiled stepper for timing and comparison.
 
-as a ``pde.PDEBase`` subclass, discretised exactly like scheme "euler" of
-numerics.avalanche.Simulator: the same CartesianGrid (cell centres, dx = Lx / nx), py-pde's
-5-point Laplacian and central gradient (h_x in delta) with ghost cells set by py-pde boundary
-conditions, the conservative first-order upwind flux difference
--(J_{i+1/2} - J_{i-1/2}) / dx, J = alpha h_i^3 (A_i + A_{i+1}) / 2, and py-pde's explicit
-Euler stepper (``EulerSolver``, ``adaptive=False``) with the same fixed dt.
-
-Boundaries match ours exactly (no periodic substitute is needed): y periodic; in x either
-periodic or inflow-outflow, where the upstream ghost cell is set by py-pde's
-``virtual_point`` condition to the static layer (A = 0, h = h_in) and the downstream one by a
-zero-derivative (Neumann) condition, which copies the last cell. Only the first ghost layer is
-used (upwind h_L = h_i).
-
-py-pde runs compiled code: ``make_evolution_rate`` (the numba-backend hook of current py-pde;
-it supersedes the deprecated ``_make_pde_rhs_numba``) returns a numba function built from
-py-pde's ghost-cell setters and operators, jitted by py-pde's backend with py-pde's default
-options (its fastmath subset without NaN/inf flags; parallel over x on grids of >= 256^2
-points, as py-pde's operators), and py-pde compiles the stepping loop around it.
-``evolution_rate`` is the numpy reference of the same right-hand side. py-pde is imported
-lazily (it is in the ``test`` extra): importing this module does not need it.
-
-Array layout: py-pde stores fields as data[x, y]; ours are [y, x], so the data are transposes.
+py-pde is imported lazily (it is in the ``test`` extra): importing this module does not need
+it. py-pde stores fields as ``data[x, y]``, ours are ``[y, x]``: the data are transposes.
 """
 
 from __future__ import annotations
@@ -39,6 +26,9 @@ import numpy as np
 
 from numerics.avalanche.params import AvalancheParams, State, eq12_coefficients
 
+__all__ = ["STABILITY_FRACTION", "PyPdeRunner", "from_pypde", "make_grid", "make_pde",
+           "stable_dt", "to_pypde"]
+
 
 def _bcs(p: AvalancheParams) -> tuple[Any, Any]:
     """py-pde boundary conditions of A and h (ghost cells as numerics.avalanche.kernels)."""
@@ -51,14 +41,21 @@ def _bcs(p: AvalancheParams) -> tuple[Any, Any]:
 
 
 def make_pde(p: AvalancheParams):
-    """The py-pde PDE object of Eqs. (12)-(13) for the parameters and grid of ``p``."""
+    """The py-pde PDE object of Eqs. 12-13 for the parameters and grid of ``p``.
+
+    Args:
+        p: the parameters and grid.
+
+    Returns:
+        A ``pde.PDEBase`` instance with the discrete operators of scheme "euler".
+    """
     import pde
 
     co = eq12_coefficients()
     kappa, b_slope, b_root, cubic = co.kappa, co.b_slope, co.b_root, co.cubic
 
     class AvalanchePDE(pde.PDEBase):
-        """Eqs. (12)-(13) with the discrete operators of scheme "euler" (module docstring)."""
+        """Eqs. 12-13 with the discrete operators of scheme "euler" (module docstring)."""
 
         check_implementation = False
 
@@ -140,7 +137,14 @@ def _with_x_ghosts(field, bc) -> np.ndarray:
 
 
 def make_grid(p: AvalancheParams):
-    """py-pde CartesianGrid of ``p`` (x downhill, periodic in y; in x as p.bc)."""
+    """py-pde CartesianGrid of ``p`` (x downhill, periodic in y; in x as ``p.bc``).
+
+    Args:
+        p: the parameters and grid.
+
+    Returns:
+        The ``pde.CartesianGrid``.
+    """
     import pde
 
     return pde.CartesianGrid([[0.0, p.Lx], [0.0, p.Ly]], [p.nx, p.ny],
@@ -148,7 +152,15 @@ def make_grid(p: AvalancheParams):
 
 
 def to_pypde(p: AvalancheParams, state: State):
-    """A py-pde FieldCollection (A, h) of ``state`` (transposed to data[x, y])."""
+    """A py-pde FieldCollection (A, h) of ``state`` (transposed to ``data[x, y]``).
+
+    Args:
+        p: the parameters and grid.
+        state: the state.
+
+    Returns:
+        The ``pde.FieldCollection``.
+    """
     import pde
 
     grid = make_grid(p)
@@ -157,22 +169,40 @@ def to_pypde(p: AvalancheParams, state: State):
 
 
 def from_pypde(fields, t: float) -> State:
-    """Our State of a py-pde FieldCollection (A, h)."""
+    """Our State of a py-pde FieldCollection (A, h).
+
+    Args:
+        fields: the ``pde.FieldCollection``.
+        t: the time.
+
+    Returns:
+        The :class:`~numerics.avalanche.params.State` (C-ordered ``[y, x]`` copies).
+    """
     return State(float(t), np.ascontiguousarray(fields[0].data.T),
                  np.ascontiguousarray(fields[1].data.T))
 
 
-#: the peer's step as a fraction of forward Euler's diffusive limit 1 / (2/dx^2 + 2/dy^2): the
-#: margin 2 % of 2 (4/dx^2 + 4/dy^2) covers reaction rates |lambda + 2 b A - 3 c A^2| up to
+#: the peer's step as a fraction of forward Euler's diffusive limit 1 / (2/dx^2 + 2/dy^2) -- the
+#: margin 2 % of 2 (4/dx^2 + 4/dy^2) covers reaction rates ``|lambda + 2 b A - 3 c A^2|`` up to
 #: 0.04 (2/dx^2 + 2/dy^2) (2.9 at dx = 1/3; ~1.3 at A ~ 1.2, h ~ 3)
 STABILITY_FRACTION = 0.98
 
 
 def stable_dt(p: AvalancheParams, t_span: float | None = None) -> float:
-    """The peer's fixed step at its own stability limit: forward Euler is stable for
-    dt (4/dx^2 + 4/dy^2 + r) <= 2 (the 5-point Laplacian's most negative eigenvalue, r the
-    reaction's rate), i.e. dt = STABILITY_FRACTION / (2/dx^2 + 2/dy^2); with ``t_span``
-    shortened to t_span / n for the smallest whole number n of steps (lands on t_span)."""
+    """The peer's fixed step at its own stability limit.
+
+    Forward Euler is stable for ``dt (4/dx^2 + 4/dy^2 + r) <= 2`` (the 5-point Laplacian's
+    most negative eigenvalue, r the reaction's rate), hence
+    ``dt = STABILITY_FRACTION / (2/dx^2 + 2/dy^2)``.
+
+    Args:
+        p: the parameters and grid.
+        t_span: if given, the step is shortened to ``t_span / n`` for the smallest whole
+            number n of steps, so that the steps land on ``t_span``.
+
+    Returns:
+        The step.
+    """
     dt = STABILITY_FRACTION / (2.0 / p.dx**2 + 2.0 / p.dy**2)
     if t_span is None:
         return dt
@@ -181,10 +211,16 @@ def stable_dt(p: AvalancheParams, t_span: float | None = None) -> float:
 
 @dataclass
 class PyPdeRunner:
-    """py-pde's compiled fixed-dt explicit Euler stepper for ``params``, built once.
+    """py-pde's compiled fixed-step explicit Euler stepper for ``params``, built once.
 
-    setup_seconds: py-pde's one-off cost (building the PDE, jit compilation of the stepper
-    and the first step, which numba compiles lazily) -- excluded from per-step timings.
+    Attributes:
+        params: the parameters and grid.
+        dt: the fixed step.
+        fields: the py-pde FieldCollection (A, h), advanced in place.
+        stepper: py-pde's compiled stepper.
+        setup_seconds: py-pde's one-off cost (building the PDE, compiling the stepper and
+            the first step, which numba compiles lazily), excluded from per-step timings.
+        t: the time of ``fields``.
     """
 
     params: AvalancheParams
@@ -196,8 +232,18 @@ class PyPdeRunner:
 
     @classmethod
     def build(cls, params: AvalancheParams, state: State, dt: float) -> PyPdeRunner:
-        """Compile py-pde's stepper for ``state``'s grid; run one step to finish compiling,
-        then restore ``state`` (the runner starts at ``state``)."""
+        """Compile py-pde's stepper for ``state``'s grid.
+
+        One step is run to finish compiling, then ``state`` is restored.
+
+        Args:
+            params: the parameters and grid.
+            state: the state the runner starts at.
+            dt: the fixed step.
+
+        Returns:
+            The runner.
+        """
         import pde
 
         t0 = time.perf_counter()
@@ -209,11 +255,22 @@ class PyPdeRunner:
         return cls(params, dt, fields, stepper, time.perf_counter() - t0, state.t)
 
     def advance(self, n: int = 1) -> None:
-        """Advance n fixed steps of length dt in place (py-pde's own loop, no copies)."""
+        """Advance ``n`` fixed steps of length ``dt`` in place (py-pde's own loop, no copies).
+
+        Args:
+            n: the number of steps.
+        """
         self.stepper(self.fields, self.t, self.t + n * self.dt)
         self.t += n * self.dt
 
     def steps(self, n: int) -> State:
-        """Advance n fixed steps of length dt; return the state (a copy)."""
+        """Advance ``n`` fixed steps of length ``dt``.
+
+        Args:
+            n: the number of steps.
+
+        Returns:
+            The state after them (a copy).
+        """
         self.advance(n)
         return from_pypde(self.fields, self.t)

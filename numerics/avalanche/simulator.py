@@ -1,90 +1,23 @@
-"""The A-h avalanche simulator: Eqs. (12)-(13) of Aranson & Tsimring (2001) in 2D.
+"""The A-h avalanche simulator: Eqs. 12-13 of Aranson & Tsimring (2001) on a 2D incline::
 
-    A_t = lambda(h) A + lap A + b(delta) A^2 - (3/4) A^3,  lambda = delta - 1 - pi^2/(4 h^2),
-    b = 8 (2 - delta) / (3 pi),                            (Eq. 12)
-    h_t = -alpha d_x (h^3 A),                              (Eq. 13)
-    delta = delta0 - beta h_x.
+    A_t = lambda(h, delta) A + lap A + b(delta) A^2 - (3/4) A^3
+    h_t = -alpha d_x (h^3 A),   delta = delta0 - beta h_x
 
-Local delta. The paper adopts delta = delta0 - beta h_x because a change of h changes the local
-surface slope; delta is the slope parameter of Eq. (12), so it enters both lambda and the
-quadratic coefficient b (both come from the same Galerkin projection, theory.amplitude).
+The local slope delta enters both the growth rate lambda and the quadratic coefficient b. The
+fields are cell-centred arrays ``[j, i]`` (y row, x column), x downhill, periodic in y; in x
+either inflow-outflow (the static layer h = h0, A = 0 enters upstream, free outflow
+downstream) or periodic. A has a 5-point Laplacian, h conservative finite volumes with
+upwind fluxes (MUSCL-minmod in the second-order schemes); time steps are those of
+:mod:`numerics.avalanche.schemes`, under step limits that keep A >= 0 and h > 0.
 
-Grid and boundaries. Cell-centred, arrays [j, i] = (y row, x column), x downhill. Periodic in
-y. In x, ``bc="inflow-outflow"`` (default): a static layer h = h0, A = 0 enters upstream at x = 0
-(ghost cells), free outflow (zero gradient) downstream at x = Lx. The upstream state is the
-initial, undisturbed layer, so the boundary injects nothing the avalanche has not yet reached;
-zero gradient lets the front leave without reflection. ``bc="periodic"`` makes x periodic:
-then the total mass of h is conserved to round-off (tests/test_avalanche.py).
-
-Space. A: 5-point Laplacian (2nd order). h: conservative finite volumes,
-h_i += -dt/dx (J_{i+1/2} - J_{i-1/2}), J = alpha h_L^3 A_face, h_L the upwind (left, J >= 0)
-MUSCL state with a minmod slope (2nd order where smooth, 1st at extrema of h), A_face the mean
-of the two cells (the second-order schemes "if-ssprk2*"); first-order upwind h_L = h_i for
-"if-euler" and "euler". Each face flux is computed bit-identically by both cells, so the sum
-of h changes only through the x boundary faces.
-
-Time (design orders shown in tests/test_avalanche.py):
-  * "if-ssprk2-s3" (default), "if-ssprk2" (s = 2), "-s4", "-s5", order 2: integrating-factor
-    (Lawson) form of the optimal s-stage SSPRK(s,2) (SSP coefficient s - 1): s - 1 Euler
-    stages of tau = dt / (s - 1) and an average, the stiff linear term lambda(h) A integrated
-    exactly per cell and stage,
-        A^(m) = E_m (A^(m-1) + tau N(A^(m-1))),  E_m = e^{tau lam^(m-1)},
-        h^(m) = h^(m-1) - tau D(h^(m-1), A^(m-1)),                     m = 1 .. s-1,
-        A_new = e^{tau (lam^(s-1) - lam^(0))/2} (1/s P A^(0) + (s-1)/s (A^(s-1) + tau N(A^(s-1)))),
-        h_new = 1/s h^(0) + (s-1)/s (h^(s-1) - tau D(h^(s-1), A^(s-1))),
-    N(A) = lap A + b A^2 - c A^3, D the flux divergence, lam^(m) = lambda(h^(m), delta(h^(m)_x))
-    and P = E_1 ... E_{s-1} the integrating factor the stages carried. Both terms of A_new
-    thus carry e^{tau (lam^(0)/2 + lam^(1) + ... + lam^(s-2) + lam^(s-1)/2)}, the trapezoidal
-    rule for the integral of lambda over the step (2nd order); for s = 2 this is the former
-    IF-SSP-RK2, A2 = 1/2 e^{dt (lam0+lam1)/2} A0 + 1/2 e^{dt (lam1-lam0)/2} (A1 + dt N(A1)).
-    Every exponent is a stage's tau lambda or the O(tau^2) correction, never dt lambda.
-  * "if-euler", order 1: one Lawson-Euler stage of tau = dt, upwind fluxes.
-  * "euler", order 1: plain forward Euler, the linear term explicit,
-        A1 = A0 + dt (lam0 A0 + N(A0)),              h1 = h0 - dt D(h0, A0),
-    with the upwind fluxes of "if-euler". The matched reference mode: the same equations are
-    written for py-pde in numerics.avalanche.pypde_peer (tests/test_avalanche_pypde.py compares).
-
-Step limits (``Simulator.dt_limits``): the Euler stage of length tau must satisfy
-  * reaction-diffusion: tau <= C_rd / max(2/dx^2 + 2/dy^2 + max(0, c A^2 - b A)), C_rd = 0.8:
-    every Euler stage A + tau N(A) is then a non-negative combination of A_i and its
-    neighbours, so A >= 0 (times e^{...} > 0); later stages use A^(m), hence the margin
-    C_rd < 1.
-  * advection: tau <= C_adv dx / max(3 alpha h^2 A), C_adv = 0.5 (speed dJ/dh = 3 alpha h^2 A):
-    minmod gives h_L <= 1.5 h_i, so the outflow of cell i is at most tau/dx alpha 3.375 h_i^3
-    A <= 0.5625 h_i and the inflow is >= 0: each stage keeps h >= 0.4375 h_i > 0.
-  and the step is dt = (SSP coefficient) tau: s - 1 for SSPRK(s,2), whose stages are such
-  Euler stages and whose result is a convex combination of them (times positive factors), 1
-  for the single-stage schemes. The limits are taken at the step's initial state; later
-  stages are checked (below), which the margins make a formality. The linear term imposes no
-  limit in the IF schemes (exact); as h -> 0 in the wake lambda -> -inf and e^{tau lam} -> 0
-  without overflow. In "euler" the linear term is explicit and enters the rate:
-  dt <= C_rd / max(2/dx^2 + 2/dy^2 + max(0, c A^2 - b A - lambda)), i.e. the coefficient
-  1 + dt (lambda - 2/dx^2 - 2/dy^2 + b A - c A^2) of A_i stays >= 0 (this contains the
-  explicit-decay bound |lambda| dt <= 1 of the linear term alone).
-
-Checks. Each stage flags, per row, the first cell with non-finite A or h, A < 0 beyond
-round-off (|A| < 1e-13 of the local scale is clamped to 0), h <= 0, or A > a_cap; step()
-then raises StepRejected (a RuntimeError) naming the time, the cell (x, y) and the broken
-limit. run() retries a rejected step with dt / 2 (at most MAX_RETRIES times, counted in
-RunResult.n_rejected) and then raises RuntimeError; a step limit below dt_min also raises,
-naming the binding limit and its place. No NaN field is ever returned. A below TINY = 1e-100
-is flushed to 0 inside the kernels (then A^2 and A^3 are never subnormal, whose arithmetic is
-~100x slower; such an A is physically 0).
-
-Time loop. ``Simulator.run`` is the one loop of every A-h run (the command ``avalanches
-simulate``, the cached runs of verification.studies.runs, the studies), built like py-pde's
-Controller with trackers (numerics.avalanche.trackers): each step of Eqs. (12)-(13) is
-dt = min(stable limit, dt_max), the limit from the per-row rates that the step kernel leaves
-for the new state (no extra pass), shortened to land exactly on the next target -- the union
-of the trackers' times and t_end -- where the state is stamped with the target time. The steps
-alternate between two array pairs (no allocation per step) unless a tracker keeps states.
-Snapshots, diagnostics, the mass history, the progress bar, callbacks and checkpoints
-(numerics.avalanche.io.CheckpointTracker) are trackers; the step sequence depends on the state
-and the pending targets only, so a resumed run replays the same steps.
-
-Shocks. h_t + d_x(alpha h^3 A) = 0 is a nonlinear conservation law: the pile-up at the front
-steepens into a shock, where the minmod MUSCL scheme is non-oscillatory and first order (the
-design orders hold for smooth, pre-shock fields; tests/test_avalanche.py uses t = 0.5).
+:class:`Simulator` integrates; :meth:`Simulator.run` is the one time loop of every A-h run
+(the command, the cached runs, the studies), whose trackers
+(:mod:`numerics.avalanche.trackers`) record what a run keeps, and returns a
+:class:`RunResult`. :class:`DtLimits` holds the step limits at a state and where they bind;
+a step that produces a bad cell raises :class:`StepRejected`, which the loop retries with
+half the step. :func:`initial_state` is the layer with its trigger, :func:`warm_up` loads the
+compiled kernels. The schemes' formulas and orders, the step limits, the checks and the
+loop are described on the documentation's page of the A-h simulator.
 """
 
 from __future__ import annotations
@@ -117,6 +50,8 @@ from numerics.avalanche.trackers import (
 C_RD = 0.8
 C_ADV = 0.5
 BLOCK_ROWS = 4  # the fewest rows of a kernel block (Simulator._nblocks)
+__all__ = ["BLOCK_ROWS", "C_ADV", "C_RD", "MAX_RETRIES", "DtLimits", "RunResult", "Simulator",
+           "StepRejected", "initial_state", "next_dt", "warm_up"]
 _CODE_TEXT = {
     K.NONFINITE_A: "A is not finite",
     K.NEGATIVE_A: "A < 0 (reaction-diffusion positivity limit dt <= C_rd / rate broken)",
@@ -127,8 +62,11 @@ _CODE_TEXT = {
 
 
 class StepRejected(RuntimeError):
-    """A step produced a bad cell (the message names time, place and limit); run() retries
-    it with dt / 2 up to MAX_RETRIES times and then re-raises."""
+    """A step produced a bad cell; the message names the time, the place and the limit.
+
+    :meth:`Simulator.run` retries the step with ``dt / 2``, up to ``MAX_RETRIES`` times, and
+    then raises a RuntimeError.
+    """
 
 
 MAX_RETRIES = 8
@@ -137,7 +75,14 @@ MAX_RETRIES = 8
 
 @dataclass(frozen=True)
 class DtLimits:
-    """The step limits at a state and where they bind ((x, y) of the binding cell)."""
+    """The step limits at a state and where they bind.
+
+    Attributes:
+        reaction_diffusion: the limit that keeps A >= 0 (the step, SSP coefficient included).
+        advection: the CFL limit that keeps h > 0 (likewise).
+        where_rd: (x, y) of the cell where the reaction-diffusion limit binds.
+        where_adv: (x, y) of the cell where the advection limit binds.
+    """
 
     reaction_diffusion: float
     advection: float
@@ -146,23 +91,34 @@ class DtLimits:
 
     @property
     def dt(self) -> float:
+        """The stable step, the smaller of the two limits."""
         return min(self.reaction_diffusion, self.advection)
 
     @property
     def binding(self) -> str:
+        """Which limit binds, "reaction-diffusion" or "advection"."""
         return "reaction-diffusion" if self.reaction_diffusion <= self.advection else "advection"
 
 
 @dataclass
 class RunResult:
-    """What Simulator.run returns (one type for every run).
+    """What :meth:`Simulator.run` returns (one type for every run).
 
-    t, A, h: the kept fields (A[k], h[k] at t[k], stacked (n, ny, nx)) of the SnapshotTracker
-    (``save_at``); final: the state at t_end; outflow: cumulative net boundary outflow of h
-    (out at x = Lx minus in at x = 0, times dt dy), so that mass + outflow is conserved to
-    round-off for either boundary condition; mass: the per-step history of a MassTracker, if
-    one ran; dt_limit_min/max: range of the stable step limit; resumed_from: the time a
-    checkpoint resumed the run at; trackers: every tracker of the run by name.
+    Attributes:
+        t: the kept times (those of ``save_at``, the run's SnapshotTracker).
+        A: the kept A, ``A[k]`` at ``t[k]``, stacked (n, ny, nx).
+        h: the kept h, likewise.
+        final: the state at ``t_end``.
+        n_steps: accepted steps (a resumed run's earlier ones included).
+        n_rejected: rejected steps, each retried with half the step.
+        wall_s: wall seconds of the loop (earlier, checkpointed parts included).
+        outflow: cumulative net boundary outflow of h (out at x = Lx minus in at x = 0,
+            times dt dy): mass + outflow is conserved to round-off for either boundary.
+        mass: the per-step history of a MassTracker, if one ran.
+        dt_limit_min: smallest stable step limit over the steps.
+        dt_limit_max: largest stable step limit over the steps.
+        resumed_from: the time a checkpoint resumed the run at (None: not resumed).
+        trackers: every tracker of the run by name.
     """
 
     t: np.ndarray
@@ -180,11 +136,20 @@ class RunResult:
     trackers: dict[str, Tracker] = field(default_factory=dict)
 
     def states(self) -> list[State]:
-        """The kept fields as States (views of A and h)."""
+        """The kept fields as states.
+
+        Returns:
+            A list of :class:`~numerics.avalanche.params.State`, views of ``A`` and ``h``.
+        """
         return [State(float(t), a, h) for t, a, h in zip(self.t, self.A, self.h, strict=True)]
 
     def stats(self) -> dict:
-        """The run's statistics as JSON-ready numbers (outflow also bit for bit, as hex)."""
+        """The run's statistics as JSON-ready numbers.
+
+        Returns:
+            A dict of the counters, the wall time, the outflow (also bit for bit, as hex),
+            the range of the step limit and the resume time.
+        """
         return {"n_steps": self.n_steps, "n_rejected": self.n_rejected, "wall_s": self.wall_s,
                 "outflow": self.outflow, "outflow_hex": float(self.outflow).hex(),
                 "dt_limit_min": self.dt_limit_min if self.n_steps else None,
@@ -193,16 +158,35 @@ class RunResult:
 
 
 def next_dt(dt: float, remaining: float) -> float:
-    """The step towards a target ``remaining`` away, given the allowed step ``dt``: dt, or
-    the remainder when dt reaches the target (within a relative 1e-12), so that the run lands
-    on it exactly. A function of the state alone (no controller memory): a resumed run
-    replays the same steps."""
+    """The step towards a target ``remaining`` away, given the allowed step ``dt``.
+
+    A function of its arguments alone (no controller memory), so that a resumed run replays
+    the same steps.
+
+    Args:
+        dt: the allowed step.
+        remaining: the time left to the next target.
+
+    Returns:
+        ``dt``, or ``remaining`` when ``dt`` reaches the target (within a relative 1e-12),
+        so that the run lands on it exactly.
+    """
     return remaining if dt >= remaining * (1 - 1e-12) else dt
 
 
 def initial_state(params: AvalancheParams, t: float = 0.0) -> State:
-    """Static layer h = h0, A = 0 plus the Gaussian trigger of params.trigger in A: a bump
-    about (x0, y0), or with ``stripe`` a stripe about x = x0, the same in every row."""
+    """Static layer h = h0, A = 0 plus the Gaussian trigger of ``params.trigger`` in A.
+
+    The trigger is a bump about (x0, y0), or with ``stripe`` a stripe about x = x0, the same
+    in every row; A below the kernels' flush threshold is set to 0.
+
+    Args:
+        params: the parameters, grid and trigger.
+        t: the time of the state.
+
+    Returns:
+        The initial :class:`~numerics.avalanche.params.State`.
+    """
     tr = params.trigger
     x, y = params.x(), params.y()
     x0, y0 = tr.x0_frac * params.Lx, tr.y0_frac * params.Ly
@@ -215,7 +199,15 @@ def initial_state(params: AvalancheParams, t: float = 0.0) -> State:
 
 
 class Simulator:
-    """Integrates Eqs. (12)-(13) with one of SCHEMES (see the module docstring)."""
+    """Integrates Eqs. 12-13 with one of the schemes of :mod:`numerics.avalanche.schemes`.
+
+    Args:
+        params: the parameters and the grid.
+        scheme: the scheme's name, one of ``SCHEMES``.
+
+    Raises:
+        ValueError: an unknown scheme.
+    """
 
     def __init__(self, params: AvalancheParams, scheme: str = DEFAULT_SCHEME):
         if scheme not in SCHEMES:
@@ -242,7 +234,14 @@ class Simulator:
 
     # ------------------------------------------------------------------ limits
     def dt_limits(self, state: State) -> DtLimits:
-        """Reaction-diffusion and advection step limits at ``state`` (one kernel pass)."""
+        """Reaction-diffusion and advection step limits at ``state`` (one kernel pass).
+
+        Args:
+            state: a state on this simulator's grid.
+
+        Returns:
+            The :class:`DtLimits` and where they bind.
+        """
         self._check_shape(state)
         a, h = np.ascontiguousarray(state.A), np.ascontiguousarray(state.h)  # no copy if C
         K.rates(a, h, self._kc, self._rates, self._nblocks())
@@ -271,13 +270,31 @@ class Simulator:
                         (float(xs[ia]), float(ys[ja])))
 
     def stable_dt(self, state: State) -> float:
-        """The largest step that keeps A >= 0 and h > 0 (min of the limits of dt_limits)."""
+        """The largest step that keeps A >= 0 and h > 0.
+
+        Args:
+            state: a state on this simulator's grid.
+
+        Returns:
+            The smaller of the limits of :meth:`dt_limits`.
+        """
         return self.dt_limits(state).dt
 
     # ------------------------------------------------------------------ step
     def step(self, state: State, dt: float) -> State:
-        """One step of length dt; raises RuntimeError (time, place, limit) on a bad state.
-        The returned State has new arrays (never written again by the simulator)."""
+        """One step of length ``dt``.
+
+        Args:
+            state: the state the step starts from (not written).
+            dt: the step, finite and > 0.
+
+        Returns:
+            The new state, in new arrays that the simulator never writes again.
+
+        Raises:
+            StepRejected: the step produced a bad cell (time, place and broken limit named).
+            ValueError: a bad ``dt`` or a state of another shape or dtype.
+        """
         self._check_shape(state)
         return self._step_into(state, dt, np.empty_like(state.A), np.empty_like(state.h))
 
@@ -305,7 +322,14 @@ class Simulator:
         return State(state.t + dt, a_out, h_out)
 
     def mass(self, state: State) -> float:
-        """Total mass sum h dx dy of the layer."""
+        """Total mass of the layer.
+
+        Args:
+            state: a state on this simulator's grid.
+
+        Returns:
+            The sum of h dx dy.
+        """
         return float(np.sum(state.h)) * self.params.dx * self.params.dy
 
     def _check_shape(self, state: State) -> None:
@@ -332,22 +356,31 @@ class Simulator:
     def run(self, state: State, t_end: float, save_at: Sequence[float] = (), *,
             trackers: Sequence[Tracker] = (), progress: bool | None = False,
             dt_max: float = math.inf, dt_min: float = 1e-9) -> RunResult:
-        """Integrate from ``state`` to t_end: the one time loop of the A-h model.
+        """Integrate from ``state`` to ``t_end``: the one time loop of the A-h model.
 
-        Each step is dt = min(stable limit, dt_max), the limit taken from the per-row rates
-        that the previous step's kernel left (fused pass), shortened to land exactly on the
-        next target (the union of the trackers' pending times and t_end; the state is then
-        stamped with the target time). ``save_at`` adds a SnapshotTracker (copies of A, h
-        at those times, RunResult.t/A/h), ``progress`` a ProgressTracker (None: only on a
-        terminal); ``trackers`` are any others (trackers module, and
-        numerics.avalanche.io.CheckpointTracker). A stable limit below dt_min raises
-        RuntimeError (time, limit, place). A rejected step (StepRejected: a bad cell; should
-        not happen under the limits) is retried with dt / 2, counted in n_rejected; after
-        MAX_RETRIES halvings RuntimeError.
+        Each step is the stable limit (at most ``dt_max``), shortened to land exactly on the
+        next target, the union of the trackers' pending times and ``t_end``. Unless a
+        tracker keeps states (``keeps_state``), the steps alternate between two pairs of
+        arrays owned by the run: the input state is never written.
 
-        Unless a tracker keeps states (``keeps_state``), the steps alternate between two
-        pairs of arrays owned by this run: the input state is never written, and
-        RunResult.final keeps its pair.
+        Args:
+            state: the initial state (not written).
+            t_end: the final time, after ``state.t``.
+            save_at: times at which to keep copies of A and h (a SnapshotTracker; the
+                ``t``, ``A``, ``h`` of the result).
+            trackers: further trackers (:mod:`numerics.avalanche.trackers`,
+                :class:`numerics.avalanche.io.CheckpointTracker`).
+            progress: show a progress bar (None: only when stderr is a terminal).
+            dt_max: the largest step.
+            dt_min: a stable limit below it stops the run.
+
+        Returns:
+            The :class:`RunResult`.
+
+        Raises:
+            RuntimeError: the stable limit fell below ``dt_min``, or a step was still
+                rejected after ``MAX_RETRIES`` halvings (time, place and limit named).
+            ValueError: ``t_end`` not after the start, or bad trackers or times.
         """
         self._check_shape(state)
         t0, t_end = float(state.t), float(t_end)
@@ -440,11 +473,16 @@ class Simulator:
 
 
 def warm_up(schemes: Sequence[str] = SCHEMES, length_slope: bool = False) -> None:
-    """Load every kernel the schemes use from numba's cache, compiling it first if missing
-    (~9 s once per version of the kernels): a short run on a GRID_MIN-sized grid, its
-    step limits and where they bind (the kernels are specialized by type, not size).
-    ``length_slope``: the same for the kernels' other specialization, a slope taken over a
-    length (AvalancheParams.slope_length > 2 dx), with the schemes' first."""
+    """Load every kernel the schemes use from numba's cache, compiling it first if missing.
+
+    A short run on a grid of ``GRID_MIN`` cells, its step limits and where they bind: the
+    kernels are specialized by type, not by size, so this serves every grid.
+
+    Args:
+        schemes: the schemes whose kernels to load.
+        length_slope: instead, the kernels' other specialization, a slope taken over a
+            length (``AvalancheParams.slope_length > 2 dx``), for the first of ``schemes``.
+    """
     p = AvalancheParams.point_A(Lx=8.0, Ly=4.0, nx=8, ny=4, check_band=False,
                                 slope_length=2.5 if length_slope else 0.0)
     for name in schemes[:1] if length_slope else schemes:

@@ -1,14 +1,20 @@
-"""Numba kernels of the depth-resolved model (:mod:`numerics.depth.simulator` states the
-equations and the discretisation). Arrays: rho[i, j], i the x cell (cell centres, dx), j the
-sigma node (0 = bed, rho = 1; nz = surface); h[i]. Every kernel works on the extended arrays
-of :func:`extend` (2 ghost cells each side in x, one ghost node above the surface), so the
-stencils read no boundary logic.
+"""Numba kernels of the depth-resolved model: Eq. 4 in the layer, the flux of Eqs. 9-10 and
+h_t = -J_x, discretised as the docs page "The depth-resolved model" describes.
+
+Arrays: ``rho[i, j]``, i the x cell (cell centres, dx), j the sigma node (0 = bed, rho = 1;
+nz = surface); ``h[i]``. Every kernel works on the extended arrays of :func:`extend` (2 ghost
+cells each side in x, one ghost node above the surface), so the stencils read no boundary
+logic. The kernels write into the output arrays they are given.
 """
 
 from __future__ import annotations
 
 import numba as nb
 import numpy as np
+
+__all__ = ["FRAME_CODES", "G", "advect_speed", "column_velocities", "explicit_rhs", "extend",
+           "face_fluxes", "implicit_apply", "implicit_solve", "material_speeds", "omega",
+           "slopes"]
 
 G = 2  # ghost cells per side in x (the MUSCL face depth reads i-2 .. i+1)
 FRAME_CODES = {"layer": 0, "bed": 1, "material": 2}
@@ -31,11 +37,24 @@ def _remainder(r: float, delta: float) -> float:
 
 @nb.njit(cache=True)
 def extend(rho, h, rhoe, he, dx, ds, h_in, periodic, normal):
-    """Fill rhoe (nx + 2G, nz + 2) and he (nx + 2G): interior, x ghosts (periodic, or the
-    static layer rho = 1, h = h_in upstream and zero gradient downstream), and the ghost node
-    above the surface from the surface condition: rho_sigma = 0 ("flat", centred, order 2),
-    or the conormal derivative zero, (1 + h_x^2)/h rho_sigma = h_x rho_x ("normal", rho_n = 0
-    on the tilted surface; rho_x upwind, first order)."""
+    """Fill the extended arrays: interior, x ghosts and the ghost node above the surface.
+
+    The x ghosts are periodic, or the static layer rho = 1, h = h_in upstream and zero
+    gradient downstream. The surface ghost imposes ``rho_sigma = 0`` ("flat", centred, order
+    2) or the zero conormal derivative ``(1 + h_x^2)/h rho_sigma = h_x rho_x`` ("normal",
+    rho_n = 0 on the tilted surface; rho_x upwind, first order).
+
+    Args:
+        rho: rho (nx, nz + 1).
+        h: the depth (nx,).
+        rhoe: output, the extended rho (nx + 2G, nz + 2).
+        he: output, the extended depth (nx + 2G,).
+        dx: the x spacing.
+        ds: the sigma spacing.
+        h_in: the upstream depth (non-periodic).
+        periodic: periodic in x.
+        normal: the "normal" surface condition (else "flat").
+    """
     nx, nzp = rho.shape
     nz = nzp - 1
     for i in range(nx):
@@ -73,9 +92,21 @@ def extend(rho, h, rhoe, he, dx, ds, h_in, periodic, normal):
 
 @nb.njit(cache=True)
 def face_fluxes(rhoe, he, wflux, alpha, muscl, m, F):
-    """m (extended cells) = int w_J (1 - rho); F[k] the flux through the face between
-    extended cells k and k + 1, J = alpha h_L^3 (m_k + m_k+1)/2 with h_L the upwind (J >= 0)
-    MUSCL-minmod face depth, as the A-h model's Eq. (13) flux (numerics.avalanche)."""
+    """The flux moments and the face fluxes, as the A-h model's flux of Eq. 13.
+
+    ``m = int w_J (1 - rho)`` at the extended cells; ``F[k]``, the flux through the face
+    between extended cells k and k + 1, is ``alpha h_L^3 (m_k + m_{k+1})/2`` with h_L the
+    upwind (J >= 0) MUSCL-minmod face depth (as :mod:`numerics.avalanche`).
+
+    Args:
+        rhoe: the extended rho.
+        he: the extended depth.
+        wflux: the flux weights (:class:`numerics.depth.layer.LayerWeights`).
+        alpha: the flux coefficient alpha of Eq. 13.
+        muscl: reconstruct the face depth (else first-order upwind).
+        m: output, the moments (extended cells).
+        F: output, the face fluxes.
+    """
     ne, nzp2 = rhoe.shape
     nz = nzp2 - 2
     for i in range(ne):
@@ -92,9 +123,20 @@ def face_fluxes(rhoe, he, wflux, alpha, muscl, m, F):
 
 @nb.njit(cache=True)
 def column_velocities(rhoe, he, alpha, wvel, ds, U, Q):
-    """U[i, j] = alpha h^2 int_0^sigma_j w_v (1 - rho) (Eq. 9) and Q[i, j] = h int_0^sigma_j U
-    at every extended cell (cumulative trapezoid): the advected frame's velocity and the
-    partial fluxes that give omega by continuity."""
+    """The advected frame's velocity (Eq. 9) and the partial fluxes, at the extended cells.
+
+    ``U[i, j] = alpha h^2 int_0^sigma_j w_v (1 - rho)`` and ``Q[i, j] = h int_0^sigma_j U``
+    (cumulative trapezoid); Q gives omega by continuity.
+
+    Args:
+        rhoe: the extended rho.
+        he: the extended depth.
+        alpha: the flux coefficient alpha of Eq. 13.
+        wvel: the velocity weights (:class:`numerics.depth.layer.LayerWeights`).
+        ds: the sigma spacing.
+        U: output, the velocity.
+        Q: output, the partial fluxes.
+    """
     ne = he.shape[0]
     nzp = U.shape[1]
     for i in range(ne):
@@ -111,8 +153,22 @@ def column_velocities(rhoe, he, alpha, wvel, ds, U, Q):
 
 @nb.njit(cache=True)
 def omega(Q, he, dx, ds, i, j):
-    """sigma velocity of the grains, h omega = sigma dQ_1/dx - dQ_sigma/dx (continuity;
-    omega = 0 at the bed and, Q_1 being the column's flux, at the surface)."""
+    """The sigma velocity of the grains, by continuity.
+
+    ``h omega = sigma dQ_1/dx - dQ_sigma/dx``; omega = 0 at the bed and, Q_1 being the
+    column's flux, at the surface.
+
+    Args:
+        Q: the partial fluxes (:func:`column_velocities`).
+        he: the extended depth.
+        dx: the x spacing.
+        ds: the sigma spacing.
+        i: the extended cell.
+        j: the sigma node.
+
+    Returns:
+        omega.
+    """
     nz = Q.shape[1] - 1
     s = j * ds
     return (s * (Q[i + 1, nz] - Q[i - 1, nz]) - (Q[i + 1, j] - Q[i - 1, j])) \
@@ -121,7 +177,18 @@ def omega(Q, he, dx, ds, i, j):
 
 @nb.njit(cache=True)
 def material_speeds(U, Q, he, dx, ds):
-    """(max u, max |omega|) over the interior cells: the advected frame's CFL speeds."""
+    """The advected frame's CFL speeds over the interior cells.
+
+    Args:
+        U: the velocity (:func:`column_velocities`).
+        Q: the partial fluxes.
+        he: the extended depth.
+        dx: the x spacing.
+        ds: the sigma spacing.
+
+    Returns:
+        (``max |u|``, ``max |omega|``).
+    """
     umax, wmax = 0.0, 0.0
     for i in range(G, he.shape[0] - G):
         for j in range(U.shape[1]):
@@ -132,9 +199,26 @@ def material_speeds(U, Q, he, dx, ds):
 
 @nb.njit(cache=True)
 def explicit_rhs(rhoe, he, F, dx, ds, beta, delta0, frame, U, Q, out_rho, out_h):
-    """The explicit part: out_h = -dJ/dx (Eq. 10 with h_t = -J_x); out_rho = rho_xx - 2 a sigma
-    rho_x,sigma + the surface ghost's non-flat part + the reaction remainder (+ the frame's
-    transport), a = h_x/h, delta = delta0 - beta h_x."""
+    """The explicit part of the right-hand side.
+
+    ``out_h = -dJ/dx`` (h_t = -J_x); ``out_rho = rho_xx - 2 a sigma rho_xsigma`` + the
+    surface ghost's non-flat part + the reaction remainder (+ the frame's transport), with
+    a = h_x/h and delta = delta0 - beta h_x.
+
+    Args:
+        rhoe: the extended rho.
+        he: the extended depth.
+        F: the face fluxes (:func:`face_fluxes`).
+        dx: the x spacing.
+        ds: the sigma spacing.
+        beta: the slope coefficient beta of delta.
+        delta0: delta on a flat surface.
+        frame: the frame's code (``FRAME_CODES``).
+        U: the velocity (advected frame).
+        Q: the partial fluxes (advected frame).
+        out_rho: output, rho's part (nx, nz + 1).
+        out_h: output, h_t (nx,).
+    """
     nx = out_h.shape[0]
     nz = out_rho.shape[1] - 1
     idx2 = 1.0 / (dx * dx)
@@ -192,9 +276,22 @@ def _column_coefficients(inv_h2, a2, q, s):
 
 @nb.njit(cache=True)
 def implicit_apply(rho, hcol, hx, hxx, ds, beta, delta0, out):
-    """out = T rho, T rho_j = c2 (rho_j+1 - 2 rho_j + rho_j-1)/ds^2 + c1 (rho_j+1 - rho_j-1)/(2
-    ds) + (delta - 1)(rho_j - 1), rho_0 = 1, flat ghost rho_nz+1 = rho_nz-1 (the sigma part
-    of the mapped Laplacian and the static linearisation of the reaction)."""
+    """Apply the implicit operator T: the sigma part of the mapped Laplacian and the static
+    linearisation of the reaction.
+
+    ``T rho_j = c2 (rho_{j+1} - 2 rho_j + rho_{j-1})/ds^2 + c1 (rho_{j+1} - rho_{j-1})/(2 ds)
+    + (delta - 1)(rho_j - 1)``, rho_0 = 1, flat ghost ``rho_{nz+1} = rho_{nz-1}``.
+
+    Args:
+        rho: rho (nx, nz + 1).
+        hcol: the depth (nx,).
+        hx: h_x at the cells.
+        hxx: h_xx at the cells.
+        ds: the sigma spacing.
+        beta: the slope coefficient beta of delta.
+        delta0: delta on a flat surface.
+        out: output, T rho (may alias rho).
+    """
     nx, nzp = rho.shape
     nz = nzp - 1
     ids2 = 1.0 / (ds * ds)
@@ -221,12 +318,27 @@ def _row(b, i, j, s, inv_h2, a2, q, dm1, gdt, ids2, two_ds):
 
 @nb.njit(cache=True)
 def implicit_solve(b, hcol, hx, hxx, ds, beta, delta0, gdt, out, work_c, work_d):
-    """Solve (I - gdt T) rho = b per column (Thomas; T of :func:`implicit_apply`, affine: its
-    constant part moves to the right-hand side); out[:, 0] = 1. Diagonally dominant while
-    gdt (delta - 1) < 1 and |c1| dsigma <= 2 c2 (the caller's step limit checks the first).
-    work_c, work_d: (nz + 1, nx). The sweep runs over sigma outside and the columns inside
-    (independent recurrences: their divisions vectorize), the first and last rows peeled
-    off; each column's own operations are those of a column-by-column sweep, in order."""
+    """Solve ``(I - gdt T) rho = b`` per column by the Thomas algorithm.
+
+    T is that of :func:`implicit_apply` (affine: its constant part moves to the right-hand
+    side); ``out[:, 0] = 1``. The systems are diagonally dominant while
+    ``gdt (delta - 1) < 1`` and ``|c1| dsigma <= 2 c2`` (the caller's step limit checks the
+    first). The sweep runs over sigma outside and the columns inside, so that the
+    independent recurrences vectorize.
+
+    Args:
+        b: the right-hand side (nx, nz + 1).
+        hcol: the depth (nx,).
+        hx: h_x at the cells.
+        hxx: h_xx at the cells.
+        ds: the sigma spacing.
+        beta: the slope coefficient beta of delta.
+        delta0: delta on a flat surface.
+        gdt: the implicit stage's gamma dt.
+        out: output, the solution.
+        work_c: work array (nz + 1, nx).
+        work_d: work array (nz + 1, nx).
+    """
     nx, nzp = b.shape
     nz = nzp - 1
     ids2 = 1.0 / (ds * ds)
@@ -260,7 +372,16 @@ def implicit_solve(b, hcol, hx, hxx, ds, beta, delta0, gdt, out, work_c, work_d)
 
 @nb.njit(cache=True)
 def slopes(h, dx, h_in, periodic, hx, hxx):
-    """h_x and h_xx at the cells, centred, with the ghost depths of :func:`extend`."""
+    """h_x and h_xx at the cells, centred, with the ghost depths of :func:`extend`.
+
+    Args:
+        h: the depth (nx,).
+        dx: the x spacing.
+        h_in: the upstream depth (non-periodic).
+        periodic: periodic in x.
+        hx: output, h_x.
+        hxx: output, h_xx.
+    """
     nx = h.shape[0]
     for i in range(nx):
         if periodic:
@@ -275,7 +396,16 @@ def slopes(h, dx, h_in, periodic, hx, hxx):
 
 @nb.njit(cache=True)
 def advect_speed(he, m, alpha):
-    """max over cells of dJ/dh = 3 alpha h^2 m (the characteristic speed of Eq. 13)."""
+    """The characteristic speed of Eq. 13, the maximum over cells of dJ/dh = 3 alpha h^2 m.
+
+    Args:
+        he: the extended depth.
+        m: the flux moments (:func:`face_fluxes`).
+        alpha: the flux coefficient alpha of Eq. 13.
+
+    Returns:
+        The speed.
+    """
     c = 0.0
     for i in range(G, he.shape[0] - G):
         v = 3.0 * alpha * he[i] * he[i] * abs(m[i])

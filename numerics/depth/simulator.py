@@ -1,62 +1,24 @@
-"""The depth-resolved model: Eq. (4) in a layer of varying depth with mass conservation, in
+"""The depth-resolved model: Eq. 4 in a layer of varying depth with mass conservation, in
 1D downhill (x, z): the model that the A-h system (Eqs. 12-13) reduces.
 
-    rho_t = rho_xx + rho_zz + rho (1 - rho)(rho - delta),   0 < z < h(x, t),       (Eq. 4)
-    rho = 1 at the flat bed z = 0, rho_z = 0 at the free surface z = h (the chute's BCs),
-    J(x) = (g sin(varphi)/eta) int_0^h (h - z)^2 (1 - rho) dz = alpha h^3 m,       (Eqs. 9-10)
-    h_t = -J_x,  delta = delta0 - beta h_x,                                         (Eq. 13)
+rho obeys Eq. 4 in 0 < z < h(x, t), rho = 1 at the flat bed z = 0 and rho_z = 0 at the free
+surface z = h; the flux of Eqs. 9-10 is J = alpha h^3 m with
+``m = int_0^1 w_J (1 - rho) d sigma`` (:mod:`numerics.depth.layer`), so that Eq. 11's mode
+gives J = alpha h^3 A exactly; and h_t = -J_x, delta = delta0 - beta h_x. The parameters are
+an :class:`numerics.avalanche.params.AvalancheParams`, shared with the A-h model.
 
-with m = int_0^1 w_J (1 - rho) d sigma (:mod:`numerics.depth.layer`, w_J from theory), so that
-rho = 1 - A sin(pi sigma/2) (Eq. 11) gives J = alpha h^3 A exactly: (alpha, beta, delta0, h0)
-mean the same as in the A-h model (the parameters are an
-:class:`numerics.avalanche.params.AvalancheParams`; its x grid, trigger and x boundary are
-used, y is not).
+:class:`DepthSimulator` advances a :class:`DepthState` in terrain-following coordinates
+sigma = z/h (central differences, order 2; the flux through faces as the A-h model's) by the
+IMEX Runge-Kutta scheme IMEX-SSP2(2,2,2) (order 2; "imex-euler", order 1): implicit the sigma
+part of the Laplacian and the static linearisation (delta - 1)(rho - 1), explicit the rest
+and h. Its runs are :class:`DepthRun` records; a step that gives h <= 0 or a non-finite value
+raises :class:`StepRejected`.
 
-(The paper's z of a uniform layer runs from the bed z = -h to the surface z = 0; here the bed is
-flat and the surface z = h(x, t) moves, so z is the height above the bed and h - z the paper's
-depth below the surface.)
-
-Terrain-following coordinates. (x, sigma), sigma = z/h; with a = h_x/h the Laplacian is
-    lap rho = rho_xx - 2 a sigma rho_x,sigma + (1/h^2 + a^2 sigma^2) rho_sigma,sigma
-              + sigma (2 a^2 - h_xx/h) rho_sigma
-(tests/test_depth.py checks it on a manufactured solution against sympy's Laplacian in (x, z)).
-The modelling choices (:class:`numerics.depth.layer.DepthOptions`): the frame in which rho
-evolves -- "layer" (fixed sigma: rho_t|sigma = lap rho + f, the ansatz's reading, primary),
-"bed" (fixed height above the bed: + sigma (h_t/h) rho_sigma), "material" (advected by the
-flow: - u rho_x - omega rho_sigma, u of Eq. 9 and h omega = sigma J_x - d_x int_0^sigma h u,
-continuity with the kinematic conditions omega = 0 at bed and surface; upwind differences,
-second order in x, first in sigma); and the surface
-condition -- "flat" (rho_z = 0, primary) or "normal" (rho_n = 0 on the tilted surface).
-
-Space (order 2). x: cell centres dx (the A-h grid), sigma: nodes j/nz. Central differences;
-the surface condition by a ghost node; h_x, h_xx central; the flux through faces as in the
-A-h model, J = alpha h_L^3 (m_i + m_i+1)/2, h_L upwind MUSCL-minmod: the sum of h changes only
-through the x boundary faces (to round-off if periodic). Depth integrals by Simpson's rule
-(O(dsigma^4)). x boundaries as the A-h model: inflow of the static layer (rho = 1, h = h0)
-upstream, zero gradient downstream; or periodic.
-
-Time (order 2). The IMEX Runge-Kutta scheme IMEX-SSP2(2,2,2) of Pareschi & Russo (2005):
-explicit part Heun's SSPRK2, implicit part L-stable SDIRK with gamma = 1 - 1/sqrt(2). Implicit:
-the sigma part of the Laplacian, (1/h^2 + a^2 sigma^2) rho_sigma,sigma + sigma (2 a^2 -
-h_xx/h) rho_sigma, and the linearisation of the reaction about the static state,
-(delta - 1)(rho - 1) -- the static split of
-numerics.rho.chute_slab, for the same reason: near threshold the mode's rate is the small
-difference of those two O(1) terms, and with the sigma diffusion stiff (1/(h dsigma)^2) the
-step is no longer bound by it. Explicit: everything else, and h. A tridiagonal solve per
-column and stage (the h of the stage is known first, as h has no implicit part). "imex-euler"
-(order 1) is the same with one stage. h is advanced by SSP stages (convex combinations of
-Euler steps), so the step limit below keeps h > 0.
-
-Step limits (:meth:`DepthSimulator.dt_limits`, taken from the state at each step): x
-diffusion and the mixed term, tau <= C_DIFF dx^2. In Fourier terms the explicit part is
--(X + M), X = 4 sin^2(k dx/2)/dx^2 <= 4/dx^2 and the mixed term |M| <= 2 (|a| sigma / sqrt(c2))
-sqrt(X c2 Y) < X + c2 Y (c2 Y the sigma diffusion, implicit; |a| sigma < sqrt(c2) always):
-an Euler stage damped by the implicit part stays bounded while tau (X + |M|) < 2 + tau c2 Y,
-which tau 2 X < 2, tau < dx^2/4, guarantees whatever the slope of the surface. Advection
-tau <= C_ADV dx / max(3 alpha h^2 m) (as numerics.avalanche; in the advected frame also
-C_ADV dx / max u and C_ADV dsigma / max |omega|; with the "normal" surface C_ADV dx / max
-2|h_x|/(h dsigma), the transport its ghost node brings), and gamma tau (delta - 1) <= C_DOM (the
-column systems stay diagonally dominant). A state with h <= 0 or non-finite values raises.
+Step limits (:meth:`DepthSimulator.dt_limits`, a :class:`DtLimits`): x diffusion with the
+mixed term, ``tau <= C_DIFF dx^2``; advection, ``tau <= C_ADV dx / max(3 alpha h^2 m)``
+(and the advected frame's and the tilted surface's transport speeds); column dominance,
+``gamma tau (delta - 1) <= C_DOM``. The equations, the modelling choices and the derivation
+of the limits are in the docs page "The depth-resolved model".
 """
 
 from __future__ import annotations
@@ -85,36 +47,70 @@ DT_FLOOR = 1e-5  # a stable step below this: the state has broken down (a run re
 
 
 class StepRejected(RuntimeError):
-    """A step produced h <= 0 or a non-finite value."""
+    """A step produced h <= 0 or a non-finite value (or the stable step collapsed)."""
 
 
 @dataclass
 class DepthState:
-    """t, rho[i, j] (x cell, sigma node) and h[i]."""
+    """A state of the depth-resolved model.
+
+    Attributes:
+        t: the time.
+        rho: ``rho[i, j]``, i the x cell and j the sigma node.
+        h: ``h[i]``, the depth.
+    """
 
     t: float
     rho: Array
     h: Array
 
     def copy(self) -> DepthState:
+        """A copy with its own arrays.
+
+        Returns:
+            The :class:`DepthState`.
+        """
         return DepthState(self.t, self.rho.copy(), self.h.copy())
 
 
 @dataclass(frozen=True)
 class DtLimits:
+    """The step limits at a state (see the module docstring).
+
+    Attributes:
+        diffusion: the x diffusion's (with the mixed term), ``C_DIFF dx^2``.
+        advection: the advection's (the flux of Eq. 13, and the frame's and the surface's
+            transport where they apply).
+        dominance: the column systems' diagonal dominance, ``C_DOM / (gamma (delta - 1))``.
+    """
+
     diffusion: float
     advection: float
     dominance: float
 
     @property
     def dt(self) -> float:
+        """The step limit, the smallest of the three."""
         return min(self.diffusion, self.advection, self.dominance)
 
 
 @dataclass
 class DepthRun:
-    """Frames of a run: t (n_t,), x (n_x,), A (projected amplitude), m (flux moment, J =
-    alpha h^3 m), h; rho kept at ``rho_times``; mass (sum h dx) per frame; step statistics."""
+    """The frames of a run of :meth:`DepthSimulator.run`.
+
+    Attributes:
+        t: the frame times (n_t,).
+        x: the cell centres (n_x,).
+        A: the projected amplitude per frame (n_t, n_x).
+        m: the flux moment per frame, J = alpha h^3 m.
+        h: the depth per frame.
+        mass: ``sum h dx`` per frame.
+        rho: rho at the ``rho_times``, by time.
+        params: the :class:`numerics.avalanche.params.AvalancheParams`.
+        options: the :class:`numerics.depth.layer.DepthOptions`.
+        scheme: the time scheme's name.
+        stats: the step statistics (steps, dt_min, dt_max, wall_s, nodes, stopped).
+    """
 
     t: Array
     x: Array
@@ -130,12 +126,24 @@ class DepthRun:
 
     @property
     def J(self) -> Array:
+        """The flux J = alpha h^3 m per frame."""
         return self.params.alpha * self.h**3 * self.m
 
 
 def initial_state(params: AvalancheParams, options: DepthOptions) -> DepthState:
-    """The static layer h = h0, rho = 1, with the trigger as Eq. (11)'s mode: 1 - rho = a0
-    exp(-(x - x0)^2/width^2) sin(pi sigma/2) (the A-h trigger's A, uniform in y)."""
+    """The static layer h = h0, rho = 1, with the trigger as Eq. 11's mode.
+
+    ``1 - rho = a0 exp(-(x - x0)^2/width^2) sin(pi sigma/2)``, the A-h trigger's A (uniform
+    in y).
+
+    Args:
+        params: the :class:`numerics.avalanche.params.AvalancheParams` (its trigger, 0 <= a0
+            <= 1).
+        options: the :class:`numerics.depth.layer.DepthOptions`.
+
+    Returns:
+        The :class:`DepthState` at t = 0.
+    """
     tr = params.trigger
     if tr.a0 > 1:
         raise ValueError(f"trigger a0 = {tr.a0} > 1 would make rho < 0 at the surface; valid: "
@@ -146,8 +154,15 @@ def initial_state(params: AvalancheParams, options: DepthOptions) -> DepthState:
 
 
 class DepthSimulator:
-    """Advance the depth-resolved model (module docstring) for ``params`` (AvalancheParams:
-    alpha, beta, delta0, h0, Lx, nx, trigger, bc) with ``options`` (nz, frame, surface)."""
+    """Advances the depth-resolved model (see the module docstring).
+
+    Args:
+        params: the :class:`numerics.avalanche.params.AvalancheParams` (alpha, beta, delta0,
+            h0, Lx, nx, trigger, bc; slope_length at most 2 dx).
+        options: the :class:`numerics.depth.layer.DepthOptions` (nz, frame, surface; default
+            the primary choices).
+        scheme: ``"imex-ssp2"`` (order 2) or ``"imex-euler"`` (order 1).
+    """
 
     def __init__(self, params: AvalancheParams, options: DepthOptions | None = None,
                  scheme: str = DEFAULT_SCHEME) -> None:
@@ -216,12 +231,27 @@ class DepthSimulator:
         return out
 
     def rhs(self, state: DepthState) -> tuple[Array, Array]:
-        """The whole right-hand side (rho_t, h_t) at a state: lap rho + f and -J_x."""
+        """The whole right-hand side at a state.
+
+        Args:
+            state: the :class:`DepthState`.
+
+        Returns:
+            (rho_t, h_t): lap rho + f (in the chosen frame) and -J_x.
+        """
         er, eh = self._explicit(state.rho, state.h)
         return er + self._apply(state.rho, state.h), eh
 
     # ------------------------------------------------------------------ stepping
     def dt_limits(self, state: DepthState) -> DtLimits:
+        """The step limits at a state.
+
+        Args:
+            state: the :class:`DepthState`.
+
+        Returns:
+            The :class:`DtLimits`.
+        """
         self._prepare(state.rho, state.h)
         p = self.params
         c = K.advect_speed(self._he, self._m, p.alpha)
@@ -239,6 +269,18 @@ class DepthSimulator:
         return DtLimits(C_DIFF * self.dx**2, adv, dom)
 
     def step(self, state: DepthState, dt: float) -> DepthState:
+        """One step of the time scheme (not checked against the limits).
+
+        Args:
+            state: the :class:`DepthState`.
+            dt: the step.
+
+        Returns:
+            The new :class:`DepthState`.
+
+        Raises:
+            StepRejected: when h <= 0 or a value is not finite.
+        """
         rho, h = state.rho, state.h
         if self.scheme == "imex-euler":
             e1, f1 = self._explicit(rho, h)
@@ -274,18 +316,41 @@ class DepthSimulator:
         return st
 
     def mass(self, state: DepthState) -> float:
+        """The mass of a state.
+
+        Args:
+            state: the :class:`DepthState`.
+
+        Returns:
+            ``sum h dx``.
+        """
         return float(np.sum(state.h) * self.dx)
 
     # ------------------------------------------------------------------ runs
     def run(self, state: DepthState, t_end: float, every: float,
             rho_times: Sequence[float] = (), dt: float | None = None,
             progress: bool | None = False, stop_on_failure: bool = False) -> DepthRun:
-        """Frames every ``every`` from state.t to t_end (exact times); ``dt`` fixed (checked
-        against the limits at every step) or None: the largest stable step (0.9 of the
-        limit), chosen afresh each step. A step that fails (StepRejected), or a stable step
-        below DT_FLOOR, raises -- or, with ``stop_on_failure``, ends the run at the last
-        frame, stats["stopped"] saying when and why (where the surface of a 1D pile steepens
-        into a shock the terrain-following coordinates cannot follow)."""
+        """Run from a state to t_end, keeping frames at exact times.
+
+        Args:
+            state: the initial :class:`DepthState`.
+            t_end: the end time (> state.t).
+            every: the interval between frames.
+            rho_times: times at which to keep rho as well (added to the frames).
+            dt: a fixed step, checked against the limits at every step; None: the largest
+                stable step (0.9 of the limit), chosen afresh each step.
+            progress: show a progress bar.
+            stop_on_failure: end the run at its last frame instead of raising when a step
+                fails or the stable step falls below ``DT_FLOOR`` (where the surface steepens
+                into a shock the terrain-following coordinates cannot follow);
+                ``stats["stopped"]`` then says when and why.
+
+        Returns:
+            The :class:`DepthRun`.
+
+        Raises:
+            StepRejected: when a step fails, unless ``stop_on_failure``.
+        """
         if not (math.isfinite(t_end) and t_end > state.t):
             raise ValueError(f"t_end = {t_end} must be finite and > t = {state.t}")
         if not (0 < every <= t_end - state.t):

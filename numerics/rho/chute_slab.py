@@ -1,41 +1,20 @@
-"""The chute slab: Eq. (4), rho_t = lap rho + rho (1 - rho)(rho - delta), on (x, z) in
-[0, L] x [-h, 0] with rho(-h) = 1 (rough bed) and rho_z(0) = 0 (free surface), periodic or
-no-flux in x. The scene of the amplitude equation's x-dependence (Eq. 12): a flowing region
-of the layer spreads along x or shrinks, and :func:`spreading_speed` measures how fast.
+"""The chute slab: Eq. 4 on (x, z) in [0, L] x [-h, 0], the scene of Eq. 12's x-dependence.
 
-Pieces, all shared: :class:`numerics.rho.grids.Grid1D` per axis, :class:`numerics.rho.stencils.
-Laplacian2D` (central order 2 or compact order 4 per axis, chosen separately), the steppers of
-:mod:`numerics.rho.steppers` (SBDF2 with the exact 2D shifted solve, or RK4), the front tracker of
-:mod:`numerics.rho.trackers` (:class:`LevelCrossing` on the projected amplitude, then
-:func:`front_speed_fit`), and the flowing layer state of :mod:`numerics.rho.continuation`.
+rho(-h) = 1 at the rough bed, rho_z(0) = 0 at the free surface, periodic or no-flux in x
+(:func:`slab_grid`, :func:`slab_laplacian`, :func:`slab_problem`). A flowing region of the
+layer spreads along x or shrinks, and :func:`spreading_speed` measures how fast (a
+:class:`SlabFront`): the amplitude of Eq. 11 is projected from rho (:func:`projected_amplitude`)
+and its edges tracked by an :class:`EdgeTracker`.
 
-Split about the static state. Near threshold the linear rate of the mode cos(pi z/2h),
-lambda = (delta - 1) - pi^2/(4h^2), is the small difference of two O(1) terms; an IMEX step
-that puts the reaction delta - 1 on the explicit side and the diffusion on the implicit side
-commits O(dt^2) errors in each, and so in lambda, while the dynamics runs at rates ~ |lambda|.
-:class:`StaticSplit` moves the linearisation f'(1) (rho - 1), f'(1) = delta - 1, to the
-implicit side with the Laplacian; the explicit remainder f(rho) - f'(1)(rho - 1) =
--(2 - delta)(1 - rho)^2 + (1 - rho)^3 is quadratic in the small 1 - rho. The discrete
-equation is unchanged (only the step's splitting): steady states and the spatial error are
-the same, and SBDF2's temporal error is set by the slow dynamics (rates ~ b^2/c of the AE)
-instead of by the O(1) rates that cancel. Measured on a front at delta = 1.8 (h above the
-Maxwell depth): the speed's temporal error is 7e-8 dt^2 split against 5.3e-6 dt^2 unsplit,
-and the unsplit step is capped at dt = 1.6 by the explicit reaction (split: 89).
+:class:`StaticSplit` moves the linearisation (delta - 1)(rho - 1) of the reaction about the
+static state to SBDF2's implicit side with the Laplacian, so that near threshold the step's
+error is set by the slow dynamics, not by the O(1) rates that cancel in the mode's growth rate.
+:func:`energy_balance` recomputes the speed from the gradient structure of Eq. 4 (an
+:class:`EnergyBalance`), a check independent of the time fit. The split, the edge measurement
+and the orders are described in the docs page "The rho-equation simulator".
 
-Edges. The amplitude A(x, t) = (2/h) int_{-h}^0 (1 - rho) cos(pi z/2h) dz (the projection of
-Eq. (11)) is integrated by the trapezoidal rule on the z nodes; its integrand has zero
-z-derivative at both ends (rho = 1 and cos = 0 at the bed, rho_z = 0 and sin = 0 at the
-surface), so the rule is O(dz^4) (Euler-Maclaurin). An edge is where A crosses half the
-plateau value A(centre) (cubic interpolation, O(dx^4)); the speed is measured from the
-equivalent half-width int A dx / A(centre), which moves with the edges but carries no
-grid-phase error (see :class:`EdgeTracker`). :func:`energy_balance` recomputes the speed
-from the gradient structure of Eq. (4), a check independent of the time fit.
-
-Design orders: the measured speed inherits the spatial orders of the Laplacian (2 central, 4
-compact; shown in tests/test_chute_slab.py and verification.claims.sim_slab) and SBDF2's
-order 2 or RK4's 4 in time.
-
-The simulator uses only the model equation (numerics.rho.model); it never imports theory.
+The simulator uses only the model equation (:mod:`numerics.rho.model`); it never imports
+theory.
 """
 
 from __future__ import annotations
@@ -54,6 +33,11 @@ from .scenes import SCHEMES
 from .stencils import Laplacian2D
 from .steppers import SBDF2, SemilinearProblem, Stepper, by_name, integrate, rho_equation
 from .trackers import LevelCrossing, Tracker, front_speed_fit
+
+__all__ = ["SLAB_STEPPERS", "X_BCS", "EdgeTracker", "EnergyBalance", "SlabFront",
+           "StaticSplit", "energy_balance", "flowing_profile", "initial_region",
+           "layer_energy", "potential", "projected_amplitude", "projection_weights",
+           "slab_grid", "slab_laplacian", "slab_problem", "spreading_speed"]
 
 Array = np.ndarray
 SLAB_STEPPERS = ("sbdf2", "rk4")
@@ -74,8 +58,19 @@ def _pair(scheme: str | tuple[str, str]) -> tuple[str, str]:
 
 
 def slab_grid(h: float, length: float, nx: int, nz: int, x_bc: str = "neumann") -> Grid2D:
-    """x in [0, L] (periodic, or no-flux rho_x = 0 at both ends), z in [-h, 0] with rho = 1
-    at the bed and rho_z = 0 at the free surface (the chute's BCs, as in the paper)."""
+    """The slab's grid: x in [0, L], z in [-h, 0] with the chute's BCs.
+
+    Args:
+        h: the layer depth.
+        length: the length L.
+        nx: the number of intervals in x.
+        nz: the number of intervals in z.
+        x_bc: ``"neumann"`` (no-flux rho_x = 0 at both ends) or ``"periodic"``.
+
+    Returns:
+        The :class:`numerics.rho.grids.Grid2D` (rho = 1 at the bed, rho_z = 0 at the free
+        surface).
+    """
     for name, value in (("h", h), ("length", length)):
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be positive and finite, got {value!r}")
@@ -88,23 +83,33 @@ def slab_grid(h: float, length: float, nx: int, nz: int, x_bc: str = "neumann") 
 
 
 def slab_laplacian(grid: Grid2D, scheme: str | tuple[str, str] = "compact") -> Laplacian2D:
-    """lap = D2x + D2z on the slab, each axis with its own scheme ('central' or 'compact')."""
+    """The Laplacian D2x + D2z on the slab, each axis with its own scheme.
+
+    Args:
+        grid: the slab's :class:`numerics.rho.grids.Grid2D`.
+        scheme: ``"central"`` or ``"compact"``, or an (x, z) pair of them.
+
+    Returns:
+        The :class:`numerics.rho.stencils.Laplacian2D`.
+    """
     sx, sz = _pair(scheme)
     return Laplacian2D(SCHEMES[sx](grid.x), SCHEMES[sz](grid.z))
 
 
 @dataclass(frozen=True, eq=False)
 class StaticSplit:
-    """L rho = lap rho + sigma (rho - 1), sigma = f'(1) = delta - 1: the Laplacian plus the
-    linearisation of Eq. (4) about the static state, for the implicit side of SBDF2 (see the
-    module docstring). Offers what the steppers use: apply, shifted_solve, spectral_radius.
+    """The Laplacian plus the linearisation of Eq. 4 about the static state.
 
-    (I - c L) U = R is (1 - c sigma) U - c lap U = R - c sigma, i.e. lap's own shifted solve
-    with c' = c / (1 - c sigma) and R' = (R - c sigma)/(1 - c sigma): exact, one cached
-    factorisation per c. It is uniquely solvable when c * top_rate < 1, top_rate the largest
-    eigenvalue of L, sigma - mu_z (mu_z the smallest eigenvalue of -D2z; the x operator with
-    periodic or zero-flux ends has 0 as its top eigenvalue): top_rate < 0 wherever rho = 1
-    is linearly stable (h < h_c), so every step is solvable there.
+    ``L rho = lap rho + sigma (rho - 1)``, ``sigma = f'(1) = delta - 1``, for the implicit
+    side of SBDF2; it offers what the steppers use (apply, shifted_solve, spectral_radius).
+    ``(I - c L) U = R`` is the Laplacian's own shifted solve with ``c' = c/(1 - c sigma)``
+    and ``R' = (R - c sigma)/(1 - c sigma)``: exact, one cached factorisation per c. It is
+    uniquely solvable when ``c top_rate < 1``, and ``top_rate < 0`` wherever rho = 1 is
+    linearly stable (h < h_c), so every step is solvable there.
+
+    Attributes:
+        lap: the :class:`numerics.rho.stencils.Laplacian2D`.
+        sigma: f'(1) = delta - 1.
     """
 
     lap: Laplacian2D
@@ -112,25 +117,41 @@ class StaticSplit:
 
     @property
     def grid(self) -> Grid2D:
+        """The slab's grid."""
         return self.lap.grid
 
     @property
     def shape(self) -> tuple[int, int]:
+        """The shape (nx, nz) of the unknowns."""
         return self.lap.shape
 
     @property
     def order(self) -> int:
+        """The Laplacian's design order."""
         return self.lap.order
 
     @property
     def name(self) -> str:
+        """The operator's name."""
         return f"{self.lap.name} + (delta - 1)(rho - 1)"
 
     def apply(self, U: Array) -> Array:
+        """Apply L.
+
+        Args:
+            U: values of trailing shape ``shape``.
+
+        Returns:
+            ``lap U + sigma (U - 1)``.
+        """
         return self.lap.apply(U) + self.sigma * (U - 1.0)
 
     def spectral_radius(self) -> float:
-        """rho(L) <= rho(lap) + |sigma| (both symmetric-like; Weyl)."""
+        """A bound on the spectral radius of L (Weyl's inequality).
+
+        Returns:
+            The Laplacian's spectral radius plus ``|sigma|``.
+        """
         return self.lap.spectral_radius() + abs(self.sigma)
 
     @cached_property
@@ -141,7 +162,18 @@ class StaticSplit:
         return self.sigma - mu_z
 
     def shifted_solve(self, c: float, R: Array) -> Array:
-        """Solve (I - c L) U = R exactly (see the class docstring)."""
+        """Solve ``(I - c L) U = R`` exactly (see the class docstring).
+
+        Args:
+            c: the shift (dt times a stage coefficient), finite.
+            R: the right-hand side, trailing shape ``shape``.
+
+        Returns:
+            U, of the shape of ``R``.
+
+        Raises:
+            ValueError: when ``c top_rate >= 1`` or ``1 - c sigma`` is close to 0.
+        """
         if not math.isfinite(c):
             raise ValueError(f"shifted_solve needs a finite shift c, got {c!r}")
         if c * self.top_rate >= 1.0:
@@ -160,9 +192,23 @@ class StaticSplit:
 def slab_problem(delta: float, h: float, length: float, nx: int, nz: int,
                  scheme: str | tuple[str, str] = "compact", x_bc: str = "neumann",
                  split: bool = True) -> SemilinearProblem:
-    """Eq. (4) on the slab. split=True: implicit part L = lap + (delta - 1)(rho - 1)
-    (:class:`StaticSplit`), explicit remainder f(rho) - (delta - 1)(rho - 1); split=False:
-    implicit lap, explicit f, as :func:`numerics.rho.steppers.rho_equation`. Same equation."""
+    """Eq. 4 on the slab, split about the static state or not (the same equation).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        length: the length L.
+        nx: the number of intervals in x.
+        nz: the number of intervals in z.
+        scheme: ``"central"`` or ``"compact"``, or an (x, z) pair of them.
+        x_bc: ``"neumann"`` or ``"periodic"``.
+        split: True: implicit part L = lap + (delta - 1)(rho - 1) (:class:`StaticSplit`),
+            explicit remainder f(rho) - (delta - 1)(rho - 1); False: implicit lap, explicit
+            f, as :func:`numerics.rho.steppers.rho_equation`.
+
+    Returns:
+        The :class:`numerics.rho.steppers.SemilinearProblem`.
+    """
     d = float(delta)
     if not math.isfinite(d):
         raise ValueError(f"delta must be finite, got {delta!r}")
@@ -185,9 +231,18 @@ def slab_problem(delta: float, h: float, length: float, nx: int, nz: int,
 
 
 def projection_weights(grid_z: Grid1D) -> Array:
-    """w with A = (1 - rho) @ w = (2/h) int_{-h}^0 (1 - rho) cos(pi z/2h) dz over the z
-    unknowns: trapezoidal rule (the bed node, where 1 - rho = 0, drops out). O(dz^4): the
-    integrand's z-derivative vanishes at both ends (module docstring)."""
+    """The weights w of the projected amplitude, ``A = (1 - rho) @ w``.
+
+    ``A = (2/h) int_{-h}^0 (1 - rho) cos(pi z/2h) dz`` by the trapezoidal rule on the z
+    unknowns (the bed node, where 1 - rho = 0, drops out); O(dz^4), as the integrand's
+    z-derivative vanishes at both ends.
+
+    Args:
+        grid_z: the z grid.
+
+    Returns:
+        The weights on the z unknowns.
+    """
     h = grid_z.b - grid_z.a
     z = grid_z.x
     w = (2.0 / h) * grid_z.dx * np.cos(np.pi * z / (2.0 * h))
@@ -197,22 +252,32 @@ def projection_weights(grid_z: Grid1D) -> Array:
 
 
 def projected_amplitude(rho: Array, grid_z: Grid1D) -> Array:
-    """A(x) of Eq. (11) projected from rho(x, z) (last axis z)."""
+    """The amplitude A(x) of Eq. 11 projected from rho(x, z).
+
+    Args:
+        rho: the unknowns, last axis z.
+        grid_z: the z grid.
+
+    Returns:
+        A along the other axes.
+    """
     return (1.0 - np.asarray(rho)) @ projection_weights(grid_z)
 
 
 class EdgeTracker(Tracker):
     """Records (plateau, left edge, right edge, far field, half-width) of a flowing region.
 
-    plateau     A at the region's centre x_c (x_c = 0 with a mirror end, L/2 periodic)
-    edges       where A crosses half the plateau (LevelCrossing, cubic, on each side of x_c;
-                with a mirror end the left edge is minus the right one)
-    far field   A at the point farthest from x_c (small if the domain is long enough)
-    half-width  the equivalent half-width int A dx / (n_edges plateau), trapezoidal rule;
-                it moves with the edges once the front's shape is steady, but is free of
-                the grid-phase error of an interpolated crossing (an oscillation of period
-                dx / v that biases a fitted slope): the rule is spectrally accurate for a
-                periodic or zero-flux A, so its error is the discretisation's alone
+    The plateau is A at the region's centre x_c (0 with a mirror end, L/2 periodic); the edges
+    are where A crosses half the plateau (cubic :class:`numerics.rho.trackers.LevelCrossing`
+    on each side of x_c; with a mirror end the left edge is minus the right one); the far
+    field is A at the point farthest from x_c; the half-width is the equivalent half-width
+    ``int A dx / (n_edges plateau)``, free of the grid-phase error of an interpolated
+    crossing.
+
+    Args:
+        grid: the slab's :class:`numerics.rho.grids.Grid2D` (periodic: nx even).
+        every: record every ``every`` steps.
+        name: the name that keys the output.
     """
 
     name = "edges"
@@ -234,6 +299,15 @@ class EdgeTracker(Tracker):
         super().__init__(every, name)
 
     def measure(self, t: float, u: Array) -> Array:
+        """The region's plateau, edges, far field and half-width.
+
+        Args:
+            t: the time (for messages).
+            u: the slab's unknowns rho.
+
+        Returns:
+            [plateau, left edge, right edge, far field, half-width].
+        """
         A = (1.0 - u) @ self.weights
         plateau = float(A[self.centre])
         level = 0.5 * plateau
@@ -252,9 +326,24 @@ class EdgeTracker(Tracker):
 
 def flowing_profile(delta: float, h: float, nz: int, scheme: str = "compact",
                     amplitudes=(0.9, 0.5, 0.25, 0.12, 0.06)) -> Array:
-    """rho(z) of the stable flowing layer state at depth h on the slab's z nodes (all
-    nz + 1): Newton (numerics.rho.continuation) from 1 - a cos(pi z/2h) for each a in turn until
-    a stable, non-static state is found; RuntimeError if none (h below the existence limit)."""
+    """rho(z) of the stable flowing layer state at depth h on the slab's z nodes.
+
+    Newton (:mod:`numerics.rho.continuation`) from 1 - a cos(pi z/2h) for each a in turn
+    until a stable, non-static state is found.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        nz: the number of intervals in z.
+        scheme: ``"central"`` or ``"compact"``.
+        amplitudes: the values of a tried, in turn.
+
+    Returns:
+        rho at all nz + 1 nodes.
+
+    Raises:
+        RuntimeError: when none is found (h below the existence limit).
+    """
     tried = []
     for a in amplitudes:
         try:
@@ -272,9 +361,21 @@ def flowing_profile(delta: float, h: float, nz: int, scheme: str = "compact",
 
 
 def initial_region(grid: Grid2D, rho_flow: Array, width: float, edge: float) -> Array:
-    """rho = 1 - chi(x) (1 - rho_flow(z)) with chi = (1 - tanh((|x - x_c| - width)/edge))/2:
-    the flowing state inside |x - x_c| < width, the static one outside, joined over ~edge
-    (x_c = L/2 periodic, 0 with a mirror end). rho_flow at all z nodes."""
+    """The initial state: a flowing region in the static layer.
+
+    ``rho = 1 - chi(x) (1 - rho_flow(z))`` with ``chi = (1 - tanh((|x - x_c| - width)/edge))/2``:
+    the flowing state inside ``|x - x_c| < width``, the static one outside (x_c = L/2
+    periodic, 0 with a mirror end).
+
+    Args:
+        grid: the slab's :class:`numerics.rho.grids.Grid2D`.
+        rho_flow: the flowing state at all z nodes.
+        width: the region's half-width.
+        edge: the width of the join.
+
+    Returns:
+        rho on the unknowns.
+    """
     gx = grid.x
     xc = 0.5 * (gx.b + gx.a) if gx.periodic else gx.a
     chi = 0.5 * (1.0 - np.tanh((np.abs(gx.x - xc) - width) / edge))
@@ -283,22 +384,36 @@ def initial_region(grid: Grid2D, rho_flow: Array, width: float, edge: float) -> 
 
 @dataclass(frozen=True)
 class SlabFront:
-    """Result of :func:`spreading_speed`.
+    """The result of :func:`spreading_speed`.
 
-    speed        d(half-width)/dt, the equivalent half-width int A dx / plateau fitted over
-                 [t_fit, t_end] (> 0: the flowing region spreads into the static layer)
-    stderr       the fit's standard error
-    speed_late   the same fit over the last half of that window: |speed - speed_late|
-                 shows what the transient still contributes
-    speed_crossing  the mean outward speed of the half-plateau crossings over [t_fit, t_end]
-                 (carries the grid-phase error of interpolation, see EdgeTracker)
-    plateau      A at the centre at t_end; plateau_drift its relative change over the window
-    far_field    max over the window of A at the far end / plateau (domain long enough if
-                 small)
-    t            the tracked times
-    edges        the right edge's distance from the centre (half-plateau crossing)
-    half_width   the equivalent half-width
-    rho          the state at t_end (unknowns, shape (nx, nz) or (nx + 1, nz))
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        length: the length L.
+        nx: the number of intervals in x.
+        nz: the number of intervals in z.
+        dx: the x spacing.
+        dz: the z spacing.
+        scheme: the (x, z) schemes.
+        stepper: the stepper's name.
+        dt: the step.
+        x_bc: the x boundary condition.
+        t_end: the end of the run.
+        t_fit: the start of the fit.
+        speed: d(half-width)/dt fitted over [t_fit, t_end] (> 0: the region spreads).
+        stderr: the fit's standard error.
+        speed_late: the same fit over the last half of that window.
+        speed_crossing: the mean outward speed of the half-plateau crossings (with the
+            grid-phase error of interpolation).
+        plateau: A at the centre at t_end.
+        plateau_drift: its relative change over the window.
+        far_field: the window's maximum of A at the far end over the plateau.
+        t: the tracked times.
+        edges: the right edge's distance from the centre.
+        half_width: the equivalent half-width.
+        rho: the state at t_end (unknowns).
+        n_steps: the number of steps.
+        wall_s: the run's wall-clock seconds.
     """
 
     delta: float
@@ -346,18 +461,34 @@ def spreading_speed(delta: float, h: float, length: float, width: float, nx: int
                     scheme: str | tuple[str, str] = "compact", stepper: str | Stepper = "sbdf2",
                     dt: float | None = None, x_bc: str = "neumann", edge: float | None = None,
                     split: bool = True, every: int = 1) -> SlabFront:
-    """Speed at which a flowing region of the chute slab spreads (> 0) or shrinks (< 0).
+    """The speed at which a flowing region of the chute slab spreads (> 0) or shrinks (< 0).
 
-    Initial state (:func:`initial_region`): the stable flowing layer state in |x - x_c| <
-    width, rho = 1 outside, joined over ``edge`` (default width/4). With x_bc="neumann" the
-    region is centred on the no-flux end x = 0 (it stands for a region of half-width
-    ``width`` in a domain of length 2L: the mirror halves the cost); "periodic" centres it at
-    L/2. The edges are tracked every ``every`` steps (:class:`EdgeTracker`) and their speed
-    is the least-squares slope over [t_fit, t_end] (default: the second half).
+    Initial state (:func:`initial_region`): the stable flowing layer state in
+    ``|x - x_c| < width``, rho = 1 outside. The edges are tracked by an :class:`EdgeTracker`
+    and the speed is the least-squares slope of the half-width over [t_fit, t_end].
+    Accuracy in time is the caller's: halve dt to check it.
 
-    dt: SBDF2/RK4 step (default: the stepper's stability limit, and for SBDF2 on the split
-    problem at most half the solvability limit 1/top_rate if h > h_c). Accuracy in time is
-    the caller's: halve dt to check it.
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        length: the length L.
+        width: the region's half-width.
+        nx: the number of intervals in x.
+        nz: the number of intervals in z.
+        t_end: the end of the run.
+        t_fit: the start of the fit (default: t_end/2).
+        scheme: ``"central"`` or ``"compact"``, or an (x, z) pair of them.
+        stepper: ``"sbdf2"``, ``"rk4"`` or a stepper.
+        dt: the step (default: the stability limit; for SBDF2 on the split problem with
+            h > h_c at most half the solvability limit ``1/top_rate``).
+        x_bc: ``"neumann"`` (the region centred on the no-flux end x = 0, a mirror that
+            halves the cost) or ``"periodic"`` (centred at L/2).
+        edge: the width of the initial join (default: width/4).
+        split: split about the static state (:func:`slab_problem`).
+        every: track the edges every ``every`` steps.
+
+    Returns:
+        The :class:`SlabFront`.
     """
     if not (math.isfinite(width) and 0 < width < (length if x_bc == "neumann" else length / 2)):
         raise ValueError(f"width must lie in (0, {'L' if x_bc == 'neumann' else 'L/2'}) for "
@@ -397,9 +528,19 @@ def spreading_speed(delta: float, h: float, length: float, width: float, nx: int
 
 
 def potential(rho: Array, delta: float) -> Array:
-    """F(rho) = int_1^rho f, f of Eq. (4): -rho^4/4 + (1 + delta) rho^3/3 - delta rho^2/2
-    minus its value at rho = 1, so that the static state has F = 0. (Eq. 4 is the gradient
-    flow rho_t = -dE/drho of E = int (|grad rho|^2 / 2 - F(rho)).)"""
+    """The potential F(rho), the integral of f of Eq. 4 from 1 to rho.
+
+    ``-rho^4/4 + (1 + delta) rho^3/3 - delta rho^2/2`` minus its value at rho = 1, so that
+    the static state has F = 0. Eq. 4 is the gradient flow ``rho_t = -dE/drho`` of
+    ``E = int (|grad rho|^2/2 - F(rho))``.
+
+    Args:
+        rho: the order parameter.
+        delta: the control parameter of Eq. 4.
+
+    Returns:
+        F(rho), of the shape of ``rho``.
+    """
     def poly(r):
         return -r**4 / 4.0 + (1.0 + delta) * r**3 / 3.0 - delta * r**2 / 2.0
 
@@ -408,18 +549,18 @@ def potential(rho: Array, delta: float) -> Array:
 
 @dataclass(frozen=True)
 class EnergyBalance:
-    """Speed of a steady front from the gradient structure of Eq. (4).
+    """The speed of a steady front from the gradient structure of Eq. 4.
 
-    For rho(x - v t, z) between the flowing layer (behind) and rho = 1 (ahead), multiplying
-    Eq. (4) by rho_x and integrating over the slab gives v int int rho_x^2 dx dz =
-    e_static - e_flowing, with e = int_{-h}^0 (rho_z^2/2 - F(rho)) dz the energy of a layer
-    per unit length (the z boundary terms vanish: rho_z = 0 at the surface, rho_x = 0 at the
-    bed). So the flowing region spreads (v > 0) exactly when its layer energy is the lower.
+    For rho(x - v t, z) between the flowing layer and rho = 1, multiplying Eq. 4 by rho_x
+    and integrating over the slab gives ``v int int rho_x^2 dx dz = e_static - e_flowing``,
+    e the energy of a layer per unit length (:func:`layer_energy`). So the flowing region
+    spreads (v > 0) exactly when its layer energy is the lower.
 
-    e_static      0 (F(1) = 0, rho_z = 0)
-    e_flowing     e of the column at the region's centre
-    dissipation   int int rho_x^2 dx dz per front
-    speed         (e_static - e_flowing) / dissipation
+    Attributes:
+        e_static: the static layer's energy, 0.
+        e_flowing: the energy of the column at the region's centre.
+        dissipation: ``int int rho_x^2 dx dz`` per front.
+        speed: ``(e_static - e_flowing) / dissipation``.
     """
 
     e_static: float
@@ -440,12 +581,17 @@ def _trapezoid_weights(g: Grid1D) -> Array:
 
 
 def energy_balance(front: SlabFront) -> EnergyBalance:
-    """:class:`EnergyBalance` of the final state of a :func:`spreading_speed` run.
+    """The :class:`EnergyBalance` of the final state of a :func:`spreading_speed` run.
 
-    Integrals by parts with the run's own operators, int rho_x^2 = -int (rho - 1) D2x rho and
-    int rho_z^2 = -int (rho - 1) D2z rho (the boundary terms vanish at no-flux, periodic and
-    rho = 1 ends), trapezoidal in x and z: O(dx^p + dz^p) with p the schemes' order (the
-    integrands have zero derivative at the ends).
+    Integrals by parts with the run's own operators, ``int rho_x^2 = -int (rho - 1) D2x rho``
+    and likewise in z (the boundary terms vanish at no-flux, periodic and rho = 1 ends),
+    trapezoidal in x and z: O(dx^p + dz^p) with p the schemes' order.
+
+    Args:
+        front: the :class:`SlabFront`.
+
+    Returns:
+        The :class:`EnergyBalance`.
     """
     grid = slab_grid(front.h, front.length, front.nx, front.nz, front.x_bc)
     lap = slab_laplacian(grid, front.scheme)
@@ -460,9 +606,19 @@ def energy_balance(front: SlabFront) -> EnergyBalance:
 
 
 def layer_energy(col: Array, op_z, delta: float) -> float:
-    """e = int_{-h}^0 (rho_z^2/2 - F(rho)) dz of a layer rho(z) given on op_z's unknowns
-    (rho = 1 at the bed): int rho_z^2 = -int (rho - 1) D2z rho by parts, trapezoidal rule.
-    e = 0 for the static layer; a flowing state with e < 0 invades it (EnergyBalance)."""
+    """The energy ``e = int_{-h}^0 (rho_z^2/2 - F(rho)) dz`` of a layer per unit length.
+
+    ``int rho_z^2 = -int (rho - 1) D2z rho`` by parts, trapezoidal rule. e = 0 for the static
+    layer; a flowing state with e < 0 invades it (:class:`EnergyBalance`).
+
+    Args:
+        col: rho(z) on the unknowns of ``op_z`` (rho = 1 at the bed).
+        op_z: the z operator.
+        delta: the control parameter of Eq. 4.
+
+    Returns:
+        e.
+    """
     col = np.asarray(col, dtype=float)
     wz = _trapezoid_weights(op_z.grid)
     return float(wz @ (-0.5 * (col - 1.0) * op_z.apply(col) - potential(col, delta)))

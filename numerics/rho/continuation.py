@@ -1,31 +1,20 @@
-"""Stationary chute states of Eq. (4) by Newton's method (:mod:`.newton`) at fixed h or at a
-prescribed surface value rho0, pseudo-arclength continuation in h (or delta), fold location by
-an extended (Moore-Spence) system, and stability of each state.
+"""Stationary chute states of Eq. 4: Newton solves, arclength continuation, folds, stability.
 
 The chute layer obeys rho'' + f(rho) = 0 on z in [-h, 0], rho_z(0) = 0, rho(-h) = 1 (Eq. 4
-stationary, the paper's BC). With z = h zeta the grid zeta in [-1, 0] is fixed and h is a
-parameter: rho_zetazeta / h^2 + f(rho) = 0 (both BCs are scale-free: rho_zeta = h rho_z = 0).
-With any :class:`numerics.rho.stencils.Operator1D`, D2 u = A^{-1}(B u + g), we solve the system
-multiplied through by h^2 A,
+stationary, the paper's boundary conditions). With z = h zeta the grid zeta in [-1, 0] is
+fixed and h a parameter; :class:`ChuteBVP` is the discrete system
+``G(u; h, delta) = B u + g + h^2 A f(u) = 0`` of any
+:class:`numerics.rho.stencils.Operator1D` ``D2 u = A^{-1}(B u + g)``, banded and polynomial
+in h. Its solutions, with their growth rates (the eigenvalues of ``D2/h^2 + diag f'``), are
+:class:`Stationary` states: at fixed h (:func:`solve_stationary`) or at a prescribed surface
+value (:func:`solve_at_rho0`), by Newton's method (:mod:`.newton`).
 
-    G(u; h, delta) = B u + g + h^2 A f(u) = 0,                                         (*)
-
-which has the same solutions, keeps the Jacobian G_u = B + h^2 A diag f'(u) banded for compact
-schemes, and is polynomial in h (no 1/h^2 as h -> 0). A and B are constant, so Newton's
-iterates at fixed h are those of the unscaled residual A^{-1}(B u + g)/h^2 + f(u).
-
-Stability is that of the time-dependent problem rho_t = rho_zz + f = rho_zetazeta/h^2 + f:
-the growth rates are the eigenvalues mu of L = D2/h^2 + diag f'(rho) on the unknowns (the
-Dirichlet bed is not an unknown, the Neumann surface is), i.e. of the generalised problem
-G_u v = mu h^2 A v. (Pitfall: eig(G_u) itself is h^2 A L, not the growth rates.)
-
-Design orders (observed in tests/test_continuation.py): h_s, profiles and growth rates
-converge at the operator's order ``op.order`` -- 2 for central (observed 2.00), 4 for compact
-(observed 3.87-4.03 on n = 100..283; its closures add a dzeta^5 term, hence the lower orders
-on coarse grids); Romberg extrapolation of central folds (:func:`extrapolated_fold`) has
-order 6 (observed 5.98). Newton, the corrector and the extended system converge
-quadratically; the end of a threshold branch on rho = 1 is extrapolated at order 3 in the
-amplitude a_end.
+:func:`continue_branch` traces a :class:`Branch` by pseudo-arclength continuation in h or
+delta; :func:`locate_fold` finds the fold h_s(delta) of Eq. 8 (a :class:`Fold`) by the
+extended (Moore-Spence) system, or raises :class:`NoFoldError` where there is none;
+:func:`extrapolated_fold` combines folds on several grids by Romberg extrapolation (an
+:class:`ExtrapolatedFold`). The formulation and the observed orders are described in the docs
+page "The rho-equation simulator".
 """
 
 from __future__ import annotations
@@ -44,6 +33,11 @@ from .grids import Grid1D, dirichlet, neumann
 from .model import d2f, df, f
 from .newton import ConvergenceError, NewtonResult, bordered_matrix, newton_solve
 from .stencils import Operator1D, central_laplacian
+
+__all__ = ["Branch", "ChuteBVP", "ExtrapolatedFold", "Fold", "NoFoldError", "Stationary",
+           "continue_branch", "default_h_start", "extrapolated_fold", "flowing_guess",
+           "locate_fold", "solve_at_rho0", "solve_flowing_layer", "solve_stationary",
+           "trace_flowing_branch"]
 
 OpFactory = Callable[[Grid1D], Operator1D]
 
@@ -69,7 +63,21 @@ def _check_finite_positive(name: str, value: float) -> float:
 
 @dataclass(frozen=True)
 class ChuteBVP:
-    """The discretised chute problem (*) on zeta in [-1, 0] with operator ``op``."""
+    """The discretised chute problem on zeta = z/h in [-1, 0].
+
+    The stationary Eq. 4, ``rho_zetazeta / h^2 + f(rho) = 0``, multiplied through by
+    ``h^2 A``::
+
+        G(u; h, delta) = B u + g + h^2 A f(u) = 0,
+
+    which has the same solutions, keeps the Jacobian ``G_u = B + h^2 A diag f'(u)`` banded
+    for compact schemes and is polynomial in h.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        op: the :class:`numerics.rho.stencils.Operator1D` on zeta (rho = 1 at the bed,
+            ``rho_zeta = 0`` at the surface).
+    """
 
     delta: float
     op: Operator1D
@@ -77,7 +85,16 @@ class ChuteBVP:
     @classmethod
     def on_grid(cls, delta: float, n: int, op_factory: OpFactory = central_laplacian
                 ) -> ChuteBVP:
-        """Grid1D(-1, 0, n, rho = 1 at the bed, rho_zeta = 0 at the surface) and its operator."""
+        """The problem on the grid zeta in [-1, 0] with n intervals and the chute's BCs.
+
+        Args:
+            delta: the control parameter of Eq. 4.
+            n: the number of intervals.
+            op_factory: builds the operator from the grid (e.g. ``central_laplacian``).
+
+        Returns:
+            The :class:`ChuteBVP`.
+        """
         if not math.isfinite(delta):
             raise ValueError(f"delta must be finite, got {delta!r}")
         grid = Grid1D(-1.0, 0.0, n, dirichlet(1.0), neumann(0.0))
@@ -88,6 +105,7 @@ class ChuteBVP:
 
     @property
     def size(self) -> int:
+        """The number of unknowns (the bed node is fixed)."""
         return self.op.grid.size
 
     @property
@@ -104,35 +122,108 @@ class ChuteBVP:
         return w
 
     def full(self, u: np.ndarray) -> np.ndarray:
+        """rho at all nodes.
+
+        Args:
+            u: the unknowns.
+
+        Returns:
+            The values at all nodes, the bed's rho = 1 included.
+        """
         return self.op.grid.full(u)
 
     def with_delta(self, delta: float) -> ChuteBVP:
+        """The same problem at another delta.
+
+        Args:
+            delta: the new control parameter.
+
+        Returns:
+            The :class:`ChuteBVP`.
+        """
         return ChuteBVP(float(delta), self.op)
 
-    # G and its derivatives, Eq. (4) stationary times h^2 A (see (*) in the module docstring)
+    # G and its derivatives, Eq. (4) stationary times h^2 A (see the class docstring)
     def residual(self, u: np.ndarray, h: float) -> np.ndarray:
+        """The residual G(u; h, delta).
+
+        Args:
+            u: the unknowns.
+            h: the layer depth.
+
+        Returns:
+            ``B u + g + h^2 A f(u)``.
+        """
         return self.op.B @ u + self.op.g + h**2 * (self.op.A @ f(u, self.delta))
 
     def jacobian(self, u: np.ndarray, h: float) -> sps.csc_matrix:
-        """G_u = B + h^2 A diag f'(u) (sparse, banded)."""
+        """The Jacobian ``G_u = B + h^2 A diag f'(u)``.
+
+        Args:
+            u: the unknowns.
+            h: the layer depth.
+
+        Returns:
+            The sparse (banded) matrix.
+        """
         d = h**2 * df(u, self.delta)
         if self.op.explicit:
             return (self.op.B + sps.diags(d)).tocsc()
         return (self.op.B + self.op.A @ sps.diags(d)).tocsc()
 
     def d_dh(self, u: np.ndarray, h: float) -> np.ndarray:
+        """The derivative of G in h.
+
+        Args:
+            u: the unknowns.
+            h: the layer depth.
+
+        Returns:
+            ``G_h = 2 h A f(u)``.
+        """
         return 2.0 * h * (self.op.A @ f(u, self.delta))
 
     def d_ddelta(self, u: np.ndarray, h: float) -> np.ndarray:
+        """The derivative of G in delta.
+
+        Args:
+            u: the unknowns.
+            h: the layer depth.
+
+        Returns:
+            ``G_delta = -h^2 A u (1 - u)``.
+        """
         # df/d delta = -rho (1 - rho)
         return -h**2 * (self.op.A @ (u * (1.0 - u)))
 
     def d_dparam(self, u: np.ndarray, h: float, param: str) -> np.ndarray:
+        """The derivative of G in the continuation parameter.
+
+        Args:
+            u: the unknowns.
+            h: the layer depth.
+            param: ``"h"`` or ``"delta"``.
+
+        Returns:
+            G_h or G_delta.
+        """
         return self.d_dh(u, h) if param == "h" else self.d_ddelta(u, h)
 
     def growth_rates(self, u: np.ndarray, h: float, k: int = 3) -> np.ndarray:
-        """The k largest growth rates mu of L = D2/h^2 + diag f'(u), largest first (real parts:
-        the chute operator is of Sturm-Liouville type, its spectrum is real)."""
+        """The k largest growth rates mu of ``L = D2/h^2 + diag f'(u)``.
+
+        They solve the generalised problem ``G_u v = mu h^2 A v`` (``eig(G_u)`` itself is
+        ``h^2 A L``, not the growth rates). The chute operator is of Sturm-Liouville type,
+        so its spectrum is real and the real parts are returned.
+
+        Args:
+            u: the unknowns.
+            h: the layer depth.
+            k: how many.
+
+        Returns:
+            The rates, largest first.
+        """
         A = self.op.A
         M = (self.op.B / h**2 + A @ sps.diags(df(u, self.delta))).tocsc()  # = A L
         if self.size <= _DENSE_EIG_MAX:
@@ -168,12 +259,16 @@ class Stationary:
     """A stationary chute state: profile, surface value and stability.
 
     Attributes:
-      delta, h:     parameters of Eq. (4) and the layer depth.
-      scheme, n:    the operator's name and the number of grid intervals.
-      zeta, rho:    all nodes z/h in [-1, 0] and rho there (rho[0] = 1 at the bed).
-      rho0:         rho at the free surface z = 0.
-      growth_rates: the largest growth rates mu of the linearised dynamics, largest first.
-      iterations, residuals: Newton's count and max-norm residual history.
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        scheme: the operator's name.
+        n: the number of grid intervals.
+        zeta: all nodes z/h in [-1, 0].
+        rho: rho there (``rho[0] = 1`` at the bed).
+        rho0: rho at the free surface z = 0.
+        growth_rates: the largest growth rates mu of the linearised dynamics, largest first.
+        iterations: Newton's number of steps.
+        residuals: Newton's max-norm residual history.
     """
 
     delta: float
@@ -189,6 +284,7 @@ class Stationary:
 
     @property
     def stable(self) -> bool:
+        """True when the largest growth rate is negative."""
         return bool(self.growth_rates[0] < 0)
 
     @property
@@ -198,8 +294,19 @@ class Stationary:
 
 
 def flowing_guess(zeta: np.ndarray, h: float, delta: float) -> np.ndarray:
-    """rho small in the bulk rising to 1 at the bed: rho = exp(-sqrt(delta) (z + h)), the
-    decay from the bed into the saddle rho = 0 of rho'' = -f(rho) (rate sqrt(-f'(0)))."""
+    """A Newton start for a flowing state: rho small in the bulk, rising to 1 at the bed.
+
+    rho = exp(-sqrt(delta) (z + h)), the decay from the bed into the saddle rho = 0 of
+    rho'' = -f(rho) (rate ``sqrt(-f'(0))``).
+
+    Args:
+        zeta: the nodes z/h in [-1, 0].
+        h: the layer depth.
+        delta: the control parameter of Eq. 4.
+
+    Returns:
+        rho at the nodes.
+    """
     return np.exp(-math.sqrt(abs(delta)) * h * (1.0 + zeta))
 
 
@@ -213,8 +320,23 @@ def _state(bvp: ChuteBVP, u: np.ndarray, h: float, iterations: int,
 def solve_stationary(delta: float, h: float, n: int, op_factory: OpFactory = central_laplacian,
                      guess: np.ndarray | Callable[[np.ndarray], np.ndarray] | None = None,
                      tol: float = 1e-11, max_iter: int = 50) -> Stationary:
-    """Newton (damped) on (*) at fixed h. ``guess``: rho at all n + 1 nodes, or a callable of
-    zeta; default :func:`flowing_guess`. Raises :class:`ConvergenceError` on failure."""
+    """The stationary state at fixed depth h, by damped Newton on the chute problem.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        n: the number of intervals.
+        op_factory: builds the operator from the grid.
+        guess: rho at all n + 1 nodes, or a callable of zeta (default :func:`flowing_guess`).
+        tol: Newton's max-norm step tolerance.
+        max_iter: the largest number of Newton steps.
+
+    Returns:
+        The :class:`Stationary` state.
+
+    Raises:
+        numerics.rho.newton.ConvergenceError: when Newton fails.
+    """
     h = _check_finite_positive("h", h)
     bvp = ChuteBVP.on_grid(delta, n, op_factory)
     zeta = bvp.zeta
@@ -252,15 +374,30 @@ def _at_rho0(bvp: ChuteBVP, rho0: float, x0: np.ndarray, tol: float, max_iter: i
 def solve_at_rho0(delta: float, rho0: float, n: int, op_factory: OpFactory = central_laplacian,
                   start: Stationary | Fold | None = None, h: float | None = None,
                   tol: float = 1e-12, max_iter: int = 40) -> Stationary:
-    """The stationary state with surface value rho0, its depth h unknown: damped Newton on (*)
-    bordered by rho(0) = rho0. Regular at the fold, where h(rho0) is stationary, and it cannot
-    fall onto rho = 1 (rho0 < 1 is imposed), so it reaches both sides of the fold and states
-    next to the neutral curve.
+    """The stationary state with surface value rho0, its depth h unknown.
 
-    Newton starts from ``start`` (a state or fold on any grid: its profile, interpolated onto
-    this one, and its depth) or, without one, at depth ``h`` from the small-amplitude mode
-    1 - (1 - rho0) cos(pi zeta/2) (for states next to the neutral curve h_c). Raises
-    :class:`~numerics.rho.newton.ConvergenceError` on failure."""
+    Damped Newton on the chute problem bordered by rho(0) = rho0. It is regular at the fold,
+    where h(rho0) is stationary, and cannot fall onto rho = 1 (rho0 < 1 is imposed), so it
+    reaches both sides of the fold and states next to the neutral curve.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        rho0: the surface value, in (0, 1).
+        n: the number of intervals.
+        op_factory: builds the operator from the grid.
+        start: a :class:`Stationary` or :class:`Fold` on any grid to start from (its profile
+            interpolated onto this one, and its depth); exactly one of start and h.
+        h: the starting depth, with the small-amplitude mode 1 - (1 - rho0) cos(pi zeta/2)
+            (for states next to the neutral curve h_c).
+        tol: Newton's max-norm step tolerance.
+        max_iter: the largest number of Newton steps.
+
+    Returns:
+        The :class:`Stationary` state.
+
+    Raises:
+        numerics.rho.newton.ConvergenceError: when Newton fails.
+    """
     rho0 = float(rho0)
     if not 0.0 < rho0 < 1.0:
         raise ValueError(f"rho0 must lie in (0, 1), got {rho0!r}")
@@ -293,13 +430,19 @@ class Fold:
     """A fold (limit point) of stationary states, from the extended system.
 
     Attributes:
-      delta, h:    the fold's parameters (h = h_s(delta) on the discrete grid).
-      param:       the parameter folded in ("h", or "delta" at fixed h).
-      scheme, n:   operator and number of intervals.
-      zeta, rho:   the critical profile at all nodes; rho0 its surface value.
-      phi:         the null vector of G_u (all nodes, 0 at the bed), normalised l.phi = 1.
-      growth_rate: largest growth rate there (0 up to discretisation of the eigensolve).
-      iterations, residuals, steps: Newton on the extended system.
+        delta: the control parameter of Eq. 4.
+        h: the depth (h = h_s(delta) on the discrete grid).
+        param: the parameter folded in (``"h"``, or ``"delta"`` at fixed h).
+        scheme: the operator's name.
+        n: the number of intervals.
+        zeta: all nodes z/h in [-1, 0].
+        rho: the critical profile there.
+        rho0: its surface value.
+        phi: the null vector of G_u (all nodes, 0 at the bed), normalised ``l.phi = 1``.
+        growth_rate: the largest growth rate there (0 up to the eigensolve's error).
+        iterations: Newton's number of steps on the extended system.
+        residuals: its max-norm residual history.
+        steps: its max-norm step history.
     """
 
     delta: float
@@ -399,14 +542,27 @@ def _branch_point_error(b: ChuteBVP, p: float, param: str) -> NoFoldError:
 def locate_fold(delta: float, n: int, op_factory: OpFactory = central_laplacian,
                 guess: Fold | Stationary | None = None, tol: float = 1e-12,
                 max_iter: int = 25) -> Fold:
-    """h_s(delta) on the grid with n intervals: the fold of the flowing branch (Eq. 8's
-    minimum), by Newton on the extended system (:func:`_moore_spence`).
+    """h_s(delta) on the grid: the fold of the flowing branch (Eq. 8's minimum).
 
-    ``guess``: a :class:`Fold` (e.g. from another resolution: its profile and null vector are
-    interpolated onto this grid) or a :class:`Stationary` near the fold; default: the first
-    fold of :func:`trace_flowing_branch` on this grid. Raises :class:`NoFoldError` when the flowing
-    branch has no fold (delta >= 2: it ends on rho = 1 at h_c) or the system converges to that
-    branch point.
+    Found by Newton on the extended (Moore-Spence) system ``G = 0``, ``G_u phi = 0``,
+    ``l.phi = 1`` for (u, phi, h), nonsingular at a quadratic fold.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        n: the number of intervals.
+        op_factory: builds the operator from the grid.
+        guess: a :class:`Fold` (e.g. from another resolution: its profile and null vector
+            are interpolated onto this grid) or a :class:`Stationary` near the fold; default:
+            the first fold of :func:`trace_flowing_branch` on this grid.
+        tol: Newton's max-norm step tolerance.
+        max_iter: the largest number of Newton steps.
+
+    Returns:
+        The :class:`Fold`.
+
+    Raises:
+        NoFoldError: when the flowing branch has no fold (delta >= 2: it ends on rho = 1 at
+            h_c) or the system converges to that branch point.
     """
     bvp = ChuteBVP.on_grid(delta, n, op_factory)
     if guess is None:
@@ -432,18 +588,25 @@ def locate_fold(delta: float, n: int, op_factory: OpFactory = central_laplacian,
 class Branch:
     """A branch of stationary states traced by pseudo-arclength continuation.
 
-    Attributes (arrays along the branch, one entry per accepted point):
-      delta, h:      parameters (one of them varies: ``param``).
-      rho0:          surface value rho(z = 0).
-      profiles:      rho at all nodes ``zeta`` (shape (points, n + 1)).
-      s:             arclength in the norm ||(u, p)||^2 = int u^2 dzeta + p^2.
-      dparam_ds:     the tangent's parameter component; a sign change is a fold.
-      growth_rates:  the k largest growth rates at each point (shape (points, k)).
-      folds:         the folds found (sign changes of dparam_ds), located by the extended system.
-      end:           why the continuation stopped.
-      h_meets_static: h where the branch reaches rho = 1 (the neutral curve h_c; delta > 1),
-                     extrapolated from rho0 = 1 - a, a -> 0; nan if not reached.
-      notes:         sign changes of dparam_ds that did not lead to a fold (degenerate cases).
+    The arrays run along the branch, one entry per accepted point.
+
+    Attributes:
+        param: the parameter that varies, ``"h"`` or ``"delta"``.
+        scheme: the operator's name.
+        n: the number of intervals.
+        zeta: all nodes z/h in [-1, 0].
+        delta: the control parameter at each point.
+        h: the depth at each point.
+        rho0: the surface value rho(z = 0).
+        profiles: rho at all nodes, shape (points, n + 1).
+        s: the arclength in the norm ``||(u, p)||^2 = int u^2 dzeta + p^2``.
+        dparam_ds: the tangent's parameter component; a sign change is a fold.
+        growth_rates: the k largest growth rates at each point, shape (points, k).
+        folds: the folds found, located by the extended system.
+        end: why the continuation stopped.
+        h_meets_static: h where the branch reaches rho = 1 (the neutral curve h_c;
+            delta > 1), extrapolated from rho0 = 1 - a, a -> 0; nan if not reached.
+        notes: sign changes of dparam_ds that did not lead to a fold (degenerate cases).
     """
 
     param: str
@@ -469,6 +632,7 @@ class Branch:
 
     @property
     def n_unstable(self) -> np.ndarray:
+        """The number of positive growth rates (among those computed) at each point."""
         return np.sum(self.growth_rates > 0, axis=1)
 
 
@@ -561,18 +725,33 @@ def continue_branch(start: Stationary, op_factory: OpFactory = central_laplacian
                     p_stop: float | None = None, a_end: float | None = 1e-3,
                     stop_after_folds: int | None = None, k_rates: int = 3,
                     tol: float = 1e-11) -> Branch:
-    """Pseudo-arclength continuation from ``start`` in ``param`` ("h" or "delta"), first in
-    the sign of ``direction``.
+    """Pseudo-arclength continuation of stationary states from a start.
 
-    Predictor along the unit tangent, corrector on the bordered system (nonsingular at folds);
-    the step ds (arclength in the L2 norm of rho plus the parameter) adapts to the curvature
-    (see :func:`_step`, within [ds_min, ds_max]); it is halved and retried when the corrector
-    fails, lands farther than ds/4 from the predictor or turns the tangent by more than ~18
-    degrees (so as to stay on the branch near branch points). Stops when p leaves
-    [p_min, p_max], when p reaches ``p_stop`` (the last point then lies exactly there), when
-    rho0 >= 1 - a_end (the branch reaches rho = 1: h_meets_static is extrapolated), after
-    ``stop_after_folds`` folds, or after max_steps. Each fold (sign change of dp/ds) is located
-    by the extended system.
+    Predictor along the unit tangent, corrector on the bordered system (nonsingular at
+    folds); the step adapts to the curvature and is halved and retried when the corrector
+    fails, lands farther than ds/4 from the predictor or turns the tangent by more than about
+    18 degrees. Each fold (sign change of dp/ds) is located by the extended system.
+
+    Args:
+        start: the :class:`Stationary` state to start from.
+        op_factory: builds the operator (the one ``start`` was computed with).
+        param: the parameter p, ``"h"`` or ``"delta"``.
+        direction: the sign of the first step in p.
+        ds: the first step (arclength in the L2 norm of rho plus the parameter).
+        ds_min: the smallest step before giving up.
+        ds_max: the largest step.
+        max_steps: stop after this many steps.
+        p_min: stop when p falls below it (default: 1e-3 for h, 0.5 for delta).
+        p_max: stop when p rises above it (default: inf).
+        p_stop: stop when p reaches it (the last point then lies exactly there).
+        a_end: stop when rho0 >= 1 - a_end (the branch reaches rho = 1: h_meets_static is
+            extrapolated); None: never.
+        stop_after_folds: stop after this many folds.
+        k_rates: the number of growth rates kept per point.
+        tol: the corrector's Newton tolerance.
+
+    Returns:
+        The :class:`Branch`.
     """
     if param not in ("h", "delta"):
         raise ValueError(f"param must be 'h' or 'delta', got {param!r}")
@@ -684,21 +863,43 @@ def _h_meets_static(tr: _Tracer, last: _Point, a_end: float) -> float:
 
 
 def default_h_start(delta: float) -> float:
-    """A depth well inside the flowing region: twice the paper's asymptotic scale of h_s,
-    sqrt(2) |log(delta - 1/2)| (Eq. 8 as delta -> 1/2), plus a margin of 3."""
+    """A depth well inside the flowing region, to start the flowing branch at.
+
+    Twice the paper's asymptotic scale of h_s, ``sqrt(2) |log(delta - 1/2)|`` (Eq. 8 as
+    delta -> 1/2), plus a margin of 3.
+
+    Args:
+        delta: the control parameter of Eq. 4 (> 1/2).
+
+    Returns:
+        The depth.
+    """
     return 2.0 * (math.sqrt(2.0) * max(0.0, -math.log(delta - 0.5)) + 3.0)
 
 
 def trace_flowing_branch(delta: float, n: int = 80, op_factory: OpFactory = central_laplacian,
                          h_start: float | None = None, h_max: float | None = None,
                          a_end: float = 1e-3, **kw) -> Branch:
-    """The discrete flowing branch, traced by continuation (a :class:`Branch`; theory's
-    exact one, with vbar(h), is theory.flow_scalings.flowing_branch): Newton from
-    :func:`flowing_guess` at a large depth ``h_start``, then continuation down in h to the fold
-    h_s and beyond it along the unstable threshold branch: for delta > 1 until it reaches
-    rho = 1 (at h_c, reported as h_meets_static), for delta < 1 back up to ``h_max`` (default
-    h_start). delta >= 2: no fold, the flowing branch itself ends on rho = 1 at h_c
-    (supercritical). Extra keywords go to :func:`continue_branch`."""
+    """The discrete flowing branch, traced by continuation.
+
+    Newton from :func:`flowing_guess` at a large depth, then continuation down in h to the
+    fold h_s and beyond it along the unstable threshold branch: for delta > 1 until it reaches
+    rho = 1 (at h_c, reported as h_meets_static), for delta < 1 back up to ``h_max``. For
+    delta >= 2 there is no fold: the flowing branch itself ends on rho = 1 at h_c
+    (supercritical). Theory's exact branch is ``theory.flow_scalings.flowing_branch``.
+
+    Args:
+        delta: the control parameter of Eq. 4 (> 1/2).
+        n: the number of intervals.
+        op_factory: builds the operator from the grid.
+        h_start: the starting depth (default :func:`default_h_start`).
+        h_max: where the branch stops on the way back up (default h_start).
+        a_end: see :func:`continue_branch`.
+        **kw: further keywords of :func:`continue_branch`.
+
+    Returns:
+        The :class:`Branch`.
+    """
     if not delta > 0.5:
         raise ValueError(f"no flowing state exists for delta <= 1/2 (h_s -> inf as delta -> "
                          f"1/2, Eq. 8); got delta = {delta}")
@@ -711,13 +912,25 @@ def trace_flowing_branch(delta: float, n: int = 80, op_factory: OpFactory = cent
 
 def solve_flowing_layer(delta: float, h: float, n: int, op_factory: OpFactory = central_laplacian
                         ) -> Stationary:
-    """The discrete flowing layer at depth h (> h_s), a :class:`Stationary` (theory's exact
-    one, with J and vbar, is theory.flow_scalings.flowing_state): Newton from
-    :func:`flowing_guess`. For delta < 0.8 the state's front sits far above the bed (its orbit
-    lingers near both saddles rho = 0 and rho = 1 as delta -> 1/2) and Newton from the guess
-    stalls, so it is reached by continuation in delta at fixed h from delta = 0.8 (h_s
+    """The discrete flowing layer at depth h (> h_s), by Newton from :func:`flowing_guess`.
+
+    For delta < 0.8 the state's front sits far above the bed and Newton from the guess
+    stalls, so the state is reached by continuation in delta at fixed h from delta = 0.8 (h_s
     decreases with delta, so the state exists all along if h > h_s(delta); otherwise that
-    continuation folds first and we say so).
+    continuation folds first and says so). Theory's exact state is
+    ``theory.flow_scalings.flowing_state``.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        n: the number of intervals.
+        op_factory: builds the operator from the grid.
+
+    Returns:
+        The :class:`Stationary` state.
+
+    Raises:
+        numerics.rho.newton.ConvergenceError: when no flowing state is found.
     """
     if delta >= _DELTA_HOMOTOPY:
         start = solve_stationary(delta, h, n, op_factory)
@@ -744,12 +957,13 @@ class ExtrapolatedFold:
     """h_s from discrete folds at n, 2n, 4n, ... combined by Richardson (Romberg) extrapolation.
 
     Attributes:
-      delta, order: parameter and the scheme's design order p.
-      h_s:          the most extrapolated value (last entry of the Romberg table).
-      folds:        the discrete folds used, coarsest first.
-      error_estimate: the change made by the last elimination, i.e. the error of the
-                    next-to-last column's finest entry: a conservative bound on that of h_s
-                    when the expansion holds (observed: 10-1000 times the true error).
+        delta: the control parameter of Eq. 4.
+        h_s: the most extrapolated value (the last entry of the Romberg table).
+        folds: the discrete folds used, coarsest first.
+        order: the scheme's design order p.
+        error_estimate: the change made by the last elimination, i.e. the error of the
+            next-to-last column's finest entry: a conservative bound on that of h_s when the
+            expansion holds.
     """
 
     delta: float
@@ -761,12 +975,21 @@ class ExtrapolatedFold:
 
 def extrapolated_fold(delta: float, n: int, op_factory: OpFactory = central_laplacian,
                       levels: int = 3, guess: Fold | None = None) -> ExtrapolatedFold:
-    """Romberg extrapolation of the discrete fold on n, 2n, ..., 2^(levels-1) n, assuming
-    h(n) = h_s + C_p dzeta^p + C_(p+2) dzeta^(p+2) + ..., p the operator's design order.
+    """Romberg extrapolation of the discrete fold on n, 2n, ..., ``2^(levels-1) n``.
 
-    Valid for the central scheme (symmetric stencil and mirrored-ghost Neumann row: even
-    powers; observed: 3 levels leave O(dzeta^6)). The compact scheme's one-sided closures add
-    a dzeta^5 term (observed), so for it only levels = 2 is justified (it leaves O(dzeta^5)).
+    Assumes ``h(n) = h_s + C_p dzeta^p + C_(p+2) dzeta^(p+2) + ...``, p the operator's design
+    order: valid for the central scheme (even powers). The compact scheme's one-sided closures
+    add a ``dzeta^5`` term, so for it only levels = 2 is justified.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        n: the coarsest number of intervals.
+        op_factory: builds the operator from the grid.
+        levels: the number of grids (at least 2).
+        guess: a :class:`Fold` to start the coarsest solve from.
+
+    Returns:
+        The :class:`ExtrapolatedFold`.
     """
     if levels < 2:
         raise ValueError(f"levels must be >= 2, got {levels}")

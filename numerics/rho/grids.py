@@ -1,10 +1,11 @@
 """Uniform grids with boundary conditions, separated from the operators that act on them
 (as in py-pde: grids, then stencils/operators, then PDEs, steppers and trackers).
 
-A :class:`Grid1D` is a vertex-centred grid x_j = a + j dx, j = 0..n, on [a, b]. The unknowns
-are the values at the nodes that a boundary condition does not fix: a Dirichlet end is not an
-unknown, a Neumann end is; with periodic ends the node x_n coincides with x_0 and is dropped.
-:func:`gregory` integrates nodal values on such a grid to O(dx^6).
+A :class:`Grid1D` is a vertex-centred grid x_j = a + j dx, j = 0..n, on [a, b], with a
+:class:`BC` at each end. The unknowns are the values at the nodes that a boundary condition
+does not fix: a Dirichlet end is not an unknown, a Neumann end is; with periodic ends the node
+x_n coincides with x_0 and is dropped. :class:`Grid2D` is the tensor product of two of them
+(the chute slab of Eq. 4). :func:`gregory` integrates nodal values on such a grid to O(dx^6).
 """
 
 from __future__ import annotations
@@ -15,14 +16,21 @@ from typing import Literal
 
 import numpy as np
 
+__all__ = ["BC", "PERIODIC", "Grid1D", "Grid2D", "dirichlet", "gregory", "neumann"]
+
 BCKind = Literal["dirichlet", "neumann", "periodic"]
 _GREGORY = (1 / 12, 1 / 24, 19 / 720, 3 / 160)  # Gregory end corrections, 1st-4th differences
 
 
 @dataclass(frozen=True)
 class BC:
-    """A boundary condition at one end: u = value (Dirichlet) or du/dn = value (Neumann,
-    derivative along the outward normal), or periodic."""
+    """A boundary condition at one end of a grid.
+
+    Attributes:
+        kind: ``"dirichlet"`` (u = value), ``"neumann"`` (du/dn = value, the derivative along
+            the outward normal) or ``"periodic"``.
+        value: the prescribed value (unused when periodic).
+    """
 
     kind: BCKind
     value: float = 0.0
@@ -36,10 +44,26 @@ class BC:
 
 
 def dirichlet(value: float = 0.0) -> BC:
+    """A Dirichlet condition u = value.
+
+    Args:
+        value: the prescribed value of u.
+
+    Returns:
+        The :class:`BC`.
+    """
     return BC("dirichlet", value)
 
 
 def neumann(value: float = 0.0) -> BC:
+    """A Neumann condition du/dn = value (outward normal).
+
+    Args:
+        value: the prescribed outward derivative.
+
+    Returns:
+        The :class:`BC`.
+    """
     return BC("neumann", value)
 
 
@@ -48,7 +72,15 @@ PERIODIC = BC("periodic")
 
 @dataclass(frozen=True)
 class Grid1D:
-    """Vertex-centred uniform grid on [a, b] with n intervals and a BC at each end."""
+    """Vertex-centred uniform grid on [a, b] with n intervals and a BC at each end.
+
+    Attributes:
+        a: the left end.
+        b: the right end (b > a).
+        n: the number of intervals (at least 4).
+        left: the :class:`BC` at a.
+        right: the :class:`BC` at b (periodic only together with ``left``).
+    """
 
     a: float
     b: float
@@ -66,6 +98,7 @@ class Grid1D:
 
     @property
     def dx(self) -> float:
+        """The node spacing (b - a)/n."""
         return (self.b - self.a) / self.n
 
     @property
@@ -75,6 +108,7 @@ class Grid1D:
 
     @property
     def periodic(self) -> bool:
+        """True when both ends are periodic."""
         return self.left.kind == "periodic"
 
     @property
@@ -93,11 +127,19 @@ class Grid1D:
 
     @property
     def size(self) -> int:
+        """The number of unknowns."""
         s = self.unknown_slice
         return s.stop - s.start
 
     def full(self, u: np.ndarray) -> np.ndarray:
-        """Values at all nodes: the unknowns plus the Dirichlet values (periodic: repeated)."""
+        """Values at all n + 1 nodes: the unknowns plus the Dirichlet values.
+
+        Args:
+            u: values of the unknowns along the last axis.
+
+        Returns:
+            The values at all nodes (periodic: the first repeated at the end).
+        """
         out = np.empty(u.shape[:-1] + (self.n + 1,), dtype=np.result_type(u, float))
         if self.periodic:
             out[..., :-1] = u
@@ -113,8 +155,15 @@ class Grid1D:
 
 @dataclass(frozen=True)
 class Grid2D:
-    """Tensor product of two :class:`Grid1D` (x along axis 0, z along axis 1), e.g. the chute
-    slab: x periodic or no-flux, z on [-h, 0] with rho = 1 at z = -h and rho_z = 0 at z = 0."""
+    """Tensor product of two :class:`Grid1D`, x along axis 0 and z along axis 1.
+
+    E.g. the chute slab: x periodic or no-flux, z on [-h, 0] with rho = 1 at z = -h and
+    rho_z = 0 at z = 0.
+
+    Attributes:
+        x: the grid along axis 0.
+        z: the grid along axis 1.
+    """
 
     x: Grid1D
     z: Grid1D
@@ -126,15 +175,29 @@ class Grid2D:
 
     @property
     def size(self) -> int:
+        """The number of unknowns, nx times nz."""
         return self.x.size * self.z.size
 
     def mesh(self) -> tuple[np.ndarray, np.ndarray]:
-        """Coordinates (X, Z) of the unknowns, each of shape ``shape`` (indexing 'ij')."""
+        """Coordinates of the unknowns.
+
+        Returns:
+            (X, Z), each of shape ``shape`` (indexing ``"ij"``).
+        """
         return np.meshgrid(self.x.x, self.z.x, indexing="ij")
 
     def full(self, u: np.ndarray) -> np.ndarray:
-        """Values at all (nx + 1) x (nz + 1) nodes, Dirichlet values filled in (z first, then x,
-        so a corner where both ends are Dirichlet takes the x end's value)."""
+        """Values at all (nx + 1) x (nz + 1) nodes, Dirichlet values filled in.
+
+        The z ends are filled first, then the x ends, so a corner where both ends are
+        Dirichlet takes the x end's value.
+
+        Args:
+            u: values of the unknowns, trailing shape ``shape``.
+
+        Returns:
+            The values at all nodes.
+        """
         if u.shape[-2:] != self.shape:
             raise ValueError(f"expected trailing shape {self.shape}, got {u.shape}")
         uz = self.z.full(u)
@@ -142,8 +205,18 @@ class Grid2D:
 
 
 def gregory(f: np.ndarray, dx: float) -> float:
-    """int f over n + 1 uniform nodes by Gregory's rule: the trapezoid rule corrected at each
-    end through fourth differences (error O(dx^6), exact for polynomials of degree <= 5)."""
+    """The integral of nodal values over n + 1 uniform nodes by Gregory's rule.
+
+    The trapezoid rule corrected at each end through fourth differences: error O(dx^6), exact
+    for polynomials of degree at most 5.
+
+    Args:
+        f: values at the nodes (1-D, at least 9 intervals).
+        dx: the node spacing.
+
+    Returns:
+        The integral.
+    """
     f = np.asarray(f, dtype=float)
     if f.ndim != 1 or f.size < 2 * len(_GREGORY) + 2:
         raise ValueError(f"Gregory's rule of order 6 needs >= {2 * len(_GREGORY) + 1} "

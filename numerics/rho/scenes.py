@@ -1,15 +1,17 @@
-"""Scenes of the order-parameter equation, Eq. (4): rho_t = lap rho + rho (1 - rho)(rho - delta).
+"""Scenes of the order-parameter equation, Eq. 4: rho_t = lap rho + rho (1 - rho)(rho - delta).
 
 Each scene builds only what it needs from the shared pieces (grids, stencils, steppers,
 trackers):
 
 * :func:`measure_front_speed` -- 1D in x, a front between rho = 1 (left) and rho = 0
-  (right), Neumann ends far away; the speed is the slope of the rho = 1/2 crossing.
+  (right), Neumann ends far away; the speed (a :class:`FrontSpeed`) is the slope of the
+  rho = 1/2 crossing.
 * :func:`chute_layer` -- 1D in z on [-h, 0] with rho_z(0) = 0 and rho(-h) = 1 (the chute of
   Eqs. 7-8); :func:`growth_rate` measures the growth or decay of a small perturbation of
-  rho = 1 and :func:`relax` follows a perturbation to its final state (static or flowing).
+  rho = 1 (a :class:`GrowthRate`) and :func:`relax` follows a perturbation to its final
+  state, static or flowing (a :class:`Relaxation`).
 
-The simulator solves Eq. (4) itself (f from :mod:`numerics.rho.model`); it never uses the
+The simulator solves Eq. 4 itself (f from :mod:`numerics.rho.model`); it never uses the
 closed forms of :mod:`theory`, which it checks.
 """
 
@@ -24,6 +26,9 @@ from .grids import Grid1D, dirichlet, neumann
 from .stencils import central_laplacian, compact_laplacian
 from .steppers import Integration, SemilinearProblem, Stepper, by_name, integrate, rho_equation
 from .trackers import LevelCrossing, front_speed_fit
+
+__all__ = ["SCHEMES", "FrontSpeed", "GrowthRate", "Relaxation", "chute_layer",
+           "front_width_points", "growth_rate", "layer_grid", "measure_front_speed", "relax"]
 
 SCHEMES = {"central": central_laplacian, "compact": compact_laplacian}
 
@@ -51,7 +56,20 @@ def _check_delta(delta: float) -> float:
 
 @dataclass(frozen=True)
 class FrontSpeed:
-    """Measured front speed (positive: toward rho = 0) with its fit error and the run."""
+    """A measured front speed with its fit error and the run.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        V: the speed, positive toward rho = 0.
+        stderr: the fit's standard error.
+        n: the number of grid intervals.
+        dx: the grid spacing.
+        scheme: the Laplacian's name (``"central"``, ``"compact"``).
+        stepper: the stepper's name.
+        wall_s: the run's wall-clock seconds.
+        t: the tracked times.
+        positions: the rho = 1/2 crossings at those times.
+    """
 
     delta: float
     V: float
@@ -66,8 +84,18 @@ class FrontSpeed:
 
 
 def front_width_points(n: int, length: float) -> float:
-    """Grid points across the front's width sqrt(2) (its exact profile decays like
-    exp(-x/sqrt 2)); below ~4 the front is under-resolved."""
+    """The number of grid points across the front's width sqrt(2).
+
+    The exact profile decays like exp(-x/sqrt 2); below about 4 points the front is
+    under-resolved.
+
+    Args:
+        n: the number of intervals.
+        length: the domain length.
+
+    Returns:
+        ``sqrt(2) n / length``.
+    """
     return math.sqrt(2) * n / length
 
 
@@ -75,13 +103,26 @@ def measure_front_speed(delta: float, n: int = 400, length: float = 80.0,
                         t_end: float = 40.0, t_fit: float | None = None,
                         scheme: str = "compact", stepper: str | Stepper = "sbdf2",
                         dt: float | None = None, min_points: float = 2.0) -> FrontSpeed:
-    """Speed of the front of Eq. (4) between rho = 1 and rho = 0, measured by time stepping.
+    """The speed of the front of Eq. 4 between rho = 1 and rho = 0, by time stepping.
 
-    Initial state: a smooth step 1/2 (1 - tanh((x - x0)/2)) at x0 chosen so that the front
+    Initial state: a smooth step ``(1 - tanh((x - x0)/2))/2`` at x0 chosen so that the front
     stays at least 15 widths from either end until t_end; the speed is the least-squares
-    slope of the rho = 1/2 crossing over [t_fit, t_end] (default the second half), after the
-    initial shape has relaxed. A grid with fewer than ``min_points`` points per front width is
-    refused (the front would be under-resolved and its speed wrong by O(1)).
+    slope of the rho = 1/2 crossing over [t_fit, t_end], after the initial shape has relaxed.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        n: the number of intervals.
+        length: the domain length (Neumann ends).
+        t_end: the end of the run.
+        t_fit: the start of the fit (default: t_end/2).
+        scheme: ``"central"`` or ``"compact"``.
+        stepper: ``"rk4"``, ``"sbdf2"``, ``"bdf"`` or a stepper.
+        dt: the step (default: the stepper's; BDF records 400 times).
+        min_points: the fewest points per front width accepted (fewer: the speed would be
+            wrong by O(1)).
+
+    Returns:
+        The :class:`FrontSpeed`.
     """
     d = _check_delta(delta)
     pts = front_width_points(n, length)
@@ -115,7 +156,17 @@ def measure_front_speed(delta: float, n: int = 400, length: float = 80.0,
 
 
 def chute_layer(delta: float, h: float, n: int, scheme: str = "compact") -> SemilinearProblem:
-    """Eq. (4) on z in [-h, 0], rho(-h) = 1 (rough bed) and rho_z(0) = 0 (free surface)."""
+    """Eq. 4 on z in [-h, 0] with rho(-h) = 1 (rough bed) and rho_z(0) = 0 (free surface).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth (positive).
+        n: the number of intervals.
+        scheme: ``"central"`` or ``"compact"``.
+
+    Returns:
+        The :class:`numerics.rho.steppers.SemilinearProblem`.
+    """
     d = _check_delta(delta)
     if not (math.isfinite(h) and h > 0):
         raise ValueError(f"the layer depth h must be positive and finite, got {h!r}")
@@ -124,12 +175,30 @@ def chute_layer(delta: float, h: float, n: int, scheme: str = "compact") -> Semi
 
 
 def layer_grid(problem: SemilinearProblem) -> Grid1D:
+    """The z grid of a chute layer.
+
+    Args:
+        problem: a problem from :func:`chute_layer`.
+
+    Returns:
+        Its :class:`numerics.rho.grids.Grid1D`.
+    """
     return problem.op.grid
 
 
 @dataclass(frozen=True)
 class GrowthRate:
-    """Measured exponential rate of a small perturbation of rho = 1 (fit of log max|1 - rho|)."""
+    """The measured exponential rate of a small perturbation of rho = 1.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        rate: the rate, a fit of ``log max|1 - rho|`` (> 0: growth).
+        n: the number of intervals.
+        scheme: the Laplacian's name.
+        stepper: the stepper's name.
+        wall_s: the run's wall-clock seconds.
+    """
 
     delta: float
     h: float
@@ -143,14 +212,27 @@ class GrowthRate:
 def growth_rate(delta: float, h: float, n: int = 64, scheme: str = "compact",
                 stepper: str | Stepper = "sbdf2", dt: float | None = None,
                 amplitude: float = 1e-7, t_end: float | None = None) -> GrowthRate:
-    """Rate lambda at which a perturbation a cos(pi z/2h) of rho = 1 grows (> 0) or decays.
+    """The rate at which a perturbation a cos(pi z/2h) of rho = 1 grows (> 0) or decays.
 
-    The perturbation is small enough (1e-7) that the quadratic term changes the rate by
-    ~1e-7 relative; the higher modes it excites decay faster than the fundamental by
-    8 pi^2/(4 h^2) at least, so the fit over the second half of [0, t_end] sees the
-    fundamental alone (t_end defaults to 8 e-folds of that gap). Use a fixed-step stepper
-    (SBDF2 or RK4): BDF controls the error of rho ~ 1, not of the 1e-7 perturbation, and
-    gets the rate only to ~1%.
+    The higher modes the perturbation excites decay faster than the fundamental by at least
+    ``2 pi**2/h**2``, so the fit over the second half of [0, t_end] sees the fundamental
+    alone. Use a fixed-step stepper (SBDF2 or RK4): BDF controls the error of rho ~ 1, not of
+    the small perturbation, and gets the rate only to about 1 %.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        n: the number of intervals.
+        scheme: ``"central"`` or ``"compact"``.
+        stepper: ``"rk4"``, ``"sbdf2"``, ``"bdf"`` or a stepper.
+        dt: the step (default: the stepper's).
+        amplitude: a, small enough that the quadratic term changes the rate by about ``a``
+            relative.
+        t_end: the end of the run (default: 16 over the gap to the next mode, so that the
+            fit starts 8 e-folds of that gap in).
+
+    Returns:
+        The :class:`GrowthRate`.
     """
     problem = chute_layer(delta, h, n, scheme)
     z = layer_grid(problem).x
@@ -167,7 +249,16 @@ def growth_rate(delta: float, h: float, n: int = 64, scheme: str = "compact",
 
 @dataclass(frozen=True)
 class Relaxation:
-    """Final state of a chute-layer run: rho at the surface and whether the layer flows."""
+    """The final state of a chute-layer run.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        rho0_final: rho at the surface at the end.
+        flowing: whether 1 - rho at the surface exceeds 1e-3.
+        converged: whether the last tenth of the run changed rho by less than 1e-8.
+        run: the :class:`numerics.rho.steppers.Integration`.
+    """
 
     delta: float
     h: float
@@ -182,11 +273,21 @@ def relax(delta: float, h: float, initial: str | np.ndarray = "small", n: int = 
           dt: float | None = None) -> Relaxation:
     """Follow a chute layer to its final state.
 
-    ``initial="small"``: rho = 1 - 0.05 cos(pi z/2h) (probes the static state's stability);
-    ``"large"``: a fluidised layer rho = 0.05 + 0.95 ((z + h)/h - 1)^2 ... rising to 1 at the
-    bed (probes the flowing state's existence); or an array. The layer counts as flowing when
-    1 - rho at the surface exceeds 1e-3, and as converged when the last tenth of the run
-    changed rho by less than 1e-8.
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        initial: ``"small"``, rho = 1 - 0.05 cos(pi z/2h) (probes the static state's
+            stability); ``"large"``, the fluidised layer ``1 - 0.95 cos(pi z/2h)**0.25``,
+            rising to 1 at the bed (probes the flowing state's existence); or an array.
+        n: the number of intervals.
+        scheme: ``"central"`` or ``"compact"``.
+        stepper: ``"rk4"``, ``"sbdf2"``, ``"bdf"`` or a stepper.
+        t_end: the end of the run.
+        dt: the step (default: the stepper's).
+
+    Returns:
+        The :class:`Relaxation` (flowing when 1 - rho at the surface exceeds 1e-3, converged
+        when the last tenth of the run changed rho by less than 1e-8).
     """
     problem = chute_layer(delta, h, n, scheme)
     z = layer_grid(problem).x

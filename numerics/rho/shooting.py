@@ -1,15 +1,17 @@
-"""Direct shooting of the stationary chute problem of Eq. (4), independent of :mod:`theory`.
+"""Direct shooting of the stationary chute problem of Eq. 4, independent of :mod:`theory`.
 
 The stationary layer obeys rho'' + f(rho) = 0, f = rho(1 - rho)(rho - delta), with
 rho_z(0) = 0 at the free surface and rho(-h) = 1 at the bed. Shooting from the surface with
 rho(0) = rho_0, rho_z(0) = 0 and integrating downward until rho = 1 gives the depth h(rho_0)
-without the first integral or any quadrature of Eq. (8): it checks them.
+(a :class:`ShotDepth`) without the first integral or any quadrature of Eq. 8: it checks them.
 
 Two integrators: scipy's DOP853 (order 8, tolerances down to ~1e-13) with event location,
 and mpmath's Taylor-series ``odefun`` at any working precision. The stability of a
 stationary state is the sign of the principal eigenvalue mu_0 of the linearisation
 phi'' + f'(rho(z)) phi = mu phi, phi_z(0) = 0, phi(-h) = 0, found by Sturm-Liouville
 shooting: mu > mu_0 exactly when the solution started at the surface has no zero in [-h, 0).
+:func:`count_stationary` finds every state of a depth with its stability (a
+:class:`StationaryCount`).
 """
 
 from __future__ import annotations
@@ -23,6 +25,10 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from .model import df, f
+
+__all__ = ["ShotDepth", "StationaryCount", "admissible_edges", "count_stationary",
+           "depth_curve", "principal_eigenvalue", "refined_grid", "shoot_depth",
+           "shoot_depth_mp"]
 
 
 def _rhs(s, y, delta):
@@ -49,7 +55,15 @@ _turns.direction = -1
 
 @dataclass(frozen=True)
 class ShotDepth:
-    """Depth where the profile started at rho_0 reaches rho = 1, and its slope there."""
+    """The depth where the profile started at rho_0 reaches rho = 1, and its slope there.
+
+    Attributes:
+        rho0: the surface value.
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        slope_at_bed: d rho/ds at the bed (s the distance below the surface).
+        n_steps: the integrator's number of steps.
+    """
 
     rho0: float
     delta: float
@@ -59,7 +73,21 @@ class ShotDepth:
 
 
 def shoot_depth(rho0: float, delta: float, rtol: float = 1e-13, s_max: float = 1e3) -> ShotDepth:
-    """h(rho_0) by DOP853 shooting with event location (Eq. 4, no first integral used)."""
+    """The depth h(rho_0) by DOP853 shooting with event location (no first integral used).
+
+    Args:
+        rho0: the surface value, in (0, 1).
+        delta: the control parameter of Eq. 4.
+        rtol: the integrator's relative tolerance (absolute: ``rtol * 1e-3``).
+        s_max: the largest depth integrated to.
+
+    Returns:
+        The :class:`ShotDepth`.
+
+    Raises:
+        ValueError: when the profile does not reach rho = 1 monotonically (rho0 not
+            admissible).
+    """
     if not (math.isfinite(rho0) and math.isfinite(delta)):
         raise ValueError(f"rho0 and delta must be finite, got {rho0!r}, {delta!r}")
     if not 0.0 < rho0 < 1.0:
@@ -74,7 +102,16 @@ def shoot_depth(rho0: float, delta: float, rtol: float = 1e-13, s_max: float = 1
 
 
 def shoot_depth_mp(rho0, delta, digits: int = 30):
-    """h(rho_0) with mpmath's Taylor integrator at ``digits`` significant digits."""
+    """The depth h(rho_0) by mpmath's Taylor integrator at any precision.
+
+    Args:
+        rho0: the surface value, in (0, 1).
+        delta: the control parameter of Eq. 4.
+        digits: the number of significant digits.
+
+    Returns:
+        h as an mpmath number.
+    """
     with mp.workdps(digits + 10):
         r0, d = mp.mpf(rho0), mp.mpf(delta)
         sol = mp.odefun(lambda s, y: [y[1], -y[0] * (1 - y[0]) * (y[0] - d)], 0, [r0, mp.mpf(0)])
@@ -109,10 +146,18 @@ def _has_zero_before_bed(mu: float, rho0: float, delta: float, h: float, rtol: f
 
 def principal_eigenvalue(rho0: float, delta: float, h: float | None = None,
                          rtol: float = 1e-11) -> float:
-    """Largest eigenvalue mu_0 of the linearisation about the stationary state (rho_0, h).
+    """The largest eigenvalue mu_0 of the linearisation about a stationary state.
 
-    ``rho0 = 1`` means the static state rho = 1 (then ``h`` is required). mu_0 < 0: stable.
-    Bracketing uses Sturm oscillation: phi has no zero on [0, h) iff mu > mu_0.
+    Bracketing uses Sturm oscillation: phi has no zero on [0, h) if and only if mu > mu_0.
+
+    Args:
+        rho0: the state's surface value; 1 means the static state rho = 1.
+        delta: the control parameter of Eq. 4.
+        h: the depth (required for the static state; default: shot from rho0).
+        rtol: the integrator's relative tolerance.
+
+    Returns:
+        mu_0 (< 0: stable).
     """
     if rho0 == 1.0:
         if h is None:
@@ -139,7 +184,15 @@ def principal_eigenvalue(rho0: float, delta: float, h: float | None = None,
 
 @dataclass(frozen=True)
 class StationaryCount:
-    """Stationary states of depth h found by shooting: surface values and stability."""
+    """The stationary states of one depth found by shooting, with their stability.
+
+    Attributes:
+        h: the depth.
+        delta: the control parameter of Eq. 4.
+        rho0: the flowing states' surface values.
+        mu0: their principal eigenvalues.
+        static_mu0: the principal eigenvalue of the static state rho = 1.
+    """
 
     h: float
     delta: float
@@ -149,15 +202,26 @@ class StationaryCount:
 
     @property
     def n_flowing(self) -> int:
+        """The number of flowing states."""
         return len(self.rho0)
 
     @property
     def n_stable_flowing(self) -> int:
+        """The number of stable flowing states."""
         return sum(m < 0 for m in self.mu0)
 
 
 def depth_curve(delta: float, rho0_grid: np.ndarray, rtol: float = 1e-11) -> np.ndarray:
-    """h(rho_0) by shooting on a grid (nan where the profile never reaches rho = 1)."""
+    """The depth h(rho_0) by shooting on a grid of surface values.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        rho0_grid: the surface values.
+        rtol: the integrator's relative tolerance.
+
+    Returns:
+        h at each value (nan where the profile never reaches rho = 1).
+    """
     out = np.full(len(rho0_grid), np.nan)
     for i, r in enumerate(rho0_grid):
         try:
@@ -168,8 +232,18 @@ def depth_curve(delta: float, rho0_grid: np.ndarray, rtol: float = 1e-11) -> np.
 
 
 def admissible_edges(delta: float, grid: np.ndarray, curve: np.ndarray) -> list[float]:
-    """Edges of the admissible set of rho_0 (where shooting stops reaching rho = 1), located
-    by bisection on admissibility to 1e-15: h(rho_0) diverges there."""
+    """The edges of the admissible set of rho_0, where shooting stops reaching rho = 1.
+
+    Located by bisection on admissibility to 1e-15; h(rho_0) diverges there.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        grid: the surface values of ``curve``.
+        curve: h on the grid (nan: not admissible), from :func:`depth_curve`.
+
+    Returns:
+        The edges (the admissible side of each).
+    """
     edges = []
     ok = np.isfinite(curve)
     for i in np.flatnonzero(ok[:-1] != ok[1:]):
@@ -186,8 +260,18 @@ def admissible_edges(delta: float, grid: np.ndarray, curve: np.ndarray) -> list[
 
 
 def refined_grid(delta: float, grid: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """A rho_0 grid clustered geometrically at 0, 1 and every admissibility edge, with the
-    shot depths on it: every branch of h(rho_0), including those that diverge at an edge."""
+    """A rho_0 grid clustered at 0, 1 and every admissibility edge, with the shot depths.
+
+    The geometric clustering resolves every branch of h(rho_0), including those that diverge
+    at an edge.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        grid: the starting grid (default: geometric towards 0 and 1).
+
+    Returns:
+        (grid, depths).
+    """
     grid = np.asarray(grid if grid is not None else _default_grid(), dtype=float)
     curve = depth_curve(delta, grid)
     extra = [e - s for e in admissible_edges(delta, grid, curve)
@@ -201,7 +285,17 @@ def refined_grid(delta: float, grid: np.ndarray | None = None) -> tuple[np.ndarr
 
 def count_stationary(h: float, delta: float, rho0_grid: np.ndarray | None = None,
                      curve: np.ndarray | None = None) -> StationaryCount:
-    """All monotone stationary states of depth h (roots of h(rho_0) = h), with stability."""
+    """All monotone stationary states of depth h (roots of h(rho_0) = h), with stability.
+
+    Args:
+        h: the depth.
+        delta: the control parameter of Eq. 4.
+        rho0_grid: the surface values to bracket roots on (default: :func:`refined_grid`).
+        curve: the depths on ``rho0_grid`` if known (default: shot).
+
+    Returns:
+        The :class:`StationaryCount`.
+    """
     if rho0_grid is None:
         grid, hv = refined_grid(delta)
     else:

@@ -1,39 +1,19 @@
 """Finite-difference second-derivative operators on :class:`numerics.rho.grids.Grid1D` and
-:class:`numerics.rho.grids.Grid2D`, shared by every simulator of Eq. (4),
-rho_t = lap rho + rho (1 - rho)(rho - delta) (the fronts, chute layers and slabs).
+:class:`numerics.rho.grids.Grid2D`, shared by every simulator of Eq. 4 (fronts, chute layers,
+slabs).
 
-Every 1D operator has the generalised form
-
-    D2 u = A^{-1} (B u + g),
-
-with A and B sparse (banded) and g the constant vector that inhomogeneous boundary values
-contribute. Explicit schemes have A = I; compact (Pade) schemes have a tridiagonal A. The
-form makes implicit steps cheap for both: (I - c D2) u = r  <=>  (A - c B) u = A r + c g,
-a banded solve.
+Every 1D operator is an :class:`Operator1D` of the form ``D2 u = A^{-1} (B u + g)``, with A
+and B sparse (banded) and g the contribution of inhomogeneous boundary values: explicit
+schemes have A = I, compact (Pade) schemes a tridiagonal A, so an implicit step
+``(I - c D2) u = r`` is the banded solve ``(A - c B) u = A r + c g`` for both.
 
 Each row of (A, B, g) is a :class:`Closure` whose coefficients :func:`taylor_closure` derives
-with sympy by Taylor matching, and whose local truncation order it reports. Schemes (design
-orders shown by the observed orders in tests/test_stencils.py, see :func:`convergence_table`):
-
-  * :func:`central_laplacian`, design order 2: (u_{j-1} - 2u_j + u_{j+1})/dx^2, local order 2;
-    a Neumann node by a mirrored ghost node, local order 1 (global error still O(dx^2));
-    a Dirichlet end enters g. Spectrum in [-4/dx^2, 0].
-  * :func:`compact_laplacian`, design order 4: interior Pade row
-    (1/10) w_{j-1} + w_j + (1/10) w_{j+1} = (6/5)(u_{j-1} - 2u_j + u_{j+1})/dx^2, local order 4;
-    Neumann node w_0 + 6 w_1 = (89/18 u_0 - 12 u_1 + 15/2 u_2 - 4/9 u_3)/dx^2
-    + (5/3)(du/dn)/dx, local order 4; next to a Dirichlet node the explicit one-sided row
-    w_1 = (5/6 u_0 - 5/4 u_1 - 1/3 u_2 + 7/6 u_3 - 1/2 u_4 + 1/12 u_5)/dx^2, local order 4.
-    Spectrum real and non-positive with well-conditioned eigenvectors (tested): in
-    [-6/dx^2, 0] for periodic and Dirichlet ends; each Neumann end adds a boundary mode near
-    -9.26/dx^2, which then sets the explicit step limit (1.5 times smaller than the interior's).
-
-Global orders are shown on manufactured solutions by :func:`convergence_table`. With boundary
-closures the compact scheme's global error falls faster than dx^4 on coarse grids (slopes
-4.5 -> 4.1 for n = 16 -> 256 in the front and chute cases, consistent with a dx^5 boundary
-term with a large constant) and reaches the design order from above; beyond n ~ 500 on these
-cases the round-off ~ eps c/dx^2 of a solve takes over.
-
-:class:`Laplacian2D` adds two 1D operators along the axes of a (nx, nz) array.
+with sympy by Taylor matching; a :class:`Scheme` collects the rows one scheme uses:
+:func:`central_laplacian` (design order 2) and :func:`compact_laplacian` (design order 4,
+Pade interior with fourth-order Neumann and near-Dirichlet closures). :class:`Laplacian2D`
+adds two 1D operators along the axes of a (nx, nz) array. :class:`Manufactured` solutions and
+:func:`convergence_table` (a :class:`ConvergenceTable`) show the orders. The closures, spectra
+and observed orders are described in the docs page "The rho-equation simulator".
 """
 
 from __future__ import annotations
@@ -51,13 +31,27 @@ from scipy.sparse.linalg import LinearOperator, eigs, splu
 from ..support import pairwise_orders
 from .grids import BC, Grid1D, Grid2D, dirichlet, neumann
 
+__all__ = ["MANUFACTURED", "SCHEMES", "Closure", "ConvergenceTable", "Laplacian2D",
+           "Manufactured", "Operator1D", "Scheme", "assemble", "central_laplacian",
+           "central_scheme", "compact_laplacian", "compact_scheme", "convergence_table",
+           "taylor_closure"]
+
 _DENSE_EIG_MAX = 400  # largest grid whose spectrum spectral_radius computes densely
 _MAX_SHIFTS = 8  # factorisations of A - c B kept per operator (steppers use few distinct c)
 
 
 @dataclass(frozen=True)
 class Operator1D:
-    """D2 u = A^{-1} (B u + g) on the unknowns of ``grid`` (see the module docstring)."""
+    """The second-derivative operator ``D2 u = A^{-1} (B u + g)`` on the unknowns of a grid.
+
+    Attributes:
+        grid: the :class:`numerics.rho.grids.Grid1D` whose unknowns it acts on.
+        A: the left-hand (mass) matrix, the identity for explicit schemes.
+        B: the right-hand matrix, scaled by ``1/dx**2``.
+        g: the constant vector of the boundary values.
+        order: the scheme's design order.
+        name: the scheme's name.
+    """
 
     grid: Grid1D
     A: sps.csc_matrix
@@ -82,13 +76,30 @@ class Operator1D:
                              f"{self.grid.size} unknowns, got shape {np.shape(u)}")
 
     def apply(self, u: np.ndarray) -> np.ndarray:
-        """D2 u for u of shape (..., size): the last axis is the grid."""
+        """Apply D2.
+
+        Args:
+            u: values of shape (..., size): the last axis is the grid.
+
+        Returns:
+            D2 u, of the shape of ``u``.
+        """
         self._check(u)
         rhs = _along_last(self.B, u) + self.g
         return rhs if self.explicit else _along_last(self._lu("A", self.A), rhs, solve=True)
 
     def shifted_solve(self, c: float, r: np.ndarray) -> np.ndarray:
-        """Solve (I - c D2) u = r, i.e. (A - c B) u = A r + c g (factorisation cached per c)."""
+        """Solve ``(I - c D2) u = r``, i.e. ``(A - c B) u = A r + c g``.
+
+        The factorisation is cached per c.
+
+        Args:
+            c: the shift (dt times a stage coefficient), finite.
+            r: the right-hand side, the last axis the grid.
+
+        Returns:
+            u, of the shape of ``r``.
+        """
         self._check(r)
         _check_shift(c)
         rhs = _along_last(self.A, r) + c * self.g
@@ -98,17 +109,24 @@ class Operator1D:
         return _cached_lu(self._lu_cache, key, M)
 
     def matrix(self) -> np.ndarray:
-        """Dense D2 (A^{-1} B) for spectra and stability limits on small grids."""
+        """The dense matrix of D2 on the unknowns, for spectra and limits on small grids.
+
+        Returns:
+            ``A^{-1} B`` as a dense array (g, the affine part, left out).
+        """
         B = self.B.toarray()
         return B if self.explicit else np.linalg.solve(self.A.toarray(), B)
 
     def spectral_radius(self) -> float:
-        """Largest |eigenvalue| of D2, for explicit step limits (cached).
+        """The largest eigenvalue modulus of D2, for explicit step limits (cached).
 
         Exact (dense) for grids up to 400 unknowns. Larger explicit operators: the Gershgorin
-        bound max_i sum_j |B_ij|, an upper bound (tight for the central scheme, 4/dx^2).
-        Larger compact operators: an ARPACK estimate to relative tolerance 1e-3, raised by 1 %
-        so that it errs on the safe (large) side.
+        bound ``max_i sum_j |B_ij|``, an upper bound (tight for the central scheme,
+        ``4/dx**2``). Larger compact operators: an ARPACK estimate to relative tolerance
+        1e-3, raised by 1 % so that it errs on the safe (large) side.
+
+        Returns:
+            The spectral radius.
         """
         rho = self._lu_cache.get("spectral_radius")
         if rho is None:
@@ -161,13 +179,20 @@ def _along_last(M, u: np.ndarray, solve: bool = False) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Closure:
-    """One row of a second-derivative scheme about node j (w = u'', offsets k counted into the
-    domain, h = dx):
+    """One row of a second-derivative scheme about node j.
+
+    With w = u'', offsets k counted into the domain and h = dx, the row is::
 
         w_j + sum_k alpha_k w_{j+k} = sum_k a_k u_{j+k} / h^2 + e u'_in(x_j) / h,
 
-    where u'_in is the derivative along the inward direction (u'_in = -du/dn at a boundary).
-    The row's error is O(h^local_order) for smooth u.
+    where ``u'_in`` is the derivative along the inward direction (``-du/dn`` at a boundary).
+    The row's error is ``O(h**local_order)`` for smooth u.
+
+    Attributes:
+        alpha: the (offset, coefficient) pairs of the left side.
+        a: the (offset, coefficient) pairs of the right side.
+        e: the coefficient of the inward derivative (0 without one).
+        local_order: the row's local truncation order.
     """
 
     alpha: tuple[tuple[int, Fraction], ...]
@@ -184,12 +209,24 @@ class Closure:
 @cache
 def taylor_closure(lhs: tuple[int, ...], rhs: tuple[int, ...], derivative: bool = False,
                    ) -> Closure:
-    """Coefficients of the row w_0 + sum_{k in lhs} alpha_k w_k = sum_{k in rhs} a_k u_k / h^2
-    (+ e u'_in / h if ``derivative``) that match the Taylor series of both sides in the first
-    M powers of h, M = number of coefficients; exact rationals from sympy.
+    """The closure row whose two sides agree in as many Taylor terms as it has coefficients.
 
-    With u_k = sum_m (k h)^m u^(m) / m!, the coefficient of h^(m-2) u^(m) must vanish for
-    m = 0 .. M-1; the first m >= M whose coefficient does not vanish gives the local order m - 2.
+    The row is ``w_0 + sum_{k in lhs} alpha_k w_k = sum_{k in rhs} a_k u_k / h^2`` (plus
+    ``e u'_in / h`` if ``derivative``). With ``u_k = sum_m (k h)^m u^(m) / m!`` the
+    coefficient of ``h^(m-2) u^(m)`` must vanish for m = 0 .. M-1, M the number of
+    coefficients; the first m >= M whose coefficient does not vanish gives the local order
+    m - 2. The coefficients are exact rationals from sympy.
+
+    Args:
+        lhs: the offsets of the w terms besides w_0.
+        rhs: the offsets of the u terms.
+        derivative: include the inward-derivative term (a Neumann row).
+
+    Returns:
+        The :class:`Closure`.
+
+    Raises:
+        ValueError: when the matching has no unique solution.
     """
     import sympy as sp  # lazily: only the first operator of each kind pays the import
 
@@ -231,8 +268,15 @@ def taylor_closure(lhs: tuple[int, ...], rhs: tuple[int, ...], derivative: bool 
 
 @dataclass(frozen=True)
 class Scheme:
-    """The closures a scheme uses: interior rows, the row at a Neumann node and the row at the
-    node next to a Dirichlet node (whose value enters g)."""
+    """The closures a second-derivative scheme uses.
+
+    Attributes:
+        name: the scheme's name (``"central-2"``, ``"compact-4"``).
+        order: its design order.
+        interior: the interior row.
+        neumann: the row at a Neumann node.
+        near_dirichlet: the row at the node next to a Dirichlet node (whose value enters g).
+    """
 
     name: str
     order: int
@@ -242,29 +286,55 @@ class Scheme:
 
 
 def central_scheme() -> Scheme:
-    """Second order: 3-point interior row (used next to a Dirichlet node too) and the
-    mirrored-ghost Neumann row w_0 = (2u_1 - 2u_0)/h^2 + 2 (du/dn)/h (local order 1)."""
+    """The second-order central scheme.
+
+    A 3-point interior row (used next to a Dirichlet node too) and the mirrored-ghost Neumann
+    row ``w_0 = (2 u_1 - 2 u_0)/h^2 + 2 (du/dn)/h`` (local order 1).
+
+    Returns:
+        The :class:`Scheme`.
+    """
     interior = taylor_closure((), (-1, 0, 1))
     return Scheme("central-2", 2, interior, taylor_closure((), (0, 1), True), interior)
 
 
 def compact_scheme() -> Scheme:
-    """Fourth order: Pade interior row, the unique 4th-order Neumann row of the form
-    w_0 + alpha w_1 = (a_0..a_3 u_0..u_3)/h^2 + e u'_in/h, and the explicit 6-point one-sided
-    row next to a Dirichlet node (a compact row there would need w at the Dirichlet node)."""
+    """The fourth-order compact (Pade) scheme.
+
+    The Pade interior row, the unique fourth-order Neumann row of the form
+    ``w_0 + alpha w_1 = (a_0 u_0 + ... + a_3 u_3)/h^2 + e u'_in/h``, and the explicit 6-point
+    one-sided row next to a Dirichlet node (a compact row there would need w at the
+    Dirichlet node).
+
+    Returns:
+        The :class:`Scheme`.
+    """
     return Scheme("compact-4", 4, taylor_closure((-1, 1), (-1, 0, 1)),
                   taylor_closure((1,), (0, 1, 2, 3), True),
                   taylor_closure((), (-1, 0, 1, 2, 3, 4)))
 
 
 def central_laplacian(grid: Grid1D) -> Operator1D:
-    """Second-order central d^2/dx^2 with the grid's boundary conditions."""
+    """The second-order central d^2/dx^2 with the grid's boundary conditions.
+
+    Args:
+        grid: the :class:`numerics.rho.grids.Grid1D`.
+
+    Returns:
+        The :class:`Operator1D`.
+    """
     return assemble(grid, central_scheme())
 
 
 def compact_laplacian(grid: Grid1D) -> Operator1D:
-    """Fourth-order compact (Pade) d^2/dx^2 with fourth-order closures at Neumann and
-    Dirichlet ends (or periodic), see the module docstring."""
+    """The fourth-order compact (Pade) d^2/dx^2 with fourth-order closures at the ends.
+
+    Args:
+        grid: the :class:`numerics.rho.grids.Grid1D` (Neumann, Dirichlet or periodic ends).
+
+    Returns:
+        The :class:`Operator1D`.
+    """
     return assemble(grid, compact_scheme())
 
 
@@ -290,7 +360,18 @@ def _known_value(grid: Grid1D, node: int) -> float | None:
 
 
 def assemble(grid: Grid1D, scheme: Scheme) -> Operator1D:
-    """Operator1D of ``scheme`` on ``grid``: one closure per unknown node (A, B in COO)."""
+    """The :class:`Operator1D` of a scheme on a grid: one closure per unknown node.
+
+    Args:
+        grid: the :class:`numerics.rho.grids.Grid1D`.
+        scheme: the :class:`Scheme`.
+
+    Returns:
+        The operator (A and B assembled in COO format).
+
+    Raises:
+        ValueError: when the grid is too short for the boundary closures.
+    """
     closures = (scheme.interior, scheme.neumann, scheme.near_dirichlet)
     reach = max(c.reach for c in closures)
     if not grid.periodic and grid.n < 2 * reach:
@@ -333,16 +414,21 @@ def assemble(grid: Grid1D, scheme: Scheme) -> Operator1D:
 
 @dataclass(frozen=True)
 class Laplacian2D:
-    """lap U = D2x U (along axis -2) + D2z U (along axis -1) on arrays of shape
-    (..., nx_unknowns, nz_unknowns), each 1D operator with its own g.
+    """The 2D Laplacian ``lap U = D2x U + D2z U`` on arrays (..., nx, nz) of unknowns.
 
+    D2x acts along axis -2, D2z along axis -1, each 1D operator with its own g.
     ``shifted_solve`` is exact for explicit and compact operators alike: multiplying
-    (I - c (D2x + D2z)) U = R by Ax on the left and Az^T on the right gives the sparse system
+    ``(I - c (D2x + D2z)) U = R`` by Ax on the left and ``Az^T`` on the right gives the
+    sparse system (row-major vec, ``(x)`` the Kronecker product, ``sx = Ax 1``,
+    ``sz = Az 1``)::
 
         (Ax (x) Az - c (Bx (x) Az + Ax (x) Bz)) vec U = vec(Ax R Az^T + c (gx sz^T + sx gz^T)),
 
-    with sx = Ax 1, sz = Az 1 (row-major vec, (x) the Kronecker product); it reduces to
-    I - c (Bx (x) I + I (x) Bz) when A = I. One sparse LU per c, cached.
+    which reduces to ``I - c (Bx (x) I + I (x) Bz)`` when A = I. One sparse LU per c, cached.
+
+    Attributes:
+        op_x: the :class:`Operator1D` along x.
+        op_z: the :class:`Operator1D` along z.
     """
 
     op_x: Operator1D
@@ -351,22 +437,27 @@ class Laplacian2D:
 
     @property
     def grid(self) -> Grid2D:
+        """The :class:`numerics.rho.grids.Grid2D` of the two axes."""
         return Grid2D(self.op_x.grid, self.op_z.grid)
 
     @property
     def shape(self) -> tuple[int, int]:
+        """The shape (nx, nz) of the unknowns."""
         return (self.op_x.grid.size, self.op_z.grid.size)
 
     @property
     def order(self) -> int:
+        """The lower of the two axes' design orders."""
         return min(self.op_x.order, self.op_z.order)
 
     @property
     def name(self) -> str:
+        """The two schemes' names."""
         return f"{self.op_x.name} x {self.op_z.name}"
 
     @property
     def explicit(self) -> bool:
+        """True when both axes' operators are explicit (A = I)."""
         return self.op_x.explicit and self.op_z.explicit
 
     def _check(self, U: np.ndarray) -> None:
@@ -375,17 +466,38 @@ class Laplacian2D:
                              f"(nx, nz unknowns), got {U.shape}")
 
     def apply(self, U: np.ndarray) -> np.ndarray:
-        """D2x U + D2z U."""
+        """Apply the Laplacian.
+
+        Args:
+            U: values of trailing shape ``shape``.
+
+        Returns:
+            D2x U + D2z U, of the shape of ``U``.
+        """
         self._check(U)
         return _along_axis(self.op_x.apply, U, -2) + self.op_z.apply(U)
 
     def spectral_radius(self) -> float:
-        """rho(D2x) + rho(D2z): the eigenvalues of the Kronecker sum are the sums lambda + mu,
-        and with both spectra real and non-positive the extremes add."""
+        """The spectral radius: the sum of the two axes' spectral radii.
+
+        The eigenvalues of the Kronecker sum are the sums of the axes' eigenvalues, and with
+        both spectra real and non-positive the extremes add.
+
+        Returns:
+            The spectral radius.
+        """
         return self.op_x.spectral_radius() + self.op_z.spectral_radius()
 
     def shifted_solve(self, c: float, R: np.ndarray) -> np.ndarray:
-        """Solve (I - c (D2x + D2z)) U = R exactly (see the class docstring)."""
+        """Solve ``(I - c (D2x + D2z)) U = R`` exactly (see the class docstring).
+
+        Args:
+            c: the shift (dt times a stage coefficient), finite.
+            R: the right-hand side, trailing shape ``shape``.
+
+        Returns:
+            U, of the shape of ``R``.
+        """
         self._check(R)
         _check_shift(c)
         ox, oz = self.op_x, self.op_z
@@ -402,7 +514,11 @@ class Laplacian2D:
         return (sps.kron(Ax, Az) - c * (sps.kron(Bx, Az) + sps.kron(Ax, Bz))).tocsc()
 
     def matrix(self) -> np.ndarray:
-        """Dense D2x (x) I + I (x) D2z (row-major vec) for spectra on small grids."""
+        """The dense matrix ``D2x (x) I + I (x) D2z`` (row-major vec), for small grids.
+
+        Returns:
+            The dense array.
+        """
         nx, nz = self.shape
         return (np.kron(self.op_x.matrix(), np.eye(nz))
                 + np.kron(np.eye(nx), self.op_z.matrix()))
@@ -418,8 +534,19 @@ def _along_axis(f: Callable[[np.ndarray], np.ndarray], U: np.ndarray, axis: int)
 
 @dataclass(frozen=True)
 class Manufactured:
-    """A smooth u on [a, b] with its derivatives, and the BC kinds at the ends (BC values are
-    taken from u, so inhomogeneous Neumann values are exercised too)."""
+    """A manufactured solution: a smooth u on [a, b], its derivatives and the BC kinds.
+
+    The boundary values are taken from u, so inhomogeneous Neumann values are exercised too.
+
+    Attributes:
+        a: the left end.
+        b: the right end.
+        left: the BC kind at a (``"dirichlet"``, ``"neumann"`` or ``"periodic"``).
+        right: the BC kind at b.
+        u: the solution, a function of x.
+        du: its first derivative.
+        d2u: its second derivative.
+    """
 
     a: float
     b: float
@@ -430,6 +557,14 @@ class Manufactured:
     d2u: Callable[[np.ndarray], np.ndarray]
 
     def grid(self, n: int) -> Grid1D:
+        """The grid on [a, b] with the boundary values of u.
+
+        Args:
+            n: the number of intervals.
+
+        Returns:
+            The :class:`numerics.rho.grids.Grid1D`.
+        """
         def bc(kind: str, x: float, outward: float) -> BC:
             if kind == "periodic":
                 return BC("periodic")
@@ -488,14 +623,19 @@ SCHEMES: dict[str, Callable[[], Scheme]] = {"central": central_scheme, "compact"
 class ConvergenceTable:
     """Errors of a scheme on a manufactured solution at several resolutions.
 
-    apply_error: max |D2 u - u''| over the unknowns (the rows' local truncation error, whose
-    order is the lowest local order of the closures used, ``local_order``);
-    solve_error: max |u_h - u| with (I - c D2) u_h = u - c u'', c = ((b - a)/pi)^2 (the decay
-    time of the domain's slowest Dirichlet mode, so that the problem is a boundary-value
-    problem, not a local one, while the round-off ~ eps c/dx^2 stays small), whose error has the
-    scheme's global ``design_order``;
-    residual: the normwise backward error |M u_h - b| / (|M| |u_h| + |b|) (max norms) of the
-    banded system M u_h = b, M = A - c B, b = A r + c g, that shifted_solve solves.
+    Attributes:
+        scheme: the scheme's name.
+        bc_case: the manufactured case (a key of ``MANUFACTURED``).
+        design_order: the scheme's global design order.
+        local_order: the lowest local order of the closures used.
+        ns: the interval counts.
+        dx: the grid spacings.
+        apply_error: ``max |D2 u - u''|`` over the unknowns (the rows' truncation error, of
+            order ``local_order``).
+        solve_error: ``max |u_h - u|`` with ``(I - c D2) u_h = u - c u''``,
+            ``c = ((b - a)/pi)**2`` (a boundary-value problem; of order ``design_order``).
+        residual: the normwise backward error ``|M u_h - b| / (|M| |u_h| + |b|)`` (max norms)
+            of the banded system that ``shifted_solve`` solves.
     """
 
     scheme: str
@@ -510,13 +650,20 @@ class ConvergenceTable:
 
     @property
     def apply_order(self) -> tuple[float, ...]:
+        """Observed orders of ``apply_error`` between successive resolutions."""
         return pairwise_orders(self.dx, self.apply_error)
 
     @property
     def solve_order(self) -> tuple[float, ...]:
+        """Observed orders of ``solve_error`` between successive resolutions."""
         return pairwise_orders(self.dx, self.solve_error)
 
     def format(self) -> str:
+        """The table as text.
+
+        Returns:
+            One line per resolution, with errors and observed orders.
+        """
         head = (f"{self.scheme} on {self.bc_case}: design order {self.design_order} "
                 f"(closures' local order {self.local_order})\n"
                 f"{'n':>6} {'dx':>10} {'apply err':>10} {'order':>6} {'solve err':>10} "
@@ -539,9 +686,16 @@ def _backward_error(M, u: np.ndarray, b: np.ndarray) -> float:
 
 
 def convergence_table(scheme: str | Scheme, bc_case: str, ns) -> ConvergenceTable:
-    """Convergence of ``scheme`` ('central', 'compact' or a :class:`Scheme`) on the
-    manufactured solution ``bc_case`` (a key of :data:`MANUFACTURED`) at the interval counts
-    ``ns``."""
+    """Convergence of a scheme on a manufactured solution.
+
+    Args:
+        scheme: ``"central"``, ``"compact"`` or a :class:`Scheme`.
+        bc_case: the manufactured solution, a key of ``MANUFACTURED``.
+        ns: the interval counts.
+
+    Returns:
+        The :class:`ConvergenceTable`.
+    """
     if not (isinstance(scheme, Scheme) or scheme in SCHEMES) or bc_case not in MANUFACTURED:
         raise ValueError(f"scheme must be a Scheme or one of {sorted(SCHEMES)} and bc_case one "
                          f"of {sorted(MANUFACTURED)}, got {scheme!r}, {bc_case!r}")

@@ -1,36 +1,25 @@
 """Time steppers for semilinear problems u_t = D2 u + R(u), shared by every simulator.
 
-Eq. (4), rho_t = lap rho + rho (1 - rho)(rho - delta), is the case D2 = a discrete Laplacian
-(:mod:`numerics.rho.stencils`) and R = f of :mod:`numerics.rho.model`. The steppers use only the
-operator's methods ``apply``, ``shifted_solve(c, r)`` (solves (I - c D2) u = r),
-``spectral_radius()`` and, for the implicit Jacobians, ``B`` with ``A = I`` or ``matrix()``.
+Eq. 4 is the case D2 = a discrete Laplacian (:mod:`numerics.rho.stencils`) and R = f of
+:mod:`numerics.rho.model` (:func:`rho_equation`, a :class:`SemilinearProblem`). The steppers
+use only the operator's methods ``apply``, ``shifted_solve(c, r)`` (solves
+``(I - c D2) u = r``), ``spectral_radius()`` and, for the implicit Jacobians, ``B`` with
+``A = I`` or ``matrix()``.
 
-Schemes, design orders (shown in tests/test_steppers.py) and stability limits:
+Each :class:`Stepper` states its :class:`StabilityLimit` and refuses a step above it:
 
-  * :class:`RK4` -- classical explicit Runge-Kutta, order 4. Stable on the real axis for
-    dt |lambda| <= 2.7853 (the negative real root of |1 + z + z^2/2 + z^3/6 + z^4/24| = 1);
-    the Jacobian D2 + diag f'(u) of the stencils here is similar to a symmetric matrix, so
-    |lambda| <= rho(D2) + max|f'(u)| (Weyl) and dt (rho(D2) + max|f'|) <= 2.785 suffices.
-  * :class:`SBDF2` -- IMEX BDF2 (implicit diffusion, reaction extrapolated linearly), order 2,
-    variable steps with ratio omega = dt_n / dt_{n-1} <= 2 (BDF2 is zero-stable for
-    omega < 1 + sqrt 2; a larger ratio restarts). Started by a Richardson-extrapolated
-    IMEX-Euler step (local error O(dt^3)) or plain IMEX Euler (O(dt^2)); either keeps global
-    order 2. Diffusion is unconditionally stable (BDF2 is A-stable and D2 has a real,
-    non-positive spectrum); the explicit reaction needs dt max|f'| <= 4/3: for
-    u' = (a + b) u with a dt <= 0 implicit and b dt explicit, (3/2 - a dt) z^2 - 2 (1 + b dt) z
-    + 1/2 + b dt = 0 has a root z = -1 at b dt = -4/3 + a dt / 3 = -4/3 - |a| dt / 3, so the
-    worst case is the mode that diffusion does not damp (a = 0, e.g. the uniform mode under
-    Neumann ends). The bound is for constant steps; it assumes diffusion and reaction modes
-    coincide, as for the scalar test equation.
-  * :class:`BDF` -- scipy ``solve_ivp(method="BDF")`` (variable order 1-5, error controlled
-    by rtol/atol) with the Jacobian D2 + diag f'(u): sparse when A = I, dense A^{-1} B
-    (``op.matrix()``) for compact stencils on grids of at most ``DENSE_MAX`` unknowns.
-  * :class:`CrankNicolson` -- trapezoidal rule solved by Newton, order 2, A-stable; the
-    Newton matrix I - dt/2 (D2 + diag f') is non-singular when dt max(f', 0) < 2.
+* :class:`RK4` -- classical explicit Runge-Kutta, order 4,
+  ``dt (rho(D2) + max|f'|) <= 2.785``.
+* :class:`SBDF2` -- IMEX BDF2 (implicit diffusion, reaction extrapolated), order 2, variable
+  steps; the explicit reaction needs ``dt max|f'| <= 4/3``.
+* :class:`BDF` -- scipy's variable-order BDF, error-controlled.
+* :class:`CrankNicolson` -- trapezoidal rule solved by Newton, order 2, A-stable; Newton's
+  matrix is invertible when ``dt max(f', 0) < 2``.
 
-:func:`integrate` drives any of them to exact save times, calls trackers
-(:mod:`numerics.rho.trackers`), refuses non-finite states with a RuntimeError and flushes
-subnormal values to zero.
+:func:`integrate` drives any of them to exact save times (an :class:`Integration`), calls
+trackers (:mod:`numerics.rho.trackers`), refuses non-finite states with a RuntimeError and
+flushes subnormal values to zero. The stability bounds are derived in the docs page "The
+rho-equation simulator".
 """
 
 from __future__ import annotations
@@ -51,6 +40,10 @@ from scipy.sparse.linalg import splu
 
 from . import model
 
+__all__ = ["BDF", "CN_SOLVABILITY", "DENSE_MAX", "RK4", "RK4_REAL_AXIS", "SAFETY", "SBDF2",
+           "SBDF2_REACTION", "STEPPERS", "CrankNicolson", "Integration", "SemilinearProblem",
+           "StabilityLimit", "Stepper", "by_name", "integrate", "rho_equation"]
+
 Array = np.ndarray
 DENSE_MAX = 2000  # largest system for which a dense A^{-1} B Jacobian is formed
 RK4_REAL_AXIS = 2.785  # 2.78529... rounded down: RK4's stability interval on the real axis
@@ -64,10 +57,16 @@ SAFETY = 0.9  # fraction of the stability limit that dt=None takes
 
 @dataclass(frozen=True, eq=False)
 class SemilinearProblem:
-    """u_t = D2 u + R(u) with D2 = ``op`` and R = ``reaction`` (pointwise), R' its derivative.
+    """The semilinear problem u_t = D2 u + R(u).
 
-    Eq. (4) is ``rho_equation(op, delta)``. The spectral radius of D2 and its matrix (for
+    Eq. 4 is ``rho_equation(op, delta)``. The spectral radius of D2 and its matrix (for
     implicit Jacobians) are computed once per problem.
+
+    Attributes:
+        op: the operator D2 (``apply``, ``shifted_solve``, ``spectral_radius``, ...).
+        reaction: R, applied pointwise.
+        reaction_derivative: R', applied pointwise.
+        name: a name for messages.
     """
 
     op: Any
@@ -76,16 +75,30 @@ class SemilinearProblem:
     name: str = "semilinear"
 
     def rhs(self, u: Array) -> Array:
-        """D2 u + R(u)."""
+        """The right-hand side.
+
+        Args:
+            u: the state.
+
+        Returns:
+            D2 u + R(u).
+        """
         return self.op.apply(u) + self.reaction(u)
 
     def max_abs_df(self, u: Array) -> float:
-        """max |R'(u)| over the grid: the reaction's contribution to the stiffness."""
+        """The reaction's contribution to the stiffness.
+
+        Args:
+            u: the state.
+
+        Returns:
+            The maximum of ``|R'(u)|`` over the grid.
+        """
         return float(np.max(np.abs(self.reaction_derivative(u))))
 
     @cached_property
     def diffusion_radius(self) -> float:
-        """rho(D2), the diffusion's contribution to explicit stability limits."""
+        """The spectral radius of D2, the diffusion's part of explicit stability limits."""
         return float(self.op.spectral_radius())
 
     @cached_property
@@ -95,7 +108,15 @@ class SemilinearProblem:
 
 
 def rho_equation(op: Any, delta: float) -> SemilinearProblem:
-    """Eq. (4): rho_t = D2 rho + rho (1 - rho)(rho - delta), f and f' from numerics.rho.model."""
+    """Eq. 4, rho_t = D2 rho + rho (1 - rho)(rho - delta), with f and f' of the model.
+
+    Args:
+        op: the discrete Laplacian D2.
+        delta: the control parameter delta of Eq. 4 (finite).
+
+    Returns:
+        The :class:`SemilinearProblem`.
+    """
     if not math.isfinite(delta):
         raise ValueError(f"delta must be finite, got {delta!r}")
     return SemilinearProblem(op, partial(model.f, delta=delta), partial(model.df, delta=delta),
@@ -141,10 +162,15 @@ def _solve(M, r: Array) -> Array:
 
 @dataclass(frozen=True)
 class StabilityLimit:
-    """dt_max = bound / (diffusion + reaction) for the rule stated in ``rule``.
+    """A stepper's stability limit ``dt_max = bound / (diffusion + reaction)``.
 
-    diffusion is rho(D2) where the scheme treats diffusion explicitly (0 when implicit),
-    reaction is the measure of R'(u) that the rule uses (max|f'| or max f'^+).
+    Attributes:
+        dt_max: the largest stable step (inf when unconditionally stable).
+        bound: the scheme's bound on dt times the stiffness.
+        diffusion: the spectral radius of D2 where the scheme treats diffusion explicitly, 0
+            where it is implicit.
+        reaction: the measure of R'(u) that the rule uses (``max|f'|`` or ``max f'^+``).
+        rule: the rule in words.
     """
 
     dt_max: float
@@ -154,6 +180,15 @@ class StabilityLimit:
     rule: str
 
     def refusal(self, dt: float, scheme: str) -> str:
+        """The message that refuses a step above the limit.
+
+        Args:
+            dt: the refused step.
+            scheme: the stepper's name.
+
+        Returns:
+            The message, with the limit, the rule and the valid range.
+        """
         return (f"{scheme}: dt = {dt:.6g} exceeds the stability limit dt_max = "
                 f"{self.dt_max:.6g} ({self.rule}; diffusion contributes {self.diffusion:.6g}, "
                 f"reaction {self.reaction:.6g}); valid: 0 < dt <= {self.dt_max:.6g}")
@@ -169,8 +204,10 @@ def _limit(bound: float, diffusion: float, reaction: float, rule: str) -> Stabil
 
 
 class Stepper(ABC):
-    """One time step of u_t = D2 u + R(u). Subclasses set ``order``, ``name``, ``stability``
-    and ``_advance``; ``step`` checks the stability limit first."""
+    """One time step of u_t = D2 u + R(u), checked against the stability limit first.
+
+    Subclasses set ``order``, ``name``, ``stability`` and ``_advance``.
+    """
 
     order: int
     name: str
@@ -186,21 +223,55 @@ class Stepper(ABC):
         self.stats: dict[str, float] = {}
 
     @abstractmethod
-    def stability(self, problem: SemilinearProblem, u: Array) -> StabilityLimit: ...
+    def stability(self, problem: SemilinearProblem, u: Array) -> StabilityLimit:
+        """The stability limit at a state.
+
+        Args:
+            problem: the :class:`SemilinearProblem`.
+            u: the state.
+
+        Returns:
+            The :class:`StabilityLimit`.
+        """
 
     def stable_dt(self, problem: SemilinearProblem, u: Array) -> float:
-        """Largest stable step at state u (inf when unconditionally stable)."""
+        """The largest stable step at a state.
+
+        Args:
+            problem: the :class:`SemilinearProblem`.
+            u: the state.
+
+        Returns:
+            dt_max (inf when unconditionally stable).
+        """
         return self.stability(problem, u).dt_max
 
     def default_dt(self, problem: SemilinearProblem, u: Array) -> float:
-        """The step dt=None takes: SAFETY of the limit (a power of two if ``factorises``)."""
+        """The step that ``dt=None`` takes: SAFETY times the limit.
+
+        Args:
+            problem: the :class:`SemilinearProblem`.
+            u: the state.
+
+        Returns:
+            The step, rounded down to a power of two if ``factorises``.
+        """
         dt = SAFETY * self.stable_dt(problem, u)
         if self.factorises and math.isfinite(dt):
             dt = 2.0 ** math.floor(math.log2(dt))
         return dt
 
     def check_dt(self, problem: SemilinearProblem, u: Array, dt: float) -> None:
-        """Raise ValueError when dt is not positive and finite or above the stability limit."""
+        """Check a step against the stability limit.
+
+        Args:
+            problem: the :class:`SemilinearProblem`.
+            u: the state.
+            dt: the step.
+
+        Raises:
+            ValueError: when dt is not positive and finite or above the limit.
+        """
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"{self.name}: dt must be positive and finite, got {dt!r}")
         lim = self.stability(problem, u)
@@ -209,8 +280,19 @@ class Stepper(ABC):
 
     def step(self, problem: SemilinearProblem, u: Array, t: float, dt: float,
              check: bool = True) -> Array:
-        """u(t + dt) from u(t). check=False skips the stability check (only to demonstrate
-        what the limit prevents)."""
+        """Advance the state by one step.
+
+        Args:
+            problem: the :class:`SemilinearProblem`.
+            u: the state at t.
+            t: the time.
+            dt: the step.
+            check: False skips the stability check (only to demonstrate what the limit
+                prevents).
+
+        Returns:
+            u(t + dt).
+        """
         if check:
             self.check_dt(problem, u, dt)
         return self._advance(problem, u, t, dt)
@@ -229,6 +311,15 @@ class RK4(Stepper):
     name = "RK4"
 
     def stability(self, problem, u):
+        """RK4's real-axis limit ``dt (rho(D2) + max|f'|) <= 2.785``.
+
+        Args:
+            problem: the :class:`SemilinearProblem`.
+            u: the state.
+
+        Returns:
+            The :class:`StabilityLimit`.
+        """
         return _limit(RK4_REAL_AXIS, problem.diffusion_radius, problem.max_abs_df(u),
                       f"dt * (rho(D2) + max|f'|) <= {RK4_REAL_AXIS}, RK4's real-axis limit")
 
@@ -260,13 +351,19 @@ def _imex_euler(problem: SemilinearProblem, u: Array, dt: float, N: Array | None
 
 
 class SBDF2(Stepper):
-    """IMEX BDF2, design order 2 (see the module docstring for the stability bound).
+    """IMEX BDF2 with implicit diffusion and extrapolated reaction, design order 2.
 
-    Variable-step form with omega = dt_n / dt_{n-1} (Wang & Ruuth 2008):
+    Variable-step form with ``w = dt_n / dt_{n-1}`` (Wang & Ruuth 2008)::
+
         (1+2w)/(1+w) u^{n+1} - dt D2 u^{n+1}
             = (1+w) u^n - w^2/(1+w) u^{n-1} + dt ((1+w) R(u^n) - w R(u^{n-1})).
+
     A step continues the history when it is given the array the last step returned at the
-    time it reached; otherwise (or when omega > OMEGA_MAX) it restarts with ``start``.
+    time it reached; otherwise (or when w > OMEGA_MAX) it restarts with ``start``.
+
+    Args:
+        start: the starting step, ``"richardson"`` (Richardson-extrapolated IMEX Euler,
+            local error O(dt^3)) or ``"euler"`` (plain IMEX Euler, O(dt^2)).
     """
 
     order = 2
@@ -281,10 +378,20 @@ class SBDF2(Stepper):
         super().__init__()
 
     def reset(self) -> None:
+        """Forget the multistep history and the statistics."""
         super().reset()
         self._history: _History | None = None
 
     def stability(self, problem, u):
+        """The explicit reaction's limit ``dt max|f'| <= 4/3`` (diffusion is implicit).
+
+        Args:
+            problem: the :class:`SemilinearProblem`.
+            u: the state.
+
+        Returns:
+            The :class:`StabilityLimit`.
+        """
         return _limit(SBDF2_REACTION, 0.0, problem.max_abs_df(u),
                       "dt * max|f'| <= 4/3 (explicit reaction; diffusion implicit, "
                       "unconditionally stable)")
@@ -323,7 +430,12 @@ class BDF(Stepper):
 
     Each step is one ``solve_ivp`` call from t to t + dt (it lands there exactly), so dt is
     a macro step (e.g. the interval between save times); the internal steps are chosen by
-    the error control. The Jacobian is sparse when A = I and dense A^{-1} B otherwise.
+    the error control. The Jacobian is sparse when A = I and dense ``A^{-1} B`` otherwise
+    (at most ``DENSE_MAX`` unknowns).
+
+    Args:
+        rtol: the relative tolerance of the error control.
+        atol: the absolute tolerance of the error control.
     """
 
     order = 5
@@ -336,6 +448,15 @@ class BDF(Stepper):
         super().__init__()
 
     def stability(self, problem, u):
+        """No limit: the step is error-controlled.
+
+        Args:
+            problem: the :class:`SemilinearProblem`.
+            u: the state.
+
+        Returns:
+            The :class:`StabilityLimit`, with dt_max = inf.
+        """
         return StabilityLimit(math.inf, math.inf, 0.0, 0.0, "none (error-controlled, stiff)")
 
     def _advance(self, problem, u, t, dt):
@@ -361,8 +482,15 @@ class BDF(Stepper):
 
 
 class CrankNicolson(Stepper):
-    """Trapezoidal rule u^{n+1} - dt/2 F(u^{n+1}) = u^n + dt/2 F(u^n), F = D2 u + R(u),
-    solved by Newton with the matrix I - dt/2 (D2 + diag f'); design order 2."""
+    """The trapezoidal rule solved by Newton, design order 2, A-stable.
+
+    ``u^{n+1} - dt/2 F(u^{n+1}) = u^n + dt/2 F(u^n)``, F = D2 u + R(u), with Newton's matrix
+    ``I - dt/2 (D2 + diag f')``.
+
+    Args:
+        newton_tol: Newton's relative step tolerance.
+        max_iter: the largest number of Newton iterations per step.
+    """
 
     order = 2
     name = "Crank-Nicolson"
@@ -373,6 +501,15 @@ class CrankNicolson(Stepper):
         super().__init__()
 
     def stability(self, problem, u):
+        """The solvability limit ``dt max(f', 0) < 2`` of Newton's matrix.
+
+        Args:
+            problem: the :class:`SemilinearProblem`.
+            u: the state.
+
+        Returns:
+            The :class:`StabilityLimit`.
+        """
         growth = float(np.max(np.maximum(problem.reaction_derivative(u), 0.0)))
         return _limit(CN_SOLVABILITY, 0.0, growth,
                       "dt * max(f', 0) < 2 so that Newton's matrix I - dt/2 (D2 + diag f') "
@@ -400,13 +537,18 @@ class CrankNicolson(Stepper):
 
 @dataclass(frozen=True)
 class Integration:
-    """Result of :func:`integrate`.
+    """The result of :func:`integrate`.
 
-    t          the save times (exactly the requested ones)
-    u          snapshots, u[k] at t[k]
-    tracks     tracker outputs by name (:class:`numerics.rho.trackers.Track`)
-    n_steps    steps taken; dt_min, dt_max the smallest and largest step
-    wall_s     seconds; stats: the stepper's counters (rhs, solves, ...) and n_flushed
+    Attributes:
+        t: the save times (exactly the requested ones).
+        u: the snapshots, ``u[k]`` at ``t[k]``.
+        tracks: tracker outputs by name (:class:`numerics.rho.trackers.Track`).
+        n_steps: the number of steps taken.
+        dt_min: the smallest step.
+        dt_max: the largest step.
+        wall_s: the wall-clock seconds.
+        stepper: the stepper's name.
+        stats: the stepper's counters (rhs, solves, ...) and ``n_flushed``.
     """
 
     t: Array
@@ -420,7 +562,17 @@ class Integration:
     stats: Mapping[str, float] = field(default_factory=dict)
 
     def at(self, t: float) -> Array:
-        """The snapshot saved at time t."""
+        """The snapshot saved at a time.
+
+        Args:
+            t: a save time (exactly).
+
+        Returns:
+            The snapshot.
+
+        Raises:
+            KeyError: when nothing was saved at t.
+        """
         k = np.flatnonzero(self.t == t)
         if k.size == 0:
             raise KeyError(f"no snapshot at t = {t!r}; saved at {self.t.tolist()}")
@@ -433,13 +585,25 @@ def integrate(problem: SemilinearProblem, u0: Array, t_span: Sequence[float],
               progress: bool = False) -> Integration:
     """Integrate u_t = D2 u + R(u) from u0 over t_span = (t0, t1).
 
-    dt: the largest step; each interval between save times is cut into equal steps of at
-    most dt so that the last one lands exactly on the save time (dt=None: the stepper's
-    ``default_dt``, re-evaluated every step; where it is inf -- BDF, or an implicit scheme
-    with R' = 0 -- one macro step per interval).
-    save_at: times in [t0, t1] to store (default: t1). trackers: objects with ``every``,
-    ``start()``, ``record(t, u)``, ``result()``, recorded at t0 and every ``every`` steps.
-    A non-finite state raises RuntimeError naming the time, index and stability limit.
+    Args:
+        problem: the :class:`SemilinearProblem`.
+        u0: the initial state.
+        t_span: (t0, t1), finite with t0 < t1.
+        stepper: the :class:`Stepper`.
+        dt: the largest step; each interval between save times is cut into equal steps of at
+            most dt so that the last one lands exactly on the save time. None: the stepper's
+            ``default_dt``, re-evaluated every step (where it is inf -- BDF, or an implicit
+            scheme with R' = 0 -- one macro step per interval).
+        save_at: increasing times in [t0, t1] to store (default: t1).
+        trackers: objects with ``name``, ``every``, ``start()``, ``record(t, u)`` and
+            ``result()``, recorded at t0 and every ``every`` steps.
+        progress: report the progress on stderr.
+
+    Returns:
+        The :class:`Integration`.
+
+    Raises:
+        RuntimeError: on a non-finite state (naming the time, index and stability limit).
     """
     t0, t1 = _check_span(t_span)
     times = _check_save_at(save_at, t0, t1)
@@ -613,7 +777,16 @@ STEPPERS: dict[str, type[Stepper]] = {"rk4": RK4, "sbdf2": SBDF2, "bdf": BDF,
 
 def by_name(name: str | Stepper, choices: Iterable[str] | None = None,
             why: str = "") -> Stepper:
-    """A stepper instance from its name (or the instance itself), restricted to ``choices``."""
+    """A stepper instance from its name.
+
+    Args:
+        name: a key of ``STEPPERS`` or a :class:`Stepper` (returned as it is).
+        choices: the allowed names (default: all).
+        why: text appended to the refusal, saying why others are excluded.
+
+    Returns:
+        The :class:`Stepper`.
+    """
     if isinstance(name, Stepper):
         return name
     allowed = sorted(choices) if choices is not None else sorted(STEPPERS)

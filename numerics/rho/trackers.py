@@ -1,18 +1,12 @@
 """Trackers that :func:`numerics.rho.steppers.integrate` calls at t0 and every ``every`` steps,
 and the front-speed fit that turns tracked front positions into a speed.
 
-A front of Eq. (4) connects rho = 1 and rho = 0 and moves with a constant speed once its
-shape has relaxed (the paper's V = (1 - 2 delta)/sqrt 2 for 0 < delta < 1); its position is
-where rho crosses a level, found between grid nodes by interpolation.
-
-Accuracy of :class:`LevelCrossing` on a uniform grid (x_j < x* < x_{j+1}, the crossing of
-a smooth monotone u; u' bounded away from 0 on the cell): the interpolant p is off by the
-interpolation error e, and p(x_hat) = level = u(x*) gives |x_hat - x*| <= max|e| / min|u'|:
-  * linear:  |x_hat - x*| <= dx^2 max|u''| / (8 min|u'|)                 (order 2)
-  * cubic (4 nodes x_{j-1}..x_{j+2}, Lagrange):
-             |x_hat - x*| <= (3/128) dx^4 max|u''''| / min|u'|          (order 4)
-    since max |prod (x - x_i)| over the middle cell is (9/16) dx^4; at a grid end, where
-    the 4 nodes are one-sided, the constant is 1/24 instead of 3/128.
+A front of Eq. 4 connects rho = 1 and rho = 0 and moves with a constant speed once its shape
+has relaxed (the paper's V = (1 - 2 delta)/sqrt 2 for 0 < delta < 1); its position is where
+rho crosses a level, found between grid nodes by interpolation (:class:`LevelCrossing`:
+linear, order 2, or cubic, order 4, in dx). Every :class:`Tracker` returns a :class:`Track`;
+:class:`Norm` records the distance to a reference, :class:`Mass` the integral of u, and
+:func:`front_speed_fit` fits a line to tracked positions (a :class:`SpeedFit`).
 """
 
 from __future__ import annotations
@@ -25,12 +19,20 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+__all__ = ["LevelCrossing", "Mass", "Norm", "SpeedFit", "Track", "Tracker", "front_speed_fit"]
+
 Array = np.ndarray
 
 
 @dataclass(frozen=True)
 class Track:
-    """What one tracker recorded: values[k] at t[k]."""
+    """What one tracker recorded: ``values[k]`` at ``t[k]``.
+
+    Attributes:
+        name: the tracker's name.
+        t: the record times.
+        values: the measurements, one per time.
+    """
 
     name: str
     t: Array
@@ -38,7 +40,12 @@ class Track:
 
 
 class Tracker(ABC):
-    """Records ``measure(t, u)`` when :func:`integrate` calls ``record``."""
+    """Records ``measure(t, u)`` when :func:`numerics.rho.steppers.integrate` calls ``record``.
+
+    Args:
+        every: record every ``every`` steps (a positive integer).
+        name: the name that keys the output (default: the class's).
+    """
 
     name: str = "tracker"
 
@@ -56,20 +63,49 @@ class Tracker(ABC):
         self._v: list = []
 
     def record(self, t: float, u: Array) -> None:
+        """Record the measurement of a state.
+
+        Args:
+            t: the time.
+            u: the state.
+        """
         self._t.append(float(t))
         self._v.append(self.measure(t, u))
 
     @abstractmethod
-    def measure(self, t: float, u: Array): ...
+    def measure(self, t: float, u: Array):
+        """The quantity tracked.
+
+        Args:
+            t: the time.
+            u: the state.
+
+        Returns:
+            The measurement (a number or an array).
+        """
 
     def result(self) -> Track:
+        """What was recorded.
+
+        Returns:
+            The :class:`Track`.
+        """
         return Track(self.name, np.array(self._t), np.array(self._v))
 
 
 class LevelCrossing(Tracker):
-    """Position where a monotone front u(x) crosses ``level`` (see the module docstring for
-    the accuracy of the linear and cubic interpolation). The first crossing from the left
-    is taken; no crossing at all raises RuntimeError (the front left the domain)."""
+    """The position where a monotone front u(x) crosses a level.
+
+    The first crossing from the left is taken, interpolated linearly (position error
+    O(dx^2)) or by the cubic through the 4 nodes about the cell (O(dx^4)).
+
+    Args:
+        level: the level.
+        grid_x: the coordinates of u's entries (an array or a Grid1D), increasing.
+        every: record every ``every`` steps.
+        interpolation: ``"linear"`` or ``"cubic"``.
+        name: the name that keys the output.
+    """
 
     name = "front"
 
@@ -88,6 +124,18 @@ class LevelCrossing(Tracker):
         super().__init__(every, name)
 
     def measure(self, t: float, u: Array) -> float:
+        """The first crossing of the level.
+
+        Args:
+            t: the time (for messages).
+            u: the values on ``grid_x``.
+
+        Returns:
+            The crossing's position.
+
+        Raises:
+            RuntimeError: when u does not cross the level (the front left the domain).
+        """
         s = np.asarray(u, dtype=float) - self.level
         if s.shape != self.x.shape:
             raise ValueError(f"u has shape {s.shape}, grid_x {self.x.shape}")
@@ -129,7 +177,13 @@ def _cubic_root(x: Array, s: Array, j: int) -> float:
 
 
 class Norm(Tracker):
-    """max |u - u_ref|, u_ref an array or a callable of t (e.g. an exact solution)."""
+    """The max-norm distance ``max |u - u_ref|`` to a reference.
+
+    Args:
+        u_ref: an array or a callable of t (e.g. an exact solution).
+        every: record every ``every`` steps.
+        name: the name that keys the output.
+    """
 
     name = "norm"
 
@@ -139,13 +193,31 @@ class Norm(Tracker):
         super().__init__(every, name)
 
     def measure(self, t: float, u: Array) -> float:
+        """The distance to the reference.
+
+        Args:
+            t: the time (for a callable reference).
+            u: the state.
+
+        Returns:
+            ``max |u - u_ref|``.
+        """
         ref = self.u_ref(t) if callable(self.u_ref) else self.u_ref
         return float(np.max(np.abs(np.asarray(u) - ref)))
 
 
 class Mass(Tracker):
-    """Integral of u: the trapezoidal rule on a Grid1D's nodes (Dirichlet values included;
-    the discrete Neumann Laplacian conserves exactly this sum), or sum(weights * u)."""
+    """The integral of u.
+
+    The trapezoidal rule on a Grid1D's nodes (Dirichlet values included; the discrete Neumann
+    Laplacian conserves exactly this sum), or ``sum(weights * u)``.
+
+    Args:
+        grid: the :class:`numerics.rho.grids.Grid1D` (exactly one of grid and weights).
+        weights: quadrature weights on the unknowns.
+        every: record every ``every`` steps.
+        name: the name that keys the output.
+    """
 
     name = "mass"
 
@@ -158,6 +230,15 @@ class Mass(Tracker):
         super().__init__(every, name)
 
     def measure(self, t: float, u: Array) -> float:
+        """The integral of the state.
+
+        Args:
+            t: the time (unused).
+            u: the state.
+
+        Returns:
+            The integral.
+        """
         if self.weights is not None:
             return float(np.sum(self.weights * u))
         full = self.grid.full(np.asarray(u, dtype=float))
@@ -166,10 +247,15 @@ class Mass(Tracker):
 
 @dataclass(frozen=True)
 class SpeedFit:
-    """Least-squares line position = intercept + speed t over the n points with t >= t_min.
+    """The least-squares line position = intercept + speed t over the points with t >= t_min.
 
-    stderr is the standard error of the slope, sqrt(s^2 / sum (t - mean t)^2) with
-    s^2 = sum residual^2 / (n - 2); rms the root-mean-square residual.
+    Attributes:
+        speed: the slope.
+        stderr: the slope's standard error, ``sqrt(s2 / sum (t - mean t)**2)`` with
+            ``s2 = sum residual**2 / (n - 2)``.
+        intercept: the position at t = 0.
+        n: the number of points fitted.
+        rms: the root-mean-square residual.
     """
 
     speed: float
@@ -180,7 +266,19 @@ class SpeedFit:
 
 
 def front_speed_fit(times: Array, positions: Array, t_min: float = 0.0) -> SpeedFit:
-    """Front speed from tracked positions after the transient t < t_min."""
+    """The front speed from tracked positions, after the transient t < t_min.
+
+    Args:
+        times: the record times (1-D).
+        positions: the positions, one per time.
+        t_min: the first time fitted.
+
+    Returns:
+        The :class:`SpeedFit`.
+
+    Raises:
+        ValueError: with fewer than 3 distinct times or non-finite positions.
+    """
     t, x = np.asarray(times, dtype=float), np.asarray(positions, dtype=float)
     if t.shape != x.shape or t.ndim != 1:
         raise ValueError(f"times and positions must be 1D of equal length, got {t.shape}, "

@@ -18,7 +18,11 @@ from typing import IO, Any
 
 
 def umask() -> int:
-    """The process's current umask (read by setting and restoring it)."""
+    """The process's current umask (read by setting and restoring it).
+
+    Returns:
+        The umask as an int.
+    """
     mask = os.umask(0)
     os.umask(mask)
     return mask
@@ -27,8 +31,20 @@ def umask() -> int:
 @contextlib.contextmanager
 def atomic_open(path: str | os.PathLike, mode: str = "w",
                 encoding: str | None = "utf-8") -> Iterator[IO[Any]]:
-    """A file object to write ``path`` through (mode "w" text, or "wb" binary); the file
-    appears at ``path`` only when the ``with`` block ends without an exception."""
+    """A file object to write ``path`` through; the file appears only when the block succeeds.
+
+    Args:
+        path: the target file (its folder is created).
+        mode: "w" (text) or "wb" (binary).
+        encoding: the text encoding (ignored in binary mode).
+
+    Yields:
+        The open temporary file; on leaving the ``with`` block without an exception it is
+        flushed, fsync'ed, given the usual mode and moved onto ``path``, otherwise removed.
+
+    Raises:
+        ValueError: for a mode other than "w" or "wb".
+    """
     if mode not in ("w", "wb"):
         raise ValueError(f"mode must be 'w' or 'wb', got {mode!r}")
     path = Path(path)
@@ -48,22 +64,49 @@ def atomic_open(path: str | os.PathLike, mode: str = "w",
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    """Write ``text`` (UTF-8) to ``path`` atomically.
+
+    Args:
+        path: the target file.
+        text: the content.
+
+    Returns:
+        ``path`` as a Path.
+    """
     with atomic_open(path, "w") as fh:
         fh.write(text)
     return Path(path)
 
 
 def atomic_write_json(path: str | os.PathLike, obj: Any, **dumps_kw: Any) -> Path:
-    """``obj`` as JSON (:func:`numerics.support.jsonio.dumps`: non-finite floats as the
-    strings "inf", "-inf", "nan") written to ``path`` atomically, with a final newline."""
+    """``obj`` as JSON written to ``path`` atomically, with a final newline.
+
+    Non-finite floats become the strings "inf", "-inf", "nan"
+    (:func:`numerics.support.jsonio.dumps`).
+
+    Args:
+        path: the target file.
+        obj: the object to write.
+        **dumps_kw: keyword arguments of :func:`numerics.support.jsonio.dumps`.
+
+    Returns:
+        ``path`` as a Path.
+    """
     from .jsonio import dumps
 
     return atomic_write_text(path, dumps(obj, **dumps_kw) + "\n")
 
 
 def atomic_savez(path: str | os.PathLike, **arrays: Any) -> Path:
-    """``np.savez(**arrays)`` to ``path`` atomically."""
+    """``np.savez(**arrays)`` to ``path`` atomically.
+
+    Args:
+        path: the target file.
+        **arrays: the arrays by name.
+
+    Returns:
+        ``path`` as a Path.
+    """
     import numpy as np
 
     with atomic_open(path, "wb") as fh:
@@ -73,11 +116,19 @@ def atomic_savez(path: str | os.PathLike, **arrays: Any) -> Path:
 
 @contextlib.contextmanager
 def atomic_target(path: str | os.PathLike) -> Iterator[Path]:
-    """A temporary path beside ``path`` for a writer that wants a name, not a file object
-    (a zarr folder, matplotlib's movie writers): whatever the ``with`` block writes there, a
-    file or a folder, replaces ``path`` when the block ends without an exception (an older
-    folder is removed first, so for a folder the swap is not atomic, only complete);
-    otherwise it is removed and ``path`` is left as it was."""
+    """A temporary path beside ``path`` for a writer that wants a name, not a file object.
+
+    For a zarr folder or matplotlib's movie writers: whatever the ``with`` block writes there,
+    a file or a folder, replaces ``path`` when the block ends without an exception (an older
+    folder is removed first, so for a folder the swap is complete but not atomic); otherwise it
+    is removed and ``path`` is left as it was.
+
+    Args:
+        path: the target file or folder.
+
+    Yields:
+        The temporary path to write.
+    """
     import shutil
 
     path = Path(path)
@@ -93,3 +144,7 @@ def atomic_target(path: str | os.PathLike) -> Iterator[Path]:
         os.replace(tmp, path)
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)
+
+
+__all__ = ["atomic_open", "atomic_savez", "atomic_target", "atomic_write_json",
+           "atomic_write_text", "umask"]

@@ -31,10 +31,18 @@ _PLAIN = (str, int, bool, type(None))
 
 
 def jsonable(obj: Any) -> Any:
-    """``obj`` as plain JSON values: dataclasses and mappings as dicts (keys as strings),
-    lists, tuples and arrays as lists, numpy scalars as Python numbers, paths as strings,
-    other numbers through ``float``, non-finite floats as "inf" / "-inf" / "nan", anything
-    else as ``str(obj)``."""
+    """``obj`` as plain JSON values.
+
+    Dataclasses and mappings become dicts (keys as strings); lists, tuples and arrays lists;
+    numpy scalars Python numbers; paths strings; other numbers go through ``float``; non-finite
+    floats become "inf" / "-inf" / "nan"; anything else becomes ``str(obj)``.
+
+    Args:
+        obj: the object.
+
+    Returns:
+        The plain JSON value.
+    """
     t = type(obj)  # the exact built-in types first: the bulk of every run's diagnostics
     if t is float:
         return _float(obj)
@@ -67,13 +75,27 @@ def jsonable(obj: Any) -> Any:
 
 
 def dumps(obj: Any, **kw: Any) -> str:
-    """``json.dumps(jsonable(obj))``, strict (no NaN/Infinity tokens)."""
+    """``json.dumps(jsonable(obj))``, strict (no NaN/Infinity tokens).
+
+    Args:
+        obj: the object.
+        **kw: keyword arguments of ``json.dumps``.
+
+    Returns:
+        The JSON text.
+    """
     return json.dumps(jsonable(obj), allow_nan=False, **kw)
 
 
 def restore_nonfinite(obj: Any) -> Any:
-    """The inverse of the non-finite rule: "inf", "-inf", "nan" (anywhere in dicts and lists)
-    back to floats; every other value unchanged."""
+    """The inverse of the non-finite rule: "inf", "-inf", "nan" back to floats.
+
+    Args:
+        obj: a JSON value; strings anywhere in its dicts and lists are restored.
+
+    Returns:
+        The value with every other entry unchanged.
+    """
     if isinstance(obj, str):
         return NONFINITE.get(obj, obj)
     if isinstance(obj, dict):
@@ -84,5 +106,15 @@ def restore_nonfinite(obj: Any) -> Any:
 
 
 def loads(text: str) -> Any:
-    """``json.loads`` with the non-finite strings turned back into floats."""
+    """``json.loads`` with the non-finite strings turned back into floats.
+
+    Args:
+        text: the JSON text.
+
+    Returns:
+        The parsed value.
+    """
     return restore_nonfinite(json.loads(text))
+
+
+__all__ = ["NONFINITE", "dumps", "jsonable", "loads", "restore_nonfinite"]

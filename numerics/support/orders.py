@@ -3,13 +3,14 @@
 The basic fit is :func:`loglog_slope`, the least-squares slope of log y against log x: with
 x the spacing (grid step, time step) and y the error it is the observed order
 (:func:`observed_order`, which drops errors at or below a floor), with other x and y the
-exponent of a power law y ~ C x^p. :func:`pairwise_orders` gives the order between successive
-spacings. Two fits for errors that are not plain C dx^p: :func:`corrected_order` against a
-reference of the same scheme, :func:`three_point_order` from three values without a reference.
-:func:`extrapolate` turns a value measured at several spacings into its observed order, its
-Richardson limit and the error of the finest value (:class:`Limit`). :func:`off_design`
-names the methods whose observed order misses the design order. :func:`central_difference`
-is f'(x) at order 2 with its error from the same difference at twice the step.
+exponent of a power law ``y ~ C x^p``. :func:`pairwise_orders` gives the order between
+successive spacings. Two fits for errors that are not plain ``C dx^p``:
+:func:`corrected_order` against a reference of the same scheme, :func:`three_point_order`
+from three values without a reference. :func:`extrapolate` turns a value measured at several
+spacings into its observed order, its Richardson limit and the error of the finest value
+(a :class:`Limit`). :func:`off_design` names the methods whose observed order misses the
+design order. :func:`central_difference` is f'(x) at order 2 with its error from the same
+difference at twice the step.
 """
 
 from __future__ import annotations
@@ -22,14 +23,32 @@ import numpy as np
 
 
 def loglog_slope(x, y) -> float:
-    """Least-squares slope of log y against log x (x, y > 0)."""
+    """Least-squares slope of log y against log x.
+
+    Args:
+        x: the abscissae (> 0).
+        y: the values (> 0).
+
+    Returns:
+        The slope as a float.
+    """
     return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
 def observed_order(dx: Sequence[float], err: Sequence[float], floor: float = 0.0) -> float:
-    """Observed order p of err ~ C dx^p: :func:`loglog_slope` over the points whose error is
-    above ``floor`` (and positive: errors at the reference's accuracy or round-off carry no
-    order information); NaN with fewer than two such points."""
+    """Observed order p of ``err ~ C dx^p``: :func:`loglog_slope` over the errors above a floor.
+
+    Errors at or below the floor (at the reference's accuracy or round-off) and non-positive
+    errors carry no order information and are dropped.
+
+    Args:
+        dx: the spacings.
+        err: the errors at them.
+        floor: the error floor.
+
+    Returns:
+        p, or NaN with fewer than two points left.
+    """
     pts = [(d, e) for d, e in zip(dx, err, strict=True) if e > floor and e > 0]
     if len(pts) < 2:
         return math.nan
@@ -37,16 +56,33 @@ def observed_order(dx: Sequence[float], err: Sequence[float], floor: float = 0.0
 
 
 def pairwise_orders(dx: Sequence[float], err: Sequence[float]) -> tuple[float, ...]:
-    """log(e_i / e_{i+1}) / log(dx_i / dx_{i+1}) for successive spacings."""
+    """``log(e_i / e_{i+1}) / log(dx_i / dx_{i+1})`` for successive spacings.
+
+    Args:
+        dx: the spacings.
+        err: the errors at them.
+
+    Returns:
+        The orders, one fewer than the spacings.
+    """
     dx, err = np.asarray(dx, float), np.asarray(err, float)
     return tuple(float(o) for o in np.log(err[:-1] / err[1:]) / np.log(dx[:-1] / dx[1:]))
 
 
 def corrected_order(dxs: Sequence[float], errs: Sequence[float], dx_ref: float) -> float:
-    """p of errs ~ C (dx^p - dx_ref^p), least squares in log over p in [0.3, 4] (step 1e-3):
-    the order against a reference of the same scheme at spacing ``dx_ref``, whose own error
-    C dx_ref^p is in every measured error (a plain log-log slope would be too high). NaN when
-    the best p is at an end of the range."""
+    """p of ``errs ~ C (dx^p - dx_ref^p)``, least squares in log over p in [0.3, 4] (step 1e-3).
+
+    This is the order against a reference of the same scheme at spacing ``dx_ref``, whose own
+    error ``C dx_ref^p`` is in every measured error (a plain log-log slope would be too high).
+
+    Args:
+        dxs: the spacings.
+        errs: the errors against the reference.
+        dx_ref: the reference's spacing.
+
+    Returns:
+        p, or NaN when the best p is at an end of the range.
+    """
     x = np.asarray(dxs, float)
     y = np.log(np.asarray(errs, float))
     ps = np.arange(0.3, 4.0 + 5e-4, 1e-3)
@@ -58,9 +94,18 @@ def corrected_order(dxs: Sequence[float], errs: Sequence[float], dx_ref: float) 
 
 
 def three_point_order(dxs: tuple[float, float, float], q: tuple[float, float, float]) -> float:
-    """Observed order p from three spacings dx1 > dx2 > dx3 and values q_i, assuming
-    q_i = q* + C dx_i^p: solves (q1 - q2) / (q2 - q3) = (dx1^p - dx2^p) / (dx2^p - dx3^p).
-    NaN if the differences change sign (not in the asymptotic range) or p is outside (0, 8]."""
+    """Observed order p from three spacings and values, assuming ``q_i = q* + C dx_i^p``.
+
+    Solves ``(q1 - q2) / (q2 - q3) = (dx1^p - dx2^p) / (dx2^p - dx3^p)``.
+
+    Args:
+        dxs: the spacings ``dx1 > dx2 > dx3``.
+        q: the values at them.
+
+    Returns:
+        p, or NaN if the differences change sign (not in the asymptotic range) or p is outside
+        (0, 8].
+    """
     from scipy.optimize import brentq
 
     d1, d2, d3 = dxs
@@ -80,12 +125,21 @@ def three_point_order(dxs: tuple[float, float, float], q: tuple[float, float, fl
 
 @dataclass(frozen=True)
 class Limit:
-    """A value q measured at spacings dx (coarse to fine) and what its three finest say, under
-    q(dx) = q* + C dx^p: the observed order p (:func:`three_point_order`; NaN where the
-    differences change sign or p falls outside (0, 8]: no asymptotic range; inf where the
-    three are equal: resolved exactly), the limit q* and the finest value's error
-    |q_finest - q*| (NaN without an order), the successive differences q_i - q_{i+1}, and their
-    ratios (coarse over fine; > 1 while they shrink)."""
+    """A value q measured at spacings dx (coarse to fine) and what its three finest say.
+
+    Under ``q(dx) = q* + C dx^p``.
+
+    Attributes:
+        dxs: the spacings.
+        values: the values at them.
+        order: the observed order p (:func:`three_point_order`): NaN where the differences
+            change sign or p falls outside (0, 8] (no asymptotic range), inf where the three are
+            equal (resolved exactly).
+        limit: the limit q*.
+        error: the finest value's error ``|q_finest - q*|`` (NaN without an order).
+        differences: the successive differences ``q_i - q_{i+1}``.
+        ratios: their ratios, coarse over fine (> 1 while they shrink).
+    """
 
     dxs: tuple[float, ...]
     values: tuple[float, ...]
@@ -96,14 +150,29 @@ class Limit:
     ratios: tuple[float, ...]
 
     def as_dict(self) -> dict:
+        """The fields as a JSON-ready dict.
+
+        Returns:
+            A dict with lists for the tuples.
+        """
         return {"dxs": list(self.dxs), "values": list(self.values), "order": self.order,
                 "limit": self.limit, "error": self.error,
                 "differences": list(self.differences), "ratios": list(self.ratios)}
 
 
 def extrapolate(dxs: Sequence[float], values: Sequence[float]) -> Limit:
-    """:class:`Limit` of ``values`` at the strictly decreasing spacings ``dxs`` (>= 3, finite
-    values; else ValueError)."""
+    """The :class:`Limit` of values at strictly decreasing spacings.
+
+    Args:
+        dxs: at least 3 positive, strictly decreasing spacings.
+        values: a finite value at each.
+
+    Returns:
+        A :class:`Limit`.
+
+    Raises:
+        ValueError: for fewer than 3 points, bad spacings or non-finite values.
+    """
     d = tuple(float(x) for x in dxs)
     q = tuple(float(v) for v in values)
     if len(d) != len(q) or len(d) < 3:
@@ -125,14 +194,36 @@ def extrapolate(dxs: Sequence[float], values: Sequence[float]) -> Limit:
 
 
 def central_difference(f, x: float, step: float) -> tuple[float, float]:
-    """f'(x) by the central difference at ``step`` and its error, |D(2 step) - D(step)| / 3
-    (the truncation error of an order-2 difference is a third of that change)."""
+    """f'(x) by the central difference at ``step``, with its error.
+
+    The error is ``|D(2 step) - D(step)| / 3``: the truncation error of an order-2 difference is
+    a third of that change.
+
+    Args:
+        f: the function.
+        x: the point.
+        step: the step.
+
+    Returns:
+        ``(derivative, error)``.
+    """
     d1 = (f(x + step) - f(x - step)) / (2 * step)
     d2 = (f(x + 2 * step) - f(x - 2 * step)) / (4 * step)
     return d1, abs(d2 - d1) / 3
 
 
 def off_design(orders: Mapping[str, tuple[float, float]], tol: float) -> list[str]:
-    """The keys of ``orders`` (name -> (design order, observed order)) whose observed order
-    misses the design order by more than ``tol``; a NaN order misses."""
+    """The methods whose observed order misses the design order by more than ``tol``.
+
+    Args:
+        orders: name -> (design order, observed order); a NaN order misses.
+        tol: the tolerance.
+
+    Returns:
+        The names, in the order of ``orders``.
+    """
     return [m for m, (design, obs) in orders.items() if not abs(obs - design) <= tol]
+
+
+__all__ = ["Limit", "central_difference", "corrected_order", "extrapolate", "loglog_slope",
+           "observed_order", "off_design", "pairwise_orders", "three_point_order"]

@@ -36,8 +36,16 @@ def progress_bar(t0: float, t_end: float, desc: str | None = None,
                  enabled: bool | None = True) -> Any:
     """A bar from simulated time ``t0`` to ``t_end`` (advance it with ``update(dt)``).
 
-    ``enabled``: True shows it, False gives the no-op bar, None shows it only when stderr is
-    a terminal."""
+    Args:
+        t0: the start time.
+        t_end: the end time.
+        desc: the bar's label.
+        enabled: True shows it, False gives the no-op bar, None shows it only when stderr is a
+            terminal.
+
+    Returns:
+        A tqdm bar on stderr, or a no-op object with the same interface.
+    """
     if enabled is None:
         enabled = bool(getattr(sys.stderr, "isatty", lambda: False)())
     if not enabled:
@@ -50,8 +58,17 @@ def progress_bar(t0: float, t_end: float, desc: str | None = None,
 
 def count_bar(total: int, desc: str | None = None, enabled: bool | None = True,
               unit: str = "point") -> Any:
-    """A bar over ``total`` items (advance it with ``update(1)``); ``enabled`` as in
-    :func:`progress_bar`."""
+    """A bar over ``total`` items (advance it with ``update(1)``).
+
+    Args:
+        total: the number of items.
+        desc: the bar's label.
+        enabled: as in :func:`progress_bar`.
+        unit: the name of one item.
+
+    Returns:
+        A tqdm bar on stderr, or a no-op object with the same interface.
+    """
     if enabled is None:
         enabled = bool(getattr(sys.stderr, "isatty", lambda: False)())
     if not enabled:
@@ -59,3 +76,6 @@ def count_bar(total: int, desc: str | None = None, enabled: bool | None = True,
     from tqdm import tqdm
 
     return tqdm(total=int(total), desc=desc, unit=unit, file=sys.stderr)
+
+
+__all__ = ["BAR_FORMAT", "count_bar", "progress_bar"]

@@ -2,16 +2,19 @@
 
 Order follows the paper: model and phases, chute statics and stability, stationary flow
 and h_s, velocity and flux, amplitude equation and mass conservation, avalanches; then the
-simulation evidence (issue #3) for the claims above, registered with registry.supports.
+simulation evidence for the claims above, registered with registry.supports.
 :func:`verification.registry.load_all` imports them all; importing one module (e.g. a figure
-that reuses ``claims.scalings``) imports only that one and what it needs.
+that reuses ``claims.scalings``) imports only that one and what it needs. Each module's
+criteria are described in docs/howto/criteria/.
 """
+
+__all__ = ["EXPECTED_S", "KERNEL_MODULES", "MODULES", "TOGETHER"]
 
 MODULES = ("basics", "stationary", "flow", "scalings", "amplitude", "avalanches", "resolution",
            "ah_reduction", "sim_fronts_and_folds", "sim_stability", "sim_flow", "sim_slab",
            "experiments")
 
-#: claims that read one in-process computation (an lru_cache): one task runs them in order,
+#: claims that read one in-process computation (an lru_cache) -- one task runs them in order,
 #: so that a parallel run computes it once (hs-empirical-law reads hs-near-half's table; the
 #: claims against experiments read the same fits, studies.experiments.calibration)
 TOGETHER = (("hs-near-half", "hs-empirical-law"),

@@ -1,29 +1,18 @@
-"""Claim ``ah-reduction`` (issue 13): "Eqs. (12)-(13) describe the avalanches of Eq. (4) with
-mass conservation" -- the A-h model against the depth-resolved model it reduces
-(:mod:`numerics.depth`), on the same problems, in 1D downhill (a layer uniform in y).
+"""Claim ``ah-reduction``: Eqs. 12-13 describe the avalanches of Eq. 4 with mass conservation.
 
-Criteria (fixed before the comparison runs; one exploratory pair of runs at point A to t = 60,
-dx = 1, nz = 16, preceded them and showed both models forming a pile-up and a trace of the
-same depth, h_min 1.91 and 1.94, with the A-h front faster): the constants below. Changed
-after exploratory runs, before the study's runs: the spacing dx = 1 -> 1/2 (the depth run at
-point B breaks down at t ~ 80 at dx = 1: a one-cell spike of h where the pile is a shock) and,
-in the quick variant, the resolution error from dx -> 2 dx instead of dx -> dx/2 (the coarser
-run's change is the larger, so the allowance grows: in the claim's favour; the full variant
-keeps dx -> dx/2).
+The A-h model (Eqs. 12-13) is compared with the depth-resolved model it reduces
+(:mod:`numerics.depth`: Eq. 4 in x-z under a free surface, the flux of Eqs. 9-10), on the
+same problems in 1D downhill (a layer uniform in y): trigger problems at points A and B, the
+controls at beta = 0 and the lines in delta0 through A and B (front speed, trace depth, front
+height, type), the nucleation thresholds, the type along h0 at B's delta0, and the uniform
+layers' flux and long waves. The runs are those of
+:func:`verification.studies.ah_reduction.study`; :func:`measure_reduction` collects them as
+plain rows in a :class:`ReductionFacts`, and :func:`judge_reduction` decides from those alone
+(tests/test_falsify_ah_reduction.py drives it to every verdict).
 
-Criteria version 2 (issue 20, set before its runs; :data:`CRITERIA_HISTORY` keeps version 1
-and its verdict): a compared avalanche number is decided only where both models resolve it
-(each model's resolution error within DECIDE_REL of its value), and agrees when the difference
-is within AGREE_REL plus both resolution errors; the avalanche (dynamic) rows and the static
-rows (uniform flux, nucleation thresholds) are judged apart, and the static rows can no longer
-outvote the avalanche rows; the control problems at beta = 0 (both models converge there)
-join the avalanche rows.
-
-Evidence (:func:`measure_reduction` from verification.studies.ah_reduction.study): per trigger
-problem (points A, B; the controls at beta = 0; the lines in delta0 through A and B) and
-quantity (QUANTITIES) both values and both resolution errors; the types; the nucleation
-thresholds; the type along h0 at B's delta0; the uniform layers' flux. :func:`judge_reduction`
-decides from those alone (tests/test_falsify_ah_reduction.py drives it to every verdict).
+Criteria constants: ``AGREE_REL``, ``DECIDE_REL``, ``HOLDS_MIN``, ``QUANTITIES``, ``LINEAR``;
+``CRITERIA_HISTORY`` keeps the earlier version and its verdict. The runs, the criteria and
+their history are described in docs/howto/criteria/ah_reduction.md.
 """
 
 from __future__ import annotations
@@ -37,27 +26,33 @@ from ..studies import ah_sensitivity as SENS
 from ..studies import pool
 from ..studies.scale import full
 
-#: a quantity agrees when |A-h - depth| <= AGREE_REL |depth| + the depth value's resolution
+__all__ = [
+    "AGREE_REL", "CRITERIA_HISTORY", "DECIDE_REL", "HOLDS_MIN", "LINEAR", "QUANTITIES",
+    "ReductionFacts", "agrees", "brackets_agree", "check_reduction", "judge", "judge_facts",
+    "judge_reduction", "measure_reduction", "resolved", "tables",
+]
+
+#: a quantity agrees when ``|A-h - depth|`` <= AGREE_REL ``|depth|`` + the depth value's resolution
 #: error (the larger of its changes under dx -> dx/2 and nz -> 2 nz): 20 %, about the one-mode
 #: flux's own error at point B (17 %, claim mass-conservation), the loosest reading of
 #: "describe" that still separates a reduction that works from one that does not
 AGREE_REL = 0.20
-#: the quantities compared per trigger run (each a row of the table): the downhill front
+#: the quantities compared per trigger run (each a row of the table) -- the downhill front
 #: speed, the trace depth h0 - h_min, the front's height max h - h0, and the type
 QUANTITIES = ("front_speed", "trace_deficit", "front_height")
-#: the long waves on the uniform layers (static rows, issue 20): the kinematic wave speed
+#: the long waves on the uniform layers (static rows) -- the kinematic wave speed
 #: c = dJ/dh and the slope diffusivity D = beta dJ/ddelta, agreeing as the flux does
 LINEAR = ("c", "D")
-#: uniform layers (item 1): the flowing state's flux, J of the depth-resolved stationary layer
-#: against alpha h^3 A+ of Eq. (12)'s flowing branch, over the bistable band at each delta of
-#: S.UNIFORM_DELTAS (1.07, 1.2, 1.5, 1.8)
-#: the nucleation threshold (smallest a0 of the width-5 trigger that nucleates) agrees when
-#: the two brackets, widened by AGREE_REL, overlap (bisection to S.NUCLEATION_TOL in a0)
+# uniform layers (item 1): the flowing state's flux, J of the depth-resolved stationary layer
+# against alpha h^3 A+ of Eq. (12)'s flowing branch, over the bistable band at each delta of
+# S.UNIFORM_DELTAS (1.07, 1.2, 1.5, 1.8)
+# the nucleation threshold (smallest a0 of the width-5 trigger that nucleates) agrees when
+# the two brackets, widened by AGREE_REL, overlap (bisection to S.NUCLEATION_TOL in a0)
 #: an avalanche row is decided when each model's resolution error is at most DECIDE_REL of its
 #: value: half the agreement tolerance, so that the resolution cannot decide the comparison
 #: by itself; a row either model does not resolve is reported, not counted
 DECIDE_REL = AGREE_REL / 2
-#: verdict (version 2): 'refuted' if the type differs at point A or B, or fewer than
+#: verdict (version 2) -- 'refuted' if the type differs at point A or B, or fewer than
 #: HOLDS_MIN of the decided avalanche rows agree; 'confirmed' if every avalanche and static
 #: row is decided and agrees and the type matches everywhere; else 'refined' (the note says
 #: where it holds). The static rows (uniform flux, thresholds) can stop a confirmation, never
@@ -81,14 +76,25 @@ CRITERIA_HISTORY = (
 class ReductionFacts:
     """What the comparison found, as plain rows (the judgement reads nothing else).
 
-    rows: per trigger problem and quantity, {"problem", "quantity", "ah", "depth", "error",
-    "error_ah"} (the resolution errors of the depth and the A-h value)
-    types: per trigger problem (and the h0 line), {"problem", "ah", "depth"}
-    thresholds: per point, {"point", "ah": [lo, hi], "depth": [lo, hi]}
-    uniform: per layer, {"delta", "h", "J_ah", "J_depth", "J_depth_error"} (its change on
-    twice the grid)
-    linear: per layer, the long waves' {"delta", "h", "c_ah", "c_depth", "D_ah", "D_depth"}
-    and their "<name>_error" (verification.studies.ah_reduction.linear_rows)
+    Attributes:
+        rows: per trigger problem and quantity, ``{"problem", "quantity", "ah", "depth",
+            "error", "error_ah"}`` (the resolution errors of the depth and the A-h value).
+        types: per trigger problem (and the h0 line), ``{"problem", "ah", "depth"}``.
+        thresholds: per point, ``{"point", "ah": [lo, hi], "depth": [lo, hi]}``.
+        uniform: per layer, ``{"delta", "h", "J_ah", "J_depth", "J_depth_error"}`` (the
+            error: its change on twice the grid).
+        windows: per trigger problem, its time window, when it stopped and its slopes.
+        folds: per delta of the uniform layers, the amplitude equation's fold depth.
+        variant: "quick" or "full".
+        wall_s: the study's wall time, in seconds.
+        sensitivity: the modelling choices' sensitivity
+            (:mod:`verification.studies.ah_sensitivity`), reported with the verdict, not
+            judged: per point and option ``{"point", "option", "t_window", "stopped",
+            "gap_primary", "gap_variant"}`` (gap: depth - A-h front speed).
+        sensitivity_table: that sensitivity as a markdown table.
+        linear: per layer, the long waves' ``{"delta", "h", "c_ah", "c_depth", "D_ah",
+            "D_depth"}`` and their ``"<name>_error"``
+            (:func:`verification.studies.ah_reduction.linear_rows`).
     """
 
     rows: list[dict]
@@ -99,15 +105,19 @@ class ReductionFacts:
     folds: dict = field(default_factory=dict)
     variant: str = "quick"
     wall_s: float = 0.0
-    #: the modelling choices' sensitivity (verification.studies.ah_sensitivity), reported with
-    #: the verdict, not judged: per point and option {"point", "option", "t_window",
-    #: "stopped", "gap_primary", "gap_variant"} (gap: depth - A-h front speed)
     sensitivity: list = field(default_factory=list)
     sensitivity_table: str = ""
     linear: list = field(default_factory=list)
 
 
 def measure_reduction() -> ReductionFacts:
+    """Run (or read the cached) comparison study and collect its rows.
+
+    The modelling choices' sensitivity (16 depth runs) is run in the full variant only.
+
+    Returns:
+        The :class:`ReductionFacts`.
+    """
     # the modelling choices' sensitivity (not judged; 16 depth runs, ~43 core-s) in the full
     # variant only
     sens_items = SENS.prefetch_items() if full() else []
@@ -143,8 +153,18 @@ def measure_reduction() -> ReductionFacts:
 
 # ----------------------------------------------------------------------------- judgement
 def agrees(ah: float, depth: float, error: float) -> bool:
-    """|A-h - depth| <= AGREE_REL |depth| + error; two undefined values (nan: no front, no
-    trace) agree, one alone does not."""
+    """Whether ``|A-h - depth| <= AGREE_REL |depth| + error``.
+
+    Two undefined values (nan: no front, no trace) agree, one alone does not.
+
+    Args:
+        ah: the A-h model's value.
+        depth: the depth-resolved model's value.
+        error: the allowance for resolution errors (nan: none).
+
+    Returns:
+        True if they agree.
+    """
     if math.isnan(ah) or math.isnan(depth):
         return math.isnan(ah) and math.isnan(depth)
     err = 0.0 if math.isnan(error) else error
@@ -152,7 +172,15 @@ def agrees(ah: float, depth: float, error: float) -> bool:
 
 
 def brackets_agree(a: list[float], b: list[float]) -> bool:
-    """The two threshold brackets, each widened by AGREE_REL, overlap."""
+    """Whether the two threshold brackets, each widened by ``AGREE_REL``, overlap.
+
+    Args:
+        a: one bracket ``[lo, hi]``.
+        b: the other.
+
+    Returns:
+        True if they overlap.
+    """
     lo_a, hi_a = a[0] * (1 - AGREE_REL), a[1] * (1 + AGREE_REL)
     lo_b, hi_b = b[0] * (1 - AGREE_REL), b[1] * (1 + AGREE_REL)
     return lo_a <= hi_b and lo_b <= hi_a
@@ -163,8 +191,18 @@ def _err(e: float) -> float:
 
 
 def resolved(value: float, error: float) -> bool:
-    """A model's value is resolved enough to decide: undefined (nan: no front, no trace --
-    compared as such) or its resolution error within DECIDE_REL of it (an unknown error: no)."""
+    """Whether a model's value is resolved enough to decide.
+
+    It is when undefined (nan: no front, no trace -- compared as such) or when its resolution
+    error is within ``DECIDE_REL`` of it (an unknown error: not resolved).
+
+    Args:
+        value: the model's value.
+        error: its resolution error (None or nan: unknown).
+
+    Returns:
+        True if resolved.
+    """
     if math.isnan(value):
         return True
     return error is not None and not math.isnan(error) and error <= DECIDE_REL * abs(value)
@@ -175,8 +213,16 @@ def _fraction(rows: list[dict]) -> float:
 
 
 def judge_facts(f: ReductionFacts) -> dict:
-    """Per row, type, threshold and layer: decided, agrees or not; the counts the verdict
-    reads (avalanche rows and static rows apart)."""
+    """Per row, type, threshold and layer: decided, agrees or not; the counts of the verdict.
+
+    Args:
+        f: the facts.
+
+    Returns:
+        A dict of the judged rows (``rows``, ``uniform``, ``types``, ``thresholds``,
+        ``linear``) and the counts and fractions the verdict reads (avalanche rows and
+        static rows apart).
+    """
     rows = [{**r, "difference": r["ah"] - r["depth"],
              "decided": resolved(r["ah"], r.get("error_ah")) and resolved(r["depth"],
                                                                           r["error"]),
@@ -211,6 +257,14 @@ def judge_facts(f: ReductionFacts) -> dict:
 
 
 def judge(j: dict) -> str:
+    """The verdict of criteria version 2 from the judged rows.
+
+    Args:
+        j: the judgement of :func:`judge_facts`.
+
+    Returns:
+        "refuted", "confirmed" or "refined".
+    """
     if not j["points_same"] or (j["n_decided"] and not j["fraction"] >= HOLDS_MIN):
         return "refuted"
     if (j["types_same"] and j["n_decided"] == j["n_dynamic"] and j["n_agree"] == j["n_decided"]
@@ -250,8 +304,15 @@ def _num(v: float) -> str:
 
 
 def tables(j: dict) -> str:
-    """The comparison as markdown tables: trigger problems, uniform layers, thresholds,
-    types (the depth value with its resolution error, the A-h value, the difference)."""
+    """The comparison as markdown tables: trigger problems, uniform layers, thresholds, types.
+
+    Args:
+        j: the judgement of :func:`judge_facts`.
+
+    Returns:
+        The tables (the depth value with its resolution error, the A-h value, the
+        difference), as markdown text.
+    """
     out = ["", "| problem | quantity | depth-resolved | +- resolution | A-h | +- resolution | "
            "difference | decided | agrees |", "|---|---|---|---|---|---|---|---|---|"]
     out += [f"| {r['problem']} | {r['quantity']} | {_num(r['depth'])} | {_num(r['error'])} | "
@@ -293,6 +354,14 @@ def _sensitivity_text(f: ReductionFacts) -> str:
 
 
 def judge_reduction(f: ReductionFacts) -> Outcome:
+    """Judge the reduction from the facts alone and write the note and tables.
+
+    Args:
+        f: the facts.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     j = judge_facts(f)
     verdict = judge(j)
     rule = (f"Verdict rule (criteria version 2): refuted if a type differs at A or B or fewer "
@@ -372,6 +441,11 @@ def _worst(j: dict) -> float:
        "avalanches of Eq. (4) with mass conservation (the depth-resolved model).",
        "simulation")
 def check_reduction() -> Outcome:
+    """Check the claim ``ah-reduction``: :func:`judge_reduction` of :func:`measure_reduction`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_reduction(measure_reduction())
 
 

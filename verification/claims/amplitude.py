@@ -11,11 +11,15 @@ marches) and returns a small dataclass of what it found; ``judge_x`` only decide
 and writes the note from those numbers, so a stand-in measurement drives it to any verdict
 (tests/test_falsify_amplitude.py).
 
-Criteria (the constants below) were fixed before the runs, except TRUNCATION_EXPONENT_MIN:
-the amplitude-equation check had no test of its delta ~ 2 assumption before issue 9 (its
-note asserted it); the criterion was added with the fold table of the evidence already seen
-(least-squares exponent 2.11 at NEAR_TWO_DELTAS). The note gives the verdict of the check
-without it (the one before issue 9).
+Claims ``amplitude-equation`` (:class:`AmplitudeMeasurement`), ``mass-conservation``
+(:class:`MassMeasurement`, :class:`FluxSample` per sample) and ``slope-coupling``
+(:class:`SlopeMeasurement`, :class:`MarchRun` per march). Criteria constants: ``GL_NODES``,
+``GL_DELTAS``, ``GL_DEPTHS``, ``GL_AMPLITUDES``, ``GL_FLOOR``, ``GL_TOL``, ``FOLD_DELTAS``,
+``NEAR_TWO_DELTAS``, ``TRUNCATION_EXPONENT_MIN``; ``G_TEST``, ``FLUX_SAMPLES``,
+``FLUX_CHEB_N``, ``DBLQUAD_EPS``, ``MASS_TOL``; ``MARCH_CASES``, ``MARCH_A``, ``MARCH_K``,
+``MARCH_DEPTH``, ``MARCH_ESTIMATE_FACTOR``, ``MARCH_RICH_FRACTION``, ``MARCH_ROUNDOFF``,
+``MARCH_DEPTH_TOL``, ``BETA_ANGLES_DEG``. They and their history are described in
+docs/howto/criteria/amplitude.md.
 """
 
 from __future__ import annotations
@@ -34,50 +38,62 @@ from theory.symbols import delta, eta, g, h, phi0, phi1, varphi
 
 from ..registry import Outcome, claim, falsifiers
 
+__all__ = [
+    "ALPHA_PRINTED", "BETA_ANGLES_DEG", "DBLQUAD_EPS", "FLUX_CHEB_N", "FLUX_SAMPLES",
+    "FOLD_DELTAS", "GL_AMPLITUDES", "GL_DELTAS", "GL_DEPTHS", "GL_FLOOR", "GL_NODES", "GL_TOL",
+    "G_TEST", "MARCH_A", "MARCH_CASES", "MARCH_DEPTH", "MARCH_DEPTH_TOL",
+    "MARCH_ESTIMATE_FACTOR", "MARCH_K", "MARCH_RICH_FRACTION", "MARCH_ROUNDOFF", "MASS_TOL",
+    "NEAR_TWO_DELTAS", "PRINTED_12", "TRUNCATION_EXPONENT_MIN",
+    "AmplitudeMeasurement", "FluxSample", "MarchRun", "MassMeasurement", "SlopeMeasurement",
+    "check_amplitude_equation", "check_mass_conservation", "check_slope_coupling",
+    "judge_amplitude_equation", "judge_mass_conservation", "judge_slope_coupling",
+    "measure_amplitude_equation", "measure_mass_conservation", "measure_slope_coupling",
+]
+
 # ---------------------------------------------------------------------------- criteria
 
-#: Gauss-Legendre nodes of the numeric projection: the integrand is a polynomial of degree
+#: Gauss-Legendre nodes of the numeric projection -- the integrand is a polynomial of degree
 #: <= 4 in cos(pi z/2h), entire in z; 40 nodes integrate it to round-off
 GL_NODES = 40
-#: (delta, h, A) samples of the numeric projection: both signs of 2 - delta and of lambda,
+#: (delta, h, A) samples of the numeric projection -- both signs of 2 - delta and of lambda,
 #: small to O(1) amplitudes
 GL_DELTAS, GL_DEPTHS, GL_AMPLITUDES = (0.8, 1.3, 1.9), (1.7, 3.2), (0.05, 0.3, 0.8)
-#: floor of the denominator of the relative deviation (|A_t| can pass through 0)
+#: floor of the denominator of the relative deviation (``|A_t|`` can pass through 0)
 GL_FLOOR = 1e-3
-#: max relative deviation of the numeric projection from the printed right-hand side: a
+#: max relative deviation of the numeric projection from the printed right-hand side -- a
 #: 40-term sum of O(1) terms rounds at ~1e-15; 1e-12 leaves three decades
 GL_TOL = 1e-12
 #: delta of the fold table (AE fold h_sn against the exact h_s of Eq. 8)
 FOLD_DELTAS = (0.52, 0.55, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2, 1.4, 1.6, 1.8, 1.9, 1.95)
-#: where the truncation error is measured: near delta = 2, and |h_sn - h_s| (>= 4e-10 at
+#: where the truncation error is measured -- near delta = 2, and ``|h_sn - h_s|`` (>= 4e-10 at
 #: 1.95) stays five decades above the ~1e-15 error of the float h_s
 NEAR_TWO_DELTAS = (1.8, 1.9, 1.95)
 #: the delta ~ 2 assumption holds if the AE's relative error of the bistable gap,
 #: (h_s - h_sn)/(h_c - h_s), vanishes as delta -> 2: the dropped harmonics predict order 2 in
 #: 2 - delta; at least 1.5 allows a pre-asymptotic drift of the local slope of 0.5 and
-#: excludes order 1 (a first-order term the projection would have missed). Added in issue 9,
-#: see the module docstring.
+#: excludes order 1 (a first-order term the projection would have missed). Added after the
+#: other criteria (docs/howto/criteria/amplitude.md).
 TRUNCATION_EXPONENT_MIN = 1.5
 
 #: g sin(varphi)/eta of the numeric flux checks
 G_TEST = 0.7
-#: (A, h) of the flux checks: small to O(1) amplitudes, thin to thick layers
+#: (A, h) of the flux checks -- small to O(1) amplitudes, thin to thick layers
 FLUX_SAMPLES = ((0.1, 1.8), (0.5, 3.0), (0.9, 5.5))
-#: Chebyshev points of the flux quadrature: spectral, exact to round-off for this smooth profile
+#: Chebyshev points of the flux quadrature -- spectral, exact to round-off for this smooth profile
 FLUX_CHEB_N = 48
 #: accuracy asked of scipy's dblquad (inner and outer)
 DBLQUAD_EPS = 1e-13
-#: max relative deviation of the flux quadratures from alpha h^3 A: dblquad nests two
+#: max relative deviation of the flux quadratures from alpha h^3 A -- dblquad nests two
 #: 1e-13 requests (the inner errors accumulate over the outer nodes), Chebyshev rounds at
 #: ~1e-15; 1e-10 leaves margin for both
 MASS_TOL = 1e-10
 
-#: (varphi, K) of the march of Eq. (5) below a curved surface: K below, at and above 1
+#: (varphi, K) of the march of Eq. (5) below a curved surface -- K below, at and above 1
 MARCH_CASES = ((0.45, 1.0), (0.5, 0.6), (0.3, 1.5))
-#: surface s = a sin(k x): amplitude, the two wavenumbers (Richardson in k), depth
+#: surface s = a sin(k x) -- amplitude, the two wavenumbers (Richardson in k), depth
 MARCH_A, MARCH_K, MARCH_DEPTH = 0.5, (0.02, 0.01), 2.0
-#: the march's error is O(k^2) (s'' ~ k s', (a k)^2 from the s'^3 terms): halving k divides
-#: it by 4, so err(k/2) ~ |c(k/2) - c(k)|/3. Its own check: the k/2 deviation from the
+#: the march's error is O(k^2) (s'' ~ k s', (a k)^2 from the s'^3 terms) -- halving k divides
+#: it by 4, so err(k/2) ~ ``|c(k/2) - c(k)|``/3. Its own check: the k/2 deviation from the
 #: derived coefficient within twice that estimate
 MARCH_ESTIMATE_FACTOR = 2.0
 #: the Richardson-extrapolated march is O(k^4), relative to the O(k^2) estimate a factor
@@ -135,19 +151,22 @@ def _printed_rhs(delta_: float, h_: float, A_: float) -> float:
 class AmplitudeMeasurement:
     """What the amplitude-equation check measured.
 
-    derived          Galerkin coefficients of Eq. (12) (sympy; keys as PRINTED_12)
-    mode_integrals   {n: int cos^n dz} of the projection, as strings
-    gl_max_rel_dev   max relative deviation of the Gauss-Legendre projection of Eq. (4) from
-                     the printed right-hand side over the GL samples
-    near_two         (delta, h_sn, h_s, h_c) at NEAR_TWO_DELTAS: AE fold, exact h_s (Eq. 8),
-                     neutral curve
-    fold_table       {delta: (h_sn, h_s)} at FOLD_DELTAS
-    delta_1pct       the delta above which |h_sn/h_s - 1| < 1 % (None if not bracketed)
-    delta_star       below it the AE has no fold at any depth
-    h_sn_half        the AE fold at delta = 1/2, where the exact h_s diverges
-    gap_derived      16/(27 pi): (h_c - h_sn)/(2 - delta)^2 as delta -> 2, from the AE
-    gap_exact        the same from the exact h_s (Richardson in 2 - delta at 0.02, 0.01)
-    above_two        (delta, b, AE h_sn, exact h_s, h_c, exact supercritical) at delta = 2.2
+    Attributes:
+        derived: the Galerkin coefficients of Eq. 12 (sympy; keys as ``PRINTED_12``).
+        mode_integrals: ``{n: int cos^n dz}`` of the projection, as strings.
+        gl_max_rel_dev: the largest relative deviation of the Gauss-Legendre projection of
+            Eq. 4 from the printed right-hand side over the GL samples.
+        near_two: (delta, ``h_sn``, ``h_s``, ``h_c``) at ``NEAR_TWO_DELTAS``: the AE fold,
+            the exact ``h_s`` (Eq. 8), the neutral curve.
+        fold_table: ``{delta: (h_sn, h_s)}`` at ``FOLD_DELTAS``.
+        delta_1pct: the delta above which ``|h_sn/h_s - 1| < 1 %`` (None if not bracketed).
+        delta_star: below it the AE has no fold at any depth.
+        h_sn_half: the AE fold at delta = 1/2, where the exact ``h_s`` diverges.
+        gap_derived: ``16/(27 pi)``: ``(h_c - h_sn)/(2 - delta)^2`` as delta -> 2, from the
+            AE.
+        gap_exact: the same from the exact ``h_s`` (Richardson in 2 - delta at 0.02, 0.01).
+        above_two: (delta, b, AE ``h_sn``, exact ``h_s``, ``h_c``, exact supercritical) at
+            delta = 2.2.
     """
 
     derived: dict
@@ -176,8 +195,14 @@ class AmplitudeMeasurement:
 
 
 def measure_amplitude_equation() -> AmplitudeMeasurement:
-    """Galerkin coefficients (theory.amplitude), the independent Gauss-Legendre projection,
-    and the AE fold against the exact h_s of Eq. (8)."""
+    """Galerkin coefficients, an independent Gauss-Legendre projection, the AE fold against Eq. 8.
+
+    The coefficients come from :mod:`theory.amplitude`; the fold ``h_sn`` of the amplitude
+    equation is compared with the exact ``h_s`` of Eq. 8.
+
+    Returns:
+        The :class:`AmplitudeMeasurement`.
+    """
     from scipy.optimize import brentq
 
     from theory.stationary import existence_limit
@@ -226,7 +251,15 @@ def judge_amplitude_equation(m: AmplitudeMeasurement) -> Outcome:
     """refuted: the derived coefficients differ from Eq. (12) and the numeric projection
     confirms it (deviation > GL_TOL); open: the symbolic and numeric projections disagree;
     refined: coefficients as printed, but the AE's error does not vanish toward delta = 2 as
-    the delta ~ 2 assumption requires (exponent < TRUNCATION_EXPONENT_MIN); else confirmed."""
+    the delta ~ 2 assumption requires (exponent < ``TRUNCATION_EXPONENT_MIN``); else
+    confirmed.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     mismatch = {k: str(m.derived[k]) for k in PRINTED_12 if not _same(m.derived[k],
                                                                         PRINTED_12[k])}
     numeric_ok = m.gl_max_rel_dev <= GL_TOL
@@ -317,6 +350,14 @@ def _fold_text(m: AmplitudeMeasurement) -> str:
     "symbolic",
 )
 def check_amplitude_equation() -> Outcome:
+    """Check the claim ``amplitude-equation``: judge what is measured.
+
+    The judge is :func:`judge_amplitude_equation`, the measurement
+    :func:`measure_amplitude_equation`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_amplitude_equation(measure_amplitude_equation())
 
 
@@ -348,8 +389,15 @@ def _dblquad_eq10_ansatz(A_: float, h_: float) -> float:
 
 @dataclass(frozen=True)
 class FluxSample:
-    """The flux of the ansatz at (A, h): alpha_h3A with the printed alpha, the Chebyshev
-    quadrature of the downhill flux, and Eq. (10) as printed (dblquad, its own sign)."""
+    """The flux of the ansatz at (A, h), three ways.
+
+    Attributes:
+        A: the amplitude.
+        h: the layer depth.
+        alpha_h3A: ``alpha h^3 A`` with the printed alpha.
+        J_chebyshev: the Chebyshev quadrature of the downhill flux.
+        J_eq10_printed: Eq. 10 as printed (dblquad, its own sign).
+    """
 
     A: float
     h: float
@@ -366,9 +414,15 @@ class FluxSample:
 
 @dataclass(frozen=True)
 class MassMeasurement:
-    """What the mass-conservation check measured: the residual of the depth-integrated
-    continuity (zero: h_t = -(d_x J_x + d_y J_y) follows), alpha derived from Eq. (10) with the
-    ansatz, and the flux quadratures at FLUX_SAMPLES. ``derivation``: strings for the note."""
+    """What the mass-conservation check measured.
+
+    Attributes:
+        continuity_residual: the residual of the depth-integrated continuity (zero:
+            ``h_t = -(d_x J_x + d_y J_y)`` follows).
+        alpha_derived: alpha derived from Eq. 10 with the ansatz.
+        flux: a :class:`FluxSample` per ``FLUX_SAMPLES``.
+        derivation: strings for the note.
+    """
 
     continuity_residual: sp.Expr
     alpha_derived: sp.Expr
@@ -377,10 +431,16 @@ class MassMeasurement:
 
     @property
     def max_rel_dev(self) -> float:
+        """The largest relative deviation of the flux quadratures over the samples."""
         return max(s.rel for s in self.flux)
 
 
 def measure_mass_conservation() -> MassMeasurement:
+    """Derive the depth-integrated continuity and alpha, and integrate the ansatz flux.
+
+    Returns:
+        The :class:`MassMeasurement`.
+    """
     cont = mass.depth_integrated_continuity()
     a_num = float(ALPHA_PRINTED.subs({g: 1, eta: 1, varphi: sp.pi / 2})) * G_TEST
     rows = []
@@ -399,7 +459,14 @@ def measure_mass_conservation() -> MassMeasurement:
 def judge_mass_conservation(m: MassMeasurement) -> Outcome:
     """refuted: the continuity residual is not zero, or alpha differs from the printed one and
     the quadratures confirm it; open: symbolic alpha and quadratures disagree; confirmed
-    otherwise. (The sign of Eq. 10 as printed is reported; claim 'flux' judges it.)"""
+    otherwise. (The sign of Eq. 10 as printed is reported; claim 'flux' judges it.)
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     residual_zero = sp.simplify(m.continuity_residual) == 0
     alpha_ok = _same(m.alpha_derived, ALPHA_PRINTED)
     worst = m.max_rel_dev
@@ -449,6 +516,13 @@ def judge_mass_conservation(m: MassMeasurement) -> Outcome:
     "symbolic",
 )
 def check_mass_conservation() -> Outcome:
+    """Check the claim ``mass-conservation``: judge what is measured.
+
+    The judge is :func:`judge_mass_conservation`, the measurement :func:`measure_mass_conservation`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_mass_conservation(measure_mass_conservation())
 
 
@@ -507,8 +581,15 @@ def _march_static_stress(varphi_: float, K_: float, a: float, k: float, depth: f
 
 @dataclass(frozen=True)
 class MarchRun:
-    """d phi / d h_x from the march at wavenumbers k and k/2 (phi_1 - phi_0 = 1), and the
-    depth variation of phi at k/2."""
+    """``d phi / d h_x`` from the march at wavenumbers k and k/2 (``phi_1 - phi_0 = 1``).
+
+    Attributes:
+        varphi: the inclination.
+        K: the closure ``sigma_xx = K sigma_zz``.
+        coef_k: ``d phi / d h_x`` at wavenumber k.
+        coef_k2: the same at k/2.
+        depth_variation: the depth variation of phi at k/2.
+    """
 
     varphi: float
     K: float
@@ -518,10 +599,12 @@ class MarchRun:
 
     @property
     def error_estimate(self) -> float:
+        """The O(k^2) error estimate of ``coef_k2``: ``|coef_k2 - coef_k| / 3``."""
         return abs(self.coef_k2 - self.coef_k) / 3
 
     @property
     def extrapolated(self) -> float:
+        """The Richardson-extrapolated coefficient (O(k^4))."""
         return self.coef_k2 + (self.coef_k2 - self.coef_k) / 3
 
 
@@ -529,13 +612,16 @@ class MarchRun:
 class SlopeMeasurement:
     """What the slope-coupling check measured.
 
-    beta              derived beta (sympy, in K, varphi, phi_0, phi_1)
-    beta_geometric    the purely geometric reading (tan of the local surface angle)
-    phi, phi_first_order  the derived yield ratio (planar surface, exact) and its first order
-    K_paper           the closure K for which beta is the printed one
-    phi_depth_uniform the derived phi is free of the depth zeta
-    traction_free     the derived stresses satisfy the traction-free surface condition
-    march             MarchRun per MARCH_CASES (Eq. 5 marched below a curved surface)
+    Attributes:
+        beta: the derived beta (sympy, in K, varphi, ``phi_0``, ``phi_1``).
+        beta_geometric: the purely geometric reading (tan of the local surface angle).
+        phi: the derived yield ratio (planar surface, exact).
+        phi_first_order: its first order in the slope.
+        K_paper: the closure K for which beta is the printed one.
+        phi_depth_uniform: the derived phi is free of the depth zeta.
+        traction_free: the derived stresses satisfy the traction-free surface condition.
+        march: a :class:`MarchRun` per ``MARCH_CASES`` (Eq. 5 marched below a curved
+            surface).
     """
 
     beta: sp.Expr
@@ -549,6 +635,11 @@ class SlopeMeasurement:
 
 
 def measure_slope_coupling() -> SlopeMeasurement:
+    """Derive beta (:func:`theory.mass.slope_coupling`) and march Eq. 5 at ``MARCH_CASES``.
+
+    Returns:
+        The :class:`SlopeMeasurement`.
+    """
     sc = mass.slope_coupling()
     runs = []
     for vph, K_ in MARCH_CASES:
@@ -591,7 +682,14 @@ def judge_slope_coupling(m: SlopeMeasurement) -> Outcome:
     traction-free) or the march disagrees with it; confirmed: derived beta (K = 1) equals the
     printed 1/(phi_1 - phi_0); refined: equal only in the small-inclination limit; refuted:
     not even there. error: the largest deviation of the extrapolated march from the derived
-    coefficient over its bound (tolerance 1)."""
+    coefficient over its bound (tolerance 1).
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     beta_printed = mass.BETA_PRINTED
     beta_K1 = m.beta.subs(K, 1)
     rows = _march_rows(m)
@@ -656,6 +754,13 @@ def judge_slope_coupling(m: SlopeMeasurement) -> Outcome:
     "symbolic",
 )
 def check_slope_coupling() -> Outcome:
+    """Check the claim ``slope-coupling``: judge what is measured.
+
+    The judge is :func:`judge_slope_coupling`, the measurement :func:`measure_slope_coupling`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_slope_coupling(measure_slope_coupling())
 
 

@@ -1,133 +1,28 @@
 """Claims about 2D avalanches of the A-h system (Eqs. 12-13), judged with the A-h simulator.
 
-Runs (all cached, :mod:`verification.studies.runs`; their specs, the spreading references,
-the per-run measurements and the sweeps are in :mod:`verification.studies.specs`, shared
-with the figures; the default scheme of numerics.avalanche.schemes, inflow-outflow in x,
-periodic in y, default trigger: an A bump a0 = 1, width 5 at (Lx/4, Ly/2), h untouched):
-  * the paper's runs: domain 400 x 200 at the paper's 1200 x 600 (dx = 1/3), point A to
-    t = 250, point B to t = 180, fields kept at the paper's snapshot times, diagnostics
-    every 10 time units; the same at dx = 1 and 1/2 for the resolution error;
-  * boundary checks: point A on a 600 x 200 domain (trigger at x = 100) at dx = 1/2, point B on
-    800 x 400 (trigger at (100, 200)) at dx = 1, against the paper's domain at the same dx;
-  * sweeps at dx = 1 on 400 x 200 to t = 250: delta0 at h0 = 3 and h0 at delta0 = 1.2
-    (alpha = 0.15, beta = 0.25: the opening-angle inset's parameters), h0 at delta0 = 1.07
-    (alpha = 0.05: point B's);
-  * spreading references (:func:`spreading`), one per (alpha, beta, delta0, trigger, dx) that a
-    run above uses: the SAME trigger in a layer just below h_s(delta0) (h0 = SUB_HS_FACTOR
-    h_s, from theory), where no avalanche can form, centred in a small box (SPREAD_BOX_WIDTHS
-    trigger widths), to t = SPREAD_T_END, diagnostics every SPREAD_DIAG; the same at 2 dx for
-    its resolution error, and (points A and B, dx = 1) in a box twice as large for the
-    boundaries. A few seconds each.
+Claims: ``avalanche-triangular`` (Fig. 3, point A: downhill only, a triangular trace below
+h0; :class:`TriangularMeasurement`), ``avalanche-uphill`` (Fig. 4, point B: uphill, the whole
+zone moving, small secondary avalanches sometimes; :class:`UphillMeasurement`,
+:class:`SecondaryStats`), ``front-thickening`` (the layer is thicker at the front;
+:class:`PointFront`, :class:`FrontMeasurement`), ``opening-angle`` (psi of the trace against
+delta, Fig. 2 inset; :class:`OpeningAngleMeasurement`) and ``avalanche-type-transition``
+(triangular near ``h_s``, uphill near ``h_c``; :class:`TransitionMeasurement`).
 
-Criteria (the constants below, and those the per-run measurement applies, imported from
-verification.studies.specs: MARGIN_CELLS, OUTFLOW_MARGIN, STRAIGHT_HALVES, FRONT_FROM_T;
-each reported in the evidence):
-  * type -- :func:`numerics.avalanche.classify.classify_series` on the diagnostic series:
-    'none' (no active cells, or the integral of A decays over the second half, counted
-    before the front comes within OUTFLOW_MARGIN of the outflow), 'uphill' (the upper edge of
-    A > 0.02 ends more than a margin uphill of the trigger after moving uphill by as much),
-    else 'triangular' (downhill only). The margin (:func:`margin_of`) is the measured
-    spreading of the trigger: the largest uphill displacement of the upper edge of the
-    reference run below h_s, plus its resolution error |s(dx) - s(2 dx)| (the Richardson
-    error at first order; the spreading converges faster -- 0.69, 0.92, 0.95, 0.96 at dx =
-    2, 1, 1/2, 1/3 in the exploratory runs below -- so this overstates the error, in the
-    claim's favour).
-  * downhill only (avalanche-triangular) -- type 'triangular' at every dx (else refuted: the
-    avalanche propagates uphill, or there is none) and the upper edge's largest uphill
-    excursion at most the margin at every dx (else refined: the avalanche propagates
-    downhill, but first grows uphill beyond the trigger's own spreading);
-  * triangular trace -- h below h0 in a wedge behind the front: a positive opening angle psi
-    of straight edges (the angles fitted on the tip half and the front half of the trace
-    differ by less than STRAIGHT_HALVES psi), and the trace at rest behind the front: A > 0.02
-    on less than TRACE_ACTIVE_MAX of the trace; h_min < h0. Since issue 21 a trace not below
-    h0 or not at rest refutes (before: refined; today's verdict is the same under both), a
-    curved one refines;
-  * whole zone in motion (uphill type) -- the moving fraction (area of A > 0.02 over the area
-    of the avalanche zone, active set or trace) >= MOVING_UPHILL at every dx;
-  * secondary avalanche (issue 12; until then: a component of A > 0.02 of >= 4 cells behind
-    the main front, which cannot form in a zone that flows everywhere) -- a ridge of h behind
-    the main front, separate from it, that lasts >= N_PERSIST frames, moves downhill by more
-    than D_MOVE and flows (:mod:`numerics.avalanche.fronts`, frames every 2 time units,
-    :mod:`verification.studies.secondary`); "sometimes" -- secondary avalanches in at least
-    SOMETIMES_MIN but not every one of the runs around B (triggers a0, width, position;
-    delta0, h0; dx = 1), and one in Fig. 4(c)'s window x = 230-290 at t = 180 in B's own run;
-  * front thickening -- at each point: max h - h0 > 0 at every t >= FRONT_FROM_T while the
-    front is inside, its place within FRONT_PLACE of the avalanche length of the lower edge
-    of A > 0.02 when the front has run TRAVEL, at every dx, and max h - h0 at the fixed time
-    T_FIX of avalanche-resolution, at dx = 1/3, larger than its resolution error (criteria
-    version 2, issue 20: the error from the observed order of the three spacings,
-    numerics.support.extrapolate, order >= ORDER_MIN, or their spread where flat within
-    FLAT_REL; else not resolved. Version 1 read it when the front had run TRAVEL -- a time
-    set by the front position, which does not converge -- with an assumed Richardson order
-    FRONT_ORDER; its verdict is in the note);
-  * opening angle (issue 12) -- judged on the long-domain study
-    verification.studies.opening_angle (its docstring: runs, readings, "settled"): psi =
-    2 atan(W'/2), the trace width W against the front's travel over the last window of
-    travel, where it has settled (the last two windows agree within hypot of the resolution
-    error and the fit errors); confirmed if psi is settled at >= N_PSI_SETTLED_MIN delta0 of
-    the h0 = 3 line inside the band, on >= PSI_SETTLED_COVERAGE of its triangular delta0, at
-    least N_TRIGGERS_MIN triggers at point A settle and agree, and psi(delta0) is resolved
-    (linear slope beyond SLOPE_SIGMAS standard errors, no constant within errors) and monotone,
-    the band line (h0 at Q_BAND in the band) not resolved with the opposite trend; refuted if
-    no psi settles on the h0 line or a constant fits within errors; else refined. The laws
-    fitted (linear, power in the distance to the range's lower end) are stated.
-Resolution (issue 20): each measured number is given at dx = 1, 1/2, 1/3, and each note says
-how the numbers its verdict rests on behave under refinement (claims.resolution's
-convergence_text: observed order and limit, flat, or not shown to converge). The verdicts
-rest on the types, the early uphill excursion, the moving fraction, the front height at a
-fixed time and the opening angle; the front's position and speed, which do not converge
-(claim avalanche-resolution), are reported and never judged; the type map and the
-secondary-avalanche statistics are dx = 1 numbers (spot-checked at dx = 1/2, not refined).
+The runs are cached (:mod:`verification.studies.runs`; their specs, the spreading references,
+the per-run measurements and the sweeps in :mod:`verification.studies.specs`, shared with the
+figures): the paper's runs at dx = 1, 1/2, 1/3, boundary checks on longer domains, sweeps in
+delta0 and h0, spreading references below ``h_s``, the long-domain opening-angle study
+(:mod:`verification.studies.opening_angle`), the secondary-avalanche statistics
+(:mod:`verification.studies.secondary`) and the type map (:mod:`verification.studies.type_map`).
+Each check is ``judge_x(measure_x())``; the judges read only the measurement, so the falsifier
+tests drive them to every verdict.
 
-History of the uphill margin (issue 9). Fixed before the runs: 5 cells (MARGIN_CELLS;
-5/3 = 1.67 at dx = 1/3). After the paper runs had been seen, commit e0d7567 widened it to the
-larger of 5 cells and the trigger width (5 at every dx here, 15 for the wide trigger),
-because point A's upper edge moved uphill by ~1.7 early on (1.61, 1.70, 1.71 at dx = 1, 1/2,
-1/3), read then as "the trigger's diffusive spreading" without a measurement of that
-spreading; this turned avalanche-triangular from refined into confirmed (dx = 1/3: 1.71 >
-1.67), and commit a14092f then made an excursion beyond the margin refute the claim. Now
-(issue 9) the margin is the spreading itself, measured on the same trigger below h_s, where
-no avalanche forms, so that it does not depend on the verdict; an excursion beyond it with
-the type still 'triangular' refines the claim instead of refuting it (the avalanche does
-propagate downhill only, after an uphill growth of the nucleus). The reference constants
-were fixed from an exploratory study of the reference alone (point A's parameters, dx = 1,
-60 x 60 box; the avalanche's excursion of ~1.7 was known, so each choice below was made in
-the claim's favour): the spreading grows as h0 -> h_s from below (0.08, 0.36, 0.59, 0.87,
-0.92, 0.93 at h0/h_s = 0.8, 0.9, 0.95, 0.99, 0.999, 0.9999), so h0 = 0.999 h_s (the trigger
-still dies by t ~ 40) gives about the largest margin any layer below h_s gives; boxes of 8
-and 16 trigger widths gave the same spreading to 1e-7. The verdicts under 5 cells and under
-the trigger width are computed from the same runs with today's logic and stated in the
-notes.
-History of the secondary-avalanche criterion (issue 12). Until issue 12 a secondary avalanche
-was a separate component of A > 0.02 (>= 4 cells) behind the main front; at point B the whole
-zone flows (A > 0.02 on > 99 % of it), so no such component formed at any dx and the claim
-was refined for "no secondary avalanche", while Fig. 4(c)'s structure at x ~ 230-290 was read
-as the island at rest beside it. Now fronts are sought in h (numerics.avalanche.fronts) and
-followed in time (verification.studies.secondary); the detector's thresholds were set after
-one exploratory run of point B at dx = 1 (frames every 2), which showed a ridge behind the
-main front moving downhill at ~1 from t ~ 106 with an island at rest forming ahead of it from
-t ~ 130; the frequency criterion (SOMETIMES_MIN, not every run, and one at Fig. 4(c)) and the
-run list were fixed before the other runs. The note gives the verdict under the old criterion.
-History of the opening-angle criterion. Issue 9: psi fitted on the trace edges
-(numerics.avalanche.diagnostics.opening_angle) in the 400 x 200 delta0 sweep at dx = 1, when
-the front had run TRAVEL = 200; straight-edged traces (tip and front halves within
-STRAIGHT_HALVES psi) at >= N_PSI_MIN delta0, monotone, every step beyond psi's resolution error,
-on >= PSI_COVERAGE_MIN of the triangular delta0 (the delta0 grid was 1.04 .. 1.30 by 0.02;
-1.19, 1.21, 1.23 were added, commit 4b8c747, after the traces there were seen to be straight;
-PSI_COVERAGE_MIN was added after the first issue-9 report had given 'confirmed' from three
-straight traces within 1.20-1.22). Issue 12 replaced it, because that psi depends on how it is
-read (13.4 deg when the front has run 200, 14.5 deg fitted on x 174-270 at t = 200 at point
-A), the edges were straight only at 1.20-1.22, and the trace there starts as a narrow creeping
-ridge, so psi still carried the trigger. Now: a domain long enough for psi to settle, psi the
-local opening far from the trigger (the growth angle; the fitted angle is reported but not
-judged: on the bulb-shaped traces at delta0 >= 1.23 it falls with travel while the trace
-widens at a fixed rate), settling and trigger independence required, a law fitted. The new
-criteria (the constants of the opening-angle section and of the study) were fixed after one
-exploratory pair of runs (delta0 = 1.2 and 1.26 at h0 = 3, 600 x 300, default trigger, to t =
-300), before the production runs: there the growth angle went 10.8, 11.9, 13.6 deg (windows
-ending at travel 260, 310, 360; still growing) at 1.2 and 21.6 .. 18.7 deg (travel 160 .. 510;
-slowly falling) at 1.26, the fitted angle 13.5 -> 18.6 and 24 -> 11 deg. The note gives the
-old criterion's verdict on its data (the issue-9 sweep) as well.
+Criteria constants: ``TRACE_ACTIVE_MAX``, ``MOVING_UPHILL``, ``FRONT_PLACE``, ``FRONT_ORDER``,
+``N_PSI_MIN``, ``PSI_COVERAGE_MIN``, ``N_PSI_SETTLED_MIN``, ``PSI_SETTLED_COVERAGE``,
+``N_TRIGGERS_MIN``, ``SLOPE_SIGMAS``, ``SOMETIMES_MIN``, ``SMALL_RATIO``, ``ORDER_MAJORITY``,
+and those of the per-run measurement imported from the study (``MARGIN_CELLS``,
+``OUTFLOW_MARGIN``, ``STRAIGHT_HALVES``, ``FRONT_FROM_T``). The runs, each claim's criteria
+and their history are described in docs/howto/criteria/avalanches.md.
 """
 
 from __future__ import annotations
@@ -171,6 +66,19 @@ from ..studies.specs import (
 )
 from .resolution import FLAT_REL, ORDER_MIN, convergence, convergence_text
 
+__all__ = [
+    "FRONT_ORDER", "FRONT_PLACE", "MOVING_UPHILL", "N_PSI_MIN", "N_PSI_SETTLED_MIN",
+    "N_TRIGGERS_MIN", "ORDER_MAJORITY", "PSI_COVERAGE_MIN", "PSI_SETTLED_COVERAGE",
+    "SLOPE_SIGMAS", "SMALL_RATIO", "SOMETIMES_MIN", "TRACE_ACTIVE_MAX",
+    "FrontMeasurement", "OpeningAngleMeasurement", "PointFront", "SecondaryStats",
+    "TransitionMeasurement", "TriangularMeasurement", "UphillMeasurement",
+    "check_front_thickening", "check_opening_angle", "check_triangular",
+    "check_type_transition", "check_uphill", "delta_band", "frequency",
+    "judge_front_thickening", "judge_opening_angle", "judge_triangular",
+    "judge_type_transition", "judge_uphill", "measure_front_thickening",
+    "measure_opening_angle", "measure_triangular", "measure_type_transition", "measure_uphill",
+]
+
 # ---- criteria (those of the per-run measurement are imported above, from the study)
 # ---- trace, zone, front
 TRACE_ACTIVE_MAX = 0.5  # a trace at rest: A > A_TOL on less than half of it
@@ -205,7 +113,7 @@ SLOPE_SIGMAS = 2.0       # resolved: the linear law's slope beyond 2 standard er
 # a ridge flows when A on it exceeds the flow around it (fronts.FLOW_RING); before, to t = 180
 # with A > A_TOL (the verdict under that rule is in the note).
 SOMETIMES_MIN = 1
-#: "small" (issue 21; the printed contrast "small secondary ... large primary", not tuned):
+#: "small" (the printed contrast "small secondary ... large primary", not tuned) --
 #: a secondary ridge stands lower than the primary's thickening over the same frames
 SMALL_RATIO = 1.0
 # ---- type transition (the order (i)-(iii) of the map's lines: judge_type_transition)
@@ -275,7 +183,34 @@ def _spread_note(spreads: tuple[Spreading, ...], box: dict) -> str:
 # --------------------------------------------------------------------------- avalanche-triangular
 @dataclass(frozen=True)
 class TriangularMeasurement:
-    """Point A's paper runs at dx = PAPER_DXS, their spreading references and the trace."""
+    """Point A's paper runs at dx = ``PAPER_DXS``, their spreading references and the trace.
+
+    Attributes:
+        dxs: the grid spacings, coarsest first.
+        kinds: the type per dx, with the measured spreading margin.
+        kinds_5cells: the same with the 5-cell margin fixed before the runs.
+        kinds_width: the same with the trigger-width margin.
+        excursions: the largest uphill excursion of the upper edge, per dx.
+        excursion_times: when it is largest, per dx.
+        spreads: the spreading reference per dx (:class:`verification.studies.specs.Spreading`).
+        margins_5cells: the 5-cell margins per dx.
+        margins_width: the trigger-width margins per dx.
+        h0: the layer depth of point A.
+        h_min: the smallest h at the end, at the finest dx.
+        straight: straight trace edges at the finest dx, when the front has run ``TRAVEL``.
+        psi_travel_deg: the fitted opening angle then (deg).
+        psi_travel_t: the time then.
+        psi_curvature_deg: the difference of the angles of the tip and front halves (deg).
+        trace_active_fraction: the fraction of the trace where ``A > A_TOL``.
+        upper_edge_start: the upper edge's start (the trigger contour).
+        upper_speed_late: the upper edge's late speed.
+        outflow_t: when the front reaches the outflow at the finest dx (None: never).
+        boundary: the boundary check against a longer domain.
+        spread_box: the spreading in a box twice as large.
+        convergence: the simulator's grid-convergence orders and work-precision rows.
+        runs: the per-run measurements.
+        scheme_accuracy: the default stepper against a reference (full variant only).
+    """
 
     dxs: tuple[float, ...]
     kinds: tuple[str, ...]            # type with the measured margin
@@ -304,6 +239,7 @@ class TriangularMeasurement:
 
     @property
     def margins(self) -> tuple[float, ...]:
+        """The measured spreading margins per dx."""
         return tuple(s.margin for s in self.spreads)
 
 
@@ -325,6 +261,14 @@ def _accuracy_note(acc: dict) -> str:
 
 
 def measure_triangular() -> TriangularMeasurement:
+    """Run (or read) point A's paper runs, spreading references and boundary check.
+
+    Returns:
+        The :class:`TriangularMeasurement`.
+
+    Raises:
+        RuntimeError: no upper edge at some dx, or the front never ran ``TRAVEL``.
+    """
     pool.prefetch(partial(paper_runs, "A"), partial(_boundary, "A"),
                   partial(spread_boundary, paper_spec("A", 1.0).params))
     runs = paper_runs("A")
@@ -373,6 +317,18 @@ def _downhill_verdict(kinds, excursions, margins, trace: str) -> str:
 
 
 def judge_triangular(m: TriangularMeasurement) -> Outcome:
+    """Judge downhill only and the trace; state the verdicts under the earlier margins.
+
+    Refuted if the type is not triangular at some dx or there is no trace below h0 at rest;
+    confirmed if the uphill excursion stays within the measured spreading at every dx and the
+    trace is a straight-edged wedge; else refined.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     trace = _trace_kind(m)
     verdict = _downhill_verdict(m.kinds, m.excursions, m.margins, trace)
     v5 = _downhill_verdict(m.kinds_5cells, m.excursions, m.margins_5cells, trace)
@@ -444,6 +400,13 @@ def judge_triangular(m: TriangularMeasurement) -> Outcome:
        "Near the h_s line (alpha=0.15, beta=0.25, delta=1.2, h0=3) avalanches propagate only "
        "downhill and leave a triangular trace in which h is below h0.", "simulation")
 def check_triangular() -> Outcome:
+    """Check the claim ``avalanche-triangular``: judge what is measured.
+
+    The judge is :func:`judge_triangular`, the measurement :func:`measure_triangular`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_triangular(measure_triangular())
 
 
@@ -462,8 +425,16 @@ falsifiers("avalanche-triangular", {
 
 
 def frequency(n_with: int, n_runs: int) -> str:
-    """'never' (fewer than SOMETIMES_MIN runs with a secondary avalanche), 'always' (every
-    run) or 'sometimes'."""
+    """How often the runs show a secondary avalanche.
+
+    Args:
+        n_with: the number of runs with a secondary avalanche.
+        n_runs: the number of runs.
+
+    Returns:
+        'never' (fewer than ``SOMETIMES_MIN`` runs with one), 'always' (every run) or
+        'sometimes'.
+    """
     if n_with < SOMETIMES_MIN:
         return "never"
     return "always" if n_with == n_runs else "sometimes"
@@ -471,9 +442,20 @@ def frequency(n_with: int, n_runs: int) -> str:
 
 @dataclass(frozen=True)
 class SecondaryStats:
-    """The secondary-avalanche statistics around point B (verification.studies.secondary:
-    one row per run with its counts, the counts over the runs at dx = 1 with an avalanche,
-    and what lies in Fig. 4(c)'s window in B's finest run)."""
+    """The secondary-avalanche statistics around point B (:mod:`verification.studies.secondary`).
+
+    Attributes:
+        variant: "quick" or "full".
+        rows: one row per run with its counts and tracks.
+        n_runs: the runs at dx = 1 with an avalanche.
+        n_with_secondary: those with a secondary avalanche.
+        n_with_stopped: those with a stopped or carried ridge.
+        n_with_islands: those with an island at rest.
+        n_no_avalanche: the runs without an avalanche.
+        fig4c: what lies in Fig. 4(c)'s window in B's finest run.
+        fig4c_dx: the spacing of that run.
+        before: the counts under the earlier rule (to t = 180, flows = ``A > A_TOL``).
+    """
 
     variant: str
     rows: tuple[dict, ...]
@@ -484,10 +466,18 @@ class SecondaryStats:
     n_no_avalanche: int
     fig4c: dict
     fig4c_dx: float
-    before: dict = field(default_factory=dict)  # to t = 180, flows = A > A_TOL (before issue 21)
+    before: dict = field(default_factory=dict)  # to t = 180, flows = A > A_TOL (version 1)
 
     @classmethod
     def of(cls, d: dict) -> SecondaryStats:
+        """The statistics from their dict form.
+
+        Args:
+            d: :func:`verification.studies.secondary.statistics`'s dict.
+
+        Returns:
+            The :class:`SecondaryStats`.
+        """
         return cls(**{**d, "rows": tuple(d["rows"])})
 
     @property
@@ -509,8 +499,11 @@ class SecondaryStats:
 
     @property
     def small(self) -> bool | None:
-        """'small secondary avalanches in the wake of large primary avalanche' (judged since
-        issue 21): every secondary ridge lower than the primary's thickening (SMALL_RATIO)."""
+        """'small secondary avalanches in the wake of large primary avalanche' holds.
+
+        Every secondary ridge is lower than the primary's thickening (``SMALL_RATIO``); None
+        where there is no secondary ridge to measure.
+        """
         r = self.size_ratio
         return None if r is None else r < SMALL_RATIO
 
@@ -521,7 +514,7 @@ class SecondaryStats:
 
     @property
     def frequency_before(self) -> str | None:
-        """The frequency under the rule before issue 21 (to t = 180, flows = A > A_TOL)."""
+        """The frequency under the earlier rule (to t = 180, flows = ``A > A_TOL``)."""
         b = self.before
         return frequency(b["n_with_secondary"], b["n_runs"]) if b else None
 
@@ -534,13 +527,36 @@ class SecondaryStats:
 
     @property
     def at_fig4c(self) -> bool:
+        """Fig. 4(c)'s window holds a secondary avalanche."""
         return self.fig4c["kind"] == "secondary"
 
 
 @dataclass(frozen=True)
 class UphillMeasurement:
-    """Point B's paper runs at dx = PAPER_DXS, their spreading references, and the
-    secondary-avalanche statistics around B."""
+    """Point B's paper runs, their spreading references, and the secondary-avalanche statistics.
+
+    Attributes:
+        dxs: the grid spacings (``PAPER_DXS``), coarsest first.
+        kinds: the type per dx, with the measured spreading margin.
+        kinds_5cells: the same with the 5-cell margin.
+        spreads: the spreading reference per dx.
+        margins_5cells: the 5-cell margins per dx.
+        moving_fractions: the moving fraction of the avalanche zone per dx.
+        secondaries: the earlier criterion's count: most separate A components behind the
+            front, per dx.
+        islands: the most islands at rest, per dx.
+        island_area_end: their area at the end, at the finest dx.
+        x_trigger: the trigger's x.
+        upper_edge_start: the upper edge's start.
+        upper_edge_end: the upper edge at the end.
+        upper_speed_late: the upper edge's late speed.
+        t_end: the end time.
+        outflow_t: when the front reaches the outflow (None: never).
+        secondary: the :class:`SecondaryStats` around B.
+        boundary: the boundary check against a larger domain.
+        spread_box: the spreading in a box twice as large.
+        runs: the per-run measurements.
+    """
 
     dxs: tuple[float, ...]
     kinds: tuple[str, ...]
@@ -564,10 +580,19 @@ class UphillMeasurement:
 
     @property
     def margins(self) -> tuple[float, ...]:
+        """The measured spreading margins per dx."""
         return tuple(s.margin for s in self.spreads)
 
 
 def measure_uphill() -> UphillMeasurement:
+    """Run (or read) point B's paper runs, spreading references, boundary check and statistics.
+
+    Returns:
+        The :class:`UphillMeasurement`.
+
+    Raises:
+        RuntimeError: no active cells at the end at some dx.
+    """
     pool.prefetch(partial(paper_runs, "B"), partial(_boundary, "B"),
                   partial(spread_boundary, paper_spec("B", 1.0).params), SE.statistics)
     runs = paper_runs("B")
@@ -753,15 +778,20 @@ def _uphill_holds(m: UphillMeasurement) -> str:
 
 
 def judge_uphill(m: UphillMeasurement) -> Outcome:
-    """Judged on uphill type and moving zone at every dx (as before issue 12) and on the
-    secondary-avalanche statistics (SOMETIMES_MIN; :class:`SecondaryStats`).
+    """Judge the uphill type, the moving zone and the secondary-avalanche statistics.
 
-    Changed in issue 12: the secondary-avalanche part was "a separate component of A > 0.02
-    of >= 4 cells behind the main front at some dx"; at point B the whole zone flows (> 99 %),
-    so that component cannot form and the criterion could not see a second front inside the
-    moving zone. Now a secondary avalanche is a ridge of h behind the main front that moves
-    downhill on its own (numerics.avalanche.fronts), counted over triggers and parameters
-    around B; the verdict under the old criterion is stated in the note."""
+    Uphill type and moving zone at every dx, and the statistics of :class:`SecondaryStats`
+    (``SOMETIMES_MIN``, Fig. 4(c), ``SMALL_RATIO``). A secondary avalanche is a ridge of h
+    behind the main front that moves downhill on its own (:mod:`numerics.avalanche.fronts`),
+    counted over triggers and parameters around B; the verdicts under the earlier criteria
+    are stated in the note.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     sec = m.secondary
     verdict = _uphill_verdict(m.kinds, m.moving_fractions, sec)
     v5 = _uphill_verdict(m.kinds_5cells, m.moving_fractions, sec)
@@ -825,6 +855,13 @@ def judge_uphill(m: UphillMeasurement) -> Outcome:
        "avalanche also propagates uphill, the whole zone is in motion, and small secondary "
        "avalanches can appear in the wake.", "simulation")
 def check_uphill() -> Outcome:
+    """Check the claim ``avalanche-uphill``: judge what is measured.
+
+    The judge is :func:`judge_uphill`, the measurement :func:`measure_uphill`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_uphill(measure_uphill())
 
 
@@ -844,7 +881,21 @@ falsifiers("avalanche-uphill", {
 # --------------------------------------------------------------------------- front-thickening
 @dataclass(frozen=True)
 class PointFront:
-    """max h - h0 at one point's paper runs (dx = PAPER_DXS)."""
+    """``max h - h0`` at one point's paper runs (dx = ``PAPER_DXS``).
+
+    Attributes:
+        point: "A" or "B".
+        h0: the point's layer depth.
+        dxs: the grid spacings, coarsest first.
+        thickness: ``max h - h0`` when the front has run ``TRAVEL``, per dx.
+        min_after: the smallest ``max h - h0`` at t >= ``FRONT_FROM_T`` while the front is
+            inside, per dx.
+        gap: the thickest place's distance behind the lower edge, per dx.
+        length: the avalanche length then, per dx.
+        travel_t: when the front has run ``TRAVEL``, at the finest dx.
+        fixed: ``max h - h0`` at the fixed time ``t_fixed``, per dx (version 2).
+        t_fixed: that time.
+    """
 
     point: str
     h0: float
@@ -859,7 +910,7 @@ class PointFront:
 
     @property
     def resolution_error(self) -> float | None:
-        """Version 1: |T(finest) - T(next)| / (r^FRONT_ORDER - 1) of the travel reading."""
+        """Version 1: ``|T(finest) - T(next)| / (r^FRONT_ORDER - 1)`` of the travel reading."""
         a, b = self.thickness[-2], self.thickness[-1]
         if a is None or b is None:
             return None
@@ -877,11 +928,26 @@ class PointFront:
 
 @dataclass(frozen=True)
 class FrontMeasurement:
+    """The front heights at points A and B.
+
+    Attributes:
+        points: a :class:`PointFront` per point.
+        runs: the per-run measurements, by point.
+    """
+
     points: tuple[PointFront, ...]
     runs: dict = field(default_factory=dict)
 
 
 def measure_front_thickening() -> FrontMeasurement:
+    """Read ``max h - h0`` from the paper runs of points A and B.
+
+    Returns:
+        The :class:`FrontMeasurement`.
+
+    Raises:
+        RuntimeError: the front never ran ``TRAVEL`` at some dx.
+    """
     pts, runs = [], {}
     for pt in ("A", "B"):
         ms = [measure(r) for r in paper_runs(pt)]
@@ -920,6 +986,18 @@ def _front_verdict(holds: dict, absent: dict) -> str:
 
 
 def judge_front_thickening(m: FrontMeasurement) -> Outcome:
+    """Judge the thickening at the front at both points (criteria version 2).
+
+    Confirmed if at each point the height at the fixed time exceeds its resolution error,
+    the thickest place lies at the front and the thickening persists; refuted if it persists
+    at neither point; else refined.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     facts = {p.point: _front_facts(p) for p in m.points}
     holds = {k: f["significant"] and f["at_front"] and f["persistent"]
              for k, f in facts.items()}
@@ -975,6 +1053,13 @@ def judge_front_thickening(m: FrontMeasurement) -> Outcome:
        "At the front of the avalanche the layer depth is increased with respect to h0.",
        "simulation")
 def check_front_thickening() -> Outcome:
+    """Check the claim ``front-thickening``: judge what is measured.
+
+    The judge is :func:`judge_front_thickening`, the measurement :func:`measure_front_thickening`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_front_thickening(measure_front_thickening())
 
 
@@ -992,9 +1077,17 @@ falsifiers("front-thickening", {
 
 
 def delta_band(h0: float) -> tuple[float, float]:
-    """(delta_lo, delta_hi): the delta0 range where h0 lies in the bistable band, i.e.
-    h_s(delta_lo) = h0 and h_c(delta_hi) = h0 (h_s and h_c both fall with delta0 on (1, 2));
-    verification.studies.opening_angle.delta_band."""
+    """The delta0 range where h0 lies in the bistable band.
+
+    ``h_s(delta_lo) = h0`` and ``h_c(delta_hi) = h0`` (``h_s`` and ``h_c`` both fall with
+    delta0 on (1, 2)); :func:`verification.studies.opening_angle.delta_band`.
+
+    Args:
+        h0: the layer depth.
+
+    Returns:
+        (``delta_lo``, ``delta_hi``).
+    """
     return OA.delta_band(h0)
 
 
@@ -1014,9 +1107,21 @@ _G = "tests/test_falsify_opening_angle.py::"
 
 @dataclass(frozen=True)
 class OpeningAngleMeasurement:
-    """The settled growth angle on the long domain (verification.studies.opening_angle): the
-    h0 = 3 line, the band line (h0 at Q_BAND in the band), point A's triggers; and the old
-    reading (400 x 200, fitted psi when the front has run TRAVEL) with its verdict."""
+    """The settled growth angle on the long domain (:mod:`verification.studies.opening_angle`).
+
+    Attributes:
+        h0_line: per delta0 of the h0 = 3 line, the reading (``OA.Reading.as_dict()``).
+        band_line: the same on the band line (h0 at ``Q_BAND`` in the band).
+        triggers: the same for point A's triggers.
+        resolution: dx, psi (growth), psi_fit and the resolution error.
+        band: the delta0 band at h0 = 3 (theory).
+        variant: "quick" or "full".
+        domain: the long domain's size.
+        q_band: the band position of the band line.
+        old: the earlier reading (400 x 200, fitted psi when the front has run ``TRAVEL``)
+            with its verdict.
+        wall_s: the study's wall time, in seconds.
+    """
 
     h0_line: tuple[dict, ...]     # OA.Reading.as_dict() per delta0
     band_line: tuple[dict, ...]
@@ -1031,7 +1136,7 @@ class OpeningAngleMeasurement:
 
 
 def _old_opening_angle() -> dict:
-    """The issue-9 criterion on its data (the 400 x 200 delta0 sweep, fitted psi when the
+    """The version-1 criterion on its data (the 400 x 200 delta0 sweep, fitted psi when the
     front has run TRAVEL; straight-edged traces, >= N_PSI_MIN, monotone, every step beyond
     psi's resolution error, coverage >= PSI_COVERAGE_MIN)."""
     rows = [r for r in sweep("delta") if r["kind"] == "triangular"
@@ -1058,6 +1163,11 @@ def _old_opening_angle() -> dict:
 
 
 def measure_opening_angle() -> OpeningAngleMeasurement:
+    """Run (or read) the opening-angle study and the earlier sweep's verdict.
+
+    Returns:
+        The :class:`OpeningAngleMeasurement`.
+    """
     pool.prefetch(OA.study, partial(sweep, "delta"), partial(paper_runs, "A"))
     st = OA.study()
     res = st.resolution
@@ -1136,6 +1246,19 @@ def _reading_text(r: dict, by_trigger: bool = False) -> str:
 
 
 def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
+    """Judge psi(delta0): settled, trigger-independent, resolved and monotone.
+
+    Confirmed if psi settles at >= ``N_PSI_SETTLED_MIN`` delta0 on >= ``PSI_SETTLED_COVERAGE``
+    of the triangular delta0 of the h0 line, >= ``N_TRIGGERS_MIN`` triggers settle and agree,
+    and the dependence is resolved (``SLOPE_SIGMAS``), monotone and not opposite on the band
+    line; refuted if no psi settles or a constant fits within errors; else refined.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     d_lo, d_hi = m.band
     tri = [r for r in m.h0_line if r["kind"] == "triangular" and d_lo < r["delta0"] < d_hi]
     st = _settled(m.h0_line, m.band)
@@ -1215,6 +1338,13 @@ def judge_opening_angle(m: OpeningAngleMeasurement) -> Outcome:
        "The opening angle psi of the triangular trace depends on delta as in the inset of "
        "Fig. 2 (alpha=0.15, beta=0.25).", "simulation")
 def check_opening_angle() -> Outcome:
+    """Check the claim ``opening-angle``: judge what is measured.
+
+    The judge is :func:`judge_opening_angle`, the measurement :func:`measure_opening_angle`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_opening_angle(measure_opening_angle())
 
 
@@ -1245,8 +1375,17 @@ falsifiers("opening-angle", {
 
 @dataclass(frozen=True)
 class TransitionMeasurement:
-    """The map's lines (:class:`verification.studies.type_map.Line`), its boundary, the spot
-    checks at a finer dx and which map it was (preset, dx)."""
+    """The type map's lines, its boundary, the spot checks at a finer dx and which map it was.
+
+    Attributes:
+        lines: the map's lines (:class:`verification.studies.type_map.Line`).
+        boundary: the triangular-uphill boundary
+            (:class:`verification.studies.type_map.Boundary`).
+        spots: the spot checks at a finer dx.
+        preset: the map's preset name.
+        dx: the map's grid spacing.
+        whole_layer: per alpha, the number of points with the whole layer in motion.
+    """
 
     lines: tuple  # of type_map.Line
     boundary: tuple = ()  # of type_map.Boundary
@@ -1257,6 +1396,11 @@ class TransitionMeasurement:
 
 
 def measure_type_transition() -> TransitionMeasurement:
+    """Load the type map of the current preset and its spot checks.
+
+    Returns:
+        The :class:`TransitionMeasurement`.
+    """
     name = TM.preset()
     pool.prefetch(partial(TM.load, name),
                   partial(TM.spot_checks, "full" if name == TM.FULL else "quick"))
@@ -1336,6 +1480,19 @@ def _spots_text(sp: dict) -> str:
 
 
 def judge_type_transition(m: TransitionMeasurement) -> Outcome:
+    """Judge the order of the types along the map's lines.
+
+    Refuted if no line has an uphill avalanche or the order holds on at most
+    ``ORDER_MAJORITY`` of the lines with an avalanche; confirmed if it holds on every line
+    and every line past ``h_c`` has an uphill avalanche (and no spot check changes a type);
+    else refined.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     facts = [_line_facts(ln) for ln in m.lines]
     verdict, old = _transition_verdict(facts)
     if verdict == "confirmed" and m.spots.get("rows") and not m.spots["all_same_type"]:
@@ -1403,6 +1560,13 @@ def judge_type_transition(m: TransitionMeasurement) -> Outcome:
        "(close to the h_c line) or thicker layers, avalanches of the uphill type appear.",
        "simulation")
 def check_type_transition() -> Outcome:
+    """Check the claim ``avalanche-type-transition``: judge what is measured.
+
+    The judge is :func:`judge_type_transition`, the measurement :func:`measure_type_transition`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_type_transition(measure_type_transition())
 
 

@@ -1,15 +1,22 @@
 """Claims on the model itself: stress tensor (Eq. 2), phases (Eqs. 3-4), the travelling front,
 chute statics (Eqs. 5-6) and the neutral curve (Eq. 7).
 
-Symbolic results come from :mod:`theory`; every numeric cross-check here uses a different
-method (phase-plane shooting, Chebyshev collocation, a dense angle scan) written in plain
-numpy/scipy, never the derived formula it is compared with: the numbers are compared with
-the formula *as printed* in the paper.
+Claims ``stress-limits``, ``phase-stability``, ``front-speed``, ``chute-statics`` and
+``neutral-curve``, all symbolic. Symbolic results come from :mod:`theory`; every numeric
+cross-check uses a different method (phase-plane shooting, Chebyshev collocation, a dense
+angle scan) in plain numpy/scipy and is compared with the formula *as printed*.
 
-Each check is ``judge_<name>(measure_<name>())``: ``measure_*`` derives and computes, and
-returns a small dataclass of what it found; ``judge_*`` only compares that with the claim
-(the criteria below, fixed before the runs) and writes the note from the measured values.
-The falsifier tests (tests/test_falsify_basics.py) feed the judges stand-in measurements.
+Each check is ``judge_<name>(measure_<name>())``: ``measure_*`` derives and computes and returns
+a small dataclass (:class:`StressLimitsMeasurement`, :class:`PhaseStabilityMeasurement`,
+:class:`FrontSpeedMeasurement`, :class:`ChuteStaticsMeasurement`,
+:class:`NeutralCurveMeasurement`); ``judge_*`` only compares it with the claim and writes the
+note, so the falsifier tests (tests/test_falsify_basics.py) drive it with stand-ins.
+
+Criteria constants: ``STRESS_TOL``; ``FRONT_DELTAS``, ``FRONT_SHOT``, ``FRONT_SHOT_LOOSE``,
+``FRONT_TOL``, ``RESOLVE_FACTOR``; ``CHUTE_VARPHIS``, ``CHUTE_CLOSURES``, ``SCAN_TOL``,
+``ARGMAX_TOL``; ``NEUTRAL_RATE_CASES``, ``NEUTRAL_HC_DELTAS``, ``CHEB_N``, ``CHEB_N_FINE``,
+``NEUTRAL_TOL``, ``MODE_TOL``, ``SMALL_H_FRACTION``; ``MISPRINT_QUOTES``, ``MISPRINT_VERDICT``.
+They are described in docs/howto/criteria/basics.md.
 """
 
 from __future__ import annotations
@@ -29,45 +36,60 @@ from theory.symbols import delta, g, h, phi, phi0, phi1, varphi, z
 
 from ..registry import Outcome, claim, falsifiers
 
+__all__ = [
+    "ARGMAX_TOL", "CHEB_N", "CHEB_N_FINE", "CHUTE_CLOSURES", "CHUTE_VARPHIS", "FRONT_DELTAS",
+    "FRONT_SHOT", "FRONT_SHOT_LOOSE", "FRONT_TOL", "MISPRINT_QUOTES", "MISPRINT_VERDICT",
+    "MODE_TOL", "NEUTRAL_HC_DELTAS", "NEUTRAL_RATE_CASES", "NEUTRAL_TOL", "PAPER_COEXISTENCE_DELTA",
+    "PAPER_FRONT_SPEED", "PAPER_GROWTH_RATE", "PAPER_HC", "PAPER_MODE", "RESOLVE_FACTOR",
+    "SCAN_TOL", "SMALL_H_FRACTION", "STRESS_TOL",
+    "ChuteStaticsMeasurement", "FrontSpeedMeasurement", "NeutralCurveMeasurement",
+    "PhaseStabilityMeasurement", "StressLimitsMeasurement",
+    "check_chute_statics", "check_front_speed", "check_neutral_curve", "check_phase_stability",
+    "check_stress_limits", "chebyshev_rates", "chebyshev_top_mode", "judge_chute_statics",
+    "judge_front_speed", "judge_neutral_curve", "judge_phase_stability", "judge_stress_limits",
+    "measure_chute_statics", "measure_front_speed", "measure_neutral_curve",
+    "measure_phase_stability", "measure_stress_limits", "shoot_front_speed",
+]
+
 # --------------------------------------------------------------------------- criteria
 # (fixed before the runs; each with the error estimate it rests on)
 
-#: exact symbolic identities: the number of nonzero residual entries must be zero
+#: exact symbolic identities -- the number of nonzero residual entries must be zero
 STRESS_TOL = 0
-#: front speed: deltas inside the claimed range 0 < delta < 1, the Maxwell point 1/2 among them
+#: front speed -- deltas inside the claimed range 0 < delta < 1, the Maxwell point 1/2 among them
 FRONT_DELTAS = (0.05, 0.2, 0.35, 0.5, 0.65, 0.8, 0.95)
-#: shooting settings: manifold offset eps (error ~eps^2 ~ 1e-14) and DOP853 rtol 1e-12
+#: shooting settings -- manifold offset eps (error ~eps^2 ~ 1e-14) and DOP853 rtol 1e-12
 FRONT_SHOT = {"eps": 1e-7, "rtol": 1e-12}
 #: looser setting whose change of V estimates the shooting error (at the two end deltas)
 FRONT_SHOT_LOOSE = {"eps": 1e-6, "rtol": 1e-10}
-#: |V_shooting - V_printed| allowed; the shooting resolves ~1e-11 (estimate above), so 1e-8
+#: ``|V_shooting - V_printed|`` allowed; the shooting resolves ~1e-11 (estimate above), so 1e-8
 #: leaves room for the estimate being off by 100x and still detects any error in a digit of V
 FRONT_TOL = 1e-8
 #: the shooting must resolve the tolerance by this factor, or the check cannot decide
 RESOLVE_FACTOR = 10.0
-#: chute statics: inclinations and closures sigma_xx = K sigma_zz scanned ("K*" is the
+#: chute statics -- inclinations and closures sigma_xx = K sigma_zz scanned ("K*" is the
 #: derived closure 1 + 2 tan^2 varphi that makes theta = 0 stationary)
 CHUTE_VARPHIS = (0.2, 0.4, 0.6)
 CHUTE_CLOSURES = ("K*", 1.0, 0.5, 2.0)
-#: relative |max ratio - tan(varphi)|: scan spacing pi/1e5 refined by bounded Brent to 1e-12
+#: relative ``|max ratio - tan(varphi)|`` -- scan spacing pi/1e5 refined by bounded Brent to 1e-12
 #: rad on a quadratic peak gives a value error ~1e-20; rounding of the ratio ~1e-15
 SCAN_TOL = 1e-10
-#: |argmax theta| (rad) for "the maximum is at the plane-parallel direction": on a quadratic
+#: ``|argmax theta|`` (rad) for "the maximum is at the plane-parallel direction" -- on a quadratic
 #: peak a value resolution of ~1e-15 fixes theta only to ~sqrt(1e-15) ~ 3e-8
 ARGMAX_TOL = 1e-5
-#: neutral curve: (delta, h) for the eigenvalues, decaying and growing cases, delta < 1 too
+#: neutral curve -- (delta, h) for the eigenvalues, decaying and growing cases, delta < 1 too
 NEUTRAL_RATE_CASES = ((1.2, 3.0), (2.0, 1.0), (5.0, 0.5), (1.5, 10.0), (0.5, 2.0))
 #: deltas where h_c is found as the root of the collocated top eigenvalue
 NEUTRAL_HC_DELTAS = (1.1, 1.5, 2.0, 3.0, 5.0)
-#: Chebyshev collocation orders: the check and the one whose change estimates its error
+#: Chebyshev collocation orders -- the check and the one whose change estimates its error
 CHEB_N, CHEB_N_FINE = 28, 36
-#: relative error (to max(1, |lambda|)) of eigenvalues and h_c: spectral collocation at N = 28
+#: relative error (to max(1, ``|lambda|``)) of eigenvalues and h_c -- spectral collocation at N = 28
 #: is accurate to ~1e-12 (the N = 36 change estimates it), rounding ~1e-13
 NEUTRAL_TOL = 1e-9
-#: max |mode / mode(0) - cos(pi z / 2h)| at the collocation nodes (eigenvector accuracy of the
+#: max ``|mode / mode(0) - cos(pi z / 2h)|`` at the collocation nodes (eigenvector accuracy of the
 #: same collocation, ~1e-11; the mode is normalised at the surface)
 MODE_TOL = 1e-8
-#: "stable at small h": the top eigenvalue is checked at this fraction of the measured h_c
+#: "stable at small h" -- the top eigenvalue is checked at this fraction of the measured h_c
 SMALL_H_FRACTION = 0.5
 
 
@@ -87,16 +109,30 @@ def _is_zero(e) -> bool:
     "symbolic",
 )
 def check_stress_limits() -> Outcome:
+    """Check the claim ``stress-limits``: judge what is measured.
+
+    The judge is :func:`judge_stress_limits`, the measurement :func:`measure_stress_limits`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_stress_limits(measure_stress_limits())
 
 
 @dataclass(frozen=True)
 class StressLimitsMeasurement:
-    """nonzero: statement -> number of nonzero entries of its residual matrix (generic
-    symmetric sigma0 and velocity gradient); residuals: the matrices as text;
-    sigma0_in_fluid_shear: off-diagonal entries at rho = 0 that still contain sigma0;
-    fluid_shear_xz: that entry; kronecker_is_control_delta: the delta_ij of Eq. (2) appears
-    as the control parameter delta of Eq. (4) in the tensor."""
+    """What the stress-limits check derived from Eq. 2.
+
+    Attributes:
+        nonzero: statement -> number of nonzero entries of its residual matrix (generic
+            symmetric ``sigma0`` and velocity gradient).
+        residuals: the residual matrices as text.
+        sigma0_in_fluid_shear: off-diagonal entries at ``rho = 0`` that still contain
+            ``sigma0``.
+        fluid_shear_xz: that ``xz`` entry, as text.
+        kronecker_is_control_delta: the ``delta_ij`` of Eq. 2 appears as the control
+            parameter delta of Eq. 4 in the tensor.
+    """
 
     nonzero: dict[str, int]
     residuals: dict[str, str]
@@ -106,6 +142,11 @@ class StressLimitsMeasurement:
 
 
 def measure_stress_limits() -> StressLimitsMeasurement:
+    """Derive the three limits stated after Eq. 2 (:mod:`theory.stress`) as residual matrices.
+
+    Returns:
+        The :class:`StressLimitsMeasurement`.
+    """
     lim = stress.stress_limits()
     mats = {
         "static (rho=1, v=0) minus sigma0": lim.static_residual,
@@ -124,6 +165,14 @@ def measure_stress_limits() -> StressLimitsMeasurement:
 
 
 def judge_stress_limits(m: StressLimitsMeasurement) -> Outcome:
+    """Confirmed if every residual entry vanishes (``STRESS_TOL``), else refuted.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     bad = {k: v for k, v in m.nonzero.items() if v}
     err = sum(m.nonzero.values()) + m.sigma0_in_fluid_shear
     ok = err <= STRESS_TOL
@@ -171,19 +220,24 @@ falsifiers("stress-limits", {
 
 @dataclass(frozen=True)
 class PhaseStabilityMeasurement:
-    """Sets of delta (sympy) derived from the linearisation of Eqs. (3)-(4).
+    """Sets of delta (sympy) derived from the linearisation of Eqs. 3-4.
 
-    solid_unstable / fluid_unstable: where rho = 1 / rho = 0 is unstable: the linear rate
-      f'(rho*) > 0, plus the marginal points (rate 0) where the leading nonlinear term of
-      u_t (rho = 1 - u, resp. rho = u, small u > 0) is positive;
-    both_linearly_stable: where both linear rates are negative;
-    marginal_ut: the leading nonlinear u_t at each marginal point (text);
-    delta_at_phi0 / delta_at_phi1: delta = (phi - phi_0)/(phi_1 - phi_0) at phi_0, phi_1;
-    delta_increases_with_phi: its slope is positive for phi_1 > phi_0;
-    eq4_residual: Eq. (3) with F = -rho + delta, D = a = 1, minus Eq. (4) (local term);
-    eq3_rate_factor: Eq.-(3) rate / Eq.-(4) rate (the same for both phases: a);
-    k_term: the wave-number part of the Eq.-(3) dispersion relation s(k) - s(0);
-    rates: f'(0), f'(1), f'(delta) as text; fixed_points: roots of f.
+    Attributes:
+        solid_unstable: where ``rho = 1`` is unstable: the linear rate ``f'(1) > 0``, plus
+            the marginal points (rate 0) where the leading nonlinear term of ``u_t``
+            (``rho = 1 - u``, small ``u > 0``) is positive.
+        fluid_unstable: the same for ``rho = 0`` (``rho = u``).
+        both_linearly_stable: where both linear rates are negative.
+        marginal_ut: the leading nonlinear ``u_t`` at each marginal point (text).
+        delta_at_phi0: ``delta = (phi - phi_0)/(phi_1 - phi_0)`` at ``phi_0``.
+        delta_at_phi1: the same at ``phi_1``.
+        delta_increases_with_phi: its slope is positive for ``phi_1 > phi_0``.
+        eq4_residual: Eq. 3 with ``F = -rho + delta``, ``D = a = 1``, minus Eq. 4 (local
+            term).
+        eq3_rate_factor: Eq. 3 rate / Eq. 4 rate (the same for both phases: ``a``).
+        rates: ``f'(0)``, ``f'(1)``, ``f'(delta)`` as text.
+        fixed_points: the roots of ``f``.
+        k_term: the wave-number part ``s(k) - s(0)`` of the Eq. 3 dispersion relation.
     """
 
     solid_unstable: sp.Set
@@ -223,6 +277,11 @@ def _unstable_set(rate: sp.Expr, state: int) -> tuple[sp.Set, dict[str, str]]:
 
 
 def measure_phase_stability() -> PhaseStabilityMeasurement:
+    """Linearise Eqs. 3-4 about the phases (:mod:`theory.phases`) and map phi onto delta.
+
+    Returns:
+        The :class:`PhaseStabilityMeasurement`.
+    """
     d = phases.phase_stability_derivation()
     solid, t1 = _unstable_set(d.rate_solid, 1)
     fluid, t0 = _unstable_set(d.rate_fluid, 0)
@@ -286,7 +345,7 @@ def _contradiction(printed: sp.Set, derived: sp.Set) -> tuple[str, sp.Set]:
     return "fails", wrong
 
 
-#: phase-stability (issue 21): the paper's own words that make "unstable if phi <= phi_1" a
+#: phase-stability -- the paper's own words that make "unstable if phi <= phi_1" a
 #: misprint of "phi >= phi_1", quoted in the note; the corrected statement is judged by the
 #: same rule as the printed ones (holds: confirmed; off at isolated points: refined)
 MISPRINT_QUOTES = (
@@ -305,6 +364,13 @@ MISPRINT_VERDICT = {"holds": "confirmed", "boundary": "refined", "fails": "refut
     "symbolic",
 )
 def check_phase_stability() -> Outcome:
+    """Check the claim ``phase-stability``: judge what is measured.
+
+    The judge is :func:`judge_phase_stability`, the measurement :func:`measure_phase_stability`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_phase_stability(measure_phase_stability())
 
 
@@ -313,7 +379,17 @@ def judge_phase_stability(m: PhaseStabilityMeasurement) -> Outcome:
     asserts a property (instability, or stability of both phases) that the model does not
     have. At isolated points only (a misplaced boundary) the statement is refined; on an
     interval it is refuted. The printed phi conditions are mapped to delta by the measured
-    delta(phi_0), delta(phi_1) (delta increases with phi)."""
+    ``delta(phi_0)``, ``delta(phi_1)`` (delta increases with phi).
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+
+    Raises:
+        ValueError: delta does not increase with phi.
+    """
     if not m.delta_increases_with_phi:
         raise ValueError("delta(phi) does not increase with phi: the printed phi conditions "
                          "cannot be mapped onto delta intervals")
@@ -456,11 +532,19 @@ def _mismatch(V: float, delta_: float, eps: float, rtol: float) -> float:
 
 
 def shoot_front_speed(delta_: float, eps: float = 1e-7, rtol: float = 1e-12) -> float:
-    """Front speed by shooting, independent of Eq. (4)'s exact solution.
+    """Front speed by shooting, independent of Eq. 4's exact solution.
 
-    A cheap, loose shot from rho = 1 (bracket [-1.5, 1.5]: only |V| < 1.5 is assumed)
-    locates the root to 1e-4; the two manifolds are then matched at rho = 1/2 with tight
+    A cheap, loose shot from ``rho = 1`` (bracket [-1.5, 1.5]: only ``|V| < 1.5`` is assumed)
+    locates the root to 1e-4; the two manifolds are then matched at ``rho = 1/2`` with tight
     tolerances, a smooth condition on which Brent's method converges fast.
+
+    Args:
+        delta_: the control parameter delta of Eq. 4.
+        eps: offset of the start from the saddles along their manifolds.
+        rtol: relative tolerance of the DOP853 integration.
+
+    Returns:
+        The front speed V (toward ``rho = 0``).
     """
     coarse = brentq(_front_miss, -1.5, 1.5, args=(delta_, 1e-5, 1e-8), xtol=1e-4)
     return brentq(_mismatch, coarse - 1e-3, coarse + 1e-3, args=(delta_, eps, rtol),
@@ -474,10 +558,22 @@ PAPER_COEXISTENCE_DELTA = sp.Rational(1, 2)
 
 @dataclass(frozen=True)
 class FrontSpeedMeasurement:
-    """speed, kappa, residual, energy_speed, maxwell_delta, potential_gap: the exact front
-    derived from Eq. (4) (theory.front); deltas, V_shooting: shooting of the travelling-wave
-    ODE at FRONT_SHOT; shooting_spread: max change of V under FRONT_SHOT_LOOSE (the shooting's
-    error estimate); selection: the derived pushed/pulled quantities (for the note only)."""
+    """What the front-speed check derived and shot.
+
+    Attributes:
+        speed: the derived speed V of the exact front ``rho = 1/(1 + exp(kappa (x - V t)))``
+            (:mod:`theory.front`).
+        kappa: its steepness.
+        residual: its residual in Eq. 4.
+        energy_speed: V from the energy identity ``V int rho_xi^2 = V(1) - V(0)``.
+        maxwell_delta: the delta where V = 0 (coexistence).
+        potential_gap: the potential difference ``V(1) - V(0)`` of the two phases.
+        deltas: the deltas shot (``FRONT_DELTAS``).
+        V_shooting: the shot speeds of the travelling-wave ODE at ``FRONT_SHOT``.
+        shooting_spread: the largest change of V under ``FRONT_SHOT_LOOSE`` (the shooting's
+            error estimate).
+        selection: the derived pushed/pulled quantities (for the note only).
+    """
 
     speed: sp.Expr
     kappa: sp.Expr
@@ -492,6 +588,11 @@ class FrontSpeedMeasurement:
 
 
 def measure_front_speed() -> FrontSpeedMeasurement:
+    """Derive the exact front of Eq. 4 and shoot the travelling-wave ODE at ``FRONT_DELTAS``.
+
+    Returns:
+        The :class:`FrontSpeedMeasurement`.
+    """
     fd = front.front_derivation()
     sd = front.front_selection_derivation()
     V = tuple(shoot_front_speed(d, **FRONT_SHOT) for d in FRONT_DELTAS)
@@ -519,10 +620,28 @@ def measure_front_speed() -> FrontSpeedMeasurement:
     "symbolic",
 )
 def check_front_speed() -> Outcome:
+    """Check the claim ``front-speed``: judge what is measured.
+
+    The judge is :func:`judge_front_speed`, the measurement :func:`measure_front_speed`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_front_speed(measure_front_speed())
 
 
 def judge_front_speed(m: FrontSpeedMeasurement) -> Outcome:
+    """Confirmed if the derived and shot speeds are the printed one within ``FRONT_TOL``.
+
+    Open if the shooting does not resolve ``FRONT_TOL`` by ``RESOLVE_FACTOR``; refuted if any
+    part (speed, shooting, coexistence at delta = 1/2) fails.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     paper = sp.lambdify(delta, PAPER_FRONT_SPEED)
     rows = [{"delta": d, "V_printed": float(paper(d)), "V_shooting": v}
             for d, v in zip(m.deltas, m.V_shooting, strict=True)]
@@ -611,10 +730,26 @@ def _scan_max_ratio(s_xx: float, s_zz: float, s_xz: float) -> tuple[float, float
 
 @dataclass(frozen=True)
 class ChuteStaticsMeasurement:
-    """The derived statics (theory.chute_statics: Eq. 6, the sign convention, the closure
-    K* that makes theta = 0 stationary and its curvature there, the Mohr maximum) and, per
-    inclination and closure sigma_xx = K sigma_zz, the dense-scan maximum of |sigma_mn /
-    sigma_nn| over the x-z plane, its argmax, tan(varphi) and the Mohr formula's value."""
+    """The derived statics of Eqs. 5-6 and the dense scan of the yield direction.
+
+    Attributes:
+        sigma_zz: the derived ``sigma_zz`` (Eq. 6, :mod:`theory.chute_statics`).
+        sigma_xz: the derived ``sigma_xz``.
+        sigma_xx_x: the derived ``sigma_xx,x``.
+        eq5_residuals: the two residuals of Eq. 5.
+        shear_to_normal: the derived static ratio ``sigma_xz / sigma_zz``.
+        conventions: the (stress sign, x sign) pairs for which Eq. 1 at rest equals Eq. 5.
+        K_required: the closure ``K* = 1 + 2 tan^2 varphi`` that makes theta = 0 stationary.
+        K_minimising: the K where the Mohr maximum's derivative in K vanishes.
+        curvature_at_K_required: the ratio's curvature in theta at theta = 0 under ``K*``
+            (< 0: a maximum).
+        phi_isotropic: the Mohr maximum under the isotropic closure K = 1.
+        ratio_near_y: ``|sigma_mn / sigma_nn|`` for n in the y-z plane near y and m = x.
+        ratio_near_y_limit: its limit toward y (infinite: the 3-D maximum is unbounded).
+        scan: per inclination and closure ``sigma_xx = K sigma_zz``, the dense-scan maximum
+            of ``|sigma_mn / sigma_nn|`` over the x-z plane, its argmax, ``tan(varphi)`` and
+            the Mohr formula's value.
+    """
 
     sigma_zz: sp.Expr
     sigma_xz: sp.Expr
@@ -632,6 +767,11 @@ class ChuteStaticsMeasurement:
 
 
 def measure_chute_statics() -> ChuteStaticsMeasurement:
+    """Derive the statics of Eqs. 5-6 and scan the yield direction per inclination and closure.
+
+    Returns:
+        The :class:`ChuteStaticsMeasurement`.
+    """
     st = cs.static_stresses()
     yd = cs.yield_direction()
     K_star = sp.lambdify(cs.T, yd.K_required)
@@ -664,6 +804,13 @@ def measure_chute_statics() -> ChuteStaticsMeasurement:
     "symbolic",
 )
 def check_chute_statics() -> Outcome:
+    """Check the claim ``chute-statics``: judge what is measured.
+
+    The judge is :func:`judge_chute_statics`, the measurement :func:`measure_chute_statics`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_chute_statics(measure_chute_statics())
 
 
@@ -672,7 +819,14 @@ def judge_chute_statics(m: ChuteStaticsMeasurement) -> Outcome:
     direction from the scan: the plane-parallel direction is the maximum for a closure if
     the scanned maximum equals tan(varphi) (SCAN_TOL) at theta = 0 (ARGMAX_TOL). For every
     closure: confirmed; for some only: refined (true under those closures); for none:
-    refuted. error = the largest relative excess of the maximum over tan(varphi)."""
+    refuted. error = the largest relative excess of the maximum over ``tan(varphi)``.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     eq6 = {
         "sigma_zz = -g cos(varphi) z": _is_zero(m.sigma_zz + g * sp.cos(varphi) * z),
         "sigma_xz = g sin(varphi) z": _is_zero(m.sigma_xz - g * sp.sin(varphi) * z),
@@ -775,7 +929,18 @@ def _cheb_operator(delta_: float, h_: float, N: int):
 
 
 def chebyshev_rates(delta_: float, h_: float, N: int = CHEB_N) -> np.ndarray:
-    """Eigenvalues (descending) of u_zz + (delta - 1) u, u_z(0) = 0, u(-h) = 0, by collocation."""
+    """Eigenvalues of the linearised problem of rho = 1 (Eq. 7's), by Chebyshev collocation.
+
+    The operator is ``u_zz + (delta - 1) u`` with ``u_z(0) = 0``, ``u(-h) = 0``.
+
+    Args:
+        delta_: the control parameter delta of Eq. 4.
+        h_: the layer depth h.
+        N: the collocation order.
+
+    Returns:
+        The eigenvalues' real parts, in descending order.
+    """
     L, _, _ = _cheb_operator(delta_, h_, N)
     ev = np.linalg.eigvals(L)
     return np.sort(ev.real)[::-1]
@@ -783,8 +948,17 @@ def chebyshev_rates(delta_: float, h_: float, N: int = CHEB_N) -> np.ndarray:
 
 def chebyshev_top_mode(delta_: float, h_: float, N: int = CHEB_N
                        ) -> tuple[float, np.ndarray, np.ndarray]:
-    """(top eigenvalue, nodes z from the surface z = 0 to the bed z = -h, its eigenvector
-    normalised to 1 at the surface)."""
+    """Top eigenvalue and eigenvector of the collocated problem of :func:`chebyshev_rates`.
+
+    Args:
+        delta_: the control parameter delta of Eq. 4.
+        h_: the layer depth h.
+        N: the collocation order.
+
+    Returns:
+        (top eigenvalue, nodes z from the surface z = 0 to the bed z = -h, its eigenvector
+        normalised to 1 at the surface).
+    """
     L, elim, zs = _cheb_operator(delta_, h_, N)
     w, v = np.linalg.eig(L)
     k = int(np.argmax(w.real))
@@ -795,15 +969,20 @@ def chebyshev_top_mode(delta_: float, h_: float, N: int = CHEB_N
 
 @dataclass(frozen=True)
 class NeutralCurveMeasurement:
-    """The derived linear problem of rho = 1 (theory.chute_stability) and collocation:
+    """The derived linear problem of rho = 1 (:mod:`theory.chute_stability`) and collocation.
 
-    static_residual: f(1) (rho = 1 stationary); growth_rate, h_c, mode0: derived lambda(h),
-    h_c and the n = 0 mode; text: further derived expressions for the note;
-    rates: per (delta, h) the top collocated eigenvalue at CHEB_N and CHEB_N_FINE and the
-    max deviation of its eigenvector from cos(pi z / 2h);
-    hc: per delta the root h_c of the collocated top eigenvalue (both orders) and the top
-    eigenvalue at SMALL_H_FRACTION of that root;
-    delta_unit: the delta where the collocated h_c equals 1."""
+    Attributes:
+        static_residual: ``f(1)`` (``rho = 1`` is stationary).
+        growth_rate: the derived ``lambda(h)``.
+        h_c: the derived neutral curve.
+        mode0: the derived n = 0 mode.
+        text: further derived expressions for the note.
+        rates: per (delta, h) the top collocated eigenvalue at ``CHEB_N`` and ``CHEB_N_FINE``
+            and the largest deviation of its eigenvector from ``cos(pi z / 2h)``.
+        hc: per delta the root ``h_c`` of the collocated top eigenvalue (both orders) and
+            the top eigenvalue at ``SMALL_H_FRACTION`` of that root.
+        delta_unit: the delta where the collocated ``h_c`` equals 1.
+    """
 
     static_residual: sp.Expr
     growth_rate: sp.Expr
@@ -816,6 +995,11 @@ class NeutralCurveMeasurement:
 
 
 def measure_neutral_curve() -> NeutralCurveMeasurement:
+    """Derive Eq. 7's linear problem and collocate it at the sampled (delta, h) and deltas.
+
+    Returns:
+        The :class:`NeutralCurveMeasurement`.
+    """
     nd = chute_stability.neutral_curve_derivation()
     rates = []
     for dv, hv in NEUTRAL_RATE_CASES:
@@ -858,6 +1042,13 @@ PAPER_MODE = sp.cos(sp.pi * z / (2 * h))
     "symbolic",
 )
 def check_neutral_curve() -> Outcome:
+    """Check the claim ``neutral-curve``: judge what is measured.
+
+    The judge is :func:`judge_neutral_curve`, the measurement :func:`measure_neutral_curve`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_neutral_curve(measure_neutral_curve())
 
 
@@ -865,7 +1056,14 @@ def judge_neutral_curve(m: NeutralCurveMeasurement) -> Outcome:
     """The derived formulas against the printed ones (exact), and the collocated eigenvalues,
     modes and roots against the printed formulas (NEUTRAL_TOL, MODE_TOL). All of that and
     'h_c > 1' at every sampled delta: confirmed; 'h_c > 1' only at some: refined (true in a
-    narrower range); at none, or anything else failing: refuted."""
+    narrower range); at none, or anything else failing: refuted.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     lam_p = sp.lambdify((h, delta), PAPER_GROWTH_RATE)
     hc_p = sp.lambdify(delta, PAPER_HC)
     rate_err = max(abs(r["lambda_cheb"] - lam_p(r["h"], r["delta"]))

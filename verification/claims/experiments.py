@@ -1,45 +1,16 @@
 """Against experiments: the model calibrated to glass beads (theory.calibration, the laws of
 theory.experiments) and judged on what was not fitted.
 
-Claims (section "Against experiments"): ``hstop-shape``, ``hstart-prediction``,
-``flow-rule``, ``daerr-douady-types``. The measurements are in
-:mod:`verification.studies.experiments`; here only the criteria and the judges.
+Claims (section "Against experiments"): ``hstop-shape`` (Eq. 8 against the measured
+``h_stop``), ``hstart-prediction`` (Eq. 7 against ``h_start``), ``flow-rule`` (Eqs. 9-10
+against the flow rule ``Fr = beta h / h_stop``) and ``daerr-douady-types`` (the avalanche
+types of Eqs. 12-13 against Daerr and Douady's observations). The measurements are in
+:mod:`verification.studies.experiments`; here only the criteria and the judges, which read
+nothing else (:class:`ShapeRow` holds one law's fit).
 
-Criteria (fixed on 2026-12-24 before the first fit was run; the sampling they name, ETA_POINT,
-FLOW_ANGLES, FLOW_H, TYPE_ANGLES, TYPE_Q and TYPE_ALPHA, sits with the study that uses it; a
-change afterwards is recorded here with the verdict it gave):
-
-* hstop-shape -- the fit follows a law as well as the law follows its data when the largest
-  |log(h_s model / h_stop law)| over the law's range (h_stop / d = 1 .. 20) is at most
-  SHAPE_TOL (the laws' "few per cent": theory.calibration.LAW_SCATTER): confirmed. Refined
-  when that holds on a contiguous part of the range covering at least PART_MIN of it in
-  log h_stop (the row says which part); refuted otherwise. Judged on each law that may be a
-  basis (fp2003, pf2002); the p1999 fits are sensitivity rows.
-* hstart-prediction -- the mapping fitted to pf2002's h_stop alone predicts its measured
-  h_start: (i) the divergence angle of ell h_c, arctan(phi1), against delta3 = 22.2 deg
-  within hypot(ANGLE_SIGMAS x its standard error, ANGLE_RES); (ii) the curve ell h_c(theta)
-  against the h_start law over its range (h_start / d = 1 .. 20) within SHAPE_TOL, as
-  above. Confirmed when both hold; refuted when (i) fails and (ii) holds on less than
-  PART_MIN of the range; refined otherwise.
-* flow-rule -- eta fitted at ETA_POINT (one angle, one h / h_stop) with the mapping of
-  fp2003's h_stop fit; then Fr = u / sqrt(g h cos theta) of the model's stationary flow
-  against Fr = beta h / h_stop (beta = 0.136) on FLOW_ANGLES x FLOW_H (h / h_stop). Confirmed
-  when every |log(Fr model / Fr law)| <= SHAPE_TOL; refined when at every angle it holds on
-  a contiguous part of at least PART_MIN of the h / h_stop range in log; refuted otherwise.
-  The spread over theta at fixed h / h_stop (the collapse the paper says fails) is reported.
-* daerr-douady-types -- A-h runs at the calibrated beta and delta0(theta), h0 = h / ell, at
-  TYPE_ANGLES (inside the model's bistable band 1 < delta < 2; amended after the fit, before
-  any run: the band is closed above delta = 2) and band positions TYPE_Q (q = (h0 - h_s) /
-  (h_c - h_s)); alpha from Eq. (13) with eta fitted as above and tau, which no law measures,
-  set by TYPE_ALPHA (the tau it implies is reported). The observations: (a) the run nearest
-  h_stop at each angle is triangular, (b) the run nearest h_start is uphill, (c) along each
-  angle no uphill run lies below a triangular one, (d) the opening angle psi of the
-  triangular runs at the lowest q grows with theta. Confirmed when (a)-(d) hold; refuted when
-  (a) and (b) both fail at every angle (the types reversed or absent); refined otherwise.
-  Resolution (added on 2026-12-24 after an offline run at dx = 1/2 gave the dx = 1 types at all
-  nine points, verdict refined either way): the full variant repeats the runs at
-  studies.experiments.TYPE_DX_CHECK; where a finer spacing gives another type at any point,
-  (a)-(d) are judged on the finest runs.
+Criteria constants: ``SHAPE_TOL``, ``PART_MIN``, ``ANGLE_SIGMAS``, ``ANGLE_RES`` (the sampling
+they name sits with the study). The runs, the criteria and their history are described in
+docs/howto/criteria/experiments.md.
 """
 
 from __future__ import annotations
@@ -55,6 +26,12 @@ from theory import experiments as E
 from ..registry import Outcome, claim, falsifiers, least_favourable
 from ..studies import experiments as X
 
+__all__ = [
+    "ANGLE_RES", "ANGLE_SIGMAS", "PART_MIN", "SHAPE_TOL", "ShapeRow", "check_flow_rule",
+    "check_hstart", "check_hstop_shape", "check_types", "judge_flow_rule", "judge_hstart",
+    "judge_hstop_shape", "judge_types", "longest_part", "measure_hstop_shape",
+]
+
 SHAPE_TOL = 0.05        # theory.calibration.LAW_SCATTER: the laws' few per cent, in log h
 PART_MIN = 0.5          # refined: the statement holds on at least half of the range (in log)
 ANGLE_SIGMAS = 2.0      # the divergence angle within two standard errors of the fit ...
@@ -67,9 +44,18 @@ _F = "tests/test_falsify_experiments.py::"
 
 # --------------------------------------------------------------------------- helpers
 def longest_part(x, ok) -> tuple[float, float | None, float | None]:
-    """The longest contiguous run of ``ok`` points over the sorted sample ``x`` (a log scale):
-    (its share of the range x[-1] - x[0], its first and last x). Each point stands for the
-    half-intervals beside it."""
+    """The longest contiguous run of ``ok`` points over the sorted sample ``x`` (a log scale).
+
+    Each point stands for the half-intervals beside it.
+
+    Args:
+        x: the sorted sample points.
+        ok: per point, whether the statement holds there.
+
+    Returns:
+        (its share of the range ``x[-1] - x[0]``, its first and last x; None, None where no
+        point is ok).
+    """
     x = np.asarray(x, dtype=float)
     ok = np.asarray(ok, dtype=bool)
     edges = np.concatenate([[x[0]], 0.5 * (x[1:] + x[:-1]), [x[-1]]])
@@ -109,8 +95,24 @@ def _fmt(v, f: str = ".3g") -> str:
 # --------------------------------------------------------------------------- hstop-shape
 @dataclass(frozen=True)
 class ShapeRow:
-    """One law's fit: the sampled log(h_stop / d), residuals (model - law, log), the fitted
-    constants with standard errors."""
+    """One law's fit: the sampled ``log(h_stop / d)``, residuals, fitted constants and errors.
+
+    Attributes:
+        law_id: the law's id (:mod:`theory.experiments`).
+        basis: whether the law may be a basis of the calibration (else a sensitivity row).
+        form: the law's form (rational or exponential).
+        log_h: the sampled ``log(h_stop / d)``.
+        residuals: model - law, in log h, at ``log_h``.
+        rms: their root mean square.
+        phi0: the fitted ``phi_0``.
+        phi1: the fitted ``phi_1``.
+        ell: the fitted length unit, in grain diameters d.
+        stderr: the standard errors of the fitted and derived constants, by name.
+        theta_half: the angle (deg) where delta = 1/2.
+        theta_one: the angle (deg) where delta = 1.
+        beta: ``1/(phi_1 - phi_0)``.
+        scale_over_d: the law's L / d (rational) or B (exponential).
+    """
 
     law_id: str
     basis: bool
@@ -129,6 +131,14 @@ class ShapeRow:
 
     @classmethod
     def of(cls, cal: C.Calibration) -> ShapeRow:
+        """The row of one calibration.
+
+        Args:
+            cal: a :class:`theory.calibration.Calibration`.
+
+        Returns:
+            Its :class:`ShapeRow`.
+        """
         L, m = E.law(cal.law_id), cal.material
         return cls(cal.law_id, L.basis, L.form, cal.log_law, cal.residuals, cal.rms, m.phi0,
                    m.phi1, m.ell, dict(cal.stderr), m.theta_half, m.theta_one, m.beta,
@@ -136,6 +146,12 @@ class ShapeRow:
 
 
 def measure_hstop_shape() -> tuple[tuple[ShapeRow, ...], dict]:
+    """The calibrations of :mod:`verification.studies.experiments`, one row per law.
+
+    Returns:
+        (the :class:`ShapeRow` per law, the shape asymptotics of
+        :func:`theory.calibration.shape_asymptotics` as a dict).
+    """
     rows = tuple(ShapeRow.of(c) for c in X.calibrations().values())
     return rows, C.shape_asymptotics().as_dict()
 
@@ -153,6 +169,15 @@ def _row_text(r: ShapeRow) -> str:
 
 
 def judge_hstop_shape(rows: tuple[ShapeRow, ...], shapes: dict) -> Outcome:
+    """Judge each basis law's fit: within ``SHAPE_TOL`` everywhere, on ``PART_MIN``, or not.
+
+    Args:
+        rows: the fits, one per law (the non-basis ones are reported only).
+        shapes: the shape asymptotics, reported in the evidence.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     verdicts, parts, notes = {}, {}, []
     for r in rows:
         v, share, lo, hi = _part_verdict(r.residuals, r.log_h)
@@ -201,6 +226,11 @@ def judge_hstop_shape(rows: tuple[ShapeRow, ...], shapes: dict) -> Outcome:
        "range (h_stop/d = 1 to 20) within the laws' few-per-cent scatter.", "numeric",
        section="experiments")
 def check_hstop_shape() -> Outcome:
+    """Check the claim ``hstop-shape`` on the study's measurements.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_hstop_shape(*measure_hstop_shape())
 
 
@@ -213,6 +243,14 @@ falsifiers("hstop-shape", {
 
 # --------------------------------------------------------------------------- hstart-prediction
 def judge_hstart(sp: X.StartPrediction) -> Outcome:
+    """Judge the predicted ``h_start``: its divergence angle and the curve over the law's range.
+
+    Args:
+        sp: the prediction of :func:`verification.studies.experiments.start_prediction`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     tol = math.hypot(ANGLE_SIGMAS * sp.theta_one_se, ANGLE_RES)
     d_angle = abs(sp.theta_one - sp.theta_start_law)
     angle_ok = d_angle <= tol
@@ -260,6 +298,11 @@ def judge_hstart(sp: X.StartPrediction) -> Outcome:
        "(tan theta = phi_1) and the curve over the law's range.", "numeric",
        section="experiments")
 def check_hstart() -> Outcome:
+    """Check the claim ``hstart-prediction`` on the study's measurements.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_hstart(X.start_prediction())
 
 
@@ -272,6 +315,14 @@ falsifiers("hstart-prediction", {
 
 # --------------------------------------------------------------------------- flow-rule
 def judge_flow_rule(fr: X.FlowRule) -> Outcome:
+    """Judge the model's Froude number against the flow rule, angle by angle.
+
+    Args:
+        fr: the comparison of :func:`verification.studies.experiments.flow_rule`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     x = np.log(fr.ratios)
     per = [_part_verdict(row, x) for row in fr.log_ratio]
     if all(v == "confirmed" for v, *_ in per):
@@ -315,6 +366,11 @@ def judge_flow_rule(fr: X.FlowRule) -> Outcome:
        "flow rule Fr = beta h / h_stop (beta = 0.136) over h / h_stop = 1.5 to 10 and over "
        "the angles of the h_stop law.", "numeric", section="experiments")
 def check_flow_rule() -> Outcome:
+    """Check the claim ``flow-rule`` on the study's measurements.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_flow_rule(X.flow_rule())
 
 
@@ -370,11 +426,21 @@ def _resolution_text(points: list[X.TypePoint], finer: dict[float, list[X.TypePo
 
 def judge_types(points: list[X.TypePoint],
                 finer: dict[float, list[X.TypePoint]] | None = None) -> Outcome:
+    """Judge the avalanche types along each angle: observations (a)-(d).
+
+    Args:
+        points: the runs at dx = 1, ordered by angle and band position.
+        finer: the same runs at finer spacings, by dx (full variant); where a type changes,
+            the finest runs are judged.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     finer = finer or {}
     coarse = points
     changed = any(a.kind != b.kind for pts in finer.values()
                   for a, b in zip(points, pts, strict=True))
-    if changed:  # judged on the finest runs (module docstring)
+    if changed:  # judged on the finest runs (criteria)
         points = finer[min(finer)]
     lines = _by_angle(points)
     a = {t: ps[0].kind == "triangular" for t, ps in lines.items()}
@@ -436,6 +502,11 @@ def judge_types(points: list[X.TypePoint],
        "triangular ones grows with the inclination, as Daerr and Douady observed.",
        "simulation", section="experiments")
 def check_types() -> Outcome:
+    """Check the claim ``daerr-douady-types`` on the study's measurements.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_types(X.type_points(), {dx: X.type_points(dx=dx) for dx in X.type_check_dxs()})
 
 

@@ -9,9 +9,11 @@ measurement drives it to any verdict (tests/test_falsify_flow.py). A numerical f
 quadrature whose own error estimate exceeds the tolerance, a float path that misses its
 accuracy, sympy and quadrature disagreeing on a sign) raises with a message.
 
-Criteria (the constants below) were fixed before the runs. Issue 9 replaced the typed-in
-``error = 0, tolerance = 0`` by the measured discrepancy between the derived and the printed
-formula (VELOCITY_TOL, FLUX_TOL: new criteria, set from the quadratures' requested accuracy).
+Claims ``velocity-profile`` (:class:`VelocityProfileMeasurement`) and ``flux``
+(:class:`FluxMeasurement`, with :class:`FluxProfile` and :class:`AnsatzFlux` per sample).
+Criteria constants: ``G_TEST``, ``QUAD_EPS``, ``VELOCITY_TOL``, ``FLUX_TOL``,
+``VELOCITY_POINTS``, ``SPLINE_MIN_ORDER``, ``SPLINE_CONST``, ``CHEB_N``, ``CHEB_TOL``,
+``ANSATZ_SAMPLES``; described, with their history, in docs/howto/criteria/flow.md.
 """
 
 from __future__ import annotations
@@ -28,13 +30,21 @@ from theory.symbols import A, eta, g, h, varphi, z
 
 from ..registry import Outcome, claim, falsifiers
 
+__all__ = [
+    "ALPHA_PRINTED", "ANSATZ_SAMPLES", "CHEB_N", "CHEB_TOL", "FLUX_TOL", "G_TEST", "QUAD_EPS",
+    "SPLINE_CONST", "SPLINE_MIN_ORDER", "VELOCITY_POINTS", "VELOCITY_TOL",
+    "AnsatzFlux", "FluxMeasurement", "FluxProfile", "VelocityProfileMeasurement",
+    "check_flux", "check_velocity_profile", "judge_flux", "judge_velocity_profile",
+    "measure_flux", "measure_velocity_profile", "velocity_consistent_rhs",
+]
+
 # ---------------------------------------------------------------------------- criteria
 
 #: g sin(varphi) / eta of the numeric checks (any positive value would do)
 G_TEST = 0.7
 #: epsabs (relative to the velocity or flux scale) and epsrel asked of quad and dblquad
 QUAD_EPS = 1e-13
-#: derived and printed v_x may differ by this, relative to max |v_x|: quad is asked for
+#: derived and printed v_x may differ by this, relative to max ``|v_x|`` -- quad is asked for
 #: QUAD_EPS and the closed forms carry ~1e-15 of round-off; three orders of margin
 VELOCITY_TOL = 1e-12
 #: printed double integral against the depth integral of the derived velocity and against
@@ -43,13 +53,13 @@ VELOCITY_TOL = 1e-12
 FLUX_TOL = 1e-10
 #: points z per test profile at which derived and printed velocity are compared
 VELOCITY_POINTS = 21
-#: float-path spline (theory.flow, method="spline"): O(dz^4) is its design order; observed
+#: float-path spline (theory.flow, method="spline") -- O(dz^4) is its design order; observed
 #: order at n = 101 -> 201 at least this
 SPLINE_MIN_ORDER = 3.5
-#: and its error at n = 101 below SPLINE_CONST (h/100)^4 max|v| (max|f''''|/384 < 10 for the
-#: test profiles)
+#: and its error at n = 101 below SPLINE_CONST (h/100)^4 max ``|v|`` (max ``|f''''|``/384 < 10
+#: for the test profiles)
 SPLINE_CONST = 10.0
-#: float-path Chebyshev, n = 48 points: analytic data, truncation < 1e-16, round-off ~ n eps
+#: float-path Chebyshev, n = 48 points -- analytic data, truncation < 1e-16, round-off ~ n eps
 CHEB_N, CHEB_TOL = 48, 1e-12
 #: (A, h) of the ansatz rho = 1 - A cos(pi z/2h) at which Eq. (10) is compared with alpha h^3 A
 ANSATZ_SAMPLES = ((0.4, 2.5), (0.05, 6.0))
@@ -99,18 +109,23 @@ def _printed_dvdz(rho_fn):
 
 @dataclass(frozen=True)
 class VelocityProfileMeasurement:
-    """Eq. (9) as printed against the derivation from Eqs. (1), (2), (5).
+    """Eq. 9 as printed against the derivation from Eqs. 1, 2 and 5.
 
-    residual, residual_mid, sigma0_residual  sympy-simplified differences (derived - printed)
-        of eta v_x,z, of its middle form g sin z - rho sigma0_xz, and of sigma0_xz against
-        Eq. (6): "0" when they are identical
-    profile_error  max over the test profiles and VELOCITY_POINTS points of |v_derived -
-        v_printed| / max |v|: v_derived the closed-form integral (sympy) of the derived
-        equation, v_printed a quad of the printed right-hand side from the bed (no slip)
-    quad_error     the largest error estimate quad returned, same scale
-    float_path     per profile: theory.flow.velocity_profile against the closed form
-        (spline errors at n = 101, 201, 401 and observed order; Chebyshev relative error;
-        whether v <= 0 on [-h, 0])
+    Attributes:
+        printed: the printed right-hand side, as text.
+        derived: the derived equation's right-hand side, as text.
+        residual: sympy-simplified derived - printed of ``eta v_x,z`` ("0" when identical).
+        residual_mid: the same for its middle form ``g sin z - rho sigma0_xz``.
+        sigma0_residual: ``sigma0_xz`` against Eq. 6.
+        profile_error: the largest ``|v_derived - v_printed| / max |v|`` over the test
+            profiles and ``VELOCITY_POINTS`` points: ``v_derived`` the closed-form integral
+            (sympy) of the derived equation, ``v_printed`` a quad of the printed right-hand
+            side from the bed (no slip).
+        quad_error: the largest error estimate quad returned, same scale.
+        float_path: per profile, :func:`theory.flow.velocity_profile` against the closed
+            form (spline errors at n = 101, 201, 401 and observed order; Chebyshev relative
+            error; whether ``v <= 0`` on [-h, 0]).
+        evidence: further derived expressions for the evidence.
     """
 
     printed: str
@@ -135,6 +150,11 @@ def _spline_errors(v_exact, rho_fn, h_: float, ns=(101, 201, 401)) -> dict:
 
 
 def measure_velocity_profile() -> VelocityProfileMeasurement:
+    """Derive Eq. 9 (:mod:`theory.flow`), integrate it on the test profiles, check the float path.
+
+    Returns:
+        The :class:`VelocityProfileMeasurement`.
+    """
     vd = flow.velocity_derivation("paper")
     sigma0_xz_eq6 = g * sp.sin(varphi) * z  # Eq. (6) as printed
     rho_z = flow.rho_of_z
@@ -186,8 +206,18 @@ def _float_path_failures(fp: dict) -> list[str]:
 
 def judge_velocity_profile(m: VelocityProfileMeasurement) -> Outcome:
     """confirmed: sympy finds derived = printed and the quadrature of the printed equation
-    matches the derived closed form within VELOCITY_TOL; refuted: either finds a difference.
-    Raises if the quadrature cannot resolve VELOCITY_TOL or the float path fails."""
+    matches the derived closed form within ``VELOCITY_TOL``; refuted: either finds a
+    difference.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: the quadrature cannot resolve ``VELOCITY_TOL`` or the float path fails.
+    """
     if not m.quad_error <= VELOCITY_TOL:
         raise RuntimeError(f"velocity-profile: quad's error estimate {m.quad_error:.1e} exceeds "
                            f"the tolerance {VELOCITY_TOL:g}: the comparison cannot decide")
@@ -236,6 +266,13 @@ def judge_velocity_profile(m: VelocityProfileMeasurement) -> Outcome:
     "symbolic",
 )
 def check_velocity_profile() -> Outcome:
+    """Check the claim ``velocity-profile``: judge what is measured.
+
+    The judge is :func:`judge_velocity_profile`, the measurement :func:`measure_velocity_profile`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_velocity_profile(measure_velocity_profile())
 
 
@@ -248,7 +285,11 @@ falsifiers("velocity-profile", {
 
 
 def velocity_consistent_rhs() -> sp.Expr:
-    """Right-hand side eta v_x,z in the tension-positive, x-downhill reading."""
+    """Right-hand side ``eta v_x,z`` in the tension-positive, x-downhill reading.
+
+    Returns:
+        The sympy expression (:func:`theory.flow.velocity_derivation`, reading "consistent").
+    """
     return flow.velocity_derivation("consistent").equation.rhs
 
 
@@ -280,9 +321,17 @@ ALPHA_PRINTED = 2 * (sp.pi**2 - 8) * g * sp.sin(varphi) / (eta * sp.pi**3)  # af
 
 @dataclass(frozen=True)
 class FluxProfile:
-    """One test profile: J of Eq. (10) as printed (dblquad) against the depth integral of the
-    derived velocity (quad of the closed form of claim velocity-profile), each with its error
-    estimate, and the float path theory.flow.flux (Chebyshev) for the record."""
+    """One test profile: J of Eq. 10 as printed against the depth integral of the velocity.
+
+    Attributes:
+        name: the test profile's name.
+        J_printed: Eq. 10 as printed (dblquad).
+        J_printed_err: dblquad's error estimate.
+        J_velocity: the depth integral of the derived velocity (quad of the closed form of
+            claim velocity-profile).
+        J_velocity_err: quad's error estimate.
+        J_chebyshev: the float path :func:`theory.flow.flux` (Chebyshev), for the record.
+    """
 
     name: str
     J_printed: float
@@ -293,13 +342,21 @@ class FluxProfile:
 
     @property
     def rel(self) -> float:
+        """Relative deviation of the printed double integral from the velocity's integral."""
         return abs(self.J_printed - self.J_velocity) / abs(self.J_velocity)
 
 
 @dataclass(frozen=True)
 class AnsatzFlux:
-    """J of Eq. (10) as printed (dblquad) for rho = 1 - A cos(pi z/2h) against alpha h^3 A
-    with the printed alpha (g sin/eta = G_TEST)."""
+    """J of Eq. 10 as printed for ``rho = 1 - A cos(pi z/2h)`` against ``alpha h^3 A``.
+
+    Attributes:
+        A: the amplitude.
+        h: the layer depth.
+        J_printed: Eq. 10 as printed (dblquad).
+        J_printed_err: dblquad's error estimate.
+        alpha_h3A: ``alpha h^3 A`` with the printed alpha (``g sin/eta = G_TEST``).
+    """
 
     A: float
     h: float
@@ -309,18 +366,27 @@ class AnsatzFlux:
 
     @property
     def rel(self) -> float:
+        """Relative deviation of ``|J|`` from ``alpha h^3 A``."""
         return abs(abs(self.J_printed) - self.alpha_h3A) / self.alpha_h3A
 
 
 @dataclass(frozen=True)
 class FluxMeasurement:
-    """Eq. (10) as printed, derived and evaluated.
+    """Eq. 10 as printed, derived and evaluated.
 
-    inner_residual  printed inner integrand minus v_x,z of the derived Eq. (9) ("0": the inner
-                    integral is v_x with v_x(-h) = 0, so v_y is a typo for v_x)
-    swap_residual   printed double integral minus the swapped single integral, general cubic
-    alpha_residual  alpha from Eq. (10) with the ansatz (theory.mass) minus the printed alpha
-    ansatz_ratio    J(ansatz) / (alpha_printed h^3 A), symbolic: 1 or -1 when |J| is right
+    Attributes:
+        inner_residual: the printed inner integrand minus ``v_x,z`` of the derived Eq. 9
+            ("0": the inner integral is ``v_x`` with ``v_x(-h) = 0``, so ``v_y`` is a typo
+            for ``v_x``).
+        swap_residual: the printed double integral minus the swapped single integral, for a
+            general cubic.
+        alpha_residual: alpha from Eq. 10 with the ansatz (:mod:`theory.mass`) minus the
+            printed alpha.
+        ansatz_ratio: ``J(ansatz) / (alpha_printed h^3 A)``, symbolic: 1 or -1 when ``|J|``
+            is right.
+        profiles: a :class:`FluxProfile` per test profile.
+        ansatz: an :class:`AnsatzFlux` per ``ANSATZ_SAMPLES``.
+        evidence: further derived expressions for the evidence.
     """
 
     inner_residual: str
@@ -333,6 +399,7 @@ class FluxMeasurement:
 
     @property
     def error(self) -> float:
+        """The largest relative deviation over the profiles and the ansatz samples."""
         return max([p.rel for p in self.profiles] + [a.rel for a in self.ansatz])
 
     @property
@@ -344,6 +411,11 @@ class FluxMeasurement:
 
 
 def measure_flux() -> FluxMeasurement:
+    """Derive Eq. 10 and evaluate it on the test profiles and the ansatz samples.
+
+    Returns:
+        The :class:`FluxMeasurement`.
+    """
     from theory.mass import alpha_coefficient, depth_integrated_continuity
 
     fd = flow.flux_derivation("paper")
@@ -383,8 +455,18 @@ def judge_flux(m: FluxMeasurement) -> Outcome:
     """refuted: the printed double integral is not the depth integral of the derived velocity,
     or not alpha h^3 A in magnitude with the printed alpha (symbolically or beyond FLUX_TOL);
     confirmed: right in magnitude and J = +alpha h^3 A as Eq. (13) uses; refined: right in
-    magnitude with the opposite sign. Raises if a quadrature cannot resolve FLUX_TOL, if the
-    float path misses it, or if sympy and dblquad disagree on the sign."""
+    magnitude with the opposite sign.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: a quadrature cannot resolve ``FLUX_TOL``, the float path misses it, or
+            sympy and dblquad disagree on the sign.
+    """
     if not m.quad_error <= FLUX_TOL:
         raise RuntimeError(f"flux: a quadrature's own error estimate ({m.quad_error:.1e}, "
                            f"relative) exceeds the tolerance {FLUX_TOL:g}: cannot decide")
@@ -454,6 +536,13 @@ def judge_flux(m: FluxMeasurement) -> Outcome:
     "symbolic",
 )
 def check_flux() -> Outcome:
+    """Check the claim ``flux``: judge what is measured.
+
+    The judge is :func:`judge_flux`, the measurement :func:`measure_flux`.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_flux(measure_flux())
 
 

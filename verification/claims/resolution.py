@@ -1,28 +1,17 @@
-"""Claim ``avalanche-resolution`` (issue 20): "Figs. 3-4 are resolved at the paper's 1200 x 600"
--- the paper shows its avalanches at one spacing, dx = 1/3, as if their numbers were those of
-Eqs. (12)-(13); a number is the equations' only where it converges under refinement.
+"""Claim ``avalanche-resolution``: the avalanches of Figs. 3-4 are resolved at the paper's grid.
 
-Evidence: verification.studies.resolution (2D: the runs of Figs. 3-4 at dx = 1, 1/2, 1/3, and
-1/4, 1/6 in the full variant; 1D to dx = 1/8, 1/16 in the full variant; each with the paper's
-beta and with beta = 0). Judged on the 2D tables at the paper's beta, per point, the
-quantities each figure shows (JUDGED); the 1D tables and the beta = 0 control say why a
-quantity does not converge, in the note and the evidence.
+The paper shows its avalanches (Eqs. 12-13) at one spacing, dx = 1/3, as if their numbers
+were those of the equations; a number is the equations' only where it converges under
+refinement. The evidence is the study :mod:`verification.studies.resolution` (2D and 1D runs
+of Figs. 3-4 at several spacings, with the paper's beta and with beta = 0); the claim is
+judged on the 2D tables at the paper's beta, per point, on the quantities of ``JUDGED``.
 
-Criteria (fixed 2026-12-24 after the 1D tables of the issue's review and before any 2D table
-of this study was computed; the review's 2D front positions at dx = 1, 1/2, 1/3, 1/4 were
-known): the constants below. A quantity is resolved at the paper's spacing when
-  * its three finest values fit q(dx) = q* + C dx^p (numerics.support.extrapolate) with
-    p >= ORDER_MIN and the value at dx = 1/3 within RESOLVED_REL of the limit q*, or
-  * they show no order (differences of both signs: noise about a value) and spread by at
-    most FLAT_REL of their mean;
-and the avalanche's type is the same at every spacing.
+Criteria constants: ``RESOLVED_REL``, ``ORDER_MIN``, ``FLAT_REL``, ``JUDGED``,
+``REFUTE_BELOW``. The runs, the criteria and their history are described in the docs page
+``docs/howto/criteria/resolution.md``.
 
-Changed after the first run (2026-12-24, quick variant, verdict refined with 7 of 12 resolved):
-point B's n_secondary left JUDGED. It was specs.measure's count of separate A > A_TOL
-components behind the front (the criterion before issue 12), 0 at every dx, not the moving
-ridge of Fig. 4(c) that avalanche-uphill follows (numerics.avalanche.fronts; its full variant
-tracks it at dx = 1, 1/2, 1/3, crest at x = 246, 252, 254 at t = 180). With it the verdict was
-the same (refined; 7 of 12 instead of 6 of 11).
+Classes: :class:`Resolved` (one judged quantity), :class:`ResolutionFacts` (what the
+judgement reads), :class:`Convergence` (how a number behaves under refinement).
 """
 
 from __future__ import annotations
@@ -38,7 +27,12 @@ from numerics.support.orders import extrapolate
 from ..registry import Outcome, claim, falsifiers
 from ..studies import resolution as RS
 
-#: resolved: the value at the paper's dx within 5 % of its extrapolated limit (a figure's
+__all__ = ["RESOLVED_REL", "ORDER_MIN", "FLAT_REL", "JUDGED", "REFUTE_BELOW", "Resolved",
+           "resolved", "ResolutionFacts", "facts_of", "Convergence", "convergence",
+           "convergence_text", "tables_text", "judge_resolution", "measure_resolution",
+           "check_resolution"]
+
+#: resolved -- the value at the paper's dx within 5 % of its extrapolated limit (a figure's
 #: number read off to two digits)
 RESOLVED_REL = 0.05
 #: an observed order below 1/2 extrapolates a limit the spacings cannot vouch for (the
@@ -47,12 +41,12 @@ ORDER_MIN = 0.5
 #: without an order, values within half the tolerance of each other are noise about a
 #: resolved value (the opening angle's own reading error is ~4 %, specs.psi_at_travel)
 FLAT_REL = RESOLVED_REL / 2
-#: the quantities judged per point: what Fig. 3 (A: a triangular trace of angle psi) and
+#: the quantities judged per point -- what Fig. 3 (A -- a triangular trace of angle psi) and
 #: Fig. 4 (B: uphill; its secondary avalanche is judged by avalanche-uphill) show, and the
 #: front of both
 JUDGED = {"A": ("front_x", "front_speed", "front_height", "trace_depth", "upper_x", "psi"),
           "B": ("front_x", "front_speed", "front_height", "trace_depth", "upper_x")}
-#: verdict: confirmed if every judged quantity is resolved and the types agree; refuted if a
+#: verdict -- confirmed if every judged quantity is resolved and the types agree; refuted if a
 #: type changes with dx at A or B, or fewer than REFUTE_BELOW of the judged quantities are
 #: resolved; refined otherwise (the note lists what is resolved and what is not)
 REFUTE_BELOW = 0.5
@@ -61,7 +55,19 @@ REFUTE_BELOW = 0.5
 # ----------------------------------------------------------------------------- facts
 @dataclass(frozen=True)
 class Resolved:
-    """One judged quantity at one point: its values, limit and the verdict on it."""
+    """One judged quantity at one point: its values, limit and the verdict on it.
+
+    Attributes:
+        point: the point of the paper's diagram, ``"A"`` or ``"B"``.
+        quantity: the quantity's name (one of ``JUDGED[point]``).
+        dxs: the spacings, coarsest first.
+        values: the quantity at each spacing.
+        order: the observed order of convergence (nan without one).
+        limit: the extrapolated limit ``q*`` (nan without one).
+        error_at_paper: ``|q(paper dx) - q*| / |q*|`` (nan without a limit).
+        spread: ``(max - min) / |mean|`` of the three finest values.
+        resolved: whether the quantity is resolved at the paper's spacing.
+    """
 
     point: str
     quantity: str
@@ -75,9 +81,20 @@ class Resolved:
 
 
 def resolved(point: str, quantity: str, table: RS.Table, paper_dx: float) -> Resolved:
-    """The criteria of the module docstring on one quantity of ``table``: its
-    :func:`convergence`, and where it converges the value at paper_dx within RESOLVED_REL
-    of the limit."""
+    """Judge one quantity of ``table`` by the claim's criteria.
+
+    The quantity's :func:`convergence`, and where it converges, the value at ``paper_dx``
+    within ``RESOLVED_REL`` of the limit; without an order, a spread within ``FLAT_REL``.
+
+    Args:
+        point: the point, ``"A"`` or ``"B"``.
+        quantity: the name of the quantity in ``table.values``.
+        table: a table of the resolution study.
+        paper_dx: the paper's spacing (the table's nearest spacing is taken).
+
+    Returns:
+        The :class:`Resolved` row of the quantity.
+    """
     vals = tuple(table.values[quantity])
     c = convergence(table.dxs, vals)
     if c.kind == "undefined":  # undefined at some spacing: not resolved
@@ -95,14 +112,28 @@ def resolved(point: str, quantity: str, table: RS.Table, paper_dx: float) -> Res
 
 @dataclass(frozen=True)
 class ResolutionFacts:
-    """The judged quantities, the types per point and spacing, and (reported, not judged)
-    the 1D and control tables' verdicts with the slope coupling's growth."""
+    """What the judgement reads: the judged quantities, the types, and the diagnosis.
+
+    The types are per point and spacing; the diagnosis (reported, not judged) is the 1D and
+    control tables' verdicts with the slope coupling's growth.
+
+    Attributes:
+        rows: the :class:`Resolved` rows of the judged quantities.
+        kinds: point -> the avalanche types per spacing (2D, the paper's beta).
+        diagnosis: per 1D/control table, label -> ``{quantity: resolved?}``, the front speeds,
+            types, ``delta_front`` and its growth exponent.
+        variant: ``"quick"`` or ``"full"``.
+        option: the slope over a length against the paper's local one, per table with that
+            option: label -> ``{"dx": the spacing compared, quantity: [paper, option,
+            relative change]}``.
+        tables: every table of the study, printed in the note.
+    """
 
     rows: tuple  # of Resolved
     kinds: dict  # point -> kinds per spacing (2D, the paper's beta)
     diagnosis: dict  # per 1D/control table: label -> {quantity: resolved?, growth}
     variant: str = "quick"
-    #: the slope over a length against the paper's local one, per table with the option:
+    #: the slope over a length against the paper's local one, per table with the option --
     #: label -> {"dx": the spacing compared, quantity: [paper, option, relative change]}
     option: dict = field(default_factory=dict)
     tables: tuple = ()  # every RS.Table of the study, printed in the note
@@ -119,6 +150,14 @@ def _growth(t: RS.Table) -> float:
 
 
 def facts_of(st: RS.ResolutionStudy) -> ResolutionFacts:
+    """The facts the judgement reads, from a resolution study.
+
+    Args:
+        st: the computed study (:func:`verification.studies.resolution.study`).
+
+    Returns:
+        The study's :class:`ResolutionFacts`.
+    """
     rows, kinds, diag = [], {}, {}
     for pt in RS.POINTS:
         beta = RS.params_1d(pt, 1.0).beta
@@ -160,11 +199,21 @@ def _option(st: RS.ResolutionStudy) -> dict:
 
 @dataclass(frozen=True)
 class Convergence:
-    """How a number of another avalanche claim behaves under refinement, by this claim's
-    rules: kind 'converges' (observed order >= ORDER_MIN; error = the Richardson step),
-    'flat' (no order -- differences of both signs -- and the three finest values spread by
-    <= FLAT_REL of their mean; error = that spread), 'no' (neither; no error) or 'undefined'
-    (fewer than 3 finite values)."""
+    """How a number behaves under refinement, by this claim's rules.
+
+    Used for the numbers of the other avalanche claims too. The kinds: ``"converges"``
+    (observed order >= ``ORDER_MIN``; error = the Richardson step), ``"flat"`` (no order --
+    differences of both signs -- and the three finest values spread by at most ``FLAT_REL`` of
+    their mean; error = that spread), ``"no"`` (neither; no error) or ``"undefined"`` (fewer
+    than 3 finite values).
+
+    Attributes:
+        kind: one of the kinds above.
+        order: the observed order (nan without one).
+        limit: the extrapolated limit (nan without one).
+        error: the error of the limit, or the spread for a flat number; None for ``"no"``.
+        spread: ``(max - min) / |mean|`` of the three finest values.
+    """
 
     kind: str
     order: float = math.nan
@@ -174,6 +223,15 @@ class Convergence:
 
 
 def convergence(dxs, values) -> Convergence:
+    """Classify a sequence of values under refinement by the claim's rules.
+
+    Args:
+        dxs: the spacings, coarsest first.
+        values: the number at each spacing.
+
+    Returns:
+        Its :class:`Convergence`.
+    """
     if len(values) < 3 or any(v is None or not math.isfinite(v) for v in values):
         return Convergence("undefined")
     lim = extrapolate(dxs, values)
@@ -188,7 +246,16 @@ def convergence(dxs, values) -> Convergence:
 
 
 def convergence_text(name: str, dxs, values) -> str:
-    """:func:`convergence` as a sentence, so that a verdict can say what it rests on."""
+    """:func:`convergence` as a sentence, so that a verdict can say what it rests on.
+
+    Args:
+        name: the number's name, as the sentence begins.
+        dxs: the spacings.
+        values: the number at each spacing.
+
+    Returns:
+        The sentence.
+    """
     vals = ", ".join(_fmt(v, ".4g") for v in values)
     head = f"{name} [{vals}] at dx = [{', '.join(_fmt(d, '.3g') for d in dxs)}]"
     c = convergence(dxs, values)
@@ -210,9 +277,17 @@ def _fmt(v, f=".3g") -> str:
 
 
 def tables_text(tables) -> str:
-    """Every resolution table as markdown: per quantity the values at each dx, the observed
-    order and the extrapolated limit with its error (or why there is none), the types and the
-    slope coupling delta_front."""
+    """Every resolution table as markdown.
+
+    Per quantity the values at each dx, the observed order and the extrapolated limit with its
+    error (or why there is none), the types and the slope coupling ``delta_front``.
+
+    Args:
+        tables: the tables of the resolution study.
+
+    Returns:
+        The markdown text.
+    """
     out = []
     for t in tables:
         dxs = " | ".join(f"dx = {_fmt(d, '.3g')}" for d in t.dxs)
@@ -240,6 +315,18 @@ def _row_text(r: Resolved) -> str:
 
 
 def judge_resolution(f: ResolutionFacts) -> Outcome:
+    """The verdict on the claim from its facts.
+
+    Confirmed if every judged quantity is resolved and the types agree at every spacing;
+    refuted if a type changes with dx or fewer than ``REFUTE_BELOW`` of the quantities are
+    resolved; refined otherwise.
+
+    Args:
+        f: the measured facts.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     same_type = {pt: len(set(k)) == 1 for pt, k in f.kinds.items()}
     n_ok = sum(r.resolved for r in f.rows)
     frac = n_ok / len(f.rows) if f.rows else 0.0
@@ -297,6 +384,11 @@ def judge_resolution(f: ResolutionFacts) -> Outcome:
 
 
 def measure_resolution() -> ResolutionFacts:
+    """Run (or load) the resolution study and read its facts.
+
+    Returns:
+        The :class:`ResolutionFacts` of the study.
+    """
     return facts_of(RS.study())
 
 
@@ -304,6 +396,11 @@ def measure_resolution() -> ResolutionFacts:
        "The avalanches of Figs. 3-4, computed on 1200 x 600 points, are resolved: their "
        "numbers are those of Eqs. (12)-(13), not of the grid.", "simulation")
 def check_resolution() -> Outcome:
+    """The registered check of ``avalanche-resolution``: measure, then judge.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_resolution(measure_resolution())
 
 

@@ -1,33 +1,24 @@
-"""Claims on the flowing branch (text after Eq. 10): mean-velocity scalings, Pouliquen's
-normalisation, and the deep chute.
+"""Claims on the flowing branch (text after Eq. 10): mean velocity, Pouliquen, the deep chute.
 
-Theory numbers come from :mod:`theory.flow_scalings`. The independent numerics here shoot
-Eq. (4) from the free surface with scipy's DOP853 (rho = rho_0, rho_z = 0 at z = 0, integrated
-down to the depth where rho = 1), carrying the flux integrand of Eq. (10) and the variational
-equation d rho / d rho_0 along: no quadrature of Eq. (8) and no spectral profile is used.
+The claims: ``mean-velocity-scaling`` (v ~ (h - h_s)^(1/2) at onset, v ~ h^2 for large h,
+3/2 as a crossover), ``pouliquen-collapse`` (Pouliquen's normalisation does not collapse the
+curves) and ``deep-chute`` (the closed-form deep solution of Eq. 4 and the closure
+J = const). Theory numbers come from :mod:`theory.flow_scalings`; the independent numerics
+shoot Eq. 4 from the free surface with DOP853, carrying the flux integrand of Eq. 10 and
+the variational equation along. Each check is ``judge_x(measure_x())``; the simulation
+evidence of :mod:`verification.claims.sim_flow` uses the same verdict rules
+(:func:`exponent_verdict`, :func:`collapse_verdict`). A numerical failure raises.
 
-Each check is ``judge_x(measure_x())``: ``measure_x`` computes and returns a small dataclass
-of what it found; ``judge_x`` only decides the verdict and writes the note from it, so stand-in
-measurements drive it to every verdict (tests/test_falsify_scalings.py). The simulation
-evidence of verification/claims/sim_flow.py uses the same verdict rules
-(:func:`exponent_verdict`, :func:`collapse_verdict`). A numerical failure (a fit that cannot
-resolve its tolerance, theory and shooting disagreeing) raises with a message.
+Criteria constants: ``ONSET_EXP_TOL``, ``PREFACTOR_TOL``, ``VBAR_S_TOL``,
+``RESIDUAL_ORDER_TOL``, ``LARGE_EXP_TOL``, ``M0_TOL``, ``COLLAPSE_SPREAD``, ``CROSS_TOL``,
+``DEEP_INFORMATIVE``, ``DEEP_RATIO_TOL``, ``DEEP_IMAGE_COEF``, ``DEEP_VANISH``,
+``DEEP_ODE_TOL``, ``DEEP_HET_TOL`` (and the sampled values beside them). The runs, the
+criteria and their history are described in the docs page
+``docs/howto/criteria/scalings.md``.
 
-Criteria (the constants below) were fixed before the runs, with these changes in issue 9:
-- mean-velocity-scaling: the verdict was 'refined' whenever the numerics ran; it is now decided
-  by the measured exponents (ONSET_EXP_TOL, the tolerance the prefactor and exponent checks
-  had before, and LARGE_EXP_TOL, new, for the extrapolated large-h exponent over LARGE_H,
-  which replaces the test n > 2 at h = 10..160). Same verdict under both.
-- pouliquen-collapse: the curves counted as "not collapsed" when their spread exceeded
-  COLLAPSE_SPREAD at every h/h_s (confirmed) and as collapsed otherwise (refuted). Now a
-  spread below COLLAPSE_SPREAD at every h/h_s is a collapse (refuted), a spread above it at
-  every h/h_s is none (confirmed), and the case between (the curves come within 20 % of each
-  other over part of the window) is refined. Same verdict (confirmed) under both.
-- deep-chute: the profiles were compared at h = 10, 20, 40, where rho_0 at h = 40 lies below
-  round-off (a comparison that cannot fail); they are now chosen by their surface value
-  DEEP_RHO0, where rho_0/2 and rho_0^2 both stand above round-off. The criteria (err/rho_0
-  within 0.01 of 1/2, err with image <= 3 rho_0^2) are the old ones; a closed form that does
-  not approach the deep profiles (err > rho_0) now refutes.
+Classes: :class:`OnsetExponents`, :class:`LargeExponent`, :class:`Crossover`,
+:class:`MeanVelocityMeasurement`, :class:`CollapseMeasurement`, :class:`DeepCase`,
+:class:`DeepChuteMeasurement`.
 """
 
 from __future__ import annotations
@@ -55,36 +46,52 @@ from ..studies.pouliquen import (
     sin_varphi,
 )
 
+__all__ = [
+    "ONSET_DELTAS", "ONSET_EXP_TOL", "PREFACTOR_TOL", "VBAR_S_TOL", "LARGE_DELTAS",
+    "LARGE_RHO0", "RESIDUAL_ORDER_TOL", "LARGE_H", "LARGE_EXP_TOL", "M0_TOL", "CROSS_X",
+    "N_EFF_X", "COLLAPSE_SPREAD", "CROSS_TOL", "DEEP_DELTAS", "DEEP_RHO0", "DEEP_INFORMATIVE",
+    "DEEP_RATIO_TOL", "DEEP_IMAGE_COEF", "DEEP_VANISH", "DEEP_ODE_TOL", "DEEP_HET_TOL",
+    "DEEP_SLOPE_H", "DEEP_SLOPE_DELTAS", "DEEP_SLOPE_STEP",
+    "fit_onset", "extrapolate_exponent", "OnsetExponents", "LargeExponent", "onset_law",
+    "exponent_verdict", "crossover_verdict", "exponent_resolution_failures",
+    "describe_exponents", "Crossover", "MeanVelocityMeasurement",
+    "measure_mean_velocity_scaling", "judge_mean_velocity_scaling",
+    "check_mean_velocity_scaling", "collapse_verdict", "describe_collapse",
+    "CollapseMeasurement", "measure_pouliquen_collapse", "judge_pouliquen_collapse",
+    "check_pouliquen_collapse", "DeepCase", "DeepChuteMeasurement", "measure_deep_chute",
+    "closure_sets_slope", "judge_deep_chute", "check_deep_chute",
+]
+
 # ---------------------------------------------------------------------------- criteria
 
-#: DOP853 tolerance of the shooting: global errors in h and J of ~1e-12 relative
+#: DOP853 tolerance of the shooting -- global errors in h and J of ~1e-12 relative
 _RTOL = 1e-13
-#: onset: the deltas sampled (subcritical band, the critical delta = 2, supercritical side)
+#: onset -- the deltas sampled (subcritical band, the critical delta = 2, supercritical side)
 ONSET_DELTAS = (0.6, 1.2, 1.8, 2.0, 2.5)
-#: onset window (h - h_s)/h_s of the fits: ODE errors ~1e-12 h_s stay below 1e-4 of the
+#: onset window (h - h_s)/h_s of the fits -- ODE errors ~1e-12 h_s stay below 1e-4 of the
 #: smallest dH, and the O(dH^{2q}) term left out of the extrapolation is <= ~1e-3 at the largest
 _REL_DH = np.geomspace(1e-8, 1e-4, 9)
-#: |exponent - 1/2| at onset (vbar or vbar - vbar_s): the two error terms above, ~1e-4 + ~1e-3
+#: ``|exponent - 1/2|`` at onset (vbar or vbar - vbar_s) -- the two error terms above, ~1e-4 + ~1e-3
 ONSET_EXP_TOL = 2e-3
 #: theory's prefactor C of vbar - vbar_s ~ C (h - h_s)^p against shooting (same error terms)
 PREFACTOR_TOL = 2e-3
-#: theory's vbar_s against shooting, relative to max(1, vbar_s): ODE errors ~1e-12
+#: theory's vbar_s against shooting, relative to max(1, vbar_s) -- ODE errors ~1e-12
 VBAR_S_TOL = 1e-9
-#: large h: deltas, and surface values of the shots that test the deep series against shooting
+#: large h -- deltas, and surface values of the shots that test the deep series against shooting
 LARGE_DELTAS = (0.8, 2.5)
 LARGE_RHO0 = (1e-2, 1e-3, 1e-4, 1e-5)
-#: series - shooting must fall as rho_0^2 (the O(rho_0) terms cancel): fitted order within this
+#: series - shooting must fall as rho_0^2 (the O(rho_0) terms cancel) -- fitted order within this
 #: of 2 (O(rho_0^3) shifts the slope over rho_0 = 1e-2..1e-5 by < 0.1)
 RESIDUAL_ORDER_TOL = 0.1
-#: depths of the large-h exponent: d log vbar / d log h fitted as n_inf + a/h + b/h^2 (deep
+#: depths of the large-h exponent -- d log vbar / d log h fitted as n_inf + a/h + b/h^2 (deep
 #: series, exact to round-off for h >= 20); the extrapolation's own error (its change when the
 #: shallowest depth is dropped) is ~2e-4
 LARGE_H = (20.0, 40.0, 80.0, 160.0, 320.0)
-#: |n_inf - 2|: 1 % of the exponent, 25 times below the distance to Pouliquen's 3/2
+#: ``|n_inf - 2|`` -- 1 % of the exponent, 25 times below the distance to Pouliquen's 3/2
 LARGE_EXP_TOL = 0.02
 #: M0 closed form against quadrature of int_0^1 d rho / sqrt(q) (quad asked for 1e-13)
 M0_TOL = 1e-11
-#: crossover: h/h_s sampled for the local exponents, and the window of the effective exponent
+#: crossover -- h/h_s sampled for the local exponents, and the window of the effective exponent
 CROSS_X = np.geomspace(1.0005, 30.0, 40)
 N_EFF_X = np.linspace(1.5, 5.0, 15)
 
@@ -149,9 +156,18 @@ def fit_onset(dH: np.ndarray, dV: np.ndarray, p_exact: float, q: float) -> dict:
 
     Local slopes between consecutive points behave as p + c dH^q (q the order of the first
     correction: 1/2 at a fold or at delta = 2, 1 for delta > 2); a linear fit in dH^q
-    extrapolates to p0. Likewise dV / dH^p_exact = C0 + c' dH^q gives C0. ``p_error``: the
-    fit's own error, the larger of the intercept's standard error and its change when the
-    fit in dH^q is made quadratic (the neglected next term).
+    extrapolates to p0. Likewise dV / dH^p_exact = C0 + c' dH^q gives C0.
+
+    Args:
+        dH: the depth increments h - h_s.
+        dV: the velocity increments (or the velocities).
+        p_exact: the exponent theory predicts (for the prefactor's fit).
+        q: the order of the first correction.
+
+    Returns:
+        A dict: the plain log-log slope ``p_fit``, the extrapolated ``p_extrapolated`` with its
+        ``p_error`` (the larger of the intercept's standard error and its change when the fit
+        in dH^q is made quadratic), the local slopes and the prefactor ``C0``.
     """
     lx, ly = np.log(dH), np.log(dV)
     p_fit = loglog_slope(dH, dV)
@@ -167,9 +183,21 @@ def fit_onset(dH: np.ndarray, dV: np.ndarray, p_exact: float, q: float) -> dict:
 
 
 def extrapolate_exponent(hh, n) -> tuple[float, float]:
-    """n_inf of local exponents n(h) = n_inf + a/h + b/h^2 (least squares over hh; a lower
-    degree below five depths) and its error estimate: the change of n_inf when the shallowest
-    depth is dropped."""
+    """n_inf of local exponents n(h) = n_inf + a/h + b/h^2, with its error estimate.
+
+    Least squares over ``hh`` (a lower degree below five depths); the error is the change of
+    n_inf when the shallowest depth is dropped.
+
+    Args:
+        hh: the depths.
+        n: the local exponents at them.
+
+    Returns:
+        The tuple ``(n_inf, error)``.
+
+    Raises:
+        ValueError: with fewer than 3 depths.
+    """
     x = 1.0 / np.asarray(hh, dtype=float)
     n = np.asarray(n, dtype=float)
     deg = min(2, x.size - 2)
@@ -181,9 +209,19 @@ def extrapolate_exponent(hh, n) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class OnsetExponents:
-    """Exponents at the onset of the flowing branch at one delta, extrapolated to h -> h_s:
-    p_vbar of vbar itself, p_increment of vbar - vbar_s (the same when vbar_s = 0), each with
-    the fit's own error; theory's prefactor and vbar_s against the measurement (relative)."""
+    """Exponents at the onset of the flowing branch at one delta, extrapolated to h -> h_s.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        regime: ``"subcritical"``, ``"critical"`` or ``"supercritical"``.
+        vbar_s: the mean velocity at h_s.
+        p_vbar: the exponent of vbar itself.
+        p_vbar_error: its fit's own error.
+        p_increment: the exponent of vbar - vbar_s (the same when vbar_s = 0).
+        p_increment_error: its fit's own error.
+        prefactor_rel_error: theory's prefactor against the measurement (relative).
+        vbar_s_error: theory's vbar_s against the measurement (relative to max(1, vbar_s)).
+    """
 
     delta: float
     regime: str
@@ -198,8 +236,14 @@ class OnsetExponents:
 
 @dataclass(frozen=True)
 class LargeExponent:
-    """The large-h exponent at one delta: n_inf extrapolated from the local exponents
-    ``n`` (h -> d log vbar / d log h) and the extrapolation's error."""
+    """The large-h exponent at one delta and the extrapolation's error.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        n_inf: the exponent extrapolated from the local exponents.
+        n_inf_error: the extrapolation's error.
+        n: the local exponents, h -> d log vbar / d log h.
+    """
 
     delta: float
     n_inf: float
@@ -208,8 +252,15 @@ class LargeExponent:
 
 
 def onset_law(o: OnsetExponents) -> str:
-    """"vbar" if vbar itself has exponent 1/2 at onset, "increment" if only vbar - vbar_s has,
-    "neither" otherwise (within ONSET_EXP_TOL)."""
+    """Which of vbar and vbar - vbar_s has exponent 1/2 at onset (within ``ONSET_EXP_TOL``).
+
+    Args:
+        o: the onset exponents at one delta.
+
+    Returns:
+        ``"vbar"`` if vbar itself has, ``"increment"`` if only vbar - vbar_s has,
+        ``"neither"`` otherwise.
+    """
     if abs(o.p_vbar - 0.5) <= ONSET_EXP_TOL:
         return "vbar"
     if abs(o.p_increment - 0.5) <= ONSET_EXP_TOL:
@@ -226,11 +277,18 @@ def _binding(pairs) -> tuple[float, float]:
 def exponent_verdict(onset, large) -> tuple[str, float, float, dict, bool]:
     """The mean-velocity claim's verdict from measured exponents.
 
-    confirmed: vbar itself has exponent 1/2 at onset at every delta and every large-h exponent
+    Confirmed: vbar itself has exponent 1/2 at onset at every delta and every large-h exponent
     is 2; refined: the large-h exponent is 2 and at some delta vbar or vbar - vbar_s has 1/2
-    (but not vbar everywhere); refuted: a large-h exponent is not 2, or at no delta does
-    either have 1/2. Returns (verdict, error, tolerance, {delta: onset law}, large ok); error
-    and tolerance are those of the binding criterion (error <= tolerance iff confirmed).
+    (but not vbar everywhere); refuted: a large-h exponent is not 2, or at no delta does either
+    have 1/2.
+
+    Args:
+        onset: the :class:`OnsetExponents` per delta.
+        large: the :class:`LargeExponent` per delta.
+
+    Returns:
+        ``(verdict, error, tolerance, {delta: onset law}, large ok)``; error and tolerance are
+        those of the binding criterion (error <= tolerance iff confirmed).
     """
     laws = {o.delta: onset_law(o) for o in onset}
     large_ok = all(abs(g.n_inf - 2) <= LARGE_EXP_TOL for g in large)
@@ -246,11 +304,18 @@ def exponent_verdict(onset, large) -> tuple[str, float, float, dict, bool]:
 
 
 def crossover_verdict(cross) -> str:
-    """The sentence "the exponent 3/2 is the result of the crossover" (judged since issue 21;
-    before, reported only): confirmed if d log vbar / d log h passes 3/2 on every branch;
-    refined if it does not but the increment's exponent d log(vbar - vbar_s)/d log(h - h_s)
-    does on every branch (a crossover of vbar - vbar_s); refuted if on some branch neither
-    passes 3/2; '' without branches."""
+    """The verdict on the sentence "the exponent 3/2 is the result of the crossover".
+
+    Confirmed if d log vbar / d log h passes 3/2 on every branch; refined if it does not but
+    the increment's exponent d log(vbar - vbar_s)/d log(h - h_s) does on every branch (a
+    crossover of vbar - vbar_s); refuted if on some branch neither passes 3/2.
+
+    Args:
+        cross: the :class:`Crossover` rows, one per branch.
+
+    Returns:
+        The verdict, or ``""`` without branches.
+    """
     if not cross:
         return ""
     if all(r.x32_vbar is not None for r in cross):
@@ -259,7 +324,15 @@ def crossover_verdict(cross) -> str:
 
 
 def exponent_resolution_failures(onset, large) -> list[str]:
-    """Fits whose own error exceeds the tolerance they are judged by (cannot decide)."""
+    """The fits whose own error exceeds the tolerance they are judged by (cannot decide).
+
+    Args:
+        onset: the :class:`OnsetExponents` per delta.
+        large: the :class:`LargeExponent` per delta.
+
+    Returns:
+        One line per failing fit (empty if none).
+    """
     bad = [f"onset fit at delta = {o.delta}: error {max(o.p_vbar_error, o.p_increment_error):.1e}"
            for o in onset if max(o.p_vbar_error, o.p_increment_error) > ONSET_EXP_TOL]
     bad += [f"large-h extrapolation at delta = {g.delta}: error {g.n_inf_error:.1e}"
@@ -268,7 +341,16 @@ def exponent_resolution_failures(onset, large) -> list[str]:
 
 
 def describe_exponents(onset, large, laws) -> str:
-    """The measured exponents in words (for the notes of both mean-velocity checks)."""
+    """The measured exponents in words (for the notes of both mean-velocity checks).
+
+    Args:
+        onset: the :class:`OnsetExponents` per delta.
+        large: the :class:`LargeExponent` per delta.
+        laws: delta -> its :func:`onset_law`.
+
+    Returns:
+        The text.
+    """
     def one(o):
         law = laws[o.delta]
         what = {"vbar": "vbar itself ~ (h - h_s)^{1/2}",
@@ -394,9 +476,16 @@ def _crossover_row(d: float) -> dict:
 
 @dataclass(frozen=True)
 class Crossover:
-    """Along one flowing branch (h/h_s in CROSS_X): the smallest d log vbar / d log h, whether
-    it decreases monotonically, where it and the increment's exponent first pass 3/2 (None:
-    never) and the effective exponent over N_EFF_X."""
+    """The local exponents along one flowing branch (h/h_s in ``CROSS_X``).
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        min_n: the smallest d log vbar / d log h.
+        monotone: whether it decreases monotonically.
+        x32_vbar: the h/h_s where it first passes 3/2 (None: never).
+        x32_increment: the same for the increment's exponent.
+        n_eff: the effective exponent over ``N_EFF_X``.
+    """
 
     delta: float
     min_n: float
@@ -411,11 +500,21 @@ class Crossover:
 
 @dataclass(frozen=True)
 class MeanVelocityMeasurement:
-    """Exponents of the mean-velocity claim (shooting at onset; deep series, checked against
-    shooting, at large h) and the crossover along theory's branches. ``series_leading``: the
-    deep series' coefficients of h^2 and h and theory's M0 (sympy strings; the judge compares
-    them with the 1/3 and -M0 of the deep-chute law); ``m0_error``: M0 closed form against
-    quadrature; ``residual_orders``: delta -> order in rho_0 of series - shooting."""
+    """What the mean-velocity check measured; the judgement reads only this.
+
+    Shooting at onset; the deep series, checked against shooting, at large h; the crossover
+    along theory's branches.
+
+    Attributes:
+        onset: the :class:`OnsetExponents` per delta.
+        large: the :class:`LargeExponent` per delta.
+        crossover: the :class:`Crossover` per branch.
+        series_leading: the deep series' coefficients of h^2 and h and theory's M0 (sympy
+            strings; the judge compares them with the 1/3 and -M0 of the deep-chute law).
+        m0_error: M0's closed form against quadrature.
+        residual_orders: delta -> order in rho_0 of series - shooting.
+        evidence: the raw tables, for the report.
+    """
 
     onset: tuple[OnsetExponents, ...]
     large: tuple[LargeExponent, ...]
@@ -435,6 +534,11 @@ def _series_is_deep_law(c: dict) -> bool:
 
 
 def measure_mean_velocity_scaling() -> MeanVelocityMeasurement:
+    """Shoot the onset, test the deep series, and follow the crossover.
+
+    Returns:
+        The :class:`MeanVelocityMeasurement`.
+    """
     onset = [_onset_case(d) for d in ONSET_DELTAS]
     large = [_large_h_case(d) for d in LARGE_DELTAS]
     cross = [_crossover_row(d) for d in BRANCH_DELTAS] + [_crossover_row(2.5)]
@@ -491,8 +595,18 @@ def _crossover_text(cross) -> str:
 
 
 def judge_mean_velocity_scaling(m: MeanVelocityMeasurement) -> Outcome:
-    """Verdict by :func:`exponent_verdict`. Raises when a fit cannot resolve its tolerance or
-    theory (fold prefactor, vbar_s, deep series, M0) disagrees with the independent numerics."""
+    """The verdict: the less favourable of :func:`exponent_verdict` and :func:`crossover_verdict`.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: when a fit cannot resolve its tolerance or theory (fold prefactor,
+            vbar_s, deep series, M0) disagrees with the independent numerics.
+    """
     bad = exponent_resolution_failures(m.onset, m.large)
     bad += [f"prefactor at delta = {o.delta}: theory/shooting - 1 = {o.prefactor_rel_error:.1e}"
             for o in m.onset if o.prefactor_rel_error > PREFACTOR_TOL]
@@ -568,6 +682,11 @@ def _ds(ds: list) -> str:
     "numeric",
 )
 def check_mean_velocity_scaling() -> Outcome:
+    """The registered check of ``mean-velocity-scaling``: measure, then judge.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_mean_velocity_scaling(measure_mean_velocity_scaling())
 
 
@@ -584,10 +703,10 @@ falsifiers("mean-velocity-scaling", {
 # ---------------------------------------------------------------------------- Pouliquen
 # (the curves, their h/h_s and deltas: verification.studies.pouliquen)
 
-#: curves within 20 % of each other (max/min <= 1.2 over delta) count as coinciding: well
+#: curves within 20 % of each other (max/min <= 1.2 over delta) count as coinciding -- well
 #: above the model's numerical error (1e-7, CROSS_TOL) and within the scatter of a collapse plot
 COLLAPSE_SPREAD = 1.2
-#: mean_velocity against independent shooting, relative: interpolation error ~1e-9
+#: mean_velocity against independent shooting, relative -- interpolation error ~1e-9
 #: (FlowingBranch.interpolation_error) plus shooting ~1e-12, margin for the rho_0 -> h trip
 CROSS_TOL = 1e-7
 
@@ -604,14 +723,19 @@ def _pouliquen_crosscheck() -> dict:
 
 
 def collapse_verdict(spreads: dict) -> tuple[str, float, float]:
-    """Verdict on 'the normalisation does not collapse the curves' from the spread max/min
-    over delta at each h/h_s, for each normalisation in ``spreads`` (name -> array).
+    """Verdict on "the normalisation does not collapse the curves" from their spreads.
 
-    refuted: in some normalisation the curves coincide (spread <= COLLAPSE_SPREAD) at every
+    Refuted: in some normalisation the curves coincide (spread <= ``COLLAPSE_SPREAD``) at every
     h/h_s -- a collapse; confirmed: in every normalisation they differ by more than that at
     every h/h_s; refined: between (they coincide over part of the window only).
-    error: min/max of the curves where they come closest, max over normalisations (1 would be
-    identical curves); tolerance 1/COLLAPSE_SPREAD: error <= tolerance iff confirmed.
+
+    Args:
+        spreads: normalisation name -> the spread max/min over delta at each h/h_s.
+
+    Returns:
+        ``(verdict, error, tolerance)``: error is min/max of the curves where they come
+        closest, max over normalisations (1 would be identical curves); tolerance
+        1/``COLLAPSE_SPREAD``: error <= tolerance iff confirmed.
     """
     arr = [np.asarray(s, dtype=float) for s in spreads.values()]
     if any(a.max() <= COLLAPSE_SPREAD for a in arr):
@@ -624,6 +748,16 @@ def collapse_verdict(spreads: dict) -> tuple[str, float, float]:
 
 
 def describe_collapse(verdict: str, spreads: dict, x) -> str:
+    """The spreads, the criterion and the verdict in words (for the collapse notes).
+
+    Args:
+        verdict: the verdict of :func:`collapse_verdict`.
+        spreads: normalisation name -> the spread at each h/h_s.
+        x: the values of h/h_s.
+
+    Returns:
+        The text.
+    """
     x = np.asarray(x, dtype=float)
     parts = []
     for name, s in spreads.items():
@@ -651,9 +785,20 @@ def describe_collapse(verdict: str, spreads: dict, x) -> str:
 
 @dataclass(frozen=True)
 class CollapseMeasurement:
-    """vbar/sqrt(g h) at fixed h/h_s (x) on the flowing branches of ``deltas``: spread max/min
-    over delta at each x with sin(varphi) from the glass-bead angles and held constant;
-    log-log slopes of the curves; mean_velocity against independent shooting."""
+    """What the collapse check measured: vbar/sqrt(g h) at fixed h/h_s on the flowing branches.
+
+    Attributes:
+        x: the values of h/h_s.
+        deltas: the branches' delta values.
+        spread_varying: the spread max/min over delta at each x, sin(varphi) from the
+            glass-bead angles.
+        spread_constant: the same with sin(varphi) held constant.
+        loglog_slope: the log-log slopes of the curves.
+        sin_varphi: delta -> sin(varphi).
+        crosscheck_max: mean_velocity against independent shooting (largest relative
+            difference).
+        evidence: the raw curves, for the report.
+    """
 
     x: tuple
     deltas: tuple
@@ -666,6 +811,11 @@ class CollapseMeasurement:
 
 
 def measure_pouliquen_collapse() -> CollapseMeasurement:
+    """Compute the curves in both normalisations and cross-check them by shooting.
+
+    Returns:
+        The :class:`CollapseMeasurement`.
+    """
     var = pouliquen_curves(sin_varphi)
     const = pouliquen_curves(lambda d: 1.0)
     cross = _pouliquen_crosscheck()
@@ -680,7 +830,17 @@ def measure_pouliquen_collapse() -> CollapseMeasurement:
 
 
 def judge_pouliquen_collapse(m: CollapseMeasurement) -> Outcome:
-    """Verdict by :func:`collapse_verdict`; raises if mean_velocity disagrees with shooting."""
+    """The verdict by :func:`collapse_verdict`.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: if mean_velocity disagrees with shooting beyond ``CROSS_TOL``.
+    """
     if not m.crosscheck_max <= CROSS_TOL:
         raise RuntimeError(f"pouliquen-collapse: mean_velocity differs from shooting by "
                            f"{m.crosscheck_max:.1e} > {CROSS_TOL:g}: the curves are not trusted")
@@ -721,6 +881,11 @@ def judge_pouliquen_collapse(m: CollapseMeasurement) -> Outcome:
     "numeric",
 )
 def check_pouliquen_collapse() -> Outcome:
+    """The registered check of ``pouliquen-collapse``: measure, then judge.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_pouliquen_collapse(measure_pouliquen_collapse())
 
 
@@ -735,27 +900,27 @@ falsifiers("pouliquen-collapse", {
 
 #: deltas of the deep-chute comparisons
 DEEP_DELTAS = (0.8, 1.2)
-#: surface values rho_0 of the compared stationary profiles (h from ~8 to ~17): the layer's
+#: surface values rho_0 of the compared stationary profiles (h from ~8 to ~17) -- the layer's
 #: error rho_0/2 >= 5e-7 and the image's O(rho_0^2) >= 1e-12 both stand above round-off
 DEEP_RHO0 = (1e-3, 1e-4, 1e-5, 1e-6)
 #: round-off floor of the spectral profile near the bed (rho = O(1))
 _ROUND = 1e-14
 #: a compared quantity must exceed the round-off floor this many times to be informative
 DEEP_INFORMATIVE = 10.0
-#: |err_layer/rho_0 - 1/2|: the layer misses its mirror image rho_0/2 (1 + O(rho_0)); with
+#: ``|err_layer/rho_0 - 1/2|`` -- the layer misses its mirror image rho_0/2 (1 + O(rho_0)); with
 #: rho_0 <= 1e-3 the correction is ~1e-3, so 0.01 (2 % of rho_0/2)
 DEEP_RATIO_TOL = 0.01
-#: with the image the interaction O(rho_0^2) remains: err_image <= 3 rho_0^2 + round-off
+#: with the image the interaction O(rho_0^2) remains -- err_image <= 3 rho_0^2 + round-off
 DEEP_IMAGE_COEF = 3.0
 #: a closed form that is the deep limit misses the profiles by O(rho_0) ~ e^{-sqrt(delta) h};
 #: an error above rho_0 itself means it is not (an O(1) error exceeds it by >= 3 orders)
 DEEP_VANISH = 1.0
 #: closed form against an independent solve_ivp of rho_s = -rho sqrt(q(rho)) (rtol 1e-13)
 DEEP_ODE_TOL = 1e-11
-#: the delta = 1/2 heteroclinic against theory.front's standing front: both closed forms
+#: the delta = 1/2 heteroclinic against theory.front's standing front -- both closed forms
 DEEP_HET_TOL = 1e-15
-#: the second half (issue 21: judged, before only remarked): with delta = delta0 - beta h_x
-#: (Eq. 13) a closure J = const sets the surface slope through J(h, delta) = J0 -- uniquely,
+#: the second half (judged, see the docs page) -- with delta = delta0 - beta h_x (Eq. 13)
+#: a closure J = const sets the surface slope through J(h, delta) = J0 -- uniquely,
 #: and so "set by the sand poured upstream", where J is strictly monotone in delta at fixed
 #: deep h. dJ/ddelta of theory's flowing state (theory.flow_scalings.flowing_state) by
 #: central differences of step DEEP_SLOPE_STEP (error from twice the step), at the depths
@@ -777,8 +942,17 @@ def _first_order_layer(d: float) -> float:
 
 @dataclass(frozen=True)
 class DeepCase:
-    """One stationary profile (theory.stationary.profile at surface value rho0) against the
-    closed-form layer: max |rho - rho_bl| without and with the mirror image."""
+    """One stationary profile against the closed-form deep layer.
+
+    The profile is :func:`theory.stationary.profile` at surface value rho0.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        rho0: the surface value.
+        h: the profile's depth.
+        err_layer: ``max |rho - rho_bl|`` without the mirror image.
+        err_image: the same with the mirror image.
+    """
 
     delta: float
     rho0: float
@@ -799,9 +973,19 @@ def _profile_case(d: float, r0: float) -> DeepCase:
 
 @dataclass(frozen=True)
 class DeepChuteMeasurement:
-    """residuals: sympy residuals of the closed form ("0" when exact): Eq. (4), the first
-    integral, rho_bl(0) - 1, rho_bl(infinity); heteroclinic_vs_front, first_order_ode_error:
-    max differences against theory.front and an independent solve_ivp; cases: profiles."""
+    """What the deep-chute check measured; the judgement reads only this.
+
+    Attributes:
+        residuals: sympy residuals of the closed form (``"0"`` when exact): Eq. 4, the first
+            integral, rho_bl(0) - 1, rho_bl(infinity), the delta = 1/2 heteroclinic.
+        heteroclinic_vs_front: max difference against :mod:`theory.front`'s standing front.
+        first_order_ode_error: max difference against an independent solve_ivp.
+        cases: the compared profiles (:class:`DeepCase`).
+        rho_bl: the closed form (sympy text).
+        evidence: the derivation's pieces, for the report.
+        flux_slope: (delta, h, dJ/ddelta, its error) over the deep range: the J = const
+            closure's slope.
+    """
 
     residuals: dict
     heteroclinic_vs_front: float
@@ -809,11 +993,16 @@ class DeepChuteMeasurement:
     cases: tuple[DeepCase, ...]
     rho_bl: str = ""
     evidence: dict = field(default_factory=dict)
-    #: (delta, h, dJ/ddelta, its error) over the deep range: the J = const closure's slope
+    #: (delta, h, dJ/ddelta, its error) over the deep range -- the J = const closure's slope
     flux_slope: tuple = ()
 
 
 def measure_deep_chute() -> DeepChuteMeasurement:
+    """Check the closed form symbolically and against profiles, and sample dJ/ddelta.
+
+    Returns:
+        The :class:`DeepChuteMeasurement`.
+    """
     ds = fs.deep_chute_derivation()
     at_bed = sp.simplify(ds.rho_bl.subs(fs.s, 0) - 1)
     at_inf = sp.limit(ds.rho_bl.subs(fs.delta_pos, sp.Rational(6, 5)), fs.s, sp.oo)
@@ -843,9 +1032,16 @@ def _flux_slope(d: float, hv: float) -> tuple[float, float, float, float]:
 
 
 def closure_sets_slope(slopes: tuple) -> str:
-    """The second half: 'confirmed' if dJ/ddelta keeps one sign beyond its error at every
-    sample (the supply fixes delta, hence h_x, uniquely), 'refuted' if it changes sign
-    (a supply with two slopes), 'refined' if some sample cannot tell ('' without samples)."""
+    """The verdict on the second half: does the closure J = const set the surface slope?
+
+    Args:
+        slopes: (delta, h, dJ/ddelta, error) samples.
+
+    Returns:
+        ``"confirmed"`` if dJ/ddelta keeps one sign beyond its error at every sample (the
+        supply fixes delta, hence h_x, uniquely), ``"refuted"`` if it changes sign (a supply
+        with two slopes), ``"refined"`` if some sample cannot tell, ``""`` without samples.
+    """
     if not slopes:
         return ""
     signs = {math.copysign(1.0, g) for _, _, g, err in slopes if abs(g) > err}
@@ -870,11 +1066,23 @@ def _closure_text(m: DeepChuteMeasurement, v: str) -> str:
 
 
 def judge_deep_chute(m: DeepChuteMeasurement) -> Outcome:
-    """refuted: the closed form is not an exact solution of Eq. (4) (a sympy residual, the
-    independent ODE solve or the delta = 1/2 front disagree), or it does not approach the deep
-    stationary profiles (error > DEEP_VANISH rho_0); refined: it does, but the error is not
-    its mirror image (err/rho_0 not 1/2 within DEEP_RATIO_TOL, or the image leaves more than
-    DEEP_IMAGE_COEF rho_0^2); confirmed otherwise. Raises for an uninformative case."""
+    """The verdict: the less favourable of the closed form's and :func:`closure_sets_slope`'s.
+
+    The closed form: refuted if it is not an exact solution of Eq. 4 (a sympy residual, the
+    independent ODE solve or the delta = 1/2 front disagree), or does not approach the deep
+    stationary profiles (error > ``DEEP_VANISH`` rho_0); refined if it does, but the error is
+    not its mirror image (err/rho_0 not 1/2 within ``DEEP_RATIO_TOL``, or the image leaves more
+    than ``DEEP_IMAGE_COEF`` rho_0^2); confirmed otherwise.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: for an uninformative case (within round-off).
+    """
     weak = [c for c in m.cases if min(c.rho0 / 2, DEEP_IMAGE_COEF * c.rho0**2)
             < DEEP_INFORMATIVE * _ROUND]
     if weak or not m.cases:
@@ -941,6 +1149,11 @@ def judge_deep_chute(m: DeepChuteMeasurement) -> Outcome:
     "symbolic",
 )
 def check_deep_chute() -> Outcome:
+    """The registered check of ``deep-chute``: measure, then judge.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_deep_chute(measure_deep_chute())
 
 

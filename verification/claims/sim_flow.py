@@ -1,43 +1,24 @@
-"""Simulation evidence (issue #3) for the stationary flow: the flux of Eq. (10), its one-mode
-form alpha h^3 A in Eq. (13), the mean-velocity scalings, the deep chute and Pouliquen's
-normalisation (text after Eq. 10).
+"""Simulation evidence for the stationary flow: Eq. 10's flux, Eq. 13's alpha h^3 A, scalings.
 
-Every profile here is produced by the finite-difference simulators of Eq. (4) in
-:mod:`numerics` -- Newton on the discretised chute problem (:func:`numerics.rho.continuation.
-solve_stationary`, the fold by its extended system :func:`~numerics.rho.continuation.locate_fold`,
-states at a prescribed surface value by the bordered Newton of
-:func:`~numerics.rho.continuation.solve_at_rho0`) and, as a cross-check, relaxed time-stepping
-runs (:func:`numerics.rho.scenes.relax`). Theory enters only as the reference: the exact
-profiles of :func:`theory.stationary.profile` with :func:`theory.flow.flux`, and
-:mod:`theory.flow_scalings`.
+It supports five claims of the text after Eq. 10: ``flux`` (Eq. 10), ``mass-conservation``
+(the one-mode flux alpha h^3 A of Eq. 13), ``mean-velocity-scaling``, ``deep-chute`` and
+``pouliquen-collapse``. Every profile is produced by the finite-difference simulators of
+Eq. 4 in :mod:`numerics` (Newton on the discretised chute problem, the fold by its extended
+system, and relaxed time-stepping runs as a cross-check); theory enters only as the
+reference (:func:`theory.stationary.profile`, :func:`theory.flow.flux`,
+:mod:`theory.flow_scalings`). Integrals over nodal values use Gregory's rule, O(dz^6).
 
-Quadrature. Integrals over the simulated nodal values (flux, projected amplitude) use Gregory's
-rule with end corrections through fourth differences on the uniform grid
-(:func:`numerics.rho.grids.gregory`, error O(dz^6), exact for quintics). It is two orders above
-the compact scheme's design order 4 (and four above central's 2), so the observed orders are
-those of the profiles themselves. (``theory.flow.flux(method="spline")`` would be O(dz^4), on a
-par with the compact scheme, and its Chebyshev method needs Chebyshev nodes: neither is used on
-simulated data.)
+Each check is ``judge_x(measure_x())``; a study that misses its design order or its
+reference raises (the simulation cannot decide). The mean-velocity and Pouliquen checks use
+the verdict rules of :mod:`verification.claims.scalings`. Criteria constants: ``ORDER_TOL``,
+``MASS_EXP_TOL``, ``PAPER_FLUX_TOL``, ``VBAR_S_SIM_TOL``, ``LOCAL_EXP_TOL``, ``DEEP_SIM_H``,
+``DEEP_SIM_DZ``, ``DEEP_GRID_MARGIN``. The runs, the criteria and their history are described
+in the docs page ``docs/howto/criteria/sim_flow.md``. Units: g sin(varphi)/eta = 1, the
+downhill flux J >= 0, h in units of sqrt(D/a).
 
-Time. The states are stationary solutions found by Newton (step tolerance 1e-11, so the
-iteration error is ~1e-22 above round-off): no temporal error enters. The relaxed runs (SBDF2)
-have the discrete stationary states as their fixed points whatever dt; their distance from the
-fixed point is bounded from the last change and the decay rate (see :func:`relaxed_flux`).
-
-Checks. Each supporting check is ``judge_x(measure_x())``: ``measure_x`` runs the studies and
-returns a small dataclass of what they found; ``judge_x`` decides the verdict and writes the
-note from it alone (stand-in measurements drive it to each verdict:
-tests/test_falsify_sim_flow.py). A study that misses its design order, or whose reference
-it should reproduce disagrees with it where that is an instrument check, raises: the
-simulation then cannot decide. The mean-velocity and Pouliquen checks use the verdict rules
-of the analytic checks (scalings.exponent_verdict, scalings.collapse_verdict). Criteria are
-the constants below, fixed before the runs; in issue 9 the deep-chute rows moved from
-h = 20, 30, 40 (rho_0/2 below the grid error from h = 30 on: a comparison that cannot fail)
-to DEEP_SIM_H, and the verdicts, 'confirmed'/'open' before for flux, deep chute and
-Pouliquen, can now be 'refuted'.
-
-Units: g sin(varphi)/eta = 1, the downhill flux J = int_{-h}^0 z^2 (1 - rho) dz >= 0 (the
-``convention="downhill"`` of :mod:`theory.flow`), h in units of sqrt(D/a).
+Classes: :class:`ExactLayer`, :class:`SimFluxMeasurement`, :class:`SimMassMeasurement`,
+:class:`SimMeanVelocityMeasurement`, :class:`SimDeepMeasurement`,
+:class:`SimCollapseMeasurement`.
 """
 
 from __future__ import annotations
@@ -65,68 +46,124 @@ from . import analytic  # noqa: F401  (registers the claims supported here)
 from . import scalings as sc
 from .scalings import BRANCH_DELTAS, fit_onset, sin_varphi
 
+__all__ = [
+    "SCHEMES", "ALPHA_HAT", "ORDER_TOL", "MASS_EXP_TOL", "PAPER_FLUX_TOL", "VBAR_S_SIM_TOL",
+    "LOCAL_EXP_TOL", "DEEP_SIM_H", "DEEP_SIM_DZ", "DEEP_GRID_MARGIN",
+    "profile_flux", "profile_amplitude", "flux", "amplitude", "vbar", "ExactLayer",
+    "exact_layer", "n_for", "near_static", "coarse_branch", "coarse_fold", "branch_guess",
+    "simulate", "richardson", "flux_study", "relaxed_flux", "one_mode_rows",
+    "SimFluxMeasurement", "measure_sim_flux", "judge_sim_flux", "simulate_flux",
+    "small_amplitude_defect", "defect_study", "paper_points", "SimMassMeasurement",
+    "measure_sim_mass_conservation", "judge_sim_mass_conservation",
+    "simulate_mass_conservation", "vbar_s_study", "onset_case", "large_h_study",
+    "local_exponents", "SimMeanVelocityMeasurement", "measure_sim_mean_velocity",
+    "judge_sim_mean_velocity", "simulate_mean_velocity", "deep_profile_study", "deep_rows",
+    "SimDeepMeasurement", "measure_sim_deep_chute", "judge_sim_deep_chute",
+    "simulate_deep_chute", "pouliquen_exact", "pouliquen_simulated", "pouliquen_study",
+    "SimCollapseMeasurement", "measure_sim_pouliquen", "judge_sim_pouliquen",
+    "simulate_pouliquen",
+]
+
 SCHEMES = {"central": (central_laplacian, 2), "compact": (compact_laplacian, 4)}
 ALPHA_HAT = 2 * (math.pi**2 - 8) / math.pi**3  # alpha of Eq. (13) as printed, g sin/eta = 1
 _N_CHEB = 129  # Chebyshev points for the exact flux and amplitude (converged for h <= 40)
 
 # ---------------------------------------------------------------------------- criteria
 
-#: Richardson: the finest error may be this many times the estimate (see richardson())
+#: Richardson -- the finest error may be this many times the estimate (see richardson())
 _RICHARDSON_MARGIN = 2.0
 #: relative accuracy of the exact references (spectral profiles, ~1e-14)
 _REF_REL = 1e-12
 #: observed order of a study within this of the design order, or the study cannot decide
 ORDER_TOL = 0.2
-#: mass conservation: exponent of e = alpha h^3 A/J - 1 in A: the e values (>= 5e-8) carry
+#: mass conservation -- exponent of e = alpha h^3 A/J - 1 in A -- the e values (>= 5e-8) carry
 #: discretisation errors <= 1e-10 (defect_study) and the linear extrapolation leaves
 #: O(A_max^2) ~ 1e-3 in the slope; 0.02 covers both
 MASS_EXP_TOL = 0.02
-#: and |e| at the paper's points A and B: a one-mode flux within 2 % counts as the flux there
+#: and ``|e|`` at the paper's points A and B -- a one-mode flux within 2 % counts as the flux there
 PAPER_FLUX_TOL = 0.02
-#: mean velocity: vbar_s at the simulated fold against theory's (compact n = 200: error
+#: mean velocity -- vbar_s at the simulated fold against theory's (compact n = 200 -- error
 #: <= 1e-10 relative, vbar_s study)
 VBAR_S_SIM_TOL = 1e-9
-#: local exponents of simulated layers against the deep series: FD truncation ~1e-6, grid
+#: local exponents of simulated layers against the deep series -- FD truncation ~1e-6, grid
 #: error of vbar ~1e-8
 LOCAL_EXP_TOL = 1e-4
-#: deep chute: depths of the layer-alone comparison (delta = 1.2, compact, dz = DEEP_SIM_DZ):
+#: deep chute -- depths of the layer-alone comparison (delta = 1.2, compact, dz = DEEP_SIM_DZ) --
 #: rho_0/2 from ~1e-4 to ~3e-7, far above the grid error (~6e-11), unlike h >= 30 where
-#: rho_0/2 < 1e-14 (the h = 20, 30, 40 rows before issue 9 passed trivially there)
+#: rho_0/2 < 1e-14 (the h = 20, 30, 40 rows of criteria version 1 passed trivially there)
 DEEP_SIM_H = (8.0, 11.0, 14.0)
 DEEP_SIM_DZ = 0.0125
-#: allowance: twice the finest grid error plus the image's O(rho_0^2) (scalings.DEEP_IMAGE_COEF)
+#: allowance -- twice the finest grid error plus the image's O(rho_0^2) (scalings.DEEP_IMAGE_COEF)
 DEEP_GRID_MARGIN = 2.0
 
 # ---------------------------------------------------------------------------- quadrature
 
 
 def profile_flux(zeta: np.ndarray, rho: np.ndarray, h: float) -> float:
-    """Downhill flux J = h^3 int_{-1}^0 zeta^2 (1 - rho) d zeta of Eq. (10) (z = h zeta) of the
-    profile rho at uniform nodes ``zeta`` from -1 to 0 in a layer of depth h."""
+    """Downhill flux J = h^3 int_{-1}^0 zeta^2 (1 - rho) d zeta of Eq. 10 (z = h zeta).
+
+    Args:
+        zeta: uniform nodes from -1 to 0.
+        rho: the profile at them.
+        h: the layer depth.
+
+    Returns:
+        J, by Gregory's rule.
+    """
     z = np.asarray(zeta)
     return h**3 * gregory(z**2 * (1.0 - np.asarray(rho)), z[1] - z[0])
 
 
 def profile_amplitude(zeta: np.ndarray, rho: np.ndarray) -> float:
-    """Projected amplitude A = (2/h) int_{-h}^0 (1 - rho) cos(pi z/2h) dz of Eq. (11)'s mode
-    (the Galerkin projection, int cos^2 = h/2), so that the ansatz has exactly A."""
+    """Projected amplitude A = (2/h) int_{-h}^0 (1 - rho) cos(pi z/2h) dz of Eq. 11's mode.
+
+    The Galerkin projection (int cos^2 = h/2), so that the ansatz has exactly A.
+
+    Args:
+        zeta: uniform nodes from -1 to 0.
+        rho: the profile at them.
+
+    Returns:
+        A, by Gregory's rule.
+    """
     z = np.asarray(zeta)
     return 2.0 * gregory((1.0 - np.asarray(rho)) * np.cos(0.5 * math.pi * z), z[1] - z[0])
 
 
 def flux(layer) -> float:
-    """:func:`profile_flux` of a simulated layer (a numerics.rho.continuation Stationary or
-    Fold: uniform ``zeta`` from -1 to 0, ``rho`` there and ``h``)."""
+    """:func:`profile_flux` of a simulated layer.
+
+    Args:
+        layer: a :mod:`numerics.rho.continuation` Stationary or Fold (uniform ``zeta`` from -1
+            to 0, ``rho`` there and ``h``).
+
+    Returns:
+        J.
+    """
     return profile_flux(layer.zeta, layer.rho, layer.h)
 
 
 def amplitude(layer) -> float:
-    """:func:`profile_amplitude` of a simulated layer."""
+    """:func:`profile_amplitude` of a simulated layer.
+
+    Args:
+        layer: a simulated layer (see :func:`flux`).
+
+    Returns:
+        A.
+    """
     return profile_amplitude(layer.zeta, layer.rho)
 
 
 def vbar(layer) -> float:
-    """Mean velocity J/h."""
+    """Mean velocity J/h of a simulated layer.
+
+    Args:
+        layer: a simulated layer (see :func:`flux`).
+
+    Returns:
+        J/h.
+    """
     return flux(layer) / layer.h
 
 
@@ -135,8 +172,18 @@ def vbar(layer) -> float:
 
 @dataclass(frozen=True)
 class ExactLayer:
-    """The exact stationary layer of depth h (theory.stationary.profile), its flux (theory.flow
-    .flux, Chebyshev) and projected amplitude (Clenshaw-Curtis on the same nodes)."""
+    """The exact stationary layer of depth h, its flux and projected amplitude.
+
+    The profile is :func:`theory.stationary.profile`, the flux :func:`theory.flow.flux`
+    (Chebyshev), the amplitude by Clenshaw-Curtis on the same nodes.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        rho0: the surface value (Eq. 8).
+        J: the downhill flux.
+        A: the projected amplitude.
+    """
 
     delta: float
     h: float
@@ -147,7 +194,19 @@ class ExactLayer:
 
 @lru_cache(maxsize=256)
 def exact_layer(h: float, delta: float, branch: str = "flowing") -> ExactLayer:
-    """The exact layer of depth h on ``branch`` (rho_0 from Eq. 8 by theory.stationary)."""
+    """The exact layer of depth h on ``branch`` (rho_0 from Eq. 8 by :mod:`theory.stationary`).
+
+    Args:
+        h: the depth.
+        delta: the control parameter of Eq. 4.
+        branch: the branch of stationary states, e.g. ``"flowing"``.
+
+    Returns:
+        The :class:`ExactLayer` (cached).
+
+    Raises:
+        RuntimeError: if the exact profile's depth is not ``h``.
+    """
     r0 = stationary.stationary_rho0(h, delta, branch)
     prof = stationary.profile(r0, delta)
     if abs(prof.h - h) > 1e-12 * h:
@@ -170,31 +229,73 @@ def _interp(layer, zeta: np.ndarray) -> np.ndarray:
 
 
 def n_for(h: float, dz: float) -> int:
-    """Intervals giving grid spacing <= dz in z on [-h, 0]."""
+    """Intervals giving grid spacing <= dz in z on [-h, 0] (at least 16).
+
+    Args:
+        h: the depth.
+        dz: the largest spacing.
+
+    Returns:
+        The number of intervals.
+    """
     return max(16, math.ceil(h / dz - 1e-9))
 
 
 def near_static(delta: float, rho0: float, n: int, scheme: str) -> cont.Stationary:
-    """The layer with surface value rho0 next to rho = 1 (cont.solve_at_rho0 from the
-    small-amplitude mode at the coarse branch's end on rho = 1, its h_meets_static)."""
+    """The simulated layer with surface value ``rho0`` next to rho = 1.
+
+    By :func:`numerics.rho.continuation.solve_at_rho0` from the small-amplitude mode at the
+    coarse branch's end on rho = 1 (its ``h_meets_static``).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        rho0: the surface value.
+        n: grid intervals.
+        scheme: ``"central"`` or ``"compact"``.
+
+    Returns:
+        The layer.
+    """
     return cont.solve_at_rho0(delta, rho0, n, SCHEMES[scheme][0],
                               h=float(coarse_branch(delta).h_meets_static))
 
 
 @lru_cache(maxsize=32)
 def coarse_branch(delta: float) -> cont.Branch:
-    """The simulated flowing branch (central, n = 40) by continuation: Newton starts only."""
+    """The simulated flowing branch (central, n = 40) by continuation: Newton starts only.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+
+    Returns:
+        The branch (cached).
+    """
     return cont.trace_flowing_branch(delta, 40)
 
 
 @lru_cache(maxsize=32)
 def coarse_fold(delta: float) -> cont.Fold:
+    """The fold of :func:`coarse_branch`: the start of the extended system.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+
+    Returns:
+        The fold (cached).
+    """
     return coarse_branch(delta).folds[0]
 
 
 def branch_guess(delta: float, h: float) -> Callable[[np.ndarray], np.ndarray]:
-    """Newton start at depth h on the flowing side of the simulated branch (before its fold):
-    the nearest coarse continuation point."""
+    """Newton start at depth h on the flowing side of the simulated branch (before its fold).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+
+    Returns:
+        A function of ``zeta``: the nearest coarse continuation point's profile.
+    """
     b = coarse_branch(delta)
     pts = np.flatnonzero(b.dparam_ds < 0)
     k = int(pts[np.argmin(np.abs(b.h[pts] - h))])
@@ -202,9 +303,20 @@ def branch_guess(delta: float, h: float) -> Callable[[np.ndarray], np.ndarray]:
 
 
 def simulate(delta: float, h: float, n: int, scheme: str) -> cont.Stationary:
-    """The flowing layer of depth h (> h_s): Newton on the discretised chute problem from the
-    coarse branch; layers deeper than the branch's start from the guess of
-    numerics.rho.continuation.solve_flowing_layer (the decay from the bed into rho = 0)."""
+    """The simulated flowing layer of depth h (> h_s): Newton on the discretised chute problem.
+
+    Started from the coarse branch; layers deeper than the branch start from the guess of
+    :func:`numerics.rho.continuation.solve_flowing_layer` (the decay from the bed into rho = 0).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        n: grid intervals.
+        scheme: ``"central"`` or ``"compact"``.
+
+    Returns:
+        The stationary layer.
+    """
     op = SCHEMES[scheme][0]
     if h > float(np.max(coarse_branch(delta).h)):
         return cont.solve_flowing_layer(delta, h, n, op)
@@ -216,14 +328,23 @@ def simulate(delta: float, h: float, n: int, scheme: str) -> cont.Stationary:
 
 def richardson(res: Sequence[float], values: Sequence[float], order: float, exact: float,
                floor: float = 0.0) -> dict:
-    """Richardson estimate of the finest run's error from the two finest runs,
-    est = |v_f - v_c| / ((res_c/res_f)^p - 1), against the measured |v_f - exact|.
+    """Richardson estimate of the finest run's error from the two finest, against the measured one.
 
-    When the error behaves as C res^q with q within 0.2 of the design order p (the study's
-    order check), the true error is within a factor (r^p - 1)/(r^(p-0.2) - 1) <= 1.25 of est
-    for the ratios r = sqrt 2 .. 2 used here; ``consistent`` allows a factor 2 (room for the
-    next term) plus ``floor`` (the reference's own accuracy): a limit that differs from
-    ``exact`` by more than the discretisation error fails it."""
+    est = ``|v_f - v_c| / ((res_c/res_f)^p - 1)``. Where the error behaves as C res^q with q
+    within 0.2 of p, the true error is within a factor 1.25 of est for the ratios used here;
+    ``consistent`` allows a factor 2 plus ``floor``: a limit that differs from ``exact`` by
+    more than the discretisation error fails it.
+
+    Args:
+        res: the resolutions, coarsest first.
+        values: the values at each.
+        order: the design order p.
+        exact: the reference value.
+        floor: the reference's own accuracy.
+
+    Returns:
+        A dict: ``finest_error``, ``richardson_estimate`` and ``consistent``.
+    """
     r = res[-2] / res[-1]
     est = abs(values[-1] - values[-2]) / (r**order - 1.0)
     err = abs(values[-1] - exact)
@@ -292,7 +413,18 @@ def _raise_if(bad: list[str], what: str) -> None:
 
 def flux_study(delta: float = 1.2, h: float = 6.0, ns_central=(25, 50, 100, 200),
                ns_compact=(50, 100, 200, 400)) -> tuple[Study, dict]:
-    """J of simulated flowing layers at depth h against the exact layer's flux."""
+    """J of simulated flowing layers at depth h against the exact layer's flux.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        ns_central: grid intervals of the central runs.
+        ns_compact: grid intervals of the compact runs.
+
+    Returns:
+        The work-precision :class:`verification.studies.work_precision.Study` and a dict of its
+        series (values, Richardson check) per scheme.
+    """
     ex = exact_layer(h, delta)
     coarse_branch(delta)  # Newton starts, outside the timed runs
     st = Study("flux", "flux J (relative)",
@@ -307,11 +439,21 @@ def flux_study(delta: float = 1.2, h: float = 6.0, ns_central=(25, 50, 100, 200)
 
 
 def relaxed_flux(delta: float = 1.2, h: float = 6.0, n: int = 64) -> dict:
-    """J of the time-stepped layer (relax from a fluidised start, SBDF2) against Newton's
-    state on the same grid. SBDF2's fixed points are the discrete stationary states, so the
-    difference is only the distance left to the fixed point: with decay rate |mu_0| (Newton
-    state's largest growth rate) and a last change c over the final tenth T/10 of the run,
-    that distance is <= c / (1 - exp(mu_0 T/10)); |dJ| <= h^3/3 of it."""
+    """J of the time-stepped layer (relaxed, SBDF2) against Newton's state on the same grid.
+
+    SBDF2's fixed points are the discrete stationary states, so the difference is only the
+    distance left to the fixed point: with decay rate ``|mu_0|`` and a last change c over the
+    final interval T, at most c / (1 - exp(mu_0 T)); ``|dJ|`` is at most h^3/3 of it.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        n: grid intervals.
+
+    Returns:
+        Per scheme, a dict: both fluxes, their relative difference, the bound, mu_0, whether
+        the run converged and whether the difference is within the bound.
+    """
     rows = {}
     for name in SCHEMES:
         run = rhoeq.relax(delta, h, "large", n=n, scheme=name)
@@ -331,9 +473,18 @@ def relaxed_flux(delta: float = 1.2, h: float = 6.0, n: int = 64) -> dict:
 
 
 def one_mode_rows(n: int = 200, scheme: str = "compact") -> list[dict]:
-    """alpha h^3 A against J for simulated layers from near h_c to the deep chute (A
-    projected from the simulated profile). Compact n = 200: discretisation errors in J and
-    A <= 1e-8 relative (flux_study), far below the differences measured here."""
+    """alpha h^3 A against J for simulated layers from near h_c to the deep chute.
+
+    A is projected from the simulated profile. Compact n = 200: discretisation errors in J and
+    A <= 1e-8 relative (:func:`flux_study`), far below the differences measured here.
+
+    Args:
+        n: grid intervals (at least, finer for deep layers).
+        scheme: ``"central"`` or ``"compact"``.
+
+    Returns:
+        One dict per state: label, delta, h, A, J, alpha h^3 A and its ratio to J.
+    """
     cases: list[tuple[str, object]] = []
     for d in (1.2, 2.5):
         near = near_static(d, 1 - 0.01, n, scheme)
@@ -355,9 +506,17 @@ def one_mode_rows(n: int = 200, scheme: str = "compact") -> list[dict]:
 
 @dataclass(frozen=True)
 class SimFluxMeasurement:
-    """The flux study (J of simulated layers against the exact layer's, per scheme: observed
-    and design orders, and the finest error with its Richardson estimate), the relaxed
-    time-stepping runs against Newton's state, and the one-mode table (for the note)."""
+    """What the simulated flux check measured; the judgement reads only this.
+
+    Attributes:
+        delta: the control parameter of the flux study.
+        h: its depth.
+        orders: observed and design orders, ``{scheme: (design, observed)}``.
+        series: per scheme, the finest error with its Richardson estimate.
+        relaxed: the relaxed runs against Newton's state (:func:`relaxed_flux`).
+        one_mode: the one-mode table (:func:`one_mode_rows`), for the note.
+        evidence: the study's JSON and series, for the report.
+    """
 
     delta: float
     h: float
@@ -370,6 +529,16 @@ class SimFluxMeasurement:
 
 def measure_sim_flux(study_kw: dict | None = None, relax_kw: dict | None = None,
                      one_mode: bool = True) -> SimFluxMeasurement:
+    """Run the flux study, the relaxed runs and (optionally) the one-mode table.
+
+    Args:
+        study_kw: arguments of :func:`flux_study`.
+        relax_kw: arguments of :func:`relaxed_flux`.
+        one_mode: whether to compute the one-mode table.
+
+    Returns:
+        The :class:`SimFluxMeasurement`.
+    """
     st, det = flux_study(**(study_kw or {}))
     relax_rows = relaxed_flux(**(relax_kw or {}))
     table = one_mode_rows() if one_mode else []
@@ -379,10 +548,21 @@ def measure_sim_flux(study_kw: dict | None = None, relax_kw: dict | None = None,
 
 
 def judge_sim_flux(m: SimFluxMeasurement) -> Outcome:
-    """confirmed: J of the simulated layers converges at the design orders to the exact
-    layer's J (finest error within the Richardson allowance) and the relaxed runs end on
-    Newton's state; refuted: a limit differs from it, or a relaxed run ends elsewhere.
-    Raises if an order misses its design order or a relaxed run did not converge."""
+    """The verdict on the simulated flux.
+
+    Confirmed: J of the simulated layers converges at the design orders to the exact layer's J
+    (finest error within the Richardson allowance) and the relaxed runs end on Newton's state;
+    refuted: a limit differs from it, or a relaxed run ends elsewhere.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: if an order misses its design order or a relaxed run did not converge.
+    """
     bad = _order_failures(m.orders, "flux")
     bad += [f"relaxed run ({k}) did not converge" for k, r in m.relaxed.items()
             if not r["converged"]]
@@ -431,6 +611,16 @@ def judge_sim_flux(m: SimFluxMeasurement) -> Outcome:
 @supports("flux", "simulation")
 def simulate_flux(study_kw: dict | None = None, relax_kw: dict | None = None,
                   one_mode: bool = True) -> Outcome:
+    """The simulation check supporting ``flux``: measure, then judge.
+
+    Args:
+        study_kw: arguments of :func:`flux_study`.
+        relax_kw: arguments of :func:`relaxed_flux`.
+        one_mode: whether to compute the one-mode table.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_sim_flux(measure_sim_flux(study_kw, relax_kw, one_mode))
 
 
@@ -453,9 +643,19 @@ def small_amplitude_defect(delta: float, a_values: Sequence[float] = _A_SWEEP,
     """e = alpha h^3 A / J - 1 along the simulated branch next to rho = 1 (rho0 = 1 - a).
 
     Expected: e = c A + O(A^2), i.e. exponent 1, except at delta = 2, where the quadratic term
-    of f about rho = 1, (delta - 2)(1 - rho)^2, vanishes, the profile's first correction is
-    O(A^3) and e = O(A^2). The exponent is extrapolated to A -> 0 from the local slopes
-    (linear in A, as the next term is one order higher), and c = lim e/A^p likewise."""
+    of f about rho = 1 vanishes and e = O(A^2). The exponent is extrapolated to A -> 0 from the
+    local slopes (linear in A), and c = lim e/A^p likewise.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        a_values: the values of 1 - rho0.
+        n: grid intervals.
+        scheme: ``"central"`` or ``"compact"``.
+
+    Returns:
+        A dict: A, e, h and the local slopes per layer, the extrapolated and expected exponents,
+        c, and the A below which e < 1 %.
+    """
     A, e, h = [], [], []
     lay = None
     for a in a_values:
@@ -478,8 +678,20 @@ def small_amplitude_defect(delta: float, a_values: Sequence[float] = _A_SWEEP,
 
 def defect_study(delta: float = 1.2, h: float = 3.0, ns_central=(20, 40, 80, 160),
                  ns_compact=(40, 57, 80, 113, 160)) -> tuple[Study, dict]:
-    """The flux defect D = J - alpha h^3 A (what Eq. 13 neglects) of the simulated flowing
-    layer at the paper's point A (delta = 1.2, h = 3), against the exact layer's."""
+    """The flux defect J - alpha h^3 A of the simulated layer, against the exact layer's.
+
+    The defect is what Eq. 13 neglects; by default at the paper's point A (delta = 1.2, h = 3).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        ns_central: grid intervals of the central runs.
+        ns_compact: grid intervals of the compact runs.
+
+    Returns:
+        The work-precision :class:`verification.studies.work_precision.Study` and a dict of its
+        series (values, Richardson check) per scheme.
+    """
     ex = exact_layer(h, delta)
     coarse_branch(delta)  # Newton starts, outside the timed runs
     D_exact = ex.J - ALPHA_HAT * h**3 * ex.A
@@ -502,7 +714,15 @@ def _point(name: str) -> tuple[float, float]:
 
 
 def paper_points(n: int = 200, scheme: str = "compact") -> list[dict]:
-    """e at the flowing states of the paper's Figs. 3-4 (points A and B of Fig. 2)."""
+    """e = alpha h^3 A / J - 1 at the flowing states of Figs. 3-4 (points A and B of Fig. 2).
+
+    Args:
+        n: grid intervals.
+        scheme: ``"central"`` or ``"compact"``.
+
+    Returns:
+        One dict per point: delta, h, A, J and e.
+    """
     rows = []
     for d, h, label in ((*_point("A"), "A (Fig. 3)"), (*_point("B"), "B (Fig. 4)")):
         lay = simulate(d, h, n, scheme)
@@ -514,9 +734,16 @@ def paper_points(n: int = 200, scheme: str = "compact") -> list[dict]:
 
 @dataclass(frozen=True)
 class SimMassMeasurement:
-    """Small-amplitude sweeps (per delta: exponent of e = alpha h^3 A/J - 1 in A, extrapolated,
-    against the expected one, and e = c A^p), the defect study (orders; finest defect against
-    the exact layer's with its Richardson estimate) and e at the paper's points A and B."""
+    """What the simulated mass-conservation check measured; the judgement reads only this.
+
+    Attributes:
+        sweeps: the small-amplitude sweeps per delta (:func:`small_amplitude_defect`).
+        orders: the defect study's orders, ``{scheme: (design, observed)}``.
+        series: per scheme, the finest defect against the exact layer's with its Richardson
+            estimate.
+        paper_points: e at the paper's points A and B (:func:`paper_points`).
+        evidence: the study's JSON and series, for the report.
+    """
 
     sweeps: list
     orders: dict
@@ -527,6 +754,16 @@ class SimMassMeasurement:
 
 def measure_sim_mass_conservation(deltas=(1.2, 2.0, 2.5), defect_kw: dict | None = None,
                                   sweep_kw: dict | None = None) -> SimMassMeasurement:
+    """Run the sweeps, the defect study and the paper's points.
+
+    Args:
+        deltas: the sweeps' delta values.
+        defect_kw: arguments of :func:`defect_study`.
+        sweep_kw: further arguments of :func:`small_amplitude_defect`.
+
+    Returns:
+        The :class:`SimMassMeasurement`.
+    """
     sweeps = [small_amplitude_defect(d, **(sweep_kw or {})) for d in deltas]
     st, det = defect_study(**(defect_kw or {}))
     return SimMassMeasurement(sweeps, st.orders(), {m: det[m] for m in SCHEMES},
@@ -534,10 +771,21 @@ def measure_sim_mass_conservation(deltas=(1.2, 2.0, 2.5), defect_kw: dict | None
 
 
 def judge_sim_mass_conservation(m: SimMassMeasurement) -> Outcome:
-    """refuted: e does not vanish as A^p with the expected p (within MASS_EXP_TOL): alpha h^3 A
-    is not the flux to leading order; refined: it does, but at the paper's own points A and B
-    |e| > PAPER_FLUX_TOL; confirmed otherwise. Raises if the defect study misses its orders or
-    its limit is not the exact layer's (the e values are then not trusted)."""
+    """The verdict on the one-mode flux alpha h^3 A.
+
+    Refuted: e does not vanish as A^p with the expected p (within ``MASS_EXP_TOL``); refined:
+    it does, but at the paper's points A and B ``|e|`` > ``PAPER_FLUX_TOL``; confirmed otherwise.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: if the defect study misses its orders or its limit is not the exact
+            layer's (the e values are then not trusted).
+    """
     bad = _order_failures(m.orders, "defect")
     bad += [f"defect {k}: finest error {e:.1e} > allowance {t:.1e}"
             for k, (e, t) in zip(m.series, _richardson_pairs(m.series), strict=True) if e > t]
@@ -587,6 +835,16 @@ def judge_sim_mass_conservation(m: SimMassMeasurement) -> Outcome:
 @supports("mass-conservation", "simulation")
 def simulate_mass_conservation(deltas=(1.2, 2.0, 2.5), defect_kw: dict | None = None,
                                sweep_kw: dict | None = None) -> Outcome:
+    """The simulation check supporting ``mass-conservation``: measure, then judge.
+
+    Args:
+        deltas: the sweeps' delta values.
+        defect_kw: arguments of :func:`defect_study`.
+        sweep_kw: further arguments of :func:`small_amplitude_defect`.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_sim_mass_conservation(
         measure_sim_mass_conservation(deltas, defect_kw, sweep_kw))
 
@@ -606,8 +864,17 @@ def vbar_s_study(delta: float = 0.8, ns_central=(20, 40, 80, 160),
     """vbar at the simulated fold (extended system) against theory's vbar_s(delta).
 
     delta = 0.8 by default: for delta >= 1.2 the compact scheme's error in vbar_s falls to the
-    extended system's Newton floor (~1e-11, step tolerance 1e-12) already at n ~ 70, leaving
-    no range in which to measure its order."""
+    extended system's Newton floor (~1e-11) already at n ~ 70, leaving no range for its order.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        ns_central: grid intervals of the central runs.
+        ns_compact: grid intervals of the compact runs.
+
+    Returns:
+        The work-precision :class:`verification.studies.work_precision.Study` and a dict of its
+        series (values, Richardson check) per scheme.
+    """
     ref = fs.fold_scaling(delta)
     coarse_fold(delta)  # Newton start, outside the timed runs
     st = Study("mean-velocity-scaling", "vbar_s at the fold (relative)",
@@ -629,9 +896,20 @@ _REL_DRHO = np.geomspace(1e-4, 1e-2, 9)  # (rho0* - rho0)/rho0*: (h - h_s)/h_s ~
 
 
 def onset_case(delta: float, n: int = 200, scheme: str = "compact") -> dict:
-    """vbar - vbar_s against h - h_s on the simulated flowing branch next to its fold: layers
-    at rho0 = rho0*(1 - r) (solve_at_rho0, regular at the fold), h_s and vbar_s of the same
-    grid; exponent and prefactor extrapolated as in the analytic check (scalings.fit_onset)."""
+    """vbar - vbar_s against h - h_s on the simulated flowing branch next to its fold.
+
+    Layers at rho0 = rho0*(1 - r) (solve_at_rho0, regular at the fold), h_s and vbar_s of the
+    same grid; exponent and prefactor extrapolated as in the analytic check
+    (:func:`verification.claims.scalings.fit_onset`).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        n: grid intervals.
+        scheme: ``"central"`` or ``"compact"``.
+
+    Returns:
+        A dict: the grid's h_s and vbar_s, theory's vbar_s and prefactor, and the fits.
+    """
     op = SCHEMES[scheme][0]
     fo = cont.locate_fold(delta, n, op, coarse_fold(delta))
     hs, vs = fo.h, vbar(fo)
@@ -653,8 +931,20 @@ def onset_case(delta: float, n: int = 200, scheme: str = "compact") -> dict:
 
 def large_h_study(delta: float = 1.2, h: float = 20.0, dzs_central=(0.2, 0.1, 0.05, 0.025),
                   dzs_compact=(0.1, 0.05, 0.025, 0.0125)) -> tuple[Study, dict]:
-    """vbar of the simulated deep layer against the deep-chute series of theory.flow_scalings
-    (exact to round-off once rho_0 < 1e-8, i.e. h >~ 17 at delta = 1.2)."""
+    """vbar of the simulated deep layer against the deep-chute series.
+
+    The series is :func:`theory.flow_scalings.deep_chute_mean_velocity`, exact to round-off
+    once rho_0 < 1e-8, i.e. h >~ 17 at delta = 1.2.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        dzs_central: grid spacings of the central runs.
+        dzs_compact: grid spacings of the compact runs.
+
+    Returns:
+        The work-precision study and a dict of its series per scheme with theory's vbar.
+    """
     ref = float(fs.deep_chute_mean_velocity(h, delta))
     coarse_branch(delta)  # outside the timed runs
     st = Study("mean-velocity-scaling", f"vbar at h = {h:g} (relative)",
@@ -670,10 +960,21 @@ def large_h_study(delta: float = 1.2, h: float = 20.0, dzs_central=(0.2, 0.1, 0.
 
 def local_exponents(delta: float = 1.2, hs=(10.0, 20.0, 40.0, 80.0), dz: float = 0.05,
                     eps: float = 1e-3) -> list[dict]:
-    """d log vbar / d log h of simulated layers (compact, central difference in h at the same
-    n: truncation O(eps^2) ~ 1e-6, the discretisation errors at h(1 +- eps) nearly cancel)
-    against that of the deep-chute series vbar = h^2/3 - b1 h + b0 - bm1/h of
-    theory.flow_scalings (relative error O(rho_0^2) <= 1e-8 for h >= 10; -> 2 + 3 M0/h)."""
+    """d log vbar / d log h of simulated layers against that of the deep-chute series.
+
+    Compact, central difference in h at the same n (truncation O(eps^2) ~ 1e-6; the
+    discretisation errors at h(1 +- eps) nearly cancel); the series vbar = h^2/3 - b1 h + b0 -
+    bm1/h has relative error O(rho_0^2) <= 1e-8 for h >= 10.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        hs: the depths.
+        dz: the grid spacing.
+        eps: the relative step in h.
+
+    Returns:
+        One dict per depth: h, n, the simulated and theory's exponents and their difference.
+    """
     c = fs.deep_chute_coefficients(delta)
     rows = []
     for h in hs:
@@ -689,11 +990,20 @@ def local_exponents(delta: float = 1.2, hs=(10.0, 20.0, 40.0, 80.0), dz: float =
 
 @dataclass(frozen=True)
 class SimMeanVelocityMeasurement:
-    """The simulated branch's exponents (onset: sc.OnsetExponents per delta, theory's
-    prefactor and vbar_s against them; large h: sc.LargeExponent from the local exponents of
-    simulated layers), those local exponents against the deep series (``exponent_diffs``,
-    h -> n_sim - n_theory), and the orders of the vbar_s and large-h studies with their
-    Richardson checks."""
+    """What the simulated mean-velocity check measured; the judgement reads only this.
+
+    Attributes:
+        onset: :class:`verification.claims.scalings.OnsetExponents` per delta, with theory's
+            prefactor and vbar_s against them.
+        large: :class:`verification.claims.scalings.LargeExponent` from the local exponents of
+            simulated layers.
+        exponent_diffs: h -> n_sim - n_theory (the local exponents against the deep series).
+        orders: the orders of the vbar_s and large-h studies.
+        series: their Richardson checks.
+        vbar_s_delta: the delta of the vbar_s study.
+        vbar_s_theory: theory's vbar_s there.
+        evidence: the studies' JSON and tables, for the report.
+    """
 
     onset: tuple
     large: tuple
@@ -708,6 +1018,17 @@ class SimMeanVelocityMeasurement:
 def measure_sim_mean_velocity(onset_deltas=(0.8, 1.2, 1.8), vs_kw: dict | None = None,
                               large_kw: dict | None = None, exp_kw: dict | None = None
                               ) -> SimMeanVelocityMeasurement:
+    """Run the vbar_s and large-h studies, the onset cases and the local exponents.
+
+    Args:
+        onset_deltas: the deltas of the onset cases.
+        vs_kw: arguments of :func:`vbar_s_study`.
+        large_kw: arguments of :func:`large_h_study`.
+        exp_kw: arguments of :func:`local_exponents`.
+
+    Returns:
+        The :class:`SimMeanVelocityMeasurement`.
+    """
     st_s, det_s = vbar_s_study(**(vs_kw or {}))
     st_l, det_l = large_h_study(**(large_kw or {}))
     onset = [onset_case(d) for d in onset_deltas]
@@ -732,10 +1053,20 @@ def measure_sim_mean_velocity(onset_deltas=(0.8, 1.2, 1.8), vs_kw: dict | None =
 
 
 def judge_sim_mean_velocity(m: SimMeanVelocityMeasurement) -> Outcome:
-    """Verdict by scalings.exponent_verdict on the simulated exponents (the supercritical
-    onset, delta >= 2, is left to the analytic check). Raises when a study misses its order
-    or its reference, a fit cannot resolve its tolerance, or theory's prefactor, vbar_s or
-    local exponents disagree with the simulation."""
+    """The verdict by :func:`verification.claims.scalings.exponent_verdict` on simulated exponents.
+
+    The supercritical onset, delta >= 2, is left to the analytic check.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: when a study misses its order or its reference, a fit cannot resolve its
+            tolerance, or theory's prefactor, vbar_s or local exponents disagree.
+    """
     bad = _order_failures(m.orders, "mean velocity")
     bad += [f"{k}: finest error {e:.1e} > allowance {t:.1e}"
             for k, (e, t) in zip(m.series, _richardson_pairs(m.series), strict=True) if e > t]
@@ -777,6 +1108,17 @@ def judge_sim_mean_velocity(m: SimMeanVelocityMeasurement) -> Outcome:
 def simulate_mean_velocity(onset_deltas=(0.8, 1.2, 1.8), vs_kw: dict | None = None,
                            large_kw: dict | None = None, exp_kw: dict | None = None
                            ) -> Outcome:
+    """The simulation check supporting ``mean-velocity-scaling``: measure, then judge.
+
+    Args:
+        onset_deltas: the deltas of the onset cases.
+        vs_kw: arguments of :func:`vbar_s_study`.
+        large_kw: arguments of :func:`large_h_study`.
+        exp_kw: arguments of :func:`local_exponents`.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_sim_mean_velocity(
         measure_sim_mean_velocity(onset_deltas, vs_kw, large_kw, exp_kw))
 
@@ -803,8 +1145,21 @@ def _profile_errors(lay, delta: float) -> tuple[float, float]:
 def deep_profile_study(delta: float = 1.2, h: float = 20.0,
                        dzs_central=(0.2, 0.1, 0.05, 0.025),
                        dzs_compact=(0.1, 0.05, 0.025, 0.0125)) -> tuple[Study, dict]:
-    """Max nodal error of the simulated deep layer against the closed-form boundary layer with
-    its mirror image (exact to O(rho_0^2) ~ 1e-18 at h = 20: a reference exact to round-off)."""
+    """Max nodal error of the simulated deep layer against the closed form with its image.
+
+    The closed-form boundary layer plus its mirror image is exact to O(rho_0^2) ~ 1e-18 at
+    h = 20: a reference exact to round-off.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        dzs_central: grid spacings of the central runs.
+        dzs_compact: grid spacings of the compact runs.
+
+    Returns:
+        The work-precision study and a dict of the errors (with and without the image) and
+        rho_0 per scheme and spacing.
+    """
     coarse_branch(delta)  # outside the timed runs
     st = Study("deep-chute", f"max |rho - rho_bl| at h = {h:g}",
                f"theory.flow_scalings.deep_chute_profile(image=True), delta = {delta}",
@@ -823,7 +1178,16 @@ def deep_profile_study(delta: float = 1.2, h: float = 20.0,
 
 
 def deep_rows(delta: float = 1.2, hs=DEEP_SIM_H, dz: float = DEEP_SIM_DZ) -> list[dict]:
-    """Finest compact layers at depths hs against the closed form, with and without image."""
+    """Finest compact layers at depths ``hs`` against the closed form, with and without image.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        hs: the depths.
+        dz: the grid spacing.
+
+    Returns:
+        One dict per depth: the grid, simulated and theory's rho_0, both errors.
+    """
     rows = []
     for h in hs:
         lay = simulate(delta, h, n_for(h, dz), "compact")
@@ -838,9 +1202,16 @@ def deep_rows(delta: float = 1.2, hs=DEEP_SIM_H, dz: float = DEEP_SIM_DZ) -> lis
 
 @dataclass(frozen=True)
 class SimDeepMeasurement:
-    """The deep-profile study at one depth (orders, finest max nodal error ``grid_error``
-    against the closed form with image) and the rows at DEEP_SIM_H: simulated rho_0 and the
-    max errors of the closed-form layer without and with its mirror image."""
+    """What the simulated deep-chute check measured; the judgement reads only this.
+
+    Attributes:
+        delta: the control parameter of the study.
+        h_study: the study's depth.
+        orders: the study's orders, ``{scheme: (design, observed)}``.
+        grid_error: the finest max nodal error against the closed form with image.
+        rows: the rows at ``DEEP_SIM_H`` (:func:`deep_rows`).
+        evidence: the study's JSON, for the report.
+    """
 
     delta: float
     h_study: float
@@ -852,6 +1223,15 @@ class SimDeepMeasurement:
 
 def measure_sim_deep_chute(study_kw: dict | None = None, rows_kw: dict | None = None
                            ) -> SimDeepMeasurement:
+    """Run the deep-profile study and the rows.
+
+    Args:
+        study_kw: arguments of :func:`deep_profile_study`.
+        rows_kw: arguments of :func:`deep_rows`.
+
+    Returns:
+        The :class:`SimDeepMeasurement`.
+    """
     st, det = deep_profile_study(**(study_kw or {}))
     rows = deep_rows(**(rows_kw or {}))
     return SimDeepMeasurement(det["delta"], det["h"], st.orders(),
@@ -865,10 +1245,22 @@ def _deep_allowance(m: SimDeepMeasurement, r: dict) -> float:
 
 
 def judge_sim_deep_chute(m: SimDeepMeasurement) -> Outcome:
-    """confirmed: at every depth the closed-form layer misses the simulated profile by its
-    mirror image rho_0/2 and the layer with image matches it, both within twice the grid error
-    plus the O(rho_0^2) interaction; refuted otherwise. Raises if the study misses its orders
-    or a depth is uninformative (rho_0/2 not 10 times above that allowance)."""
+    """The verdict on the simulated deep layers.
+
+    Confirmed: at every depth the closed-form layer misses the simulated profile by its mirror
+    image rho_0/2 and the layer with image matches it, both within twice the grid error plus
+    the O(rho_0^2) interaction; refuted otherwise.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: if the study misses its orders or a depth is uninformative (rho_0/2 not
+            ``DEEP_INFORMATIVE`` times above the allowance).
+    """
     bad = _order_failures(m.orders, "deep profile")
     bad += [f"h = {r['h']:g}: rho_0/2 = {0.5 * r['rho0_simulated']:.1e} within "
             f"{sc.DEEP_INFORMATIVE:g} x the allowance {_deep_allowance(m, r):.1e}"
@@ -912,6 +1304,15 @@ def judge_sim_deep_chute(m: SimDeepMeasurement) -> Outcome:
 
 @supports("deep-chute", "simulation")
 def simulate_deep_chute(study_kw: dict | None = None, rows_kw: dict | None = None) -> Outcome:
+    """The simulation check supporting ``deep-chute``: measure, then judge.
+
+    Args:
+        study_kw: arguments of :func:`deep_profile_study`.
+        rows_kw: arguments of :func:`deep_rows`.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_sim_deep_chute(measure_sim_deep_chute(study_kw, rows_kw))
 
 
@@ -930,7 +1331,15 @@ def _spread(curves: dict[float, np.ndarray]) -> np.ndarray:
 
 
 def pouliquen_exact(deltas, x) -> dict[float, np.ndarray]:
-    """vbar/sqrt(h) at h = x h_s from exact layers (theory.stationary + theory.flow.flux)."""
+    """vbar/sqrt(h) at h = x h_s from exact layers (theory.stationary, theory.flow.flux).
+
+    Args:
+        deltas: the branches' delta values.
+        x: the values of h/h_s.
+
+    Returns:
+        delta -> the curve at ``x``.
+    """
     out = {}
     for d in deltas:
         hs = stationary.existence_limit(d).h_s
@@ -939,8 +1348,20 @@ def pouliquen_exact(deltas, x) -> dict[float, np.ndarray]:
 
 
 def pouliquen_simulated(deltas, x, dz: float, scheme: str) -> dict[float, np.ndarray]:
-    """vbar/sqrt(h) at h = x h_s(sim) on simulated branches: h_s from the simulated fold, the
-    layers by Newton from x = max down, each from the previous (grids of spacing <= dz)."""
+    """vbar/sqrt(h) at h = x h_s(sim) on simulated branches.
+
+    h_s from the simulated fold; the layers by Newton from the largest x down, each from the
+    previous (grids of spacing <= dz).
+
+    Args:
+        deltas: the branches' delta values.
+        x: the values of h/h_s.
+        dz: the largest grid spacing.
+        scheme: ``"central"`` or ``"compact"``.
+
+    Returns:
+        delta -> the curve at ``x``.
+    """
     op = SCHEMES[scheme][0]
     out = {}
     for d in deltas:
@@ -963,11 +1384,20 @@ def pouliquen_study(deltas=BRANCH_DELTAS, x=(1.5, 2.0, 3.0, 4.0, 5.0),
                     dzs_compact=(0.028, 0.02, 0.014, 0.01)) -> tuple[Study, dict]:
     """Spread max/min over delta of vbar/sqrt(h) at fixed h/h_s, simulated against exact.
 
-    Resolution: grid spacing dz in z for every layer (n = ceil(h/dz), so the layers from h ~ 2.6
-    to 31 are resolved alike). The compact grids start at dz = 0.028: on coarser ones the
-    deep layers' errors (h ~ 30) change sign and the shallow ones still carry the closures'
-    dz^5 term, and the spread, a ratio of curves, mixes both (local orders 3.6-3.8 at dz =
-    0.04-0.02); below dz ~ 0.007 the errors (~1e-11) reach round-off."""
+    Every layer at grid spacing <= dz (n = ceil(h/dz)). The compact grids start at dz = 0.028:
+    on coarser ones the deep and shallow layers' errors mix in the spread; below dz ~ 0.007 the
+    errors reach round-off.
+
+    Args:
+        deltas: the branches' delta values.
+        x: the values of h/h_s.
+        dzs_central: grid spacings of the central runs.
+        dzs_compact: grid spacings of the compact runs.
+
+    Returns:
+        The work-precision study and a dict of the spreads, Richardson checks and finest
+        curves per scheme.
+    """
     for d in deltas:  # Newton starts, outside the timed runs
         coarse_fold(d)
     exact = _spread(pouliquen_exact(deltas, x))
@@ -993,9 +1423,20 @@ def pouliquen_study(deltas=BRANCH_DELTAS, x=(1.5, 2.0, 3.0, 4.0, 5.0),
 
 @dataclass(frozen=True)
 class SimCollapseMeasurement:
-    """Simulated spreads max/min over delta of vbar/sqrt(h) at fixed h/h_s (finest compact
-    grids; sin varphi constant and from the angle), the log-log slopes, and the study: orders
-    and whether each scheme's spread converges to the exact layers' (Richardson)."""
+    """What the simulated collapse check measured; the judgement reads only this.
+
+    Attributes:
+        x: the values of h/h_s.
+        deltas: the branches' delta values.
+        spread_constant: the spread max/min over delta (finest compact grids), sin(varphi)
+            constant.
+        spread_varying: the same with sin(varphi) from the angle.
+        loglog_slope: the log-log slopes of the simulated curves.
+        spread_exact: the exact layers' spread.
+        orders: the study's orders, ``{scheme: (design, observed)}``.
+        consistent: per scheme, whether the spread converges to the exact one (Richardson).
+        evidence: the study's JSON, for the report.
+    """
 
     x: tuple
     deltas: tuple
@@ -1009,6 +1450,14 @@ class SimCollapseMeasurement:
 
 
 def measure_sim_pouliquen(study_kw: dict | None = None) -> SimCollapseMeasurement:
+    """Run the Pouliquen study and read the finest compact curves.
+
+    Args:
+        study_kw: arguments of :func:`pouliquen_study`.
+
+    Returns:
+        The :class:`SimCollapseMeasurement`.
+    """
     st, det = pouliquen_study(**(study_kw or {}))
     x = np.array(det["x"])
     curves = {float(d): np.array(v) for d, v in det["compact"]["curves_finest"].items()}
@@ -1023,8 +1472,18 @@ def measure_sim_pouliquen(study_kw: dict | None = None) -> SimCollapseMeasuremen
 
 
 def judge_sim_pouliquen(m: SimCollapseMeasurement) -> Outcome:
-    """Verdict by scalings.collapse_verdict on the simulated spreads. Raises if the study
-    misses its orders or its spread does not converge to the exact layers'."""
+    """The verdict by :func:`verification.claims.scalings.collapse_verdict` on simulated spreads.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: if the study misses its orders or its spread does not converge to the
+            exact layers'.
+    """
     bad = _order_failures(m.orders, "spread")
     bad += [f"{k}: spread does not converge to the exact layers'" for k, ok in
             m.consistent.items() if not ok]
@@ -1062,6 +1521,14 @@ def judge_sim_pouliquen(m: SimCollapseMeasurement) -> Outcome:
 
 @supports("pouliquen-collapse", "simulation")
 def simulate_pouliquen(study_kw: dict | None = None) -> Outcome:
+    """The simulation check supporting ``pouliquen-collapse``: measure, then judge.
+
+    Args:
+        study_kw: arguments of :func:`pouliquen_study`.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_sim_pouliquen(measure_sim_pouliquen(study_kw))
 
 

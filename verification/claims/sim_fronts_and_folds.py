@@ -1,18 +1,25 @@
-"""Simulation evidence (issue #3) for the front speed, the neutral curve, the h_s integral and
-the branch structure, from the finite-difference simulators of Eq. (4) in :mod:`numerics`.
+"""Simulation evidence for the front speed, the neutral curve (Eq. 7), h_s (Eq. 8), the branches.
 
-Each study runs the second-order central and the fourth-order compact schemes at four or
-more resolutions and records error against run time (:mod:`verification.studies.work_precision`).
+It supports the claims ``front-speed``, ``neutral-curve``, ``hs-integral``,
+``stationary-unique`` and ``hs-large-delta`` from the finite-difference simulators of Eq. 4
+in :mod:`numerics`: each study runs the second-order central and the fourth-order compact
+schemes at four or more resolutions and records error against run time
+(:mod:`verification.studies.work_precision`).
 
-Every check is ``judge_*(measure_*())``. Where a simulated number is compared with a formula,
-the tolerance is the simulation's own error estimate, fixed by the criteria below before the
-runs: the runs must first converge among themselves at the scheme's design order (the
-self-convergence order from the three finest grids, which does not involve the formula);
-then the finest run's error estimate is the Richardson one, |q_fine - q_next| / (r^p - 1),
-and the formula passes if the finest run lies within RICHARDSON_SAFETY times that estimate
-plus the floor of the measurement (time fit, round-off, extrapolation). A simulation that
-does not converge at its design order gives ``open`` (the note says so), never a verdict.
-Falsifiers: tests/test_falsify_sim_fronts.py.
+Every check is ``judge_*(measure_*())``. Where a simulated number is compared with a
+formula, the tolerance is the simulation's own error estimate: the runs must first
+self-converge at the scheme's design order (:func:`self_order`); then the formula passes if
+the finest run lies within ``RICHARDSON_SAFETY`` times its Richardson estimate
+(:func:`richardson_estimate`) plus the measurement's floor. A simulation that does not
+converge at its design order gives ``open``, never a verdict. Criteria constants:
+``ORDER_TOL``, ``RICHARDSON_SAFETY``, ``FRONT_FLOOR``, ``EIG_FLOOR``, ``HC_FLOOR``,
+``FOLD_FLOOR``, ``BAND_MIN_WIDTH``, ``MEETS_FLOOR``, ``SHAPE_ORDER_MIN`` (and the sampled
+values beside them). The runs, the criteria and their history are described in the docs
+page ``docs/howto/criteria/sim_fronts_and_folds.md``.
+
+Classes: :class:`FrontSimMeasurement`, :class:`NeutralSimMeasurement`,
+:class:`FoldSimMeasurement`, :class:`BranchSimMeasurement`,
+:class:`LargeDeltaSimMeasurement`.
 """
 
 from __future__ import annotations
@@ -36,12 +43,29 @@ from ..studies.fronts import outside_range
 from ..studies.work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
 
+__all__ = [
+    "SCHEMES", "ORDER_TOL", "RICHARDSON_SAFETY", "FRONT_FLOOR", "EIG_FLOOR", "HC_FLOOR",
+    "NEUTRAL_RATE_CASES", "NEUTRAL_HC_DELTAS", "NEUTRAL_NS", "FOLD_FLOOR", "BRANCH_DELTAS",
+    "DEPTH_FACTORS", "BAND_MIN_WIDTH", "BRANCH_N", "LARGE_DELTAS", "LARGE_NS", "MEETS_FLOOR",
+    "SHAPE_ORDER_MIN", "SHAPE_POINTS", "HISTORY",
+    "self_order", "richardson_estimate", "paper_front_speed", "front_speed_study",
+    "FrontSimMeasurement", "measure_front_sim", "simulate_front_speed", "judge_front_sim",
+    "paper_growth_rate", "paper_neutral_curve", "discrete_top_mode", "neutral_study",
+    "time_stepped_rate", "NeutralSimMeasurement", "measure_neutral_sim",
+    "simulate_neutral_curve", "judge_neutral_sim", "fold_study", "hs_by_time_stepping",
+    "FoldSimMeasurement", "measure_fold_sim", "simulate_hs", "judge_fold_sim",
+    "branch_summary", "count_states", "threshold_study", "BranchSimMeasurement",
+    "measure_branch_sim", "simulate_branches", "judge_branch_sim", "meets_static_study",
+    "LargeDeltaSimMeasurement", "measure_large_delta_sim", "simulate_large_delta",
+    "judge_large_delta_sim",
+]
+
 SCHEMES = {"central": (central_laplacian, 2), "compact": (compact_laplacian, 4)}
 
 # --------------------------------------------------------------------------- criteria
 # (fixed before the runs; each with the error estimate it rests on)
 
-#: observed vs design order: the least-squares / three-grid orders of these studies stay
+#: observed vs design order -- the least-squares / three-grid orders of these studies stay
 #: within 0.1 of design in the asymptotic range (tests/test_continuation.py); 0.2 tolerates
 #: the compact closures' dzeta^5 term on the coarser grids
 ORDER_TOL = 0.2
@@ -49,40 +73,40 @@ ORDER_TOL = 0.2
 #: design and refinement ratios ~1.4, is within a factor (r^(p+0.2) - 1)/(r^p - 1) < 1.3 of
 #: the true error; 3 leaves room for the pre-asymptotic remainder
 RICHARDSON_SAFETY = 3.0
-#: front speed: fit floor on V (transient exp(-min(delta, 1 - delta) t_end/2) ~ 1.5e-8 at
+#: front speed -- fit floor on V (transient exp(-min(delta, 1 - delta) t_end/2) ~ 1.5e-8 at
 #: delta = 0.3, t_end = 120; RK4 at its stability limit O(dt^4) ~ 1e-9)
 FRONT_FLOOR = 1.5e-8
-#: neutral curve: round-off floor of the discrete top eigenvalue (eps times the norm of the
+#: neutral curve -- round-off floor of the discrete top eigenvalue (eps times the norm of the
 #: n = 48 compact operator, ~1e5 at h = 0.5) and of its root h_c (relative; brentq xtol 1e-13)
 EIG_FLOOR = 1e-10
 HC_FLOOR = 1e-10
-#: neutral-curve sample: (delta, h) for the growth rates, deltas for h_c, compact grids
+#: neutral-curve sample -- (delta, h) for the growth rates, deltas for h_c, compact grids
 NEUTRAL_RATE_CASES = ((1.2, 3.0), (1.2, 4.0), (1.5, 2.0), (0.8, 3.0), (5.0, 0.5))
 NEUTRAL_HC_DELTAS = (1.2, 1.5, 3.0, 5.0)
 NEUTRAL_NS = (24, 32, 48)
-#: h_s by folds: Moore-Spence Newton tolerance 1e-12 and the quadrature's 1e-15 relative
+#: h_s by folds -- Moore-Spence Newton tolerance 1e-12 and the quadrature's 1e-15 relative
 FOLD_FLOOR = 1e-12
-#: stationary-unique: deltas and the depths (multiples of theory's h_s) where the number of
+#: stationary-unique -- deltas and the depths (multiples of theory's h_s) where the number of
 #: non-trivial states is counted on the continued branch; plus the middle of the bistable
 #: band h_s < h < h_c where it is at least BAND_MIN_WIDTH of h_s wide
 BRANCH_DELTAS = (0.8, 1.2, 1.8, 2.5)
 DEPTH_FACTORS = (1.01, 1.1, 1.5)
 BAND_MIN_WIDTH = 1e-3
 BRANCH_N = 60
-#: hs-large-delta: deltas, the two grids (compact) whose change estimates the error, and the
+#: hs-large-delta -- deltas, the two grids (compact) whose change estimates the error, and the
 #: floor of h where the branch meets rho = 1 (extrapolated at order 3 from a_end = 1e-3:
 #: ~C a_end^3 with C up to 10, relative)
 LARGE_DELTAS = (2.5, 5.0, 50.0)
 LARGE_NS = (60, 90)
 MEETS_FLOOR = 1e-8
-#: the critical solution 1 - a cos(sqrt(delta - 1) z): its deviation must vanish with a at
+#: the critical solution 1 - a cos(sqrt(delta - 1) z) -- its deviation must vanish with a at
 #: least this fast (exponent of dev ~ a^q over the SHAPE_POINTS smallest a on the branch; the
 #: second harmonic and the shift of k h from pi/2 give q = 1; a wrong k gives q ~ 0)
 SHAPE_ORDER_MIN = 0.8
 SHAPE_POINTS = 3
 
 
-#: criteria replaced in issue 9 after the old ones' results were seen (recorded in the notes)
+#: criteria replaced after the old ones' results were seen (recorded in the notes)
 HISTORY = {
     "front-speed": (
         "Criterion history (issue 9): was 'observed orders within 0.2 and best error < 1e-6' "
@@ -114,9 +138,17 @@ HISTORY = {
 
 
 def self_order(res: list[float], vals: list[float]) -> float:
-    """Order p of q(res) = q* + C res^p from the three finest runs (any refinement ratios):
-    the root of (q1 - q2)/(q2 - q3) = (r1^p - r2^p)/(r2^p - r3^p); nan if the differences
-    change sign or vanish (no power law)."""
+    """Order p of q(res) = q* + C res^p from the three finest runs (any refinement ratios).
+
+    The root of (q1 - q2)/(q2 - q3) = (r1^p - r2^p)/(r2^p - r3^p).
+
+    Args:
+        res: the resolutions.
+        vals: the values at each.
+
+    Returns:
+        p, or nan if the differences change sign or vanish (no power law).
+    """
     (r1, q1), (r2, q2), (r3, q3) = sorted(zip(res, vals, strict=True), reverse=True)[:3]
     d12, d23 = q1 - q2, q2 - q3
     if d12 == 0 or d23 == 0 or (d12 > 0) != (d23 > 0):
@@ -134,7 +166,16 @@ def self_order(res: list[float], vals: list[float]) -> float:
 
 def richardson_estimate(res: list[float], vals: list[float], order: float
                         ) -> tuple[float, float]:
-    """(finest value, estimate of its error |q_f - q_n| / ((r_n / r_f)^p - 1))."""
+    """The finest value and the Richardson estimate of its error.
+
+    Args:
+        res: the resolutions.
+        vals: the values at each.
+        order: the design order p.
+
+    Returns:
+        ``(q_f, |q_f - q_n| / ((r_n / r_f)^p - 1))`` from the two finest runs.
+    """
     (rn, qn), (rf, qf) = sorted(zip(res, vals, strict=True), reverse=True)[-2:]
     return qf, abs(qf - qn) / ((rn / rf) ** order - 1.0)
 
@@ -143,16 +184,34 @@ def richardson_estimate(res: list[float], vals: list[float], order: float
 
 
 def paper_front_speed(delta: float) -> float:
-    """V = (1 - 2 delta)/sqrt 2 as printed (the claim's expected value)."""
+    """V = (1 - 2 delta)/sqrt 2 as printed (the claim's expected value).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+
+    Returns:
+        V.
+    """
     return (1 - 2 * delta) / math.sqrt(2)
 
 
 def front_speed_study(delta: float = 0.3, ns=(240, 340, 480, 680), length: float = 120.0,
                       t_end: float = 120.0, values: dict | None = None) -> Study:
-    """Measured front speed against V(delta) for both schemes (RK4 in time at its stability
-    limit: its O(dt^4) ~ 1e-9 error stays below the spatial error at these grids; the fit
-    window [t_end/2, t_end] starts after the initial shape has relaxed, e^{-min(delta,
-    1-delta) t_end/2} ~ 1e-8). ``values`` (a dict) receives scheme -> [(dx, V)]."""
+    """Measured front speed against V(delta) for both schemes.
+
+    RK4 in time at its stability limit (its O(dt^4) ~ 1e-9 error stays below the spatial error
+    at these grids); the fit window [t_end/2, t_end] starts after the initial shape has relaxed.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        ns: grid intervals.
+        length: the domain length.
+        t_end: the run's length.
+        values: a dict that receives scheme -> [(dx, V)], or None.
+
+    Returns:
+        The work-precision :class:`verification.studies.work_precision.Study`.
+    """
     exact = paper_front_speed(delta)
     st = Study("front-speed", "front speed V", f"printed V = (1 - 2 delta)/sqrt 2 at delta = "
                f"{delta}", error_floor=1e-9)
@@ -170,9 +229,16 @@ def front_speed_study(delta: float = 0.3, ns=(240, 340, 480, 680), length: float
 
 @dataclass(frozen=True)
 class FrontSimMeasurement:
-    """delta; runs: scheme -> [(dx, V)]; design: scheme -> design order; fastest: (seconds,
-    scheme) of the fastest run within 1e-6 of the printed V; study: the work-precision
-    study (JSON); outside: the runs outside 0 < delta < 1 (evidence, not judged)."""
+    """What the simulated front-speed check measured; the judgement reads only this.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        runs: scheme -> [(dx, V)].
+        design: scheme -> design order.
+        fastest: (seconds, scheme) of the fastest run within 1e-6 of the printed V.
+        study: the work-precision study (JSON).
+        outside: the runs outside 0 < delta < 1 (evidence, not judged).
+    """
 
     delta: float
     runs: dict[str, list[tuple[float, float]]]
@@ -184,6 +250,15 @@ class FrontSimMeasurement:
 
 def measure_front_sim(study_kw: dict | None = None, outside_kw: dict | None = None
                       ) -> FrontSimMeasurement:
+    """Run the front-speed study and the runs outside 0 < delta < 1.
+
+    Args:
+        study_kw: arguments of :func:`front_speed_study`.
+        outside_kw: arguments of :func:`verification.studies.fronts.outside_range`.
+
+    Returns:
+        The :class:`FrontSimMeasurement`.
+    """
     kw = {"delta": 0.3, **(study_kw or {})}
     values: dict = {}
     st = front_speed_study(values=values, **kw)
@@ -230,13 +305,31 @@ def _unconverged(rows: dict) -> list[str]:
 @supports("front-speed", "simulation")
 def simulate_front_speed(study_kw: dict | None = None, outside_kw: dict | None = None
                          ) -> Outcome:
+    """The simulation check supporting ``front-speed``: measure, then judge.
+
+    Args:
+        study_kw: arguments of :func:`front_speed_study`.
+        outside_kw: arguments of :func:`verification.studies.fronts.outside_range`.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_front_sim(measure_front_sim(study_kw, outside_kw))
 
 
 def judge_front_sim(m: FrontSimMeasurement) -> Outcome:
-    """The finest run of each scheme against the printed V, within its Richardson estimate
-    (x RICHARDSON_SAFETY) plus FRONT_FLOOR: confirmed if both schemes are, refuted if one is
-    not; open if a scheme does not self-converge at its design order."""
+    """The finest run of each scheme against the printed V, within its own error estimate.
+
+    Within ``RICHARDSON_SAFETY`` times its Richardson estimate plus ``FRONT_FLOOR``: confirmed
+    if both schemes are, refuted if one is not; open if a scheme does not self-converge at its
+    design order.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     V = paper_front_speed(m.delta)
     rows = _converged_against(m.runs, m.design, V, FRONT_FLOOR)
     bind = _binding(list(rows.values()))
@@ -288,12 +381,27 @@ falsifiers("front-speed", {
 
 
 def paper_growth_rate(h: float, delta: float) -> float:
-    """lambda(h) = delta - 1 - pi^2/(4 h^2) as printed."""
+    """lambda(h) = delta - 1 - pi^2/(4 h^2) as printed.
+
+    Args:
+        h: the depth.
+        delta: the control parameter of Eq. 4.
+
+    Returns:
+        lambda(h).
+    """
     return delta - 1 - math.pi**2 / (4 * h * h)
 
 
 def paper_neutral_curve(delta: float) -> float:
-    """h_c = pi / (2 sqrt(delta - 1)) as printed (Eq. 7)."""
+    """h_c = pi / (2 sqrt(delta - 1)) as printed (Eq. 7).
+
+    Args:
+        delta: the control parameter of Eq. 4 (> 1).
+
+    Returns:
+        h_c.
+    """
     return math.pi / (2 * math.sqrt(delta - 1))
 
 
@@ -303,8 +411,20 @@ def _layer_op(scheme: str, h: float, n: int):
 
 
 def discrete_top_mode(scheme: str, delta: float, h: float, n: int):
-    """Largest eigenvalue of the discrete linearisation about rho = 1 and its eigenvector
-    (D2 of the perturbation u = 1 - rho has homogeneous BCs: the Dirichlet value 1 drops)."""
+    """Largest eigenvalue of the discrete linearisation about rho = 1 and its eigenvector.
+
+    D2 of the perturbation u = 1 - rho has homogeneous boundary conditions (the Dirichlet value
+    1 drops).
+
+    Args:
+        scheme: ``"central"`` or ``"compact"``.
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        n: grid intervals.
+
+    Returns:
+        ``(eigenvalue, |eigenvector|, operator)``.
+    """
     op = _layer_op(scheme, h, n)
     M = op.matrix() + (delta - 1.0) * np.eye(op.grid.size)
     w, v = np.linalg.eig(M)
@@ -314,6 +434,17 @@ def discrete_top_mode(scheme: str, delta: float, h: float, n: int):
 
 def neutral_study(delta: float = 1.2, h: float = 4.0, ns_central=(16, 32, 64, 128),
                   ns_compact=(16, 24, 32, 48)) -> Study:
+    """The discrete top eigenvalue against the printed lambda(h), both schemes.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        ns_central: grid intervals of the central runs.
+        ns_compact: grid intervals of the compact runs.
+
+    Returns:
+        The work-precision :class:`verification.studies.work_precision.Study`.
+    """
     exact = paper_growth_rate(h, delta)
     st = Study("neutral-curve", "growth rate of the most dangerous mode",
                f"printed lambda(h) = delta - 1 - pi^2/(4h^2) at delta = {delta}, h = {h}",
@@ -327,12 +458,22 @@ def neutral_study(delta: float = 1.2, h: float = 4.0, ns_central=(16, 32, 64, 12
 
 def time_stepped_rate(scheme: str, delta: float, h: float, n: int, t_end: float | None = None
                       ) -> tuple[float, float, float]:
-    """Growth rate of 1 - rho measured by time stepping from the discrete top eigenvector:
-    returns (measured, discrete eigenvalue, error bound). RK4 at its stability limit (rate
-    error O(dt^4), negligible). Two errors remain: the quadratic term of f shifts the rate by
-    ~|2 - delta| a (a the amplitude, at most a_max), and round-off in rho ~ 1 accumulates
-    over the N steps to ~sqrt(N) eps, a relative noise sqrt(N) eps / a_min on the amplitude,
-    i.e. ~3 sqrt(N) eps / (a_min T) on the fitted slope. The run lasts 6 e-folds (t <= 20)."""
+    """Growth rate of 1 - rho measured by time stepping from the discrete top eigenvector.
+
+    RK4 at its stability limit (rate error O(dt^4), negligible). Two errors remain: the
+    quadratic term of f shifts the rate by ~``|2 - delta|`` a (a the amplitude), and round-off
+    in rho ~ 1 accumulates over the N steps, ~3 sqrt(N) eps / (a_min T) on the fitted slope.
+
+    Args:
+        scheme: ``"central"`` or ``"compact"``.
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        n: grid intervals.
+        t_end: the run's length (None: 6 e-folds, at most 20).
+
+    Returns:
+        ``(measured rate, discrete eigenvalue, error bound)``.
+    """
     lam, vec, op = discrete_top_mode(scheme, delta, h, n)
     t_end = min(20.0, 6.0 / max(abs(lam), 1e-3)) if t_end is None else t_end
     problem = rho_equation(op, delta)
@@ -347,10 +488,16 @@ def time_stepped_rate(scheme: str, delta: float, h: float, n: int, t_end: float 
 
 @dataclass(frozen=True)
 class NeutralSimMeasurement:
-    """rates: per (delta, h) the compact top eigenvalue at each of NEUTRAL_NS ('lambda');
-    hc: per delta the root h_c of that eigenvalue at each of NEUTRAL_NS; dynamics: per
-    (delta, h) the time-stepped growth rate, the discrete eigenvalue and the error bound of
-    the time stepping (time_stepped_rate); study: work-precision study (JSON)."""
+    """What the simulated neutral-curve check measured; the judgement reads only this.
+
+    Attributes:
+        rates: per (delta, h) the compact top eigenvalue at each of ``NEUTRAL_NS``
+            (``"lambda"``).
+        hc: per delta the root h_c of that eigenvalue at each of ``NEUTRAL_NS``.
+        dynamics: per (delta, h) the time-stepped growth rate, the discrete eigenvalue and the
+            error bound of the time stepping (:func:`time_stepped_rate`).
+        study: the work-precision study (JSON).
+    """
 
     rates: tuple[dict, ...]
     hc: tuple[dict, ...]
@@ -359,6 +506,14 @@ class NeutralSimMeasurement:
 
 
 def measure_neutral_sim(study_kw: dict | None = None) -> NeutralSimMeasurement:
+    """Compute the eigenvalues, their roots h_c, the time-stepped rates and the study.
+
+    Args:
+        study_kw: arguments of :func:`neutral_study`.
+
+    Returns:
+        The :class:`NeutralSimMeasurement`.
+    """
     st = neutral_study(**(study_kw or {}))
     rates = tuple({"delta": d, "h": hv, "ns": list(NEUTRAL_NS),
                    "lambda": [discrete_top_mode("compact", d, hv, n)[0] for n in NEUTRAL_NS]}
@@ -379,15 +534,31 @@ def measure_neutral_sim(study_kw: dict | None = None) -> NeutralSimMeasurement:
 
 @supports("neutral-curve", "simulation")
 def simulate_neutral_curve(study_kw: dict | None = None) -> Outcome:
+    """The simulation check supporting ``neutral-curve``: measure, then judge.
+
+    Args:
+        study_kw: arguments of :func:`neutral_study`.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_neutral_sim(measure_neutral_sim(study_kw))
 
 
 def judge_neutral_sim(m: NeutralSimMeasurement) -> Outcome:
-    """Each discrete top eigenvalue and each root h_c (compact, finest grid) against the
-    printed lambda(h) and h_c within its Richardson estimate plus floor; the time-stepped
-    growth within its bound of the discrete eigenvalue. Open if a case does not
-    self-converge at order 4; refuted if a comparison fails; otherwise confirmed if every
-    measured h_c > 1, refined if only some (the aside 'h_c > 1'), refuted if none."""
+    """Eigenvalues and roots h_c against the printed formulas; the aside "h_c > 1".
+
+    Each (compact, finest grid) within its Richardson estimate plus floor; the time-stepped
+    growth within its bound of the discrete eigenvalue. Open if a case does not self-converge
+    at order 4; refuted if a comparison fails; otherwise confirmed if every measured h_c > 1,
+    refined if only some are, refuted if none.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     p = SCHEMES["compact"][1]
     rows = []
     for r in m.rates:
@@ -470,8 +641,17 @@ falsifiers("neutral-curve", {
 
 def fold_study(delta: float = 1.2, ns_central=(20, 40, 80, 160),
                ns_compact=(100, 141, 200, 283), values: dict | None = None) -> Study:
-    """h_s as the fold of the discrete flowing branch (Moore-Spence extended system);
-    ``values`` (a dict) receives scheme -> [(1/n, h_fold)]."""
+    """h_s as the fold of the discrete flowing branch (Moore-Spence extended system).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        ns_central: grid intervals of the central runs.
+        ns_compact: grid intervals of the compact runs.
+        values: a dict that receives scheme -> [(1/n, h_fold)], or None.
+
+    Returns:
+        The work-precision :class:`verification.studies.work_precision.Study`.
+    """
     exact = theory.existence_limit(delta).h_s
     st = Study("hs-integral", "h_s (fold of the flowing branch)",
                f"theory.existence_limit({delta}) (quadrature of Eq. 8, 1e-15)",
@@ -491,9 +671,21 @@ def fold_study(delta: float = 1.2, ns_central=(20, 40, 80, 160),
 
 def hs_by_time_stepping(delta: float = 1.2, n: int = 64, steps: int = 7,
                         t_end: float = 600.0) -> dict:
-    """Bisection on h between a layer that relaxes back to rho = 1 from a large perturbation
-    and one that ends flowing (SBDF2; its steady states are the discrete stationary states,
-    so the step size does not bias the final state)."""
+    """Bisection on h between a layer that relaxes back to rho = 1 and one that ends flowing.
+
+    From a large perturbation, by SBDF2 (its steady states are the discrete stationary states,
+    so the step size does not bias the final state); the start bracket is 5 % around h_s.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        n: grid intervals.
+        steps: bisection steps.
+        t_end: each run's length.
+
+    Returns:
+        A dict: whether the start bracket brackets the limit, the final bracket, theory's h_s,
+        whether the bracket contains it and its relative width.
+    """
     hs = theory.existence_limit(delta).h_s
     lo, hi = 0.95 * hs, 1.05 * hs
     flows = {}
@@ -514,8 +706,16 @@ def hs_by_time_stepping(delta: float = 1.2, n: int = 64, steps: int = 7,
 
 @dataclass(frozen=True)
 class FoldSimMeasurement:
-    """delta; h_s: theory's quadrature minimum of Eq. (8); folds: scheme -> [(1/n, h_fold)];
-    design: scheme -> order; time_stepping: the bisection of hs_by_time_stepping; study."""
+    """What the simulated h_s check measured; the judgement reads only this.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        h_s: theory's quadrature minimum of Eq. 8.
+        folds: scheme -> [(1/n, h_fold)].
+        design: scheme -> design order.
+        time_stepping: the bisection of :func:`hs_by_time_stepping`.
+        study: the work-precision study (JSON).
+    """
 
     delta: float
     h_s: float
@@ -527,6 +727,15 @@ class FoldSimMeasurement:
 
 def measure_fold_sim(study_kw: dict | None = None, ts_kw: dict | None = None
                      ) -> FoldSimMeasurement:
+    """Run the fold study and the time-stepping bisection.
+
+    Args:
+        study_kw: arguments of :func:`fold_study`.
+        ts_kw: arguments of :func:`hs_by_time_stepping`.
+
+    Returns:
+        The :class:`FoldSimMeasurement`.
+    """
     kw = {"delta": 1.2, **(study_kw or {})}
     values: dict = {}
     st = fold_study(values=values, **kw)
@@ -537,13 +746,31 @@ def measure_fold_sim(study_kw: dict | None = None, ts_kw: dict | None = None
 
 @supports("hs-integral", "simulation")
 def simulate_hs(study_kw: dict | None = None, ts_kw: dict | None = None) -> Outcome:
+    """The simulation check supporting ``hs-integral``: measure, then judge.
+
+    Args:
+        study_kw: arguments of :func:`fold_study`.
+        ts_kw: arguments of :func:`hs_by_time_stepping`.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_fold_sim(measure_fold_sim(study_kw, ts_kw))
 
 
 def judge_fold_sim(m: FoldSimMeasurement) -> Outcome:
-    """The finest fold of each scheme against the minimum of Eq. (8) within its Richardson
-    estimate plus FOLD_FLOOR, and the time-stepping bracket of the existence limit must
-    contain it: confirmed; either fails: refuted; no self-convergence: open."""
+    """The finest folds against the minimum of Eq. 8, and the time-stepping bracket.
+
+    Each scheme's finest fold within its Richardson estimate plus ``FOLD_FLOOR``, and the
+    bracket of the existence limit must contain it: confirmed; either fails: refuted; no
+    self-convergence: open.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     rows = _converged_against(m.folds, m.design, m.h_s, FOLD_FLOOR)
     bind = _binding(list(rows.values()))
     unconv = _unconverged(rows)
@@ -594,6 +821,15 @@ falsifiers("hs-integral", {
 
 
 def branch_summary(deltas=(0.8, 1.2, 1.8, 2.5), n: int = 60) -> list[dict]:
+    """The continued flowing branches (compact): folds, end, stability, theory's h_s and h_c.
+
+    Args:
+        deltas: the control parameters.
+        n: grid intervals.
+
+    Returns:
+        One dict per delta, with the branch's depths and stability along it.
+    """
     rows = []
     for d in deltas:
         b = cont.trace_flowing_branch(d, n=n, op_factory=compact_laplacian)
@@ -609,10 +845,24 @@ def branch_summary(deltas=(0.8, 1.2, 1.8, 2.5), n: int = 60) -> list[dict]:
 
 
 def count_states(h_branch, stable, h_meets_static: float, depth: float) -> tuple[int, int]:
-    """(states, stable states) of the continued branch at ``depth``: sign changes of
-    h_branch - depth along the branch, the branch closed at h_meets_static (its
+    """The states and stable states of the continued branch at ``depth``.
+
+    Sign changes of h_branch - depth along the branch, the branch closed at h_meets_static (its
     extrapolated end on rho = 1) when finite; each state's stability is that of the branch
-    point nearer in h."""
+    point nearer in h.
+
+    Args:
+        h_branch: the depths along the branch.
+        stable: the stability at each point.
+        h_meets_static: the branch's end on rho = 1 (inf if none).
+        depth: the depth.
+
+    Returns:
+        ``(states, stable states)``.
+
+    Raises:
+        RuntimeError: if ``depth`` lies above the traced branch (the count would be incomplete).
+    """
     hb = list(h_branch)
     st = list(stable)
     if math.isfinite(h_meets_static):
@@ -633,8 +883,20 @@ def count_states(h_branch, stable, h_meets_static: float, depth: float) -> tuple
 
 def threshold_study(delta: float = 1.2, h: float = 3.0, ns_central=(20, 40, 80, 160),
                     ns_compact=(40, 57, 80, 113)) -> Study:
-    """Surface value of the second (threshold) state at h_s < h < h_c, by Newton from a
-    guess on that branch, against the quadrature (theory.stationary.stationary_rho0)."""
+    """Surface value of the second (threshold) state at h_s < h < h_c, against the quadrature.
+
+    By Newton from a guess on that branch; the reference is
+    :func:`theory.stationary.stationary_rho0` on the threshold branch.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the depth (in the bistable band).
+        ns_central: grid intervals of the central runs.
+        ns_compact: grid intervals of the compact runs.
+
+    Returns:
+        The work-precision :class:`verification.studies.work_precision.Study`.
+    """
     from theory import stationary
 
     exact = stationary.stationary_rho0(h, delta, "threshold")
@@ -657,10 +919,15 @@ def threshold_study(delta: float = 1.2, h: float = 3.0, ns_central=(20, 40, 80, 
 
 @dataclass(frozen=True)
 class BranchSimMeasurement:
-    """rows: per delta the theory h_s and h_c, the folds and end of the continued branch, and
-    at each sampled depth h > h_s the number of states and of stable states on it;
-    threshold_orders: scheme -> (design, observed) order of the second (threshold) state
-    against the quadrature; study: that study (JSON)."""
+    """What the simulated uniqueness check measured; the judgement reads only this.
+
+    Attributes:
+        rows: per delta theory's h_s and h_c, the folds and end of the continued branch, and at
+            each sampled depth h > h_s the number of states and of stable states on it.
+        threshold_orders: scheme -> (design, observed) order of the threshold state against the
+            quadrature.
+        study: that study (JSON).
+    """
 
     rows: tuple[dict, ...]
     threshold_orders: dict[str, tuple[float, float]]
@@ -675,6 +942,14 @@ def _depths(h_s: float, h_c: float) -> list[float]:
 
 
 def measure_branch_sim(study_kw: dict | None = None) -> BranchSimMeasurement:
+    """Continue the branches, count their states and run the threshold study.
+
+    Args:
+        study_kw: arguments of :func:`threshold_study`.
+
+    Returns:
+        The :class:`BranchSimMeasurement`.
+    """
     st = threshold_study(**(study_kw or {}))
     rows = []
     for r in branch_summary(BRANCH_DELTAS, n=BRANCH_N):
@@ -689,14 +964,30 @@ def measure_branch_sim(study_kw: dict | None = None) -> BranchSimMeasurement:
 
 @supports("stationary-unique", "simulation")
 def simulate_branches(study_kw: dict | None = None) -> Outcome:
+    """The simulation check supporting ``stationary-unique``: measure, then judge.
+
+    Args:
+        study_kw: arguments of :func:`threshold_study`.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_branch_sim(measure_branch_sim(study_kw))
 
 
 def judge_branch_sim(m: BranchSimMeasurement) -> Outcome:
-    """One non-trivial state at every sampled depth h > h_s: confirmed. No state at some
-    depth above h_s: refuted (existence fails). Two or more: refuted (uniqueness fails),
-    provided the second state converges to a continuum solution (the threshold study at its
-    design orders); otherwise open (it may be a discretisation artefact)."""
+    """One non-trivial state at every sampled depth h > h_s, or not.
+
+    Confirmed if one everywhere; refuted if none at some depth above h_s (existence fails) or
+    two or more, provided the second state converges to a continuum solution (the threshold
+    study at its design orders); otherwise open (it may be a discretisation artefact).
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     cells = [(r["delta"], c) for r in m.rows for c in r["depths"]]
     none = [(d, round(c["h"], 4)) for d, c in cells if c["states"] == 0]
     many = [(d, round(c["h"], 4), c["states"]) for d, c in cells if c["states"] >= 2]
@@ -748,7 +1039,16 @@ falsifiers("stationary-unique", {
 
 def meets_static_study(delta: float = 2.5, ns_central=(20, 40, 80, 160),
                        ns_compact=(32, 45, 64, 90)) -> Study:
-    """Depth where the supercritical flowing branch reaches rho = 1, against h_c."""
+    """Depth where the supercritical flowing branch reaches rho = 1, against h_c.
+
+    Args:
+        delta: the control parameter of Eq. 4 (> 2).
+        ns_central: grid intervals of the central runs.
+        ns_compact: grid intervals of the compact runs.
+
+    Returns:
+        The work-precision :class:`verification.studies.work_precision.Study`.
+    """
     exact = paper_neutral_curve(delta)
     st = Study("hs-large-delta", "h where the flowing branch meets rho = 1",
                f"h_c({delta}) = pi/(2 sqrt(delta - 1))", error_floor=1e-9)
@@ -775,11 +1075,16 @@ def _critical_shape(b: cont.Branch, delta: float) -> list[tuple[float, float]]:
 
 @dataclass(frozen=True)
 class LargeDeltaSimMeasurement:
-    """rows: per delta: h_c (Eq. 7) and theory's h_s (Eq. 8's minimum, theory.stationary),
-    and from the continued branch on each of LARGE_NS (compact): its folds, its smallest depth
-    h_min (the lowest fold, or the depth where it meets rho = 1), and on the finest grid the
-    critical shape [(a, deviation from cos(sqrt(delta - 1) z))]; study_orders: the
-    meets-static study's (design, observed) orders; study: that study (JSON)."""
+    """What the simulated large-delta check measured; the judgement reads only this.
+
+    Attributes:
+        rows: per delta h_c (Eq. 7) and theory's h_s (Eq. 8's minimum), and from the continued
+            branch on each of ``LARGE_NS`` (compact) its folds and its smallest depth h_min (the
+            lowest fold, or the depth where it meets rho = 1); on the finest grid the critical
+            shape [(a, deviation from cos(sqrt(delta - 1) z))].
+        study_orders: the meets-static study's (design, observed) orders.
+        study: that study (JSON).
+    """
 
     rows: tuple[dict, ...]
     study_orders: dict[str, tuple[float, float]]
@@ -787,6 +1092,17 @@ class LargeDeltaSimMeasurement:
 
 
 def measure_large_delta_sim(study_kw: dict | None = None) -> LargeDeltaSimMeasurement:
+    """Continue the branches at ``LARGE_DELTAS`` and run the meets-static study.
+
+    Args:
+        study_kw: arguments of :func:`meets_static_study`.
+
+    Returns:
+        The :class:`LargeDeltaSimMeasurement`.
+
+    Raises:
+        RuntimeError: if a branch has neither a fold nor an end on rho = 1.
+    """
     st = meets_static_study(**(study_kw or {}))
     rows = []
     for d in LARGE_DELTAS:
@@ -809,17 +1125,32 @@ def measure_large_delta_sim(study_kw: dict | None = None) -> LargeDeltaSimMeasur
 
 @supports("hs-large-delta", "simulation")
 def simulate_large_delta(study_kw: dict | None = None) -> Outcome:
+    """The simulation check supporting ``hs-large-delta``: measure, then judge.
+
+    Args:
+        study_kw: arguments of :func:`meets_static_study`.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_large_delta_sim(measure_large_delta_sim(study_kw))
 
 
 def judge_large_delta_sim(m: LargeDeltaSimMeasurement) -> Outcome:
-    """The simulated existence limit h_min (finest grid; tolerance RICHARDSON_SAFETY x the
-    change between the grids + MEETS_FLOOR, relative) against h_c at the largest delta (the
-    claim's limit) and against theory's h_s at every delta, each independently. Either
-    fails: refuted. Both hold: confirmed if the critical solution is 1 - a cos(sqrt(delta - 1)
-    z) in the limit a -> 0 (deviation ~ a^q, q >= SHAPE_ORDER_MIN) at every delta, refined if
-    not (h_s -> h_c holds, the printed form of the critical solution does not); open if the
-    meets-static study does not converge at its design orders."""
+    """The simulated existence limit against h_c and theory's h_s; the critical shape.
+
+    h_min (finest grid; tolerance ``RICHARDSON_SAFETY`` times the change between the grids plus
+    ``MEETS_FLOOR``, relative) against h_c at the largest delta and against theory's h_s at
+    every delta: either fails, refuted. Open if the meets-static study does not converge at its
+    design orders. Otherwise confirmed if the critical solution is 1 - a cos(sqrt(delta - 1) z)
+    as a -> 0 (deviation ~ a^q, q >= ``SHAPE_ORDER_MIN``) at every delta, refined if not.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     rows = []
     for r in m.rows:
         (nc, hc_), (nf, hf) = [(g["n"], g["h_min"]) for g in r["grids"]]

@@ -1,49 +1,22 @@
-"""Simulation evidence (issue #3) for the amplitude equation's x-dependence (Eq. 12): a
-flowing region of the chute slab (Eq. 4 on (x, z), :mod:`numerics.rho.chute_slab`) spreads into
-the static layer or shrinks, at a speed the AE predicts as that of its exact front,
-v = sqrt(c/2)(A_2 - 2 A_1) (:func:`theory.amplitude.amplitude_front`).
+"""Simulation evidence for the amplitude equation's x-dependence (Eq. 12): slab fronts.
 
-Cases. Near delta = 2 the AE has one scale: with b = 8(2 - delta)/(3 pi), c = 3/4, its
-states are A ~ b/c, lengths ~ 1/b, times ~ c/b^2, speeds ~ V* = b/sqrt(2c), and the depth
-enters only through alpha = -lambda(h) c/b^2: the bistable band is 0 < alpha < 1/4, the
-Maxwell point (v = 0) alpha = 2/9. Each case fixes (delta, alpha): alpha = 0.2 spreads
-(v = +0.139 b), alpha = 0.24 shrinks (v = -0.163 b), and every length, time and step is
-chosen in those units, so the cases cost about the same (nz aside, see default_nz) and
-differ only by the AE's corrections.
-The deviation Delta = (v_slab - v_AE)/V* is the AE's error in its own units: for a
-single-mode reduction whose dropped harmonics feed back at relative order (2 - delta)^2 it
-should fall like (2 - delta)^2 as delta -> 2.
+A flowing region of the chute slab (Eq. 4 on (x, z), :mod:`numerics.rho.chute_slab`) spreads
+into the static layer or shrinks, at a speed the amplitude equation (AE) predicts as that of
+its exact front, v = sqrt(c/2)(A_2 - 2 A_1) (:func:`theory.amplitude.amplitude_front`). The
+cases fix (delta, alpha), alpha = -lambda(h) c/b^2 either side of the Maxwell point 2/9, in
+the AE's own units; the AE's deviation in those units should vanish like (2 - delta)^2 as
+delta -> 2. Each speed carries an error budget from reruns (dt, nz, nx, the fit), a
+cross-check by the energy balance of Eq. 4, and an x-resolution work-precision study.
 
-Numerical error of each measured speed, estimated by reruns of the same case:
-  time   SBDF2 (order 2) at dt and dt/2, Richardson-extrapolated; error bound: the
-         correction itself (the error of the dt/2 run, conservative for the extrapolation);
-  z      compact at nz and nz/2: |v_nz - v_nz/2| / 15 (order 4);
-  x      compact at 4 and 2 points per front width 1/kappa: |v_4 - v_2| / 15 (order 4);
-  fit    transient: twice the change of the fitted slope between the window [T/2, T] and its
-         second half, plus twice the fit's standard error.
-The orders used are those of the speed itself: z 4.1 from nz = 16 up (pre-asymptotic below:
-3.2 from nz = 8) and dt 2.0, observed in tests/test_chute_slab.py; x in the study below.
-The x and z estimates are also added as corrections (first-order Richardson); the bound of
-the best value is the sum of all four. As a cross-check independent of the AE the speed is
-recomputed from the gradient structure of Eq. (4), v int int rho_x^2 = e_static - e_flowing
-(:func:`numerics.rho.chute_slab.energy_balance`), on the dt/2 run's final state; and the exact
-Maxwell depth of the slab (where e_flowing = e_static, from 1D layer states) is set against
-the AE's.
+The check supports the claim ``amplitude-equation``: it is
+``judge_slab_fronts(measure_slab_fronts())``, the judgement reading only the
+:class:`SlabMeasurement`. Criteria constants: ``ALPHA_SPREAD``, ``ALPHA_SHRINK``,
+``DELTAS``, ``MAXWELL_DELTAS``, ``RESOLVED_FACTOR``, ``SIGN_FACTOR``, ``ENERGY_FACTOR``,
+``ORDER_TOL``, ``EXPONENT_MIN``. The cases, the error budget, the criteria and their history
+are described in the docs page ``docs/howto/criteria/sim_slab.md``.
 
-Work precision: the speed at delta = 1.8, alpha = 0.2 against x-resolution (central order 2
-and compact order 4 in x, compact in z at fixed nz = 16) against a compact run at 16 points
-per front width; the step is the same in every run (dt gamma = 0.05), so the temporal error
-is common to all runs and the reference and cancels in their difference, up to a cross term
-O(dx^p dt^2).
-
-The check is ``judge_slab_fronts(measure_slab_fronts())``: the measurement (every run) is a
-:class:`SlabMeasurement`, the judgement uses only it (falsifiers with stand-in measurements:
-tests/test_falsify_sim_slab.py). The criteria (constants below) are those of the check before
-issue 9; issue 9 changed one piece of logic: a speed within its error of zero used to count as
-a sign disagreement (refuted) whatever the AE predicted; now it refutes only where the AE
-predicts a resolvable motion and is "open" (cannot tell) otherwise. In the run of issue 9
-every measured speed exceeded its error bound by more than 1.9e4, so neither rule applied and
-the verdict (confirmed) is the same under both.
+Classes: :class:`SlabCase` (one case with its sizes), :class:`SlabMeasurement` (what the
+check measured).
 """
 
 from __future__ import annotations
@@ -64,11 +37,17 @@ from ..registry import Outcome, falsifiers, supports
 from ..studies.work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
 
+__all__ = ["CLAIM", "ALPHA_SPREAD", "ALPHA_SHRINK", "DELTAS", "MAXWELL_DELTAS",
+           "RESOLVED_FACTOR", "SIGN_FACTOR", "ENERGY_FACTOR", "ORDER_TOL", "EXPONENT_MIN",
+           "SlabCase", "default_nz", "slab_case", "run_case", "measure_case",
+           "resolution_study", "maxwell_depth", "SlabMeasurement", "measure_slab_fronts",
+           "resolved", "judge_facts", "judge", "judge_slab_fronts", "simulate_slab_fronts"]
+
 CLAIM = "amplitude-equation"
 
 # --------------------------------------------------------------------------- criteria
 ALPHA_SPREAD, ALPHA_SHRINK = 0.2, 0.24  # either side of the Maxwell point alpha = 2/9
-#: the cases: toward delta = 2, where the AE's error should vanish, in steps the exponent fit
+#: the cases -- toward delta = 2, where the AE's error should vanish, in steps the exponent fit
 #: resolves (2 - delta from 0.6 down to 0.1)
 DELTAS = (1.9, 1.8, 1.6, 1.4)
 #: where the exact Maxwell depth of the slab is compared with the AE's (reported, not judged)
@@ -77,15 +56,15 @@ MAXWELL_DELTAS = (1.9, 1.6, 1.4)
 #: adds four estimates, each taken conservatively; the factor 2 guards against their
 #: underestimate)
 RESOLVED_FACTOR = 2.0
-#: the direction of motion is measured where |v_slab| exceeds the case's error bound
+#: the direction of motion is measured where ``|v_slab|`` exceeds the case's error bound
 SIGN_FACTOR = 1.0
 #: the energy-balance speed (independent of the fit) must agree with the fitted speed within
 #: the case's error bound
 ENERGY_FACTOR = 1.0
-#: observed orders of the x-resolution study within 0.2 of design (2 central, 4 compact):
+#: observed orders of the x-resolution study within 0.2 of design (2 central, 4 compact) --
 #: over a factor 2-2.8 in resolution the pre-asymptotic drift of the slope is ~0.1
 ORDER_TOL = 0.2
-#: the AE's deviation must fall at least like (2 - delta)^1.5: the dropped harmonics predict
+#: the AE's deviation must fall at least like (2 - delta)^1.5 -- the dropped harmonics predict
 #: 2; 1.5 allows a drift of 0.5 of the fitted slope over 2 - delta in [0.1, 0.6] and excludes
 #: order 1
 EXPONENT_MIN = 1.5
@@ -99,10 +78,26 @@ def _coefficients(delta: float) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class SlabCase:
-    """One (delta, alpha) case with its AE prediction and the simulation's sizes, in the AE
-    units (module docstring): length L = (back + travel + ahead) front widths W = 1/kappa,
-    initial half-width back (+ travel if it shrinks) widths, run T = t_gaps / gamma with gamma
-    the AE front's slowest relaxation rate min(|lambda|, c A_2 (A_2 - A_1)), step dt_gap/gamma.
+    """One (delta, alpha) case with its AE prediction and the simulation's sizes, in AE units.
+
+    Length L = (back + travel + ahead) front widths W = 1/kappa, initial half-width back
+    (+ travel if it shrinks) widths, run T = t_gaps / gamma with gamma the AE front's slowest
+    relaxation rate min(``|lambda|``, c A_2 (A_2 - A_1)), step dt_gap / gamma.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        alpha: the scaled growth rate -lambda(h) c/b^2.
+        h: the layer depth with that rate.
+        front: the AE's exact front (:class:`theory.amplitude.AmplitudeFront`).
+        V_star: the AE's speed unit b/sqrt(2c).
+        gamma: the AE front's slowest relaxation rate.
+        W: the front width 1/kappa.
+        T: the run's duration.
+        length: the domain length L.
+        width: the flowing region's initial half-width.
+        nx: intervals in x.
+        nz: intervals in z.
+        dt: the time step.
     """
 
     delta: float
@@ -121,9 +116,18 @@ class SlabCase:
 
 
 def default_nz(delta: float) -> int:
-    """z intervals: the z error shifts lambda by O(dz^4), and v by dv/dlambda ~ 1/b, i.e.
-    relatively by dz^4 / b^2; nz ~ (2 - delta)^(-1/2) keeps it fixed (nz = 32 at delta =
-    1.6 gives ~5e-6, measured), in multiples of 8, at least 32."""
+    """The z intervals of a case at ``delta``.
+
+    The z error shifts lambda by O(dz^4), and v by dv/dlambda ~ 1/b, i.e. relatively by
+    dz^4 / b^2; nz ~ (2 - delta)^(-1/2) keeps it fixed (nz = 32 at delta = 1.6 gives ~5e-6,
+    measured), in multiples of 8, at least 32.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+
+    Returns:
+        The number of z intervals.
+    """
     s = 2.0 - delta
     return max(32, 8 * math.ceil(4.0 * math.sqrt(0.4 / s)))
 
@@ -133,10 +137,21 @@ def slab_case(delta: float, alpha: float, ppw: float = 4.0, nz: int | None = Non
               dt_gap: float = 0.025) -> SlabCase:
     """The case (delta, alpha): depth h with lambda(h) = -alpha b^2/c, AE front, sizes.
 
-    back = 18 widths between the centre and the edge (a shorter one, 12, biases the speed by
-    2e-5 to 5e-5 relative: the edge feels its mirror image); ahead = 14 widths of static layer
-    (far field ~ e^-14); t_gaps = 10 relaxation times (the slope's transient ~1e-6, measured
-    by speed_late); dt_gap = 0.025 (SBDF2's error ~1e-4 relative at 0.05, order 2).
+    The defaults are those of the docs page's set-up (the edge's mirror image, the far field,
+    the fit's transient and SBDF2's error each below ~1e-4 relative).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        alpha: the scaled growth rate -lambda(h) c/b^2.
+        ppw: points per front width in x.
+        nz: z intervals (None: :func:`default_nz`).
+        back: front widths between the centre and the edge.
+        ahead: front widths of static layer ahead of the front.
+        t_gaps: the run's length in relaxation times 1/gamma.
+        dt_gap: the step in units of 1/gamma.
+
+    Returns:
+        The :class:`SlabCase`.
     """
     b, c = _coefficients(delta)
     lam = -alpha * b * b / c
@@ -154,7 +169,18 @@ def slab_case(delta: float, alpha: float, ppw: float = 4.0, nz: int | None = Non
 
 def run_case(case: SlabCase, nx: int | None = None, nz: int | None = None,
              dt: float | None = None, scheme=("compact", "compact")) -> slab.SlabFront:
-    """The slab run of a case (optionally at another resolution or step)."""
+    """The slab run of a case, optionally at another resolution or step.
+
+    Args:
+        case: the case.
+        nx: x intervals (None: the case's).
+        nz: z intervals (None: the case's).
+        dt: the step (None: the case's).
+        scheme: the (x, z) stencils, ``"central"`` or ``"compact"`` each.
+
+    Returns:
+        The run's :class:`numerics.rho.chute_slab.SlabFront` (fitted speed and diagnostics).
+    """
     return slab.spreading_speed(case.delta, case.h, case.length, case.width,
                                 case.nx if nx is None else nx, case.nz if nz is None else nz,
                                 case.T, dt=case.dt if dt is None else dt, scheme=scheme,
@@ -162,7 +188,19 @@ def run_case(case: SlabCase, nx: int | None = None, nz: int | None = None,
 
 
 def measure_case(case: SlabCase) -> dict:
-    """Best speed of the case with its error budget (module docstring), against the AE."""
+    """The best speed of a case with its error budget, against the AE.
+
+    Reruns at dt/2, nz/2 and nx/2 give the time, z and x estimates; the fit's transient and
+    standard error the fourth; the energy balance of Eq. 4 gives an independent speed.
+
+    Args:
+        case: the case.
+
+    Returns:
+        A dict of the case's row: the AE's states and speed ``v_AE``, the best speed ``v_slab``
+        with its ``error`` and the four ``errors``, the raw speeds, the energy-balance speed,
+        the deviation ``Delta`` in AE units with its error, the grid and the wall time.
+    """
     base = run_case(case)
     fine_t = run_case(case, dt=case.dt / 2)
     coarse_z = run_case(case, nz=case.nz // 2)
@@ -199,9 +237,24 @@ def resolution_study(delta: float = 1.8, alpha: float = ALPHA_SPREAD, nz: int = 
                      ppw_central=(2.0, 2.83, 4.0, 5.66), ppw_compact=(1.41, 2.0, 2.83, 4.0),
                      ppw_ref: float = 16.0, dt_gap: float = 0.05,
                      case_kw: dict | None = None) -> Study:
-    """Speed against x-resolution (points per front width) for central and compact x
-    stencils, z compact at fixed nz, against a compact run at ppw_ref (module docstring).
-    case_kw: further :func:`slab_case` arguments (quick variants)."""
+    """The slab front speed against x-resolution, central and compact x stencils.
+
+    z compact at fixed nz, against a compact run at ``ppw_ref`` points per front width, the
+    same step everywhere (the temporal error cancels in the difference).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        alpha: the scaled growth rate of the case.
+        nz: z intervals of every run.
+        ppw_central: points per front width of the central runs.
+        ppw_compact: points per front width of the compact runs.
+        ppw_ref: points per front width of the reference run.
+        dt_gap: the step in units of 1/gamma.
+        case_kw: further :func:`slab_case` arguments (quick variants).
+
+    Returns:
+        The work-precision :class:`verification.studies.work_precision.Study`.
+    """
     case = slab_case(delta, alpha, nz=nz, dt_gap=dt_gap, **(case_kw or {}))
 
     def nx_of(ppw: float) -> int:
@@ -229,9 +282,19 @@ def _layer_energy(delta: float, h: float, n: int) -> float:
 
 
 def maxwell_depth(delta: float, n: int = 64) -> dict:
-    """Exact Maxwell depth of the slab: where the flowing layer state's energy equals the
-    static one's (the front stands still), from compact 1D states at n and n/2 (error
-    estimate |h_n - h_n/2| / 15), against the AE's h_M."""
+    """The exact Maxwell depth of the slab, against the AE's h_M.
+
+    Where the flowing layer state's energy equals the static one's (the front stands still),
+    from compact 1D states at n and n/2 (error estimate ``|h_n - h_n/2| / 15``).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        n: z intervals of the finer 1D state.
+
+    Returns:
+        A dict: the exact depth, its error, the AE's depth, their relative deviation, whether it
+        is resolved, and the scaled rates alpha_M of both.
+    """
     fold, h_m_ae = am.amplitude_fold(delta), am.amplitude_maxwell_depth(delta)
     lo = h_m_ae - 0.5 * (h_m_ae - fold.h)
     hi = h_m_ae + 0.5 * (fold.h_c - h_m_ae)
@@ -255,9 +318,14 @@ def _alpha_of(delta: float, h: float) -> float:
 
 @dataclass(frozen=True)
 class SlabMeasurement:
-    """What the slab check measured: one row per case (:func:`measure_case`), the observed
-    and design orders of the x-resolution study {method: (design, observed)} and its JSON, and
-    the exact Maxwell depths (:func:`maxwell_depth`)."""
+    """What the slab check measured; the judgement reads only this.
+
+    Attributes:
+        rows: one row per case (:func:`measure_case`).
+        orders: the x-resolution study's orders, ``{method: (design, observed)}``.
+        study: the study's JSON.
+        maxwell: the exact Maxwell depths (:func:`maxwell_depth`).
+    """
 
     rows: tuple
     orders: dict
@@ -268,7 +336,18 @@ class SlabMeasurement:
 def measure_slab_fronts(deltas=DELTAS, alphas=(ALPHA_SPREAD, ALPHA_SHRINK),
                         case_kw: dict | None = None, study_kw: dict | None = None,
                         maxwell_deltas=MAXWELL_DELTAS) -> SlabMeasurement:
-    """Run every case, the resolution study and the Maxwell depths (the expensive part)."""
+    """Run every case, the resolution study and the Maxwell depths (the expensive part).
+
+    Args:
+        deltas: the cases' delta values.
+        alphas: the cases' alpha values (every pair with ``deltas`` is run).
+        case_kw: further :func:`slab_case` arguments.
+        study_kw: further :func:`resolution_study` arguments.
+        maxwell_deltas: where the exact Maxwell depth is computed.
+
+    Returns:
+        The :class:`SlabMeasurement`.
+    """
     rows = tuple(measure_case(slab_case(d, a, **(case_kw or {})))
                  for d in deltas for a in alphas)
     st = resolution_study(**(study_kw or {}))
@@ -282,7 +361,14 @@ def _series_exponent(rows) -> float:
 
 
 def resolved(r: dict) -> bool:
-    """The AE's deviation exceeds RESOLVED_FACTOR times the case's numerical error bound."""
+    """Whether a case resolves the AE's deviation.
+
+    Args:
+        r: a case's row (:func:`measure_case`).
+
+    Returns:
+        True where the deviation exceeds ``RESOLVED_FACTOR`` times the case's error bound.
+    """
     return abs(r["v_slab"] - r["v_AE"]) > RESOLVED_FACTOR * r["error"]
 
 
@@ -291,7 +377,16 @@ def _sign_resolved(r: dict) -> bool:
 
 
 def judge_facts(m: SlabMeasurement) -> dict:
-    """The facts the verdict is decided on (pure: from the measured rows and orders)."""
+    """The facts the verdict is decided on (pure: from the measured rows and orders).
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        A dict: whether the orders match and the energy balance agrees, the cases with
+        opposite, unresolved or standing speeds, whether the deviation improves toward
+        delta = 2, and the series per alpha.
+    """
     rows = m.rows
     orders_ok = not off_design(m.orders, ORDER_TOL)
     energy_ok = all(r["energy_vs_fit"] <= ENERGY_FACTOR * r["error"] for r in rows)
@@ -324,17 +419,21 @@ def judge_facts(m: SlabMeasurement) -> dict:
 
 
 def judge(facts: dict) -> str:
-    """Verdict from :func:`judge_facts`.
+    """The verdict from :func:`judge_facts`.
 
-    open       the resolution study misses its design orders (by more than ORDER_TOL), the
-               energy balance disagrees with the fitted speed beyond the error bar, or a
-               speed is within its error of zero where the AE predicts none resolvable
-               either: the measurement itself is not verified or cannot tell;
-    refuted    a region spreads where the AE says it shrinks or vice versa, or stands still
-               (speed within its error of 0) where the AE predicts a resolvable motion;
-    refined    the resolved deviations do not decrease toward delta = 2, or decrease slower
-               than (2 - delta)^EXPONENT_MIN (the AE would not be the limit it is derived as);
-    confirmed  otherwise.
+    ``"open"`` if the resolution study misses its design orders (by more than ``ORDER_TOL``),
+    the energy balance disagrees with the fitted speed beyond the error bar, or a speed is
+    within its error of zero where the AE predicts no resolvable motion either;
+    ``"refuted"`` if a region spreads where the AE says it shrinks or vice versa, or stands
+    still where the AE predicts a resolvable motion; ``"refined"`` if the resolved deviations
+    do not decrease toward delta = 2, or slower than (2 - delta)^``EXPONENT_MIN``;
+    ``"confirmed"`` otherwise.
+
+    Args:
+        facts: the output of :func:`judge_facts`.
+
+    Returns:
+        The verdict.
     """
     if not facts["orders_match"] or not facts["energy_balance_agrees"]:
         return "open"
@@ -395,7 +494,14 @@ def _sign_text(rows) -> str:
 
 
 def judge_slab_fronts(m: SlabMeasurement) -> Outcome:
-    """The verdict (:func:`judge`) and the note, from the measurement alone."""
+    """The verdict (:func:`judge`) and the note, from the measurement alone.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     facts = judge_facts(m)
     verdict = judge(facts)
     rows, maxwell = m.rows, m.maxwell
@@ -446,6 +552,18 @@ def judge_slab_fronts(m: SlabMeasurement) -> Outcome:
 def simulate_slab_fronts(deltas=DELTAS, alphas=(ALPHA_SPREAD, ALPHA_SHRINK),
                          case_kw: dict | None = None, study_kw: dict | None = None,
                          maxwell_deltas=MAXWELL_DELTAS) -> Outcome:
+    """The slab check supporting ``amplitude-equation``: measure, then judge.
+
+    Args:
+        deltas: the cases' delta values.
+        alphas: the cases' alpha values.
+        case_kw: further :func:`slab_case` arguments.
+        study_kw: further :func:`resolution_study` arguments.
+        maxwell_deltas: where the exact Maxwell depth is computed.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_slab_fronts(measure_slab_fronts(deltas, alphas, case_kw, study_kw,
                                                  maxwell_deltas))
 

@@ -1,45 +1,23 @@
-"""Simulation evidence (issue #3) for the stability diagram (Fig. 2) and the amplitude
-equation (Eqs. 11-12), by time stepping the chute layer of Eq. (4),
-rho_t = rho_zz + rho (1 - rho)(rho - delta), rho(-h) = 1, rho_z(0) = 0.
+"""Simulation evidence for the stability diagram (Fig. 2) and the amplitude equation (Eqs. 11-12).
 
-* ``stability-diagram``: at points of the (delta, h) plane, far from and within
-  BOUNDARY_OFFSET of h_s and h_c, a small perturbation of rho = 1 (does the static state
-  survive?) and a large one (does a flowing state attract?) are relaxed with
-  :func:`numerics.rho.scenes.relax`; the pair of outcomes names the region (static only /
-  bistable / flow only), compared with h_s (Eq. 8) and h_c (Eq. 7) of theory.
-  Work precision: rho_0 of the relaxed flowing state against the exact stationary rho_0.
-* ``amplitude-equation``: A(t) = (2/h) int (1 - rho) cos(pi z/2h) dz projected from the
-  simulated rho(z, t), against the amplitude ODE A_t = lambda A + b A^2 - (3/4) A^3
-  (coefficients from :func:`theory.amplitude.amplitude_coefficients`, as floats by
-  :func:`numerics.avalanche.params.eq12_coefficients`) from the same A(0);
-  and the residual of the AE on relaxed flowing states against the leading terms the
-  single-mode projection drops (:func:`harmonic_feedback`).
+Both by time stepping the chute layer of Eq. 4, rho_t = rho_zz + rho (1 - rho)(rho - delta),
+rho(-h) = 1, rho_z(0) = 0:
 
-Temporal errors: the relaxations use SBDF2, whose fixed point with constant steps is the
-discrete steady state exactly ((3/2) u - dt D2 u = 2 u - u/2 + dt R(u) gives D2 u + R(u) = 0),
-so a relaxed state carries the spatial error only (runs continue until the last tenth changes
-it by less than the stated tolerance). Trajectories A(t) use scipy's BDF at rtol 1e-10, whose
-temporal error is estimated by a rerun at rtol 1e-9.
+* ``stability-diagram``: at points of the (delta, h) plane, far from and near h_s (Eq. 8)
+  and h_c (Eq. 7), a small and a large perturbation of rho = 1 are relaxed; the pair of
+  outcomes names the region (the experiment is :mod:`verification.studies.stability`);
+* ``amplitude-equation``: the amplitude A(t) projected from simulated profiles against the
+  amplitude ODE of Eq. 12 from the same A(0), and the ODE's residual on relaxed flowing
+  states against the terms the single-mode projection drops (:func:`harmonic_feedback`).
 
-Slow dynamics near a boundary. Within 2 % of h_c the static state's rate lambda(h) is small
-(~0.04 (delta - 1)), and just above h_s the flowing state's slowest rate shrinks like
-sqrt(h - h_s); just below h_s the large probe passes the ghost of the fold. A run is accepted
-only when the last tenth of a relaxation changed rho by <= SETTLE_TOL, and then the slowest
-rate mu of the final state is measured (largest eigenvalue of the discrete Jacobian there):
-mu < 0 says the run ended at a stable steady state (not in a bottleneck), and the distance
-left along the slowest mode is at most SETTLE_TOL / (1 - exp(-0.1 T_RUN |mu|)); a point is
-resolved when that bound is below RESOLVE_FRACTION * STATIC_TOL (the static/flowing
-threshold), for both probes.
+Every check is ``judge_*(measure_*())``. Criteria constants: ``ORDER_SLACK``,
+``PROBE_MARGIN``, ``DISCRETISATION_FRACTION``, ``NEAR_TWO``, ``NEAR_TWO_A_MAX``,
+``LAW_A_MAX``, ``AE_ACCURATE`` (and the study's ``SMALL_PROBE``, ``STATIC_TOL``,
+``SETTLE_TOL``, ``RESOLVE_FRACTION``, ``BOUNDARY_OFFSET``). The runs, the criteria and their
+history are described in the docs page ``docs/howto/criteria/sim_stability.md``.
 
-The experiment of the stability diagram (the sampled points, :func:`classify`, settling and
-the slowest rates, with its parameters SMALL_PROBE, STATIC_TOL, SETTLE_TOL, T_RUN, MAX_RUNS,
-RESOLVE_FRACTION, DIAGRAM_DELTAS, BOUNDARY_OFFSET, DIAGRAM_N) is
-:mod:`verification.studies.stability`, shared with Fig. 2. Every check is
-``judge_*(measure_*())``; the judges' falsifiers are in
-``tests/test_falsify_sim_stability.py``. Criteria changed in issue 9: SMALL_PROBE 0.01 ->
-1e-4 (0.01 is within 20 % of the threshold state's amplitude 0.0123 at 0.98 h_c, delta = 1.2,
-a point the old sample did not have; the verdict of the old sample was confirmed); the
-'resolved' test and the near-boundary points are new.
+Classes: :class:`SimDiagramMeasurement`, :class:`SaturatedRow`, :class:`Trajectory`,
+:class:`AEMeasurement`.
 """
 
 from __future__ import annotations
@@ -80,6 +58,16 @@ from ..studies.stability import (
 from ..studies.work_precision import Study
 from . import analytic  # noqa: F401  (registers the claims supported here)
 
+__all__ = ["SCHEME_ORDER", "ORDER_SLACK", "PROBE_MARGIN", "DISCRETISATION_FRACTION",
+           "PROBE_HISTORY", "SATURATED_CASES", "AE_STUDY_NS", "NEAR_TWO", "NEAR_TWO_A_MAX",
+           "LAW_A_MAX", "AE_ACCURATE", "error_at", "diagram_study_depth", "steady_study",
+           "rho0_study", "SimDiagramMeasurement", "measure_sim_stability_diagram",
+           "judge_sim_stability_diagram", "sim_stability_diagram", "ae_coefficients", "ae_rhs",
+           "ae_fixed_points", "depth_for_rate", "harmonic_feedback", "SaturatedRow",
+           "saturated_row", "Trajectory", "ae_window", "trajectory", "trajectory_cases",
+           "amplitude_study", "AEMeasurement", "measure_sim_amplitude_equation",
+           "judge_sim_amplitude_equation", "sim_amplitude_equation"]
+
 # ------------------------------------------------------------------------------- criteria
 
 SCHEME_ORDER = {"central": 2, "compact": 4}
@@ -93,7 +81,7 @@ DISCRETISATION_FRACTION = 1e-2
 
 _FS = "tests/test_falsify_sim_stability.py::"
 
-#: a criterion changed after results were seen (issue 9)
+#: a criterion changed after results were seen (recorded in the notes)
 PROBE_HISTORY = (
     "Criterion history (issue 9): SMALL_PROBE was 0.01; with the points 2 % below h_c the "
     "threshold amplitude falls to 0.0123 (delta = 1.2), so 0.01 no longer lies safely inside "
@@ -106,22 +94,56 @@ PROBE_HISTORY = (
 
 
 def error_at(study: Study, method: str, resolution: float) -> float:
-    """The error of ``method``'s run whose resolution is nearest (in log) to ``resolution``."""
+    """The error of ``method``'s run whose resolution is nearest (in log) to ``resolution``.
+
+    Args:
+        study: a work-precision study.
+        method: the method's label in the study.
+        resolution: the spacing wanted.
+
+    Returns:
+        That run's error.
+    """
     runs = study.methods[method].runs
     return min(runs, key=lambda r: abs(math.log(r.resolution / resolution))).error
 
 
 def diagram_study_depth(delta: float = 0.9, h_factor: float = 1.3) -> float:
+    """The depth of the stability diagram's work-precision study: ``h_factor`` times h_s.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h_factor: the depth in units of h_s.
+
+    Returns:
+        The depth h.
+    """
     return h_factor * boundaries(delta)[0]
 
 
 def steady_study(claim_id: str, quantity: str, reference: str, delta: float, h: float,
                  error: Callable[[Relaxation, str, int], float], ns: Sequence[int],
                  tol: float) -> Study:
-    """Work precision of a relaxed steady state: for each scheme and n, relax from the large
-    initial state until the last tenth changes rho by <= tol (settle), then ``error``.
-    Each scheme's coarsest run is made once untimed first (first-call costs: operator
-    assembly, factorisation caches), so the recorded times are those of the method."""
+    """Work precision of a relaxed steady state, central and compact.
+
+    For each scheme and n, relax from the large initial state until the last tenth changes rho
+    by <= ``tol`` (settle), then ``error``. Each scheme's coarsest run is made once untimed
+    first (first-call costs: operator assembly, factorisation caches), so the recorded times
+    are those of the method.
+
+    Args:
+        claim_id: the claim the study belongs to.
+        quantity: what is measured, for the report.
+        reference: what it is compared against, for the report.
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        error: ``error(relaxation, scheme, n)``, the error of a relaxed state.
+        ns: the grid sizes.
+        tol: the settling tolerance.
+
+    Returns:
+        The :class:`verification.studies.work_precision.Study`.
+    """
     st = Study(claim_id, quantity, reference)
     for scheme, order in SCHEME_ORDER.items():
         settle(delta, h, "large", ns[0], scheme, tol=tol)  # warm-up, not recorded
@@ -134,8 +156,18 @@ def steady_study(claim_id: str, quantity: str, reference: str, delta: float, h: 
 
 def rho0_study(delta: float = 0.9, h_factor: float = 1.3,
                ns: Sequence[int] = (32, 64, 128, 256)) -> Study:
-    """|rho_0 - exact stationary rho_0| of the relaxed flowing state at (delta, h_factor h_s),
-    central and compact; settled to 1e-12 (the smallest error is ~2e-11)."""
+    """``|rho_0 - exact stationary rho_0|`` of the relaxed flowing state, central and compact.
+
+    At (delta, ``h_factor`` h_s); settled to 1e-12 (the smallest error is ~2e-11).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h_factor: the depth in units of h_s.
+        ns: the grid sizes.
+
+    Returns:
+        The work-precision study.
+    """
     h = diagram_study_depth(delta, h_factor)
     ref = th_stat.stationary_rho0(h, delta)
     return steady_study("stability-diagram", f"rho_0 of the relaxed flowing state (delta = "
@@ -146,8 +178,15 @@ def rho0_study(delta: float = 0.9, h_factor: float = 1.3,
 
 @dataclass(frozen=True)
 class SimDiagramMeasurement:
-    """The classified points, the work-precision orders {method: (design, observed)}, the
-    compact rho_0 error at the points' n (err_n), and the study (JSON) for the report."""
+    """What the stability-diagram check measured; the judgement reads only this.
+
+    Attributes:
+        points: the classified points (:class:`verification.studies.stability.RegionPoint`).
+        orders: the work-precision orders, ``{method: (design, observed)}``.
+        err_n: the compact rho_0 error at the points' n.
+        n: the grid size of the points' runs.
+        study: the work-precision study's JSON, for the report.
+    """
 
     points: tuple[RegionPoint, ...]
     orders: dict[str, tuple[float, float]]
@@ -160,6 +199,16 @@ def measure_sim_stability_diagram(deltas: Sequence[float] = DIAGRAM_DELTAS,
                                   n: int = DIAGRAM_N,
                                   study_ns: Sequence[int] = (32, 64, 128, 256)
                                   ) -> SimDiagramMeasurement:
+    """Classify every point of the diagram and run the work-precision study.
+
+    Args:
+        deltas: the delta values of the sample.
+        n: the grid size of the points' runs.
+        study_ns: the grid sizes of the work-precision study.
+
+    Returns:
+        The :class:`SimDiagramMeasurement`.
+    """
     pts = tuple(classify(d, hv, n) for d in deltas for hv in diagram_depths(d))
     study = rho0_study(ns=study_ns)
     err_n = error_at(study, "compact + SBDF2 (steady state)", diagram_study_depth() / n)
@@ -167,6 +216,18 @@ def measure_sim_stability_diagram(deltas: Sequence[float] = DIAGRAM_DELTAS,
 
 
 def judge_sim_stability_diagram(m: SimDiagramMeasurement) -> Outcome:
+    """The verdict on the regions from the measurement alone.
+
+    Refuted if a resolved point lies in another region than h_s and h_c predict; open if a
+    point is not resolved or the orders, the probe margin or the discretisation fail their
+    criteria; confirmed otherwise.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     pts = m.points
     unresolved = [p for p in pts if not p.resolved]
     mism = [p for p in pts if p.resolved and p.predicted != p.observed]
@@ -248,7 +309,16 @@ def judge_sim_stability_diagram(m: SimDiagramMeasurement) -> Outcome:
 @supports("stability-diagram", "simulation")
 def sim_stability_diagram(deltas: Sequence[float] = DIAGRAM_DELTAS, n: int = DIAGRAM_N,
                           study_ns: Sequence[int] = (32, 64, 128, 256)) -> Outcome:
-    """Regions of Fig. 2 by time stepping, against h_s and h_c of theory."""
+    """Regions of Fig. 2 by time stepping, against h_s and h_c of theory.
+
+    Args:
+        deltas: the delta values of the sample.
+        n: the grid size of the points' runs.
+        study_ns: the grid sizes of the work-precision study.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_sim_stability_diagram(measure_sim_stability_diagram(deltas, n, study_ns))
 
 
@@ -265,20 +335,47 @@ falsifiers("stability-diagram", {
 
 
 def ae_coefficients(delta: float, h: float) -> tuple[float, float, float]:
-    """(lambda(h), b, c) of Eq. (12): A_t = lambda A + b A^2 - c A^3 (uniform A), derived by
-    theory.amplitude (:func:`numerics.avalanche.params.eq12_coefficients`)."""
+    """(lambda(h), b, c) of Eq. 12: A_t = lambda A + b A^2 - c A^3 (uniform A).
+
+    Derived by :mod:`theory.amplitude` (:func:`numerics.avalanche.params.eq12_coefficients`).
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+
+    Returns:
+        The tuple ``(lambda, b, c)``.
+    """
     co = eq12_coefficients()
     delta, h = float(delta), float(h)
     return co.lambda_(h, delta), co.quadratic(delta), co.cubic
 
 
 def ae_rhs(delta: float, h: float, A):
+    """The right-hand side of the amplitude ODE, lambda A + b A^2 - c A^3.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        A: the amplitude (a number or an array).
+
+    Returns:
+        A_t at ``A``.
+    """
     lam, b, c = ae_coefficients(delta, h)
     return lam * A + b * A**2 - c * A**3
 
 
 def ae_fixed_points(delta: float, h: float) -> tuple[float, float]:
-    """(A_-, A_+): the AE's threshold and flowing amplitudes (nan where they do not exist)."""
+    """``(A_-, A_+)``: the AE's threshold and flowing amplitudes.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+
+    Returns:
+        The two amplitudes, nan where they do not exist.
+    """
     lam, b, c = ae_coefficients(delta, h)
     disc = b * b + 4 * c * lam
     if disc < 0:
@@ -288,7 +385,18 @@ def ae_fixed_points(delta: float, h: float) -> tuple[float, float]:
 
 
 def depth_for_rate(delta: float, lam: float) -> float:
-    """h with lambda(h) = delta - 1 - pi^2/(4 h^2) = lam (ValueError where none has)."""
+    """The depth h with lambda(h) = delta - 1 - pi^2/(4 h^2) = ``lam``.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        lam: the growth rate wanted.
+
+    Returns:
+        The depth h.
+
+    Raises:
+        ValueError: where no depth has that rate.
+    """
     return eq12_coefficients().depth_for_rate(float(delta), float(lam))
 
 
@@ -302,23 +410,29 @@ def _harmonic_sums(kmax: int = 2000) -> tuple[np.ndarray, np.ndarray]:
 
 
 def harmonic_feedback(delta: float, h: float, A: float) -> float:
-    """The leading terms of A_t that the single-mode projection of Eq. (11) drops.
+    """The leading terms of A_t that the single-mode projection of Eq. 11 drops.
 
-    With u = 1 - rho = A cos(kz) + v, k = pi/2h, v orthogonal to cos(kz), Eq. (4) reads
+    With u = 1 - rho = A cos(kz) + v, k = pi/2h, v orthogonal to cos(kz), Eq. 4 reads
     u_t = u_zz + (delta - 1) u + (2 - delta) u^2 - u^3 and its projection is exactly
     A_t = lambda A + b A^2 - c A^3 + P[2 (2 - delta) A cos v - 3 A^2 cos^2 v + O(v^2)].
     The harmonics cos(n k z), n = 2m + 1 = 3, 5, ..., are slaved: with cos^2 = sum_m>=0
     a_m cos(n k z), a_m = 8 (-1)^(m+1) / (pi n (n^2 - 4)) (a_0 = b/(2 - delta) = 8/3pi), and
     cos^3 = (3 cos + cos 3kz)/4, at steady state v_m = [(2 - delta) A^2 a_m - (A^3/4) [m = 1]]
-    / D_m, D_m = (n^2 - 1) k^2 - lambda (m >= 1). Feeding v back:
-
-      2 (2 - delta)^2 A^3 sum_m>=1 a_m^2 / D_m  -  (5/4)(2 - delta) a_1 A^4 / D_1
-      + 3 A^5 / (16 D_1),
-
+    / D_m, D_m = (n^2 - 1) k^2 - lambda (m >= 1). Feeding v back gives
+    2 (2 - delta)^2 A^3 sum_m>=1 a_m^2 / D_m - (5/4)(2 - delta) a_1 A^4 / D_1
+    + 3 A^5 / (16 D_1),
     i.e. O((2 - delta)^2 A^3) + O((2 - delta) A^4) + O(A^5): the terms the paper's assumption
     (2 - delta) A^2 ~ A^3 makes higher order. Omitted: O((2 - delta)^3 A^4, (2 - delta)^2 A^5,
     (2 - delta) A^6, A^7) (v^2 terms and the next harmonics' feedback), relative O(A^2,
     (2 - delta) A) to those kept.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        A: the amplitude.
+
+    Returns:
+        The sum of the three terms.
     """
     lam, _, _ = ae_coefficients(delta, h)
     k2 = (math.pi / (2 * h)) ** 2
@@ -333,10 +447,18 @@ def harmonic_feedback(delta: float, h: float, A: float) -> float:
 class SaturatedRow:
     """The relaxed flowing state at (delta, h) against the AE.
 
-    A_sim: projected amplitude; A_ae: the AE's flowing fixed point A_+; rel_error: (A_ae -
-    A_sim)/A_sim; residual: the AE's right-hand side at A_sim (zero if the AE were exact);
-    predicted: minus :func:`harmonic_feedback` (what the residual should be); law_error:
-    |residual - predicted| / |predicted|; law_bound: the omitted orders A^2 + (2 - delta) A."""
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        lam: the growth rate lambda(h).
+        h: the layer depth.
+        A_sim: the state's projected amplitude.
+        A_ae: the AE's flowing fixed point A_+.
+        rel_error: ``(A_ae - A_sim) / A_sim``.
+        residual: the AE's right-hand side at A_sim (zero if the AE were exact).
+        predicted: minus :func:`harmonic_feedback` (what the residual should be).
+        law_error: ``|residual - predicted| / |predicted|``.
+        law_bound: the omitted orders A^2 + (2 - delta) A.
+    """
 
     delta: float
     lam: float
@@ -352,6 +474,17 @@ class SaturatedRow:
 
 def saturated_row(delta: float, lam: float, n: int = 64, scheme: str = "compact"
                   ) -> SaturatedRow:
+    """Relax the flowing state at (delta, lambda) and set it against the AE.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        lam: the growth rate lambda(h) that sets the depth.
+        n: the grid size.
+        scheme: ``"central"`` or ``"compact"``.
+
+    Returns:
+        The :class:`SaturatedRow`.
+    """
     h = depth_for_rate(delta, lam)
     r, _ = settle(delta, h, "large", n, scheme, tol=1e-12)
     A = state_amplitude(chute_layer(delta, h, n, scheme), r.run.u[-1], h)
@@ -370,11 +503,27 @@ SATURATED_CASES = ((2.0, 0.02), (1.95, 0.02), (1.9, 0.02), (1.8, 0.02), (1.6, 0.
 class Trajectory:
     """A(t) of a chute-layer run against the AE from the same A(0).
 
-    t_end: the window run with BDF (until the AE is 90 % saturated or 3 e-folds decayed,
-    times 1.2); then the state is relaxed (SBDF2) to its steady state: fate_sim ("flow" or
-    "static") and A_final_sim, against the AE's limit A_final_ae. level: amplitude whose
-    crossing times t_sim, t_ae are compared (half of A_final_sim for growth, A(0)/e^2 for
-    decay); max_dev: max |A_sim - A_ae| over the window, relative to max A_sim."""
+    Attributes:
+        label: the case's name.
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        lam: the growth rate lambda(h).
+        A0: the initial amplitude.
+        t_end: the window run with BDF (until the AE is 90 % saturated or 3 e-folds decayed,
+            times 1.2); then the state is relaxed (SBDF2) to its steady state.
+        level: the amplitude whose crossing times are compared (half of A_final_sim for
+            growth, A(0)/e^2 for decay).
+        t_sim: the simulation's crossing time.
+        t_ae: the AE's crossing time.
+        t_rel_error: ``(t_ae - t_sim) / t_sim``.
+        fate_sim: ``"flow"`` or ``"static"``, the simulation's steady state.
+        fate_ae: the same for the AE.
+        max_dev: ``max |A_sim - A_ae|`` over the window, relative to ``max A_sim``.
+        A_final_sim: the simulation's final amplitude.
+        A_final_ae: the AE's limit.
+        final_rel_error: ``(A_final_ae - A_final_sim) / A_final_sim`` (nan for decay).
+        wall_s: the BDF run's wall time.
+    """
 
     label: str
     delta: float
@@ -415,7 +564,20 @@ def _solve_ae(delta: float, h: float, A0: float, t_end: float, t_eval=None, even
 
 
 def ae_window(delta: float, h: float, A0: float, t_max: float = 1e5) -> float:
-    """1.2 times the AE's time to 90 % of its flowing amplitude A_+ or to A0 e^-3."""
+    """1.2 times the AE's time to 90 % of its flowing amplitude A_+ or to A0 e^-3.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        A0: the initial amplitude.
+        t_max: the longest time integrated.
+
+    Returns:
+        The window's length.
+
+    Raises:
+        RuntimeError: where the AE neither saturates nor decays by ``t_max``.
+    """
     _, a_plus = ae_fixed_points(delta, h)
 
     def up(_t, y):
@@ -436,11 +598,25 @@ def ae_window(delta: float, h: float, A0: float, t_max: float = 1e5) -> float:
 def trajectory(label: str, delta: float, h: float, A0: float, t_end: float | None = None,
                n: int = 64, scheme: str = "compact", rtol: float = 1e-10,
                saves: int = 41) -> Trajectory:
-    """Run rho = 1 - A0 cos(pi z/2h) with BDF over the window, relax the end state, and
-    integrate the AE from the same A(0).
+    """Run rho = 1 - A0 cos(pi z/2h) over the window, relax the end, integrate the AE from A(0).
 
-    (The steady end is relaxed by SBDF2, not run with BDF: near a steady state scipy's BDF
-    with the dense compact Jacobian takes ~100 times more steps than with the central one.)
+    The window is run with BDF; the steady end is relaxed by SBDF2, not BDF (near a steady
+    state scipy's BDF with the dense compact Jacobian takes ~100 times more steps than with the
+    central one).
+
+    Args:
+        label: the case's name.
+        delta: the control parameter of Eq. 4.
+        h: the layer depth.
+        A0: the initial amplitude.
+        t_end: the window (None: :func:`ae_window`).
+        n: the grid size.
+        scheme: ``"central"`` or ``"compact"``.
+        rtol: BDF's relative (and absolute) tolerance.
+        saves: states saved over the window.
+
+    Returns:
+        The :class:`Trajectory`.
     """
     problem = chute_layer(delta, h, n, scheme)
     z = layer_grid(problem).x
@@ -472,9 +648,15 @@ def trajectory(label: str, delta: float, h: float, A0: float, t_end: float | Non
 
 
 def trajectory_cases() -> list[tuple[str, float, float, float]]:
-    """(label, delta, h, A0): delta = 1.9 and 1.5, h above h_c (lambda = 0.02), below it
-    (lambda = -0.01), and in the middle of the bistable band from 5 % above and below the
-    exact threshold state's amplitude (theory, Eq. 8's upper branch)."""
+    """The trajectory cases (label, delta, h, A0).
+
+    At delta = 1.9 and 1.5: h above h_c (lambda = 0.02), below it (lambda = -0.01), and in the
+    middle of the bistable band from 5 % above and below the exact threshold state's amplitude
+    (theory, Eq. 8's upper branch).
+
+    Returns:
+        The list of ``(label, delta, h, A0)``.
+    """
     out = []
     for d in (1.9, 1.5):
         hs, hc = boundaries(d)
@@ -492,14 +674,20 @@ AE_STUDY_NS = (16, 32, 64, 128)
 
 def amplitude_study(delta: float = 1.9, lam: float = 0.02,
                     ns: Sequence[int] = AE_STUDY_NS) -> Study:
-    """|A - A_exact| of the relaxed flowing state's projected amplitude, A_exact from the
-    exact stationary profile (theory, Gauss-Legendre), central and compact.
+    """``|A - A_exact|`` of the relaxed flowing state's projected amplitude, central and compact.
 
-    Settled to 1e-11: the slowest decay rate of the flowing state, mu_0 ~ -0.06, makes a
-    run's last tenth (40 time units) shrink the distance by e^-2.4, so the distance left is
-    <= 1.1e-11, 3 % of the smallest error (3.6e-10). Not n = 256: there the relaxed compact
-    state sits ~1e-10 from the discrete steady state (observed against Newton): the round-off
-    of the residual, ~ eps rho(D2) ~ 3e-11, amplified by 1/|mu_0| ~ 17."""
+    A_exact from the exact stationary profile (theory, Gauss-Legendre). Settled to 1e-11 (the
+    distance left is ~3 % of the smallest error); not n = 256, where round-off amplified by the
+    slow decay keeps the relaxed compact state ~1e-10 from the discrete steady state.
+
+    Args:
+        delta: the control parameter of Eq. 4.
+        lam: the growth rate lambda(h) that sets the depth.
+        ns: the grid sizes.
+
+    Returns:
+        The work-precision study.
+    """
     h = depth_for_rate(delta, lam)
     ref = exact_amplitude(h, delta)
 
@@ -520,10 +708,19 @@ AE_ACCURATE = 1e-3  # relative error at which we call the AE accurate
 
 @dataclass(frozen=True)
 class AEMeasurement:
-    """Saturated rows, trajectories, the work-precision orders {method: (design, observed)},
-    the compact error of A at the rows' n (err_n), BDF's temporal error estimate (or None),
-    and the coefficients of the dropped terms over k^2 at lambda = 0 (harmonic_feedback):
-    2 sum a_m^2/(n^2 - 1), (5/4) a_1/8, 3/(16 * 8)."""
+    """What the amplitude-equation check measured; the judgement reads only this.
+
+    Attributes:
+        rows: the saturated rows (:class:`SaturatedRow`).
+        trajectories: the trajectories (:class:`Trajectory`).
+        orders: the work-precision orders, ``{method: (design, observed)}``.
+        err_n: the compact error of A at the rows' n.
+        n: the grid size of the rows and trajectories.
+        temporal: BDF's temporal error estimate, or None.
+        dropped: the coefficients of the dropped terms over k^2 at lambda = 0
+            (:func:`harmonic_feedback`): 2 sum a_m^2/(n^2 - 1), (5/4) a_1/8, 3/(16 8).
+        study: the work-precision study's JSON, for the report.
+    """
 
     rows: tuple[SaturatedRow, ...]
     trajectories: tuple[Trajectory, ...]
@@ -539,6 +736,18 @@ def measure_sim_amplitude_equation(saturated: Sequence[tuple[float, float]] = SA
                                    trajectories: Sequence[tuple] | None = None, n: int = 64,
                                    study_ns: Sequence[int] = AE_STUDY_NS,
                                    temporal_check: bool = True) -> AEMeasurement:
+    """Run the saturated rows, the trajectories and the work-precision study.
+
+    Args:
+        saturated: the (delta, lambda) of the saturated rows.
+        trajectories: the trajectory cases (None: :func:`trajectory_cases`).
+        n: the grid size.
+        study_ns: the grid sizes of the work-precision study.
+        temporal_check: rerun the first trajectory at rtol 1e-9 to estimate BDF's error.
+
+    Returns:
+        The :class:`AEMeasurement`.
+    """
     rows = tuple(saturated_row(d, lam, n) for d, lam in saturated)
     cases = trajectory_cases() if trajectories is None else list(trajectories)
     trs = tuple(trajectory(*c, n=n) for c in cases)
@@ -563,6 +772,21 @@ def _nanmax(xs) -> float:
 
 
 def judge_sim_amplitude_equation(m: AEMeasurement) -> Outcome:
+    """The verdict on the AE from the measurement alone.
+
+    Refuted if the AE is not accurate (``AE_ACCURATE``) near delta = 2; refined if the residual
+    breaks the harmonic-feedback law, a fate differs or the error is not monotone in delta;
+    open if the orders are off; confirmed otherwise.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+
+    Raises:
+        ValueError: where no row or trajectory has delta >= ``NEAR_TWO``.
+    """
     rows, trs = m.rows, m.trajectories
     near = [r for r in rows if r.delta >= NEAR_TWO and r.A_sim <= NEAR_TWO_A_MAX]
     near_t = [t for t in trs if t.delta >= NEAR_TWO]
@@ -649,7 +873,18 @@ def sim_amplitude_equation(saturated: Sequence[tuple[float, float]] = SATURATED_
                            trajectories: Sequence[tuple] | None = None, n: int = 64,
                            study_ns: Sequence[int] = AE_STUDY_NS,
                            temporal_check: bool = True) -> Outcome:
-    """The AE (Eq. 12) against projected simulations: where it holds and how it fails."""
+    """The AE (Eq. 12) against projected simulations: where it holds and how it fails.
+
+    Args:
+        saturated: the (delta, lambda) of the saturated rows.
+        trajectories: the trajectory cases (None: :func:`trajectory_cases`).
+        n: the grid size.
+        study_ns: the grid sizes of the work-precision study.
+        temporal_check: estimate BDF's temporal error by a rerun.
+
+    Returns:
+        The check's :class:`verification.registry.Outcome`.
+    """
     return judge_sim_amplitude_equation(measure_sim_amplitude_equation(
         saturated, trajectories, n, study_ns, temporal_check))
 

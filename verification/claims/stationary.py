@@ -1,28 +1,25 @@
-"""Claims on stationary chute flows: the h_s integral (Eq. 8), uniqueness, the two asymptotic
-limits of h_s, the empirical law of Daerr & Douady, and the stability diagram (Fig. 2).
+"""Claims on stationary chute flows (Eq. 4 on a layer): Eq. 8, uniqueness, limits, Fig. 2.
 
-Each check sets the theory (quadrature of Eq. 8, sympy asymptotics) against independent
-numerics: direct shooting of rho'' + f(rho) = 0 (DOP853 and mpmath Taylor series) and
-Sturm-Liouville shooting for the stability of each state (:mod:`numerics.rho.shooting`).
+The claims: ``hs-integral`` (the h_s integral, Eq. 8), ``stationary-unique`` (one flowing
+state above h_s), ``hs-large-delta`` (h_s -> h_c, Eq. 7), ``hs-near-half`` (the log law as
+delta -> 1/2), ``hs-empirical-law`` (the law of Daerr & Douady) and ``stability-diagram``
+(the three regions of Fig. 2). Each check sets the theory (quadrature of Eq. 8, sympy
+asymptotics) against independent numerics: direct shooting of rho'' + f(rho) = 0 (DOP853 and
+mpmath Taylor series) and Sturm-Liouville shooting for the stability of each state
+(:mod:`numerics.rho.shooting`).
 
 Every check is ``judge_<name>(measure_<name>())``: ``measure_*`` computes, ``judge_*`` only
-decides, from the measurement and the criteria below (fixed before the runs, each with its
-reason), so that stand-in measurements can drive each judgement to every verdict it allows
-(``tests/test_falsify_stationary.py``).
+decides, from the measurement and the criteria constants (``TOL_H_RHO0``, ``TOL_HS_FLOAT``,
+``TOL_HS_SHOOTING``, ``TOL_MP``, ``UNIQUE_BAND_TOL``, ``LIMIT_TOL``, ``SHOOT_GAP_TOL``,
+``A_SMALL``, ``SLOPE_TOL``, ``CONST_FACTOR``, ``RATIO_TOL``, ``SADDLE_TOL``,
+``LINEARITY_TOL``, ``BOUNDARY_OFFSET`` and the sampled values beside them), so that stand-in
+measurements drive each judgement to every verdict it allows. The runs, the criteria and
+their history are described in the docs page ``docs/howto/criteria/stationary.md``.
 
-History of the criteria (issue 9). hs-large-delta: the minimisation of Eq. (8) used to stop
-at h_c for delta >= 2 without scanning, so h_s = h_c held by construction and the verdict
-could only be refined/refuted; now h_s is the global minimum of a scan (theory.stationary),
-and the claim, which the measurement satisfies as worded, is judged on LIMIT_TOL (new).
-hs-near-half: the slope was measured with the derived sqrt(eps) term removed, against
-50 eps |log eps| (9.2e-6); it is now the raw slope of the exact h_s against SLOPE_TOL = 1e-3
-(the claim does not involve our next term), and the derived constant and next term are
-checked apart (CONST_FACTOR * eps |log eps|, as before); the verdict under the old criterion
-was confirmed, as under the new. hs-empirical-law: the old test |d log delta / d h_s| > 0.1
-tends to 0 as delta -> 1/2 whatever the law; it is replaced by the linearity of
-log(delta - delta_*) in h_s (LINEARITY_TOL); verdict refined under both.
-stability-diagram: points within BOUNDARY_OFFSET of h_s and h_c were added; no criterion
-changed.
+Classes: :class:`IntegralMeasurement`, :class:`UniqueRow`, :class:`UniqueMeasurement`,
+:class:`LargeDeltaRow`, :class:`LargeDeltaMeasurement`, :class:`NearHalfRow`,
+:class:`NearHalfMeasurement`, :class:`EmpiricalLawMeasurement`, :class:`DiagramRow`,
+:class:`DiagramMeasurement`.
 """
 
 from __future__ import annotations
@@ -44,70 +41,88 @@ from theory.symbols import delta, rho, rho0, z
 
 from ..registry import Outcome, claim, falsifiers
 
+__all__ = [
+    "INTEGRAL_DELTAS", "INTEGRAL_FRACS", "TOL_H_RHO0", "TOL_HS_FLOAT", "TOL_HS_SHOOTING",
+    "MP_DIGITS", "TOL_MP", "UNIQUE_DELTAS", "UNIQUE_HS_FACTORS", "UNIQUE_BAND_MID",
+    "UNIQUE_HC_FACTOR", "UNIQUE_NO_HC_FACTORS", "UNIQUE_BAND_TOL", "LARGE_DELTAS",
+    "CONTEXT_DELTAS", "LIMIT_TOL", "SHOOT_GAP_TOL", "A_SMALL", "SHOOT_A_MIN", "SHOOT_R0_MIN",
+    "SHOOT_POINTS", "NEAR_HALF_KS", "NEAR_HALF_DIGITS", "SLOPE_TOL", "CONST_FACTOR",
+    "RATIO_TOL", "SADDLE_TOL", "LAW_WINDOW", "LAW_OFFSETS", "LINEARITY_TOL", "DIAGRAM_DELTAS",
+    "BOUNDARY_OFFSET", "DEPTHS_NO_FLOW", "FOLD_POINTS", "HISTORY",
+    "IntegralMeasurement", "measure_hs_integral", "judge_hs_integral", "check_hs_integral",
+    "UniqueRow", "UniqueMeasurement", "measure_stationary_unique", "judge_stationary_unique",
+    "check_stationary_unique", "LargeDeltaRow", "LargeDeltaMeasurement",
+    "measure_hs_large_delta", "judge_hs_large_delta", "check_hs_large_delta", "NearHalfRow",
+    "NearHalfMeasurement", "measure_hs_near_half", "judge_hs_near_half", "check_hs_near_half",
+    "EmpiricalLawMeasurement", "measure_hs_empirical_law", "judge_hs_empirical_law",
+    "check_hs_empirical_law", "diagram_points", "DiagramRow", "DiagramMeasurement",
+    "measure_stability_diagram", "judge_stability_diagram", "check_stability_diagram",
+]
+
 # ------------------------------------------------------------------------------- criteria
 
-#: hs-integral: deltas on both sides of delta = 1 (rho = 1 a saddle below, a centre above)
+#: hs-integral -- deltas on both sides of delta = 1 (rho = 1 a saddle below, a centre above)
 INTEGRAL_DELTAS = (0.6, 0.9, 1.2, 1.8)
 #: positions of rho_0 in the admissible range where h(rho_0) is compared with shooting
 INTEGRAL_FRACS = (0.2, 0.7)
-#: DOP853 shooting at rtol 1e-13 gives the depth to ~1e-12: 1e-10 leaves a margin of 100
+#: DOP853 shooting at rtol 1e-13 gives the depth to ~1e-12 -- 1e-10 leaves a margin of 100
 TOL_H_RHO0 = 1e-10
 #: the float path's accuracy target against the 30-digit mpmath h_s
 TOL_HS_FLOAT = 1e-12
 #: minimising the shot depth locates rho_0 to ~1e-9 (xtol), i.e. h_s to ~1e-18 relative at
 #: a quadratic minimum, plus the ~1e-12 shooting error: 1e-10
 TOL_HS_SHOOTING = 1e-10
-#: mpmath quadrature against Taylor-series shooting, both at MP_DIGITS digits: 3 digits spare
+#: mpmath quadrature against Taylor-series shooting, both at MP_DIGITS digits -- 3 digits spare
 MP_DIGITS = 25
 TOL_MP = 1e-22
 
-#: stationary-unique: deltas with h_c infinite (0.8), a bistable band (1.2, 1.8), none (2.5)
+#: stationary-unique -- deltas with h_c infinite (0.8), a bistable band (1.2, 1.8), none (2.5)
 UNIQUE_DELTAS = (0.8, 1.2, 1.8, 2.5)
-#: depths: 5 % around h_s, the middle of the band (if any), 1.3 h_c (2, 4 h_s if h_c = inf)
+#: depths -- 5 % around h_s, the middle of the band (if any), 1.3 h_c (2, 4 h_s if h_c = inf)
 UNIQUE_HS_FACTORS = (0.95, 1.05)
 UNIQUE_BAND_MID = 0.5
 UNIQUE_HC_FACTOR = 1.3
 UNIQUE_NO_HC_FACTORS = (2.0, 4.0)
 UNIQUE_BAND_TOL = 1e-6  # h_c > (1 + this) h_s: a band (h_s = h_c to round-off for delta >= 2)
 
-#: hs-large-delta: "large delta" from above the supercritical threshold to 50
+#: hs-large-delta -- "large delta" from above the supercritical threshold to 50
 LARGE_DELTAS = (2.5, 3.0, 5.0, 10.0, 50.0)
-#: context: how the gap h_c - h_s closes as delta -> 2 from below
+#: context -- how the gap h_c - h_s closes as delta -> 2 from below
 CONTEXT_DELTAS = (1.5, 1.9, 1.99, 2.0)
-#: |h_c - h_s|/h_c at the largest delta: the float h_s (~1e-15) and Eq. 7 (round-off)
+#: ``|h_c - h_s|``/h_c at the largest delta -- the float h_s (~1e-15) and Eq. 7 (round-off)
 LIMIT_TOL = 1e-13
 #: a shot depth below h_s by more than this is real (shooting rtol 1e-13, grazing bed event)
 SHOOT_GAP_TOL = 1e-10
-#: "a << 1": the critical amplitude a = 1 - rho_0 at the minimum, at every large delta
+#: "a << 1" -- the critical amplitude a = 1 - rho_0 at the minimum, at every large delta
 A_SMALL = 1e-2
-#: the shooting scan: 1 - rho_0 down to 1e-4 (the bed is met at a grazing slope ~a, so the
+#: the shooting scan -- 1 - rho_0 down to 1e-4 (the bed is met at a grazing slope ~a, so the
 #: event time errs by ~atol/a: 1e-12 there) and rho_0 down to 1e-5
 SHOOT_A_MIN, SHOOT_R0_MIN, SHOOT_POINTS = 1e-4, 1e-5, 18
 
-#: hs-near-half: eps = delta - 1/2 = 10^-k, exact h_s at NEAR_HALF_DIGITS digits
+#: hs-near-half -- eps = delta - 1/2 = 10^-k, exact h_s at NEAR_HALF_DIGITS digits
 NEAR_HALF_KS = (2, 3, 4, 5, 6, 7, 8)
 NEAR_HALF_DIGITS = 20
-#: raw slope d h_s / d log eps between the two smallest eps against -sqrt(2): an O(sqrt eps)
-#: correction C sqrt(eps) biases it by C * 9.4e-5 there; 1e-3 allows |C| up to 10
+#: raw slope d h_s / d log eps between the two smallest eps against -sqrt(2) -- an O(sqrt eps)
+#: correction C sqrt(eps) biases it by C * 9.4e-5 there; 1e-3 allows ``|C|`` up to 10
 SLOPE_TOL = 1e-3
-#: the derived two-term asymptote leaves O(eps log eps): |h_s - asymptote| <= 50 eps |log eps|
+#: the derived two-term asymptote leaves O(eps log eps) -- ``|h_s - asymptote|`` <= 50 eps ``|log eps|``
 CONST_FACTOR = 50.0
 #: the residual's ratio to the derived sqrt term must approach 1 (it is 1 + O(sqrt eps log))
 RATIO_TOL = 1e-3
-#: "close to the saddles": surface value rho_0 and bed slope rho_z(-h) at the smallest eps
+#: "close to the saddles" -- surface value rho_0 and bed slope rho_z(-h) at the smallest eps
 SADDLE_TOL = 1e-3
 
-#: hs-empirical-law: the window eps = 1e-6..1e-8 (h_s = 23..30), the asymptotic regime
+#: hs-empirical-law -- the window eps = 1e-6..1e-8 (h_s = 23..30), the asymptotic regime
 LAW_WINDOW = 3
-#: candidate offsets delta_*: phi - phi_0 as printed (0) and phi - phi_{1/2} (1/2)
+#: candidate offsets delta_* -- phi - phi_0 as printed (0) and phi - phi_{1/2} (1/2)
 LAW_OFFSETS = (0.0, 0.5)
-#: relative spread of the local slopes d log(delta - delta_*)/d h_s over the window: the
+#: relative spread of the local slopes d log(delta - delta_*)/d h_s over the window -- the
 #: O(sqrt eps) correction gives ~6e-4 for delta_* = 1/2; an exponential law gives 0
 LINEARITY_TOL = 1e-2
 
-#: stability-diagram: delta <= 1/2, 1/2 < delta <= 1, 1 < delta < 2, delta >= 2
+#: stability-diagram -- delta <= 1/2, 1/2 < delta <= 1, 1 < delta < 2, delta >= 2
 DIAGRAM_DELTAS = (0.45, 0.7, 0.9, 1.2, 1.6, 2.5)
-#: points within 2 % on both sides of h_s and of h_c (issue 9)
+#: points within 2 % on both sides of h_s and of h_c
 BOUNDARY_OFFSET = 0.02
 #: depths for delta <= 1/2 (no flowing state at any depth)
 DEPTHS_NO_FLOW = (8.0, 11.0, 25.0)
@@ -117,7 +132,7 @@ FOLD_POINTS = 41
 
 _FS = "tests/test_falsify_stationary.py::"
 
-#: criteria changed in issue 9 (old value, new value, why, verdict under the old one)
+#: criteria changed after results were seen (old value, new value, why, verdict under the old one)
 HISTORY = {
     "hs-large-delta": "Criterion history (issue 9): the old check required only that no shot "
     "depth lie below h_c by 1e-10 while h_s = h_c held by construction for delta >= 2 (no "
@@ -159,12 +174,18 @@ def _first_integral_residual() -> sp.Expr:
 
 @dataclass(frozen=True)
 class IntegralMeasurement:
-    """derived_radicand: G(rho) - G(rho_0) from the model; radicand_difference: it minus the
-    printed radicand (simplified; "0" where they agree); first_integral_residual: what the
-    first integral leaves of rho'' + f = 0 (simplified); the judge compares both with 0;
-    rows: h(rho_0) by quadrature and by shooting; mins: h_s (float, 30-digit mpmath) and the
-    minimum of the shot depth; mp: mpmath quadrature and Taylor shooting at MP_DIGITS
-    digits."""
+    """What the ``hs-integral`` check measured; the judgement compares it with the tolerances.
+
+    Attributes:
+        derived_radicand: G(rho) - G(rho_0) from the model (factored).
+        radicand_difference: it minus the printed radicand, simplified (``"0"`` where they
+            agree).
+        first_integral_residual: what the first integral leaves of rho'' + f = 0 (simplified);
+            the judge compares it and ``radicand_difference`` with 0.
+        rows: h(rho_0) by quadrature and by shooting.
+        mins: h_s (float, 30-digit mpmath) and the minimum of the shot depth, per delta.
+        mp: mpmath quadrature and Taylor shooting at ``MP_DIGITS`` digits.
+    """
 
     derived_radicand: str
     radicand_difference: str
@@ -174,6 +195,11 @@ class IntegralMeasurement:
     mp: dict
 
     def errors(self) -> dict[str, tuple[float, float]]:
+        """The four numerical comparisons with their tolerances.
+
+        Returns:
+            A dict, comparison -> (error, tolerance).
+        """
         return {"h(rho_0): quadrature vs shooting":
                 (max(r["rel_err"] for r in self.rows), TOL_H_RHO0),
                 "h_s: float vs mpmath": (max(m["float_vs_mp"] for m in self.mins), TOL_HS_FLOAT),
@@ -184,6 +210,11 @@ class IntegralMeasurement:
 
 
 def measure_hs_integral() -> IntegralMeasurement:
+    """Derive the radicand of Eq. 8 and compare its quadrature with shooting.
+
+    Returns:
+        The :class:`IntegralMeasurement`.
+    """
     derived = sp.expand(first_integral_G(rho) - first_integral_G(rho0))
     difference = sp.simplify(derived - _paper_integrand_radicand())
     residual = _first_integral_residual()
@@ -219,6 +250,17 @@ def measure_hs_integral() -> IntegralMeasurement:
 
 
 def judge_hs_integral(m: IntegralMeasurement) -> Outcome:
+    """The verdict on ``hs-integral``.
+
+    Refuted if the printed radicand is not the first integral or a comparison fails; open if
+    only the float and mpmath evaluations disagree; confirmed otherwise.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     errs = m.errors()
     name, err, tol = _binding(errs)
     failed = [k for k, (e, t) in errs.items() if not e <= t]
@@ -271,6 +313,11 @@ def judge_hs_integral(m: IntegralMeasurement) -> Outcome:
        "sqrt(rho^4/2 - 2(delta+1) rho^3/3 + delta rho^2 - c(rho_0)), with c(rho_0) the same "
        "polynomial at rho_0.", "numeric")
 def check_hs_integral() -> Outcome:
+    """The registered check of ``hs-integral``: measure, then judge.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_hs_integral(measure_hs_integral())
 
 
@@ -314,7 +361,19 @@ def _region_of(h: float, hs: float, hc: float) -> str:
 
 @dataclass(frozen=True)
 class UniqueRow:
-    """Stationary states of depth h found by shooting (monotone, 0 <= rho <= 1)."""
+    """Stationary states of depth h found by shooting (monotone, 0 <= rho <= 1).
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        h_s: the existence limit at delta (Eq. 8).
+        h_c: the neutral depth at delta (Eq. 7).
+        n_flowing: the number of non-trivial states found.
+        n_stable: how many of them are stable.
+        rho0: their surface values.
+        mu0: their principal eigenvalues.
+        static_mu0: the principal eigenvalue of rho = 1.
+    """
 
     delta: float
     h: float
@@ -329,6 +388,11 @@ class UniqueRow:
 
 @dataclass(frozen=True)
 class UniqueMeasurement:
+    """What the ``stationary-unique`` check measured.
+
+    Attributes:
+        rows: one :class:`UniqueRow` per sampled (delta, h).
+    """
     rows: tuple[UniqueRow, ...]
 
 
@@ -346,6 +410,11 @@ def _unique_depths(d: float, hs: float, hc: float) -> list[float]:
 
 
 def measure_stationary_unique() -> UniqueMeasurement:
+    """Count the stationary states by shooting at every sampled (delta, h).
+
+    Returns:
+        The :class:`UniqueMeasurement`.
+    """
     rows = []
     for d in UNIQUE_DELTAS:
         hs, hc = stationary.existence_limit(d).h_s, float(neutral_curve(d))
@@ -358,6 +427,17 @@ def measure_stationary_unique() -> UniqueMeasurement:
 
 
 def judge_stationary_unique(m: UniqueMeasurement) -> Outcome:
+    """The verdict on ``stationary-unique``.
+
+    Refuted by any point above h_s with a count other than 1, or a non-trivial state below
+    h_s; confirmed otherwise.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     above = [r for r in m.rows if r.h > r.h_s]
     below = [r for r in m.rows if r.h < r.h_s]
     non_unique = [r for r in above if r.n_flowing != 1]
@@ -410,6 +490,11 @@ def judge_stationary_unique(m: UniqueMeasurement) -> Outcome:
        "In addition to rho = 1, for h > h_s(delta) there exists a unique non-trivial "
        "stationary solution satisfying the boundary conditions.", "numeric")
 def check_stationary_unique() -> Outcome:
+    """The registered check of ``stationary-unique``: measure, then judge.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_stationary_unique(measure_stationary_unique())
 
 
@@ -426,9 +511,18 @@ falsifiers("stationary-unique", {
 
 @dataclass(frozen=True)
 class LargeDeltaRow:
-    """At one delta: h_c of Eq. (7); h_s, its minimiser rho_0 and the scan's verdict
-    (end point or interior minimum) from theory.existence_limit; the smallest shot depth on
-    the shooting grid and 1 - rho_0 where it sits."""
+    """At one delta: h_c, h_s with its minimiser, and the smallest shot depth.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        h_c: the neutral depth of Eq. 7.
+        h_s: the global minimum of Eq. 8 (:func:`theory.stationary.existence_limit`).
+        rho0: its minimiser.
+        end_point: whether the minimum is the end point rho_0 -> 1.
+        local_minima: the number of local minima of the scan.
+        shot_min: the smallest shot depth on the shooting grid.
+        shot_min_a: 1 - rho_0 where it sits.
+    """
 
     delta: float
     h_c: float
@@ -442,10 +536,18 @@ class LargeDeltaRow:
 
 @dataclass(frozen=True)
 class LargeDeltaMeasurement:
-    """h0: the a -> 0 limit of Eq. (8) (sympy expansion), which the judge compares with Eq.
-    (7)'s h_c = pi/(2 sqrt(delta - 1)) (the bifurcating mode cos(kz), k = sqrt(delta - 1)); h1:
-    the O(a) coefficient,
-    d_super: its zero above delta = 1, h1_sign_above: its sign at 2 d_super - 1 (above)."""
+    """What the ``hs-large-delta`` check measured.
+
+    Attributes:
+        h0: the a -> 0 limit of Eq. 8 (sympy expansion), which the judge compares with Eq. 7's
+            h_c = pi/(2 sqrt(delta - 1)) (the bifurcating mode cos(kz), k = sqrt(delta - 1)).
+        h1: the O(a) coefficient.
+        h2_at_super: the O(a^2) coefficient at ``d_super``.
+        d_super: the zero of h1 above delta = 1.
+        h1_sign_above: h1 at 2 ``d_super`` - 1 (above it).
+        gap_coefficient: the coefficient of (2 - delta)^2 in h_c - h_s near delta = 2.
+        rows: one :class:`LargeDeltaRow` per delta.
+    """
 
     h0: str
     h1: str
@@ -457,6 +559,11 @@ class LargeDeltaMeasurement:
 
 
 def measure_hs_large_delta() -> LargeDeltaMeasurement:
+    """The asymptotic coefficients and, per delta, h_c, h_s and a shooting scan.
+
+    Returns:
+        The :class:`LargeDeltaMeasurement`.
+    """
     h0, h1, h2 = asymptotics.small_amplitude_coefficients(2)
     d_super = asymptotics.supercritical_delta()
     grid = np.sort(np.concatenate([np.geomspace(SHOOT_R0_MIN, 0.5, SHOOT_POINTS),
@@ -479,6 +586,22 @@ def _gap(r: LargeDeltaRow) -> float:
 
 
 def judge_hs_large_delta(m: LargeDeltaMeasurement) -> Outcome:
+    """The verdict on ``hs-large-delta``.
+
+    Refuted if the a -> 0 limit is not Eq. 7's h_c or the gap neither reaches ``LIMIT_TOL`` nor
+    decreases; refined if it decreases without reaching it, or the critical amplitude is not
+    small; confirmed otherwise.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: where shooting finds a profile shallower than h_s.
+        ValueError: where the measurement holds none of ``LARGE_DELTAS``.
+    """
     shallower = [r for r in m.rows if r.shot_min < r.h_s * (1 - SHOOT_GAP_TOL)]
     if shallower:
         r = shallower[0]
@@ -570,6 +693,11 @@ def judge_hs_large_delta(m: LargeDeltaMeasurement) -> Outcome:
        "For large delta the critical solution has the form rho = 1 + a cos(kz) with a << 1 "
        "and k = (delta-1)^{1/2}, and therefore h_s(delta) -> h_c(delta).", "numeric")
 def check_hs_large_delta() -> Outcome:
+    """The registered check of ``hs-large-delta``: measure, then judge.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_hs_large_delta(measure_hs_large_delta())
 
 
@@ -587,8 +715,14 @@ falsifiers("hs-large-delta", {
 
 @dataclass(frozen=True)
 class NearHalfRow:
-    """eps = delta - 1/2; h_s exact (NEAR_HALF_DIGITS digits, as a string); one_term and
-    two_term: the derived asymptote -sqrt(2) log eps + const (and + next term) at eps."""
+    """The exact h_s and the derived asymptote at one eps = delta - 1/2.
+
+    Attributes:
+        eps: delta - 1/2.
+        h_s: the exact h_s (``NEAR_HALF_DIGITS`` digits, as a string).
+        one_term: the derived asymptote -sqrt(2) log eps + const at eps.
+        two_term: the same plus the derived next term.
+    """
 
     eps: float
     h_s: str
@@ -598,9 +732,18 @@ class NearHalfRow:
 
 @dataclass(frozen=True)
 class NearHalfMeasurement:
-    """const, next_term: the derived constant and next term; rho0_min and bed_slope: the
-    minimiser's surface value and the slope rho_z at the bed, sqrt(G(1) - G(rho_0)), at the
-    smallest eps (the trajectory's distances from the saddles rho = 0 and rho = 1)."""
+    """What the ``hs-near-half`` check measured.
+
+    Attributes:
+        rows: one :class:`NearHalfRow` per eps.
+        const: the derived constant (sympy text).
+        const_value: its value.
+        next_term: the derived next term (sympy text).
+        rho0_min: the minimiser's surface value at the smallest eps (distance from the saddle
+            rho = 0).
+        bed_slope: the slope rho_z at the bed, sqrt(G(1) - G(rho_0)), at the smallest eps
+            (distance from the saddle rho = 1).
+    """
 
     rows: tuple[NearHalfRow, ...]
     const: str
@@ -612,6 +755,11 @@ class NearHalfMeasurement:
 
 @lru_cache(maxsize=1)
 def measure_hs_near_half() -> NearHalfMeasurement:
+    """The exact h_s at eps = 10^-k against the matched asymptotics (cached).
+
+    Returns:
+        The :class:`NearHalfMeasurement`.
+    """
     const = asymptotics.hs_near_half_constant()
     D = asymptotics.near_half_derivation()
     rows = []
@@ -634,6 +782,20 @@ def measure_hs_near_half() -> NearHalfMeasurement:
 
 
 def judge_hs_near_half(m: NearHalfMeasurement) -> Outcome:
+    """The verdict on ``hs-near-half``.
+
+    Refuted if the raw slope in log eps misses -sqrt(2) by more than ``SLOPE_TOL``; refined if
+    the trajectory does not come close to the saddles; confirmed otherwise.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+
+    Raises:
+        RuntimeError: where the derived constant and next term miss the exact h_s.
+    """
     a, b = m.rows[-2], m.rows[-1]
     ha, hb = float(mp.mpf(a.h_s)), float(mp.mpf(b.h_s))
     slope = (hb - ha) / (math.log(b.eps) - math.log(a.eps))
@@ -691,6 +853,11 @@ def judge_hs_near_half(m: NearHalfMeasurement) -> Outcome:
        "For delta -> 1/2 the critical trajectory comes close to the saddles rho = 0 and "
        "rho = 1 and h_s = -sqrt(2) log(delta - 1/2) + const.", "numeric")
 def check_hs_near_half() -> Outcome:
+    """The registered check of ``hs-near-half``: measure, then judge.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_hs_near_half(measure_hs_near_half())
 
 
@@ -706,13 +873,23 @@ falsifiers("hs-near-half", {
 
 @dataclass(frozen=True)
 class EmpiricalLawMeasurement:
-    """The exact h_s at eps = delta - 1/2 in the window (from the hs-near-half table)."""
+    """The exact h_s in the window of the empirical law (from the ``hs-near-half`` table).
+
+    Attributes:
+        eps: the values of delta - 1/2.
+        h_s: the exact h_s at each.
+    """
 
     eps: tuple[float, ...]
     h_s: tuple[float, ...]
 
 
 def measure_hs_empirical_law() -> EmpiricalLawMeasurement:
+    """The last ``LAW_WINDOW`` rows of the ``hs-near-half`` table.
+
+    Returns:
+        The :class:`EmpiricalLawMeasurement`.
+    """
     rows = measure_hs_near_half().rows[-LAW_WINDOW:]
     return EmpiricalLawMeasurement(tuple(r.eps for r in rows),
                                    tuple(float(mp.mpf(r.h_s)) for r in rows))
@@ -737,6 +914,17 @@ def _law_fit(m: EmpiricalLawMeasurement, offset: float) -> dict:
 
 
 def judge_hs_empirical_law(m: EmpiricalLawMeasurement) -> Outcome:
+    """The verdict on ``hs-empirical-law``.
+
+    Confirmed if log(delta) is linear in h_s (phi_0 as printed), refined if only
+    log(delta - 1/2) is, refuted if neither is (``LINEARITY_TOL``).
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     fits = {off: _law_fit(m, off) for off in LAW_OFFSETS}
     printed, half = fits[0.0], fits[0.5]
     if printed["holds"]:
@@ -783,6 +971,11 @@ def judge_hs_empirical_law(m: EmpiricalLawMeasurement) -> Outcome:
        "The expression h_s = -sqrt(2) log(delta - 1/2) + const agrees with the empirical "
        "formula phi - phi_0 ~ exp(-h_s/h_0) of Daerr & Douady.", "numeric")
 def check_hs_empirical_law() -> Outcome:
+    """The registered check of ``hs-empirical-law``: measure, then judge.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_hs_empirical_law(measure_hs_empirical_law())
 
 
@@ -813,8 +1006,17 @@ def _observed_region(static_mu0: float, flow_mu0: tuple[float, ...]) -> str:
 
 
 def diagram_points(d: float) -> list[float]:
-    """Depths sampled at delta: far from the boundaries (0.8 h_s, mid-band, 1.25 h_c) and
-    within BOUNDARY_OFFSET on both sides of h_s and of h_c."""
+    """The depths sampled at delta for the stability diagram.
+
+    Far from the boundaries (0.8 h_s, mid-band, 1.25 h_c) and within ``BOUNDARY_OFFSET`` on
+    both sides of h_s and of h_c.
+
+    Args:
+        d: the control parameter delta.
+
+    Returns:
+        The sorted depths.
+    """
     if d <= 0.5:
         return list(DEPTHS_NO_FLOW)
     hs, hc = stationary.existence_limit(d).h_s, float(neutral_curve(d))
@@ -830,6 +1032,16 @@ def diagram_points(d: float) -> list[float]:
 
 @dataclass(frozen=True)
 class DiagramRow:
+    """The stationary states at one (delta, h) of the diagram and their stability.
+
+    Attributes:
+        delta: the control parameter of Eq. 4.
+        h: the depth.
+        h_s: the existence limit (nan for delta <= 1/2).
+        h_c: the neutral depth.
+        static_mu0: the principal eigenvalue of rho = 1.
+        flow_mu0: the principal eigenvalues of the flowing states.
+    """
     delta: float
     h: float
     h_s: float
@@ -839,10 +1051,12 @@ class DiagramRow:
 
     @property
     def predicted(self) -> str:
+        """The region h_s and h_c predict."""
         return _predicted_region(self.delta, self.h, self.h_s, self.h_c)
 
     @property
     def observed(self) -> str:
+        """The region the stable states found say."""
         return _observed_region(self.static_mu0, self.flow_mu0)
 
     @property
@@ -854,10 +1068,20 @@ class DiagramRow:
 
 @dataclass(frozen=True)
 class DiagramMeasurement:
+    """What the ``stability-diagram`` check measured.
+
+    Attributes:
+        rows: one :class:`DiagramRow` per sampled point.
+    """
     rows: tuple[DiagramRow, ...]
 
 
 def measure_stability_diagram() -> DiagramMeasurement:
+    """Find the stationary states and their stability at every sampled point.
+
+    Returns:
+        The :class:`DiagramMeasurement`.
+    """
     rows = []
     for d in DIAGRAM_DELTAS:
         hs = stationary.existence_limit(d).h_s if d > 0.5 else math.nan
@@ -870,6 +1094,17 @@ def measure_stability_diagram() -> DiagramMeasurement:
 
 
 def judge_stability_diagram(m: DiagramMeasurement) -> Outcome:
+    """The verdict on ``stability-diagram``.
+
+    Refuted by a single point in another region than predicted; confirmed if all three
+    regions are seen at every sampled delta; refined otherwise.
+
+    Args:
+        m: the measurement.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     mism = [r for r in m.rows if r.predicted != r.observed]
     per_delta: dict[float, set[str]] = {}
     for r in m.rows:
@@ -923,6 +1158,11 @@ def judge_stability_diagram(m: DiagramMeasurement) -> Outcome:
        "only rho = 1; h_s < h < h_c bistable (static and flow coexist); h > h_c static "
        "unstable, only the flow is stable.", "numeric")
 def check_stability_diagram() -> Outcome:
+    """The registered check of ``stability-diagram``: measure, then judge.
+
+    Returns:
+        The claim's :class:`verification.registry.Outcome`.
+    """
     return judge_stability_diagram(measure_stability_diagram())
 
 

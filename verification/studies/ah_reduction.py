@@ -1,34 +1,23 @@
-"""The A-h model (Eqs. 12-13) against the depth-resolved model it reduces (numerics.depth: Eq.
-4 in x-z with the flux of Eqs. 9-10 and h_t = -J_x), on the same problems, both in 1D downhill
-(a layer uniform in y, a trigger localized in x), issue 13. Registers no claim; the claim
-``ah-reduction`` (verification.claims.ah_reduction) judges what this measures.
+"""The A-h model (Eqs. 12-13) against the depth-resolved model it reduces, on the same problems.
 
-Problems (parameters shared: the depth model takes the A-h model's AvalancheParams):
-  * uniform layers (:func:`uniform_rows`): the flowing state of a layer of depth h at slope
-    delta -- the depth model's is the stationary chute profile of Eq. (4) (Newton on the
-    compact order-4 discretisation, numerics.rho.continuation, n = UNIFORM_N), the A-h model's
-    Eq. (12)'s flowing branch A+ -- compared by the flux J/alpha (h^3 int w_J (1 - rho) against
-    h^3 A+) and the profile (rho against 1 - A+ sin(pi sigma/2)), over the bistable band;
-  * triggers (:func:`compare`): the default trigger (a0 = 1, width 5 at Lx/4) as a stripe on
-    Lx = LX at points A and B and along a line in delta0 through each (LINES), both models to
-    T_END, frames every EVERY; the depth model at (DX, NZ) and, for its resolution error, at
-    (DX/2 in the full variant, 2 DX in the quick one; NZ) and (DX, 2 NZ) (points only; the
-    lines use the points' relative errors); the A-h model at the same two spacings, for its own
-    resolution error (every problem: its runs are cheap). The control problems (issue 20):
-    points A and B with the slope coupling off (beta = CONTROL_BETA), where the A-h front
-    converges (claim avalanche-resolution). All
-    traces are measured (verification.studies.line1d.measure) over the same window: up to the
-    first frame at which either front is within OUTFLOW_MARGIN of the outflow, or the depth
-    run stopped (a shock of h it cannot follow: numerics.depth.simulator, stop_on_failure);
-  * the smallest nucleating trigger (:func:`thresholds`): bisection in a0 (width 5) to
-    NUCLEATION_TOL in both models at A and B;
-  * the type boundary (:func:`boundary_line`): the type along h0 at point B's delta0, alpha;
-  * long waves on the uniform layers (:func:`linear_rows`, issue 20): with delta = delta0 -
-    beta h_x, h_t + J_x = 0 linearised about a flowing layer is h_t + c h_x = D h_xx, the
-    kinematic wave speed c = dJ/dh and the slope diffusivity D = beta dJ/ddelta (J = alpha
-    h^3 A+ in the A-h model, alpha h^3 m of the stationary profile in the depth model), both
-    by central differences of the uniform states in h and delta (steps LINEAR_STEP of the
-    distance to the band's edge, the error from the same difference at twice the step).
+The depth-resolved model (:mod:`numerics.depth`) is Eq. 4 in x-z with the flux of Eqs. 9-10
+and ``h_t = -J_x``; both models run in 1D downhill (a layer uniform in y, a trigger localized
+in x) with the same :class:`numerics.avalanche.AvalancheParams`. The problems:
+
+* uniform layers (:func:`uniform_rows`): the flux and profile of a flowing layer, the depth
+  model's stationary chute profile against Eq. 12's flowing branch ``A+``;
+* triggers (:func:`compare`, :func:`point_rows`, :func:`control_rows`, :func:`line_rows`):
+  points A and B, the controls without slope coupling, lines in delta0 through A and B, each
+  with both models' resolution errors, measured over a common window (:func:`valid_until`);
+* the smallest nucleating trigger (:func:`thresholds`);
+* the type boundary along h0 at point B (:func:`boundary_line`);
+* long waves on the uniform layers (:func:`linear_rows`): kinematic speed and slope
+  diffusivity of both models.
+
+Classes: :class:`Row` (one trigger problem in both models), :class:`Thresholds` (the
+nucleation brackets of a point), :class:`ReductionStudy` (everything, from :func:`study`).
+The set-up and the reasons for its choices are on the docs page of this study. Registers no
+claim: ``ah-reduction`` (:mod:`verification.claims.ah_reduction`) judges what this measures.
 """
 
 from __future__ import annotations
@@ -54,21 +43,21 @@ from . import runs as R
 from . import scale
 
 LX = 400.0
-#: the comparison's spacing: at dx = 1 the depth model's pile at point B breaks down at t ~ 80
+#: the comparison's spacing -- at dx = 1 the depth model's pile at point B breaks down at t ~ 80
 #: (a one-cell spike of h, the shock no longer followed; exploratory runs), at dx = 1/2 not
 DX = 0.5
 #: the nucleation thresholds' spacing (the A-h brackets are the same at dx = 1 and 1/2,
 #: verification.studies.line1d; a nucleating pulse is decided long before a breakdown)
 DX_THRESHOLD = 1.0
 NZ = 16
-#: the control problems' beta (issue 20): without the slope coupling the A-h front speed
+#: the control problems' beta -- without the slope coupling the A-h front speed
 #: converges under refinement, with the paper's beta = 0.25 it does not (avalanche-resolution)
 CONTROL_BETA = 0.0
-#: the controls' second spacing in both variants: dx/2, since at 2 dx = 1 the depth model's
+#: the controls' second spacing in both variants -- dx/2, since at 2 dx = 1 the depth model's
 #: beta = 0 pile breaks down at once (a one-cell spike, breakdown(), at t = 12 at A and t = 4
-#: at B; measured 2026-12-24), leaving no window to compare
+#: at B), leaving no window to compare
 CONTROL_OTHER_DX = 0.5 * DX
-#: the small-slope regime of the reduction (issue 20): |h_x| below this; a trigger problem
+#: the small-slope regime of the reduction -- ``|h_x|`` below this; a trigger problem
 #: records when its surface first steepens beyond it (Row.slopes)
 SMALL_SLOPE = 1.0
 EVERY = 1.0
@@ -76,7 +65,7 @@ T_END = {"A": 200.0, "B": 100.0}
 #: lines in delta0 through each point (its alpha, beta, h0), chosen before the runs; the
 #: quick variant takes every other value
 LINES = {"A": (1.15, 1.18, 1.2, 1.22, 1.25), "B": (1.05, 1.06, 1.07, 1.08, 1.09)}
-#: the type along h0 at point B's alpha, beta, delta0 (quick: every other value)
+#: the type along h0 at point B's alpha, beta, delta0 (quick -- every other value)
 BOUNDARY_H0 = tuple(round(4.0 + 0.25 * k, 2) for k in range(11))  # 4.0 .. 6.5
 #: a depth frame has broken down where one cell of h stands above both neighbours by more
 #: than this fraction: the pile's shock is then a grid-scale spike, not a profile (the
@@ -87,7 +76,7 @@ NUCLEATION_TOL = 0.01
 UNIFORM_DELTAS = (1.07, 1.2, 1.5, 1.8)
 UNIFORM_POINTS = 6  # depths per delta, evenly across the band
 UNIFORM_N = 200
-#: the long-wave derivatives' step: this fraction of the layer's distance to the nearer edge of
+#: the long-wave derivatives' step -- this fraction of the layer's distance to the nearer edge of
 #: the band (so that h +- 2 steps, and delta +- 2 steps through the slope of h_s(delta), stay
 #: on the flowing branch of both models); the error from the difference at twice the step
 LINEAR_STEP = 0.05
@@ -99,8 +88,16 @@ _ROOT = Path(__file__).resolve().parents[2]
 
 # ------------------------------------------------------------------------- parameters
 def point_params(point: str, **kw) -> av.AvalancheParams:
-    """Point A or B on the 1D domain (Lx = LX, spacing dx, default DX), inflow-outflow,
-    default trigger; ``kw`` overrides the physics (delta0, h0, ...)."""
+    """Point A or B on the 1D domain (``Lx = LX``), inflow-outflow, default trigger.
+
+    Args:
+        point: ``"A"`` or ``"B"`` (:data:`numerics.avalanche.params.POINTS`).
+        **kw: overrides of the physics (``delta0``, ``h0``, ``beta``, ...), and ``dx``, the
+            spacing (default :data:`DX`).
+
+    Returns:
+        The :class:`numerics.avalanche.AvalancheParams` (four cells across, band check off).
+    """
     dx = kw.pop("dx", DX)
     base = {**POINTS[point], **kw}
     nx = round(LX / dx)
@@ -108,21 +105,43 @@ def point_params(point: str, **kw) -> av.AvalancheParams:
 
 
 def other_dx(params: av.AvalancheParams) -> float:
-    """The second spacing of a resolution error: dx/2 (full variant) or 2 dx (quick)."""
+    """The second spacing of a resolution error: dx/2 (full variant) or 2 dx (quick).
+
+    Args:
+        params: the problem, at its first spacing.
+
+    Returns:
+        The second spacing.
+    """
     return params.dx / 2 if scale.full() else 2 * params.dx
 
 
 def lines() -> dict[str, tuple[float, ...]]:
+    """The values of delta0 along the line through each point (quick: every other one).
+
+    Returns:
+        ``{"A": (...), "B": (...)}``, from :data:`LINES`.
+    """
     return LINES if scale.full() else {k: v[::2] for k, v in LINES.items()}
 
 
 def boundary_h0() -> tuple[float, ...]:
+    """The depths h0 of the type boundary line (quick: every other one).
+
+    Returns:
+        The values of :data:`BOUNDARY_H0` this variant runs.
+    """
     return BOUNDARY_H0 if scale.full() else BOUNDARY_H0[::2]
 
 
 # ------------------------------------------------------------------------- depth runs
 @lru_cache(maxsize=1)
 def depth_version() -> str:
+    """The digest of the depth model's sources: part of a cached depth run's key.
+
+    Returns:
+        A hex digest of the simulator and the flux kernels it takes from theory.
+    """
     return source_digest(_ROOT, _SOURCES)
 
 
@@ -137,9 +156,21 @@ def _depth_path(params: av.AvalancheParams, options: DepthOptions, t_end: float,
 
 def depth_trace(params: av.AvalancheParams, options: DepthOptions | None = None,
                 t_end: float = 200.0, every: float = EVERY) -> L1.Trace1D:
-    """The depth-resolved model on the 1D problem of ``params``: projected A(x, t) and h(x, t)
-    as a Trace1D (cached on disk by content: parameters, options, span, code). A run that
-    stops (a shock it cannot follow) ends at its last frame; meta["stopped"] says when."""
+    """The depth-resolved model on the 1D problem of ``params``, cached on disk by content.
+
+    The key is the parameters, options, span and code. A run that stops (a shock it cannot
+    follow) ends at its last frame; ``meta["stopped"]`` says when.
+
+    Args:
+        params: the problem.
+        options: the depth model's options (default: ``nz =`` :data:`NZ`).
+        t_end: the run's end time.
+        every: the time between frames.
+
+    Returns:
+        The projected ``A(x, t)`` and ``h(x, t)`` as a
+        :class:`verification.studies.line1d.Trace1D`.
+    """
     options = options or DepthOptions(nz=NZ)
     path = _depth_path(params, options, float(t_end), float(every))
     if path.exists():
@@ -161,6 +192,16 @@ def depth_trace(params: av.AvalancheParams, options: DepthOptions | None = None,
 
 
 def depth_runner(params: av.AvalancheParams, t_end: float, every: float = EVERY):
+    """The depth model on ``params`` as a function of the trigger amplitude (for a bisection).
+
+    Args:
+        params: the problem; its trigger's ``a0`` is replaced.
+        t_end: the run's end time.
+        every: the time between frames.
+
+    Returns:
+        ``runner(a0)``, the cached :func:`depth_trace` of the problem with trigger ``a0``.
+    """
     def runner(a0: float) -> L1.Trace1D:
         p = dataclasses.replace(params, trigger=dataclasses.replace(params.trigger, a0=a0))
         return depth_trace(p, None, t_end, every)
@@ -170,22 +211,45 @@ def depth_runner(params: av.AvalancheParams, t_end: float, every: float = EVERY)
 
 # ------------------------------------------------------------------------- comparisons
 def spike(h: np.ndarray) -> np.ndarray:
-    """Per frame: the largest excess of a cell of h over the larger of its two neighbours,
-    relative to it (0 for a profile without one-cell maxima)."""
+    """Per frame: the largest relative excess of a cell of h over the larger of its neighbours.
+
+    Args:
+        h: the depth, one frame per row.
+
+    Returns:
+        Per frame, the excess relative to that neighbour (0 for a profile without one-cell
+        maxima).
+    """
     mid, nb = h[:, 1:-1], np.maximum(h[:, :-2], h[:, 2:])
     return np.maximum(0.0, (mid - nb) / nb).max(axis=1)
 
 
 def breakdown(trace: L1.Trace1D) -> float | None:
-    """The first frame time whose spike exceeds SPIKE_MAX (None: never)."""
+    """The first frame time whose :func:`spike` exceeds :data:`SPIKE_MAX`.
+
+    Args:
+        trace: the run.
+
+    Returns:
+        That time, or None where no frame breaks down.
+    """
     k = np.nonzero(spike(trace.h) > SPIKE_MAX)[0]
     return float(trace.t[k[0]]) if k.size else None
 
 
 def valid_until(*traces: L1.Trace1D) -> float:
-    """The common window: the last frame before any front comes within OUTFLOW_MARGIN of the
-    outflow, before any trace breaks down (:func:`breakdown`), and no later than the end of
-    the shortest (a stopped depth run) trace."""
+    """The common window of several runs of one problem.
+
+    It ends at the last frame before any front comes within the outflow margin, before any
+    trace breaks down (:func:`breakdown`), and no later than the end of the shortest trace
+    (a stopped depth run).
+
+    Args:
+        *traces: the runs.
+
+    Returns:
+        The window's end time.
+    """
     t = min(float(tr.t[-1]) for tr in traces)
     for tr in traces:
         tb = breakdown(tr)
@@ -199,16 +263,39 @@ def valid_until(*traces: L1.Trace1D) -> float:
 
 
 def quantities(m: L1.LineMeasures, h0: float) -> dict[str, float]:
-    """The compared numbers of one measured trace."""
+    """The compared numbers of one measured trace.
+
+    Args:
+        m: the trace's measures.
+        h0: the layer's depth.
+
+    Returns:
+        ``front_speed``, ``trace_deficit`` (``h0 - h_min``), ``front_height`` and
+        ``upper_speed``.
+    """
     return {"front_speed": m.front_speed, "trace_deficit": h0 - m.h_min,
             "front_height": m.front_height, "upper_speed": m.upper_speed}
 
 
 @dataclass(frozen=True)
 class Row:
-    """One problem in both models: types, quantities, the depth values' resolution errors
-    (``resolution``) and the A-h values' (``resolution_ah``), the common window and the depth
-    run's stop."""
+    """One trigger problem in both models.
+
+    Attributes:
+        label: the problem's name (``"A"``, ``"B-line"``, ...).
+        delta0: the slope parameter.
+        h0: the layer's depth.
+        alpha: the flux coefficient of Eq. 13.
+        t_window: the end of the common window (:func:`valid_until`).
+        kind_ah: the A-h run's type.
+        kind_depth: the depth run's type.
+        ah: the A-h run's :func:`quantities`.
+        depth: the depth run's :func:`quantities`.
+        resolution: the depth values' absolute resolution errors.
+        stopped: when the depth run stopped (None: it did not).
+        resolution_ah: the A-h values' resolution errors.
+        slopes: per model (``"ah"``, ``"depth"``): :func:`surface_slopes` over the window.
+    """
 
     label: str
     delta0: float
@@ -222,22 +309,36 @@ class Row:
     resolution: dict
     stopped: dict | None
     resolution_ah: dict = field(default_factory=dict)
-    #: per model ("ah", "depth"): the largest |h_x| over the window and the first frame time
-    #: with |h_x| > SMALL_SLOPE (None: never)
+    #: per model ("ah", "depth") -- the largest ``|h_x|`` over the window and the first frame time
+    #: with ``|h_x|`` > SMALL_SLOPE (None: never)
     slopes: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
+        """The row as a plain dict.
+
+        Returns:
+            ``dataclasses.asdict`` of the row.
+        """
         return dataclasses.asdict(self)
 
 
 def compare(params: av.AvalancheParams, t_end: float, label: str,
             resolution: dict | None = None, dx_other: float | None = None) -> Row:
-    """Both models on ``params`` (1D); ``resolution``: the depth values' absolute errors, or
-    None to measure them here: the larger change of each value under nz -> 2 nz and dx ->
-    :func:`other_dx` (dx/2 in the full variant; 2 dx in the quick one: the coarser run's
-    change overstates the error of a converging scheme). The A-h values' error is always
-    measured: their change under dx -> other_dx (or ``dx_other``). The window is common to
-    every run."""
+    """Both models on the 1D problem ``params``, over a window common to every run.
+
+    Args:
+        params: the problem.
+        t_end: the runs' end time.
+        label: the row's label.
+        resolution: the depth values' absolute errors, or None to measure them here: the
+            larger change of each value under ``nz -> 2 nz`` and ``dx ->``
+            :func:`other_dx`.
+        dx_other: the A-h values' second spacing (default :func:`other_dx`); their error is
+            always measured, as their change under this refinement.
+
+    Returns:
+        The :class:`Row`.
+    """
     other = point_like(params, dx=dx_other or other_dx(params))
     ah, ah_other = L1.ah_trace(params, t_end, EVERY), L1.ah_trace(other, t_end, EVERY)
     dp = depth_trace(params, DepthOptions(nz=NZ), t_end)
@@ -258,41 +359,88 @@ def compare(params: av.AvalancheParams, t_end: float, label: str,
 
 
 def surface_slopes(trace: L1.Trace1D) -> dict:
-    """The largest |h_x| (one-sided differences) over the frames of ``trace`` and the first
-    frame time at which it exceeds SMALL_SLOPE (None: never)."""
+    """The steepest surface slope of a run, and when it first leaves the small-slope regime.
+
+    Args:
+        trace: the run.
+
+    Returns:
+        ``max``: the largest ``|h_x|`` (one-sided differences) over its frames;
+        ``t_steep``: the first frame time where it exceeds :data:`SMALL_SLOPE` (None: never).
+    """
     s = (np.abs(np.diff(trace.h, axis=1)) / trace.dx).max(axis=1)
     k = np.nonzero(s > SMALL_SLOPE)[0]
     return {"max": float(s.max()), "t_steep": float(trace.t[k[0]]) if k.size else None}
 
 
 def point_like(params: av.AvalancheParams, dx: float) -> av.AvalancheParams:
+    """The same problem at another spacing.
+
+    Args:
+        params: the problem.
+        dx: the new spacing.
+
+    Returns:
+        ``params`` with ``nx = Lx/dx`` (four cells across).
+    """
     nx = round(params.Lx / dx)
     return dataclasses.replace(params, nx=nx, Ly=4 * params.Lx / nx)
 
 
 def relative_errors(row: Row) -> dict[str, float]:
-    """Resolution error over |value| per quantity (to carry from a point to its line)."""
+    """The depth values' relative resolution errors (to carry from a point to its line).
+
+    Args:
+        row: the point's row.
+
+    Returns:
+        Per quantity, resolution error over ``|value|`` (inf for a zero value).
+    """
     return {k: row.resolution[k] / abs(v) if v else math.inf for k, v in row.depth.items()}
 
 
 def point_rows() -> dict[str, Row]:
+    """Points A and B in both models, with their resolution errors.
+
+    Returns:
+        ``{"A": Row, "B": Row}``.
+    """
     return {pt: compare(point_params(pt), T_END[pt], pt) for pt in ("A", "B")}
 
 
 def control_label(point: str) -> str:
+    """The label of a point's control problem.
+
+    Args:
+        point: ``"A"`` or ``"B"``.
+
+    Returns:
+        The label, e.g. ``"A beta=0"``.
+    """
     return f"{point} beta={CONTROL_BETA:g}"
 
 
 def control_rows() -> dict[str, Row]:
-    """Points A and B with beta = CONTROL_BETA, each with both models' resolution errors."""
+    """Points A and B with ``beta =`` :data:`CONTROL_BETA`, with both models' resolution errors.
+
+    Returns:
+        The rows by :func:`control_label`.
+    """
     return {control_label(pt): compare(point_params(pt, beta=CONTROL_BETA), T_END[pt],
                                        control_label(pt), dx_other=CONTROL_OTHER_DX)
             for pt in ("A", "B")}
 
 
 def line_rows(points: dict[str, Row]) -> list[Row]:
-    """The lines in delta0 (:func:`lines`) at DX, the resolution error of each quantity taken
-    relative from its point's row."""
+    """The lines in delta0 (:func:`lines`) at :data:`DX`.
+
+    Args:
+        points: the points' rows (:func:`point_rows`): the resolution error of each quantity
+            is carried over from its point as a relative error.
+
+    Returns:
+        The rows, the points' own delta0 left out.
+    """
     rows = []
     for pt, deltas in lines().items():
         rel = relative_errors(points[pt])
@@ -308,13 +456,29 @@ def line_rows(points: dict[str, Row]) -> list[Row]:
 
 @dataclass(frozen=True)
 class Thresholds:
+    """The nucleation brackets of a point in both models.
+
+    Attributes:
+        point: ``"A"`` or ``"B"``.
+        ah: the A-h model's bracket.
+        depth: the depth model's bracket.
+    """
+
     point: str
     ah: L1.Threshold
     depth: L1.Threshold
 
 
 def threshold(point: str, model: str) -> L1.Threshold:
-    """The smallest nucleating a0 (width 5) of ``model`` ("ah" or "depth") at DX_THRESHOLD."""
+    """The smallest nucleating a0 (width 5) of one model at :data:`DX_THRESHOLD`.
+
+    Args:
+        point: ``"A"`` or ``"B"``.
+        model: ``"ah"`` or ``"depth"``.
+
+    Returns:
+        The bisection's :class:`verification.studies.line1d.Threshold`.
+    """
     p = point_params(point, dx=DX_THRESHOLD)
     t = T_END[point]
     runner = L1.ah_runner(p, t, EVERY) if model == "ah" else depth_runner(p, t)
@@ -322,12 +486,24 @@ def threshold(point: str, model: str) -> L1.Threshold:
 
 
 def thresholds(point: str) -> Thresholds:
-    """The smallest nucleating a0 (width 5) in both models at DX_THRESHOLD."""
+    """The smallest nucleating a0 (width 5) in both models at :data:`DX_THRESHOLD`.
+
+    Args:
+        point: ``"A"`` or ``"B"``.
+
+    Returns:
+        The :class:`Thresholds`.
+    """
     return Thresholds(point, threshold(point, "ah"), threshold(point, "depth"))
 
 
 def boundary_line() -> list[dict]:
-    """The type in both models along h0 (point B's alpha, beta, delta0)."""
+    """The type in both models along h0 (point B's alpha, beta, delta0).
+
+    Returns:
+        Per h0 of :func:`boundary_h0`: ``h0``, the window, both types and the depth run's
+        stop.
+    """
     out = []
     for h0 in boundary_h0():
         p = point_params("B", h0=h0)
@@ -340,8 +516,13 @@ def boundary_line() -> list[dict]:
 
 
 def prefetch_items() -> list:
-    """The study's independent runs and bisections as calls (each caches what it computes):
-    for :func:`verification.studies.pool.prefetch`, so that :func:`study` then reads them."""
+    """The study's independent runs and bisections as calls, each caching what it computes.
+
+    For :func:`verification.studies.pool.prefetch`, so that :func:`study` then reads them.
+
+    Returns:
+        The calls, functions of no argument.
+    """
     items = []
     for pt in ("A", "B"):
         t = T_END[pt]
@@ -368,7 +549,20 @@ def prefetch_items() -> list:
 # ------------------------------------------------------------------------- everything
 @dataclass(frozen=True)
 class ReductionStudy:
-    """Every comparison (:func:`study`), with the variant and the wall time."""
+    """Every comparison of the study (:func:`study`).
+
+    Attributes:
+        points: :func:`point_rows`.
+        controls: :func:`control_rows`.
+        lines: :func:`line_rows`.
+        thresholds: :func:`thresholds` of A and B.
+        boundary: :func:`boundary_line`.
+        uniform: :func:`uniform_rows`.
+        folds: per delta of :data:`UNIFORM_DELTAS`, :func:`amplitude_fold_depth`.
+        variant: the scale variant (quick or full).
+        wall_s: the wall time of the study in seconds.
+        linear: :func:`linear_rows` at point A's beta.
+    """
 
     points: dict
     controls: dict
@@ -383,6 +577,11 @@ class ReductionStudy:
 
 
 def study() -> ReductionStudy:
+    """Run (or read from the cache) every comparison.
+
+    Returns:
+        The :class:`ReductionStudy`.
+    """
     import time
 
     t0 = time.perf_counter()
@@ -398,16 +597,32 @@ def study() -> ReductionStudy:
 
 # ------------------------------------------------------------------------- uniform layers
 def amplitude_fold_depth(delta: float) -> float:
-    """The depth where Eq. (12)'s flowing branch begins (its saddle-node h_sn,
-    theory.amplitude.amplitude_fold): the A-h model's h_s, against Eq. (8)'s h_s of the depth
-    model."""
+    """The depth where Eq. 12's flowing branch begins: the A-h model's ``h_s``.
+
+    It is the saddle-node ``h_sn`` of :func:`theory.amplitude.amplitude_fold`, to set against
+    Eq. 8's ``h_s`` of the depth model.
+
+    Args:
+        delta: the slope parameter.
+
+    Returns:
+        ``h_sn``.
+    """
     from theory.amplitude import amplitude_fold
 
     return float(amplitude_fold(delta).h)
 
 
 def flowing_amplitude(delta: float, h: float) -> float:
-    """A+ of Eq. (12) for a uniform layer, nan where the flowing branch does not exist."""
+    """``A+`` of Eq. 12 for a uniform layer.
+
+    Args:
+        delta: the slope parameter.
+        h: the layer's depth.
+
+    Returns:
+        The flowing branch's amplitude, nan where it does not exist.
+    """
     c = eq12_coefficients()
     lam = float(c.lambda_(h, delta))
     b, cubic = float(c.quadratic(delta)), c.cubic
@@ -416,8 +631,16 @@ def flowing_amplitude(delta: float, h: float) -> float:
 
 
 def uniform_rows() -> list[dict]:
-    """Per delta of UNIFORM_DELTAS, UNIFORM_POINTS depths across the band (h_s, h_c): J/alpha
-    and the profile of the depth model's flowing layer against alpha h^3 A+ of Eq. (12)."""
+    """Uniform flowing layers in both models: flux and profile.
+
+    Per delta of :data:`UNIFORM_DELTAS`, :data:`UNIFORM_POINTS` depths across the band
+    ``(h_s, h_c)``: ``J/alpha`` and the profile of the depth model's flowing layer against
+    ``h^3 A+`` and ``1 - A+ sin(pi sigma/2)`` of Eq. 12.
+
+    Returns:
+        One dict per layer: ``delta``, ``h``, the band, ``J_depth``, ``J_ah``, ``A_proj``,
+        ``A_plus``, ``profile_error``, ``J_depth_error`` (the change on twice the nodes).
+    """
 
     rows = []
     w = layer_weights(UNIFORM_N)  # the simulator's weights on the same n (Simpson)
@@ -443,8 +666,18 @@ def uniform_rows() -> list[dict]:
 
 
 def depth_layer(delta: float, h: float, n: int = UNIFORM_N) -> np.ndarray:
-    """rho on the sigma nodes of the depth model's stationary flowing layer (Newton on the
-    compact order-4 discretisation with n intervals)."""
+    """rho on the sigma nodes of the depth model's stationary flowing layer.
+
+    Newton on the compact order-4 discretisation with ``n`` intervals.
+
+    Args:
+        delta: the slope parameter.
+        h: the layer's depth.
+        n: the intervals across the layer.
+
+    Returns:
+        rho on the ``n + 1`` nodes, bed to surface.
+    """
     from numerics.rho.continuation import solve_flowing_layer
     from numerics.rho.stencils import compact_laplacian
 
@@ -452,8 +685,18 @@ def depth_layer(delta: float, h: float, n: int = UNIFORM_N) -> np.ndarray:
 
 
 def layer_flux(model: str, delta: float, h: float, n: int = UNIFORM_N) -> float:
-    """J/alpha of a uniform flowing layer: h^3 A+ of Eq. (12) ("ah"), h^3 m of the depth
-    model's stationary profile on n intervals ("depth")."""
+    """``J/alpha`` of a uniform flowing layer in one model.
+
+    Args:
+        model: ``"ah"``: ``h^3 A+`` of Eq. 12; ``"depth"``: ``h^3 m`` of the depth model's
+            stationary profile.
+        delta: the slope parameter.
+        h: the layer's depth.
+        n: the depth profile's intervals.
+
+    Returns:
+        The flux over alpha.
+    """
     if model == "ah":
         return h**3 * flowing_amplitude(delta, h)
     return h**3 * float(flux_moment(depth_layer(delta, h, n)[None, :], n)[0])
@@ -465,9 +708,19 @@ def _hs_slope(delta: float, eps: float = 1e-3) -> float:
 
 
 def linear_rows(layers: list[dict], beta: float) -> list[dict]:
-    """Per uniform layer (delta, h): the long-wave speed c = dJ/dh and the slope diffusivity
-    D = beta dJ/ddelta of both models, in units of alpha, with the derivatives' errors (the
-    difference's, and for the depth model also its change on 2 UNIFORM_N intervals)."""
+    """Long waves on the uniform layers: speed ``c = dJ/dh``, diffusivity ``D = beta dJ/ddelta``.
+
+    Both models, in units of alpha, by central differences, with the derivatives' errors
+    (the difference's, and for the depth model also its change on twice the intervals).
+
+    Args:
+        layers: the uniform layers (:func:`uniform_rows`).
+        beta: the slope coupling.
+
+    Returns:
+        One dict per layer: ``delta``, ``h``, the steps, ``c_ah``, ``c_depth``, ``D_ah``,
+        ``D_depth`` and their ``_error`` entries.
+    """
     rows = []
     for u in layers:
         d, h = u["delta"], u["h"]
@@ -504,6 +757,7 @@ __all__ = ["BOUNDARY_H0", "CONTROL_BETA", "CONTROL_OTHER_DX", "DX", "EVERY", "LI
            "LX", "NZ", "ReductionStudy", "Row", "SMALL_SLOPE", "SPIKE_MAX", "T_END", "Thresholds",
            "UNIFORM_DELTAS", "amplitude_fold_depth", "boundary_h0", "boundary_line", "breakdown",
            "compare", "control_label", "depth_layer", "control_rows", "depth_runner", "depth_trace",
-           "flowing_amplitude", "layer_flux", "line_rows", "linear_rows", "lines", "other_dx",
-           "point_params", "point_rows", "quantities", "relative_errors", "spike", "study",
-           "surface_slopes", "thresholds", "uniform_rows", "valid_until"]
+           "depth_version", "flowing_amplitude", "layer_flux", "line_rows", "linear_rows", "lines",
+           "other_dx", "point_like", "point_params", "point_rows", "prefetch_items", "quantities",
+           "relative_errors", "spike", "study", "surface_slopes", "threshold", "thresholds",
+           "uniform_rows", "valid_until"]

@@ -1,34 +1,17 @@
-"""How much the depth-resolved model's own modelling choices move it, and its comparison with
-the A-h model (Eqs. 12-13), issue 13. Registers no claim.
+"""How much the depth-resolved model's own modelling choices move it, and its comparison.
 
-The depth-resolved model (numerics.depth: Eq. 4 in x-z with the flux of Eqs. 9-10 and h_t =
--J_x) makes three choices the paper's reduction leaves open
-(:class:`numerics.depth.layer.DepthOptions`):
-  (a) how rho follows a changing depth: stretched with the layer (frame "layer", fixed sigma,
-      the reading of the ansatz rho = 1 - A cos(pi z / 2h) of Eq. 11; primary) or fixed above
-      the bed (frame "bed");
-  (b) whether the grains carry rho: frame "material", advected by the flow of Eq. (9) with
-      continuity (Eq. 4 itself has no advection);
-  (c) the free-surface condition: rho_z = 0 (surface "flat", the paper's chute condition;
-      primary) or rho_n = 0 on the tilted surface (surface "normal").
-For points A and B on the 1D problem of verification.studies.ah_reduction (Lx = LX, dx = DX,
-nz = NZ, the stripe trigger, to T_END) each non-primary option (:data:`VARIANTS`, one choice
-or both changed) runs against the primary, and both against the A-h model. All three traces
-are measured (verification.studies.line1d.measure, the quantities of
-ah_reduction.quantities and the type) over their common window (ah_reduction.valid_until of
-the three: the front off the outflow, no breakdown, no stopped run), so a variant that stops
-early shortens its own row's window, and its stop time and reason are in the row. Per row:
-the change variant - primary and the gaps depth - A-h under the primary and under the
-variant (:class:`SensitivityRow`); :func:`table` prints them.
+The depth-resolved model (:mod:`numerics.depth`: Eq. 4 in x-z with the flux of Eqs. 9-10 and
+``h_t = -J_x``) makes three choices the reduction to the A-h model (Eqs. 12-13) leaves open
+(:class:`numerics.depth.layer.DepthOptions`): the frame in which rho follows a changing depth
+(stretched with the layer, fixed above the bed, or carried by the grains), and the
+free-surface condition (``rho_z = 0`` or ``rho_n = 0`` on the tilted surface). For points A and
+B on the 1D problem of :mod:`verification.studies.ah_reduction`, each non-primary option
+(:data:`VARIANTS`) runs against the primary, and both against the A-h model, over their common
+window; each variant also runs at a second spacing, for its resolution error.
 
-Each variant is also run at ah_reduction.other_dx (2 dx quick, dx/2 full): its quantities'
-change under refinement (``variant_resolution``), so that a gap is read against how well the
-variant resolves it. "bed+normal" changes both (a) and (c): Eq. (4) is posed at fixed (x, z)
-(the time derivative of the frame "bed"; the frame "layer" drops the term sigma (h_t/h)
-rho_sigma of the moving coordinate), and rho_n = 0 is the natural condition of Eq. (4)'s
-gradient flow on the tilted free surface; it is the reading of Eq. (4) closest to the letter.
-The measured rows (windows, types, stops, changes, gaps) are in the claim ah-reduction's note
-in the report; none is typed here.
+Classes: :class:`SensitivityRow` (one point and one option), :class:`SensitivityStudy` (every
+row, from :func:`study`); :func:`table` prints the rows. The options and the reading of Eq. 4
+behind each are on the docs page of this study. Registers no claim.
 """
 
 from __future__ import annotations
@@ -44,7 +27,7 @@ from numerics.depth.layer import DepthOptions
 from . import ah_reduction as AR
 from . import line1d as L1
 
-#: the choices changed from the primary DepthOptions(nz=NZ) ("layer", "flat"): one at a time,
+#: the choices changed from the primary DepthOptions(nz=NZ) ("layer", "flat") -- one at a time,
 #: and frame x surface together (the 2 x 2 set with the primary, "bed", "normal")
 VARIANTS: dict[str, DepthOptions] = {
     "bed": DepthOptions(nz=AR.NZ, frame="bed"),
@@ -60,14 +43,34 @@ QUANTITIES = ("front_speed", "trace_deficit", "front_height", "upper_speed")
 
 @dataclass(frozen=True)
 class SensitivityRow:
-    """One point and one non-primary option: the quantities of the A-h model (``ah``), the
-    primary depth run (``primary``) and the variant (``variant``), all over the common window
-    ``t_window``; ``change`` = variant - primary, ``rel_change`` = change / |primary|;
-    ``gap_primary`` = primary - ah, ``gap_variant`` = variant - ah (how far the option moves
-    the comparison with the A-h model: gap_variant - gap_primary = change); the types; the
-    variant's stop (None, or {"t", "reason"} of numerics.depth's stop_on_failure) and the
-    first frame it breaks down (ah_reduction.breakdown; None: never) over its whole run, and
-    the primary's; ``variant_resolution``: |variant at other_dx - variant| per quantity."""
+    """One point and one non-primary option, in three runs over their common window.
+
+    Each quantity dict is keyed by :data:`QUANTITIES`.
+
+    Attributes:
+        point: ``"A"`` or ``"B"``.
+        option: the key of :data:`VARIANTS`.
+        options: the variant's ``DepthOptions`` as a dict.
+        t_window: the end of the common window.
+        t_end: the end of the variant's run.
+        kind_ah: the A-h run's type.
+        kind_primary: the primary depth run's type.
+        kind_variant: the variant's type.
+        ah: the A-h run's quantities.
+        primary: the primary depth run's quantities.
+        variant: the variant's quantities.
+        change: ``variant - primary``.
+        rel_change: ``change / |primary|``.
+        gap_primary: ``primary - ah``.
+        gap_variant: ``variant - ah`` (so ``gap_variant - gap_primary = change``).
+        stopped: the variant's stop: None, or ``{"t", "reason"}`` of the depth simulator's
+            ``stop_on_failure``.
+        breakdown: the variant's first broken-down frame over its whole run
+            (:func:`verification.studies.ah_reduction.breakdown`; None: never).
+        stopped_primary: the primary's stop.
+        breakdown_primary: the primary's first broken-down frame.
+        variant_resolution: ``|variant at other_dx - variant|`` per quantity.
+    """
 
     point: str
     option: str
@@ -91,6 +94,11 @@ class SensitivityRow:
     variant_resolution: dict = dataclasses.field(default_factory=dict)
 
     def as_dict(self) -> dict:
+        """The row as a plain dict.
+
+        Returns:
+            ``dataclasses.asdict`` of the row.
+        """
         return dataclasses.asdict(self)
 
 
@@ -103,10 +111,23 @@ def _rel(d: float, ref: float) -> float:
 def tabulate(point: str, option: str, ah: L1.Trace1D, primary: L1.Trace1D,
              variant: L1.Trace1D, options: DepthOptions | None = None,
              variant_other: L1.Trace1D | None = None) -> SensitivityRow:
-    """The row of ``point`` and ``option`` from the three traces (any traces: the tests give
-    stand-ins): the common window (ah_reduction.valid_until of all three), each measured up to
-    it (line1d.measure), ah_reduction.quantities of each, the changes and gaps;
-    ``variant_other``, the variant at the other spacing, measured over the same window."""
+    """The row of ``point`` and ``option`` from the three traces (any traces: tests use stand-ins).
+
+    The common window is :func:`verification.studies.ah_reduction.valid_until` of all three;
+    each is measured up to it (:func:`verification.studies.line1d.measure`).
+
+    Args:
+        point: the point's name.
+        option: the option's name.
+        ah: the A-h trace.
+        primary: the primary depth trace.
+        variant: the variant depth trace.
+        options: the variant's options (default: ``VARIANTS[option]``, else the primary).
+        variant_other: the variant at the other spacing, measured over the same window.
+
+    Returns:
+        The :class:`SensitivityRow`.
+    """
     t = AR.valid_until(ah, primary, variant)
     ms = {k: L1.measure(tr.until(t)) for k, tr in (("ah", ah), ("primary", primary),
                                                     ("variant", variant))}
@@ -134,9 +155,19 @@ def _resolution(other: L1.Trace1D | None, t: float, h0: float, q: dict) -> dict:
 
 
 def traces(point: str, option: str) -> tuple[L1.Trace1D, ...]:
-    """(A-h, primary depth, variant depth, variant depth at ah_reduction.other_dx) traces of
-    ``point`` with the non-primary ``option`` (a key of VARIANTS), at ah_reduction.DX to
-    T_END (cached runs)."""
+    """The four cached runs of a point and a non-primary option, at the reduction's spacing.
+
+    Args:
+        point: ``"A"`` or ``"B"``.
+        option: a key of :data:`VARIANTS`.
+
+    Returns:
+        The A-h, primary depth, variant depth and variant depth at
+        :func:`verification.studies.ah_reduction.other_dx` traces.
+
+    Raises:
+        ValueError: an unknown option.
+    """
     if option not in VARIANTS:
         raise ValueError(f"option = {option!r}; valid: one of {tuple(VARIANTS)}")
     p, t_end = AR.point_params(point), AR.T_END[point]
@@ -147,15 +178,33 @@ def traces(point: str, option: str) -> tuple[L1.Trace1D, ...]:
 
 
 def row(point: str, option: str) -> SensitivityRow:
-    """The measured row of ``point`` and ``option`` (runs what is not cached)."""
+    """The measured row of ``point`` and ``option`` (runs what is not cached).
+
+    Args:
+        point: ``"A"`` or ``"B"``.
+        option: a key of :data:`VARIANTS`.
+
+    Returns:
+        The :class:`SensitivityRow`.
+    """
     ah, primary, variant, other = traces(point, option)
     return tabulate(point, option, ah, primary, variant, VARIANTS[option], other)
 
 
 def prefetch_items(points: tuple[str, ...] = POINTS,
                    options: tuple[str, ...] = tuple(VARIANTS)) -> list:
-    """The variant depth runs of :func:`study` (both spacings) as calls (cached; the A-h and
-    primary runs are the reduction study's, ah_reduction.prefetch_items)."""
+    """The variant depth runs of :func:`study` (both spacings) as calls, each caching its run.
+
+    The A-h and primary runs are the reduction study's
+    (:func:`verification.studies.ah_reduction.prefetch_items`).
+
+    Args:
+        points: the points.
+        options: the keys of :data:`VARIANTS`.
+
+    Returns:
+        The calls, functions of no argument.
+    """
     out = []
     for pt in points:
         p = AR.point_params(pt)
@@ -166,13 +215,28 @@ def prefetch_items(points: tuple[str, ...] = POINTS,
 
 @dataclass(frozen=True)
 class SensitivityStudy:
+    """Every row of the study (:func:`study`).
+
+    Attributes:
+        rows: the :class:`SensitivityRow` list.
+        wall_s: the study's wall time in seconds.
+    """
+
     rows: list
     wall_s: float
 
 
 def study(points: tuple[str, ...] = POINTS,
           options: tuple[str, ...] = tuple(VARIANTS)) -> SensitivityStudy:
-    """Every row (points x non-primary options), with the wall time."""
+    """Every row (points x non-primary options), with the wall time.
+
+    Args:
+        points: the points.
+        options: the keys of :data:`VARIANTS`.
+
+    Returns:
+        The :class:`SensitivityStudy`.
+    """
     t0 = time.perf_counter()
     rows = [row(pt, o) for pt in points for o in options]
     return SensitivityStudy(rows, time.perf_counter() - t0)
@@ -183,9 +247,16 @@ def _fmt(v: float) -> str:
 
 
 def table(rows: list[SensitivityRow]) -> str:
-    """A markdown table: per row and quantity the A-h value, primary, variant, the change
-    (relative) and the gap depth - A-h under the primary and under the variant; a last
-    column with the window, the types and any stop or breakdown."""
+    """The rows as Markdown tables.
+
+    Args:
+        rows: the rows.
+
+    Returns:
+        Per row and quantity the A-h value, primary, variant, resolution, the change
+        (relative) and the gaps depth - A-h under the primary and under the variant; then a
+        table of the windows, the types and any stop or breakdown.
+    """
     head = ("| point | option | quantity | A-h | primary | variant | +- resolution | "
             "variant - primary (rel.) | gap primary | gap variant |\n"
             "|---|---|---|---|---|---|---|---|---|---|")
@@ -209,4 +280,4 @@ def table(rows: list[SensitivityRow]) -> str:
 
 
 __all__ = ["POINTS", "PRIMARY", "QUANTITIES", "VARIANTS", "SensitivityRow",
-           "SensitivityStudy", "row", "study", "table", "tabulate", "traces"]
+           "SensitivityStudy", "prefetch_items", "row", "study", "table", "tabulate", "traces"]

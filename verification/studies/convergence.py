@@ -1,88 +1,21 @@
 """Grid-refinement convergence and work precision of the A-h avalanche simulator.
 
-Model: Eqs. (12)-(13) of Aranson & Tsimring (2001), as integrated by :mod:`numerics.avalanche`,
-    A_t = lambda(h) A + lap A + b(delta) A^2 - (3/4) A^3,   (Eq. 12)
-    h_t = -alpha d_x (h^3 A),  delta = delta0 - beta h_x.    (Eq. 13)
-Schemes and design orders (``numerics.avalanche.schemes.DESIGN_ORDER``):
-  * "if-ssprk2" and "if-ssprk2-s3", "-s4", "-s5" (the default is -s3), order 2:
-    integrating-factor SSPRK(s,2) in time (s = 2 .. 5 stages, steps s - 1 Euler limits
-    long), 5-point Laplacian and MUSCL-minmod conservative flux (2nd order where h is
-    smooth, 1st at its extrema);
-  * "if-euler", order 1: Lawson-Euler, 5-point Laplacian, first-order upwind flux;
-  * "euler", order 1: forward Euler (linear term explicit), the same space discretization.
-The step is adaptive (``Simulator.dt_limits``): the diffusion limit dt = 0.2 dx^2 binds at
-dx <= 1/3, the advection limit dt = 0.5 dx / max(3 alpha h^2 A) (0.11-0.15 here) at dx = 1 and
-at dx = 2/3 for point B (measured), so refining dx refines dt and an error O(dt^q) is
-O(dx^{2q}) on the fine grids, O(dx^q) on the coarsest. For the first-order schemes the
-first-order part therefore comes from the upwind flux of h; A's own discretization is second
-order (Laplacian, and O(dt) = O(dx^2)) and A inherits the O(dx) error of h only through
-lambda(h) and delta(h_x), so A's observed order sits between 1 and 2 and falls towards 1 as
-that coupling accumulates. A scheme's order is that of its lowest-order field, h.
+The model is Eqs. 12-13 as integrated by :mod:`numerics.avalanche`: every scheme of
+:data:`numerics.avalanche.schemes.SCHEMES` runs a shortened avalanche at points A and B on a
+sequence of nested grids, and its L1 errors of h and A (against a fine reference, block-averaged
+onto each grid) give the observed order at each snapshot time, to set against the scheme's
+design order (``DESIGN_ORDER``). A plain fine reference is used, not a Richardson
+extrapolation, which would presuppose the order being measured; the reference's own error is
+removed by a corrected fit for its scheme (:func:`numerics.support.corrected_order`). The
+steepness of h (:func:`max_hx`) tells the smooth snapshot times from those after the front has
+steepened into a shock. Each run is timed to each snapshot time, in one numba thread, for the
+work-precision diagrams.
 
-Shortened run (:class:`ConvergenceSetup`): points A (alpha .15, beta .25, delta0 1.2, h0 3)
-and B (alpha .05, beta .25, delta0 1.07, h0 5.5) on a 48 x 24 domain (inflow-outflow in x,
-periodic in y), default trigger (a0 = 1, width 5 at (Lx/4, Ly/2), so A is 3e-3 at the inflow
-x = 0, where the ghost value A = 0 sits at x = -dx/2: a first-order boundary term of that
-tiny size), snapshots at t = 0.5, 1 and 3. Grid spacings dx = dy = 1, 2/3, 1/3, 1/6, each
-against a reference at dx = 1/12 computed with if-ssprk2 (at least 4 times finer than every
-spacing but the finest, 2 times finer than dx = 1/6; 576 x 288 cells, 2163 steps to t = 3).
-A plain fine reference is used rather than Richardson extrapolation, because Richardson
-presupposes the order that the study is to measure (and the minmod limiter spoils a clean
-single-power expansion of h), and because an extrapolated reference on the dx = 1/6 grid
-would be built from the dx = 1/6 run itself.
-
-Error: L1 (mean absolute value over the coarse cells) of h and of A, after averaging the
-reference's cells onto each coarse grid (the cells nest: factors 12, 8, 4, 2). The block mean
-of cell-centred values equals the cell average of the exact field to O(dx^2), so this
-restriction adds no error below the design orders. The observed order (``Study``) is the
-least-squares slope of log error against log dx over all four spacings. The reference's own
-error is in every measured error: for the same scheme (if-ssprk2, order 2) the measured error
-is about C (dx^2 - dx_ref^2), which makes the plain slope over dx = 1 ... 1/6 about 0.15 too
-high; the summary therefore also gives the reference-corrected fit of C (dx^p - dx_ref^p)
-(:func:`numerics.support.corrected_order`). For the first-order schemes the reference's error
-(second order, C' dx_ref^2) is small against their C dx and not of the same form, so no
-correction applies.
-
-Smoothness (measured, ``summary["smoothness"]``): max |h_x| of the reference against that of
-the finest if-ssprk2 grid. The pile-up at the front steepens into a shock of
-h_t + alpha (h^3 A)_x = 0: max |h_x| agrees between dx = 1/6 and 1/12 to 3 % at t <= 1 at both
-points (0.357 / 0.347 at A, 0.979 / 0.954 at B, t = 1), but at t = 2 it is 2.8 against 3.6 (A)
-and 7.4 against 12.2 (B), and at t = 3 8.2 against 15.0 (A), 14.9 against 28.4 (B): it grows
-like 1/dx, a shock spread over a few cells. So t = 0.5 and 1 are smooth times, t = 3 a shock
-time; the issue's suggested t = 2 is already past the onset.
-
-Findings (2026-12-12, default call; observed log-log slopes, points A / B):
-                 t = 0.5 (smooth)        t = 1 (smooth)          t = 3 (shock)
-  if-ssprk2  h   1.93 / 1.93             1.77 / 1.75             1.30 / 1.34
-             A   2.04 / 2.04             2.02 / 2.01             1.93 / 1.78
-  if-euler   h   1.28 / 1.21             1.05 / 0.99             0.77 / 0.80
-             A   1.91 / 1.90             1.64 / 1.62             1.13 / 1.15
-  euler      h   1.28 / 1.21             1.05 / 0.99             0.77 / 0.80
-             A   1.92 / 1.90             1.63 / 1.62             1.12 / 1.18
-The reference-corrected fit of if-ssprk2 gives h 1.75 (t = 0.5), 1.53-1.56 (t = 1), A 1.88,
-1.84-1.85. Two things hold it below 2, both measured: (a) the inflow boundary: the ghost value
-A = 0 sits at x = -dx/2, a Dirichlet condition whose position moves with dx, i.e. a first-order
-term; with bc = "periodic" (same setup otherwise, point A) the corrected A order is 2.00 at
-t = 0.5 and 1 and h 1.90 / 1.65. On a 24 x 12 domain with the trigger at Lx/4 = 6 (A = 0.24 at
-x = 0) that term dominates: with dx = 1, 1/2, 1/4 against 1/8 every scheme comes out ~1.1-1.4
-(if-ssprk2 h 1.30, A 1.39 at t = 1), hence the test's trigger at Lx/2 on that domain. (b) The
-minmod limiter and the steepening front for h (pre-asymptotic: the local orders of h rise with
-refinement, 1.58, 1.68, 2.0 at t = 1, point A). At t = 0.5 the first-order schemes' h is not yet
-asymptotic (their O(dx^2) part is still comparable); by t = 1 it is order 1. After the shock has
-formed (t = 3) h drops to 1.3 (if-ssprk2) and 0.8 (first order): at a shock every scheme is at
-most first order in L1. A, smooth across the h shock, keeps ~1.8-1.9 (if-ssprk2).
-
-Timings: each run is timed to each snapshot time (the run's wall time there, after a JIT
-warm-up: SnapshotTracker.wall_s), so a study at time t plots error against the run time to t;
-runs under 0.5 s are timed as the best of 5 (identical results, checked). The study runs the
-kernels in one numba thread (``ConvergenceSetup.threads``; the caller's setting is restored):
-on the shared 2-core machine two threads were 5 times slower in wall and CPU time (the reference
-to t = 0.5: 4.5 s wall, 3.0 s CPU against 0.95 s, 0.62 s in one thread; a preempted thread
-stalls the other at every kernel call), so the times are single-thread run times.
-The machine is shared: the times are noisy and only their ratios between methods in one
-call mean anything. Cost of the default call (2026-12-12, shared 2-core machine, load ~6):
-15 s of CPU, 21 s wall, the two references 4-6 s each. :func:`convergence_study` caches
-nothing (the caller may).
+Classes: :class:`ConvergenceSetup` (domain, spacings, reference, times), :class:`Trajectory`
+(the snapshots of one run), :class:`ConvergenceResult` (the studies and their summary).
+:func:`convergence_study` runs it; :func:`convergence_evidence` packs it for the claim
+``avalanche-convergence``. The set-up, its reasons and the measured orders are on the docs page
+of this study.
 """
 
 from __future__ import annotations
@@ -102,6 +35,10 @@ from numerics.support import block_mean, corrected_order, pairwise_orders
 
 from .work_precision import MethodRuns, Run, Study
 
+__all__ = ["CLAIM", "FIELDS", "SMOOTH_TOL", "ConvergenceResult", "ConvergenceSetup", "Trajectory",
+           "convergence_evidence", "convergence_study", "l1_error", "main", "max_hx",
+           "orders_table", "run_trajectory"]
+
 CLAIM = "avalanche-convergence"
 FIELDS = ("h", "A")
 SMOOTH_TOL = 0.1  # max |h_x| of the finest grid within 10 % of the reference's: "resolved"
@@ -111,9 +48,28 @@ SMOOTH_TOL = 0.1  # max |h_x| of the finest grid within 10 % of the reference's:
 class ConvergenceSetup:
     """Domain, spacings, reference and snapshot times of a convergence study.
 
-    Every spacing must divide Lx and Ly, and ref_spacing must divide every spacing (nested
-    cells). ``times`` are the snapshot times (increasing); each gives one Study per point and
-    field. The reference runs ``ref_scheme`` at ``ref_spacing``.
+    Every spacing must divide ``Lx`` and ``Ly``, and ``ref_spacing`` must divide every spacing
+    at least twice (nested cells).
+
+    Attributes:
+        Lx: the domain's length (x, downhill).
+        Ly: the domain's width (y).
+        spacings: the grid spacings ``dx = dy`` of the schemes' runs (at least two).
+        ref_spacing: the reference's spacing.
+        times: the snapshot times (positive, increasing); each gives one Study per point and
+            field.
+        points: the parameter points (keys of ``POINTS``).
+        schemes: the schemes compared.
+        ref_scheme: the reference's scheme.
+        trigger: the initial trigger.
+        bc: the boundary condition in x.
+        repeat_below_s: runs faster than this (seconds) are timed as the best of ``repeats``.
+        repeats: the runs of a short run's timing.
+        threads: numba threads during the study (None: leave the caller's).
+
+    Raises:
+        ValueError: times not increasing, fewer than two spacings, an unknown point or
+            scheme, or spacings that do not nest.
     """
 
     Lx: float = 48.0
@@ -127,7 +83,7 @@ class ConvergenceSetup:
     trigger: TriggerSpec = field(default_factory=TriggerSpec)
     bc: str = "inflow-outflow"
     repeat_below_s: float = 0.5  # runs faster than this are timed as the best of `repeats`
-    repeats: int = 3  # best of 3 (5 before issue 22: the make-reproduce budget)
+    repeats: int = 3  # best of 3 (the make-reproduce budget)
     threads: int | None = 1  # numba threads during the study (None: leave the caller's)
 
     def __post_init__(self) -> None:
@@ -146,7 +102,17 @@ class ConvergenceSetup:
             self.factor(dx)
 
     def cells(self, dx: float) -> tuple[int, int]:
-        """(nx, ny) at spacing dx; raises ValueError unless dx divides Lx and Ly."""
+        """The grid's cells at a spacing.
+
+        Args:
+            dx: the spacing.
+
+        Returns:
+            ``(nx, ny)``.
+
+        Raises:
+            ValueError: ``dx`` does not divide ``Lx`` and ``Ly``.
+        """
         n = []
         for length in (self.Lx, self.Ly):
             k = round(length / dx)
@@ -156,7 +122,17 @@ class ConvergenceSetup:
         return n[0], n[1]
 
     def factor(self, dx: float) -> int:
-        """Reference cells per coarse cell side at spacing dx (an integer, else ValueError)."""
+        """Reference cells per coarse cell side at a spacing.
+
+        Args:
+            dx: the coarse spacing.
+
+        Returns:
+            ``dx / ref_spacing`` as an integer (at least 2).
+
+        Raises:
+            ValueError: the reference's cells do not nest in the coarse ones.
+        """
         f = round(dx / self.ref_spacing)
         if f < 2 or abs(f * self.ref_spacing - dx) > 1e-9 * dx:
             raise ValueError(f"reference spacing {self.ref_spacing:.6g} must divide spacing "
@@ -164,11 +140,25 @@ class ConvergenceSetup:
         return int(f)
 
     def params(self, point: str, dx: float) -> AvalancheParams:
+        """The parameters of one run.
+
+        Args:
+            point: the parameter point.
+            dx: the spacing.
+
+        Returns:
+            The :class:`numerics.avalanche.params.AvalancheParams` on this setup's domain.
+        """
         nx, ny = self.cells(dx)
         return AvalancheParams.at_point(point, Lx=self.Lx, Ly=self.Ly, nx=nx, ny=ny,
                                         trigger=self.trigger, bc=self.bc)
 
     def as_dict(self) -> dict:
+        """The setup as a JSON-ready dict.
+
+        Returns:
+            The fields, the trigger as a dict.
+        """
         d = asdict(self)
         d["trigger"] = asdict(self.trigger)
         return d
@@ -176,7 +166,13 @@ class ConvergenceSetup:
 
 @dataclass
 class Trajectory:
-    """Snapshots of one run at the setup's times, with the cumulative wall time to each."""
+    """Snapshots of one run at the setup's times, with the cumulative wall time to each.
+
+    Attributes:
+        states: the states at the snapshot times.
+        seconds: the run's wall time up to each snapshot.
+        n_steps: the time steps up to each snapshot.
+    """
 
     states: list[State]
     seconds: list[float]
@@ -185,8 +181,13 @@ class Trajectory:
 
 @dataclass
 class ConvergenceResult:
-    """studies[(point, t, field)]: one Study (every scheme) per point, time and field;
-    summary: orders, smoothness indicators, reference and cost (JSON-ready)."""
+    """The outcome of :func:`convergence_study`.
+
+    Attributes:
+        studies: ``studies[(point, t, field)]``: one Study (every scheme) per point, time and
+            field.
+        summary: orders, smoothness indicators, reference and cost (JSON-ready).
+    """
 
     studies: dict[tuple[str, float, str], Study]
     summary: dict
@@ -196,23 +197,53 @@ class ConvergenceResult:
 
 
 def l1_error(u: np.ndarray, u_ref: np.ndarray, f: int) -> float:
-    """Mean over the coarse cells of |u - (u_ref block-averaged by f)|."""
+    """The L1 error of a coarse field against the reference averaged onto its cells.
+
+    Args:
+        u: the coarse field.
+        u_ref: the reference field.
+        f: reference cells per coarse cell side.
+
+    Returns:
+        The mean over the coarse cells of ``|u - block_mean(u_ref, f)|``.
+    """
     return float(np.mean(np.abs(u - block_mean(u_ref, f))))
 
 
 def max_hx(h: np.ndarray, dx: float) -> float:
-    """max |h_x| (x differences of neighbouring cells over dx): the steepness of the front."""
+    """The steepness of the front: the largest ``|h_x|``.
+
+    Args:
+        h: the depth field.
+        dx: the spacing.
+
+    Returns:
+        The largest x difference of neighbouring cells over ``dx``.
+    """
     return float(np.max(np.abs(np.diff(h, axis=1)))) / dx
 
 
 def run_trajectory(params: AvalancheParams, scheme: str, times: tuple[float, ...],
                    repeat_below_s: float = 0.0, repeats: int = 1) -> Trajectory:
-    """Run from the trigger state through ``times`` (one Simulator.run landing on each),
-    with the run's wall time and step count up to each time (a SnapshotTracker's).
+    """Run from the trigger state through ``times`` (one Simulator.run landing on each).
 
-    A run whose total time is below ``repeat_below_s`` is repeated (``repeats`` runs in all)
-    and each time taken as the minimum over the runs: on a shared machine a short run's wall
-    time is dominated by being descheduled. The runs are deterministic (checked bitwise)."""
+    A run whose total time is below ``repeat_below_s`` is repeated and each time taken as the
+    minimum over the runs: on a shared machine a short run's wall time is dominated by being
+    descheduled. The runs are deterministic (checked bitwise).
+
+    Args:
+        params: the run's parameters.
+        scheme: the scheme.
+        times: the snapshot times.
+        repeat_below_s: the total time below which a run is repeated.
+        repeats: the runs in all of a repeated run.
+
+    Returns:
+        The :class:`Trajectory`, with the wall time and step count up to each time.
+
+    Raises:
+        RuntimeError: a repeated run differs.
+    """
     tr = _trajectory(params, scheme, times)
     for _ in range(repeats - 1 if tr.seconds[-1] < repeat_below_s else 0):
         again = _trajectory(params, scheme, times)
@@ -242,8 +273,15 @@ def _record(st: Study, scheme: str, dx: float, err: float, seconds: float) -> No
 
 
 def convergence_study(setup: ConvergenceSetup | None = None) -> ConvergenceResult:
-    """Run every scheme at every spacing and the reference, for each point; return the
-    Studies (h and A per point and time) and the summary (module docstring)."""
+    """Run every scheme at every spacing and the reference, for each point.
+
+    Args:
+        setup: the study's setup (default: ``ConvergenceSetup()``).
+
+    Returns:
+        The :class:`ConvergenceResult`: the Studies (h and A per point and time) and the
+        summary.
+    """
     su = setup or ConvergenceSetup()
     prev_threads = numba.get_num_threads()
     if su.threads is not None:
@@ -324,9 +362,18 @@ def _orders_of(st: Study, su: ConvergenceSetup) -> dict:
 
 
 def orders_table(summary: dict) -> str:
-    """Plain-text table: observed order per point, time, scheme and field (design in
-    brackets; c = reference-corrected fit for the reference's scheme); "smooth" where max |h_x|
-    of the finest grid is within SMOOTH_TOL of the reference's, else "unresolved"."""
+    """Plain-text table of the observed order per point, time, scheme and field.
+
+    The design order is in brackets, ``c`` is the reference-corrected fit for the reference's
+    scheme; a time is "smooth" where ``max |h_x|`` of the finest grid is within
+    :data:`SMOOTH_TOL` of the reference's, else "unresolved".
+
+    Args:
+        summary: the summary of a :class:`ConvergenceResult`.
+
+    Returns:
+        The table, one line per point, time and scheme.
+    """
     lines = []
     for pt, by_t in summary["orders"].items():
         for t, by_f in by_t.items():
@@ -344,9 +391,16 @@ def orders_table(summary: dict) -> str:
 
 
 def convergence_evidence(setup: ConvergenceSetup | None = None) -> dict:
-    """{"work_precision": [Study.to_json(), ...], "orders": {...}, "note": "..."} for the
-    claims: one study per point, time and field (h, A); orders[f"point P, t = T, F"][scheme]
-    = observed order (log-log slope over the spacings)."""
+    """The study packed as the claims' evidence.
+
+    Args:
+        setup: the study's setup (default: ``ConvergenceSetup()``).
+
+    Returns:
+        ``{"work_precision": [Study.to_json(), ...], "orders": {...}, "note": "..."}``: one
+        study per point, time and field (h, A); ``orders["point P, t = T, F"][scheme]`` the
+        observed order (log-log slope over the spacings).
+    """
     res = convergence_study(setup)
     su = setup or ConvergenceSetup()
     sm, tr = res.summary, su.trigger
@@ -385,8 +439,14 @@ def convergence_evidence(setup: ConvergenceSetup | None = None) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """python -m verification.studies.convergence [OUT.json]: run the default study, print
-    the orders table and cost, optionally write the summary and the studies."""
+    """Command line: ``python -m verification.studies.convergence [OUT.json]``.
+
+    Runs the default study, prints the orders table and cost, and optionally writes the
+    summary and the studies.
+
+    Args:
+        argv: the arguments (default: ``sys.argv[1:]``).
+    """
     import json
     import sys
 

@@ -1,8 +1,9 @@
-"""The measurements of the claims "Against experiments" (verification.claims.experiments): the
-calibration of the model to each h_stop law, the predictions it makes with the mapping fixed,
-and the A-h runs placed in (theta, h / d). Registers no claim.
+"""The measurements of the claims "Against experiments" (:mod:`verification.claims.experiments`).
 
-Sampling settings (fixed with the criteria, before the first fit):
+The calibration of the model to each ``h_stop`` law (:func:`calibration`), the predictions it
+makes with the mapping fixed: ``h_start`` (:class:`StartPrediction`) and Pouliquen's flow rule
+(:class:`FlowRule`), and the A-h runs placed in ``(theta, h/d)`` (:class:`TypePoint`). The
+sampling settings below were fixed with the criteria, before the first fit. Registers no claim.
 """
 
 from __future__ import annotations
@@ -19,20 +20,26 @@ from theory import experiments as E
 
 from . import runs as R
 
-#: eta is fitted where Fr = beta h / h_stop is matched exactly: the middle angle of fp2003's
+__all__ = ["BASIS", "DIAG_DT", "ETA_POINT", "FLOW_ANGLES", "FLOW_H", "FLOW_LAW", "SENSITIVITY",
+           "START_LAW", "TYPE_ALPHA", "TYPE_ANGLES", "TYPE_DX_CHECK", "TYPE_LAW", "TYPE_Q", "T_END",
+           "FlowRule", "StartPrediction", "TypePoint", "calibration", "calibrations", "flow_rule",
+           "material", "start_prediction", "type_angles", "type_check_dxs", "type_points",
+           "type_specs"]
+
+#: eta is fitted where Fr = beta h / h_stop is matched exactly -- the middle angle of fp2003's
 #: range and h / h_stop = 3 (inside the flow rule's measured h / h_stop ~ 1 .. 10)
 ETA_POINT = {"law": "fp2003-glass", "theta": "mid", "h_over_hstop": 3.0}
 #: the flow rule is compared at four angles evenly over fp2003's h_stop range (its ends
 #: included) and h / h_stop = 1.5 .. 10 (the flow rule's measured range), 12 values in log
 FLOW_ANGLES = 4
 FLOW_H = (1.5, 10.0, 12)
-#: the A-h runs: three angles evenly inside the calibrated bistable band 1 < delta < 2 (at
+#: the A-h runs -- three angles evenly inside the calibrated bistable band 1 < delta < 2 (at
 #: 1/4, 1/2, 3/4 of it) within fp2003's range, and three band positions. Amended before any
 #: A-h run, after the fit: first "evenly over delta > 1", but for delta >= 2 the band is closed
 #: (h_s = h_c: stability-diagram), so band positions exist only below delta = 2
 TYPE_ANGLES = 3
 TYPE_Q = (0.2, 0.5, 0.8)
-#: alpha of the runs: the paper's point B value; tau follows from alpha = ALPHA_0 U tau / ell
+#: alpha of the runs -- the paper's point B value; tau follows from alpha = ALPHA_0 U tau / ell
 TYPE_ALPHA = 0.05
 #: the spacings at which the full variant repeats the A-h runs (their resolution; added after
 #: an offline run at dx = 1/2 gave the types of dx = 1 at all nine points)
@@ -46,19 +53,45 @@ START_LAW = next(k for k, v in E.laws().items() if v.has_start)
 
 @cache
 def calibration(law_id: str) -> C.Calibration:
-    """The fit of the model's h_s to one law (theory.calibration.fit_hstop)."""
+    """The fit of the model's ``h_s`` to one law (:func:`theory.calibration.fit_hstop`).
+
+    Args:
+        law_id: the law's key in :func:`theory.experiments.laws`.
+
+    Returns:
+        The :class:`theory.calibration.Calibration` (cached).
+    """
     return C.fit_hstop(E.law(law_id))
 
 
 def calibrations() -> dict[str, C.Calibration]:
+    """The fits to every basis and sensitivity law.
+
+    Returns:
+        ``{law_id: Calibration}``.
+    """
     return {k: calibration(k) for k in (*BASIS, *SENSITIVITY)}
 
 
 # --------------------------------------------------------------------------- h_start
 @dataclass(frozen=True)
 class StartPrediction:
-    """ell h_c(delta(theta)) of the mapping fitted to one law's h_stop against its measured
-    h_start: the divergence angles and the curve over the h_start law's range."""
+    """``ell h_c(delta(theta))`` of the mapping fitted to one law's ``h_stop``, against ``h_start``.
+
+    The divergence angles and the curve over the ``h_start`` law's range.
+
+    Attributes:
+        law_id: the law.
+        theta_one: ``arctan(phi1)``, where the model's ``h_start`` diverges (degrees).
+        theta_one_se: its standard error.
+        theta_start_law: the law's divergence angle ``delta3 = arctan(tan_start)`` (degrees).
+        theta: the sample angles, over ``h_start/d = 1 .. 20``.
+        h_law: the law's ``h_start/d`` there.
+        h_model: ``ell h_c/d`` (None: the model's rest never fails).
+        log_ratio: ``log(h_model/h_law)`` (None where ``h_model`` is).
+        sensitivity: ``(law_id, theta_one, its standard error)`` with the other laws'
+            mappings.
+    """
 
     law_id: str
     theta_one: float          # arctan(phi1): where the model's h_start diverges (deg)
@@ -73,6 +106,15 @@ class StartPrediction:
 
 
 def start_prediction(law_id: str = START_LAW, n: int = C.FIT_POINTS) -> StartPrediction:
+    """The model's ``h_start`` with the mapping fitted to a law's ``h_stop``.
+
+    Args:
+        law_id: a law with a measured ``h_start``.
+        n: the sample angles.
+
+    Returns:
+        The :class:`StartPrediction`.
+    """
     L, cal = E.law(law_id), calibration(law_id)
     m = cal.material
     h = np.geomspace(E.H_RANGE[0] * L.d, E.H_RANGE[1] * L.d, n)
@@ -90,8 +132,25 @@ def start_prediction(law_id: str = START_LAW, n: int = C.FIT_POINTS) -> StartPre
 # --------------------------------------------------------------------------- flow rule
 @dataclass(frozen=True)
 class FlowRule:
-    """Fr of the model's stationary flow against Fr = beta h / h_stop on FLOW_ANGLES x FLOW_H,
-    eta fitted at ETA_POINT (rows: angles; columns: h / h_stop; None: no flow in the model)."""
+    """Fr of the model's stationary flow against ``Fr = beta h/h_stop`` (Pouliquen's flow rule).
+
+    On :data:`FLOW_ANGLES` x :data:`FLOW_H`, eta fitted at :data:`ETA_POINT`; the tables have
+    a row per angle and a column per ``h/h_stop`` (None: no flow in the model).
+
+    Attributes:
+        law_id: the law.
+        beta: the law's flow-rule coefficient.
+        eta: the fitted viscosity (m^2/s).
+        eta_point: the angle and ``h/h_stop`` of the fit.
+        angles: the angles (degrees).
+        ratios: the values of ``h/h_stop``.
+        fr_law: the law's Fr.
+        fr_model: the model's Fr.
+        log_ratio: ``log(fr_model/fr_law)``.
+        spread: max/min of the model's Fr over the angles, per ``h/h_stop``.
+        sensitivity: the other basis laws, each with its own mapping and eta fitted the same
+            way: the spread of Fr over its angles at the fit's ``h/h_stop``.
+    """
 
     law_id: str
     beta: float
@@ -103,7 +162,7 @@ class FlowRule:
     fr_model: tuple[tuple[float | None, ...], ...]
     log_ratio: tuple[tuple[float | None, ...], ...]
     spread: tuple[float | None, ...]  # max / min of Fr model over the angles, per h / h_stop
-    #: the other basis laws, each with its own mapping and eta fitted the same way: the
+    #: the other basis laws, each with its own mapping and eta fitted the same way -- the
     #: spread of Fr over its FLOW_ANGLES at h / h_stop = ETA_POINT's (not a basis)
     sensitivity: tuple[tuple[str, float | None], ...] = ()
 
@@ -133,6 +192,14 @@ def _spread_at_ref(law_id: str) -> float | None:
 
 
 def flow_rule(law_id: str = FLOW_LAW) -> FlowRule:
+    """The model's Froude number against the law's flow rule, eta fitted at one point.
+
+    Args:
+        law_id: the law.
+
+    Returns:
+        The :class:`FlowRule`.
+    """
     L = E.law(law_id)
     lo, hi = L.theta_range()
     th_ref, r_ref = _eta_theta(L), ETA_POINT["h_over_hstop"]
@@ -155,21 +222,45 @@ def flow_rule(law_id: str = FLOW_LAW) -> FlowRule:
 
 
 def material(law_id: str = FLOW_LAW) -> C.Material:
-    """The calibrated material of one law with eta fitted at ETA_POINT (fp2003's)."""
+    """The calibrated material of one law, with eta fitted at :data:`ETA_POINT` for fp2003's.
+
+    Args:
+        law_id: the law.
+
+    Returns:
+        The :class:`theory.calibration.Material`.
+    """
     m = calibration(law_id).material
     return m if law_id != FLOW_LAW else m.with_(eta=flow_rule(law_id).eta)
 
 
 # --------------------------------------------------------------------------- A-h types
-#: the runs: 400 x 200 at dx = 1 to t = 250 with the default trigger, as the type map's
+#: the runs -- 400 x 200 at dx = 1 to t = 250 with the default trigger, as the type map's
 #: (verification.studies.specs.sweep_spec), at the calibrated beta
 T_END, DIAG_DT = 250.0, 10.0
 
 
 @dataclass(frozen=True)
 class TypePoint:
-    """One A-h run placed in (theta, h / d): its parameters, what alpha = TYPE_ALPHA implies
-    for tau, and its type and opening angle (psi when the front has run specs.TRAVEL)."""
+    """One A-h run placed in ``(theta, h/d)``.
+
+    Attributes:
+        theta: the angle (degrees).
+        q: the position in the bistable band, ``(h0 - h_s)/(h_c - h_s)``.
+        delta0: the calibrated delta at theta.
+        h0: the layer's depth (model units).
+        h_over_d: ``ell h0/d``.
+        hstop_over_d: the model's ``ell h_s/d`` at theta.
+        hstart_over_d: the model's ``ell h_c/d``.
+        alpha: the run's alpha (:data:`TYPE_ALPHA`).
+        beta: the calibrated beta.
+        tau_s: the time unit tau that alpha implies (s).
+        kind: the avalanche type.
+        psi_deg: the opening angle once the front has run ``specs.TRAVEL`` (None: none).
+        front_speed: the late lower-front speed (model units; None: no avalanche).
+        front_speed_m_s: the same in m/s.
+        dx: the run's spacing.
+    """
 
     theta: float
     q: float
@@ -189,8 +280,19 @@ class TypePoint:
 
 
 def type_angles(law_id: str = TYPE_LAW) -> tuple[float, ...]:
-    """TYPE_ANGLES angles at 1/4 .. 3/4 of the calibrated bistable band 1 < delta < 2 within
-    the law's range."""
+    """:data:`TYPE_ANGLES` angles evenly inside the calibrated band ``1 < delta < 2``.
+
+    At 1/4 .. 3/4 of the band, within the law's range.
+
+    Args:
+        law_id: the law.
+
+    Returns:
+        The angles (degrees).
+
+    Raises:
+        RuntimeError: the calibrated band lies outside the law's range.
+    """
     m, L = material(law_id), E.law(law_id)
     lo = max(m.theta(1.0), L.theta_range()[0])
     hi = min(m.theta(2.0), L.theta_range()[1])
@@ -202,14 +304,26 @@ def type_angles(law_id: str = TYPE_LAW) -> tuple[float, ...]:
 
 
 def type_check_dxs() -> tuple[float, ...]:
-    """The variant's TYPE_DX_CHECK spacings."""
+    """The spacings at which this variant repeats the A-h runs.
+
+    Returns:
+        The variant's :data:`TYPE_DX_CHECK` spacings.
+    """
     from .scale import full
 
     return TYPE_DX_CHECK["full" if full() else "quick"]
 
 
 def type_specs(law_id: str = TYPE_LAW, dx: float = 1.0) -> list[tuple[R.RunSpec, dict]]:
-    """The A-h runs (spec, placement) at type_angles x TYPE_Q, at spacing dx."""
+    """The A-h runs at :func:`type_angles` x :data:`TYPE_Q`.
+
+    Args:
+        law_id: the law.
+        dx: the spacing.
+
+    Returns:
+        ``(RunSpec, placement)`` pairs; the placement holds theta, q, ``h_s``, ``h_c``.
+    """
     m = material(law_id)
     out = []
     for th in type_angles(law_id):
@@ -227,7 +341,15 @@ def type_specs(law_id: str = TYPE_LAW, dx: float = 1.0) -> list[tuple[R.RunSpec,
 
 
 def type_points(law_id: str = TYPE_LAW, dx: float = 1.0) -> list[TypePoint]:
-    """Run (cached, in parallel) and measure the A-h runs in (theta, h / d) at spacing dx."""
+    """Run (cached, in parallel) and measure the A-h runs in ``(theta, h/d)``.
+
+    Args:
+        law_id: the law.
+        dx: the spacing.
+
+    Returns:
+        One :class:`TypePoint` per run.
+    """
     from . import specs as S
 
     m = material(law_id)

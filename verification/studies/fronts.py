@@ -1,6 +1,9 @@
-"""Front-speed runs of Eq. (4) outside 0 < delta < 1, where one phase is unstable, against the
-selected (pushed / pulled) speed of :mod:`theory.front`: shared by the front-speed check of
+"""Front-speed runs of Eq. 4 outside ``0 < delta < 1``, where one phase is unstable.
+
+The measured speeds are set against the selected (pushed / pulled) speed of
+:mod:`theory.front`: shared by the front-speed check of
 :mod:`verification.claims.sim_fronts_and_folds` and the front-speed figure. Registers no claim.
+Function: :func:`outside_range`.
 """
 
 from __future__ import annotations
@@ -13,9 +16,22 @@ from numerics.rho import scenes as rhoeq
 from theory import front
 from theory.symbols import delta as delta_symbol
 
+__all__ = ["outside_range"]
+
 
 def outside_range(deltas=(-0.3, -1.0, 1.3, 2.0), n: int = 1040, t_end: float = 100.0) -> list:
-    """Front speeds where one phase is unstable, against the selected (pushed/pulled) speed."""
+    """Front speeds where one phase is unstable, against the selected (pushed/pulled) speed.
+
+    Args:
+        deltas: the values of delta (Eq. 4), each outside ``(0, 1)``.
+        n: grid points per 260 length units (the domain grows with the expected travel).
+        t_end: the run time; the speed is fitted over ``[t_end/2, t_end]``.
+
+    Returns:
+        One dict per delta: ``delta``, ``regime``, ``selected`` and ``measured`` speeds, their
+        ``difference``, the Bramson lag of a pulled front over the fit window
+        (``bramson_prediction``) and a pushed front's ``relaxation_gap``.
+    """
     rows = []
     sd = front.front_selection_derivation()
     for d in deltas:

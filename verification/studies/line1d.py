@@ -1,50 +1,17 @@
-"""One-dimensional avalanches: a layer uniform in y, a trigger localized in x only (issue 13).
+"""One-dimensional avalanches: a layer uniform in y, a trigger localized in x only.
 
-The common ground of the A-h model (Eqs. 12-13 of Aranson & Tsimring 2001) and the
-depth-resolved model of Eq. (4) in x-z: both produce a :class:`Trace1D` -- the amplitude A(x, t)
-and the depth h(x, t) on the same cells, x downhill -- and :func:`measure` reads the same
-numbers off either (:class:`LineMeasures`); :func:`nucleation_threshold` bisects the trigger
-amplitude a0 of any model through a runner ``a0 -> Trace1D``. Registers no claim.
+The common ground of the A-h model (Eqs. 12-13) and the depth-resolved model of Eq. 4 in x-z:
+both produce a :class:`Trace1D` (the amplitude ``A(x, t)`` and the depth ``h(x, t)`` on the
+same cells, x downhill), :func:`measure` reads the same numbers off either
+(:class:`LineMeasures`, its speeds as :class:`SpeedFit`), and :func:`nucleation_threshold`
+bisects the trigger amplitude ``a0`` of any model through a runner ``a0 -> Trace1D`` (a
+:class:`Threshold`).
 
-The A-h model in 1D (:func:`ah_trace`): Eqs. (12)-(13),
-    A_t = lambda(h) A + A_xx + b(delta) A^2 - (3/4) A^3,  h_t = -alpha (h^3 A)_x,
-    delta = delta0 - beta h_x,
-run by the 2D simulator (numerics.avalanche.simulator) on one row, periodic in y with dy = dx
-(the row is its own neighbour: the y differences vanish exactly), the trigger a stripe A = a0
-exp(-(x - x0)^2 / width^2) (TriggerSpec.stripe): bitwise the row of the same run on GRID_MIN
-rows (tests/test_line1d.py), at half its cost. Inflow-outflow in
-x: a static layer h = h0, A = 0 enters at x = 0, the flow leaves freely at x = Lx.
-
-Found at dx = 1, Lx = 200, to t = 200, frames every 1, the trigger a0 = 1, width 5 at x0 =
-Lx/4 = 50, default scheme (2026-12-18, :func:`measure`; tests/test_line1d.py pins the short
-versions):
-  * point A (alpha 0.15, beta 0.25, delta0 1.2, h0 3): 'triangular'. The trigger collapses
-    into a pulse (A max 1 -> 0.1 at t = 20, h - h0 ~ 4) that runs downhill and grows (A max
-    0.34, h - h0 = 9 at t = 100); the upper edge spreads 3.0 uphill of its start while the
-    trigger collapses (t ~ 9) and then follows the pulse downhill at 1.19 +- 0.01 (the active
-    set is the pulse, 30-40 cells); front speed 1.385 +- 0.008 over t = 58-116 (the front
-    reaches the outflow at t = 117; the pulse accelerates: 1.82 over t = 98-195 on Lx = 400);
-    h_min = 1.91 at the trigger (the wake just behind the pulse 1.97), front height 10.75
-    at t = 116; mass_net -4e-5 against a moved mass of 113. dx = 1/2: the pulse runs faster,
-    front 1.55, upper edge 1.30 (the front, a shock, is not converged, as in 2D:
-    verification.studies.triggers); h_min 1.911, front height 10.47.
-  * point B (alpha 0.05, delta0 1.07, h0 5.5): 'uphill', as in 2D: the upper edge runs uphill
-    at 0.486 +- 0.001 (dx = 1/2: 0.491; Lx = 400: 0.476) until it reaches the inflow (t ~ 80),
-    the front downhill at 1.83 (accelerating; 2.3 on Lx = 400); front height 17.2. The whole
-    layer is in motion at t = 91-110 (a flowing plateau h ~ 3.15, A ~ 0.72), after which the
-    upper edge leaves the inflow and retreats downhill: 'whole-layer' at t_end = 100,
-    'uphill' again at t_end = 200. A weak trigger (a0 = 0.125) nucleates a pulse that runs
-    downhill only ('triangular'): the uphill type needs a0 > 0.17-0.18.
-  * nucleation threshold in a0 at width 5 (:func:`nucleation_threshold`, bracket 0 .. 1 to
-    0.002): point A 0.1533 +- 0.001 (t_end = 200 and 400; 0.155 at t_end = 100); point B
-    0.063, 0.056, 0.050 +- 0.001 at t_end = 100, 200, 400 (the layer is only weakly stable,
-    lambda(h0) = -0.012: near the threshold the pulse dies or grows slowly, so B's threshold
-    is that of a run length). Uphill threshold at B (kinds uphill, whole-layer): 0.173
-    (t_end = 100, Lx = 200), 0.183 (t_end = 200, Lx = 400) +- 0.001. Lx = 400 for
-    t_end = 200, 600 for 400; at t_end = 200 dx = 1/2 gives the same brackets.
-Cost (warm, one core): ~0.27 ms per step, 0.19 s for Lx = 200 to t = 200 at dx = 1 (700-780
-steps), 0.5 s at dx = 1/2, 0.4 s for Lx = 400 to t = 300; a bisection of 11 runs 3-10 s.
-The runs are cached (runs.run, ~0.5 s more for the first write); a cached run loads in ~15 ms.
+The A-h model in 1D (:func:`ah_trace`) is the 2D simulator of :mod:`numerics.avalanche` on one
+row, periodic in y with ``dy = dx`` (the row is its own neighbour, so the y differences
+vanish exactly), the trigger a stripe; inflow-outflow in x. The criteria of :func:`measure`
+were fixed before the runs they judge. The runs, the criteria's reasons and what they found
+at points A and B are on the docs page of this study. Registers no claim.
 """
 
 from __future__ import annotations
@@ -68,20 +35,26 @@ from numerics.support import jsonable
 from . import runs as R
 from . import specs as SP
 
+__all__ = ["A_TOL", "KINDS", "LATE_FROM", "MARGIN_CELLS", "MIN_FIT_FRAMES", "NUCLEATED",
+           "OUTFLOW_MARGIN", "TRACE_FORMAT", "WHOLE_LAYER", "LineMeasures", "SpeedFit",
+           "Threshold", "Trace1D", "ah_runner", "ah_trace", "edges", "frame_times",
+           "line_params", "margin_for", "measure", "nucleation_threshold", "one_numba_thread",
+           "spreading_travel"]
+
 # ---- criteria of measure(), fixed before the runs they judge
-#: the active set is A > A_TOL: the project's level (verification.studies.runs), far below the
+#: the active set is A > A_TOL -- the project's level (verification.studies.runs), far below the
 #: flowing branch A+ ~ 0.7-1 and above the decaying tail of a trigger that dies
 A_TOL = R.A_TOL
 #: the front is at the outflow within this of x = L (the pile-up sits a few cells behind the
 #: edge): the 2D runs' value (verification.studies.specs.OUTFLOW_MARGIN); the same distance
 #: from x = 0 marks the upper edge at the inflow, where it can move no further uphill
 OUTFLOW_MARGIN = SP.OUTFLOW_MARGIN
-#: the edge speeds are fitted over the second half of the time the front runs inside: past
+#: the edge speeds are fitted over the second half of the time the front runs inside -- past
 #: the trigger's collapse (t < ~20 at point A, dx = 1), as the 2D claims (specs.measure)
 LATE_FROM = 0.5
-#: a speed needs a line fit with a standard error: at least 3 frames in the window
+#: a speed needs a line fit with a standard error -- at least 3 frames in the window
 MIN_FIT_FRAMES = 3
-#: the uphill margin, pre-stated: MARGIN_CELLS cells (as the 2D criterion fixed before the
+#: the uphill margin, pre-stated -- MARGIN_CELLS cells (as the 2D criterion fixed before the
 #: runs, specs.MARGIN_CELLS) plus the trigger's width. It must exceed the trigger's own
 #: spreading, which in 1D below h_s (h0 = 0.999 h_s, a0 = 1, width 5) moves the A_TOL edge
 #: 1.48 (dx = 1) / 1.56 (dx = 1/2) uphill at point A and 1.49 / 1.57 at point B -- the 2D
@@ -89,7 +62,7 @@ MIN_FIT_FRAMES = 3
 #: six times that, and a quarter of point B's uphill travel (~40 in Lx = 200). Not the
 #: measured margin itself: a depth-model trace has no A-h reference run below h_s.
 MARGIN_CELLS = SP.MARGIN_CELLS
-#: the whole layer in motion: A > A_TOL on at least this fraction of the cells at the end (no
+#: the whole layer in motion -- A > A_TOL on at least this fraction of the cells at the end (no
 #: deposit at rest anywhere), the 2D type map's level (verification.studies.type_map)
 WHOLE_LAYER = 0.99
 KINDS = ("none", "triangular", "uphill", "whole-layer")
@@ -99,13 +72,25 @@ TRACE_FORMAT = "avalanches-trace1d/1"
 # --------------------------------------------------------------------------- the trace
 @dataclass(frozen=True, eq=False)
 class Trace1D:
-    """A 1D avalanche: frames A[k], h[k] (over the cell centres x) at times t[k].
+    """A 1D avalanche: frames ``A[k]``, ``h[k]`` (over the cell centres x) at times ``t[k]``.
 
-    t (n_t,) strictly increasing; x (n_x,) cell centres, uniform with spacing dx, x downhill
-    (the domain is [x[0] - dx/2, x[-1] + dx/2], the outflow at its downhill end); A, h (n_t,
-    n_x): the amplitude (Eq. 11's A; for the depth model its projection) and the depth; h0 the
-    undisturbed depth; x_trigger, trigger_width the trigger's centre and width; meta the model
-    and its parameters (JSON-ready). Arrays are stored read-only.
+    The domain is ``[x[0] - dx/2, x[-1] + dx/2]``, x downhill, the outflow at its downhill end.
+    Arrays are stored read-only.
+
+    Attributes:
+        t: the times, ``(n_t,)``, strictly increasing.
+        x: the cell centres, ``(n_x,)``, uniform with spacing ``dx``.
+        A: the amplitude, ``(n_t, n_x)`` (Eq. 11's A; for the depth model its projection).
+        h: the depth, ``(n_t, n_x)``, positive.
+        h0: the undisturbed depth.
+        dx: the spacing.
+        x_trigger: the trigger's centre.
+        trigger_width: the trigger's width.
+        meta: the model and its parameters (JSON-ready).
+
+    Raises:
+        ValueError: non-finite values, inconsistent shapes, times not increasing, a
+            non-uniform grid, or a non-positive depth, spacing or width.
     """
 
     t: np.ndarray
@@ -158,12 +143,26 @@ class Trace1D:
         return float(self.x[-1] + 0.5 * self.dx)
 
     def until(self, t_end: float) -> Trace1D:
-        """The frames with t <= t_end (at least 2), as the trace of a shorter run."""
+        """The frames with ``t <= t_end`` (at least 2), as the trace of a shorter run.
+
+        Args:
+            t_end: the last time kept.
+
+        Returns:
+            The shorter :class:`Trace1D`.
+        """
         n = max(int(np.searchsorted(self.t, t_end, side="right")), 2)
         return dataclasses.replace(self, t=self.t[:n], A=self.A[:n], h=self.h[:n])
 
     def save(self, path: str | os.PathLike) -> Path:
-        """One ``.npz`` (arrays t, x, A, h; JSON meta; no pickle), written atomically."""
+        """Write the trace as one ``.npz`` (arrays t, x, A, h; JSON meta; no pickle), atomically.
+
+        Args:
+            path: the file.
+
+        Returns:
+            The path written.
+        """
         meta = {"format": TRACE_FORMAT, "h0": self.h0, "dx": self.dx,
                 "x_trigger": self.x_trigger, "trigger_width": self.trigger_width,
                 "meta": self.meta}
@@ -171,7 +170,14 @@ class Trace1D:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Trace1D:
-        """A trace written by :meth:`save` (read with allow_pickle=False)."""
+        """Read a trace written by :meth:`save` (with ``allow_pickle=False``).
+
+        Args:
+            path: the file.
+
+        Returns:
+            The :class:`Trace1D`.
+        """
         meta, arr = aio.read_npz(path, TRACE_FORMAT)
         return cls(arr["t"], arr["x"], arr["A"], arr["h"], meta["h0"], meta["dx"],
                    meta["x_trigger"], meta["trigger_width"], meta["meta"])
@@ -179,15 +185,32 @@ class Trace1D:
 
 # --------------------------------------------------------------------------- the A-h model
 def line_params(params: av.AvalancheParams) -> av.AvalancheParams:
-    """``params`` as the 1D problem that :func:`ah_trace` runs: one row, Ly = dx (so dy = dx),
-    the trigger a stripe (TriggerSpec.stripe); x, the physics and the rest of the trigger
-    unchanged."""
+    """``params`` as the 1D problem that :func:`ah_trace` runs.
+
+    Args:
+        params: the 2D problem.
+
+    Returns:
+        The same with one row, ``Ly = dx`` (so ``dy = dx``) and the trigger a stripe
+        (``TriggerSpec.stripe``); x, the physics and the rest of the trigger unchanged.
+    """
     return dataclasses.replace(params, ny=1, Ly=params.dx,
                                trigger=dataclasses.replace(params.trigger, stripe=True))
 
 
 def frame_times(t_end: float, every: float) -> tuple[float, ...]:
-    """0, every, 2 every, ... up to t_end, and t_end itself."""
+    """The frame times 0, every, 2 every, ... up to ``t_end``, and ``t_end`` itself.
+
+    Args:
+        t_end: the end time (finite, positive).
+        every: the interval, in ``(0, t_end]``.
+
+    Returns:
+        The times.
+
+    Raises:
+        ValueError: a bad ``t_end`` or ``every``.
+    """
     if not (t_end > 0 and math.isfinite(t_end)):
         raise ValueError(f"t_end must be finite and > 0, got {t_end}")
     if not (0 < every <= t_end):
@@ -201,8 +224,13 @@ def frame_times(t_end: float, every: float) -> tuple[float, ...]:
 
 @contextlib.contextmanager
 def one_numba_thread() -> Iterator[None]:
-    """One numba thread inside: on a few hundred cells the threads' barriers cost more than
-    they save (specs.py's small runs measured ~10x on a loaded two-core machine)."""
+    """One numba thread inside the block; the caller's count restored after it.
+
+    On a few hundred cells the threads' barriers cost more than they save.
+
+    Yields:
+        None.
+    """
     import numba
 
     n = numba.get_num_threads()
@@ -215,13 +243,24 @@ def one_numba_thread() -> Iterator[None]:
 
 def ah_trace(params: av.AvalancheParams, t_end: float, every: float,
              scheme: str = DEFAULT_SCHEME, cache: bool = True) -> Trace1D:
-    """The A-h model (Eqs. 12-13) in 1D: :func:`line_params` of ``params`` (its Lx, nx, physics
-    and trigger a0, width, x0_frac; ny, Ly and the stripe are set here) to ``t_end``, frames
-    every ``every`` (:func:`frame_times`), row 0 of the fields.
+    """The A-h model (Eqs. 12-13) in 1D: :func:`line_params` of ``params``, row 0 of the fields.
 
-    Runs on one numba thread, through the project's run cache (runs.run; ``cache=False``
-    recomputes and stores nothing): deterministic. Raises ValueError for a periodic x (the
-    measurements assume an outflow downstream).
+    Runs on one numba thread, through the project's run cache
+    (:func:`verification.studies.runs.run`): deterministic.
+
+    Args:
+        params: the problem (its Lx, nx, physics and trigger a0, width, x0_frac; ny, Ly and
+            the stripe are set here); inflow-outflow in x.
+        t_end: the end time.
+        every: the interval between frames (:func:`frame_times`).
+        scheme: the A-h scheme.
+        cache: False: recompute and store nothing.
+
+    Returns:
+        The :class:`Trace1D`.
+
+    Raises:
+        ValueError: a periodic x (the measurements assume an outflow downstream).
     """
     if params.bc != "inflow-outflow":
         raise ValueError(f"ah_trace runs inflow-outflow in x, got bc = {params.bc!r}")
@@ -253,8 +292,19 @@ def ah_trace(params: av.AvalancheParams, t_end: float, every: float,
 def ah_runner(params: av.AvalancheParams, t_end: float, every: float,
               scheme: str = DEFAULT_SCHEME, cache: bool = True
               ) -> Callable[[float], Trace1D]:
-    """``a0 -> ah_trace`` of ``params`` with the trigger amplitude a0 (for
-    :func:`nucleation_threshold`)."""
+    """The A-h model on ``params`` as a function of the trigger amplitude.
+
+    Args:
+        params: the problem; its trigger's ``a0`` is replaced.
+        t_end: the end time.
+        every: the interval between frames.
+        scheme: the A-h scheme.
+        cache: False: recompute and store nothing.
+
+    Returns:
+        ``runner(a0)``: :func:`ah_trace` of the problem with trigger ``a0`` (for
+        :func:`nucleation_threshold`).
+    """
     def runner(a0: float) -> Trace1D:
         p = dataclasses.replace(params, trigger=dataclasses.replace(params.trigger, a0=a0))
         return ah_trace(p, t_end, every, scheme, cache)
@@ -264,11 +314,25 @@ def ah_runner(params: av.AvalancheParams, t_end: float, every: float,
 
 def spreading_travel(params: av.AvalancheParams, t_end: float = 20.0, every: float = 0.5,
                      cache: bool = True) -> float:
-    """How far the trigger of ``params`` moves the A > A_TOL upper edge uphill by itself, in
-    1D: the A-h run in a layer 0.999 h_s(delta0) (specs.SUB_HS_FACTOR; nothing flows below
-    h_s, the spreading is largest just below it), the trigger at the middle of a box of
-    specs.SPREAD_BOX_WIDTHS widths, up[0] - min up (the edge peaks at t ~ 5-7, so t_end = 20
-    covers it). The reference for MARGIN_CELLS (the 1D analogue of specs.margin_of)."""
+    """How far the trigger of ``params`` moves the ``A > A_TOL`` upper edge uphill by itself.
+
+    The A-h run in 1D in a layer ``0.999 h_s(delta0)`` (``specs.SUB_HS_FACTOR``: nothing flows
+    below ``h_s``, and the spreading is largest just below it), the trigger at the middle of a
+    box of ``specs.SPREAD_BOX_WIDTHS`` widths. The reference for :data:`MARGIN_CELLS` (the 1D
+    analogue of ``specs.margin_of``).
+
+    Args:
+        params: the problem (its delta0, trigger and spacing are used).
+        t_end: the end time (the edge peaks at t ~ 5-7).
+        every: the interval between frames.
+        cache: False: recompute and store nothing.
+
+    Returns:
+        ``up[0] - min(up)``, the uphill travel of the upper edge.
+
+    Raises:
+        RuntimeError: the trigger has no edge after t = 0.
+    """
     h_s = av.bistable_band(float(params.delta0))[0]
     w = params.trigger.width
     nx = 2 * math.ceil(SP.SPREAD_BOX_WIDTHS * w / (2 * params.dx) - 1e-9)
@@ -284,10 +348,20 @@ def spreading_travel(params: av.AvalancheParams, t_end: float = 20.0, every: flo
 
 # --------------------------------------------------------------------------- measurements
 def edges(a: np.ndarray, x: np.ndarray, tol: float) -> tuple[float, float]:
-    """(upper, lower): the first and last crossing of a = tol along x (a > tol inside), by
-    linear interpolation between the last cell outside and the first inside (second order,
-    as numerics.avalanche.diagnostics.avalanche_extent); a cell inside at the domain's end
-    gives its centre; (nan, nan) if no cell is inside."""
+    """The first and last crossing of ``a = tol`` along x (``a > tol`` inside).
+
+    By linear interpolation between the last cell outside and the first inside (second order,
+    as :func:`numerics.avalanche.diagnostics.avalanche_extent`); a cell inside at the
+    domain's end gives its centre.
+
+    Args:
+        a: the field on the cells.
+        x: the cell centres.
+        tol: the level.
+
+    Returns:
+        ``(upper, lower)``; ``(nan, nan)`` if no cell is inside.
+    """
     inside = np.flatnonzero(a > tol)
     if inside.size == 0:
         return math.nan, math.nan
@@ -307,7 +381,15 @@ def _crossing(f0: float, f1: float) -> float:
 
 @dataclass(frozen=True)
 class SpeedFit:
-    """A straight-line speed over a window of frames: slope, its standard error, the window."""
+    """A straight-line speed over a window of frames.
+
+    Attributes:
+        speed: the slope (nan: too few frames).
+        speed_se: its standard error.
+        t_from: the window's first frame time.
+        t_to: the window's last frame time.
+        n: the frames fitted.
+    """
 
     speed: float
     speed_se: float
@@ -341,27 +423,46 @@ def _peak(f: np.ndarray, x: np.ndarray) -> tuple[float, float]:
 
 @dataclass(frozen=True, eq=False)
 class LineMeasures:
-    """What :func:`measure` reads off a :class:`Trace1D` (lengths in x units, speeds per unit
-    time; nan where undefined).
+    """What :func:`measure` reads off a :class:`Trace1D`.
 
-    Series over the frames: t, upper and lower (the uphill and downhill edges of A > a_tol),
-    active_length, a_integral (integral of A dx). Type: kind (one of KINDS) and reason.
-    t_outflow: the first frame with the lower edge within OUTFLOW_MARGIN of the outflow (None:
-    never); t_ref: the last frame before it (the end if never), where the profile numbers are
-    taken. Front: front (lower-edge speed fit over the late window). Upper edge: upper_speed
-    (late window, frames with the edge off the inflow), upper_excursion (x_trigger - min upper:
-    how far uphill of the trigger centre it got; the initial edge is already
-    width sqrt(ln(a0 / a_tol)) uphill), upper_travel (upper[0] - min upper, signed: how far it
-    moved uphill from its start, what the type is judged on), upper_excursion_t, upper_end.
-    t_whole: first frame with the whole layer in motion (WHOLE_LAYER), None if never. Profile
-    at t_ref: h_min / h_min_x (the lowest h at rest, A <= a_tol, behind, i.e. uphill of, the
-    lower edge; everywhere if nothing is active; nan if nothing behind is at rest), h_wake (h
-    of the resting cell next to the active set's upper edge: the deposit a downhill-only
-    front leaves; for an uphill one, the layer on the inflow side), front_height /
-    front_height_x (max h - h0, refined), front_height_max (over the frames up to t_ref),
-    mass_deficit and mass_surplus (integrals of (h0 - h)+ and (h - h0)+ dx) and mass_net
-    (integral of h - h0: zero while mass is conserved and nothing has left or entered; an
-    active cell at the inflow lets mass in).
+    Lengths in x units, speeds per unit time; nan where undefined. Profile numbers are taken
+    at ``t_ref``.
+
+    Attributes:
+        kind: the type, one of :data:`KINDS`.
+        reason: why, in words.
+        a_tol: the active level.
+        margin: the uphill margin used.
+        x_trigger: the trigger's centre.
+        t: the frame times.
+        upper: per frame, the uphill edge of ``A > a_tol``.
+        lower: per frame, the downhill edge.
+        active_length: per frame, the length of the active set.
+        a_integral: per frame, the integral of A dx.
+        t_outflow: the first frame with the lower edge within :data:`OUTFLOW_MARGIN` of the
+            outflow (None: never).
+        t_ref: the last frame before it (the end if never).
+        front: the lower edge's speed fit over the late window.
+        upper_fit: the upper edge's, over the late frames with the edge off the inflow.
+        upper_excursion: ``x_trigger - min(upper)``: how far uphill of the trigger centre it
+            got (the initial edge is already ``width sqrt(ln(a0/a_tol))`` uphill).
+        upper_excursion_t: when.
+        upper_travel: ``upper[0] - min(upper)``, signed: how far it moved uphill from its
+            start (what the type is judged on).
+        upper_end: its last finite position.
+        t_whole: the first frame with the whole layer in motion (None: never).
+        h_min: the lowest h at rest (``A <= a_tol``) uphill of the lower edge (everywhere if
+            nothing is active; nan if nothing behind is at rest).
+        h_min_x: where.
+        h_wake: h of the resting cell next to the active set's upper edge: the deposit a
+            downhill-only front leaves (for an uphill one, the layer on the inflow side).
+        front_height: ``max(h - h0)``, refined by a parabola.
+        front_height_x: where.
+        front_height_max: the largest front height over the frames up to ``t_ref``.
+        mass_deficit: the integral of ``(h0 - h)+ dx``.
+        mass_surplus: the integral of ``(h - h0)+ dx``.
+        mass_net: the integral of ``(h - h0) dx``: zero while mass is conserved and nothing
+            has left or entered (an active cell at the inflow lets mass in).
     """
 
     kind: str
@@ -395,22 +496,30 @@ class LineMeasures:
 
     @property
     def front_speed(self) -> float:
+        """The front's (lower edge's) late speed."""
         return self.front.speed
 
     @property
     def front_speed_se(self) -> float:
+        """Its standard error."""
         return self.front.speed_se
 
     @property
     def upper_speed(self) -> float:
+        """The upper edge's late speed (frames off the inflow)."""
         return self.upper_fit.speed
 
     @property
     def upper_speed_se(self) -> float:
+        """Its standard error."""
         return self.upper_fit.speed_se
 
     def summary(self) -> dict:
-        """The scalar measurements as JSON-ready numbers (no series)."""
+        """The scalar measurements as JSON-ready numbers (no series).
+
+        Returns:
+            A dict of the fields but the series, the fits as dicts.
+        """
         skip = {"t", "upper", "lower", "active_length", "a_integral"}
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
              if f.name not in skip}
@@ -436,37 +545,45 @@ def _kind(t: np.ndarray, n_act: np.ndarray, a_int: np.ndarray, eh: EdgeHistory,
 
 
 def margin_for(trace: Trace1D) -> float:
-    """The pre-stated uphill margin of ``trace``: MARGIN_CELLS dx + trigger width."""
+    """The pre-stated uphill margin of a trace: ``MARGIN_CELLS dx`` + the trigger's width.
+
+    Args:
+        trace: the trace.
+
+    Returns:
+        The margin.
+    """
     return MARGIN_CELLS * trace.dx + trace.trigger_width
 
 
 def measure(trace: Trace1D, *, a_tol: float = A_TOL, margin: float | None = None
             ) -> LineMeasures:
-    """The 1D avalanche's numbers (:class:`LineMeasures`), the same for either model.
+    """The 1D avalanche's numbers, the same for either model.
 
-    Edges: :func:`edges` of A > a_tol per frame (sub-cell, linear interpolation). The frames
-    judged are those before t_outflow (at least 2): an avalanche leaving the domain loses A
-    through the boundary, which is not decay. Speeds: line fits (numerics.avalanche.
-    diagnostics.fit_line, with the standard error of the slope) over the late window
-    t_0 + LATE_FROM (t_ref - t_0) <= t <= t_ref, at least MIN_FIT_FRAMES frames.
+    Edges are :func:`edges` of ``A > a_tol`` per frame. The frames judged are those before
+    ``t_outflow`` (at least 2): an avalanche leaving the domain loses A through the boundary,
+    which is not decay. Speeds are line fits over the late window
+    ``t_0 + LATE_FROM (t_ref - t_0) <= t <= t_ref``, at least :data:`MIN_FIT_FRAMES` frames.
+    The type, in this order:
 
-    Type, in this order:
-      * 'whole-layer': A > a_tol on at least WHOLE_LAYER of the cells in the last frame (the
-        2D type map's criterion; an uphill avalanche in a finite domain ends so);
-      * 'none': nothing active at the end of the judged frames, or decaying: the integral
-        of A there below its value at their middle time (as the 2D rule, numerics.avalanche.
-        classify.classify_series; so t_end must lie well past the trigger's collapse). The
-        2D rule "the active area never grew" is left out: in 1D a pulse travelling with a
-        fixed shape keeps its length, and a dying trigger decays anyway;
-      * 'uphill': the upper edge ends more than ``margin`` uphill of the trigger centre and
-        more than ``margin`` uphill of its first position (EdgeHistory.moves_uphill, the 2D
-        rule);
-      * 'triangular' otherwise: the upper edge stays or retreats downhill (in 1D the trace
-        is a segment; the name is the 2D type's).
-    ``margin``: default :func:`margin_for`, MARGIN_CELLS cells plus the trigger width, stated
-    before the runs; the 2D claims instead measure the trigger's spreading below h_s plus its
-    resolution error (specs.margin_of), which needs an A-h reference run; in 1D that
-    spreading is ~1.5 (:func:`spreading_travel`; MARGIN_CELLS), well inside the default.
+    * ``whole-layer``: ``A > a_tol`` on at least :data:`WHOLE_LAYER` of the cells in the last
+      frame;
+    * ``none``: nothing active at the end of the judged frames, or decaying (the integral of
+      A there below its value at their middle time);
+    * ``uphill``: the upper edge ends more than ``margin`` uphill of the trigger centre and
+      of its first position (``EdgeHistory.moves_uphill``, the 2D rule);
+    * ``triangular`` otherwise: the upper edge stays or retreats downhill.
+
+    Args:
+        trace: the trace.
+        a_tol: the active level (positive).
+        margin: the uphill margin (default :func:`margin_for`, stated before the runs).
+
+    Returns:
+        The :class:`LineMeasures`.
+
+    Raises:
+        ValueError: a non-positive ``a_tol``.
     """
     if not a_tol > 0:
         raise ValueError(f"a_tol must be positive, got {a_tol}")
@@ -536,9 +653,17 @@ def measure(trace: Trace1D, *, a_tol: float = A_TOL, margin: float | None = None
 # --------------------------------------------------------------------------- threshold
 @dataclass(frozen=True)
 class Threshold:
-    """The smallest trigger amplitude that nucleates, bracketed: lo does not nucleate, hi
-    does; a0 = (lo + hi) / 2 with error (hi - lo) / 2 (the threshold lies in [lo, hi] if
-    nucleation is monotone in a0); tries: every (a0, kind) run, in order."""
+    """The smallest trigger amplitude that nucleates, bracketed.
+
+    The threshold lies in ``[lo, hi]`` if nucleation is monotone in a0.
+
+    Attributes:
+        a0: ``(lo + hi)/2``.
+        error: ``(hi - lo)/2``.
+        lo: an amplitude that does not nucleate.
+        hi: one that does.
+        tries: every ``(a0, kind)`` run, in order.
+    """
 
     a0: float
     error: float
@@ -548,6 +673,7 @@ class Threshold:
 
     @property
     def n_runs(self) -> int:
+        """The number of runs of the bisection."""
         return len(self.tries)
 
 
@@ -557,14 +683,29 @@ NUCLEATED = ("triangular", "uphill", "whole-layer")
 def nucleation_threshold(runner: Callable[[float], Trace1D], a0_lo: float, a0_hi: float,
                          tol: float, classify: Callable[[Trace1D], str] | None = None,
                          kinds: Collection[str] = NUCLEATED) -> Threshold:
-    """Bisection on the trigger amplitude a0 between ``a0_lo`` (must not nucleate) and
-    ``a0_hi`` (must), until the bracket is at most ``tol`` wide. Nucleates: the type of
-    :func:`measure` is one of ``kinds`` (default: not 'none'; ("uphill", "whole-layer")
-    gives the threshold of uphill motion); ``classify`` may give another classifier returning
-    a type (a measure with other options). ``runner(a0)`` returns the trace of either model
-    (:func:`ah_runner` for the A-h model). The threshold of a finite run: near it the
-    avalanche grows or dies slowly, so it depends on t_end (state it with the number).
-    ValueError for a bad bracket or tol, naming the types found at its ends."""
+    """Bisection on the trigger amplitude a0 for the smallest that nucleates.
+
+    The threshold of a finite run: near it the avalanche grows or dies slowly, so it depends
+    on the run's end time (state it with the number).
+
+    Args:
+        runner: ``runner(a0)`` returns the trace of either model (:func:`ah_runner` for the
+            A-h model).
+        a0_lo: the lower end of the bracket (must not nucleate).
+        a0_hi: the upper end (must nucleate).
+        tol: the bracket's width at the end.
+        classify: another classifier returning a type (a measure with other options);
+            default: the kind of :func:`measure`.
+        kinds: the types that count as nucleated (default: all but ``none``;
+            ``("uphill", "whole-layer")`` gives the threshold of uphill motion).
+
+    Returns:
+        The :class:`Threshold`.
+
+    Raises:
+        ValueError: a bad bracket (naming the types found at its ends), ``tol`` or
+            ``kinds``.
+    """
     kind_of = classify or (lambda tr: measure(tr).kind)
     bad = set(kinds) - set(KINDS)
     if bad or not kinds:

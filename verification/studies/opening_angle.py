@@ -1,59 +1,18 @@
-"""The opening angle psi of the triangular trace (Fig. 2 inset of Aranson & Tsimring 2001) on
-long domains, where it can settle: the study that the ``opening-angle`` claim judges and the
-``opening-angle`` figure draws (issue 12, item 2). Registers no claim.
+"""The opening angle psi of the triangular trace (Fig. 2 inset) on long domains, to settle.
 
-Runs (Eqs. 12-13, alpha = 0.15, beta = 0.25 as in the inset; cached through
-:mod:`verification.studies.runs`; inflow-outflow in x, periodic in y, dx = dy = DX): a domain
-LX x LY with the trigger TRIGGER_X downhill of the inflow and at mid-width, to T_END, rows
-every DIAG_EVERY. Three families:
+The study that the ``opening-angle`` claim judges and the ``opening-angle`` figure draws. The
+A-h model (Eqs. 12-13, alpha = 0.15, beta = 0.25 as in the inset) runs on a long domain in
+three families (:func:`study_specs`): a line in delta0 at point A's ``h0``, a line at a fixed
+place in the bistable band, and point A under several triggers. Each run's diagnostic rows
+along the front's travel (:class:`Rows`) give the growth angle of the trace width
+(:class:`Growth`), whether it has settled over the last two windows of travel
+(:class:`Settling`), and a run's whole reading (:class:`Reading`). Point A's paper runs give
+the resolution error (:class:`Resolution`), weighted fits give the laws ``psi(delta0)``
+(:func:`fit_laws`), and :class:`Study` holds everything (:func:`study`).
 
-  * the h0 line: h0 = H0_LINE (point A's layer), delta0 in DELTAS_H0 over the triangular
-    range h_s(delta0) < 3 < h_c(delta0) and just beyond it, trigger LINE_TRIGGER;
-  * the band line: h0 = h_s + Q_BAND (h_c - h_s) at each delta0 in DELTAS_Q (a fixed place in
-    the bistable band; Q_BAND = 0.4 passes within 0.01 of point A), trigger LINE_TRIGGER;
-  * triggers: point A (delta0 = 1.2, h0 = 3) with each (a0, width) of TRIGGERS.
-
-LINE_TRIGGER is the wide trigger of the sweeps (a0 = 1, width 15): the default one (width 5)
-dies for delta0 <= 1.18 at h0 = 3 (verification.studies.specs.sweep), the wide one nucleates
-from delta0 = 1.14 on.
-
-Readings along the travel s = (lower edge of A > A_TOL) - x_trigger, from the diagnostic rows
-(:func:`readings_of`), kept only while the front is OUTFLOW_MARGIN inside the outflow and the
-active set Y_MARGIN inside the y boundary on each side:
-  * the growth angle (judged): the trace of a wedge of opening psi whose front has run s is
-    W(s) = W_0 + 2 s tan(psi/2) wide (W: the widest column of the trace, h below h0 by half
-    the dip; numerics.avalanche.diagnostics.trace_width), so psi = 2 atan(W'(s) / 2) from a
-    line fit of W against s over a WINDOW of travel (:func:`growth_angle`). The trigger only
-    shifts W_0; psi is the local opening far from it. The standard error is the fit's.
-  * the same growth angle of the active set's y extent (A > A_TOL: the flowing front, whose
-    width the trace keeps behind it), reported: it is not widened by the trigger's own dip,
-    which is the widest part of the trace until the avalanche's trace outgrows it (for the
-    wide LINE_TRIGGER near the lower end of the range, over the first ~250 of travel);
-  * the fitted angle psi_deg of the diagnostics (edge lines fitted on the trace's middle 60
-    %, numerics.avalanche.diagnostics.opening_angle) and its front half psi_deg +
-    psi_curvature_deg / 2 (the curvature is front-half minus tip-half psi; the whole-range
-    fit is about their mean), reported: on a trace whose edges bend into a bulb behind the
-    front (delta0 >= 1.23, curvature down to -67 deg) the fitted angle falls with travel
-    while the trace keeps widening at a fixed rate, so it measures the shape of the bulb, not
-    the opening.
-
-Settled (:func:`settling`; fixed before the production runs, after one exploratory pair of
-runs at delta0 = 1.2 and 1.26 on 600 x 300, docstring of verification.claims.avalanches): the
-growth angles over the last two adjacent windows of WINDOW travel differ by less than their
-error, hypot(resolution error, both fit errors). The settled psi is that of the last window.
-
-Resolution error of the growth angle (:func:`resolution`): point A's paper runs (400 x 200 at
-dx = 1, 1/2, 1/3, verification.studies.specs.paper_runs, cached) over the travel window
-RESOLUTION_TRAVEL: |psi(dx = 1) - psi(dx = 1/3)|, the error of a dx = 1 value (the finest as
-reference; a lower bound where the finest is not converged).
-
-Laws (:func:`fit_laws`): psi(delta0) weighted by the errors, linear a + b delta0 and a power
-law c (delta0 - delta_lo)^p in the distance to the range's lower end (h0 line: h_s(delta_lo)
-= 3; band line: delta_lo = 1, where the band opens); "within errors" = chi-square p-value >=
-FIT_P_MIN.
-
-Variants (:mod:`verification.studies.scale`): quick (``make reproduce``: a shorter domain,
-three delta0 per line, three triggers) and full (AVALANCHES_FULL=1).
+The readings, the settling criterion and the variants' runs are on the docs page of this
+study. Variants (:mod:`verification.studies.scale`): quick (``make reproduce``) and full
+(``AVALANCHES_FULL=1``). Registers no claim.
 """
 
 from __future__ import annotations
@@ -73,6 +32,15 @@ from . import runs as R
 from . import scale
 from . import specs as S
 
+__all__ = ["ALPHA", "BETA", "DELTAS_H0", "DELTAS_Q", "DIAG_EVERY", "DOMAIN", "DX", "FIT_P_MIN",
+           "H0_LINE", "LINE_TRIGGER", "MIN_WINDOW_POINTS", "OUTFLOW_MARGIN", "POINT_A", "Q_BAND",
+           "QUICK_LISTS_BEFORE_E3559B9", "RESOLUTION_TRAVEL", "TRIGGERS", "TRIGGER_X", "T_END",
+           "WINDOW", "Y_MARGIN", "Growth", "Reading", "Resolution", "Rows", "Settling", "Study",
+           "band_h0", "band_position", "delta_band", "fit_laws", "growth_angle",
+           "growth_profile", "line_law", "long_spec", "reading", "resolution", "rows_of",
+           "run_specs", "settling", "study", "study_specs", "trigger_agreement", "usable_rows",
+           "variant"]
+
 # ---- domain and runs (per variant)
 DX = 1.0
 ALPHA, BETA = S.ALPHA, S.BETA
@@ -86,9 +54,9 @@ DELTAS_H0 = {"quick": (1.18, 1.2, 1.24),
              "full": (1.14, 1.16, 1.18, 1.2, 1.22, 1.24, 1.26, 1.27)}
 DELTAS_Q = {"quick": (1.14, 1.2, 1.26),
             "full": (1.1, 1.14, 1.18, 1.22, 1.26, 1.3)}
-#: the quick lists before commit e3559b9 (2026-12-17), which moved them clear of the wide
-#: trigger's dip after the runs had been seen; the quick verdict under them (computed
-#: 2026-12-24 with the same judge: psi settled at 1 of 3 delta0 of each line)
+#: the quick lists of the first version, before they were moved clear of the wide trigger's
+#: dip after the runs had been seen; the quick verdict under them (the same judge: psi
+#: settled at 1 of 3 delta0 of each line)
 QUICK_LISTS_BEFORE_E3559B9 = {"h0": (1.16, 1.2, 1.24), "band": (1.12, 1.2, 1.28),
                               "verdict": "refined"}
 LINE_TRIGGER = (1.0, 15.0)  # (a0, width)
@@ -105,24 +73,56 @@ FIT_P_MIN = 0.05           # a law fits within errors: chi-square p-value >= 5 %
 
 
 def variant() -> str:
+    """The scale variant in force.
+
+    Returns:
+        ``"quick"`` or ``"full"`` (:func:`verification.studies.scale.variant`).
+    """
     return scale.variant()
 
 
 # --------------------------------------------------------------------------- specs
 def band_h0(delta0: float, q: float = Q_BAND) -> float:
-    """h0 at band position q: h_s + q (h_c - h_s) (theory, Eqs. 7-8)."""
+    """h0 at band position q: ``h_s + q (h_c - h_s)`` (theory, Eqs. 7-8).
+
+    Args:
+        delta0: the slope parameter.
+        q: the place in the band, 0 at ``h_s``, 1 at ``h_c``.
+
+    Returns:
+        The depth.
+    """
     h_s, h_c = av.bistable_band(delta0)
     return h_s + q * (h_c - h_s)
 
 
 def band_position(delta0: float, h0: float) -> float:
+    """The place of a layer in the bistable band, ``(h0 - h_s)/(h_c - h_s)``.
+
+    Args:
+        delta0: the slope parameter.
+        h0: the layer's depth.
+
+    Returns:
+        The band position (nan where the band has no upper end).
+    """
     h_s, h_c = av.bistable_band(delta0)
     return (h0 - h_s) / (h_c - h_s) if math.isfinite(h_c) else math.nan
 
 
 def long_spec(delta0: float, h0: float, trigger: tuple[float, float] = LINE_TRIGGER,
               var: str | None = None) -> R.RunSpec:
-    """One run of the study: the variant's domain at DX, trigger (a0, width) at TRIGGER_X."""
+    """One run of the study: the variant's domain at :data:`DX`, the trigger at :data:`TRIGGER_X`.
+
+    Args:
+        delta0: the slope parameter.
+        h0: the layer's depth.
+        trigger: ``(a0, width)`` of the trigger.
+        var: the variant (default: the one in force).
+
+    Returns:
+        The :class:`verification.studies.runs.RunSpec`.
+    """
     var = var or variant()
     Lx, Ly = DOMAIN[var]
     a0, w = trigger
@@ -135,7 +135,14 @@ def long_spec(delta0: float, h0: float, trigger: tuple[float, float] = LINE_TRIG
 
 
 def study_specs(var: str | None = None) -> dict[str, list[R.RunSpec]]:
-    """The runs of each family (the trigger family shares point A's LINE_TRIGGER run)."""
+    """The runs of each family (the trigger family shares point A's :data:`LINE_TRIGGER` run).
+
+    Args:
+        var: the variant (default: the one in force).
+
+    Returns:
+        ``{"h0": [...], "band": [...], "trigger": [...]}``.
+    """
     var = var or variant()
     return {"h0": [long_spec(d, H0_LINE, var=var) for d in DELTAS_H0[var]],
             "band": [long_spec(d, round(band_h0(d), 5), var=var) for d in DELTAS_Q[var]],
@@ -145,7 +152,18 @@ def study_specs(var: str | None = None) -> dict[str, list[R.RunSpec]]:
 # --------------------------------------------------------------------------- readings
 @dataclass(frozen=True)
 class Rows:
-    """The usable diagnostic rows of one run along the travel s (NaN where undefined)."""
+    """The usable diagnostic rows of one run along the travel s (NaN where undefined).
+
+    Attributes:
+        travel: the front's travel from the trigger.
+        width: the widest trace column.
+        psi_fit: the diagnostics' fitted ``psi_deg``.
+        psi_fit_se: its standard error.
+        psi_front: the front half's angle, ``psi_deg + psi_curvature_deg/2``.
+        t: the row's time.
+        thickness: the front thickness ``max h - h0``.
+        active_width: the y extent of the active set ``A > A_TOL``.
+    """
 
     travel: np.ndarray
     width: np.ndarray        # widest trace column
@@ -158,8 +176,20 @@ class Rows:
 
 
 def usable_rows(rows: list[dict], x_trigger: float, Lx: float, Ly: float) -> Rows:
-    """Rows with a front and a trace, the front OUTFLOW_MARGIN inside the outflow, the active
-    set Y_MARGIN inside the y boundaries; travel strictly increasing (the front moves)."""
+    """The rows with a front and a trace, while the avalanche is clear of the boundaries.
+
+    Kept while the front is :data:`OUTFLOW_MARGIN` inside the outflow and the active set
+    :data:`Y_MARGIN` inside the y boundaries; travel strictly increasing (the front moves).
+
+    Args:
+        rows: the run's diagnostic rows.
+        x_trigger: the trigger's x.
+        Lx: the domain's length.
+        Ly: the domain's width.
+
+    Returns:
+        The :class:`Rows`.
+    """
     out: list[tuple] = []
     for r in rows:
         lo, w, ye = r.get("lower_edge"), r.get("trace_width"), r.get("y_extent")
@@ -181,13 +211,29 @@ def usable_rows(rows: list[dict], x_trigger: float, Lx: float, Ly: float) -> Row
 
 
 def rows_of(run: R.CachedRun) -> Rows:
+    """The usable rows of a cached run (:func:`usable_rows`).
+
+    Args:
+        run: the cached run.
+
+    Returns:
+        The :class:`Rows`.
+    """
     p = run.spec.params
     return usable_rows(run.rows, R.trigger_xy(p)[0], p.Lx, p.Ly)
 
 
 @dataclass(frozen=True)
 class Growth:
-    """psi = 2 atan(W'/2) from a line fit of the trace width over the travel [lo, hi]."""
+    """``psi = 2 atan(W'/2)`` from a line fit of the trace width W over the travel ``[lo, hi]``.
+
+    Attributes:
+        psi_deg: the growth angle (degrees).
+        se_deg: its standard error.
+        lo: the window's start (travel).
+        hi: its end.
+        n: the rows fitted.
+    """
 
     psi_deg: float
     se_deg: float
@@ -197,8 +243,19 @@ class Growth:
 
 
 def growth_angle(travel: np.ndarray, width: np.ndarray, lo: float, hi: float) -> Growth | None:
-    """The growth angle over the travel window [lo, hi]; None with fewer than
-    MIN_WINDOW_POINTS rows there. d psi / d W' = 1 / (1 + W'^2 / 4) propagates the error."""
+    """The growth angle over the travel window ``[lo, hi]``.
+
+    ``d psi/d W' = 1/(1 + W'^2/4)`` propagates the fit's error.
+
+    Args:
+        travel: the travel of the rows.
+        width: the width of the rows.
+        lo: the window's start.
+        hi: its end.
+
+    Returns:
+        The :class:`Growth`, or None with fewer than :data:`MIN_WINDOW_POINTS` rows there.
+    """
     sel = (travel >= lo) & (travel <= hi) & np.isfinite(width)
     if sel.sum() < MIN_WINDOW_POINTS:
         return None
@@ -209,8 +266,15 @@ def growth_angle(travel: np.ndarray, width: np.ndarray, lo: float, hi: float) ->
 
 
 def growth_profile(r: Rows, step: float = WINDOW / 3) -> list[Growth]:
-    """Growth angles over windows of WINDOW travel ending every ``step`` of travel (for the
-    figure: psi against travel)."""
+    """Growth angles over windows of :data:`WINDOW` travel (for the figure: psi against travel).
+
+    Args:
+        r: the rows.
+        step: the travel between the windows' ends.
+
+    Returns:
+        The :class:`Growth` of each window with enough rows.
+    """
     if r.travel.size == 0:
         return []
     ends = np.arange(r.travel[0] + WINDOW, r.travel[-1] + 1e-9, step)
@@ -219,7 +283,14 @@ def growth_profile(r: Rows, step: float = WINDOW / 3) -> list[Growth]:
 
 @dataclass(frozen=True)
 class Settling:
-    """The last two adjacent windows of WINDOW travel: their growth angles and the test."""
+    """The last two adjacent windows of :data:`WINDOW` travel: their growth angles and the test.
+
+    Attributes:
+        last: the last window's growth (None: not covered).
+        previous: the window before it.
+        resolution_error: the growth angle's resolution error (degrees).
+        travel_max: the largest usable travel.
+    """
 
     last: Growth | None
     previous: Growth | None
@@ -228,22 +299,26 @@ class Settling:
 
     @property
     def change(self) -> float | None:
+        """The last window's angle minus the previous one's (None: a window is missing)."""
         if self.last is None or self.previous is None:
             return None
         return self.last.psi_deg - self.previous.psi_deg
 
     @property
     def error(self) -> float | None:
+        """The change's error: hypot of the resolution error and both fit errors."""
         if self.last is None or self.previous is None:
             return None
         return math.hypot(self.resolution_error, self.last.se_deg, self.previous.se_deg)
 
     @property
     def settled(self) -> bool:
+        """Whether the angles of the two windows differ by less than their error."""
         return self.change is not None and abs(self.change) < self.error
 
     @property
     def psi_deg(self) -> float | None:
+        """The settled value: the last window's angle."""
         return None if self.last is None else self.last.psi_deg
 
     @property
@@ -254,9 +329,19 @@ class Settling:
 
 
 def settling(r: Rows, resolution_error: float, width: np.ndarray | None = None) -> Settling:
-    """Growth angles of the trace width (or of ``width``, e.g. the active set's y extent) over
-    [s_max - WINDOW, s_max] and [s_max - 2 WINDOW, s_max - WINDOW] (None for a window that
-    starts before the first usable row)."""
+    """Growth angles over the last two windows of travel, and whether they agree.
+
+    The windows are ``[s_max - WINDOW, s_max]`` and ``[s_max - 2 WINDOW, s_max - WINDOW]``
+    (None for a window that starts before the first usable row).
+
+    Args:
+        r: the rows.
+        resolution_error: the growth angle's resolution error (degrees).
+        width: the width to fit (default: the trace width; e.g. the active set's y extent).
+
+    Returns:
+        The :class:`Settling`.
+    """
     width = r.width if width is None else width
     if r.travel.size == 0:
         return Settling(None, None, resolution_error, math.nan)
@@ -271,7 +356,24 @@ def settling(r: Rows, resolution_error: float, width: np.ndarray | None = None) 
 
 @dataclass(frozen=True)
 class Reading:
-    """One run's psi: type, settling of the growth angle, and the fitted-angle readings."""
+    """One run's psi: type, settling of the growth angle, and the fitted-angle readings.
+
+    Attributes:
+        delta0: the slope parameter.
+        h0: the layer's depth.
+        a0: the trigger's amplitude.
+        width: the trigger's width.
+        band_position: :func:`band_position` of the layer.
+        kind: the avalanche type.
+        settle: the settling of the trace width's growth angle.
+        psi_fit_last: the diagnostics' ``psi_deg`` at the last usable row.
+        psi_fit_change: its max - min over the last window of travel.
+        psi_front_last: the front half's angle at the last usable row.
+        thickness_last: the front thickness at the last usable row.
+        speed_last: the front speed over the last window of travel.
+        active: the same settling on the active set's y extent (reported).
+        rows: the rows (not compared, not shown).
+    """
 
     delta0: float
     h0: float
@@ -289,6 +391,11 @@ class Reading:
     rows: Rows | None = field(repr=False, compare=False, default=None)
 
     def as_dict(self) -> dict:
+        """The reading as a flat JSON-ready dict (no rows).
+
+        Returns:
+            The scalar fields and those of the settling.
+        """
         st = self.settle
         return {"delta0": self.delta0, "h0": self.h0, "a0": self.a0, "width": self.width,
                 "band_position": self.band_position, "kind": self.kind,
@@ -308,6 +415,16 @@ def _last(x: np.ndarray) -> float | None:
 
 
 def reading(run: R.CachedRun, resolution_error: float, kind: str | None = None) -> Reading:
+    """Every reading of one run.
+
+    Args:
+        run: the cached run.
+        resolution_error: the growth angle's resolution error (degrees).
+        kind: the run's type (default: :func:`verification.studies.specs.kind_of`).
+
+    Returns:
+        The :class:`Reading`.
+    """
     p = run.spec.params
     r = rows_of(run)
     kind = S.kind_of(run)[0] if kind is None else kind
@@ -325,8 +442,13 @@ def reading(run: R.CachedRun, resolution_error: float, kind: str | None = None) 
 # --------------------------------------------------------------------------- resolution
 @dataclass(frozen=True)
 class Resolution:
-    """The growth angle over RESOLUTION_TRAVEL at point A at dx = PAPER_DXS (400 x 200), and
-    the diagnostics' fitted psi when the front has run TRAVEL (the old reading)."""
+    """Point A's growth angle at the paper's spacings (400 x 200), for the resolution error.
+
+    Attributes:
+        dxs: the spacings, coarsest first.
+        psi: the growth angle over :data:`RESOLUTION_TRAVEL` at each.
+        psi_fit: the diagnostics' fitted psi when the front has run ``specs.TRAVEL``.
+    """
 
     dxs: tuple[float, ...]
     psi: tuple[float, ...]
@@ -334,14 +456,24 @@ class Resolution:
 
     @property
     def error(self) -> float:
+        """The growth angle's resolution error: coarsest minus finest, absolute."""
         return abs(self.psi[0] - self.psi[-1])
 
     @property
     def fit_error(self) -> float:
+        """The same for the fitted psi."""
         return abs(self.psi_fit[0] - self.psi_fit[-1])
 
 
 def resolution() -> Resolution:
+    """The growth angle of point A's paper runs (cached) over :data:`RESOLUTION_TRAVEL`.
+
+    Returns:
+        The :class:`Resolution`.
+
+    Raises:
+        RuntimeError: a run has too few rows in the travel window.
+    """
     runs = S.paper_runs("A")
     lo, hi = RESOLUTION_TRAVEL
     gs = [growth_angle((r := rows_of(run)).travel, r.width, lo, hi) for run in runs]
@@ -354,9 +486,19 @@ def resolution() -> Resolution:
 
 # --------------------------------------------------------------------------- laws
 def fit_laws(x: np.ndarray, y: np.ndarray, err: np.ndarray, x_lo: float) -> dict:
-    """Weighted fits of psi(delta0): linear a + b x and power c (x - x_lo)^p, with standard
-    errors (from the stated errors, absolute), chi-square, dof, p-value, within_errors; and
-    the constant (weighted mean) for the 'constant within error' test."""
+    """Weighted fits of ``psi(delta0)``: constant, linear ``a + b x``, power ``c (x - x_lo)^p``.
+
+    Args:
+        x: the values of delta0.
+        y: the angles.
+        err: their errors (absolute).
+        x_lo: the lower end of the range, the power law's origin.
+
+    Returns:
+        ``n`` and, where there are enough points, ``constant`` (the weighted mean),
+        ``linear`` and ``power``, each with standard errors, chi-square, dof, p-value and
+        ``within_errors`` (p-value at least :data:`FIT_P_MIN`).
+    """
     from scipy import optimize, stats
 
     x, y, err = (np.asarray(v, dtype=float) for v in (x, y, err))
@@ -404,7 +546,15 @@ def _power_fit(u: np.ndarray, y: np.ndarray, err: np.ndarray, optimize, verdict)
 
 
 def line_law(readings: list[Reading], x_lo: float) -> dict:
-    """The laws over the settled, triangular readings of one line."""
+    """The laws over the settled, triangular readings of one line.
+
+    Args:
+        readings: the line's readings.
+        x_lo: the lower end of the line's range in delta0.
+
+    Returns:
+        :func:`fit_laws` of the points, with ``points`` ``[delta0, psi, error]``.
+    """
     pts = sorted((r.delta0, r.settle.psi_deg, r.settle.psi_error) for r in readings
                  if r.kind == "triangular" and r.settle.settled)
     if not pts:
@@ -416,6 +566,20 @@ def line_law(readings: list[Reading], x_lo: float) -> dict:
 # --------------------------------------------------------------------------- the study
 @dataclass(frozen=True)
 class Study:
+    """Every reading of the study (:func:`study`).
+
+    Attributes:
+        variant: the scale variant.
+        domain: ``(Lx, Ly)``.
+        t_end: the runs' end time.
+        resolution: the :class:`Resolution`.
+        h0_line: the readings at ``h0 = H0_LINE``.
+        band_line: the readings at band position :data:`Q_BAND`.
+        triggers: the readings of point A under :data:`TRIGGERS`.
+        band_h0: the range of delta0 of the band at ``h0 = H0_LINE`` (theory).
+        wall_s: the summed wall time of the study's runs.
+    """
+
     variant: str
     domain: tuple[float, float]
     t_end: float
@@ -427,13 +591,25 @@ class Study:
     wall_s: float = 0.0               # summed wall time of the study's runs
 
     def laws(self) -> dict:
+        """The laws of both lines.
+
+        Returns:
+            ``{"h0": line_law, "band": line_law}``.
+        """
         return {"h0": line_law(list(self.h0_line), self.band_h0[0]),
                 "band": line_law(list(self.band_line), 1.0)}
 
 
 def delta_band(h0: float) -> tuple[float, float]:
-    """(delta_lo, delta_hi) with h_s(delta_lo) = h0 = h_c(delta_hi) (theory; h_s and h_c both
-    fall with delta0 on (1, 2))."""
+    """The range of delta0 in which a layer of depth h0 is bistable (theory).
+
+    Args:
+        h0: the layer's depth.
+
+    Returns:
+        ``(delta_lo, delta_hi)`` with ``h_s(delta_lo) = h0 = h_c(delta_hi)`` (both fall
+        with delta0 on ``(1, 2)``).
+    """
     from scipy.optimize import brentq
 
     lo = brentq(lambda d: av.bistable_band(d)[0] - h0, 0.5 + 1e-6, 2.0, xtol=1e-10)
@@ -448,7 +624,14 @@ def _spread_specs(specs: list[R.RunSpec]) -> list[R.RunSpec]:
 
 
 def run_specs(specs: list[R.RunSpec]) -> list[R.CachedRun]:
-    """The runs (missing ones in parallel, one per core) and their spreading references."""
+    """Run the study's runs (missing ones in parallel, one per core) and their spreading references.
+
+    Args:
+        specs: the runs.
+
+    Returns:
+        The cached runs, in the order of ``specs``.
+    """
     refs = _spread_specs(specs)
     R.run_all(refs + [s for s in specs if not s.path().exists()])
     return [R.run(s, progress=False) for s in specs]
@@ -456,7 +639,14 @@ def run_specs(specs: list[R.RunSpec]) -> list[R.CachedRun]:
 
 @lru_cache(maxsize=2)
 def study(var: str | None = None) -> Study:
-    """Run (or read) the variant's runs and take every reading."""
+    """Run (or read) the variant's runs and take every reading.
+
+    Args:
+        var: the variant (default: the one in force).
+
+    Returns:
+        The :class:`Study`.
+    """
     var = var or variant()
     fam = study_specs(var)
     flat = [s for v in fam.values() for s in v]
@@ -472,8 +662,15 @@ def study(var: str | None = None) -> Study:
 
 
 def trigger_agreement(rows: list[dict]) -> dict:
-    """Settled psi of each trigger (Reading.as_dict rows): they agree if every pairwise
-    difference lies within hypot of the two errors."""
+    """Whether the settled psi of the triggers agree.
+
+    Args:
+        rows: :meth:`Reading.as_dict` of each trigger.
+
+    Returns:
+        The counts, the settled angles and their spread, the worst pairwise difference over
+        the hypot of the two errors, and ``agree`` (worst at most 1).
+    """
     ok = [r for r in rows if r["settled"] and r["kind"] == "triangular"]
     pairs = [(a, b) for i, a in enumerate(ok) for b in ok[i + 1:]]
     worst = max((abs(a["psi_deg"] - b["psi_deg"]) / math.hypot(a["psi_error"], b["psi_error"])

@@ -21,7 +21,7 @@ from contextlib import contextmanager
 from typing import Any
 
 SUBTASK_PRIORITY = 1000  # above every top-level task's priority (those are <= 100)
-#: a local cluster's workers: without the statistical profiler (a stack sample every 10 ms),
+#: a local cluster's workers -- without the statistical profiler (a stack sample every 10 ms),
 #: with a slower system monitor, and without dask's MALLOC_TRIM_THRESHOLD_ = 64 KiB: setting
 #: any malloc threshold turns off glibc's dynamic mmap threshold, so that every temporary above
 #: 128 KiB (a diagnostic's 1200 x 600 field) was mapped, faulted in and unmapped again (16
@@ -34,11 +34,20 @@ QUIET = {"distributed.worker.profile.enabled": False,
 
 
 def cores() -> int:
+    """The number of cores of this machine (at least 1).
+
+    Returns:
+        ``os.cpu_count()``, or 1 where it is unknown.
+    """
     return os.cpu_count() or 1
 
 
 def in_task() -> bool:
-    """True inside a task running on a dask worker."""
+    """Whether this code runs inside a task on a dask worker.
+
+    Returns:
+        True inside a task running on a dask worker, else False.
+    """
     try:
         from distributed import get_worker
     except ImportError:  # pragma: no cover - distributed is a dependency
@@ -52,7 +61,17 @@ def in_task() -> bool:
 
 @contextmanager
 def client(scheduler: str | None = None, n_workers: int | None = None) -> Iterator[Any]:
-    """A dask client (module docstring); a LocalCluster it started closes on exit."""
+    """A dask client (see the module docstring); a LocalCluster it started closes on exit.
+
+    Args:
+        scheduler: the address of a running scheduler to connect to; None: start a
+            LocalCluster (unless already inside a task, where the task's cluster is used).
+        n_workers: the single-thread worker processes of a LocalCluster started here
+            (default: one per core).
+
+    Yields:
+        The ``distributed.Client``.
+    """
     from dask.distributed import Client, LocalCluster, worker_client
 
     if in_task():
@@ -76,9 +95,18 @@ def client(scheduler: str | None = None, n_workers: int | None = None) -> Iterat
 
 
 def one_thread(fn: Callable[..., Any], *args: Any) -> Any:
-    """``fn(*args)`` with one numba thread (a task: one worker per core). With
-    ``$AVALANCHES_TASK_LOG`` set, a JSON line per task (key, call, pid, start, stop) is
-    appended to that file: where the time of a parallel run goes."""
+    """``fn(*args)`` with one numba thread (a task: one worker per core).
+
+    With ``$AVALANCHES_TASK_LOG`` set, a JSON line per task (key, call, pid, start, stop) is
+    appended to that file: where the time of a parallel run goes.
+
+    Args:
+        fn: the function to call.
+        *args: its positional arguments.
+
+    Returns:
+        What ``fn(*args)`` returns.
+    """
     import numba
 
     numba.set_num_threads(1)
@@ -114,14 +142,27 @@ def _append_line(path: str, line: str) -> None:
 def map_tasks(fn: Callable[[Any], Any], items: Iterable[Any], processes: int | None = None,
               key: Callable[[Any], str] | None = None, pure: bool = False,
               rank: Callable[[Any], int] | None = None) -> list[Any]:
-    """``[fn(x) for x in items]`` computed as tasks (module docstring); ``processes`` caps the
-    workers of a LocalCluster started here (1: in this process, on every numba thread).
-    ``key(x)`` names a task by its content: tasks of the same key sent by two claims at once
-    are one task on the cluster, computed once (e.g. a cached run both need); ``pure``: the
-    same by dask's own token of (fn, x). ``rank(x)`` (0 .. :data:`MAX_RANK`, e.g. a log of
-    the expected work) orders the subtasks waiting in the scheduler's queue, highest first, so
-    that the long ones start early (dask queues a task group's tasks beyond twice the
-    cluster's threads; the first ones go to the workers as they come)."""
+    """``[fn(x) for x in items]`` computed as tasks (see the module docstring).
+
+    Args:
+        fn: the function of one item.
+        items: the items.
+        processes: caps the workers of a LocalCluster started here (1: in this process, on
+            every numba thread).
+        key: ``key(x)`` names a task by its content: tasks of the same key sent by two claims
+            at once are one task on the cluster, computed once (e.g. a cached run both need).
+        pure: without ``key``, the same by dask's own token of ``(fn, x)``.
+        rank: ``rank(x)`` (0 .. :data:`MAX_RANK`, e.g. a log of the expected work) orders the
+            subtasks waiting in the scheduler's queue, highest first, so that the long ones
+            start early (dask queues a task group's tasks beyond twice the cluster's threads;
+            the first ones go to the workers as they come).
+
+    Returns:
+        The list of results, in the order of ``items``.
+
+    Raises:
+        ValueError: a rank outside ``[0, MAX_RANK]``.
+    """
     items = list(items)
     priorities = [_priority(rank, x) for x in items]
     n = min(processes or cores(), len(items))
@@ -149,11 +190,16 @@ def _call(fn: Callable[[], Any]) -> None:
 
 
 def prefetch(*fns: Callable[[], Any]) -> None:
-    """Inside a task of a cluster: the calls ``fn()`` -- each computing and caching on disk
-    what a claim will read (its runs) -- as concurrent subtasks, their results dropped; the
-    caller then reads them from the cache. Outside one: nothing (the caller computes them in
-    order). A long claim's independent parts so fill every worker at once instead of one
-    phase after another."""
+    """Inside a task of a cluster: the calls ``fn()`` as concurrent subtasks, results dropped.
+
+    Each call computes and caches on disk what a claim will read (its runs); the caller then
+    reads them from the cache. Outside a cluster: nothing (the caller computes them in order).
+    A long claim's independent parts so fill every worker at once instead of one phase after
+    another.
+
+    Args:
+        *fns: the calls, functions of no argument.
+    """
     if in_task() and len(fns) > 1:
         map_tasks(_call, fns, pure=True)  # the same call from two claims: one task
 
@@ -162,9 +208,14 @@ WARM_UP_PRIORITY = 10_000  # before anything else
 
 
 def warm_up() -> str:
-    """The numba kernels of the A-h model (every scheme, and the default scheme with the slope
-    over a length: the kernels' second specialization) and of the depth-resolved model
-    compiled, or loaded from numba's cache, by a short run of each."""
+    """Compile (or load from numba's cache) the kernels by a short run of each.
+
+    The kernels are those of the A-h model (every scheme, and the default scheme with the
+    slope over a length: the kernels' second specialization) and of the depth-resolved model.
+
+    Returns:
+        The string ``"warm"``.
+    """
     from numerics.avalanche.schemes import DEFAULT_SCHEME, SCHEMES
     from numerics.avalanche.simulator import warm_up as warm_ah
     from numerics.depth.simulator import warm_up as warm_depth
@@ -176,8 +227,17 @@ def warm_up() -> str:
 
 
 def submit_warm_up(c: Any) -> Any:
-    """:func:`warm_up` as the first task of client ``c`` (its future): tasks that need the
-    kernels wait for it, so they are compiled once while other work runs beside."""
+    """:func:`warm_up` as the first task of a client.
+
+    Tasks that need the kernels wait for it, so they are compiled once while other work runs
+    beside.
+
+    Args:
+        c: the dask client.
+
+    Returns:
+        The task's future.
+    """
     return c.submit(one_thread, warm_up, key="warm-up-kernels", priority=WARM_UP_PRIORITY)
 
 

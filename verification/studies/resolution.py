@@ -1,34 +1,19 @@
-"""The A-h avalanche (Eqs. 12-13) under grid refinement: which of its numbers converge (issue 20).
+"""The A-h avalanche (Eqs. 12-13) under grid refinement: which of its numbers converge.
 
-Question: are the numbers the avalanche claims rest on -- the front's place, speed and height,
-the trace's depth and angle, the upper edge, the type -- properties of the equations or of the
-grid? Each is measured at a sequence of spacings dx and handed to
-:func:`numerics.support.extrapolate` (observed order from the three finest, Richardson limit,
-the finest value's error), in two settings:
+Are the numbers the avalanche claims rest on (the front's place, speed and height, the trace's
+depth and angle, the upper edge, the type) properties of the equations or of the grid? Each is
+measured at a sequence of spacings and handed to :func:`numerics.support.extrapolate`
+(observed order, Richardson limit, the finest value's error), in 1D (the layer uniform in y,
+:func:`table_1d`) and in 2D (the paper's runs of Figs. 3-4, :func:`table_2d`); each with the
+paper's slope coupling, with the control ``beta = 0``, and with the slope of delta taken over
+a length (:data:`SLOPE_LENGTH`). Beside every table stands the slope coupling where it is
+largest (:func:`delta_front`): at a shock ``h_x`` grows like ``1/dx``, and with it the delta
+of Eq. 12.
 
-  * 1D (verification.studies.line1d: the layer uniform in y, the stripe trigger; the domain of
-    verification.studies.ah_reduction, Lx = 400, to its T_END), points A and B, dx = 1 .. 1/8
-    (1/16 in the full variant). The traces at one point are measured over a common window,
-    up to the earliest time any of them sends its front out (line1d.measure on trace.until),
-    so that every dx is read over the same times.
-  * 2D, the paper's runs of Figs. 3-4 (verification.studies.specs.paper_spec: 400 x 200, the
-    default trigger) at dx = 1, 1/2, 1/3 (1/4 and 1/6 in the full variant, to T_FIX only),
-    read at a fixed time T_FIX (A: 200, before the front reaches the outflow at every dx; B:
-    100, its front leaves at t ~ 140 at dx = 1/3) and over a fixed window WINDOW for the front
-    speed.
-
-Each in the paper's slope coupling beta = 0.25 and in the control beta = 0 (delta = delta0: no
-slope term; in 2D only in the full variant, at dx = 1, 1/2, 1/3), and with the regularising
-option of issue 20, the slope of delta taken over SLOPE_LENGTH (AvalancheParams.slope_length:
-h_x = (h(x + ell/2) - h(x - ell/2)) / ell; ell = 1, the order parameter's correlation length
-sqrt(D/a) of Eq. 4, the shortest length on which rho, and with it the stress ratio phi it
-responds to, varies): 1D in both variants, 2D at dx = 1/3, 1/4, 1/6 in the full one (at dx
->= ell/2 the option is the paper's local slope). Beside every
-table the slope coupling where it is largest, delta_front = max over the cells of delta0 -
-beta h_x (h_x central, as the kernels take it): at a shock one or two cells wide h_x grows like
-1/dx, and with it the delta of Eq. (12), derived near delta = 2. Registers no claim; the claim
-``avalanche-resolution`` (verification.claims.resolution) judges the tables, the figure
-``avalanche-resolution`` draws them.
+Classes: :class:`Table` (one point, beta and dimension), :class:`ResolutionStudy` (every
+table, from :func:`study`). The settings and their reasons are on the docs page of this study.
+Registers no claim: ``avalanche-resolution`` (:mod:`verification.claims.resolution`) judges
+the tables, the figure ``avalanche-resolution`` draws them.
 """
 
 from __future__ import annotations
@@ -57,10 +42,10 @@ DXS_2D = {"quick": (1.0, 0.5, 1 / 3), "full": (1.0, 0.5, 1 / 3, 0.25, 1 / 6)}
 DXS_2D_CONTROL = {"quick": (), "full": (1.0, 0.5, 1 / 3)}  # quick: the 1D control says it
 SLOPE_LENGTH = 1.0
 DXS_2D_SLOPE = {"quick": (), "full": (1 / 3, 0.25, 1 / 6)}
-#: 2D: the front and the upper edge read at this time, the front speed fitted over WINDOW
+#: 2D -- the front and the upper edge read at this time, the front speed fitted over WINDOW
 T_FIX = {"A": 200.0, "B": 100.0}
 WINDOW = {"A": (150.0, 200.0), "B": (50.0, 100.0)}
-#: the measured quantities (1D; 2D): name -> what it is
+#: the measured quantities (1D; 2D) -- name -> what it is
 QUANTITIES_1D = {"front_speed": "lower-edge speed over the late window",
                  "front_height": "max h - h0 at the window's end",
                  "trace_depth": "h0 - h_min behind the front at the window's end",
@@ -70,19 +55,33 @@ QUANTITIES_2D = {"front_x": "lower edge at T_FIX", "front_speed": "lower-edge sp
                  "front_height": "front thickness max h - h0 at T_FIX",
                  "trace_depth": "h0 - h_min at T_FIX", "upper_x": "upper edge at T_FIX",
                  "psi": "opening angle when the front has run 200 (specs.psi_at_travel)"}
-#: the 2D quantities defined at each point (psi is the angle of a triangular trace: A's)
+#: the 2D quantities defined at each point (psi is the angle of a triangular trace -- A's)
 DEFINED_2D = {"A": tuple(QUANTITIES_2D), "B": tuple(q for q in QUANTITIES_2D if q != "psi")}
 
 
 def variant() -> str:
+    """The scale variant in force.
+
+    Returns:
+        ``"quick"`` or ``"full"`` (:func:`verification.studies.scale.variant`).
+    """
     return scale.variant()
 
 
 # --------------------------------------------------------------------------- the runs
 def params_1d(point: str, dx: float, beta: float | None = None,
               ell: float = 0.0) -> av.AvalancheParams:
-    """The 1D problem of ``point`` at spacing dx (ah_reduction's domain), beta overridden, the
-    slope over ``ell``."""
+    """The 1D problem of a point on the reduction study's domain.
+
+    Args:
+        point: ``"A"`` or ``"B"``.
+        dx: the spacing.
+        beta: the slope coupling (None: the point's).
+        ell: the length of the slope of delta (at most ``2 dx``: the local slope).
+
+    Returns:
+        The :class:`numerics.avalanche.AvalancheParams`.
+    """
     kw = {} if beta is None else {"beta": beta}
     # ell <= 2 dx is the local slope (the central difference): the paper's run, shared
     return AR.point_params(point, dx=dx, slope_length=ell if ell > 2 * dx else 0.0, **kw)
@@ -90,13 +89,35 @@ def params_1d(point: str, dx: float, beta: float | None = None,
 
 def trace_1d(point: str, dx: float, beta: float | None = None,
              ell: float = 0.0) -> L1.Trace1D:
+    """The cached 1D run of :func:`params_1d`, to the reduction study's end time.
+
+    Args:
+        point: ``"A"`` or ``"B"``.
+        dx: the spacing.
+        beta: the slope coupling (None: the point's).
+        ell: the length of the slope of delta.
+
+    Returns:
+        The :class:`verification.studies.line1d.Trace1D`.
+    """
     return L1.ah_trace(params_1d(point, dx, beta, ell), AR.T_END[point], AR.EVERY)
 
 
 def spec_2d(point: str, dx: float, beta: float | None = None, ell: float = 0.0) -> R.RunSpec:
-    """The paper's run of ``point`` at dx (specs.paper_spec, shared with the avalanche
-    claims); off the paper's spacings, with the control beta or the slope over ``ell``, the
-    same run to T_FIX with the fields kept there."""
+    """The paper's 2D run of a point (``specs.paper_spec``, shared with the avalanche claims).
+
+    Off the paper's spacings, with the control beta or the slope over ``ell``: the same run
+    to :data:`T_FIX`, with the fields kept there.
+
+    Args:
+        point: ``"A"`` or ``"B"``.
+        dx: the spacing.
+        beta: the slope coupling (None: the point's).
+        ell: the length of the slope of delta.
+
+    Returns:
+        The :class:`verification.studies.runs.RunSpec`.
+    """
     base = S.paper_spec(point, dx)
     if beta is None and not ell and any(math.isclose(dx, d) for d in S.PAPER_DXS):
         return base
@@ -121,7 +142,16 @@ def _settings(var: str) -> list[tuple[str, float | None, str, tuple[float, ...],
 
 
 def prefetch_items(var: str | None = None) -> list:
-    """Every run of the variant as a call (cached): for verification.studies.pool.prefetch."""
+    """Every run of the variant as a call, each caching its run.
+
+    For :func:`verification.studies.pool.prefetch`.
+
+    Args:
+        var: the variant (default: the one in force).
+
+    Returns:
+        The calls, functions of no argument.
+    """
     var = var or variant()
     items = []
     for pt, beta, dim, dxs, ell in _settings(var):
@@ -138,10 +168,20 @@ def prefetch_items(var: str | None = None) -> list:
 
 # --------------------------------------------------------------------------- measurements
 def delta_front(h: np.ndarray, p: av.AvalancheParams) -> float:
-    """max of delta0 - beta h_x over the cells, h_x as the kernels take it: central (the
-    inflow and outflow cells left out), or over p.slope_length > 2 dx, (h(x + ell/2) - h(x -
-    ell/2)) / ell with h linear between cell centres (numpy's interp: written apart from the
-    kernels' _sides), cells within ell/2 of an end left out. x is the last axis."""
+    """The largest ``delta0 - beta h_x`` over the cells, ``h_x`` as the kernels take it.
+
+    ``h_x`` is central (the inflow and outflow cells left out), or for
+    ``p.slope_length > 2 dx`` the difference ``(h(x + ell/2) - h(x - ell/2))/ell`` with h
+    linear between cell centres (written apart from the kernels), the cells within ``ell/2``
+    of an end left out.
+
+    Args:
+        h: the depth, x the last axis (one frame or several).
+        p: the run's parameters.
+
+    Returns:
+        The maximum over all the cells and frames.
+    """
     rows = np.atleast_2d(h)
     ell = p.slope_length
     if ell <= 2 * p.dx:
@@ -156,9 +196,22 @@ def delta_front(h: np.ndarray, p: av.AvalancheParams) -> float:
 
 @dataclass(frozen=True)
 class Table:
-    """One point, beta and dimension: per spacing the type and every quantity, their limits
-    (numerics.support.Limit.as_dict; None with fewer than 3 spacings or a quantity that is
-    not defined at every one) and the slope coupling delta_front."""
+    """One point, beta and dimension under refinement.
+
+    Attributes:
+        point: ``"A"`` or ``"B"``.
+        beta: the slope coupling.
+        dim: ``"1D"`` or ``"2D"``.
+        dxs: the spacings, coarse to fine.
+        kinds: the type at each spacing.
+        values: per quantity, its value at each spacing (None: undefined).
+        limits: per quantity, ``numerics.support.Limit.as_dict`` (None with fewer than 3
+            spacings or a quantity that is not defined at every one).
+        delta_front: :func:`delta_front` at each spacing.
+        window: the times over which the quantities are read.
+        variant: the scale variant.
+        slope_length: the length of the slope of delta (0: local).
+    """
 
     point: str
     beta: float
@@ -174,10 +227,16 @@ class Table:
 
     @property
     def label(self) -> str:
+        """The table's name, e.g. ``"1D A, beta = 0.25"``."""
         ell = f", ell = {self.slope_length:g}" if self.slope_length else ""
         return f"{self.dim} {self.point}, beta = {self.beta:g}{ell}"
 
     def as_dict(self) -> dict:
+        """The table as a JSON-ready dict.
+
+        Returns:
+            The fields and the label.
+        """
         return {**dataclasses.asdict(self), "label": self.label}
 
 
@@ -194,6 +253,20 @@ def _number(v) -> float | None:
 
 
 def table_1d(point: str, beta: float | None, dxs: tuple[float, ...], ell: float = 0.0) -> Table:
+    """The 1D table: every spacing measured over a common window.
+
+    The window ends at the earliest time any trace sends its front out, so that every
+    spacing is read over the same times.
+
+    Args:
+        point: ``"A"`` or ``"B"``.
+        beta: the slope coupling (None: the point's).
+        dxs: the spacings.
+        ell: the length of the slope of delta.
+
+    Returns:
+        The :class:`Table` of :data:`QUANTITIES_1D`.
+    """
     traces = [trace_1d(point, dx, beta, ell) for dx in dxs]
     t_c = min(L1.measure(tr).t_ref for tr in traces)  # the common window's end
     values: dict[str, list] = {q: [] for q in QUANTITIES_1D}
@@ -216,7 +289,16 @@ def table_1d(point: str, beta: float | None, dxs: tuple[float, ...], ell: float 
 
 
 def diagnostic_at(run: R.CachedRun, name: str, t: float) -> float | None:
-    """One diagnostic of ``run`` at the diagnostic time t (None: no row at t, or not finite)."""
+    """One diagnostic of a run at a diagnostic time.
+
+    Args:
+        run: the cached run.
+        name: the diagnostic's name.
+        t: the time.
+
+    Returns:
+        Its value, or None (no row at t, or not finite).
+    """
     for r in run.rows:
         if abs(r["t"] - t) < 1e-9:
             return _number(r.get(name))
@@ -231,6 +313,17 @@ def _speed_2d(run: R.CachedRun, window: tuple[float, float]) -> float | None:
 
 
 def table_2d(point: str, beta: float | None, dxs: tuple[float, ...], ell: float = 0.0) -> Table:
+    """The 2D table: the runs read at :data:`T_FIX`, the front speed over :data:`WINDOW`.
+
+    Args:
+        point: ``"A"`` or ``"B"``.
+        beta: the slope coupling (None: the point's).
+        dxs: the spacings.
+        ell: the length of the slope of delta.
+
+    Returns:
+        The :class:`Table` of :data:`QUANTITIES_2D`.
+    """
     runs = R.run_all([spec_2d(point, dx, beta, ell) for dx in dxs], processes=1)
     t = T_FIX[point]
     values: dict[str, list] = {q: [] for q in QUANTITIES_2D}
@@ -254,7 +347,14 @@ def table_2d(point: str, beta: float | None, dxs: tuple[float, ...], ell: float 
 
 @dataclass(frozen=True)
 class ResolutionStudy:
-    """Every table of the variant (:func:`study`)."""
+    """Every table of the variant (:func:`study`).
+
+    Attributes:
+        tables: the tables.
+        variant: the scale variant.
+        paper_dx: the paper's finest spacing.
+        quantities: per dimension, the quantities and what each is.
+    """
 
     tables: tuple[Table, ...]
     variant: str
@@ -263,6 +363,20 @@ class ResolutionStudy:
                                                       "2D": QUANTITIES_2D})
 
     def get(self, point: str, beta: float, dim: str, ell: float = 0.0) -> Table:
+        """The table of one setting.
+
+        Args:
+            point: ``"A"`` or ``"B"``.
+            beta: the slope coupling.
+            dim: ``"1D"`` or ``"2D"``.
+            ell: the length of the slope of delta.
+
+        Returns:
+            The :class:`Table`.
+
+        Raises:
+            KeyError: no such table.
+        """
         for t in self.tables:
             if ((t.point, t.dim) == (point, dim) and math.isclose(t.beta, beta)
                     and math.isclose(t.slope_length, ell)):
@@ -271,7 +385,14 @@ class ResolutionStudy:
 
 
 def study(var: str | None = None) -> ResolutionStudy:
-    """Run (or read) every run of the variant and tabulate them."""
+    """Run (or read) every run of the variant and tabulate them.
+
+    Args:
+        var: the variant (default: the one in force).
+
+    Returns:
+        The :class:`ResolutionStudy`.
+    """
     var = var or variant()
     pool.prefetch(*prefetch_items(var))
     tables = tuple((table_1d if dim == "1D" else table_2d)(pt, beta, dxs, ell)
@@ -283,4 +404,4 @@ __all__ = ["BETA_CONTROL", "DEFINED_2D", "DXS_1D", "DXS_2D", "DXS_2D_CONTROL", "
            "SLOPE_LENGTH", "POINTS",
            "QUANTITIES_1D", "QUANTITIES_2D", "T_FIX", "WINDOW", "ResolutionStudy", "Table",
            "delta_front", "diagnostic_at", "params_1d", "prefetch_items", "spec_2d", "study",
-           "table_1d", "table_2d", "trace_1d"]
+           "table_1d", "table_2d", "trace_1d", "variant"]

@@ -1,40 +1,15 @@
 """Cached A-h avalanche runs (Eqs. 12-13) with diagnostics along the way.
 
 A :class:`RunSpec` names a run: the parameters (:class:`numerics.avalanche.AvalancheParams`,
-trigger included), the scheme, the end time, the times at which full fields are kept
-(``field_times``, e.g. the paper's snapshot times) and the interval of the diagnostics
-(``diag_every``). :func:`run` integrates it once and stores it on disk; any later call with
-the same spec -- from a claim check or a figure -- loads it.
+trigger included), the scheme, the end time, the times at which full fields are kept and the
+interval of the diagnostics. :func:`run` integrates it once and stores it on disk; any later
+call with the same spec, from a claim check or a figure, loads it as a :class:`CachedRun`.
+:func:`run_all` computes the missing runs of a list as parallel tasks.
 
-Diagnostics (:func:`diagnose`, one row per time): from :mod:`numerics.avalanche.diagnostics`
-with the active set A > A_TOL (A_TOL = 0.02, absolute, so that runs at different parameters
-compare; it lies far below the flowing branch A+ ~ 0.8-1 and above the decaying tail of the
-trigger): A max and integral, active area, its upper (uphill, min x) and lower (downhill)
-edges and y extent, the trace (h below h0 by half the dip) area and widest column, the
-opening angle of the trace, the front thickness max h - h0 and its place, the number of
-secondary avalanches, the moving fraction of the avalanche zone (active area over the
-union of the active set and the trace) and the active fraction of the trace (the part of
-the trace where A > A_TOL: near 0 when the trace is at rest behind the front), and the
-islands at rest enclosed by the active set (number and area).
-
-Cache. One ``.npz`` per run (``np.savez``; read with ``allow_pickle=False``): the kept fields
-``A``, ``h`` (n, ny, nx) at ``t``, plus ``meta``, a JSON object with the spec, the diagnostic
-rows, the run statistics (steps, wall time, mass budget) and the code version. The file name
-carries a hash of the spec and of :func:`simulator_version` -- the source of the simulator,
-its kernels, the diagnostics and this module -- so a change of any of them recomputes, and a
-commit that touches none of them (a figure, the README) reuses. Folder: ``$AVALANCHES_CACHE``
-or ``.cache/avalanche-runs`` in the project root. Written and read by
-:func:`numerics.avalanche.io.write_npz` / ``read_npz`` (atomic); non-finite diagnostics are
-stored as "inf", "-inf" or "nan" (:mod:`numerics.support.jsonio`) and read back as floats.
-
-Run. One ``Simulator.run`` to t_end with three trackers: a DiagnosticsTracker (the rows, at
-:meth:`RunSpec.times`: 0, diag_every, ..., t_end and the field times), a SnapshotTracker (the
-kept fields, at field_times) and a CheckpointTracker (``<name>-<key>.ckpt.npz``, the one
-checkpoint format of :mod:`numerics.avalanche.io`: state, rows and kept fields so far), written
-whenever ``checkpoint_seconds`` of wall time have passed since the last one and on Ctrl-C; a
-restarted run resumes there. The step sequence depends only on the state and the pending
-targets (each step is the stable step, shortened to land on the next target time), so the
-resumed run ends with bitwise the same fields (tests/test_avalanche_runs.py).
+The cache key hashes the spec and :func:`simulator_version`, the code of the simulator, its
+kernels, the diagnostics and this module, so a change of any of them recomputes and a change
+elsewhere reuses. The diagnostics (:func:`diagnose`), the cache files and the checkpoints are
+described in the docs page "The cached A-h runs" (docs/howto/studies/runs.md).
 """
 
 from __future__ import annotations
@@ -60,6 +35,9 @@ from numerics.support import source_digest
 from ..version import code_version
 from . import pool
 
+__all__ = ["A_TOL", "FORMAT", "simulator_version", "cache_dir", "RunSpec", "CachedRun",
+           "grid_of", "trigger_xy", "diagnose", "run", "load", "work_rank", "run_all"]
+
 A_TOL = 0.02
 FORMAT = "avalanches-cached-run/1"
 # params.py also holds the Eq. 12 coefficients and the kernels' constants; classify.py is not
@@ -74,20 +52,41 @@ _ROOT = Path(__file__).resolve().parents[2]
 
 @lru_cache(maxsize=1)
 def simulator_version() -> str:
-    """Hash of the source files a cached run depends on (see the module docstring), read
-    once per process: the code this process imported is the code that runs."""
+    """Hash of the source files a cached run depends on, read once per process.
+
+    The code this process imported is the code that runs, so the hash is not read again.
+
+    Returns:
+        16 hex digits (:func:`numerics.support.source_digest` of the simulator's sources).
+    """
     return source_digest(_ROOT, _SOURCES)
 
 
 def cache_dir() -> Path:
-    """``$AVALANCHES_CACHE`` if set, else ``<project>/.cache/avalanche-runs``."""
+    """The folder of the run cache.
+
+    Returns:
+        ``$AVALANCHES_CACHE`` if set, else ``<project>/.cache/avalanche-runs``.
+    """
     env = os.environ.get("AVALANCHES_CACHE")
     return Path(env) if env else _ROOT / ".cache" / "avalanche-runs"
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """A named run: parameters, scheme, end time, kept-field times, diagnostic interval."""
+    """A named run: parameters, scheme, end time, kept-field times, diagnostic interval.
+
+    Attributes:
+        name: the run's name (letters, digits, ``-``, ``_``, ``.``), the start of its file name.
+        params: the model parameters, grid and trigger included.
+        t_end: the end time, finite and > 0.
+        field_times: the times in [0, ``t_end``] at which the fields A, h are kept.
+        diag_every: the interval of the diagnostic rows, in (0, ``t_end``].
+        scheme: the time stepper, one of :data:`numerics.avalanche.schemes.SCHEMES`.
+
+    Raises:
+        ValueError: on any of the conditions above.
+    """
 
     name: str
     params: av.AvalancheParams
@@ -110,27 +109,54 @@ class RunSpec:
             raise ValueError(f"name must be alphanumeric with - _ or ., got {self.name!r}")
 
     def times(self) -> list[float]:
-        """Diagnostic times 0, diag_every, ..., t_end, plus the field times."""
+        """The times of the diagnostic rows.
+
+        Returns:
+            0, ``diag_every``, ..., ``t_end`` and the field times, sorted.
+        """
         n = int(math.floor(self.t_end / self.diag_every + 1e-9))
         ts = {round(k * self.diag_every, 12) for k in range(n + 1)} | {float(self.t_end)}
         return sorted(ts | {float(t) for t in self.field_times})
 
     def as_dict(self) -> dict:
+        """The spec as JSON-ready data.
+
+        Returns:
+            The fields, the parameters as :meth:`numerics.avalanche.AvalancheParams.as_dict`.
+        """
         return {"name": self.name, "params": self.params.as_dict(), "t_end": self.t_end,
                 "field_times": list(self.field_times), "diag_every": self.diag_every,
                 "scheme": self.scheme}
 
     def key(self) -> str:
+        """The cache key of the run.
+
+        Returns:
+            16 hex digits of SHA-256 over the spec and :func:`simulator_version`.
+        """
         blob = json.dumps({**self.as_dict(), "simulator": simulator_version()}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
     def path(self) -> Path:
+        """The run's cache file.
+
+        Returns:
+            ``<cache_dir>/<name>-<key>.npz``.
+        """
         return cache_dir() / f"{self.name}-{self.key()}.npz"
 
 
 @dataclass
 class CachedRun:
-    """A finished run: diagnostic rows (``column(name)`` over ``times``) and kept fields."""
+    """A finished run: diagnostic rows (``column(name)`` over ``times``) and kept fields.
+
+    Attributes:
+        spec: the run's spec.
+        rows: the diagnostic rows of :func:`diagnose`, one per time of :meth:`RunSpec.times`.
+        fields: the kept fields A, h at ``spec.field_times``.
+        stats: the run's statistics (steps, wall time, rejected steps, mass budget).
+        from_cache: whether the run was read from the cache rather than computed by this call.
+    """
 
     spec: RunSpec
     rows: list[dict]
@@ -140,35 +166,86 @@ class CachedRun:
 
     @property
     def times(self) -> np.ndarray:
+        """The times of the diagnostic rows."""
         return self.column("t")
 
     def column(self, name: str) -> np.ndarray:
-        """One diagnostic over time as a float array (None -> NaN)."""
+        """One diagnostic over time.
+
+        Args:
+            name: the diagnostic, a key of the rows (e.g. ``"upper_edge"``).
+
+        Returns:
+            A float array over :attr:`times`, NaN where the row holds None.
+        """
         return np.array([np.nan if r.get(name) is None else r[name] for r in self.rows],
                         dtype=float)
 
     def field(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(A, h) kept at time t (one of spec.field_times)."""
+        """The fields kept at one time.
+
+        Args:
+            t: one of ``spec.field_times``.
+
+        Returns:
+            (A, h), each of shape (ny, nx).
+
+        Raises:
+            KeyError: no fields are kept at ``t``.
+        """
         k = np.flatnonzero(np.isclose(self.fields.t, t, rtol=0, atol=1e-9))
         if k.size == 0:
             raise KeyError(f"no fields kept at t = {t}; kept: {list(self.fields.t)}")
         return self.fields.A[k[0]], self.fields.h[k[0]]
 
     def grid(self) -> dg.FieldGrid:
+        """The run's grid.
+
+        Returns:
+            :func:`grid_of` of the run's parameters.
+        """
         return grid_of(self.spec.params)
 
 
 def grid_of(p: av.AvalancheParams) -> dg.FieldGrid:
-    """The simulator's cell-centred grid as a diagnostics FieldGrid (periodic in y)."""
+    """The simulator's cell-centred grid as a diagnostics grid (periodic in y).
+
+    Args:
+        p: the run's parameters.
+
+    Returns:
+        A :class:`numerics.avalanche.diagnostics.FieldGrid`.
+    """
     return dg.FieldGrid.cell_centred(p.Lx, p.Ly, p.nx, p.ny, periodic_y=True)
 
 
 def trigger_xy(p: av.AvalancheParams) -> tuple[float, float]:
+    """The centre of the trigger.
+
+    Args:
+        p: the run's parameters.
+
+    Returns:
+        (x, y) of the trigger's centre in domain units.
+    """
     return p.trigger.x0_frac * p.Lx, p.trigger.y0_frac * p.Ly
 
 
 def diagnose(state: av.State, p: av.AvalancheParams, a_tol: float = A_TOL) -> dict:
-    """Diagnostics of one state as JSON-ready numbers (module docstring)."""
+    """Diagnostics of one state as JSON-ready numbers.
+
+    A max and integral, the active set A > ``a_tol`` (area, upper and lower edges, y extent),
+    the trace (area, widest column, opening angle), the front, the secondary avalanches, the
+    moving fraction and the islands at rest (docs page "The cached A-h runs").
+
+    Args:
+        state: the state (t, A, h).
+        p: the run's parameters.
+        a_tol: the threshold of the active set.
+
+    Returns:
+        One row: diagnostic name -> number (None where it is undefined, e.g. no active cell).
+    """
     grid = grid_of(p)
     A, h = state.A, state.h
     cell = p.dx * p.dy
@@ -207,8 +284,17 @@ def diagnose(state: av.State, p: av.AvalancheParams, a_tol: float = A_TOL) -> di
 # --------------------------------------------------------------------------- run / cache
 def run(spec: RunSpec, progress: bool | None = None, refresh: bool = False,
         checkpoint_seconds: float = 30.0) -> CachedRun:
-    """The run of ``spec``: loaded from the cache, or computed (resuming a checkpoint) and
-    stored. ``progress`` None shows a bar for runs of more than 10^5 cells."""
+    """The run of ``spec``: loaded from the cache, or computed (resuming a checkpoint) and stored.
+
+    Args:
+        spec: the run.
+        progress: show a progress bar; None shows one for runs of more than 10^5 cells.
+        refresh: compute the run even if it is in the cache.
+        checkpoint_seconds: wall time between checkpoints of a computed run.
+
+    Returns:
+        The :class:`CachedRun`.
+    """
     path = spec.path()
     if path.exists() and not refresh:
         return load(path, spec)
@@ -244,6 +330,19 @@ def _write(path: Path, spec: RunSpec, state: av.State, rows: list, kept: T.Snaps
 
 
 def load(path: Path, spec: RunSpec, from_cache: bool = True) -> CachedRun:
+    """Read a cached run.
+
+    Args:
+        path: the cache file (:meth:`RunSpec.path`).
+        spec: the spec the file must hold.
+        from_cache: the flag the result carries.
+
+    Returns:
+        The :class:`CachedRun`.
+
+    Raises:
+        ValueError: the file holds another run (its key is not ``spec``'s).
+    """
     meta, arr = aio.read_npz(path, FORMAT)
     if meta["key"] != spec.key():
         raise ValueError(f"{path} holds run {meta['key']}, not {spec.key()}")
@@ -258,16 +357,33 @@ def _compute(spec: RunSpec) -> str:
 
 
 def work_rank(spec: RunSpec) -> int:
-    """8 log2 of a run's expected work, cells x steps ~ nx ny t_end / dx^2 (the diffusive step
-    limit): waiting runs start longest first, so that a long one sent late does not end last."""
+    """The rank of a run's expected work, for starting the longest waiting runs first.
+
+    The work is cells x steps ~ nx ny t_end / dx^2 (the diffusive step limit); longest first,
+    so that a long run sent late does not end last.
+
+    Args:
+        spec: the run.
+
+    Returns:
+        8 log2 of the expected work, at least 0.
+    """
     p = spec.params
     return max(0, round(8 * math.log2(p.nx * p.ny * spec.t_end / p.dx**2)))
 
 
 def run_all(specs: list[RunSpec], processes: int | None = None) -> list[CachedRun]:
-    """Every spec's run, the missing ones computed as parallel tasks (one core each,
-    :func:`verification.studies.pool.map_tasks`; ``processes`` caps a local cluster's workers,
-    1: here, one at a time on every core), then all loaded from the cache."""
+    """Every spec's run, the missing ones computed as parallel tasks, then all loaded.
+
+    The tasks take one core each (:func:`verification.studies.pool.map_tasks`).
+
+    Args:
+        specs: the runs.
+        processes: caps a local cluster's workers; 1: here, one at a time on every core.
+
+    Returns:
+        The :class:`CachedRun` of each spec, in order.
+    """
     todo = list({s.path(): s for s in specs if not s.path().exists()}.values())
     pool.map_tasks(_compute, todo, processes, key=RunSpec.key, rank=work_rank)
     return [run(s, progress=False) for s in specs]

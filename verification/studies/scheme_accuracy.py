@@ -1,22 +1,15 @@
-"""The default time stepper against the former one on the paper's point-A run (Eqs. 12-13).
+"""The default time stepper against the reference one on the paper's point-A run (Eqs. 12-13).
 
-Question: does the default scheme (:data:`numerics.avalanche.schemes.DEFAULT_SCHEME`, chosen
-for speed) change the fields of the paper's run by less than the spatial resolution does?
-Runs (cached, :mod:`verification.studies.runs`): point A on 400 x 200 to t = 250 at dx = 1/3
-with the default scheme and with if-ssprk2 (the default before 2026-12-17), and at dx = 1/2
-with if-ssprk2. At each field time t = 50, 200, 250, for h and A:
-
-  * scheme difference: default - if-ssprk2 at dx = 1/3, on the run's own grid ("fine") and
-    after block-averaging both onto the common dx = 1 grid (3 x 3 cells; "common");
-  * resolution difference: if-ssprk2 at dx = 1/3 - if-ssprk2 at dx = 1/2, defined only on
-    the common dx = 1 grid (block means of 3 x 3 and 2 x 2 cells, which nest);
-
-each in the L1 norm (mean |difference| over the cells) and the max norm. Criterion (fixed
-before the runs, issue 11): the scheme difference below FRACTION = 1/3 of the resolution
-difference in both norms. The common grid is the only one on which both differences are
-defined; the fine-grid scheme difference (same grid, the stricter reading: a max at a shock
-is larger on a finer grid) is judged against the same bound and reported beside it.
-Registers no claim; the avalanche-triangular claim carries the table as evidence.
+Does the default scheme (:data:`numerics.avalanche.schemes.DEFAULT_SCHEME`, chosen for
+speed) change the fields of the paper's run by less than the spatial resolution does? The
+scheme difference (default minus REFERENCE_SCHEME at dx = 1/3) is compared, in the L1 and max
+norms of h and A at each field time, with the resolution difference (REFERENCE_SCHEME at
+dx = 1/3 minus dx = 1/2, on the common dx = 1 grid of block means); the criterion, fixed
+before the runs, is the scheme difference below FRACTION of the resolution difference.
+:func:`scheme_accuracy` gives the table, a :class:`SchemeAccuracy` of :class:`AccuracyRow`;
+the runs and the reading are described in the docs page "The default scheme against the
+reference" (docs/howto/studies/scheme_accuracy.md). Registers no claim; the
+avalanche-triangular claim carries the table as evidence.
 """
 
 from __future__ import annotations
@@ -31,16 +24,27 @@ from numerics.support import block_mean
 from . import runs as R
 from .specs import FIELD_TIMES, paper_spec
 
+__all__ = ["REFERENCE_SCHEME", "FRACTION", "AccuracyRow", "SchemeAccuracy", "compare",
+           "scheme_accuracy"]
+
 REFERENCE_SCHEME = "if-ssprk2"
-FRACTION = 1.0 / 3.0  # criterion, fixed before the runs (issue 11, target 3)
+FRACTION = 1.0 / 3.0  # criterion, fixed before the runs
 FINE_DX, COARSE_DX = 1.0 / 3.0, 0.5  # the reference's resolution difference: these spacings
 COMMON_DX = 1.0  # both differences on the common grid (block means: 3 x 3 and 2 x 2 cells)
 
 
 @dataclass(frozen=True)
 class AccuracyRow:
-    """One time, field and norm: the scheme's difference (fine and common grid), the
-    resolution difference (common grid) and whether each is below FRACTION of the latter."""
+    """One time, field and norm: the scheme's and the resolution's difference.
+
+    Attributes:
+        t: the field time.
+        field: 'h' or 'A'.
+        norm: 'L1' (mean ``|difference|`` over the cells) or 'max'.
+        scheme_fine: the scheme difference on the run's own dx = 1/3 grid.
+        scheme_common: the scheme difference on the common dx = 1 grid.
+        resolution_common: the resolution difference on the common grid.
+    """
 
     t: float
     field: str
@@ -51,35 +55,56 @@ class AccuracyRow:
 
     @property
     def bound(self) -> float:
+        """FRACTION of the resolution difference: the bound on the scheme difference."""
         return FRACTION * self.resolution_common
 
     @property
     def ok_common(self) -> bool:
+        """Whether the scheme difference on the common grid lies below the bound."""
         return self.scheme_common < self.bound
 
     @property
     def ok_fine(self) -> bool:
+        """Whether the scheme difference on the fine grid lies below the bound."""
         return self.scheme_fine < self.bound
 
 
 @dataclass(frozen=True)
 class SchemeAccuracy:
+    """The table of one scheme against the reference on one point's paper run.
+
+    Attributes:
+        point: 'A' or 'B'.
+        scheme: the scheme judged.
+        reference: the reference scheme (REFERENCE_SCHEME).
+        rows: one :class:`AccuracyRow` per field time, field and norm.
+        wall_s: run name -> its run time when it was computed (once, into the cache).
+        n_steps: run name -> its number of steps.
+    """
+
     point: str
     scheme: str
     reference: str
     rows: tuple[AccuracyRow, ...]
-    wall_s: dict  # run time of each run in the cache (computed once)
+    wall_s: dict
     n_steps: dict
 
     @property
     def ok_common(self) -> bool:
+        """Whether every row passes on the common grid."""
         return all(r.ok_common for r in self.rows)
 
     @property
     def ok_fine(self) -> bool:
+        """Whether every row passes on the fine grid."""
         return all(r.ok_fine for r in self.rows)
 
     def as_dict(self) -> dict:
+        """The table as JSON-ready data (the claim's evidence).
+
+        Returns:
+            The fields, FRACTION, both verdicts and each row with its bound and verdicts.
+        """
         return {"point": self.point, "scheme": self.scheme, "reference": self.reference,
                 "fraction": FRACTION, "ok_common": self.ok_common, "ok_fine": self.ok_fine,
                 "rows": [{**asdict(r), "bound": r.bound, "ok_common": r.ok_common,
@@ -93,8 +118,19 @@ def _norms(d: np.ndarray) -> dict[str, float]:
 
 def compare(t: float, new: dict[str, np.ndarray], ref: dict[str, np.ndarray],
             coarse: dict[str, np.ndarray], f_fine: int, f_coarse: int) -> list[AccuracyRow]:
-    """The rows of one time from the fields (``{"h": ..., "A": ...}``) of the scheme and the
-    reference at the fine spacing and of the reference at the coarse one."""
+    """The rows of one time: h and A, each in the L1 and the max norm.
+
+    Args:
+        t: the field time.
+        new: the fields (``{"h": ..., "A": ...}``) of the scheme at the fine spacing.
+        ref: the fields of the reference at the fine spacing.
+        coarse: the fields of the reference at the coarse spacing.
+        f_fine: the block size from the fine grid to the common one.
+        f_coarse: the block size from the coarse grid to the common one.
+
+    Returns:
+        Four :class:`AccuracyRow`.
+    """
     rows = []
     for fld in ("h", "A"):
         fine = _norms(new[fld] - ref[fld])
@@ -105,7 +141,18 @@ def compare(t: float, new: dict[str, np.ndarray], ref: dict[str, np.ndarray],
 
 
 def scheme_accuracy(point: str = "A", scheme: str = DEFAULT_SCHEME) -> SchemeAccuracy:
-    """The table of the module docstring (runs from the cache, computed if missing)."""
+    """The table of ``scheme`` against REFERENCE_SCHEME (runs cached, computed if missing).
+
+    Args:
+        point: 'A' or 'B'.
+        scheme: the scheme judged.
+
+    Returns:
+        The :class:`SchemeAccuracy`.
+
+    Raises:
+        ValueError: ``scheme`` is the reference itself.
+    """
     if scheme == REFERENCE_SCHEME:
         raise ValueError(f"scheme {scheme!r} is the reference itself; pick another")
     specs = [paper_spec(point, FINE_DX, scheme), paper_spec(point, FINE_DX, REFERENCE_SCHEME),

@@ -1,23 +1,16 @@
-"""Secondary avalanches around point B (Fig. 4c: "Sometime we observed small secondary
-avalanches in the wake of large primary avalanche"): runs of Eqs. (12-13) followed in frames
-every FRAME_DT by the front detector of :mod:`numerics.avalanche.fronts`, over triggers
-(amplitude a0, width, position) and parameters near B (delta0, h0). Shared by the claim
-``avalanche-uphill`` (:mod:`verification.claims.avalanches`) and the figure
-``secondary-avalanches``. Registers no claim.
+"""Secondary avalanches around point B (Fig. 4c), runs of Eqs. 12-13 followed frame by frame.
 
-Runs. 400 x 200 at dx = 1 (point B's alpha 0.05, beta 0.25; default scheme, trigger and
-boundaries of :mod:`verification.studies.specs`), each to its :func:`horizon` (at least the
-paper's t_end = 180, then until the zone reaches the inflow; to t_end only before issue 21),
-one factor varied at a time from point B (:func:`specs`); the quick variant (``make
-reproduce``) varies each factor over two values besides B's and adds B at dx = 1/2, the full one
-(:func:`verification.studies.scale.full`) over more and adds B at dx = 1/2 and 1/3 (the paper's
-grid); Fig. 4(c) is read on the finest B run. Each run is one
-``Simulator.run`` with a tracker that applies :func:`numerics.avalanche.fronts.frame_structures`
-at each frame time (the frame times shape the step sequence, so a run here is not bitwise the
-cached paper run) and keeps only the per-frame structures, the islands and the active area:
-one JSON file per run, ``<cache>/secondary/<name>-<key>.json``, keyed by content (the spec,
-the simulator's version :func:`verification.studies.runs.simulator_version`, and the digest
-of the detector and of this module). The B runs at DX_CHECK go to t_end only.
+The paper: "Sometime we observed small secondary avalanches in the wake of large primary
+avalanche". Each run (a :class:`SecondarySpec`, :func:`make_spec`) is followed in frames every
+FRAME_DT by the front detector of :mod:`numerics.avalanche.fronts`, over triggers (amplitude
+a0, width, position) and parameters near B (delta0, h0), one factor varied at a time
+(:func:`specs`), each to its :func:`horizon`; point B is also run on finer grids, on the finest
+of which Fig. 4(c) is read (:func:`fig4c`). One JSON file per run is cached, keyed by the
+spec, :func:`verification.studies.runs.simulator_version` and the code of the detector and of
+this module; :func:`statistics` counts over the runs. Shared by the claim ``avalanche-uphill``
+(:mod:`verification.claims.avalanches`) and the figure ``secondary-avalanches``. The runs,
+the horizon and the counting rules are described in the docs page "Secondary avalanches
+around point B" (docs/howto/studies/secondary.md). Registers no claim.
 """
 
 from __future__ import annotations
@@ -42,16 +35,15 @@ from . import runs as R
 from .scale import full
 from .specs import OUTFLOW_MARGIN
 
+__all__ = ["SecondarySpec", "make_spec", "specs", "compute", "horizon", "load_or_compute",
+           "run_all", "frames_of", "row", "statistics", "fig4c"]
+
 FORMAT = "avalanches-secondary/1"
 FRAME_DT = 2.0  # a structure moving at <= V_MAX shifts by <= 8 between frames: linkable
 T_END = 180.0   # the paper's Fig. 4c time
-#: the frequency runs' horizon (issue 21, fixed before the runs): at least the paper's t_end,
-#: and on until the avalanche zone reaches the inflow (its upper edge of A > A_TOL within
-#: INFLOW_MARGIN of x = 0) -- only then has the primary swept all the layer uphill, i.e. the
-#: wake a secondary avalanche can start in is complete; afterwards the inflow boundary, not
-#: the avalanche, sets the layer there. T_MAX caps a zone that never gets there (3.3 x the
-#: paper's t_end; such a run's horizon is stated as capped). Before issue 21 every run ended
-#: at T_END, which cut off late-starting avalanches (weak triggers, thinner layers).
+#: the frequency runs' horizon (fixed before the runs) -- at least the paper's t_end, and on
+#: until the avalanche zone reaches the inflow (its upper edge of A > A_TOL within
+#: INFLOW_MARGIN of x = 0); T_MAX caps a zone that never gets there (docs page of the module)
 INFLOW_MARGIN = OUTFLOW_MARGIN  # as at the outflow (verification.studies.specs)
 T_MAX = 600.0
 CHUNK = 20.0    # the runs go in pieces of this length, so that one can stop at its horizon
@@ -66,7 +58,7 @@ FULL = {"a0": (0.3, 0.5, 2.0, 4.0), "width": (3.0, 7.5, 10.0, 15.0),
         "x0_frac": (0.125, 0.375), "delta0": (1.05, 1.06, 1.065, 1.075, 1.08),
         "h0": (4.5, 5.0, 5.25, 5.75, 5.8)}
 #: point B on finer grids as well; Fig. 4(c) is read on the finest, never on the dx = 1 run
-#: the detector's thresholds were set on (issue 21: before, the quick variant read dx = 1)
+#: the detector's thresholds were set on
 DX_CHECK = {"quick": (0.5,), "full": (0.5, 1 / 3)}
 _SOURCES = ("numerics/avalanche/fronts.py", "verification/studies/secondary.py")
 _ROOT = Path(__file__).resolve().parents[2]
@@ -74,7 +66,17 @@ _ROOT = Path(__file__).resolve().parents[2]
 
 @dataclass(frozen=True)
 class SecondarySpec:
-    """One followed run: a label (the factor varied), the parameters, frames every frame_dt."""
+    """One followed run: a label (the factor varied), the parameters, frames every frame_dt.
+
+    Attributes:
+        name: the run's name, the start of its file name.
+        label: the factor varied from point B ('B' for B itself).
+        params: the model parameters, grid and trigger included.
+        t_end: the end time (with ``to_horizon``: the cap T_MAX).
+        frame_dt: the interval of the frames.
+        scheme: the time stepper.
+        to_horizon: stop at the frequency horizon (:func:`horizon`).
+    """
 
     name: str
     label: str
@@ -82,23 +84,43 @@ class SecondarySpec:
     t_end: float = T_END
     frame_dt: float = FRAME_DT
     scheme: str = DEFAULT_SCHEME
-    to_horizon: bool = False  # stop at the frequency horizon (:func:`horizon`)
+    to_horizon: bool = False
 
     def frame_times(self) -> tuple[float, ...]:
+        """The frame times.
+
+        Returns:
+            ``frame_dt``, 2 ``frame_dt``, ..., ``t_end``.
+        """
         n = int(round(self.t_end / self.frame_dt))
         return tuple(round(k * self.frame_dt, 9) for k in range(1, n + 1))
 
     def as_dict(self) -> dict:
+        """The spec as JSON-ready data.
+
+        Returns:
+            The fields, the parameters as a dict.
+        """
         return {"name": self.name, "label": self.label, "params": self.params.as_dict(),
                 "t_end": self.t_end, "frame_dt": self.frame_dt, "scheme": self.scheme,
                 "to_horizon": self.to_horizon}
 
     def key(self) -> str:
+        """The cache key of the run.
+
+        Returns:
+            16 hex digits over the spec, the simulator's and the detector's code, the format.
+        """
         blob = json.dumps({**self.as_dict(), "simulator": R.simulator_version(),
                            "detector": _detector_version(), "format": FORMAT}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
     def path(self) -> Path:
+        """The run's cache file.
+
+        Returns:
+            ``<cache>/secondary/<name>-<key>.json``.
+        """
         return R.cache_dir() / "secondary" / f"{self.name}-{self.key()}.json"
 
 
@@ -109,9 +131,18 @@ def _detector_version() -> str:
 
 def make_spec(label: str = "B", dx: float = 1.0, horizon: bool = True, **kw: float
               ) -> SecondarySpec:
-    """Point B on 400 x 200 at spacing dx, BASE overridden by kw (a0, width, x0_frac, delta0,
-    h0); to the frequency horizon (T_END, then until the zone reaches the inflow, at most
-    T_MAX) or, with ``horizon`` False, to T_END."""
+    """Point B on 400 x 200 at spacing ``dx``, BASE overridden by ``kw``.
+
+    Args:
+        label: the run's label (the factor varied).
+        dx: the grid spacing.
+        horizon: run to the frequency horizon (T_END, then until the zone reaches the inflow,
+            at most T_MAX); False: to T_END.
+        **kw: entries of BASE to override (a0, width, x0_frac, delta0, h0).
+
+    Returns:
+        The :class:`SecondarySpec`.
+    """
     v = {**BASE, **kw}
     trig = av.TriggerSpec(a0=v["a0"], width=v["width"], x0_frac=v["x0_frac"], y0_frac=0.5)
     nx, ny = int(round(400.0 / dx)), int(round(200.0 / dx))
@@ -125,8 +156,17 @@ def make_spec(label: str = "B", dx: float = 1.0, horizon: bool = True, **kw: flo
 
 
 def specs(full_variant: bool | None = None) -> list[SecondarySpec]:
-    """Point B, then one factor at a time (QUICK or FULL), to the frequency horizon; then B at
-    DX_CHECK to T_END (Fig. 4c)."""
+    """The runs of the study.
+
+    Point B, then one factor at a time (QUICK or FULL), to the frequency horizon; then B at
+    DX_CHECK to T_END (Fig. 4c).
+
+    Args:
+        full_variant: the full variant; None: :func:`verification.studies.scale.full`.
+
+    Returns:
+        The specs.
+    """
     big = full() if full_variant is None else full_variant
     out = [make_spec()]
     for k, vals in (FULL if big else QUICK).items():
@@ -138,8 +178,15 @@ def specs(full_variant: bool | None = None) -> list[SecondarySpec]:
 
 # --------------------------------------------------------------------------- run / cache
 def compute(spec: SecondarySpec) -> dict:
-    """Run ``spec`` in pieces of CHUNK, detecting per frame, to t_end or (``to_horizon``) to
-    its :func:`horizon`; the JSON-ready result (not stored)."""
+    """Run ``spec`` in pieces of CHUNK, detecting the structures per frame.
+
+    Args:
+        spec: the run; it goes to ``t_end`` or (``to_horizon``) to its :func:`horizon`.
+
+    Returns:
+        The JSON-ready result (not stored): the spec, its key, the frames, the horizon and
+        the run's statistics.
+    """
     from numerics.avalanche import trackers as T
     from numerics.avalanche.diagnostics import avalanche_extent
     from numerics.avalanche.simulator import Simulator, initial_state
@@ -174,8 +221,16 @@ def compute(spec: SecondarySpec) -> dict:
 
 
 def horizon(frames: list[dict]) -> dict | None:
-    """The first frame at or after T_END with the zone's upper edge within INFLOW_MARGIN of
-    the inflow x = 0 (reason 'inflow') or with the zone at rest ('at rest'); None: none yet."""
+    """The frequency horizon of a run: where its count of secondary avalanches stops.
+
+    Args:
+        frames: the frames so far (dicts of :func:`compute`).
+
+    Returns:
+        The time and reason of the first frame at or after T_END with the zone's upper edge
+        within INFLOW_MARGIN of the inflow x = 0 ('inflow') or with the zone at rest ('at
+        rest'); None if there is none yet.
+    """
     for f in frames:
         if f["t"] < T_END - 1e-9:
             continue
@@ -187,6 +242,14 @@ def horizon(frames: list[dict]) -> dict | None:
 
 
 def load_or_compute(spec: SecondarySpec) -> dict:
+    """The result of ``spec``: read from the cache, or computed and stored.
+
+    Args:
+        spec: the run.
+
+    Returns:
+        The result of :func:`compute`.
+    """
     path = spec.path()
     if path.exists():
         data = loads(path.read_text())
@@ -202,23 +265,49 @@ def _compute(spec: SecondarySpec) -> str:
     return spec.name
 
 
-def run_all(specs_: list[SecondarySpec], processes: int | None = None) -> list[dict]:
-    """Every spec's result, the missing ones computed as parallel tasks (one core each,
-    :func:`verification.studies.pool.map_tasks`)."""
-    todo = list({s.path(): s for s in specs_ if not s.path().exists()}.values())
+def run_all(spec_list: list[SecondarySpec], processes: int | None = None) -> list[dict]:
+    """Every spec's result, the missing ones computed as parallel tasks.
+
+    The tasks take one core each (:func:`verification.studies.pool.map_tasks`).
+
+    Args:
+        spec_list: the runs.
+        processes: caps a local cluster's workers.
+
+    Returns:
+        The results, in order.
+    """
+    todo = list({s.path(): s for s in spec_list if not s.path().exists()}.values())
     pool.map_tasks(_compute, todo, processes, key=SecondarySpec.key)
-    return [load_or_compute(s) for s in specs_]
+    return [load_or_compute(s) for s in spec_list]
 
 
 # --------------------------------------------------------------------------- statistics
 def frames_of(data: dict) -> list[F.Frame]:
+    """The frames of a result.
+
+    Args:
+        data: a result of :func:`compute`.
+
+    Returns:
+        The frames as :class:`numerics.avalanche.fronts.Frame`.
+    """
     return [F.Frame.from_dict(f) for f in data["frames"]]
 
 
 def row(spec: SecondarySpec, data: dict) -> dict:
-    """One run's counts to its horizon: secondary avalanches, stopped or carried ridges,
-    islands at rest, its tracks; whether it had an avalanche at T_END; and under the rule
-    before issue 21 ("before": frames to T_END, a ridge flows when A > A_TOL on it)."""
+    """One run's counts to its horizon.
+
+    Args:
+        spec: the run.
+        data: its result.
+
+    Returns:
+        The run's parameters; secondary avalanches, stopped or carried ridges, islands at
+        rest and its tracks (:func:`numerics.avalanche.fronts.summarize`); whether it had an
+        avalanche at T_END; and under counting rule version 1 ("before": frames to T_END, a
+        ridge flows when A > A_TOL on it).
+    """
     p = spec.params
     raw = [f for f in data["frames"] if f["t"] <= data["horizon"]["t"] + 1e-9]
     early = [f for f in raw if f["t"] <= T_END + 1e-9]
@@ -247,9 +336,16 @@ def _alive(frames: list[dict]) -> bool:
 
 
 def statistics(full_variant: bool | None = None) -> dict:
-    """The rows of every run (:func:`specs`), their counts over the runs at dx = 1 with an
-    avalanche (to the horizon; and "before": to T_END under the rule before issue 21), and
-    the structure of Fig. 4(c) in point B's finest run (:func:`fig4c`)."""
+    """The statistics of the study over its runs.
+
+    Args:
+        full_variant: the full variant; None: :func:`verification.studies.scale.full`.
+
+    Returns:
+        The rows of every run (:func:`row`), their counts over the runs at dx = 1 with an
+        avalanche (to the horizon; "before": to T_END under counting rule version 1), and
+        the structure of Fig. 4(c) in point B's finest run (:func:`fig4c`).
+    """
     sp = specs(full_variant)
     rows = [row(s, d) for s, d in zip(sp, run_all(sp), strict=True)]
     around = [r for r in rows if r["dx"] == 1.0 and r["avalanche"]]
@@ -269,9 +365,17 @@ def statistics(full_variant: bool | None = None) -> dict:
 
 
 def fig4c(r: dict, t: float = FIG4C_T, window: tuple[float, float] = FIG4C_X) -> dict:
-    """What lies in Fig. 4(c)'s window at time t in run row ``r``: the persistent tracks whose
-    crest at t lies in ``window`` (kind, first and last place and time, speed, whether it
-    borders an island at rest)."""
+    """What lies in Fig. 4(c)'s window at time ``t`` in one run.
+
+    Args:
+        r: the run's row (:func:`row`).
+        t: the time.
+        window: the x range of the window.
+
+    Returns:
+        The persistent tracks whose crest at ``t`` lies in ``window`` (kind, first and last
+        place and time, speed, whether it borders an island at rest) and their kind.
+    """
     hits = []
     for tr in r["tracks"]:
         at = [p for p in tr["points"] if abs(p[0] - t) < 1e-6]

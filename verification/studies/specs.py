@@ -1,10 +1,12 @@
-"""The A-h avalanche experiments (Eqs. 12-13) that the claims of
-:mod:`verification.claims.avalanches` judge and the avalanche figures draw: the run specs
-(the paper's runs of points A and B, the boundary checks, the sweeps), the spreading
-references below h_s that set the uphill margin, the per-run measurements (:func:`measure`,
-:func:`kind_of`, :func:`psi_at_travel`) and the sweeps (:func:`sweep`). All runs are cached
-(:mod:`verification.studies.runs`); the runs, the margin and its history are described in
-the claims module's docstring. Registers no claim.
+"""The A-h avalanche experiments (Eqs. 12-13) the avalanche claims judge and the figures draw.
+
+The run specs (the paper's runs of points A and B, the boundary checks, the sweeps), the
+spreading references below h_s that set the uphill margin (:func:`spreading`, a
+:class:`Spreading`), the per-run measurements (:func:`measure`, :func:`kind_of`,
+:func:`psi_at_travel`) and the sweeps (:func:`sweep`) behind
+:mod:`verification.claims.avalanches`. All runs are cached (:mod:`verification.studies.runs`).
+The runs, the margin and its criteria are described in the docs page "The A-h run specs and
+measurements" (docs/howto/studies/specs.md). Registers no claim.
 """
 
 from __future__ import annotations
@@ -23,11 +25,16 @@ from numerics.avalanche.schemes import DEFAULT_SCHEME
 
 from . import runs as R
 
+__all__ = ["point_params", "paper_spec", "long_spec", "sweep_spec", "psi_at_travel",
+           "spread_spec", "Spreading", "spreading", "spread_boundary", "margin_of",
+           "margin_5cells", "margin_width", "kind_of", "is_straight", "measure", "paper_runs",
+           "sweep"]
+
 T_END = {"A": 250.0, "B": 180.0}
 FIELD_TIMES = {"A": (50.0, 200.0, 250.0), "B": (40.0, 100.0, 180.0)}
 PAPER_DXS = (1.0, 0.5, 1 / 3)
 ALPHA, BETA = POINTS["A"]["alpha"], POINTS["A"]["beta"]  # the sweeps: point A's alpha, beta
-# ---- uphill margin (history: the docstring of verification.claims.avalanches)
+# ---- uphill margin (its criteria: docs/howto/studies/specs.md)
 MARGIN_CELLS = 5  # the margin fixed before the runs, in cells; kept to report the verdict under it
 SUB_HS_FACTOR = 0.999  # reference h0 / h_s: below h_s nothing flows; spreading largest near h_s
 SPREAD_BOX_WIDTHS = 8  # reference box side / trigger width: the contour starts 2 widths out
@@ -49,7 +56,15 @@ H0_SWEEP = POINTS["A"]["h0"]  # the delta0 sweep's layer depth (point A's)
 
 
 def point_params(point: str, **kw) -> av.AvalancheParams:
-    """The paper's point A or B (:data:`numerics.avalanche.params.POINTS`), overridden by kw."""
+    """The parameters of the paper's point A or B, overridden by ``kw``.
+
+    Args:
+        point: 'A' or 'B' (:data:`numerics.avalanche.params.POINTS`).
+        **kw: fields of :class:`numerics.avalanche.AvalancheParams` to override.
+
+    Returns:
+        The parameters.
+    """
     return av.AvalancheParams.at_point(point, **kw)
 
 
@@ -58,8 +73,16 @@ def _grid(Lx: float, Ly: float, dx: float) -> dict:
 
 
 def paper_spec(point: str, dx: float = 1 / 3, scheme: str = DEFAULT_SCHEME) -> R.RunSpec:
-    """The paper's run of point A or B on 400 x 200 at spacing dx (1/3: 1200 x 600), with the
-    default time stepper or ``scheme`` (named in the run's name then)."""
+    """The paper's run of point A or B on 400 x 200.
+
+    Args:
+        point: 'A' (to t = 250) or 'B' (to t = 180).
+        dx: the grid spacing (1/3: 1200 x 600 cells).
+        scheme: the time stepper; another than the default is named in the run's name.
+
+    Returns:
+        The run spec, with the fields kept at the paper's snapshot times.
+    """
     p = point_params(point, **_grid(400.0, 200.0, dx))
     tag = "" if scheme == DEFAULT_SCHEME else f"-{scheme}"
     return R.RunSpec(f"paper-{point}-n{p.nx}{tag}", p, T_END[point], FIELD_TIMES[point], 10.0,
@@ -67,8 +90,17 @@ def paper_spec(point: str, dx: float = 1 / 3, scheme: str = DEFAULT_SCHEME) -> R
 
 
 def long_spec(point: str) -> R.RunSpec:
-    """The boundary check: A on 600 x 200 at dx = 1/2, B on 800 x 400 at dx = 1, trigger at
-    the same distance x = 100 from the inflow (and mid-width) as in the paper's domain."""
+    """The boundary check of point A or B: the paper's run in a larger domain.
+
+    A on 600 x 200 at dx = 1/2, B on 800 x 400 at dx = 1, the trigger at the same distance
+    x = 100 from the inflow (and mid-width) as in the paper's domain.
+
+    Args:
+        point: 'A' or 'B'.
+
+    Returns:
+        The run spec.
+    """
     Lx, Ly, dx = (600.0, 200.0, 0.5) if point == "A" else (800.0, 400.0, 1.0)
     trig = av.TriggerSpec(x0_frac=100.0 / Lx, y0_frac=0.5)
     p = point_params(point, trigger=trig, **_grid(Lx, Ly, dx))
@@ -81,8 +113,17 @@ TRAVEL = 200.0  # psi is compared across runs when the front has run this far fr
 
 def sweep_spec(delta0: float, h0: float, alpha: float = ALPHA,
                trigger: av.TriggerSpec | None = None) -> R.RunSpec:
-    """One sweep run: 400 x 200 at dx = 1 to t = 250, beta = 0.25, default trigger (or
-    ``trigger``)."""
+    """One sweep run: 400 x 200 at dx = 1 to t = 250, beta = 0.25.
+
+    Args:
+        delta0: the base slope parameter delta0.
+        h0: the layer depth.
+        alpha: the flux coefficient of Eq. 13.
+        trigger: the trigger; None: the default one (not named in the run's name).
+
+    Returns:
+        The run spec.
+    """
     trig = trigger or av.TriggerSpec()
     p = av.AvalancheParams(alpha=alpha, beta=BETA, delta0=delta0, h0=h0, trigger=trig,
                            check_band=False, **_grid(400.0, 200.0, 1.0))
@@ -91,10 +132,20 @@ def sweep_spec(delta0: float, h0: float, alpha: float = ALPHA,
 
 
 def psi_at_travel(run: R.CachedRun, travel: float = TRAVEL) -> dict:
-    """psi (and its curvature) at the first diagnostic time when the lower edge has run
-    ``travel`` downhill of the trigger: traces of equal length compare across parameters
-    and grids (at equal time they do not: the front speed differs, and on finer grids the
-    front runs ahead). None if the front never gets that far."""
+    """The opening angle psi (and its curvature) when the front has run ``travel`` downhill.
+
+    Taken at the first diagnostic time at which the lower edge lies ``travel`` downhill of
+    the trigger: traces of equal length compare across parameters and grids (at equal time
+    they do not: the front speed differs, and on finer grids the front runs ahead).
+
+    Args:
+        run: the cached run.
+        travel: the distance from the trigger.
+
+    Returns:
+        t, psi_deg, psi_se_deg, psi_curvature_deg, front_thickness, front_x, lower_edge and
+        upper_edge at that time; all None if the front never gets that far.
+    """
     x_t = R.trigger_xy(run.spec.params)[0]
     for r in run.rows:
         if r.get("lower_edge") is not None and r["lower_edge"] >= x_t + travel:
@@ -109,10 +160,19 @@ def psi_at_travel(run: R.CachedRun, travel: float = TRAVEL) -> dict:
 # --------------------------------------------------------------------------- spreading
 def spread_spec(p: av.AvalancheParams, dx: float | None = None,
                 box_widths: float = SPREAD_BOX_WIDTHS) -> R.RunSpec:
-    """The spreading reference of run parameters ``p``: the same alpha, beta, delta0, trigger
-    (a0, width; centred in the box) and spacing (``dx``, default p's; dy scaled alike), in a
-    layer h0 = SUB_HS_FACTOR h_s(delta0), a box of ``box_widths`` trigger widths, to
-    SPREAD_T_END with diagnostics every SPREAD_DIAG."""
+    """The spreading reference of the run parameters ``p``: its trigger in a layer below h_s.
+
+    The same alpha, beta, delta0, trigger (a0, width; centred in the box) and spacing, in a
+    layer h0 = SUB_HS_FACTOR h_s(delta0), to SPREAD_T_END with diagnostics every SPREAD_DIAG.
+
+    Args:
+        p: the parameters of the run the reference serves.
+        dx: the spacing; None: p's (dy is scaled alike).
+        box_widths: the side of the square box in trigger widths.
+
+    Returns:
+        The run spec of the reference.
+    """
     dx = p.dx if dx is None else dx
     dy = p.dy * dx / p.dx
     w = p.trigger.width
@@ -138,12 +198,26 @@ def _excursion(t: np.ndarray, up: np.ndarray) -> tuple[float | None, float | Non
 
 @dataclass(frozen=True)
 class Spreading:
-    """The spreading of a trigger below h_s (:func:`spreading`) at spacing dx and 2 dx."""
+    """The spreading of a trigger below h_s (:func:`spreading`) at spacing dx and 2 dx.
+
+    Attributes:
+        dx: the spacing of the fine reference (the run's).
+        excursion: the largest uphill displacement of the A > A_TOL upper edge (signed:
+            negative if the edge only retreats).
+        t_max: the time of that displacement.
+        t_dead: the last diagnostic time with an active cell.
+        coarse_dx: the spacing of the coarse reference, 2 ``dx``.
+        coarse_excursion: the excursion at ``coarse_dx``.
+        h0: the reference's layer depth, SUB_HS_FACTOR h_s.
+        h_s: h_s of the run's delta0.
+        box: the reference's domain (Lx, Ly).
+        span: the reference's end time.
+    """
 
     dx: float
-    excursion: float        # largest uphill displacement of the A > A_TOL upper edge (signed)
-    t_max: float            # when
-    t_dead: float           # last diagnostic time with an active cell
+    excursion: float
+    t_max: float
+    t_dead: float
     coarse_dx: float
     coarse_excursion: float
     h0: float
@@ -153,6 +227,7 @@ class Spreading:
 
     @property
     def resolution_error(self) -> float:
+        """The difference of the excursions at dx and 2 dx."""
         return abs(self.excursion - self.coarse_excursion)
 
     @property
@@ -179,8 +254,19 @@ def _spread_of(run: R.CachedRun) -> tuple[float, float, float]:
 
 @lru_cache(maxsize=256)
 def spreading(p: av.AvalancheParams) -> Spreading:
-    """Measure how far the trigger of ``p`` moves the A > A_TOL upper edge uphill by itself:
-    the reference runs of :func:`spread_spec` at p's dx and at 2 dx (cached)."""
+    """Measure how far the trigger of ``p`` moves the A > A_TOL upper edge uphill by itself.
+
+    From the reference runs of :func:`spread_spec` at p's dx and at 2 dx (cached).
+
+    Args:
+        p: the parameters of the run.
+
+    Returns:
+        The :class:`Spreading`.
+
+    Raises:
+        RuntimeError: a reference is not one (its trigger did not die, or it has no edge).
+    """
     fine, coarse = _run1(spread_spec(p)), _run1(spread_spec(p, dx=2 * p.dx))
     e, t_max, t_dead = _spread_of(fine)
     e2, _, _ = _spread_of(coarse)
@@ -190,8 +276,19 @@ def spreading(p: av.AvalancheParams) -> Spreading:
 
 
 def spread_boundary(p: av.AvalancheParams) -> dict:
-    """The reference of ``p`` in a box SPREAD_BOX_CHECK times larger: the spreading must not
-    change by more than its resolution error (raises otherwise: the box is too small)."""
+    """Check the reference box of ``p`` against a box SPREAD_BOX_CHECK times larger.
+
+    The spreading must not change by more than its resolution error.
+
+    Args:
+        p: the parameters of the run.
+
+    Returns:
+        The boxes, both excursions, their difference and the resolution error.
+
+    Raises:
+        RuntimeError: the difference exceeds the resolution error (the box is too small).
+    """
     small = _run1(spread_spec(p))
     large = _run1(spread_spec(p, box_widths=SPREAD_BOX_CHECK * SPREAD_BOX_WIDTHS))
     e, e_large = _spread_of(small)[0], _spread_of(large)[0]
@@ -208,20 +305,42 @@ def spread_boundary(p: av.AvalancheParams) -> dict:
 
 
 def margin_of(p: av.AvalancheParams) -> float:
-    """How far the upper edge may move uphill before it counts as uphill motion: the
-    measured spreading of p's trigger below h_s plus its resolution error
-    (:func:`spreading`; the docstring of verification.claims.avalanches for the history of
-    this criterion)."""
+    """How far the upper edge may move uphill before it counts as uphill motion.
+
+    The measured spreading of p's trigger below h_s plus its resolution error
+    (:func:`spreading`); the criteria before it are :func:`margin_5cells` and
+    :func:`margin_width`.
+
+    Args:
+        p: the parameters of the run.
+
+    Returns:
+        The margin in domain units.
+    """
     return spreading(p).margin
 
 
 def margin_5cells(p: av.AvalancheParams) -> float:
-    """The criterion fixed before the runs: 5 cells."""
+    """The uphill margin fixed before the runs: 5 cells.
+
+    Args:
+        p: the parameters of the run.
+
+    Returns:
+        MARGIN_CELLS times the larger spacing.
+    """
     return MARGIN_CELLS * max(p.dx, p.dy)
 
 
 def margin_width(p: av.AvalancheParams) -> float:
-    """The criterion of commit e0d7567 (chosen after the runs): max(5 cells, trigger width)."""
+    """The uphill margin chosen after the runs: 5 cells or the trigger width.
+
+    Args:
+        p: the parameters of the run.
+
+    Returns:
+        max(:func:`margin_5cells`, trigger width).
+    """
     return max(margin_5cells(p), p.trigger.width)
 
 
@@ -248,10 +367,18 @@ def _run1(spec: R.RunSpec) -> R.CachedRun:
 
 # --------------------------------------------------------------------------- per-run facts
 def kind_of(run: R.CachedRun, margin: float | None = None) -> tuple[str, str]:
-    """(type, reason) of a run by :func:`numerics.avalanche.classify.classify_series` on its
-    diagnostic series, with
-    the uphill ``margin`` (default :func:`margin_of`); the outflow cut stays OUTFLOW_MARGIN
-    from x = Lx whatever the margin."""
+    """The type of a run, by :func:`numerics.avalanche.classify.classify_series`.
+
+    Classified on the run's diagnostic series; the outflow cut stays OUTFLOW_MARGIN from
+    x = Lx whatever the margin.
+
+    Args:
+        run: the cached run.
+        margin: the uphill margin; None: :func:`margin_of`.
+
+    Returns:
+        (type, reason).
+    """
     p = run.spec.params
     m = margin_of(p) if margin is None else margin
     t = run.times
@@ -269,14 +396,30 @@ def _slope(t: np.ndarray, x: np.ndarray) -> float:
 
 
 def is_straight(psi: float | None, curvature: float | None) -> bool:
-    """Straight-edged wedge: psi > 0 and the tip-half and front-half angles differ by less
-    than STRAIGHT_HALVES psi (verification.claims.avalanches)."""
+    """Whether a trace is a straight-edged wedge.
+
+    Args:
+        psi: the opening angle (degrees), or None.
+        curvature: the difference of the tip-half and front-half angles, or None.
+
+    Returns:
+        True when psi > 0 and ``|curvature|`` < STRAIGHT_HALVES psi.
+    """
     return (psi is not None and curvature is not None and psi > 0
             and abs(curvature) < STRAIGHT_HALVES * psi)
 
 
 def measure(run: R.CachedRun) -> dict:
-    """The numbers of one run the claims are judged on (mostly at its last time)."""
+    """The numbers of one run the claims are judged on (mostly at its last time).
+
+    Args:
+        run: the cached run.
+
+    Returns:
+        Name -> value: the type under each margin, the edges and their late speeds, psi at
+        the end and at :data:`TRAVEL`, the front, the secondary avalanches, the islands, the
+        mass budget and the run's cost (docs page of this module).
+    """
     p, last = run.spec.params, run.rows[-1]
     margin, m5, mw = margin_of(p), margin_5cells(p), margin_width(p)
     kind, why = kind_of(run, margin)
@@ -344,7 +487,14 @@ def _outflow_time(run: R.CachedRun) -> float | None:
 
 
 def paper_runs(point: str) -> list[R.CachedRun]:
-    """The paper's run at dx = 1, 1/2, 1/3 (cached), with their spreading references."""
+    """The paper's runs of one point at dx = 1, 1/2, 1/3 (cached), with their references.
+
+    Args:
+        point: 'A' or 'B'.
+
+    Returns:
+        The cached runs, coarsest first (the spreading references are computed as well).
+    """
     specs = [paper_spec(point, dx) for dx in PAPER_DXS]
     runs = R.run_all(specs, processes=1)  # first: the longest runs of the suite
     _prefetch_spreads([s.params for s in specs])
@@ -352,8 +502,20 @@ def paper_runs(point: str) -> list[R.CachedRun]:
 
 
 def sweep(kind: str) -> list[dict]:
-    """The sweep runs ('delta': delta0 at h0 = 3; 'h0': h0 at delta0 = 1.2; 'h0-B': h0 at
-    delta0 = 1.07, alpha = 0.05), each with its type, psi and the band h_s, h_c."""
+    """The runs of one sweep, each with its type, psi and the band h_s, h_c.
+
+    In-band runs without an avalanche are run again with the wider LARGE_TRIGGER.
+
+    Args:
+        kind: 'delta' (delta0 at h0 = 3), 'h0' (h0 at delta0 = 1.2) or 'h0-B' (h0 at
+            delta0 = 1.07, alpha = 0.05).
+
+    Returns:
+        One row per run: delta0, h0, alpha, h_s, h_c, the band position and :func:`measure`.
+
+    Raises:
+        ValueError: an unknown ``kind``.
+    """
     if kind == "delta":
         specs = [sweep_spec(d, H0_SWEEP) for d in SWEEP_DELTAS]
     elif kind == "h0":

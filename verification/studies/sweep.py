@@ -1,39 +1,17 @@
 """Parameter sweeps of the A-h model (Eqs. 12-13) on dask.distributed, as xarray datasets.
 
-A :class:`SweepSpec` is a grid over any of :data:`AXES` (delta0, h0, alpha, beta, the trigger's
-amplitude a0 and width, the spacing dx, the domain Lx, Ly) around base values (point A's
-alpha, beta, delta0, h0; the 400 x 200 domain at dx = 1, t = 0 .. 250, diagnostics every 10,
-the default trigger and scheme). Each point is one cached run (:mod:`verification.studies.runs`)
-and its measurement (:func:`measure_point`, from :func:`verification.studies.specs.measure`):
-
-  type               none / triangular / uphill / ... (int8 codes, CF flag_values/meanings)
-  psi_deg, psi_se_deg  opening angle of the trace and its standard error at the end
-  psi_travel_deg     psi when the front has run TRAVEL = 200 downhill of the trigger
-  front_speed        downhill (lower) edge speed, least squares over the second half of the
-                     time before the front reaches the outflow
-  uphill_edge_speed  upper edge speed over the second half (negative: moving uphill)
-  h_min              minimum of h at the end (the trace)
-  max_thickening     largest front thickness max h - h0 over the run
-  n_secondary        largest number of secondary avalanches seen
-  active_fraction    area of A > A_TOL over the domain's area at the end (1: all in motion)
-  h_s, h_c           the bistable band of delta0 (theory)
-
-Engine. Every point whose result is not on disk becomes a task on a dask.distributed cluster:
-by default a LocalCluster on this machine with one worker process per core and one thread
-per worker (each run then uses one numba thread); ``scheduler="tcp://host:port"`` sends the
-same tasks to an existing cluster (``dask scheduler`` on one machine, ``dask worker ADDRESS``
-on every other one with the package installed). Results come back to the caller, which
-writes each point's measurement, as soon as it arrives, atomically to
-``<cache>/sweep-points/<run name>-<key>.json``; the key hashes the run's own key (parameters,
-scheme, simulator source), the measurement's source files and criteria, so a killed sweep
-resumes with the missing points, a repeated one computes nothing, and two sweeps that share a
-point share its result. Workers on other machines keep their runs in their own cache.
-
-Dataset (:func:`to_dataset`): dims are the swept axes (coordinates their values), one variable
-per measured quantity, attributes the code version, the base parameters, the criteria and
-the sweep's name; :func:`save_dataset` writes zarr (``.zarr``, a folder, zarr format 2 with
-consolidated metadata: ``xr.open_zarr(path)`` reads it) or netCDF (``.nc``, scipy engine)
-atomically.
+A :class:`SweepSpec` is a grid over any of :data:`AXES` (delta0, h0, alpha, beta, the
+trigger's amplitude a0 and width, the spacing dx, the domain Lx, Ly) around :data:`BASE`
+(point A's parameters on the 400 x 200 domain at dx = 1 to t = 250). Each point is one cached
+run (:mod:`verification.studies.runs`) and its measurement (:func:`measure_point`: the
+:data:`VARIABLES`, from :func:`verification.studies.specs.measure`). :func:`run_sweep` sends
+the points not on disk as tasks to a dask.distributed cluster (a local one by default) and
+writes each result as it arrives, keyed by the run and the measurement's code and criteria,
+so a killed sweep resumes and two sweeps share their common points; it returns a
+:class:`SweepResult`. :func:`to_dataset` makes the xarray Dataset (dims: the swept axes),
+:func:`save_dataset` writes it as zarr or netCDF. :data:`PRESETS` names the sweeps of the
+command line. The variables, the engine, the cache and the presets are described in the docs
+page "Sweeps on a cluster" (docs/howto/studies/sweep.md).
 """
 
 from __future__ import annotations
@@ -60,6 +38,10 @@ from ..version import code_version
 from . import pool
 from . import runs as R
 
+__all__ = ["AXES", "BASE", "VARIABLES", "TYPES", "FORMAT", "PRESETS", "SweepSpec", "criteria",
+           "result_key", "result_path", "measure_point", "SweepResult", "run_sweep",
+           "run_points", "cached_fraction", "to_dataset", "save_dataset", "open_dataset"]
+
 AXES = ("delta0", "h0", "alpha", "beta", "a0", "width", "dx", "Lx", "Ly")
 #: the base of every sweep (an axis overrides its entry)
 BASE = {"alpha": 0.15, "beta": 0.25, "delta0": 1.2, "h0": 3.0, "a0": 1.0, "width": 5.0,
@@ -78,8 +60,16 @@ _ROOT = Path(__file__).resolve().parents[2]
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """A named grid: ``axes`` maps axis names (:data:`AXES`) to their values (in order, the
-    dataset's dims); ``base`` overrides entries of :data:`BASE` for every point."""
+    """A named grid of sweep points around :data:`BASE`.
+
+    Attributes:
+        name: the sweep's name.
+        axes: axis name (:data:`AXES`) -> its distinct values; in order, the dataset's dims.
+        base: entries of :data:`BASE` overridden for every point.
+
+    Raises:
+        ValueError: an unknown axis or base entry, or an axis without distinct values.
+    """
 
     name: str
     axes: Mapping[str, Sequence[float]]
@@ -98,20 +88,33 @@ class SweepSpec:
 
     @property
     def settings(self) -> dict[str, Any]:
+        """:data:`BASE` with ``base``'s entries."""
         return {**BASE, **dict(self.base)}
 
     @property
     def shape(self) -> tuple[int, ...]:
+        """The number of values of each axis."""
         return tuple(len(v) for v in self.axes.values())
 
     def points(self) -> list[dict[str, float]]:
-        """Every point of the grid (C order of the axes) as {axis: value}."""
+        """Every point of the grid.
+
+        Returns:
+            ``{axis: value}`` of each point, in C order of the axes.
+        """
         names = list(self.axes)
         return [dict(zip(names, vals, strict=True))
                 for vals in itertools.product(*(self.axes[a] for a in names))]
 
     def run_spec(self, point: Mapping[str, float]) -> R.RunSpec:
-        """The cached run of one point."""
+        """The cached run of one point.
+
+        Args:
+            point: ``{axis: value}`` over the sweep's axes.
+
+        Returns:
+            The run spec, named ``sw-`` and the point's values.
+        """
         s = {**self.settings, **point}
         nx, ny = int(round(s["Lx"] / s["dx"])), int(round(s["Ly"] / s["dx"]))
         trig = av.TriggerSpec(a0=float(s["a0"]), width=float(s["width"]))
@@ -128,7 +131,11 @@ def _measure_version() -> str:
 
 
 def criteria() -> dict[str, Any]:
-    """The measurement's criteria (part of each result's key and of the dataset's attrs)."""
+    """The measurement's criteria (part of each result's key and of the dataset's attrs).
+
+    Returns:
+        Name -> value: A_TOL, TRAVEL, OUTFLOW_MARGIN, the uphill margin, STRAIGHT_HALVES.
+    """
     from . import specs as S
 
     return {"A_TOL": R.A_TOL, "TRAVEL": S.TRAVEL, "OUTFLOW_MARGIN": S.OUTFLOW_MARGIN,
@@ -137,17 +144,41 @@ def criteria() -> dict[str, Any]:
 
 
 def result_key(spec: R.RunSpec) -> str:
+    """The cache key of one point's result.
+
+    Args:
+        spec: the point's run.
+
+    Returns:
+        16 hex digits over the run's key, the measurement's code, :func:`criteria`, FORMAT.
+    """
     blob = json.dumps({"run": spec.key(), "measure": _measure_version(),
                        "criteria": criteria(), "format": FORMAT}, sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
 def result_path(spec: R.RunSpec) -> Path:
+    """The file of one point's result.
+
+    Args:
+        spec: the point's run.
+
+    Returns:
+        ``<cache>/sweep-points/<run name>-<key>.json``.
+    """
     return R.cache_dir() / "sweep-points" / f"{spec.name}-{result_key(spec)}.json"
 
 
 def measure_point(spec: R.RunSpec) -> dict[str, Any]:
-    """Run (cached) and measure one point: the :data:`VARIABLES` as JSON-ready numbers."""
+    """Run (cached) and measure one point.
+
+    Args:
+        spec: the point's run.
+
+    Returns:
+        The :data:`VARIABLES` as JSON-ready numbers, with the type's reason and the run's
+        steps and wall time.
+    """
     from . import specs as S
 
     run, p = R.run(spec, progress=False), spec.params
@@ -170,26 +201,50 @@ def _task(spec: R.RunSpec) -> tuple[str, dict[str, Any]]:
 
 @dataclass
 class SweepResult:
-    """A finished sweep: its spec, every point's measurement (grid order) and how many
-    points this call computed (0: all came from the cache)."""
+    """A finished sweep.
+
+    Attributes:
+        spec: the sweep.
+        results: every point's measurement, in grid order.
+        computed: how many points this call computed (0: all came from the cache).
+    """
 
     spec: SweepSpec
     results: list[dict[str, Any]]
     computed: int
 
     def dataset(self):
+        """The sweep as a dataset.
+
+        Returns:
+            :func:`to_dataset` of the results.
+        """
         return to_dataset(self.spec, self.results)
 
 
 def run_sweep(spec: SweepSpec, scheduler: str | None = None, n_workers: int | None = None,
               progress: bool | None = None,
               on_result: Callable[[str, dict], None] | None = None) -> SweepResult:
-    """Every point of ``spec``: cached results read, missing ones computed on the cluster
-    (module docstring) and written as they arrive; ``on_result(name, result)`` after each
-    written one. Raises RuntimeError naming the point if a task fails (the others that
-    finished are kept). From a script, call it under ``if __name__ == "__main__":``: the
-    local cluster's worker processes start by importing the main module (else dask reports
-    "Nanny failed to start")."""
+    """Every point of ``spec``: cached results read, missing ones computed on the cluster.
+
+    The results are written as they arrive. From a script, call it under
+    ``if __name__ == "__main__":``: the local cluster's worker processes start by importing
+    the main module (else dask reports "Nanny failed to start").
+
+    Args:
+        spec: the sweep.
+        scheduler: the address of an existing cluster (``tcp://host:port``); None: a local
+            cluster.
+        n_workers: the local cluster's workers; None: one per core.
+        progress: show a progress bar; None: when stderr is a terminal.
+        on_result: called as ``on_result(name, result)`` after each written result.
+
+    Returns:
+        The :class:`SweepResult`.
+
+    Raises:
+        RuntimeError: a task failed (named; the results that finished are kept).
+    """
     specs = [spec.run_spec(pt) for pt in spec.points()]
     computed = _compute(specs, spec.name, scheduler, n_workers, progress, on_result)
     return SweepResult(spec, [_load(s) for s in specs], computed)
@@ -197,9 +252,17 @@ def run_sweep(spec: SweepSpec, scheduler: str | None = None, n_workers: int | No
 
 def run_points(spec: SweepSpec, points: Sequence[Mapping[str, float]],
                base: Mapping[str, Any] | None = None, **options: Any) -> list[dict[str, Any]]:
-    """The results of arbitrary ``points`` (each {axis: value} over ``spec``'s axes) of
-    ``spec`` with ``base`` overriding its settings (e.g. a finer dx for spot checks), in
-    order; computed like :func:`run_sweep` (``options``: scheduler, n_workers, progress)."""
+    """The results of arbitrary points of a sweep, computed like :func:`run_sweep`.
+
+    Args:
+        spec: the sweep.
+        points: each ``{axis: value}`` over ``spec``'s axes.
+        base: entries overriding the sweep's settings (e.g. a finer dx for spot checks).
+        **options: scheduler, n_workers, progress, as for :func:`run_sweep`.
+
+    Returns:
+        The results, in the order of ``points``.
+    """
     sub = SweepSpec(spec.name, spec.axes, {**dict(spec.base), **dict(base or {})})
     specs = [sub.run_spec(pt) for pt in points]
     _compute(specs, f"{spec.name} points", options.get("scheduler"), options.get("n_workers"),
@@ -208,7 +271,14 @@ def run_points(spec: SweepSpec, points: Sequence[Mapping[str, float]],
 
 
 def cached_fraction(spec: SweepSpec) -> float:
-    """The fraction of ``spec``'s points whose result is on disk (1.0: nothing to compute)."""
+    """How much of a sweep is on disk.
+
+    Args:
+        spec: the sweep.
+
+    Returns:
+        The fraction of its points whose result is on disk (1.0: nothing to compute).
+    """
     specs = [spec.run_spec(pt) for pt in spec.points()]
     return sum(result_path(s).exists() for s in specs) / len(specs)
 
@@ -251,7 +321,20 @@ def _load(spec: R.RunSpec) -> dict[str, Any]:
 
 
 def to_dataset(spec: SweepSpec, results: Sequence[Mapping[str, Any]]):
-    """The xarray Dataset of a sweep (module docstring); ``results`` in grid order."""
+    """The xarray Dataset of a sweep.
+
+    Args:
+        spec: the sweep.
+        results: every point's measurement, in grid order.
+
+    Returns:
+        The dataset: dims the swept axes, one variable per :data:`VARIABLES` (the type as
+        int8 codes with CF flag values and meanings), attributes the code version, the base,
+        the criteria and the sweep's name.
+
+    Raises:
+        ValueError: the number of results does not fit the grid.
+    """
     import xarray as xr
 
     if len(results) != math.prod(spec.shape):
@@ -276,8 +359,18 @@ def to_dataset(spec: SweepSpec, results: Sequence[Mapping[str, Any]]):
 
 
 def save_dataset(ds, path: str | os.PathLike) -> Path:
-    """Write ``ds`` to ``path`` (``.zarr``: a zarr folder; ``.nc``: netCDF), complete or not
-    at all (:func:`numerics.support.atomic_target`; an older one replaced)."""
+    """Write a dataset, complete or not at all (an older one is replaced).
+
+    Args:
+        ds: the dataset.
+        path: ``.zarr`` (a zarr folder, format 2, consolidated) or ``.nc`` (netCDF, scipy).
+
+    Returns:
+        The path.
+
+    Raises:
+        ValueError: ``path`` ends in neither.
+    """
     path = Path(path)
     if path.suffix not in (".zarr", ".nc"):
         raise ValueError(f"dataset path must end in .zarr or .nc, got {path}")
@@ -290,7 +383,14 @@ def save_dataset(ds, path: str | os.PathLike) -> Path:
 
 
 def open_dataset(path: str | os.PathLike):
-    """Read a dataset written by :func:`save_dataset`."""
+    """Read a dataset written by :func:`save_dataset`.
+
+    Args:
+        path: the ``.zarr`` folder or ``.nc`` file.
+
+    Returns:
+        The xarray Dataset.
+    """
     import xarray as xr
 
     path = Path(path)
@@ -303,14 +403,9 @@ def _grid(start: float, stop: float, n: int) -> tuple[float, ...]:
     return tuple(round(float(v), 6) for v in np.linspace(start, stop, n))
 
 
-#: named sweeps (``avalanches sweep --preset NAME``). "tiny": a smoke test of the engine (a
-#: 40 x 20 box to t = 20, seconds); "type-map": the (delta0, h0) map at three alphas, 20 x 15
-#: points each over the bistable range (h_s(1.03) = 3.1 ... h_s(1.41) = 2.2, h_c(1.41) = 2.5),
-#: 400 x 200 at dx = 1 to t = 250 (900 runs); "type-map-thick": its extension to thicker layers
-#: (h0 = 5.2 .. 6.4) at delta0 = 1.05, 1.07, 1.09, where h_c = 7.0, 5.9, 5.2 lie above the
-#: map (63 runs; point B is delta0 = 1.07, h0 = 5.5); "type-map-coarse": 7 x 8 points at point A's
-#: alpha on the same ranges, a subset of "type-map" (alpha 0.15, every third delta0, every
-#: second h0; the same axes, so the same run names and keys): the full map's runs serve it.
+#: named sweeps (``avalanches sweep --preset NAME``) -- "tiny" (a smoke test of the engine),
+#: "type-map" (the (delta0, h0) map at three alphas), "type-map-thick" (its extension to
+#: thicker layers), "type-map-coarse" (a subset of "type-map"); see docs/howto/studies/sweep.md
 PRESETS = {
     "tiny": SweepSpec("tiny", {"delta0": (1.2, 1.25), "h0": (3.0, 3.3)},
                       {"Lx": 40.0, "Ly": 20.0, "t_end": 20.0, "diag_every": 2.0,

@@ -1,22 +1,19 @@
 """The avalanche-type map of the A-h model (Eqs. 12-13) over (delta0, h0) at several alpha.
 
-The map is a sweep (:mod:`verification.studies.sweep`): the full one (preset "type-map": alpha
-= 0.05, 0.10, 0.15, beta = 0.25, 20 delta0 x 15 h0 each, 400 x 200 at dx = 1 to t = 250) when
+The map is a sweep (:mod:`verification.studies.sweep`): the full one (preset "type-map") when
 the full studies are asked for (:mod:`verification.studies.scale`) or when every point of it
 is already in the cache, else the quick one ("type-map-coarse", a subset of the full grid at
-point A's alpha). From it:
+point A's alpha); :func:`load` reads it. From it:
 
-* :func:`lines` -- the map cut into lines: columns (fixed alpha, delta0; h0 grows: "thicker
-  layers") and rows (fixed alpha, h0; delta0 grows: "larger delta"), each with the types, the
-  band position q = (h0 - h_s)/(h_c - h_s) (0 on h_s, 1 on h_c; theory) and the late speed of
-  the upper edge;
-* :func:`boundary` -- per column, the triangular-uphill boundary: the bracket between the
-  last triangular h0 and the first uphill h0 above it (midpoint, half width) and, as a second
-  estimate, the h0 where the late upper-edge speed changes sign (linear interpolation);
-* :func:`whole_layer` -- the points where the whole layer is in motion at the end
-  (active_fraction >= WHOLE_LAYER): no deposit at rest is left anywhere;
-* :func:`spot_checks` -- map points run again at a finer dx (SPOT_DX): type, psi, downhill
-  front speed and upper-edge speed at both spacings and their differences.
+* :func:`lines`: the map cut into columns (fixed alpha, delta0; h0 grows) and rows (fixed
+  alpha, h0; delta0 grows), each a :class:`Line` with the types, the band position and the
+  late speed of the upper edge;
+* :func:`boundary`: per column, the triangular-uphill boundary, a :class:`Boundary`;
+* :func:`whole_layer`: the points where the whole layer is in motion at the end;
+* :func:`spot_checks`: map points run again at a finer dx.
+
+The map, the estimates of the boundary and the spot checks are described in the docs page
+"The avalanche-type map" (docs/howto/studies/type_map.md).
 """
 
 from __future__ import annotations
@@ -31,16 +28,20 @@ from numerics import avalanche as av
 from . import scale
 from . import sweep as SW
 
+__all__ = ["FULL", "QUICK", "EXTENSIONS", "MISSING", "WHOLE_LAYER", "SPOT_DX", "SPOT_POINTS",
+           "SPOT_KEYS", "preset", "load", "type_names", "Line", "lines", "Boundary", "boundary",
+           "whole_layer", "spot_checks"]
+
 FULL, QUICK = "type-map", "type-map-coarse"
 #: sweeps joined to a map (the union of their grids; points in neither are "missing")
 EXTENSIONS = {FULL: ("type-map-thick",), QUICK: ()}
 MISSING = "missing"
-#: whole layer in motion: A > A_TOL on at least this fraction of the domain at the end (no
+#: whole layer in motion -- A > A_TOL on at least this fraction of the domain at the end (no
 #: deposit at rest behind the front; a regime within the uphill type)
 WHOLE_LAYER = 0.99
-#: finer spacing of the spot checks: the paper's 1/3 in the full variant, 1/2 in the quick one
+#: finer spacing of the spot checks -- the paper's 1/3 in the full variant, 1/2 in the quick one
 SPOT_DX = {"full": 1 / 3, "quick": 0.5}
-#: spot checks (alpha, delta0, h0), all on the full map's grid: across each region and at
+#: spot checks (alpha, delta0, h0), all on the full map's grid -- across each region and at
 #: the triangular-uphill boundary (alpha = 0.05: the two sides of it at delta0 = 1.09, chosen
 #: from the dx = 1 map; alpha = 0.15: near point A and near the boundary of the quick map; the
 #: criterion, the same type at both spacings, was fixed before)
@@ -51,7 +52,11 @@ SPOT_POINTS = {
 
 
 def preset() -> str:
-    """The map the claims and the figure use (module docstring)."""
+    """The name of the map the claims and the figure use.
+
+    Returns:
+        FULL in the full variant or when all of it is cached, else QUICK.
+    """
     names = (FULL, *EXTENSIONS[FULL])
     if scale.full() or all(SW.cached_fraction(SW.PRESETS[n]) == 1.0 for n in names):
         return FULL
@@ -67,8 +72,15 @@ def _sweep(name: str):
 
 
 def load(name: str | None = None):
-    """The map's dataset (computed or read from the cache) with its extensions joined, always
-    with an alpha dim; ``type`` becomes float (NaN where no sweep has the point)."""
+    """The map's dataset (computed or read from the cache) with its extensions joined.
+
+    Args:
+        name: the sweep preset; None: :func:`preset`.
+
+    Returns:
+        The dataset, always with an alpha dim and with the band position q added; ``type``
+        becomes float (NaN where no sweep has the point).
+    """
     name = preset() if name is None else name
     ds = _sweep(name)
     for ext in EXTENSIONS[name]:
@@ -79,7 +91,15 @@ def load(name: str | None = None):
 
 
 def type_names(ds) -> np.ndarray:
-    """The type of every point as a name (MISSING where no sweep has it)."""
+    """The type of every point as a name.
+
+    Args:
+        ds: the map (:func:`load`).
+
+    Returns:
+        An array of names of :data:`verification.studies.sweep.TYPES`, MISSING where no
+        sweep has the point.
+    """
     codes = np.asarray(ds.type.values, dtype=float)
     names = np.array((*SW.TYPES, MISSING))
     return names[np.where(np.isnan(codes), len(SW.TYPES), np.nan_to_num(codes)).astype(int)]
@@ -87,25 +107,42 @@ def type_names(ds) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Line:
-    """One line of the map: ``axis`` ('h0': a column, 'delta0': a row) grows along it; the
-    other parameter is fixed at ``fixed``."""
+    """One line of the map: ``axis`` grows along it, the other parameter is fixed.
+
+    Attributes:
+        alpha: the flux coefficient of Eq. 13.
+        axis: 'h0' (a column) or 'delta0' (a row).
+        fixed: the value of the other parameter.
+        values: the values of ``axis`` (missing points left out).
+        types: the type at each.
+        q: the band position (h0 - h_s)/(h_c - h_s) at each (0 on h_s, 1 on h_c).
+        upper_speed: the late upper-edge speed at each (< 0: moving uphill).
+    """
 
     alpha: float
     axis: str
     fixed: float
     values: tuple[float, ...]
     types: tuple[str, ...]
-    q: tuple[float, ...]               # band position
-    upper_speed: tuple[float, ...]     # late upper-edge speed (< 0: moving uphill)
+    q: tuple[float, ...]
+    upper_speed: tuple[float, ...]
 
     @property
     def label(self) -> str:
+        """The line's name, e.g. 'alpha 0.15, delta0 1.2'."""
         other = "delta0" if self.axis == "h0" else "h0"
         return f"alpha {self.alpha:g}, {other} {self.fixed:g}"
 
 
 def lines(ds) -> list[Line]:
-    """Every column and every row of the map (module docstring), without missing points."""
+    """Every column and every row of the map, without missing points.
+
+    Args:
+        ds: the map (:func:`load`).
+
+    Returns:
+        The lines, per alpha first the columns then the rows; empty lines left out.
+    """
     ds = ds.transpose("alpha", "delta0", "h0")
     names, out = type_names(ds), []
     q, us = ds.band_position.values, ds.uphill_edge_speed.values
@@ -128,22 +165,34 @@ def _line(alpha: float, axis: str, fixed: float, x, types, q, speed) -> Line:
 
 @dataclass(frozen=True)
 class Boundary:
-    """The triangular-uphill boundary of one column (alpha, delta0)."""
+    """The triangular-uphill boundary of one column (alpha, delta0).
+
+    Attributes:
+        alpha: the flux coefficient of Eq. 13.
+        delta0: the column's delta0.
+        h_lo: the last triangular h0 below the first uphill one.
+        h_hi: the first uphill h0.
+        h_speed: the h0 where the late upper-edge speed changes sign (nan: none).
+        h_s: h_s of delta0.
+        h_c: h_c of delta0.
+    """
 
     alpha: float
     delta0: float
-    h_lo: float         # last triangular h0 below the first uphill one
-    h_hi: float         # first uphill h0
-    h_speed: float      # h0 where the late upper-edge speed changes sign (nan: none)
+    h_lo: float
+    h_hi: float
+    h_speed: float
     h_s: float
     h_c: float
 
     @property
     def h0(self) -> float:
+        """The boundary: the middle of the bracket (h_lo, h_hi)."""
         return 0.5 * (self.h_lo + self.h_hi)
 
     @property
     def uncertainty(self) -> float:
+        """Half the width of the bracket."""
         return 0.5 * (self.h_hi - self.h_lo)
 
     @property
@@ -162,7 +211,14 @@ def _sign_change(x: tuple[float, ...], s: tuple[float, ...], lo: int, hi: int) -
 
 
 def boundary(ds) -> list[Boundary]:
-    """Per column, the first step triangular -> uphill as h0 grows (none where no such step)."""
+    """Per column, the first step triangular -> uphill as h0 grows.
+
+    Args:
+        ds: the map (:func:`load`).
+
+    Returns:
+        A :class:`Boundary` per column that has such a step.
+    """
     out = []
     for ln in lines(ds):
         if ln.axis != "h0":
@@ -181,7 +237,14 @@ def boundary(ds) -> list[Boundary]:
 
 
 def whole_layer(ds) -> np.ndarray:
-    """(alpha, delta0, h0) booleans: the whole layer in motion at the end (WHOLE_LAYER)."""
+    """Where the whole layer is in motion at the end.
+
+    Args:
+        ds: the map (:func:`load`).
+
+    Returns:
+        (alpha, delta0, h0) booleans: active fraction at least WHOLE_LAYER.
+    """
     af = ds.active_fraction.transpose("alpha", "delta0", "h0").values
     return np.nan_to_num(af, nan=0.0) >= WHOLE_LAYER
 
@@ -191,8 +254,15 @@ SPOT_KEYS = ("psi_travel_deg", "front_speed", "uphill_edge_speed")
 
 
 def spot_checks(variant: str | None = None) -> dict:
-    """The SPOT_POINTS of ``variant`` (default :func:`scale.variant`) at dx = 1 (the full
-    map's grid) and at SPOT_DX: types and the differences of SPOT_KEYS."""
+    """The SPOT_POINTS of a variant at dx = 1 (the full map's grid) and at SPOT_DX.
+
+    Args:
+        variant: 'full' or 'quick'; None: :func:`verification.studies.scale.variant`.
+
+    Returns:
+        The variant, the finer dx, one row per point (types at both spacings, the SPOT_KEYS
+        at both and their differences) and whether every point kept its type.
+    """
     variant = scale.variant() if variant is None else variant
     dx = SPOT_DX[variant]
     pts = [dict(zip(("alpha", "delta0", "h0"), p, strict=True)) for p in SPOT_POINTS[variant]]
