@@ -21,7 +21,8 @@ reproduce: $(STAMP)
 	$(BIN)/avalanches reproduce --report report
 
 # the same with the full studies (verification/studies/scale.py): the whole type map, the long
-# opening-angle domains, every trigger of the secondary-avalanche statistics (about an hour)
+# opening-angle domains, every trigger of the secondary-avalanche statistics (37 min when
+# last timed whole, before the claims against experiments)
 reproduce-full: $(STAMP)
 	AVALANCHES_FULL=1 $(BIN)/avalanches reproduce --report report
 

@@ -20,6 +20,8 @@ import math
 import sys
 from pathlib import Path
 
+from numerics.support import atomic_write_text
+
 __all__ = ["user_law", "summary", "main", "add_parser"]
 
 
@@ -98,7 +100,7 @@ def main(args: argparse.Namespace) -> int:
               f"{math.exp(cal.max_abs):.2f} in h_stop); see the report's hstop-shape",
               file=sys.stderr)
     out = Path(args.out)
-    out.write_text(json.dumps(mat.to_json(), indent=2))
+    atomic_write_text(out, json.dumps(mat.to_json(), indent=2))
     print(json.dumps({**summary(cal, law), "eta_m2_s": mat.eta, "out": str(out)}, indent=2))
     return 0
 

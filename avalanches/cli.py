@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-__all__ = ["add_workers", "build_parser", "main"]
+__all__ = ["add_workers", "build_parser", "main", "workers_count"]
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
@@ -149,7 +149,18 @@ def _cmd_figures(args: argparse.Namespace) -> int:
     return 0
 
 
-def _workers(text: str) -> int:
+def workers_count(text: str) -> int:
+    """The argparse type of ``--workers``: a positive integer.
+
+    Args:
+        text: the option's value as typed.
+
+    Returns:
+        The number of workers.
+
+    Raises:
+        argparse.ArgumentTypeError: not a positive integer.
+    """
     n = int(text) if text.isdigit() else 0
     if n < 1:
         raise argparse.ArgumentTypeError(f"--workers {text!r}: a positive integer (1: all in "
@@ -166,7 +177,7 @@ def add_workers(p: argparse.ArgumentParser, what: str) -> None:
     """
     import os
 
-    p.add_argument("--workers", type=_workers, default=os.cpu_count() or 1,
+    p.add_argument("--workers", type=workers_count, default=os.cpu_count() or 1,
                    help=f"run the {what} as tasks on a local dask cluster of this many "
                         "single-thread workers (default: one per core; 1: in this process)")
 

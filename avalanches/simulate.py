@@ -184,7 +184,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                     help="take delta's slope h_x over the length ELL (default 0: the paper's "
                          "local slope; a fixed ELL gives the front a limit under refinement)")
     sp.add_argument("--scheme", choices=SCHEMES, default=DEFAULT_SCHEME,
-                    help="time stepper (README: work-precision of the schemes)")
+                    help="time stepper (docs/howto/ah-simulator.md: the schemes and their orders)")
     sp.add_argument("--frames-every", type=float, default=None, metavar="DT",
                     help="also store movie frames every DT (OUT.frames.npz; avalanches movie)")
     sp.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -19,6 +19,8 @@ import argparse
 import sys
 from typing import Any
 
+from avalanches.cli import workers_count
+
 __all__ = ["add_parser", "build", "main"]
 
 
@@ -64,7 +66,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     sp.add_argument("--out", default=None, help="dataset file (.zarr or .nc; default NAME.zarr)")
     sp.add_argument("--scheduler", default=None, metavar="ADDRESS",
                     help="an existing dask scheduler (default: a local cluster)")
-    sp.add_argument("--workers", type=int, default=None, help="local workers (default: cores)")
+    sp.add_argument("--workers", type=workers_count, default=None,
+                    help="local workers (default: cores)")
     sp.add_argument("--list", action="store_true", help="list the presets and exit")
     sp.add_argument("--no-progress", action="store_true", help="no progress bar")
     sp.set_defaults(fn=main)

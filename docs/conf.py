@@ -9,6 +9,7 @@ link to that equation on the page of the paper's equations (paper.md).
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -45,6 +46,21 @@ def _equation_links(app, what, name, obj, options, lines):
     lines[:] = [link_equations(ln) for ln in lines]
 
 
+_BLOCK = re.compile(r"(^```.*?^```|^\$\$.*?^\$\$|^#.*?$)", re.M | re.S)
+
+
+def _page_equation_links(app, docname, source):
+    """The same links in the Markdown pages: outside code fences, math blocks and headings
+    (whose anchors stay as written)."""
+    from avalanches.site import link_equations
+
+    if Path(app.env.doc2path(docname)).suffix != ".md":
+        return
+    parts = _BLOCK.split(source[0])
+    source[0] = "".join(p if i % 2 else link_equations(p, myst=True)
+                        for i, p in enumerate(parts))
+
+
 def _skip_fields(app, what, name, obj, skip, options):
     """A class's data members (dataclass and named-tuple fields) are described in its
     docstring's Args/Attributes (the convention): not listed a second time."""
@@ -59,3 +75,4 @@ def _skip_fields(app, what, name, obj, skip, options):
 def setup(app):
     app.connect("autodoc-process-docstring", _equation_links)
     app.connect("autodoc-skip-member", _skip_fields)
+    app.connect("source-read", _page_equation_links)

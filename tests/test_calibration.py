@@ -44,6 +44,9 @@ def test_pf2002_h_start_lies_above_h_stop_and_inverts():
     np.testing.assert_allclose(L.theta_start(hs), th, rtol=1e-12)
     with pytest.raises(ValueError, match="only pf2002-glass"):
         E.law("fp2003-glass").h_start(25.0)
+    for h in (0.0, -1e-3, float("nan")):
+        with pytest.raises(ValueError, match="h must be > 0"):
+            L.theta_start(h)
 
 
 def test_laws_refuse_angles_outside_their_range_and_unknown_ids():

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import argparse
 
-from avalanches.cli import build_parser
+import pytest
+
+from avalanches.cli import build_parser, main
 
 
 def _subparsers(p: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
@@ -29,3 +31,13 @@ def test_theory_quantities_show_an_example():
     th = _subparsers(build_parser())["theory"]
     for name, sp in _subparsers(th).items():
         assert f"avalanches theory {name}" in sp.format_help(), name
+
+
+def test_workers_must_be_a_positive_integer(capsys):
+    """--workers 0, -2 or 'x' is refused with what would be valid, by every command."""
+    for argv in (["verify", "--workers", "0"], ["reproduce", "--workers", "-2"],
+                 ["sweep", "--preset", "type-map", "--workers", "x"]):
+        with pytest.raises(SystemExit) as e:
+            main(argv)
+        assert e.value.code == 2
+        assert "a positive integer" in capsys.readouterr().err

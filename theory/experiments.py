@@ -168,11 +168,13 @@ class Law:
             The angle, a float or an array.
 
         Raises:
-            ValueError: if the law has no h_start.
+            ValueError: if the law has no h_start, or h is not > 0.
         """
         if self.tan_start is None:
             raise ValueError(f"{self.id} has no h_start law")
         y = np.asarray(h, dtype=float) / self.scale
+        if np.any(~(y > 0)):
+            raise ValueError(f"{self.id}: h must be > 0, got {h!r}")
         out = _deg(self.tan_start + (self.tan2 - self.tan1) / (1 + y))
         return float(out) if out.ndim == 0 else out
 

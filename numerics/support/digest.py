@@ -12,6 +12,7 @@ from __future__ import annotations
 import ast
 import hashlib
 from collections.abc import Iterable
+from functools import lru_cache
 from pathlib import Path
 
 __all__ = ["source_digest", "code_text"]
@@ -29,6 +30,13 @@ def code_text(path: Path) -> bytes:
     data = path.read_bytes()
     if path.suffix != ".py":
         return data
+    return _python_code(data)
+
+
+@lru_cache(maxsize=512)
+def _python_code(data: bytes) -> bytes:
+    """The syntax tree without docstrings, parsed once per process and content of a file
+    (cache keys are taken often, a parse is slow: ~0.1 s for theory/)."""
     tree = ast.parse(data)
     for node in ast.walk(tree):
         body = getattr(node, "body", None)

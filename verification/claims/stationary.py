@@ -105,7 +105,8 @@ NEAR_HALF_DIGITS = 20
 #: raw slope d h_s / d log eps between the two smallest eps against -sqrt(2) -- an O(sqrt eps)
 #: correction C sqrt(eps) biases it by C * 9.4e-5 there; 1e-3 allows ``|C|`` up to 10
 SLOPE_TOL = 1e-3
-#: the derived two-term asymptote leaves O(eps log eps) -- ``|h_s - asymptote|`` <= 50 eps ``|log eps|``
+#: the derived two-term asymptote leaves O(eps log eps) -- ``|h_s - asymptote|`` <= 50 eps
+#: ``|log eps|``
 CONST_FACTOR = 50.0
 #: the residual's ratio to the derived sqrt term must approach 1 (it is 1 + O(sqrt eps log))
 RATIO_TOL = 1e-3

@@ -429,8 +429,8 @@ def convergence_evidence(setup: ConvergenceSetup | None = None) -> dict:
         + orders_table(sm) + "\nThe design orders show only while h is smooth; after the "
         "pile-up at the front has steepened into a shock of h_t + alpha (h^3 A)_x = 0 every "
         "scheme is at most first order in h. The corrected orders of if-ssprk2 are below 2 "
-        "even while smooth (module docstring, measured): the inflow ghost value A = 0 at "
-        "x = -dx/2 is a first-order boundary term "
+        "even while smooth (measured; docs/howto/studies/convergence.md): the inflow ghost "
+        "value A = 0 at x = -dx/2 is a first-order boundary term "
         "(with periodic x the corrected order of A is 2.00), and minmod clips h at its "
         "extrema. Run times are wall-clock in one numba thread on a shared machine (noisy); "
         f"this call took {sm['cpu_seconds']:.0f} s of CPU.")
