@@ -4,7 +4,8 @@
   (between ``<!-- claims:start -->`` and ``<!-- claims:end -->``) and its source
   ``docs/claims-summary.json``, present in every clone;
 * :func:`report_pages` -- the report as pages: an overview with verdict filters, one page per
-  claim (statement, checks, note, falsifiers, figures);
+  claim (statement, checks, note, falsifiers, figures, its criteria by
+  :func:`criteria_pages`);
 * :func:`notebook_pages`, :func:`api_pages`, :func:`paper_page` -- the executed notebooks,
   one API page per public module, the page of the paper's equations;
 * :func:`link_equations` -- "Eq. 12" made a link to that equation, in docstrings and pages;
@@ -24,6 +25,7 @@ from pathlib import Path
 from numerics.support import atomic_write_json, atomic_write_text
 
 __all__ = ["summary", "readme_table", "update_readme", "readme_current", "report_pages",
+           "criteria_pages",
            "notebook_pages", "api_pages", "paper_page", "link_equations", "public_modules",
            "prepare", "main", "ROOT", "SUMMARY", "PACKAGES", "PAPER_TEX", "EQUATIONS"]
 
@@ -179,10 +181,15 @@ def readme_current(readme_path: Path = ROOT / "README.md", summary_path: Path = 
 
 
 # --------------------------------------------------------------------------- report pages
-def _claim_page(e: dict, figures: list[str]) -> str:
+def _claim_page(e: dict, figures: list[str], criteria: str = "") -> str:
     lines = [f"# `{e['id']}`: {e['verdict']}", "",
              link_equations(f"*{e['where']}.* {e['statement']}", myst=True), "",
-             f"**As printed:** {e.get('as_printed', '')}", "",
+             f"**As printed:** {e.get('as_printed', '')}", ""]
+    if criteria:
+        module = "verification.claims." + Path(criteria).stem
+        lines += [f"**Criteria:** [how this claim is judged]({criteria}) "
+                  f"({{py:mod}}`{module}`)", ""]
+    lines += [
              "| check | verdict | error | tolerance | within tol. |", "|---|---|---|---|---|"]
     for ch in e.get("checks", []):
         within = {True: "yes", False: "no", None: ""}[ch.get("within_tolerance")]
@@ -203,8 +210,30 @@ def _num(v) -> str:
     return "" if v is None else (f"{v:.3g}" if isinstance(v, float) else str(v))
 
 
+def criteria_pages(docs: str | Path = ROOT / "docs") -> dict[str, str]:
+    """Each registered claim's page of criteria (docs/howto/criteria/<claims module>.md).
+
+    Args:
+        docs: the documentation's source folder.
+
+    Returns:
+        Claim id -> the page's path relative to docs/report/, for the claims whose module has
+        a page.
+    """
+    from verification.registry import load_all
+
+    out = {}
+    for cid, c in load_all().items():
+        fn = c.check or (c.support[0][1] if c.support else None)
+        stem = getattr(fn, "__module__", "").rpartition(".")[2]
+        if stem and (Path(docs) / "howto" / "criteria" / f"{stem}.md").exists():
+            out[cid] = f"../howto/criteria/{stem}.md"
+    return out
+
+
 def report_pages(claims_json: str | Path, out: str | Path,
-                 figures_by_claim: dict[str, list[str]] | None = None) -> list[Path]:
+                 figures_by_claim: dict[str, list[str]] | None = None,
+                 criteria: dict[str, str] | None = None) -> list[Path]:
     """The report as MyST pages: index.md (the claims by section, verdict filters) and one
     page per claim.
 
@@ -212,6 +241,7 @@ def report_pages(claims_json: str | Path, out: str | Path,
         claims_json: the report's ``claims.json``.
         out: the folder of the pages.
         figures_by_claim: each claim's image paths, relative to ``out``.
+        criteria: each claim's page of criteria (:func:`criteria_pages`), relative to ``out``.
 
     Returns:
         The paths written, the overview first.
@@ -223,7 +253,8 @@ def report_pages(claims_json: str | Path, out: str | Path,
     paths = []
     for e in entries:
         p = outdir / f"{e['id']}.md"
-        atomic_write_text(p, _claim_page(e, figs.get(e["id"], [])))
+        atomic_write_text(p, _claim_page(e, figs.get(e["id"], []),
+                                         (criteria or {}).get(e["id"], "")))
         paths.append(p)
     counts = {v: sum(e["verdict"] == v for e in entries)
               for v in ("confirmed", "refined", "refuted", "open")}
@@ -350,7 +381,7 @@ def prepare(report: str | Path, docs: str | Path = ROOT / "docs",
         if (rep / sub).exists():
             shutil.copytree(rep / sub, static / sub)
     shutil.rmtree(d / "report", ignore_errors=True)
-    report_pages(claims, d / "report", _figures_by_claim(rep))
+    report_pages(claims, d / "report", _figures_by_claim(rep), criteria_pages(d))
     shutil.rmtree(d / "notebooks", ignore_errors=True)
     notebook_pages(rep / "notebooks", d / "notebooks")
     shutil.rmtree(d / "api", ignore_errors=True)

@@ -86,6 +86,8 @@ def test_site_builds_without_warnings_and_every_link_resolves(tmp_path):
     api = (out / "api" / "avalanches.site.html").read_text(encoding="utf-8")
     assert "../paper.html#paper-eq-12" in api  # a docstring's "Eq. 12", linked
     assert 'class="field-list' in api  # napoleon rendered the Args/Returns sections
+    claim = (out / "report" / "hstop-shape.html").read_text(encoding="utf-8")
+    assert "../howto/criteria/experiments.html" in claim  # the claim's criteria, linked
     page = (out / "howto" / "modelling-choices.html").read_text(encoding="utf-8")
     assert "../paper.html#paper-eq-13" in page  # and a page's "Eq. 13"
     bad = []
