@@ -5,7 +5,7 @@
   ``docs/claims-summary.json``, present in every clone;
 * :func:`report_pages` -- the report as pages: an overview with verdict filters, one page per
   claim (statement, checks, note, falsifiers, figures, its criteria by
-  :func:`criteria_pages`);
+  :func:`criteria_pages`), and :func:`figure_gallery`, every figure on one page;
 * :func:`notebook_pages`, :func:`api_pages`, :func:`paper_page` -- the executed notebooks,
   one API page per public module, the page of the paper's equations;
 * :func:`link_equations` -- "Eq. 12" made a link to that equation, in docstrings and pages;
@@ -25,7 +25,7 @@ from pathlib import Path
 from numerics.support import atomic_write_json, atomic_write_text
 
 __all__ = ["summary", "readme_table", "update_readme", "readme_current", "report_pages",
-           "criteria_pages",
+           "criteria_pages", "figure_gallery",
            "notebook_pages", "api_pages", "paper_page", "link_equations", "public_modules",
            "prepare", "main", "ROOT", "SUMMARY", "PACKAGES", "PAPER_TEX", "EQUATIONS"]
 
@@ -258,7 +258,9 @@ def report_pages(claims_json: str | Path, out: str | Path,
         paths.append(p)
     counts = {v: sum(e["verdict"] == v for e in entries)
               for v in ("confirmed", "refined", "refuted", "open")}
-    idx = ["# The report", "", ", ".join(f"{n} {v}" for v, n in counts.items()) + ".", "",
+    gallery = (outdir / "figures.md").exists()
+    idx = ["# The report", "", ", ".join(f"{n} {v}" for v, n in counts.items()) + "."
+           + (" Every figure: [the gallery](figures.md)." if gallery else ""), "",
            "Show: " + " ".join(f'<button class="verdict-filter" data-verdict="{v}">{v}'
                                "</button>" for v in ("all", *counts)), ""]
     for sec, title in SECTIONS.items():
@@ -271,10 +273,43 @@ def report_pages(claims_json: str | Path, out: str | Path,
                 f'</a></td><td>{e["where"]}</td><td>{e["verdict"]}</td>'
                 f'<td>{_finding(e)}</td></tr>' for e in part]
         idx += ["</table>", ""]
-    idx += ["```{toctree}", ":hidden:", ""] + [e["id"] for e in entries] + ["```", ""]
+    idx += (["```{toctree}", ":hidden:", ""] + [e["id"] for e in entries]
+            + (["figures"] if gallery else []) + ["```", ""])
     p = outdir / "index.md"
     atomic_write_text(p, "\n".join(idx))
     return [p, *paths]
+
+
+def figure_gallery(report: str | Path, out: str | Path) -> Path | None:
+    """Every figure of a report on one page, each with the claims it supports.
+
+    Args:
+        report: the report folder (its ``figures/*.png``; ``index.md`` says which claims
+            each supports).
+        out: the folder of the report pages (docs/report).
+
+    Returns:
+        The page written (``figures.md``), or None for a report without figures.
+    """
+    rep = Path(report)
+    pngs = sorted((rep / "figures").glob("*.png")) if (rep / "figures").exists() else []
+    if not pngs:
+        return None
+    users: dict[str, list[str]] = {}
+    for cid, images in _figures_by_claim(rep).items():
+        for img in images:
+            users.setdefault(Path(img).name, []).append(cid)
+    lines = ["# Every figure", "", "Each figure of the report, with the claims it supports "
+             "([what each shows](../figures.md)).", ""]
+    for png in pngs:
+        claims = ", ".join(f"[`{c}`]({c}.md)" for c in users.get(png.name, []))
+        lines += [f"## `{png.stem}`", "", f"![{png.stem}](../_static/report/figures/{png.name})",
+                  "", f"Supports: {claims}." if claims else "Supports no claim of its own.", ""]
+    outdir = Path(out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    path = outdir / "figures.md"
+    atomic_write_text(path, "\n".join(lines))
+    return path
 
 
 #: the packages whose public modules the API reference documents
@@ -381,6 +416,7 @@ def prepare(report: str | Path, docs: str | Path = ROOT / "docs",
         if (rep / sub).exists():
             shutil.copytree(rep / sub, static / sub)
     shutil.rmtree(d / "report", ignore_errors=True)
+    figure_gallery(rep, d / "report")  # before the overview, which links it
     report_pages(claims, d / "report", _figures_by_claim(rep), criteria_pages(d))
     shutil.rmtree(d / "notebooks", ignore_errors=True)
     notebook_pages(rep / "notebooks", d / "notebooks")

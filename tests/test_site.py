@@ -4,6 +4,7 @@ source docs/claims-summary.json, and the report as site pages."""
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -58,8 +59,6 @@ def test_report_pages_from_a_stand_in_report(tmp_path):
 
 
 def _links(html: Path) -> list[str]:
-    import re
-
     text = html.read_text(encoding="utf-8")
     return re.findall(r'(?:href|src)="([^"#?]+)[^"]*"', text)
 
@@ -88,6 +87,9 @@ def test_site_builds_without_warnings_and_every_link_resolves(tmp_path):
     assert 'class="field-list' in api  # napoleon rendered the Args/Returns sections
     claim = (out / "report" / "hstop-shape.html").read_text(encoding="utf-8")
     assert "../howto/criteria/experiments.html" in claim  # the claim's criteria, linked
+    shown = {Path(src).name for page in pages for src in
+             re.findall(r'src="([^"]+\.png)"', page.read_text(encoding="utf-8"))}
+    assert "fig1-geometry.png" in shown  # a figure no claim shows: on the gallery page
     page = (out / "howto" / "modelling-choices.html").read_text(encoding="utf-8")
     assert "../paper.html#paper-eq-13" in page  # and a page's "Eq. 13"
     bad = []
@@ -129,3 +131,15 @@ def test_paper_page_refuses_a_source_with_other_equations(tmp_path):
     tex.write_text("\\begin{equation}a=b\\end{equation}")
     with pytest.raises(ValueError, match="1 numbered equations"):
         site.paper_page(tex)
+
+
+def test_the_gallery_shows_every_figure_with_the_claims_it_supports(tmp_path):
+    rep = tmp_path / "report"
+    (rep / "figures").mkdir(parents=True)
+    for name in ("a.png", "b.png"):
+        (rep / "figures" / name).write_bytes(b"png")
+    (rep / "index.md").write_text("### `x` (refined)\n\n![a](figures/a.png)\n")
+    page = site.figure_gallery(rep, tmp_path / "pages").read_text()
+    assert "../_static/report/figures/a.png" in page and "../_static/report/figures/b.png" in page
+    assert "Supports: [`x`](x.md)." in page and "Supports no claim of its own." in page
+    assert site.figure_gallery(tmp_path / "none", tmp_path / "pages2") is None
