@@ -5,7 +5,8 @@ each page under docs/_build/screenshots/.
     python docs/check.py [--site docs/_build/html] [--chromium /usr/bin/chromium]
 
 The pages: the index, the report overview, one claim page, one notebook (or the notebooks'
-index when none was built), one API page.
+index when none was built), one API page, and the figure gallery where there is one (every
+figure of the report must load).
 """
 
 from __future__ import annotations
@@ -23,12 +24,14 @@ ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
 
 def pages(site: Path) -> list[Path]:
     """The pages the check opens (module docstring)."""
-    claims = sorted(p for p in (site / "report").glob("*.html") if p.name != "index.html")
+    claims = sorted(p for p in (site / "report").glob("*.html")
+                    if p.name not in ("index.html", "figures.html"))
     nbs = sorted(p for p in (site / "notebooks").glob("*.html") if p.name != "index.html")
+    gallery = site / "report" / "figures.html"  # every figure: each image must load
     out = [site / "index.html", site / "report" / "index.html",
            claims[0] if claims else site / "report" / "index.html",
            nbs[0] if nbs else site / "notebooks" / "index.html",
-           site / "api" / "theory.calibration.html"]
+           site / "api" / "theory.calibration.html"] + ([gallery] if gallery.exists() else [])
     missing = [str(p) for p in out if not p.exists()]
     if missing:
         raise SystemExit(f"docs-check: pages missing from the build: {missing} (make docs)")
