@@ -122,3 +122,13 @@ def test_beta_value_hand_values_and_limits():
 def test_beta_value_errors(args, kw, match):
     with pytest.raises(ValueError, match=match):
         mass.beta_value(*args, **kw)
+
+
+def test_beta_value_takes_any_real_number_and_refuses_the_rest():
+    import numpy as np
+
+    ref = mass.beta_value(0.3, 0.3, 0.5)
+    assert mass.beta_value(np.float32(0.3), np.float64(0.3), 0.5) == pytest.approx(ref, rel=1e-6)
+    for bad in (True, "0.3", float("nan"), 1j):
+        with pytest.raises(ValueError, match="finite real number"):
+            mass.beta_value(bad, 0.3, 0.5)

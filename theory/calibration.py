@@ -294,14 +294,14 @@ class Material:
         """The slope coupling 1/(phi1 - phi0) (the text after Eq. 13)."""
         return 1.0 / (self.phi1 - self.phi0)
 
-    def alpha(self, theta) -> float:
+    def alpha(self, theta):
         """The alpha of Eq. 13 in the units ell, tau: ``ALPHA_0 g sin(theta) ell d tau / eta``.
 
         Args:
             theta: the inclination in degrees.
 
         Returns:
-            alpha (needs eta and tau).
+            alpha (needs eta and tau): a float, or an array for an array of angles.
         """
         return ALPHA_0 * self.velocity_unit(theta) * self._need("tau") / self.length_unit
 

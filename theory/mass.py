@@ -21,6 +21,7 @@ described in the how-to page on the methods of :mod:`theory`.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Literal
@@ -220,7 +221,8 @@ def beta_value(varphi_: float, phi0_: float, phi1_: float, K_: float = 1.0,
     """
     vals = {"varphi": varphi_, "phi0": phi0_, "phi1": phi1_, "K": K_}
     for name, val in vals.items():
-        if not isinstance(val, int | float) or not math.isfinite(val):
+        if not isinstance(val, numbers.Real) or isinstance(val, bool) \
+                or not math.isfinite(val):
             raise ValueError(f"{name} must be a finite real number, got {val!r}")
     if not 0 < varphi_ < math.pi / 2:
         raise ValueError(f"varphi must be an inclination in (0, pi/2), got {varphi_}")
