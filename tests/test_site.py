@@ -31,6 +31,22 @@ def test_summary_is_the_last_report():
     assert now == committed
 
 
+def test_the_summary_pages_quote_the_last_report():
+    """Every decimal number of the pages that summarise the report (findings, experiments)
+    stands in a report of the same claims: typed from it, not from memory."""
+    report = ROOT / "report" / "claims.json"
+    if not report.exists():
+        pytest.skip("no report/claims.json here (make reproduce writes it)")
+    now = {r["id"] for r in site.summary(report)}
+    if now != {r["id"] for r in json.loads(site.SUMMARY.read_text())}:
+        pytest.skip("report/claims.json is of another set of claims (an older report)")
+    text = report.read_text() + (ROOT / "report" / "index.md").read_text()
+    for page in ("findings.md", "experiments.md"):
+        numbers = set(re.findall(r"(?<![\w.])\d+\.\d+(?:e-?\d+)?",
+                                 (ROOT / "docs" / page).read_text()))
+        assert numbers and not sorted(n for n in numbers if n not in text), page
+
+
 STAND_IN = [
     {"id": "a-claim", "section": "paper", "where": "Eq. (1)", "statement": "S.", "kind": "numeric",
      "verdict": "refined", "as_printed": "where: for x > 1", "note": "N.", "checks": [

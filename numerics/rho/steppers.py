@@ -207,12 +207,16 @@ class Stepper(ABC):
     """One time step of u_t = D2 u + R(u), checked against the stability limit first.
 
     Subclasses set ``order``, ``name``, ``stability`` and ``_advance``.
+
+    Attributes:
+        order: the design order in time.
+        name: the stepper's name.
+        factorises: True when steps reuse factorisations cached per step size (``dt=None``
+            then takes powers of two, so that few distinct factorisations are made).
     """
 
     order: int
     name: str
-    #: True when steps reuse factorisations cached per step size (dt=None then takes
-    #: powers of two so that few distinct factorisations are made)
     factorises: bool = False
 
     def __init__(self) -> None:
